@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.20)
+project(multilift VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MULTILIFT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MULTILIFT_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_library(multilift
+  src/geometry/so3.cpp
+  src/model/model.cpp
+  src/model/dynamics.cpp
+  src/model/energy.cpp
+  src/integrate/integrator.cpp
+  src/integrate/rkmk4.cpp
+  src/integrate/rk4.cpp
+  src/sim/open_loop.cpp
+  src/sim/simulation.cpp
+  src/io/scenario.cpp
+  src/io/scenario_yaml.cpp
+  src/io/overrides.cpp
+  src/io/csv_writer.cpp
+  src/io/summary_json.cpp
+)
+add_library(multilift::multilift ALIAS multilift)
+target_include_directories(multilift PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(multilift PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+set_target_properties(multilift PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(multilift_cli apps/multilift.cpp)
+set_target_properties(multilift_cli PROPERTIES OUTPUT_NAME multilift)
+target_link_libraries(multilift_cli PRIVATE multilift CLI11::CLI11)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS multilift EXPORT multiliftTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS multilift_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT multiliftTargets NAMESPACE multilift:: FILE multiliftTargets.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/multilift)
+configure_package_config_file(cmake/multiliftConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/multiliftConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/multilift)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/multiliftConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/multiliftConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/multiliftConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/multilift)
+
+if(MULTILIFT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MULTILIFT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,51 @@
+#pragma once
+// Immutable physical parameters of the multibody system (SPEC §2): a point-mass load
+// m_y hanging from n quadrotors on rigid massless links. Built once, shared read-only
+// by integrators, controllers and writers; the mutable workspace lives elsewhere.
+#include <string>
+#include <vector>
+
+#include "multilift/geometry/types.hpp"
+
+namespace multilift {
+
+struct VehicleParameters {
+  double m = 0.0;          // m_i [kg]
+  Mat3 J = Mat3::Zero();   // J_i [kg m²], symmetric positive-definite
+  double l = 0.0;          // l_i [m], link length
+};
+
+struct ModelParameters {
+  double m_y = 0.0;  // load mass [kg]
+  double g = 9.81;   // gravitational acceleration [m/s²], along +e3
+  std::vector<VehicleParameters> vehicles;
+};
+
+// Validated parameters with derived quantities cached (J⁻¹).
+class Model {
+ public:
+  // Throws std::invalid_argument naming the offending parameter (vehicles numbered
+  // from 1) if a mass, length or g is not positive and finite, or J is not SPD.
+  explicit Model(ModelParameters p);
+
+  std::size_t n() const { return vehicles_.size(); }
+  double m_y() const { return p_.m_y; }
+  double g() const { return p_.g; }
+  double m(std::size_t i) const { return vehicles_[i].m; }
+  double l(std::size_t i) const { return vehicles_[i].l; }
+  const Mat3& J(std::size_t i) const { return vehicles_[i].J; }
+  const Mat3& J_inv(std::size_t i) const { return vehicles_[i].J_inv; }
+  double total_mass() const { return total_mass_; }
+  const ModelParameters& parameters() const { return p_; }
+
+ private:
+  struct Vehicle {
+    double m, l;
+    Mat3 J, J_inv;
+  };
+  ModelParameters p_;
+  std::vector<Vehicle> vehicles_;
+  double total_mass_ = 0.0;
+};
+
+}  // namespace multilift
