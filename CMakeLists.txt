@@ -33,6 +33,7 @@ add_library(multilift
   src/integrate/integrator.cpp
   src/integrate/rkmk4.cpp
   src/integrate/rk4.cpp
+  src/sim/reference.cpp
   src/sim/open_loop.cpp
   src/sim/simulation.cpp
   src/io/scenario.cpp

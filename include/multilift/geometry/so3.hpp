@@ -13,11 +13,13 @@ inline Mat3 hat(const Vec3& x) {
 }
 
 // Inverse of hat. Reads only the entries below the diagonal, so pass a skew matrix.
-inline Vec3 vee(const Mat3& X) { return Vec3(X(2, 1), X(0, 2), X(1, 0)); }
+inline Vec3 vee(const Mat3& X) {
+  return Vec3(X(2, 1), X(0, 2), X(1, 0));
+}
 
 // Coefficients of Rodrigues' formula exp(θ̂) = I + a θ̂ + b θ̂², with a = sin|θ|/|θ| and
-// b = (1 - cos|θ|)/|θ|², and c = (|θ| - sin|θ|)/|θ|³ for the left Jacobian. Series below
-// |θ| = 1e-4 keep full precision where the closed forms cancel catastrophically.
+// b = (1 - cos|θ|)/|θ|², and c = (|θ| - sin|θ|)/|θ|³ for the left Jacobian, each to
+// full precision for every angle (series where the closed forms cancel).
 struct RodriguesCoefficients {
   double a, b, c;
 };

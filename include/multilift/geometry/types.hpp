@@ -2,6 +2,7 @@
 // Fixed-size linear-algebra types used throughout multilift. Fixed sizes keep every
 // quantity of the model on the stack, so a simulation step never touches the heap.
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products
 
 namespace multilift {
 

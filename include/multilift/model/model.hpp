@@ -10,9 +10,9 @@
 namespace multilift {
 
 struct VehicleParameters {
-  double m = 0.0;          // m_i [kg]
-  Mat3 J = Mat3::Zero();   // J_i [kg m²], symmetric positive-definite
-  double l = 0.0;          // l_i [m], link length
+  double m = 0.0;         // m_i [kg]
+  Mat3 J = Mat3::Zero();  // J_i [kg m²], symmetric positive-definite
+  double l = 0.0;         // l_i [m], link length
 };
 
 struct ModelParameters {

@@ -7,10 +7,10 @@
 namespace multilift {
 
 struct VehicleState {
-  Vec3 q = e3;                  // q_i ∈ S², unit vector from vehicle i to the load
-  Vec3 omega = Vec3::Zero();    // ω_i, link angular velocity (inertial), q_i·ω_i = 0
-  Mat3 R = Mat3::Identity();    // R_i ∈ SO(3), body to inertial
-  Vec3 Omega = Vec3::Zero();    // Ω_i, body angular velocity (body frame)
+  Vec3 q = e3;                // q_i ∈ S², unit vector from vehicle i to the load
+  Vec3 omega = Vec3::Zero();  // ω_i, link angular velocity (inertial), q_i·ω_i = 0
+  Mat3 R = Mat3::Identity();  // R_i ∈ SO(3), body to inertial
+  Vec3 Omega = Vec3::Zero();  // Ω_i, body angular velocity (body frame)
 };
 
 struct State {
@@ -24,13 +24,13 @@ struct State {
 };
 
 struct VehicleInput {
-  double f = 0.0;                     // f_i, thrust magnitude; force is u_i = -f_i R_i e3
-  Vec3 M = Vec3::Zero();              // M_i, body-frame moment
-  Vec3 F_ext = Vec3::Zero();          // external force on vehicle i (inertial frame)
+  double f = 0.0;             // f_i, thrust magnitude; force is u_i = -f_i R_i e3
+  Vec3 M = Vec3::Zero();      // M_i, body-frame moment
+  Vec3 F_ext = Vec3::Zero();  // external force on vehicle i (inertial frame)
 };
 
 struct Inputs {
-  Vec3 F_ext_load = Vec3::Zero();     // external force on the load (inertial frame)
+  Vec3 F_ext_load = Vec3::Zero();  // external force on the load (inertial frame)
   std::vector<VehicleInput> vehicles;
 
   Inputs() = default;

@@ -18,12 +18,12 @@ namespace multilift {
 struct Sample {
   double t;
   const State& x;
-  const Inputs& u;              // the inputs acting at t
-  const Accelerations& a;       // accelerations and link tensions at t
-  const Vec3& y_d;              // desired load position
+  const Inputs& u;         // the inputs acting at t
+  const Accelerations& a;  // accelerations and link tensions at t
+  const Vec3& y_d;         // desired load position
   Energy E;
-  double internal_kinetic;      // kinetic energy about the centre of mass
-  double power;                 // Σ u_i·ẋ_i + M_i·Ω_i + external forces' power
+  double internal_kinetic;  // kinetic energy about the centre of mass
+  double power;             // Σ u_i·ẋ_i + M_i·Ω_i + external forces' power
 };
 
 class SampleSink {
@@ -41,11 +41,11 @@ struct SimulationConfig {
 
 struct SimulationOutcome {
   bool ok = true;
-  std::string error;            // set when !ok: what went wrong, and when
+  std::string error;  // set when !ok: what went wrong, and when
   std::size_t steps = 0;
   double t_final = 0.0;
   State final_state;
-  double wall_seconds = 0.0;    // stepping and sampling, without set-up
+  double wall_seconds = 0.0;  // stepping and sampling, without set-up
 };
 
 // Number of steps of a run: the duration divided by h, rounded up, with a tolerance

@@ -1,0 +1,93 @@
+#include "multilift/geometry/so3.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace multilift {
+
+RodriguesCoefficients rodrigues_coefficients(double theta) {
+  const double t2 = theta * theta;
+  if (theta < 1e-2) {
+    // Taylor series through θ⁸; the first omitted terms are below 1e-27. The closed
+    // forms lose digits to cancellation here, (θ - sin θ)/θ³ worst of all.
+    return {1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0))),
+            0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))),
+            1.0 / 6.0 - t2 / 120.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0 * (1.0 - t2 / 110.0)))};
+  }
+  const double s_half = std::sin(0.5 * theta), c_half = std::cos(0.5 * theta);
+  const double s = 2.0 * s_half * c_half;
+  // 1 - cos θ = 2 sin²(θ/2) has no cancellation.
+  return {s / theta, 2.0 * s_half * s_half / t2, (theta - s) / (t2 * theta)};
+}
+
+Mat3 exp_so3(const Vec3& theta) {
+  const auto k = rodrigues_coefficients(theta.norm());
+  const Mat3 X = hat(theta);
+  return Mat3::Identity() + k.a * X + k.b * X * X;
+}
+
+Vec3 rotate_exp(const Vec3& theta, const Vec3& v) {
+  const auto k = rodrigues_coefficients(theta.norm());
+  const Vec3 tv = theta.cross(v);
+  return v + k.a * tv + k.b * theta.cross(tv);
+}
+
+Vec3 log_so3(const Mat3& R) {
+  const double cos_angle = std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0);
+  const Vec3 w = 0.5 * Vec3(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));  // sinθ·axis
+  const double sin_angle = w.norm();
+  const double angle = std::atan2(sin_angle, cos_angle);
+  if (angle < 1e-4) {
+    // θ/sinθ = 1 + θ²/6 + O(θ⁴)
+    return (1.0 + angle * angle / 6.0) * w;
+  }
+  if (angle < 0.75 * std::numbers::pi) return (angle / sin_angle) * w;
+  // Towards π the skew part vanishes; the axis comes from the symmetric part,
+  // R + Rᵀ = 2 cosθ I + 2 (1 - cosθ) a aᵀ, taking the best-conditioned column.
+  const Mat3 B = 0.5 * (R + R.transpose()) - cos_angle * Mat3::Identity();
+  Eigen::Index j;
+  B.diagonal().maxCoeff(&j);
+  Vec3 axis = B.col(j) / std::sqrt(B(j, j));
+  if (axis.dot(w) < 0.0) axis = -axis;  // sign fixed by the (small) skew part
+  return angle * axis.normalized();
+}
+
+Mat3 left_jacobian_so3(const Vec3& theta) {
+  const auto k = rodrigues_coefficients(theta.norm());
+  const Mat3 X = hat(theta);
+  return Mat3::Identity() + k.b * X + k.c * X * X;
+}
+
+Mat3 left_jacobian_inverse_so3(const Vec3& theta) {
+  const double t = theta.norm();
+  const Mat3 X = hat(theta);
+  double d;  // (1/θ²)(1 - (θ/2) cot(θ/2))
+  if (t < 1e-4) {
+    d = 1.0 / 12.0 + t * t / 720.0;
+  } else {
+    d = (1.0 - 0.5 * t * std::cos(0.5 * t) / std::sin(0.5 * t)) / (t * t);
+  }
+  return Mat3::Identity() - 0.5 * X + d * X * X;
+}
+
+double rotation_angle_between(const Mat3& R_a, const Mat3& R_b) {
+  return log_so3(R_a.transpose() * R_b).norm();
+}
+
+double orthogonality_error(const Mat3& R) {
+  return (R.transpose() * R - Mat3::Identity()).norm();
+}
+
+Mat3 reorthonormalize(const Mat3& R) {
+  Mat3 X = R;
+  for (int k = 0; k < 8; ++k) {
+    const Mat3 E = X.transpose() * X - Mat3::Identity();
+    if (E.norm() < 1e-15) break;
+    X = X * (Mat3::Identity() - 0.5 * E);  // Björck–Bowie: X ← X (3I - XᵀX)/2
+  }
+  return X;
+}
+
+}  // namespace multilift

@@ -1,0 +1,39 @@
+#include "multilift/model/model.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace multilift {
+namespace {
+
+void require_positive(double v, const std::string& what) {
+  if (!(std::isfinite(v) && v > 0.0))
+    throw std::invalid_argument(what + " must be positive and finite, got " + std::to_string(v));
+}
+
+}  // namespace
+
+Model::Model(ModelParameters p) : p_(std::move(p)) {
+  if (p_.vehicles.empty()) throw std::invalid_argument("a model needs at least one vehicle");
+  require_positive(p_.m_y, "load mass m_y");
+  if (!std::isfinite(p_.g)) throw std::invalid_argument("gravity g must be finite");
+  total_mass_ = p_.m_y;
+  vehicles_.reserve(p_.vehicles.size());
+  for (std::size_t i = 0; i < p_.vehicles.size(); ++i) {
+    const auto& v = p_.vehicles[i];
+    const std::string who = "vehicle " + std::to_string(i + 1);
+    require_positive(v.m, who + " mass");
+    require_positive(v.l, who + " link length");
+    if (!v.J.allFinite() || (v.J - v.J.transpose()).norm() > 1e-12 * v.J.norm())
+      throw std::invalid_argument(who + " inertia must be symmetric");
+    Eigen::LLT<Mat3> llt(v.J);
+    if (llt.info() != Eigen::Success)
+      throw std::invalid_argument(who + " inertia must be positive-definite");
+    vehicles_.push_back({v.m, v.l, v.J, llt.solve(Mat3::Identity())});
+    total_mass_ += v.m;
+  }
+}
+
+}  // namespace multilift

@@ -1,0 +1,149 @@
+// The equations of motion (5)–(7) checked against physics they must obey, computed
+// independently of them: Newton's law for every body with the link forces along the
+// links, Euler's equation, the energy balance, momentum balance, a static equilibrium.
+#include <gtest/gtest.h>
+
+#include "support.hpp"
+
+using namespace multilift;
+using namespace multilift::testing;
+
+namespace {
+
+// d/dt of every embedded coordinate given the accelerations.
+State rate_of(const State& x, const Accelerations& a) {
+  State d(x.n());
+  d.y = x.y_dot;
+  d.y_dot = a.y_ddot;
+  for (std::size_t i = 0; i < x.n(); ++i) {
+    const VehicleState& v = x.vehicles[i];
+    d.vehicles[i] = {v.omega.cross(v.q), a.omega_dot[i], v.R * hat(v.Omega), a.Omega_dot[i]};
+  }
+  return d;
+}
+
+State axpy(const State& x, double s, const State& d) {
+  State r = x;
+  r.y += s * d.y;
+  r.y_dot += s * d.y_dot;
+  for (std::size_t i = 0; i < x.n(); ++i) {
+    r.vehicles[i].q += s * d.vehicles[i].q;
+    r.vehicles[i].omega += s * d.vehicles[i].omega;
+    r.vehicles[i].R += s * d.vehicles[i].R;
+    r.vehicles[i].Omega += s * d.vehicles[i].Omega;
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(Dynamics, NewtonAndEulerHoldForEveryBody) {
+  for (std::size_t n : {1u, 2u, 5u}) {
+    const Model model = heterogeneous_model(n);
+    const State x = spinning_state(n);
+    const Inputs u = busy_inputs(model);
+    Accelerations a(n);
+    forward_dynamics(model, x, u, a);
+    const double g = model.g();
+    Vec3 load_force = u.F_ext_load;
+    for (std::size_t i = 0; i < n; ++i) {
+      const VehicleState& v = x.vehicles[i];
+      const Vec3 q_ddot = a.omega_dot[i].cross(v.q) + v.omega.cross(v.omega.cross(v.q));
+      const Vec3 x_ddot = a.y_ddot - model.l(i) * q_ddot;
+      // Vehicle i: thrust, external force, gravity, and the link pulling it toward
+      // the load with the tension t_i.
+      const Vec3 lhs = model.m(i) * (x_ddot - g * e3);
+      const Vec3 rhs = thrust_vector(v, u.vehicles[i]) + u.vehicles[i].F_ext + a.tension[i] * v.q;
+      EXPECT_LT((lhs - rhs).norm(), 1e-12 * (1.0 + rhs.norm())) << "vehicle " << i + 1;
+      EXPECT_NEAR(a.omega_dot[i].dot(v.q), 0.0, 1e-13);  // ω̇ stays tangent
+      const Mat3& J = model.J(i);
+      EXPECT_LT((J * a.Omega_dot[i] + v.Omega.cross(J * v.Omega) - u.vehicles[i].M).norm(), 1e-14);
+      load_force -= a.tension[i] * v.q;
+    }
+    EXPECT_LT((model.m_y() * (a.y_ddot - g * e3) - load_force).norm(), 1e-12) << n;
+  }
+}
+
+TEST(Dynamics, HangingEquilibriumIsStaticWithTensionEqualToTheLoadWeight) {
+  ModelParameters p;
+  p.m_y = 0.4;
+  p.vehicles.push_back({0.755, Vec3(0.082, 0.0845, 0.1377).asDiagonal(), 0.6});
+  const Model model(p);
+  State x(1);  // q = e3 (load straight below), R = I
+  Inputs u(1);
+  u.vehicles[0].f = (0.755 + 0.4) * 9.81;
+  Accelerations a(1);
+  forward_dynamics(model, x, u, a);
+  // ÿ = M_q⁻¹(...) + g e3 cancels two terms of size g: allow a few ulps of g.
+  const double tol = 8 * 2.22e-16 * 9.81;
+  EXPECT_LT(a.y_ddot.norm(), tol);
+  EXPECT_LT(a.omega_dot[0].norm(), tol);
+  EXPECT_NEAR(a.tension[0], 0.4 * 9.81, 1e-14);
+}
+
+TEST(Dynamics, EnergyRateEqualsInputPower) {
+  // dE/dt along the flow by a 4th-order central difference of E along the tangent.
+  // E is smooth in the embedded coordinates; with s = 1e-3 the truncation error is
+  // O(s⁴)·E⁽⁵⁾ ≈ 1e-12 and rounding ε|E|/s ≈ 1e-12.
+  const std::size_t n = 4;
+  const Model model = heterogeneous_model(n);
+  const State x = spinning_state(n);
+  const Inputs u = busy_inputs(model);
+  Accelerations a(n);
+  forward_dynamics(model, x, u, a);
+  const State d = rate_of(x, a);
+  const double s = 1e-3;
+  const auto E = [&](double k) { return energy(model, axpy(x, k * s, d)).total(); };
+  const double dE = (-E(2) + 8 * E(1) - 8 * E(-1) + E(-2)) / (12 * s);
+  const double P = input_power(model, x, u);
+  EXPECT_NEAR(dE, P, 1e-9 * (1.0 + std::abs(P)));
+}
+
+TEST(Dynamics, MomentumChangesOnlyByExternalForces) {
+  // Link forces are internal and cancel: Ṗ = M g e3 + F_load + Σ (u_i + F_i).
+  const std::size_t n = 3;
+  const Model model = heterogeneous_model(n);
+  const State x = spinning_state(n);
+  const Inputs u = busy_inputs(model);
+  Accelerations a(n);
+  forward_dynamics(model, x, u, a);
+  Vec3 P_dot = model.m_y() * a.y_ddot, F = model.total_mass() * model.g() * e3 + u.F_ext_load;
+  for (std::size_t i = 0; i < n; ++i) {
+    const VehicleState& v = x.vehicles[i];
+    const Vec3 q_ddot = a.omega_dot[i].cross(v.q) + v.omega.cross(v.omega.cross(v.q));
+    P_dot += model.m(i) * (a.y_ddot - model.l(i) * q_ddot);
+    F += thrust_vector(v, u.vehicles[i]) + u.vehicles[i].F_ext;
+  }
+  EXPECT_LT((P_dot - F).norm(), 1e-12 * F.norm());
+}
+
+TEST(Dynamics, InternalKineticEnergyIsKoenigsDecomposition) {
+  const std::size_t n = 4;
+  const Model model = heterogeneous_model(n);
+  const State x = spinning_state(n);
+  const double T = energy(model, x).kinetic;
+  const double T_cm = 0.5 * model.total_mass() * centre_of_mass_velocity(model, x).squaredNorm();
+  EXPECT_NEAR(internal_kinetic_energy(model, x), T - T_cm, 1e-13 * T);
+}
+
+TEST(Dynamics, ModelRejectsUnphysicalParameters) {
+  ModelParameters p;
+  p.m_y = 0.4;
+  p.vehicles.push_back({0.755, Mat3::Identity(), 0.6});
+  EXPECT_NO_THROW(Model{p});
+  auto bad = p;
+  bad.vehicles[0].m = 0.0;
+  EXPECT_THROW(Model{bad}, std::invalid_argument);
+  bad = p;
+  bad.vehicles[0].l = -1.0;
+  EXPECT_THROW(Model{bad}, std::invalid_argument);
+  bad = p;
+  bad.vehicles[0].J(0, 0) = -1.0;
+  EXPECT_THROW(Model{bad}, std::invalid_argument);
+  bad = p;
+  bad.vehicles[0].J(0, 1) = 0.5;
+  EXPECT_THROW(Model{bad}, std::invalid_argument);
+  bad = p;
+  bad.vehicles.clear();
+  EXPECT_THROW(Model{bad}, std::invalid_argument);
+}

@@ -1,0 +1,148 @@
+// The integrators: invariants of the free system, the energy balance with inputs, the
+// manifold constraints over long runs, the measured order of convergence, and
+// agreement between the two methods.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+
+#include "support.hpp"
+
+using namespace multilift;
+using namespace multilift::testing;
+
+namespace {
+
+double constraint_violation(const State& x) {
+  double worst = 0.0;
+  for (const VehicleState& v : x.vehicles) {
+    worst = std::max(
+        {worst, std::abs(v.q.norm() - 1.0), std::abs(v.q.dot(v.omega)), orthogonality_error(v.R)});
+  }
+  return worst;
+}
+
+}  // namespace
+
+class BothMethods : public ::testing::TestWithParam<std::string> {};
+INSTANTIATE_TEST_SUITE_P(Integrators, BothMethods, ::testing::Values("rkmk4", "rk4"));
+
+TEST_P(BothMethods, FreeSystemConservesInternalEnergyAndAngularMomentum) {
+  // No inputs: the system falls freely, and in the centre-of-mass frame it is an
+  // isolated multibody system. n = 4, links and bodies spinning (|ω| up to ~3 rad/s,
+  // |Ω| up to ~5 rad/s), 10 s at h = 1e-3. A 4th-order method drifts by about
+  // (|ω|h)⁴·|ω|T ≈ 1e-10 here; the bound is 1e-9 relative.
+  const std::size_t n = 4;
+  const Model model = heterogeneous_model(n);
+  const State x0 = spinning_state(n);
+  ConstantInputs zero{Inputs(n)};
+  const double h = 1e-3;
+  const State x = integrate(model, x0, zero, GetParam(), h, 10000);
+  const double T0 = internal_kinetic_energy(model, x0), T1 = internal_kinetic_energy(model, x);
+  EXPECT_LT(std::abs(T1 - T0) / T0, 1e-9) << "T0 = " << T0 << ", T1 = " << T1;
+  const Vec3 H0 = angular_momentum_about_com(model, x0), H1 = angular_momentum_about_com(model, x);
+  EXPECT_LT((H1 - H0).norm() / H0.norm(), 1e-9);
+  // The centre of mass falls on the parabola of uniform gravity.
+  const double t = 10.0;
+  const Vec3 r_cm = centre_of_mass(model, x0) + centre_of_mass_velocity(model, x0) * t +
+                    0.5 * model.g() * t * t * e3;
+  EXPECT_LT((centre_of_mass(model, x) - r_cm).norm(), 1e-9 * r_cm.norm());
+  // Total energy, on the scale of the energy exchanged with gravity.
+  const double E0 = energy(model, x0).total(), E1 = energy(model, x).total();
+  EXPECT_LT(std::abs(E1 - E0), 1e-9 * (energy(model, x).kinetic));
+}
+
+TEST_P(BothMethods, EnergyChangeEqualsWorkOfTheInputs) {
+  // Constant thrusts, moments and external forces: E(T) - E(0) = ∫ P dt. The integral
+  // is taken by composite Simpson over the step points (error O(h⁴)), 2 s at 1e-3.
+  const std::size_t n = 3;
+  const Model model = heterogeneous_model(n);
+  const Inputs u = busy_inputs(model);
+  ConstantInputs src{u};
+  auto integ = make_integrator(GetParam(), model);
+  State x = spinning_state(n);
+  const double h = 1e-3;
+  const std::size_t N = 2000;
+  std::vector<double> P(N + 1);
+  const double E0 = energy(model, x).total();
+  double scale = 0.0;
+  for (std::size_t k = 0; k <= N; ++k) {
+    P[k] = input_power(model, x, u);
+    scale += std::abs(P[k]) * h;
+    if (k < N) integ->step(static_cast<double>(k) * h, h, x, src);
+  }
+  double W = P[0] + P[N];
+  for (std::size_t k = 1; k < N; ++k) W += (k % 2 ? 4.0 : 2.0) * P[k];
+  W *= h / 3.0;
+  const double dE = energy(model, x).total() - E0;
+  EXPECT_GT(std::abs(dE), 1.0);  // the inputs really do work
+  EXPECT_NEAR(dE, W, 1e-9 * scale) << "work " << W << " J";
+}
+
+TEST(Rkmk4, StaysOnTheManifoldForAMillionSteps) {
+  // |q_i| = 1, q_i·ω_i = 0 and R_iᵀR_i = I hold by the group action; only rounding
+  // accumulates, as a random walk of ~1e-16 per step: ~1e-13 after 1e6 steps.
+  const std::size_t n = 4;
+  const Model model = heterogeneous_model(n);
+  State x = spinning_state(n);
+  ConstantInputs zero{Inputs(n)};
+  auto integ = make_integrator("rkmk4", model);
+  const double h = 1e-3;
+  for (std::size_t k = 0; k < 1000000; ++k) integ->step(static_cast<double>(k) * h, h, x, zero);
+  EXPECT_LT(constraint_violation(x), 1e-12);
+  for (const VehicleState& v : x.vehicles) EXPECT_GT(v.R.determinant(), 0.0);
+}
+
+TEST(Rk4, ProjectionKeepsTheConstraints) {
+  const std::size_t n = 4;
+  const Model model = heterogeneous_model(n);
+  ConstantInputs zero{Inputs(n)};
+  const State x = integrate(model, spinning_state(n), zero, "rk4", 1e-3, 10000);
+  EXPECT_LT(constraint_violation(x), 1e-14);
+}
+
+// Halving h from each of `steps` (runs over 1 s) must divide the error by 2^(3.8..4.2).
+// The error is measured against a run 16 times finer than the finest, whose own error
+// is 16⁴ ≈ 6.5e4 times smaller and so does not bias the estimate.
+static void expect_order_four(std::size_t n, std::initializer_list<std::size_t> steps) {
+  const Model model = heterogeneous_model(n);
+  ConstantInputs src{busy_inputs(model)};
+  const State x0 = spinning_state(n, 0.5);
+  const auto run = [&](std::size_t N) { return integrate(model, x0, src, "rkmk4", 1.0 / N, N); };
+  const State ref = run(16 * *std::max_element(steps.begin(), steps.end()));
+  std::vector<double> err;
+  for (std::size_t N : steps) err.push_back(distance(run(N), ref));
+  for (std::size_t k = 0; k + 1 < err.size(); ++k) {
+    const double order = std::log2(err[k] / err[k + 1]);
+    EXPECT_GT(order, 3.8) << "n = " << n << ", errors " << err[k] << " -> " << err[k + 1];
+    EXPECT_LT(order, 4.2) << "n = " << n << ", errors " << err[k] << " -> " << err[k + 1];
+  }
+}
+
+TEST(Rkmk4, ConvergesWithOrderFour) {
+  // Smooth cases with every coupling active: thrusts, moments and external forces,
+  // spinning links and tumbling bodies, heterogeneous vehicles. With n = 3 the links
+  // exchange energy quickly (errors of order 1 at h = 0.1), so its asymptotic range
+  // starts at smaller steps than for a single vehicle.
+  expect_order_four(1, {20, 40, 80, 160});
+  expect_order_four(3, {160, 320, 640});
+}
+
+TEST(Integrators, Rk4AndRkmk4AgreeAtASmallStep) {
+  // Both are 4th order with error constants of order one: at h = 1e-4 over 1 s each
+  // is within ~1e-13 of the exact flow, so they must agree to 1e-10.
+  const std::size_t n = 4;
+  const Model model = heterogeneous_model(n);
+  ConstantInputs src{busy_inputs(model)};
+  const State x0 = spinning_state(n);
+  const State a = integrate(model, x0, src, "rkmk4", 1e-4, 10000);
+  const State b = integrate(model, x0, src, "rk4", 1e-4, 10000);
+  EXPECT_LT(distance(a, b), 1e-10);
+}
+
+TEST(Integrators, UnknownNameIsRejected) {
+  const Model model = heterogeneous_model(1);
+  EXPECT_THROW(make_integrator("euler", model), std::invalid_argument);
+  EXPECT_EQ(integrator_names().front(), "rkmk4");
+}
