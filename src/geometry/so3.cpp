@@ -23,9 +23,19 @@ RodriguesCoefficients rodrigues_coefficients(double theta) {
 }
 
 Mat3 exp_so3(const Vec3& theta) {
-  const auto k = rodrigues_coefficients(theta.norm());
-  const Mat3 X = hat(theta);
-  return Mat3::Identity() + k.a * X + k.b * X * X;
+  const double t2 = theta.squaredNorm();
+  const auto k = rodrigues_coefficients(std::sqrt(t2));
+  // θ̂² = θθᵀ - |θ|² I saves the 3×3 product of the textbook form.
+  Mat3 E = k.b * theta * theta.transpose();
+  E.diagonal().array() += 1.0 - k.b * t2;
+  const Vec3 s = k.a * theta;
+  E(0, 1) -= s.z();
+  E(1, 0) += s.z();
+  E(0, 2) += s.y();
+  E(2, 0) -= s.y();
+  E(1, 2) -= s.x();
+  E(2, 1) += s.x();
+  return E;
 }
 
 Vec3 rotate_exp(const Vec3& theta, const Vec3& v) {

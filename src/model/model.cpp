@@ -31,7 +31,7 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
     Eigen::LLT<Mat3> llt(v.J);
     if (llt.info() != Eigen::Success)
       throw std::invalid_argument(who + " inertia must be positive-definite");
-    vehicles_.push_back({v.m, v.l, v.J, llt.solve(Mat3::Identity())});
+    vehicles_.push_back({v.m, v.l, 1.0 / v.l, 1.0 / (v.m * v.l), v.J, llt.solve(Mat3::Identity())});
     total_mass_ += v.m;
   }
 }

@@ -35,12 +35,15 @@ class Model {
   double l(std::size_t i) const { return vehicles_[i].l; }
   const Mat3& J(std::size_t i) const { return vehicles_[i].J; }
   const Mat3& J_inv(std::size_t i) const { return vehicles_[i].J_inv; }
+  // 1/l_i and 1/(m_i l_i), the coefficients of (6), kept to spare divisions per step.
+  double inv_l(std::size_t i) const { return vehicles_[i].inv_l; }
+  double inv_ml(std::size_t i) const { return vehicles_[i].inv_ml; }
   double total_mass() const { return total_mass_; }
   const ModelParameters& parameters() const { return p_; }
 
  private:
   struct Vehicle {
-    double m, l;
+    double m, l, inv_l, inv_ml;
     Mat3 J, J_inv;
   };
   ModelParameters p_;

@@ -1,0 +1,105 @@
+// Integrator throughput against the number of vehicles, and the cost of logging:
+// a simulate() that writes trajectory.csv every 10 steps against one that logs only
+// its first and last sample. Run with `make bench`.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "multilift/geometry/so3.hpp"
+#include "multilift/integrate/integrator.hpp"
+#include "multilift/io/csv_writer.hpp"
+#include "multilift/model/dynamics.hpp"
+#include "multilift/sim/open_loop.hpp"
+#include "multilift/sim/simulation.hpp"
+
+using namespace multilift;
+
+namespace {
+
+// The paper's vehicles (Section IV), links spread evenly around the vertical, in
+// free fall with near-hover thrust, links and bodies moving.
+struct Setup {
+  Model model;
+  State x0;
+  Inputs u;
+};
+
+Setup make_setup(std::size_t n) {
+  ModelParameters p;
+  p.m_y = 0.4;
+  for (std::size_t i = 0; i < n; ++i)
+    p.vehicles.push_back({0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), 0.6 + 0.1 * (i % 4)});
+  Setup s{Model(p), State(n), Inputs(n)};
+  for (std::size_t i = 0; i < n; ++i) {
+    const double theta = 2.0 * 3.141592653589793 * static_cast<double>(i) / static_cast<double>(n);
+    VehicleState& v = s.x0.vehicles[i];
+    v.q = Vec3(std::cos(theta) * 0.5, std::sin(theta) * 0.5, 0.866).normalized();
+    v.omega = v.q.cross(Vec3(0.3, -0.2, 0.1));
+    v.R = exp_so3(Vec3(0.1, -0.05, 0.02));
+    v.Omega = Vec3(0.2, -0.1, 0.3);
+    s.u.vehicles[i].f = (0.755 + 0.4 / static_cast<double>(n)) * 9.81 / 0.866;
+    s.u.vehicles[i].M = Vec3(1e-3, -2e-3, 5e-4);
+  }
+  return s;
+}
+
+void BM_Step(benchmark::State& state, const char* method) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  Setup s = make_setup(n);
+  OpenLoop inputs(s.u);
+  auto integ = make_integrator(method, s.model);
+  State x = s.x0;
+  double t = 0.0;
+  const double h = 1e-3;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    integ->step(t, h, x, inputs);
+    t += h;
+    // Restart now and then so that the free fall never leaves the range of sensible
+    // numbers, whatever the iteration count.
+    if (++k % 100000 == 0) x = s.x0, t = 0.0;
+    benchmark::DoNotOptimize(x.y.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                     benchmark::Counter::kIsRate);
+  state.counters["ns_per_vehicle_step"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_CAPTURE(BM_Step, rkmk4, "rkmk4")->RangeMultiplier(4)->Range(1, 1024);
+BENCHMARK_CAPTURE(BM_Step, rk4, "rk4")->RangeMultiplier(4)->Range(1, 1024);
+
+class NullSink final : public SampleSink {
+ public:
+  void write(const Sample& s) override { benchmark::DoNotOptimize(s.t); }
+};
+
+// One simulated second (1000 steps at h = 1e-3) for n = 4, per iteration.
+void BM_Simulate(benchmark::State& state, bool log) {
+  Setup s = make_setup(4);
+  OpenLoop inputs(s.u);
+  const HoverReference reference(s.x0.y);
+  SimulationConfig config{1.0, 1e-3, log ? 10u : 1000u, "rkmk4"};
+  const auto path = std::filesystem::temp_directory_path() / "multilift_bench_trajectory.csv";
+  for (auto _ : state) {
+    if (log) {
+      CsvWriter csv(path.string(), s.model);
+      benchmark::DoNotOptimize(simulate(s.model, s.x0, inputs, reference, config, csv).steps);
+      csv.close();
+    } else {
+      NullSink sink;
+      benchmark::DoNotOptimize(simulate(s.model, s.x0, inputs, reference, config, sink).steps);
+    }
+  }
+  std::filesystem::remove(path);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(1000.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(BM_Simulate, bare, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Simulate, csv_every_10_steps, true)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
