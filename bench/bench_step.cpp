@@ -76,12 +76,13 @@ class NullSink final : public SampleSink {
   void write(const Sample& s) override { benchmark::DoNotOptimize(s.t); }
 };
 
-// One simulated second (1000 steps at h = 1e-3) for n = 4, per iteration.
+// Ten simulated seconds (10,000 steps at h = 1e-3) for n = 4 per iteration, as in a
+// typical run, so that opening the file weighs as much as it does in practice.
 void BM_Simulate(benchmark::State& state, bool log) {
   Setup s = make_setup(4);
   OpenLoop inputs(s.u);
   const HoverReference reference(s.x0.y);
-  SimulationConfig config{1.0, 1e-3, log ? 10u : 1000u, "rkmk4"};
+  SimulationConfig config{10.0, 1e-3, log ? 10u : 10000u, "rkmk4"};
   const auto path = std::filesystem::temp_directory_path() / "multilift_bench_trajectory.csv";
   for (auto _ : state) {
     if (log) {
@@ -95,7 +96,7 @@ void BM_Simulate(benchmark::State& state, bool log) {
   }
   std::filesystem::remove(path);
   state.counters["steps_per_s"] =
-      benchmark::Counter(1000.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+      benchmark::Counter(1e4 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK_CAPTURE(BM_Simulate, bare, false)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Simulate, csv_every_10_steps, true)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -1,0 +1,153 @@
+#include "overrides.hpp"
+
+#include <charconv>
+#include <string_view>
+
+#include "multilift/io/scenario.hpp"
+
+namespace multilift::detail {
+
+namespace {
+
+std::string trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t");
+  if (first == std::string_view::npos) return {};
+  const auto last = s.find_last_not_of(" \t");
+  return std::string(s.substr(first, last - first + 1));
+}
+
+std::vector<std::string> split_path(const std::string& path) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = path.find('.', start);
+    parts.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return parts;
+}
+
+const char* kind(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Scalar:
+      return "a single value";
+    case YAML::NodeType::Null:
+      return "empty";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a map";
+    default:
+      return "undefined";
+  }
+}
+
+// Entry number `part` (from 1) of a list of `size` entries, or throws.
+std::size_t entry_index(const std::string& part, std::size_t size, const std::string& parent,
+                        const std::string& file, const std::string& key) {
+  std::size_t k = 0;
+  const auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), k);
+  if (ec != std::errc() || ptr != part.data() + part.size() || k < 1 || k > size) {
+    throw ScenarioError(file, 0, key,
+                        "--set: '" + parent + "' is a list of " + std::to_string(size) +
+                            (size == 1 ? " entry" : " entries") + ", so '" + parent + "." + part +
+                            "' does not exist (entries are numbered from 1)");
+  }
+  return k - 1;
+}
+
+}  // namespace
+
+bool SetPaths::covers(const std::string& key) const {
+  for (const std::string& p : paths_) {
+    if (key == p) return true;
+    if (key.size() > p.size() && key.compare(0, p.size(), p) == 0 && key[p.size()] == '.')
+      return true;
+  }
+  return false;
+}
+
+void apply_override(YAML::Node& root, const std::string& assignment, const std::string& file,
+                    SetPaths& origins) {
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string::npos) {
+    throw ScenarioError(file, 0, assignment,
+                        "--set expects key.path=value (for example integrator.step=1e-4), "
+                        "found no '='");
+  }
+  const std::string key = trim(std::string_view(assignment).substr(0, eq));
+  const std::string text = assignment.substr(eq + 1);
+  const std::vector<std::string> parts = split_path(key);
+  for (const std::string& p : parts) {
+    if (p.empty() || p.find_first_of(" \t") != std::string::npos) {
+      throw ScenarioError(file, 0, key,
+                          "--set expects key.path=value with names separated by single dots "
+                          "(for example vehicles.2.mass=0.8), found '" +
+                              assignment + "'");
+    }
+  }
+
+  YAML::Node value;
+  try {
+    value = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(file, 0, key, "--set value '" + text + "' is not valid YAML: " + e.msg);
+  }
+
+  if (!root.IsMap()) {
+    if (root.IsNull() || !root.IsDefined()) {
+      root = YAML::Node(YAML::NodeType::Map);
+    } else {
+      throw ScenarioError(file, 0, key, "--set: the scenario is not a map of keys");
+    }
+  }
+
+  YAML::Node cur = root;
+  std::string walked;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const std::string& part = parts[k];
+    const bool last = k + 1 == parts.size();
+    const std::string here = walked.empty() ? part : walked + "." + part;
+    if (cur.IsMap()) {
+      const YAML::Node& view = cur;
+      YAML::Node child = view[part];
+      if (last) {
+        cur[part] = value;
+        break;
+      }
+      if (!child.IsDefined() || child.IsNull()) {
+        const std::string& next = parts[k + 1];
+        if (next.find_first_not_of("0123456789") == std::string::npos) {
+          throw ScenarioError(file, 0, key,
+                              "--set: '" + here + "' is not in the scenario, so its entry '" +
+                                  here + "." + next + "' does not exist; set the whole list, " +
+                                  "e.g. " + here + "=[...]");
+        }
+        cur[part] = YAML::Node(YAML::NodeType::Map);
+        origins.add(here);
+        // reset() rebinds `cur`; operator= would assign through to the node it names.
+        cur.reset(YAML::Node(view[part]));
+      } else {
+        cur.reset(child);
+      }
+    } else if (cur.IsSequence()) {
+      const std::size_t idx = entry_index(part, cur.size(), walked, file, key);
+      if (last) {
+        cur[idx] = value;
+        break;
+      }
+      const YAML::Node& view = cur;
+      YAML::Node child = view[idx];
+      cur.reset(child);
+    } else {
+      throw ScenarioError(file, 0, key,
+                          "--set: '" + walked + "' is " + kind(cur) +
+                              ", not a map or a list, so '" + here + "' does not exist");
+    }
+    walked = here;
+  }
+  origins.add(key);
+}
+
+}  // namespace multilift::detail

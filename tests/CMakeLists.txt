@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Physics and numerics: one executable per subject.
+foreach(t so3 dynamics integrators)
+  add_executable(test_${t} test_${t}.cpp)
+  target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
+  gtest_discover_tests(test_${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# Scenario files, output writers and the command line.
+add_executable(test_scenario_loader test_scenario_loader.cpp)
+target_link_libraries(test_scenario_loader PRIVATE multilift GTest::gtest_main)
+target_compile_definitions(test_scenario_loader PRIVATE
+  MULTILIFT_PROJECT_VERSION="${PROJECT_VERSION}")
+gtest_discover_tests(test_scenario_loader DISCOVERY_TIMEOUT 60)
+
+add_executable(test_csv_writer test_csv_writer.cpp)
+target_link_libraries(test_csv_writer PRIVATE multilift GTest::gtest_main)
+gtest_discover_tests(test_csv_writer DISCOVERY_TIMEOUT 60)
+
+add_executable(test_cli test_cli.cpp)
+target_link_libraries(test_cli PRIVATE multilift GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli PRIVATE MULTILIFT_CLI_PATH="$<TARGET_FILE:multilift_cli>"
+  MULTILIFT_VERSION_FOR_TEST="${PROJECT_VERSION}")
+add_dependencies(test_cli multilift_cli)
+gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

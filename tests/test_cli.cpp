@@ -1,0 +1,334 @@
+// The multilift program as a user meets it: exit statuses, messages naming the key and
+// line, --set, and the files a run writes.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "scenario_cases.hpp"
+
+namespace fs = std::filesystem;
+using multilift::testing::base_scenario;
+using multilift::testing::edited;
+using multilift::testing::RejectCase;
+using nlohmann::json;
+
+extern char** environ;
+
+namespace {
+
+struct Result {
+  int status = -1;  // exit status, or -1 if killed by a signal
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A fresh directory per test, removed afterwards.
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = (fs::temp_directory_path() / "multilift-cli-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+
+  // Runs the program in `cwd` (default: the test directory), capturing both streams.
+  Result run(const std::vector<std::string>& args, const fs::path& cwd = {}) const {
+    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const std::string where = (cwd.empty() ? dir_ : cwd).string();
+    posix_spawn_file_actions_addchdir_np(&actions, where.c_str());
+    std::vector<std::string> storage = {MULTILIFT_CLI_PATH};
+    storage.insert(storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : storage) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, MULTILIFT_CLI_PATH, &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    Result r;
+    if (rc != 0) {
+      r.err = "posix_spawn failed: " + std::string(std::strerror(rc));
+      return r;
+    }
+    int wstatus = 0;
+    ::waitpid(pid, &wstatus, 0);
+    r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+
+  fs::path dir_;
+};
+
+// A short two-vehicle run with motion in every column.
+const std::string run_scenario = edited("    link_length: 0.8\n",
+                                        "    link_length: 0.8\n"
+                                        "    link_direction: {theta: 90, phi: 30}\n"
+                                        "    link_rate: [0.5, 0, 0]\n"
+                                        "    body_rate: [0.1, -0.2, 0.3]\n");
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::stringstream ss(text);
+  for (std::string l; std::getline(ss, l);) lines.push_back(l);
+  return lines;
+}
+
+}  // namespace
+
+class CliRejects : public Cli, public ::testing::WithParamInterface<RejectCase> {};
+
+TEST_P(CliRejects, ExitsTwoNamingKeyAndLine) {
+  const RejectCase& c = GetParam();
+  const fs::path file = write("case.yaml", c.yaml);
+  std::vector<std::string> args = {"run", file.string(), "-o", (dir_ / "out").string()};
+  for (const std::string& s : c.sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  const Result r = run(args);
+  EXPECT_EQ(r.status, 2) << r.err;
+  std::string where = "multilift: error: ";
+  where.append(file.string());
+  if (c.line > 0) where.append(":").append(std::to_string(c.line));
+  where.append(": ");
+  if (!c.key.empty()) where.append(c.key).append(": ");
+  EXPECT_NE(r.err.find(where), std::string::npos) << "expected \"" << where << "\" in: " << r.err;
+  EXPECT_NE(r.err.find(c.phrase), std::string::npos)
+      << "expected \"" << c.phrase << "\" in: " << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out")) << "nothing is written for rejected input";
+}
+
+INSTANTIATE_TEST_SUITE_P(All, CliRejects, ::testing::ValuesIn(multilift::testing::reject_cases()),
+                         [](const auto& info) { return info.param.name; });
+
+TEST_F(Cli, MissingScenarioFileIsBadInput) {
+  const Result r = run({"run", "no-such.yaml"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("no-such.yaml: cannot open"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, CommandLineErrorsAreBadInput) {
+  EXPECT_EQ(run({}).status, 2);
+  EXPECT_EQ(run({"fly"}).status, 2);
+  EXPECT_EQ(run({"run"}).status, 2);
+  const fs::path file = write("ok.yaml", base_scenario);
+  EXPECT_EQ(run({"run", file.string(), "--bogus"}).status, 2);
+  EXPECT_EQ(run({"run", file.string(), "--set"}).status, 2);
+}
+
+TEST_F(Cli, HelpExplainsOptionsDefaultsAndExitStatuses) {
+  const Result top = run({"--help"});
+  EXPECT_EQ(top.status, 0);
+  for (const char* s : {"run", "validate", "--version", "Exit status", "bad input"})
+    EXPECT_NE(top.out.find(s), std::string::npos) << s << " in:\n" << top.out;
+  const Result r = run({"run", "--help"});
+  EXPECT_EQ(r.status, 0);
+  for (const char* s :
+       {"SCENARIO", "-o,--output", "results/<scenario name>/", "--set", "vehicles.2.mass=0.8",
+        "trajectory.csv", "summary.json", "0  ", "1  ", "2  ", "3  "})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << " in:\n" << r.out;
+}
+
+TEST_F(Cli, Version) {
+  const Result r = run({"--version"});
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, "multilift " MULTILIFT_VERSION_FOR_TEST "\n");
+}
+
+TEST_F(Cli, ValidatePrintsResolvedScenarioWithDefaults) {
+  const fs::path file = write("ok.yaml", base_scenario);
+  const Result r = run({"validate", file.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["name"], "cases");
+  EXPECT_EQ(j["gravity"], 9.81);
+  EXPECT_EQ(j["integrator"]["method"], "rkmk4");
+  EXPECT_EQ(j["integrator"]["step"], 1e-3);
+  EXPECT_EQ(j["log"]["every"], 0.01);
+  EXPECT_EQ(j["vehicles"][1]["link_direction"], json::array({0.0, 0.0, 1.0}));
+  EXPECT_EQ(j["vehicles"][0]["attitude"][2], json::array({0.0, 0.0, 1.0}));
+  EXPECT_EQ(j["controller"]["moment"].size(), 2u);
+  EXPECT_TRUE(r.err.empty()) << r.err;
+}
+
+TEST_F(Cli, SetOverridesApply) {
+  const fs::path file = write("ok.yaml", base_scenario);
+  const Result r = run({"validate", file.string(), "--set", "integrator.step=2e-4", "--set",
+                        "vehicles.2.mass=0.9", "--set", "payload.position=[0, 0, 1]", "--set",
+                        "vehicles.1.link_direction={theta: 0, phi: 90}"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["integrator"]["step"], 2e-4);
+  EXPECT_EQ(j["vehicles"][1]["mass"], 0.9);
+  EXPECT_EQ(j["vehicles"][0]["mass"], 0.755);
+  EXPECT_EQ(j["payload"]["position"], json::array({0.0, 0.0, 1.0}));
+  EXPECT_NEAR(j["vehicles"][0]["link_direction"][0].get<double>(), 1.0, 1e-15);
+}
+
+TEST_F(Cli, SetOverridesReachTheRun) {
+  const fs::path file = write("ok.yaml", base_scenario);
+  const Result r = run(
+      {"run", file.string(), "-o", "out", "--set", "duration=0.05", "--set", "log.every=0.005"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = lines_of(slurp(dir_ / "out" / "trajectory.csv"));
+  EXPECT_EQ(rows.size(), 1u + 11u);  // header, t = 0, 0.005, …, 0.05
+  const json j = json::parse(slurp(dir_ / "out" / "summary.json"));
+  EXPECT_EQ(j["scenario"]["duration"], 0.05);
+  EXPECT_EQ(j["steps"], 50);
+}
+
+TEST_F(Cli, CsvHeaderIsTheContractAndRowsAreComplete) {
+  const fs::path file = write("run.yaml", run_scenario);
+  const Result r = run({"run", file.string(), "-o", "out"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto lines = lines_of(slurp(dir_ / "out" / "trajectory.csv"));
+  ASSERT_FALSE(lines.empty());
+  std::string expected = "t,y_x,y_y,y_z,v_x,v_y,v_z,yd_x,yd_y,yd_z";
+  for (const char* i : {"1", "2"}) {
+    const std::string n = i;
+    expected += ",q" + n + "_x,q" + n + "_y,q" + n + "_z,w" + n + "_x,w" + n + "_y,w" + n + "_z,R" +
+                n + "_11,R" + n + "_12,R" + n + "_13,R" + n + "_21,R" + n + "_22,R" + n + "_23,R" +
+                n + "_31,R" + n + "_32,R" + n + "_33,W" + n + "_x,W" + n + "_y,W" + n + "_z,f" + n +
+                ",M" + n + "_x,M" + n + "_y,M" + n + "_z,tension" + n;
+  }
+  expected += ",energy,kinetic_internal,power,x1_x,x1_y,x1_z,x2_x,x2_y,x2_z";
+  EXPECT_EQ(lines[0], expected);
+  // duration 0.1 s, a row every 0.01 s, both ends included.
+  ASSERT_EQ(lines.size(), 1u + 11u);
+  const std::size_t columns = std::count(expected.begin(), expected.end(), ',') + 1;
+  for (std::size_t k = 1; k < lines.size(); ++k)
+    EXPECT_EQ(std::count(lines[k].begin(), lines[k].end(), ',') + 1, columns) << k;
+  EXPECT_EQ(lines[1].substr(0, 2), "0,");
+  EXPECT_EQ(lines.back().substr(0, 4), "0.1,");
+  EXPECT_EQ(lines[1].find(' '), std::string::npos);
+}
+
+TEST_F(Cli, RunsAreByteIdentical) {
+  const fs::path file = write("run.yaml", run_scenario);
+  ASSERT_EQ(run({"run", file.string(), "-o", "a"}).status, 0);
+  ASSERT_EQ(run({"run", file.string(), "-o", "b"}).status, 0);
+  const std::string a = slurp(dir_ / "a" / "trajectory.csv");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_EQ(a, slurp(dir_ / "b" / "trajectory.csv"));
+}
+
+TEST_F(Cli, SummaryHasResolvedScenarioStatusAndFinalState) {
+  const fs::path file = write("run.yaml", run_scenario);
+  const Result r = run({"run", file.string(), "-o", "out"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(slurp(dir_ / "out" / "summary.json"));
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["multilift_version"], MULTILIFT_VERSION_FOR_TEST);
+  EXPECT_EQ(j["steps"], 100);
+  EXPECT_DOUBLE_EQ(j["t_final"].get<double>(), 0.1);
+  EXPECT_GE(j["wall_seconds"].get<double>(), 0.0);
+  const json& s = j["scenario"];
+  EXPECT_EQ(s["gravity"], 9.81);
+  EXPECT_EQ(s["integrator"]["method"], "rkmk4");
+  EXPECT_EQ(s["log"]["every"], 0.01);
+  EXPECT_EQ(s["payload"]["velocity"], json::array({0.0, 0.0, 0.0}));
+  EXPECT_EQ(s["vehicles"].size(), 2u);
+  const json& x = j["final_state"];
+  EXPECT_EQ(x["y"].size(), 3u);
+  EXPECT_EQ(x["y_dot"].size(), 3u);
+  ASSERT_EQ(x["vehicles"].size(), 2u);
+  for (const char* k : {"q", "omega", "Omega"}) EXPECT_EQ(x["vehicles"][1][k].size(), 3u) << k;
+  EXPECT_EQ(x["vehicles"][1]["R"].size(), 3u);
+  EXPECT_TRUE(j["figures"].is_object());
+
+  // The resolved scenario is itself a valid scenario that resolves to itself.
+  const fs::path again = write("again.json", s.dump());
+  const Result v = run({"validate", again.string()});
+  ASSERT_EQ(v.status, 0) << v.err;
+  EXPECT_EQ(json::parse(v.out), s);
+}
+
+TEST_F(Cli, DefaultOutputFolderIsResultsSlashName) {
+  const fs::path file = write("run.yaml", run_scenario);
+  const fs::path cwd = dir_ / "work";
+  fs::create_directory(cwd);
+  const Result r = run({"run", file.string()}, cwd);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::is_regular_file(cwd / "results" / "cases" / "trajectory.csv"));
+  EXPECT_TRUE(fs::is_regular_file(cwd / "results" / "cases" / "summary.json"));
+  EXPECT_EQ(r.out, "results/cases\n");
+}
+
+TEST_F(Cli, UnwritableOutputExitsThree) {
+  const fs::path file = write("run.yaml", run_scenario);
+  write("plain-file", "x");
+  // A folder cannot be made inside a regular file (true even for root).
+  Result r = run({"run", file.string(), "-o", (dir_ / "plain-file" / "out").string()});
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("plain-file"), std::string::npos) << r.err;
+  // The folder exists but trajectory.csv cannot be created in it.
+  fs::create_directories(dir_ / "blocked" / "trajectory.csv");
+  r = run({"run", file.string(), "-o", (dir_ / "blocked").string()});
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("trajectory.csv"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, FailedRunExitsOneAndKeepsData) {
+  // A moment this large spins vehicle 1 up until its rate overflows, some steps in (the
+  // axisymmetric inertia keeps Ω × JΩ at zero meanwhile).
+  const fs::path file = write("run.yaml", base_scenario);
+  const Result r = run({"run", file.string(), "-o", "out", "--set",
+                        "controller.moment=[[1e155, 1e155, 0], [0, 0, 0]]", "--set",
+                        "vehicles.1.inertia=[0.08, 0.08, 0.13]", "--set", "log.every=0.001"});
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("multilift: error:"), std::string::npos) << r.err;
+  const json j = json::parse(slurp(dir_ / "out" / "summary.json"));
+  EXPECT_NE(j["status"], "ok");
+  EXPECT_FALSE(j["status"].get<std::string>().empty());
+  const auto lines = lines_of(slurp(dir_ / "out" / "trajectory.csv"));
+  EXPECT_GE(lines.size(), 3u) << "the header and the rows before the failure are kept";
+  EXPECT_LT(lines.size(), 50u);
+  EXPECT_EQ(r.out, "out\n");
+}
+
+TEST_F(Cli, WarnsWhenLogIntervalIsNotAMultipleOfTheStep) {
+  const fs::path file = write("run.yaml", base_scenario);
+  const Result r = run({"run", file.string(), "-o", "out", "--set", "integrator.step=0.003",
+                        "--set", "log.every=0.01", "--set", "duration=0.03"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("0.009 s"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, QuietWhenStderrIsNotATerminal) {
+  const fs::path file = write("run.yaml", base_scenario);
+  const Result r = run({"run", file.string(), "-o", "out"});
+  ASSERT_EQ(r.status, 0);
+  EXPECT_EQ(r.err, "");
+}
