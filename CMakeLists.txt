@@ -36,6 +36,10 @@ add_library(multilift
   src/sim/reference.cpp
   src/sim/open_loop.cpp
   src/sim/simulation.cpp
+  src/control/controller_config.cpp
+  src/control/formation_law.cpp
+  src/control/attitude_law.cpp
+  src/control/geometric_controller.cpp
   src/io/scenario.cpp
   src/io/scenario_yaml.cpp
   src/io/overrides.cpp

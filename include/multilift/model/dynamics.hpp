@@ -5,9 +5,9 @@
 
 namespace multilift {
 
-// Thrust force u_i = -f_i R_i e3 in the inertial frame.
+// Thrust force u_i = -f_i R_i e3 in the inertial frame (or u_i itself, simplified model).
 inline Vec3 thrust_vector(const VehicleState& x, const VehicleInput& u) {
-  return -u.f * x.R.col(2);
+  return u.thrust_is_vector ? u.u : Vec3(-u.f * x.R.col(2));
 }
 
 // Forward dynamics: fills `a` (sized for model.n()) from (5), (6), (7). External

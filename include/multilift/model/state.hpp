@@ -27,6 +27,10 @@ struct VehicleInput {
   double f = 0.0;             // f_i, thrust magnitude; force is u_i = -f_i R_i e3
   Vec3 M = Vec3::Zero();      // M_i, body-frame moment
   Vec3 F_ext = Vec3::Zero();  // external force on vehicle i (inertial frame)
+  // The simplified model of Section III-B: the thrust force is the vector u, whatever
+  // the attitude (f is then only reported, as |u|).
+  bool thrust_is_vector = false;
+  Vec3 u = Vec3::Zero();
 };
 
 struct Inputs {

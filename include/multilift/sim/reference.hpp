@@ -1,6 +1,9 @@
 #pragma once
-// Desired load trajectory y_d(t) with its time derivatives.
+// Desired load trajectories y_d(t) with exact time derivatives up to order 6, the
+// order the exact feedforward of the controllers needs (SPEC §4).
+#include <array>
 #include <memory>
+#include <vector>
 
 #include "multilift/geometry/types.hpp"
 
@@ -28,5 +31,27 @@ class HoverReference final : public Reference {
  private:
   Vec3 point_;
 };
+
+// a sin(ω t + φ) on one axis.
+struct SinusoidTerm {
+  double amplitude = 0.0;          // [m]
+  double angular_frequency = 0.0;  // ω [rad/s]
+  double phase = 0.0;              // φ [rad]
+};
+
+// y_d(t) = offset + velocity t + Σ_axis Σ_terms a sin(ω t + φ) e_axis.
+class SinusoidReference final : public Reference {
+ public:
+  SinusoidReference(const Vec3& offset, const Vec3& velocity,
+                    std::array<std::vector<SinusoidTerm>, 3> terms);
+  void evaluate(double t, int order, Vec3* d) const override;
+
+ private:
+  Vec3 offset_, velocity_;
+  std::array<std::vector<SinusoidTerm>, 3> terms_;
+};
+
+// The paper's Section IV trajectory, y_d(t) = 0.8 (sin 2t, 0.1 t, 0.5 cos t) [m].
+std::unique_ptr<Reference> paper_reference();
 
 }  // namespace multilift

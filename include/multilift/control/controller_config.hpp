@@ -1,0 +1,65 @@
+#pragma once
+// Settings of the paper's geometric controllers (Section III, SPEC §3): formation
+// mode, gains, formation, heading, desired body axes, and how the law is applied.
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "multilift/geometry/types.hpp"
+
+namespace multilift {
+
+struct Gains {
+  double k_y = 12.0;      // load position, (16)
+  double k_ydot = 5.0;    // load velocity, (16)
+  double k_q = 16.0;      // link direction, (24)
+  double k_omega = 5.0;   // link angular velocity, (24)
+  double k_R = 9.0;       // attitude, (30), divided by ε²
+  double k_Omega = 3.0;   // body rate, (30), divided by ε
+  // ε of the singular-perturbation argument (Proposition 2): small enough that the
+  // attitude settles faster than the links. With the other defaults, ε = 0.9 lets the
+  // paper's n = 4 examples diverge from their ~180° initial attitude errors; 0.2 does not.
+  double epsilon = 0.2;
+};
+
+enum class Formation { relative, inertial };
+// full: thrust along -R_i e3 with attitude control (27)–(30); simplified: u_i (26)
+// applied directly as the thrust vector, attitude not controlled (Section III-B).
+enum class AttitudeModel { full, simplified };
+// exact: ω̇_id, Ω_ci, Ω̇_ci as exact time derivatives (SPEC §4); none: ω̇_id dropped and
+// Ω_ci = Ω̇_ci = 0, for comparison.
+enum class Feedforward { exact, none };
+
+struct ControllerConfig {
+  Formation formation = Formation::relative;
+  AttitudeModel model = AttitudeModel::full;
+  Feedforward feedforward = Feedforward::exact;
+  Gains gains;
+  // Relative mode: r_id, unit, one per vehicle, with r_1d·e2 = 0, Σr_id ∥ +e3 (10) and
+  // r_id·e3 ≠ 0 (11); s_d, the heading of link 1 (unused for n = 1).
+  std::vector<Vec3> r_d;
+  Vec3 s_d = -e2;
+  // Inertial mode (n ≥ 3): q_id(0), unit, one per vehicle; q_id(t) turns about e3 at
+  // q_d_rate [rad/s] (0: constant).
+  std::vector<Vec3> q_d;
+  double q_d_rate = 0.0;
+  // Vehicles below the load (Remark 2): q_id → -q_id. One flag per vehicle, or empty.
+  std::vector<bool> inverted;
+  // Desired first body axis b_1i(0), one per vehicle; turns about e3 at b1_rate.
+  std::vector<Vec3> b1;
+  double b1_rate = 0.0;
+};
+
+// Throws std::invalid_argument with a message naming what is wrong (vehicles numbered
+// from 1): sizes not n, non-unit vectors, (10) or (11) violated, n < 3 in inertial
+// mode, non-positive gains.
+void validate(const ControllerConfig& c, std::size_t n);
+
+// The law cannot be evaluated at this state: (17) s_d ∥ F_d or F_d = 0, (21) S Sᵀ
+// singular, (27) u_i = 0, (28) b_1i ∥ b_3i. The message names the vehicle.
+class ControlSingularity : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace multilift

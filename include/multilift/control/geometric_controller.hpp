@@ -1,0 +1,66 @@
+#pragma once
+// The geometric controllers of Lee, Sreenath and Kumar (CDC 2013), Section III: the
+// formation laws (12)–(26) for the load and links and the attitude law (27)–(30), with
+// exact feedforward derivatives computed along the closed loop of the simplified
+// model (SPEC §4).
+#include <memory>
+#include <vector>
+
+#include "multilift/control/controller_config.hpp"
+#include "multilift/integrate/integrator.hpp"
+#include "multilift/sim/reference.hpp"
+
+namespace multilift {
+
+struct VehicleControl {
+  Vec3 q_d = e3;                     // q_id, (18) or given
+  Vec3 omega_d = Vec3::Zero();       // ω_id = q_id × q̇_id
+  Vec3 omega_d_dot = Vec3::Zero();   // ω̇_id
+  Vec3 e_q = Vec3::Zero();           // (23)
+  Vec3 e_omega = Vec3::Zero();       // (23)
+  Vec3 mu = Vec3::Zero();            // μ_i, (19) or (21)
+  Vec3 u = Vec3::Zero();             // u_i, (26)
+  Mat3 R_c = Mat3::Identity();       // (28)
+  Vec3 Omega_c = Vec3::Zero();       // (R_cᵀ Ṙ_c)^∨
+  Vec3 Omega_c_dot = Vec3::Zero();
+  Vec3 e_R = Vec3::Zero();           // zero in the simplified model
+  Vec3 e_Omega = Vec3::Zero();
+  double f = 0.0;                    // (29); |u_i| in the simplified model
+  Vec3 M = Vec3::Zero();             // (30)
+};
+
+struct ControlOutput {
+  Vec3 y_d = Vec3::Zero();
+  Vec3 e_y = Vec3::Zero();           // (15)
+  Vec3 e_ydot = Vec3::Zero();
+  Vec3 F_d = Vec3::Zero();           // (16)
+  std::vector<VehicleControl> vehicles;
+};
+
+class GeometricController final : public InputSource {
+ public:
+  // Throws std::invalid_argument if `config` does not validate for model.n().
+  GeometricController(const Model& model, ControllerConfig config,
+                      std::shared_ptr<const Reference> reference);
+  ~GeometricController() override;
+
+  // Inputs at (t, x): f_i, M_i (full model) or the thrust vectors u_i (simplified).
+  // Throws ControlSingularity where the law is undefined.
+  void evaluate(double t, const State& x, Inputs& u) override;
+
+  // Everything the law computes at (t, x). No allocation after the first call.
+  void compute(double t, const State& x, ControlOutput& out);
+
+  const ControllerConfig& config() const { return config_; }
+  const Reference& reference() const { return *reference_; }
+
+ private:
+  struct Workspace;
+  const Model& model_;
+  ControllerConfig config_;
+  std::shared_ptr<const Reference> reference_;
+  std::unique_ptr<Workspace> ws_;
+  ControlOutput out_;
+};
+
+}  // namespace multilift

@@ -1,0 +1,73 @@
+#include "multilift/control/geometric_controller.hpp"
+
+#include "attitude_law.hpp"
+#include "formation_law.hpp"
+#include "multilift/model/dynamics.hpp"
+
+namespace multilift {
+
+struct GeometricController::Workspace {
+  detail::FormationJets jets;
+  std::vector<detail::JVec> b1;
+  explicit Workspace(std::size_t n) : jets(n), b1(n) {}
+};
+
+GeometricController::GeometricController(const Model& model, ControllerConfig config,
+                                         std::shared_ptr<const Reference> reference)
+    : model_(model), config_(std::move(config)), reference_(std::move(reference)) {
+  validate(config_, model_.n());
+  ws_ = std::make_unique<Workspace>(model_.n());
+  out_.vehicles.resize(model_.n());
+}
+
+GeometricController::~GeometricController() = default;
+
+void GeometricController::compute(double t, const State& x, ControlOutput& out) {
+  const std::size_t n = model_.n();
+  out.vehicles.resize(n);
+  detail::FormationJets& J = ws_->jets;
+  detail::set_reference_jets(config_, *reference_, t, J);
+  detail::solve_closed_loop(model_, config_, x, J);
+  out.y_d = J.Yd.value();
+  out.e_y = x.y - out.y_d;
+  out.e_ydot = x.y_dot - J.Yd_dot.value();
+  out.F_d = J.F_d.value();
+  const bool exact = config_.feedforward == Feedforward::exact;
+  for (std::size_t i = 0; i < n; ++i) {
+    VehicleControl& v = out.vehicles[i];
+    v.q_d = J.q_d[i].value();
+    v.omega_d = J.omega_d[i].value();
+    v.omega_d_dot = exact ? J.omega_d_dot[i].value() : Vec3::Zero();
+    v.e_q = J.e_q[i].value();
+    v.e_omega = J.e_omega[i].value();
+    v.mu = J.mu[i].value();
+    v.u = J.u[i].value();
+    if (config_.model == AttitudeModel::full) {
+      detail::JVec& b1 = ws_->b1[i];
+      b1 = detail::turning_about_e3(config_.b1[i], config_.b1_rate, t);  // b_1i(t)
+      detail::attitude_law(config_.gains, model_.J(i), x.vehicles[i], J.u[i], b1, exact, i, v);
+    } else {
+      v.R_c = Mat3::Identity();
+      v.Omega_c.setZero();
+      v.Omega_c_dot.setZero();
+      v.e_R.setZero();
+      v.e_Omega.setZero();
+      v.f = v.u.norm();
+      v.M.setZero();
+    }
+  }
+}
+
+void GeometricController::evaluate(double t, const State& x, Inputs& u) {
+  compute(t, x, out_);
+  for (std::size_t i = 0; i < model_.n(); ++i) {
+    VehicleInput& ui = u.vehicles[i];
+    const VehicleControl& v = out_.vehicles[i];
+    ui.f = v.f;
+    ui.M = v.M;
+    ui.thrust_is_vector = config_.model == AttitudeModel::simplified;
+    ui.u = v.u;
+  }
+}
+
+}  // namespace multilift

@@ -1,0 +1,121 @@
+#pragma once
+// Truncated Taylor series in time ("jets"): c[k] = x⁽ᵏ⁾(t₀)/k!, k = 0..N. Arithmetic on
+// jets gives the exact time derivatives of a formula, to order N, from those of its
+// arguments; coefficient k of a result depends only on coefficients ≤ k of the inputs.
+// Used for the exact feedforward terms of the controller (SPEC §4).
+#include <array>
+#include <cmath>
+
+#include "multilift/geometry/types.hpp"
+
+namespace multilift::detail {
+
+inline constexpr int jet_order = 5;
+
+struct Jet {
+  static constexpr int N = jet_order;
+  std::array<double, N + 1> c{};
+
+  Jet() = default;
+  Jet(double v) { c[0] = v; }  // NOLINT: a constant is a jet
+  double value() const { return c[0]; }
+  // k-th time derivative, k! c[k].
+  double derivative(int k) const {
+    double f = 1.0;
+    for (int j = 2; j <= k; ++j) f *= j;
+    return f * c[k];
+  }
+};
+
+inline Jet operator+(Jet a, const Jet& b) {
+  for (int k = 0; k <= Jet::N; ++k) a.c[k] += b.c[k];
+  return a;
+}
+inline Jet operator-(Jet a, const Jet& b) {
+  for (int k = 0; k <= Jet::N; ++k) a.c[k] -= b.c[k];
+  return a;
+}
+inline Jet operator-(Jet a) {
+  for (double& v : a.c) v = -v;
+  return a;
+}
+inline Jet operator*(double s, Jet a) {
+  for (double& v : a.c) v *= s;
+  return a;
+}
+inline Jet operator*(const Jet& a, const Jet& b) {
+  Jet r;
+  for (int k = 0; k <= Jet::N; ++k) {
+    double s = 0.0;
+    for (int j = 0; j <= k; ++j) s += a.c[j] * b.c[k - j];
+    r.c[k] = s;
+  }
+  return r;
+}
+inline Jet& operator+=(Jet& a, const Jet& b) { return a = a + b; }
+inline Jet& operator-=(Jet& a, const Jet& b) { return a = a - b; }
+
+// a / b by the recurrence b·r = a.
+inline Jet operator/(const Jet& a, const Jet& b) {
+  Jet r;
+  const double inv = 1.0 / b.c[0];
+  for (int k = 0; k <= Jet::N; ++k) {
+    double s = a.c[k];
+    for (int j = 0; j < k; ++j) s -= r.c[j] * b.c[k - j];
+    r.c[k] = s * inv;
+  }
+  return r;
+}
+
+// sqrt by the recurrence r·r = a; a.c[0] > 0.
+inline Jet sqrt(const Jet& a) {
+  Jet r;
+  r.c[0] = std::sqrt(a.c[0]);
+  const double inv = 0.5 / r.c[0];
+  for (int k = 1; k <= Jet::N; ++k) {
+    double s = a.c[k];
+    for (int j = 1; j < k; ++j) s -= r.c[j] * r.c[k - j];
+    r.c[k] = s * inv;
+  }
+  return r;
+}
+
+// d/dt: the top coefficient is unknown afterwards and set to zero.
+inline Jet d_dt(const Jet& a) {
+  Jet r;
+  for (int k = 0; k < Jet::N; ++k) r.c[k] = (k + 1) * a.c[k + 1];
+  return r;
+}
+
+struct JVec {
+  Jet x, y, z;
+
+  JVec() = default;
+  JVec(const Jet& a, const Jet& b, const Jet& c) : x(a), y(b), z(c) {}
+  JVec(const Vec3& v) : x(v.x()), y(v.y()), z(v.z()) {}  // NOLINT: a constant vector
+  Vec3 value() const { return {x.c[0], y.c[0], z.c[0]}; }
+  Vec3 coefficient(int k) const { return {x.c[k], y.c[k], z.c[k]}; }
+  void set_coefficient(int k, const Vec3& v) {
+    x.c[k] = v.x();
+    y.c[k] = v.y();
+    z.c[k] = v.z();
+  }
+  Vec3 derivative(int k) const { return {x.derivative(k), y.derivative(k), z.derivative(k)}; }
+};
+
+inline JVec operator+(const JVec& a, const JVec& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline JVec operator-(const JVec& a, const JVec& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline JVec operator-(const JVec& a) { return {-a.x, -a.y, -a.z}; }
+inline JVec operator*(double s, const JVec& a) { return {s * a.x, s * a.y, s * a.z}; }
+inline JVec operator*(const Jet& s, const JVec& a) { return {s * a.x, s * a.y, s * a.z}; }
+inline JVec operator/(const JVec& a, const Jet& s) { return {a.x / s, a.y / s, a.z / s}; }
+inline JVec& operator+=(JVec& a, const JVec& b) { return a = a + b; }
+inline JVec& operator-=(JVec& a, const JVec& b) { return a = a - b; }
+inline Jet dot(const JVec& a, const JVec& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline JVec cross(const JVec& a, const JVec& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline Jet norm(const JVec& a) { return sqrt(dot(a, a)); }
+inline JVec d_dt(const JVec& a) { return {d_dt(a.x), d_dt(a.y), d_dt(a.z)}; }
+
+}  // namespace multilift::detail
