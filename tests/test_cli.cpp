@@ -16,7 +16,11 @@
 namespace fs = std::filesystem;
 using multilift::testing::base_scenario;
 using multilift::testing::edited;
+using multilift::testing::inertial3;
 using multilift::testing::RejectCase;
+using multilift::testing::relative2;
+using multilift::testing::three_vehicles;
+using multilift::testing::with_controller;
 using nlohmann::json;
 
 extern char** environ;
@@ -194,6 +198,56 @@ TEST_F(Cli, SetOverridesApply) {
   EXPECT_EQ(j["vehicles"][0]["mass"], 0.755);
   EXPECT_EQ(j["payload"]["position"], json::array({0.0, 0.0, 1.0}));
   EXPECT_NEAR(j["vehicles"][0]["link_direction"][0].get<double>(), 1.0, 1e-15);
+}
+
+TEST_F(Cli, ValidatePrintsResolvedClosedLoopController) {
+  const fs::path file = write("relative.yaml", with_controller(relative2));
+  const Result r = run({"validate", file.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["reference"], json({{"type", "hover"}, {"point", {0.0, 0.0, 0.0}}}));
+  const json& c = j["controller"];
+  EXPECT_EQ(c["type"], "relative");
+  EXPECT_EQ(c["model"], "full");
+  EXPECT_EQ(c["feedforward"], "exact");
+  EXPECT_EQ(c["rate"], 0.0);
+  for (const char* k : {"k_y", "k_ydot", "k_q", "k_omega", "k_R", "k_Omega", "epsilon"})
+    EXPECT_GT(c["gains"][k].get<double>(), 0.0) << k;
+  EXPECT_EQ(c["formation"].size(), 2u);
+  EXPECT_EQ(c["heading"], json::array({1.0, 0.0, 0.0}));
+  EXPECT_EQ(c["inverted"], json::array({false, false}));
+  EXPECT_EQ(c["b1"], json::array({{1.0, 0.0, 0.0}, {1.0, 0.0, 0.0}}));
+  EXPECT_EQ(c["b1_rate"], 0.0);
+  EXPECT_FALSE(c.contains("thrust"));
+  EXPECT_FALSE(c.contains("formation_rate"));
+}
+
+TEST_F(Cli, SetReachesControllerAndReferenceKeys) {
+  const fs::path file = write("relative.yaml", with_controller(relative2));
+  const Result r = run({"validate", file.string(), "--set", "controller.gains.k_q=20", "--set",
+                        "controller.feedforward=none", "--set", "reference.type=paper"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["controller"]["gains"]["k_q"], 20.0);
+  EXPECT_EQ(j["controller"]["feedforward"], "none");
+  EXPECT_EQ(j["reference"], json({{"type", "paper"}}));
+}
+
+TEST_F(Cli, ResolvedInertialScenarioValidatesToItself) {
+  const fs::path file =
+      write("inertial.yaml", three_vehicles(inertial3 + "  formation_rate: 0.5\n") +
+                                 "reference:\n  type: sinusoids\n"
+                                 "  x: [{amplitude: 0.8, angular_frequency: 2, phase: 0}]\n");
+  const Result r = run({"validate", file.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["controller"]["formation_rate"], 0.5);
+  EXPECT_FALSE(j["controller"].contains("heading"));
+  EXPECT_EQ(j["reference"]["x"][0]["angular_frequency"], 2.0);
+  const fs::path again = write("again.json", r.out);
+  const Result v = run({"validate", again.string()});
+  ASSERT_EQ(v.status, 0) << v.err;
+  EXPECT_EQ(json::parse(v.out), j);
 }
 
 TEST_F(Cli, SetOverridesReachTheRun) {

@@ -84,7 +84,7 @@ struct Fixture {
       a.tension[i] = next();
     }
     return Sample{0.001 * static_cast<double>(row), x,      u,     a, y_d,
-                  Energy{next(), next()},           next(), next()};
+                  Energy{next(), next()},           next(), next(), {}};
   }
 };
 

@@ -17,7 +17,11 @@
 using namespace multilift;
 using multilift::testing::base_scenario;
 using multilift::testing::edited;
+using multilift::testing::inertial3;
 using multilift::testing::RejectCase;
+using multilift::testing::relative2;
+using multilift::testing::three_vehicles;
+using multilift::testing::with_controller;
 
 namespace {
 
@@ -30,6 +34,307 @@ Scenario parse(const std::string& yaml, const std::vector<std::string>& sets = {
 // The vehicle-2 block of base_scenario with extra lines appended.
 std::string with_vehicle2(const std::string& extra) {
   return edited("    link_length: 0.8\n", "    link_length: 0.8\n" + extra);
+}
+
+// The paper's Section IV setup (n = 4) with the given controller settings.
+std::string paper_setup(const std::string& controller) {
+  std::string yaml =
+      "duration: 1\n"
+      "payload: {mass: 0.4, position: [1, 0, 0]}\n"
+      "vehicles:\n";
+  for (const char* l : {"0.6", "0.8", "0.6", "1.0"})
+    yaml += std::string("  - {mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: ") + l +
+            "}\n";
+  return yaml + "reference: {type: paper}\ncontroller:\n" + controller;
+}
+
+Vec3 spherical(double theta_deg, double phi_deg) {
+  const double t = theta_deg * deg, p = phi_deg * deg;
+  return Vec3(std::cos(t) * std::sin(p), std::sin(t) * std::sin(p), std::cos(p));
+}
+
+void expect_same_gains(const Gains& a, const Gains& b) {
+  EXPECT_EQ(a.k_y, b.k_y);
+  EXPECT_EQ(a.k_ydot, b.k_ydot);
+  EXPECT_EQ(a.k_q, b.k_q);
+  EXPECT_EQ(a.k_omega, b.k_omega);
+  EXPECT_EQ(a.k_R, b.k_R);
+  EXPECT_EQ(a.k_Omega, b.k_Omega);
+  EXPECT_EQ(a.epsilon, b.epsilon);
+}
+
+// Every field the loader fills, compared exactly.
+void expect_same_controller(const ControllerSpec& a, const ControllerSpec& b) {
+  EXPECT_EQ(a.type, b.type);
+  EXPECT_EQ(a.rate, b.rate);
+  EXPECT_EQ(a.open_loop.thrust, b.open_loop.thrust);
+  EXPECT_EQ(a.open_loop.moment, b.open_loop.moment);
+  const ControllerConfig &x = a.geometric, &y = b.geometric;
+  EXPECT_EQ(x.formation, y.formation);
+  EXPECT_EQ(x.model, y.model);
+  EXPECT_EQ(x.feedforward, y.feedforward);
+  expect_same_gains(x.gains, y.gains);
+  EXPECT_EQ(x.r_d, y.r_d);
+  EXPECT_EQ(x.s_d, y.s_d);
+  EXPECT_EQ(x.q_d, y.q_d);
+  EXPECT_EQ(x.q_d_rate, y.q_d_rate);
+  EXPECT_EQ(x.inverted, y.inverted);
+  EXPECT_EQ(x.b1, y.b1);
+  EXPECT_EQ(x.b1_rate, y.b1_rate);
+}
+
+void expect_same_reference(const ReferenceSpec& a, const ReferenceSpec& b) {
+  EXPECT_EQ(a.type, b.type);
+  EXPECT_EQ(a.point, b.point);
+  EXPECT_EQ(a.offset, b.offset);
+  EXPECT_EQ(a.velocity, b.velocity);
+  for (std::size_t k = 0; k < 3; ++k) {
+    ASSERT_EQ(a.terms[k].size(), b.terms[k].size()) << k;
+    for (std::size_t j = 0; j < a.terms[k].size(); ++j) {
+      EXPECT_EQ(a.terms[k][j].amplitude, b.terms[k][j].amplitude);
+      EXPECT_EQ(a.terms[k][j].angular_frequency, b.terms[k][j].angular_frequency);
+      EXPECT_EQ(a.terms[k][j].phase, b.terms[k][j].phase);
+    }
+  }
+}
+
+// scenario_json(a) loads back as a, and writes the same text again.
+void expect_round_trip(const Scenario& a) {
+  const Scenario b = parse_scenario(scenario_json(a), "again.json");
+  expect_same_reference(b.reference, a.reference);
+  expect_same_controller(b.controller, a.controller);
+  EXPECT_EQ(scenario_json(b), scenario_json(a));
+}
+
+TEST(ScenarioLoader, ResolvedJsonRoundTripsRelativeAndSinusoids) {
+  const Scenario a =
+      parse(with_controller(relative2 + "  model: simplified\n"
+                                        "  feedforward: none\n"
+                                        "  rate: 250\n"
+                                        "  gains: {k_q: 20, epsilon: 0.5}\n"
+                                        "  heading: [0, -1, 0]\n"
+                                        "  inverted: [false, true]\n"
+                                        "  b1: [[-1, 0, 0], [0, 1, 0]]\n"
+                                        "  b1_rate: 0.3\n") +
+            "reference:\n"
+            "  type: sinusoids\n"
+            "  offset: [1, 0, -2]\n"
+            "  velocity: [0, 0.08, 0]\n"
+            "  x: [{amplitude: 0.8, angular_frequency: 2, phase: 0}]\n"
+            "  z: [{amplitude: 0.4, angular_frequency: 1, phase: 1.5707963267948966},"
+            " {amplitude: -0.1, angular_frequency: 0, phase: 0.5}]\n");
+  expect_round_trip(a);
+}
+
+TEST(ScenarioLoader, ResolvedJsonRoundTripsInertialAndHover) {
+  const Scenario a = parse(three_vehicles(inertial3 + "  formation_rate: -0.25\n"
+                                                      "  inverted: [true, false, false]\n"
+                                                      "  b1: [0, 1, 0]\n") +
+                           "reference: {point: [0.5, -0.5, 1]}\n");
+  EXPECT_EQ(a.reference.point, Vec3(0.5, -0.5, 1));
+  expect_round_trip(a);
+}
+
+TEST(ScenarioLoader, ResolvedJsonRoundTripsThePaperExamples) {
+  expect_round_trip(parse(
+      paper_setup("  type: relative\n"
+                  "  formation: [{theta: 0, phi: 30}, {theta: 90, phi: 30}, {theta: 180, phi: 30},"
+                  " {theta: 270, phi: 30}]\n")));
+  expect_round_trip(parse(
+      paper_setup("  type: inertial\n"
+                  "  formation: [{theta: -90, phi: 30}, {theta: 0, phi: 30}, {theta: 90, phi: 30},"
+                  " {theta: 180, phi: 30}]\n")));
+}
+
+TEST(ScenarioLoader, ClosedLoopDefaults) {
+  // One vehicle: the formation defaults to r_1d = e3.
+  const std::string one_vehicle =
+      "duration: 1\n"
+      "payload: {mass: 0.4, position: [0, 0, 2]}\n"
+      "vehicles: [{mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: 0.6}]\n"
+      "controller: {type: relative}\n";
+  const Scenario s = parse(one_vehicle);
+  EXPECT_EQ(s.controller.type, "relative");
+  EXPECT_EQ(s.controller.rate, 0.0);
+  EXPECT_TRUE(s.controller.open_loop.thrust.empty());
+  const ControllerConfig& c = s.controller.geometric;
+  EXPECT_EQ(c.formation, Formation::relative);
+  EXPECT_EQ(c.model, AttitudeModel::full);
+  EXPECT_EQ(c.feedforward, Feedforward::exact);
+  expect_same_gains(c.gains, Gains{});
+  EXPECT_EQ(c.r_d, std::vector<Vec3>{e3});
+  EXPECT_EQ(c.s_d, e1);
+  EXPECT_TRUE(c.q_d.empty());
+  EXPECT_EQ(c.q_d_rate, 0.0);
+  EXPECT_EQ(c.inverted, std::vector<bool>{false});
+  EXPECT_EQ(c.b1, std::vector<Vec3>{e1});
+  EXPECT_EQ(c.b1_rate, 0.0);
+  // No reference section: hover where the load starts.
+  EXPECT_EQ(s.reference.type, "hover");
+  EXPECT_EQ(s.reference.point, Vec3(0, 0, 2));
+
+  const ControllerConfig& i = parse(three_vehicles(inertial3)).controller.geometric;
+  EXPECT_EQ(i.formation, Formation::inertial);
+  EXPECT_TRUE(i.r_d.empty());
+  ASSERT_EQ(i.q_d.size(), 3u);
+  EXPECT_EQ(i.q_d_rate, 0.0);
+  EXPECT_EQ(i.inverted, std::vector<bool>(3, false));
+  EXPECT_EQ(i.b1, std::vector<Vec3>(3, e1));
+  expect_same_gains(i.gains, Gains{});
+}
+
+TEST(ScenarioLoader, PaperRelativeFormation) {
+  // Section IV: θ_id = (i-1)·90°, φ_d = 30°, s_d = -e2, b_1i = -e1.
+  const Scenario s =
+      parse(paper_setup("  type: relative\n"
+                        "  formation:\n"
+                        "    - {theta: 0, phi: 30}\n"
+                        "    - {theta: 90, phi: 30}\n"
+                        "    - {theta: 180, phi: 30}\n"
+                        "    - {theta: 270, phi: 30}\n"
+                        "  heading: [0, -1, 0]\n"
+                        "  b1: [-1, 0, 0]\n"));
+  const ControllerConfig& c = s.controller.geometric;
+  EXPECT_EQ(c.formation, Formation::relative);
+  ASSERT_EQ(c.r_d.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR((c.r_d[i] - spherical(90.0 * i, 30.0)).norm(), 0.0, 1e-16) << i;
+    EXPECT_NEAR(c.r_d[i].norm(), 1.0, 1e-15);
+  }
+  EXPECT_EQ(c.r_d[0].y(), 0.0);
+  EXPECT_NEAR(c.r_d[0].z(), std::sqrt(3.0) / 2.0, 2e-16);
+  EXPECT_EQ(c.s_d, -e2);
+  EXPECT_EQ(c.b1, std::vector<Vec3>(4, -e1));
+  EXPECT_EQ(s.reference.type, "paper");
+  EXPECT_NO_THROW(validate(c, 4));
+}
+
+TEST(ScenarioLoader, PaperInertialFormation) {
+  // Section IV: θ_id = (i-2)·90°, φ_d = 30°.
+  const Scenario s = parse(
+      paper_setup("  type: inertial\n"
+                  "  formation: [{theta: -90, phi: 30}, {theta: 0, phi: 30}, {theta: 90, phi: 30},"
+                  " {theta: 180, phi: 30}]\n"
+                  "  b1: [-1, 0, 0]\n"));
+  const ControllerConfig& c = s.controller.geometric;
+  EXPECT_EQ(c.formation, Formation::inertial);
+  ASSERT_EQ(c.q_d.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i)
+    EXPECT_NEAR((c.q_d[i] - spherical(90.0 * (static_cast<double>(i) - 1.0), 30.0)).norm(), 0.0,
+                1e-16)
+        << i;
+  EXPECT_TRUE(c.r_d.empty());
+}
+
+TEST(ScenarioLoader, InvertedPendulum) {
+  // Section IV: vehicle 1 alone, r_1d = e3, below the load.
+  const Scenario s = parse(
+      "duration: 1\n"
+      "payload: {mass: 0.4}\n"
+      "vehicles: [{mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: 0.6,"
+      " link_direction: [0, 0, -1]}]\n"
+      "controller: {type: relative, formation: [[0, 0, 1]], inverted: [true]}\n");
+  EXPECT_EQ(s.controller.geometric.r_d, std::vector<Vec3>{e3});
+  EXPECT_EQ(s.controller.geometric.inverted, std::vector<bool>{true});
+}
+
+TEST(ScenarioLoader, ReadsEveryControllerKey) {
+  const Scenario s =
+      parse(with_controller(relative2 + "  model: simplified\n"
+                                        "  feedforward: none\n"
+                                        "  rate: 100\n"
+                                        "  gains: {k_y: 1, k_ydot: 2, k_q: 3, k_omega: 4,"
+                                        " k_R: 5, k_Omega: 6, epsilon: 0.7}\n"
+                                        "  heading: [0.6, 0.8, 0]\n"
+                                        "  inverted: [True, FALSE]\n"
+                                        "  b1: [[0, 1, 0], [0.6, 0, 0.8]]\n"
+                                        "  b1_rate: -0.5\n"),
+            {"integrator.step=2e-3"});
+  const ControllerConfig& c = s.controller.geometric;
+  EXPECT_EQ(s.controller.rate, 100.0);
+  EXPECT_EQ(c.model, AttitudeModel::simplified);
+  EXPECT_EQ(c.feedforward, Feedforward::none);
+  EXPECT_EQ(c.gains.k_y, 1.0);
+  EXPECT_EQ(c.gains.k_ydot, 2.0);
+  EXPECT_EQ(c.gains.k_q, 3.0);
+  EXPECT_EQ(c.gains.k_omega, 4.0);
+  EXPECT_EQ(c.gains.k_R, 5.0);
+  EXPECT_EQ(c.gains.k_Omega, 6.0);
+  EXPECT_EQ(c.gains.epsilon, 0.7);
+  EXPECT_NEAR((c.s_d - Vec3(0.6, 0.8, 0)).norm(), 0.0, 1e-16);
+  EXPECT_EQ(c.inverted, (std::vector<bool>{true, false}));
+  ASSERT_EQ(c.b1.size(), 2u);
+  EXPECT_EQ(c.b1[0], e2);
+  EXPECT_NEAR((c.b1[1] - Vec3(0.6, 0, 0.8)).norm(), 0.0, 1e-16);
+  EXPECT_EQ(c.b1_rate, -0.5);
+  ASSERT_EQ(c.r_d.size(), 2u);
+  EXPECT_NEAR((c.r_d[1] - spherical(180, 30)).norm(), 0.0, 1e-16);
+}
+
+TEST(ScenarioLoader, RateMustBeAWholeNumberOfSteps) {
+  // 1/rate = 4 steps, and 1/rate = 1 step; both fine, like 0 (continuous).
+  EXPECT_EQ(parse(with_controller(relative2 + "  rate: 250\n")).controller.rate, 250.0);
+  EXPECT_EQ(parse(with_controller(relative2 + "  rate: 1000\n")).controller.rate, 1000.0);
+  EXPECT_EQ(parse(with_controller(relative2 + "  rate: 0\n")).controller.rate, 0.0);
+  // 1/300 s is 10 steps of 1/3000 s within rounding.
+  EXPECT_EQ(
+      parse(with_controller(relative2 + "  rate: 300\n"), {"integrator.step=0.0003333333333333333"})
+          .controller.rate,
+      300.0);
+  // The step may come from --set; the error is still at controller.rate.
+  try {
+    parse(with_controller(relative2 + "  rate: 250\n"), {"integrator.step=3e-3"});
+    FAIL() << "accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.key(), "controller.rate");
+    EXPECT_EQ(e.line(), 16);
+    EXPECT_NE(e.message().find("integrator.step = 0.003 s"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ScenarioLoader, ReferenceTypes) {
+  const Scenario paper = parse(base_scenario + "reference: {type: paper}\n");
+  EXPECT_EQ(paper.reference.type, "paper");
+  const Scenario hover = parse(edited("{mass: 0.4}", "{mass: 0.4, position: [1, 0, 0]}") +
+                               "reference: {type: hover}\n");
+  EXPECT_EQ(hover.reference.point, Vec3(1, 0, 0));
+  const Scenario sines = parse(base_scenario +
+                               "reference:\n"
+                               "  type: sinusoids\n"
+                               "  velocity: [0, 0.08, 0]\n"
+                               "  x:\n"
+                               "    - {amplitude: 0.8, angular_frequency: 2.0, phase: 0.0}\n"
+                               "  z: [{amplitude: 0.4, angular_frequency: 1, phase: 1.5}]\n");
+  const ReferenceSpec& r = sines.reference;
+  EXPECT_EQ(r.type, "sinusoids");
+  EXPECT_EQ(r.offset, Vec3::Zero());
+  EXPECT_EQ(r.velocity, Vec3(0, 0.08, 0));
+  ASSERT_EQ(r.terms[0].size(), 1u);
+  EXPECT_EQ(r.terms[0][0].amplitude, 0.8);
+  EXPECT_EQ(r.terms[0][0].angular_frequency, 2.0);
+  EXPECT_EQ(r.terms[0][0].phase, 0.0);
+  EXPECT_TRUE(r.terms[1].empty());
+  ASSERT_EQ(r.terms[2].size(), 1u);
+  EXPECT_EQ(r.terms[2][0].phase, 1.5);
+}
+
+TEST(ScenarioOverrides, ReachControllerAndReferenceKeys) {
+  // Neither gains nor a reference section in the file: --set creates them.
+  const Scenario s =
+      parse(with_controller(relative2),
+            {"controller.gains.k_q=20", "controller.feedforward=none", "reference.type=paper",
+             "controller.formation.2={theta: 180, phi: 30}", "controller.inverted=[false, true]"});
+  EXPECT_EQ(s.controller.geometric.gains.k_q, 20.0);
+  EXPECT_EQ(s.controller.geometric.gains.k_y, Gains{}.k_y);
+  EXPECT_EQ(s.controller.geometric.feedforward, Feedforward::none);
+  EXPECT_EQ(s.reference.type, "paper");
+  EXPECT_EQ(s.controller.geometric.inverted, (std::vector<bool>{false, true}));
+  // A whole section replaced, and a type changed with its keys.
+  const Scenario t = parse(base_scenario, {"controller={type: relative, formation: "
+                                           "[{theta: 0, phi: 30}, {theta: 180, phi: 30}]}",
+                                           "reference={type: sinusoids, offset: [0, 0, 1]}"});
+  EXPECT_EQ(t.controller.type, "relative");
+  EXPECT_EQ(t.reference.offset, Vec3(0, 0, 1));
 }
 
 }  // namespace
@@ -77,6 +382,9 @@ TEST(ScenarioLoader, FillsDefaults) {
   EXPECT_EQ(s.controller.open_loop.thrust, (std::vector<double>{7.4, 7.4}));
   ASSERT_EQ(s.controller.open_loop.moment.size(), 2u);
   EXPECT_EQ(s.controller.open_loop.moment[1], Vec3::Zero());
+  EXPECT_EQ(s.controller.rate, 0.0);
+  EXPECT_EQ(s.reference.type, "hover");
+  EXPECT_EQ(s.reference.point, Vec3::Zero());
 }
 
 TEST(ScenarioLoader, ReadsEveryKey) {
@@ -215,6 +523,7 @@ TEST(ScenarioLoader, ResolvedJsonLoadsBackToTheSameScenario) {
   }
   EXPECT_EQ(b.controller.open_loop.thrust, a.controller.open_loop.thrust);
   EXPECT_EQ(scenario_json(b), scenario_json(a));
+  expect_round_trip(a);
 }
 
 TEST(ScenarioLoader, MissingFile) {

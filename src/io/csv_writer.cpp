@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <condition_variable>
@@ -71,11 +72,11 @@ struct CsvWriter::Impl {
   std::unique_ptr<char[]> text;  // worker only
   std::thread worker;
 
-  Impl(const std::string& p, const Model& m)
+  Impl(const std::string& p, const Model& m, std::size_t extra)
       : path(p),
         model(m),
-        width(row_width(m.n())),
-        rows_per_block(std::max<std::size_t>(16, block_doubles / row_width(m.n()))),
+        width(row_width(m.n()) + extra),
+        rows_per_block(std::max<std::size_t>(16, block_doubles / (row_width(m.n()) + extra))),
         blocks(block_count) {
     for (Block& b : blocks) {
       b.values = std::make_unique_for_overwrite<double[]>(width * rows_per_block);
@@ -172,13 +173,15 @@ std::vector<std::string> CsvWriter::column_names(std::size_t n) {
   return c;
 }
 
-CsvWriter::CsvWriter(const std::string& path, const Model& model)
-    : impl_(std::make_unique<Impl>(path, model)) {
+CsvWriter::CsvWriter(const std::string& path, const Model& model,
+                     const std::vector<std::string>& extra_columns)
+    : impl_(std::make_unique<Impl>(path, model, extra_columns.size())) {
   impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (impl_->fd < 0)
     throw std::runtime_error("cannot open " + path + " for writing: " + std::strerror(errno));
   std::string header;
   for (const std::string& c : column_names(model.n())) header += (header.empty() ? "" : ",") + c;
+  for (const std::string& c : extra_columns) header += "," + c;
   header += '\n';
   try {
     write_all(impl_->fd, header.data(), header.size());
@@ -226,6 +229,11 @@ void CsvWriter::write(const Sample& s) {
   *p++ = s.internal_kinetic;
   *p++ = s.power;
   for (std::size_t i = 0; i < n; ++i) put3(vehicle_position(w.model, s.x, i));
+  if (s.extra.size() != w.width - row_width(n))
+    throw std::logic_error("CsvWriter: a sample has " + std::to_string(s.extra.size()) +
+                           " extra values for " + std::to_string(w.width - row_width(n)) +
+                           " extra columns");
+  p = std::copy(s.extra.begin(), s.extra.end(), p);
   ++w.rows_total;
   if (++w.current->rows == w.rows_per_block) w.submit();
 }

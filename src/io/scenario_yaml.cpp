@@ -29,206 +29,88 @@
 //                                #   (‖RᵀR − I‖_F, det > 0), then re-orthonormalised; default I
 //       body_rate: [0, 0, 0]     # Ω_i(0) [rad/s], body frame, default 0
 //       external_force: [0, 0, 0]  # constant, inertial frame [N], default 0
-//   controller:                  # required
-//     type: open-loop            # required; the only type so far
+//   reference:                   # y_d(t), the desired load position; optional,
+//                                #   default: hover at payload.position
+//     type: hover                # hover | paper | sinusoids; default hover. Keys of
+//                                #   another type are rejected.
+//     point: [1, 0, 0]           # hover: y_d [m]; default payload.position
+//                                # paper: y_d(t) = 0.8 (sin 2t, 0.1 t, 0.5 cos t) [m]
+//                                #   (Section IV); no other keys
+//     offset: [0, 0, 0]          # sinusoids: y_d = offset + velocity t
+//     velocity: [0, 0, 0]        #   + Σ a sin(ω t + φ) on each axis [m, m/s]; default 0
+//     x: [{amplitude: 0.8, angular_frequency: 2.0, phase: 0.0}]
+//     y: []                      # terms per axis x, y, z, each a list (may be empty,
+//     z: []                      #   the default); a term needs all three keys:
+//                                #   amplitude a [m] and phase φ [rad] finite,
+//                                #   angular_frequency ω [rad/s] finite, >= 0
+//   controller:                  # required; the keys allowed depend on the type
+//     type: open-loop            # required: open-loop | relative | inertial
+//     # open-loop: constant inputs
 //     thrust: [7.4]              # f_i [N], required, one per vehicle
 //     moment: [[0, 0, 0]]        # M_i [N m], body frame, one per vehicle; default 0
+//     # relative, inertial: the geometric controllers of Section III
+//     model: full                # full (attitude controlled, (27)-(30)) | simplified
+//                                #   (u_i (26) applied as the thrust vector); default full
+//     feedforward: exact         # exact | none (ω̇_id, Ω_ci, Ω̇_ci dropped); default exact
+//     rate: 0                    # [Hz], >= 0; 0 (default): evaluated at every integrator
+//                                #   stage; > 0: held for 1/rate, which must be a whole
+//                                #   number of integrator.step (within 1e-9 relative)
+//     gains: {k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5, k_R: 9, k_Omega: 3, epsilon: 0.2}
+//                                # each optional, > 0; defaults those of multilift::Gains
+//                                #   (controller_config.hpp), as shown
+//     formation:                 # one direction per vehicle, each a unit vector (within
+//       - {theta: 0, phi: 30}    #   1e-9, then normalised) or {theta: DEG, phi: DEG} as
+//                                #   for link_direction.
+//                                #   relative: r_id, with r_1d·e2 = 0 and Σ r_id along +e3
+//                                #   (10), r_id·e3 ≠ 0 (11); required for n >= 2,
+//                                #   default [e3] for n = 1.
+//                                #   inertial: q_id(0), at least three linearly
+//                                #   independent (so n >= 3); required.
+//     heading: [1, 0, 0]         # relative only: s_d, unit; default e1
+//     formation_rate: 0          # inertial only: q_id(t) turns about e3 at this rate
+//                                #   [rad/s], finite; default 0
+//     inverted: [false, false]   # one true/false per vehicle: the vehicle flies below
+//                                #   the load, q_id -> -q_id (Remark 2); default all false
+//     b1: [1, 0, 0]              # b_1i(0), the desired first body axis: one unit vector
+//                                #   for all vehicles or a list of them, one per vehicle;
+//                                #   default e1 for all
+//     b1_rate: 0                 # b_1i(t) turns about e3 at this rate [rad/s]; default 0
+//   Then validate() (controller_config.hpp) checks the whole controller; what it rejects
+//   is reported at the key concerned.
 #include "multilift/io/scenario_yaml.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <charconv>
+#include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
-#include <numbers>
 #include <sstream>
 
-#include "did_you_mean.hpp"
 #include "multilift/geometry/so3.hpp"
 #include "multilift/integrate/integrator.hpp"
 #include "overrides.hpp"
+#include "scenario_controller.hpp"
+#include "yaml_reader.hpp"
 
 namespace multilift {
 
 namespace {
 
-using detail::closest_match;
-using detail::join_names;
+using detail::child_path;
+using detail::describe;
+using detail::entry_path;
+using detail::num;
+using detail::Reader;
+using detail::sci;
 using detail::SetPaths;
+using detail::unit_tolerance;
+using detail::vec_text;
 
-constexpr double unit_tolerance = 1e-9;
 constexpr double symmetry_tolerance = 1e-12;
-
-std::string child_path(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-
-std::string entry_path(const std::string& path, std::size_t index0) {
-  return path + "." + std::to_string(index0 + 1);
-}
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
-std::string sci(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1e", v);
-  return buf;
-}
-
-std::string vec_text(const Vec3& v) {
-  return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]";
-}
-
-// How a value looks to the user, for "expected X, found Y".
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Null:
-      return "nothing";
-    case YAML::NodeType::Scalar:
-      if (n.Tag() == "!") return "the quoted string \"" + n.Scalar() + "\"";
-      return "'" + n.Scalar() + "'";
-    case YAML::NodeType::Sequence:
-      return "a list of " + std::to_string(n.size()) + (n.size() == 1 ? " entry" : " entries");
-    case YAML::NodeType::Map:
-      return "a map";
-    default:
-      return "nothing";
-  }
-}
-
-class Reader {
- public:
-  Reader(std::string file, const SetPaths& origins) : file_(std::move(file)), origins_(origins) {}
-
-  const std::string& file() const { return file_; }
-
-  [[noreturn]] void fail(const YAML::Mark& mark, const std::string& key,
-                         std::string message) const {
-    int line = mark.line >= 0 ? mark.line + 1 : 0;
-    if (origins_.covers(key)) {
-      line = 0;
-      message += " (from --set)";
-    }
-    throw ScenarioError(file_, line, key, std::move(message));
-  }
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, std::string message) const {
-    // yaml-cpp places an empty value ("gravity:") at the next token, often lines later;
-    // its key is where the user looks.
-    if (n.IsNull()) {
-      const auto at = key_marks_.find(key);
-      if (at != key_marks_.end()) fail(at->second, key, std::move(message));
-    }
-    fail(n.Mark(), key, std::move(message));
-  }
-
-  // Rejects a non-map, duplicate keys and unknown keys (suggesting the closest known).
-  void check_map(const YAML::Node& map, const std::string& path,
-                 const std::vector<std::string>& known, const std::string& what) const {
-    if (!map.IsMap())
-      fail(map, path,
-           "expected " + what + " (keys: " + join_names(known) + "), found " + describe(map));
-    std::vector<std::string> seen;
-    for (const auto& entry : map) {
-      const YAML::Node k = entry.first;
-      if (!k.IsScalar()) fail(k, path, "keys must be plain names, found " + describe(k));
-      const std::string name = k.Scalar();
-      const std::string key = child_path(path, name);
-      if (std::find(known.begin(), known.end(), name) == known.end()) {
-        std::string msg = "unknown key '" + name + "'";
-        const std::string guess = closest_match(name, known);
-        if (!guess.empty()) msg += "; did you mean '" + guess + "'?";
-        msg += " (known keys here: " + join_names(known) + ")";
-        fail(k, key, msg);
-      }
-      if (std::find(seen.begin(), seen.end(), name) != seen.end())
-        fail(k, key, "key '" + name + "' appears twice");
-      seen.push_back(name);
-      key_marks_.emplace(key, k.Mark());
-    }
-  }
-
-  // The value of `key` in `map`, or an undefined node if absent (never null: an entry
-  // written without a value is returned, so that "found nothing" can be reported).
-  static YAML::Node get(const YAML::Node& map, const std::string& key) { return map[key]; }
-
-  YAML::Node require(const YAML::Node& map, const std::string& path, const std::string& key,
-                     const std::string& what) const {
-    YAML::Node n = get(map, key);
-    if (!n.IsDefined())
-      fail(map, child_path(path, key), "missing required key '" + key + "' (" + what + ")");
-    return n;
-  }
-
-  double number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar() || n.Tag() == "!") fail(n, key, "expected a number, found " + describe(n));
-    const std::string& s = n.Scalar();
-    std::string_view v = s;
-    if (!v.empty() && v.front() == '+') v.remove_prefix(1);
-    static const char* const yaml_special[] = {".inf",  ".Inf", ".INF", "-.inf", "-.Inf",
-                                               "-.INF", ".nan", ".NaN", ".NAN"};
-    for (const char* sp : yaml_special)
-      if (v == sp) fail(n, key, "expected a finite number, found " + s);
-    double x = 0.0;
-    const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-    if (v.empty() || ptr != v.data() + v.size() || ec == std::errc::invalid_argument)
-      fail(n, key, "expected a number, found " + describe(n));
-    if (ec == std::errc::result_out_of_range || !std::isfinite(x))
-      fail(n, key, "expected a finite number, found " + s);
-    return x;
-  }
-
-  double positive(const YAML::Node& n, const std::string& key, const std::string& unit) const {
-    const double x = number(n, key);
-    if (!(x > 0.0)) fail(n, key, "must be positive [" + unit + "], found " + n.Scalar());
-    return x;
-  }
-
-  std::string text(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(n, key, "expected a name, found " + describe(n));
-    return n.Scalar();
-  }
-
-  void check_list(const YAML::Node& n, const std::string& key, std::size_t size,
-                  const std::string& what) const {
-    if (!n.IsSequence() || n.size() != size)
-      fail(n, key, "expected " + what + ", found " + describe(n));
-  }
-
-  Vec3 vec3(const YAML::Node& n, const std::string& key, const std::string& what) const {
-    check_list(n, key, 3, "a list of 3 numbers " + what);
-    Vec3 v;
-    for (std::size_t k = 0; k < 3; ++k) v[k] = number(n[k], entry_path(key, k));
-    return v;
-  }
-
-  Mat3 rows3x3(const YAML::Node& n, const std::string& key) const {
-    const std::string what = "3 rows of 3 numbers, such as [[1, 0, 0], [0, 1, 0], [0, 0, 1]]";
-    check_list(n, key, 3, what);
-    Mat3 M;
-    for (std::size_t r = 0; r < 3; ++r) {
-      const YAML::Node row = n[r];
-      const std::string row_key = entry_path(key, r);
-      check_list(row, row_key, 3, "a row of 3 numbers");
-      for (std::size_t c = 0; c < 3; ++c) M(r, c) = number(row[c], entry_path(row_key, c));
-    }
-    return M;
-  }
-
- private:
-  std::string file_;
-  const SetPaths& origins_;
-  mutable std::map<std::string, YAML::Mark> key_marks_;  // filled by check_map
-};
 
 void read_name(const Reader& r, const YAML::Node& root, Scenario& s) {
   const YAML::Node n = Reader::get(root, "name");
@@ -249,17 +131,8 @@ void read_integrator(const Reader& r, const YAML::Node& root, Scenario& s) {
   const YAML::Node n = Reader::get(root, "integrator");
   if (!n.IsDefined()) return;
   r.check_map(n, "integrator", {"method", "step"}, "a map");
-  if (const YAML::Node m = Reader::get(n, "method"); m.IsDefined()) {
-    const std::string method = r.text(m, "integrator.method");
-    const std::vector<std::string>& names = integrator_names();
-    if (std::find(names.begin(), names.end(), method) == names.end()) {
-      std::string msg = "unknown method '" + method + "'";
-      const std::string guess = closest_match(method, names);
-      if (!guess.empty()) msg += "; did you mean '" + guess + "'?";
-      r.fail(m, "integrator.method", msg + " (known methods: " + join_names(names) + ")");
-    }
-    s.integrator.method = method;
-  }
+  if (const YAML::Node m = Reader::get(n, "method"); m.IsDefined())
+    s.integrator.method = r.choice(m, "integrator.method", integrator_names(), "method");
   if (const YAML::Node h = Reader::get(n, "step"); h.IsDefined())
     s.integrator.step = r.positive(h, "integrator.step", "s");
 }
@@ -328,32 +201,6 @@ Mat3 read_inertia(const Reader& r, const YAML::Node& n, const std::string& key) 
   return J;
 }
 
-Vec3 read_link_direction(const Reader& r, const YAML::Node& n, const std::string& key) {
-  Vec3 q;
-  if (n.IsMap()) {
-    // Spherical angles as in the paper's Section IV (its ψ is φ): φ from e3 (down).
-    r.check_map(n, key, {"theta", "phi"}, "a map {theta: DEG, phi: DEG}");
-    const double theta =
-        r.number(r.require(n, key, "theta", "azimuth θ in degrees"), child_path(key, "theta")) *
-        std::numbers::pi / 180.0;
-    const double phi =
-        r.number(r.require(n, key, "phi", "angle φ from e3 in degrees"), child_path(key, "phi")) *
-        std::numbers::pi / 180.0;
-    return Vec3(std::cos(theta) * std::sin(phi), std::sin(theta) * std::sin(phi), std::cos(phi));
-  }
-  if (!n.IsSequence())
-    r.fail(
-        n, key,
-        "expected a unit vector [x, y, z] or a map {theta: DEG, phi: DEG}, found " + describe(n));
-  q = r.vec3(n, key, "(a unit vector from the vehicle to the load)");
-  const double deviation = q.norm() - 1.0;
-  if (!(std::abs(deviation) <= unit_tolerance))
-    r.fail(n, key,
-           "must be a unit vector (within 1e-9), but |q| - 1 = " + sci(deviation) + " for " +
-               vec_text(q));
-  return q.normalized();
-}
-
 Mat3 read_attitude(const Reader& r, const YAML::Node& n, const std::string& key) {
   const Mat3 R = r.rows3x3(n, key);
   const double orth = orthogonality_error(R);
@@ -381,7 +228,8 @@ VehicleSpec read_vehicle(const Reader& r, const YAML::Node& n, const std::string
   v.link_length = r.positive(r.require(n, path, "link_length", "the link length l_i in m"),
                              child_path(path, "link_length"), "m");
   if (const YAML::Node q = Reader::get(n, "link_direction"); q.IsDefined())
-    v.link_direction = read_link_direction(r, q, child_path(path, "link_direction"));
+    v.link_direction = r.direction(q, child_path(path, "link_direction"), "q",
+                                   "(a unit vector from the vehicle to the load)");
   if (const YAML::Node w = Reader::get(n, "link_rate"); w.IsDefined()) {
     const std::string key = child_path(path, "link_rate");
     const Vec3 omega = r.vec3(w, key, "in rad/s");
@@ -412,55 +260,13 @@ void read_vehicles(const Reader& r, const YAML::Node& root, Scenario& s) {
     s.vehicles.push_back(read_vehicle(r, n[i], entry_path("vehicles", i)));
 }
 
-void read_controller(const Reader& r, const YAML::Node& root, Scenario& s) {
-  const YAML::Node n =
-      r.require(root, "", "controller", "a map with the controller's type and settings");
-  if (!n.IsMap()) r.fail(n, "controller", "expected a map with a 'type' key, found " + describe(n));
-  const YAML::Node t = r.require(n, "controller", "type", "one of: open-loop");
-  const std::string type = r.text(t, "controller.type");
-  const std::vector<std::string> types = {"open-loop"};
-  if (std::find(types.begin(), types.end(), type) == types.end()) {
-    std::string msg = "unknown controller type '" + type + "'";
-    const std::string guess = closest_match(type, types);
-    if (!guess.empty()) msg += "; did you mean '" + guess + "'?";
-    r.fail(t, "controller.type", msg + " (known types: " + join_names(types) + ")");
-  }
-  s.controller.type = type;
-  r.check_map(n, "controller", {"type", "thrust", "moment"}, "a map");
-
-  const std::size_t count = s.vehicles.size();
-  const std::string count_text = std::to_string(count) + (count == 1 ? " vehicle" : " vehicles");
-  OpenLoopSpec& ol = s.controller.open_loop;
-  const YAML::Node f = r.require(n, "controller", "thrust", "f_i in N, one per vehicle");
-  if (!f.IsSequence())
-    r.fail(f, "controller.thrust",
-           "expected a list of thrusts f_i in N, one per vehicle, found " + describe(f));
-  if (f.size() != count)
-    r.fail(f, "controller.thrust",
-           "needs one thrust per vehicle: there are " + count_text + ", found " + describe(f));
-  for (std::size_t i = 0; i < count; ++i)
-    ol.thrust.push_back(r.number(f[i], entry_path("controller.thrust", i)));
-
-  ol.moment.assign(count, Vec3::Zero());
-  if (const YAML::Node m = Reader::get(n, "moment"); m.IsDefined()) {
-    if (!m.IsSequence())
-      r.fail(m, "controller.moment",
-             "expected a list of moments [x, y, z] in N m, one per vehicle, found " + describe(m));
-    if (m.size() != count)
-      r.fail(m, "controller.moment",
-             "needs one moment per vehicle: there are " + count_text + ", found " + describe(m));
-    for (std::size_t i = 0; i < count; ++i)
-      ol.moment[i] = r.vec3(m[i], entry_path("controller.moment", i), "[x, y, z] in N m");
-  }
-}
-
 Scenario read_scenario(const Reader& r, const YAML::Node& root, const std::string& source) {
   if (!root.IsDefined() || root.IsNull())
     throw ScenarioError(source, 0, "", "the scenario is empty");
-  r.check_map(
-      root, "",
-      {"name", "gravity", "duration", "integrator", "log", "payload", "vehicles", "controller"},
-      "a map of scenario keys");
+  r.check_map(root, "",
+              {"name", "gravity", "duration", "integrator", "log", "payload", "vehicles",
+               "reference", "controller"},
+              "a map of scenario keys");
   Scenario s;
   s.source = source;
   s.name = std::filesystem::path(source).stem().string();
@@ -474,7 +280,8 @@ Scenario read_scenario(const Reader& r, const YAML::Node& root, const std::strin
   read_log(r, root, s);
   read_payload(r, root, s);
   read_vehicles(r, root, s);
-  read_controller(r, root, s);
+  detail::read_reference(r, root, s);
+  detail::read_controller(r, root, s);
   return s;
 }
 

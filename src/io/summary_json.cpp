@@ -24,6 +24,62 @@ ordered_json rows(const Mat3& M) {
   return a;
 }
 
+ordered_json vecs(const std::vector<Vec3>& vs) {
+  ordered_json a = ordered_json::array();
+  for (const Vec3& v : vs) a.push_back(vec(v));
+  return a;
+}
+
+ordered_json reference_object(const ReferenceSpec& r) {
+  ordered_json j;
+  j["type"] = r.type;
+  if (r.type == "hover") j["point"] = vec(r.point);
+  if (r.type != "sinusoids") return j;
+  j["offset"] = vec(r.offset);
+  j["velocity"] = vec(r.velocity);
+  const char* const axes[] = {"x", "y", "z"};
+  for (std::size_t a = 0; a < 3; ++a) {
+    ordered_json terms = ordered_json::array();
+    for (const SinusoidTerm& t : r.terms[a])
+      terms.push_back({{"amplitude", t.amplitude},
+                       {"angular_frequency", t.angular_frequency},
+                       {"phase", t.phase}});
+    j[axes[a]] = terms;
+  }
+  return j;
+}
+
+// `n`: the number of vehicles (inverted is written as one flag each, even if empty).
+ordered_json controller_object(const ControllerSpec& c, std::size_t n) {
+  ordered_json j;
+  j["type"] = c.type;
+  if (c.type == "open-loop") {
+    j["thrust"] = c.open_loop.thrust;
+    j["moment"] = vecs(c.open_loop.moment);
+    return j;
+  }
+  const ControllerConfig& g = c.geometric;
+  const bool relative = g.formation == Formation::relative;
+  j["model"] = g.model == AttitudeModel::full ? "full" : "simplified";
+  j["feedforward"] = g.feedforward == Feedforward::exact ? "exact" : "none";
+  j["rate"] = c.rate;
+  j["gains"] = {{"k_y", g.gains.k_y},        {"k_ydot", g.gains.k_ydot},
+                {"k_q", g.gains.k_q},        {"k_omega", g.gains.k_omega},
+                {"k_R", g.gains.k_R},        {"k_Omega", g.gains.k_Omega},
+                {"epsilon", g.gains.epsilon}};
+  j["formation"] = vecs(relative ? g.r_d : g.q_d);
+  if (relative)
+    j["heading"] = vec(g.s_d);
+  else
+    j["formation_rate"] = g.q_d_rate;
+  ordered_json inverted = ordered_json::array();
+  for (std::size_t i = 0; i < n; ++i) inverted.push_back(i < g.inverted.size() && g.inverted[i]);
+  j["inverted"] = inverted;
+  j["b1"] = vecs(g.b1);
+  j["b1_rate"] = g.b1_rate;
+  return j;
+}
+
 ordered_json scenario_object(const Scenario& s) {
   ordered_json j;
   j["name"] = s.name;
@@ -47,10 +103,8 @@ ordered_json scenario_object(const Scenario& s) {
                         {"external_force", vec(v.external_force)}});
   }
   j["vehicles"] = vehicles;
-  ordered_json moment = ordered_json::array();
-  for (const Vec3& m : s.controller.open_loop.moment) moment.push_back(vec(m));
-  j["controller"] = {
-      {"type", s.controller.type}, {"thrust", s.controller.open_loop.thrust}, {"moment", moment}};
+  j["reference"] = reference_object(s.reference);
+  j["controller"] = controller_object(s.controller, s.vehicles.size());
   return j;
 }
 

@@ -7,6 +7,7 @@
 //                         Wi_x, Wi_y, Wi_z, fi, Mi_x, Mi_y, Mi_z, tensioni
 //   energy, kinetic_internal, power,
 //   per vehicle i = 1..n: xi_x, xi_y, xi_z (vehicle position y - l_i q_i)
+//   then the names of any extra channels (Sample::extra), in order
 //
 // write() only copies numbers into preallocated blocks; a background thread formats
 // and writes full blocks, so logging costs the stepping thread little.
@@ -24,7 +25,8 @@ class CsvWriter final : public SampleSink {
   // Creates (truncates) `path` and writes the header. Throws std::runtime_error naming
   // the path and the system's reason if the file cannot be opened. `model` must
   // outlive the writer.
-  CsvWriter(const std::string& path, const Model& model);
+  CsvWriter(const std::string& path, const Model& model,
+            const std::vector<std::string>& extra_columns = {});
   ~CsvWriter() override;  // calls close(), swallowing its errors
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
@@ -38,7 +40,7 @@ class CsvWriter final : public SampleSink {
   std::size_t rows() const;
   const std::string& path() const;
 
-  // The header's column names for n vehicles, in file order.
+  // The header's column names for n vehicles, in file order, without extras.
   static std::vector<std::string> column_names(std::size_t n);
 
  private:

@@ -6,8 +6,12 @@
 #include <string>
 #include <vector>
 
+#include <array>
+
+#include "multilift/control/controller_config.hpp"
 #include "multilift/model/model.hpp"
 #include "multilift/model/state.hpp"
+#include "multilift/sim/reference.hpp"
 
 namespace multilift {
 
@@ -44,8 +48,19 @@ struct OpenLoopSpec {
 };
 
 struct ControllerSpec {
-  std::string type = "open-loop";
-  OpenLoopSpec open_loop;
+  std::string type = "open-loop";  // open-loop, relative or inertial
+  OpenLoopSpec open_loop;          // type open-loop
+  ControllerConfig geometric;      // types relative and inertial
+  double rate = 0.0;               // [Hz] zero-order hold; 0: evaluated at every stage
+};
+
+// The desired load trajectory y_d(t).
+struct ReferenceSpec {
+  std::string type = "hover";      // hover, paper or sinusoids
+  Vec3 point = Vec3::Zero();       // hover; defaults to payload.position
+  Vec3 offset = Vec3::Zero();      // sinusoids: y_d = offset + velocity t + Σ terms
+  Vec3 velocity = Vec3::Zero();
+  std::array<std::vector<SinusoidTerm>, 3> terms;  // per axis x, y, z
 };
 
 struct Scenario {
@@ -57,6 +72,7 @@ struct Scenario {
   LogSpec log;
   PayloadSpec payload;
   std::vector<VehicleSpec> vehicles;
+  ReferenceSpec reference;
   ControllerSpec controller;
 };
 

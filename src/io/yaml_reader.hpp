@@ -1,0 +1,304 @@
+#pragma once
+// Reading scenario values from a YAML tree, with messages a user can act on: each
+// rejection is a ScenarioError with the file, the 1-based line, the key path (list
+// entries numbered from 1) and what was expected and found.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numbers>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "did_you_mean.hpp"
+#include "multilift/geometry/types.hpp"
+#include "multilift/io/scenario.hpp"
+#include "overrides.hpp"
+
+namespace multilift::detail {
+
+// Unit vectors and rotations are accepted within this, then normalised exactly.
+constexpr double unit_tolerance = 1e-9;
+
+inline std::string child_path(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+inline std::string entry_path(const std::string& path, std::size_t index0) {
+  return path + "." + std::to_string(index0 + 1);
+}
+
+inline std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+inline std::string sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1e", v);
+  return buf;
+}
+
+inline std::string vec_text(const Vec3& v) {
+  return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]";
+}
+
+inline std::string count_text(std::size_t n, const std::string& noun) {
+  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
+inline bool contains(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// How a value looks to the user, for "expected X, found Y".
+inline std::string describe(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null:
+      return "nothing";
+    case YAML::NodeType::Scalar:
+      if (n.Tag() == "!") return "the quoted string \"" + n.Scalar() + "\"";
+      return "'" + n.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a list of " + std::to_string(n.size()) + (n.size() == 1 ? " entry" : " entries");
+    case YAML::NodeType::Map:
+      return "a map";
+    default:
+      return "nothing";
+  }
+}
+
+// The keys a section accepts when its `type` is `type`.
+struct TypeKeys {
+  std::string type;
+  std::vector<std::string> keys;
+};
+
+class Reader {
+ public:
+  Reader(std::string file, const SetPaths& origins) : file_(std::move(file)), origins_(origins) {}
+
+  const std::string& file() const { return file_; }
+
+  [[noreturn]] void fail(const YAML::Mark& mark, const std::string& key,
+                         std::string message) const {
+    int line = mark.line >= 0 ? mark.line + 1 : 0;
+    if (origins_.covers(key)) {
+      line = 0;
+      message += " (from --set)";
+    }
+    throw ScenarioError(file_, line, key, std::move(message));
+  }
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, std::string message) const {
+    // yaml-cpp places an empty value ("gravity:") at the next token, often lines later,
+    // and a block list or map at its first entry; its key is where the user looks.
+    const bool block = (n.IsSequence() || n.IsMap()) && n.Style() == YAML::EmitterStyle::Block;
+    if (n.IsNull() || block) {
+      const auto at = key_marks_.find(key);
+      if (at != key_marks_.end()) fail(at->second, key, std::move(message));
+    }
+    fail(n.Mark(), key, std::move(message));
+  }
+
+  // Rejects a non-map, duplicate keys and unknown keys (suggesting the closest known).
+  // `where` completes "known keys ...", e.g. "here" or "for type relative".
+  void check_map(const YAML::Node& map, const std::string& path,
+                 const std::vector<std::string>& known, const std::string& what,
+                 const std::string& where = "here") const {
+    if (!map.IsMap())
+      fail(map, path,
+           "expected " + what + " (keys: " + join_names(known) + "), found " + describe(map));
+    std::vector<std::string> seen;
+    for (const auto& entry : map) {
+      const YAML::Node k = entry.first;
+      if (!k.IsScalar()) fail(k, path, "keys must be plain names, found " + describe(k));
+      const std::string name = k.Scalar();
+      const std::string key = child_path(path, name);
+      if (!contains(known, name)) {
+        std::string msg = "unknown key '" + name + "'";
+        const std::string guess = closest_match(name, known);
+        if (!guess.empty()) msg += "; did you mean '" + guess + "'?";
+        msg += " (known keys " + where + ": " + join_names(known) + ")";
+        fail(k, key, msg);
+      }
+      if (contains(seen, name)) fail(k, key, "key '" + name + "' appears twice");
+      seen.push_back(name);
+      key_marks_.emplace(key, k.Mark());
+    }
+  }
+
+  // check_map for a section whose keys depend on its type (`section` names the section
+  // in messages, e.g. "controller"): a key of another type is reported as such.
+  void check_typed_map(const YAML::Node& map, const std::string& path, const std::string& section,
+                       const std::string& type, const std::vector<TypeKeys>& types) const {
+    const auto mine =
+        std::find_if(types.begin(), types.end(), [&](const TypeKeys& t) { return t.type == type; });
+    if (mine == types.end()) fail(map, path, "unknown " + section + " type '" + type + "'");
+    const std::vector<std::string>& known = mine->keys;
+    if (!map.IsMap()) check_map(map, path, known, "a map");
+    for (const auto& entry : map) {
+      const YAML::Node k = entry.first;
+      if (!k.IsScalar() || contains(known, k.Scalar())) continue;
+      std::vector<std::string> owners;
+      for (const TypeKeys& t : types)
+        if (contains(t.keys, k.Scalar())) owners.push_back(t.type);
+      if (owners.empty()) continue;  // a typo: check_map suggests a key
+      fail(k, child_path(path, k.Scalar()),
+           "key '" + k.Scalar() + "' applies to " + section + " type " + join_names(owners) +
+               ", not to type " + type + " (keys for type " + type + ": " + join_names(known) +
+               ")");
+    }
+    check_map(map, path, known, "a map", "for type " + type);
+  }
+
+  // The value of `key` in `map`, or an undefined node if absent (never null: an entry
+  // written without a value is returned, so that "found nothing" can be reported).
+  static YAML::Node get(const YAML::Node& map, const std::string& key) { return map[key]; }
+
+  YAML::Node require(const YAML::Node& map, const std::string& path, const std::string& key,
+                     const std::string& what) const {
+    YAML::Node n = get(map, key);
+    if (!n.IsDefined())
+      fail(map, child_path(path, key), "missing required key '" + key + "' (" + what + ")");
+    return n;
+  }
+
+  double number(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar() || n.Tag() == "!") fail(n, key, "expected a number, found " + describe(n));
+    const std::string& s = n.Scalar();
+    std::string_view v = s;
+    if (!v.empty() && v.front() == '+') v.remove_prefix(1);
+    static const char* const yaml_special[] = {".inf",  ".Inf", ".INF", "-.inf", "-.Inf",
+                                               "-.INF", ".nan", ".NaN", ".NAN"};
+    for (const char* sp : yaml_special)
+      if (v == sp) fail(n, key, "expected a finite number, found " + s);
+    double x = 0.0;
+    const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+    if (v.empty() || ptr != v.data() + v.size() || ec == std::errc::invalid_argument)
+      fail(n, key, "expected a number, found " + describe(n));
+    if (ec == std::errc::result_out_of_range || !std::isfinite(x))
+      fail(n, key, "expected a finite number, found " + s);
+    return x;
+  }
+
+  double positive(const YAML::Node& n, const std::string& key, const std::string& unit) const {
+    const double x = number(n, key);
+    if (!(x > 0.0)) fail(n, key, "must be positive [" + unit + "], found " + n.Scalar());
+    return x;
+  }
+
+  double non_negative(const YAML::Node& n, const std::string& key, const std::string& unit) const {
+    const double x = number(n, key);
+    if (!(x >= 0.0)) fail(n, key, "must be >= 0 [" + unit + "], found " + n.Scalar());
+    return x;
+  }
+
+  // YAML's true or false (also True, TRUE, False, FALSE); not yes/no, on/off or 1/0.
+  bool boolean(const YAML::Node& n, const std::string& key) const {
+    if (n.IsScalar() && n.Tag() != "!") {
+      const std::string& s = n.Scalar();
+      if (s == "true" || s == "True" || s == "TRUE") return true;
+      if (s == "false" || s == "False" || s == "FALSE") return false;
+    }
+    fail(n, key, "expected true or false, found " + describe(n));
+  }
+
+  std::string text(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(n, key, "expected a name, found " + describe(n));
+    return n.Scalar();
+  }
+
+  // One of `names`; `noun` names the kind ("method", "controller type") in messages.
+  std::string choice(const YAML::Node& n, const std::string& key,
+                     const std::vector<std::string>& names, const std::string& noun) const {
+    const std::string value = text(n, key);
+    if (contains(names, value)) return value;
+    std::string msg = "unknown " + noun + " '" + value + "'";
+    const std::string guess = closest_match(value, names);
+    if (!guess.empty()) msg += "; did you mean '" + guess + "'?";
+    fail(n, key, msg + " (known " + noun + "s: " + join_names(names) + ")");
+  }
+
+  void check_list(const YAML::Node& n, const std::string& key, std::size_t size,
+                  const std::string& what) const {
+    if (!n.IsSequence() || n.size() != size)
+      fail(n, key, "expected " + what + ", found " + describe(n));
+  }
+
+  // A list with one entry per vehicle; `what` says what an entry is.
+  void check_per_vehicle(const YAML::Node& n, const std::string& key, std::size_t count,
+                         const std::string& what) const {
+    if (!n.IsSequence())
+      fail(n, key, "expected a list of " + what + ", one per vehicle, found " + describe(n));
+    if (n.size() != count)
+      fail(n, key,
+           "needs one entry per vehicle: there are " + count_text(count, "vehicle") + ", found " +
+               describe(n));
+  }
+
+  Vec3 vec3(const YAML::Node& n, const std::string& key, const std::string& what) const {
+    check_list(n, key, 3, "a list of 3 numbers " + what);
+    Vec3 v;
+    for (std::size_t k = 0; k < 3; ++k) v[k] = number(n[k], entry_path(key, k));
+    return v;
+  }
+
+  // A unit vector [x, y, z] within unit_tolerance, normalised; `symbol` names it in the
+  // message ("|q| - 1 = ...").
+  Vec3 unit_vec3(const YAML::Node& n, const std::string& key, const std::string& symbol,
+                 const std::string& what) const {
+    const Vec3 v = vec3(n, key, what);
+    const double deviation = v.norm() - 1.0;
+    if (!(std::abs(deviation) <= unit_tolerance))
+      fail(n, key,
+           "must be a unit vector (within 1e-9), but |" + symbol + "| - 1 = " + sci(deviation) +
+               " for " + vec_text(v));
+    return v.normalized();
+  }
+
+  // A direction on S²: a unit vector, or spherical angles {theta: DEG, phi: DEG} as in
+  // the paper's Section IV (its ψ is φ), (cos θ sin φ, sin θ sin φ, cos φ), φ from e3.
+  Vec3 direction(const YAML::Node& n, const std::string& key, const std::string& symbol,
+                 const std::string& what) const {
+    if (n.IsMap()) {
+      check_map(n, key, {"theta", "phi"}, "a map {theta: DEG, phi: DEG}");
+      const double theta =
+          number(require(n, key, "theta", "azimuth θ in degrees"), child_path(key, "theta")) *
+          std::numbers::pi / 180.0;
+      const double phi =
+          number(require(n, key, "phi", "angle φ from e3 in degrees"), child_path(key, "phi")) *
+          std::numbers::pi / 180.0;
+      return Vec3(std::cos(theta) * std::sin(phi), std::sin(theta) * std::sin(phi), std::cos(phi));
+    }
+    if (!n.IsSequence())
+      fail(
+          n, key,
+          "expected a unit vector [x, y, z] or a map {theta: DEG, phi: DEG}, found " + describe(n));
+    return unit_vec3(n, key, symbol, what);
+  }
+
+  Mat3 rows3x3(const YAML::Node& n, const std::string& key) const {
+    const std::string what = "3 rows of 3 numbers, such as [[1, 0, 0], [0, 1, 0], [0, 0, 1]]";
+    check_list(n, key, 3, what);
+    Mat3 M;
+    for (std::size_t r = 0; r < 3; ++r) {
+      const YAML::Node row = n[r];
+      const std::string row_key = entry_path(key, r);
+      check_list(row, row_key, 3, "a row of 3 numbers");
+      for (std::size_t c = 0; c < 3; ++c) M(r, c) = number(row[c], entry_path(row_key, c));
+    }
+    return M;
+  }
+
+ private:
+  std::string file_;
+  const SetPaths& origins_;
+  mutable std::map<std::string, YAML::Mark> key_marks_;  // filled by check_map
+};
+
+}  // namespace multilift::detail
