@@ -42,6 +42,7 @@ add_library(multilift
   src/control/geometric_controller.cpp
   src/io/scenario.cpp
   src/io/scenario_yaml.cpp
+  src/io/scenario_controller.cpp
   src/io/overrides.cpp
   src/io/csv_writer.cpp
   src/io/summary_json.cpp
@@ -53,9 +54,30 @@ target_include_directories(multilift PUBLIC
 target_link_libraries(multilift PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 set_target_properties(multilift PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(multilift_cli apps/multilift.cpp)
+# Figures and the replay page are made by the Python package in python/multilift
+# from the run folder; the replay page is a template bundled from viewer/ with npm.
+set(MULTILIFT_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with numpy and matplotlib")
+set(MULTILIFT_REPLAY_TEMPLATE ${CMAKE_BINARY_DIR}/viewer/replay-template.html)
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  file(GLOB MULTILIFT_VIEWER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/viewer/src/*)
+  add_custom_command(OUTPUT ${MULTILIFT_REPLAY_TEMPLATE}
+    COMMAND ${PROJECT_SOURCE_DIR}/viewer/build.sh ${MULTILIFT_REPLAY_TEMPLATE}
+    DEPENDS ${MULTILIFT_VIEWER_SOURCES} ${PROJECT_SOURCE_DIR}/viewer/build.mjs
+            ${PROJECT_SOURCE_DIR}/viewer/package.json ${PROJECT_SOURCE_DIR}/viewer/package-lock.json
+    COMMENT "Bundling the replay viewer" VERBATIM)
+  add_custom_target(viewer ALL DEPENDS ${MULTILIFT_REPLAY_TEMPLATE})
+else()
+  message(WARNING "node not found: the replay page (replay.html) will not be built")
+endif()
+
+add_executable(multilift_cli apps/multilift.cpp apps/report.cpp)
 set_target_properties(multilift_cli PROPERTIES OUTPUT_NAME multilift)
 target_link_libraries(multilift_cli PRIVATE multilift CLI11::CLI11)
+target_compile_definitions(multilift_cli PRIVATE
+  MULTILIFT_PYTHON="${MULTILIFT_PYTHON}"
+  MULTILIFT_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"
+  MULTILIFT_REPLAY_TEMPLATE="${MULTILIFT_REPLAY_TEMPLATE}")
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

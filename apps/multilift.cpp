@@ -21,6 +21,7 @@
 #include "multilift/sim/open_loop.hpp"
 #include "multilift/sim/simulation.hpp"
 #include "multilift/version.hpp"
+#include "report.hpp"
 
 namespace {
 
@@ -31,10 +32,11 @@ enum ExitStatus : int { exit_ok = 0, exit_run_failed = 1, exit_bad_input = 2, ex
 constexpr const char* exit_status_text =
     "Exit status:\n"
     "  0  the run finished (or the scenario is valid)\n"
-    "  1  the run failed, e.g. the state stopped being finite; the rows logged so far\n"
-    "     and summary.json (with the error as its status) are kept\n"
+    "  1  the run failed: a singularity of the control law (named, with the time and\n"
+    "     vehicle) or a state that stopped being finite; the rows logged so far and\n"
+    "     summary.json (with the error as its status) are kept\n"
     "  2  bad input: the scenario file or the command line was rejected\n"
-    "  3  the output could not be written\n";
+    "  3  the output (CSV, summary, figures or replay page) could not be written\n";
 
 void error(const std::string& message) {
   std::cerr << "multilift: error: " << message << "\n";
@@ -62,10 +64,17 @@ bool prepare(const std::string& path, const std::vector<std::string>& sets, Prep
   return false;
 }
 
-// Records a few figures for summary.json while passing samples on to the CSV file.
+// Records a few figures for summary.json while passing samples on to the CSV file:
+// energy, the tension range and, for a controller, peak and final value of each
+// error column (e_y, e_q<i>, e_w<i>, e_R<i>, e_W<i>, psi<i>).
 class FigureSink final : public SampleSink {
  public:
-  explicit FigureSink(SampleSink& next) : next_(next) {}
+  FigureSink(SampleSink& next, const std::vector<std::string>& channels) : next_(next) {
+    for (std::size_t k = 0; k < channels.size(); ++k) {
+      const std::string& c = channels[k];
+      if (c.rfind("e_", 0) == 0 || c.rfind("psi", 0) == 0) errors_.push_back({c, k, 0.0, 0.0});
+    }
+  }
   void write(const Sample& s) override {
     if (first_) energy_initial_ = s.E.total();
     first_ = false;
@@ -74,22 +83,37 @@ class FigureSink final : public SampleSink {
       min_tension_ = std::min(min_tension_, t);
       max_tension_ = std::max(max_tension_, t);
     }
+    for (Error& e : errors_) {
+      e.final = s.extra[e.index];
+      e.peak = std::max(e.peak, e.final);
+    }
     next_.write(s);
   }
   Figures figures() const {
     if (first_) return {};
-    return {{"energy_initial", energy_initial_},
-            {"energy_final", energy_final_},
-            {"tension_min", min_tension_},
-            {"tension_max", max_tension_}};
+    Figures f = {{"energy_initial", energy_initial_},
+                 {"energy_final", energy_final_},
+                 {"tension_min", min_tension_},
+                 {"tension_max", max_tension_}};
+    for (const Error& e : errors_) {
+      f.emplace_back("peak_" + e.name, e.peak);
+      f.emplace_back("final_" + e.name, e.final);
+    }
+    return f;
   }
 
  private:
+  struct Error {
+    std::string name;
+    std::size_t index;
+    double peak, final;
+  };
   SampleSink& next_;
   bool first_ = true;
   double energy_initial_ = 0.0, energy_final_ = 0.0;
   double min_tension_ = std::numeric_limits<double>::infinity();
   double max_tension_ = -std::numeric_limits<double>::infinity();
+  std::vector<Error> errors_;
 };
 
 // "\r[ 42%] t = 4.20 s of 10.00 s" on a terminal, a few times a second.
@@ -150,18 +174,29 @@ std::size_t log_stride(const Scenario& s) {
   return static_cast<std::size_t>(stride);
 }
 
-int run_command(const std::string& path, const std::vector<std::string>& sets,
-                std::string out_dir) {
+// Figures and replay page; a missing plotting package only warns, the CSV is kept.
+int report_status(const std::string& dir, int status) {
+  switch (cli::make_report(dir)) {
+    case cli::ReportStatus::ok:
+    case cli::ReportStatus::skipped_figures:
+      return status;
+    case cli::ReportStatus::failed:
+      error("the figures or the replay page of " + dir + " could not be made (see above)");
+      return status == exit_ok ? exit_output : status;
+  }
+  return status;
+}
+
+int run_command(const std::string& path, const std::vector<std::string>& sets, std::string out_dir,
+                bool report) {
   Prepared p;
   if (!prepare(path, sets, p)) return exit_bad_input;
   const Scenario& s = p.scenario;
   const Model& model = *p.model;
 
-  std::unique_ptr<InputSource> inputs;
-  std::unique_ptr<Reference> reference;
+  std::unique_ptr<ScenarioInputs> inputs;
   try {
     inputs = make_input_source(s, model);
-    reference = make_reference(s);
   } catch (const std::exception& e) {
     error(path + ": " + e.what());
     return exit_bad_input;
@@ -182,21 +217,25 @@ int run_command(const std::string& path, const std::vector<std::string>& sets,
   const std::string csv_path = (std::filesystem::path(out_dir) / "trajectory.csv").string();
   const std::string summary_path = (std::filesystem::path(out_dir) / "summary.json").string();
 
+  Channels* channels = inputs->channels();
+  const std::vector<std::string> channel_names =
+      channels ? channels->names() : std::vector<std::string>{};
   std::unique_ptr<CsvWriter> csv;
   try {
-    csv = std::make_unique<CsvWriter>(csv_path, model);
+    csv = std::make_unique<CsvWriter>(csv_path, model, channel_names);
   } catch (const std::exception& e) {
     error(e.what());
     return exit_output;
   }
-  FigureSink sink(*csv);
+  FigureSink sink(*csv, channel_names);
 
   std::atomic<double> progress{0.0};
   SimulationOutcome outcome;
   {
     ProgressLine line(progress, s.duration);
     try {
-      outcome = simulate(model, initial_state(s), *inputs, *reference, config, sink, &progress);
+      outcome = simulate(model, initial_state(s), *inputs, *inputs->reference(), config, sink,
+                         &progress, channels);
     } catch (const std::exception& e) {
       outcome.ok = false;
       outcome.error = e.what();
@@ -217,7 +256,25 @@ int run_command(const std::string& path, const std::vector<std::string>& sets,
     error(e.what());
     status = exit_output;
   }
+  // A failed run still gets its pictures: they show how it failed.
+  if (report && status != exit_output) status = report_status(out_dir, status);
   std::cout << out_dir << std::endl;
+  return status;
+}
+
+int plot_command(const std::string& dir, const std::string& index) {
+  int status = exit_ok;
+  if (!dir.empty()) {
+    if (!std::filesystem::is_regular_file(std::filesystem::path(dir) / "trajectory.csv")) {
+      error(dir + " holds no trajectory.csv (write one with 'multilift run')");
+      return exit_bad_input;
+    }
+    status = report_status(dir, exit_ok);
+  }
+  if (!index.empty() && cli::make_index(index) == cli::ReportStatus::failed) {
+    error("the index of " + index + " could not be written (see above)");
+    status = exit_output;
+  }
   return status;
 }
 
@@ -263,6 +320,10 @@ int main(int argc, char** argv) {
                   "Output folder, created if needed (default: results/<scenario name>/)")
       ->type_name("DIR");
   add_set_option(*run, sets);
+  bool no_report = false;
+  run->add_flag("--no-report", no_report,
+                "Skip the figures (DIR/figures/*.png, *.svg) and the replay page "
+                "(DIR/replay.html), e.g. for sweeps");
   run->footer(exit_status_text);
 
   CLI::App* validate = app.add_subcommand(
@@ -271,12 +332,31 @@ int main(int argc, char** argv) {
   add_set_option(*validate, sets);
   validate->footer(exit_status_text);
 
+  std::string plot_dir, index_dir;
+  CLI::App* plot = app.add_subcommand(
+      "plot",
+      "Make the figures (DIR/figures/, PNG and SVG) and the replay page (DIR/replay.html) of "
+      "a run folder; 'run' does this itself unless given --no-report. Needs /usr/bin/python3 "
+      "with python3-matplotlib; without it the replay page is still written.");
+  plot->add_option("DIR", plot_dir, "Run folder holding trajectory.csv and summary.json");
+  plot->add_option("--index", index_dir,
+                   "Also write RESULTS/index.html linking every run folder in RESULTS")
+      ->type_name("RESULTS");
+  plot->footer(exit_status_text);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // Help and --version exit 0; every other parse error is bad input.
     return app.exit(e) == 0 ? exit_ok : exit_bad_input;
   }
-  if (run->parsed()) return run_command(scenario_path, sets, out_dir);
+  if (run->parsed()) return run_command(scenario_path, sets, out_dir, !no_report);
+  if (plot->parsed()) {
+    if (plot_dir.empty() && index_dir.empty()) {
+      error("plot needs a run folder DIR, or --index RESULTS");
+      return exit_bad_input;
+    }
+    return plot_command(plot_dir, index_dir);
+  }
   return validate_command(scenario_path, sets);
 }

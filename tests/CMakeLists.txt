@@ -25,3 +25,27 @@ target_compile_definitions(test_cli PRIVATE MULTILIFT_CLI_PATH="$<TARGET_FILE:mu
   MULTILIFT_VERSION_FOR_TEST="${PROJECT_VERSION}")
 add_dependencies(test_cli multilift_cli)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The controllers: feedforward against finite differences, singularities, and the
+# paper's claims on the shipped scenarios.
+foreach(t controller paper_claims)
+  add_executable(test_${t} test_${t}.cpp)
+  target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
+  target_compile_definitions(test_${t} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(test_${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# Figures (pytest) and the replay page in a real browser (node's test runner driving
+# Debian's chromium through playwright-core).
+set(_report_env
+  "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>"
+  "MULTILIFT_REPLAY_TEMPLATE=${MULTILIFT_REPLAY_TEMPLATE}"
+  "MULTILIFT_SCREENSHOT=${CMAKE_BINARY_DIR}/test-artifacts/replay.png")
+add_test(NAME python_figures
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+set_tests_properties(python_figures PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
+if(NODE_EXECUTABLE)
+  add_test(NAME browser_replay
+    COMMAND ${NODE_EXECUTABLE} --test ${PROJECT_SOURCE_DIR}/tests/browser/replay.test.mjs)
+  set_tests_properties(browser_replay PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
+endif()

@@ -11,15 +11,15 @@ void attitude_law(const Gains& k, const Mat3& J_i, const VehicleState& x, const 
                   VehicleControl& out) {
   const std::string who = "vehicle " + std::to_string(vehicle + 1);
   const Jet u_norm = norm(u);
-  if (!(u_norm.value() > 1e-9))
+  if (!(u_norm.value() > 1e-6))
     throw ControlSingularity(who + ": the desired force u_i is zero, (27) has no direction");
-  const JVec b3 = -(u / u_norm);                  // (27)
+  const JVec b3 = -(u / u_norm);  // (27)
   const JVec b3xb1 = cross(b3, b1);
   const Jet b3xb1_norm = norm(b3xb1);
-  if (!(b3xb1_norm.value() > 1e-6))
+  if (!(b3xb1_norm.value() > 1e-3))  // as for (17): within 1e-3 rad of parallel
     throw ControlSingularity(who + ": b1 is parallel to the desired thrust axis b3, (28)");
-  const JVec c2 = b3xb1 / b3xb1_norm;             // (28) b̂3 b1/|b̂3 b1|
-  const JVec c1 = cross(c2, b3);                  // (28) -b̂3² b1/|b̂3² b1|
+  const JVec c2 = b3xb1 / b3xb1_norm;  // (28) b̂3 b1/|b̂3 b1|
+  const JVec c1 = cross(c2, b3);       // (28) -b̂3² b1/|b̂3² b1|
   out.R_c.col(0) = c1.value();
   out.R_c.col(1) = c2.value();
   out.R_c.col(2) = b3.value();
@@ -37,7 +37,7 @@ void attitude_law(const Gains& k, const Mat3& J_i, const VehicleState& x, const 
   const Mat3 RtRc = R.transpose() * out.R_c;
   out.e_R = 0.5 * vee(RtRc.transpose() - RtRc);  // ½ (R_cᵀR - RᵀR_c)^∨
   out.e_Omega = Omega - RtRc * out.Omega_c;
-  out.f = -u.value().dot(R.col(2));               // (29)
+  out.f = -u.value().dot(R.col(2));  // (29)
   const double eps = k.epsilon;
   out.M = -(k.k_R / (eps * eps)) * out.e_R - (k.k_Omega / eps) * out.e_Omega +
           Omega.cross(J_i * Omega) -

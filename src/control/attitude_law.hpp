@@ -11,7 +11,6 @@ namespace multilift::detail {
 // feedforward), e_R, e_Ω, f and M of `out`. Throws ControlSingularity where (27) or
 // (28) is undefined.
 void attitude_law(const Gains& k, const Mat3& J_i, const VehicleState& x, const JVec& u,
-                  const JVec& b1, bool exact_feedforward, std::size_t vehicle,
-                  VehicleControl& out);
+                  const JVec& b1, bool exact_feedforward, std::size_t vehicle, VehicleControl& out);
 
 }  // namespace multilift::detail

@@ -10,7 +10,9 @@ namespace {
 // Unit-length tolerance, as for the scenario's initial link directions.
 constexpr double unit_tolerance = 1e-9;
 
-std::string vehicle(std::size_t i) { return "vehicle " + std::to_string(i + 1); }
+std::string vehicle(std::size_t i) {
+  return "vehicle " + std::to_string(i + 1);
+}
 
 std::string num(double v) {
   std::ostringstream os;
@@ -21,7 +23,8 @@ std::string num(double v) {
 
 void require_unit(const Vec3& v, const std::string& what) {
   if (!v.allFinite() || std::abs(v.norm() - 1.0) > unit_tolerance)
-    throw std::invalid_argument(what + " must be a unit vector (|v| - 1 = " + num(v.norm() - 1.0) + ")");
+    throw std::invalid_argument(what + " must be a unit vector (|v| - 1 = " + num(v.norm() - 1.0) +
+                                ")");
 }
 
 }  // namespace
@@ -29,7 +32,7 @@ void require_unit(const Vec3& v, const std::string& what) {
 void validate(const ControllerConfig& c, std::size_t n) {
   const Gains& g = c.gains;
   const std::pair<const char*, double> gains[] = {
-      {"k_y", g.k_y}, {"k_ydot", g.k_ydot}, {"k_q", g.k_q}, {"k_omega", g.k_omega},
+      {"k_y", g.k_y}, {"k_ydot", g.k_ydot},   {"k_q", g.k_q},        {"k_omega", g.k_omega},
       {"k_R", g.k_R}, {"k_Omega", g.k_Omega}, {"epsilon", g.epsilon}};
   for (const auto& [name, v] : gains)
     if (!(std::isfinite(v) && v > 0.0))
@@ -58,12 +61,13 @@ void validate(const ControllerConfig& c, std::size_t n) {
       sum += c.r_d[i];
     }
     if (std::abs(c.r_d[0].dot(e2)) > unit_tolerance)
-      throw std::invalid_argument("r_d of vehicle 1 violates (10): r_1d·e2 = " + num(c.r_d[0].dot(e2)) +
-                                  " (must be 0)");
+      throw std::invalid_argument(
+          "r_d of vehicle 1 violates (10): r_1d·e2 = " + num(c.r_d[0].dot(e2)) + " (must be 0)");
     if (sum.norm() < 1e-9 || (sum.normalized() - e3).norm() > unit_tolerance)
-      throw std::invalid_argument("the formation violates (10): Σ r_id must point along +e3, but "
-                                  "Σ r_id = [" + num(sum.x()) + ", " + num(sum.y()) + ", " +
-                                  num(sum.z()) + "]");
+      throw std::invalid_argument(
+          "the formation violates (10): Σ r_id must point along +e3, but "
+          "Σ r_id = [" +
+          num(sum.x()) + ", " + num(sum.y()) + ", " + num(sum.z()) + "]");
     if (n > 1) require_unit(c.s_d, "heading s_d");
   } else {
     if (n < 3)
@@ -79,8 +83,9 @@ void validate(const ControllerConfig& c, std::size_t n) {
     }
     // At least three independent directions; turning all of them about e3 keeps that.
     if (G.determinant() < 1e-9)
-      throw std::invalid_argument("the inertial formation needs three linearly independent q_d "
-                                  "(Section III-A); these span less than 3 dimensions");
+      throw std::invalid_argument(
+          "the inertial formation needs three linearly independent q_d "
+          "(Section III-A); these span less than 3 dimensions");
   }
 }
 

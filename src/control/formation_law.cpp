@@ -9,8 +9,6 @@
 namespace multilift::detail {
 namespace {
 
-std::string vehicle(std::size_t i) { return "vehicle " + std::to_string(i + 1); }
-
 // (21) μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i: solves (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
 void inertial_mu(const std::vector<JVec>& Q, const JVec& F_d, std::vector<JVec>& mu) {
   Jet a, b, c, d, e, f;  // S Sᵀ = [[a d e], [d b f], [e f c]]
@@ -22,9 +20,13 @@ void inertial_mu(const std::vector<JVec>& Q, const JVec& F_d, std::vector<JVec>&
   const Jet D = e * f - d * c, E = d * f - e * b, F = d * e - a * f;
   const Jet det = a * A + d * D + e * E;
   const double scale = (a.value() + b.value() + c.value()) / 3.0;
-  if (!(det.value() > 1e-9 * scale * scale * scale))
-    throw ControlSingularity("S Sᵀ in (21) is singular: the links are (nearly) coplanar, det = " +
-                             std::to_string(det.value()));
+  // det/(tr/3)³ is 1 for three orthogonal links and 0 for coplanar ones; below 1e-4 the
+  // solution μ_i grows like 1/sqrt(det) and the formation is treated as singular.
+  if (!(det.value() > 1e-4 * scale * scale * scale))
+    throw ControlSingularity(
+        "S Sᵀ in (21) is singular: the links are (nearly) coplanar, "
+        "det(S Sᵀ)/(tr/3)³ = " +
+        std::to_string(det.value() / (scale * scale * scale)));
   const JVec lambda{(A * F_d.x + D * F_d.y + E * F_d.z) / det,
                     (D * F_d.x + B * F_d.y + F * F_d.z) / det,
                     (E * F_d.x + F * F_d.y + C * F_d.z) / det};
@@ -41,27 +43,41 @@ JVec turning_about_e3(const Vec3& v0, double rate, double t) {
     // d^k/dt^k cos φ = cos(φ + kπ/2), d^k/dt^k sin φ = sin(φ + kπ/2)
     const double phase = rate * t + 0.5 * std::numbers::pi * k;
     const double c = std::cos(phase) * rk / fact, s = std::sin(phase) * rk / fact;
-    r.set_coefficient(k, Vec3(c * v0.x() - s * v0.y(), s * v0.x() + c * v0.y(), k == 0 ? v0.z() : 0.0));
+    r.set_coefficient(
+        k, Vec3(c * v0.x() - s * v0.y(), s * v0.x() + c * v0.y(), k == 0 ? v0.z() : 0.0));
   }
   return r;
 }
 
 FormationJets::FormationJets(std::size_t n)
-    : Q(n), W(n), q_d_given(n), q_d(n), omega_d(n), omega_d_dot(n), e_q(n), e_omega(n), mu(n),
-      omega_dot(n), u(n) {}
+    : Q(n),
+      W(n),
+      q_d_given(n),
+      q_d(n),
+      omega_d(n),
+      omega_d_dot(n),
+      e_q(n),
+      e_omega(n),
+      mu(n),
+      omega_dot(n),
+      u(n) {}
 
-void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t, FormationJets& J) {
+void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
+                        FormationJets& J) {
   Vec3 d[Reference::max_order + 1];
   ref.evaluate(t, Reference::max_order, d);
   double fact = 1.0;  // k!
   for (int k = 0; k <= Jet::N; ++k) {
     if (k > 0) fact *= k;
     J.Yd.set_coefficient(k, d[k] / fact);
-    J.Yd_dot.set_coefficient(k, k + 1 <= Reference::max_order ? Vec3(d[k + 1] / fact) : Vec3::Zero());
-    J.Yd_ddot.set_coefficient(k, k + 2 <= Reference::max_order ? Vec3(d[k + 2] / fact) : Vec3::Zero());
+    J.Yd_dot.set_coefficient(k,
+                             k + 1 <= Reference::max_order ? Vec3(d[k + 1] / fact) : Vec3::Zero());
+    J.Yd_ddot.set_coefficient(k,
+                              k + 2 <= Reference::max_order ? Vec3(d[k + 2] / fact) : Vec3::Zero());
   }
   if (c.formation == Formation::inertial)
-    for (std::size_t i = 0; i < J.Q.size(); ++i) J.q_d_given[i] = turning_about_e3(c.q_d[i], c.q_d_rate, t);
+    for (std::size_t i = 0; i < J.Q.size(); ++i)
+      J.q_d_given[i] = turning_about_e3(c.q_d[i], c.q_d_rate, t);
 }
 
 void formation_pass(const Model& model, const ControllerConfig& c, FormationJets& J) {
@@ -69,23 +85,24 @@ void formation_pass(const Model& model, const ControllerConfig& c, FormationJets
   const Gains& k = c.gains;
   const double m_y = model.m_y();
   const JVec ge3 = model.g() * JVec(e3);
-  const JVec e_y = J.Y - J.Yd;                                          // (15)
+  const JVec e_y = J.Y - J.Yd;  // (15)
   const JVec e_ydot = d_dt(J.Y) - J.Yd_dot;
   J.F_d = m_y * (-k.k_y * e_y - k.k_ydot * e_ydot + J.Yd_ddot - ge3);  // (16), ÿ_d (SPEC §5.1)
 
   if (c.formation == Formation::relative) {
     const Jet F_norm = norm(J.F_d);
-    if (!(F_norm.value() > 1e-9))
+    if (!(F_norm.value() > 1e-6))
       throw ControlSingularity("F_d = 0 in (17): the desired force has no direction");
     const JVec col3 = -(J.F_d / F_norm);  // (17) -F_d/|F_d|
     JVec col1, col2;
     if (n > 1) {
       const JVec Fxs = cross(J.F_d, JVec(c.s_d));
       const Jet Fxs_norm = norm(Fxs);
-      if (!(Fxs_norm.value() > 1e-6 * F_norm.value()))
+      // Within 1e-3 rad of parallel the frame (17) turns faster than any vehicle can follow.
+      if (!(Fxs_norm.value() > 1e-3 * F_norm.value()))
         throw ControlSingularity("the heading s_d is parallel to F_d in (17)");
-      col2 = -(Fxs / Fxs_norm);    // (17) -F̂_d s_d/|F̂_d s_d|
-      col1 = cross(col2, col3);                                              // (17), Q ∈ SO(3)
+      col2 = -(Fxs / Fxs_norm);  // (17) -F̂_d s_d/|F̂_d s_d|
+      col1 = cross(col2, col3);  // (17), Q ∈ SO(3)
     }
     Vec3 sum_r = Vec3::Zero();
     for (const Vec3& r : c.r_d) sum_r += r;
@@ -93,7 +110,7 @@ void formation_pass(const Model& model, const ControllerConfig& c, FormationJets
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& r = c.r_d[i];
       JVec q_d = n > 1 ? r.x() * col1 + r.y() * col2 + r.z() * col3 : r.z() * col3;  // (18)
-      if (!c.inverted.empty() && c.inverted[i]) q_d = -q_d;                      // Remark 2
+      if (!c.inverted.empty() && c.inverted[i]) q_d = -q_d;                          // Remark 2
       J.q_d[i] = q_d;
       J.mu[i] = (1.0 / (r.dot(e3) * sum_r_norm)) * (dot(J.F_d, J.Q[i]) * J.Q[i]);  // (19)
     }
@@ -114,19 +131,20 @@ void formation_pass(const Model& model, const ControllerConfig& c, FormationJets
     const JVec& q = J.Q[i];
     const JVec& w = J.W[i];
     const double m_i = model.m(i), l_i = model.l(i);
-    const JVec q_dot = cross(w, q);                                       // (1)
-    J.omega_d[i] = cross(J.q_d[i], d_dt(J.q_d[i]));                       // ω_id = q_id × q̇_id
+    const JVec q_dot = cross(w, q);                  // (1)
+    J.omega_d[i] = cross(J.q_d[i], d_dt(J.q_d[i]));  // ω_id = q_id × q̇_id
     J.omega_d_dot[i] = d_dt(J.omega_d[i]);
-    J.e_q[i] = cross(J.q_d[i], q);                                        // (23)
-    J.e_omega[i] = w + cross(q, cross(q, J.omega_d[i]));                  // (23)
+    J.e_q[i] = cross(J.q_d[i], q);                                                         // (23)
+    J.e_omega[i] = w + cross(q, cross(q, J.omega_d[i]));                                   // (23)
     JVec v = -k.k_q * J.e_q[i] - k.k_omega * J.e_omega[i] - dot(q, J.omega_d[i]) * q_dot;  // (24)
-    if (exact) v -= cross(q, cross(q, J.omega_d_dot[i]));                 // (24) -q̂²ω̇_id
+    if (exact) v -= cross(q, cross(q, J.omega_d_dot[i]));  // (24) -q̂²ω̇_id
     J.omega_dot[i] = v;
-    const JVec u_par = (m_i * l_i) * dot(w, w) * q + J.mu[i] +
-                       (m_i / m_y) * dot(q, J.sum_mu) * q;                // (12)
+    const JVec u_par =
+        (m_i * l_i) * dot(w, w) * q + J.mu[i] + (m_i / m_y) * dot(q, J.sum_mu) * q;  // (12)
     const JVec others = J.sum_mu - J.mu[i];
-    const JVec u_perp = (m_i * l_i) * cross(q, v) - (m_i / m_y) * cross(q, cross(q, others));  // (25)
-    J.u[i] = u_par + u_perp;                                              // (26)
+    const JVec u_perp =
+        (m_i * l_i) * cross(q, v) - (m_i / m_y) * cross(q, cross(q, others));  // (25)
+    J.u[i] = u_par + u_perp;                                                   // (26)
   }
 }
 

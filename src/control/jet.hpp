@@ -52,8 +52,12 @@ inline Jet operator*(const Jet& a, const Jet& b) {
   }
   return r;
 }
-inline Jet& operator+=(Jet& a, const Jet& b) { return a = a + b; }
-inline Jet& operator-=(Jet& a, const Jet& b) { return a = a - b; }
+inline Jet& operator+=(Jet& a, const Jet& b) {
+  return a = a + b;
+}
+inline Jet& operator-=(Jet& a, const Jet& b) {
+  return a = a - b;
+}
 
 // a / b by the recurrence b·r = a.
 inline Jet operator/(const Jet& a, const Jet& b) {
@@ -103,19 +107,41 @@ struct JVec {
   Vec3 derivative(int k) const { return {x.derivative(k), y.derivative(k), z.derivative(k)}; }
 };
 
-inline JVec operator+(const JVec& a, const JVec& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline JVec operator-(const JVec& a, const JVec& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline JVec operator-(const JVec& a) { return {-a.x, -a.y, -a.z}; }
-inline JVec operator*(double s, const JVec& a) { return {s * a.x, s * a.y, s * a.z}; }
-inline JVec operator*(const Jet& s, const JVec& a) { return {s * a.x, s * a.y, s * a.z}; }
-inline JVec operator/(const JVec& a, const Jet& s) { return {a.x / s, a.y / s, a.z / s}; }
-inline JVec& operator+=(JVec& a, const JVec& b) { return a = a + b; }
-inline JVec& operator-=(JVec& a, const JVec& b) { return a = a - b; }
-inline Jet dot(const JVec& a, const JVec& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline JVec operator+(const JVec& a, const JVec& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+inline JVec operator-(const JVec& a, const JVec& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+inline JVec operator-(const JVec& a) {
+  return {-a.x, -a.y, -a.z};
+}
+inline JVec operator*(double s, const JVec& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+inline JVec operator*(const Jet& s, const JVec& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+inline JVec operator/(const JVec& a, const Jet& s) {
+  return {a.x / s, a.y / s, a.z / s};
+}
+inline JVec& operator+=(JVec& a, const JVec& b) {
+  return a = a + b;
+}
+inline JVec& operator-=(JVec& a, const JVec& b) {
+  return a = a - b;
+}
+inline Jet dot(const JVec& a, const JVec& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 inline JVec cross(const JVec& a, const JVec& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-inline Jet norm(const JVec& a) { return sqrt(dot(a, a)); }
-inline JVec d_dt(const JVec& a) { return {d_dt(a.x), d_dt(a.y), d_dt(a.z)}; }
+inline Jet norm(const JVec& a) {
+  return sqrt(dot(a, a));
+}
+inline JVec d_dt(const JVec& a) {
+  return {d_dt(a.x), d_dt(a.y), d_dt(a.z)};
+}
 
 }  // namespace multilift::detail

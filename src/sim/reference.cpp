@@ -34,8 +34,8 @@ void SinusoidReference::evaluate(double t, int order, Vec3* d) const {
 
 std::unique_ptr<Reference> paper_reference() {
   std::array<std::vector<SinusoidTerm>, 3> terms;
-  terms[0] = {{0.8, 2.0, 0.0}};                          // 0.8 sin 2t
-  terms[2] = {{0.4, 1.0, 0.5 * std::numbers::pi}};       // 0.4 cos t
+  terms[0] = {{0.8, 2.0, 0.0}};                     // 0.8 sin 2t
+  terms[2] = {{0.4, 1.0, 0.5 * std::numbers::pi}};  // 0.4 cos t
   return std::make_unique<SinusoidReference>(Vec3::Zero(), Vec3(0.0, 0.08, 0.0), terms);
 }
 

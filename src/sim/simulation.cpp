@@ -32,7 +32,7 @@ std::size_t step_count(double duration, double h) {
 
 SimulationOutcome simulate(const Model& model, const State& x0, InputSource& inputs,
                            const Reference& reference, const SimulationConfig& config,
-                           SampleSink& sink, std::atomic<double>* progress) {
+                           SampleSink& sink, std::atomic<double>* progress, Channels* channels) {
   SimulationOutcome out;
   const auto integrator = make_integrator(config.method, model);
   const std::size_t n = model.n(), N = step_count(config.duration, config.step);
@@ -41,13 +41,15 @@ SimulationOutcome simulate(const Model& model, const State& x0, InputSource& inp
   Inputs u(n);
   Accelerations a(n);
   Vec3 y_d;
+  std::vector<double> extra(channels ? channels->names().size() : 0);
 
   const auto write_sample = [&](double t) {
     inputs.evaluate(t, x, u);
     forward_dynamics(model, x, u, a);
     y_d = reference.position(t);
+    if (channels) channels->evaluate(t, x, extra.data());
     sink.write(Sample{t, x, u, a, y_d, energy(model, x), internal_kinetic_energy(model, x),
-                      input_power(model, x, u)});
+                      input_power(model, x, u), extra});
   };
 
   const auto start = std::chrono::steady_clock::now();

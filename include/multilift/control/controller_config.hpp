@@ -10,12 +10,12 @@
 namespace multilift {
 
 struct Gains {
-  double k_y = 12.0;      // load position, (16)
-  double k_ydot = 5.0;    // load velocity, (16)
-  double k_q = 16.0;      // link direction, (24)
-  double k_omega = 5.0;   // link angular velocity, (24)
-  double k_R = 9.0;       // attitude, (30), divided by ε²
-  double k_Omega = 3.0;   // body rate, (30), divided by ε
+  double k_y = 12.0;     // load position, (16)
+  double k_ydot = 5.0;   // load velocity, (16)
+  double k_q = 16.0;     // link direction, (24)
+  double k_omega = 5.0;  // link angular velocity, (24)
+  double k_R = 9.0;      // attitude, (30), divided by ε²
+  double k_Omega = 3.0;  // body rate, (30), divided by ε
   // ε of the singular-perturbation argument (Proposition 2): small enough that the
   // attitude settles faster than the links. With the other defaults, ε = 0.9 lets the
   // paper's n = 4 examples diverge from their ~180° initial attitude errors; 0.2 does not.
@@ -38,7 +38,7 @@ struct ControllerConfig {
   // Relative mode: r_id, unit, one per vehicle, with r_1d·e2 = 0, Σr_id ∥ +e3 (10) and
   // r_id·e3 ≠ 0 (11); s_d, the heading of link 1 (unused for n = 1).
   std::vector<Vec3> r_d;
-  Vec3 s_d = -e2;
+  Vec3 s_d = e1;
   // Inertial mode (n ≥ 3): q_id(0), unit, one per vehicle; q_id(t) turns about e3 at
   // q_d_rate [rad/s] (0: constant).
   std::vector<Vec3> q_d;

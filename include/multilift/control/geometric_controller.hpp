@@ -13,27 +13,27 @@
 namespace multilift {
 
 struct VehicleControl {
-  Vec3 q_d = e3;                     // q_id, (18) or given
-  Vec3 omega_d = Vec3::Zero();       // ω_id = q_id × q̇_id
-  Vec3 omega_d_dot = Vec3::Zero();   // ω̇_id
-  Vec3 e_q = Vec3::Zero();           // (23)
-  Vec3 e_omega = Vec3::Zero();       // (23)
-  Vec3 mu = Vec3::Zero();            // μ_i, (19) or (21)
-  Vec3 u = Vec3::Zero();             // u_i, (26)
-  Mat3 R_c = Mat3::Identity();       // (28)
-  Vec3 Omega_c = Vec3::Zero();       // (R_cᵀ Ṙ_c)^∨
+  Vec3 q_d = e3;                    // q_id, (18) or given
+  Vec3 omega_d = Vec3::Zero();      // ω_id = q_id × q̇_id
+  Vec3 omega_d_dot = Vec3::Zero();  // ω̇_id
+  Vec3 e_q = Vec3::Zero();          // (23)
+  Vec3 e_omega = Vec3::Zero();      // (23)
+  Vec3 mu = Vec3::Zero();           // μ_i, (19) or (21)
+  Vec3 u = Vec3::Zero();            // u_i, (26)
+  Mat3 R_c = Mat3::Identity();      // (28)
+  Vec3 Omega_c = Vec3::Zero();      // (R_cᵀ Ṙ_c)^∨
   Vec3 Omega_c_dot = Vec3::Zero();
-  Vec3 e_R = Vec3::Zero();           // zero in the simplified model
+  Vec3 e_R = Vec3::Zero();  // zero in the simplified model
   Vec3 e_Omega = Vec3::Zero();
-  double f = 0.0;                    // (29); |u_i| in the simplified model
-  Vec3 M = Vec3::Zero();             // (30)
+  double f = 0.0;         // (29); |u_i| in the simplified model
+  Vec3 M = Vec3::Zero();  // (30)
 };
 
 struct ControlOutput {
   Vec3 y_d = Vec3::Zero();
-  Vec3 e_y = Vec3::Zero();           // (15)
+  Vec3 e_y = Vec3::Zero();  // (15)
   Vec3 e_ydot = Vec3::Zero();
-  Vec3 F_d = Vec3::Zero();           // (16)
+  Vec3 F_d = Vec3::Zero();  // (16)
   std::vector<VehicleControl> vehicles;
 };
 

@@ -22,8 +22,18 @@ struct Sample {
   const Accelerations& a;  // accelerations and link tensions at t
   const Vec3& y_d;         // desired load position
   Energy E;
-  double internal_kinetic;  // kinetic energy about the centre of mass
-  double power;             // Σ u_i·ẋ_i + M_i·Ω_i + external forces' power
+  double internal_kinetic;        // kinetic energy about the centre of mass
+  double power;                   // Σ u_i·ẋ_i + M_i·Ω_i + external forces' power
+  std::span<const double> extra;  // values of the Channels given to simulate(), if any
+};
+
+// Further named quantities logged with every sample, e.g. a controller's errors.
+class Channels {
+ public:
+  virtual ~Channels() = default;
+  virtual const std::vector<std::string>& names() const = 0;
+  // Writes names().size() values for (t, x); may throw like an InputSource.
+  virtual void evaluate(double t, const State& x, double* out) = 0;
 };
 
 class SampleSink {
@@ -56,6 +66,7 @@ std::size_t step_count(double duration, double h);
 // line drawn by another thread). Never throws for a failing run: see outcome.ok.
 SimulationOutcome simulate(const Model& model, const State& x0, InputSource& inputs,
                            const Reference& reference, const SimulationConfig& config,
-                           SampleSink& sink, std::atomic<double>* progress = nullptr);
+                           SampleSink& sink, std::atomic<double>* progress = nullptr,
+                           Channels* channels = nullptr);
 
 }  // namespace multilift

@@ -1,0 +1,245 @@
+// The controller's pieces: Taylor-jet arithmetic against known derivatives, every
+// feedforward term against finite differences along a simulated closed loop, the
+// equilibrium, and the singularities of the law.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "../src/control/jet.hpp"
+#include "multilift/control/geometric_controller.hpp"
+#include "multilift/geometry/so3.hpp"
+#include "support.hpp"
+
+using namespace multilift;
+using namespace multilift::testing;
+using multilift::detail::Jet;
+
+namespace {
+
+Vec3 spherical(double theta_deg, double phi_deg) {
+  const double th = theta_deg * std::numbers::pi / 180.0, ph = phi_deg * std::numbers::pi / 180.0;
+  return {std::cos(th) * std::sin(ph), std::sin(th) * std::sin(ph), std::cos(ph)};
+}
+
+// The paper's four vehicles (Section IV).
+Model paper_model(std::size_t n) {
+  ModelParameters p;
+  p.m_y = 0.4;
+  const double l[4] = {0.6, 0.8, 0.6, 1.0};
+  for (std::size_t i = 0; i < n; ++i)
+    p.vehicles.push_back({0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), l[i % 4]});
+  return Model(p);
+}
+
+State paper_initial_state(std::size_t n) {
+  State x(n);
+  x.y = Vec3(1, 0, 0);
+  for (std::size_t i = 0; i < n; ++i) x.vehicles[i].q = spherical(90.0 * i, 80.0);
+  return x;
+}
+
+ControllerConfig relative_config(std::size_t n) {
+  ControllerConfig c;
+  for (std::size_t i = 0; i < n; ++i) c.r_d.push_back(spherical(90.0 * i, 30.0));
+  c.s_d = -e2;
+  c.b1.assign(n, -e1);
+  return c;
+}
+
+ControllerConfig inertial_config(std::size_t n) {
+  ControllerConfig c;
+  c.formation = Formation::inertial;
+  for (std::size_t i = 0; i < n; ++i) c.q_d.push_back(spherical(90.0 * i - 90.0, 30.0));
+  c.q_d_rate = 0.7;  // q_id(t) turning: its derivatives enter ω_id and ω̇_id
+  c.b1.assign(n, -e1);
+  c.b1_rate = -0.4;  // b_1i(t) turning: its derivatives enter Ω_c and Ω̇_c
+  return c;
+}
+
+// 4th-order central difference from samples at t - 2Δ, t - Δ, t + Δ, t + 2Δ.
+template <class T>
+T central(const T& m2, const T& m1, const T& p1, const T& p2, double delta) {
+  return (m2 - 8.0 * m1 + 8.0 * p1 - p2) / (12.0 * delta);
+}
+
+}  // namespace
+
+TEST(Jet, ArithmeticGivesExactTaylorCoefficients) {
+  // f(t) = sqrt(1 + t²) / (2 + t) about t = 0.3, against its series from a finer
+  // computation: derivatives of the exact function by repeated differentiation are
+  // replaced by comparing with products and quotients whose series are known.
+  Jet t;
+  t.c[0] = 0.3;
+  t.c[1] = 1.0;
+  const Jet e =
+      Jet(1.0) / (Jet(1.0) - 0.5 * t);  // 1/(1 - t/2): coefficients (1/2)^k/(1-0.15)^(k+1)
+  for (int k = 0; k <= Jet::N; ++k)
+    EXPECT_NEAR(e.c[k], std::pow(0.5, k) / std::pow(0.85, k + 1), 1e-15 * std::pow(0.6, k) * 10);
+  const Jet s = sqrt(Jet(1.0) + t * t);
+  const Jet back = s * s;  // must be 1 + t² = 1.09 + 0.6 s + s²
+  EXPECT_NEAR(back.c[0], 1.09, 1e-15);
+  EXPECT_NEAR(back.c[1], 0.6, 1e-15);
+  EXPECT_NEAR(back.c[2], 1.0, 1e-15);
+  for (int k = 3; k <= Jet::N; ++k) EXPECT_NEAR(back.c[k], 0.0, 1e-15);
+  // d/dt sqrt(1+t²) = t / sqrt(1+t²)
+  EXPECT_NEAR(s.derivative(1), 0.3 / std::sqrt(1.09), 1e-15);
+  const Jet ds = d_dt(s);
+  EXPECT_NEAR(ds.c[0], 0.3 / std::sqrt(1.09), 1e-15);
+  EXPECT_NEAR(ds.derivative(1), 1.0 / std::pow(1.09, 1.5), 1e-14);  // (1+t²)^(-3/2)
+}
+
+class FeedforwardAgainstFiniteDifferences : public ::testing::TestWithParam<bool> {};
+INSTANTIATE_TEST_SUITE_P(Modes, FeedforwardAgainstFiniteDifferences, ::testing::Values(false, true),
+                         [](const auto& p) { return p.param ? "inertial" : "relative"; });
+
+TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
+  // SPEC §4: ω_id, ω̇_id, Ω_ci, Ω̇_ci are the time derivatives along the closed loop of
+  // the simplified model. Simulate that loop (paper's trajectory, n = 4, large initial
+  // errors) and compare each term at t = 0.6 s with 4th-order central differences of
+  // the same controller's lower-order quantities, Δ = 2e-3 s: truncation ~Δ⁴ f⁽⁵⁾/30
+  // and rounding ~1e-16/Δ both stay below 1e-8 relative; the bound is 1e-6.
+  const bool inertial = GetParam();
+  const std::size_t n = 4;
+  const Model model = paper_model(n);
+  ControllerConfig c = inertial ? inertial_config(n) : relative_config(n);
+  c.model = AttitudeModel::simplified;
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  GeometricController loop(model, c, reference);
+  ControllerConfig c_full = c;
+  c_full.model = AttitudeModel::full;
+  GeometricController full(model, c_full, reference);
+
+  auto integ = make_integrator("rkmk4", model);
+  State x = paper_initial_state(n);
+  const double h = 1e-4, t0 = 0.6, delta = 2e-3;
+  const int per_delta = 20;
+  const int k0 = static_cast<int>(std::lround(t0 / h));
+  std::vector<ControlOutput> out(5);  // at t0 + (j - 2) Δ
+  for (int k = 0; k <= k0 + 2 * per_delta; ++k) {
+    const int offset = k - k0;
+    if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
+      full.compute(k * h, x, out[offset / per_delta + 2]);
+    integ->step(k * h, h, x, loop);
+  }
+  const auto rel = [](const Vec3& a, const Vec3& b) {
+    return (a - b).norm() / std::max(1.0, b.norm());
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto pick = [&](auto member) {
+      return std::array<Vec3, 5>{member(out[0].vehicles[i]), member(out[1].vehicles[i]),
+                                 member(out[2].vehicles[i]), member(out[3].vehicles[i]),
+                                 member(out[4].vehicles[i])};
+    };
+    const auto q_d = pick([](const VehicleControl& v) { return v.q_d; });
+    const auto w_d = pick([](const VehicleControl& v) { return v.omega_d; });
+    const auto W_c = pick([](const VehicleControl& v) { return v.Omega_c; });
+    const VehicleControl& v = out[2].vehicles[i];
+    const Vec3 q_d_dot = central(q_d[0], q_d[1], q_d[3], q_d[4], delta);
+    EXPECT_LT(rel(v.omega_d, v.q_d.cross(q_d_dot)), 1e-6) << "ω_d, vehicle " << i + 1;
+    EXPECT_LT(rel(v.omega_d_dot, central(w_d[0], w_d[1], w_d[3], w_d[4], delta)), 1e-6)
+        << "ω̇_d, vehicle " << i + 1;
+    const Mat3 R_c_dot = central(out[0].vehicles[i].R_c, out[1].vehicles[i].R_c,
+                                 out[3].vehicles[i].R_c, out[4].vehicles[i].R_c, delta);
+    const Mat3 skew = v.R_c.transpose() * R_c_dot;
+    EXPECT_LT(rel(v.Omega_c, vee(0.5 * (skew - skew.transpose()))), 1e-6)
+        << "Ω_c, vehicle " << i + 1;
+    EXPECT_LT(rel(v.Omega_c_dot, central(W_c[0], W_c[1], W_c[3], W_c[4], delta)), 1e-6)
+        << "Ω̇_c, vehicle " << i + 1;
+    // The terms are not trivially small here: the comparison means something.
+    EXPECT_GT(v.omega_d_dot.norm(), 1e-2);
+    EXPECT_GT(v.Omega_c_dot.norm(), 1e-2);
+  }
+}
+
+TEST(Controller, FormationEquilibriumHoldsWithConstantThrust) {
+  // Hover with n = 4 in the paper's formation, started at the equilibrium: q_i = q_id,
+  // R_i = R_ci, all at rest. Errors stay at rounding level and thrusts constant.
+  const std::size_t n = 4;
+  const Model model = paper_model(n);
+  ControllerConfig c = relative_config(n);
+  c.s_d = e1;
+  c.b1.assign(n, e1);
+  const Vec3 point(0.0, 0.0, -2.0);
+  GeometricController ctl(model, c, std::make_shared<HoverReference>(point));
+  State x(n);
+  x.y = point;
+  for (std::size_t i = 0; i < n; ++i) x.vehicles[i].q = c.r_d[i];  // Q = I at hover, s_d = e1
+  ControlOutput out;
+  ctl.compute(0.0, x, out);
+  for (std::size_t i = 0; i < n; ++i) x.vehicles[i].R = out.vehicles[i].R_c;
+  ctl.compute(0.0, x, out);
+  std::vector<double> f0;
+  for (const auto& v : out.vehicles) f0.push_back(v.f);
+  auto integ = make_integrator("rkmk4", model);
+  for (int k = 0; k < 3000; ++k) {
+    integ->step(k * 1e-3, 1e-3, x, ctl);
+    if (k % 100 != 99) continue;
+    ctl.compute((k + 1) * 1e-3, x, out);
+    EXPECT_LT(out.e_y.norm(), 1e-12);
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_LT(out.vehicles[i].e_q.norm(), 1e-12);
+      EXPECT_LT(out.vehicles[i].e_R.norm(), 1e-12);
+      EXPECT_NEAR(out.vehicles[i].f, f0[i], 1e-12 * f0[i]);
+    }
+  }
+}
+
+TEST(Controller, SingularitiesAreReportedByName) {
+  const std::size_t n = 4;
+  const Model model = paper_model(n);
+  const auto hover = std::make_shared<HoverReference>(Vec3::Zero());
+  State x(n);
+  for (std::size_t i = 0; i < n; ++i) x.vehicles[i].q = spherical(90.0 * i, 30.0);
+  Inputs u(n);
+  const auto message = [&](ControllerConfig c, const State& s, const Model& m = paper_model(4)) {
+    try {
+      GeometricController ctl(m, c, hover);
+      ctl.evaluate(0.0, s, u);
+    } catch (const ControlSingularity& e) {
+      return std::string(e.what());
+    }
+    return std::string("no singularity");
+  };
+  // (17): at hover F_d = -m_y g e3, so s_d = e3 is parallel to it.
+  ControllerConfig c = relative_config(n);
+  c.s_d = e3;
+  EXPECT_NE(message(c, x).find("s_d is parallel to F_d"), std::string::npos);
+  // (28): at hover b3 ≈ q_i ≈ tilted; b1 along the first link's thrust axis.
+  c = relative_config(n);
+  c.s_d = e1;
+  GeometricController probe(model, c, hover);
+  ControlOutput out;
+  probe.compute(0.0, x, out);
+  c.b1[2] = out.vehicles[2].R_c.col(2);
+  EXPECT_NE(message(c, x).find("vehicle 3: b1 is parallel"), std::string::npos) << message(c, x);
+  // (21): all actual links in the vertical plane x-z.
+  c = inertial_config(n);
+  State flat = x;
+  for (std::size_t i = 0; i < n; ++i)
+    flat.vehicles[i].q = spherical(i % 2 ? 180.0 : 0.0, 20.0 + 10.0 * i);
+  EXPECT_NE(message(c, flat).find("S Sᵀ in (21) is singular"), std::string::npos);
+  // (27): no gravity, at rest on the desired directions: nothing to push, u_i = 0.
+  ModelParameters p = paper_model(n).parameters();
+  p.g = 0.0;
+  c = inertial_config(n);
+  c.q_d_rate = 0.0;
+  State rest(n);
+  for (std::size_t i = 0; i < n; ++i) rest.vehicles[i].q = c.q_d[i];
+  EXPECT_NE(message(c, rest, Model(p)).find("vehicle 1: the desired force u_i is zero"),
+            std::string::npos);
+}
+
+TEST(Controller, ConfigViolatingTheFormationAssumptionsIsRejected) {
+  const std::size_t n = 4;
+  ControllerConfig c = relative_config(n);
+  c.r_d[0] = spherical(10.0, 30.0);  // r_1d·e2 ≠ 0, (10)
+  EXPECT_THROW(validate(c, n), std::invalid_argument);
+  c = relative_config(n);
+  c.r_d[1] = spherical(90.0, 90.0);  // r_2d·e3 = 0, (11); the sum is then off e3 too
+  EXPECT_THROW(validate(c, n), std::invalid_argument);
+  c = inertial_config(3);
+  EXPECT_THROW(validate(c, 2), std::invalid_argument);  // inertial needs n ≥ 3
+  EXPECT_NO_THROW(validate(relative_config(n), n));
+  EXPECT_NO_THROW(validate(inertial_config(n), n));
+}

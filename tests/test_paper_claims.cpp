@@ -1,0 +1,182 @@
+// The paper's claims (Section III–IV, Remarks 1–2, Propositions 1–2), checked on the
+// shipped scenarios exactly as `make demo` runs them. Each bound is stated where it is
+// used; none is tuned to what the code happens to give beyond the paper's statements
+// and the tolerances of the issue.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "scenario_run.hpp"
+
+using namespace multilift;
+using namespace multilift::testing;
+
+namespace {
+
+std::size_t vehicles(const ScenarioRun& r) {
+  return r.scenario.vehicles.size();
+}
+
+// Per-second maxima of |channel| over [k, k+1) for k = from..9.
+std::vector<double> per_second_maxima(const ScenarioRun& r, const std::string& c, int from) {
+  std::vector<double> m;
+  for (int k = from; k < 10; ++k) m.push_back(r.max_over(c, k, k + 1.0 - 1e-9));
+  return m;
+}
+
+// Least-squares slope of log(value) against time (1/s).
+double log_slope(const std::vector<double>& v, int from) {
+  double st = 0, sy = 0, stt = 0, sty = 0;
+  const double n = static_cast<double>(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const double t = from + static_cast<double>(k) + 0.5, y = std::log(v[k]);
+    st += t, sy += y, stt += t * t, sty += t * y;
+  }
+  return (n * sty - st * sy) / (n * stt - st * st);
+}
+
+std::vector<std::string> error_channels(const ScenarioRun& r, bool attitude) {
+  std::vector<std::string> c{"e_y", "e_ydot"};
+  for (std::size_t i = 1; i <= vehicles(r); ++i) {
+    c.push_back("e_q" + std::to_string(i));
+    c.push_back("e_w" + std::to_string(i));
+    if (attitude) c.push_back("e_R" + std::to_string(i));
+  }
+  return c;
+}
+
+}  // namespace
+
+class Simplified : public ::testing::TestWithParam<std::string> {};
+INSTANTIATE_TEST_SUITE_P(Paper, Simplified,
+                         ::testing::Values("paper-relative-n4-simplified",
+                                           "paper-inertial-n4-simplified",
+                                           "paper-inverted-pendulum-n1-simplified"));
+
+TEST_P(Simplified, ErrorsDecayExponentiallyBelow1e8) {
+  // Proposition 1: (e_y, ė_y, e_q, e_ω) → 0 exponentially. With exact feedforward the
+  // zero-error trajectory is invariant, so the errors keep falling to 1e-8 by t = 10 s
+  // (the issue's bound): per-second maxima from 2 s on fall on a line in log scale with
+  // a slope below -1/s (e-folding time under a second), and none exceeds the maximum
+  // two seconds earlier.
+  const ScenarioRun r = run_scenario(GetParam());
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  for (const std::string& c : error_channels(r, false)) {
+    const auto m = per_second_maxima(r, c, 2);
+    EXPECT_LT(r.max_over(c, 10.0, 10.0), 1e-8) << c;
+    EXPECT_LT(log_slope(m, 2), -1.0) << c;
+    for (std::size_t k = 2; k < m.size(); ++k)
+      EXPECT_LT(m[k], m[k - 2]) << c << " second " << k + 2;
+  }
+}
+
+class Full : public ::testing::TestWithParam<std::string> {};
+INSTANTIATE_TEST_SUITE_P(Paper, Full,
+                         ::testing::Values("paper-relative-n4", "paper-inertial-n4",
+                                           "paper-inverted-pendulum-n1"));
+
+TEST_P(Full, ErrorsBelow1e6OverTheLastSecond) {
+  // Proposition 2, with the issue's bound: |e_y|, e_q, e_R below 1e-6 on [9, 10] s.
+  const ScenarioRun r = run_scenario(GetParam());
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  for (const std::string& c : error_channels(r, true))
+    EXPECT_LT(r.max_over(c, 9.0, 10.0), 1e-6) << c;
+}
+
+TEST_P(Full, AttitudeErrorsStartLarge) {
+  // The paper's figures start with attitude errors near 180°; the n = 4 scenarios
+  // (R_i(0) = I) do too, and the n = 1 scenario was built with a large one.
+  const ScenarioRun r = run_scenario(GetParam(), {"duration=0.01"});
+  double worst = 0.0;
+  for (std::size_t i = 1; i <= vehicles(r); ++i)
+    worst = std::max(worst, r.at(0, "psi" + std::to_string(i)));
+  EXPECT_GT(worst, 150.0);
+}
+
+TEST(PaperRelative, TensionsBecomeEqualToFdOverSumR) {
+  // Remark 1: |μ_i| → |F_d| / |Σ r_id| for all i; the link tension is -q_i·μ_i when the
+  // law is in force. Σ r_id = 4 cos 30° e3 for this formation.
+  const ScenarioRun r = run_scenario("paper-relative-n4");
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  const Row& last = r.rows.back();
+  const std::size_t k = r.rows.size() - 1;
+  const double expected = r.vec(k, "Fd").norm() / (4.0 * std::cos(std::numbers::pi / 6.0));
+  for (double t : last.tension) EXPECT_NEAR(t / expected, 1.0, 1e-6);
+}
+
+TEST(PaperRelative, FirstLinkConvergesToThePlaneOfAccelerationAndHeading) {
+  // Proposition 1/2: q_1 → the plane spanned by ÿ_d - g e3 and s_d = -e2.
+  const ScenarioRun r = run_scenario("paper-relative-n4");
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  const Row& last = r.rows.back();
+  Vec3 d[3];
+  paper_reference()->evaluate(last.t, 2, d);
+  const Vec3 normal = (d[2] - 9.81 * e3).cross(-e2).normalized();
+  EXPECT_LT(std::abs(last.x.vehicles[0].q.dot(normal)), 1e-6);
+}
+
+TEST(PaperInertial, ResultantOfMuIsFdAtEveryInstant) {
+  // (22): Σ μ_i = F_d always, even while q_i ≠ q_id. (21) solves a 3×3 system whose
+  // condition stays below ~10 here, so 1e-9 relative is ample for rounding.
+  const ScenarioRun r = run_scenario("paper-inertial-n4");
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    Vec3 sum = Vec3::Zero();
+    for (std::size_t i = 1; i <= 4; ++i) sum += r.vec(k, "mu" + std::to_string(i));
+    const Vec3 F_d = r.vec(k, "Fd");
+    ASSERT_LT((sum - F_d).norm(), 1e-9 * F_d.norm()) << "t = " << r.rows[k].t;
+  }
+}
+
+TEST(PaperInertial, HeightTransientSmallerThanInRelativeMode) {
+  // Remark 1 / Fig. 3(b): a better initial transient, especially in height (e3).
+  const auto height_error = [](const ScenarioRun& r) {
+    double m = 0.0;
+    for (const Row& row : r.rows)
+      if (row.t <= 3.0) m = std::max(m, std::abs(row.x.y.z() - row.y_d.z()));
+    return m;
+  };
+  const ScenarioRun rel = run_scenario("paper-relative-n4"),
+                    iner = run_scenario("paper-inertial-n4");
+  ASSERT_TRUE(rel.outcome.ok && iner.outcome.ok);
+  EXPECT_LT(height_error(iner), height_error(rel));
+}
+
+TEST(PaperPendulum, LoadStaysAboveTheVehicleWithTheLinkInCompression) {
+  // Remark 2 with the sign flipped: q_1·e3 < 0 (load above) and, the link being a
+  // rigid rod, a negative tension, from 2 s on.
+  const ScenarioRun r = run_scenario("paper-inverted-pendulum-n1");
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  for (const Row& row : r.rows) {
+    if (row.t < 2.0) continue;
+    ASSERT_LT(row.x.vehicles[0].q.dot(e3), 0.0) << "t = " << row.t;
+    ASSERT_LT(row.tension[0], 0.0) << "t = " << row.t;
+  }
+}
+
+TEST(Hover, EquilibriumStaysExactlyWithConstantThrust) {
+  // At the equilibrium every error is zero and stays so (to rounding), and the thrust
+  // is the weight of vehicle and load, (m_1 + m_y) g.
+  const ScenarioRun r =
+      run_scenario("hover-equilibrium-n1", {"controller={type: relative, b1: [1, 0, 0]}"});
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  const double weight = (0.755 + 0.4) * 9.81;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    for (const std::string& c : error_channels(r, true))
+      ASSERT_LT(std::abs(r.at(k, c)), 1e-12) << c;
+    ASSERT_NEAR(r.rows[k].u.vehicles[0].f, weight, 1e-12 * weight) << "t = " << r.rows[k].t;
+  }
+}
+
+TEST(Feedforward, DroppingItLeavesAClearlyLargerError) {
+  // Without ω̇_id and with Ω_c = Ω̇_c = 0 the errors do not converge on the paper's
+  // moving trajectory: the residual over the last second must exceed the exact one
+  // by at least three orders of magnitude.
+  const ScenarioRun exact = run_scenario("paper-relative-n4");
+  const ScenarioRun none = run_scenario("paper-relative-n4", {"controller.feedforward=none"});
+  ASSERT_TRUE(exact.outcome.ok && none.outcome.ok);
+  const double e_exact = exact.max_over("e_y", 9.0, 10.0), e_none = none.max_over("e_y", 9.0, 10.0);
+  EXPECT_GT(e_none, 1e3 * e_exact) << e_none << " vs " << e_exact;
+  EXPECT_GT(e_none, 1e-3);  // millimetres and more, visible in a plot
+}
