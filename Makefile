@@ -26,7 +26,8 @@ demo: build
 	  echo "== $$s"; \
 	  $(MULTILIFT) run $$s; \
 	done
-	@echo "Results of $(words $(SCENARIOS)) scenarios are in $(CURDIR)/results/"
+	$(MULTILIFT) plot --index results
+	@echo "Results of $(words $(SCENARIOS)) scenarios are in $(CURDIR)/results/ (open results/index.html)"
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)

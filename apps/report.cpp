@@ -1,0 +1,70 @@
+#include "report.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <vector>
+
+extern char** environ;
+
+namespace multilift::cli {
+namespace {
+
+std::string setting(const char* env, const char* built_in) {
+  const char* v = std::getenv(env);
+  return v && *v ? v : built_in;
+}
+
+ReportStatus run_python(std::vector<std::string> args) {
+  const std::string python = setting("MULTILIFT_PYTHON", MULTILIFT_PYTHON);
+  args.insert(args.begin(), {python, "-m", "multilift.report"});
+  // Quiet unless a person watches stderr, like the progress line.
+  if (!isatty(STDERR_FILENO)) args.emplace_back("--quiet");
+  // The package folder goes first on PYTHONPATH; the rest of the environment is kept.
+  std::string path = setting("MULTILIFT_PYTHON_DIR", MULTILIFT_PYTHON_DIR);
+  if (const char* old = std::getenv("PYTHONPATH"); old && *old) path += std::string(":") + old;
+  std::vector<std::string> env_text{"PYTHONPATH=" + path};
+  for (char** e = environ; *e; ++e)
+    if (std::strncmp(*e, "PYTHONPATH=", 11) != 0) env_text.emplace_back(*e);
+  std::vector<char*> argv, envp;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  for (std::string& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  // stdout carries only the run folder's name (for scripts); the report talks on stderr.
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, 2, 1);
+  pid_t pid;
+  const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    std::cerr << "multilift: warning: figures and replay skipped: cannot start " << python << ": "
+              << std::strerror(rc) << "; trajectory.csv is kept\n";
+    return ReportStatus::skipped_figures;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return ReportStatus::ok;
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 4) return ReportStatus::skipped_figures;
+  return ReportStatus::failed;
+}
+
+}  // namespace
+
+ReportStatus make_report(const std::string& run_dir) {
+  return run_python(
+      {run_dir, "--template", setting("MULTILIFT_REPLAY_TEMPLATE", MULTILIFT_REPLAY_TEMPLATE)});
+}
+
+ReportStatus make_index(const std::string& results_dir) {
+  return run_python({"--index", results_dir});
+}
+
+}  // namespace multilift::cli

@@ -1,0 +1,338 @@
+"""Figures of a run, in the spirit of the paper's Figs. 2-4, as PNG and SVG.
+
+    make_figures(run_dir, out_dir=None, at=None) -> list of written paths
+
+writes into `out_dir` (default RUN_DIR/figures):
+
+    snapshot.{png,svg}       3D view at time `at` (default: the end): vehicles with their
+                             attitude (arms, rotors, thrust axis), links, load, desired
+                             (dotted) and actual (solid) load path over the last 1.2 s
+    load_position.{png,svg}  y_x, y_y, y_z against y_d
+    errors.{png,svg}         attitude error psi_i [deg], link direction error |e_qi|,
+                             |e_y| (log scale)
+    forces.{png,svg}         link tensions and thrusts per vehicle
+
+The 3D view shows z up: the y and z axes are reversed (a rotation by pi about e1 of the
+paper's e3-down frame), so tick labels still read in the stored frame.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+import matplotlib
+
+matplotlib.use("Agg")
+from matplotlib.figure import Figure  # noqa: E402
+from mpl_toolkits.mplot3d import Axes3D  # noqa: E402,F401  (registers the 3d projection)
+
+from .runio import FIGURE_FILES, read_run  # noqa: E402
+
+FIGURE_NAMES = tuple(stem for stem, _ in FIGURE_FILES)
+FORMATS = ("png", "svg")
+TRAIL_SECONDS = 1.2
+DESIRED_COLOR = "#d62728"  # red, dotted (the paper's desired trajectory)
+ACTUAL_COLOR = "#1f4fbf"  # blue, solid (the paper's controlled trajectory)
+VEHICLE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2",
+                  "#17becf", "#bcbd22", "#7f7f7f", "#d62728")
+MAX_PLOT_POINTS = 8000
+
+STYLE = {
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "grid.linestyle": "-",
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "svg.hashsalt": "multilift",
+    "svg.fonttype": "path",
+}
+
+
+def vehicle_color(i):
+    """Colour of vehicle i (1-based); the replay page uses the same palette."""
+    return VEHICLE_COLORS[(i - 1) % len(VEHICLE_COLORS)]
+
+
+def _stride(n_rows):
+    return max(1, int(np.ceil(n_rows / MAX_PLOT_POINTS)))
+
+
+def _save(fig, out_dir, stem):
+    paths = []
+    for fmt in FORMATS:
+        path = os.path.join(out_dir, f"{stem}.{fmt}")
+        meta = {"Software": "multilift"} if fmt == "png" else {"Date": None,
+                                                                "Creator": "multilift"}
+        fig.savefig(path, format=fmt, dpi=150, metadata=meta)
+        paths.append(path)
+    return paths
+
+
+def _note(ax, text):
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center",
+            color="#555555", fontsize=9, style="italic")
+    ax.set_yticks([])
+
+
+def _mark_time(axes, t_mark, t=None):
+    """Time axis over the whole run, and a dashed line at the snapshot time (if any)."""
+    if t is not None and len(t) > 1 and np.isfinite(t[0]) and t[-1] > t[0]:
+        pad = 0.01 * (t[-1] - t[0])
+        axes[0].set_xlim(t[0] - pad, t[-1] + pad)
+    if t_mark is None:
+        return
+    for ax in axes:
+        ax.axvline(t_mark, color="#888888", lw=0.8, ls="--", zorder=0)
+
+
+def _vehicle_legend(ax, n, **kw):
+    if n <= 0:
+        return
+    ncol = min(n, 6)
+    ax.legend(loc=kw.pop("loc", "best"), ncol=ncol, frameon=False, **kw)
+
+
+# --------------------------------------------------------------------------------------
+def _snapshot(run, k, out_dir, title):
+    y = run.y
+    yd = run.yd
+    t = run.t
+    window = (t >= t[k] - TRAIL_SECONDS - 1e-12) & (np.arange(len(t)) <= k)
+    idx = np.nonzero(window)[0]
+    n = run.n
+
+    lengths = [run.link_length(i) for i in range(1, n + 1)] or [1.0]
+    arm = 0.22 * float(np.mean(lengths))  # centre to rotor, drawn size
+    rotor = 0.42 * arm
+    axis_len = 0.9 * arm
+
+    fig = Figure(figsize=(7.0, 6.2))
+    ax = fig.add_subplot(1, 1, 1, projection="3d")
+
+    # View box: the formation (load, vehicles, rotors) at the instant, widened to show the
+    # paths but never so far that the vehicles shrink to dots (matplotlib's 3D axes do
+    # not clip, so what lies outside the box is masked out below).
+    core = [y[k]] + [run.x(i)[k] for i in range(1, n + 1) if run.x(i) is not None]
+    core = np.asarray([p for p in core if np.all(np.isfinite(p))]).reshape(-1, 3)
+    if not len(core):
+        core = np.zeros((1, 3))
+    lo, hi = core.min(axis=0) - arm - rotor, core.max(axis=0) + arm + rotor
+    extra = [y[idx]] + ([yd[idx], yd[k:k + 1]] if yd is not None else [])
+    extra = np.concatenate(extra)
+    extra = extra[np.all(np.isfinite(extra), axis=1)]
+    centre = 0.5 * (lo + hi)
+    half_core = max(0.5 * float(np.max(hi - lo)), 0.25)
+    if len(extra):
+        lo2, hi2 = np.minimum(lo, extra.min(axis=0)), np.maximum(hi, extra.max(axis=0))
+        if 0.5 * float(np.max(hi2 - lo2)) <= 2.5 * half_core:
+            lo, hi = lo2, hi2
+            centre = 0.5 * (lo + hi)
+    half = max(0.5 * float(np.max(hi - lo)) * 1.08, 0.25)
+
+    def inside(p):
+        p = np.array(p, dtype=float, copy=True)
+        p[np.any(np.abs(p - centre) > half * 1.0001, axis=1)] = np.nan
+        return p
+
+    if len(idx) > 1:
+        a = inside(y[idx])
+        shown = bool(np.any(np.isfinite(a[:, 0])))
+        ax.plot(a[:, 0], a[:, 1], a[:, 2], ls="-", lw=1.6, color=ACTUAL_COLOR,
+                label=("load path $y$ (last %.1f s)" % TRAIL_SECONDS) if shown else None)
+
+    if yd is not None and len(idx):
+        d = inside(yd[idx])
+        shown = bool(np.any(np.isfinite(d[:, 0])))
+        ax.plot(d[:, 0], d[:, 1], d[:, 2], ls=":", lw=1.8, color=DESIRED_COLOR,
+                label=("desired load path $y_d$ (last %.1f s)" % TRAIL_SECONDS)
+                if shown else None)
+    circle = np.linspace(0.0, 2.0 * np.pi, 33)
+    for i in range(1, n + 1):
+        c = vehicle_color(i)
+        x = run.x(i)
+        if x is None:
+            continue
+        xi = x[k]
+        ax.plot([xi[0], y[k, 0]], [xi[1], y[k, 1]], [xi[2], y[k, 2]], color="#333333",
+                lw=1.2)
+        R = run.R(i)
+        Rk = R[k] if R is not None else np.eye(3)
+        b1, b2, b3 = Rk[:, 0], Rk[:, 1], Rk[:, 2]
+        for d in (b1, b2):
+            a0, a1 = xi - arm * d, xi + arm * d
+            ax.plot([a0[0], a1[0]], [a0[1], a1[1]], [a0[2], a1[2]], color="#222222",
+                    lw=2.0)
+        for d in (b1, -b1, b2, -b2):
+            hub = xi + arm * d
+            ring = (hub[None, :] + rotor * np.cos(circle)[:, None] * b1[None, :]
+                    + rotor * np.sin(circle)[:, None] * b2[None, :])
+            ax.plot(ring[:, 0], ring[:, 1], ring[:, 2], color=c, lw=1.4)
+        # thrust direction -b3 (up when level), and a mark on the front arm (b1)
+        tip = xi - axis_len * b3
+        ax.plot([xi[0], tip[0]], [xi[1], tip[1]], [xi[2], tip[2]], color=c, lw=2.2,
+                label=f"vehicle {i}")
+        front = xi + arm * b1
+        ax.scatter([front[0]], [front[1]], [front[2]], color=c, s=10, depthshade=False)
+        label_at = xi - 1.6 * axis_len * b3
+        ax.text(label_at[0], label_at[1], label_at[2], str(i), color=c, fontsize=9,
+                fontweight="bold", ha="center", va="center")
+
+    ax.scatter([y[k, 0]], [y[k, 1]], [y[k, 2]], color="#111111", s=40, depthshade=False,
+               label="load $y$", zorder=5)
+    far_note = None
+    if yd is not None and np.all(np.isfinite(yd[k])):
+        if np.all(np.abs(yd[k] - centre) <= half):
+            ax.scatter([yd[k, 0]], [yd[k, 1]], [yd[k, 2]], facecolors="none",
+                       edgecolors=DESIRED_COLOR, s=40, depthshade=False,
+                       label="$y_d$ now")
+        else:
+            far_note = "$y_d$ is %.3g m from the load, outside this view" % float(
+                np.linalg.norm(yd[k] - y[k]))
+
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    # Reversed y and z: the paper's e3-down frame seen z-up (rotation by pi about e1).
+    ax.set_ylim(centre[1] + half, centre[1] - half)
+    ax.set_zlim(centre[2] + half, centre[2] - half)
+    try:
+        ax.set_box_aspect((1, 1, 1))
+    except AttributeError:  # very old matplotlib
+        pass
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]  (e3 down)")
+    ax.view_init(elev=22, azim=-60)
+    ax.set_title(f"{title}: snapshot at t = {t[k]:.2f} s", pad=12)
+    ax.legend(loc="upper left", frameon=False, fontsize=7.5, ncol=2)
+    if far_note:
+        fig.text(0.5, 0.015, far_note, ha="center", va="bottom", color="#555555",
+                 fontsize=8, style="italic")
+    fig.subplots_adjust(left=0.02, right=0.96, bottom=0.04, top=0.94)
+    return _save(fig, out_dir, "snapshot")
+
+
+def _load_position(run, out_dir, title, t_mark):
+    t, y, yd = run.t, run.y, run.yd
+    s = slice(None, None, _stride(len(t)))
+    fig = Figure(figsize=(7.0, 6.0))
+    axes = fig.subplots(3, 1, sharex=True)
+    for a, ax in enumerate(axes):
+        comp = "xyz"[a]
+        ax.plot(t[s], y[s, a], color=ACTUAL_COLOR, lw=1.4, label=f"$y_{comp}$")
+        if yd is not None:
+            ax.plot(t[s], yd[s, a], color=DESIRED_COLOR, lw=1.4, ls=":",
+                    label=f"desired $y_{{d,{comp}}}$")
+        ax.set_ylabel(f"$y_{comp}$ [m]")
+        ax.legend(loc="best", frameon=False)
+    axes[2].set_xlabel("t [s]")
+    axes[0].set_title(f"{title}: load position (e3 points down)")
+    _mark_time(axes, t_mark, t)
+    fig.align_ylabels(axes)
+    fig.tight_layout()
+    return _save(fig, out_dir, "load_position")
+
+
+def _errors(run, out_dir, title, t_mark):
+    t, n = run.t, run.n
+    s = slice(None, None, _stride(len(t)))
+    open_loop = run.controller_type in (None, "open-loop", "open_loop", "openloop")
+    why = "no controller errors in this run (open loop)" if open_loop else \
+        "no {} logged in this run"
+    fig = Figure(figsize=(7.0, 7.0))
+    axes = fig.subplots(3, 1, sharex=True)
+
+    ax = axes[0]
+    if run.has_psi:
+        for i in range(1, n + 1):
+            ax.plot(t[s], run.psi(i)[s], color=vehicle_color(i), lw=1.3, label=f"$\\Psi_{i}$")
+        ax.set_ylim(bottom=0)
+        _vehicle_legend(ax, n, loc="upper right")
+    else:
+        _note(ax, why.format("attitude errors (psi)"))
+    ax.set_ylabel("attitude error $\\Psi_i$ [deg]")
+    ax.set_title(f"{title}: tracking errors")
+
+    ax = axes[1]
+    if run.has_e_q:
+        for i in range(1, n + 1):
+            ax.plot(t[s], run.e_q(i)[s], color=vehicle_color(i), lw=1.3,
+                    label=f"$e_{{q_{i}}}$")
+        ax.set_ylim(bottom=0)
+        _vehicle_legend(ax, n, loc="upper right")
+    else:
+        _note(ax, why.format("link direction errors (e_q)"))
+    ax.set_ylabel("link direction $\\|e_{q_i}\\|$ [-]")
+
+    ax = axes[2]
+    ey = run.e_y()
+    if ey is None:
+        _note(ax, "no desired trajectory in this run")
+    else:
+        pos = np.where(np.isfinite(ey) & (ey > 0), ey, np.nan)
+        if np.any(np.isfinite(pos)):
+            ax.semilogy(t[s], pos[s], color="#333333", lw=1.3, label="$\\|e_y\\|$")
+            ax.legend(loc="upper right", frameon=False)
+        else:
+            _note(ax, "$\\|e_y\\| = 0$ throughout")
+    ax.set_ylabel("load error $\\|e_y\\|$ [m]")
+    ax.set_xlabel("t [s]")
+    _mark_time(axes, t_mark, t)
+    fig.align_ylabels(axes)
+    fig.tight_layout()
+    return _save(fig, out_dir, "errors")
+
+
+def _forces(run, out_dir, title, t_mark):
+    t, n = run.t, run.n
+    s = slice(None, None, _stride(len(t)))
+    fig = Figure(figsize=(7.0, 5.4))
+    axes = fig.subplots(2, 1, sharex=True)
+    for ax, getter, label, what in (
+            (axes[0], run.tension, "link tension $t_i$ [N]", "tension"),
+            (axes[1], run.thrust, "thrust $f_i$ [N]", "thrust")):
+        drawn = 0
+        for i in range(1, n + 1):
+            v = getter(i)
+            if v is None:
+                continue
+            ax.plot(t[s], v[s], color=vehicle_color(i), lw=1.3, label=f"vehicle {i}")
+            drawn += 1
+        if drawn:
+            ax.axhline(0.0, color="#999999", lw=0.7, zorder=0)
+            _vehicle_legend(ax, n, loc="best")
+        else:
+            _note(ax, f"no {what} logged in this run")
+        ax.set_ylabel(label)
+    axes[0].set_title(f"{title}: link tensions (positive pulls) and thrusts")
+    axes[1].set_xlabel("t [s]")
+    _mark_time(axes, t_mark, t)
+    fig.align_ylabels(axes)
+    fig.tight_layout()
+    return _save(fig, out_dir, "forces")
+
+
+def make_figures(run_dir, out_dir=None, at=None):
+    """Write every figure of the run in `run_dir` as PNG and SVG; return the paths.
+
+    `at` is the time of the 3D snapshot in seconds (default: the last logged row).
+    """
+    run = read_run(run_dir)
+    out_dir = out_dir or os.path.join(run.path, "figures")
+    os.makedirs(out_dir, exist_ok=True)
+    k = run.index_at(at)
+    t_mark = float(run.t[k]) if k != len(run.t) - 1 else None
+    title = run.name
+    if run.status not in ("ok", "unknown"):
+        title = f"{title} [{run.status}]"
+    paths = []
+    with matplotlib.rc_context(STYLE):
+        paths += _snapshot(run, k, out_dir, title)
+        paths += _load_position(run, out_dir, title, t_mark)
+        paths += _errors(run, out_dir, title, t_mark)
+        paths += _forces(run, out_dir, title, t_mark)
+    return paths

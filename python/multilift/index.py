@@ -1,0 +1,184 @@
+"""results/index.html: one page linking every run's replay and figures.
+
+    write_index(results_dir) -> path of RESULTS_DIR/index.html
+
+A run is any folder below RESULTS_DIR (up to three levels deep) holding trajectory.csv.
+The page is static HTML with relative links, so it opens offline by double-click.
+"""
+
+from __future__ import annotations
+
+import datetime
+import html
+import math
+import os
+
+from .runio import (FIGURE_FILES, SUMMARY, TRAJECTORY, final_errors_from_row, last_row, read_summary,
+                    vehicle_count)
+
+MAX_DEPTH = 3
+
+
+def find_runs(results_dir):
+    """Run folders below results_dir (sorted by relative path)."""
+    runs = []
+    root = os.path.abspath(results_dir)
+    for dirpath, dirnames, filenames in os.walk(root):
+        depth = os.path.relpath(dirpath, root).count(os.sep) + (dirpath != root)
+        if depth >= MAX_DEPTH:
+            dirnames[:] = []
+        dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
+        if TRAJECTORY in filenames and dirpath != root:
+            runs.append(dirpath)
+    return sorted(runs, key=lambda p: os.path.relpath(p, root))
+
+
+def _fmt(v, unit="", digits=3):
+    if v is None or not isinstance(v, (int, float)) or not math.isfinite(v):
+        return "–"
+    if v != 0 and (abs(v) < 1e-3 or abs(v) >= 1e5):
+        text = f"{v:.2e}"
+    else:
+        text = f"{v:.{digits}f}"
+    return text + (f" {unit}" if unit else "")
+
+
+def run_entry(root, run_dir):
+    """Facts about one run for the index (tolerant of missing files and keys)."""
+    rel = os.path.relpath(run_dir, root).replace(os.sep, "/")
+    entry = {"rel": rel, "problem": None}
+    try:
+        summary = read_summary(os.path.join(run_dir, SUMMARY))
+    except Exception as exc:  # a broken summary must not hide the other runs
+        summary = {}
+        entry["problem"] = str(exc)
+    scenario = summary.get("scenario") if isinstance(summary.get("scenario"), dict) else {}
+    name = scenario.get("name") if isinstance(scenario.get("name"), str) else None
+    entry["name"] = name or os.path.basename(run_dir)
+    entry["status"] = summary.get("status") if isinstance(summary.get("status"), str) \
+        else "unknown"
+    controller = scenario.get("controller")
+    entry["controller"] = controller.get("type") if isinstance(controller, dict) else None
+    entry["wall"] = summary.get("wall_seconds")
+    try:
+        row = last_row(os.path.join(run_dir, TRAJECTORY))
+    except (OSError, UnicodeDecodeError) as exc:
+        row = {}
+        entry["problem"] = str(exc)
+    n = vehicle_count(list(row))
+    if not n and isinstance(scenario.get("vehicles"), list):
+        n = len(scenario["vehicles"])
+    entry["n"] = n
+    errors = final_errors_from_row(row, n) if row else {}
+    entry["t_final"] = summary.get("t_final", errors.get("t_final"))
+    entry["errors"] = errors
+    entry["replay"] = f"{rel}/replay.html" if os.path.exists(
+        os.path.join(run_dir, "replay.html")) else None
+    figs = []
+    for stem, label in FIGURE_FILES:
+        fmts = [ext for ext in ("png", "svg")
+                if os.path.exists(os.path.join(run_dir, "figures", f"{stem}.{ext}"))]
+        if fmts:
+            figs.append((label, {ext: f"{rel}/figures/{stem}.{ext}" for ext in fmts}))
+    entry["figures"] = figs
+    entry["thumb"] = figs[0][1].get("png") if figs and figs[0][1].get("png") else None
+    return entry
+
+
+CSS = """
+:root { --bg:#0f131a; --panel:#161b24; --line:#2a3342; --text:#d9dee7; --muted:#8d97a8;
+  --accent:#5b9cff; --ok:#3fb984; --bad:#e5534b; color-scheme: dark;
+  font-family: system-ui, -apple-system, "Segoe UI", "DejaVu Sans", Roboto, sans-serif; }
+body { margin: 0; background: var(--bg); color: var(--text); font-size: 14px; }
+header { padding: 16px 24px; border-bottom: 1px solid var(--line); background: var(--panel); }
+h1 { margin: 0; font-size: 20px; font-weight: 600; }
+header p { margin: 4px 0 0; color: var(--muted); font-size: 13px; }
+main { padding: 16px 24px 40px; }
+table { border-collapse: collapse; width: 100%; }
+th, td { text-align: left; padding: 10px 12px; border-bottom: 1px solid var(--line);
+  vertical-align: middle; }
+th { color: var(--muted); font-weight: 500; font-size: 12.5px; white-space: nowrap; }
+td.num { font-variant-numeric: tabular-nums; white-space: nowrap; }
+a { color: var(--accent); text-decoration: none; } a:hover { text-decoration: underline; }
+.name { font-weight: 600; font-size: 15px; }
+.sub { color: var(--muted); font-size: 12px; margin-top: 2px; }
+.badge { font-size: 11px; padding: 2px 8px; border-radius: 10px; border: 1px solid;
+  text-transform: uppercase; letter-spacing: .05em; }
+.badge.ok { color: var(--ok); } .badge.bad { color: var(--bad); }
+.thumb img { width: 132px; height: auto; border-radius: 4px; background: #fff;
+  display: block; }
+.figs a { margin-right: 8px; white-space: nowrap; } .fig { white-space: nowrap; }
+.figs .fmt { color: var(--muted); font-size: 12px; }
+.empty { color: var(--muted); font-style: italic; }
+"""
+
+
+def render_index(root, entries):
+    esc = html.escape
+    rows = []
+    for e in entries:
+        err = e["errors"]
+        title = esc(e["name"])
+        name = f'<a class="name" href="{esc(e["replay"])}">{title}</a>' if e["replay"] \
+            else f'<span class="name">{title}</span>'
+        sub = [esc(e["rel"])]
+        if e["controller"]:
+            sub.append(esc(e["controller"]))
+        if e["problem"]:
+            sub.append("problem: " + esc(e["problem"]))
+        status = esc(e["status"])
+        badge = f'<span class="badge {"ok" if e["status"] == "ok" else "bad"}">{status}</span>'
+        thumb = (f'<a class="thumb" href="{esc(e["replay"] or e["thumb"])}">'
+                 f'<img src="{esc(e["thumb"])}" alt="snapshot of {title}" loading="lazy"></a>'
+                 if e["thumb"] else "")
+        figs = []
+        for label, files in e["figures"]:
+            main_link = files.get("png") or files.get("svg")
+            alt = " ".join(f'<a class="fmt" href="{esc(p)}">{ext.upper()}</a>'
+                           for ext, p in files.items())
+            figs.append(f'<span class="fig"><a href="{esc(main_link)}">{esc(label)}</a> '
+                        f'{alt}</span>')
+        links = [f'<a href="{esc(e["replay"])}">replay</a>'] if e["replay"] else []
+        links.append(f'<a href="{esc(e["rel"])}/trajectory.csv">CSV</a>')
+        links.append(f'<a href="{esc(e["rel"])}/summary.json">summary</a>')
+        rows.append(
+            "<tr>"
+            f"<td>{thumb}</td>"
+            f'<td>{name}<div class="sub">{" · ".join(sub)}</div></td>'
+            f"<td>{badge}</td>"
+            f'<td class="num">{e["n"] or "–"}</td>'
+            f'<td class="num">{_fmt(e["t_final"], "s", 2)}</td>'
+            f'<td class="num">{_fmt(err.get("e_y"), "m")}</td>'
+            f'<td class="num">{_fmt(err.get("psi_max_deg"), "°", 2)}</td>'
+            f'<td class="num">{_fmt(err.get("e_q_max"))}</td>'
+            f'<td class="figs">{"<br>".join(figs) or "<span class=empty>none</span>"}</td>'
+            f'<td class="figs">{" ".join(links)}</td>'
+            "</tr>")
+    body = ("<table><thead><tr><th></th><th>scenario</th><th>status</th><th>vehicles</th>"
+            "<th>t final</th><th>final |e_y|</th><th>final max Ψ_i</th>"
+            "<th>final max |e_qi|</th><th>figures</th><th>data</th></tr></thead><tbody>"
+            + "".join(rows) + "</tbody></table>") if rows else \
+        '<p class="empty">No runs yet: run <code>multilift run SCENARIO.yaml</code>.</p>'
+    stamp = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
+    return ("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+            f"<title>multilift results</title><style>{CSS}</style></head><body>"
+            "<header><h1>multilift results</h1>"
+            f"<p>{len(entries)} run{'s' if len(entries) != 1 else ''} in "
+            f"{esc(os.path.abspath(root))} · updated {stamp} · final errors are at the "
+            "last logged time (Ψ in degrees, e_q dimensionless)</p></header>"
+            f"<main>{body}</main></body></html>\n")
+
+
+def write_index(results_dir):
+    """Write RESULTS_DIR/index.html listing every run below it; return its path."""
+    root = os.path.abspath(results_dir)
+    if not os.path.isdir(root):
+        raise FileNotFoundError(f"{results_dir}: no such directory")
+    entries = [run_entry(root, d) for d in find_runs(root)]
+    out = os.path.join(root, "index.html")
+    tmp = out + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as fh:
+        fh.write(render_index(root, entries))
+    os.replace(tmp, out)
+    return out

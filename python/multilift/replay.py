@@ -1,0 +1,134 @@
+"""The replay page of a run: the bundled template with the run's data embedded.
+
+    write_replay(run_dir, template_path, out=None) -> path of DIR/replay.html
+
+The template (built by viewer/build.sh) is one self-contained HTML file holding
+
+    <script id="multilift-data" type="application/json">__MULTILIFT_DATA__</script>
+
+which is replaced by the run's data as JSON (numbers with 7 significant digits, NaN and
+infinities as null, every '<' escaped so that no '</script>' can end the block early).
+Runs with more than MAX_FRAMES logged rows are decimated evenly for display (first and
+last rows always kept); the CSV keeps every row.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+
+from .runio import read_run
+
+PLACEHOLDER = "__MULTILIFT_DATA__"
+DATA_TAG = '<script id="multilift-data" type="application/json">'
+MAX_FRAMES = 5000
+VEHICLE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2",
+                  "#17becf", "#bcbd22", "#7f7f7f", "#d62728")  # as in figures.py
+
+
+class _Raw(str):
+    """A JSON fragment that is already encoded."""
+
+
+def frame_indices(n_rows, max_frames=MAX_FRAMES):
+    """Evenly spread row indices, at most max_frames, always with the first and last."""
+    if n_rows <= max_frames:
+        return np.arange(n_rows)
+    return np.unique(np.round(np.linspace(0, n_rows - 1, max_frames)).astype(int))
+
+
+def _numbers(a):
+    a = np.asarray(a, dtype=float).ravel()
+    text = ",".join("%.7g" % v if math.isfinite(v) else "null" for v in a.tolist())
+    return _Raw("[" + text + "]")
+
+
+def _encode(value):
+    if isinstance(value, _Raw):
+        return str(value)
+    if isinstance(value, dict):
+        return "{" + ",".join(json.dumps(str(k)) + ":" + _encode(v)
+                              for k, v in value.items()) + "}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ",".join(_encode(v) for v in value) + "]"
+    if isinstance(value, float) and not math.isfinite(value):
+        return "null"
+    return json.dumps(value)
+
+
+def replay_data(run, max_frames=MAX_FRAMES):
+    """The dict embedded in the page (stored frame; the page flips to z-up)."""
+    # A diverged run ends in rows that cannot be drawn: show up to the last drawable one.
+    ok = np.all(np.isfinite(run.y), axis=1)
+    for i in range(1, run.n + 1):
+        for a in (run.x(i), run.R(i)):
+            if a is not None:
+                ok &= np.all(np.isfinite(a.reshape(len(run), -1)), axis=1)
+    drawable = np.nonzero(ok)[0]
+    rows = int(drawable[-1]) + 1 if len(drawable) else len(run)
+    idx = frame_indices(rows, max_frames)
+    sel = lambda a: None if a is None else _numbers(np.asarray(a)[idx])  # noqa: E731
+    vehicles = []
+    for i in range(1, run.n + 1):
+        x = run.x(i)
+        R = run.R(i)
+        vehicles.append({
+            "x": sel(x),
+            "R": sel(R.reshape(-1, 9)) if R is not None else None,
+            "link_length": run.link_length(i),
+            "tension": sel(run.tension(i)),
+            "f": sel(run.thrust(i)),
+            "psi": sel(run.psi(i)),
+            "e_q": sel(run.e_q(i)),
+        })
+    return {
+        "format": 1,
+        "name": run.name,
+        "status": run.status,
+        "scenario_file": run.summary.get("scenario_file"),
+        "multilift_version": run.summary.get("multilift_version"),
+        "controller": run.controller_type,
+        "n": run.n,
+        "frames_logged": len(run),
+        "frames_dropped_at_end": len(run) - rows,
+        "t": sel(run.t),
+        "y": sel(run.y),
+        "yd": sel(run.yd),
+        "e_y": sel(run.e_y()),
+        "vehicles": vehicles,
+        "colors": list(VEHICLE_COLORS),
+        "final_errors": run.final_errors(),
+    }
+
+
+def embed(template_text, data):
+    """Template text with the data block filled in."""
+    payload = _encode(data).replace("<", "\\u003c").replace(">", "\\u003e")
+    marker = DATA_TAG + PLACEHOLDER + "</script>"
+    if template_text.count(marker) != 1:
+        raise ValueError("the replay template has no (or more than one) data block "
+                         f"'{marker}'; rebuild it with viewer/build.sh")
+    head, tail = template_text.split(marker)
+    return head + DATA_TAG + payload + "</script>" + tail
+
+
+def write_replay(run_dir, template_path, out=None, max_frames=MAX_FRAMES):
+    """Write RUN_DIR/replay.html (or `out`) from the bundled template; return its path."""
+    run = read_run(run_dir)
+    try:
+        with open(template_path, "r", encoding="utf-8") as fh:
+            template = fh.read()
+    except OSError as exc:
+        raise FileNotFoundError(
+            f"replay template {template_path} not found ({exc.strerror}); build it with "
+            "viewer/build.sh build/viewer/replay-template.html") from exc
+    html = embed(template, replay_data(run, max_frames))
+    out = out or os.path.join(run.path, "replay.html")
+    tmp = out + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as fh:
+        fh.write(html)
+    os.replace(tmp, out)
+    return out

@@ -1,0 +1,151 @@
+"""Figures and replay page of a run, and the results index.
+
+    python3 -m multilift.report RUN_DIR [--template PATH] [--at T]
+    python3 -m multilift.report --index RESULTS_DIR
+    python3 -m multilift.report RUN_DIR --index RESULTS_DIR     (both)
+
+RUN_DIR is a folder written by `multilift run SCENARIO.yaml -o RUN_DIR`. Writes
+RUN_DIR/figures/*.png|svg and RUN_DIR/replay.html; --index writes RESULTS_DIR/index.html.
+
+Exit status: 0 all written; 4 figures skipped because python3-matplotlib is missing
+(the replay page and index are still written); 1 any other failure (message on stderr);
+2 bad usage.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_USAGE = 2
+EXIT_NO_MATPLOTLIB = 4
+
+TEMPLATE_ENV = "MULTILIFT_REPLAY_TEMPLATE"
+NO_MATPLOTLIB = ("multilift: figures skipped: python3-matplotlib is not installed "
+                 "(apt-get install python3-matplotlib); trajectory.csv is kept")
+
+
+def default_template():
+    """$MULTILIFT_REPLAY_TEMPLATE, else <repo>/build/viewer/replay-template.html."""
+    env = os.environ.get(TEMPLATE_ENV)
+    if env:
+        return env
+    repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    return os.path.join(repo, "build", "viewer", "replay-template.html")
+
+
+def _fail(message):
+    print(f"multilift: {message}", file=sys.stderr)
+    return EXIT_FAILED
+
+
+def _have_matplotlib():
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def report_run(run_dir, template=None, at=None, figures=True, replay=True):
+    """Figures and replay page for one run; returns an exit status (see module doc)."""
+    status = EXIT_OK
+    try:
+        from . import runio
+        runio.read_run(run_dir)  # fail early, with the reason, on an unreadable folder
+    except ImportError as exc:
+        return _fail(f"cannot read runs: {exc} (apt-get install python3-numpy)")
+    except Exception as exc:  # RunError and friends: say why
+        return _fail(str(exc))
+
+    if figures:
+        if not _have_matplotlib():
+            print(NO_MATPLOTLIB, file=sys.stderr)
+            status = EXIT_NO_MATPLOTLIB
+        else:
+            try:
+                from .figures import make_figures
+                paths = make_figures(run_dir, at=at)
+            except Exception as exc:
+                return _fail(f"figures of {run_dir} failed: {exc}")
+            out_dir = os.path.dirname(paths[0]) if paths else run_dir
+            _info(f"multilift: figures: {out_dir}/ ({len(paths)} files)")
+
+    if replay:
+        template = template or default_template()
+        try:
+            from .replay import write_replay
+            path = write_replay(run_dir, template)
+        except FileNotFoundError as exc:
+            return _fail(str(exc))
+        except Exception as exc:
+            return _fail(f"replay page of {run_dir} failed: {exc}")
+        _info(f"multilift: replay: {path}")
+    return status
+
+
+def report_index(results_dir):
+    try:
+        from .index import write_index
+        path = write_index(results_dir)
+    except ImportError as exc:
+        return _fail(f"cannot write the index: {exc} (apt-get install python3-numpy)")
+    except Exception as exc:
+        return _fail(f"index of {results_dir} failed: {exc}")
+    _info(f"multilift: index: {path}")
+    return EXIT_OK
+
+
+_quiet = False
+
+
+def _info(message):
+    """Progress notes, on stderr so that stdout stays free for the caller; --quiet drops them."""
+    if not _quiet:
+        print(message, file=sys.stderr)
+
+
+def main(argv=None):
+    global _quiet
+    parser = argparse.ArgumentParser(
+        prog="python3 -m multilift.report",
+        description="Figures (PNG, SVG) and a self-contained replay page for a multilift "
+                    "run folder; with --index, the page listing all runs.")
+    parser.add_argument("run_dir", nargs="?", metavar="RUN_DIR",
+                        help="folder with trajectory.csv and summary.json")
+    parser.add_argument("--template", metavar="PATH",
+                        help=f"bundled replay template (default: ${TEMPLATE_ENV} or "
+                             "build/viewer/replay-template.html)")
+    parser.add_argument("--at", type=float, metavar="T",
+                        help="time of the 3D snapshot in seconds (default: the end)")
+    parser.add_argument("--no-figures", action="store_true", help="skip the figures")
+    parser.add_argument("--no-replay", action="store_true", help="skip replay.html")
+    parser.add_argument("--index", metavar="RESULTS_DIR",
+                        help="write RESULTS_DIR/index.html linking every run below it")
+    parser.add_argument("--quiet", action="store_true",
+                        help="print only warnings and errors")
+    args = parser.parse_args(argv)
+    _quiet = args.quiet
+    if not args.run_dir and not args.index:
+        parser.print_usage(sys.stderr)
+        print("multilift: give RUN_DIR, --index RESULTS_DIR, or both", file=sys.stderr)
+        return EXIT_USAGE
+
+    status = EXIT_OK
+    if args.run_dir:
+        status = report_run(args.run_dir, args.template, args.at,
+                            figures=not args.no_figures, replay=not args.no_replay)
+        if status == EXIT_FAILED:
+            return status
+    if args.index:
+        index_status = report_index(args.index)
+        if index_status != EXIT_OK:
+            return index_status
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,374 @@
+"""Read a run folder written by `multilift run SCENARIO.yaml -o DIR`.
+
+A run folder holds `trajectory.csv` (one header row, one row per logged time) and
+`summary.json` (resolved scenario, final state, status, timing). Vehicles are numbered
+from 1, as in the CSV column names (`q1_x`, `R1_11`, `tension1`, ...).
+
+The stored data uses the paper's frame: e3 points down, along gravity. For display,
+`to_display` rotates by pi about e1, (x, y, z) -> (x, -y, -z): z up, still right-handed.
+
+Columns written by controllers (`e_y`, `e_q1`, `psi1`, `qd1_x`, ...) are optional;
+every accessor returns None (or a value computed from other columns) when they are
+missing, so open-loop runs read just as well.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+
+import numpy as np
+
+TRAJECTORY = "trajectory.csv"
+SUMMARY = "summary.json"
+# Figures written by figures.make_figures into DIR/figures/, each as PNG and SVG.
+FIGURE_FILES = (
+    ("snapshot", "3D snapshot"),
+    ("load_position", "load position"),
+    ("errors", "tracking errors"),
+    ("forces", "tensions and thrusts"),
+)
+
+# Rotation by pi about e1: the paper's e3-down frame to a z-up display frame.
+DISPLAY = np.diag([1.0, -1.0, -1.0])
+
+
+class RunError(Exception):
+    """A run folder that cannot be read; the message says why."""
+
+
+def to_display(p):
+    """Points (..., 3) in the paper's frame -> z-up display frame (x, -y, -z)."""
+    p = np.asarray(p, dtype=float)
+    return p * np.array([1.0, -1.0, -1.0])
+
+
+def rotation_to_display(R):
+    """Rotation matrices (..., 3, 3) body -> inertial, expressed with both frames flipped.
+
+    With P = diag(1, -1, -1), P R P maps display-body points P p to display points P R p,
+    so a model drawn z-up in its own frame is oriented correctly.
+    """
+    R = np.asarray(R, dtype=float)
+    return DISPLAY @ R @ DISPLAY
+
+
+def read_csv(path):
+    """trajectory.csv -> (list of column names, dict name -> 1-D float array)."""
+    try:
+        with open(path, "r", encoding="utf-8") as fh:
+            header = fh.readline()
+            if not header.strip():
+                raise RunError(f"{path}: empty file (no header row)")
+            names = [h.strip() for h in header.strip().split(",")]
+            data = np.loadtxt(fh, delimiter=",", ndmin=2, dtype=float)
+    except OSError as exc:
+        raise RunError(f"cannot read {path}: {exc.strerror or exc}") from exc
+    except ValueError as exc:
+        raise RunError(f"{path}: not a numeric CSV table ({exc})") from exc
+    if data.size == 0:
+        data = np.zeros((0, len(names)))
+    if data.shape[1] != len(names):
+        raise RunError(
+            f"{path}: header has {len(names)} columns but rows have {data.shape[1]}")
+    return names, {name: data[:, k] for k, name in enumerate(names)}
+
+
+def read_summary(path):
+    """summary.json -> dict ({} when the file is missing)."""
+    if not os.path.exists(path):
+        return {}
+    try:
+        with open(path, "r", encoding="utf-8") as fh:
+            value = json.load(fh)
+    except (OSError, ValueError) as exc:
+        raise RunError(f"cannot read {path}: {exc}") from exc
+    return value if isinstance(value, dict) else {}
+
+
+def vehicle_count(names):
+    """Number of vehicles, from the columns q<i>_x (i = 1..n)."""
+    found = [int(m.group(1)) for m in (re.match(r"^q(\d+)_x$", c) for c in names) if m]
+    return max(found) if found else 0
+
+
+class Run:
+    """A run folder: `columns` (name -> array), `summary` (dict), `n` vehicles, `t`."""
+
+    def __init__(self, path):
+        self.path = os.path.abspath(path)
+        csv_path = os.path.join(self.path, TRAJECTORY)
+        if not os.path.isdir(self.path):
+            raise RunError(f"{path}: not a directory")
+        if not os.path.exists(csv_path):
+            raise RunError(f"{path}: no {TRAJECTORY} (is this a multilift run folder?)")
+        self.names, self.columns = read_csv(csv_path)
+        self.summary = read_summary(os.path.join(self.path, SUMMARY))
+        for required in ("t", "y_x", "y_y", "y_z"):
+            if required not in self.columns:
+                raise RunError(f"{csv_path}: missing column '{required}'")
+        if len(self.columns["t"]) == 0:
+            raise RunError(f"{csv_path}: no data rows")
+        self.n = vehicle_count(self.names)
+        self.t = self.columns["t"]
+
+    # -- metadata ---------------------------------------------------------------------
+    @property
+    def scenario(self):
+        s = self.summary.get("scenario")
+        return s if isinstance(s, dict) else {}
+
+    @property
+    def name(self):
+        name = self.scenario.get("name")
+        if isinstance(name, str) and name:
+            return name
+        scenario_file = self.summary.get("scenario_file")
+        if isinstance(scenario_file, str) and scenario_file:
+            return os.path.splitext(os.path.basename(scenario_file))[0]
+        return os.path.basename(self.path.rstrip(os.sep)) or "run"
+
+    @property
+    def status(self):
+        s = self.summary.get("status")
+        return s if isinstance(s, str) else "unknown"
+
+    @property
+    def controller_type(self):
+        c = self.scenario.get("controller")
+        if isinstance(c, dict) and isinstance(c.get("type"), str):
+            return c["type"]
+        return None
+
+    def __len__(self):
+        return len(self.t)
+
+    # -- columns ------------------------------------------------------------------------
+    def has(self, name):
+        return name in self.columns
+
+    def get(self, name, default=None):
+        return self.columns.get(name, default)
+
+    def vec(self, prefix):
+        """(N, 3) from prefix_x, prefix_y, prefix_z, or None when absent."""
+        keys = [f"{prefix}_{a}" for a in "xyz"]
+        if not all(k in self.columns for k in keys):
+            return None
+        return np.column_stack([self.columns[k] for k in keys])
+
+    @property
+    def y(self):
+        return self.vec("y")
+
+    @property
+    def yd(self):
+        return self.vec("yd")
+
+    def link_length(self, i):
+        """l_i from the resolved scenario, else from |x_i - y|, else 1."""
+        vehicles = self.scenario.get("vehicles")
+        if isinstance(vehicles, list) and len(vehicles) >= i:
+            v = vehicles[i - 1]
+            if isinstance(v, dict):
+                length = v.get("link_length")
+                if isinstance(length, (int, float)) and length > 0:
+                    return float(length)
+        x = self.vec(f"x{i}")
+        if x is not None:
+            d = np.linalg.norm(x - self.y, axis=1)
+            d = d[np.isfinite(d)]
+            if d.size:
+                return float(np.median(d))
+        return 1.0
+
+    def q(self, i):
+        return self.vec(f"q{i}")
+
+    def qd(self, i):
+        return self.vec(f"qd{i}")
+
+    def R(self, i):
+        """(N, 3, 3) body-to-inertial rotations, or None."""
+        keys = [f"R{i}_{r}{c}" for r in (1, 2, 3) for c in (1, 2, 3)]
+        if not all(k in self.columns for k in keys):
+            return None
+        return np.column_stack([self.columns[k] for k in keys]).reshape(-1, 3, 3)
+
+    def x(self, i):
+        """(N, 3) vehicle position: column x<i>, else y - l_i q_i."""
+        x = self.vec(f"x{i}")
+        if x is not None:
+            return x
+        q = self.q(i)
+        if q is None:
+            return None
+        return self.y - self.link_length(i) * q
+
+    def thrust(self, i):
+        return self.get(f"f{i}")
+
+    def tension(self, i):
+        return self.get(f"tension{i}")
+
+    def e_y(self):
+        """|e_y| = |y - y_d| (N,): column e_y, else computed; None without y_d."""
+        if "e_y" in self.columns:
+            return np.abs(self.columns["e_y"])
+        yd = self.yd
+        if yd is None:
+            return None
+        return np.linalg.norm(self.y - yd, axis=1)
+
+    def e_q(self, i):
+        """|e_qi| = |q_id x q_i|: column e_q<i>, else from qd<i>; None when unknown."""
+        if f"e_q{i}" in self.columns:
+            return np.abs(self.columns[f"e_q{i}"])
+        qd = self.qd(i)
+        if qd is None:
+            return None
+        return np.linalg.norm(np.cross(qd, self.q(i)), axis=1)
+
+    def psi(self, i):
+        """Attitude error angle of vehicle i in degrees (column psi<i>), or None."""
+        return self.get(f"psi{i}")
+
+    @property
+    def has_psi(self):
+        return self.n > 0 and all(self.psi(i) is not None for i in range(1, self.n + 1))
+
+    @property
+    def has_e_q(self):
+        return self.n > 0 and all(self.e_q(i) is not None for i in range(1, self.n + 1))
+
+    # -- time -------------------------------------------------------------------------
+    def index_at(self, at=None):
+        """Index of the logged row at time `at` (nearest); None -> the last row whose
+        load position is finite (a diverged run ends in NaN rows)."""
+        if at is None or len(self.t) == 1:
+            finite = np.nonzero(np.all(np.isfinite(self.y), axis=1))[0]
+            return int(finite[-1]) if len(finite) else len(self.t) - 1
+        k = int(np.searchsorted(self.t, at))
+        if k <= 0:
+            return 0
+        if k >= len(self.t):
+            return len(self.t) - 1
+        return k if abs(self.t[k] - at) < abs(self.t[k - 1] - at) else k - 1
+
+    # -- summary numbers --------------------------------------------------------------
+    def final_errors(self):
+        """Final |e_y|, max_i psi_i, max_i |e_qi| (None where unknown), finite or None."""
+
+        def last(a):
+            if a is None or len(a) == 0:
+                return None
+            v = float(a[-1])
+            return v if math.isfinite(v) else None
+
+        out = {"t_final": last(self.t), "e_y": last(self.e_y())}
+        if self.has_psi:
+            vals = [last(self.psi(i)) for i in range(1, self.n + 1)]
+            out["psi_max_deg"] = max(v for v in vals if v is not None) if any(
+                v is not None for v in vals) else None
+        else:
+            out["psi_max_deg"] = None
+        if self.has_e_q:
+            vals = [last(self.e_q(i)) for i in range(1, self.n + 1)]
+            out["e_q_max"] = max(v for v in vals if v is not None) if any(
+                v is not None for v in vals) else None
+        else:
+            out["e_q_max"] = None
+        return out
+
+    def summary_figures(self):
+        """summary.json 'figures' as a list of (name, number) pairs (list or object)."""
+        figs = self.summary.get("figures")
+        pairs = []
+        if isinstance(figs, dict):
+            items = figs.items()
+        elif isinstance(figs, list):
+            items = []
+            for k, entry in enumerate(figs):
+                if isinstance(entry, dict) and "name" in entry and "value" in entry:
+                    items.append((entry["name"], entry["value"]))
+                elif isinstance(entry, dict) and len(entry) == 1:
+                    items.append(next(iter(entry.items())))
+                else:
+                    items.append((str(k + 1), entry))
+        else:
+            items = []
+        for name, value in items:
+            if isinstance(value, (int, float)) and not isinstance(value, bool):
+                pairs.append((str(name), float(value)))
+        return pairs
+
+
+def last_row(path):
+    """The header and the last data row of a CSV as a dict name -> float (cheap for
+    large files: reads only the first line and the tail). {} when there are no rows."""
+    with open(path, "rb") as fh:
+        header = fh.readline().decode("utf-8").strip()
+        start = fh.tell()
+        fh.seek(0, os.SEEK_END)
+        end = fh.tell()
+        size = 4096
+        tail = b""
+        while True:
+            pos = max(start, end - size)
+            fh.seek(pos)
+            tail = fh.read(end - pos)
+            lines = [ln for ln in tail.splitlines() if ln.strip()]
+            if len(lines) >= 2 or pos == start:
+                break
+            size *= 4
+    if not header or not lines:
+        return {}
+    names = [h.strip() for h in header.split(",")]
+    values = lines[-1].decode("utf-8").split(",")
+    if len(values) != len(names):
+        return {}
+    out = {}
+    for name, text in zip(names, values):
+        try:
+            out[name] = float(text)
+        except ValueError:
+            out[name] = float("nan")
+    return out
+
+
+def final_errors_from_row(row, n=None):
+    """Final |e_y|, max psi_i [deg], max |e_qi| from one CSV row (None where unknown)."""
+
+    def finite(v):
+        return v if v is not None and math.isfinite(v) else None
+
+    if n is None:
+        n = vehicle_count(list(row))
+    out = {"t_final": finite(row.get("t")), "e_y": None, "psi_max_deg": None,
+           "e_q_max": None}
+    if "e_y" in row:
+        out["e_y"] = finite(abs(row["e_y"]))
+    elif all(f"{p}_{a}" in row for p in ("y", "yd") for a in "xyz"):
+        out["e_y"] = finite(math.sqrt(sum((row[f"y_{a}"] - row[f"yd_{a}"]) ** 2
+                                          for a in "xyz")))
+    psis = [row.get(f"psi{i}") for i in range(1, n + 1)]
+    if n and all(p is not None for p in psis):
+        out["psi_max_deg"] = finite(max(psis))
+    eqs = []
+    for i in range(1, n + 1):
+        if f"e_q{i}" in row:
+            eqs.append(abs(row[f"e_q{i}"]))
+        elif all(f"{p}{i}_{a}" in row for p in ("q", "qd") for a in "xyz"):
+            q = np.array([row[f"q{i}_{a}"] for a in "xyz"])
+            qd = np.array([row[f"qd{i}_{a}"] for a in "xyz"])
+            eqs.append(float(np.linalg.norm(np.cross(qd, q))))
+    if n and len(eqs) == n:
+        out["e_q_max"] = finite(max(eqs))
+    return out
+
+
+def read_run(path):
+    """Read a run folder; raises RunError with a clear message when it cannot."""
+    return Run(path)

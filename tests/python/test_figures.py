@@ -1,0 +1,305 @@
+"""Figures, replay page and index of run folders (pytest, Debian's python3-pytest).
+
+    /usr/bin/python3 -m pytest tests/python
+
+Uses a real short run when the CLI is built (build/multilift, or $MULTILIFT_BIN) and
+synthetic run folders otherwise, including one with every optional controller column.
+The replay template is $MULTILIFT_REPLAY_TEMPLATE or build/viewer/replay-template.html;
+without it a minimal stand-in with the same data block is used.
+"""
+
+import json
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(REPO, "python"))
+
+from multilift import runio  # noqa: E402
+from multilift.replay import MAX_FRAMES, PLACEHOLDER  # noqa: E402
+
+PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+CLI = os.environ.get("MULTILIFT_BIN", os.path.join(REPO, "build", "multilift"))
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def env():
+    e = dict(os.environ)
+    e["PYTHONPATH"] = os.path.join(REPO, "python") + (
+        os.pathsep + e["PYTHONPATH"] if e.get("PYTHONPATH") else "")
+    return e
+
+
+@pytest.fixture(scope="session")
+def template(tmp_path_factory):
+    path = os.environ.get("MULTILIFT_REPLAY_TEMPLATE",
+                          os.path.join(REPO, "build", "viewer", "replay-template.html"))
+    if os.path.exists(path):
+        return path
+    stand_in = tmp_path_factory.mktemp("template") / "replay-template.html"
+    stand_in.write_text(
+        "<!doctype html><html><body><h1>replay</h1>"
+        f'<script id="multilift-data" type="application/json">{PLACEHOLDER}</script>'
+        "<script>var d = JSON.parse(document.getElementById('multilift-data')"
+        ".textContent);</script></body></html>\n")
+    return str(stand_in)
+
+
+def write_synthetic_run(folder, n=2, rows=301, controller_columns=True, name="synthetic"):
+    """A run folder shaped like `multilift run` output: a load circling, vehicles above."""
+    os.makedirs(folder, exist_ok=True)
+    t = np.linspace(0.0, 3.0, rows)
+    y = np.column_stack([np.cos(t), np.sin(t), -0.5 * t])
+    v = np.column_stack([-np.sin(t), np.cos(t), -0.5 * np.ones_like(t)])
+    yd = y + np.column_stack([np.exp(-2 * t), 0 * t, 0.1 * np.exp(-t)])
+    cols = {"t": t}
+    for k, a in enumerate("xyz"):
+        cols[f"y_{a}"], cols[f"v_{a}"], cols[f"yd_{a}"] = y[:, k], v[:, k], yd[:, k]
+    lengths = [0.6 + 0.2 * i for i in range(n)]
+    per = []
+    for i in range(1, n + 1):
+        th = 2 * np.pi * (i - 1) / n + 0.3 * np.sin(2 * t)
+        phi = np.radians(30.0)
+        q = np.column_stack([np.cos(th) * np.sin(phi), np.sin(th) * np.sin(phi),
+                             np.full_like(t, np.cos(phi))])
+        ang = 0.8 * t + i
+        c, s = np.cos(ang), np.sin(ang)
+        R = np.zeros((rows, 3, 3))
+        R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
+        d = {}
+        for k, a in enumerate("xyz"):
+            d[f"q{i}_{a}"] = q[:, k]
+            d[f"w{i}_{a}"] = 0.1 * q[:, (k + 1) % 3]
+        for r in range(3):
+            for cc in range(3):
+                d[f"R{i}_{r + 1}{cc + 1}"] = R[:, r, cc]
+        for k, a in enumerate("xyz"):
+            d[f"W{i}_{a}"] = 0.01 * t
+        d[f"f{i}"] = 8.0 + np.sin(t + i)
+        for a in "xyz":
+            d[f"M{i}_{a}"] = 0.0 * t
+        d[f"tension{i}"] = 2.0 + 0.5 * np.cos(t * i)
+        if controller_columns:
+            for k, a in enumerate("xyz"):
+                d[f"qd{i}_{a}"] = q[:, k]
+            d[f"e_q{i}"] = 0.5 * np.exp(-t * i)
+            d[f"e_w{i}"] = 0.2 * np.exp(-t)
+            d[f"e_R{i}"] = 0.3 * np.exp(-t)
+            d[f"e_W{i}"] = 0.1 * np.exp(-t)
+            d[f"psi{i}"] = 170.0 * np.exp(-1.5 * t) + 0.01
+            for a in "xyz":
+                d[f"mu{i}_{a}"] = 0.0 * t
+        per.append((i, q, d))
+    for i, q, d in per:
+        cols.update(d)
+    if controller_columns:
+        cols["e_y"] = np.linalg.norm(y - yd, axis=1)
+    cols["energy"] = 0.0 * t
+    cols["kinetic_internal"] = 0.0 * t
+    cols["power"] = 0.0 * t
+    for i, q, d in per:
+        x = y - lengths[i - 1] * q
+        for k, a in enumerate("xyz"):
+            cols[f"x{i}_{a}"] = x[:, k]
+    names = list(cols)
+    data = np.column_stack([cols[k] for k in names])
+    with open(os.path.join(folder, "trajectory.csv"), "w") as fh:
+        fh.write(",".join(names) + "\n")
+        np.savetxt(fh, data, delimiter=",", fmt="%.17g")
+    summary = {
+        "multilift_version": "test", "status": "ok", "steps": rows, "t_final": float(t[-1]),
+        "wall_seconds": 0.01, "scenario_file": f"scenarios/{name}.yaml",
+        "scenario": {"name": name, "controller": {"type": "relative-formation"},
+                     "vehicles": [{"link_length": l} for l in lengths]},
+        "final_state": {}, "figures": {"e_y_final": float(cols["e_y"][-1])
+                                       if "e_y" in cols else 0.0},
+    }
+    with open(os.path.join(folder, "summary.json"), "w") as fh:
+        json.dump(summary, fh)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def cli_run(tmp_path_factory):
+    """A real 2 s run of scenarios/free-fall-check.yaml (skipped when the CLI is missing)."""
+    if not os.path.exists(CLI):
+        pytest.skip(f"{CLI} is not built")
+    folder = str(tmp_path_factory.mktemp("cli") / "free-fall-check")
+    subprocess.run([CLI, "run", os.path.join(REPO, "scenarios", "free-fall-check.yaml"),
+                    "-o", folder], check=True, capture_output=True)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def closed_loop_run(tmp_path_factory):
+    return write_synthetic_run(str(tmp_path_factory.mktemp("syn") / "closed-loop"), n=3)
+
+
+@pytest.fixture(scope="session")
+def open_loop_run(tmp_path_factory):
+    return write_synthetic_run(str(tmp_path_factory.mktemp("syn") / "open-loop"), n=1,
+                               controller_columns=False, name="bare")
+
+
+def check_png(path):
+    with open(path, "rb") as fh:
+        head = fh.read(8)
+    assert head == PNG_SIGNATURE, f"{path}: not a PNG"
+    assert os.path.getsize(path) > 15_000, f"{path}: only {os.path.getsize(path)} bytes"
+    import matplotlib.image as mpimg
+    img = mpimg.imread(path)
+    assert img.ndim == 3 and img.shape[0] >= 400 and img.shape[1] >= 400, img.shape
+    gray = img[..., :3].mean(axis=2)
+    assert gray.std() > 0.05, f"{path}: nearly uniform image (std {gray.std():.4f})"
+    assert (gray < 0.5).mean() > 0.003, f"{path}: hardly anything drawn"
+
+
+def check_svg(path):
+    assert os.path.getsize(path) > 5_000, f"{path}: only {os.path.getsize(path)} bytes"
+    root = ET.parse(path).getroot()
+    assert root.tag.endswith("svg"), root.tag
+    assert len(list(root.iter())) > 50, f"{path}: almost empty SVG"
+
+
+def figure_paths(run_dir):
+    return [os.path.join(run_dir, "figures", f"{stem}.{ext}")
+            for stem, _ in runio.FIGURE_FILES for ext in ("png", "svg")]
+
+
+# ------------------------------------------------------------------------------------
+def test_package_import_is_light():
+    code = ("import sys, multilift; "
+            "bad = [m for m in ('numpy', 'matplotlib', 'multilift._multilift') "
+            "if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)")
+    r = subprocess.run([PYTHON, "-c", code], env=env(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_runio_reads_columns(closed_loop_run, open_loop_run):
+    run = runio.read_run(closed_loop_run)
+    assert run.n == 3 and run.name == "synthetic"
+    assert run.has_psi and run.has_e_q
+    assert run.R(2).shape == (len(run), 3, 3)
+    bare = runio.read_run(open_loop_run)
+    assert bare.n == 1 and not bare.has_psi and not bare.has_e_q
+    ey = bare.e_y()  # computed from y and y_d
+    assert ey is not None and ey[0] > 0.9
+    # vehicle position from y - l q when the x columns are absent
+    np.testing.assert_allclose(bare.y - bare.link_length(1) * bare.q(1), bare.x(1), atol=1e-12)
+
+
+def test_runio_rejects_non_runs(tmp_path):
+    with pytest.raises(runio.RunError, match="trajectory.csv"):
+        runio.read_run(str(tmp_path))
+
+
+@pytest.mark.parametrize("which", ["closed_loop_run", "open_loop_run", "cli_run"])
+def test_every_figure_is_a_valid_image(which, request):
+    from multilift.figures import make_figures
+    run_dir = request.getfixturevalue(which)
+    written = make_figures(run_dir)
+    expected = figure_paths(run_dir)
+    assert sorted(written) == sorted(expected)
+    for path in expected:
+        assert os.path.exists(path), path
+        (check_png if path.endswith(".png") else check_svg)(path)
+
+
+def test_snapshot_time_option(closed_loop_run, tmp_path):
+    import matplotlib.image as mpimg
+    from multilift.figures import make_figures
+    early, late = tmp_path / "early", tmp_path / "late"
+    assert len(make_figures(closed_loop_run, out_dir=str(early), at=1.0)) == \
+        2 * len(runio.FIGURE_FILES)
+    make_figures(closed_loop_run, out_dir=str(late))
+    check_png(str(early / "snapshot.png"))
+    a = mpimg.imread(str(early / "snapshot.png"))
+    b = mpimg.imread(str(late / "snapshot.png"))
+    assert a.shape != b.shape or np.abs(a - b).mean() > 1e-3, "--at did not change the view"
+
+
+def test_report_cli_writes_figures_and_replay(closed_loop_run, template):
+    r = subprocess.run([PYTHON, "-m", "multilift.report", closed_loop_run, "--template",
+                        template], env=env(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for path in figure_paths(closed_loop_run):
+        assert os.path.exists(path)
+    page = open(os.path.join(closed_loop_run, "replay.html"), encoding="utf-8").read()
+    assert PLACEHOLDER not in page
+    start = page.index('<script id="multilift-data" type="application/json">')
+    block = page[start:].split(">", 1)[1].split("</script>", 1)[0]
+    data = json.loads(block)
+    assert data["n"] == 3 and len(data["vehicles"]) == 3
+    assert len(data["t"]) == data["frames_logged"] == 301
+    assert len(data["vehicles"][0]["R"]) == 9 * 301
+    assert data["vehicles"][1]["psi"] is not None
+
+
+def test_replay_decimates_and_escapes(tmp_path, template):
+    from multilift.replay import write_replay
+    run_dir = write_synthetic_run(str(tmp_path / "long"), n=2, rows=12_001,
+                                  name="evil</script><!--")
+    out = write_replay(run_dir, template)
+    page = open(out, encoding="utf-8").read()
+    tpl = open(template, encoding="utf-8").read()
+    assert page.lower().count("</script") == tpl.lower().count("</script")
+    start = page.index('<script id="multilift-data" type="application/json">')
+    block = page[start:].split(">", 1)[1].split("</script>", 1)[0]
+    data = json.loads(block)
+    assert data["name"] == "evil</script><!--"
+    assert len(data["t"]) <= MAX_FRAMES
+    assert data["t"][0] == 0.0 and data["t"][-1] == pytest.approx(3.0)
+    assert data["frames_logged"] == 12_001
+
+
+def test_missing_matplotlib_exits_4_and_keeps_replay(open_loop_run, template):
+    hide = ("import sys, runpy; sys.modules['matplotlib'] = None; "
+            "sys.argv = ['multilift.report'] + sys.argv[1:]; "
+            "runpy.run_module('multilift.report', run_name='__main__')")
+    replay = os.path.join(open_loop_run, "replay.html")
+    if os.path.exists(replay):
+        os.remove(replay)
+    r = subprocess.run([PYTHON, "-c", hide, open_loop_run, "--template", template],
+                       env=env(), capture_output=True, text=True)
+    assert r.returncode == 4, r.stdout + r.stderr
+    assert "python3-matplotlib is not installed" in r.stderr
+    assert "trajectory.csv is kept" in r.stderr
+    assert os.path.exists(replay)
+    assert os.path.exists(os.path.join(open_loop_run, "trajectory.csv"))
+
+
+def test_report_errors_are_clear(tmp_path, template):
+    r = subprocess.run([PYTHON, "-m", "multilift.report", str(tmp_path / "nowhere")],
+                       env=env(), capture_output=True, text=True)
+    assert r.returncode == 1 and "multilift:" in r.stderr and "nowhere" in r.stderr
+    run_dir = write_synthetic_run(str(tmp_path / "r"), n=1, rows=20)
+    r = subprocess.run([PYTHON, "-m", "multilift.report", run_dir, "--no-figures",
+                        "--template", str(tmp_path / "missing.html")],
+                       env=env(), capture_output=True, text=True)
+    assert r.returncode == 1 and "template" in r.stderr
+    r = subprocess.run([PYTHON, "-m", "multilift.report"], env=env(), capture_output=True,
+                       text=True)
+    assert r.returncode == 2
+
+
+def test_index_lists_every_run(tmp_path, template):
+    results = tmp_path / "results"
+    a = write_synthetic_run(str(results / "alpha"), n=2, rows=50, name="alpha-run")
+    b = write_synthetic_run(str(results / "beta"), n=1, rows=50, controller_columns=False,
+                            name="beta-run")
+    r = subprocess.run([PYTHON, "-m", "multilift.report", a, "--template", template,
+                        "--index", str(results)], env=env(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    page = (results / "index.html").read_text()
+    assert "alpha-run" in page and "beta-run" in page
+    assert 'href="alpha/replay.html"' in page
+    assert 'src="alpha/figures/snapshot.png"' in page
+    assert 'href="beta/trajectory.csv"' in page
+    # final errors of the closed-loop run: |e_y|, psi, e_q columns
+    assert "°" in page
+    assert os.path.exists(os.path.join(b, "trajectory.csv"))

@@ -1,0 +1,105 @@
+// Reads the run data embedded in the page and prepares it for display.
+//
+// The stored frame is the paper's: e3 points down. For display we rotate by pi about
+// e1, (x, y, z) -> (x, -y, -z), a proper rotation (z up, still right-handed). Rotations
+// R (body -> inertial) become P R P with P = diag(1, -1, -1).
+
+export const DEFAULT_COLORS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#9467bd', '#8c564b',
+  '#e377c2', '#17becf', '#bcbd22', '#7f7f7f', '#d62728'];
+
+export function readEmbeddedData(doc = document) {
+  const el = doc.getElementById('multilift-data');
+  if (!el) throw new Error('multilift: the page has no embedded data block');
+  const text = el.textContent.trim();
+  if (!text.startsWith('{')) { // still the template's placeholder
+    throw new Error('multilift: this is the bare replay template; no run data was embedded');
+  }
+  return JSON.parse(text);
+}
+
+function toFloat32(a, fill = NaN) {
+  const out = new Float32Array(a ? a.length : 0);
+  if (!a) return out;
+  for (let k = 0; k < a.length; k++) out[k] = a[k] === null ? fill : a[k];
+  return out;
+}
+
+// Flat [x0, y0, z0, x1, ...] in the stored frame -> Float32Array in the display frame.
+// Frames that are not finite hold the previous point, so lines stay drawable.
+function pointsToDisplay(flat) {
+  const p = toFloat32(flat);
+  for (let k = 0; k < p.length; k += 3) {
+    if (!(Number.isFinite(p[k]) && Number.isFinite(p[k + 1]) && Number.isFinite(p[k + 2]))) {
+      if (k >= 3) p.copyWithin(k, k - 3, k); else p.fill(0, 0, 3);
+      continue;
+    }
+    p[k + 1] = -p[k + 1];
+    p[k + 2] = -p[k + 2];
+  }
+  return p;
+}
+
+// Flat row-major 3x3 matrices -> P R P, still row-major.
+const SIGN = [1, -1, -1, -1, 1, 1, -1, 1, 1];
+function rotationsToDisplay(flat) {
+  const r = toFloat32(flat);
+  for (let k = 0; k < r.length; k += 9) {
+    let finite = true;
+    for (let j = 0; j < 9; j++) finite = finite && Number.isFinite(r[k + j]);
+    if (!finite) { // hold the previous attitude (identity at the start)
+      if (k >= 9) r.copyWithin(k, k - 9, k); else r.set([1, 0, 0, 0, 1, 0, 0, 0, 1], 0);
+      continue;
+    }
+    for (let j = 0; j < 9; j++) r[k + j] *= SIGN[j];
+  }
+  return r;
+}
+
+export function prepare(raw) {
+  const t = Float64Array.from(raw.t || []);
+  if (t.length === 0) throw new Error('multilift: the run has no frames');
+  const n = raw.n || (raw.vehicles ? raw.vehicles.length : 0);
+  const colors = raw.colors && raw.colors.length ? raw.colors : DEFAULT_COLORS;
+  const vehicles = (raw.vehicles || []).map((v, k) => ({
+    index: k + 1,
+    color: colors[k % colors.length],
+    x: pointsToDisplay(v.x),
+    R: v.R ? rotationsToDisplay(v.R) : null,
+    linkLength: v.link_length || 1,
+    tension: v.tension || null,
+    thrust: v.f || null,
+    psi: v.psi || null,
+    eq: v.e_q || null,
+  }));
+  return {
+    name: raw.name || 'run',
+    status: raw.status || 'unknown',
+    scenarioFile: raw.scenario_file || '',
+    version: raw.multilift_version || '',
+    controller: raw.controller || null,
+    framesShown: t.length,
+    framesLogged: raw.frames_logged || t.length,
+    framesDropped: raw.frames_dropped_at_end || 0,
+    t,
+    y: pointsToDisplay(raw.y),
+    yd: raw.yd ? pointsToDisplay(raw.yd) : null,
+    ey: raw.e_y || null,
+    n,
+    vehicles,
+    finalErrors: raw.final_errors || {},
+  };
+}
+
+// Index k and weight a with t in [t[k], t[k+1]] (a in [0, 1]); clamps to the ends.
+export function locate(t, time) {
+  const last = t.length - 1;
+  if (!(time > t[0])) return { k: 0, a: 0 };
+  if (time >= t[last]) return { k: last, a: 0 };
+  let lo = 0, hi = last;
+  while (hi - lo > 1) {
+    const mid = (lo + hi) >> 1;
+    if (t[mid] <= time) lo = mid; else hi = mid;
+  }
+  const span = t[hi] - t[lo];
+  return { k: lo, a: span > 0 ? (time - t[lo]) / span : 0 };
+}

@@ -1,0 +1,172 @@
+// multilift replay page: wires the embedded run data to the 3D view, the plots and the
+// playback controls. `window.multiliftReplay` is a small, deliberate API used by the
+// browser tests (and handy from the devtools console).
+
+import 'uplot/dist/uPlot.min.css';
+import './style.css';
+import { readEmbeddedData, prepare, locate } from './data.js';
+import { ReplayScene } from './scene.js';
+import { Plots } from './plots.js';
+
+const $ = (id) => document.getElementById(id);
+
+function fmt(v, digits = 3) {
+  if (v === null || v === undefined || !Number.isFinite(v)) return '–';
+  return Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : v.toFixed(digits);
+}
+
+function header(run) {
+  document.title = `${run.name} — multilift replay`;
+  $('title').textContent = run.name;
+  const badge = $('status');
+  badge.textContent = run.status;
+  badge.classList.add(run.status === 'ok' ? 'ok' : 'bad');
+  const tEnd = run.t[run.t.length - 1];
+  const parts = [
+    `${run.n} vehicle${run.n === 1 ? '' : 's'}`,
+    `t = ${fmt(run.t[0], 2)} … ${fmt(tEnd, 2)} s`,
+    run.controller ? `controller: ${run.controller}` : null,
+    run.framesShown < run.framesLogged ? `${run.framesShown} of ${run.framesLogged} logged frames shown` : `${run.framesShown} frames`,
+    run.framesDropped ? `last ${run.framesDropped} logged rows not finite (not shown)` : null,
+    run.scenarioFile || null,
+    run.version ? `multilift ${run.version}` : null,
+  ];
+  $('meta').textContent = parts.filter(Boolean).join(' · ');
+}
+
+function legend(run) {
+  const el = $('legend3d');
+  const row = (swatchClass, color, text) => {
+    const r = document.createElement('div');
+    r.className = 'row';
+    const sw = document.createElement('span');
+    sw.className = `sw ${swatchClass}`;
+    sw.style.borderColor = color;
+    if (swatchClass === 'dot') sw.style.background = color;
+    r.appendChild(sw);
+    r.appendChild(document.createTextNode(text));
+    el.appendChild(r);
+  };
+  for (const v of run.vehicles) row('', v.color, `vehicle ${v.index}`);
+  row('dot', '#f2f2f2', 'load');
+  if (run.yd) row('dash', '#ff5a52', 'desired load path y_d');
+  row('', '#5b9cff', 'actual load path y');
+}
+
+function start() {
+  let run;
+  try {
+    run = prepare(readEmbeddedData());
+  } catch (err) {
+    $('title').textContent = 'no run data';
+    $('scene').innerHTML = '';
+    const p = document.createElement('p');
+    p.className = 'no-webgl';
+    p.textContent = String(err.message || err);
+    $('scene').appendChild(p);
+    return;
+  }
+  header(run);
+  legend(run);
+
+  const t0 = run.t[0];
+  const t1 = run.t[run.t.length - 1];
+  const scrub = $('scrub');
+  scrub.min = String(t0);
+  scrub.max = String(t1);
+  scrub.value = String(t0);
+
+  let view = null;
+  try {
+    view = new ReplayScene($('scene'), run);
+  } catch (err) {
+    const p = document.createElement('p');
+    p.className = 'no-webgl';
+    p.textContent = `The 3D view needs WebGL, which is not available here (${err.message || err}). The plots still work.`;
+    $('scene').appendChild(p);
+  }
+
+  const state = { time: t0, playing: false, speed: 1, last: null };
+  const plots = new Plots($('plots'), run, (t) => setTime(t));
+
+  function setTime(t) {
+    state.time = Math.min(Math.max(t, t0), t1);
+    if (view) view.setTime(state.time);
+    plots.setTime(state.time);
+    scrub.value = String(state.time);
+    const { k } = locate(run.t, state.time);
+    $('time').textContent = `t = ${state.time.toFixed(3)} s / ${t1.toFixed(3)} s`;
+    $('time').dataset.frame = String(k);
+  }
+
+  function setPlaying(on) {
+    if (on && state.time >= t1) setTime(t0);
+    state.playing = on;
+    state.last = null;
+    $('play').textContent = on ? '❚❚ Pause' : '▶ Play';
+  }
+
+  $('play').addEventListener('click', () => setPlaying(!state.playing));
+  scrub.addEventListener('input', () => {
+    setPlaying(false);
+    setTime(parseFloat(scrub.value));
+  });
+  $('speed').addEventListener('change', (e) => { state.speed = parseFloat(e.target.value); });
+  $('follow').addEventListener('change', (e) => { if (view) view.setFollow(e.target.checked); });
+  $('trail').addEventListener('change', (e) => {
+    if (!view) return;
+    const v = e.target.value;
+    view.setTrail(v === 'all' ? Infinity : parseFloat(v));
+    view.render();
+  });
+  $('reset').addEventListener('click', () => { if (view) view.resetView(); });
+  document.addEventListener('keydown', (e) => {
+    // focused controls keep their own keys (space on a button clicks it, arrows move the slider)
+    if (e.target && ['BUTTON', 'SELECT', 'INPUT', 'TEXTAREA'].includes(e.target.tagName)) return;
+    if (e.key === ' ') { e.preventDefault(); setPlaying(!state.playing); }
+    if (e.key === 'ArrowRight' || e.key === 'ArrowLeft') {
+      e.preventDefault();
+      const { k } = locate(run.t, state.time);
+      const next = Math.min(Math.max(k + (e.key === 'ArrowRight' ? 1 : -1), 0), run.t.length - 1);
+      setPlaying(false);
+      setTime(run.t[next]);
+    }
+  });
+
+  function frame(now) {
+    if (state.playing) {
+      if (state.last !== null) {
+        const dt = Math.min((now - state.last) / 1000, 0.25);
+        const t = state.time + dt * state.speed;
+        setTime(t);
+        if (t >= t1) setPlaying(false);
+      }
+      state.last = now;
+    } else if (view) {
+      view.render(); // orbit-control damping
+    }
+    requestAnimationFrame(frame);
+  }
+  setTime(t0);
+  requestAnimationFrame(frame);
+
+  window.multiliftReplay = {
+    ready: true,
+    name: run.name,
+    vehicles: run.n,
+    frames: run.t.length,
+    start: t0,
+    end: t1,
+    webgl: view !== null,
+    setTime,
+    getTime: () => state.time,
+    play: () => setPlaying(true),
+    pause: () => setPlaying(false),
+    isPlaying: () => state.playing,
+    vehicleScreenPosition: (i) => (view ? view.vehicleScreenPosition(i) : null),
+    loadScreenPosition: () => (view ? view.loadScreenPosition() : null),
+  };
+}
+
+if (document.readyState === 'loading') document.addEventListener('DOMContentLoaded', start);
+else start();
