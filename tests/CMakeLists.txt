@@ -22,7 +22,7 @@ gtest_discover_tests(test_csv_writer DISCOVERY_TIMEOUT 60)
 add_executable(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE multilift GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE MULTILIFT_CLI_PATH="$<TARGET_FILE:multilift_cli>"
-  MULTILIFT_VERSION_FOR_TEST="${PROJECT_VERSION}")
+  MULTILIFT_VERSION_FOR_TEST="${PROJECT_VERSION}" MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_cli multilift_cli)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 

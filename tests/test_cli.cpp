@@ -5,6 +5,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <filesystem>
 #include <fstream>
@@ -385,4 +386,55 @@ TEST_F(Cli, QuietWhenStderrIsNotATerminal) {
   const Result r = run({"run", file.string(), "-o", "out"});
   ASSERT_EQ(r.status, 0);
   EXPECT_EQ(r.err, "");
+}
+
+TEST_F(Cli, SingularityMidRunIsNamedWithItsTimeAndKeepsTheRowsBefore) {
+  // F_d turns through the heading s_d near t = 0.2 s (tests/data/singular-heading.yaml).
+  const std::string file = std::string(MULTILIFT_SOURCE_DIR) + "/tests/data/singular-heading.yaml";
+  const Result r = run({"run", file, "-o", "out", "--no-report"});
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("s_d is parallel to F_d in (17) at t = 0.2"), std::string::npos) << r.err;
+  const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
+  const auto lines = lines_of(csv);
+  EXPECT_GE(lines.size(), 10u) << "rows up to the singularity are kept";
+  for (const char* bad : {"nan", "inf"}) EXPECT_EQ(csv.find(bad), std::string::npos) << bad;
+  for (std::size_t k = 1; k < lines.size(); ++k)
+    EXPECT_EQ(std::count(lines[k].begin(), lines[k].end(), ','),
+              std::count(lines[0].begin(), lines[0].end(), ','))
+        << "row " << k << " is complete";
+  const json j = json::parse(slurp(dir_ / "out" / "summary.json"));
+  EXPECT_NE(j["status"].get<std::string>().find("parallel"), std::string::npos);
+}
+
+TEST_F(Cli, CoplanarLinksInTheInertialModeStopTheRunAtOnce) {
+  // (21) needs S Sᵀ invertible: four links all in the vertical x-z plane.
+  const std::string file = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-inertial-n4.yaml";
+  std::vector<std::string> args = {"run", file, "-o", "out", "--no-report"};
+  const char* theta[4] = {"0", "180", "0", "180"};
+  for (int i = 0; i < 4; ++i) {
+    args.push_back("--set");
+    args.push_back("vehicles." + std::to_string(i + 1) + ".link_direction={theta: " + theta[i] +
+                   ", phi: " + std::to_string(20 + 10 * i) + "}");
+  }
+  const Result r = run(args);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("S Sᵀ in (21) is singular"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at t = 0 s"), std::string::npos) << r.err;
+  const auto lines = lines_of(slurp(dir_ / "out" / "trajectory.csv"));
+  ASSERT_GE(lines.size(), 1u);
+  EXPECT_EQ(lines[0].rfind("t,y_x,", 0), 0u) << "the header is written";
+}
+
+TEST_F(Cli, PlotMakesFiguresAndReplayOfARunFolder) {
+  const std::string file = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/free-fall-check.yaml";
+  ASSERT_EQ(run({"run", file, "-o", "out", "--no-report", "--set", "duration=0.2"}).status, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "figures"));
+  const Result r = run({"plot", "out"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"snapshot", "load_position", "errors", "forces"})
+    for (const char* ext : {".png", ".svg"})
+      EXPECT_GT(fs::file_size(dir_ / "out" / "figures" / (std::string(f) + ext)), 1000u)
+          << f << ext;
+  EXPECT_GT(fs::file_size(dir_ / "out" / "replay.html"), 10000u);
+  EXPECT_EQ(run({"plot", "nowhere"}).status, 2);
 }

@@ -9,6 +9,7 @@
 #include "../src/control/jet.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/geometry/so3.hpp"
+#include "scenario_run.hpp"
 #include "support.hpp"
 
 using namespace multilift;
@@ -242,4 +243,27 @@ TEST(Controller, ConfigViolatingTheFormationAssumptionsIsRejected) {
   EXPECT_THROW(validate(c, 2), std::invalid_argument);  // inertial needs n ≥ 3
   EXPECT_NO_THROW(validate(relative_config(n), n));
   EXPECT_NO_THROW(validate(inertial_config(n), n));
+}
+
+TEST(Controller, RateHoldsTheInputsBetweenSamples) {
+  // controller.rate = 100 Hz with h = 1 ms: inputs change only every 10 steps, at the
+  // state of that instant. Logged every step for 0.5 s; a vehicle's thrust changes at
+  // every sample and never in between. Over 10 s the hold's delay of up to 10 ms
+  // leaves a residual error (about 4 mm on [9, 10] s) where continuous control
+  // reaches 1e-10: it must stay below 1 cm, and above what continuous control leaves.
+  const auto r = run_scenario("paper-relative-n4-simplified",
+                              {"controller.rate=100", "log.every=0.001", "duration=0.5"});
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  std::size_t changes = 0;
+  for (std::size_t k = 1; k < r.rows.size(); ++k) {
+    const bool sample_time = std::lround(r.rows[k].t * 1000.0) % 10 == 0;
+    const bool changed = r.rows[k].u.vehicles[0].f != r.rows[k - 1].u.vehicles[0].f;
+    ASSERT_TRUE(!changed || sample_time) << "thrust changed between samples at t = " << r.rows[k].t;
+    changes += changed;
+  }
+  EXPECT_EQ(changes, 50u);
+  const auto held = run_scenario("paper-relative-n4-simplified", {"controller.rate=100"});
+  ASSERT_TRUE(held.outcome.ok) << held.outcome.error;
+  EXPECT_LT(held.max_over("e_y", 9.0, 10.0), 1e-2);
+  EXPECT_GT(held.max_over("e_y", 9.0, 10.0), 1e-6);
 }
