@@ -1,3 +1,6 @@
 find_package(benchmark REQUIRED)
-add_executable(bench_step bench_step.cpp)
-target_link_libraries(bench_step PRIVATE multilift benchmark::benchmark)
+foreach(b step control)
+  add_executable(bench_${b} bench_${b}.cpp)
+  target_link_libraries(bench_${b} PRIVATE multilift benchmark::benchmark)
+  target_compile_definitions(bench_${b} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

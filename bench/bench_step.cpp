@@ -62,8 +62,8 @@ void BM_Step(benchmark::State& state, const char* method) {
     benchmark::DoNotOptimize(x.y.data());
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                     benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["ns_per_vehicle_step"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
@@ -95,11 +95,13 @@ void BM_Simulate(benchmark::State& state, bool log) {
     }
   }
   std::filesystem::remove(path);
-  state.counters["steps_per_s"] =
-      benchmark::Counter(1e4 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] = benchmark::Counter(1e4 * static_cast<double>(state.iterations()),
+                                                     benchmark::Counter::kIsRate);
 }
 BENCHMARK_CAPTURE(BM_Simulate, bare, false)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Simulate, csv_every_10_steps, true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Simulate, csv_every_10_steps, true)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -1,0 +1,83 @@
+// The controller's cost: one evaluation of the full law with exact feedforward per
+// vehicle, and the whole paper-relative-n4 run (10 s simulated) as `multilift run`
+// does it without figures, for its real-time factor. Run with `make bench`.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "multilift/control/geometric_controller.hpp"
+#include "multilift/io/csv_writer.hpp"
+#include "multilift/io/scenario_yaml.hpp"
+#include "multilift/sim/open_loop.hpp"
+
+using namespace multilift;
+
+namespace {
+
+const std::string paper_relative =
+    std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml";
+
+// The paper's formation law for n vehicles (formation angles spread evenly, φ_d = 30°),
+// at the paper's initial state, with its trajectory.
+void BM_ControllerEvaluation(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  ModelParameters p;
+  p.m_y = 0.4;
+  for (std::size_t i = 0; i < n; ++i)
+    p.vehicles.push_back({0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), 0.6 + 0.1 * (i % 4)});
+  const Model model(p);
+  ControllerConfig c;
+  State x(n);
+  x.y = Vec3(1, 0, 0);
+  const double pi = 3.141592653589793;
+  for (std::size_t i = 0; i < n; ++i) {
+    // Pairs opposite each other keep r_1d·e2 = 0 and Σ r_id along e3 for any even n.
+    const double theta = 2.0 * pi * static_cast<double>(i) / static_cast<double>(n);
+    const double phi = n == 1 ? 0.0 : pi / 6.0;
+    c.r_d.push_back(
+        {std::cos(theta) * std::sin(phi), std::sin(theta) * std::sin(phi), std::cos(phi)});
+    x.vehicles[i].q =
+        Vec3(std::cos(theta) * std::sin(1.4), std::sin(theta) * std::sin(1.4), std::cos(1.4));
+  }
+  c.r_d[0].y() = 0.0;
+  c.s_d = -e2;
+  c.b1.assign(n, -e1);
+  GeometricController ctl(model, c, std::shared_ptr<const Reference>(paper_reference()));
+  Inputs u(n);
+  double t = 0.0;
+  for (auto _ : state) {
+    ctl.evaluate(t, x, u);
+    t += 1e-6;
+    benchmark::DoNotOptimize(u.vehicles[0].M.data());
+  }
+  state.counters["time_per_vehicle"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ControllerEvaluation)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16);
+
+void BM_PaperRelativeRun(benchmark::State& state) {
+  const Scenario s = load_scenario_file(paper_relative);
+  const Model model(model_parameters(s));
+  const auto path = std::filesystem::temp_directory_path() / "multilift_bench_paper.csv";
+  SimulationConfig config{s.duration, s.integrator.step,
+                          static_cast<std::size_t>(std::llround(s.log.every / s.integrator.step)),
+                          s.integrator.method};
+  for (auto _ : state) {
+    ScenarioInputs inputs(s, model);
+    CsvWriter csv(path.string(), model, inputs.channels()->names());
+    const auto out = simulate(model, initial_state(s), inputs, *inputs.reference(), config, csv,
+                              nullptr, inputs.channels());
+    csv.close();
+    benchmark::DoNotOptimize(out.steps);
+  }
+  std::filesystem::remove(path);
+  state.counters["real_time_factor"] = benchmark::Counter(
+      s.duration * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PaperRelativeRun)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(3);
+
+}  // namespace
+
+BENCHMARK_MAIN();
