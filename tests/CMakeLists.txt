@@ -28,7 +28,7 @@ gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The controllers: feedforward against finite differences, singularities, and the
 # paper's claims on the shipped scenarios.
-foreach(t controller paper_claims)
+foreach(t controller paper_claims reference)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
   target_compile_definitions(test_${t} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -49,3 +49,8 @@ if(NODE_EXECUTABLE)
     COMMAND ${NODE_EXECUTABLE} --test ${PROJECT_SOURCE_DIR}/tests/browser/replay.test.mjs)
   set_tests_properties(browser_replay PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
 endif()
+
+# The installed library and its package config, used by a separate project.
+add_test(NAME package_consumer
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/package/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)

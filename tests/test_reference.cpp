@@ -1,0 +1,52 @@
+// Desired trajectories: values and derivatives to order 6 against closed forms and
+// against central differences of the next lower derivative.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "multilift/sim/reference.hpp"
+
+using namespace multilift;
+
+TEST(Reference, PaperTrajectoryIsAsPrinted) {
+  const auto r = paper_reference();
+  for (double t : {0.0, 0.7, 3.2, 9.9}) {
+    const Vec3 expected = 0.8 * Vec3(std::sin(2 * t), 0.1 * t, 0.5 * std::cos(t));
+    EXPECT_LT((r->position(t) - expected).norm(), 1e-15);
+    Vec3 d[7];
+    r->evaluate(t, 6, d);
+    // d⁶/dt⁶: 0.8·(-64 sin 2t, 0, -0.5 cos t)
+    EXPECT_LT((d[6] - 0.8 * Vec3(-64 * std::sin(2 * t), 0, -0.5 * std::cos(t))).norm(), 1e-13);
+    EXPECT_LT((d[1] - 0.8 * Vec3(2 * std::cos(2 * t), 0.1, -0.5 * std::sin(t))).norm(), 1e-15);
+  }
+}
+
+TEST(Reference, EachDerivativeIsTheRateOfTheOneBelow) {
+  // 4th-order central differences with Δ = 1e-3: truncation ~Δ⁴|y⁽ᵏ⁺⁵⁾|/30 ≈ 1e-12
+  // for frequencies up to 3 rad/s, rounding ~ε|y⁽ᵏ⁾|/Δ ≈ 1e-12.
+  std::array<std::vector<SinusoidTerm>, 3> terms;
+  terms[0] = {{0.3, 1.5, 0.2}, {0.1, 3.0, -1.0}};
+  terms[1] = {{0.5, 0.7, 2.0}};
+  terms[2] = {{0.2, 2.5, 0.0}};
+  const SinusoidReference r(Vec3(1, -2, 0.5), Vec3(0.1, 0.2, -0.3), terms);
+  const double delta = 1e-3, t = 1.3;
+  Vec3 at[5][7];
+  for (int j = 0; j < 5; ++j) r.evaluate(t + (j - 2) * delta, 6, at[j]);
+  for (int k = 0; k < 6; ++k) {
+    const Vec3 fd = (at[0][k] - 8.0 * at[1][k] + 8.0 * at[3][k] - at[4][k]) / (12.0 * delta);
+    EXPECT_LT((fd - at[2][k + 1]).norm(), 1e-9 * (1.0 + at[2][k + 1].norm())) << "order " << k + 1;
+  }
+  EXPECT_LT((r.position(0.0) - Vec3(1 + 0.3 * std::sin(0.2) + 0.1 * std::sin(-1.0),
+                                    -2 + 0.5 * std::sin(2.0), 0.5))
+                .norm(),
+            1e-15);
+}
+
+TEST(Reference, HoverHasNoMotion) {
+  const HoverReference r(Vec3(1, 2, 3));
+  Vec3 d[7];
+  r.evaluate(5.0, 6, d);
+  EXPECT_EQ(d[0], Vec3(1, 2, 3));
+  for (int k = 1; k <= 6; ++k) EXPECT_EQ(d[k], Vec3::Zero());
+}
