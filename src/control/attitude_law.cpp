@@ -9,15 +9,16 @@ namespace multilift::detail {
 void attitude_law(const Gains& k, const Mat3& J_i, const VehicleState& x, const JVec& u,
                   const JVec& b1, bool exact_feedforward, std::size_t vehicle,
                   VehicleControl& out) {
-  const std::string who = "vehicle " + std::to_string(vehicle + 1);
+  // Messages are built only when thrown: this runs at every integrator stage.
+  const auto who = [vehicle] { return "vehicle " + std::to_string(vehicle + 1); };
   const Jet u_norm = norm(u);
   if (!(u_norm.value() > 1e-6))
-    throw ControlSingularity(who + ": the desired force u_i is zero, (27) has no direction");
+    throw ControlSingularity(who() + ": the desired force u_i is zero, (27) has no direction");
   const JVec b3 = -(u / u_norm);  // (27)
   const JVec b3xb1 = cross(b3, b1);
   const Jet b3xb1_norm = norm(b3xb1);
   if (!(b3xb1_norm.value() > 1e-3))  // as for (17): within 1e-3 rad of parallel
-    throw ControlSingularity(who + ": b1 is parallel to the desired thrust axis b3, (28)");
+    throw ControlSingularity(who() + ": b1 is parallel to the desired thrust axis b3, (28)");
   const JVec c2 = b3xb1 / b3xb1_norm;  // (28) b̂3 b1/|b̂3 b1|
   const JVec c1 = cross(c2, b3);       // (28) -b̂3² b1/|b̂3² b1|
   out.R_c.col(0) = c1.value();
