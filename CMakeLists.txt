@@ -35,6 +35,8 @@ add_library(multilift
   src/integrate/rk4.cpp
   src/sim/reference.cpp
   src/sim/open_loop.cpp
+  src/sim/sampled_inputs.cpp
+  src/sim/scenario_inputs.cpp
   src/sim/simulation.cpp
   src/control/controller_config.cpp
   src/control/formation_law.cpp
@@ -103,4 +105,10 @@ if(MULTILIFT_BUILD_TESTS)
 endif()
 if(MULTILIFT_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+# The Python package: the extension multilift._multilift and its tests (python/CMakeLists.txt).
+option(MULTILIFT_BUILD_PYTHON "Build the Python module multilift._multilift (pybind11)" ON)
+if(MULTILIFT_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

@@ -18,7 +18,7 @@
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
 #include "multilift/model/model.hpp"
-#include "multilift/sim/open_loop.hpp"
+#include "multilift/sim/scenario_inputs.hpp"
 #include "multilift/sim/simulation.hpp"
 #include "multilift/version.hpp"
 #include "report.hpp"

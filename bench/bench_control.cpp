@@ -9,7 +9,7 @@
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/io/csv_writer.hpp"
 #include "multilift/io/scenario_yaml.hpp"
-#include "multilift/sim/open_loop.hpp"
+#include "multilift/sim/scenario_inputs.hpp"
 
 using namespace multilift;
 

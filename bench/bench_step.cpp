@@ -10,7 +10,7 @@
 #include "multilift/integrate/integrator.hpp"
 #include "multilift/io/csv_writer.hpp"
 #include "multilift/model/dynamics.hpp"
-#include "multilift/sim/open_loop.hpp"
+#include "multilift/sim/scenario_inputs.hpp"
 #include "multilift/sim/simulation.hpp"
 
 using namespace multilift;

@@ -42,7 +42,7 @@ set(_report_env
   "MULTILIFT_REPLAY_TEMPLATE=${MULTILIFT_REPLAY_TEMPLATE}"
   "MULTILIFT_SCREENSHOT=${CMAKE_BINARY_DIR}/test-artifacts/replay.png")
 add_test(NAME python_figures
-  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_figures.py)
 set_tests_properties(python_figures PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
 if(NODE_EXECUTABLE)
   add_test(NAME browser_replay

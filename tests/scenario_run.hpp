@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "multilift/io/scenario_yaml.hpp"
-#include "multilift/sim/open_loop.hpp"
+#include "multilift/sim/scenario_inputs.hpp"
 #include "multilift/sim/simulation.hpp"
 
 namespace multilift::testing {

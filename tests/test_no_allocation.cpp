@@ -9,7 +9,7 @@
 #include <new>
 
 #include "multilift/io/scenario_yaml.hpp"
-#include "multilift/sim/open_loop.hpp"
+#include "multilift/sim/scenario_inputs.hpp"
 #include "support.hpp"
 
 namespace {

@@ -8,11 +8,42 @@ never loads numpy, matplotlib or a compiled extension:
     from multilift import figures    # make_figures(run_dir)
     from multilift import replay     # write_replay(run_dir, template_path)
     from multilift import index      # write_index(results_dir)
+
+The simulator itself (the C++ core, through the compiled module multilift._multilift)
+is used through the names below, also loaded on first use (docs/python.md):
+
+    import multilift
+    s = multilift.load_scenario("scenarios/paper-relative-n4.yaml")
+    r = multilift.run(s)
+    multilift.plot(r, "figures")
+
+The compiled module is built into <build>/python/multilift/; with
+PYTHONPATH=<repo>/python:<build>/python both folders make up this package.
 """
 
 import importlib
+import os
+import pkgutil
 
 __all__ = ["runio", "figures", "replay", "index", "report"]
+
+# The simulator's API, defined in multilift.api (which imports numpy and the compiled
+# module); every name is loaded on first use.
+_API = ("load_scenario", "parse_scenario", "Scenario", "ScenarioError", "SimulationError",
+        "run", "Result", "Simulator", "Env", "Model", "dynamics", "initial_state",
+        "controller", "Controller", "plot", "version")
+
+# Every folder multilift/ on sys.path joins the package (the build tree holds the compiled
+# module); without one, the default build folder <repo>/build/python/multilift, or
+# $MULTILIFT_BUILD_DIR/python/multilift, is used.
+__path__ = pkgutil.extend_path(__path__, __name__)
+if len(__path__) == 1:
+    for _build in (os.environ.get("MULTILIFT_BUILD_DIR"),
+                   os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
+                       os.path.abspath(__file__)))), "build")):
+        if _build and os.path.isdir(os.path.join(_build, "python", "multilift")):
+            __path__.append(os.path.join(_build, "python", "multilift"))
+            break
 
 
 def __getattr__(name):
@@ -20,4 +51,12 @@ def __getattr__(name):
         module = importlib.import_module("." + name, __name__)
         globals()[name] = module
         return module
+    if name in _API:
+        value = getattr(importlib.import_module(".api", __name__), name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__ + list(_API))

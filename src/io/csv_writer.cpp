@@ -200,9 +200,11 @@ CsvWriter::~CsvWriter() {
   }
 }
 
-void CsvWriter::write(const Sample& s) {
-  Impl& w = *impl_;
-  double* p = w.next_row();
+std::size_t CsvWriter::column_count(std::size_t n) {
+  return row_width(n);
+}
+
+double* CsvWriter::pack_row(const Sample& s, const Model& model, double* p) {
   const auto put3 = [&p](const Vec3& v) {
     *p++ = v.x();
     *p++ = v.y();
@@ -212,7 +214,7 @@ void CsvWriter::write(const Sample& s) {
   put3(s.x.y);
   put3(s.x.y_dot);
   put3(s.y_d);
-  const std::size_t n = w.model.n();
+  const std::size_t n = model.n();
   for (std::size_t i = 0; i < n; ++i) {
     const VehicleState& xi = s.x.vehicles[i];
     const VehicleInput& ui = s.u.vehicles[i];
@@ -228,12 +230,18 @@ void CsvWriter::write(const Sample& s) {
   *p++ = s.E.total();
   *p++ = s.internal_kinetic;
   *p++ = s.power;
-  for (std::size_t i = 0; i < n; ++i) put3(vehicle_position(w.model, s.x, i));
+  for (std::size_t i = 0; i < n; ++i) put3(vehicle_position(model, s.x, i));
+  return std::copy(s.extra.begin(), s.extra.end(), p);
+}
+
+void CsvWriter::write(const Sample& s) {
+  Impl& w = *impl_;
+  const std::size_t n = w.model.n();
   if (s.extra.size() != w.width - row_width(n))
     throw std::logic_error("CsvWriter: a sample has " + std::to_string(s.extra.size()) +
                            " extra values for " + std::to_string(w.width - row_width(n)) +
                            " extra columns");
-  p = std::copy(s.extra.begin(), s.extra.end(), p);
+  pack_row(s, w.model, w.next_row());
   ++w.rows_total;
   if (++w.current->rows == w.rows_per_block) w.submit();
 }

@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "multilift/io/scenario_yaml.hpp"
-#include "multilift/sim/open_loop.hpp"
+#include "multilift/sim/scenario_inputs.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;

@@ -42,6 +42,11 @@ class CsvWriter final : public SampleSink {
 
   // The header's column names for n vehicles, in file order, without extras.
   static std::vector<std::string> column_names(std::size_t n);
+  // Their number, column_names(n).size().
+  static std::size_t column_count(std::size_t n);
+  // Writes the numbers of one row, column_count(n) + s.extra.size() of them, in file
+  // order; for any other consumer of the same table (the Python module).
+  static double* pack_row(const Sample& s, const Model& model, double* out);
 
  private:
   struct Impl;

@@ -1,0 +1,51 @@
+# The Python extension multilift._multilift (pybind11) for Debian's /usr/bin/python3, and
+# its tests. The compiled module goes to <build>/python/multilift/, next to nothing else:
+# python/multilift/__init__.py extends the package path to it, so that
+#   export PYTHONPATH=<repo>/python:<build>/python
+# makes `import multilift` find both the pure-Python modules and the extension.
+# See docs/python.md.
+
+# The interpreter the module is built for: the one the CLI uses for figures (Debian's,
+# with python3-numpy), never whichever python3 comes first on PATH.
+set(Python3_EXECUTABLE "${MULTILIFT_PYTHON}" CACHE FILEPATH "Python the extension is built for" FORCE)
+set(Python_EXECUTABLE "${MULTILIFT_PYTHON}")
+set(PYTHON_EXECUTABLE "${MULTILIFT_PYTHON}")
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.6 CONFIG)
+if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+  message(WARNING "multilift: the Python module is not built: needs ${MULTILIFT_PYTHON} with its "
+                  "headers (python3-dev) and pybind11-dev (run scripts/install-deps)")
+  return()
+endif()
+
+set(MULTILIFT_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
+pybind11_add_module(multilift_python MODULE NO_EXTRAS src/module.cpp)
+target_link_libraries(multilift_python PRIVATE multilift)
+set_target_properties(multilift_python PROPERTIES
+  OUTPUT_NAME _multilift
+  LIBRARY_OUTPUT_DIRECTORY ${MULTILIFT_PYTHON_BUILD_DIR}/multilift
+  CXX_VISIBILITY_PRESET hidden)
+
+# `cmake --install build --prefix P` puts package and module in P/lib/python3/dist-packages
+# (Debian's layout; change with -DMULTILIFT_PYTHON_INSTALL_DIR=...).
+set(MULTILIFT_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+    "Where `cmake --install` puts the multilift Python package, relative to the prefix")
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/multilift
+  DESTINATION ${MULTILIFT_PYTHON_INSTALL_DIR}
+  FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+install(TARGETS multilift_python LIBRARY DESTINATION ${MULTILIFT_PYTHON_INSTALL_DIR}/multilift)
+
+if(MULTILIFT_BUILD_TESTS)
+  set(_python_env
+    "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${MULTILIFT_PYTHON_BUILD_DIR}"
+    "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>"
+    "MULTILIFT_API_TESTS=1"
+    "MPLBACKEND=Agg")
+  add_test(NAME python_api
+    COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
+            ${PROJECT_SOURCE_DIR}/tests/python/test_api.py)
+  add_test(NAME python_examples
+    COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
+            ${PROJECT_SOURCE_DIR}/tests/python/test_examples.py)
+  set_tests_properties(python_api python_examples PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+endif()

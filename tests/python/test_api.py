@@ -1,0 +1,432 @@
+"""The Python API (multilift.api over the compiled module multilift._multilift).
+
+    PYTHONPATH=python:build/python /usr/bin/python3 -m pytest tests/python/test_api.py
+
+Needs the built module (build/python/multilift/_multilift*.so) and, for the comparisons
+with the command line, build/multilift (or $MULTILIFT_BIN). Runs are kept short with
+`duration` overrides.
+"""
+
+import json
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(REPO, "python"))
+
+multilift = pytest.importorskip(
+    "multilift.api", reason="the compiled module multilift._multilift is not built "
+    "(cmake --build build; PYTHONPATH=python:build/python)")
+from multilift import runio  # noqa: E402
+
+CLI = os.environ.get("MULTILIFT_BIN", os.path.join(REPO, "build", "multilift"))
+RELATIVE = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
+INERTIAL_SIMPLIFIED = os.path.join(REPO, "scenarios", "paper-inertial-n4-simplified.yaml")
+FREE_FALL = os.path.join(REPO, "scenarios", "free-fall-check.yaml")
+needs_cli = pytest.mark.skipif(not os.path.exists(CLI), reason=f"{CLI} is not built")
+
+
+def cli_run(scenario, out_dir, sets=()):
+    cmd = [CLI, "run", scenario, "-o", str(out_dir), "--no-report"]
+    for s in sets:
+        cmd += ["--set", s]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode in (0, 1), r.stderr
+    return runio.read_csv(os.path.join(out_dir, "trajectory.csv"))
+
+
+def assert_same_as_csv(result, names, columns):
+    assert result.columns == names
+    for name in names:
+        a, b = result[name], columns[name]
+        assert a.shape == b.shape, name
+        assert np.array_equal(a, b, equal_nan=True), (
+            name, np.max(np.abs(a - b)))
+
+
+@pytest.fixture(scope="module")
+def relative():
+    return multilift.load_scenario(RELATIVE, overrides=["duration=0.3"])
+
+
+@pytest.fixture(scope="module")
+def relative_run(relative):
+    return multilift.run(relative)
+
+
+# ---- identical to the command line --------------------------------------------------------
+@needs_cli
+@pytest.mark.parametrize("scenario,sets", [
+    (RELATIVE, ["duration=0.3"]),
+    (INERTIAL_SIMPLIFIED, ["duration=0.3", "controller.rate=200"]),
+    (FREE_FALL, ["duration=0.5", "integrator.method=rk4"]),
+])
+def test_run_matches_cli_exactly(tmp_path, scenario, sets):
+    names, columns = cli_run(scenario, tmp_path / "cli", sets)
+    r = multilift.run(multilift.load_scenario(scenario, overrides=sets))
+    assert r.ok, r.error
+    assert_same_as_csv(r, names, columns)
+
+
+@needs_cli
+def test_python_edits_match_cli_set(tmp_path):
+    s = multilift.load_scenario(RELATIVE)
+    s.duration = 0.3
+    s.controller.gains.k_q = 10
+    s["vehicles"][1]["mass"] = 0.8
+    s.payload.position[2] = -0.1
+    names, columns = cli_run(RELATIVE, tmp_path / "cli",
+                             ["duration=0.3", "controller.gains.k_q=10", "vehicles.2.mass=0.8",
+                              "payload.position=[1, 0, -0.1]"])
+    assert_same_as_csv(multilift.run(s), names, columns)
+
+
+@needs_cli
+def test_run_out_dir_writes_the_cli_csv(tmp_path, relative):
+    cli_run(RELATIVE, tmp_path / "cli", ["duration=0.3"])
+    r = multilift.run(relative, out_dir=tmp_path / "py")
+    cli_csv = (tmp_path / "cli" / "trajectory.csv").read_bytes()
+    assert (tmp_path / "py" / "trajectory.csv").read_bytes() == cli_csv
+    cli_summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    py_summary = json.loads((tmp_path / "py" / "summary.json").read_text())
+    for d in (cli_summary, py_summary):
+        d.pop("wall_seconds")
+    assert py_summary == cli_summary
+    assert r.summary["figures"] == cli_summary["figures"]
+
+
+def test_save_reads_back_the_same_doubles(tmp_path, relative_run):
+    run_dir = relative_run.save(tmp_path / "saved")
+    names, columns = runio.read_csv(os.path.join(run_dir, "trajectory.csv"))
+    assert_same_as_csv(relative_run, names, columns)
+    assert runio.read_run(run_dir).name == "paper-relative-n4"
+
+
+# ---- bad input ------------------------------------------------------------------------------
+@pytest.mark.parametrize("key,value", [
+    ("duration", -1.0),
+    ("integrator.step", 0.0),
+    ("integrator.method", "euler"),
+    ("vehicles.2.mass", -0.755),
+    ("vehicles.1.link_direction", [0.0, 0.0, 2.0]),
+    ("controller.gains.k_q", 0.0),
+    ("payload.position", [1.0, 2.0]),
+])
+def test_bad_values_raise_value_error_naming_the_key(key, value):
+    s = multilift.load_scenario(RELATIVE)
+    with pytest.raises(ValueError, match=key.replace(".", r"\.")) as e:
+        s.set(key, value)
+    assert e.value.key == key
+    # The same edit through attributes is rejected when the scenario is used.
+    s = multilift.load_scenario(RELATIVE)
+    *path, last = key.split(".")
+    node = s
+    for p in path:
+        node = node[int(p) - 1] if p.isdigit() else node[p]
+    node[last] = value
+    with pytest.raises(ValueError, match=key.replace(".", r"\.")):
+        multilift.run(s)
+    with pytest.raises(ValueError, match=key.replace(".", r"\.")):
+        multilift.Simulator(s)
+
+
+@needs_cli
+def test_messages_are_the_clis(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(open(RELATIVE).read().replace("step: 1.0e-3", "stepp: 1.0e-3"))
+    r = subprocess.run([CLI, "validate", str(bad)], capture_output=True, text=True)
+    assert r.returncode == 2
+    with pytest.raises(multilift.ScenarioError) as e:
+        multilift.load_scenario(str(bad))
+    assert r.stderr.strip() == f"multilift: error: {e.value}"
+    assert e.value.key == "integrator.stepp" and e.value.line > 0
+    with pytest.raises(ValueError, match="cannot open the file"):
+        multilift.load_scenario(tmp_path / "missing.yaml")
+
+
+def test_dict_input_is_named_dict():
+    d = multilift.load_scenario(FREE_FALL).to_dict()
+    d["vehicles"][0]["mass"] = "heavy"
+    with pytest.raises(ValueError, match=r"^<dict>:\d+: vehicles\.1\.mass: "):
+        multilift.load_scenario(d)
+    del d["duration"]
+    with pytest.raises(ValueError, match="duration"):
+        multilift.load_scenario(d)
+
+
+def test_failed_edit_stays_until_fixed():
+    s = multilift.load_scenario(RELATIVE)
+    s.duration = -1
+    with pytest.raises(ValueError, match="duration"):
+        s.validate()
+    s.duration = 0.05
+    assert multilift.run(s).ok
+
+
+# ---- scenario objects ----------------------------------------------------------------------
+def test_scenario_access_and_copies():
+    s = multilift.load_scenario(RELATIVE)
+    assert s.n == 4 and s.controller.type == "relative"
+    assert s["controller"]["gains"]["k_q"] == s.controller.gains.k_q == 16
+    gains = s.controller.gains
+    c = s.copy()
+    gains.k_q = 12.5
+    s.validate()
+    assert s.controller.gains.k_q == 12.5 and gains.k_q == 12.5  # views stay attached
+    assert c.controller.gains.k_q == 16
+    s.vehicles[0].link_direction = [0.6, 0.0, 0.8 + 1e-12]  # within tolerance, normalised
+    s.validate()
+    assert abs(np.linalg.norm(s.vehicles[0].link_direction) - 1.0) < 1e-15
+    assert "controller.gains.k_q=12.5" in s.overrides
+    again = multilift.load_scenario(s.to_dict())  # re-normalised: equal to rounding
+    assert again.controller.to_dict() == s.controller.to_dict()
+    assert np.allclose(again.vehicles[3].link_direction, s.vehicles[3].link_direction,
+                       rtol=0, atol=1e-15)
+    assert json.loads(s.to_json()) == s.to_dict()
+
+
+def test_dict_scenario_runs_like_the_file(relative, relative_run):
+    # Equal to rounding: loading the resolved dict normalises q_i(0) once more.
+    r = multilift.run(relative.to_dict())
+    assert np.allclose(r.data, relative_run.data, rtol=1e-6, atol=1e-7)
+
+
+# ---- arrays ---------------------------------------------------------------------------------
+def test_result_shapes_and_dtypes(relative_run):
+    r, n = relative_run, 4
+    N = len(r)
+    assert N == 31 and r.n == n and r.ok and r.error == "" and r.steps == 300
+    shapes = {
+        "t": (N,), "y": (N, 3), "y_dot": (N, 3), "y_d": (N, 3), "q": (N, n, 3),
+        "omega": (N, n, 3), "R": (N, n, 3, 3), "Omega": (N, n, 3), "f": (N, n),
+        "M": (N, n, 3), "tension": (N, n), "x": (N, n, 3), "energy": (N,),
+        "kinetic_internal": (N,), "power": (N,), "e_y": (N,), "e_ydot": (N,), "F_d": (N, 3),
+        "q_d": (N, n, 3), "mu": (N, n, 3), "e_q": (N, n), "e_omega": (N, n), "e_R": (N, n),
+        "e_Omega": (N, n), "psi": (N, n)}
+    for name, shape in shapes.items():
+        a = getattr(r, name)
+        assert a.shape == shape, name
+        assert a.dtype == np.float64 and a.flags.c_contiguous, name
+    assert r.data.shape == (N, len(r.columns)) and r.data.dtype == np.float64
+    assert np.array_equal(r.t, r["t"])
+    assert np.array_equal(r.q[:, 1, 2], r["q2_z"])
+    assert np.array_equal(r.R[:, 3, 1, 2], r["R4_23"])
+    assert np.array_equal(r.tension[:, 1], r["tension2"])
+    assert np.array_equal(r.psi[:, 2], r["psi3"])
+    with pytest.raises(KeyError, match="tension9"):
+        r["tension9"]
+
+
+def test_open_loop_has_no_controller_arrays():
+    r = multilift.run(multilift.load_scenario(FREE_FALL, ["duration=0.1"]))
+    assert r.e_y is None and r.psi is None and r.q_d is None
+    assert r.q.shape == (len(r), r.n, 3)
+
+
+def test_to_pandas(relative_run):
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="pandas"):
+            relative_run.to_pandas()
+        return
+    df = relative_run.to_pandas()
+    assert list(df.columns) == relative_run.columns
+    assert np.array_equal(df["tension2"].to_numpy(), relative_run["tension2"])
+
+
+def test_failed_run_returns_rows_so_far():
+    # Open loop with a huge moment: the attitude spins up until the state is not finite.
+    s = multilift.load_scenario(FREE_FALL, ["duration=5", "controller.moment=[[1e200, 0, 0]]"])
+    r = multilift.run(s)
+    assert not r.ok and "non-finite" in r.error and r.status == r.error
+    assert 0 < len(r) and r.t[-1] < 5.0
+    assert r.summary["status"] == r.error
+
+
+# ---- threads --------------------------------------------------------------------------------
+def test_run_releases_the_gil():
+    s = multilift.load_scenario(RELATIVE, ["duration=1.5"])
+    done = {}
+    worker = threading.Thread(target=lambda: done.setdefault("r", multilift.run(s)))
+    gaps, last = [], time.perf_counter()
+    worker.start()
+    while worker.is_alive():
+        now = time.perf_counter()
+        gaps.append(now - last)
+        last = now
+        time.sleep(0.001)
+    worker.join()
+    wall = done["r"].wall_seconds
+    assert wall > 0.05
+    # Holding the GIL would stall this loop for the whole run.
+    assert max(gaps) < 0.5 * wall, (max(gaps), wall)
+
+
+def test_parallel_runs_equal_sequential():
+    scenarios = [multilift.load_scenario(RELATIVE, ["duration=0.2", f"controller.gains.k_q={k}"])
+                 for k in (8, 16, 24)]
+    seq = [multilift.run(s) for s in scenarios]
+    results = [None] * len(scenarios)
+
+    def work(i):
+        results[i] = multilift.run(scenarios[i])
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(len(scenarios))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for a, b in zip(seq, results):
+        assert np.array_equal(a.data, b.data)
+
+
+# ---- stepping -------------------------------------------------------------------------------
+def test_simulator_reproduces_run(relative, relative_run):
+    sim = multilift.Simulator(relative)
+    state = sim.reset()
+    assert state["q"].shape == (4, 3) and state["R"].shape == (4, 3, 3)
+    assert np.array_equal(state["y"], relative_run.y[0])
+    stride = sim.log_stride
+    for k in range(1, len(relative_run)):
+        t = sim.step(stride)
+        assert t == relative_run.t[k]
+        x = sim.state
+        assert np.array_equal(x["y"], relative_run.y[k])
+        assert np.array_equal(x["q"], relative_run.q[k])
+        assert np.array_equal(x["R"], relative_run.R[k])
+    assert sim.done and sim.steps == relative_run.steps
+    sample = sim.sample()
+    assert np.array_equal(sample["tension"], relative_run.tension[-1])
+    assert np.array_equal(sample["f"], relative_run.f[-1])
+    assert sample["channels"]["psi2"] == relative_run["psi2"][-1]
+    for key, value in relative_run.final_state.items():
+        assert np.array_equal(value, sim.state[key])
+
+
+def test_state_is_a_copy_and_settable(relative):
+    sim = multilift.Simulator(relative)
+    x = sim.state
+    x["y"][0] = 99.0
+    assert sim.state["y"][0] == 1.0
+    sim.state = {"y": [0.5, 0.0, 0.0]}
+    assert sim.state["y"][0] == 0.5 and sim.time == 0.0
+    with pytest.raises(ValueError, match=r"state\['q'\].*\(4, 3\)"):
+        sim.state = {"q": np.zeros((3, 3))}
+    with pytest.raises(ValueError, match="unknown key 'z'"):
+        sim.state = {"z": [0, 0, 0]}
+
+
+def test_external_force_on_the_load(relative):
+    a, b = multilift.Simulator(relative), multilift.Simulator(relative)
+    a.reset(), b.reset()
+    b.set_external_force(load=[0.0, 0.0, 0.0])
+    a.step(50), b.step(50)
+    assert np.array_equal(a.state["y"], b.state["y"])
+    b.set_external_force(load=[2.0, 0.0, 0.0])
+    a.step(50), b.step(50)
+    assert b.state["y"][0] > a.state["y"][0]
+    b.set_external_force(vehicles=np.ones((4, 3)))
+    b.step(1)
+    with pytest.raises(ValueError, match="vehicles"):
+        b.set_external_force(vehicles=np.ones((3, 3)))
+
+
+def test_reset_noise_is_seeded(relative):
+    sim = multilift.Simulator(relative, noise=0.05)
+    x1, x2 = sim.reset(seed=3), sim.reset(seed=3)
+    x3 = sim.reset(seed=4)
+    for k in ("q", "omega", "R"):
+        assert np.array_equal(x1[k], x2[k])
+    assert not np.array_equal(x1["q"], x3["q"])
+    assert np.allclose(np.linalg.norm(x1["q"], axis=1), 1.0, atol=1e-15)
+    R = x1["R"]
+    assert np.allclose(R @ np.transpose(R, (0, 2, 1)), np.eye(3), atol=1e-14)
+    assert sim.seed == 4
+    assert np.array_equal(sim.reset(noise=0)["q"], multilift.initial_state(relative)["q"])
+
+
+def test_step_failure_raises_simulation_error():
+    sim = multilift.Simulator(multilift.load_scenario(FREE_FALL, ["duration=5"]))
+    sim.set_inputs([[0.0, 1e200, 0.0, 0.0]], mode="replace")
+    with pytest.raises(multilift.SimulationError, match="non-finite"):
+        sim.step(5000)
+    assert np.all(np.isfinite(sim.state["R"]))
+
+
+# ---- the gym-shaped environment --------------------------------------------------------------
+def test_env_with_zero_action_follows_the_run(relative, relative_run):
+    env = multilift.Env(relative)
+    obs, info = env.reset(seed=0)
+    assert obs.shape == env.observation_shape == (9 + 18 * 4,) and obs.dtype == np.float64
+    assert env.action_shape == (4, 4) and info["t"] == 0.0
+    k, truncated = 0, False
+    while not truncated:
+        obs, reward, terminated, truncated, info = env.step(np.zeros((4, 4)))
+        k += 1
+        assert not terminated
+        assert np.array_equal(obs[0:3], relative_run.y[k])
+        assert np.array_equal(obs[6:9], relative_run.y_d[k])
+        assert np.array_equal(obs[9:12], relative_run.q[k, 0])
+        assert np.array_equal(obs[15:24], relative_run.R[k, 0].ravel())
+        assert reward == -np.linalg.norm(relative_run.y[k] - relative_run.y_d[k])
+    assert k == len(relative_run) - 1 and info["t"] == relative_run.t[-1]
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(None)
+
+
+def test_env_terminates_on_failure():
+    env = multilift.Env(multilift.load_scenario(FREE_FALL, ["duration=5"]), mode="replace")
+    env.reset()
+    obs, reward, terminated, truncated, info = env.step([[7.4, 1e200, 0.0, 0.0]])
+    for _ in range(500):
+        if terminated:
+            break
+        obs, reward, terminated, truncated, info = env.step([[7.4, 1e200, 0.0, 0.0]])
+    assert terminated and not truncated and "non-finite" in info["error"]
+    assert np.all(np.isfinite(obs))
+
+
+# ---- one piece alone --------------------------------------------------------------------------
+def test_controller_and_dynamics_alone(relative, relative_run):
+    c = multilift.controller(relative)
+    x0 = multilift.initial_state(relative)
+    f, M = c.compute(x0, 0.0)
+    assert f.shape == (4,) and M.shape == (4, 3)
+    assert np.array_equal(f, relative_run.f[0]) and np.array_equal(M, relative_run.M[0])
+    d = c.details({}, 0.0)  # missing entries: the initial state
+    assert np.array_equal(d["f"], f) and d["R_c"].shape == (4, 3, 3)
+    assert np.array_equal(d["psi"], relative_run.psi[0])
+    acc = multilift.dynamics(relative, x0, {"f": f, "M": M})
+    assert acc["y_ddot"].shape == (3,) and acc["omega_dot"].shape == (4, 3)
+    assert np.array_equal(acc["tension"], relative_run.tension[0])
+    assert acc["energy"] == relative_run.energy[0]
+    # Free fall: no input, no external force -> the load falls at g and links go slack.
+    model = multilift.Model(FREE_FALL)
+    free = model.dynamics({}, {})
+    assert np.allclose(free["y_ddot"], [0.0, 0.0, model.g], atol=1e-12)
+    assert np.allclose(free["tension"], 0.0, atol=1e-12)
+    with pytest.raises(ValueError, match=r"inputs\['f'\]"):
+        multilift.dynamics(relative, x0, {"f": [1.0, 2.0]})
+
+
+# ---- plots ----------------------------------------------------------------------------------
+@needs_cli
+def test_plot_makes_the_cli_figures(tmp_path, relative_run):
+    pytest.importorskip("matplotlib")
+    cli_dir = tmp_path / "cli"
+    cli_run(RELATIVE, cli_dir, ["duration=0.3"])
+    subprocess.run([CLI, "plot", str(cli_dir)], check=True, capture_output=True)
+    paths = multilift.plot(relative_run, tmp_path / "py")
+    names = sorted(os.path.basename(p) for p in paths)
+    assert names == sorted(os.listdir(cli_dir / "figures"))
+    for name in names:
+        if name.endswith(".svg"):
+            assert (tmp_path / "py" / name).read_bytes() == (cli_dir / "figures" / name).read_bytes()
+    assert len(multilift.plot(str(cli_dir), tmp_path / "again")) == len(names)
