@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -27,7 +28,13 @@ namespace {
 
 using namespace multilift;
 
-enum ExitStatus : int { exit_ok = 0, exit_run_failed = 1, exit_bad_input = 2, exit_output = 3 };
+enum ExitStatus : int {
+  exit_ok = 0,
+  exit_run_failed = 1,
+  exit_bad_input = 2,
+  exit_output = 3,
+  exit_interrupted = 130
+};
 
 constexpr const char* exit_status_text =
     "Exit status:\n"
@@ -36,7 +43,9 @@ constexpr const char* exit_status_text =
     "     vehicle) or a state that stopped being finite; the rows logged so far and\n"
     "     summary.json (with the error as its status) are kept\n"
     "  2  bad input: the scenario file or the command line was rejected\n"
-    "  3  the output (CSV, summary, figures or replay page) could not be written\n";
+    "  3  the output (CSV, summary, figures or replay page) could not be written\n"
+    "  130  interrupted (Ctrl-C or SIGTERM): the run stops after the current step and\n"
+    "     keeps its rows and summary.json; a second Ctrl-C ends it at once\n";
 
 void error(const std::string& message) {
   std::cerr << "multilift: error: " << message << "\n";
@@ -174,6 +183,15 @@ std::size_t log_stride(const Scenario& s) {
   return static_cast<std::size_t>(stride);
 }
 
+// Set by SIGINT/SIGTERM; the loop polls it and ends the run, keeping what it logged.
+std::atomic<bool> stop_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+
+extern "C" void request_stop(int signal) {
+  stop_requested.store(true);
+  std::signal(signal, SIG_DFL);  // a second one ends the process at once
+}
+
 // Figures and replay page; a missing plotting package only warns, the CSV is kept.
 int report_status(const std::string& dir, int status) {
   switch (cli::make_report(dir)) {
@@ -234,15 +252,20 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   {
     ProgressLine line(progress, s.duration);
     try {
+      std::signal(SIGINT, request_stop);
+      std::signal(SIGTERM, request_stop);
       outcome = simulate(model, initial_state(s), *inputs, *inputs->reference(), config, sink,
-                         &progress, channels);
+                         &progress, channels, &stop_requested);
+      std::signal(SIGINT, SIG_DFL);
+      std::signal(SIGTERM, SIG_DFL);
     } catch (const std::exception& e) {
       outcome.ok = false;
       outcome.error = e.what();
     }
   }
 
-  int status = outcome.ok ? exit_ok : exit_run_failed;
+  const bool interrupted = stop_requested.load();
+  int status = outcome.ok ? exit_ok : interrupted ? exit_interrupted : exit_run_failed;
   if (!outcome.ok) error("the run failed: " + outcome.error);
   try {
     csv->close();
@@ -257,7 +280,7 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
     status = exit_output;
   }
   // A failed run still gets its pictures: they show how it failed.
-  if (report && status != exit_output) status = report_status(out_dir, status);
+  if (report && status != exit_output && !interrupted) status = report_status(out_dir, status);
   std::cout << out_dir << std::endl;
   return status;
 }

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
+#include <csignal>
 
 #include <filesystem>
 #include <fstream>
@@ -437,4 +438,39 @@ TEST_F(Cli, PlotMakesFiguresAndReplayOfARunFolder) {
           << f << ext;
   EXPECT_GT(fs::file_size(dir_ / "out" / "replay.html"), 10000u);
   EXPECT_EQ(run({"plot", "nowhere"}).status, 2);
+}
+
+TEST_F(Cli, InterruptStopsTheRunAndKeepsWhatItLogged) {
+  // SIGINT during a long run: exit 130 within a second or so, the rows so far and a
+  // summary saying where it stopped.
+  const std::string file = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml";
+  const std::string out = (dir_ / "out").string();
+  std::vector<std::string> storage = {MULTILIFT_CLI_PATH, "run", file, "-o", out, "--set",
+                                      "duration=1000"};
+  std::vector<char*> argv;
+  for (std::string& a : storage) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, MULTILIFT_CLI_PATH, &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  // Wait until the run has written rows, then interrupt it.
+  const fs::path csv = dir_ / "out" / "trajectory.csv";
+  for (int k = 0; k < 200 && !(fs::exists(csv) && fs::file_size(csv) > 100000); ++k)
+    ::usleep(20000);
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int wstatus = 0;
+  ::waitpid(pid, &wstatus, 0);
+  ASSERT_TRUE(WIFEXITED(wstatus));
+  EXPECT_EQ(WEXITSTATUS(wstatus), 130);
+  const json j = json::parse(slurp(dir_ / "out" / "summary.json"));
+  EXPECT_NE(j["status"].get<std::string>().find("interrupted at t = "), std::string::npos);
+  EXPECT_LT(j["t_final"].get<double>(), 1000.0);
+  const auto lines = lines_of(slurp(csv));
+  EXPECT_GT(lines.size(), 10u);
+  EXPECT_EQ(std::count(lines.back().begin(), lines.back().end(), ','),
+            std::count(lines[0].begin(), lines[0].end(), ','));
 }

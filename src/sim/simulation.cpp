@@ -32,7 +32,8 @@ std::size_t step_count(double duration, double h) {
 
 SimulationOutcome simulate(const Model& model, const State& x0, InputSource& inputs,
                            const Reference& reference, const SimulationConfig& config,
-                           SampleSink& sink, std::atomic<double>* progress, Channels* channels) {
+                           SampleSink& sink, std::atomic<double>* progress, Channels* channels,
+                           const std::atomic<bool>* stop) {
   SimulationOutcome out;
   const auto integrator = make_integrator(config.method, model);
   const std::size_t n = model.n(), N = step_count(config.duration, config.step);
@@ -71,6 +72,12 @@ SimulationOutcome simulate(const Model& model, const State& x0, InputSource& inp
       t = t_next;
       if ((k + 1) % stride == 0 || k + 1 == N) write_sample(t);
       if (progress && (k & 1023) == 0) progress->store(static_cast<double>(k) / N);
+      if (stop && (k & 63) == 0 && stop->load(std::memory_order_relaxed)) {
+        if ((k + 1) % stride != 0 && k + 1 != N) write_sample(t);  // the last state reached
+        out.ok = false;
+        out.error = at_time("interrupted", t);
+        break;
+      }
     }
   } catch (const std::exception& e) {
     out.ok = false;

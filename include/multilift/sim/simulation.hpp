@@ -63,10 +63,12 @@ struct SimulationOutcome {
 std::size_t step_count(double duration, double h);
 
 // Runs the loop. `progress`, when given, is set to the fraction done (for a progress
-// line drawn by another thread). Never throws for a failing run: see outcome.ok.
+// line drawn by another thread); `stop`, when given and set (by a signal handler, say),
+// ends the run after the current step as a failed run, "interrupted at t = ...", with
+// everything logged so far. Never throws for a failing run: see outcome.ok.
 SimulationOutcome simulate(const Model& model, const State& x0, InputSource& inputs,
                            const Reference& reference, const SimulationConfig& config,
                            SampleSink& sink, std::atomic<double>* progress = nullptr,
-                           Channels* channels = nullptr);
+                           Channels* channels = nullptr, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace multilift
