@@ -130,7 +130,6 @@ void formation_pass(const Model& model, const ControllerConfig& c, FormationJets
   for (std::size_t i = 0; i < n; ++i) {
     const JVec& q = J.Q[i];
     const JVec& w = J.W[i];
-    const double m_i = model.m(i), l_i = model.l(i);
     const JVec q_dot = cross(w, q);                  // (1)
     J.omega_d[i] = cross(J.q_d[i], d_dt(J.q_d[i]));  // ω_id = q_id × q̇_id
     J.omega_d_dot[i] = d_dt(J.omega_d[i]);
@@ -139,12 +138,21 @@ void formation_pass(const Model& model, const ControllerConfig& c, FormationJets
     JVec v = -k.k_q * J.e_q[i] - k.k_omega * J.e_omega[i] - dot(q, J.omega_d[i]) * q_dot;  // (24)
     if (exact) v -= cross(q, cross(q, J.omega_d_dot[i]));  // (24) -q̂²ω̇_id
     J.omega_dot[i] = v;
+  }
+}
+
+void control_forces(const Model& model, FormationJets& J) {
+  const double m_y = model.m_y();
+  for (std::size_t i = 0; i < model.n(); ++i) {
+    const JVec& q = J.Q[i];
+    const JVec& w = J.W[i];
+    const double m_i = model.m(i), l_i = model.l(i);
     const JVec u_par =
         (m_i * l_i) * dot(w, w) * q + J.mu[i] + (m_i / m_y) * dot(q, J.sum_mu) * q;  // (12)
     const JVec others = J.sum_mu - J.mu[i];
-    const JVec u_perp =
-        (m_i * l_i) * cross(q, v) - (m_i / m_y) * cross(q, cross(q, others));  // (25)
-    J.u[i] = u_par + u_perp;                                                   // (26)
+    const JVec u_perp = (m_i * l_i) * cross(q, J.omega_dot[i]) -
+                        (m_i / m_y) * cross(q, cross(q, others));  // (25), ω̇_i from (24)
+    J.u[i] = u_par + u_perp;                                       // (26)
   }
 }
 
@@ -171,7 +179,11 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
   for (std::size_t i = 0; i < n; ++i) integrate_links(i);
 
   // Each pass fixes at least one more coefficient of every state jet (the dependence
-  // between coefficients is triangular), so 2N + 4 passes bound the iteration.
+  // between coefficients is triangular), so 2N + 4 passes bound the iteration. The
+  // iteration stops when the coefficients the outputs use have settled: all of y (F_d
+  // to order 4 needs y to order 5) and ω_i to order 3 (ω̇_i, hence u_i, to order 2).
+  // The higher coefficients of ω_i and q_i are never used by those.
+  constexpr int omega_order_used = 3;
   for (int pass = 0; pass < 2 * Jet::N + 4; ++pass) {
     formation_pass(model, c, J);
     bool changed = false;
@@ -183,12 +195,15 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
     for (std::size_t i = 0; i < n; ++i) {
       for (int k = 0; k + 1 <= Jet::N; ++k) {  // ω̇ = (24)
         const Vec3 next = J.omega_dot[i].coefficient(k) / (k + 1.0);
-        changed |= next != J.W[i].coefficient(k + 1);
+        changed |= k + 1 <= omega_order_used && next != J.W[i].coefficient(k + 1);
         J.W[i].set_coefficient(k + 1, next);
       }
       integrate_links(i);
     }
-    if (!changed) return;
+    if (!changed) {
+      control_forces(model, J);
+      return;
+    }
     if (!J.y_ddot.value().allFinite())
       throw ControlSingularity("the control law gave a non-finite load acceleration");
   }

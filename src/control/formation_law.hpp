@@ -34,13 +34,17 @@ JVec turning_about_e3(const Vec3& v0, double rate, double t);
 void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
                         FormationJets& J);
 
-// One evaluation of (15)–(26) on the current state jets. Throws ControlSingularity
-// where (17) or (21) is undefined.
+// One evaluation of (15)–(24) on the current state jets: everything the closed loop
+// needs. Throws ControlSingularity where (17) or (21) is undefined.
 void formation_pass(const Model& model, const ControllerConfig& c, FormationJets& J);
 
+// The control forces u_i, (12), (25), (26), from the results of a pass.
+void control_forces(const Model& model, FormationJets& J);
+
 // Makes the state jets those of the simplified closed loop through x: repeats passes,
-// each fixing at least one more Taylor coefficient, until nothing changes. The results
-// of the last pass are then exact to the orders the attitude law needs.
+// each fixing at least one more Taylor coefficient, until nothing the outputs use
+// changes, then computes u_i. The results are then exact to the orders the attitude
+// law needs: u_i to order 2, ω_id to order 1.
 void solve_closed_loop(const Model& model, const ControllerConfig& c, const State& x,
                        FormationJets& J);
 
