@@ -336,8 +336,9 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand(
       "run",
       "Simulate a scenario. Writes DIR/trajectory.csv (one row per logged time, the "
-      "columns of the output contract) and DIR/summary.json (resolved scenario, status, "
-      "timing, final state), then prints DIR on stdout.");
+      "columns of the output contract), DIR/summary.json (resolved scenario, status, "
+      "timing, final state, peak and final errors), the figures DIR/figures/ and the "
+      "replay page DIR/replay.html, then prints DIR on stdout.");
   run->add_option("SCENARIO", scenario_path, "Scenario file (YAML)")->required();
   run->add_option("-o,--output", out_dir,
                   "Output folder, created if needed (default: results/<scenario name>/)")
