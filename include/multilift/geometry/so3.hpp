@@ -1,6 +1,8 @@
 #pragma once
 // Lie-group helpers on SO(3), S² and SE(3): hat/vee, exponentials, logarithm and the
 // trivialised Jacobians that Lie-group integrators need. No physics here.
+#include <cmath>
+
 #include "multilift/geometry/types.hpp"
 
 namespace multilift {
@@ -23,10 +25,39 @@ inline Vec3 vee(const Mat3& X) {
 struct RodriguesCoefficients {
   double a, b, c;
 };
-RodriguesCoefficients rodrigues_coefficients(double theta);
+
+// Inline, like exp_so3 below: the integrators call them for every vehicle and stage.
+inline RodriguesCoefficients rodrigues_coefficients(double theta) {
+  const double t2 = theta * theta;
+  if (theta < 1e-2) {
+    // Taylor series through θ⁸; the first omitted terms are below 1e-27. The closed
+    // forms lose digits to cancellation here, (θ - sin θ)/θ³ worst of all.
+    return {1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0))),
+            0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))),
+            1.0 / 6.0 - t2 / 120.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0 * (1.0 - t2 / 110.0)))};
+  }
+  const double s_half = std::sin(0.5 * theta), c_half = std::cos(0.5 * theta);
+  const double s = 2.0 * s_half * c_half;
+  // 1 - cos θ = 2 sin²(θ/2) has no cancellation.
+  return {s / theta, 2.0 * s_half * s_half / t2, (theta - s) / (t2 * theta)};
+}
 
 // exp: so(3) → SO(3).
-Mat3 exp_so3(const Vec3& theta);
+inline Mat3 exp_so3(const Vec3& theta) {
+  const double t2 = theta.squaredNorm();
+  const auto k = rodrigues_coefficients(std::sqrt(t2));
+  // θ̂² = θθᵀ - |θ|² I saves the 3×3 product of the textbook form.
+  Mat3 E = k.b * theta * theta.transpose();
+  E.diagonal().array() += 1.0 - k.b * t2;
+  const Vec3 s = k.a * theta;
+  E(0, 1) -= s.z();
+  E(1, 0) += s.z();
+  E(0, 2) += s.y();
+  E(2, 0) -= s.y();
+  E(1, 2) -= s.x();
+  E(2, 1) += s.x();
+  return E;
+}
 
 // Rotates v by exp(θ̂) without forming the matrix.
 Vec3 rotate_exp(const Vec3& theta, const Vec3& v);
