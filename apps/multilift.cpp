@@ -193,8 +193,8 @@ extern "C" void request_stop(int signal) {
 }
 
 // Figures and replay page; a missing plotting package only warns, the CSV is kept.
-int report_status(const std::string& dir, int status) {
-  switch (cli::make_report(dir)) {
+int report_status(const std::string& dir, int status, double at = -1.0) {
+  switch (cli::make_report(dir, at)) {
     case cli::ReportStatus::ok:
     case cli::ReportStatus::skipped_figures:
       return status;
@@ -285,14 +285,14 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   return status;
 }
 
-int plot_command(const std::string& dir, const std::string& index) {
+int plot_command(const std::string& dir, const std::string& index, double at) {
   int status = exit_ok;
   if (!dir.empty()) {
     if (!std::filesystem::is_regular_file(std::filesystem::path(dir) / "trajectory.csv")) {
       error(dir + " holds no trajectory.csv (write one with 'multilift run')");
       return exit_bad_input;
     }
-    status = report_status(dir, exit_ok);
+    status = report_status(dir, exit_ok, at);
   }
   if (!index.empty() && cli::make_index(index) == cli::ReportStatus::failed) {
     error("the index of " + index + " could not be written (see above)");
@@ -363,6 +363,17 @@ int main(int argc, char** argv) {
       "a run folder; 'run' does this itself unless given --no-report. Needs /usr/bin/python3 "
       "with python3-matplotlib; without it the replay page is still written.");
   plot->add_option("DIR", plot_dir, "Run folder holding trajectory.csv and summary.json");
+  double snapshot_at = -1.0;
+  plot->add_option("--at", snapshot_at,
+                   "Time of the 3D snapshot figure in seconds (default: the end of the run)")
+      ->type_name("T")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            double t = -1.0;
+            return CLI::detail::lexical_cast(v, t) && t >= 0.0 ? std::string()
+                                                               : "must be a time >= 0 s, got " + v;
+          },
+          "T >= 0"));
   plot->add_option("--index", index_dir,
                    "Also write RESULTS/index.html linking every run folder in RESULTS")
       ->type_name("RESULTS");
@@ -380,7 +391,7 @@ int main(int argc, char** argv) {
       error("plot needs a run folder DIR, or --index RESULTS");
       return exit_bad_input;
     }
-    return plot_command(plot_dir, index_dir);
+    return plot_command(plot_dir, index_dir, snapshot_at);
   }
   return validate_command(scenario_path, sets);
 }

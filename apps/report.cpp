@@ -58,9 +58,14 @@ ReportStatus run_python(std::vector<std::string> args) {
 
 }  // namespace
 
-ReportStatus make_report(const std::string& run_dir) {
-  return run_python(
-      {run_dir, "--template", setting("MULTILIFT_REPLAY_TEMPLATE", MULTILIFT_REPLAY_TEMPLATE)});
+ReportStatus make_report(const std::string& run_dir, double at) {
+  std::vector<std::string> args{run_dir, "--template",
+                                setting("MULTILIFT_REPLAY_TEMPLATE", MULTILIFT_REPLAY_TEMPLATE)};
+  if (at >= 0.0) {
+    args.emplace_back("--at");
+    args.push_back(std::to_string(at));
+  }
+  return run_python(args);
 }
 
 ReportStatus make_index(const std::string& results_dir) {
