@@ -126,17 +126,21 @@ void formation_pass(const Model& model, const ControllerConfig& c, FormationJets
   for (std::size_t i = 0; i < n; ++i) J.sum_mu += J.mu[i];
   J.y_ddot = ge3 + (1.0 / m_y) * J.sum_mu;  // (13)
 
+  // The link terms are needed to order 2 only (ω̇_i to order 2 gives ω_i to order 3 and
+  // u_i to order 2), ω_id to order 3 for its rate; the load terms above need all orders.
+  constexpr int link_order = 2;
   const bool exact = c.feedforward == Feedforward::exact;
   for (std::size_t i = 0; i < n; ++i) {
     const JVec& q = J.Q[i];
     const JVec& w = J.W[i];
-    const JVec q_dot = cross(w, q);                  // (1)
-    J.omega_d[i] = cross(J.q_d[i], d_dt(J.q_d[i]));  // ω_id = q_id × q̇_id
+    const JVec q_dot = cross<link_order>(w, q);                      // (1)
+    J.omega_d[i] = cross<link_order + 1>(J.q_d[i], d_dt(J.q_d[i]));  // ω_id = q_id × q̇_id
     J.omega_d_dot[i] = d_dt(J.omega_d[i]);
-    J.e_q[i] = cross(J.q_d[i], q);                                                         // (23)
-    J.e_omega[i] = w + cross(q, cross(q, J.omega_d[i]));                                   // (23)
-    JVec v = -k.k_q * J.e_q[i] - k.k_omega * J.e_omega[i] - dot(q, J.omega_d[i]) * q_dot;  // (24)
-    if (exact) v -= cross(q, cross(q, J.omega_d_dot[i]));  // (24) -q̂²ω̇_id
+    J.e_q[i] = cross<link_order>(J.q_d[i], q);                                    // (23)
+    J.e_omega[i] = w + cross<link_order>(q, cross<link_order>(q, J.omega_d[i]));  // (23)
+    JVec v = -k.k_q * J.e_q[i] - k.k_omega * J.e_omega[i] -
+             scale<link_order>(dot<link_order>(q, J.omega_d[i]), q_dot);           // (24)
+    if (exact) v -= cross<link_order>(q, cross<link_order>(q, J.omega_d_dot[i]));  // (24) -q̂²ω̇_id
     J.omega_dot[i] = v;
   }
 }
@@ -147,12 +151,14 @@ void control_forces(const Model& model, FormationJets& J) {
     const JVec& q = J.Q[i];
     const JVec& w = J.W[i];
     const double m_i = model.m(i), l_i = model.l(i);
-    const JVec u_par =
-        (m_i * l_i) * dot(w, w) * q + J.mu[i] + (m_i / m_y) * dot(q, J.sum_mu) * q;  // (12)
+    // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
+    constexpr int d = 2;
+    const JVec u_par = scale<d>((m_i * l_i) * dot<d>(w, w), q) + J.mu[i] +
+                       scale<d>((m_i / m_y) * dot<d>(q, J.sum_mu), q);  // (12)
     const JVec others = J.sum_mu - J.mu[i];
-    const JVec u_perp = (m_i * l_i) * cross(q, J.omega_dot[i]) -
-                        (m_i / m_y) * cross(q, cross(q, others));  // (25), ω̇_i from (24)
-    J.u[i] = u_par + u_perp;                                       // (26)
+    const JVec u_perp = (m_i * l_i) * cross<d>(q, J.omega_dot[i]) -
+                        (m_i / m_y) * cross<d>(q, cross<d>(q, others));  // (25), ω̇_i from (24)
+    J.u[i] = u_par + u_perp;                                             // (26)
   }
 }
 

@@ -43,14 +43,22 @@ inline Jet operator*(double s, Jet a) {
   for (double& v : a.c) v *= s;
   return a;
 }
-inline Jet operator*(const Jet& a, const Jet& b) {
+// The product to order D only, the higher coefficients left zero. Each coefficient is
+// the same sum as in the full product, so it is the same to the last bit: quantities
+// needed to a low order only (the links' terms) are computed at that order.
+template <int D>
+inline Jet mul(const Jet& a, const Jet& b) {
+  static_assert(D >= 0 && D <= Jet::N);
   Jet r;
-  for (int k = 0; k <= Jet::N; ++k) {
+  for (int k = 0; k <= D; ++k) {
     double s = 0.0;
     for (int j = 0; j <= k; ++j) s += a.c[j] * b.c[k - j];
     r.c[k] = s;
   }
   return r;
+}
+inline Jet operator*(const Jet& a, const Jet& b) {
+  return mul<Jet::N>(a, b);
 }
 inline Jet& operator+=(Jet& a, const Jet& b) {
   return a = a + b;
@@ -119,8 +127,12 @@ inline JVec operator-(const JVec& a) {
 inline JVec operator*(double s, const JVec& a) {
   return {s * a.x, s * a.y, s * a.z};
 }
+template <int D = Jet::N>
+inline JVec scale(const Jet& s, const JVec& a) {
+  return {mul<D>(s, a.x), mul<D>(s, a.y), mul<D>(s, a.z)};
+}
 inline JVec operator*(const Jet& s, const JVec& a) {
-  return {s * a.x, s * a.y, s * a.z};
+  return scale(s, a);
 }
 inline JVec operator/(const JVec& a, const Jet& s) {
   return {a.x / s, a.y / s, a.z / s};
@@ -131,11 +143,14 @@ inline JVec& operator+=(JVec& a, const JVec& b) {
 inline JVec& operator-=(JVec& a, const JVec& b) {
   return a = a - b;
 }
+template <int D = Jet::N>
 inline Jet dot(const JVec& a, const JVec& b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
+  return mul<D>(a.x, b.x) + mul<D>(a.y, b.y) + mul<D>(a.z, b.z);
 }
+template <int D = Jet::N>
 inline JVec cross(const JVec& a, const JVec& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+  return {mul<D>(a.y, b.z) - mul<D>(a.z, b.y), mul<D>(a.z, b.x) - mul<D>(a.x, b.z),
+          mul<D>(a.x, b.y) - mul<D>(a.y, b.x)};
 }
 inline Jet norm(const JVec& a) {
   return sqrt(dot(a, a));
