@@ -9,6 +9,10 @@
 namespace multilift::detail {
 namespace {
 
+// μ_i enters ÿ (13), whose coefficients to order 3 give y to order 5, the highest the
+// feedforward needs; higher ones of μ_i are never used.
+constexpr int mu_order = 3;
+
 // (21) μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i: solves (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
 void inertial_mu(const std::vector<JVec>& Q, const JVec& F_d, std::vector<JVec>& mu) {
   Jet a, b, c, d, e, f;  // S Sᵀ = [[a d e], [d b f], [e f c]]
@@ -19,18 +23,19 @@ void inertial_mu(const std::vector<JVec>& Q, const JVec& F_d, std::vector<JVec>&
   const Jet A = b * c - f * f, B = a * c - e * e, C = a * b - d * d;
   const Jet D = e * f - d * c, E = d * f - e * b, F = d * e - a * f;
   const Jet det = a * A + d * D + e * E;
-  const double scale = (a.value() + b.value() + c.value()) / 3.0;
+  const double s = (a.value() + b.value() + c.value()) / 3.0;  // tr(S Sᵀ)/3
   // det/(tr/3)³ is 1 for three orthogonal links and 0 for coplanar ones; below 1e-4 the
   // solution μ_i grows like 1/sqrt(det) and the formation is treated as singular.
-  if (!(det.value() > 1e-4 * scale * scale * scale))
+  if (!(det.value() > 1e-4 * s * s * s))
     throw ControlSingularity(
         "S Sᵀ in (21) is singular: the links are (nearly) coplanar, "
         "det(S Sᵀ)/(tr/3)³ = " +
-        std::to_string(det.value() / (scale * scale * scale)));
+        std::to_string(det.value() / (s * s * s)));
   const JVec lambda{(A * F_d.x + D * F_d.y + E * F_d.z) / det,
                     (D * F_d.x + B * F_d.y + F * F_d.z) / det,
                     (E * F_d.x + F * F_d.y + C * F_d.z) / det};
-  for (std::size_t i = 0; i < Q.size(); ++i) mu[i] = dot(Q[i], lambda) * Q[i];
+  for (std::size_t i = 0; i < Q.size(); ++i)
+    mu[i] = scale<mu_order>(dot<mu_order>(Q[i], lambda), Q[i]);
 }
 
 }  // namespace
@@ -112,7 +117,8 @@ void formation_pass(const Model& model, const ControllerConfig& c, FormationJets
       JVec q_d = n > 1 ? r.x() * col1 + r.y() * col2 + r.z() * col3 : r.z() * col3;  // (18)
       if (!c.inverted.empty() && c.inverted[i]) q_d = -q_d;                          // Remark 2
       J.q_d[i] = q_d;
-      J.mu[i] = (1.0 / (r.dot(e3) * sum_r_norm)) * (dot(J.F_d, J.Q[i]) * J.Q[i]);  // (19)
+      J.mu[i] = (1.0 / (r.dot(e3) * sum_r_norm)) *
+                scale<mu_order>(dot<mu_order>(J.F_d, J.Q[i]), J.Q[i]);  // (19)
     }
   } else {
     for (std::size_t i = 0; i < n; ++i) {
