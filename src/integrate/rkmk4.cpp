@@ -1,5 +1,8 @@
-// Runge–Kutta–Munthe-Kaas method of order 4 (Munthe-Kaas 1999) on
-// R³ × R³ × (TS² × SO(3) × R³)ⁿ, with the classical RK4 coefficients.
+// Runge–Kutta–Munthe-Kaas method of order 4 on R³ × R³ × (TS² × SO(3) × R³)ⁿ, the form
+// of the classical RK4 coefficients that needs two commutators per step instead of the
+// three truncated dexp⁻¹ series (Munthe-Kaas and Owren 1999):
+//   K1 = f(x0),  K2 = f(exp(h/2 K1)·x0),  K3 = f(exp(h/2 K2 - h²/8 [K1, K2])·x0),
+//   K4 = f(exp(h K3)·x0),  x1 = exp(h/6 (K1 + 2K2 + 2K3 + K4) - h²/12 [K1, K4])·x0.
 //
 // Group actions, each exact on its manifold:
 //   load (y, ẏ):     translation, an abelian group;
@@ -8,7 +11,7 @@
 //                    element (ω_i, q_i × ω̇_i), since (q × ω̇) × q = ω̇ for ω̇ ⊥ q (6);
 //   attitude R_i:    R ↦ R exp(θ̂), body-frame increments θ with θ̇ = dexp⁻¹_{-θ}(Ω) (2);
 //   body rate Ω_i:   translation.
-// dexp⁻¹_u(v) = v - ½[u, v] + 1/12 [u, [u, v]] is truncated after the terms order 4 needs.
+// The attitude is moved from the right, so its bracket carries the opposite sign.
 #include <memory>
 
 #include "multilift/geometry/so3.hpp"
@@ -42,14 +45,18 @@ class Rkmk4 final : public Integrator {
   void step(double t, double h, State& x, InputSource& inputs) override {
     x0_ = x;
     field(t, x0_, inputs, K_[0]);
-    static constexpr double c[3] = {0.5, 0.5, 1.0};
-    for (int s = 1; s < 4; ++s) {
-      scale(c[s - 1] * h, K_[s - 1], U_);
-      act(U_, x0_, Y_);
-      field(t + c[s - 1] * h, Y_, inputs, K_[s]);
-      dexp_inverse(U_, K_[s]);
-    }
+    scale(0.5 * h, K_[0], U_);
+    act(U_, x0_, Y_);
+    field(t + 0.5 * h, Y_, inputs, K_[1]);
+    scale(0.5 * h, K_[1], U_);
+    add_bracket(-h * h / 8.0, K_[0], K_[1], U_);
+    act(U_, x0_, Y_);
+    field(t + 0.5 * h, Y_, inputs, K_[2]);
+    scale(h, K_[2], U_);
+    act(U_, x0_, Y_);
+    field(t + h, Y_, inputs, K_[3]);
     combine(h);
+    add_bracket(-h * h / 12.0, K_[0], K_[3], U_);
     act(U_, x0_, x);
   }
 
@@ -93,19 +100,14 @@ class Rkmk4 final : public Integrator {
     }
   }
 
-  // k ← dexp⁻¹_u(k) on the non-abelian factors.
-  static void dexp_inverse(const Algebra& u, Algebra& k) {
-    for (std::size_t i = 0; i < k.w.size(); ++i) {
+  // u ← u + s [a, b] on the non-abelian factors.
+  static void add_bracket(double s, const Algebra& a, const Algebra& b, Algebra& u) {
+    for (std::size_t i = 0; i < a.w.size(); ++i) {
       // se(3): [(w1, r1), (w2, r2)] = (w1 × w2, w1 × r2 - w2 × r1)
-      const Vec3 b1_w = u.w[i].cross(k.w[i]);
-      const Vec3 b1_r = u.w[i].cross(k.r[i]) - k.w[i].cross(u.r[i]);
-      const Vec3 b2_w = u.w[i].cross(b1_w);
-      const Vec3 b2_r = u.w[i].cross(b1_r) - b1_w.cross(u.r[i]);
-      k.w[i] += -0.5 * b1_w + (1.0 / 12.0) * b2_w;
-      k.r[i] += -0.5 * b1_r + (1.0 / 12.0) * b2_r;
-      // Right-trivialised SO(3): θ̇ = Ω + ½ θ × Ω + 1/12 θ × (θ × Ω)
-      const Vec3 c1 = u.theta[i].cross(k.theta[i]);
-      k.theta[i] += 0.5 * c1 + (1.0 / 12.0) * u.theta[i].cross(c1);
+      u.w[i] += s * a.w[i].cross(b.w[i]);
+      u.r[i] += s * (a.w[i].cross(b.r[i]) - b.w[i].cross(a.r[i]));
+      // so(3) acting from the right: the bracket of body-frame increments is -θ1 × θ2
+      u.theta[i] -= s * a.theta[i].cross(b.theta[i]);
     }
   }
 
