@@ -22,6 +22,14 @@ State rate_of(const State& x, const Accelerations& a) {
   return d;
 }
 
+// ẍ_i = ÿ - l_i q̈_i with q̈_i = ω̇_i × q_i + ω_i × (ω_i × q_i), from (1).
+Vec3 vehicle_acceleration(const Model& model, const State& x, const Accelerations& a,
+                          std::size_t i) {
+  const VehicleState& v = x.vehicles[i];
+  const Vec3 q_ddot = a.omega_dot[i].cross(v.q) + v.omega.cross(v.omega.cross(v.q));
+  return a.y_ddot - model.l(i) * q_ddot;
+}
+
 State axpy(const State& x, double s, const State& d) {
   State r = x;
   r.y += s * d.y;
@@ -48,8 +56,7 @@ TEST(Dynamics, NewtonAndEulerHoldForEveryBody) {
     Vec3 load_force = u.F_ext_load;
     for (std::size_t i = 0; i < n; ++i) {
       const VehicleState& v = x.vehicles[i];
-      const Vec3 q_ddot = a.omega_dot[i].cross(v.q) + v.omega.cross(v.omega.cross(v.q));
-      const Vec3 x_ddot = a.y_ddot - model.l(i) * q_ddot;
+      const Vec3 x_ddot = vehicle_acceleration(model, x, a, i);
       // Vehicle i: thrust, external force, gravity, and the link pulling it toward
       // the load with the tension t_i.
       const Vec3 lhs = model.m(i) * (x_ddot - g * e3);
@@ -110,8 +117,7 @@ TEST(Dynamics, MomentumChangesOnlyByExternalForces) {
   Vec3 P_dot = model.m_y() * a.y_ddot, F = model.total_mass() * model.g() * e3 + u.F_ext_load;
   for (std::size_t i = 0; i < n; ++i) {
     const VehicleState& v = x.vehicles[i];
-    const Vec3 q_ddot = a.omega_dot[i].cross(v.q) + v.omega.cross(v.omega.cross(v.q));
-    P_dot += model.m(i) * (a.y_ddot - model.l(i) * q_ddot);
+    P_dot += model.m(i) * vehicle_acceleration(model, x, a, i);
     F += thrust_vector(v, u.vehicles[i]) + u.vehicles[i].F_ext;
   }
   EXPECT_LT((P_dot - F).norm(), 1e-12 * F.norm());
