@@ -474,3 +474,16 @@ TEST_F(Cli, InterruptStopsTheRunAndKeepsWhatItLogged) {
   EXPECT_EQ(std::count(lines.back().begin(), lines.back().end(), ','),
             std::count(lines[0].begin(), lines[0].end(), ','));
 }
+
+TEST_F(Cli, DivergingClosedLoopStopsWithAMessageAndNoNaN) {
+  // With ε = 0.9 the attitude loop is too slow for the paper's relative example: the
+  // errors grow until the law's terms overflow. The run must say so and stop cleanly.
+  const std::string file = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml";
+  const Result r =
+      run({"run", file, "-o", "out", "--no-report", "--set", "controller.gains.epsilon=0.9"});
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("diverging at t = "), std::string::npos) << r.err;
+  const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
+  for (const char* bad : {"nan", "inf"}) EXPECT_EQ(csv.find(bad), std::string::npos) << bad;
+  EXPECT_GT(lines_of(csv).size(), 100u);
+}

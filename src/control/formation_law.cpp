@@ -216,8 +216,14 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
       control_forces(model, J);
       return;
     }
-    if (!J.y_ddot.value().allFinite())
-      throw ControlSingularity("the control law gave a non-finite load acceleration");
+    // A NaN never equals itself, so non-finite terms would keep the loop going: they
+    // mean the state has run so far from the reference that the law overflows.
+    bool finite = J.Y.coefficient(Jet::N).allFinite();
+    for (std::size_t i = 0; i < n; ++i) finite &= J.W[i].coefficient(omega_order_used).allFinite();
+    if (!finite)
+      throw ControlSingularity(
+          "the control law overflowed (non-finite feedforward terms): the closed loop is "
+          "diverging");
   }
   throw std::logic_error("the feedforward jets did not settle; please report this scenario");
 }
