@@ -240,7 +240,7 @@ def _load_position(run, out_dir, title, t_mark):
 def _errors(run, out_dir, title, t_mark):
     t, n = run.t, run.n
     s = slice(None, None, _stride(len(t)))
-    open_loop = run.controller_type in (None, "open-loop", "open_loop", "openloop")
+    open_loop = run.controller_type in (None, "open-loop")
     why = "no controller errors in this run (open loop)" if open_loop else \
         "no {} logged in this run"
     fig = Figure(figsize=(7.0, 7.0))

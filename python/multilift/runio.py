@@ -267,20 +267,16 @@ class Run:
             v = float(a[-1])
             return v if math.isfinite(v) else None
 
-        out = {"t_final": last(self.t), "e_y": last(self.e_y())}
-        if self.has_psi:
-            vals = [last(self.psi(i)) for i in range(1, self.n + 1)]
-            out["psi_max_deg"] = max(v for v in vals if v is not None) if any(
-                v is not None for v in vals) else None
-        else:
-            out["psi_max_deg"] = None
-        if self.has_e_q:
-            vals = [last(self.e_q(i)) for i in range(1, self.n + 1)]
-            out["e_q_max"] = max(v for v in vals if v is not None) if any(
-                v is not None for v in vals) else None
-        else:
-            out["e_q_max"] = None
-        return out
+        def largest_final(present, column):
+            # Largest last finite value over the vehicles; None if there is none.
+            if not present:
+                return None
+            vals = [v for v in (last(column(i)) for i in range(1, self.n + 1)) if v is not None]
+            return max(vals) if vals else None
+
+        return {"t_final": last(self.t), "e_y": last(self.e_y()),
+                "psi_max_deg": largest_final(self.has_psi, self.psi),
+                "e_q_max": largest_final(self.has_e_q, self.e_q)}
 
     def summary_figures(self):
         """summary.json 'figures' as a list of (name, number) pairs (list or object)."""
