@@ -25,30 +25,10 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
-add_library(multilift
-  src/geometry/so3.cpp
-  src/model/model.cpp
-  src/model/dynamics.cpp
-  src/model/energy.cpp
-  src/integrate/integrator.cpp
-  src/integrate/rkmk4.cpp
-  src/integrate/rk4.cpp
-  src/sim/reference.cpp
-  src/sim/open_loop.cpp
-  src/sim/sampled_inputs.cpp
-  src/sim/scenario_inputs.cpp
-  src/sim/simulation.cpp
-  src/control/controller_config.cpp
-  src/control/formation_law.cpp
-  src/control/attitude_law.cpp
-  src/control/geometric_controller.cpp
-  src/io/scenario.cpp
-  src/io/scenario_yaml.cpp
-  src/io/scenario_controller.cpp
-  src/io/overrides.cpp
-  src/io/csv_writer.cpp
-  src/io/summary_json.cpp
-)
+# Every source under src/ (a new integrator, controller or disturbance is a new file
+# there and needs no change here).
+file(GLOB_RECURSE MULTILIFT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_library(multilift ${MULTILIFT_SOURCES})
 add_library(multilift::multilift ALIAS multilift)
 target_include_directories(multilift PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -73,13 +53,21 @@ else()
   message(WARNING "node not found: the replay page (replay.html) will not be built")
 endif()
 
+# `cmake --install build --prefix P` puts the Python package in P/<this> (Debian's layout).
+set(MULTILIFT_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+    "Where `cmake --install` puts the multilift Python package, relative to the prefix")
+# The command line finds the package and the replay template next to itself, in the
+# installed tree or in the build tree (apps/report.cpp), never at a path of this build,
+# so that an installed tree can be moved; here the build tree gets its link to the
+# package sources.
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/python ${CMAKE_BINARY_DIR}/python-package SYMBOLIC)
+
 add_executable(multilift_cli apps/multilift.cpp apps/report.cpp)
 set_target_properties(multilift_cli PROPERTIES OUTPUT_NAME multilift)
 target_link_libraries(multilift_cli PRIVATE multilift CLI11::CLI11)
 target_compile_definitions(multilift_cli PRIVATE
   MULTILIFT_PYTHON="${MULTILIFT_PYTHON}"
-  MULTILIFT_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"
-  MULTILIFT_REPLAY_TEMPLATE="${MULTILIFT_REPLAY_TEMPLATE}")
+  MULTILIFT_PYTHON_INSTALL_DIR="${MULTILIFT_PYTHON_INSTALL_DIR}")
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -87,6 +75,9 @@ install(TARGETS multilift EXPORT multiliftTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS multilift_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(NODE_EXECUTABLE)
+  install(FILES ${MULTILIFT_REPLAY_TEMPLATE} DESTINATION ${CMAKE_INSTALL_DATADIR}/multilift)
+endif()
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT multiliftTargets NAMESPACE multilift:: FILE multiliftTargets.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/multilift)

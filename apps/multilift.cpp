@@ -16,11 +16,10 @@
 #include <thread>
 
 #include "multilift/io/csv_writer.hpp"
+#include "multilift/io/scenario_schema.hpp"
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
-#include "multilift/model/model.hpp"
-#include "multilift/sim/scenario_inputs.hpp"
-#include "multilift/sim/simulation.hpp"
+#include "multilift/sim/simulator.hpp"
 #include "multilift/version.hpp"
 #include "report.hpp"
 
@@ -54,16 +53,17 @@ void warning(const std::string& message) {
   std::cerr << "multilift: warning: " << message << "\n";
 }
 
-// Loads the scenario and builds everything a run needs, or reports why not.
+// Loads the scenario and builds its simulator, or reports why not.
 struct Prepared {
   Scenario scenario;
-  std::unique_ptr<Model> model;
+  std::unique_ptr<Simulator> sim;
 };
 
-bool prepare(const std::string& path, const std::vector<std::string>& sets, Prepared& p) {
+bool prepare(const std::string& path, const std::vector<std::string>& sets, Prepared& p,
+             bool build = true) {
   try {
     p.scenario = load_scenario_file(path, sets);
-    p.model = std::make_unique<Model>(model_parameters(p.scenario));
+    if (build) p.sim = std::make_unique<Simulator>(p.scenario);
     return true;
   } catch (const ScenarioError& e) {
     error(e.what());
@@ -73,56 +73,19 @@ bool prepare(const std::string& path, const std::vector<std::string>& sets, Prep
   return false;
 }
 
-// Records a few figures for summary.json while passing samples on to the CSV file:
-// energy, the tension range and, for a controller, peak and final value of each
-// error column (e_y, e_q<i>, e_w<i>, e_R<i>, e_W<i>, psi<i>).
+// Keeps the figures of summary.json while passing rows on to the CSV file.
 class FigureSink final : public SampleSink {
  public:
-  FigureSink(SampleSink& next, const std::vector<std::string>& channels) : next_(next) {
-    for (std::size_t k = 0; k < channels.size(); ++k) {
-      const std::string& c = channels[k];
-      if (c.rfind("e_", 0) == 0 || c.rfind("psi", 0) == 0) errors_.push_back({c, k, 0.0, 0.0});
-    }
+  FigureSink(SampleSink& next, const LogSchema& schema) : next_(next), figures_(schema) {}
+  void write(std::span<const double> row) override {
+    figures_.add(row);
+    next_.write(row);
   }
-  void write(const Sample& s) override {
-    if (first_) energy_initial_ = s.E.total();
-    first_ = false;
-    energy_final_ = s.E.total();
-    for (double t : s.a.tension) {
-      min_tension_ = std::min(min_tension_, t);
-      max_tension_ = std::max(max_tension_, t);
-    }
-    for (Error& e : errors_) {
-      e.final = s.extra[e.index];
-      e.peak = std::max(e.peak, e.final);
-    }
-    next_.write(s);
-  }
-  Figures figures() const {
-    if (first_) return {};
-    Figures f = {{"energy_initial", energy_initial_},
-                 {"energy_final", energy_final_},
-                 {"tension_min", min_tension_},
-                 {"tension_max", max_tension_}};
-    for (const Error& e : errors_) {
-      f.emplace_back("peak_" + e.name, e.peak);
-      f.emplace_back("final_" + e.name, e.final);
-    }
-    return f;
-  }
+  Figures figures() const { return figures_.figures(); }
 
  private:
-  struct Error {
-    std::string name;
-    std::size_t index;
-    double peak, final;
-  };
   SampleSink& next_;
-  bool first_ = true;
-  double energy_initial_ = 0.0, energy_final_ = 0.0;
-  double min_tension_ = std::numeric_limits<double>::infinity();
-  double max_tension_ = -std::numeric_limits<double>::infinity();
-  std::vector<Error> errors_;
+  SummaryFigures figures_;
 };
 
 // "\r[ 42%] t = 4.20 s of 10.00 s" on a terminal, a few times a second.
@@ -169,20 +132,6 @@ class ProgressLine {
   std::thread thread_;
 };
 
-std::size_t log_stride(const Scenario& s) {
-  const double ratio = s.log.every / s.integrator.step;
-  const double stride = std::max(1.0, std::round(ratio));
-  if (std::abs(ratio - stride) > 1e-9 * ratio) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "log.every = %g s is not a multiple of integrator.step = %g s; logging every "
-                  "%.0f steps, i.e. every %g s",
-                  s.log.every, s.integrator.step, stride, stride * s.integrator.step);
-    warning(buf);
-  }
-  return static_cast<std::size_t>(stride);
-}
-
 // Set by SIGINT/SIGTERM; the loop polls it and ends the run, keeping what it logged.
 std::atomic<bool> stop_requested{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
@@ -210,20 +159,10 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   Prepared p;
   if (!prepare(path, sets, p)) return exit_bad_input;
   const Scenario& s = p.scenario;
-  const Model& model = *p.model;
-
-  std::unique_ptr<ScenarioInputs> inputs;
-  try {
-    inputs = make_input_source(s, model);
-  } catch (const std::exception& e) {
-    error(path + ": " + e.what());
-    return exit_bad_input;
-  }
-  SimulationConfig config;
-  config.duration = s.duration;
-  config.step = s.integrator.step;
-  config.log_stride = log_stride(s);
-  config.method = s.integrator.method;
+  Simulator& sim = *p.sim;
+  std::string stride_warning;
+  log_stride(s, &stride_warning);
+  if (!stride_warning.empty()) warning(stride_warning);
 
   if (out_dir.empty()) out_dir = (std::filesystem::path("results") / s.name).string();
   std::error_code ec;
@@ -235,34 +174,25 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   const std::string csv_path = (std::filesystem::path(out_dir) / "trajectory.csv").string();
   const std::string summary_path = (std::filesystem::path(out_dir) / "summary.json").string();
 
-  Channels* channels = inputs->channels();
-  const std::vector<std::string> channel_names =
-      channels ? channels->names() : std::vector<std::string>{};
   std::unique_ptr<CsvWriter> csv;
   try {
-    csv = std::make_unique<CsvWriter>(csv_path, model, channel_names);
+    csv = std::make_unique<CsvWriter>(csv_path, sim.schema());
   } catch (const std::exception& e) {
     error(e.what());
     return exit_output;
   }
-  FigureSink sink(*csv, channel_names);
+  FigureSink sink(*csv, sim.schema());
 
   std::atomic<double> progress{0.0};
-  SimulationOutcome outcome;
   {
     ProgressLine line(progress, s.duration);
-    try {
-      std::signal(SIGINT, request_stop);
-      std::signal(SIGTERM, request_stop);
-      outcome = simulate(model, initial_state(s), *inputs, *inputs->reference(), config, sink,
-                         &progress, channels, &stop_requested);
-      std::signal(SIGINT, SIG_DFL);
-      std::signal(SIGTERM, SIG_DFL);
-    } catch (const std::exception& e) {
-      outcome.ok = false;
-      outcome.error = e.what();
-    }
+    std::signal(SIGINT, request_stop);
+    std::signal(SIGTERM, request_stop);
+    sim.run(&sink, {&progress, &stop_requested});
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
   }
+  const RunOutcome outcome = sim.outcome();
 
   const bool interrupted = stop_requested.load();
   int status = outcome.ok ? exit_ok : interrupted ? exit_interrupted : exit_run_failed;
@@ -274,7 +204,7 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
     status = exit_output;
   }
   try {
-    write_text_file(summary_path, summary_json(s, outcome, sink.figures()));
+    write_text_file(summary_path, summary_json(s, outcome, sink.figures(), sim.schema()));
   } catch (const std::exception& e) {
     error(e.what());
     status = exit_output;
@@ -308,6 +238,14 @@ int validate_command(const std::string& path, const std::vector<std::string>& se
   return exit_ok;
 }
 
+int schema_command(bool keys, bool columns) {
+  std::cout << (columns ? log_columns_markdown()
+                : keys  ? scenario_keys_markdown()
+                        : scenario_schema())
+            << std::flush;
+  return exit_ok;
+}
+
 void add_set_option(CLI::App& cmd, std::vector<std::string>& sets) {
   cmd.add_option("--set", sets,
                  "Override a scenario key before validation: key.path=value. The value is "
@@ -324,7 +262,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "multilift: simulates n quadrotors carrying a point-mass load on rigid links "
       "(Lee, Sreenath, Kumar, CDC 2013).\nScenario keys and their defaults are listed in "
-      "README.md.",
+      "docs/scenarios.md and by 'multilift schema --keys'.",
       "multilift"};
   app.set_version_flag("--version", std::string("multilift ") + version);
   app.require_subcommand(1);
@@ -379,6 +317,18 @@ int main(int argc, char** argv) {
       ->type_name("RESULTS");
   plot->footer(exit_status_text);
 
+  bool schema_keys = false;
+  CLI::App* schema = app.add_subcommand(
+      "schema",
+      "Print the JSON Schema (draft 2020-12) of scenario files, for editors that complete and "
+      "check YAML (yaml-language-server: add '# yaml-language-server: $schema=FILE' to a "
+      "scenario), or with --keys the key reference as a Markdown table.");
+  bool schema_columns = false;
+  schema->add_flag("--keys", schema_keys, "Print the key reference (Markdown) instead");
+  schema->add_flag("--columns", schema_columns,
+                   "Print the columns of trajectory.csv (Markdown) instead");
+  schema->footer(exit_status_text);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -386,6 +336,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? exit_ok : exit_bad_input;
   }
   if (run->parsed()) return run_command(scenario_path, sets, out_dir, !no_report);
+  if (schema->parsed()) return schema_command(schema_keys, schema_columns);
   if (plot->parsed()) {
     if (plot_dir.empty() && index_dir.empty()) {
       error("plot needs a run folder DIR, or --index RESULTS");

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <vector>
 
@@ -15,9 +16,44 @@ extern char** environ;
 namespace multilift::cli {
 namespace {
 
+namespace fs = std::filesystem;
+
 std::string setting(const char* env, const char* built_in) {
   const char* v = std::getenv(env);
   return v && *v ? v : built_in;
+}
+
+// The folder of this executable. Resources are found relative to it, so that an
+// installed tree can be moved: P/bin/multilift finds P/share/multilift and the Python
+// package under P; build/multilift finds build/viewer and build/python-package.
+fs::path exe_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path(".") : exe.parent_path();
+}
+
+std::string env_or(const char* env, const fs::path& found) {
+  const char* v = std::getenv(env);
+  return v && *v ? std::string(v) : found.string();
+}
+
+// The folder holding the Python package multilift (for PYTHONPATH).
+std::string python_dir() {
+  const fs::path installed = fs::path(MULTILIFT_PYTHON_INSTALL_DIR).is_absolute()
+                                 ? fs::path(MULTILIFT_PYTHON_INSTALL_DIR)
+                                 : exe_dir() / ".." / MULTILIFT_PYTHON_INSTALL_DIR;
+  std::error_code ec;
+  if (fs::is_regular_file(installed / "multilift" / "report.py", ec))
+    return env_or("MULTILIFT_PYTHON_DIR", installed.lexically_normal());
+  return env_or("MULTILIFT_PYTHON_DIR", exe_dir() / "python-package");
+}
+
+std::string replay_template() {
+  const fs::path installed = exe_dir() / ".." / "share" / "multilift" / "replay-template.html";
+  std::error_code ec;
+  if (fs::is_regular_file(installed, ec))
+    return env_or("MULTILIFT_REPLAY_TEMPLATE", installed.lexically_normal());
+  return env_or("MULTILIFT_REPLAY_TEMPLATE", exe_dir() / "viewer" / "replay-template.html");
 }
 
 ReportStatus run_python(std::vector<std::string> args) {
@@ -26,7 +62,7 @@ ReportStatus run_python(std::vector<std::string> args) {
   // Quiet unless a person watches stderr, like the progress line.
   if (!isatty(STDERR_FILENO)) args.emplace_back("--quiet");
   // The package folder goes first on PYTHONPATH; the rest of the environment is kept.
-  std::string path = setting("MULTILIFT_PYTHON_DIR", MULTILIFT_PYTHON_DIR);
+  std::string path = python_dir();
   if (const char* old = std::getenv("PYTHONPATH"); old && *old) path += std::string(":") + old;
   std::vector<std::string> env_text{"PYTHONPATH=" + path};
   for (char** e = environ; *e; ++e)
@@ -59,8 +95,7 @@ ReportStatus run_python(std::vector<std::string> args) {
 }  // namespace
 
 ReportStatus make_report(const std::string& run_dir, double at) {
-  std::vector<std::string> args{run_dir, "--template",
-                                setting("MULTILIFT_REPLAY_TEMPLATE", MULTILIFT_REPLAY_TEMPLATE)};
+  std::vector<std::string> args{run_dir, "--template", replay_template()};
   if (at >= 0.0) {
     args.emplace_back("--at");
     args.push_back(std::to_string(at));

@@ -9,7 +9,7 @@
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/io/csv_writer.hpp"
 #include "multilift/io/scenario_yaml.hpp"
-#include "multilift/sim/scenario_inputs.hpp"
+#include "multilift/sim/simulator.hpp"
 
 using namespace multilift;
 
@@ -29,7 +29,7 @@ void BM_ControllerEvaluation(benchmark::State& state) {
   const Model model(p);
   ControllerConfig c;
   State x(n);
-  x.y = Vec3(1, 0, 0);
+  x.y() = Vec3(1, 0, 0);
   const double pi = 3.141592653589793;
   for (std::size_t i = 0; i < n; ++i) {
     // Pairs opposite each other keep r_1d·e2 = 0 and Σ r_id along e3 for any even n.
@@ -37,8 +37,7 @@ void BM_ControllerEvaluation(benchmark::State& state) {
     const double phi = n == 1 ? 0.0 : pi / 6.0;
     c.r_d.push_back(
         {std::cos(theta) * std::sin(phi), std::sin(theta) * std::sin(phi), std::cos(phi)});
-    x.vehicles[i].q =
-        Vec3(std::cos(theta) * std::sin(1.4), std::sin(theta) * std::sin(1.4), std::cos(1.4));
+    x.q(i) = Vec3(std::cos(theta) * std::sin(1.4), std::sin(theta) * std::sin(1.4), std::cos(1.4));
   }
   c.r_d[0].y() = 0.0;
   c.s_d = -e2;
@@ -59,18 +58,13 @@ BENCHMARK(BM_ControllerEvaluation)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16);
 
 void BM_PaperRelativeRun(benchmark::State& state) {
   const Scenario s = load_scenario_file(paper_relative);
-  const Model model(model_parameters(s));
   const auto path = std::filesystem::temp_directory_path() / "multilift_bench_paper.csv";
-  SimulationConfig config{s.duration, s.integrator.step,
-                          static_cast<std::size_t>(std::llround(s.log.every / s.integrator.step)),
-                          s.integrator.method};
   for (auto _ : state) {
-    ScenarioInputs inputs(s, model);
-    CsvWriter csv(path.string(), model, inputs.channels()->names());
-    const auto out = simulate(model, initial_state(s), inputs, *inputs.reference(), config, csv,
-                              nullptr, inputs.channels());
+    Simulator sim(s);
+    CsvWriter csv(path.string(), sim.schema());
+    sim.run(&csv);
     csv.close();
-    benchmark::DoNotOptimize(out.steps);
+    benchmark::DoNotOptimize(sim.steps());
   }
   std::filesystem::remove(path);
   state.counters["real_time_factor"] = benchmark::Counter(

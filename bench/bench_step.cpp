@@ -1,17 +1,18 @@
-// Integrator throughput against the number of vehicles, and the cost of logging:
-// a simulate() that writes trajectory.csv every 10 steps against one that logs only
+// Integrator throughput against the number of vehicles, and the cost of logging: a
+// Simulator run that writes trajectory.csv every 10 steps against one that logs only
 // its first and last sample. Run with `make bench`.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
 #include <filesystem>
 
+#include "multilift/control/open_loop.hpp"
 #include "multilift/geometry/so3.hpp"
 #include "multilift/integrate/integrator.hpp"
 #include "multilift/io/csv_writer.hpp"
 #include "multilift/model/dynamics.hpp"
-#include "multilift/sim/scenario_inputs.hpp"
-#include "multilift/sim/simulation.hpp"
+#include "multilift/sim/closed_loop.hpp"
+#include "multilift/sim/simulator.hpp"
 
 using namespace multilift;
 
@@ -33,11 +34,10 @@ Setup make_setup(std::size_t n) {
   Setup s{Model(p), State(n), Inputs(n)};
   for (std::size_t i = 0; i < n; ++i) {
     const double theta = 2.0 * 3.141592653589793 * static_cast<double>(i) / static_cast<double>(n);
-    VehicleState& v = s.x0.vehicles[i];
-    v.q = Vec3(std::cos(theta) * 0.5, std::sin(theta) * 0.5, 0.866).normalized();
-    v.omega = v.q.cross(Vec3(0.3, -0.2, 0.1));
-    v.R = exp_so3(Vec3(0.1, -0.05, 0.02));
-    v.Omega = Vec3(0.2, -0.1, 0.3);
+    s.x0.q(i) = Vec3(std::cos(theta) * 0.5, std::sin(theta) * 0.5, 0.866).normalized();
+    s.x0.omega(i) = s.x0.q(i).cross(Vec3(0.3, -0.2, 0.1));
+    s.x0.R(i) = exp_so3(Vec3(0.1, -0.05, 0.02));
+    s.x0.Omega(i) = Vec3(0.2, -0.1, 0.3);
     s.u.vehicles[i].f = (0.755 + 0.4 / static_cast<double>(n)) * 9.81 / 0.866;
     s.u.vehicles[i].M = Vec3(1e-3, -2e-3, 5e-4);
   }
@@ -48,18 +48,19 @@ void BM_Step(benchmark::State& state, const char* method) {
   const auto n = static_cast<std::size_t>(state.range(0));
   Setup s = make_setup(n);
   OpenLoop inputs(s.u);
-  auto integ = make_integrator(method, s.model);
+  ClosedLoop field(s.model, inputs);
+  auto integ = make_integrator(method, s.model.space_ptr());
   State x = s.x0;
   double t = 0.0;
   const double h = 1e-3;
   std::size_t k = 0;
   for (auto _ : state) {
-    integ->step(t, h, x, inputs);
+    integ->step(t, h, x, field);
     t += h;
     // Restart now and then so that the free fall never leaves the range of sensible
     // numbers, whatever the iteration count.
     if (++k % 100000 == 0) x = s.x0, t = 0.0;
-    benchmark::DoNotOptimize(x.y.data());
+    benchmark::DoNotOptimize(x.data());
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["steps_per_s"] =
@@ -73,26 +74,27 @@ BENCHMARK_CAPTURE(BM_Step, rk4, "rk4")->RangeMultiplier(4)->Range(1, 1024);
 
 class NullSink final : public SampleSink {
  public:
-  void write(const Sample& s) override { benchmark::DoNotOptimize(s.t); }
+  void write(std::span<const double> row) override { benchmark::DoNotOptimize(row.data()); }
 };
 
 // Ten simulated seconds (10,000 steps at h = 1e-3) for n = 4 per iteration, as in a
 // typical run, so that opening the file weighs as much as it does in practice.
 void BM_Simulate(benchmark::State& state, bool log) {
   Setup s = make_setup(4);
-  OpenLoop inputs(s.u);
-  const HoverReference reference(s.x0.y);
-  SimulationConfig config{10.0, 1e-3, log ? 10u : 10000u, "rkmk4"};
+  const auto model = std::make_shared<Model>(s.model);
   const auto path = std::filesystem::temp_directory_path() / "multilift_bench_trajectory.csv";
   for (auto _ : state) {
+    Simulator sim(model, std::make_unique<OpenLoop>(s.u), s.x0, "rkmk4",
+                  {10.0, 1e-3, log ? 10u : 10000u});
     if (log) {
-      CsvWriter csv(path.string(), s.model);
-      benchmark::DoNotOptimize(simulate(s.model, s.x0, inputs, reference, config, csv).steps);
+      CsvWriter csv(path.string(), sim.schema());
+      sim.run(&csv);
       csv.close();
     } else {
       NullSink sink;
-      benchmark::DoNotOptimize(simulate(s.model, s.x0, inputs, reference, config, sink).steps);
+      sim.run(&sink);
     }
+    benchmark::DoNotOptimize(sim.steps());
   }
   std::filesystem::remove(path);
   state.counters["steps_per_s"] = benchmark::Counter(1e4 * static_cast<double>(state.iterations()),

@@ -26,10 +26,8 @@ set_target_properties(multilift_python PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${MULTILIFT_PYTHON_BUILD_DIR}/multilift
   CXX_VISIBILITY_PRESET hidden)
 
-# `cmake --install build --prefix P` puts package and module in P/lib/python3/dist-packages
-# (Debian's layout; change with -DMULTILIFT_PYTHON_INSTALL_DIR=...).
-set(MULTILIFT_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
-    "Where `cmake --install` puts the multilift Python package, relative to the prefix")
+# `cmake --install build --prefix P` puts package and module in
+# P/${MULTILIFT_PYTHON_INSTALL_DIR} (defined with the command line, CMakeLists.txt).
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/multilift
   DESTINATION ${MULTILIFT_PYTHON_INSTALL_DIR}
   FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)

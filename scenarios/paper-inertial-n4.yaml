@@ -1,8 +1,8 @@
 # Paper, Section IV, Fig. 3: inertial formation control, n = 4. The desired
 # directions are turned by 90° from the initial ones (θ_id = (i-2)·90° against
-# θ_i(0) = (i-1)·90°), as in the paper (SPEC §5.4).
+# θ_i(0) = (i-1)·90°), as in the paper (docs/model.md §5).
 # Gains: the paper gives none. k_y, k_ydot, k_q, k_omega, k_R, k_Omega are those of a
-# public re-implementation of this system (SPEC §5.3). Its epsilon = 0.9 lets this
+# public re-implementation of this system (docs/model.md §5). Its epsilon = 0.9 lets this
 # example diverge from the ~180° initial attitude errors (the attitude loop is then
 # too slow for the singular-perturbation argument of Proposition 2); epsilon = 0.2
 # converges, and is used here.

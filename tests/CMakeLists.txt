@@ -28,7 +28,7 @@ gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The controllers: feedforward against finite differences, singularities, and the
 # paper's claims on the shipped scenarios.
-foreach(t controller paper_claims reference no_allocation)
+foreach(t controller paper_claims reference no_allocation simulator)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
   target_compile_definitions(test_${t} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -50,7 +50,17 @@ if(NODE_EXECUTABLE)
   set_tests_properties(browser_replay PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
 endif()
 
-# The installed library and its package config, used by a separate project.
+# The JSON Schema of scenario files against every shipped scenario (python3-jsonschema),
+# the generated references, and the one-way order of the source folders.
+add_test(NAME python_schema
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_schema.py)
+set_tests_properties(python_schema PROPERTIES ENVIRONMENT "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>"
+  TIMEOUT 300)
+add_test(NAME layers COMMAND ${MULTILIFT_PYTHON} ${PROJECT_SOURCE_DIR}/tests/check_layers.py
+  ${PROJECT_SOURCE_DIR})
+
+# The installed library and its package config, moved, used by a separate project and
+# by its own command line.
 add_test(NAME package_consumer
   COMMAND ${PROJECT_SOURCE_DIR}/tests/package/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)

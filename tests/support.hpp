@@ -1,11 +1,14 @@
 #pragma once
 // Shared fixtures for the physics tests: heterogeneous models and states on the
 // manifold, built from fixed seeds so that every run checks the same numbers.
+#include <memory>
 #include <random>
 
 #include "multilift/geometry/so3.hpp"
 #include "multilift/integrate/integrator.hpp"
 #include "multilift/model/dynamics.hpp"
+#include "multilift/sim/closed_loop.hpp"
+#include "multilift/sim/disturbance.hpp"
 
 namespace multilift::testing {
 
@@ -34,31 +37,35 @@ inline State spinning_state(std::size_t n, double rate = 1.0, unsigned seed = 2)
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   State x(n);
-  x.y = Vec3(1.0, 0.0, 0.0);
-  x.y_dot = Vec3(0.3, -0.2, 0.1);
+  x.y() = Vec3(1.0, 0.0, 0.0);
+  x.y_dot() = Vec3(0.3, -0.2, 0.1);
   for (std::size_t i = 0; i < n; ++i) {
-    VehicleState& v = x.vehicles[i];
-    v.q = (e3 + 0.8 * Vec3(U(rng), U(rng), 0.3 * U(rng))).normalized();
+    x.q(i) = (e3 + 0.8 * Vec3(U(rng), U(rng), 0.3 * U(rng))).normalized();
     const Vec3 w = rate * 2.0 * Vec3(U(rng), U(rng), U(rng));
-    v.omega = w - v.q.dot(w) * v.q;
-    v.R = exp_so3(Vec3(U(rng), U(rng), U(rng)));
-    v.Omega = rate * 3.0 * Vec3(U(rng), U(rng), U(rng));
+    x.omega(i) = w - x.q(i).dot(w) * x.q(i);
+    x.R(i) = exp_so3(Vec3(U(rng), U(rng), U(rng)));
+    x.Omega(i) = rate * 3.0 * Vec3(U(rng), U(rng), U(rng));
   }
   return x;
 }
 
-// Inputs that are not in balance: thrust, moments and external forces all non-zero.
-inline Inputs busy_inputs(const Model& model, unsigned seed = 3) {
+// Inputs and external forces that are not in balance: thrust, moments and external
+// forces all non-zero.
+struct Busy {
+  Inputs u;
+  ExternalForces F;
+};
+inline Busy busy_inputs(const Model& model, unsigned seed = 3) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  Inputs u(model.n());
-  u.F_ext_load = 0.3 * Vec3(U(rng), U(rng), U(rng));
+  Busy b{Inputs(model.n()), ExternalForces(model.n())};
+  b.F.load = 0.3 * Vec3(U(rng), U(rng), U(rng));
   for (std::size_t i = 0; i < model.n(); ++i) {
-    u.vehicles[i].f = (model.m(i) + model.m_y() / model.n()) * model.g() * (1.0 + 0.2 * U(rng));
-    u.vehicles[i].M = 0.02 * Vec3(U(rng), U(rng), U(rng));
-    u.vehicles[i].F_ext = 0.2 * Vec3(U(rng), U(rng), U(rng));
+    b.u.vehicles[i].f = (model.m(i) + model.m_y() / model.n()) * model.g() * (1.0 + 0.2 * U(rng));
+    b.u.vehicles[i].M = 0.02 * Vec3(U(rng), U(rng), U(rng));
+    b.F.vehicles[i] = 0.2 * Vec3(U(rng), U(rng), U(rng));
   }
-  return u;
+  return b;
 }
 
 class ConstantInputs final : public InputSource {
@@ -70,22 +77,32 @@ class ConstantInputs final : public InputSource {
   Inputs u_;
 };
 
+// The closed loop of constant inputs and constant external forces.
+struct ConstantLoop {
+  ConstantInputs inputs;
+  DisturbancePipeline forces;
+  ClosedLoop field;
+  ConstantLoop(const Model& model, Inputs u, const ExternalForces& F = {})
+      : inputs(std::move(u)), forces(model.n()), field(model, inputs, &forces) {
+    if (!F.vehicles.empty()) forces.add(std::make_unique<ConstantForces>(F.load, F.vehicles));
+  }
+  explicit ConstantLoop(const Model& model, const Busy& b) : ConstantLoop(model, b.u, b.F) {}
+};
+
 // Embedded distance between two states, summed over every coordinate.
 inline double distance(const State& a, const State& b) {
-  double d = (a.y - b.y).norm() + (a.y_dot - b.y_dot).norm();
-  for (std::size_t i = 0; i < a.n(); ++i) {
-    const auto &p = a.vehicles[i], &r = b.vehicles[i];
-    d += (p.q - r.q).norm() + (p.omega - r.omega).norm() + (p.R - r.R).norm() +
-         (p.Omega - r.Omega).norm();
-  }
+  double d = (a.y() - b.y()).norm() + (a.y_dot() - b.y_dot()).norm();
+  for (std::size_t i = 0; i < a.n(); ++i)
+    d += (a.q(i) - b.q(i)).norm() + (a.omega(i) - b.omega(i)).norm() + (a.R(i) - b.R(i)).norm() +
+         (a.Omega(i) - b.Omega(i)).norm();
   return d;
 }
 
-inline State integrate(const Model& model, const State& x0, InputSource& src,
+inline State integrate(const Model& model, const State& x0, VectorField& field,
                        const std::string& method, double h, std::size_t steps) {
-  auto integ = make_integrator(method, model);
+  auto integ = make_integrator(method, model.space_ptr());
   State x = x0;
-  for (std::size_t k = 0; k < steps; ++k) integ->step(static_cast<double>(k) * h, h, x, src);
+  for (std::size_t k = 0; k < steps; ++k) integ->step(static_cast<double>(k) * h, h, x, field);
   return x;
 }
 

@@ -35,8 +35,8 @@ Model paper_model(std::size_t n) {
 
 State paper_initial_state(std::size_t n) {
   State x(n);
-  x.y = Vec3(1, 0, 0);
-  for (std::size_t i = 0; i < n; ++i) x.vehicles[i].q = spherical(90.0 * i, 80.0);
+  x.y() = Vec3(1, 0, 0);
+  for (std::size_t i = 0; i < n; ++i) x.q(i) = spherical(90.0 * i, 80.0);
   return x;
 }
 
@@ -95,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(Modes, FeedforwardAgainstFiniteDifferences, ::testing::
                          [](const auto& p) { return p.param ? "inertial" : "relative"; });
 
 TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
-  // SPEC §4: ω_id, ω̇_id, Ω_ci, Ω̇_ci are the time derivatives along the closed loop of
+  // docs/model.md §4: ω_id, ω̇_id, Ω_ci, Ω̇_ci are the time derivatives along the closed loop of
   // the simplified model. Simulate that loop (paper's trajectory, n = 4, large initial
   // errors) and compare each term at t = 0.6 s with 4th-order central differences of
   // the same controller's lower-order quantities, Δ = 2e-3 s: truncation ~Δ⁴ f⁽⁵⁾/30
@@ -111,7 +111,8 @@ TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
   c_full.model = AttitudeModel::full;
   GeometricController full(model, c_full, reference);
 
-  auto integ = make_integrator("rkmk4", model);
+  ClosedLoop closed(model, loop);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
   State x = paper_initial_state(n);
   const double h = 1e-4, t0 = 0.6, delta = 2e-3;
   const int per_delta = 20;
@@ -121,7 +122,7 @@ TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
     const int offset = k - k0;
     if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
       full.compute(k * h, x, out[offset / per_delta + 2]);
-    integ->step(k * h, h, x, loop);
+    integ->step(k * h, h, x, closed);
   }
   const auto rel = [](const Vec3& a, const Vec3& b) {
     return (a - b).norm() / std::max(1.0, b.norm());
@@ -164,17 +165,18 @@ TEST(Controller, FormationEquilibriumHoldsWithConstantThrust) {
   const Vec3 point(0.0, 0.0, -2.0);
   GeometricController ctl(model, c, std::make_shared<HoverReference>(point));
   State x(n);
-  x.y = point;
-  for (std::size_t i = 0; i < n; ++i) x.vehicles[i].q = c.r_d[i];  // Q = I at hover, s_d = e1
+  x.y() = point;
+  for (std::size_t i = 0; i < n; ++i) x.q(i) = c.r_d[i];  // Q = I at hover, s_d = e1
   ControlOutput out;
   ctl.compute(0.0, x, out);
-  for (std::size_t i = 0; i < n; ++i) x.vehicles[i].R = out.vehicles[i].R_c;
+  for (std::size_t i = 0; i < n; ++i) x.R(i) = out.vehicles[i].R_c;
   ctl.compute(0.0, x, out);
   std::vector<double> f0;
   for (const auto& v : out.vehicles) f0.push_back(v.f);
-  auto integ = make_integrator("rkmk4", model);
+  ClosedLoop closed(model, ctl);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
   for (int k = 0; k < 3000; ++k) {
-    integ->step(k * 1e-3, 1e-3, x, ctl);
+    integ->step(k * 1e-3, 1e-3, x, closed);
     if (k % 100 != 99) continue;
     ctl.compute((k + 1) * 1e-3, x, out);
     EXPECT_LT(out.e_y.norm(), 1e-12);
@@ -191,7 +193,7 @@ TEST(Controller, SingularitiesAreReportedByName) {
   const Model model = paper_model(n);
   const auto hover = std::make_shared<HoverReference>(Vec3::Zero());
   State x(n);
-  for (std::size_t i = 0; i < n; ++i) x.vehicles[i].q = spherical(90.0 * i, 30.0);
+  for (std::size_t i = 0; i < n; ++i) x.q(i) = spherical(90.0 * i, 30.0);
   Inputs u(n);
   const auto message = [&](ControllerConfig c, const State& s, const Model& m = paper_model(4)) {
     try {
@@ -217,8 +219,7 @@ TEST(Controller, SingularitiesAreReportedByName) {
   // (21): all actual links in the vertical plane x-z.
   c = inertial_config(n);
   State flat = x;
-  for (std::size_t i = 0; i < n; ++i)
-    flat.vehicles[i].q = spherical(i % 2 ? 180.0 : 0.0, 20.0 + 10.0 * i);
+  for (std::size_t i = 0; i < n; ++i) flat.q(i) = spherical(i % 2 ? 180.0 : 0.0, 20.0 + 10.0 * i);
   EXPECT_NE(message(c, flat).find("S Sᵀ in (21) is singular"), std::string::npos);
   // (27): no gravity, at rest on the desired directions: nothing to push, u_i = 0.
   ModelParameters p = paper_model(n).parameters();
@@ -226,9 +227,56 @@ TEST(Controller, SingularitiesAreReportedByName) {
   c = inertial_config(n);
   c.q_d_rate = 0.0;
   State rest(n);
-  for (std::size_t i = 0; i < n; ++i) rest.vehicles[i].q = c.q_d[i];
+  for (std::size_t i = 0; i < n; ++i) rest.q(i) = c.q_d[i];
   EXPECT_NE(message(c, rest, Model(p)).find("vehicle 1: the desired force u_i is zero"),
             std::string::npos);
+}
+
+TEST(Controller, InputsOfAnySizeAreSizedByTheController) {
+  // A default-constructed Inputs is sized to the model's vehicles, not indexed out of
+  // range; a state of another size is an error, not a crash.
+  const std::size_t n = 4;
+  const Model model = paper_model(n);
+  GeometricController ctl(model, relative_config(n),
+                          std::shared_ptr<const Reference>(paper_reference()));
+  Inputs u, sized(n), wrong(7);
+  ctl.evaluate(0.0, paper_initial_state(n), u);
+  ctl.evaluate(0.0, paper_initial_state(n), sized);
+  ctl.evaluate(0.0, paper_initial_state(n), wrong);
+  ASSERT_EQ(u.vehicles.size(), n);
+  ASSERT_EQ(wrong.vehicles.size(), n);
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_EQ(u.vehicles[i].f, sized.vehicles[i].f);
+    EXPECT_EQ(wrong.vehicles[i].M, sized.vehicles[i].M);
+  }
+  EXPECT_THROW(ctl.evaluate(0.0, paper_initial_state(3), u), std::invalid_argument);
+  EXPECT_THROW(GeometricController(model, relative_config(n), nullptr), std::invalid_argument);
+}
+
+TEST(Controller, ConfigErrorsNameTheKeyTheyConcern) {
+  const std::size_t n = 4;
+  const auto key_of = [&](const ControllerConfig& c, std::size_t count) {
+    try {
+      validate(c, count);
+    } catch (const SpecError& e) {
+      return e.key();
+    }
+    return std::string("accepted");
+  };
+  ControllerConfig c = relative_config(n);
+  c.gains.k_q = -1.0;
+  EXPECT_EQ(key_of(c, n), "gains.k_q");
+  c = relative_config(n);
+  c.r_d[1] = spherical(90.0, 90.0);
+  EXPECT_EQ(key_of(c, n), "formation.2");
+  c = relative_config(n);
+  c.b1[2] = Vec3(0, 2, 0);
+  EXPECT_EQ(key_of(c, n), "b1.3");
+  c = relative_config(n);
+  c.inverted = {true};
+  EXPECT_EQ(key_of(c, n), "inverted");
+  EXPECT_EQ(key_of(inertial_config(2), 2), "type");
+  EXPECT_EQ(key_of(relative_config(n), n), "accepted");
 }
 
 TEST(Controller, ConfigViolatingTheFormationAssumptionsIsRejected) {
@@ -256,9 +304,9 @@ TEST(Controller, RateHoldsTheInputsBetweenSamples) {
   ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
   std::size_t changes = 0;
   for (std::size_t k = 1; k < r.rows.size(); ++k) {
-    const bool sample_time = std::lround(r.rows[k].t * 1000.0) % 10 == 0;
-    const bool changed = r.rows[k].u.vehicles[0].f != r.rows[k - 1].u.vehicles[0].f;
-    ASSERT_TRUE(!changed || sample_time) << "thrust changed between samples at t = " << r.rows[k].t;
+    const bool sample_time = std::lround(r.t(k) * 1000.0) % 10 == 0;
+    const bool changed = r.at(k, "f1") != r.at(k - 1, "f1");
+    ASSERT_TRUE(!changed || sample_time) << "thrust changed between samples at t = " << r.t(k);
     changes += changed;
   }
   EXPECT_EQ(changes, 50u);

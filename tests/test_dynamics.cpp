@@ -10,14 +10,16 @@ using namespace multilift::testing;
 
 namespace {
 
-// d/dt of every embedded coordinate given the accelerations.
+// d/dt of every embedded coordinate given the accelerations, laid out as a state.
 State rate_of(const State& x, const Accelerations& a) {
   State d(x.n());
-  d.y = x.y_dot;
-  d.y_dot = a.y_ddot;
+  d.y() = x.y_dot();
+  d.y_dot() = a.y_ddot;
   for (std::size_t i = 0; i < x.n(); ++i) {
-    const VehicleState& v = x.vehicles[i];
-    d.vehicles[i] = {v.omega.cross(v.q), a.omega_dot[i], v.R * hat(v.Omega), a.Omega_dot[i]};
+    d.q(i) = x.omega(i).cross(x.q(i));
+    d.omega(i) = a.omega_dot[i];
+    d.R(i) = x.R(i) * hat(x.Omega(i));
+    d.Omega(i) = a.Omega_dot[i];
   }
   return d;
 }
@@ -25,21 +27,14 @@ State rate_of(const State& x, const Accelerations& a) {
 // ẍ_i = ÿ - l_i q̈_i with q̈_i = ω̇_i × q_i + ω_i × (ω_i × q_i), from (1).
 Vec3 vehicle_acceleration(const Model& model, const State& x, const Accelerations& a,
                           std::size_t i) {
-  const VehicleState& v = x.vehicles[i];
-  const Vec3 q_ddot = a.omega_dot[i].cross(v.q) + v.omega.cross(v.omega.cross(v.q));
+  const Vec3 q = x.q(i), w = x.omega(i);
+  const Vec3 q_ddot = a.omega_dot[i].cross(q) + w.cross(w.cross(q));
   return a.y_ddot - model.l(i) * q_ddot;
 }
 
 State axpy(const State& x, double s, const State& d) {
   State r = x;
-  r.y += s * d.y;
-  r.y_dot += s * d.y_dot;
-  for (std::size_t i = 0; i < x.n(); ++i) {
-    r.vehicles[i].q += s * d.vehicles[i].q;
-    r.vehicles[i].omega += s * d.vehicles[i].omega;
-    r.vehicles[i].R += s * d.vehicles[i].R;
-    r.vehicles[i].Omega += s * d.vehicles[i].Omega;
-  }
+  for (std::size_t k = 0; k < r.size(); ++k) r.data()[k] += s * d.data()[k];
   return r;
 }
 
@@ -49,23 +44,23 @@ TEST(Dynamics, NewtonAndEulerHoldForEveryBody) {
   for (std::size_t n : {1u, 2u, 5u}) {
     const Model model = heterogeneous_model(n);
     const State x = spinning_state(n);
-    const Inputs u = busy_inputs(model);
+    const auto [u, F] = busy_inputs(model);
     Accelerations a(n);
-    forward_dynamics(model, x, u, a);
+    forward_dynamics(model, x, u, F, a);
     const double g = model.g();
-    Vec3 load_force = u.F_ext_load;
+    Vec3 load_force = F.load;
     for (std::size_t i = 0; i < n; ++i) {
-      const VehicleState& v = x.vehicles[i];
+      const Vec3 q = x.q(i), Omega = x.Omega(i);
       const Vec3 x_ddot = vehicle_acceleration(model, x, a, i);
       // Vehicle i: thrust, external force, gravity, and the link pulling it toward
       // the load with the tension t_i.
       const Vec3 lhs = model.m(i) * (x_ddot - g * e3);
-      const Vec3 rhs = thrust_vector(v, u.vehicles[i]) + u.vehicles[i].F_ext + a.tension[i] * v.q;
+      const Vec3 rhs = thrust_vector(x, i, u.vehicles[i]) + F.vehicles[i] + a.tension[i] * q;
       EXPECT_LT((lhs - rhs).norm(), 1e-12 * (1.0 + rhs.norm())) << "vehicle " << i + 1;
-      EXPECT_NEAR(a.omega_dot[i].dot(v.q), 0.0, 1e-13);  // ω̇ stays tangent
+      EXPECT_NEAR(a.omega_dot[i].dot(q), 0.0, 1e-13);  // ω̇ stays tangent
       const Mat3& J = model.J(i);
-      EXPECT_LT((J * a.Omega_dot[i] + v.Omega.cross(J * v.Omega) - u.vehicles[i].M).norm(), 1e-14);
-      load_force -= a.tension[i] * v.q;
+      EXPECT_LT((J * a.Omega_dot[i] + Omega.cross(J * Omega) - u.vehicles[i].M).norm(), 1e-14);
+      load_force -= a.tension[i] * q;
     }
     EXPECT_LT((model.m_y() * (a.y_ddot - g * e3) - load_force).norm(), 1e-12) << n;
   }
@@ -80,7 +75,7 @@ TEST(Dynamics, HangingEquilibriumIsStaticWithTensionEqualToTheLoadWeight) {
   Inputs u(1);
   u.vehicles[0].f = (0.755 + 0.4) * 9.81;
   Accelerations a(1);
-  forward_dynamics(model, x, u, a);
+  forward_dynamics(model, x, u, ExternalForces(1), a);
   // ÿ = M_q⁻¹(...) + g e3 cancels two terms of size g: allow a few ulps of g.
   const double tol = 8 * 2.22e-16 * 9.81;
   EXPECT_LT(a.y_ddot.norm(), tol);
@@ -95,14 +90,14 @@ TEST(Dynamics, EnergyRateEqualsInputPower) {
   const std::size_t n = 4;
   const Model model = heterogeneous_model(n);
   const State x = spinning_state(n);
-  const Inputs u = busy_inputs(model);
+  const auto [u, F] = busy_inputs(model);
   Accelerations a(n);
-  forward_dynamics(model, x, u, a);
+  forward_dynamics(model, x, u, F, a);
   const State d = rate_of(x, a);
   const double s = 1e-3;
   const auto E = [&](double k) { return energy(model, axpy(x, k * s, d)).total(); };
   const double dE = (-E(2) + 8 * E(1) - 8 * E(-1) + E(-2)) / (12 * s);
-  const double P = input_power(model, x, u);
+  const double P = input_power(model, x, u, F);
   EXPECT_NEAR(dE, P, 1e-9 * (1.0 + std::abs(P)));
 }
 
@@ -111,14 +106,13 @@ TEST(Dynamics, MomentumChangesOnlyByExternalForces) {
   const std::size_t n = 3;
   const Model model = heterogeneous_model(n);
   const State x = spinning_state(n);
-  const Inputs u = busy_inputs(model);
+  const auto [u, F_ext] = busy_inputs(model);
   Accelerations a(n);
-  forward_dynamics(model, x, u, a);
-  Vec3 P_dot = model.m_y() * a.y_ddot, F = model.total_mass() * model.g() * e3 + u.F_ext_load;
+  forward_dynamics(model, x, u, F_ext, a);
+  Vec3 P_dot = model.m_y() * a.y_ddot, F = model.total_mass() * model.g() * e3 + F_ext.load;
   for (std::size_t i = 0; i < n; ++i) {
-    const VehicleState& v = x.vehicles[i];
     P_dot += model.m(i) * vehicle_acceleration(model, x, a, i);
-    F += thrust_vector(v, u.vehicles[i]) + u.vehicles[i].F_ext;
+    F += thrust_vector(x, i, u.vehicles[i]) + F_ext.vehicles[i];
   }
   EXPECT_LT((P_dot - F).norm(), 1e-12 * F.norm());
 }
@@ -152,4 +146,17 @@ TEST(Dynamics, ModelRejectsUnphysicalParameters) {
   bad = p;
   bad.vehicles.clear();
   EXPECT_THROW(Model{bad}, std::invalid_argument);
+}
+
+TEST(Dynamics, WrongSizesAreRejectedNotRead) {
+  const Model model = heterogeneous_model(3);
+  const State x = spinning_state(3);
+  Accelerations a(3);
+  EXPECT_THROW(forward_dynamics(model, x, Inputs(), ExternalForces(3), a), std::invalid_argument);
+  EXPECT_THROW(forward_dynamics(model, x, Inputs(3), ExternalForces(), a), std::invalid_argument);
+  EXPECT_THROW(forward_dynamics(model, State(2), Inputs(3), ExternalForces(3), a),
+               std::invalid_argument);
+  Accelerations empty;
+  EXPECT_THROW(forward_dynamics(model, x, Inputs(3), ExternalForces(3), empty),
+               std::invalid_argument);
 }

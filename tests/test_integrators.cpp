@@ -16,17 +16,19 @@ namespace {
 
 double constraint_violation(const State& x) {
   double worst = 0.0;
-  for (const VehicleState& v : x.vehicles) {
-    worst = std::max(
-        {worst, std::abs(v.q.norm() - 1.0), std::abs(v.q.dot(v.omega)), orthogonality_error(v.R)});
+  for (std::size_t i = 0; i < x.n(); ++i) {
+    worst = std::max({worst, std::abs(x.q(i).norm() - 1.0), std::abs(x.q(i).dot(x.omega(i))),
+                      orthogonality_error(x.R(i))});
   }
   return worst;
 }
 
 }  // namespace
 
+// Every method of the registry, so that a new one is tested without being listed here.
 class BothMethods : public ::testing::TestWithParam<std::string> {};
-INSTANTIATE_TEST_SUITE_P(Integrators, BothMethods, ::testing::Values("rkmk4", "rk4"));
+INSTANTIATE_TEST_SUITE_P(Integrators, BothMethods, ::testing::ValuesIn(integrator_names()),
+                         [](const auto& info) { return info.param; });
 
 TEST_P(BothMethods, FreeSystemConservesInternalEnergyAndAngularMomentum) {
   // No inputs: the system falls freely, and in the centre-of-mass frame it is an
@@ -36,9 +38,9 @@ TEST_P(BothMethods, FreeSystemConservesInternalEnergyAndAngularMomentum) {
   const std::size_t n = 4;
   const Model model = heterogeneous_model(n);
   const State x0 = spinning_state(n);
-  ConstantInputs zero{Inputs(n)};
+  ConstantLoop zero(model, Inputs(n));
   const double h = 1e-3;
-  const State x = integrate(model, x0, zero, GetParam(), h, 10000);
+  const State x = integrate(model, x0, zero.field, GetParam(), h, 10000);
   const double T0 = internal_kinetic_energy(model, x0), T1 = internal_kinetic_energy(model, x);
   EXPECT_LT(std::abs(T1 - T0) / T0, 1e-9) << "T0 = " << T0 << ", T1 = " << T1;
   const Vec3 H0 = angular_momentum_about_com(model, x0), H1 = angular_momentum_about_com(model, x);
@@ -58,9 +60,9 @@ TEST_P(BothMethods, EnergyChangeEqualsWorkOfTheInputs) {
   // is taken by composite Simpson over the step points (error O(h⁴)), 2 s at 1e-3.
   const std::size_t n = 3;
   const Model model = heterogeneous_model(n);
-  const Inputs u = busy_inputs(model);
-  ConstantInputs src{u};
-  auto integ = make_integrator(GetParam(), model);
+  const Busy b = busy_inputs(model);
+  ConstantLoop src(model, b);
+  auto integ = make_integrator(GetParam(), model.space_ptr());
   State x = spinning_state(n);
   const double h = 1e-3;
   const std::size_t N = 2000;
@@ -68,9 +70,9 @@ TEST_P(BothMethods, EnergyChangeEqualsWorkOfTheInputs) {
   const double E0 = energy(model, x).total();
   double scale = 0.0;
   for (std::size_t k = 0; k <= N; ++k) {
-    P[k] = input_power(model, x, u);
+    P[k] = input_power(model, x, b.u, b.F);
     scale += std::abs(P[k]) * h;
-    if (k < N) integ->step(static_cast<double>(k) * h, h, x, src);
+    if (k < N) integ->step(static_cast<double>(k) * h, h, x, src.field);
   }
   double W = P[0] + P[N];
   for (std::size_t k = 1; k < N; ++k) W += (k % 2 ? 4.0 : 2.0) * P[k];
@@ -86,63 +88,93 @@ TEST(Rkmk4, StaysOnTheManifoldForAMillionSteps) {
   const std::size_t n = 4;
   const Model model = heterogeneous_model(n);
   State x = spinning_state(n);
-  ConstantInputs zero{Inputs(n)};
-  auto integ = make_integrator("rkmk4", model);
+  ConstantLoop zero(model, Inputs(n));
+  auto integ = make_integrator("rkmk4", model.space_ptr());
   const double h = 1e-3;
-  for (std::size_t k = 0; k < 1000000; ++k) integ->step(static_cast<double>(k) * h, h, x, zero);
+  for (std::size_t k = 0; k < 1000000; ++k)
+    integ->step(static_cast<double>(k) * h, h, x, zero.field);
   EXPECT_LT(constraint_violation(x), 1e-12);
-  for (const VehicleState& v : x.vehicles) EXPECT_GT(v.R.determinant(), 0.0);
+  for (std::size_t i = 0; i < n; ++i) EXPECT_GT(x.R(i).determinant(), 0.0);
 }
 
 TEST(Rk4, ProjectionKeepsTheConstraints) {
   const std::size_t n = 4;
   const Model model = heterogeneous_model(n);
-  ConstantInputs zero{Inputs(n)};
-  const State x = integrate(model, spinning_state(n), zero, "rk4", 1e-3, 10000);
+  ConstantLoop zero(model, Inputs(n));
+  const State x = integrate(model, spinning_state(n), zero.field, "rk4", 1e-3, 10000);
   EXPECT_LT(constraint_violation(x), 1e-14);
 }
 
-// Halving h from each of `steps` (runs over 1 s) must divide the error by 2^(3.8..4.2).
-// The error is measured against a run 16 times finer than the finest, whose own error
-// is 16⁴ ≈ 6.5e4 times smaller and so does not bias the estimate.
-static void expect_order_four(std::size_t n, std::initializer_list<std::size_t> steps) {
+TEST_P(BothMethods, KeepsTheConstraints) {
+  // By the group action or by projection, every method stays on the manifold to
+  // rounding: 1e4 steps of ~1e-16 each stay far below 1e-12.
+  const std::size_t n = 4;
   const Model model = heterogeneous_model(n);
-  ConstantInputs src{busy_inputs(model)};
+  ConstantLoop zero(model, Inputs(n));
+  const State x = integrate(model, spinning_state(n), zero.field, GetParam(), 1e-3, 10000);
+  EXPECT_LT(constraint_violation(x), 1e-12);
+}
+
+// Halving h from each of `steps` (runs over 1 s) must divide the error by 2^(p ± 0.2),
+// p the order the registry states. The error is measured against a run 16 times finer
+// than the finest, whose own error is 16^p ≥ 6.5e4 times smaller for p = 4 and so does
+// not bias the estimate.
+static void expect_order(const std::string& method, std::size_t n,
+                         std::initializer_list<std::size_t> steps) {
+  int p = 0;
+  for (const IntegratorType& t : integrator_types())
+    if (method == t.name) p = t.order;
+  const Model model = heterogeneous_model(n);
+  ConstantLoop src(model, busy_inputs(model));
   const State x0 = spinning_state(n, 0.5);
-  const auto run = [&](std::size_t N) { return integrate(model, x0, src, "rkmk4", 1.0 / N, N); };
+  const auto run = [&](std::size_t N) {
+    return integrate(model, x0, src.field, method, 1.0 / N, N);
+  };
   const State ref = run(16 * *std::max_element(steps.begin(), steps.end()));
   std::vector<double> err;
   for (std::size_t N : steps) err.push_back(distance(run(N), ref));
   for (std::size_t k = 0; k + 1 < err.size(); ++k) {
     const double order = std::log2(err[k] / err[k + 1]);
-    EXPECT_GT(order, 3.8) << "n = " << n << ", errors " << err[k] << " -> " << err[k + 1];
-    EXPECT_LT(order, 4.2) << "n = " << n << ", errors " << err[k] << " -> " << err[k + 1];
+    EXPECT_GT(order, p - 0.2) << method << ", n = " << n << ", errors " << err[k] << " -> "
+                              << err[k + 1];
+    EXPECT_LT(order, p + 0.2) << method << ", n = " << n << ", errors " << err[k] << " -> "
+                              << err[k + 1];
   }
 }
 
-TEST(Rkmk4, ConvergesWithOrderFour) {
+TEST_P(BothMethods, ConvergesWithItsOrder) {
   // Smooth cases with every coupling active: thrusts, moments and external forces,
   // spinning links and tumbling bodies, heterogeneous vehicles. With n = 3 the links
   // exchange energy quickly (errors of order 1 at h = 0.1), so its asymptotic range
   // starts at smaller steps than for a single vehicle.
-  expect_order_four(1, {20, 40, 80, 160});
-  expect_order_four(3, {160, 320, 640});
+  expect_order(GetParam(), 1, {20, 40, 80, 160});
+  expect_order(GetParam(), 3, {160, 320, 640});
 }
 
-TEST(Integrators, Rk4AndRkmk4AgreeAtASmallStep) {
+TEST_P(BothMethods, AgreesWithRkmk4AtASmallStep) {
   // Both are 4th order with error constants of order one: at h = 1e-4 over 1 s each
   // is within ~1e-13 of the exact flow, so they must agree to 1e-10.
   const std::size_t n = 4;
   const Model model = heterogeneous_model(n);
-  ConstantInputs src{busy_inputs(model)};
+  ConstantLoop src(model, busy_inputs(model));
   const State x0 = spinning_state(n);
-  const State a = integrate(model, x0, src, "rkmk4", 1e-4, 10000);
-  const State b = integrate(model, x0, src, "rk4", 1e-4, 10000);
+  const State a = integrate(model, x0, src.field, "rkmk4", 1e-4, 10000);
+  const State b = integrate(model, x0, src.field, GetParam(), 1e-4, 10000);
   EXPECT_LT(distance(a, b), 1e-10);
 }
 
 TEST(Integrators, UnknownNameIsRejected) {
   const Model model = heterogeneous_model(1);
-  EXPECT_THROW(make_integrator("euler", model), std::invalid_argument);
+  EXPECT_THROW(make_integrator("euler", model.space_ptr()), std::invalid_argument);
   EXPECT_EQ(integrator_names().front(), "rkmk4");
+}
+
+TEST(Integrators, AStateOfAnotherSpaceIsRejected) {
+  const Model model = heterogeneous_model(2);
+  ConstantLoop zero(model, Inputs(2));
+  for (const IntegratorType& t : integrator_types()) {
+    auto integ = t.make(model.space_ptr());
+    State other(3);
+    EXPECT_THROW(integ->step(0.0, 1e-3, other, zero.field), std::invalid_argument) << t.name;
+  }
 }

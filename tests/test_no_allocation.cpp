@@ -9,7 +9,7 @@
 #include <new>
 
 #include "multilift/io/scenario_yaml.hpp"
-#include "multilift/sim/scenario_inputs.hpp"
+#include "multilift/sim/simulator.hpp"
 #include "support.hpp"
 
 namespace {
@@ -48,29 +48,39 @@ TEST(NoAllocation, TheCounterSeesAllocations) {
 
 TEST(NoAllocation, IntegratorStepsWithConstantInputs) {
   const Model model = multilift::testing::heterogeneous_model(4);
-  multilift::testing::ConstantInputs src{multilift::testing::busy_inputs(model)};
-  for (const char* method : {"rkmk4", "rk4"}) {
-    auto integ = make_integrator(method, model);
+  multilift::testing::ConstantLoop src(model, multilift::testing::busy_inputs(model));
+  for (const std::string& method : integrator_names()) {
+    auto integ = make_integrator(method, model.space_ptr());
     State x = multilift::testing::spinning_state(4);
-    integ->step(0.0, 1e-3, x, src);
+    integ->step(0.0, 1e-3, x, src.field);
     EXPECT_EQ(allocations_during([&] {
-                for (int k = 1; k <= 100; ++k) integ->step(k * 1e-3, 1e-3, x, src);
+                for (int k = 1; k <= 100; ++k) integ->step(k * 1e-3, 1e-3, x, src.field);
               }),
               0)
         << method;
   }
 }
 
-TEST(NoAllocation, StepsUnderTheGeometricController) {
+// The Simulator of a shipped scenario: its steps, and its logged samples, allocate
+// nothing after the first.
+void expect_simulator_allocates_nothing(const std::string& name,
+                                        const std::vector<std::string>& sets = {}) {
   const Scenario s =
-      load_scenario_file(std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml");
-  const Model model(model_parameters(s));
-  ScenarioInputs inputs(s, model);
-  auto integ = make_integrator("rkmk4", model);
-  State x = initial_state(s);
-  integ->step(0.0, 1e-3, x, inputs);
+      load_scenario_file(std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/" + name + ".yaml", sets);
+  Simulator sim(s);
+  sim.sample();
+  ASSERT_TRUE(sim.step());
   EXPECT_EQ(allocations_during([&] {
-              for (int k = 1; k <= 100; ++k) integ->step(k * 1e-3, 1e-3, x, inputs);
+              for (int k = 1; k <= 100; ++k) sim.step();
             }),
-            0);
+            0)
+      << name;
+  EXPECT_EQ(allocations_during([&] { sim.sample(); }), 0) << name;
+  EXPECT_EQ(sim.status(), Status::running) << sim.error();
+}
+
+TEST(NoAllocation, SimulatorStepsUnderTheGeometricController) {
+  expect_simulator_allocates_nothing("paper-relative-n4");
+  expect_simulator_allocates_nothing("paper-inertial-n4-simplified", {"controller.rate=200"});
+  expect_simulator_allocates_nothing("spinning-drop-n4", {"payload.external_force=[0.1, 0, 0]"});
 }

@@ -99,21 +99,21 @@ TEST(PaperRelative, TensionsBecomeEqualToFdOverSumR) {
   // law is in force. Σ r_id = 4 cos 30° e3 for this formation.
   const ScenarioRun r = run_scenario("paper-relative-n4");
   ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
-  const Row& last = r.rows.back();
   const std::size_t k = r.rows.size() - 1;
   const double expected = r.vec(k, "Fd").norm() / (4.0 * std::cos(std::numbers::pi / 6.0));
-  for (double t : last.tension) EXPECT_NEAR(t / expected, 1.0, 1e-6);
+  for (std::size_t i = 1; i <= 4; ++i)
+    EXPECT_NEAR(r.at(k, "tension" + std::to_string(i)) / expected, 1.0, 1e-6);
 }
 
 TEST(PaperRelative, FirstLinkConvergesToThePlaneOfAccelerationAndHeading) {
   // Proposition 1/2: q_1 → the plane spanned by ÿ_d - g e3 and s_d = -e2.
   const ScenarioRun r = run_scenario("paper-relative-n4");
   ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
-  const Row& last = r.rows.back();
+  const std::size_t k = r.rows.size() - 1;
   Vec3 d[3];
-  paper_reference()->evaluate(last.t, 2, d);
+  paper_reference()->evaluate(r.t(k), 2, d);
   const Vec3 normal = (d[2] - 9.81 * e3).cross(-e2).normalized();
-  EXPECT_LT(std::abs(last.x.vehicles[0].q.dot(normal)), 1e-6);
+  EXPECT_LT(std::abs(r.vec(k, "q1").dot(normal)), 1e-6);
 }
 
 TEST(PaperInertial, ResultantOfMuIsFdAtEveryInstant) {
@@ -125,7 +125,7 @@ TEST(PaperInertial, ResultantOfMuIsFdAtEveryInstant) {
     Vec3 sum = Vec3::Zero();
     for (std::size_t i = 1; i <= 4; ++i) sum += r.vec(k, "mu" + std::to_string(i));
     const Vec3 F_d = r.vec(k, "Fd");
-    ASSERT_LT((sum - F_d).norm(), 1e-9 * F_d.norm()) << "t = " << r.rows[k].t;
+    ASSERT_LT((sum - F_d).norm(), 1e-9 * F_d.norm()) << "t = " << r.t(k);
   }
 }
 
@@ -133,8 +133,8 @@ TEST(PaperInertial, HeightTransientSmallerThanInRelativeMode) {
   // Remark 1 / Fig. 3(b): a better initial transient, especially in height (e3).
   const auto height_error = [](const ScenarioRun& r) {
     double m = 0.0;
-    for (const Row& row : r.rows)
-      if (row.t <= 3.0) m = std::max(m, std::abs(row.x.y.z() - row.y_d.z()));
+    for (std::size_t k = 0; k < r.rows.size(); ++k)
+      if (r.t(k) <= 3.0) m = std::max(m, std::abs(r.at(k, "y_z") - r.at(k, "yd_z")));
     return m;
   };
   const ScenarioRun rel = run_scenario("paper-relative-n4"),
@@ -148,10 +148,10 @@ TEST(PaperPendulum, LoadStaysAboveTheVehicleWithTheLinkInCompression) {
   // rigid rod, a negative tension, from 2 s on.
   const ScenarioRun r = run_scenario("paper-inverted-pendulum-n1");
   ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
-  for (const Row& row : r.rows) {
-    if (row.t < 2.0) continue;
-    ASSERT_LT(row.x.vehicles[0].q.dot(e3), 0.0) << "t = " << row.t;
-    ASSERT_LT(row.tension[0], 0.0) << "t = " << row.t;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    if (r.t(k) < 2.0) continue;
+    ASSERT_LT(r.at(k, "q1_z"), 0.0) << "t = " << r.t(k);  // q_1·e3
+    ASSERT_LT(r.at(k, "tension1"), 0.0) << "t = " << r.t(k);
   }
 }
 
@@ -165,7 +165,7 @@ TEST(Hover, EquilibriumStaysExactlyWithConstantThrust) {
   for (std::size_t k = 0; k < r.rows.size(); ++k) {
     for (const std::string& c : error_channels(r, true))
       ASSERT_LT(std::abs(r.at(k, c)), 1e-12) << c;
-    ASSERT_NEAR(r.rows[k].u.vehicles[0].f, weight, 1e-12 * weight) << "t = " << r.rows[k].t;
+    ASSERT_NEAR(r.at(k, "f1"), weight, 1e-12 * weight) << "t = " << r.t(k);
   }
 }
 

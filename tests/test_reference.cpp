@@ -5,7 +5,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "multilift/sim/reference.hpp"
+#include "multilift/reference/reference_spec.hpp"
+#include "multilift/spec/typed_variant.hpp"
 
 using namespace multilift;
 
@@ -22,25 +23,53 @@ TEST(Reference, PaperTrajectoryIsAsPrinted) {
   }
 }
 
+namespace {
+
+// 4th-order central differences with Δ = 1e-3: truncation ~Δ⁴|y⁽ᵏ⁺⁵⁾|/30 ≈ 1e-12
+// for frequencies up to 3 rad/s, rounding ~ε|y⁽ᵏ⁾|/Δ ≈ 1e-12.
+void expect_consistent_derivatives(const Reference& r, const std::string& what) {
+  const double delta = 1e-3;
+  for (double t : {0.0, 1.3, 7.1}) {
+    Vec3 at[5][7];
+    for (int j = 0; j < 5; ++j) r.evaluate(t + (j - 2) * delta, 6, at[j]);
+    for (int k = 0; k < 6; ++k) {
+      const Vec3 fd = (at[0][k] - 8.0 * at[1][k] + 8.0 * at[3][k] - at[4][k]) / (12.0 * delta);
+      EXPECT_LT((fd - at[2][k + 1]).norm(), 1e-9 * (1.0 + at[2][k + 1].norm()))
+          << what << ", order " << k + 1 << ", t = " << t;
+    }
+  }
+}
+
+template <class... Ts>
+void for_each_type(std::variant<Ts...>*, auto f) {
+  (f(Ts::example(), Ts::type_name), ...);
+}
+
+}  // namespace
+
 TEST(Reference, EachDerivativeIsTheRateOfTheOneBelow) {
-  // 4th-order central differences with Δ = 1e-3: truncation ~Δ⁴|y⁽ᵏ⁺⁵⁾|/30 ≈ 1e-12
-  // for frequencies up to 3 rad/s, rounding ~ε|y⁽ᵏ⁾|/Δ ≈ 1e-12.
   std::array<std::vector<SinusoidTerm>, 3> terms;
   terms[0] = {{0.3, 1.5, 0.2}, {0.1, 3.0, -1.0}};
   terms[1] = {{0.5, 0.7, 2.0}};
   terms[2] = {{0.2, 2.5, 0.0}};
   const SinusoidReference r(Vec3(1, -2, 0.5), Vec3(0.1, 0.2, -0.3), terms);
-  const double delta = 1e-3, t = 1.3;
-  Vec3 at[5][7];
-  for (int j = 0; j < 5; ++j) r.evaluate(t + (j - 2) * delta, 6, at[j]);
-  for (int k = 0; k < 6; ++k) {
-    const Vec3 fd = (at[0][k] - 8.0 * at[1][k] + 8.0 * at[3][k] - at[4][k]) / (12.0 * delta);
-    EXPECT_LT((fd - at[2][k + 1]).norm(), 1e-9 * (1.0 + at[2][k + 1].norm())) << "order " << k + 1;
-  }
-  EXPECT_LT((r.position(0.0) - Vec3(1 + 0.3 * std::sin(0.2) + 0.1 * std::sin(-1.0),
-                                    -2 + 0.5 * std::sin(2.0), 0.5))
+  expect_consistent_derivatives(r, "sinusoids");
+  EXPECT_LT((r.position(0.0) -
+             Vec3(1 + 0.3 * std::sin(0.2) + 0.1 * std::sin(-1.0), -2 + 0.5 * std::sin(2.0), 0.5))
                 .norm(),
             1e-15);
+}
+
+TEST(Reference, EveryRegisteredTypeHasConsistentDerivatives) {
+  // Each type of the registry (the alternatives of ReferenceSpec) with its example.
+  std::size_t types = 0;
+  for_each_type(static_cast<ReferenceSpec*>(nullptr), [&](const auto& spec, const char* name) {
+    const ReferenceSpec s = spec;
+    EXPECT_EQ(type_name_of(s), name);
+    expect_consistent_derivatives(*make_reference(s), name);
+    ++types;
+  });
+  EXPECT_EQ(types, std::variant_size_v<ReferenceSpec>);
 }
 
 TEST(Reference, HoverHasNoMotion) {

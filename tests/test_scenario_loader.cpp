@@ -11,6 +11,7 @@
 #include "multilift/geometry/so3.hpp"
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
+#include "multilift/spec/typed_variant.hpp"
 #include "multilift/version.hpp"
 #include "scenario_cases.hpp"
 
@@ -63,13 +64,37 @@ void expect_same_gains(const Gains& a, const Gains& b) {
   EXPECT_EQ(a.epsilon, b.epsilon);
 }
 
+// The settings of a geometric controller (relative or inertial).
+const GeometricSpec& geometric_spec(const ControllerSpec& c) {
+  if (const auto* r = std::get_if<RelativeSpec>(&c)) return *r;
+  return std::get<InertialSpec>(c);
+}
+const ControllerConfig& geometric(const Scenario& s) {
+  return geometric_spec(s.controller).config;
+}
+double rate(const Scenario& s) {
+  return geometric_spec(s.controller).rate;
+}
+const OpenLoopSpec& open_loop(const Scenario& s) {
+  return std::get<OpenLoopSpec>(s.controller);
+}
+std::string type(const Scenario& s) {
+  return type_name_of(s.controller);
+}
+std::string reference_type(const Scenario& s) {
+  return type_name_of(s.reference);
+}
+
 // Every field the loader fills, compared exactly.
 void expect_same_controller(const ControllerSpec& a, const ControllerSpec& b) {
-  EXPECT_EQ(a.type, b.type);
-  EXPECT_EQ(a.rate, b.rate);
-  EXPECT_EQ(a.open_loop.thrust, b.open_loop.thrust);
-  EXPECT_EQ(a.open_loop.moment, b.open_loop.moment);
-  const ControllerConfig &x = a.geometric, &y = b.geometric;
+  ASSERT_EQ(type_name_of(a), type_name_of(b));
+  if (const auto* o = std::get_if<OpenLoopSpec>(&a)) {
+    EXPECT_EQ(o->thrust, std::get<OpenLoopSpec>(b).thrust);
+    EXPECT_EQ(o->moment, std::get<OpenLoopSpec>(b).moment);
+    return;
+  }
+  EXPECT_EQ(geometric_spec(a).rate, geometric_spec(b).rate);
+  const ControllerConfig &x = geometric_spec(a).config, &y = geometric_spec(b).config;
   EXPECT_EQ(x.formation, y.formation);
   EXPECT_EQ(x.model, y.model);
   EXPECT_EQ(x.feedforward, y.feedforward);
@@ -84,16 +109,21 @@ void expect_same_controller(const ControllerSpec& a, const ControllerSpec& b) {
 }
 
 void expect_same_reference(const ReferenceSpec& a, const ReferenceSpec& b) {
-  EXPECT_EQ(a.type, b.type);
-  EXPECT_EQ(a.point, b.point);
-  EXPECT_EQ(a.offset, b.offset);
-  EXPECT_EQ(a.velocity, b.velocity);
+  ASSERT_EQ(type_name_of(a), type_name_of(b));
+  if (const auto* h = std::get_if<HoverSpec>(&a)) {
+    EXPECT_EQ(h->point, std::get<HoverSpec>(b).point);
+  }
+  const auto* x = std::get_if<SinusoidsSpec>(&a);
+  if (!x) return;
+  const SinusoidsSpec& y = std::get<SinusoidsSpec>(b);
+  EXPECT_EQ(x->offset, y.offset);
+  EXPECT_EQ(x->velocity, y.velocity);
   for (std::size_t k = 0; k < 3; ++k) {
-    ASSERT_EQ(a.terms[k].size(), b.terms[k].size()) << k;
-    for (std::size_t j = 0; j < a.terms[k].size(); ++j) {
-      EXPECT_EQ(a.terms[k][j].amplitude, b.terms[k][j].amplitude);
-      EXPECT_EQ(a.terms[k][j].angular_frequency, b.terms[k][j].angular_frequency);
-      EXPECT_EQ(a.terms[k][j].phase, b.terms[k][j].phase);
+    ASSERT_EQ(x->terms[k].size(), y.terms[k].size()) << k;
+    for (std::size_t j = 0; j < x->terms[k].size(); ++j) {
+      EXPECT_EQ(x->terms[k][j].amplitude, y.terms[k][j].amplitude);
+      EXPECT_EQ(x->terms[k][j].angular_frequency, y.terms[k][j].angular_frequency);
+      EXPECT_EQ(x->terms[k][j].phase, y.terms[k][j].phase);
     }
   }
 }
@@ -131,7 +161,7 @@ TEST(ScenarioLoader, ResolvedJsonRoundTripsInertialAndHover) {
                                                       "  inverted: [true, false, false]\n"
                                                       "  b1: [0, 1, 0]\n") +
                            "reference: {point: [0.5, -0.5, 1]}\n");
-  EXPECT_EQ(a.reference.point, Vec3(0.5, -0.5, 1));
+  EXPECT_EQ(std::get<HoverSpec>(a.reference).point, Vec3(0.5, -0.5, 1));
   expect_round_trip(a);
 }
 
@@ -154,10 +184,9 @@ TEST(ScenarioLoader, ClosedLoopDefaults) {
       "vehicles: [{mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: 0.6}]\n"
       "controller: {type: relative}\n";
   const Scenario s = parse(one_vehicle);
-  EXPECT_EQ(s.controller.type, "relative");
-  EXPECT_EQ(s.controller.rate, 0.0);
-  EXPECT_TRUE(s.controller.open_loop.thrust.empty());
-  const ControllerConfig& c = s.controller.geometric;
+  EXPECT_EQ(type(s), "relative");
+  EXPECT_EQ(rate(s), 0.0);
+  const ControllerConfig& c = geometric(s);
   EXPECT_EQ(c.formation, Formation::relative);
   EXPECT_EQ(c.model, AttitudeModel::full);
   EXPECT_EQ(c.feedforward, Feedforward::exact);
@@ -170,10 +199,11 @@ TEST(ScenarioLoader, ClosedLoopDefaults) {
   EXPECT_EQ(c.b1, std::vector<Vec3>{e1});
   EXPECT_EQ(c.b1_rate, 0.0);
   // No reference section: hover where the load starts.
-  EXPECT_EQ(s.reference.type, "hover");
-  EXPECT_EQ(s.reference.point, Vec3(0, 0, 2));
+  EXPECT_EQ(reference_type(s), "hover");
+  EXPECT_EQ(std::get<HoverSpec>(s.reference).point, Vec3(0, 0, 2));
 
-  const ControllerConfig& i = parse(three_vehicles(inertial3)).controller.geometric;
+  const Scenario inertial = parse(three_vehicles(inertial3));
+  const ControllerConfig& i = geometric(inertial);
   EXPECT_EQ(i.formation, Formation::inertial);
   EXPECT_TRUE(i.r_d.empty());
   ASSERT_EQ(i.q_d.size(), 3u);
@@ -194,7 +224,7 @@ TEST(ScenarioLoader, PaperRelativeFormation) {
                         "    - {theta: 270, phi: 30}\n"
                         "  heading: [0, -1, 0]\n"
                         "  b1: [-1, 0, 0]\n"));
-  const ControllerConfig& c = s.controller.geometric;
+  const ControllerConfig& c = geometric(s);
   EXPECT_EQ(c.formation, Formation::relative);
   ASSERT_EQ(c.r_d.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) {
@@ -205,7 +235,7 @@ TEST(ScenarioLoader, PaperRelativeFormation) {
   EXPECT_NEAR(c.r_d[0].z(), std::sqrt(3.0) / 2.0, 2e-16);
   EXPECT_EQ(c.s_d, -e2);
   EXPECT_EQ(c.b1, std::vector<Vec3>(4, -e1));
-  EXPECT_EQ(s.reference.type, "paper");
+  EXPECT_EQ(reference_type(s), "paper");
   EXPECT_NO_THROW(validate(c, 4));
 }
 
@@ -216,7 +246,7 @@ TEST(ScenarioLoader, PaperInertialFormation) {
                   "  formation: [{theta: -90, phi: 30}, {theta: 0, phi: 30}, {theta: 90, phi: 30},"
                   " {theta: 180, phi: 30}]\n"
                   "  b1: [-1, 0, 0]\n"));
-  const ControllerConfig& c = s.controller.geometric;
+  const ControllerConfig& c = geometric(s);
   EXPECT_EQ(c.formation, Formation::inertial);
   ASSERT_EQ(c.q_d.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i)
@@ -234,8 +264,8 @@ TEST(ScenarioLoader, InvertedPendulum) {
       "vehicles: [{mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: 0.6,"
       " link_direction: [0, 0, -1]}]\n"
       "controller: {type: relative, formation: [[0, 0, 1]], inverted: [true]}\n");
-  EXPECT_EQ(s.controller.geometric.r_d, std::vector<Vec3>{e3});
-  EXPECT_EQ(s.controller.geometric.inverted, std::vector<bool>{true});
+  EXPECT_EQ(geometric(s).r_d, std::vector<Vec3>{e3});
+  EXPECT_EQ(geometric(s).inverted, std::vector<bool>{true});
 }
 
 TEST(ScenarioLoader, ReadsEveryControllerKey) {
@@ -250,8 +280,8 @@ TEST(ScenarioLoader, ReadsEveryControllerKey) {
                                         "  b1: [[0, 1, 0], [0.6, 0, 0.8]]\n"
                                         "  b1_rate: -0.5\n"),
             {"integrator.step=2e-3"});
-  const ControllerConfig& c = s.controller.geometric;
-  EXPECT_EQ(s.controller.rate, 100.0);
+  const ControllerConfig& c = geometric(s);
+  EXPECT_EQ(rate(s), 100.0);
   EXPECT_EQ(c.model, AttitudeModel::simplified);
   EXPECT_EQ(c.feedforward, Feedforward::none);
   EXPECT_EQ(c.gains.k_y, 1.0);
@@ -273,14 +303,13 @@ TEST(ScenarioLoader, ReadsEveryControllerKey) {
 
 TEST(ScenarioLoader, RateMustBeAWholeNumberOfSteps) {
   // 1/rate = 4 steps, and 1/rate = 1 step; both fine, like 0 (continuous).
-  EXPECT_EQ(parse(with_controller(relative2 + "  rate: 250\n")).controller.rate, 250.0);
-  EXPECT_EQ(parse(with_controller(relative2 + "  rate: 1000\n")).controller.rate, 1000.0);
-  EXPECT_EQ(parse(with_controller(relative2 + "  rate: 0\n")).controller.rate, 0.0);
+  EXPECT_EQ(rate(parse(with_controller(relative2 + "  rate: 250\n"))), 250.0);
+  EXPECT_EQ(rate(parse(with_controller(relative2 + "  rate: 1000\n"))), 1000.0);
+  EXPECT_EQ(rate(parse(with_controller(relative2 + "  rate: 0\n"))), 0.0);
   // 1/300 s is 10 steps of 1/3000 s within rounding.
-  EXPECT_EQ(
-      parse(with_controller(relative2 + "  rate: 300\n"), {"integrator.step=0.0003333333333333333"})
-          .controller.rate,
-      300.0);
+  EXPECT_EQ(rate(parse(with_controller(relative2 + "  rate: 300\n"),
+                       {"integrator.step=0.0003333333333333333"})),
+            300.0);
   // The step may come from --set; the error is still at controller.rate.
   try {
     parse(with_controller(relative2 + "  rate: 250\n"), {"integrator.step=3e-3"});
@@ -294,10 +323,10 @@ TEST(ScenarioLoader, RateMustBeAWholeNumberOfSteps) {
 
 TEST(ScenarioLoader, ReferenceTypes) {
   const Scenario paper = parse(base_scenario + "reference: {type: paper}\n");
-  EXPECT_EQ(paper.reference.type, "paper");
+  EXPECT_EQ(reference_type(paper), "paper");
   const Scenario hover = parse(edited("{mass: 0.4}", "{mass: 0.4, position: [1, 0, 0]}") +
                                "reference: {type: hover}\n");
-  EXPECT_EQ(hover.reference.point, Vec3(1, 0, 0));
+  EXPECT_EQ(std::get<HoverSpec>(hover.reference).point, Vec3(1, 0, 0));
   const Scenario sines = parse(base_scenario +
                                "reference:\n"
                                "  type: sinusoids\n"
@@ -305,8 +334,8 @@ TEST(ScenarioLoader, ReferenceTypes) {
                                "  x:\n"
                                "    - {amplitude: 0.8, angular_frequency: 2.0, phase: 0.0}\n"
                                "  z: [{amplitude: 0.4, angular_frequency: 1, phase: 1.5}]\n");
-  const ReferenceSpec& r = sines.reference;
-  EXPECT_EQ(r.type, "sinusoids");
+  EXPECT_EQ(reference_type(sines), "sinusoids");
+  const SinusoidsSpec& r = std::get<SinusoidsSpec>(sines.reference);
   EXPECT_EQ(r.offset, Vec3::Zero());
   EXPECT_EQ(r.velocity, Vec3(0, 0.08, 0));
   ASSERT_EQ(r.terms[0].size(), 1u);
@@ -324,17 +353,17 @@ TEST(ScenarioOverrides, ReachControllerAndReferenceKeys) {
       parse(with_controller(relative2),
             {"controller.gains.k_q=20", "controller.feedforward=none", "reference.type=paper",
              "controller.formation.2={theta: 180, phi: 30}", "controller.inverted=[false, true]"});
-  EXPECT_EQ(s.controller.geometric.gains.k_q, 20.0);
-  EXPECT_EQ(s.controller.geometric.gains.k_y, Gains{}.k_y);
-  EXPECT_EQ(s.controller.geometric.feedforward, Feedforward::none);
-  EXPECT_EQ(s.reference.type, "paper");
-  EXPECT_EQ(s.controller.geometric.inverted, (std::vector<bool>{false, true}));
+  EXPECT_EQ(geometric(s).gains.k_q, 20.0);
+  EXPECT_EQ(geometric(s).gains.k_y, Gains{}.k_y);
+  EXPECT_EQ(geometric(s).feedforward, Feedforward::none);
+  EXPECT_EQ(reference_type(s), "paper");
+  EXPECT_EQ(geometric(s).inverted, (std::vector<bool>{false, true}));
   // A whole section replaced, and a type changed with its keys.
   const Scenario t = parse(base_scenario, {"controller={type: relative, formation: "
                                            "[{theta: 0, phi: 30}, {theta: 180, phi: 30}]}",
                                            "reference={type: sinusoids, offset: [0, 0, 1]}"});
-  EXPECT_EQ(t.controller.type, "relative");
-  EXPECT_EQ(t.reference.offset, Vec3(0, 0, 1));
+  EXPECT_EQ(type(t), "relative");
+  EXPECT_EQ(std::get<SinusoidsSpec>(t.reference).offset, Vec3(0, 0, 1));
 }
 
 }  // namespace
@@ -378,13 +407,12 @@ TEST(ScenarioLoader, FillsDefaults) {
     EXPECT_EQ(v.external_force, Vec3::Zero());
   }
   EXPECT_EQ(s.vehicles[1].link_length, 0.8);
-  EXPECT_EQ(s.controller.type, "open-loop");
-  EXPECT_EQ(s.controller.open_loop.thrust, (std::vector<double>{7.4, 7.4}));
-  ASSERT_EQ(s.controller.open_loop.moment.size(), 2u);
-  EXPECT_EQ(s.controller.open_loop.moment[1], Vec3::Zero());
-  EXPECT_EQ(s.controller.rate, 0.0);
-  EXPECT_EQ(s.reference.type, "hover");
-  EXPECT_EQ(s.reference.point, Vec3::Zero());
+  EXPECT_EQ(type(s), "open-loop");
+  EXPECT_EQ(open_loop(s).thrust, (std::vector<double>{7.4, 7.4}));
+  ASSERT_EQ(open_loop(s).moment.size(), 2u);
+  EXPECT_EQ(open_loop(s).moment[1], Vec3::Zero());
+  EXPECT_EQ(reference_type(s), "hover");
+  EXPECT_EQ(std::get<HoverSpec>(s.reference).point, Vec3::Zero());
 }
 
 TEST(ScenarioLoader, ReadsEveryKey) {
@@ -424,8 +452,8 @@ TEST(ScenarioLoader, ReadsEveryKey) {
   EXPECT_NEAR((v.attitude - (Mat3() << 0, -1, 0, 1, 0, 0, 0, 0, 1).finished()).norm(), 0.0, 1e-15);
   EXPECT_EQ(v.body_rate, Vec3(0.1, 0.2, 0.3));
   EXPECT_EQ(v.external_force, Vec3(1, 0, 0));
-  EXPECT_EQ(s.controller.open_loop.thrust.at(0), 8.5);
-  EXPECT_EQ(s.controller.open_loop.moment.at(0), Vec3(0.01, 0, -0.01));
+  EXPECT_EQ(open_loop(s).thrust.at(0), 8.5);
+  EXPECT_EQ(open_loop(s).moment.at(0), Vec3(0.01, 0, -0.01));
 }
 
 TEST(ScenarioLoader, LinkDirectionFromPaperAngles) {
@@ -441,7 +469,8 @@ TEST(ScenarioLoader, NormalisesWhatItChecked) {
       "    link_direction: [0.6, 0.0, 0.8000000004]\n"
       "    link_rate: [0.8, 0.0, -0.6000000002]\n"
       "    attitude: [[1, 1.0e-10, 0], [-1.0e-10, 1, 0], [0, 0, 1.0000000001]]\n");
-  const VehicleSpec& v = parse(yaml).vehicles[1];
+  const Scenario parsed = parse(yaml);
+  const VehicleSpec& v = parsed.vehicles[1];
   EXPECT_NEAR(v.link_direction.norm(), 1.0, 1e-15);
   EXPECT_NEAR(v.link_direction.dot(v.link_rate), 0.0, 4e-16);  // rounding only
   EXPECT_LT(orthogonality_error(v.attitude), 1e-14);
@@ -468,7 +497,7 @@ TEST(ScenarioOverrides, SetScalarsListsAndMaps) {
   EXPECT_EQ(s.vehicles[0].mass, 0.755);
   EXPECT_EQ(s.payload.position, Vec3(0, 0, 1));
   EXPECT_NEAR((s.vehicles[0].link_direction - e1).norm(), 0.0, 1e-16);
-  EXPECT_EQ(s.controller.open_loop.thrust, (std::vector<double>{7.4, 6.5}));
+  EXPECT_EQ(open_loop(s).thrust, (std::vector<double>{7.4, 6.5}));
   EXPECT_EQ(s.name, "renamed");
 }
 
@@ -499,10 +528,10 @@ TEST(ScenarioLoader, ModelParametersAndInitialState) {
   EXPECT_EQ(p.vehicles[1].J(2, 2), 0.1377);
   const State x = initial_state(s);
   ASSERT_EQ(x.n(), 2u);
-  EXPECT_EQ(x.vehicles[1].q, s.vehicles[1].link_direction);
-  EXPECT_EQ(x.vehicles[1].omega, Vec3(1, 0, 0));
-  EXPECT_EQ(x.vehicles[1].Omega, Vec3(0, 0, 3));
-  EXPECT_EQ(x.vehicles[0].R, Mat3::Identity());
+  EXPECT_EQ(Vec3(x.q(1)), s.vehicles[1].link_direction);
+  EXPECT_EQ(Vec3(x.omega(1)), Vec3(1, 0, 0));
+  EXPECT_EQ(Vec3(x.Omega(1)), Vec3(0, 0, 3));
+  EXPECT_EQ(Mat3(x.R(0)), Mat3::Identity());
   EXPECT_NO_THROW(Model{p});
 }
 
@@ -521,7 +550,7 @@ TEST(ScenarioLoader, ResolvedJsonLoadsBackToTheSameScenario) {
     EXPECT_EQ(b.vehicles[i].link_direction, a.vehicles[i].link_direction) << i;
     EXPECT_EQ(b.vehicles[i].attitude, a.vehicles[i].attitude) << i;
   }
-  EXPECT_EQ(b.controller.open_loop.thrust, a.controller.open_loop.thrust);
+  EXPECT_EQ(open_loop(b).thrust, open_loop(a).thrust);
   EXPECT_EQ(scenario_json(b), scenario_json(a));
   expect_round_trip(a);
 }

@@ -1,8 +1,10 @@
 """multilift: n quadrotors carrying a point-mass load on rigid links.
 
-Pure-Python modules for reading run folders and drawing figures and replay pages.
-Submodules are imported on first use, so importing the package itself is cheap and
-never loads numpy, matplotlib or a compiled extension:
+Modules by job: scenario (Scenario objects), result (run and its arrays), simulator
+(stepping), env (a gym-shaped environment), model (the dynamics and the control law
+alone), plotting; and pure-Python modules for reading run folders and drawing figures
+and replay pages. Submodules are imported on first use, so importing the package itself
+is cheap and never loads numpy, matplotlib or a compiled extension:
 
     from multilift import runio      # read DIR/trajectory.csv and DIR/summary.json
     from multilift import figures    # make_figures(run_dir)
@@ -27,11 +29,19 @@ import pkgutil
 
 __all__ = ["runio", "figures", "replay", "index", "report"]
 
-# The simulator's API, defined in multilift.api (which imports numpy and the compiled
-# module); every name is loaded on first use.
-_API = ("load_scenario", "parse_scenario", "Scenario", "ScenarioError", "SimulationError",
-        "run", "Result", "Simulator", "Env", "Model", "dynamics", "initial_state",
-        "controller", "Controller", "plot", "version")
+# The simulator's API, one module per job (each imports numpy and the compiled module);
+# every name is loaded on first use.
+_API = {
+    "load_scenario": "scenario", "parse_scenario": "scenario", "Scenario": "scenario",
+    "schema": "scenario",
+    "ScenarioError": "_errors", "SimulationError": "_errors",
+    "run": "result", "Result": "result",
+    "Simulator": "simulator",
+    "Env": "env",
+    "Model": "model", "dynamics": "model", "initial_state": "model", "controller": "model",
+    "Controller": "model",
+    "plot": "plotting",
+}
 
 # Every folder multilift/ on sys.path joins the package (the build tree holds the compiled
 # module); without one, the default build folder <repo>/build/python/multilift, or
@@ -52,11 +62,15 @@ def __getattr__(name):
         globals()[name] = module
         return module
     if name in _API:
-        value = getattr(importlib.import_module(".api", __name__), name)
+        value = getattr(importlib.import_module("." + _API[name], __name__), name)
+        globals()[name] = value
+        return value
+    if name == "version":
+        value = importlib.import_module("._multilift", __name__).version
         globals()[name] = value
         return value
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__():
-    return sorted(list(globals()) + __all__ + list(_API))
+    return sorted(list(globals()) + __all__ + list(_API) + ["version"])

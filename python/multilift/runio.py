@@ -7,9 +7,11 @@ from 1, as in the CSV column names (`q1_x`, `R1_11`, `tension1`, ...).
 The stored data uses the paper's frame: e3 points down, along gravity. For display,
 `to_display` rotates by pi about e1, (x, y, z) -> (x, -y, -z): z up, still right-handed.
 
-Columns written by controllers (`e_y`, `e_q1`, `psi1`, `qd1_x`, ...) are optional;
-every accessor returns None (or a value computed from other columns) when they are
-missing, so open-loop runs read just as well.
+The arrays are found through the log schema that summary.json records under "log"
+(each channel with its columns); run folders without it (older versions, or a CSV
+alone) are read by column name. Columns written by controllers (`e_y`, `e_q1`, `psi1`,
+`qd1_x`, ...) are optional; every accessor returns None (or a value computed from other
+columns) when they are missing, so open-loop runs read just as well.
 """
 
 from __future__ import annotations
@@ -111,8 +113,39 @@ class Run:
                 raise RunError(f"{csv_path}: missing column '{required}'")
         if len(self.columns["t"]) == 0:
             raise RunError(f"{csv_path}: no data rows")
-        self.n = vehicle_count(self.names)
+        log = self.summary.get("log")
+        self._channels = {}
+        if isinstance(log, dict) and isinstance(log.get("channels"), list):
+            self._channels = {c["name"]: c for c in log["channels"]
+                              if isinstance(c, dict) and isinstance(c.get("name"), str)}
+        vehicles = log.get("vehicles") if isinstance(log, dict) else None
+        self.n = vehicles if isinstance(vehicles, int) else vehicle_count(self.names)
         self.t = self.columns["t"]
+
+    # -- the log schema -----------------------------------------------------------------
+    def channel(self, name, i=None):
+        """Channel `name` of the log schema as an array, (N,) + its shape; for a channel
+        per vehicle, that of vehicle i (from 1). None if the run did not log it or the
+        folder has no schema."""
+        c = self._channels.get(name)
+        if c is None:
+            return None
+        shape = tuple(c.get("shape") or ())
+        size = int(np.prod(shape)) if shape else 1
+        cols = list(c.get("columns") or [])
+        if c.get("per_vehicle"):
+            if i is None or not 1 <= i <= self.n:
+                return None
+            cols = cols[(i - 1) * size:i * size]
+        if len(cols) != size or any(col not in self.columns for col in cols):
+            return None
+        if size == 1:
+            return self.columns[cols[0]]
+        return np.column_stack([self.columns[col] for col in cols]).reshape((-1,) + shape)
+
+    def _either(self, name, i, by_columns):
+        a = self.channel(name, i)
+        return by_columns() if a is None and not self._channels else a
 
     # -- metadata ---------------------------------------------------------------------
     @property
@@ -161,11 +194,11 @@ class Run:
 
     @property
     def y(self):
-        return self.vec("y")
+        return self._either("y", None, lambda: self.vec("y"))
 
     @property
     def yd(self):
-        return self.vec("yd")
+        return self._either("y_d", None, lambda: self.vec("yd"))
 
     def link_length(self, i):
         """l_i from the resolved scenario, else from |x_i - y|, else 1."""
@@ -185,21 +218,23 @@ class Run:
         return 1.0
 
     def q(self, i):
-        return self.vec(f"q{i}")
+        return self._either("q", i, lambda: self.vec(f"q{i}"))
 
     def qd(self, i):
-        return self.vec(f"qd{i}")
+        return self._either("q_d", i, lambda: self.vec(f"qd{i}"))
 
     def R(self, i):
         """(N, 3, 3) body-to-inertial rotations, or None."""
-        keys = [f"R{i}_{r}{c}" for r in (1, 2, 3) for c in (1, 2, 3)]
-        if not all(k in self.columns for k in keys):
-            return None
-        return np.column_stack([self.columns[k] for k in keys]).reshape(-1, 3, 3)
+        def by_columns():
+            keys = [f"R{i}_{r}{c}" for r in (1, 2, 3) for c in (1, 2, 3)]
+            if not all(k in self.columns for k in keys):
+                return None
+            return np.column_stack([self.columns[k] for k in keys]).reshape(-1, 3, 3)
+        return self._either("R", i, by_columns)
 
     def x(self, i):
         """(N, 3) vehicle position: column x<i>, else y - l_i q_i."""
-        x = self.vec(f"x{i}")
+        x = self._either("x", i, lambda: self.vec(f"x{i}"))
         if x is not None:
             return x
         q = self.q(i)
@@ -208,15 +243,16 @@ class Run:
         return self.y - self.link_length(i) * q
 
     def thrust(self, i):
-        return self.get(f"f{i}")
+        return self._either("f", i, lambda: self.get(f"f{i}"))
 
     def tension(self, i):
-        return self.get(f"tension{i}")
+        return self._either("tension", i, lambda: self.get(f"tension{i}"))
 
     def e_y(self):
         """|e_y| = |y - y_d| (N,): column e_y, else computed; None without y_d."""
-        if "e_y" in self.columns:
-            return np.abs(self.columns["e_y"])
+        logged = self._either("e_y", None, lambda: self.get("e_y"))
+        if logged is not None:
+            return np.abs(logged)
         yd = self.yd
         if yd is None:
             return None
@@ -224,8 +260,9 @@ class Run:
 
     def e_q(self, i):
         """|e_qi| = |q_id x q_i|: column e_q<i>, else from qd<i>; None when unknown."""
-        if f"e_q{i}" in self.columns:
-            return np.abs(self.columns[f"e_q{i}"])
+        logged = self._either("e_q", i, lambda: self.get(f"e_q{i}"))
+        if logged is not None:
+            return np.abs(logged)
         qd = self.qd(i)
         if qd is None:
             return None
@@ -233,7 +270,7 @@ class Run:
 
     def psi(self, i):
         """Attitude error angle of vehicle i in degrees (column psi<i>), or None."""
-        return self.get(f"psi{i}")
+        return self._either("psi", i, lambda: self.get(f"psi{i}"))
 
     @property
     def has_psi(self):

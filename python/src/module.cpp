@@ -1,7 +1,7 @@
 // multilift._multilift: the C++ core for Python (see docs/python.md). Everything physical
-// (loader, model, controllers, integrators, the run loop) is the library's; this file only
-// converts between numpy arrays and the library's types, and collects samples into
-// arrays. The Python package python/multilift wraps it in the documented API.
+// and every loop (loader, model, controllers, integrators, the Simulator) is the
+// library's; this file only converts between Python objects, numpy arrays and the
+// library's types. The package python/multilift wraps it in the documented API.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -18,16 +17,17 @@
 #include <string>
 #include <vector>
 
+#include "multilift/control/controllers.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/geometry/so3.hpp"
-#include "multilift/integrate/integrator.hpp"
 #include "multilift/io/csv_writer.hpp"
+#include "multilift/io/scenario_document.hpp"
+#include "multilift/io/scenario_schema.hpp"
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
 #include "multilift/model/dynamics.hpp"
-#include "multilift/model/model.hpp"
-#include "multilift/sim/scenario_inputs.hpp"
-#include "multilift/sim/simulation.hpp"
+#include "multilift/sim/simulator.hpp"
+#include "multilift/spec/typed_variant.hpp"
 #include "multilift/version.hpp"
 
 namespace py = pybind11;
@@ -35,8 +35,7 @@ using namespace multilift;
 
 namespace {
 
-// A step of the Simulator that could not be taken: a control singularity or a state
-// that stopped being finite. Raised as multilift.SimulationError (a RuntimeError).
+// A step or a sample that could not be taken; raised as multilift.SimulationError.
 class StepFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -46,23 +45,21 @@ using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 // ---- numpy <-> Eigen ---------------------------------------------------------------
 
-std::string shape_text(const py::array& a) {
+std::string shape_text(const std::vector<py::ssize_t>& shape) {
   std::string s = "(";
-  for (py::ssize_t k = 0; k < a.ndim(); ++k) s += (k ? ", " : "") + std::to_string(a.shape(k));
-  return s + (a.ndim() == 1 ? ",)" : ")");
+  for (std::size_t k = 0; k < shape.size(); ++k) s += (k ? ", " : "") + std::to_string(shape[k]);
+  return s + (shape.size() == 1 ? ",)" : ")");
 }
 
-Array as_array(py::handle h, std::vector<py::ssize_t> shape, const std::string& what) {
+Array as_array(py::handle h, const std::vector<py::ssize_t>& shape, const std::string& what) {
   Array a = Array::ensure(h);
   if (!a) throw py::value_error(what + ": expected an array of numbers");
   bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
   for (std::size_t k = 0; ok && k < shape.size(); ++k) ok = a.shape(k) == shape[k];
   if (!ok) {
-    std::string want = "(";
-    for (std::size_t k = 0; k < shape.size(); ++k)
-      want += (k ? ", " : "") + std::to_string(shape[k]);
-    want += shape.size() == 1 ? ",)" : ")";
-    throw py::value_error(what + ": expected shape " + want + ", got " + shape_text(a));
+    std::vector<py::ssize_t> got(a.shape(), a.shape() + a.ndim());
+    throw py::value_error(what + ": expected shape " + shape_text(shape) + ", got " +
+                          shape_text(got));
   }
   return a;
 }
@@ -72,22 +69,15 @@ Vec3 vec3(py::handle h, const std::string& what) {
   return Vec3(a.at(0), a.at(1), a.at(2));
 }
 
-Array new_array(std::vector<py::ssize_t> shape) {
-  Array a(shape);
-  std::fill(a.mutable_data(), a.mutable_data() + a.size(), 0.0);
-  return a;
-}
-
 Array to_array(const Vec3& v) {
   Array a({3});
   std::copy(v.data(), v.data() + 3, a.mutable_data());
   return a;
 }
 
-// Per vehicle vectors -> (n, 3).
 template <class F>
 Array stack3(std::size_t n, F get) {
-  Array a = new_array({static_cast<py::ssize_t>(n), 3});
+  Array a({static_cast<py::ssize_t>(n), py::ssize_t{3}});
   double* p = a.mutable_data();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 v = get(i);
@@ -96,10 +86,9 @@ Array stack3(std::size_t n, F get) {
   return a;
 }
 
-// Per vehicle matrices -> (n, 3, 3), row-major.
 template <class F>
 Array stack33(std::size_t n, F get) {
-  Array a = new_array({static_cast<py::ssize_t>(n), 3, 3});
+  Array a({static_cast<py::ssize_t>(n), py::ssize_t{3}, py::ssize_t{3}});
   double* p = a.mutable_data();
   for (std::size_t i = 0; i < n; ++i) {
     const Mat3 m = get(i);
@@ -111,23 +100,66 @@ Array stack33(std::size_t n, F get) {
 
 template <class F>
 Array stack1(std::size_t n, F get) {
-  Array a = new_array({static_cast<py::ssize_t>(n)});
+  Array a({static_cast<py::ssize_t>(n)});
   for (std::size_t i = 0; i < n; ++i) a.mutable_data()[i] = get(i);
   return a;
 }
 
-// ---- states and inputs as dicts --------------------------------------------------------
+// ---- states as dicts, from the parts of the state space ------------------------------
+
+std::vector<py::ssize_t> part_shape(const FactorBlock& b, const Part& p, std::size_t n) {
+  std::vector<py::ssize_t> shape;
+  if (b.per_vehicle) shape.push_back(static_cast<py::ssize_t>(n));
+  shape.push_back(static_cast<py::ssize_t>(p.rows));
+  if (p.cols > 1) shape.push_back(static_cast<py::ssize_t>(p.cols));
+  return shape;
+}
 
 py::dict state_dict(const State& x) {
-  const std::size_t n = x.n();
   py::dict d;
-  d["y"] = to_array(x.y);
-  d["y_dot"] = to_array(x.y_dot);
-  d["q"] = stack3(n, [&](std::size_t i) { return x.vehicles[i].q; });
-  d["omega"] = stack3(n, [&](std::size_t i) { return x.vehicles[i].omega; });
-  d["R"] = stack33(n, [&](std::size_t i) { return x.vehicles[i].R; });
-  d["Omega"] = stack3(n, [&](std::size_t i) { return x.vehicles[i].Omega; });
+  for (const FactorBlock& b : x.space().blocks()) {
+    const std::size_t stride = b.factor->coordinates();
+    for (const Part& p : b.parts) {
+      Array a(part_shape(b, p, b.count));
+      double* out = a.mutable_data();
+      for (std::size_t e = 0; e < (b.per_vehicle ? b.count : 1); ++e) {
+        const double* in = x.data() + b.x + e * stride + p.offset;
+        for (std::size_t r = 0; r < p.rows; ++r)
+          for (std::size_t c = 0; c < p.cols; ++c) *out++ = in[c * p.rows + r];  // row-major
+      }
+      d[py::str(p.name)] = a;
+    }
+  }
   return d;
+}
+
+// Overwrites the parts of `x` given in `d`.
+void update_state(State& x, const py::dict& d) {
+  std::vector<std::string> names;
+  for (const FactorBlock& b : x.space().blocks())
+    for (const Part& p : b.parts) names.push_back(p.name);
+  for (const auto& item : d) {
+    const std::string key = py::str(item.first);
+    if (std::find(names.begin(), names.end(), key) == names.end()) {
+      std::string list;
+      for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+      throw py::value_error("state: unknown key '" + key + "' (expected " + list + ")");
+    }
+  }
+  for (const FactorBlock& b : x.space().blocks()) {
+    const std::size_t stride = b.factor->coordinates();
+    for (const Part& p : b.parts) {
+      if (!d.contains(p.name)) continue;
+      const Array a =
+          as_array(d[py::str(p.name)], part_shape(b, p, b.count), "state['" + p.name + "']");
+      const double* in = a.data();
+      for (std::size_t e = 0; e < (b.per_vehicle ? b.count : 1); ++e) {
+        double* out = x.data() + b.x + e * stride + p.offset;
+        for (std::size_t r = 0; r < p.rows; ++r)
+          for (std::size_t c = 0; c < p.cols; ++c) out[c * p.rows + r] = *in++;
+      }
+    }
+  }
 }
 
 void check_keys(const py::dict& d, std::initializer_list<const char*> allowed,
@@ -142,36 +174,14 @@ void check_keys(const py::dict& d, std::initializer_list<const char*> allowed,
   }
 }
 
-// Overwrites the entries of `x` given in `d` (y, y_dot, q, omega, R, Omega).
-void update_state(State& x, const py::dict& d) {
-  check_keys(d, {"y", "y_dot", "q", "omega", "R", "Omega"}, "state");
-  const auto n = static_cast<py::ssize_t>(x.n());
-  if (d.contains("y")) x.y = vec3(d["y"], "state['y']");
-  if (d.contains("y_dot")) x.y_dot = vec3(d["y_dot"], "state['y_dot']");
-  const auto per_vehicle = [&](const char* key, auto set) {
-    if (!d.contains(key)) return;
-    const Array a = as_array(d[key], {n, 3}, std::string("state['") + key + "']");
-    for (py::ssize_t i = 0; i < n; ++i)
-      set(x.vehicles[i], Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2)));
-  };
-  per_vehicle("q", [](VehicleState& v, const Vec3& q) { v.q = q; });
-  per_vehicle("omega", [](VehicleState& v, const Vec3& w) { v.omega = w; });
-  per_vehicle("Omega", [](VehicleState& v, const Vec3& w) { v.Omega = w; });
-  if (d.contains("R")) {
-    const Array a = as_array(d["R"], {n, 3, 3}, "state['R']");
-    for (py::ssize_t i = 0; i < n; ++i)
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) x.vehicles[i].R(r, c) = a.at(i, r, c);
-  }
-}
-
-// Inputs from {f, M, u, F_ext_load, F_ext}; missing entries are zero. Giving u (n, 3)
-// selects the simplified model: u_i is the thrust force itself.
-Inputs inputs_from(const py::dict& d, std::size_t n_) {
+// Inputs and external forces from {f, M, u, F_ext_load, F_ext}; missing entries are
+// zero. Giving u (n, 3) selects the simplified model: u_i is the thrust force itself.
+std::pair<Inputs, ExternalForces> inputs_from(const py::dict& d, std::size_t n_) {
   check_keys(d, {"f", "M", "u", "F_ext_load", "F_ext"}, "inputs");
   const auto n = static_cast<py::ssize_t>(n_);
   Inputs u(n_);
-  if (d.contains("F_ext_load")) u.F_ext_load = vec3(d["F_ext_load"], "inputs['F_ext_load']");
+  ExternalForces F(n_);
+  if (d.contains("F_ext_load")) F.load = vec3(d["F_ext_load"], "inputs['F_ext_load']");
   if (d.contains("f")) {
     const Array a = as_array(d["f"], {n}, "inputs['f']");
     for (py::ssize_t i = 0; i < n; ++i) u.vehicles[i].f = a.at(i);
@@ -179,124 +189,114 @@ Inputs inputs_from(const py::dict& d, std::size_t n_) {
   const auto per_vehicle = [&](const char* key, auto set) {
     if (!d.contains(key) || d[key].is_none()) return;
     const Array a = as_array(d[key], {n, 3}, std::string("inputs['") + key + "']");
-    for (py::ssize_t i = 0; i < n; ++i)
-      set(u.vehicles[i], Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2)));
+    for (py::ssize_t i = 0; i < n; ++i) set(i, Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2)));
   };
-  per_vehicle("M", [](VehicleInput& v, const Vec3& m) { v.M = m; });
-  per_vehicle("F_ext", [](VehicleInput& v, const Vec3& f) { v.F_ext = f; });
-  per_vehicle("u", [](VehicleInput& v, const Vec3& t) {
-    v.thrust_is_vector = true;
-    v.u = t;
-    v.f = t.norm();
+  per_vehicle("M", [&](py::ssize_t i, const Vec3& m) { u.vehicles[i].M = m; });
+  per_vehicle("F_ext", [&](py::ssize_t i, const Vec3& f) { F.vehicles[i] = f; });
+  per_vehicle("u", [&](py::ssize_t i, const Vec3& t) {
+    u.vehicles[i].thrust_is_vector = true;
+    u.vehicles[i].u = t;
+    u.vehicles[i].f = t.norm();
   });
-  return u;
+  return {u, F};
 }
 
-// ---- scenarios ---------------------------------------------------------------------------
+// ---- the log schema -------------------------------------------------------------------
 
-Scenario parse(const std::string& text, const std::string& source,
-               const std::vector<std::string>& overrides) {
-  return parse_scenario(text, source, overrides);
-}
-
-// The Model, and the inputs of the run, as the CLI builds them; errors become ValueError
-// prefixed with the scenario's source, as the CLI prints them.
-std::unique_ptr<Model> make_model(const Scenario& s) {
-  try {
-    return std::make_unique<Model>(model_parameters(s));
-  } catch (const std::exception& e) {
-    throw py::value_error(s.source + ": " + e.what());
+py::list channels_list(const LogSchema& schema) {
+  py::list out;
+  for (const LogSchema::Entry& e : schema.channels()) {
+    py::dict c;
+    c["name"] = e.channel.name;
+    c["column"] = e.channel.column;
+    c["rows"] = e.channel.rows;
+    c["cols"] = e.channel.cols;
+    c["per_vehicle"] = e.per_vehicle;
+    c["first"] = e.first;
+    c["stride"] = e.stride;
+    c["unit"] = e.channel.unit;
+    c["doc"] = e.channel.doc;
+    out.append(c);
   }
+  return out;
 }
 
-std::unique_ptr<ScenarioInputs> make_inputs(const Scenario& s, const Model& model) {
-  try {
-    return make_input_source(s, model);
-  } catch (const std::exception& e) {
-    throw py::value_error(s.source + ": " + e.what());
+std::vector<std::string> known_channels() {
+  std::vector<std::string> names;
+  for (const auto& groups : {LogSchema::core_groups(), controller_channel_groups()})
+    for (const ChannelGroup& g : groups)
+      for (const Channel& c : g.channels) names.push_back(c.name);
+  return names;
+}
+
+// A row as a dict of arrays by channel name (per vehicle: (n, ...)), and the non-core
+// columns by CSV name under "channels".
+py::dict row_dict(const LogSchema& schema, std::span<const double> row) {
+  py::dict d, extra;
+  std::size_t core = 0;
+  for (const ChannelGroup& g : LogSchema::core_groups())
+    for (const Channel& c : g.channels) core += c.rows * c.cols * (g.per_vehicle ? schema.n() : 1);
+  for (const LogSchema::Entry& e : schema.channels()) {
+    const Channel& c = e.channel;
+    const std::size_t copies = e.per_vehicle ? schema.n() : 1;
+    if (!e.per_vehicle && e.size() == 1) {
+      d[py::str(c.name)] = row[e.first];
+      continue;
+    }
+    std::vector<py::ssize_t> shape;
+    if (e.per_vehicle) shape.push_back(static_cast<py::ssize_t>(copies));
+    if (e.size() > 1) shape.push_back(static_cast<py::ssize_t>(c.rows));
+    if (c.cols > 1) shape.push_back(static_cast<py::ssize_t>(c.cols));
+    Array a(shape);
+    double* p = a.mutable_data();
+    for (std::size_t i = 0; i < copies; ++i)
+      for (std::size_t k = 0; k < e.size(); ++k) *p++ = row[e.first + i * e.stride + k];
+    d[py::str(c.name)] = a;
   }
+  for (std::size_t k = core; k < schema.width(); ++k) extra[py::str(schema.columns()[k])] = row[k];
+  d["channels"] = extra;
+  return d;
 }
 
-// log.every in steps, as the CLI rounds it (the CLI also warns when it is not whole).
-std::size_t log_stride(const Scenario& s) {
-  return static_cast<std::size_t>(std::max(1.0, std::round(s.log.every / s.integrator.step)));
-}
+// ---- runs -----------------------------------------------------------------------------
 
-// ---- runs -----------------------------------------------------------------------------------
-
-// Collects every sample as one row of the CSV's columns (CsvWriter::column_names and the
-// channel names, same values in the same order), optionally passing it on to a CsvWriter.
-class RowSink final : public SampleSink {
+// Keeps every row (for numpy), the figures of summary.json, and passes rows on to a
+// CSV file when there is one.
+class Collect final : public SampleSink {
  public:
-  RowSink(const Model& model, std::size_t extra, std::size_t rows_expected, SampleSink* next)
-      : model_(model), width_(CsvWriter::column_count(model.n()) + extra), next_(next) {
+  Collect(const LogSchema& schema, std::size_t rows_expected, SampleSink* next)
+      : width_(schema.width()), figures_(schema), next_(next) {
     data_.reserve(rows_expected * width_);
   }
-  void write(const Sample& s) override {
-    const std::size_t start = data_.size();
-    data_.resize(start + width_);
-    CsvWriter::pack_row(s, model_, data_.data() + start);
-    if (next_) next_->write(s);
+  void write(std::span<const double> row) override {
+    data_.insert(data_.end(), row.begin(), row.end());
+    figures_.add(row);
+    if (next_) next_->write(row);
   }
+  std::size_t rows() const { return width_ ? data_.size() / width_ : 0; }
   std::size_t width() const { return width_; }
-  std::size_t rows() const { return data_.size() / width_; }
-  std::vector<double>& data() { return data_; }
+  const std::vector<double>& data() const { return data_; }
+  Figures figures() const { return figures_.figures(); }
 
  private:
-  const Model& model_;
   std::size_t width_;
-  SampleSink* next_;
   std::vector<double> data_;
+  SummaryFigures figures_;
+  SampleSink* next_;
 };
 
-// The figures the CLI records in summary.json: energy, tension range and, for a
-// controller, peak and final value of each error column (e_*, psi*).
-Figures summary_figures(const std::vector<std::string>& names, const std::vector<double>& data) {
-  const std::size_t w = names.size(), rows = w ? data.size() / w : 0;
-  if (rows == 0) return {};
-  const auto col = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
-  };
-  const std::size_t energy = col("energy");
-  double t_min = std::numeric_limits<double>::infinity(), t_max = -t_min;
-  for (std::size_t k = 0; k < w; ++k) {
-    if (names[k].rfind("tension", 0) != 0) continue;
-    for (std::size_t r = 0; r < rows; ++r) {
-      t_min = std::min(t_min, data[r * w + k]);
-      t_max = std::max(t_max, data[r * w + k]);
-    }
+std::unique_ptr<Simulator> make_simulator(const Scenario& s) {
+  try {
+    return std::make_unique<Simulator>(s);
+  } catch (const std::exception& e) {
+    throw py::value_error(s.source + ": " + e.what());
   }
-  Figures f = {{"energy_initial", data[energy]},
-               {"energy_final", data[(rows - 1) * w + energy]},
-               {"tension_min", t_min},
-               {"tension_max", t_max}};
-  for (std::size_t k = col("x1_x"); k < w; ++k) {
-    const std::string& c = names[k];
-    if (c.rfind("e_", 0) != 0 && c.rfind("psi", 0) != 0) continue;
-    double peak = 0.0;
-    for (std::size_t r = 0; r < rows; ++r) peak = std::max(peak, data[r * w + k]);
-    f.emplace_back("peak_" + c, peak);
-    f.emplace_back("final_" + c, data[(rows - 1) * w + k]);
-  }
-  return f;
 }
 
 // Runs the scenario exactly as `multilift run` does; with `out_dir`, also writes its
-// trajectory.csv and summary.json (the CLI's writers). Returns the rows and the outcome.
+// trajectory.csv and summary.json with the same writers.
 py::dict run(const Scenario& s, std::optional<std::string> out_dir) {
-  const std::unique_ptr<Model> model = make_model(s);
-  const std::unique_ptr<ScenarioInputs> inputs = make_inputs(s, *model);
-  SimulationConfig config;
-  config.duration = s.duration;
-  config.step = s.integrator.step;
-  config.log_stride = log_stride(s);
-  config.method = s.integrator.method;
-
-  Channels* channels = inputs->channels();
-  std::vector<std::string> names = CsvWriter::column_names(model->n());
-  const std::vector<std::string> extra = channels ? channels->names() : std::vector<std::string>{};
-  names.insert(names.end(), extra.begin(), extra.end());
-
+  const std::unique_ptr<Simulator> sim = make_simulator(s);
   std::unique_ptr<CsvWriter> csv;
   std::string summary_path;
   if (out_dir) {
@@ -305,36 +305,28 @@ py::dict run(const Scenario& s, std::optional<std::string> out_dir) {
     if (ec)
       throw std::runtime_error("cannot create the output folder " + *out_dir + ": " + ec.message());
     csv = std::make_unique<CsvWriter>((std::filesystem::path(*out_dir) / "trajectory.csv").string(),
-                                      *model, extra);
+                                      sim->schema());
     summary_path = (std::filesystem::path(*out_dir) / "summary.json").string();
   }
-  const std::size_t expected = step_count(s.duration, s.integrator.step) / config.log_stride + 2;
-  RowSink sink(*model, extra.size(), expected, csv.get());
-
-  SimulationOutcome outcome;
+  Collect sink(sim->schema(), sim->scenario_steps() / sim->clock().log_stride + 2, csv.get());
   {
     py::gil_scoped_release release;
-    try {
-      outcome = simulate(*model, initial_state(s), *inputs, *inputs->reference(), config, sink,
-                         nullptr, channels);
-    } catch (const std::exception& e) {
-      outcome.ok = false;
-      outcome.error = e.what();
-    }
+    sim->run(&sink);
   }
-  const Figures figures = summary_figures(names, sink.data());
-  const std::string summary = summary_json(s, outcome, figures);
+  const RunOutcome outcome = sim->outcome();
+  const Figures figures = sink.figures();
+  const std::string summary = summary_json(s, outcome, figures, sim->schema());
   if (csv) {
     py::gil_scoped_release release;
     csv->close();
     write_text_file(summary_path, summary);
   }
-
-  const std::size_t rows = sink.rows(), width = sink.width();
-  Array data({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(width)});
+  Array data({static_cast<py::ssize_t>(sink.rows()), static_cast<py::ssize_t>(sink.width())});
   std::copy(sink.data().begin(), sink.data().end(), data.mutable_data());
   py::dict r;
-  r["columns"] = names;
+  r["n"] = sim->model().n();
+  r["columns"] = sim->schema().columns();
+  r["channels"] = channels_list(sim->schema());
   r["data"] = data;
   r["ok"] = outcome.ok;
   r["error"] = outcome.error;
@@ -349,12 +341,13 @@ py::dict run(const Scenario& s, std::optional<std::string> out_dir) {
   return r;
 }
 
-// ---- dynamics and controller alone ------------------------------------------------------------
+// ---- dynamics and controller alone ------------------------------------------------------
 
-py::dict accelerations_dict(const Model& model, const State& x, const Inputs& u) {
+py::dict accelerations_dict(const Model& model, const State& x, const Inputs& u,
+                            const ExternalForces& F) {
   const std::size_t n = model.n();
   Accelerations a(n);
-  forward_dynamics(model, x, u, a);
+  forward_dynamics(model, x, u, F, a);
   const Energy E = energy(model, x);
   py::dict d;
   d["y_ddot"] = to_array(a.y_ddot);
@@ -364,7 +357,7 @@ py::dict accelerations_dict(const Model& model, const State& x, const Inputs& u)
   d["kinetic"] = E.kinetic;
   d["potential"] = E.potential;
   d["energy"] = E.total();
-  d["power"] = input_power(model, x, u);
+  d["power"] = input_power(model, x, u, F);
   d["x"] = stack3(n, [&](std::size_t i) { return vehicle_position(model, x, i); });
   return d;
 }
@@ -392,28 +385,40 @@ py::dict control_dict(const ControlOutput& o, const State& x, bool full) {
   d["f"] = stack1(n, [&](std::size_t i) { return v[i].f; });
   d["M"] = stack3(n, [&](std::size_t i) { return v[i].M; });
   d["psi"] = stack1(n, [&](std::size_t i) {
-    return full ? rotation_angle_between(x.vehicles[i].R, v[i].R_c) * 180.0 / std::numbers::pi
-                : 0.0;
+    return full ? rotation_angle_between(x.R(i), v[i].R_c) * 180.0 / std::numbers::pi : 0.0;
   });
   return d;
 }
 
-// The scenario's control law by itself: (t, state) -> inputs, with no loop around it.
+std::string at_time(const std::string& what, double t) {
+  std::ostringstream os;
+  os.precision(6);
+  os << what << " at t = " << t << " s";
+  return os.str();
+}
+
+std::unique_ptr<Model> make_model(const Scenario& s) {
+  try {
+    return std::make_unique<Model>(model_parameters(s));
+  } catch (const std::exception& e) {
+    throw py::value_error(s.source + ": " + e.what());
+  }
+}
+
+// The scenario's control law by itself: (t, state) -> inputs, no loop and no hold.
 class Controller {
  public:
   explicit Controller(const Scenario& s) : s_(s), model_(make_model(s)) {
-    if (s.controller.type == "open-loop") {
-      open_loop_ = true;
-    } else {
-      try {
-        controller_ = std::make_unique<GeometricController>(*model_, s.controller.geometric,
-                                                            make_reference(s));
-      } catch (const std::exception& e) {
-        throw py::value_error(s.source + ": " + e.what());
-      }
+    try {
+      const std::shared_ptr<const Reference> reference = make_reference(s.reference);
+      law_ = make_controller(s.controller, *model_, reference, false).inputs;
+      if (const ControllerConfig* c = geometric_config(s.controller))
+        details_ = std::make_unique<GeometricController>(*model_, *c, reference);
+    } catch (const std::exception& e) {
+      throw py::value_error(s.source + ": " + e.what());
     }
   }
-  std::string type() const { return s_.controller.type; }
+  std::string type() const { return type_name_of(s_.controller); }
   std::size_t n() const { return model_->n(); }
 
   State state_of(const py::dict& d) const {
@@ -422,242 +427,139 @@ class Controller {
     return x;
   }
 
-  // (f (n,), M (n, 3)); ControlSingularity -> SimulationError.
+  // (f (n,), M (n, 3)); a singularity -> SimulationError.
   py::tuple compute(const py::dict& state, double t) {
     const State x = state_of(state);
-    const std::size_t n = model_->n();
-    if (open_loop_) {
-      const OpenLoopSpec& ol = s_.controller.open_loop;
-      return py::make_tuple(
-          stack1(n, [&](std::size_t i) { return i < ol.thrust.size() ? ol.thrust[i] : 0.0; }),
-          stack3(n, [&](std::size_t i) {
-            return i < ol.moment.size() ? ol.moment[i] : Vec3(Vec3::Zero());
-          }));
+    Inputs u(model_->n());
+    try {
+      law_->evaluate(t, x, u);
+    } catch (const std::exception& e) {
+      throw StepFailure(at_time(e.what(), t));
     }
-    evaluate(t, x);
-    return py::make_tuple(stack1(n, [&](std::size_t i) { return out_.vehicles[i].f; }),
-                          stack3(n, [&](std::size_t i) { return out_.vehicles[i].M; }));
+    const std::size_t n = model_->n();
+    return py::make_tuple(stack1(n, [&](std::size_t i) { return u.vehicles[i].f; }),
+                          stack3(n, [&](std::size_t i) { return u.vehicles[i].M; }));
   }
 
   py::dict details(const py::dict& state, double t) {
-    if (open_loop_) throw py::value_error("controller.type is open-loop: there is no feedback law");
+    if (!details_)
+      throw py::value_error("controller.type is " + type() + ": there is no feedback law");
     const State x = state_of(state);
-    evaluate(t, x);
-    return control_dict(out_, x, controller_->config().model == AttitudeModel::full);
+    try {
+      details_->compute(t, x, out_);
+    } catch (const std::exception& e) {
+      throw StepFailure(at_time(e.what(), t));
+    }
+    return control_dict(out_, x, details_->config().model == AttitudeModel::full);
   }
 
  private:
-  void evaluate(double t, const State& x) {
-    try {
-      controller_->compute(t, x, out_);
-    } catch (const std::exception& e) {
-      std::ostringstream os;
-      os.precision(6);
-      os << e.what() << " at t = " << t << " s";
-      throw StepFailure(os.str());
-    }
-  }
-
   Scenario s_;
   std::unique_ptr<Model> model_;
-  bool open_loop_ = false;
-  std::unique_ptr<GeometricController> controller_;
+  std::unique_ptr<InputSource> law_;
+  std::unique_ptr<GeometricController> details_;
   ControlOutput out_;
 };
 
 // ---- the stepping simulator -----------------------------------------------------------------
 
-// The scenario's inputs, then what Python adds: forces on the load and vehicles, and a
-// per-vehicle correction to (or replacement of) the thrust f_i and moment M_i.
-class PythonInputs final : public InputSource {
-  InputSource& inner_;
-  const Scenario& s_;
-
+class PySimulator {
  public:
-  enum class Mode { none, add, replace };
-  PythonInputs(InputSource& inner, const Scenario& s)
-      : inner_(inner),
-        s_(s),
-        F_vehicle(s.vehicles.size(), Vec3::Zero()),
-        f(s.vehicles.size(), 0.0),
-        M(s.vehicles.size(), Vec3::Zero()) {}
-  void evaluate(double t, const State& x, Inputs& u) override {
-    if (mode == Mode::replace) {
-      // The scenario's law is not evaluated; its constant external forces still act.
-      u.F_ext_load = s_.payload.external_force;
-      for (std::size_t i = 0; i < f.size(); ++i) {
-        VehicleInput& v = u.vehicles[i];
-        v.thrust_is_vector = false;
-        v.f = f[i];
-        v.M = M[i];
-        v.F_ext = s_.vehicles[i].external_force;
-      }
-    } else {
-      inner_.evaluate(t, x, u);
-    }
-    if (mode == Mode::add) {
-      for (std::size_t i = 0; i < f.size(); ++i) {
-        VehicleInput& v = u.vehicles[i];
-        if (v.thrust_is_vector) {
-          const double norm = v.u.norm();
-          const Vec3 axis = norm > 0.0 ? Vec3(v.u / norm) : Vec3(-x.vehicles[i].R.col(2));
-          v.u += f[i] * axis;
-          v.f = v.u.norm();
-        } else {
-          v.f += f[i];
-        }
-        v.M += M[i];
-      }
-    }
-    u.F_ext_load += F_load;
-    for (std::size_t i = 0; i < F_vehicle.size(); ++i) u.vehicles[i].F_ext += F_vehicle[i];
-  }
+  explicit PySimulator(const Scenario& s) : sim_(make_simulator(s)) {}
 
-  Mode mode = Mode::none;
-  Vec3 F_load = Vec3::Zero();
-  std::vector<Vec3> F_vehicle;
-  std::vector<double> f;
-  std::vector<Vec3> M;
-};
-
-class Simulator {
- public:
-  explicit Simulator(const Scenario& s) : s_(s), model_(make_model(s)) {
-    integrator_ = make_integrator(s.integrator.method, *model_);
-    N_ = step_count(s.duration, s.integrator.step);
-    reset();
-  }
-
-  // Back to the scenario's initial state at t = 0, with fresh inputs (a held controller
-  // sample is dropped); the external force and the input override are kept.
-  void reset() {
-    inputs_ = make_inputs(s_, *model_);
-    auto old = std::move(python_);
-    python_ = std::make_unique<PythonInputs>(*inputs_, s_);
-    if (old) {
-      python_->mode = old->mode;
-      python_->F_load = old->F_load;
-      python_->F_vehicle = old->F_vehicle;
-      python_->f = old->f;
-      python_->M = old->M;
-    }
-    x_ = initial_state(s_);
-    k_ = 0;
-  }
-
-  // Time of step boundary k: k h, except that step N (the last of the scenario's run)
-  // ends exactly at the duration, as in simulate(); beyond it, steps of h go on.
-  double time_at(std::size_t k) const {
-    const double h = s_.integrator.step;
-    if (k < N_) return static_cast<double>(k) * h;
-    return s_.duration + static_cast<double>(k - N_) * h;
-  }
+  void reset() { sim_->reset(); }
 
   void step(std::size_t count) {
-    py::gil_scoped_release release;
-    for (std::size_t j = 0; j < count; ++j) {
-      const double t = time_at(k_), t_next = time_at(k_ + 1);
-      const State x_prev = x_;
-      try {
-        integrator_->step(t, t_next - t, x_, *python_);
-      } catch (const std::exception& e) {
-        x_ = x_prev;
-        throw StepFailure(at_time(e.what(), t));
-      }
-      double sum = x_.y.sum() + x_.y_dot.sum();
-      for (const VehicleState& v : x_.vehicles)
-        sum += v.q.sum() + v.omega.sum() + v.R.sum() + v.Omega.sum();
-      if (!std::isfinite(sum)) {
-        x_ = x_prev;
-        throw StepFailure(at_time("the state became non-finite in the step starting", t));
-      }
-      ++k_;
+    bool ok = true;
+    {
+      py::gil_scoped_release release;
+      ok = sim_->step(count) == count;
     }
+    if (!ok) throw StepFailure(sim_->error());
   }
 
-  // What the run would log at the current time: inputs, tensions, energy, y_d and, for a
-  // controller, its error channels (name -> value).
   py::dict sample() {
-    const std::size_t n = model_->n();
-    const double t = time();
-    Inputs u(n);
+    std::span<const double> row;
     try {
-      python_->evaluate(t, x_, u);
+      row = sim_->sample();
     } catch (const std::exception& e) {
-      throw StepFailure(at_time(e.what(), t));
+      throw StepFailure(e.what());
     }
-    py::dict d = accelerations_dict(*model_, x_, u);
-    d["t"] = t;
-    d["y_d"] = to_array(inputs_->reference()->position(t));
-    d["f"] = stack1(n, [&](std::size_t i) { return u.vehicles[i].f; });
-    d["M"] = stack3(n, [&](std::size_t i) { return u.vehicles[i].M; });
-    d["kinetic_internal"] = internal_kinetic_energy(*model_, x_);
-    py::dict channels;
-    if (Channels* c = inputs_->channels()) {
-      std::vector<double> values(c->names().size());
-      try {
-        c->evaluate(t, x_, values.data());
-      } catch (const std::exception& e) {
-        throw StepFailure(at_time(e.what(), t));
-      }
-      for (std::size_t k = 0; k < values.size(); ++k) channels[py::str(c->names()[k])] = values[k];
-    }
-    d["channels"] = channels;
+    py::dict d = row_dict(sim_->schema(), row);
+    const Model& model = sim_->model();
+    const std::size_t n = model.n();
+    const Accelerations& a = sim_->sampled_accelerations();
+    const Energy E = energy(model, sim_->state());
+    d["y_ddot"] = to_array(a.y_ddot);
+    d["omega_dot"] = stack3(n, [&](std::size_t i) { return a.omega_dot[i]; });
+    d["Omega_dot"] = stack3(n, [&](std::size_t i) { return a.Omega_dot[i]; });
+    d["kinetic"] = E.kinetic;
+    d["potential"] = E.potential;
     return d;
   }
 
-  py::dict state() const { return state_dict(x_); }
-  void set_state(const py::dict& d) { update_state(x_, d); }
-  double time() const { return time_at(k_); }
-  std::size_t steps() const { return k_; }
-  std::size_t n() const { return model_->n(); }
-  std::size_t scenario_steps() const { return N_; }
-  Vec3 reference(double t) const { return inputs_->reference()->position(t); }
+  py::dict state() const { return state_dict(sim_->state()); }
+  void set_state(const py::dict& d) {
+    State x = sim_->state();
+    update_state(x, d);
+    sim_->set_state(x);
+  }
+  double time() const { return sim_->time(); }
+  std::size_t steps() const { return sim_->steps(); }
+  std::size_t n() const { return sim_->model().n(); }
+  std::size_t scenario_steps() const { return sim_->scenario_steps(); }
+  Array reference(double t) const { return to_array(sim_->reference().position(t)); }
 
   void set_external_force(py::object load, py::object vehicles) {
-    const std::size_t n = model_->n();
-    python_->F_load = load.is_none() ? Vec3(Vec3::Zero()) : vec3(load, "load");
-    if (vehicles.is_none()) {
-      std::fill(python_->F_vehicle.begin(), python_->F_vehicle.end(), Vec3::Zero());
-    } else {
+    const std::size_t n = sim_->model().n();
+    const Vec3 F_load = load.is_none() ? Vec3(Vec3::Zero()) : vec3(load, "load");
+    std::vector<Vec3> F(n, Vec3::Zero());
+    if (!vehicles.is_none()) {
       const Array a = as_array(vehicles, {static_cast<py::ssize_t>(n), 3}, "vehicles");
-      for (std::size_t i = 0; i < n; ++i)
-        python_->F_vehicle[i] = Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2));
+      for (std::size_t i = 0; i < n; ++i) F[i] = Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2));
     }
+    if (load.is_none() && vehicles.is_none())
+      sim_->applied_forces().clear();
+    else
+      sim_->applied_forces().set(F_load, F);
   }
 
   void set_inputs(py::object action, const std::string& mode) {
-    const std::size_t n = model_->n();
+    const std::size_t n = sim_->model().n();
     if (mode == "none" || action.is_none()) {
-      python_->mode = PythonInputs::Mode::none;
+      sim_->input_override().set(InputOverride::Mode::none);
       return;
     }
     if (mode != "add" && mode != "replace")
       throw py::value_error("mode: expected 'add', 'replace' or 'none', got '" + mode + "'");
     const Array a = as_array(action, {static_cast<py::ssize_t>(n), 4}, "action");
+    std::vector<double> f(n);
+    std::vector<Vec3> M(n);
     for (std::size_t i = 0; i < n; ++i) {
-      python_->f[i] = a.at(i, 0);
-      python_->M[i] = Vec3(a.at(i, 1), a.at(i, 2), a.at(i, 3));
+      f[i] = a.at(i, 0);
+      M[i] = Vec3(a.at(i, 1), a.at(i, 2), a.at(i, 3));
     }
-    python_->mode = mode == "add" ? PythonInputs::Mode::add : PythonInputs::Mode::replace;
+    sim_->input_override().set(
+        mode == "add" ? InputOverride::Mode::add : InputOverride::Mode::replace, f, M);
   }
 
  private:
-  static std::string at_time(const std::string& what, double t) {
-    std::ostringstream os;
-    os.precision(6);
-    os << what << " at t = " << t << " s";
-    return os.str();
-  }
-
-  Scenario s_;
-  std::unique_ptr<Model> model_;
-  std::unique_ptr<Integrator> integrator_;
-  std::unique_ptr<ScenarioInputs> inputs_;
-  std::unique_ptr<PythonInputs> python_;
-  State x_;
-  std::size_t k_ = 0, N_ = 0;
+  std::unique_ptr<Simulator> sim_;
 };
+
+py::list fields_list(const ScenarioDocument& doc, const std::string& path) {
+  py::list out;
+  for (const FieldDoc& f : doc.fields(path)) {
+    py::dict d;
+    d["key"] = f.key;
+    d["doc"] = f.doc;
+    d["unit"] = f.unit;
+    d["required"] = f.required;
+    d["kind"] = f.kind;
+    out.append(d);
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -683,22 +585,36 @@ PYBIND11_MODULE(_multilift, m) {
   });
 
   py::class_<Scenario>(m, "CompiledScenario", "A validated scenario (multilift::Scenario).")
-      .def_static("parse", &parse, py::arg("text"), py::arg("source"),
-                  py::arg("overrides") = std::vector<std::string>{})
       .def("json", [](const Scenario& s) { return scenario_json(s); })
       .def_property_readonly("n", [](const Scenario& s) { return s.vehicles.size(); })
       .def_property_readonly("name", [](const Scenario& s) { return s.name; })
       .def_property_readonly("source", [](const Scenario& s) { return s.source; })
       .def_property_readonly("duration", [](const Scenario& s) { return s.duration; })
       .def_property_readonly("step", [](const Scenario& s) { return s.integrator.step; })
-      .def_property_readonly("log_stride", &log_stride)
+      .def_property_readonly("log_stride", [](const Scenario& s) { return log_stride(s); })
       .def_property_readonly(
           "steps", [](const Scenario& s) { return step_count(s.duration, s.integrator.step); });
 
-  m.def("load_file", &load_scenario_file, py::arg("path"),
-        py::arg("overrides") = std::vector<std::string>{});
-  m.def("column_names", &CsvWriter::column_names, py::arg("n"));
+  py::class_<ScenarioDocument>(m, "Document",
+                               "A scenario being edited (multilift::ScenarioDocument).")
+      .def(py::init<const std::string&, const std::string&, const std::vector<std::string>&>(),
+           py::arg("text"), py::arg("source"), py::arg("overrides") = std::vector<std::string>{})
+      .def_static("from_file", &ScenarioDocument::from_file, py::arg("path"),
+                  py::arg("overrides") = std::vector<std::string>{})
+      .def("copy", &ScenarioDocument::copy)
+      .def("set", &ScenarioDocument::set, py::arg("path"), py::arg("json"))
+      .def("set_override", &ScenarioDocument::set_override, py::arg("assignment"))
+      .def("resolve", [](ScenarioDocument& d) { return d.resolve(); })
+      .def("json", &ScenarioDocument::json)
+      .def("fields", &fields_list, py::arg("path"))
+      .def_property_readonly("pending", &ScenarioDocument::pending)
+      .def_property_readonly("edits", &ScenarioDocument::edits)
+      .def_property_readonly("source", &ScenarioDocument::source);
+
+  m.def("schema", &scenario_schema);
+  m.def("keys_markdown", &scenario_keys_markdown);
   m.def("integrator_names", &integrator_names);
+  m.def("known_channels", &known_channels);
   m.def("run", &run, py::arg("scenario"), py::arg("out_dir") = py::none());
 
   py::class_<Model>(m, "Model", "Physical parameters of a scenario (multilift::Model).")
@@ -721,7 +637,8 @@ PYBIND11_MODULE(_multilift, m) {
           [](const Model& mo, const py::dict& state, const py::dict& inputs) {
             State x(mo.n());
             update_state(x, state);
-            return accelerations_dict(mo, x, inputs_from(inputs, mo.n()));
+            const auto [u, F] = inputs_from(inputs, mo.n());
+            return accelerations_dict(mo, x, u, F);
           },
           py::arg("state"), py::arg("inputs"));
 
@@ -734,19 +651,19 @@ PYBIND11_MODULE(_multilift, m) {
       .def("compute", &Controller::compute, py::arg("state"), py::arg("t"))
       .def("details", &Controller::details, py::arg("state"), py::arg("t"));
 
-  py::class_<Simulator>(m, "Simulator")
+  py::class_<PySimulator>(m, "Simulator")
       .def(py::init<const Scenario&>())
-      .def("reset", &Simulator::reset)
-      .def("step", &Simulator::step, py::arg("count") = 1)
-      .def("sample", &Simulator::sample)
-      .def_property_readonly("state", &Simulator::state)
-      .def("set_state", &Simulator::set_state)
-      .def_property_readonly("time", &Simulator::time)
-      .def_property_readonly("steps", &Simulator::steps)
-      .def_property_readonly("scenario_steps", &Simulator::scenario_steps)
-      .def_property_readonly("n", &Simulator::n)
-      .def("reference", [](const Simulator& s, double t) { return to_array(s.reference(t)); })
-      .def("set_external_force", &Simulator::set_external_force, py::arg("load") = py::none(),
+      .def("reset", &PySimulator::reset)
+      .def("step", &PySimulator::step, py::arg("count") = 1)
+      .def("sample", &PySimulator::sample)
+      .def_property_readonly("state", &PySimulator::state)
+      .def("set_state", &PySimulator::set_state)
+      .def_property_readonly("time", &PySimulator::time)
+      .def_property_readonly("steps", &PySimulator::steps)
+      .def_property_readonly("scenario_steps", &PySimulator::scenario_steps)
+      .def_property_readonly("n", &PySimulator::n)
+      .def("reference", &PySimulator::reference)
+      .def("set_external_force", &PySimulator::set_external_force, py::arg("load") = py::none(),
            py::arg("vehicles") = py::none())
-      .def("set_inputs", &Simulator::set_inputs, py::arg("action"), py::arg("mode"));
+      .def("set_inputs", &PySimulator::set_inputs, py::arg("action"), py::arg("mode"));
 }

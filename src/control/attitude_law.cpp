@@ -6,7 +6,7 @@
 
 namespace multilift::detail {
 
-void attitude_law(const Gains& k, const Mat3& J_i, const VehicleState& x, const JVec& u,
+void attitude_law(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Omega, const JVec& u,
                   const JVec& b1, bool exact_feedforward, std::size_t vehicle,
                   VehicleControl& out) {
   // Messages are built only when thrown: this runs at every integrator stage.
@@ -33,8 +33,6 @@ void attitude_law(const Gains& k, const Mat3& J_i, const VehicleState& x, const 
     out.Omega_c.setZero();
     out.Omega_c_dot.setZero();
   }
-  const Mat3& R = x.R;
-  const Vec3& Omega = x.Omega;
   const Mat3 RtRc = R.transpose() * out.R_c;
   out.e_R = 0.5 * vee(RtRc.transpose() - RtRc);  // ½ (R_cᵀR - RᵀR_c)^∨
   out.e_Omega = Omega - RtRc * out.Omega_c;

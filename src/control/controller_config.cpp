@@ -1,33 +1,126 @@
+#include "multilift/control/controller_config.hpp"
+
 #include <Eigen/LU>
 #include <cmath>
-#include <sstream>
-
-#include "multilift/control/controller_config.hpp"
+#include <cstdio>
 
 namespace multilift {
 namespace {
 
 // Unit-length tolerance, as for the scenario's initial link directions.
 constexpr double unit_tolerance = 1e-9;
+// (11): |r_id·e3| below this counts as 0; (10): |r_1d·e2| and |Σr_id/|Σr_id| - e3|.
+constexpr double normal_tolerance = 1e-6;
+constexpr double plane_tolerance = 1e-9;
 
-std::string vehicle(std::size_t i) {
-  return "vehicle " + std::to_string(i + 1);
+std::string entry(const char* list, std::size_t i) {
+  return std::string(list) + "." + std::to_string(i + 1);
 }
 
 std::string num(double v) {
-  std::ostringstream os;
-  os.precision(3);
-  os << std::scientific << v;
-  return os.str();
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
 }
 
-void require_unit(const Vec3& v, const std::string& what) {
-  if (!v.allFinite() || std::abs(v.norm() - 1.0) > unit_tolerance)
-    throw std::invalid_argument(what + " must be a unit vector (|v| - 1 = " + num(v.norm() - 1.0) +
-                                ")");
+std::string sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1e", v);
+  return buf;
+}
+
+std::string vec_text(const Vec3& v) {
+  return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]";
+}
+
+void require_unit(const Vec3& v, const std::string& key, const char* symbol) {
+  const double deviation = v.norm() - 1.0;
+  if (!v.allFinite() || !(std::abs(deviation) <= unit_tolerance))
+    throw SpecError(key, "must be a unit vector (within 1e-9), but |" + std::string(symbol) +
+                             "| - 1 = " + sci(deviation) + " for " + vec_text(v));
+}
+
+void require_count(std::size_t got, std::size_t n, const char* key) {
+  if (got != n)
+    throw SpecError(key, "needs one entry per vehicle: there are " + std::to_string(n) +
+                             (n == 1 ? " vehicle" : " vehicles") + ", found a list of " +
+                             std::to_string(got) + (got == 1 ? " entry" : " entries"));
 }
 
 }  // namespace
+
+void Gains::describe(Archive& a) {
+  const std::pair<Field, double*> fields[] = {
+      {{.key = "k_y", .doc = "gain on the load position error e_y, (16)"}, &k_y},
+      {{.key = "k_ydot", .doc = "gain on the load velocity error, (16)"}, &k_ydot},
+      {{.key = "k_q", .doc = "gain on the link direction error e_q, (24)"}, &k_q},
+      {{.key = "k_omega", .doc = "gain on the link angular velocity error e_omega, (24)"},
+       &k_omega},
+      {{.key = "k_R", .doc = "gain on the attitude error e_R, divided by epsilon^2 in (30)"}, &k_R},
+      {{.key = "k_Omega", .doc = "gain on the body rate error e_Omega, divided by epsilon in (30)"},
+       &k_Omega},
+      {{.key = "epsilon",
+        .doc = "epsilon of the singular perturbation (Proposition 2): the attitude loop is 1/"
+               "epsilon times faster"},
+       &epsilon}};
+  for (const auto& [field, value] : fields) a.number(field, *value, Bound::positive);
+}
+
+void check_inertial_size(std::size_t n) {
+  if (n < 3)
+    throw SpecError("type",
+                    "the inertial formation needs at least 3 vehicles, so that three "
+                    "independent links can produce any force (Section III-A); there are " +
+                        std::to_string(n) + (n == 1 ? " vehicle" : " vehicles"));
+}
+
+void check_relative_formation(const std::vector<Vec3>& r_d) {
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t i = 0; i < r_d.size(); ++i) {
+    const double down = r_d[i].dot(e3);
+    if (!(std::abs(down) >= normal_tolerance))
+      throw SpecError(entry("formation", i),
+                      "violates (11): r_id·e3 must not be 0 (a link normal to the formation "
+                      "axis carries none of the load), found r_id·e3 = " +
+                          sci(down) + " for " + vec_text(r_d[i]));
+    sum += r_d[i];
+  }
+  if (r_d.empty()) return;
+  const double side = r_d[0].dot(e2);
+  if (!(std::abs(side) <= plane_tolerance))
+    throw SpecError(entry("formation", 0),
+                    "violates (10): r_1d·e2 must be 0 (link 1 lies in the plane of e1 and e3 "
+                    "of the formation frame), found r_1d·e2 = " +
+                        num(side) + " for " + vec_text(r_d[0]));
+  if (!(sum.norm() >= 1e-9) || !((sum.normalized() - e3).norm() <= plane_tolerance))
+    throw SpecError(
+        "formation",
+        "violates (10): Σ r_id must point along +e3 (down), but Σ r_id = " + vec_text(sum));
+}
+
+void check_inertial_formation(const std::vector<Vec3>& q_d) {
+  Mat3 G = Mat3::Zero();
+  for (const Vec3& q : q_d) G += q * q.transpose();
+  // At least three independent directions; turning all of them about e3 keeps that.
+  if (!(G.determinant() >= 1e-9))
+    throw SpecError("formation",
+                    "the inertial formation needs three linearly independent q_d (Section "
+                    "III-A); these span less than 3 dimensions");
+}
+
+void check_rate(double rate, double step) {
+  if (!(rate >= 0.0) || !std::isfinite(rate))
+    throw SpecError("rate", "must be >= 0 [Hz; 0: at every integrator stage], found " + num(rate));
+  if (rate == 0.0) return;
+  const double period = 1.0 / rate;
+  const double steps = period / step;
+  const double whole = std::round(steps);
+  if (whole < 1.0 || std::abs(steps - whole) > 1e-9 * steps)
+    throw SpecError("rate", "the control period 1/rate = " + num(period) +
+                                " s must be a whole multiple of integrator.step = " + num(step) +
+                                " s (the output is held between steps), but it is " + num(steps) +
+                                " steps");
+}
 
 void validate(const ControllerConfig& c, std::size_t n) {
   const Gains& g = c.gains;
@@ -36,56 +129,23 @@ void validate(const ControllerConfig& c, std::size_t n) {
       {"k_R", g.k_R}, {"k_Omega", g.k_Omega}, {"epsilon", g.epsilon}};
   for (const auto& [name, v] : gains)
     if (!(std::isfinite(v) && v > 0.0))
-      throw std::invalid_argument(std::string("gain ") + name + " must be positive, got " + num(v));
-  if (c.b1.size() != n)
-    throw std::invalid_argument("b1 needs one direction per vehicle (" + std::to_string(n) +
-                                "), got " + std::to_string(c.b1.size()));
-  for (std::size_t i = 0; i < n; ++i) require_unit(c.b1[i], "b1 of " + vehicle(i));
-  if (!c.inverted.empty() && c.inverted.size() != n)
-    throw std::invalid_argument("inverted needs one flag per vehicle (" + std::to_string(n) +
-                                "), got " + std::to_string(c.inverted.size()));
-  if (!std::isfinite(c.b1_rate) || !std::isfinite(c.q_d_rate))
-    throw std::invalid_argument("rotation rates must be finite");
+      throw SpecError(std::string("gains.") + name, "a gain must be positive, found " + num(v));
+  require_count(c.b1.size(), n, "b1");
+  for (std::size_t i = 0; i < n; ++i) require_unit(c.b1[i], entry("b1", i), "b_1");
+  if (!c.inverted.empty()) require_count(c.inverted.size(), n, "inverted");
+  if (!std::isfinite(c.b1_rate)) throw SpecError("b1_rate", "must be finite");
+  if (!std::isfinite(c.q_d_rate)) throw SpecError("formation_rate", "must be finite");
 
   if (c.formation == Formation::relative) {
-    if (c.r_d.size() != n)
-      throw std::invalid_argument("the relative formation needs one r_d per vehicle (" +
-                                  std::to_string(n) + "), got " + std::to_string(c.r_d.size()));
-    Vec3 sum = Vec3::Zero();
-    for (std::size_t i = 0; i < n; ++i) {
-      require_unit(c.r_d[i], "r_d of " + vehicle(i));
-      // (11): a link normal to c3 cannot contribute to the resultant force.
-      if (std::abs(c.r_d[i].dot(e3)) < 1e-6)
-        throw std::invalid_argument("r_d of " + vehicle(i) + " violates (11): r_d·e3 = " +
-                                    num(c.r_d[i].dot(e3)) + " (must not be 0)");
-      sum += c.r_d[i];
-    }
-    if (std::abs(c.r_d[0].dot(e2)) > unit_tolerance)
-      throw std::invalid_argument(
-          "r_d of vehicle 1 violates (10): r_1d·e2 = " + num(c.r_d[0].dot(e2)) + " (must be 0)");
-    if (sum.norm() < 1e-9 || (sum.normalized() - e3).norm() > unit_tolerance)
-      throw std::invalid_argument(
-          "the formation violates (10): Σ r_id must point along +e3, but "
-          "Σ r_id = [" +
-          num(sum.x()) + ", " + num(sum.y()) + ", " + num(sum.z()) + "]");
-    if (n > 1) require_unit(c.s_d, "heading s_d");
+    require_count(c.r_d.size(), n, "formation");
+    for (std::size_t i = 0; i < n; ++i) require_unit(c.r_d[i], entry("formation", i), "r_id");
+    check_relative_formation(c.r_d);
+    if (n > 1) require_unit(c.s_d, "heading", "s_d");
   } else {
-    if (n < 3)
-      throw std::invalid_argument("the inertial formation needs at least 3 vehicles, got " +
-                                  std::to_string(n));
-    if (c.q_d.size() != n)
-      throw std::invalid_argument("the inertial formation needs one q_d per vehicle (" +
-                                  std::to_string(n) + "), got " + std::to_string(c.q_d.size()));
-    Mat3 G = Mat3::Zero();
-    for (std::size_t i = 0; i < n; ++i) {
-      require_unit(c.q_d[i], "q_d of " + vehicle(i));
-      G += c.q_d[i] * c.q_d[i].transpose();
-    }
-    // At least three independent directions; turning all of them about e3 keeps that.
-    if (G.determinant() < 1e-9)
-      throw std::invalid_argument(
-          "the inertial formation needs three linearly independent q_d "
-          "(Section III-A); these span less than 3 dimensions");
+    check_inertial_size(n);
+    require_count(c.q_d.size(), n, "formation");
+    for (std::size_t i = 0; i < n; ++i) require_unit(c.q_d[i], entry("formation", i), "q_id");
+    check_inertial_formation(c.q_d);
   }
 }
 

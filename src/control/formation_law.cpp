@@ -92,7 +92,8 @@ void formation_pass(const Model& model, const ControllerConfig& c, FormationJets
   const JVec ge3 = model.g() * JVec(e3);
   const JVec e_y = J.Y - J.Yd;  // (15)
   const JVec e_ydot = d_dt(J.Y) - J.Yd_dot;
-  J.F_d = m_y * (-k.k_y * e_y - k.k_ydot * e_ydot + J.Yd_ddot - ge3);  // (16), ÿ_d (SPEC §5.1)
+  J.F_d = m_y * (-k.k_y * e_y - k.k_ydot * e_ydot + J.Yd_ddot -
+                 ge3);  // (16), with ÿ_d (docs/model.md, errata)
 
   if (c.formation == Formation::relative) {
     const Jet F_norm = norm(J.F_d);
@@ -172,13 +173,13 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
                        FormationJets& J) {
   const std::size_t n = model.n();
   J.Y = JVec();
-  J.Y.set_coefficient(0, x.y);
-  J.Y.set_coefficient(1, x.y_dot);
+  J.Y.set_coefficient(0, x.y());
+  J.Y.set_coefficient(1, x.y_dot());
   for (std::size_t i = 0; i < n; ++i) {
     J.W[i] = JVec();
-    J.W[i].set_coefficient(0, x.vehicles[i].omega);
+    J.W[i].set_coefficient(0, x.omega(i));
     J.Q[i] = JVec();
-    J.Q[i].set_coefficient(0, x.vehicles[i].q);
+    J.Q[i].set_coefficient(0, x.q(i));
   }
   const auto integrate_links = [&](std::size_t i) {
     // q̇ = ω × q, coefficient by coefficient: (k+1) q_{k+1} = Σ_j ω_j × q_{k-j}

@@ -7,7 +7,7 @@
 #include "multilift/control/controller_config.hpp"
 #include "multilift/model/model.hpp"
 #include "multilift/model/state.hpp"
-#include "multilift/sim/reference.hpp"
+#include "multilift/reference/reference.hpp"
 
 namespace multilift::detail {
 

@@ -1,7 +1,10 @@
 #include "multilift/control/geometric_controller.hpp"
 
+#include <stdexcept>
+#include <string>
 #include "attitude_law.hpp"
 #include "formation_law.hpp"
+
 #include "multilift/model/dynamics.hpp"
 
 namespace multilift {
@@ -15,6 +18,7 @@ struct GeometricController::Workspace {
 GeometricController::GeometricController(const Model& model, ControllerConfig config,
                                          std::shared_ptr<const Reference> reference)
     : model_(model), config_(std::move(config)), reference_(std::move(reference)) {
+  if (!reference_) throw std::invalid_argument("GeometricController: no reference trajectory");
   validate(config_, model_.n());
   ws_ = std::make_unique<Workspace>(model_.n());
   out_.vehicles.resize(model_.n());
@@ -24,13 +28,16 @@ GeometricController::~GeometricController() = default;
 
 void GeometricController::compute(double t, const State& x, ControlOutput& out) {
   const std::size_t n = model_.n();
+  if (x.n() != n)
+    throw std::invalid_argument("GeometricController: the state has " + std::to_string(x.n()) +
+                                " vehicles, the model " + std::to_string(n));
   out.vehicles.resize(n);
   detail::FormationJets& J = ws_->jets;
   detail::set_reference_jets(config_, *reference_, t, J);
   detail::solve_closed_loop(model_, config_, x, J);
   out.y_d = J.Yd.value();
-  out.e_y = x.y - out.y_d;
-  out.e_ydot = x.y_dot - J.Yd_dot.value();
+  out.e_y = x.y() - out.y_d;
+  out.e_ydot = x.y_dot() - J.Yd_dot.value();
   out.F_d = J.F_d.value();
   const bool exact = config_.feedforward == Feedforward::exact;
   for (std::size_t i = 0; i < n; ++i) {
@@ -45,7 +52,7 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
     if (config_.model == AttitudeModel::full) {
       detail::JVec& b1 = ws_->b1[i];
       b1 = detail::turning_about_e3(config_.b1[i], config_.b1_rate, t);  // b_1i(t)
-      detail::attitude_law(config_.gains, model_.J(i), x.vehicles[i], J.u[i], b1, exact, i, v);
+      detail::attitude_law(config_.gains, model_.J(i), x.R(i), x.Omega(i), J.u[i], b1, exact, i, v);
     } else {
       v.R_c = Mat3::Identity();
       v.Omega_c.setZero();
@@ -60,6 +67,7 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
 
 void GeometricController::evaluate(double t, const State& x, Inputs& u) {
   compute(t, x, out_);
+  if (u.vehicles.size() != model_.n()) u.vehicles.resize(model_.n());
   for (std::size_t i = 0; i < model_.n(); ++i) {
     VehicleInput& ui = u.vehicles[i];
     const VehicleControl& v = out_.vehicles[i];

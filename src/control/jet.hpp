@@ -2,7 +2,7 @@
 // Truncated Taylor series in time ("jets"): c[k] = x⁽ᵏ⁾(t₀)/k!, k = 0..N. Arithmetic on
 // jets gives the exact time derivatives of a formula, to order N, from those of its
 // arguments; coefficient k of a result depends only on coefficients ≤ k of the inputs.
-// Used for the exact feedforward terms of the controller (SPEC §4).
+// Used for the exact feedforward terms of the controller (docs/model.md, "Feedforward").
 #include <array>
 #include <cmath>
 

@@ -4,18 +4,47 @@
 
 namespace multilift {
 
-std::unique_ptr<Integrator> make_rkmk4(const Model& model);
-std::unique_ptr<Integrator> make_rk4(const Model& model);
+std::unique_ptr<Integrator> make_rkmk4(std::shared_ptr<const StateSpace> space);
+std::unique_ptr<Integrator> make_rk4(std::shared_ptr<const StateSpace> space);
 
-const std::vector<std::string>& integrator_names() {
-  static const std::vector<std::string> names{"rkmk4", "rk4"};
+const std::vector<IntegratorType>& integrator_types() {
+  static const std::vector<IntegratorType> types{
+      {"rkmk4",
+       "Runge-Kutta-Munthe-Kaas of order 4 (two commutators per step): every factor moves by "
+       "its group action, so the constraints hold to rounding",
+       4, make_rkmk4},
+      {"rk4",
+       "classical Runge-Kutta 4 on the embedding coordinates, then q_i normalised, omega_i "
+       "projected on the tangent plane and R_i replaced by its polar factor",
+       4, make_rk4},
+  };
+  return types;
+}
+
+std::vector<std::string> integrator_names() {
+  std::vector<std::string> names;
+  for (const IntegratorType& t : integrator_types()) names.emplace_back(t.name);
   return names;
 }
 
-std::unique_ptr<Integrator> make_integrator(const std::string& method, const Model& model) {
-  if (method == "rkmk4") return make_rkmk4(model);
-  if (method == "rk4") return make_rk4(model);
-  throw std::invalid_argument("unknown integrator '" + method + "' (known: rkmk4, rk4)");
+std::unique_ptr<Integrator> make_integrator(const std::string& method,
+                                            std::shared_ptr<const StateSpace> space) {
+  std::string known;
+  for (const IntegratorType& t : integrator_types()) {
+    if (method == t.name) return t.make(std::move(space));
+    known += (known.empty() ? "" : ", ") + std::string(t.name);
+  }
+  throw std::invalid_argument("unknown integrator '" + method + "' (known: " + known + ")");
+}
+
+void IntegratorSpec::describe(Archive& a) {
+  a.choice({.key = "method", .doc = "the integration method", .default_doc = nullptr}, method,
+           integrator_names(), "method");
+  a.number({.key = "step",
+            .doc = "the integrator step h; the last step is shortened to end at "
+                   "the duration",
+            .unit = "s"},
+           step, Bound::positive);
 }
 
 }  // namespace multilift

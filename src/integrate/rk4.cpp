@@ -1,104 +1,79 @@
-// Classical RK4 on the embedded coordinates (y, ẏ, q_i, ω_i, R_i, Ω_i) ∈ R^(6+18n),
-// followed by projection back onto the manifold: q_i normalised, ω_i projected onto
-// the tangent plane of the new q_i, R_i replaced by its orthogonal polar factor.
-// The baseline most users know; rkmk4 keeps the constraints without projection.
+// Classical RK4 on the embedding coordinates of every factor (y, ẏ, q_i, ω_i, R_i, Ω_i ∈
+// R^(6+18n) for the paper's system), followed by each factor's projection back onto its
+// manifold: q_i normalised, ω_i projected onto the tangent plane of the new q_i, R_i
+// replaced by its orthogonal polar factor. The baseline most users know; rkmk4 keeps
+// the constraints without projection.
+#include <algorithm>
 #include <memory>
+#include <vector>
 
-#include "multilift/geometry/so3.hpp"
-#include "stage.hpp"
+#include "multilift/integrate/integrator.hpp"
+#include "product.hpp"
 
 namespace multilift {
 namespace {
 
-struct Derivative {
-  Vec3 y, v;
-  std::vector<Vec3> q, w, W;
-  std::vector<Mat3> R;
-  explicit Derivative(std::size_t n) : q(n), w(n), W(n), R(n) {}
-};
-
 class Rk4 final : public Integrator {
  public:
-  explicit Rk4(const Model& model)
-      : model_(model),
-        n_(model.n()),
-        x0_(n_),
-        Y_(n_),
-        stage_(n_),
-        k_{Derivative(n_), Derivative(n_), Derivative(n_), Derivative(n_)} {}
+  explicit Rk4(std::shared_ptr<const StateSpace> space)
+      : space_(std::move(space)),
+        blocks_(detail::blocks_of(*space_)),
+        x0_(space_),
+        Y_(space_),
+        f_(space_->algebra()),
+        k_{std::vector<double>(space_->coordinates()), std::vector<double>(space_->coordinates()),
+           std::vector<double>(space_->coordinates()), std::vector<double>(space_->coordinates())} {
+  }
 
   std::string name() const override { return "rk4"; }
 
-  void step(double t, double h, State& x, InputSource& inputs) override {
+  void step(double t, double h, State& x, VectorField& field) override {
+    detail::require_space(x, *space_);
     x0_ = x;
-    field(t, x0_, inputs, k_[0]);
-    add(x0_, 0.5 * h, k_[0], Y_);
-    field(t + 0.5 * h, Y_, inputs, k_[1]);
-    add(x0_, 0.5 * h, k_[1], Y_);
-    field(t + 0.5 * h, Y_, inputs, k_[2]);
-    add(x0_, h, k_[2], Y_);
-    field(t + h, Y_, inputs, k_[3]);
+    derivative(t, x0_, field, k_[0]);
+    add(0.5 * h, k_[0]);
+    derivative(t + 0.5 * h, Y_, field, k_[1]);
+    add(0.5 * h, k_[1]);
+    derivative(t + 0.5 * h, Y_, field, k_[2]);
+    add(h, k_[2]);
+    derivative(t + h, Y_, field, k_[3]);
     finish(h, x);
   }
 
  private:
-  void field(double t, const State& x, InputSource& inputs, Derivative& k) {
-    detail::evaluate_stage(model_, inputs, t, x, stage_);
-    k.y = x.y_dot;
-    k.v = stage_.a.y_ddot;
-    for (std::size_t i = 0; i < n_; ++i) {
-      const VehicleState& xi = x.vehicles[i];
-      k.q[i] = xi.omega.cross(xi.q);            // (1)
-      k.w[i] = stage_.a.omega_dot[i];           // (6)
-      k.R[i].noalias() = xi.R * hat(xi.Omega);  // (2)
-      k.W[i] = stage_.a.Omega_dot[i];           // (7)
-    }
+  void derivative(double t, const State& x, VectorField& field, std::vector<double>& k) {
+    field.evaluate(t, x, f_.data());
+    for (const detail::Block& b : blocks_)
+      b.factor->to_derivative(b.count, x.data() + b.x, f_.data() + b.a, k.data() + b.x);
   }
 
-  void add(const State& x0, double s, const Derivative& k, State& x) const {
-    x.y = x0.y + s * k.y;
-    x.y_dot = x0.y_dot + s * k.v;
-    for (std::size_t i = 0; i < n_; ++i) {
-      const VehicleState& a = x0.vehicles[i];
-      VehicleState& b = x.vehicles[i];
-      b.q = a.q + s * k.q[i];
-      b.omega = a.omega + s * k.w[i];
-      b.R = a.R + s * k.R[i];
-      b.Omega = a.Omega + s * k.W[i];
-    }
+  // Y = x0 + s k, in the embedding: the stages are not projected.
+  void add(double s, const std::vector<double>& k) {
+    const double* a = x0_.data();
+    double* y = Y_.data();
+    for (std::size_t j = 0; j < k.size(); ++j) y[j] = a[j] + s * k[j];
   }
 
   void finish(double h, State& x) const {
     const double s = h / 6.0;
-    // Evaluated to a plain Vec3/Mat3: an Eigen expression would outlive m's temporaries.
-    const auto sum = [&](const auto& m) {
-      return decltype(m(0))(s * (m(0) + 2.0 * (m(1) + m(2)) + m(3)));
-    };
-    x.y = x0_.y + sum([&](int j) { return k_[j].y; });
-    x.y_dot = x0_.y_dot + sum([&](int j) { return k_[j].v; });
-    for (std::size_t i = 0; i < n_; ++i) {
-      const VehicleState& a = x0_.vehicles[i];
-      VehicleState& b = x.vehicles[i];
-      const Vec3 q = a.q + sum([&](int j) { return k_[j].q[i]; });
-      b.q = q.normalized();
-      const Vec3 w = a.omega + sum([&](int j) { return k_[j].w[i]; });
-      b.omega = w - b.q.dot(w) * b.q;
-      b.R = reorthonormalize(a.R + sum([&](int j) -> Mat3 { return k_[j].R[i]; }));
-      b.Omega = a.Omega + sum([&](int j) { return k_[j].W[i]; });
-    }
+    const double* a = x0_.data();
+    double* y = x.data();
+    for (std::size_t j = 0; j < k_[0].size(); ++j)
+      y[j] = a[j] + s * (k_[0][j] + 2.0 * (k_[1][j] + k_[2][j]) + k_[3][j]);
+    for (const detail::Block& b : blocks_) b.factor->project(b.count, y + b.x);
   }
 
-  const Model& model_;
-  std::size_t n_;
+  std::shared_ptr<const StateSpace> space_;
+  std::vector<detail::Block> blocks_;
   State x0_, Y_;
-  detail::StageBuffers stage_;
-  Derivative k_[4];
+  std::vector<double> f_;
+  std::vector<double> k_[4];
 };
 
 }  // namespace
 
-std::unique_ptr<Integrator> make_rk4(const Model& model) {
-  return std::make_unique<Rk4>(model);
+std::unique_ptr<Integrator> make_rk4(std::shared_ptr<const StateSpace> space) {
+  return std::make_unique<Rk4>(std::move(space));
 }
 
 }  // namespace multilift

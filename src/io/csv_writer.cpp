@@ -13,22 +13,14 @@
 #include <stdexcept>
 #include <thread>
 
-#include "multilift/model/dynamics.hpp"
-
 namespace multilift {
 
 namespace {
 
-constexpr std::size_t per_vehicle_state = 23;   // q, ω, R, Ω, f, M, tension
-constexpr std::size_t per_vehicle_extra = 3;    // x_i
 constexpr std::size_t block_doubles = 1 << 11;  // 16 KiB: a short tail left for close()
 constexpr std::size_t block_count = 32;
 // Longest shortest-round-trip double ("-2.2250738585072014e-308") plus a separator.
 constexpr std::size_t max_chars_per_number = 25;
-
-std::size_t row_width(std::size_t n) {
-  return 10 + n * per_vehicle_state + 3 + n * per_vehicle_extra;
-}
 
 void write_all(int fd, const char* data, std::size_t size) {
   while (size > 0) {
@@ -53,7 +45,6 @@ struct CsvWriter::Impl {
   };
 
   std::string path;
-  const Model& model;
   std::size_t width;
   std::size_t rows_per_block;
   int fd = -1;
@@ -72,11 +63,10 @@ struct CsvWriter::Impl {
   std::unique_ptr<char[]> text;  // worker only
   std::thread worker;
 
-  Impl(const std::string& p, const Model& m, std::size_t extra)
+  Impl(const std::string& p, std::size_t w)
       : path(p),
-        model(m),
-        width(row_width(m.n()) + extra),
-        rows_per_block(std::max<std::size_t>(16, block_doubles / (row_width(m.n()) + extra))),
+        width(w),
+        rows_per_block(std::max<std::size_t>(16, block_doubles / std::max<std::size_t>(1, w))),
         blocks(block_count) {
     for (Block& b : blocks) {
       b.values = std::make_unique_for_overwrite<double[]>(width * rows_per_block);
@@ -149,39 +139,16 @@ struct CsvWriter::Impl {
   }
 };
 
-std::vector<std::string> CsvWriter::column_names(std::size_t n) {
-  std::vector<std::string> c = {"t",   "y_x", "y_y",  "y_z",  "v_x",
-                                "v_y", "v_z", "yd_x", "yd_y", "yd_z"};
-  for (std::size_t k = 1; k <= n; ++k) {
-    const std::string i = std::to_string(k);
-    for (const char* a : {"_x", "_y", "_z"}) c.push_back("q" + i + a);
-    for (const char* a : {"_x", "_y", "_z"}) c.push_back("w" + i + a);
-    for (const char* a : {"_11", "_12", "_13", "_21", "_22", "_23", "_31", "_32", "_33"})
-      c.push_back("R" + i + a);
-    for (const char* a : {"_x", "_y", "_z"}) c.push_back("W" + i + a);
-    c.push_back("f" + i);
-    for (const char* a : {"_x", "_y", "_z"}) c.push_back("M" + i + a);
-    c.push_back("tension" + i);
-  }
-  c.push_back("energy");
-  c.push_back("kinetic_internal");
-  c.push_back("power");
-  for (std::size_t k = 1; k <= n; ++k) {
-    const std::string i = std::to_string(k);
-    for (const char* a : {"_x", "_y", "_z"}) c.push_back("x" + i + a);
-  }
-  return c;
-}
+CsvWriter::CsvWriter(const std::string& path, const LogSchema& schema)
+    : CsvWriter(path, schema.columns()) {}
 
-CsvWriter::CsvWriter(const std::string& path, const Model& model,
-                     const std::vector<std::string>& extra_columns)
-    : impl_(std::make_unique<Impl>(path, model, extra_columns.size())) {
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
+    : impl_(std::make_unique<Impl>(path, columns.size())) {
   impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (impl_->fd < 0)
     throw std::runtime_error("cannot open " + path + " for writing: " + std::strerror(errno));
   std::string header;
-  for (const std::string& c : column_names(model.n())) header += (header.empty() ? "" : ",") + c;
-  for (const std::string& c : extra_columns) header += "," + c;
+  for (const std::string& c : columns) header += (header.empty() ? "" : ",") + c;
   header += '\n';
   try {
     write_all(impl_->fd, header.data(), header.size());
@@ -200,48 +167,12 @@ CsvWriter::~CsvWriter() {
   }
 }
 
-std::size_t CsvWriter::column_count(std::size_t n) {
-  return row_width(n);
-}
-
-double* CsvWriter::pack_row(const Sample& s, const Model& model, double* p) {
-  const auto put3 = [&p](const Vec3& v) {
-    *p++ = v.x();
-    *p++ = v.y();
-    *p++ = v.z();
-  };
-  *p++ = s.t;
-  put3(s.x.y);
-  put3(s.x.y_dot);
-  put3(s.y_d);
-  const std::size_t n = model.n();
-  for (std::size_t i = 0; i < n; ++i) {
-    const VehicleState& xi = s.x.vehicles[i];
-    const VehicleInput& ui = s.u.vehicles[i];
-    put3(xi.q);
-    put3(xi.omega);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) *p++ = xi.R(r, c);
-    put3(xi.Omega);
-    *p++ = ui.f;
-    put3(ui.M);
-    *p++ = s.a.tension[i];
-  }
-  *p++ = s.E.total();
-  *p++ = s.internal_kinetic;
-  *p++ = s.power;
-  for (std::size_t i = 0; i < n; ++i) put3(vehicle_position(model, s.x, i));
-  return std::copy(s.extra.begin(), s.extra.end(), p);
-}
-
-void CsvWriter::write(const Sample& s) {
+void CsvWriter::write(std::span<const double> row) {
   Impl& w = *impl_;
-  const std::size_t n = w.model.n();
-  if (s.extra.size() != w.width - row_width(n))
-    throw std::logic_error("CsvWriter: a sample has " + std::to_string(s.extra.size()) +
-                           " extra values for " + std::to_string(w.width - row_width(n)) +
-                           " extra columns");
-  pack_row(s, w.model, w.next_row());
+  if (row.size() != w.width)
+    throw std::invalid_argument("CsvWriter: a row of " + std::to_string(row.size()) +
+                                " numbers for " + std::to_string(w.width) + " columns");
+  std::copy(row.begin(), row.end(), w.next_row());
   ++w.rows_total;
   if (++w.current->rows == w.rows_per_block) w.submit();
 }

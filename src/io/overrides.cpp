@@ -3,7 +3,7 @@
 #include <charconv>
 #include <string_view>
 
-#include "multilift/io/scenario.hpp"
+#include "multilift/io/scenario_error.hpp"
 
 namespace multilift::detail {
 
@@ -57,15 +57,27 @@ std::size_t entry_index(const std::string& part, std::size_t size, const std::st
   return k - 1;
 }
 
+void check_path(const std::string& key, const std::string& assignment, const std::string& file) {
+  for (const std::string& p : split_path(key)) {
+    if (p.empty() || p.find_first_of(" \t") != std::string::npos) {
+      throw ScenarioError(file, 0, key,
+                          "--set expects key.path=value with names separated by single dots "
+                          "(for example vehicles.2.mass=0.8), found '" +
+                              assignment + "'");
+    }
+  }
+}
+
 }  // namespace
 
-bool SetPaths::covers(const std::string& key) const {
-  for (const std::string& p : paths_) {
-    if (key == p) return true;
-    if (key.size() > p.size() && key.compare(0, p.size(), p) == 0 && key[p.size()] == '.')
-      return true;
+const std::string* SetPaths::origin(const std::string& key) const {
+  const std::string* found = nullptr;
+  for (const auto& [p, origin] : paths_) {
+    if (key == p ||
+        (key.size() > p.size() && key.compare(0, p.size(), p) == 0 && key[p.size()] == '.'))
+      found = &origin;
   }
-  return false;
+  return found;
 }
 
 void apply_override(YAML::Node& root, const std::string& assignment, const std::string& file,
@@ -78,23 +90,20 @@ void apply_override(YAML::Node& root, const std::string& assignment, const std::
   }
   const std::string key = trim(std::string_view(assignment).substr(0, eq));
   const std::string text = assignment.substr(eq + 1);
-  const std::vector<std::string> parts = split_path(key);
-  for (const std::string& p : parts) {
-    if (p.empty() || p.find_first_of(" \t") != std::string::npos) {
-      throw ScenarioError(file, 0, key,
-                          "--set expects key.path=value with names separated by single dots "
-                          "(for example vehicles.2.mass=0.8), found '" +
-                              assignment + "'");
-    }
-  }
-
+  check_path(key, assignment, file);
   YAML::Node value;
   try {
     value = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(file, 0, key, "--set value '" + text + "' is not valid YAML: " + e.msg);
   }
+  apply_value(root, key, value, file, origins, "from --set");
+}
 
+void apply_value(YAML::Node& root, const std::string& key, const YAML::Node& value,
+                 const std::string& file, SetPaths& origins, const std::string& origin) {
+  check_path(key, key, file);
+  const std::vector<std::string> parts = split_path(key);
   if (!root.IsMap()) {
     if (root.IsNull() || !root.IsDefined()) {
       root = YAML::Node(YAML::NodeType::Map);
@@ -125,7 +134,7 @@ void apply_override(YAML::Node& root, const std::string& assignment, const std::
                                   "e.g. " + here + "=[...]");
         }
         cur[part] = YAML::Node(YAML::NodeType::Map);
-        origins.add(here);
+        origins.add(here, origin);
         // reset() rebinds `cur`; operator= would assign through to the node it names.
         cur.reset(YAML::Node(view[part]));
       } else {
@@ -147,7 +156,7 @@ void apply_override(YAML::Node& root, const std::string& assignment, const std::
     }
     walked = here;
   }
-  origins.add(key);
+  origins.add(key, origin);
 }
 
 }  // namespace multilift::detail

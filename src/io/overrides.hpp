@@ -7,16 +7,21 @@
 
 namespace multilift::detail {
 
-// Key paths whose values came from --set (and the maps created to hold them), so that
-// errors found there cite the command line instead of a line of the file.
+// Key paths whose values came from --set or from Python (and the maps created to hold
+// them), so that errors found there cite where the value came from instead of a line
+// of the file.
 class SetPaths {
  public:
-  void add(std::string path) { paths_.push_back(std::move(path)); }
+  void add(std::string path, std::string origin = "from --set") {
+    paths_.push_back({std::move(path), std::move(origin)});
+  }
   // True if `key` is one of the paths or lies inside one.
-  bool covers(const std::string& key) const;
+  bool covers(const std::string& key) const { return origin(key) != nullptr; }
+  // Where the value at `key` came from ("from --set"), or null for the file.
+  const std::string* origin(const std::string& key) const;
 
  private:
-  std::vector<std::string> paths_;
+  std::vector<std::pair<std::string, std::string>> paths_;
 };
 
 // Applies one "key.path=value" to `root`. List entries are numbered from 1. A missing
@@ -25,5 +30,10 @@ class SetPaths {
 // ScenarioError with `file`, line 0 and the path as key.
 void apply_override(YAML::Node& root, const std::string& assignment, const std::string& file,
                     SetPaths& origins);
+
+// Sets the value at `key` (dots, list entries from 1) as apply_override does, recording
+// `origin` for messages.
+void apply_value(YAML::Node& root, const std::string& key, const YAML::Node& value,
+                 const std::string& file, SetPaths& origins, const std::string& origin);
 
 }  // namespace multilift::detail

@@ -3,176 +3,95 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "json_archive.hpp"
 #include "multilift/version.hpp"
+#include "readable_json.hpp"
 
 namespace multilift {
 
 namespace {
 
-using nlohmann::ordered_json;
-
-ordered_json vec(const Vec3& v) {
-  return ordered_json::array({v.x(), v.y(), v.z()});
-}
-
-ordered_json rows(const Mat3& M) {
-  ordered_json a = ordered_json::array();
-  for (int r = 0; r < 3; ++r) a.push_back(ordered_json::array({M(r, 0), M(r, 1), M(r, 2)}));
-  return a;
-}
-
-ordered_json vecs(const std::vector<Vec3>& vs) {
-  ordered_json a = ordered_json::array();
-  for (const Vec3& v : vs) a.push_back(vec(v));
-  return a;
-}
-
-ordered_json reference_object(const ReferenceSpec& r) {
-  ordered_json j;
-  j["type"] = r.type;
-  if (r.type == "hover") j["point"] = vec(r.point);
-  if (r.type != "sinusoids") return j;
-  j["offset"] = vec(r.offset);
-  j["velocity"] = vec(r.velocity);
-  const char* const axes[] = {"x", "y", "z"};
-  for (std::size_t a = 0; a < 3; ++a) {
-    ordered_json terms = ordered_json::array();
-    for (const SinusoidTerm& t : r.terms[a])
-      terms.push_back({{"amplitude", t.amplitude},
-                       {"angular_frequency", t.angular_frequency},
-                       {"phase", t.phase}});
-    j[axes[a]] = terms;
-  }
-  return j;
-}
-
-// `n`: the number of vehicles (inverted is written as one flag each, even if empty).
-ordered_json controller_object(const ControllerSpec& c, std::size_t n) {
-  ordered_json j;
-  j["type"] = c.type;
-  if (c.type == "open-loop") {
-    j["thrust"] = c.open_loop.thrust;
-    j["moment"] = vecs(c.open_loop.moment);
-    return j;
-  }
-  const ControllerConfig& g = c.geometric;
-  const bool relative = g.formation == Formation::relative;
-  j["model"] = g.model == AttitudeModel::full ? "full" : "simplified";
-  j["feedforward"] = g.feedforward == Feedforward::exact ? "exact" : "none";
-  j["rate"] = c.rate;
-  j["gains"] = {{"k_y", g.gains.k_y},        {"k_ydot", g.gains.k_ydot},
-                {"k_q", g.gains.k_q},        {"k_omega", g.gains.k_omega},
-                {"k_R", g.gains.k_R},        {"k_Omega", g.gains.k_Omega},
-                {"epsilon", g.gains.epsilon}};
-  j["formation"] = vecs(relative ? g.r_d : g.q_d);
-  if (relative)
-    j["heading"] = vec(g.s_d);
-  else
-    j["formation_rate"] = g.q_d_rate;
-  ordered_json inverted = ordered_json::array();
-  for (std::size_t i = 0; i < n; ++i) inverted.push_back(i < g.inverted.size() && g.inverted[i]);
-  j["inverted"] = inverted;
-  j["b1"] = vecs(g.b1);
-  j["b1_rate"] = g.b1_rate;
-  return j;
-}
+using detail::ordered_json;
 
 ordered_json scenario_object(const Scenario& s) {
-  ordered_json j;
-  j["name"] = s.name;
-  j["gravity"] = s.gravity;
-  j["duration"] = s.duration;
-  j["integrator"] = {{"method", s.integrator.method}, {"step", s.integrator.step}};
-  j["log"] = {{"every", s.log.every}};
-  j["payload"] = {{"mass", s.payload.mass},
-                  {"position", vec(s.payload.position)},
-                  {"velocity", vec(s.payload.velocity)},
-                  {"external_force", vec(s.payload.external_force)}};
-  ordered_json vehicles = ordered_json::array();
-  for (const VehicleSpec& v : s.vehicles) {
-    vehicles.push_back({{"mass", v.mass},
-                        {"inertia", rows(v.inertia)},
-                        {"link_length", v.link_length},
-                        {"link_direction", vec(v.link_direction)},
-                        {"link_rate", vec(v.link_rate)},
-                        {"attitude", rows(v.attitude)},
-                        {"body_rate", vec(v.body_rate)},
-                        {"external_force", vec(v.external_force)}});
-  }
-  j["vehicles"] = vehicles;
-  j["reference"] = reference_object(s.reference);
-  j["controller"] = controller_object(s.controller, s.vehicles.size());
+  Scenario copy = s;
+  ordered_json j = ordered_json::object();
+  detail::JsonArchive archive(j);
+  copy.describe(archive);
   return j;
+}
+
+ordered_json part_value(const double* p, const Part& part) {
+  if (part.cols == 1) {
+    ordered_json a = ordered_json::array();
+    for (std::size_t k = 0; k < part.rows; ++k) a.push_back(p[part.offset + k]);
+    return a;
+  }
+  ordered_json rows = ordered_json::array();
+  for (std::size_t r = 0; r < part.rows; ++r) {
+    ordered_json row = ordered_json::array();
+    for (std::size_t c = 0; c < part.cols; ++c) row.push_back(p[part.offset + c * part.rows + r]);
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 ordered_json state_object(const State& x) {
-  ordered_json j;
-  j["y"] = vec(x.y);
-  j["y_dot"] = vec(x.y_dot);
+  ordered_json j = ordered_json::object();
   ordered_json vehicles = ordered_json::array();
-  for (const VehicleState& v : x.vehicles)
-    vehicles.push_back(
-        {{"q", vec(v.q)}, {"omega", vec(v.omega)}, {"R", rows(v.R)}, {"Omega", vec(v.Omega)}});
-  j["vehicles"] = vehicles;
+  for (std::size_t i = 0; i < x.n(); ++i) vehicles.push_back(ordered_json::object());
+  bool any_per_vehicle = false;
+  for (const FactorBlock& b : x.space().blocks()) {
+    const std::size_t stride = b.factor->coordinates();
+    for (std::size_t e = 0; e < b.count; ++e)
+      for (const Part& part : b.parts) {
+        const double* p = x.data() + b.x + e * stride;
+        if (b.per_vehicle)
+          vehicles[e][part.name] = part_value(p, part);
+        else
+          j[part.name] = part_value(p, part);
+      }
+    any_per_vehicle = any_per_vehicle || b.per_vehicle;
+  }
+  if (any_per_vehicle || x.n() == 0) j["vehicles"] = vehicles;
   return j;
 }
 
-bool holds_objects(const ordered_json& j) {
-  if (j.is_object()) return true;
-  if (!j.is_array()) return false;
-  for (const auto& e : j)
-    if (holds_objects(e)) return true;
-  return false;
-}
-
-// Like dump(2), but vectors and matrices stay on one line ("[1.0, 0.0, 0.0]"), so a
-// resolved scenario reads like the YAML it came from.
-void dump_readable(const ordered_json& j, int indent, std::string& out) {
-  const std::string pad(static_cast<std::size_t>(indent) + 2, ' ');
-  if (j.is_object() && !j.empty()) {
-    out += "{\n";
-    bool first = true;
-    for (const auto& [key, value] : j.items()) {
-      if (!first) out += ",\n";
-      first = false;
-      out += pad + ordered_json(key).dump() + ": ";
-      dump_readable(value, indent + 2, out);
-    }
-    out += "\n" + std::string(static_cast<std::size_t>(indent), ' ') + "}";
-  } else if (j.is_array() && !j.empty()) {
-    const bool multiline = holds_objects(j);
-    out += multiline ? "[\n" : "[";
-    bool first = true;
-    for (const auto& e : j) {
-      if (!first) out += multiline ? ",\n" : ", ";
-      first = false;
-      if (multiline) out += pad;
-      dump_readable(e, indent + 2, out);
-    }
-    if (multiline) out += "\n" + std::string(static_cast<std::size_t>(indent), ' ');
-    out += "]";
-  } else {
-    out += j.dump();
+ordered_json log_object(const LogSchema& schema) {
+  ordered_json channels = ordered_json::array();
+  for (const LogSchema::Entry& e : schema.channels()) {
+    const Channel& c = e.channel;
+    ordered_json columns = ordered_json::array();
+    const std::size_t copies = e.per_vehicle ? schema.n() : 1;
+    for (std::size_t i = 0; i < copies; ++i)
+      for (std::size_t k = 0; k < e.size(); ++k)
+        columns.push_back(schema.columns()[e.first + i * e.stride + k]);
+    channels.push_back({{"name", c.name},
+                        {"shape", c.cols == 1 ? (c.rows == 1 ? ordered_json::array()
+                                                             : ordered_json::array({c.rows}))
+                                              : ordered_json::array({c.rows, c.cols})},
+                        {"per_vehicle", e.per_vehicle},
+                        {"unit", c.unit},
+                        {"description", c.doc},
+                        {"columns", columns}});
   }
-}
-
-std::string readable(const ordered_json& j) {
-  std::string out;
-  dump_readable(j, 0, out);
-  return out + "\n";
+  return {{"vehicles", schema.n()}, {"columns", schema.width()}, {"channels", channels}};
 }
 
 }  // namespace
 
 std::string scenario_json(const Scenario& resolved) {
-  return readable(scenario_object(resolved));
+  return detail::readable(scenario_object(resolved));
 }
 
-std::string summary_json(const Scenario& resolved, const SimulationOutcome& outcome,
-                         const Figures& figures) {
+std::string state_json(const State& x) {
+  return detail::readable(state_object(x));
+}
+
+std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
+                         const Figures& figures, const LogSchema& schema) {
   ordered_json j;
   j["multilift_version"] = version;
   j["status"] = outcome.ok ? std::string("ok") : outcome.error;
@@ -185,8 +104,9 @@ std::string summary_json(const Scenario& resolved, const SimulationOutcome& outc
   ordered_json f = ordered_json::object();
   for (const auto& [name, value] : figures) f[name] = value;
   j["figures"] = f;
+  j["log"] = log_object(schema);
   // Non-finite numbers (a failed run's last state) become null rather than invalid JSON.
-  return readable(j);
+  return detail::readable(j);
 }
 
 void write_text_file(const std::string& path, const std::string& text) {

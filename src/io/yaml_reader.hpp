@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <string>
@@ -16,7 +17,7 @@
 
 #include "did_you_mean.hpp"
 #include "multilift/geometry/types.hpp"
-#include "multilift/io/scenario.hpp"
+#include "multilift/io/scenario_error.hpp"
 #include "overrides.hpp"
 
 namespace multilift::detail {
@@ -46,6 +47,11 @@ inline std::string sci(double v) {
 
 inline std::string vec_text(const Vec3& v) {
   return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]";
+}
+
+// " [unit]", or nothing without a unit.
+inline std::string bracket(const std::string& unit) {
+  return unit.empty() ? std::string() : " [" + unit + "]";
 }
 
 inline std::string count_text(std::size_t n, const std::string& noun) {
@@ -88,9 +94,9 @@ class Reader {
   [[noreturn]] void fail(const YAML::Mark& mark, const std::string& key,
                          std::string message) const {
     int line = mark.line >= 0 ? mark.line + 1 : 0;
-    if (origins_.covers(key)) {
+    if (const std::string* origin = origins_.origin(key)) {
       line = 0;
-      message += " (from --set)";
+      message += " (" + *origin + ")";
     }
     throw ScenarioError(file_, line, key, std::move(message));
   }
@@ -188,13 +194,13 @@ class Reader {
 
   double positive(const YAML::Node& n, const std::string& key, const std::string& unit) const {
     const double x = number(n, key);
-    if (!(x > 0.0)) fail(n, key, "must be positive [" + unit + "], found " + n.Scalar());
+    if (!(x > 0.0)) fail(n, key, "must be positive" + bracket(unit) + ", found " + n.Scalar());
     return x;
   }
 
   double non_negative(const YAML::Node& n, const std::string& key, const std::string& unit) const {
     const double x = number(n, key);
-    if (!(x >= 0.0)) fail(n, key, "must be >= 0 [" + unit + "], found " + n.Scalar());
+    if (!(x >= 0.0)) fail(n, key, "must be >= 0" + bracket(unit) + ", found " + n.Scalar());
     return x;
   }
 
@@ -258,6 +264,9 @@ class Reader {
       fail(n, key,
            "must be a unit vector (within 1e-9), but |" + symbol + "| - 1 = " + sci(deviation) +
                " for " + vec_text(v));
+    // A vector already unit to rounding (as normalising makes it, or the angles of the
+    // paper give it) is kept as it is, so that a resolved scenario reads back exactly.
+    if (std::abs(deviation) <= 2.0 * std::numeric_limits<double>::epsilon()) return v;
     return v.normalized();
   }
 

@@ -1,46 +1,116 @@
 #include "multilift/model/dynamics.hpp"
 
 #include <Eigen/LU>
+#include <stdexcept>
+#include <string>
 
 namespace multilift {
+namespace {
 
-void forward_dynamics(const Model& model, const State& x, const Inputs& u, Accelerations& a) {
+[[noreturn]] void wrong_size(const char* what, std::size_t got, std::size_t n) {
+  throw std::invalid_argument(std::string("forward_dynamics: ") + what + " is sized for " +
+                              std::to_string(got) + " vehicles, the model has " +
+                              std::to_string(n));
+}
+
+void check_sizes(const Model& model, const State& x, const Inputs& u, const ExternalForces& F) {
+  const std::size_t n = model.n();
+  if (x.n() != n) wrong_size("the state", x.n(), n);
+  if (u.vehicles.size() != n) wrong_size("the inputs", u.vehicles.size(), n);
+  if (F.vehicles.size() != n) wrong_size("the external forces", F.vehicles.size(), n);
+}
+
+// (5)–(7), written once for both outputs: the accelerations with the tensions
+// (forward_dynamics), or the vector field in the integrators' layout (vector_field). The
+// force u_i of each vehicle (thrust plus external) is needed in both passes; it is kept
+// in the slot of ω̇_i between them, to spare a scratch buffer.
+template <class Out>
+[[gnu::always_inline]] inline void dynamics(const Model& model, const State& x, const Inputs& u,
+                                            const ExternalForces& F, Out& out) {
   const std::size_t n = model.n();
   const double g = model.g();
-  // The per-vehicle force u_i (thrust plus external) is needed twice; it is kept in
-  // the omega_dot slots between the two passes to avoid a scratch buffer.
   Mat3 M_q = model.m_y() * Mat3::Identity();  // (5) M_q = m_y I + Σ m_i q_i q_iᵀ
-  Vec3 rhs = u.F_ext_load;
+  Vec3 rhs = F.load;
+  // The state's parts are copied to locals: the compiler then need not reload them
+  // after every store into the output, which it could not prove apart.
   for (std::size_t i = 0; i < n; ++i) {
-    const VehicleState& xi = x.vehicles[i];
-    const Vec3 u_i = thrust_vector(xi, u.vehicles[i]) + u.vehicles[i].F_ext;
-    a.omega_dot[i] = u_i;
+    const Vec3 q = x.q(i), w = x.omega(i);
+    const Vec3 u_i = thrust_vector(x, i, u.vehicles[i]) + F.vehicles[i];
+    out.omega_dot(i) = u_i;
     const double m_i = model.m(i);
-    M_q.noalias() += m_i * xi.q * xi.q.transpose();
-    rhs += (-m_i * model.l(i) * xi.omega.squaredNorm() + xi.q.dot(u_i)) * xi.q;  // (5), (8)
+    M_q.noalias() += m_i * q * q.transpose();
+    rhs += (-m_i * model.l(i) * w.squaredNorm() + q.dot(u_i)) * q;  // (5), (8)
   }
   const Vec3 a_rel = M_q.inverse() * rhs;  // ÿ - g e3 from (5)
-  a.y_ddot = a_rel + g * e3;
+  out.y_ddot() = a_rel + g * e3;
+  out.y_dot(x);
   for (std::size_t i = 0; i < n; ++i) {
-    const VehicleState& xi = x.vehicles[i];
-    const Vec3 u_i = a.omega_dot[i];
+    const Vec3 q = x.q(i), w = x.omega(i), Omega = x.Omega(i);
+    out.Omega(i, Omega);
+    const Vec3 u_i = out.omega_dot(i);
     const double m_i = model.m(i), l_i = model.l(i);
     // (6); q̂ u⊥ = q × u since q × u∥ = 0
-    a.omega_dot[i] = xi.q.cross(model.inv_l(i) * a_rel - model.inv_ml(i) * u_i);
-    const Vec3 JOmega = model.J(i) * xi.Omega;
-    a.Omega_dot[i].noalias() = model.J_inv(i) * (u.vehicles[i].M - xi.Omega.cross(JOmega));  // (7)
-    // Link tension from vehicle i's Newton equation projected on q_i (SPEC §2).
-    a.tension[i] = m_i * xi.q.dot(a_rel) + m_i * l_i * xi.omega.squaredNorm() - xi.q.dot(u_i);
+    out.omega_dot(i) = q.cross(model.inv_l(i) * a_rel - model.inv_ml(i) * u_i);
+    const Vec3 JOmega = model.J(i) * Omega;
+    out.Omega_dot(i).noalias() = model.J_inv(i) * (u.vehicles[i].M - Omega.cross(JOmega));  // (7)
+    // Link tension from vehicle i's Newton equation projected on q_i (docs/model.md).
+    if constexpr (Out::with_tension)
+      out.tension(i) = m_i * q.dot(a_rel) + m_i * l_i * w.squaredNorm() - q.dot(u_i);
   }
+}
+
+struct AccelerationsOut {
+  static constexpr bool with_tension = true;
+  Accelerations& a;
+  Vec3& y_ddot() { return a.y_ddot; }
+  Vec3& omega_dot(std::size_t i) { return a.omega_dot[i]; }
+  Vec3& Omega_dot(std::size_t i) { return a.Omega_dot[i]; }
+  double& tension(std::size_t i) { return a.tension[i]; }
+  void y_dot(const State&) {}
+  void Omega(std::size_t, const Vec3&) {}
+};
+
+// The field in the algebra layout of the paper's space (state_space.hpp): (ẏ, ÿ), the
+// links' ω̇_i in the second half of their slots, Ω_i, Ω̇_i.
+struct FieldOut {
+  static constexpr bool with_tension = false;
+  double* f;
+  std::size_t links, attitudes, body_rates;
+  Eigen::Map<Vec3> y_ddot() { return Eigen::Map<Vec3>(f + StateSpace::load_a + 3); }
+  Eigen::Map<Vec3> omega_dot(std::size_t i) { return Eigen::Map<Vec3>(f + links + 6 * i + 3); }
+  Eigen::Map<Vec3> Omega_dot(std::size_t i) { return Eigen::Map<Vec3>(f + body_rates + 3 * i); }
+  void y_dot(const State& x) { Eigen::Map<Vec3>(f + StateSpace::load_a) = x.y_dot(); }
+  void Omega(std::size_t i, const Vec3& Omega) {
+    Eigen::Map<Vec3>(f + attitudes + 3 * i) = Omega;  // (2)
+  }
+};
+
+}  // namespace
+
+void forward_dynamics(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
+                      Accelerations& a) {
+  check_sizes(model, x, u, F);
+  const std::size_t n = model.n();
+  if (a.omega_dot.size() != n || a.Omega_dot.size() != n || a.tension.size() != n)
+    wrong_size("the accelerations", a.omega_dot.size(), n);
+  AccelerationsOut out{a};
+  dynamics(model, x, u, F, out);
+}
+
+void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
+                  double* f) {
+  check_sizes(model, x, u, F);
+  const StateSpace& s = model.space();
+  FieldOut out{f, s.links_a(), s.attitudes_a(), s.body_rates_a()};
+  dynamics(model, x, u, F, out);
 }
 
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i) {
-  return x.y - model.l(i) * x.vehicles[i].q;
+  return x.y() - model.l(i) * x.q(i);
 }
 
 Vec3 vehicle_velocity(const Model& model, const State& x, std::size_t i) {
-  const VehicleState& xi = x.vehicles[i];
-  return x.y_dot - model.l(i) * xi.omega.cross(xi.q);  // ẋ_i = ẏ - l_i q̇_i, (1)
+  return x.y_dot() - model.l(i) * x.omega(i).cross(x.q(i));  // ẋ_i = ẏ - l_i q̇_i, (1)
 }
 
 }  // namespace multilift

@@ -5,26 +5,26 @@ namespace multilift {
 Energy energy(const Model& model, const State& x) {
   const double g = model.g();
   Energy E;
-  E.kinetic = 0.5 * model.m_y() * x.y_dot.squaredNorm();  // (3)
-  E.potential = -model.m_y() * g * e3.dot(x.y);           // (4)
+  E.kinetic = 0.5 * model.m_y() * x.y_dot().squaredNorm();  // (3)
+  E.potential = -model.m_y() * g * e3.dot(x.y());           // (4)
   for (std::size_t i = 0; i < model.n(); ++i) {
-    const VehicleState& xi = x.vehicles[i];
     const double m_i = model.m(i);
+    const auto Omega = x.Omega(i);
     E.kinetic += 0.5 * m_i * vehicle_velocity(model, x, i).squaredNorm() +
-                 0.5 * xi.Omega.dot(model.J(i) * xi.Omega);          // (3)
+                 0.5 * Omega.dot(model.J(i) * Omega);                // (3)
     E.potential -= m_i * g * e3.dot(vehicle_position(model, x, i));  // (4)
   }
   return E;
 }
 
 Vec3 centre_of_mass(const Model& model, const State& x) {
-  Vec3 s = model.m_y() * x.y;
+  Vec3 s = model.m_y() * x.y();
   for (std::size_t i = 0; i < model.n(); ++i) s += model.m(i) * vehicle_position(model, x, i);
   return s / model.total_mass();
 }
 
 Vec3 centre_of_mass_velocity(const Model& model, const State& x) {
-  Vec3 s = model.m_y() * x.y_dot;
+  Vec3 s = model.m_y() * x.y_dot();
   for (std::size_t i = 0; i < model.n(); ++i) s += model.m(i) * vehicle_velocity(model, x, i);
   return s / model.total_mass();
 }
@@ -33,34 +33,32 @@ double internal_kinetic_energy(const Model& model, const State& x) {
   // König: T = ½ M |v_cm|² + T_internal; the difference is formed term by term to
   // avoid subtracting two large numbers when the whole system moves fast.
   const Vec3 v_cm = centre_of_mass_velocity(model, x);
-  double T = 0.5 * model.m_y() * (x.y_dot - v_cm).squaredNorm();
+  double T = 0.5 * model.m_y() * (x.y_dot() - v_cm).squaredNorm();
   for (std::size_t i = 0; i < model.n(); ++i) {
-    const VehicleState& xi = x.vehicles[i];
+    const auto Omega = x.Omega(i);
     T += 0.5 * model.m(i) * (vehicle_velocity(model, x, i) - v_cm).squaredNorm() +
-         0.5 * xi.Omega.dot(model.J(i) * xi.Omega);
+         0.5 * Omega.dot(model.J(i) * Omega);
   }
   return T;
 }
 
-double input_power(const Model& model, const State& x, const Inputs& u) {
-  double P = u.F_ext_load.dot(x.y_dot);
+double input_power(const Model& model, const State& x, const Inputs& u, const ExternalForces& F) {
+  double P = F.load.dot(x.y_dot());
   for (std::size_t i = 0; i < model.n(); ++i) {
-    const VehicleState& xi = x.vehicles[i];
     const VehicleInput& ui = u.vehicles[i];
-    P += (thrust_vector(xi, ui) + ui.F_ext).dot(vehicle_velocity(model, x, i)) +
-         ui.M.dot(xi.Omega);  // Ė = Σ u_i·ẋ_i + M_i·Ω_i
+    P += (thrust_vector(x, i, ui) + F.vehicles[i]).dot(vehicle_velocity(model, x, i)) +
+         ui.M.dot(x.Omega(i));  // Ė = Σ u_i·ẋ_i + M_i·Ω_i
   }
   return P;
 }
 
 Vec3 angular_momentum_about_com(const Model& model, const State& x) {
   const Vec3 r_cm = centre_of_mass(model, x), v_cm = centre_of_mass_velocity(model, x);
-  Vec3 H = model.m_y() * (x.y - r_cm).cross(x.y_dot - v_cm);
+  Vec3 H = model.m_y() * (x.y() - r_cm).cross(x.y_dot() - v_cm);
   for (std::size_t i = 0; i < model.n(); ++i) {
-    const VehicleState& xi = x.vehicles[i];
     H += model.m(i) *
              (vehicle_position(model, x, i) - r_cm).cross(vehicle_velocity(model, x, i) - v_cm) +
-         xi.R * (model.J(i) * xi.Omega);
+         x.R(i) * (model.J(i) * x.Omega(i));
   }
   return H;
 }

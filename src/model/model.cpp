@@ -34,6 +34,7 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
     vehicles_.push_back({v.m, v.l, 1.0 / v.l, 1.0 / (v.m * v.l), v.J, llt.solve(Mat3::Identity())});
     total_mass_ += v.m;
   }
+  space_ = StateSpace::standard(n());
 }
 
 }  // namespace multilift

@@ -20,9 +20,10 @@ import pytest
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(REPO, "python"))
 
-multilift = pytest.importorskip(
-    "multilift.api", reason="the compiled module multilift._multilift is not built "
+pytest.importorskip(
+    "multilift._multilift", reason="the compiled module multilift._multilift is not built "
     "(cmake --build build; PYTHONPATH=python:build/python)")
+import multilift  # noqa: E402
 from multilift import runio  # noqa: E402
 
 CLI = os.environ.get("MULTILIFT_BIN", os.path.join(REPO, "build", "multilift"))

@@ -11,7 +11,7 @@ import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(REPO, "python"))
-pytest.importorskip("multilift.api", reason="the compiled module multilift._multilift is not built")
+pytest.importorskip("multilift._multilift", reason="the compiled module multilift._multilift is not built")
 pytest.importorskip("matplotlib")
 
 PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable

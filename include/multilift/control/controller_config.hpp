@@ -1,11 +1,12 @@
 #pragma once
-// Settings of the paper's geometric controllers (Section III, SPEC §3): formation
+// Settings of the paper's geometric controllers (Section III, docs/model.md): formation
 // mode, gains, formation, heading, desired body axes, and how the law is applied.
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "multilift/geometry/types.hpp"
+#include "multilift/spec/archive.hpp"
 
 namespace multilift {
 
@@ -20,14 +21,15 @@ struct Gains {
   // attitude settles faster than the links. With the other defaults, ε = 0.9 lets the
   // paper's n = 4 examples diverge from their ~180° initial attitude errors; 0.2 does not.
   double epsilon = 0.2;
+  void describe(Archive& a);
 };
 
 enum class Formation { relative, inertial };
 // full: thrust along -R_i e3 with attitude control (27)–(30); simplified: u_i (26)
 // applied directly as the thrust vector, attitude not controlled (Section III-B).
 enum class AttitudeModel { full, simplified };
-// exact: ω̇_id, Ω_ci, Ω̇_ci as exact time derivatives (SPEC §4); none: ω̇_id dropped and
-// Ω_ci = Ω̇_ci = 0, for comparison.
+// exact: ω̇_id, Ω_ci, Ω̇_ci as exact time derivatives (docs/model.md); none: ω̇_id dropped
+// and Ω_ci = Ω̇_ci = 0, for comparison.
 enum class Feedforward { exact, none };
 
 struct ControllerConfig {
@@ -50,10 +52,18 @@ struct ControllerConfig {
   double b1_rate = 0.0;
 };
 
-// Throws std::invalid_argument with a message naming what is wrong (vehicles numbered
-// from 1): sizes not n, non-unit vectors, (10) or (11) violated, n < 3 in inertial
-// mode, non-positive gains.
+// Throws SpecError (a std::invalid_argument) with the key of the `controller:` section
+// it concerns ("formation.2", "gains.k_q", "type"; vehicles numbered from 1): sizes not
+// n, non-unit vectors, (10) or (11) violated, n < 3 in inertial mode, non-positive gains.
 void validate(const ControllerConfig& c, std::size_t n);
+
+// The checks validate() makes, one by one, for the scenario reader to run where the
+// values are read.
+void check_inertial_size(std::size_t n);
+void check_relative_formation(const std::vector<Vec3>& r_d);  // (10), (11)
+void check_inertial_formation(const std::vector<Vec3>& q_d);  // three independent
+// A zero-order hold of `rate` Hz needs a period of a whole number of steps of `step` s.
+void check_rate(double rate, double step);
 
 // The law cannot be evaluated at this state: (17) s_d ∥ F_d or F_d = 0, (21) S Sᵀ
 // singular, (27) u_i = 0, (28) b_1i ∥ b_3i. The message names the vehicle.

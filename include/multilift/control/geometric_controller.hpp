@@ -2,13 +2,14 @@
 // The geometric controllers of Lee, Sreenath and Kumar (CDC 2013), Section III: the
 // formation laws (12)–(26) for the load and links and the attitude law (27)–(30), with
 // exact feedforward derivatives computed along the closed loop of the simplified
-// model (SPEC §4).
+// model (docs/model.md, "Feedforward").
 #include <memory>
 #include <vector>
 
 #include "multilift/control/controller_config.hpp"
-#include "multilift/integrate/integrator.hpp"
-#include "multilift/sim/reference.hpp"
+#include "multilift/control/input_source.hpp"
+#include "multilift/model/model.hpp"
+#include "multilift/reference/reference.hpp"
 
 namespace multilift {
 
@@ -39,13 +40,15 @@ struct ControlOutput {
 
 class GeometricController final : public InputSource {
  public:
-  // Throws std::invalid_argument if `config` does not validate for model.n().
+  // Throws SpecError (a std::invalid_argument) if `config` does not validate for
+  // model.n(), naming the key; std::invalid_argument if `reference` is null.
   GeometricController(const Model& model, ControllerConfig config,
                       std::shared_ptr<const Reference> reference);
   ~GeometricController() override;
 
-  // Inputs at (t, x): f_i, M_i (full model) or the thrust vectors u_i (simplified).
-  // Throws ControlSingularity where the law is undefined.
+  // Inputs at (t, x): f_i, M_i (full model) or the thrust vectors u_i (simplified); `u`
+  // is resized to n vehicles if needed. Throws ControlSingularity where the law is
+  // undefined, std::invalid_argument if x has not n vehicles.
   void evaluate(double t, const State& x, Inputs& u) override;
 
   // Everything the law computes at (t, x). No allocation after the first call.

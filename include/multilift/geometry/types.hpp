@@ -11,7 +11,7 @@ using Mat3 = Eigen::Matrix3d;
 
 inline const Vec3 e1 = Vec3::UnitX();
 inline const Vec3 e2 = Vec3::UnitY();
-// e3 points down, along gravity (SPEC §1).
+// e3 points down, along gravity (docs/model.md §1).
 inline const Vec3 e3 = Vec3::UnitZ();
 
 }  // namespace multilift

@@ -1,40 +1,59 @@
 #pragma once
-// Time steppers on T(R³ × (S² × SO(3))ⁿ), chosen by name:
-//   rkmk4  Runge–Kutta–Munthe-Kaas, order 4. Links move by the SE(3) action on TS²,
-//          (q, ω) ↦ (A q, A ω + a × A q), and attitudes by R ↦ R exp(θ̂), so |q_i| = 1,
-//          q_i·ω_i = 0 and R_iᵀR_i = I hold by construction (to rounding).
-//   rk4    classical Runge–Kutta 4 on the embedded coordinates, then q_i normalised,
-//          ω_i projected onto the tangent plane and R_i re-orthonormalised.
+// Time steppers on a StateSpace, written once over its factors (state_space.hpp) and
+// chosen by name from integrator_types():
+//   rkmk4  Runge–Kutta–Munthe-Kaas, order 4: every factor moves by its group action,
+//          so |q_i| = 1, q_i·ω_i = 0 and R_iᵀR_i = I hold by construction (to rounding).
+//   rk4    classical Runge–Kutta 4 on the embedding coordinates, then each factor
+//          projected back onto its manifold.
+// docs/model.md, "Integrators".
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "multilift/model/model.hpp"
 #include "multilift/model/state.hpp"
+#include "multilift/model/state_space.hpp"
+#include "multilift/spec/archive.hpp"
 
 namespace multilift {
 
-// Supplies the inputs at time t and state x: a controller, or constant inputs.
-// Called at every integrator stage.
-class InputSource {
+// The right-hand side an integrator advances: at (t, x), the model's field for every
+// factor, written into x.space().algebra() numbers laid out as the algebra (each
+// element's field at its factor's field_offset(), state_space.hpp).
+class VectorField {
  public:
-  virtual ~InputSource() = default;
-  virtual void evaluate(double t, const State& x, Inputs& u) = 0;
+  virtual ~VectorField() = default;
+  virtual void evaluate(double t, const State& x, double* f) = 0;
 };
 
 class Integrator {
  public:
   virtual ~Integrator() = default;
-  // Advances x from t to t + h. Allocates nothing.
-  virtual void step(double t, double h, State& x, InputSource& inputs) = 0;
+  // Advances x from t to t + h. Allocates nothing. x must be of the space the
+  // integrator was made for (std::invalid_argument otherwise).
+  virtual void step(double t, double h, State& x, VectorField& field) = 0;
   virtual std::string name() const = 0;
 };
 
-// The names accepted by make_integrator, default first.
-const std::vector<std::string>& integrator_names();
+// The integrator registry: one entry per method, the default first. A new method is
+// a file with its class and a line in this table (src/integrate/integrator.cpp).
+struct IntegratorType {
+  const char* name;
+  const char* doc;
+  int order;  // of convergence; the tests measure it
+  std::unique_ptr<Integrator> (*make)(std::shared_ptr<const StateSpace> space);
+};
+const std::vector<IntegratorType>& integrator_types();
+std::vector<std::string> integrator_names();
 
-// Throws std::invalid_argument for an unknown name. The integrator keeps a reference
-// to `model`, which must outlive it, and owns a workspace sized for model.n().
-std::unique_ptr<Integrator> make_integrator(const std::string& method, const Model& model);
+// Throws std::invalid_argument for an unknown name.
+std::unique_ptr<Integrator> make_integrator(const std::string& method,
+                                            std::shared_ptr<const StateSpace> space);
+
+// `integrator:` in a scenario.
+struct IntegratorSpec {
+  std::string method = "rkmk4";
+  double step = 1e-3;  // h [s]; the last step of a run is shortened to end at its duration
+  void describe(Archive& a);
+};
 
 }  // namespace multilift

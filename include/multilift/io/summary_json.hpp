@@ -1,16 +1,18 @@
 #pragma once
 // summary.json: what a run was (the resolved scenario, every default filled in, with
-// the YAML key names so it can be loaded again as a scenario) and how it went.
+// the YAML key names so it can be loaded again as a scenario), how it went, and what
+// its log holds.
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "multilift/io/scenario.hpp"
-#include "multilift/sim/simulation.hpp"
+#include "multilift/sim/log_schema.hpp"
+#include "multilift/sim/scenario.hpp"
+#include "multilift/sim/simulator.hpp"
 
 namespace multilift {
 
-// Named scalar results added by the caller (e.g. energy drift), in the given order.
+// Named scalar results, in the given order (SummaryFigures::figures()).
 using Figures = std::vector<std::pair<std::string, double>>;
 
 // The resolved scenario as a JSON object (ending in a newline); valid input for
@@ -18,9 +20,14 @@ using Figures = std::vector<std::pair<std::string, double>>;
 std::string scenario_json(const Scenario& resolved);
 
 // {"multilift_version", "status" ("ok" or the error), "steps", "t_final",
-//  "wall_seconds", "scenario_file", "scenario", "final_state", "figures"}.
-std::string summary_json(const Scenario& resolved, const SimulationOutcome& outcome,
-                         const Figures& figures = {});
+//  "wall_seconds", "scenario_file", "scenario", "final_state", "figures", "log"}; "log"
+// lists the channels of trajectory.csv with their columns, unit and meaning.
+std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
+                         const Figures& figures, const LogSchema& schema);
+
+// The state as {"y", "y_dot", "vehicles": [{"q", "omega", "R", "Omega"}, ...]}: the
+// parts of its state space, per vehicle where the block is per vehicle.
+std::string state_json(const State& x);
 
 // Replaces `path` with `text`. Throws std::runtime_error naming the path and reason.
 void write_text_file(const std::string& path, const std::string& text);

@@ -1,18 +1,29 @@
 #pragma once
-// Equations of motion (5)–(7) and the mechanical quantities derived from them.
+// Equations of motion (5)–(7), the vector field the integrators advance, and the
+// mechanical quantities derived from the state (docs/model.md).
 #include "multilift/model/model.hpp"
 #include "multilift/model/state.hpp"
 
 namespace multilift {
 
-// Thrust force u_i = -f_i R_i e3 in the inertial frame (or u_i itself, simplified model).
-inline Vec3 thrust_vector(const VehicleState& x, const VehicleInput& u) {
-  return u.thrust_is_vector ? u.u : Vec3(-u.f * x.R.col(2));
+// Thrust force of vehicle i in the inertial frame: u_i = -f_i R_i e3, or u_i itself in
+// the simplified model.
+inline Vec3 thrust_vector(const State& x, std::size_t i, const VehicleInput& u) {
+  return u.thrust_is_vector ? u.u : Vec3(-u.f * x.R(i).col(2));
 }
 
-// Forward dynamics: fills `a` (sized for model.n()) from (5), (6), (7). External
-// forces enter (5) on the load and add to u_i on each vehicle. No heap allocation.
-void forward_dynamics(const Model& model, const State& x, const Inputs& u, Accelerations& a);
+// Forward dynamics: fills `a` from (5), (6), (7). The external forces enter (5) on the
+// load and add to u_i on each vehicle. Throws std::invalid_argument if a size is not
+// model.n(); allocates nothing.
+void forward_dynamics(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
+                      Accelerations& a);
+
+// The vector field at x, (5)–(7) as forward_dynamics computes them, written as the
+// factors of model.space() take it (state_space.hpp): (ẏ, ÿ) for the load, ω̇_i for
+// each link, Ω_i for each attitude and Ω̇_i for each body rate; `f` holds
+// model.space().algebra() numbers. The tensions are not computed.
+void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
+                  double* f);
 
 // Vehicle position x_i = y - l_i q_i and velocity ẋ_i = ẏ - l_i ω_i × q_i.
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i);
@@ -32,7 +43,7 @@ double internal_kinetic_energy(const Model& model, const State& x);
 
 // Power of all non-conservative forces, Ė = Σ (u_i·ẋ_i + M_i·Ω_i) plus the power of
 // the external forces on the load and vehicles.
-double input_power(const Model& model, const State& x, const Inputs& u);
+double input_power(const Model& model, const State& x, const Inputs& u, const ExternalForces& F);
 
 // Centre of mass of load and vehicles, and its velocity.
 Vec3 centre_of_mass(const Model& model, const State& x);

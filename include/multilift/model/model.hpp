@@ -1,11 +1,14 @@
 #pragma once
-// Immutable physical parameters of the multibody system (SPEC §2): a point-mass load
-// m_y hanging from n quadrotors on rigid massless links. Built once, shared read-only
-// by integrators, controllers and writers; the mutable workspace lives elsewhere.
+// Immutable physical parameters of the multibody system (docs/model.md): a point-mass
+// load m_y hanging from n quadrotors on rigid massless links, and its state space.
+// Built once, shared read-only by integrators, controllers and writers; the mutable
+// workspace lives elsewhere.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "multilift/geometry/types.hpp"
+#include "multilift/model/state_space.hpp"
 
 namespace multilift {
 
@@ -40,6 +43,9 @@ class Model {
   double inv_ml(std::size_t i) const { return vehicles_[i].inv_ml; }
   double total_mass() const { return total_mass_; }
   const ModelParameters& parameters() const { return p_; }
+  // The state space of the model: the paper's, R⁶ × (TS² × SO(3) × R³)ⁿ.
+  const StateSpace& space() const { return *space_; }
+  const std::shared_ptr<const StateSpace>& space_ptr() const { return space_; }
 
  private:
   struct Vehicle {
@@ -49,6 +55,7 @@ class Model {
   ModelParameters p_;
   std::vector<Vehicle> vehicles_;
   double total_mass_ = 0.0;
+  std::shared_ptr<const StateSpace> space_;
 };
 
 }  // namespace multilift

@@ -1,44 +1,93 @@
 #pragma once
-// A point of the state space T(R³ × (S² × SO(3))ⁿ) and the inputs acting on it.
+// A point of the state space (state_space.hpp), what the vehicles command, and the
+// forces of their environment.
+#include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "multilift/geometry/types.hpp"
+#include "multilift/model/state_space.hpp"
 
 namespace multilift {
 
-struct VehicleState {
-  Vec3 q = e3;                // q_i ∈ S², unit vector from vehicle i to the load
-  Vec3 omega = Vec3::Zero();  // ω_i, link angular velocity (inertial), q_i·ω_i = 0
-  Mat3 R = Mat3::Identity();  // R_i ∈ SO(3), body to inertial
-  Vec3 Omega = Vec3::Zero();  // Ω_i, body angular velocity (body frame)
+// The coordinates of a point of a StateSpace, with named views of the paper's parts:
+// y, ẏ (load), q_i, ω_i (link i), R_i (attitude), Ω_i (body rate), vehicles numbered
+// from 0 here.
+class State {
+ public:
+  using Vec = Eigen::Map<Vec3>;
+  using ConstVec = Eigen::Map<const Vec3>;
+  using Mat = Eigen::Map<Mat3>;
+  using ConstMat = Eigen::Map<const Mat3>;
+
+  State() : State(std::size_t{0}) {}
+  // The paper's space for n vehicles, at its default point (at rest, q_i = e3, R_i = I).
+  explicit State(std::size_t n);
+  explicit State(std::shared_ptr<const StateSpace> space);
+  State(const State&) = default;
+  State(State&&) noexcept = default;
+  // Copies the coordinates; allocates nothing when both have the same space.
+  State& operator=(const State& other);
+  State& operator=(State&&) noexcept = default;
+
+  std::size_t n() const { return n_; }
+  const StateSpace& space() const { return *space_; }
+  const std::shared_ptr<const StateSpace>& space_ptr() const { return space_; }
+
+  Vec y() { return Vec(x_.data()); }
+  ConstVec y() const { return ConstVec(x_.data()); }
+  Vec y_dot() { return Vec(x_.data() + 3); }
+  ConstVec y_dot() const { return ConstVec(x_.data() + 3); }
+  Vec q(std::size_t i) { return Vec(x_.data() + 6 + 6 * i); }
+  ConstVec q(std::size_t i) const { return ConstVec(x_.data() + 6 + 6 * i); }
+  Vec omega(std::size_t i) { return Vec(x_.data() + 9 + 6 * i); }
+  ConstVec omega(std::size_t i) const { return ConstVec(x_.data() + 9 + 6 * i); }
+  Mat R(std::size_t i) { return Mat(x_.data() + 6 + 6 * n_ + 9 * i); }
+  ConstMat R(std::size_t i) const { return ConstMat(x_.data() + 6 + 6 * n_ + 9 * i); }
+  Vec Omega(std::size_t i) { return Vec(x_.data() + 6 + 15 * n_ + 3 * i); }
+  ConstVec Omega(std::size_t i) const { return ConstVec(x_.data() + 6 + 15 * n_ + 3 * i); }
+
+  double* data() { return x_.data(); }
+  const double* data() const { return x_.data(); }
+  std::size_t size() const { return x_.size(); }
+
+  // Every factor's finiteness check.
+  bool finite() const;
+
+ private:
+  std::shared_ptr<const StateSpace> space_;
+  std::size_t n_ = 0;
+  std::vector<double> x_;
 };
 
-struct State {
-  Vec3 y = Vec3::Zero();      // load position
-  Vec3 y_dot = Vec3::Zero();  // load velocity ẏ
-  std::vector<VehicleState> vehicles;
-
-  State() = default;
-  explicit State(std::size_t n) : vehicles(n) {}
-  std::size_t n() const { return vehicles.size(); }
-};
-
+// What vehicle i commands: the thrust f_i (force u_i = -f_i R_i e3) and the body
+// moment M_i; or, in the simplified model of Section III-B, the thrust force u_i
+// itself, whatever the attitude (f is then only reported, as |u_i|).
 struct VehicleInput {
-  double f = 0.0;             // f_i, thrust magnitude; force is u_i = -f_i R_i e3
-  Vec3 M = Vec3::Zero();      // M_i, body-frame moment
-  Vec3 F_ext = Vec3::Zero();  // external force on vehicle i (inertial frame)
-  // The simplified model of Section III-B: the thrust force is the vector u, whatever
-  // the attitude (f is then only reported, as |u|).
+  double f = 0.0;
+  Vec3 M = Vec3::Zero();
   bool thrust_is_vector = false;
   Vec3 u = Vec3::Zero();
 };
 
 struct Inputs {
-  Vec3 F_ext_load = Vec3::Zero();  // external force on the load (inertial frame)
   std::vector<VehicleInput> vehicles;
 
   Inputs() = default;
   explicit Inputs(std::size_t n) : vehicles(n) {}
+};
+
+// Forces from the environment, inertial frame: on the load and on each vehicle.
+struct ExternalForces {
+  Vec3 load = Vec3::Zero();
+  std::vector<Vec3> vehicles;
+
+  ExternalForces() = default;
+  explicit ExternalForces(std::size_t n) : vehicles(n, Vec3::Zero()) {}
+  void clear() {
+    load.setZero();
+    for (Vec3& f : vehicles) f.setZero();
+  }
 };
 
 // Time derivatives of the velocities: ÿ, ω̇_i, Ω̇_i, and the link tensions t_i that the

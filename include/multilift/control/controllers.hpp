@@ -1,0 +1,81 @@
+#pragma once
+// `controller:` in a scenario. One type per alternative of ControllerSpec
+// (typed_variant.hpp): its fields (describe), its defaults, an example for the tests
+// that run over every type, and its factory, which makes the inputs it applies and the
+// channels it logs. The list of alternatives is the controller registry: a new
+// controller is its law (a header and a source file) and its type added here.
+#include <memory>
+#include <variant>
+#include <vector>
+
+#include "multilift/control/controller_config.hpp"
+#include "multilift/control/input_source.hpp"
+#include "multilift/model/model.hpp"
+#include "multilift/reference/reference.hpp"
+#include "multilift/spec/archive.hpp"
+
+namespace multilift {
+
+// Constant inputs, for checks and drop tests.
+struct OpenLoopSpec {
+  static constexpr const char* type_name = "open-loop";
+  static constexpr const char* type_doc = "constant inputs: thrust f_i and moment M_i";
+  std::vector<double> thrust;  // f_i [N], one per vehicle
+  std::vector<Vec3> moment;    // M_i [N m], body frame, one per vehicle
+  static OpenLoopSpec defaults(const SpecContext& c);
+  // A valid, non-trivial setting for n vehicles, for the tests that run over every type.
+  static OpenLoopSpec example(std::size_t n);
+  void describe(Archive& a, const SpecContext& c);
+  ControllerParts make(const Model& model, std::shared_ptr<const Reference> reference,
+                       bool hold = true) const;
+};
+
+// The fields the two geometric controllers share.
+struct GeometricSpec {
+  ControllerConfig config;
+  double rate = 0.0;  // [Hz] zero-order hold; 0: the law is evaluated at every stage
+  ControllerParts make(const Model& model, std::shared_ptr<const Reference> reference,
+                       bool hold = true) const;
+
+ protected:
+  void describe_law(Archive& a, const SpecContext& c);
+  void describe_attitude(Archive& a, const SpecContext& c);
+};
+
+// The relative formation, (17)–(19): r_id fixed in a frame that follows F_d.
+struct RelativeSpec : GeometricSpec {
+  static constexpr const char* type_name = "relative";
+  static constexpr const char* type_doc =
+      "the geometric controller with the formation r_id relative to F_d, (17)-(19), any n";
+  static RelativeSpec defaults(const SpecContext& c);
+  static RelativeSpec example(std::size_t n);
+  void describe(Archive& a, const SpecContext& c);
+};
+
+// The inertial formation, (20)–(22): q_id given in the inertial frame, n ≥ 3.
+struct InertialSpec : GeometricSpec {
+  static constexpr const char* type_name = "inertial";
+  static constexpr const char* type_doc =
+      "the geometric controller with the desired links q_id in the inertial frame, (20)-(22), "
+      "n >= 3";
+  static InertialSpec defaults(const SpecContext& c);
+  static InertialSpec example(std::size_t n);  // n >= 3
+  void describe(Archive& a, const SpecContext& c);
+};
+
+using ControllerSpec = std::variant<OpenLoopSpec, RelativeSpec, InertialSpec>;
+
+// The inputs and channels of `spec` for `model`; throws SpecError if the settings do
+// not validate for model.n() vehicles. Without `hold`, the law alone, evaluated at
+// every call whatever its rate.
+ControllerParts make_controller(const ControllerSpec& spec, const Model& model,
+                                std::shared_ptr<const Reference> reference, bool hold = true);
+
+// The settings of a geometric controller, or null for another type.
+const ControllerConfig* geometric_config(const ControllerSpec& spec);
+
+// Every channel a controller of the registry can log (for readers that ask for one a
+// run did not log).
+std::vector<ChannelGroup> controller_channel_groups();
+
+}  // namespace multilift

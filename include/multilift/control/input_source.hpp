@@ -1,0 +1,36 @@
+#pragma once
+// What the vehicles command, as a function of time and state (a control law, constant
+// inputs, a zero-order hold around either), and the channels a controller logs.
+#include <memory>
+
+#include "multilift/model/state.hpp"
+#include "multilift/spec/channels.hpp"
+
+namespace multilift {
+
+// Called at every integrator stage. `u` is resized to x.n() vehicles if it has another
+// size (allocating only then).
+class InputSource {
+ public:
+  virtual ~InputSource() = default;
+  virtual void evaluate(double t, const State& x, Inputs& u) = 0;
+};
+
+// Extra log channels computed from the time and the state at a logged instant: a
+// controller's errors, a disturbance's values.
+class ChannelSource {
+ public:
+  virtual ~ChannelSource() = default;
+  virtual const std::vector<ChannelGroup>& groups() const = 0;
+  // Writes every value of groups(), in column order. May throw like an InputSource.
+  virtual void evaluate(double t, const State& x, double* out) = 0;
+};
+
+// What a controller entry of the registry makes: the inputs it applies and, if it has
+// any, the channels it logs.
+struct ControllerParts {
+  std::unique_ptr<InputSource> inputs;
+  std::unique_ptr<ChannelSource> channels;
+};
+
+}  // namespace multilift

@@ -1,0 +1,80 @@
+#pragma once
+// The log of a run: the columns of trajectory.csv, in order, and what each means. It is
+// assembled from channel groups (spec/channels.hpp): first those of the core, which
+// are the fixed output contract,
+//
+//   t, y_x, y_y, y_z, v_x, v_y, v_z, yd_x, yd_y, yd_z,
+//   per vehicle i = 1..n: qi_x..z, wi_x..z, Ri_11 … Ri_33 (row by row), Wi_x..z, fi,
+//                         Mi_x..z, tensioni
+//   energy, kinetic_internal, power,
+//   per vehicle i = 1..n: xi_x..z
+//
+// then those of the controller and of the disturbances. The CSV writer, the arrays of
+// Python's Result, the figures of summary.json, the column table of the README and the
+// replay page all read it (docs/architecture.md).
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "multilift/spec/channels.hpp"
+
+namespace multilift {
+
+class LogSchema {
+ public:
+  // Where a channel's values are: the value of vehicle i (0 for a channel logged
+  // once), component k (row-major for a matrix) is in column first + i·stride + k.
+  struct Entry {
+    Channel channel;
+    bool per_vehicle = false;
+    std::size_t first = 0, stride = 0;
+    std::size_t size() const { return channel.rows * channel.cols; }
+  };
+
+  explicit LogSchema(std::size_t n) : n_(n) {}
+
+  // The core channels, the CSV contract above.
+  static const std::vector<ChannelGroup>& core_groups();
+  // Appends groups after the columns present.
+  void append(const std::vector<ChannelGroup>& groups);
+
+  std::size_t n() const { return n_; }
+  std::size_t width() const { return names_.size(); }
+  const std::vector<std::string>& columns() const { return names_; }
+  const std::vector<Entry>& channels() const { return entries_; }
+  // The channel named `name` (Python's name), or null.
+  const Entry* find(std::string_view name) const;
+  // The column named `column`, or width() when there is none.
+  std::size_t column(std::string_view column) const;
+  // Column names of channel c for vehicle i (1-based in the names).
+  static std::vector<std::string> column_names(const Channel& c, bool per_vehicle, std::size_t i);
+
+ private:
+  std::size_t n_;
+  std::vector<std::string> names_;
+  std::vector<Entry> entries_;
+};
+
+// The figures of summary.json, accumulated over the logged rows from the channels'
+// Summary kinds: <name>_initial and <name>_final, then <name>_min and <name>_max over
+// all its columns, then peak_<column> and final_<column> of each error column.
+class SummaryFigures {
+ public:
+  explicit SummaryFigures(const LogSchema& schema);
+  void add(std::span<const double> row);
+  std::vector<std::pair<std::string, double>> figures() const;
+
+ private:
+  struct Tracked {
+    std::string name;
+    Summary kind;
+    std::vector<std::size_t> columns;
+    double a = 0.0, b = 0.0;  // initial, final / min, max / peak, final
+  };
+  std::vector<Tracked> tracked_;
+  bool any_ = false;
+};
+
+}  // namespace multilift

@@ -1,0 +1,68 @@
+#pragma once
+// A scenario: everything one run needs (see docs/scenarios.md for every key). Plain data
+// with defaults, whose fields are listed once, by describe(); the YAML reader, the JSON
+// writer, the JSON Schema, --set and Python's scenario objects are all derived from
+// that list (io/). The Simulator runs it.
+#include <string>
+#include <vector>
+
+#include "multilift/control/controllers.hpp"
+#include "multilift/integrate/integrator.hpp"
+#include "multilift/model/model.hpp"
+#include "multilift/model/state.hpp"
+#include "multilift/reference/reference_spec.hpp"
+#include "multilift/spec/archive.hpp"
+
+namespace multilift {
+
+struct VehicleSpec {
+  double mass = 0.0;
+  Mat3 inertia = Mat3::Zero();
+  double link_length = 0.0;
+  Vec3 link_direction = e3;            // q_i(0), unit (normalised exactly after checking)
+  Vec3 link_rate = Vec3::Zero();       // ω_i(0), orthogonal to q_i(0)
+  Mat3 attitude = Mat3::Identity();    // R_i(0)
+  Vec3 body_rate = Vec3::Zero();       // Ω_i(0)
+  Vec3 external_force = Vec3::Zero();  // constant, inertial frame
+  void describe(Archive& a);
+};
+
+struct PayloadSpec {
+  double mass = 0.0;
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 external_force = Vec3::Zero();
+  void describe(Archive& a);
+};
+
+struct LogSpec {
+  double every = 0.01;  // seconds between rows of trajectory.csv
+  void describe(Archive& a, double step);
+};
+
+struct Scenario {
+  std::string name;
+  std::string source;  // the file the scenario came from ("" if built in code)
+  double gravity = 9.81;
+  double duration = 0.0;
+  IntegratorSpec integrator;
+  LogSpec log;
+  PayloadSpec payload;
+  std::vector<VehicleSpec> vehicles;
+  ReferenceSpec reference;
+  ControllerSpec controller;
+
+  void describe(Archive& a);
+  // What the reference and controller sections depend on.
+  SpecContext context() const;
+};
+
+// Physical parameters and initial state of a validated scenario.
+ModelParameters model_parameters(const Scenario& s);
+State initial_state(const Scenario& s);
+
+// log.every as a whole number of steps, at least 1, and the warning to print when
+// log.every is not a multiple of the step ("" otherwise).
+std::size_t log_stride(const Scenario& s, std::string* warning = nullptr);
+
+}  // namespace multilift

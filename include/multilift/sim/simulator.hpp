@@ -1,0 +1,174 @@
+#pragma once
+// The Simulator: the one step loop of multilift. It owns the model, the input pipeline
+// (the controller and its zero-order hold, then an override stage), the disturbances,
+// the integrator, the state and the time; the command line, Python's run, Simulator
+// and Env, the examples, the tests and the benchmarks all step through it
+// (docs/architecture.md).
+//
+//   Simulator sim(load_scenario_file("scenarios/paper-relative-n4.yaml"));
+//   CsvWriter csv("trajectory.csv", sim.schema());
+//   sim.run(&csv);                       // to the duration, one row every log.every
+//   // or: while (sim.time() < 1.0) sim.step();   sim.state(), sim.sample()
+//
+// Steps are counted: step k runs from k·h to (k+1)·h, except that the last step of the
+// scenario's duration is shortened to end exactly there; steps beyond it continue with h.
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "multilift/control/input_source.hpp"
+#include "multilift/integrate/integrator.hpp"
+#include "multilift/model/dynamics.hpp"
+#include "multilift/reference/reference.hpp"
+#include "multilift/sim/closed_loop.hpp"
+#include "multilift/sim/disturbance.hpp"
+#include "multilift/sim/input_override.hpp"
+#include "multilift/sim/log_schema.hpp"
+#include "multilift/sim/scenario.hpp"
+
+namespace multilift {
+
+enum class Status { running, finished, failed };
+
+// A logged instant that could not be evaluated (a singularity of the control law at
+// the logged state), with the time in the message.
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Receives the rows of a run, schema().width() numbers each, valid during the call.
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  virtual void write(std::span<const double> row) = 0;
+};
+
+struct RunControl {
+  std::atomic<double>* progress = nullptr;  // set to the fraction done, for a progress line
+  const std::atomic<bool>* stop = nullptr;  // when set (by a signal handler): the run ends
+                                            // after the current step, as "interrupted"
+};
+
+// The length of a run, its step and how often it is logged.
+struct RunClock {
+  double duration = 0.0;       // [s]
+  double step = 1e-3;          // h [s]
+  std::size_t log_stride = 1;  // steps between logged rows
+};
+
+// Number of steps of a run: the duration divided by h, rounded up, with a tolerance of
+// 1e-9 steps so that 2.0 / 1e-3 gives 2000 and not 2001. Throws std::invalid_argument
+// beyond 1e12 steps.
+std::size_t step_count(double duration, double h);
+
+// What a run did, for summary.json.
+struct RunOutcome {
+  bool ok = true;
+  std::string error;  // when !ok: what went wrong, and when
+  std::size_t steps = 0;
+  double t_final = 0.0;
+  State final_state;
+  double wall_seconds = 0.0;  // stepping and logging, without set-up
+};
+
+class Simulator {
+ public:
+  // A scenario's run: its model, controller (with its hold), reference, disturbances
+  // and integrator. Throws SpecError or std::invalid_argument for settings the loader
+  // would not accept (a Scenario built in code).
+  explicit Simulator(const Scenario& s);
+  // For library users: any input source (a controller of one's own), from x0, with the
+  // integrator named `method`. The reference (for the y_d columns) is a hover at x0's
+  // load position until set_reference().
+  Simulator(std::shared_ptr<const Model> model, std::unique_ptr<InputSource> inputs,
+            const State& x0, const std::string& method, RunClock clock);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  // Further parts, before the first step.
+  void set_reference(std::shared_ptr<const Reference> reference);
+  void add_disturbance(std::unique_ptr<Disturbance> d);
+  void add_channels(std::unique_ptr<ChannelSource> channels);
+
+  // One step. False if it could not be taken (a control singularity, a state that
+  // stopped being finite): the state stays at the start of the step, status() is
+  // failed and error() says what happened and when. A later step may be tried again.
+  bool step();
+  // Up to `count` steps, stopping at the first that fails; returns the steps taken.
+  std::size_t step(std::size_t count);
+  // Steps until time() reaches t (to rounding); false if a step failed.
+  bool advance_to(double t);
+  // Steps to the duration, writing a row to `sink` (if any) at t = 0 (when no step has
+  // been taken), every log stride and at the end. False if the run failed or was
+  // interrupted (error() says so). Never throws for a failing run.
+  bool run(SampleSink* sink = nullptr, const RunControl& control = {});
+
+  // Back to the initial state at t = 0, with fresh inputs (a held controller sample is
+  // dropped); the input override and the applied forces are kept.
+  void reset();
+
+  const State& state() const { return x_; }
+  // Throws std::invalid_argument if x is not of the model's state space.
+  void set_state(const State& x);
+  double time() const { return time_at(k_); }
+  double time_at(std::size_t k) const;
+  std::size_t steps() const { return k_; }
+  std::size_t scenario_steps() const { return N_; }
+  const RunClock& clock() const { return clock_; }
+  Status status() const { return status_; }
+  const std::string& error() const { return error_; }
+  RunOutcome outcome() const;
+
+  // Every log channel at the current instant, in schema() order. Throws
+  // SimulationError if the inputs or a channel cannot be evaluated there.
+  std::span<const double> sample();
+  const LogSchema& schema() const { return *schema_; }
+  // What the last sample() used and gave.
+  const Inputs& sampled_inputs() const { return u_; }
+  const ExternalForces& sampled_forces() const { return F_; }
+  const Accelerations& sampled_accelerations() const { return a_; }
+
+  // Called after every step taken.
+  void on_step(std::function<void(const Simulator&)> hook) { hook_ = std::move(hook); }
+
+  InputOverride& input_override() { return *override_; }
+  AppliedForces& applied_forces() { return *applied_; }
+  const Model& model() const { return *model_; }
+  const std::shared_ptr<const Model>& model_ptr() const { return model_; }
+  const Reference& reference() const { return *reference_; }
+
+ private:
+  void finish_setup();
+  void fail(std::string message);
+
+  std::shared_ptr<const Model> model_;
+  std::shared_ptr<const Reference> reference_;
+  std::function<ControllerParts()> make_inputs_;  // empty for a library-built simulator
+  InputOverride* override_ = nullptr;             // owned by inputs_
+  std::unique_ptr<InputSource> inputs_;
+  std::vector<std::unique_ptr<ChannelSource>> channels_;
+  DisturbancePipeline disturbances_;
+  AppliedForces* applied_ = nullptr;  // owned by disturbances_
+  std::unique_ptr<ClosedLoop> field_;
+  std::unique_ptr<Integrator> integrator_;
+  RunClock clock_;
+  std::size_t N_ = 0, k_ = 0;
+  State x0_, x_, x_prev_;
+  Status status_ = Status::running;
+  std::string error_;
+  double wall_seconds_ = 0.0;
+  std::unique_ptr<LogSchema> schema_;
+  std::vector<double> row_;
+  Inputs u_;
+  ExternalForces F_;
+  Accelerations a_;
+  std::function<void(const Simulator&)> hook_;
+};
+
+}  // namespace multilift

@@ -1,0 +1,39 @@
+#pragma once
+// What a run logs, declared by whoever computes it (the core, a controller, a
+// disturbance): named quantities with their shape, unit and meaning, from which sim/
+// assembles the log schema of a run (sim/log_schema.hpp); control/input_source.hpp has
+// the interface that computes them. docs/architecture.md.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace multilift {
+
+// Which figures of summary.json a channel contributes, over the logged rows.
+enum class Summary {
+  none,
+  peak_final,     // peak_<column>, final_<column> of each column (error norms)
+  initial_final,  // <name>_initial, <name>_final
+  range,          // <name>_min, <name>_max over all columns (every vehicle)
+};
+
+// One quantity: a scalar (1×1), a vector (3×1: columns _x, _y, _z) or a matrix (3×3:
+// _11 … _33, row by row). Per vehicle, the vehicle's number follows the stem:
+// q2_x, R2_13, tension2.
+struct Channel {
+  std::string name;    // the name in Python and in summary.json: "y_dot", "tension"
+  std::string column;  // the CSV stem: "v", "tension"
+  std::size_t rows = 1, cols = 1;
+  std::string unit;  // "m", "N", "deg", ... or "" for none
+  std::string doc;
+  Summary summary = Summary::none;
+};
+
+// Consecutive channels, logged once or once per vehicle (each vehicle's channels
+// together, vehicle after vehicle).
+struct ChannelGroup {
+  bool per_vehicle = false;
+  std::vector<Channel> channels;
+};
+
+}  // namespace multilift

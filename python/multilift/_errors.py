@@ -1,0 +1,11 @@
+"""The two exceptions of the package, from the compiled module."""
+
+from . import _multilift as _core
+
+ScenarioError = _core.ScenarioError
+"""A rejected scenario (a ValueError): str(e) is "FILE:LINE: KEY: MESSAGE", exactly as the
+CLI prints it; e.file, e.line (0 when unknown), e.key and e.message give the parts."""
+
+SimulationError = _core.SimulationError
+"""A step of a Simulator that could not be taken (a RuntimeError): a singularity of the
+control law or a state that stopped being finite; the message names the time."""

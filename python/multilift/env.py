@@ -1,0 +1,84 @@
+"""A gym-shaped environment around the Simulator (no gymnasium needed)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._errors import SimulationError
+from .simulator import Simulator
+
+
+class Env:
+    """A gym-shaped environment around a Simulator (no gymnasium needed).
+
+    reset(seed=None, options=None) -> (obs, info); step(action) -> (obs, reward,
+    terminated, truncated, info). One env step is `substeps` integrator steps (default:
+    the scenario's log interval, log.every).
+
+    obs: float64 (9 + 18 n,): y, y_dot, y_d(t) (3 each), then per vehicle i: q_i, ω_i
+    (3 each), R_i (9, row-major), Ω_i (3). action: (n, 4) rows (f_i, M_i); mode "add"
+    (default) adds it to the scenario's controller (zeros: the scenario's own run),
+    "replace" applies it alone as open-loop inputs (the scenario's constant external
+    forces still act); None: no change. reward: -|y - y_d| at the new time. terminated:
+    a step failed (control singularity, non-finite state; info["error"] says which).
+    truncated: the scenario's duration is reached. info: t, steps, e_y, seed (and error).
+    options: {"noise": radians} perturbs the initial state as Simulator.reset.
+    """
+
+    def __init__(self, scenario, mode="add", substeps=None, noise=0.0):
+        if mode not in ("add", "replace"):
+            raise ValueError(f"mode: expected 'add' or 'replace', got {mode!r}")
+        self.sim = Simulator(scenario, noise=noise)
+        self.mode = mode
+        self.n = self.sim.n
+        self.substeps = int(substeps or self.sim.log_stride)
+        if self.substeps < 1:
+            raise ValueError(f"substeps must be >= 1, got {substeps}")
+        self.observation_shape = (9 + 18 * self.n,)
+        self.action_shape = (self.n, 4)
+        self._failed = None
+
+    def _obs(self):
+        x = self.sim.state
+        per = np.concatenate([x["q"], x["omega"], x["R"].reshape(self.n, 9), x["Omega"]], axis=1)
+        return np.concatenate([x["y"], x["y_dot"], self.sim.reference(), per.ravel()])
+
+    def _info(self):
+        x = self.sim.state
+        return {"t": self.sim.time, "steps": self.sim.steps, "seed": self.sim.seed,
+                "e_y": float(np.linalg.norm(x["y"] - self.sim.reference()))}
+
+    def reset(self, seed=None, options=None):
+        noise = (options or {}).get("noise")
+        self.sim.reset(seed=seed, noise=noise)
+        self.sim.set_inputs(None)
+        self._failed = None
+        return self._obs(), self._info()
+
+    def step(self, action=None):
+        if self._failed is not None:
+            raise RuntimeError("step() after the episode ended; call reset()")
+        if action is None:
+            self.sim.set_inputs(None)
+        else:
+            self.sim.set_inputs(action, self.mode)
+        terminated = False
+        info_error = None
+        try:
+            self.sim.step(self.substeps)
+        except SimulationError as exc:
+            terminated, info_error = True, str(exc)
+            self._failed = info_error
+        obs, info = self._obs(), self._info()
+        reward = -info["e_y"] if math.isfinite(info["e_y"]) else -math.inf
+        truncated = not terminated and self.sim.done
+        if truncated:
+            self._failed = "truncated"
+        if info_error:
+            info["error"] = info_error
+        return obs, reward, terminated, truncated, info
+
+    def __repr__(self):
+        return f"<multilift.Env n={self.n}, mode={self.mode}, substeps={self.substeps}>"

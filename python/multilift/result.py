@@ -1,0 +1,157 @@
+"""Runs from Python: multilift.run and its Result, whose arrays are built from the run's
+log schema (the channels the C++ Simulator logged), not from column names."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+
+from . import _multilift as _core
+from . import runio
+from .scenario import as_scenario
+
+_KNOWN = None
+
+
+def _known_channels():
+    """Every channel a run can log (core, controllers): absent ones read as None."""
+    global _KNOWN
+    if _KNOWN is None:
+        _KNOWN = frozenset(_core.known_channels())
+    return _KNOWN
+
+
+class Result:
+    """A finished (or failed) run: every logged row, as numpy arrays.
+
+    Raw columns by their CSV names: r["tension2"], r["y_x"] (views into r.data, shape
+    (N,)). One array per channel of the run's log, by its name (float64, C-contiguous
+    copies owned by the result; N logged rows, n vehicles), e.g.
+
+        t (N,)  y y_dot y_d (N, 3)  q omega Omega x (N, n, 3)  R (N, n, 3, 3)
+        f tension (N, n)  M (N, n, 3)  energy kinetic_internal power (N,)
+
+    and for the geometric controllers (None for open loop):
+
+        e_y e_ydot (N,)  F_d (N, 3)  q_d mu (N, n, 3)  e_q e_omega e_R e_Omega psi (N, n)
+
+    (error norms as in the CSV; psi in degrees). r.channels lists them with unit and
+    meaning. Outcome: ok, error ("" when ok), steps, t_final, wall_seconds, summary
+    (summary.json as a dict), final_state.
+    """
+
+    def __init__(self, raw, scenario, run_dir=None):
+        self.columns = list(raw["columns"])
+        self.data = raw["data"]
+        self.data.flags.writeable = False
+        self.n = int(raw["n"])
+        self.channels = {c["name"]: c for c in raw["channels"]}
+        self.ok = bool(raw["ok"])
+        self.error = raw["error"]
+        self.steps = int(raw["steps"])
+        self.t_final = float(raw["t_final"])
+        self.wall_seconds = float(raw["wall_seconds"])
+        self.final_state = raw["final_state"]
+        self.summary_json = raw["summary_json"]
+        self.summary = json.loads(self.summary_json)
+        self.figures = dict(raw["figures"])
+        self.scenario = scenario
+        self.run_dir = run_dir
+        self._index = {c: k for k, c in enumerate(self.columns)}
+        self._cache = {}
+
+    @property
+    def status(self):
+        """"ok", or the error message (as summary.json's "status")."""
+        return "ok" if self.ok else self.error
+
+    @property
+    def name(self):
+        return self.summary["scenario"]["name"]
+
+    def __len__(self):
+        return self.data.shape[0]
+
+    def __getitem__(self, name):
+        try:
+            return self.data[:, self._index[name]]
+        except KeyError:
+            raise KeyError(f"no column '{name}' (columns: {', '.join(self.columns)})") from None
+
+    def __contains__(self, name):
+        return name in self._index
+
+    def keys(self):
+        return list(self.columns)
+
+    def channel(self, name):
+        """The array of channel `name` (see channels), or None if the run did not log it."""
+        if name not in self._cache:
+            c = self.channels.get(name)
+            if c is None:
+                self._cache[name] = None
+            else:
+                copies = self.n if c["per_vehicle"] else 1
+                size = c["rows"] * c["cols"]
+                idx = [c["first"] + i * c["stride"] + k for i in range(copies) for k in range(size)]
+                shape = (len(self),) + ((self.n,) if c["per_vehicle"] else ())
+                if size > 1:
+                    shape += (c["rows"],) if c["cols"] == 1 else (c["rows"], c["cols"])
+                self._cache[name] = np.ascontiguousarray(self.data[:, idx].reshape(shape))
+        return self._cache[name]
+
+    def __getattr__(self, name):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        if name in self.__dict__.get("channels", {}) or name in _known_channels():
+            return self.channel(name)
+        raise AttributeError(f"'Result' has no attribute or channel '{name}' (channels: "
+                             f"{', '.join(self.__dict__.get('channels', {}))})")
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | set(self.channels))
+
+    def to_pandas(self):
+        """The rows as a pandas DataFrame with the CSV's column names (needs
+        python3-pandas; ImportError otherwise)."""
+        try:
+            import pandas as pd
+        except ImportError as exc:
+            raise ImportError("Result.to_pandas needs pandas (apt-get install python3-pandas); "
+                              "the arrays are in result.data and result[column]") from exc
+        return pd.DataFrame(np.array(self.data), columns=self.columns)
+
+    def save(self, run_dir):
+        """Write run_dir/trajectory.csv (same columns and values: numbers in shortest
+        round-trip form) and run_dir/summary.json, a run folder like `multilift run`
+        writes, readable by multilift.runio and the CLI's `plot`. Returns run_dir."""
+        os.makedirs(run_dir, exist_ok=True)
+        with open(os.path.join(run_dir, runio.TRAJECTORY), "w", encoding="utf-8") as fh:
+            fh.write(",".join(self.columns) + "\n")
+            for row in self.data.tolist():
+                fh.write(",".join(map(repr, row)) + "\n")
+        with open(os.path.join(run_dir, runio.SUMMARY), "w", encoding="utf-8") as fh:
+            fh.write(self.summary_json)
+        return run_dir
+
+    def __repr__(self):
+        return (f"<multilift.Result {self.name!r}: {len(self)} rows, n={self.n}, "
+                f"{self.steps} steps, {self.status}>")
+
+
+def run(scenario, out_dir=None):
+    """Run a scenario (a Scenario, a path or a dict) exactly as `multilift run` does and
+    return a Result. With `out_dir`, also write out_dir/trajectory.csv and summary.json
+    with the CLI's own writers (like `multilift run -o out_dir --no-report`).
+
+    The GIL is released while the simulation runs, so threads can run scenarios in
+    parallel. Bad input raises ScenarioError/ValueError; a run that fails (a control
+    singularity, a non-finite state) does not raise: the result holds the rows logged
+    so far, result.ok is False and result.error says what happened and when.
+    """
+    s = as_scenario(scenario)
+    compiled = s._compile()
+    out = None if out_dir is None else os.fspath(out_dir)
+    return Result(_core.run(compiled, out), s.copy(), out)

@@ -1,0 +1,136 @@
+"""Stepping a run from Python: the C++ Simulator, one step (or n) at a time, with
+external forces and input changes between steps."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _multilift as _core
+from .scenario import as_scenario
+
+
+def _rotation(v):
+    """exp(hat(v)) for rotation vectors v (3,), by Rodrigues' formula."""
+    a = float(np.linalg.norm(v))
+    K = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    if a < 1e-12:
+        return np.eye(3) + K
+    return np.eye(3) + math.sin(a) / a * K + (1.0 - math.cos(a)) / (a * a) * (K @ K)
+
+
+class Simulator:
+    """Steps a scenario's run one integrator step at a time, for loops with your own
+    logic. The steps, times and inputs are those of multilift.run: stepping
+    scenario_steps times from reset() reaches the state run() ends at, bit for bit.
+
+        sim = multilift.Simulator("scenarios/paper-relative-n4.yaml")
+        sim.set_external_force(load=[0.5, 0, 0])    # N, inertial frame, until changed
+        while sim.time < 1.0:
+            sim.step(10)
+        print(sim.state["y"], sim.sample()["tension"])
+
+    reset(seed=None, noise=None): back to the scenario's initial state at t = 0. With
+    noise > 0 (radians; default: the constructor's, 0) each link direction q_i and its
+    rate ω_i are turned by a random rotation exp(ξ^), ξ ~ N(0, noise² I), and each attitude
+    to R_i exp(η^), η ~ N(0, noise² I), drawn from numpy's default_rng(seed); without
+    noise the seed is only recorded (sim.seed). External forces and input changes stay.
+
+    step(n=1) advances n steps (the GIL is released) and returns the new time; it raises
+    SimulationError if a step fails (control singularity, non-finite state), leaving the
+    state at the start of the failed step. state: dict of new numpy arrays (copies;
+    changing them changes nothing), y, y_dot (3,), q, omega, Omega (n, 3), R (n, 3, 3);
+    assign a dict (any subset of the keys) to sim.state to change it, taken as given.
+    """
+
+    def __init__(self, scenario, noise=0.0):
+        self.scenario = as_scenario(scenario).copy()
+        compiled = self.scenario._compile()
+        self._sim = _core.Simulator(compiled)
+        self.n = self._sim.n
+        self.dt = compiled.step
+        self.duration = compiled.duration
+        self.scenario_steps = self._sim.scenario_steps
+        self.log_stride = compiled.log_stride
+        self.noise = float(noise)
+        self.seed = None
+
+    def reset(self, seed=None, noise=None):
+        self._sim.reset()
+        self.seed = seed
+        noise = self.noise if noise is None else float(noise)
+        if noise > 0.0:
+            rng = np.random.default_rng(seed)
+            x = self._sim.state
+            for i in range(self.n):
+                A = _rotation(rng.normal(0.0, noise, 3))
+                x["q"][i] = A @ x["q"][i]
+                x["q"][i] /= np.linalg.norm(x["q"][i])
+                x["omega"][i] = A @ x["omega"][i]
+                x["R"][i] = x["R"][i] @ _rotation(rng.normal(0.0, noise, 3))
+            self._sim.set_state(x)
+        return self.state
+
+    def step(self, n=1):
+        if n < 0:
+            raise ValueError(f"step: n must be >= 0, got {n}")
+        self._sim.step(int(n))
+        return self._sim.time
+
+    @property
+    def state(self):
+        return self._sim.state
+
+    @state.setter
+    def state(self, value):
+        self._sim.set_state(dict(value))
+
+    @property
+    def time(self):
+        return self._sim.time
+
+    @property
+    def steps(self):
+        """Steps taken since reset()."""
+        return self._sim.steps
+
+    @property
+    def done(self):
+        """True once the scenario's duration is reached."""
+        return self._sim.steps >= self.scenario_steps
+
+    def reference(self, t=None):
+        """y_d(t) (3,), at the current time by default."""
+        return self._sim.reference(self.time if t is None else float(t))
+
+    def sample(self):
+        """What a run logs at the current time, as a dict: every channel of the log by
+        name (t, y_d (3,), f (n,), M (n, 3) (the inputs acting now), tension (n,), x,
+        energy, kinetic_internal, power, ...), the accelerations y_ddot, omega_dot,
+        Omega_dot, kinetic and potential energy, and channels: the controller's CSV
+        columns by name (e_y, psi1, ...; empty for open loop)."""
+        return self._sim.sample()
+
+    def set_external_force(self, load=None, vehicles=None):
+        """Extra forces [N, inertial frame] from now on, on top of the scenario's
+        constant ones: load (3,) on the load, vehicles (n, 3) on the vehicles; None
+        clears. They act at every integrator stage until changed."""
+        self._sim.set_external_force(None if load is None else np.asarray(load, float),
+                                     None if vehicles is None else np.asarray(vehicles, float))
+
+    def set_inputs(self, action=None, mode="add"):
+        """Change the vehicles' inputs from now on: action (n, 4) rows (f_i, M_i) [N,
+        N m]. mode "add": added to the scenario's inputs (in the simplified model, f_i
+        lengthens the thrust vector u_i); "replace": used instead of them (the scenario's
+        law is then not evaluated; its constant external forces still act). None or mode
+        "none" restores the scenario's inputs."""
+        a = None if action is None else np.asarray(action, float)
+        self._sim.set_inputs(a, "none" if a is None else mode)
+
+    def run(self):
+        """Step to the scenario's duration; returns the time."""
+        return self.step(max(0, self.scenario_steps - self.steps))
+
+    def __repr__(self):
+        return f"<multilift.Simulator n={self.n}, t={self.time:.6g} s>"

@@ -1,0 +1,78 @@
+// The geometric controllers' log channels: F_d, |e_y|, |ė_y|, and per vehicle q_id,
+// |e_qi|, |e_ωi|, |e_Ri|, |e_Ωi|, ψ_i (the angle between R_i and R_ci) and μ_i.
+// Recomputed at the logged state, so they are the errors at that instant even when the
+// inputs are held.
+#include <numbers>
+
+#include "multilift/control/geometric_controller.hpp"
+#include "multilift/geometry/so3.hpp"
+
+namespace multilift {
+
+const std::vector<ChannelGroup>& control_channel_groups() {
+  static const std::vector<ChannelGroup> groups = {
+      {false,
+       {{"F_d", "Fd", 3, 1, "N", "desired resultant force F_d, (16)"},
+        {"e_y", "e_y", 1, 1, "m", "|e_y| = |y - y_d|, (15)", Summary::peak_final},
+        {"e_ydot", "e_ydot", 1, 1, "m/s", "|ydot - ydot_d|", Summary::peak_final}}},
+      {true,
+       {{"q_d", "qd", 3, 1, "", "desired link direction q_id, (18) or given"},
+        {"e_q", "e_q", 1, 1, "", "|e_qi|, (23)", Summary::peak_final},
+        {"e_omega", "e_w", 1, 1, "rad/s", "|e_omega_i|, (23)", Summary::peak_final},
+        {"e_R", "e_R", 1, 1, "", "|e_Ri| (zero in the simplified model)", Summary::peak_final},
+        {"e_Omega", "e_W", 1, 1, "rad/s", "|e_Omega_i| (zero in the simplified model)",
+         Summary::peak_final},
+        {"psi", "psi", 1, 1, "deg",
+         "attitude error angle between R_i and R_ci (zero in the simplified model)",
+         Summary::peak_final},
+        {"mu", "mu", 3, 1, "N", "virtual control mu_i, (19) or (21)"}}}};
+  return groups;
+}
+
+namespace {
+
+class ControlChannels final : public ChannelSource {
+ public:
+  ControlChannels(const Model& model, const ControllerConfig& c,
+                  std::shared_ptr<const Reference> reference)
+      : controller_(model, c, std::move(reference)), n_(model.n()) {}
+
+  const std::vector<ChannelGroup>& groups() const override { return control_channel_groups(); }
+
+  void evaluate(double t, const State& x, double* out) override {
+    controller_.compute(t, x, out_);
+    const auto put3 = [&out](const Vec3& v) {
+      *out++ = v.x();
+      *out++ = v.y();
+      *out++ = v.z();
+    };
+    put3(out_.F_d);
+    *out++ = out_.e_y.norm();
+    *out++ = out_.e_ydot.norm();
+    const bool full = controller_.config().model == AttitudeModel::full;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const VehicleControl& v = out_.vehicles[i];
+      put3(v.q_d);
+      *out++ = v.e_q.norm();
+      *out++ = v.e_omega.norm();
+      *out++ = v.e_R.norm();
+      *out++ = v.e_Omega.norm();
+      *out++ = full ? rotation_angle_between(x.R(i), v.R_c) * 180.0 / std::numbers::pi : 0.0;
+      put3(v.mu);
+    }
+  }
+
+ private:
+  GeometricController controller_;
+  std::size_t n_;
+  ControlOutput out_;
+};
+
+}  // namespace
+
+std::unique_ptr<ChannelSource> make_control_channels(const Model& model, const ControllerConfig& c,
+                                                     std::shared_ptr<const Reference> reference) {
+  return std::make_unique<ControlChannels>(model, c, std::move(reference));
+}
+
+}  // namespace multilift

@@ -1,0 +1,192 @@
+#include "multilift/control/controllers.hpp"
+
+#include <cmath>
+
+#include "multilift/control/geometric_controller.hpp"
+#include "multilift/control/open_loop.hpp"
+#include "multilift/control/zero_order_hold.hpp"
+
+namespace multilift {
+
+std::unique_ptr<ChannelSource> make_control_channels(const Model& model, const ControllerConfig& c,
+                                                     std::shared_ptr<const Reference> reference);
+const std::vector<ChannelGroup>& control_channel_groups();
+
+OpenLoopSpec OpenLoopSpec::defaults(const SpecContext& c) {
+  OpenLoopSpec s;
+  s.moment.assign(c.vehicles, Vec3::Zero());
+  return s;
+}
+
+OpenLoopSpec OpenLoopSpec::example(std::size_t n) {
+  OpenLoopSpec s;
+  s.thrust.assign(n, 7.4);
+  for (std::size_t i = 0; i < n; ++i) s.moment.push_back(Vec3(1e-3, -2e-3, 5e-4 * i));
+  return s;
+}
+
+void OpenLoopSpec::describe(Archive& a, const SpecContext& c) {
+  a.numbers_per_vehicle(
+      {.key = "thrust", .doc = "f_i, one per vehicle", .unit = "N", .required = true}, thrust,
+      c.vehicles, "thrusts f_i in N");
+  a.vectors_per_vehicle({.key = "moment",
+                         .doc = "M_i in the body frame, one per vehicle",
+                         .unit = "N m",
+                         .default_doc = "zeros"},
+                        moment, c.vehicles, "moments [x, y, z] in N m");
+}
+
+ControllerParts OpenLoopSpec::make(const Model& model, std::shared_ptr<const Reference>,
+                                   bool) const {
+  Inputs u(model.n());
+  for (std::size_t i = 0; i < model.n(); ++i) {
+    u.vehicles[i].f = i < thrust.size() ? thrust[i] : 0.0;
+    u.vehicles[i].M = i < moment.size() ? moment[i] : Vec3::Zero();
+  }
+  return {std::make_unique<OpenLoop>(std::move(u)), nullptr};
+}
+
+void GeometricSpec::describe_law(Archive& a, const SpecContext& c) {
+  ControllerConfig& g = config;
+  a.enumeration({.key = "model",
+                 .doc = "full: attitude on SO(3), (27)-(30); simplified: u_i applied directly as "
+                        "the thrust vector, attitude not controlled"},
+                g.model, {{"full", AttitudeModel::full}, {"simplified", AttitudeModel::simplified}},
+                "attitude model");
+  a.enumeration({.key = "feedforward",
+                 .doc = "exact: omega_d_dot, Omega_c, Omega_c_dot exact; none: dropped, for "
+                        "comparison"},
+                g.feedforward, {{"exact", Feedforward::exact}, {"none", Feedforward::none}},
+                "feedforward");
+  a.number({.key = "rate",
+            .doc = "0: the law is evaluated at every integrator stage; > 0: zero-order hold at "
+                   "this rate, 1/rate a whole number of integrator steps",
+            .unit = "Hz"},
+           rate, Bound::non_negative);
+  a.check([&] { check_rate(rate, c.step); });
+  a.section({.key = "gains", .doc = "the gains of (16), (24) and (30), each > 0"},
+            [&](Archive& s) { g.gains.describe(s); });
+}
+
+void GeometricSpec::describe_attitude(Archive& a, const SpecContext& c) {
+  ControllerConfig& g = config;
+  a.booleans_per_vehicle({.key = "inverted",
+                          .doc = "per vehicle: below the load, q_id -> -q_id (Remark 2); the "
+                                 "link then carries compression",
+                          .default_doc = "all false"},
+                         g.inverted, c.vehicles, "true or false (vehicle below the load)");
+  a.unit_vectors_per_vehicle({.key = "b1",
+                              .doc = "the desired first body axis b_1i(0): one unit vector for "
+                                     "all vehicles, or a list with one per vehicle",
+                              .default_doc = "e1 for all"},
+                             g.b1, c.vehicles, "b_1");
+  a.number({.key = "b1_rate", .doc = "b_1i(t) turns about e3 at this rate", .unit = "rad/s"},
+           g.b1_rate);
+}
+
+ControllerParts GeometricSpec::make(const Model& model, std::shared_ptr<const Reference> reference,
+                                    bool hold) const {
+  ControllerParts parts;
+  parts.inputs = std::make_unique<GeometricController>(model, config, reference);
+  if (hold && rate > 0.0)
+    parts.inputs = std::make_unique<ZeroOrderHold>(std::move(parts.inputs), rate, model.n());
+  // The channels use a controller of their own, so that logging never disturbs the
+  // workspace or the hold of the one in the loop.
+  parts.channels = make_control_channels(model, config, std::move(reference));
+  return parts;
+}
+
+RelativeSpec RelativeSpec::defaults(const SpecContext& c) {
+  RelativeSpec s;
+  s.config.formation = Formation::relative;
+  if (c.vehicles == 1) s.config.r_d = {e3};  // one vehicle straight above the load
+  s.config.inverted.assign(c.vehicles, false);
+  s.config.b1.assign(c.vehicles, e1);
+  return s;
+}
+
+namespace {
+
+// n directions φ from e3, evenly spread in azimuth from θ = 0.
+std::vector<Vec3> spread(std::size_t n, double phi) {
+  std::vector<Vec3> v;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double theta = 2.0 * 3.141592653589793 * static_cast<double>(i) / static_cast<double>(n);
+    v.push_back(
+        Vec3(std::cos(theta) * std::sin(phi), std::sin(theta) * std::sin(phi), std::cos(phi)));
+  }
+  return v;
+}
+
+}  // namespace
+
+RelativeSpec RelativeSpec::example(std::size_t n) {
+  RelativeSpec s = defaults({n, 1e-3, Vec3::Zero()});
+  s.config.r_d = n == 1 ? std::vector<Vec3>{e3} : spread(n, 0.5);
+  if (n > 1) s.config.r_d[0].y() = 0.0;  // exactly in the plane of e1 and e3 (10)
+  s.config.s_d = -e2;
+  s.config.b1.assign(n, -e1);
+  return s;
+}
+
+InertialSpec InertialSpec::example(std::size_t n) {
+  InertialSpec s = defaults({n, 1e-3, Vec3::Zero()});
+  s.config.q_d = spread(n, 0.5);
+  s.config.q_d_rate = 0.2;
+  s.config.b1.assign(n, -e1);
+  return s;
+}
+
+void RelativeSpec::describe(Archive& a, const SpecContext& c) {
+  describe_law(a, c);
+  a.directions_per_vehicle(
+      {.key = "formation",
+       .doc = "r_id, one per vehicle, with r_1d.e2 = 0, the sum of r_id along +e3 (10) and "
+              "r_id.e3 != 0 (11); required for 2 or more vehicles",
+       .required = c.vehicles >= 2,
+       .default_doc = "[e3] for one vehicle"},
+      config.r_d, c.vehicles, "r_id");
+  a.check([&] { check_relative_formation(config.r_d); });
+  a.unit_vector(
+      {.key = "heading", .doc = "s_d, the heading of link 1 in (17)", .default_doc = "e1"},
+      config.s_d, "s_d");
+  describe_attitude(a, c);
+}
+
+InertialSpec InertialSpec::defaults(const SpecContext& c) {
+  InertialSpec s;
+  s.config.formation = Formation::inertial;
+  s.config.inverted.assign(c.vehicles, false);
+  s.config.b1.assign(c.vehicles, e1);
+  return s;
+}
+
+void InertialSpec::describe(Archive& a, const SpecContext& c) {
+  a.check([&] { check_inertial_size(c.vehicles); });
+  describe_law(a, c);
+  a.directions_per_vehicle({.key = "formation",
+                            .doc = "q_id(0), one per vehicle, at least three linearly independent",
+                            .required = true},
+                           config.q_d, c.vehicles, "q_id");
+  a.check([&] { check_inertial_formation(config.q_d); });
+  a.number({.key = "formation_rate", .doc = "q_id(t) turns about e3 at this rate", .unit = "rad/s"},
+           config.q_d_rate);
+  describe_attitude(a, c);
+}
+
+ControllerParts make_controller(const ControllerSpec& spec, const Model& model,
+                                std::shared_ptr<const Reference> reference, bool hold) {
+  return std::visit([&](const auto& s) { return s.make(model, reference, hold); }, spec);
+}
+
+const ControllerConfig* geometric_config(const ControllerSpec& spec) {
+  if (const auto* r = std::get_if<RelativeSpec>(&spec)) return &r->config;
+  if (const auto* i = std::get_if<InertialSpec>(&spec)) return &i->config;
+  return nullptr;
+}
+
+std::vector<ChannelGroup> controller_channel_groups() {
+  return control_channel_groups();
+}
+
+}  // namespace multilift

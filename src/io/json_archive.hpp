@@ -1,0 +1,51 @@
+#pragma once
+// Writes a spec's resolved values as JSON, with its keys, through its describe(): the
+// resolved scenario of summary.json and `multilift validate`, loadable again.
+#include <nlohmann/json.hpp>
+
+#include "multilift/spec/archive.hpp"
+
+namespace multilift::detail {
+
+using nlohmann::ordered_json;
+
+ordered_json json_of(const Vec3& v);
+ordered_json json_rows(const Mat3& M);
+
+class JsonArchive final : public Archive {
+ public:
+  explicit JsonArchive(ordered_json& out) : out_(out) {}
+
+  void number(const Field& f, double& v, Bound) override { out_[f.key] = v; }
+  void vector(const Field& f, Vec3& v) override { out_[f.key] = json_of(v); }
+  void unit_vector(const Field& f, Vec3& v, const char*) override { out_[f.key] = json_of(v); }
+  void direction(const Field& f, Vec3& v, const char*) override { out_[f.key] = json_of(v); }
+  void inertia(const Field& f, Mat3& v) override { out_[f.key] = json_rows(v); }
+  void rotation(const Field& f, Mat3& v) override { out_[f.key] = json_rows(v); }
+  void boolean(const Field& f, bool& v) override { out_[f.key] = v; }
+  void text(const Field& f, std::string& v) override { out_[f.key] = v; }
+  void choice(const Field& f, std::string& v, const std::vector<std::string>&,
+              const char*) override {
+    out_[f.key] = v;
+  }
+  void numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t,
+                           const char*) override {
+    out_[f.key] = v;
+  }
+  void vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t, const char*) override;
+  void directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t,
+                              const char*) override;
+  void booleans_per_vehicle(const Field& f, std::vector<bool>& v, std::size_t n,
+                            const char*) override;
+  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t,
+                                const char*) override;
+  void section(const Field& f, const Describe& fields) override;
+  void sections(const Field& f, const SectionList& list) override;
+  void typed_section(const Field& f, TypedSection& s, const SpecContext& c,
+                     const char* noun) override;
+
+ private:
+  ordered_json& out_;
+};
+
+}  // namespace multilift::detail

@@ -1,0 +1,254 @@
+#include "multilift/io/scenario_document.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include "did_you_mean.hpp"
+#include "key_collector.hpp"
+#include "multilift/io/summary_json.hpp"
+#include "multilift/spec/typed_variant.hpp"
+#include "overrides.hpp"
+#include "scenario_tree.hpp"
+
+namespace multilift {
+
+struct ScenarioDocument::Tree {
+  YAML::Node root;
+  detail::SetPaths origins;
+};
+
+namespace {
+
+std::vector<std::string> split(const std::string& path) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (!path.empty()) {
+    const std::size_t dot = path.find('.', start);
+    parts.push_back(path.substr(start, dot == std::string::npos ? dot : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return parts;
+}
+
+const char* kind_name(detail::FieldKind k) {
+  using detail::FieldKind;
+  switch (k) {
+    case FieldKind::number:
+      return "number";
+    case FieldKind::vector:
+      return "vector";
+    case FieldKind::unit_vector:
+      return "unit vector";
+    case FieldKind::direction:
+      return "direction";
+    case FieldKind::inertia:
+      return "inertia";
+    case FieldKind::rotation:
+      return "rotation";
+    case FieldKind::boolean:
+      return "boolean";
+    case FieldKind::text:
+      return "text";
+    case FieldKind::choice:
+      return "choice";
+    case FieldKind::per_vehicle:
+      return "per vehicle";
+    case FieldKind::section:
+      return "section";
+    case FieldKind::sections:
+      return "list of sections";
+    case FieldKind::typed_section:
+      return "typed section";
+  }
+  return "";
+}
+
+// Walks describe() down `parts` and collects the keys of the section reached; a typed
+// section takes the type the tree has there now, if any.
+class FieldFinder final : public Archive {
+ public:
+  FieldFinder(std::vector<std::string> parts, YAML::Node tree, std::string where,
+              detail::KeyCollector& out, bool& found)
+      : parts_(std::move(parts)),
+        tree_(std::move(tree)),
+        where_(std::move(where)),
+        out_(out),
+        found_(found) {
+    if (parts_.empty()) found_ = true;
+  }
+
+  void number(const Field& f, double& v, Bound b) override { leaf(f).number(f, v, b); }
+  void vector(const Field& f, Vec3& v) override { leaf(f).vector(f, v); }
+  void unit_vector(const Field& f, Vec3& v, const char* s) override {
+    leaf(f).unit_vector(f, v, s);
+  }
+  void direction(const Field& f, Vec3& v, const char* s) override { leaf(f).direction(f, v, s); }
+  void inertia(const Field& f, Mat3& v) override { leaf(f).inertia(f, v); }
+  void rotation(const Field& f, Mat3& v) override { leaf(f).rotation(f, v); }
+  void boolean(const Field& f, bool& v) override { leaf(f).boolean(f, v); }
+  void text(const Field& f, std::string& v) override { leaf(f).text(f, v); }
+  void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
+              const char* noun) override {
+    leaf(f).choice(f, v, names, noun);
+  }
+  void numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t n,
+                           const char* e) override {
+    leaf(f).numbers_per_vehicle(f, v, n, e);
+  }
+  void vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
+                           const char* e) override {
+    leaf(f).vectors_per_vehicle(f, v, n, e);
+  }
+  void directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
+                              const char* s) override {
+    leaf(f).directions_per_vehicle(f, v, n, s);
+  }
+  void booleans_per_vehicle(const Field& f, std::vector<bool>& v, std::size_t n,
+                            const char* e) override {
+    leaf(f).booleans_per_vehicle(f, v, n, e);
+  }
+  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
+                                const char* s) override {
+    leaf(f).unit_vectors_per_vehicle(f, v, n, s);
+  }
+  void section(const Field& f, const Describe& fields) override {
+    if (collecting()) return out_.section(f, fields);
+    if (parts_[0] != f.key) return;
+    FieldFinder sub(rest(1), child(f.key), path(f.key), out_, found_);
+    fields(sub);
+  }
+  void sections(const Field& f, const SectionList& list) override {
+    if (collecting()) return out_.sections(f, list);
+    if (parts_[0] != f.key || parts_.size() < 2) return;
+    const std::string& index = parts_[1];
+    if (index.empty() || index.find_first_not_of("0123456789") != std::string::npos) return;
+    const std::size_t k = std::stoul(index);
+    if (k < 1 || k > list.size()) return;
+    YAML::Node entry;
+    if (const YAML::Node t = child(f.key); t.IsSequence() && k <= t.size()) entry = t[k - 1];
+    FieldFinder sub(rest(2), entry, path(f.key) + "." + index, out_, found_);
+    list.entry(k - 1, sub);
+  }
+  void typed_section(const Field& f, TypedSection& s, const SpecContext& c,
+                     const char* noun) override {
+    if (collecting()) return out_.typed_section(f, s, c, noun);
+    if (parts_[0] != f.key) return;
+    const YAML::Node node = child(f.key);
+    std::string type = s.type();
+    if (node.IsMap())
+      if (const YAML::Node t = static_cast<const YAML::Node&>(node)["type"]; t && t.IsScalar())
+        for (const std::string& name : s.types())
+          if (name == t.Scalar()) type = name;
+    FieldFinder sub(rest(1), node, path(f.key), out_, found_);
+    if (sub.collecting())
+      out_.fields.push_back(
+          {"type", std::string("one of the ") + noun + "s", "", false, detail::FieldKind::choice});
+    s.describe_type(type, sub);
+  }
+
+ private:
+  bool collecting() const { return parts_.empty(); }
+  Archive& leaf(const Field&) {
+    static detail::KeyCollector ignored;
+    return collecting() ? static_cast<Archive&>(out_) : static_cast<Archive&>(ignored);
+  }
+  std::vector<std::string> rest(std::size_t k) const {
+    return {parts_.begin() + static_cast<long>(std::min(k, parts_.size())), parts_.end()};
+  }
+  YAML::Node child(const char* key) const {
+    if (!tree_.IsMap()) return YAML::Node();
+    return static_cast<const YAML::Node&>(tree_)[key];
+  }
+  std::string path(const char* key) const { return where_.empty() ? key : where_ + "." + key; }
+
+  std::vector<std::string> parts_;
+  YAML::Node tree_;
+  std::string where_;
+  detail::KeyCollector& out_;
+  bool& found_;
+};
+
+std::string flow(const YAML::Node& n) {
+  YAML::Emitter e;
+  e.SetMapFormat(YAML::Flow);
+  e.SetSeqFormat(YAML::Flow);
+  e << n;
+  return e.c_str();
+}
+
+}  // namespace
+
+ScenarioDocument::ScenarioDocument(const std::string& text, const std::string& source,
+                                   const std::vector<std::string>& overrides)
+    : source_(source), tree_(std::make_shared<Tree>()) {
+  tree_->root = detail::parse_yaml(text, source);
+  try {
+    for (const std::string& o : overrides) {
+      detail::apply_override(tree_->root, o, source, tree_->origins);
+      edits_.push_back(o);
+    }
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source, 0, "", std::string("cannot read the scenario: ") + e.what());
+  }
+  resolved_ = detail::read_scenario_tree(tree_->root, source_, tree_->origins);
+}
+
+ScenarioDocument ScenarioDocument::from_file(const std::string& path,
+                                             const std::vector<std::string>& overrides) {
+  return ScenarioDocument(detail::read_file(path), path, overrides);
+}
+
+ScenarioDocument ScenarioDocument::copy() const {
+  ScenarioDocument d = *this;
+  d.tree_ = std::make_shared<Tree>(*tree_);
+  d.tree_->root = YAML::Clone(tree_->root);
+  return d;
+}
+
+void ScenarioDocument::set(const std::string& path, const std::string& json) {
+  YAML::Node value;
+  try {
+    value = YAML::Load(json);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source_, 0, path, "not a JSON value: " + json);
+  }
+  detail::apply_value(tree_->root, path, value, source_, tree_->origins, "set in Python");
+  edits_.push_back(path + "=" + flow(value));
+  pending_ = true;
+}
+
+void ScenarioDocument::set_override(const std::string& assignment) {
+  detail::apply_override(tree_->root, assignment, source_, tree_->origins);
+  edits_.push_back(assignment);
+  pending_ = true;
+}
+
+const Scenario& ScenarioDocument::resolve() {
+  if (pending_) {
+    resolved_ = detail::read_scenario_tree(tree_->root, source_, tree_->origins);
+    pending_ = false;
+  }
+  return resolved_;
+}
+
+std::string ScenarioDocument::json() {
+  return scenario_json(resolve());
+}
+
+std::vector<FieldDoc> ScenarioDocument::fields(const std::string& path) const {
+  detail::KeyCollector keys;
+  bool found = false;
+  Scenario s = resolved_;
+  FieldFinder finder(split(path), tree_->root, "", keys, found);
+  s.describe(finder);
+  if (!found)
+    throw ScenarioError(
+        source_, 0, path,
+        "is not a section of the scenario (keys there: " + detail::join_names(keys.keys()) + ")");
+  std::vector<FieldDoc> out;
+  for (const detail::FieldInfo& f : keys.fields)
+    out.push_back({f.key, f.doc, f.unit, f.required, kind_name(f.kind)});
+  return out;
+}
+
+}  // namespace multilift

@@ -1,0 +1,330 @@
+// The JSON Schema (draft 2020-12) and the key reference of the scenario format, both
+// derived from Scenario::describe(): `multilift schema`, docs/scenarios.md.
+#include "multilift/io/scenario_schema.hpp"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "json_archive.hpp"
+#include "multilift/control/controllers.hpp"
+#include "multilift/sim/log_schema.hpp"
+#include "multilift/sim/scenario.hpp"
+#include "multilift/version.hpp"
+#include "readable_json.hpp"
+
+namespace multilift {
+namespace {
+
+using detail::json_of;
+using detail::json_rows;
+using detail::ordered_json;
+
+std::string description(const Field& f) {
+  std::string d = f.doc;
+  if (*f.unit) d += std::string(" [") + f.unit + "]";
+  if (f.default_doc) d += std::string("; default: ") + f.default_doc;
+  return d;
+}
+
+ordered_json number_schema() {
+  return {{"type", "number"}};
+}
+
+ordered_json vec3_schema() {
+  return {{"type", "array"}, {"items", number_schema()}, {"minItems", 3}, {"maxItems", 3}};
+}
+
+ordered_json mat3_schema() {
+  return {{"type", "array"}, {"items", vec3_schema()}, {"minItems", 3}, {"maxItems", 3}};
+}
+
+ordered_json angles_schema() {
+  return {{"type", "object"},
+          {"properties",
+           {{"theta", {{"type", "number"}, {"description", "azimuth θ [deg]"}}},
+            {"phi", {{"type", "number"}, {"description", "angle φ from e3 [deg]"}}}}},
+          {"required", {"theta", "phi"}},
+          {"additionalProperties", false}};
+}
+
+ordered_json direction_schema() {
+  return {{"oneOf", {vec3_schema(), angles_schema()}}};
+}
+
+ordered_json list_of(const ordered_json& item, std::size_t min_items = 1) {
+  return {{"type", "array"}, {"items", item}, {"minItems", min_items}};
+}
+
+class SchemaArchive final : public Archive {
+ public:
+  explicit SchemaArchive(ordered_json& object) : object_(object) {
+    object_["type"] = "object";
+    object_["properties"] = ordered_json::object();
+  }
+  void finish() {
+    if (!required_.empty()) object_["required"] = required_;
+    object_["additionalProperties"] = false;
+  }
+
+  void number(const Field& f, double& v, Bound bound) override {
+    ordered_json s = number_schema();
+    if (bound == Bound::positive) s["exclusiveMinimum"] = 0;
+    if (bound == Bound::non_negative) s["minimum"] = 0;
+    put(f, s, v);
+  }
+  void vector(const Field& f, Vec3& v) override { put(f, vec3_schema(), json_of(v)); }
+  void unit_vector(const Field& f, Vec3& v, const char*) override {
+    put(f, vec3_schema(), json_of(v));
+  }
+  void direction(const Field& f, Vec3& v, const char*) override {
+    put(f, direction_schema(), json_of(v));
+  }
+  void inertia(const Field& f, Mat3&) override {
+    put(f, {{"oneOf", {vec3_schema(), mat3_schema()}}}, nullptr);
+  }
+  void rotation(const Field& f, Mat3& v) override { put(f, mat3_schema(), json_rows(v)); }
+  void boolean(const Field& f, bool& v) override { put(f, {{"type", "boolean"}}, v); }
+  void text(const Field& f, std::string& v) override {
+    put(f, {{"type", "string"}, {"minLength", 1}}, v.empty() ? ordered_json() : ordered_json(v));
+  }
+  void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
+              const char*) override {
+    put(f, {{"enum", names}}, v);
+  }
+  void numbers_per_vehicle(const Field& f, std::vector<double>&, std::size_t,
+                           const char*) override {
+    put(f, list_of(number_schema()), nullptr);
+  }
+  void vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t, const char*) override {
+    put(f, list_of(vec3_schema()), nullptr);
+  }
+  void directions_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
+                              const char*) override {
+    put(f, list_of(direction_schema()), nullptr);
+  }
+  void booleans_per_vehicle(const Field& f, std::vector<bool>&, std::size_t, const char*) override {
+    put(f, list_of({{"type", "boolean"}}), nullptr);
+  }
+  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
+                                const char*) override {
+    put(f, {{"oneOf", {vec3_schema(), list_of(vec3_schema())}}}, nullptr);
+  }
+  void section(const Field& f, const Describe& fields) override {
+    ordered_json s;
+    SchemaArchive sub(s);
+    fields(sub);
+    sub.finish();
+    put(f, s, nullptr);
+  }
+  void sections(const Field& f, const SectionList& list) override {
+    ordered_json item;
+    SchemaArchive sub(item);
+    list.prototype(sub);
+    sub.finish();
+    put(f, list_of(item, list.min_size), nullptr);
+  }
+  void typed_section(const Field& f, TypedSection& s, const SpecContext&, const char*) override {
+    const std::vector<std::string> types = s.types();
+    ordered_json t = {{"type", "object"},
+                      {"properties", {{"type", {{"enum", types}}}}},
+                      {"allOf", ordered_json::array()}};
+    if (f.required) t["required"] = {"type"};
+    for (std::size_t k = 0; k < types.size(); ++k) {
+      ordered_json alternative;
+      SchemaArchive sub(alternative);
+      s.describe_type(types[k], sub);
+      sub.finish();
+      alternative["properties"]["type"] = {{"const", types[k]},
+                                           {"description", s.doc_of(types[k])}};
+      ordered_json when = {{"properties", {{"type", {{"const", types[k]}}}}}};
+      // Without a `type` the section is of the first type, so only the first matches
+      // an absent key.
+      if (k > 0 || f.required) when["required"] = {"type"};
+      t["allOf"].push_back({{"if", when}, {"then", alternative}});
+    }
+    put(f, t, nullptr);
+  }
+
+ private:
+  void put(const Field& f, ordered_json s, const ordered_json& value) {
+    s["description"] = description(f);
+    if (f.required) {
+      required_.push_back(f.key);
+    } else if (!f.default_doc && !value.is_null()) {
+      s["default"] = value;
+    }
+    object_["properties"][f.key] = s;
+  }
+
+  ordered_json& object_;
+  std::vector<std::string> required_;
+};
+
+// One table row per key, sections first listed as a row, then their keys.
+// Text for a Markdown table cell: '|' escaped.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string short_vector(const Vec3& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "[%.6g, %.6g, %.6g]", v.x(), v.y(), v.z());
+  return buf;
+}
+
+std::string short_rows(const Mat3& M) {
+  std::string s = "[";
+  for (int r = 0; r < 3; ++r) s += (r ? ", " : "") + short_vector(M.row(r).transpose());
+  return s + "]";
+}
+
+class MarkdownArchive final : public Archive {
+ public:
+  MarkdownArchive(std::ostringstream& out, std::string path) : out_(out), path_(std::move(path)) {}
+
+  void number(const Field& f, double& v, Bound bound) override {
+    row(f,
+        bound == Bound::positive       ? "number > 0"
+        : bound == Bound::non_negative ? "number >= 0"
+                                       : "number",
+        value(v));
+  }
+  void vector(const Field& f, Vec3& v) override { row(f, "[x, y, z]", short_vector(v)); }
+  void unit_vector(const Field& f, Vec3& v, const char*) override {
+    row(f, "unit [x, y, z]", short_vector(v));
+  }
+  void direction(const Field& f, Vec3& v, const char*) override {
+    row(f, "unit [x, y, z] or {theta, phi}", short_vector(v));
+  }
+  void inertia(const Field& f, Mat3&) override { row(f, "[3 numbers] or 3 rows of 3", ""); }
+  void rotation(const Field& f, Mat3& v) override { row(f, "3 rows of 3", short_rows(v)); }
+  void boolean(const Field& f, bool& v) override { row(f, "true or false", v ? "true" : "false"); }
+  void text(const Field& f, std::string& v) override { row(f, "text", v); }
+  void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
+              const char*) override {
+    std::string options;
+    for (const std::string& n : names) options += (options.empty() ? "" : " | ") + n;
+    row(f, options, v);
+  }
+  void numbers_per_vehicle(const Field& f, std::vector<double>&, std::size_t,
+                           const char*) override {
+    row(f, "one number per vehicle", "");
+  }
+  void vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t, const char*) override {
+    row(f, "one [x, y, z] per vehicle", "");
+  }
+  void directions_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
+                              const char*) override {
+    row(f, "one direction per vehicle", "");
+  }
+  void booleans_per_vehicle(const Field& f, std::vector<bool>&, std::size_t, const char*) override {
+    row(f, "one true/false per vehicle", "");
+  }
+  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
+                                const char*) override {
+    row(f, "unit [x, y, z], or one per vehicle", "");
+  }
+  void section(const Field& f, const Describe& fields) override {
+    row(f, "section", "");
+    MarkdownArchive sub(out_, key(f));
+    fields(sub);
+  }
+  void sections(const Field& f, const SectionList& list) override {
+    row(f, "list of sections", "");
+    MarkdownArchive sub(out_, key(f) + ".<i>");
+    list.prototype(sub);
+  }
+  void typed_section(const Field& f, TypedSection& s, const SpecContext&, const char*) override {
+    row(f, "section with a type", "");
+    for (const std::string& type : s.types()) {
+      out_ << "| `" << key(f) << ".type: " << type << "` | | | " << cell(s.doc_of(type)) << " |\n";
+      MarkdownArchive sub(out_, key(f));
+      s.describe_type(type, sub);
+    }
+  }
+
+ private:
+  static std::string value(double v) { return short_number(v); }
+  std::string key(const Field& f) const { return path_.empty() ? f.key : path_ + "." + f.key; }
+  void row(const Field& f, const std::string& type, const std::string& def) {
+    std::string d = f.required ? "required" : f.default_doc ? f.default_doc : def;
+    std::string unit = *f.unit ? std::string(" [") + f.unit + "]" : std::string();
+    out_ << "| `" << key(f) << "` | " << cell(type + unit) << " | " << cell(d) << " | "
+         << cell(f.doc) << " |\n";
+  }
+  std::ostringstream& out_;
+  std::string path_;
+};
+
+}  // namespace
+
+std::string scenario_schema() {
+  ordered_json root;
+  Scenario s;
+  SchemaArchive archive(root);
+  s.describe(archive);
+  archive.finish();
+  ordered_json j;
+  j["$schema"] = "https://json-schema.org/draft/2020-12/schema";
+  j["$id"] = std::string("https://multilift.invalid/schema/scenario-") + version + ".json";
+  j["title"] = "multilift scenario";
+  j["description"] =
+      "A multilift scenario file (YAML): every number of one run. Generated by `multilift "
+      "schema` from the scenario's field list.";
+  for (const auto& [k, v] : root.items()) j[k] = v;
+  return detail::readable(j);
+}
+
+std::string scenario_keys_markdown() {
+  std::ostringstream out;
+  out << "| key | type [unit] | default | meaning |\n|---|---|---|---|\n";
+  Scenario s;
+  MarkdownArchive archive(out, "");
+  s.describe(archive);
+  return out.str();
+}
+
+}  // namespace multilift
+
+namespace multilift {
+namespace {
+
+std::string column_pattern(const Channel& c, bool per_vehicle) {
+  const std::string stem = c.column + (per_vehicle ? "<i>" : "");
+  if (c.rows == 1 && c.cols == 1) return stem;
+  if (c.cols == 1) return stem + "_x..z";
+  return stem + "_11..33";
+}
+
+void channel_rows(std::ostringstream& out, const std::vector<ChannelGroup>& groups,
+                  const std::string& note) {
+  for (const ChannelGroup& g : groups)
+    for (const Channel& c : g.channels) {
+      out << "| `" << column_pattern(c, g.per_vehicle) << "` | `" << c.name << "` | " << c.unit
+          << " | " << cell(c.doc) << note << " |\n";
+    }
+}
+
+}  // namespace
+
+std::string log_columns_markdown() {
+  std::ostringstream out;
+  out << "| columns | Python | unit | meaning |\n|---|---|---|---|\n";
+  channel_rows(out, LogSchema::core_groups(), "");
+  channel_rows(out, controller_channel_groups(), " (geometric controllers)");
+  return out.str();
+}
+
+}  // namespace multilift

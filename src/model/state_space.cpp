@@ -1,0 +1,30 @@
+#include "multilift/model/state_space.hpp"
+
+#include <cmath>
+
+namespace multilift {
+
+bool Factor::finite(std::size_t count, const double* x) const {
+  double s = 0.0;
+  for (std::size_t k = 0, m = count * coordinates(); k < m; ++k) s += x[k];
+  return std::isfinite(s);
+}
+
+void StateSpace::add(FactorBlock b) {
+  b.x = nx_;
+  b.a = na_;
+  nx_ += b.count * b.factor->coordinates();
+  na_ += b.count * b.factor->algebra();
+  blocks_.push_back(std::move(b));
+}
+
+std::shared_ptr<const StateSpace> StateSpace::standard(std::size_t n) {
+  auto s = std::shared_ptr<StateSpace>(new StateSpace(n));
+  s->add({"load", euclidean_factor(6), 1, false, {{"y", 3, 1, 0}, {"y_dot", 3, 1, 3}}});
+  s->add({"links", sphere_tangent_factor(), n, true, {{"q", 3, 1, 0}, {"omega", 3, 1, 3}}});
+  s->add({"attitudes", rotation_factor(), n, true, {{"R", 3, 3, 0}}});
+  s->add({"body rates", euclidean_factor(3), n, true, {{"Omega", 3, 1, 0}}});
+  return s;
+}
+
+}  // namespace multilift

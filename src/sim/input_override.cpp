@@ -1,0 +1,56 @@
+#include "multilift/sim/input_override.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace multilift {
+
+InputOverride::InputOverride(std::unique_ptr<InputSource> inner, std::size_t n)
+    : inner_(std::move(inner)), f_(n, 0.0), M_(n, Vec3::Zero()) {}
+
+void InputOverride::set(Mode mode, const std::vector<double>& f, const std::vector<Vec3>& M) {
+  if (mode != Mode::none && (f.size() != f_.size() || M.size() != M_.size()))
+    throw std::invalid_argument("inputs: expected one thrust and one moment per vehicle (" +
+                                std::to_string(f_.size()) + "), got " + std::to_string(f.size()) +
+                                " and " + std::to_string(M.size()));
+  mode_ = mode;
+  if (mode == Mode::none) return;
+  f_ = f;
+  M_ = M;
+}
+
+void InputOverride::take_settings(const InputOverride& other) {
+  mode_ = other.mode_;
+  f_ = other.f_;
+  M_ = other.M_;
+}
+
+void InputOverride::evaluate(double t, const State& x, Inputs& u) {
+  const std::size_t n = f_.size();
+  if (mode_ == Mode::replace) {
+    if (u.vehicles.size() != n) u.vehicles.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      VehicleInput& v = u.vehicles[i];
+      v.thrust_is_vector = false;
+      v.f = f_[i];
+      v.M = M_[i];
+    }
+    return;
+  }
+  inner_->evaluate(t, x, u);
+  if (mode_ != Mode::add) return;
+  for (std::size_t i = 0; i < n; ++i) {
+    VehicleInput& v = u.vehicles[i];
+    if (v.thrust_is_vector) {
+      const double norm = v.u.norm();
+      const Vec3 axis = norm > 0.0 ? Vec3(v.u / norm) : Vec3(-x.R(i).col(2));
+      v.u += f_[i] * axis;
+      v.f = v.u.norm();
+    } else {
+      v.f += f_[i];
+    }
+    v.M += M_[i];
+  }
+}
+
+}  // namespace multilift

@@ -1,0 +1,159 @@
+#include "multilift/sim/log_schema.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace multilift {
+
+const std::vector<ChannelGroup>& LogSchema::core_groups() {
+  static const std::vector<ChannelGroup> groups = {
+      {false,
+       {{"t", "t", 1, 1, "s", "time"},
+        {"y", "y", 3, 1, "m", "load position y"},
+        {"y_dot", "v", 3, 1, "m/s", "load velocity ẏ"},
+        {"y_d", "yd", 3, 1, "m", "desired load position y_d (open loop: hover at y(0))"}}},
+      {true,
+       {{"q", "q", 3, 1, "", "link direction q_i, from the vehicle to the load"},
+        {"omega", "w", 3, 1, "rad/s", "link angular velocity ω_i"},
+        {"R", "R", 3, 3, "", "attitude R_i, row by row"},
+        {"Omega", "W", 3, 1, "rad/s", "body angular velocity Ω_i"},
+        {"f", "f", 1, 1, "N", "thrust magnitude f_i acting at t"},
+        {"M", "M", 3, 1, "N m", "moment M_i acting at t, body frame"},
+        {"tension", "tension", 1, 1, "N", "link tension, positive when the link pulls",
+         Summary::range}}},
+      {false,
+       {{"energy", "energy", 1, 1, "J", "total energy T + U, (3)-(4)", Summary::initial_final},
+        {"kinetic_internal", "kinetic_internal", 1, 1, "J",
+         "kinetic energy about the centre of mass"},
+        {"power", "power", 1, 1, "W",
+         "power of the inputs and external forces, Σ u_i·ẋ_i + M_i·Ω_i + …"}}},
+      {true, {{"x", "x", 3, 1, "m", "vehicle position x_i = y - l_i q_i"}}},
+  };
+  return groups;
+}
+
+std::vector<std::string> LogSchema::column_names(const Channel& c, bool per_vehicle,
+                                                 std::size_t i) {
+  const std::string stem = c.column + (per_vehicle ? std::to_string(i) : "");
+  if (c.rows == 1 && c.cols == 1) return {stem};
+  std::vector<std::string> names;
+  if (c.cols == 1) {
+    const char* const axes[] = {"_x", "_y", "_z"};
+    for (std::size_t k = 0; k < c.rows; ++k)
+      names.push_back(stem + (c.rows == 3 ? axes[k] : "_" + std::to_string(k + 1)));
+    return names;
+  }
+  for (std::size_t r = 1; r <= c.rows; ++r)
+    for (std::size_t k = 1; k <= c.cols; ++k)
+      names.push_back(stem + "_" + std::to_string(r) + std::to_string(k));
+  return names;
+}
+
+void LogSchema::append(const std::vector<ChannelGroup>& groups) {
+  for (const ChannelGroup& g : groups) {
+    std::size_t group_width = 0;
+    for (const Channel& c : g.channels) group_width += c.rows * c.cols;
+    const std::size_t start = names_.size();
+    std::size_t offset = 0;
+    for (const Channel& c : g.channels) {
+      entries_.push_back({c, g.per_vehicle, start + offset, g.per_vehicle ? group_width : 0});
+      offset += c.rows * c.cols;
+    }
+    const std::size_t copies = g.per_vehicle ? n_ : 1;
+    for (std::size_t i = 1; i <= copies; ++i)
+      for (const Channel& c : g.channels)
+        for (std::string& name : column_names(c, g.per_vehicle, i))
+          names_.push_back(std::move(name));
+  }
+}
+
+const LogSchema::Entry* LogSchema::find(std::string_view name) const {
+  for (const Entry& e : entries_)
+    if (e.channel.name == name) return &e;
+  return nullptr;
+}
+
+std::size_t LogSchema::column(std::string_view column) const {
+  return static_cast<std::size_t>(std::find(names_.begin(), names_.end(), column) - names_.begin());
+}
+
+SummaryFigures::SummaryFigures(const LogSchema& schema) {
+  // Whole-run figures first, then one pair per error column, in column order.
+  for (const Summary kind : {Summary::initial_final, Summary::range}) {
+    for (const LogSchema::Entry& e : schema.channels()) {
+      if (e.channel.summary != kind) continue;
+      Tracked t{e.channel.name, kind, {}};
+      const std::size_t copies = e.per_vehicle ? schema.n() : 1;
+      for (std::size_t i = 0; i < copies; ++i)
+        for (std::size_t k = 0; k < e.size(); ++k) t.columns.push_back(e.first + i * e.stride + k);
+      tracked_.push_back(std::move(t));
+    }
+  }
+  std::vector<std::pair<std::size_t, const LogSchema::Entry*>> errors;
+  for (const LogSchema::Entry& e : schema.channels()) {
+    if (e.channel.summary != Summary::peak_final) continue;
+    const std::size_t copies = e.per_vehicle ? schema.n() : 1;
+    for (std::size_t i = 0; i < copies; ++i)
+      for (std::size_t k = 0; k < e.size(); ++k)
+        errors.emplace_back(e.first + i * e.stride + k, &e);
+  }
+  std::sort(errors.begin(), errors.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [column, entry] : errors)
+    tracked_.push_back({schema.columns()[column], Summary::peak_final, {column}});
+}
+
+void SummaryFigures::add(std::span<const double> row) {
+  for (Tracked& t : tracked_) {
+    switch (t.kind) {
+      case Summary::initial_final:
+        if (!any_) t.a = row[t.columns[0]];
+        t.b = row[t.columns[0]];
+        break;
+      case Summary::range:
+        if (!any_) {
+          t.a = std::numeric_limits<double>::infinity();
+          t.b = -std::numeric_limits<double>::infinity();
+        }
+        for (std::size_t c : t.columns) {
+          t.a = std::min(t.a, row[c]);
+          t.b = std::max(t.b, row[c]);
+        }
+        break;
+      case Summary::peak_final:
+        if (!any_) t.a = 0.0;
+        t.b = row[t.columns[0]];
+        t.a = std::max(t.a, t.b);
+        break;
+      case Summary::none:
+        break;
+    }
+  }
+  any_ = true;
+}
+
+std::vector<std::pair<std::string, double>> SummaryFigures::figures() const {
+  std::vector<std::pair<std::string, double>> f;
+  if (!any_) return f;
+  for (const Tracked& t : tracked_) {
+    switch (t.kind) {
+      case Summary::initial_final:
+        f.emplace_back(t.name + "_initial", t.a);
+        f.emplace_back(t.name + "_final", t.b);
+        break;
+      case Summary::range:
+        f.emplace_back(t.name + "_min", t.a);
+        f.emplace_back(t.name + "_max", t.b);
+        break;
+      case Summary::peak_final:
+        f.emplace_back("peak_" + t.name, t.a);
+        f.emplace_back("final_" + t.name, t.b);
+        break;
+      case Summary::none:
+        break;
+    }
+  }
+  return f;
+}
+
+}  // namespace multilift

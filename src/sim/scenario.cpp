@@ -1,0 +1,196 @@
+// The fields of a scenario, listed once (docs/scenarios.md is generated from them).
+#include "multilift/sim/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "multilift/spec/typed_variant.hpp"
+
+namespace multilift {
+namespace {
+
+// Unit vectors and rotations are accepted within this, then normalised exactly.
+constexpr double unit_tolerance = 1e-9;
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1e", v);
+  return buf;
+}
+
+void check_name(const std::string& name) {
+  if (name.empty() || name == "." || name == ".." ||
+      name.find_first_of("/\\") != std::string::npos ||
+      std::any_of(name.begin(), name.end(),
+                  [](char c) { return static_cast<unsigned char>(c) < 0x20; }))
+    throw SpecError("",
+                    "names the output folder results/<name>/, so it must be a non-empty "
+                    "file name without '/' or '\\', found '" +
+                        name + "'");
+}
+
+}  // namespace
+
+void VehicleSpec::describe(Archive& a) {
+  a.number({.key = "mass", .doc = "the vehicle mass m_i", .unit = "kg", .required = true}, mass,
+           Bound::positive);
+  a.inertia({.key = "inertia",
+             .doc = "the inertia J_i: its diagonal, or 3 rows of 3; symmetric positive-definite",
+             .unit = "kg m²",
+             .required = true},
+            inertia);
+  a.number({.key = "link_length", .doc = "the link length l_i", .unit = "m", .required = true},
+           link_length, Bound::positive);
+  a.direction({.key = "link_direction",
+               .doc = "q_i(0), the unit vector from the vehicle to the load, within 1e-9 "
+                      "(then normalised), or {theta: DEG, phi: DEG} for (cos θ sin φ, sin θ sin "
+                      "φ, cos φ) as in the paper",
+               .default_doc = "e3"},
+              link_direction, "q");
+  a.vector({.key = "link_rate",
+            .doc = "ω_i(0), orthogonal to q_i(0) within 1e-9·max(1, |ω|) (then projected)",
+            .unit = "rad/s"},
+           link_rate);
+  a.check([&] {
+    const Vec3& q = link_direction;
+    const double along = q.dot(link_rate);
+    if (!(std::abs(along) <= unit_tolerance * std::max(1.0, link_rate.norm())))
+      throw SpecError("link_rate",
+                      "must be orthogonal to link_direction q = [" + num(q.x()) + ", " +
+                          num(q.y()) + ", " + num(q.z()) +
+                          "] (a link turns about axes normal to itself), but q·ω = " + sci(along));
+    link_rate = link_rate - along * q;
+  });
+  a.rotation({.key = "attitude",
+              .doc = "R_i(0) as 3 rows, a rotation within 1e-9 (then re-orthonormalised)",
+              .default_doc = "identity"},
+             attitude);
+  a.vector({.key = "body_rate", .doc = "Ω_i(0), body frame", .unit = "rad/s"}, body_rate);
+  a.vector({.key = "external_force",
+            .doc = "a constant force on the vehicle, inertial frame",
+            .unit = "N"},
+           external_force);
+}
+
+void PayloadSpec::describe(Archive& a) {
+  a.number({.key = "mass", .doc = "the load mass m_y", .unit = "kg", .required = true}, mass,
+           Bound::positive);
+  a.vector({.key = "position", .doc = "y(0)", .unit = "m"}, position);
+  a.vector({.key = "velocity", .doc = "ẏ(0)", .unit = "m/s"}, velocity);
+  a.vector(
+      {.key = "external_force", .doc = "a constant force on the load, inertial frame", .unit = "N"},
+      external_force);
+}
+
+void LogSpec::describe(Archive& a, double step) {
+  a.number({.key = "every",
+            .doc = "the time between rows of trajectory.csv, >= integrator.step; rounded to a "
+                   "whole number of steps (with a warning)",
+            .unit = "s",
+            .default_doc = "0.01, or integrator.step if that is longer"},
+           every, Bound::positive);
+  a.check([&] {
+    if (every < step)
+      throw SpecError("every", "must be at least integrator.step = " + num(step) +
+                                   " s (one row per step at most), found " + num(every));
+  });
+}
+
+void Scenario::describe(Archive& a) {
+  a.text({.key = "name",
+          .doc = "names the output folder results/<name>/",
+          .default_doc = "the file name without its extension"},
+         name);
+  a.check([&] {
+    try {
+      check_name(name);
+    } catch (const SpecError& e) {
+      throw SpecError("name", e.message());
+    }
+  });
+  a.number({.key = "gravity", .doc = "g, along +e3 (down)", .unit = "m/s²"}, gravity);
+  a.number({.key = "duration", .doc = "the simulated time", .unit = "s", .required = true},
+           duration, Bound::positive);
+  a.section({.key = "integrator", .doc = "how the equations of motion are integrated"},
+            [&](Archive& s) { integrator.describe(s); });
+  // A long step with no log section logs every step rather than failing on a key the
+  // user never wrote.
+  a.defaults([&] { log.every = std::max(log.every, integrator.step); });
+  a.section({.key = "log", .doc = "what trajectory.csv records"},
+            [&](Archive& s) { log.describe(s, integrator.step); });
+  a.section(
+      {.key = "payload", .doc = "a map with the load's mass and initial state", .required = true},
+      [&](Archive& s) { payload.describe(s); });
+  SectionList list = section_list(vehicles, [](VehicleSpec& v, Archive& s) { v.describe(s); });
+  list.min_size = 1;
+  list.entries = "of vehicles (entries starting with '-')";
+  list.entry_doc = "a map describing one vehicle";
+  list.too_few = "needs at least one vehicle, found an empty list";
+  a.sections({.key = "vehicles",
+              .doc = "a list of vehicles, at least one, numbered from 1",
+              .required = true},
+             list);
+  TypedVariant<ReferenceSpec> reference_types(reference);
+  a.typed_section({.key = "reference",
+                   .doc = "the desired load trajectory y_d(t)",
+                   .default_doc = "hover at payload.position"},
+                  reference_types, context(), "reference type");
+  TypedVariant<ControllerSpec> controller_types(controller);
+  a.typed_section({.key = "controller",
+                   .doc = "a map with the controller's type and settings",
+                   .required = true},
+                  controller_types, context(), "controller type");
+}
+
+SpecContext Scenario::context() const {
+  return {vehicles.size(), integrator.step, payload.position};
+}
+
+ModelParameters model_parameters(const Scenario& s) {
+  ModelParameters p;
+  p.m_y = s.payload.mass;
+  p.g = s.gravity;
+  p.vehicles.reserve(s.vehicles.size());
+  for (const VehicleSpec& v : s.vehicles) p.vehicles.push_back({v.mass, v.inertia, v.link_length});
+  return p;
+}
+
+State initial_state(const Scenario& s) {
+  State x(s.vehicles.size());
+  x.y() = s.payload.position;
+  x.y_dot() = s.payload.velocity;
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+    const VehicleSpec& v = s.vehicles[i];
+    x.q(i) = v.link_direction;
+    x.omega(i) = v.link_rate;
+    x.R(i) = v.attitude;
+    x.Omega(i) = v.body_rate;
+  }
+  return x;
+}
+
+std::size_t log_stride(const Scenario& s, std::string* warning) {
+  const double ratio = s.log.every / s.integrator.step;
+  const double stride = std::max(1.0, std::round(ratio));
+  if (warning) {
+    warning->clear();
+    if (std::abs(ratio - stride) > 1e-9 * ratio) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "log.every = %g s is not a multiple of integrator.step = %g s; logging every "
+                    "%.0f steps, i.e. every %g s",
+                    s.log.every, s.integrator.step, stride, stride * s.integrator.step);
+      *warning = buf;
+    }
+  }
+  return static_cast<std::size_t>(stride);
+}
+
+}  // namespace multilift

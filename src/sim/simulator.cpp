@@ -1,0 +1,262 @@
+#include "multilift/sim/simulator.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace multilift {
+namespace {
+
+std::string at_time(const std::string& what, double t) {
+  std::ostringstream os;
+  os.precision(6);
+  os << what << " at t = " << t << " s";
+  return os.str();
+}
+
+// A reference for runs without one: the load held where it starts.
+std::shared_ptr<const Reference> hover_at(const State& x) {
+  return std::make_shared<HoverReference>(Vec3(x.y()));
+}
+
+}  // namespace
+
+std::size_t step_count(double duration, double h) {
+  const double steps = std::ceil(duration / h - 1e-9);
+  if (!(steps >= 0.0 && steps <= 1e12))
+    throw std::invalid_argument("duration / integrator.step gives " + std::to_string(steps) +
+                                " steps; at most 1e12 are supported");
+  return static_cast<std::size_t>(steps);
+}
+
+Simulator::Simulator(const Scenario& s)
+    : model_(std::make_shared<Model>(model_parameters(s))),
+      reference_(make_reference(s.reference)),
+      disturbances_(make_disturbances(s, *model_)),
+      clock_{s.duration, s.integrator.step, log_stride(s)},
+      x0_(initial_state(s)) {
+  const ControllerSpec spec = s.controller;
+  const std::shared_ptr<const Model> model = model_;
+  const std::shared_ptr<const Reference> reference = reference_;
+  make_inputs_ = [spec, model, reference] { return make_controller(spec, *model, reference); };
+  ControllerParts parts = make_inputs_();
+  auto over = std::make_unique<InputOverride>(std::move(parts.inputs), model_->n());
+  override_ = over.get();
+  inputs_ = std::move(over);
+  if (parts.channels) channels_.push_back(std::move(parts.channels));
+  integrator_ = make_integrator(s.integrator.method, model_->space_ptr());
+  finish_setup();
+}
+
+Simulator::Simulator(std::shared_ptr<const Model> model, std::unique_ptr<InputSource> inputs,
+                     const State& x0, const std::string& method, RunClock clock)
+    : model_(std::move(model)),
+      reference_(hover_at(x0)),
+      disturbances_(model_->n()),
+      clock_(clock),
+      x0_(x0) {
+  if (!inputs) throw std::invalid_argument("Simulator: no input source");
+  if (x0.n() != model_->n())
+    throw std::invalid_argument("Simulator: the initial state has " + std::to_string(x0.n()) +
+                                " vehicles, the model " + std::to_string(model_->n()));
+  if (!(clock_.step > 0.0) || !(clock_.duration >= 0.0))
+    throw std::invalid_argument("Simulator: the step must be > 0 and the duration >= 0");
+  auto over = std::make_unique<InputOverride>(std::move(inputs), model_->n());
+  override_ = over.get();
+  inputs_ = std::move(over);
+  integrator_ = make_integrator(method, model_->space_ptr());
+  finish_setup();
+}
+
+Simulator::~Simulator() = default;
+
+void Simulator::finish_setup() {
+  auto applied = std::make_unique<AppliedForces>(model_->n());
+  applied_ = applied.get();
+  disturbances_.add(std::move(applied));
+  field_ = std::make_unique<ClosedLoop>(*model_, *inputs_, &disturbances_);
+  N_ = step_count(clock_.duration, clock_.step);
+  if (clock_.log_stride == 0) clock_.log_stride = 1;
+  x_ = x0_;
+  x_prev_ = x0_;
+  u_ = Inputs(model_->n());
+  F_ = ExternalForces(model_->n());
+  a_ = Accelerations(model_->n());
+  schema_ = std::make_unique<LogSchema>(model_->n());
+  schema_->append(LogSchema::core_groups());
+  for (const auto& c : channels_) schema_->append(c->groups());
+  for (const auto& d : disturbances_.stages())
+    if (ChannelSource* c = d->channels()) schema_->append(c->groups());
+  row_.assign(schema_->width(), 0.0);
+}
+
+void Simulator::set_reference(std::shared_ptr<const Reference> reference) {
+  if (!reference) throw std::invalid_argument("Simulator: no reference");
+  reference_ = std::move(reference);
+}
+
+void Simulator::add_disturbance(std::unique_ptr<Disturbance> d) {
+  if (k_ != 0) throw std::logic_error("Simulator: add disturbances before the first step");
+  if (ChannelSource* c = d->channels()) schema_->append(c->groups());
+  disturbances_.add(std::move(d));
+  row_.assign(schema_->width(), 0.0);
+}
+
+void Simulator::add_channels(std::unique_ptr<ChannelSource> channels) {
+  if (k_ != 0) throw std::logic_error("Simulator: add channels before the first step");
+  schema_->append(channels->groups());
+  channels_.push_back(std::move(channels));
+  row_.assign(schema_->width(), 0.0);
+}
+
+double Simulator::time_at(std::size_t k) const {
+  // From the count, so no drift; the scenario's last step ends exactly at its duration.
+  if (k < N_) return static_cast<double>(k) * clock_.step;
+  return clock_.duration + static_cast<double>(k - N_) * clock_.step;
+}
+
+void Simulator::fail(std::string message) {
+  status_ = Status::failed;
+  error_ = std::move(message);
+}
+
+bool Simulator::step() {
+  const double t = time_at(k_), t_next = time_at(k_ + 1);
+  x_prev_ = x_;
+  try {
+    integrator_->step(t, t_next - t, x_, *field_);
+  } catch (const std::exception& e) {
+    x_ = x_prev_;
+    fail(at_time(e.what(), t));
+    return false;
+  }
+  if (!x_.finite()) {
+    x_ = x_prev_;
+    fail(at_time("the state became non-finite in the step starting", t));
+    return false;
+  }
+  ++k_;
+  status_ = k_ >= N_ ? Status::finished : Status::running;
+  error_.clear();
+  if (hook_) hook_(*this);
+  return true;
+}
+
+std::size_t Simulator::step(std::size_t count) {
+  std::size_t taken = 0;
+  while (taken < count && step()) ++taken;
+  return taken;
+}
+
+bool Simulator::advance_to(double t) {
+  while (time() < t - 1e-9 * clock_.step)
+    if (!step()) return false;
+  return true;
+}
+
+bool Simulator::run(SampleSink* sink, const RunControl& control) {
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    if (sink && k_ == 0) sink->write(sample());
+    while (k_ < N_) {
+      const std::size_t k = k_;
+      if (!step()) break;
+      const bool logged = sink && (k_ % clock_.log_stride == 0 || k_ == N_);
+      if (logged) sink->write(sample());
+      if (control.progress && (k & 1023) == 0)
+        control.progress->store(static_cast<double>(k) / static_cast<double>(N_));
+      if (control.stop && (k & 63) == 0 && control.stop->load(std::memory_order_relaxed)) {
+        if (sink && !logged) sink->write(sample());  // the last state reached
+        fail(at_time("interrupted", time()));
+        break;
+      }
+    }
+  } catch (const SimulationError& e) {
+    fail(e.what());
+  }
+  wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (control.progress) control.progress->store(1.0);
+  return status_ != Status::failed;
+}
+
+void Simulator::reset() {
+  if (make_inputs_) {
+    ControllerParts parts = make_inputs_();
+    auto over = std::make_unique<InputOverride>(std::move(parts.inputs), model_->n());
+    over->take_settings(*override_);
+    override_ = over.get();
+    inputs_ = std::move(over);
+    field_ = std::make_unique<ClosedLoop>(*model_, *inputs_, &disturbances_);
+  }
+  x_ = x0_;
+  k_ = 0;
+  status_ = Status::running;
+  error_.clear();
+  wall_seconds_ = 0.0;
+}
+
+void Simulator::set_state(const State& x) {
+  if (x.space().coordinates() != model_->space().coordinates() || x.n() != model_->n())
+    throw std::invalid_argument("Simulator: the state is not of the model's state space");
+  x_ = x;
+}
+
+RunOutcome Simulator::outcome() const {
+  return {status_ != Status::failed, error_, k_, time(), x_, wall_seconds_};
+}
+
+std::span<const double> Simulator::sample() {
+  const double t = time();
+  const Model& model = *model_;
+  const std::size_t n = model.n();
+  double* p = row_.data();
+  try {
+    inputs_->evaluate(t, x_, u_);
+    disturbances_.evaluate(t, x_, F_);
+    forward_dynamics(model, x_, u_, F_, a_);
+    const auto put3 = [&p](const Vec3& v) {
+      *p++ = v.x();
+      *p++ = v.y();
+      *p++ = v.z();
+    };
+    *p++ = t;
+    put3(x_.y());
+    put3(x_.y_dot());
+    put3(reference_->position(t));
+    for (std::size_t i = 0; i < n; ++i) {
+      const VehicleInput& ui = u_.vehicles[i];
+      put3(x_.q(i));
+      put3(x_.omega(i));
+      const auto R = x_.R(i);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) *p++ = R(r, c);
+      put3(x_.Omega(i));
+      *p++ = ui.f;
+      put3(ui.M);
+      *p++ = a_.tension[i];
+    }
+    *p++ = energy(model, x_).total();
+    *p++ = internal_kinetic_energy(model, x_);
+    *p++ = input_power(model, x_, u_, F_);
+    for (std::size_t i = 0; i < n; ++i) put3(vehicle_position(model, x_, i));
+    for (const auto& c : channels_) {
+      c->evaluate(t, x_, p);
+      for (const ChannelGroup& g : c->groups())
+        for (const Channel& ch : g.channels) p += ch.rows * ch.cols * (g.per_vehicle ? n : 1);
+    }
+    for (const auto& d : disturbances_.stages()) {
+      ChannelSource* c = d->channels();
+      if (!c) continue;
+      c->evaluate(t, x_, p);
+      for (const ChannelGroup& g : c->groups())
+        for (const Channel& ch : g.channels) p += ch.rows * ch.cols * (g.per_vehicle ? n : 1);
+    }
+  } catch (const SimulationError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw SimulationError(at_time(e.what(), t));
+  }
+  return {row_.data(), row_.size()};
+}
+
+}  // namespace multilift

@@ -1,0 +1,246 @@
+// The Simulator: its time grid, what a sample holds column by column, failures, reset,
+// a custom input source, the override and applied-force stages, and every entry of
+// the controller and disturbance registries run through it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "multilift/control/open_loop.hpp"
+#include "multilift/io/csv_writer.hpp"
+#include "multilift/io/scenario_yaml.hpp"
+#include "multilift/io/summary_json.hpp"
+#include "multilift/sim/simulator.hpp"
+#include "multilift/spec/typed_variant.hpp"
+#include "scenario_run.hpp"
+#include "support.hpp"
+
+using namespace multilift;
+using namespace multilift::testing;
+
+namespace {
+
+Scenario scenario(const std::string& name, const std::vector<std::string>& sets = {}) {
+  return load_scenario_file(scenario_path(name), sets);
+}
+
+// Collects rows.
+struct Rows final : SampleSink {
+  std::vector<std::vector<double>> rows;
+  void write(std::span<const double> row) override { rows.emplace_back(row.begin(), row.end()); }
+};
+
+double col(const Simulator& sim, const std::vector<double>& row, const std::string& name) {
+  const std::size_t c = sim.schema().column(name);
+  EXPECT_LT(c, row.size()) << name;
+  return row.at(c);
+}
+
+}  // namespace
+
+TEST(Simulator, TheLastStepEndsAtTheDurationAndLaterStepsGoOn) {
+  // 0.0105 s at h = 1e-3: ten steps of 1e-3 and a last one of 5e-4.
+  Simulator sim(scenario("free-fall-check", {"duration=0.0105"}));
+  EXPECT_EQ(sim.scenario_steps(), 11u);
+  EXPECT_EQ(sim.time_at(10), 10 * 1e-3);
+  EXPECT_EQ(sim.time_at(11), 0.0105);
+  EXPECT_EQ(sim.time_at(12), 0.0105 + 1e-3);
+  EXPECT_TRUE(sim.advance_to(0.0105));
+  EXPECT_EQ(sim.steps(), 11u);
+  EXPECT_EQ(sim.status(), Status::finished);
+  EXPECT_TRUE(sim.step());
+  EXPECT_EQ(sim.time(), 0.0105 + 1e-3);
+}
+
+TEST(Simulator, SteppingByHandReachesTheStateOfRun) {
+  const Scenario s = scenario("paper-relative-n4", {"duration=0.2"});
+  Simulator a(s), b(s);
+  Rows rows;
+  ASSERT_TRUE(a.run(&rows));
+  std::size_t hooks = 0;
+  b.on_step([&](const Simulator&) { ++hooks; });
+  b.step(b.scenario_steps());
+  EXPECT_EQ(hooks, b.scenario_steps());
+  ASSERT_EQ(a.state().size(), b.state().size());
+  for (std::size_t k = 0; k < a.state().size(); ++k)
+    ASSERT_EQ(a.state().data()[k], b.state().data()[k]) << k;
+  // One row at t = 0, one every log stride (10 steps) and the last: 21 rows.
+  EXPECT_EQ(rows.rows.size(), 21u);
+  const auto last = b.sample();
+  ASSERT_EQ(last.size(), rows.rows.back().size());
+  for (std::size_t k = 0; k < last.size(); ++k) ASSERT_EQ(last[k], rows.rows.back()[k]) << k;
+}
+
+TEST(Simulator, EachColumnHoldsWhatItsNameSays) {
+  // A state and inputs with every part non-zero; each column of the core schema is
+  // compared with the quantity it names, computed here from the model.
+  const Scenario s =
+      scenario("free-fall-check",
+               {"vehicles.1.link_rate=[0, 0.4, 0]", "vehicles.1.body_rate=[0.1, -0.2, 0.3]",
+                "vehicles.1.attitude=[[0, -1, 0], [1, 0, 0], "
+                "[0, 0, 1]]",
+                "payload.velocity=[0.1, 0.2, -0.3]", "controller.moment=[[0.01, 0.02, 0.03]]",
+                "payload.external_force=[0.5, 0, 0]"});
+  Simulator sim(s);
+  sim.step(7);
+  const std::vector<double> row(sim.sample().begin(), sim.sample().end());
+  const State& x = sim.state();
+  const Model& m = sim.model();
+  EXPECT_EQ(col(sim, row, "t"), 7e-3);
+  for (int k = 0; k < 3; ++k) {
+    const std::string a = std::string("_") + "xyz"[k];
+    EXPECT_EQ(col(sim, row, "y" + a), x.y()[k]);
+    EXPECT_EQ(col(sim, row, "v" + a), x.y_dot()[k]);
+    EXPECT_EQ(col(sim, row, "yd" + a), s.payload.position[k]);  // open loop: hover at y(0)
+    EXPECT_EQ(col(sim, row, "q1" + a), x.q(0)[k]);
+    EXPECT_EQ(col(sim, row, "w1" + a), x.omega(0)[k]);
+    EXPECT_EQ(col(sim, row, "W1" + a), x.Omega(0)[k]);
+    EXPECT_EQ(col(sim, row, "M1" + a), std::get<OpenLoopSpec>(s.controller).moment[0][k]);
+    EXPECT_EQ(col(sim, row, "x1" + a), vehicle_position(m, x, 0)[k]);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(col(sim, row, "R1_" + std::to_string(k + 1) + std::to_string(c + 1)), x.R(0)(k, c));
+  }
+  EXPECT_EQ(col(sim, row, "f1"), 7.4);
+  Accelerations a(1);
+  Inputs u(1);
+  u.vehicles[0].f = 7.4;
+  u.vehicles[0].M = std::get<OpenLoopSpec>(s.controller).moment[0];
+  ExternalForces F(1);
+  F.load = Vec3(0.5, 0, 0);
+  forward_dynamics(m, x, u, F, a);
+  EXPECT_EQ(col(sim, row, "tension1"), a.tension[0]);
+  EXPECT_EQ(col(sim, row, "energy"), energy(m, x).total());
+  EXPECT_EQ(col(sim, row, "kinetic_internal"), internal_kinetic_energy(m, x));
+  EXPECT_EQ(col(sim, row, "power"), input_power(m, x, u, F));
+  EXPECT_NE(col(sim, row, "power"), input_power(m, x, u, ExternalForces(1)));  // the force counts
+}
+
+TEST(Simulator, AFailedStepKeepsTheStateAndNamesTheTime) {
+  Simulator sim(scenario("free-fall-check", {"duration=5", "controller.moment=[[1e200, 0, 0]]"}));
+  std::size_t taken = sim.step(5000);
+  EXPECT_LT(taken, 5000u);
+  EXPECT_EQ(sim.status(), Status::failed);
+  EXPECT_NE(sim.error().find("non-finite in the step starting at t = "), std::string::npos)
+      << sim.error();
+  EXPECT_TRUE(sim.state().finite());
+  EXPECT_EQ(sim.steps(), taken);
+  Rows rows;
+  Simulator again(scenario("free-fall-check", {"duration=5", "controller.moment=[[1e200, 0, 0]]"}));
+  EXPECT_FALSE(again.run(&rows));
+  EXPECT_EQ(again.outcome().t_final, again.time());
+  for (const auto& r : rows.rows)
+    for (double v : r) ASSERT_TRUE(std::isfinite(v));
+}
+
+TEST(Simulator, ResetStartsTheSameRunAgain) {
+  Simulator sim(scenario("paper-relative-n4-simplified", {"controller.rate=200"}));
+  sim.step(137);
+  const std::vector<double> first(sim.state().data(), sim.state().data() + sim.state().size());
+  sim.step(50);
+  sim.reset();
+  EXPECT_EQ(sim.time(), 0.0);
+  sim.step(137);
+  for (std::size_t k = 0; k < first.size(); ++k) ASSERT_EQ(sim.state().data()[k], first[k]) << k;
+}
+
+TEST(Simulator, ACustomInputSourceRunsLikeTheScenarioThatSaysTheSame) {
+  // The library constructor with constant inputs against the open-loop scenario.
+  const Scenario s = scenario("spinning-drop-n4", {"duration=0.5"});
+  Simulator from_scenario(s);
+  from_scenario.run();
+  const auto model = std::make_shared<Model>(model_parameters(s));
+  ControllerParts parts = make_controller(s.controller, *model, nullptr);
+  Simulator custom(model, std::move(parts.inputs), initial_state(s), "rkmk4",
+                   {s.duration, s.integrator.step, 10});
+  custom.run();
+  for (std::size_t k = 0; k < custom.state().size(); ++k)
+    ASSERT_EQ(custom.state().data()[k], from_scenario.state().data()[k]) << k;
+}
+
+TEST(Simulator, OverrideAndAppliedForces) {
+  const Scenario s = scenario("paper-relative-n4", {"duration=0.2"});
+  Simulator plain(s), zero(s), pushed(s), replaced(s);
+  zero.input_override().set(InputOverride::Mode::add, std::vector<double>(4, 0.0),
+                            std::vector<Vec3>(4, Vec3::Zero()));
+  pushed.applied_forces().set(Vec3(2.0, 0, 0), {});
+  replaced.input_override().set(InputOverride::Mode::replace, std::vector<double>(4, 7.0),
+                                std::vector<Vec3>(4, Vec3::Zero()));
+  for (Simulator* sim : {&plain, &zero, &pushed, &replaced}) sim->step(100);
+  for (std::size_t k = 0; k < plain.state().size(); ++k)
+    ASSERT_EQ(plain.state().data()[k], zero.state().data()[k]) << k;
+  EXPECT_GT(pushed.state().y().x(), plain.state().y().x());
+  EXPECT_EQ(col(replaced, {replaced.sample().begin(), replaced.sample().end()}, "f3"), 7.0);
+  EXPECT_THROW(pushed.applied_forces().set(Vec3::Zero(), std::vector<Vec3>(3)),
+               std::invalid_argument);
+  EXPECT_THROW(zero.input_override().set(InputOverride::Mode::add, {1.0}, {Vec3::Zero()}),
+               std::invalid_argument);
+}
+
+TEST(Simulator, EnergyChangesByTheWorkOfInputsAndExternalForces) {
+  // Constant thrust, moment and external forces, no controller: E(T) - E(0) equals the
+  // integral of the power column (Simpson over the logged rows, every step, 2 s):
+  // both are 4th order in h = 1e-3, so they agree to ~1e-9 of the work's scale.
+  const Scenario s = scenario("spinning-drop-n4", {"duration=2", "log.every=0.001",
+                                                   "payload.external_force=[0.3, -0.2, 0.1]",
+                                                   "vehicles.2.external_force=[0, 0.4, 0]"});
+  Simulator sim(s);
+  Rows rows;
+  ASSERT_TRUE(sim.run(&rows));
+  const std::size_t N = rows.rows.size() - 1, P = sim.schema().column("power"),
+                    E = sim.schema().column("energy");
+  ASSERT_EQ(N % 2, 0u);
+  double W = rows.rows[0][P] + rows.rows[N][P], scale = 0.0;
+  for (std::size_t k = 1; k < N; ++k) W += (k % 2 ? 4.0 : 2.0) * rows.rows[k][P];
+  W *= 1e-3 / 3.0;
+  for (const auto& r : rows.rows) scale += std::abs(r[P]) * 1e-3;
+  const double dE = rows.rows[N][E] - rows.rows[0][E];
+  EXPECT_GT(std::abs(dE), 0.1);
+  EXPECT_NEAR(dE, W, 1e-9 * scale);
+}
+
+// ---- every entry of the registries ----------------------------------------------------
+
+namespace {
+
+template <class... Ts, class F>
+void for_each_controller(std::variant<Ts...>*, F f) {
+  (f(Ts::type_name, [](std::size_t n) { return ControllerSpec(Ts::example(n)); }), ...);
+}
+
+}  // namespace
+
+TEST(Registries, EveryControllerTypeRunsReadsBackAndLogsItsChannels) {
+  std::size_t types = 0;
+  for_each_controller(static_cast<ControllerSpec*>(nullptr), [&](const char* name, auto example) {
+    Scenario s = scenario("paper-relative-n4", {"duration=0.05"});
+    s.controller = example(s.vehicles.size());
+    ASSERT_EQ(type_name_of(s.controller), name);
+    // The resolved JSON loads back to the same text.
+    const std::string json = scenario_json(s);
+    EXPECT_EQ(scenario_json(parse_scenario(json, "again.json")), json) << name;
+    Simulator sim(s);
+    Rows rows;
+    EXPECT_TRUE(sim.run(&rows)) << name << ": " << sim.error();
+    ASSERT_FALSE(rows.rows.empty());
+    EXPECT_EQ(rows.rows[0].size(), sim.schema().width()) << name;
+    for (double v : rows.rows.back()) EXPECT_TRUE(std::isfinite(v)) << name;
+    ++types;
+  });
+  EXPECT_EQ(types, std::variant_size_v<ControllerSpec>);
+}
+
+TEST(Registries, DisturbancesAreBuiltOnlyWhenAsked) {
+  const Scenario quiet = scenario("paper-relative-n4");
+  const Scenario pushed = scenario("paper-relative-n4", {"payload.external_force=[1, 0, 0]"});
+  const Model model(model_parameters(quiet));
+  for (const DisturbanceType& t : disturbance_types()) {
+    EXPECT_NE(std::string(t.name), "");
+    EXPECT_NE(std::string(t.doc), "");
+    EXPECT_EQ(t.make(quiet, model), nullptr) << t.name;
+  }
+  EXPECT_FALSE(make_disturbances(pushed, model).empty());
+  ExternalForces F(4);
+  make_disturbances(pushed, model).evaluate(0.0, initial_state(pushed), F);
+  EXPECT_EQ(F.load, Vec3(1, 0, 0));
+  EXPECT_EQ(F.vehicles[3], Vec3::Zero());
+}
