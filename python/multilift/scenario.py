@@ -293,8 +293,16 @@ class Scenario(_Node):
     def fields(self, path=""):
         """The keys of the section at `path` ("" for the top, "controller.gains",
         "vehicles.2"), from the scenario's field list: a list of dicts with key, doc,
-        unit, required and kind."""
-        return self._doc.fields(str(path))
+        unit, required and kind. Pending edits count: after s.controller.type =
+        "inertial" the controller's keys are those of the inertial type."""
+        doc = self._doc
+        if self._raw != self._base:
+            changes = _diff(self._base, self._raw, "")
+            if changes is not None:
+                doc = doc.copy()
+                for p, value in changes:
+                    doc.set(p, _dumps(value))
+        return doc.fields(str(path))
 
     def help(self, path=""):
         """The keys at `path` with their meaning and unit, as text."""

@@ -1,4 +1,5 @@
 #include "multilift/control/controller_config.hpp"
+#include "multilift/spec/format.hpp"
 
 #include <Eigen/LU>
 #include <cmath>
@@ -17,21 +18,9 @@ std::string entry(const char* list, std::size_t i) {
   return std::string(list) + "." + std::to_string(i + 1);
 }
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
-std::string sci(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1e", v);
-  return buf;
-}
-
-std::string vec_text(const Vec3& v) {
-  return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]";
-}
+const auto num = number_text;
+const auto sci = sci_text;
+const auto vec_text = vector_text;
 
 void require_unit(const Vec3& v, const std::string& key, const char* symbol) {
   const double deviation = v.norm() - 1.0;

@@ -10,6 +10,7 @@
 #include "multilift/control/controllers.hpp"
 #include "multilift/sim/log_schema.hpp"
 #include "multilift/sim/scenario.hpp"
+#include "multilift/spec/format.hpp"
 #include "multilift/version.hpp"
 #include "readable_json.hpp"
 
@@ -172,17 +173,8 @@ std::string cell(const std::string& text) {
   return out;
 }
 
-std::string short_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
-std::string short_vector(const Vec3& v) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "[%.6g, %.6g, %.6g]", v.x(), v.y(), v.z());
-  return buf;
-}
+const auto short_number = number_text;
+const auto short_vector = vector_text;
 
 std::string short_rows(const Mat3& M) {
   std::string s = "[";

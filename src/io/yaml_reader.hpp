@@ -18,6 +18,7 @@
 #include "did_you_mean.hpp"
 #include "multilift/geometry/types.hpp"
 #include "multilift/io/scenario_error.hpp"
+#include "multilift/spec/format.hpp"
 #include "overrides.hpp"
 
 namespace multilift::detail {
@@ -34,19 +35,13 @@ inline std::string entry_path(const std::string& path, std::size_t index0) {
 }
 
 inline std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
+  return number_text(v);
 }
-
 inline std::string sci(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1e", v);
-  return buf;
+  return sci_text(v);
 }
-
 inline std::string vec_text(const Vec3& v) {
-  return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]";
+  return vector_text(v);
 }
 
 // " [unit]", or nothing without a unit.

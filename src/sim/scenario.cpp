@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "multilift/spec/format.hpp"
 #include "multilift/spec/typed_variant.hpp"
 
 namespace multilift {
@@ -13,17 +14,8 @@ namespace {
 // Unit vectors and rotations are accepted within this, then normalised exactly.
 constexpr double unit_tolerance = 1e-9;
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
-std::string sci(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1e", v);
-  return buf;
-}
+const auto num = number_text;
+const auto sci = sci_text;
 
 void check_name(const std::string& name) {
   if (name.empty() || name == "." || name == ".." ||
@@ -63,9 +55,8 @@ void VehicleSpec::describe(Archive& a) {
     const double along = q.dot(link_rate);
     if (!(std::abs(along) <= unit_tolerance * std::max(1.0, link_rate.norm())))
       throw SpecError("link_rate",
-                      "must be orthogonal to link_direction q = [" + num(q.x()) + ", " +
-                          num(q.y()) + ", " + num(q.z()) +
-                          "] (a link turns about axes normal to itself), but q·ω = " + sci(along));
+                      "must be orthogonal to link_direction q = " + vector_text(q) +
+                          " (a link turns about axes normal to itself), but q·ω = " + sci(along));
     link_rate = link_rate - along * q;
   });
   a.rotation({.key = "attitude",

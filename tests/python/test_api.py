@@ -170,6 +170,28 @@ def test_failed_edit_stays_until_fixed():
     assert multilift.run(s).ok
 
 
+def test_edits_are_checked_by_the_field_list():
+    s = multilift.load_scenario(RELATIVE)
+    s.controller.gains.k_q = -1
+    with pytest.raises(multilift.ScenarioError) as e:
+        s.validate()
+    assert e.value.key == "controller.gains.k_q" and "(set in Python)" in str(e.value)
+    s.controller.gains.k_q = 16  # the file's value again: the rejected edit left nothing
+    s.validate()
+    assert s.controller.gains.k_q == 16
+    keys = [f["key"] for f in s.fields("controller.gains")]
+    assert keys == ["k_y", "k_ydot", "k_q", "k_omega", "k_R", "k_Omega", "epsilon"]
+    assert all(f["kind"] == "number" and f["doc"] for f in s.fields("controller.gains"))
+    assert [f["unit"] for f in s.fields("vehicles.2") if f["key"] == "mass"] == ["kg"]
+    assert "heading" in [f["key"] for f in s.fields("controller")]
+    s.controller.type = "inertial"  # pending: the keys are those of the new type
+    keys = [f["key"] for f in s.fields("controller")]
+    assert "formation_rate" in keys and "heading" not in keys
+    with pytest.raises(ValueError, match="not a section"):
+        s.fields("duration")
+    assert "controller.gains.k_q" in s.help("controller.gains")
+
+
 # ---- scenario objects ----------------------------------------------------------------------
 def test_scenario_access_and_copies():
     s = multilift.load_scenario(RELATIVE)
