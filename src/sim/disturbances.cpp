@@ -13,7 +13,7 @@ const std::vector<DisturbanceType>& disturbance_types() {
       {"external-forces",
        "constant forces on the load and the vehicles: payload.external_force and "
        "vehicles[i].external_force",
-       make_constant_forces},
+       make_constant_forces, nullptr},
   };
   return types;
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "multilift/sim/disturbance.hpp"
 #include "multilift/spec/format.hpp"
 #include "multilift/spec/typed_variant.hpp"
 
@@ -138,6 +139,15 @@ void Scenario::describe(Archive& a) {
                    .doc = "a map with the controller's type and settings",
                    .required = true},
                   controller_types, context(), "controller type");
+  // The keys of the disturbance models that have their own, once there is one.
+  bool environment = false;
+  for (const DisturbanceType& t : disturbance_types()) environment |= t.describe != nullptr;
+  if (environment)
+    a.section({.key = "environment", .doc = "the disturbance models: wind, drag, forces"},
+              [&](Archive& e) {
+                for (const DisturbanceType& t : disturbance_types())
+                  if (t.describe) t.describe(*this, e);
+              });
 }
 
 SpecContext Scenario::context() const {

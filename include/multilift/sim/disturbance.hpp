@@ -68,12 +68,17 @@ class AppliedForces final : public Disturbance {
 };
 
 // The disturbance registry: one entry per model. A new model is its file in
-// src/sim/disturbances/ and a line in this table (src/sim/disturbances.cpp), plus
-// its keys in the scenario.
+// src/sim/disturbances/ (the model, its factory and the fields of its spec), a line in
+// this table (src/sim/disturbances.cpp), and its spec as a member of Scenario
+// (sim/scenario.hpp); `describe` lists its keys, which appear under `environment:`.
+class Archive;
 struct DisturbanceType {
   const char* name;
   const char* doc;
   std::unique_ptr<Disturbance> (*make)(const Scenario& s, const Model& model);
+  // The fields of its spec in the `environment` section; null when its keys are
+  // elsewhere (the constant forces are keys of the payload and of each vehicle).
+  void (*describe)(Scenario& s, Archive& environment) = nullptr;
 };
 const std::vector<DisturbanceType>& disturbance_types();
 
