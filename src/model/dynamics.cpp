@@ -70,19 +70,19 @@ struct AccelerationsOut {
   void Omega(std::size_t, const Vec3&) {}
 };
 
-// The field in the algebra layout of the paper's space (state_space.hpp): (ẏ, ÿ), the
-// links' ω̇_i in the second half of their slots, Ω_i, Ω̇_i.
+// The field in the algebra layout of the paper's space (state_space.hpp): (ẏ, ÿ), then
+// per vehicle the link's ω̇_i in the second half of its slot, Ω_i, Ω̇_i.
 struct FieldOut {
   static constexpr bool with_tension = false;
   double* f;
-  std::size_t links, attitudes, body_rates;
-  Eigen::Map<Vec3> y_ddot() { return Eigen::Map<Vec3>(f + StateSpace::load_a + 3); }
-  Eigen::Map<Vec3> omega_dot(std::size_t i) { return Eigen::Map<Vec3>(f + links + 6 * i + 3); }
-  Eigen::Map<Vec3> Omega_dot(std::size_t i) { return Eigen::Map<Vec3>(f + body_rates + 3 * i); }
-  void y_dot(const State& x) { Eigen::Map<Vec3>(f + StateSpace::load_a) = x.y_dot(); }
-  void Omega(std::size_t i, const Vec3& Omega) {
-    Eigen::Map<Vec3>(f + attitudes + 3 * i) = Omega;  // (2)
+  double* vehicle(std::size_t i) {
+    return f + StateSpace::vehicles_a + StateSpace::vehicle_a_stride * i;
   }
+  Eigen::Map<Vec3> y_ddot() { return Eigen::Map<Vec3>(f + StateSpace::load_a + 3); }
+  Eigen::Map<Vec3> omega_dot(std::size_t i) { return Eigen::Map<Vec3>(vehicle(i) + 3); }
+  Eigen::Map<Vec3> Omega_dot(std::size_t i) { return Eigen::Map<Vec3>(vehicle(i) + 9); }
+  void y_dot(const State& x) { Eigen::Map<Vec3>(f + StateSpace::load_a) = x.y_dot(); }
+  void Omega(std::size_t i, const Vec3& Omega) { Eigen::Map<Vec3>(vehicle(i) + 6) = Omega; }  // (2)
 };
 
 }  // namespace
@@ -100,8 +100,7 @@ void forward_dynamics(const Model& model, const State& x, const Inputs& u, const
 void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                   double* f) {
   check_sizes(model, x, u, F);
-  const StateSpace& s = model.space();
-  FieldOut out{f, s.links_a(), s.attitudes_a(), s.body_rates_a()};
+  FieldOut out{f};
   dynamics(model, x, u, F, out);
 }
 

@@ -21,9 +21,11 @@ void StateSpace::add(FactorBlock b) {
 std::shared_ptr<const StateSpace> StateSpace::standard(std::size_t n) {
   auto s = std::shared_ptr<StateSpace>(new StateSpace(n));
   s->add({"load", euclidean_factor(6), 1, false, {{"y", 3, 1, 0}, {"y_dot", 3, 1, 3}}});
-  s->add({"links", sphere_tangent_factor(), n, true, {{"q", 3, 1, 0}, {"omega", 3, 1, 3}}});
-  s->add({"attitudes", rotation_factor(), n, true, {{"R", 3, 3, 0}}});
-  s->add({"body rates", euclidean_factor(3), n, true, {{"Omega", 3, 1, 0}}});
+  s->add({"vehicles",
+          vehicle_factor(),
+          n,
+          true,
+          {{"q", 3, 1, 0}, {"omega", 3, 1, 3}, {"R", 3, 3, 6}, {"Omega", 3, 1, 15}}});
   return s;
 }
 

@@ -17,8 +17,8 @@
 namespace multilift {
 
 // The right-hand side an integrator advances: at (t, x), the model's field for every
-// factor, written into x.space().algebra() numbers laid out as the algebra (each
-// element's field at its factor's field_offset(), state_space.hpp).
+// factor, written into x.space().algebra() numbers laid out as the algebra, each
+// element's slot as its factor takes it (state_space.hpp).
 class VectorField {
  public:
   virtual ~VectorField() = default;

@@ -38,14 +38,14 @@ class State {
   ConstVec y() const { return ConstVec(x_.data()); }
   Vec y_dot() { return Vec(x_.data() + 3); }
   ConstVec y_dot() const { return ConstVec(x_.data() + 3); }
-  Vec q(std::size_t i) { return Vec(x_.data() + 6 + 6 * i); }
-  ConstVec q(std::size_t i) const { return ConstVec(x_.data() + 6 + 6 * i); }
-  Vec omega(std::size_t i) { return Vec(x_.data() + 9 + 6 * i); }
-  ConstVec omega(std::size_t i) const { return ConstVec(x_.data() + 9 + 6 * i); }
-  Mat R(std::size_t i) { return Mat(x_.data() + 6 + 6 * n_ + 9 * i); }
-  ConstMat R(std::size_t i) const { return ConstMat(x_.data() + 6 + 6 * n_ + 9 * i); }
-  Vec Omega(std::size_t i) { return Vec(x_.data() + 6 + 15 * n_ + 3 * i); }
-  ConstVec Omega(std::size_t i) const { return ConstVec(x_.data() + 6 + 15 * n_ + 3 * i); }
+  Vec q(std::size_t i) { return Vec(vehicle(i)); }
+  ConstVec q(std::size_t i) const { return ConstVec(vehicle(i)); }
+  Vec omega(std::size_t i) { return Vec(vehicle(i) + 3); }
+  ConstVec omega(std::size_t i) const { return ConstVec(vehicle(i) + 3); }
+  Mat R(std::size_t i) { return Mat(vehicle(i) + 6); }
+  ConstMat R(std::size_t i) const { return ConstMat(vehicle(i) + 6); }
+  Vec Omega(std::size_t i) { return Vec(vehicle(i) + 15); }
+  ConstVec Omega(std::size_t i) const { return ConstVec(vehicle(i) + 15); }
 
   double* data() { return x_.data(); }
   const double* data() const { return x_.data(); }
@@ -55,6 +55,12 @@ class State {
   bool finite() const;
 
  private:
+  double* vehicle(std::size_t i) {
+    return x_.data() + StateSpace::vehicles_x + StateSpace::vehicle_x_stride * i;
+  }
+  const double* vehicle(std::size_t i) const {
+    return x_.data() + StateSpace::vehicles_x + StateSpace::vehicle_x_stride * i;
+  }
   std::shared_ptr<const StateSpace> space_;
   std::size_t n_ = 0;
   std::vector<double> x_;

@@ -6,8 +6,9 @@
 // integrators are written once over the product, so a new kind of state (a payload
 // attitude, rotor speeds, a slack cable) is a new factor and leaves them untouched.
 //
-// The paper's system is R⁶ (load: y, ẏ) × (TS²)ⁿ (links: q_i, ω_i) × SO(3)ⁿ (R_i) ×
-// (R³)ⁿ (Ω_i), stored in that order; further blocks may follow.
+// The paper's system is R⁶ (the load: y, ẏ) × (TS² × SO(3) × R³)ⁿ (each vehicle: its link
+// q_i, ω_i, its attitude R_i and its body rate Ω_i, side by side), stored in that order;
+// further blocks may follow.
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -23,12 +24,11 @@ class Factor {
   virtual std::size_t coordinates() const = 0;
   virtual std::size_t algebra() const = 0;
   virtual bool abelian() const = 0;
-  // The model's vector field is written into a buffer laid out as the algebra: for each
-  // element, field() numbers at field_offset() within its slot (the link's ω̇, the
-  // attitude's Ω). complete_algebra() then turns the slot into the algebra element ξ
-  // of the field at x, in place; factors whose field is already ξ need nothing.
-  virtual std::size_t field() const = 0;
-  virtual std::size_t field_offset() const { return 0; }
+  // The model's vector field is written into a buffer laid out as the algebra, each
+  // element's slot holding what its factor documents (Rⁿ: the time derivative; TS²: ω̇
+  // in the second half; SO(3): the body rate Ω). complete_algebra() then turns the slot
+  // into the algebra element ξ of the field at x, in place; factors whose field is
+  // already ξ need nothing.
   virtual bool completes_algebra() const { return false; }
   virtual void complete_algebra(std::size_t count, const double* x, double* xi) const {
     (void)count, (void)x, (void)xi;
@@ -61,6 +61,9 @@ std::shared_ptr<const Factor> euclidean_factor(std::size_t dimension);
 std::shared_ptr<const Factor> sphere_tangent_factor();
 // SO(3) acted on from the right, R ↦ R exp(θ̂); the field is the body rate Ω.
 std::shared_ptr<const Factor> rotation_factor();
+// A vehicle: TS² × SO(3) × R³ side by side in one element, coordinates (q, ω, R, Ω) and
+// algebra (w, r, θ, Ω̇ slot), the three factors above in one loop.
+std::shared_ptr<const Factor> vehicle_factor();
 
 // A named part of an element, as users see it ("q": 3 numbers at offset 0 of a link).
 // A 3×3 part is stored column by column.
@@ -92,15 +95,11 @@ class StateSpace {
   // Appends a block after those present (offsets are filled in).
   void add(FactorBlock b);
 
-  // Offsets of the paper's blocks in the coordinates and the algebra.
-  static constexpr std::size_t load_x = 0;
-  std::size_t links_x() const { return 6; }
-  std::size_t attitudes_x() const { return 6 + 6 * n_; }
-  std::size_t body_rates_x() const { return 6 + 15 * n_; }
-  static constexpr std::size_t load_a = 0;
-  std::size_t links_a() const { return 6; }
-  std::size_t attitudes_a() const { return 6 + 6 * n_; }
-  std::size_t body_rates_a() const { return 6 + 9 * n_; }
+  // Where the paper's blocks are: the load first, then vehicle i at vehicles + stride·i,
+  // in the coordinates (q, ω, R, Ω at 0, 3, 6, 15) and in the algebra (the link's slot
+  // at 0, the attitude's at 6, the body rate's at 9).
+  static constexpr std::size_t load_x = 0, vehicles_x = 6, vehicle_x_stride = 18;
+  static constexpr std::size_t load_a = 0, vehicles_a = 6, vehicle_a_stride = 12;
 
  private:
   explicit StateSpace(std::size_t n) : n_(n) {}

@@ -1,21 +1,23 @@
-// Rⁿ with the translation group: an abelian factor whose field is the time derivative
-// of its coordinates (docs/model.md, "State space").
+// The factors of the paper's state space (docs/model.md §6).
 #include <algorithm>
 #include <map>
 #include <mutex>
 
-#include "multilift/model/state_space.hpp"
+#include "euclidean.hpp"
+#include "kernel_factor.hpp"
+#include "rotation.hpp"
+#include "sphere_tangent.hpp"
 
 namespace multilift {
 namespace {
 
-class Euclidean final : public Factor {
+// Rⁿ of a dimension known only at run time.
+class EuclideanN final : public Factor {
  public:
-  explicit Euclidean(std::size_t d) : d_(d) {}
+  explicit EuclideanN(std::size_t d) : d_(d) {}
   std::string name() const override { return "R^" + std::to_string(d_); }
   std::size_t coordinates() const override { return d_; }
   std::size_t algebra() const override { return d_; }
-  std::size_t field() const override { return d_; }
   bool abelian() const override { return true; }
   void initial(std::size_t count, double* x) const override { std::fill_n(x, count * d_, 0.0); }
   void act(std::size_t count, const double* xi, const double* x0, double* x) const override {
@@ -31,15 +33,36 @@ class Euclidean final : public Factor {
   std::size_t d_;
 };
 
+template <class K>
+std::shared_ptr<const Factor> kernel_factor() {
+  static const auto f = std::make_shared<detail::KernelFactor<K>>();
+  return f;
+}
+
 }  // namespace
 
 std::shared_ptr<const Factor> euclidean_factor(std::size_t dimension) {
+  if (dimension == 3) return kernel_factor<detail::Euclidean<3>>();
+  if (dimension == 6) return kernel_factor<detail::Euclidean<6>>();
   static std::mutex mutex;
   static std::map<std::size_t, std::shared_ptr<const Factor>> made;
   std::lock_guard lock(mutex);
   auto& f = made[dimension];
-  if (!f) f = std::make_shared<Euclidean>(dimension);
+  if (!f) f = std::make_shared<EuclideanN>(dimension);
   return f;
+}
+
+std::shared_ptr<const Factor> sphere_tangent_factor() {
+  return kernel_factor<detail::SphereTangent>();
+}
+
+std::shared_ptr<const Factor> rotation_factor() {
+  return kernel_factor<detail::Rotation>();
+}
+
+std::shared_ptr<const Factor> vehicle_factor() {
+  return kernel_factor<
+      detail::Bundle<detail::SphereTangent, detail::Rotation, detail::Euclidean<3>>>();
 }
 
 }  // namespace multilift
