@@ -52,6 +52,17 @@ TEST(Simulator, TheLastStepEndsAtTheDurationAndLaterStepsGoOn) {
   EXPECT_EQ(sim.time(), 0.0105 + 1e-3);
 }
 
+TEST(Simulator, TooManyStepsAreRefusedNotWrapped) {
+  // 1e20 steps do not fit a step counter's defined range: a clear error, not a run of 0.
+  EXPECT_THROW(Simulator(scenario("free-fall-check", {"duration=1e10", "integrator.step=1e-10"})),
+               std::invalid_argument);
+  // A log interval beyond the run logs its first and last rows.
+  Simulator sim(scenario("free-fall-check", {"duration=0.05", "log.every=1e300"}));
+  Rows rows;
+  EXPECT_TRUE(sim.run(&rows));
+  EXPECT_EQ(rows.rows.size(), 2u);
+}
+
 TEST(Simulator, SteppingByHandReachesTheStateOfRun) {
   const Scenario s = scenario("paper-relative-n4", {"duration=0.2"});
   Simulator a(s), b(s);

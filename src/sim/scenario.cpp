@@ -191,7 +191,9 @@ std::size_t log_stride(const Scenario& s, std::string* warning) {
       *warning = buf;
     }
   }
-  return static_cast<std::size_t>(stride);
+  // A stride beyond any run's steps (at most 1e12) logs its first and last rows only;
+  // capped so that the conversion is defined for any log.every.
+  return static_cast<std::size_t>(std::min(stride, 1e15));
 }
 
 }  // namespace multilift

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "multilift/spec/format.hpp"
+
 namespace multilift {
 namespace {
 
@@ -24,7 +26,7 @@ std::shared_ptr<const Reference> hover_at(const State& x) {
 std::size_t step_count(double duration, double h) {
   const double steps = std::ceil(duration / h - 1e-9);
   if (!(steps >= 0.0 && steps <= 1e12))
-    throw std::invalid_argument("duration / integrator.step gives " + std::to_string(steps) +
+    throw std::invalid_argument("duration / integrator.step = " + number_text(steps) +
                                 " steps; at most 1e12 are supported");
   return static_cast<std::size_t>(steps);
 }
