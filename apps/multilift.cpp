@@ -193,6 +193,7 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
     std::signal(SIGTERM, SIG_DFL);
   }
   const RunOutcome outcome = sim.outcome();
+  for (const std::string& w : outcome.warnings) warning(w);
 
   const bool interrupted = stop_requested.load();
   int status = outcome.ok ? exit_ok : interrupted ? exit_interrupted : exit_run_failed;

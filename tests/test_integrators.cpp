@@ -7,6 +7,7 @@
 #include <cmath>
 #include <initializer_list>
 
+#include "multilift/model/actuation.hpp"
 #include "support.hpp"
 
 using namespace multilift;
@@ -149,6 +150,51 @@ TEST_P(BothMethods, ConvergesWithItsOrder) {
   // starts at smaller steps than for a single vehicle.
   expect_order(GetParam(), 1, {20, 40, 80, 160});
   expect_order(GetParam(), 3, {160, 320, 640});
+}
+
+TEST_P(BothMethods, ConvergesWithItsOrderWithRotorStates) {
+  // The same measurement on a space with more factors: two of three vehicles have
+  // lagged rotors (R⁴ each, τ = 0.05 s), starting at zero thrust so that the lag is
+  // active throughout. The busy inputs stay inside the rotors' limits, so the field
+  // is smooth and the order must be that of the method.
+  ModelParameters p = heterogeneous_model(3).parameters();
+  RotorParameters r;
+  r.thrust_max = 6.0;
+  r.time_constant = 0.05;
+  p.vehicles[0].rotors = r;
+  r.time_constant = 0.08;
+  p.vehicles[2].rotors = r;
+  const Model model(p);
+  ASSERT_EQ(model.space().coordinates(), StateSpace::standard(3)->coordinates() + 8);
+  ConstantLoop src(model, busy_inputs(model));
+  State x0(model.space_ptr());
+  const State spin = spinning_state(3, 0.5);
+  std::copy(spin.data(), spin.data() + spin.space().coordinates(), x0.data());
+  const auto run = [&](std::size_t N) {
+    return integrate(model, x0, src.field, GetParam(), 1.0 / N, N);
+  };
+  const auto coordinate_distance = [](const State& a, const State& b) {
+    double d = 0.0;
+    for (std::size_t k = 0; k < a.space().coordinates(); ++k)
+      d += std::abs(a.data()[k] - b.data()[k]);
+    return d;
+  };
+  int order = 0;
+  for (const IntegratorType& t : integrator_types())
+    if (GetParam() == t.name) order = t.order;
+  const State ref = run(16 * 640);
+  std::vector<double> err;
+  for (std::size_t N : {160, 320, 640}) err.push_back(coordinate_distance(run(N), ref));
+  for (std::size_t k = 0; k + 1 < err.size(); ++k) {
+    EXPECT_GT(std::log2(err[k] / err[k + 1]), order - 0.2) << err[k] << " -> " << err[k + 1];
+    EXPECT_LT(std::log2(err[k] / err[k + 1]), order + 0.2) << err[k] << " -> " << err[k + 1];
+  }
+  // The rotors' thrusts are those of the exact solution of their linear lag.
+  const State x = run(640);
+  const Vec4 Tc = model.rotors(0)
+                      ->mix(busy_inputs(model).u.vehicles[0].f, busy_inputs(model).u.vehicles[0].M)
+                      .T;
+  EXPECT_LT((rotor_thrusts(model, x, 0) - Tc * (1.0 - std::exp(-1.0 / 0.05))).norm(), 1e-9);
 }
 
 TEST_P(BothMethods, AgreesWithRkmk4AtASmallStep) {

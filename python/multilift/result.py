@@ -93,10 +93,10 @@ class Result:
             if c is None:
                 self._cache[name] = None
             else:
-                copies = self.n if c["per_vehicle"] else 1
+                copies = len(c["vehicles"]) if c["per_vehicle"] else 1
                 size = c["rows"] * c["cols"]
                 idx = [c["first"] + i * c["stride"] + k for i in range(copies) for k in range(size)]
-                shape = (len(self),) + ((self.n,) if c["per_vehicle"] else ())
+                shape = (len(self),) + ((copies,) if c["per_vehicle"] else ())
                 if size > 1:
                     shape += (c["rows"],) if c["cols"] == 1 else (c["rows"], c["cols"])
                 self._cache[name] = np.ascontiguousarray(self.data[:, idx].reshape(shape))

@@ -134,9 +134,11 @@ class Run:
         size = int(np.prod(shape)) if shape else 1
         cols = list(c.get("columns") or [])
         if c.get("per_vehicle"):
-            if i is None or not 1 <= i <= self.n:
+            logged = c.get("logged_vehicles") or list(range(1, self.n + 1))
+            if i not in logged:
                 return None
-            cols = cols[(i - 1) * size:i * size]
+            j = logged.index(i)
+            cols = cols[j * size:(j + 1) * size]
         if len(cols) != size or any(col not in self.columns for col in cols):
             return None
         if size == 1:

@@ -214,6 +214,9 @@ py::list channels_list(const LogSchema& schema) {
     c["per_vehicle"] = e.per_vehicle;
     c["first"] = e.first;
     c["stride"] = e.stride;
+    std::vector<std::size_t> numbers;
+    for (const std::size_t i : e.vehicles) numbers.push_back(i + 1);
+    c["vehicles"] = numbers;  // per vehicle: the vehicles logged, from 1
     c["unit"] = e.channel.unit;
     c["doc"] = e.channel.doc;
     out.append(c);
@@ -223,7 +226,8 @@ py::list channels_list(const LogSchema& schema) {
 
 std::vector<std::string> known_channels() {
   std::vector<std::string> names;
-  for (const auto& groups : {LogSchema::core_groups(), controller_channel_groups()})
+  for (const auto& groups :
+       {LogSchema::core_groups(), LogSchema::rotor_groups({0}), controller_channel_groups()})
     for (const ChannelGroup& g : groups)
       for (const Channel& c : g.channels) names.push_back(c.name);
   return names;
@@ -234,11 +238,10 @@ std::vector<std::string> known_channels() {
 py::dict row_dict(const LogSchema& schema, std::span<const double> row) {
   py::dict d, extra;
   std::size_t core = 0;
-  for (const ChannelGroup& g : LogSchema::core_groups())
-    for (const Channel& c : g.channels) core += c.rows * c.cols * (g.per_vehicle ? schema.n() : 1);
+  for (const ChannelGroup& g : LogSchema::core_groups()) core += schema.width(g);
   for (const LogSchema::Entry& e : schema.channels()) {
     const Channel& c = e.channel;
-    const std::size_t copies = e.per_vehicle ? schema.n() : 1;
+    const std::size_t copies = e.copies();
     if (!e.per_vehicle && e.size() == 1) {
       d[py::str(c.name)] = row[e.first];
       continue;

@@ -40,6 +40,9 @@ class JsonArchive final : public Archive {
   void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t,
                                 const char*) override;
   void section(const Field& f, const Describe& fields) override;
+  void optional_section(const Field& f, bool& present, const Describe& fields) override {
+    if (present) section(f, fields);
+  }
   void sections(const Field& f, const SectionList& list) override;
   void typed_section(const Field& f, TypedSection& s, const SpecContext& c,
                      const char* noun) override;

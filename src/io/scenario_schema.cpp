@@ -8,6 +8,7 @@
 
 #include "json_archive.hpp"
 #include "multilift/control/controllers.hpp"
+#include "multilift/sim/disturbance.hpp"
 #include "multilift/sim/log_schema.hpp"
 #include "multilift/sim/scenario.hpp"
 #include "multilift/spec/format.hpp"
@@ -296,7 +297,7 @@ namespace {
 std::string column_pattern(const Channel& c, bool per_vehicle) {
   const std::string stem = c.column + (per_vehicle ? "<i>" : "");
   if (c.rows == 1 && c.cols == 1) return stem;
-  if (c.cols == 1) return stem + "_x..z";
+  if (c.cols == 1) return stem + (c.rows == 3 ? "_x..z" : "_1.." + std::to_string(c.rows));
   return stem + "_11..33";
 }
 
@@ -315,7 +316,11 @@ std::string log_columns_markdown() {
   std::ostringstream out;
   out << "| columns | Python | unit | meaning |\n|---|---|---|---|\n";
   channel_rows(out, LogSchema::core_groups(), "");
+  channel_rows(out, LogSchema::rotor_groups({0}), " (vehicles with `rotors`)");
   channel_rows(out, controller_channel_groups(), " (geometric controllers)");
+  for (const DisturbanceType& t : disturbance_types())
+    if (t.channel_groups)
+      channel_rows(out, t.channel_groups(), std::string(" (") + t.logged_with + ")");
   return out.str();
 }
 

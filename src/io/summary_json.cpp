@@ -49,7 +49,7 @@ ordered_json state_object(const State& x) {
       for (const Part& part : b.parts) {
         const double* p = x.data() + b.x + e * stride;
         if (b.per_vehicle)
-          vehicles[e][part.name] = part_value(p, part);
+          vehicles[b.vehicles[e]][part.name] = part_value(p, part);
         else
           j[part.name] = part_value(p, part);
       }
@@ -64,18 +64,24 @@ ordered_json log_object(const LogSchema& schema) {
   for (const LogSchema::Entry& e : schema.channels()) {
     const Channel& c = e.channel;
     ordered_json columns = ordered_json::array();
-    const std::size_t copies = e.per_vehicle ? schema.n() : 1;
-    for (std::size_t i = 0; i < copies; ++i)
+    for (std::size_t i = 0; i < e.copies(); ++i)
       for (std::size_t k = 0; k < e.size(); ++k)
         columns.push_back(schema.columns()[e.first + i * e.stride + k]);
-    channels.push_back({{"name", c.name},
-                        {"shape", c.cols == 1 ? (c.rows == 1 ? ordered_json::array()
-                                                             : ordered_json::array({c.rows}))
-                                              : ordered_json::array({c.rows, c.cols})},
-                        {"per_vehicle", e.per_vehicle},
-                        {"unit", c.unit},
-                        {"description", c.doc},
-                        {"columns", columns}});
+    ordered_json channel = {{"name", c.name},
+                            {"shape", c.cols == 1 ? (c.rows == 1 ? ordered_json::array()
+                                                                 : ordered_json::array({c.rows}))
+                                                  : ordered_json::array({c.rows, c.cols})},
+                            {"per_vehicle", e.per_vehicle},
+                            {"unit", c.unit},
+                            {"description", c.doc},
+                            {"columns", columns}};
+    // Only some vehicles log it: which, numbered from 1 as in the column names.
+    if (e.per_vehicle && e.vehicles.size() != schema.n()) {
+      ordered_json numbers = ordered_json::array();
+      for (const std::size_t i : e.vehicles) numbers.push_back(i + 1);
+      channel["logged_vehicles"] = numbers;
+    }
+    channels.push_back(std::move(channel));
   }
   return {{"vehicles", schema.n()}, {"columns", schema.width()}, {"channels", channels}};
 }
@@ -103,7 +109,9 @@ std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
   j["final_state"] = state_object(outcome.final_state);
   ordered_json f = ordered_json::object();
   for (const auto& [name, value] : figures) f[name] = value;
+  for (const auto& [name, value] : outcome.diagnostics) f[name] = value;
   j["figures"] = f;
+  j["warnings"] = outcome.warnings;
   j["log"] = log_object(schema);
   // Non-finite numbers (a failed run's last state) become null rather than invalid JSON.
   return detail::readable(j);

@@ -228,6 +228,11 @@ void YamlArchive::section(const Field& f, const Describe& fields) {
   fields(sub);
 }
 
+void YamlArchive::optional_section(const Field& f, bool& present, const Describe& fields) {
+  present = value(f).IsDefined();
+  if (present) section(f, fields);
+}
+
 void YamlArchive::sections(const Field& f, const SectionList& list) {
   const YAML::Node n = value(f);
   if (!n.IsDefined()) return;

@@ -37,6 +37,7 @@ class YamlArchive final : public Archive {
   void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
                                 const char* symbol) override;
   void section(const Field& f, const Describe& fields) override;
+  void optional_section(const Field& f, bool& present, const Describe& fields) override;
   void sections(const Field& f, const SectionList& list) override;
   void typed_section(const Field& f, TypedSection& s, const SpecContext& c,
                      const char* noun) override;

@@ -72,8 +72,11 @@ struct AccelerationsOut {
 
 // The field in the algebra layout of the paper's space (state_space.hpp): (ẏ, ÿ), then
 // per vehicle the link's ω̇_i in the second half of its slot, Ω_i, Ω̇_i.
-struct FieldOut {
-  static constexpr bool with_tension = false;
+template <bool Tension>
+struct FieldOutOf {
+  static constexpr bool with_tension = Tension;
+  double* tensions = nullptr;
+  double& tension(std::size_t i) { return tensions[i]; }
   double* f;
   double* vehicle(std::size_t i) {
     return f + StateSpace::vehicles_a + StateSpace::vehicle_a_stride * i;
@@ -84,6 +87,7 @@ struct FieldOut {
   void y_dot(const State& x) { Eigen::Map<Vec3>(f + StateSpace::load_a) = x.y_dot(); }
   void Omega(std::size_t i, const Vec3& Omega) { Eigen::Map<Vec3>(vehicle(i) + 6) = Omega; }  // (2)
 };
+using FieldOut = FieldOutOf<false>;
 
 }  // namespace
 
@@ -100,7 +104,14 @@ void forward_dynamics(const Model& model, const State& x, const Inputs& u, const
 void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                   double* f) {
   check_sizes(model, x, u, F);
-  FieldOut out{f};
+  FieldOut out{nullptr, f};
+  dynamics(model, x, u, F, out);
+}
+
+void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
+                  double* f, double* tension) {
+  check_sizes(model, x, u, F);
+  FieldOutOf<true> out{tension, f};
   dynamics(model, x, u, F, out);
 }
 

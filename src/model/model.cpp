@@ -31,10 +31,37 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
     Eigen::LLT<Mat3> llt(v.J);
     if (llt.info() != Eigen::Success)
       throw std::invalid_argument(who + " inertia must be positive-definite");
-    vehicles_.push_back({v.m, v.l, 1.0 / v.l, 1.0 / (v.m * v.l), v.J, llt.solve(Mat3::Identity())});
+    Vehicle vehicle{v.m, v.l, 1.0 / v.l, 1.0 / (v.m * v.l), v.J, llt.solve(Mat3::Identity()), {}};
+    if (v.rotors) {
+      try {
+        vehicle.rotors.emplace(*v.rotors);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(who + " " + e.what());
+      }
+      any_rotors_ = true;
+    }
+    vehicles_.push_back(std::move(vehicle));
     total_mass_ += v.m;
   }
-  space_ = StateSpace::standard(n());
+  space_ = state_space(p_);
+  for (const FactorBlock& b : space_->blocks()) {
+    if (b.name != "rotors") continue;
+    for (std::size_t e = 0; e < b.count; ++e) {
+      vehicles_[b.vehicles[e]].rotor_x = b.x + 4 * e;
+      vehicles_[b.vehicles[e]].rotor_a = b.a + 4 * e;
+    }
+  }
+}
+
+std::shared_ptr<const StateSpace> state_space(const ModelParameters& p) {
+  auto space = StateSpace::standard(p.vehicles.size());
+  std::vector<std::size_t> lagged;
+  for (std::size_t i = 0; i < p.vehicles.size(); ++i)
+    if (p.vehicles[i].rotors && p.vehicles[i].rotors->time_constant > 0.0) lagged.push_back(i);
+  if (!lagged.empty())
+    space->add(
+        {"rotors", euclidean_factor(4), lagged.size(), true, lagged, {{"rotor_thrust", 4, 1, 0}}});
+  return space;
 }
 
 }  // namespace multilift

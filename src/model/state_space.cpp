@@ -18,13 +18,16 @@ void StateSpace::add(FactorBlock b) {
   blocks_.push_back(std::move(b));
 }
 
-std::shared_ptr<const StateSpace> StateSpace::standard(std::size_t n) {
+std::shared_ptr<StateSpace> StateSpace::standard(std::size_t n) {
   auto s = std::shared_ptr<StateSpace>(new StateSpace(n));
-  s->add({"load", euclidean_factor(6), 1, false, {{"y", 3, 1, 0}, {"y_dot", 3, 1, 3}}});
+  std::vector<std::size_t> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = i;
+  s->add({"load", euclidean_factor(6), 1, false, {}, {{"y", 3, 1, 0}, {"y_dot", 3, 1, 3}}});
   s->add({"vehicles",
           vehicle_factor(),
           n,
           true,
+          all,
           {{"q", 3, 1, 0}, {"omega", 3, 1, 3}, {"R", 3, 3, 6}, {"Omega", 3, 1, 15}}});
   return s;
 }

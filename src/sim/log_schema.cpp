@@ -32,6 +32,16 @@ const std::vector<ChannelGroup>& LogSchema::core_groups() {
   return groups;
 }
 
+std::vector<ChannelGroup> LogSchema::rotor_groups(const std::vector<std::size_t>& vehicles) {
+  if (vehicles.empty()) return {};
+  return {{true,
+           {{"rotor_thrust", "rotor", 4, 1, "N",
+             "thrust of rotors 1-4 that acts (after the limits and the motor lag)"},
+            {"f_c", "fc", 1, 1, "N", "thrust magnitude f_i the controller commanded"},
+            {"M_c", "Mc", 3, 1, "N m", "moment M_i the controller commanded, body frame"}},
+           vehicles}};
+}
+
 std::vector<std::string> LogSchema::column_names(const Channel& c, bool per_vehicle,
                                                  std::size_t i) {
   const std::string stem = c.column + (per_vehicle ? std::to_string(i) : "");
@@ -49,21 +59,37 @@ std::vector<std::string> LogSchema::column_names(const Channel& c, bool per_vehi
   return names;
 }
 
+std::size_t LogSchema::width(const ChannelGroup& g) const {
+  std::size_t w = 0;
+  for (const Channel& c : g.channels) w += c.rows * c.cols;
+  return w * (g.per_vehicle ? (g.vehicles.empty() ? n_ : g.vehicles.size()) : 1);
+}
+
 void LogSchema::append(const std::vector<ChannelGroup>& groups) {
   for (const ChannelGroup& g : groups) {
     std::size_t group_width = 0;
     for (const Channel& c : g.channels) group_width += c.rows * c.cols;
+    std::vector<std::size_t> vehicles;
+    if (g.per_vehicle) {
+      vehicles = g.vehicles;
+      if (vehicles.empty())
+        for (std::size_t i = 0; i < n_; ++i) vehicles.push_back(i);
+    }
     const std::size_t start = names_.size();
     std::size_t offset = 0;
     for (const Channel& c : g.channels) {
-      entries_.push_back({c, g.per_vehicle, start + offset, g.per_vehicle ? group_width : 0});
+      entries_.push_back(
+          {c, g.per_vehicle, start + offset, g.per_vehicle ? group_width : 0, vehicles});
       offset += c.rows * c.cols;
     }
-    const std::size_t copies = g.per_vehicle ? n_ : 1;
-    for (std::size_t i = 1; i <= copies; ++i)
+    if (!g.per_vehicle) {
       for (const Channel& c : g.channels)
-        for (std::string& name : column_names(c, g.per_vehicle, i))
-          names_.push_back(std::move(name));
+        for (std::string& name : column_names(c, false, 0)) names_.push_back(std::move(name));
+      continue;
+    }
+    for (const std::size_t i : vehicles)
+      for (const Channel& c : g.channels)
+        for (std::string& name : column_names(c, true, i + 1)) names_.push_back(std::move(name));
   }
 }
 
@@ -83,8 +109,7 @@ SummaryFigures::SummaryFigures(const LogSchema& schema) {
     for (const LogSchema::Entry& e : schema.channels()) {
       if (e.channel.summary != kind) continue;
       Tracked t{e.channel.name, kind, {}};
-      const std::size_t copies = e.per_vehicle ? schema.n() : 1;
-      for (std::size_t i = 0; i < copies; ++i)
+      for (std::size_t i = 0; i < e.copies(); ++i)
         for (std::size_t k = 0; k < e.size(); ++k) t.columns.push_back(e.first + i * e.stride + k);
       tracked_.push_back(std::move(t));
     }
@@ -92,8 +117,7 @@ SummaryFigures::SummaryFigures(const LogSchema& schema) {
   std::vector<std::pair<std::size_t, const LogSchema::Entry*>> errors;
   for (const LogSchema::Entry& e : schema.channels()) {
     if (e.channel.summary != Summary::peak_final) continue;
-    const std::size_t copies = e.per_vehicle ? schema.n() : 1;
-    for (std::size_t i = 0; i < copies; ++i)
+    for (std::size_t i = 0; i < e.copies(); ++i)
       for (std::size_t k = 0; k < e.size(); ++k)
         errors.emplace_back(e.first + i * e.stride + k, &e);
   }

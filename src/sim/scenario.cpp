@@ -69,6 +69,11 @@ void VehicleSpec::describe(Archive& a) {
             .doc = "a constant force on the vehicle, inertial frame",
             .unit = "N"},
            external_force);
+  a.optional_section({.key = "rotors",
+                      .doc = "four rotors with thrust limits and motor lag, mixed from f_i and "
+                             "M_i (docs/model.md §8)",
+                      .default_doc = "none: f_i and M_i act as commanded"},
+                     has_rotors, [&](Archive& r) { rotors.describe(r); });
 }
 
 void PayloadSpec::describe(Archive& a) {
@@ -139,6 +144,15 @@ void Scenario::describe(Archive& a) {
                    .doc = "a map with the controller's type and settings",
                    .required = true},
                   controller_types, context(), "controller type");
+  a.check([&] {
+    const ControllerConfig* g = geometric_config(controller);
+    if (!g || g->model != AttitudeModel::simplified) return;
+    for (std::size_t i = 0; i < vehicles.size(); ++i)
+      if (vehicles[i].has_rotors && vehicles[i].rotors.time_constant > 0.0)
+        throw SpecError("vehicles." + std::to_string(i + 1) + ".rotors.time_constant",
+                        "must be 0 with controller.model: simplified, whose thrust u_i is "
+                        "applied directly: there are no rotors to lag (only |u_i| is limited)");
+  });
   // The keys of the disturbance models that have their own, once there is one.
   bool environment = false;
   for (const DisturbanceType& t : disturbance_types()) environment |= t.describe != nullptr;
@@ -159,12 +173,16 @@ ModelParameters model_parameters(const Scenario& s) {
   p.m_y = s.payload.mass;
   p.g = s.gravity;
   p.vehicles.reserve(s.vehicles.size());
-  for (const VehicleSpec& v : s.vehicles) p.vehicles.push_back({v.mass, v.inertia, v.link_length});
+  for (const VehicleSpec& v : s.vehicles) {
+    p.vehicles.push_back({v.mass, v.inertia, v.link_length, {}});
+    if (v.has_rotors) p.vehicles.back().rotors = v.rotors;
+  }
   return p;
 }
 
 State initial_state(const Scenario& s) {
-  State x(s.vehicles.size());
+  // The rotor thrusts of lagged vehicles are set by the Simulator from the first command.
+  State x(state_space(model_parameters(s)));
   x.y() = s.payload.position;
   x.y_dot() = s.payload.velocity;
   for (std::size_t i = 0; i < s.vehicles.size(); ++i) {

@@ -47,6 +47,9 @@ Simulator::Simulator(const Scenario& s)
   inputs_ = std::move(over);
   if (parts.channels) channels_.push_back(std::move(parts.channels));
   integrator_ = make_integrator(s.integrator.method, model_->space_ptr());
+  if (const ControllerConfig* g = geometric_config(s.controller)) inverted_ = g->inverted;
+  for (std::size_t i = 0; i < model_->n(); ++i)
+    prime_rotors_ = prime_rotors_ || model_->rotor_x(i) != Model::npos;
   finish_setup();
 }
 
@@ -61,6 +64,8 @@ Simulator::Simulator(std::shared_ptr<const Model> model, std::unique_ptr<InputSo
   if (x0.n() != model_->n())
     throw std::invalid_argument("Simulator: the initial state has " + std::to_string(x0.n()) +
                                 " vehicles, the model " + std::to_string(model_->n()));
+  if (x0.space().coordinates() != model_->space().coordinates())
+    throw std::invalid_argument("Simulator: the initial state is not of the model's state space");
   if (!(clock_.step > 0.0) || !(clock_.duration >= 0.0))
     throw std::invalid_argument("Simulator: the step must be > 0 and the duration >= 0");
   auto over = std::make_unique<InputOverride>(std::move(inputs), model_->n());
@@ -82,10 +87,16 @@ void Simulator::finish_setup() {
   x_ = x0_;
   x_prev_ = x0_;
   u_ = Inputs(model_->n());
+  act_ = Actuation(model_->n());
   F_ = ExternalForces(model_->n());
   a_ = Accelerations(model_->n());
+  diagnostics_ = RunDiagnostics(model_->n());
   schema_ = std::make_unique<LogSchema>(model_->n());
   schema_->append(LogSchema::core_groups());
+  std::vector<std::size_t> with_rotors;
+  for (std::size_t i = 0; i < model_->n(); ++i)
+    if (model_->rotors(i)) with_rotors.push_back(i);
+  schema_->append(LogSchema::rotor_groups(with_rotors));
   for (const auto& c : channels_) schema_->append(c->groups());
   for (const auto& d : disturbances_.stages())
     if (ChannelSource* c = d->channels()) schema_->append(c->groups());
@@ -122,10 +133,26 @@ void Simulator::fail(std::string message) {
   error_ = std::move(message);
 }
 
+void Simulator::prime() {
+  prime_rotors_ = false;
+  inputs_->evaluate(time(), x_, u_);
+  for (std::size_t i = 0; i < model_->n(); ++i) {
+    const Rotors* r = model_->rotors(i);
+    if (!r || model_->rotor_x(i) == Model::npos) continue;
+    const Mix m = r->mix(u_.vehicles[i].f, u_.vehicles[i].M);
+    Eigen::Map<Vec4>(x_.data() + model_->rotor_x(i)) = m.T;
+  }
+}
+
 bool Simulator::step() {
   const double t = time_at(k_), t_next = time_at(k_ + 1);
   x_prev_ = x_;
   try {
+    if (prime_rotors_ && k_ == 0) {
+      prime();
+      x_prev_ = x_;
+    }
+    field_->record_next();
     integrator_->step(t, t_next - t, x_, *field_);
   } catch (const std::exception& e) {
     x_ = x_prev_;
@@ -137,6 +164,8 @@ bool Simulator::step() {
     fail(at_time("the state became non-finite in the step starting", t));
     return false;
   }
+  const ClosedLoop::Record& r = field_->record();
+  diagnostics_.add(t_next - t, x_prev_, r.f, r.M, r.tension, r.saturated);
   ++k_;
   status_ = k_ >= N_ ? Status::finished : Status::running;
   error_.clear();
@@ -195,16 +224,25 @@ void Simulator::reset() {
   status_ = Status::running;
   error_.clear();
   wall_seconds_ = 0.0;
+  diagnostics_.clear();
+  for (std::size_t i = 0; i < model_->n() && make_inputs_; ++i)
+    prime_rotors_ = prime_rotors_ || model_->rotor_x(i) != Model::npos;
+}
+
+std::vector<std::string> Simulator::warnings() const {
+  return diagnostics_.warnings(*model_, inverted_);
 }
 
 void Simulator::set_state(const State& x) {
   if (x.space().coordinates() != model_->space().coordinates() || x.n() != model_->n())
     throw std::invalid_argument("Simulator: the state is not of the model's state space");
   x_ = x;
+  prime_rotors_ = false;  // the state given holds the rotor thrusts
 }
 
 RunOutcome Simulator::outcome() const {
-  return {status_ != Status::failed, error_, k_, time(), x_, wall_seconds_};
+  return {status_ != Status::failed, error_,    k_, time(), x_, wall_seconds_,
+          diagnostics_.figures(),    warnings()};
 }
 
 std::span<const double> Simulator::sample() {
@@ -213,9 +251,16 @@ std::span<const double> Simulator::sample() {
   const std::size_t n = model.n();
   double* p = row_.data();
   try {
+    if (prime_rotors_ && k_ == 0) prime();
     inputs_->evaluate(t, x_, u_);
     disturbances_.evaluate(t, x_, F_);
-    forward_dynamics(model, x_, u_, F_, a_);
+    const Inputs* acting = &u_;
+    if (model.any_rotors()) {
+      actuate(model, x_, u_, act_, nullptr);
+      acting = &act_.applied;
+    }
+    const Inputs& ua = *acting;
+    forward_dynamics(model, x_, ua, F_, a_);
     const auto put3 = [&p](const Vec3& v) {
       *p++ = v.x();
       *p++ = v.y();
@@ -226,7 +271,7 @@ std::span<const double> Simulator::sample() {
     put3(x_.y_dot());
     put3(reference_->position(t));
     for (std::size_t i = 0; i < n; ++i) {
-      const VehicleInput& ui = u_.vehicles[i];
+      const VehicleInput& ui = ua.vehicles[i];
       put3(x_.q(i));
       put3(x_.omega(i));
       const auto R = x_.R(i);
@@ -239,19 +284,23 @@ std::span<const double> Simulator::sample() {
     }
     *p++ = energy(model, x_).total();
     *p++ = internal_kinetic_energy(model, x_);
-    *p++ = input_power(model, x_, u_, F_);
+    *p++ = input_power(model, x_, ua, F_);
     for (std::size_t i = 0; i < n; ++i) put3(vehicle_position(model, x_, i));
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!model.rotors(i)) continue;
+      for (int k = 0; k < 4; ++k) *p++ = act_.thrusts[i][k];
+      *p++ = u_.vehicles[i].thrust_is_vector ? u_.vehicles[i].u.norm() : u_.vehicles[i].f;
+      put3(u_.vehicles[i].M);
+    }
     for (const auto& c : channels_) {
       c->evaluate(t, x_, p);
-      for (const ChannelGroup& g : c->groups())
-        for (const Channel& ch : g.channels) p += ch.rows * ch.cols * (g.per_vehicle ? n : 1);
+      for (const ChannelGroup& g : c->groups()) p += schema_->width(g);
     }
     for (const auto& d : disturbances_.stages()) {
       ChannelSource* c = d->channels();
       if (!c) continue;
       c->evaluate(t, x_, p);
-      for (const ChannelGroup& g : c->groups())
-        for (const Channel& ch : g.channels) p += ch.rows * ch.cols * (g.per_vehicle ? n : 1);
+      for (const ChannelGroup& g : c->groups()) p += schema_->width(g);
     }
   } catch (const SimulationError&) {
     throw;

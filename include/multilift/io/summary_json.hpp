@@ -20,8 +20,10 @@ using Figures = std::vector<std::pair<std::string, double>>;
 std::string scenario_json(const Scenario& resolved);
 
 // {"multilift_version", "status" ("ok" or the error), "steps", "t_final",
-//  "wall_seconds", "scenario_file", "scenario", "final_state", "figures", "log"}; "log"
-// lists the channels of trajectory.csv with their columns, unit and meaning.
+//  "wall_seconds", "scenario_file", "scenario", "final_state", "figures", "warnings",
+//  "log"}. "figures" holds those of the logged rows, then the diagnostics of every step
+// (peak_M1, ...); "warnings" the physically impossible things the run did; "log" lists
+// the channels of trajectory.csv with their columns, unit and meaning.
 std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
                          const Figures& figures, const LogSchema& schema);
 

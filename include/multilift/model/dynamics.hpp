@@ -24,6 +24,9 @@ void forward_dynamics(const Model& model, const State& x, const Inputs& u, const
 // model.space().algebra() numbers. The tensions are not computed.
 void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                   double* f);
+// The same, with the link tensions written to `tension` (n numbers) as well.
+void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
+                  double* f, double* tension);
 
 // Vehicle position x_i = y - l_i q_i and velocity ẋ_i = ẏ - l_i ω_i × q_i.
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i);

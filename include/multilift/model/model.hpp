@@ -3,11 +3,14 @@
 // load m_y hanging from n quadrotors on rigid massless links, and its state space.
 // Built once, shared read-only by integrators, controllers and writers; the mutable
 // workspace lives elsewhere.
+#include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "multilift/geometry/types.hpp"
+#include "multilift/model/rotors.hpp"
 #include "multilift/model/state_space.hpp"
 
 namespace multilift {
@@ -16,6 +19,8 @@ struct VehicleParameters {
   double m = 0.0;         // m_i [kg]
   Mat3 J = Mat3::Zero();  // J_i [kg m²], symmetric positive-definite
   double l = 0.0;         // l_i [m], link length
+  // Absent: f_i and M_i act as commanded (the paper's model).
+  std::optional<RotorParameters> rotors;
 };
 
 struct ModelParameters {
@@ -43,19 +48,37 @@ class Model {
   double inv_ml(std::size_t i) const { return vehicles_[i].inv_ml; }
   double total_mass() const { return total_mass_; }
   const ModelParameters& parameters() const { return p_; }
-  // The state space of the model: the paper's, R⁶ × (TS² × SO(3) × R³)ⁿ.
+  // The state space of the model: the paper's, R⁶ × (TS² × SO(3) × R³)ⁿ, then (R⁴)ᵐ for
+  // the m vehicles whose rotors lag.
   const StateSpace& space() const { return *space_; }
   const std::shared_ptr<const StateSpace>& space_ptr() const { return space_; }
+
+  // Vehicle i's rotors, or null when it has none.
+  const Rotors* rotors(std::size_t i) const {
+    return vehicles_[i].rotors ? &*vehicles_[i].rotors : nullptr;
+  }
+  bool any_rotors() const { return any_rotors_; }
+  // Where vehicle i's four rotor thrusts are in the state and the algebra, or npos when
+  // its rotors do not lag (or it has none).
+  static constexpr std::size_t npos = std::numeric_limits<std::size_t>::max();
+  std::size_t rotor_x(std::size_t i) const { return vehicles_[i].rotor_x; }
+  std::size_t rotor_a(std::size_t i) const { return vehicles_[i].rotor_a; }
 
  private:
   struct Vehicle {
     double m, l, inv_l, inv_ml;
     Mat3 J, J_inv;
+    std::optional<Rotors> rotors;
+    std::size_t rotor_x = npos, rotor_a = npos;
   };
   ModelParameters p_;
   std::vector<Vehicle> vehicles_;
   double total_mass_ = 0.0;
+  bool any_rotors_ = false;
   std::shared_ptr<const StateSpace> space_;
 };
+
+// The state space of a model with these parameters (Model::space()).
+std::shared_ptr<const StateSpace> state_space(const ModelParameters& p);
 
 }  // namespace multilift

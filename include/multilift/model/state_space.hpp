@@ -74,18 +74,21 @@ struct Part {
 
 // `count` elements of one factor, at offsets into the coordinates and the algebra.
 struct FactorBlock {
-  std::string name;  // "load", "links", "attitudes", "body rates"
+  std::string name;  // "load", "vehicles", "rotors"
   std::shared_ptr<const Factor> factor;
   std::size_t count = 1;
-  bool per_vehicle = false;  // one element per vehicle, in vehicle order
+  // One element per vehicle (all of them, or some: `vehicles`), or one for the whole
+  // system (the load).
+  bool per_vehicle = false;
+  std::vector<std::size_t> vehicles;  // per vehicle: the vehicle (from 0) of each element
   std::vector<Part> parts;
   std::size_t x = 0, a = 0;  // offsets of the first element
 };
 
 class StateSpace {
  public:
-  // The paper's state space for n ≥ 0 vehicles.
-  static std::shared_ptr<const StateSpace> standard(std::size_t n);
+  // The paper's state space for n ≥ 0 vehicles (more blocks may be added to it).
+  static std::shared_ptr<StateSpace> standard(std::size_t n);
 
   std::size_t n() const { return n_; }
   const std::vector<FactorBlock>& blocks() const { return blocks_; }

@@ -1,8 +1,10 @@
 #pragma once
 // The vector field of the closed loop, what the integrators advance: the inputs at
-// (t, x), the environment's forces, then the accelerations (5)–(7) they cause.
+// (t, x), the environment's forces, what the actuators make of the inputs, then the
+// accelerations (5)–(7) they cause.
 #include "multilift/control/input_source.hpp"
 #include "multilift/integrate/integrator.hpp"
+#include "multilift/model/actuation.hpp"
 #include "multilift/model/dynamics.hpp"
 #include "multilift/sim/disturbance.hpp"
 
@@ -14,8 +16,22 @@ class ClosedLoop final : public VectorField {
   ClosedLoop(const Model& model, InputSource& inputs, DisturbancePipeline* disturbances = nullptr);
   void evaluate(double t, const State& x, double* f) override;
 
-  // What the last evaluation used.
-  const Inputs& inputs() const { return u_; }
+  // What acted at one evaluation, per vehicle.
+  struct Record {
+    std::vector<double> tension, f, M;  // t_i [N], f_i [N], |M_i| [N m]
+    std::vector<char> saturated;
+  };
+  // The next evaluation also records the tensions and what acted (record()): the
+  // Simulator asks for it at the first evaluation of each step, at the step's start for
+  // the Runge–Kutta methods, to follow the whole run, not only the logged rows, at no
+  // extra evaluation.
+  void record_next() { record_ = true; }
+  const Record& record() const { return rec_; }
+
+  // What the last evaluation used: the command, what acted, the forces.
+  const Inputs& commanded() const { return u_; }
+  const Inputs& inputs() const { return model_.any_rotors() ? act_.applied : u_; }
+  const Actuation& actuation() const { return act_; }
   const ExternalForces& forces() const { return F_; }
 
  private:
@@ -23,7 +39,10 @@ class ClosedLoop final : public VectorField {
   InputSource& inputs_;
   DisturbancePipeline* disturbances_;
   Inputs u_;
+  Actuation act_;
   ExternalForces F_;
+  bool record_ = false;
+  Record rec_;
 };
 
 }  // namespace multilift

@@ -79,6 +79,10 @@ struct DisturbanceType {
   // The fields of its spec in the `environment` section; null when its keys are
   // elsewhere (the constant forces are keys of the payload and of each vehicle).
   void (*describe)(Scenario& s, Archive& environment) = nullptr;
+  // Every channel it can log, for the column reference, and when ("with
+  // environment.wind"); null when it logs none.
+  std::vector<ChannelGroup> (*channel_groups)() = nullptr;
+  const char* logged_with = "";
 };
 const std::vector<DisturbanceType>& disturbance_types();
 

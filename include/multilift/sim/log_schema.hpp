@@ -24,19 +24,25 @@ namespace multilift {
 
 class LogSchema {
  public:
-  // Where a channel's values are: the value of vehicle i (0 for a channel logged
-  // once), component k (row-major for a matrix) is in column first + i·stride + k.
+  // Where a channel's values are: the value of the j-th vehicle logged (vehicle
+  // vehicles[j]; j = 0 for a channel logged once), component k (row-major for a matrix),
+  // is in column first + j·stride + k.
   struct Entry {
     Channel channel;
     bool per_vehicle = false;
     std::size_t first = 0, stride = 0;
+    std::vector<std::size_t> vehicles;  // per vehicle: the vehicles logged, from 0
     std::size_t size() const { return channel.rows * channel.cols; }
+    std::size_t copies() const { return per_vehicle ? vehicles.size() : 1; }
   };
 
   explicit LogSchema(std::size_t n) : n_(n) {}
 
   // The core channels, the CSV contract above.
   static const std::vector<ChannelGroup>& core_groups();
+  // The rotors of the vehicles listed (from 0; none: no group), after the core:
+  //   rotori_1..4 (thrust of each rotor that acts), fci, Mci_x..z (the command).
+  static std::vector<ChannelGroup> rotor_groups(const std::vector<std::size_t>& vehicles);
   // Appends groups after the columns present.
   void append(const std::vector<ChannelGroup>& groups);
 
@@ -48,6 +54,8 @@ class LogSchema {
   const Entry* find(std::string_view name) const;
   // The column named `column`, or width() when there is none.
   std::size_t column(std::string_view column) const;
+  // The number of values a group logs.
+  std::size_t width(const ChannelGroup& g) const;
   // Column names of channel c for vehicle i (1-based in the names).
   static std::vector<std::string> column_names(const Channel& c, bool per_vehicle, std::size_t i);
 

@@ -24,6 +24,8 @@ struct VehicleSpec {
   Mat3 attitude = Mat3::Identity();    // R_i(0)
   Vec3 body_rate = Vec3::Zero();       // Ω_i(0)
   Vec3 external_force = Vec3::Zero();  // constant, inertial frame
+  bool has_rotors = false;             // absent: f_i and M_i act as commanded
+  RotorParameters rotors;
   void describe(Archive& a);
 };
 

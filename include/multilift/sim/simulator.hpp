@@ -25,6 +25,7 @@
 #include "multilift/model/dynamics.hpp"
 #include "multilift/reference/reference.hpp"
 #include "multilift/sim/closed_loop.hpp"
+#include "multilift/sim/diagnostics.hpp"
 #include "multilift/sim/disturbance.hpp"
 #include "multilift/sim/input_override.hpp"
 #include "multilift/sim/log_schema.hpp"
@@ -73,7 +74,9 @@ struct RunOutcome {
   std::size_t steps = 0;
   double t_final = 0.0;
   State final_state;
-  double wall_seconds = 0.0;  // stepping and logging, without set-up
+  double wall_seconds = 0.0;                                // stepping and logging, without set-up
+  std::vector<std::pair<std::string, double>> diagnostics;  // RunDiagnostics::figures()
+  std::vector<std::string> warnings;                        // Simulator::warnings()
 };
 
 class Simulator {
@@ -129,10 +132,18 @@ class Simulator {
   // SimulationError if the inputs or a channel cannot be evaluated there.
   std::span<const double> sample();
   const LogSchema& schema() const { return *schema_; }
-  // What the last sample() used and gave.
-  const Inputs& sampled_inputs() const { return u_; }
+  // What the last sample() used and gave: the inputs that acted (with rotors, what the
+  // rotors made of the command), the command, the rotors.
+  const Inputs& sampled_inputs() const { return model_->any_rotors() ? act_.applied : u_; }
+  const Inputs& sampled_commands() const { return u_; }
+  const Actuation& sampled_actuation() const { return act_; }
   const ExternalForces& sampled_forces() const { return F_; }
   const Accelerations& sampled_accelerations() const { return a_; }
+
+  // What the run did at every step so far (summary.json's peak_M1, ...).
+  const RunDiagnostics& diagnostics() const { return diagnostics_; }
+  // The warnings of diagnostics() for this run.
+  std::vector<std::string> warnings() const;
 
   // Called after every step taken.
   void on_step(std::function<void(const Simulator&)> hook) { hook_ = std::move(hook); }
@@ -146,6 +157,9 @@ class Simulator {
  private:
   void finish_setup();
   void fail(std::string message);
+  // Before the first step from the scenario's initial state: lagged rotors start at the
+  // thrusts the first command mixes to.
+  void prime();
 
   std::shared_ptr<const Model> model_;
   std::shared_ptr<const Reference> reference_;
@@ -166,8 +180,12 @@ class Simulator {
   std::unique_ptr<LogSchema> schema_;
   std::vector<double> row_;
   Inputs u_;
+  Actuation act_;
   ExternalForces F_;
   Accelerations a_;
+  RunDiagnostics diagnostics_;
+  std::vector<bool> inverted_;  // links the controller means to invert
+  bool prime_rotors_ = false;
   std::function<void(const Simulator&)> hook_;
 };
 

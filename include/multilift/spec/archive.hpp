@@ -132,6 +132,14 @@ class Archive {
 
   // A nested map of fields.
   virtual void section(const Field& f, const Describe& fields) = 0;
+  // A section that may be absent, for a feature that is then off: a reader sets
+  // `present` from the input and reads (and checks) the fields only when it is there; a
+  // writer writes it only when present. Archives that document keys treat it as any
+  // section.
+  virtual void optional_section(const Field& f, bool& present, const Describe& fields) {
+    (void)present;
+    section(f, fields);
+  }
   virtual void sections(const Field& f, const SectionList& list) = 0;
   // `noun` ("controller type") names the type in messages.
   virtual void typed_section(const Field& f, TypedSection& s, const SpecContext& c,

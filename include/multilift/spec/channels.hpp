@@ -30,10 +30,12 @@ struct Channel {
 };
 
 // Consecutive channels, logged once or once per vehicle (each vehicle's channels
-// together, vehicle after vehicle).
+// together, vehicle after vehicle), for every vehicle or for some (the rotor channels of
+// the vehicles that have rotors).
 struct ChannelGroup {
   bool per_vehicle = false;
   std::vector<Channel> channels;
+  std::vector<std::size_t> vehicles;  // per vehicle: those logged (from 0); empty for all
 };
 
 }  // namespace multilift

@@ -1,0 +1,53 @@
+#pragma once
+// What a run did that a real vehicle could not, followed at every step (not only at the
+// logged rows) from the first evaluation of each step: per vehicle the largest |M_i|
+// and |Ω_i|, the range of f_i and of the tension, the time spent with the link in
+// compression and with a rotor at a limit. summary.json records them, and the
+// warnings are printed at the end of a run (docs/diagnostics.md).
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "multilift/model/model.hpp"
+#include "multilift/model/state.hpp"
+
+namespace multilift {
+
+// The body rate above which a warning is given: 2000 °/s, the largest full-scale range
+// of common MEMS gyroscopes (MPU-6000, BMI088, ICM-42688), so a rate an ordinary
+// flight controller cannot even measure.
+inline constexpr double body_rate_warning = 2000.0 * 3.14159265358979323846 / 180.0;  // rad/s
+
+class RunDiagnostics {
+ public:
+  struct Vehicle {
+    double peak_M = 0.0, peak_W = 0.0;  // |M_i| applied [N m], |Ω_i| [rad/s]
+    double min_f = 0.0, max_f = 0.0;    // f_i applied [N]
+    double min_tension = 0.0;           // [N]
+    double compression_time = 0.0;      // time with tension < 0 [s]
+    double saturation_time = 0.0;       // time with a rotor at a limit [s]
+  };
+
+  explicit RunDiagnostics(std::size_t n = 0) : vehicles_(n) {}
+  void clear();
+  // The instant x at the start of a step of length h, with what acted there.
+  void add(double h, const State& x, const std::vector<double>& f, const std::vector<double>& M,
+           const std::vector<double>& tension, const std::vector<char>& saturated);
+  bool empty() const { return steps_ == 0; }
+  const std::vector<Vehicle>& vehicles() const { return vehicles_; }
+  // peak_M1, peak_W1, min_f1, max_f1, min_tension1, compression_time1,
+  // saturation_time1, then vehicle 2, ...; nothing before the first step.
+  std::vector<std::pair<std::string, double>> figures() const;
+
+  // One line per physically impossible thing seen: thrust below zero on a vehicle
+  // without rotors, a link in compression that the controller does not mean to invert
+  // (`inverted`: one flag per vehicle, or empty for none), |Ω_i| above
+  // body_rate_warning.
+  std::vector<std::string> warnings(const Model& model, const std::vector<bool>& inverted) const;
+
+ private:
+  std::vector<Vehicle> vehicles_;
+  std::size_t steps_ = 0;
+};
+
+}  // namespace multilift

@@ -1,0 +1,86 @@
+#include "multilift/sim/diagnostics.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace multilift {
+
+void RunDiagnostics::clear() {
+  for (Vehicle& v : vehicles_) v = Vehicle{};
+  steps_ = 0;
+}
+
+void RunDiagnostics::add(double h, const State& x, const std::vector<double>& f,
+                         const std::vector<double>& M, const std::vector<double>& tension,
+                         const std::vector<char>& saturated) {
+  const bool first = steps_ == 0;
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    Vehicle& v = vehicles_[i];
+    const double W = x.Omega(i).norm();
+    if (first) {
+      v.min_f = v.max_f = f[i];
+      v.min_tension = tension[i];
+    }
+    v.peak_M = std::max(v.peak_M, M[i]);
+    v.peak_W = std::max(v.peak_W, W);
+    v.min_f = std::min(v.min_f, f[i]);
+    v.max_f = std::max(v.max_f, f[i]);
+    v.min_tension = std::min(v.min_tension, tension[i]);
+    if (tension[i] < 0.0) v.compression_time += h;
+    if (saturated[i]) v.saturation_time += h;
+  }
+  ++steps_;
+}
+
+std::vector<std::pair<std::string, double>> RunDiagnostics::figures() const {
+  std::vector<std::pair<std::string, double>> out;
+  if (empty()) return out;
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    const Vehicle& v = vehicles_[i];
+    const std::string k = std::to_string(i + 1);
+    out.emplace_back("peak_M" + k, v.peak_M);
+    out.emplace_back("peak_W" + k, v.peak_W);
+    out.emplace_back("min_f" + k, v.min_f);
+    out.emplace_back("max_f" + k, v.max_f);
+    out.emplace_back("min_tension" + k, v.min_tension);
+    out.emplace_back("compression_time" + k, v.compression_time);
+    out.emplace_back("saturation_time" + k, v.saturation_time);
+  }
+  return out;
+}
+
+std::vector<std::string> RunDiagnostics::warnings(const Model& model,
+                                                  const std::vector<bool>& inverted) const {
+  std::vector<std::string> out;
+  if (empty()) return out;
+  char buf[256];
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    const Vehicle& v = vehicles_[i];
+    if (v.min_f < 0.0 && !model.rotors(i)) {
+      std::snprintf(
+          buf, sizeof buf,
+          "vehicle %zu: thrust down to f = %.4g N; rotors cannot push (vehicles.%zu.rotors "
+          "sets their limits)",
+          i + 1, v.min_f, i + 1);
+      out.emplace_back(buf);
+    }
+    const bool meant = i < inverted.size() && inverted[i];
+    if (v.min_tension < 0.0 && !meant) {
+      std::snprintf(buf, sizeof buf,
+                    "vehicle %zu: link in compression for %.4g s (tension down to %.4g N); a "
+                    "cable cannot push",
+                    i + 1, v.compression_time, v.min_tension);
+      out.emplace_back(buf);
+    }
+    if (v.peak_W > body_rate_warning) {
+      std::snprintf(buf, sizeof buf,
+                    "vehicle %zu: body rate up to |Omega| = %.4g rad/s (%.0f deg/s), above the "
+                    "%.0f deg/s a flight controller's gyroscope measures",
+                    i + 1, v.peak_W, v.peak_W * 180.0 / 3.14159265358979323846, 2000.0);
+      out.emplace_back(buf);
+    }
+  }
+  return out;
+}
+
+}  // namespace multilift
