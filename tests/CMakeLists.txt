@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Physics and numerics: one executable per subject.
-foreach(t so3 dynamics integrators turbulence rotors)
+foreach(t so3 dynamics integrators turbulence rotors sensing)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
   gtest_discover_tests(test_${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -28,7 +28,7 @@ gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The controllers: feedforward against finite differences, singularities, and the
 # paper's claims on the shipped scenarios.
-foreach(t controller paper_claims reference no_allocation simulator)
+foreach(t controller paper_claims reference no_allocation simulator estimates environment)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
   target_compile_definitions(test_${t} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -34,8 +34,8 @@ namespace {
 class ControlChannels final : public ChannelSource {
  public:
   ControlChannels(const Model& model, const ControllerConfig& c,
-                  std::shared_ptr<const Reference> reference)
-      : controller_(model, c, std::move(reference)), n_(model.n()) {}
+                  std::shared_ptr<const Reference> reference, std::shared_ptr<const Model> keep)
+      : controller_(model, c, std::move(reference), std::move(keep)), n_(model.n()) {}
 
   const std::vector<ChannelGroup>& groups() const override { return control_channel_groups(); }
 
@@ -71,8 +71,9 @@ class ControlChannels final : public ChannelSource {
 }  // namespace
 
 std::unique_ptr<ChannelSource> make_control_channels(const Model& model, const ControllerConfig& c,
-                                                     std::shared_ptr<const Reference> reference) {
-  return std::make_unique<ControlChannels>(model, c, std::move(reference));
+                                                     std::shared_ptr<const Reference> reference,
+                                                     std::shared_ptr<const Model> keep) {
+  return std::make_unique<ControlChannels>(model, c, std::move(reference), std::move(keep));
 }
 
 }  // namespace multilift

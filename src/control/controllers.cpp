@@ -9,7 +9,8 @@
 namespace multilift {
 
 std::unique_ptr<ChannelSource> make_control_channels(const Model& model, const ControllerConfig& c,
-                                                     std::shared_ptr<const Reference> reference);
+                                                     std::shared_ptr<const Reference> reference,
+                                                     std::shared_ptr<const Model> keep);
 const std::vector<ChannelGroup>& control_channel_groups();
 
 OpenLoopSpec OpenLoopSpec::defaults(const SpecContext& c) {
@@ -66,6 +67,67 @@ void GeometricSpec::describe_law(Archive& a, const SpecContext& c) {
   a.check([&] { check_rate(rate, c.step); });
   a.section({.key = "gains", .doc = "the gains of (16), (24) and (30), each > 0"},
             [&](Archive& s) { g.gains.describe(s); });
+  a.optional_section({.key = "estimates",
+                      .doc = "the parameters the controller uses where the plant uses the true "
+                             "ones: payload_mass, and per vehicle mass, inertia, link_length",
+                      .default_doc = "none: the true values"},
+                     has_estimates, [&](Archive& e) { estimates.describe(e, c); });
+}
+
+void EstimatesSpec::describe(Archive& a, const SpecContext& c) {
+  a.defaults([&] {
+    payload_mass = c.payload_mass;
+    vehicles.resize(c.vehicles);
+    for (std::size_t i = 0; i < c.vehicles && i < c.masses.size(); ++i)
+      vehicles[i] = {c.masses[i], c.inertias[i], c.link_lengths[i]};
+  });
+  a.number({.key = "payload_mass",
+            .doc = "m̂_y, the load mass the controller believes",
+            .unit = "kg",
+            .default_doc = "payload.mass"},
+           payload_mass, Bound::positive);
+  SectionList list = section_list(vehicles, [](Vehicle& v, Archive& e) {
+    e.number({.key = "mass",
+              .doc = "m̂_i, the vehicle mass the controller believes",
+              .unit = "kg",
+              .default_doc = "vehicles[i].mass"},
+             v.mass, Bound::positive);
+    e.inertia({.key = "inertia",
+               .doc = "Ĵ_i, the inertia the controller believes",
+               .unit = "kg m²",
+               .default_doc = "vehicles[i].inertia"},
+              v.inertia);
+    e.number({.key = "link_length",
+              .doc = "l̂_i, the link length the controller believes",
+              .unit = "m",
+              .default_doc = "vehicles[i].link_length"},
+             v.link_length, Bound::positive);
+  });
+  list.entries = "of estimates, one per vehicle";
+  list.entry_doc =
+      "a map with a vehicle's mass, inertia and link_length as the controller "
+      "believes them (each absent: the true value)";
+  a.sections({.key = "vehicles",
+              .doc = "one entry per vehicle, numbered from 1",
+              .default_doc = "the true values"},
+             list);
+  a.check([&] {
+    if (c.vehicles > 0 && vehicles.size() != c.vehicles)
+      throw SpecError("vehicles", "needs one entry per vehicle (" + std::to_string(c.vehicles) +
+                                      "), found " + std::to_string(vehicles.size()));
+  });
+}
+
+ModelParameters EstimatesSpec::believed(const ModelParameters& truth) const {
+  ModelParameters p = truth;
+  if (payload_mass > 0.0) p.m_y = payload_mass;
+  for (std::size_t i = 0; i < vehicles.size() && i < p.vehicles.size(); ++i) {
+    const Vehicle& v = vehicles[i];
+    if (v.mass > 0.0) p.vehicles[i].m = v.mass;
+    if (!v.inertia.isZero(0.0)) p.vehicles[i].J = v.inertia;
+    if (v.link_length > 0.0) p.vehicles[i].l = v.link_length;
+  }
+  return p;
 }
 
 void GeometricSpec::describe_attitude(Archive& a, const SpecContext& c) {
@@ -87,12 +149,22 @@ void GeometricSpec::describe_attitude(Archive& a, const SpecContext& c) {
 ControllerParts GeometricSpec::make(const Model& model, std::shared_ptr<const Reference> reference,
                                     bool hold) const {
   ControllerParts parts;
-  parts.inputs = std::make_unique<GeometricController>(model, config, reference);
+  // With estimates the law runs on a model of its own, which the parts keep alive.
+  std::shared_ptr<const Model> believed;
+  if (has_estimates) {
+    try {
+      believed = std::make_shared<Model>(estimates.believed(model.parameters()));
+    } catch (const std::invalid_argument& e) {
+      throw SpecError("estimates", e.what());
+    }
+  }
+  const Model& law_model = believed ? *believed : model;
+  parts.inputs = std::make_unique<GeometricController>(law_model, config, reference, believed);
   if (hold && rate > 0.0)
     parts.inputs = std::make_unique<ZeroOrderHold>(std::move(parts.inputs), rate, model.n());
   // The channels use a controller of their own, so that logging never disturbs the
   // workspace or the hold of the one in the loop.
-  parts.channels = make_control_channels(model, config, std::move(reference));
+  parts.channels = make_control_channels(law_model, config, std::move(reference), believed);
   return parts;
 }
 
@@ -183,6 +255,12 @@ const ControllerConfig* geometric_config(const ControllerSpec& spec) {
   if (const auto* r = std::get_if<RelativeSpec>(&spec)) return &r->config;
   if (const auto* i = std::get_if<InertialSpec>(&spec)) return &i->config;
   return nullptr;
+}
+
+double controller_rate(const ControllerSpec& spec) {
+  if (const auto* r = std::get_if<RelativeSpec>(&spec)) return r->rate;
+  if (const auto* i = std::get_if<InertialSpec>(&spec)) return i->rate;
+  return 0.0;
 }
 
 std::vector<ChannelGroup> controller_channel_groups() {

@@ -16,8 +16,12 @@ struct GeometricController::Workspace {
 };
 
 GeometricController::GeometricController(const Model& model, ControllerConfig config,
-                                         std::shared_ptr<const Reference> reference)
-    : model_(model), config_(std::move(config)), reference_(std::move(reference)) {
+                                         std::shared_ptr<const Reference> reference,
+                                         std::shared_ptr<const Model> keep)
+    : keep_(std::move(keep)),
+      model_(model),
+      config_(std::move(config)),
+      reference_(std::move(reference)) {
   if (!reference_) throw std::invalid_argument("GeometricController: no reference trajectory");
   validate(config_, model_.n());
   ws_ = std::make_unique<Workspace>(model_.n());

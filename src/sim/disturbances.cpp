@@ -7,6 +7,11 @@
 namespace multilift {
 
 std::unique_ptr<Disturbance> make_constant_forces(const Scenario& s, const Model& model);
+std::unique_ptr<Disturbance> make_air(const Scenario& s, const Model& model);
+void describe_air(Scenario& s, Archive& a);
+std::vector<ChannelGroup> air_channel_groups();
+std::unique_ptr<Disturbance> make_force_profiles(const Scenario& s, const Model& model);
+void describe_force_profiles(Scenario& s, Archive& a);
 
 const std::vector<DisturbanceType>& disturbance_types() {
   static const std::vector<DisturbanceType> types{
@@ -14,6 +19,12 @@ const std::vector<DisturbanceType>& disturbance_types() {
        "constant forces on the load and the vehicles: payload.external_force and "
        "vehicles[i].external_force",
        make_constant_forces, nullptr},
+      {"wind-and-drag",
+       "the wind (mean, Dryden turbulence, gusts) and the drag of the load and the vehicles "
+       "against it: environment.wind, environment.drag, environment.seed",
+       make_air, describe_air, air_channel_groups, "with `environment.wind`"},
+      {"force-profiles", "measured forces from CSV files: environment.forces", make_force_profiles,
+       describe_force_profiles},
   };
   return types;
 }

@@ -38,7 +38,9 @@ std::vector<ChannelGroup> LogSchema::rotor_groups(const std::vector<std::size_t>
            {{"rotor_thrust", "rotor", 4, 1, "N",
              "thrust of rotors 1-4 that acts (after the limits and the motor lag)"},
             {"f_c", "fc", 1, 1, "N", "thrust magnitude f_i the controller commanded"},
-            {"M_c", "Mc", 3, 1, "N m", "moment M_i the controller commanded, body frame"}},
+            {"M_c", "Mc", 3, 1, "N m", "moment M_i the controller commanded, body frame"},
+            {"saturated", "saturated", 1, 1, "",
+             "1 when the command had to be cut to fit the rotors' limits, else 0"}},
            vehicles}};
 }
 

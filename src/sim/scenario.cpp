@@ -153,19 +153,34 @@ void Scenario::describe(Archive& a) {
                         "must be 0 with controller.model: simplified, whose thrust u_i is "
                         "applied directly: there are no rotors to lag (only |u_i| is limited)");
   });
+  a.optional_section({.key = "sensing",
+                      .doc = "what the controller sees: the state with noise and a delay; needs "
+                             "controller.rate > 0",
+                      .default_doc = "none: the true state"},
+                     has_sensing, [&](Archive& s) {
+                       sensing.describe(s, integrator.step, controller_rate(controller));
+                     });
   // The keys of the disturbance models that have their own, once there is one.
   bool environment = false;
   for (const DisturbanceType& t : disturbance_types()) environment |= t.describe != nullptr;
   if (environment)
-    a.section({.key = "environment", .doc = "the disturbance models: wind, drag, forces"},
-              [&](Archive& e) {
-                for (const DisturbanceType& t : disturbance_types())
-                  if (t.describe) t.describe(*this, e);
-              });
+    a.optional_section({.key = "environment",
+                        .doc = "the disturbance models: wind, drag, forces",
+                        .default_doc = "none"},
+                       has_environment, [&](Archive& e) {
+                         for (const DisturbanceType& t : disturbance_types())
+                           if (t.describe) t.describe(*this, e);
+                       });
 }
 
 SpecContext Scenario::context() const {
-  return {vehicles.size(), integrator.step, payload.position};
+  SpecContext c{vehicles.size(), integrator.step, payload.position, payload.mass, {}, {}, {}};
+  for (const VehicleSpec& v : vehicles) {
+    c.masses.push_back(v.mass);
+    c.link_lengths.push_back(v.link_length);
+    c.inertias.push_back(v.inertia);
+  }
+  return c;
 }
 
 ModelParameters model_parameters(const Scenario& s) {

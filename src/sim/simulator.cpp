@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "multilift/control/zero_order_hold.hpp"
 #include "multilift/spec/format.hpp"
 
 namespace multilift {
@@ -40,7 +41,26 @@ Simulator::Simulator(const Scenario& s)
   const ControllerSpec spec = s.controller;
   const std::shared_ptr<const Model> model = model_;
   const std::shared_ptr<const Reference> reference = reference_;
-  make_inputs_ = [spec, model, reference] { return make_controller(spec, *model, reference); };
+  const bool sensed = s.has_sensing && (s.sensing.noise.any() || s.sensing.delay > 0.0);
+  if (!sensed) {
+    make_inputs_ = [spec, model, reference] { return make_controller(spec, *model, reference); };
+  } else {
+    // The sensor stands between the hold and the law: it measures at each update.
+    const double rate = controller_rate(spec), h = s.integrator.step;
+    if (!(rate > 0.0)) throw SpecError("sensing", "noise and delay need controller.rate > 0");
+    if (s.sensing.delay > 0.0)
+      history_ = std::make_unique<StateHistory>(
+          static_cast<std::size_t>(std::llround(s.sensing.delay / h)), x0_);
+    const SensingSpec sensing = s.sensing;
+    const StateHistory* history = history_.get();
+    make_inputs_ = [spec, model, reference, sensing, rate, h, history] {
+      ControllerParts parts = make_controller(spec, *model, reference, false);
+      parts.inputs = std::make_unique<ZeroOrderHold>(
+          std::make_unique<Sensor>(std::move(parts.inputs), sensing, rate, h, history), rate,
+          model->n());
+      return parts;
+    };
+  }
   ControllerParts parts = make_inputs_();
   auto over = std::make_unique<InputOverride>(std::move(parts.inputs), model_->n());
   override_ = over.get();
@@ -164,6 +184,7 @@ bool Simulator::step() {
     fail(at_time("the state became non-finite in the step starting", t));
     return false;
   }
+  if (history_) history_->push(t_next, x_);
   const ClosedLoop::Record& r = field_->record();
   diagnostics_.add(t_next - t, x_prev_, r.f, r.M, r.tension, r.saturated);
   ++k_;
@@ -225,6 +246,7 @@ void Simulator::reset() {
   error_.clear();
   wall_seconds_ = 0.0;
   diagnostics_.clear();
+  if (history_) history_->clear(0.0, x0_);
   for (std::size_t i = 0; i < model_->n() && make_inputs_; ++i)
     prime_rotors_ = prime_rotors_ || model_->rotor_x(i) != Model::npos;
 }
@@ -237,7 +259,8 @@ void Simulator::set_state(const State& x) {
   if (x.space().coordinates() != model_->space().coordinates() || x.n() != model_->n())
     throw std::invalid_argument("Simulator: the state is not of the model's state space");
   x_ = x;
-  prime_rotors_ = false;  // the state given holds the rotor thrusts
+  prime_rotors_ = false;                      // the state given holds the rotor thrusts
+  if (history_) history_->clear(time(), x_);  // a delayed measurement starts from here
 }
 
 RunOutcome Simulator::outcome() const {
@@ -291,6 +314,7 @@ std::span<const double> Simulator::sample() {
       for (int k = 0; k < 4; ++k) *p++ = act_.thrusts[i][k];
       *p++ = u_.vehicles[i].thrust_is_vector ? u_.vehicles[i].u.norm() : u_.vehicles[i].f;
       put3(u_.vehicles[i].M);
+      *p++ = act_.saturated[i] ? 1.0 : 0.0;
     }
     for (const auto& c : channels_) {
       c->evaluate(t, x_, p);

@@ -30,10 +30,29 @@ struct OpenLoopSpec {
                        bool hold = true) const;
 };
 
+// `controller.estimates`: the parameters the controller believes, where the plant keeps
+// the true ones (docs/model.md §10). Read from a scenario, every field holds a value
+// (the true one where the file gives none); built in code, 0 (or an empty list) stands
+// for the true value.
+struct EstimatesSpec {
+  struct Vehicle {
+    double mass = 0.0;            // m̂_i [kg]
+    Mat3 inertia = Mat3::Zero();  // Ĵ_i [kg m²]
+    double link_length = 0.0;     // l̂_i [m]
+  };
+  double payload_mass = 0.0;  // m̂_y [kg]
+  std::vector<Vehicle> vehicles;
+  void describe(Archive& a, const SpecContext& c);
+  // The parameters of `truth` with these estimates in place of m_y, m_i, J_i, l_i.
+  ModelParameters believed(const ModelParameters& truth) const;
+};
+
 // The fields the two geometric controllers share.
 struct GeometricSpec {
   ControllerConfig config;
-  double rate = 0.0;  // [Hz] zero-order hold; 0: the law is evaluated at every stage
+  double rate = 0.0;           // [Hz] zero-order hold; 0: the law is evaluated at every stage
+  bool has_estimates = false;  // absent: the controller uses the true parameters
+  EstimatesSpec estimates;
   ControllerParts make(const Model& model, std::shared_ptr<const Reference> reference,
                        bool hold = true) const;
 
@@ -73,6 +92,8 @@ ControllerParts make_controller(const ControllerSpec& spec, const Model& model,
 
 // The settings of a geometric controller, or null for another type.
 const ControllerConfig* geometric_config(const ControllerSpec& spec);
+// Its zero-order hold rate [Hz], 0 for none (and for open loop).
+double controller_rate(const ControllerSpec& spec);
 
 // Every channel a controller of the registry can log (for readers that ask for one a
 // run did not log).

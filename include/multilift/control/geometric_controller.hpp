@@ -42,8 +42,11 @@ class GeometricController final : public InputSource {
  public:
   // Throws SpecError (a std::invalid_argument) if `config` does not validate for
   // model.n(), naming the key; std::invalid_argument if `reference` is null.
+  // `keep`, if given, is kept alive with the controller: the model it uses when that is
+  // not the plant's (the controller's estimates).
   GeometricController(const Model& model, ControllerConfig config,
-                      std::shared_ptr<const Reference> reference);
+                      std::shared_ptr<const Reference> reference,
+                      std::shared_ptr<const Model> keep = nullptr);
   ~GeometricController() override;
 
   // Inputs at (t, x): f_i, M_i (full model) or the thrust vectors u_i (simplified); `u`
@@ -59,6 +62,7 @@ class GeometricController final : public InputSource {
 
  private:
   struct Workspace;
+  std::shared_ptr<const Model> keep_;
   const Model& model_;
   ControllerConfig config_;
   std::shared_ptr<const Reference> reference_;

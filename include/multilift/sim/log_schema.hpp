@@ -41,7 +41,8 @@ class LogSchema {
   // The core channels, the CSV contract above.
   static const std::vector<ChannelGroup>& core_groups();
   // The rotors of the vehicles listed (from 0; none: no group), after the core:
-  //   rotori_1..4 (thrust of each rotor that acts), fci, Mci_x..z (the command).
+  //   rotori_1..4 (thrust of each rotor that acts), fci, Mci_x..z (the command),
+  //   saturatedi (1 when the mixer had to cut the command).
   static std::vector<ChannelGroup> rotor_groups(const std::vector<std::size_t>& vehicles);
   // Appends groups after the columns present.
   void append(const std::vector<ChannelGroup>& groups);

@@ -11,6 +11,8 @@
 #include "multilift/model/model.hpp"
 #include "multilift/model/state.hpp"
 #include "multilift/reference/reference_spec.hpp"
+#include "multilift/sim/environment.hpp"
+#include "multilift/sim/sensing.hpp"
 #include "multilift/spec/archive.hpp"
 
 namespace multilift {
@@ -53,6 +55,10 @@ struct Scenario {
   std::vector<VehicleSpec> vehicles;
   ReferenceSpec reference;
   ControllerSpec controller;
+  bool has_sensing = false;  // absent: the controller sees the true state
+  SensingSpec sensing;
+  bool has_environment = false;  // absent: still air, no measured forces
+  EnvironmentSpec environment;
 
   void describe(Archive& a);
   // What the reference and controller sections depend on.

@@ -30,6 +30,7 @@
 #include "multilift/sim/input_override.hpp"
 #include "multilift/sim/log_schema.hpp"
 #include "multilift/sim/scenario.hpp"
+#include "multilift/sim/sensing.hpp"
 
 namespace multilift {
 
@@ -164,6 +165,7 @@ class Simulator {
   std::shared_ptr<const Model> model_;
   std::shared_ptr<const Reference> reference_;
   std::function<ControllerParts()> make_inputs_;  // empty for a library-built simulator
+  std::unique_ptr<StateHistory> history_;         // for a delayed measurement
   InputOverride* override_ = nullptr;             // owned by inputs_
   std::unique_ptr<InputSource> inputs_;
   std::vector<std::unique_ptr<ChannelSource>> channels_;

@@ -34,6 +34,11 @@ struct SpecContext {
   std::size_t vehicles = 0;  // n; 0 when unknown (the schema, the key reference)
   double step = 0.0;         // integrator.step [s]; 0 when unknown
   Vec3 payload_position = Vec3::Zero();
+  // The physical parameters, for defaults that are the true values (the controller's
+  // estimates); empty when unknown.
+  double payload_mass = 0.0;
+  std::vector<double> masses, link_lengths;
+  std::vector<Mat3> inertias;
 };
 
 // One field: its key and what the documentation, the schema and messages say of it.

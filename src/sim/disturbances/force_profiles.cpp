@@ -1,0 +1,125 @@
+// Measured forces (docs/model.md §9): `environment.forces`, each a CSV file of
+// t, F_x, F_y, F_z on the load or on one vehicle, linearly interpolated in t and held
+// at its first and last rows outside them.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "multilift/sim/disturbance.hpp"
+#include "multilift/sim/scenario.hpp"
+
+namespace multilift {
+namespace {
+
+struct Profile {
+  ForceProfileSpec::Body on;
+  std::size_t vehicle;
+  std::vector<double> t;
+  std::vector<Vec3> F;
+  mutable std::size_t last = 0;  // the interval of the last query, to start the search
+
+  Vec3 at(double time) const {
+    if (time <= t.front()) return F.front();
+    if (time >= t.back()) return F.back();
+    if (!(t[last] <= time && time < t[last + 1]))
+      last = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), time) - t.begin()) - 1;
+    const double s = (time - t[last]) / (t[last + 1] - t[last]);
+    return (1.0 - s) * F[last] + s * F[last + 1];
+  }
+};
+
+// Fields of a CSV line: numbers separated by commas (spaces allowed).
+bool parse_row(const std::string& line, std::vector<double>& out) {
+  out.clear();
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) {
+    const auto first = cell.find_first_not_of(" \t\r");
+    if (first == std::string::npos) return false;
+    const auto last = cell.find_last_not_of(" \t\r");
+    cell = cell.substr(first, last - first + 1);
+    char* end = nullptr;
+    const double v = std::strtod(cell.c_str(), &end);
+    if (end != cell.c_str() + cell.size()) return false;
+    out.push_back(v);
+  }
+  return true;
+}
+
+Profile read_profile(const ForceProfileSpec& spec, const std::string& path,
+                     const std::string& key) {
+  std::ifstream in(path);
+  if (!in) throw SpecError(key, "cannot read the force profile " + path);
+  Profile p{spec.on, static_cast<std::size_t>(spec.vehicle) - 1, {}, {}};
+  std::string line;
+  std::vector<double> v;
+  for (std::size_t number = 1; std::getline(in, line); ++number) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = path + ":" + std::to_string(number) + ": ";
+    if (!parse_row(line, v)) {
+      if (p.t.empty() && number == 1) continue;  // a header row
+      throw SpecError(key, where + "expected 4 numbers t, F_x, F_y, F_z, found '" + line + "'");
+    }
+    if (v.size() != 4)
+      throw SpecError(
+          key, where + "expected 4 numbers t, F_x, F_y, F_z, found " + std::to_string(v.size()));
+    for (double x : v)
+      if (!std::isfinite(x)) throw SpecError(key, where + "every number must be finite");
+    if (!p.t.empty() && !(v[0] > p.t.back()))
+      throw SpecError(key, where + "times must increase, but t = " + std::to_string(v[0]) +
+                               " follows t = " + std::to_string(p.t.back()));
+    p.t.push_back(v[0]);
+    p.F.emplace_back(v[1], v[2], v[3]);
+  }
+  if (p.t.empty()) throw SpecError(key, path + ": no rows of t, F_x, F_y, F_z");
+  return p;
+}
+
+class ForceProfiles final : public Disturbance {
+ public:
+  explicit ForceProfiles(std::vector<Profile> p) : profiles_(std::move(p)) {}
+  void add(double t, const State&, ExternalForces& F) override {
+    for (const Profile& p : profiles_) {
+      if (p.on == ForceProfileSpec::Body::payload)
+        F.load += p.at(t);
+      else
+        F.vehicles[p.vehicle] += p.at(t);
+    }
+  }
+
+ private:
+  std::vector<Profile> profiles_;
+};
+
+}  // namespace
+
+std::unique_ptr<Disturbance> make_force_profiles(const Scenario& s, const Model&) {
+  if (!s.has_environment || s.environment.forces.empty()) return nullptr;
+  const std::filesystem::path base =
+      s.source.empty() ? std::filesystem::path(".") : std::filesystem::path(s.source).parent_path();
+  std::vector<Profile> profiles;
+  for (std::size_t i = 0; i < s.environment.forces.size(); ++i) {
+    const ForceProfileSpec& f = s.environment.forces[i];
+    const std::filesystem::path file(f.file);
+    const std::string path = (file.is_absolute() ? file : base / file).string();
+    profiles.push_back(
+        read_profile(f, path, "environment.forces." + std::to_string(i + 1) + ".file"));
+  }
+  return std::make_unique<ForceProfiles>(std::move(profiles));
+}
+
+void describe_force_profiles(Scenario& s, Archive& a) {
+  const std::size_t n = s.vehicles.size();
+  SectionList list = section_list(s.environment.forces,
+                                  [n](ForceProfileSpec& f, Archive& e) { f.describe(e, n); });
+  list.entries = "of force profiles (entries starting with '-')";
+  list.entry_doc = "a map with a profile's file, and the body it acts on";
+  a.sections({.key = "forces",
+              .doc = "measured forces from CSV files, on the load or a vehicle",
+              .default_doc = "none"},
+             list);
+}
+
+}  // namespace multilift
