@@ -10,7 +10,12 @@ writes into `out_dir` (default RUN_DIR/figures):
     load_position.{png,svg}  y_x, y_y, y_z against y_d
     errors.{png,svg}         attitude error psi_i [deg], link direction error |e_qi|,
                              |e_y| (log scale)
-    forces.{png,svg}         link tensions and thrusts per vehicle
+    forces.{png,svg}         link tensions and thrusts per vehicle; for vehicles with
+                             rotors also the commanded thrust f_ci (dashed) and the limits
+                             the rotors allow, 4 thrust_min and 4 thrust_max (dash-dot)
+    moments.{png,svg}        |M_i| acting (and the commanded |M_ci| dashed, with rotors),
+                             |Omega_i| against the 2000 deg/s warning bound (log scales)
+    wind.{png,svg}           the air velocity at the load, only for runs with wind
 
 The 3D view shows z up: the y and z axes are reversed (a rotation by pi about e1 of the
 paper's e3-down frame), so tick labels still read in the stored frame.
@@ -26,9 +31,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 from mpl_toolkits.mplot3d import Axes3D  # noqa: E402,F401  (registers the 3d projection)
 
-from .runio import FIGURE_FILES, read_run  # noqa: E402
+from .runio import BODY_RATE_WARNING, FIGURE_FILES, read_run  # noqa: E402
 
 FIGURE_NAMES = tuple(stem for stem, _ in FIGURE_FILES)
 FORMATS = ("png", "svg")
@@ -38,6 +44,11 @@ ACTUAL_COLOR = "#1f4fbf"  # blue, solid (the paper's controlled trajectory)
 VEHICLE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2",
                   "#17becf", "#bcbd22", "#7f7f7f", "#d62728")
 MAX_PLOT_POINTS = 8000
+LIMIT_COLOR = "#444444"  # rotor limits shared by every vehicle
+WARNING_COLOR = "#d62728"
+WIND_COLORS = ("#1f77b4", "#2ca02c", "#9467bd")
+# Below this fraction of the largest value a log axis shows rounding noise, not motion.
+LOG_FLOOR = 1e-9
 
 STYLE = {
     "font.size": 9,
@@ -91,11 +102,26 @@ def _mark_time(axes, t_mark, t=None):
         ax.axvline(t_mark, color="#888888", lw=0.8, ls="--", zorder=0)
 
 
-def _vehicle_legend(ax, n, **kw):
+def _vehicle_legend(ax, n, extra=None, **kw):
     if n <= 0:
         return
     ncol = min(n, 6)
+    if extra:
+        handles, _ = ax.get_legend_handles_labels()
+        kw["handles"] = handles + list(extra)
     ax.legend(loc=kw.pop("loc", "best"), ncol=ncol, frameon=False, **kw)
+
+
+def _positive(a):
+    """Values for a log axis: non-positive and non-finite ones become gaps."""
+    a = np.asarray(a, dtype=float)
+    return np.where(np.isfinite(a) & (a > 0), a, np.nan)
+
+
+def _log_floor(ax, peak):
+    if peak is not None and np.isfinite(peak) and peak > 0:
+        bottom, top = ax.get_ylim()
+        ax.set_ylim(max(bottom, LOG_FLOOR * peak), top)
 
 
 # --------------------------------------------------------------------------------------
@@ -287,6 +313,54 @@ def _errors(run, out_dir, title, t_mark):
     return _save(fig, out_dir, "errors")
 
 
+def limit_groups(run):
+    """The rotor limits on f_i as [(key, vehicles, (f_min, f_max))]: vehicles with equal
+    limits share one pair of lines, keyed "all" when that is every vehicle (else by the
+    vehicles' numbers, "1-3"); [] for a run without rotors."""
+    by_value = {}
+    for i in range(1, run.n + 1):
+        limits = run.thrust_limits(i)
+        if limits is not None:
+            by_value.setdefault(limits, []).append(i)
+    return [("all" if len(members) == run.n else "-".join(str(i) for i in members),
+             members, limits) for limits, members in by_value.items()]
+
+
+def _thrust_extras(ax, run, t, s):
+    """Commanded thrusts (dashed) and rotor limits (dash-dot) of the vehicles with rotors;
+    returns the legend entries for them (none for a run without rotors)."""
+    n = run.n
+    extra = []
+    commanded = False
+    for i in range(1, n + 1):
+        fc = run.thrust_command(i)
+        if fc is None:
+            continue
+        ax.plot(t[s], fc[s], color=vehicle_color(i), lw=0.9, ls="--",
+                gid=f"thrust-command-{i}")
+        commanded = True
+    if commanded:
+        extra.append(Line2D([], [], color="#666666", lw=0.9, ls="--",
+                            label="commanded $f_{c,i}$"))
+    groups = limit_groups(run)
+    for key, members, (lo, hi) in groups:
+        color = vehicle_color(members[0]) if len(members) == 1 else LIMIT_COLOR
+        whose = "" if key == "all" else " (vehicle%s %s)" % (
+            "s" if len(members) > 1 else "", ", ".join(str(i) for i in members))
+        for side, value in (("min", lo), ("max", hi)):
+            if value is None:
+                continue
+            ax.axhline(value, color=color, lw=1.0, ls="-.", zorder=1,
+                       gid=f"rotor-limit-{key}-{side}")
+            ax.text(0.995, value, f"rotor {side} {value:.3g} N{whose}",
+                    transform=ax.get_yaxis_transform(), ha="right", va="bottom",
+                    color=color, fontsize=7)
+        extra.append(Line2D([], [], color=color, lw=1.0, ls="-.",
+                            label="rotor limits" + (" (every vehicle)" if key == "all"
+                                                    else whose)))
+    return extra
+
+
 def _forces(run, out_dir, title, t_mark):
     t, n = run.t, run.n
     s = slice(None, None, _stride(len(t)))
@@ -304,7 +378,8 @@ def _forces(run, out_dir, title, t_mark):
             drawn += 1
         if drawn:
             ax.axhline(0.0, color="#999999", lw=0.7, zorder=0)
-            _vehicle_legend(ax, n, loc="best")
+            extra = _thrust_extras(ax, run, t, s) if what == "thrust" else None
+            _vehicle_legend(ax, n, extra=extra, loc="best")
         else:
             _note(ax, f"no {what} logged in this run")
         ax.set_ylabel(label)
@@ -314,6 +389,96 @@ def _forces(run, out_dir, title, t_mark):
     fig.align_ylabels(axes)
     fig.tight_layout()
     return _save(fig, out_dir, "forces")
+
+
+def _norms(a):
+    return None if a is None else np.linalg.norm(np.asarray(a, dtype=float), axis=1)
+
+
+def _moments(run, out_dir, title, t_mark):
+    t, n = run.t, run.n
+    s = slice(None, None, _stride(len(t)))
+    fig = Figure(figsize=(7.0, 5.4))
+    axes = fig.subplots(2, 1, sharex=True)
+
+    ax = axes[0]
+    peaks = []
+    commanded = False
+    for i in range(1, n + 1):
+        m = _norms(run.moment(i))
+        if m is not None:
+            pos = _positive(m)
+            if np.any(np.isfinite(pos)):
+                ax.semilogy(t[s], pos[s], color=vehicle_color(i), lw=1.3,
+                            label=f"vehicle {i}")
+                peaks.append(np.nanmax(pos))
+        mc = _norms(run.moment_command(i))
+        if mc is not None:
+            pos = _positive(mc)
+            if np.any(np.isfinite(pos)):
+                ax.semilogy(t[s], pos[s], color=vehicle_color(i), lw=0.9, ls="--",
+                            gid=f"moment-command-{i}")
+                peaks.append(np.nanmax(pos))
+                commanded = True
+    if peaks:
+        extra = [Line2D([], [], color="#666666", lw=0.9, ls="--",
+                        label="commanded $\\|M_{c,i}\\|$")] if commanded else None
+        _vehicle_legend(ax, n, extra=extra, loc="upper right")
+        _log_floor(ax, max(peaks))
+    elif any(run.moment(i) is not None for i in range(1, n + 1)):
+        _note(ax, "$\\|M_i\\| = 0$ throughout")
+    else:
+        _note(ax, "no moments logged in this run")
+    ax.set_ylabel("moment $\\|M_i\\|$ [N m]")
+    ax.set_title(f"{title}: moments and body rates (log scales)")
+
+    ax = axes[1]
+    peaks = []
+    for i in range(1, n + 1):
+        w = _norms(run.body_rate(i))
+        if w is None:
+            continue
+        pos = _positive(w)
+        if np.any(np.isfinite(pos)):
+            ax.semilogy(t[s], pos[s], color=vehicle_color(i), lw=1.3, label=f"vehicle {i}")
+            peaks.append(np.nanmax(pos))
+    if peaks:
+        ax.axhline(BODY_RATE_WARNING, color=WARNING_COLOR, lw=1.0, ls=":", zorder=1,
+                   gid="body-rate-bound")
+        extra = [Line2D([], [], color=WARNING_COLOR, lw=1.0, ls=":",
+                        label="warning bound 2000 °/s = %.1f rad/s" % BODY_RATE_WARNING)]
+        _vehicle_legend(ax, n, extra=extra, loc="best")
+        _log_floor(ax, max(peaks + [BODY_RATE_WARNING]))
+        # Room above the bound, so that it does not read as the frame of the axes.
+        bottom, top = ax.get_ylim()
+        ax.set_ylim(bottom, max(top, 3.0 * max(peaks + [BODY_RATE_WARNING])))
+    elif any(run.body_rate(i) is not None for i in range(1, n + 1)):
+        _note(ax, "$\\|\\Omega_i\\| = 0$ throughout")
+    else:
+        _note(ax, "no body rates logged in this run")
+    ax.set_ylabel("body rate $\\|\\Omega_i\\|$ [rad/s]")
+    ax.set_xlabel("t [s]")
+    _mark_time(axes, t_mark, t)
+    fig.align_ylabels(axes)
+    fig.tight_layout()
+    return _save(fig, out_dir, "moments")
+
+
+def _wind(run, out_dir, title, t_mark):
+    t, wind = run.t, run.wind
+    s = slice(None, None, _stride(len(t)))
+    fig = Figure(figsize=(7.0, 3.6))
+    ax = fig.subplots(1, 1)
+    for a, comp in enumerate("xyz"):
+        ax.plot(t[s], wind[s, a], color=WIND_COLORS[a], lw=1.3, label=f"wind$_{comp}$")
+    ax.axhline(0.0, color="#999999", lw=0.7, zorder=0)
+    ax.legend(loc="best", ncol=3, frameon=False)
+    ax.set_ylabel("air velocity at the load [m/s]")
+    ax.set_xlabel("t [s]")
+    ax.set_title(f"{title}: wind at the load (e3 points down)")
+    _mark_time([ax], t_mark, t)
+    fig.tight_layout()
+    return _save(fig, out_dir, "wind")
 
 
 def make_figures(run_dir, out_dir=None, at=None):
@@ -335,4 +500,7 @@ def make_figures(run_dir, out_dir=None, at=None):
         paths += _load_position(run, out_dir, title, t_mark)
         paths += _errors(run, out_dir, title, t_mark)
         paths += _forces(run, out_dir, title, t_mark)
+        paths += _moments(run, out_dir, title, t_mark)
+        if run.wind is not None:
+            paths += _wind(run, out_dir, title, t_mark)
     return paths

@@ -13,7 +13,8 @@ import html
 import math
 import os
 
-from .runio import (FIGURE_FILES, SUMMARY, TRAJECTORY, final_errors_from_row, last_row, read_summary,
+from .runio import (FIGURE_FILES, OPTIONAL_FIGURE_FILES, SUMMARY, TRAJECTORY,
+                    final_errors_from_row, last_row, read_summary, summary_warnings,
                     vehicle_count)
 
 MAX_DEPTH = 3
@@ -60,6 +61,7 @@ def run_entry(root, run_dir):
     controller = scenario.get("controller")
     entry["controller"] = controller.get("type") if isinstance(controller, dict) else None
     entry["wall"] = summary.get("wall_seconds")
+    entry["warnings"] = summary_warnings(summary)
     try:
         row = last_row(os.path.join(run_dir, TRAJECTORY))
     except (OSError, UnicodeDecodeError) as exc:
@@ -75,7 +77,7 @@ def run_entry(root, run_dir):
     entry["replay"] = f"{rel}/replay.html" if os.path.exists(
         os.path.join(run_dir, "replay.html")) else None
     figs = []
-    for stem, label in FIGURE_FILES:
+    for stem, label in FIGURE_FILES + OPTIONAL_FIGURE_FILES:
         fmts = [ext for ext in ("png", "svg")
                 if os.path.exists(os.path.join(run_dir, "figures", f"{stem}.{ext}"))]
         if fmts:
@@ -87,7 +89,8 @@ def run_entry(root, run_dir):
 
 CSS = """
 :root { --bg:#0f131a; --panel:#161b24; --line:#2a3342; --text:#d9dee7; --muted:#8d97a8;
-  --accent:#5b9cff; --ok:#3fb984; --bad:#e5534b; color-scheme: dark;
+  --accent:#5b9cff; --ok:#3fb984; --bad:#e5534b; --warn:#e0a43a;
+  color-scheme: dark;
   font-family: system-ui, -apple-system, "Segoe UI", "DejaVu Sans", Roboto, sans-serif; }
 body { margin: 0; background: var(--bg); color: var(--text); font-size: 14px; }
 header { padding: 16px 24px; border-bottom: 1px solid var(--line); background: var(--panel); }
@@ -110,6 +113,12 @@ a { color: var(--accent); text-decoration: none; } a:hover { text-decoration: un
 .figs a { margin-right: 8px; white-space: nowrap; } .fig { white-space: nowrap; }
 .figs .fmt { color: var(--muted); font-size: 12px; }
 .empty { color: var(--muted); font-style: italic; }
+tr.has-warnings td { border-bottom: none; }
+tr.warnings-row td { padding-top: 0; }
+.warn-count { color: var(--warn); font-weight: 600; }
+details.warnings summary { cursor: pointer; color: var(--warn); font-size: 12.5px; }
+details.warnings ul { margin: 4px 0 2px; padding-left: 20px; color: var(--text); font-size: 12.5px; }
+details.warnings li { margin: 2px 0; }
 """
 
 
@@ -141,9 +150,17 @@ def render_index(root, entries):
         links = [f'<a href="{esc(e["replay"])}">replay</a>'] if e["replay"] else []
         links.append(f'<a href="{esc(e["rel"])}/trajectory.csv">CSV</a>')
         links.append(f'<a href="{esc(e["rel"])}/summary.json">summary</a>')
+        warnings = e.get("warnings")
+        if warnings is None:  # written before the simulator checked for impossible things
+            count = "–"
+        elif warnings:
+            count = f'<span class="warn-count">{len(warnings)}</span>'
+        else:
+            count = "0"
+        tr = '<tr class="has-warnings">' if warnings else "<tr>"
         rows.append(
-            "<tr>"
-            f"<td>{thumb}</td>"
+            tr
+            + f"<td>{thumb}</td>"
             f'<td>{name}<div class="sub">{" · ".join(sub)}</div></td>'
             f"<td>{badge}</td>"
             f'<td class="num">{e["n"] or "–"}</td>'
@@ -151,12 +168,23 @@ def render_index(root, entries):
             f'<td class="num">{_fmt(err.get("e_y"), "m")}</td>'
             f'<td class="num">{_fmt(err.get("psi_max_deg"), "°", 2)}</td>'
             f'<td class="num">{_fmt(err.get("e_q_max"))}</td>'
+            f'<td class="num">{count}</td>'
             f'<td class="figs">{"<br>".join(figs) or "<span class=empty>none</span>"}</td>'
             f'<td class="figs">{" ".join(links)}</td>'
             "</tr>")
+        if warnings:
+            # Below the row, full width: the lines are sentences, too long for a cell.
+            items = "".join(f"<li>{esc(w)}</li>" for w in warnings)
+            plural = "s" if len(warnings) != 1 else ""
+            rows.append(
+                '<tr class="warnings-row"><td></td><td colspan="10">'
+                f'<details class="warnings"><summary>{len(warnings)} warning{plural}: '
+                f"physically impossible in this run</summary><ul>{items}</ul></details>"
+                "</td></tr>")
     body = ("<table><thead><tr><th></th><th>scenario</th><th>status</th><th>vehicles</th>"
             "<th>t final</th><th>final |e_y|</th><th>final max Ψ_i</th>"
-            "<th>final max |e_qi|</th><th>figures</th><th>data</th></tr></thead><tbody>"
+            "<th>final max |e_qi|</th><th>warnings</th><th>figures</th><th>data</th></tr>"
+            "</thead><tbody>"
             + "".join(rows) + "</tbody></table>") if rows else \
         '<p class="empty">No runs yet: run <code>multilift run SCENARIO.yaml</code>.</p>'
     stamp = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")

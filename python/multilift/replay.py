@@ -9,7 +9,9 @@ The template (built by viewer/build.sh) is one self-contained HTML file holding
 which is replaced by the run's data as JSON (numbers with 7 significant digits, NaN and
 infinities as null, every '<' escaped so that no '</script>' can end the block early).
 Runs with more than MAX_FRAMES logged rows are decimated evenly for display (first and
-last rows always kept); the CSV keeps every row.
+last rows always kept); the CSV keeps every row. What must not be lost by that, the time
+intervals where a link is in compression, a thrust is negative or the rotors cut the
+command, is computed from every logged row and passed as [t_start, t_end] lists.
 """
 
 from __future__ import annotations
@@ -27,6 +29,10 @@ DATA_TAG = '<script id="multilift-data" type="application/json">'
 MAX_FRAMES = 5000
 VEHICLE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2",
                   "#17becf", "#bcbd22", "#7f7f7f", "#d62728")  # as in figures.py
+
+
+# Kinds of interval the page shades, in the order of its key (see event_intervals).
+INTERVAL_KINDS = ("compression", "negative_thrust", "saturated")
 
 
 class _Raw(str):
@@ -59,6 +65,58 @@ def _encode(value):
     return json.dumps(value)
 
 
+def flag_intervals(t, flag):
+    """[[t_start, t_end], ...] of the runs of consecutive rows where `flag` holds.
+
+    A row stands for the time up to half-way to its neighbours (clipped at the first and
+    last row), so a single flagged row still gives an interval one log step wide, and the
+    lengths add up to about the time spent flagged: each end is within half a log step
+    of where the flag really changed.
+    """
+    t = np.asarray(t, dtype=float)
+    flag = np.asarray(flag, dtype=bool)
+    if len(t) == 0 or not flag.any():
+        return []
+    edges = np.diff(np.concatenate([[0], flag.astype(np.int8), [0]]))
+    starts = np.nonzero(edges == 1)[0]
+    ends = np.nonzero(edges == -1)[0] - 1  # last flagged row of each run
+    mid = 0.5 * (t[1:] + t[:-1])
+    out = []
+    for a, b in zip(starts, ends):
+        lo = t[0] if a == 0 else mid[a - 1]
+        hi = t[-1] if b == len(t) - 1 else mid[b]
+        out.append([float("%.10g" % lo), float("%.10g" % hi)])
+    return out
+
+
+def _any_vehicle(run, getter, test):
+    """Rows where `test` holds for some vehicle; None when no vehicle logged the series."""
+    found = None
+    for i in range(1, run.n + 1):
+        a = getter(i)
+        if a is None:
+            continue
+        a = np.asarray(a, dtype=float)
+        with np.errstate(invalid="ignore"):
+            hit = np.isfinite(a) & test(a)
+        found = hit if found is None else found | hit
+    return found
+
+
+def event_intervals(run):
+    """Kind -> [[t_start, t_end], ...] over every logged row (before any decimation):
+    'compression' where some tension_i < 0, 'negative_thrust' where some f_i < 0,
+    'saturated' where some saturated_i = 1. A kind is left out when the run did not log
+    what it needs (no rotors: no 'saturated')."""
+    flags = {
+        "compression": _any_vehicle(run, run.tension, lambda a: a < 0),
+        "negative_thrust": _any_vehicle(run, run.thrust, lambda a: a < 0),
+        "saturated": _any_vehicle(run, run.saturated, lambda a: a >= 0.5),
+    }
+    return {kind: flag_intervals(run.t, flags[kind]) for kind in INTERVAL_KINDS
+            if flags[kind] is not None}
+
+
 def replay_data(run, max_frames=MAX_FRAMES):
     """The dict embedded in the page (stored frame; the page flips to z-up)."""
     # A diverged run ends in rows that cannot be drawn: show up to the last drawable one.
@@ -75,6 +133,7 @@ def replay_data(run, max_frames=MAX_FRAMES):
     for i in range(1, run.n + 1):
         x = run.x(i)
         R = run.R(i)
+        limits = run.thrust_limits(i)
         vehicles.append({
             "x": sel(x),
             "R": sel(R.reshape(-1, 9)) if R is not None else None,
@@ -83,6 +142,7 @@ def replay_data(run, max_frames=MAX_FRAMES):
             "f": sel(run.thrust(i)),
             "psi": sel(run.psi(i)),
             "e_q": sel(run.e_q(i)),
+            "thrust_limits": list(limits) if limits is not None else None,
         })
     return {
         "format": 1,
@@ -101,6 +161,8 @@ def replay_data(run, max_frames=MAX_FRAMES):
         "vehicles": vehicles,
         "colors": list(VEHICLE_COLORS),
         "final_errors": run.final_errors(),
+        "intervals": event_intervals(run),
+        "warnings": run.warnings,
     }
 
 

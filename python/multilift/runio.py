@@ -31,7 +31,18 @@ FIGURE_FILES = (
     ("load_position", "load position"),
     ("errors", "tracking errors"),
     ("forces", "tensions and thrusts"),
+    ("moments", "moments and body rates"),
 )
+# Figures written only when the run logged what they show.
+OPTIONAL_FIGURE_FILES = (
+    ("wind", "wind at the load"),
+)
+# Every rotor layout of the mixer ('x', '+') has four rotors; a run that logs the rotor
+# thrusts says how many through the channel's shape.
+ROTORS_PER_VEHICLE = 4
+# The body rate a flight controller's gyroscope measures (2000 deg/s); the simulator warns
+# above it.
+BODY_RATE_WARNING = 2000.0 * math.pi / 180.0
 
 # Rotation by pi about e1: the paper's e3-down frame to a z-up display frame.
 DISPLAY = np.diag([1.0, -1.0, -1.0])
@@ -88,6 +99,15 @@ def read_summary(path):
     except (OSError, ValueError) as exc:
         raise RunError(f"cannot read {path}: {exc}") from exc
     return value if isinstance(value, dict) else {}
+
+
+def summary_warnings(summary):
+    """The 'warnings' list of a summary dict as strings; None when it has none (older run
+    folders)."""
+    w = summary.get("warnings") if isinstance(summary, dict) else None
+    if not isinstance(w, list):
+        return None
+    return [str(x) for x in w]
 
 
 def vehicle_count(names):
@@ -171,6 +191,12 @@ class Run:
         return s if isinstance(s, str) else "unknown"
 
     @property
+    def warnings(self):
+        """summary.json 'warnings' (physically impossible things the run did) as a list of
+        strings; None for run folders written before the simulator checked them."""
+        return summary_warnings(self.summary)
+
+    @property
     def controller_type(self):
         c = self.scenario.get("controller")
         if isinstance(c, dict) and isinstance(c.get("type"), str):
@@ -249,6 +275,71 @@ class Run:
 
     def tension(self, i):
         return self._either("tension", i, lambda: self.get(f"tension{i}"))
+
+    def thrust_command(self, i):
+        """(N,) thrust f_ci the controller commanded; None without rotors."""
+        return self._either("f_c", i, lambda: self.get(f"fc{i}"))
+
+    def moment(self, i):
+        """(N, 3) moment M_i acting, body frame, or None."""
+        return self._either("M", i, lambda: self.vec(f"M{i}"))
+
+    def moment_command(self, i):
+        """(N, 3) moment M_ci the controller commanded; None without rotors."""
+        return self._either("M_c", i, lambda: self.vec(f"Mc{i}"))
+
+    def body_rate(self, i):
+        """(N, 3) body angular velocity Omega_i [rad/s], or None."""
+        return self._either("Omega", i, lambda: self.vec(f"W{i}"))
+
+    def rotor_thrusts(self, i):
+        """(N, k) thrust of each rotor of vehicle i, or None when it has no rotors."""
+        def by_columns():
+            keys = []
+            while f"rotor{i}_{len(keys) + 1}" in self.columns:
+                keys.append(f"rotor{i}_{len(keys) + 1}")
+            return np.column_stack([self.columns[k] for k in keys]) if keys else None
+        return self._either("rotor_thrust", i, by_columns)
+
+    def saturated(self, i):
+        """(N,) 1 where the mixer had to cut vehicle i's command, else 0; None without
+        rotors."""
+        return self._either("saturated", i, lambda: self.get(f"saturated{i}"))
+
+    @property
+    def wind(self):
+        """(N, 3) air velocity at the load [m/s], or None when the run has no wind."""
+        return self._either("wind", None, lambda: self.vec("wind"))
+
+    def rotors(self, i):
+        """The rotors of vehicle i from the resolved scenario (dict), or None."""
+        vehicles = self.scenario.get("vehicles")
+        if isinstance(vehicles, list) and len(vehicles) >= i and isinstance(vehicles[i - 1],
+                                                                            dict):
+            rotors = vehicles[i - 1].get("rotors")
+            if isinstance(rotors, dict):
+                return rotors
+        return None
+
+    def thrust_limits(self, i):
+        """(f_min, f_max) [N] the rotors of vehicle i allow for the total thrust f_i:
+        ROTORS_PER_VEHICLE times the per-rotor limits; None without rotors, and None for
+        a side the scenario leaves unbounded."""
+        rotors = self.rotors(i)
+        if rotors is None:
+            return None
+        count = ROTORS_PER_VEHICLE
+        shape = (self._channels.get("rotor_thrust") or {}).get("shape")
+        if isinstance(shape, list) and len(shape) == 1 and isinstance(shape[0], int):
+            count = shape[0]
+
+        def total(key):
+            v = rotors.get(key)
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v):
+                return count * float(v)
+            return None
+
+        return total("thrust_min"), total("thrust_max")
 
     def e_y(self):
         """|e_y| = |y - y_d| (N,): column e_y, else computed; None without y_d."""

@@ -3,7 +3,9 @@
 //   node --test tests/browser/
 //
 // MULTILIFT_REPLAY     replay.html to test (default: one made here from a short run)
-// MULTILIFT_BIN        the CLI used for that run (default: build/multilift)
+// MULTILIFT_BIN        the CLI used for that run and for the two runs with rotors that
+//                      the tests of the shaded intervals, rotor limits and warnings open
+//                      (default: build/multilift)
 // MULTILIFT_REPLAY_TEMPLATE  bundled template (default: build/viewer/replay-template.html,
 //                      built with viewer/build.mjs when missing)
 // MULTILIFT_SCREENSHOT where to save the screenshot (default: build/test-artifacts/replay.png)
@@ -13,7 +15,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { createRequire } from 'node:module';
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdtempSync, mkdirSync, rmSync, statSync } from 'node:fs';
+import { existsSync, mkdtempSync, mkdirSync, readFileSync, rmSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
@@ -34,28 +36,85 @@ function tempDir(prefix) {
   return d;
 }
 
-// A replay page of a short run (2 s, one vehicle), unless one is given.
-function replayPage() {
-  if (process.env.MULTILIFT_REPLAY) return resolve(process.env.MULTILIFT_REPLAY);
+let templatePath = null;
+function template() {
+  if (templatePath) return templatePath;
+  templatePath = process.env.MULTILIFT_REPLAY_TEMPLATE || join(repo, 'build', 'viewer', 'replay-template.html');
+  if (!existsSync(templatePath)) {
+    templatePath = join(tempDir('multilift-template-'), 'replay-template.html');
+    execFileSync(process.execPath, [join(repo, 'viewer', 'build.mjs'), templatePath], { stdio: 'inherit' });
+  }
+  return templatePath;
+}
+
+// The replay page of a run of `scenario` made here with the CLI (extra args: --set ...).
+function runPage(name, scenario, extra = []) {
   const bin = process.env.MULTILIFT_BIN || join(repo, 'build', 'multilift');
   assert.ok(existsSync(bin), `${bin} not found: build the CLI first (or set MULTILIFT_REPLAY)`);
-  let template = process.env.MULTILIFT_REPLAY_TEMPLATE || join(repo, 'build', 'viewer', 'replay-template.html');
-  if (!existsSync(template)) {
-    template = join(tempDir('multilift-template-'), 'replay-template.html');
-    execFileSync(process.execPath, [join(repo, 'viewer', 'build.mjs'), template], { stdio: 'inherit' });
-  }
-  const run = join(tempDir('multilift-run-'), 'free-fall-check');
-  execFileSync(bin, ['run', join(repo, 'scenarios', 'free-fall-check.yaml'), '-o', run], { stdio: 'pipe' });
-  execFileSync('/usr/bin/python3', ['-m', 'multilift.report', run, '--template', template, '--no-figures'], {
+  const run = join(tempDir('multilift-run-'), name);
+  execFileSync(bin, ['run', join(repo, 'scenarios', scenario), ...extra, '-o', run, '--no-report'], { stdio: 'pipe' });
+  execFileSync('/usr/bin/python3', ['-m', 'multilift.report', run, '--template', template(), '--no-figures'], {
     stdio: 'pipe',
     env: { ...process.env, PYTHONPATH: join(repo, 'python') },
   });
   return join(run, 'replay.html');
 }
 
+// A replay page of a short run (2 s, one vehicle), unless one is given.
+function replayPage() {
+  if (process.env.MULTILIFT_REPLAY) return resolve(process.env.MULTILIFT_REPLAY);
+  return runPage('free-fall-check', 'free-fall-check.yaml');
+}
+
+// 1 s of the paper's run with rotors. 'mixed': on vehicle 1 only, so it saturates while
+// the others' thrusts go negative and links compress; 'shared': the same rotors on all.
+const ROTORS = '{thrust_min: 0.5, thrust_max: 6, time_constant: 0.03}';
+function rotorPage(kind) {
+  const vehicles = kind === 'mixed' ? [1] : [1, 2, 3, 4];
+  const sets = vehicles.flatMap((i) => ['--set', `vehicles.${i}.rotors=${ROTORS}`]);
+  return runPage(`rotors-${kind}`, 'paper-relative-n4.yaml', ['--set', 'duration=1', ...sets]);
+}
+
 let context;
 let page;
+const rotorPages = {}; // kind -> { page, file }
 const problems = [];
+
+function watch(p) {
+  p.on('console', (msg) => {
+    if (msg.type() === 'error') problems.push(`console error: ${msg.text()}`);
+  });
+  p.on('pageerror', (err) => problems.push(`page error: ${err.message}`));
+  p.on('requestfailed', (req) => problems.push(`failed request: ${req.url()} (${req.failure()?.errorText})`));
+  p.on('request', (req) => {
+    const url = req.url();
+    if (!url.startsWith('file:') && !url.startsWith('data:') && !url.startsWith('blob:')) {
+      problems.push(`network request: ${url}`);
+    }
+  });
+}
+
+// Opened when first needed, after the tests of the first page: each open page keeps its
+// 3D view rendering, which slows the others down.
+async function rotors(kind) {
+  if (!rotorPages[kind]) {
+    const file = rotorPage(kind);
+    const p = await context.newPage();
+    watch(p);
+    await open(p, file);
+    rotorPages[kind] = { page: p, file };
+  }
+  await rotorPages[kind].page.bringToFront();
+  return rotorPages[kind];
+}
+
+async function open(p, file) {
+  await p.goto(pathToFileURL(file).href, { waitUntil: 'load' });
+  await p.waitForFunction(() => window.multiliftReplay && window.multiliftReplay.ready, null, { timeout: 20000 });
+  // uPlot draws on the next frames: wait until every plot has been drawn once
+  await p.waitForFunction(() => window.multiliftReplay.plotMarks().length > 0, null, { timeout: 5000 });
+  await p.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+}
 
 before(async () => {
   const file = replayPage();
@@ -69,19 +128,8 @@ before(async () => {
     offline: true,
   });
   page = context.pages()[0] || (await context.newPage());
-  page.on('console', (msg) => {
-    if (msg.type() === 'error') problems.push(`console error: ${msg.text()}`);
-  });
-  page.on('pageerror', (err) => problems.push(`page error: ${err.message}`));
-  page.on('requestfailed', (req) => problems.push(`failed request: ${req.url()} (${req.failure()?.errorText})`));
-  page.on('request', (req) => {
-    const url = req.url();
-    if (!url.startsWith('file:') && !url.startsWith('data:') && !url.startsWith('blob:')) {
-      problems.push(`network request: ${url}`);
-    }
-  });
-  await page.goto(pathToFileURL(file).href, { waitUntil: 'load' });
-  await page.waitForFunction(() => window.multiliftReplay && window.multiliftReplay.ready, null, { timeout: 20000 });
+  watch(page);
+  await open(page, file);
 });
 
 after(async () => {
@@ -216,4 +264,125 @@ test('screenshot saved as a test artifact', async () => {
   await page.screenshot({ path: SCREENSHOT });
   assert.ok(statSync(SCREENSHOT).size > 20000, 'screenshot is suspiciously small');
   assert.deepEqual(problems, [], 'no console errors or failed requests during the test');
+});
+
+// ---- shaded intervals, rotor limits, warnings -------------------------------------------
+
+// RGBA of the canvas of plot k (uPlot order) at canvas pixel (x, y).
+function pixel(p, k, x, y) {
+  return p.evaluate(([k, x, y]) => {
+    const canvas = document.querySelectorAll('#plots .uplot canvas')[k];
+    return Array.from(canvas.getContext('2d').getImageData(Math.round(x), Math.round(y), 1, 1).data);
+  }, [k, x, y]);
+}
+
+function hex(color) {
+  const m = /^#([0-9a-f]{2})([0-9a-f]{2})([0-9a-f]{2})$/i.exec(color);
+  return m.slice(1).map((h) => parseInt(h, 16));
+}
+
+function near(rgba, rgb, tol = 40) {
+  return rgba[3] > 200 && rgb.every((c, j) => Math.abs(rgba[j] - c) <= tol);
+}
+
+function summaryOf(file) {
+  return JSON.parse(readFileSync(join(dirname(file), 'summary.json'), 'utf8'));
+}
+
+test('a run with rotors: every plot shades the intervals, in the colours its key shows', async () => {
+  const p = (await rotors('mixed')).page;
+  const { intervals, kinds, marks, key } = await p.evaluate(() => ({
+    intervals: window.multiliftReplay.intervals,
+    kinds: window.multiliftReplay.intervalKinds,
+    marks: window.multiliftReplay.plotMarks(),
+    key: Array.from(document.querySelectorAll('#shading .item'), (el) => ({
+      kind: el.dataset.kind, count: Number(el.dataset.intervals), text: el.textContent,
+      color: getComputedStyle(el.querySelector('.sw')).backgroundColor,
+    })),
+  }));
+  for (const kind of ['compression', 'negative_thrust', 'saturated']) {
+    assert.ok(intervals[kind] && intervals[kind].length > 0, `no ${kind} interval in the data`);
+  }
+  assert.deepEqual(key.map((k) => k.kind), kinds.map((k) => k.key), 'the key names every kind that occurs');
+  assert.ok(marks.length >= 5, `only ${marks.length} plots`);
+  for (const [k, m] of marks.entries()) {
+    for (const kind of kinds) {
+      const drawn = m.shaded.filter((s) => s.kind === kind.key);
+      assert.equal(drawn.length, intervals[kind.key].length, `${m.title}: ${kind.key} intervals drawn`);
+      const item = key.find((x) => x.kind === kind.key);
+      assert.equal(item.count, intervals[kind.key].length);
+      assert.equal(item.color, `rgb(${hex(kind.color).join(', ')})`, 'the key shows the colour drawn');
+      // the bar of the first interval, read back from the canvas
+      const s = drawn[0];
+      const rgba = await pixel(p, k, (s.x0 + s.x1) / 2, (s.y0 + s.y1) / 2);
+      assert.ok(near(rgba, hex(kind.color)), `${m.title}: ${kind.key} bar is ${rgba}, expected ${kind.color}`);
+    }
+  }
+  assert.match(key.find((x) => x.kind === 'compression').text, /compression/);
+  assert.match(key.find((x) => x.kind === 'saturated').text, /rotor limits/);
+});
+
+test('a run with rotors: the thrust plot draws the rotor limits, 4 thrust_min and 4 thrust_max', async () => {
+  const expected = (file, i) => {
+    const r = summaryOf(file).scenario.vehicles[i - 1].rotors;
+    return [4 * r.thrust_min, 4 * r.thrust_max];
+  };
+  for (const [kind, key] of [['mixed', '1'], ['shared', 'all']]) {
+    const { page: p, file } = await rotors(kind);
+    const marks = await p.evaluate(() => window.multiliftReplay.plotMarks());
+    const k = marks.findIndex((m) => m.title.startsWith('thrust'));
+    assert.ok(k >= 0, 'a thrust plot');
+    marks.forEach((m, j) => { if (j !== k) assert.deepEqual(m.limits, [], `${m.title} has no limit lines`); });
+    const lines = marks[k].limits;
+    // one pair: vehicle 1's alone, or the pair every vehicle shares
+    assert.deepEqual(lines.map((l) => [l.key, l.side, l.value]),
+      [[key, 'min', expected(file, 1)[0]], [key, 'max', expected(file, 1)[1]]], `${kind}: ${JSON.stringify(lines)}`);
+    assert.deepEqual(expected(file, 1), [2, 24]);
+    for (const l of lines) {
+      // a dashed line: many pixels of its row have its colour
+      const row = await p.evaluate(([k, l]) => {
+        const canvas = document.querySelectorAll('#plots .uplot canvas')[k];
+        const y = Math.floor(l.y);
+        return Array.from(canvas.getContext('2d').getImageData(l.x0, y, l.x1 - l.x0, 1).data);
+      }, [k, l]);
+      let hits = 0;
+      for (let j = 0; j < row.length; j += 4) if (near(row.slice(j, j + 4), hex(l.color), 30)) hits++;
+      assert.ok(hits > 0.25 * (row.length / 4), `${kind}: ${l.side} line drawn on ${hits} of ${row.length / 4} pixels`);
+    }
+    const note = await p.locator('#plots .plot', { hasText: 'thrust f_i' }).locator('.limits-note').innerText();
+    assert.match(note, /2 … 24 N/);
+    assert.match(note, kind === 'shared' ? /every vehicle/ : /vehicle 1/);
+  }
+});
+
+test('a run with rotors: the warnings panel lists the summary\'s warnings', async () => {
+  const { page: p, file } = await rotors('mixed');
+  const warnings = summaryOf(file).warnings;
+  assert.ok(warnings.length > 0, 'this run has warnings');
+  const panel = p.locator('#warnings');
+  assert.ok(await panel.isVisible(), 'the panel is visible');
+  assert.equal(await panel.getAttribute('data-count'), String(warnings.length));
+  assert.match(await panel.locator('summary').innerText(), new RegExp(`${warnings.length} warnings`));
+  assert.deepEqual(await panel.locator('li').allInnerTexts(), warnings);
+  const box = await panel.boundingBox();
+  assert.ok(box && box.y < 860 && box.height > 20, 'the panel is on screen without scrolling');
+});
+
+test('a run without warnings, intervals or rotors looks as before', { skip: !!process.env.MULTILIFT_REPLAY }, async () => {
+  const state = await page.evaluate(() => ({
+    warnings: window.multiliftReplay.warnings,
+    panel: document.getElementById('warnings') !== null,
+    key: document.getElementById('shading') !== null,
+    notes: document.querySelectorAll('.limits-note').length,
+    marks: window.multiliftReplay.plotMarks(),
+  }));
+  assert.deepEqual(state.warnings, [], 'free-fall-check: checked, nothing impossible');
+  assert.equal(state.panel, false);
+  assert.equal(state.key, false);
+  assert.equal(state.notes, 0);
+  for (const m of state.marks) {
+    assert.deepEqual(m.shaded, [], `${m.title}: nothing shaded`);
+    assert.deepEqual(m.limits, [], `${m.title}: no limit lines`);
+  }
+  assert.deepEqual(problems, [], 'no console errors or failed requests on any page');
 });

@@ -8,8 +8,10 @@ The replay template is $MULTILIFT_REPLAY_TEMPLATE or build/viewer/replay-templat
 without it a minimal stand-in with the same data block is used.
 """
 
+import html
 import json
 import os
+import shutil
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -21,7 +23,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 sys.path.insert(0, os.path.join(REPO, "python"))
 
 from multilift import runio  # noqa: E402
-from multilift.replay import MAX_FRAMES, PLACEHOLDER  # noqa: E402
+from multilift.replay import MAX_FRAMES, PLACEHOLDER, flag_intervals  # noqa: E402
 
 PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
 CLI = os.environ.get("MULTILIFT_BIN", os.path.join(REPO, "build", "multilift"))
@@ -50,8 +52,10 @@ def template(tmp_path_factory):
     return str(stand_in)
 
 
-def write_synthetic_run(folder, n=2, rows=301, controller_columns=True, name="synthetic"):
-    """A run folder shaped like `multilift run` output: a load circling, vehicles above."""
+def write_synthetic_run(folder, n=2, rows=301, controller_columns=True, name="synthetic",
+                        edit=None):
+    """A run folder shaped like `multilift run` output: a load circling, vehicles above.
+    `edit(cols)` may change or add columns (name -> array) before they are written."""
     os.makedirs(folder, exist_ok=True)
     t = np.linspace(0.0, 3.0, rows)
     y = np.column_stack([np.cos(t), np.sin(t), -0.5 * t])
@@ -106,6 +110,8 @@ def write_synthetic_run(folder, n=2, rows=301, controller_columns=True, name="sy
         x = y - lengths[i - 1] * q
         for k, a in enumerate("xyz"):
             cols[f"x{i}_{a}"] = x[:, k]
+    if edit is not None:
+        edit(cols)
     names = list(cols)
     data = np.column_stack([cols[k] for k in names])
     with open(os.path.join(folder, "trajectory.csv"), "w") as fh:
@@ -133,6 +139,45 @@ def cli_run(tmp_path_factory):
     subprocess.run([CLI, "run", os.path.join(REPO, "scenarios", "free-fall-check.yaml"),
                     "-o", folder], check=True, capture_output=True)
     return folder
+
+
+PAPER = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
+# Rotors on vehicle 1 only: the run has a saturated vehicle next to ones whose thrusts go
+# negative, and thrust_min > 0 so that 4 thrust_min is not trivially 0.
+ROTORS_1 = "vehicles.1.rotors={thrust_min: 0.5, thrust_max: 6, time_constant: 0.03}"
+
+
+def cli(folder, *sets):
+    """A 1 s run of the paper's scenario made by the CLI, without figures or replay."""
+    if not os.path.exists(CLI):
+        pytest.skip(f"{CLI} is not built")
+    args = [CLI, "run", PAPER, "--set", "duration=1"]
+    for s in sets:
+        args += ["--set", s]
+    subprocess.run(args + ["-o", folder, "--no-report"], check=True, capture_output=True)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def paper_run(tmp_path_factory):
+    """No rotors: negative thrusts and links in compression early on."""
+    return cli(str(tmp_path_factory.mktemp("cli") / "paper"))
+
+
+@pytest.fixture(scope="session")
+def rotor_run(tmp_path_factory):
+    return cli(str(tmp_path_factory.mktemp("cli") / "rotors"), ROTORS_1)
+
+
+def page_data(path):
+    """The data block embedded in a replay page, decoded."""
+    page = open(path, encoding="utf-8").read()
+    start = page.index('<script id="multilift-data" type="application/json">')
+    return json.loads(page[start:].split(">", 1)[1].split("</script>", 1)[0])
+
+
+def svg_ids(path):
+    return {el.get("id") for el in ET.parse(path).getroot().iter() if el.get("id")}
 
 
 @pytest.fixture(scope="session")
@@ -303,3 +348,166 @@ def test_index_lists_every_run(tmp_path, template):
     # final errors of the closed-loop run: |e_y|, psi, e_q columns
     assert "°" in page
     assert os.path.exists(os.path.join(b, "trajectory.csv"))
+
+
+# -- moments, rotor limits, intervals, warnings ---------------------------------------
+@pytest.mark.parametrize("which", ["paper_run", "rotor_run"])
+def test_moments_figure_and_rotor_marks(which, request, tmp_path):
+    from multilift.figures import make_figures
+    run_dir = request.getfixturevalue(which)
+    out = tmp_path / "figures"
+    written = make_figures(run_dir, out_dir=str(out))
+    assert sorted(written) == sorted(str(out / f"{stem}.{ext}") for stem, _ in
+                                     runio.FIGURE_FILES for ext in ("png", "svg"))
+    check_png(str(out / "moments.png"))
+    check_svg(str(out / "moments.svg"))
+    moments, forces = svg_ids(str(out / "moments.svg")), svg_ids(str(out / "forces.svg"))
+    assert "body-rate-bound" in moments
+    rotor_marks = {"rotor-limit-1-min", "rotor-limit-1-max", "thrust-command-1"}
+    if which == "rotor_run":
+        assert rotor_marks <= forces, sorted(forces)
+        assert "moment-command-1" in moments
+        # vehicles 2-4 have no rotors: neither limits nor commands of their own
+        assert not any(i.startswith(("rotor-limit-2", "thrust-command-2")) for i in forces)
+    else:
+        assert not any(i.startswith(("rotor-limit", "thrust-command")) for i in forces)
+        assert not any(i.startswith("moment-command") for i in moments)
+
+
+def test_thrust_limits_are_four_times_the_rotor_limits(rotor_run, paper_run):
+    from multilift.replay import replay_data
+    run = runio.read_run(rotor_run)
+    rotors = run.summary["scenario"]["vehicles"][0]["rotors"]
+    assert (rotors["thrust_min"], rotors["thrust_max"]) == (0.5, 6.0)
+    assert run.thrust_limits(1) == (4 * 0.5, 4 * 6.0)
+    assert [run.thrust_limits(i) for i in (2, 3, 4)] == [None, None, None]
+    data = replay_data(run)
+    assert [v["thrust_limits"] for v in data["vehicles"]] == [[2.0, 24.0], None, None, None]
+    assert all(v["thrust_limits"] is None
+               for v in replay_data(runio.read_run(paper_run))["vehicles"])
+
+
+def test_flag_intervals():
+    t = np.linspace(0.0, 1.0, 11)
+    flag = np.zeros(11, dtype=bool)
+    flag[[0, 1, 5, 9, 10]] = True
+    np.testing.assert_allclose(flag_intervals(t, flag),
+                               [[0.0, 0.15], [0.45, 0.55], [0.85, 1.0]], atol=1e-12)
+    assert flag_intervals(t, np.zeros(11, dtype=bool)) == []
+    assert flag_intervals(t, np.ones(11, dtype=bool)) == [[0.0, 1.0]]
+
+
+def interval_tolerance(run, intervals):
+    """How far the summed intervals may be from the summary's time.
+
+    The summary counts every integrator step; the intervals come from the CSV rows, one
+    every log.every seconds. Each end of an interval is placed half-way between the rows
+    on either side of the change, so it is off by at most half a log step: one log step
+    per interval. An episode shorter than a log step may also fall between two rows and
+    be missed (or merge two intervals into one), which two more log steps allow for.
+    """
+    h = float(np.median(np.diff(run.t)))
+    return h * (len(intervals) + 2)
+
+
+def test_intervals_find_the_compression_of_the_paper_run(paper_run):
+    from multilift.replay import replay_data
+    run = runio.read_run(paper_run)
+    figures = run.summary["figures"]
+    union = replay_data(run)["intervals"]
+    assert "saturated" not in union  # no rotors: nothing to cut
+    compressed = 0
+    for i in range(1, run.n + 1):
+        time = figures[f"compression_time{i}"]
+        mine = flag_intervals(run.t, run.tension(i) < 0)
+        if time > 0:
+            compressed += 1
+            assert mine, f"vehicle {i}: compression_time {time} s but no interval"
+            total = sum(b - a for a, b in mine)
+            assert abs(total - time) <= interval_tolerance(run, mine), (i, total, time)
+            for a, b in mine:  # the page's union covers each vehicle's interval
+                assert any(lo <= a and b <= hi for lo, hi in union["compression"]), (a, b)
+        elif figures[f"min_tension{i}"] >= 0:
+            assert mine == []
+    assert compressed >= 1, "the paper's run compresses a link early on"
+    assert union["negative_thrust"], "the paper's run has negative thrusts"
+    assert all(b <= 0.5 for a, b in union["compression"] + union["negative_thrust"])
+
+
+def test_intervals_find_the_saturation_of_a_rotor_run(rotor_run):
+    from multilift.replay import replay_data
+    run = runio.read_run(rotor_run)
+    time = run.summary["figures"]["saturation_time1"]
+    intervals = replay_data(run)["intervals"]["saturated"]
+    assert time > 0 and intervals
+    total = sum(b - a for a, b in intervals)
+    assert abs(total - time) <= interval_tolerance(run, intervals), (total, time)
+
+
+def test_short_interval_survives_decimation(tmp_path, template):
+    from multilift.replay import frame_indices, write_replay
+    rows = 12_001
+    shown = set(frame_indices(rows).tolist())
+    blip = next(k for k in range(7000, rows) if k not in shown)  # a row the page skips
+
+    def one_row_of_compression(cols):
+        cols["tension2"] = cols["tension2"].copy()
+        cols["tension2"][blip] = -0.5
+
+    run_dir = write_synthetic_run(str(tmp_path / "blip"), n=2, rows=rows,
+                                  edit=one_row_of_compression)
+    data = page_data(write_replay(run_dir, template))
+    run = runio.read_run(run_dir)
+    assert len(data["t"]) <= MAX_FRAMES and run.t[blip] not in data["t"]
+    h = run.t[1] - run.t[0]
+    [(a, b)] = data["intervals"]["compression"]
+    assert a < run.t[blip] < b
+    assert b - a == pytest.approx(h, rel=1e-6)
+    assert data["intervals"]["negative_thrust"] == []
+
+
+def test_wind_figure_only_for_runs_with_wind(tmp_path, open_loop_run):
+    from multilift.figures import make_figures
+
+    def gusts(cols):
+        t = cols["t"]
+        cols["wind_x"], cols["wind_y"], cols["wind_z"] = 2 + np.sin(t), 0.5 * t, 0 * t
+
+    windy = write_synthetic_run(str(tmp_path / "windy"), n=1, rows=200, edit=gusts)
+    written = make_figures(windy)
+    for ext in ("png", "svg"):
+        path = os.path.join(windy, "figures", f"wind.{ext}")
+        assert path in written
+        (check_png if ext == "png" else check_svg)(path)
+    assert not any("wind." in p for p in make_figures(open_loop_run))
+
+
+def test_replay_data_carries_the_warnings(paper_run, closed_loop_run, template, tmp_path):
+    from multilift.replay import replay_data, write_replay
+    run = runio.read_run(paper_run)
+    assert run.warnings and run.warnings == run.summary["warnings"]
+    data = page_data(write_replay(paper_run, template, out=str(tmp_path / "r.html")))
+    assert data["warnings"] == run.warnings
+    assert data["intervals"]["compression"]
+    old = replay_data(runio.read_run(closed_loop_run))  # a summary without the key
+    assert old["warnings"] is None
+    assert old["intervals"] == {"compression": [], "negative_thrust": []}
+
+
+def test_index_shows_the_warnings(tmp_path, paper_run):
+    results = tmp_path / "results"
+    shutil.copytree(paper_run, results / "paper")
+    write_synthetic_run(str(results / "older"), n=1, rows=30, name="older-run")
+    r = subprocess.run([PYTHON, "-m", "multilift.report", "--index", str(results)],
+                       env=env(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    page = (results / "index.html").read_text()
+    warnings = json.loads((results / "paper" / "summary.json").read_text())["warnings"]
+    assert warnings
+    assert f"{len(warnings)} warning{'s' if len(warnings) > 1 else ''}:" in page
+    assert f'<span class="warn-count">{len(warnings)}</span>' in page
+    for w in warnings:
+        assert f"<li>{html.escape(w)}</li>" in page, w
+    # one list of warnings: the older run (no "warnings" in its summary) has none
+    assert page.count('class="warnings-row"') == 1
+    assert page.count("<li>") == len(warnings)

@@ -55,6 +55,27 @@ function rotationsToDisplay(flat) {
   return r;
 }
 
+// {kind: [[t0, t1], ...]} with only well-formed, ordered pairs; {} when absent.
+function intervals(raw) {
+  const out = {};
+  if (!raw || typeof raw !== 'object') return out;
+  for (const [kind, list] of Object.entries(raw)) {
+    if (!Array.isArray(list)) continue;
+    out[kind] = list
+      .filter((p) => Array.isArray(p) && p.length === 2 && Number.isFinite(p[0]) && Number.isFinite(p[1]))
+      .map(([a, b]) => (a <= b ? [a, b] : [b, a]));
+  }
+  return out;
+}
+
+// [f_min, f_max] allowed by a vehicle's rotors (either may be null: unbounded), or null.
+function limits(raw) {
+  if (!Array.isArray(raw) || raw.length !== 2) return null;
+  const side = (v) => (v === null || !Number.isFinite(v) ? null : v);
+  const pair = [side(raw[0]), side(raw[1])];
+  return pair[0] === null && pair[1] === null ? null : pair;
+}
+
 export function prepare(raw) {
   const t = Float64Array.from(raw.t || []);
   if (t.length === 0) throw new Error('multilift: the run has no frames');
@@ -70,6 +91,7 @@ export function prepare(raw) {
     thrust: v.f || null,
     psi: v.psi || null,
     eq: v.e_q || null,
+    thrustLimits: limits(v.thrust_limits),
   }));
   return {
     name: raw.name || 'run',
@@ -87,6 +109,9 @@ export function prepare(raw) {
     n,
     vehicles,
     finalErrors: raw.final_errors || {},
+    intervals: intervals(raw.intervals),
+    // null: the run predates the checks; [] : checked, nothing impossible happened
+    warnings: Array.isArray(raw.warnings) ? raw.warnings.map(String) : null,
   };
 }
 

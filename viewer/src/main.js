@@ -6,7 +6,7 @@ import 'uplot/dist/uPlot.min.css';
 import './style.css';
 import { readEmbeddedData, prepare, locate } from './data.js';
 import { ReplayScene } from './scene.js';
-import { Plots } from './plots.js';
+import { Plots, INTERVAL_KINDS } from './plots.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -53,6 +53,60 @@ function legend(run) {
   row('', '#5b9cff', 'actual load path y');
 }
 
+// What the simulator found physically impossible in this run (summary.json "warnings"),
+// where it cannot be missed: at the top of the plots. Older runs have no such list.
+function warningsPanel(run, container) {
+  if (!run.warnings || run.warnings.length === 0) return null;
+  const panel = document.createElement('details');
+  panel.id = 'warnings';
+  panel.className = 'warnings';
+  panel.open = true;
+  panel.dataset.count = String(run.warnings.length);
+  const summary = document.createElement('summary');
+  const n = run.warnings.length;
+  summary.textContent = `⚠ ${n} warning${n === 1 ? '' : 's'}: physically impossible in this run`;
+  panel.appendChild(summary);
+  const list = document.createElement('ul');
+  for (const w of run.warnings) {
+    const li = document.createElement('li');
+    li.textContent = w;
+    list.appendChild(li);
+  }
+  panel.appendChild(list);
+  container.appendChild(panel);
+  return panel;
+}
+
+// The key to the shading of the plots, for the kinds that occur in this run.
+function shadingLegend(run, container) {
+  const present = INTERVAL_KINDS.filter((k) => run.intervals[k.key] && run.intervals[k.key].length);
+  if (!present.length) return null;
+  const el = document.createElement('div');
+  el.id = 'shading';
+  el.className = 'shading-legend';
+  const lead = document.createElement('span');
+  lead.className = 'lead';
+  lead.textContent = 'shaded:';
+  el.appendChild(lead);
+  for (const k of present) {
+    const list = run.intervals[k.key];
+    const total = list.reduce((s, [a, b]) => s + (b - a), 0);
+    const item = document.createElement('span');
+    item.className = 'item';
+    item.dataset.kind = k.key;
+    item.dataset.intervals = String(list.length);
+    const sw = document.createElement('span');
+    sw.className = 'sw';
+    sw.style.background = k.color;
+    item.appendChild(sw);
+    item.appendChild(document.createTextNode(
+      `${k.label}: ${list.length} interval${list.length === 1 ? '' : 's'}, ${total.toFixed(total < 0.1 ? 3 : 2)} s`));
+    el.appendChild(item);
+  }
+  container.appendChild(el);
+  return el;
+}
+
 function start() {
   let run;
   try {
@@ -87,6 +141,8 @@ function start() {
   }
 
   const state = { time: t0, playing: false, speed: 1, last: null };
+  warningsPanel(run, $('plots'));
+  shadingLegend(run, $('plots'));
   const plots = new Plots($('plots'), run, (t) => setTime(t));
 
   function setTime(t) {
@@ -165,6 +221,10 @@ function start() {
     isPlaying: () => state.playing,
     vehicleScreenPosition: (i) => (view ? view.vehicleScreenPosition(i) : null),
     loadScreenPosition: () => (view ? view.loadScreenPosition() : null),
+    warnings: run.warnings ? run.warnings.slice() : null,
+    intervals: JSON.parse(JSON.stringify(run.intervals)),
+    intervalKinds: INTERVAL_KINDS.map((k) => ({ ...k })),
+    plotMarks: () => plots.drawnMarks(),
   };
 }
 

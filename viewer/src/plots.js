@@ -1,8 +1,135 @@
 // Time-series plots (uPlot) with a marker at the replay time; click a plot to seek.
+// Every plot shades the time intervals where something physically impossible (or cut by
+// the rotors) happened; the thrust plot also draws the limits the rotors allow.
 
 import uPlot from 'uplot';
 
 const AXIS = { stroke: '#8d97a8', grid: { stroke: '#252d3a', width: 1 }, ticks: { stroke: '#2a3342', width: 1 } };
+
+// What the shading means; the order is the lane order of the bars along the top edge.
+export const INTERVAL_KINDS = [
+  { key: 'compression', color: '#e5534b', label: 'link in compression (t_i < 0)' },
+  { key: 'negative_thrust', color: '#b07cff', label: 'negative thrust (f_i < 0)' },
+  { key: 'saturated', color: '#e0a43a', label: 'command cut to the rotor limits' },
+];
+const SHARED_LIMIT_COLOR = '#cfd6e0';
+const WASH_ALPHA = 0.10; // light enough that overlapping kinds and the series stay legible
+const LANE_PX = 4; // one bar per kind in a strip above the plot area, so kinds never mix
+const LANE_GAP_PX = 1;
+
+// Vehicles with equal rotor limits share one pair of lines:
+// [{ key: 'all' | '1-3', vehicles: [i...], min, max, color }].
+export function limitGroups(vehicles) {
+  const groups = new Map();
+  for (const v of vehicles) {
+    if (!v.thrustLimits) continue;
+    const id = v.thrustLimits.join(',');
+    if (!groups.has(id)) groups.set(id, { vehicles: [], min: v.thrustLimits[0], max: v.thrustLimits[1], colors: [] });
+    groups.get(id).vehicles.push(v.index);
+    groups.get(id).colors.push(v.color);
+  }
+  return Array.from(groups.values(), (g) => ({
+    key: g.vehicles.length === vehicles.length ? 'all' : g.vehicles.join('-'),
+    vehicles: g.vehicles,
+    min: g.min,
+    max: g.max,
+    color: g.vehicles.length === 1 ? g.colors[0] : SHARED_LIMIT_COLOR,
+  }));
+}
+
+function groupName(g) {
+  if (g.key === 'all') return 'every vehicle';
+  return `vehicle${g.vehicles.length > 1 ? 's' : ''} ${g.vehicles.join(', ')}`;
+}
+
+function presentKinds(intervals) {
+  return INTERVAL_KINDS.filter((k) => intervals[k.key] && intervals[k.key].length);
+}
+
+// Draws the intervals (a wash under the series, and a bar per kind in the strip above the
+// plot area) and the limit lines, and records what it drew, in canvas pixels, for the tests.
+function marksPlugin(intervals, groups, record) {
+  const kinds = presentKinds(intervals);
+  const spans = (u) => {
+    const { left, width } = u.bbox;
+    const out = [];
+    const minWidth = 2 * (devicePixelRatio || 1); // a one-row interval stays visible
+    kinds.forEach((k, lane) => {
+      for (const [a, b] of intervals[k.key]) {
+        let x0 = Math.max(u.valToPos(a, 'x', true), left);
+        let x1 = Math.min(u.valToPos(b, 'x', true), left + width);
+        if (!(x1 >= x0 - minWidth)) continue; // outside the shown time range
+        if (x1 - x0 < minWidth) {
+          const c = 0.5 * (x0 + x1);
+          x0 = Math.max(left, c - minWidth / 2);
+          x1 = Math.min(left + width, x0 + minWidth);
+        }
+        out.push({ kind: k.key, color: k.color, lane, x0, x1 });
+      }
+    });
+    return out;
+  };
+  return {
+    hooks: {
+      drawClear: [(u) => {
+        const { ctx } = u;
+        const { top, height } = u.bbox;
+        ctx.save();
+        ctx.globalAlpha = WASH_ALPHA;
+        for (const s of spans(u)) {
+          ctx.fillStyle = s.color;
+          ctx.fillRect(s.x0, top, s.x1 - s.x0, height);
+        }
+        ctx.restore();
+      }],
+      draw: [(u) => {
+        const { ctx } = u;
+        const { left, top, width, height } = u.bbox;
+        const px = devicePixelRatio || 1;
+        const lane = LANE_PX * px;
+        const pitch = (LANE_PX + LANE_GAP_PX) * px;
+        record.shaded = [];
+        record.limits = [];
+        ctx.save();
+        for (const s of spans(u)) {
+          const y0 = top - (kinds.length - s.lane) * pitch;
+          ctx.fillStyle = s.color;
+          ctx.fillRect(s.x0, y0, s.x1 - s.x0, lane);
+          record.shaded.push({ kind: s.kind, x0: s.x0, x1: s.x1, y0, y1: y0 + lane });
+        }
+        ctx.font = `${Math.round(10.5 * px)}px system-ui, sans-serif`;
+        ctx.textAlign = 'right';
+        ctx.textBaseline = 'bottom';
+        for (const g of groups) {
+          for (const [side, value] of [['min', g.min], ['max', g.max]]) {
+            if (value === null) continue;
+            const y = Math.round(u.valToPos(value, 'y', true)) + 0.5;
+            if (!(y >= top - 1 && y <= top + height + 1)) continue;
+            ctx.strokeStyle = g.color;
+            ctx.lineWidth = 1.5 * px;
+            ctx.setLineDash([6 * px, 4 * px]);
+            ctx.beginPath();
+            ctx.moveTo(left, y);
+            ctx.lineTo(left + width, y);
+            ctx.stroke();
+            const whose = g.key === 'all' ? '' : ` (${groupName(g)})`;
+            const text = `rotor ${side} ${+value.toPrecision(3)} N${whose}`;
+            const tx = left + width - 4 * px;
+            const ty = side === 'max' ? y + 13 * px : y - 2 * px; // inside the range, away from the edge
+            const w = ctx.measureText(text).width;
+            ctx.setLineDash([]);
+            ctx.fillStyle = 'rgba(15, 19, 26, 0.75)'; // legible over the series
+            ctx.fillRect(tx - w - 3 * px, ty - 11 * px, w + 6 * px, 12 * px);
+            ctx.fillStyle = g.color;
+            ctx.fillText(text, tx, ty);
+            record.limits.push({ key: g.key, side, value, y, x0: left, x1: left + width, color: g.color });
+          }
+        }
+        ctx.restore();
+      }],
+    },
+  };
+}
 
 function note(el, text) {
   const div = document.createElement('div');
@@ -42,6 +169,7 @@ export class Plots {
     this.run = run;
     this.onSeek = onSeek;
     this.plots = [];
+    this.marks = [];
     this.hovering = false;
     const t = Array.from(run.t);
     const vehicles = run.vehicles;
@@ -61,8 +189,10 @@ export class Plots {
       { title: 'attitude error Ψ_i', unit: 'deg', series: perVehicle('psi', 'Ψ'), missing: missing('attitude errors') },
       { title: 'link direction error |e_qi|', unit: '–', series: perVehicle('eq', 'e_q'), missing: missing('link direction errors') },
       { title: 'link tension t_i', unit: 'N (positive pulls)', series: perVehicle('tension', 'vehicle '), missing: 'no tensions logged in this run' },
-      { title: 'thrust f_i', unit: 'N', series: perVehicle('thrust', 'vehicle '), missing: 'no thrusts logged in this run' },
+      { title: 'thrust f_i', unit: 'N', series: perVehicle('thrust', 'vehicle '), missing: 'no thrusts logged in this run', limits: true },
     ];
+    const groups = limitGroups(vehicles);
+    const intervals = run.intervals || {};
 
     for (const spec of specs) {
       const box = document.createElement('div');
@@ -74,6 +204,17 @@ export class Plots {
       unit.textContent = `[${spec.unit}]`;
       h.appendChild(unit);
       box.appendChild(h);
+      const limits = spec.limits ? groups : [];
+      if (limits.length) {
+        const text = limits.map((g) => {
+          const range = [g.min, g.max].map((v) => (v === null ? '–' : `${+v.toPrecision(3)}`)).join(' … ');
+          return `${range} N (${groupName(g)})`;
+        });
+        const div = document.createElement('div');
+        div.className = 'limits-note';
+        div.textContent = `dashed: thrust the rotors allow, ${text.join('; ')}`;
+        box.appendChild(div);
+      }
       container.appendChild(box);
       if (!spec.series) {
         note(box, spec.missing);
@@ -84,13 +225,19 @@ export class Plots {
         note(box, '|e_y| = 0 throughout');
         continue;
       }
+      const record = { title: spec.title, shaded: [], limits: [] };
+      // The limits belong to the picture: widen the thrust axis to show them.
+      const bounds = limits.flatMap((g) => [g.min, g.max]).filter((v) => v !== null);
+      const range = bounds.length
+        ? (u, min, max) => padRange(u, Math.min(min ?? Infinity, ...bounds), Math.max(max ?? -Infinity, ...bounds))
+        : padRange;
       const opts = {
         width: this.width(),
         height: 150,
         pxAlign: 0,
         cursor: { sync: { key: 'multilift' }, drag: { x: false, y: false }, points: { size: 6 } },
         legend: { live: true },
-        scales: { x: { time: false }, y: spec.log ? { distr: 3 } : { auto: true, range: padRange } },
+        scales: { x: { time: false }, y: spec.log ? { distr: 3 } : { auto: true, range } },
         axes: [
           { ...AXIS, label: 't [s]', labelSize: 16, size: 34 },
           spec.log ? { ...AXIS, size: 58, splits: decades, values: (u, vals) => vals.map((v) => (v == null ? '' : v.toExponential(0).replace('e+', 'e'))) }
@@ -103,8 +250,13 @@ export class Plots {
             value: (u, v) => (v == null ? '–' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : v.toPrecision(4)),
           })),
         ],
+        plugins: [marksPlugin(intervals, limits, record)],
+        ...(presentKinds(intervals).length
+          ? { padding: [presentKinds(intervals).length * (LANE_PX + LANE_GAP_PX) + 6, null, null, null] }
+          : {}),
       };
       const u = new uPlot(opts, data, box);
+      this.marks.push(record);
       const line = document.createElement('div');
       line.className = 'now-line';
       u.over.appendChild(line);
@@ -123,6 +275,11 @@ export class Plots {
     container.appendChild(hint);
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
+  }
+
+  // What the last redraw of each plot shaded and which limit lines it drew (canvas pixels).
+  drawnMarks() {
+    return this.marks.map((r) => ({ title: r.title, shaded: r.shaded.map((x) => ({ ...x })), limits: r.limits.map((x) => ({ ...x })) }));
   }
 
   width() {
