@@ -35,6 +35,7 @@ test: build
 bench: build
 	$(BUILD)/bench/bench_step --benchmark_min_time=0.5
 	$(BUILD)/bench/bench_control --benchmark_min_time=0.5
+	$(BUILD)/bench/bench_realism --benchmark_min_time=0.5
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')

@@ -180,3 +180,60 @@ TEST(Feedforward, DroppingItLeavesAClearlyLargerError) {
   EXPECT_GT(e_none, 1e3 * e_exact) << e_none << " vs " << e_exact;
   EXPECT_GT(e_none, 1e-3);  // millimetres and more, visible in a plot
 }
+
+// ---- the shipped scenarios with real vehicles: what their headers state -------------
+
+namespace {
+
+double figure(const multilift::RunOutcome& o, const std::string& name) {
+  for (const auto& [k, v] : o.diagnostics)
+    if (k == name) return v;
+  throw std::out_of_range("no diagnostic " + name);
+}
+
+}  // namespace
+
+TEST(RealVehicles, ThePaperRunOnRealRotorsIsLost) {
+  // The header of paper-relative-n4-rotors: |e_y| = 175 m at 10 s, saturated throughout.
+  const ScenarioRun r = run_scenario("paper-relative-n4-rotors");
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  EXPECT_GT(r.at(r.rows.size() - 1, "e_y"), 100.0);
+  for (int i = 1; i <= 4; ++i) {
+    EXPECT_GT(figure(r.outcome, "saturation_time" + std::to_string(i)), 9.9);
+    EXPECT_LT(figure(r.outcome, "min_tension" + std::to_string(i)), -10.0);
+  }
+}
+
+TEST(RealVehicles, FromTheFormationTheRotorsConverge) {
+  // rotors-relative-n4: saturated only in the first 0.3 s, tensions positive, and
+  // |e_y| = 2.6e-3 m at 10 s.
+  const ScenarioRun r = run_scenario("rotors-relative-n4");
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  EXPECT_LT(r.at(r.rows.size() - 1, "e_y"), 3e-3);
+  EXPECT_TRUE(r.outcome.warnings.empty());
+  for (int i = 1; i <= 4; ++i) {
+    EXPECT_LT(r.max_over("saturated" + std::to_string(i), 0.3, 10.0), 0.5);
+    EXPECT_GT(figure(r.outcome, "min_tension" + std::to_string(i)), 0.0);
+  }
+}
+
+TEST(RealVehicles, ModerateTurbulenceNoiseAndAMassErrorLoseTheLoad) {
+  // realistic-relative-n4: lost for seed 1 (|e_y| > 10 m at 10 s), held for seed 5
+  // (within 1.3 m), as its header says of seeds 1-10.
+  const ScenarioRun lost = run_scenario("realistic-relative-n4");
+  EXPECT_GT(lost.at(lost.rows.size() - 1, "e_y"), 10.0);
+  const ScenarioRun held =
+      run_scenario("realistic-relative-n4", {"sensing.seed=5", "environment.seed=5"});
+  EXPECT_LT(held.max_over("e_y", 0.0, 10.0), 1.3);
+}
+
+TEST(RealVehicles, LightTurbulenceIsRiddenOut) {
+  // realistic-relative-n4-light: within 1.25 m of y_d for seeds 1-10; three checked.
+  for (const char* seed : {"1", "6", "8"}) {
+    const ScenarioRun r = run_scenario(
+        "realistic-relative-n4-light",
+        {std::string("sensing.seed=") + seed, std::string("environment.seed=") + seed});
+    ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+    EXPECT_LT(r.max_over("e_y", 0.0, 10.0), 1.25) << "seed " << seed;
+  }
+}

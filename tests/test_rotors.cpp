@@ -122,13 +122,18 @@ TEST(Rotors, RollAndPitchComeBeforeThrust) {
   const Mix low = r.mix(-3.0, Vec3(0.0, 0.4, 0.0));
   EXPECT_NEAR(low.M.y(), 0.4, 1e-12);
   EXPECT_NEAR(low.T.minCoeff(), p.thrust_min, 1e-12);
-  // More roll and pitch than the rotors can give at all: the direction of (M_x, M_y)
-  // is kept and its size is the largest the range allows.
+  // More roll and pitch than the rotors can give at all: the thrust is kept, the
+  // direction of (M_x, M_y) too, and its size is the largest that fits around the
+  // thrust (3 N per rotor: 2.5 N down to thrust_min, 3 N up to thrust_max).
   const Vec3 big(40.0, -30.0, 0.0);
   const Mix over = r.mix(12.0, big);
   const Eigen::Vector2d got = over.M.head<2>(), want = big.head<2>();
+  EXPECT_NEAR(over.f, 12.0, 1e-12);
   EXPECT_NEAR(got.normalized().dot(want.normalized()), 1.0, 1e-12);
-  EXPECT_NEAR(over.T.maxCoeff() - over.T.minCoeff(), p.thrust_max - p.thrust_min, 1e-12);
+  EXPECT_NEAR(over.T.minCoeff(), p.thrust_min, 1e-12);
+  // Any larger roll/pitch in that direction, at that thrust, leaves the limits.
+  const Vec4 larger = r.inverse() * wrench(12.0, Vec3(over.M.x(), over.M.y(), 0.0) * (1 + 1e-9));
+  EXPECT_LT(larger.minCoeff(), p.thrust_min);
 }
 
 TEST(Rotors, WithoutTorqueCoefficientYawIsIgnored) {

@@ -76,9 +76,10 @@ Mix Rotors::mix(double f, const Vec3& M) const {
       const double each = std::clamp(f / 4.0, lo - low, hi - high);
       kept = roll_pitch + Vec4::Constant(each);
     } else {
-      // Not even that: roll and pitch scaled to span the whole range.
-      const double s = (hi - lo) / (high - low);
-      kept = s * roll_pitch + Vec4::Constant(lo - s * low);
+      // Not even that: the thrust clamped to the range, and roll and pitch scaled down
+      // by the largest factor that fits around it.
+      const Vec4 base = Vec4::Constant(std::clamp(f / 4.0, lo, hi));
+      kept = base + largest_fraction(base, roll_pitch, lo, hi) * roll_pitch;
     }
     const double y = largest_fraction(kept, yaw, lo, hi);
     m.T = (kept + y * yaw).cwiseMax(lo).cwiseMin(hi);

@@ -27,6 +27,7 @@ import multilift  # noqa: E402
 from multilift import runio  # noqa: E402
 
 CLI = os.environ.get("MULTILIFT_BIN", os.path.join(REPO, "build", "multilift"))
+REALISTIC = os.path.join(REPO, "scenarios", "realistic-relative-n4.yaml")
 RELATIVE = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
 INERTIAL_SIMPLIFIED = os.path.join(REPO, "scenarios", "paper-inertial-n4-simplified.yaml")
 FREE_FALL = os.path.join(REPO, "scenarios", "free-fall-check.yaml")
@@ -67,6 +68,8 @@ def relative_run(relative):
     (RELATIVE, ["duration=0.3"]),
     (INERTIAL_SIMPLIFIED, ["duration=0.3", "controller.rate=200"]),
     (FREE_FALL, ["duration=0.5", "integrator.method=rk4"]),
+    # rotors with lag, estimates, noise at 200 Hz, Dryden wind and drag
+    (REALISTIC, ["duration=0.3"]),
 ])
 def test_run_matches_cli_exactly(tmp_path, scenario, sets):
     names, columns = cli_run(scenario, tmp_path / "cli", sets)
@@ -333,6 +336,26 @@ def test_simulator_reproduces_run(relative, relative_run):
     assert sample["channels"]["psi2"] == relative_run["psi2"][-1]
     for key, value in relative_run.final_state.items():
         assert np.array_equal(value, sim.state[key])
+
+
+def test_simulator_with_rotors_reproduces_run():
+    # The lagged rotors are state, primed from the first command after reset; the
+    # sample holds the rotor channels of the vehicles that have rotors.
+    s = multilift.load_scenario(REALISTIC, overrides=["duration=0.2"])
+    run = multilift.run(s)
+    assert run.ok, run.error
+    assert run.rotor_thrust.shape == (len(run), 4, 4)
+    assert run.channels["rotor_thrust"]["vehicles"] == [1, 2, 3, 4]
+    assert run.wind.shape == (len(run), 3)
+    sim = multilift.Simulator(s)
+    for _ in range(2):
+        sim.reset()
+        sim.step(sim.scenario_steps)
+        assert np.array_equal(sim.state["y"], run.y[-1])
+        assert sim.state["rotor_thrust"].shape == (4, 4)
+        assert np.array_equal(sim.sample()["rotor_thrust"], run.rotor_thrust[-1])
+    # The first 0.2 s of this run are saturated (its header: the first 0.3 s).
+    assert run.summary["figures"]["saturation_time1"] > 0.1
 
 
 def test_state_is_a_copy_and_settable(relative):

@@ -8,7 +8,7 @@
 //
 // Layout x: α = 45°, 135°, 225°, 315°; layout plus: 0°, 90°, 180°, 270°; spins s =
 // +1, -1, +1, -1 for rotors 1..4. The mixer inverts A within the rotors' limits, giving up
-// yaw first; a first-order lag T_k' = (T_k,c - T_k)/τ then makes the thrusts a state.
+// yaw first; a first-order lag Ṫ_k = (T_c,k - T_k)/τ then makes the thrusts a state.
 #include <Eigen/Core>
 #include <array>
 
@@ -53,11 +53,12 @@ class Rotors {
   const Mat4& inverse() const { return A_inv_; }
 
   // The rotor thrusts for the command (f, M): A⁻¹ (f, M) when that is within the limits.
-  // Otherwise, as flight stacks do (docs/model.md §8), roll and pitch come first, thrust
-  // second, yaw last: the roll and pitch moments are kept whole, with the thrust per
-  // rotor moved as little as needed to fit them between the limits; if their spread
-  // alone exceeds the range, they are scaled down to fill it. Yaw is then added by the
-  // largest fraction (from 0 to 1) that fits.
+  // Otherwise (docs/model.md §8), yaw is given up first, and roll and pitch are kept
+  // before thrust as long as they can be: if the roll and pitch moments fit between
+  // the limits at some collective thrust, they are kept whole and the thrust per rotor
+  // moves as little as needed; if their spread alone exceeds the range, the thrust is
+  // clamped to [4 T_min, 4 T_max] and they are scaled down by the largest factor that
+  // fits around it. Yaw is then added by the largest fraction (0 to 1) that fits.
   Mix mix(double f, const Vec3& M) const;
   // The thrust and moment of the rotor thrusts T, A T.
   void unmix(const Vec4& T, double& f, Vec3& M) const;
