@@ -71,6 +71,7 @@ Simulator::Simulator(const Scenario& s)
   for (std::size_t i = 0; i < model_->n(); ++i)
     prime_rotors_ = prime_rotors_ || model_->rotor_x(i) != Model::npos;
   finish_setup();
+  try_prime();
 }
 
 Simulator::Simulator(std::shared_ptr<const Model> model, std::unique_ptr<InputSource> inputs,
@@ -151,6 +152,15 @@ double Simulator::time_at(std::size_t k) const {
 void Simulator::fail(std::string message) {
   status_ = Status::failed;
   error_ = std::move(message);
+}
+
+void Simulator::try_prime() {
+  if (!prime_rotors_) return;
+  try {
+    prime();
+  } catch (const std::exception&) {
+    prime_rotors_ = true;  // the first step or sample tries again, and fails as a run
+  }
 }
 
 void Simulator::prime() {
@@ -249,6 +259,7 @@ void Simulator::reset() {
   if (history_) history_->clear(0.0, x0_);
   for (std::size_t i = 0; i < model_->n() && make_inputs_; ++i)
     prime_rotors_ = prime_rotors_ || model_->rotor_x(i) != Model::npos;
+  try_prime();
 }
 
 std::vector<std::string> Simulator::warnings() const {

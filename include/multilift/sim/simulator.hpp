@@ -158,9 +158,11 @@ class Simulator {
  private:
   void finish_setup();
   void fail(std::string message);
-  // Before the first step from the scenario's initial state: lagged rotors start at the
-  // thrusts the first command mixes to.
+  // From the scenario's initial state (at construction and reset): lagged rotors start
+  // at the thrusts the first command mixes to. If that command cannot be evaluated,
+  // the first step or sample tries again and fails with the reason.
   void prime();
+  void try_prime();
 
   std::shared_ptr<const Model> model_;
   std::shared_ptr<const Reference> reference_;
