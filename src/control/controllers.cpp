@@ -193,7 +193,10 @@ std::vector<Vec3> spread(std::size_t n, double phi) {
 }  // namespace
 
 RelativeSpec RelativeSpec::example(std::size_t n) {
-  RelativeSpec s = defaults({n, 1e-3, Vec3::Zero()});
+  SpecContext c;
+  c.vehicles = n;
+  c.step = 1e-3;
+  RelativeSpec s = defaults(c);
   s.config.r_d = n == 1 ? std::vector<Vec3>{e3} : spread(n, 0.5);
   if (n > 1) s.config.r_d[0].y() = 0.0;  // exactly in the plane of e1 and e3 (10)
   s.config.s_d = -e2;
@@ -202,7 +205,10 @@ RelativeSpec RelativeSpec::example(std::size_t n) {
 }
 
 InertialSpec InertialSpec::example(std::size_t n) {
-  InertialSpec s = defaults({n, 1e-3, Vec3::Zero()});
+  SpecContext c;
+  c.vehicles = n;
+  c.step = 1e-3;
+  InertialSpec s = defaults(c);
   s.config.q_d = spread(n, 0.5);
   s.config.q_d_rate = 0.2;
   s.config.b1.assign(n, -e1);
@@ -251,16 +257,25 @@ ControllerParts make_controller(const ControllerSpec& spec, const Model& model,
   return std::visit([&](const auto& s) { return s.make(model, reference, hold); }, spec);
 }
 
-const ControllerConfig* geometric_config(const ControllerSpec& spec) {
-  if (const auto* r = std::get_if<RelativeSpec>(&spec)) return &r->config;
-  if (const auto* i = std::get_if<InertialSpec>(&spec)) return &i->config;
+namespace {
+
+// The fields both geometric controllers share, or null for another type.
+const GeometricSpec* geometric_spec(const ControllerSpec& spec) {
+  if (const auto* r = std::get_if<RelativeSpec>(&spec)) return r;
+  if (const auto* i = std::get_if<InertialSpec>(&spec)) return i;
   return nullptr;
 }
 
+}  // namespace
+
+const ControllerConfig* geometric_config(const ControllerSpec& spec) {
+  const GeometricSpec* g = geometric_spec(spec);
+  return g ? &g->config : nullptr;
+}
+
 double controller_rate(const ControllerSpec& spec) {
-  if (const auto* r = std::get_if<RelativeSpec>(&spec)) return r->rate;
-  if (const auto* i = std::get_if<InertialSpec>(&spec)) return i->rate;
-  return 0.0;
+  const GeometricSpec* g = geometric_spec(spec);
+  return g ? g->rate : 0.0;
 }
 
 std::vector<ChannelGroup> controller_channel_groups() {

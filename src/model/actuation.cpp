@@ -6,7 +6,8 @@
 
 namespace multilift {
 
-void actuate(const Model& model, const State& x, const Inputs& u, Actuation& act, double* field) {
+const Inputs& actuate_rotors(const Model& model, const State& x, const Inputs& u, Actuation& act,
+                             double* field) {
   const std::size_t n = model.n();
   if (act.applied.vehicles.size() != n) act = Actuation(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -46,6 +47,7 @@ void actuate(const Model& model, const State& x, const Inputs& u, Actuation& act
     // A lagged rotor only approaches a limit, so saturation is judged on the command.
     act.saturated[i] = mix.saturated;
   }
+  return act.applied;
 }
 
 }  // namespace multilift

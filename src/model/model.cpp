@@ -46,6 +46,7 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
   space_ = state_space(p_);
   for (const FactorBlock& b : space_->blocks()) {
     if (b.name != "rotors") continue;
+    any_lagged_ = b.count > 0;
     for (std::size_t e = 0; e < b.count; ++e) {
       vehicles_[b.vehicles[e]].rotor_x = b.x + 4 * e;
       vehicles_[b.vehicles[e]].rotor_a = b.a + 4 * e;

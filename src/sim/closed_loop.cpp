@@ -15,22 +15,18 @@ ClosedLoop::ClosedLoop(const Model& model, InputSource& inputs, DisturbancePipel
 void ClosedLoop::evaluate(double t, const State& x, double* f) {
   inputs_.evaluate(t, x, u_);
   if (disturbances_) disturbances_->evaluate(t, x, F_);
-  const Inputs* acting = &u_;
-  if (model_.any_rotors()) {
-    actuate(model_, x, u_, act_, f);
-    acting = &act_.applied;
-  }
+  const Inputs& acting = actuate(model_, x, u_, act_, f);
   if (record_) {
-    vector_field(model_, x, *acting, F_, f, rec_.tension.data());
+    vector_field(model_, x, acting, F_, f, rec_.tension.data());
     for (std::size_t i = 0; i < model_.n(); ++i) {
-      const VehicleInput& a = acting->vehicles[i];
+      const VehicleInput& a = acting.vehicles[i];
       rec_.f[i] = a.thrust_is_vector ? a.u.norm() : a.f;
       rec_.M[i] = a.thrust_is_vector ? 0.0 : a.M.norm();
       rec_.saturated[i] = model_.any_rotors() && act_.saturated[i];
     }
     record_ = false;
   } else {
-    vector_field(model_, x, *acting, F_, f);
+    vector_field(model_, x, acting, F_, f);
   }
 }
 

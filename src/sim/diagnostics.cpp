@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <numbers>
 
 namespace multilift {
 
@@ -76,7 +77,7 @@ std::vector<std::string> RunDiagnostics::warnings(const Model& model,
       std::snprintf(buf, sizeof buf,
                     "vehicle %zu: body rate up to |Omega| = %.4g rad/s (%.0f deg/s), above the "
                     "%.0f deg/s a flight controller's gyroscope measures",
-                    i + 1, v.peak_W, v.peak_W * 180.0 / 3.14159265358979323846, 2000.0);
+                    i + 1, v.peak_W, v.peak_W * 180.0 / std::numbers::pi, body_rate_warning_deg);
       out.emplace_back(buf);
     }
   }

@@ -52,7 +52,7 @@ std::vector<std::string> LogSchema::column_names(const Channel& c, bool per_vehi
   if (c.cols == 1) {
     const char* const axes[] = {"_x", "_y", "_z"};
     for (std::size_t k = 0; k < c.rows; ++k)
-      names.push_back(stem + (c.rows == 3 ? axes[k] : "_" + std::to_string(k + 1)));
+      names.push_back(stem + (c.rows == 3 ? std::string(axes[k]) : '_' + std::to_string(k + 1)));
     return names;
   }
   for (std::size_t r = 1; r <= c.rows; ++r)

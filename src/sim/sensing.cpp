@@ -59,17 +59,11 @@ void SensingSpec::describe(Archive& a, double step, double rate) {
         throw SpecError("delay", "is at most 1e6 integrator steps, found " + number_text(steps));
     }
   });
-  double seed_number = static_cast<double>(seed);
-  a.number({.key = "seed",
-            .doc = "the seed of the noise: the same seed gives the same run",
-            .default_doc = "0"},
-           seed_number, Bound::non_negative);
-  a.check([&] {
-    if (seed_number != std::floor(seed_number) || seed_number > 9007199254740992.0)
-      throw SpecError("seed",
-                      "must be a whole number from 0 to 2^53, found " + number_text(seed_number));
-    seed = static_cast<std::uint64_t>(seed_number);
-  });
+  seed_field(a,
+             {.key = "seed",
+              .doc = "the seed of the noise: the same seed gives the same run",
+              .default_doc = "0"},
+             seed);
   a.check([&] {
     if (rate > 0.0) return;
     if (noise.any())

@@ -68,8 +68,7 @@ Simulator::Simulator(const Scenario& s)
   if (parts.channels) channels_.push_back(std::move(parts.channels));
   integrator_ = make_integrator(s.integrator.method, model_->space_ptr());
   if (const ControllerConfig* g = geometric_config(s.controller)) inverted_ = g->inverted;
-  for (std::size_t i = 0; i < model_->n(); ++i)
-    prime_rotors_ = prime_rotors_ || model_->rotor_x(i) != Model::npos;
+  prime_rotors_ = model_->any_lagged_rotors();
   finish_setup();
   try_prime();
 }
@@ -167,9 +166,8 @@ void Simulator::prime() {
   prime_rotors_ = false;
   inputs_->evaluate(time(), x_, u_);
   for (std::size_t i = 0; i < model_->n(); ++i) {
-    const Rotors* r = model_->rotors(i);
-    if (!r || model_->rotor_x(i) == Model::npos) continue;
-    const Mix m = r->mix(u_.vehicles[i].f, u_.vehicles[i].M);
+    if (model_->rotor_x(i) == Model::npos) continue;
+    const Mix m = model_->rotors(i)->mix(u_.vehicles[i].f, u_.vehicles[i].M);
     Eigen::Map<Vec4>(x_.data() + model_->rotor_x(i)) = m.T;
   }
 }
@@ -257,8 +255,8 @@ void Simulator::reset() {
   wall_seconds_ = 0.0;
   diagnostics_.clear();
   if (history_) history_->clear(0.0, x0_);
-  for (std::size_t i = 0; i < model_->n() && make_inputs_; ++i)
-    prime_rotors_ = prime_rotors_ || model_->rotor_x(i) != Model::npos;
+  // Only a scenario's run is primed: a library user's initial state holds its thrusts.
+  prime_rotors_ = make_inputs_ && model_->any_lagged_rotors();
   try_prime();
 }
 
@@ -288,12 +286,7 @@ std::span<const double> Simulator::sample() {
     if (prime_rotors_ && k_ == 0) prime();
     inputs_->evaluate(t, x_, u_);
     disturbances_.evaluate(t, x_, F_);
-    const Inputs* acting = &u_;
-    if (model.any_rotors()) {
-      actuate(model, x_, u_, act_, nullptr);
-      acting = &act_.applied;
-    }
-    const Inputs& ua = *acting;
+    const Inputs& ua = actuate(model, x_, u_, act_, nullptr);
     forward_dynamics(model, x_, ua, F_, a_);
     const auto put3 = [&p](const Vec3& v) {
       *p++ = v.x();

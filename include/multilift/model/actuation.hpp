@@ -26,11 +26,18 @@ struct Actuation {
       : applied(n), commanded(n, Vec4::Zero()), thrusts(n, Vec4::Zero()), saturated(n, 0) {}
 };
 
-// Fills `act` from the command u at x. If `field` is not null, also writes Ṫ_i of every
-// lagged vehicle into it (the algebra layout of model.space()). Throws
-// std::invalid_argument for a lagged vehicle in the simplified model, which has no
-// rotors to lag. Allocates nothing once `act` is sized.
-void actuate(const Model& model, const State& x, const Inputs& u, Actuation& act, double* field);
+// What acts for the command u at x: u itself when no vehicle has rotors (`act` is then
+// left as it is), else act.applied, with `act` filled. If `field` is not null, also
+// writes Ṫ_i of every lagged vehicle into it (the algebra layout of model.space()).
+// Throws std::invalid_argument for a lagged vehicle in the simplified model, which has
+// no rotors to lag. Allocates nothing once `act` is sized.
+const Inputs& actuate_rotors(const Model& model, const State& x, const Inputs& u, Actuation& act,
+                             double* field);
+// Inline, for the integrators' stages of a run without rotors.
+inline const Inputs& actuate(const Model& model, const State& x, const Inputs& u, Actuation& act,
+                             double* field) {
+  return model.any_rotors() ? actuate_rotors(model, x, u, act, field) : u;
+}
 
 // The rotor thrusts of vehicle i in the state (lagged vehicles only).
 inline Eigen::Map<const Vec4> rotor_thrusts(const Model& model, const State& x, std::size_t i) {

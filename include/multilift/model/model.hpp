@@ -58,6 +58,8 @@ class Model {
     return vehicles_[i].rotors ? &*vehicles_[i].rotors : nullptr;
   }
   bool any_rotors() const { return any_rotors_; }
+  // Some vehicle's rotor thrusts are state (a time constant > 0).
+  bool any_lagged_rotors() const { return any_lagged_; }
   // Where vehicle i's four rotor thrusts are in the state and the algebra, or npos when
   // its rotors do not lag (or it has none).
   static constexpr std::size_t npos = std::numeric_limits<std::size_t>::max();
@@ -74,7 +76,7 @@ class Model {
   ModelParameters p_;
   std::vector<Vehicle> vehicles_;
   double total_mass_ = 0.0;
-  bool any_rotors_ = false;
+  bool any_rotors_ = false, any_lagged_ = false;
   std::shared_ptr<const StateSpace> space_;
 };
 

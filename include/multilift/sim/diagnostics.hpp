@@ -4,6 +4,7 @@
 // and |Ω_i|, the range of f_i and of the tension, the time spent with the link in
 // compression and with a rotor at a limit. summary.json records them, and the
 // warnings are printed at the end of a run (docs/diagnostics.md).
+#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,7 +17,8 @@ namespace multilift {
 // The body rate above which a warning is given: 2000 °/s, the largest full-scale range
 // of common MEMS gyroscopes (MPU-6000, BMI088, ICM-42688), so a rate an ordinary
 // flight controller cannot even measure.
-inline constexpr double body_rate_warning = 2000.0 * 3.14159265358979323846 / 180.0;  // rad/s
+inline constexpr double body_rate_warning_deg = 2000.0;  // °/s
+inline constexpr double body_rate_warning = body_rate_warning_deg * std::numbers::pi / 180.0;
 
 class RunDiagnostics {
  public:

@@ -67,7 +67,7 @@ struct EnvironmentSpec {
   WindSpec wind;
   DragSpec drag;
   std::vector<ForceProfileSpec> forces;
-  double seed = 0.0;  // of the turbulence, a whole number
+  std::uint64_t seed = 0;  // of the turbulence
 };
 
 }  // namespace multilift

@@ -7,6 +7,7 @@
 // reference of `multilift schema`, and the key lists of Python's scenario objects.
 // See docs/architecture.md.
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -97,6 +98,12 @@ class TypedSection {
   // The fields of a default value of `type` (for key lists and the schema).
   virtual void describe_type(const std::string& type, Archive& a) const = 0;
 };
+
+class Archive;
+
+// A seed: a whole number from 0 to 2^53 (a double holds every one exactly), read and
+// written as a number. `f.key` is normally "seed".
+void seed_field(Archive& a, const Field& f, std::uint64_t& seed);
 
 class Archive {
  public:

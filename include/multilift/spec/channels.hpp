@@ -5,6 +5,7 @@
 // the interface that computes them. docs/architecture.md.
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace multilift {
@@ -33,6 +34,10 @@ struct Channel {
 // together, vehicle after vehicle), for every vehicle or for some (the rotor channels of
 // the vehicles that have rotors).
 struct ChannelGroup {
+  ChannelGroup() = default;
+  ChannelGroup(bool per_vehicle, std::vector<Channel> channels,
+               std::vector<std::size_t> vehicles = {})
+      : per_vehicle(per_vehicle), channels(std::move(channels)), vehicles(std::move(vehicles)) {}
   bool per_vehicle = false;
   std::vector<Channel> channels;
   std::vector<std::size_t> vehicles;  // per vehicle: those logged (from 0); empty for all

@@ -50,7 +50,7 @@ class Air final : public Disturbance, public ChannelSource {
                         "the frozen turbulence needs a speed at which it passes: set "
                         "wind.mean or turbulence.airspeed > 0");
       p.grid_step = t.grid_step;
-      p.seed = static_cast<std::uint64_t>(e.seed);
+      p.seed = e.seed;
       turbulence_.emplace(p);
       // u along the horizontal mean wind (e1 if it has none), v across it, w along e3.
       const Vec3 u = horizontal.norm() > 0.0 ? Vec3(horizontal.normalized()) : e1;
@@ -114,12 +114,10 @@ void describe_air(Scenario& s, Archive& a) {
                              "velocity",
                       .default_doc = "none"},
                      e.has_drag, [&](Archive& d) { e.drag.describe(d); });
-  a.number({.key = "seed", .doc = "the seed of the turbulence: the same seed gives the same wind"},
-           e.seed, Bound::non_negative);
+  seed_field(
+      a, {.key = "seed", .doc = "the seed of the turbulence: the same seed gives the same wind"},
+      e.seed);
   a.check([&] {
-    if (e.seed != std::floor(e.seed) || e.seed > 9007199254740992.0)
-      throw SpecError("seed",
-                      "must be a whole number from 0 to 2^53, found " + number_text(e.seed));
     if (e.has_wind && !e.has_drag)
       throw SpecError("wind",
                       "acts only through drag: add environment.drag (payload and/or "
