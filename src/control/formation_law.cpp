@@ -222,7 +222,7 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
     bool finite = J.Y.coefficient(Jet::N).allFinite();
     for (std::size_t i = 0; i < n; ++i) finite &= J.W[i].coefficient(omega_order_used).allFinite();
     if (!finite)
-      throw ControlSingularity(
+      throw ControlOverflow(
           "the control law overflowed (non-finite feedforward terms): the closed loop is "
           "diverging");
   }

@@ -168,14 +168,6 @@ class FieldFinder final : public Archive {
   bool& found_;
 };
 
-std::string flow(const YAML::Node& n) {
-  YAML::Emitter e;
-  e.SetMapFormat(YAML::Flow);
-  e.SetSeqFormat(YAML::Flow);
-  e << n;
-  return e.c_str();
-}
-
 }  // namespace
 
 ScenarioDocument::ScenarioDocument(const std::string& text, const std::string& source,
@@ -201,19 +193,22 @@ ScenarioDocument ScenarioDocument::from_file(const std::string& path,
 ScenarioDocument ScenarioDocument::copy() const {
   ScenarioDocument d = *this;
   d.tree_ = std::make_shared<Tree>(*tree_);
-  d.tree_->root = YAML::Clone(tree_->root);
+  // reset, not =: a yaml-cpp Node is a reference, and assigning to the copied one would
+  // write the clone into the original's tree and leave both sharing it.
+  d.tree_->root.reset(YAML::Clone(tree_->root));
   return d;
 }
 
-void ScenarioDocument::set(const std::string& path, const std::string& json) {
+void ScenarioDocument::set(const std::string& path, const std::string& json,
+                           const std::string& origin) {
   YAML::Node value;
   try {
     value = YAML::Load(json);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(source_, 0, path, "not a JSON value: " + json);
   }
-  detail::apply_value(tree_->root, path, value, source_, tree_->origins, "set in Python");
-  edits_.push_back(path + "=" + flow(value));
+  detail::apply_value(tree_->root, path, value, source_, tree_->origins, origin);
+  edits_.push_back(path + "=" + detail::flow_text(value));
   pending_ = true;
 }
 

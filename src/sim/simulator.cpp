@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "multilift/control/controller_config.hpp"
 #include "multilift/control/zero_order_hold.hpp"
 #include "multilift/spec/format.hpp"
 
@@ -148,9 +149,35 @@ double Simulator::time_at(std::size_t k) const {
   return clock_.duration + static_cast<double>(k - N_) * clock_.step;
 }
 
-void Simulator::fail(std::string message) {
+const char* failure_name(Failure f) {
+  switch (f) {
+    case Failure::none:
+      return "";
+    case Failure::singularity:
+      return "singularity";
+    case Failure::non_finite:
+      return "non-finite";
+    case Failure::interrupted:
+      return "interrupted";
+    case Failure::other:
+      return "other";
+  }
+  return "";
+}
+
+namespace {
+Failure failure_of(const std::exception& e) {
+  if (dynamic_cast<const ControlOverflow*>(&e)) return Failure::non_finite;
+  if (dynamic_cast<const ControlSingularity*>(&e)) return Failure::singularity;
+  if (const auto* s = dynamic_cast<const SimulationError*>(&e)) return s->kind();
+  return Failure::other;
+}
+}  // namespace
+
+void Simulator::fail(std::string message, Failure kind) {
   status_ = Status::failed;
   error_ = std::move(message);
+  failure_ = kind;
 }
 
 void Simulator::try_prime() {
@@ -184,12 +211,12 @@ bool Simulator::step() {
     integrator_->step(t, t_next - t, x_, *field_);
   } catch (const std::exception& e) {
     x_ = x_prev_;
-    fail(at_time(e.what(), t));
+    fail(at_time(e.what(), t), failure_of(e));
     return false;
   }
   if (!x_.finite()) {
     x_ = x_prev_;
-    fail(at_time("the state became non-finite in the step starting", t));
+    fail(at_time("the state became non-finite in the step starting", t), Failure::non_finite);
     return false;
   }
   if (history_) history_->push(t_next, x_);
@@ -198,6 +225,7 @@ bool Simulator::step() {
   ++k_;
   status_ = k_ >= N_ ? Status::finished : Status::running;
   error_.clear();
+  failure_ = Failure::none;
   if (hook_) hook_(*this);
   return true;
 }
@@ -227,12 +255,12 @@ bool Simulator::run(SampleSink* sink, const RunControl& control) {
         control.progress->store(static_cast<double>(k) / static_cast<double>(N_));
       if (control.stop && (k & 63) == 0 && control.stop->load(std::memory_order_relaxed)) {
         if (sink && !logged) sink->write(sample());  // the last state reached
-        fail(at_time("interrupted", time()));
+        fail(at_time("interrupted", time()), Failure::interrupted);
         break;
       }
     }
   } catch (const SimulationError& e) {
-    fail(e.what());
+    fail(e.what(), e.kind());
   }
   wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (control.progress) control.progress->store(1.0);
@@ -252,6 +280,7 @@ void Simulator::reset() {
   k_ = 0;
   status_ = Status::running;
   error_.clear();
+  failure_ = Failure::none;
   wall_seconds_ = 0.0;
   diagnostics_.clear();
   if (history_) history_->clear(0.0, x0_);
@@ -333,7 +362,7 @@ std::span<const double> Simulator::sample() {
   } catch (const SimulationError&) {
     throw;
   } catch (const std::exception& e) {
-    throw SimulationError(at_time(e.what(), t));
+    throw SimulationError(at_time(e.what(), t), failure_of(e));
   }
   return {row_.data(), row_.size()};
 }

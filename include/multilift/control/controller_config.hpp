@@ -72,4 +72,11 @@ class ControlSingularity : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The law's terms stopped being finite: the state has run so far from the reference
+// that the closed loop is diverging (a failure of the run, not of the law's geometry).
+class ControlOverflow : public ControlSingularity {
+ public:
+  using ControlSingularity::ControlSingularity;
+};
+
 }  // namespace multilift

@@ -36,11 +36,23 @@ namespace multilift {
 
 enum class Status { running, finished, failed };
 
+// Why a run failed: a singularity of the control law ((17), (21), (27), (28)), a state
+// or a law that stopped being finite (the closed loop diverging), an interruption, or
+// anything else (an exception of a user's input source).
+enum class Failure { none, singularity, non_finite, interrupted, other };
+// "singularity", "non-finite", "interrupted", "other" ("" for none).
+const char* failure_name(Failure f);
+
 // A logged instant that could not be evaluated (a singularity of the control law at
 // the logged state), with the time in the message.
 class SimulationError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit SimulationError(const std::string& message, Failure kind = Failure::other)
+      : std::runtime_error(message), kind_(kind) {}
+  Failure kind() const { return kind_; }
+
+ private:
+  Failure kind_;
 };
 
 // Receives the rows of a run, schema().width() numbers each, valid during the call.
@@ -127,6 +139,7 @@ class Simulator {
   const RunClock& clock() const { return clock_; }
   Status status() const { return status_; }
   const std::string& error() const { return error_; }
+  Failure failure() const { return failure_; }
   RunOutcome outcome() const;
 
   // Every log channel at the current instant, in schema() order. Throws
@@ -157,7 +170,7 @@ class Simulator {
 
  private:
   void finish_setup();
-  void fail(std::string message);
+  void fail(std::string message, Failure kind);
   // From the scenario's initial state (at construction and reset): lagged rotors start
   // at the thrusts the first command mixes to. If that command cannot be evaluated,
   // the first step or sample tries again and fails with the reason.
@@ -180,6 +193,7 @@ class Simulator {
   State x0_, x_, x_prev_;
   Status status_ = Status::running;
   std::string error_;
+  Failure failure_ = Failure::none;
   double wall_seconds_ = 0.0;
   std::unique_ptr<LogSchema> schema_;
   std::vector<double> row_;
