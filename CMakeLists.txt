@@ -62,7 +62,7 @@ set(MULTILIFT_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
 # package sources.
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/python ${CMAKE_BINARY_DIR}/python-package SYMBOLIC)
 
-add_executable(multilift_cli apps/multilift.cpp apps/report.cpp)
+add_executable(multilift_cli apps/multilift.cpp apps/report.cpp apps/sweep_command.cpp)
 set_target_properties(multilift_cli PROPERTIES OUTPUT_NAME multilift)
 target_link_libraries(multilift_cli PRIVATE multilift CLI11::CLI11)
 target_compile_definitions(multilift_cli PRIVATE

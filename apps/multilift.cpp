@@ -22,6 +22,7 @@
 #include "multilift/sim/simulator.hpp"
 #include "multilift/version.hpp"
 #include "report.hpp"
+#include "sweep_command.hpp"
 
 namespace {
 
@@ -318,6 +319,41 @@ int main(int argc, char** argv) {
       ->type_name("RESULTS");
   plot->footer(exit_status_text);
 
+  cli::SweepArgs sweep_args;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep",
+      "Run the cases of a sweep file (a grid and random draws over a base scenario, "
+      "docs/sweeps.md) on every core or a Dask cluster. Writes DIR/cases.csv (one row per "
+      "case), DIR/sweep.json, DIR/report.html and DIR/figures/; every finished case is kept "
+      "in DIR/journal.csv, and the same command resumes an interrupted sweep.");
+  sweep->add_option("SWEEP", sweep_args.path, "Sweep file (YAML)")->required();
+  sweep
+      ->add_option("-o,--output", sweep_args.output,
+                   "Output folder, created if needed (default: results/sweeps/<sweep name>/)")
+      ->type_name("DIR");
+  sweep->add_option("--jobs", sweep_args.jobs, "Threads running cases (default: every core)")
+      ->type_name("N")
+      ->check(CLI::Range(1u, 4096u));
+  sweep
+      ->add_option("--scheduler", sweep_args.scheduler,
+                   "Run the cases on the workers of a Dask cluster, e.g. tcp://host:8786 "
+                   "(needs python3-distributed); the journal is kept here as for --jobs")
+      ->type_name("ADDRESS");
+  sweep->add_flag("--restart", sweep_args.restart,
+                  "Discard the cases of DIR/journal.csv and start again (needed when the sweep "
+                  "file or its base scenario changed)");
+  sweep->add_flag("--write-cases", sweep_args.write_cases,
+                  "Also write DIR/cases/<case>.yaml, each case's resolved scenario, which "
+                  "'multilift run' reproduces");
+  bool sweep_no_report = false;
+  sweep->add_flag("--no-report", sweep_no_report, "Skip DIR/report.html and DIR/figures/");
+  sweep->footer(
+      "Exit status:\n  0  every case ran (failed cases are rows with their status)\n"
+      "  2  bad input: the sweep file, its base scenario or the command line was rejected, or\n"
+      "     DIR/journal.csv belongs to another version of the sweep (see --restart)\n"
+      "  3  the output could not be written\n"
+      "  130  interrupted: the finished cases are kept, the same command resumes\n");
+
   bool schema_keys = false;
   CLI::App* schema = app.add_subcommand(
       "schema",
@@ -337,6 +373,10 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? exit_ok : exit_bad_input;
   }
   if (run->parsed()) return run_command(scenario_path, sets, out_dir, !no_report);
+  if (sweep->parsed()) {
+    sweep_args.report = !sweep_no_report;
+    return cli::sweep_command(sweep_args);
+  }
   if (schema->parsed()) return schema_command(schema_keys, schema_columns);
   if (plot->parsed()) {
     if (plot_dir.empty() && index_dir.empty()) {

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -56,13 +57,19 @@ std::string replay_template() {
   return env_or("MULTILIFT_REPLAY_TEMPLATE", exe_dir() / "viewer" / "replay-template.html");
 }
 
-ReportStatus run_python(std::vector<std::string> args) {
+}  // namespace
+
+int run_python_module(const std::string& module, std::vector<std::string> args, bool quiet) {
   const std::string python = setting("MULTILIFT_PYTHON", MULTILIFT_PYTHON);
-  args.insert(args.begin(), {python, "-m", "multilift.report"});
+  args.insert(args.begin(), {python, "-m", module});
   // Quiet unless a person watches stderr, like the progress line.
-  if (!isatty(STDERR_FILENO)) args.emplace_back("--quiet");
+  if (quiet && !isatty(STDERR_FILENO)) args.emplace_back("--quiet");
   // The package folder goes first on PYTHONPATH; the rest of the environment is kept.
   std::string path = python_dir();
+  // In the build tree the compiled module sits apart, in build/python/multilift (an
+  // installed tree has it inside the package); sweeps on a cluster need it.
+  if (std::error_code ec; fs::is_directory(exe_dir() / "python" / "multilift", ec))
+    path += ":" + (exe_dir() / "python").string();
   if (const char* old = std::getenv("PYTHONPATH"); old && *old) path += std::string(":") + old;
   std::vector<std::string> env_text{"PYTHONPATH=" + path};
   for (char** e = environ; *e; ++e)
@@ -80,16 +87,39 @@ ReportStatus run_python(std::vector<std::string> args) {
   const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) {
-    std::cerr << "multilift: warning: figures and replay skipped: cannot start " << python << ": "
-              << std::strerror(rc) << "; trajectory.csv is kept\n";
-    return ReportStatus::skipped_figures;
+    std::cerr << "multilift: cannot start " << python << ": " << std::strerror(rc) << "\n";
+    return -1;
   }
+  // Ctrl-C reaches the child too (one process group); this process waits for it to
+  // finish what it keeps (a journal, a page) instead of returning the prompt first.
+  struct sigaction ignore {
+  }, old_int{}, old_term{};
+  ignore.sa_handler = SIG_IGN;
+  sigaction(SIGINT, &ignore, &old_int);
+  sigaction(SIGTERM, &ignore, &old_term);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return ReportStatus::ok;
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 4) return ReportStatus::skipped_figures;
-  return ReportStatus::failed;
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 1;
+}
+
+namespace {
+
+ReportStatus run_python(std::vector<std::string> args, const char* module = "multilift.report") {
+  switch (run_python_module(module, std::move(args), true)) {
+    case -1:
+      std::cerr << "multilift: warning: figures skipped; the tables are kept\n";
+      return ReportStatus::skipped_figures;
+    case 0:
+      return ReportStatus::ok;
+    case 4:
+      return ReportStatus::skipped_figures;
+    default:
+      return ReportStatus::failed;
+  }
 }
 
 }  // namespace
@@ -105,6 +135,10 @@ ReportStatus make_report(const std::string& run_dir, double at) {
 
 ReportStatus make_index(const std::string& results_dir) {
   return run_python({"--index", results_dir});
+}
+
+ReportStatus make_sweep_report(const std::string& sweep_dir) {
+  return run_python({sweep_dir}, "multilift.sweep_report");
 }
 
 }  // namespace multilift::cli

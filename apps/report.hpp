@@ -2,6 +2,7 @@
 // Figures and replay page of a run folder, made by the Python package multilift
 // (python/multilift/report.py) in a child process.
 #include <string>
+#include <vector>
 
 namespace multilift::cli {
 
@@ -18,5 +19,13 @@ ReportStatus make_report(const std::string& run_dir, double at = -1.0);
 
 // `python3 -m multilift.report --index RESULTS_DIR`: RESULTS_DIR/index.html.
 ReportStatus make_index(const std::string& results_dir);
+
+// `python3 -m multilift.sweep_report DIR`: DIR/report.html and DIR/figures/.
+ReportStatus make_sweep_report(const std::string& sweep_dir);
+
+// `python3 -m MODULE ARGS...` with the package on PYTHONPATH, its stdout on stderr
+// (`quiet`: and --quiet appended when stderr is no terminal). Returns its exit status,
+// 128 + the signal that ended it, or -1 if it could not be started.
+int run_python_module(const std::string& module, std::vector<std::string> args, bool quiet);
 
 }  // namespace multilift::cli

@@ -19,7 +19,7 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
 endif()
 
 set(MULTILIFT_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
-pybind11_add_module(multilift_python MODULE NO_EXTRAS src/module.cpp)
+pybind11_add_module(multilift_python MODULE NO_EXTRAS src/module.cpp src/sweep_bindings.cpp)
 target_link_libraries(multilift_python PRIVATE multilift)
 set_target_properties(multilift_python PROPERTIES
   OUTPUT_NAME _multilift
@@ -46,4 +46,15 @@ if(MULTILIFT_BUILD_TESTS)
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
             ${PROJECT_SOURCE_DIR}/tests/python/test_examples.py)
   set_tests_properties(python_api python_examples PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+  # The report of a `multilift sweep` folder and its place in the results index, on
+  # sweep folders the test writes itself.
+  add_test(NAME python_sweep_report
+    COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
+            ${PROJECT_SOURCE_DIR}/tests/python/test_sweep_report.py)
+  set_tests_properties(python_sweep_report PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+  # multilift.sweep in memory, into a folder and on local Dask clusters, against the CLI.
+  add_test(NAME python_sweep
+    COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
+            ${PROJECT_SOURCE_DIR}/tests/python/test_sweep.py)
+  set_tests_properties(python_sweep PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 600)
 endif()

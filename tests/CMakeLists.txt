@@ -28,7 +28,7 @@ gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The controllers: feedforward against finite differences, singularities, and the
 # paper's claims on the shipped scenarios.
-foreach(t controller paper_claims reference no_allocation simulator estimates environment)
+foreach(t controller paper_claims reference no_allocation simulator estimates environment sweep)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
   target_compile_definitions(test_${t} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -64,3 +64,9 @@ add_test(NAME layers COMMAND ${MULTILIFT_PYTHON} ${PROJECT_SOURCE_DIR}/tests/che
 add_test(NAME package_consumer
   COMMAND ${PROJECT_SOURCE_DIR}/tests/package/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
+
+# `multilift sweep` from the command line: threads, SIGKILL and resume, a changed file,
+# cases reproduced alone (pytest driving the binary).
+add_test(NAME python_sweep_cli
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_sweep_cli.py)
+set_tests_properties(python_sweep_cli PROPERTIES ENVIRONMENT "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>" TIMEOUT 600)

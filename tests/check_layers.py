@@ -1,6 +1,6 @@
 """The folders of the library depend on each other one way only (docs/architecture.md):
 
-    geometry <- spec <- model <- integrate <- reference <- control <- sim <- io
+    geometry <- spec <- model <- integrate <- reference <- control <- sim <- io <- sweep
 
 Each header and source file under include/multilift/<folder> and src/<folder> may
 include headers of its own folder and of the folders before it, never of one after it.
@@ -13,7 +13,7 @@ import os
 import re
 import sys
 
-ORDER = ["geometry", "spec", "model", "integrate", "reference", "control", "sim", "io"]
+ORDER = ["geometry", "spec", "model", "integrate", "reference", "control", "sim", "io", "sweep"]
 INCLUDE = re.compile(r'^\s*#\s*include\s+"multilift/([a-z_]+)/')
 
 

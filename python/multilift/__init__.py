@@ -41,6 +41,7 @@ _API = {
     "Model": "model", "dynamics": "model", "initial_state": "model", "controller": "model",
     "Controller": "model",
     "plot": "plotting",
+    "sweep": "sweep",
 }
 
 # Every folder multilift/ on sys.path joins the package (the build tree holds the compiled
@@ -62,7 +63,10 @@ def __getattr__(name):
         globals()[name] = module
         return module
     if name in _API:
-        value = getattr(importlib.import_module("." + _API[name], __name__), name)
+        module = importlib.import_module("." + _API[name], __name__)
+        # A name that is its module's own (sweep) is the module, which is callable: the
+        # import system binds multilift.sweep to the module whenever it is imported.
+        value = module if _API[name] == name else getattr(module, name)
         globals()[name] = value
         return value
     if name == "version":

@@ -3,35 +3,57 @@
     write_index(results_dir) -> path of RESULTS_DIR/index.html
 
 A run is any folder below RESULTS_DIR (up to three levels deep) holding trajectory.csv.
+A sweep (`multilift sweep`, e.g. RESULTS_DIR/sweeps/<name>/) is a folder holding
+sweep.json; sweeps are listed in a section of their own, linking their report.html,
+and the folders inside a sweep are not listed as runs (a sweep may keep one per case).
 The page is static HTML with relative links, so it opens offline by double-click.
+
+runio (and with it numpy) is imported where runs are read, not with this module: the
+sweep report shares this page's style and is written even where numpy is missing.
 """
 
 from __future__ import annotations
 
 import datetime
+import functools
 import html
 import math
 import os
 
-from .runio import (FIGURE_FILES, OPTIONAL_FIGURE_FILES, SUMMARY, TRAJECTORY,
-                    final_errors_from_row, last_row, read_summary, summary_warnings,
-                    vehicle_count)
-
 MAX_DEPTH = 3
+SWEEP = "sweep.json"  # sweep_report.SWEEP; that module imports this one for the style
 
 
-def find_runs(results_dir):
-    """Run folders below results_dir (sorted by relative path)."""
-    runs = []
+def _walk(results_dir):
+    """(runs, sweeps) below results_dir, each sorted by relative path."""
+    from .runio import TRAJECTORY
+
+    runs, sweeps = [], []
     root = os.path.abspath(results_dir)
     for dirpath, dirnames, filenames in os.walk(root):
         depth = os.path.relpath(dirpath, root).count(os.sep) + (dirpath != root)
         if depth >= MAX_DEPTH:
             dirnames[:] = []
         dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
-        if TRAJECTORY in filenames and dirpath != root:
+        if dirpath == root:
+            continue
+        if SWEEP in filenames:
+            sweeps.append(dirpath)
+            dirnames[:] = []
+        elif TRAJECTORY in filenames:
             runs.append(dirpath)
-    return sorted(runs, key=lambda p: os.path.relpath(p, root))
+    order = functools.partial(os.path.relpath, start=root)
+    return sorted(runs, key=order), sorted(sweeps, key=order)
+
+
+def find_runs(results_dir):
+    """Run folders below results_dir (sorted by relative path)."""
+    return _walk(results_dir)[0]
+
+
+def find_sweeps(results_dir):
+    """Sweep folders (holding sweep.json) below results_dir, sorted by relative path."""
+    return _walk(results_dir)[1]
 
 
 def _fmt(v, unit="", digits=3):
@@ -46,6 +68,10 @@ def _fmt(v, unit="", digits=3):
 
 def run_entry(root, run_dir):
     """Facts about one run for the index (tolerant of missing files and keys)."""
+    from .runio import (FIGURE_FILES, OPTIONAL_FIGURE_FILES, SUMMARY, TRAJECTORY,
+                        final_errors_from_row, last_row, read_summary, summary_warnings,
+                        vehicle_count)
+
     rel = os.path.relpath(run_dir, root).replace(os.sep, "/")
     entry = {"rel": rel, "problem": None}
     try:
@@ -87,6 +113,34 @@ def run_entry(root, run_dir):
     return entry
 
 
+def sweep_entry(root, sweep_dir):
+    """Facts about one sweep for the index: its name and how its cases ended."""
+    from . import sweep_report
+
+    rel = os.path.relpath(sweep_dir, root).replace(os.sep, "/")
+    entry = {"rel": rel, "name": os.path.basename(sweep_dir), "problem": None,
+             "base": None, "wall": None, "counts": None}
+    try:
+        cases, sweep = sweep_report.read_sweep_dir(sweep_dir)
+    except Exception as exc:  # a broken sweep must not hide the other entries
+        entry["problem"] = str(exc)
+    else:
+        entry["name"] = sweep_report.sweep_name(sweep_dir, sweep)
+        entry["base"] = sweep.get("base") if isinstance(sweep.get("base"), str) else None
+        wall = sweep.get("wall_seconds")
+        entry["wall"] = wall if isinstance(wall, (int, float)) else None
+        entry["counts"] = sweep_report.sweep_counts(cases, sweep)
+
+    def found(*parts):
+        return f"{rel}/{'/'.join(parts)}" if os.path.exists(
+            os.path.join(sweep_dir, *parts)) else None
+
+    entry["report"] = found(sweep_report.REPORT)
+    entry["thumb"] = found(sweep_report.FIGURES, "success_map.png")
+    entry["cases_csv"] = found(sweep_report.CASES)
+    return entry
+
+
 CSS = """
 :root { --bg:#0f131a; --panel:#161b24; --line:#2a3342; --text:#d9dee7; --muted:#8d97a8;
   --accent:#5b9cff; --ok:#3fb984; --bad:#e5534b; --warn:#e0a43a;
@@ -119,10 +173,54 @@ tr.warnings-row td { padding-top: 0; }
 details.warnings summary { cursor: pointer; color: var(--warn); font-size: 12.5px; }
 details.warnings ul { margin: 4px 0 2px; padding-left: 20px; color: var(--text); font-size: 12.5px; }
 details.warnings li { margin: 2px 0; }
+main h2 { font-size: 15px; font-weight: 600; margin: 28px 0 10px; }
+main h2:first-child { margin-top: 4px; }
 """
 
 
-def render_index(root, entries):
+def render_sweeps(sweeps):
+    """The table of sweeps: how many cases, how many ended ok, how the others failed."""
+    esc = html.escape
+    rows = []
+    for e in sweeps:
+        title = esc(e["name"])
+        name = f'<a class="name" href="{esc(e["report"])}">{title}</a>' if e["report"] \
+            else f'<span class="name">{title}</span>'
+        sub = [esc(e["rel"])]
+        if e["base"]:
+            sub.append("sweep of " + esc(e["base"]))
+        if e["problem"]:
+            sub.append("problem: " + esc(e["problem"]))
+        c = e["counts"]
+        if c is None:
+            badge, cases, ok, failed = '<span class="badge bad">unreadable</span>', "–", "–", ""
+        else:
+            badge = ('<span class="badge ok">complete</span>' if c["complete"] else
+                     f'<span class="badge bad">incomplete {c["finished"]}/{c["cases"]}</span>')
+            cases, ok = c["cases"], c["ok"]
+            failed = ", ".join(f"{n} {esc(kind)}" for kind, n in c["failures"].items() if n) \
+                or "none"
+        link = e["report"] or e["thumb"]
+        thumb = (f'<a class="thumb" href="{esc(link)}"><img src="{esc(e["thumb"])}" '
+                 f'alt="success map of {title}" loading="lazy"></a>' if e["thumb"] else "")
+        links = [f'<a href="{esc(e["report"])}">report</a>'] if e["report"] else []
+        if e["cases_csv"]:
+            links.append(f'<a href="{esc(e["cases_csv"])}">CSV</a>')
+        links.append(f'<a href="{esc(e["rel"])}/sweep.json">sweep</a>')
+        rows.append(
+            f"<tr><td>{thumb}</td>"
+            f'<td>{name}<div class="sub">{" · ".join(sub)}</div></td>'
+            f"<td>{badge}</td>"
+            f'<td class="num">{cases}</td><td class="num">{ok}</td>'
+            f"<td>{failed}</td>"
+            f'<td class="num">{_fmt(e["wall"], "s", 1)}</td>'
+            f'<td class="figs">{" ".join(links)}</td></tr>')
+    return ("<table><thead><tr><th></th><th>sweep</th><th>status</th><th>cases</th>"
+            "<th>ok</th><th>failed</th><th>wall time</th><th>data</th></tr></thead><tbody>"
+            + "".join(rows) + "</tbody></table>")
+
+
+def render_index(root, entries, sweeps=()):
     esc = html.escape
     rows = []
     for e in entries:
@@ -187,26 +285,35 @@ def render_index(root, entries):
             "</thead><tbody>"
             + "".join(rows) + "</tbody></table>") if rows else \
         '<p class="empty">No runs yet: run <code>multilift run SCENARIO.yaml</code>.</p>'
+    sweeps = list(sweeps)
+    if sweeps:
+        body = ("<h2>runs</h2>" + body if entries else "") + "<h2>sweeps</h2>" \
+            + render_sweeps(sweeps)
+    counted = f"{len(entries)} run{'s' if len(entries) != 1 else ''}"
+    if sweeps:
+        counted += f" and {len(sweeps)} sweep{'s' if len(sweeps) != 1 else ''}"
     stamp = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     return ("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
             f"<title>multilift results</title><style>{CSS}</style></head><body>"
             "<header><h1>multilift results</h1>"
-            f"<p>{len(entries)} run{'s' if len(entries) != 1 else ''} in "
+            f"<p>{counted} in "
             f"{esc(os.path.abspath(root))} · updated {stamp} · final errors are at the "
             "last logged time (Ψ in degrees, e_q dimensionless)</p></header>"
             f"<main>{body}</main></body></html>\n")
 
 
 def write_index(results_dir):
-    """Write RESULTS_DIR/index.html listing every run below it; return its path."""
+    """Write RESULTS_DIR/index.html listing every run and sweep below it; return its path."""
     root = os.path.abspath(results_dir)
     if not os.path.isdir(root):
         raise FileNotFoundError(f"{results_dir}: no such directory")
-    entries = [run_entry(root, d) for d in find_runs(root)]
+    runs, sweeps = _walk(root)
+    entries = [run_entry(root, d) for d in runs]
+    sweep_entries = [sweep_entry(root, d) for d in sweeps]
     out = os.path.join(root, "index.html")
     tmp = out + ".tmp"
     with open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(render_index(root, entries))
+        fh.write(render_index(root, entries, sweep_entries))
     os.replace(tmp, out)
     return out

@@ -1,15 +1,19 @@
-"""Figures and replay page of a run, and the results index.
+"""Figures and replay page of a run, the report of a sweep, and the results index.
 
     python3 -m multilift.report RUN_DIR [--template PATH] [--at T]
     python3 -m multilift.report --index RESULTS_DIR
     python3 -m multilift.report RUN_DIR --index RESULTS_DIR     (both)
+    python3 -m multilift.report --sweep SWEEP_DIR [--index RESULTS_DIR]
 
 RUN_DIR is a folder written by `multilift run SCENARIO.yaml -o RUN_DIR`. Writes
 RUN_DIR/figures/*.png|svg and RUN_DIR/replay.html; --index writes RESULTS_DIR/index.html.
+SWEEP_DIR is a folder written by `multilift sweep SWEEP.yaml -o SWEEP_DIR`: --sweep
+writes its figures and SWEEP_DIR/report.html (sweep_report.py). A RUN_DIR holding
+sweep.json is reported as a sweep, so that one command serves both kinds of folder.
 
 Exit status: 0 all written; 4 figures skipped because python3-matplotlib is missing
-(the replay page and index are still written); 1 any other failure (message on stderr);
-2 bad usage.
+(the replay page, a sweep's report.html with its tables, and the index are still
+written); 1 any other failure (message on stderr); 2 bad usage.
 """
 
 from __future__ import annotations
@@ -87,6 +91,12 @@ def report_run(run_dir, template=None, at=None, figures=True, replay=True):
     return status
 
 
+def report_sweep(sweep_dir, figures=True):
+    """Figures and report.html of a sweep folder; returns an exit status (module doc)."""
+    from .sweep_report import report_sweep as report
+    return report(sweep_dir, figures=figures, quiet=_quiet)
+
+
 def report_index(results_dir):
     try:
         from .index import write_index
@@ -125,16 +135,31 @@ def main(argv=None):
     parser.add_argument("--no-replay", action="store_true", help="skip replay.html")
     parser.add_argument("--index", metavar="RESULTS_DIR",
                         help="write RESULTS_DIR/index.html linking every run below it")
+    parser.add_argument("--sweep", metavar="SWEEP_DIR",
+                        help="write the figures and report.html of a `multilift sweep` "
+                             "folder")
     parser.add_argument("--quiet", action="store_true",
                         help="print only warnings and errors")
     args = parser.parse_args(argv)
     _quiet = args.quiet
-    if not args.run_dir and not args.index:
+    if not args.run_dir and not args.index and not args.sweep:
         parser.print_usage(sys.stderr)
-        print("multilift: give RUN_DIR, --index RESULTS_DIR, or both", file=sys.stderr)
+        print("multilift: give RUN_DIR, --sweep SWEEP_DIR, --index RESULTS_DIR, or a run "
+              "or sweep with the index", file=sys.stderr)
         return EXIT_USAGE
+    if args.run_dir and args.sweep:
+        parser.print_usage(sys.stderr)
+        print("multilift: give RUN_DIR or --sweep SWEEP_DIR, not both", file=sys.stderr)
+        return EXIT_USAGE
+    from .sweep_report import is_sweep_dir
+    if args.run_dir and is_sweep_dir(args.run_dir):
+        args.sweep, args.run_dir = args.run_dir, None
 
     status = EXIT_OK
+    if args.sweep:
+        status = report_sweep(args.sweep, figures=not args.no_figures)
+        if status == EXIT_FAILED:
+            return status
     if args.run_dir:
         status = report_run(args.run_dir, args.template, args.at,
                             figures=not args.no_figures, replay=not args.no_replay)

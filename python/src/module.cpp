@@ -566,6 +566,8 @@ py::list fields_list(const ScenarioDocument& doc, const std::string& path) {
 
 }  // namespace
 
+void bind_sweep(py::module_& m);  // sweep_bindings.cpp
+
 PYBIND11_MODULE(_multilift, m) {
   m.doc() = "The multilift C++ core; use it through the multilift package (docs/python.md).";
   m.attr("version") = version;
@@ -605,7 +607,8 @@ PYBIND11_MODULE(_multilift, m) {
       .def_static("from_file", &ScenarioDocument::from_file, py::arg("path"),
                   py::arg("overrides") = std::vector<std::string>{})
       .def("copy", &ScenarioDocument::copy)
-      .def("set", &ScenarioDocument::set, py::arg("path"), py::arg("json"))
+      .def("set", &ScenarioDocument::set, py::arg("path"), py::arg("json"),
+           py::arg("origin") = "set in Python")
       .def("set_override", &ScenarioDocument::set_override, py::arg("assignment"))
       .def("resolve", [](ScenarioDocument& d) { return d.resolve(); })
       .def("json", &ScenarioDocument::json)
@@ -614,6 +617,7 @@ PYBIND11_MODULE(_multilift, m) {
       .def_property_readonly("edits", &ScenarioDocument::edits)
       .def_property_readonly("source", &ScenarioDocument::source);
 
+  bind_sweep(m);
   m.def("schema", &scenario_schema);
   m.def("keys_markdown", &scenario_keys_markdown);
   m.def("integrator_names", &integrator_names);

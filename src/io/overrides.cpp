@@ -80,6 +80,14 @@ const std::string* SetPaths::origin(const std::string& key) const {
   return found;
 }
 
+std::string flow_text(const YAML::Node& n) {
+  YAML::Emitter e;
+  e.SetMapFormat(YAML::Flow);
+  e.SetSeqFormat(YAML::Flow);
+  e << n;
+  return e.c_str();
+}
+
 void apply_override(YAML::Node& root, const std::string& assignment, const std::string& file,
                     SetPaths& origins) {
   const std::size_t eq = assignment.find('=');

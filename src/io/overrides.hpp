@@ -31,6 +31,10 @@ class SetPaths {
 void apply_override(YAML::Node& root, const std::string& assignment, const std::string& file,
                     SetPaths& origins);
 
+// A value as YAML flow text ("[0, 0, 1]", "{theta: 90, phi: 80}"), which apply_value
+// and ScenarioDocument::set read back as the same value.
+std::string flow_text(const YAML::Node& n);
+
 // Sets the value at `key` (dots, list entries from 1) as apply_override does, recording
 // `origin` for messages.
 void apply_value(YAML::Node& root, const std::string& key, const YAML::Node& value,

@@ -33,9 +33,10 @@ class ScenarioDocument {
 
   // Sets the value at `path` (names separated by dots, list entries numbered from 1) to
   // `json`, a JSON value (a number, string, list or object). Checked when the document
-  // is next resolved; messages about it end in "(set in Python)". Throws ScenarioError
-  // for a path that cannot exist or a value that is not JSON.
-  void set(const std::string& path, const std::string& json);
+  // is next resolved; messages about it end in "(set in Python)", or in `origin`.
+  // Throws ScenarioError for a path that cannot exist or a value that is not JSON.
+  void set(const std::string& path, const std::string& json,
+           const std::string& origin = "set in Python");
   // "key.path=value" exactly as --set.
   void set_override(const std::string& assignment);
 

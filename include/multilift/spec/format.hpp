@@ -1,5 +1,6 @@
 #pragma once
 // Numbers as messages and references print them.
+#include <charconv>
 #include <cstdio>
 #include <string>
 
@@ -19,6 +20,12 @@ inline std::string sci_text(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1e", v);
   return buf;
+}
+
+// The shortest text that reads back as exactly v ("0.1", "3", "1e-10").
+inline std::string shortest(double v) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
 }
 
 // "[x, y, z]" with number_text.

@@ -1,0 +1,159 @@
+// `multilift sweep`: the cases of a sweep file on every core (or on a Dask cluster),
+// into a journal that a later run resumes, then the table, sweep.json and the report.
+#include "sweep_command.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+
+#include "multilift/sweep/sweep_runner.hpp"
+#include "report.hpp"
+
+namespace multilift::cli {
+
+namespace {
+
+std::atomic<bool> sweep_stop{false};
+
+extern "C" void request_sweep_stop(int signal) {
+  sweep_stop.store(true);
+  std::signal(signal, SIG_DFL);  // a second one ends the process at once
+}
+
+std::string duration_text(double s) {
+  char buf[32];
+  if (s < 60)
+    std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 3600)
+    std::snprintf(buf, sizeof buf, "%dm%02ds", int(s) / 60, int(s) % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%dh%02dm", int(s) / 3600, int(s) % 3600 / 60);
+  return buf;
+}
+
+// "\r[ 42%] 84 of 200 cases, 3 failed, 1m12s left" on a terminal, at most 4 times a second.
+class SweepProgressLine {
+ public:
+  SweepProgressLine() : tty_(isatty(STDERR_FILENO)) {}
+  void update(const SweepProgress& p) {
+    if (!tty_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (p.done < p.total && now - last_ < std::chrono::milliseconds(250)) return;
+    last_ = now;
+    const std::size_t ran = p.done - p.resumed;
+    const double left = ran == 0 ? 0.0 : p.elapsed / ran * static_cast<double>(p.total - p.done);
+    std::fprintf(stderr, "\r[%3d%%] %zu of %zu cases, %zu failed, %s left   ",
+                 static_cast<int>(100.0 * p.done / std::max<std::size_t>(p.total, 1)), p.done,
+                 p.total, p.failed, duration_text(left).c_str());
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+  void end() {
+    if (drawn_) std::fputc('\n', stderr);
+    drawn_ = false;
+  }
+
+ private:
+  bool tty_, drawn_ = false;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+int dask_sweep(const SweepArgs& a, const std::string& out) {
+  std::vector<std::string> args{a.path, "--output", out, "--scheduler", a.scheduler};
+  if (a.restart) args.emplace_back("--restart");
+  if (a.write_cases) args.emplace_back("--write-cases");
+  const int rc = run_python_module("multilift.sweep", args, false);
+  if (rc == -1) {
+    std::cerr << "multilift: error: --scheduler needs the Python package multilift with "
+                 "python3-distributed (apt-get install python3-distributed)\n";
+    return 2;
+  }
+  return rc;
+}
+
+}  // namespace
+
+int sweep_command(const SweepArgs& a) {
+  std::unique_ptr<SweepPlan> plan;
+  try {
+    plan = std::make_unique<SweepPlan>(SweepPlan::load(a.path));
+  } catch (const ScenarioError& e) {
+    std::cerr << "multilift: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "multilift: error: " << a.path << ": " << e.what() << "\n";
+    return 2;
+  }
+  const std::string out =
+      a.output.empty() ? (std::filesystem::path("results") / "sweeps" / plan->spec().name).string()
+                       : a.output;
+  int status = 0;
+  if (!a.scheduler.empty()) {
+    status = dask_sweep(a, out);
+    if (status != 0) return status;
+  } else {
+    SweepOptions o;
+    o.output = out;
+    o.jobs = a.jobs;
+    o.restart = a.restart;
+    o.write_cases = a.write_cases;
+    o.stop = &sweep_stop;
+    SweepProgressLine line;
+    o.progress = [&](const SweepProgress& p) { line.update(p); };
+    std::signal(SIGINT, request_sweep_stop);
+    std::signal(SIGTERM, request_sweep_stop);
+    SweepSummary s;
+    try {
+      if (isatty(STDERR_FILENO))
+        std::fprintf(stderr, "multilift: sweep %s: %zu cases on %u threads into %s\n",
+                     plan->spec().name.c_str(), plan->size(), a.jobs == 0 ? default_jobs() : a.jobs,
+                     out.c_str());
+      s = run_sweep(*plan, o);
+    } catch (const SweepChanged& e) {
+      line.end();
+      std::cerr << "multilift: error: " << e.what() << "\n";
+      return 2;
+    } catch (const std::exception& e) {
+      line.end();
+      std::cerr << "multilift: error: " << e.what() << "\n";
+      return 3;
+    }
+    line.end();
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    if (s.resumed > 0)
+      std::cerr << "multilift: resumed: " << s.resumed << " of " << s.total
+                << " cases were in the journal\n";
+    if (!s.complete) {
+      std::cerr << "multilift: interrupted after " << s.finished << " of " << s.total
+                << " cases; the same command resumes the sweep\n";
+      std::cout << out << std::endl;
+      return 130;
+    }
+    std::cerr << "multilift: " << s.ok << " of " << s.total << " cases ok, " << s.total - s.ok
+              << " failed (" << out << "/sweep.json has the failures by kind)\n";
+  }
+  if (a.report && plan->spec().save != SweepSpec::Save::none) {
+    if (make_sweep_report(out) == ReportStatus::failed) {
+      std::cerr << "multilift: error: the report of " << out << " could not be made (see above)\n";
+      status = 3;
+    }
+    if (plan->spec().save == SweepSpec::Save::full)
+      for (std::size_t i = 0; i < plan->size(); ++i) {
+        const std::string dir = (std::filesystem::path(out) / "cases" / std::to_string(i)).string();
+        if (std::filesystem::is_regular_file(std::filesystem::path(dir) / "trajectory.csv") &&
+            make_report(dir) == ReportStatus::failed)
+          status = 3;
+      }
+  }
+  std::cout << out << std::endl;
+  return status;
+}
+
+}  // namespace multilift::cli

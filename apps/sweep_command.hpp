@@ -1,0 +1,17 @@
+#pragma once
+// `multilift sweep SWEEP.yaml [-o DIR] [--jobs N] [--scheduler ADDRESS] [--restart]`.
+#include <string>
+
+namespace multilift::cli {
+
+struct SweepArgs {
+  std::string path, output, scheduler;
+  unsigned jobs = 0;  // 0: every core
+  bool restart = false, write_cases = false, report = true;
+};
+
+// Exit status as `run`'s: 0 done, 2 a bad sweep file (or a journal of another sweep),
+// 3 the output could not be written, 130 interrupted (the same command resumes).
+int sweep_command(const SweepArgs& args);
+
+}  // namespace multilift::cli

@@ -1,0 +1,467 @@
+// The cases of a sweep: their scenarios, draws and perturbations, and how one is run
+// (docs/sweeps.md).
+#include "multilift/sweep/sweep_plan.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "../io/did_you_mean.hpp"
+#include "case_metrics.hpp"
+#include "metric_names.hpp"
+#include "multilift/geometry/so3.hpp"
+#include "multilift/io/csv_writer.hpp"
+#include "multilift/io/summary_json.hpp"
+#include "multilift/sim/random.hpp"
+#include "multilift/spec/format.hpp"
+
+namespace multilift {
+
+namespace {
+
+using nlohmann::json;
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+constexpr double deg = 3.14159265358979323846 / 180.0;
+
+// Streams of the case generator: random axis a, vehicle j (0 for a key of its own) is
+// stream (a + 1) << 16 | j; perturbation p of vehicle j is perturbation_stream + p << 16 | j;
+// the seeds of the scenario's noise and turbulence are streams of their own.
+constexpr std::uint64_t perturbation_stream = 1ULL << 40;
+constexpr std::uint64_t sensing_seed_stream = 1ULL << 48, environment_seed_stream = 2ULL << 48;
+
+std::uint64_t word(std::uint64_t seed, std::uint64_t stream, std::uint64_t k) {
+  return mix64(mix64(seed ^ mix64(stream ^ 0x3c6ef372fe94f82bULL)) ^ k);
+}
+double uniform(std::uint64_t seed, std::uint64_t stream, std::uint64_t k) {
+  return uniform_open(word(seed, stream, k));
+}
+
+std::string vec_json(const Vec3& v) {
+  return "[" + shortest(v.x()) + ", " + shortest(v.y()) + ", " + shortest(v.z()) + "]";
+}
+std::string mat_json(const Mat3& R) {
+  std::string s = "[";
+  for (int r = 0; r < 3; ++r) s += (r ? ", " : "") + vec_json(R.row(r).transpose());
+  return s + "]";
+}
+
+// A direction uniform on S², from three normal draws.
+Vec3 direction(std::uint64_t seed, std::uint64_t stream) {
+  Vec3 g(normal_draw(seed, stream, 0), normal_draw(seed, stream, 1), normal_draw(seed, stream, 2));
+  const double norm = g.norm();
+  return norm > 0 ? Vec3(g / norm) : Vec3(1, 0, 0);
+}
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string expand(const std::string& path, std::size_t vehicle) {
+  std::string p = path;
+  for (std::size_t at = p.find('*'); at != std::string::npos; at = p.find('*'))
+    p.replace(at, 1, std::to_string(vehicle));
+  return p;
+}
+
+bool varies(const SweepSpec& s, const std::string& path) {
+  for (const auto& [p, v] : s.set)
+    if (p == path) return true;
+  for (const auto* list : {&s.grid, &s.random})
+    for (const SweepAxis& a : *list)
+      if (a.path == path) return true;
+  return false;
+}
+
+}  // namespace
+
+std::string CaseResult::row() const {
+  std::string r = std::to_string(index);
+  r += ',';
+  r += std::to_string(seed);
+  for (const std::string& c : cells) {
+    r += ',';
+    r += csv_cell(c);
+  }
+  r += ',';
+  r += status;
+  for (double m : metrics) {
+    r += ',';
+    if (std::isfinite(m)) r += shortest(m);
+  }
+  return r;
+}
+
+SweepPlan::SweepPlan(SweepSpec spec)
+    : spec_(std::move(spec)), base_mutex_(std::make_unique<std::mutex>()) {
+  hash_ = sweep_hash(spec_);
+  const std::string origin_prefix = "set by " + spec_.file + ":";
+  base_ = std::make_unique<ScenarioDocument>(spec_.base_text, spec_.base);
+  for (std::size_t k = 0; k < spec_.set.size(); ++k)
+    base_->set(spec_.set[k].first, spec_.set[k].second,
+               origin_prefix + std::to_string(spec_.set_lines[k]));
+  try {
+    base_->resolve();
+  } catch (const ScenarioError& e) {
+    for (std::size_t k = 0; k < spec_.set.size(); ++k)
+      if (e.key() == spec_.set[k].first || e.key().rfind(spec_.set[k].first + ".", 0) == 0)
+        throw ScenarioError(spec_.file, spec_.set_lines[k], "set." + spec_.set[k].first,
+                            e.message() + " (in " + spec_.base + ")");
+    throw;
+  }
+  n_ = base_->resolved().vehicles.size();
+  for (const SweepAxis& a : spec_.grid) grid_points_ *= a.values.size();
+  if (grid_points_ * spec_.samples > 100'000'000)
+    throw ScenarioError(spec_.file, 0, "grid",
+                        "the sweep has " + std::to_string(grid_points_ * spec_.samples) +
+                            " cases; at most 10^8 are supported");
+
+  columns_ = {"case", "seed"};
+  for (const SweepAxis& a : spec_.grid) columns_.push_back(a.path);
+  for (const SweepAxis& a : spec_.random) {
+    if (a.path.find('*') == std::string::npos) {
+      columns_.push_back(a.path);
+      continue;
+    }
+    for (std::size_t j = 1; j <= n_; ++j) columns_.push_back(expand(a.path, j));
+  }
+  columns_.push_back("status");
+  for (const std::string& m : spec_.metrics) columns_.push_back(m);
+
+  // Every grid value, and the centre of every distribution, against the base scenario:
+  // a key that does not exist or a value out of range is named where the sweep gives it.
+  auto check = [&](const SweepAxis& a, const std::string& value, const std::string& where) {
+    if (a.perturbation != Perturbation::none) return;
+    ScenarioDocument d = base_->copy();
+    const std::string origin = "varied by " + spec_.file + ":" + std::to_string(a.line);
+    try {
+      if (a.path.find('*') == std::string::npos) d.set(a.path, value, origin);
+      for (std::size_t j = 1; a.path.find('*') != std::string::npos && j <= n_; ++j)
+        d.set(expand(a.path, j), value, origin);
+      d.resolve();
+    } catch (const ScenarioError& e) {
+      throw ScenarioError(spec_.file, a.line, where + a.path,
+                          (e.key().empty() ? "" : e.key() + ": ") + e.message() + " (value " +
+                              value + ", in " + spec_.base + ")");
+    }
+  };
+  for (const SweepAxis& a : spec_.grid)
+    for (const std::string& v : a.values) check(a, v, "grid.");
+  for (const SweepAxis& a : spec_.random) {
+    const Distribution& d = a.distribution;
+    if (d.kind == Distribution::Kind::choice) {
+      for (const std::string& v : d.choices) check(a, v, "random.axes.");
+    } else {
+      double centre = d.kind == Distribution::Kind::normal       ? d.a
+                      : d.kind == Distribution::Kind::loguniform ? std::sqrt(d.a * d.b)
+                                                                 : 0.5 * (d.a + d.b);
+      centre = std::clamp(centre, d.min, d.max);
+      check(a, shortest(centre), "random.axes.");
+    }
+  }
+  // Metrics of the log: the base scenario's log must have the channel or column.
+  const Simulator probe(base_->resolved());
+  for (std::size_t k = 0; k < spec_.metrics.size(); ++k) {
+    const std::string c = sweep::metric_channel(spec_.metrics[k]);
+    if (c.empty() || c == "e_y" || !sweep::series_named(probe.schema(), c).first.empty()) continue;
+    std::vector<std::string> names;
+    for (const auto& e : probe.schema().channels()) names.push_back(e.channel.name);
+    const std::string guess = detail::closest_match(c, names);
+    const std::string prefix = spec_.metrics[k].substr(0, spec_.metrics[k].size() - c.size());
+    throw ScenarioError(
+        spec_.file, spec_.metric_lines.empty() ? 0 : spec_.metric_lines[k], "metrics",
+        "'" + spec_.metrics[k] + "': the log of " + spec_.base + " has no channel or column '" + c +
+            "'" + (guess.empty() ? "" : " (did you mean '" + prefix + guess + "'?)") +
+            "; its channels are " + detail::join_names(names));
+  }
+}
+
+std::string SweepPlan::header() const {
+  std::string h;
+  for (const std::string& c : columns_) {
+    if (!h.empty()) h += ',';
+    h += csv_cell(c);
+  }
+  return h;
+}
+
+std::string SweepPlan::axes_json() const {
+  json axes = json::array();
+  for (const SweepAxis& a : spec_.grid) {
+    json values = json::array();
+    for (const std::string& l : a.labels) {
+      double v = 0.0;
+      const auto [p, ec] = std::from_chars(l.data(), l.data() + l.size(), v);
+      if (ec == std::errc() && p == l.data() + l.size())
+        values.push_back(v);
+      else
+        values.push_back(l);
+    }
+    json e = {{"column", a.path}, {"kind", "grid"}, {"values", values}};
+    if (!a.unit.empty()) e["unit"] = a.unit;
+    axes.push_back(e);
+  }
+  for (const SweepAxis& a : spec_.random) {
+    const json dist = json::parse(a.distribution.json);
+    auto entry = [&](const std::string& column) {
+      json e = {{"column", column}, {"kind", "random"}, {"distribution", dist}};
+      if (!a.unit.empty()) e["unit"] = a.unit;
+      axes.push_back(e);
+    };
+    if (a.path.find('*') == std::string::npos) entry(a.path);
+    for (std::size_t j = 1; a.path.find('*') != std::string::npos && j <= n_; ++j)
+      entry(expand(a.path, j));
+  }
+  return axes.dump();
+}
+
+std::string SweepPlan::metrics_json() const {
+  json list = json::array();
+  for (const std::string& m : spec_.metrics) {
+    json e = {{"name", m}};
+    for (const sweep::MetricInfo& b : sweep::builtin_metrics())
+      if (m == b.name) e.update({{"unit", b.unit}, {"meaning", b.meaning}});
+    if (!e.contains("meaning")) {
+      const std::string c = sweep::metric_channel(m);
+      e["meaning"] =
+          m.rfind("final_", 0) == 0
+              ? "largest norm of " + c + " over the vehicles, at the last logged row"
+          : m.rfind("peak_", 0) == 0
+              ? "largest norm of " + c + " over the vehicles and the logged rows"
+              : "RMS over the last second of the largest norm of " + c + " over the vehicles";
+    }
+    list.push_back(e);
+  }
+  return list.dump();
+}
+
+std::string SweepPlan::blob() const {
+  return json{
+      {"sweep_text", spec_.text}, {"sweep_file", spec_.file}, {"base_text", spec_.base_text}}
+      .dump();
+}
+
+SweepPlan SweepPlan::from_blob(const std::string& blob) {
+  const json j = json::parse(blob);
+  const std::string base = j.at("base_text").get<std::string>();
+  return SweepPlan(parse_sweep(j.at("sweep_text").get<std::string>(),
+                               j.at("sweep_file").get<std::string>(), &base));
+}
+
+std::uint64_t SweepPlan::case_seed(std::size_t i) const {
+  // Below 2^53, so that the seed is also a valid scenario seed (sensing.seed, ...).
+  return mix64(spec_.seed ^ mix64(static_cast<std::uint64_t>(i) ^ 0xbb67ae8584caa73bULL)) >> 11;
+}
+
+ScenarioDocument SweepPlan::document(std::size_t i, std::vector<std::string>* cells) const {
+  ScenarioDocument d = [&] {
+    const std::lock_guard lock(*base_mutex_);
+    return base_->copy();
+  }();
+  const std::uint64_t seed = case_seed(i);
+  if (cells) cells->clear();
+  auto origin = [&](const SweepAxis& a) {
+    return "case " + std::to_string(i) + " of " + spec_.file + ":" + std::to_string(a.line);
+  };
+  double sizes[5] = {0, 0, 0, 0, 0};  // per Perturbation
+
+  std::size_t g = i / spec_.samples;
+  std::vector<std::size_t> at(spec_.grid.size());
+  for (std::size_t k = spec_.grid.size(); k-- > 0;) {
+    at[k] = g % spec_.grid[k].values.size();
+    g /= spec_.grid[k].values.size();
+  }
+  for (std::size_t k = 0; k < spec_.grid.size(); ++k) {
+    const SweepAxis& a = spec_.grid[k];
+    if (cells) cells->push_back(a.labels[at[k]]);
+    if (a.perturbation != Perturbation::none) {
+      sizes[static_cast<int>(a.perturbation)] = std::stod(a.values[at[k]]);
+      continue;
+    }
+    if (a.path.find('*') == std::string::npos) d.set(a.path, a.values[at[k]], origin(a));
+    for (std::size_t j = 1; a.path.find('*') != std::string::npos && j <= n_; ++j)
+      d.set(expand(a.path, j), a.values[at[k]], origin(a));
+  }
+
+  for (std::size_t k = 0; k < spec_.random.size(); ++k) {
+    const SweepAxis& a = spec_.random[k];
+    const Distribution& dist = a.distribution;
+    const bool each = a.path.find('*') != std::string::npos;
+    for (std::size_t j = each ? 1 : 0; j <= (each ? n_ : 0); ++j) {
+      const std::uint64_t stream = (static_cast<std::uint64_t>(k) + 1) << 16 | j;
+      std::string value;
+      if (dist.kind == Distribution::Kind::choice) {
+        const double u = uniform(seed, stream, 0);
+        value = dist.choices[std::min(dist.choices.size() - 1,
+                                      static_cast<std::size_t>(u * dist.choices.size()))];
+        if (cells) cells->push_back(value);
+      } else {
+        double x = nan;
+        for (std::uint64_t attempt = 0; attempt < 100000; ++attempt) {
+          const double u = uniform(seed, stream, attempt);
+          x = dist.kind == Distribution::Kind::uniform ? dist.a + (dist.b - dist.a) * u
+              : dist.kind == Distribution::Kind::loguniform
+                  ? dist.a * std::pow(dist.b / dist.a, u)
+                  : dist.a + dist.b * normal_draw(seed, stream, attempt);
+          if (x >= dist.min && x <= dist.max) break;
+          x = nan;
+        }
+        if (!std::isfinite(x))
+          throw ScenarioError(spec_.file, a.line, "random.axes." + a.path,
+                              "10^5 draws gave no value within [min, max]");
+        value = shortest(x);
+        if (cells) cells->push_back(value);
+        if (a.perturbation != Perturbation::none) {
+          sizes[static_cast<int>(a.perturbation)] = x;
+          continue;
+        }
+      }
+      d.set(each ? expand(a.path, j) : a.path, value, origin(a));
+    }
+  }
+
+  const bool any_size = sizes[1] != 0 || sizes[2] != 0 || sizes[3] != 0 || sizes[4] != 0;
+  const bool seeds =
+      spec_.per_case_seeds && (base_->resolved().has_sensing || base_->resolved().has_environment);
+  if (!any_size && !seeds) return d;
+  const Scenario s = d.resolve();
+  const std::string here = "case " + std::to_string(i) + " of " + spec_.file;
+  if (seeds && s.has_sensing && !varies(spec_, "sensing.seed"))
+    d.set("sensing.seed", std::to_string(mix64(seed ^ sensing_seed_stream) >> 11), here);
+  if (seeds && s.has_environment && !varies(spec_, "environment.seed"))
+    d.set("environment.seed", std::to_string(mix64(seed ^ environment_seed_stream) >> 11), here);
+  auto stream = [](Perturbation p, std::size_t j) {
+    return perturbation_stream + (static_cast<std::uint64_t>(p) << 16 | j);
+  };
+  for (std::size_t j = 0; j < s.vehicles.size(); ++j) {
+    const VehicleSpec& v = s.vehicles[j];
+    const std::string key = "vehicles." + std::to_string(j + 1) + ".";
+    if (const double a = sizes[static_cast<int>(Perturbation::attitude)]; a != 0) {
+      const Vec3 axis = direction(seed, stream(Perturbation::attitude, j));
+      d.set(key + "attitude", mat_json(v.attitude * exp_so3(a * deg * axis)), here);
+    }
+    if (const double b = sizes[static_cast<int>(Perturbation::link)]; b != 0) {
+      const Vec3& q = v.link_direction;
+      Vec3 axis = direction(seed, stream(Perturbation::link, j));
+      axis -= axis.dot(q) * q;
+      axis = axis.norm() > 1e-12 ? Vec3(axis.normalized()) : Vec3(q.unitOrthogonal());
+      const Mat3 rot = exp_so3(b * deg * axis);
+      d.set(key + "link_direction", vec_json(rot * q), here);
+      d.set(key + "link_rate", vec_json(rot * v.link_rate), here);
+    }
+  }
+  if (const double r = sizes[static_cast<int>(Perturbation::load_offset)]; r != 0)
+    d.set("payload.position",
+          vec_json(s.payload.position + r * direction(seed, stream(Perturbation::load_offset, 0))),
+          here);
+  if (const double r = sizes[static_cast<int>(Perturbation::load_velocity)]; r != 0)
+    d.set(
+        "payload.velocity",
+        vec_json(s.payload.velocity + r * direction(seed, stream(Perturbation::load_velocity, 0))),
+        here);
+  return d;
+}
+
+Scenario SweepPlan::scenario(std::size_t i, std::vector<std::string>* cells) const {
+  if (i >= size())
+    throw std::out_of_range("case " + std::to_string(i) + " of a sweep of " +
+                            std::to_string(size()) + " cases");
+  ScenarioDocument d = document(i, cells);
+  return d.resolve();
+}
+
+std::string SweepPlan::scenario_json(std::size_t i) const {
+  Scenario s = scenario(i);
+  s.name = spec_.name + "-case-" + std::to_string(i);
+  return multilift::scenario_json(s);
+}
+
+namespace {
+
+// Rows to the metrics and, for a saved case, to its CSV file and summary figures.
+class Tee final : public SampleSink {
+ public:
+  Tee(SampleSink& a, SampleSink* b, SummaryFigures* f) : a_(a), b_(b), f_(f) {}
+  void write(std::span<const double> row) override {
+    a_.write(row);
+    if (b_) b_->write(row);
+    if (f_) f_->add(row);
+  }
+
+ private:
+  SampleSink& a_;
+  SampleSink* b_;
+  SummaryFigures* f_;
+};
+
+}  // namespace
+
+CaseResult SweepPlan::run(std::size_t i, const CaseOptions& options) const {
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  CaseResult r;
+  r.index = i;
+  r.seed = case_seed(i);
+  r.metrics.assign(spec_.metrics.size(), nan);
+  Scenario s;
+  std::unique_ptr<Simulator> sim;
+  try {
+    s = scenario(i, &r.cells);
+    s.name = spec_.name + "-case-" + std::to_string(i);
+    sim = std::make_unique<Simulator>(s);
+  } catch (const std::exception& e) {
+    r.status = "invalid";
+    r.message = e.what();
+    r.cells.resize(axis_columns());
+    r.wall = elapsed();
+    return r;
+  }
+
+  std::atomic<bool> stop{false};
+  bool timed_out = false;
+  sim->on_step([&](const Simulator& m) {
+    if ((m.steps() & 255) != 0) return;
+    if (options.stop && options.stop->load(std::memory_order_relaxed)) stop.store(true);
+    if (spec_.timeout > 0 && elapsed() > spec_.timeout) {
+      timed_out = true;
+      stop.store(true);
+    }
+  });
+  sweep::CaseMetrics metrics(sim->schema(), spec_, sim->scenario_steps() / log_stride(s) + 2);
+  std::unique_ptr<CsvWriter> csv;
+  std::unique_ptr<SummaryFigures> figures;
+  if (!options.output.empty()) {
+    std::filesystem::create_directories(options.output);
+    csv = std::make_unique<CsvWriter>(
+        (std::filesystem::path(options.output) / "trajectory.csv").string(), sim->schema());
+    figures = std::make_unique<SummaryFigures>(sim->schema());
+  }
+  Tee tee(metrics, csv.get(), figures.get());
+  const bool ok = sim->run(&tee, {nullptr, &stop});
+  if (!ok) {
+    const Failure f = sim->failure();
+    r.status = f == Failure::interrupted ? (timed_out ? "timeout" : "interrupted")
+               : f == Failure::other     ? "error"
+                                         : failure_name(f);
+    r.message = sim->error();
+    if (timed_out)
+      r.message = "the case ran longer than timeout = " + shortest(spec_.timeout) +
+                  " s of wall time (" + sim->error() + ")";
+  }
+  if (csv) {
+    csv->close();
+    write_text_file((std::filesystem::path(options.output) / "summary.json").string(),
+                    summary_json(s, sim->outcome(), figures->figures(), sim->schema()));
+  }
+  r.wall = elapsed();
+  r.metrics = metrics.values(*sim, ok, r.wall);
+  return r;
+}
+
+}  // namespace multilift

@@ -1,0 +1,309 @@
+// The journal, the thread pool and the tables of a sweep (docs/sweeps.md).
+#include "multilift/sweep/sweep_runner.hpp"
+
+#include <unistd.h>
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "multilift/io/summary_json.hpp"
+#include "multilift/version.hpp"
+
+namespace multilift {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string quote(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s)
+    q += c == '"' ? std::string("\"\"") : c == '\n' ? std::string(" ") : std::string(1, c);
+  return q + "\"";
+}
+
+// Reads a quoted CSV field at s[pos] (pos at the opening quote); pos ends after it.
+bool read_quoted(const std::string& s, std::size_t& pos, std::string& out) {
+  if (pos >= s.size() || s[pos] != '"') return false;
+  out.clear();
+  for (++pos; pos < s.size(); ++pos) {
+    if (s[pos] != '"') {
+      out += s[pos];
+    } else if (pos + 1 < s.size() && s[pos + 1] == '"') {
+      out += '"';
+      ++pos;
+    } else {
+      ++pos;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string first_line(const SweepPlan& p) {
+  return "# multilift sweep journal 1, hash " + p.hash() + ", cases " + std::to_string(p.size());
+}
+
+void write_whole(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  write_text_file(tmp.string(), text);
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot write " + path.string() + ": " + ec.message());
+}
+
+}  // namespace
+
+unsigned default_jobs() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : n;
+}
+
+SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool restart)
+    : plan_(plan),
+      dir_(dir),
+      path_((fs::path(dir) / "journal.csv").string()),
+      entries_(plan.size()),
+      done_(plan.size(), 0) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create the output folder " + dir + ": " + ec.message());
+  const std::string head = first_line(plan) + "\nwall_time,status,message," + plan.header() + "\n";
+  std::uintmax_t keep = 0;
+  if (!restart && fs::exists(path_)) {
+    std::ifstream in(path_, std::ios::binary);
+    std::stringstream buf;
+    buf << in.rdbuf();
+    const std::string text = buf.str();
+    const std::size_t eol = text.find('\n');
+    const std::string line1 = text.substr(0, eol);
+    if (line1.rfind("# multilift sweep journal", 0) != 0)
+      throw SweepChanged(path_ + " is not the journal of a sweep; remove it or run with --restart");
+    if (line1 != first_line(plan)) {
+      const std::size_t h = line1.find("hash ");
+      throw SweepChanged(path_ + " was started by another version of the sweep (" +
+                         (h == std::string::npos ? line1 : line1.substr(h)) + "; now hash " +
+                         plan.hash() + ", cases " + std::to_string(plan.size()) +
+                         "): the sweep file or its base scenario changed. Run with --restart "
+                         "to discard its finished cases and start again, or use another "
+                         "output folder");
+    }
+    if (text.compare(0, head.size(), head) != 0)
+      throw SweepChanged(path_ + ": its column line differs from this sweep's; run with --restart");
+    std::size_t pos = head.size(), line = 3;
+    keep = pos;
+    while (pos < text.size()) {
+      const std::size_t end = text.find('\n', pos);
+      if (end == std::string::npos) break;  // torn by a kill: that case runs again
+      const std::string l = text.substr(pos, end - pos);
+      Entry e;
+      std::size_t p = l.find(',');
+      bool good = p != std::string::npos;
+      if (good) {
+        char* stop = nullptr;
+        e.wall = std::strtod(l.c_str(), &stop);
+        const std::size_t q = l.find(',', p + 1);
+        good = q != std::string::npos;
+        if (good) {
+          e.status = l.substr(p + 1, q - p - 1);
+          p = q + 1;
+          good = read_quoted(l, p, e.message) && p < l.size() && l[p] == ',';
+          if (good) e.row = l.substr(p + 1);
+        }
+      }
+      std::size_t index = 0;
+      if (good) {
+        const auto [ptr, err] = std::from_chars(e.row.data(), e.row.data() + e.row.size(), index);
+        good = err == std::errc() && ptr != e.row.data() && *ptr == ',' && index < plan.size();
+      }
+      if (!good)
+        throw SweepChanged(path_ + ":" + std::to_string(line) +
+                           ": not a journal entry; run with --restart to start again");
+      if (!done_[index]) {
+        e.present = true;
+        entries_[index] = std::move(e);
+        done_[index] = 1;
+        ++resumed_;
+      }
+      pos = end + 1;
+      keep = pos;
+      ++line;
+    }
+  }
+  if (keep == 0) {
+    file_ = std::fopen(path_.c_str(), "wb");
+    if (!file_) throw std::runtime_error("cannot write " + path_);
+    std::fputs(head.c_str(), file_);
+    std::fflush(file_);
+  } else {
+    fs::resize_file(path_, keep, ec);  // drop a line torn by a kill
+    if (ec) throw std::runtime_error("cannot write " + path_ + ": " + ec.message());
+    file_ = std::fopen(path_.c_str(), "ab");
+    if (!file_) throw std::runtime_error("cannot write " + path_);
+  }
+}
+
+SweepJournal::~SweepJournal() {
+  if (file_) std::fclose(file_);
+}
+
+std::size_t SweepJournal::finished_count() const {
+  const std::lock_guard lock(mutex_);
+  std::size_t n = 0;
+  for (char d : done_) n += d ? 1 : 0;
+  return n;
+}
+
+std::vector<std::size_t> SweepJournal::pending() const {
+  const std::lock_guard lock(mutex_);
+  std::vector<std::size_t> p;
+  for (std::size_t i = 0; i < done_.size(); ++i)
+    if (!done_[i]) p.push_back(i);
+  return p;
+}
+
+bool SweepJournal::append(const CaseResult& r) {
+  if (r.status == "interrupted") return false;
+  const std::lock_guard lock(mutex_);
+  if (r.index >= done_.size() || done_[r.index]) return true;
+  Entry e{true, r.row(), r.status, r.message, r.wall};
+  char wall[32];
+  std::snprintf(wall, sizeof wall, "%.6g", r.wall);
+  const std::string line =
+      std::string(wall) + "," + e.status + "," + quote(e.message) + "," + e.row + "\n";
+  if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0)
+    throw std::runtime_error("cannot write " + path_);
+  entries_[r.index] = std::move(e);
+  done_[r.index] = 1;
+  return true;
+}
+
+std::size_t SweepJournal::write_tables(unsigned jobs, double wall_seconds) const {
+  const std::lock_guard lock(mutex_);
+  std::string table = plan_.header() + "\n";
+  std::size_t finished = 0, ok = 0;
+  double case_seconds = 0.0;
+  std::map<std::string, std::size_t> failures = {
+      {"singularity", 0}, {"non-finite", 0}, {"timeout", 0}, {"invalid", 0}, {"error", 0}};
+  json failed = json::array();
+  for (std::size_t i = 0; i < entries_.size(); ++i) {
+    const Entry& e = entries_[i];
+    if (!e.present) continue;
+    table += e.row + "\n";
+    ++finished;
+    case_seconds += e.wall;
+    if (e.status == "ok") {
+      ++ok;
+    } else {
+      ++failures[e.status];
+      failed.push_back({{"case", i}, {"status", e.status}, {"message", e.message}});
+    }
+  }
+  const SweepSpec& s = plan_.spec();
+  json j;
+  j["name"] = s.name;
+  j["sweep_file"] = s.file;
+  j["base"] = s.base;
+  j["hash"] = plan_.hash();
+  j["multilift_version"] = version;
+  j["cases"] = plan_.size();
+  j["finished"] = finished;
+  j["complete"] = finished == plan_.size();
+  j["ok"] = ok;
+  j["failures"] = failures;
+  j["failed_cases"] = failed;
+  j["axes"] = json::parse(plan_.axes_json());
+  j["metrics"] = json::parse(plan_.metrics_json());
+  j["samples"] = s.samples;
+  j["grid_points"] = plan_.grid_points();
+  j["seed"] = s.seed;
+  j["jobs"] = jobs;
+  j["wall_seconds"] = wall_seconds;
+  j["case_seconds"] = case_seconds;
+  const json resolved = json::parse(s.json);
+  j["settling"] = resolved["settling"];
+  j["sweep"] = resolved;
+  write_whole(fs::path(dir_) / "cases.csv", table);
+  write_whole(fs::path(dir_) / "sweep.json", j.dump(2) + "\n");
+  return ok;
+}
+
+SweepSummary run_sweep(const SweepPlan& plan, const SweepOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  SweepJournal journal(plan, options.output, options.restart);
+  const std::vector<std::size_t> todo = journal.pending();
+  SweepSummary sum;
+  sum.total = plan.size();
+  sum.resumed = journal.resumed();
+  sum.jobs = options.jobs == 0 ? default_jobs() : options.jobs;
+  const bool save_full = plan.spec().save == SweepSpec::Save::full;
+  const fs::path cases_dir = fs::path(options.output) / "cases";
+  if (save_full || options.write_cases) fs::create_directories(cases_dir);
+
+  std::atomic<std::size_t> next{0};
+  std::mutex progress_mutex;
+  SweepProgress progress;
+  progress.total = plan.size();
+  progress.done = progress.resumed = journal.resumed();
+  std::exception_ptr failure;
+  auto worker = [&] {
+    try {
+      while (true) {
+        if (options.stop && options.stop->load()) return;
+        const std::size_t k = next.fetch_add(1);
+        if (k >= todo.size()) return;
+        const std::size_t i = todo[k];
+        CaseOptions co;
+        co.stop = options.stop;
+        if (save_full) co.output = (cases_dir / std::to_string(i)).string();
+        if (options.write_cases || save_full) {
+          std::string text;
+          try {
+            text = plan.scenario_json(i);
+          } catch (const std::exception& e) {
+            text = "# case " + std::to_string(i) + " has no valid scenario: " + e.what() + "\n";
+          }
+          write_text_file((cases_dir / (std::to_string(i) + ".yaml")).string(), text);
+        }
+        const CaseResult r = plan.run(i, co);
+        if (!journal.append(r)) return;  // interrupted: not finished, runs again on resume
+        const std::lock_guard lock(progress_mutex);
+        ++progress.done;
+        if (r.status != "ok") ++progress.failed;
+        progress.elapsed = elapsed();
+        if (options.progress) options.progress(progress);
+      }
+    } catch (...) {
+      const std::lock_guard lock(progress_mutex);
+      if (!failure) failure = std::current_exception();
+    }
+  };
+  const unsigned threads =
+      static_cast<unsigned>(std::min<std::size_t>(sum.jobs, std::max<std::size_t>(todo.size(), 1)));
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+
+  sum.finished = journal.finished_count();
+  sum.complete = sum.finished == sum.total;
+  sum.interrupted = !sum.complete;
+  sum.wall_seconds = elapsed();
+  sum.ok = journal.write_tables(sum.jobs, sum.wall_seconds);
+  return sum;
+}
+
+}  // namespace multilift

@@ -1,0 +1,319 @@
+"""multilift.sweep: the table of a sweep in memory, into a folder, and on a Dask cluster
+(pytest). Every way of running a sweep must give the table `multilift sweep` writes.
+
+    PYTHONPATH=python:build/python MULTILIFT_BIN=build/multilift \\
+        /usr/bin/python3 -m pytest tests/python/test_sweep.py
+
+The Dask clusters are local (127.0.0.1, worker processes); the workers find multilift
+through PYTHONPATH, which they inherit.
+"""
+
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BUILD = os.environ.get("MULTILIFT_BUILD_DIR") or os.path.join(REPO, "build")
+BIN = os.environ.get("MULTILIFT_BIN") or os.path.join(BUILD, "multilift")
+PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+BASE = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
+
+# The package for this process and, through the environment, for the Dask workers and
+# the commands started here.
+_paths = [os.path.join(REPO, "python"), os.path.join(BUILD, "python")]
+_old = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+os.environ["PYTHONPATH"] = os.pathsep.join(_old + [p for p in _paths if p not in _old])
+for _p in reversed(_paths):
+    if _p not in sys.path:
+        sys.path.insert(0, _p)
+
+import multilift  # noqa: E402
+
+pandas = pytest.importorskip("pandas")
+distributed = pytest.importorskip("distributed")
+
+from multilift import _multilift as core  # noqa: E402
+
+# 12 cases of 1 s: a 2 x 2 grid, 3 random samples each; a random link length below zero
+# makes some cases invalid, so that failed cases and empty cells are part of the table.
+SWEEP = f"""\
+base: {BASE}
+set: {{duration: 1}}
+grid:
+  controller.gains.epsilon: [0.2, 0.9]
+  initial_attitude_error: [0, 90]
+random:
+  samples: 3
+  seed: 7
+  axes:
+    payload.mass: {{normal: {{mean: 0.4, std: 0.05}}, min: 0.2}}
+    vehicles.*.link_length: {{uniform: [-0.1, 1.5]}}
+"""
+
+# For the killed workers: 16 cases of 3 s, long enough to kill a worker in the middle.
+LONG_SWEEP = f"""\
+base: {BASE}
+set: {{duration: 3}}
+grid:
+  controller.gains.epsilon: [0.2, 0.5, 0.9, 1.2]
+random:
+  samples: 4
+  seed: 11
+  axes:
+    payload.mass: {{uniform: [0.3, 0.5]}}
+"""
+
+
+def read(path, mode="rb"):
+    with open(path, mode) as f:
+        return f.read()
+
+
+def cluster_and_client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address="127.0.0.1:0")
+    return cluster, distributed.Client(cluster)
+
+
+def close(cluster, client):
+    try:
+        client.close()
+    finally:
+        cluster.close()
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def sweep_command(*args, env=None, timeout=120):
+    return subprocess.run([PYTHON, "-m", "multilift.sweep", *args], capture_output=True,
+                          text=True, env=env, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    """The sweep files and the CLI's folders of them (`multilift sweep`, on threads)."""
+    root = tmp_path_factory.mktemp("sweeps")
+    paths = {}
+    for name, text in (("small", SWEEP), ("long", LONG_SWEEP)):
+        path = root / f"{name}.yaml"
+        path.write_text(text)
+        out = root / f"cli-{name}"
+        p = subprocess.run([BIN, "sweep", str(path), "-o", str(out), "--jobs", "2",
+                            "--no-report", "--write-cases"],
+                           capture_output=True, text=True, timeout=120)
+        assert p.returncode == 0, p.stderr
+        paths[name], paths[f"cli-{name}"] = str(path), str(out)
+    return paths
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """One local Dask cluster (2 worker processes of 1 thread) with its client."""
+    cluster, client = cluster_and_client()
+    try:
+        yield cluster, client
+    finally:
+        close(cluster, client)
+
+
+def test_fixture_has_failed_cases(files):
+    table = pandas.read_csv(os.path.join(files["cli-small"], "cases.csv"))
+    assert len(table) == 12
+    assert set(table["status"]) >= {"ok", "invalid"}
+    assert table.loc[table["status"] == "invalid", "final_e_y"].isna().all()
+
+
+def test_name_is_module_and_function():
+    import multilift.sweep as mod
+    assert callable(multilift.sweep) and multilift.sweep is mod
+    assert mod.sweep is not mod and callable(mod.sweep)
+    from multilift import sweep
+    assert sweep is mod
+
+
+def test_in_memory_equals_cli(files):
+    expected = pandas.read_csv(os.path.join(files["cli-small"], "cases.csv"))
+    one = multilift.sweep(files["small"], jobs=1)
+    pandas.testing.assert_frame_equal(one, expected)
+    calls = []
+    two = multilift.sweep(core.SweepPlan.load(files["small"]), jobs=2,
+                          progress=lambda *a: calls.append(a))
+    pandas.testing.assert_frame_equal(two, one)
+    assert list(two.columns) == core.SweepPlan.load(files["small"]).columns
+    assert [c[0] for c in calls] == list(range(1, 13)) and calls[-1][1] == 12
+    assert calls[-1][2] == (expected["status"] != "ok").sum()
+
+
+def test_output_equals_cli_and_resumes(files, tmp_path):
+    out = tmp_path / "out"
+    table = multilift.sweep(files["small"], output=out, jobs=2, write_cases=True)
+    assert read(out / "cases.csv") == read(os.path.join(files["cli-small"], "cases.csv"))
+    pandas.testing.assert_frame_equal(
+        table, pandas.read_csv(os.path.join(files["cli-small"], "cases.csv")))
+    for i in range(12):
+        assert read(out / "cases" / f"{i}.yaml") == read(
+            os.path.join(files["cli-small"], "cases", f"{i}.yaml"))
+    # Run again: everything is in the journal, nothing runs.
+    journal = read(out / "journal.csv")
+    calls = []
+    again = multilift.sweep(files["small"], output=out, progress=lambda *a: calls.append(a))
+    pandas.testing.assert_frame_equal(again, table)
+    assert read(out / "journal.csv") == journal and not calls
+    # Another sweep into the same folder is refused.
+    other = tmp_path / "other.yaml"
+    other.write_text(SWEEP.replace("seed: 7", "seed: 8"))
+    with pytest.raises(core.SweepChanged):
+        multilift.sweep(str(other), output=out)
+
+
+def test_dict_spec(files, monkeypatch):
+    import yaml
+    spec = yaml.safe_load(SWEEP)
+    spec["base"] = os.path.join("scenarios", "paper-relative-n4.yaml")  # from the cwd
+    monkeypatch.chdir(REPO)
+    assert multilift.sweep.plan_of(spec).name == "sweep"
+    table = multilift.sweep(spec, jobs=2)
+    pandas.testing.assert_frame_equal(
+        table, pandas.read_csv(os.path.join(files["cli-small"], "cases.csv")))
+
+
+def test_bad_dict_spec(monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    spec = {"name": "bad", "base": BASE, "set": {"duration": 1},
+            "grid": {"controller.gains.epsilon": [0.2], "controller.gains.bogus": [1]}}
+    with pytest.raises(multilift.ScenarioError) as e:
+        multilift.sweep(spec)
+    assert e.value.file == str(tmp_path / "bad.yaml")
+    assert e.value.key == "grid.controller.gains.bogus"
+    assert e.value.line == 8  # after name, base, set, duration, grid, epsilon, - 0.2
+    with pytest.raises(multilift.ScenarioError):
+        multilift.sweep(str(tmp_path / "missing.yaml"))
+
+
+def test_dask_equals_local(files, cluster, tmp_path):
+    _, client = cluster
+    expected = os.path.join(files["cli-small"], "cases.csv")
+    table = multilift.sweep(files["small"], client=client)
+    pandas.testing.assert_frame_equal(table, pandas.read_csv(expected))
+
+    out = tmp_path / "dask"
+    table = multilift.sweep(files["small"], client=client, output=out, chunk_size=3)
+    assert read(out / "cases.csv") == read(expected)
+    pandas.testing.assert_frame_equal(table, pandas.read_csv(expected))
+
+    # A sweep killed after 5 cases: the journal keeps them, the rest is run.
+    lines = read(out / "journal.csv").splitlines(keepends=True)
+    kept = b"".join(lines[:2 + 5])
+    (out / "journal.csv").write_bytes(kept + lines[7][:20])  # and a torn line
+    os.remove(out / "cases.csv")
+    calls = []
+    table = multilift.sweep(files["small"], client=client, output=out, chunk_size=1,
+                            progress=lambda *a: calls.append(a))
+    assert read(out / "cases.csv") == read(expected)
+    assert read(out / "journal.csv").startswith(kept)
+    assert len(read(out / "journal.csv").splitlines()) == 2 + 12
+    assert [c[0] for c in calls] == list(range(6, 13))
+
+
+@pytest.mark.parametrize("allowed_failures", [None, 0])
+def test_dask_killed_worker_loses_no_case(files, tmp_path, allowed_failures):
+    """A worker killed (SIGKILL) while it runs cases: Dask runs its task again elsewhere
+    (allowed_failures None: the scheduler's default) or the task fails with KilledWorker
+    and multilift.sweep submits its chunk again (allowed_failures 0)."""
+    settings = {} if allowed_failures is None else {
+        "distributed.scheduler.allowed-failures": allowed_failures}
+    import dask
+    with dask.config.set(settings):
+        cluster, client = cluster_and_client()
+    try:
+        submitted = []
+        submit = client.submit
+
+        def counting_submit(*args, **kwargs):
+            submitted.append(len(args[2]))
+            return submit(*args, **kwargs)
+
+        client.submit = counting_submit
+        killed = []
+
+        def kill_one(done, total, failed, elapsed):
+            if not killed:
+                pid = sorted(client.run(os.getpid).values())[0]
+                os.kill(pid, signal.SIGKILL)
+                killed.append(pid)
+
+        out = tmp_path / "killed"
+        multilift.sweep(files["long"], client=client, output=out, chunk_size=2,
+                        progress=kill_one)
+        assert killed
+        assert read(out / "cases.csv") == read(os.path.join(files["cli-long"], "cases.csv"))
+        assert len(read(out / "journal.csv").splitlines()) == 2 + 16
+        if allowed_failures == 0:
+            assert len(submitted) > 8  # a chunk was submitted again
+    finally:
+        close(cluster, client)
+
+
+def test_command_on_scheduler(files, cluster, tmp_path):
+    scheduler, _ = cluster
+    out = tmp_path / "cmd"
+    p = sweep_command(files["small"], "--output", str(out), "--scheduler",
+                      scheduler.scheduler_address, "--write-cases")
+    assert p.returncode == 0, p.stderr
+    assert "12 cases" in p.stderr
+    assert read(out / "cases.csv") == read(os.path.join(files["cli-small"], "cases.csv"))
+    for i in range(12):
+        assert read(out / "cases" / f"{i}.yaml") == read(
+            os.path.join(files["cli-small"], "cases", f"{i}.yaml"))
+    # Run again: resumed from the journal.
+    p = sweep_command(files["small"], "--output", str(out), "--scheduler",
+                      scheduler.scheduler_address)
+    assert p.returncode == 0, p.stderr
+    assert "resumed: 12 of 12" in p.stderr
+
+
+def test_cli_with_scheduler(files, cluster, tmp_path):
+    """`multilift sweep --scheduler` runs `python3 -m multilift.sweep`."""
+    scheduler, _ = cluster
+    out = tmp_path / "cli"
+    p = subprocess.run([BIN, "sweep", files["small"], "-o", str(out), "--scheduler",
+                        scheduler.scheduler_address, "--no-report"],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert read(out / "cases.csv") == read(os.path.join(files["cli-small"], "cases.csv"))
+
+
+def test_command_errors(files, tmp_path):
+    env = dict(os.environ, DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT="2s")
+    address = f"tcp://127.0.0.1:{free_port()}"
+    out = tmp_path / "out"
+    p = sweep_command(files["small"], "--output", str(out), "--scheduler", address, env=env)
+    assert p.returncode == 1, p.stderr
+    assert f"cannot connect to the Dask scheduler at {address}" in p.stderr
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(SWEEP.replace("initial_attitude_error", "initial_atitude_error"))
+    p = sweep_command(str(bad), "--output", str(out), "--scheduler", address, env=env)
+    assert p.returncode == 2 and p.stderr.startswith(f"multilift: error: {bad}:"), p.stderr
+
+    # The journal of out is this sweep's (made before connecting); another one is refused.
+    other = tmp_path / "other.yaml"
+    other.write_text(SWEEP.replace("seed: 7", "seed: 8"))
+    p = sweep_command(str(other), "--output", str(out), "--scheduler", address, env=env)
+    assert p.returncode == 2 and "another version of the sweep" in p.stderr, p.stderr
+
+    blocked = tmp_path / "file"
+    blocked.write_text("")
+    p = sweep_command(files["small"], "--output", str(blocked / "out"), "--scheduler",
+                      address, env=env)
+    assert p.returncode == 3 and "multilift: error:" in p.stderr, p.stderr
+    shutil.rmtree(out)
