@@ -350,3 +350,32 @@ TEST_F(TempDir, TheTableIsTheSameForAnyNumberOfThreads) {
   EXPECT_EQ(one, slurp(dir_ / "two" / "cases.csv"));
   EXPECT_EQ(one, slurp(dir_ / "five" / "cases.csv"));
 }
+
+TEST(SweepPlan, MetricsOfTheStateEqualThoseOfSampledRows) {
+  // Without channel metrics, |e_y| is read off the state at the logged instants and the
+  // law is evaluated only where the logged run would fail; the rows, statuses and
+  // messages must be those of sampling every row, for runs that finish, diverge, meet a
+  // singularity (case 96 of the shipped epsilon map, and a heading parallel to F_d found
+  // at a logged instant) and run on a 200 Hz hold with noise.
+  const std::string root = std::string(MULTILIFT_SOURCE_DIR) + "/sweeps/";
+  const SweepPlan paper = SweepPlan::load(root + "paper-epsilon-attitude.yaml");
+  const SweepPlan realistic = SweepPlan::load(root + "realistic-monte-carlo.yaml");
+  // A heading that F_d meets at t = 0.212 s: logged at every step, the logged run finds
+  // the singularity in the row's sample, one step before the step would.
+  const SweepPlan singular(
+      parse_sweep("base: singular-heading.yaml\ngrid: {log.every: [0.001, 0.002, 0.01]}\n",
+                  std::string(MULTILIFT_SOURCE_DIR) + "/tests/data/sweep.yaml"));
+  const std::vector<std::pair<const SweepPlan*, std::size_t>> cases = {
+      {&paper, 0},     {&paper, 96},   {&paper, 88},   {&paper, 140}, {&realistic, 0},
+      {&realistic, 7}, {&singular, 0}, {&singular, 1}, {&singular, 2}};
+  std::set<std::string> statuses;
+  CaseOptions sampled;
+  sampled.sample_rows = true;
+  for (const auto& [plan, i] : cases) {
+    const CaseResult fast = plan->run(i), slow = plan->run(i, sampled);
+    EXPECT_EQ(fast.row(), slow.row()) << "case " << i;
+    EXPECT_EQ(fast.message, slow.message) << "case " << i;
+    statuses.insert(fast.status);
+  }
+  EXPECT_EQ(statuses, (std::set<std::string>{"ok", "singularity", "non-finite"}));
+}

@@ -119,6 +119,19 @@ void CaseMetrics::write(std::span<const double> row) {
     tracked_[k].v.push_back(reduce(tracked_[k].series, row));
 }
 
+void CaseMetrics::record(const Simulator& sim) {
+  const double t = sim.time();
+  const Vec3 y = sim.state().y(), y_d = sim.reference().position(t);
+  const double ex = y.x() - y_d.x(), ey = y.y() - y_d.y(), ez = y.z() - y_d.z();
+  t_.push_back(t);
+  tracked_[0].v.push_back(std::sqrt(ex * ex + ey * ey + ez * ez));
+}
+
+void CaseMetrics::drop_last() {
+  t_.pop_back();
+  for (Tracked& t : tracked_) t.v.pop_back();
+}
+
 std::vector<double> CaseMetrics::values(const Simulator& sim, bool ok, double wall) const {
   const auto& vehicles = sim.diagnostics().vehicles();
   const bool stepped = !sim.diagnostics().empty();

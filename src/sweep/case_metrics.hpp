@@ -24,6 +24,12 @@ class CaseMetrics final : public SampleSink {
  public:
   CaseMetrics(const LogSchema& schema, const SweepSpec& spec, std::size_t rows);
   void write(std::span<const double> row) override;
+  // Whether a metric reads the log beyond |e_y|; if not, rows need not be sampled and
+  // record() takes |e_y| from the state alone, exactly as write() would from its row.
+  bool needs_rows() const { return tracked_.size() > 1; }
+  void record(const Simulator& sim);
+  void drop_last();
+  bool has_row_at(double t) const { return !t_.empty() && t_.back() == t; }
   // In spec.metrics order; NaN where there is no value. `ok`: the run finished.
   std::vector<double> values(const Simulator& sim, bool ok, double wall) const;
 

@@ -425,15 +425,22 @@ CaseResult SweepPlan::run(std::size_t i, const CaseOptions& options) const {
 
   std::atomic<bool> stop{false};
   bool timed_out = false;
+  sweep::CaseMetrics metrics(sim->schema(), spec_, sim->scenario_steps() / log_stride(s) + 2);
+  // Sampling a row evaluates the law and every channel (~40 µs at n = 4); when the
+  // metrics need only |e_y| it is read off the state at the logged instants instead,
+  // and the law is evaluated where the logged run would have found it singular.
+  const bool rows = !options.output.empty() || options.sample_rows || metrics.needs_rows();
+  const std::size_t stride = sim->clock().log_stride, N = sim->scenario_steps();
   sim->on_step([&](const Simulator& m) {
-    if ((m.steps() & 255) != 0) return;
+    const std::size_t k = m.steps();
+    if (!rows && (k % stride == 0 || k == N)) metrics.record(m);
+    if ((k & 255) != 0) return;
     if (options.stop && options.stop->load(std::memory_order_relaxed)) stop.store(true);
     if (spec_.timeout > 0 && elapsed() > spec_.timeout) {
       timed_out = true;
       stop.store(true);
     }
   });
-  sweep::CaseMetrics metrics(sim->schema(), spec_, sim->scenario_steps() / log_stride(s) + 2);
   std::unique_ptr<CsvWriter> csv;
   std::unique_ptr<SummaryFigures> figures;
   if (!options.output.empty()) {
@@ -443,16 +450,50 @@ CaseResult SweepPlan::run(std::size_t i, const CaseOptions& options) const {
     figures = std::make_unique<SummaryFigures>(sim->schema());
   }
   Tee tee(metrics, csv.get(), figures.get());
-  const bool ok = sim->run(&tee, {nullptr, &stop});
+  if (!rows) metrics.record(*sim);
+  bool ok = sim->run(rows ? &tee : nullptr, {nullptr, &stop});
+  Failure failure = sim->failure();
+  std::string error = sim->error();
+  if (!rows) {
+    // Where the logged run samples a row, the law is evaluated at that state: if it
+    // cannot be, that run fails there, without the row.
+    auto sample_fails = [&] {
+      try {
+        sim->sample();
+        return false;
+      } catch (const SimulationError& e) {
+        failure = e.kind();
+        error = e.what();
+        return true;
+      }
+    };
+    const bool at_row = metrics.has_row_at(sim->time());
+    if (ok) {
+      if (sample_fails()) {
+        metrics.drop_last();
+        ok = false;
+      }
+    } else if (failure == Failure::interrupted) {
+      if (!at_row && !sample_fails()) metrics.record(*sim);  // the last state reached
+    } else if (at_row) {
+      const Failure step_failure = failure;
+      const std::string step_error = error;
+      if (sample_fails()) {
+        metrics.drop_last();
+      } else {
+        failure = step_failure;
+        error = step_error;
+      }
+    }
+  }
   if (!ok) {
-    const Failure f = sim->failure();
-    r.status = f == Failure::interrupted ? (timed_out ? "timeout" : "interrupted")
-               : f == Failure::other     ? "error"
-                                         : failure_name(f);
-    r.message = sim->error();
-    if (timed_out)
+    r.status = failure == Failure::interrupted ? (timed_out ? "timeout" : "interrupted")
+               : failure == Failure::other     ? "error"
+                                               : failure_name(failure);
+    r.message = error;
+    if (failure == Failure::interrupted && timed_out)
       r.message = "the case ran longer than timeout = " + shortest(spec_.timeout) +
-                  " s of wall time (" + sim->error() + ")";
+                  " s of wall time (" + error + ")";
   }
   if (csv) {
     csv->close();

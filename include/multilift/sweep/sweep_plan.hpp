@@ -33,6 +33,10 @@ struct CaseResult {
 struct CaseOptions {
   const std::atomic<bool>* stop = nullptr;  // ends the case early; it then counts as not run
   std::string output;  // when set: DIR/trajectory.csv and DIR/summary.json of the case
+  // Sample every logged row as `multilift run` does, even when the metrics need only
+  // |e_y| (which is otherwise taken from the state, with the same results: the tests
+  // compare the two).
+  bool sample_rows = false;
 };
 
 class SweepPlan {
