@@ -26,7 +26,7 @@ void BM_ControllerEvaluation(benchmark::State& state) {
   p.m_y = 0.4;
   for (std::size_t i = 0; i < n; ++i)
     p.vehicles.push_back(
-        {0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), 0.6 + 0.1 * (i % 4), {}});
+        {0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), 0.6 + 0.1 * (i % 4), {}, {}});
   const Model model(p);
   ControllerConfig c;
   State x(n);

@@ -31,7 +31,7 @@ Setup make_setup(std::size_t n) {
   p.m_y = 0.4;
   for (std::size_t i = 0; i < n; ++i)
     p.vehicles.push_back(
-        {0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), 0.6 + 0.1 * (i % 4), {}});
+        {0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), 0.6 + 0.1 * (i % 4), {}, {}});
   Setup s{Model(p), State(n), Inputs(n)};
   for (std::size_t i = 0; i < n; ++i) {
     const double theta = 2.0 * 3.141592653589793 * static_cast<double>(i) / static_cast<double>(n);

@@ -28,7 +28,7 @@ gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The controllers: feedforward against finite differences, singularities, and the
 # paper's claims on the shipped scenarios.
-foreach(t controller paper_claims reference no_allocation simulator estimates environment sweep)
+foreach(t controller paper_claims reference no_allocation simulator estimates environment sweep cables)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
   target_compile_definitions(test_${t} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -70,3 +70,9 @@ set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
 add_test(NAME python_sweep_cli
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_sweep_cli.py)
 set_tests_properties(python_sweep_cli PROPERTIES ENVIRONMENT "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>" TIMEOUT 600)
+
+# Cables that go slack: bands and events in the figures, the cables figure, the replay
+# data and the index, from run folders made with tests/python/cable_fixture.py.
+add_test(NAME python_cable_figures
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_cable_figures.py)
+set_tests_properties(python_cable_figures PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)

@@ -29,7 +29,7 @@ Model paper_model(std::size_t n) {
   p.m_y = 0.4;
   const double l[4] = {0.6, 0.8, 0.6, 1.0};
   for (std::size_t i = 0; i < n; ++i)
-    p.vehicles.push_back({0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), l[i % 4], {}});
+    p.vehicles.push_back({0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), l[i % 4], {}, {}});
   return Model(p);
 }
 

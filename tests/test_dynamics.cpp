@@ -69,7 +69,7 @@ TEST(Dynamics, NewtonAndEulerHoldForEveryBody) {
 TEST(Dynamics, HangingEquilibriumIsStaticWithTensionEqualToTheLoadWeight) {
   ModelParameters p;
   p.m_y = 0.4;
-  p.vehicles.push_back({0.755, Vec3(0.082, 0.0845, 0.1377).asDiagonal(), 0.6, {}});
+  p.vehicles.push_back({0.755, Vec3(0.082, 0.0845, 0.1377).asDiagonal(), 0.6, {}, {}});
   const Model model(p);
   State x(1);  // q = e3 (load straight below), R = I
   Inputs u(1);
@@ -129,7 +129,7 @@ TEST(Dynamics, InternalKineticEnergyIsKoenigsDecomposition) {
 TEST(Dynamics, ModelRejectsUnphysicalParameters) {
   ModelParameters p;
   p.m_y = 0.4;
-  p.vehicles.push_back({0.755, Mat3::Identity(), 0.6, {}});
+  p.vehicles.push_back({0.755, Mat3::Identity(), 0.6, {}, {}});
   EXPECT_NO_THROW(Model{p});
   auto bad = p;
   bad.vehicles[0].m = 0.0;

@@ -16,6 +16,15 @@ writes into `out_dir` (default RUN_DIR/figures):
     moments.{png,svg}        |M_i| acting (and the commanded |M_ci| dashed, with rotors),
                              |Omega_i| against the 2000 deg/s warning bound (log scales)
     wind.{png,svg}           the air velocity at the load, only for runs with wind
+    cables.{png,svg}         for runs whose links are cables: |x_i - y| / l_i per link
+                             (1 while taut, below 1 while slack)
+
+When links are cables, the intervals where link i is slack are shaded in vehicle i's
+colour (a light band, "link i slack" in the legend) on the tension, link direction error,
+load error and cable figures, and the events of summary.json "cables" are thin vertical
+lines in that colour: dotted where a link goes slack, solid where it snaps taut. The
+snapshot draws a slack cable sagging under gravity (cable_curve). A run without cables
+gets exactly the figures it got before cables existed.
 
 The 3D view shows z up: the y and z axes are reversed (a rotation by pi about e1 of the
 paper's e3-down frame), so tick labels still read in the stored frame.
@@ -32,6 +41,7 @@ import matplotlib
 matplotlib.use("Agg")
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
 from mpl_toolkits.mplot3d import Axes3D  # noqa: E402,F401  (registers the 3d projection)
 
 from .runio import BODY_RATE_WARNING, FIGURE_FILES, read_run  # noqa: E402
@@ -49,6 +59,10 @@ WARNING_COLOR = "#d62728"
 WIND_COLORS = ("#1f77b4", "#2ca02c", "#9467bd")
 # Below this fraction of the largest value a log axis shows rounding noise, not motion.
 LOG_FLOOR = 1e-9
+SLACK_ALPHA = 0.14  # the band of a slack interval, in the vehicle's colour
+EVENT_STYLES = {"slack": ":", "taut": "-"}  # goes slack: dotted; snaps taut: solid
+EVENT_LABELS = {"slack": "link goes slack", "taut": "link snaps taut"}
+GRAVITY = np.array([0.0, 0.0, 1.0])  # e3, down, in the stored frame
 
 STYLE = {
     "font.size": 9,
@@ -124,6 +138,90 @@ def _log_floor(ax, peak):
         ax.set_ylim(max(bottom, LOG_FLOOR * peak), top)
 
 
+def sag_depth(distance, length):
+    """Sag s [m] of a parabola with chord `distance` and arc length `length`: the
+    midpoint's distance from the chord (0 when taut, up to length/2 when both ends meet).
+
+    The arc of y = 4 s u (1 - u) over a chord d is d/2 sqrt(1 + k^2) + d/(2k) asinh(k),
+    k = 4 s / d; it grows with s, so s is found by bisection. The replay page draws its
+    slack cables with the same curve (viewer/src/scene.js).
+    """
+    d, length = float(distance), float(length)
+    if not (np.isfinite(d) and np.isfinite(length)) or length <= 0 or d >= length:
+        return 0.0
+    d = max(d, 0.0)
+
+    def arc(s):
+        if s <= 0:
+            return d
+        if d <= 1e-12 * length:
+            return 2.0 * s
+        k = 4.0 * s / d
+        return 0.5 * d * np.sqrt(1.0 + k * k) + 0.5 * d / k * np.arcsinh(k)
+
+    lo, hi = 0.0, 0.5 * length
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if arc(mid) < length else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def cable_curve(a, b, length, points=25, down=GRAVITY):
+    """(points, 3) along a cable of `length` from a to b: the straight segment when
+    |b - a| >= length (taut), else a parabola sagging towards `down` (e3 in the stored
+    frame), in the plane of the chord and the direction of gravity (any plane holding
+    the chord when it is vertical)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    u = np.linspace(0.0, 1.0, points)[:, None]
+    chord = b - a
+    d = float(np.linalg.norm(chord))
+    line = a + u * chord
+    s = sag_depth(d, length)
+    if s <= 0:
+        return line
+    down = np.asarray(down, dtype=float)
+    c = chord / d if d > 0 else down
+    n = down - float(down @ c) * c
+    if np.linalg.norm(n) < 0.05:  # chord along gravity: hang to one side
+        n = np.cross(c, [1.0, 0.0, 0.0] if abs(c[0]) < 0.9 else [0.0, 1.0, 0.0])
+    n = n / np.linalg.norm(n)
+    return line + 4.0 * s * (u * (1.0 - u)) * n
+
+
+def _cable_marks(run):
+    """What the figures mark for a run with cables (None without): for each cable link
+    its slack intervals, and the events of the summary."""
+    links = run.cable_links
+    if not links:
+        return None
+    return {"links": links, "intervals": {i: run.slack_intervals(i) for i in links},
+            "events": [e for e in run.cable_events() if e["link"] in links]}
+
+
+def _shade_cables(ax, cables):
+    """Slack bands and event lines on a time axis; returns the legend entries."""
+    handles = []
+    for i in cables["links"]:
+        spans = cables["intervals"][i]
+        for j, (t0, t1) in enumerate(spans):
+            ax.axvspan(t0, t1, color=vehicle_color(i), alpha=SLACK_ALPHA, lw=0, zorder=0,
+                       gid=f"slack-band-{i}-{j + 1}")
+        if spans:
+            handles.append(Patch(facecolor=vehicle_color(i), alpha=2 * SLACK_ALPHA, lw=0,
+                                 label=f"link {i} slack"))
+    kinds = []
+    for j, e in enumerate(cables["events"]):
+        ax.axvline(e["t"], color=vehicle_color(e["link"]), lw=0.8,
+                   ls=EVENT_STYLES[e["kind"]], zorder=1,
+                   gid=f"cable-event-{j + 1}-{e['kind']}-{e['link']}")
+        if e["kind"] not in kinds:
+            kinds.append(e["kind"])
+    for kind in sorted(kinds, key=list(EVENT_STYLES).index):
+        handles.append(Line2D([], [], color="#666666", lw=0.8, ls=EVENT_STYLES[kind],
+                              label=EVENT_LABELS[kind]))
+    return handles
+
+
 # --------------------------------------------------------------------------------------
 def _snapshot(run, k, out_dir, title):
     y = run.y
@@ -185,8 +283,15 @@ def _snapshot(run, k, out_dir, title):
         if x is None:
             continue
         xi = x[k]
-        ax.plot([xi[0], y[k, 0]], [xi[1], y[k, 1]], [xi[2], y[k, 2]], color="#333333",
-                lw=1.2)
+        slack = run.slack(i)
+        if slack is not None and slack[k] >= 0.5 and np.all(np.isfinite(xi)):
+            # a slack cable hangs between the vehicle and the load
+            cable = cable_curve(xi, y[k], run.link_length(i))
+            ax.plot(cable[:, 0], cable[:, 1], cable[:, 2], color="#333333", lw=1.2,
+                    gid=f"slack-cable-{i}")
+        else:
+            ax.plot([xi[0], y[k, 0]], [xi[1], y[k, 1]], [xi[2], y[k, 2]], color="#333333",
+                    lw=1.2)
         R = run.R(i)
         Rk = R[k] if R is not None else np.eye(3)
         b1, b2, b3 = Rk[:, 0], Rk[:, 1], Rk[:, 2]
@@ -263,7 +368,7 @@ def _load_position(run, out_dir, title, t_mark):
     return _save(fig, out_dir, "load_position")
 
 
-def _errors(run, out_dir, title, t_mark):
+def _errors(run, out_dir, title, t_mark, cables=None):
     t, n = run.t, run.n
     s = slice(None, None, _stride(len(t)))
     open_loop = run.controller_type in (None, "open-loop")
@@ -289,7 +394,8 @@ def _errors(run, out_dir, title, t_mark):
             ax.plot(t[s], run.e_q(i)[s], color=vehicle_color(i), lw=1.3,
                     label=f"$e_{{q_{i}}}$")
         ax.set_ylim(bottom=0)
-        _vehicle_legend(ax, n, loc="upper right")
+        extra = _shade_cables(ax, cables) if cables else None
+        _vehicle_legend(ax, n, extra=extra, loc="upper right")
     else:
         _note(ax, why.format("link direction errors (e_q)"))
     ax.set_ylabel("link direction $\\|e_{q_i}\\|$ [-]")
@@ -302,7 +408,13 @@ def _errors(run, out_dir, title, t_mark):
         pos = np.where(np.isfinite(ey) & (ey > 0), ey, np.nan)
         if np.any(np.isfinite(pos)):
             ax.semilogy(t[s], pos[s], color="#333333", lw=1.3, label="$\\|e_y\\|$")
-            ax.legend(loc="upper right", frameon=False)
+            extra = _shade_cables(ax, cables) if cables else None
+            if extra:
+                handles = ax.get_legend_handles_labels()[0] + extra
+                ax.legend(handles=handles, loc="upper right", frameon=False,
+                          ncol=min(len(handles), 4))
+            else:
+                ax.legend(loc="upper right", frameon=False)
         else:
             _note(ax, "$\\|e_y\\| = 0$ throughout")
     ax.set_ylabel("load error $\\|e_y\\|$ [m]")
@@ -361,7 +473,7 @@ def _thrust_extras(ax, run, t, s):
     return extra
 
 
-def _forces(run, out_dir, title, t_mark):
+def _forces(run, out_dir, title, t_mark, cables=None):
     t, n = run.t, run.n
     s = slice(None, None, _stride(len(t)))
     fig = Figure(figsize=(7.0, 5.4))
@@ -378,7 +490,10 @@ def _forces(run, out_dir, title, t_mark):
             drawn += 1
         if drawn:
             ax.axhline(0.0, color="#999999", lw=0.7, zorder=0)
-            extra = _thrust_extras(ax, run, t, s) if what == "thrust" else None
+            if what == "thrust":
+                extra = _thrust_extras(ax, run, t, s)
+            else:
+                extra = _shade_cables(ax, cables) if cables else None
             _vehicle_legend(ax, n, extra=extra, loc="best")
         else:
             _note(ax, f"no {what} logged in this run")
@@ -481,6 +596,46 @@ def _wind(run, out_dir, title, t_mark):
     return _save(fig, out_dir, "wind")
 
 
+def _cables(run, out_dir, title, t_mark, cables):
+    t = run.t
+    s = slice(None, None, _stride(len(t)))
+    fig = Figure(figsize=(8.6, 3.8))
+    ax = fig.subplots(1, 1)
+    summary = (run.cables or {}).get("links", {})
+    lows = [1.0]
+    for i in cables["links"]:
+        ratio = np.asarray(run.distance(i), dtype=float) / run.link_length(i)
+        facts = summary.get(i, {})
+        label = f"link {i}"
+        counted = []
+        if facts.get("slack_events") is not None:
+            counted.append(f"{facts['slack_events']}× slack")
+        if facts.get("slack_time") is not None:
+            counted.append(f"{facts['slack_time']:.3g} s")
+        if facts.get("restitution") is not None:
+            counted.append(f"e = {facts['restitution']:.2g}")
+        if counted:
+            label += " (" + ", ".join(counted) + ")"
+        ax.plot(t[s], ratio[s], color=vehicle_color(i), lw=1.3, label=label,
+                gid=f"cable-distance-{i}")
+        finite = ratio[np.isfinite(ratio)]
+        if finite.size:
+            lows.append(float(finite.min()))
+    ax.axhline(1.0, color="#999999", lw=0.7, zorder=0, gid="cable-taut-length")
+    handles = ax.get_legend_handles_labels()[0] + _shade_cables(ax, cables)
+    # beside the axes: the curves dip anywhere below 1
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False,
+              borderaxespad=0.0)
+    low = min(lows)
+    ax.set_ylim(max(0.0, low - 0.05 * (1.0 - low) - 0.02), 1.04)
+    ax.set_ylabel("$\\|x_i - y\\| \\,/\\, l_i$ [-]")
+    ax.set_xlabel("t [s]")
+    ax.set_title(f"{title}: cables, distance over length (1: taut, below: slack)")
+    _mark_time([ax], t_mark, t)
+    fig.tight_layout()
+    return _save(fig, out_dir, "cables")
+
+
 def make_figures(run_dir, out_dir=None, at=None):
     """Write every figure of the run in `run_dir` as PNG and SVG; return the paths.
 
@@ -494,13 +649,16 @@ def make_figures(run_dir, out_dir=None, at=None):
     title = run.name
     if run.status not in ("ok", "unknown"):
         title = f"{title} [{run.status}]"
+    cables = _cable_marks(run)
     paths = []
     with matplotlib.rc_context(STYLE):
         paths += _snapshot(run, k, out_dir, title)
         paths += _load_position(run, out_dir, title, t_mark)
-        paths += _errors(run, out_dir, title, t_mark)
-        paths += _forces(run, out_dir, title, t_mark)
+        paths += _errors(run, out_dir, title, t_mark, cables)
+        paths += _forces(run, out_dir, title, t_mark, cables)
         paths += _moments(run, out_dir, title, t_mark)
         if run.wind is not None:
             paths += _wind(run, out_dir, title, t_mark)
+        if cables is not None:
+            paths += _cables(run, out_dir, title, t_mark, cables)
     return paths

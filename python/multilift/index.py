@@ -7,6 +7,8 @@ A sweep (`multilift sweep`, e.g. RESULTS_DIR/sweeps/<name>/) is a folder holding
 sweep.json; sweeps are listed in a section of their own, linking their report.html,
 and the folders inside a sweep are not listed as runs (a sweep may keep one per case).
 The page is static HTML with relative links, so it opens offline by double-click.
+A run whose links are cables (summary.json "cables") says under its name how many times
+a link went slack.
 
 runio (and with it numpy) is imported where runs are read, not with this module: the
 sweep report shares this page's style and is written even where numpy is missing.
@@ -69,8 +71,8 @@ def _fmt(v, unit="", digits=3):
 def run_entry(root, run_dir):
     """Facts about one run for the index (tolerant of missing files and keys)."""
     from .runio import (FIGURE_FILES, OPTIONAL_FIGURE_FILES, SUMMARY, TRAJECTORY,
-                        final_errors_from_row, last_row, read_summary, summary_warnings,
-                        vehicle_count)
+                        cable_summary, final_errors_from_row, last_row, read_summary,
+                        slack_event_count, summary_warnings, vehicle_count)
 
     rel = os.path.relpath(run_dir, root).replace(os.sep, "/")
     entry = {"rel": rel, "problem": None}
@@ -88,6 +90,11 @@ def run_entry(root, run_dir):
     entry["controller"] = controller.get("type") if isinstance(controller, dict) else None
     entry["wall"] = summary.get("wall_seconds")
     entry["warnings"] = summary_warnings(summary)
+    # None: no cables in this run (or written before they existed)
+    entry["slack_events"] = slack_event_count(summary)
+    cables = cable_summary(summary)
+    times = [v["slack_time"] for v in cables["links"].values()] if cables else []
+    entry["slack_time"] = sum(times) if times and all(x is not None for x in times) else None
     try:
         row = last_row(os.path.join(run_dir, TRAJECTORY))
     except (OSError, UnicodeDecodeError) as exc:
@@ -170,6 +177,7 @@ a { color: var(--accent); text-decoration: none; } a:hover { text-decoration: un
 tr.has-warnings td { border-bottom: none; }
 tr.warnings-row td { padding-top: 0; }
 .warn-count { color: var(--warn); font-weight: 600; }
+.slack-count { color: var(--warn); }
 details.warnings summary { cursor: pointer; color: var(--warn); font-size: 12.5px; }
 details.warnings ul { margin: 4px 0 2px; padding-left: 20px; color: var(--text); font-size: 12.5px; }
 details.warnings li { margin: 2px 0; }
@@ -231,6 +239,12 @@ def render_index(root, entries, sweeps=()):
         sub = [esc(e["rel"])]
         if e["controller"]:
             sub.append(esc(e["controller"]))
+        if e.get("slack_events") is not None:
+            n = e["slack_events"]
+            total = f", {_fmt(e['slack_time'], 's', 2)} slack in all" \
+                if e.get("slack_time") is not None and n else ""
+            sub.append(f'<span class="slack-count" data-slack-events="{n}">{n} slack '
+                       f'event{"s" if n != 1 else ""}{total}</span>')
         if e["problem"]:
             sub.append("problem: " + esc(e["problem"]))
         status = esc(e["status"])

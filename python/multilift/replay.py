@@ -12,6 +12,14 @@ Runs with more than MAX_FRAMES logged rows are decimated evenly for display (fir
 last rows always kept); the CSV keeps every row. What must not be lost by that, the time
 intervals where a link is in compression, a thrust is negative or the rotors cut the
 command, is computed from every logged row and passed as [t_start, t_end] lists.
+
+Links that are cables add, per vehicle, the slack flag and the distance |x_i - y| of
+each shown frame and the slack intervals of the link (from every row, as
+runio.slack_intervals); the key "cables" holds the links' counts and the events of
+summary.json "cables" (t, link, kind "slack" or "taut", impulse). The page draws a slack
+cable sagging, marks the events on its time line and plots distance / length; runs
+without cables have "cables": null and vehicles with null slack, distance and
+slack_intervals.
 """
 
 from __future__ import annotations
@@ -22,7 +30,7 @@ import os
 
 import numpy as np
 
-from .runio import read_run
+from .runio import read_run, slack_intervals
 
 PLACEHOLDER = "__MULTILIFT_DATA__"
 DATA_TAG = '<script id="multilift-data" type="application/json">'
@@ -134,6 +142,7 @@ def replay_data(run, max_frames=MAX_FRAMES):
         x = run.x(i)
         R = run.R(i)
         limits = run.thrust_limits(i)
+        slack = run.slack(i)
         vehicles.append({
             "x": sel(x),
             "R": sel(R.reshape(-1, 9)) if R is not None else None,
@@ -143,6 +152,10 @@ def replay_data(run, max_frames=MAX_FRAMES):
             "psi": sel(run.psi(i)),
             "e_q": sel(run.e_q(i)),
             "thrust_limits": list(limits) if limits is not None else None,
+            "slack": sel(slack),
+            "distance": sel(run.distance(i)),
+            "slack_intervals": None if slack is None else
+            [[float("%.10g" % a), float("%.10g" % b)] for a, b in slack_intervals(run.t, slack)],
         })
     return {
         "format": 1,
@@ -163,6 +176,24 @@ def replay_data(run, max_frames=MAX_FRAMES):
         "final_errors": run.final_errors(),
         "intervals": event_intervals(run),
         "warnings": run.warnings,
+        "cables": cable_data(run),
+    }
+
+
+def cable_data(run):
+    """{"links": [{link, restitution, slack_events, slack_time}], "events": [{t, link,
+    kind, impulse}]} for a run with cables (from summary.json "cables"; the links are the
+    cable links of the CSV when the summary has none); None for a run without."""
+    cables = run.cables
+    links = run.cable_links
+    if cables is None and not links:
+        return None
+    facts = (cables or {}).get("links", {})
+    numbers = sorted(set(links) | set(facts))
+    empty = {"restitution": None, "slack_events": None, "slack_time": None}
+    return {
+        "links": [{"link": i, **{k: facts.get(i, empty)[k] for k in empty}} for i in numbers],
+        "events": [dict(e) for e in (cables or {}).get("events", [])],
     }
 
 

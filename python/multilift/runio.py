@@ -12,6 +12,13 @@ The arrays are found through the log schema that summary.json records under "log
 alone) are read by column name. Columns written by controllers (`e_y`, `e_q1`, `psi1`,
 `qd1_x`, ...) are optional; every accessor returns None (or a value computed from other
 columns) when they are missing, so open-loop runs read just as well.
+
+Links that are cables, which go slack, add per vehicle i after every other column
+`slack<i>` (1 while slack), `distance<i>` (|x_i - y|, l_i while taut) and `xdot<i>_x..z`
+(the vehicle's velocity), and summary.json a key "cables" with per link counts and the
+list of events (when a link goes slack, when it snaps taut and with what impulse).
+`slack_intervals` turns a slack column into time intervals; `Run.cable_links`,
+`Run.slack`, `Run.distance` and `Run.cable_events` read them.
 """
 
 from __future__ import annotations
@@ -36,7 +43,11 @@ FIGURE_FILES = (
 # Figures written only when the run logged what they show.
 OPTIONAL_FIGURE_FILES = (
     ("wind", "wind at the load"),
+    ("cables", "cables: distance / length"),
 )
+# The kinds of cable event in summary.json "cables" "events": a link goes slack, or snaps
+# taut again (with the impulse of the snap, N s).
+CABLE_EVENT_KINDS = ("slack", "taut")
 # Every rotor layout of the mixer ('x', '+') has four rotors; a run that logs the rotor
 # thrusts says how many through the channel's shape.
 ROTORS_PER_VEHICLE = 4
@@ -108,6 +119,85 @@ def summary_warnings(summary):
     if not isinstance(w, list):
         return None
     return [str(x) for x in w]
+
+
+def slack_intervals(t, slack):
+    """[(t0, t1), ...] of the runs of consecutive rows where `slack` is set (>= 0.5).
+
+    As for the other intervals of a run (replay.flag_intervals), a row stands for the
+    time up to half-way to its neighbours: an interval starts half-way between the last
+    taut row and the first slack one and ends half-way between the last slack row and
+    the next taut one, so each end is within half a log step of the change. A run that
+    starts slack starts its first interval at t[0]; one that ends slack ends its last
+    interval at t[-1]. Rows whose value is not finite count as taut. [] when never slack.
+    """
+    t = np.asarray(t, dtype=float)
+    s = np.asarray(slack, dtype=float)
+    if t.shape != s.shape:
+        raise ValueError(f"slack_intervals: t has {t.shape} rows, slack {s.shape}")
+    with np.errstate(invalid="ignore"):
+        flag = np.isfinite(s) & (s >= 0.5)
+    if len(t) == 0 or not flag.any():
+        return []
+    edges = np.diff(np.concatenate([[0], flag.astype(np.int8), [0]]))
+    starts = np.nonzero(edges == 1)[0]
+    ends = np.nonzero(edges == -1)[0] - 1  # last slack row of each run
+    out = []
+    for a, b in zip(starts, ends):
+        t0 = float(t[0]) if a == 0 else 0.5 * float(t[a - 1] + t[a])
+        t1 = float(t[-1]) if b == len(t) - 1 else 0.5 * float(t[b] + t[b + 1])
+        out.append((t0, t1))
+    return out
+
+
+def cable_summary(summary):
+    """summary.json "cables" as {"links": {link: dict}, "events": [dict, ...]}, the events
+    sorted by time, each with t (s), link (1-based), kind ("slack" or "taut") and impulse
+    (N s, None for slack events); malformed entries are skipped. None when the summary
+    has no such key (a run without cables, or written before they existed)."""
+    cables = summary.get("cables") if isinstance(summary, dict) else None
+    if not isinstance(cables, dict):
+        return None
+
+    def number(v):
+        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) \
+            and math.isfinite(v) else None
+
+    links = {}
+    for entry in cables.get("links") or []:
+        if isinstance(entry, dict) and isinstance(entry.get("link"), int) \
+                and not isinstance(entry.get("link"), bool):
+            links[entry["link"]] = {
+                "link": entry["link"],
+                "restitution": number(entry.get("restitution")),
+                "slack_events": entry.get("slack_events") if isinstance(
+                    entry.get("slack_events"), int) else None,
+                "slack_time": number(entry.get("slack_time")),
+            }
+    events = []
+    for entry in cables.get("events") or []:
+        if not isinstance(entry, dict):
+            continue
+        t, link, kind = number(entry.get("t")), entry.get("link"), entry.get("kind")
+        if t is None or not isinstance(link, int) or isinstance(link, bool) \
+                or kind not in CABLE_EVENT_KINDS:
+            continue
+        events.append({"t": t, "link": link, "kind": kind,
+                       "impulse": number(entry.get("impulse")) if kind == "taut" else None})
+    events.sort(key=lambda e: (e["t"], e["link"]))
+    return {"links": links, "events": events}
+
+
+def slack_event_count(summary):
+    """How many times a link went slack (summary.json "cables"): the sum of the links'
+    slack_events, else the number of "slack" events; None for a run without cables."""
+    cables = cable_summary(summary)
+    if cables is None:
+        return None
+    counts = [e["slack_events"] for e in cables["links"].values()]
+    if counts and all(c is not None for c in counts):
+        return int(sum(counts))
+    return sum(1 for e in cables["events"] if e["kind"] == "slack")
 
 
 def vehicle_count(names):
@@ -305,6 +395,60 @@ class Run:
         """(N,) 1 where the mixer had to cut vehicle i's command, else 0; None without
         rotors."""
         return self._either("saturated", i, lambda: self.get(f"saturated{i}"))
+
+    # -- cables that go slack ------------------------------------------------------------
+    def slack(self, i):
+        """(N,) 1 while link i is slack, 0 while taut; None when link i is not a cable
+        (or the run predates cables)."""
+        a = self.channel("slack", i)
+        return a if a is not None else self.get(f"slack{i}")
+
+    @property
+    def cable_links(self):
+        """The links (1-based) that are cables: those with a slack column."""
+        return [i for i in range(1, self.n + 1) if self.slack(i) is not None]
+
+    @property
+    def has_cables(self):
+        return bool(self.cable_links)
+
+    def distance(self, i):
+        """(N,) |x_i - y| [m] of a cable (l_i while taut): column distance<i>, else
+        computed from the positions; None when link i is not a cable."""
+        if self.slack(i) is None:
+            return None
+        a = self.channel("distance", i)
+        if a is None:
+            a = self.get(f"distance{i}")
+        if a is not None:
+            return a
+        x = self.vec(f"x{i}")
+        return None if x is None else np.linalg.norm(x - self.y, axis=1)
+
+    def vehicle_velocity(self, i):
+        """(N, 3) velocity of vehicle i (columns xdot<i>_x..z), or None."""
+        a = self.channel("x_dot", i)
+        return a if a is not None else self.vec(f"xdot{i}")
+
+    def slack_intervals(self, i):
+        """[(t0, t1), ...] where link i is slack (see slack_intervals); [] when it is not
+        a cable."""
+        s = self.slack(i)
+        return [] if s is None else slack_intervals(self.t, s)
+
+    @property
+    def cables(self):
+        """summary.json "cables" read by cable_summary (links by number, events by time);
+        None when the summary has none."""
+        return cable_summary(self.summary)
+
+    def cable_events(self, link=None):
+        """The cable events of the summary (of one link when given), sorted by time: dicts
+        with t, link, kind ("slack" / "taut") and impulse (taut events). [] without."""
+        cables = self.cables
+        if cables is None:
+            return []
+        return [e for e in cables["events"] if link is None or e["link"] == link]
 
     @property
     def wind(self):

@@ -112,6 +112,31 @@ std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
   for (const auto& [name, value] : outcome.diagnostics) f[name] = value;
   j["figures"] = f;
   j["warnings"] = outcome.warnings;
+  bool cables = false;
+  for (const VehicleSpec& v : resolved.vehicles) cables |= v.has_link && v.link.cable;
+  if (cables) {
+    const std::size_t n = resolved.vehicles.size();
+    const auto intervals = slack_intervals(outcome.cable_events, n, outcome.t_final);
+    ordered_json links = ordered_json::array(), events = ordered_json::array();
+    for (std::size_t i = 0; i < n; ++i) {
+      const VehicleSpec& v = resolved.vehicles[i];
+      if (!(v.has_link && v.link.cable)) continue;
+      double total = 0.0;
+      for (const auto& [a, b] : intervals[i]) total += b - a;
+      std::size_t slackened = 0;
+      for (const CableEvent& e : outcome.cable_events) slackened += e.link == i && !e.taut;
+      links.push_back({{"link", i + 1},
+                       {"restitution", v.link.restitution},
+                       {"slack_events", slackened},
+                       {"slack_time", total}});
+    }
+    for (const CableEvent& e : outcome.cable_events) {
+      ordered_json ev = {{"t", e.t}, {"link", e.link + 1}, {"kind", e.taut ? "taut" : "slack"}};
+      if (e.taut) ev["impulse"] = e.impulse;
+      events.push_back(ev);
+    }
+    j["cables"] = {{"links", links}, {"events", events}};
+  }
   j["log"] = log_object(schema);
   // Non-finite numbers (a failed run's last state) become null rather than invalid JSON.
   return detail::readable(j);

@@ -33,10 +33,12 @@ template <class Out>
   Vec3 rhs = F.load;
   // The state's parts are copied to locals: the compiler then need not reload them
   // after every store into the output, which it could not prove apart.
+  const bool cables = model.any_cables();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 q = x.q(i), w = x.omega(i);
     const Vec3 u_i = thrust_vector(x, i, u.vehicles[i]) + F.vehicles[i];
     out.omega_dot(i) = u_i;
+    if (cables && slack(model, x, i)) continue;  // a slack cable carries nothing to the load
     const double m_i = model.m(i);
     M_q.noalias() += m_i * q * q.transpose();
     rhs += (-m_i * model.l(i) * w.squaredNorm() + q.dot(u_i)) * q;  // (5), (8)
@@ -49,10 +51,22 @@ template <class Out>
     out.Omega(i, Omega);
     const Vec3 u_i = out.omega_dot(i);
     const double m_i = model.m(i), l_i = model.l(i);
-    // (6); q̂ u⊥ = q × u since q × u∥ = 0
-    out.omega_dot(i) = q.cross(model.inv_l(i) * a_rel - model.inv_ml(i) * u_i);
     const Vec3 JOmega = model.J(i) * Omega;
     out.Omega_dot(i).noalias() = model.J_inv(i) * (u.vehicles[i].M - Omega.cross(JOmega));  // (7)
+    if (cables && slack(model, x, i)) {
+      // y - x_i = ℓ q with ẍ_i = g e3 + u_i/m_i: its second derivative r̈ = ÿ - ẍ_i splits
+      // into ℓ̈ = q·r̈ + ℓ|ω|² along q and ω̇ = (q × r̈ - 2 ℓ̇ ω)/ℓ across (docs/model.md §13).
+      const double* c = x.data() + model.cable_x(i);
+      const double ell = c[0], ell_dot = c[1];
+      const Vec3 r_ddot = a_rel - u_i / m_i;
+      out.omega_dot(i) = (q.cross(r_ddot) - 2.0 * ell_dot * w) / ell;
+      out.cable(i, ell_dot, q.dot(r_ddot) + ell * w.squaredNorm());
+      if constexpr (Out::with_tension) out.tension(i) = 0.0;
+      continue;
+    }
+    // (6); q̂ u⊥ = q × u since q × u∥ = 0
+    out.omega_dot(i) = q.cross(model.inv_l(i) * a_rel - model.inv_ml(i) * u_i);
+    if (cables && model.cable(i)) out.cable(i, 0.0, 0.0);  // taut: ℓ = l_i held
     // Link tension from vehicle i's Newton equation projected on q_i (docs/model.md).
     if constexpr (Out::with_tension)
       out.tension(i) = m_i * q.dot(a_rel) + m_i * l_i * w.squaredNorm() - q.dot(u_i);
@@ -66,6 +80,7 @@ struct AccelerationsOut {
   Vec3& omega_dot(std::size_t i) { return a.omega_dot[i]; }
   Vec3& Omega_dot(std::size_t i) { return a.Omega_dot[i]; }
   double& tension(std::size_t i) { return a.tension[i]; }
+  void cable(std::size_t i, double, double accel) { a.distance_ddot[i] = accel; }
   void y_dot(const State&) {}
   void Omega(std::size_t, const Vec3&) {}
 };
@@ -75,6 +90,7 @@ struct AccelerationsOut {
 template <bool Tension>
 struct FieldOutOf {
   static constexpr bool with_tension = Tension;
+  const Model& model;
   double* tensions = nullptr;
   double& tension(std::size_t i) { return tensions[i]; }
   double* f;
@@ -85,6 +101,13 @@ struct FieldOutOf {
   Eigen::Map<Vec3> omega_dot(std::size_t i) { return Eigen::Map<Vec3>(vehicle(i) + 3); }
   Eigen::Map<Vec3> Omega_dot(std::size_t i) { return Eigen::Map<Vec3>(vehicle(i) + 9); }
   void y_dot(const State& x) { Eigen::Map<Vec3>(f + StateSpace::load_a) = x.y_dot(); }
+  // The cable block's field is its time derivative: (ℓ̇, ℓ̈, 0 for the slack flag).
+  void cable(std::size_t i, double rate, double accel) {
+    double* c = f + model.cable_a(i);
+    c[0] = rate;
+    c[1] = accel;
+    c[2] = 0.0;
+  }
   void Omega(std::size_t i, const Vec3& Omega) { Eigen::Map<Vec3>(vehicle(i) + 6) = Omega; }  // (2)
 };
 using FieldOut = FieldOutOf<false>;
@@ -95,7 +118,8 @@ void forward_dynamics(const Model& model, const State& x, const Inputs& u, const
                       Accelerations& a) {
   check_sizes(model, x, u, F);
   const std::size_t n = model.n();
-  if (a.omega_dot.size() != n || a.Omega_dot.size() != n || a.tension.size() != n)
+  if (a.omega_dot.size() != n || a.Omega_dot.size() != n || a.tension.size() != n ||
+      a.distance_ddot.size() != n)
     wrong_size("the accelerations", a.omega_dot.size(), n);
   AccelerationsOut out{a};
   dynamics(model, x, u, F, out);
@@ -104,22 +128,26 @@ void forward_dynamics(const Model& model, const State& x, const Inputs& u, const
 void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                   double* f) {
   check_sizes(model, x, u, F);
-  FieldOut out{nullptr, f};
+  FieldOut out{model, nullptr, f};
   dynamics(model, x, u, F, out);
 }
 
 void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                   double* f, double* tension) {
   check_sizes(model, x, u, F);
-  FieldOutOf<true> out{tension, f};
+  FieldOutOf<true> out{model, tension, f};
   dynamics(model, x, u, F, out);
 }
 
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i) {
+  if (slack(model, x, i)) return x.y() - link_distance(model, x, i) * x.q(i);
   return x.y() - model.l(i) * x.q(i);
 }
 
 Vec3 vehicle_velocity(const Model& model, const State& x, std::size_t i) {
+  if (slack(model, x, i))
+    return x.y_dot() - link_distance_rate(model, x, i) * x.q(i) -
+           link_distance(model, x, i) * x.omega(i).cross(x.q(i));
   return x.y_dot() - model.l(i) * x.omega(i).cross(x.q(i));  // ẋ_i = ẏ - l_i q̇_i, (1)
 }
 

@@ -40,16 +40,30 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
       }
       any_rotors_ = true;
     }
+    if (v.cable) {
+      const double e = v.cable->restitution;
+      if (!(e >= 0.0 && e <= 1.0))
+        throw std::invalid_argument(who + " cable restitution must be in [0, 1], got " +
+                                    std::to_string(e));
+      vehicle.restitution = e;
+    }
     vehicles_.push_back(std::move(vehicle));
     total_mass_ += v.m;
   }
   space_ = state_space(p_);
   for (const FactorBlock& b : space_->blocks()) {
-    if (b.name != "rotors") continue;
-    any_lagged_ = b.count > 0;
-    for (std::size_t e = 0; e < b.count; ++e) {
-      vehicles_[b.vehicles[e]].rotor_x = b.x + 4 * e;
-      vehicles_[b.vehicles[e]].rotor_a = b.a + 4 * e;
+    if (b.name == "rotors") {
+      any_lagged_ = b.count > 0;
+      for (std::size_t e = 0; e < b.count; ++e) {
+        vehicles_[b.vehicles[e]].rotor_x = b.x + 4 * e;
+        vehicles_[b.vehicles[e]].rotor_a = b.a + 4 * e;
+      }
+    } else if (b.name == "cables") {
+      any_cables_ = b.count > 0;
+      for (std::size_t e = 0; e < b.count; ++e) {
+        vehicles_[b.vehicles[e]].cable_x = b.x + 3 * e;
+        vehicles_[b.vehicles[e]].cable_a = b.a + 3 * e;
+      }
     }
   }
 }
@@ -62,6 +76,18 @@ std::shared_ptr<const StateSpace> state_space(const ModelParameters& p) {
   if (!lagged.empty())
     space->add(
         {"rotors", euclidean_factor(4), lagged.size(), true, lagged, {{"rotor_thrust", 4, 1, 0}}});
+  std::vector<std::size_t> cables;
+  for (std::size_t i = 0; i < p.vehicles.size(); ++i)
+    if (p.vehicles[i].cable) cables.push_back(i);
+  // The slack flag rides along as a coordinate whose rate is zero, so that the state
+  // (and a step restored after a failure) carries the mode of every link.
+  if (!cables.empty())
+    space->add({"cables",
+                euclidean_factor(3),
+                cables.size(),
+                true,
+                cables,
+                {{"distance", 1, 1, 0}, {"distance_rate", 1, 1, 1}, {"slack", 1, 1, 2}}});
   return space;
 }
 

@@ -44,6 +44,15 @@ std::vector<ChannelGroup> LogSchema::rotor_groups(const std::vector<std::size_t>
            vehicles}};
 }
 
+std::vector<ChannelGroup> LogSchema::cable_groups(const std::vector<std::size_t>& vehicles) {
+  if (vehicles.empty()) return {};
+  return {{true,
+           {{"slack", "slack", 1, 1, "", "1 while the cable is slack, 0 while taut"},
+            {"distance", "distance", 1, 1, "m", "|x_i - y|, l_i while taut"},
+            {"x_dot", "xdot", 3, 1, "m/s", "vehicle velocity ẋ_i, in both modes"}},
+           vehicles}};
+}
+
 std::vector<std::string> LogSchema::column_names(const Channel& c, bool per_vehicle,
                                                  std::size_t i) {
   const std::string stem = c.column + (per_vehicle ? std::to_string(i) : "");

@@ -74,6 +74,53 @@ void VehicleSpec::describe(Archive& a) {
                              "M_i (docs/model.md §8)",
                       .default_doc = "none: f_i and M_i act as commanded"},
                      has_rotors, [&](Archive& r) { rotors.describe(r); });
+  a.optional_section({.key = "link",
+                      .doc = "what joins the vehicle to the load: a rigid link (the paper's) or "
+                             "a cable that goes slack (docs/model.md §13)",
+                      .default_doc = "rigid"},
+                     has_link, [&](Archive& l) { link.describe(l, link_length); });
+}
+
+void LinkSpec::describe(Archive& a, double link_length) {
+  a.enumeration({.key = "type",
+                 .doc = "rigid: pushes and pulls (the paper's model); cable: inextensible when "
+                        "taut, no force when slack, taut again with an impulse",
+                 .default_doc = "rigid"},
+                cable, {{"rigid", false}, {"cable", true}}, "link type");
+  a.number({.key = "restitution",
+            .doc = "e of the impact when the cable snaps taut, in [0, 1]: the lengthening rate "
+                   "after it is -e times the rate before; 0: perfectly inelastic",
+            .default_doc = "0"},
+           restitution, Bound::non_negative);
+  a.defaults([&] { distance = link_length; });
+  a.number({.key = "distance",
+            .doc = "|x_i(0) - y(0)|, the cable's initial span: below link_length it starts slack "
+                   "(the vehicle at y(0) - distance q_i(0))",
+            .unit = "m",
+            .default_doc = "link_length (taut)"},
+           distance, Bound::positive);
+  a.number({.key = "distance_rate",
+            .doc = "the rate of that span at t = 0 for a cable that starts slack (> 0: "
+                   "lengthening)",
+            .unit = "m/s",
+            .default_doc = "0"},
+           distance_rate);
+  a.check([&] {
+    if (restitution > 1.0)
+      throw SpecError("restitution", "must be in [0, 1], found " + num(restitution));
+    if (restitution != 0.0 && !cable)
+      throw SpecError("restitution", "applies to a cable (type: cable) only");
+    if (distance > link_length * (1 + 1e-12))
+      throw SpecError("distance", "a cable cannot span more than its link_length = " +
+                                      num(link_length) + " m, found " + num(distance));
+    if ((distance < link_length || distance_rate != 0.0) && !cable)
+      throw SpecError(distance < link_length ? "distance" : "distance_rate",
+                      "applies to a cable (type: cable) only: a rigid link spans link_length");
+    if (distance >= link_length && distance_rate != 0.0)
+      throw SpecError("distance_rate",
+                      "a taut cable's span does not change; give distance < link_length for a "
+                      "cable that starts slack");
+  });
 }
 
 void PayloadSpec::describe(Archive& a) {
@@ -189,8 +236,9 @@ ModelParameters model_parameters(const Scenario& s) {
   p.g = s.gravity;
   p.vehicles.reserve(s.vehicles.size());
   for (const VehicleSpec& v : s.vehicles) {
-    p.vehicles.push_back({v.mass, v.inertia, v.link_length, {}});
+    p.vehicles.push_back({v.mass, v.inertia, v.link_length, {}, {}});
     if (v.has_rotors) p.vehicles.back().rotors = v.rotors;
+    if (v.has_link && v.link.cable) p.vehicles.back().cable = CableParameters{v.link.restitution};
   }
   return p;
 }
@@ -207,6 +255,18 @@ State initial_state(const Scenario& s) {
     x.R(i) = v.attitude;
     x.Omega(i) = v.body_rate;
   }
+  // Cables start taut at their length; the Simulator lets go those whose tension is
+  // negative at t = 0.
+  for (const FactorBlock& b : x.space().blocks())
+    if (b.name == "cables")
+      for (std::size_t e = 0; e < b.count; ++e) {
+        const VehicleSpec& v = s.vehicles[b.vehicles[e]];
+        double* c = x.data() + b.x + 3 * e;
+        const bool slack = v.link.distance < v.link_length;
+        c[0] = slack ? v.link.distance : v.link_length;
+        c[1] = slack ? v.link.distance_rate : 0.0;
+        c[2] = slack ? 1.0 : 0.0;
+      }
   return x;
 }
 

@@ -72,6 +72,7 @@ Simulator::Simulator(const Scenario& s)
   prime_rotors_ = model_->any_lagged_rotors();
   finish_setup();
   try_prime();
+  start_cables();
 }
 
 Simulator::Simulator(std::shared_ptr<const Model> model, std::unique_ptr<InputSource> inputs,
@@ -94,6 +95,7 @@ Simulator::Simulator(std::shared_ptr<const Model> model, std::unique_ptr<InputSo
   inputs_ = std::move(over);
   integrator_ = make_integrator(method, model_->space_ptr());
   finish_setup();
+  start_cables();
 }
 
 Simulator::~Simulator() = default;
@@ -118,6 +120,10 @@ void Simulator::finish_setup() {
   for (std::size_t i = 0; i < model_->n(); ++i)
     if (model_->rotors(i)) with_rotors.push_back(i);
   schema_->append(LogSchema::rotor_groups(with_rotors));
+  std::vector<std::size_t> with_cables;
+  for (std::size_t i = 0; i < model_->n(); ++i)
+    if (model_->cable(i)) with_cables.push_back(i);
+  schema_->append(LogSchema::cable_groups(with_cables));
   for (const auto& c : channels_) schema_->append(c->groups());
   for (const auto& d : disturbances_.stages())
     if (ChannelSource* c = d->channels()) schema_->append(c->groups());
@@ -202,20 +208,26 @@ void Simulator::prime() {
 bool Simulator::step() {
   const double t = time_at(k_), t_next = time_at(k_ + 1);
   x_prev_ = x_;
+  const std::size_t events_before = cable_events_.size();
   try {
     if (prime_rotors_ && k_ == 0) {
       prime();
       x_prev_ = x_;
     }
     field_->record_next();
-    integrator_->step(t, t_next - t, x_, *field_);
+    if (model_->any_cables())
+      cable_step(t, t_next - t);
+    else
+      integrator_->step(t, t_next - t, x_, *field_);
   } catch (const std::exception& e) {
     x_ = x_prev_;
+    cable_events_.resize(events_before);
     fail(at_time(e.what(), t), failure_of(e));
     return false;
   }
   if (!x_.finite()) {
     x_ = x_prev_;
+    cable_events_.resize(events_before);
     fail(at_time("the state became non-finite in the step starting", t), Failure::non_finite);
     return false;
   }
@@ -287,10 +299,13 @@ void Simulator::reset() {
   // Only a scenario's run is primed: a library user's initial state holds its thrusts.
   prime_rotors_ = make_inputs_ && model_->any_lagged_rotors();
   try_prime();
+  start_cables();
 }
 
 std::vector<std::string> Simulator::warnings() const {
-  return diagnostics_.warnings(*model_, inverted_);
+  std::vector<std::string> w = diagnostics_.warnings(*model_, inverted_);
+  for (std::string& c : cable_warnings()) w.push_back(std::move(c));
+  return w;
 }
 
 void Simulator::set_state(const State& x) {
@@ -302,8 +317,8 @@ void Simulator::set_state(const State& x) {
 }
 
 RunOutcome Simulator::outcome() const {
-  return {status_ != Status::failed, error_,    k_, time(), x_, wall_seconds_,
-          diagnostics_.figures(),    warnings()};
+  return {status_ != Status::failed, error_,     k_,           time(), x_, wall_seconds_,
+          diagnostics_.figures(),    warnings(), cable_events_};
 }
 
 std::span<const double> Simulator::sample() {
@@ -348,6 +363,12 @@ std::span<const double> Simulator::sample() {
       *p++ = u_.vehicles[i].thrust_is_vector ? u_.vehicles[i].u.norm() : u_.vehicles[i].f;
       put3(u_.vehicles[i].M);
       *p++ = act_.saturated[i] ? 1.0 : 0.0;
+    }
+    for (std::size_t i = 0; i < n && model.any_cables(); ++i) {
+      if (!model.cable(i)) continue;
+      *p++ = slack(model, x_, i) ? 1.0 : 0.0;
+      *p++ = link_distance(model, x_, i);
+      put3(vehicle_velocity(model, x_, i));
     }
     for (const auto& c : channels_) {
       c->evaluate(t, x_, p);

@@ -27,8 +27,8 @@ const std::vector<MetricInfo>& builtin_metrics() {
       {"min_tension", "N",
        "least link tension of any vehicle, at every step (negative: compression)"},
       {"slack_time", "s",
-       "longest time any one link spent in compression (tension < 0), where a cable would go "
-       "slack"},
+       "longest time any one link was slack (a cable) or in compression (a rigid link, where a "
+       "cable would go slack)"},
       {"peak_M", "N m", "largest |M_i| applied, any vehicle, at every step"},
       {"peak_Omega", "rad/s", "largest |Omega_i|, any vehicle, at every step"},
       {"min_thrust", "N", "least thrust f_i applied, any vehicle, at every step"},
@@ -147,9 +147,12 @@ std::vector<double> CaseMetrics::values(const Simulator& sim, bool ok, double wa
     using V = RunDiagnostics::Vehicle;
     if (m == "min_tension")
       out.push_back(over([](const V& d) { return d.min_tension; }, false));
-    else if (m == "slack_time")
-      out.push_back(over([](const V& d) { return d.compression_time; }, true));
-    else if (m == "peak_M")
+    else if (m == "slack_time") {
+      // A rigid link's time in compression, a cable's time slack: where a cable hangs loose.
+      double v = over([](const V& d) { return d.compression_time; }, true);
+      for (double s : sim.slack_times()) v = std::max(v, s);
+      out.push_back(v);
+    } else if (m == "peak_M")
       out.push_back(over([](const V& d) { return d.peak_M; }, true));
     else if (m == "peak_Omega")
       out.push_back(over([](const V& d) { return d.peak_W; }, true));

@@ -3,9 +3,10 @@
 //   node --test tests/browser/
 //
 // MULTILIFT_REPLAY     replay.html to test (default: one made here from a short run)
-// MULTILIFT_BIN        the CLI used for that run and for the two runs with rotors that
-//                      the tests of the shaded intervals, rotor limits and warnings open
-//                      (default: build/multilift)
+// MULTILIFT_BIN        the CLI used for that run, for the two runs with rotors that
+//                      the tests of the shaded intervals, rotor limits and warnings open,
+//                      and for the run made into one with cables that go slack
+//                      (tests/python/cable_fixture.py) (default: build/multilift)
 // MULTILIFT_REPLAY_TEMPLATE  bundled template (default: build/viewer/replay-template.html,
 //                      built with viewer/build.mjs when missing)
 // MULTILIFT_SCREENSHOT where to save the screenshot (default: build/test-artifacts/replay.png)
@@ -47,12 +48,14 @@ function template() {
   return templatePath;
 }
 
-// The replay page of a run of `scenario` made here with the CLI (extra args: --set ...).
-function runPage(name, scenario, extra = []) {
+// The replay page of a run of `scenario` made here with the CLI (extra args: --set ...);
+// `edit(runDir)` may change the run folder before the page is written.
+function runPage(name, scenario, extra = [], edit = null) {
   const bin = process.env.MULTILIFT_BIN || join(repo, 'build', 'multilift');
   assert.ok(existsSync(bin), `${bin} not found: build the CLI first (or set MULTILIFT_REPLAY)`);
   const run = join(tempDir('multilift-run-'), name);
   execFileSync(bin, ['run', join(repo, 'scenarios', scenario), ...extra, '-o', run, '--no-report'], { stdio: 'pipe' });
+  if (edit) edit(run);
   execFileSync('/usr/bin/python3', ['-m', 'multilift.report', run, '--template', template(), '--no-figures'], {
     stdio: 'pipe',
     env: { ...process.env, PYTHONPATH: join(repo, 'python') },
@@ -73,6 +76,16 @@ function rotorPage(kind) {
   const vehicles = kind === 'mixed' ? [1] : [1, 2, 3, 4];
   const sets = vehicles.flatMap((i) => ['--set', `vehicles.${i}.rotors=${ROTORS}`]);
   return runPage(`rotors-${kind}`, 'paper-relative-n4.yaml', ['--set', 'duration=1', ...sets]);
+}
+
+// 2 s of the paper's run made into one whose links are cables: link 2 slack from 0.6 to
+// 1.1 s (its distance shrinking to 0.8 l_2 and back), link 4 from 1.7 s to the end.
+const CABLE_WINDOWS = ['2:0.6:1.1', '4:1.7:3'];
+function cablePage() {
+  return runPage('cables', 'paper-relative-n4.yaml', ['--set', 'duration=2'], (run) => {
+    execFileSync('/usr/bin/python3', [join(repo, 'tests', 'python', 'cable_fixture.py'), run,
+      ...CABLE_WINDOWS.flatMap((w) => ['--slack', w])], { stdio: 'pipe' });
+  });
 }
 
 let context;
@@ -138,8 +151,8 @@ after(async () => {
 });
 
 // Mean and variance of the drawn 3D canvas (luminance 0..255), read back in the page.
-async function canvasStats() {
-  return page.evaluate(() => {
+async function canvasStats(p = page) {
+  return p.evaluate(() => {
     const src = document.querySelector('#scene canvas');
     const c = document.createElement('canvas');
     c.width = 320;
@@ -384,5 +397,145 @@ test('a run without warnings, intervals or rotors looks as before', { skip: !!pr
     assert.deepEqual(m.shaded, [], `${m.title}: nothing shaded`);
     assert.deepEqual(m.limits, [], `${m.title}: no limit lines`);
   }
+  assert.deepEqual(problems, [], 'no console errors or failed requests on any page');
+});
+
+// ---- cables that go slack -----------------------------------------------------------------
+
+let cable = null; // { page, file, summary }
+async function cables() {
+  if (!cable) {
+    const file = cablePage();
+    const p = await context.newPage();
+    watch(p);
+    await open(p, file);
+    cable = { page: p, file, summary: summaryOf(file) };
+  }
+  await cable.page.bringToFront();
+  return cable;
+}
+
+test('a run without cables: no event ticks, every link straight', { skip: !!process.env.MULTILIFT_REPLAY }, async () => {
+  await page.bringToFront();
+  const state = await page.evaluate(() => ({
+    cables: window.multiliftReplay.cables,
+    ticks: window.multiliftReplay.eventTicks(),
+    hidden: document.getElementById('scrub-events').hidden,
+    shapes: window.multiliftReplay.linkShapes(),
+    marks: window.multiliftReplay.plotMarks(),
+    titles: window.multiliftReplay.plotMarks().map((m) => m.title),
+  }));
+  assert.equal(state.cables, null);
+  assert.deepEqual(state.ticks, []);
+  assert.equal(state.hidden, true);
+  for (const s of state.shapes) assert.ok(!s.slack && s.sag === 0, JSON.stringify(s));
+  for (const m of state.marks) assert.deepEqual([m.slack, m.events], [[], []], m.title);
+  assert.ok(!state.titles.some((t) => /cable/.test(t)), 'no cable plot');
+});
+
+test('a run with cables: the page opens without errors and draws', async () => {
+  const { page: p, summary } = await cables();
+  const api = await p.evaluate(() => ({
+    webgl: window.multiliftReplay.webgl, cables: window.multiliftReplay.cables,
+    meta: document.getElementById('meta').textContent,
+    legend: document.getElementById('legend3d').textContent,
+  }));
+  assert.equal(api.webgl, true);
+  assert.deepEqual(api.cables.events.map((e) => [e.t, e.link, e.kind]),
+    summary.cables.events.map((e) => [e.t, e.link, e.kind]));
+  assert.match(api.meta, /cables: 2 slack events/);
+  assert.match(api.legend, /cable, slack/);
+  const { variance } = await canvasStats(p);
+  assert.ok(variance > 20, `canvas pixel variance ${variance.toFixed(2)}: blank?`);
+  assert.deepEqual(problems, []);
+});
+
+test('a run with cables: a slack cable sags below its chord, a taut one is straight', async () => {
+  const { page: p } = await cables();
+  const at = (t) => p.evaluate((t) => { window.multiliftReplay.setTime(t); return window.multiliftReplay.linkShapes(); }, t);
+  const taut = await at(0.3);
+  for (const s of taut) {
+    assert.ok(!s.slack && s.sag === 0 && Math.abs(s.drop) < 1e-6, `t = 0.3: ${JSON.stringify(s)}`);
+    assert.equal(s.color, '#b8c0cc');
+  }
+  const mid = await at(0.85); // link 2 half-way through its slack window: 0.8 l_2 apart
+  const s = mid[1];
+  assert.ok(s.slack, 'link 2 is slack at 0.85 s');
+  assert.ok(Math.abs(s.distance / s.length - 0.8) < 0.01, `distance / length ${s.distance / s.length}`);
+  assert.ok(s.sag > 0.1 * s.length && s.sag < 0.5 * s.length, `sag ${s.sag}`);
+  assert.ok(s.drop > 0.02 * s.length, `the midpoint hangs below the chord (display z up): ${s.drop}`);
+  assert.equal(s.points, 25);
+  assert.notEqual(s.color, '#b8c0cc', 'a slack cable has its own colour');
+  for (const j of [0, 2, 3]) assert.ok(!mid[j].slack && mid[j].sag === 0, `link ${j + 1} is taut`);
+  const end = await at(2);
+  assert.ok(end[3].slack && end[3].sag > 0, 'link 4 ends slack');
+  assert.ok(!end[1].slack, 'link 2 is taut again');
+  // the screen shows it: the canvas changes between the straight and the sagging link
+  await at(0.85);
+  assert.ok((await canvasStats(p)).variance > 20);
+});
+
+test('a run with cables: events are ticks on the scrubber with a tooltip; a click seeks', async () => {
+  const { page: p, summary } = await cables();
+  const ticks = await p.evaluate(() => window.multiliftReplay.eventTicks());
+  const events = summary.cables.events;
+  assert.equal(ticks.length, events.length);
+  const box = await p.locator('#scrub').boundingBox();
+  const [t0, t1] = await p.evaluate(() => [window.multiliftReplay.start, window.multiliftReplay.end]);
+  ticks.forEach((tick, j) => {
+    const e = events[j];
+    assert.deepEqual([tick.t, tick.link, tick.kind], [e.t, e.link, e.kind]);
+    const what = e.kind === 'slack' ? 'goes slack' : 'snaps taut';
+    assert.ok(tick.title.startsWith(`t = ${e.t.toFixed(3)} s · link ${e.link} ${what}`), tick.title);
+    if (e.kind === 'taut') assert.match(tick.title, /impulse 0\.35 N s/);
+    assert.equal(tick.dash, e.kind === 'slack');
+    // where the slider's thumb is at that time (the track is inset by half the 16 px thumb)
+    const x = box.x + 8 + ((e.t - t0) / (t1 - t0)) * (box.width - 16);
+    assert.ok(Math.abs(tick.x - x) < 3, `tick at ${tick.x}, thumb at ${x}`);
+    assert.ok(tick.y > box.y + box.height / 2 && tick.height > 4, 'below the middle of the track');
+    if (j) assert.ok(tick.x >= ticks[j - 1].x);
+  });
+  const e = ticks[1];
+  await p.mouse.click(e.x, e.y);
+  await p.waitForTimeout(80);
+  const now = await p.evaluate(() => window.multiliftReplay.getTime());
+  assert.ok(Math.abs(now - e.t) < 1e-9, `click on the tick at ${e.t} s gave ${now}`);
+  // and a click on the track away from the ticks still moves the slider
+  await p.mouse.click(box.x + 0.3 * box.width, box.y + box.height / 2);
+  await p.waitForTimeout(80);
+  const later = await p.evaluate(() => window.multiliftReplay.getTime());
+  assert.ok(Math.abs(later - (t0 + 0.3 * (t1 - t0))) < 0.1 * (t1 - t0), `track click gave ${later}`);
+});
+
+test('a run with cables: the plots shade each slack link in its colour and draw the events', async () => {
+  const { page: p, summary } = await cables();
+  const { marks, colors, key } = await p.evaluate(() => ({
+    marks: window.multiliftReplay.plotMarks(),
+    colors: Array.from(document.querySelectorAll('#legend3d .row .sw')).slice(0, 4).map((el) => el.style.borderColor),
+    key: Array.from(document.querySelectorAll('#shading .cable-item'), (el) => el.textContent),
+  }));
+  const titles = marks.map((m) => m.title);
+  assert.ok(titles.some((t) => t.startsWith('cable distance')), `a cable plot: ${titles}`);
+  const events = summary.cables.events;
+  for (const [k, m] of marks.entries()) {
+    const cabled = /\|e_y\||e_qi|tension|cable/.test(m.title);
+    if (!cabled) {
+      assert.deepEqual([m.slack, m.events], [[], []], `${m.title}: no cable marks`);
+      continue;
+    }
+    assert.deepEqual(m.slack.map((s) => s.link), [2, 4], `${m.title}: slack bands`);
+    assert.deepEqual(m.events.map((e) => [e.t, e.link, e.kind]), events.map((e) => [e.t, e.link, e.kind]),
+      `${m.title}: event lines`);
+    for (const s of m.slack) {
+      const rgba = await pixel(p, k, (s.x0 + s.x1) / 2, (s.y0 + s.y1) / 2);
+      assert.ok(near(rgba, hex(s.color)), `${m.title}: link ${s.link} bar is ${rgba}, expected ${s.color}`);
+    }
+    // link 4 is slack to the end: its band reaches the right edge of the time axis
+    const [b2, b4] = m.slack;
+    assert.ok(b4.x1 > b2.x1 && b4.x0 > b2.x1, `${m.title}: bands in time order`);
+  }
+  assert.ok(colors.length === 4);
+  assert.deepEqual(key.slice(0, 2).map((t) => t.split(':')[0]), ['link 2 slack', 'link 4 slack']);
+  assert.ok(key.some((t) => /goes slack \(2\)/.test(t)) && key.some((t) => /snaps taut \(1\)/.test(t)), key.join(' | '));
   assert.deepEqual(problems, [], 'no console errors or failed requests on any page');
 });

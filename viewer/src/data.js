@@ -68,6 +68,33 @@ function intervals(raw) {
   return out;
 }
 
+// [[t0, t1], ...] of one link, well-formed and ordered; null when absent.
+function pairs(raw) {
+  if (!Array.isArray(raw)) return null;
+  return intervals({ list: raw }).list;
+}
+
+// summary.json "cables" as embedded: {links: [{link, restitution, slack_events,
+// slack_time}], events: [{t, link, kind: 'slack' | 'taut', impulse}]} sorted by time,
+// malformed entries dropped; null for a run without cables.
+const EVENT_KINDS = ['slack', 'taut'];
+function cables(raw, n) {
+  if (!raw || typeof raw !== 'object') return null;
+  const num = (v) => (typeof v === 'number' && Number.isFinite(v) ? v : null);
+  const link = (v) => Number.isInteger(v) && v >= 1 && v <= n;
+  const links = (Array.isArray(raw.links) ? raw.links : [])
+    .filter((l) => l && link(l.link))
+    .map((l) => ({
+      link: l.link, restitution: num(l.restitution),
+      slackEvents: Number.isInteger(l.slack_events) ? l.slack_events : null, slackTime: num(l.slack_time),
+    }));
+  const events = (Array.isArray(raw.events) ? raw.events : [])
+    .filter((e) => e && num(e.t) !== null && link(e.link) && EVENT_KINDS.includes(e.kind))
+    .map((e) => ({ t: e.t, link: e.link, kind: e.kind, impulse: e.kind === 'taut' ? num(e.impulse) : null }))
+    .sort((a, b) => a.t - b.t || a.link - b.link);
+  return { links, events };
+}
+
 // [f_min, f_max] allowed by a vehicle's rotors (either may be null: unbounded), or null.
 function limits(raw) {
   if (!Array.isArray(raw) || raw.length !== 2) return null;
@@ -92,6 +119,10 @@ export function prepare(raw) {
     psi: v.psi || null,
     eq: v.e_q || null,
     thrustLimits: limits(v.thrust_limits),
+    // cables: 1 / 0 per frame, |x_i - y| per frame, slack intervals from every logged row
+    slack: Array.isArray(v.slack) ? toFloat32(v.slack, 0) : null,
+    distance: Array.isArray(v.distance) ? v.distance : null,
+    slackIntervals: pairs(v.slack_intervals),
   }));
   return {
     name: raw.name || 'run',
@@ -112,6 +143,7 @@ export function prepare(raw) {
     intervals: intervals(raw.intervals),
     // null: the run predates the checks; [] : checked, nothing impossible happened
     warnings: Array.isArray(raw.warnings) ? raw.warnings.map(String) : null,
+    cables: cables(raw.cables, vehicles.length),
   };
 }
 

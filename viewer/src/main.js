@@ -6,7 +6,7 @@ import 'uplot/dist/uPlot.min.css';
 import './style.css';
 import { readEmbeddedData, prepare, locate } from './data.js';
 import { ReplayScene } from './scene.js';
-import { Plots, INTERVAL_KINDS } from './plots.js';
+import { Plots, INTERVAL_KINDS, EVENT_DASH } from './plots.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -28,10 +28,52 @@ function header(run) {
     run.controller ? `controller: ${run.controller}` : null,
     run.framesShown < run.framesLogged ? `${run.framesShown} of ${run.framesLogged} logged frames shown` : `${run.framesShown} frames`,
     run.framesDropped ? `last ${run.framesDropped} logged rows not finite (not shown)` : null,
+    run.cables ? cableCount(run) : null,
     run.scenarioFile || null,
     run.version ? `multilift ${run.version}` : null,
   ];
   $('meta').textContent = parts.filter(Boolean).join(' · ');
+}
+
+// "cables: 3 slack events": from the links' counts, else from the events.
+function cableCount(run) {
+  const counts = run.cables.links.map((l) => l.slackEvents);
+  const n = counts.length && counts.every((c) => c !== null)
+    ? counts.reduce((s, c) => s + c, 0)
+    : run.cables.events.filter((e) => e.kind === 'slack').length;
+  return `cables: ${n} slack event${n === 1 ? '' : 's'}`;
+}
+
+function eventText(e) {
+  const what = e.kind === 'slack' ? 'goes slack'
+    : `snaps taut${e.impulse !== null ? `, impulse ${+e.impulse.toPrecision(3)} N s` : ''}`;
+  return `t = ${e.t.toFixed(3)} s · link ${e.link} ${what}`;
+}
+
+// The cable events as ticks along the time scrubber (tooltip: time, link, kind); a click
+// on a tick jumps to the event.
+function eventTicks(run, layer, seek) {
+  const ticks = [];
+  if (!run.cables || !run.cables.events.length) return ticks;
+  const t0 = run.t[0];
+  const span = run.t[run.t.length - 1] - t0;
+  for (const e of run.cables.events) {
+    if (e.t < t0 || e.t > t0 + span) continue;
+    const v = run.vehicles[e.link - 1];
+    const tick = document.createElement('span');
+    tick.className = `tick ${e.kind}`;
+    tick.style.left = `${span > 0 ? (100 * (e.t - t0)) / span : 0}%`;
+    tick.style.borderLeftColor = v ? v.color : '#cccccc';
+    tick.title = eventText(e);
+    tick.dataset.t = String(e.t);
+    tick.dataset.link = String(e.link);
+    tick.dataset.kind = e.kind;
+    tick.addEventListener('click', () => seek(e.t));
+    layer.appendChild(tick);
+    ticks.push(tick);
+  }
+  layer.hidden = false;
+  return ticks;
 }
 
 function legend(run) {
@@ -51,6 +93,10 @@ function legend(run) {
   row('dot', '#f2f2f2', 'load');
   if (run.yd) row('dash', '#ff5a52', 'desired load path y_d');
   row('', '#5b9cff', 'actual load path y');
+  if (run.cables || run.vehicles.some((v) => v.slack)) {
+    row('', '#b8c0cc', 'cable, taut');
+    row('', '#e0a43a', 'cable, slack (sags)');
+  }
 }
 
 // What the simulator found physically impossible in this run (summary.json "warnings"),
@@ -80,7 +126,9 @@ function warningsPanel(run, container) {
 // The key to the shading of the plots, for the kinds that occur in this run.
 function shadingLegend(run, container) {
   const present = INTERVAL_KINDS.filter((k) => run.intervals[k.key] && run.intervals[k.key].length);
-  if (!present.length) return null;
+  const slack = run.vehicles.filter((v) => v.slackIntervals && v.slackIntervals.length);
+  const events = run.cables ? run.cables.events : [];
+  if (!present.length && !slack.length && !events.length) return null;
   const el = document.createElement('div');
   el.id = 'shading';
   el.className = 'shading-legend';
@@ -101,6 +149,34 @@ function shadingLegend(run, container) {
     item.appendChild(sw);
     item.appendChild(document.createTextNode(
       `${k.label}: ${list.length} interval${list.length === 1 ? '' : 's'}, ${total.toFixed(total < 0.1 ? 3 : 2)} s`));
+    el.appendChild(item);
+  }
+  // per link, in its vehicle's colour, on the plots of |e_y|, |e_qi|, tensions and cables
+  for (const v of slack) {
+    const total = v.slackIntervals.reduce((s, [a, b]) => s + (b - a), 0);
+    const item = document.createElement('span');
+    item.className = 'cable-item';
+    item.dataset.link = String(v.index);
+    item.dataset.intervals = String(v.slackIntervals.length);
+    const sw = document.createElement('span');
+    sw.className = 'sw';
+    sw.style.background = v.color;
+    item.appendChild(sw);
+    const n = v.slackIntervals.length;
+    item.appendChild(document.createTextNode(
+      `link ${v.index} slack: ${n} interval${n === 1 ? '' : 's'}, ${total.toFixed(total < 0.1 ? 3 : 2)} s`));
+    el.appendChild(item);
+  }
+  for (const kind of ['slack', 'taut']) {
+    if (!events.some((e) => e.kind === kind)) continue;
+    const item = document.createElement('span');
+    item.className = 'cable-item event';
+    item.dataset.event = kind;
+    const sw = document.createElement('span');
+    sw.className = `line ${kind}`;
+    item.appendChild(sw);
+    const n = events.filter((e) => e.kind === kind).length;
+    item.appendChild(document.createTextNode(`${kind === 'slack' ? 'goes slack' : 'snaps taut'} (${n})`));
     el.appendChild(item);
   }
   container.appendChild(el);
@@ -144,6 +220,7 @@ function start() {
   warningsPanel(run, $('plots'));
   shadingLegend(run, $('plots'));
   const plots = new Plots($('plots'), run, (t) => setTime(t));
+  const ticks = eventTicks(run, $('scrub-events'), (t) => { setPlaying(false); setTime(t); });
 
   function setTime(t) {
     state.time = Math.min(Math.max(t, t0), t1);
@@ -225,6 +302,16 @@ function start() {
     intervals: JSON.parse(JSON.stringify(run.intervals)),
     intervalKinds: INTERVAL_KINDS.map((k) => ({ ...k })),
     plotMarks: () => plots.drawnMarks(),
+    cables: run.cables ? JSON.parse(JSON.stringify(run.cables)) : null,
+    linkShapes: () => (view ? view.linkShapes() : null),
+    eventTicks: () => ticks.map((el) => {
+      const r = el.getBoundingClientRect();
+      return {
+        t: Number(el.dataset.t), link: Number(el.dataset.link), kind: el.dataset.kind, title: el.title,
+        x: r.left + r.width / 2, y: r.top + r.height / 2, width: r.width, height: r.height,
+        dash: EVENT_DASH[el.dataset.kind].length > 0,
+      };
+    }),
   };
 }
 

@@ -1,6 +1,9 @@
 // Time-series plots (uPlot) with a marker at the replay time; click a plot to seek.
 // Every plot shades the time intervals where something physically impossible (or cut by
-// the rotors) happened; the thrust plot also draws the limits the rotors allow.
+// the rotors) happened; the thrust plot also draws the limits the rotors allow. When the
+// links are cables, the plots where it matters (|e_y|, |e_qi|, tensions, and the cables'
+// distance / length) shade where each link is slack, in its vehicle's colour, and draw
+// the cable events: dashed where a link goes slack, solid where it snaps taut.
 
 import uPlot from 'uplot';
 
@@ -16,6 +19,8 @@ const SHARED_LIMIT_COLOR = '#cfd6e0';
 const WASH_ALPHA = 0.10; // light enough that overlapping kinds and the series stay legible
 const LANE_PX = 4; // one bar per kind in a strip above the plot area, so kinds never mix
 const LANE_GAP_PX = 1;
+const SLACK_ALPHA = 0.13;
+export const EVENT_DASH = { slack: [3, 3], taut: [] }; // CSS pixels; solid when empty
 
 // Vehicles with equal rotor limits share one pair of lines:
 // [{ key: 'all' | '1-3', vehicles: [i...], min, max, color }].
@@ -46,16 +51,27 @@ function presentKinds(intervals) {
   return INTERVAL_KINDS.filter((k) => intervals[k.key] && intervals[k.key].length);
 }
 
+// The lanes a plot draws in its strip: one per kind of interval that occurs, then (on the
+// plots that show cables) one per link that goes slack.
+function lanes(intervals, cable) {
+  const out = presentKinds(intervals).map((k) => ({ key: k.key, color: k.color, list: intervals[k.key], wash: k.color }));
+  if (cable) {
+    for (const b of cable.bands) out.push({ key: `slack${b.link}`, link: b.link, color: b.color, list: b.list, wash: b.color });
+  }
+  return out;
+}
+
 // Draws the intervals (a wash under the series, and a bar per kind in the strip above the
-// plot area) and the limit lines, and records what it drew, in canvas pixels, for the tests.
-function marksPlugin(intervals, groups, record) {
-  const kinds = presentKinds(intervals);
+// plot area), the cable events and the limit lines, and records what it drew, in canvas
+// pixels, for the tests.
+function marksPlugin(intervals, groups, record, cable = null) {
+  const kinds = lanes(intervals, cable);
   const spans = (u) => {
     const { left, width } = u.bbox;
     const out = [];
     const minWidth = 2 * (devicePixelRatio || 1); // a one-row interval stays visible
     kinds.forEach((k, lane) => {
-      for (const [a, b] of intervals[k.key]) {
+      for (const [a, b] of k.list) {
         let x0 = Math.max(u.valToPos(a, 'x', true), left);
         let x1 = Math.min(u.valToPos(b, 'x', true), left + width);
         if (!(x1 >= x0 - minWidth)) continue; // outside the shown time range
@@ -64,7 +80,7 @@ function marksPlugin(intervals, groups, record) {
           x0 = Math.max(left, c - minWidth / 2);
           x1 = Math.min(left + width, x0 + minWidth);
         }
-        out.push({ kind: k.key, color: k.color, lane, x0, x1 });
+        out.push({ kind: k.key, link: k.link, color: k.color, lane, x0, x1 });
       }
     });
     return out;
@@ -75,8 +91,8 @@ function marksPlugin(intervals, groups, record) {
         const { ctx } = u;
         const { top, height } = u.bbox;
         ctx.save();
-        ctx.globalAlpha = WASH_ALPHA;
         for (const s of spans(u)) {
+          ctx.globalAlpha = s.link ? SLACK_ALPHA : WASH_ALPHA;
           ctx.fillStyle = s.color;
           ctx.fillRect(s.x0, top, s.x1 - s.x0, height);
         }
@@ -89,14 +105,30 @@ function marksPlugin(intervals, groups, record) {
         const lane = LANE_PX * px;
         const pitch = (LANE_PX + LANE_GAP_PX) * px;
         record.shaded = [];
+        record.slack = [];
+        record.events = [];
         record.limits = [];
         ctx.save();
         for (const s of spans(u)) {
           const y0 = top - (kinds.length - s.lane) * pitch;
           ctx.fillStyle = s.color;
           ctx.fillRect(s.x0, y0, s.x1 - s.x0, lane);
-          record.shaded.push({ kind: s.kind, x0: s.x0, x1: s.x1, y0, y1: y0 + lane });
+          if (s.link) record.slack.push({ link: s.link, color: s.color, x0: s.x0, x1: s.x1, y0, y1: y0 + lane });
+          else record.shaded.push({ kind: s.kind, x0: s.x0, x1: s.x1, y0, y1: y0 + lane });
         }
+        for (const e of cable ? cable.events : []) {
+          const x = Math.round(u.valToPos(e.t, 'x', true)) + 0.5;
+          if (!(x >= left - 1 && x <= left + width + 1)) continue;
+          ctx.strokeStyle = e.color;
+          ctx.lineWidth = px;
+          ctx.setLineDash(EVENT_DASH[e.kind].map((d) => d * px));
+          ctx.beginPath();
+          ctx.moveTo(x, top);
+          ctx.lineTo(x, top + height);
+          ctx.stroke();
+          record.events.push({ t: e.t, link: e.link, kind: e.kind, color: e.color, x, y0: top, y1: top + height });
+        }
+        ctx.setLineDash([]);
         ctx.font = `${Math.round(10.5 * px)}px system-ui, sans-serif`;
         ctx.textAlign = 'right';
         ctx.textBaseline = 'bottom';
@@ -128,6 +160,19 @@ function marksPlugin(intervals, groups, record) {
         ctx.restore();
       }],
     },
+  };
+}
+
+// The slack bands (per link that goes slack, in its vehicle's colour) and the events the
+// cable plots draw; null for a run without cables.
+export function cableMarks(run) {
+  const cableLinks = run.vehicles.filter((v) => v.slack || v.slackIntervals);
+  if (!cableLinks.length && !run.cables) return null;
+  const color = (i) => (run.vehicles[i - 1] ? run.vehicles[i - 1].color : '#cccccc');
+  return {
+    bands: cableLinks.filter((v) => v.slackIntervals && v.slackIntervals.length)
+      .map((v) => ({ link: v.index, color: v.color, list: v.slackIntervals })),
+    events: (run.cables ? run.cables.events : []).map((e) => ({ ...e, color: color(e.link) })),
   };
 }
 
@@ -182,15 +227,28 @@ export class Plots {
 
     const specs = [
       {
-        title: 'load position error |e_y|', unit: 'm, log scale', log: true,
+        title: 'load position error |e_y|', unit: 'm, log scale', log: true, cables: true,
         series: run.ey ? [{ label: '|e_y|', stroke: '#e6e6e6', values: run.ey }] : null,
         missing: 'no desired trajectory in this run',
       },
       { title: 'attitude error Ψ_i', unit: 'deg', series: perVehicle('psi', 'Ψ'), missing: missing('attitude errors') },
-      { title: 'link direction error |e_qi|', unit: '–', series: perVehicle('eq', 'e_q'), missing: missing('link direction errors') },
-      { title: 'link tension t_i', unit: 'N (positive pulls)', series: perVehicle('tension', 'vehicle '), missing: 'no tensions logged in this run' },
+      { title: 'link direction error |e_qi|', unit: '–', series: perVehicle('eq', 'e_q'), missing: missing('link direction errors'), cables: true },
+      { title: 'link tension t_i', unit: 'N (positive pulls)', series: perVehicle('tension', 'vehicle '), missing: 'no tensions logged in this run', cables: true },
       { title: 'thrust f_i', unit: 'N', series: perVehicle('thrust', 'vehicle '), missing: 'no thrusts logged in this run', limits: true },
     ];
+    const cable = cableMarks(run);
+    if (cable) {
+      const withDistance = vehicles.filter((v) => v.distance);
+      specs.push({
+        title: 'cable distance / length |x_i − y| / l_i', unit: '– (1: taut, below: slack)', cables: true,
+        series: withDistance.length ? withDistance.map((v) => ({
+          label: `link ${v.index}`, stroke: v.color,
+          values: Array.from(v.distance, (d) => (d === null ? null : d / v.linkLength)),
+        })) : null,
+        missing: 'no cable distances logged in this run',
+      });
+    }
+    this.cable = cable;
     const groups = limitGroups(vehicles);
     const intervals = run.intervals || {};
 
@@ -225,7 +283,9 @@ export class Plots {
         note(box, '|e_y| = 0 throughout');
         continue;
       }
-      const record = { title: spec.title, shaded: [], limits: [] };
+      const record = { title: spec.title, shaded: [], slack: [], events: [], limits: [] };
+      const cableHere = spec.cables ? cable : null;
+      const laneCount = lanes(intervals, cableHere).length;
       // The limits belong to the picture: widen the thrust axis to show them.
       const bounds = limits.flatMap((g) => [g.min, g.max]).filter((v) => v !== null);
       const range = bounds.length
@@ -250,9 +310,9 @@ export class Plots {
             value: (u, v) => (v == null ? '–' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : v.toPrecision(4)),
           })),
         ],
-        plugins: [marksPlugin(intervals, limits, record)],
-        ...(presentKinds(intervals).length
-          ? { padding: [presentKinds(intervals).length * (LANE_PX + LANE_GAP_PX) + 6, null, null, null] }
+        plugins: [marksPlugin(intervals, limits, record, cableHere)],
+        ...(laneCount
+          ? { padding: [laneCount * (LANE_PX + LANE_GAP_PX) + 6, null, null, null] }
           : {}),
       };
       const u = new uPlot(opts, data, box);
@@ -279,7 +339,10 @@ export class Plots {
 
   // What the last redraw of each plot shaded and which limit lines it drew (canvas pixels).
   drawnMarks() {
-    return this.marks.map((r) => ({ title: r.title, shaded: r.shaded.map((x) => ({ ...x })), limits: r.limits.map((x) => ({ ...x })) }));
+    return this.marks.map((r) => ({
+      title: r.title, shaded: r.shaded.map((x) => ({ ...x })), slack: r.slack.map((x) => ({ ...x })),
+      events: r.events.map((x) => ({ ...x })), limits: r.limits.map((x) => ({ ...x })),
+    }));
   }
 
   width() {

@@ -9,6 +9,63 @@ const DESIRED_COLOR = 0xff5a52;
 const ACTUAL_COLOR = 0x5b9cff;
 const LOAD_COLOR = 0xf2f2f2;
 const LINK_COLOR = 0xb8c0cc;
+const SLACK_COLOR = 0xe0a43a; // a slack cable, drawn sagging
+export const CABLE_POINTS = 25; // points along each link's line
+const DOWN = new THREE.Vector3(0, 0, -1); // gravity, +e3 of the stored frame, in the display
+
+// Sag s of a parabola with chord d and arc length l: the midpoint's distance from the
+// chord (0 when taut, up to l/2 when both ends meet). The arc of 4 s u (1 - u) over a
+// chord d is d/2 sqrt(1 + k^2) + d/(2k) asinh(k), k = 4 s / d, increasing in s: bisection.
+// The same curve as python/multilift/figures.py (sag_depth) draws in the snapshot.
+export function sagDepth(d, l) {
+  if (!(Number.isFinite(d) && Number.isFinite(l)) || l <= 0 || d >= l) return 0;
+  d = Math.max(d, 0);
+  const arc = (s) => {
+    if (s <= 0) return d;
+    if (d <= 1e-12 * l) return 2 * s;
+    const k = (4 * s) / d;
+    return 0.5 * d * Math.sqrt(1 + k * k) + ((0.5 * d) / k) * Math.asinh(k);
+  };
+  let lo = 0, hi = 0.5 * l;
+  for (let it = 0; it < 50; it++) {
+    const mid = 0.5 * (lo + hi);
+    if (arc(mid) < l) lo = mid; else hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Sets the line `geom` (CABLE_POINTS points) to a cable of length l from a to b: one
+// straight segment when slack is false or |b - a| >= l (as links were always drawn), else
+// a parabola sagging down, in the plane of the chord and gravity (any plane holding the
+// chord when it is vertical). Returns the sag depth drawn.
+const _c = new THREE.Vector3();
+const _n = new THREE.Vector3();
+function drawCable(geom, a, b, l, slack) {
+  const attr = geom.attributes.position;
+  const d = _c.copy(b).sub(a).length();
+  const s = slack ? sagDepth(d, l) : 0;
+  if (!(s > 0)) {
+    attr.setXYZ(0, a.x, a.y, a.z);
+    attr.setXYZ(1, b.x, b.y, b.z);
+    attr.needsUpdate = true;
+    geom.setDrawRange(0, 2);
+    return 0;
+  }
+  if (d > 0) _c.divideScalar(d); else _c.copy(DOWN);
+  _n.copy(DOWN).addScaledVector(_c, -DOWN.dot(_c));
+  if (_n.length() < 0.05) _n.crossVectors(_c, Math.abs(_c.x) < 0.9 ? new THREE.Vector3(1, 0, 0) : new THREE.Vector3(0, 1, 0));
+  _n.normalize();
+  const count = attr.count;
+  for (let j = 0; j < count; j++) {
+    const u = j / (count - 1);
+    const w = 4 * s * u * (1 - u);
+    attr.setXYZ(j, a.x + u * (b.x - a.x) + w * _n.x, a.y + u * (b.y - a.y) + w * _n.y,
+      a.z + u * (b.z - a.z) + w * _n.z);
+  }
+  attr.needsUpdate = true;
+  geom.setDrawRange(0, count);
+  return s;
+}
 
 function labelSprite(text, color, size) {
   const canvas = document.createElement('canvas');
@@ -187,12 +244,13 @@ export class ReplayScene {
 
     this.models = [];
     this.links = [];
+    this.linkState = [];
     this.quats = [];
     for (const v of run.vehicles) {
       const model = quadrotorModel(new THREE.Color(v.color).getHex(), arm, v.index);
       scene.add(model);
       this.models.push(model);
-      const link = lineFrom(new Float32Array(6), new THREE.LineBasicMaterial({ color: LINK_COLOR }));
+      const link = lineFrom(new Float32Array(3 * CABLE_POINTS), new THREE.LineBasicMaterial({ color: LINK_COLOR }));
       scene.add(link);
       this.links.push(link);
       this.quats.push(v.R ? quaternions(v.R, this.frames) : null);
@@ -302,10 +360,13 @@ export class ReplayScene {
         if (a > 0 && k + 1 < this.frames) this.qa.slerp(this.qb.fromArray(q, 4 * k + 4), a);
         model.quaternion.copy(this.qa);
       }
-      const p = this.links[j].geometry.attributes.position;
-      p.setXYZ(0, model.position.x, model.position.y, model.position.z);
-      p.setXYZ(1, this.load.position.x, this.load.position.y, this.load.position.z);
-      p.needsUpdate = true;
+      // a cable that is slack at the nearer frame sags; a taut one (or a rigid link) is straight
+      const link = this.links[j];
+      const near = a < 0.5 || k + 1 >= this.frames ? k : k + 1;
+      const slack = !!(v.slack && v.slack[near] >= 0.5);
+      const sag = drawCable(link.geometry, model.position, this.load.position, v.linkLength, slack);
+      link.material.color.setHex(slack ? SLACK_COLOR : LINK_COLOR);
+      this.linkState[j] = { slack, sag, distance: model.position.distanceTo(this.load.position), length: v.linkLength };
     });
     this.applyTrail();
     if (this.follow) this.followLoad();
@@ -336,5 +397,19 @@ export class ReplayScene {
 
   loadScreenPosition() {
     return this.screenPosition(this.load.position);
+  }
+
+  // Each link as drawn now: slack or not, the sag depth, the distance between its ends,
+  // the points drawn (2: a straight segment) and how far the middle of the line lies
+  // below the middle of the chord (display z, m).
+  linkShapes() {
+    return this.links.map((link, j) => {
+      const p = link.geometry.attributes.position;
+      const points = Math.min(link.geometry.drawRange.count, p.count);
+      const last = points - 1;
+      const chordZ = 0.5 * (p.getZ(0) + p.getZ(last));
+      const midZ = points > 2 ? p.getZ(last / 2) : chordZ;
+      return { ...this.linkState[j], points, drop: chordZ - midZ, color: '#' + link.material.color.getHexString() };
+    });
   }
 }

@@ -12,9 +12,25 @@ inline Vec3 thrust_vector(const State& x, std::size_t i, const VehicleInput& u) 
   return u.thrust_is_vector ? u.u : Vec3(-u.f * x.R(i).col(2));
 }
 
-// Forward dynamics: fills `a` from (5), (6), (7). The external forces enter (5) on the
-// load and add to u_i on each vehicle. Throws std::invalid_argument if a size is not
-// model.n(); allocates nothing.
+// Link i is a cable and slack in x (docs/model.md §13): its vehicle then flies free of
+// the load, m_i ẍ_i = m_i g e3 + u_i, and (q_i, ω_i, ℓ_i, ℓ̇_i) are the spherical
+// coordinates of y - x_i = ℓ_i q_i.
+inline bool slack(const Model& model, const State& x, std::size_t i) {
+  const std::size_t c = model.cable_x(i);
+  return c != Model::npos && x.data()[c + 2] != 0.0;
+}
+// |x_i - y| and its rate: l_i and 0 for a taut link.
+inline double link_distance(const Model& model, const State& x, std::size_t i) {
+  return slack(model, x, i) ? x.data()[model.cable_x(i)] : model.l(i);
+}
+inline double link_distance_rate(const Model& model, const State& x, std::size_t i) {
+  return slack(model, x, i) ? x.data()[model.cable_x(i) + 1] : 0.0;
+}
+
+// Forward dynamics: fills `a` from (5), (6), (7), with the sums of (5) over the taut
+// links; a slack link's ω̇_i and ℓ̈_i are those of its free vehicle. The external forces enter (5) on
+// the load and add to u_i on each vehicle. Throws std::invalid_argument if a size is not model.n();
+// allocates nothing.
 void forward_dynamics(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                       Accelerations& a);
 
@@ -28,7 +44,8 @@ void vector_field(const Model& model, const State& x, const Inputs& u, const Ext
 void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                   double* f, double* tension);
 
-// Vehicle position x_i = y - l_i q_i and velocity ẋ_i = ẏ - l_i ω_i × q_i.
+// Vehicle position x_i = y - l_i q_i and velocity ẋ_i = ẏ - l_i ω_i × q_i (a slack
+// cable: ℓ_i for l_i, and ẋ_i = ẏ - ℓ̇_i q_i - ℓ_i ω_i × q_i).
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i);
 Vec3 vehicle_velocity(const Model& model, const State& x, std::size_t i);
 

@@ -15,12 +15,19 @@
 
 namespace multilift {
 
+// A link that is a cable: inextensible when taut, no force when slack (docs/model.md §13).
+struct CableParameters {
+  double restitution = 0.0;  // e of the tautening impact, in [0, 1]; 0: perfectly inelastic
+};
+
 struct VehicleParameters {
   double m = 0.0;         // m_i [kg]
   Mat3 J = Mat3::Zero();  // J_i [kg m²], symmetric positive-definite
   double l = 0.0;         // l_i [m], link length
   // Absent: f_i and M_i act as commanded (the paper's model).
   std::optional<RotorParameters> rotors;
+  // Absent: a rigid link, the paper's.
+  std::optional<CableParameters> cable;
 };
 
 struct ModelParameters {
@@ -49,7 +56,7 @@ class Model {
   double total_mass() const { return total_mass_; }
   const ModelParameters& parameters() const { return p_; }
   // The state space of the model: the paper's, R⁶ × (TS² × SO(3) × R³)ⁿ, then (R⁴)ᵐ for
-  // the m vehicles whose rotors lag.
+  // the m vehicles whose rotors lag, then (R³)ᶜ for the c links that are cables.
   const StateSpace& space() const { return *space_; }
   const std::shared_ptr<const StateSpace>& space_ptr() const { return space_; }
 
@@ -66,17 +73,28 @@ class Model {
   std::size_t rotor_x(std::size_t i) const { return vehicles_[i].rotor_x; }
   std::size_t rotor_a(std::size_t i) const { return vehicles_[i].rotor_a; }
 
+  // Links that are cables. Each has a block (ℓ_i, ℓ̇_i, slack_i) in the state at
+  // cable_x(i) (its algebra slot at cable_a(i)): the distance |x_i - y|, its rate, and
+  // 1 while slack, 0 while taut (docs/model.md §13); npos for a rigid link.
+  bool any_cables() const { return any_cables_; }
+  bool cable(std::size_t i) const { return vehicles_[i].cable_x != npos; }
+  double restitution(std::size_t i) const { return vehicles_[i].restitution; }
+  std::size_t cable_x(std::size_t i) const { return vehicles_[i].cable_x; }
+  std::size_t cable_a(std::size_t i) const { return vehicles_[i].cable_a; }
+
  private:
   struct Vehicle {
     double m, l, inv_l, inv_ml;
     Mat3 J, J_inv;
     std::optional<Rotors> rotors;
     std::size_t rotor_x = npos, rotor_a = npos;
+    double restitution = 0.0;
+    std::size_t cable_x = npos, cable_a = npos;
   };
   ModelParameters p_;
   std::vector<Vehicle> vehicles_;
   double total_mass_ = 0.0;
-  bool any_rotors_ = false, any_lagged_ = false;
+  bool any_rotors_ = false, any_lagged_ = false, any_cables_ = false;
   std::shared_ptr<const StateSpace> space_;
 };
 

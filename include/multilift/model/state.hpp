@@ -96,16 +96,18 @@ struct ExternalForces {
   }
 };
 
-// Time derivatives of the velocities: ÿ, ω̇_i, Ω̇_i, and the link tensions t_i that the
-// constraint forces carry (positive = the link pulls).
+// Time derivatives of the velocities: ÿ, ω̇_i, Ω̇_i (and ℓ̈_i of a slack cable), and the
+// link tensions t_i that the constraint forces carry (positive = the link pulls).
 struct Accelerations {
   Vec3 y_ddot = Vec3::Zero();
   std::vector<Vec3> omega_dot;
   std::vector<Vec3> Omega_dot;
   std::vector<double> tension;
+  std::vector<double> distance_ddot;  // ℓ̈_i of a slack cable, else 0
 
   Accelerations() = default;
-  explicit Accelerations(std::size_t n) : omega_dot(n), Omega_dot(n), tension(n) {}
+  explicit Accelerations(std::size_t n)
+      : omega_dot(n), Omega_dot(n), tension(n), distance_ddot(n) {}
 };
 
 }  // namespace multilift

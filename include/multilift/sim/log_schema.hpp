@@ -44,6 +44,9 @@ class LogSchema {
   //   rotori_1..4 (thrust of each rotor that acts), fci, Mci_x..z (the command),
   //   saturatedi (1 when the mixer had to cut the command).
   static std::vector<ChannelGroup> rotor_groups(const std::vector<std::size_t>& vehicles);
+  // The cables among the vehicles listed (none: no group), after the rotors:
+  //   slacki (1 while slack), distancei (|x_i - y|), xdoti_x..z (ẋ_i).
+  static std::vector<ChannelGroup> cable_groups(const std::vector<std::size_t>& vehicles);
   // Appends groups after the columns present.
   void append(const std::vector<ChannelGroup>& groups);
 

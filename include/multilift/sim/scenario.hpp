@@ -17,6 +17,16 @@
 
 namespace multilift {
 
+// What joins a vehicle to the load: the paper's rigid link, or a cable that goes slack
+// (docs/model.md §13).
+struct LinkSpec {
+  bool cable = false;
+  double restitution = 0.0;
+  double distance = 0.0;       // |x_i(0) - y(0)|; below link_length: the cable starts slack
+  double distance_rate = 0.0;  // its rate at t = 0, when slack
+  void describe(Archive& a, double link_length);
+};
+
 struct VehicleSpec {
   double mass = 0.0;
   Mat3 inertia = Mat3::Zero();
@@ -28,6 +38,8 @@ struct VehicleSpec {
   Vec3 external_force = Vec3::Zero();  // constant, inertial frame
   bool has_rotors = false;             // absent: f_i and M_i act as commanded
   RotorParameters rotors;
+  bool has_link = false;  // absent: a rigid link
+  LinkSpec link;
   void describe(Archive& a);
 };
 

@@ -80,6 +80,19 @@ struct RunClock {
 // beyond 1e12 steps.
 std::size_t step_count(double duration, double h);
 
+// A cable going slack or snapping taut (docs/model.md §13).
+struct CableEvent {
+  double t = 0.0;
+  std::size_t link = 0;  // the vehicle, from 0
+  bool taut = false;     // false: went slack; true: snapped taut
+  double impulse = 0.0;  // Λ_i [N s] when taut
+};
+
+// Per vehicle (from 0) the intervals [t0, t1] its cable was slack, from the events,
+// the last one ending at t_end if still slack.
+std::vector<std::vector<std::pair<double, double>>> slack_intervals(
+    const std::vector<CableEvent>& events, std::size_t n, double t_end);
+
 // What a run did, for summary.json.
 struct RunOutcome {
   bool ok = true;
@@ -90,6 +103,7 @@ struct RunOutcome {
   double wall_seconds = 0.0;                                // stepping and logging, without set-up
   std::vector<std::pair<std::string, double>> diagnostics;  // RunDiagnostics::figures()
   std::vector<std::string> warnings;                        // Simulator::warnings()
+  std::vector<CableEvent> cable_events;                     // in time order
 };
 
 class Simulator {
@@ -159,6 +173,11 @@ class Simulator {
   // The warnings of diagnostics() for this run.
   std::vector<std::string> warnings() const;
 
+  // The cable events so far, in time order (empty without cables).
+  const std::vector<CableEvent>& cable_events() const { return cable_events_; }
+  // Per cable (vehicle from 0): the time spent slack so far.
+  std::vector<double> slack_times() const;
+
   // Called after every step taken.
   void on_step(std::function<void(const Simulator&)> hook) { hook_ = std::move(hook); }
 
@@ -176,6 +195,21 @@ class Simulator {
   // the first step or sample tries again and fails with the reason.
   void prime();
   void try_prime();
+  // The step of a model with cables: integrates to the first event in the step (located
+  // to 1e-13 s by bisection on the step length), switches the links there (with the
+  // impulse of those snapping taut), and goes on to the end of the step.
+  void cable_step(double t, double h);
+  // Tensions of the taut links at (t, x) from the inputs there (scratch members).
+  void tensions_at(double t, const State& x, std::vector<double>& tension);
+  // Which links switch in x at t: taut cables with tension < 0, slack ones beyond l_i.
+  bool crossings(double t, const State& x, std::vector<char>& slackens, std::vector<char>& snaps);
+  void switch_links(double t, const std::vector<char>& slackens, const std::vector<char>& snaps);
+  // At t = 0: a cable whose taut tension is negative starts slack.
+  void start_cables();
+  // The modes of the cables at their length with no rate, from the tensions' LCP.
+  void settle_links(double t);
+  void check_near_load() const;
+  std::vector<std::string> cable_warnings() const;
 
   std::shared_ptr<const Model> model_;
   std::shared_ptr<const Reference> reference_;
@@ -205,6 +239,14 @@ class Simulator {
   std::vector<bool> inverted_;  // links the controller means to invert
   bool prime_rotors_ = false;
   std::function<void(const Simulator&)> hook_;
+  std::vector<CableEvent> cable_events_;
+  Inputs cable_u_;
+  Actuation cable_act_;
+  ExternalForces cable_F_;
+  Accelerations cable_a_;
+  std::vector<double> cable_tension_;
+  std::vector<char> cable_slackens_, cable_snaps_;
+  State cable_start_, cable_trial_;
 };
 
 }  // namespace multilift

@@ -1,0 +1,41 @@
+#pragma once
+// The impulse when cables snap taut (docs/model.md §13). Impulses Λ_j ≥ 0 act along the
+// links that are taut or snapping taut at the instant (and Λ_j of either sign along the
+// rigid links): Δ(m_y ẏ) = -Σ Λ_j q_j, Δ(m_j ẋ_j) = Λ_j q_j, so the lengthening rates
+// change by -A Λ with A_jk = (q_j·q_k)/m_y + δ_jk/m_j (symmetric positive-definite).
+// With w_j = ℓ̇_j⁺ + e_j ℓ̇_j⁻: Λ_j ≥ 0, w_j ≤ 0, Λ_j w_j = 0 for a cable, w_j = 0 for a
+// rigid link — a linear complementarity problem with a unique solution; a cable left
+// with w_j < 0 (or bouncing, e_j > 0) is slack after the instant.
+#include <Eigen/Core>
+#include <vector>
+
+#include "multilift/model/model.hpp"
+#include "multilift/model/state.hpp"
+
+namespace multilift {
+
+// Solves: find z with z_j ≥ 0, w_j = b_j - (A z)_j ≤ 0, z_j w_j = 0 for the unilateral
+// j, and w_j = 0 (z_j free) for the bilateral j, A symmetric positive-definite. Murty's
+// least-index principal pivoting (Murty 1974), finite for a P-matrix; `pivots` returns
+// the number of pivots. Throws std::runtime_error if A is not positive-definite.
+Eigen::VectorXd solve_impulse_lcp(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                                  const std::vector<char>& bilateral, int* pivots = nullptr);
+
+// A cable that the impulse leaves with a lengthening rate above -separation_speed stays
+// taut: a separation this slow (1 µm/s) is below anything the model resolves, and
+// treating it as contact ends a Zeno sequence of ever smaller bounces and trades.
+inline constexpr double separation_speed = 1e-6;  // [m/s]
+
+struct Tautening {
+  std::vector<double> impulse;  // Λ_i per vehicle [N s], 0 for a link not involved
+  std::vector<char> slack;      // per cable: slack after the instant
+  int pivots = 0;
+};
+
+// Applies the impulse at x for the cables in `snapping` (per vehicle: reaching l_i
+// while lengthening; their distance is set to l_i exactly). Every link's (ω_i, ℓ̇_i) is
+// rewritten from the new velocities, slack ones included (their coordinates are
+// relative to the load, whose velocity jumps).
+Tautening apply_tautening(const Model& model, State& x, const std::vector<char>& snapping);
+
+}  // namespace multilift

@@ -1,0 +1,257 @@
+// The Simulator's step for a model with cables: events located inside the step, the
+// switch between taut and slack, and the impulse of cables snapping taut
+// (docs/model.md §13).
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include <Eigen/Core>
+
+#include "multilift/model/dynamics.hpp"
+#include "multilift/model/tautening.hpp"
+#include "multilift/sim/simulator.hpp"
+
+namespace multilift {
+
+namespace {
+
+// More events than this in one step means the links chatter (a Zeno sequence of
+// bounces): the run stops rather than creep.
+constexpr int max_events_per_step = 64;
+// The bisection on the step length ends below this width: far inside 1e-10 s.
+constexpr double event_tolerance = 1e-13;  // [s]
+// A slack vehicle nearer its load than this fraction of l_i ends the run (see
+// check_near_load).
+constexpr double near_load = 1e-4;
+
+void set_slack(const Model& m, State& x, std::size_t i, bool slack_now) {
+  double* c = x.data() + m.cable_x(i);
+  c[0] = m.l(i);
+  c[1] = 0.0;
+  c[2] = slack_now ? 1.0 : 0.0;
+}
+
+}  // namespace
+
+std::vector<std::vector<std::pair<double, double>>> slack_intervals(
+    const std::vector<CableEvent>& events, std::size_t n, double t_end) {
+  std::vector<std::vector<std::pair<double, double>>> out(n);
+  std::vector<double> since(n, -1.0);
+  for (const CableEvent& e : events) {
+    if (e.link >= n) continue;
+    if (!e.taut && since[e.link] < 0) since[e.link] = e.t;
+    if (e.taut && since[e.link] >= 0) {
+      out[e.link].push_back({since[e.link], e.t});
+      since[e.link] = -1.0;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (since[i] >= 0) out[i].push_back({since[i], t_end});
+  return out;
+}
+
+void Simulator::tensions_at(double t, const State& x, std::vector<double>& tension) {
+  inputs_->evaluate(t, x, cable_u_);
+  disturbances_.evaluate(t, x, cable_F_);
+  const Inputs& ua = actuate(*model_, x, cable_u_, cable_act_, nullptr);
+  forward_dynamics(*model_, x, ua, cable_F_, cable_a_);
+  tension = cable_a_.tension;
+}
+
+bool Simulator::crossings(double t, const State& x, std::vector<char>& slackens,
+                          std::vector<char>& snaps) {
+  const Model& m = *model_;
+  bool any_taut = false, any = false;
+  for (std::size_t i = 0; i < m.n(); ++i) any_taut |= m.cable(i) && !slack(m, x, i);
+  if (any_taut) tensions_at(t, x, cable_tension_);
+  for (std::size_t i = 0; i < m.n(); ++i) {
+    slackens[i] = snaps[i] = 0;
+    if (!m.cable(i)) continue;
+    if (slack(m, x, i))
+      snaps[i] = x.data()[m.cable_x(i)] > m.l(i);  // reaching l_i while lengthening
+    else
+      slackens[i] = cable_tension_[i] < 0.0;  // the taut dynamics would push
+    any |= slackens[i] || snaps[i];
+  }
+  return any;
+}
+
+void Simulator::switch_links(double t, const std::vector<char>& slackens,
+                             const std::vector<char>& snaps) {
+  const Model& m = *model_;
+  const std::size_t n = m.n();
+  for (std::size_t i = 0; i < n; ++i)
+    if (slackens[i]) {
+      set_slack(m, x_, i, true);
+      cable_events_.push_back({t, i, false, 0.0});
+    }
+  bool any_snap = false;
+  for (std::size_t i = 0; i < n; ++i) any_snap |= snaps[i] != 0;
+  if (any_snap) {
+    std::vector<char> was_slack(n, 0);
+    for (std::size_t i = 0; i < n; ++i) was_slack[i] = slack(m, x_, i);
+    const Tautening r = apply_tautening(m, x_, snaps);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (snaps[i]) cable_events_.push_back({t, i, true, r.impulse[i]});
+      // A bounce (e > 0) or a taut cable that the impulse lets go.
+      if (m.cable(i) && r.slack[i] && (snaps[i] || !was_slack[i]))
+        cable_events_.push_back({t, i, false, 0.0});
+    }
+  }
+  settle_links(t);
+}
+
+void Simulator::settle_links(double t) {
+  // The cables at their length with no lengthening rate (taut, or let go at this
+  // instant) take the tensions of an acceleration-level complementarity problem:
+  // t_j >= 0, ℓ̈_j <= 0, t_j ℓ̈_j = 0, with ℓ̈ = ℓ̈_free - A t and A the response of ℓ̈ to
+  // unit tension pairs (rigid links keep their constraint in every evaluation). One
+  // link's rule "tension < 0: slack" alone can chatter when links are coupled.
+  const Model& m = *model_;
+  const std::size_t n = m.n();
+  std::vector<std::size_t> at;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!m.cable(i)) continue;
+    const double* c = x_.data() + m.cable_x(i);
+    if (!slack(m, x_, i) || (c[0] == m.l(i) && c[1] == 0.0)) at.push_back(i);
+  }
+  if (at.empty()) return;
+  std::vector<char> was_slack(n, 0);
+  for (std::size_t i : at) was_slack[i] = slack(m, x_, i);
+  inputs_->evaluate(t, x_, cable_u_);
+  disturbances_.evaluate(t, x_, cable_F_);
+  const Inputs& ua = actuate(m, x_, cable_u_, cable_act_, nullptr);
+  cable_trial_ = x_;
+  for (std::size_t i : at) set_slack(m, cable_trial_, i, true);
+  const Eigen::Index k = static_cast<Eigen::Index>(at.size());
+  Eigen::VectorXd b(k);
+  Eigen::MatrixXd A(k, k);
+  forward_dynamics(m, cable_trial_, ua, cable_F_, cable_a_);
+  for (Eigen::Index r = 0; r < k; ++r) b(r) = cable_a_.distance_ddot[at[r]];
+  ExternalForces pair = cable_F_;
+  for (Eigen::Index c = 0; c < k; ++c) {
+    const std::size_t j = at[c];
+    pair = cable_F_;
+    pair.load -= cable_trial_.q(j);  // a unit tension pulls the load toward the vehicle
+    pair.vehicles[j] += cable_trial_.q(j);
+    forward_dynamics(m, cable_trial_, ua, pair, cable_a_);
+    for (Eigen::Index r = 0; r < k; ++r) A(r, c) = b(r) - cable_a_.distance_ddot[at[r]];
+  }
+  const Eigen::MatrixXd As = 0.5 * (A + A.transpose());  // symmetric up to rounding
+  const Eigen::VectorXd tension = solve_impulse_lcp(As, b, std::vector<char>(k, 0));
+  const double tol = 1e-12 * (1.0 + b.cwiseAbs().maxCoeff());
+  for (Eigen::Index r = 0; r < k; ++r) {
+    const std::size_t i = at[r];
+    const bool now_slack = !(tension(r) > tol);
+    if (now_slack == static_cast<bool>(was_slack[i])) continue;
+    set_slack(m, x_, i, now_slack);
+    cable_events_.push_back({t, i, !now_slack, 0.0});
+  }
+}
+
+void Simulator::cable_step(double t, double h) {
+  double t0 = t, rem = h;
+  for (int events = 0;; ++events) {
+    cable_start_ = x_;
+    cable_trial_ = x_;
+    integrator_->step(t0, rem, cable_trial_, *field_);
+    if (!crossings(t0 + rem, cable_trial_, cable_slackens_, cable_snaps_)) {
+      x_ = cable_trial_;
+      check_near_load();
+      return;
+    }
+    if (events >= max_events_per_step)
+      throw std::runtime_error(
+          "more than 64 cable events in one step: the cables chatter between slack and taut");
+    // The first instant at which some link has crossed: bisection on the step length,
+    // each trial a step from the same start (the integrator's own interpolant).
+    double lo = 0.0, hi = rem;
+    while (hi - lo > event_tolerance) {
+      const double mid = 0.5 * (lo + hi);
+      cable_trial_ = cable_start_;
+      integrator_->step(t0, mid, cable_trial_, *field_);
+      (crossings(t0 + mid, cable_trial_, cable_slackens_, cable_snaps_) ? hi : lo) = mid;
+    }
+    cable_trial_ = cable_start_;
+    integrator_->step(t0, hi, cable_trial_, *field_);
+    crossings(t0 + hi, cable_trial_, cable_slackens_, cable_snaps_);
+    x_ = cable_trial_;
+    t0 += hi;
+    rem -= hi;
+    switch_links(t0, cable_slackens_, cable_snaps_);
+    if (rem <= event_tolerance) return;
+  }
+}
+
+void Simulator::check_near_load() const {
+  // The direction q_i of y - x_i = ℓ_i q_i is undefined at ℓ_i = 0 and ω_i grows as 1/ℓ_i
+  // near it: the run stops with a message before anything becomes non-finite.
+  const Model& m = *model_;
+  for (std::size_t i = 0; i < m.n(); ++i)
+    if (slack(m, x_, i) && x_.data()[m.cable_x(i)] < near_load * m.l(i)) {
+      char buf[240];
+      std::snprintf(buf, sizeof buf,
+                    "vehicle %zu reached its load on a slack cable (their distance fell below "
+                    "%.3g m, 1e-4 of the cable's length), where the cable's direction is "
+                    "undefined",
+                    i + 1, near_load * m.l(i));
+      throw std::runtime_error(buf);
+    }
+}
+
+void Simulator::start_cables() {
+  cable_events_.clear();
+  const Model& m = *model_;
+  if (!m.any_cables()) return;
+  cable_u_ = Inputs(m.n());
+  cable_act_ = Actuation(m.n());
+  cable_F_ = ExternalForces(m.n());
+  cable_a_ = Accelerations(m.n());
+  cable_tension_.assign(m.n(), 0.0);
+  cable_slackens_.assign(m.n(), 0);
+  cable_snaps_.assign(m.n(), 0);
+  cable_start_ = x_;
+  cable_trial_ = x_;
+  for (std::size_t i = 0; i < m.n(); ++i)  // given slack (link.distance < link_length)
+    if (slack(m, x_, i)) cable_events_.push_back({0.0, i, false, 0.0});
+  try {
+    settle_links(0.0);  // a cable whose tension would be negative starts slack
+  } catch (const std::exception&) {
+    cable_events_.clear();  // the law fails at t = 0: the first step says so
+  }
+}
+
+std::vector<double> Simulator::slack_times() const {
+  std::vector<double> out(model_->n(), 0.0);
+  const auto intervals = slack_intervals(cable_events_, model_->n(), time());
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (const auto& [a, b] : intervals[i]) out[i] += b - a;
+  return out;
+}
+
+std::vector<std::string> Simulator::cable_warnings() const {
+  std::vector<std::string> out;
+  const auto intervals = slack_intervals(cable_events_, model_->n(), time());
+  for (std::size_t i = 0; i < intervals.size(); ++i) {
+    if (intervals[i].empty()) continue;
+    double total = 0.0;
+    std::string list;
+    for (std::size_t k = 0; k < intervals[i].size(); ++k) {
+      total += intervals[i][k].second - intervals[i][k].first;
+      if (k < 8) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%s[%.4g, %.4g] s", k ? ", " : "", intervals[i][k].first,
+                      intervals[i][k].second);
+        list += buf;
+      }
+    }
+    if (intervals[i].size() > 8) list += ", ...";
+    char head[160];
+    std::snprintf(head, sizeof head, "cable %zu was slack for %.4g s in %zu interval%s: ", i + 1,
+                  total, intervals[i].size(), intervals[i].size() == 1 ? "" : "s");
+    out.push_back(head + list);
+  }
+  return out;
+}
+
+}  // namespace multilift

@@ -1,0 +1,311 @@
+// Cables that go slack (docs/model.md §13): the free flight of a slack cable's load
+// against the ballistic law, the event time against its analytic root, the tautening
+// impulse against momentum and the inelastic energy loss, the impulse problem against
+// enumeration, and a cable that stays taut against the rigid link.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "multilift/control/open_loop.hpp"
+#include "multilift/io/scenario_yaml.hpp"
+#include "multilift/model/dynamics.hpp"
+#include "multilift/model/tautening.hpp"
+#include "multilift/sim/simulator.hpp"
+
+using namespace multilift;
+
+namespace {
+
+constexpr double g = 9.81, m_y = 0.4, m_v = 0.755, l = 1.0;
+
+std::shared_ptr<const Model> one_cable(double restitution) {
+  ModelParameters p;
+  p.m_y = m_y;
+  p.g = g;
+  p.vehicles.push_back({m_v, Vec3(0.082, 0.0845, 0.1377).asDiagonal(), l, {}, {}});
+  p.vehicles.back().cable = CableParameters{restitution};
+  return std::make_shared<Model>(p);
+}
+
+// The vehicle hovers (f = m g, R = I) with its cable slack at distance ell0 below it, the
+// load thrown up toward it at v0 (e3 points down).
+Simulator thrown_load(const std::shared_ptr<const Model>& model, double ell0, double v0,
+                      double duration) {
+  State x(model->space_ptr());
+  x.y() = Vec3(0, 0, 0);
+  x.y_dot() = Vec3(0, 0, -v0);
+  x.q(0) = Vec3(0, 0, 1);
+  x.omega(0).setZero();
+  x.R(0).setIdentity();
+  x.Omega(0).setZero();
+  double* c = x.data() + model->cable_x(0);
+  c[0] = ell0;
+  c[1] = -v0;  // q·(ẏ - ẋ) with the vehicle at rest
+  c[2] = 1.0;
+  Inputs u(1);
+  u.vehicles[0].f = m_v * g;
+  return Simulator(model, std::make_unique<OpenLoop>(u), x, "rkmk4", {duration, 1e-3, 1});
+}
+
+// Every active set of the problem z >= 0, w = b - A z <= 0, z·w = 0 tried in turn: the
+// solutions found (a P-matrix problem has exactly one), the last one in `z`.
+int enumerate_lcp(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::VectorXd& z,
+                  double tol) {
+  const int m = static_cast<int>(b.size());
+  int found = 0;
+  for (int mask = 0; mask < (1 << m); ++mask) {
+    std::vector<int> in;
+    for (int j = 0; j < m; ++j)
+      if (mask >> j & 1) in.push_back(j);
+    Eigen::VectorXd zz = Eigen::VectorXd::Zero(m);
+    if (!in.empty()) {
+      Eigen::MatrixXd Ab(in.size(), in.size());
+      Eigen::VectorXd bb(in.size());
+      for (std::size_t r = 0; r < in.size(); ++r) {
+        bb(r) = b(in[r]);
+        for (std::size_t c = 0; c < in.size(); ++c) Ab(r, c) = A(in[r], in[c]);
+      }
+      const Eigen::VectorXd s = Ab.ldlt().solve(bb);
+      for (std::size_t r = 0; r < in.size(); ++r) zz(in[r]) = s(r);
+    }
+    const Eigen::VectorXd w = b - A * zz;
+    bool ok = true;
+    for (int j = 0; j < m; ++j) ok &= (mask >> j & 1) ? zz(j) >= -tol : w(j) <= tol;
+    if (ok) {
+      ++found;
+      z = zz;
+    }
+  }
+  return found;
+}
+
+double momentum_z(const Model& m, const State& x) {
+  return m.m_y() * x.y_dot().z() + m.m(0) * vehicle_velocity(m, x, 0).z();
+}
+
+}  // namespace
+
+TEST(Cables, ASlackLoadFliesBallisticallyAndTheEventIsAtTheRoot) {
+  // ℓ(t) = ℓ0 - v0 t + ½ g t² reaches l at t* = (v0 + sqrt(v0² + 2 g (l - ℓ0))) / g. RK4 is
+  // exact on this quadratic, so y(t) agrees with y0 + v0 t + ½ g t² e3 to rounding
+  // (1e-12), and the event, located by bisection to 1e-13 s, to 1e-10 s.
+  const auto model = one_cable(0.0);
+  const double ell0 = 0.5, v0 = 1.0;
+  const double t_star = (v0 + std::sqrt(v0 * v0 + 2 * g * (l - ell0))) / g;
+  Simulator sim = thrown_load(model, ell0, v0, 1.0);
+  while (sim.time() < t_star - 2e-3) {
+    ASSERT_TRUE(sim.step()) << sim.error();
+    const double t = sim.time();
+    EXPECT_NEAR(sim.state().y().z(), -v0 * t + 0.5 * g * t * t, 1e-12) << t;
+    EXPECT_NEAR(sim.state().y().x(), 0.0, 1e-15);
+    EXPECT_TRUE(slack(*model, sim.state(), 0));
+  }
+  while (sim.time() < t_star + 2e-3) ASSERT_TRUE(sim.step()) << sim.error();
+  // Slack from t = 0 (the state says so), then taut once.
+  ASSERT_EQ(sim.cable_events().size(), 2u);
+  EXPECT_FALSE(sim.cable_events().front().taut);
+  EXPECT_EQ(sim.cable_events().front().t, 0.0);
+  const CableEvent& e = sim.cable_events().back();
+  EXPECT_TRUE(e.taut);
+  EXPECT_NEAR(e.t, t_star, 1e-10);
+  // e = 0: the load and the vehicle move together along the cable after it.
+  EXPECT_FALSE(slack(*model, sim.state(), 0));
+  const double rate = -v0 + g * t_star;  // ℓ̇⁻ at the event
+  const double mu = 1.0 / (1.0 / m_y + 1.0 / m_v);
+  EXPECT_NEAR(e.impulse, mu * rate, 1e-9);
+}
+
+TEST(Cables, TheImpulseConservesMomentumAndLosesTheInelasticEnergy) {
+  // Across the impact alone: m_y ẏ + m_i ẋ_i conserved to 1e-12; the post-impact rate is
+  // -e times the pre-impact one; the kinetic energy lost is ½ μ (1 - e²) ℓ̇⁻², with the
+  // reduced mass μ = (1/m_y + 1/m_i)⁻¹.
+  for (double e : {0.0, 0.3, 1.0}) {
+    const auto model = one_cable(e);
+    Simulator sim = thrown_load(model, 0.999, -0.5, 0.1);  // lengthening at 0.5 m/s
+    State x = sim.state();
+    x.data()[model->cable_x(0)] = l;  // at the instant it reaches l
+    const double before_p = momentum_z(*model, x);
+    const double before_T = 0.5 * m_y * x.y_dot().squaredNorm() +
+                            0.5 * m_v * vehicle_velocity(*model, x, 0).squaredNorm();
+    const double rate = Vec3(x.q(0)).dot(x.y_dot() - vehicle_velocity(*model, x, 0));
+    const Tautening r = apply_tautening(*model, x, {1});
+    const double after_T = 0.5 * m_y * x.y_dot().squaredNorm() +
+                           0.5 * m_v * vehicle_velocity(*model, x, 0).squaredNorm();
+    const double after_rate = Vec3(x.q(0)).dot(x.y_dot() - vehicle_velocity(*model, x, 0));
+    const double mu = 1.0 / (1.0 / m_y + 1.0 / m_v);
+    EXPECT_NEAR(momentum_z(*model, x), before_p, 1e-12) << e;
+    EXPECT_NEAR(after_rate, -e * rate, 1e-12) << e;
+    EXPECT_NEAR(before_T - after_T, 0.5 * mu * (1 - e * e) * rate * rate, 1e-12) << e;
+    EXPECT_NEAR(r.impulse[0], mu * (1 + e) * rate, 1e-12) << e;
+    EXPECT_EQ(static_cast<bool>(r.slack[0]), e > 0) << e;  // a bounce leaves it slack
+  }
+}
+
+TEST(Cables, TheImpulseProblemMatchesEnumeration) {
+  // Random symmetric positive-definite problems of 2 and 3 links, some rows pointing
+  // away: the pivoting solution satisfies the conditions, and equals the one subset of
+  // the 2^m that does (found by trying them all).
+  std::srand(7);
+  auto uniform = [] { return 2.0 * std::rand() / RAND_MAX - 1.0; };
+  for (int m : {2, 3}) {
+    for (int trial = 0; trial < 200; ++trial) {
+      Eigen::MatrixXd G = Eigen::MatrixXd::NullaryExpr(m, m, [&] { return uniform(); });
+      const Eigen::MatrixXd A = G * G.transpose() + 0.1 * Eigen::MatrixXd::Identity(m, m);
+      const Eigen::VectorXd b = Eigen::VectorXd::NullaryExpr(m, [&] { return uniform(); });
+      const Eigen::VectorXd z = solve_impulse_lcp(A, b, std::vector<char>(m, 0));
+      Eigen::VectorXd brute;
+      const int found = enumerate_lcp(A, b, brute, 1e-12);
+      ASSERT_EQ(found, 1) << "a P-matrix problem has exactly one solution";
+      EXPECT_LT((z - brute).cwiseAbs().maxCoeff(), 1e-12);
+    }
+  }
+}
+
+TEST(Cables, ACableThatStaysTautIsTheRigidLink) {
+  // The hover equilibrium keeps its tension m_y g > 0: on a cable it never goes slack,
+  // and the run equals the rigid one to 1e-12 (the same operations on the taut path).
+  const std::string base =
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/hover-equilibrium-n1.yaml";
+  Simulator rigid(load_scenario_file(base, {"duration=2", "payload.velocity=[0.3, 0, 0]"}));
+  Simulator cable(load_scenario_file(
+      base, {"duration=2", "payload.velocity=[0.3, 0, 0]", "vehicles.1.link={type: cable}"}));
+  ASSERT_TRUE(rigid.run());
+  ASSERT_TRUE(cable.run());
+  EXPECT_TRUE(cable.cable_events().empty());
+  for (std::size_t k = 0; k < rigid.state().size(); ++k)
+    EXPECT_NEAR(cable.state().data()[k], rigid.state().data()[k], 1e-12) << k;
+}
+
+TEST(Cables, ThePaperRunOnCablesKeepsItsCablesWithinLengthAndPulling) {
+  // |x_i - y| <= l_i (1 + 1e-9) and tension >= 0 at every logged instant; events happen
+  // (the paper's start compresses links 1 and 2) and the run still converges.
+  const std::string base = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml";
+  std::vector<std::string> sets = {"duration=4"};
+  for (int i = 1; i <= 4; ++i)
+    sets.push_back("vehicles." + std::to_string(i) + ".link={type: cable}");
+  Simulator sim(load_scenario_file(base, sets));
+  struct Check final : SampleSink {
+    const Simulator* sim;
+    std::size_t rows = 0;
+    void write(std::span<const double> row) override {
+      ++rows;
+      const LogSchema& s = sim->schema();
+      for (std::size_t i = 0; i < 4; ++i) {
+        const std::string k = std::to_string(i + 1);
+        const double l_i = sim->model().l(i);
+        EXPECT_LE(row[s.column("distance" + k)], l_i * (1 + 1e-9));
+        EXPECT_GE(row[s.column("tension" + k)], 0.0);
+        const Vec3 x(row[s.column("x" + k + "_x")], row[s.column("x" + k + "_y")],
+                     row[s.column("x" + k + "_z")]);
+        const Vec3 y(row[s.column("y_x")], row[s.column("y_y")], row[s.column("y_z")]);
+        EXPECT_NEAR((x - y).norm(), row[s.column("distance" + k)], 1e-12);
+      }
+    }
+  } check;
+  check.sim = &sim;
+  ASSERT_TRUE(sim.run(&check)) << sim.error();
+  EXPECT_EQ(check.rows, 401u);
+  EXPECT_GE(sim.cable_events().size(), 4u);
+}
+
+TEST(Cables, WithoutInputsEnergyIsKeptBetweenEventsAndNeverGainedAtOne) {
+  // Two vehicles on cables in free fall (no thrust), thrown apart from the load so that
+  // both cables snap taut (e = 0.5) and the system tumbles: the kinetic energy about the
+  // centre of mass is constant between events (to the integrator's 1e-9 over the run)
+  // and does not grow at an event (beyond rounding, 1e-12).
+  ModelParameters p;
+  p.m_y = m_y;
+  p.g = g;
+  for (int i = 0; i < 2; ++i) {
+    p.vehicles.push_back({m_v, Vec3(0.082, 0.0845, 0.1377).asDiagonal(), l, {}, {}});
+    p.vehicles.back().cable = CableParameters{0.5};
+  }
+  const auto model = std::make_shared<Model>(p);
+  State x(model->space_ptr());
+  x.y_dot() = Vec3(0.1, 0, 0);
+  const Vec3 q[2] = {Vec3(1, 0, 0), Vec3(0, -0.6, 0.8)};
+  for (std::size_t i = 0; i < 2; ++i) {
+    x.q(i) = q[i];
+    x.omega(i) = q[i].unitOrthogonal() * 0.7;
+    x.R(i).setIdentity();
+    x.Omega(i) = Vec3(0.1, 0.2, 0.3);
+    double* c = x.data() + model->cable_x(i);
+    c[0] = 0.6;
+    c[1] = 0.8 + 0.3 * static_cast<double>(i);  // lengthening
+    c[2] = 1.0;
+  }
+  Simulator sim(model, std::make_unique<OpenLoop>(Inputs(2)), x, "rkmk4", {3.0, 1e-3, 1});
+  double T = internal_kinetic_energy(*model, sim.state()), drift = 0.0;
+  std::size_t events = 0;
+  while (sim.time() < 3.0 - 1e-9) {
+    ASSERT_TRUE(sim.step()) << sim.error();
+    const double T_next = internal_kinetic_energy(*model, sim.state());
+    if (sim.cable_events().size() > events) {
+      EXPECT_LE(T_next, T + 1e-12) << "an event at t = " << sim.time();
+      events = sim.cable_events().size();
+    } else {
+      drift += std::abs(T_next - T);
+    }
+    T = T_next;
+  }
+  EXPECT_GE(events, 2u);
+  EXPECT_LT(drift, 1e-9);
+  RecordProperty("events", static_cast<int>(events));
+  RecordProperty("drift", std::to_string(drift));
+}
+
+TEST(Cables, LinksSnappingTautTogetherTakeTheEnumeratedImpulses) {
+  // Two and three cables reach their length at the same instant, lengthening at
+  // different rates in different directions (one already taut when there are three):
+  // the impulses equal those of the one active set that enumeration finds for the same
+  // A and b (built here from the definitions), momentum is kept to 1e-12, and every
+  // link ends taut or separating.
+  for (std::size_t n : {2u, 3u}) {
+    ModelParameters p;
+    p.m_y = m_y;
+    p.g = g;
+    for (std::size_t i = 0; i < n; ++i) {
+      p.vehicles.push_back(
+          {m_v + 0.1 * static_cast<double>(i), Mat3::Identity() * 0.08, l, {}, {}});
+      p.vehicles.back().cable = CableParameters{0.2};
+    }
+    const Model model(p);
+    State x(model.space_ptr());
+    x.y_dot() = Vec3(0.3, -0.2, 0.5);
+    const Vec3 q[3] = {Vec3(1, 0, 0), Vec3(0, 0.6, 0.8), Vec3(-0.6, 0, 0.8)};
+    const double rates[3] = {0.9, 0.4, 0.0};
+    std::vector<char> snapping(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      x.q(i) = q[i];
+      x.omega(i) = q[i].unitOrthogonal() * 0.5;
+      x.R(i).setIdentity();
+      double* c = x.data() + model.cable_x(i);
+      c[0] = l;
+      c[1] = rates[i];
+      c[2] = rates[i] > 0 ? 1.0 : 0.0;  // the third is taut already
+      snapping[i] = rates[i] > 0;
+    }
+    Vec3 p_before = m_y * x.y_dot();
+    for (std::size_t i = 0; i < n; ++i) p_before += model.m(i) * vehicle_velocity(model, x, i);
+    Eigen::MatrixXd A(n, n);
+    Eigen::VectorXd b(n);
+    for (std::size_t r = 0; r < n; ++r) {
+      b(r) = snapping[r] ? (1 + 0.2) * rates[r] : 0.0;
+      for (std::size_t c = 0; c < n; ++c)
+        A(r, c) = q[r].dot(q[c]) / m_y + (r == c ? 1.0 / model.m(r) : 0.0);
+    }
+    Eigen::VectorXd brute;
+    const int found = enumerate_lcp(A, b, brute, 1e-15);
+    ASSERT_EQ(found, 1);
+    const Tautening r = apply_tautening(model, x, snapping);
+    Vec3 p_after = m_y * x.y_dot();
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_NEAR(r.impulse[i], brute(static_cast<Eigen::Index>(i)), 1e-12) << n << " " << i;
+      p_after += model.m(i) * vehicle_velocity(model, x, i);
+      const double after = Vec3(x.q(i)).dot(x.y_dot() - vehicle_velocity(model, x, i));
+      EXPECT_LE(after, 1e-12);  // no link left lengthening beyond its length
+    }
+    EXPECT_LT((p_after - p_before).norm(), 1e-12) << n;
+  }
+}
