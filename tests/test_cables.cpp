@@ -40,9 +40,9 @@ Simulator thrown_load(const std::shared_ptr<const Model>& model, double ell0, do
   x.R(0).setIdentity();
   x.Omega(0).setZero();
   double* c = x.data() + model->cable_x(0);
-  c[0] = ell0;
-  c[1] = -v0;  // q·(ẏ - ẋ) with the vehicle at rest
-  c[2] = 1.0;
+  Eigen::Map<Vec3>{c} = ell0 * Vec3::UnitZ();     // r = y - x: the load below the vehicle
+  Eigen::Map<Vec3>{c + 3} = -v0 * Vec3::UnitZ();  // ṙ = ẏ - ẋ with the vehicle at rest
+  c[6] = 1.0;
   Inputs u(1);
   u.vehicles[0].f = m_v * g;
   return Simulator(model, std::make_unique<OpenLoop>(u), x, "rkmk4", {duration, 1e-3, 1});
@@ -124,11 +124,11 @@ TEST(Cables, TheImpulseConservesMomentumAndLosesTheInelasticEnergy) {
     const auto model = one_cable(e);
     Simulator sim = thrown_load(model, 0.999, -0.5, 0.1);  // lengthening at 0.5 m/s
     State x = sim.state();
-    x.data()[model->cable_x(0)] = l;  // at the instant it reaches l
+    x.data()[model->cable_x(0) + 2] = l;  // r = l e3: at the instant it reaches l
     const double before_p = momentum_z(*model, x);
     const double before_T = 0.5 * m_y * x.y_dot().squaredNorm() +
                             0.5 * m_v * vehicle_velocity(*model, x, 0).squaredNorm();
-    const double rate = Vec3(x.q(0)).dot(x.y_dot() - vehicle_velocity(*model, x, 0));
+    const double rate = Vec3::UnitZ().dot(x.y_dot() - vehicle_velocity(*model, x, 0));
     const Tautening r = apply_tautening(*model, x, {1});
     const double after_T = 0.5 * m_y * x.y_dot().squaredNorm() +
                            0.5 * m_v * vehicle_velocity(*model, x, 0).squaredNorm();
@@ -227,13 +227,14 @@ TEST(Cables, WithoutInputsEnergyIsKeptBetweenEventsAndNeverGainedAtOne) {
   const Vec3 q[2] = {Vec3(1, 0, 0), Vec3(0, -0.6, 0.8)};
   for (std::size_t i = 0; i < 2; ++i) {
     x.q(i) = q[i];
-    x.omega(i) = q[i].unitOrthogonal() * 0.7;
     x.R(i).setIdentity();
     x.Omega(i) = Vec3(0.1, 0.2, 0.3);
     double* c = x.data() + model->cable_x(i);
-    c[0] = 0.6;
-    c[1] = 0.8 + 0.3 * static_cast<double>(i);  // lengthening
-    c[2] = 1.0;
+    const Vec3 across = q[i].unitOrthogonal() * 0.7;  // ω
+    Eigen::Map<Vec3>{c} = 0.6 * q[i];
+    Eigen::Map<Vec3>{c + 3} =
+        (0.8 + 0.3 * static_cast<double>(i)) * q[i] + 0.6 * across.cross(q[i]);  // lengthening
+    c[6] = 1.0;
   }
   Simulator sim(model, std::make_unique<OpenLoop>(Inputs(2)), x, "rkmk4", {3.0, 1e-3, 1});
   double T = internal_kinetic_energy(*model, sim.state()), drift = 0.0;
@@ -277,14 +278,18 @@ TEST(Cables, LinksSnappingTautTogetherTakeTheEnumeratedImpulses) {
     const double rates[3] = {0.9, 0.4, 0.0};
     std::vector<char> snapping(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 w = q[i].unitOrthogonal() * 0.5;
       x.q(i) = q[i];
-      x.omega(i) = q[i].unitOrthogonal() * 0.5;
       x.R(i).setIdentity();
-      double* c = x.data() + model.cable_x(i);
-      c[0] = l;
-      c[1] = rates[i];
-      c[2] = rates[i] > 0 ? 1.0 : 0.0;  // the third is taut already
       snapping[i] = rates[i] > 0;
+      if (!snapping[i]) {  // the third is taut already
+        x.omega(i) = w;
+        continue;
+      }
+      double* c = x.data() + model.cable_x(i);
+      Eigen::Map<Vec3>{c} = l * q[i];
+      Eigen::Map<Vec3>{c + 3} = rates[i] * q[i] + l * w.cross(q[i]);
+      c[6] = 1.0;
     }
     Vec3 p_before = m_y * x.y_dot();
     for (std::size_t i = 0; i < n; ++i) p_before += model.m(i) * vehicle_velocity(model, x, i);
@@ -307,5 +312,50 @@ TEST(Cables, LinksSnappingTautTogetherTakeTheEnumeratedImpulses) {
       EXPECT_LE(after, 1e-12);  // no link left lengthening beyond its length
     }
     EXPECT_LT((p_after - p_before).norm(), 1e-12) << n;
+  }
+}
+
+TEST(Cables, AVehiclePassingThroughItsLoadLeavesNothingNonFinite) {
+  // Without inputs, load and vehicle fly at each other on a slack cable and pass at
+  // 1e-9 m (and, in a second run, exactly through one another): the relative motion is
+  // straight, r(t) = r0 + ṙ0 t to rounding, every logged number stays finite, the
+  // logged direction stays a unit vector, and the cable snaps taut on the far side.
+  for (double miss : {1e-9, 0.0}) {
+    const auto model = one_cable(0.0);
+    State x(model->space_ptr());
+    x.q(0) = Vec3(0, 0, 1);
+    x.R(0).setIdentity();
+    double* c = x.data() + model->cable_x(0);
+    const Vec3 r0(miss, 0, 0.5), r_dot(0, 0, -1);
+    Eigen::Map<Vec3>{c} = r0;
+    Eigen::Map<Vec3>{c + 3} = r_dot;
+    c[6] = 1.0;
+    x.y_dot() = Vec3(0, 0, -0.5);
+    Simulator sim(model, std::make_unique<OpenLoop>(Inputs(1)), x, "rkmk4", {1.6, 1e-3, 1});
+    struct Finite final : SampleSink {
+      const Simulator* sim;
+      void write(std::span<const double> row) override {
+        for (double v : row) ASSERT_TRUE(std::isfinite(v));
+        const LogSchema& s = sim->schema();
+        EXPECT_NEAR(
+            Vec3(row[s.column("q1_x")], row[s.column("q1_y")], row[s.column("q1_z")]).norm(), 1.0,
+            1e-12);
+      }
+    } finite;
+    finite.sim = &sim;
+    while (sim.time() < 1.0 - 1e-9) {
+      ASSERT_TRUE(sim.step()) << sim.error();
+      finite.write(sim.sample());
+      if (slack(*model, sim.state(), 0) && sim.time() < 1.4) {
+        const Vec3 r = cable_r(*model, sim.state(), 0);
+        EXPECT_LT((r - (r0 + sim.time() * r_dot)).norm(), 1e-12) << sim.time();
+      }
+    }
+    ASSERT_TRUE(sim.run(&finite)) << sim.error();
+    // |r| = l again on the far side at t = (0.5 + 1) / 1 s (miss² is below rounding).
+    bool caught = false;
+    for (const CableEvent& e : sim.cable_events())
+      caught |= e.taut && std::abs(e.t - 1.5) < 1e-10 && e.impulse > 0;
+    EXPECT_TRUE(caught);
   }
 }

@@ -54,19 +54,17 @@ template <class Out>
     const Vec3 JOmega = model.J(i) * Omega;
     out.Omega_dot(i).noalias() = model.J_inv(i) * (u.vehicles[i].M - Omega.cross(JOmega));  // (7)
     if (cables && slack(model, x, i)) {
-      // y - x_i = ℓ q with ẍ_i = g e3 + u_i/m_i: its second derivative r̈ = ÿ - ẍ_i splits
-      // into ℓ̈ = q·r̈ + ℓ|ω|² along q and ω̇ = (q × r̈ - 2 ℓ̇ ω)/ℓ across (docs/model.md §13).
-      const double* c = x.data() + model.cable_x(i);
-      const double ell = c[0], ell_dot = c[1];
+      // The free vehicle, ẍ_i = g e3 + u_i/m_i, relative to the load: r̈ = ÿ - ẍ_i. Its
+      // link direction is not integrated (ω̇ = 0 with ω = 0 held): link_view() derives it.
       const Vec3 r_ddot = a_rel - u_i / m_i;
-      out.omega_dot(i) = (q.cross(r_ddot) - 2.0 * ell_dot * w) / ell;
-      out.cable(i, ell_dot, q.dot(r_ddot) + ell * w.squaredNorm());
+      out.omega_dot(i).setZero();
+      out.cable(i, cable_r(model, x, i), cable_r_dot(model, x, i), r_ddot);
       if constexpr (Out::with_tension) out.tension(i) = 0.0;
       continue;
     }
     // (6); q̂ u⊥ = q × u since q × u∥ = 0
     out.omega_dot(i) = q.cross(model.inv_l(i) * a_rel - model.inv_ml(i) * u_i);
-    if (cables && model.cable(i)) out.cable(i, 0.0, 0.0);  // taut: ℓ = l_i held
+    if (cables && model.cable(i)) out.cable(i, Vec3::Zero(), Vec3::Zero(), Vec3::Zero());
     // Link tension from vehicle i's Newton equation projected on q_i (docs/model.md).
     if constexpr (Out::with_tension)
       out.tension(i) = m_i * q.dot(a_rel) + m_i * l_i * w.squaredNorm() - q.dot(u_i);
@@ -80,7 +78,16 @@ struct AccelerationsOut {
   Vec3& omega_dot(std::size_t i) { return a.omega_dot[i]; }
   Vec3& Omega_dot(std::size_t i) { return a.Omega_dot[i]; }
   double& tension(std::size_t i) { return a.tension[i]; }
-  void cable(std::size_t i, double, double accel) { a.distance_ddot[i] = accel; }
+  // ℓ̈ = d²|r|/dt² = (r·r̈ + |ṙ|² - ℓ̇²)/ℓ, what the cables' modes are settled by.
+  void cable(std::size_t i, const Vec3& r, const Vec3& r_dot, const Vec3& r_ddot) {
+    const double ell = r.norm();
+    if (!(ell > 0.0)) {
+      a.distance_ddot[i] = 0.0;
+      return;
+    }
+    const double rate = r.dot(r_dot) / ell;
+    a.distance_ddot[i] = (r.dot(r_ddot) + r_dot.squaredNorm() - rate * rate) / ell;
+  }
   void y_dot(const State&) {}
   void Omega(std::size_t, const Vec3&) {}
 };
@@ -101,12 +108,12 @@ struct FieldOutOf {
   Eigen::Map<Vec3> omega_dot(std::size_t i) { return Eigen::Map<Vec3>(vehicle(i) + 3); }
   Eigen::Map<Vec3> Omega_dot(std::size_t i) { return Eigen::Map<Vec3>(vehicle(i) + 9); }
   void y_dot(const State& x) { Eigen::Map<Vec3>(f + StateSpace::load_a) = x.y_dot(); }
-  // The cable block's field is its time derivative: (ℓ̇, ℓ̈, 0 for the slack flag).
-  void cable(std::size_t i, double rate, double accel) {
+  // The cable block's field is its time derivative: (ṙ, r̈, 0 for the slack flag).
+  void cable(std::size_t i, const Vec3&, const Vec3& r_dot, const Vec3& r_ddot) {
     double* c = f + model.cable_a(i);
-    c[0] = rate;
-    c[1] = accel;
-    c[2] = 0.0;
+    Eigen::Map<Vec3>{c} = r_dot;
+    Eigen::Map<Vec3>{c + 3} = r_ddot;
+    c[6] = 0.0;
   }
   void Omega(std::size_t i, const Vec3& Omega) { Eigen::Map<Vec3>(vehicle(i) + 6) = Omega; }  // (2)
 };
@@ -140,15 +147,34 @@ void vector_field(const Model& model, const State& x, const Inputs& u, const Ext
 }
 
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i) {
-  if (slack(model, x, i)) return x.y() - link_distance(model, x, i) * x.q(i);
+  if (slack(model, x, i)) return x.y() - cable_r(model, x, i);
   return x.y() - model.l(i) * x.q(i);
 }
 
 Vec3 vehicle_velocity(const Model& model, const State& x, std::size_t i) {
-  if (slack(model, x, i))
-    return x.y_dot() - link_distance_rate(model, x, i) * x.q(i) -
-           link_distance(model, x, i) * x.omega(i).cross(x.q(i));
+  if (slack(model, x, i)) return x.y_dot() - cable_r_dot(model, x, i);
   return x.y_dot() - model.l(i) * x.omega(i).cross(x.q(i));  // ẋ_i = ẏ - l_i q̇_i, (1)
+}
+
+const State& link_view(const Model& model, const State& x, State& view) {
+  if (!model.any_cables()) return x;
+  bool any = false;
+  for (std::size_t i = 0; i < model.n() && !any; ++i) any = slack(model, x, i);
+  if (!any) return x;
+  view = x;
+  for (std::size_t i = 0; i < model.n(); ++i) {
+    if (!slack(model, x, i)) continue;
+    const Vec3 r = cable_r(model, x, i), r_dot = cable_r_dot(model, x, i);
+    const double d = r.norm();
+    if (!(d > 1e-12 * model.l(i))) {
+      view.omega(i).setZero();  // at the load: the last direction, held
+      continue;
+    }
+    const Vec3 q = r / d;
+    view.q(i) = q;
+    view.omega(i) = q.cross(r_dot) / d;  // q̇ = ω × q for the part of ṙ across q
+  }
+  return view;
 }
 
 }  // namespace multilift

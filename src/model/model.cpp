@@ -61,8 +61,8 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
     } else if (b.name == "cables") {
       any_cables_ = b.count > 0;
       for (std::size_t e = 0; e < b.count; ++e) {
-        vehicles_[b.vehicles[e]].cable_x = b.x + 3 * e;
-        vehicles_[b.vehicles[e]].cable_a = b.a + 3 * e;
+        vehicles_[b.vehicles[e]].cable_x = b.x + 7 * e;
+        vehicles_[b.vehicles[e]].cable_a = b.a + 7 * e;
       }
     }
   }
@@ -79,15 +79,17 @@ std::shared_ptr<const StateSpace> state_space(const ModelParameters& p) {
   std::vector<std::size_t> cables;
   for (std::size_t i = 0; i < p.vehicles.size(); ++i)
     if (p.vehicles[i].cable) cables.push_back(i);
-  // The slack flag rides along as a coordinate whose rate is zero, so that the state
-  // (and a step restored after a failure) carries the mode of every link.
+  // A slack cable's vehicle is free: its position and velocity relative to the load,
+  // r = y - x_i and ṙ, in Cartesian coordinates (no chart singularity when it passes the
+  // load). The slack flag rides along as a coordinate whose rate is zero, so that the
+  // state (and a step restored after a failure) carries the mode of every link.
   if (!cables.empty())
     space->add({"cables",
-                euclidean_factor(3),
+                euclidean_factor(7),
                 cables.size(),
                 true,
                 cables,
-                {{"distance", 1, 1, 0}, {"distance_rate", 1, 1, 1}, {"slack", 1, 1, 2}}});
+                {{"r", 3, 1, 0}, {"r_dot", 3, 1, 3}, {"slack", 1, 1, 6}}});
   return space;
 }
 

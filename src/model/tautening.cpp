@@ -56,14 +56,16 @@ Tautening apply_tautening(const Model& model, State& x, const std::vector<char>&
   Tautening out;
   out.impulse.assign(n, 0.0);
   out.slack.assign(n, 0);
-  // The links of the problem: rigid (bilateral), taut cables and those snapping taut.
+  auto snaps = [&](std::size_t i) { return i < snapping.size() && snapping[i] != 0; };
+  // The links of the problem: rigid (bilateral), taut cables and those snapping taut,
+  // these along their direction r/|r| at the instant.
   std::vector<std::size_t> links;
   std::vector<char> bilateral;
-  std::vector<Vec3> xdot(n);
+  std::vector<Vec3> xdot(n), q(n);
   for (std::size_t i = 0; i < n; ++i) {
     xdot[i] = vehicle_velocity(model, x, i);
-    const bool snaps = i < snapping.size() && snapping[i];
-    if (!model.cable(i) || !slack(model, x, i) || snaps) {
+    q[i] = slack(model, x, i) ? Vec3(cable_r(model, x, i).normalized()) : Vec3(x.q(i));
+    if (!model.cable(i) || !slack(model, x, i) || snaps(i)) {
       links.push_back(i);
       bilateral.push_back(!model.cable(i));
     }
@@ -74,12 +76,10 @@ Tautening apply_tautening(const Model& model, State& x, const std::vector<char>&
   Eigen::VectorXd b(m);
   for (Eigen::Index r = 0; r < m; ++r) {
     const std::size_t i = links[r];
-    const Vec3 q = x.q(i);
-    const double rate = q.dot(ydot - xdot[i]);  // ℓ̇⁻: 0 for a taut link
-    const bool snaps = i < snapping.size() && snapping[i];
-    b(r) = snaps ? (1.0 + model.restitution(i)) * rate : 0.0;
+    const double rate = q[i].dot(ydot - xdot[i]);  // ℓ̇⁻: 0 for a taut link
+    b(r) = snaps(i) ? (1.0 + model.restitution(i)) * rate : 0.0;
     for (Eigen::Index c = 0; c < m; ++c)
-      A(r, c) = q.dot(x.q(links[c])) / model.m_y() + (r == c ? 1.0 / model.m(i) : 0.0);
+      A(r, c) = q[i].dot(q[links[c]]) / model.m_y() + (r == c ? 1.0 / model.m(i) : 0.0);
   }
   const Eigen::VectorXd L = solve_impulse_lcp(A, b, bilateral, &out.pivots);
 
@@ -87,32 +87,33 @@ Tautening apply_tautening(const Model& model, State& x, const std::vector<char>&
   for (Eigen::Index r = 0; r < m; ++r) {
     const std::size_t i = links[r];
     out.impulse[i] = L(r);
-    ydot_plus -= L(r) / model.m_y() * Vec3(x.q(i));  // Δ(m_y ẏ) = -Σ Λ_j q_j
-    xdot[i] += L(r) / model.m(i) * Vec3(x.q(i));     // Δ(m_j ẋ_j) = Λ_j q_j
+    ydot_plus -= L(r) / model.m_y() * q[i];  // Δ(m_y ẏ) = -Σ Λ_j q_j
+    xdot[i] += L(r) / model.m(i) * q[i];     // Δ(m_j ẋ_j) = Λ_j q_j
   }
-  // A link leaving slower than this stays at its length; the acceleration-level problem
-  // then settles its mode (else two coupled cables can trade ever smaller impulses).
-  const double scale = separation_speed;
   x.y_dot() = ydot_plus;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 q = x.q(i), r_dot = ydot_plus - xdot[i];
-    double rate = q.dot(r_dot);
-    const bool involved =
-        !model.cable(i) || !slack(model, x, i) || (i < snapping.size() && snapping[i]);
+    const Vec3 r_dot = ydot_plus - xdot[i];
+    const bool involved = !model.cable(i) || !slack(model, x, i) || snaps(i);
     double* c = model.cable(i) ? x.data() + model.cable_x(i) : nullptr;
-    if (c && involved) {
-      // Taut after the instant unless it separates (w < 0, or a bounce with e > 0).
-      out.slack[i] = rate < -scale;
-      c[0] = model.l(i);
-      c[2] = out.slack[i] ? 1.0 : 0.0;
-      if (!out.slack[i]) rate = 0.0;
-      c[1] = out.slack[i] ? rate : 0.0;
-    } else if (c) {
+    if (c && !involved) {  // slack and apart: the vehicle's own velocity is kept
       out.slack[i] = 1;
-      c[1] = rate;
+      Eigen::Map<Vec3>{c + 3} = r_dot;
+      continue;
     }
-    const double ell = c ? c[0] : model.l(i);
-    x.omega(i) = q.cross(r_dot) / ell;  // the velocity across the link
+    // Taut after the instant unless it separates faster than separation_speed (w < 0,
+    // or a bounce with e > 0); either way at its length l_i along q_i.
+    const bool separates = c && q[i].dot(r_dot) < -separation_speed;
+    out.slack[i] = separates;
+    x.q(i) = q[i];
+    if (separates) {
+      Eigen::Map<Vec3>{c} = model.l(i) * q[i];
+      Eigen::Map<Vec3>{c + 3} = r_dot;
+      c[6] = 1.0;
+      x.omega(i).setZero();
+    } else {
+      if (c) c[6] = 0.0;
+      x.omega(i) = q[i].cross(r_dot) / model.l(i);  // the velocity across the link
+    }
   }
   return out;
 }

@@ -13,7 +13,7 @@ ClosedLoop::ClosedLoop(const Model& model, InputSource& inputs, DisturbancePipel
            std::vector<double>(model.n(), 0.0), std::vector<char>(model.n(), 0)} {}
 
 void ClosedLoop::evaluate(double t, const State& x, double* f) {
-  inputs_.evaluate(t, x, u_);
+  inputs_.evaluate(t, model_.any_cables() ? link_view(model_, x, view_) : x, u_);
   if (disturbances_) disturbances_->evaluate(t, x, F_);
   const Inputs& acting = actuate(model_, x, u_, act_, f);
   if (record_) {

@@ -260,12 +260,16 @@ State initial_state(const Scenario& s) {
   for (const FactorBlock& b : x.space().blocks())
     if (b.name == "cables")
       for (std::size_t e = 0; e < b.count; ++e) {
-        const VehicleSpec& v = s.vehicles[b.vehicles[e]];
-        double* c = x.data() + b.x + 3 * e;
-        const bool slack = v.link.distance < v.link_length;
-        c[0] = slack ? v.link.distance : v.link_length;
-        c[1] = slack ? v.link.distance_rate : 0.0;
-        c[2] = slack ? 1.0 : 0.0;
+        const std::size_t i = b.vehicles[e];
+        const VehicleSpec& v = s.vehicles[i];
+        if (!(v.link.distance < v.link_length)) continue;  // taut: the block is unused
+        // Slack: r = d q, ṙ = ḋ q + d ω × q; the direction is held in (q, 0).
+        double* c = x.data() + b.x + 7 * e;
+        const Vec3 q = v.link_direction, w = v.link_rate;
+        Eigen::Map<Vec3>{c} = v.link.distance * q;
+        Eigen::Map<Vec3>{c + 3} = v.link.distance_rate * q + v.link.distance * w.cross(q);
+        c[6] = 1.0;
+        x.omega(i).setZero();
       }
   return x;
 }

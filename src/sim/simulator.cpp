@@ -197,7 +197,7 @@ void Simulator::try_prime() {
 
 void Simulator::prime() {
   prime_rotors_ = false;
-  inputs_->evaluate(time(), x_, u_);
+  inputs_->evaluate(time(), link_view(*model_, x_, view_), u_);
   for (std::size_t i = 0; i < model_->n(); ++i) {
     if (model_->rotor_x(i) == Model::npos) continue;
     const Mix m = model_->rotors(i)->mix(u_.vehicles[i].f, u_.vehicles[i].M);
@@ -328,7 +328,9 @@ std::span<const double> Simulator::sample() {
   double* p = row_.data();
   try {
     if (prime_rotors_ && k_ == 0) prime();
-    inputs_->evaluate(t, x_, u_);
+    // Slack cables: the direction and its rate as the controller sees them (link_view).
+    const State& xv = link_view(model, x_, view_);
+    inputs_->evaluate(t, xv, u_);
     disturbances_.evaluate(t, x_, F_);
     const Inputs& ua = actuate(model, x_, u_, act_, nullptr);
     forward_dynamics(model, x_, ua, F_, a_);
@@ -343,8 +345,8 @@ std::span<const double> Simulator::sample() {
     put3(reference_->position(t));
     for (std::size_t i = 0; i < n; ++i) {
       const VehicleInput& ui = ua.vehicles[i];
-      put3(x_.q(i));
-      put3(x_.omega(i));
+      put3(xv.q(i));
+      put3(xv.omega(i));
       const auto R = x_.R(i);
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) *p++ = R(r, c);
@@ -371,7 +373,7 @@ std::span<const double> Simulator::sample() {
       put3(vehicle_velocity(model, x_, i));
     }
     for (const auto& c : channels_) {
-      c->evaluate(t, x_, p);
+      c->evaluate(t, xv, p);
       for (const ChannelGroup& g : c->groups()) p += schema_->width(g);
     }
     for (const auto& d : disturbances_.stages()) {

@@ -17,18 +17,43 @@ namespace {
 
 // More events than this in one step means the links chatter (a Zeno sequence of
 // bounces): the run stops rather than creep.
-constexpr int max_events_per_step = 64;
+constexpr int max_events_per_step = 1024;
 // The bisection on the step length ends below this width: far inside 1e-10 s.
 constexpr double event_tolerance = 1e-13;  // [s]
-// A slack vehicle nearer its load than this fraction of l_i ends the run (see
-// check_near_load).
-constexpr double near_load = 1e-4;
+// A slack cable snaps taut when |r| exceeds l_i by this fraction: 1e-13 m on 1 m, far
+// below what the model resolves, far above the rounding of |l_i q_i|.
+constexpr double span_margin = 1e-13;
 
-void set_slack(const Model& m, State& x, std::size_t i, bool slack_now) {
+// Taut -> slack: the free vehicle at y - l_i q_i moving at ẏ - l_i ω_i × q_i, relative
+// to the load r = l_i q_i, ṙ = l_i ω_i × q_i; the direction is held in (q_i, 0).
+void let_go(const Model& m, State& x, std::size_t i) {
   double* c = x.data() + m.cable_x(i);
-  c[0] = m.l(i);
-  c[1] = 0.0;
-  c[2] = slack_now ? 1.0 : 0.0;
+  const Vec3 q = x.q(i);
+  Eigen::Map<Vec3>{c} = m.l(i) * q;
+  Eigen::Map<Vec3>{c + 3} = m.l(i) * Vec3(x.omega(i)).cross(q);
+  c[6] = 1.0;
+  x.omega(i).setZero();
+}
+
+// Slack at its length with no lengthening rate -> taut: q_i = r/|r|, ω_i from ṙ across.
+void take_up(const Model& m, State& x, std::size_t i) {
+  double* c = x.data() + m.cable_x(i);
+  const Vec3 r = Eigen::Map<const Vec3>(c), r_dot = Eigen::Map<const Vec3>(c + 3);
+  const Vec3 q = r.normalized();
+  x.q(i) = q;
+  x.omega(i) = q.cross(r_dot) / m.l(i);
+  c[6] = 0.0;
+}
+
+// The held direction of each slack cable follows r (while it is defined), so that the
+// state's q_i is the direction at the end of the last step.
+void hold_directions(const Model& m, State& x) {
+  for (std::size_t i = 0; i < m.n(); ++i) {
+    if (!slack(m, x, i)) continue;
+    const Vec3 r = cable_r(m, x, i);
+    const double d = r.norm();
+    if (d > 1e-12 * m.l(i)) x.q(i) = r / d;
+  }
 }
 
 }  // namespace
@@ -51,7 +76,7 @@ std::vector<std::vector<std::pair<double, double>>> slack_intervals(
 }
 
 void Simulator::tensions_at(double t, const State& x, std::vector<double>& tension) {
-  inputs_->evaluate(t, x, cable_u_);
+  inputs_->evaluate(t, link_view(*model_, x, cable_view_), cable_u_);
   disturbances_.evaluate(t, x, cable_F_);
   const Inputs& ua = actuate(*model_, x, cable_u_, cable_act_, nullptr);
   forward_dynamics(*model_, x, ua, cable_F_, cable_a_);
@@ -67,8 +92,10 @@ bool Simulator::crossings(double t, const State& x, std::vector<char>& slackens,
   for (std::size_t i = 0; i < m.n(); ++i) {
     slackens[i] = snaps[i] = 0;
     if (!m.cable(i)) continue;
+    // Reaching l_i while lengthening; the margin keeps a cable just let go (|r| = l_i
+    // to rounding) from snapping back at once.
     if (slack(m, x, i))
-      snaps[i] = x.data()[m.cable_x(i)] > m.l(i);  // reaching l_i while lengthening
+      snaps[i] = cable_r(m, x, i).norm() > m.l(i) * (1.0 + span_margin);
     else
       slackens[i] = cable_tension_[i] < 0.0;  // the taut dynamics would push
     any |= slackens[i] || snaps[i];
@@ -80,9 +107,11 @@ void Simulator::switch_links(double t, const std::vector<char>& slackens,
                              const std::vector<char>& snaps) {
   const Model& m = *model_;
   const std::size_t n = m.n();
+  std::vector<char> boundary(n, 0);
   for (std::size_t i = 0; i < n; ++i)
     if (slackens[i]) {
-      set_slack(m, x_, i, true);
+      let_go(m, x_, i);
+      boundary[i] = 1;
       cable_events_.push_back({t, i, false, 0.0});
     }
   bool any_snap = false;
@@ -98,10 +127,10 @@ void Simulator::switch_links(double t, const std::vector<char>& slackens,
         cable_events_.push_back({t, i, false, 0.0});
     }
   }
-  settle_links(t);
+  settle_links(t, boundary);
 }
 
-void Simulator::settle_links(double t) {
+void Simulator::settle_links(double t, const std::vector<char>& let_go_now) {
   // The cables at their length with no lengthening rate (taut, or let go at this
   // instant) take the tensions of an acceleration-level complementarity problem:
   // t_j >= 0, ℓ̈_j <= 0, t_j ℓ̈_j = 0, with ℓ̈ = ℓ̈_free - A t and A the response of ℓ̈ to
@@ -109,20 +138,19 @@ void Simulator::settle_links(double t) {
   // link's rule "tension < 0: slack" alone can chatter when links are coupled.
   const Model& m = *model_;
   const std::size_t n = m.n();
-  std::vector<std::size_t> at;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!m.cable(i)) continue;
-    const double* c = x_.data() + m.cable_x(i);
-    if (!slack(m, x_, i) || (c[0] == m.l(i) && c[1] == 0.0)) at.push_back(i);
-  }
+  std::vector<std::size_t> at;  // taut, or let go at this instant by the tension rule
+  for (std::size_t i = 0; i < n; ++i)
+    if (m.cable(i) && (!slack(m, x_, i) || (i < let_go_now.size() && let_go_now[i])))
+      at.push_back(i);
   if (at.empty()) return;
   std::vector<char> was_slack(n, 0);
   for (std::size_t i : at) was_slack[i] = slack(m, x_, i);
-  inputs_->evaluate(t, x_, cable_u_);
+  inputs_->evaluate(t, link_view(m, x_, cable_view_), cable_u_);
   disturbances_.evaluate(t, x_, cable_F_);
   const Inputs& ua = actuate(m, x_, cable_u_, cable_act_, nullptr);
   cable_trial_ = x_;
-  for (std::size_t i : at) set_slack(m, cable_trial_, i, true);
+  for (std::size_t i : at)
+    if (!slack(m, cable_trial_, i)) let_go(m, cable_trial_, i);
   const Eigen::Index k = static_cast<Eigen::Index>(at.size());
   Eigen::VectorXd b(k);
   Eigen::MatrixXd A(k, k);
@@ -132,8 +160,9 @@ void Simulator::settle_links(double t) {
   for (Eigen::Index c = 0; c < k; ++c) {
     const std::size_t j = at[c];
     pair = cable_F_;
-    pair.load -= cable_trial_.q(j);  // a unit tension pulls the load toward the vehicle
-    pair.vehicles[j] += cable_trial_.q(j);
+    const Vec3 q = cable_r(m, cable_trial_, j).normalized();
+    pair.load -= q;  // a unit tension pulls the load toward the vehicle
+    pair.vehicles[j] += q;
     forward_dynamics(m, cable_trial_, ua, pair, cable_a_);
     for (Eigen::Index r = 0; r < k; ++r) A(r, c) = b(r) - cable_a_.distance_ddot[at[r]];
   }
@@ -144,7 +173,10 @@ void Simulator::settle_links(double t) {
     const std::size_t i = at[r];
     const bool now_slack = !(tension(r) > tol);
     if (now_slack == static_cast<bool>(was_slack[i])) continue;
-    set_slack(m, x_, i, now_slack);
+    if (now_slack)
+      let_go(m, x_, i);
+    else
+      take_up(m, x_, i);
     cable_events_.push_back({t, i, !now_slack, 0.0});
   }
 }
@@ -157,12 +189,12 @@ void Simulator::cable_step(double t, double h) {
     integrator_->step(t0, rem, cable_trial_, *field_);
     if (!crossings(t0 + rem, cable_trial_, cable_slackens_, cable_snaps_)) {
       x_ = cable_trial_;
-      check_near_load();
+      hold_directions(*model_, x_);
       return;
     }
     if (events >= max_events_per_step)
       throw std::runtime_error(
-          "more than 64 cable events in one step: the cables chatter between slack and taut");
+          "more than 1024 cable events in one step: the cables chatter between slack and taut");
     // The first instant at which some link has crossed: bisection on the step length,
     // each trial a step from the same start (the integrator's own interpolant).
     double lo = 0.0, hi = rem;
@@ -179,24 +211,9 @@ void Simulator::cable_step(double t, double h) {
     t0 += hi;
     rem -= hi;
     switch_links(t0, cable_slackens_, cable_snaps_);
+    hold_directions(*model_, x_);
     if (rem <= event_tolerance) return;
   }
-}
-
-void Simulator::check_near_load() const {
-  // The direction q_i of y - x_i = ℓ_i q_i is undefined at ℓ_i = 0 and ω_i grows as 1/ℓ_i
-  // near it: the run stops with a message before anything becomes non-finite.
-  const Model& m = *model_;
-  for (std::size_t i = 0; i < m.n(); ++i)
-    if (slack(m, x_, i) && x_.data()[m.cable_x(i)] < near_load * m.l(i)) {
-      char buf[240];
-      std::snprintf(buf, sizeof buf,
-                    "vehicle %zu reached its load on a slack cable (their distance fell below "
-                    "%.3g m, 1e-4 of the cable's length), where the cable's direction is "
-                    "undefined",
-                    i + 1, near_load * m.l(i));
-      throw std::runtime_error(buf);
-    }
 }
 
 void Simulator::start_cables() {
@@ -215,7 +232,7 @@ void Simulator::start_cables() {
   for (std::size_t i = 0; i < m.n(); ++i)  // given slack (link.distance < link_length)
     if (slack(m, x_, i)) cable_events_.push_back({0.0, i, false, 0.0});
   try {
-    settle_links(0.0);  // a cable whose tension would be negative starts slack
+    settle_links(0.0, {});  // a cable whose tension would be negative starts slack
   } catch (const std::exception&) {
     cable_events_.clear();  // the law fails at t = 0: the first step says so
   }

@@ -13,19 +13,31 @@ inline Vec3 thrust_vector(const State& x, std::size_t i, const VehicleInput& u) 
 }
 
 // Link i is a cable and slack in x (docs/model.md §13): its vehicle then flies free of
-// the load, m_i ẍ_i = m_i g e3 + u_i, and (q_i, ω_i, ℓ_i, ℓ̇_i) are the spherical
-// coordinates of y - x_i = ℓ_i q_i.
+// the load, m_i ẍ_i = m_i g e3 + u_i, and the cable block holds r_i = y - x_i and ṙ_i.
 inline bool slack(const Model& model, const State& x, std::size_t i) {
   const std::size_t c = model.cable_x(i);
-  return c != Model::npos && x.data()[c + 2] != 0.0;
+  return c != Model::npos && x.data()[c + 6] != 0.0;
+}
+inline Eigen::Map<const Vec3> cable_r(const Model& model, const State& x, std::size_t i) {
+  return Eigen::Map<const Vec3>(x.data() + model.cable_x(i));
+}
+inline Eigen::Map<const Vec3> cable_r_dot(const Model& model, const State& x, std::size_t i) {
+  return Eigen::Map<const Vec3>(x.data() + model.cable_x(i) + 3);
 }
 // |x_i - y| and its rate: l_i and 0 for a taut link.
 inline double link_distance(const Model& model, const State& x, std::size_t i) {
-  return slack(model, x, i) ? x.data()[model.cable_x(i)] : model.l(i);
+  return slack(model, x, i) ? cable_r(model, x, i).norm() : model.l(i);
 }
 inline double link_distance_rate(const Model& model, const State& x, std::size_t i) {
-  return slack(model, x, i) ? x.data()[model.cable_x(i) + 1] : 0.0;
+  if (!slack(model, x, i)) return 0.0;
+  const double d = cable_r(model, x, i).norm();
+  return d > 0.0 ? cable_r(model, x, i).dot(cable_r_dot(model, x, i)) / d : 0.0;
 }
+// What the controller and the log see: x, with each slack cable's (q_i, ω_i) the
+// direction (y - x_i)/|y - x_i| and its angular velocity; where the vehicle is at its
+// load (|r_i| below 1e-12 l_i) the direction keeps the value x holds (the last one).
+// Returns x itself when no cable is slack.
+const State& link_view(const Model& model, const State& x, State& view);
 
 // Forward dynamics: fills `a` from (5), (6), (7), with the sums of (5) over the taut
 // links; a slack link's ω̇_i and ℓ̈_i are those of its free vehicle. The external forces enter (5) on
@@ -45,7 +57,7 @@ void vector_field(const Model& model, const State& x, const Inputs& u, const Ext
                   double* f, double* tension);
 
 // Vehicle position x_i = y - l_i q_i and velocity ẋ_i = ẏ - l_i ω_i × q_i (a slack
-// cable: ℓ_i for l_i, and ẋ_i = ẏ - ℓ̇_i q_i - ℓ_i ω_i × q_i).
+// cable: y - r_i and ẏ - ṙ_i).
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i);
 Vec3 vehicle_velocity(const Model& model, const State& x, std::size_t i);
 

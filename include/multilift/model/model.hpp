@@ -56,7 +56,7 @@ class Model {
   double total_mass() const { return total_mass_; }
   const ModelParameters& parameters() const { return p_; }
   // The state space of the model: the paper's, R⁶ × (TS² × SO(3) × R³)ⁿ, then (R⁴)ᵐ for
-  // the m vehicles whose rotors lag, then (R³)ᶜ for the c links that are cables.
+  // the m vehicles whose rotors lag, then (R⁷)ᶜ for the c links that are cables.
   const StateSpace& space() const { return *space_; }
   const std::shared_ptr<const StateSpace>& space_ptr() const { return space_; }
 
@@ -73,9 +73,9 @@ class Model {
   std::size_t rotor_x(std::size_t i) const { return vehicles_[i].rotor_x; }
   std::size_t rotor_a(std::size_t i) const { return vehicles_[i].rotor_a; }
 
-  // Links that are cables. Each has a block (ℓ_i, ℓ̇_i, slack_i) in the state at
-  // cable_x(i) (its algebra slot at cable_a(i)): the distance |x_i - y|, its rate, and
-  // 1 while slack, 0 while taut (docs/model.md §13); npos for a rigid link.
+  // Links that are cables. Each has a block (r_i, ṙ_i, slack_i) in the state at
+  // cable_x(i) (its algebra slot at cable_a(i)): while slack, r_i = y - x_i and its
+  // rate; 1 while slack, 0 while taut (docs/model.md §13); npos for a rigid link.
   bool any_cables() const { return any_cables_; }
   bool cable(std::size_t i) const { return vehicles_[i].cable_x != npos; }
   double restitution(std::size_t i) const { return vehicles_[i].restitution; }

@@ -43,6 +43,7 @@ class ClosedLoop final : public VectorField {
   ExternalForces F_;
   bool record_ = false;
   Record rec_;
+  State view_;  // the controller's view with slack cables (link_view)
 };
 
 }  // namespace multilift

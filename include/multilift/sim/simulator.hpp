@@ -206,9 +206,9 @@ class Simulator {
   void switch_links(double t, const std::vector<char>& slackens, const std::vector<char>& snaps);
   // At t = 0: a cable whose taut tension is negative starts slack.
   void start_cables();
-  // The modes of the cables at their length with no rate, from the tensions' LCP.
-  void settle_links(double t);
-  void check_near_load() const;
+  // The modes of the taut cables (and of those let go at this instant), from the
+  // tensions' LCP.
+  void settle_links(double t, const std::vector<char>& let_go_now);
   std::vector<std::string> cable_warnings() const;
 
   std::shared_ptr<const Model> model_;
@@ -246,7 +246,7 @@ class Simulator {
   Accelerations cable_a_;
   std::vector<double> cable_tension_;
   std::vector<char> cable_slackens_, cable_snaps_;
-  State cable_start_, cable_trial_;
+  State cable_start_, cable_trial_, cable_view_, view_;
 };
 
 }  // namespace multilift
