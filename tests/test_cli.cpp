@@ -356,11 +356,12 @@ TEST_F(Cli, UnwritableOutputExitsThree) {
 }
 
 TEST_F(Cli, FailedRunExitsOneAndKeepsData) {
-  // A moment this large spins vehicle 1 up until its rate overflows, some steps in (the
-  // axisymmetric inertia keeps Ω × JΩ at zero meanwhile).
+  // A moment this large spins vehicle 1 up until its power M·Ω overflows, some steps in
+  // (the axisymmetric inertia keeps Ω × JΩ at zero meanwhile): the run stops before the
+  // first row that would hold an inf.
   const fs::path file = write("run.yaml", base_scenario);
   const Result r = run({"run", file.string(), "-o", "out", "--set",
-                        "controller.moment=[[1e155, 1e155, 0], [0, 0, 0]]", "--set",
+                        "controller.moment=[[3e154, 3e154, 0], [0, 0, 0]]", "--set",
                         "vehicles.1.inertia=[0.08, 0.08, 0.13]", "--set", "log.every=0.001"});
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("multilift: error:"), std::string::npos) << r.err;
@@ -370,6 +371,7 @@ TEST_F(Cli, FailedRunExitsOneAndKeepsData) {
   const auto lines = lines_of(slurp(dir_ / "out" / "trajectory.csv"));
   EXPECT_GE(lines.size(), 3u) << "the header and the rows before the failure are kept";
   EXPECT_LT(lines.size(), 50u);
+  EXPECT_EQ(slurp(dir_ / "out" / "trajectory.csv").find("inf"), std::string::npos);
   EXPECT_EQ(r.out, "out\n");
 }
 
@@ -486,4 +488,47 @@ TEST_F(Cli, DivergingClosedLoopStopsWithAMessageAndNoNaN) {
   const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
   for (const char* bad : {"nan", "inf"}) EXPECT_EQ(csv.find(bad), std::string::npos) << bad;
   EXPECT_GT(lines_of(csv).size(), 100u);
+}
+
+TEST_F(Cli, TextThatIsNotUtf8IsBadInputNamingItsLine) {
+  // A byte 0xFF in the name (file, and --set): exit 2 with the file, line and column or
+  // key, nothing written, and the byte shown escaped, never raw.
+  const std::string base = base_scenario;
+  const fs::path bad = write("bad.yaml",
+                             "name: \"bad\xff"
+                             "name\"\n" +
+                                 base);
+  const std::vector<std::vector<std::string>> commands = {
+      {"validate", bad.string()},
+      {"run", bad.string(), "--no-report", "-o", (dir_ / "out").string()}};
+  for (const auto& args : commands) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 2) << args[0] << r.err;
+    EXPECT_NE(r.err.find("bad.yaml:1: not UTF-8 text: byte 0xFF at column 11"), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "out"));
+  }
+  const fs::path good = write("good.yaml", base);
+  const Result r = run({"run", good.string(), "--no-report", "-o", (dir_ / "out").string(), "--set",
+                        "name=bad\xff"
+                        "name"});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("name=bad\\xFFname' is not UTF-8 text"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\xff'), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(Cli, ARowThatWouldHoldAnOverflowIsNeverWritten) {
+  // A finite state whose energy overflows (|ẏ| = 1e200 m/s): the run fails at once,
+  // exit 1, naming the column, and the CSV holds its header only, no inf.
+  const fs::path s = write("s.yaml", base_scenario);
+  const Result r = run({"run", s.string(), "--no-report", "-o", (dir_ / "out").string(), "--set",
+                        "payload.velocity=[1e200, 0, 0]"});
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("the logged quantity energy is not finite (inf)"), std::string::npos)
+      << r.err;
+  const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1);
+  EXPECT_EQ(csv.find("inf"), std::string::npos);
+  EXPECT_EQ(slurp(dir_ / "out" / "summary.json").find("null,"), std::string::npos);
 }

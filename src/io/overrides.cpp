@@ -4,6 +4,7 @@
 #include <string_view>
 
 #include "multilift/io/scenario_error.hpp"
+#include "scenario_tree.hpp"
 
 namespace multilift::detail {
 
@@ -90,6 +91,9 @@ std::string flow_text(const YAML::Node& n) {
 
 void apply_override(YAML::Node& root, const std::string& assignment, const std::string& file,
                     SetPaths& origins) {
+  if (invalid_utf8(assignment) != std::string_view::npos)
+    throw ScenarioError(file, 0, printable(assignment.substr(0, assignment.find('='))),
+                        "--set: the assignment '" + printable(assignment) + "' is not UTF-8 text");
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos) {
     throw ScenarioError(file, 0, assignment,

@@ -201,6 +201,11 @@ ScenarioDocument ScenarioDocument::copy() const {
 
 void ScenarioDocument::set(const std::string& path, const std::string& json,
                            const std::string& origin) {
+  if (detail::invalid_utf8(path) != std::string_view::npos ||
+      detail::invalid_utf8(json) != std::string_view::npos)
+    throw ScenarioError(
+        source_, 0, detail::printable(path),
+        "the value " + detail::printable(json) + " is not UTF-8 text (" + origin + ")");
   YAML::Node value;
   try {
     value = YAML::Load(json);

@@ -3,13 +3,22 @@
 #include <yaml-cpp/yaml.h>
 
 #include <string>
+#include <string_view>
 
 #include "multilift/sim/scenario.hpp"
 #include "overrides.hpp"
 
 namespace multilift::detail {
 
-// YAML text -> tree, or ScenarioError "YAML syntax error" at its line.
+// The offset of the first byte of `s` that is not part of well-formed UTF-8 (RFC 3629:
+// no overlong forms, no surrogates, nothing above U+10FFFF), or npos.
+std::size_t invalid_utf8(std::string_view s);
+// `s` with every byte of an ill-formed sequence and every control character written as
+// \xHH, for messages: what a file or a --set held, never raw bytes to a terminal.
+std::string printable(std::string_view s);
+
+// YAML text -> tree, or ScenarioError "YAML syntax error" at its line; text that is not
+// UTF-8 is rejected at the line and column of its first bad byte.
 YAML::Node parse_yaml(const std::string& yaml, const std::string& source);
 // A file's text, or ScenarioError naming the reason.
 std::string read_file(const std::string& path);

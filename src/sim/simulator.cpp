@@ -387,6 +387,21 @@ std::span<const double> Simulator::sample() {
   } catch (const std::exception& e) {
     throw SimulationError(at_time(e.what(), t), failure_of(e));
   }
+  // A finite state can still log an overflow (an energy of 1e400 J): no row holds one.
+  double sum = 0.0;
+  for (double v : row_) sum += v * 0.0;  // NaN for any inf or NaN, else 0
+  if (sum != 0.0) {
+    std::size_t k = 0;
+    while (k < row_.size() && std::isfinite(row_[k])) ++k;
+    throw SimulationError(
+        at_time("the logged quantity " + schema_->columns()[k] + " is not finite (" +
+                    (std::isnan(row_[k]) ? std::string("nan")
+                     : row_[k] > 0       ? "inf"
+                                         : "-inf") +
+                    "): the magnitudes of the scenario overflow double precision",
+                t),
+        Failure::non_finite);
+  }
   return {row_.data(), row_.size()};
 }
 
