@@ -60,12 +60,13 @@ Tautening apply_tautening(const Model& model, State& x, const std::vector<char>&
   // The links of the problem: rigid (bilateral), taut cables and those snapping taut,
   // these along their direction r/|r| at the instant.
   std::vector<std::size_t> links;
-  std::vector<char> bilateral;
+  std::vector<char> bilateral, involved(n);
   std::vector<Vec3> xdot(n), q(n);
   for (std::size_t i = 0; i < n; ++i) {
     xdot[i] = vehicle_velocity(model, x, i);
     q[i] = slack(model, x, i) ? Vec3(cable_r(model, x, i).normalized()) : Vec3(x.q(i));
-    if (!model.cable(i) || !slack(model, x, i) || snaps(i)) {
+    involved[i] = !model.cable(i) || !slack(model, x, i) || snaps(i);
+    if (involved[i]) {
       links.push_back(i);
       bilateral.push_back(!model.cable(i));
     }
@@ -93,9 +94,8 @@ Tautening apply_tautening(const Model& model, State& x, const std::vector<char>&
   x.y_dot() = ydot_plus;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 r_dot = ydot_plus - xdot[i];
-    const bool involved = !model.cable(i) || !slack(model, x, i) || snaps(i);
     double* c = model.cable(i) ? x.data() + model.cable_x(i) : nullptr;
-    if (c && !involved) {  // slack and apart: the vehicle's own velocity is kept
+    if (c && !involved[i]) {  // slack and apart: the vehicle's own velocity is kept
       out.slack[i] = 1;
       Eigen::Map<Vec3>{c + 3} = r_dot;
       continue;

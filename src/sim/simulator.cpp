@@ -321,6 +321,13 @@ RunOutcome Simulator::outcome() const {
           diagnostics_.figures(),    warnings(), cable_events_};
 }
 
+const Inputs& Simulator::acting_at(double t, const State& x, const State& seen, Inputs& u,
+                                   ExternalForces& F, Actuation& act) {
+  inputs_->evaluate(t, seen, u);
+  disturbances_.evaluate(t, x, F);
+  return actuate(*model_, x, u, act, nullptr);
+}
+
 std::span<const double> Simulator::sample() {
   const double t = time();
   const Model& model = *model_;
@@ -330,9 +337,7 @@ std::span<const double> Simulator::sample() {
     if (prime_rotors_ && k_ == 0) prime();
     // Slack cables: the direction and its rate as the controller sees them (link_view).
     const State& xv = link_view(model, x_, view_);
-    inputs_->evaluate(t, xv, u_);
-    disturbances_.evaluate(t, x_, F_);
-    const Inputs& ua = actuate(model, x_, u_, act_, nullptr);
+    const Inputs& ua = acting_at(t, x_, xv, u_, F_, act_);
     forward_dynamics(model, x_, ua, F_, a_);
     const auto put3 = [&p](const Vec3& v) {
       *p++ = v.x();

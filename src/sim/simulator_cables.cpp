@@ -75,12 +75,11 @@ std::vector<std::vector<std::pair<double, double>>> slack_intervals(
   return out;
 }
 
-void Simulator::tensions_at(double t, const State& x, std::vector<double>& tension) {
-  inputs_->evaluate(t, link_view(*model_, x, cable_view_), cable_u_);
-  disturbances_.evaluate(t, x, cable_F_);
-  const Inputs& ua = actuate(*model_, x, cable_u_, cable_act_, nullptr);
+const std::vector<double>& Simulator::tensions_at(double t, const State& x) {
+  const Inputs& ua =
+      acting_at(t, x, link_view(*model_, x, cable_view_), cable_u_, cable_F_, cable_act_);
   forward_dynamics(*model_, x, ua, cable_F_, cable_a_);
-  tension = cable_a_.tension;
+  return cable_a_.tension;
 }
 
 bool Simulator::crossings(double t, const State& x, std::vector<char>& slackens,
@@ -88,7 +87,7 @@ bool Simulator::crossings(double t, const State& x, std::vector<char>& slackens,
   const Model& m = *model_;
   bool any_taut = false, any = false;
   for (std::size_t i = 0; i < m.n(); ++i) any_taut |= m.cable(i) && !slack(m, x, i);
-  if (any_taut) tensions_at(t, x, cable_tension_);
+  const std::vector<double>& tension = any_taut ? tensions_at(t, x) : cable_a_.tension;
   for (std::size_t i = 0; i < m.n(); ++i) {
     slackens[i] = snaps[i] = 0;
     if (!m.cable(i)) continue;
@@ -97,7 +96,7 @@ bool Simulator::crossings(double t, const State& x, std::vector<char>& slackens,
     if (slack(m, x, i))
       snaps[i] = cable_r(m, x, i).norm() > m.l(i) * (1.0 + span_margin);
     else
-      slackens[i] = cable_tension_[i] < 0.0;  // the taut dynamics would push
+      slackens[i] = tension[i] < 0.0;  // the taut dynamics would push
     any |= slackens[i] || snaps[i];
   }
   return any;
@@ -145,9 +144,8 @@ void Simulator::settle_links(double t, const std::vector<char>& let_go_now) {
   if (at.empty()) return;
   std::vector<char> was_slack(n, 0);
   for (std::size_t i : at) was_slack[i] = slack(m, x_, i);
-  inputs_->evaluate(t, link_view(m, x_, cable_view_), cable_u_);
-  disturbances_.evaluate(t, x_, cable_F_);
-  const Inputs& ua = actuate(m, x_, cable_u_, cable_act_, nullptr);
+  const Inputs& ua =
+      acting_at(t, x_, link_view(m, x_, cable_view_), cable_u_, cable_F_, cable_act_);
   cable_trial_ = x_;
   for (std::size_t i : at)
     if (!slack(m, cable_trial_, i)) let_go(m, cable_trial_, i);
@@ -224,7 +222,6 @@ void Simulator::start_cables() {
   cable_act_ = Actuation(m.n());
   cable_F_ = ExternalForces(m.n());
   cable_a_ = Accelerations(m.n());
-  cable_tension_.assign(m.n(), 0.0);
   cable_slackens_.assign(m.n(), 0);
   cable_snaps_.assign(m.n(), 0);
   cable_start_ = x_;

@@ -110,11 +110,14 @@ double CaseMetrics::reduce(const Series& s, std::span<const double> row) const {
   return worst;
 }
 
-void CaseMetrics::write(std::span<const double> row) {
-  t_.push_back(row[0]);
-  const double ex = row[y_] - row[yd_], ey = row[y_ + 1] - row[yd_ + 1],
-               ez = row[y_ + 2] - row[yd_ + 2];
+void CaseMetrics::add_e_y(double t, const double* y, const double* y_d) {
+  t_.push_back(t);
+  const double ex = y[0] - y_d[0], ey = y[1] - y_d[1], ez = y[2] - y_d[2];
   tracked_[0].v.push_back(std::sqrt(ex * ex + ey * ey + ez * ez));
+}
+
+void CaseMetrics::write(std::span<const double> row) {
+  add_e_y(row[0], &row[y_], &row[yd_]);
   for (std::size_t k = 1; k < tracked_.size(); ++k)
     tracked_[k].v.push_back(reduce(tracked_[k].series, row));
 }
@@ -122,9 +125,7 @@ void CaseMetrics::write(std::span<const double> row) {
 void CaseMetrics::record(const Simulator& sim) {
   const double t = sim.time();
   const Vec3 y = sim.state().y(), y_d = sim.reference().position(t);
-  const double ex = y.x() - y_d.x(), ey = y.y() - y_d.y(), ez = y.z() - y_d.z();
-  t_.push_back(t);
-  tracked_[0].v.push_back(std::sqrt(ex * ex + ey * ey + ez * ez));
+  add_e_y(t, y.data(), y_d.data());
 }
 
 void CaseMetrics::drop_last() {

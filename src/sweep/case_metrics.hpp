@@ -40,6 +40,8 @@ class CaseMetrics final : public SampleSink {
     std::vector<double> v;  // per row: the largest norm over the vehicles logged
   };
   double reduce(const Series& s, std::span<const double> row) const;
+  // t and |y - y_d|, the same operations whether from a row or from the state.
+  void add_e_y(double t, const double* y, const double* y_d);
   const SweepSpec& spec_;
   std::size_t y_ = 0, yd_ = 0;
   std::vector<double> t_;

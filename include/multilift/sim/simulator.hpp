@@ -199,8 +199,12 @@ class Simulator {
   // to 1e-13 s by bisection on the step length), switches the links there (with the
   // impulse of those snapping taut), and goes on to the end of the step.
   void cable_step(double t, double h);
+  // What acts at (t, x): the command from `seen` (x as the controller sees it,
+  // link_view), the environment's forces, and what the actuators make of the command.
+  const Inputs& acting_at(double t, const State& x, const State& seen, Inputs& u, ExternalForces& F,
+                          Actuation& act);
   // Tensions of the taut links at (t, x) from the inputs there (scratch members).
-  void tensions_at(double t, const State& x, std::vector<double>& tension);
+  const std::vector<double>& tensions_at(double t, const State& x);
   // Which links switch in x at t: taut cables with tension < 0, slack ones beyond l_i.
   bool crossings(double t, const State& x, std::vector<char>& slackens, std::vector<char>& snaps);
   void switch_links(double t, const std::vector<char>& slackens, const std::vector<char>& snaps);
@@ -244,7 +248,6 @@ class Simulator {
   Actuation cable_act_;
   ExternalForces cable_F_;
   Accelerations cable_a_;
-  std::vector<double> cable_tension_;
   std::vector<char> cable_slackens_, cable_snaps_;
   State cable_start_, cable_trial_, cable_view_, view_;
 };
