@@ -25,6 +25,33 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# `make sanitize` (docs/hardening.md): everything built with clang's AddressSanitizer and
+# UndefinedBehaviorSanitizer at -O1, any finding fatal, with the coverage hooks libFuzzer
+# needs on the code that reads input, so that the tests and the fuzz targets of fuzz/
+# share one build. The runtime is
+# the shared one, so that Python can preload it for the extension module and the
+# programs the tests start load the same copy.
+option(MULTILIFT_SANITIZE "Build with ASan and UBSan (clang) and the libFuzzer targets" OFF)
+set(MULTILIFT_SANITIZER_ENV "")
+if(MULTILIFT_SANITIZE)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MULTILIFT_SANITIZE needs clang (CMAKE_CXX_COMPILER=clang++)")
+  endif()
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libclang_rt.asan-x86_64.so
+                  OUTPUT_VARIABLE MULTILIFT_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(NOT EXISTS "${MULTILIFT_ASAN_RUNTIME}")
+    message(FATAL_ERROR "clang's sanitizer runtime is missing (Debian: libclang-rt-14-dev)")
+  endif()
+  get_filename_component(_asan_dir "${MULTILIFT_ASAN_RUNTIME}" DIRECTORY)
+  set(_sanitize -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all)
+  add_compile_options(${_sanitize} -fno-omit-frame-pointer -O1 -g)
+  add_link_options(${_sanitize} -shared-libsan "LINKER:-rpath,${_asan_dir}")
+  # Python is not linked with the runtime: it is preloaded; CPython's own allocations at
+  # exit are not this project's leaks.
+  set(MULTILIFT_SANITIZER_ENV "LD_PRELOAD=${MULTILIFT_ASAN_RUNTIME}"
+      "ASAN_OPTIONS=detect_leaks=0" "MULTILIFT_SANITIZED=1")
+endif()
+
 # Every source under src/ (a new integrator, controller or disturbance is a new file
 # there and needs no change here).
 file(GLOB_RECURSE MULTILIFT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
@@ -34,6 +61,14 @@ target_include_directories(multilift PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(multilift PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+if(MULTILIFT_SANITIZE)
+  # Coverage for libFuzzer where input is read (scenario and sweep files, the field
+  # lists); the physics is left without it, which would slow the tests tenfold.
+  file(GLOB_RECURSE _read_input CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/io/*.cpp
+       ${PROJECT_SOURCE_DIR}/src/sweep/*.cpp ${PROJECT_SOURCE_DIR}/src/spec/*.cpp
+       ${PROJECT_SOURCE_DIR}/src/sim/scenario*.cpp)
+  set_source_files_properties(${_read_input} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 set_target_properties(multilift PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Figures and the replay page are made by the Python package in python/multilift
@@ -62,7 +97,8 @@ set(MULTILIFT_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
 # package sources.
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/python ${CMAKE_BINARY_DIR}/python-package SYMBOLIC)
 
-add_executable(multilift_cli apps/multilift.cpp apps/report.cpp apps/sweep_command.cpp)
+add_executable(multilift_cli apps/multilift.cpp apps/report.cpp apps/sweep_command.cpp
+  apps/interrupt.cpp)
 set_target_properties(multilift_cli PROPERTIES OUTPUT_NAME multilift)
 target_link_libraries(multilift_cli PRIVATE multilift CLI11::CLI11)
 target_compile_definitions(multilift_cli PRIVATE
@@ -90,6 +126,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/multiliftConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/multiliftConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/multilift)
 
+add_subdirectory(fuzz)
 if(MULTILIFT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

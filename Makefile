@@ -7,7 +7,11 @@ MULTILIFT := $(BUILD)/multilift
 PYTHON := /usr/bin/python3
 SCENARIOS := $(sort $(wildcard scenarios/*.yaml))
 
-.PHONY: all deps configure build demo test bench format clean
+# The sanitizer build (docs/hardening.md): clang, ASan + UBSan at -O1, in build-sanitize/.
+SANITIZE_BUILD ?= build-sanitize
+FUZZ_SECONDS ?= 60
+
+.PHONY: all deps configure build demo test bench sanitize sanitize-build fuzz format clean
 
 all: build
 
@@ -43,8 +47,25 @@ bench: build
 	  PYTHONPATH=python:$(BUILD)/python $(PYTHON) bench/bench_dask.py; \
 	else echo "bench_dask skipped: python3-distributed is not installed"; fi
 
+# The C++ suite and the Python tests under AddressSanitizer and UBSan (the tests that
+# build a separate project or drive a browser are left to `make test`).
+sanitize: sanitize-build
+	ctest --test-dir $(SANITIZE_BUILD) --output-on-failure -j$(JOBS) \
+	  -E '^(package_consumer|browser_replay)$$'
+
+sanitize-build:
+	@scripts/install-deps --sanitize
+	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Sanitize \
+	  -DMULTILIFT_SANITIZE=ON -DMULTILIFT_BUILD_BENCH=OFF
+	cmake --build $(SANITIZE_BUILD) -j$(JOBS)
+
+# Each libFuzzer target for FUZZ_SECONDS; a finding fails and is kept in
+# $(SANITIZE_BUILD)/fuzz/findings/ (docs/hardening.md says how it becomes a test).
+fuzz: sanitize-build
+	scripts/fuzz $(SANITIZE_BUILD) $(FUZZ_SECONDS)
+
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')
 
 clean:
-	rm -rf $(BUILD) results
+	rm -rf $(BUILD) $(SANITIZE_BUILD) results

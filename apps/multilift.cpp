@@ -15,6 +15,7 @@
 #include <mutex>
 #include <thread>
 
+#include "interrupt.hpp"
 #include "multilift/io/csv_writer.hpp"
 #include "multilift/io/scenario_schema.hpp"
 #include "multilift/io/scenario_yaml.hpp"
@@ -33,6 +34,7 @@ enum ExitStatus : int {
   exit_run_failed = 1,
   exit_bad_input = 2,
   exit_output = 3,
+  exit_internal = 70,
   exit_interrupted = 130
 };
 
@@ -44,8 +46,10 @@ constexpr const char* exit_status_text =
     "     summary.json (with the error as its status) are kept\n"
     "  2  bad input: the scenario file or the command line was rejected\n"
     "  3  the output (CSV, summary, figures or replay page) could not be written\n"
+    "  70  internal error: a defect of multilift (please report it with the message)\n"
     "  130  interrupted (Ctrl-C or SIGTERM): the run stops after the current step and\n"
-    "     keeps its rows and summary.json; a second Ctrl-C ends it at once\n";
+    "     keeps its rows and summary.json (figures are skipped, or ended); a second\n"
+    "     Ctrl-C ends it at once\n";
 
 void error(const std::string& message) {
   std::cerr << "multilift: error: " << message << "\n";
@@ -133,26 +137,39 @@ class ProgressLine {
   std::thread thread_;
 };
 
-// Set by SIGINT/SIGTERM; the loop polls it and ends the run, keeping what it logged.
-std::atomic<bool> stop_requested{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
-
-extern "C" void request_stop(int signal) {
-  stop_requested.store(true);
-  std::signal(signal, SIG_DFL);  // a second one ends the process at once
-}
-
 // Figures and replay page; a missing plotting package only warns, the CSV is kept.
-int report_status(const std::string& dir, int status, double at = -1.0) {
-  switch (cli::make_report(dir, at)) {
+int report_status(const std::string& dir, int status, double at = -1.0, bool plot = false) {
+  const cli::ReportStatus made = cli::make_report(dir, at);
+  if (cli::interrupted()) {
+    error("interrupted while making the figures of " + dir + "; those finished are kept");
+    return exit_interrupted;
+  }
+  switch (made) {
     case cli::ReportStatus::ok:
     case cli::ReportStatus::skipped_figures:
       return status;
+    case cli::ReportStatus::bad_run:
+      if (plot) return exit_bad_input;  // a folder the user named: said above why
+      [[fallthrough]];
     case cli::ReportStatus::failed:
       error("the figures or the replay page of " + dir + " could not be made (see above)");
       return status == exit_ok ? exit_output : status;
   }
   return status;
+}
+
+// Removes what a run writes besides trajectory.csv (which is truncated when opened);
+// returns the path it could not remove, or "".
+std::string remove_run_outputs(const std::string& dir) {
+  namespace fs = std::filesystem;
+  for (const char* name :
+       {"summary.json", "summary.json.tmp", "replay.html", "replay.html.tmp", "figures"}) {
+    const fs::path p = fs::path(dir) / name;
+    std::error_code ec;
+    fs::remove_all(p, ec);
+    if (ec) return p.string() + " (" + ec.message() + ")";
+  }
+  return "";
 }
 
 int run_command(const std::string& path, const std::vector<std::string>& sets, std::string out_dir,
@@ -165,6 +182,7 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   log_stride(s, &stride_warning);
   if (!stride_warning.empty()) warning(stride_warning);
 
+  if (cli::interrupted()) return exit_interrupted;  // before anything is written
   if (out_dir.empty()) out_dir = (std::filesystem::path("results") / s.name).string();
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
@@ -174,10 +192,18 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   }
   const std::string csv_path = (std::filesystem::path(out_dir) / "trajectory.csv").string();
   const std::string summary_path = (std::filesystem::path(out_dir) / "summary.json").string();
+  // Nothing of an earlier run in this folder may pass for part of this one: its summary
+  // goes first (a folder without summary.json holds a run that has not finished), then
+  // its figures and replay page, which this run makes again or not at all.
+  if (const std::string left = remove_run_outputs(out_dir); !left.empty()) {
+    error("cannot remove " + left + ", left by an earlier run");
+    return exit_output;
+  }
 
   std::unique_ptr<CsvWriter> csv;
   try {
-    csv = std::make_unique<CsvWriter>(csv_path, sim.schema());
+    // Written by a child process: a SIGKILL of this one still leaves whole rows.
+    csv = std::make_unique<CsvWriter>(csv_path, sim.schema(), CsvWriter::Writer::process);
   } catch (const std::exception& e) {
     error(e.what());
     return exit_output;
@@ -187,17 +213,14 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   std::atomic<double> progress{0.0};
   {
     ProgressLine line(progress, s.duration);
-    std::signal(SIGINT, request_stop);
-    std::signal(SIGTERM, request_stop);
-    sim.run(&sink, {&progress, &stop_requested});
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
+    sim.run(&sink, {.progress = &progress, .stop = &cli::interrupt_flag(), .interrupt = {}});
   }
   const RunOutcome outcome = sim.outcome();
   for (const std::string& w : outcome.warnings) warning(w);
 
-  const bool interrupted = stop_requested.load();
-  int status = outcome.ok ? exit_ok : interrupted ? exit_interrupted : exit_run_failed;
+  int status = outcome.ok                              ? exit_ok
+               : sim.failure() == Failure::interrupted ? exit_interrupted
+                                                       : exit_run_failed;
   if (!outcome.ok) error("the run failed: " + outcome.error);
   try {
     csv->close();
@@ -211,8 +234,14 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
     error(e.what());
     status = exit_output;
   }
+  // A signal after the last step leaves a complete run: it ends the command, not the run.
+  if (cli::interrupted() && status == exit_ok) {
+    error("interrupted after the run; its rows and summary.json are complete, figures skipped");
+    status = exit_interrupted;
+  }
   // A failed run still gets its pictures: they show how it failed.
-  if (report && status != exit_output && !interrupted) status = report_status(out_dir, status);
+  if (report && (status == exit_ok || status == exit_run_failed))
+    status = report_status(out_dir, status);
   std::cout << out_dir << std::endl;
   return status;
 }
@@ -224,7 +253,7 @@ int plot_command(const std::string& dir, const std::string& index, double at) {
       error(dir + " holds no trajectory.csv (write one with 'multilift run')");
       return exit_bad_input;
     }
-    status = report_status(dir, exit_ok, at);
+    status = report_status(dir, exit_ok, at, true);
   }
   if (!index.empty() && cli::make_index(index) == cli::ReportStatus::failed) {
     error("the index of " + index + " could not be written (see above)");
@@ -260,7 +289,7 @@ void add_set_option(CLI::App& cmd, std::vector<std::string>& sets) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main_command(int argc, char** argv) {
   CLI::App app{
       "multilift: simulates n quadrotors carrying a point-mass load on rigid links "
       "(Lee, Sreenath, Kumar, CDC 2013).\nScenario keys and their defaults are listed in "
@@ -386,4 +415,16 @@ int main(int argc, char** argv) {
     return plot_command(plot_dir, index_dir, snapshot_at);
   }
   return validate_command(scenario_path, sets);
+}
+
+int main(int argc, char** argv) {
+  cli::catch_interrupts();
+  try {
+    return main_command(argc, argv);
+  } catch (const std::exception& e) {
+    error(std::string("internal error, please report: ") + e.what());
+  } catch (...) {
+    error("internal error, please report: an exception that is not a std::exception");
+  }
+  return exit_internal;
 }

@@ -1,16 +1,20 @@
 #include "report.hpp"
 
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 #include <vector>
+
+#include "interrupt.hpp"
 
 extern char** environ;
 
@@ -80,28 +84,40 @@ int run_python_module(const std::string& module, std::vector<std::string> args, 
   for (std::string& e : env_text) envp.push_back(e.data());
   envp.push_back(nullptr);
   // stdout carries only the run folder's name (for scripts); the report talks on stderr.
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, 2, 1);
-  pid_t pid;
-  const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    std::cerr << "multilift: cannot start " << python << ": " << std::strerror(rc) << "\n";
+  // The child ends with this process, whatever ends it (PR_SET_PDEATHSIG); after fork
+  // only async-signal-safe calls are made.
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    std::cerr << "multilift: cannot start " << python << ": " << std::strerror(errno) << "\n";
     return -1;
   }
-  // Ctrl-C reaches the child too (one process group); this process waits for it to
-  // finish what it keeps (a journal, a page) instead of returning the prompt first.
-  struct sigaction ignore {
-  }, old_int{}, old_term{};
-  ignore.sa_handler = SIG_IGN;
-  sigaction(SIGINT, &ignore, &old_int);
-  sigaction(SIGTERM, &ignore, &old_term);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);  // the parent is already gone
+    dup2(2, 1);
+    execve(python.c_str(), argv.data(), envp.data());
+    _exit(127);
   }
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
+  // Ctrl-C at a terminal reaches the child too (one process group); a signal to this
+  // process alone is passed on. Either way the child is waited for, so that the prompt
+  // returns after what it writes is in place or removed.
+  int status = 0;
+  bool ended = false;
+  while (true) {
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) break;
+    if (r < 0 && errno != EINTR) return 1;
+    if (interrupted() && !ended) {
+      kill(pid, SIGTERM);
+      ended = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 127 && !ended) {
+    std::cerr << "multilift: cannot start " << python << "\n";
+    return -1;
+  }
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 1;
 }
@@ -117,6 +133,8 @@ ReportStatus run_python(std::vector<std::string> args, const char* module = "mul
       return ReportStatus::ok;
     case 4:
       return ReportStatus::skipped_figures;
+    case 5:
+      return ReportStatus::bad_run;
     default:
       return ReportStatus::failed;
   }

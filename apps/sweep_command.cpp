@@ -6,25 +6,18 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
 
+#include "interrupt.hpp"
 #include "multilift/sweep/sweep_runner.hpp"
 #include "report.hpp"
 
 namespace multilift::cli {
 
 namespace {
-
-std::atomic<bool> sweep_stop{false};
-
-extern "C" void request_sweep_stop(int signal) {
-  sweep_stop.store(true);
-  std::signal(signal, SIG_DFL);  // a second one ends the process at once
-}
 
 std::string duration_text(double s) {
   char buf[32];
@@ -103,11 +96,9 @@ int sweep_command(const SweepArgs& a) {
     o.jobs = a.jobs;
     o.restart = a.restart;
     o.write_cases = a.write_cases;
-    o.stop = &sweep_stop;
+    o.stop = &interrupt_flag();
     SweepProgressLine line;
     o.progress = [&](const SweepProgress& p) { line.update(p); };
-    std::signal(SIGINT, request_sweep_stop);
-    std::signal(SIGTERM, request_sweep_stop);
     SweepSummary s;
     try {
       if (isatty(STDERR_FILENO))
@@ -125,8 +116,6 @@ int sweep_command(const SweepArgs& a) {
       return 3;
     }
     line.end();
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
     if (s.resumed > 0)
       std::cerr << "multilift: resumed: " << s.resumed << " of " << s.total
                 << " cases were in the journal\n";
@@ -139,18 +128,30 @@ int sweep_command(const SweepArgs& a) {
     std::cerr << "multilift: " << s.ok << " of " << s.total << " cases ok, " << s.total - s.ok
               << " failed (" << out << "/sweep.json has the failures by kind)\n";
   }
+  if (interrupted()) {
+    std::cerr << "multilift: interrupted after the last case; the table is complete, the "
+                 "report skipped\n";
+    std::cout << out << std::endl;
+    return 130;
+  }
   if (a.report && plan->spec().save != SweepSpec::Save::none) {
-    if (make_sweep_report(out) == ReportStatus::failed) {
+    const ReportStatus made = make_sweep_report(out);
+    if (made == ReportStatus::failed || made == ReportStatus::bad_run) {
       std::cerr << "multilift: error: the report of " << out << " could not be made (see above)\n";
       status = 3;
     }
     if (plan->spec().save == SweepSpec::Save::full)
       for (std::size_t i = 0; i < plan->size(); ++i) {
         const std::string dir = (std::filesystem::path(out) / "cases" / std::to_string(i)).string();
-        if (std::filesystem::is_regular_file(std::filesystem::path(dir) / "trajectory.csv") &&
-            make_report(dir) == ReportStatus::failed)
+        if (!interrupted() &&
+            std::filesystem::is_regular_file(std::filesystem::path(dir) / "trajectory.csv") &&
+            make_report(dir) >= ReportStatus::failed)
           status = 3;
       }
+    if (interrupted()) {
+      std::cerr << "multilift: interrupted while making the report; the table is complete\n";
+      status = 130;
+    }
   }
   std::cout << out << std::endl;
   return status;

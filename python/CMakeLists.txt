@@ -39,6 +39,7 @@ if(MULTILIFT_BUILD_TESTS)
     "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>"
     "MULTILIFT_API_TESTS=1"
     "MPLBACKEND=Agg")
+  list(APPEND _python_env ${MULTILIFT_SANITIZER_ENV})
   add_test(NAME python_api
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
             ${PROJECT_SOURCE_DIR}/tests/python/test_api.py)
@@ -57,4 +58,9 @@ if(MULTILIFT_BUILD_TESTS)
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
             ${PROJECT_SOURCE_DIR}/tests/python/test_sweep.py)
   set_tests_properties(python_sweep PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 600)
+  # Ctrl-C, a Simulator shared by threads, and argument checks.
+  add_test(NAME python_hardening_api
+    COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
+            ${PROJECT_SOURCE_DIR}/tests/python/test_hardening_api.py)
+  set_tests_properties(python_hardening_api PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
 endif()

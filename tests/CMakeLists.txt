@@ -28,12 +28,19 @@ gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The controllers: feedforward against finite differences, singularities, and the
 # paper's claims on the shipped scenarios.
-foreach(t controller paper_claims reference no_allocation simulator estimates environment sweep cables)
+foreach(t controller paper_claims reference no_allocation simulator estimates environment sweep cables
+    hardening)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
   target_compile_definitions(test_${t} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(test_${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# Every input the fuzz targets found, and their seeds, through the fuzz harness.
+add_executable(test_fuzz_regressions test_fuzz_regressions.cpp)
+target_link_libraries(test_fuzz_regressions PRIVATE multilift_fuzz_harness GTest::gtest_main)
+target_compile_definitions(test_fuzz_regressions PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_fuzz_regressions DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # Figures (pytest) and the replay page in a real browser (node's test runner driving
 # Debian's chromium through playwright-core).
@@ -41,6 +48,8 @@ set(_report_env
   "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>"
   "MULTILIFT_REPLAY_TEMPLATE=${MULTILIFT_REPLAY_TEMPLATE}"
   "MULTILIFT_SCREENSHOT=${CMAKE_BINARY_DIR}/test-artifacts/replay.png")
+# In the sanitizer build, Python processes preload its runtime (CMakeLists.txt).
+list(APPEND _report_env ${MULTILIFT_SANITIZER_ENV})
 add_test(NAME python_figures
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_figures.py)
 set_tests_properties(python_figures PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
@@ -69,10 +78,15 @@ set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
 # cases reproduced alone (pytest driving the binary).
 add_test(NAME python_sweep_cli
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_sweep_cli.py)
-set_tests_properties(python_sweep_cli PROPERTIES ENVIRONMENT "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>" TIMEOUT 600)
+set_tests_properties(python_sweep_cli PROPERTIES ENVIRONMENT "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>;${MULTILIFT_SANITIZER_ENV}" TIMEOUT 600)
 
 # Cables that go slack: bands and events in the figures, the cables figure, the replay
 # data and the index, from run folders made with tests/python/cable_fixture.py.
 add_test(NAME python_cable_figures
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_cable_figures.py)
 set_tests_properties(python_cable_figures PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
+
+# The command line under kills, signals, a full disk and input beyond the limits.
+add_test(NAME python_hardening_cli
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_hardening_cli.py)
+set_tests_properties(python_hardening_cli PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 600)

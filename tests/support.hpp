@@ -12,6 +12,16 @@
 
 namespace multilift::testing {
 
+// Three draws as a vector, in a fixed order: the arguments of Vec3(U(rng), U(rng),
+// U(rng)) are evaluated in an order the compiler chooses (GCC from the last, clang from
+// the first), which would give each compiler other test problems. The order is GCC's,
+// the one these tests were first measured with: z, then y, then x.
+template <class Draw>
+Vec3 draw3(Draw&& draw, double scale_z = 1.0) {
+  const double z = scale_z * draw(), y = draw(), x = draw();
+  return Vec3(x, y, z);
+}
+
 // n vehicles with different masses, link lengths and full (non-diagonal) inertias.
 inline Model heterogeneous_model(std::size_t n, unsigned seed = 1) {
   std::mt19937 rng(seed);
@@ -23,7 +33,7 @@ inline Model heterogeneous_model(std::size_t n, unsigned seed = 1) {
     VehicleParameters v;
     v.m = 0.755 + 0.2 * U(rng);
     v.l = 0.8 + 0.3 * U(rng);
-    const Mat3 Q = exp_so3(Vec3(U(rng), U(rng), U(rng)));
+    const Mat3 Q = exp_so3(draw3([&] { return U(rng); }));
     v.J = Q * Vec3(0.0820, 0.0845, 0.1377).asDiagonal() * Q.transpose();
     v.J = 0.5 * (v.J + v.J.transpose()).eval();
     p.vehicles.push_back(v);
@@ -40,11 +50,11 @@ inline State spinning_state(std::size_t n, double rate = 1.0, unsigned seed = 2)
   x.y() = Vec3(1.0, 0.0, 0.0);
   x.y_dot() = Vec3(0.3, -0.2, 0.1);
   for (std::size_t i = 0; i < n; ++i) {
-    x.q(i) = (e3 + 0.8 * Vec3(U(rng), U(rng), 0.3 * U(rng))).normalized();
-    const Vec3 w = rate * 2.0 * Vec3(U(rng), U(rng), U(rng));
+    x.q(i) = (e3 + 0.8 * draw3([&] { return U(rng); }, 0.3)).normalized();
+    const Vec3 w = rate * 2.0 * draw3([&] { return U(rng); });
     x.omega(i) = w - x.q(i).dot(w) * x.q(i);
-    x.R(i) = exp_so3(Vec3(U(rng), U(rng), U(rng)));
-    x.Omega(i) = rate * 3.0 * Vec3(U(rng), U(rng), U(rng));
+    x.R(i) = exp_so3(draw3([&] { return U(rng); }));
+    x.Omega(i) = rate * 3.0 * draw3([&] { return U(rng); });
   }
   return x;
 }
@@ -59,11 +69,11 @@ inline Busy busy_inputs(const Model& model, unsigned seed = 3) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   Busy b{Inputs(model.n()), ExternalForces(model.n())};
-  b.F.load = 0.3 * Vec3(U(rng), U(rng), U(rng));
+  b.F.load = 0.3 * draw3([&] { return U(rng); });
   for (std::size_t i = 0; i < model.n(); ++i) {
     b.u.vehicles[i].f = (model.m(i) + model.m_y() / model.n()) * model.g() * (1.0 + 0.2 * U(rng));
-    b.u.vehicles[i].M = 0.02 * Vec3(U(rng), U(rng), U(rng));
-    b.F.vehicles[i] = 0.2 * Vec3(U(rng), U(rng), U(rng));
+    b.u.vehicles[i].M = 0.02 * draw3([&] { return U(rng); });
+    b.F.vehicles[i] = 0.2 * draw3([&] { return U(rng); });
   }
   return b;
 }

@@ -56,7 +56,9 @@ TEST(Rotors, MixingThenUnmixingIsTheIdentityWithinTheLimits) {
   for (const auto layout : {RotorParameters::Layout::x, RotorParameters::Layout::plus}) {
     const Rotors r(typical(layout));
     for (int trial = 0; trial < 1000; ++trial) {
-      const Vec4 T(U(rng), U(rng), U(rng), U(rng));
+      // Drawn last coordinate first, as GCC evaluates the arguments (support.hpp, draw3).
+      const double T3 = U(rng), T2 = U(rng), T1 = U(rng), T0 = U(rng);
+      const Vec4 T(T0, T1, T2, T3);
       const Vec4 w = r.allocation() * T;
       const Mix m = r.mix(w[0], w.tail<3>());
       EXPECT_LT((wrench(m.f, m.M) - w).norm(), 1e-12);
@@ -71,8 +73,9 @@ TEST(Rotors, ThrustsNeverLeaveTheirLimits) {
   const RotorParameters p = typical();
   const Rotors r(p);
   for (int trial = 0; trial < 20000; ++trial) {
-    const double scale = std::pow(10.0, 3.0 * std::abs(N(rng)));  // up to ~1e9
-    const Mix m = r.mix(12.0 + scale * N(rng), scale * Vec3(N(rng), N(rng), N(rng)));
+    const double scale = std::pow(10.0, 3.0 * std::abs(N(rng)));      // up to ~1e9
+    const Vec3 M_c = scale * testing::draw3([&] { return N(rng); });  // the second argument first
+    const Mix m = r.mix(12.0 + scale * N(rng), M_c);
     EXPECT_GE(m.T.minCoeff(), p.thrust_min);
     EXPECT_LE(m.T.maxCoeff(), p.thrust_max);
     double f;

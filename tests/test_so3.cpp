@@ -31,7 +31,8 @@ std::vector<Vec3> sample_rotation_vectors() {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (int k = 0; k < 50; ++k) {
-    Vec3 a(U(rng), U(rng), U(rng));
+    const double az = U(rng), ay = U(rng), ax = U(rng);  // in GCC's order of arguments
+    Vec3 a(ax, ay, az);
     v.push_back(a.normalized() * (pi * 0.5 * (U(rng) + 1.0) * 0.999));
   }
   return v;

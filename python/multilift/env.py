@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 
@@ -33,9 +34,16 @@ class Env:
         self.sim = Simulator(scenario, noise=noise)
         self.mode = mode
         self.n = self.sim.n
-        self.substeps = int(substeps or self.sim.log_stride)
-        if self.substeps < 1:
-            raise ValueError(f"substeps must be >= 1, got {substeps}")
+        if substeps is None:
+            self.substeps = self.sim.log_stride
+        else:
+            try:
+                self.substeps = operator.index(substeps)
+            except TypeError:
+                raise TypeError(f"substeps: expected a whole number of integrator steps, "
+                                f"got {substeps!r}") from None
+            if self.substeps < 1:
+                raise ValueError(f"substeps must be >= 1, got {substeps}")
         self.observation_shape = (9 + 18 * self.n,)
         self.action_shape = (self.n, 4)
         self._failed = None

@@ -94,7 +94,15 @@ def _save(fig, out_dir, stem):
         path = os.path.join(out_dir, f"{stem}.{fmt}")
         meta = {"Software": "multilift"} if fmt == "png" else {"Date": None,
                                                                 "Creator": "multilift"}
-        fig.savefig(path, format=fmt, dpi=150, metadata=meta)
+        # Written beside and renamed: a killed report leaves whole figures only.
+        tmp = path + ".tmp"
+        try:
+            fig.savefig(tmp, format=fmt, dpi=150, metadata=meta)
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+            raise
         paths.append(path)
     return paths
 

@@ -13,19 +13,22 @@ sweep.json is reported as a sweep, so that one command serves both kinds of fold
 
 Exit status: 0 all written; 4 figures skipped because python3-matplotlib is missing
 (the replay page, a sweep's report.html with its tables, and the index are still
-written); 1 any other failure (message on stderr); 2 bad usage.
+written); 5 RUN_DIR is not a readable run folder (no trajectory.csv, a row cut short);
+1 any other failure (message on stderr); 2 bad usage.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_USAGE = 2
 EXIT_NO_MATPLOTLIB = 4
+EXIT_BAD_RUN = 5
 
 TEMPLATE_ENV = "MULTILIFT_REPLAY_TEMPLATE"
 NO_MATPLOTLIB = ("multilift: figures skipped: python3-matplotlib is not installed "
@@ -63,7 +66,8 @@ def report_run(run_dir, template=None, at=None, figures=True, replay=True):
     except ImportError as exc:
         return _fail(f"cannot read runs: {exc} (apt-get install python3-numpy)")
     except Exception as exc:  # RunError and friends: say why
-        return _fail(str(exc))
+        _fail(str(exc))
+        return EXIT_BAD_RUN if isinstance(exc, runio.RunError) else EXIT_FAILED
 
     if figures:
         if not _have_matplotlib():
@@ -142,6 +146,9 @@ def main(argv=None):
                         help="print only warnings and errors")
     args = parser.parse_args(argv)
     _quiet = args.quiet
+    # Ended by the command that started it (SIGTERM): unwind, so that a file being written
+    # is removed, not left half-made.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(128 + signal.SIGTERM))
     if not args.run_dir and not args.index and not args.sweep:
         parser.print_usage(sys.stderr)
         print("multilift: give RUN_DIR, --sweep SWEEP_DIR, --index RESULTS_DIR, or a run "
@@ -163,7 +170,7 @@ def main(argv=None):
     if args.run_dir:
         status = report_run(args.run_dir, args.template, args.at,
                             figures=not args.no_figures, replay=not args.no_replay)
-        if status == EXIT_FAILED:
+        if status in (EXIT_FAILED, EXIT_BAD_RUN):
             return status
     if args.index:
         index_status = report_index(args.index)

@@ -150,8 +150,18 @@ def run(scenario, out_dir=None):
     parallel. Bad input raises ScenarioError/ValueError; a run that fails (a control
     singularity, a non-finite state) does not raise: the result holds the rows logged
     so far, result.ok is False and result.error says what happened and when.
+
+    Ctrl-C stops the run within a few milliseconds and raises KeyboardInterrupt (or
+    whatever your SIGINT handler raised) with the rows so far as exc.result (and, with
+    out_dir, the files written as for a failed run).
     """
     s = as_scenario(scenario)
     compiled = s._compile()
     out = None if out_dir is None else os.fspath(out_dir)
-    return Result(_core.run(compiled, out), s.copy(), out)
+    raw = _core.run(compiled, out)
+    interrupt = raw.pop("interrupt", None)
+    result = Result(raw, s.copy(), out)
+    if interrupt is not None:
+        interrupt.result = result
+        raise interrupt
+    return result

@@ -4,11 +4,23 @@ external forces and input changes between steps."""
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 
 from . import _multilift as _core
 from .scenario import as_scenario
+
+
+def _check_noise(noise):
+    """The initial perturbation's size: a finite number >= 0 (radians)."""
+    try:
+        value = float(noise)
+    except (TypeError, ValueError):
+        raise TypeError(f"noise: expected a number of radians >= 0, got {noise!r}") from None
+    if not math.isfinite(value) or value < 0.0:
+        raise ValueError(f"noise: expected a finite number of radians >= 0, got {noise!r}")
+    return value
 
 
 def _rotation(v):
@@ -39,12 +51,16 @@ class Simulator:
 
     step(n=1) advances n steps (the GIL is released) and returns the new time; it raises
     SimulationError if a step fails (control singularity, non-finite state), leaving the
-    state at the start of the failed step. state: dict of new numpy arrays (copies;
+    state at the start of the failed step. Ctrl-C raises KeyboardInterrupt within a few
+    steps, the steps taken kept (exc.time, exc.steps). One Simulator belongs to one
+    thread at a time: a second thread calling it meanwhile gets RuntimeError; use one
+    Simulator per thread. state: dict of new numpy arrays (copies;
     changing them changes nothing), y, y_dot (3,), q, omega, Omega (n, 3), R (n, 3, 3);
     assign a dict (any subset of the keys) to sim.state to change it, taken as given.
     """
 
     def __init__(self, scenario, noise=0.0):
+        noise = _check_noise(noise)
         self.scenario = as_scenario(scenario).copy()
         compiled = self.scenario._compile()
         self._sim = _core.Simulator(compiled)
@@ -59,7 +75,7 @@ class Simulator:
     def reset(self, seed=None, noise=None):
         self._sim.reset()
         self.seed = seed
-        noise = self.noise if noise is None else float(noise)
+        noise = self.noise if noise is None else _check_noise(noise)
         if noise > 0.0:
             rng = np.random.default_rng(seed)
             x = self._sim.state
@@ -73,9 +89,18 @@ class Simulator:
         return self.state
 
     def step(self, n=1):
-        if n < 0:
-            raise ValueError(f"step: n must be >= 0, got {n}")
-        self._sim.step(int(n))
+        try:
+            count = operator.index(n)
+        except TypeError:
+            raise TypeError(f"step: n is a number of steps (an integer), got {n!r}") from None
+        if count < 0:
+            raise ValueError(f"step: n must be >= 0, got {count}")
+        try:
+            self._sim.step(count)
+        except KeyboardInterrupt as exc:
+            # The steps taken stay taken: the state is that of the last one.
+            exc.time, exc.steps = self._sim.time, self._sim.steps
+            raise
         return self._sim.time
 
     @property

@@ -27,6 +27,7 @@
 #include "multilift/io/summary_json.hpp"
 #include "multilift/model/dynamics.hpp"
 #include "multilift/sim/simulator.hpp"
+#include "multilift/spec/format.hpp"
 #include "multilift/spec/typed_variant.hpp"
 #include "multilift/version.hpp"
 
@@ -288,6 +289,23 @@ class Collect final : public SampleSink {
   SampleSink* next_;
 };
 
+// A pending Ctrl-C, asked from a loop that released the GIL: takes the GIL and runs
+// Python's signal handlers (only the main thread can). True once one raised; the
+// exception then stays set on this thread for the caller to raise or fetch.
+class SignalPoll {
+ public:
+  bool operator()() {
+    if (raised_) return true;
+    py::gil_scoped_acquire acquire;
+    raised_ = PyErr_CheckSignals() != 0;
+    return raised_;
+  }
+  bool raised() const { return raised_; }
+
+ private:
+  bool raised_ = false;
+};
+
 std::unique_ptr<Simulator> make_simulator(const Scenario& s) {
   try {
     return std::make_unique<Simulator>(s);
@@ -312,9 +330,18 @@ py::dict run(const Scenario& s, std::optional<std::string> out_dir) {
     summary_path = (std::filesystem::path(*out_dir) / "summary.json").string();
   }
   Collect sink(sim->schema(), sim->scenario_steps() / sim->clock().log_stride + 2, csv.get());
+  SignalPoll poll;
+  RunControl control;
+  control.interrupt = [&poll] { return poll(); };
   {
     py::gil_scoped_release release;
-    sim->run(&sink);
+    sim->run(&sink, control);
+  }
+  // Ctrl-C: the rows so far are returned with the exception, which Python raises again.
+  py::object interrupt = py::none();
+  if (poll.raised()) {
+    py::error_already_set e;
+    interrupt = e.value();
   }
   const RunOutcome outcome = sim->outcome();
   const Figures figures = sink.figures();
@@ -338,6 +365,7 @@ py::dict run(const Scenario& s, std::optional<std::string> out_dir) {
   r["wall_seconds"] = outcome.wall_seconds;
   r["final_state"] = state_dict(outcome.final_state);
   r["summary_json"] = summary;
+  r["interrupt"] = interrupt;
   py::list fig;
   for (const auto& [name, value] : figures) fig.append(py::make_tuple(name, value));
   r["figures"] = fig;
@@ -472,13 +500,19 @@ class PySimulator {
 
   void reset() { sim_->reset(); }
 
-  void step(std::size_t count) {
+  // Steps taken; Ctrl-C raises KeyboardInterrupt within a few steps, the state kept.
+  std::size_t step(std::size_t count) {
     bool ok = true;
+    std::size_t taken = 0;
+    SignalPoll poll;
     {
       py::gil_scoped_release release;
-      ok = sim_->step(count) == count;
+      taken = sim_->step(count, [&poll] { return poll(); });
+      ok = taken == count || poll.raised();
     }
+    if (poll.raised()) throw py::error_already_set();
     if (!ok) throw StepFailure(sim_->error());
+    return taken;
   }
 
   py::dict sample() {
@@ -536,6 +570,12 @@ class PySimulator {
     if (mode != "add" && mode != "replace")
       throw py::value_error("mode: expected 'add', 'replace' or 'none', got '" + mode + "'");
     const Array a = as_array(action, {static_cast<py::ssize_t>(n), 4}, "action");
+    for (std::size_t i = 0; i < n; ++i)
+      for (py::ssize_t j = 0; j < 4; ++j)
+        if (!std::isfinite(a.at(i, j)))
+          throw py::value_error("action: vehicle " + std::to_string(i + 1) + "'s " +
+                                (j == 0 ? std::string("f") : "M[" + std::to_string(j - 1) + "]") +
+                                " is " + number_text(a.at(i, j)) + "; actions must be finite");
     std::vector<double> f(n);
     std::vector<Vec3> M(n);
     for (std::size_t i = 0; i < n; ++i) {

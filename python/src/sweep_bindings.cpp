@@ -37,7 +37,7 @@ std::vector<CaseResult> run_cases(const SweepPlan& plan, const std::vector<std::
   return out;
 }
 
-// run_sweep on a thread of its own while this one waits with the GIL held now and then,
+// run_sweep on a thread of its own while this one takes the GIL every 5 ms,
 // so that Ctrl-C (KeyboardInterrupt) stops the cases running and keeps the journal.
 py::dict sweep_into(const SweepPlan& plan, const std::string& output, unsigned jobs, bool restart,
                     bool write_cases, py::object progress) {
@@ -70,7 +70,7 @@ py::dict sweep_into(const SweepPlan& plan, const std::string& output, unsigned j
       done.store(true);
     });
     while (!done.load()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
       py::gil_scoped_acquire acquire;
       if (!interrupted && PyErr_CheckSignals() != 0) {
         interrupted = true;

@@ -1,5 +1,6 @@
 #include "attitude_law.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "multilift/geometry/so3.hpp"
@@ -12,6 +13,8 @@ void attitude_law(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Om
   // Messages are built only when thrown: this runs at every integrator stage.
   const auto who = [vehicle] { return "vehicle " + std::to_string(vehicle + 1); };
   const Jet u_norm = norm(u);
+  if (!std::isfinite(u_norm.value()))
+    throw ControlOverflow(who() + ": the desired force u_i is not finite, nor then is (27)");
   if (!(u_norm.value() > 1e-6))
     throw ControlSingularity(who() + ": the desired force u_i is zero, (27) has no direction");
   const JVec b3 = -(u / u_norm);  // (27)

@@ -1,10 +1,12 @@
 #include "formation_law.hpp"
 
+#include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
 
 #include "multilift/control/geometric_controller.hpp"
+#include "multilift/spec/format.hpp"
 
 namespace multilift::detail {
 namespace {
@@ -30,7 +32,7 @@ void inertial_mu(const std::vector<JVec>& Q, const JVec& F_d, std::vector<JVec>&
     throw ControlSingularity(
         "S Sᵀ in (21) is singular: the links are (nearly) coplanar, "
         "det(S Sᵀ)/(tr/3)³ = " +
-        std::to_string(det.value() / (s * s * s)));
+        number_text(det.value() / (s * s * s)));
   const JVec lambda{(A * F_d.x + D * F_d.y + E * F_d.z) / det,
                     (D * F_d.x + B * F_d.y + F * F_d.z) / det,
                     (E * F_d.x + F * F_d.y + C * F_d.z) / det};
@@ -97,6 +99,8 @@ void formation_pass(const Model& model, const ControllerConfig& c, FormationJets
 
   if (c.formation == Formation::relative) {
     const Jet F_norm = norm(J.F_d);
+    if (!std::isfinite(F_norm.value()))  // a NaN is no zero: say what it is
+      throw ControlOverflow("F_d in (16) is not finite: the state or the reference is not");
     if (!(F_norm.value() > 1e-6))
       throw ControlSingularity("F_d = 0 in (17): the desired force has no direction");
     const JVec col3 = -(J.F_d / F_norm);  // (17) -F_d/|F_d|

@@ -1,6 +1,9 @@
 #include "multilift/io/csv_writer.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,9 +25,73 @@ constexpr std::size_t block_count = 32;
 // Longest shortest-round-trip double ("-2.2250738585072014e-308") plus a separator.
 constexpr std::size_t max_chars_per_number = 25;
 
-void write_all(int fd, const char* data, std::size_t size) {
+// Appends whole rows at `committed`, the end of the last whole row: if the write fails
+// part way (a full disk), the file is cut back there, so that it never ends in a part of
+// a row.
+void append_rows(int fd, const char* data, std::size_t size, off_t& committed) {
+  const char* p = data;
+  std::size_t left = size;
+  while (left > 0) {
+    const ssize_t k = ::write(fd, p, left);
+    if (k < 0) {
+      if (errno == EINTR) continue;
+      const int why = errno;
+      if (::ftruncate(fd, committed) == 0) ::lseek(fd, committed, SEEK_SET);
+      throw std::runtime_error(std::strerror(why));
+    }
+    p += k;
+    left -= static_cast<std::size_t>(k);
+  }
+  committed += static_cast<off_t>(size);
+}
+
+// Reads exactly `size` bytes; false at the end of the stream (or an error) before that.
+bool read_exactly(int fd, char* p, std::size_t size) {
   while (size > 0) {
-    const ssize_t k = ::write(fd, data, size);
+    const ssize_t k = ::read(fd, p, size);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) return false;
+    p += k;
+    size -= static_cast<std::size_t>(k);
+  }
+  return true;
+}
+
+// The writer process: frames of whole rows ([8-byte length][text]) from `in`, appended
+// to `fd` until the stream ends; a frame cut off by the parent's death is dropped. Only
+// async-signal-safe calls (the parent may have had other threads). Exits with 0, or
+// with the errno of the first failed write (the file then cut back to whole rows).
+[[noreturn]] void serve_rows(int in, int fd, off_t committed, char* buffer, std::size_t capacity) {
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) sigaction(sig, &ignore, nullptr);
+  int failure = 0;
+  std::uint64_t size = 0;
+  while (read_exactly(in, reinterpret_cast<char*>(&size), sizeof size) && size <= capacity &&
+         read_exactly(in, buffer, size)) {
+    if (failure != 0) continue;  // drained, so that the parent never blocks
+    const char* p = buffer;
+    std::size_t left = size;
+    while (left > 0) {
+      const ssize_t k = ::write(fd, p, left);
+      if (k < 0 && errno == EINTR) continue;
+      if (k < 0) {
+        failure = errno;
+        if (::ftruncate(fd, committed) != 0) failure = errno;
+        break;
+      }
+      p += k;
+      left -= static_cast<std::size_t>(k);
+    }
+    if (failure == 0) committed += static_cast<off_t>(size);
+  }
+  if (::close(fd) != 0 && failure == 0) failure = errno;
+  _exit(failure > 255 ? 255 : failure);
+}
+
+void send_all(int fd, const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t k = ::send(fd, data, size, MSG_NOSIGNAL);
     if (k < 0) {
       if (errno == EINTR) continue;
       throw std::runtime_error(std::strerror(errno));
@@ -48,6 +115,9 @@ struct CsvWriter::Impl {
   std::size_t width;
   std::size_t rows_per_block;
   int fd = -1;
+  int to_writer = -1;  // Writer::process: the stream to the child, which owns the file
+  pid_t writer = -1;
+  off_t committed = 0;  // bytes of whole rows in the file (worker only, after the header)
   std::size_t rows_total = 0;
 
   std::vector<Block> blocks;
@@ -60,7 +130,8 @@ struct CsvWriter::Impl {
   bool stopping = false;           // guarded by mutex
   std::string error;               // guarded by mutex; first I/O error of the worker
 
-  std::unique_ptr<char[]> text;  // worker only
+  std::unique_ptr<char[]> text;          // worker only
+  std::unique_ptr<char[]> child_buffer;  // Writer::process: the child's, made before the fork
   std::thread worker;
 
   Impl(const std::string& p, std::size_t w)
@@ -111,7 +182,14 @@ struct CsvWriter::Impl {
         *out++ = c + 1 == width ? '\n' : ',';
       }
     }
-    write_all(fd, text.get(), static_cast<std::size_t>(out - text.get()));
+    const std::size_t size = static_cast<std::size_t>(out - text.get());
+    if (to_writer < 0) {
+      append_rows(fd, text.get(), size, committed);
+      return;
+    }
+    const std::uint64_t header = size;
+    send_all(to_writer, reinterpret_cast<const char*>(&header), sizeof header);
+    send_all(to_writer, text.get(), size);
   }
 
   // Hands the current block to the worker (if it holds rows).
@@ -139,10 +217,11 @@ struct CsvWriter::Impl {
   }
 };
 
-CsvWriter::CsvWriter(const std::string& path, const LogSchema& schema)
-    : CsvWriter(path, schema.columns()) {}
+CsvWriter::CsvWriter(const std::string& path, const LogSchema& schema, Writer writer)
+    : CsvWriter(path, schema.columns(), writer) {}
 
-CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns,
+                     Writer writer)
     : impl_(std::make_unique<Impl>(path, columns.size())) {
   impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (impl_->fd < 0)
@@ -151,12 +230,41 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& co
   for (const std::string& c : columns) header += (header.empty() ? "" : ",") + c;
   header += '\n';
   try {
-    write_all(impl_->fd, header.data(), header.size());
+    append_rows(impl_->fd, header.data(), header.size(), impl_->committed);
   } catch (const std::exception& e) {
     ::close(impl_->fd);
     throw std::runtime_error("cannot write " + path + ": " + e.what());
   }
+  if (writer == Writer::process) start_writer_process();
   impl_->worker = std::thread([impl = impl_.get()] { impl->run_worker(); });
+}
+
+void CsvWriter::start_writer_process() {
+  Impl& w = *impl_;
+  int ends[2];
+  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, ends) != 0) {
+    ::close(w.fd);
+    throw std::runtime_error("cannot start the writer of " + w.path + ": " + std::strerror(errno));
+  }
+  // The child's buffer exists before the fork: it must not allocate.
+  const std::size_t capacity = w.width * w.rows_per_block * max_chars_per_number;
+  w.child_buffer = std::make_unique_for_overwrite<char[]>(capacity);
+  char* buffer = w.child_buffer.get();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(ends[0]);
+    serve_rows(ends[1], w.fd, w.committed, buffer, capacity);
+  }
+  const int saved = errno;
+  ::close(ends[1]);
+  ::close(w.fd);
+  w.fd = -1;
+  if (pid < 0) {
+    ::close(ends[0]);
+    throw std::runtime_error("cannot start the writer of " + w.path + ": " + std::strerror(saved));
+  }
+  w.to_writer = ends[0];
+  w.writer = pid;
 }
 
 CsvWriter::~CsvWriter() {
@@ -188,7 +296,18 @@ void CsvWriter::close() {
   w.changed.notify_all();
   w.worker.join();
   std::string failure = w.error;
-  if (::close(w.fd) != 0 && failure.empty()) failure = std::strerror(errno);
+  if (w.writer > 0) {
+    ::close(w.to_writer);  // the end of the stream: the child writes the rest and exits
+    w.to_writer = -1;
+    int status = 0;
+    while (::waitpid(w.writer, &status, 0) < 0 && errno == EINTR) {
+    }
+    w.writer = -1;
+    if (failure.empty() && !(WIFEXITED(status) && WEXITSTATUS(status) == 0))
+      failure = WIFEXITED(status) ? std::strerror(WEXITSTATUS(status)) : "the writer process died";
+  } else if (::close(w.fd) != 0 && failure.empty()) {
+    failure = std::strerror(errno);
+  }
   w.fd = -1;
   if (!failure.empty()) throw std::runtime_error("cannot write " + w.path + ": " + failure);
 }

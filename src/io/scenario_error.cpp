@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "utf8.hpp"
+
 namespace multilift {
 namespace {
 
@@ -9,12 +11,13 @@ std::string format_what(const std::string& file, int line, const std::string& ke
                         const std::string& message) {
   std::string s;
   s.reserve(file.size() + key.size() + message.size() + 32);
-  s.append(file.empty() ? "<scenario>" : file);
+  // Keys and values come from the user's file: nothing in them may steer the terminal.
+  s.append(file.empty() ? "<scenario>" : detail::printable(file));
   if (line > 0) s.append(":").append(std::to_string(line));
   s.append(": ");
   // A message that concerns the whole file (a syntax error, a missing file) has no key.
-  if (!key.empty()) s.append(key).append(": ");
-  s.append(message);
+  if (!key.empty()) s.append(detail::printable(key)).append(": ");
+  s.append(detail::printable(message, true));
   return s;
 }
 

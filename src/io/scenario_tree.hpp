@@ -7,15 +7,9 @@
 
 #include "multilift/sim/scenario.hpp"
 #include "overrides.hpp"
+#include "utf8.hpp"
 
 namespace multilift::detail {
-
-// The offset of the first byte of `s` that is not part of well-formed UTF-8 (RFC 3629:
-// no overlong forms, no surrogates, nothing above U+10FFFF), or npos.
-std::size_t invalid_utf8(std::string_view s);
-// `s` with every byte of an ill-formed sequence and every control character written as
-// \xHH, for messages: what a file or a --set held, never raw bytes to a terminal.
-std::string printable(std::string_view s);
 
 // YAML text -> tree, or ScenarioError "YAML syntax error" at its line; text that is not
 // UTF-8 is rejected at the line and column of its first bad byte.

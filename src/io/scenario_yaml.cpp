@@ -47,71 +47,83 @@ Scenario read_scenario_tree(const YAML::Node& root, const std::string& source,
   }
 }
 
-std::size_t invalid_utf8(std::string_view s) {
-  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
-  const std::size_t n = s.size();
-  for (std::size_t i = 0; i < n;) {
-    const unsigned c = p[i];
-    std::size_t len = 0;
-    unsigned lo = 0x80, hi = 0xBF;  // the range of the second byte
-    if (c < 0x80)
-      len = 1;
-    else if (c >= 0xC2 && c <= 0xDF)
-      len = 2;
-    else if (c == 0xE0)
-      len = 3, lo = 0xA0;
-    else if ((c >= 0xE1 && c <= 0xEC) || c == 0xEE || c == 0xEF)
-      len = 3;
-    else if (c == 0xED)
-      len = 3, hi = 0x9F;  // no UTF-16 surrogates
-    else if (c == 0xF0)
-      len = 4, lo = 0x90;
-    else if (c >= 0xF1 && c <= 0xF3)
-      len = 4;
-    else if (c == 0xF4)
-      len = 4, hi = 0x8F;  // nothing above U+10FFFF
-    else
-      return i;
-    if (i + len > n) return i;
-    for (std::size_t k = 1; k < len; ++k) {
-      const unsigned b = p[i + k];
-      if (k == 1 ? (b < lo || b > hi) : (b < 0x80 || b > 0xBF)) return i;
-    }
-    i += len;
-  }
-  return std::string_view::npos;
+namespace {
+
+int line_at(const std::string& text, std::size_t offset) {
+  return 1 +
+         static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(offset), '\n'));
 }
 
-std::string printable(std::string_view s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size();) {
-    const std::size_t bad = invalid_utf8(s.substr(i));
-    const std::size_t good = bad == std::string_view::npos ? s.size() - i : bad;
-    for (std::size_t k = 0; k < good; ++k) {
-      const unsigned char c = static_cast<unsigned char>(s[i + k]);
-      if (c < 0x20 || c == 0x7F) {
-        char buf[8];
-        std::snprintf(buf, sizeof buf, "\\x%02X", c);
-        out += buf;
-      } else {
-        out += static_cast<char>(c);
-      }
-    }
-    i += good;
-    if (i < s.size()) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02X", static_cast<unsigned char>(s[i]));
-      out += buf;
-      ++i;
-    }
-  }
-  return out;
+// The limits of scenario and sweep files (docs/scenarios.md, "Limits"): far above any
+// real scenario (1,024 vehicles with every key written out take about 600 kB and 40,000
+// lines), low enough that the YAML tree of the largest file accepted stays below about
+// 150 MB and a second of parsing.
+constexpr std::size_t max_bytes = 4u << 20;
+constexpr std::size_t max_items = 250'000;  // lines plus flow-list separators
+constexpr int max_depth = 64;
+
+[[noreturn]] void too_deep(const std::string& source, int line) {
+  throw ScenarioError(source, line, "",
+                      "nested more than " + std::to_string(max_depth) +
+                          " levels deep (the limit of scenario and sweep files)");
 }
+
+// Flow collections nested too deep are found in the text, before the parser recurses.
+void check_size(const std::string& yaml, const std::string& source) {
+  if (yaml.size() > max_bytes)
+    throw ScenarioError(source, 0, "",
+                        "larger than " + std::to_string(max_bytes >> 20) +
+                            " MiB (the limit of scenario and sweep files)");
+  std::size_t items = 0;
+  int depth = 0;
+  char quote = 0;
+  bool comment = false;
+  for (std::size_t i = 0; i < yaml.size(); ++i) {
+    const char c = yaml[i];
+    if (c == '\n') {
+      ++items;
+      comment = false;
+      if (quote == '\'') quote = 0;  // a plain scalar's apostrophe: no quote runs on
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '#' && (i == 0 || yaml[i - 1] == ' ' || yaml[i - 1] == '\t'))
+      comment = true;
+    else if (c == '"' || c == '\'')
+      quote = c;
+    else if (c == ',')
+      ++items;
+    else if (c == '[' || c == '{') {
+      if (++depth > max_depth) too_deep(source, line_at(yaml, i));
+    } else if ((c == ']' || c == '}') && depth > 0)
+      --depth;
+  }
+  if (items > max_items)
+    throw ScenarioError(source, 0, "",
+                        "holds " + std::to_string(items) +
+                            " lines and list entries (the limit "
+                            "of scenario and sweep files is " +
+                            std::to_string(max_items) + ")");
+}
+
+// Block collections nested too deep, in the tree.
+void check_depth(const YAML::Node& node, const std::string& source, int depth) {
+  if (depth > max_depth) too_deep(source, node.Mark().line + 1);
+  if (node.IsSequence() || node.IsMap())
+    for (auto it = node.begin(); it != node.end(); ++it)
+      check_depth(node.IsMap() ? it->second : *it, source, depth + 1);
+}
+
+}  // namespace
 
 YAML::Node parse_yaml(const std::string& yaml, const std::string& source) {
+  check_size(yaml, source);
   if (const std::size_t bad = invalid_utf8(yaml); bad != std::string_view::npos) {
-    const std::size_t line = 1 + static_cast<std::size_t>(std::count(
-                                     yaml.begin(), yaml.begin() + static_cast<long>(bad), '\n'));
+    const int line = line_at(yaml, bad);
     const std::size_t start = yaml.rfind('\n', bad == 0 ? 0 : bad - 1);
     const std::size_t column = bad - (start == std::string::npos || bad == 0 ? 0 : start + 1) + 1;
     char buf[160];
@@ -119,14 +131,17 @@ YAML::Node parse_yaml(const std::string& yaml, const std::string& source) {
                   "not UTF-8 text: byte 0x%02X at column %zu is not part of a UTF-8 character "
                   "(scenario and sweep files are UTF-8)",
                   static_cast<unsigned char>(yaml[bad]), column);
-    throw ScenarioError(source, static_cast<int>(line), "", buf);
+    throw ScenarioError(source, line, "", buf);
   }
+  YAML::Node root;
   try {
-    return YAML::Load(yaml);
+    root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
     const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
     throw ScenarioError(source, line, "", "YAML syntax error: " + e.msg);
   }
+  check_depth(root, source, 0);
+  return root;
 }
 
 std::string read_file(const std::string& path) {
@@ -139,11 +154,14 @@ std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw ScenarioError(path, 0, "", std::string("cannot open the file: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Never more than the limit, whatever the file is (/dev/zero, a pipe that never ends).
+  std::string text(max_bytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad())
     throw ScenarioError(path, 0, "", std::string("cannot read the file: ") + std::strerror(errno));
-  return text.str();
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > max_bytes) check_size(text, path);  // says so
+  return text;
 }
 
 }  // namespace detail

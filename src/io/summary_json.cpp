@@ -143,14 +143,25 @@ std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
+  // Written beside and renamed into place: a kill or a full disk leaves the old file or
+  // the new one, never a part of it.
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr)
-    throw std::runtime_error("cannot open " + path + " for writing: " + std::strerror(errno));
+    throw std::runtime_error("cannot open " + tmp + " for writing: " + std::strerror(errno));
   const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
   const int saved = errno;
   const bool closed = std::fclose(f) == 0;
-  if (!wrote || !closed)
-    throw std::runtime_error("cannot write " + path + ": " + std::strerror(wrote ? errno : saved));
+  if (!wrote || !closed) {
+    const int why = wrote ? errno : saved;
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write " + path + ": " + std::strerror(why));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int why = errno;
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write " + path + ": " + std::strerror(why));
+  }
 }
 
 }  // namespace multilift

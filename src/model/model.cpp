@@ -1,4 +1,5 @@
 #include "multilift/model/model.hpp"
+#include "multilift/spec/format.hpp"
 
 #include <Eigen/Cholesky>
 #include <cmath>
@@ -10,7 +11,7 @@ namespace {
 
 void require_positive(double v, const std::string& what) {
   if (!(std::isfinite(v) && v > 0.0))
-    throw std::invalid_argument(what + " must be positive and finite, got " + std::to_string(v));
+    throw std::invalid_argument(what + " must be positive and finite, got " + number_text(v));
 }
 
 }  // namespace
@@ -44,7 +45,7 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
       const double e = v.cable->restitution;
       if (!(e >= 0.0 && e <= 1.0))
         throw std::invalid_argument(who + " cable restitution must be in [0, 1], got " +
-                                    std::to_string(e));
+                                    number_text(e));
       vehicle.restitution = e;
     }
     vehicles_.push_back(std::move(vehicle));

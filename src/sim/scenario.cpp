@@ -27,6 +27,12 @@ void check_name(const std::string& name) {
                     "names the output folder results/<name>/, so it must be a non-empty "
                     "file name without '/' or '\\', found '" +
                         name + "'");
+  // NAME_MAX of Linux file systems: a longer name could be validated but never written.
+  if (name.size() > 255)
+    throw SpecError("",
+                    "names the output folder results/<name>/, so it must be at most 255 "
+                    "bytes long (a file name's limit), found " +
+                        std::to_string(name.size()));
 }
 
 }  // namespace

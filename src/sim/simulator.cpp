@@ -205,7 +205,37 @@ void Simulator::prime() {
   }
 }
 
+class Simulator::InUse {
+ public:
+  explicit InUse(const Simulator& s) : s_(s) {
+    const std::thread::id me = std::this_thread::get_id();
+    std::thread::id none{};
+    if (s_.user_.compare_exchange_strong(none, me, std::memory_order_acquire)) return;
+    if (none == me) {  // a call of this thread's, inside another (run calls step)
+      nested_ = true;
+      return;
+    }
+    throw std::logic_error(
+        "Simulator: used from two threads at once (one thread is stepping it while another "
+        "calls it); use one Simulator per thread");
+  }
+  ~InUse() {
+    if (!nested_) s_.user_.store(std::thread::id{}, std::memory_order_release);
+  }
+  InUse(const InUse&) = delete;
+  InUse& operator=(const InUse&) = delete;
+
+ private:
+  const Simulator& s_;
+  bool nested_ = false;
+};
+
 bool Simulator::step() {
+  const InUse use(*this);
+  return step_once();
+}
+
+bool Simulator::step_once() {
   const double t = time_at(k_), t_next = time_at(k_ + 1);
   x_prev_ = x_;
   const std::size_t events_before = cable_events_.size();
@@ -242,31 +272,36 @@ bool Simulator::step() {
   return true;
 }
 
-std::size_t Simulator::step(std::size_t count) {
+std::size_t Simulator::step(std::size_t count, const std::function<bool()>& interrupt) {
+  const InUse use(*this);
   std::size_t taken = 0;
-  while (taken < count && step()) ++taken;
+  while (taken < count && step_once())
+    if ((++taken & 7) == 0 && interrupt && interrupt()) break;
   return taken;
 }
 
 bool Simulator::advance_to(double t) {
+  const InUse use(*this);
   while (time() < t - 1e-9 * clock_.step)
-    if (!step()) return false;
+    if (!step_once()) return false;
   return true;
 }
 
 bool Simulator::run(SampleSink* sink, const RunControl& control) {
+  const InUse use(*this);
   const auto start = std::chrono::steady_clock::now();
   try {
-    if (sink && k_ == 0) sink->write(sample());
+    if (sink && k_ == 0) sink->write(sample_now());
     while (k_ < N_) {
       const std::size_t k = k_;
-      if (!step()) break;
+      if (!step_once()) break;
       const bool logged = sink && (k_ % clock_.log_stride == 0 || k_ == N_);
-      if (logged) sink->write(sample());
+      if (logged) sink->write(sample_now());
       if (control.progress && (k & 1023) == 0)
         control.progress->store(static_cast<double>(k) / static_cast<double>(N_));
-      if (control.stop && (k & 63) == 0 && control.stop->load(std::memory_order_relaxed)) {
-        if (sink && !logged) sink->write(sample());  // the last state reached
+      if ((control.stop && (k & 63) == 0 && control.stop->load(std::memory_order_relaxed)) ||
+          (control.interrupt && (k & 7) == 0 && control.interrupt())) {
+        if (sink && !logged) sink->write(sample_now());  // the last state reached
         fail(at_time("interrupted", time()), Failure::interrupted);
         break;
       }
@@ -280,6 +315,7 @@ bool Simulator::run(SampleSink* sink, const RunControl& control) {
 }
 
 void Simulator::reset() {
+  const InUse use(*this);
   if (make_inputs_) {
     ControllerParts parts = make_inputs_();
     auto over = std::make_unique<InputOverride>(std::move(parts.inputs), model_->n());
@@ -309,6 +345,7 @@ std::vector<std::string> Simulator::warnings() const {
 }
 
 void Simulator::set_state(const State& x) {
+  const InUse use(*this);
   if (x.space().coordinates() != model_->space().coordinates() || x.n() != model_->n())
     throw std::invalid_argument("Simulator: the state is not of the model's state space");
   x_ = x;
@@ -329,6 +366,11 @@ const Inputs& Simulator::acting_at(double t, const State& x, const State& seen, 
 }
 
 std::span<const double> Simulator::sample() {
+  const InUse use(*this);
+  return sample_now();
+}
+
+std::span<const double> Simulator::sample_now() {
   const double t = time();
   const Model& model = *model_;
   const std::size_t n = model.n();

@@ -101,9 +101,15 @@ SweepPlan::SweepPlan(SweepSpec spec)
   hash_ = sweep_hash(spec_);
   const std::string origin_prefix = "set by " + spec_.file + ":";
   base_ = std::make_unique<ScenarioDocument>(spec_.base_text, spec_.base);
-  for (std::size_t k = 0; k < spec_.set.size(); ++k)
-    base_->set(spec_.set[k].first, spec_.set[k].second,
-               origin_prefix + std::to_string(spec_.set_lines[k]));
+  for (std::size_t k = 0; k < spec_.set.size(); ++k) {
+    try {
+      base_->set(spec_.set[k].first, spec_.set[k].second,
+                 origin_prefix + std::to_string(spec_.set_lines[k]));
+    } catch (const ScenarioError& e) {
+      throw ScenarioError(spec_.file, spec_.set_lines[k], "set." + spec_.set[k].first,
+                          e.message() + " (in " + spec_.base + ")");
+    }
+  }
   try {
     base_->resolve();
   } catch (const ScenarioError& e) {
@@ -451,7 +457,7 @@ CaseResult SweepPlan::run(std::size_t i, const CaseOptions& options) const {
   }
   Tee tee(metrics, csv.get(), figures.get());
   if (!rows) metrics.record(*sim);
-  bool ok = sim->run(rows ? &tee : nullptr, {nullptr, &stop});
+  bool ok = sim->run(rows ? &tee : nullptr, {.progress = nullptr, .stop = &stop, .interrupt = {}});
   Failure failure = sim->failure();
   std::string error = sim->error();
   if (!rows) {

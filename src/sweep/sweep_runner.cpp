@@ -53,14 +53,6 @@ std::string first_line(const SweepPlan& p) {
   return "# multilift sweep journal 1, hash " + p.hash() + ", cases " + std::to_string(p.size());
 }
 
-void write_whole(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  write_text_file(tmp.string(), text);
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot write " + path.string() + ": " + ec.message());
-}
-
 }  // namespace
 
 unsigned default_jobs() {
@@ -232,8 +224,8 @@ std::size_t SweepJournal::write_tables(unsigned jobs, double wall_seconds) const
   const json resolved = json::parse(s.json);
   j["settling"] = resolved["settling"];
   j["sweep"] = resolved;
-  write_whole(fs::path(dir_) / "cases.csv", table);
-  write_whole(fs::path(dir_) / "sweep.json", j.dump(2) + "\n");
+  write_text_file((fs::path(dir_) / "cases.csv").string(), table);
+  write_text_file((fs::path(dir_) / "sweep.json").string(), j.dump(2) + "\n");
   return ok;
 }
 

@@ -4,8 +4,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "../io/did_you_mean.hpp"
@@ -150,6 +152,23 @@ void check_path(const Reader& r, const YAML::Node& key_node, const std::string& 
   }
 }
 
+// The probability that a draw of d lies within [d.min, d.max].
+double mass_within(const Distribution& d) {
+  using K = Distribution::Kind;
+  if (d.kind == K::normal) {
+    if (d.b == 0.0) return d.a >= d.min && d.a <= d.max ? 1.0 : 0.0;
+    if (!std::isfinite(d.a + 40.0 * d.b)) return std::numeric_limits<double>::quiet_NaN();
+    const auto Phi = [&](double x) { return 0.5 * std::erfc(-(x - d.a) / (d.b * std::sqrt(2.0))); };
+    return Phi(d.max) - Phi(d.min);
+  }
+  if (!std::isfinite(d.b - d.a)) return std::numeric_limits<double>::quiet_NaN();
+  if (d.b == d.a) return d.a >= d.min && d.a <= d.max ? 1.0 : 0.0;
+  const double lo = std::max(d.a, d.min), hi = std::min(d.b, d.max);
+  if (!(hi > lo)) return 0.0;
+  return d.kind == K::loguniform ? std::log(hi / lo) / std::log(d.b / d.a)
+                                 : (hi - lo) / (d.b - d.a);
+}
+
 Distribution distribution(const Reader& r, const YAML::Node& n, const std::string& key) {
   if (!n.IsMap())
     r.fail(n, key,
@@ -200,6 +219,18 @@ Distribution distribution(const Reader& r, const YAML::Node& n, const std::strin
       (hi < d.min || lo > d.max ||
        (d.kind == Distribution::Kind::normal && d.b == 0 && (d.a < d.min || d.a > d.max))))
     r.fail(n, key, "no value of the distribution lies within [min, max]");
+  // A case draws until a value lies within [min, max], at most 10^5 times: below 10^-3
+  // of the mass inside, a case could fail to be drawn (and the truncation would be all
+  // there is of the distribution).
+  if (d.kind != Distribution::Kind::choice) {
+    const double inside = mass_within(d);
+    if (!std::isfinite(inside))
+      r.fail(n, key, "the distribution's range is too wide to draw from (not finite)");
+    if (inside < 1e-3)
+      r.fail(n, key,
+             "only a fraction " + sci_text(inside) +
+                 " of the draws would lie within [min, max]; at least 0.001 is needed");
+  }
   d.json = to_json(n).dump();
   return d;
 }

@@ -321,7 +321,8 @@ def test_missing_matplotlib_exits_4_and_keeps_replay(open_loop_run, template):
 def test_report_errors_are_clear(tmp_path, template):
     r = subprocess.run([PYTHON, "-m", "multilift.report", str(tmp_path / "nowhere")],
                        env=env(), capture_output=True, text=True)
-    assert r.returncode == 1 and "multilift:" in r.stderr and "nowhere" in r.stderr
+    # 5: the folder is no run (what `multilift plot` reports as bad input, exit 2).
+    assert r.returncode == 5 and "multilift:" in r.stderr and "nowhere" in r.stderr
     run_dir = write_synthetic_run(str(tmp_path / "r"), n=1, rows=20)
     r = subprocess.run([PYTHON, "-m", "multilift.report", run_dir, "--no-figures",
                         "--template", str(tmp_path / "missing.html")],

@@ -4,7 +4,12 @@
 // contract), then one row per sample, numbers in shortest round-trip form.
 //
 // write() only copies numbers into preallocated blocks; a background thread formats
-// and writes full blocks, so logging costs the stepping thread little.
+// and writes full blocks, so logging costs the stepping thread little. The file only
+// ever ends in a whole row: a write that fails part way (a full disk) is cut back to
+// the last one. A kernel may cut a write short when the process is killed (SIGKILL);
+// with `Writer::process` the rows are written by a child process instead, which
+// finishes the blocks it received when this one dies, so a kill too leaves whole rows
+// (docs/hardening.md).
 #include <memory>
 #include <span>
 #include <string>
@@ -17,11 +22,15 @@ namespace multilift {
 
 class CsvWriter final : public SampleSink {
  public:
+  // thread: this process writes. process: a child forked here writes (call it where no
+  // other thread could hold a lock the child needs: it only reads, writes and exits).
+  enum class Writer { thread, process };
   // Creates (truncates) `path` and writes the header. Throws std::runtime_error naming
   // the path and the system's reason if the file cannot be opened.
-  CsvWriter(const std::string& path, const LogSchema& schema);
+  CsvWriter(const std::string& path, const LogSchema& schema, Writer writer = Writer::thread);
   // The same with explicit column names (a table that is not a run log).
-  CsvWriter(const std::string& path, const std::vector<std::string>& columns);
+  CsvWriter(const std::string& path, const std::vector<std::string>& columns,
+            Writer writer = Writer::thread);
   ~CsvWriter() override;  // calls close(), swallowing its errors
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
@@ -37,6 +46,7 @@ class CsvWriter final : public SampleSink {
   const std::string& path() const;
 
  private:
+  void start_writer_process();
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -31,7 +31,8 @@ std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
 // parts of its state space, per vehicle where the block is per vehicle.
 std::string state_json(const State& x);
 
-// Replaces `path` with `text`. Throws std::runtime_error naming the path and reason.
+// Replaces `path` with `text`, atomically (written to PATH.tmp, then renamed). Throws
+// std::runtime_error naming the path and reason.
 void write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace multilift

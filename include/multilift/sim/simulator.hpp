@@ -18,6 +18,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "multilift/control/input_source.hpp"
@@ -66,6 +67,8 @@ struct RunControl {
   std::atomic<double>* progress = nullptr;  // set to the fraction done, for a progress line
   const std::atomic<bool>* stop = nullptr;  // when set (by a signal handler): the run ends
                                             // after the current step, as "interrupted"
+  // Asked every 8 steps (Python: a pending Ctrl-C); true ends the run as `stop` does.
+  std::function<bool()> interrupt;
 };
 
 // The length of a run, its step and how often it is logged.
@@ -106,6 +109,10 @@ struct RunOutcome {
   std::vector<CableEvent> cable_events;                     // in time order
 };
 
+// One Simulator is stepped by one thread at a time: a second thread entering step(),
+// run(), sample(), reset() or set_state() while the first is inside gets
+// std::logic_error ("used from two threads at once"), not a corrupted state. Use one
+// Simulator per thread (docs/architecture.md).
 class Simulator {
  public:
   // A scenario's run: its model, controller (with its hold), reference, disturbances
@@ -130,8 +137,9 @@ class Simulator {
   // stopped being finite): the state stays at the start of the step, status() is
   // failed and error() says what happened and when. A later step may be tried again.
   bool step();
-  // Up to `count` steps, stopping at the first that fails; returns the steps taken.
-  std::size_t step(std::size_t count);
+  // Up to `count` steps, stopping at the first that fails, or when `interrupt` (asked
+  // every 8 steps) returns true; returns the steps taken.
+  std::size_t step(std::size_t count, const std::function<bool()>& interrupt = {});
   // Steps until time() reaches t (to rounding); false if a step failed.
   bool advance_to(double t);
   // Steps to the duration, writing a row to `sink` (if any) at t = 0 (when no step has
@@ -188,6 +196,11 @@ class Simulator {
   const Reference& reference() const { return *reference_; }
 
  private:
+  // Marks the Simulator as in use by this thread for a public call (calls nest).
+  class InUse;
+  mutable std::atomic<std::thread::id> user_{};
+  bool step_once();
+  std::span<const double> sample_now();
   void finish_setup();
   void fail(std::string message, Failure kind);
   // From the scenario's initial state (at construction and reset): lagged rotors start

@@ -1,6 +1,7 @@
 #pragma once
 // Numbers as messages and references print them.
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -8,8 +9,10 @@
 
 namespace multilift {
 
-// 6 significant digits: "0.00333333", "1e+10".
+// 6 significant digits: "0.00333333", "1e+10"; "nan" for any NaN (printf's "-nan" says
+// nothing a user can act on).
 inline std::string number_text(double v) {
+  if (std::isnan(v)) return "nan";
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
@@ -17,6 +20,7 @@ inline std::string number_text(double v) {
 
 // One digit of mantissa, for deviations: "2.4e-04".
 inline std::string sci_text(double v) {
+  if (std::isnan(v)) return "nan";
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1e", v);
   return buf;
@@ -30,9 +34,7 @@ inline std::string shortest(double v) {
 
 // "[x, y, z]" with number_text.
 inline std::string vector_text(const Vec3& v) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "[%.6g, %.6g, %.6g]", v.x(), v.y(), v.z());
-  return buf;
+  return "[" + number_text(v.x()) + ", " + number_text(v.y()) + ", " + number_text(v.z()) + "]";
 }
 
 }  // namespace multilift

@@ -30,6 +30,7 @@
 #include <string>
 
 #include "multilift/sim/random.hpp"
+#include "multilift/spec/format.hpp"
 
 namespace multilift {
 
@@ -63,7 +64,7 @@ double exp_tail(int n, double x) {
 void require_positive(double v, const char* what) {
   if (!std::isfinite(v) || !(v > 0.0))
     throw std::invalid_argument(std::string("Dryden turbulence: ") + what +
-                                " must be positive and finite, got " + std::to_string(v));
+                                " must be positive and finite, got " + number_text(v));
 }
 
 }  // namespace
@@ -74,11 +75,11 @@ void dryden_low_altitude(TurbulenceIntensity intensity, double altitude, Vec3& s
     throw std::invalid_argument(
         "Dryden low-altitude model: the altitude must be finite and "
         "non-negative, got " +
-        std::to_string(altitude) + " m");
+        number_text(altitude) + " m");
   if (altitude > kMaxAltitudeFt * kFoot)
     throw std::invalid_argument(
         "Dryden low-altitude model (MIL-F-8785C): applies below 304.8 m (1000 ft), got " +
-        std::to_string(altitude) + " m");
+        number_text(altitude) + " m");
   double w20_knots = 15.0;
   switch (intensity) {
     case TurbulenceIntensity::light:
@@ -107,7 +108,7 @@ DrydenTurbulence::DrydenTurbulence(const DrydenParameters& p) : p_(p) {
     if (!std::isfinite(p.sigma[c]) || p.sigma[c] < 0.0)
       throw std::invalid_argument(std::string("Dryden turbulence: ") + sigma_names[c] +
                                   " must be finite and non-negative, got " +
-                                  std::to_string(p.sigma[c]));
+                                  number_text(p.sigma[c]));
     require_positive(p.scale_length[c], length_names[c]);
   }
   require_positive(p.airspeed, "the airspeed V");
@@ -185,11 +186,11 @@ Vec3 DrydenTurbulence::at(double t) {
     throw std::invalid_argument(
         "Dryden turbulence: the time must be finite and non-negative, "
         "got " +
-        std::to_string(t));
+        number_text(t));
   const double dt = p_.grid_step;
   const double s = t / dt;
   if (!(s < kMaxIndex))
-    throw std::invalid_argument("Dryden turbulence: t = " + std::to_string(t) +
+    throw std::invalid_argument("Dryden turbulence: t = " + number_text(t) +
                                 " s is beyond 2^52 grid steps");
   // The interval k with kΔ <= t < (k + 1)Δ, with kΔ evaluated as a caller would, so that
   // t = kΔ lands exactly on the knot whatever the rounding of t / Δ.

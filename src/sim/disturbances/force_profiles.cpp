@@ -9,6 +9,7 @@
 
 #include "multilift/sim/disturbance.hpp"
 #include "multilift/sim/scenario.hpp"
+#include "multilift/spec/format.hpp"
 
 namespace multilift {
 namespace {
@@ -68,8 +69,8 @@ Profile read_profile(const ForceProfileSpec& spec, const std::string& path,
     for (double x : v)
       if (!std::isfinite(x)) throw SpecError(key, where + "every number must be finite");
     if (!p.t.empty() && !(v[0] > p.t.back()))
-      throw SpecError(key, where + "times must increase, but t = " + std::to_string(v[0]) +
-                               " follows t = " + std::to_string(p.t.back()));
+      throw SpecError(key, where + "times must increase, but t = " + number_text(v[0]) +
+                               " follows t = " + number_text(p.t.back()));
     p.t.push_back(v[0]);
     p.F.emplace_back(v[1], v[2], v[3]);
   }

@@ -1,0 +1,17 @@
+#pragma once
+// Ctrl-C and SIGTERM over the whole of a command, from loading to the last file: the
+// first one sets a flag that the step loop, the sweep runner and the wait for a report
+// child poll, so that what was finished is kept and the command exits 130; a second one
+// ends the process at once. Children (the report) are started so that they end with it.
+#include <atomic>
+
+namespace multilift::cli {
+
+// Installs the handlers; the flag stays set once a signal came.
+void catch_interrupts();
+const std::atomic<bool>& interrupt_flag();
+inline bool interrupted() {
+  return interrupt_flag().load(std::memory_order_relaxed);
+}
+
+}  // namespace multilift::cli

@@ -1,0 +1,197 @@
+"""The Python module under Ctrl-C, threads and bad arguments (docs/hardening.md): SIGINT
+ends run, Simulator.step and Env.step within milliseconds with the partial result kept,
+a Simulator shared by two threads says so, and every argument is checked."""
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+
+import numpy as np
+import pytest
+
+import multilift
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+PAPER = os.path.join(ROOT, "scenarios", "paper-relative-n4.yaml")
+# How late the KeyboardInterrupt may come after SIGINT. The loops ask every 8 steps (a
+# sweep's cases every 64) of about 0.05 ms each, so a few milliseconds; 0.1 s leaves room
+# for a loaded machine. Under the sanitizers (MULTILIFT_SANITIZED) a step is about 40
+# times slower, and so is the allowance.
+LATE = 4.0 if os.environ.get("MULTILIFT_SANITIZED") else 0.1
+
+
+def interrupted_in_a_child(body, ready="time.sleep(0.5)"):
+    """Runs `body` (Python using multilift) in a fresh interpreter that sends itself
+    SIGINT from another thread once `ready` (Python code) has run: by default 0.5 s in;
+    returns what it printed (one JSON line)."""
+    code = textwrap.dedent(f"""
+        import json, os, signal, threading, time
+        import multilift
+        PAPER = {PAPER!r}
+        def interrupt():
+            global sent
+            {ready}
+            sent = time.monotonic()
+            os.kill(os.getpid(), signal.SIGINT)
+        sent = None
+        threading.Thread(target=interrupt, daemon=True).start()
+    """) + textwrap.dedent(body)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120, env=os.environ)
+    assert r.returncode == 0, r.stderr
+    import json
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_ctrl_c_ends_run_at_once_with_the_rows_so_far():
+    out = interrupted_in_a_child("""
+        s = multilift.load_scenario(PAPER, ["duration=1000"])
+        try:
+            multilift.run(s)
+            print(json.dumps({"raised": False}))
+        except KeyboardInterrupt as exc:
+            late = time.monotonic() - sent
+            r = exc.result
+            print(json.dumps({"raised": True, "late": late, "rows": len(r), "ok": r.ok,
+                              "error": r.error, "t_final": r.t_final}))
+    """)
+    assert out["raised"]
+    assert out["late"] < LATE
+    assert out["rows"] > 1 and not out["ok"]  # more than the row at t = 0
+    assert "interrupted" in out["error"]
+    assert 0.0 < out["t_final"] < 1000.0
+
+
+def test_ctrl_c_ends_simulator_step_keeping_the_steps_taken():
+    out = interrupted_in_a_child("""
+        sim = multilift.Simulator(PAPER)
+        try:
+            sim.step(10**9)
+            print(json.dumps({"raised": False}))
+        except KeyboardInterrupt as exc:
+            late = time.monotonic() - sent
+            print(json.dumps({"raised": True, "late": late, "steps": exc.steps,
+                              "now": sim.steps, "t": exc.time}))
+    """)
+    assert out["raised"] and out["late"] < LATE
+    assert out["steps"] == out["now"] > 0 and out["t"] > 0
+
+
+def test_ctrl_c_ends_env_step():
+    out = interrupted_in_a_child("""
+        env = multilift.Env(PAPER, substeps=10**8)
+        env.reset()
+        try:
+            env.step(None)
+            print(json.dumps({"raised": False}))
+        except KeyboardInterrupt:
+            print(json.dumps({"raised": True, "late": time.monotonic() - sent}))
+    """)
+    assert out["raised"] and out["late"] < LATE
+
+
+def test_ctrl_c_ends_a_sweep_keeping_its_journal(tmp_path):
+    sweep = tmp_path / "long.yaml"
+    sweep.write_text(f"base: {PAPER}\nset: {{duration: 100}}\n"
+                     "grid: {controller.gains.epsilon: [0.2, 0.3, 0.4, 0.5]}\n")
+    out = interrupted_in_a_child(f"""
+        try:
+            multilift.sweep({str(sweep)!r}, jobs=2, output={str(tmp_path / "out")!r})
+            print(json.dumps({{"raised": False}}))
+        except KeyboardInterrupt:
+            print(json.dumps({{"raised": True, "late": time.monotonic() - sent}}))
+    """, ready=f"while not os.path.exists({str(tmp_path / 'out' / 'journal.csv')!r}): "
+                "time.sleep(0.01)")
+    assert out["raised"] and out["late"] < LATE
+    assert (tmp_path / "out" / "journal.csv").exists()
+
+
+def test_a_simulator_used_by_two_threads_at_once_says_so():
+    sim = multilift.Simulator(PAPER)
+    errors = []
+    started = threading.Event()
+
+    def long_steps():
+        started.set()
+        sim.step(20_000)
+
+    t = threading.Thread(target=long_steps)
+    t.start()
+    started.wait()
+    # The first thread is inside step() (the GIL released) for about a second once it
+    # has taken a step (steps is read without entering); the second is refused for as
+    # long as that lasts, then may go on.
+    while sim.steps == 0 and t.is_alive():
+        pass
+    while t.is_alive() and not errors:
+        try:
+            sim.sample()
+        except RuntimeError as exc:
+            errors.append(str(exc))
+    t.join()
+    assert errors and "two threads at once" in errors[0]
+    assert sim.steps == 20_000
+    sim.step(1)  # the first thread is done: usable again
+
+
+@pytest.mark.parametrize("noise", [-1.0, math.nan, math.inf])
+def test_a_noise_that_is_not_a_size_is_refused(noise):
+    with pytest.raises(ValueError, match="noise"):
+        multilift.Simulator(PAPER, noise=noise)
+    sim = multilift.Simulator(PAPER)
+    with pytest.raises(ValueError, match="noise"):
+        sim.reset(noise=noise)
+
+
+def test_step_counts_are_whole_numbers():
+    sim = multilift.Simulator(PAPER)
+    with pytest.raises(TypeError, match="integer"):
+        sim.step(1.5)
+    with pytest.raises(ValueError):
+        sim.step(-1)
+    assert sim.steps == 0
+    sim.step(np.int64(2))
+    assert sim.steps == 2
+
+
+def test_env_substeps_must_be_at_least_one():
+    with pytest.raises(ValueError, match="substeps"):
+        multilift.Env(PAPER, substeps=0)
+    with pytest.raises(TypeError, match="substeps"):
+        multilift.Env(PAPER, substeps=2.5)
+    assert multilift.Env(PAPER).substeps == 10  # log.every / step, the default
+
+
+def test_a_non_finite_action_is_named_not_run():
+    sim = multilift.Simulator(PAPER)
+    action = np.zeros((4, 4))
+    action[2, 3] = math.nan
+    with pytest.raises(ValueError, match="vehicle 3's M\\[2\\] is nan"):
+        sim.set_inputs(action)
+    env = multilift.Env(PAPER)
+    env.reset()
+    with pytest.raises(ValueError, match="finite"):
+        env.step(action)
+
+
+def test_a_state_that_is_not_finite_is_named_so_and_never_minus_nan():
+    # A NaN velocity: F_d of (16) is NaN, which is no zero force (as it was once reported).
+    sim = multilift.Simulator(PAPER)
+    x = sim.state
+    x["y_dot"] = np.array([math.nan, 0.0, 0.0])
+    sim.state = x
+    with pytest.raises(multilift.SimulationError, match="not finite") as info:
+        sim.step(1)
+    assert "F_d = 0" not in str(info.value)
+    # A NaN link in the inertial mode: the singularity test of (21) prints its measure.
+    sim = multilift.Simulator(os.path.join(ROOT, "scenarios", "paper-inertial-n4.yaml"))
+    x = sim.state
+    x["q"][0] = [-math.nan, 0.0, 1.0]
+    sim.state = x
+    with pytest.raises(multilift.SimulationError) as info:
+        sim.step(1)
+    assert "-nan" not in str(info.value)

@@ -1,0 +1,252 @@
+"""The command line under kills, signals, full disks and hostile input (docs/hardening.md):
+whole CSV rows after any SIGKILL, nothing of an earlier run left beside a new one, a
+signal at any moment answered with exit 130 and no orphaned report child, a full disk
+cutting the CSV back to whole rows, and input that cannot be read answered with exit 2."""
+
+import os
+import random
+import resource
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+BIN = os.environ.get("MULTILIFT_BIN")
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCENARIOS = os.path.join(ROOT, "scenarios")
+PAPER = os.path.join(SCENARIOS, "paper-relative-n4.yaml")
+# The widest log (117 columns, rotors and estimates), written at every step.
+SPINNING = os.path.join(SCENARIOS, "spinning-drop-n4.yaml")
+
+pytestmark = pytest.mark.skipif(not BIN, reason="needs MULTILIFT_BIN (run through ctest)")
+
+
+def run(*args, **kw):
+    return subprocess.run([BIN, *map(str, args)], capture_output=True, text=True, **kw)
+
+
+def read_csv(path):
+    """The CSV as numpy reads it: every row must have the header's width."""
+    with open(path, encoding="utf-8") as fh:
+        width = len(fh.readline().split(","))
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    assert data.size == 0 or data.shape[1] == width
+    return data
+
+
+def wait_for_rows(path, size=20000, timeout=60.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if os.path.exists(path) and os.path.getsize(path) > size:
+            return
+        time.sleep(0.005)
+    raise AssertionError(f"{path} did not grow to {size} bytes")
+
+
+def children_of(pid):
+    """Processes whose parent is pid (from /proc)."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat", encoding="utf-8") as fh:
+                fields = fh.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(entry))
+    return out
+
+
+def alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat", encoding="utf-8") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def wait_until_gone(pids, timeout=10.0):
+    end = time.monotonic() + timeout
+    while any(alive(c) for c in pids):
+        assert time.monotonic() < end, f"{pids} still running"
+        time.sleep(0.005)
+
+
+def test_a_sigkill_at_any_of_20_instants_leaves_whole_rows(tmp_path):
+    # Seeded instants between the first rows and about a second into the run; each kill
+    # must leave a table numpy reads back.
+    rng = random.Random(14)
+    for k in range(20):
+        out = tmp_path / f"kill{k}"
+        p = subprocess.Popen([BIN, "run", SPINNING, "-o", str(out), "--no-report",
+                              "--set", "duration=1000", "--set", "log.every=0.001"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        wait_for_rows(out / "trajectory.csv", size=1)
+        time.sleep(rng.uniform(0.0, 1.0))
+        writers = children_of(p.pid)
+        p.kill()
+        p.wait()
+        # The writer process finishes the blocks it was given, within milliseconds.
+        wait_until_gone(writers)
+        data = read_csv(out / "trajectory.csv")
+        assert data.shape[0] >= 0
+        assert np.isfinite(data).all()
+        assert not (out / "summary.json").exists()  # the run did not finish
+
+
+def test_nothing_of_an_earlier_run_survives_a_new_one(tmp_path):
+    out = tmp_path / "run"
+    first = run("run", PAPER, "-o", out, "--set", "duration=0.2")
+    assert first.returncode == 0, first.stderr
+    assert (out / "replay.html").exists() and (out / "figures").is_dir()
+    # A --no-report rerun leaves no figures or replay page of the first run ...
+    second = run("run", PAPER, "-o", out, "--no-report", "--set", "duration=0.1")
+    assert second.returncode == 0, second.stderr
+    assert not (out / "replay.html").exists()
+    assert not (out / "figures").exists()
+    assert sorted(os.listdir(out)) == ["summary.json", "trajectory.csv"]
+    # ... and a rerun killed mid-way leaves no summary.json saying "ok".
+    p = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--no-report",
+                          "--set", "duration=1000"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    end = time.monotonic() + 60
+    # The new run removes the summary first, then truncates the CSV and writes rows; the
+    # kill may come at any point after the removal.
+    while (out / "summary.json").exists():
+        assert time.monotonic() < end
+        time.sleep(0.002)
+    time.sleep(0.2)
+    writers = children_of(p.pid)
+    p.kill()
+    p.wait()
+    wait_until_gone(writers)
+    assert not (out / "summary.json").exists()
+    assert not [f for f in os.listdir(out) if f.endswith(".tmp")]
+    read_csv(out / "trajectory.csv")
+
+
+def test_a_full_disk_leaves_whole_rows_and_exit_3(tmp_path):
+    # RLIMIT_FSIZE makes a write beyond 200 kB fail as a full disk does (EFBIG; SIGXFSZ
+    # ignored, as the shell's `ulimit -f` would not).
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))
+
+    out = tmp_path / "full"
+    r = subprocess.run([BIN, "run", SPINNING, "-o", str(out), "--no-report",
+                        "--set", "duration=2", "--set", "log.every=0.001"],
+                       capture_output=True, text=True, preexec_fn=limit)
+    assert r.returncode == 3, r.stderr
+    assert "trajectory.csv" in r.stderr and "too large" in r.stderr.lower()
+    size = os.path.getsize(out / "trajectory.csv")
+    assert 0 < size <= 200_000
+    data = read_csv(out / "trajectory.csv")
+    assert data.shape[0] > 10
+    with open(out / "trajectory.csv", "rb") as fh:
+        assert fh.read().endswith(b"\n")
+
+
+def test_sigterm_at_any_moment_exits_130_and_ends_the_report_child(tmp_path):
+    # Seeded instants over a whole short run with its report (loading, stepping, the CSV
+    # flush, summary.json, the figures): each is exit 130, or 0 when the run had ended.
+    rng = random.Random(5)
+    seen = set()
+    for k in range(12):
+        out = tmp_path / f"term{k}"
+        p = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--set", "duration=0.5"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        time.sleep(rng.uniform(0.0, 2.5))
+        kids = children_of(p.pid)
+        p.send_signal(signal.SIGTERM)
+        _, err = p.communicate(timeout=120)
+        assert p.returncode in (0, 130), (p.returncode, err)
+        seen.add(p.returncode)
+        if p.returncode == 130 and (out / "trajectory.csv").exists():
+            read_csv(out / "trajectory.csv")
+        for c in kids:
+            for _ in range(200):
+                if not alive(c):
+                    break
+                time.sleep(0.01)
+            assert not alive(c), f"report child {c} outlived the command"
+    assert 130 in seen
+
+
+def test_sigterm_while_the_figures_are_made_ends_them_and_keeps_the_summary(tmp_path):
+    out = tmp_path / "report"
+    p = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--set", "duration=0.5"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    child = None
+    end = time.monotonic() + 60
+    while child is None and time.monotonic() < end:
+        for c in children_of(p.pid):
+            try:
+                with open(f"/proc/{c}/cmdline", "rb") as fh:
+                    if b"multilift.report" in fh.read():
+                        child = c
+            except OSError:
+                pass
+        time.sleep(0.005)
+    assert child is not None, "no report child seen"
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    assert "interrupted while making the figures" in err
+    assert (out / "summary.json").exists()
+    read_csv(out / "trajectory.csv")
+    for _ in range(200):
+        if not alive(child):
+            break
+        time.sleep(0.01)
+    assert not alive(child)
+    # Figures finished before the signal are whole; the one being written is removed.
+    if (out / "figures").exists():
+        assert not [f for f in os.listdir(out / "figures") if f.endswith(".tmp")]
+
+
+def test_plot_of_a_csv_cut_mid_row_is_bad_input(tmp_path):
+    out = tmp_path / "cut"
+    r = run("run", PAPER, "-o", out, "--no-report", "--set", "duration=0.2")
+    assert r.returncode == 0, r.stderr
+    text = (out / "trajectory.csv").read_text()
+    (out / "trajectory.csv").write_text(text[: len(text) - 40])
+    r = run("plot", out)
+    assert r.returncode == 2, r.stderr
+    assert "trajectory.csv" in r.stderr
+
+
+@pytest.mark.parametrize("name,expect", [
+    ("dev-zero", "larger than 4 MiB"),
+    ("long-list", "lines and list entries"),
+    ("deep", "nested more than 64 levels"),
+    ("long-name", "at most 255 bytes"),
+    ("escape", "\\x1B"),
+])
+def test_input_beyond_the_limits_is_bad_input_with_a_reason(tmp_path, name, expect):
+    path, sets = tmp_path / f"{name}.yaml", []
+    text = open(PAPER, encoding="utf-8").read()
+    if name == "dev-zero":
+        path = "/dev/zero"
+    elif name == "long-list":
+        text += "extra: [" + ",".join(["0"] * 2_000_000) + "]\n"
+    elif name == "deep":
+        text += "extra: " + "[" * 1000 + "1" + "]" * 1000 + "\n"
+    elif name == "long-name":
+        sets = ["--set", "name=" + "n" * 300]
+    elif name == "escape":
+        sets = ["--set", "\x1b]0;title\x07=1"]
+    if path != "/dev/zero":
+        path.write_text(text)
+    for command in ("validate", "run"):
+        out = ["-o", str(tmp_path / "out")] if command == "run" else []
+        r = subprocess.run([BIN, command, str(path), *out, *sets], capture_output=True,
+                           timeout=60)
+        assert r.returncode == 2, r.stderr
+        err = r.stderr.decode("utf-8")
+        assert expect in err
+        assert "\x1b" not in err and "\x07" not in err
+        assert not (tmp_path / "out").exists()

@@ -1,0 +1,227 @@
+// The library's answers to hostile input and misuse (docs/hardening.md): the limits of
+// scenario files, escaped messages, a Simulator used from two threads, whole files
+// and whole rows on failing disks, and numbers in messages.
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <cmath>
+#include <condition_variable>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "multilift/io/csv_writer.hpp"
+#include "multilift/io/scenario_yaml.hpp"
+#include "multilift/io/summary_json.hpp"
+#include "multilift/sim/simulator.hpp"
+#include "multilift/spec/format.hpp"
+
+using namespace multilift;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string paper_text() {
+  std::ifstream in(std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The message of the ScenarioError that parsing `text` throws ("" if none).
+std::string rejection(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    (void)parse_scenario(text, "t.yaml", sets);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() /
+                     ("multilift-hardening-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(Limits, AFileLargerThan4MiBIsRefusedWithoutParsing) {
+  const std::string big = paper_text() + "# " + std::string(4u << 20, 'x') + "\n";
+  EXPECT_NE(rejection(big).find("t.yaml: larger than 4 MiB"), std::string::npos);
+}
+
+TEST(Limits, AMillionListEntriesAreRefusedBeforeTheTreeIsBuilt) {
+  std::string list = "extra: [0";
+  for (int i = 0; i < 1'000'000; ++i) list += ",0";
+  const std::string why = rejection(paper_text() + list + "]\n");
+  EXPECT_NE(why.find("1000"), std::string::npos) << why;
+  EXPECT_NE(why.find("the limit of scenario and sweep files is 250000"), std::string::npos);
+}
+
+TEST(Limits, NestingBeyond64LevelsIsNamedAtItsLine) {
+  // In flow style (found in the text, before the parser recurses) ...
+  const std::string flow = rejection(paper_text() + "extra: " + std::string(1000, '[') + "1" +
+                                     std::string(1000, ']') + "\n");
+  EXPECT_NE(flow.find("nested more than 64 levels deep"), std::string::npos) << flow;
+  // ... and in block style, in the tree.
+  std::string block = paper_text() + "extra:\n";
+  for (int i = 0; i < 80; ++i) block += std::string(2 * (i + 1), ' ') + "k:\n";
+  const std::string why = rejection(block);
+  EXPECT_NE(why.find("nested more than 64 levels deep"), std::string::npos) << why;
+  // 64 levels are fine for the parser (the keys are then unknown, as any would be).
+  std::string ok =
+      paper_text() + "extra: " + std::string(60, '[') + "1" + std::string(60, ']') + "\n";
+  EXPECT_EQ(rejection(ok).find("nested"), std::string::npos);
+}
+
+TEST(Limits, ANameLongerThanAFileNameIsBadInput) {
+  EXPECT_EQ(rejection(paper_text(), {"name=" + std::string(255, 'n')}), "");
+  const std::string why = rejection(paper_text(), {"name=" + std::string(256, 'n')});
+  EXPECT_NE(why.find("name: names the output folder"), std::string::npos) << why;
+  EXPECT_NE(why.find("at most 255 bytes"), std::string::npos);
+}
+
+TEST(Messages, ControlCharactersInKeysAndValuesAreEscaped) {
+  // ESC ] 0 ; ... BEL sets a terminal's title; CSI (U+009B) starts a sequence alone.
+  for (const std::string& set :
+       {std::string("\x1b]0;owned\x07=1"), std::string("duration=\"\x1b[2J\""),
+        std::string("\xc2\x9b"
+                    "31m=1")}) {
+    const std::string why = rejection(paper_text(), {set});
+    ASSERT_FALSE(why.empty());
+    for (const char c : why) {
+      const auto u = static_cast<unsigned char>(c);
+      EXPECT_TRUE(u >= 0x20 && u != 0x7F) << "raw byte " << int(u) << " in: " << why;
+    }
+    EXPECT_EQ(why.find("\xc2\x9b"), std::string::npos);
+  }
+  EXPECT_NE(rejection(paper_text(), {"\x1b]0;owned\x07=1"}).find("\\x1B]0;owned\\x07"),
+            std::string::npos);
+}
+
+TEST(Messages, NumbersThatAreNaNReadNanWithoutASign) {
+  EXPECT_EQ(number_text(-std::nan("")), "nan");
+  EXPECT_EQ(number_text(std::nan("")), "nan");
+  EXPECT_EQ(sci_text(-std::nan("")), "nan");
+  EXPECT_EQ(vector_text(Vec3(-std::nan(""), 1.0, 2.0)), "[nan, 1, 2]");
+}
+
+TEST(Threads, ASimulatorSteppedByOneThreadRefusesASecond) {
+  Simulator sim(parse_scenario(paper_text(), "paper.yaml"));
+  // The second thread calls in while the first is inside step(): from the first's own
+  // step hook, which waits until the second has had its answer.
+  std::mutex m;
+  std::condition_variable cv;
+  bool answered = false;
+  std::string error;
+  bool done_once = false;
+  sim.on_step([&](const Simulator& s) {
+    if (done_once) return;
+    done_once = true;
+    std::thread other([&] {
+      Simulator& same = const_cast<Simulator&>(s);
+      for (const auto& call : std::vector<std::function<void()>>{
+               [&] { same.step(); }, [&] { (void)same.sample(); }, [&] { same.reset(); }}) {
+        try {
+          call();
+        } catch (const std::logic_error& e) {
+          error += std::string(e.what()) + "\n";
+        }
+      }
+      std::lock_guard lock(m);
+      answered = true;
+      cv.notify_all();
+    });
+    std::unique_lock lock(m);
+    cv.wait(lock, [&] { return answered; });
+    lock.unlock();
+    other.join();
+  });
+  ASSERT_EQ(sim.step(5), 5u);
+  int refusals = 0;
+  for (std::size_t p = error.find("two threads at once"); p != std::string::npos;
+       p = error.find("two threads at once", p + 1))
+    ++refusals;
+  EXPECT_EQ(refusals, 3) << error;
+  EXPECT_EQ(sim.steps(), 5u);  // nothing of the second thread's calls happened
+  // One thread after the other is fine, and calls nest (run calls step and sample).
+  std::thread later([&] { sim.step(); });
+  later.join();
+  EXPECT_EQ(sim.steps(), 6u);
+  EXPECT_TRUE(sim.run());
+}
+
+TEST(Files, ASummaryIsReplacedWholeOrNotAtAll) {
+  const fs::path d = temp_dir("summary");
+  const std::string path = (d / "summary.json").string();
+  write_text_file(path, "old\n");
+  write_text_file(path, "new\n");
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "new\n");
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  // A file that cannot be written (a folder in its place) leaves no temporary behind.
+  fs::create_directories(d / "dir.json");
+  EXPECT_THROW(write_text_file((d / "dir.json").string(), "x"), std::runtime_error);
+  EXPECT_FALSE(fs::exists(d / "dir.json.tmp"));
+  fs::remove_all(d);
+}
+
+// A disk that fills up mid-run (RLIMIT_FSIZE, which makes writes beyond it fail with
+// EFBIG as a full disk fails with ENOSPC): the file ends at the last whole row, for the
+// writer thread and the writer process alike.
+class FullDisk : public ::testing::TestWithParam<CsvWriter::Writer> {};
+
+TEST_P(FullDisk, TheFileIsCutBackToItsLastWholeRow) {
+  const fs::path d = temp_dir("full");
+  const std::string path = (d / "t.csv").string();
+  std::vector<std::string> columns;
+  for (int c = 0; c < 40; ++c) columns.push_back(std::string(1, 'c').append(std::to_string(c)));
+  rlimit old{};
+  ::getrlimit(RLIMIT_FSIZE, &old);
+  const auto previous = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit small = old;
+  small.rlim_cur = 100'003;  // not a row boundary
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string error;
+  {
+    CsvWriter csv(path, columns, GetParam());
+    std::vector<double> row(columns.size());
+    for (int r = 0; r < 20'000; ++r) {
+      for (std::size_t c = 0; c < row.size(); ++c) row[c] = r + 1e-3 * static_cast<double>(c);
+      csv.write(row);
+    }
+    try {
+      csv.close();
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, previous);
+  EXPECT_NE(error.find("cannot write " + path + ": File too large"), std::string::npos) << error;
+  std::ifstream in(path);
+  std::string line;
+  std::size_t rows = 0, bytes = 0;
+  while (std::getline(in, line)) {
+    bytes += line.size() + 1;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 39) << "row " << rows;
+    ++rows;
+  }
+  EXPECT_EQ(bytes, fs::file_size(path));  // ends in a line break
+  EXPECT_LE(bytes, 100'003u);
+  EXPECT_GT(rows, 100u);
+  fs::remove_all(d);
+}
+
+INSTANTIATE_TEST_SUITE_P(Writers, FullDisk,
+                         ::testing::Values(CsvWriter::Writer::thread, CsvWriter::Writer::process),
+                         [](const auto& info) {
+                           return info.param == CsvWriter::Writer::thread ? "Thread" : "Process";
+                         });
