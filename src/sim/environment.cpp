@@ -91,6 +91,13 @@ void WindSpec::describe(Archive& a) {
   list.entry_doc = "a map with a gust's start, duration, peak and shape";
   a.sections({.key = "gusts", .doc = "discrete gusts added to the wind", .default_doc = "none"},
              list);
+  // Frozen turbulence is carried past the vehicles by the mean wind or by airspeed.
+  a.check([&] {
+    if (has_turbulence && !(turbulence.airspeed > 0.0) && !(mean.norm() > 0.0))
+      throw SpecError("turbulence",
+                      "the frozen turbulence needs a speed at which it passes: set "
+                      "environment.wind.mean or environment.wind.turbulence.airspeed > 0");
+  });
 }
 
 void DragCoefficients::describe(Archive& a, const char* body) {
