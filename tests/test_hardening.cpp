@@ -105,6 +105,29 @@ TEST(Messages, ControlCharactersInKeysAndValuesAreEscaped) {
             std::string::npos);
 }
 
+// YAML 1.2 (section 5.1) allows no control character but tab, LF, CR and NEL in a stream;
+// yaml-cpp turned a NUL before '_' into a lone 0xA0 byte, which then broke sweep.json.
+TEST(Messages, ControlCharactersThatYamlForbidsAreRefusedAtTheirLineAndColumn) {
+  const std::string base = "name: p\n";
+  for (const auto& [bytes, code] :
+       std::vector<std::pair<std::string, std::string>>{{std::string("\0_", 2), "U+0000"},
+                                                        {"\x07", "U+0007"},
+                                                        {"\x1b", "U+001B"},
+                                                        {"\x7f", "U+007F"},
+                                                        {"\xc2\x9b", "U+009B"},
+                                                        {"\xef\xbf\xbe", "U+FFFE"}}) {
+    const std::string why = rejection(base + "duration: 10 # a" + bytes + "b\n");
+    EXPECT_NE(why.find("t.yaml:2:"), std::string::npos) << why;
+    EXPECT_NE(why.find(code + " at column 17"), std::string::npos) << why;
+    EXPECT_NE(rejection(paper_text(), {"name=a" + bytes}).find("control character"),
+              std::string::npos);
+  }
+  // Allowed, and the scenario is then valid: tab, CR, NEL (U+0085) and U+FEFF in a comment.
+  for (const std::string& ok :
+       {std::string("\t"), std::string("\r"), std::string("\xc2\x85"), std::string("\xef\xbb\xbf")})
+    EXPECT_EQ(rejection(paper_text() + "# a" + ok + "b\n"), "");
+}
+
 TEST(Messages, NumbersThatAreNaNReadNanWithoutASign) {
   EXPECT_EQ(number_text(-std::nan("")), "nan");
   EXPECT_EQ(number_text(std::nan("")), "nan");

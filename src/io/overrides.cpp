@@ -94,6 +94,10 @@ void apply_override(YAML::Node& root, const std::string& assignment, const std::
   if (invalid_utf8(assignment) != std::string_view::npos)
     throw ScenarioError(file, 0, printable(assignment.substr(0, assignment.find('='))),
                         "--set: the assignment '" + printable(assignment) + "' is not UTF-8 text");
+  if (unprintable_yaml(assignment) != std::string_view::npos)
+    throw ScenarioError(file, 0, printable(assignment.substr(0, assignment.find('='))),
+                        "--set: the assignment '" + printable(assignment) +
+                            "' holds a control character, which YAML text may not hold");
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos) {
     throw ScenarioError(file, 0, assignment,

@@ -122,16 +122,27 @@ void check_depth(const YAML::Node& node, const std::string& source, int depth) {
 
 YAML::Node parse_yaml(const std::string& yaml, const std::string& source) {
   check_size(yaml, source);
+  const auto column_of = [&yaml](std::size_t at) {
+    const std::size_t start = yaml.rfind('\n', at == 0 ? 0 : at - 1);
+    return at - (start == std::string::npos || at == 0 ? 0 : start + 1) + 1;
+  };
+  char buf[200];
   if (const std::size_t bad = invalid_utf8(yaml); bad != std::string_view::npos) {
-    const int line = line_at(yaml, bad);
-    const std::size_t start = yaml.rfind('\n', bad == 0 ? 0 : bad - 1);
-    const std::size_t column = bad - (start == std::string::npos || bad == 0 ? 0 : start + 1) + 1;
-    char buf[160];
     std::snprintf(buf, sizeof buf,
                   "not UTF-8 text: byte 0x%02X at column %zu is not part of a UTF-8 character "
                   "(scenario and sweep files are UTF-8)",
-                  static_cast<unsigned char>(yaml[bad]), column);
-    throw ScenarioError(source, line, "", buf);
+                  static_cast<unsigned char>(yaml[bad]), column_of(bad));
+    throw ScenarioError(source, line_at(yaml, bad), "", buf);
+  }
+  if (const std::size_t bad = unprintable_yaml(yaml); bad != std::string_view::npos) {
+    const auto* p = reinterpret_cast<const unsigned char*>(yaml.data() + bad);
+    // One of three forms (utf8.hpp): a byte below 0x80, C2 80..9F, or EF BF BE/BF.
+    const unsigned code = p[0] < 0x80 ? p[0] : p[0] == 0xC2 ? p[1] : 0xFFC0u | (p[2] & 0x3Fu);
+    std::snprintf(buf, sizeof buf,
+                  "the character U+%04X at column %zu is not allowed in YAML text (a control "
+                  "character or noncharacter, YAML 1.2 section 5.1); remove it",
+                  code, column_of(bad));
+    throw ScenarioError(source, line_at(yaml, bad), "", buf);
   }
   YAML::Node root;
   try {

@@ -40,6 +40,19 @@ std::size_t invalid_utf8(std::string_view s) {
   return std::string_view::npos;
 }
 
+std::size_t unprintable_yaml(std::string_view s) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const unsigned c = p[i];
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) return i;
+    const unsigned next = i + 1 < s.size() ? p[i + 1] : 0u;
+    const unsigned third = i + 2 < s.size() ? p[i + 2] : 0u;
+    if (c == 0xC2 && next >= 0x80 && next <= 0x9F && next != 0x85) return i;
+    if (c == 0xEF && next == 0xBF && (third == 0xBE || third == 0xBF)) return i;
+  }
+  return std::string_view::npos;
+}
+
 std::string printable(std::string_view s, bool keep_line_breaks) {
   std::string out;
   out.reserve(s.size());
