@@ -1,5 +1,6 @@
 #pragma once
-// Ctrl-C and SIGTERM over the whole of a command, from loading to the last file: the
+// Ctrl-C and SIGTERM over the whole of a command that writes files (run, sweep, plot),
+// from loading to the last file: the
 // first one sets a flag that the step loop, the sweep runner and the wait for a report
 // child poll, so that what was finished is kept and the command exits 130; a second one
 // ends the process at once. Children (the report) are started so that they end with it.

@@ -401,6 +401,9 @@ int main_command(int argc, char** argv) {
     // Help and --version exit 0; every other parse error is bad input.
     return app.exit(e) == 0 ? exit_ok : exit_bad_input;
   }
+  // Only the commands that write files keep what they finished on Ctrl-C; validate and
+  // schema end at once, by the default action.
+  if (run->parsed() || sweep->parsed() || plot->parsed()) cli::catch_interrupts();
   if (run->parsed()) return run_command(scenario_path, sets, out_dir, !no_report);
   if (sweep->parsed()) {
     sweep_args.report = !sweep_no_report;
@@ -418,7 +421,6 @@ int main_command(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
-  cli::catch_interrupts();
   try {
     return main_command(argc, argv);
   } catch (const std::exception& e) {

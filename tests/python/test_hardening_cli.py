@@ -208,6 +208,31 @@ def test_sigterm_while_the_figures_are_made_ends_them_and_keeps_the_summary(tmp_
         assert not [f for f in os.listdir(out / "figures") if f.endswith(".tmp")]
 
 
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_ctrl_c_ends_validate_at_once_and_is_caught_by_run(command):
+    """Both wait in read() on a pipe that stays open. validate writes no file, so SIGINT
+    takes its default action and ends it; run catches it (the flag is read once the
+    scenario has been read), so it is still there until the scenario arrives, then stops
+    at its first step with exit 130."""
+    args = [BIN, command, "/dev/stdin"] + (["--no-report", "-o", os.devnull]
+                                          if command == "run" else [])
+    proc = subprocess.Popen(args, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    if command == "validate":
+        assert proc.wait(timeout=10) == -signal.SIGINT
+        proc.stdin.close()
+    else:
+        time.sleep(0.5)
+        assert proc.poll() is None
+        with open(PAPER, "rb") as fh:
+            proc.stdin.write(fh.read())
+        proc.stdin.close()
+        assert proc.wait(timeout=30) == 130, proc.stderr.read()
+    proc.stderr.close()
+
+
 def test_plot_of_a_csv_cut_mid_row_is_bad_input(tmp_path):
     out = tmp_path / "cut"
     r = run("run", PAPER, "-o", out, "--no-report", "--set", "duration=0.2")
