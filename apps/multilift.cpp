@@ -255,7 +255,7 @@ int plot_command(const std::string& dir, const std::string& index, double at) {
     }
     status = report_status(dir, exit_ok, at, true);
   }
-  if (!index.empty() && cli::make_index(index) == cli::ReportStatus::failed) {
+  if (!index.empty() && cli::report_failed(cli::make_index(index))) {
     error("the index of " + index + " could not be written (see above)");
     status = exit_output;
   }

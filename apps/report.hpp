@@ -8,6 +8,10 @@ namespace multilift::cli {
 
 // bad_run: the folder is no readable run (a CSV cut mid-row): bad input for `plot`.
 enum class ReportStatus { ok, skipped_figures, failed, bad_run };
+// No report was made: a failure, or a folder that holds no readable run.
+inline bool report_failed(ReportStatus s) {
+  return s == ReportStatus::failed || s == ReportStatus::bad_run;
+}
 
 // Runs `python3 -m multilift.report DIR --template T [--at AT]`. The package folder and
 // the template are found next to the executable (an installed tree: P/bin/multilift uses

@@ -135,8 +135,7 @@ int sweep_command(const SweepArgs& a) {
     return 130;
   }
   if (a.report && plan->spec().save != SweepSpec::Save::none) {
-    const ReportStatus made = make_sweep_report(out);
-    if (made == ReportStatus::failed || made == ReportStatus::bad_run) {
+    if (report_failed(make_sweep_report(out))) {
       std::cerr << "multilift: error: the report of " << out << " could not be made (see above)\n";
       status = 3;
     }
@@ -145,7 +144,7 @@ int sweep_command(const SweepArgs& a) {
         const std::string dir = (std::filesystem::path(out) / "cases" / std::to_string(i)).string();
         if (!interrupted() &&
             std::filesystem::is_regular_file(std::filesystem::path(dir) / "trajectory.csv") &&
-            make_report(dir) >= ReportStatus::failed)
+            report_failed(make_report(dir)))
           status = 3;
       }
     if (interrupted()) {
