@@ -14,11 +14,13 @@
 #include <sstream>
 
 #include "scenario_cases.hpp"
+#include "text_file.hpp"
 
 namespace fs = std::filesystem;
 using multilift::testing::base_scenario;
 using multilift::testing::edited;
 using multilift::testing::inertial3;
+using multilift::testing::read_text;
 using multilift::testing::RejectCase;
 using multilift::testing::relative2;
 using multilift::testing::three_vehicles;
@@ -33,13 +35,6 @@ struct Result {
   int status = -1;  // exit status, or -1 if killed by a signal
   std::string out, err;
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A fresh directory per test, removed afterwards.
 class Cli : public ::testing::Test {
@@ -88,8 +83,8 @@ class Cli : public ::testing::Test {
     int wstatus = 0;
     ::waitpid(pid, &wstatus, 0);
     r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
+    r.out = read_text(out);
+    r.err = read_text(err);
     return r;
   }
 
@@ -257,9 +252,9 @@ TEST_F(Cli, SetOverridesReachTheRun) {
   const Result r = run(
       {"run", file.string(), "-o", "out", "--set", "duration=0.05", "--set", "log.every=0.005"});
   ASSERT_EQ(r.status, 0) << r.err;
-  const auto rows = lines_of(slurp(dir_ / "out" / "trajectory.csv"));
+  const auto rows = lines_of(read_text(dir_ / "out" / "trajectory.csv"));
   EXPECT_EQ(rows.size(), 1u + 11u);  // header, t = 0, 0.005, …, 0.05
-  const json j = json::parse(slurp(dir_ / "out" / "summary.json"));
+  const json j = json::parse(read_text(dir_ / "out" / "summary.json"));
   EXPECT_EQ(j["scenario"]["duration"], 0.05);
   EXPECT_EQ(j["steps"], 50);
 }
@@ -268,7 +263,7 @@ TEST_F(Cli, CsvHeaderIsTheContractAndRowsAreComplete) {
   const fs::path file = write("run.yaml", run_scenario);
   const Result r = run({"run", file.string(), "-o", "out"});
   ASSERT_EQ(r.status, 0) << r.err;
-  const auto lines = lines_of(slurp(dir_ / "out" / "trajectory.csv"));
+  const auto lines = lines_of(read_text(dir_ / "out" / "trajectory.csv"));
   ASSERT_FALSE(lines.empty());
   std::string expected = "t,y_x,y_y,y_z,v_x,v_y,v_z,yd_x,yd_y,yd_z";
   for (const char* i : {"1", "2"}) {
@@ -294,16 +289,16 @@ TEST_F(Cli, RunsAreByteIdentical) {
   const fs::path file = write("run.yaml", run_scenario);
   ASSERT_EQ(run({"run", file.string(), "-o", "a"}).status, 0);
   ASSERT_EQ(run({"run", file.string(), "-o", "b"}).status, 0);
-  const std::string a = slurp(dir_ / "a" / "trajectory.csv");
+  const std::string a = read_text(dir_ / "a" / "trajectory.csv");
   EXPECT_GT(a.size(), 1000u);
-  EXPECT_EQ(a, slurp(dir_ / "b" / "trajectory.csv"));
+  EXPECT_EQ(a, read_text(dir_ / "b" / "trajectory.csv"));
 }
 
 TEST_F(Cli, SummaryHasResolvedScenarioStatusAndFinalState) {
   const fs::path file = write("run.yaml", run_scenario);
   const Result r = run({"run", file.string(), "-o", "out"});
   ASSERT_EQ(r.status, 0) << r.err;
-  const json j = json::parse(slurp(dir_ / "out" / "summary.json"));
+  const json j = json::parse(read_text(dir_ / "out" / "summary.json"));
   EXPECT_EQ(j["status"], "ok");
   EXPECT_EQ(j["multilift_version"], MULTILIFT_VERSION_FOR_TEST);
   EXPECT_EQ(j["steps"], 100);
@@ -365,13 +360,13 @@ TEST_F(Cli, FailedRunExitsOneAndKeepsData) {
                         "vehicles.1.inertia=[0.08, 0.08, 0.13]", "--set", "log.every=0.001"});
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("multilift: error:"), std::string::npos) << r.err;
-  const json j = json::parse(slurp(dir_ / "out" / "summary.json"));
+  const json j = json::parse(read_text(dir_ / "out" / "summary.json"));
   EXPECT_NE(j["status"], "ok");
   EXPECT_FALSE(j["status"].get<std::string>().empty());
-  const auto lines = lines_of(slurp(dir_ / "out" / "trajectory.csv"));
+  const auto lines = lines_of(read_text(dir_ / "out" / "trajectory.csv"));
   EXPECT_GE(lines.size(), 3u) << "the header and the rows before the failure are kept";
   EXPECT_LT(lines.size(), 50u);
-  EXPECT_EQ(slurp(dir_ / "out" / "trajectory.csv").find("inf"), std::string::npos);
+  EXPECT_EQ(read_text(dir_ / "out" / "trajectory.csv").find("inf"), std::string::npos);
   EXPECT_EQ(r.out, "out\n");
 }
 
@@ -397,7 +392,7 @@ TEST_F(Cli, SingularityMidRunIsNamedWithItsTimeAndKeepsTheRowsBefore) {
   const Result r = run({"run", file, "-o", "out", "--no-report"});
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("s_d is parallel to F_d in (17) at t = 0.2"), std::string::npos) << r.err;
-  const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
+  const std::string csv = read_text(dir_ / "out" / "trajectory.csv");
   const auto lines = lines_of(csv);
   EXPECT_GE(lines.size(), 10u) << "rows up to the singularity are kept";
   for (const char* bad : {"nan", "inf"}) EXPECT_EQ(csv.find(bad), std::string::npos) << bad;
@@ -405,7 +400,7 @@ TEST_F(Cli, SingularityMidRunIsNamedWithItsTimeAndKeepsTheRowsBefore) {
     EXPECT_EQ(std::count(lines[k].begin(), lines[k].end(), ','),
               std::count(lines[0].begin(), lines[0].end(), ','))
         << "row " << k << " is complete";
-  const json j = json::parse(slurp(dir_ / "out" / "summary.json"));
+  const json j = json::parse(read_text(dir_ / "out" / "summary.json"));
   EXPECT_NE(j["status"].get<std::string>().find("parallel"), std::string::npos);
 }
 
@@ -423,7 +418,7 @@ TEST_F(Cli, CoplanarLinksInTheInertialModeStopTheRunAtOnce) {
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("S Sᵀ in (21) is singular"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("at t = 0 s"), std::string::npos) << r.err;
-  const auto lines = lines_of(slurp(dir_ / "out" / "trajectory.csv"));
+  const auto lines = lines_of(read_text(dir_ / "out" / "trajectory.csv"));
   ASSERT_GE(lines.size(), 1u);
   EXPECT_EQ(lines[0].rfind("t,y_x,", 0), 0u) << "the header is written";
 }
@@ -468,10 +463,10 @@ TEST_F(Cli, InterruptStopsTheRunAndKeepsWhatItLogged) {
   ::waitpid(pid, &wstatus, 0);
   ASSERT_TRUE(WIFEXITED(wstatus));
   EXPECT_EQ(WEXITSTATUS(wstatus), 130);
-  const json j = json::parse(slurp(dir_ / "out" / "summary.json"));
+  const json j = json::parse(read_text(dir_ / "out" / "summary.json"));
   EXPECT_NE(j["status"].get<std::string>().find("interrupted at t = "), std::string::npos);
   EXPECT_LT(j["t_final"].get<double>(), 1000.0);
-  const auto lines = lines_of(slurp(csv));
+  const auto lines = lines_of(read_text(csv));
   EXPECT_GT(lines.size(), 10u);
   EXPECT_EQ(std::count(lines.back().begin(), lines.back().end(), ','),
             std::count(lines[0].begin(), lines[0].end(), ','));
@@ -485,7 +480,7 @@ TEST_F(Cli, DivergingClosedLoopStopsWithAMessageAndNoNaN) {
       run({"run", file, "-o", "out", "--no-report", "--set", "controller.gains.epsilon=0.9"});
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("diverging at t = "), std::string::npos) << r.err;
-  const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
+  const std::string csv = read_text(dir_ / "out" / "trajectory.csv");
   for (const char* bad : {"nan", "inf"}) EXPECT_EQ(csv.find(bad), std::string::npos) << bad;
   EXPECT_GT(lines_of(csv).size(), 100u);
 }
@@ -527,8 +522,8 @@ TEST_F(Cli, ARowThatWouldHoldAnOverflowIsNeverWritten) {
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("the logged quantity energy is not finite (inf)"), std::string::npos)
       << r.err;
-  const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
+  const std::string csv = read_text(dir_ / "out" / "trajectory.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1);
   EXPECT_EQ(csv.find("inf"), std::string::npos);
-  EXPECT_EQ(slurp(dir_ / "out" / "summary.json").find("null,"), std::string::npos);
+  EXPECT_EQ(read_text(dir_ / "out" / "summary.json").find("null,"), std::string::npos);
 }

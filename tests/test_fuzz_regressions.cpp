@@ -9,17 +9,12 @@
 #include <sstream>
 
 #include "harness.hpp"
+#include "text_file.hpp"
 
 namespace fs = std::filesystem;
+using multilift::testing::read_text;
 
 namespace {
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // Runs `check` on every file of the folders; returns how many there were.
 std::size_t replay(const std::vector<fs::path>& dirs,

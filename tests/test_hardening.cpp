@@ -18,17 +18,16 @@
 #include "multilift/io/summary_json.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "multilift/spec/format.hpp"
+#include "text_file.hpp"
 
 using namespace multilift;
+using multilift::testing::read_text;
 namespace fs = std::filesystem;
 
 namespace {
 
 std::string paper_text() {
-  std::ifstream in(std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return read_text(std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml");
 }
 
 // The message of the ScenarioError that parsing `text` throws ("" if none).
@@ -185,9 +184,7 @@ TEST(Files, ASummaryIsReplacedWholeOrNotAtAll) {
   const std::string path = (d / "summary.json").string();
   write_text_file(path, "old\n");
   write_text_file(path, "new\n");
-  std::ifstream in(path);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(text, "new\n");
+  EXPECT_EQ(read_text(path), "new\n");
   EXPECT_FALSE(fs::exists(path + ".tmp"));
   // A file that cannot be written (a folder in its place) leaves no temporary behind.
   fs::create_directories(d / "dir.json");

@@ -16,20 +16,15 @@
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "multilift/sweep/sweep_runner.hpp"
+#include "text_file.hpp"
 
 namespace fs = std::filesystem;
 using namespace multilift;
+using multilift::testing::read_text;
 
 namespace {
 
 const std::string paper = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A sweep text over the paper's scenario; `source` sits next to it so `base` is relative.
 SweepPlan plan_of(const std::string& body) {
@@ -323,13 +318,13 @@ TEST_F(TempDir, JournalResumesDropsATornLineAndRefusesAnotherSweep) {
     j.append(p.run(2));  // twice: kept once
     j.write_tables(1, 0.0);
   }
-  const std::string table = slurp(dir_ / "cases.csv");
+  const std::string table = read_text(dir_ / "cases.csv");
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 4);
   std::string uninterrupted;
   {
     const fs::path other = dir_ / "fresh";
     run_sweep(p, SweepOptions{other.string(), 2, false, false, nullptr, {}});
-    uninterrupted = slurp(other / "cases.csv");
+    uninterrupted = read_text(other / "cases.csv");
   }
   EXPECT_EQ(table, uninterrupted);
   const SweepPlan changed = plan_of(body + "seed: 5\n");
@@ -345,10 +340,10 @@ TEST_F(TempDir, TheTableIsTheSameForAnyNumberOfThreads) {
   run_sweep(p, SweepOptions{(dir_ / "one").string(), 1, false, false, nullptr, {}});
   run_sweep(p, SweepOptions{(dir_ / "two").string(), 2, false, false, nullptr, {}});
   run_sweep(p, SweepOptions{(dir_ / "five").string(), 5, false, false, nullptr, {}});
-  const std::string one = slurp(dir_ / "one" / "cases.csv");
+  const std::string one = read_text(dir_ / "one" / "cases.csv");
   EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), 7);
-  EXPECT_EQ(one, slurp(dir_ / "two" / "cases.csv"));
-  EXPECT_EQ(one, slurp(dir_ / "five" / "cases.csv"));
+  EXPECT_EQ(one, read_text(dir_ / "two" / "cases.csv"));
+  EXPECT_EQ(one, read_text(dir_ / "five" / "cases.csv"));
 }
 
 TEST(SweepPlan, MetricsOfTheStateEqualThoseOfSampledRows) {
