@@ -73,6 +73,28 @@ void BM_Step(benchmark::State& state, const char* method) {
 BENCHMARK_CAPTURE(BM_Step, rkmk4, "rkmk4")->RangeMultiplier(4)->Range(1, 1024);
 BENCHMARK_CAPTURE(BM_Step, rk4, "rk4")->RangeMultiplier(4)->Range(1, 1024);
 
+// Simulator::step() one call at a time (each takes the one-thread guard, an atomic
+// compare-and-swap) against step(1000) (one guard for the batch), at n = 4 open loop: the
+// difference is what the guard costs a caller that steps singly (Python's Env does).
+void BM_SimulatorStep(benchmark::State& state) {
+  const auto batch = static_cast<std::size_t>(state.range(0));
+  Setup s = make_setup(4);
+  const auto model = std::make_shared<Model>(s.model);
+  Simulator sim(model, std::make_unique<OpenLoop>(s.u), s.x0, "rkmk4", {100.0, 1e-3, 100000u});
+  std::size_t steps = 0;
+  for (auto _ : state) {
+    if (sim.steps() + batch > 100000) sim.reset();
+    if (batch == 1)
+      benchmark::DoNotOptimize(sim.step());
+    else
+      benchmark::DoNotOptimize(sim.step(batch));
+    steps += batch;
+  }
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SimulatorStep)->Arg(1)->Arg(1000);
+
 class NullSink final : public SampleSink {
  public:
   void write(std::span<const double> row) override { benchmark::DoNotOptimize(row.data()); }
