@@ -79,6 +79,24 @@ TEST(Limits, NestingBeyond64LevelsIsNamedAtItsLine) {
   EXPECT_EQ(rejection(ok).find("nested"), std::string::npos);
 }
 
+// validate must refuse what the Simulator then cannot build: ceil(duration / h) steps
+// beyond 1e12 (a size_t cast above 2^64 is undefined), named at the duration's line.
+TEST(Limits, MoreThan1e12StepsAreRefusedAtTheDuration) {
+  EXPECT_EQ(rejection(paper_text(), {"duration=1000", "integrator.step=1e-9"}), "");  // 1e12
+  const std::string why = rejection(paper_text(), {"duration=1000.1", "integrator.step=1e-9"});
+  EXPECT_NE(why.find("duration: duration / integrator.step = 1.0001e+12 steps; at most 1e12"),
+            std::string::npos)
+      << why;
+  std::string text = paper_text();
+  const std::size_t at = text.find("duration: 10.0");
+  ASSERT_NE(at, std::string::npos);
+  const std::string line = rejection(text.replace(at, 14, "duration: 1e30"));
+  const std::string where =
+      "t.yaml:" + std::to_string(std::count(text.begin(), text.begin() + at, '\n') + 1) +
+      ": duration:";
+  EXPECT_NE(line.find(where), std::string::npos) << line;
+}
+
 TEST(Limits, ANameLongerThanAFileNameIsBadInput) {
   EXPECT_EQ(rejection(paper_text(), {"name=" + std::string(255, 'n')}), "");
   const std::string why = rejection(paper_text(), {"name=" + std::string(256, 'n')});

@@ -54,8 +54,13 @@ TEST(Simulator, TheLastStepEndsAtTheDurationAndLaterStepsGoOn) {
 
 TEST(Simulator, TooManyStepsAreRefusedNotWrapped) {
   // 1e20 steps do not fit a step counter's defined range: a clear error, not a run of 0.
-  EXPECT_THROW(Simulator(scenario("free-fall-check", {"duration=1e10", "integrator.step=1e-10"})),
-               std::invalid_argument);
+  // The loader refuses it at `duration`; a Scenario filled in code meets the Simulator's check.
+  EXPECT_THROW(scenario("free-fall-check", {"duration=1e10", "integrator.step=1e-10"}),
+               ScenarioError);
+  Scenario s = scenario("free-fall-check", {});
+  s.duration = 1e10;
+  s.integrator.step = 1e-10;
+  EXPECT_THROW(Simulator{s}, std::invalid_argument);
   // A log interval beyond the run logs its first and last rows.
   Simulator sim(scenario("free-fall-check", {"duration=0.05", "log.every=1e300"}));
   Rows rows;

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "multilift/sim/disturbance.hpp"
+#include "multilift/sim/simulator.hpp"
 #include "multilift/spec/format.hpp"
 #include "multilift/spec/typed_variant.hpp"
 
@@ -170,6 +171,14 @@ void Scenario::describe(Archive& a) {
            duration, Bound::positive);
   a.section({.key = "integrator", .doc = "how the equations of motion are integrated"},
             [&](Archive& s) { integrator.describe(s); });
+  // The Simulator's limit on the step count, named where the file gives the duration.
+  a.check([&] {
+    try {
+      (void)step_count(duration, integrator.step);
+    } catch (const std::invalid_argument& e) {
+      throw SpecError("duration", e.what());
+    }
+  });
   // A long step with no log section logs every step rather than failing on a key the
   // user never wrote.
   a.defaults([&] { log.every = std::max(log.every, integrator.step); });
