@@ -88,6 +88,12 @@ TEST(SweepFile, RejectionsNameFileLineAndKey) {
       {"metrics: [peak_tensoin]\n", "metrics", "did you mean 'peak_tension'", 2},
       {"save: all\n", "save", "none, summary or full", 2},
       {"set: {duration: -1}\n", "set.duration", "positive", 2},
+      // A set path whose first part is unknown: the error is at that part, a prefix.
+      {"set: {durationn.x: 1}\n", "set.durationn.x", "unknown key 'durationn'", 2},
+      // A rule across keys broken by a set (log.every >= integrator.step) is the set's.
+      {"set: {integrator.step: 0.5}\n", "set", "log.every: must be at least", 2},
+      // A run of more than 1e12 steps is refused when the sweep is read, not in its cases.
+      {"grid: {duration: [1, 1e10]}\n", "grid.duration", "at most 1e12", 2},
       {"seed: 1\nrandom: {samples: 2, seed: 3}\n", "seed", "twice", 2},
       {"set: {duration: 1}\ngrid: {duration: [1, 2]}\n", "grid.duration", "also fixed by set", 3},
       {"settling: {fraction: 2}\n", "settling.fraction", "(0, 1)", 2},

@@ -113,10 +113,26 @@ SweepPlan::SweepPlan(SweepSpec spec)
   try {
     base_->resolve();
   } catch (const ScenarioError& e) {
-    for (std::size_t k = 0; k < spec_.set.size(); ++k)
-      if (e.key() == spec_.set[k].first || e.key().rfind(spec_.set[k].first + ".", 0) == 0)
-        throw ScenarioError(spec_.file, spec_.set_lines[k], "set." + spec_.set[k].first,
+    // The error is the set's if it is at a set key, inside one, or at a key that a set
+    // path names on its way (an unknown first segment of it).
+    const std::string& at = e.key();
+    for (std::size_t k = 0; k < spec_.set.size(); ++k) {
+      const std::string& p = spec_.set[k].first;
+      if (at == p || at.rfind(p + ".", 0) == 0 || (!at.empty() && p.rfind(at + ".", 0) == 0))
+        throw ScenarioError(spec_.file, spec_.set_lines[k], "set." + p,
                             e.message() + " (in " + spec_.base + ")");
+    }
+    // Elsewhere (a rule across keys): the sets' if the base is valid without them.
+    bool base_valid = !spec_.set.empty();
+    try {
+      if (base_valid) ScenarioDocument(spec_.base_text, spec_.base).resolve();
+    } catch (const ScenarioError&) {
+      base_valid = false;
+    }
+    if (base_valid)
+      throw ScenarioError(spec_.file, spec_.set_lines.front(), "set",
+                          (at.empty() ? "" : at + ": ") + e.message() + " (in " + spec_.base +
+                              " with the keys of set applied; it is valid without them)");
     throw;
   }
   n_ = base_->resolved().vehicles.size();
