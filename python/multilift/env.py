@@ -8,7 +8,7 @@ import operator
 import numpy as np
 
 from ._errors import SimulationError
-from .simulator import Simulator
+from .simulator import _UNSET, Simulator, _renamed
 
 
 class Env:
@@ -25,13 +25,16 @@ class Env:
     forces still act); None: no change. reward: -|y - y_d| at the new time. terminated:
     a step failed (control singularity, non-finite state; info["error"] says which).
     truncated: the scenario's duration is reached. info: t, steps, e_y, seed (and error).
-    options: {"noise": radians} perturbs the initial state as Simulator.reset.
+    options: {"initial_perturbation": radians} perturbs the initial state as
+    Simulator.reset ("noise", its old name, still works for one release).
     """
 
-    def __init__(self, scenario, mode="add", substeps=None, noise=0.0):
+    def __init__(self, scenario, mode="add", substeps=None, initial_perturbation=0.0, *,
+                 noise=_UNSET):
         if mode not in ("add", "replace"):
             raise ValueError(f"mode: expected 'add' or 'replace', got {mode!r}")
-        self.sim = Simulator(scenario, noise=noise)
+        initial_perturbation = _renamed(initial_perturbation, noise, "Env", 0.0)
+        self.sim = Simulator(scenario, initial_perturbation)
         self.mode = mode
         self.n = self.sim.n
         if substeps is None:
@@ -59,8 +62,14 @@ class Env:
                 "e_y": float(np.linalg.norm(x["y"] - self.sim.reference()))}
 
     def reset(self, seed=None, options=None):
-        noise = (options or {}).get("noise")
-        self.sim.reset(seed=seed, noise=noise)
+        options = dict(options or {})
+        size = options.pop("initial_perturbation", None)
+        if "noise" in options:
+            size = _renamed(size, options.pop("noise"), "Env.reset options", None)
+        if options:
+            raise ValueError(f"reset: unknown options {sorted(options)}; expected "
+                             "initial_perturbation")
+        self.sim.reset(seed=seed, initial_perturbation=size)
         self.sim.set_inputs(None)
         self._failed = None
         return self._obs(), self._info()

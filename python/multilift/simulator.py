@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import operator
+import warnings
 
 import numpy as np
 
@@ -12,15 +13,32 @@ from . import _multilift as _core
 from .scenario import as_scenario
 
 
-def _check_noise(noise):
+# Marks an argument not given, so that the old name `noise` is told from its default.
+_UNSET = object()
+
+
+def _check_perturbation(value, name="initial_perturbation"):
     """The initial perturbation's size: a finite number >= 0 (radians)."""
     try:
-        value = float(noise)
+        size = float(value)
     except (TypeError, ValueError):
-        raise TypeError(f"noise: expected a number of radians >= 0, got {noise!r}") from None
-    if not math.isfinite(value) or value < 0.0:
-        raise ValueError(f"noise: expected a finite number of radians >= 0, got {noise!r}")
-    return value
+        raise TypeError(f"{name}: expected a number of radians >= 0, got {value!r}") from None
+    if not math.isfinite(size) or size < 0.0:
+        raise ValueError(f"{name}: expected a finite number of radians >= 0, got {value!r}")
+    return size
+
+
+def _renamed(value, noise, where, default):
+    """initial_perturbation, or the value of the deprecated keyword noise."""
+    if noise is _UNSET:
+        return value
+    if value is not default:
+        raise TypeError(f"{where}: give initial_perturbation or noise (its old name), not both")
+    warnings.warn(f"{where}: noise= is now initial_perturbation= (a random rotation of the "
+                  "initial links and attitudes, not sensor noise, which is the scenario's "
+                  "sensing section); the old name goes in the next release",
+                  DeprecationWarning, stacklevel=3)
+    return noise
 
 
 def _rotation(v):
@@ -43,11 +61,14 @@ class Simulator:
             sim.step(10)
         print(sim.state["y"], sim.sample()["tension"])
 
-    reset(seed=None, noise=None): back to the scenario's initial state at t = 0. With
-    noise > 0 (radians; default: the constructor's, 0) each link direction q_i and its
-    rate ω_i are turned by a random rotation exp(ξ^), ξ ~ N(0, noise² I), and each attitude
-    to R_i exp(η^), η ~ N(0, noise² I), drawn from numpy's default_rng(seed); without
-    noise the seed is only recorded (sim.seed). External forces and input changes stay.
+    reset(seed=None, initial_perturbation=None): back to the scenario's initial state at
+    t = 0. With initial_perturbation > 0 (radians; default: the constructor's, 0) each
+    link direction q_i and its rate ω_i are turned by a random rotation exp(ξ^),
+    ξ ~ N(0, σ² I) with σ = initial_perturbation, and each attitude to R_i exp(η^),
+    η ~ N(0, σ² I), drawn from numpy's default_rng(seed); without it the seed is only
+    recorded (sim.seed). External forces and input changes stay. (This is no sensor
+    noise: that is the scenario's `sensing` section. The old keyword `noise` still works
+    for one release, with a DeprecationWarning.)
 
     step(n=1) advances n steps (the GIL is released) and returns the new time; it raises
     SimulationError if a step fails (control singularity, non-finite state), leaving the
@@ -59,8 +80,10 @@ class Simulator:
     assign a dict (any subset of the keys) to sim.state to change it, taken as given.
     """
 
-    def __init__(self, scenario, noise=0.0):
-        noise = _check_noise(noise)
+    def __init__(self, scenario, initial_perturbation=0.0, *, noise=_UNSET):
+        initial_perturbation = _check_perturbation(
+            _renamed(initial_perturbation, noise, "Simulator", 0.0),
+            "noise" if noise is not _UNSET else "initial_perturbation")
         self.scenario = as_scenario(scenario).copy()
         compiled = self.scenario._compile()
         self._sim = _core.Simulator(compiled)
@@ -69,22 +92,31 @@ class Simulator:
         self.duration = compiled.duration
         self.scenario_steps = self._sim.scenario_steps
         self.log_stride = compiled.log_stride
-        self.noise = float(noise)
+        self.initial_perturbation = initial_perturbation
         self.seed = None
 
-    def reset(self, seed=None, noise=None):
+    @property
+    def noise(self):
+        """The old name of initial_perturbation (deprecated)."""
+        warnings.warn("Simulator.noise is now Simulator.initial_perturbation",
+                      DeprecationWarning, stacklevel=2)
+        return self.initial_perturbation
+
+    def reset(self, seed=None, initial_perturbation=None, *, noise=_UNSET):
+        name = "noise" if noise is not _UNSET else "initial_perturbation"
+        size = _renamed(initial_perturbation, noise, "reset", None)
+        size = self.initial_perturbation if size is None else _check_perturbation(size, name)
         self._sim.reset()
         self.seed = seed
-        noise = self.noise if noise is None else _check_noise(noise)
-        if noise > 0.0:
+        if size > 0.0:
             rng = np.random.default_rng(seed)
             x = self._sim.state
             for i in range(self.n):
-                A = _rotation(rng.normal(0.0, noise, 3))
+                A = _rotation(rng.normal(0.0, size, 3))
                 x["q"][i] = A @ x["q"][i]
                 x["q"][i] /= np.linalg.norm(x["q"][i])
                 x["omega"][i] = A @ x["omega"][i]
-                x["R"][i] = x["R"][i] @ _rotation(rng.normal(0.0, noise, 3))
+                x["R"][i] = x["R"][i] @ _rotation(rng.normal(0.0, size, 3))
             self._sim.set_state(x)
         return self.state
 

@@ -386,8 +386,8 @@ def test_external_force_on_the_load(relative):
         b.set_external_force(vehicles=np.ones((3, 3)))
 
 
-def test_reset_noise_is_seeded(relative):
-    sim = multilift.Simulator(relative, noise=0.05)
+def test_reset_initial_perturbation_is_seeded(relative):
+    sim = multilift.Simulator(relative, initial_perturbation=0.05)
     x1, x2 = sim.reset(seed=3), sim.reset(seed=3)
     x3 = sim.reset(seed=4)
     for k in ("q", "omega", "R"):
@@ -397,7 +397,32 @@ def test_reset_noise_is_seeded(relative):
     R = x1["R"]
     assert np.allclose(R @ np.transpose(R, (0, 2, 1)), np.eye(3), atol=1e-14)
     assert sim.seed == 4
-    assert np.array_equal(sim.reset(noise=0)["q"], multilift.initial_state(relative)["q"])
+    assert np.array_equal(sim.reset(initial_perturbation=0)["q"],
+                          multilift.initial_state(relative)["q"])
+
+
+def test_the_old_name_noise_still_works_with_a_deprecation_warning(relative):
+    """noise= is kept one release: the same draws as initial_perturbation=, and a warning."""
+    new = multilift.Simulator(relative, initial_perturbation=0.05).reset(seed=7)
+    with pytest.warns(DeprecationWarning, match="initial_perturbation"):
+        sim = multilift.Simulator(relative, noise=0.05)
+    old = sim.reset(seed=7)
+    for k in ("q", "omega", "R"):
+        assert np.array_equal(new[k], old[k])
+    with pytest.warns(DeprecationWarning):
+        assert sim.noise == 0.05
+    with pytest.warns(DeprecationWarning):
+        assert np.array_equal(sim.reset(seed=7, noise=0.05)["q"], new["q"])
+    with pytest.warns(DeprecationWarning):
+        env = multilift.Env(relative, noise=0.05)
+    assert env.sim.initial_perturbation == 0.05
+    with pytest.warns(DeprecationWarning):
+        obs, _ = env.reset(seed=7, options={"noise": 0.05})
+    assert np.array_equal(obs, env.reset(seed=7, options={"initial_perturbation": 0.05})[0])
+    with pytest.raises(TypeError, match="not both"):
+        multilift.Simulator(relative, initial_perturbation=0.1, noise=0.05)
+    with pytest.raises(ValueError, match="unknown options"):
+        env.reset(options={"initial_perturbaton": 0.05})
 
 
 def test_step_failure_raises_simulation_error():

@@ -138,13 +138,16 @@ def test_a_simulator_used_by_two_threads_at_once_says_so():
     sim.step(1)  # the first thread is done: usable again
 
 
-@pytest.mark.parametrize("noise", [-1.0, math.nan, math.inf])
-def test_a_noise_that_is_not_a_size_is_refused(noise):
-    with pytest.raises(ValueError, match="noise"):
-        multilift.Simulator(PAPER, noise=noise)
+@pytest.mark.parametrize("size", [-1.0, math.nan, math.inf])
+def test_an_initial_perturbation_that_is_not_a_size_is_refused(size):
+    with pytest.raises(ValueError, match="initial_perturbation"):
+        multilift.Simulator(PAPER, initial_perturbation=size)
     sim = multilift.Simulator(PAPER)
-    with pytest.raises(ValueError, match="noise"):
-        sim.reset(noise=noise)
+    with pytest.raises(ValueError, match="initial_perturbation"):
+        sim.reset(initial_perturbation=size)
+    # The old name is the one the message gives when it was used.
+    with pytest.warns(DeprecationWarning), pytest.raises(ValueError, match="noise"):
+        multilift.Simulator(PAPER, noise=size)
 
 
 def test_step_counts_are_whole_numbers():
