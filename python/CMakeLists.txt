@@ -63,4 +63,17 @@ if(MULTILIFT_BUILD_TESTS)
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
             ${PROJECT_SOURCE_DIR}/tests/python/test_hardening_api.py)
   set_tests_properties(python_hardening_api PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+  # The notebook, executed as a user would run it, so that it cannot rot.
+  find_program(MULTILIFT_NBCONVERT jupyter-nbconvert)
+  if(MULTILIFT_NBCONVERT)
+    add_test(NAME python_notebook
+      COMMAND ${MULTILIFT_NBCONVERT} --to notebook --execute
+              --ExecutePreprocessor.timeout=600 --output-dir ${CMAKE_CURRENT_BINARY_DIR}
+              ${PROJECT_SOURCE_DIR}/examples/notebooks/paper.ipynb
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/examples/notebooks)
+    set_tests_properties(python_notebook PROPERTIES
+      ENVIRONMENT "${_python_env};PYDEVD_DISABLE_FILE_VALIDATION=1" TIMEOUT 900)
+  else()
+    message(STATUS "python_notebook: jupyter-nbconvert not found (scripts/install-deps installs it)")
+  endif()
 endif()
