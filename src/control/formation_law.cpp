@@ -9,39 +9,6 @@
 #include "multilift/spec/format.hpp"
 
 namespace multilift::detail {
-namespace {
-
-// μ_i enters ÿ (13), whose coefficients to order 3 give y to order 5, the highest the
-// feedforward needs; higher ones of μ_i are never used.
-constexpr int mu_order = 3;
-
-// (21) μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i: solves (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
-void inertial_mu(const std::vector<JVec>& Q, const JVec& F_d, std::vector<JVec>& mu) {
-  Jet a, b, c, d, e, f;  // S Sᵀ = [[a d e], [d b f], [e f c]]
-  for (const JVec& q : Q) {
-    a += q.x * q.x, b += q.y * q.y, c += q.z * q.z;
-    d += q.x * q.y, e += q.x * q.z, f += q.y * q.z;
-  }
-  const Jet A = b * c - f * f, B = a * c - e * e, C = a * b - d * d;
-  const Jet D = e * f - d * c, E = d * f - e * b, F = d * e - a * f;
-  const Jet det = a * A + d * D + e * E;
-  const double s = (a.value() + b.value() + c.value()) / 3.0;  // tr(S Sᵀ)/3
-  // det/(tr/3)³ is 1 for three orthogonal links and 0 for coplanar ones; below 1e-4 the
-  // solution μ_i grows like 1/sqrt(det) and the formation is treated as singular.
-  if (!(det.value() > 1e-4 * s * s * s))
-    throw ControlSingularity(
-        "S Sᵀ in (21) is singular: the links are (nearly) coplanar, "
-        "det(S Sᵀ)/(tr/3)³ = " +
-        number_text(det.value() / (s * s * s)));
-  const JVec lambda{(A * F_d.x + D * F_d.y + E * F_d.z) / det,
-                    (D * F_d.x + B * F_d.y + F * F_d.z) / det,
-                    (E * F_d.x + F * F_d.y + C * F_d.z) / det};
-  for (std::size_t i = 0; i < Q.size(); ++i)
-    mu[i] = scale<mu_order>(dot<mu_order>(Q[i], lambda), Q[i]);
-}
-
-}  // namespace
-
 JVec turning_about_e3(const Vec3& v0, double rate, double t) {
   JVec r;
   double rk = 1.0, fact = 1.0;  // rate^k, k!
@@ -67,7 +34,13 @@ FormationJets::FormationJets(std::size_t n)
       e_omega(n),
       mu(n),
       omega_dot(n),
-      u(n) {}
+      u(n),
+      along(n),
+      q_dot_omega_d(n),
+      dq_d(n),
+      q_dot(n),
+      q_x_omega_d(n),
+      q_x_omega_d_dot(n) {}
 
 void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
                         FormationJets& J) {
@@ -87,74 +60,137 @@ void set_reference_jets(const ControllerConfig& c, const Reference& ref, double 
       J.q_d_given[i] = turning_about_e3(c.q_d[i], c.q_d_rate, t);
 }
 
-void formation_pass(const Model& model, const ControllerConfig& c, FormationJets& J) {
-  const std::size_t n = model.n();
-  const Gains& k = c.gains;
-  const double m_y = model.m_y();
-  const JVec ge3 = model.g() * JVec(e3);
-  const JVec e_y = J.Y - J.Yd;  // (15)
-  const JVec e_ydot = d_dt(J.Y) - J.Yd_dot;
-  J.F_d = m_y * (-k.k_y * e_y - k.k_ydot * e_ydot + J.Yd_ddot -
-                 ge3);  // (16), with ÿ_d (docs/model.md, errata)
+namespace {
 
-  if (c.formation == Formation::relative) {
-    const Jet F_norm = norm(J.F_d);
-    if (!std::isfinite(F_norm.value()))  // a NaN is no zero: say what it is
+// The orders to which each quantity is needed (formation_law.hpp): q_id to order 4 gives
+// ω_id = q_id × q̇_id to order 3 and ω̇_id to 2; μ_i to order 3 gives ÿ (13) to 3 and y
+// to 5; the link terms of (24) to order 2 give u_i to 2.
+constexpr int frame_order = 4;
+constexpr int mu_order = 3;
+constexpr int link_order = 2;
+static_assert(frame_order + 1 == Jet::N && mu_order + 2 == Jet::N);
+
+// Coefficient k of F_d (16), with ÿ_d (docs/model.md, errata); needs y to order k + 1.
+void desired_force_at(const Model& model, const Gains& g, FormationJets& J, int k) {
+  const Vec3 ge3 = model.g() * (k == 0 ? e3 : Vec3(Vec3::Zero()));
+  const Vec3 e_y = J.Y.coefficient(k) - J.Yd.coefficient(k);  // (15)
+  const Vec3 e_ydot =
+      (k < Jet::N ? Vec3(double(k + 1) * J.Y.coefficient(k + 1)) : Vec3(Vec3::Zero())) -
+      J.Yd_dot.coefficient(k);
+  J.F_d.set_coefficient(k, model.m_y() * (-g.k_y * e_y - g.k_ydot * e_ydot +
+                                          J.Yd_ddot.coefficient(k) - ge3));  // (16)
+}
+
+// Coefficient k of the frame (17) and of q_id (18) in the relative mode.
+void relative_frame_at(const ControllerConfig& c, FormationJets& J, int k) {
+  const std::size_t n = J.Q.size();
+  J.F_dot_F.c[k] = dot_at(J.F_d, J.F_d, k);
+  sqrt_at(J.F_dot_F, J.F_norm, k);
+  if (k == 0) {
+    if (!std::isfinite(J.F_norm.value()))  // a NaN is no zero: say what it is
       throw ControlOverflow("F_d in (16) is not finite: the state or the reference is not");
-    if (!(F_norm.value() > 1e-6))
+    if (!(J.F_norm.value() > 1e-6))
       throw ControlSingularity("F_d = 0 in (17): the desired force has no direction");
-    const JVec col3 = -(J.F_d / F_norm);  // (17) -F_d/|F_d|
-    JVec col1, col2;
-    if (n > 1) {
-      const JVec Fxs = cross(J.F_d, JVec(c.s_d));
-      const Jet Fxs_norm = norm(Fxs);
-      // Within 1e-3 rad of parallel the frame (17) turns faster than any vehicle can follow.
-      if (!(Fxs_norm.value() > 1e-3 * F_norm.value()))
-        throw ControlSingularity("the heading s_d is parallel to F_d in (17)");
-      col2 = -(Fxs / Fxs_norm);  // (17) -F̂_d s_d/|F̂_d s_d|
-      col1 = cross(col2, col3);  // (17), Q ∈ SO(3)
-    }
-    Vec3 sum_r = Vec3::Zero();
-    for (const Vec3& r : c.r_d) sum_r += r;
-    const double sum_r_norm = sum_r.norm();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& r = c.r_d[i];
-      JVec q_d = n > 1 ? r.x() * col1 + r.y() * col2 + r.z() * col3 : r.z() * col3;  // (18)
-      if (!c.inverted.empty() && c.inverted[i]) q_d = -q_d;                          // Remark 2
-      J.q_d[i] = q_d;
-      J.mu[i] = (1.0 / (r.dot(e3) * sum_r_norm)) *
-                scale<mu_order>(dot<mu_order>(J.F_d, J.Q[i]), J.Q[i]);  // (19)
-    }
-  } else {
-    for (std::size_t i = 0; i < n; ++i) {
-      J.q_d[i] = J.q_d_given[i];
-      if (!c.inverted.empty() && c.inverted[i]) J.q_d[i] = -J.q_d[i];
-    }
-    inertial_mu(J.Q, J.F_d, J.mu);  // (21)
   }
-
-  J.sum_mu = JVec();
-  for (std::size_t i = 0; i < n; ++i) J.sum_mu += J.mu[i];
-  J.y_ddot = ge3 + (1.0 / m_y) * J.sum_mu;  // (13)
-
-  // The link terms are needed to order 2 only (ω̇_i to order 2 gives ω_i to order 3 and
-  // u_i to order 2), ω_id to order 3 for its rate; the load terms above need all orders.
-  constexpr int link_order = 2;
-  const bool exact = c.feedforward == Feedforward::exact;
+  div_at(J.F_d.coefficient(k), J.F_norm, J.F_over, k);
+  J.col3.set_coefficient(k, -J.F_over.coefficient(k));  // (17) -F_d/|F_d|
+  if (n > 1) {
+    J.Fxs.set_coefficient(k, cross_at(J.F_d, J.s_d, k));
+    J.Fxs_dot_Fxs.c[k] = dot_at(J.Fxs, J.Fxs, k);
+    sqrt_at(J.Fxs_dot_Fxs, J.Fxs_norm, k);
+    // Within 1e-3 rad of parallel the frame (17) turns faster than any vehicle can follow.
+    if (k == 0 && !(J.Fxs_norm.value() > 1e-3 * J.F_norm.value()))
+      throw ControlSingularity("the heading s_d is parallel to F_d in (17)");
+    div_at(J.Fxs.coefficient(k), J.Fxs_norm, J.Fxs_over, k);
+    J.col2.set_coefficient(k, -J.Fxs_over.coefficient(k));   // (17) -F̂_d s_d/|F̂_d s_d|
+    J.col1.set_coefficient(k, cross_at(J.col2, J.col3, k));  // (17), Q ∈ SO(3)
+  }
   for (std::size_t i = 0; i < n; ++i) {
-    const JVec& q = J.Q[i];
-    const JVec& w = J.W[i];
-    const JVec q_dot = cross<link_order>(w, q);                      // (1)
-    J.omega_d[i] = cross<link_order + 1>(J.q_d[i], d_dt(J.q_d[i]));  // ω_id = q_id × q̇_id
-    J.omega_d_dot[i] = d_dt(J.omega_d[i]);
-    J.e_q[i] = cross<link_order>(J.q_d[i], q);                                    // (23)
-    J.e_omega[i] = w + cross<link_order>(q, cross<link_order>(q, J.omega_d[i]));  // (23)
-    JVec v = -k.k_q * J.e_q[i] - k.k_omega * J.e_omega[i] -
-             scale<link_order>(dot<link_order>(q, J.omega_d[i]), q_dot);           // (24)
-    if (exact) v -= cross<link_order>(q, cross<link_order>(q, J.omega_d_dot[i]));  // (24) -q̂²ω̇_id
-    J.omega_dot[i] = v;
+    const Vec3& r = c.r_d[i];
+    Vec3 q_d = n > 1 ? Vec3(r.x() * J.col1.coefficient(k) + r.y() * J.col2.coefficient(k) +
+                            r.z() * J.col3.coefficient(k))
+                     : Vec3(r.z() * J.col3.coefficient(k));  // (18)
+    if (!c.inverted.empty() && c.inverted[i]) q_d = -q_d;    // Remark 2
+    J.q_d[i].set_coefficient(k, q_d);
   }
 }
+
+// Coefficient k of μ_i: (19) in the relative mode; in the inertial mode (21),
+// μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i, solving (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
+void mu_at(const ControllerConfig& c, double sum_r_norm, FormationJets& J, int k) {
+  const std::size_t n = J.Q.size();
+  if (c.formation == Formation::relative) {
+    for (std::size_t i = 0; i < n; ++i) {
+      J.along[i].c[k] = dot_at(J.F_d, J.Q[i], k);
+      J.mu[i].set_coefficient(
+          k, (1.0 / (c.r_d[i].dot(e3) * sum_r_norm)) * scale_at(J.along[i], J.Q[i], k));  // (19)
+    }
+    return;
+  }
+  double a = 0.0, b = 0.0, cc = 0.0, d = 0.0, e = 0.0,
+         f = 0.0;  // S Sᵀ = [[a d e], [d b f], [e f c]]
+  for (const JVec& q : J.Q) {
+    a += mul_at(q.x, q.x, k), b += mul_at(q.y, q.y, k), cc += mul_at(q.z, q.z, k);
+    d += mul_at(q.x, q.y, k), e += mul_at(q.x, q.z, k), f += mul_at(q.y, q.z, k);
+  }
+  J.a.c[k] = a, J.b.c[k] = b, J.c.c[k] = cc, J.d.c[k] = d, J.e.c[k] = e, J.f.c[k] = f;
+  J.A.c[k] = mul_at(J.b, J.c, k) - mul_at(J.f, J.f, k);
+  J.B.c[k] = mul_at(J.a, J.c, k) - mul_at(J.e, J.e, k);
+  J.C.c[k] = mul_at(J.a, J.b, k) - mul_at(J.d, J.d, k);
+  J.D.c[k] = mul_at(J.e, J.f, k) - mul_at(J.d, J.c, k);
+  J.E.c[k] = mul_at(J.d, J.f, k) - mul_at(J.e, J.b, k);
+  J.F.c[k] = mul_at(J.d, J.e, k) - mul_at(J.a, J.f, k);
+  J.det.c[k] = mul_at(J.a, J.A, k) + mul_at(J.d, J.D, k) + mul_at(J.e, J.E, k);
+  if (k == 0) {
+    const double s = (J.a.value() + J.b.value() + J.c.value()) / 3.0;  // tr(S Sᵀ)/3
+    // det/(tr/3)³ is 1 for three orthogonal links and 0 for coplanar ones; below 1e-4
+    // the solution μ_i grows like 1/sqrt(det) and the formation is treated as singular.
+    if (!(J.det.value() > 1e-4 * s * s * s))
+      throw ControlSingularity(
+          "S Sᵀ in (21) is singular: the links are (nearly) coplanar, "
+          "det(S Sᵀ)/(tr/3)³ = " +
+          number_text(J.det.value() / (s * s * s)));
+  }
+  const JVec& F = J.F_d;
+  div_at(mul_at(J.A, F.x, k) + mul_at(J.D, F.y, k) + mul_at(J.E, F.z, k), J.det, J.lambda.x, k);
+  div_at(mul_at(J.D, F.x, k) + mul_at(J.B, F.y, k) + mul_at(J.F, F.z, k), J.det, J.lambda.y, k);
+  div_at(mul_at(J.E, F.x, k) + mul_at(J.F, F.y, k) + mul_at(J.C, F.z, k), J.det, J.lambda.z, k);
+  for (std::size_t i = 0; i < n; ++i) {
+    J.along[i].c[k] = dot_at(J.Q[i], J.lambda, k);
+    J.mu[i].set_coefficient(k, scale_at(J.along[i], J.Q[i], k));  // (21)
+  }
+}
+
+// Coefficient k + 1 of q_i from q̇ = ω × q (1): (k+1) q_{k+1} = Σ_j ω_j × q_{k-j}.
+void integrate_link_at(FormationJets& J, std::size_t i, int k) {
+  Vec3 s = Vec3::Zero();
+  for (int j = 0; j <= k; ++j) s += J.W[i].coefficient(j).cross(J.Q[i].coefficient(k - j));
+  J.Q[i].set_coefficient(k + 1, s / (k + 1));
+}
+
+// Coefficient m of the link law (23)–(24) of link i, then ω_i to order m + 1 and q_i to
+// order m + 2. Needs q_id, hence ω_id, to order m + 1 (ω̇_id to m).
+void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t i, int m) {
+  const JVec& q = J.Q[i];
+  const JVec& w = J.W[i];
+  J.q_dot[i].set_coefficient(m, cross_at(w, q, m));  // (1)
+  J.omega_d_dot[i].set_coefficient(m, double(m + 1) * J.omega_d[i].coefficient(m + 1));
+  J.e_q[i].set_coefficient(m, cross_at(J.q_d[i], q, m));  // (23)
+  J.q_x_omega_d[i].set_coefficient(m, cross_at(q, J.omega_d[i], m));
+  J.e_omega[i].set_coefficient(m, w.coefficient(m) + cross_at(q, J.q_x_omega_d[i], m));  // (23)
+  J.q_dot_omega_d[i].c[m] = dot_at(q, J.omega_d[i], m);
+  Vec3 v = -g.k_q * J.e_q[i].coefficient(m) - g.k_omega * J.e_omega[i].coefficient(m) -
+           scale_at(J.q_dot_omega_d[i], J.q_dot[i], m);  // (24)
+  if (exact) {
+    J.q_x_omega_d_dot[i].set_coefficient(m, cross_at(q, J.omega_d_dot[i], m));
+    v -= cross_at(q, J.q_x_omega_d_dot[i], m);  // (24) -q̂²ω̇_id
+  }
+  J.omega_dot[i].set_coefficient(m, v);
+  J.W[i].set_coefficient(m + 1, v / (m + 1.0));
+  integrate_link_at(J, i, m + 1);
+}
+
+}  // namespace
 
 void control_forces(const Model& model, FormationJets& J) {
   const double m_y = model.m_y();
@@ -176,61 +212,60 @@ void control_forces(const Model& model, FormationJets& J) {
 void solve_closed_loop(const Model& model, const ControllerConfig& c, const State& x,
                        FormationJets& J) {
   const std::size_t n = model.n();
+  const bool exact = c.feedforward == Feedforward::exact;
   J.Y = JVec();
   J.Y.set_coefficient(0, x.y());
   J.Y.set_coefficient(1, x.y_dot());
+  J.sum_mu = JVec();
+  J.y_ddot = JVec();
+  J.s_d = JVec(c.s_d);
   for (std::size_t i = 0; i < n; ++i) {
     J.W[i] = JVec();
     J.W[i].set_coefficient(0, x.omega(i));
     J.Q[i] = JVec();
     J.Q[i].set_coefficient(0, x.q(i));
-  }
-  const auto integrate_links = [&](std::size_t i) {
-    // q̇ = ω × q, coefficient by coefficient: (k+1) q_{k+1} = Σ_j ω_j × q_{k-j}
-    for (int k = 0; k < Jet::N; ++k) {
-      Vec3 s = Vec3::Zero();
-      for (int j = 0; j <= k; ++j) s += J.W[i].coefficient(j).cross(J.Q[i].coefficient(k - j));
-      J.Q[i].set_coefficient(k + 1, s / (k + 1));
+    integrate_link_at(J, i, 0);
+    J.mu[i] = JVec();
+    if (c.formation == Formation::inertial) {
+      J.q_d[i] = J.q_d_given[i];
+      if (!c.inverted.empty() && c.inverted[i]) J.q_d[i] = -J.q_d[i];
     }
-  };
-  for (std::size_t i = 0; i < n; ++i) integrate_links(i);
+  }
+  Vec3 sum_r = Vec3::Zero();
+  for (const Vec3& r : c.r_d) sum_r += r;
+  const double sum_r_norm = sum_r.norm();
 
-  // Each pass fixes at least one more coefficient of every state jet (the dependence
-  // between coefficients is triangular), so 2N + 4 passes bound the iteration. The
-  // iteration stops when the coefficients the outputs use have settled: all of y (F_d
-  // to order 4 needs y to order 5) and ω_i to order 3 (ω̇_i, hence u_i, to order 2).
-  // The higher coefficients of ω_i and q_i are never used by those.
-  constexpr int omega_order_used = 3;
-  for (int pass = 0; pass < 2 * Jet::N + 4; ++pass) {
-    formation_pass(model, c, J);
-    bool changed = false;
-    for (int k = 0; k + 2 <= Jet::N; ++k) {  // ÿ = (13)
-      const Vec3 next = J.y_ddot.coefficient(k) / ((k + 1.0) * (k + 2.0));
-      changed |= next != J.Y.coefficient(k + 2);
-      J.Y.set_coefficient(k + 2, next);
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      for (int k = 0; k + 1 <= Jet::N; ++k) {  // ω̇ = (24)
-        const Vec3 next = J.omega_dot[i].coefficient(k) / (k + 1.0);
-        changed |= k + 1 <= omega_order_used && next != J.W[i].coefficient(k + 1);
-        J.W[i].set_coefficient(k + 1, next);
+  // Order k of the load terms needs y to order k + 1; order k - 2 of the link terms
+  // needs q_id, hence ω_id, to order k - 1; both then give the next orders of q_i and y.
+  for (int k = 0; k <= frame_order; ++k) {
+    desired_force_at(model, c.gains, J, k);
+    if (c.formation == Formation::relative) relative_frame_at(c, J, k);
+    if (k >= 1)
+      for (std::size_t i = 0; i < n; ++i) {  // ω_id = q_id × q̇_id to order k - 1
+        J.dq_d[i].set_coefficient(k - 1, double(k) * J.q_d[i].coefficient(k));
+        J.omega_d[i].set_coefficient(k - 1, cross_at(J.q_d[i], J.dq_d[i], k - 1));
       }
-      integrate_links(i);
+    if (k >= 2)
+      for (std::size_t i = 0; i < n; ++i) link_at(c.gains, exact, J, i, k - 2);
+    if (k <= mu_order) {
+      mu_at(c, sum_r_norm, J, k);
+      Vec3 sum = Vec3::Zero();
+      for (std::size_t i = 0; i < n; ++i) sum += J.mu[i].coefficient(k);
+      J.sum_mu.set_coefficient(k, sum);
+      const Vec3 ge3 = model.g() * (k == 0 ? e3 : Vec3(Vec3::Zero()));
+      J.y_ddot.set_coefficient(k, ge3 + (1.0 / model.m_y()) * sum);  // (13)
+      J.Y.set_coefficient(k + 2, J.y_ddot.coefficient(k) / ((k + 1.0) * (k + 2.0)));
     }
-    if (!changed) {
-      control_forces(model, J);
-      return;
-    }
-    // A NaN never equals itself, so non-finite terms would keep the loop going: they
-    // mean the state has run so far from the reference that the law overflows.
-    bool finite = J.Y.coefficient(Jet::N).allFinite();
-    for (std::size_t i = 0; i < n; ++i) finite &= J.W[i].coefficient(omega_order_used).allFinite();
-    if (!finite)
-      throw ControlOverflow(
-          "the control law overflowed (non-finite feedforward terms): the closed loop is "
-          "diverging");
   }
-  throw std::logic_error("the feedforward jets did not settle; please report this scenario");
+  // Non-finite terms mean the state has run so far from the reference that the law
+  // overflows.
+  bool finite = J.Y.coefficient(Jet::N).allFinite();
+  for (std::size_t i = 0; i < n; ++i) finite &= J.W[i].coefficient(link_order + 1).allFinite();
+  if (!finite)
+    throw ControlOverflow(
+        "the control law overflowed (non-finite feedforward terms): the closed loop is "
+        "diverging");
+  control_forces(model, J);
 }
 
 }  // namespace multilift::detail

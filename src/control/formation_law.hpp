@@ -20,9 +20,17 @@ struct FormationJets {
   JVec Yd, Yd_dot, Yd_ddot;
   std::vector<JVec> q_d_given;
 
-  // Results of a pass.
+  // The law's quantities (coefficients to the orders solve_closed_loop states).
   JVec F_d, sum_mu, y_ddot;
   std::vector<JVec> q_d, omega_d, omega_d_dot, e_q, e_omega, mu, omega_dot, u;
+
+  // Intermediates, kept between the orders of one evaluation: the frame (17) and its
+  // norms, the adjugate solve of (21), and per link the factors of (19)/(21) and (24).
+  JVec s_d, F_over, Fxs, Fxs_over, col1, col2, col3, lambda;
+  Jet F_dot_F, F_norm, Fxs_dot_Fxs, Fxs_norm;
+  Jet a, b, c, d, e, f, A, B, C, D, E, F, det;
+  std::vector<Jet> along, q_dot_omega_d;
+  std::vector<JVec> dq_d, q_dot, q_x_omega_d, q_x_omega_d_dot;
 
   explicit FormationJets(std::size_t n);
 };
@@ -34,17 +42,17 @@ JVec turning_about_e3(const Vec3& v0, double rate, double t);
 void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
                         FormationJets& J);
 
-// One evaluation of (15)–(24) on the current state jets: everything the closed loop
-// needs. Throws ControlSingularity where (17) or (21) is undefined.
-void formation_pass(const Model& model, const ControllerConfig& c, FormationJets& J);
-
 // The control forces u_i, (12), (25), (26), from the results of a pass.
 void control_forces(const Model& model, FormationJets& J);
 
-// Makes the state jets those of the simplified closed loop through x: repeats passes,
-// each fixing at least one more Taylor coefficient, until nothing the outputs use
-// changes, then computes u_i. The results are then exact to the orders the attitude
-// law needs: u_i to order 2, ω_id to order 1.
+// Makes the state jets those of the simplified closed loop through x and evaluates
+// (15)–(26) along it, order by order: the coefficient k + 1 of the state follows from
+// the coefficients <= k of the law, so one sweep over the orders computes every
+// coefficient once (docs/model.md, "Feedforward"). The results are exact to the orders
+// the outputs use: y to order 5, F_d and q_id to 4, μ_i and ÿ to 3, ω_id to 3, ω̇_id,
+// ω̇_i and u_i to 2 (the attitude law needs u_i to order 2, ω_id to order 1). Throws
+// ControlSingularity where (17) or (21) is undefined, ControlOverflow when the terms
+// are not finite.
 void solve_closed_loop(const Model& model, const ControllerConfig& c, const State& x,
                        FormationJets& J);
 

@@ -159,4 +159,72 @@ inline JVec d_dt(const JVec& a) {
   return {d_dt(a.x), d_dt(a.y), d_dt(a.z)};
 }
 
+// One coefficient at a time, for evaluations that go order by order (each quantity's
+// coefficient k computed once, when the coefficients below it are known). Each is the
+// same sum, in the same order, as the coefficient k of the whole-jet operation above, so
+// it gives the same number to the last bit. `r` holds the coefficients < k already.
+
+// Coefficient k of a·b (mul).
+inline double mul_at(const Jet& a, const Jet& b, int k) {
+  double s = 0.0;
+  for (int j = 0; j <= k; ++j) s += a.c[j] * b.c[k - j];
+  return s;
+}
+// Coefficient k of a / b (operator/), where a_k is the numerator's coefficient k.
+inline void div_at(double a_k, const Jet& b, Jet& r, int k) {
+  const double inv = 1.0 / b.c[0];
+  double s = a_k;
+  for (int j = 0; j < k; ++j) s -= r.c[j] * b.c[k - j];
+  r.c[k] = s * inv;
+}
+// Coefficient k of sqrt(a).
+inline void sqrt_at(const Jet& a, Jet& r, int k) {
+  if (k == 0) {
+    r.c[0] = std::sqrt(a.c[0]);
+    return;
+  }
+  const double inv = 0.5 / r.c[0];
+  double s = a.c[k];
+  for (int j = 1; j < k; ++j) s -= r.c[j] * r.c[k - j];
+  r.c[k] = s * inv;
+}
+// Coefficient k of dot(a, b).
+inline double dot_at(const JVec& a, const JVec& b, int k) {
+  return mul_at(a.x, b.x, k) + mul_at(a.y, b.y, k) + mul_at(a.z, b.z, k);
+}
+// Coefficient k of cross(a, b).
+inline Vec3 cross_at(const JVec& a, const JVec& b, int k) {
+  return {mul_at(a.y, b.z, k) - mul_at(a.z, b.y, k), mul_at(a.z, b.x, k) - mul_at(a.x, b.z, k),
+          mul_at(a.x, b.y, k) - mul_at(a.y, b.x, k)};
+}
+// Coefficient k of scale(s, a).
+inline Vec3 scale_at(const Jet& s, const JVec& a, int k) {
+  return {mul_at(s, a.x, k), mul_at(s, a.y, k), mul_at(s, a.z, k)};
+}
+// Coefficient k of a / s (JVec / Jet), the quotient's coefficients < k in r.
+inline void div_at(const Vec3& a_k, const Jet& s, JVec& r, int k) {
+  div_at(a_k.x(), s, r.x, k);
+  div_at(a_k.y(), s, r.y, k);
+  div_at(a_k.z(), s, r.z, k);
+}
+
+// Whole-jet operations to order D only (the higher coefficients left zero), for the
+// quantities of which only the low orders are used.
+template <int D>
+inline Jet sqrt_to(const Jet& a) {
+  Jet r;
+  for (int k = 0; k <= D; ++k) sqrt_at(a, r, k);
+  return r;
+}
+template <int D>
+inline Jet norm_to(const JVec& a) {
+  return sqrt_to<D>(dot<D>(a, a));
+}
+template <int D>
+inline JVec div_to(const JVec& a, const Jet& s) {
+  JVec r;
+  for (int k = 0; k <= D; ++k) div_at(a.coefficient(k), s, r, k);
+  return r;
+}
+
 }  // namespace multilift::detail
