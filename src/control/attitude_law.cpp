@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "multilift/geometry/so3.hpp"
 
@@ -13,20 +14,34 @@ void attitude_law(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Om
   // Messages are built only when thrown: this runs at every integrator stage.
   const auto who = [vehicle] { return "vehicle " + std::to_string(vehicle + 1); };
   // Ω̇_c needs R_c to order 2, so every jet here is computed to order 2 only (u_i is
-  // exact to that order, formation_law.hpp).
-  constexpr int d = 2;
-  const Jet u_norm = norm_to<d>(u);
-  if (!std::isfinite(u_norm.value()))
-    throw ControlOverflow(who() + ": the desired force u_i is not finite, nor then is (27)");
-  if (!(u_norm.value() > 1e-6))
-    throw ControlSingularity(who() + ": the desired force u_i is zero, (27) has no direction");
-  const JVec b3 = -div_to<d>(u, u_norm);  // (27)
-  const JVec b3xb1 = cross<d>(b3, b1);
-  const Jet b3xb1_norm = norm_to<d>(b3xb1);
-  if (!(b3xb1_norm.value() > 1e-3))  // as for (17): within 1e-3 rad of parallel
-    throw ControlSingularity(who() + ": b1 is parallel to the desired thrust axis b3, (28)");
-  const JVec c2 = div_to<d>(b3xb1, b3xb1_norm);  // (28) b̂3 b1/|b̂3 b1|
-  const JVec c1 = cross<d>(c2, b3);              // (28) -b̂3² b1/|b̂3² b1|
+  // exact to that order, formation_law.hpp), order by order (jet.hpp: the same sums as
+  // whole-jet products).
+  Jet u2, u_norm, b3xb1_2, b3xb1_norm;
+  JVec u_over, b3, b3xb1, c2, c1;
+  const auto order = [&](auto order_) {
+    constexpr int o = decltype(order_)::value;
+    u2.c[o] = dot_at(u, u, o);
+    sqrt_at(u2, u_norm, o);
+    if constexpr (o == 0) {
+      if (!std::isfinite(u_norm.value()))
+        throw ControlOverflow(who() + ": the desired force u_i is not finite, nor then is (27)");
+      if (!(u_norm.value() > 1e-6))
+        throw ControlSingularity(who() + ": the desired force u_i is zero, (27) has no direction");
+    }
+    div_at(u.coefficient(o), u_norm, u_over, o);
+    b3.set_coefficient(o, -u_over.coefficient(o));  // (27)
+    b3xb1.set_coefficient(o, cross_at(b3, b1, o));
+    b3xb1_2.c[o] = dot_at(b3xb1, b3xb1, o);
+    sqrt_at(b3xb1_2, b3xb1_norm, o);
+    if constexpr (o == 0)
+      if (!(b3xb1_norm.value() > 1e-3))  // as for (17): within 1e-3 rad of parallel
+        throw ControlSingularity(who() + ": b1 is parallel to the desired thrust axis b3, (28)");
+    div_at(b3xb1.coefficient(o), b3xb1_norm, c2, o);  // (28) b̂3 b1/|b̂3 b1|
+    c1.set_coefficient(o, cross_at(c2, b3, o));       // (28) -b̂3² b1/|b̂3² b1|
+  };
+  order(std::integral_constant<int, 0>{});
+  order(std::integral_constant<int, 1>{});
+  order(std::integral_constant<int, 2>{});
   out.R_c.col(0) = c1.value();
   out.R_c.col(1) = c2.value();
   out.R_c.col(2) = b3.value();

@@ -1,22 +1,52 @@
 #include "formation_law.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/spec/format.hpp"
 
 namespace multilift::detail {
+namespace {
+
+// cos and sin of the phases zero + kπ/2, k = 0..N, computed as turning_about_e3 computes
+// them (zero is +0 or -0 at run time, so the compiler folds nothing).
+struct Phases {
+  std::array<double, Jet::N + 1> cos, sin;
+};
+[[gnu::noinline]] Phases phases_at(double zero) {
+  Phases p;
+  for (int k = 0; k <= Jet::N; ++k) {
+    const double phase = zero + 0.5 * std::numbers::pi * k;
+    p.cos[k] = std::cos(phase);
+    p.sin[k] = std::sin(phase);
+  }
+  return p;
+}
+
+}  // namespace
+
 JVec turning_about_e3(const Vec3& v0, double rate, double t) {
+  // Without turning (the default) the phases are the same at every t: no trigonometry.
+  const bool still = rate == 0.0 && std::isfinite(t);
+  static const Phases fixed = phases_at(still ? rate * t : 0.0);
   JVec r;
   double rk = 1.0, fact = 1.0;  // rate^k, k!
   for (int k = 0; k <= Jet::N; ++k) {
     if (k > 0) rk *= rate, fact *= k;
     // d^k/dt^k cos φ = cos(φ + kπ/2), d^k/dt^k sin φ = sin(φ + kπ/2)
-    const double phase = rate * t + 0.5 * std::numbers::pi * k;
-    const double c = std::cos(phase) * rk / fact, s = std::sin(phase) * rk / fact;
+    double cos_k, sin_k;
+    if (still) {
+      cos_k = fixed.cos[k], sin_k = fixed.sin[k];
+    } else {
+      const double phase = rate * t + 0.5 * std::numbers::pi * k;
+      cos_k = std::cos(phase), sin_k = std::sin(phase);
+    }
+    const double c = cos_k * rk / fact, s = sin_k * rk / fact;
     r.set_coefficient(
         k, Vec3(c * v0.x() - s * v0.y(), s * v0.x() + c * v0.y(), k == 0 ? v0.z() : 0.0));
   }
@@ -71,7 +101,8 @@ constexpr int link_order = 2;
 static_assert(frame_order + 1 == Jet::N && mu_order + 2 == Jet::N);
 
 // Coefficient k of F_d (16), with ÿ_d (docs/model.md, errata); needs y to order k + 1.
-void desired_force_at(const Model& model, const Gains& g, FormationJets& J, int k) {
+template <int k>
+void desired_force_at(const Model& model, const Gains& g, FormationJets& J) {
   const Vec3 ge3 = model.g() * (k == 0 ? e3 : Vec3(Vec3::Zero()));
   const Vec3 e_y = J.Y.coefficient(k) - J.Yd.coefficient(k);  // (15)
   const Vec3 e_ydot =
@@ -82,7 +113,8 @@ void desired_force_at(const Model& model, const Gains& g, FormationJets& J, int 
 }
 
 // Coefficient k of the frame (17) and of q_id (18) in the relative mode.
-void relative_frame_at(const ControllerConfig& c, FormationJets& J, int k) {
+template <int k>
+void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = J.Q.size();
   J.F_dot_F.c[k] = dot_at(J.F_d, J.F_d, k);
   sqrt_at(J.F_dot_F, J.F_norm, k);
@@ -117,7 +149,8 @@ void relative_frame_at(const ControllerConfig& c, FormationJets& J, int k) {
 
 // Coefficient k of μ_i: (19) in the relative mode; in the inertial mode (21),
 // μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i, solving (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
-void mu_at(const ControllerConfig& c, double sum_r_norm, FormationJets& J, int k) {
+template <int k>
+void mu_at(const ControllerConfig& c, double sum_r_norm, FormationJets& J) {
   const std::size_t n = J.Q.size();
   if (c.formation == Formation::relative) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -162,7 +195,8 @@ void mu_at(const ControllerConfig& c, double sum_r_norm, FormationJets& J, int k
 }
 
 // Coefficient k + 1 of q_i from q̇ = ω × q (1): (k+1) q_{k+1} = Σ_j ω_j × q_{k-j}.
-void integrate_link_at(FormationJets& J, std::size_t i, int k) {
+template <int k>
+void integrate_link_at(FormationJets& J, std::size_t i) {
   Vec3 s = Vec3::Zero();
   for (int j = 0; j <= k; ++j) s += J.W[i].coefficient(j).cross(J.Q[i].coefficient(k - j));
   J.Q[i].set_coefficient(k + 1, s / (k + 1));
@@ -170,7 +204,8 @@ void integrate_link_at(FormationJets& J, std::size_t i, int k) {
 
 // Coefficient m of the link law (23)–(24) of link i, then ω_i to order m + 1 and q_i to
 // order m + 2. Needs q_id, hence ω_id, to order m + 1 (ω̇_id to m).
-void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t i, int m) {
+template <int m>
+void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t i) {
   const JVec& q = J.Q[i];
   const JVec& w = J.W[i];
   J.q_dot[i].set_coefficient(m, cross_at(w, q, m));  // (1)
@@ -187,7 +222,56 @@ void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t i, int m)
   }
   J.omega_dot[i].set_coefficient(m, v);
   J.W[i].set_coefficient(m + 1, v / (m + 1.0));
-  integrate_link_at(J, i, m + 1);
+  integrate_link_at<m + 1>(J, i);
+}
+
+// Order k of the load terms needs y to order k + 1; order k - 2 of the link terms
+// needs q_id, hence ω_id, to order k - 1; both then give the next orders of q_i and y.
+// The order is a template argument so that every sum over coefficients is unrolled.
+template <int k>
+void stage(const Model& model, const ControllerConfig& c, bool exact, double sum_r_norm,
+           FormationJets& J) {
+  const std::size_t n = model.n();
+  desired_force_at<k>(model, c.gains, J);
+  if (c.formation == Formation::relative) relative_frame_at<k>(c, J);
+  if constexpr (k >= 1)
+    for (std::size_t i = 0; i < n; ++i) {  // ω_id = q_id × q̇_id to order k - 1
+      J.dq_d[i].set_coefficient(k - 1, double(k) * J.q_d[i].coefficient(k));
+      J.omega_d[i].set_coefficient(k - 1, cross_at(J.q_d[i], J.dq_d[i], k - 1));
+    }
+  if constexpr (k >= 2)
+    for (std::size_t i = 0; i < n; ++i) link_at<k - 2>(c.gains, exact, J, i);
+  if constexpr (k <= mu_order) {
+    mu_at<k>(c, sum_r_norm, J);
+    Vec3 sum = Vec3::Zero();
+    for (std::size_t i = 0; i < n; ++i) sum += J.mu[i].coefficient(k);
+    J.sum_mu.set_coefficient(k, sum);
+    const Vec3 ge3 = model.g() * (k == 0 ? e3 : Vec3(Vec3::Zero()));
+    J.y_ddot.set_coefficient(k, ge3 + (1.0 / model.m_y()) * sum);  // (13)
+    J.Y.set_coefficient(k + 2, J.y_ddot.coefficient(k) / ((k + 1.0) * (k + 2.0)));
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// Coefficient k of u_i, (12), (25), (26), from coefficients <= k of the law's terms; the
+// sums in the order of the whole-jet expression
+// u_par = scale(m_i l_i |ω_i|², q_i) + μ_i + scale((m_i/m_y) q_i·Σμ, q_i), ...
+template <int k>
+void control_force_at(double m_i, double l_i, double m_y, FormationJets& J, std::size_t i, Jet& ww,
+                      Jet& qs, JVec& others, JVec& inner) {
+  const JVec& q = J.Q[i];
+  const JVec& w = J.W[i];
+  ww.c[k] = (m_i * l_i) * dot_at(w, w, k);
+  qs.c[k] = (m_i / m_y) * dot_at(q, J.sum_mu, k);
+  others.set_coefficient(k, J.sum_mu.coefficient(k) - J.mu[i].coefficient(k));
+  inner.set_coefficient(k, cross_at(q, others, k));
+  const Vec3 u_par = scale_at(ww, q, k) + J.mu[i].coefficient(k) + scale_at(qs, q, k);  // (12)
+  const Vec3 u_perp = (m_i * l_i) * cross_at(q, J.omega_dot[i], k) -
+                      (m_i / m_y) * cross_at(q, inner, k);  // (25), ω̇_i from (24)
+  J.u[i].set_coefficient(k, u_par + u_perp);                // (26)
 }
 
 }  // namespace
@@ -195,17 +279,14 @@ void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t i, int m)
 void control_forces(const Model& model, FormationJets& J) {
   const double m_y = model.m_y();
   for (std::size_t i = 0; i < model.n(); ++i) {
-    const JVec& q = J.Q[i];
-    const JVec& w = J.W[i];
     const double m_i = model.m(i), l_i = model.l(i);
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
-    constexpr int d = 2;
-    const JVec u_par = scale<d>((m_i * l_i) * dot<d>(w, w), q) + J.mu[i] +
-                       scale<d>((m_i / m_y) * dot<d>(q, J.sum_mu), q);  // (12)
-    const JVec others = J.sum_mu - J.mu[i];
-    const JVec u_perp = (m_i * l_i) * cross<d>(q, J.omega_dot[i]) -
-                        (m_i / m_y) * cross<d>(q, cross<d>(q, others));  // (25), ω̇_i from (24)
-    J.u[i] = u_par + u_perp;                                             // (26)
+    Jet ww, qs;
+    JVec others, inner;
+    J.u[i] = JVec();
+    control_force_at<0>(m_i, l_i, m_y, J, i, ww, qs, others, inner);
+    control_force_at<1>(m_i, l_i, m_y, J, i, ww, qs, others, inner);
+    control_force_at<2>(m_i, l_i, m_y, J, i, ww, qs, others, inner);
   }
 }
 
@@ -224,7 +305,7 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
     J.W[i].set_coefficient(0, x.omega(i));
     J.Q[i] = JVec();
     J.Q[i].set_coefficient(0, x.q(i));
-    integrate_link_at(J, i, 0);
+    integrate_link_at<0>(J, i);
     J.mu[i] = JVec();
     if (c.formation == Formation::inertial) {
       J.q_d[i] = J.q_d_given[i];
@@ -235,28 +316,10 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
   for (const Vec3& r : c.r_d) sum_r += r;
   const double sum_r_norm = sum_r.norm();
 
-  // Order k of the load terms needs y to order k + 1; order k - 2 of the link terms
-  // needs q_id, hence ω_id, to order k - 1; both then give the next orders of q_i and y.
-  for (int k = 0; k <= frame_order; ++k) {
-    desired_force_at(model, c.gains, J, k);
-    if (c.formation == Formation::relative) relative_frame_at(c, J, k);
-    if (k >= 1)
-      for (std::size_t i = 0; i < n; ++i) {  // ω_id = q_id × q̇_id to order k - 1
-        J.dq_d[i].set_coefficient(k - 1, double(k) * J.q_d[i].coefficient(k));
-        J.omega_d[i].set_coefficient(k - 1, cross_at(J.q_d[i], J.dq_d[i], k - 1));
-      }
-    if (k >= 2)
-      for (std::size_t i = 0; i < n; ++i) link_at(c.gains, exact, J, i, k - 2);
-    if (k <= mu_order) {
-      mu_at(c, sum_r_norm, J, k);
-      Vec3 sum = Vec3::Zero();
-      for (std::size_t i = 0; i < n; ++i) sum += J.mu[i].coefficient(k);
-      J.sum_mu.set_coefficient(k, sum);
-      const Vec3 ge3 = model.g() * (k == 0 ? e3 : Vec3(Vec3::Zero()));
-      J.y_ddot.set_coefficient(k, ge3 + (1.0 / model.m_y()) * sum);  // (13)
-      J.Y.set_coefficient(k + 2, J.y_ddot.coefficient(k) / ((k + 1.0) * (k + 2.0)));
-    }
+  [&]<int... k>(std::integer_sequence<int, k...>) {
+    (stage<k>(model, c, exact, sum_r_norm, J), ...);
   }
+  (std::make_integer_sequence<int, frame_order + 1>{});
   // Non-finite terms mean the state has run so far from the reference that the law
   // overflows.
   bool finite = J.Y.coefficient(Jet::N).allFinite();
