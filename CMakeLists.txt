@@ -25,6 +25,15 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# Code for the CPU that builds it (AVX2, FMA, ...). Off by default: the portable build
+# runs on any x86-64 and gives the same numbers everywhere; with it the compiler fuses
+# a*b + c into one rounding, so trajectories differ from the portable build's in the last
+# bits (every test still holds: its tolerances are far above rounding).
+option(MULTILIFT_NATIVE "Build for this machine's CPU (-march=native)" OFF)
+if(MULTILIFT_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
 # `make sanitize` (docs/hardening.md): everything built with clang's AddressSanitizer and
 # UndefinedBehaviorSanitizer at -O1, any finding fatal, with the coverage hooks libFuzzer
 # needs on the code that reads input, so that the tests and the fuzz targets of fuzz/

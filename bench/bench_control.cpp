@@ -19,8 +19,9 @@ const std::string paper_relative =
     std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml";
 
 // The paper's formation law for n vehicles (formation angles spread evenly, φ_d = 30°),
-// at the paper's initial state, with its trajectory.
-void BM_ControllerEvaluation(benchmark::State& state) {
+// at the paper's initial state, with its trajectory; in the inertial mode the same
+// directions are the fixed q_id, so the 3 × 3 solve of (21) sums over all n links.
+void BM_ControllerEvaluation(benchmark::State& state, Formation formation) {
   const auto n = static_cast<std::size_t>(state.range(0));
   ModelParameters p;
   p.m_y = 0.4;
@@ -29,6 +30,7 @@ void BM_ControllerEvaluation(benchmark::State& state) {
         {0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), 0.6 + 0.1 * (i % 4), {}, {}});
   const Model model(p);
   ControllerConfig c;
+  c.formation = formation;
   State x(n);
   x.y() = Vec3(1, 0, 0);
   const double pi = 3.141592653589793;
@@ -41,6 +43,10 @@ void BM_ControllerEvaluation(benchmark::State& state) {
     x.q(i) = Vec3(std::cos(theta) * std::sin(1.4), std::sin(theta) * std::sin(1.4), std::cos(1.4));
   }
   c.r_d[0].y() = 0.0;
+  if (formation == Formation::inertial) {
+    c.q_d = c.r_d;
+    c.r_d.clear();
+  }
   c.s_d = -e2;
   c.b1.assign(n, -e1);
   GeometricController ctl(model, c, std::shared_ptr<const Reference>(paper_reference()));
@@ -55,7 +61,21 @@ void BM_ControllerEvaluation(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_ControllerEvaluation)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16);
+BENCHMARK_CAPTURE(BM_ControllerEvaluation, relative, Formation::relative)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Arg(8)
+    ->Arg(16)
+    ->Arg(64)
+    ->Arg(256)
+    ->Arg(1024);
+BENCHMARK_CAPTURE(BM_ControllerEvaluation, inertial, Formation::inertial)
+    ->Arg(4)
+    ->Arg(16)
+    ->Arg(64)
+    ->Arg(256)
+    ->Arg(1024);
 
 void BM_PaperRelativeRun(benchmark::State& state) {
   const Scenario s = load_scenario_file(paper_relative);
