@@ -278,9 +278,9 @@ def test_failed_run_returns_rows_so_far():
 
 # ---- threads --------------------------------------------------------------------------------
 def test_run_releases_the_gil():
-    # Long enough (about 0.3 s of stepping) that a scheduling pause of the main thread
-    # under a parallel ctest does not look like a held GIL.
-    s = multilift.load_scenario(RELATIVE, ["duration=4"])
+    # Long enough (about 0.3 s of stepping, 30 simulated seconds) that a scheduling pause
+    # of the main thread under a parallel ctest does not look like a held GIL.
+    s = multilift.load_scenario(RELATIVE, ["duration=30"])
     done = {}
     worker = threading.Thread(target=lambda: done.setdefault("r", multilift.run(s)))
     gaps, last = [], time.perf_counter()
