@@ -77,8 +77,13 @@ BENCHMARK_CAPTURE(BM_ControllerEvaluation, inertial, Formation::inertial)
     ->Arg(256)
     ->Arg(1024);
 
-void BM_PaperRelativeRun(benchmark::State& state) {
-  const Scenario s = load_scenario_file(paper_relative);
+// The paper's run as `multilift run --no-report` does it: trajectory.csv every 10 ms
+// (the scenario's log) against only the first and last rows, for the cost of logging;
+// and with the law held at 1 kHz and 500 Hz (controller.rate), each at its own log.
+void BM_PaperRelativeRun(benchmark::State& state, const char* log, const char* rate) {
+  // log.every beyond the run logs its first and last rows; rate 0 is the continuous law.
+  const Scenario s = load_scenario_file(
+      paper_relative, {std::string("log.every=") + log, std::string("controller.rate=") + rate});
   const auto path = std::filesystem::temp_directory_path() / "multilift_bench_paper.csv";
   for (auto _ : state) {
     Simulator sim(s);
@@ -91,7 +96,22 @@ void BM_PaperRelativeRun(benchmark::State& state) {
   state.counters["real_time_factor"] = benchmark::Counter(
       s.duration * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_PaperRelativeRun)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(BM_PaperRelativeRun, log_every_10ms, "0.01", "0")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(5);
+BENCHMARK_CAPTURE(BM_PaperRelativeRun, first_and_last_rows, "100", "0")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(5);
+BENCHMARK_CAPTURE(BM_PaperRelativeRun, hold_1kHz, "0.01", "1000")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(5);
+BENCHMARK_CAPTURE(BM_PaperRelativeRun, hold_500Hz, "0.01", "500")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(5);
 
 }  // namespace
 
