@@ -24,14 +24,17 @@ PAPER = os.path.join(ROOT, "scenarios", "paper-relative-n4.yaml")
 LATE = 4.0 if os.environ.get("MULTILIFT_SANITIZED") else 0.1
 
 
-def interrupted_in_a_child(body, ready="time.sleep(0.5)"):
+def interrupted_in_a_child(body, ready="go.wait(); time.sleep(0.2)"):
     """Runs `body` (Python using multilift) in a fresh interpreter that sends itself
-    SIGINT from another thread once `ready` (Python code) has run: by default 0.5 s in;
-    returns what it printed (one JSON line)."""
+    SIGINT from another thread once `ready` (Python code) has run: by default 0.2 s after
+    the body sets `go`, which it does inside its try, just before the long call (a fixed
+    delay from the start could fall into the imports on a loaded machine); returns what
+    it printed (one JSON line)."""
     code = textwrap.dedent(f"""
         import json, os, signal, threading, time
         import multilift
         PAPER = {PAPER!r}
+        go = threading.Event()
         def interrupt():
             global sent
             {ready}
@@ -51,6 +54,7 @@ def test_ctrl_c_ends_run_at_once_with_the_rows_so_far():
     out = interrupted_in_a_child("""
         s = multilift.load_scenario(PAPER, ["duration=1000"])
         try:
+            go.set()
             multilift.run(s)
             print(json.dumps({"raised": False}))
         except KeyboardInterrupt as exc:
@@ -70,6 +74,7 @@ def test_ctrl_c_ends_simulator_step_keeping_the_steps_taken():
     out = interrupted_in_a_child("""
         sim = multilift.Simulator(PAPER)
         try:
+            go.set()
             sim.step(10**9)
             print(json.dumps({"raised": False}))
         except KeyboardInterrupt as exc:
@@ -86,6 +91,7 @@ def test_ctrl_c_ends_env_step():
         env = multilift.Env(PAPER, substeps=10**8)
         env.reset()
         try:
+            go.set()
             env.step(None)
             print(json.dumps({"raised": False}))
         except KeyboardInterrupt:

@@ -208,17 +208,37 @@ def test_sigterm_while_the_figures_are_made_ends_them_and_keeps_the_summary(tmp_
         assert not [f for f in os.listdir(out / "figures") if f.endswith(".tmp")]
 
 
+def wait_until_reading_stdin(proc, timeout=30.0):
+    """Until proc blocks in read() on its standard input (/proc/PID/syscall: call 0, on an
+    fd that is the same pipe as fd 0; /dev/stdin is opened anew), so that a signal finds it
+    past its start-up, which a fixed delay cannot promise on a loaded machine or under the
+    sanitizers."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        try:
+            with open(f"/proc/{proc.pid}/syscall", encoding="utf-8") as fh:
+                fields = fh.read().split()
+            if len(fields) > 1 and fields[0] == "0" and (
+                    os.readlink(f"/proc/{proc.pid}/fd/{int(fields[1], 16)}")
+                    == os.readlink(f"/proc/{proc.pid}/fd/0")):
+                return
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.01)
+    raise AssertionError(f"{proc.args[1]} never waited on its input")
+
+
 @pytest.mark.parametrize("command", ["validate", "run"])
-def test_ctrl_c_ends_validate_at_once_and_is_caught_by_run(command):
+def test_ctrl_c_ends_validate_at_once_and_is_caught_by_run(command, tmp_path):
     """Both wait in read() on a pipe that stays open. validate writes no file, so SIGINT
     takes its default action and ends it; run catches it (the flag is read once the
     scenario has been read), so it is still there until the scenario arrives, then stops
     at its first step with exit 130."""
-    args = [BIN, command, "/dev/stdin"] + (["--no-report", "-o", os.devnull]
+    args = [BIN, command, "/dev/stdin"] + (["--no-report", "-o", str(tmp_path / "out")]
                                           if command == "run" else [])
     proc = subprocess.Popen(args, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE)
-    time.sleep(0.5)
+    wait_until_reading_stdin(proc)
     proc.send_signal(signal.SIGINT)
     if command == "validate":
         assert proc.wait(timeout=10) == -signal.SIGINT
