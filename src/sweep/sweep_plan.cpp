@@ -301,7 +301,7 @@ ScenarioDocument SweepPlan::document(std::size_t i, std::vector<std::string>* ce
     const SweepAxis& a = spec_.grid[k];
     if (cells) cells->push_back(a.labels[at[k]]);
     if (a.perturbation != Perturbation::none) {
-      sizes[static_cast<int>(a.perturbation)] = std::stod(a.values[at[k]]);
+      sizes[static_cast<int>(a.perturbation)] = a.sizes[at[k]];  // read as validated
       continue;
     }
     if (a.path.find('*') == std::string::npos) d.set(a.path, a.values[at[k]], origin(a));

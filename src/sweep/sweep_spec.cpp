@@ -269,6 +269,7 @@ void read_grid(const Reader& r, const YAML::Node& grid, SweepSpec& s) {
         if (!e.IsScalar() || !YAML::convert<double>::decode(e, size) || !std::isfinite(size))
           r.fail(v, key, "a perturbation takes numbers (" + a.unit + ")");
         if (size < 0) r.fail(v, key, "a perturbation's size must be >= 0, found " + text);
+        a.sizes.push_back(size);
       }
     s.grid.push_back(std::move(a));
   }

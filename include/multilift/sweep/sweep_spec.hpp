@@ -38,6 +38,7 @@ struct SweepAxis {
   bool random = false;
   std::vector<std::string> values;  // grid: each value as JSON, in grid order
   std::vector<std::string> labels;  // grid: each value as cases.csv writes it
+  std::vector<double> sizes;        // grid of a perturbation: each size, as read
   Distribution distribution;        // random
   std::string unit;                 // "deg", "m", "m/s" for perturbations
 };
