@@ -208,23 +208,4 @@ inline void div_at(const Vec3& a_k, const Jet& s, JVec& r, int k) {
   div_at(a_k.z(), s, r.z, k);
 }
 
-// Whole-jet operations to order D only (the higher coefficients left zero), for the
-// quantities of which only the low orders are used.
-template <int D>
-inline Jet sqrt_to(const Jet& a) {
-  Jet r;
-  for (int k = 0; k <= D; ++k) sqrt_at(a, r, k);
-  return r;
-}
-template <int D>
-inline Jet norm_to(const JVec& a) {
-  return sqrt_to<D>(dot<D>(a, a));
-}
-template <int D>
-inline JVec div_to(const JVec& a, const Jet& s) {
-  JVec r;
-  for (int k = 0; k <= D; ++k) div_at(a.coefficient(k), s, r, k);
-  return r;
-}
-
 }  // namespace multilift::detail
