@@ -100,10 +100,16 @@ constexpr int mu_order = 3;
 constexpr int link_order = 2;
 static_assert(frame_order + 1 == Jet::N && mu_order + 2 == Jet::N);
 
+// Coefficient k of g e3, the constant jet of (13) and (16).
+template <int k>
+Vec3 gravity_at(const Model& model) {
+  return model.g() * (k == 0 ? e3 : Vec3(Vec3::Zero()));
+}
+
 // Coefficient k of F_d (16), with ÿ_d (docs/model.md, errata); needs y to order k + 1.
 template <int k>
 void desired_force_at(const Model& model, const Gains& g, FormationJets& J) {
-  const Vec3 ge3 = model.g() * (k == 0 ? e3 : Vec3(Vec3::Zero()));
+  const Vec3 ge3 = gravity_at<k>(model);
   const Vec3 e_y = J.Y.coefficient(k) - J.Yd.coefficient(k);  // (15)
   const Vec3 e_ydot =
       (k < Jet::N ? Vec3(double(k + 1) * J.Y.coefficient(k + 1)) : Vec3(Vec3::Zero())) -
@@ -246,8 +252,7 @@ void stage(const Model& model, const ControllerConfig& c, bool exact, double sum
     Vec3 sum = Vec3::Zero();
     for (std::size_t i = 0; i < n; ++i) sum += J.mu[i].coefficient(k);
     J.sum_mu.set_coefficient(k, sum);
-    const Vec3 ge3 = model.g() * (k == 0 ? e3 : Vec3(Vec3::Zero()));
-    J.y_ddot.set_coefficient(k, ge3 + (1.0 / model.m_y()) * sum);  // (13)
+    J.y_ddot.set_coefficient(k, gravity_at<k>(model) + (1.0 / model.m_y()) * sum);  // (13)
     J.Y.set_coefficient(k + 2, J.y_ddot.coefficient(k) / ((k + 1.0) * (k + 2.0)));
   }
 }
