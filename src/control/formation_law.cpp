@@ -33,7 +33,6 @@ struct Phases {
 JVec turning_about_e3(const Vec3& v0, double rate, double t) {
   // Without turning (the default) the phases are the same at every t: no trigonometry.
   const bool still = rate == 0.0 && std::isfinite(t);
-  static const Phases fixed = phases_at(still ? rate * t : 0.0);
   JVec r;
   double rk = 1.0, fact = 1.0;  // rate^k, k!
   for (int k = 0; k <= Jet::N; ++k) {
@@ -41,6 +40,8 @@ JVec turning_about_e3(const Vec3& v0, double rate, double t) {
     // d^k/dt^k cos φ = cos(φ + kπ/2), d^k/dt^k sin φ = sin(φ + kπ/2)
     double cos_k, sin_k;
     if (still) {
+      // Made on the first call without turning, from that call's rate·t (±0).
+      static const Phases fixed = phases_at(rate * t);
       cos_k = fixed.cos[k], sin_k = fixed.sin[k];
     } else {
       const double phase = rate * t + 0.5 * std::numbers::pi * k;
