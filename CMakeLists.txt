@@ -76,7 +76,9 @@ if(MULTILIFT_SANITIZE)
   file(GLOB_RECURSE _read_input CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/io/*.cpp
        ${PROJECT_SOURCE_DIR}/src/sweep/*.cpp ${PROJECT_SOURCE_DIR}/src/spec/*.cpp
        ${PROJECT_SOURCE_DIR}/src/sim/scenario*.cpp)
-  set_source_files_properties(${_read_input} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  set(MULTILIFT_FUZZ_COVERAGE -fsanitize=fuzzer-no-link
+      -fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/fuzz/coverage-ignorelist.txt)
+  set_source_files_properties(${_read_input} PROPERTIES COMPILE_OPTIONS "${MULTILIFT_FUZZ_COVERAGE}")
 endif()
 set_target_properties(multilift PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

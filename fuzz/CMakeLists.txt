@@ -8,7 +8,7 @@ target_compile_definitions(multilift_fuzz_harness PRIVATE
   MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(MULTILIFT_SANITIZE)
-  target_compile_options(multilift_fuzz_harness PRIVATE -fsanitize=fuzzer-no-link)
+  target_compile_options(multilift_fuzz_harness PRIVATE ${MULTILIFT_FUZZ_COVERAGE})
   foreach(t scenario:scenario_text set:set_assignments sweep:sweep_text)
     string(REPLACE ":" ";" _pair ${t})
     list(GET _pair 0 _name)
