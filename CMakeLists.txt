@@ -22,6 +22,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# Boost.Math's TOMS 748 root finder locates cable events (header-only, inside src/).
+find_package(Boost 1.74 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
@@ -69,7 +71,8 @@ add_library(multilift::multilift ALIAS multilift)
 target_include_directories(multilift PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(multilift PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(multilift PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads
+  $<BUILD_INTERFACE:Boost::headers>)
 if(MULTILIFT_SANITIZE)
   # Coverage for libFuzzer where input is read (scenario and sweep files, the field
   # lists); the physics is left without it, which would slow the tests tenfold.

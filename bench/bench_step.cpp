@@ -1,6 +1,6 @@
-// Integrator throughput against the number of vehicles, and the cost of logging: a
+// Integrator throughput against the number of vehicles, the cost of logging (a
 // Simulator run that writes trajectory.csv every 10 steps against one that logs only
-// its first and last sample. Run with `make bench`.
+// its first and last sample) and of cable events. Run with `make bench`.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -10,6 +10,7 @@
 #include "multilift/geometry/so3.hpp"
 #include "multilift/integrate/integrator.hpp"
 #include "multilift/io/csv_writer.hpp"
+#include "multilift/io/scenario_yaml.hpp"
 #include "multilift/model/dynamics.hpp"
 #include "multilift/sim/closed_loop.hpp"
 #include "multilift/sim/simulator.hpp"
@@ -127,6 +128,29 @@ BENCHMARK_CAPTURE(BM_Simulate, bare, false)->Unit(benchmark::kMillisecond)->UseR
 BENCHMARK_CAPTURE(BM_Simulate, csv_every_10_steps, true)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// Runs with cable events, each located by trial steps of the integrator (docs/model.md
+// §13): the tossed load (6 s, 16 events) and elastic cables on the paper's vehicles at
+// h = 1e-2 (restitution 1, about 650 events in 30 ms).
+void BM_CableEvents(benchmark::State& state, const char* file, const char* duration) {
+  const Scenario scenario =
+      load_scenario_file(std::string(MULTILIFT_SOURCE_DIR) + "/" + file, {duration});
+  std::size_t events = 0;
+  for (auto _ : state) {
+    Simulator sim(scenario);
+    NullSink sink;
+    sim.run(&sink);
+    events += sim.cable_events().size();
+  }
+  state.counters["events_per_s"] =
+      benchmark::Counter(static_cast<double>(events), benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(BM_CableEvents, tossed_load, "scenarios/tossed-load-n3-cables.yaml", "duration=6")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CableEvents, elastic_cables,
+                  "tests/data/fuzz/scenario/elastic-cables-bouncing-many-times-a-step.yaml",
+                  "duration=0.03")
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -35,6 +35,7 @@ foreach(t controller paper_claims reference no_allocation simulator estimates en
   target_compile_definitions(test_${t} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(test_${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+target_link_libraries(test_cables PRIVATE Boost::headers)  # the event root finder, src/sim
 
 # Every input the fuzz targets found, and their seeds, through the fuzz harness.
 add_executable(test_fuzz_regressions test_fuzz_regressions.cpp)

@@ -6,7 +6,10 @@
 
 #include <cmath>
 #include <memory>
+#include <tuple>
+#include <vector>
 
+#include "../src/sim/crossing_root.hpp"
 #include "multilift/control/open_loop.hpp"
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/model/dynamics.hpp"
@@ -89,7 +92,7 @@ double momentum_z(const Model& m, const State& x) {
 TEST(Cables, ASlackLoadFliesBallisticallyAndTheEventIsAtTheRoot) {
   // ℓ(t) = ℓ0 - v0 t + ½ g t² reaches l at t* = (v0 + sqrt(v0² + 2 g (l - ℓ0))) / g. RK4 is
   // exact on this quadratic, so y(t) agrees with y0 + v0 t + ½ g t² e3 to rounding
-  // (1e-12), and the event, located by bisection to 1e-13 s, to 1e-10 s.
+  // (1e-12), and the event, located to 1e-13 s, to 1e-10 s.
   const auto model = one_cable(0.0);
   const double ell0 = 0.5, v0 = 1.0;
   const double t_star = (v0 + std::sqrt(v0 * v0 + 2 * g * (l - ell0))) / g;
@@ -358,4 +361,180 @@ TEST(Cables, AVehiclePassingThroughItsLoadLeavesNothingNonFinite) {
       caught |= e.taut && std::abs(e.t - 1.5) < 1e-10 && e.impulse > 0;
     EXPECT_TRUE(caught);
   }
+}
+
+namespace {
+
+// One link's margin as a function of the step length s, for the root finder alone.
+struct Margins {
+  std::vector<double (*)(double)> links;
+  int calls = 0;
+  void operator()(double s, std::vector<double>& g) {
+    ++calls;
+    for (std::size_t i = 0; i < links.size(); ++i) g[i] = links[i](s);
+  }
+};
+
+// Brackets the first crossing in [0, 1e-2] to 1e-13 s from the margins at both ends.
+std::pair<double, double> bracket(Margins& m, int& trials) {
+  std::vector<double> g_a(m.links.size()), g_b(m.links.size()), g_c(m.links.size());
+  for (std::size_t i = 0; i < m.links.size(); ++i)
+    g_a[i] = m.links[i](0.0), g_b[i] = m.links[i](1e-2);
+  CrossingBracket w{0.0, 1e-2, g_a, g_b, g_c};
+  trials = bracket_crossing(m, w, 1e-13, 64);
+  EXPECT_FALSE(crossed(g_a)) << "the margins at a are the ones at its end";
+  EXPECT_TRUE(crossed(g_b));
+  return {w.a, w.b};
+}
+
+constexpr double s_star = 3.7e-3;  // where the margins below cross [s]
+
+// [a, b] holds the root and is at most the tolerance, 1e-13 s, wide.
+void expect_brackets(double a, double b, double root) {
+  EXPECT_LE(b - a, 1e-13);
+  EXPECT_LE(a, root);
+  EXPECT_GT(b, root);
+}
+
+}  // namespace
+
+TEST(CableEvents, TheRootFinderBracketsASmoothCrossingInAFewTrials) {
+  // A curved margin (a lengthening cable, ℓ - l = v (s - s*) + ½ a (s - s*)² with
+  // v = 0.5 m/s, a = 40 m/s²): the bracket [a, b] holds s*, is at most 1e-13 s wide, and
+  // took at most 12 trials, where halving 1e-2 s to 1e-13 s takes 37. TOMS 748 converges
+  // superlinearly (order 1.65 per trial): from a first secant error of ~1e-4 s, 1e-13 s
+  // is about 6 trials on; 12 leaves room for the closing steps.
+  Margins m{{[](double s) { return 0.5 * (s - s_star) + 20.0 * (s - s_star) * (s - s_star); }}};
+  int trials = 0;
+  const auto [a, b] = bracket(m, trials);
+  expect_brackets(a, b, s_star);
+  EXPECT_LE(trials, 12);
+  EXPECT_EQ(trials, m.calls);
+  RecordProperty("trials", trials);
+}
+
+TEST(CableEvents, TheFirstLinkToCrossIsFoundNotTheOneWithTheLargestMargin) {
+  // Link 1 crosses at s* slowly (1e-3 m/s); link 2 crosses at 2 s* fast (100 N/s, a
+  // tension), so at the end of the step its margin is 1e5 times larger, and the largest
+  // margin over the links has a kink at 2 s*. The bracket holds s*, the first crossing,
+  // to 1e-13 s; on these straight margins link 1's secant is s* itself, so at most 4
+  // trials (one on s*, the rest to close the bracket).
+  Margins m{{[](double s) { return 1e-3 * (s - s_star); },
+             [](double s) { return 100.0 * (s - 2.0 * s_star); }}};
+  int trials = 0;
+  const auto [a, b] = bracket(m, trials);
+  expect_brackets(a, b, s_star);
+  EXPECT_LE(trials, 4);
+  RecordProperty("trials", trials);
+}
+
+TEST(CableEvents, AMarginFlatAtZeroBesideItsRootIsBracketedWhereItTurnsPositive) {
+  // |r| - l rounds to multiples of 2^-52 m (the spacing of doubles at 1 m), so a cable
+  // lengthening at 1e-4 m/s has a margin of exactly 0 for 2.2e-12 s before it crosses:
+  // 22 tolerances in which no slope is seen. The bracket ends where the margin turns
+  // positive, 1e-13 s wide, in fewer trials than halving (37).
+  Margins m{{[](double s) {
+    const double q = std::ldexp(1.0, -52);
+    return q * std::floor(1e-4 * (s - s_star) / q);
+  }}};
+  int trials = 0;
+  const auto [a, b] = bracket(m, trials);
+  EXPECT_LE(b - a, 1e-13);
+  EXPECT_FALSE(m.links[0](a) > 0.0);
+  EXPECT_GT(m.links[0](b), 0.0);
+  EXPECT_LT(trials, 37);
+  RecordProperty("trials", trials);
+}
+
+TEST(CableEvents, AMarginThatDipsOrIsNotFiniteStillGivesABracket) {
+  // A cable just let go (margin -1e-13 m) that first shortens, then lengthens and
+  // crosses: far from linear on the step, the worst case for interpolation, bracketed in
+  // fewer trials than halving (37); and a margin that is NaN before s* (a failed
+  // evaluation), which leaves nothing to interpolate: the bracket still holds the
+  // crossing, by halving (37 trials).
+  Margins dip{{[](double s) { return -1e-13 - 0.2 * s + 40.0 * s * s; }}};
+  int trials = 0;
+  const double root = (0.2 + std::sqrt(0.04 + 160e-13)) / 80.0;
+  auto [a, b] = bracket(dip, trials);
+  expect_brackets(a, b, root);
+  EXPECT_LT(trials, 37);
+  RecordProperty("dip_trials", trials);
+  Margins nan{{[](double s) { return s < s_star ? std::nan("") : s - s_star; }}};
+  std::tie(a, b) = bracket(nan, trials);
+  expect_brackets(a, b, s_star);
+  EXPECT_LE(trials, 37);
+  RecordProperty("nan_trials", trials);
+}
+
+TEST(CableEvents, BouncesAccumulateAtTheRatioOfRestitutionWithoutAZenoStop) {
+  // The hovering vehicle is not accelerated while its cable is slack and the load falls
+  // at g: ℓ is a ball bouncing under g with restitution e = 0.5 on a floor at l. A bounce
+  // leaves the cable at ℓ = l shortening at u = e ℓ̇⁻ (ℓ̇⁻ = Λ / (μ (1 + e)) from the
+  // logged impulse), and it snaps again at l (1 + 1e-13), the snap margin: the flight is
+  // (u + sqrt(u² + 2 g l 1e-13)) / g, about 2u/g, and a flight is about e times the one
+  // before. RK4 is exact on the quadratic and each event is switched 1e-13 to 2e-13 s
+  // after its root, so every flight agrees with the law to 1e-12 s. The bounces
+  // accumulate (flights down to 2e-5 s, each still 2e4 times the 1e-9 s of the Zeno rule)
+  // and stop where the rate left is below 0.1 mm/s: the run ends taut.
+  const double e = 0.5, mu = 1.0 / (1.0 / m_y + 1.0 / m_v);
+  const auto model = one_cable(e);
+  Simulator sim = thrown_load(model, 0.5, 1.0, 2.0);
+  ASSERT_TRUE(sim.run()) << sim.error();
+  std::vector<CableEvent> snaps;
+  for (const CableEvent& ev : sim.cable_events())
+    if (ev.taut) snaps.push_back(ev);
+  ASSERT_GE(snaps.size(), 10u);
+  for (std::size_t k = 1; k < snaps.size(); ++k) {
+    const double u = e * snaps[k - 1].impulse / (mu * (1 + e));
+    const double flight = (u + std::sqrt(u * u + 2 * g * l * 1e-13)) / g;
+    EXPECT_NEAR(snaps[k].t - snaps[k - 1].t, flight, 1e-12) << k;
+  }
+  EXPECT_LT(snaps.back().t - snaps[snaps.size() - 2].t, 1e-4);
+  EXPECT_FALSE(slack(*model, sim.state(), 0));
+  RecordProperty("bounces", static_cast<int>(snaps.size()));
+}
+
+TEST(CableEvents, CrossingsWithinTheToleranceAreOneEvent) {
+  // The tossed load's cables 2 and 3 are mirror images and snap taut together at
+  // t = 0.3111 s, lengthening at about 2.8 m/s. Cable 3 made 1e-13 m longer reaches its
+  // length 3.6e-14 s later, within the 1e-13 s tolerance: still one instant, and the
+  // two impulses equal to 1e-9 (the mirror pair's). Made 1e-9 m longer (3.6e-10 s
+  // later), it is an event of its own after cable 2's.
+  const std::string base =
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/tossed-load-n3-cables.yaml";
+  for (const char* longer : {"1.0000000000001", "1.000000001"}) {
+    Simulator sim(load_scenario_file(
+        base, {"duration=0.32", std::string("vehicles.3.link_length=") + longer}));
+    ASSERT_TRUE(sim.run()) << sim.error();
+    const CableEvent *two = nullptr, *three = nullptr;
+    for (const CableEvent& ev : sim.cable_events()) {
+      if (ev.taut && ev.link == 1 && !two) two = &ev;
+      if (ev.taut && ev.link == 2 && !three) three = &ev;
+    }
+    ASSERT_TRUE(two && three) << longer;
+    const bool together = std::string(longer) == "1.0000000000001";
+    EXPECT_NEAR(two->t, 0.31113, 1e-5);
+    if (together) {
+      EXPECT_EQ(two->t, three->t);
+      EXPECT_NEAR(two->impulse, three->impulse, 1e-9 * two->impulse);
+    } else {
+      EXPECT_GT(three->t - two->t, 1e-10);
+    }
+  }
+}
+
+TEST(CableEvents, AZenoSequenceStopsTheRunAtOnce) {
+  // The tossed load put 111 km below its reference: the controller's forces swing
+  // cables 1 and 3 taut in turn at intervals halving toward t = 3.25e-5 s (a Zeno
+  // sequence), then every 3e-11 s. The run fails naming it within the 64 events in a
+  // row closer than 1e-9 s, not after the 1024 events of a step (which took 100 times as
+  // long under the sanitizers).
+  const std::string base =
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/tossed-load-n3-cables.yaml";
+  Simulator sim(load_scenario_file(base, {"payload.position=[0, 1011, 111112e3]"}));
+  EXPECT_FALSE(sim.step());
+  EXPECT_NE(sim.error().find("a Zeno sequence: 64 events in a row, each within 1e-9 s"),
+            std::string::npos)
+      << sim.error();
+  EXPECT_NE(sim.error().find("the last at t = 3.25"), std::string::npos) << sim.error();
 }

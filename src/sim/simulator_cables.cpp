@@ -3,10 +3,12 @@
 // (docs/model.md §13).
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include <Eigen/Core>
 
+#include "crossing_root.hpp"
 #include "multilift/model/dynamics.hpp"
 #include "multilift/model/tautening.hpp"
 #include "multilift/sim/simulator.hpp"
@@ -15,11 +17,20 @@ namespace multilift {
 
 namespace {
 
-// More events than this in one step means the links chatter (a Zeno sequence of
-// bounces): the run stops rather than creep.
+// More events than this in one step means the links chatter: the run stops rather
+// than creep.
 constexpr int max_events_per_step = 1024;
-// The bisection on the step length ends below this width: far inside 1e-10 s.
+// A Zeno sequence (events accumulating at an instant, each switch undone by the next)
+// shows as events ever closer together: this many in a row, each less than zeno_gap
+// after the one before, stop the run at once. zeno_gap is 1e4 event tolerances, and
+// 1e4 times shorter than the bounce of a cable at the 0.1 mm/s below which it stays
+// taut (2 · 1e-4 m/s / g = 2e-5 s); docs/model.md §13.
+constexpr int zeno_events = 64;
+constexpr double zeno_gap = 1e-9;  // [s]
+// The root finding on the step length ends below this width: far inside 1e-10 s.
 constexpr double event_tolerance = 1e-13;  // [s]
+// Trials of the root finder per event before it goes on by halving.
+constexpr int root_trials = 64;
 // A slack cable snaps taut when |r| exceeds l_i by this fraction: 1e-13 m on 1 m, far
 // below what the model resolves, far above the rounding of |l_i q_i|.
 constexpr double span_margin = 1e-13;
@@ -82,24 +93,27 @@ const std::vector<double>& Simulator::tensions_at(double t, const State& x) {
   return cable_a_.tension;
 }
 
-bool Simulator::crossings(double t, const State& x, std::vector<char>& slackens,
-                          std::vector<char>& snaps) {
+double Simulator::crossings(double t, const State& x, std::vector<char>& slackens,
+                            std::vector<char>& snaps) {
   const Model& m = *model_;
-  bool any_taut = false, any = false;
+  bool any_taut = false;
   for (std::size_t i = 0; i < m.n(); ++i) any_taut |= m.cable(i) && !slack(m, x, i);
   const std::vector<double>& tension = any_taut ? tensions_at(t, x) : cable_a_.tension;
+  double margin = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < m.n(); ++i) {
     slackens[i] = snaps[i] = 0;
+    cable_margin_[i] = -std::numeric_limits<double>::infinity();
     if (!m.cable(i)) continue;
     // Reaching l_i while lengthening; the margin keeps a cable just let go (|r| = l_i
-    // to rounding) from snapping back at once.
-    if (slack(m, x, i))
-      snaps[i] = cable_r(m, x, i).norm() > m.l(i) * (1.0 + span_margin);
-    else
-      slackens[i] = tension[i] < 0.0;  // the taut dynamics would push
-    any |= slackens[i] || snaps[i];
+    // to rounding) from snapping back at once. For doubles a > b exactly when a - b > 0,
+    // so the flags and the margin agree.
+    const double g = slack(m, x, i) ? cable_r(m, x, i).norm() - m.l(i) * (1.0 + span_margin)
+                                    : -tension[i];  // the taut dynamics would push
+    (slack(m, x, i) ? snaps : slackens)[i] = g > 0.0;
+    cable_margin_[i] = g;
+    if (g > margin) margin = g;  // a NaN crosses nothing
   }
-  return any;
+  return margin;
 }
 
 void Simulator::switch_links(double t, const std::vector<char>& slackens,
@@ -179,13 +193,34 @@ void Simulator::settle_links(double t, const std::vector<char>& let_go_now) {
   }
 }
 
+double Simulator::first_crossing(double t0, double rem) {
+  // Each trial is a step from the same start (the integrator's own interpolant).
+  const auto margins = [&](double s, std::vector<double>& g) {
+    cable_trial_ = cable_start_;
+    integrator_->step(t0, s, cable_trial_, *field_);
+    crossings(t0 + s, cable_trial_, cable_slackens_, cable_snaps_);
+    g = cable_margin_;
+  };
+  CrossingBracket w{0.0, rem, cable_g_[0], cable_g_[1], cable_g_[2]};
+  w.g_b = cable_margin_;  // the whole step's, from cable_step
+  crossings(t0, cable_start_, cable_slackens_, cable_snaps_);
+  w.g_a = cable_margin_;
+  for (double& g : w.g_a) g = std::fmin(g, 0.0);  // nothing has crossed at the start
+  bracket_crossing(margins, w, event_tolerance, root_trials);
+  // Links crossing within the tolerance of the first are one event: the switch comes
+  // that much after the first crossing, so that links that cross together (a mirror pair,
+  // whose instants differ only by rounding) take their impulse together.
+  return std::fmin(rem, w.b + event_tolerance);
+}
+
 void Simulator::cable_step(double t, double h) {
   double t0 = t, rem = h;
+  int close_events = 0;
   for (int events = 0;; ++events) {
     cable_start_ = x_;
     cable_trial_ = x_;
     integrator_->step(t0, rem, cable_trial_, *field_);
-    if (!crossings(t0 + rem, cable_trial_, cable_slackens_, cable_snaps_)) {
+    if (!(crossings(t0 + rem, cable_trial_, cable_slackens_, cable_snaps_) > 0.0)) {
       x_ = cable_trial_;
       hold_directions(*model_, x_);
       return;
@@ -193,14 +228,16 @@ void Simulator::cable_step(double t, double h) {
     if (events >= max_events_per_step)
       throw std::runtime_error(
           "more than 1024 cable events in one step: the cables chatter between slack and taut");
-    // The first instant at which some link has crossed: bisection on the step length,
-    // each trial a step from the same start (the integrator's own interpolant).
-    double lo = 0.0, hi = rem;
-    while (hi - lo > event_tolerance) {
-      const double mid = 0.5 * (lo + hi);
-      cable_trial_ = cable_start_;
-      integrator_->step(t0, mid, cable_trial_, *field_);
-      (crossings(t0 + mid, cable_trial_, cable_slackens_, cable_snaps_) ? hi : lo) = mid;
+    const double hi = first_crossing(t0, rem);
+    close_events = hi < zeno_gap ? close_events + 1 : 0;
+    if (close_events >= zeno_events) {
+      char what[200];
+      std::snprintf(what, sizeof what,
+                    "the cables chatter between slack and taut (a Zeno sequence: %d events in a "
+                    "row, each within 1e-9 s of the one before, the last at t = %.9g s) in the "
+                    "step starting",
+                    zeno_events, t0 + hi);
+      throw std::runtime_error(what);
     }
     cable_trial_ = cable_start_;
     integrator_->step(t0, hi, cable_trial_, *field_);
@@ -224,6 +261,8 @@ void Simulator::start_cables() {
   cable_a_ = Accelerations(m.n());
   cable_slackens_.assign(m.n(), 0);
   cable_snaps_.assign(m.n(), 0);
+  cable_margin_.assign(m.n(), 0.0);
+  for (std::vector<double>& g : cable_g_) g = cable_margin_;
   cable_start_ = x_;
   cable_trial_ = x_;
   for (std::size_t i = 0; i < m.n(); ++i)  // given slack (link.distance < link_length)

@@ -209,9 +209,12 @@ class Simulator {
   void prime();
   void try_prime();
   // The step of a model with cables: integrates to the first event in the step (located
-  // to 1e-13 s by bisection on the step length), switches the links there (with the
+  // to 1e-13 s by root finding on the step length), switches the links there (with the
   // impulse of those snapping taut), and goes on to the end of the step.
   void cable_step(double t, double h);
+  // The step length, within 1e-13 s, at which some link first crosses, in a step from
+  // cable_start_ at t0 of length rem at whose end some has (its margins in cable_margin_).
+  double first_crossing(double t0, double rem);
   // What acts at (t, x): the command from `seen` (x as the controller sees it,
   // link_view), the environment's forces, and what the actuators make of the command.
   const Inputs& acting_at(double t, const State& x, const State& seen, Inputs& u, ExternalForces& F,
@@ -219,7 +222,9 @@ class Simulator {
   // Tensions of the taut links at (t, x) from the inputs there (scratch members).
   const std::vector<double>& tensions_at(double t, const State& x);
   // Which links switch in x at t: taut cables with tension < 0, slack ones beyond l_i.
-  bool crossings(double t, const State& x, std::vector<char>& slackens, std::vector<char>& snaps);
+  // Each link's crossing margin (-tension, or |r_i| beyond l_i; > 0 when it switches)
+  // goes to cable_margin_; returns the largest.
+  double crossings(double t, const State& x, std::vector<char>& slackens, std::vector<char>& snaps);
   void switch_links(double t, const std::vector<char>& slackens, const std::vector<char>& snaps);
   // At t = 0: a cable whose taut tension is negative starts slack.
   void start_cables();
@@ -262,6 +267,7 @@ class Simulator {
   ExternalForces cable_F_;
   Accelerations cable_a_;
   std::vector<char> cable_slackens_, cable_snaps_;
+  std::vector<double> cable_margin_, cable_g_[3];  // crossing margins; the root finder's
   State cable_start_, cable_trial_, cable_view_, view_;
 };
 
