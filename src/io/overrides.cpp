@@ -1,5 +1,6 @@
 #include "overrides.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <string_view>
 
@@ -89,6 +90,12 @@ std::string flow_text(const YAML::Node& n) {
   return e.c_str();
 }
 
+YAML::Node load_single(const std::string& text, int& second_line) {
+  const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+  second_line = docs.size() > 1 ? std::max(docs[1].Mark().line, 0) + 1 : 0;
+  return docs.empty() ? YAML::Node() : docs.front();
+}
+
 void apply_override(YAML::Node& root, const std::string& assignment, const std::string& file,
                     SetPaths& origins) {
   if (invalid_utf8(assignment) != std::string_view::npos)
@@ -108,11 +115,18 @@ void apply_override(YAML::Node& root, const std::string& assignment, const std::
   const std::string text = assignment.substr(eq + 1);
   check_path(key, assignment, file);
   YAML::Node value;
+  int second = 0;
   try {
-    value = YAML::Load(text);
+    value = load_single(text, second);
   } catch (const YAML::Exception& e) {
-    throw ScenarioError(file, 0, key, "--set value '" + text + "' is not valid YAML: " + e.msg);
+    throw ScenarioError(file, 0, key,
+                        "--set value '" + printable(text) + "' is not valid YAML: " + e.msg);
   }
+  if (second)
+    throw ScenarioError(file, 0, key,
+                        "--set value '" + printable(text) +
+                            "' is not one YAML value: text follows the value " + flow_text(value) +
+                            " (quote the whole value to make it a string)");
   apply_value(root, key, value, file, origins, "from --set");
 }
 

@@ -34,6 +34,11 @@ void apply_override(YAML::Node& root, const std::string& assignment, const std::
 // A value as YAML flow text ("[0, 0, 1]", "{theta: 90, phi: 80}"), which apply_value
 // and ScenarioDocument::set read back as the same value.
 std::string flow_text(const YAML::Node& n);
+// The one YAML document of `text` (null when there is none). yaml-cpp's Load reads the
+// first document and drops the rest without a word ("[1, 2]x" is [1, 2], and so is a
+// file going on after ---); here `second_line` is the 1-based line where a second one
+// starts, 0 when there is none. YAML::Exception on a syntax error.
+YAML::Node load_single(const std::string& text, int& second_line);
 
 // Sets the value at `key` (dots, list entries from 1) as apply_override does, recording
 // `origin` for messages.

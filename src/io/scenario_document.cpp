@@ -207,11 +207,13 @@ void ScenarioDocument::set(const std::string& path, const std::string& json,
         source_, 0, detail::printable(path),
         "the value " + detail::printable(json) + " is not UTF-8 text (" + origin + ")");
   YAML::Node value;
+  int second = 0;
   try {
-    value = YAML::Load(json);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(source_, 0, path, "not a JSON value: " + json);
+    value = detail::load_single(json, second);
+  } catch (const YAML::Exception&) {
+    second = -1;
   }
+  if (second) throw ScenarioError(source_, 0, path, "not a JSON value: " + detail::printable(json));
   detail::apply_value(tree_->root, path, value, source_, tree_->origins, origin);
   edits_.push_back(path + "=" + detail::flow_text(value));
   pending_ = true;

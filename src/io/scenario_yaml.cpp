@@ -145,12 +145,17 @@ YAML::Node parse_yaml(const std::string& yaml, const std::string& source) {
     throw ScenarioError(source, line_at(yaml, bad), "", buf);
   }
   YAML::Node root;
+  int second = 0;
   try {
-    root = YAML::Load(yaml);
+    root = load_single(yaml, second);
   } catch (const YAML::Exception& e) {
     const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
     throw ScenarioError(source, line, "", "YAML syntax error: " + e.msg);
   }
+  if (second)
+    throw ScenarioError(source, second, "",
+                        "a second YAML document starts here (after '---', or text after a "
+                        "complete value); a scenario file holds one");
   check_depth(root, source, 0);
   return root;
 }
