@@ -524,17 +524,22 @@ TEST(CableEvents, CrossingsWithinTheToleranceAreOneEvent) {
 }
 
 TEST(CableEvents, AZenoSequenceStopsTheRunAtOnce) {
-  // The tossed load put 111 km below its reference: the controller's forces swing
-  // cables 1 and 3 taut in turn at intervals halving toward t = 3.25e-5 s (a Zeno
-  // sequence), then every 3e-11 s. The run fails naming it within the 64 events in a
-  // row closer than 1e-9 s, not after the 1024 events of a step (which took 100 times as
-  // long under the sanitizers).
+  // The tossed load put 111 km (and, in a second run, 222 km) below its reference: the
+  // controller's forces swing two cables taut in turn at intervals halving toward an
+  // instant (t = 3.25e-5 s; 2.185e-3 s), then every 3e-11 s (alternately 8e-10 and
+  // 1.4e-9 s). The run fails naming a Zeno sequence once 64 events fall within 1e-6 s,
+  // not after the 1024 events of a step (which took 30 times as long under the
+  // sanitizers).
   const std::string base =
       std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/tossed-load-n3-cables.yaml";
-  Simulator sim(load_scenario_file(base, {"payload.position=[0, 1011, 111112e3]"}));
-  EXPECT_FALSE(sim.step());
-  EXPECT_NE(sim.error().find("a Zeno sequence: 64 events in a row, each within 1e-9 s"),
-            std::string::npos)
-      << sim.error();
-  EXPECT_NE(sim.error().find("the last at t = 3.25"), std::string::npos) << sim.error();
+  for (const auto& [position, at] :
+       {std::pair{"[0, 1011, 111112e3]", "3.25"}, std::pair{"[5, 0, 222224]", "0.00218"}}) {
+    Simulator sim(load_scenario_file(base, {std::string("payload.position=") + position}));
+    sim.run();
+    EXPECT_EQ(sim.status(), Status::failed);
+    EXPECT_NE(sim.error().find("a Zeno sequence: 64 events within 1e-6 s, the last at t = " +
+                               std::string(at)),
+              std::string::npos)
+        << sim.error();
+  }
 }

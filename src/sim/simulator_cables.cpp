@@ -1,6 +1,7 @@
 // The Simulator's step for a model with cables: events located inside the step, the
 // switch between taut and slack, and the impulse of cables snapping taut
 // (docs/model.md §13).
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -21,12 +22,12 @@ namespace {
 // than creep.
 constexpr int max_events_per_step = 1024;
 // A Zeno sequence (events accumulating at an instant, each switch undone by the next)
-// shows as events ever closer together: this many in a row, each less than zeno_gap
-// after the one before, stop the run at once. zeno_gap is 1e4 event tolerances, and
-// 1e4 times shorter than the bounce of a cable at the 0.1 mm/s below which it stays
-// taut (2 · 1e-4 m/s / g = 2e-5 s); docs/model.md §13.
-constexpr int zeno_events = 64;
-constexpr double zeno_gap = 1e-9;  // [s]
+// shows as events ever closer together: this many within zeno_window stop the run at
+// once. Real bounces cannot come so close: a cable stays taut below 0.1 mm/s, and 64
+// bounces of a sequence from there, each e times shorter, fit in 1e-6 s only under an
+// acceleration above 1e5 g; docs/model.md §13.
+constexpr std::size_t zeno_events = 64;
+constexpr double zeno_window = 1e-6;  // [s]
 // The root finding on the step length ends below this width: far inside 1e-10 s.
 constexpr double event_tolerance = 1e-13;  // [s]
 // Trials of the root finder per event before it goes on by halving.
@@ -209,13 +210,21 @@ double Simulator::first_crossing(double t0, double rem) {
   bracket_crossing(margins, w, event_tolerance, root_trials);
   // Links crossing within the tolerance of the first are one event: the switch comes
   // that much after the first crossing, so that links that cross together (a mirror pair,
-  // whose instants differ only by rounding) take their impulse together.
-  return std::fmin(rem, w.b + event_tolerance);
+  // whose instants differ only by rounding) take their impulse together; unless no link
+  // is crossed there (a margin at 0 to rounding can turn back), then at b, where one is.
+  const double later = std::fmin(rem, w.b + event_tolerance);
+  cable_trial_ = cable_start_;
+  integrator_->step(t0, later, cable_trial_, *field_);
+  if (crossings(t0 + later, cable_trial_, cable_slackens_, cable_snaps_) > 0.0) return later;
+  cable_trial_ = cable_start_;
+  integrator_->step(t0, w.b, cable_trial_, *field_);
+  crossings(t0 + w.b, cable_trial_, cable_slackens_, cable_snaps_);
+  return w.b;
 }
 
 void Simulator::cable_step(double t, double h) {
   double t0 = t, rem = h;
-  int close_events = 0;
+  std::array<double, zeno_events> last{};  // the latest event times, a ring
   for (int events = 0;; ++events) {
     cable_start_ = x_;
     cable_trial_ = x_;
@@ -229,20 +238,18 @@ void Simulator::cable_step(double t, double h) {
       throw std::runtime_error(
           "more than 1024 cable events in one step: the cables chatter between slack and taut");
     const double hi = first_crossing(t0, rem);
-    close_events = hi < zeno_gap ? close_events + 1 : 0;
-    if (close_events >= zeno_events) {
+    const std::size_t k = static_cast<std::size_t>(events);
+    last[k % zeno_events] = t0 + hi;
+    // The span of this event and the zeno_events - 1 before it in the step.
+    if (k + 1 >= zeno_events && t0 + hi - last[(k + 1) % zeno_events] < zeno_window) {
       char what[200];
       std::snprintf(what, sizeof what,
-                    "the cables chatter between slack and taut (a Zeno sequence: %d events in a "
-                    "row, each within 1e-9 s of the one before, the last at t = %.9g s) in the "
-                    "step starting",
+                    "the cables chatter between slack and taut (a Zeno sequence: %zu events "
+                    "within 1e-6 s, the last at t = %.9g s) in the step starting",
                     zeno_events, t0 + hi);
       throw std::runtime_error(what);
     }
-    cable_trial_ = cable_start_;
-    integrator_->step(t0, hi, cable_trial_, *field_);
-    crossings(t0 + hi, cable_trial_, cable_slackens_, cable_snaps_);
-    x_ = cable_trial_;
+    x_ = cable_trial_;  // at the event, its crossings flagged (first_crossing)
     t0 += hi;
     rem -= hi;
     switch_links(t0, cable_slackens_, cable_snaps_);

@@ -213,7 +213,9 @@ class Simulator {
   // impulse of those snapping taut), and goes on to the end of the step.
   void cable_step(double t, double h);
   // The step length, within 1e-13 s, at which some link first crosses, in a step from
-  // cable_start_ at t0 of length rem at whose end some has (its margins in cable_margin_).
+  // cable_start_ at t0 of length rem at whose end some has (its margins in cable_margin_);
+  // leaves the state there in cable_trial_ and the links that cross in cable_slackens_
+  // and cable_snaps_ (at least one).
   double first_crossing(double t0, double rem);
   // What acts at (t, x): the command from `seen` (x as the controller sees it,
   // link_view), the environment's forces, and what the actuators make of the command.
