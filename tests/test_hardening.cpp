@@ -148,14 +148,17 @@ TEST(Messages, ControlCharactersThatYamlForbidsAreRefusedAtTheirLineAndColumn) {
 TEST(Messages, TextAfterACompleteValueIsRefusedNotDropped) {
   // yaml-cpp's Load reads the first document and drops the rest: `--set
   // payload.position=[5, 0, 1]e13]` was the position [5, 0, 1], and a file going on after
-  // `---` was its first part. Both are refused, the file at the line of the second part.
-  for (const std::string& value : {"[5, 0, 1]e13]", "[5, 0, 1] 7", "\"a\"b", "0.8\n---\n0.9"}) {
+  // `---` was its first part. Both are refused, the file at the line of the second part;
+  // so is a stray ",", which yaml-cpp reads as nothing (and its LoadAll never ends on).
+  for (const std::string& value :
+       {"[5, 0, 1]e13]", "[5, 0, 1] 7", "\"a\"b", "0.8\n---\n0.9", ","}) {
     const std::string why = rejection(paper_text(), {"payload.position=" + value});
     EXPECT_NE(why.find("payload.position: --set value"), std::string::npos) << why;
     EXPECT_NE(why.find("is not one YAML value"), std::string::npos) << why;
   }
+  EXPECT_NE(rejection(",").find("t.yaml:1: a second YAML document"), std::string::npos);
   const std::string why = rejection("name: p\nduration: 1\n---\nduration: 5\n");
-  EXPECT_NE(why.find("t.yaml:4: a second YAML document starts here"), std::string::npos) << why;
+  EXPECT_NE(why.find("t.yaml:3: a second YAML document starts here"), std::string::npos) << why;
   // One document with its markers, and a comment after a value, are one value.
   EXPECT_EQ(rejection("---\n" + paper_text() + "...\n"), "");
   EXPECT_EQ(rejection(paper_text(), {"duration=2 # two seconds", "payload.position='[5]x'"})

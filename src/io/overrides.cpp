@@ -1,7 +1,10 @@
 #include "overrides.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <charconv>
+#include <sstream>
 #include <string_view>
 
 #include "multilift/io/scenario_error.hpp"
@@ -90,10 +93,39 @@ std::string flow_text(const YAML::Node& n) {
   return e.c_str();
 }
 
+namespace {
+
+// Where the latest document started; builds nothing.
+class DocumentStart final : public YAML::EventHandler {
+ public:
+  int line = 0;  // 1-based
+  void OnDocumentStart(const YAML::Mark& mark) override { line = mark.line + 1; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+}  // namespace
+
 YAML::Node load_single(const std::string& text, int& second_line) {
-  const std::vector<YAML::Node> docs = YAML::LoadAll(text);
-  second_line = docs.size() > 1 ? std::max(docs[1].Mark().line, 0) + 1 : 0;
-  return docs.empty() ? YAML::Node() : docs.front();
+  YAML::Node first = YAML::Load(text);
+  // The parser is asked for two documents, never more: on a stray token (",") it does not
+  // advance, and yaml-cpp's LoadAll, which asks until there are none, never returns.
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStart start;
+  second_line = parser.HandleNextDocument(start) && parser.HandleNextDocument(start)
+                    ? std::max(start.line, 1)
+                    : 0;
+  return first;
 }
 
 void apply_override(YAML::Node& root, const std::string& assignment, const std::string& file,
