@@ -51,7 +51,7 @@ bench: build
 # build a separate project or drive a browser are left to `make test`).
 sanitize: sanitize-build
 	ctest --test-dir $(SANITIZE_BUILD) --output-on-failure -j$(JOBS) \
-	  -E '^(package_consumer|browser_replay)$$'
+	  -E '^(package_consumer|python_packaging|browser_replay)$$'
 
 sanitize-build:
 	@scripts/install-deps --sanitize

@@ -75,6 +75,14 @@ add_test(NAME package_consumer
   COMMAND ${PROJECT_SOURCE_DIR}/tests/package/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
 
+# `pip install --no-build-isolation --no-deps --target DIR .`, then the package used from
+# DIR alone: a run, its figures and replay page, `python3 -m multilift run` against the
+# command line.
+add_test(NAME python_packaging
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_packaging.py)
+set_tests_properties(python_packaging PROPERTIES TIMEOUT 900 ENVIRONMENT
+  "MULTILIFT_SOURCE_DIR=${PROJECT_SOURCE_DIR};MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>")
+
 # `multilift sweep` from the command line: threads, SIGKILL and resume, a changed file,
 # cases reproduced alone (pytest driving the binary).
 add_test(NAME python_sweep_cli

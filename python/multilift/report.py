@@ -36,10 +36,14 @@ NO_MATPLOTLIB = ("multilift: figures skipped: python3-matplotlib is not installe
 
 
 def default_template():
-    """$MULTILIFT_REPLAY_TEMPLATE, else <repo>/build/viewer/replay-template.html."""
+    """$MULTILIFT_REPLAY_TEMPLATE; else the template installed in the package (`pip
+    install .` puts it there); else <repo>/build/viewer/replay-template.html."""
     env = os.environ.get(TEMPLATE_ENV)
     if env:
         return env
+    packaged = os.path.join(os.path.dirname(os.path.abspath(__file__)), "replay-template.html")
+    if os.path.isfile(packaged):
+        return packaged
     repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     return os.path.join(repo, "build", "viewer", "replay-template.html")
 

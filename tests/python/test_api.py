@@ -497,9 +497,12 @@ def test_plot_makes_the_cli_figures(tmp_path, relative_run):
     cli_run(RELATIVE, cli_dir, ["duration=0.3"])
     subprocess.run([CLI, "plot", str(cli_dir)], check=True, capture_output=True)
     paths = multilift.plot(relative_run, tmp_path / "py")
-    names = sorted(os.path.basename(p) for p in paths)
+    assert paths[-1] == str(tmp_path / "py" / "replay.html")  # the replay page, last
+    names = sorted(os.path.basename(p) for p in paths[:-1])
     assert names == sorted(os.listdir(cli_dir / "figures"))
     for name in names:
         if name.endswith(".svg"):
             assert (tmp_path / "py" / name).read_bytes() == (cli_dir / "figures" / name).read_bytes()
-    assert len(multilift.plot(str(cli_dir), tmp_path / "again")) == len(names)
+    again = multilift.plot(str(cli_dir), tmp_path / "again")
+    assert len(again) == len(names) + 1 and again[-1] == str(cli_dir / "replay.html")
+    assert len(multilift.plot(relative_run, tmp_path / "figures-only", replay=False)) == len(names)
