@@ -43,6 +43,8 @@ bench: build
 	$(BUILD)/bench/bench_control --benchmark_min_time=0.5
 	$(BUILD)/bench/bench_realism --benchmark_min_time=0.5
 	$(BUILD)/bench/bench_sweep --benchmark_min_time=0.5
+	$(BUILD)/bench/bench_env --benchmark_min_time=0.5
+	PYTHONPATH=python:$(BUILD)/python $(PYTHON) bench/bench_python.py
 	@if $(PYTHON) -c "import distributed" 2>/dev/null; then \
 	  PYTHONPATH=python:$(BUILD)/python $(PYTHON) bench/bench_dask.py; \
 	else echo "bench_dask skipped: python3-distributed is not installed"; fi

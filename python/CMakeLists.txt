@@ -19,7 +19,8 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
 endif()
 
 set(MULTILIFT_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
-pybind11_add_module(multilift_python MODULE NO_EXTRAS src/module.cpp src/sweep_bindings.cpp)
+pybind11_add_module(multilift_python MODULE NO_EXTRAS src/module.cpp src/sweep_bindings.cpp
+  src/env_bindings.cpp)
 target_link_libraries(multilift_python PRIVATE multilift)
 set_target_properties(multilift_python PROPERTIES
   OUTPUT_NAME _multilift
@@ -59,6 +60,11 @@ if(MULTILIFT_BUILD_TESTS)
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
             ${PROJECT_SOURCE_DIR}/tests/python/test_sweep.py)
   set_tests_properties(python_sweep PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 600)
+  # Env and VectorEnv against gymnasium's API contract, and run_many against run.
+  add_test(NAME python_env
+    COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
+            ${PROJECT_SOURCE_DIR}/tests/python/test_env.py)
+  set_tests_properties(python_env PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
   # Ctrl-C, a Simulator shared by threads, and argument checks.
   add_test(NAME python_hardening_api
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider

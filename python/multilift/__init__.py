@@ -1,7 +1,8 @@
 """multilift: n quadrotors carrying a point-mass load on rigid links.
 
-Modules by job: scenario (Scenario objects), result (run and its arrays), simulator
-(stepping), env (a gym-shaped environment), model (the dynamics and the control law
+Modules by job: scenario (Scenario objects), result (run, run_many and their arrays),
+simulator (stepping), env and vector_env (gymnasium-conformant environments, with
+spaces, render and env_checker), model (the dynamics and the control law
 alone), plotting; and pure-Python modules for reading run folders and drawing figures
 and replay pages. Submodules are imported on first use, so importing the package itself
 is cheap and never loads numpy, matplotlib or a compiled extension:
@@ -35,9 +36,10 @@ _API = {
     "load_scenario": "scenario", "parse_scenario": "scenario", "Scenario": "scenario",
     "schema": "scenario",
     "ScenarioError": "_errors", "SimulationError": "_errors",
-    "run": "result", "Result": "result",
+    "run": "result", "Result": "result", "run_many": "result",
     "Simulator": "simulator",
-    "Env": "env",
+    "Env": "env", "VectorEnv": "vector_env",
+    "check_env": "env_checker", "check_vector_env": "env_checker",
     "Model": "model", "dynamics": "model", "initial_state": "model", "controller": "model",
     "Controller": "model",
     "plot": "plotting",

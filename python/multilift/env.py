@@ -1,101 +1,288 @@
-"""A gym-shaped environment around the Simulator (no gymnasium needed)."""
+"""Env: a gymnasium-conformant environment around the Simulator (gymnasium itself is
+optional; see spaces.py). VectorEnv (vector_env.py) steps many in one C++ call.
+
+    env = multilift.Env("scenarios/paper-relative-n4.yaml", render_mode="rgb_array")
+    obs, info = env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+
+Every option is documented in docs/python.md ("Env").
+"""
 
 from __future__ import annotations
 
 import math
-import operator
+import numbers
+import warnings
 
 import numpy as np
 
-from ._errors import SimulationError
-from .simulator import _UNSET, Simulator, _renamed
+from . import _multilift as _core
+from .render import simulator_snapshot
+from .simulator import _UNSET, Simulator, _check_perturbation, _renamed, _whole
+from .spaces import Box
+
+# Observation parts: the load's, then per vehicle (in the order given within each).
+LOAD_PARTS = {"e_y": 3, "e_ydot": 3, "y": 3, "y_dot": 3, "y_d": 3, "t": 1}
+VEHICLE_PARTS = {"e_q": 3, "e_omega": 3, "e_R": 3, "e_Omega": 3, "q": 3, "omega": 3, "R": 9,
+                 "Omega": 3}
+# The default with a geometric controller: the errors of its law, (15), (23), (31).
+ERROR_OBSERVATION = ("e_y", "e_ydot", "e_q", "e_omega", "e_R", "e_Omega")
+# The default without one (open loop), and the layout of the Env of earlier releases.
+STATE_OBSERVATION = ("y", "y_dot", "y_d", "q", "omega", "R", "Omega")
+DEFAULT_REWARD = {"e_y": 1.0, "e_ydot": 0.0, "effort": 1e-3}
+DEFAULT_BOUNDS = 10.0          # m: half-width of the box about the load's initial position
+# N: off. The paper's inverted pendulum pushes on its link by design, and its other
+# examples dip below -1 N in the first second of the rigid-link model.
+DEFAULT_MAX_COMPRESSION = math.inf
 
 
-class Env:
-    """A gym-shaped environment around a Simulator (no gymnasium needed).
+def _number(value, name, low=0.0, inf_ok=False):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a number, got {value!r}") from None
+    if math.isnan(v) or v < low or (math.isinf(v) and not inf_ok):
+        what = f">= {low}" + (" (inf for none)" if inf_ok else ", finite")
+        raise ValueError(f"{name}: expected a number {what}, got {value!r}")
+    return v
+
+
+def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
+    """The C++ task dict and the observation parts, from Env's options (checked)."""
+    if mode not in ("add", "replace"):
+        raise ValueError(f"mode: expected 'add' or 'replace', got {mode!r}")
+    substeps = sim.log_stride if substeps is None else _whole(
+        substeps, "substeps", 1, "a whole number of integrator steps")
+    geometric = sim.controller_type in ("relative", "inertial")
+    if observation is None:
+        observation = ERROR_OBSERVATION if geometric else STATE_OBSERVATION
+    if isinstance(observation, str):
+        observation = (observation,)
+    parts = tuple(observation)
+    known = {**LOAD_PARTS, **VEHICLE_PARTS}
+    for p in parts:
+        if p not in known:
+            raise ValueError(f"observation: unknown part {p!r}; expected some of "
+                             f"{', '.join(known)}")
+    if len(set(parts)) != len(parts):
+        raise ValueError(f"observation: a part is given twice in {parts}")
+    if not parts:
+        raise ValueError("observation: give at least one part")
+    weights = dict(DEFAULT_REWARD)
+    if reward is not None:
+        unknown = sorted(set(reward) - set(weights))
+        if unknown:
+            raise ValueError(f"reward: unknown weights {unknown}; expected {sorted(weights)}")
+        weights.update({k: _number(v, f"reward[{k!r}]") for k, v in reward.items()})
+    y0 = np.asarray(sim.state["y"], float)
+    if bounds is None:
+        bounds = DEFAULT_BOUNDS
+    if isinstance(bounds, numbers.Real) or (isinstance(bounds, np.ndarray) and bounds.ndim == 0):
+        half = _number(bounds, "bounds", low=0.0, inf_ok=True)
+        low, high = y0 - half, y0 + half
+    else:
+        try:
+            low, high = (np.asarray(b, float).reshape(3) for b in bounds)
+        except (TypeError, ValueError):
+            raise ValueError("bounds: expected a half-width [m] or (low (3,), high (3,)) "
+                             f"in the inertial frame, got {bounds!r}") from None
+        if np.any(np.isnan(low)) or np.any(np.isnan(high)) or np.any(low > high):
+            raise ValueError(f"bounds: expected low <= high, got {bounds!r}")
+    mc = DEFAULT_MAX_COMPRESSION if max_compression is None else _number(
+        max_compression, "max_compression", inf_ok=True)
+    task = {"observation": list(parts), "substeps": substeps, "mode": mode,
+            "weight_e_y": weights["e_y"], "weight_e_ydot": weights["e_ydot"],
+            "weight_effort": weights["effort"], "box_low": [float(v) for v in low],
+            "box_high": [float(v) for v in high], "max_compression": mc}
+    return task, parts
+
+
+def _observation_size(parts, n):
+    return sum(LOAD_PARTS.get(p, 0) + n * VEHICLE_PARTS.get(p, 0) for p in parts)
+
+
+def _action_box(action_bounds, n):
+    if action_bounds is None:
+        return Box(-np.inf, np.inf, shape=(4 * n,), dtype=np.float64)
+    low, high = (np.broadcast_to(np.asarray(b, float).reshape(-1) if np.ndim(b) else float(b),
+                                 (4 * n,)) for b in action_bounds)
+    return Box(low, high, shape=(4 * n,), dtype=np.float64)
+
+
+def _flat_actions(action, n, batch=None):
+    """An action as rows of 4 n numbers (f_1, M_1, f_2, M_2, ...), checked finite."""
+    a = np.asarray(action, dtype=float)
+    shapes = [(4 * n,), (n, 4)] if batch is None else [(batch, 4 * n), (batch, n, 4)]
+    if a.shape not in shapes:
+        raise ValueError(f"action: expected shape {' or '.join(map(str, shapes))}, "
+                         f"got {a.shape}")
+    a = np.ascontiguousarray(a.reshape(-1, 4 * n))
+    bad = ~np.isfinite(a)
+    if bad.any():
+        env, k = (int(v) for v in np.argwhere(bad)[0])
+        where = f"environment {env}: " if batch is not None else ""
+        item = "f" if k % 4 == 0 else f"M[{k % 4 - 1}]"
+        raise ValueError(f"action: {where}vehicle {k // 4 + 1}'s {item} is {a[env, k]}; "
+                         "actions must be finite")
+    return a
+
+
+def _check_render_mode(render_mode):
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
+
+
+def _reset_perturbation(options, size):
+    """The initial perturbation reset's options ask for ({"initial_perturbation": rad},
+    or the old name "noise"), else size; any other option is a ValueError."""
+    options = dict(options or {})
+    value = options.pop("initial_perturbation", None)
+    if "noise" in options:
+        value = _renamed(value, options.pop("noise"), "reset options", None)
+    if options:
+        raise ValueError(f"reset: unknown options {sorted(options)}; expected "
+                         "initial_perturbation")
+    return size if value is None else _check_perturbation(value)
+
+
+class _Closable:
+    """close() frees the C++ batch; twice is allowed, any later call raises."""
+
+    _closed = False
+
+    def _check_open(self):
+        if self._closed:
+            raise RuntimeError("the environment is closed")
+
+    def close(self):
+        self._closed = True
+        self._batch = None
+
+
+class Env(_Closable):
+    """A gymnasium-conformant environment around a Simulator.
 
     reset(seed=None, options=None) -> (obs, info); step(action) -> (obs, reward,
-    terminated, truncated, info). One env step is `substeps` integrator steps (default:
-    the scenario's log interval, log.every).
+    terminated, truncated, info); observation_space, action_space (Box), np_random,
+    render() (an RGB array of the 3D snapshot with render_mode="rgb_array"), close().
+    One step is `substeps` integrator steps (default: the scenario's log interval).
 
-    obs: float64 (9 + 18 n,): y, y_dot, y_d(t) (3 each), then per vehicle i: q_i, ω_i
-    (3 each), R_i (9, row-major), Ω_i (3). action: (n, 4) rows (f_i, M_i); mode "add"
+    action: (f_1, M_1, ..., f_n, M_n), flat (4 n,) or (n, 4) [N, N m]; mode "add"
     (default) adds it to the scenario's controller (zeros: the scenario's own run),
-    "replace" applies it alone as open-loop inputs (the scenario's constant external
-    forces still act); None: no change. reward: -|y - y_d| at the new time. terminated:
-    a step failed (control singularity, non-finite state; info["error"] says which).
-    truncated: the scenario's duration is reached. info: t, steps, e_y, seed (and error).
-    options: {"initial_perturbation": radians} perturbs the initial state as
-    Simulator.reset ("noise", its old name, still works for one release).
+    "replace" applies it alone (the scenario's constant external forces still act);
+    None: the scenario's inputs.
+
+    observation: parts in the order given, the load's first, then per vehicle: e_y,
+    e_ydot, e_q, e_omega, e_R, e_Omega (the errors of the scenario's law at the true
+    state; the default with a geometric controller), y, y_dot, y_d, q, omega, R (9,
+    row-major), Omega, t (STATE_OBSERVATION is the default for open loop).
+    reward: -w_e_y |y - y_d| - w_e_ydot |ẏ - ẏ_d| - w_effort |action|², weights
+    DEFAULT_REWARD unless given. terminated: the load or a vehicle leaves `bounds` (a
+    half-width [m] about the load's initial position, default 10, or (low, high)), a
+    link's tension falls below -max_compression [N] (default inf: off), or a step fails (a
+    control singularity, a non-finite state; info["error"] says which). truncated: the
+    scenario's duration is reached. info: t, steps, e_y, seed (and error).
+    options of reset: {"initial_perturbation": radians} (see Simulator.reset).
     """
 
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+    ERROR_OBSERVATION = ERROR_OBSERVATION
+    STATE_OBSERVATION = STATE_OBSERVATION
+
     def __init__(self, scenario, mode="add", substeps=None, initial_perturbation=0.0, *,
-                 noise=_UNSET):
-        if mode not in ("add", "replace"):
-            raise ValueError(f"mode: expected 'add' or 'replace', got {mode!r}")
+                 observation=None, reward=None, bounds=None, max_compression=None,
+                 action_bounds=None, render_mode=None, noise=_UNSET):
+        _check_render_mode(render_mode)
         initial_perturbation = _renamed(initial_perturbation, noise, "Env", 0.0)
         self.sim = Simulator(scenario, initial_perturbation)
         self.mode = mode
         self.n = self.sim.n
-        if substeps is None:
-            self.substeps = self.sim.log_stride
-        else:
-            try:
-                self.substeps = operator.index(substeps)
-            except TypeError:
-                raise TypeError(f"substeps: expected a whole number of integrator steps, "
-                                f"got {substeps!r}") from None
-            if self.substeps < 1:
-                raise ValueError(f"substeps must be >= 1, got {substeps}")
-        self.observation_shape = (9 + 18 * self.n,)
+        task, self.observation_parts = _task(self.sim, mode, substeps, observation, reward,
+                                             bounds, max_compression)
+        self.substeps = task["substeps"]
+        self.reward_weights = {"e_y": task["weight_e_y"], "e_ydot": task["weight_e_ydot"],
+                               "effort": task["weight_effort"]}
+        self.bounds = (np.array(task["box_low"]), np.array(task["box_high"]))
+        self.max_compression = task["max_compression"]
+        self._batch = _core.EnvBatch([self.sim._sim], [self.sim._compiled], task, 1)
+        size = self._batch.observation_size
+        assert size == _observation_size(self.observation_parts, self.n)
+        self.observation_shape = (size,)
         self.action_shape = (self.n, 4)
-        self._failed = None
+        self.observation_space = Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
+        self.action_space = _action_box(action_bounds, self.n)
+        self.render_mode = render_mode
+        self._np_random = None
+        self._np_random_seed = None
+        self.spec = None  # gymnasium's EnvSpec; this environment is not registered
+        self._obs = np.zeros((1, size))
+        self._reward = np.zeros(1)
+        self._terminated = np.zeros(1, dtype=bool)
+        self._truncated = np.zeros(1, dtype=bool)
+        self._ended = None
 
-    def _obs(self):
-        x = self.sim.state
-        per = np.concatenate([x["q"], x["omega"], x["R"].reshape(self.n, 9), x["Omega"]], axis=1)
-        return np.concatenate([x["y"], x["y_dot"], self.sim.reference(), per.ravel()])
+    @property
+    def np_random(self):
+        """The environment's generator (numpy), seeded by reset(seed=...)."""
+        if self._np_random is None:
+            self._np_random = np.random.default_rng()
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, rng):
+        self._np_random = rng
+
+    @property
+    def np_random_seed(self):
+        """The seed of the last reset(seed=...), None before one."""
+        return self._np_random_seed
+
+    @property
+    def unwrapped(self):
+        return self
 
     def _info(self):
-        x = self.sim.state
-        return {"t": self.sim.time, "steps": self.sim.steps, "seed": self.sim.seed,
-                "e_y": float(np.linalg.norm(x["y"] - self.sim.reference()))}
+        t, steps, e_y = (v[0] for v in self._batch.clocks())
+        return {"t": float(t), "steps": int(steps), "seed": self.sim.seed, "e_y": float(e_y)}
 
     def reset(self, seed=None, options=None):
-        options = dict(options or {})
-        size = options.pop("initial_perturbation", None)
-        if "noise" in options:
-            size = _renamed(size, options.pop("noise"), "Env.reset options", None)
-        if options:
-            raise ValueError(f"reset: unknown options {sorted(options)}; expected "
-                             "initial_perturbation")
-        self.sim.reset(seed=seed, initial_perturbation=size)
+        self._check_open()
+        size = _reset_perturbation(options, self.sim.initial_perturbation)
+        if seed is not None:
+            self._np_random = np.random.default_rng(seed)
+            self._np_random_seed = seed
+        self.sim.seed = seed
+        self.sim._reset_drawing(self.np_random if size > 0.0 else None, size)
         self.sim.set_inputs(None)
-        self._failed = None
-        return self._obs(), self._info()
+        self._ended = None
+        self._batch.observe(0, self._obs)
+        info = self._info()
+        return self._obs[0].copy(), info
 
     def step(self, action=None):
-        if self._failed is not None:
+        self._check_open()
+        if self._ended is not None:
             raise RuntimeError("step() after the episode ended; call reset()")
-        if action is None:
-            self.sim.set_inputs(None)
-        else:
-            self.sim.set_inputs(action, self.mode)
-        terminated = False
-        info_error = None
-        try:
-            self.sim.step(self.substeps)
-        except SimulationError as exc:
-            terminated, info_error = True, str(exc)
-            self._failed = info_error
-        obs, info = self._obs(), self._info()
-        reward = -info["e_y"] if math.isfinite(info["e_y"]) else -math.inf
-        truncated = not terminated and self.sim.done
-        if truncated:
-            self._failed = "truncated"
-        if info_error:
-            info["error"] = info_error
-        return obs, reward, terminated, truncated, info
+        a = None if action is None else _flat_actions(action, self.n)
+        self._batch.step(a, None, self._obs, self._reward, self._terminated, self._truncated)
+        terminated, truncated = bool(self._terminated[0]), bool(self._truncated[0])
+        info = self._info()
+        if terminated:
+            info["error"] = self._batch.error(0)
+            self._ended = info["error"]
+        elif truncated:
+            self._ended = "truncated"
+        return self._obs[0].copy(), float(self._reward[0]), terminated, truncated, info
+
+    def render(self):
+        """The 3D snapshot now as an RGB array (H, W, 3) of uint8 (render_mode
+        "rgb_array"); None, with a warning, without a render mode."""
+        self._check_open()
+        if self.render_mode is None:
+            warnings.warn("Env.render(): no render_mode was given (use render_mode="
+                          "'rgb_array')", UserWarning, stacklevel=2)
+            return None
+        return simulator_snapshot(self.sim)
 
     def __repr__(self):
         return f"<multilift.Env n={self.n}, mode={self.mode}, substeps={self.substeps}>"

@@ -44,15 +44,13 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from mpl_toolkits.mplot3d import Axes3D  # noqa: E402,F401  (registers the 3d projection)
 
-from .runio import BODY_RATE_WARNING, FIGURE_FILES, read_run  # noqa: E402
+from .runio import BODY_RATE_WARNING, FIGURE_FILES, VEHICLE_COLORS, read_run  # noqa: E402
 
 FIGURE_NAMES = tuple(stem for stem, _ in FIGURE_FILES)
 FORMATS = ("png", "svg")
 TRAIL_SECONDS = 1.2
 DESIRED_COLOR = "#d62728"  # red, dotted (the paper's desired trajectory)
 ACTUAL_COLOR = "#1f4fbf"  # blue, solid (the paper's controlled trajectory)
-VEHICLE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2",
-                  "#17becf", "#bcbd22", "#7f7f7f", "#d62728")
 MAX_PLOT_POINTS = 8000
 LIMIT_COLOR = "#444444"  # rotor limits shared by every vehicle
 WARNING_COLOR = "#d62728"

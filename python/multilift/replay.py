@@ -30,13 +30,11 @@ import os
 
 import numpy as np
 
-from .runio import read_run, slack_intervals
+from .runio import VEHICLE_COLORS, read_run, slack_intervals
 
 PLACEHOLDER = "__MULTILIFT_DATA__"
 DATA_TAG = '<script id="multilift-data" type="application/json">'
 MAX_FRAMES = 5000
-VEHICLE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2",
-                  "#17becf", "#bcbd22", "#7f7f7f", "#d62728")  # as in figures.py
 
 
 # Kinds of interval the page shades, in the order of its key (see event_intervals).

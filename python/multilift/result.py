@@ -11,6 +11,7 @@ import numpy as np
 from . import _multilift as _core
 from . import runio
 from .scenario import as_scenario
+from .simulator import _whole
 
 _KNOWN = None
 
@@ -165,3 +166,37 @@ def run(scenario, out_dir=None):
         interrupt.result = result
         raise interrupt
     return result
+
+
+def run_many(scenarios, jobs=None, out_dirs=None):
+    """Run a list of scenarios in parallel in C++ and return their Results, in order.
+
+    Each run is exactly multilift.run's (bit for bit, whatever the number of threads);
+    `jobs` threads (default: every core) share the list, and none holds the GIL.
+    out_dirs: None, or one folder (or None) per scenario, written as run(s, out_dir)
+    writes it. Every scenario is compiled and every simulator made before anything runs,
+    so bad input raises before any run starts. Ctrl-C ends every run after its current
+    step and raises KeyboardInterrupt with the partial results as exc.results.
+    """
+    if isinstance(scenarios, (str, bytes, os.PathLike, dict)):
+        raise TypeError("run_many: expected a list of scenarios; for one, use multilift.run")
+    items = [as_scenario(s) for s in scenarios]
+    jobs = 0 if jobs is None else _whole(jobs, "run_many: jobs", 1, "a number of threads")
+    if out_dirs is None:
+        dirs = []
+    else:
+        dirs = [None if d is None else os.fspath(d) for d in out_dirs]
+        if len(dirs) != len(items):
+            raise ValueError(f"run_many: {len(dirs)} out_dirs for {len(items)} scenarios")
+    if not items:
+        return []
+    raws = _core.run_many([s._compile() for s in items], dirs, jobs)
+    interrupt = None
+    results = []
+    for k, (raw, s) in enumerate(zip(raws, items)):
+        interrupt = raw.pop("interrupt", None)
+        results.append(Result(raw, s.copy(), dirs[k] if dirs else None))
+    if interrupt is not None:
+        interrupt.results = results
+        raise interrupt
+    return results

@@ -55,6 +55,11 @@ ROTORS_PER_VEHICLE = 4
 # above it.
 BODY_RATE_WARNING = 2000.0 * math.pi / 180.0
 
+# Colour of vehicle i is VEHICLE_COLORS[(i - 1) % 10], in the figures, Env.render() and
+# the replay page.
+VEHICLE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2",
+                  "#17becf", "#bcbd22", "#7f7f7f", "#d62728")
+
 # Rotation by pi about e1: the paper's e3-down frame to a z-up display frame.
 DISPLAY = np.diag([1.0, -1.0, -1.0])
 

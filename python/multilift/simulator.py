@@ -3,6 +3,7 @@ external forces and input changes between steps."""
 
 from __future__ import annotations
 
+import json
 import math
 import operator
 import warnings
@@ -26,6 +27,17 @@ def _check_perturbation(value, name="initial_perturbation"):
     if not math.isfinite(size) or size < 0.0:
         raise ValueError(f"{name}: expected a finite number of radians >= 0, got {value!r}")
     return size
+
+
+def _whole(value, name, minimum, what="a whole number"):
+    """value as an int >= minimum: TypeError for a non-integer, ValueError below it."""
+    try:
+        count = operator.index(value)
+    except TypeError:
+        raise TypeError(f"{name}: expected {what}, got {value!r}") from None
+    if count < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {count}")
+    return count
 
 
 def _renamed(value, noise, where, default):
@@ -86,6 +98,9 @@ class Simulator:
             "noise" if noise is not _UNSET else "initial_perturbation")
         self.scenario = as_scenario(scenario).copy()
         compiled = self.scenario._compile()
+        self._compiled = compiled
+        # "relative", "inertial" or "open_loop": whether the law has errors to observe.
+        self.controller_type = json.loads(compiled.json())["controller"]["type"]
         self._sim = _core.Simulator(compiled)
         self.n = self._sim.n
         self.dt = compiled.step
@@ -106,10 +121,13 @@ class Simulator:
         name = "noise" if noise is not _UNSET else "initial_perturbation"
         size = _renamed(initial_perturbation, noise, "reset", None)
         size = self.initial_perturbation if size is None else _check_perturbation(size, name)
-        self._sim.reset()
         self.seed = seed
+        return self._reset_drawing(np.random.default_rng(seed) if size > 0.0 else None, size)
+
+    def _reset_drawing(self, rng, size):
+        """reset() with the perturbation drawn from the generator rng (Env's np_random)."""
+        self._sim.reset()
         if size > 0.0:
-            rng = np.random.default_rng(seed)
             x = self._sim.state
             for i in range(self.n):
                 A = _rotation(rng.normal(0.0, size, 3))

@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -15,6 +16,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "multilift/control/controllers.hpp"
@@ -27,9 +29,11 @@
 #include "multilift/io/summary_json.hpp"
 #include "multilift/model/dynamics.hpp"
 #include "multilift/sim/simulator.hpp"
+#include "multilift/sim/worker_pool.hpp"
 #include "multilift/spec/format.hpp"
 #include "multilift/spec/typed_variant.hpp"
 #include "multilift/version.hpp"
+#include "signal_poll.hpp"
 
 namespace py = pybind11;
 using namespace multilift;
@@ -289,74 +293,69 @@ class Collect final : public SampleSink {
   SampleSink* next_;
 };
 
-// A pending Ctrl-C, asked from a loop that released the GIL: takes the GIL and runs
-// Python's signal handlers (only the main thread can). True once one raised; the
-// exception then stays set on this thread for the caller to raise or fetch.
-class SignalPoll {
- public:
-  bool operator()() {
-    if (raised_) return true;
-    py::gil_scoped_acquire acquire;
-    raised_ = PyErr_CheckSignals() != 0;
-    return raised_;
-  }
-  bool raised() const { return raised_; }
+using multilift_python::SignalPoll;
 
- private:
-  bool raised_ = false;
-};
-
-std::unique_ptr<Simulator> make_simulator(const Scenario& s) {
+std::shared_ptr<Simulator> make_simulator(const Scenario& s) {
   try {
-    return std::make_unique<Simulator>(s);
+    return std::make_shared<Simulator>(s);
   } catch (const std::exception& e) {
     throw py::value_error(s.source + ": " + e.what());
   }
 }
 
-// Runs the scenario exactly as `multilift run` does; with `out_dir`, also writes its
-// trajectory.csv and summary.json with the same writers.
-py::dict run(const Scenario& s, std::optional<std::string> out_dir) {
-  const std::unique_ptr<Simulator> sim = make_simulator(s);
+// One run: made with the GIL held (the simulator, the output files), then run
+// without it, on any thread (execute_run), then turned into Python objects (run_dict).
+struct PreparedRun {
+  const Scenario* scenario = nullptr;
+  std::shared_ptr<Simulator> sim;
   std::unique_ptr<CsvWriter> csv;
   std::string summary_path;
+  std::unique_ptr<Collect> sink;
+  RunOutcome outcome;
+  Figures figures;
+  std::string summary;
+};
+
+PreparedRun prepare_run(const Scenario& s, const std::optional<std::string>& out_dir) {
+  PreparedRun r;
+  r.scenario = &s;
+  r.sim = make_simulator(s);
   if (out_dir) {
     std::error_code ec;
     std::filesystem::create_directories(*out_dir, ec);
     if (ec)
       throw std::runtime_error("cannot create the output folder " + *out_dir + ": " + ec.message());
-    csv = std::make_unique<CsvWriter>((std::filesystem::path(*out_dir) / "trajectory.csv").string(),
-                                      sim->schema());
-    summary_path = (std::filesystem::path(*out_dir) / "summary.json").string();
+    r.csv = std::make_unique<CsvWriter>(
+        (std::filesystem::path(*out_dir) / "trajectory.csv").string(), r.sim->schema());
+    r.summary_path = (std::filesystem::path(*out_dir) / "summary.json").string();
   }
-  Collect sink(sim->schema(), sim->scenario_steps() / sim->clock().log_stride + 2, csv.get());
-  SignalPoll poll;
-  RunControl control;
-  control.interrupt = [&poll] { return poll(); };
-  {
-    py::gil_scoped_release release;
-    sim->run(&sink, control);
+  r.sink = std::make_unique<Collect>(
+      r.sim->schema(), r.sim->scenario_steps() / r.sim->clock().log_stride + 2, r.csv.get());
+  return r;
+}
+
+// Without the GIL: the run, its summary, and its files closed.
+void execute_run(PreparedRun& r, const RunControl& control) {
+  r.sim->run(r.sink.get(), control);
+  r.outcome = r.sim->outcome();
+  r.figures = r.sink->figures();
+  r.summary = summary_json(*r.scenario, r.outcome, r.figures, r.sim->schema());
+  if (r.csv) {
+    r.csv->close();
+    write_text_file(r.summary_path, r.summary);
   }
-  // Ctrl-C: the rows so far are returned with the exception, which Python raises again.
-  py::object interrupt = py::none();
-  if (poll.raised()) {
-    py::error_already_set e;
-    interrupt = e.value();
-  }
-  const RunOutcome outcome = sim->outcome();
-  const Figures figures = sink.figures();
-  const std::string summary = summary_json(s, outcome, figures, sim->schema());
-  if (csv) {
-    py::gil_scoped_release release;
-    csv->close();
-    write_text_file(summary_path, summary);
-  }
+}
+
+py::dict run_dict(const PreparedRun& run, py::object interrupt) {
+  const Collect& sink = *run.sink;
+  const Simulator& sim = *run.sim;
+  const RunOutcome& outcome = run.outcome;
   Array data({static_cast<py::ssize_t>(sink.rows()), static_cast<py::ssize_t>(sink.width())});
   std::copy(sink.data().begin(), sink.data().end(), data.mutable_data());
   py::dict r;
-  r["n"] = sim->model().n();
-  r["columns"] = sim->schema().columns();
-  r["channels"] = channels_list(sim->schema());
+  r["n"] = sim.model().n();
+  r["columns"] = sim.schema().columns();
+  r["channels"] = channels_list(sim.schema());
   r["data"] = data;
   r["ok"] = outcome.ok;
   r["error"] = outcome.error;
@@ -364,12 +363,76 @@ py::dict run(const Scenario& s, std::optional<std::string> out_dir) {
   r["t_final"] = outcome.t_final;
   r["wall_seconds"] = outcome.wall_seconds;
   r["final_state"] = state_dict(outcome.final_state);
-  r["summary_json"] = summary;
+  r["summary_json"] = run.summary;
   r["interrupt"] = interrupt;
   py::list fig;
-  for (const auto& [name, value] : figures) fig.append(py::make_tuple(name, value));
+  for (const auto& [name, value] : run.figures) fig.append(py::make_tuple(name, value));
   r["figures"] = fig;
   return r;
+}
+
+// The pending exception (a Ctrl-C) as an object, cleared, or None.
+py::object fetch_interrupt(const SignalPoll& poll) {
+  if (!poll.raised()) return py::none();
+  py::error_already_set e;
+  return e.value();
+}
+
+// Runs the scenario exactly as `multilift run` does; with `out_dir`, also writes its
+// trajectory.csv and summary.json with the same writers.
+py::dict run(const Scenario& s, std::optional<std::string> out_dir) {
+  PreparedRun r = prepare_run(s, out_dir);
+  SignalPoll poll;
+  RunControl control;
+  control.interrupt = [&poll] { return poll(); };
+  {
+    py::gil_scoped_release release;
+    execute_run(r, control);
+  }
+  // Ctrl-C: the rows so far are returned with the exception, which Python raises again.
+  return run_dict(r, fetch_interrupt(poll));
+}
+
+// The scenarios on `jobs` threads (0: every core), each as run() runs it; no thread
+// holds the GIL meanwhile. Every simulator is made first, so that a scenario the
+// library refuses raises before anything runs. Ctrl-C ends every run after its
+// current step; each result then holds its rows so far, and "interrupt" is set on all.
+py::list run_many(const std::vector<Scenario>& scenarios,
+                  const std::vector<std::optional<std::string>>& out_dirs, unsigned jobs) {
+  if (!out_dirs.empty() && out_dirs.size() != scenarios.size())
+    throw py::value_error("run_many: " + std::to_string(out_dirs.size()) + " output folders for " +
+                          std::to_string(scenarios.size()) + " scenarios");
+  std::vector<PreparedRun> runs;
+  runs.reserve(scenarios.size());
+  for (std::size_t i = 0; i < scenarios.size(); ++i)
+    runs.push_back(prepare_run(scenarios[i], out_dirs.empty() ? std::nullopt : out_dirs[i]));
+  std::atomic<bool> stop{false};
+  SignalPoll poll;
+  RunControl control;
+  control.stop = &stop;
+  // Only the calling (main) thread can run Python's signal handlers: it asks while it
+  // runs a scenario itself, and while it waits for the other threads.
+  const std::thread::id caller = std::this_thread::get_id();
+  control.interrupt = [&] {
+    if (std::this_thread::get_id() == caller && poll()) stop = true;
+    return stop.load();
+  };
+  {
+    py::gil_scoped_release release;
+    const unsigned threads = std::max(
+        1u, std::min<unsigned>(jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : jobs,
+                               static_cast<unsigned>(runs.size())));
+    WorkerPool pool(threads);
+    pool.run(
+        runs.size(), [&](std::size_t i) { execute_run(runs[i], control); },
+        [&] {
+          if (poll()) stop = true;
+        });
+  }
+  const py::object interrupt = fetch_interrupt(poll);
+  py::list out;
+  for (const PreparedRun& r : runs) out.append(run_dict(r, interrupt));
+  return out;
 }
 
 // ---- dynamics and controller alone ------------------------------------------------------
@@ -545,6 +608,7 @@ class PySimulator {
   std::size_t steps() const { return sim_->steps(); }
   std::size_t n() const { return sim_->model().n(); }
   std::size_t scenario_steps() const { return sim_->scenario_steps(); }
+  const std::shared_ptr<Simulator>& shared() const { return sim_; }
   Array reference(double t) const { return to_array(sim_->reference().position(t)); }
 
   void set_external_force(py::object load, py::object vehicles) {
@@ -587,7 +651,7 @@ class PySimulator {
   }
 
  private:
-  std::unique_ptr<Simulator> sim_;
+  std::shared_ptr<Simulator> sim_;
 };
 
 py::list fields_list(const ScenarioDocument& doc, const std::string& path) {
@@ -606,7 +670,13 @@ py::list fields_list(const ScenarioDocument& doc, const std::string& path) {
 
 }  // namespace
 
+// The Simulator behind a multilift._multilift.Simulator, shared (env_bindings.cpp).
+std::shared_ptr<Simulator> shared_simulator(py::handle core_simulator) {
+  return core_simulator.cast<PySimulator&>().shared();
+}
+
 void bind_sweep(py::module_& m);  // sweep_bindings.cpp
+void bind_env(py::module_& m);    // env_bindings.cpp
 
 PYBIND11_MODULE(_multilift, m) {
   m.doc() = "The multilift C++ core; use it through the multilift package (docs/python.md).";
@@ -658,11 +728,13 @@ PYBIND11_MODULE(_multilift, m) {
       .def_property_readonly("source", &ScenarioDocument::source);
 
   bind_sweep(m);
+  bind_env(m);
   m.def("schema", &scenario_schema);
   m.def("keys_markdown", &scenario_keys_markdown);
   m.def("integrator_names", &integrator_names);
   m.def("known_channels", &known_channels);
   m.def("run", &run, py::arg("scenario"), py::arg("out_dir") = py::none());
+  m.def("run_many", &run_many, py::arg("scenarios"), py::arg("out_dirs"), py::arg("jobs"));
 
   py::class_<Model>(m, "Model", "Physical parameters of a scenario (multilift::Model).")
       .def(py::init([](const Scenario& s) { return make_model(s); }))

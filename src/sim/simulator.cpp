@@ -272,6 +272,11 @@ bool Simulator::step_once() {
   return true;
 }
 
+const std::vector<double>& Simulator::step_tensions() const {
+  static const std::vector<double> none;
+  return k_ == 0 ? none : field_->record().tension;
+}
+
 std::size_t Simulator::step(std::size_t count, const std::function<bool()>& interrupt) {
   const InUse use(*this);
   std::size_t taken = 0;

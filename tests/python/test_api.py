@@ -433,37 +433,7 @@ def test_step_failure_raises_simulation_error():
     assert np.all(np.isfinite(sim.state["R"]))
 
 
-# ---- the gym-shaped environment --------------------------------------------------------------
-def test_env_with_zero_action_follows_the_run(relative, relative_run):
-    env = multilift.Env(relative)
-    obs, info = env.reset(seed=0)
-    assert obs.shape == env.observation_shape == (9 + 18 * 4,) and obs.dtype == np.float64
-    assert env.action_shape == (4, 4) and info["t"] == 0.0
-    k, truncated = 0, False
-    while not truncated:
-        obs, reward, terminated, truncated, info = env.step(np.zeros((4, 4)))
-        k += 1
-        assert not terminated
-        assert np.array_equal(obs[0:3], relative_run.y[k])
-        assert np.array_equal(obs[6:9], relative_run.y_d[k])
-        assert np.array_equal(obs[9:12], relative_run.q[k, 0])
-        assert np.array_equal(obs[15:24], relative_run.R[k, 0].ravel())
-        assert reward == -np.linalg.norm(relative_run.y[k] - relative_run.y_d[k])
-    assert k == len(relative_run) - 1 and info["t"] == relative_run.t[-1]
-    with pytest.raises(RuntimeError, match="reset"):
-        env.step(None)
-
-
-def test_env_terminates_on_failure():
-    env = multilift.Env(multilift.load_scenario(FREE_FALL, ["duration=5"]), mode="replace")
-    env.reset()
-    obs, reward, terminated, truncated, info = env.step([[7.4, 1e200, 0.0, 0.0]])
-    for _ in range(500):
-        if terminated:
-            break
-        obs, reward, terminated, truncated, info = env.step([[7.4, 1e200, 0.0, 0.0]])
-    assert terminated and not truncated and "non-finite" in info["error"]
-    assert np.all(np.isfinite(obs))
+# ---- the environment: tests/python/test_env.py -----------------------------------------------
 
 
 # ---- one piece alone --------------------------------------------------------------------------

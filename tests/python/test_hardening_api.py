@@ -100,6 +100,43 @@ def test_ctrl_c_ends_env_step():
     assert out["raised"] and out["late"] < LATE
 
 
+def test_ctrl_c_ends_vector_env_step_on_every_thread():
+    out = interrupted_in_a_child("""
+        venv = multilift.VectorEnv(PAPER, 4, substeps=10**8, threads=2)
+        venv.reset()
+        try:
+            go.set()
+            venv.step(__import__("numpy").zeros((4, 16)))
+            print(json.dumps({"raised": False}))
+        except KeyboardInterrupt:
+            late = time.monotonic() - sent
+            print(json.dumps({"raised": True, "late": late,
+                              "steps": [int(s.steps) for s in venv.sims]}))
+    """)
+    assert out["raised"] and out["late"] < LATE
+    # the two running stop within a few steps; the two waiting for a thread never start
+    assert sorted(k > 0 for k in out["steps"]) == [False, False, True, True]
+    assert max(out["steps"]) < 10**8
+
+
+def test_ctrl_c_ends_run_many_with_every_partial_result():
+    out = interrupted_in_a_child("""
+        s = multilift.load_scenario(PAPER, ["duration=1000"])
+        try:
+            go.set()
+            multilift.run_many([s, s, s], jobs=2)
+            print(json.dumps({"raised": False}))
+        except KeyboardInterrupt as exc:
+            late = time.monotonic() - sent
+            print(json.dumps({"raised": True, "late": late,
+                              "errors": [r.error for r in exc.results],
+                              "rows": [len(r) for r in exc.results]}))
+    """)
+    assert out["raised"] and out["late"] < LATE
+    # the third waited for a thread: it ends at once, with its row at t = 0 or none
+    assert all("interrupted" in e for e in out["errors"][:2]) and min(out["rows"][:2]) > 1
+
+
 def test_ctrl_c_ends_a_sweep_keeping_its_journal(tmp_path):
     sweep = tmp_path / "long.yaml"
     sweep.write_text(f"base: {PAPER}\nset: {{duration: 100}}\n"

@@ -181,6 +181,10 @@ class Simulator {
   // The warnings of diagnostics() for this run.
   std::vector<std::string> warnings() const;
 
+  // The tensions t_i [N] at the start of the last step taken, from its first
+  // evaluation (what diagnostics() follows); empty before the first step.
+  const std::vector<double>& step_tensions() const;
+
   // The cable events so far, in time order (empty without cables).
   const std::vector<CableEvent>& cable_events() const { return cable_events_; }
   // Per cable (vehicle from 0): the time spent slack so far.

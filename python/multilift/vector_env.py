@@ -1,0 +1,194 @@
+"""VectorEnv: many Envs stepped together in one C++ call on a thread pool, without the
+GIL, with gymnasium's vector API (batched arrays, autoreset in "next step" mode).
+
+    venv = multilift.VectorEnv("scenarios/paper-relative-n4.yaml", 256, mode="replace")
+    obs, info = venv.reset(seed=0)          # environment i seeded with 0 + i
+    obs, reward, terminated, truncated, info = venv.step(actions)   # (256, 16)
+
+An environment's results are those of an Env on the same scenario with the same seed
+and actions, bit for bit, whatever the number of threads (docs/python.md, "VectorEnv").
+"""
+
+from __future__ import annotations
+
+import numbers
+import operator
+
+import numpy as np
+
+from . import _multilift as _core
+from .env import (_action_box, _check_render_mode, _flat_actions, _reset_perturbation, _task,
+                  _Closable)
+from .scenario import as_scenario
+from .render import simulator_snapshot
+from .simulator import Simulator, _check_perturbation, _whole
+from .spaces import Box, batch_box
+
+
+def _scenarios(scenarios_or_factory, num_envs):
+    """The scenarios of the environments: one scenario copied, a list, or factory(i)."""
+    if callable(scenarios_or_factory) and not isinstance(scenarios_or_factory, (str, dict)):
+        if num_envs is None:
+            raise TypeError("VectorEnv(factory, num_envs): give num_envs with a factory")
+        return [scenarios_or_factory(i) for i in range(num_envs)]
+    if isinstance(scenarios_or_factory, (list, tuple)):
+        if num_envs is not None and num_envs != len(scenarios_or_factory):
+            raise ValueError(f"num_envs = {num_envs} but {len(scenarios_or_factory)} "
+                             "scenarios are given")
+        return list(scenarios_or_factory)
+    if num_envs is None:
+        raise TypeError("VectorEnv(scenario, num_envs): give num_envs")
+    one = as_scenario(scenarios_or_factory)
+    return [one] * num_envs
+
+
+class VectorEnv(_Closable):
+    """num_envs environments (Env's options, the same for all), stepped together.
+
+    reset(seed=None, options=None) -> (obs (N, D), info); step(actions (N, 4 n) or
+    (N, n, 4)) -> (obs, reward (N,), terminated (N,), truncated (N,), info).
+    Autoreset ("next_step", gymnasium's default): the step after an environment ended
+    resets it instead of stepping it, and returns its first observation with reward 0
+    and both flags False. seed: environment i gets seed + i (or seed[i] from a list);
+    later resets continue each environment's own generator (env_np_random). info: arrays t, steps,
+    e_y, and error (strings, with the mask _error, where an environment terminated).
+    threads: the C++ threads (default: every core); results never depend on it.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "next_step"}
+
+    def __init__(self, scenarios_or_factory, num_envs=None, *, mode="add", substeps=None,
+                 initial_perturbation=0.0, observation=None, reward=None, bounds=None,
+                 max_compression=None, action_bounds=None, threads=None, render_mode=None):
+        if num_envs is not None:
+            num_envs = _whole(num_envs, "num_envs", 1)
+        threads = 0 if threads is None else _whole(threads, "threads", 1)
+        _check_render_mode(render_mode)
+        size = _check_perturbation(initial_perturbation)
+        self.sims = [Simulator(s, size) for s in _scenarios(scenarios_or_factory, num_envs)]
+        self.num_envs = len(self.sims)
+        self.n = self.sims[0].n
+        for i, sim in enumerate(self.sims):
+            if sim.n != self.n:
+                raise ValueError(f"every environment needs the same number of vehicles: "
+                                 f"environment 0 has {self.n}, environment {i} has {sim.n}")
+        task, self.observation_parts = _task(self.sims[0], mode, substeps, observation, reward,
+                                             bounds, max_compression)
+        self.mode, self.substeps = mode, task["substeps"]
+        if bounds is None or isinstance(bounds, numbers.Real):
+            # A half-width is about each environment's own initial load position.
+            tasks = [_task(sim, mode, substeps, observation, reward, bounds, max_compression)[0]
+                     for sim in self.sims]
+            if any(t != task for t in tasks):
+                raise ValueError("bounds: the environments start at different load positions; "
+                                 "give bounds as (low, high)")
+        self._batch = _core.EnvBatch([s._sim for s in self.sims], [s._compiled for s in self.sims],
+                                     task, threads)
+        self.threads = self._batch.threads
+        D = self._batch.observation_size
+        self.single_observation_space = Box(-np.inf, np.inf, shape=(D,), dtype=np.float64)
+        self.single_action_space = _action_box(action_bounds, self.n)
+        self.observation_space = batch_box(self.single_observation_space, self.num_envs)
+        self.action_space = batch_box(self.single_action_space, self.num_envs)
+        self.render_mode = render_mode
+        N = self.num_envs
+        self._obs = np.zeros((N, D))
+        self._reward = np.zeros(N)
+        self._terminated = np.zeros(N, dtype=bool)
+        self._truncated = np.zeros(N, dtype=bool)
+        self._ended = np.zeros(N, dtype=bool)
+        self._rngs = [None] * N
+        self._seeds = [None] * N
+        self._np_random = None
+        self._size = size
+        self._closed = False
+
+    @property
+    def np_random(self):
+        """The vector environment's own generator (gymnasium's VectorEnv.np_random),
+        seeded by reset(seed=...); each environment draws from its own (env_np_random)."""
+        if self._np_random is None:
+            self._np_random = np.random.default_rng()
+        return self._np_random
+
+    @property
+    def env_np_random(self):
+        """The environments' generators, one numpy Generator each."""
+        return [self._rng(i) for i in range(self.num_envs)]
+
+    @property
+    def np_random_seed(self):
+        """The environments' seeds of the last seeded reset (None where unseeded)."""
+        return tuple(self._seeds)
+
+    def _rng(self, i):
+        if self._rngs[i] is None:
+            self._rngs[i] = np.random.default_rng()
+        return self._rngs[i]
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def _reset_one(self, i):
+        sim = self.sims[i]
+        sim.seed = self._seeds[i]
+        sim._reset_drawing(self._rng(i) if self._size > 0.0 else None, self._size)
+        sim.set_inputs(None)
+        self._batch.observe(i, self._obs)
+
+    def _info(self, terminated=None):
+        t, steps, e_y = self._batch.clocks()
+        info = {"t": t, "_t": np.ones(self.num_envs, dtype=bool), "steps": steps,
+                "_steps": np.ones(self.num_envs, dtype=bool), "e_y": e_y,
+                "_e_y": np.ones(self.num_envs, dtype=bool)}
+        if terminated is not None and terminated.any():
+            errors = np.full(self.num_envs, "", dtype=object)
+            for i in np.nonzero(terminated)[0]:
+                errors[i] = self._batch.error(int(i))
+            info["error"], info["_error"] = errors, terminated.copy()
+        return info
+
+    def reset(self, seed=None, options=None):
+        self._check_open()
+        self._size = _reset_perturbation(options, self._size)
+        if seed is not None:
+            seeds = list(seed) if isinstance(seed, (list, tuple)) else [
+                operator.index(seed) + i for i in range(self.num_envs)]
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"reset: {len(seeds)} seeds for {self.num_envs} environments")
+            self._seeds = seeds
+            self._rngs = [None if s is None else np.random.default_rng(s) for s in seeds]
+            self._np_random = np.random.default_rng(seeds[0] if np.ndim(seed) else seed)
+        for i in range(self.num_envs):
+            self._reset_one(i)
+        self._ended[:] = False
+        return self._obs.copy(), self._info()
+
+    def step(self, actions):
+        self._check_open()
+        a = _flat_actions(actions, self.n, self.num_envs)
+        restart = self._ended.copy()
+        active = ~restart
+        for i in np.nonzero(restart)[0]:
+            self._reset_one(int(i))
+        if active.any():
+            self._batch.step(a, active if restart.any() else None, self._obs, self._reward,
+                             self._terminated, self._truncated)
+        self._reward[restart] = 0.0
+        self._terminated[restart] = False
+        self._truncated[restart] = False
+        self._ended = self._terminated | self._truncated
+        return (self._obs.copy(), self._reward.copy(), self._terminated.copy(),
+                self._truncated.copy(), self._info(self._terminated))
+
+    def render(self):
+        """A tuple of every environment's RGB snapshot (render_mode "rgb_array")."""
+        self._check_open()
+        if self.render_mode is None:
+            return None
+        return tuple(simulator_snapshot(sim) for sim in self.sims)
+
+    def __repr__(self):
+        return (f"<multilift.VectorEnv num_envs={self.num_envs}, n={self.n}, mode={self.mode}, "
+                f"threads={self.threads}>")

@@ -1,0 +1,336 @@
+"""Env, VectorEnv and run_many: gymnasium's API contract (check_env, check_vector_env),
+termination with its analytic instants, vectorized results equal to serial ones bit for
+bit, and parallel runs equal to single ones.
+
+    PYTHONPATH=python:build/python /usr/bin/python3 -m pytest tests/python/test_env.py
+"""
+
+import math
+import os
+import sys
+
+import numpy as np
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(REPO, "python"))
+
+pytest.importorskip(
+    "multilift._multilift", reason="the compiled module multilift._multilift is not built "
+    "(cmake --build build; PYTHONPATH=python:build/python)")
+import multilift  # noqa: E402
+from multilift.spaces import StandInBox  # noqa: E402
+
+RELATIVE = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
+INERTIAL = os.path.join(REPO, "scenarios", "paper-inertial-n4.yaml")
+PENDULUM = os.path.join(REPO, "scenarios", "paper-inverted-pendulum-n1-simplified.yaml")
+FREE_FALL = os.path.join(REPO, "scenarios", "free-fall-check.yaml")
+CABLES = os.path.join(REPO, "scenarios", "paper-relative-n4-cables.yaml")
+
+
+def short(path, seconds):
+    return multilift.load_scenario(path, overrides=[f"duration={seconds}"])
+
+
+# ---- the API contract ------------------------------------------------------------------------
+def test_env_passes_the_api_checker():
+    multilift.check_env(multilift.Env(short(RELATIVE, 0.5), render_mode="rgb_array"))
+    multilift.check_env(multilift.Env(short(RELATIVE, 0.5), mode="replace",
+                                      observation=multilift.Env.STATE_OBSERVATION,
+                                      action_bounds=(0.0, 10.0)))
+    multilift.check_env(multilift.Env(short(FREE_FALL, 0.5), initial_perturbation=0.1))
+
+
+def test_vector_env_passes_the_api_checker():
+    multilift.check_vector_env(multilift.VectorEnv(short(RELATIVE, 0.05), 3, threads=2), steps=12)
+
+
+def test_the_checker_catches_a_broken_environment():
+    class Broken(multilift.Env):
+        def reset(self, seed=None, options=None):
+            obs, info = super().reset(seed=None, options=options)  # drops the seed
+            return obs, info
+
+    with pytest.raises(AssertionError, match="seed"):
+        multilift.check_env(Broken(short(RELATIVE, 0.5), initial_perturbation=0.1))
+
+    class FlagsAsInts(multilift.Env):
+        def step(self, action=None):
+            o, r, term, trunc, info = super().step(action)
+            return o, r, int(term), trunc, info
+
+    with pytest.raises(AssertionError, match="terminated must be a bool"):
+        multilift.check_env(FlagsAsInts(short(RELATIVE, 0.5)))
+
+
+def test_spaces_and_flat_actions():
+    env = multilift.Env(short(RELATIVE, 0.2))
+    assert env.observation_space.shape == (6 + 12 * 4,) and env.action_space.shape == (16,)
+    assert env.observation_space.dtype == np.float64
+    a = np.random.default_rng(3).normal(size=(4, 4)) * 0.1
+    env.reset(seed=1)
+    flat = [env.step(a.ravel()) for _ in range(3)]
+    env.reset(seed=1)
+    rows = [env.step(a) for _ in range(3)]
+    for x, y in zip(flat, rows):
+        assert np.array_equal(x[0], y[0]) and x[1] == y[1]
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(15))
+    bad = np.zeros(16)
+    bad[4] = math.inf
+    with pytest.raises(ValueError, match="vehicle 2's f is inf"):
+        env.step(bad)
+
+
+def test_stand_in_box():
+    box = StandInBox(np.array([0.0, -1.0, -np.inf]), np.array([1.0, np.inf, np.inf]))
+    box.seed(4)
+    draws = np.array([box.sample() for _ in range(2000)])
+    assert np.all((draws[:, 0] >= 0) & (draws[:, 0] <= 1)) and np.all(draws[:, 1] >= -1)
+    # uniform on [0, 1]: mean 1/2 within 5 standard errors (sqrt(1/12 / 2000) = 0.0065)
+    assert abs(draws[:, 0].mean() - 0.5) < 5 * 0.0065
+    # N(0, 1) where unbounded: mean 0 within 5 standard errors (1 / sqrt(2000) = 0.022)
+    assert abs(draws[:, 2].mean()) < 5 * 0.022
+    assert box.contains(draws[0]) and not box.contains(np.array([2.0, 0.0, 0.0]))
+    assert not box.contains(np.zeros(2))
+    box.seed(4)
+    assert np.array_equal(box.sample(), draws[0])
+    with pytest.raises(ValueError, match="low"):
+        StandInBox(1.0, 0.0, shape=(2,))
+
+
+# ---- what the environment observes and rewards ----------------------------------------------
+def test_default_observation_is_the_laws_errors():
+    """The default observation is (15), (23), (31) of the scenario's law at the state."""
+    s = short(RELATIVE, 0.3)
+    env = multilift.Env(s)
+    law = multilift.controller(s)
+    obs, _ = env.reset()
+    for k in range(5):
+        d = law.details(env.sim.state, env.sim.time)
+        per = np.concatenate([d["e_q"], d["e_omega"], d["e_R"], d["e_Omega"]], axis=1)
+        expected = np.concatenate([d["e_y"], d["e_ydot"], per.ravel()])
+        assert np.array_equal(obs, expected), k
+        obs = env.step(None)[0]
+    # open loop has no law: the state is observed
+    assert multilift.Env(FREE_FALL).observation_parts == multilift.Env.STATE_OBSERVATION
+    with pytest.raises(ValueError, match="no geometric controller"):
+        multilift.Env(FREE_FALL, observation=["e_y"])
+
+
+def test_zero_action_follows_the_run():
+    s = short(RELATIVE, 0.3)
+    run = multilift.run(s)
+    env = multilift.Env(s, observation=multilift.Env.STATE_OBSERVATION)
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (9 + 18 * 4,) and info["t"] == 0.0
+    k, truncated = 0, False
+    while not truncated:
+        obs, reward, terminated, truncated, info = env.step(np.zeros(16))
+        k += 1
+        assert not terminated
+        assert np.array_equal(obs[0:3], run.y[k]) and np.array_equal(obs[6:9], run.y_d[k])
+        assert np.array_equal(obs[9:12], run.q[k, 0])
+        assert np.array_equal(obs[15:24], run.R[k, 0].ravel())
+        # |e_y| summed in the order numpy sums three squares: equal to the last bit
+        assert reward == -np.linalg.norm(run.y[k] - run.y_d[k])
+    assert k == len(run) - 1 and info["t"] == run.t[-1]
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(None)
+
+
+def test_reward_weights_effort_and_velocity_error():
+    s = short(RELATIVE, 0.2)
+    env = multilift.Env(s, reward={"e_y": 2.0, "e_ydot": 0.5, "effort": 0.01},
+                        observation=multilift.Env.STATE_OBSERVATION)
+    env.reset()
+    a = np.full(16, 0.1)
+    obs, reward, *_ = env.step(a)
+    y, y_dot = obs[0:3], obs[3:6]
+    t = env.sim.time
+    # ẏ_d by a central difference of y_d (the paper's reference, a trigonometric curve):
+    # its error is h² |y_d'''| / 6 ~ 1e-12 with h = 1e-5, far below the 1e-9 allowed.
+    h = 1e-5
+    yd_dot = (env.sim.reference(t + h) - env.sim.reference(t - h)) / (2 * h)
+    expected = (-2.0 * np.linalg.norm(y - obs[6:9]) - 0.5 * np.linalg.norm(y_dot - yd_dot)
+                - 0.01 * 16 * 0.01)
+    assert reward == pytest.approx(expected, abs=1e-9)
+    with pytest.raises(ValueError, match="unknown weights"):
+        multilift.Env(s, reward={"e_z": 1.0})
+
+
+# ---- when an episode ends --------------------------------------------------------------------
+def test_leaving_the_box_at_the_ballistic_instant():
+    """Without thrust the system falls freely from rest: y_z = g t² / 2, so the load
+    leaves a box of half-width 1 m at t* = sqrt(2 / g) = 0.4515 s, and the episode ends
+    at the first environment step (0.01 s) ending after it."""
+    env = multilift.Env(short(FREE_FALL, 2.0), mode="replace", bounds=1.0)
+    obs, _ = env.reset()
+    z0 = obs[2]
+    t_star = math.sqrt(2.0 / 9.81)
+    while True:
+        obs, reward, terminated, truncated, info = env.step(np.zeros(4))
+        # RK4 integrates a constant acceleration exactly: 1e-12 m allows for rounding
+        assert obs[2] - z0 == pytest.approx(0.5 * 9.81 * info["t"] ** 2, abs=1e-12)
+        if terminated or truncated:
+            break
+    assert terminated and not truncated
+    assert info["t"] == pytest.approx(math.ceil(t_star / 0.01) * 0.01, abs=1e-12)
+    assert "the load left the box" in info["error"]
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(4))
+    env.reset()
+    assert env.step(np.zeros(4))[2] is False
+
+
+def test_compression_beyond_the_bound_ends_the_episode():
+    """The inverted pendulum pushes on its link by design (tension about -1.07 N at the
+    start): off by default, a bound of 0.5 N ends it in the first step."""
+    env = multilift.Env(short(PENDULUM, 0.5), max_compression=0.5)
+    env.reset()
+    obs, reward, terminated, truncated, info = env.step(None)
+    assert terminated and "link 1 in compression" in info["error"]
+    assert "max_compression" in info["error"]
+    env = multilift.Env(short(PENDULUM, 0.5))
+    env.reset()
+    assert not env.step(None)[2]
+
+
+def test_a_failing_step_terminates_with_its_reason():
+    env = multilift.Env(short(FREE_FALL, 5.0), mode="replace")
+    env.reset()
+    for _ in range(500):
+        obs, reward, terminated, truncated, info = env.step([[7.4, 1e200, 0.0, 0.0]])
+        if terminated:
+            break
+    assert terminated and not truncated and "non-finite" in info["error"]
+    # the state stays at the start of the failed step; the reward of an action of
+    # 1e200 N m is -inf (its effort overflows), never NaN
+    assert np.all(np.isfinite(obs)) and reward == -math.inf
+
+
+def test_truncated_at_the_duration():
+    env = multilift.Env(short(RELATIVE, 0.05))
+    env.reset()
+    flags = [env.step(None)[2:4] for _ in range(5)]
+    assert flags == [(False, False)] * 4 + [(False, True)]
+    assert env.sim.time == pytest.approx(0.05, abs=1e-15)
+
+
+def test_render_is_an_rgb_picture():
+    env = multilift.Env(short(RELATIVE, 0.2), render_mode="rgb_array")
+    env.reset()
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.shape == (480, 480, 3)
+    # something is drawn: the vehicles' colours and the black load, not a blank canvas
+    assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
+    with pytest.warns(UserWarning, match="render_mode"):
+        assert multilift.Env(short(RELATIVE, 0.2)).render() is None
+
+
+def test_options_are_checked():
+    s = short(RELATIVE, 0.2)
+    with pytest.raises(ValueError, match="unknown part 'e_z'"):
+        multilift.Env(s, observation=["e_y", "e_z"])
+    with pytest.raises(ValueError, match="bounds"):
+        multilift.Env(s, bounds=([0, 0, 0], [1, 1]))
+    with pytest.raises(ValueError, match="max_compression"):
+        multilift.Env(s, max_compression=-1)
+    with pytest.raises(ValueError, match="render_mode"):
+        multilift.Env(s, render_mode="human")
+    env = multilift.Env(s)
+    env.close()
+    env.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        env.reset()
+
+
+# ---- VectorEnv -------------------------------------------------------------------------------
+def serial_episodes(scenario, seeds, actions, **options):
+    """What num_envs separate Envs give for the actions, with next-step autoreset."""
+    out = []
+    for i, seed in enumerate(seeds):
+        env = multilift.Env(scenario, **options)
+        obs, _ = env.reset(seed=seed)
+        rows, ended = [], False
+        for a in actions:
+            if ended:
+                obs, _ = env.reset()
+                rows.append((obs, 0.0, False, False))
+                ended = False
+                continue
+            obs, r, term, trunc, _ = env.step(a[i])
+            rows.append((obs, r, term, trunc))
+            ended = term or trunc
+        out.append(rows)
+    return out
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_vector_env_equals_serial_envs_bit_for_bit(threads):
+    """With autoreset (episodes of 4 steps), perturbed initial states and random
+    actions, environment i of the batch is an Env seeded 10 + i, whatever the threads."""
+    s = short(RELATIVE, 0.04)
+    options = dict(initial_perturbation=0.2, mode="add")
+    N = 5
+    actions = np.random.default_rng(0).normal(0.0, 0.2, size=(11, N, 16))
+    venv = multilift.VectorEnv(s, N, threads=threads, **options)
+    assert venv.threads == threads
+    obs, _ = venv.reset(seed=10)
+    got = [venv.step(a)[:4] for a in actions]
+    want = serial_episodes(s, [10 + i for i in range(N)], actions, **options)
+    for k in range(len(actions)):
+        for i in range(N):
+            o, r, term, trunc = want[i][k]
+            assert np.array_equal(got[k][0][i], o), (k, i)
+            assert got[k][1][i] == r and got[k][2][i] == term and got[k][3][i] == trunc, (k, i)
+    assert any(got[k][3].any() for k in range(len(actions)))  # episodes did end
+
+
+def test_vector_env_from_a_factory_and_a_list():
+    venv = multilift.VectorEnv(lambda i: short(RELATIVE, 0.05 + 0.01 * i), 3)
+    venv.reset(seed=0)
+    ends = []
+    for _ in range(8):
+        *_, term, trunc, info = venv.step(np.zeros((3, 4, 4)))
+        ends.append(trunc.copy())
+    assert [int(np.argmax([e[i] for e in ends])) for i in range(3)] == [4, 5, 6]
+    with pytest.raises(ValueError, match="same number of vehicles"):
+        multilift.VectorEnv([RELATIVE, FREE_FALL])
+    with pytest.raises(ValueError, match="environment 1: vehicle 1's f is nan"):
+        v = multilift.VectorEnv(RELATIVE, 2)
+        v.reset()
+        a = np.zeros((2, 16))
+        a[1, 0] = math.nan
+        v.step(a)
+
+
+def test_vector_env_reports_terminations_in_info():
+    venv = multilift.VectorEnv(short(FREE_FALL, 2.0), 2, mode="replace", bounds=1.0)
+    venv.reset()
+    for _ in range(60):
+        obs, r, term, trunc, info = venv.step(np.zeros((2, 4)))
+        if term.any():
+            break
+    assert term.all() and info["_error"].all()
+    assert all("left the box" in e for e in info["error"])
+
+
+# ---- run_many --------------------------------------------------------------------------------
+def test_run_many_equals_run_bit_for_bit(tmp_path):
+    scenarios = [short(RELATIVE, 0.2), short(INERTIAL, 0.2), short(CABLES, 0.2),
+                 short(FREE_FALL, 0.3)]
+    single = [multilift.run(s) for s in scenarios]
+    many = multilift.run_many(scenarios, jobs=2,
+                              out_dirs=[tmp_path / str(i) for i in range(len(scenarios))])
+    for k, (a, b) in enumerate(zip(single, many)):
+        assert a.columns == b.columns and np.array_equal(a.data, b.data, equal_nan=True), k
+        assert a.ok == b.ok and a.steps == b.steps
+    ref = tmp_path / "ref"
+    multilift.run(scenarios[0], ref)
+    assert (tmp_path / "0" / "trajectory.csv").read_bytes() == (ref / "trajectory.csv").read_bytes()
+    assert multilift.run_many([]) == []
+    with pytest.raises(TypeError, match="list"):
+        multilift.run_many(RELATIVE)
+    with pytest.raises(ValueError, match="jobs"):
+        multilift.run_many([RELATIVE], jobs=0)
