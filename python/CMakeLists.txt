@@ -20,7 +20,7 @@ endif()
 
 set(MULTILIFT_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
 pybind11_add_module(multilift_python MODULE NO_EXTRAS src/module.cpp src/sweep_bindings.cpp
-  src/env_bindings.cpp)
+  src/env_bindings.cpp src/reference_bindings.cpp)
 target_link_libraries(multilift_python PRIVATE multilift)
 set_target_properties(multilift_python PROPERTIES
   OUTPUT_NAME _multilift
@@ -65,6 +65,11 @@ if(MULTILIFT_BUILD_TESTS)
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
             ${PROJECT_SOURCE_DIR}/tests/python/test_env.py)
   set_tests_properties(python_env PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+  # multilift.reference, references written in Python, bad waypoint lists.
+  add_test(NAME python_references
+    COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
+            ${PROJECT_SOURCE_DIR}/tests/python/test_references.py)
+  set_tests_properties(python_references PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
   # Ctrl-C, a Simulator shared by threads, and argument checks.
   add_test(NAME python_hardening_api
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider

@@ -724,10 +724,11 @@ inline std::vector<RejectCase> reject_cases() {
        "must be positive, found 0 (from --set)"},
       {"SetUnknownReferenceType",
        base_scenario,
-       {"reference.type=circle"},
+       {"reference.type=spiral"},
        "reference.type",
        0,
-       "unknown reference type 'circle' (known reference types: hover, paper, sinusoids)"},
+       "unknown reference type 'spiral' (known reference types: hover, paper, sinusoids, "
+       "transfer, waypoints, circle, lemniscate, helix)"},
   };
 }
 

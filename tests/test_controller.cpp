@@ -90,9 +90,17 @@ TEST(Jet, ArithmeticGivesExactTaylorCoefficients) {
   EXPECT_NEAR(ds.derivative(1), 1.0 / std::pow(1.09, 1.5), 1e-14);  // (1+t²)^(-3/2)
 }
 
-class FeedforwardAgainstFiniteDifferences : public ::testing::TestWithParam<bool> {};
-INSTANTIATE_TEST_SUITE_P(Modes, FeedforwardAgainstFiniteDifferences, ::testing::Values(false, true),
-                         [](const auto& p) { return p.param ? "inertial" : "relative"; });
+// Relative, inertial, and relative with the bounded load error of controller.error_bound
+// (b = 0.3 m, below the initial |e_y| of about 1.1 m: the saturation is active).
+enum class Law { relative, inertial, bounded };
+class FeedforwardAgainstFiniteDifferences : public ::testing::TestWithParam<Law> {};
+INSTANTIATE_TEST_SUITE_P(Modes, FeedforwardAgainstFiniteDifferences,
+                         ::testing::Values(Law::relative, Law::inertial, Law::bounded),
+                         [](const ::testing::TestParamInfo<Law>& p) {
+                           return p.param == Law::relative   ? std::string("relative")
+                                  : p.param == Law::inertial ? std::string("inertial")
+                                                             : std::string("bounded_error");
+                         });
 
 TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
   // docs/model.md §4: ω_id, ω̇_id, Ω_ci, Ω̇_ci are the time derivatives along the closed loop of
@@ -100,10 +108,11 @@ TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
   // errors) and compare each term at t = 0.6 s with 4th-order central differences of
   // the same controller's lower-order quantities, Δ = 2e-3 s: truncation ~Δ⁴ f⁽⁵⁾/30
   // and rounding ~1e-16/Δ both stay below 1e-8 relative; the bound is 1e-6.
-  const bool inertial = GetParam();
+  const bool inertial = GetParam() == Law::inertial;
   const std::size_t n = 4;
   const Model model = paper_model(n);
   ControllerConfig c = inertial ? inertial_config(n) : relative_config(n);
+  if (GetParam() == Law::bounded) c.error_bound = 0.3;
   c.model = AttitudeModel::simplified;
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   GeometricController loop(model, c, reference);
@@ -127,6 +136,18 @@ TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
   const auto rel = [](const Vec3& a, const Vec3& b) {
     return (a - b).norm() / std::max(1.0, b.norm());
   };
+  if (GetParam() == Law::bounded) {
+    // the bound acts at t0 (|e_y| > b), and F_d is (16) with σ(e_y) in place of e_y
+    const ControlOutput& o = out[2];
+    ASSERT_GT(o.e_y.norm(), c.error_bound);
+    Vec3 d[3];
+    reference->evaluate(t0, 2, d);
+    const Vec3 sigma = o.e_y / std::sqrt(1.0 + o.e_y.squaredNorm() / (0.3 * 0.3));
+    const Vec3 F_d =
+        model.m_y() * (-c.gains.k_y * sigma - c.gains.k_ydot * o.e_ydot + d[2] - model.g() * e3);
+    EXPECT_LT((o.F_d - F_d).norm(), 1e-13 * F_d.norm());
+    EXPECT_LT(sigma.norm(), c.error_bound);
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const auto pick = [&](auto member) {
       return std::array<Vec3, 5>{member(out[0].vehicles[i]), member(out[1].vehicles[i]),
@@ -314,4 +335,26 @@ TEST(Controller, RateHoldsTheInputsBetweenSamples) {
   ASSERT_TRUE(held.outcome.ok) << held.outcome.error;
   EXPECT_LT(held.max_over("e_y", 9.0, 10.0), 1e-2);
   EXPECT_GT(held.max_over("e_y", 9.0, 10.0), 1e-6);
+}
+
+TEST(Controller, ABoundedLoadErrorTakesA5mStepThatStopsOn28Without) {
+  // One vehicle, relative law, a hover 5 m away: the paper's (16) asks for a force that
+  // tips the vehicle over, and (28) becomes singular within half a second; with
+  // controller.error_bound = 0.5 m the force stays bounded and the step converges.
+  const std::string path =
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/hover-equilibrium-n1.yaml";
+  const std::vector<std::string> step{"controller={type: relative}",
+                                      "reference={type: hover, point: [5, 0, -2]}", "duration=20"};
+  {
+    Simulator sim(load_scenario_file(path, step));
+    EXPECT_FALSE(sim.run());
+    EXPECT_NE(sim.error().find("(28)"), std::string::npos) << sim.error();
+    EXPECT_LT(sim.time(), 1.0);
+  }
+  std::vector<std::string> bounded = step;
+  bounded.push_back("controller.error_bound=0.5");
+  Simulator sim(load_scenario_file(path, bounded));
+  ASSERT_TRUE(sim.run()) << sim.error();
+  // converged: |e_y| at the end within 1e-9 m (measured 3e-14)
+  EXPECT_LT((sim.state().y() - Vec3(5, 0, -2)).norm(), 1e-9);
 }

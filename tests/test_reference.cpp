@@ -27,14 +27,16 @@ namespace {
 
 // 4th-order central differences with Δ = 1e-3: truncation ~Δ⁴|y⁽ᵏ⁺⁵⁾|/30 ≈ 1e-12
 // for frequencies up to 3 rad/s, rounding ~ε|y⁽ᵏ⁾|/Δ ≈ 1e-12.
-void expect_consistent_derivatives(const Reference& r, const std::string& what) {
+void expect_consistent_derivatives(const Reference& r, const std::string& what,
+                                   std::initializer_list<double> instants = {0.0, 1.3, 7.1},
+                                   double tolerance = 1e-9) {
   const double delta = 1e-3;
-  for (double t : {0.0, 1.3, 7.1}) {
+  for (double t : instants) {
     Vec3 at[5][7];
     for (int j = 0; j < 5; ++j) r.evaluate(t + (j - 2) * delta, 6, at[j]);
     for (int k = 0; k < 6; ++k) {
       const Vec3 fd = (at[0][k] - 8.0 * at[1][k] + 8.0 * at[3][k] - at[4][k]) / (12.0 * delta);
-      EXPECT_LT((fd - at[2][k + 1]).norm(), 1e-9 * (1.0 + at[2][k + 1].norm()))
+      EXPECT_LT((fd - at[2][k + 1]).norm(), tolerance * (1.0 + at[2][k + 1].norm()))
           << what << ", order " << k + 1 << ", t = " << t;
     }
   }
@@ -66,7 +68,16 @@ TEST(Reference, EveryRegisteredTypeHasConsistentDerivatives) {
   for_each_type(static_cast<ReferenceSpec*>(nullptr), [&](const auto& spec, const char* name) {
     const ReferenceSpec s = spec;
     EXPECT_EQ(type_name_of(s), name);
-    expect_consistent_derivatives(*make_reference(s), name);
+    // The references that start from rest are C⁶ only at t = 0 (and at their knots,
+    // none of them near 0.2, 1.3 or 7.1 in the examples): the stencil must not straddle.
+    // Their ramps and spline pieces have derivatives beyond the 6th of 1e3 to 1e5, so the
+    // stencil's truncation Δ⁴|y⁽ᵏ⁺⁵⁾|/30 reaches 1e-9 of |y⁽ᵏ⁾|: they are held to the
+    // 1e-6 of test_trajectories.cpp, which checks them at 400 instants each.
+    const std::string n = name;
+    if (n == "hover" || n == "paper" || n == "sinusoids")
+      expect_consistent_derivatives(*make_reference(s), name);
+    else
+      expect_consistent_derivatives(*make_reference(s), name, {0.2, 1.3, 7.1}, 1e-6);
     ++types;
   });
   EXPECT_EQ(types, std::variant_size_v<ReferenceSpec>);

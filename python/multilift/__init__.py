@@ -38,6 +38,7 @@ _API = {
     "ScenarioError": "_errors", "SimulationError": "_errors",
     "run": "result", "Result": "result", "run_many": "result",
     "Simulator": "simulator",
+    "Reference": "references", "reference": "references",
     "Env": "env", "VectorEnv": "vector_env",
     "check_env": "env_checker", "check_vector_env": "env_checker",
     "Model": "model", "dynamics": "model", "initial_state": "model", "controller": "model",

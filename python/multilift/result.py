@@ -142,7 +142,7 @@ class Result:
                 f"{self.steps} steps, {self.status}>")
 
 
-def run(scenario, out_dir=None):
+def run(scenario, out_dir=None, reference=None):
     """Run a scenario (a Scenario, a path or a dict) exactly as `multilift run` does and
     return a Result. With `out_dir`, also write out_dir/trajectory.csv and summary.json
     with the CLI's own writers (like `multilift run -o out_dir --no-report`).
@@ -152,6 +152,9 @@ def run(scenario, out_dir=None):
     singularity, a non-finite state) does not raise: the result holds the rows logged
     so far, result.ok is False and result.error says what happened and when.
 
+    reference: a multilift.Reference (written in Python) that replaces the scenario's
+    (docs/references.md); its calls take the GIL, so such a run holds it often.
+
     Ctrl-C stops the run within a few milliseconds and raises KeyboardInterrupt (or
     whatever your SIGINT handler raised) with the rows so far as exc.result (and, with
     out_dir, the files written as for a failed run).
@@ -159,7 +162,7 @@ def run(scenario, out_dir=None):
     s = as_scenario(scenario)
     compiled = s._compile()
     out = None if out_dir is None else os.fspath(out_dir)
-    raw = _core.run(compiled, out)
+    raw = _core.run(compiled, out, reference)
     interrupt = raw.pop("interrupt", None)
     result = Result(raw, s.copy(), out)
     if interrupt is not None:
@@ -174,8 +177,9 @@ def run_many(scenarios, jobs=None, out_dirs=None):
     Each run is exactly multilift.run's (bit for bit, whatever the number of threads);
     `jobs` threads (default: every core) share the list, and none holds the GIL.
     out_dirs: None, or one folder (or None) per scenario, written as run(s, out_dir)
-    writes it. Every scenario is compiled and every simulator made before anything runs,
-    so bad input raises before any run starts. Ctrl-C ends every run after its current
+    writes it. (A Python reference is not taken here: each of its calls would take the
+    GIL.) Every scenario is compiled and every simulator made before anything runs, so
+    bad input raises before any run starts. Ctrl-C ends every run after its current
     step and raises KeyboardInterrupt with the partial results as exc.results.
     """
     if isinstance(scenarios, (str, bytes, os.PathLike, dict)):

@@ -92,7 +92,7 @@ class Simulator:
     assign a dict (any subset of the keys) to sim.state to change it, taken as given.
     """
 
-    def __init__(self, scenario, initial_perturbation=0.0, *, noise=_UNSET):
+    def __init__(self, scenario, initial_perturbation=0.0, *, reference=None, noise=_UNSET):
         initial_perturbation = _check_perturbation(
             _renamed(initial_perturbation, noise, "Simulator", 0.0),
             "noise" if noise is not _UNSET else "initial_perturbation")
@@ -101,7 +101,7 @@ class Simulator:
         self._compiled = compiled
         # "relative", "inertial" or "open_loop": whether the law has errors to observe.
         self.controller_type = json.loads(compiled.json())["controller"]["type"]
-        self._sim = _core.Simulator(compiled)
+        self._sim = _core.Simulator(compiled, reference)
         self.n = self._sim.n
         self.dt = compiled.step
         self.duration = compiled.duration

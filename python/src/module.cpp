@@ -33,6 +33,7 @@
 #include "multilift/spec/format.hpp"
 #include "multilift/spec/typed_variant.hpp"
 #include "multilift/version.hpp"
+#include "reference_bridge.hpp"
 #include "signal_poll.hpp"
 
 namespace py = pybind11;
@@ -295,9 +296,10 @@ class Collect final : public SampleSink {
 
 using multilift_python::SignalPoll;
 
-std::shared_ptr<Simulator> make_simulator(const Scenario& s) {
+std::shared_ptr<Simulator> make_simulator(const Scenario& s,
+                                          std::shared_ptr<const Reference> reference = nullptr) {
   try {
-    return std::make_shared<Simulator>(s);
+    return std::make_shared<Simulator>(s, std::move(reference));
   } catch (const std::exception& e) {
     throw py::value_error(s.source + ": " + e.what());
   }
@@ -316,10 +318,11 @@ struct PreparedRun {
   std::string summary;
 };
 
-PreparedRun prepare_run(const Scenario& s, const std::optional<std::string>& out_dir) {
+PreparedRun prepare_run(const Scenario& s, const std::optional<std::string>& out_dir,
+                        std::shared_ptr<const Reference> reference = nullptr) {
   PreparedRun r;
   r.scenario = &s;
-  r.sim = make_simulator(s);
+  r.sim = make_simulator(s, std::move(reference));
   if (out_dir) {
     std::error_code ec;
     std::filesystem::create_directories(*out_dir, ec);
@@ -380,8 +383,8 @@ py::object fetch_interrupt(const SignalPoll& poll) {
 
 // Runs the scenario exactly as `multilift run` does; with `out_dir`, also writes its
 // trajectory.csv and summary.json with the same writers.
-py::dict run(const Scenario& s, std::optional<std::string> out_dir) {
-  PreparedRun r = prepare_run(s, out_dir);
+py::dict run(const Scenario& s, std::optional<std::string> out_dir, py::object reference) {
+  PreparedRun r = prepare_run(s, out_dir, python_reference(reference));
   SignalPoll poll;
   RunControl control;
   control.interrupt = [&poll] { return poll(); };
@@ -559,7 +562,8 @@ class Controller {
 
 class PySimulator {
  public:
-  explicit PySimulator(const Scenario& s) : sim_(make_simulator(s)) {}
+  PySimulator(const Scenario& s, py::object reference)
+      : sim_(make_simulator(s, python_reference(reference))) {}
 
   void reset() { sim_->reset(); }
 
@@ -675,8 +679,9 @@ std::shared_ptr<Simulator> shared_simulator(py::handle core_simulator) {
   return core_simulator.cast<PySimulator&>().shared();
 }
 
-void bind_sweep(py::module_& m);  // sweep_bindings.cpp
-void bind_env(py::module_& m);    // env_bindings.cpp
+void bind_sweep(py::module_& m);      // sweep_bindings.cpp
+void bind_env(py::module_& m);        // env_bindings.cpp
+void bind_reference(py::module_& m);  // reference_bindings.cpp
 
 PYBIND11_MODULE(_multilift, m) {
   m.doc() = "The multilift C++ core; use it through the multilift package (docs/python.md).";
@@ -729,11 +734,13 @@ PYBIND11_MODULE(_multilift, m) {
 
   bind_sweep(m);
   bind_env(m);
+  bind_reference(m);
   m.def("schema", &scenario_schema);
   m.def("keys_markdown", &scenario_keys_markdown);
   m.def("integrator_names", &integrator_names);
   m.def("known_channels", &known_channels);
-  m.def("run", &run, py::arg("scenario"), py::arg("out_dir") = py::none());
+  m.def("run", &run, py::arg("scenario"), py::arg("out_dir") = py::none(),
+        py::arg("reference") = py::none());
   m.def("run_many", &run_many, py::arg("scenarios"), py::arg("out_dirs"), py::arg("jobs"));
 
   py::class_<Model>(m, "Model", "Physical parameters of a scenario (multilift::Model).")
@@ -771,7 +778,8 @@ PYBIND11_MODULE(_multilift, m) {
       .def("details", &Controller::details, py::arg("state"), py::arg("t"));
 
   py::class_<PySimulator>(m, "Simulator")
-      .def(py::init<const Scenario&>())
+      .def(py::init<const Scenario&, py::object>(), py::arg("scenario"),
+           py::arg("reference") = py::none())
       .def("reset", &PySimulator::reset)
       .def("step", &PySimulator::step, py::arg("count") = 1)
       .def("sample", &PySimulator::sample)

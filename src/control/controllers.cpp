@@ -67,6 +67,12 @@ void GeometricSpec::describe_law(Archive& a, const SpecContext& c) {
   a.check([&] { check_rate(rate, c.step); });
   a.section({.key = "gains", .doc = "the gains of (16), (24) and (30), each > 0"},
             [&](Archive& s) { g.gains.describe(s); });
+  a.number({.key = "error_bound",
+            .doc = "b > 0: e_y enters (16) as e_y / sqrt(1 + |e_y|^2/b^2), below b in size, so "
+                   "that a large step asks for a bounded force (this leaves the paper's law); "
+                   "0: off, the paper's (16)",
+            .unit = "m"},
+           g.error_bound, Bound::non_negative);
   a.optional_section({.key = "estimates",
                       .doc = "the parameters the controller uses where the plant uses the true "
                              "ones: payload_mass, and per vehicle mass, inertia, link_length",

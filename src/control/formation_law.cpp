@@ -109,9 +109,19 @@ Vec3 gravity_at(const Model& model) {
 
 // Coefficient k of F_d (16), with ÿ_d (docs/model.md, errata); needs y to order k + 1.
 template <int k>
-void desired_force_at(const Model& model, const Gains& g, FormationJets& J) {
+void desired_force_at(const Model& model, const ControllerConfig& c, FormationJets& J) {
+  const Gains& g = c.gains;
   const Vec3 ge3 = gravity_at<k>(model);
-  const Vec3 e_y = J.Y.coefficient(k) - J.Yd.coefficient(k);  // (15)
+  Vec3 e_y = J.Y.coefficient(k) - J.Yd.coefficient(k);  // (15)
+  if (c.error_bound > 0.0) {
+    // σ(e_y) = e_y / sqrt(1 + |e_y|²/b²), analytic, so its jet is exact to every order:
+    // w = 1 + e_y·e_y/b², r = sqrt(w), σ = e_y / r, coefficient k from those <= k.
+    J.E_y.set_coefficient(k, e_y);
+    J.sat_w.c[k] = dot_at(J.E_y, J.E_y, k) / (c.error_bound * c.error_bound) + (k == 0 ? 1.0 : 0.0);
+    sqrt_at(J.sat_w, J.sat_r, k);
+    div_at(e_y, J.sat_r, J.E_sat, k);
+    e_y = J.E_sat.coefficient(k);  // the bounded error in place of e_y in (16)
+  }
   const Vec3 e_ydot =
       (k < Jet::N ? Vec3(double(k + 1) * J.Y.coefficient(k + 1)) : Vec3(Vec3::Zero())) -
       J.Yd_dot.coefficient(k);
@@ -239,7 +249,7 @@ template <int k>
 void stage(const Model& model, const ControllerConfig& c, bool exact, double sum_r_norm,
            FormationJets& J) {
   const std::size_t n = model.n();
-  desired_force_at<k>(model, c.gains, J);
+  desired_force_at<k>(model, c, J);
   if (c.formation == Formation::relative) relative_frame_at<k>(c, J);
   if constexpr (k >= 1)
     for (std::size_t i = 0; i < n; ++i) {  // ω_id = q_id × q̇_id to order k - 1

@@ -22,6 +22,10 @@ ordered_json json_list(const std::vector<Vec3>& vs) {
 
 }  // namespace
 
+void JsonArchive::vectors(const Field& f, std::vector<Vec3>& v) {
+  out_[f.key] = json_list(v);
+}
+
 void JsonArchive::vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t,
                                       const char*) {
   out_[f.key] = json_list(v);

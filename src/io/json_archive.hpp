@@ -28,6 +28,8 @@ class JsonArchive final : public Archive {
               const char*) override {
     out_[f.key] = v;
   }
+  void numbers(const Field& f, std::vector<double>& v) override { out_[f.key] = v; }
+  void vectors(const Field& f, std::vector<Vec3>& v) override;
   void numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t,
                            const char*) override {
     out_[f.key] = v;

@@ -19,6 +19,7 @@ enum class FieldKind {
   text,
   choice,
   per_vehicle,
+  list,
   section,
   sections,
   typed_section
@@ -50,6 +51,8 @@ class KeyCollector final : public Archive {
   void choice(const Field& f, std::string&, const std::vector<std::string>&, const char*) override {
     add(f, FieldKind::choice);
   }
+  void numbers(const Field& f, std::vector<double>&) override { add(f, FieldKind::list); }
+  void vectors(const Field& f, std::vector<Vec3>&) override { add(f, FieldKind::list); }
   void numbers_per_vehicle(const Field& f, std::vector<double>&, std::size_t,
                            const char*) override {
     add(f, FieldKind::per_vehicle);

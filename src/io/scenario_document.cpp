@@ -53,6 +53,8 @@ const char* kind_name(detail::FieldKind k) {
       return "choice";
     case FieldKind::per_vehicle:
       return "per vehicle";
+    case FieldKind::list:
+      return "list";
     case FieldKind::section:
       return "section";
     case FieldKind::sections:
@@ -91,6 +93,8 @@ class FieldFinder final : public Archive {
               const char* noun) override {
     leaf(f).choice(f, v, names, noun);
   }
+  void numbers(const Field& f, std::vector<double>& v) override { leaf(f).numbers(f, v); }
+  void vectors(const Field& f, std::vector<Vec3>& v) override { leaf(f).vectors(f, v); }
   void numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t n,
                            const char* e) override {
     leaf(f).numbers_per_vehicle(f, v, n, e);

@@ -94,6 +94,12 @@ class SchemaArchive final : public Archive {
               const char*) override {
     put(f, {{"enum", names}}, v);
   }
+  void numbers(const Field& f, std::vector<double>&) override {
+    put(f, list_of(number_schema()), nullptr);
+  }
+  void vectors(const Field& f, std::vector<Vec3>&) override {
+    put(f, list_of(vec3_schema()), nullptr);
+  }
   void numbers_per_vehicle(const Field& f, std::vector<double>&, std::size_t,
                            const char*) override {
     put(f, list_of(number_schema()), nullptr);
@@ -211,6 +217,8 @@ class MarkdownArchive final : public Archive {
     for (const std::string& n : names) options += (options.empty() ? "" : " | ") + n;
     row(f, options, v);
   }
+  void numbers(const Field& f, std::vector<double>&) override { row(f, "a list of numbers", ""); }
+  void vectors(const Field& f, std::vector<Vec3>&) override { row(f, "a list of [x, y, z]", ""); }
   void numbers_per_vehicle(const Field& f, std::vector<double>&, std::size_t,
                            const char*) override {
     row(f, "one number per vehicle", "");

@@ -29,15 +29,19 @@ YAML::Node node_at(const YAML::Node& map, const std::string& key) {
   while (!key.empty() && start != std::string::npos) {
     const std::size_t dot = key.find('.', start);
     const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
-    YAML::Node next;
-    if (cur.IsSequence() && !part.empty() &&
-        part.find_first_not_of("0123456789") == std::string::npos) {
-      const std::size_t k = std::stoul(part);
-      if (k < 1 || k > cur.size()) break;
-      next = cur[k - 1];
-    } else if (cur.IsMap()) {
-      next = Reader::get(cur, part);
-    }
+    // Made, not assigned: yaml-cpp throws when a node is assigned an absent key's node
+    // (a check naming a key the input left out, as `times` of waypoints given a speed).
+    auto child = [&]() -> YAML::Node {
+      if (cur.IsSequence() && !part.empty() &&
+          part.find_first_not_of("0123456789") == std::string::npos) {
+        const std::size_t k = std::stoul(part);
+        if (k < 1 || k > cur.size()) return YAML::Node(YAML::NodeType::Undefined);
+        return cur[k - 1];
+      }
+      if (cur.IsMap()) return Reader::get(cur, part);
+      return YAML::Node(YAML::NodeType::Undefined);
+    };
+    const YAML::Node next = child();
     if (!next.IsDefined()) break;
     cur.reset(next);
     start = dot == std::string::npos ? dot : dot + 1;
@@ -152,6 +156,22 @@ void YamlArchive::text(const Field& f, std::string& v) {
 void YamlArchive::choice(const Field& f, std::string& v, const std::vector<std::string>& names,
                          const char* noun) {
   if (const YAML::Node n = value(f); n.IsDefined()) v = r_.choice(n, key(f), names, noun);
+}
+
+void YamlArchive::numbers(const Field& f, std::vector<double>& v) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  r_.check_sequence(n, key(f), "numbers");
+  v.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) v.push_back(r_.number(n[i], entry_path(key(f), i)));
+}
+
+void YamlArchive::vectors(const Field& f, std::vector<Vec3>& v) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  r_.check_sequence(n, key(f), "[x, y, z]");
+  v.assign(n.size(), Vec3::Zero());
+  for (std::size_t i = 0; i < n.size(); ++i) v[i] = r_.vec3(n[i], entry_path(key(f), i), xyz(f));
 }
 
 void YamlArchive::numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t count,

@@ -28,6 +28,8 @@ class YamlArchive final : public Archive {
               const char* noun) override;
   void numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t n,
                            const char* entries) override;
+  void numbers(const Field& f, std::vector<double>& v) override;
+  void vectors(const Field& f, std::vector<Vec3>& v) override;
   void vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
                            const char* entries) override;
   void directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,

@@ -231,6 +231,11 @@ class Reader {
       fail(n, key, "expected " + what + ", found " + describe(n));
   }
 
+  // A list of any length; `what` says what an entry is.
+  void check_sequence(const YAML::Node& n, const std::string& key, const std::string& what) const {
+    if (!n.IsSequence()) fail(n, key, "expected a list of " + what + ", found " + describe(n));
+  }
+
   // A list with one entry per vehicle; `what` says what an entry is.
   void check_per_vehicle(const YAML::Node& n, const std::string& key, std::size_t count,
                          const std::string& what) const {

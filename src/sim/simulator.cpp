@@ -33,9 +33,9 @@ std::size_t step_count(double duration, double h) {
   return static_cast<std::size_t>(steps);
 }
 
-Simulator::Simulator(const Scenario& s)
+Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
     : model_(std::make_shared<Model>(model_parameters(s))),
-      reference_(make_reference(s.reference)),
+      reference_(given ? std::move(given) : make_reference(s.reference)),
       disturbances_(make_disturbances(s, *model_)),
       clock_{s.duration, s.integrator.step, log_stride(s)},
       x0_(initial_state(s)) {

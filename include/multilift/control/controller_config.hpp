@@ -50,6 +50,9 @@ struct ControllerConfig {
   // Desired first body axis b_1i(0), one per vehicle; turns about e3 at b1_rate.
   std::vector<Vec3> b1;
   double b1_rate = 0.0;
+  // b > 0: e_y enters (16) as σ(e_y) = e_y / sqrt(1 + |e_y|²/b²), |σ| < b, which leaves
+  // the paper's law (docs/references.md, "A bounded load error"); 0: the paper's (16).
+  double error_bound = 0.0;
 };
 
 // Throws SpecError (a std::invalid_argument) with the key of the `controller:` section

@@ -46,7 +46,86 @@ struct SinusoidsSpec {
   std::unique_ptr<Reference> make() const;
 };
 
-using ReferenceSpec = std::variant<HoverSpec, PaperSpec, SinusoidsSpec>;
+struct TransferSpec {
+  static constexpr const char* type_name = "transfer";
+  static constexpr const char* type_doc =
+      "from start to a point along the rest-to-rest law of degree 13 (derivatives 1..6 zero "
+      "at both ends), then at rest there, or back after a hold";
+  Vec3 start = Vec3::Zero();  // defaults to payload.position
+  Vec3 to = Vec3::Zero();
+  double start_time = 0.0, duration = 0.0;
+  bool back = false;
+  double hold = 0.0;
+  static TransferSpec defaults(const SpecContext& c) { return {c.payload_position}; }
+  static TransferSpec example() { return {Vec3(1, -2, 0.5), Vec3(3, 0, 0), 0.5, 2.0, true, 1.0}; }
+  void describe(Archive& a, const SpecContext& c);
+  std::unique_ptr<Reference> make() const;
+};
+
+struct WaypointsSpec {
+  static constexpr const char* type_name = "waypoints";
+  static constexpr const char* type_doc =
+      "through points at given times (or at a mean speed), by the spline of degree 13 that "
+      "minimises the integral of |y_d^(7)|^2, at rest at both ends";
+  std::vector<Vec3> points, velocities;
+  std::vector<double> times;
+  double speed = 0.0;  // 0: times are given
+  static WaypointsSpec example() {
+    return {{Vec3(0, 0, 0), Vec3(1, 0, -0.5), Vec3(1, 1, -0.5)}, {}, {0.0, 2.0, 3.5}, 0.0};
+  }
+  void describe(Archive& a, const SpecContext& c);
+  std::unique_ptr<Reference> make() const;
+  // The knot times: `times`, or from `speed` the lengths of the legs over it.
+  std::vector<double> knot_times() const;
+};
+
+// The closed curves reached from rest: fields shared by circle, lemniscate and helix.
+struct CurveFields {
+  Vec3 start = Vec3::Zero();  // defaults to payload.position
+  Vec3 normal = Vec3::UnitZ();
+  double size = 1.0, angular_rate = 1.0, ramp = 2.0;
+  void describe(Archive& a, const char* size_key, const char* size_doc);
+};
+
+struct CircleSpec {
+  static constexpr const char* type_name = "circle";
+  static constexpr const char* type_doc =
+      "a circle through start in the plane normal to `normal`, the phase rate ramped up from "
+      "rest";
+  CurveFields curve;
+  static CircleSpec defaults(const SpecContext& c) { return {{c.payload_position}}; }
+  static CircleSpec example() { return {{Vec3(1, 0, -1), Vec3(0, 0, 1), 0.5, 1.2, 1.5}}; }
+  void describe(Archive& a, const SpecContext& c);
+  std::unique_ptr<Reference> make() const;
+};
+
+struct LemniscateSpec {
+  static constexpr const char* type_name = "lemniscate";
+  static constexpr const char* type_doc =
+      "a figure-eight (Gerono's lemniscate) crossing itself at start, the phase rate ramped up "
+      "from rest";
+  CurveFields curve;
+  static LemniscateSpec defaults(const SpecContext& c) { return {{c.payload_position}}; }
+  static LemniscateSpec example() { return {{Vec3(0, 0, -1), Vec3(0, 0, 1), 1.0, 0.8, 2.0}}; }
+  void describe(Archive& a, const SpecContext& c);
+  std::unique_ptr<Reference> make() const;
+};
+
+struct HelixSpec {
+  static constexpr const char* type_name = "helix";
+  static constexpr const char* type_doc =
+      "the circle, climbing along -normal (up, for the default normal e3) at climb_rate at "
+      "full speed";
+  CurveFields curve;
+  double climb_rate = 0.0;
+  static HelixSpec defaults(const SpecContext& c) { return {{c.payload_position}}; }
+  static HelixSpec example() { return {{Vec3(1, 0, -1), Vec3(0, 0, 1), 0.5, 1.2, 1.5}, 0.2}; }
+  void describe(Archive& a, const SpecContext& c);
+  std::unique_ptr<Reference> make() const;
+};
+
+using ReferenceSpec = std::variant<HoverSpec, PaperSpec, SinusoidsSpec, TransferSpec, WaypointsSpec,
+                                   CircleSpec, LemniscateSpec, HelixSpec>;
 
 std::unique_ptr<Reference> make_reference(const ReferenceSpec& spec);
 

@@ -118,7 +118,8 @@ class Simulator {
   // A scenario's run: its model, controller (with its hold), reference, disturbances
   // and integrator. Throws SpecError or std::invalid_argument for settings the loader
   // would not accept (a Scenario built in code).
-  explicit Simulator(const Scenario& s);
+  // `reference`, if given, replaces the scenario's (a reference written in Python).
+  explicit Simulator(const Scenario& s, std::shared_ptr<const Reference> reference = nullptr);
   // For library users: any input source (a controller of one's own), from x0, with the
   // integrator named `method`. The reference (for the y_d columns) is a hover at x0's
   // load position until set_reference().

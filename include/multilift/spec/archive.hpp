@@ -130,6 +130,10 @@ class Archive {
 
   // Lists with one entry per vehicle, n of them; `entries` says what an entry is
   // ("thrusts f_i in N").
+  // A list of any length of finite numbers, of [x, y, z] (waypoints, their times); the
+  // length is the section's check() to judge.
+  virtual void numbers(const Field& f, std::vector<double>& v) = 0;
+  virtual void vectors(const Field& f, std::vector<Vec3>& v) = 0;
   virtual void numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t n,
                                    const char* entries) = 0;
   virtual void vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,

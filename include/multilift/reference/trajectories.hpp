@@ -1,0 +1,73 @@
+#pragma once
+// References a user flies: transfers, waypoints and closed curves, each with y_d
+// continuous in its derivatives to order 6 at every instant, t = 0 and every knot
+// included, as the exact feedforward needs (docs/references.md).
+#include <vector>
+
+#include "multilift/reference/reference.hpp"
+
+namespace multilift {
+
+// The rest-to-rest time law s(τ) = τ⁷ Σ_{k=0}^{6} C(6+k, k) (1-τ)^k on [0, 1] (degree
+// 13, s(0) = 0, s(1) = 1, derivatives 1..6 zero at both ends), 0 before and 1 after:
+// d[k] = s^(k)(τ), k = 0..order.
+void rest_to_rest(double tau, int order, double* d);
+
+// From `start` to `to` along s((t - t0)/T), then at rest at `to`; with `back`, after
+// `hold` seconds there, back to `start` in the same way and at rest there.
+class TransferReference final : public Reference {
+ public:
+  TransferReference(const Vec3& start, const Vec3& to, double t0, double T, bool back, double hold);
+  void evaluate(double t, int order, Vec3* d) const override;
+
+ private:
+  Vec3 start_, to_;
+  double t0_, T_, back_at_;  // back_at_: start of the way back, +inf without
+};
+
+// Through points P_0..P_m at times t_0 = 0 < ... < t_m: on each [t_j, t_j+1] a polynomial
+// of degree 13, the one minimising ∫ |y_d⁽⁷⁾|² dt with y_d(t_j) = P_j, at rest at both
+// ends (derivatives 1..6 zero) and, where given, ẏ_d(t_j) = V_j. Its derivatives are
+// continuous to order 12 at the knots (to 11 where a velocity is given). At rest at P_0
+// before t_0 and at P_m after t_m.
+class WaypointReference final : public Reference {
+ public:
+  // Throws std::invalid_argument for fewer than two points, times that do not increase,
+  // or velocities of another count or not zero at the ends.
+  WaypointReference(std::vector<Vec3> points, std::vector<double> times,
+                    std::vector<Vec3> velocities = {});
+  void evaluate(double t, int order, Vec3* d) const override;
+  const std::vector<double>& times() const { return times_; }
+
+ private:
+  std::vector<Vec3> points_;
+  std::vector<double> times_;
+  // Per segment 14 coefficients of each axis in u = 2 (t - t_j)/T_j - 1.
+  std::vector<std::array<Vec3, 14>> coefficients_;
+};
+
+// A closed curve flown at the phase rate ω, reached from rest: the phase φ(t) has
+// φ̇ = ω s(t/ramp) over the first `ramp` seconds, then ω, so that every derivative of
+// y_d is continuous at t = 0 (at rest before) and at t = ramp. u, v span the plane
+// normal to `normal` (u the unit projection of e1, or of e2 if normal is along e1,
+// v = normal × u).
+class CurveReference final : public Reference {
+ public:
+  enum class Shape {
+    circle,      // start - r u + r (cos φ u + sin φ v)
+    lemniscate,  // start + a sin φ u + (a/2) sin 2φ v (Gerono's figure-eight)
+    helix,       // the circle, and -climb_rate φ/ω along normal
+  };
+  CurveReference(Shape shape, const Vec3& start, const Vec3& normal, double size,
+                 double angular_rate, double ramp, double climb_rate = 0.0);
+  void evaluate(double t, int order, Vec3* d) const override;
+
+ private:
+  // φ^(k)(t), k = 0..order.
+  void phase(double t, int order, double* phi) const;
+  Shape shape_;
+  Vec3 start_, n_, u_, v_;
+  double size_, omega_, ramp_, climb_;
+};
+
+}  // namespace multilift

@@ -1,0 +1,147 @@
+// The keys of the transfer, waypoints, circle, lemniscate and helix references
+// (docs/scenarios.md is generated from them; docs/references.md explains them).
+#include <cmath>
+#include <string>
+
+#include "multilift/reference/reference_spec.hpp"
+#include "multilift/reference/trajectories.hpp"
+#include "multilift/spec/format.hpp"
+
+namespace multilift {
+
+void TransferSpec::describe(Archive& a, const SpecContext&) {
+  a.vector({.key = "start",
+            .doc = "where the transfer starts",
+            .unit = "m",
+            .default_doc = "payload.position"},
+           start);
+  a.vector({.key = "to", .doc = "where it ends", .unit = "m", .required = true}, to);
+  a.number({.key = "start_time", .doc = "when it starts; at rest at start before", .unit = "s"},
+           start_time, Bound::non_negative);
+  a.number({.key = "duration", .doc = "how long it takes, T > 0", .unit = "s", .required = true},
+           duration, Bound::positive);
+  a.boolean({.key = "back", .doc = "after `hold` seconds at `to`, back to start in T"}, back);
+  a.number({.key = "hold", .doc = "the time at `to` before going back", .unit = "s"}, hold,
+           Bound::non_negative);
+}
+
+std::unique_ptr<Reference> TransferSpec::make() const {
+  return std::make_unique<TransferReference>(start, to, start_time, duration, back, hold);
+}
+
+void WaypointsSpec::describe(Archive& a, const SpecContext&) {
+  a.vectors({.key = "points",
+             .doc = "the points P_0, P_1, ... y_d passes, at least two",
+             .unit = "m",
+             .required = true},
+            points);
+  a.numbers({.key = "times",
+             .doc = "the time of each point, increasing from 0 (or give speed)",
+             .unit = "s"},
+            times);
+  a.number({.key = "speed",
+            .doc = "instead of times: a mean speed, each leg taking its length over it",
+            .unit = "m/s"},
+           speed, Bound::non_negative);
+  a.vectors({.key = "velocities",
+             .doc = "optional: ẏ_d at each point, zero at the first and last (at rest)",
+             .unit = "m/s"},
+            velocities);
+  a.check([&] {
+    if (points.size() < 2)
+      throw SpecError("points",
+                      "needs at least two points, found " + std::to_string(points.size()));
+    if (!times.empty() && speed > 0.0) throw SpecError("speed", "give times or speed, not both");
+    if (times.empty() && !(speed > 0.0))
+      throw SpecError("times", "give times (one per point, the first 0) or a speed > 0");
+    if (!times.empty()) {
+      if (times.size() != points.size())
+        throw SpecError("times", "needs one time per point: " + std::to_string(points.size()) +
+                                     " points, found " + std::to_string(times.size()) + " times");
+      if (times[0] != 0.0)
+        throw SpecError("times", "the first time must be 0, found " + number_text(times[0]));
+      for (std::size_t i = 1; i < times.size(); ++i)
+        if (!(times[i] > times[i - 1]))
+          throw SpecError("times", "must increase: entry " + std::to_string(i + 1) + " (" +
+                                       number_text(times[i]) + ") is not after entry " +
+                                       std::to_string(i) + " (" + number_text(times[i - 1]) + ")");
+    } else {
+      for (std::size_t i = 1; i < points.size(); ++i)
+        if ((points[i] - points[i - 1]).norm() == 0.0)
+          throw SpecError("points",
+                          "points " + std::to_string(i) + " and " + std::to_string(i + 1) +
+                              " coincide: at a speed, each leg needs a length (give times)");
+    }
+    if (!velocities.empty()) {
+      if (velocities.size() != points.size())
+        throw SpecError("velocities",
+                        "needs one velocity per point: " + std::to_string(points.size()) +
+                            " points, found " + std::to_string(velocities.size()));
+      if (!velocities.front().isZero(0.0) || !velocities.back().isZero(0.0))
+        throw SpecError("velocities",
+                        "the first and last must be [0, 0, 0]: y_d starts and ends at rest");
+    }
+  });
+}
+
+std::vector<double> WaypointsSpec::knot_times() const {
+  if (!times.empty()) return times;
+  std::vector<double> t{0.0};
+  for (std::size_t i = 1; i < points.size(); ++i)
+    t.push_back(t.back() + (points[i] - points[i - 1]).norm() / speed);
+  return t;
+}
+
+std::unique_ptr<Reference> WaypointsSpec::make() const {
+  return std::make_unique<WaypointReference>(points, knot_times(), velocities);
+}
+
+void CurveFields::describe(Archive& a, const char* size_key, const char* size_doc) {
+  a.vector({.key = "start",
+            .doc = "where the curve starts (from rest)",
+            .unit = "m",
+            .default_doc = "payload.position"},
+           start);
+  a.unit_vector({.key = "normal", .doc = "the normal of the curve's plane (e3: horizontal)"},
+                normal, "normal");
+  a.number({.key = size_key, .doc = size_doc, .unit = "m"}, size, Bound::positive);
+  a.number({.key = "angular_rate",
+            .doc = "ω, the phase rate at full speed (its sign: the direction)",
+            .unit = "rad/s"},
+           angular_rate);
+  a.number({.key = "ramp", .doc = "the time the phase rate takes from 0 to ω", .unit = "s"}, ramp,
+           Bound::positive);
+}
+
+void CircleSpec::describe(Archive& a, const SpecContext&) {
+  curve.describe(a, "radius", "the radius r");
+}
+
+std::unique_ptr<Reference> CircleSpec::make() const {
+  return std::make_unique<CurveReference>(CurveReference::Shape::circle, curve.start, curve.normal,
+                                          curve.size, curve.angular_rate, curve.ramp);
+}
+
+void LemniscateSpec::describe(Archive& a, const SpecContext&) {
+  curve.describe(a, "size", "a, half the length of the figure-eight along u");
+}
+
+std::unique_ptr<Reference> LemniscateSpec::make() const {
+  return std::make_unique<CurveReference>(CurveReference::Shape::lemniscate, curve.start,
+                                          curve.normal, curve.size, curve.angular_rate, curve.ramp);
+}
+
+void HelixSpec::describe(Archive& a, const SpecContext&) {
+  curve.describe(a, "radius", "the radius r");
+  a.number({.key = "climb_rate",
+            .doc = "the speed along -normal at full phase rate (ramped with it)",
+            .unit = "m/s"},
+           climb_rate);
+}
+
+std::unique_ptr<Reference> HelixSpec::make() const {
+  return std::make_unique<CurveReference>(CurveReference::Shape::helix, curve.start, curve.normal,
+                                          curve.size, curve.angular_rate, curve.ramp, climb_rate);
+}
+
+}  // namespace multilift
