@@ -17,6 +17,7 @@
 
 #include "interrupt.hpp"
 #include "multilift/io/csv_writer.hpp"
+#include "multilift/io/run_folder.hpp"
 #include "multilift/io/scenario_schema.hpp"
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
@@ -156,20 +157,6 @@ int report_status(const std::string& dir, int status, double at = -1.0, bool plo
       return status == exit_ok ? exit_output : status;
   }
   return status;
-}
-
-// Removes what a run writes besides trajectory.csv (which is truncated when opened);
-// returns the path it could not remove, or "".
-std::string remove_run_outputs(const std::string& dir) {
-  namespace fs = std::filesystem;
-  for (const char* name :
-       {"summary.json", "summary.json.tmp", "replay.html", "replay.html.tmp", "figures"}) {
-    const fs::path p = fs::path(dir) / name;
-    std::error_code ec;
-    fs::remove_all(p, ec);
-    if (ec) return p.string() + " (" + ec.message() + ")";
-  }
-  return "";
 }
 
 int run_command(const std::string& path, const std::vector<std::string>& sets, std::string out_dir,

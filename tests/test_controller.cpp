@@ -90,16 +90,19 @@ TEST(Jet, ArithmeticGivesExactTaylorCoefficients) {
   EXPECT_NEAR(ds.derivative(1), 1.0 / std::pow(1.09, 1.5), 1e-14);  // (1+t²)^(-3/2)
 }
 
-// Relative, inertial, and relative with the bounded load error of controller.error_bound
-// (b = 0.3 m, below the initial |e_y| of about 1.1 m: the saturation is active).
-enum class Law { relative, inertial, bounded };
+// Relative, inertial, relative with the bounded load error of controller.error_bound
+// (b = 0.3 m, below the initial |e_y| of about 1.1 m: the saturation is active), and
+// relative with the heading s_d(t) turning at controller.heading_rate.
+enum class Law { relative, inertial, bounded, turning_heading };
 class FeedforwardAgainstFiniteDifferences : public ::testing::TestWithParam<Law> {};
 INSTANTIATE_TEST_SUITE_P(Modes, FeedforwardAgainstFiniteDifferences,
-                         ::testing::Values(Law::relative, Law::inertial, Law::bounded),
+                         ::testing::Values(Law::relative, Law::inertial, Law::bounded,
+                                           Law::turning_heading),
                          [](const ::testing::TestParamInfo<Law>& p) {
                            return p.param == Law::relative   ? std::string("relative")
                                   : p.param == Law::inertial ? std::string("inertial")
-                                                             : std::string("bounded_error");
+                                  : p.param == Law::bounded  ? std::string("bounded_error")
+                                                             : std::string("turning_heading");
                          });
 
 TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
@@ -113,6 +116,7 @@ TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
   const Model model = paper_model(n);
   ControllerConfig c = inertial ? inertial_config(n) : relative_config(n);
   if (GetParam() == Law::bounded) c.error_bound = 0.3;
+  if (GetParam() == Law::turning_heading) c.s_d_rate = 0.9;  // s_d(t): its derivatives enter (17)
   c.model = AttitudeModel::simplified;
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   GeometricController loop(model, c, reference);

@@ -12,16 +12,12 @@ input, 3 an output could not be written, 130 interrupted. docs/python.md.
 
 import argparse
 import os
-import shutil
 import sys
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_OUTPUT, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 # What a run writes besides trajectory.csv: nothing of an earlier run in the folder may
 # pass for part of this one (as `multilift run`).
-_EARLIER = ("summary.json", "summary.json.tmp", "replay.html", "replay.html.tmp", "figures")
-
-
 def _say(kind, message):
     print(f"multilift: {kind}: {message}", file=sys.stderr)
 
@@ -44,21 +40,11 @@ def _parser():
     return p
 
 
-def _remove_earlier(out_dir):
-    for name in _EARLIER:
-        path = os.path.join(out_dir, name)
-        if os.path.isdir(path) and not os.path.islink(path):
-            shutil.rmtree(path)
-        elif os.path.lexists(path):
-            os.remove(path)
-
-
 def _run(args, multilift):
     s = multilift.load_scenario(args.scenario, args.set)
     out_dir = args.output or os.path.join("results", s.name)
     try:
         os.makedirs(out_dir, exist_ok=True)
-        _remove_earlier(out_dir)
     except OSError as exc:
         _say("error", f"cannot prepare the output folder {out_dir}: {exc.strerror}")
         return EXIT_OUTPUT

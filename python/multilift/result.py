@@ -145,7 +145,9 @@ class Result:
 def run(scenario, out_dir=None, reference=None):
     """Run a scenario (a Scenario, a path or a dict) exactly as `multilift run` does and
     return a Result. With `out_dir`, also write out_dir/trajectory.csv and summary.json
-    with the CLI's own writers (like `multilift run -o out_dir --no-report`).
+    with the CLI's own writers (like `multilift run -o out_dir --no-report`); what an
+    earlier run left there (summary.json, replay.html, figures/) is removed first, as
+    the CLI does, so that no page or figure of another run stays beside the new files.
 
     The GIL is released while the simulation runs, so threads can run scenarios in
     parallel. Bad input raises ScenarioError/ValueError; a run that fails (a control

@@ -23,6 +23,7 @@
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/geometry/so3.hpp"
 #include "multilift/io/csv_writer.hpp"
+#include "multilift/io/run_folder.hpp"
 #include "multilift/io/scenario_document.hpp"
 #include "multilift/io/scenario_schema.hpp"
 #include "multilift/io/scenario_yaml.hpp"
@@ -328,6 +329,8 @@ PreparedRun prepare_run(const Scenario& s, const std::optional<std::string>& out
     std::filesystem::create_directories(*out_dir, ec);
     if (ec)
       throw std::runtime_error("cannot create the output folder " + *out_dir + ": " + ec.message());
+    if (const std::string left = remove_run_outputs(*out_dir); !left.empty())
+      throw std::runtime_error("cannot remove " + left + ", left by an earlier run");
     r.csv = std::make_unique<CsvWriter>(
         (std::filesystem::path(*out_dir) / "trajectory.csv").string(), r.sim->schema());
     r.summary_path = (std::filesystem::path(*out_dir) / "summary.json").string();

@@ -123,6 +123,7 @@ void validate(const ControllerConfig& c, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) require_unit(c.b1[i], entry("b1", i), "b_1");
   if (!c.inverted.empty()) require_count(c.inverted.size(), n, "inverted");
   if (!std::isfinite(c.b1_rate)) throw SpecError("b1_rate", "must be finite");
+  if (!std::isfinite(c.s_d_rate)) throw SpecError("heading_rate", "must be finite");
   if (!std::isfinite(c.q_d_rate)) throw SpecError("formation_rate", "must be finite");
 
   if (c.formation == Formation::relative) {

@@ -234,6 +234,10 @@ void RelativeSpec::describe(Archive& a, const SpecContext& c) {
   a.unit_vector(
       {.key = "heading", .doc = "s_d, the heading of link 1 in (17)", .default_doc = "e1"},
       config.s_d, "s_d");
+  a.number({.key = "heading_rate",
+            .doc = "s_d(t) turns about e3 at this rate, and the formation with it (0: constant)",
+            .unit = "rad/s"},
+           config.s_d_rate);
   describe_attitude(a, c);
 }
 

@@ -89,6 +89,8 @@ void set_reference_jets(const ControllerConfig& c, const Reference& ref, double 
   if (c.formation == Formation::inertial)
     for (std::size_t i = 0; i < J.Q.size(); ++i)
       J.q_d_given[i] = turning_about_e3(c.q_d[i], c.q_d_rate, t);
+  else  // s_d(t) of (17), turning about e3 at heading_rate (constant without)
+    J.s_d = c.s_d_rate == 0.0 ? JVec(c.s_d) : turning_about_e3(c.s_d, c.s_d_rate, t);
 }
 
 namespace {
@@ -315,7 +317,6 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
   J.Y.set_coefficient(1, x.y_dot());
   J.sum_mu = JVec();
   J.y_ddot = JVec();
-  J.s_d = JVec(c.s_d);
   for (std::size_t i = 0; i < n; ++i) {
     J.W[i] = JVec();
     J.W[i].set_coefficient(0, x.omega(i));

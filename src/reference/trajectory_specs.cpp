@@ -96,7 +96,8 @@ std::unique_ptr<Reference> WaypointsSpec::make() const {
   return std::make_unique<WaypointReference>(points, knot_times(), velocities);
 }
 
-void CurveFields::describe(Archive& a, const char* size_key, const char* size_doc) {
+void CurveSpec::describe_curve(Archive& a, CurveReference::Shape shape) {
+  const bool eight = shape == CurveReference::Shape::lemniscate;
   a.vector({.key = "start",
             .doc = "where the curve starts (from rest)",
             .unit = "m",
@@ -104,44 +105,26 @@ void CurveFields::describe(Archive& a, const char* size_key, const char* size_do
            start);
   a.unit_vector({.key = "normal", .doc = "the normal of the curve's plane (e3: horizontal)"},
                 normal, "normal");
-  a.number({.key = size_key, .doc = size_doc, .unit = "m"}, size, Bound::positive);
+  a.number({.key = eight ? "size" : "radius",
+            .doc = eight ? "a, half the length of the figure-eight along u" : "the radius r",
+            .unit = "m"},
+           size, Bound::positive);
   a.number({.key = "angular_rate",
             .doc = "ω, the phase rate at full speed (its sign: the direction)",
             .unit = "rad/s"},
            angular_rate);
   a.number({.key = "ramp", .doc = "the time the phase rate takes from 0 to ω", .unit = "s"}, ramp,
            Bound::positive);
+  if (shape == CurveReference::Shape::helix)
+    a.number({.key = "climb_rate",
+              .doc = "the speed along -normal at full phase rate (ramped with it)",
+              .unit = "m/s"},
+             climb_rate);
 }
 
-void CircleSpec::describe(Archive& a, const SpecContext&) {
-  curve.describe(a, "radius", "the radius r");
-}
-
-std::unique_ptr<Reference> CircleSpec::make() const {
-  return std::make_unique<CurveReference>(CurveReference::Shape::circle, curve.start, curve.normal,
-                                          curve.size, curve.angular_rate, curve.ramp);
-}
-
-void LemniscateSpec::describe(Archive& a, const SpecContext&) {
-  curve.describe(a, "size", "a, half the length of the figure-eight along u");
-}
-
-std::unique_ptr<Reference> LemniscateSpec::make() const {
-  return std::make_unique<CurveReference>(CurveReference::Shape::lemniscate, curve.start,
-                                          curve.normal, curve.size, curve.angular_rate, curve.ramp);
-}
-
-void HelixSpec::describe(Archive& a, const SpecContext&) {
-  curve.describe(a, "radius", "the radius r");
-  a.number({.key = "climb_rate",
-            .doc = "the speed along -normal at full phase rate (ramped with it)",
-            .unit = "m/s"},
-           climb_rate);
-}
-
-std::unique_ptr<Reference> HelixSpec::make() const {
-  return std::make_unique<CurveReference>(CurveReference::Shape::helix, curve.start, curve.normal,
-                                          curve.size, curve.angular_rate, curve.ramp, climb_rate);
+std::unique_ptr<Reference> CurveSpec::make_curve(CurveReference::Shape shape) const {
+  return std::make_unique<CurveReference>(shape, start, normal, size, angular_rate, ramp,
+                                          climb_rate);
 }
 
 }  // namespace multilift

@@ -476,3 +476,16 @@ def test_plot_makes_the_cli_figures(tmp_path, relative_run):
     again = multilift.plot(str(cli_dir), tmp_path / "again")
     assert len(again) == len(names) + 1 and again[-1] == str(cli_dir / "replay.html")
     assert len(multilift.plot(relative_run, tmp_path / "figures-only", replay=False)) == len(names)
+
+
+def test_run_into_a_folder_removes_what_an_earlier_run_left(tmp_path):
+    # A replay page or figures of another run must not stay beside the new trajectory.
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "load_position.png").write_bytes(b"old")
+    (tmp_path / "replay.html").write_text("old")
+    (tmp_path / "notes.txt").write_text("mine")
+    r = multilift.run(multilift.load_scenario(RELATIVE, overrides=["duration=0.05"]), tmp_path)
+    assert r.ok
+    assert not (tmp_path / "figures").exists() and not (tmp_path / "replay.html").exists()
+    assert (tmp_path / "notes.txt").read_text() == "mine"  # only the run's own outputs go
+    assert (tmp_path / "trajectory.csv").exists() and (tmp_path / "summary.json").exists()

@@ -41,6 +41,8 @@ struct ControllerConfig {
   // r_id·e3 ≠ 0 (11); s_d, the heading of link 1 (unused for n = 1).
   std::vector<Vec3> r_d;
   Vec3 s_d = e1;
+  // s_d(t) turns about e3 at this rate [rad/s] (0: constant), turning the formation.
+  double s_d_rate = 0.0;
   // Inertial mode (n ≥ 3): q_id(0), unit, one per vehicle; q_id(t) turns about e3 at
   // q_d_rate [rad/s] (0: constant).
   std::vector<Vec3> q_d;

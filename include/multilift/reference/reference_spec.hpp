@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "multilift/reference/reference.hpp"
+#include "multilift/reference/trajectories.hpp"
 #include "multilift/spec/archive.hpp"
 
 namespace multilift {
@@ -79,49 +80,53 @@ struct WaypointsSpec {
   std::vector<double> knot_times() const;
 };
 
-// The closed curves reached from rest: fields shared by circle, lemniscate and helix.
-struct CurveFields {
+// The closed curves reached from rest (circle, lemniscate, helix): their fields, read
+// and made by shape; each type below adds its name, documentation and example.
+struct CurveSpec {
   Vec3 start = Vec3::Zero();  // defaults to payload.position
   Vec3 normal = Vec3::UnitZ();
   double size = 1.0, angular_rate = 1.0, ramp = 2.0;
-  void describe(Archive& a, const char* size_key, const char* size_doc);
+  double climb_rate = 0.0;  // the helix's
+  void describe_curve(Archive& a, CurveReference::Shape shape);
+  std::unique_ptr<Reference> make_curve(CurveReference::Shape shape) const;
 };
 
-struct CircleSpec {
+template <class Self, CurveReference::Shape shape>
+struct CurveType : CurveSpec {
+  static Self defaults(const SpecContext& c) {
+    Self s;
+    s.start = c.payload_position;
+    return s;
+  }
+  static Self example() {
+    Self s;
+    s.start = Vec3(1, 0, -1), s.size = 0.5, s.angular_rate = 1.2, s.ramp = 1.5;
+    s.climb_rate = shape == CurveReference::Shape::helix ? 0.2 : 0.0;
+    return s;
+  }
+  void describe(Archive& a, const SpecContext&) { describe_curve(a, shape); }
+  std::unique_ptr<Reference> make() const { return make_curve(shape); }
+};
+
+struct CircleSpec : CurveType<CircleSpec, CurveReference::Shape::circle> {
   static constexpr const char* type_name = "circle";
   static constexpr const char* type_doc =
       "a circle through start in the plane normal to `normal`, the phase rate ramped up from "
       "rest";
-  CurveFields curve;
-  static CircleSpec defaults(const SpecContext& c) { return {{c.payload_position}}; }
-  static CircleSpec example() { return {{Vec3(1, 0, -1), Vec3(0, 0, 1), 0.5, 1.2, 1.5}}; }
-  void describe(Archive& a, const SpecContext& c);
-  std::unique_ptr<Reference> make() const;
 };
 
-struct LemniscateSpec {
+struct LemniscateSpec : CurveType<LemniscateSpec, CurveReference::Shape::lemniscate> {
   static constexpr const char* type_name = "lemniscate";
   static constexpr const char* type_doc =
       "a figure-eight (Gerono's lemniscate) crossing itself at start, the phase rate ramped up "
       "from rest";
-  CurveFields curve;
-  static LemniscateSpec defaults(const SpecContext& c) { return {{c.payload_position}}; }
-  static LemniscateSpec example() { return {{Vec3(0, 0, -1), Vec3(0, 0, 1), 1.0, 0.8, 2.0}}; }
-  void describe(Archive& a, const SpecContext& c);
-  std::unique_ptr<Reference> make() const;
 };
 
-struct HelixSpec {
+struct HelixSpec : CurveType<HelixSpec, CurveReference::Shape::helix> {
   static constexpr const char* type_name = "helix";
   static constexpr const char* type_doc =
       "the circle, climbing along -normal (up, for the default normal e3) at climb_rate at "
       "full speed";
-  CurveFields curve;
-  double climb_rate = 0.0;
-  static HelixSpec defaults(const SpecContext& c) { return {{c.payload_position}}; }
-  static HelixSpec example() { return {{Vec3(1, 0, -1), Vec3(0, 0, 1), 0.5, 1.2, 1.5}, 0.2}; }
-  void describe(Archive& a, const SpecContext& c);
-  std::unique_ptr<Reference> make() const;
 };
 
 using ReferenceSpec = std::variant<HoverSpec, PaperSpec, SinusoidsSpec, TransferSpec, WaypointsSpec,

@@ -1,0 +1,13 @@
+#pragma once
+// The outputs of a run folder (docs/architecture.md): a new run into a folder first
+// removes what an earlier run left there, so that no figure or replay page of another
+// run sits beside the new trajectory.csv.
+#include <string>
+
+namespace multilift {
+
+// Removes DIR/summary.json, replay.html (and their .tmp), and DIR/figures/; "" when
+// done, else the path that could not be removed and why.
+std::string remove_run_outputs(const std::string& dir);
+
+}  // namespace multilift
