@@ -150,9 +150,9 @@ TEST(Messages, TextAfterACompleteValueIsRefusedNotDropped) {
   // payload.position=[5, 0, 1]e13]` was the position [5, 0, 1], and a file going on after
   // `---` was its first part. Both are refused, the file at the line of the second part;
   // so is a stray ",", which yaml-cpp reads as nothing (and its LoadAll never ends on).
-  for (const std::string& value :
+  for (const char* value :
        {"[5, 0, 1]e13]", "[5, 0, 1] 7", "\"a\"b", "0.8\n---\n0.9", ","}) {
-    const std::string why = rejection(paper_text(), {"payload.position=" + value});
+    const std::string why = rejection(paper_text(), {std::string("payload.position=") + value});
     EXPECT_NE(why.find("payload.position: --set value"), std::string::npos) << why;
     EXPECT_NE(why.find("is not one YAML value"), std::string::npos) << why;
   }
