@@ -92,17 +92,20 @@ TEST(Jet, ArithmeticGivesExactTaylorCoefficients) {
 
 // Relative, inertial, relative with the bounded load error of controller.error_bound
 // (b = 0.3 m, below the initial |e_y| of about 1.1 m: the saturation is active), and
-// relative with the heading s_d(t) turning at controller.heading_rate.
-enum class Law { relative, inertial, bounded, turning_heading };
+// relative with the heading s_d(t) turning at controller.heading_rate, and relative with
+// the formation r_id(t) changing.
+enum class Law { relative, inertial, bounded, turning_heading, changing_formation };
 class FeedforwardAgainstFiniteDifferences : public ::testing::TestWithParam<Law> {};
 INSTANTIATE_TEST_SUITE_P(Modes, FeedforwardAgainstFiniteDifferences,
                          ::testing::Values(Law::relative, Law::inertial, Law::bounded,
-                                           Law::turning_heading),
+                                           Law::turning_heading, Law::changing_formation),
                          [](const ::testing::TestParamInfo<Law>& p) {
                            return p.param == Law::relative   ? std::string("relative")
                                   : p.param == Law::inertial ? std::string("inertial")
                                   : p.param == Law::bounded  ? std::string("bounded_error")
-                                                             : std::string("turning_heading");
+                                  : p.param == Law::turning_heading
+                                      ? std::string("turning_heading")
+                                      : std::string("changing_formation");
                          });
 
 TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
@@ -117,6 +120,13 @@ TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
   ControllerConfig c = inertial ? inertial_config(n) : relative_config(n);
   if (GetParam() == Law::bounded) c.error_bound = 0.3;
   if (GetParam() == Law::turning_heading) c.s_d_rate = 0.9;  // s_d(t): its derivatives enter (17)
+  if (GetParam() == Law::changing_formation) {
+    // r_id(t) from 30° to 45° between 0.2 s and 1 s: at t0 = 0.6 s its derivatives enter
+    // (18) and (19)
+    std::vector<Vec3> wide;
+    for (std::size_t i = 0; i < n; ++i) wide.push_back(spherical(90.0 * i, 45.0));
+    c.r_d_schedule = {{0.0, c.r_d}, {0.2, c.r_d}, {1.0, wide}};
+  }
   c.model = AttitudeModel::simplified;
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   GeometricController loop(model, c, reference);

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <vector>
 
+#include "multilift/control/controllers.hpp"
 #include "multilift/reference/reference_spec.hpp"
 #include "multilift/reference/trajectories.hpp"
 #include "scenario_run.hpp"
@@ -264,7 +265,7 @@ TEST(Curves, RunAtTheirRadiusAndSpeedAfterTheRamp) {
 // in their formation; the measured ends are near 1e-13 m (rounding), so the bounds are
 // wide enough for another compiler's last bits and far below any physical effect.
 TEST(ShippedTrajectories, AreTrackedToTheirBounds) {
-  for (const char* name : {"transfer-n4", "figure-eight-n3"})
+  for (const char* name : {"transfer-n4", "figure-eight-n3", "formation-change-n4"})
     for (const auto& [model, bound] : {std::pair{"simplified", 1e-8}, std::pair{"full", 1e-6}}) {
       const multilift::testing::ScenarioRun r =
           multilift::testing::run_scenario(name, {std::string("controller.model=") + model});
@@ -273,4 +274,92 @@ TEST(ShippedTrajectories, AreTrackedToTheirBounds) {
       // and the reference moved: this is no hover
       EXPECT_GT(r.max_over("yd_x", 0.0, r.scenario.duration), 1.0) << name;
     }
+}
+
+namespace {
+
+const ControllerConfig& geometric(const Scenario& s) {
+  const ControllerConfig* c = geometric_config(s.controller);
+  if (!c) throw std::logic_error("not a geometric controller");
+  return *c;
+}
+
+}  // namespace
+
+TEST(FormationInTime, HoldsTenAndElevenAtEveryLoggedInstantAndMovesSmoothly) {
+  const multilift::testing::ScenarioRun r = multilift::testing::run_scenario("formation-change-n4");
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  const auto& schedule = geometric(r.scenario).r_d_schedule;
+  ASSERT_EQ(schedule.size(), 3u);
+  std::vector<std::array<Vec3, 8>> c;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    formation_at(schedule, r.t(k), 0, c);
+    std::vector<Vec3> r_d;
+    for (const auto& v : c) r_d.push_back(v[0]);
+    ASSERT_NO_THROW(check_relative_formation(r_d)) << "t = " << r.t(k);
+    for (const Vec3& v : r_d) ASSERT_NEAR(v.norm(), 1.0, 1e-14);
+  }
+  // From 45° to 20° from the vertical: link 1's desired direction, logged as qd1.
+  formation_at(schedule, 0.5, 0, c);
+  EXPECT_NEAR(std::acos(c[0][0].z()) * 180 / std::numbers::pi, 45.0, 1e-12);
+  formation_at(schedule, 8.0, 0, c);
+  EXPECT_NEAR(std::acos(c[0][0].z()) * 180 / std::numbers::pi, 20.0, 1e-12);
+  // Derivatives 1..6 the rates of the ones below (4th-order differences, Δ = 1e-3, as in
+  // Trajectories.EachDerivativeIsTheRateOfTheOneBelow), and continuous at 1 s and 5 s.
+  const double delta = 1e-3;
+  for (double t : {1.7, 3.0, 4.4}) {
+    std::vector<std::array<Vec3, 8>> at[5];
+    for (int j = 0; j < 5; ++j) formation_at(schedule, t + (j - 2) * delta, 6, at[j]);
+    for (int k = 1; k <= 6; ++k) {
+      double f = 1.0;  // c[k] = r^(k)/k!
+      for (int j = 2; j <= k; ++j) f *= j;
+      const double fk1 = f / k;
+      const Vec3 fd =
+          (at[0][0][k - 1] - 8.0 * at[1][0][k - 1] + 8.0 * at[3][0][k - 1] - at[4][0][k - 1]) *
+          fk1 / (12.0 * delta);
+      EXPECT_LT((fd - f * at[2][0][k]).norm(), 1e-6 * std::max(1.0, f * at[2][0][k].norm()))
+          << "order " << k << ", t = " << t;
+    }
+  }
+  for (double knot : {1.0, 5.0}) {
+    std::vector<std::array<Vec3, 8>> left, right;
+    formation_at(schedule, knot - 1e-12, 6, left);
+    formation_at(schedule, knot + 1e-12, 6, right);
+    for (int k = 0; k <= 6; ++k)
+      EXPECT_LT((left[0][k] - right[0][k]).norm(), 1e-9) << knot << " " << k;
+  }
+}
+
+TEST(FormationInTime, ChangesThatBreakTenOrElevenAreRefusedNamingTheEntry) {
+  const std::string path =
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/formation-change-n4.yaml";
+  auto refused = [&](const std::string& set) {
+    try {
+      load_scenario_file(path, {set});
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // Links 2 and 3 swap places: both formations hold (10), but half way both links point
+  // to 135°, and Σ r_id leans away from e3.
+  const std::string swap =
+      "controller.formation=[{time: 0, directions: [{theta: 0, phi: 30}, {theta: 90, phi: 30}, "
+      "{theta: 180, phi: 30}, {theta: 270, phi: 30}]}, {time: 4, directions: [{theta: 0, phi: "
+      "30}, {theta: 180, phi: 30}, {theta: 90, phi: 30}, {theta: 270, phi: 30}]}]";
+  const std::string why = refused(swap);
+  EXPECT_NE(why.find("controller.formation.2"), std::string::npos) << why;
+  EXPECT_NE(why.find("part way"), std::string::npos) << why;
+  EXPECT_NE(why.find("(10)"), std::string::npos) << why;
+  const std::string late =
+      "controller.formation=[{time: 0, directions: [{theta: 0, phi: 30}, {theta: 90, phi: 30}, "
+      "{theta: 180, phi: 30}, {theta: 270, phi: 30}]}, {time: 0, directions: [{theta: 0, phi: "
+      "20}, {theta: 90, phi: 20}, {theta: 180, phi: 20}, {theta: 270, phi: 20}]}]";
+  EXPECT_NE(refused(late).find("controller.formation.2.time"), std::string::npos) << refused(late);
+  const std::string tilted =
+      "controller.formation=[{time: 0, directions: [{theta: 0, phi: 30}, {theta: 90, phi: 30}, "
+      "{theta: 180, phi: 30}, {theta: 270, phi: 30}]}, {time: 3, directions: [{theta: 0, phi: "
+      "30}, {theta: 90, phi: 30}, {theta: 180, phi: 30}, {theta: 270, phi: 50}]}]";
+  EXPECT_NE(refused(tilted).find("controller.formation.2.directions"), std::string::npos)
+      << refused(tilted);
 }

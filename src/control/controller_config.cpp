@@ -1,7 +1,9 @@
 #include "multilift/control/controller_config.hpp"
+#include "multilift/reference/trajectories.hpp"
 #include "multilift/spec/format.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -130,6 +132,7 @@ void validate(const ControllerConfig& c, std::size_t n) {
     require_count(c.r_d.size(), n, "formation");
     for (std::size_t i = 0; i < n; ++i) require_unit(c.r_d[i], entry("formation", i), "r_id");
     check_relative_formation(c.r_d);
+    if (!c.r_d_schedule.empty()) check_formation_schedule(c.r_d_schedule);
     if (n > 1) require_unit(c.s_d, "heading", "s_d");
   } else {
     check_inertial_size(n);
@@ -137,6 +140,105 @@ void validate(const ControllerConfig& c, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) require_unit(c.q_d[i], entry("formation", i), "q_id");
     check_inertial_formation(c.q_d);
   }
+}
+
+}  // namespace multilift
+
+namespace multilift {
+
+namespace {
+
+// Link i's path from a to b: r(σ) = cos(σΘ) a + sin(σΘ) u, the geodesic, u ⟂ a unit
+// toward b; Θ = 0 for a = b (and no u).
+struct Geodesic {
+  Vec3 a, u = Vec3::Zero();
+  double theta = 0.0;
+  Geodesic(const Vec3& from, const Vec3& to) : a(from) {
+    const double c = std::clamp(from.dot(to), -1.0, 1.0);
+    theta = std::acos(c);
+    if (theta > 1e-12) u = (to - c * from) / std::sin(theta);
+  }
+};
+
+// cos and sin of a series (c[k] = a^(k)/k!), by k S_k = Σ j a_j C_{k-j}, k C_k = -Σ j a_j S_{k-j}.
+void cos_sin(const double* a, int order, double* cs, double* sn) {
+  cs[0] = std::cos(a[0]);
+  sn[0] = std::sin(a[0]);
+  for (int k = 1; k <= order; ++k) {
+    double s = 0.0, c = 0.0;
+    for (int j = 1; j <= k; ++j) {
+      s += j * a[j] * cs[k - j];
+      c -= j * a[j] * sn[k - j];
+    }
+    sn[k] = s / k;
+    cs[k] = c / k;
+  }
+}
+
+}  // namespace
+
+void formation_at(const std::vector<TimedDirections>& schedule, double t, int order,
+                  std::vector<std::array<Vec3, 8>>& c) {
+  const std::size_t n = schedule.front().directions.size();
+  c.assign(n, {});
+  for (auto& v : c) v.fill(Vec3::Zero());
+  std::size_t k = 0;  // the change under way: from entry k to k + 1
+  while (k + 1 < schedule.size() && t >= schedule[k + 1].time) ++k;
+  if (k + 1 >= schedule.size() || t <= schedule[k].time) {  // at rest in entry k
+    for (std::size_t i = 0; i < n; ++i) c[i][0] = schedule[k].directions[i];
+    return;
+  }
+  const double T = schedule[k + 1].time - schedule[k].time;
+  double s[8] = {}, sigma[8] = {};
+  rest_to_rest((t - schedule[k].time) / T, order, s);
+  double scale = 1.0;  // 1/(T^j j!)
+  for (int j = 0; j <= order; ++j) {
+    if (j > 0) scale /= T * j;
+    sigma[j] = s[j] * scale;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Geodesic g(schedule[k].directions[i], schedule[k + 1].directions[i]);
+    double a[8], cs[8], sn[8];
+    for (int j = 0; j <= order; ++j) a[j] = g.theta * sigma[j];
+    cos_sin(a, order, cs, sn);
+    for (int j = 0; j <= order; ++j) c[i][j] = cs[j] * g.a + sn[j] * g.u;
+  }
+}
+
+void check_formation_schedule(const std::vector<TimedDirections>& schedule) {
+  if (schedule.front().time != 0.0)
+    throw SpecError(entry("formation", 0) + ".time",
+                    "the first formation's time must be 0, found " + num(schedule.front().time));
+  for (std::size_t k = 0; k < schedule.size(); ++k) {
+    if (k > 0 && !(schedule[k].time > schedule[k - 1].time))
+      throw SpecError(entry("formation", k) + ".time", "must be after the previous formation's (" +
+                                                           num(schedule[k - 1].time) +
+                                                           " s), found " + num(schedule[k].time));
+    try {
+      check_relative_formation(schedule[k].directions);
+    } catch (const SpecError& e) {  // formation.3 -> formation.2.directions.3
+      const std::string rest = e.key().size() > 9 ? e.key().substr(9) : "";
+      throw SpecError(entry("formation", k) + ".directions" + rest, e.message());
+    }
+  }
+  // Every instant of every change: the path depends on σ = s(τ) only, sampled finely.
+  std::vector<Vec3> r(schedule.front().directions.size());
+  for (std::size_t k = 0; k + 1 < schedule.size(); ++k)
+    for (int j = 1; j < 512; ++j) {
+      const double sigma = j / 512.0;
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        const Geodesic g(schedule[k].directions[i], schedule[k + 1].directions[i]);
+        r[i] = std::cos(sigma * g.theta) * g.a + std::sin(sigma * g.theta) * g.u;
+      }
+      try {
+        check_relative_formation(r);
+      } catch (const SpecError& e) {
+        throw SpecError(entry("formation", k + 1),
+                        "the change from formation " + std::to_string(k + 1) + " to " +
+                            std::to_string(k + 2) + " (each link along its geodesic) " +
+                            e.message() + " part way (σ = " + num(sigma) + ")");
+      }
+    }
 }
 
 }  // namespace multilift

@@ -223,14 +223,22 @@ InertialSpec InertialSpec::example(std::size_t n) {
 
 void RelativeSpec::describe(Archive& a, const SpecContext& c) {
   describe_law(a, c);
-  a.directions_per_vehicle(
+  a.timed_directions_per_vehicle(
       {.key = "formation",
        .doc = "r_id, one per vehicle, with r_1d.e2 = 0, the sum of r_id along +e3 (10) and "
-              "r_id.e3 != 0 (11); required for 2 or more vehicles",
+              "r_id.e3 != 0 (11); required for 2 or more vehicles. Or formations in time, "
+              "[{time: 0, directions: [...]}, {time: T, directions: [...]}, ...]: r_id(t) "
+              "moves between them along each link's geodesic with the rest-to-rest law, "
+              "(10)-(11) holding at every instant",
        .required = c.vehicles >= 2,
        .default_doc = "[e3] for one vehicle"},
-      config.r_d, c.vehicles, "r_id");
-  a.check([&] { check_relative_formation(config.r_d); });
+      config.r_d, config.r_d_schedule, c.vehicles, "r_id");
+  a.check([&] {
+    if (config.r_d_schedule.empty())
+      check_relative_formation(config.r_d);
+    else
+      check_formation_schedule(config.r_d_schedule);
+  });
   a.unit_vector(
       {.key = "heading", .doc = "s_d, the heading of link 1 in (17)", .default_doc = "e1"},
       config.s_d, "s_d");

@@ -71,7 +71,10 @@ FormationJets::FormationJets(std::size_t n)
       dq_d(n),
       q_dot(n),
       q_x_omega_d(n),
-      q_x_omega_d_dot(n) {}
+      q_x_omega_d_dot(n),
+      r_d(n),
+      inv_den(n),
+      mu_scale(n) {}
 
 void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
                         FormationJets& J) {
@@ -91,6 +94,19 @@ void set_reference_jets(const ControllerConfig& c, const Reference& ref, double 
       J.q_d_given[i] = turning_about_e3(c.q_d[i], c.q_d_rate, t);
   else  // s_d(t) of (17), turning about e3 at heading_rate (constant without)
     J.s_d = c.s_d_rate == 0.0 ? JVec(c.s_d) : turning_about_e3(c.s_d, c.s_d_rate, t);
+  if (c.formation == Formation::relative && !c.r_d_schedule.empty()) {
+    // r_id(t) and the factor of (19), 1/((r_id·e3)|Σ r_jd|), as jets: they depend on t
+    // alone, so every order is known before the sweep over the orders.
+    formation_at(c.r_d_schedule, t, Jet::N, J.r_d_series);
+    JVec sum;
+    for (std::size_t i = 0; i < J.r_d.size(); ++i) {
+      for (int k = 0; k <= Jet::N; ++k) J.r_d[i].set_coefficient(k, J.r_d_series[i][k]);
+      sum += J.r_d[i];
+    }
+    const Jet sum_norm = norm(sum);
+    for (std::size_t i = 0; i < J.r_d.size(); ++i)
+      J.inv_den[i] = Jet(1.0) / (J.r_d[i].z * sum_norm);
+  }
 }
 
 namespace {
@@ -156,12 +172,20 @@ void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
     J.col2.set_coefficient(k, -J.Fxs_over.coefficient(k));   // (17) -F̂_d s_d/|F̂_d s_d|
     J.col1.set_coefficient(k, cross_at(J.col2, J.col3, k));  // (17), Q ∈ SO(3)
   }
+  const bool changing = !c.r_d_schedule.empty();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& r = c.r_d[i];
     Vec3 q_d = n > 1 ? Vec3(r.x() * J.col1.coefficient(k) + r.y() * J.col2.coefficient(k) +
                             r.z() * J.col3.coefficient(k))
                      : Vec3(r.z() * J.col3.coefficient(k));  // (18)
-    if (!c.inverted.empty() && c.inverted[i]) q_d = -q_d;    // Remark 2
+    if (changing) {  // (18) with r_id(t): the product of the jets Q and r_id
+      const JVec& R = J.r_d[i];
+      q_d.setZero();
+      for (int j = 0; j <= k; ++j)
+        q_d += R.x.c[j] * J.col1.coefficient(k - j) + R.y.c[j] * J.col2.coefficient(k - j) +
+               R.z.c[j] * J.col3.coefficient(k - j);
+    }
+    if (!c.inverted.empty() && c.inverted[i]) q_d = -q_d;  // Remark 2
     J.q_d[i].set_coefficient(k, q_d);
   }
 }
@@ -174,6 +198,11 @@ void mu_at(const ControllerConfig& c, double sum_r_norm, FormationJets& J) {
   if (c.formation == Formation::relative) {
     for (std::size_t i = 0; i < n; ++i) {
       J.along[i].c[k] = dot_at(J.F_d, J.Q[i], k);
+      if (!c.r_d_schedule.empty()) {  // (19) with r_id(t)
+        J.mu_scale[i].c[k] = mul_at(J.along[i], J.inv_den[i], k);
+        J.mu[i].set_coefficient(k, scale_at(J.mu_scale[i], J.Q[i], k));
+        continue;
+      }
       J.mu[i].set_coefficient(
           k, (1.0 / (c.r_d[i].dot(e3) * sum_r_norm)) * scale_at(J.along[i], J.Q[i], k));  // (19)
     }

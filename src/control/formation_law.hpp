@@ -1,6 +1,7 @@
 #pragma once
 // The formation law (12)–(26) of the simplified model, evaluated on jets along its own
 // closed loop, so that q_id, ω_id, ω̇_id and u_i come with their exact time derivatives.
+#include <array>
 #include <vector>
 
 #include "jet.hpp"
@@ -28,6 +29,11 @@ struct FormationJets {
   // norms, the adjugate solve of (21), and per link the factors of (19)/(21) and (24).
   JVec s_d, F_over, Fxs, Fxs_over, col1, col2, col3, lambda;
   Jet F_dot_F, F_norm, Fxs_dot_Fxs, Fxs_norm;
+  // A formation changing in time: the jets of r_id(t), and per link the factor
+  // 1/((r_id·e3)|Σ r_jd|) of (19) and its product with F_d·q_i.
+  std::vector<JVec> r_d;
+  std::vector<Jet> inv_den, mu_scale;
+  std::vector<std::array<Vec3, 8>> r_d_series;  // scratch of formation_at
   // The bounded load error σ(e_y) of controller.error_bound, and its factors.
   JVec E_y, E_sat;
   Jet sat_w, sat_r;

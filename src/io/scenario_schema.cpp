@@ -111,6 +111,15 @@ class SchemaArchive final : public Archive {
                               const char*) override {
     put(f, list_of(direction_schema()), nullptr);
   }
+  void timed_directions_per_vehicle(const Field& f, std::vector<Vec3>&,
+                                    std::vector<TimedDirections>& timed, std::size_t n,
+                                    const char* symbol) override {
+    ordered_json item;
+    SchemaArchive sub(item);
+    timed_directions_list(timed, n, symbol).prototype(sub);
+    sub.finish();
+    put(f, {{"oneOf", {list_of(direction_schema()), list_of(item)}}}, nullptr);
+  }
   void booleans_per_vehicle(const Field& f, std::vector<bool>&, std::size_t, const char*) override {
     put(f, list_of({{"type", "boolean"}}), nullptr);
   }
@@ -229,6 +238,11 @@ class MarkdownArchive final : public Archive {
   void directions_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
                               const char*) override {
     row(f, "one direction per vehicle", "");
+  }
+  void timed_directions_per_vehicle(const Field& f, std::vector<Vec3>&,
+                                    std::vector<TimedDirections>&, std::size_t,
+                                    const char*) override {
+    row(f, "one direction per vehicle, or a list of {time, directions}", "");
   }
   void booleans_per_vehicle(const Field& f, std::vector<bool>&, std::size_t, const char*) override {
     row(f, "one true/false per vehicle", "");

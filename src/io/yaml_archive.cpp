@@ -253,6 +253,24 @@ void YamlArchive::optional_section(const Field& f, bool& present, const Describe
   if (present) section(f, fields);
 }
 
+// A list whose first entry is a map with `time` is a formation in time; else the
+// directions themselves ({theta, phi} maps have no `time`).
+void YamlArchive::timed_directions_per_vehicle(const Field& f, std::vector<Vec3>& v,
+                                               std::vector<TimedDirections>& timed, std::size_t n,
+                                               const char* symbol) {
+  const YAML::Node node = value(f);
+  if (!node.IsDefined()) return;
+  const bool in_time = node.IsSequence() && node.size() > 0 && node[0].IsMap() &&
+                       Reader::get(node[0], "time").IsDefined();
+  if (!in_time) {
+    timed.clear();
+    directions_per_vehicle(f, v, n, symbol);
+    return;
+  }
+  sections(f, timed_directions_list(timed, n, symbol));
+  if (!timed.empty()) v = timed.front().directions;
+}
+
 void YamlArchive::sections(const Field& f, const SectionList& list) {
   const YAML::Node n = value(f);
   if (!n.IsDefined()) return;

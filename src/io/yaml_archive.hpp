@@ -41,6 +41,9 @@ class YamlArchive final : public Archive {
   void section(const Field& f, const Describe& fields) override;
   void optional_section(const Field& f, bool& present, const Describe& fields) override;
   void sections(const Field& f, const SectionList& list) override;
+  void timed_directions_per_vehicle(const Field& f, std::vector<Vec3>& v,
+                                    std::vector<TimedDirections>& timed, std::size_t n,
+                                    const char* symbol) override;
   void typed_section(const Field& f, TypedSection& s, const SpecContext& c,
                      const char* noun) override;
   void defaults(const std::function<void()>& set) override;

@@ -23,3 +23,33 @@ SpecError::SpecError(std::string key, const std::string& message)
       message_(message) {}
 
 }  // namespace multilift
+
+namespace multilift {
+
+SectionList timed_directions_list(std::vector<TimedDirections>& timed, std::size_t n,
+                                  const char* symbol) {
+  SectionList list = section_list(timed, [n, symbol](TimedDirections& e, Archive& a) {
+    a.number({.key = "time", .doc = "when the formation is reached", .unit = "s", .required = true},
+             e.time, Bound::non_negative);
+    a.directions_per_vehicle({.key = "directions",
+                              .doc = "the formation then, one direction per vehicle",
+                              .required = true},
+                             e.directions, n, symbol);
+  });
+  list.entries = "formations {time, directions}";
+  list.entry_doc = "a map {time: S, directions: [...]}";
+  list.min_size = 1;
+  list.too_few = "needs at least one formation";
+  return list;
+}
+
+void Archive::timed_directions_per_vehicle(const Field& f, std::vector<Vec3>& v,
+                                           std::vector<TimedDirections>& timed, std::size_t n,
+                                           const char* symbol) {
+  if (timed.empty())
+    directions_per_vehicle(f, v, n, symbol);
+  else
+    sections(f, timed_directions_list(timed, n, symbol));
+}
+
+}  // namespace multilift

@@ -1,6 +1,7 @@
 #pragma once
 // Settings of the paper's geometric controllers (Section III, docs/model.md): formation
 // mode, gains, formation, heading, desired body axes, and how the law is applied.
+#include <array>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -40,6 +41,10 @@ struct ControllerConfig {
   // Relative mode: r_id, unit, one per vehicle, with r_1d·e2 = 0, Σr_id ∥ +e3 (10) and
   // r_id·e3 ≠ 0 (11); s_d, the heading of link 1 (unused for n = 1).
   std::vector<Vec3> r_d;
+  // Or a formation changing in time: r_id(t) reaches entry k's directions at its time,
+  // moving from entry k - 1's along each link's geodesic with the rest-to-rest law
+  // (docs/references.md, "Formations in time"); r_d is then entry 1's. Empty: constant.
+  std::vector<TimedDirections> r_d_schedule;
   Vec3 s_d = e1;
   // s_d(t) turns about e3 at this rate [rad/s] (0: constant), turning the formation.
   double s_d_rate = 0.0;
@@ -66,6 +71,13 @@ void validate(const ControllerConfig& c, std::size_t n);
 // values are read.
 void check_inertial_size(std::size_t n);
 void check_relative_formation(const std::vector<Vec3>& r_d);  // (10), (11)
+// Times from 0, increasing; every entry, and every instant of every change, with (10),
+// (11) (the keys name the entry: formation.2.directions.3).
+void check_formation_schedule(const std::vector<TimedDirections>& schedule);
+// r_id(t) of a schedule, and its Taylor coefficients to order `order` in c (c[k] =
+// r^(k)/k!), per vehicle.
+void formation_at(const std::vector<TimedDirections>& schedule, double t, int order,
+                  std::vector<std::array<Vec3, 8>>& c);
 void check_inertial_formation(const std::vector<Vec3>& q_d);  // three independent
 // A zero-order hold of `rate` Hz needs a period of a whole number of steps of `step` s.
 void check_rate(double rate, double step);

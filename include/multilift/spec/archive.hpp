@@ -58,6 +58,12 @@ struct Field {
 enum class Bound { any, positive, non_negative };
 
 class Archive;
+
+// Directions, one per vehicle, from an instant on (a formation that changes in time).
+struct TimedDirections {
+  double time = 0.0;  // [s]
+  std::vector<Vec3> directions;
+};
 using Describe = std::function<void(Archive&)>;
 
 // A list whose entries are sections (vehicles, sinusoid terms).
@@ -81,6 +87,10 @@ SectionList section_list(std::vector<T>& v, F describe_entry) {
             describe_entry(prototype, a);
           }};
 }
+
+// The entries {time, directions} of Archive::timed_directions_per_vehicle.
+SectionList timed_directions_list(std::vector<TimedDirections>& timed, std::size_t n,
+                                  const char* symbol);
 
 // A section whose keys depend on its `type` (reference, controller): one alternative
 // per type, each with its own fields. Implemented for std::variant by TypedVariant
@@ -140,6 +150,13 @@ class Archive {
                                    const char* entries) = 0;
   virtual void directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
                                       const char* symbol) = 0;
+  // Directions per vehicle that may change in time: either one direction per vehicle
+  // (into `v`, `timed` left empty), or a list of {time: T, directions: [...]} (into
+  // `timed`). The default writes or describes `timed` as such a list when it is not
+  // empty, else `v`; a reader decides by the form of the input.
+  virtual void timed_directions_per_vehicle(const Field& f, std::vector<Vec3>& v,
+                                            std::vector<TimedDirections>& timed, std::size_t n,
+                                            const char* symbol);
   virtual void booleans_per_vehicle(const Field& f, std::vector<bool>& v, std::size_t n,
                                     const char* entries) = 0;
   // One unit vector for all vehicles, or a list of them, one per vehicle.
