@@ -31,8 +31,9 @@ ERROR_OBSERVATION = ("e_y", "e_ydot", "e_q", "e_omega", "e_R", "e_Omega")
 STATE_OBSERVATION = ("y", "y_dot", "y_d", "q", "omega", "R", "Omega")
 DEFAULT_REWARD = {"e_y": 1.0, "e_ydot": 0.0, "effort": 1e-3}
 DEFAULT_BOUNDS = 10.0          # m: half-width of the box about the load's initial position
-# N: off. The paper's inverted pendulum pushes on its link by design, and its other
-# examples dip below -1 N in the first second of the rigid-link model.
+# N: off. The paper's inverted pendulum pushes on its link by design, and its
+# inertial example dips to -1.004 N at 0.26 s in the rigid-link model (with rotors, the
+# relative one to -1.0006 N).
 DEFAULT_MAX_COMPRESSION = math.inf
 
 
