@@ -77,7 +77,7 @@ Vec3 vec3(py::handle h, const std::string& what) {
 }
 
 Array to_array(const Vec3& v) {
-  Array a({3});
+  Array a(std::vector<py::ssize_t>{3});
   std::copy(v.data(), v.data() + 3, a.mutable_data());
   return a;
 }
@@ -107,7 +107,7 @@ Array stack33(std::size_t n, F get) {
 
 template <class F>
 Array stack1(std::size_t n, F get) {
-  Array a({static_cast<py::ssize_t>(n)});
+  Array a(std::vector<py::ssize_t>{static_cast<py::ssize_t>(n)});
   for (std::size_t i = 0; i < n; ++i) a.mutable_data()[i] = get(i);
   return a;
 }

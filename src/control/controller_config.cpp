@@ -160,21 +160,6 @@ struct Geodesic {
   }
 };
 
-// cos and sin of a series (c[k] = a^(k)/k!), by k S_k = Σ j a_j C_{k-j}, k C_k = -Σ j a_j S_{k-j}.
-void cos_sin(const double* a, int order, double* cs, double* sn) {
-  cs[0] = std::cos(a[0]);
-  sn[0] = std::sin(a[0]);
-  for (int k = 1; k <= order; ++k) {
-    double s = 0.0, c = 0.0;
-    for (int j = 1; j <= k; ++j) {
-      s += j * a[j] * cs[k - j];
-      c -= j * a[j] * sn[k - j];
-    }
-    sn[k] = s / k;
-    cs[k] = c / k;
-  }
-}
-
 }  // namespace
 
 void formation_at(const std::vector<TimedDirections>& schedule, double t, int order,
@@ -200,7 +185,7 @@ void formation_at(const std::vector<TimedDirections>& schedule, double t, int or
     const Geodesic g(schedule[k].directions[i], schedule[k + 1].directions[i]);
     double a[8], cs[8], sn[8];
     for (int j = 0; j <= order; ++j) a[j] = g.theta * sigma[j];
-    cos_sin(a, order, cs, sn);
+    sin_cos_series(a, order, sn, cs);
     for (int j = 0; j <= order; ++j) c[i][j] = cs[j] * g.a + sn[j] * g.u;
   }
 }

@@ -29,17 +29,18 @@ struct FormationJets {
   // norms, the adjugate solve of (21), and per link the factors of (19)/(21) and (24).
   JVec s_d, F_over, Fxs, Fxs_over, col1, col2, col3, lambda;
   Jet F_dot_F, F_norm, Fxs_dot_Fxs, Fxs_norm;
-  // A formation changing in time: the jets of r_id(t), and per link the factor
-  // 1/((r_id·e3)|Σ r_jd|) of (19) and its product with F_d·q_i.
-  std::vector<JVec> r_d;
-  std::vector<Jet> inv_den, mu_scale;
-  std::vector<std::array<Vec3, 8>> r_d_series;  // scratch of formation_at
   // The bounded load error σ(e_y) of controller.error_bound, and its factors.
   JVec E_y, E_sat;
   Jet sat_w, sat_r;
   Jet a, b, c, d, e, f, A, B, C, D, E, F, det;
   std::vector<Jet> along, q_dot_omega_d;
   std::vector<JVec> dq_d, q_dot, q_x_omega_d, q_x_omega_d_dot;
+
+  // A formation changing in time: the jets of r_id(t), and per link the factor
+  // 1/((r_id·e3)|Σ r_jd|) of (19) and its product with F_d·q_i.
+  std::vector<JVec> r_d;
+  std::vector<Jet> inv_den, mu_scale;
+  std::vector<std::array<Vec3, 8>> r_d_series;  // scratch of formation_at
 
   explicit FormationJets(std::size_t n);
 };

@@ -17,22 +17,6 @@ constexpr double ramp_integral[15] = {0,           0,           0,           0,
                                       1716. / 8,   -9009. / 9,  20020. / 10, -24024. / 11,
                                       16380. / 12, -6006. / 13, 924. / 14};
 
-// Taylor coefficients of sin φ and cos φ (c[k] = f^(k)/k!) from those of φ, by
-// k S_k = Σ_{j=1}^{k} j φ_j C_{k-j} and k C_k = -Σ_{j=1}^{k} j φ_j S_{k-j}.
-void sin_cos(const double* phi_c, int order, double* s, double* c) {
-  s[0] = std::sin(phi_c[0]);
-  c[0] = std::cos(phi_c[0]);
-  for (int k = 1; k <= order; ++k) {
-    double sk = 0.0, ck = 0.0;
-    for (int j = 1; j <= k; ++j) {
-      sk += j * phi_c[j] * c[k - j];
-      ck -= j * phi_c[j] * s[k - j];
-    }
-    s[k] = sk / k;
-    c[k] = ck / k;
-  }
-}
-
 // Taylor coefficients to derivatives: f^(k) = k! c[k].
 void to_derivatives(double* c, int order) {
   double f = 1.0;
@@ -40,6 +24,20 @@ void to_derivatives(double* c, int order) {
 }
 
 }  // namespace
+
+void sin_cos_series(const double* phi, int order, double* s, double* c) {
+  s[0] = std::sin(phi[0]);
+  c[0] = std::cos(phi[0]);
+  for (int k = 1; k <= order; ++k) {
+    double sk = 0.0, ck = 0.0;
+    for (int j = 1; j <= k; ++j) {
+      sk += j * phi[j] * c[k - j];
+      ck -= j * phi[j] * s[k - j];
+    }
+    s[k] = sk / k;
+    c[k] = ck / k;
+  }
+}
 
 CurveReference::CurveReference(Shape shape, const Vec3& start, const Vec3& normal, double size,
                                double angular_rate, double ramp, double climb_rate)
@@ -92,7 +90,7 @@ void CurveReference::evaluate(double t, int order, Vec3* d) const {
     phi2_c[k] = 2.0 * phi_c[k];
   }
   double s[N + 1] = {}, c[N + 1] = {}, s2[N + 1] = {}, c2[N + 1] = {};
-  sin_cos(phi_c, order, s, c);
+  sin_cos_series(phi_c, order, s, c);
   to_derivatives(s, order);
   to_derivatives(c, order);
   switch (shape_) {
@@ -104,7 +102,7 @@ void CurveReference::evaluate(double t, int order, Vec3* d) const {
         for (int k = 0; k <= order; ++k) d[k] -= (climb_ * phi[k] / omega_) * n_;
       break;
     case Shape::lemniscate:
-      sin_cos(phi2_c, order, s2, c2);
+      sin_cos_series(phi2_c, order, s2, c2);
       to_derivatives(s2, order);
       for (int k = 0; k <= order; ++k) d[k] = size_ * (s[k] * u_ + 0.5 * s2[k] * v_);
       d[0] += start_;

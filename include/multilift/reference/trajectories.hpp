@@ -13,6 +13,10 @@ namespace multilift {
 // d[k] = s^(k)(τ), k = 0..order.
 void rest_to_rest(double tau, int order, double* d);
 
+// Taylor coefficients (c[k] = f^(k)/k!, k = 0..order) of sin φ and cos φ from those of
+// φ, by k S_k = Σ_{j=1}^{k} j φ_j C_{k-j} and k C_k = -Σ_{j=1}^{k} j φ_j S_{k-j}.
+void sin_cos_series(const double* phi, int order, double* s, double* c);
+
 // From `start` to `to` along s((t - t0)/T), then at rest at `to`; with `back`, after
 // `hold` seconds there, back to `start` in the same way and at rest there.
 class TransferReference final : public Reference {

@@ -43,19 +43,19 @@ class TypedVariant<std::variant<Ts...>> final : public TypedSection {
   std::vector<std::string> types() const override { return {Ts::type_name...}; }
   std::string doc_of(const std::string& type) const override {
     std::string doc;
-    ((type == Ts::type_name ? (doc = Ts::type_doc, true) : false) || ...);
+    (void)((type == Ts::type_name ? (doc = Ts::type_doc, true) : false) || ...);
     return doc;
   }
   std::string type() const override { return type_name_of(v_); }
   void reset(const std::string& type, const SpecContext& c) override {
-    ((type == Ts::type_name ? (v_ = default_of<Ts>(c), true) : false) || ...);
+    (void)((type == Ts::type_name ? (v_ = default_of<Ts>(c), true) : false) || ...);
   }
   void describe(Archive& a, const SpecContext& c) override {
     std::visit([&](auto& s) { s.describe(a, c); }, v_);
   }
   void describe_type(const std::string& type, Archive& a) const override {
     const SpecContext unknown;
-    ((type == Ts::type_name ? (describe_default<Ts>(a, unknown), true) : false) || ...);
+    (void)((type == Ts::type_name ? (describe_default<Ts>(a, unknown), true) : false) || ...);
   }
 
  private:
