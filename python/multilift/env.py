@@ -146,6 +146,16 @@ def _reset_perturbation(options, size):
     return size if value is None else _check_perturbation(value)
 
 
+def _restart(sim, seed, rng, size, batch, i, obs):
+    """A reset of environment i of `batch`: its simulator back to the start (perturbed
+    by `size` radians drawn from rng(), a generator asked for only then), the inputs the
+    scenario's, its observation into row i of obs."""
+    sim.seed = seed
+    sim._reset_drawing(rng() if size > 0.0 else None, size)
+    sim.set_inputs(None)
+    batch.observe(i, obs)
+
+
 class _Closable:
     """close() frees the C++ batch; twice is allowed, any later call raises."""
 
@@ -252,11 +262,8 @@ class Env(_Closable):
         if seed is not None:
             self._np_random = np.random.default_rng(seed)
             self._np_random_seed = seed
-        self.sim.seed = seed
-        self.sim._reset_drawing(self.np_random if size > 0.0 else None, size)
-        self.sim.set_inputs(None)
+        _restart(self.sim, seed, lambda: self.np_random, size, self._batch, 0, self._obs)
         self._ended = None
-        self._batch.observe(0, self._obs)
         info = self._info()
         return self._obs[0].copy(), info
 

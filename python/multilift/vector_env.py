@@ -17,8 +17,8 @@ import operator
 import numpy as np
 
 from . import _multilift as _core
-from .env import (_action_box, _check_render_mode, _flat_actions, _reset_perturbation, _task,
-                  _Closable)
+from .env import (_action_box, _check_render_mode, _flat_actions, _reset_perturbation, _restart,
+                  _task, _Closable)
 from .scenario import as_scenario
 from .render import simulator_snapshot
 from .simulator import Simulator, _check_perturbation, _whole
@@ -75,13 +75,18 @@ class VectorEnv(_Closable):
         task, self.observation_parts = _task(self.sims[0], mode, substeps, observation, reward,
                                              bounds, max_compression)
         self.mode, self.substeps = mode, task["substeps"]
-        if bounds is None or isinstance(bounds, numbers.Real):
-            # A half-width is about each environment's own initial load position.
-            tasks = [_task(sim, mode, substeps, observation, reward, bounds, max_compression)[0]
-                     for sim in self.sims]
-            if any(t != task for t in tasks):
-                raise ValueError("bounds: the environments start at different load positions; "
-                                 "give bounds as (low, high)")
+        # One task serves every environment: what it takes from environment 0 must hold
+        # for all of them.
+        y0 = self.sims[0].state["y"]
+        if (bounds is None or isinstance(bounds, numbers.Real)) and any(
+                not np.array_equal(sim.state["y"], y0) for sim in self.sims):
+            # a half-width is about the initial load position
+            raise ValueError("bounds: the environments start at different load positions; "
+                             "give bounds as (low, high)")
+        if substeps is None and any(sim.log_stride != self.sims[0].log_stride
+                                    for sim in self.sims):
+            raise ValueError("substeps: the environments log at different intervals "
+                             "(log.every), which is the default; give substeps")
         self._batch = _core.EnvBatch([s._sim for s in self.sims], [s._compiled for s in self.sims],
                                      task, threads)
         self.threads = self._batch.threads
@@ -131,11 +136,8 @@ class VectorEnv(_Closable):
         return self
 
     def _reset_one(self, i):
-        sim = self.sims[i]
-        sim.seed = self._seeds[i]
-        sim._reset_drawing(self._rng(i) if self._size > 0.0 else None, self._size)
-        sim.set_inputs(None)
-        self._batch.observe(i, self._obs)
+        _restart(self.sims[i], self._seeds[i], lambda: self._rng(i), self._size, self._batch, i,
+                 self._obs)
 
     def _info(self, terminated=None):
         t, steps, e_y = self._batch.clocks()

@@ -425,10 +425,7 @@ py::list run_many(const std::vector<Scenario>& scenarios,
   };
   {
     py::gil_scoped_release release;
-    const unsigned threads = std::max(
-        1u, std::min<unsigned>(jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : jobs,
-                               static_cast<unsigned>(runs.size())));
-    WorkerPool pool(threads);
+    WorkerPool pool(pool_threads(jobs, runs.size()));
     pool.run(
         runs.size(), [&](std::size_t i) { execute_run(runs[i], control); },
         [&] {

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <thread>
 
+#include "multilift/sim/worker_pool.hpp"
 #include "multilift/sweep/sweep_runner.hpp"
 
 namespace py = pybind11;
@@ -24,16 +25,8 @@ std::vector<CaseResult> run_cases(const SweepPlan& plan, const std::vector<std::
                             std::to_string(plan.size()) + " cases");
   std::vector<CaseResult> out(cases.size());
   py::gil_scoped_release release;
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t k; (k = next.fetch_add(1)) < cases.size();) out[k] = plan.run(cases[k]);
-  };
-  const unsigned threads = std::max(1u, std::min<unsigned>(jobs == 0 ? default_jobs() : jobs,
-                                                           static_cast<unsigned>(cases.size())));
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  WorkerPool pool(pool_threads(jobs, cases.size()));
+  pool.run(cases.size(), [&](std::size_t k) { out[k] = plan.run(cases[k]); });
   return out;
 }
 

@@ -208,13 +208,16 @@ void check_formation_schedule(const std::vector<TimedDirections>& schedule) {
   }
   // Every instant of every change: the path depends on σ = s(τ) only, sampled finely.
   std::vector<Vec3> r(schedule.front().directions.size());
-  for (std::size_t k = 0; k + 1 < schedule.size(); ++k)
+  std::vector<Geodesic> paths;
+  for (std::size_t k = 0; k + 1 < schedule.size(); ++k) {
+    paths.clear();
+    for (std::size_t i = 0; i < r.size(); ++i)
+      paths.emplace_back(schedule[k].directions[i], schedule[k + 1].directions[i]);
     for (int j = 1; j < 512; ++j) {
       const double sigma = j / 512.0;
-      for (std::size_t i = 0; i < r.size(); ++i) {
-        const Geodesic g(schedule[k].directions[i], schedule[k + 1].directions[i]);
-        r[i] = std::cos(sigma * g.theta) * g.a + std::sin(sigma * g.theta) * g.u;
-      }
+      for (std::size_t i = 0; i < r.size(); ++i)
+        r[i] = std::cos(sigma * paths[i].theta) * paths[i].a +
+               std::sin(sigma * paths[i].theta) * paths[i].u;
       try {
         check_relative_formation(r);
       } catch (const SpecError& e) {
@@ -224,6 +227,7 @@ void check_formation_schedule(const std::vector<TimedDirections>& schedule) {
                             e.message() + " part way (σ = " + num(sigma) + ")");
       }
     }
+  }
 }
 
 }  // namespace multilift

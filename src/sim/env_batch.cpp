@@ -289,7 +289,7 @@ void EnvBatch::step(const double* actions, const unsigned char* active, double* 
              terminated + i, truncated + i, std::this_thread::get_id() == caller);
   };
   pool_.run(envs_.size(), one, [&] {
-    if (interrupt_ && interrupt_()) stop_ = true;
+    if (asked_to_stop()) stop_ = true;
   });
   interrupt_ = nullptr;
 }

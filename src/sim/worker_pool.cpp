@@ -5,6 +5,11 @@
 
 namespace multilift {
 
+unsigned pool_threads(unsigned jobs, std::size_t items) {
+  const unsigned wanted = jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : jobs;
+  return static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(wanted, items)));
+}
+
 WorkerPool::WorkerPool(unsigned threads) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   blocks_ = std::make_unique<Block[]>(threads);

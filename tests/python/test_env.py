@@ -297,6 +297,11 @@ def test_vector_env_from_a_factory_and_a_list():
     assert [int(np.argmax([e[i] for e in ends])) for i in range(3)] == [4, 5, 6]
     with pytest.raises(ValueError, match="same number of vehicles"):
         multilift.VectorEnv([RELATIVE, FREE_FALL])
+    # one task serves all: its default substeps (log.every) must be every environment's
+    coarse = multilift.load_scenario(RELATIVE, overrides=["log.every=0.02"])
+    with pytest.raises(ValueError, match="substeps"):
+        multilift.VectorEnv([short(RELATIVE, 1.0), coarse])
+    assert multilift.VectorEnv([short(RELATIVE, 1.0), coarse], substeps=10).substeps == 10
     with pytest.raises(ValueError, match="environment 1: vehicle 1's f is nan"):
         v = multilift.VectorEnv(RELATIVE, 2)
         v.reset()

@@ -15,6 +15,10 @@
 
 namespace multilift {
 
+// Threads for `items` items when `jobs` are asked for (0: every core): at least 1 and
+// no more than there are items.
+unsigned pool_threads(unsigned jobs, std::size_t items);
+
 class WorkerPool {
  public:
   // `threads` counts the caller, which works too: 1 starts none. 0: every core.
@@ -51,7 +55,7 @@ class WorkerPool {
   std::atomic<std::size_t> finished_{0};
   std::size_t count_ = 0;
   std::atomic<unsigned long> generation_{0};  // changed under mutex_, read spinning
-  std::atomic<unsigned> busy_{0};  // workers inside drain(); changed under mutex_
+  std::atomic<unsigned> busy_{0};             // workers inside drain(); changed under mutex_
   std::atomic<bool> quit_{false};
   std::exception_ptr error_;
 };
