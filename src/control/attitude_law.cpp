@@ -9,7 +9,7 @@
 namespace multilift::detail {
 
 void attitude_law(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Omega, const JVec& u,
-                  const JVec& b1, bool exact_feedforward, std::size_t vehicle,
+                  const JVec& b1, bool b1_constant, bool exact_feedforward, std::size_t vehicle,
                   VehicleControl& out) {
   // Messages are built only when thrown: this runs at every integrator stage.
   const auto who = [vehicle] { return "vehicle " + std::to_string(vehicle + 1); };
@@ -30,7 +30,9 @@ void attitude_law(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Om
     }
     div_at(u.coefficient(o), u_norm, u_over, o);
     b3.set_coefficient(o, -u_over.coefficient(o));  // (27)
-    b3xb1.set_coefficient(o, cross_at(b3, b1, o));
+    // A b_1i that does not turn is a constant jet: one term of the product.
+    b3xb1.set_coefficient(
+        o, b1_constant ? Vec3(b3.coefficient(o).cross(b1.value())) : cross_at(b3, b1, o));
     b3xb1_2.c[o] = dot_at(b3xb1, b3xb1, o);
     sqrt_at(b3xb1_2, b3xb1_norm, o);
     if constexpr (o == 0)
@@ -56,12 +58,13 @@ void attitude_law(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Om
   }
   const Mat3 RtRc = R.transpose() * out.R_c;
   out.e_R = 0.5 * vee(RtRc.transpose() - RtRc);  // ½ (R_cᵀR - RᵀR_c)^∨
-  out.e_Omega = Omega - RtRc * out.Omega_c;
+  const Vec3 Omega_c_body = RtRc * out.Omega_c;  // R_iᵀ R_ci Ω_ci
+  out.e_Omega = Omega - Omega_c_body;
   out.f = -u.value().dot(R.col(2));  // (29)
   const double eps = k.epsilon;
   out.M = -(k.k_R / (eps * eps)) * out.e_R - (k.k_Omega / eps) * out.e_Omega +
           Omega.cross(J_i * Omega) -
-          J_i * (Omega.cross(RtRc * out.Omega_c) - RtRc * out.Omega_c_dot);  // (30)
+          J_i * (Omega.cross(Omega_c_body) - RtRc * out.Omega_c_dot);  // (30)
 }
 
 }  // namespace multilift::detail

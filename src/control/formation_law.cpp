@@ -11,42 +11,17 @@
 #include "multilift/spec/format.hpp"
 
 namespace multilift::detail {
-namespace {
-
-// cos and sin of the phases zero + kπ/2, k = 0..N, computed as turning_about_e3 computes
-// them (zero is +0 or -0 at run time, so the compiler folds nothing).
-struct Phases {
-  std::array<double, Jet::N + 1> cos, sin;
-};
-[[gnu::noinline]] Phases phases_at(double zero) {
-  Phases p;
-  for (int k = 0; k <= Jet::N; ++k) {
-    const double phase = zero + 0.5 * std::numbers::pi * k;
-    p.cos[k] = std::cos(phase);
-    p.sin[k] = std::sin(phase);
-  }
-  return p;
-}
-
-}  // namespace
 
 JVec turning_about_e3(const Vec3& v0, double rate, double t) {
-  // Without turning (the default) the phases are the same at every t: no trigonometry.
-  const bool still = rate == 0.0 && std::isfinite(t);
+  // Without turning (the default) the jet is the constant v0.
+  if (rate == 0.0 && std::isfinite(t)) return JVec(v0);
   JVec r;
   double rk = 1.0, fact = 1.0;  // rate^k, k!
   for (int k = 0; k <= Jet::N; ++k) {
     if (k > 0) rk *= rate, fact *= k;
     // d^k/dt^k cos φ = cos(φ + kπ/2), d^k/dt^k sin φ = sin(φ + kπ/2)
-    double cos_k, sin_k;
-    if (still) {
-      // Made on the first call without turning, from that call's rate·t (±0).
-      static const Phases fixed = phases_at(rate * t);
-      cos_k = fixed.cos[k], sin_k = fixed.sin[k];
-    } else {
-      const double phase = rate * t + 0.5 * std::numbers::pi * k;
-      cos_k = std::cos(phase), sin_k = std::sin(phase);
-    }
+    const double phase = rate * t + 0.5 * std::numbers::pi * k;
+    const double cos_k = std::cos(phase), sin_k = std::sin(phase);
     const double c = cos_k * rk / fact, s = sin_k * rk / fact;
     r.set_coefficient(
         k, Vec3(c * v0.x() - s * v0.y(), s * v0.x() + c * v0.y(), k == 0 ? v0.z() : 0.0));
@@ -68,10 +43,9 @@ FormationJets::FormationJets(std::size_t n)
       u(n),
       along(n),
       q_dot_omega_d(n),
+      q_dot_omega_d_dot(n),
       dq_d(n),
       q_dot(n),
-      q_x_omega_d(n),
-      q_x_omega_d_dot(n),
       r_d(n),
       inv_den(n),
       mu_scale(n) {}
@@ -119,17 +93,10 @@ constexpr int mu_order = 3;
 constexpr int link_order = 2;
 static_assert(frame_order + 1 == Jet::N && mu_order + 2 == Jet::N);
 
-// Coefficient k of g e3, the constant jet of (13) and (16).
-template <int k>
-Vec3 gravity_at(const Model& model) {
-  return model.g() * (k == 0 ? e3 : Vec3(Vec3::Zero()));
-}
-
 // Coefficient k of F_d (16), with ÿ_d (docs/model.md, errata); needs y to order k + 1.
 template <int k>
 void desired_force_at(const Model& model, const ControllerConfig& c, FormationJets& J) {
   const Gains& g = c.gains;
-  const Vec3 ge3 = gravity_at<k>(model);
   Vec3 e_y = J.Y.coefficient(k) - J.Yd.coefficient(k);  // (15)
   if (c.error_bound > 0.0) {
     // σ(e_y) = e_y / sqrt(1 + |e_y|²/b²), analytic, so its jet is exact to every order:
@@ -143,8 +110,9 @@ void desired_force_at(const Model& model, const ControllerConfig& c, FormationJe
   const Vec3 e_ydot =
       (k < Jet::N ? Vec3(double(k + 1) * J.Y.coefficient(k + 1)) : Vec3(Vec3::Zero())) -
       J.Yd_dot.coefficient(k);
-  J.F_d.set_coefficient(k, model.m_y() * (-g.k_y * e_y - g.k_ydot * e_ydot +
-                                          J.Yd_ddot.coefficient(k) - ge3));  // (16)
+  Vec3 F = -g.k_y * e_y - g.k_ydot * e_ydot + J.Yd_ddot.coefficient(k);
+  if constexpr (k == 0) F -= model.g() * e3;  // g e3, a constant jet
+  J.F_d.set_coefficient(k, model.m_y() * F);  // (16)
 }
 
 // Coefficient k of the frame (17) and of q_id (18) in the relative mode.
@@ -162,7 +130,9 @@ void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
   div_at(J.F_d.coefficient(k), J.F_norm, J.F_over, k);
   J.col3.set_coefficient(k, -J.F_over.coefficient(k));  // (17) -F_d/|F_d|
   if (n > 1) {
-    J.Fxs.set_coefficient(k, cross_at(J.F_d, J.s_d, k));
+    // A heading that does not turn is a constant jet: one term of the product.
+    J.Fxs.set_coefficient(
+        k, c.s_d_rate == 0.0 ? Vec3(J.F_d.coefficient(k).cross(c.s_d)) : cross_at(J.F_d, J.s_d, k));
     J.Fxs_dot_Fxs.c[k] = dot_at(J.Fxs, J.Fxs, k);
     sqrt_at(J.Fxs_dot_Fxs, J.Fxs_norm, k);
     // Within 1e-3 rad of parallel the frame (17) turns faster than any vehicle can follow.
@@ -242,31 +212,34 @@ void mu_at(const ControllerConfig& c, double sum_r_norm, FormationJets& J) {
   }
 }
 
-// Coefficient k + 1 of q_i from q̇ = ω × q (1): (k+1) q_{k+1} = Σ_j ω_j × q_{k-j}.
+// Coefficient k of q̇_i = ω_i × q_i (1), and from it coefficient k + 1 of q_i:
+// (k+1) q_{k+1} = Σ_j ω_j × q_{k-j}.
 template <int k>
 void integrate_link_at(FormationJets& J, std::size_t i) {
-  Vec3 s = Vec3::Zero();
-  for (int j = 0; j <= k; ++j) s += J.W[i].coefficient(j).cross(J.Q[i].coefficient(k - j));
+  Vec3 s = J.W[i].coefficient(0).cross(J.Q[i].coefficient(k));
+  for (int j = 1; j <= k; ++j) s += J.W[i].coefficient(j).cross(J.Q[i].coefficient(k - j));
+  J.q_dot[i].set_coefficient(k, s);
   J.Q[i].set_coefficient(k + 1, s / (k + 1));
 }
 
 // Coefficient m of the link law (23)–(24) of link i, then ω_i to order m + 1 and q_i to
-// order m + 2. Needs q_id, hence ω_id, to order m + 1 (ω̇_id to m).
+// order m + 2. Needs q_id, hence ω_id, to order m + 1 (ω̇_id to m), and q̇_i to order m.
+// On S², q̂² a = q (q·a) - a, and q_i·q_i = 1 as a jet (q̇_i ⊥ q_i): the double cross
+// products of (23) and (24) are a dot and a scaling (docs/model.md §4).
 template <int m>
 void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t i) {
   const JVec& q = J.Q[i];
   const JVec& w = J.W[i];
-  J.q_dot[i].set_coefficient(m, cross_at(w, q, m));  // (1)
   J.omega_d_dot[i].set_coefficient(m, double(m + 1) * J.omega_d[i].coefficient(m + 1));
   J.e_q[i].set_coefficient(m, cross_at(J.q_d[i], q, m));  // (23)
-  J.q_x_omega_d[i].set_coefficient(m, cross_at(q, J.omega_d[i], m));
-  J.e_omega[i].set_coefficient(m, w.coefficient(m) + cross_at(q, J.q_x_omega_d[i], m));  // (23)
   J.q_dot_omega_d[i].c[m] = dot_at(q, J.omega_d[i], m);
+  J.e_omega[i].set_coefficient(m, w.coefficient(m) + scale_at(J.q_dot_omega_d[i], q, m) -
+                                      J.omega_d[i].coefficient(m));  // (23) ω_i + q̂²ω_id
   Vec3 v = -g.k_q * J.e_q[i].coefficient(m) - g.k_omega * J.e_omega[i].coefficient(m) -
            scale_at(J.q_dot_omega_d[i], J.q_dot[i], m);  // (24)
   if (exact) {
-    J.q_x_omega_d_dot[i].set_coefficient(m, cross_at(q, J.omega_d_dot[i], m));
-    v -= cross_at(q, J.q_x_omega_d_dot[i], m);  // (24) -q̂²ω̇_id
+    J.q_dot_omega_d_dot[i].c[m] = dot_at(q, J.omega_d_dot[i], m);
+    v += J.omega_d_dot[i].coefficient(m) - scale_at(J.q_dot_omega_d_dot[i], q, m);  // (24) -q̂²ω̇_id
   }
   J.omega_dot[i].set_coefficient(m, v);
   J.W[i].set_coefficient(m + 1, v / (m + 1.0));
@@ -291,10 +264,12 @@ void stage(const Model& model, const ControllerConfig& c, bool exact, double sum
     for (std::size_t i = 0; i < n; ++i) link_at<k - 2>(c.gains, exact, J, i);
   if constexpr (k <= mu_order) {
     mu_at<k>(c, sum_r_norm, J);
-    Vec3 sum = Vec3::Zero();
-    for (std::size_t i = 0; i < n; ++i) sum += J.mu[i].coefficient(k);
+    Vec3 sum = J.mu[0].coefficient(k);
+    for (std::size_t i = 1; i < n; ++i) sum += J.mu[i].coefficient(k);
     J.sum_mu.set_coefficient(k, sum);
-    J.y_ddot.set_coefficient(k, gravity_at<k>(model) + (1.0 / model.m_y()) * sum);  // (13)
+    Vec3 y_ddot = (1.0 / model.m_y()) * sum;
+    if constexpr (k == 0) y_ddot = model.g() * e3 + y_ddot;
+    J.y_ddot.set_coefficient(k, y_ddot);  // (13)
     J.Y.set_coefficient(k + 2, J.y_ddot.coefficient(k) / ((k + 1.0) * (k + 2.0)));
   }
 }
@@ -303,22 +278,19 @@ void stage(const Model& model, const ControllerConfig& c, bool exact, double sum
 
 namespace {
 
-// Coefficient k of u_i, (12), (25), (26), from coefficients <= k of the law's terms; the
-// sums in the order of the whole-jet expression
-// u_par = scale(m_i l_i |ω_i|², q_i) + μ_i + scale((m_i/m_y) q_i·Σμ, q_i), ...
+// Coefficient k of u_i, (12), (25), (26), from coefficients <= k of the law's terms.
+// With q̂² a = q (q·a) - a on S² and μ_i ∥ q_i in both modes ((19), (21)), the load
+// terms of (12) and (25) add up to (m_i/m_y) Σ_j μ_j (docs/model.md §4):
+// u_i = μ_i + m_i l_i |ω_i|² q_i + (m_i/m_y) Σ_j μ_j + m_i l_i q̂_i ω̇_i.
 template <int k>
-void control_force_at(double m_i, double l_i, double m_y, FormationJets& J, std::size_t i, Jet& ww,
-                      Jet& qs, JVec& others, JVec& inner) {
+void control_force_at(double m_i, double l_i, double m_y, FormationJets& J, std::size_t i,
+                      Jet& ww) {
   const JVec& q = J.Q[i];
   const JVec& w = J.W[i];
   ww.c[k] = (m_i * l_i) * dot_at(w, w, k);
-  qs.c[k] = (m_i / m_y) * dot_at(q, J.sum_mu, k);
-  others.set_coefficient(k, J.sum_mu.coefficient(k) - J.mu[i].coefficient(k));
-  inner.set_coefficient(k, cross_at(q, others, k));
-  const Vec3 u_par = scale_at(ww, q, k) + J.mu[i].coefficient(k) + scale_at(qs, q, k);  // (12)
-  const Vec3 u_perp = (m_i * l_i) * cross_at(q, J.omega_dot[i], k) -
-                      (m_i / m_y) * cross_at(q, inner, k);  // (25), ω̇_i from (24)
-  J.u[i].set_coefficient(k, u_par + u_perp);                // (26)
+  J.u[i].set_coefficient(k, J.mu[i].coefficient(k) + scale_at(ww, q, k) +
+                                (m_i / m_y) * J.sum_mu.coefficient(k) +
+                                (m_i * l_i) * cross_at(q, J.omega_dot[i], k));  // (26)
 }
 
 }  // namespace
@@ -328,12 +300,11 @@ void control_forces(const Model& model, FormationJets& J) {
   for (std::size_t i = 0; i < model.n(); ++i) {
     const double m_i = model.m(i), l_i = model.l(i);
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
-    Jet ww, qs;
-    JVec others, inner;
+    Jet ww;
     J.u[i] = JVec();
-    control_force_at<0>(m_i, l_i, m_y, J, i, ww, qs, others, inner);
-    control_force_at<1>(m_i, l_i, m_y, J, i, ww, qs, others, inner);
-    control_force_at<2>(m_i, l_i, m_y, J, i, ww, qs, others, inner);
+    control_force_at<0>(m_i, l_i, m_y, J, i, ww);
+    control_force_at<1>(m_i, l_i, m_y, J, i, ww);
+    control_force_at<2>(m_i, l_i, m_y, J, i, ww);
   }
 }
 

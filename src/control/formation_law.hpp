@@ -33,8 +33,8 @@ struct FormationJets {
   JVec E_y, E_sat;
   Jet sat_w, sat_r;
   Jet a, b, c, d, e, f, A, B, C, D, E, F, det;
-  std::vector<Jet> along, q_dot_omega_d;
-  std::vector<JVec> dq_d, q_dot, q_x_omega_d, q_x_omega_d_dot;
+  std::vector<Jet> along, q_dot_omega_d, q_dot_omega_d_dot;
+  std::vector<JVec> dq_d, q_dot;
 
   // A formation changing in time: the jets of r_id(t), and per link the factor
   // 1/((r_id·e3)|Σ r_jd|) of (19) and its product with F_d·q_i.

@@ -56,7 +56,8 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
     if (config_.model == AttitudeModel::full) {
       detail::JVec& b1 = ws_->b1[i];
       b1 = detail::turning_about_e3(config_.b1[i], config_.b1_rate, t);  // b_1i(t)
-      detail::attitude_law(config_.gains, model_.J(i), x.R(i), x.Omega(i), J.u[i], b1, exact, i, v);
+      detail::attitude_law(config_.gains, model_.J(i), x.R(i), x.Omega(i), J.u[i], b1,
+                           config_.b1_rate == 0.0, exact, i, v);
     } else {
       v.R_c = Mat3::Identity();
       v.Omega_c.setZero();

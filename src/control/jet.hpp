@@ -51,8 +51,8 @@ inline Jet mul(const Jet& a, const Jet& b) {
   static_assert(D >= 0 && D <= Jet::N);
   Jet r;
   for (int k = 0; k <= D; ++k) {
-    double s = 0.0;
-    for (int j = 0; j <= k; ++j) s += a.c[j] * b.c[k - j];
+    double s = a.c[0] * b.c[k];
+    for (int j = 1; j <= k; ++j) s += a.c[j] * b.c[k - j];
     r.c[k] = s;
   }
   return r;
@@ -166,8 +166,8 @@ inline JVec d_dt(const JVec& a) {
 
 // Coefficient k of a·b (mul).
 inline double mul_at(const Jet& a, const Jet& b, int k) {
-  double s = 0.0;
-  for (int j = 0; j <= k; ++j) s += a.c[j] * b.c[k - j];
+  double s = a.c[0] * b.c[k];
+  for (int j = 1; j <= k; ++j) s += a.c[j] * b.c[k - j];
   return s;
 }
 // Coefficient k of a / b (operator/), where a_k is the numerator's coefficient k.
@@ -201,11 +201,13 @@ inline Vec3 cross_at(const JVec& a, const JVec& b, int k) {
 inline Vec3 scale_at(const Jet& s, const JVec& a, int k) {
   return {mul_at(s, a.x, k), mul_at(s, a.y, k), mul_at(s, a.z, k)};
 }
-// Coefficient k of a / s (JVec / Jet), the quotient's coefficients < k in r.
+// Coefficient k of a / s (JVec / Jet), the quotient's coefficients < k in r; one
+// reciprocal for the three components, the same number div_at computes for each.
 inline void div_at(const Vec3& a_k, const Jet& s, JVec& r, int k) {
-  div_at(a_k.x(), s, r.x, k);
-  div_at(a_k.y(), s, r.y, k);
-  div_at(a_k.z(), s, r.z, k);
+  const double inv = 1.0 / s.c[0];
+  Vec3 v = a_k;
+  for (int j = 0; j < k; ++j) v -= s.c[k - j] * r.coefficient(j);
+  r.set_coefficient(k, v * inv);
 }
 
 }  // namespace multilift::detail
