@@ -290,9 +290,11 @@ TEST(SweepPlan, MetricsAreThoseOfTheCasesTrajectory) {
 }
 
 TEST(SweepPlan, FailuresAreRowsWithTheirKind) {
-  // epsilon = 0.9 diverges (docs/model.md); a negative drawn mass is invalid for its case.
+  // epsilon = 0.9 diverges (docs/model.md) until the law overflows; a negative drawn mass
+  // is invalid for its case. When it overflows is chaotic: changes of one ulp in y(0) move
+  // it between 2.2 and 4.2 s, so the run is 10 s long.
   const SweepPlan p = plan_of(
-      "set: {duration: 4}\ngrid:\n  controller.gains.epsilon: [0.9]\n"
+      "set: {duration: 10}\ngrid:\n  controller.gains.epsilon: [0.9]\n"
       "random:\n  samples: 1\n  axes:\n    vehicles.2.mass: {choice: [0.755]}\n");
   const CaseResult r = p.run(0);
   EXPECT_EQ(r.status, "non-finite") << r.message;

@@ -1,19 +1,28 @@
 #pragma once
-// The attitude law (27)–(30) for one vehicle, given the jet of its desired force u_i.
+// The attitude law (27)–(30) for every vehicle, given the jets of the desired forces u_i.
+#include <vector>
+
 #include "jet.hpp"
 #include "multilift/control/controller_config.hpp"
 #include "multilift/control/geometric_controller.hpp"
+#include "multilift/model/model.hpp"
 #include "multilift/model/state.hpp"
 
 namespace multilift::detail {
 
+// One vehicle's jets of (27)–(28), to order 2, and its b_1i(t).
+struct AttitudeJets {
+  Jet u2, u_norm, b3xb1_2, b3xb1_norm;
+  JVec b1, u_over, b3, b3xb1, c2, c1;
+};
+
 // Fills R_c, Ω_c, Ω̇_c (exact from the jets of u_i and b_1i, or zero without
-// feedforward), e_R, e_Ω, f and M of `out`. Throws ControlSingularity where (27) or
-// (28) is undefined.
-// R, Omega: the vehicle's attitude R_i and body rate Ω_i; b1_constant: b1 has no
-// derivatives (b1_rate = 0).
-void attitude_law(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Omega, const JVec& u,
-                  const JVec& b1, bool b1_constant, bool exact_feedforward, std::size_t vehicle,
-                  VehicleControl& out);
+// feedforward), e_R, e_Ω, f and M of every vehicle in `out`, from the state's R_i and
+// Ω_i. The vehicles go through the orders together, so that their chains of square
+// roots and divisions overlap. b1_constant: b_1i has no derivatives (b1_rate = 0).
+// Throws ControlSingularity where (27) or (28) is undefined, naming the first vehicle.
+void attitude_laws(const Gains& k, const Model& model, const State& x, const std::vector<JVec>& u,
+                   bool b1_constant, bool exact_feedforward, std::vector<AttitudeJets>& A,
+                   std::vector<VehicleControl>& out);
 
 }  // namespace multilift::detail

@@ -48,20 +48,25 @@ FormationJets::FormationJets(std::size_t n)
       q_dot(n),
       r_d(n),
       inv_den(n),
-      mu_scale(n) {}
+      mu_scale(n),
+      mu_factor(n) {}
 
 void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
                         FormationJets& J) {
   Vec3 d[Reference::max_order + 1];
   ref.evaluate(t, Reference::max_order, d);
+  // Coefficients 0..4 are all (16) uses (its stage runs to frame_order). Dividing by
+  // k! = 1, 1, 2 is exact as a product, which saves most of the divisions.
+  static_assert(Reference::max_order >= 6);
   double fact = 1.0;  // k!
-  for (int k = 0; k <= Jet::N; ++k) {
+  for (int k = 0; k < Jet::N; ++k) {
     if (k > 0) fact *= k;
-    J.Yd.set_coefficient(k, d[k] / fact);
-    J.Yd_dot.set_coefficient(k,
-                             k + 1 <= Reference::max_order ? Vec3(d[k + 1] / fact) : Vec3::Zero());
-    J.Yd_ddot.set_coefficient(k,
-                              k + 2 <= Reference::max_order ? Vec3(d[k + 2] / fact) : Vec3::Zero());
+    const auto over_fact = [&](const Vec3& v) {
+      return k < 3 ? Vec3(v * (1.0 / fact)) : Vec3(v / fact);
+    };
+    J.Yd.set_coefficient(k, over_fact(d[k]));
+    J.Yd_dot.set_coefficient(k, over_fact(d[k + 1]));
+    J.Yd_ddot.set_coefficient(k, over_fact(d[k + 2]));
   }
   if (c.formation == Formation::inertial)
     for (std::size_t i = 0; i < J.Q.size(); ++i)
@@ -102,7 +107,7 @@ void desired_force_at(const Model& model, const ControllerConfig& c, FormationJe
     // σ(e_y) = e_y / sqrt(1 + |e_y|²/b²), analytic, so its jet is exact to every order:
     // w = 1 + e_y·e_y/b², r = sqrt(w), σ = e_y / r, coefficient k from those <= k.
     J.E_y.set_coefficient(k, e_y);
-    J.sat_w.c[k] = dot_at(J.E_y, J.E_y, k) / (c.error_bound * c.error_bound) + (k == 0 ? 1.0 : 0.0);
+    J.sat_w.c[k] = square_at(J.E_y, k) / (c.error_bound * c.error_bound) + (k == 0 ? 1.0 : 0.0);
     sqrt_at(J.sat_w, J.sat_r, k);
     div_at(e_y, J.sat_r, J.E_sat, k);
     e_y = J.E_sat.coefficient(k);  // the bounded error in place of e_y in (16)
@@ -119,7 +124,7 @@ void desired_force_at(const Model& model, const ControllerConfig& c, FormationJe
 template <int k>
 void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = J.Q.size();
-  J.F_dot_F.c[k] = dot_at(J.F_d, J.F_d, k);
+  J.F_dot_F.c[k] = square_at(J.F_d, k);
   sqrt_at(J.F_dot_F, J.F_norm, k);
   if (k == 0) {
     if (!std::isfinite(J.F_norm.value()))  // a NaN is no zero: say what it is
@@ -133,7 +138,7 @@ void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
     // A heading that does not turn is a constant jet: one term of the product.
     J.Fxs.set_coefficient(
         k, c.s_d_rate == 0.0 ? Vec3(J.F_d.coefficient(k).cross(c.s_d)) : cross_at(J.F_d, J.s_d, k));
-    J.Fxs_dot_Fxs.c[k] = dot_at(J.Fxs, J.Fxs, k);
+    J.Fxs_dot_Fxs.c[k] = square_at(J.Fxs, k);
     sqrt_at(J.Fxs_dot_Fxs, J.Fxs_norm, k);
     // Within 1e-3 rad of parallel the frame (17) turns faster than any vehicle can follow.
     if (k == 0 && !(J.Fxs_norm.value() > 1e-3 * J.F_norm.value()))
@@ -163,7 +168,7 @@ void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
 // Coefficient k of μ_i: (19) in the relative mode; in the inertial mode (21),
 // μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i, solving (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
 template <int k>
-void mu_at(const ControllerConfig& c, double sum_r_norm, FormationJets& J) {
+void mu_at(const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = J.Q.size();
   if (c.formation == Formation::relative) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -173,8 +178,7 @@ void mu_at(const ControllerConfig& c, double sum_r_norm, FormationJets& J) {
         J.mu[i].set_coefficient(k, scale_at(J.mu_scale[i], J.Q[i], k));
         continue;
       }
-      J.mu[i].set_coefficient(
-          k, (1.0 / (c.r_d[i].dot(e3) * sum_r_norm)) * scale_at(J.along[i], J.Q[i], k));  // (19)
+      J.mu[i].set_coefficient(k, J.mu_factor[i] * scale_at(J.along[i], J.Q[i], k));  // (19)
     }
     return;
   }
@@ -219,7 +223,7 @@ void integrate_link_at(FormationJets& J, std::size_t i) {
   Vec3 s = J.W[i].coefficient(0).cross(J.Q[i].coefficient(k));
   for (int j = 1; j <= k; ++j) s += J.W[i].coefficient(j).cross(J.Q[i].coefficient(k - j));
   J.q_dot[i].set_coefficient(k, s);
-  J.Q[i].set_coefficient(k + 1, s / (k + 1));
+  J.Q[i].set_coefficient(k + 1, (1.0 / (k + 1)) * s);  // a product: off the chain of divisions
 }
 
 // Coefficient m of the link law (23)–(24) of link i, then ω_i to order m + 1 and q_i to
@@ -242,7 +246,7 @@ void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t i) {
     v += J.omega_d_dot[i].coefficient(m) - scale_at(J.q_dot_omega_d_dot[i], q, m);  // (24) -q̂²ω̇_id
   }
   J.omega_dot[i].set_coefficient(m, v);
-  J.W[i].set_coefficient(m + 1, v / (m + 1.0));
+  J.W[i].set_coefficient(m + 1, (1.0 / (m + 1)) * v);
   integrate_link_at<m + 1>(J, i);
 }
 
@@ -250,8 +254,7 @@ void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t i) {
 // needs q_id, hence ω_id, to order k - 1; both then give the next orders of q_i and y.
 // The order is a template argument so that every sum over coefficients is unrolled.
 template <int k>
-void stage(const Model& model, const ControllerConfig& c, bool exact, double sum_r_norm,
-           FormationJets& J) {
+void stage(const Model& model, const ControllerConfig& c, bool exact, FormationJets& J) {
   const std::size_t n = model.n();
   desired_force_at<k>(model, c, J);
   if (c.formation == Formation::relative) relative_frame_at<k>(c, J);
@@ -263,14 +266,14 @@ void stage(const Model& model, const ControllerConfig& c, bool exact, double sum
   if constexpr (k >= 2)
     for (std::size_t i = 0; i < n; ++i) link_at<k - 2>(c.gains, exact, J, i);
   if constexpr (k <= mu_order) {
-    mu_at<k>(c, sum_r_norm, J);
+    mu_at<k>(c, J);
     Vec3 sum = J.mu[0].coefficient(k);
     for (std::size_t i = 1; i < n; ++i) sum += J.mu[i].coefficient(k);
     J.sum_mu.set_coefficient(k, sum);
     Vec3 y_ddot = (1.0 / model.m_y()) * sum;
     if constexpr (k == 0) y_ddot = model.g() * e3 + y_ddot;
     J.y_ddot.set_coefficient(k, y_ddot);  // (13)
-    J.Y.set_coefficient(k + 2, J.y_ddot.coefficient(k) / ((k + 1.0) * (k + 2.0)));
+    J.Y.set_coefficient(k + 2, (1.0 / ((k + 1) * (k + 2))) * J.y_ddot.coefficient(k));
   }
 }
 
@@ -287,7 +290,7 @@ void control_force_at(double m_i, double l_i, double m_y, FormationJets& J, std:
                       Jet& ww) {
   const JVec& q = J.Q[i];
   const JVec& w = J.W[i];
-  ww.c[k] = (m_i * l_i) * dot_at(w, w, k);
+  ww.c[k] = (m_i * l_i) * square_at(w, k);
   J.u[i].set_coefficient(k, J.mu[i].coefficient(k) + scale_at(ww, q, k) +
                                 (m_i / m_y) * J.sum_mu.coefficient(k) +
                                 (m_i * l_i) * cross_at(q, J.omega_dot[i], k));  // (26)
@@ -329,12 +332,16 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
       if (!c.inverted.empty() && c.inverted[i]) J.q_d[i] = -J.q_d[i];
     }
   }
-  Vec3 sum_r = Vec3::Zero();
-  for (const Vec3& r : c.r_d) sum_r += r;
-  const double sum_r_norm = sum_r.norm();
+  if (c.formation == Formation::relative && c.r_d_schedule.empty()) {
+    // The constant factor 1/((r_id·e3)|Σ_j r_jd|) of (19).
+    Vec3 sum_r = Vec3::Zero();
+    for (const Vec3& r : c.r_d) sum_r += r;
+    const double sum_r_norm = sum_r.norm();
+    for (std::size_t i = 0; i < n; ++i) J.mu_factor[i] = 1.0 / (c.r_d[i].dot(e3) * sum_r_norm);
+  }
 
   [&]<int... k>(std::integer_sequence<int, k...>) {
-    (stage<k>(model, c, exact, sum_r_norm, J), ...);
+    (stage<k>(model, c, exact, J), ...);
   }
   (std::make_integer_sequence<int, frame_order + 1>{});
   // Non-finite terms mean the state has run so far from the reference that the law

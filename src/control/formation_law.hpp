@@ -40,6 +40,8 @@ struct FormationJets {
   // 1/((r_id·e3)|Σ r_jd|) of (19) and its product with F_d·q_i.
   std::vector<JVec> r_d;
   std::vector<Jet> inv_den, mu_scale;
+  // A formation fixed in the frame: the factor 1/((r_id·e3)|Σ r_jd|) of (19).
+  std::vector<double> mu_factor;
   std::vector<std::array<Vec3, 8>> r_d_series;  // scratch of formation_at
 
   explicit FormationJets(std::size_t n);

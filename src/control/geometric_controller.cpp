@@ -11,8 +11,8 @@ namespace multilift {
 
 struct GeometricController::Workspace {
   detail::FormationJets jets;
-  std::vector<detail::JVec> b1;
-  explicit Workspace(std::size_t n) : jets(n), b1(n) {}
+  std::vector<detail::AttitudeJets> attitude;
+  explicit Workspace(std::size_t n) : jets(n), attitude(n) {}
 };
 
 GeometricController::GeometricController(const Model& model, ControllerConfig config,
@@ -54,10 +54,7 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
     v.mu = J.mu[i].value();
     v.u = J.u[i].value();
     if (config_.model == AttitudeModel::full) {
-      detail::JVec& b1 = ws_->b1[i];
-      b1 = detail::turning_about_e3(config_.b1[i], config_.b1_rate, t);  // b_1i(t)
-      detail::attitude_law(config_.gains, model_.J(i), x.R(i), x.Omega(i), J.u[i], b1,
-                           config_.b1_rate == 0.0, exact, i, v);
+      ws_->attitude[i].b1 = detail::turning_about_e3(config_.b1[i], config_.b1_rate, t);  // b_1i(t)
     } else {
       v.R_c = Mat3::Identity();
       v.Omega_c.setZero();
@@ -68,6 +65,9 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
       v.M.setZero();
     }
   }
+  if (config_.model == AttitudeModel::full)
+    detail::attitude_laws(config_.gains, model_, x, J.u, config_.b1_rate == 0.0, exact,
+                          ws_->attitude, out.vehicles);
 }
 
 void GeometricController::evaluate(double t, const State& x, Inputs& u) {

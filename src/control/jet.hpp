@@ -192,6 +192,20 @@ inline void sqrt_at(const Jet& a, Jet& r, int k) {
 inline double dot_at(const JVec& a, const JVec& b, int k) {
   return mul_at(a.x, b.x, k) + mul_at(a.y, b.y, k) + mul_at(a.z, b.z, k);
 }
+// Coefficient k of a·a: each product a_j a_{k-j} once, doubled; equal to mul_at(a, a, k)
+// to rounding (for k <= 1 to the last bit).
+inline double square_at(const Jet& a, int k) {
+  if (k == 0) return a.c[0] * a.c[0];
+  double s = a.c[0] * a.c[k];
+  for (int j = 1; 2 * j < k; ++j) s += a.c[j] * a.c[k - j];
+  s += s;
+  if (k % 2 == 0) s += a.c[k / 2] * a.c[k / 2];
+  return s;
+}
+// Coefficient k of dot(a, a).
+inline double square_at(const JVec& a, int k) {
+  return square_at(a.x, k) + square_at(a.y, k) + square_at(a.z, k);
+}
 // Coefficient k of cross(a, b).
 inline Vec3 cross_at(const JVec& a, const JVec& b, int k) {
   return {mul_at(a.y, b.z, k) - mul_at(a.z, b.y, k), mul_at(a.z, b.x, k) - mul_at(a.x, b.z, k),
