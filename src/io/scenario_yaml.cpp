@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -170,12 +171,18 @@ std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw ScenarioError(path, 0, "", std::string("cannot open the file: ") + std::strerror(errno));
-  // Never more than the limit, whatever the file is (/dev/zero, a pipe that never ends).
-  std::string text(max_bytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  // Never more than the limit, whatever the file is (/dev/zero, a pipe that never ends);
+  // in chunks, so that a small file costs no buffer of the limit's size.
+  std::string text;
+  std::array<char, 1 << 16> chunk;
+  while (text.size() <= max_bytes) {
+    const std::size_t want = std::min(chunk.size(), max_bytes + 1 - text.size());
+    in.read(chunk.data(), static_cast<std::streamsize>(want));
+    text.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+    if (!in) break;  // the end of the file, or an error (below)
+  }
   if (in.bad())
     throw ScenarioError(path, 0, "", std::string("cannot read the file: ") + std::strerror(errno));
-  text.resize(static_cast<std::size_t>(in.gcount()));
   if (text.size() > max_bytes) check_size(text, path);  // says so
   return text;
 }
