@@ -8,7 +8,7 @@
 namespace multilift {
 
 Vec3 rotate_exp(const Vec3& theta, const Vec3& v) {
-  const auto k = rodrigues_coefficients(theta.norm());
+  const auto k = rodrigues_coefficients_squared(theta.squaredNorm());
   const Vec3 tv = theta.cross(v);
   return v + k.a * tv + k.b * theta.cross(tv);
 }
@@ -34,7 +34,7 @@ Vec3 log_so3(const Mat3& R) {
 }
 
 Mat3 left_jacobian_so3(const Vec3& theta) {
-  const auto k = rodrigues_coefficients(theta.norm());
+  const auto k = rodrigues_coefficients_squared(theta.squaredNorm());
   const Mat3 X = hat(theta);
   return Mat3::Identity() + k.b * X + k.c * X * X;
 }

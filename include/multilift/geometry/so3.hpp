@@ -26,26 +26,39 @@ struct RodriguesCoefficients {
   double a, b, c;
 };
 
+// Taylor series through θ⁸ in t2 = |θ|², for |θ| < 1e-2: the first omitted terms are below
+// 1e-27. The closed forms lose digits to cancellation here, (θ - sin θ)/θ³ worst of all.
+// Products by the constants' reciprocals, not divisions: the integrators call this for
+// every vehicle and stage.
+inline RodriguesCoefficients rodrigues_series(double t2) {
+  constexpr double i6 = 1.0 / 6.0, i20 = 1.0 / 20.0, i42 = 1.0 / 42.0, i72 = 1.0 / 72.0,
+                   i24 = 1.0 / 24.0, i30 = 1.0 / 30.0, i56 = 1.0 / 56.0, i90 = 1.0 / 90.0,
+                   i120 = 1.0 / 120.0, i110 = 1.0 / 110.0;
+  return {1.0 - t2 * i6 * (1.0 - t2 * i20 * (1.0 - t2 * i42 * (1.0 - t2 * i72))),
+          0.5 - t2 * i24 * (1.0 - t2 * i30 * (1.0 - t2 * i56 * (1.0 - t2 * i90))),
+          i6 - t2 * i120 * (1.0 - t2 * i42 * (1.0 - t2 * i72 * (1.0 - t2 * i110)))};
+}
+
 // Inline, like exp_so3 below: the integrators call them for every vehicle and stage.
 inline RodriguesCoefficients rodrigues_coefficients(double theta) {
   const double t2 = theta * theta;
-  if (theta < 1e-2) {
-    // Taylor series through θ⁸; the first omitted terms are below 1e-27. The closed
-    // forms lose digits to cancellation here, (θ - sin θ)/θ³ worst of all.
-    return {1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0))),
-            0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))),
-            1.0 / 6.0 - t2 / 120.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0 * (1.0 - t2 / 110.0)))};
-  }
+  if (theta < 1e-2) return rodrigues_series(t2);
   const double s_half = std::sin(0.5 * theta), c_half = std::cos(0.5 * theta);
   const double s = 2.0 * s_half * c_half;
   // 1 - cos θ = 2 sin²(θ/2) has no cancellation.
   return {s / theta, 2.0 * s_half * s_half / t2, (theta - s) / (t2 * theta)};
 }
 
+// The same from t2 = |θ|²: below the series' bound no square root is taken.
+inline RodriguesCoefficients rodrigues_coefficients_squared(double t2) {
+  if (t2 < 1e-4) return rodrigues_series(t2);
+  return rodrigues_coefficients(std::sqrt(t2));
+}
+
 // exp: so(3) → SO(3).
 inline Mat3 exp_so3(const Vec3& theta) {
   const double t2 = theta.squaredNorm();
-  const auto k = rodrigues_coefficients(std::sqrt(t2));
+  const auto k = rodrigues_coefficients_squared(t2);
   // θ̂² = θθᵀ - |θ|² I saves the 3×3 product of the textbook form.
   Mat3 E = k.b * theta * theta.transpose();
   E.diagonal().array() += 1.0 - k.b * t2;

@@ -28,7 +28,7 @@ struct SphereTangent {
   }
   static void act(const double* xi, const double* x0, double* x) {
     const Vec3 w = CVec(xi), r = CVec(xi + 3), q0 = CVec(x0), omega0 = CVec(x0 + 3);
-    const auto k = rodrigues_coefficients(w.norm());
+    const auto k = rodrigues_coefficients_squared(w.squaredNorm());
     const Vec3 wq = w.cross(q0), ww = w.cross(omega0);
     const Vec3 q = q0 + k.a * wq + k.b * w.cross(wq);       // A q
     const Vec3 Aw = omega0 + k.a * ww + k.b * w.cross(ww);  // A ω
