@@ -1,5 +1,6 @@
 #include "formation_law.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -29,27 +30,26 @@ JVec turning_about_e3(const Vec3& v0, double rate, double t) {
   return r;
 }
 
-FormationJets::FormationJets(std::size_t n)
-    : Q(n),
-      W(n),
-      q_d_given(n),
-      q_d(n),
-      omega_d(n),
-      omega_d_dot(n),
-      e_q(n),
-      e_omega(n),
-      mu(n),
-      omega_dot(n),
-      u(n),
-      along(n),
-      q_dot_omega_d(n),
-      q_dot_omega_d_dot(n),
-      dq_d(n),
-      q_dot(n),
-      r_d(n),
-      inv_den(n),
-      mu_scale(n),
-      mu_factor(n) {}
+FormationJets::FormationJets(std::size_t n) : u_vehicle(n), r_d_jets(n), n_(n) {
+  const std::size_t pairs = (n + 1) / 2;
+  for (auto* v : {&Q, &W, &q_d_given, &q_d, &omega_d, &omega_d_dot, &e_q, &e_omega, &mu, &omega_dot,
+                  &u, &dq_d, &q_dot, &r_d})
+    v->resize(pairs);
+  for (auto* v : {&along, &q_dot_omega_d, &q_dot_omega_d_dot, &inv_den, &mu_scale})
+    v->resize(pairs);
+  r.resize(pairs);
+  mu_factor.resize(pairs);
+  ml.resize(pairs);
+  m_over_my.resize(pairs);
+  sign.resize(pairs);
+}
+
+namespace {
+// Vehicle 2p + l, or the last vehicle for the repeated lane of an odd n.
+std::size_t vehicle_of(std::size_t p, std::size_t l, std::size_t n) {
+  return std::min(2 * p + l, n - 1);
+}
+}  // namespace
 
 void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
                         FormationJets& J) {
@@ -68,9 +68,11 @@ void set_reference_jets(const ControllerConfig& c, const Reference& ref, double 
     J.Yd_dot.set_coefficient(k, over_fact(d[k + 1]));
     J.Yd_ddot.set_coefficient(k, over_fact(d[k + 2]));
   }
+  const std::size_t n = J.vehicles();
   if (c.formation == Formation::inertial)
-    for (std::size_t i = 0; i < J.Q.size(); ++i)
-      J.q_d_given[i] = turning_about_e3(c.q_d[i], c.q_d_rate, t);
+    for (std::size_t p = 0; p < J.Q.size(); ++p)
+      for (std::size_t l = 0; l < 2; ++l)
+        J.q_d_given[p].set_lane(l, turning_about_e3(c.q_d[vehicle_of(p, l, n)], c.q_d_rate, t));
   else  // s_d(t) of (17), turning about e3 at heading_rate (constant without)
     J.s_d = c.s_d_rate == 0.0 ? JVec(c.s_d) : turning_about_e3(c.s_d, c.s_d_rate, t);
   if (c.formation == Formation::relative && !c.r_d_schedule.empty()) {
@@ -78,13 +80,19 @@ void set_reference_jets(const ControllerConfig& c, const Reference& ref, double 
     // alone, so every order is known before the sweep over the orders.
     formation_at(c.r_d_schedule, t, Jet::N, J.r_d_series);
     JVec sum;
-    for (std::size_t i = 0; i < J.r_d.size(); ++i) {
-      for (int k = 0; k <= Jet::N; ++k) J.r_d[i].set_coefficient(k, J.r_d_series[i][k]);
-      sum += J.r_d[i];
+    std::vector<JVec>& r_d = J.r_d_jets;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int k = 0; k <= Jet::N; ++k) r_d[i].set_coefficient(k, J.r_d_series[i][k]);
+      sum += r_d[i];
     }
     const Jet sum_norm = norm(sum);
-    for (std::size_t i = 0; i < J.r_d.size(); ++i)
-      J.inv_den[i] = Jet(1.0) / (J.r_d[i].z * sum_norm);
+    for (std::size_t p = 0; p < J.r_d.size(); ++p)
+      for (std::size_t l = 0; l < 2; ++l) {
+        const std::size_t i = vehicle_of(p, l, n);
+        J.r_d[p].set_lane(l, r_d[i]);
+        const Jet inv = 2 * p + l < n ? Jet(1.0) / (r_d[i].z * sum_norm) : Jet(0.0);
+        for (int k = 0; k <= Jet::N; ++k) J.inv_den[p].c[k][l] = inv.c[k];
+      }
   }
 }
 
@@ -123,7 +131,7 @@ void desired_force_at(const Model& model, const ControllerConfig& c, FormationJe
 // Coefficient k of the frame (17) and of q_id (18) in the relative mode.
 template <int k>
 void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
-  const std::size_t n = J.Q.size();
+  const std::size_t n = J.vehicles();
   J.F_dot_F.c[k] = square_at(J.F_d, k);
   sqrt_at(J.F_dot_F, J.F_norm, k);
   if (k == 0) {
@@ -148,20 +156,22 @@ void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
     J.col1.set_coefficient(k, cross_at(J.col2, J.col3, k));  // (17), Q ∈ SO(3)
   }
   const bool changing = !c.r_d_schedule.empty();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& r = c.r_d[i];
-    Vec3 q_d = n > 1 ? Vec3(r.x() * J.col1.coefficient(k) + r.y() * J.col2.coefficient(k) +
-                            r.z() * J.col3.coefficient(k))
-                     : Vec3(r.z() * J.col3.coefficient(k));  // (18)
+  const LVec col1 = splat(J.col1.coefficient(k)), col2 = splat(J.col2.coefficient(k)),
+             col3 = splat(J.col3.coefficient(k));
+  for (std::size_t p = 0; p < J.Q.size(); ++p) {
+    const LVec& r = J.r[p];
+    LVec q_d = n > 1 ? r.x * col1 + r.y * col2 + r.z * col3 : r.z * col3;  // (18)
     if (changing) {  // (18) with r_id(t): the product of the jets Q and r_id
-      const JVec& R = J.r_d[i];
-      q_d.setZero();
-      for (int j = 0; j <= k; ++j)
-        q_d += R.x.c[j] * J.col1.coefficient(k - j) + R.y.c[j] * J.col2.coefficient(k - j) +
-               R.z.c[j] * J.col3.coefficient(k - j);
+      const LJVec& R = J.r_d[p];
+      q_d = R.x.c[0] * splat(J.col1.coefficient(k)) + R.y.c[0] * splat(J.col2.coefficient(k)) +
+            R.z.c[0] * splat(J.col3.coefficient(k));
+      for (int j = 1; j <= k; ++j)
+        q_d += R.x.c[j] * splat(J.col1.coefficient(k - j)) +
+               R.y.c[j] * splat(J.col2.coefficient(k - j)) +
+               R.z.c[j] * splat(J.col3.coefficient(k - j));
     }
-    if (!c.inverted.empty() && c.inverted[i]) q_d = -q_d;  // Remark 2
-    J.q_d[i].set_coefficient(k, q_d);
+    if (J.any_inverted) q_d = J.sign[p] * q_d;  // Remark 2
+    J.q_d[p].set_coefficient(k, q_d);
   }
 }
 
@@ -169,26 +179,29 @@ void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
 // μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i, solving (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
 template <int k>
 void mu_at(const ControllerConfig& c, FormationJets& J) {
-  const std::size_t n = J.Q.size();
+  const std::size_t n = J.vehicles(), pairs = J.Q.size();
   if (c.formation == Formation::relative) {
-    for (std::size_t i = 0; i < n; ++i) {
-      J.along[i].c[k] = dot_at(J.F_d, J.Q[i], k);
+    for (std::size_t p = 0; p < pairs; ++p) {
+      J.along[p].c[k] = dot_at(J.F_d, J.Q[p], k);
       if (!c.r_d_schedule.empty()) {  // (19) with r_id(t)
-        J.mu_scale[i].c[k] = mul_at(J.along[i], J.inv_den[i], k);
-        J.mu[i].set_coefficient(k, scale_at(J.mu_scale[i], J.Q[i], k));
+        J.mu_scale[p].c[k] = mul_at(J.along[p], J.inv_den[p], k);
+        J.mu[p].set_coefficient(k, scale_at(J.mu_scale[p], J.Q[p], k));
         continue;
       }
-      J.mu[i].set_coefficient(k, J.mu_factor[i] * scale_at(J.along[i], J.Q[i], k));  // (19)
+      J.mu[p].set_coefficient(k, J.mu_factor[p] * scale_at(J.along[p], J.Q[p], k));  // (19)
     }
     return;
   }
-  double a = 0.0, b = 0.0, cc = 0.0, d = 0.0, e = 0.0,
-         f = 0.0;  // S Sᵀ = [[a d e], [d b f], [e f c]]
-  for (const JVec& q : J.Q) {
-    a += mul_at(q.x, q.x, k), b += mul_at(q.y, q.y, k), cc += mul_at(q.z, q.z, k);
-    d += mul_at(q.x, q.y, k), e += mul_at(q.x, q.z, k), f += mul_at(q.y, q.z, k);
+  Lanes a{}, b{}, cc{}, d{}, e{}, f{};  // S Sᵀ = [[a d e], [d b f], [e f c]], per lane
+  for (std::size_t p = 0; p < pairs; ++p) {
+    const LJVec& q = J.Q[p];
+    // The repeated lane of an odd n counts nothing.
+    const Lanes w = 2 * p + 1 < n ? Lanes{1.0, 1.0} : Lanes{1.0, 0.0};
+    a += w * mul_at(q.x, q.x, k), b += w * mul_at(q.y, q.y, k), cc += w * mul_at(q.z, q.z, k);
+    d += w * mul_at(q.x, q.y, k), e += w * mul_at(q.x, q.z, k), f += w * mul_at(q.y, q.z, k);
   }
-  J.a.c[k] = a, J.b.c[k] = b, J.c.c[k] = cc, J.d.c[k] = d, J.e.c[k] = e, J.f.c[k] = f;
+  J.a.c[k] = a[0] + a[1], J.b.c[k] = b[0] + b[1], J.c.c[k] = cc[0] + cc[1];
+  J.d.c[k] = d[0] + d[1], J.e.c[k] = e[0] + e[1], J.f.c[k] = f[0] + f[1];
   J.A.c[k] = mul_at(J.b, J.c, k) - mul_at(J.f, J.f, k);
   J.B.c[k] = mul_at(J.a, J.c, k) - mul_at(J.e, J.e, k);
   J.C.c[k] = mul_at(J.a, J.b, k) - mul_at(J.d, J.d, k);
@@ -210,20 +223,27 @@ void mu_at(const ControllerConfig& c, FormationJets& J) {
   div_at(mul_at(J.A, F.x, k) + mul_at(J.D, F.y, k) + mul_at(J.E, F.z, k), J.det, J.lambda.x, k);
   div_at(mul_at(J.D, F.x, k) + mul_at(J.B, F.y, k) + mul_at(J.F, F.z, k), J.det, J.lambda.y, k);
   div_at(mul_at(J.E, F.x, k) + mul_at(J.F, F.y, k) + mul_at(J.C, F.z, k), J.det, J.lambda.z, k);
-  for (std::size_t i = 0; i < n; ++i) {
-    J.along[i].c[k] = dot_at(J.Q[i], J.lambda, k);
-    J.mu[i].set_coefficient(k, scale_at(J.along[i], J.Q[i], k));  // (21)
+  for (std::size_t p = 0; p < pairs; ++p) {
+    J.along[p].c[k] = dot_at(J.Q[p], J.lambda, k);
+    J.mu[p].set_coefficient(k, scale_at(J.along[p], J.Q[p], k));  // (21)
   }
 }
 
 // Coefficient k of q̇_i = ω_i × q_i (1), and from it coefficient k + 1 of q_i:
 // (k+1) q_{k+1} = Σ_j ω_j × q_{k-j}.
 template <int k>
-void integrate_link_at(FormationJets& J, std::size_t i) {
-  Vec3 s = J.W[i].coefficient(0).cross(J.Q[i].coefficient(k));
-  for (int j = 1; j <= k; ++j) s += J.W[i].coefficient(j).cross(J.Q[i].coefficient(k - j));
-  J.q_dot[i].set_coefficient(k, s);
-  J.Q[i].set_coefficient(k + 1, (1.0 / (k + 1)) * s);  // a product: off the chain of divisions
+void integrate_link_at(FormationJets& J, std::size_t p) {
+  const LJVec &W = J.W[p], &Q = J.Q[p];
+  // ω_k, the newest number of the sweep, enters last (jet.hpp).
+  LVec s = cross(W.coefficient(0), Q.coefficient(k));
+  if constexpr (k >= 2) {
+    LVec older = cross(W.coefficient(1), Q.coefficient(k - 1));
+    for (int j = 2; j < k; ++j) older += cross(W.coefficient(j), Q.coefficient(k - j));
+    s += older;
+  }
+  if constexpr (k >= 1) s += cross(W.coefficient(k), Q.coefficient(0));
+  J.q_dot[p].set_coefficient(k, s);
+  J.Q[p].set_coefficient(k + 1, (1.0 / (k + 1)) * s);
 }
 
 // Coefficient m of the link law (23)–(24) of link i, then ω_i to order m + 1 and q_i to
@@ -231,23 +251,23 @@ void integrate_link_at(FormationJets& J, std::size_t i) {
 // On S², q̂² a = q (q·a) - a, and q_i·q_i = 1 as a jet (q̇_i ⊥ q_i): the double cross
 // products of (23) and (24) are a dot and a scaling (docs/model.md §4).
 template <int m>
-void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t i) {
-  const JVec& q = J.Q[i];
-  const JVec& w = J.W[i];
-  J.omega_d_dot[i].set_coefficient(m, double(m + 1) * J.omega_d[i].coefficient(m + 1));
-  J.e_q[i].set_coefficient(m, cross_at(J.q_d[i], q, m));  // (23)
-  J.q_dot_omega_d[i].c[m] = dot_at(q, J.omega_d[i], m);
-  J.e_omega[i].set_coefficient(m, w.coefficient(m) + scale_at(J.q_dot_omega_d[i], q, m) -
-                                      J.omega_d[i].coefficient(m));  // (23) ω_i + q̂²ω_id
-  Vec3 v = -g.k_q * J.e_q[i].coefficient(m) - g.k_omega * J.e_omega[i].coefficient(m) -
-           scale_at(J.q_dot_omega_d[i], J.q_dot[i], m);  // (24)
+void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t p) {
+  const LJVec& q = J.Q[p];
+  const LJVec& w = J.W[p];
+  J.omega_d_dot[p].set_coefficient(m, double(m + 1) * J.omega_d[p].coefficient(m + 1));
+  J.e_q[p].set_coefficient(m, cross_at(J.q_d[p], q, m));  // (23)
+  J.q_dot_omega_d[p].c[m] = dot_at(q, J.omega_d[p], m);
+  J.e_omega[p].set_coefficient(m, w.coefficient(m) + scale_at(J.q_dot_omega_d[p], q, m) -
+                                      J.omega_d[p].coefficient(m));  // (23) ω_i + q̂²ω_id
+  LVec v = -g.k_q * J.e_q[p].coefficient(m) - g.k_omega * J.e_omega[p].coefficient(m) -
+           scale_at(J.q_dot_omega_d[p], J.q_dot[p], m);  // (24)
   if (exact) {
-    J.q_dot_omega_d_dot[i].c[m] = dot_at(q, J.omega_d_dot[i], m);
-    v += J.omega_d_dot[i].coefficient(m) - scale_at(J.q_dot_omega_d_dot[i], q, m);  // (24) -q̂²ω̇_id
+    J.q_dot_omega_d_dot[p].c[m] = dot_at(q, J.omega_d_dot[p], m);
+    v += J.omega_d_dot[p].coefficient(m) - scale_at(J.q_dot_omega_d_dot[p], q, m);  // (24) -q̂²ω̇_id
   }
-  J.omega_dot[i].set_coefficient(m, v);
-  J.W[i].set_coefficient(m + 1, (1.0 / (m + 1)) * v);
-  integrate_link_at<m + 1>(J, i);
+  J.omega_dot[p].set_coefficient(m, v);
+  J.W[p].set_coefficient(m + 1, (1.0 / (m + 1)) * v);
+  integrate_link_at<m + 1>(J, p);
 }
 
 // Order k of the load terms needs y to order k + 1; order k - 2 of the link terms
@@ -255,20 +275,21 @@ void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t i) {
 // The order is a template argument so that every sum over coefficients is unrolled.
 template <int k>
 void stage(const Model& model, const ControllerConfig& c, bool exact, FormationJets& J) {
-  const std::size_t n = model.n();
+  const std::size_t n = model.n(), pairs = J.Q.size();
   desired_force_at<k>(model, c, J);
   if (c.formation == Formation::relative) relative_frame_at<k>(c, J);
   if constexpr (k >= 1)
-    for (std::size_t i = 0; i < n; ++i) {  // ω_id = q_id × q̇_id to order k - 1
-      J.dq_d[i].set_coefficient(k - 1, double(k) * J.q_d[i].coefficient(k));
-      J.omega_d[i].set_coefficient(k - 1, cross_at(J.q_d[i], J.dq_d[i], k - 1));
+    for (std::size_t p = 0; p < pairs; ++p) {  // ω_id = q_id × q̇_id to order k - 1
+      J.dq_d[p].set_coefficient(k - 1, double(k) * J.q_d[p].coefficient(k));
+      J.omega_d[p].set_coefficient(k - 1, cross_at(J.q_d[p], J.dq_d[p], k - 1));
     }
   if constexpr (k >= 2)
-    for (std::size_t i = 0; i < n; ++i) link_at<k - 2>(c.gains, exact, J, i);
+    for (std::size_t p = 0; p < pairs; ++p) link_at<k - 2>(c.gains, exact, J, p);
   if constexpr (k <= mu_order) {
     mu_at<k>(c, J);
-    Vec3 sum = J.mu[0].coefficient(k);
-    for (std::size_t i = 1; i < n; ++i) sum += J.mu[i].coefficient(k);
+    // Σ_i μ_i vehicle by vehicle, in order (a repeated lane is left out).
+    Vec3 sum = lane(J.mu[0].coefficient(k), 0);
+    for (std::size_t i = 1; i < n; ++i) sum += lane(J.mu[i / 2].coefficient(k), i % 2);
     J.sum_mu.set_coefficient(k, sum);
     Vec3 y_ddot = (1.0 / model.m_y()) * sum;
     if constexpr (k == 0) y_ddot = model.g() * e3 + y_ddot;
@@ -286,58 +307,80 @@ namespace {
 // terms of (12) and (25) add up to (m_i/m_y) Σ_j μ_j (docs/model.md §4):
 // u_i = μ_i + m_i l_i |ω_i|² q_i + (m_i/m_y) Σ_j μ_j + m_i l_i q̂_i ω̇_i.
 template <int k>
-void control_force_at(double m_i, double l_i, double m_y, FormationJets& J, std::size_t i,
-                      Jet& ww) {
-  const JVec& q = J.Q[i];
-  const JVec& w = J.W[i];
-  ww.c[k] = (m_i * l_i) * square_at(w, k);
-  J.u[i].set_coefficient(k, J.mu[i].coefficient(k) + scale_at(ww, q, k) +
-                                (m_i / m_y) * J.sum_mu.coefficient(k) +
-                                (m_i * l_i) * cross_at(q, J.omega_dot[i], k));  // (26)
+void control_force_at(FormationJets& J, std::size_t p, LJet& ww) {
+  const LJVec& q = J.Q[p];
+  const LJVec& w = J.W[p];
+  ww.c[k] = J.ml[p] * square_at(w, k);
+  J.u[p].set_coefficient(k, J.mu[p].coefficient(k) + scale_at(ww, q, k) +
+                                J.m_over_my[p] * splat(J.sum_mu.coefficient(k)) +
+                                J.ml[p] * cross_at(q, J.omega_dot[p], k));  // (26)
 }
 
 }  // namespace
 
 void control_forces(const Model& model, FormationJets& J) {
-  const double m_y = model.m_y();
-  for (std::size_t i = 0; i < model.n(); ++i) {
-    const double m_i = model.m(i), l_i = model.l(i);
+  for (std::size_t p = 0; p < J.Q.size(); ++p) {
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
-    Jet ww;
-    J.u[i] = JVec();
-    control_force_at<0>(m_i, l_i, m_y, J, i, ww);
-    control_force_at<1>(m_i, l_i, m_y, J, i, ww);
-    control_force_at<2>(m_i, l_i, m_y, J, i, ww);
+    LJet ww;
+    control_force_at<0>(J, p, ww);
+    control_force_at<1>(J, p, ww);
+    control_force_at<2>(J, p, ww);
   }
+  for (std::size_t i = 0; i < model.n(); ++i)
+    for (int k = 0; k <= link_order; ++k)
+      J.u_vehicle[i].set_coefficient(k, lane(J.u[i / 2].coefficient(k), i % 2));
 }
 
 void solve_closed_loop(const Model& model, const ControllerConfig& c, const State& x,
                        FormationJets& J) {
   const std::size_t n = model.n();
   const bool exact = c.feedforward == Feedforward::exact;
+  // The links' jets are not cleared: the sweep writes every coefficient before it reads it.
   J.Y = JVec();
   J.Y.set_coefficient(0, x.y());
   J.Y.set_coefficient(1, x.y_dot());
   J.sum_mu = JVec();
   J.y_ddot = JVec();
-  for (std::size_t i = 0; i < n; ++i) {
-    J.W[i] = JVec();
-    J.W[i].set_coefficient(0, x.omega(i));
-    J.Q[i] = JVec();
-    J.Q[i].set_coefficient(0, x.q(i));
-    integrate_link_at<0>(J, i);
-    J.mu[i] = JVec();
+  const double m_y = model.m_y();
+  J.any_inverted = false;
+  for (std::size_t i = 0; i < n; ++i) J.any_inverted |= !c.inverted.empty() && c.inverted[i];
+  for (std::size_t p = 0; p < J.Q.size(); ++p) {
+    LVec q, w, r;
+    Lanes sign{}, ml{}, m_over_my{};
+    for (std::size_t l = 0; l < 2; ++l) {
+      const std::size_t i = vehicle_of(p, l, n);
+      q.x[l] = x.q(i).x(), q.y[l] = x.q(i).y(), q.z[l] = x.q(i).z();
+      w.x[l] = x.omega(i).x(), w.y[l] = x.omega(i).y(), w.z[l] = x.omega(i).z();
+      if (c.formation == Formation::relative) {
+        const Vec3& r_i = c.r_d[i];
+        r.x[l] = r_i.x(), r.y[l] = r_i.y(), r.z[l] = r_i.z();
+      }
+      sign[l] = !c.inverted.empty() && c.inverted[i] ? -1.0 : 1.0;
+      ml[l] = model.m(i) * model.l(i);
+      m_over_my[l] = model.m(i) / m_y;
+    }
+    J.W[p].set_coefficient(0, w);
+    J.Q[p].set_coefficient(0, q);
+    J.r[p] = r;
+    J.sign[p] = sign;
+    J.ml[p] = ml;
+    J.m_over_my[p] = m_over_my;
+    integrate_link_at<0>(J, p);
     if (c.formation == Formation::inertial) {
-      J.q_d[i] = J.q_d_given[i];
-      if (!c.inverted.empty() && c.inverted[i]) J.q_d[i] = -J.q_d[i];
+      J.q_d[p] = J.q_d_given[p];
+      if (J.any_inverted)
+        for (int k = 0; k <= Jet::N; ++k)
+          J.q_d[p].set_coefficient(k, sign * J.q_d[p].coefficient(k));
     }
   }
   if (c.formation == Formation::relative && c.r_d_schedule.empty()) {
-    // The constant factor 1/((r_id·e3)|Σ_j r_jd|) of (19).
+    // The constant factor 1/((r_id·e3)|Σ_j r_jd|) of (19); 0 in a repeated lane.
     Vec3 sum_r = Vec3::Zero();
     for (const Vec3& r : c.r_d) sum_r += r;
     const double sum_r_norm = sum_r.norm();
-    for (std::size_t i = 0; i < n; ++i) J.mu_factor[i] = 1.0 / (c.r_d[i].dot(e3) * sum_r_norm);
+    for (std::size_t p = 0; p < J.Q.size(); ++p)
+      for (std::size_t l = 0; l < 2; ++l)
+        J.mu_factor[p][l] = 2 * p + l < n ? 1.0 / (c.r_d[2 * p + l].dot(e3) * sum_r_norm) : 0.0;
   }
 
   [&]<int... k>(std::integer_sequence<int, k...>) {
@@ -347,7 +390,7 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
   // Non-finite terms mean the state has run so far from the reference that the law
   // overflows.
   bool finite = J.Y.coefficient(Jet::N).allFinite();
-  for (std::size_t i = 0; i < n; ++i) finite &= J.W[i].coefficient(link_order + 1).allFinite();
+  for (const LJVec& w : J.W) finite &= all_finite(w.coefficient(link_order + 1));
   if (!finite)
     throw ControlOverflow(
         "the control law overflowed (non-finite feedforward terms): the closed loop is "

@@ -13,39 +13,56 @@
 namespace multilift::detail {
 
 struct FormationJets {
-  // Along the simplified closed loop from the current state: load position, link
-  // directions and link angular velocities.
+  // Along the simplified closed loop from the current state: the load position, and per
+  // pair of vehicles (2p, 2p + 1; jet.hpp, Lanes) the link directions and angular
+  // velocities. With n odd the last pair's second lane repeats vehicle n - 1 and is
+  // left out of every sum.
   JVec Y;
-  std::vector<JVec> Q, W;
+  std::vector<LJVec> Q, W;
   // y_d, ẏ_d, ÿ_d; and q_id(t) in the inertial mode, which does not depend on the state.
   JVec Yd, Yd_dot, Yd_ddot;
-  std::vector<JVec> q_d_given;
+  std::vector<LJVec> q_d_given;
 
-  // The law's quantities (coefficients to the orders solve_closed_loop states).
+  // The law's quantities (coefficients to the orders solve_closed_loop states); the links'
+  // per pair of vehicles.
   JVec F_d, sum_mu, y_ddot;
-  std::vector<JVec> q_d, omega_d, omega_d_dot, e_q, e_omega, mu, omega_dot, u;
+  std::vector<LJVec> q_d, omega_d, omega_d_dot, e_q, e_omega, mu, omega_dot, u;
+  // u_i per vehicle, for the attitude law.
+  std::vector<JVec> u_vehicle;
 
   // Intermediates, kept between the orders of one evaluation: the frame (17) and its
-  // norms, the adjugate solve of (21), and per link the factors of (19)/(21) and (24).
+  // norms, the adjugate solve of (21), and per pair the factors of (19)/(21) and (24).
   JVec s_d, F_over, Fxs, Fxs_over, col1, col2, col3, lambda;
   Jet F_dot_F, F_norm, Fxs_dot_Fxs, Fxs_norm;
   // The bounded load error σ(e_y) of controller.error_bound, and its factors.
   JVec E_y, E_sat;
   Jet sat_w, sat_r;
   Jet a, b, c, d, e, f, A, B, C, D, E, F, det;
-  std::vector<Jet> along, q_dot_omega_d, q_dot_omega_d_dot;
-  std::vector<JVec> dq_d, q_dot;
+  std::vector<LJet> along, q_dot_omega_d, q_dot_omega_d_dot;
+  std::vector<LJVec> dq_d, q_dot;
 
-  // A formation changing in time: the jets of r_id(t), and per link the factor
+  // A formation changing in time: the jets of r_id(t), and per pair the factor
   // 1/((r_id·e3)|Σ r_jd|) of (19) and its product with F_d·q_i.
-  std::vector<JVec> r_d;
-  std::vector<Jet> inv_den, mu_scale;
-  // A formation fixed in the frame: the factor 1/((r_id·e3)|Σ r_jd|) of (19).
-  std::vector<double> mu_factor;
+  std::vector<LJVec> r_d;
+  std::vector<LJet> inv_den, mu_scale;
   std::vector<std::array<Vec3, 8>> r_d_series;  // scratch of formation_at
+  // Per pair: r_id, 1/((r_id·e3)|Σ r_jd|) of (19) (0 in a repeated lane), m_i l_i, m_i/m_y.
+  std::vector<LVec> r;
+  std::vector<Lanes> mu_factor, ml, m_over_my, sign;
+  bool any_inverted = false;   // Remark 2: sign is -1 in the lanes of vehicles below
+  std::vector<JVec> r_d_jets;  // r_id(t) per vehicle
 
   explicit FormationJets(std::size_t n);
+  std::size_t vehicles() const { return n_; }
+
+ private:
+  std::size_t n_;
 };
+
+// Vehicle i's value of a quantity held per pair.
+inline Vec3 value_of(const std::vector<LJVec>& v, std::size_t i) {
+  return lane(v[i / 2].coefficient(0), i % 2);
+}
 
 // Jet of Rz(rate·t) v₀, a vector turning about e3 (inertial q_id(t), b_1i(t)).
 JVec turning_about_e3(const Vec3& v0, double rate, double t);

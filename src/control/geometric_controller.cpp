@@ -25,6 +25,8 @@ GeometricController::GeometricController(const Model& model, ControllerConfig co
   if (!reference_) throw std::invalid_argument("GeometricController: no reference trajectory");
   validate(config_, model_.n());
   ws_ = std::make_unique<Workspace>(model_.n());
+  for (std::size_t i = 0; i < model_.n() && i < config_.b1.size(); ++i)
+    ws_->attitude[i].b1 = detail::JVec(config_.b1[i]);  // b_1i without turning, a constant
   out_.vehicles.resize(model_.n());
 }
 
@@ -46,15 +48,16 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
   const bool exact = config_.feedforward == Feedforward::exact;
   for (std::size_t i = 0; i < n; ++i) {
     VehicleControl& v = out.vehicles[i];
-    v.q_d = J.q_d[i].value();
-    v.omega_d = J.omega_d[i].value();
-    v.omega_d_dot = exact ? J.omega_d_dot[i].value() : Vec3::Zero();
-    v.e_q = J.e_q[i].value();
-    v.e_omega = J.e_omega[i].value();
-    v.mu = J.mu[i].value();
-    v.u = J.u[i].value();
+    v.q_d = detail::value_of(J.q_d, i);
+    v.omega_d = detail::value_of(J.omega_d, i);
+    v.omega_d_dot = exact ? detail::value_of(J.omega_d_dot, i) : Vec3::Zero();
+    v.e_q = detail::value_of(J.e_q, i);
+    v.e_omega = detail::value_of(J.e_omega, i);
+    v.mu = detail::value_of(J.mu, i);
+    v.u = J.u_vehicle[i].value();
     if (config_.model == AttitudeModel::full) {
-      ws_->attitude[i].b1 = detail::turning_about_e3(config_.b1[i], config_.b1_rate, t);  // b_1i(t)
+      if (config_.b1_rate != 0.0)  // b_1i(t); without turning it is set once, below
+        ws_->attitude[i].b1 = detail::turning_about_e3(config_.b1[i], config_.b1_rate, t);
     } else {
       v.R_c = Mat3::Identity();
       v.Omega_c.setZero();
@@ -66,7 +69,7 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
     }
   }
   if (config_.model == AttitudeModel::full)
-    detail::attitude_laws(config_.gains, model_, x, J.u, config_.b1_rate == 0.0, exact,
+    detail::attitude_laws(config_.gains, model_, x, J.u_vehicle, config_.b1_rate == 0.0, exact,
                           ws_->attitude, out.vehicles);
 }
 

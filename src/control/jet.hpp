@@ -159,22 +159,125 @@ inline JVec d_dt(const JVec& a) {
   return {d_dt(a.x), d_dt(a.y), d_dt(a.z)};
 }
 
+// Two vehicles side by side: a number of vehicle 2p and one of vehicle 2p + 1 in one
+// SSE2 register, each operation applied to both (the compiler's vector extension), as
+// the scalar code applies it to each. The formation law goes through the vehicles in
+// such pairs (formation_law.cpp).
+using Lanes = double __attribute__((vector_size(16)));
+
+// A jet of Lanes, and a vector and a vector jet of them.
+struct LJet {
+  std::array<Lanes, Jet::N + 1> c{};
+};
+struct LVec {
+  Lanes x{}, y{}, z{};
+};
+inline LVec operator+(const LVec& a, const LVec& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+inline LVec operator-(const LVec& a, const LVec& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+inline LVec operator-(const LVec& a) {
+  return {-a.x, -a.y, -a.z};
+}
+inline LVec& operator+=(LVec& a, const LVec& b) {
+  return a = a + b;
+}
+inline LVec& operator-=(LVec& a, const LVec& b) {
+  return a = a - b;
+}
+inline LVec operator*(Lanes s, const LVec& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+inline LVec operator*(double s, const LVec& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+inline LVec operator*(const LVec& a, Lanes s) {
+  return {a.x * s, a.y * s, a.z * s};
+}
+// The same number in both lanes.
+inline LVec splat(const Vec3& v) {
+  return {Lanes{v.x(), v.x()}, Lanes{v.y(), v.y()}, Lanes{v.z(), v.z()}};
+}
+inline LVec cross(const LVec& a, const LVec& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline Vec3 lane(const LVec& v, std::size_t l) {
+  return {v.x[l], v.y[l], v.z[l]};
+}
+inline bool all_finite(const LVec& v) {
+  for (std::size_t l = 0; l < 2; ++l)
+    if (!lane(v, l).allFinite()) return false;
+  return true;
+}
+
+struct LJVec {
+  LJet x, y, z;
+  LVec coefficient(int k) const { return {x.c[k], y.c[k], z.c[k]}; }
+  void set_coefficient(int k, const LVec& v) {
+    x.c[k] = v.x;
+    y.c[k] = v.y;
+    z.c[k] = v.z;
+  }
+  // Vehicle 2p + l's jet.
+  JVec lane(std::size_t l) const {
+    JVec r;
+    for (int k = 0; k <= Jet::N; ++k) r.set_coefficient(k, {x.c[k][l], y.c[k][l], z.c[k][l]});
+    return r;
+  }
+  void set_lane(std::size_t l, const JVec& v) {
+    for (int k = 0; k <= Jet::N; ++k) {
+      x.c[k][l] = v.x.c[k];
+      y.c[k][l] = v.y.c[k];
+      z.c[k][l] = v.z.c[k];
+    }
+  }
+};
+
+// The vector of three numbers, Vec3 for double and LVec for Lanes.
+template <class T>
+struct VecOf {
+  using type = Vec3;
+};
+template <>
+struct VecOf<Lanes> {
+  using type = LVec;
+};
+
 // One coefficient at a time, for evaluations that go order by order (each quantity's
-// coefficient k computed once, when the coefficients below it are known). Each is the
-// same sum, in the same order, as the coefficient k of the whole-jet operation above, so
-// it gives the same number to the last bit. `r` holds the coefficients < k already.
+// coefficient k computed once, when the coefficients below it are known), on jets of
+// doubles, of Lanes, or one of each. Each is the sum of the coefficient k of the
+// whole-jet operation above, equal to it to rounding, with the terms that hold
+// coefficient k of an argument added last: in such a sweep those are the newest numbers,
+// and the rest of the sum is computed while they are (the sweep is a chain of dependent
+// operations, whose latency sets its speed). `r` holds the coefficients < k already.
 
 // Coefficient k of a·b (mul).
-inline double mul_at(const Jet& a, const Jet& b, int k) {
-  double s = a.c[0] * b.c[k];
-  for (int j = 1; j <= k; ++j) s += a.c[j] * b.c[k - j];
-  return s;
+template <class A, class B>
+inline auto mul_at(const A& a, const B& b, int k) {
+  if (k == 0) return a.c[0] * b.c[0];
+  auto s = a.c[0] * b.c[k];
+  if (k >= 2) {
+    auto older = a.c[1] * b.c[k - 1];
+    for (int j = 2; j < k; ++j) older += a.c[j] * b.c[k - j];
+    s += older;
+  }
+  return s + a.c[k] * b.c[0];
 }
 // Coefficient k of a / b (operator/), where a_k is the numerator's coefficient k.
 inline void div_at(double a_k, const Jet& b, Jet& r, int k) {
   const double inv = 1.0 / b.c[0];
-  double s = a_k;
-  for (int j = 0; j < k; ++j) s -= r.c[j] * b.c[k - j];
+  if (k == 0) {
+    r.c[0] = a_k * inv;
+    return;
+  }
+  double s = a_k - r.c[0] * b.c[k];
+  if (k >= 2) {
+    double older = r.c[1] * b.c[k - 1];
+    for (int j = 2; j < k; ++j) older += r.c[j] * b.c[k - j];
+    s -= older;
+  }
   r.c[k] = s * inv;
 }
 // Coefficient k of sqrt(a).
@@ -184,43 +287,68 @@ inline void sqrt_at(const Jet& a, Jet& r, int k) {
     return;
   }
   const double inv = 0.5 / r.c[0];
-  double s = a.c[k];
-  for (int j = 1; j < k; ++j) s -= r.c[j] * r.c[k - j];
-  r.c[k] = s * inv;
+  if (k == 1) {
+    r.c[1] = a.c[1] * inv;
+    return;
+  }
+  double older = r.c[1] * r.c[k - 1];
+  for (int j = 2; j < k; ++j) older += r.c[j] * r.c[k - j];
+  r.c[k] = (a.c[k] - older) * inv;
 }
 // Coefficient k of dot(a, b).
-inline double dot_at(const JVec& a, const JVec& b, int k) {
+template <class A, class B>
+inline auto dot_at(const A& a, const B& b, int k) {
   return mul_at(a.x, b.x, k) + mul_at(a.y, b.y, k) + mul_at(a.z, b.z, k);
 }
-// Coefficient k of a·a: each product a_j a_{k-j} once, doubled; equal to mul_at(a, a, k)
-// to rounding (for k <= 1 to the last bit).
-inline double square_at(const Jet& a, int k) {
+// Coefficient k of a·a: each product a_j a_{k-j} once, doubled (exactly); equal to
+// mul_at(a, a, k) to rounding.
+template <class A>
+inline auto square_at(const A& a, int k) {
   if (k == 0) return a.c[0] * a.c[0];
-  double s = a.c[0] * a.c[k];
-  for (int j = 1; 2 * j < k; ++j) s += a.c[j] * a.c[k - j];
-  s += s;
-  if (k % 2 == 0) s += a.c[k / 2] * a.c[k / 2];
-  return s;
+  const auto newest = 2.0 * (a.c[0] * a.c[k]);
+  if (k == 1) return newest;
+  auto older = k % 2 == 0 ? a.c[k / 2] * a.c[k / 2] : 2.0 * (a.c[1] * a.c[k - 1]);
+  for (int j = k % 2 == 0 ? 1 : 2; 2 * j < k; ++j) older += 2.0 * (a.c[j] * a.c[k - j]);
+  return older + newest;
 }
 // Coefficient k of dot(a, a).
-inline double square_at(const JVec& a, int k) {
+template <class A>
+inline auto square_at_vec(const A& a, int k) {
   return square_at(a.x, k) + square_at(a.y, k) + square_at(a.z, k);
 }
+inline double square_at(const JVec& a, int k) {
+  return square_at_vec(a, k);
+}
+inline Lanes square_at(const LJVec& a, int k) {
+  return square_at_vec(a, k);
+}
 // Coefficient k of cross(a, b).
-inline Vec3 cross_at(const JVec& a, const JVec& b, int k) {
-  return {mul_at(a.y, b.z, k) - mul_at(a.z, b.y, k), mul_at(a.z, b.x, k) - mul_at(a.x, b.z, k),
-          mul_at(a.x, b.y, k) - mul_at(a.y, b.x, k)};
+template <class A, class B>
+inline auto cross_at(const A& a, const B& b, int k) {
+  using V = typename VecOf<decltype(mul_at(a.x, b.x, k))>::type;
+  return V{mul_at(a.y, b.z, k) - mul_at(a.z, b.y, k), mul_at(a.z, b.x, k) - mul_at(a.x, b.z, k),
+           mul_at(a.x, b.y, k) - mul_at(a.y, b.x, k)};
 }
 // Coefficient k of scale(s, a).
-inline Vec3 scale_at(const Jet& s, const JVec& a, int k) {
-  return {mul_at(s, a.x, k), mul_at(s, a.y, k), mul_at(s, a.z, k)};
+template <class S, class A>
+inline auto scale_at(const S& s, const A& a, int k) {
+  using V = typename VecOf<decltype(mul_at(s, a.x, k))>::type;
+  return V{mul_at(s, a.x, k), mul_at(s, a.y, k), mul_at(s, a.z, k)};
 }
 // Coefficient k of a / s (JVec / Jet), the quotient's coefficients < k in r; one
-// reciprocal for the three components, the same number div_at computes for each.
+// reciprocal for the three components.
 inline void div_at(const Vec3& a_k, const Jet& s, JVec& r, int k) {
   const double inv = 1.0 / s.c[0];
-  Vec3 v = a_k;
-  for (int j = 0; j < k; ++j) v -= s.c[k - j] * r.coefficient(j);
+  if (k == 0) {
+    r.set_coefficient(0, a_k * inv);
+    return;
+  }
+  Vec3 v = a_k - s.c[k] * r.coefficient(0);
+  if (k >= 2) {
+    Vec3 older = s.c[k - 1] * r.coefficient(1);
+    for (int j = 2; j < k; ++j) older += s.c[k - j] * r.coefficient(j);
+    v -= older;
+  }
   r.set_coefficient(k, v * inv);
 }
 
