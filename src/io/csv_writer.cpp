@@ -20,8 +20,11 @@ namespace multilift {
 
 namespace {
 
-constexpr std::size_t block_doubles = 1 << 11;  // 16 KiB: a short tail left for close()
-constexpr std::size_t block_count = 32;
+// 64 KiB blocks: each hand-over wakes the writer, which costs microseconds, so rows go
+// over a few dozen at a time (72 of the paper's run: what a kill loses at most, 5 ms of
+// its wall time), and a short tail is left for close().
+constexpr std::size_t block_doubles = 1 << 13;
+constexpr std::size_t block_count = 8;
 // Longest shortest-round-trip double ("-2.2250738585072014e-308") plus a separator.
 constexpr std::size_t max_chars_per_number = 25;
 
@@ -210,8 +213,10 @@ struct CsvWriter::Impl {
     if (current == nullptr) {
       std::unique_lock lock(mutex);
       changed.wait(lock, [&] { return !free_blocks.empty(); });
-      current = free_blocks.front();
-      free_blocks.pop_front();
+      // The block freed last, whose pages are the ones in use: a run of any length
+      // touches only as many blocks as are in flight at once.
+      current = free_blocks.back();
+      free_blocks.pop_back();
     }
     return current->values.get() + current->rows * width;
   }
