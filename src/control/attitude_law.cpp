@@ -1,5 +1,6 @@
 #include "attitude_law.hpp"
 
+#include <array>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -14,47 +15,55 @@ std::string who(std::size_t vehicle) {
   return "vehicle " + std::to_string(vehicle + 1);
 }
 
-// Coefficient o of (27) and (28) for one vehicle. Ω̇_c needs R_c to order 2, so every jet
-// here is computed to order 2 only (u_i is exact to that order, formation_law.hpp).
+// Coefficient o of (27) and (28) for a pair of vehicles. Ω̇_c needs R_c to order 2, so
+// every jet here is computed to order 2 only (u_i is exact to that order,
+// formation_law.hpp).
 template <int o>
-void frame_at(const JVec& u, bool b1_constant, std::size_t vehicle, AttitudeJets& a) {
+void frame_at(const LJVec& u, bool b1_constant, AttitudeJets& a) {
   a.u2.c[o] = square_at(u, o);
   sqrt_at(a.u2, a.u_norm, o);
-  if constexpr (o == 0) {
-    if (!std::isfinite(a.u_norm.value()))
-      throw ControlOverflow(who(vehicle) +
-                            ": the desired force u_i is not finite, nor then is (27)");
-    if (!(a.u_norm.value() > 1e-6))
-      throw ControlSingularity(who(vehicle) +
-                               ": the desired force u_i is zero, (27) has no direction");
-  }
   div_at(u.coefficient(o), a.u_norm, a.u_over, o);
   a.b3.set_coefficient(o, -a.u_over.coefficient(o));  // (27)
   // A b_1i that does not turn is a constant jet: one term of the product.
   a.b3xb1.set_coefficient(
-      o, b1_constant ? Vec3(a.b3.coefficient(o).cross(a.b1.value())) : cross_at(a.b3, a.b1, o));
+      o, b1_constant ? cross(a.b3.coefficient(o), a.b1.coefficient(0)) : cross_at(a.b3, a.b1, o));
   a.b3xb1_2.c[o] = square_at(a.b3xb1, o);
   sqrt_at(a.b3xb1_2, a.b3xb1_norm, o);
-  if constexpr (o == 0)
-    if (!(a.b3xb1_norm.value() > 1e-3))  // as for (17): within 1e-3 rad of parallel
-      throw ControlSingularity(who(vehicle) +
-                               ": b1 is parallel to the desired thrust axis b3, (28)");
   div_at(a.b3xb1.coefficient(o), a.b3xb1_norm, a.c2, o);  // (28) b̂3 b1/|b̂3 b1|
   a.c1.set_coefficient(o, cross_at(a.c2, a.b3, o));       // (28) -b̂3² b1/|b̂3² b1|
 }
 
-// (29)–(30) for one vehicle, from its R_c and the jets of its columns.
+// Where (27) or (28) is undefined for vehicle i, lane l of pair a.
+void check(const AttitudeJets& a, std::size_t l, std::size_t vehicle) {
+  const double u_norm = a.u_norm.c[0][l];
+  if (!std::isfinite(u_norm))
+    throw ControlOverflow(who(vehicle) + ": the desired force u_i is not finite, nor then is (27)");
+  if (!(u_norm > 1e-6))
+    throw ControlSingularity(who(vehicle) +
+                             ": the desired force u_i is zero, (27) has no direction");
+  if (!(a.b3xb1_norm.c[0][l] > 1e-3))  // as for (17): within 1e-3 rad of parallel
+    throw ControlSingularity(who(vehicle) + ": b1 is parallel to the desired thrust axis b3, (28)");
+}
+
+// Coefficients 0 and 1 of a·ḃ, as dot<1>(a, d_dt(b)) computes them for one vehicle.
+std::array<Lanes, 2> dot_rate(const LJVec& a, const LJVec& b) {
+  const auto m = [](const LJet& p, const LJet& q) {
+    const Lanes q0 = 1.0 * q.c[1], q1 = 2.0 * q.c[2];
+    return std::array<Lanes, 2>{p.c[0] * q0, p.c[0] * q1 + p.c[1] * q0};
+  };
+  const auto x = m(a.x, b.x), y = m(a.y, b.y), z = m(a.z, b.z);
+  return {(x[0] + y[0]) + z[0], (x[1] + y[1]) + z[1]};
+}
+
+// (29)–(30) for vehicle i, lane l of pair a.
 void moments(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Omega, const Vec3& u,
-             const AttitudeJets& a, bool exact_feedforward, VehicleControl& out) {
-  out.R_c.col(0) = a.c1.value();
-  out.R_c.col(1) = a.c2.value();
-  out.R_c.col(2) = a.b3.value();
+             const AttitudeJets& a, std::size_t l, bool exact_feedforward, VehicleControl& out) {
+  out.R_c.col(0) = lane(a.c1.coefficient(0), l);
+  out.R_c.col(1) = lane(a.c2.coefficient(0), l);
+  out.R_c.col(2) = lane(a.b3.coefficient(0), l);
   if (exact_feedforward) {
-    // Ω̂_c = R_cᵀ Ṙ_c: its entries (3,2), (1,3), (2,1) are c3·ċ2, c1·ċ3, c2·ċ1.
-    const JVec Omega_c{dot<1>(a.b3, d_dt(a.c2)), dot<1>(a.c1, d_dt(a.b3)),
-                       dot<1>(a.c2, d_dt(a.c1))};
-    out.Omega_c = Omega_c.value();
-    out.Omega_c_dot = Omega_c.derivative(1);
+    out.Omega_c = lane(a.Omega_c, l);
+    out.Omega_c_dot = lane(a.Omega_c_dot, l);
   } else {
     out.Omega_c.setZero();
     out.Omega_c_dot.setZero();
@@ -72,19 +81,31 @@ void moments(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Omega, 
 
 }  // namespace
 
-void attitude_laws(const Gains& k, const Model& model, const State& x, const std::vector<JVec>& u,
+void attitude_laws(const Gains& k, const Model& model, const State& x, const std::vector<LJVec>& u,
                    bool b1_constant, bool exact_feedforward, std::vector<AttitudeJets>& A,
                    std::vector<VehicleControl>& out) {
-  const std::size_t n = model.n();
+  const std::size_t n = model.n(), pairs = A.size();
   [&]<int... o>(std::integer_sequence<int, o...>) {
     (([&] {
-       for (std::size_t i = 0; i < n; ++i) frame_at<o>(u[i], b1_constant, i, A[i]);
+       for (std::size_t p = 0; p < pairs; ++p) {
+         frame_at<o>(u[p], b1_constant, A[p]);
+         if constexpr (o == 0)  // vehicle by vehicle, in order
+           for (std::size_t l = 0; l < 2 && 2 * p + l < n; ++l) check(A[p], l, 2 * p + l);
+       }
      }()),
      ...);
   }
   (std::make_integer_sequence<int, 3>{});
+  if (exact_feedforward)
+    for (AttitudeJets& a : A) {
+      // Ω̂_c = R_cᵀ Ṙ_c: its entries (3,2), (1,3), (2,1) are c3·ċ2, c1·ċ3, c2·ċ1.
+      const auto x = dot_rate(a.b3, a.c2), y = dot_rate(a.c1, a.b3), z = dot_rate(a.c2, a.c1);
+      a.Omega_c = {x[0], y[0], z[0]};
+      a.Omega_c_dot = {x[1], y[1], z[1]};
+    }
   for (std::size_t i = 0; i < n; ++i)
-    moments(k, model.J(i), x.R(i), x.Omega(i), u[i].value(), A[i], exact_feedforward, out[i]);
+    moments(k, model.J(i), x.R(i), x.Omega(i), lane(u[i / 2].coefficient(0), i % 2), A[i / 2],
+            i % 2, exact_feedforward, out[i]);
 }
 
 }  // namespace multilift::detail

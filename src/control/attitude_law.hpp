@@ -10,18 +10,20 @@
 
 namespace multilift::detail {
 
-// One vehicle's jets of (27)–(28), to order 2, and its b_1i(t).
+// A pair of vehicles' jets of (27)–(28), to order 2, and their b_1i(t) (jet.hpp, Lanes).
 struct AttitudeJets {
-  Jet u2, u_norm, b3xb1_2, b3xb1_norm;
-  JVec b1, u_over, b3, b3xb1, c2, c1;
+  LJet u2, u_norm, b3xb1_2, b3xb1_norm;
+  LJVec b1, u_over, b3, b3xb1, c2, c1;
+  LVec Omega_c, Omega_c_dot;  // (R_cᵀ Ṙ_c)^∨ and its rate
 };
 
 // Fills R_c, Ω_c, Ω̇_c (exact from the jets of u_i and b_1i, or zero without
 // feedforward), e_R, e_Ω, f and M of every vehicle in `out`, from the state's R_i and
-// Ω_i. The vehicles go through the orders together, so that their chains of square
-// roots and divisions overlap. b1_constant: b_1i has no derivatives (b1_rate = 0).
-// Throws ControlSingularity where (27) or (28) is undefined, naming the first vehicle.
-void attitude_laws(const Gains& k, const Model& model, const State& x, const std::vector<JVec>& u,
+// Ω_i; u holds the jets of u_i per pair of vehicles (formation_law.hpp). The pairs go
+// through the orders together, so that their chains of square roots and divisions
+// overlap. b1_constant: b_1i has no derivatives (b1_rate = 0). Throws
+// ControlSingularity where (27) or (28) is undefined, naming the first vehicle.
+void attitude_laws(const Gains& k, const Model& model, const State& x, const std::vector<LJVec>& u,
                    bool b1_constant, bool exact_feedforward, std::vector<AttitudeJets>& A,
                    std::vector<VehicleControl>& out);
 

@@ -30,7 +30,7 @@ JVec turning_about_e3(const Vec3& v0, double rate, double t) {
   return r;
 }
 
-FormationJets::FormationJets(std::size_t n) : u_vehicle(n), r_d_jets(n), n_(n) {
+FormationJets::FormationJets(std::size_t n) : r_d_jets(n), n_(n) {
   const std::size_t pairs = (n + 1) / 2;
   for (auto* v : {&Q, &W, &q_d_given, &q_d, &omega_d, &omega_d_dot, &e_q, &e_omega, &mu, &omega_dot,
                   &u, &dq_d, &q_dot, &r_d})
@@ -318,7 +318,7 @@ void control_force_at(FormationJets& J, std::size_t p, LJet& ww) {
 
 }  // namespace
 
-void control_forces(const Model& model, FormationJets& J) {
+void control_forces(FormationJets& J) {
   for (std::size_t p = 0; p < J.Q.size(); ++p) {
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
     LJet ww;
@@ -326,9 +326,6 @@ void control_forces(const Model& model, FormationJets& J) {
     control_force_at<1>(J, p, ww);
     control_force_at<2>(J, p, ww);
   }
-  for (std::size_t i = 0; i < model.n(); ++i)
-    for (int k = 0; k <= link_order; ++k)
-      J.u_vehicle[i].set_coefficient(k, lane(J.u[i / 2].coefficient(k), i % 2));
 }
 
 void solve_closed_loop(const Model& model, const ControllerConfig& c, const State& x,
@@ -395,7 +392,7 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
     throw ControlOverflow(
         "the control law overflowed (non-finite feedforward terms): the closed loop is "
         "diverging");
-  control_forces(model, J);
+  control_forces(J);
 }
 
 }  // namespace multilift::detail

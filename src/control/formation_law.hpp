@@ -27,8 +27,6 @@ struct FormationJets {
   // per pair of vehicles.
   JVec F_d, sum_mu, y_ddot;
   std::vector<LJVec> q_d, omega_d, omega_d_dot, e_q, e_omega, mu, omega_dot, u;
-  // u_i per vehicle, for the attitude law.
-  std::vector<JVec> u_vehicle;
 
   // Intermediates, kept between the orders of one evaluation: the frame (17) and its
   // norms, the adjugate solve of (21), and per pair the factors of (19)/(21) and (24).
@@ -72,7 +70,7 @@ void set_reference_jets(const ControllerConfig& c, const Reference& ref, double 
                         FormationJets& J);
 
 // The control forces u_i, (12), (25), (26), from the results of a pass.
-void control_forces(const Model& model, FormationJets& J);
+void control_forces(FormationJets& J);
 
 // Makes the state jets those of the simplified closed loop through x and evaluates
 // (15)–(26) along it, order by order: the coefficient k + 1 of the state follows from

@@ -1,5 +1,6 @@
 #include "multilift/control/geometric_controller.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include "attitude_law.hpp"
@@ -12,7 +13,7 @@ namespace multilift {
 struct GeometricController::Workspace {
   detail::FormationJets jets;
   std::vector<detail::AttitudeJets> attitude;
-  explicit Workspace(std::size_t n) : jets(n), attitude(n) {}
+  explicit Workspace(std::size_t n) : jets(n), attitude((n + 1) / 2) {}
 };
 
 GeometricController::GeometricController(const Model& model, ControllerConfig config,
@@ -25,8 +26,7 @@ GeometricController::GeometricController(const Model& model, ControllerConfig co
   if (!reference_) throw std::invalid_argument("GeometricController: no reference trajectory");
   validate(config_, model_.n());
   ws_ = std::make_unique<Workspace>(model_.n());
-  for (std::size_t i = 0; i < model_.n() && i < config_.b1.size(); ++i)
-    ws_->attitude[i].b1 = detail::JVec(config_.b1[i]);  // b_1i without turning, a constant
+  set_b1(0.0);
   out_.vehicles.resize(model_.n());
 }
 
@@ -54,11 +54,8 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
     v.e_q = detail::value_of(J.e_q, i);
     v.e_omega = detail::value_of(J.e_omega, i);
     v.mu = detail::value_of(J.mu, i);
-    v.u = J.u_vehicle[i].value();
-    if (config_.model == AttitudeModel::full) {
-      if (config_.b1_rate != 0.0)  // b_1i(t); without turning it is set once, below
-        ws_->attitude[i].b1 = detail::turning_about_e3(config_.b1[i], config_.b1_rate, t);
-    } else {
+    v.u = detail::value_of(J.u, i);
+    if (config_.model != AttitudeModel::full) {
       v.R_c = Mat3::Identity();
       v.Omega_c.setZero();
       v.Omega_c_dot.setZero();
@@ -68,9 +65,20 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
       v.M.setZero();
     }
   }
-  if (config_.model == AttitudeModel::full)
-    detail::attitude_laws(config_.gains, model_, x, J.u_vehicle, config_.b1_rate == 0.0, exact,
+  if (config_.model == AttitudeModel::full) {
+    if (config_.b1_rate != 0.0) set_b1(t);  // without turning it is set once, a constant
+    detail::attitude_laws(config_.gains, model_, x, J.u, config_.b1_rate == 0.0, exact,
                           ws_->attitude, out.vehicles);
+  }
+}
+
+void GeometricController::set_b1(double t) {
+  const std::size_t n = model_.n();
+  if (config_.b1.size() < n) return;  // the simplified model has none
+  for (std::size_t p = 0; p < ws_->attitude.size(); ++p)
+    for (std::size_t l = 0; l < 2; ++l)  // an odd n repeats the last vehicle
+      ws_->attitude[p].b1.set_lane(
+          l, detail::turning_about_e3(config_.b1[std::min(2 * p + l, n - 1)], config_.b1_rate, t));
 }
 
 void GeometricController::evaluate(double t, const State& x, Inputs& u) {

@@ -265,33 +265,43 @@ inline auto mul_at(const A& a, const B& b, int k) {
   }
   return s + a.c[k] * b.c[0];
 }
+// Element-wise square root.
+inline double sqrt_of(double v) {
+  return std::sqrt(v);
+}
+inline Lanes sqrt_of(Lanes v) {
+  return Lanes{std::sqrt(v[0]), std::sqrt(v[1])};
+}
+
 // Coefficient k of a / b (operator/), where a_k is the numerator's coefficient k.
-inline void div_at(double a_k, const Jet& b, Jet& r, int k) {
-  const double inv = 1.0 / b.c[0];
+template <class T, class B, class R>
+inline void div_at(T a_k, const B& b, R& r, int k) {
+  const auto inv = 1.0 / b.c[0];
   if (k == 0) {
     r.c[0] = a_k * inv;
     return;
   }
-  double s = a_k - r.c[0] * b.c[k];
+  auto s = a_k - r.c[0] * b.c[k];
   if (k >= 2) {
-    double older = r.c[1] * b.c[k - 1];
+    auto older = r.c[1] * b.c[k - 1];
     for (int j = 2; j < k; ++j) older += r.c[j] * b.c[k - j];
     s -= older;
   }
   r.c[k] = s * inv;
 }
 // Coefficient k of sqrt(a).
-inline void sqrt_at(const Jet& a, Jet& r, int k) {
+template <class A>
+inline void sqrt_at(const A& a, A& r, int k) {
   if (k == 0) {
-    r.c[0] = std::sqrt(a.c[0]);
+    r.c[0] = sqrt_of(a.c[0]);
     return;
   }
-  const double inv = 0.5 / r.c[0];
+  const auto inv = 0.5 / r.c[0];
   if (k == 1) {
     r.c[1] = a.c[1] * inv;
     return;
   }
-  double older = r.c[1] * r.c[k - 1];
+  auto older = r.c[1] * r.c[k - 1];
   for (int j = 2; j < k; ++j) older += r.c[j] * r.c[k - j];
   r.c[k] = (a.c[k] - older) * inv;
 }
@@ -335,21 +345,28 @@ inline auto scale_at(const S& s, const A& a, int k) {
   using V = typename VecOf<decltype(mul_at(s, a.x, k))>::type;
   return V{mul_at(s, a.x, k), mul_at(s, a.y, k), mul_at(s, a.z, k)};
 }
-// Coefficient k of a / s (JVec / Jet), the quotient's coefficients < k in r; one
-// reciprocal for the three components.
-inline void div_at(const Vec3& a_k, const Jet& s, JVec& r, int k) {
-  const double inv = 1.0 / s.c[0];
+// Coefficient k of a / s (a vector jet over a jet), the quotient's coefficients < k in r;
+// one reciprocal for the three components.
+template <class V, class S, class R>
+inline void div_vec_at(const V& a_k, const S& s, R& r, int k) {
+  const auto inv = 1.0 / s.c[0];
   if (k == 0) {
     r.set_coefficient(0, a_k * inv);
     return;
   }
-  Vec3 v = a_k - s.c[k] * r.coefficient(0);
+  V v = a_k - s.c[k] * r.coefficient(0);
   if (k >= 2) {
-    Vec3 older = s.c[k - 1] * r.coefficient(1);
+    V older = s.c[k - 1] * r.coefficient(1);
     for (int j = 2; j < k; ++j) older += s.c[k - j] * r.coefficient(j);
     v -= older;
   }
   r.set_coefficient(k, v * inv);
+}
+inline void div_at(const Vec3& a_k, const Jet& s, JVec& r, int k) {
+  div_vec_at(a_k, s, r, k);
+}
+inline void div_at(const LVec& a_k, const LJet& s, LJVec& r, int k) {
+  div_vec_at(a_k, s, r, k);
 }
 
 }  // namespace multilift::detail

@@ -62,6 +62,8 @@ class GeometricController final : public InputSource {
 
  private:
   struct Workspace;
+  // b_1i(t) of every vehicle into the workspace.
+  void set_b1(double t);
   std::shared_ptr<const Model> keep_;
   const Model& model_;
   ControllerConfig config_;
