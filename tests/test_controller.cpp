@@ -3,8 +3,10 @@
 // equilibrium, and the singularities of the law.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "../src/control/jet.hpp"
 #include "multilift/control/geometric_controller.hpp"
@@ -186,6 +188,110 @@ TEST_P(FeedforwardAgainstFiniteDifferences, AlongTheSimplifiedClosedLoop) {
     // The terms are not trivially small here: the comparison means something.
     EXPECT_GT(v.omega_d_dot.norm(), 1e-2);
     EXPECT_GT(v.Omega_c_dot.norm(), 1e-2);
+  }
+}
+
+// A state away from the formation for n vehicles: links tilted at 70-85°, spinning,
+// bodies turned, load moving (seeded, so that every run checks the same states).
+State odd_state(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  State x(n);
+  x.y() = Vec3(1.0, 0.2, -0.3);
+  x.y_dot() = Vec3(0.3, -0.1, 0.2);
+  for (std::size_t i = 0; i < n; ++i) {
+    x.q(i) = spherical(360.0 * i / n + 10.0 * U(rng), 77.5 + 7.5 * U(rng));
+    x.omega(i) = x.q(i).cross(draw3([&] { return U(rng); }));
+    x.R(i) = exp_so3(0.5 * draw3([&] { return U(rng); }));
+    x.Omega(i) = draw3([&] { return U(rng); });
+  }
+  return x;
+}
+
+TEST(Controller, OddFormationsFillTheirLastPairAndCountEachVehicleOnce) {
+  // The law goes through the vehicles two at a time (formation_law.hpp); an odd n
+  // repeats the last vehicle in a lane that no sum may count. (19) and (22) would break
+  // if it were counted: μ_i = (F_d·q_i) q_i/((r_id·e3)|Σ r_jd|), Σ μ_i = F_d. Both hold to
+  // rounding (1e-12 of |F_d|: a few operations on numbers of that size).
+  for (const std::size_t n : {1u, 3u, 5u}) {
+    const Model model = paper_model(n);
+    const State x = odd_state(n, 11 + n);
+    auto reference = std::shared_ptr<const Reference>(paper_reference());
+    ControllerConfig rel;
+    for (std::size_t i = 0; i < n; ++i)
+      rel.r_d.push_back(spherical(360.0 * i / n, n == 1 ? 0.0 : 30.0));
+    rel.s_d = -e2;
+    rel.b1.assign(n, -e1);
+    GeometricController relative(model, rel, reference);
+    ControlOutput o;
+    relative.compute(0.3, x, o);
+    Vec3 sum_r = Vec3::Zero();
+    for (const Vec3& r : rel.r_d) sum_r += r;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 q = x.q(i);
+      const Vec3 mu = o.F_d.dot(q) * q / (rel.r_d[i].z() * sum_r.norm());
+      EXPECT_LT((o.vehicles[i].mu - mu).norm(), 1e-12 * o.F_d.norm()) << "n " << n << ", " << i;
+      EXPECT_TRUE(std::isfinite(o.vehicles[i].f) && o.vehicles[i].M.allFinite());
+    }
+    if (n < 3) continue;
+    ControllerConfig in;
+    in.formation = Formation::inertial;
+    for (std::size_t i = 0; i < n; ++i) in.q_d.push_back(spherical(360.0 * i / n, 30.0));
+    in.b1.assign(n, -e1);
+    GeometricController inertial(model, in, reference);
+    inertial.compute(0.3, x, o);
+    Vec3 sum = Vec3::Zero();
+    for (const VehicleControl& v : o.vehicles) sum += v.mu;
+    EXPECT_LT((sum - o.F_d).norm(), 1e-12 * o.F_d.norm()) << "(22), n " << n;
+  }
+}
+
+TEST(Controller, TheLawDoesNotDependOnTheOrderOfTheVehicles) {
+  // Five vehicles of four link lengths, listed as 1, 5, 4, 3, 2 (the first stays first,
+  // as (10) asks of r_1d): each other vehicle lands in another lane and pair, and its own
+  // terms must be the same, in both modes. Only the order of the sums over the vehicles
+  // changes, so they agree to rounding (1e-12 relative).
+  const std::size_t n = 5;
+  const std::size_t order[n] = {0, 4, 3, 2, 1};
+  const Model model = paper_model(n);
+  const State x = odd_state(n, 5);
+  ModelParameters p = model.parameters(), pp = p;
+  State xp(n);
+  xp.y() = x.y();
+  xp.y_dot() = x.y_dot();
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t i = order[j];
+    pp.vehicles[j] = p.vehicles[i];
+    xp.q(j) = x.q(i), xp.omega(j) = x.omega(i), xp.R(j) = x.R(i), xp.Omega(j) = x.Omega(i);
+  }
+  const Model permuted_model(pp);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  for (const Formation mode : {Formation::relative, Formation::inertial}) {
+    ControllerConfig c;
+    c.formation = mode;
+    std::vector<Vec3>& dirs = mode == Formation::relative ? c.r_d : c.q_d;
+    for (std::size_t i = 0; i < n; ++i) dirs.push_back(spherical(360.0 * i / n, 30.0));
+    c.s_d = -e2;
+    c.b1.assign(n, -e1);
+    ControllerConfig cp = c;
+    std::vector<Vec3>& dirs_p = mode == Formation::relative ? cp.r_d : cp.q_d;
+    for (std::size_t j = 0; j < n; ++j) dirs_p[j] = dirs[order[j]];
+    GeometricController plain(model, c, reference), permuted(permuted_model, cp, reference);
+    ControlOutput a, b;
+    plain.compute(0.3, x, a);
+    permuted.compute(0.3, xp, b);
+    const auto close = [](const Vec3& u, const Vec3& v) {
+      return (u - v).norm() <= 1e-12 * std::max(1.0, v.norm());
+    };
+    for (std::size_t j = 0; j < n; ++j) {
+      const VehicleControl &v = a.vehicles[order[j]], &w = b.vehicles[j];
+      EXPECT_TRUE(close(v.u, w.u)) << j;
+      EXPECT_TRUE(close(v.mu, w.mu)) << j;
+      EXPECT_TRUE(close(v.omega_d_dot, w.omega_d_dot)) << j;
+      EXPECT_TRUE(close(v.Omega_c_dot, w.Omega_c_dot)) << j;
+      EXPECT_TRUE(close(v.M, w.M)) << j;
+      EXPECT_NEAR(v.f, w.f, 1e-12 * std::abs(w.f)) << j;
+    }
   }
 }
 

@@ -33,6 +33,10 @@ GeometricController::GeometricController(const Model& model, ControllerConfig co
 GeometricController::~GeometricController() = default;
 
 void GeometricController::compute(double t, const State& x, ControlOutput& out) {
+  solve(t, x, out, true);
+}
+
+void GeometricController::solve(double t, const State& x, ControlOutput& out, bool everything) {
   const std::size_t n = model_.n();
   if (x.n() != n)
     throw std::invalid_argument("GeometricController: the state has " + std::to_string(x.n()) +
@@ -41,19 +45,23 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
   detail::FormationJets& J = ws_->jets;
   detail::set_reference_jets(config_, *reference_, t, J);
   detail::solve_closed_loop(model_, config_, x, J);
-  out.y_d = J.Yd.value();
-  out.e_y = x.y() - out.y_d;
-  out.e_ydot = x.y_dot() - J.Yd_dot.value();
-  out.F_d = J.F_d.value();
   const bool exact = config_.feedforward == Feedforward::exact;
+  if (everything) {
+    out.y_d = J.Yd.value();
+    out.e_y = x.y() - out.y_d;
+    out.e_ydot = x.y_dot() - J.Yd_dot.value();
+    out.F_d = J.F_d.value();
+  }
   for (std::size_t i = 0; i < n; ++i) {
     VehicleControl& v = out.vehicles[i];
-    v.q_d = detail::value_of(J.q_d, i);
-    v.omega_d = detail::value_of(J.omega_d, i);
-    v.omega_d_dot = exact ? detail::value_of(J.omega_d_dot, i) : Vec3::Zero();
-    v.e_q = detail::value_of(J.e_q, i);
-    v.e_omega = detail::value_of(J.e_omega, i);
-    v.mu = detail::value_of(J.mu, i);
+    if (everything) {
+      v.q_d = detail::value_of(J.q_d, i);
+      v.omega_d = detail::value_of(J.omega_d, i);
+      v.omega_d_dot = exact ? detail::value_of(J.omega_d_dot, i) : Vec3::Zero();
+      v.e_q = detail::value_of(J.e_q, i);
+      v.e_omega = detail::value_of(J.e_omega, i);
+      v.mu = detail::value_of(J.mu, i);
+    }
     v.u = detail::value_of(J.u, i);
     if (config_.model != AttitudeModel::full) {
       v.R_c = Mat3::Identity();
@@ -82,7 +90,7 @@ void GeometricController::set_b1(double t) {
 }
 
 void GeometricController::evaluate(double t, const State& x, Inputs& u) {
-  compute(t, x, out_);
+  solve(t, x, out_, false);  // the inputs need f_i, M_i and u_i only
   if (u.vehicles.size() != model_.n()) u.vehicles.resize(model_.n());
   for (std::size_t i = 0; i < model_.n(); ++i) {
     VehicleInput& ui = u.vehicles[i];

@@ -64,6 +64,8 @@ class GeometricController final : public InputSource {
   struct Workspace;
   // b_1i(t) of every vehicle into the workspace.
   void set_b1(double t);
+  // compute(), filling only f_i, M_i, u_i and the attitude law's terms unless `everything`.
+  void solve(double t, const State& x, ControlOutput& out, bool everything);
   std::shared_ptr<const Model> keep_;
   const Model& model_;
   ControllerConfig config_;
