@@ -5,6 +5,7 @@
 // Used for the exact feedforward terms of the controller (docs/model.md, "Feedforward").
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "multilift/geometry/types.hpp"
 
@@ -115,18 +116,29 @@ struct JVec {
   Vec3 derivative(int k) const { return {x.derivative(k), y.derivative(k), z.derivative(k)}; }
 };
 
-inline JVec operator+(const JVec& a, const JVec& b) {
+struct LVec;
+
+// Component-wise arithmetic of the two three-component types, a vector of jets and a
+// vector of lanes.
+template <class V>
+concept Triple = std::is_same_v<V, JVec> || std::is_same_v<V, LVec>;
+template <Triple V>
+inline V operator+(const V& a, const V& b) {
   return {a.x + b.x, a.y + b.y, a.z + b.z};
 }
-inline JVec operator-(const JVec& a, const JVec& b) {
+template <Triple V>
+inline V operator-(const V& a, const V& b) {
   return {a.x - b.x, a.y - b.y, a.z - b.z};
 }
-inline JVec operator-(const JVec& a) {
+template <Triple V>
+inline V operator-(const V& a) {
   return {-a.x, -a.y, -a.z};
 }
-inline JVec operator*(double s, const JVec& a) {
+template <Triple V>
+inline V operator*(double s, const V& a) {
   return {s * a.x, s * a.y, s * a.z};
 }
+
 template <int D = Jet::N>
 inline JVec scale(const Jet& s, const JVec& a) {
   return {mul<D>(s, a.x), mul<D>(s, a.y), mul<D>(s, a.z)};
@@ -172,15 +184,7 @@ struct LJet {
 struct LVec {
   Lanes x{}, y{}, z{};
 };
-inline LVec operator+(const LVec& a, const LVec& b) {
-  return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
-inline LVec operator-(const LVec& a, const LVec& b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-inline LVec operator-(const LVec& a) {
-  return {-a.x, -a.y, -a.z};
-}
+
 inline LVec& operator+=(LVec& a, const LVec& b) {
   return a = a + b;
 }
@@ -188,9 +192,6 @@ inline LVec& operator-=(LVec& a, const LVec& b) {
   return a = a - b;
 }
 inline LVec operator*(Lanes s, const LVec& a) {
-  return {s * a.x, s * a.y, s * a.z};
-}
-inline LVec operator*(double s, const LVec& a) {
   return {s * a.x, s * a.y, s * a.z};
 }
 inline LVec operator*(const LVec& a, Lanes s) {
