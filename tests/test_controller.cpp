@@ -295,6 +295,53 @@ TEST(Controller, TheLawDoesNotDependOnTheOrderOfTheVehicles) {
   }
 }
 
+namespace {
+// The paper's reference, counting the times it is asked at.
+class CountingReference final : public Reference {
+ public:
+  void evaluate(double t, int order, Vec3* d) const override {
+    ++calls;
+    inner_->evaluate(t, order, d);
+  }
+  mutable int calls = 0;
+
+ private:
+  std::unique_ptr<const Reference> inner_{paper_reference()};
+};
+}  // namespace
+
+TEST(Controller, TheReferenceIsReusedAtTheSameTimeOnly) {
+  // The reference's jets depend on t alone and are kept between evaluations at one time
+  // (the stages of a step share times). A controller asked at (t, x1), (t, x2), (t2, x2)
+  // must give, bit for bit, what fresh controllers give at (t, x2) and (t2, x2), and ask
+  // its reference at two times only; -0 and 0 count as two times.
+  const std::size_t n = 4;
+  const Model model = paper_model(n);
+  const State x1 = odd_state(n, 3), x2 = odd_state(n, 4);
+  const ControllerConfig c = relative_config(n);
+  auto counting = std::make_shared<CountingReference>();
+  GeometricController reused(model, c, counting);
+  ControlOutput a, b;
+  const auto same = [&](double t, const State& x) {
+    GeometricController fresh(model, c, std::shared_ptr<const Reference>(paper_reference()));
+    reused.compute(t, x, a);
+    fresh.compute(t, x, b);
+    EXPECT_EQ(a.F_d, b.F_d) << t;
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_EQ(a.vehicles[i].u, b.vehicles[i].u) << t << " " << i;
+      EXPECT_EQ(a.vehicles[i].M, b.vehicles[i].M) << t << " " << i;
+      EXPECT_EQ(a.vehicles[i].omega_d_dot, b.vehicles[i].omega_d_dot) << t << " " << i;
+    }
+  };
+  reused.compute(0.3, x1, a);
+  same(0.3, x2);
+  same(0.7, x2);
+  EXPECT_EQ(counting->calls, 2);
+  reused.compute(0.0, x2, a);
+  reused.compute(-0.0, x2, a);
+  EXPECT_EQ(counting->calls, 4);
+}
+
 TEST(Controller, FormationEquilibriumHoldsWithConstantThrust) {
   // Hover with n = 4 in the paper's formation, started at the equilibrium: q_i = q_id,
   // R_i = R_ci, all at rest. Errors stay at rounding level and thrusts constant.

@@ -55,9 +55,12 @@ std::array<Lanes, 2> dot_rate(const LJVec& a, const LJVec& b) {
   return {(x[0] + y[0]) + z[0], (x[1] + y[1]) + z[1]};
 }
 
-// (29)–(30) for vehicle i, lane l of pair a.
-void moments(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Omega, const Vec3& u,
-             const AttitudeJets& a, std::size_t l, bool exact_feedforward, VehicleControl& out) {
+// (29)–(30) for vehicle i, lane l of pair a. The lane is a constant so that the numbers
+// come out of their registers, not through memory.
+template <std::size_t l>
+void moments(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Omega, const LJVec& u_p,
+             const AttitudeJets& a, bool exact_feedforward, VehicleControl& out) {
+  const Vec3 u = lane(u_p.coefficient(0), l);
   out.R_c.col(0) = lane(a.c1.coefficient(0), l);
   out.R_c.col(1) = lane(a.c2.coefficient(0), l);
   out.R_c.col(2) = lane(a.b3.coefficient(0), l);
@@ -90,7 +93,8 @@ void attitude_laws(const Gains& k, const Model& model, const State& x, const std
        for (std::size_t p = 0; p < pairs; ++p) {
          frame_at<o>(u[p], b1_constant, A[p]);
          if constexpr (o == 0)  // vehicle by vehicle, in order
-           for (std::size_t l = 0; l < 2 && 2 * p + l < n; ++l) check(A[p], l, 2 * p + l);
+           for (std::size_t l = 0; l < lanes && lanes * p + l < n; ++l)
+             check(A[p], l, lanes * p + l);
        }
      }()),
      ...);
@@ -103,9 +107,10 @@ void attitude_laws(const Gains& k, const Model& model, const State& x, const std
       a.Omega_c = {x[0], y[0], z[0]};
       a.Omega_c_dot = {x[1], y[1], z[1]};
     }
-  for (std::size_t i = 0; i < n; ++i)
-    moments(k, model.J(i), x.R(i), x.Omega(i), lane(u[i / 2].coefficient(0), i % 2), A[i / 2],
-            i % 2, exact_feedforward, out[i]);
+  for_each_vehicle(n, [&](std::size_t i, auto l) {
+    moments<decltype(l)::value>(k, model.J(i), x.R(i), x.Omega(i), u[i / lanes], A[i / lanes],
+                                exact_feedforward, out[i]);
+  });
 }
 
 }  // namespace multilift::detail

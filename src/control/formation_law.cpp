@@ -31,7 +31,7 @@ JVec turning_about_e3(const Vec3& v0, double rate, double t) {
 }
 
 FormationJets::FormationJets(std::size_t n) : r_d_jets(n), n_(n) {
-  const std::size_t pairs = (n + 1) / 2;
+  const std::size_t pairs = (n + lanes - 1) / lanes;
   for (auto* v : {&Q, &W, &q_d_given, &q_d, &omega_d, &omega_d_dot, &e_q, &e_omega, &mu, &omega_dot,
                   &u, &dq_d, &q_dot, &r_d})
     v->resize(pairs);
@@ -45,9 +45,9 @@ FormationJets::FormationJets(std::size_t n) : r_d_jets(n), n_(n) {
 }
 
 namespace {
-// Vehicle 2p + l, or the last vehicle for the repeated lane of an odd n.
+// Vehicle lanes·p + l, or the last vehicle for a repeated lane (n not a multiple of lanes).
 std::size_t vehicle_of(std::size_t p, std::size_t l, std::size_t n) {
-  return std::min(2 * p + l, n - 1);
+  return std::min(lanes * p + l, n - 1);
 }
 }  // namespace
 
@@ -71,7 +71,7 @@ void set_reference_jets(const ControllerConfig& c, const Reference& ref, double 
   const std::size_t n = J.vehicles();
   if (c.formation == Formation::inertial)
     for (std::size_t p = 0; p < J.Q.size(); ++p)
-      for (std::size_t l = 0; l < 2; ++l)
+      for (std::size_t l = 0; l < lanes; ++l)
         J.q_d_given[p].set_lane(l, turning_about_e3(c.q_d[vehicle_of(p, l, n)], c.q_d_rate, t));
   else  // s_d(t) of (17), turning about e3 at heading_rate (constant without)
     J.s_d = c.s_d_rate == 0.0 ? JVec(c.s_d) : turning_about_e3(c.s_d, c.s_d_rate, t);
@@ -87,10 +87,10 @@ void set_reference_jets(const ControllerConfig& c, const Reference& ref, double 
     }
     const Jet sum_norm = norm(sum);
     for (std::size_t p = 0; p < J.r_d.size(); ++p)
-      for (std::size_t l = 0; l < 2; ++l) {
+      for (std::size_t l = 0; l < lanes; ++l) {
         const std::size_t i = vehicle_of(p, l, n);
         J.r_d[p].set_lane(l, r_d[i]);
-        const Jet inv = 2 * p + l < n ? Jet(1.0) / (r_d[i].z * sum_norm) : Jet(0.0);
+        const Jet inv = lanes * p + l < n ? Jet(1.0) / (r_d[i].z * sum_norm) : Jet(0.0);
         for (int k = 0; k <= Jet::N; ++k) J.inv_den[p].c[k][l] = inv.c[k];
       }
   }
@@ -195,13 +195,19 @@ void mu_at(const ControllerConfig& c, FormationJets& J) {
   Lanes a{}, b{}, cc{}, d{}, e{}, f{};  // S Sᵀ = [[a d e], [d b f], [e f c]], per lane
   for (std::size_t p = 0; p < pairs; ++p) {
     const LJVec& q = J.Q[p];
-    // The repeated lane of an odd n counts nothing.
-    const Lanes w = 2 * p + 1 < n ? Lanes{1.0, 1.0} : Lanes{1.0, 0.0};
+    // A repeated lane counts nothing.
+    Lanes w;
+    for (std::size_t l = 0; l < lanes; ++l) w[l] = lanes * p + l < n ? 1.0 : 0.0;
     a += w * mul_at(q.x, q.x, k), b += w * mul_at(q.y, q.y, k), cc += w * mul_at(q.z, q.z, k);
     d += w * mul_at(q.x, q.y, k), e += w * mul_at(q.x, q.z, k), f += w * mul_at(q.y, q.z, k);
   }
-  J.a.c[k] = a[0] + a[1], J.b.c[k] = b[0] + b[1], J.c.c[k] = cc[0] + cc[1];
-  J.d.c[k] = d[0] + d[1], J.e.c[k] = e[0] + e[1], J.f.c[k] = f[0] + f[1];
+  const auto total = [](Lanes v) {
+    double s = v[0];
+    for (std::size_t l = 1; l < lanes; ++l) s += v[l];
+    return s;
+  };
+  J.a.c[k] = total(a), J.b.c[k] = total(b), J.c.c[k] = total(cc);
+  J.d.c[k] = total(d), J.e.c[k] = total(e), J.f.c[k] = total(f);
   J.A.c[k] = mul_at(J.b, J.c, k) - mul_at(J.f, J.f, k);
   J.B.c[k] = mul_at(J.a, J.c, k) - mul_at(J.e, J.e, k);
   J.C.c[k] = mul_at(J.a, J.b, k) - mul_at(J.d, J.d, k);
@@ -288,8 +294,11 @@ void stage(const Model& model, const ControllerConfig& c, bool exact, FormationJ
   if constexpr (k <= mu_order) {
     mu_at<k>(c, J);
     // Σ_i μ_i vehicle by vehicle, in order (a repeated lane is left out).
-    Vec3 sum = lane(J.mu[0].coefficient(k), 0);
-    for (std::size_t i = 1; i < n; ++i) sum += lane(J.mu[i / 2].coefficient(k), i % 2);
+    Vec3 sum = Vec3::Zero();
+    for_each_vehicle(n, [&](std::size_t i, auto l) {
+      const Vec3 mu_i = lane(J.mu[i / lanes].coefficient(k), l);
+      sum = i == 0 ? mu_i : Vec3(sum + mu_i);
+    });
     J.sum_mu.set_coefficient(k, sum);
     Vec3 y_ddot = (1.0 / model.m_y()) * sum;
     if constexpr (k == 0) y_ddot = model.g() * e3 + y_ddot;
@@ -344,7 +353,7 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
   for (std::size_t p = 0; p < J.Q.size(); ++p) {
     LVec q, w, r;
     Lanes sign{}, ml{}, m_over_my{};
-    for (std::size_t l = 0; l < 2; ++l) {
+    for (std::size_t l = 0; l < lanes; ++l) {
       const std::size_t i = vehicle_of(p, l, n);
       q.x[l] = x.q(i).x(), q.y[l] = x.q(i).y(), q.z[l] = x.q(i).z();
       w.x[l] = x.omega(i).x(), w.y[l] = x.omega(i).y(), w.z[l] = x.omega(i).z();
@@ -376,8 +385,9 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
     for (const Vec3& r : c.r_d) sum_r += r;
     const double sum_r_norm = sum_r.norm();
     for (std::size_t p = 0; p < J.Q.size(); ++p)
-      for (std::size_t l = 0; l < 2; ++l)
-        J.mu_factor[p][l] = 2 * p + l < n ? 1.0 / (c.r_d[2 * p + l].dot(e3) * sum_r_norm) : 0.0;
+      for (std::size_t l = 0; l < lanes; ++l)
+        J.mu_factor[p][l] =
+            lanes * p + l < n ? 1.0 / (c.r_d[lanes * p + l].dot(e3) * sum_r_norm) : 0.0;
   }
 
   [&]<int... k>(std::integer_sequence<int, k...>) {

@@ -2,6 +2,8 @@
 // The formation law (12)–(26) of the simplified model, evaluated on jets along its own
 // closed loop, so that q_id, ω_id, ω̇_id and u_i come with their exact time derivatives.
 #include <array>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "jet.hpp"
@@ -57,9 +59,10 @@ struct FormationJets {
   std::size_t n_;
 };
 
-// Vehicle i's value of a quantity held per pair.
-inline Vec3 value_of(const std::vector<LJVec>& v, std::size_t i) {
-  return lane(v[i / 2].coefficient(0), i % 2);
+// Vehicle i's value of a quantity held per pair, i in lane l.
+template <std::size_t l>
+Vec3 value_of(const std::vector<LJVec>& v, std::size_t i, std::integral_constant<std::size_t, l>) {
+  return lane(v[i / lanes].coefficient(0), l);
 }
 
 // Jet of Rz(rate·t) v₀, a vector turning about e3 (inertial q_id(t), b_1i(t)).

@@ -1,6 +1,8 @@
 #include "multilift/control/geometric_controller.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include "attitude_law.hpp"
@@ -13,7 +15,12 @@ namespace multilift {
 struct GeometricController::Workspace {
   detail::FormationJets jets;
   std::vector<detail::AttitudeJets> attitude;
-  explicit Workspace(std::size_t n) : jets(n), attitude((n + 1) / 2) {}
+  // The time of the reference jets in `jets`: they depend on t alone, and the stages of a
+  // step share times (t + h/2 twice, t + h with the next step's first), so half of the
+  // evaluations find them made. Compared bit for bit (-0 is not 0 to sin); false: none.
+  std::uint64_t reference_t = 0;
+  bool has_reference = false;
+  explicit Workspace(std::size_t n) : jets(n), attitude((n + detail::lanes - 1) / detail::lanes) {}
 };
 
 GeometricController::GeometricController(const Model& model, ControllerConfig config,
@@ -43,7 +50,13 @@ void GeometricController::solve(double t, const State& x, ControlOutput& out, bo
                                 " vehicles, the model " + std::to_string(n));
   out.vehicles.resize(n);
   detail::FormationJets& J = ws_->jets;
-  detail::set_reference_jets(config_, *reference_, t, J);
+  const auto t_bits = std::bit_cast<std::uint64_t>(t);
+  if (!ws_->has_reference || t_bits != ws_->reference_t) {
+    ws_->has_reference = false;  // until made whole: set_reference_jets may throw
+    detail::set_reference_jets(config_, *reference_, t, J);
+    ws_->reference_t = t_bits;
+    ws_->has_reference = true;
+  }
   detail::solve_closed_loop(model_, config_, x, J);
   const bool exact = config_.feedforward == Feedforward::exact;
   if (everything) {
@@ -52,17 +65,17 @@ void GeometricController::solve(double t, const State& x, ControlOutput& out, bo
     out.e_ydot = x.y_dot() - J.Yd_dot.value();
     out.F_d = J.F_d.value();
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  detail::for_each_vehicle(n, [&](std::size_t i, auto l) {
     VehicleControl& v = out.vehicles[i];
     if (everything) {
-      v.q_d = detail::value_of(J.q_d, i);
-      v.omega_d = detail::value_of(J.omega_d, i);
-      v.omega_d_dot = exact ? detail::value_of(J.omega_d_dot, i) : Vec3::Zero();
-      v.e_q = detail::value_of(J.e_q, i);
-      v.e_omega = detail::value_of(J.e_omega, i);
-      v.mu = detail::value_of(J.mu, i);
+      v.q_d = detail::value_of(J.q_d, i, l);
+      v.omega_d = detail::value_of(J.omega_d, i, l);
+      v.omega_d_dot = exact ? detail::value_of(J.omega_d_dot, i, l) : Vec3::Zero();
+      v.e_q = detail::value_of(J.e_q, i, l);
+      v.e_omega = detail::value_of(J.e_omega, i, l);
+      v.mu = detail::value_of(J.mu, i, l);
     }
-    v.u = detail::value_of(J.u, i);
+    v.u = detail::value_of(J.u, i, l);
     if (config_.model != AttitudeModel::full) {
       v.R_c = Mat3::Identity();
       v.Omega_c.setZero();
@@ -72,7 +85,7 @@ void GeometricController::solve(double t, const State& x, ControlOutput& out, bo
       v.f = v.u.norm();
       v.M.setZero();
     }
-  }
+  });
   if (config_.model == AttitudeModel::full) {
     if (config_.b1_rate != 0.0) set_b1(t);  // without turning it is set once, a constant
     detail::attitude_laws(config_.gains, model_, x, J.u, config_.b1_rate == 0.0, exact,
@@ -84,9 +97,10 @@ void GeometricController::set_b1(double t) {
   const std::size_t n = model_.n();
   if (config_.b1.size() < n) return;  // the simplified model has none
   for (std::size_t p = 0; p < ws_->attitude.size(); ++p)
-    for (std::size_t l = 0; l < 2; ++l)  // an odd n repeats the last vehicle
+    for (std::size_t l = 0; l < detail::lanes; ++l)  // a repeated lane repeats the last vehicle
       ws_->attitude[p].b1.set_lane(
-          l, detail::turning_about_e3(config_.b1[std::min(2 * p + l, n - 1)], config_.b1_rate, t));
+          l, detail::turning_about_e3(config_.b1[std::min(detail::lanes * p + l, n - 1)],
+                                      config_.b1_rate, t));
 }
 
 void GeometricController::evaluate(double t, const State& x, Inputs& u) {

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <type_traits>
+#include <utility>
 
 #include "multilift/geometry/types.hpp"
 
@@ -174,8 +175,12 @@ inline JVec d_dt(const JVec& a) {
 // Two vehicles side by side: a number of vehicle 2p and one of vehicle 2p + 1 in one
 // SSE2 register, each operation applied to both (the compiler's vector extension), as
 // the scalar code applies it to each. The formation law goes through the vehicles in
-// such pairs (formation_law.cpp).
-using Lanes = double __attribute__((vector_size(16)));
+// such pairs (formation_law.cpp). Four lanes (AVX, one register for n = 4) were measured
+// only 1-4 % faster at n = 4, too little for a second, dispatched build of the law: its
+// sweep over the orders is a chain of dependent operations, whose latency, not the
+// number of instructions, sets the time.
+inline constexpr std::size_t lanes = 2;
+using Lanes = double __attribute__((vector_size(8 * lanes)));
 
 // A jet of Lanes, and a vector and a vector jet of them.
 struct LJet {
@@ -197,9 +202,12 @@ inline LVec operator*(Lanes s, const LVec& a) {
 inline LVec operator*(const LVec& a, Lanes s) {
   return {a.x * s, a.y * s, a.z * s};
 }
-// The same number in both lanes.
+// The same number in every lane.
+inline Lanes splat(double v) {
+  return Lanes{} + v;
+}
 inline LVec splat(const Vec3& v) {
-  return {Lanes{v.x(), v.x()}, Lanes{v.y(), v.y()}, Lanes{v.z(), v.z()}};
+  return {splat(v.x()), splat(v.y()), splat(v.z())};
 }
 inline LVec cross(const LVec& a, const LVec& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
@@ -208,9 +216,20 @@ inline Vec3 lane(const LVec& v, std::size_t l) {
   return {v.x[l], v.y[l], v.z[l]};
 }
 inline bool all_finite(const LVec& v) {
-  for (std::size_t l = 0; l < 2; ++l)
+  for (std::size_t l = 0; l < lanes; ++l)
     if (!lane(v, l).allFinite()) return false;
   return true;
+}
+
+// f(i, lane) for each vehicle i in order, the lane of its pair a compile-time constant
+// (std::integral_constant), so that its numbers come out of registers, not memory.
+template <class F>
+void for_each_vehicle(std::size_t n, F&& f) {
+  for (std::size_t p = 0; lanes * p < n; ++p) [&]<std::size_t... l>(std::index_sequence<l...>) {
+      ((lanes * p + l < n ? f(lanes * p + l, std::integral_constant<std::size_t, l>{}) : void()),
+       ...);
+    }
+  (std::make_index_sequence<lanes>{});
 }
 
 struct LJVec {
@@ -221,7 +240,7 @@ struct LJVec {
     y.c[k] = v.y;
     z.c[k] = v.z;
   }
-  // Vehicle 2p + l's jet.
+  // Vehicle lanes·p + l's jet.
   JVec lane(std::size_t l) const {
     JVec r;
     for (int k = 0; k <= Jet::N; ++k) r.set_coefficient(k, {x.c[k][l], y.c[k][l], z.c[k][l]});
@@ -271,7 +290,9 @@ inline double sqrt_of(double v) {
   return std::sqrt(v);
 }
 inline Lanes sqrt_of(Lanes v) {
-  return Lanes{std::sqrt(v[0]), std::sqrt(v[1])};
+  // Two sqrtsd: one sqrtpd was measured slower in the law (1.11 against 0.86 µs at n = 4).
+  for (std::size_t l = 0; l < lanes; ++l) v[l] = std::sqrt(v[l]);
+  return v;
 }
 
 // Coefficient k of a / b (operator/), where a_k is the numerator's coefficient k.

@@ -48,9 +48,11 @@ class Wrapped(multilift.Reference):
     def __init__(self, scenario):
         self.inner = multilift.reference(scenario)
         self.calls = 0
+        self.times = set()
 
     def evaluate(self, t, order):
         self.calls += 1
+        self.times.add(t)
         return self.inner.evaluate(t, order)
 
 
@@ -61,7 +63,9 @@ def test_a_python_reference_drives_a_run_bit_for_bit():
     through_python = multilift.run(s, reference=ref)
     assert through_python.ok
     assert np.array_equal(own.data, through_python.data)
-    assert ref.calls > 4 * 1000  # the law asks at every stage of every step
+    # The law asks at every time a stage of a step comes at, t_k + h/2 and t_k + h (the
+    # two stages at t_k + h/2 and the first of the next step share one evaluation).
+    assert len(ref.times) >= 2 * 1000
     sim = multilift.Simulator(s, reference=Wrapped(s))
     sim.run()
     assert np.array_equal(sim.state["y"], own.final_state["y"])
