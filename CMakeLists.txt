@@ -71,8 +71,32 @@ add_library(multilift::multilift ALIAS multilift)
 target_include_directories(multilift PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(multilift PUBLIC Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads
-  $<BUILD_INTERFACE:Boost::headers>)
+# The command line is linked statically (MULTILIFT_STATIC_CLI): a process then starts
+# without the dynamic loader's symbol lookups, about 3 ms of the paper run's 60 and of
+# every run a sweep starts (README, "make bench"). Off in the sanitizer build, whose
+# runtime is shared.
+if(MULTILIFT_SANITIZE)
+  set(_static_cli_default OFF)
+else()
+  set(_static_cli_default ON)
+endif()
+option(MULTILIFT_STATIC_CLI "Link the command line statically (glibc, libstdc++, yaml-cpp)"
+       ${_static_cli_default})
+if(MULTILIFT_STATIC_CLI)
+  find_library(MULTILIFT_YAML_CPP_STATIC NAMES libyaml-cpp.a)
+  if(NOT MULTILIFT_YAML_CPP_STATIC)
+    message(FATAL_ERROR "MULTILIFT_STATIC_CLI needs yaml-cpp's static library libyaml-cpp.a "
+                        "(Debian: libyaml-cpp-dev); or configure with -DMULTILIFT_STATIC_CLI=OFF")
+  endif()
+  set(_yaml_cpp_static ${MULTILIFT_YAML_CPP_STATIC})
+else()
+  set(_yaml_cpp_static "")
+endif()
+# A program with the property MULTILIFT_STATIC_LINK (the command line) takes yaml-cpp's
+# archive, every other one the shared library.
+target_link_libraries(multilift PUBLIC Eigen3::Eigen PRIVATE
+  $<IF:$<BOOL:$<TARGET_PROPERTY:MULTILIFT_STATIC_LINK>>,${_yaml_cpp_static},yaml-cpp>
+  nlohmann_json::nlohmann_json Threads::Threads $<BUILD_INTERFACE:Boost::headers>)
 if(MULTILIFT_SANITIZE)
   # Coverage for libFuzzer where input is read (scenario and sweep files, the field
   # lists); the physics is left without it, which would slow the tests tenfold.
@@ -115,6 +139,10 @@ add_executable(multilift_cli apps/multilift.cpp apps/report.cpp apps/sweep_comma
   apps/interrupt.cpp)
 set_target_properties(multilift_cli PROPERTIES OUTPUT_NAME multilift)
 target_link_libraries(multilift_cli PRIVATE multilift CLI11::CLI11)
+if(MULTILIFT_STATIC_CLI)
+  set_target_properties(multilift_cli PROPERTIES MULTILIFT_STATIC_LINK ON)
+  target_link_options(multilift_cli PRIVATE -static)
+endif()
 target_compile_definitions(multilift_cli PRIVATE
   MULTILIFT_PYTHON="${MULTILIFT_PYTHON}"
   MULTILIFT_PYTHON_INSTALL_DIR="${MULTILIFT_PYTHON_INSTALL_DIR}")
