@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "../src/control/law_kernel.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/io/csv_writer.hpp"
 #include "multilift/io/scenario_yaml.hpp"
@@ -21,14 +22,17 @@ const std::string paper_relative =
 // The paper's formation law for n vehicles (formation angles spread evenly, φ_d = 30°),
 // at the paper's initial state, with its trajectory; in the inertial mode the same
 // directions are the fixed q_id, so the 3 × 3 solve of (21) sums over all n links.
-void BM_ControllerEvaluation(benchmark::State& state, Formation formation) {
-  const auto n = static_cast<std::size_t>(state.range(0));
+struct Law {
+  Model model;
+  ControllerConfig c;
+  State x;
+};
+Law paper_law(std::size_t n, Formation formation) {
   ModelParameters p;
   p.m_y = 0.4;
   for (std::size_t i = 0; i < n; ++i)
     p.vehicles.push_back(
         {0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), 0.6 + 0.1 * (i % 4), {}, {}});
-  const Model model(p);
   ControllerConfig c;
   c.formation = formation;
   State x(n);
@@ -49,17 +53,29 @@ void BM_ControllerEvaluation(benchmark::State& state, Formation formation) {
   }
   c.s_d = -e2;
   c.b1.assign(n, -e1);
-  GeometricController ctl(model, c, std::shared_ptr<const Reference>(paper_reference()));
-  Inputs u(n);
-  double t = 0.0;
-  for (auto _ : state) {
-    ctl.evaluate(t, x, u);
-    t += 1e-6;
-    benchmark::DoNotOptimize(u.vehicles[0].M.data());
-  }
+  return {Model(p), c, x};
+}
+
+void per_vehicle(benchmark::State& state, std::size_t n) {
   state.counters["time_per_vehicle"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+// The law as GeometricController evaluates it: in four AVX lanes from n = 3 where the CPU
+// has AVX, else in pairs (docs/architecture.md, "The law in vector lanes").
+void BM_ControllerEvaluation(benchmark::State& state, Formation formation) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const Law law = paper_law(n, formation);
+  GeometricController ctl(law.model, law.c, std::shared_ptr<const Reference>(paper_reference()));
+  Inputs u(n);
+  double t = 0.0;
+  for (auto _ : state) {
+    ctl.evaluate(t, law.x, u);
+    t += 1e-6;
+    benchmark::DoNotOptimize(u.vehicles[0].M.data());
+  }
+  per_vehicle(state, n);
 }
 BENCHMARK_CAPTURE(BM_ControllerEvaluation, relative, Formation::relative)
     ->Arg(1)
@@ -76,6 +92,30 @@ BENCHMARK_CAPTURE(BM_ControllerEvaluation, inertial, Formation::inertial)
     ->Arg(64)
     ->Arg(256)
     ->Arg(1024);
+
+// Each lane width of the law on its own, relative mode: pairs (SSE2) and quads (AVX).
+void BM_LawLanes(benchmark::State& state, std::size_t lanes) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const Law law = paper_law(n, Formation::relative);
+  const std::unique_ptr<const Reference> reference(paper_reference());
+  auto kernel = lanes == 4 ? detail::make_quad_kernel(law.model, law.c, *reference)
+                           : detail::make_pair_kernel(law.model, law.c, *reference);
+  if (!kernel) {
+    state.SkipWithError("no AVX kernel in this build or on this CPU");
+    return;
+  }
+  ControlOutput out;
+  out.vehicles.resize(n);
+  double t = 0.0;
+  for (auto _ : state) {
+    kernel->solve(t, law.x, out, false);
+    t += 1e-6;
+    benchmark::DoNotOptimize(out.vehicles[0].M.data());
+  }
+  per_vehicle(state, n);
+}
+BENCHMARK_CAPTURE(BM_LawLanes, pairs, 2)->Arg(4)->Arg(64)->Arg(1024);
+BENCHMARK_CAPTURE(BM_LawLanes, quads, 4)->Arg(4)->Arg(64)->Arg(1024);
 
 // The paper's run as `multilift run --no-report` does it: trajectory.csv every 10 ms
 // (the scenario's log) against only the first and last rows, for the cost of logging;

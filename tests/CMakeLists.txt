@@ -68,6 +68,11 @@ set_tests_properties(python_schema PROPERTIES ENVIRONMENT "MULTILIFT_BIN=$<TARGE
   TIMEOUT 300)
 add_test(NAME layers COMMAND ${MULTILIFT_PYTHON} ${PROJECT_SOURCE_DIR}/tests/check_layers.py
   ${PROJECT_SOURCE_DIR})
+# The law's AVX build emits no AVX code that other files' copies could be replaced by
+# (src/control/law_avx.cpp).
+add_test(NAME law_avx_emits_no_avx_outside_its_namespace
+  COMMAND ${MULTILIFT_PYTHON} ${PROJECT_SOURCE_DIR}/tests/check_avx_object.py
+  "$<TARGET_OBJECTS:multilift>" COMMAND_EXPAND_LISTS)
 
 # The installed library and its package config, moved, used by a separate project and
 # by its own command line.

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "../src/control/jet.hpp"
+#include "../src/control/law_kernel.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/geometry/so3.hpp"
 #include "scenario_run.hpp"
@@ -340,6 +341,99 @@ TEST(Controller, TheReferenceIsReusedAtTheSameTimeOnly) {
   reused.compute(0.0, x2, a);
   reused.compute(-0.0, x2, a);
   EXPECT_EQ(counting->calls, 4);
+}
+
+TEST(Controller, BothLaneWidthsGiveTheSameNumbers) {
+  // The law for pairs of vehicles (SSE2) and for four at a time (AVX) does the same
+  // operations on each vehicle's numbers, and sums over vehicles one by one in order
+  // (law_kernel.hpp): every output must agree bit for bit, for 1 to 9 vehicles (full and
+  // partly filled groups of both widths), in every mode of the law, along the stages of
+  // several times (the reference jets kept between them).
+  const auto reference = std::shared_ptr<const Reference>(paper_reference());
+  {
+    const Model model = paper_model(4);
+    const ControllerConfig c = relative_config(4);
+    if (!detail::make_quad_kernel(model, c, *reference))
+      GTEST_SKIP() << "no AVX kernel in this build or on this CPU";
+  }
+  enum Variant { plain, bounded, turning, changing, inverted, no_feedforward, simplified };
+  int compared = 0;
+  for (std::size_t n = 1; n <= 9; ++n) {
+    const Model model = paper_model(n);
+    for (const bool inertial : {false, true})
+      for (const Variant v :
+           {plain, bounded, turning, changing, inverted, no_feedforward, simplified}) {
+        if (inertial && (v == changing || n < 3)) continue;  // (21) needs 3 links not coplanar
+        ControllerConfig c = inertial ? inertial_config(n) : relative_config(n);
+        if (inertial)  // spread in azimuth whatever n is, so that S Sᵀ stays regular
+          for (std::size_t i = 0; i < n; ++i) c.q_d[i] = spherical(360.0 * i / n, 30.0);
+        else
+          for (std::size_t i = 0; i < n; ++i) c.r_d[i] = spherical(360.0 * i / n, 30.0);
+        if (!inertial && n == 1) c.r_d[0] = e3;
+        if (v == bounded) c.error_bound = 0.3;
+        if (v == turning) c.s_d_rate = 0.9, c.b1_rate = 0.4;
+        if (v == changing) {
+          std::vector<Vec3> wide;
+          for (std::size_t i = 0; i < n; ++i) wide.push_back(spherical(360.0 * i / n, 45.0));
+          if (n == 1) wide[0] = e3;
+          c.r_d_schedule = {{0.0, c.r_d}, {0.2, c.r_d}, {1.0, wide}};
+        }
+        if (v == inverted) {
+          c.inverted.assign(n, false);
+          c.inverted[n - 1] = true;
+        }
+        if (v == no_feedforward) c.feedforward = Feedforward::none;
+        if (v == simplified) c.model = AttitudeModel::simplified;
+        validate(c, n);
+        auto pairs = detail::make_pair_kernel(model, c, *reference);
+        auto quads = detail::make_quad_kernel(model, c, *reference);
+        ASSERT_TRUE(pairs && quads);
+        EXPECT_EQ(pairs->lanes(), 2u);
+        EXPECT_EQ(quads->lanes(), 4u);
+        for (const double t : {0.3, 0.35, 0.35, 0.4, 0.7})
+          for (const std::uint64_t seed : {1u, 2u}) {
+            const State x = odd_state(n, 100 * n + seed);
+            ControlOutput a, b;
+            a.vehicles.resize(n), b.vehicles.resize(n);
+            pairs->solve(t, x, a, true);
+            quads->solve(t, x, b, true);
+            const std::string at = "n " + std::to_string(n) +
+                                   (inertial ? " inertial" : " relative") + " variant " +
+                                   std::to_string(v) + " t " + std::to_string(t);
+            EXPECT_EQ(a.F_d, b.F_d) << at;
+            EXPECT_EQ(a.e_y, b.e_y) << at;
+            for (std::size_t i = 0; i < n; ++i) {
+              const VehicleControl &p = a.vehicles[i], &q = b.vehicles[i];
+              EXPECT_EQ(p.q_d, q.q_d) << at << " vehicle " << i;
+              EXPECT_EQ(p.omega_d, q.omega_d) << at << " vehicle " << i;
+              EXPECT_EQ(p.omega_d_dot, q.omega_d_dot) << at << " vehicle " << i;
+              EXPECT_EQ(p.e_q, q.e_q) << at << " vehicle " << i;
+              EXPECT_EQ(p.e_omega, q.e_omega) << at << " vehicle " << i;
+              EXPECT_EQ(p.mu, q.mu) << at << " vehicle " << i;
+              EXPECT_EQ(p.u, q.u) << at << " vehicle " << i;
+              EXPECT_EQ(p.R_c, q.R_c) << at << " vehicle " << i;
+              EXPECT_EQ(p.Omega_c, q.Omega_c) << at << " vehicle " << i;
+              EXPECT_EQ(p.Omega_c_dot, q.Omega_c_dot) << at << " vehicle " << i;
+              EXPECT_EQ(p.e_R, q.e_R) << at << " vehicle " << i;
+              EXPECT_EQ(p.e_Omega, q.e_Omega) << at << " vehicle " << i;
+              EXPECT_EQ(p.f, q.f) << at << " vehicle " << i;
+              EXPECT_EQ(p.M, q.M) << at << " vehicle " << i;
+            }
+            ++compared;
+          }
+      }
+  }
+  EXPECT_EQ(compared, (9 * 7 + 7 * 6) * 10);
+}
+
+TEST(Controller, TheLawTakesFourLanesFromThreeVehiclesWhereTheCpuHasAvx) {
+  const auto reference = std::shared_ptr<const Reference>(paper_reference());
+  for (std::size_t n = 1; n <= 5; ++n) {
+    const Model model = paper_model(n);
+    const ControllerConfig c = relative_config(n);
+    const bool avx = detail::make_quad_kernel(model, c, *reference) != nullptr;
+    EXPECT_EQ(detail::make_law_kernel(model, c, *reference)->lanes(), avx && n >= 3 ? 4u : 2u) << n;
+  }
 }
 
 TEST(Controller, FormationEquilibriumHoldsWithConstantThrust) {

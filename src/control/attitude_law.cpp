@@ -8,6 +8,7 @@
 #include "multilift/geometry/so3.hpp"
 
 namespace multilift::detail {
+inline namespace MULTILIFT_LANE_NS {
 namespace {
 
 // Messages are built only when thrown: this runs at every integrator stage.
@@ -46,13 +47,16 @@ void check(const AttitudeJets& a, std::size_t l, std::size_t vehicle) {
 }
 
 // Coefficients 0 and 1 of a·ḃ, as dot<1>(a, d_dt(b)) computes them for one vehicle.
-std::array<Lanes, 2> dot_rate(const LJVec& a, const LJVec& b) {
+struct LanePair {
+  Lanes first, second;
+};
+LanePair dot_rate(const LJVec& a, const LJVec& b) {
   const auto m = [](const LJet& p, const LJet& q) {
     const Lanes q0 = 1.0 * q.c[1], q1 = 2.0 * q.c[2];
-    return std::array<Lanes, 2>{p.c[0] * q0, p.c[0] * q1 + p.c[1] * q0};
+    return LanePair{p.c[0] * q0, p.c[0] * q1 + p.c[1] * q0};
   };
   const auto x = m(a.x, b.x), y = m(a.y, b.y), z = m(a.z, b.z);
-  return {(x[0] + y[0]) + z[0], (x[1] + y[1]) + z[1]};
+  return {(x.first + y.first) + z.first, (x.second + y.second) + z.second};
 }
 
 // (29)–(30) for vehicle i, lane l of pair a. The lane is a constant so that the numbers
@@ -104,8 +108,8 @@ void attitude_laws(const Gains& k, const Model& model, const State& x, const std
     for (AttitudeJets& a : A) {
       // Ω̂_c = R_cᵀ Ṙ_c: its entries (3,2), (1,3), (2,1) are c3·ċ2, c1·ċ3, c2·ċ1.
       const auto x = dot_rate(a.b3, a.c2), y = dot_rate(a.c1, a.b3), z = dot_rate(a.c2, a.c1);
-      a.Omega_c = {x[0], y[0], z[0]};
-      a.Omega_c_dot = {x[1], y[1], z[1]};
+      a.Omega_c = {x.first, y.first, z.first};
+      a.Omega_c_dot = {x.second, y.second, z.second};
     }
   for_each_vehicle(n, [&](std::size_t i, auto l) {
     moments<decltype(l)::value>(k, model.J(i), x.R(i), x.Omega(i), u[i / lanes], A[i / lanes],
@@ -113,4 +117,5 @@ void attitude_laws(const Gains& k, const Model& model, const State& x, const std
   });
 }
 
+}  // namespace MULTILIFT_LANE_NS
 }  // namespace multilift::detail

@@ -9,6 +9,7 @@
 #include "multilift/model/state.hpp"
 
 namespace multilift::detail {
+inline namespace MULTILIFT_LANE_NS {
 
 // A pair of vehicles' jets of (27)–(28), to order 2, and their b_1i(t) (jet.hpp, Lanes).
 struct AttitudeJets {
@@ -27,4 +28,5 @@ void attitude_laws(const Gains& k, const Model& model, const State& x, const std
                    bool b1_constant, bool exact_feedforward, std::vector<AttitudeJets>& A,
                    std::vector<VehicleControl>& out);
 
+}  // namespace MULTILIFT_LANE_NS
 }  // namespace multilift::detail

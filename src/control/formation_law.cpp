@@ -12,6 +12,7 @@
 #include "multilift/spec/format.hpp"
 
 namespace multilift::detail {
+inline namespace MULTILIFT_LANE_NS {
 
 JVec turning_about_e3(const Vec3& v0, double rate, double t) {
   // Without turning (the default) the jet is the constant v0.
@@ -38,10 +39,7 @@ FormationJets::FormationJets(std::size_t n) : r_d_jets(n), n_(n) {
   for (auto* v : {&along, &q_dot_omega_d, &q_dot_omega_d_dot, &inv_den, &mu_scale})
     v->resize(pairs);
   r.resize(pairs);
-  mu_factor.resize(pairs);
-  ml.resize(pairs);
-  m_over_my.resize(pairs);
-  sign.resize(pairs);
+  factors.resize(pairs);
 }
 
 namespace {
@@ -170,7 +168,7 @@ void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
                R.y.c[j] * splat(J.col2.coefficient(k - j)) +
                R.z.c[j] * splat(J.col3.coefficient(k - j));
     }
-    if (J.any_inverted) q_d = J.sign[p] * q_d;  // Remark 2
+    if (J.any_inverted) q_d = J.factors[p].sign * q_d;  // Remark 2
     J.q_d[p].set_coefficient(k, q_d);
   }
 }
@@ -188,26 +186,22 @@ void mu_at(const ControllerConfig& c, FormationJets& J) {
         J.mu[p].set_coefficient(k, scale_at(J.mu_scale[p], J.Q[p], k));
         continue;
       }
-      J.mu[p].set_coefficient(k, J.mu_factor[p] * scale_at(J.along[p], J.Q[p], k));  // (19)
+      J.mu[p].set_coefficient(k, J.factors[p].mu_factor * scale_at(J.along[p], J.Q[p], k));  // (19)
     }
     return;
   }
-  Lanes a{}, b{}, cc{}, d{}, e{}, f{};  // S Sᵀ = [[a d e], [d b f], [e f c]], per lane
+  // S Sᵀ = [[a d e], [d b f], [e f c]]: the products in lanes, the sums vehicle by
+  // vehicle in order, so that every lane width gives the same numbers.
+  std::array<double, 6> s{};  // a, b, c, d, e, f
   for (std::size_t p = 0; p < pairs; ++p) {
     const LJVec& q = J.Q[p];
-    // A repeated lane counts nothing.
-    Lanes w;
-    for (std::size_t l = 0; l < lanes; ++l) w[l] = lanes * p + l < n ? 1.0 : 0.0;
-    a += w * mul_at(q.x, q.x, k), b += w * mul_at(q.y, q.y, k), cc += w * mul_at(q.z, q.z, k);
-    d += w * mul_at(q.x, q.y, k), e += w * mul_at(q.x, q.z, k), f += w * mul_at(q.y, q.z, k);
+    const Lanes v[6] = {mul_at(q.x, q.x, k), mul_at(q.y, q.y, k), mul_at(q.z, q.z, k),
+                        mul_at(q.x, q.y, k), mul_at(q.x, q.z, k), mul_at(q.y, q.z, k)};
+    for (std::size_t l = 0; l < lanes && lanes * p + l < n; ++l)  // a repeated lane: none
+      for (std::size_t j = 0; j < 6; ++j) s[j] = p == 0 && l == 0 ? v[j][l] : s[j] + v[j][l];
   }
-  const auto total = [](Lanes v) {
-    double s = v[0];
-    for (std::size_t l = 1; l < lanes; ++l) s += v[l];
-    return s;
-  };
-  J.a.c[k] = total(a), J.b.c[k] = total(b), J.c.c[k] = total(cc);
-  J.d.c[k] = total(d), J.e.c[k] = total(e), J.f.c[k] = total(f);
+  J.a.c[k] = s[0], J.b.c[k] = s[1], J.c.c[k] = s[2];
+  J.d.c[k] = s[3], J.e.c[k] = s[4], J.f.c[k] = s[5];
   J.A.c[k] = mul_at(J.b, J.c, k) - mul_at(J.f, J.f, k);
   J.B.c[k] = mul_at(J.a, J.c, k) - mul_at(J.e, J.e, k);
   J.C.c[k] = mul_at(J.a, J.b, k) - mul_at(J.d, J.d, k);
@@ -319,10 +313,10 @@ template <int k>
 void control_force_at(FormationJets& J, std::size_t p, LJet& ww) {
   const LJVec& q = J.Q[p];
   const LJVec& w = J.W[p];
-  ww.c[k] = J.ml[p] * square_at(w, k);
+  ww.c[k] = J.factors[p].ml * square_at(w, k);
   J.u[p].set_coefficient(k, J.mu[p].coefficient(k) + scale_at(ww, q, k) +
-                                J.m_over_my[p] * splat(J.sum_mu.coefficient(k)) +
-                                J.ml[p] * cross_at(q, J.omega_dot[p], k));  // (26)
+                                J.factors[p].m_over_my * splat(J.sum_mu.coefficient(k)) +
+                                J.factors[p].ml * cross_at(q, J.omega_dot[p], k));  // (26)
 }
 
 }  // namespace
@@ -368,9 +362,9 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
     J.W[p].set_coefficient(0, w);
     J.Q[p].set_coefficient(0, q);
     J.r[p] = r;
-    J.sign[p] = sign;
-    J.ml[p] = ml;
-    J.m_over_my[p] = m_over_my;
+    J.factors[p].sign = sign;
+    J.factors[p].ml = ml;
+    J.factors[p].m_over_my = m_over_my;
     integrate_link_at<0>(J, p);
     if (c.formation == Formation::inertial) {
       J.q_d[p] = J.q_d_given[p];
@@ -386,7 +380,7 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
     const double sum_r_norm = sum_r.norm();
     for (std::size_t p = 0; p < J.Q.size(); ++p)
       for (std::size_t l = 0; l < lanes; ++l)
-        J.mu_factor[p][l] =
+        J.factors[p].mu_factor[l] =
             lanes * p + l < n ? 1.0 / (c.r_d[lanes * p + l].dot(e3) * sum_r_norm) : 0.0;
   }
 
@@ -405,4 +399,5 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
   control_forces(J);
 }
 
+}  // namespace MULTILIFT_LANE_NS
 }  // namespace multilift::detail

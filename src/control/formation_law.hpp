@@ -13,6 +13,7 @@
 #include "multilift/reference/reference.hpp"
 
 namespace multilift::detail {
+inline namespace MULTILIFT_LANE_NS {
 
 struct FormationJets {
   // Along the simplified closed loop from the current state: the load position, and per
@@ -48,7 +49,10 @@ struct FormationJets {
   std::vector<std::array<Vec3, 8>> r_d_series;  // scratch of formation_at
   // Per pair: r_id, 1/((r_id·e3)|Σ r_jd|) of (19) (0 in a repeated lane), m_i l_i, m_i/m_y.
   std::vector<LVec> r;
-  std::vector<Lanes> mu_factor, ml, m_over_my, sign;
+  struct Factors {
+    Lanes mu_factor{}, ml{}, m_over_my{}, sign{};
+  };
+  std::vector<Factors> factors;
   bool any_inverted = false;   // Remark 2: sign is -1 in the lanes of vehicles below
   std::vector<JVec> r_d_jets;  // r_id(t) per vehicle
 
@@ -86,4 +90,5 @@ void control_forces(FormationJets& J);
 void solve_closed_loop(const Model& model, const ControllerConfig& c, const State& x,
                        FormationJets& J);
 
+}  // namespace MULTILIFT_LANE_NS
 }  // namespace multilift::detail

@@ -10,7 +10,22 @@
 
 #include "multilift/geometry/types.hpp"
 
+// The law is built twice (law_kernel.hpp): for pairs of vehicles in SSE2 lanes, and for
+// four at a time in AVX lanes (law_avx.cpp, which sets MULTILIFT_LANES to 4). Each build
+// has its own namespace, so that no function of one is taken for the other's.
+#ifndef MULTILIFT_LANES
+#define MULTILIFT_LANES 2
+#endif
+#if MULTILIFT_LANES == 2
+#define MULTILIFT_LANE_NS pairs
+#elif MULTILIFT_LANES == 4
+#define MULTILIFT_LANE_NS quads
+#else
+#error "MULTILIFT_LANES is 2 or 4"
+#endif
+
 namespace multilift::detail {
+inline namespace MULTILIFT_LANE_NS {
 
 inline constexpr int jet_order = 5;
 
@@ -172,19 +187,19 @@ inline JVec d_dt(const JVec& a) {
   return {d_dt(a.x), d_dt(a.y), d_dt(a.z)};
 }
 
-// Two vehicles side by side: a number of vehicle 2p and one of vehicle 2p + 1 in one
-// SSE2 register, each operation applied to both (the compiler's vector extension), as
-// the scalar code applies it to each. The formation law goes through the vehicles in
-// such pairs (formation_law.cpp). Four lanes (AVX, one register for n = 4) were measured
-// only 1-4 % faster at n = 4, too little for a second, dispatched build of the law: its
-// sweep over the orders is a chain of dependent operations, whose latency, not the
-// number of instructions, sets the time.
-inline constexpr std::size_t lanes = 2;
-using Lanes = double __attribute__((vector_size(8 * lanes)));
+// `lanes` vehicles side by side: a number of each of vehicles lanes·p .. lanes·p + lanes - 1
+// in one register (two in SSE2, four in AVX), each operation applied to all of them (the
+// compiler's vector extension) as the scalar code applies it to each. The formation law
+// goes through the vehicles in such groups, called pairs in the code (formation_law.cpp).
+inline constexpr std::size_t lanes = MULTILIFT_LANES;
+// The alignment is stated: a 32-byte vector is aligned to 16 bytes in code built without
+// AVX. Lanes is never a template argument (std::vector<Lanes>, std::array<Lanes, k>),
+// which would drop the attribute: only members of structs and plain arrays.
+using Lanes = double __attribute__((vector_size(8 * lanes), aligned(8 * lanes)));
 
 // A jet of Lanes, and a vector and a vector jet of them.
 struct LJet {
-  std::array<Lanes, Jet::N + 1> c{};
+  Lanes c[Jet::N + 1] = {};
 };
 struct LVec {
   Lanes x{}, y{}, z{};
@@ -261,7 +276,7 @@ struct VecOf {
   using type = Vec3;
 };
 template <>
-struct VecOf<Lanes> {
+struct VecOf<double __attribute__((vector_size(8 * lanes)))> {  // Lanes, as a template argument
   using type = LVec;
 };
 
@@ -290,9 +305,14 @@ inline double sqrt_of(double v) {
   return std::sqrt(v);
 }
 inline Lanes sqrt_of(Lanes v) {
-  // Two sqrtsd: one sqrtpd was measured slower in the law (1.11 against 0.86 µs at n = 4).
+#if MULTILIFT_LANES == 4
+  return __builtin_ia32_sqrtpd256(v);  // correctly rounded, as std::sqrt
+#else
+  // One sqrtsd per lane: one sqrtpd for a pair was measured slower in the law (1.11
+  // against 0.86 µs per evaluation at n = 4).
   for (std::size_t l = 0; l < lanes; ++l) v[l] = std::sqrt(v[l]);
   return v;
+#endif
 }
 
 // Coefficient k of a / b (operator/), where a_k is the numerator's coefficient k.
@@ -391,4 +411,5 @@ inline void div_at(const LVec& a_k, const LJet& s, LJVec& r, int k) {
   div_vec_at(a_k, s, r, k);
 }
 
+}  // namespace MULTILIFT_LANE_NS
 }  // namespace multilift::detail

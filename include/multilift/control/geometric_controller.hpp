@@ -13,6 +13,10 @@
 
 namespace multilift {
 
+namespace detail {
+class LawKernel;
+}
+
 struct VehicleControl {
   Vec3 q_d = e3;                    // q_id, (18) or given
   Vec3 omega_d = Vec3::Zero();      // ω_id = q_id × q̇_id
@@ -61,16 +65,15 @@ class GeometricController final : public InputSource {
   const Reference& reference() const { return *reference_; }
 
  private:
-  struct Workspace;
-  // b_1i(t) of every vehicle into the workspace.
-  void set_b1(double t);
   // compute(), filling only f_i, M_i, u_i and the attitude law's terms unless `everything`.
   void solve(double t, const State& x, ControlOutput& out, bool everything);
   std::shared_ptr<const Model> keep_;
   const Model& model_;
   ControllerConfig config_;
   std::shared_ptr<const Reference> reference_;
-  std::unique_ptr<Workspace> ws_;
+  // The law for this CPU's vector lanes (src/control/law_kernel.hpp); it keeps references
+  // to model_, config_ and *reference_.
+  std::unique_ptr<detail::LawKernel> kernel_;
   ControlOutput out_;
 };
 

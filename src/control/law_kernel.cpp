@@ -1,0 +1,117 @@
+// The law's evaluation for one lane width (jet.hpp, MULTILIFT_LANES), behind LawKernel;
+// law_avx.cpp builds it a second time for four lanes.
+#include "law_kernel.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "attitude_law.hpp"
+#include "formation_law.hpp"
+
+namespace multilift::detail {
+inline namespace MULTILIFT_LANE_NS {
+namespace {
+
+class Kernel final : public LawKernel {
+ public:
+  Kernel(const Model& model, const ControllerConfig& config, const Reference& reference)
+      : model_(model),
+        config_(config),
+        reference_(reference),
+        jets_(model.n()),
+        attitude_((model.n() + detail::lanes - 1) / detail::lanes) {
+    set_b1(0.0);
+  }
+
+  std::size_t lanes() const override { return detail::lanes; }
+
+  void solve(double t, const State& x, ControlOutput& out, bool everything) override {
+    const std::size_t n = model_.n();
+    FormationJets& J = jets_;
+    const auto t_bits = std::bit_cast<std::uint64_t>(t);
+    if (!has_reference_ || t_bits != reference_t_) {
+      has_reference_ = false;  // until made whole: set_reference_jets may throw
+      set_reference_jets(config_, reference_, t, J);
+      reference_t_ = t_bits;
+      has_reference_ = true;
+    }
+    solve_closed_loop(model_, config_, x, J);
+    const bool exact = config_.feedforward == Feedforward::exact;
+    if (everything) {
+      out.y_d = J.Yd.value();
+      out.e_y = x.y() - out.y_d;
+      out.e_ydot = x.y_dot() - J.Yd_dot.value();
+      out.F_d = J.F_d.value();
+    }
+    for_each_vehicle(n, [&](std::size_t i, auto l) {
+      VehicleControl& v = out.vehicles[i];
+      if (everything) {
+        v.q_d = value_of(J.q_d, i, l);
+        v.omega_d = value_of(J.omega_d, i, l);
+        v.omega_d_dot = exact ? value_of(J.omega_d_dot, i, l) : Vec3::Zero();
+        v.e_q = value_of(J.e_q, i, l);
+        v.e_omega = value_of(J.e_omega, i, l);
+        v.mu = value_of(J.mu, i, l);
+      }
+      v.u = value_of(J.u, i, l);
+      if (config_.model != AttitudeModel::full) {
+        v.R_c = Mat3::Identity();
+        v.Omega_c.setZero();
+        v.Omega_c_dot.setZero();
+        v.e_R.setZero();
+        v.e_Omega.setZero();
+        v.f = v.u.norm();
+        v.M.setZero();
+      }
+    });
+    if (config_.model == AttitudeModel::full) {
+      if (config_.b1_rate != 0.0) set_b1(t);  // without turning it is set once, a constant
+      attitude_laws(config_.gains, model_, x, J.u, config_.b1_rate == 0.0, exact, attitude_,
+                    out.vehicles);
+    }
+  }
+
+ private:
+  // b_1i(t) of every vehicle into the attitude jets; a repeated lane repeats the last.
+  void set_b1(double t) {
+    const std::size_t n = model_.n();
+    if (config_.b1.size() < n) return;  // the simplified model has none
+    for (std::size_t p = 0; p < attitude_.size(); ++p)
+      for (std::size_t l = 0; l < detail::lanes; ++l)
+        attitude_[p].b1.set_lane(
+            l, turning_about_e3(config_.b1[std::min(detail::lanes * p + l, n - 1)], config_.b1_rate,
+                                t));
+  }
+
+  const Model& model_;
+  const ControllerConfig& config_;
+  const Reference& reference_;
+  FormationJets jets_;
+  std::vector<AttitudeJets> attitude_;
+  // The time of the reference jets in jets_: they depend on t alone, and the stages of a
+  // step share times (t + h/2 twice, t + h with the next step's first), so half of the
+  // evaluations find them made. Compared bit for bit (-0 is not 0 to sin).
+  std::uint64_t reference_t_ = 0;
+  bool has_reference_ = false;
+};
+
+}  // namespace
+}  // namespace MULTILIFT_LANE_NS
+
+#if MULTILIFT_LANES == 2
+std::unique_ptr<LawKernel> make_pair_kernel(const Model& model, const ControllerConfig& config,
+                                            const Reference& reference) {
+  return std::make_unique<Kernel>(model, config, reference);
+}
+#else
+std::unique_ptr<LawKernel> make_quad_kernel_on_avx(const Model& model,
+                                                   const ControllerConfig& config,
+                                                   const Reference& reference) {
+  return std::make_unique<Kernel>(model, config, reference);
+}
+#endif
+
+}  // namespace multilift::detail

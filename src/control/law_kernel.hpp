@@ -1,0 +1,38 @@
+#pragma once
+// The evaluation of the geometric law (15)–(30), built for two lane widths (jet.hpp): pairs
+// of vehicles in SSE2 lanes, on any x86-64, and four vehicles in AVX lanes (law_avx.cpp).
+// Both do the same operations in the same order on each vehicle's numbers, and every sum
+// over vehicles goes vehicle by vehicle, so they give the same numbers to the last bit
+// (test: Controller.BothLaneWidthsGiveTheSameNumbers); AVX without FMA rounds as SSE2.
+#include <cstddef>
+#include <memory>
+
+#include "multilift/control/controller_config.hpp"
+#include "multilift/control/geometric_controller.hpp"
+#include "multilift/model/model.hpp"
+#include "multilift/model/state.hpp"
+#include "multilift/reference/reference.hpp"
+
+namespace multilift::detail {
+
+class LawKernel {
+ public:
+  virtual ~LawKernel() = default;
+  // GeometricController::solve at (t, x): f_i, M_i, u_i and the attitude law's terms in
+  // `out`, and everything else the law computes if `everything`. `out` holds n vehicles.
+  virtual void solve(double t, const State& x, ControlOutput& out, bool everything) = 0;
+  virtual std::size_t lanes() const = 0;
+};
+
+// The kernels keep references to their arguments, which must outlive them.
+std::unique_ptr<LawKernel> make_pair_kernel(const Model& model, const ControllerConfig& config,
+                                            const Reference& reference);
+// Null where this build has no AVX kernel (it needs GCC on x86-64) or the CPU no AVX.
+std::unique_ptr<LawKernel> make_quad_kernel(const Model& model, const ControllerConfig& config,
+                                            const Reference& reference);
+// The faster of the two for n vehicles on this CPU: four lanes from n = 3 where there is
+// AVX, else pairs.
+std::unique_ptr<LawKernel> make_law_kernel(const Model& model, const ControllerConfig& config,
+                                           const Reference& reference);
+
+}  // namespace multilift::detail
