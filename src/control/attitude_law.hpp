@@ -11,7 +11,7 @@
 namespace multilift::detail {
 inline namespace MULTILIFT_LANE_NS {
 
-// A pair of vehicles' jets of (27)–(28), to order 2, and their b_1i(t) (jet.hpp, Lanes).
+// A group ("pair", jet.hpp) of vehicles' jets of (27)–(28), to order 2, and their b_1i(t).
 struct AttitudeJets {
   LJet u2, u_norm, b3xb1_2, b3xb1_norm;
   LJVec b1, u_over, b3, b3xb1, c2, c1;

@@ -17,9 +17,9 @@ inline namespace MULTILIFT_LANE_NS {
 
 struct FormationJets {
   // Along the simplified closed loop from the current state: the load position, and per
-  // pair of vehicles (2p, 2p + 1; jet.hpp, Lanes) the link directions and angular
-  // velocities. With n odd the last pair's second lane repeats vehicle n - 1 and is
-  // left out of every sum.
+  // group ("pair") of vehicles (lanes·p + l, l < lanes; jet.hpp, Lanes) the link
+  // directions and angular velocities. Where n is not a multiple of lanes, the last
+  // group's spare lanes repeat vehicle n - 1 and are left out of every sum.
   JVec Y;
   std::vector<LJVec> Q, W;
   // y_d, ẏ_d, ÿ_d; and q_id(t) in the inertial mode, which does not depend on the state.
