@@ -157,12 +157,13 @@ void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
   const LVec col1 = splat(J.col1.coefficient(k)), col2 = splat(J.col2.coefficient(k)),
              col3 = splat(J.col3.coefficient(k));
   for (std::size_t p = 0; p < J.Q.size(); ++p) {
-    const LVec& r = J.r[p];
-    LVec q_d = n > 1 ? r.x * col1 + r.y * col2 + r.z * col3 : r.z * col3;  // (18)
-    if (changing) {  // (18) with r_id(t): the product of the jets Q and r_id
+    LVec q_d;
+    if (!changing) {
+      const LVec& r = J.r[p];
+      q_d = n > 1 ? r.x * col1 + r.y * col2 + r.z * col3 : r.z * col3;  // (18)
+    } else {  // (18) with r_id(t): the product of the jets Q and r_id
       const LJVec& R = J.r_d[p];
-      q_d = R.x.c[0] * splat(J.col1.coefficient(k)) + R.y.c[0] * splat(J.col2.coefficient(k)) +
-            R.z.c[0] * splat(J.col3.coefficient(k));
+      q_d = R.x.c[0] * col1 + R.y.c[0] * col2 + R.z.c[0] * col3;
       for (int j = 1; j <= k; ++j)
         q_d += R.x.c[j] * splat(J.col1.coefficient(k - j)) +
                R.y.c[j] * splat(J.col2.coefficient(k - j)) +
@@ -300,10 +301,6 @@ void stage(const Model& model, const ControllerConfig& c, bool exact, FormationJ
     J.Y.set_coefficient(k + 2, (1.0 / ((k + 1) * (k + 2))) * J.y_ddot.coefficient(k));
   }
 }
-
-}  // namespace
-
-namespace {
 
 // Coefficient k of u_i, (12), (25), (26), from coefficients <= k of the law's terms.
 // With q̂² a = q (q·a) - a on S² and μ_i ∥ q_i in both modes ((19), (21)), the load

@@ -1,8 +1,9 @@
 #include "multilift/control/geometric_controller.hpp"
 
-#include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
+
 #include "law_kernel.hpp"
 
 #include "multilift/model/dynamics.hpp"

@@ -255,12 +255,6 @@ struct LJVec {
     y.c[k] = v.y;
     z.c[k] = v.z;
   }
-  // Vehicle lanes·p + l's jet.
-  JVec lane(std::size_t l) const {
-    JVec r;
-    for (int k = 0; k <= Jet::N; ++k) r.set_coefficient(k, {x.c[k][l], y.c[k][l], z.c[k][l]});
-    return r;
-  }
   void set_lane(std::size_t l, const JVec& v) {
     for (int k = 0; k <= Jet::N; ++k) {
       x.c[k][l] = v.x.c[k];
