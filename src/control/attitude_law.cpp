@@ -1,11 +1,10 @@
 #include "attitude_law.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
 #include <utility>
-
-#include "multilift/geometry/so3.hpp"
 
 namespace multilift::detail {
 inline namespace MULTILIFT_LANE_NS {
@@ -59,39 +58,53 @@ LanePair dot_rate(const LJVec& a, const LJVec& b) {
   return {(x.first + y.first) + z.first, (x.second + y.second) + z.second};
 }
 
-// (29)–(30) for vehicle i, lane l of pair a. The lane is a constant so that the numbers
-// come out of their registers, not through memory.
-template <std::size_t l>
-void moments(const Gains& k, const Mat3& J_i, const Mat3& R, const Vec3& Omega, const LJVec& u_p,
-             const AttitudeJets& a, bool exact_feedforward, VehicleControl& out) {
-  const Vec3 u = lane(u_p.coefficient(0), l);
-  out.R_c.col(0) = lane(a.c1.coefficient(0), l);
-  out.R_c.col(1) = lane(a.c2.coefficient(0), l);
-  out.R_c.col(2) = lane(a.b3.coefficient(0), l);
-  if (exact_feedforward) {
-    out.Omega_c = lane(a.Omega_c, l);
-    out.Omega_c_dot = lane(a.Omega_c_dot, l);
-  } else {
-    out.Omega_c.setZero();
-    out.Omega_c_dot.setZero();
-  }
-  const Mat3 RtRc = R.transpose() * out.R_c;
-  out.e_R = 0.5 * vee(RtRc.transpose() - RtRc);  // ½ (R_cᵀR - RᵀR_c)^∨
-  const Vec3 Omega_c_body = RtRc * out.Omega_c;  // R_iᵀ R_ci Ω_ci
-  out.e_Omega = Omega - Omega_c_body;
-  out.f = -u.dot(R.col(2));  // (29)
+// A v. Rows 1 and 2 add from the left; row 3 adds its last two terms first, as Eigen's
+// 3 × 3 products do (rows 1–2 in one SSE2 packet, row 3 by a reduction), so that (30) in
+// lanes gives the numbers of its plain Eigen form to the bit.
+LVec times(const LMat3& A, const LVec& v) {
+  return {(A.e[0][0] * v.x + A.e[0][1] * v.y) + A.e[0][2] * v.z,
+          (A.e[1][0] * v.x + A.e[1][1] * v.y) + A.e[1][2] * v.z,
+          A.e[2][0] * v.x + (A.e[2][1] * v.y + A.e[2][2] * v.z)};
+}
+
+// (29)–(30) for the vehicles of group a, from their R_i and Ω_i.
+void moments(const Gains& k, const LMat3& R, const LVec& Omega, const LVec& u,
+             bool exact_feedforward, AttitudeJets& a) {
+  const LVec R_c[3] = {a.c1.coefficient(0), a.c2.coefficient(0), a.b3.coefficient(0)};  // (28)
+  const auto row = [](const LVec& v, int r) -> const Lanes& {
+    return r == 0 ? v.x : r == 1 ? v.y : v.z;
+  };
+  LMat3 RtRc;  // R_iᵀ R_ci
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      RtRc.e[i][j] =
+          (R.e[0][i] * row(R_c[j], 0) + R.e[1][i] * row(R_c[j], 1)) + R.e[2][i] * row(R_c[j], 2);
+  if (!exact_feedforward) a.Omega_c = a.Omega_c_dot = LVec{};
+  const Lanes half = splat(0.5);
+  a.e_R = {half * (RtRc.e[1][2] - RtRc.e[2][1]), half * (RtRc.e[2][0] - RtRc.e[0][2]),
+           half * (RtRc.e[0][1] - RtRc.e[1][0])};    // ½ (R_cᵀR - RᵀR_c)^∨
+  const LVec Omega_c_body = times(RtRc, a.Omega_c);  // R_iᵀ R_ci Ω_ci
+  a.e_Omega = Omega - Omega_c_body;
+  a.f = -((u.x * R.e[0][2] + u.y * R.e[1][2]) + u.z * R.e[2][2]);  // (29)
   const double eps = k.epsilon;
-  out.M = -(k.k_R / (eps * eps)) * out.e_R - (k.k_Omega / eps) * out.e_Omega +
-          Omega.cross(J_i * Omega) -
-          J_i * (Omega.cross(Omega_c_body) - RtRc * out.Omega_c_dot);  // (30)
+  const Lanes k_e_R = splat(-(k.k_R / (eps * eps))), k_e_Omega = splat(k.k_Omega / eps);
+  a.M = ((k_e_R * a.e_R - k_e_Omega * a.e_Omega) + cross(Omega, times(a.J, Omega))) -
+        times(a.J, cross(Omega, Omega_c_body) - times(RtRc, a.Omega_c_dot));  // (30)
 }
 
 }  // namespace
 
-void attitude_laws(const Gains& k, const Model& model, const State& x, const std::vector<LJVec>& u,
-                   bool b1_constant, bool exact_feedforward, std::vector<AttitudeJets>& A,
+void set_inertia(const Model& model, std::vector<AttitudeJets>& A) {
+  for (std::size_t p = 0; p < A.size(); ++p)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        A[p].J.e[r][c] = gather(p, model.n(), [&](std::size_t i) { return model.J(i)(r, c); });
+}
+
+void attitude_laws(const Gains& k, const State& x, const std::vector<LJVec>& u, bool b1_constant,
+                   bool exact_feedforward, bool everything, std::vector<AttitudeJets>& A,
                    std::vector<VehicleControl>& out) {
-  const std::size_t n = model.n(), pairs = A.size();
+  const std::size_t n = x.n(), pairs = A.size();
   [&]<int... o>(std::integer_sequence<int, o...>) {
     (([&] {
        for (std::size_t p = 0; p < pairs; ++p) {
@@ -104,16 +117,36 @@ void attitude_laws(const Gains& k, const Model& model, const State& x, const std
      ...);
   }
   (std::make_integer_sequence<int, 3>{});
-  if (exact_feedforward)
-    for (AttitudeJets& a : A) {
+  for (std::size_t p = 0; p < pairs; ++p) {
+    AttitudeJets& a = A[p];
+    if (exact_feedforward) {
       // Ω̂_c = R_cᵀ Ṙ_c: its entries (3,2), (1,3), (2,1) are c3·ċ2, c1·ċ3, c2·ċ1.
       const auto x = dot_rate(a.b3, a.c2), y = dot_rate(a.c1, a.b3), z = dot_rate(a.c2, a.c1);
       a.Omega_c = {x.first, y.first, z.first};
       a.Omega_c_dot = {x.second, y.second, z.second};
     }
+    LMat3 R;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        R.e[r][c] = gather(p, n, [&](std::size_t i) { return x.R(i)(r, c); });
+    const LVec Omega = {gather(p, n, [&](std::size_t i) { return x.Omega(i).x(); }),
+                        gather(p, n, [&](std::size_t i) { return x.Omega(i).y(); }),
+                        gather(p, n, [&](std::size_t i) { return x.Omega(i).z(); })};
+    moments(k, R, Omega, u[p].coefficient(0), exact_feedforward, a);
+  }
   for_each_vehicle(n, [&](std::size_t i, auto l) {
-    moments<decltype(l)::value>(k, model.J(i), x.R(i), x.Omega(i), u[i / lanes], A[i / lanes],
-                                exact_feedforward, out[i]);
+    const AttitudeJets& a = A[i / lanes];
+    VehicleControl& v = out[i];
+    v.f = a.f[decltype(l)::value];
+    v.M = lane(a.M, l);
+    if (!everything) return;
+    v.R_c.col(0) = lane(a.c1.coefficient(0), l);
+    v.R_c.col(1) = lane(a.c2.coefficient(0), l);
+    v.R_c.col(2) = lane(a.b3.coefficient(0), l);
+    v.Omega_c = lane(a.Omega_c, l);
+    v.Omega_c_dot = lane(a.Omega_c_dot, l);
+    v.e_R = lane(a.e_R, l);
+    v.e_Omega = lane(a.e_Omega, l);
   });
 }
 

@@ -11,21 +11,33 @@
 namespace multilift::detail {
 inline namespace MULTILIFT_LANE_NS {
 
-// A group ("pair", jet.hpp) of vehicles' jets of (27)–(28), to order 2, and their b_1i(t).
+// A 3 × 3 matrix of each vehicle of a group, e[row][column].
+struct LMat3 {
+  Lanes e[3][3];
+};
+
+// A group ("pair", jet.hpp) of vehicles' jets of (27)–(28), to order 2, and their b_1i(t);
+// then the terms of (29)–(30), and the inertias J_i (set_inertia).
 struct AttitudeJets {
   LJet u2, u_norm, b3xb1_2, b3xb1_norm;
   LJVec b1, u_over, b3, b3xb1, c2, c1;
   LVec Omega_c, Omega_c_dot;  // (R_cᵀ Ṙ_c)^∨ and its rate
+  LVec e_R, e_Omega, M;
+  Lanes f;
+  LMat3 J;
 };
 
-// Fills R_c, Ω_c, Ω̇_c (exact from the jets of u_i and b_1i, or zero without
-// feedforward), e_R, e_Ω, f and M of every vehicle in `out`, from the state's R_i and
-// Ω_i; u holds the jets of u_i per pair of vehicles (formation_law.hpp). The pairs go
-// through the orders together, so that their chains of square roots and divisions
-// overlap. b1_constant: b_1i has no derivatives (b1_rate = 0). Throws
+// J_i of every vehicle into its group's lanes, once: the model does not change.
+void set_inertia(const Model& model, std::vector<AttitudeJets>& A);
+
+// Fills f and M of every vehicle in `out` and, if `everything`, R_c, Ω_c, Ω̇_c (exact
+// from the jets of u_i and b_1i, or zero without feedforward), e_R and e_Ω, from the
+// state's R_i and Ω_i; u holds the jets of u_i per pair of vehicles (formation_law.hpp).
+// The pairs go through the orders together, so that their chains of square roots and
+// divisions overlap. b1_constant: b_1i has no derivatives (b1_rate = 0). Throws
 // ControlSingularity where (27) or (28) is undefined, naming the first vehicle.
-void attitude_laws(const Gains& k, const Model& model, const State& x, const std::vector<LJVec>& u,
-                   bool b1_constant, bool exact_feedforward, std::vector<AttitudeJets>& A,
+void attitude_laws(const Gains& k, const State& x, const std::vector<LJVec>& u, bool b1_constant,
+                   bool exact_feedforward, bool everything, std::vector<AttitudeJets>& A,
                    std::vector<VehicleControl>& out);
 
 }  // namespace MULTILIFT_LANE_NS

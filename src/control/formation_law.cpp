@@ -328,26 +328,16 @@ void control_forces(FormationJets& J) {
   }
 }
 
-void solve_closed_loop(const Model& model, const ControllerConfig& c, const State& x,
-                       FormationJets& J) {
+void set_constants(const Model& model, const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = model.n();
-  const bool exact = c.feedforward == Feedforward::exact;
-  // The links' jets are not cleared: the sweep writes every coefficient before it reads it.
-  J.Y = JVec();
-  J.Y.set_coefficient(0, x.y());
-  J.Y.set_coefficient(1, x.y_dot());
-  J.sum_mu = JVec();
-  J.y_ddot = JVec();
   const double m_y = model.m_y();
   J.any_inverted = false;
   for (std::size_t i = 0; i < n; ++i) J.any_inverted |= !c.inverted.empty() && c.inverted[i];
   for (std::size_t p = 0; p < J.Q.size(); ++p) {
-    LVec q, w, r;
+    LVec r;
     Lanes sign{}, ml{}, m_over_my{};
     for (std::size_t l = 0; l < lanes; ++l) {
       const std::size_t i = vehicle_of(p, l, n);
-      q.x[l] = x.q(i).x(), q.y[l] = x.q(i).y(), q.z[l] = x.q(i).z();
-      w.x[l] = x.omega(i).x(), w.y[l] = x.omega(i).y(), w.z[l] = x.omega(i).z();
       if (c.formation == Formation::relative) {
         const Vec3& r_i = c.r_d[i];
         r.x[l] = r_i.x(), r.y[l] = r_i.y(), r.z[l] = r_i.z();
@@ -356,19 +346,10 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
       ml[l] = model.m(i) * model.l(i);
       m_over_my[l] = model.m(i) / m_y;
     }
-    J.W[p].set_coefficient(0, w);
-    J.Q[p].set_coefficient(0, q);
     J.r[p] = r;
     J.factors[p].sign = sign;
     J.factors[p].ml = ml;
     J.factors[p].m_over_my = m_over_my;
-    integrate_link_at<0>(J, p);
-    if (c.formation == Formation::inertial) {
-      J.q_d[p] = J.q_d_given[p];
-      if (J.any_inverted)
-        for (int k = 0; k <= Jet::N; ++k)
-          J.q_d[p].set_coefficient(k, sign * J.q_d[p].coefficient(k));
-    }
   }
   if (c.formation == Formation::relative && c.r_d_schedule.empty()) {
     // The constant factor 1/((r_id·e3)|Σ_j r_jd|) of (19); 0 in a repeated lane.
@@ -379,6 +360,34 @@ void solve_closed_loop(const Model& model, const ControllerConfig& c, const Stat
       for (std::size_t l = 0; l < lanes; ++l)
         J.factors[p].mu_factor[l] =
             lanes * p + l < n ? 1.0 / (c.r_d[lanes * p + l].dot(e3) * sum_r_norm) : 0.0;
+  }
+}
+
+void solve_closed_loop(const Model& model, const ControllerConfig& c, const State& x,
+                       FormationJets& J) {
+  const std::size_t n = model.n();
+  const bool exact = c.feedforward == Feedforward::exact;
+  // The links' jets are not cleared: the sweep writes every coefficient before it reads it.
+  J.Y = JVec();
+  J.Y.set_coefficient(0, x.y());
+  J.Y.set_coefficient(1, x.y_dot());
+  J.sum_mu = JVec();
+  J.y_ddot = JVec();
+  for (std::size_t p = 0; p < J.Q.size(); ++p) {
+    const auto of = [&](auto v) {
+      return LVec{gather(p, n, [&](std::size_t i) { return v(i).x(); }),
+                  gather(p, n, [&](std::size_t i) { return v(i).y(); }),
+                  gather(p, n, [&](std::size_t i) { return v(i).z(); })};
+    };
+    J.W[p].set_coefficient(0, of([&](std::size_t i) { return x.omega(i); }));
+    J.Q[p].set_coefficient(0, of([&](std::size_t i) { return x.q(i); }));
+    integrate_link_at<0>(J, p);
+    if (c.formation == Formation::inertial) {
+      J.q_d[p] = J.q_d_given[p];
+      if (J.any_inverted)
+        for (int k = 0; k <= Jet::N; ++k)
+          J.q_d[p].set_coefficient(k, J.factors[p].sign * J.q_d[p].coefficient(k));
+    }
   }
 
   [&]<int... k>(std::integer_sequence<int, k...>) {

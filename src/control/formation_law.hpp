@@ -72,6 +72,10 @@ Vec3 value_of(const std::vector<LJVec>& v, std::size_t i, std::integral_constant
 // Jet of Rz(rate·t) v₀, a vector turning about e3 (inertial q_id(t), b_1i(t)).
 JVec turning_about_e3(const Vec3& v0, double rate, double t);
 
+// The factors that depend on the model and the configuration alone (r, factors,
+// any_inverted), once: neither changes during the law's life.
+void set_constants(const Model& model, const ControllerConfig& c, FormationJets& J);
+
 // Sets the reference jets and, in the inertial mode, the jets of q_id(t).
 void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
                         FormationJets& J);

@@ -3,8 +3,10 @@
 // jets gives the exact time derivatives of a formula, to order N, from those of its
 // arguments; coefficient k of a result depends only on coefficients ≤ k of the inputs.
 // Used for the exact feedforward terms of the controller (docs/model.md, "Feedforward").
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <type_traits>
 #include <utility>
 
@@ -244,6 +246,16 @@ void for_each_vehicle(std::size_t n, F&& f) {
       ((lanes * p + l < n ? f(lanes * p + l, std::integral_constant<std::size_t, l>{}) : void()),
        ...);
     }
+  (std::make_index_sequence<lanes>{});
+}
+
+// The same number of each vehicle of group p, f(i) for vehicle i (a repeated lane
+// repeats vehicle n - 1), built in registers.
+template <class F>
+Lanes gather(std::size_t p, std::size_t n, F&& f) {
+  return [&]<std::size_t... l>(std::index_sequence<l...>) {
+    return Lanes{f(std::min(lanes * p + l, n - 1))...};
+  }
   (std::make_index_sequence<lanes>{});
 }
 

@@ -18,8 +18,8 @@ namespace multilift::detail {
 class LawKernel {
  public:
   virtual ~LawKernel() = default;
-  // GeometricController::solve at (t, x): f_i, M_i, u_i and the attitude law's terms in
-  // `out`, and everything else the law computes if `everything`. `out` holds n vehicles.
+  // GeometricController::solve at (t, x): f_i, M_i and u_i in `out`, and everything else
+  // the law computes if `everything`. `out` holds n vehicles.
   virtual void solve(double t, const State& x, ControlOutput& out, bool everything) = 0;
   virtual std::size_t lanes() const = 0;
 };

@@ -65,7 +65,7 @@ class GeometricController final : public InputSource {
   const Reference& reference() const { return *reference_; }
 
  private:
-  // compute(), filling only f_i, M_i, u_i and the attitude law's terms unless `everything`.
+  // compute(), filling only f_i, M_i and u_i unless `everything`.
   void solve(double t, const State& x, ControlOutput& out, bool everything);
   std::shared_ptr<const Model> keep_;
   const Model& model_;
