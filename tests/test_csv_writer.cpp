@@ -170,3 +170,35 @@ TEST(CsvWriter, WriteErrorIsReportedByClose) {
     EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos) << e.what();
   }
 }
+
+// An earlier, longer file at the path (a run before this one) is cut back to the new
+// header and rows; the writer process does the cutting while the run goes on.
+class EarlierFile : public ::testing::TestWithParam<CsvWriter::Writer> {};
+
+TEST_P(EarlierFile, IsCutBackToTheNewRows) {
+  const LogSchema schema = core_schema(2);
+  const auto path = temp_file("earlier");
+  {
+    std::ofstream old(path);
+    for (int r = 0; r < 20'000; ++r) old << std::string(120, 'x') << '\n';
+  }
+  {
+    CsvWriter w(path.string(), schema, GetParam());
+    for (std::size_t r = 0; r < 3; ++r) w.write(row_of(r, schema.width()));
+    w.close();
+    // Whole once close() has returned, before the writer process is reaped.
+    const std::vector<std::string> lines = read_lines(path);
+    ASSERT_EQ(lines.size(), 4u);
+    for (const std::string& l : lines) EXPECT_EQ(split(l).size(), schema.width()) << l;
+    std::size_t bytes = 0;
+    for (const std::string& l : lines) bytes += l.size() + 1;
+    EXPECT_EQ(std::filesystem::file_size(path), bytes);
+  }
+  std::filesystem::remove(path);
+}
+
+INSTANTIATE_TEST_SUITE_P(Writers, EarlierFile,
+                         ::testing::Values(CsvWriter::Writer::thread, CsvWriter::Writer::process),
+                         [](const auto& info) {
+                           return info.param == CsvWriter::Writer::thread ? "Thread" : "Process";
+                         });

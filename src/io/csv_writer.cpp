@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <cerrno>
 #include <charconv>
 #include <condition_variable>
+#include <cstdint>
 #include <cstring>
 #include <deque>
 #include <mutex>
@@ -60,35 +62,44 @@ bool read_exactly(int fd, char* p, std::size_t size) {
   return true;
 }
 
-// The writer process: frames of whole rows ([8-byte length][text]) from `in`, appended
-// to `fd` until the stream ends; a frame cut off by the parent's death is dropped. Only
-// async-signal-safe calls (the parent may have had other threads). Exits with 0, or
-// with the errno of the first failed write (the file then cut back to whole rows).
-[[noreturn]] void serve_rows(int in, int fd, off_t committed, char* buffer, std::size_t capacity) {
+// Writes p[0, left); 0, or the errno of the failure.
+int write_all(int fd, const char* p, std::size_t left) {
+  while (left > 0) {
+    const ssize_t k = ::write(fd, p, left);
+    if (k < 0 && errno == EINTR) continue;
+    if (k < 0) return errno;
+    p += k;
+    left -= static_cast<std::size_t>(k);
+  }
+  return 0;
+}
+
+// The writer process: if `trim`, cuts the file back to its header (what is left of an
+// earlier run's file, whose pages the kernel frees here while the run goes on), then
+// appends frames of whole rows ([8-byte length][text]) from `in` at `committed` until the
+// stream ends; a frame cut off by the parent's death is dropped. Only async-signal-safe
+// calls (the parent may have had other threads). Ends by sending the parent 0, or the
+// errno of the first failure (the file then cut back to whole rows), once the file is
+// closed, and exits with the same.
+[[noreturn]] void serve_rows(int in, int fd, off_t committed, bool trim, char* buffer,
+                             std::size_t capacity) {
   struct sigaction ignore {};
   ignore.sa_handler = SIG_IGN;
   for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) sigaction(sig, &ignore, nullptr);
-  int failure = 0;
+  int failure = trim && ::ftruncate(fd, committed) != 0 ? errno : 0;
   std::uint64_t size = 0;
   while (read_exactly(in, reinterpret_cast<char*>(&size), sizeof size) && size <= capacity &&
          read_exactly(in, buffer, size)) {
     if (failure != 0) continue;  // drained, so that the parent never blocks
-    const char* p = buffer;
-    std::size_t left = size;
-    while (left > 0) {
-      const ssize_t k = ::write(fd, p, left);
-      if (k < 0 && errno == EINTR) continue;
-      if (k < 0) {
-        failure = errno;
-        if (::ftruncate(fd, committed) != 0) failure = errno;
-        break;
-      }
-      p += k;
-      left -= static_cast<std::size_t>(k);
-    }
-    if (failure == 0) committed += static_cast<off_t>(size);
+    failure = write_all(fd, buffer, size);
+    if (failure == 0)
+      committed += static_cast<off_t>(size);
+    else if (::ftruncate(fd, committed) != 0)
+      failure = errno;
   }
   if (::close(fd) != 0 && failure == 0) failure = errno;
+  const std::int32_t status = failure;
+  (void)write_all(in, reinterpret_cast<const char*>(&status), sizeof status);
   _exit(failure > 255 ? 255 : failure);
 }
 
@@ -136,6 +147,16 @@ struct CsvWriter::Impl {
   std::unique_ptr<char[]> text;          // worker only
   std::unique_ptr<char[]> child_buffer;  // Writer::process: the child's, made before the fork
   std::thread worker;
+
+  // Reaps the writer process, which close() has already heard from: its exit is the
+  // teardown of its copy of this process, which need not hold up close().
+  ~Impl() {
+    if (writer <= 0) return;
+    if (to_writer >= 0) ::close(to_writer);  // close() did not run: the stream ends here
+    int status = 0;
+    while (::waitpid(writer, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
 
   Impl(const std::string& p, std::size_t w)
       : path(p),
@@ -228,28 +249,35 @@ CsvWriter::CsvWriter(const std::string& path, const LogSchema& schema, Writer wr
 CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns,
                      Writer writer)
     : impl_(std::make_unique<Impl>(path, columns.size())) {
-  impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  // A writer process cuts an earlier run's file back to the header (serve_rows).
+  const int truncate = writer == Writer::process ? 0 : O_TRUNC;
+  impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | truncate, 0666);
   if (impl_->fd < 0)
     throw std::runtime_error("cannot open " + path + " for writing: " + std::strerror(errno));
+  struct stat file {};
+  const bool longer = ::fstat(impl_->fd, &file) == 0 && S_ISREG(file.st_mode) && file.st_size > 0;
   std::string header;
   for (const std::string& c : columns) header += (header.empty() ? "" : ",") + c;
   header += '\n';
   try {
     append_rows(impl_->fd, header.data(), header.size(), impl_->committed);
   } catch (const std::exception& e) {
+    if (longer) (void)::ftruncate(impl_->fd, 0);
     ::close(impl_->fd);
     throw std::runtime_error("cannot write " + path + ": " + e.what());
   }
-  if (writer == Writer::process) start_writer_process();
+  if (writer == Writer::process) start_writer_process(longer && file.st_size > impl_->committed);
   impl_->worker = std::thread([impl = impl_.get()] { impl->run_worker(); });
 }
 
-void CsvWriter::start_writer_process() {
+void CsvWriter::start_writer_process(bool trim) {
   Impl& w = *impl_;
   int ends[2];
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, ends) != 0) {
+    const int why = errno;
+    if (trim) (void)::ftruncate(w.fd, w.committed);  // no earlier run's rows left behind
     ::close(w.fd);
-    throw std::runtime_error("cannot start the writer of " + w.path + ": " + std::strerror(errno));
+    throw std::runtime_error("cannot start the writer of " + w.path + ": " + std::strerror(why));
   }
   // The child's buffer exists before the fork: it must not allocate.
   const std::size_t capacity = w.width * w.rows_per_block * max_chars_per_number;
@@ -258,10 +286,11 @@ void CsvWriter::start_writer_process() {
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::close(ends[0]);
-    serve_rows(ends[1], w.fd, w.committed, buffer, capacity);
+    serve_rows(ends[1], w.fd, w.committed, trim, buffer, capacity);
   }
   const int saved = errno;
   ::close(ends[1]);
+  if (pid < 0 && trim) (void)::ftruncate(w.fd, w.committed);
   ::close(w.fd);
   w.fd = -1;
   if (pid < 0) {
@@ -302,14 +331,15 @@ void CsvWriter::close() {
   w.worker.join();
   std::string failure = w.error;
   if (w.writer > 0) {
-    ::close(w.to_writer);  // the end of the stream: the child writes the rest and exits
+    // The end of the stream: the child writes the rest, closes the file and says how that
+    // went; nothing from it means it died.
+    ::shutdown(w.to_writer, SHUT_WR);
+    std::int32_t status = 0;
+    const bool heard = read_exactly(w.to_writer, reinterpret_cast<char*>(&status), sizeof status);
+    ::close(w.to_writer);
     w.to_writer = -1;
-    int status = 0;
-    while (::waitpid(w.writer, &status, 0) < 0 && errno == EINTR) {
-    }
-    w.writer = -1;
-    if (failure.empty() && !(WIFEXITED(status) && WEXITSTATUS(status) == 0))
-      failure = WIFEXITED(status) ? std::strerror(WEXITSTATUS(status)) : "the writer process died";
+    if (failure.empty() && (!heard || status != 0))
+      failure = heard ? std::strerror(status) : "the writer process died";
   } else if (::close(w.fd) != 0 && failure.empty()) {
     failure = std::strerror(errno);
   }
