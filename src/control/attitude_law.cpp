@@ -19,7 +19,7 @@ std::string who(std::size_t vehicle) {
 // every jet here is computed to order 2 only (u_i is exact to that order,
 // formation_law.hpp).
 template <int o>
-void frame_at(const LJVec& u, bool b1_constant, AttitudeJets& a) {
+MULTILIFT_HOT void frame_at(const LJVec& u, bool b1_constant, AttitudeJets& a) {
   a.u2.c[o] = square_at(u, o);
   sqrt_at(a.u2, a.u_norm, o);
   div_at(u.coefficient(o), a.u_norm, a.u_over, o);
@@ -49,7 +49,7 @@ void check(const AttitudeJets& a, std::size_t l, std::size_t vehicle) {
 struct LanePair {
   Lanes first, second;
 };
-LanePair dot_rate(const LJVec& a, const LJVec& b) {
+MULTILIFT_HOT LanePair dot_rate(const LJVec& a, const LJVec& b) {
   const auto m = [](const LJet& p, const LJet& q) {
     const Lanes q0 = 1.0 * q.c[1], q1 = 2.0 * q.c[2];
     return LanePair{p.c[0] * q0, p.c[0] * q1 + p.c[1] * q0};
@@ -61,15 +61,15 @@ LanePair dot_rate(const LJVec& a, const LJVec& b) {
 // A v. Rows 1 and 2 add from the left; row 3 adds its last two terms first, as Eigen's
 // 3 × 3 products do (rows 1–2 in one SSE2 packet, row 3 by a reduction), so that (30) in
 // lanes gives the numbers of its plain Eigen form to the bit.
-LVec times(const LMat3& A, const LVec& v) {
+MULTILIFT_HOT LVec times(const LMat3& A, const LVec& v) {
   return {(A.e[0][0] * v.x + A.e[0][1] * v.y) + A.e[0][2] * v.z,
           (A.e[1][0] * v.x + A.e[1][1] * v.y) + A.e[1][2] * v.z,
           A.e[2][0] * v.x + (A.e[2][1] * v.y + A.e[2][2] * v.z)};
 }
 
 // (29)–(30) for the vehicles of group a, from their R_i and Ω_i.
-void moments(const Gains& k, const LMat3& R, const LVec& Omega, const LVec& u,
-             bool exact_feedforward, AttitudeJets& a) {
+MULTILIFT_HOT void moments(const Gains& k, const LMat3& R, const LVec& Omega, const LVec& u,
+                           bool exact_feedforward, AttitudeJets& a) {
   const LVec R_c[3] = {a.c1.coefficient(0), a.c2.coefficient(0), a.b3.coefficient(0)};  // (28)
   const auto row = [](const LVec& v, int r) -> const Lanes& {
     return r == 0 ? v.x : r == 1 ? v.y : v.z;
@@ -101,9 +101,9 @@ void set_inertia(const Model& model, std::vector<AttitudeJets>& A) {
         A[p].J.e[r][c] = gather(p, model.n(), [&](std::size_t i) { return model.J(i)(r, c); });
 }
 
-void attitude_laws(const Gains& k, const State& x, const std::vector<LJVec>& u, bool b1_constant,
-                   bool exact_feedforward, bool everything, std::vector<AttitudeJets>& A,
-                   std::vector<VehicleControl>& out) {
+MULTILIFT_HOT void attitude_laws(const Gains& k, const State& x, const std::vector<LJVec>& u,
+                                 bool b1_constant, bool exact_feedforward, bool everything,
+                                 std::vector<AttitudeJets>& A, std::vector<VehicleControl>& out) {
   const std::size_t n = x.n(), pairs = A.size();
   [&]<int... o>(std::integer_sequence<int, o...>) {
     (([&] {

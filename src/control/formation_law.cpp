@@ -49,8 +49,8 @@ std::size_t vehicle_of(std::size_t p, std::size_t l, std::size_t n) {
 }
 }  // namespace
 
-void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
-                        FormationJets& J) {
+MULTILIFT_HOT void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
+                                      FormationJets& J) {
   Vec3 d[Reference::max_order + 1];
   ref.evaluate(t, Reference::max_order, d);
   // Coefficients 0..4 are all (16) uses (its stage runs to frame_order). Dividing by
@@ -106,7 +106,8 @@ static_assert(frame_order + 1 == Jet::N && mu_order + 2 == Jet::N);
 
 // Coefficient k of F_d (16), with ÿ_d (docs/model.md, errata); needs y to order k + 1.
 template <int k>
-void desired_force_at(const Model& model, const ControllerConfig& c, FormationJets& J) {
+MULTILIFT_HOT void desired_force_at(const Model& model, const ControllerConfig& c,
+                                    FormationJets& J) {
   const Gains& g = c.gains;
   Vec3 e_y = J.Y.coefficient(k) - J.Yd.coefficient(k);  // (15)
   if (c.error_bound > 0.0) {
@@ -128,7 +129,7 @@ void desired_force_at(const Model& model, const ControllerConfig& c, FormationJe
 
 // Coefficient k of the frame (17) and of q_id (18) in the relative mode.
 template <int k>
-void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
+MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = J.vehicles();
   J.F_dot_F.c[k] = square_at(J.F_d, k);
   sqrt_at(J.F_dot_F, J.F_norm, k);
@@ -177,7 +178,7 @@ void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
 // Coefficient k of μ_i: (19) in the relative mode; in the inertial mode (21),
 // μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i, solving (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
 template <int k>
-void mu_at(const ControllerConfig& c, FormationJets& J) {
+MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = J.vehicles(), pairs = J.Q.size();
   if (c.formation == Formation::relative) {
     for (std::size_t p = 0; p < pairs; ++p) {
@@ -233,7 +234,7 @@ void mu_at(const ControllerConfig& c, FormationJets& J) {
 // Coefficient k of q̇_i = ω_i × q_i (1), and from it coefficient k + 1 of q_i:
 // (k+1) q_{k+1} = Σ_j ω_j × q_{k-j}.
 template <int k>
-void integrate_link_at(FormationJets& J, std::size_t p) {
+MULTILIFT_HOT void integrate_link_at(FormationJets& J, std::size_t p) {
   const LJVec &W = J.W[p], &Q = J.Q[p];
   // ω_k, the newest number of the sweep, enters last (jet.hpp).
   LVec s = cross(W.coefficient(0), Q.coefficient(k));
@@ -252,7 +253,7 @@ void integrate_link_at(FormationJets& J, std::size_t p) {
 // On S², q̂² a = q (q·a) - a, and q_i·q_i = 1 as a jet (q̇_i ⊥ q_i): the double cross
 // products of (23) and (24) are a dot and a scaling (docs/model.md §4).
 template <int m>
-void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t p) {
+MULTILIFT_HOT void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t p) {
   const LJVec& q = J.Q[p];
   const LJVec& w = J.W[p];
   J.omega_d_dot[p].set_coefficient(m, double(m + 1) * J.omega_d[p].coefficient(m + 1));
@@ -275,7 +276,8 @@ void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t p) {
 // needs q_id, hence ω_id, to order k - 1; both then give the next orders of q_i and y.
 // The order is a template argument so that every sum over coefficients is unrolled.
 template <int k>
-void stage(const Model& model, const ControllerConfig& c, bool exact, FormationJets& J) {
+MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exact,
+                         FormationJets& J) {
   const std::size_t n = model.n(), pairs = J.Q.size();
   desired_force_at<k>(model, c, J);
   if (c.formation == Formation::relative) relative_frame_at<k>(c, J);
@@ -307,7 +309,7 @@ void stage(const Model& model, const ControllerConfig& c, bool exact, FormationJ
 // terms of (12) and (25) add up to (m_i/m_y) Σ_j μ_j (docs/model.md §4):
 // u_i = μ_i + m_i l_i |ω_i|² q_i + (m_i/m_y) Σ_j μ_j + m_i l_i q̂_i ω̇_i.
 template <int k>
-void control_force_at(FormationJets& J, std::size_t p, LJet& ww) {
+MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww) {
   const LJVec& q = J.Q[p];
   const LJVec& w = J.W[p];
   ww.c[k] = J.factors[p].ml * square_at(w, k);
@@ -318,7 +320,7 @@ void control_force_at(FormationJets& J, std::size_t p, LJet& ww) {
 
 }  // namespace
 
-void control_forces(FormationJets& J) {
+MULTILIFT_HOT void control_forces(FormationJets& J) {
   for (std::size_t p = 0; p < J.Q.size(); ++p) {
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
     LJet ww;
@@ -363,8 +365,8 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
   }
 }
 
-void solve_closed_loop(const Model& model, const ControllerConfig& c, const State& x,
-                       FormationJets& J) {
+MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig& c, const State& x,
+                                     FormationJets& J) {
   const std::size_t n = model.n();
   const bool exact = c.feedforward == Feedforward::exact;
   // The links' jets are not cleared: the sweep writes every coefficient before it reads it.

@@ -26,6 +26,13 @@
 #error "MULTILIFT_LANES is 2 or 4"
 #endif
 
+// The law's functions that run at every evaluation go together in the program's code:
+// GCC puts hot functions in .text.hot, which the linker places before the rest. Left
+// among the other files' code, the paper run's step loop took 34 or 38.5 ms depending on
+// the size of an unrelated file linked between the law and the dynamics; clustered, 33.4
+// to 34.6 ms whatever that size (docs/architecture.md, "The law in vector lanes").
+#define MULTILIFT_HOT [[gnu::hot]]
+
 namespace multilift::detail {
 inline namespace MULTILIFT_LANE_NS {
 

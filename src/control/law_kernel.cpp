@@ -30,7 +30,7 @@ class Kernel final : public LawKernel {
 
   std::size_t lanes() const override { return detail::lanes; }
 
-  void solve(double t, const State& x, ControlOutput& out, bool everything) override {
+  MULTILIFT_HOT void solve(double t, const State& x, ControlOutput& out, bool everything) override {
     const std::size_t n = model_.n();
     FormationJets& J = jets_;
     const auto t_bits = std::bit_cast<std::uint64_t>(t);
