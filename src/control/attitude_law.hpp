@@ -20,6 +20,7 @@ struct LMat3 {
 // then the terms of (29)–(30), and the inertias J_i (set_inertia).
 struct AttitudeJets {
   LJet u2, u_norm, b3xb1_2, b3xb1_norm;
+  LReciprocal u_norm_r, b3xb1_norm_r;
   LJVec b1, u_over, b3, b3xb1, c2, c1;
   LVec Omega_c, Omega_c_dot;  // (R_cᵀ Ṙ_c)^∨ and its rate
   LVec e_R, e_Omega, M;

@@ -115,8 +115,9 @@ MULTILIFT_HOT void desired_force_at(const Model& model, const ControllerConfig& 
     // w = 1 + e_y·e_y/b², r = sqrt(w), σ = e_y / r, coefficient k from those <= k.
     J.E_y.set_coefficient(k, e_y);
     J.sat_w.c[k] = square_at(J.E_y, k) / (c.error_bound * c.error_bound) + (k == 0 ? 1.0 : 0.0);
-    sqrt_at(J.sat_w, J.sat_r, k);
-    div_at(e_y, J.sat_r, J.E_sat, k);
+    sqrt_at(J.sat_w, J.sat_r, k, J.sat_r_r);
+    if (k == 0) set_reciprocal(J.sat_r_r, J.sat_r.c[0]);
+    div_at(e_y, J.sat_r, J.E_sat, k, J.sat_r_r);
     e_y = J.E_sat.coefficient(k);  // the bounded error in place of e_y in (16)
   }
   const Vec3 e_ydot =
@@ -132,25 +133,27 @@ template <int k>
 MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = J.vehicles();
   J.F_dot_F.c[k] = square_at(J.F_d, k);
-  sqrt_at(J.F_dot_F, J.F_norm, k);
+  sqrt_at(J.F_dot_F, J.F_norm, k, J.F_norm_r);
   if (k == 0) {
+    set_reciprocal(J.F_norm_r, J.F_norm.value());
     if (!std::isfinite(J.F_norm.value()))  // a NaN is no zero: say what it is
       throw ControlOverflow("F_d in (16) is not finite: the state or the reference is not");
     if (!(J.F_norm.value() > 1e-6))
       throw ControlSingularity("F_d = 0 in (17): the desired force has no direction");
   }
-  div_at(J.F_d.coefficient(k), J.F_norm, J.F_over, k);
+  div_at(J.F_d.coefficient(k), J.F_norm, J.F_over, k, J.F_norm_r);
   J.col3.set_coefficient(k, -J.F_over.coefficient(k));  // (17) -F_d/|F_d|
   if (n > 1) {
     // A heading that does not turn is a constant jet: one term of the product.
     J.Fxs.set_coefficient(
         k, c.s_d_rate == 0.0 ? Vec3(J.F_d.coefficient(k).cross(c.s_d)) : cross_at(J.F_d, J.s_d, k));
     J.Fxs_dot_Fxs.c[k] = square_at(J.Fxs, k);
-    sqrt_at(J.Fxs_dot_Fxs, J.Fxs_norm, k);
+    sqrt_at(J.Fxs_dot_Fxs, J.Fxs_norm, k, J.Fxs_norm_r);
+    if (k == 0) set_reciprocal(J.Fxs_norm_r, J.Fxs_norm.value());
     // Within 1e-3 rad of parallel the frame (17) turns faster than any vehicle can follow.
     if (k == 0 && !(J.Fxs_norm.value() > 1e-3 * J.F_norm.value()))
       throw ControlSingularity("the heading s_d is parallel to F_d in (17)");
-    div_at(J.Fxs.coefficient(k), J.Fxs_norm, J.Fxs_over, k);
+    div_at(J.Fxs.coefficient(k), J.Fxs_norm, J.Fxs_over, k, J.Fxs_norm_r);
     J.col2.set_coefficient(k, -J.Fxs_over.coefficient(k));   // (17) -F̂_d s_d/|F̂_d s_d|
     J.col1.set_coefficient(k, cross_at(J.col2, J.col3, k));  // (17), Q ∈ SO(3)
   }
@@ -220,11 +223,15 @@ MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
           "S Sᵀ in (21) is singular: the links are (nearly) coplanar, "
           "det(S Sᵀ)/(tr/3)³ = " +
           number_text(J.det.value() / (s * s * s)));
+    set_reciprocal(J.det_r, J.det.value());
   }
   const JVec& F = J.F_d;
-  div_at(mul_at(J.A, F.x, k) + mul_at(J.D, F.y, k) + mul_at(J.E, F.z, k), J.det, J.lambda.x, k);
-  div_at(mul_at(J.D, F.x, k) + mul_at(J.B, F.y, k) + mul_at(J.F, F.z, k), J.det, J.lambda.y, k);
-  div_at(mul_at(J.E, F.x, k) + mul_at(J.F, F.y, k) + mul_at(J.C, F.z, k), J.det, J.lambda.z, k);
+  div_at(mul_at(J.A, F.x, k) + mul_at(J.D, F.y, k) + mul_at(J.E, F.z, k), J.det, J.lambda.x, k,
+         J.det_r);
+  div_at(mul_at(J.D, F.x, k) + mul_at(J.B, F.y, k) + mul_at(J.F, F.z, k), J.det, J.lambda.y, k,
+         J.det_r);
+  div_at(mul_at(J.E, F.x, k) + mul_at(J.F, F.y, k) + mul_at(J.C, F.z, k), J.det, J.lambda.z, k,
+         J.det_r);
   for (std::size_t p = 0; p < pairs; ++p) {
     J.along[p].c[k] = dot_at(J.Q[p], J.lambda, k);
     J.mu[p].set_coefficient(k, scale_at(J.along[p], J.Q[p], k));  // (21)
@@ -297,7 +304,7 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
       sum = i == 0 ? mu_i : Vec3(sum + mu_i);
     });
     J.sum_mu.set_coefficient(k, sum);
-    Vec3 y_ddot = (1.0 / model.m_y()) * sum;
+    Vec3 y_ddot = J.inv_m_y * sum;
     if constexpr (k == 0) y_ddot = model.g() * e3 + y_ddot;
     J.y_ddot.set_coefficient(k, y_ddot);  // (13)
     J.Y.set_coefficient(k + 2, (1.0 / ((k + 1) * (k + 2))) * J.y_ddot.coefficient(k));
@@ -333,6 +340,7 @@ MULTILIFT_HOT void control_forces(FormationJets& J) {
 void set_constants(const Model& model, const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = model.n();
   const double m_y = model.m_y();
+  J.inv_m_y = 1.0 / m_y;
   J.any_inverted = false;
   for (std::size_t i = 0; i < n; ++i) J.any_inverted |= !c.inverted.empty() && c.inverted[i];
   for (std::size_t p = 0; p < J.Q.size(); ++p) {

@@ -35,6 +35,7 @@ struct FormationJets {
   // norms, the adjugate solve of (21), and per pair the factors of (19)/(21) and (24).
   JVec s_d, F_over, Fxs, Fxs_over, col1, col2, col3, lambda;
   Jet F_dot_F, F_norm, Fxs_dot_Fxs, Fxs_norm;
+  Reciprocal F_norm_r, Fxs_norm_r, det_r, sat_r_r;
   // The bounded load error σ(e_y) of controller.error_bound, and its factors.
   JVec E_y, E_sat;
   Jet sat_w, sat_r;
@@ -53,6 +54,7 @@ struct FormationJets {
     Lanes mu_factor{}, ml{}, m_over_my{}, sign{};
   };
   std::vector<Factors> factors;
+  double inv_m_y = 0.0;        // 1/m_y of (13)
   bool any_inverted = false;   // Remark 2: sign is -1 in the lanes of vehicles below
   std::vector<JVec> r_d_jets;  // r_id(t) per vehicle
 

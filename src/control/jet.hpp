@@ -328,12 +328,31 @@ inline Lanes sqrt_of(Lanes v) {
 #endif
 }
 
-// Coefficient k of a / b (operator/), where a_k is the numerator's coefficient k.
-template <class T, class B, class R>
-inline void div_at(T a_k, const B& b, R& r, int k) {
-  const auto inv = 1.0 / b.c[0];
+// 1/b₀ and ½/b₀ of a jet b that divides (a norm, a determinant): every coefficient k ≥ 1
+// of a quotient by b (div_at) or, b being a square root, of b itself (sqrt_at) takes one
+// of them, so they are made once, from coefficient 0, not at every order. ½·(1/b₀) is
+// ½/b₀ to the bit: a product by ½ is exact (for b₀ below 2^1021).
+struct Reciprocal {
+  double inv, half;
+};
+struct LReciprocal {
+  Lanes inv, half;
+};
+inline void set_reciprocal(Reciprocal& r, double b0) {
+  r.inv = 1.0 / b0;
+  r.half = 0.5 * r.inv;
+}
+inline void set_reciprocal(LReciprocal& r, Lanes b0) {
+  r.inv = 1.0 / b0;
+  r.half = 0.5 * r.inv;
+}
+
+// Coefficient k of a / b (operator/), where a_k is the numerator's coefficient k and
+// rec the Reciprocal of b.
+template <class T, class B, class R, class I>
+inline void div_at(T a_k, const B& b, R& r, int k, const I& rec) {
   if (k == 0) {
-    r.c[0] = a_k * inv;
+    r.c[0] = a_k * rec.inv;
     return;
   }
   auto s = a_k - r.c[0] * b.c[k];
@@ -342,23 +361,23 @@ inline void div_at(T a_k, const B& b, R& r, int k) {
     for (int j = 2; j < k; ++j) older += r.c[j] * b.c[k - j];
     s -= older;
   }
-  r.c[k] = s * inv;
+  r.c[k] = s * rec.inv;
 }
-// Coefficient k of sqrt(a).
-template <class A>
-inline void sqrt_at(const A& a, A& r, int k) {
+// Coefficient k of r = sqrt(a); from k = 1 on, rec is the Reciprocal of r, made from
+// coefficient 0.
+template <class A, class I>
+inline void sqrt_at(const A& a, A& r, int k, const I& rec) {
   if (k == 0) {
     r.c[0] = sqrt_of(a.c[0]);
     return;
   }
-  const auto inv = 0.5 / r.c[0];
   if (k == 1) {
-    r.c[1] = a.c[1] * inv;
+    r.c[1] = a.c[1] * rec.half;
     return;
   }
   auto older = r.c[1] * r.c[k - 1];
   for (int j = 2; j < k; ++j) older += r.c[j] * r.c[k - j];
-  r.c[k] = (a.c[k] - older) * inv;
+  r.c[k] = (a.c[k] - older) * rec.half;
 }
 // Coefficient k of dot(a, b).
 template <class A, class B>
@@ -401,12 +420,11 @@ inline auto scale_at(const S& s, const A& a, int k) {
   return V{mul_at(s, a.x, k), mul_at(s, a.y, k), mul_at(s, a.z, k)};
 }
 // Coefficient k of a / s (a vector jet over a jet), the quotient's coefficients < k in r;
-// one reciprocal for the three components.
-template <class V, class S, class R>
-inline void div_vec_at(const V& a_k, const S& s, R& r, int k) {
-  const auto inv = 1.0 / s.c[0];
+// one reciprocal (rec, of s) for the three components.
+template <class V, class S, class R, class I>
+inline void div_vec_at(const V& a_k, const S& s, R& r, int k, const I& rec) {
   if (k == 0) {
-    r.set_coefficient(0, a_k * inv);
+    r.set_coefficient(0, a_k * rec.inv);
     return;
   }
   V v = a_k - s.c[k] * r.coefficient(0);
@@ -415,13 +433,13 @@ inline void div_vec_at(const V& a_k, const S& s, R& r, int k) {
     for (int j = 2; j < k; ++j) older += s.c[k - j] * r.coefficient(j);
     v -= older;
   }
-  r.set_coefficient(k, v * inv);
+  r.set_coefficient(k, v * rec.inv);
 }
-inline void div_at(const Vec3& a_k, const Jet& s, JVec& r, int k) {
-  div_vec_at(a_k, s, r, k);
+inline void div_at(const Vec3& a_k, const Jet& s, JVec& r, int k, const Reciprocal& rec) {
+  div_vec_at(a_k, s, r, k, rec);
 }
-inline void div_at(const LVec& a_k, const LJet& s, LJVec& r, int k) {
-  div_vec_at(a_k, s, r, k);
+inline void div_at(const LVec& a_k, const LJet& s, LJVec& r, int k, const LReciprocal& rec) {
+  div_vec_at(a_k, s, r, k, rec);
 }
 
 }  // namespace MULTILIFT_LANE_NS
