@@ -10,6 +10,7 @@
 #include "multilift/io/csv_writer.hpp"
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
+#include "multilift/reference/reference_spec.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "multilift/spec/typed_variant.hpp"
 #include "scenario_run.hpp"
@@ -171,6 +172,45 @@ TEST(Simulator, ACustomInputSourceRunsLikeTheScenarioThatSaysTheSame) {
   custom.run();
   for (std::size_t k = 0; k < custom.state().size(); ++k)
     ASSERT_EQ(custom.state().data()[k], from_scenario.state().data()[k]) << k;
+}
+
+// A logged row asks the inputs at the state the next step starts from; that step's first
+// stage takes them instead of asking again (ClosedLoop::know_inputs): one call per step
+// fewer, and the same run to the bit.
+TEST(Simulator, TheFirstStageAfterALoggedRowTakesTheRowsInputs) {
+  struct Counting final : InputSource {
+    std::unique_ptr<InputSource> inner;
+    std::size_t calls = 0;
+    void evaluate(double t, const State& x, Inputs& u) override {
+      ++calls;
+      inner->evaluate(t, x, u);
+    }
+  };
+  const Scenario s = scenario("paper-relative-n4", {"duration=0.05"});
+  const auto model = std::make_shared<Model>(model_parameters(s));
+  const auto make = [&](Counting*& counting) {
+    auto c = std::make_unique<Counting>();
+    c->inner = make_controller(s.controller, *model, make_reference(s.reference)).inputs;
+    counting = c.get();
+    return std::make_unique<Simulator>(model, std::move(c), initial_state(s), "rkmk4",
+                                       RunClock{s.duration, s.integrator.step, 1});
+  };
+  Counting *bare_calls = nullptr, *logged_calls = nullptr;
+  const auto bare = make(bare_calls), logged = make(logged_calls);
+  ASSERT_TRUE(bare->run());
+  Rows rows;
+  ASSERT_TRUE(logged->run(&rows));
+  const std::size_t N = bare->steps();
+  ASSERT_EQ(N, 50u);
+  EXPECT_EQ(bare_calls->calls, 4 * N);
+  ASSERT_EQ(rows.rows.size(), N + 1);
+  EXPECT_EQ(logged_calls->calls, 4 * N + 1);  // a call per row, one fewer per step
+  for (std::size_t k = 0; k < bare->state().size(); ++k)
+    ASSERT_EQ(logged->state().data()[k], bare->state().data()[k]) << k;
+  // Stepping by hand logs nothing and takes nothing: four calls per step.
+  logged_calls->calls = 0;
+  logged->step();
+  EXPECT_EQ(logged_calls->calls, 4u);
 }
 
 TEST(Simulator, OverrideAndAppliedForces) {

@@ -295,13 +295,20 @@ bool Simulator::advance_to(double t) {
 bool Simulator::run(SampleSink* sink, const RunControl& control) {
   const InUse use(*this);
   const auto start = std::chrono::steady_clock::now();
+  // A logged row asks the inputs at the state the next step starts from, as that step's
+  // first stage does: the stage takes the row's (ClosedLoop::know_inputs). Only here, where
+  // nothing can change the inputs (an override, the state) between the two.
+  const auto log_row = [&] {
+    sink->write(sample_now());
+    field_->know_inputs(time(), x_, u_);
+  };
   try {
-    if (sink && k_ == 0) sink->write(sample_now());
+    if (sink && k_ == 0) log_row();
     while (k_ < N_) {
       const std::size_t k = k_;
       if (!step_once()) break;
       const bool logged = sink && (k_ % clock_.log_stride == 0 || k_ == N_);
-      if (logged) sink->write(sample_now());
+      if (logged) log_row();
       if (control.progress && (k & 1023) == 0)
         control.progress->store(static_cast<double>(k) / static_cast<double>(N_));
       if ((control.stop && (k & 63) == 0 && control.stop->load(std::memory_order_relaxed)) ||
@@ -314,6 +321,7 @@ bool Simulator::run(SampleSink* sink, const RunControl& control) {
   } catch (const SimulationError& e) {
     fail(e.what(), e.kind());
   }
+  field_->forget_inputs();
   wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (control.progress) control.progress->store(1.0);
   return status_ != Status::failed;

@@ -28,6 +28,14 @@ class ClosedLoop final : public VectorField {
   void record_next() { record_ = true; }
   const Record& record() const { return rec_; }
 
+  // u are the inputs at (t, x), just asked of the inputs for a logged row: the next
+  // evaluation, if it is at t and at exactly x (the first stage of the step that follows
+  // the row), takes them instead of asking the inputs again. Only for inputs that give
+  // the same for the same (t, x); the next evaluation, whatever it is, ends this, and so
+  // does forget_inputs().
+  void know_inputs(double t, const State& x, const Inputs& u);
+  void forget_inputs() { known_ = false; }
+
   // What the last evaluation used: the command, what acted, the forces.
   const Inputs& commanded() const { return u_; }
   const Inputs& inputs() const { return model_.any_rotors() ? act_.applied : u_; }
@@ -44,6 +52,10 @@ class ClosedLoop final : public VectorField {
   bool record_ = false;
   Record rec_;
   State view_;  // the controller's view with slack cables (link_view)
+  bool known_ = false;
+  double known_t_ = 0.0;
+  State known_x_;
+  Inputs known_u_;
 };
 
 }  // namespace multilift
