@@ -172,7 +172,8 @@ TEST(CsvWriter, WriteErrorIsReportedByClose) {
 }
 
 // An earlier, longer file at the path (a run before this one) is cut back to the new
-// header and rows; the writer process does the cutting while the run goes on.
+// header and rows; the writer (the worker thread or the process) does the cutting while
+// the run goes on.
 class EarlierFile : public ::testing::TestWithParam<CsvWriter::Writer> {};
 
 TEST_P(EarlierFile, IsCutBackToTheNewRows) {

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -15,6 +16,7 @@
 #include <cstring>
 #include <deque>
 #include <mutex>
+#include <new>
 #include <stdexcept>
 #include <thread>
 
@@ -115,13 +117,45 @@ void send_all(int fd, const char* data, std::size_t size) {
   }
 }
 
+// The blocks of rows and the worker's text, in one mapping. A page's first touch is a
+// fault, about 10 µs in a virtual machine: the pages used first (the last two blocks, in
+// the order next_row() takes them, and the text) are populated here in one call, the
+// rest only when touched (a wide log's blocks are megabytes). None is inherited by the
+// writer process, which has no use for them: a page shared with it would be copied again
+// at this process's first write after the fork.
+class Buffers {
+ public:
+  Buffers(std::size_t block_bytes, std::size_t text_bytes)
+      : block_bytes_(page_multiple(block_bytes)),
+        size_(block_count * block_bytes_ + page_multiple(text_bytes)) {
+    void* p = ::mmap(nullptr, size_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    data_ = static_cast<char*>(p);
+    (void)::madvise(data_, size_, MADV_DONTFORK);
+    const std::size_t first_used = (block_count - 2) * block_bytes_;
+    (void)::madvise(data_ + first_used, size_ - first_used, MADV_POPULATE_WRITE);  // Linux 5.14
+  }
+  ~Buffers() { ::munmap(data_, size_); }
+  Buffers(const Buffers&) = delete;
+  Buffers& operator=(const Buffers&) = delete;
+
+  double* block(std::size_t i) const { return reinterpret_cast<double*>(data_ + i * block_bytes_); }
+  char* text() const { return data_ + block_count * block_bytes_; }
+
+ private:
+  static std::size_t page_multiple(std::size_t bytes) {
+    const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+    return (bytes + page - 1) / page * page;
+  }
+  std::size_t block_bytes_, size_;
+  char* data_ = nullptr;
+};
+
 }  // namespace
 
 struct CsvWriter::Impl {
-  // Buffers are left uninitialised (make_unique_for_overwrite): zero-filling megabytes
-  // up front would cost more than a short run's logging.
   struct Block {
-    std::unique_ptr<double[]> values;
+    double* values = nullptr;
     std::size_t rows = 0;
   };
 
@@ -144,7 +178,7 @@ struct CsvWriter::Impl {
   bool stopping = false;           // guarded by mutex
   std::string error;               // guarded by mutex; first I/O error of the worker
 
-  std::unique_ptr<char[]> text;          // worker only
+  Buffers buffers;                       // the blocks' values, and the text (worker only)
   std::unique_ptr<char[]> child_buffer;  // Writer::process: the child's, made before the fork
   std::thread worker;
 
@@ -162,15 +196,22 @@ struct CsvWriter::Impl {
       : path(p),
         width(w),
         rows_per_block(std::max<std::size_t>(16, block_doubles / std::max<std::size_t>(1, w))),
-        blocks(block_count) {
-    for (Block& b : blocks) {
-      b.values = std::make_unique_for_overwrite<double[]>(width * rows_per_block);
-      free_blocks.push_back(&b);
+        blocks(block_count),
+        buffers(width * rows_per_block * sizeof(double),
+                width * rows_per_block * max_chars_per_number) {
+    for (std::size_t i = 0; i < block_count; ++i) {
+      blocks[i].values = buffers.block(i);
+      free_blocks.push_back(&blocks[i]);
     }
-    text = std::make_unique_for_overwrite<char[]>(width * rows_per_block * max_chars_per_number);
   }
 
-  void run_worker() {
+  // trim: first cut the file back to the header (CsvWriter's constructor).
+  void run_worker(bool trim) {
+    if (trim && ::ftruncate(fd, committed) != 0) {
+      const std::string why = std::strerror(errno);
+      std::lock_guard lock(mutex);
+      error = why;
+    }
     std::unique_lock lock(mutex);
     while (true) {
       changed.wait(lock, [&] { return stopping || !full_blocks.empty(); });
@@ -198,22 +239,23 @@ struct CsvWriter::Impl {
   }
 
   void format_and_write(const Block& b) {
-    char* out = text.get();
-    const double* v = b.values.get();
+    char* const text = buffers.text();
+    char* out = text;
+    const double* v = b.values;
     for (std::size_t r = 0; r < b.rows; ++r) {
       for (std::size_t c = 0; c < width; ++c) {
         out = std::to_chars(out, out + max_chars_per_number, *v++).ptr;
         *out++ = c + 1 == width ? '\n' : ',';
       }
     }
-    const std::size_t size = static_cast<std::size_t>(out - text.get());
+    const std::size_t size = static_cast<std::size_t>(out - text);
     if (to_writer < 0) {
-      append_rows(fd, text.get(), size, committed);
+      append_rows(fd, text, size, committed);
       return;
     }
     const std::uint64_t header = size;
     send_all(to_writer, reinterpret_cast<const char*>(&header), sizeof header);
-    send_all(to_writer, text.get(), size);
+    send_all(to_writer, text, size);
   }
 
   // Hands the current block to the worker (if it holds rows).
@@ -239,7 +281,7 @@ struct CsvWriter::Impl {
       current = free_blocks.back();
       free_blocks.pop_back();
     }
-    return current->values.get() + current->rows * width;
+    return current->values + current->rows * width;
   }
 };
 
@@ -249,9 +291,9 @@ CsvWriter::CsvWriter(const std::string& path, const LogSchema& schema, Writer wr
 CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns,
                      Writer writer)
     : impl_(std::make_unique<Impl>(path, columns.size())) {
-  // A writer process cuts an earlier run's file back to the header (serve_rows).
-  const int truncate = writer == Writer::process ? 0 : O_TRUNC;
-  impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | truncate, 0666);
+  // An earlier run's file is cut back to the header by the writer (the worker thread or
+  // the writer process), not here: freeing its pages then overlaps the run.
+  impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0666);
   if (impl_->fd < 0)
     throw std::runtime_error("cannot open " + path + " for writing: " + std::strerror(errno));
   struct stat file {};
@@ -266,8 +308,10 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& co
     ::close(impl_->fd);
     throw std::runtime_error("cannot write " + path + ": " + e.what());
   }
-  if (writer == Writer::process) start_writer_process(longer && file.st_size > impl_->committed);
-  impl_->worker = std::thread([impl = impl_.get()] { impl->run_worker(); });
+  const bool trim = longer && file.st_size > impl_->committed;
+  if (writer == Writer::process) start_writer_process(trim);
+  impl_->worker = std::thread(
+      [impl = impl_.get(), trim = trim && writer == Writer::thread] { impl->run_worker(trim); });
 }
 
 void CsvWriter::start_writer_process(bool trim) {

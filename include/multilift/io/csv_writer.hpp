@@ -25,9 +25,10 @@ class CsvWriter final : public SampleSink {
   // thread: this process writes. process: a child forked here writes (call it where no
   // other thread could hold a lock the child needs: it only reads, writes and exits).
   enum class Writer { thread, process };
-  // Creates `path` (an earlier file is cut back to the header, by the child with
-  // Writer::process) and writes the header. Throws std::runtime_error naming the path and
-  // the system's reason if the file cannot be opened or the header not written.
+  // Creates `path` (an earlier file there is cut back to the header by the writer, the
+  // worker thread or the child, while the run goes on) and writes the header. Throws
+  // std::runtime_error naming the path and the system's reason if the file cannot be opened or the
+  // header not written.
   CsvWriter(const std::string& path, const LogSchema& schema, Writer writer = Writer::thread);
   // The same with explicit column names (a table that is not a run log).
   CsvWriter(const std::string& path, const std::vector<std::string>& columns,
