@@ -25,7 +25,7 @@ namespace multilift {
 namespace {
 
 // 64 KiB blocks: each hand-over wakes the writer, which costs microseconds, so rows go
-// over a few dozen at a time (72 of the paper's run: what a kill loses at most, 5 ms of
+// over a few dozen at a time (49 of the paper's run: what a kill loses at most, 2 ms of
 // its wall time), and a short tail is left for close().
 constexpr std::size_t block_doubles = 1 << 13;
 constexpr std::size_t block_count = 8;
