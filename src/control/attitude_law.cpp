@@ -22,7 +22,6 @@ template <int o>
 MULTILIFT_HOT void frame_at(const LJVec& u, bool b1_constant, AttitudeJets& a) {
   a.u2.c[o] = square_at(u, o);
   sqrt_at(a.u2, a.u_norm, o, a.u_norm_r);
-  if (o == 0) set_reciprocal(a.u_norm_r, a.u_norm.c[0]);
   div_at(u.coefficient(o), a.u_norm, a.u_over, o, a.u_norm_r);
   a.b3.set_coefficient(o, -a.u_over.coefficient(o));  // (27)
   // A b_1i that does not turn is a constant jet: one term of the product.
@@ -30,7 +29,6 @@ MULTILIFT_HOT void frame_at(const LJVec& u, bool b1_constant, AttitudeJets& a) {
       o, b1_constant ? cross(a.b3.coefficient(o), a.b1.coefficient(0)) : cross_at(a.b3, a.b1, o));
   a.b3xb1_2.c[o] = square_at(a.b3xb1, o);
   sqrt_at(a.b3xb1_2, a.b3xb1_norm, o, a.b3xb1_norm_r);
-  if (o == 0) set_reciprocal(a.b3xb1_norm_r, a.b3xb1_norm.c[0]);
   div_at(a.b3xb1.coefficient(o), a.b3xb1_norm, a.c2, o, a.b3xb1_norm_r);  // (28) b̂3 b1/|b̂3 b1|
   a.c1.set_coefficient(o, cross_at(a.c2, a.b3, o));  // (28) -b̂3² b1/|b̂3² b1|
 }

@@ -42,13 +42,6 @@ FormationJets::FormationJets(std::size_t n) : r_d_jets(n), n_(n) {
   factors.resize(pairs);
 }
 
-namespace {
-// Vehicle lanes·p + l, or the last vehicle for a repeated lane (n not a multiple of lanes).
-std::size_t vehicle_of(std::size_t p, std::size_t l, std::size_t n) {
-  return std::min(lanes * p + l, n - 1);
-}
-}  // namespace
-
 MULTILIFT_HOT void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
                                       FormationJets& J) {
   Vec3 d[Reference::max_order + 1];
@@ -116,7 +109,6 @@ MULTILIFT_HOT void desired_force_at(const Model& model, const ControllerConfig& 
     J.E_y.set_coefficient(k, e_y);
     J.sat_w.c[k] = square_at(J.E_y, k) / (c.error_bound * c.error_bound) + (k == 0 ? 1.0 : 0.0);
     sqrt_at(J.sat_w, J.sat_r, k, J.sat_r_r);
-    if (k == 0) set_reciprocal(J.sat_r_r, J.sat_r.c[0]);
     div_at(e_y, J.sat_r, J.E_sat, k, J.sat_r_r);
     e_y = J.E_sat.coefficient(k);  // the bounded error in place of e_y in (16)
   }
@@ -135,7 +127,6 @@ MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J
   J.F_dot_F.c[k] = square_at(J.F_d, k);
   sqrt_at(J.F_dot_F, J.F_norm, k, J.F_norm_r);
   if (k == 0) {
-    set_reciprocal(J.F_norm_r, J.F_norm.value());
     if (!std::isfinite(J.F_norm.value()))  // a NaN is no zero: say what it is
       throw ControlOverflow("F_d in (16) is not finite: the state or the reference is not");
     if (!(J.F_norm.value() > 1e-6))
@@ -149,7 +140,6 @@ MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J
         k, c.s_d_rate == 0.0 ? Vec3(J.F_d.coefficient(k).cross(c.s_d)) : cross_at(J.F_d, J.s_d, k));
     J.Fxs_dot_Fxs.c[k] = square_at(J.Fxs, k);
     sqrt_at(J.Fxs_dot_Fxs, J.Fxs_norm, k, J.Fxs_norm_r);
-    if (k == 0) set_reciprocal(J.Fxs_norm_r, J.Fxs_norm.value());
     // Within 1e-3 rad of parallel the frame (17) turns faster than any vehicle can follow.
     if (k == 0 && !(J.Fxs_norm.value() > 1e-3 * J.F_norm.value()))
       throw ControlSingularity("the heading s_d is parallel to F_d in (17)");

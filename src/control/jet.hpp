@@ -256,12 +256,17 @@ void for_each_vehicle(std::size_t n, F&& f) {
   (std::make_index_sequence<lanes>{});
 }
 
-// The same number of each vehicle of group p, f(i) for vehicle i (a repeated lane
-// repeats vehicle n - 1), built in registers.
+// Vehicle lanes·p + l, or the last vehicle for a repeated lane (n not a multiple of lanes).
+inline std::size_t vehicle_of(std::size_t p, std::size_t l, std::size_t n) {
+  return std::min(lanes * p + l, n - 1);
+}
+
+// The same number of each vehicle of group p, f(i) for vehicle i (vehicle_of), built in
+// registers.
 template <class F>
 Lanes gather(std::size_t p, std::size_t n, F&& f) {
   return [&]<std::size_t... l>(std::index_sequence<l...>) {
-    return Lanes{f(std::min(lanes * p + l, n - 1))...};
+    return Lanes{f(vehicle_of(p, l, n))...};
   }
   (std::make_index_sequence<lanes>{});
 }
@@ -330,8 +335,9 @@ inline Lanes sqrt_of(Lanes v) {
 
 // 1/b₀ and ½/b₀ of a jet b that divides (a norm, a determinant): every coefficient k ≥ 1
 // of a quotient by b (div_at) or, b being a square root, of b itself (sqrt_at) takes one
-// of them, so they are made once, from coefficient 0, not at every order. ½·(1/b₀) is
-// ½/b₀ to the bit: a product by ½ is exact (for b₀ below 2^1021).
+// of them, so they are made once, from coefficient 0, not at every order (sqrt_at makes
+// a square root's; a determinant's is made where it is checked). ½·(1/b₀) is ½/b₀ to
+// the bit: a product by ½ is exact (for b₀ below 2^1021).
 struct Reciprocal {
   double inv, half;
 };
@@ -363,12 +369,13 @@ inline void div_at(T a_k, const B& b, R& r, int k, const I& rec) {
   }
   r.c[k] = s * rec.inv;
 }
-// Coefficient k of r = sqrt(a); from k = 1 on, rec is the Reciprocal of r, made from
-// coefficient 0.
+// Coefficient k of r = sqrt(a); at k = 0 it also makes rec, the Reciprocal of r, which
+// the higher coefficients and the quotients by r take.
 template <class A, class I>
-inline void sqrt_at(const A& a, A& r, int k, const I& rec) {
+inline void sqrt_at(const A& a, A& r, int k, I& rec) {
   if (k == 0) {
     r.c[0] = sqrt_of(a.c[0]);
+    set_reciprocal(rec, r.c[0]);
     return;
   }
   if (k == 1) {
