@@ -32,22 +32,25 @@ constexpr std::size_t block_count = 8;
 // Longest shortest-round-trip double ("-2.2250738585072014e-308") plus a separator.
 constexpr std::size_t max_chars_per_number = 25;
 
+// Writes p[0, left); 0, or the errno of the failure.
+int write_all(int fd, const char* p, std::size_t left) {
+  while (left > 0) {
+    const ssize_t k = ::write(fd, p, left);
+    if (k < 0 && errno == EINTR) continue;
+    if (k < 0) return errno;
+    p += k;
+    left -= static_cast<std::size_t>(k);
+  }
+  return 0;
+}
+
 // Appends whole rows at `committed`, the end of the last whole row: if the write fails
 // part way (a full disk), the file is cut back there, so that it never ends in a part of
 // a row.
 void append_rows(int fd, const char* data, std::size_t size, off_t& committed) {
-  const char* p = data;
-  std::size_t left = size;
-  while (left > 0) {
-    const ssize_t k = ::write(fd, p, left);
-    if (k < 0) {
-      if (errno == EINTR) continue;
-      const int why = errno;
-      if (::ftruncate(fd, committed) == 0) ::lseek(fd, committed, SEEK_SET);
-      throw std::runtime_error(std::strerror(why));
-    }
-    p += k;
-    left -= static_cast<std::size_t>(k);
+  if (const int why = write_all(fd, data, size); why != 0) {
+    if (::ftruncate(fd, committed) == 0) ::lseek(fd, committed, SEEK_SET);
+    throw std::runtime_error(std::strerror(why));
   }
   committed += static_cast<off_t>(size);
 }
@@ -62,18 +65,6 @@ bool read_exactly(int fd, char* p, std::size_t size) {
     size -= static_cast<std::size_t>(k);
   }
   return true;
-}
-
-// Writes p[0, left); 0, or the errno of the failure.
-int write_all(int fd, const char* p, std::size_t left) {
-  while (left > 0) {
-    const ssize_t k = ::write(fd, p, left);
-    if (k < 0 && errno == EINTR) continue;
-    if (k < 0) return errno;
-    p += k;
-    left -= static_cast<std::size_t>(k);
-  }
-  return 0;
 }
 
 // The writer process: if `trim`, cuts the file back to its header (what is left of an
