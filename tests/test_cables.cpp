@@ -13,7 +13,7 @@
 #include "multilift/control/open_loop.hpp"
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/model/dynamics.hpp"
-#include "multilift/model/tautening.hpp"
+#include "multilift/model/link_problems.hpp"
 #include "multilift/sim/simulator.hpp"
 
 using namespace multilift;
@@ -27,7 +27,7 @@ std::shared_ptr<const Model> one_cable(double restitution) {
   p.m_y = m_y;
   p.g = g;
   p.vehicles.push_back({m_v, Vec3(0.082, 0.0845, 0.1377).asDiagonal(), l, {}, {}});
-  p.vehicles.back().cable = CableParameters{restitution};
+  p.vehicles.back().link = {.type = "cable", .restitution = restitution};
   return std::make_shared<Model>(p);
 }
 
@@ -42,10 +42,10 @@ Simulator thrown_load(const std::shared_ptr<const Model>& model, double ell0, do
   x.omega(0).setZero();
   x.R(0).setIdentity();
   x.Omega(0).setZero();
-  double* c = x.data() + model->cable_x(0);
+  double* c = x.data() + model->link_x(0);
   Eigen::Map<Vec3>{c} = ell0 * Vec3::UnitZ();     // r = y - x: the load below the vehicle
   Eigen::Map<Vec3>{c + 3} = -v0 * Vec3::UnitZ();  // ṙ = ẏ - ẋ with the vehicle at rest
-  c[6] = 1.0;
+  x.set_mode(model->link_mode(0), slack_mode);
   Inputs u(1);
   u.vehicles[0].f = m_v * g;
   return Simulator(model, std::make_unique<OpenLoop>(u), x, "rkmk4", {duration, 1e-3, 1});
@@ -102,7 +102,7 @@ TEST(Cables, ASlackLoadFliesBallisticallyAndTheEventIsAtTheRoot) {
     const double t = sim.time();
     EXPECT_NEAR(sim.state().y().z(), -v0 * t + 0.5 * g * t * t, 1e-12) << t;
     EXPECT_NEAR(sim.state().y().x(), 0.0, 1e-15);
-    EXPECT_TRUE(slack(*model, sim.state(), 0));
+    EXPECT_TRUE(link_free(*model, sim.state(), 0));
   }
   while (sim.time() < t_star + 2e-3) ASSERT_TRUE(sim.step()) << sim.error();
   // Slack from t = 0 (the state says so), then taut once.
@@ -113,7 +113,7 @@ TEST(Cables, ASlackLoadFliesBallisticallyAndTheEventIsAtTheRoot) {
   EXPECT_TRUE(e.taut);
   EXPECT_NEAR(e.t, t_star, 1e-10);
   // e = 0: the load and the vehicle move together along the cable after it.
-  EXPECT_FALSE(slack(*model, sim.state(), 0));
+  EXPECT_FALSE(link_free(*model, sim.state(), 0));
   const double rate = -v0 + g * t_star;  // ℓ̇⁻ at the event
   const double mu = 1.0 / (1.0 / m_y + 1.0 / m_v);
   EXPECT_NEAR(e.impulse, mu * rate, 1e-9);
@@ -127,7 +127,7 @@ TEST(Cables, TheImpulseConservesMomentumAndLosesTheInelasticEnergy) {
     const auto model = one_cable(e);
     Simulator sim = thrown_load(model, 0.999, -0.5, 0.1);  // lengthening at 0.5 m/s
     State x = sim.state();
-    x.data()[model->cable_x(0) + 2] = l;  // r = l e3: at the instant it reaches l
+    x.data()[model->link_x(0) + 2] = l;  // r = l e3: at the instant it reaches l
     const double before_p = momentum_z(*model, x);
     const double before_T = 0.5 * m_y * x.y_dot().squaredNorm() +
                             0.5 * m_v * vehicle_velocity(*model, x, 0).squaredNorm();
@@ -222,7 +222,7 @@ TEST(Cables, WithoutInputsEnergyIsKeptBetweenEventsAndNeverGainedAtOne) {
   p.g = g;
   for (int i = 0; i < 2; ++i) {
     p.vehicles.push_back({m_v, Vec3(0.082, 0.0845, 0.1377).asDiagonal(), l, {}, {}});
-    p.vehicles.back().cable = CableParameters{0.5};
+    p.vehicles.back().link = {.type = "cable", .restitution = 0.5};
   }
   const auto model = std::make_shared<Model>(p);
   State x(model->space_ptr());
@@ -232,12 +232,12 @@ TEST(Cables, WithoutInputsEnergyIsKeptBetweenEventsAndNeverGainedAtOne) {
     x.q(i) = q[i];
     x.R(i).setIdentity();
     x.Omega(i) = Vec3(0.1, 0.2, 0.3);
-    double* c = x.data() + model->cable_x(i);
+    double* c = x.data() + model->link_x(i);
     const Vec3 across = q[i].unitOrthogonal() * 0.7;  // ω
     Eigen::Map<Vec3>{c} = 0.6 * q[i];
     Eigen::Map<Vec3>{c + 3} =
         (0.8 + 0.3 * static_cast<double>(i)) * q[i] + 0.6 * across.cross(q[i]);  // lengthening
-    c[6] = 1.0;
+    x.set_mode(model->link_mode(i), slack_mode);
   }
   Simulator sim(model, std::make_unique<OpenLoop>(Inputs(2)), x, "rkmk4", {3.0, 1e-3, 1});
   double T = internal_kinetic_energy(*model, sim.state()), drift = 0.0;
@@ -272,7 +272,7 @@ TEST(Cables, LinksSnappingTautTogetherTakeTheEnumeratedImpulses) {
     for (std::size_t i = 0; i < n; ++i) {
       p.vehicles.push_back(
           {m_v + 0.1 * static_cast<double>(i), Mat3::Identity() * 0.08, l, {}, {}});
-      p.vehicles.back().cable = CableParameters{0.2};
+      p.vehicles.back().link = {.type = "cable", .restitution = 0.2};
     }
     const Model model(p);
     State x(model.space_ptr());
@@ -289,10 +289,10 @@ TEST(Cables, LinksSnappingTautTogetherTakeTheEnumeratedImpulses) {
         x.omega(i) = w;
         continue;
       }
-      double* c = x.data() + model.cable_x(i);
+      double* c = x.data() + model.link_x(i);
       Eigen::Map<Vec3>{c} = l * q[i];
       Eigen::Map<Vec3>{c + 3} = rates[i] * q[i] + l * w.cross(q[i]);
-      c[6] = 1.0;
+      x.set_mode(model.link_mode(i), slack_mode);
     }
     Vec3 p_before = m_y * x.y_dot();
     for (std::size_t i = 0; i < n; ++i) p_before += model.m(i) * vehicle_velocity(model, x, i);
@@ -328,11 +328,11 @@ TEST(Cables, AVehiclePassingThroughItsLoadLeavesNothingNonFinite) {
     State x(model->space_ptr());
     x.q(0) = Vec3(0, 0, 1);
     x.R(0).setIdentity();
-    double* c = x.data() + model->cable_x(0);
+    double* c = x.data() + model->link_x(0);
     const Vec3 r0(miss, 0, 0.5), r_dot(0, 0, -1);
     Eigen::Map<Vec3>{c} = r0;
     Eigen::Map<Vec3>{c + 3} = r_dot;
-    c[6] = 1.0;
+    x.set_mode(model->link_mode(0), slack_mode);
     x.y_dot() = Vec3(0, 0, -0.5);
     Simulator sim(model, std::make_unique<OpenLoop>(Inputs(1)), x, "rkmk4", {1.6, 1e-3, 1});
     struct Finite final : SampleSink {
@@ -349,8 +349,8 @@ TEST(Cables, AVehiclePassingThroughItsLoadLeavesNothingNonFinite) {
     while (sim.time() < 1.0 - 1e-9) {
       ASSERT_TRUE(sim.step()) << sim.error();
       finite.write(sim.sample());
-      if (slack(*model, sim.state(), 0) && sim.time() < 1.4) {
-        const Vec3 r = cable_r(*model, sim.state(), 0);
+      if (link_free(*model, sim.state(), 0) && sim.time() < 1.4) {
+        const Vec3 r = free_r(*model, sim.state(), 0);
         EXPECT_LT((r - (r0 + sim.time() * r_dot)).norm(), 1e-12) << sim.time();
       }
     }
@@ -490,7 +490,7 @@ TEST(CableEvents, BouncesAccumulateAtTheRatioOfRestitutionWithoutAZenoStop) {
     EXPECT_NEAR(snaps[k].t - snaps[k - 1].t, flight, 1e-12) << k;
   }
   EXPECT_LT(snaps.back().t - snaps[snaps.size() - 2].t, 1e-4);
-  EXPECT_FALSE(slack(*model, sim.state(), 0));
+  EXPECT_FALSE(link_free(*model, sim.state(), 0));
   RecordProperty("bounces", static_cast<int>(snaps.size()));
 }
 

@@ -233,8 +233,11 @@ py::list channels_list(const LogSchema& schema) {
 
 std::vector<std::string> known_channels() {
   std::vector<std::string> names;
-  for (const auto& groups : {LogSchema::core_groups(), LogSchema::rotor_groups({0}),
-                             LogSchema::cable_groups({0}), controller_channel_groups()})
+  std::vector<std::vector<ChannelGroup>> all = {LogSchema::core_groups(),
+                                                LogSchema::rotor_groups({0})};
+  for (const LinkKind& k : link_kinds()) all.push_back(LogSchema::link_groups(k, {0}));
+  all.push_back(controller_channel_groups());
+  for (const auto& groups : all)
     for (const ChannelGroup& g : groups)
       for (const Channel& c : g.channels) names.push_back(c.name);
   return names;

@@ -30,6 +30,7 @@ class Rk4 final : public Integrator {
   void step(double t, double h, State& x, VectorField& field) override {
     detail::require_space(x, *space_);
     x0_ = x;
+    Y_.copy_modes(x);  // a step never switches a mode: its stages are in x's
     derivative(t, x0_, field, k_[0]);
     add(0.5 * h, k_[0]);
     derivative(t + 0.5 * h, Y_, field, k_[1]);

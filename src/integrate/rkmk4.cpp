@@ -30,6 +30,7 @@ class Rkmk4 final : public Integrator {
   void step(double t, double h, State& x, VectorField& field) override {
     detail::require_space(x, *space_);
     x0_ = x;  // x stays untouched until the step completes
+    Y_.copy_modes(x);  // a step never switches a mode: its stages are in x's
     algebra_of(t, x0_, field, K_[0]);
     scale(0.5 * h, K_[0]);
     act(x0_, Y_);

@@ -339,7 +339,9 @@ std::string log_columns_markdown() {
   out << "| columns | Python | unit | meaning |\n|---|---|---|---|\n";
   channel_rows(out, LogSchema::core_groups(), "");
   channel_rows(out, LogSchema::rotor_groups({0}), " (vehicles with `rotors`)");
-  channel_rows(out, LogSchema::cable_groups({0}), " (vehicles with `link: {type: cable}`)");
+  for (const LinkKind& k : link_kinds())
+    channel_rows(out, LogSchema::link_groups(k, {0}),
+                 " (vehicles with `link: {type: " + std::string(k.type) + "}`)");
   channel_rows(out, controller_channel_groups(), " (geometric controllers)");
   for (const DisturbanceType& t : disturbance_types())
     if (t.channel_groups)

@@ -45,14 +45,15 @@ ordered_json state_object(const State& x) {
   bool any_per_vehicle = false;
   for (const FactorBlock& b : x.space().blocks()) {
     const std::size_t stride = b.factor->coordinates();
-    for (std::size_t e = 0; e < b.count; ++e)
-      for (const Part& part : b.parts) {
-        const double* p = x.data() + b.x + e * stride;
-        if (b.per_vehicle)
-          vehicles[b.vehicles[e]][part.name] = part_value(p, part);
-        else
-          j[part.name] = part_value(p, part);
-      }
+    for (std::size_t e = 0; e < b.count; ++e) {
+      ordered_json& into = b.per_vehicle ? vehicles[b.vehicles[e]] : j;
+      for (const Part& part : b.parts)
+        into[part.name] = part_value(x.data() + b.x + e * stride, part);
+      // The element's modes after its coordinates, each as a one-number part.
+      for (std::size_t k = 0; k < b.modes.size(); ++k)
+        into[b.modes[k]] =
+            ordered_json::array({static_cast<double>(x.mode(b.m + e * b.modes.size() + k))});
+    }
     any_per_vehicle = any_per_vehicle || b.per_vehicle;
   }
   if (any_per_vehicle || x.n() == 0) j["vehicles"] = vehicles;
@@ -113,20 +114,21 @@ std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
   j["figures"] = f;
   j["warnings"] = outcome.warnings;
   bool cables = false;
-  for (const VehicleSpec& v : resolved.vehicles) cables |= v.has_link && v.link.cable;
+  for (const VehicleSpec& v : resolved.vehicles)
+    cables |= v.has_link && v.link.parameters.type == "cable";
   if (cables) {
     const std::size_t n = resolved.vehicles.size();
     const auto intervals = slack_intervals(outcome.cable_events, n, outcome.t_final);
     ordered_json links = ordered_json::array(), events = ordered_json::array();
     for (std::size_t i = 0; i < n; ++i) {
       const VehicleSpec& v = resolved.vehicles[i];
-      if (!(v.has_link && v.link.cable)) continue;
+      if (!(v.has_link && v.link.parameters.type == "cable")) continue;
       double total = 0.0;
       for (const auto& [a, b] : intervals[i]) total += b - a;
       std::size_t slackened = 0;
       for (const CableEvent& e : outcome.cable_events) slackened += e.link == i && !e.taut;
       links.push_back({{"link", i + 1},
-                       {"restitution", v.link.restitution},
+                       {"restitution", v.link.parameters.restitution},
                        {"slack_events", slackened},
                        {"slack_time", total}});
     }

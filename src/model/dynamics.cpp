@@ -33,12 +33,30 @@ template <class Out>
   Vec3 rhs = F.load;
   // The state's parts are copied to locals: the compiler then need not reload them
   // after every store into the output, which it could not prove apart.
-  const bool cables = model.any_cables();
+  const bool free_links = model.any_free_flight();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 q = x.q(i), w = x.omega(i);
-    const Vec3 u_i = thrust_vector(x, i, u.vehicles[i]) + F.vehicles[i];
+    Vec3 u_i = thrust_vector(x, i, u.vehicles[i]) + F.vehicles[i];
+    if (free_links && link_free(model, x, i)) {
+      // A free link carries nothing to the load but its pull: -T q on the load, +T q on
+      // the vehicle, q = r/|r| (docs/model.md §14).
+      double T = 0.0;
+      if (model.any_pulls() && model.link(i).pulls()) {
+        const Vec3 r = free_r(model, x, i);
+        const double d = r.norm();
+        const double d_dot = d > 0.0 ? r.dot(free_r_dot(model, x, i)) / d : 0.0;
+        T = model.link(i).pull(x.mode(model.link_mode(i)), d, d_dot);
+        if (T != 0.0 && d > 0.0) {
+          const Vec3 q_r = r / d;
+          rhs -= T * q_r;
+          u_i += T * q_r;
+        }
+      }
+      out.omega_dot(i) = u_i;
+      if constexpr (Out::with_tension) out.tension(i) = T;
+      continue;
+    }
     out.omega_dot(i) = u_i;
-    if (cables && slack(model, x, i)) continue;  // a slack cable carries nothing to the load
     const double m_i = model.m(i);
     M_q.noalias() += m_i * q * q.transpose();
     rhs += (-m_i * model.l(i) * w.squaredNorm() + q.dot(u_i)) * q;  // (5), (8)
@@ -53,18 +71,18 @@ template <class Out>
     const double m_i = model.m(i), l_i = model.l(i);
     const Vec3 JOmega = model.J(i) * Omega;
     out.Omega_dot(i).noalias() = model.J_inv(i) * (u.vehicles[i].M - Omega.cross(JOmega));  // (7)
-    if (cables && slack(model, x, i)) {
-      // The free vehicle, ẍ_i = g e3 + u_i/m_i, relative to the load: r̈ = ÿ - ẍ_i. Its
-      // link direction is not integrated (ω̇ = 0 with ω = 0 held): link_view() derives it.
+    if (free_links && link_free(model, x, i)) {
+      // The free vehicle, ẍ_i = g e3 + u_i/m_i (u_i with the pull), relative to the load:
+      // r̈ = ÿ - ẍ_i. Its link direction is not integrated (ω̇ = 0 with ω = 0 held):
+      // link_view() derives it.
       const Vec3 r_ddot = a_rel - u_i / m_i;
       out.omega_dot(i).setZero();
-      out.cable(i, cable_r(model, x, i), cable_r_dot(model, x, i), r_ddot);
-      if constexpr (Out::with_tension) out.tension(i) = 0.0;
+      out.free(i, free_r(model, x, i), free_r_dot(model, x, i), r_ddot);
       continue;
     }
     // (6); q̂ u⊥ = q × u since q × u∥ = 0
     out.omega_dot(i) = q.cross(model.inv_l(i) * a_rel - model.inv_ml(i) * u_i);
-    if (cables && model.cable(i)) out.cable(i, Vec3::Zero(), Vec3::Zero(), Vec3::Zero());
+    if (free_links && model.free_flight(i)) out.free(i, Vec3::Zero(), Vec3::Zero(), Vec3::Zero());
     // Link tension from vehicle i's Newton equation projected on q_i (docs/model.md).
     if constexpr (Out::with_tension)
       out.tension(i) = m_i * q.dot(a_rel) + m_i * l_i * w.squaredNorm() - q.dot(u_i);
@@ -79,7 +97,7 @@ struct AccelerationsOut {
   Vec3& Omega_dot(std::size_t i) { return a.Omega_dot[i]; }
   double& tension(std::size_t i) { return a.tension[i]; }
   // ℓ̈ = d²|r|/dt² = (r·r̈ + |ṙ|² - ℓ̇²)/ℓ, what the cables' modes are settled by.
-  void cable(std::size_t i, const Vec3& r, const Vec3& r_dot, const Vec3& r_ddot) {
+  void free(std::size_t i, const Vec3& r, const Vec3& r_dot, const Vec3& r_ddot) {
     const double ell = r.norm();
     if (!(ell > 0.0)) {
       a.distance_ddot[i] = 0.0;
@@ -108,12 +126,11 @@ struct FieldOutOf {
   Eigen::Map<Vec3> omega_dot(std::size_t i) { return Eigen::Map<Vec3>(vehicle(i) + 3); }
   Eigen::Map<Vec3> Omega_dot(std::size_t i) { return Eigen::Map<Vec3>(vehicle(i) + 9); }
   void y_dot(const State& x) { Eigen::Map<Vec3>(f + StateSpace::load_a) = x.y_dot(); }
-  // The cable block's field is its time derivative: (ṙ, r̈, 0 for the slack flag).
-  void cable(std::size_t i, const Vec3&, const Vec3& r_dot, const Vec3& r_ddot) {
-    double* c = f + model.cable_a(i);
+  // The free link's block: its time derivative (ṙ, r̈).
+  void free(std::size_t i, const Vec3&, const Vec3& r_dot, const Vec3& r_ddot) {
+    double* c = f + model.link_a(i);
     Eigen::Map<Vec3>{c} = r_dot;
     Eigen::Map<Vec3>{c + 3} = r_ddot;
-    c[6] = 0.0;
   }
   void Omega(std::size_t i, const Vec3& Omega) { Eigen::Map<Vec3>(vehicle(i) + 6) = Omega; }  // (2)
 };
@@ -147,24 +164,24 @@ void vector_field(const Model& model, const State& x, const Inputs& u, const Ext
 }
 
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i) {
-  if (slack(model, x, i)) return x.y() - cable_r(model, x, i);
+  if (link_free(model, x, i)) return x.y() - free_r(model, x, i);
   return x.y() - model.l(i) * x.q(i);
 }
 
 Vec3 vehicle_velocity(const Model& model, const State& x, std::size_t i) {
-  if (slack(model, x, i)) return x.y_dot() - cable_r_dot(model, x, i);
+  if (link_free(model, x, i)) return x.y_dot() - free_r_dot(model, x, i);
   return x.y_dot() - model.l(i) * x.omega(i).cross(x.q(i));  // ẋ_i = ẏ - l_i q̇_i, (1)
 }
 
 const State& link_view(const Model& model, const State& x, State& view) {
-  if (!model.any_cables()) return x;
+  if (!model.any_free_flight()) return x;
   bool any = false;
-  for (std::size_t i = 0; i < model.n() && !any; ++i) any = slack(model, x, i);
+  for (std::size_t i = 0; i < model.n() && !any; ++i) any = link_free(model, x, i);
   if (!any) return x;
   view = x;
   for (std::size_t i = 0; i < model.n(); ++i) {
-    if (!slack(model, x, i)) continue;
-    const Vec3 r = cable_r(model, x, i), r_dot = cable_r_dot(model, x, i);
+    if (!link_free(model, x, i)) continue;
+    const Vec3 r = free_r(model, x, i), r_dot = free_r_dot(model, x, i);
     const double d = r.norm();
     if (!(d > 1e-12 * model.l(i))) {
       view.omega(i).setZero();  // at the load: the last direction, held

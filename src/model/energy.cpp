@@ -13,6 +13,9 @@ Energy energy(const Model& model, const State& x) {
     E.kinetic += 0.5 * m_i * vehicle_velocity(model, x, i).squaredNorm() +
                  0.5 * Omega.dot(model.J(i) * Omega);                // (3)
     E.potential -= m_i * g * e3.dot(vehicle_position(model, x, i));  // (4)
+    // The energy an elastic link stores (docs/model.md §14); inextensible links store none.
+    if (model.any_pulls() && model.link(i).pulls())
+      E.potential += model.link(i).potential(link_distance(model, x, i));
   }
   return E;
 }

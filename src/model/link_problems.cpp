@@ -1,4 +1,4 @@
-#include "multilift/model/tautening.hpp"
+#include "multilift/model/link_problems.hpp"
 
 #include <Eigen/Cholesky>
 #include <cmath>
@@ -51,24 +51,68 @@ Eigen::VectorXd solve_impulse_lcp(const Eigen::MatrixXd& A, const Eigen::VectorX
   return z;
 }
 
+void let_go(const Model& m, State& x, std::size_t i) {
+  double* c = x.data() + m.link_x(i);
+  const Vec3 q = x.q(i);
+  Eigen::Map<Vec3>{c} = m.l(i) * q;
+  Eigen::Map<Vec3>{c + 3} = m.l(i) * Vec3(x.omega(i)).cross(q);
+  x.set_mode(m.link_mode(i), slack_mode);
+  x.omega(i).setZero();
+}
+
+void take_up(const Model& m, State& x, std::size_t i) {
+  const double* c = x.data() + m.link_x(i);
+  const Vec3 r = Eigen::Map<const Vec3>(c), r_dot = Eigen::Map<const Vec3>(c + 3);
+  const Vec3 q = r.normalized();
+  x.q(i) = q;
+  x.omega(i) = q.cross(r_dot) / m.l(i);
+  x.set_mode(m.link_mode(i), held_mode);
+}
+
+Eigen::VectorXd held_tensions(const Model& m, const State& trial, const Inputs& u,
+                              const ExternalForces& F, const std::vector<std::size_t>& at,
+                              Accelerations& a, double& tolerance) {
+  const Eigen::Index k = static_cast<Eigen::Index>(at.size());
+  Eigen::VectorXd b(k);
+  Eigen::MatrixXd A(k, k);
+  forward_dynamics(m, trial, u, F, a);
+  for (Eigen::Index r = 0; r < k; ++r) b(r) = a.distance_ddot[at[r]];
+  ExternalForces pair = F;
+  for (Eigen::Index c = 0; c < k; ++c) {
+    const std::size_t j = at[c];
+    pair = F;
+    const Vec3 q = free_r(m, trial, j).normalized();
+    pair.load -= q;  // a unit tension pulls the load toward the vehicle
+    pair.vehicles[j] += q;
+    forward_dynamics(m, trial, u, pair, a);
+    for (Eigen::Index r = 0; r < k; ++r) A(r, c) = b(r) - a.distance_ddot[at[r]];
+  }
+  const Eigen::MatrixXd As = 0.5 * (A + A.transpose());  // symmetric up to rounding
+  tolerance = 1e-12 * (1.0 + b.cwiseAbs().maxCoeff());
+  return solve_impulse_lcp(As, b, std::vector<char>(k, 0));
+}
+
 Tautening apply_tautening(const Model& model, State& x, const std::vector<char>& snapping) {
   const std::size_t n = model.n();
   Tautening out;
   out.impulse.assign(n, 0.0);
   out.slack.assign(n, 0);
   auto snaps = [&](std::size_t i) { return i < snapping.size() && snapping[i] != 0; };
-  // The links of the problem: rigid (bilateral), taut cables and those snapping taut,
-  // these along their direction r/|r| at the instant.
+  // The links of the problem: bilateral (rigid), unilateral held (taut cables) and those
+  // snapping taut, these along their direction r/|r| at the instant; links without
+  // contact (elastic) are not in it.
   std::vector<std::size_t> links;
   std::vector<char> bilateral, involved(n);
   std::vector<Vec3> xdot(n), q(n);
   for (std::size_t i = 0; i < n; ++i) {
     xdot[i] = vehicle_velocity(model, x, i);
-    q[i] = slack(model, x, i) ? Vec3(cable_r(model, x, i).normalized()) : Vec3(x.q(i));
-    involved[i] = !model.cable(i) || !slack(model, x, i) || snaps(i);
+    const LinkContact contact = model.link(i).contact();
+    q[i] = link_free(model, x, i) ? Vec3(free_r(model, x, i).normalized()) : Vec3(x.q(i));
+    involved[i] = contact == LinkContact::bilateral ||
+                  (contact == LinkContact::unilateral && (!link_free(model, x, i) || snaps(i)));
     if (involved[i]) {
       links.push_back(i);
-      bilateral.push_back(!model.cable(i));
+      bilateral.push_back(contact == LinkContact::bilateral);
     }
   }
   const Vec3 ydot = x.y_dot();
@@ -78,7 +122,9 @@ Tautening apply_tautening(const Model& model, State& x, const std::vector<char>&
   for (Eigen::Index r = 0; r < m; ++r) {
     const std::size_t i = links[r];
     const double rate = q[i].dot(ydot - xdot[i]);  // ℓ̇⁻: 0 for a taut link
-    b(r) = snaps(i) ? (1.0 + model.restitution(i)) * rate : 0.0;
+    b(r) = snaps(i) ? (1.0 + model.link(i).restitution()) * rate : 0.0;
+    // A = G M_y⁻¹ Gᵀ + diag(1/m_j): G's rows are the links' directions on the load, and a
+    // point load's inverse mass M_y⁻¹ is I/m_y.
     for (Eigen::Index c = 0; c < m; ++c)
       A(r, c) = q[i].dot(q[links[c]]) / model.m_y() + (r == c ? 1.0 / model.m(i) : 0.0);
   }
@@ -94,8 +140,8 @@ Tautening apply_tautening(const Model& model, State& x, const std::vector<char>&
   x.y_dot() = ydot_plus;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 r_dot = ydot_plus - xdot[i];
-    double* c = model.cable(i) ? x.data() + model.cable_x(i) : nullptr;
-    if (c && !involved[i]) {  // slack and apart: the vehicle's own velocity is kept
+    double* c = model.free_flight(i) ? x.data() + model.link_x(i) : nullptr;
+    if (c && !involved[i]) {  // free and apart: the vehicle's own velocity is kept
       out.slack[i] = 1;
       Eigen::Map<Vec3>{c + 3} = r_dot;
       continue;
@@ -108,10 +154,10 @@ Tautening apply_tautening(const Model& model, State& x, const std::vector<char>&
     if (separates) {
       Eigen::Map<Vec3>{c} = model.l(i) * q[i];
       Eigen::Map<Vec3>{c + 3} = r_dot;
-      c[6] = 1.0;
+      x.set_mode(model.link_mode(i), slack_mode);
       x.omega(i).setZero();
     } else {
-      if (c) c[6] = 0.0;
+      if (c) x.set_mode(model.link_mode(i), held_mode);
       x.omega(i) = q[i].cross(r_dot) / model.l(i);  // the velocity across the link
     }
   }

@@ -9,6 +9,9 @@
 namespace multilift {
 namespace {
 
+// r_i and ṙ_i of a link whose vehicle can fly free.
+constexpr std::size_t free_link_coordinates = 6;
+
 void require_positive(double v, const std::string& what) {
   if (!(std::isfinite(v) && v > 0.0))
     throw std::invalid_argument(what + " must be positive and finite, got " + number_text(v));
@@ -41,13 +44,12 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
       }
       any_rotors_ = true;
     }
-    if (v.cable) {
-      const double e = v.cable->restitution;
-      if (!(e >= 0.0 && e <= 1.0))
-        throw std::invalid_argument(who + " cable restitution must be in [0, 1], got " +
-                                    number_text(e));
-      vehicle.restitution = e;
+    try {
+      vehicle.link = link_kind(v.link.type).make(v.link, v.l);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(who + " " + e.what());
     }
+    any_pulls_ = any_pulls_ || vehicle.link->pulls();
     vehicles_.push_back(std::move(vehicle));
     total_mass_ += v.m;
   }
@@ -59,11 +61,13 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
         vehicles_[b.vehicles[e]].rotor_x = b.x + 4 * e;
         vehicles_[b.vehicles[e]].rotor_a = b.a + 4 * e;
       }
-    } else if (b.name == "cables") {
-      any_cables_ = b.count > 0;
+    } else if (b.name == "links") {
+      any_free_flight_ = b.count > 0;
       for (std::size_t e = 0; e < b.count; ++e) {
-        vehicles_[b.vehicles[e]].cable_x = b.x + 7 * e;
-        vehicles_[b.vehicles[e]].cable_a = b.a + 7 * e;
+        Vehicle& v = vehicles_[b.vehicles[e]];
+        v.link_x = b.x + free_link_coordinates * e;
+        v.link_a = b.a + free_link_coordinates * e;
+        v.link_m = b.m + e;
       }
     }
   }
@@ -77,20 +81,23 @@ std::shared_ptr<const StateSpace> state_space(const ModelParameters& p) {
   if (!lagged.empty())
     space->add(
         {"rotors", euclidean_factor(4), lagged.size(), true, lagged, {{"rotor_thrust", 4, 1, 0}}});
-  std::vector<std::size_t> cables;
+  std::vector<std::size_t> free;
   for (std::size_t i = 0; i < p.vehicles.size(); ++i)
-    if (p.vehicles[i].cable) cables.push_back(i);
-  // A slack cable's vehicle is free: its position and velocity relative to the load,
-  // r = y - x_i and ṙ, in Cartesian coordinates (no chart singularity when it passes the
-  // load). The slack flag rides along as a coordinate whose rate is zero, so that the
-  // state (and a step restored after a failure) carries the mode of every link.
-  if (!cables.empty())
-    space->add({"cables",
-                euclidean_factor(7),
-                cables.size(),
+    if (link_kind(p.vehicles[i].link.type).free_flight) free.push_back(i);
+  // A free vehicle (a slack cable's, an elastic cable's): its position and velocity
+  // relative to the load, r = y - x_i and ṙ, in Cartesian coordinates (no chart
+  // singularity when it passes the load). The link's mode ("slack": 0 held at l_i, 1
+  // slack, 2 pulling) is a mode of the state, copied and restored with it.
+  if (!free.empty())
+    space->add({"links",
+                euclidean_factor(free_link_coordinates),
+                free.size(),
                 true,
-                cables,
-                {{"r", 3, 1, 0}, {"r_dot", 3, 1, 3}, {"slack", 1, 1, 6}}});
+                free,
+                {{"r", 3, 1, 0}, {"r_dot", 3, 1, 3}},
+                0,
+                0,
+                {"slack"}});
   return space;
 }
 

@@ -7,7 +7,10 @@ namespace multilift {
 State::State(std::size_t n) : State(StateSpace::standard(n)) {}
 
 State::State(std::shared_ptr<const StateSpace> space)
-    : space_(std::move(space)), n_(space_->n()), x_(space_->coordinates()) {
+    : space_(std::move(space)),
+      n_(space_->n()),
+      x_(space_->coordinates()),
+      modes_(space_->modes(), 0) {
   for (const FactorBlock& b : space_->blocks()) b.factor->initial(b.count, x_.data() + b.x);
 }
 
@@ -18,6 +21,7 @@ State& State::operator=(const State& other) {
     n_ = other.n_;
   }
   x_ = other.x_;  // reuses the storage when the sizes agree
+  modes_ = other.modes_;
   return *this;
 }
 

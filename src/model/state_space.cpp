@@ -13,7 +13,9 @@ bool Factor::finite(std::size_t count, const double* x) const {
 void StateSpace::add(FactorBlock b) {
   b.x = nx_;
   b.a = na_;
+  b.m = nm_;
   nx_ += b.count * b.factor->coordinates();
+  nm_ += b.count * b.modes.size();
   na_ += b.count * b.factor->algebra();
   blocks_.push_back(std::move(b));
 }

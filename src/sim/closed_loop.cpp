@@ -14,26 +14,42 @@ ClosedLoop::ClosedLoop(const Model& model, InputSource& inputs, DisturbancePipel
       act_(model.n()),
       F_(model.n()),
       rec_{std::vector<double>(model.n(), 0.0), std::vector<double>(model.n(), 0.0),
-           std::vector<double>(model.n(), 0.0), std::vector<char>(model.n(), 0)} {}
+           std::vector<double>(model.n(), 0.0), std::vector<char>(model.n(), 0)},
+      all_{Inputs(model.n()), Actuation(model.n()), ExternalForces(model.n()),
+           Accelerations(model.n())} {}
 
-void ClosedLoop::know_inputs(double t, const State& x, const Inputs& u) {
-  known_t_ = t;
-  known_x_ = x;
-  known_u_ = u;
-  known_ = true;
-}
-
-void ClosedLoop::evaluate(double t, const State& x, double* f) {
-  // Compared bit for bit: a time or a state that differs in any digit is asked again.
+void ClosedLoop::inputs_at(double t, const State& x, Inputs& u) {
+  // Compared bit for bit: a time or a state that differs in any digit (or in a mode) is
+  // asked again.
   const bool known =
       known_ && std::bit_cast<std::uint64_t>(t) == std::bit_cast<std::uint64_t>(known_t_) &&
       x.space().coordinates() == known_x_.space().coordinates() &&
-      std::memcmp(x.data(), known_x_.data(), x.space().coordinates() * sizeof(double)) == 0;
+      std::memcmp(x.data(), known_x_.data(), x.space().coordinates() * sizeof(double)) == 0 &&
+      x.modes() == known_x_.modes();
   known_ = false;
   if (known)
-    u_ = known_u_;
+    u = all_.command;
   else
-    inputs_.evaluate(t, model_.any_cables() ? link_view(model_, x, view_) : x, u_);
+    inputs_.evaluate(t, model_.any_free_flight() ? link_view(model_, x, view_) : x, u);
+}
+
+const ClosedLoop::Evaluation& ClosedLoop::evaluate_all(double t, const State& x) {
+  Evaluation& e = all_;
+  inputs_at(t, x, e.command);  // the kept inputs, when they are at (t, x)
+  known_t_ = t;
+  known_x_ = x;
+  known_ = true;
+  if (disturbances_)
+    disturbances_->evaluate(t, x, e.forces);
+  else
+    e.forces.clear();
+  e.acting = &actuate(model_, x, e.command, e.actuation, nullptr);
+  forward_dynamics(model_, x, *e.acting, e.forces, e.accelerations);
+  return e;
+}
+
+void ClosedLoop::evaluate(double t, const State& x, double* f) {
+  inputs_at(t, x, u_);
   if (disturbances_) disturbances_->evaluate(t, x, F_);
   const Inputs& acting = actuate(model_, x, u_, act_, f);
   if (record_) {

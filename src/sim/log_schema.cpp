@@ -5,53 +5,8 @@
 
 namespace multilift {
 
-const std::vector<ChannelGroup>& LogSchema::core_groups() {
-  static const std::vector<ChannelGroup> groups = {
-      {false,
-       {{"t", "t", 1, 1, "s", "time"},
-        {"y", "y", 3, 1, "m", "load position y"},
-        {"y_dot", "v", 3, 1, "m/s", "load velocity ẏ"},
-        {"y_d", "yd", 3, 1, "m", "desired load position y_d (open loop: hover at y(0))"}}},
-      {true,
-       {{"q", "q", 3, 1, "", "link direction q_i, from the vehicle to the load"},
-        {"omega", "w", 3, 1, "rad/s", "link angular velocity ω_i"},
-        {"R", "R", 3, 3, "", "attitude R_i, row by row"},
-        {"Omega", "W", 3, 1, "rad/s", "body angular velocity Ω_i"},
-        {"f", "f", 1, 1, "N", "thrust magnitude f_i acting at t"},
-        {"M", "M", 3, 1, "N m", "moment M_i acting at t, body frame"},
-        {"tension", "tension", 1, 1, "N", "link tension, positive when the link pulls",
-         Summary::range}}},
-      {false,
-       {{"energy", "energy", 1, 1, "J", "total energy T + U, (3)-(4)", Summary::initial_final},
-        {"kinetic_internal", "kinetic_internal", 1, 1, "J",
-         "kinetic energy about the centre of mass"},
-        {"power", "power", 1, 1, "W",
-         "power of the inputs and external forces, Σ u_i·ẋ_i + M_i·Ω_i + …"}}},
-      {true, {{"x", "x", 3, 1, "m", "vehicle position x_i = y - l_i q_i"}}},
-  };
-  return groups;
-}
-
-std::vector<ChannelGroup> LogSchema::rotor_groups(const std::vector<std::size_t>& vehicles) {
-  if (vehicles.empty()) return {};
-  return {{true,
-           {{"rotor_thrust", "rotor", 4, 1, "N",
-             "thrust of rotors 1-4 that acts (after the limits and the motor lag)"},
-            {"f_c", "fc", 1, 1, "N", "thrust magnitude f_i the controller commanded"},
-            {"M_c", "Mc", 3, 1, "N m", "moment M_i the controller commanded, body frame"},
-            {"saturated", "saturated", 1, 1, "",
-             "1 when the command had to be cut to fit the rotors' limits, else 0"}},
-           vehicles}};
-}
-
-std::vector<ChannelGroup> LogSchema::cable_groups(const std::vector<std::size_t>& vehicles) {
-  if (vehicles.empty()) return {};
-  return {{true,
-           {{"slack", "slack", 1, 1, "", "1 while the cable is slack, 0 while taut"},
-            {"distance", "distance", 1, 1, "m", "|x_i - y|, l_i while taut"},
-            {"x_dot", "xdot", 3, 1, "m/s", "vehicle velocity ẋ_i, in both modes"}},
-           vehicles}};
-}
+// core_groups, rotor_groups and link_groups are in sample_channels.cpp, beside the code
+// that writes their columns.
 
 std::vector<std::string> LogSchema::column_names(const Channel& c, bool per_vehicle,
                                                  std::size_t i) {

@@ -82,48 +82,47 @@ void VehicleSpec::describe(Archive& a) {
                       .default_doc = "none: f_i and M_i act as commanded"},
                      has_rotors, [&](Archive& r) { rotors.describe(r); });
   a.optional_section({.key = "link",
-                      .doc = "what joins the vehicle to the load: a rigid link (the paper's) or "
-                             "a cable that goes slack (docs/model.md §13)",
+                      .doc = "what joins the vehicle to the load: a rigid link (the paper's), "
+                             "a cable that goes slack (docs/model.md §13) or an elastic cable "
+                             "(§14)",
                       .default_doc = "rigid"},
                      has_link, [&](Archive& l) { link.describe(l, link_length); });
 }
 
 void LinkSpec::describe(Archive& a, double link_length) {
-  a.enumeration({.key = "type",
-                 .doc = "rigid: pushes and pulls (the paper's model); cable: inextensible when "
-                        "taut, no force when slack, taut again with an impulse",
-                 .default_doc = "rigid"},
-                cable, {{"rigid", false}, {"cable", true}}, "link type");
-  a.number({.key = "restitution",
-            .doc = "e of the impact when the cable snaps taut, in [0, 1]: the lengthening rate "
-                   "after it is -e times the rate before; 0: perfectly inelastic",
-            .default_doc = "0"},
-           restitution, Bound::non_negative);
+  static const std::string types = [] {
+    std::string doc;
+    for (const LinkKind& k : link_kinds())
+      doc += (doc.empty() ? "" : "; ") + std::string(k.type) + ": " + k.doc;
+    return doc;
+  }();
+  LinkParameters& p = parameters;
+  a.choice({.key = "type", .doc = types.c_str(), .default_doc = "rigid"}, p.type, link_type_names(),
+           "link type");
+  for (const LinkKind& k : link_kinds()) k.describe(a, p, p.type == k.type);
   a.defaults([&] { distance = link_length; });
   a.number({.key = "distance",
-            .doc = "|x_i(0) - y(0)|, the cable's initial span: below link_length it starts slack "
-                   "(the vehicle at y(0) - distance q_i(0))",
+            .doc = "|x_i(0) - y(0)|, the link's initial span: below link_length a cable starts "
+                   "slack; an elastic cable may start at any span (the vehicle at y(0) - "
+                   "distance q_i(0))",
             .unit = "m",
             .default_doc = "link_length (taut)"},
            distance, Bound::positive);
   a.number({.key = "distance_rate",
-            .doc = "the rate of that span at t = 0 for a cable that starts slack (> 0: "
-                   "lengthening)",
+            .doc = "the rate of that span at t = 0 for a cable that starts slack or an elastic "
+                   "cable (> 0: lengthening)",
             .unit = "m/s",
             .default_doc = "0"},
            distance_rate);
   a.check([&] {
-    if (restitution > 1.0)
-      throw SpecError("restitution", "must be in [0, 1], found " + num(restitution));
-    if (restitution != 0.0 && !cable)
-      throw SpecError("restitution", "applies to a cable (type: cable) only");
-    if (distance > link_length * (1 + 1e-12))
+    const bool cable = p.type == "cable", elastic = p.type == "elastic";
+    if (distance > link_length * (1 + 1e-12) && !elastic)
       throw SpecError("distance", "a cable cannot span more than its link_length = " +
                                       num(link_length) + " m, found " + num(distance));
-    if ((distance < link_length || distance_rate != 0.0) && !cable)
+    if ((distance < link_length || distance_rate != 0.0) && !cable && !elastic)
       throw SpecError(distance < link_length ? "distance" : "distance_rate",
                       "applies to a cable (type: cable) only: a rigid link spans link_length");
-    if (distance >= link_length && distance_rate != 0.0)
+    if (cable && distance >= link_length && distance_rate != 0.0)
       throw SpecError("distance_rate",
                       "a taut cable's span does not change; give distance < link_length for a "
                       "cable that starts slack");
@@ -253,7 +252,7 @@ ModelParameters model_parameters(const Scenario& s) {
   for (const VehicleSpec& v : s.vehicles) {
     p.vehicles.push_back({v.mass, v.inertia, v.link_length, {}, {}});
     if (v.has_rotors) p.vehicles.back().rotors = v.rotors;
-    if (v.has_link && v.link.cable) p.vehicles.back().cable = CableParameters{v.link.restitution};
+    if (v.has_link) p.vehicles.back().link = v.link.parameters;
   }
   return p;
 }
@@ -270,22 +269,25 @@ State initial_state(const Scenario& s) {
     x.R(i) = v.attitude;
     x.Omega(i) = v.body_rate;
   }
-  // Cables start taut at their length; the Simulator lets go those whose tension is
-  // negative at t = 0.
-  for (const FactorBlock& b : x.space().blocks())
-    if (b.name == "cables")
-      for (std::size_t e = 0; e < b.count; ++e) {
-        const std::size_t i = b.vehicles[e];
-        const VehicleSpec& v = s.vehicles[i];
-        if (!(v.link.distance < v.link_length)) continue;  // taut: the block is unused
-        // Slack: r = d q, ṙ = ḋ q + d ω × q; the direction is held in (q, 0).
-        double* c = x.data() + b.x + 7 * e;
-        const Vec3 q = v.link_direction, w = v.link_rate;
-        Eigen::Map<Vec3>{c} = v.link.distance * q;
-        Eigen::Map<Vec3>{c + 3} = v.link.distance_rate * q + v.link.distance * w.cross(q);
-        c[6] = 1.0;
-        x.omega(i).setZero();
-      }
+  // Links whose vehicle can fly free start at their span: a cable given shorter than its
+  // length starts slack, one at its length taut (the Simulator lets go those whose
+  // tension is negative at t = 0); an elastic cable starts free, in the mode of its span.
+  const Model model(model_parameters(s));
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+    if (!model.free_flight(i)) continue;
+    const VehicleSpec& v = s.vehicles[i];
+    const double d = v.has_link ? v.link.distance : v.link_length;
+    const double d_dot = v.has_link ? v.link.distance_rate : 0.0;
+    const std::uint8_t mode = model.link(i).initial_mode(d, d_dot);
+    x.set_mode(model.link_mode(i), mode);
+    if (mode == held_mode) continue;  // taut: the block is unused
+    // Free: r = d q, ṙ = ḋ q + d ω × q; the direction is held in (q, 0).
+    double* c = x.data() + model.link_x(i);
+    const Vec3 q = v.link_direction, w = v.link_rate;
+    Eigen::Map<Vec3>{c} = d * q;
+    Eigen::Map<Vec3>{c + 3} = d_dot * q + d * w.cross(q);
+    x.omega(i).setZero();
+  }
   return x;
 }
 

@@ -6,6 +6,7 @@
 
 #include "multilift/control/controller_config.hpp"
 #include "multilift/control/zero_order_hold.hpp"
+#include "multilift/sim/sample_channels.hpp"
 #include "multilift/spec/format.hpp"
 
 namespace multilift {
@@ -72,7 +73,7 @@ Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
   prime_rotors_ = model_->any_lagged_rotors();
   finish_setup();
   try_prime();
-  start_cables();
+  start_links();
 }
 
 Simulator::Simulator(std::shared_ptr<const Model> model, std::unique_ptr<InputSource> inputs,
@@ -95,7 +96,7 @@ Simulator::Simulator(std::shared_ptr<const Model> model, std::unique_ptr<InputSo
   inputs_ = std::move(over);
   integrator_ = make_integrator(method, model_->space_ptr());
   finish_setup();
-  start_cables();
+  start_links();
 }
 
 Simulator::~Simulator() = default;
@@ -105,29 +106,31 @@ void Simulator::finish_setup() {
   applied_ = applied.get();
   disturbances_.add(std::move(applied));
   field_ = std::make_unique<ClosedLoop>(*model_, *inputs_, &disturbances_);
+  make_hybrid();
   N_ = step_count(clock_.duration, clock_.step);
   if (clock_.log_stride == 0) clock_.log_stride = 1;
   x_ = x0_;
   x_prev_ = x0_;
-  u_ = Inputs(model_->n());
-  act_ = Actuation(model_->n());
-  F_ = ExternalForces(model_->n());
-  a_ = Accelerations(model_->n());
+  sampled_ = {Inputs(model_->n()), Actuation(model_->n()), ExternalForces(model_->n()),
+              Accelerations(model_->n())};
   diagnostics_ = RunDiagnostics(model_->n());
   schema_ = std::make_unique<LogSchema>(model_->n());
-  schema_->append(LogSchema::core_groups());
-  std::vector<std::size_t> with_rotors;
-  for (std::size_t i = 0; i < model_->n(); ++i)
-    if (model_->rotors(i)) with_rotors.push_back(i);
-  schema_->append(LogSchema::rotor_groups(with_rotors));
-  std::vector<std::size_t> with_cables;
-  for (std::size_t i = 0; i < model_->n(); ++i)
-    if (model_->cable(i)) with_cables.push_back(i);
-  schema_->append(LogSchema::cable_groups(with_cables));
-  for (const auto& c : channels_) schema_->append(c->groups());
+  columns_.clear();
+  column_widths_.clear();
+  for (auto& c : model_channels(*model_)) add_columns(std::move(c));
+  for (const auto& c : channels_) add_columns(source_channels(*c, true));
   for (const auto& d : disturbances_.stages())
-    if (ChannelSource* c = d->channels()) schema_->append(c->groups());
+    if (ChannelSource* c = d->channels()) add_columns(source_channels(*c, false));
   row_.assign(schema_->width(), 0.0);
+}
+
+void Simulator::make_hybrid() {
+  hybrid_ = model_->any_free_flight() ? std::make_unique<HybridStep>(*model_, *integrator_, *field_)
+                                      : nullptr;
+}
+
+void Simulator::start_links() {
+  if (hybrid_) hybrid_->start(time(), x_);
 }
 
 void Simulator::set_reference(std::shared_ptr<const Reference> reference) {
@@ -135,16 +138,24 @@ void Simulator::set_reference(std::shared_ptr<const Reference> reference) {
   reference_ = std::move(reference);
 }
 
+void Simulator::add_columns(std::unique_ptr<SampleChannels> c) {
+  std::size_t width = 0;
+  for (const ChannelGroup& g : c->groups()) width += schema_->width(g);
+  schema_->append(c->groups());
+  columns_.push_back(std::move(c));
+  column_widths_.push_back(width);
+}
+
 void Simulator::add_disturbance(std::unique_ptr<Disturbance> d) {
   if (k_ != 0) throw std::logic_error("Simulator: add disturbances before the first step");
-  if (ChannelSource* c = d->channels()) schema_->append(c->groups());
+  if (ChannelSource* c = d->channels()) add_columns(source_channels(*c, false));
   disturbances_.add(std::move(d));
   row_.assign(schema_->width(), 0.0);
 }
 
 void Simulator::add_channels(std::unique_ptr<ChannelSource> channels) {
   if (k_ != 0) throw std::logic_error("Simulator: add channels before the first step");
-  schema_->append(channels->groups());
+  add_columns(source_channels(*channels, true));
   channels_.push_back(std::move(channels));
   row_.assign(schema_->width(), 0.0);
 }
@@ -197,10 +208,11 @@ void Simulator::try_prime() {
 
 void Simulator::prime() {
   prime_rotors_ = false;
-  inputs_->evaluate(time(), link_view(*model_, x_, view_), u_);
+  Inputs& u = sampled_.command;
+  inputs_->evaluate(time(), link_view(*model_, x_, view_), u);
   for (std::size_t i = 0; i < model_->n(); ++i) {
     if (model_->rotor_x(i) == Model::npos) continue;
-    const Mix m = model_->rotors(i)->mix(u_.vehicles[i].f, u_.vehicles[i].M);
+    const Mix m = model_->rotors(i)->mix(u.vehicles[i].f, u.vehicles[i].M);
     Eigen::Map<Vec4>(x_.data() + model_->rotor_x(i)) = m.T;
   }
 }
@@ -238,26 +250,32 @@ bool Simulator::step() {
 bool Simulator::step_once() {
   const double t = time_at(k_), t_next = time_at(k_ + 1);
   x_prev_ = x_;
-  const std::size_t events_before = cable_events_.size();
+  const std::size_t events_before = hybrid_ ? hybrid_->events().size() : 0;
+  const std::size_t switches_before = hybrid_ ? hybrid_->switches() : 0;
+  // A failed step leaves the state (its modes with it) and the links' record as they were.
+  const auto undo = [&] {
+    x_ = x_prev_;
+    if (!hybrid_) return;
+    hybrid_->events().resize(events_before);
+    hybrid_->set_switches(switches_before);
+  };
   try {
     if (prime_rotors_ && k_ == 0) {
       prime();
       x_prev_ = x_;
     }
     field_->record_next();
-    if (model_->any_cables())
-      cable_step(t, t_next - t);
+    if (hybrid_)
+      hybrid_->step(t, t_next - t, x_);
     else
       integrator_->step(t, t_next - t, x_, *field_);
   } catch (const std::exception& e) {
-    x_ = x_prev_;
-    cable_events_.resize(events_before);
+    undo();
     fail(at_time(e.what(), t), failure_of(e));
     return false;
   }
   if (!x_.finite()) {
-    x_ = x_prev_;
-    cable_events_.resize(events_before);
+    undo();
     fail(at_time("the state became non-finite in the step starting", t), Failure::non_finite);
     return false;
   }
@@ -295,13 +313,9 @@ bool Simulator::advance_to(double t) {
 bool Simulator::run(SampleSink* sink, const RunControl& control) {
   const InUse use(*this);
   const auto start = std::chrono::steady_clock::now();
-  // A logged row asks the inputs at the state the next step starts from, as that step's
-  // first stage does: the stage takes the row's (ClosedLoop::know_inputs). Only here, where
-  // nothing can change the inputs (an override, the state) between the two.
-  const auto log_row = [&] {
-    sink->write(sample_now());
-    field_->know_inputs(time(), x_, u_);
-  };
+  // A logged row evaluates the closed loop at the state the next step starts from, as
+  // that step's first stage does: the stage takes the row's inputs (ClosedLoop::evaluate_all).
+  const auto log_row = [&] { sink->write(sample_now()); };
   try {
     if (sink && k_ == 0) log_row();
     while (k_ < N_) {
@@ -336,7 +350,9 @@ void Simulator::reset() {
     override_ = over.get();
     inputs_ = std::move(over);
     field_ = std::make_unique<ClosedLoop>(*model_, *inputs_, &disturbances_);
+    make_hybrid();
   }
+  field_->forget_inputs();
   x_ = x0_;
   k_ = 0;
   status_ = Status::running;
@@ -348,7 +364,7 @@ void Simulator::reset() {
   // Only a scenario's run is primed: a library user's initial state holds its thrusts.
   prime_rotors_ = make_inputs_ && model_->any_lagged_rotors();
   try_prime();
-  start_cables();
+  start_links();
 }
 
 std::vector<std::string> Simulator::warnings() const {
@@ -362,20 +378,21 @@ void Simulator::set_state(const State& x) {
   if (x.space().coordinates() != model_->space().coordinates() || x.n() != model_->n())
     throw std::invalid_argument("Simulator: the state is not of the model's state space");
   x_ = x;
+  field_->forget_inputs();
   prime_rotors_ = false;                      // the state given holds the rotor thrusts
   if (history_) history_->clear(time(), x_);  // a delayed measurement starts from here
 }
 
 RunOutcome Simulator::outcome() const {
-  return {status_ != Status::failed, error_,     k_,           time(), x_, wall_seconds_,
-          diagnostics_.figures(),    warnings(), cable_events_};
-}
-
-const Inputs& Simulator::acting_at(double t, const State& x, const State& seen, Inputs& u,
-                                   ExternalForces& F, Actuation& act) {
-  inputs_->evaluate(t, seen, u);
-  disturbances_.evaluate(t, x, F);
-  return actuate(*model_, x, u, act, nullptr);
+  return {status_ != Status::failed,
+          error_,
+          k_,
+          time(),
+          x_,
+          wall_seconds_,
+          diagnostics_.figures(),
+          warnings(),
+          cable_events()};
 }
 
 std::span<const double> Simulator::sample() {
@@ -386,61 +403,23 @@ std::span<const double> Simulator::sample() {
 std::span<const double> Simulator::sample_now() {
   const double t = time();
   const Model& model = *model_;
-  const std::size_t n = model.n();
   double* p = row_.data();
   try {
     if (prime_rotors_ && k_ == 0) prime();
-    // Slack cables: the direction and its rate as the controller sees them (link_view).
+    // Free links: the direction and its rate as the controller sees them (link_view).
     const State& xv = link_view(model, x_, view_);
-    const Inputs& ua = acting_at(t, x_, xv, u_, F_, act_);
-    forward_dynamics(model, x_, ua, F_, a_);
-    const auto put3 = [&p](const Vec3& v) {
-      *p++ = v.x();
-      *p++ = v.y();
-      *p++ = v.z();
-    };
-    *p++ = t;
-    put3(x_.y());
-    put3(x_.y_dot());
-    put3(reference_->position(t));
-    for (std::size_t i = 0; i < n; ++i) {
-      const VehicleInput& ui = ua.vehicles[i];
-      put3(xv.q(i));
-      put3(xv.omega(i));
-      const auto R = x_.R(i);
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) *p++ = R(r, c);
-      put3(x_.Omega(i));
-      *p++ = ui.f;
-      put3(ui.M);
-      *p++ = a_.tension[i];
+    {
+      const ClosedLoop::Evaluation& e = field_->evaluate_all(t, x_);
+      sampled_.command = e.command;
+      sampled_.actuation = e.actuation;
+      sampled_.forces = e.forces;
+      sampled_.accelerations = e.accelerations;
     }
-    *p++ = energy(model, x_).total();
-    *p++ = internal_kinetic_energy(model, x_);
-    *p++ = input_power(model, x_, ua, F_);
-    for (std::size_t i = 0; i < n; ++i) put3(vehicle_position(model, x_, i));
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!model.rotors(i)) continue;
-      for (int k = 0; k < 4; ++k) *p++ = act_.thrusts[i][k];
-      *p++ = u_.vehicles[i].thrust_is_vector ? u_.vehicles[i].u.norm() : u_.vehicles[i].f;
-      put3(u_.vehicles[i].M);
-      *p++ = act_.saturated[i] ? 1.0 : 0.0;
-    }
-    for (std::size_t i = 0; i < n && model.any_cables(); ++i) {
-      if (!model.cable(i)) continue;
-      *p++ = slack(model, x_, i) ? 1.0 : 0.0;
-      *p++ = link_distance(model, x_, i);
-      put3(vehicle_velocity(model, x_, i));
-    }
-    for (const auto& c : channels_) {
-      c->evaluate(t, xv, p);
-      for (const ChannelGroup& g : c->groups()) p += schema_->width(g);
-    }
-    for (const auto& d : disturbances_.stages()) {
-      ChannelSource* c = d->channels();
-      if (!c) continue;
-      c->evaluate(t, x_, p);
-      for (const ChannelGroup& g : c->groups()) p += schema_->width(g);
+    sampled_.acting = &sampled_inputs();
+    const Instant instant{t, model, x_, xv, sampled_, *reference_};
+    for (std::size_t k = 0; k < columns_.size(); ++k) {
+      columns_[k]->write(instant, p);
+      p += column_widths_[k];
     }
   } catch (const SimulationError&) {
     throw;

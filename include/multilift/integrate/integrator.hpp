@@ -29,7 +29,9 @@ class Integrator {
  public:
   virtual ~Integrator() = default;
   // Advances x from t to t + h. Allocates nothing. x must be of the space the
-  // integrator was made for (std::invalid_argument otherwise).
+  // integrator was made for (std::invalid_argument otherwise). The modes of x
+  // (State::modes) hold for the whole step: every stage state carries them, and the
+  // field is evaluated in them (the hybrid step switches modes between steps).
   virtual void step(double t, double h, State& x, VectorField& field) = 0;
   virtual std::string name() const = 0;
 };

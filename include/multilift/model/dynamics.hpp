@@ -12,37 +12,44 @@ inline Vec3 thrust_vector(const State& x, std::size_t i, const VehicleInput& u) 
   return u.thrust_is_vector ? u.u : Vec3(-u.f * x.R(i).col(2));
 }
 
-// Link i is a cable and slack in x (docs/model.md §13): its vehicle then flies free of
-// the load, m_i ẍ_i = m_i g e3 + u_i, and the cable block holds r_i = y - x_i and ṙ_i.
-inline bool slack(const Model& model, const State& x, std::size_t i) {
-  const std::size_t c = model.cable_x(i);
-  return c != Model::npos && x.data()[c + 6] != 0.0;
+// Link i is free in x (docs/model.md §13): a slack cable, an elastic cable. Its vehicle
+// then flies free of the load, m_i ẍ_i = m_i g e3 + u_i + T_i q_i with the link's pull
+// T_i (0 for a slack cable), and the link's block holds r_i = y - x_i and ṙ_i.
+inline bool link_free(const Model& model, const State& x, std::size_t i) {
+  const std::size_t k = model.link_mode(i);
+  return k != Model::npos && x.mode(k) != held_mode;
 }
-inline Eigen::Map<const Vec3> cable_r(const Model& model, const State& x, std::size_t i) {
-  return Eigen::Map<const Vec3>(x.data() + model.cable_x(i));
+inline Eigen::Map<const Vec3> free_r(const Model& model, const State& x, std::size_t i) {
+  return Eigen::Map<const Vec3>(x.data() + model.link_x(i));
 }
-inline Eigen::Map<const Vec3> cable_r_dot(const Model& model, const State& x, std::size_t i) {
-  return Eigen::Map<const Vec3>(x.data() + model.cable_x(i) + 3);
+inline Eigen::Map<const Vec3> free_r_dot(const Model& model, const State& x, std::size_t i) {
+  return Eigen::Map<const Vec3>(x.data() + model.link_x(i) + 3);
 }
-// |x_i - y| and its rate: l_i and 0 for a taut link.
+// |x_i - y| and its rate: l_i and 0 for a held link.
 inline double link_distance(const Model& model, const State& x, std::size_t i) {
-  return slack(model, x, i) ? cable_r(model, x, i).norm() : model.l(i);
+  return link_free(model, x, i) ? free_r(model, x, i).norm() : model.l(i);
 }
 inline double link_distance_rate(const Model& model, const State& x, std::size_t i) {
-  if (!slack(model, x, i)) return 0.0;
-  const double d = cable_r(model, x, i).norm();
-  return d > 0.0 ? cable_r(model, x, i).dot(cable_r_dot(model, x, i)) / d : 0.0;
+  if (!link_free(model, x, i)) return 0.0;
+  const double d = free_r(model, x, i).norm();
+  return d > 0.0 ? free_r(model, x, i).dot(free_r_dot(model, x, i)) / d : 0.0;
 }
-// What the controller and the log see: x, with each slack cable's (q_i, ω_i) the
+// Link i as its guard and its log see it (link.hpp), with the tension of a held link.
+inline LinkSense link_sense(const Model& model, const State& x, std::size_t i, double tension) {
+  const std::size_t k = model.link_mode(i);
+  return {k == Model::npos ? held_mode : x.mode(k), link_distance(model, x, i),
+          link_distance_rate(model, x, i), tension};
+}
+// What the controller and the log see: x, with each free link's (q_i, ω_i) the
 // direction (y - x_i)/|y - x_i| and its angular velocity; where the vehicle is at its
 // load (|r_i| below 1e-12 l_i) the direction keeps the value x holds (the last one).
-// Returns x itself when no cable is slack.
+// Returns x itself when no link is free.
 const State& link_view(const Model& model, const State& x, State& view);
 
-// Forward dynamics: fills `a` from (5), (6), (7), with the sums of (5) over the taut
-// links; a slack link's ω̇_i and ℓ̈_i are those of its free vehicle. The external forces enter (5) on
-// the load and add to u_i on each vehicle. Throws std::invalid_argument if a size is not model.n();
-// allocates nothing.
+// Forward dynamics: fills `a` from (5), (6), (7), with the sums of (5) over the held
+// links; a free link's ℓ̈_i is that of its free vehicle, its pull acting on both bodies. The
+// external forces enter (5) on the load and add to u_i on each vehicle. Throws
+// std::invalid_argument if a size is not model.n(); allocates nothing.
 void forward_dynamics(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                       Accelerations& a);
 
@@ -56,14 +63,14 @@ void vector_field(const Model& model, const State& x, const Inputs& u, const Ext
 void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                   double* f, double* tension);
 
-// Vehicle position x_i = y - l_i q_i and velocity ẋ_i = ẏ - l_i ω_i × q_i (a slack
-// cable: y - r_i and ẏ - ṙ_i).
+// Vehicle position x_i = y - l_i q_i and velocity ẋ_i = ẏ - l_i ω_i × q_i (a free
+// link: y - r_i and ẏ - ṙ_i).
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i);
 Vec3 vehicle_velocity(const Model& model, const State& x, std::size_t i);
 
 struct Energy {
   double kinetic = 0.0;    // T, (3)
-  double potential = 0.0;  // U, (4)
+  double potential = 0.0;  // U, (4), and the energy stored in elastic links (§14)
   double total() const { return kinetic + potential; }
 };
 Energy energy(const Model& model, const State& x);

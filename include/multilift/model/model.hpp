@@ -10,15 +10,11 @@
 #include <vector>
 
 #include "multilift/geometry/types.hpp"
+#include "multilift/model/link.hpp"
 #include "multilift/model/rotors.hpp"
 #include "multilift/model/state_space.hpp"
 
 namespace multilift {
-
-// A link that is a cable: inextensible when taut, no force when slack (docs/model.md §13).
-struct CableParameters {
-  double restitution = 0.0;  // e of the tautening impact, in [0, 1]; 0: perfectly inelastic
-};
 
 struct VehicleParameters {
   double m = 0.0;         // m_i [kg]
@@ -26,8 +22,8 @@ struct VehicleParameters {
   double l = 0.0;         // l_i [m], link length
   // Absent: f_i and M_i act as commanded (the paper's model).
   std::optional<RotorParameters> rotors;
-  // Absent: a rigid link, the paper's.
-  std::optional<CableParameters> cable;
+  // What joins it to the load (link.hpp); rigid by default, the paper's.
+  LinkParameters link;
 };
 
 struct ModelParameters {
@@ -56,7 +52,8 @@ class Model {
   double total_mass() const { return total_mass_; }
   const ModelParameters& parameters() const { return p_; }
   // The state space of the model: the paper's, R⁶ × (TS² × SO(3) × R³)ⁿ, then (R⁴)ᵐ for
-  // the m vehicles whose rotors lag, then (R⁷)ᶜ for the c links that are cables.
+  // the m vehicles whose rotors lag, then (R⁶)ᶜ with one mode each for the c links whose
+  // vehicle can fly free (cables, elastic cables).
   const StateSpace& space() const { return *space_; }
   const std::shared_ptr<const StateSpace>& space_ptr() const { return space_; }
 
@@ -73,14 +70,19 @@ class Model {
   std::size_t rotor_x(std::size_t i) const { return vehicles_[i].rotor_x; }
   std::size_t rotor_a(std::size_t i) const { return vehicles_[i].rotor_a; }
 
-  // Links that are cables. Each has a block (r_i, ṙ_i, slack_i) in the state at
-  // cable_x(i) (its algebra slot at cable_a(i)): while slack, r_i = y - x_i and its
-  // rate; 1 while slack, 0 while taut (docs/model.md §13); npos for a rigid link.
-  bool any_cables() const { return any_cables_; }
-  bool cable(std::size_t i) const { return vehicles_[i].cable_x != npos; }
-  double restitution(std::size_t i) const { return vehicles_[i].restitution; }
-  std::size_t cable_x(std::size_t i) const { return vehicles_[i].cable_x; }
-  std::size_t cable_a(std::size_t i) const { return vehicles_[i].cable_a; }
+  // Vehicle i's link (link.hpp). Links whose vehicle can fly free of l_i (free_flight)
+  // have a block (r_i, ṙ_i) in the state at link_x(i) (its algebra slot at link_a(i)):
+  // while free, r_i = y - x_i and its rate; and a mode, State::mode(link_mode(i)):
+  // held_mode while held at l_i, nonzero while free (docs/model.md §13). npos for a link
+  // that is always held (rigid).
+  const Link& link(std::size_t i) const { return *vehicles_[i].link; }
+  bool free_flight(std::size_t i) const { return vehicles_[i].link_x != npos; }
+  bool any_free_flight() const { return any_free_flight_; }
+  // Some free link pulls its vehicle when free (an elastic cable).
+  bool any_pulls() const { return any_pulls_; }
+  std::size_t link_x(std::size_t i) const { return vehicles_[i].link_x; }
+  std::size_t link_a(std::size_t i) const { return vehicles_[i].link_a; }
+  std::size_t link_mode(std::size_t i) const { return vehicles_[i].link_m; }
 
  private:
   struct Vehicle {
@@ -88,13 +90,13 @@ class Model {
     Mat3 J, J_inv;
     std::optional<Rotors> rotors;
     std::size_t rotor_x = npos, rotor_a = npos;
-    double restitution = 0.0;
-    std::size_t cable_x = npos, cable_a = npos;
+    std::shared_ptr<const Link> link;
+    std::size_t link_x = npos, link_a = npos, link_m = npos;
   };
   ModelParameters p_;
   std::vector<Vehicle> vehicles_;
   double total_mass_ = 0.0;
-  bool any_rotors_ = false, any_lagged_ = false, any_cables_ = false;
+  bool any_rotors_ = false, any_lagged_ = false, any_free_flight_ = false, any_pulls_ = false;
   std::shared_ptr<const StateSpace> space_;
 };
 

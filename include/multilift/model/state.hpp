@@ -2,6 +2,7 @@
 // A point of the state space (state_space.hpp), what the vehicles command, and the
 // forces of their environment.
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -51,6 +52,14 @@ class State {
   const double* data() const { return x_.data(); }
   std::size_t size() const { return x_.size(); }
 
+  // The discrete modes (space().modes() of them, FactorBlock::modes): copied and
+  // restored with the coordinates, never integrated. An integrator's stage states take
+  // the modes of the state the step starts from (copy_modes).
+  std::uint8_t mode(std::size_t k) const { return modes_[k]; }
+  void set_mode(std::size_t k, std::uint8_t v) { modes_[k] = v; }
+  const std::vector<std::uint8_t>& modes() const { return modes_; }
+  void copy_modes(const State& from) { modes_ = from.modes_; }
+
   // Every factor's finiteness check.
   bool finite() const;
 
@@ -64,6 +73,7 @@ class State {
   std::shared_ptr<const StateSpace> space_;
   std::size_t n_ = 0;
   std::vector<double> x_;
+  std::vector<std::uint8_t> modes_;
 };
 
 // What vehicle i commands: the thrust f_i (force u_i = -f_i R_i e3) and the body

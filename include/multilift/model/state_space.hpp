@@ -83,6 +83,11 @@ struct FactorBlock {
   std::vector<std::size_t> vehicles;  // per vehicle: the vehicle (from 0) of each element
   std::vector<Part> parts;
   std::size_t x = 0, a = 0;  // offsets of the first element
+  // Discrete modes of each element (a cable's "slack"), kept apart from the coordinates
+  // (State::modes()): integrators never change them, the hybrid step switches them
+  // (docs/architecture.md, "Links"). Their first is at `m` in State::modes().
+  std::vector<std::string> modes;
+  std::size_t m = 0;
 };
 
 class StateSpace {
@@ -94,6 +99,7 @@ class StateSpace {
   const std::vector<FactorBlock>& blocks() const { return blocks_; }
   std::size_t coordinates() const { return nx_; }
   std::size_t algebra() const { return na_; }
+  std::size_t modes() const { return nm_; }
 
   // Appends a block after those present (offsets are filled in).
   void add(FactorBlock b);
@@ -108,7 +114,7 @@ class StateSpace {
   explicit StateSpace(std::size_t n) : n_(n) {}
   std::size_t n_;
   std::vector<FactorBlock> blocks_;
-  std::size_t nx_ = 0, na_ = 0;
+  std::size_t nx_ = 0, na_ = 0, nm_ = 0;
 };
 
 }  // namespace multilift

@@ -1,7 +1,9 @@
 #pragma once
-// The vector field of the closed loop, what the integrators advance: the inputs at
-// (t, x), the environment's forces, what the actuators make of the inputs, then the
-// accelerations (5)–(7) they cause.
+// The closed loop, evaluated in one place: the inputs at (t, x) (as the controller sees
+// x, link_view), the environment's forces, what the actuators make of the inputs, then
+// the accelerations (5)–(7) and tensions they cause. The integrators advance its vector
+// field (evaluate); the logged rows, the links' guards and the tension problems read the
+// whole evaluation (evaluate_all).
 #include "multilift/control/input_source.hpp"
 #include "multilift/integrate/integrator.hpp"
 #include "multilift/model/actuation.hpp"
@@ -28,34 +30,40 @@ class ClosedLoop final : public VectorField {
   void record_next() { record_ = true; }
   const Record& record() const { return rec_; }
 
-  // u are the inputs at (t, x), just asked of the inputs for a logged row: the next
-  // evaluation, if it is at t and at exactly x (the first stage of the step that follows
-  // the row), takes them instead of asking the inputs again. Only for inputs that give
-  // the same for the same (t, x); the next evaluation, whatever it is, ends this, and so
-  // does forget_inputs().
-  void know_inputs(double t, const State& x, const Inputs& u);
+  // Everything at one instant: the command, what the actuators made of it, the
+  // environment's forces, the accelerations with the link tensions.
+  struct Evaluation {
+    Inputs command;
+    Actuation actuation;
+    ExternalForces forces;
+    Accelerations accelerations;
+    const Inputs* acting = nullptr;  // what acted: the command, or the rotors' output
+  };
+  // The closed loop at (t, x). Its inputs are kept with (t, x): the next evaluation, if
+  // it is at t and at exactly x (the first stage of the step that starts at a logged
+  // row, a guard's instant), takes them instead of asking the inputs again, so the
+  // inputs are asked once for one instant. The next evaluation of the field, whatever it
+  // is, ends this, and so does forget_inputs() (the inputs changed: an override, a state
+  // set from outside).
+  const Evaluation& evaluate_all(double t, const State& x);
   void forget_inputs() { known_ = false; }
-
-  // What the last evaluation used: the command, what acted, the forces.
-  const Inputs& commanded() const { return u_; }
-  const Inputs& inputs() const { return model_.any_rotors() ? act_.applied : u_; }
-  const Actuation& actuation() const { return act_; }
-  const ExternalForces& forces() const { return F_; }
 
  private:
   const Model& model_;
   InputSource& inputs_;
   DisturbancePipeline* disturbances_;
+  // The inputs at (t, x), or those kept from evaluate_all there.
+  void inputs_at(double t, const State& x, Inputs& u);
   Inputs u_;
   Actuation act_;
   ExternalForces F_;
   bool record_ = false;
   Record rec_;
-  State view_;  // the controller's view with slack cables (link_view)
+  State view_;  // the controller's view with free links (link_view)
+  Evaluation all_;
   bool known_ = false;
   double known_t_ = 0.0;
   State known_x_;
-  Inputs known_u_;
 };
 
 }  // namespace multilift

@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "multilift/model/link.hpp"
 #include "multilift/spec/channels.hpp"
 
 namespace multilift {
@@ -44,9 +45,12 @@ class LogSchema {
   //   rotori_1..4 (thrust of each rotor that acts), fci, Mci_x..z (the command),
   //   saturatedi (1 when the mixer had to cut the command).
   static std::vector<ChannelGroup> rotor_groups(const std::vector<std::size_t>& vehicles);
-  // The cables among the vehicles listed (none: no group), after the rotors:
-  //   slacki (1 while slack), distancei (|x_i - y|), xdoti_x..z (ẋ_i).
-  static std::vector<ChannelGroup> cable_groups(const std::vector<std::size_t>& vehicles);
+  // The channels of a link kind (LinkKind::channels) for the vehicles listed (none, or a
+  // kind without channels: no group), after the rotors, kind by kind in registry order:
+  //   cable: slacki (1 while slack), distancei (|x_i - y|), xdoti_x..z (ẋ_i);
+  //   elastic: stretchi (d - l_i).
+  static std::vector<ChannelGroup> link_groups(const LinkKind& kind,
+                                               const std::vector<std::size_t>& vehicles);
   // Appends groups after the columns present.
   void append(const std::vector<ChannelGroup>& groups);
 

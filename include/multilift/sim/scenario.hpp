@@ -17,11 +17,10 @@
 
 namespace multilift {
 
-// What joins a vehicle to the load: the paper's rigid link, or a cable that goes slack
-// (docs/model.md §13).
+// What joins a vehicle to the load: a link kind of the registry (model/link.hpp): the
+// paper's rigid link, a cable that goes slack (docs/model.md §13), an elastic cable (§14).
 struct LinkSpec {
-  bool cable = false;
-  double restitution = 0.0;
+  LinkParameters parameters;   // its type and each kind's parameters
   double distance = 0.0;       // |x_i(0) - y(0)|; below link_length: the cable starts slack
   double distance_rate = 0.0;  // its rate at t = 0, when slack
   void describe(Archive& a, double link_length);

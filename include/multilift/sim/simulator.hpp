@@ -28,12 +28,15 @@
 #include "multilift/sim/closed_loop.hpp"
 #include "multilift/sim/diagnostics.hpp"
 #include "multilift/sim/disturbance.hpp"
+#include "multilift/sim/hybrid_step.hpp"
 #include "multilift/sim/input_override.hpp"
 #include "multilift/sim/log_schema.hpp"
 #include "multilift/sim/scenario.hpp"
 #include "multilift/sim/sensing.hpp"
 
 namespace multilift {
+
+class SampleChannels;
 
 enum class Status { running, finished, failed };
 
@@ -82,14 +85,6 @@ struct RunClock {
 // 1e-9 steps so that 2.0 / 1e-3 gives 2000 and not 2001. Throws std::invalid_argument
 // beyond 1e12 steps.
 std::size_t step_count(double duration, double h);
-
-// A cable going slack or snapping taut (docs/model.md §13).
-struct CableEvent {
-  double t = 0.0;
-  std::size_t link = 0;  // the vehicle, from 0
-  bool taut = false;     // false: went slack; true: snapped taut
-  double impulse = 0.0;  // Λ_i [N s] when taut
-};
 
 // Per vehicle (from 0) the intervals [t0, t1] its cable was slack, from the events,
 // the last one ending at t_end if still slack.
@@ -171,11 +166,13 @@ class Simulator {
   const LogSchema& schema() const { return *schema_; }
   // What the last sample() used and gave: the inputs that acted (with rotors, what the
   // rotors made of the command), the command, the rotors.
-  const Inputs& sampled_inputs() const { return model_->any_rotors() ? act_.applied : u_; }
-  const Inputs& sampled_commands() const { return u_; }
-  const Actuation& sampled_actuation() const { return act_; }
-  const ExternalForces& sampled_forces() const { return F_; }
-  const Accelerations& sampled_accelerations() const { return a_; }
+  const Inputs& sampled_inputs() const {
+    return model_->any_rotors() ? sampled_.actuation.applied : sampled_.command;
+  }
+  const Inputs& sampled_commands() const { return sampled_.command; }
+  const Actuation& sampled_actuation() const { return sampled_.actuation; }
+  const ExternalForces& sampled_forces() const { return sampled_.forces; }
+  const Accelerations& sampled_accelerations() const { return sampled_.accelerations; }
 
   // What the run did at every step so far (summary.json's peak_M1, ...).
   const RunDiagnostics& diagnostics() const { return diagnostics_; }
@@ -187,14 +184,21 @@ class Simulator {
   const std::vector<double>& step_tensions() const;
 
   // The cable events so far, in time order (empty without cables).
-  const std::vector<CableEvent>& cable_events() const { return cable_events_; }
+  const std::vector<CableEvent>& cable_events() const;
+  // How many times a link switched mode so far (every kind: a cable going slack or
+  // taut, an elastic cable starting or stopping to pull).
+  std::size_t link_switches() const { return hybrid_ ? hybrid_->switches() : 0; }
   // Per cable (vehicle from 0): the time spent slack so far.
   std::vector<double> slack_times() const;
 
   // Called after every step taken.
   void on_step(std::function<void(const Simulator&)> hook) { hook_ = std::move(hook); }
 
-  InputOverride& input_override() { return *override_; }
+  // The inputs held over from a logged row are dropped: the override may change them.
+  InputOverride& input_override() {
+    field_->forget_inputs();
+    return *override_;
+  }
   AppliedForces& applied_forces() { return *applied_; }
   const Model& model() const { return *model_; }
   const std::shared_ptr<const Model>& model_ptr() const { return model_; }
@@ -213,31 +217,11 @@ class Simulator {
   // the first step or sample tries again and fails with the reason.
   void prime();
   void try_prime();
-  // The step of a model with cables: integrates to the first event in the step (located
-  // to 1e-13 s by root finding on the step length), switches the links there (with the
-  // impulse of those snapping taut), and goes on to the end of the step.
-  void cable_step(double t, double h);
-  // The step length, within 1e-13 s, at which some link first crosses, in a step from
-  // cable_start_ at t0 of length rem at whose end some has (its margins in cable_margin_);
-  // leaves the state there in cable_trial_ and the links that cross in cable_slackens_
-  // and cable_snaps_ (at least one).
-  double first_crossing(double t0, double rem);
-  // What acts at (t, x): the command from `seen` (x as the controller sees it,
-  // link_view), the environment's forces, and what the actuators make of the command.
-  const Inputs& acting_at(double t, const State& x, const State& seen, Inputs& u, ExternalForces& F,
-                          Actuation& act);
-  // Tensions of the taut links at (t, x) from the inputs there (scratch members).
-  const std::vector<double>& tensions_at(double t, const State& x);
-  // Which links switch in x at t: taut cables with tension < 0, slack ones beyond l_i.
-  // Each link's crossing margin (-tension, or |r_i| beyond l_i; > 0 when it switches)
-  // goes to cable_margin_; returns the largest.
-  double crossings(double t, const State& x, std::vector<char>& slackens, std::vector<char>& snaps);
-  void switch_links(double t, const std::vector<char>& slackens, const std::vector<char>& snaps);
-  // At t = 0: a cable whose taut tension is negative starts slack.
-  void start_cables();
-  // The modes of the taut cables (and of those let go at this instant), from the
-  // tensions' LCP.
-  void settle_links(double t, const std::vector<char>& let_go_now);
+  // The hybrid step of a model whose links switch (made with the closed loop), and the
+  // links' state at the start of a run.
+  void make_hybrid();
+  void add_columns(std::unique_ptr<SampleChannels> c);
+  void start_links();
   std::vector<std::string> cable_warnings() const;
 
   std::shared_ptr<const Model> model_;
@@ -260,22 +244,16 @@ class Simulator {
   double wall_seconds_ = 0.0;
   std::unique_ptr<LogSchema> schema_;
   std::vector<double> row_;
-  Inputs u_;
-  Actuation act_;
-  ExternalForces F_;
-  Accelerations a_;
+  ClosedLoop::Evaluation sampled_;  // what the last sample() evaluated
   RunDiagnostics diagnostics_;
   std::vector<bool> inverted_;  // links the controller means to invert
   bool prime_rotors_ = false;
   std::function<void(const Simulator&)> hook_;
-  std::vector<CableEvent> cable_events_;
-  Inputs cable_u_;
-  Actuation cable_act_;
-  ExternalForces cable_F_;
-  Accelerations cable_a_;
-  std::vector<char> cable_slackens_, cable_snaps_;
-  std::vector<double> cable_margin_, cable_g_[3];  // crossing margins; the root finder's
-  State cable_start_, cable_trial_, cable_view_, view_;
+  std::unique_ptr<HybridStep> hybrid_;  // null when no link switches
+  // The columns of a row, group by group, and the values each writes.
+  std::vector<std::unique_ptr<SampleChannels>> columns_;
+  std::vector<std::size_t> column_widths_;
+  State view_;
 };
 
 }  // namespace multilift
