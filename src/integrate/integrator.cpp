@@ -7,8 +7,10 @@ namespace multilift {
 std::unique_ptr<Integrator> make_rkmk4(std::shared_ptr<const StateSpace> space);
 std::unique_ptr<Integrator> make_rk4(std::shared_ptr<const StateSpace> space);
 
-const std::vector<IntegratorType>& integrator_types() {
-  static const std::vector<IntegratorType> types{
+namespace {
+
+std::vector<IntegratorType>& registry() {
+  static std::vector<IntegratorType> types{
       {"rkmk4",
        "Runge-Kutta-Munthe-Kaas of order 4 (two commutators per step): every factor moves by "
        "its group action, so the constraints hold to rounding",
@@ -19,6 +21,22 @@ const std::vector<IntegratorType>& integrator_types() {
        4, make_rk4},
   };
   return types;
+}
+
+}  // namespace
+
+const std::vector<IntegratorType>& integrator_types() {
+  return registry();
+}
+
+void register_integrator(const IntegratorType& type) {
+  if (type.name == nullptr || type.make == nullptr)
+    throw std::invalid_argument("an integrator needs a name and a factory");
+  for (const IntegratorType& t : registry())
+    if (std::string(t.name) == type.name)
+      throw std::invalid_argument("integrator '" + std::string(type.name) +
+                                  "' is registered already");
+  registry().push_back(type);
 }
 
 std::vector<std::string> integrator_names() {

@@ -35,7 +35,8 @@ class Integrator {
 };
 
 // The integrator registry: one entry per method, the default first. A new method is
-// a file with its class and a line in this table (src/integrate/integrator.cpp).
+// a file with its class and a line in this table (src/integrate/integrator.cpp), or,
+// defined outside the library, an entry given to register_integrator().
 struct IntegratorType {
   const char* name;
   const char* doc;
@@ -44,6 +45,13 @@ struct IntegratorType {
 };
 const std::vector<IntegratorType>& integrator_types();
 std::vector<std::string> integrator_names();
+
+// Appends a method defined outside the library (a test's, an application's) to the
+// registry, after the built-in ones; it is then listed, made by name and accepted in
+// scenarios like them. name and doc must outlive every use (string literals). Call it
+// before integrators are listed or made on other threads: the registry is not locked.
+// Throws std::invalid_argument if the name is taken or make is null.
+void register_integrator(const IntegratorType& type);
 
 // Throws std::invalid_argument for an unknown name.
 std::unique_ptr<Integrator> make_integrator(const std::string& method,
