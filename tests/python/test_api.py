@@ -10,21 +10,18 @@ with the command line, build/multilift (or $MULTILIFT_BIN). Runs are kept short 
 import json
 import os
 import subprocess
-import sys
 import threading
 import time
 
 import numpy as np
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(REPO, "python"))
+from conftest import REPO
 
-pytest.importorskip(
-    "multilift._multilift", reason="the compiled module multilift._multilift is not built "
-    "(cmake --build build; PYTHONPATH=python:build/python)")
-import multilift  # noqa: E402
-from multilift import runio  # noqa: E402
+import multilift
+from multilift import runio
+
+pytestmark = pytest.mark.needs_core
 
 CLI = os.environ.get("MULTILIFT_BIN", os.path.join(REPO, "build", "multilift"))
 REALISTIC = os.path.join(REPO, "scenarios", "realistic-relative-n4.yaml")

@@ -7,19 +7,16 @@ bit, and parallel runs equal to single ones.
 
 import math
 import os
-import sys
 
 import numpy as np
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(REPO, "python"))
+from conftest import REPO
 
-pytest.importorskip(
-    "multilift._multilift", reason="the compiled module multilift._multilift is not built "
-    "(cmake --build build; PYTHONPATH=python:build/python)")
-import multilift  # noqa: E402
-from multilift.spaces import StandInBox  # noqa: E402
+import multilift
+from multilift.spaces import StandInBox
+
+pytestmark = pytest.mark.needs_core
 
 RELATIVE = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
 INERTIAL = os.path.join(REPO, "scenarios", "paper-inertial-n4.yaml")

@@ -5,23 +5,20 @@
 
 import os
 import subprocess
-import sys
 
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(REPO, "python"))
-pytest.importorskip("multilift._multilift", reason="the compiled module multilift._multilift is not built")
-pytest.importorskip("matplotlib")
+from conftest import PYTHON, REPO, python_env
 
-PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+pytest.importorskip("matplotlib")
+pytestmark = pytest.mark.needs_core
+
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 def run_example(name, out_dir):
-    env = dict(os.environ, MPLBACKEND="Agg")
-    env["PYTHONPATH"] = os.pathsep.join(
-        [os.path.join(REPO, "python")] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+    env = python_env()
+    env["MPLBACKEND"] = "Agg"
     r = subprocess.run([PYTHON, os.path.join(REPO, "examples", "python", name), "--quick",
                         "--out", str(out_dir)], env=env, capture_output=True, text=True,
                        timeout=120)

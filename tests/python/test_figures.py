@@ -13,28 +13,19 @@ import json
 import os
 import shutil
 import subprocess
-import sys
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(REPO, "python"))
+from conftest import PYTHON, REPO
+from conftest import python_env as env  # also for test_cable_figures
 
-from multilift import runio  # noqa: E402
-from multilift.replay import MAX_FRAMES, PLACEHOLDER, flag_intervals  # noqa: E402
+from multilift import runio
+from multilift.replay import MAX_FRAMES, PLACEHOLDER, flag_intervals
 
-PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
 CLI = os.environ.get("MULTILIFT_BIN", os.path.join(REPO, "build", "multilift"))
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def env():
-    e = dict(os.environ)
-    e["PYTHONPATH"] = os.path.join(REPO, "python") + (
-        os.pathsep + e["PYTHONPATH"] if e.get("PYTHONPATH") else "")
-    return e
 
 
 @pytest.fixture(scope="session")

@@ -6,18 +6,15 @@ line and key (docs/references.md).
 """
 
 import os
-import sys
 
 import numpy as np
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(REPO, "python"))
+from conftest import REPO
 
-pytest.importorskip(
-    "multilift._multilift", reason="the compiled module multilift._multilift is not built "
-    "(cmake --build build; PYTHONPATH=python:build/python)")
-import multilift  # noqa: E402
+import multilift
+
+pytestmark = pytest.mark.needs_core
 
 RELATIVE = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
 TRANSFER = os.path.join(REPO, "scenarios", "transfer-n4.yaml")

@@ -11,19 +11,15 @@ import csv
 import json
 import os
 import subprocess
-import sys
 import xml.etree.ElementTree as ET
 
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(REPO, "python"))
+from conftest import PYTHON, python_env
 
-from multilift import sweep_report  # noqa: E402
-from multilift.sweep_report import (read_sweep_dir, success_grid,  # noqa: E402
-                                    write_sweep_report)
+from multilift import sweep_report
+from multilift.sweep_report import read_sweep_dir, success_grid, write_sweep_report
 
-PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 METRICS = ["final_e_y", "peak_e_y", "rms_e_y", "settling_time", "min_tension", "slack_time",
            "peak_M", "peak_Omega", "min_thrust", "max_thrust", "saturation_time"]
@@ -36,9 +32,7 @@ GRID = (("controller.gains.epsilon", EPSILON, None), ("initial_attitude_error", 
 
 
 def env():
-    e = dict(os.environ)
-    e["PYTHONPATH"] = os.path.join(REPO, "python") + (
-        os.pathsep + e["PYTHONPATH"] if e.get("PYTHONPATH") else "")
+    e = python_env()
     e.setdefault("MPLBACKEND", "Agg")
     return e
 
