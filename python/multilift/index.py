@@ -23,7 +23,7 @@ import math
 import os
 
 MAX_DEPTH = 3
-SWEEP = "sweep.json"  # sweep_report.SWEEP; that module imports this one for the style
+SWEEP = "sweep.json"  # sweep_read.SWEEP; sweep_page.py imports this module for the style
 
 
 def _walk(results_dir):
@@ -122,29 +122,29 @@ def run_entry(root, run_dir):
 
 def sweep_entry(root, sweep_dir):
     """Facts about one sweep for the index: its name and how its cases ended."""
-    from . import sweep_report
+    from . import sweep_read
 
     rel = os.path.relpath(sweep_dir, root).replace(os.sep, "/")
     entry = {"rel": rel, "name": os.path.basename(sweep_dir), "problem": None,
              "base": None, "wall": None, "counts": None}
     try:
-        cases, sweep = sweep_report.read_sweep_dir(sweep_dir)
+        cases, sweep = sweep_read.read_sweep_dir(sweep_dir)
     except Exception as exc:  # a broken sweep must not hide the other entries
         entry["problem"] = str(exc)
     else:
-        entry["name"] = sweep_report.sweep_name(sweep_dir, sweep)
+        entry["name"] = sweep_read.sweep_name(sweep_dir, sweep)
         entry["base"] = sweep.get("base") if isinstance(sweep.get("base"), str) else None
         wall = sweep.get("wall_seconds")
         entry["wall"] = wall if isinstance(wall, (int, float)) else None
-        entry["counts"] = sweep_report.sweep_counts(cases, sweep)
+        entry["counts"] = sweep_read.sweep_counts(cases, sweep)
 
     def found(*parts):
         return f"{rel}/{'/'.join(parts)}" if os.path.exists(
             os.path.join(sweep_dir, *parts)) else None
 
-    entry["report"] = found(sweep_report.REPORT)
-    entry["thumb"] = found(sweep_report.FIGURES, "success_map.png")
-    entry["cases_csv"] = found(sweep_report.CASES)
+    entry["report"] = found(sweep_read.REPORT)
+    entry["thumb"] = found(sweep_read.FIGURES, "success_map.png")
+    entry["cases_csv"] = found(sweep_read.CASES)
     return entry
 
 

@@ -162,7 +162,7 @@ def main(argv=None):
         parser.print_usage(sys.stderr)
         print("multilift: give RUN_DIR or --sweep SWEEP_DIR, not both", file=sys.stderr)
         return EXIT_USAGE
-    from .sweep_report import is_sweep_dir
+    from .sweep_read import is_sweep_dir
     if args.run_dir and is_sweep_dir(args.run_dir):
         args.sweep, args.run_dir = args.run_dir, None
 
