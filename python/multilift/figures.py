@@ -289,7 +289,7 @@ def _snapshot(run, k, out_dir, title):
         if x is None:
             continue
         xi = x[k]
-        slack = run.slack(i)
+        slack = run.channel("slack", i)
         if slack is not None and slack[k] >= 0.5 and np.all(np.isfinite(xi)):
             # a slack cable hangs between the vehicle and the load
             cable = cable_curve(xi, y[k], run.link_length(i))
@@ -451,7 +451,7 @@ def _thrust_extras(ax, run, t, s):
     extra = []
     commanded = False
     for i in range(1, n + 1):
-        fc = run.thrust_command(i)
+        fc = run.channel("f_c", i)
         if fc is None:
             continue
         ax.plot(t[s], fc[s], color=vehicle_color(i), lw=0.9, ls="--",
@@ -533,7 +533,7 @@ def _moments(run, out_dir, title, t_mark):
                 ax.semilogy(t[s], pos[s], color=vehicle_color(i), lw=1.3,
                             label=f"vehicle {i}")
                 peaks.append(np.nanmax(pos))
-        mc = _norms(run.moment_command(i))
+        mc = _norms(run.channel("M_c", i))
         if mc is not None:
             pos = _positive(mc)
             if np.any(np.isfinite(pos)):
@@ -586,7 +586,7 @@ def _moments(run, out_dir, title, t_mark):
 
 
 def _wind(run, out_dir, title, t_mark):
-    t, wind = run.t, run.wind
+    t, wind = run.t, run.channel("wind")
     s = slice(None, None, _stride(len(t)))
     fig = Figure(figsize=(7.0, 3.6))
     ax = fig.subplots(1, 1)
@@ -610,7 +610,7 @@ def _cables(run, out_dir, title, t_mark, cables):
     summary = (run.cables or {}).get("links", {})
     lows = [1.0]
     for i in cables["links"]:
-        ratio = np.asarray(run.distance(i), dtype=float) / run.link_length(i)
+        ratio = np.asarray(run.channel("distance", i), dtype=float) / run.link_length(i)
         facts = summary.get(i, {})
         label = f"link {i}"
         counted = []
@@ -663,7 +663,7 @@ def make_figures(run_dir, out_dir=None, at=None):
         paths += _errors(run, out_dir, title, t_mark, cables)
         paths += _forces(run, out_dir, title, t_mark, cables)
         paths += _moments(run, out_dir, title, t_mark)
-        if run.wind is not None:
+        if run.channel("wind") is not None:
             paths += _wind(run, out_dir, title, t_mark)
         if cables is not None:
             paths += _cables(run, out_dir, title, t_mark, cables)

@@ -72,7 +72,7 @@ def run_entry(root, run_dir):
     """Facts about one run for the index (tolerant of missing files and keys)."""
     from .runio import (FIGURE_FILES, OPTIONAL_FIGURE_FILES, SUMMARY, TRAJECTORY,
                         cable_summary, final_errors_from_row, last_row, read_summary,
-                        slack_event_count, summary_warnings, vehicle_count)
+                        row_schema, slack_event_count, summary_warnings)
 
     rel = os.path.relpath(run_dir, root).replace(os.sep, "/")
     entry = {"rel": rel, "problem": None}
@@ -100,11 +100,11 @@ def run_entry(root, run_dir):
     except (OSError, UnicodeDecodeError) as exc:
         row = {}
         entry["problem"] = str(exc)
-    n = vehicle_count(list(row))
+    schema, n = row_schema(summary, row) if row else (None, None)
     if not n and isinstance(scenario.get("vehicles"), list):
         n = len(scenario["vehicles"])
-    entry["n"] = n
-    errors = final_errors_from_row(row, n) if row else {}
+    entry["n"] = n or 0
+    errors = final_errors_from_row(row, schema, entry["n"]) if schema is not None else {}
     entry["t_final"] = summary.get("t_final", errors.get("t_final"))
     entry["errors"] = errors
     entry["replay"] = f"{rel}/replay.html" if os.path.exists(

@@ -117,7 +117,8 @@ def event_intervals(run):
     flags = {
         "compression": _any_vehicle(run, run.tension, lambda a: a < 0),
         "negative_thrust": _any_vehicle(run, run.thrust, lambda a: a < 0),
-        "saturated": _any_vehicle(run, run.saturated, lambda a: a >= 0.5),
+        "saturated": _any_vehicle(run, lambda i: run.channel("saturated", i),
+                                  lambda a: a >= 0.5),
     }
     return {kind: flag_intervals(run.t, flags[kind]) for kind in INTERVAL_KINDS
             if flags[kind] is not None}
@@ -140,18 +141,18 @@ def replay_data(run, max_frames=MAX_FRAMES):
         x = run.x(i)
         R = run.R(i)
         limits = run.thrust_limits(i)
-        slack = run.slack(i)
+        slack = run.channel("slack", i)
         vehicles.append({
             "x": sel(x),
             "R": sel(R.reshape(-1, 9)) if R is not None else None,
             "link_length": run.link_length(i),
             "tension": sel(run.tension(i)),
             "f": sel(run.thrust(i)),
-            "psi": sel(run.psi(i)),
+            "psi": sel(run.channel("psi", i)),
             "e_q": sel(run.e_q(i)),
             "thrust_limits": list(limits) if limits is not None else None,
             "slack": sel(slack),
-            "distance": sel(run.distance(i)),
+            "distance": sel(run.channel("distance", i)),
             "slack_intervals": None if slack is None else
             [[float("%.10g" % a), float("%.10g" % b)] for a, b in slack_intervals(run.t, slack)],
         })

@@ -1,5 +1,6 @@
 """Runs from Python: multilift.run and its Result, whose arrays are built from the run's
-log schema (the channels the C++ Simulator logged), not from column names."""
+log schema (the channels the C++ Simulator logged), not from column names; the view of
+the log is logview.LogView, shared with the run folders of multilift.runio."""
 
 from __future__ import annotations
 
@@ -10,21 +11,14 @@ import numpy as np
 
 from . import _multilift as _core
 from . import runio
+from .logview import LogView, schema_from_core
 from .scenario import as_scenario
 from .simulator import _whole
 
-_KNOWN = None
+class Result(LogView):
+    # The channels' arrays are copies owned by the result, also of one column.
+    _owned = True
 
-
-def _known_channels():
-    """Every channel a run can log (core, controllers): absent ones read as None."""
-    global _KNOWN
-    if _KNOWN is None:
-        _KNOWN = frozenset(_core.known_channels())
-    return _KNOWN
-
-
-class Result:
     """A finished (or failed) run: every logged row, as numpy arrays.
 
     Raw columns by their CSV names: r["tension2"], r["y_x"] (views into r.data, shape
@@ -39,7 +33,8 @@ class Result:
         e_y e_ydot (N,)  F_d (N, 3)  q_d mu (N, n, 3)  e_q e_omega e_R e_Omega psi (N, n)
 
     (error norms as in the CSV; psi in degrees). r.channels lists them with unit and
-    meaning. Outcome: ok, error ("" when ok), steps, t_final, wall_seconds, summary
+    meaning; r.channel(name, i) is the array of vehicle i (from 1) of a channel per
+    vehicle. Outcome: ok, error ("" when ok), steps, t_final, wall_seconds, summary
     (summary.json as a dict), final_state.
     """
 
@@ -49,6 +44,7 @@ class Result:
         self.data.flags.writeable = False
         self.n = int(raw["n"])
         self.channels = {c["name"]: c for c in raw["channels"]}
+        self.schema = schema_from_core(raw["channels"], self.columns)
         self.ok = bool(raw["ok"])
         self.error = raw["error"]
         self.steps = int(raw["steps"])
@@ -61,7 +57,6 @@ class Result:
         self.scenario = scenario
         self.run_dir = run_dir
         self._index = {c: k for k, c in enumerate(self.columns)}
-        self._cache = {}
 
     @property
     def status(self):
@@ -87,32 +82,13 @@ class Result:
     def keys(self):
         return list(self.columns)
 
-    def channel(self, name):
-        """The array of channel `name` (see channels), or None if the run did not log it."""
-        if name not in self._cache:
-            c = self.channels.get(name)
-            if c is None:
-                self._cache[name] = None
-            else:
-                copies = len(c["vehicles"]) if c["per_vehicle"] else 1
-                size = c["rows"] * c["cols"]
-                idx = [c["first"] + i * c["stride"] + k for i in range(copies) for k in range(size)]
-                shape = (len(self),) + ((copies,) if c["per_vehicle"] else ())
-                if size > 1:
-                    shape += (c["rows"],) if c["cols"] == 1 else (c["rows"], c["cols"])
-                self._cache[name] = np.ascontiguousarray(self.data[:, idx].reshape(shape))
-        return self._cache[name]
+    def _column(self, name):
+        k = self._index.get(name)
+        return None if k is None else self.data[:, k]
 
-    def __getattr__(self, name):
-        if name.startswith("_"):
-            raise AttributeError(name)
-        if name in self.__dict__.get("channels", {}) or name in _known_channels():
-            return self.channel(name)
-        raise AttributeError(f"'Result' has no attribute or channel '{name}' (channels: "
-                             f"{', '.join(self.__dict__.get('channels', {}))})")
-
-    def __dir__(self):
-        return sorted(set(super().__dir__()) | set(self.channels))
+    def _accessor(self, name, per_vehicle):
+        # Every vehicle at once: r.q is (N, n, 3).
+        return self.channel(name)
 
     def to_pandas(self):
         """The rows as a pandas DataFrame with the CSV's column names (needs

@@ -8,10 +8,13 @@ The stored data uses the paper's frame: e3 points down, along gravity. For displ
 `to_display` rotates by pi about e1, (x, y, z) -> (x, -y, -z): z up, still right-handed.
 
 The arrays are found through the log schema that summary.json records under "log"
-(each channel with its columns); run folders without it (older versions, or a CSV
-alone) are read by column name. Columns written by controllers (`e_y`, `e_q1`, `psi1`,
-`qd1_x`, ...) are optional; every accessor returns None (or a value computed from other
-columns) when they are missing, so open-loop runs read just as well.
+(each channel with its columns), never through column names: every channel is an
+accessor of Run (logview.py; the README's column table names them), and channels the
+run did not log (a controller's, in an open-loop run; a cable's, with rigid links) read
+None. A CSV without a schema beside it (no summary.json, or one written before it
+recorded the schema) is read with the schema found from its header by the compiled
+module, which knows every channel and how the CSV writer names its columns; without the
+compiled module such a folder raises RunError saying so.
 
 Links that are cables, which go slack, add per vehicle i after every other column
 `slack<i>` (1 while slack), `distance<i>` (|x_i - y|, l_i while taut) and `xdot<i>_x..z`
@@ -23,12 +26,14 @@ list of events (when a link goes slack, when it snaps taut and with what impulse
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
-import re
 
 import numpy as np
+
+from .logview import LogSchemaError, LogView, header_schema, schema_from_log
 
 TRAJECTORY = "trajectory.csv"
 SUMMARY = "summary.json"
@@ -205,14 +210,16 @@ def slack_event_count(summary):
     return sum(1 for e in cables["events"] if e["kind"] == "slack")
 
 
-def vehicle_count(names):
-    """Number of vehicles, from the columns q<i>_x (i = 1..n)."""
-    found = [int(m.group(1)) for m in (re.match(r"^q(\d+)_x$", c) for c in names) if m]
-    return max(found) if found else 0
+class Run(LogView):
+    """A run folder: `columns` (CSV name -> array), `names` (the header), `summary`
+    (dict), `schema` (the log schema, {name: logview.Channel}), `n` vehicles, `t`.
 
-
-class Run:
-    """A run folder: `columns` (name -> array), `summary` (dict), `n` vehicles, `t`."""
+    Every channel of the log schema is an accessor (logview.py): logged once, an
+    attribute (`run.y`, `run.y_d`, `run.wind`: (N,) + shape); per vehicle, a method of
+    the vehicle number from 1 (`run.q(2)`, `run.tension(1)`, `run.R(3)`). Channels the
+    run did not log read None. The older names of logview.ALIASES (`yd`, `thrust`,
+    `moment`, ...) read the same channels.
+    """
 
     def __init__(self, path):
         self.path = os.path.abspath(path)
@@ -222,47 +229,44 @@ class Run:
         if not os.path.exists(csv_path):
             raise RunError(f"{path}: no {TRAJECTORY} (is this a multilift run folder?)")
         self.names, self.columns = read_csv(csv_path)
-        self.summary = read_summary(os.path.join(self.path, SUMMARY))
-        for required in ("t", "y_x", "y_y", "y_z"):
-            if required not in self.columns:
-                raise RunError(f"{csv_path}: missing column '{required}'")
-        if len(self.columns["t"]) == 0:
-            raise RunError(f"{csv_path}: no data rows")
+        summary_path = os.path.join(self.path, SUMMARY)
+        self.summary = read_summary(summary_path)
         log = self.summary.get("log")
-        self._channels = {}
-        if isinstance(log, dict) and isinstance(log.get("channels"), list):
-            self._channels = {c["name"]: c for c in log["channels"]
-                              if isinstance(c, dict) and isinstance(c.get("name"), str)}
-        vehicles = log.get("vehicles") if isinstance(log, dict) else None
-        self.n = vehicles if isinstance(vehicles, int) else vehicle_count(self.names)
-        self.t = self.columns["t"]
+        try:
+            if isinstance(log, dict) and isinstance(log.get("channels"), list):
+                where = summary_path
+            else:
+                # No schema beside the CSV: found from its header, as the writer names
+                # the columns of each channel.
+                where = f"{csv_path} (its header)"
+                log = header_schema(self.names, where=f"{csv_path} (no {SUMMARY} \"log\")")
+            vehicles = log.get("vehicles")
+            if not isinstance(vehicles, int) or isinstance(vehicles, bool) or vehicles < 0:
+                raise LogSchemaError(f"{where}: \"log\" \"vehicles\" is {vehicles!r}, "
+                                     "expected a number of vehicles")
+            self.n = vehicles
+            self.schema = schema_from_log(log, self.n, where)
+        except LogSchemaError as exc:
+            raise RunError(str(exc)) from None
+        for c in self.schema.values():
+            missing = [k for k in c.columns if k not in self.columns]
+            if missing:
+                raise RunError(f"{csv_path}: no column {missing[0]!r} of channel "
+                               f"'{c.name}' (the log schema of {where} lists it)")
+        for required in ("t", "y"):
+            if required not in self.schema:
+                raise RunError(f"{csv_path}: no channel '{required}' (columns "
+                               f"{', '.join(self.names)}); expected a multilift log")
+        self.t = self.channel("t")
+        if len(self.t) == 0:
+            raise RunError(f"{csv_path}: no data rows")
 
-    # -- the log schema -----------------------------------------------------------------
-    def channel(self, name, i=None):
-        """Channel `name` of the log schema as an array, (N,) + its shape; for a channel
-        per vehicle, that of vehicle i (from 1). None if the run did not log it or the
-        folder has no schema."""
-        c = self._channels.get(name)
-        if c is None:
-            return None
-        shape = tuple(c.get("shape") or ())
-        size = int(np.prod(shape)) if shape else 1
-        cols = list(c.get("columns") or [])
-        if c.get("per_vehicle"):
-            logged = c.get("logged_vehicles") or list(range(1, self.n + 1))
-            if i not in logged:
-                return None
-            j = logged.index(i)
-            cols = cols[j * size:(j + 1) * size]
-        if len(cols) != size or any(col not in self.columns for col in cols):
-            return None
-        if size == 1:
-            return self.columns[cols[0]]
-        return np.column_stack([self.columns[col] for col in cols]).reshape((-1,) + shape)
+    def _column(self, name):
+        return self.columns.get(name)
 
-    def _either(self, name, i, by_columns):
-        a = self.channel(name, i)
-        return by_columns() if a is None and not self._channels else a
+    def _accessor(self, name, per_vehicle):
+        # A channel per vehicle is a method of the vehicle number: run.q(2) is (N, 3).
+        return functools.partial(self.channel, name) if per_vehicle else self.channel(name)
 
     # -- metadata ---------------------------------------------------------------------
     @property
@@ -303,26 +307,14 @@ class Run:
 
     # -- columns ------------------------------------------------------------------------
     def has(self, name):
+        """True when the CSV has the column `name`."""
         return name in self.columns
 
     def get(self, name, default=None):
+        """The CSV column `name` (1-D), or default."""
         return self.columns.get(name, default)
 
-    def vec(self, prefix):
-        """(N, 3) from prefix_x, prefix_y, prefix_z, or None when absent."""
-        keys = [f"{prefix}_{a}" for a in "xyz"]
-        if not all(k in self.columns for k in keys):
-            return None
-        return np.column_stack([self.columns[k] for k in keys])
-
-    @property
-    def y(self):
-        return self._either("y", None, lambda: self.vec("y"))
-
-    @property
-    def yd(self):
-        return self._either("y_d", None, lambda: self.vec("yd"))
-
+    # -- computed from the channels -------------------------------------------------------
     def link_length(self, i):
         """l_i from the resolved scenario, else from |x_i - y|, else 1."""
         vehicles = self.scenario.get("vehicles")
@@ -332,7 +324,7 @@ class Run:
                 length = v.get("link_length")
                 if isinstance(length, (int, float)) and length > 0:
                     return float(length)
-        x = self.vec(f"x{i}")
+        x = self.channel("x", i)
         if x is not None:
             d = np.linalg.norm(x - self.y, axis=1)
             d = d[np.isfinite(d)]
@@ -340,105 +332,30 @@ class Run:
                 return float(np.median(d))
         return 1.0
 
-    def q(self, i):
-        return self._either("q", i, lambda: self.vec(f"q{i}"))
-
-    def qd(self, i):
-        return self._either("q_d", i, lambda: self.vec(f"qd{i}"))
-
-    def R(self, i):
-        """(N, 3, 3) body-to-inertial rotations, or None."""
-        def by_columns():
-            keys = [f"R{i}_{r}{c}" for r in (1, 2, 3) for c in (1, 2, 3)]
-            if not all(k in self.columns for k in keys):
-                return None
-            return np.column_stack([self.columns[k] for k in keys]).reshape(-1, 3, 3)
-        return self._either("R", i, by_columns)
-
     def x(self, i):
-        """(N, 3) vehicle position: column x<i>, else y - l_i q_i."""
-        x = self._either("x", i, lambda: self.vec(f"x{i}"))
+        """(N, 3) vehicle position: channel x, else y - l_i q_i."""
+        x = self.channel("x", i)
         if x is not None:
             return x
-        q = self.q(i)
+        q = self.channel("q", i)
         if q is None:
             return None
         return self.y - self.link_length(i) * q
 
-    def thrust(self, i):
-        return self._either("f", i, lambda: self.get(f"f{i}"))
-
-    def tension(self, i):
-        return self._either("tension", i, lambda: self.get(f"tension{i}"))
-
-    def thrust_command(self, i):
-        """(N,) thrust f_ci the controller commanded; None without rotors."""
-        return self._either("f_c", i, lambda: self.get(f"fc{i}"))
-
-    def moment(self, i):
-        """(N, 3) moment M_i acting, body frame, or None."""
-        return self._either("M", i, lambda: self.vec(f"M{i}"))
-
-    def moment_command(self, i):
-        """(N, 3) moment M_ci the controller commanded; None without rotors."""
-        return self._either("M_c", i, lambda: self.vec(f"Mc{i}"))
-
-    def body_rate(self, i):
-        """(N, 3) body angular velocity Omega_i [rad/s], or None."""
-        return self._either("Omega", i, lambda: self.vec(f"W{i}"))
-
-    def rotor_thrusts(self, i):
-        """(N, k) thrust of each rotor of vehicle i, or None when it has no rotors."""
-        def by_columns():
-            keys = []
-            while f"rotor{i}_{len(keys) + 1}" in self.columns:
-                keys.append(f"rotor{i}_{len(keys) + 1}")
-            return np.column_stack([self.columns[k] for k in keys]) if keys else None
-        return self._either("rotor_thrust", i, by_columns)
-
-    def saturated(self, i):
-        """(N,) 1 where the mixer had to cut vehicle i's command, else 0; None without
-        rotors."""
-        return self._either("saturated", i, lambda: self.get(f"saturated{i}"))
-
     # -- cables that go slack ------------------------------------------------------------
-    def slack(self, i):
-        """(N,) 1 while link i is slack, 0 while taut; None when link i is not a cable
-        (or the run predates cables)."""
-        a = self.channel("slack", i)
-        return a if a is not None else self.get(f"slack{i}")
-
     @property
     def cable_links(self):
-        """The links (1-based) that are cables: those with a slack column."""
-        return [i for i in range(1, self.n + 1) if self.slack(i) is not None]
+        """The links (1-based) that are cables: those with a slack channel."""
+        return [i for i in range(1, self.n + 1) if self.channel("slack", i) is not None]
 
     @property
     def has_cables(self):
         return bool(self.cable_links)
 
-    def distance(self, i):
-        """(N,) |x_i - y| [m] of a cable (l_i while taut): column distance<i>, else
-        computed from the positions; None when link i is not a cable."""
-        if self.slack(i) is None:
-            return None
-        a = self.channel("distance", i)
-        if a is None:
-            a = self.get(f"distance{i}")
-        if a is not None:
-            return a
-        x = self.vec(f"x{i}")
-        return None if x is None else np.linalg.norm(x - self.y, axis=1)
-
-    def vehicle_velocity(self, i):
-        """(N, 3) velocity of vehicle i (columns xdot<i>_x..z), or None."""
-        a = self.channel("x_dot", i)
-        return a if a is not None else self.vec(f"xdot{i}")
-
     def slack_intervals(self, i):
         """[(t0, t1), ...] where link i is slack (see slack_intervals); [] when it is not
         a cable."""
-        s = self.slack(i)
+        s = self.channel("slack", i)
         return [] if s is None else slack_intervals(self.t, s)
 
     @property
@@ -454,11 +371,6 @@ class Run:
         if cables is None:
             return []
         return [e for e in cables["events"] if link is None or e["link"] == link]
-
-    @property
-    def wind(self):
-        """(N, 3) air velocity at the load [m/s], or None when the run has no wind."""
-        return self._either("wind", None, lambda: self.vec("wind"))
 
     def rotors(self, i):
         """The rotors of vehicle i from the resolved scenario (dict), or None."""
@@ -478,9 +390,9 @@ class Run:
         if rotors is None:
             return None
         count = ROTORS_PER_VEHICLE
-        shape = (self._channels.get("rotor_thrust") or {}).get("shape")
-        if isinstance(shape, list) and len(shape) == 1 and isinstance(shape[0], int):
-            count = shape[0]
+        logged = self.schema.get("rotor_thrust")
+        if logged is not None and len(logged.shape) == 1:
+            count = logged.shape[0]
 
         def total(key):
             v = rotors.get(key)
@@ -491,32 +403,29 @@ class Run:
         return total("thrust_min"), total("thrust_max")
 
     def e_y(self):
-        """|e_y| = |y - y_d| (N,): column e_y, else computed; None without y_d."""
-        logged = self._either("e_y", None, lambda: self.get("e_y"))
+        """|e_y| = |y - y_d| (N,): channel e_y, else computed; None without y_d."""
+        logged = self.channel("e_y")
         if logged is not None:
             return np.abs(logged)
-        yd = self.yd
+        yd = self.channel("y_d")
         if yd is None:
             return None
         return np.linalg.norm(self.y - yd, axis=1)
 
     def e_q(self, i):
-        """|e_qi| = |q_id x q_i|: column e_q<i>, else from qd<i>; None when unknown."""
-        logged = self._either("e_q", i, lambda: self.get(f"e_q{i}"))
+        """|e_qi| = |q_id x q_i|: channel e_q, else from q_d; None when unknown."""
+        logged = self.channel("e_q", i)
         if logged is not None:
             return np.abs(logged)
-        qd = self.qd(i)
+        qd = self.channel("q_d", i)
         if qd is None:
             return None
-        return np.linalg.norm(np.cross(qd, self.q(i)), axis=1)
-
-    def psi(self, i):
-        """Attitude error angle of vehicle i in degrees (column psi<i>), or None."""
-        return self._either("psi", i, lambda: self.get(f"psi{i}"))
+        return np.linalg.norm(np.cross(qd, self.channel("q", i)), axis=1)
 
     @property
     def has_psi(self):
-        return self.n > 0 and all(self.psi(i) is not None for i in range(1, self.n + 1))
+        return self.n > 0 and all(self.channel("psi", i) is not None
+                                  for i in range(1, self.n + 1))
 
     @property
     def has_e_q(self):
@@ -613,31 +522,51 @@ def last_row(path):
     return out
 
 
-def final_errors_from_row(row, n=None):
-    """Final |e_y|, max psi_i [deg], max |e_qi| from one CSV row (None where unknown)."""
+def row_schema(summary, row):
+    """{name: logview.Channel} of the log a row (name -> value, as last_row reads it)
+    comes from: summary.json "log", else found from the row's names (header_schema);
+    None when neither can say (no schema and no compiled module)."""
+    log = summary.get("log") if isinstance(summary, dict) else None
+    try:
+        if not (isinstance(log, dict) and isinstance(log.get("channels"), list)):
+            log = header_schema(list(row))
+        n = log.get("vehicles")
+        return schema_from_log(log, n if isinstance(n, int) else 0), n
+    except LogSchemaError:
+        return None, None
+
+
+def final_errors_from_row(row, schema, n):
+    """Final |e_y|, max psi_i [deg], max |e_qi| from one CSV row (None where unknown):
+    `schema` says where each channel is (row_schema), n is the number of vehicles."""
 
     def finite(v):
         return v if v is not None and math.isfinite(v) else None
 
-    if n is None:
-        n = vehicle_count(list(row))
+    def value(name, i=None):
+        # The channel's values in the row (a list), or None when it is not there.
+        c = schema.get(name)
+        cols = c.columns_of(i) if c is not None else None
+        if not cols or any(k not in row for k in cols):
+            return None
+        return [row[k] for k in cols]
+
     out = {"t_final": finite(row.get("t")), "e_y": None, "psi_max_deg": None,
            "e_q_max": None}
-    if "e_y" in row:
-        out["e_y"] = finite(abs(row["e_y"]))
-    elif all(f"{p}_{a}" in row for p in ("y", "yd") for a in "xyz"):
-        out["e_y"] = finite(math.sqrt(sum((row[f"y_{a}"] - row[f"yd_{a}"]) ** 2
-                                          for a in "xyz")))
-    psis = [row.get(f"psi{i}") for i in range(1, n + 1)]
+    e_y, y, yd = value("e_y"), value("y"), value("y_d")
+    if e_y is not None:
+        out["e_y"] = finite(abs(e_y[0]))
+    elif y is not None and yd is not None:
+        out["e_y"] = finite(math.sqrt(sum((a - b) ** 2 for a, b in zip(y, yd))))
+    psis = [value("psi", i) for i in range(1, n + 1)]
     if n and all(p is not None for p in psis):
-        out["psi_max_deg"] = finite(max(psis))
+        out["psi_max_deg"] = finite(max(p[0] for p in psis))
     eqs = []
     for i in range(1, n + 1):
-        if f"e_q{i}" in row:
-            eqs.append(abs(row[f"e_q{i}"]))
-        elif all(f"{p}{i}_{a}" in row for p in ("q", "qd") for a in "xyz"):
-            q = np.array([row[f"q{i}_{a}"] for a in "xyz"])
-            qd = np.array([row[f"qd{i}_{a}"] for a in "xyz"])
+        e_q, q, qd = value("e_q", i), value("q", i), value("q_d", i)
+        if e_q is not None:
+            eqs.append(abs(e_q[0]))
+        elif q is not None and qd is not None:
             eqs.append(float(np.linalg.norm(np.cross(qd, q))))
     if n and len(eqs) == n:
         out["e_q_max"] = finite(max(eqs))

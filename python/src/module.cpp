@@ -29,6 +29,7 @@
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
 #include "multilift/model/dynamics.hpp"
+#include "multilift/sim/disturbance.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "multilift/sim/worker_pool.hpp"
 #include "multilift/spec/format.hpp"
@@ -231,13 +232,101 @@ py::list channels_list(const LogSchema& schema) {
   return out;
 }
 
-std::vector<std::string> known_channels() {
-  std::vector<std::string> names;
+// Every group a run's log can hold (the core, rotors, cables, the controllers, the
+// disturbances), as the README's column table lists them.
+std::vector<ChannelGroup> every_group() {
+  std::vector<ChannelGroup> all;
   for (const auto& groups : {LogSchema::core_groups(), LogSchema::rotor_groups({0}),
                              LogSchema::cable_groups({0}), controller_channel_groups()})
-    for (const ChannelGroup& g : groups)
-      for (const Channel& c : g.channels) names.push_back(c.name);
+    all.insert(all.end(), groups.begin(), groups.end());
+  for (const DisturbanceType& t : disturbance_types())
+    if (t.channel_groups) {
+      const std::vector<ChannelGroup> groups = t.channel_groups();
+      all.insert(all.end(), groups.begin(), groups.end());
+    }
+  return all;
+}
+
+std::vector<std::string> known_channels() {
+  std::vector<std::string> names;
+  for (const ChannelGroup& g : every_group())
+    for (const Channel& c : g.channels) names.push_back(c.name);
   return names;
+}
+
+// Every channel a log can hold, also those a given run did not log, so that Python's
+// accessors exist (reading None) and know whether they take a vehicle number.
+py::list log_channels() {
+  py::list out;
+  for (const ChannelGroup& g : every_group())
+    for (const Channel& c : g.channels) {
+      py::dict d;
+      d["name"] = c.name;
+      d["column"] = c.column;
+      d["rows"] = c.rows;
+      d["cols"] = c.cols;
+      d["per_vehicle"] = g.per_vehicle;
+      d["unit"] = c.unit;
+      d["doc"] = c.doc;
+      out.append(d);
+    }
+  return out;
+}
+
+// The log schema of a CSV header that came without one (summary.json missing, or
+// written before it recorded the schema), in summary.json's "log" form: the channels
+// whose columns are all in the header, named as LogSchema names them; a channel per
+// vehicle for the vehicles 1..n that have all of its columns, n being the number of
+// vehicles that have every core channel.
+py::dict header_schema(const std::vector<std::string>& header) {
+  auto has = [&](const std::vector<std::string>& names) {
+    return std::all_of(names.begin(), names.end(), [&](const std::string& name) {
+      return std::find(header.begin(), header.end(), name) != header.end();
+    });
+  };
+  const std::vector<ChannelGroup> groups = every_group();
+  std::size_t n = 0;
+  for (bool whole = true; whole;) {
+    for (const ChannelGroup& g : LogSchema::core_groups())
+      if (g.per_vehicle)
+        for (const Channel& c : g.channels)
+          whole = whole && has(LogSchema::column_names(c, true, n + 1));
+    if (whole) ++n;
+  }
+  py::list channels;
+  for (const ChannelGroup& g : groups)
+    for (const Channel& c : g.channels) {
+      std::vector<std::string> columns;
+      std::vector<std::size_t> vehicles;
+      if (!g.per_vehicle) {
+        columns = LogSchema::column_names(c, false, 0);
+        if (!has(columns)) continue;
+      } else {
+        for (std::size_t i = 1; i <= n; ++i) {
+          const std::vector<std::string> own = LogSchema::column_names(c, true, i);
+          if (!has(own)) continue;
+          columns.insert(columns.end(), own.begin(), own.end());
+          vehicles.push_back(i);
+        }
+        if (vehicles.empty()) continue;
+      }
+      py::dict d;
+      d["name"] = c.name;
+      d["shape"] = c.cols == 1 ? (c.rows == 1 ? std::vector<std::size_t>{}
+                                              : std::vector<std::size_t>{c.rows})
+                               : std::vector<std::size_t>{c.rows, c.cols};
+      d["per_vehicle"] = g.per_vehicle;
+      d["unit"] = c.unit;
+      d["description"] = c.doc;
+      d["columns"] = columns;
+      if (g.per_vehicle && vehicles.size() != n) d["logged_vehicles"] = vehicles;
+      channels.append(d);
+    }
+  py::dict log;
+  log["vehicles"] = n;
+  log["columns"] = header.size();
+  log["channels"] = channels;
+  return log;
 }
 
 // A row as a dict of arrays by channel name (per vehicle: (n, ...)), and the non-core
@@ -739,6 +828,8 @@ PYBIND11_MODULE(_multilift, m) {
   m.def("keys_markdown", &scenario_keys_markdown);
   m.def("integrator_names", &integrator_names);
   m.def("known_channels", &known_channels);
+  m.def("log_channels", &log_channels);
+  m.def("header_schema", &header_schema, py::arg("header"));
   m.def("run", &run, py::arg("scenario"), py::arg("out_dir") = py::none(),
         py::arg("reference") = py::none());
   m.def("run_many", &run_many, py::arg("scenarios"), py::arg("out_dirs"), py::arg("jobs"));

@@ -109,6 +109,65 @@ def test_save_reads_back_the_same_doubles(tmp_path, relative_run):
     assert runio.read_run(run_dir).name == "paper-relative-n4"
 
 
+# ---- one view of the log ----------------------------------------------------------------------
+# Runs whose logs differ in kind: wind and rotors on every vehicle; rotors on vehicle 1
+# only (a channel logged for some vehicles); cables; open loop (no controller channels).
+LOGS = [
+    (os.path.join(REPO, "scenarios", "realistic-relative-n4-light.yaml"), []),
+    (RELATIVE, ["vehicles.1.rotors={thrust_min: 0.5, thrust_max: 6, time_constant: 0.03}"]),
+    (os.path.join(REPO, "scenarios", "paper-relative-n4-cables.yaml"), []),
+    (FREE_FALL, []),
+]
+
+
+@pytest.fixture(scope="module", params=range(len(LOGS)), ids=lambda k: os.path.basename(LOGS[k][0]))
+def logged(request):
+    path, sets = LOGS[request.param]
+    return multilift.run(multilift.load_scenario(path, overrides=["duration=0.3"] + sets))
+
+
+def test_the_header_gives_the_schema_the_run_wrote(logged):
+    from multilift import _multilift as core
+    assert core.header_schema(logged.columns) == logged.summary["log"]
+
+
+def test_run_folder_and_result_read_the_same_arrays(tmp_path, logged):
+    run = runio.read_run(logged.save(tmp_path / "run"))
+    assert run.n == logged.n and set(run.schema) == set(logged.schema) == set(logged.channels)
+    for name, c in logged.schema.items():
+        whole = getattr(logged, name)
+        assert np.array_equal(run.channel(name), whole, equal_nan=True), name
+        if not c.per_vehicle:
+            one = getattr(run, name)
+            if name == "e_y":  # Run.e_y(): |e_y|, computed from y and y_d when not logged
+                one = one()
+            assert np.array_equal(one, whole, equal_nan=True), name
+            continue
+        assert c.vehicles == logged.channels[name]["vehicles"]
+        for j, i in enumerate(c.vehicles):
+            one = getattr(run, name)(i)
+            assert one.shape == (len(logged),) + c.shape, name
+            assert np.array_equal(one, whole[:, j], equal_nan=True), (name, i)
+            assert np.array_equal(logged.channel(name, i), one, equal_nan=True), (name, i)
+        absent = [i for i in range(1, logged.n + 1) if i not in c.vehicles]
+        assert all(run.channel(name, i) is None for i in absent), name
+
+
+def test_older_accessor_names_read_their_channels(relative_run, tmp_path):
+    run = runio.read_run(relative_run.save(tmp_path / "run"))
+    for old, name in [("yd", "y_d"), ("thrust", "f"), ("moment", "M"), ("body_rate", "Omega")]:
+        a, b = getattr(run, old), getattr(run, name)
+        if callable(a):
+            a, b = a(2), b(2)
+        assert np.array_equal(a, b), old
+    assert run.thrust_command(1) is None and run.wind is None  # channels not logged
+    assert relative_run.wind is None and relative_run.rotor_thrust is None
+    with pytest.raises(AttributeError, match="no attribute or channel 'tension_z'"):
+        run.tension_z
+    with pytest.raises(AttributeError, match="no attribute or channel 'tension_z'"):
+        relative_run.tension_z
+
+
 # ---- bad input ------------------------------------------------------------------------------
 @pytest.mark.parametrize("key,value", [
     ("duration", -1.0),

@@ -229,6 +229,26 @@ def test_runio_reads_columns(closed_loop_run, open_loop_run):
     np.testing.assert_allclose(bare.y - bare.link_length(1) * bare.q(1), bare.x(1), atol=1e-12)
 
 
+def test_a_csv_without_schema_needs_the_compiled_module(closed_loop_run, cli_run, tmp_path):
+    # The synthetic folders have no summary.json "log": their schema comes from the
+    # header, which only the compiled module can read. Hidden, it is a clear error; a
+    # folder with its schema (the CLI's) reads without it.
+    code = ("import sys; sys.modules['multilift._multilift'] = None\n"
+            "from multilift import runio\n"
+            "run = runio.read_run(sys.argv[2])\n"
+            "assert run.channel('psi', 1) is None and run.q(1).shape == (len(run), 3)\n"
+            "try:\n    run.psi\nexcept AttributeError as e:\n    print('psi:', e)\n"
+            "try:\n    runio.read_run(sys.argv[1])\n"
+            "except runio.RunError as e:\n    print(e)\n")
+    r = subprocess.run([PYTHON, "-c", code, closed_loop_run, cli_run], env=env(),
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "psi: 'Run' has no attribute or channel 'psi'" in r.stdout
+    assert "known only with the compiled module" in r.stdout
+    assert os.path.join(closed_loop_run, "trajectory.csv") in r.stdout
+    assert "no log schema" in r.stdout and "multilift._multilift" in r.stdout
+
+
 def test_runio_rejects_non_runs(tmp_path):
     with pytest.raises(runio.RunError, match="trajectory.csv"):
         runio.read_run(str(tmp_path))
