@@ -1,6 +1,6 @@
 """What the Python tests share: the package from the source tree, the repository's paths,
-the interpreter for child processes, and the marker of tests that need the compiled
-module.
+the interpreter for child processes, and the skip of test modules that need the
+compiled module.
 
 pytest loads this file before the test modules of this folder (ctest runs each file on
 its own, `python3 -m pytest tests/python/test_x.py`, and still picks it up), so
@@ -8,11 +8,10 @@ its own, `python3 -m pytest tests/python/test_x.py`, and still picks it up), so
 compiled module comes from PYTHONPATH (ctest: build/python) or from build/python beside
 the source tree (python/multilift/__init__.py).
 
-    from conftest import REPO, PYTHON, python_env
-    pytestmark = pytest.mark.needs_core     # skipped when multilift._multilift is missing
+    from conftest import REPO, PYTHON, python_env, require_core
+    require_core()         # the module is skipped when multilift._multilift is missing
 """
 
-import importlib
 import os
 import sys
 
@@ -38,21 +37,7 @@ def python_env():
     return e
 
 
-def pytest_configure(config):
-    config.addinivalue_line("markers", "needs_core: needs the compiled module "
-                                       "multilift._multilift (skipped without it)")
-
-
-def _core_missing():
-    try:
-        importlib.import_module("multilift._multilift")
-    except ImportError:
-        return True
-    return False
-
-
-def pytest_collection_modifyitems(config, items):
-    marked = [item for item in items if item.get_closest_marker("needs_core")]
-    if marked and _core_missing():
-        for item in marked:
-            item.add_marker(pytest.mark.skip(reason=NO_CORE))
+def require_core():
+    """Skip the calling test module when the compiled module is not built: call it at the
+    top, before the module uses multilift (some do at import, to subclass its types)."""
+    return pytest.importorskip("multilift._multilift", reason=NO_CORE)

@@ -16,12 +16,12 @@ import time
 import numpy as np
 import pytest
 
-from conftest import REPO
+from conftest import REPO, require_core
 
-import multilift
-from multilift import runio
+require_core()
 
-pytestmark = pytest.mark.needs_core
+import multilift  # noqa: E402
+from multilift import runio  # noqa: E402
 
 CLI = os.environ.get("MULTILIFT_BIN", os.path.join(REPO, "build", "multilift"))
 REALISTIC = os.path.join(REPO, "scenarios", "realistic-relative-n4.yaml")

@@ -11,12 +11,12 @@ import os
 import numpy as np
 import pytest
 
-from conftest import REPO
+from conftest import REPO, require_core
 
-import multilift
-from multilift.spaces import StandInBox
+require_core()
 
-pytestmark = pytest.mark.needs_core
+import multilift  # noqa: E402
+from multilift.spaces import StandInBox  # noqa: E402
 
 RELATIVE = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
 INERTIAL = os.path.join(REPO, "scenarios", "paper-inertial-n4.yaml")

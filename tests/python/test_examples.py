@@ -8,10 +8,10 @@ import subprocess
 
 import pytest
 
-from conftest import PYTHON, REPO, python_env
+from conftest import PYTHON, REPO, python_env, require_core
 
+require_core()
 pytest.importorskip("matplotlib")
-pytestmark = pytest.mark.needs_core
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

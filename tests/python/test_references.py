@@ -10,11 +10,11 @@ import os
 import numpy as np
 import pytest
 
-from conftest import REPO
+from conftest import REPO, require_core
 
-import multilift
+require_core()
 
-pytestmark = pytest.mark.needs_core
+import multilift  # noqa: E402
 
 RELATIVE = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
 TRANSFER = os.path.join(REPO, "scenarios", "transfer-n4.yaml")
