@@ -23,7 +23,7 @@ import math
 import os
 
 MAX_DEPTH = 3
-SWEEP = "sweep.json"  # sweep_report.SWEEP; that module imports this one for the style
+SWEEP = "sweep.json"  # sweep_read.SWEEP; sweep_page.py imports this module for the style
 
 
 def _walk(results_dir):
@@ -72,7 +72,7 @@ def run_entry(root, run_dir):
     """Facts about one run for the index (tolerant of missing files and keys)."""
     from .runio import (FIGURE_FILES, OPTIONAL_FIGURE_FILES, SUMMARY, TRAJECTORY,
                         cable_summary, final_errors_from_row, last_row, read_summary,
-                        slack_event_count, summary_warnings, vehicle_count)
+                        row_schema, slack_event_count, summary_warnings)
 
     rel = os.path.relpath(run_dir, root).replace(os.sep, "/")
     entry = {"rel": rel, "problem": None}
@@ -100,11 +100,11 @@ def run_entry(root, run_dir):
     except (OSError, UnicodeDecodeError) as exc:
         row = {}
         entry["problem"] = str(exc)
-    n = vehicle_count(list(row))
+    schema, n = row_schema(summary, row) if row else (None, None)
     if not n and isinstance(scenario.get("vehicles"), list):
         n = len(scenario["vehicles"])
-    entry["n"] = n
-    errors = final_errors_from_row(row, n) if row else {}
+    entry["n"] = n or 0
+    errors = final_errors_from_row(row, schema, entry["n"]) if schema is not None else {}
     entry["t_final"] = summary.get("t_final", errors.get("t_final"))
     entry["errors"] = errors
     entry["replay"] = f"{rel}/replay.html" if os.path.exists(
@@ -122,29 +122,29 @@ def run_entry(root, run_dir):
 
 def sweep_entry(root, sweep_dir):
     """Facts about one sweep for the index: its name and how its cases ended."""
-    from . import sweep_report
+    from . import sweep_read
 
     rel = os.path.relpath(sweep_dir, root).replace(os.sep, "/")
     entry = {"rel": rel, "name": os.path.basename(sweep_dir), "problem": None,
              "base": None, "wall": None, "counts": None}
     try:
-        cases, sweep = sweep_report.read_sweep_dir(sweep_dir)
+        cases, sweep = sweep_read.read_sweep_dir(sweep_dir)
     except Exception as exc:  # a broken sweep must not hide the other entries
         entry["problem"] = str(exc)
     else:
-        entry["name"] = sweep_report.sweep_name(sweep_dir, sweep)
+        entry["name"] = sweep_read.sweep_name(sweep_dir, sweep)
         entry["base"] = sweep.get("base") if isinstance(sweep.get("base"), str) else None
         wall = sweep.get("wall_seconds")
         entry["wall"] = wall if isinstance(wall, (int, float)) else None
-        entry["counts"] = sweep_report.sweep_counts(cases, sweep)
+        entry["counts"] = sweep_read.sweep_counts(cases, sweep)
 
     def found(*parts):
         return f"{rel}/{'/'.join(parts)}" if os.path.exists(
             os.path.join(sweep_dir, *parts)) else None
 
-    entry["report"] = found(sweep_report.REPORT)
-    entry["thumb"] = found(sweep_report.FIGURES, "success_map.png")
-    entry["cases_csv"] = found(sweep_report.CASES)
+    entry["report"] = found(sweep_read.REPORT)
+    entry["thumb"] = found(sweep_read.FIGURES, "success_map.png")
+    entry["cases_csv"] = found(sweep_read.CASES)
     return entry
 
 

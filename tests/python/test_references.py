@@ -6,17 +6,14 @@ line and key (docs/references.md).
 """
 
 import os
-import sys
 
 import numpy as np
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(REPO, "python"))
+from conftest import REPO, require_core
 
-pytest.importorskip(
-    "multilift._multilift", reason="the compiled module multilift._multilift is not built "
-    "(cmake --build build; PYTHONPATH=python:build/python)")
+require_core()
+
 import multilift  # noqa: E402
 
 RELATIVE = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
