@@ -175,8 +175,8 @@ TEST(Simulator, ACustomInputSourceRunsLikeTheScenarioThatSaysTheSame) {
 }
 
 // A logged row asks the inputs at the state the next step starts from; that step's first
-// stage takes them instead of asking again (ClosedLoop::know_inputs): one call per step
-// fewer, and the same run to the bit.
+// stage takes them instead of asking again (ClosedLoop::evaluate_all keeps them with the
+// instant): one call per step fewer, and the same run to the bit.
 TEST(Simulator, TheFirstStageAfterALoggedRowTakesTheRowsInputs) {
   struct Counting final : InputSource {
     std::unique_ptr<InputSource> inner;
@@ -299,4 +299,21 @@ TEST(Registries, DisturbancesAreBuiltOnlyWhenAsked) {
   make_disturbances(pushed, model).evaluate(0.0, initial_state(pushed), F);
   EXPECT_EQ(F.load, Vec3(1, 0, 0));
   EXPECT_EQ(F.vehicles[3], Vec3::Zero());
+}
+
+// The inputs a sample kept are dropped when the override changes before the next step:
+// the step then acts with the new override, exactly as a simulator that never sampled.
+TEST(Simulator, AnOverrideSetAfterASampleActsInTheNextStep) {
+  const Scenario s = scenario("paper-relative-n4", {"duration=0.05"});
+  Simulator sampled(s), fresh(s);
+  sampled.sample();
+  const std::vector<double> f(4, 3.0);
+  sampled.input_override().set(InputOverride::Mode::replace, f,
+                               std::vector<Vec3>(4, Vec3(0.01, 0, 0)));
+  fresh.input_override().set(InputOverride::Mode::replace, f,
+                             std::vector<Vec3>(4, Vec3(0.01, 0, 0)));
+  ASSERT_TRUE(sampled.step());
+  ASSERT_TRUE(fresh.step());
+  for (std::size_t k = 0; k < fresh.state().size(); ++k)
+    ASSERT_EQ(sampled.state().data()[k], fresh.state().data()[k]) << k;
 }

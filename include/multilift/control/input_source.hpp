@@ -8,10 +8,10 @@
 
 namespace multilift {
 
-// Called at every integrator stage and at every logged row, and must give the same for
-// the same (t, x): the first stage of a step that starts at a logged row takes that
-// row's inputs instead of a call (ClosedLoop::know_inputs). `u` is resized to x.n()
-// vehicles if it has another size (allocating only then).
+// Called at the integrator's stages and at logged rows and guard instants; it is asked
+// once for one instant (the closed loop keeps the inputs of a row for the stage that
+// starts there, sim/closed_loop.hpp). `u` is resized to x.n() vehicles if it has another
+// size (allocating only then).
 class InputSource {
  public:
   virtual ~InputSource() = default;
