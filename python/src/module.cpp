@@ -137,6 +137,14 @@ py::dict state_dict(const State& x) {
       }
       d[py::str(p.name)] = a;
     }
+    // The element's modes (a link's "slack"), as one-number parts of the same shape.
+    for (std::size_t k = 0; k < b.modes.size(); ++k) {
+      Array a(part_shape(b, {b.modes[k], 1, 1, 0}, b.count));
+      double* out = a.mutable_data();
+      for (std::size_t e = 0; e < (b.per_vehicle ? b.count : 1); ++e)
+        *out++ = static_cast<double>(x.mode(b.m + e * b.modes.size() + k));
+      d[py::str(b.modes[k])] = a;
+    }
   }
   return d;
 }
@@ -144,8 +152,10 @@ py::dict state_dict(const State& x) {
 // Overwrites the parts of `x` given in `d`.
 void update_state(State& x, const py::dict& d) {
   std::vector<std::string> names;
-  for (const FactorBlock& b : x.space().blocks())
+  for (const FactorBlock& b : x.space().blocks()) {
     for (const Part& p : b.parts) names.push_back(p.name);
+    for (const std::string& m : b.modes) names.push_back(m);
+  }
   for (const auto& item : d) {
     const std::string key = py::str(item.first);
     if (std::find(names.begin(), names.end(), key) == names.end()) {
@@ -165,6 +175,19 @@ void update_state(State& x, const py::dict& d) {
         double* out = x.data() + b.x + e * stride + p.offset;
         for (std::size_t r = 0; r < p.rows; ++r)
           for (std::size_t c = 0; c < p.cols; ++c) out[c * p.rows + r] = *in++;
+      }
+    }
+    for (std::size_t k = 0; k < b.modes.size(); ++k) {
+      const std::string& name = b.modes[k];
+      if (!d.contains(name)) continue;
+      const Array a = as_array(d[py::str(name)], part_shape(b, {name, 1, 1, 0}, b.count),
+                               "state['" + name + "']");
+      for (std::size_t e = 0; e < (b.per_vehicle ? b.count : 1); ++e) {
+        const double v = a.data()[e];
+        if (!(v >= 0.0 && v <= 255.0 && v == std::floor(v)))
+          throw py::value_error("state['" + name + "']: a mode is a whole number from 0 to 255, got " +
+                                std::to_string(v));
+        x.set_mode(b.m + e * b.modes.size() + k, static_cast<std::uint8_t>(v));
       }
     }
   }

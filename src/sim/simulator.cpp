@@ -377,6 +377,12 @@ void Simulator::set_state(const State& x) {
   const InUse use(*this);
   if (x.space().coordinates() != model_->space().coordinates() || x.n() != model_->n())
     throw std::invalid_argument("Simulator: the state is not of the model's state space");
+  for (std::size_t i = 0; i < model_->n(); ++i)
+    if (model_->free_flight(i) && !model_->link(i).takes_mode(x.mode(model_->link_mode(i))))
+      throw std::invalid_argument("Simulator: vehicle " + std::to_string(i + 1) + "'s link (" +
+                                  model_->link(i).type() + ") has no mode " +
+                                  std::to_string(x.mode(model_->link_mode(i))) +
+                                  " (docs/model.md §13-14)");
   x_ = x;
   field_->forget_inputs();
   prime_rotors_ = false;                      // the state given holds the rotor thrusts

@@ -69,6 +69,8 @@ class Link {
     (void)d;
     return 0.0;
   }
+  // Whether `mode` is one of this kind's modes (a state set from outside is checked).
+  virtual bool takes_mode(std::uint8_t mode) const { return mode == held_mode; }
   // The mode a free-flight link starts in at span d and rate ḋ; a unilateral one that
   // starts at its length starts held (the Simulator then settles it, sim/hybrid_step.hpp).
   virtual std::uint8_t initial_mode(double d, double d_dot) const {

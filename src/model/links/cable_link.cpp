@@ -20,6 +20,9 @@ class CableLink final : public Link {
   const char* type() const override { return "cable"; }
   LinkContact contact() const override { return LinkContact::unilateral; }
   double restitution() const override { return e_; }
+  bool takes_mode(std::uint8_t mode) const override {
+    return mode == held_mode || mode == slack_mode;
+  }
   std::uint8_t initial_mode(double d, double) const override {
     return d < l_ ? slack_mode : held_mode;
   }

@@ -23,6 +23,9 @@ class ElasticLink final : public Link {
   const char* type() const override { return "elastic"; }
   LinkContact contact() const override { return LinkContact::none; }
   bool pulls() const override { return true; }
+  bool takes_mode(std::uint8_t mode) const override {
+    return mode == loose_mode || mode == pulling_mode;
+  }
   // In the pulling mode the force is k (d - l) + c ḋ, also past the crossing inside a
   // trial step, so that the guard sees it turn (a smooth extension, as a taut cable's).
   double pull(std::uint8_t mode, double d, double d_dot) const override {
