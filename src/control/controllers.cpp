@@ -27,14 +27,13 @@ OpenLoopSpec OpenLoopSpec::example(std::size_t n) {
 }
 
 void OpenLoopSpec::describe(Archive& a, const SpecContext& c) {
-  a.numbers_per_vehicle(
-      {.key = "thrust", .doc = "f_i, one per vehicle", .unit = "N", .required = true}, thrust,
-      c.vehicles, "thrusts f_i in N");
-  a.vectors_per_vehicle({.key = "moment",
-                         .doc = "M_i in the body frame, one per vehicle",
-                         .unit = "N m",
-                         .default_doc = "zeros"},
-                        moment, c.vehicles, "moments [x, y, z] in N m");
+  a.numbers({.key = "thrust", .doc = "f_i, one per vehicle", .unit = "N", .required = true}, thrust,
+            per_vehicle(c.vehicles, "thrusts f_i in N"));
+  a.vectors({.key = "moment",
+             .doc = "M_i in the body frame, one per vehicle",
+             .unit = "N m",
+             .default_doc = "zeros"},
+            moment, per_vehicle(c.vehicles, "moments [x, y, z] in N m"));
 }
 
 ControllerParts OpenLoopSpec::make(const Model& model, std::shared_ptr<const Reference>,
@@ -98,11 +97,11 @@ void EstimatesSpec::describe(Archive& a, const SpecContext& c) {
               .unit = "kg",
               .default_doc = "vehicles[i].mass"},
              v.mass, Bound::positive);
-    e.inertia({.key = "inertia",
-               .doc = "Ĵ_i, the inertia the controller believes",
-               .unit = "kg m²",
-               .default_doc = "vehicles[i].inertia"},
-              v.inertia);
+    e.matrix({.key = "inertia",
+              .doc = "Ĵ_i, the inertia the controller believes",
+              .unit = "kg m²",
+              .default_doc = "vehicles[i].inertia"},
+             v.inertia, rule::inertia());
     e.number({.key = "link_length",
               .doc = "l̂_i, the link length the controller believes",
               .unit = "m",
@@ -138,16 +137,16 @@ ModelParameters EstimatesSpec::believed(const ModelParameters& truth) const {
 
 void GeometricSpec::describe_attitude(Archive& a, const SpecContext& c) {
   ControllerConfig& g = config;
-  a.booleans_per_vehicle({.key = "inverted",
-                          .doc = "per vehicle: below the load, q_id -> -q_id (Remark 2); the "
-                                 "link then carries compression",
-                          .default_doc = "all false"},
-                         g.inverted, c.vehicles, "true or false (vehicle below the load)");
-  a.unit_vectors_per_vehicle({.key = "b1",
-                              .doc = "the desired first body axis b_1i(0): one unit vector for "
-                                     "all vehicles, or a list with one per vehicle",
-                              .default_doc = "e1 for all"},
-                             g.b1, c.vehicles, "b_1");
+  a.booleans({.key = "inverted",
+              .doc = "per vehicle: below the load, q_id -> -q_id (Remark 2); the "
+                     "link then carries compression",
+              .default_doc = "all false"},
+             g.inverted, per_vehicle(c.vehicles, "true or false (vehicle below the load)"));
+  a.vectors({.key = "b1",
+             .doc = "the desired first body axis b_1i(0): one unit vector for "
+                    "all vehicles, or a list with one per vehicle",
+             .default_doc = "e1 for all"},
+            g.b1, one_or_per_vehicle(c.vehicles), rule::unit_vector("b_1"));
   a.number({.key = "b1_rate", .doc = "b_1i(t) turns about e3 at this rate", .unit = "rad/s"},
            g.b1_rate);
 }
@@ -223,7 +222,8 @@ InertialSpec InertialSpec::example(std::size_t n) {
 
 void RelativeSpec::describe(Archive& a, const SpecContext& c) {
   describe_law(a, c);
-  a.timed_directions_per_vehicle(
+  timed_directions(
+      a,
       {.key = "formation",
        .doc = "r_id, one per vehicle, with r_1d.e2 = 0, the sum of r_id along +e3 (10) and "
               "r_id.e3 != 0 (11); required for 2 or more vehicles. Or formations in time, "
@@ -239,9 +239,8 @@ void RelativeSpec::describe(Archive& a, const SpecContext& c) {
     else
       check_formation_schedule(config.r_d_schedule);
   });
-  a.unit_vector(
-      {.key = "heading", .doc = "s_d, the heading of link 1 in (17)", .default_doc = "e1"},
-      config.s_d, "s_d");
+  a.vector({.key = "heading", .doc = "s_d, the heading of link 1 in (17)", .default_doc = "e1"},
+           config.s_d, rule::unit_vector("s_d"));
   a.number({.key = "heading_rate",
             .doc = "s_d(t) turns about e3 at this rate, and the formation with it (0: constant)",
             .unit = "rad/s"},
@@ -260,10 +259,10 @@ InertialSpec InertialSpec::defaults(const SpecContext& c) {
 void InertialSpec::describe(Archive& a, const SpecContext& c) {
   a.check([&] { check_inertial_size(c.vehicles); });
   describe_law(a, c);
-  a.directions_per_vehicle({.key = "formation",
-                            .doc = "q_id(0), one per vehicle, at least three linearly independent",
-                            .required = true},
-                           config.q_d, c.vehicles, "q_id");
+  a.vectors({.key = "formation",
+             .doc = "q_id(0), one per vehicle, at least three linearly independent",
+             .required = true},
+            config.q_d, per_vehicle(c.vehicles), rule::direction("q_id"));
   a.check([&] { check_inertial_formation(config.q_d); });
   a.number({.key = "formation_rate", .doc = "q_id(t) turns about e3 at this rate", .unit = "rad/s"},
            config.q_d_rate);

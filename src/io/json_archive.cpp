@@ -22,31 +22,16 @@ ordered_json json_list(const std::vector<Vec3>& vs) {
 
 }  // namespace
 
-void JsonArchive::vectors(const Field& f, std::vector<Vec3>& v) {
+void JsonArchive::vectors(const Field& f, std::vector<Vec3>& v, const Count&, const VectorRule&) {
   out_[f.key] = json_list(v);
 }
 
-void JsonArchive::vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t,
-                                      const char*) {
-  out_[f.key] = json_list(v);
-}
-
-void JsonArchive::directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t,
-                                         const char*) {
-  out_[f.key] = json_list(v);
-}
-
-void JsonArchive::booleans_per_vehicle(const Field& f, std::vector<bool>& v, std::size_t n,
-                                       const char*) {
+void JsonArchive::booleans(const Field& f, std::vector<bool>& v, const Count& count) {
   // One flag per vehicle, also when a spec built in code left the list empty.
+  const std::size_t n = count.per_vehicle ? count.n : v.size();
   ordered_json a = ordered_json::array();
   for (std::size_t i = 0; i < n; ++i) a.push_back(i < v.size() && v[i]);
   out_[f.key] = a;
-}
-
-void JsonArchive::unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t,
-                                           const char*) {
-  out_[f.key] = json_list(v);
 }
 
 void JsonArchive::section(const Field& f, const Describe& fields) {

@@ -17,30 +17,17 @@ class JsonArchive final : public Archive {
   explicit JsonArchive(ordered_json& out) : out_(out) {}
 
   void number(const Field& f, double& v, Bound) override { out_[f.key] = v; }
-  void vector(const Field& f, Vec3& v) override { out_[f.key] = json_of(v); }
-  void unit_vector(const Field& f, Vec3& v, const char*) override { out_[f.key] = json_of(v); }
-  void direction(const Field& f, Vec3& v, const char*) override { out_[f.key] = json_of(v); }
-  void inertia(const Field& f, Mat3& v) override { out_[f.key] = json_rows(v); }
-  void rotation(const Field& f, Mat3& v) override { out_[f.key] = json_rows(v); }
   void boolean(const Field& f, bool& v) override { out_[f.key] = v; }
   void text(const Field& f, std::string& v) override { out_[f.key] = v; }
   void choice(const Field& f, std::string& v, const std::vector<std::string>&,
               const char*) override {
     out_[f.key] = v;
   }
-  void numbers(const Field& f, std::vector<double>& v) override { out_[f.key] = v; }
-  void vectors(const Field& f, std::vector<Vec3>& v) override;
-  void numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t,
-                           const char*) override {
-    out_[f.key] = v;
-  }
-  void vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t, const char*) override;
-  void directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t,
-                              const char*) override;
-  void booleans_per_vehicle(const Field& f, std::vector<bool>& v, std::size_t n,
-                            const char*) override;
-  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t,
-                                const char*) override;
+  void vector(const Field& f, Vec3& v, const VectorRule&) override { out_[f.key] = json_of(v); }
+  void matrix(const Field& f, Mat3& v, const MatrixRule&) override { out_[f.key] = json_rows(v); }
+  void numbers(const Field& f, std::vector<double>& v, const Count&) override { out_[f.key] = v; }
+  void vectors(const Field& f, std::vector<Vec3>& v, const Count&, const VectorRule&) override;
+  void booleans(const Field& f, std::vector<bool>& v, const Count& count) override;
   void section(const Field& f, const Describe& fields) override;
   void optional_section(const Field& f, bool& present, const Describe& fields) override {
     if (present) section(f, fields);

@@ -30,44 +30,9 @@ std::vector<std::string> split(const std::string& path) {
   return parts;
 }
 
-const char* kind_name(detail::FieldKind k) {
-  using detail::FieldKind;
-  switch (k) {
-    case FieldKind::number:
-      return "number";
-    case FieldKind::vector:
-      return "vector";
-    case FieldKind::unit_vector:
-      return "unit vector";
-    case FieldKind::direction:
-      return "direction";
-    case FieldKind::inertia:
-      return "inertia";
-    case FieldKind::rotation:
-      return "rotation";
-    case FieldKind::boolean:
-      return "boolean";
-    case FieldKind::text:
-      return "text";
-    case FieldKind::choice:
-      return "choice";
-    case FieldKind::per_vehicle:
-      return "per vehicle";
-    case FieldKind::list:
-      return "list";
-    case FieldKind::section:
-      return "section";
-    case FieldKind::sections:
-      return "list of sections";
-    case FieldKind::typed_section:
-      return "typed section";
-  }
-  return "";
-}
-
 // Walks describe() down `parts` and collects the keys of the section reached; a typed
 // section takes the type the tree has there now, if any.
-class FieldFinder final : public Archive {
+class FieldFinder final : public ForwardingArchive {
  public:
   FieldFinder(std::vector<std::string> parts, YAML::Node tree, std::string where,
               detail::KeyCollector& out, bool& found)
@@ -79,50 +44,14 @@ class FieldFinder final : public Archive {
     if (parts_.empty()) found_ = true;
   }
 
-  void number(const Field& f, double& v, Bound b) override { leaf(f).number(f, v, b); }
-  void vector(const Field& f, Vec3& v) override { leaf(f).vector(f, v); }
-  void unit_vector(const Field& f, Vec3& v, const char* s) override {
-    leaf(f).unit_vector(f, v, s);
-  }
-  void direction(const Field& f, Vec3& v, const char* s) override { leaf(f).direction(f, v, s); }
-  void inertia(const Field& f, Mat3& v) override { leaf(f).inertia(f, v); }
-  void rotation(const Field& f, Mat3& v) override { leaf(f).rotation(f, v); }
-  void boolean(const Field& f, bool& v) override { leaf(f).boolean(f, v); }
-  void text(const Field& f, std::string& v) override { leaf(f).text(f, v); }
-  void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
-              const char* noun) override {
-    leaf(f).choice(f, v, names, noun);
-  }
-  void numbers(const Field& f, std::vector<double>& v) override { leaf(f).numbers(f, v); }
-  void vectors(const Field& f, std::vector<Vec3>& v) override { leaf(f).vectors(f, v); }
-  void numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t n,
-                           const char* e) override {
-    leaf(f).numbers_per_vehicle(f, v, n, e);
-  }
-  void vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
-                           const char* e) override {
-    leaf(f).vectors_per_vehicle(f, v, n, e);
-  }
-  void directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
-                              const char* s) override {
-    leaf(f).directions_per_vehicle(f, v, n, s);
-  }
-  void booleans_per_vehicle(const Field& f, std::vector<bool>& v, std::size_t n,
-                            const char* e) override {
-    leaf(f).booleans_per_vehicle(f, v, n, e);
-  }
-  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
-                                const char* s) override {
-    leaf(f).unit_vectors_per_vehicle(f, v, n, s);
-  }
   void section(const Field& f, const Describe& fields) override {
-    if (collecting()) return out_.section(f, fields);
+    if (collecting()) return leaf(f, "section");
     if (parts_[0] != f.key) return;
     FieldFinder sub(rest(1), child(f.key), path(f.key), out_, found_);
     fields(sub);
   }
   void sections(const Field& f, const SectionList& list) override {
-    if (collecting()) return out_.sections(f, list);
+    if (collecting()) return leaf(f, "list of sections");
     if (parts_[0] != f.key || parts_.size() < 2) return;
     const std::string& index = parts_[1];
     if (index.empty() || index.find_first_not_of("0123456789") != std::string::npos) return;
@@ -133,9 +62,9 @@ class FieldFinder final : public Archive {
     FieldFinder sub(rest(2), entry, path(f.key) + "." + index, out_, found_);
     list.entry(k - 1, sub);
   }
-  void typed_section(const Field& f, TypedSection& s, const SpecContext& c,
+  void typed_section(const Field& f, TypedSection& s, const SpecContext&,
                      const char* noun) override {
-    if (collecting()) return out_.typed_section(f, s, c, noun);
+    if (collecting()) return leaf(f, "typed section");
     if (parts_[0] != f.key) return;
     const YAML::Node node = child(f.key);
     std::string type = s.type();
@@ -145,17 +74,18 @@ class FieldFinder final : public Archive {
           if (name == t.Scalar()) type = name;
     FieldFinder sub(rest(1), node, path(f.key), out_, found_);
     if (sub.collecting())
-      out_.fields.push_back(
-          {"type", std::string("one of the ") + noun + "s", "", false, detail::FieldKind::choice});
+      out_.fields.push_back({"type", std::string("one of the ") + noun + "s", "", false, "choice"});
     s.describe_type(type, sub);
+  }
+
+ protected:
+  // Only the keys of the section reached are collected; fields on the way are passed.
+  void leaf(const Field& f, const char* kind) override {
+    if (collecting()) out_.fields.push_back({f.key, f.doc, f.unit, f.required, kind});
   }
 
  private:
   bool collecting() const { return parts_.empty(); }
-  Archive& leaf(const Field&) {
-    static detail::KeyCollector ignored;
-    return collecting() ? static_cast<Archive&>(out_) : static_cast<Archive&>(ignored);
-  }
   std::vector<std::string> rest(std::size_t k) const {
     return {parts_.begin() + static_cast<long>(std::min(k, parts_.size())), parts_.end()};
   }
@@ -253,7 +183,7 @@ std::vector<FieldDoc> ScenarioDocument::fields(const std::string& path) const {
         "is not a section of the scenario (keys there: " + detail::join_names(keys.keys()) + ")");
   std::vector<FieldDoc> out;
   for (const detail::FieldInfo& f : keys.fields)
-    out.push_back({f.key, f.doc, f.unit, f.required, kind_name(f.kind)});
+    out.push_back({f.key, f.doc, f.unit, f.required, f.kind});
   return out;
 }
 

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "json_archive.hpp"
+#include "key_collector.hpp"
 #include "multilift/control/controllers.hpp"
 #include "multilift/sim/disturbance.hpp"
 #include "multilift/sim/log_schema.hpp"
@@ -50,8 +51,9 @@ ordered_json angles_schema() {
           {"additionalProperties", false}};
 }
 
-ordered_json direction_schema() {
-  return {{"oneOf", {vec3_schema(), angles_schema()}}};
+ordered_json vector_schema(const VectorRule& rule) {
+  if (rule.angles) return {{"oneOf", {vec3_schema(), angles_schema()}}};
+  return vec3_schema();
 }
 
 ordered_json list_of(const ordered_json& item, std::size_t min_items = 1) {
@@ -75,17 +77,6 @@ class SchemaArchive final : public Archive {
     if (bound == Bound::non_negative) s["minimum"] = 0;
     put(f, s, v);
   }
-  void vector(const Field& f, Vec3& v) override { put(f, vec3_schema(), json_of(v)); }
-  void unit_vector(const Field& f, Vec3& v, const char*) override {
-    put(f, vec3_schema(), json_of(v));
-  }
-  void direction(const Field& f, Vec3& v, const char*) override {
-    put(f, direction_schema(), json_of(v));
-  }
-  void inertia(const Field& f, Mat3&) override {
-    put(f, {{"oneOf", {vec3_schema(), mat3_schema()}}}, nullptr);
-  }
-  void rotation(const Field& f, Mat3& v) override { put(f, mat3_schema(), json_rows(v)); }
   void boolean(const Field& f, bool& v) override { put(f, {{"type", "boolean"}}, v); }
   void text(const Field& f, std::string& v) override {
     put(f, {{"type", "string"}, {"minLength", 1}}, v.empty() ? ordered_json() : ordered_json(v));
@@ -94,38 +85,36 @@ class SchemaArchive final : public Archive {
               const char*) override {
     put(f, {{"enum", names}}, v);
   }
-  void numbers(const Field& f, std::vector<double>&) override {
+  void vector(const Field& f, Vec3& v, const VectorRule& rule) override {
+    put(f, vector_schema(rule), json_of(v));
+  }
+  void matrix(const Field& f, Mat3& v, const MatrixRule& rule) override {
+    put(f, rule.diagonal ? ordered_json{{"oneOf", {vec3_schema(), mat3_schema()}}} : mat3_schema(),
+        json_rows(v));
+  }
+  void numbers(const Field& f, std::vector<double>&, const Count&) override {
     put(f, list_of(number_schema()), nullptr);
   }
-  void vectors(const Field& f, std::vector<Vec3>&) override {
-    put(f, list_of(vec3_schema()), nullptr);
+  void vectors(const Field& f, std::vector<Vec3>&, const Count& count,
+               const VectorRule& rule) override {
+    const ordered_json list = list_of(vector_schema(rule));
+    put(f, count.or_one ? ordered_json{{"oneOf", {vector_schema(rule), list}}} : list, nullptr);
   }
-  void numbers_per_vehicle(const Field& f, std::vector<double>&, std::size_t,
-                           const char*) override {
-    put(f, list_of(number_schema()), nullptr);
-  }
-  void vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t, const char*) override {
-    put(f, list_of(vec3_schema()), nullptr);
-  }
-  void directions_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
-                              const char*) override {
-    put(f, list_of(direction_schema()), nullptr);
-  }
-  void timed_directions_per_vehicle(const Field& f, std::vector<Vec3>&,
-                                    std::vector<TimedDirections>& timed, std::size_t n,
-                                    const char* symbol) override {
-    ordered_json item;
-    SchemaArchive sub(item);
-    timed_directions_list(timed, n, symbol).prototype(sub);
-    sub.finish();
-    put(f, {{"oneOf", {list_of(direction_schema()), list_of(item)}}}, nullptr);
-  }
-  void booleans_per_vehicle(const Field& f, std::vector<bool>&, std::size_t, const char*) override {
+  void booleans(const Field& f, std::vector<bool>&, const Count&) override {
     put(f, list_of({{"type", "boolean"}}), nullptr);
   }
-  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
-                                const char*) override {
-    put(f, {{"oneOf", {vec3_schema(), list_of(vec3_schema())}}}, nullptr);
+  void plain_or_sections(const Field& f, const Describe& plain, const SectionList& list,
+                         const char*, bool&) override {
+    ordered_json one;
+    SchemaArchive as_plain(one);
+    plain(as_plain);
+    ordered_json plain_schema = one["properties"][f.key];
+    plain_schema.erase("description");
+    ordered_json item;
+    SchemaArchive sub(item);
+    list.prototype(sub);
+    sub.finish();
+    put(f, {{"oneOf", {plain_schema, list_of(item)}}}, nullptr);
   }
   void section(const Field& f, const Describe& fields) override {
     ordered_json s;
@@ -209,15 +198,6 @@ class MarkdownArchive final : public Archive {
                                        : "number",
         value(v));
   }
-  void vector(const Field& f, Vec3& v) override { row(f, "[x, y, z]", short_vector(v)); }
-  void unit_vector(const Field& f, Vec3& v, const char*) override {
-    row(f, "unit [x, y, z]", short_vector(v));
-  }
-  void direction(const Field& f, Vec3& v, const char*) override {
-    row(f, "unit [x, y, z] or {theta, phi}", short_vector(v));
-  }
-  void inertia(const Field& f, Mat3&) override { row(f, "[3 numbers] or 3 rows of 3", ""); }
-  void rotation(const Field& f, Mat3& v) override { row(f, "3 rows of 3", short_rows(v)); }
   void boolean(const Field& f, bool& v) override { row(f, "true or false", v ? "true" : "false"); }
   void text(const Field& f, std::string& v) override { row(f, "text", v); }
   void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
@@ -226,30 +206,31 @@ class MarkdownArchive final : public Archive {
     for (const std::string& n : names) options += (options.empty() ? "" : " | ") + n;
     row(f, options, v);
   }
-  void numbers(const Field& f, std::vector<double>&) override { row(f, "a list of numbers", ""); }
-  void vectors(const Field& f, std::vector<Vec3>&) override { row(f, "a list of [x, y, z]", ""); }
-  void numbers_per_vehicle(const Field& f, std::vector<double>&, std::size_t,
-                           const char*) override {
-    row(f, "one number per vehicle", "");
+  void vector(const Field& f, Vec3& v, const VectorRule& rule) override {
+    row(f, rule.type, short_vector(v));
   }
-  void vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t, const char*) override {
-    row(f, "one [x, y, z] per vehicle", "");
+  void matrix(const Field& f, Mat3& v, const MatrixRule& rule) override {
+    row(f, rule.type, short_rows(v));
   }
-  void directions_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
-                              const char*) override {
-    row(f, "one direction per vehicle", "");
+  void numbers(const Field& f, std::vector<double>&, const Count& count) override {
+    row(f, list_type("number", count), "");
   }
-  void timed_directions_per_vehicle(const Field& f, std::vector<Vec3>&,
-                                    std::vector<TimedDirections>&, std::size_t,
-                                    const char*) override {
-    row(f, "one direction per vehicle, or a list of {time, directions}", "");
+  void vectors(const Field& f, std::vector<Vec3>&, const Count& count,
+               const VectorRule& rule) override {
+    row(f, count.or_one ? rule.type + ", or one per vehicle" : list_type(rule.entry, count), "");
   }
-  void booleans_per_vehicle(const Field& f, std::vector<bool>&, std::size_t, const char*) override {
-    row(f, "one true/false per vehicle", "");
+  void booleans(const Field& f, std::vector<bool>&, const Count& count) override {
+    row(f, list_type("true/false", count), "");
   }
-  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
-                                const char*) override {
-    row(f, "unit [x, y, z], or one per vehicle", "");
+  void plain_or_sections(const Field& f, const Describe& plain, const SectionList& list,
+                         const char*, bool&) override {
+    std::ostringstream one;
+    MarkdownArchive as_plain(one, "");
+    plain(as_plain);
+    std::string keys;
+    for (const std::string& k : detail::keys_of(list.prototype))
+      keys += (keys.empty() ? "" : ", ") + k;
+    row(f, as_plain.last_type_ + ", or a list of {" + keys + "}", "");
   }
   void section(const Field& f, const Describe& fields) override {
     row(f, "section", "");
@@ -272,8 +253,14 @@ class MarkdownArchive final : public Archive {
 
  private:
   static std::string value(double v) { return short_number(v); }
+  // "one number per vehicle", "a list of [x, y, z]"
+  static std::string list_type(const std::string& entry, const Count& count) {
+    if (count.per_vehicle) return "one " + entry + " per vehicle";
+    return "a list of " + entry + (entry == "number" ? "s" : "");
+  }
   std::string key(const Field& f) const { return path_.empty() ? f.key : path_ + "." + f.key; }
   void row(const Field& f, const std::string& type, const std::string& def) {
+    last_type_ = type;
     std::string d = f.required ? "required" : f.default_doc ? f.default_doc : def;
     std::string unit = *f.unit ? std::string(" [") + f.unit + "]" : std::string();
     out_ << "| `" << key(f) << "` | " << cell(type + unit) << " | " << cell(d) << " | "
@@ -281,6 +268,7 @@ class MarkdownArchive final : public Archive {
   }
   std::ostringstream& out_;
   std::string path_;
+  std::string last_type_;  // of the last row, for a field given in one of two forms
 };
 
 }  // namespace

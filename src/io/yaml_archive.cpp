@@ -1,16 +1,12 @@
 #include "yaml_archive.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
 #include "key_collector.hpp"
-#include "multilift/geometry/so3.hpp"
 
 namespace multilift::detail {
 namespace {
-
-constexpr double symmetry_tolerance = 1e-12;
 
 std::string what_of(const Field& f) {
   std::string w = f.doc;
@@ -49,53 +45,6 @@ YAML::Node node_at(const YAML::Node& map, const std::string& key) {
   return cur;
 }
 
-Mat3 read_inertia(const Reader& r, const YAML::Node& n, const std::string& key) {
-  Mat3 J;
-  if (n.IsSequence() && n.size() == 3 && !n[0].IsSequence()) {
-    J = Vec3(r.number(n[0], entry_path(key, 0)), r.number(n[1], entry_path(key, 1)),
-             r.number(n[2], entry_path(key, 2)))
-            .asDiagonal();
-  } else if (n.IsSequence() && n.size() == 3) {
-    J = r.rows3x3(n, key);
-  } else {
-    r.fail(
-        n, key,
-        "expected 3 numbers (the diagonal, in kg m²) or 3 rows of 3 numbers, found " + describe(n));
-  }
-  const double scale = J.cwiseAbs().maxCoeff();
-  const double asym = (J - J.transpose()).cwiseAbs().maxCoeff();
-  if (asym > symmetry_tolerance * scale) {
-    int ri = 0, ci = 0;
-    (J - J.transpose()).cwiseAbs().maxCoeff(&ri, &ci);
-    r.fail(n, key,
-           "must be symmetric, but entry (" + std::to_string(ri + 1) + "," +
-               std::to_string(ci + 1) + ") = " + num(J(ri, ci)) + " differs from (" +
-               std::to_string(ci + 1) + "," + std::to_string(ri + 1) + ") = " + num(J(ci, ri)));
-  }
-  J = 0.5 * (J + J.transpose());
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(J, Eigen::EigenvaluesOnly);
-  const double lambda_min = eig.eigenvalues()(0);
-  if (!(lambda_min > 0.0))
-    r.fail(n, key,
-           "must be positive-definite, but its smallest eigenvalue is " + num(lambda_min) +
-               " kg m² (eigenvalues " + vec_text(eig.eigenvalues()) + ")");
-  return J;
-}
-
-Mat3 read_rotation(const Reader& r, const YAML::Node& n, const std::string& key) {
-  const Mat3 R = r.rows3x3(n, key);
-  const double orth = orthogonality_error(R);
-  if (!(orth <= unit_tolerance))
-    r.fail(
-        n, key,
-        "must be a rotation matrix, but its rows are not orthonormal: ||RᵀR - I|| = " + sci(orth));
-  if (!(R.determinant() > 0.0))
-    r.fail(n, key,
-           "must be a rotation matrix, but det R = " + num(R.determinant()) +
-               " (a reflection, not a rotation)");
-  return reorthonormalize(R);
-}
-
 }  // namespace
 
 YamlArchive::YamlArchive(const Reader& r, YAML::Node map, std::string path)
@@ -123,28 +72,6 @@ void YamlArchive::number(const Field& f, double& v, Bound bound) {
   }
 }
 
-void YamlArchive::vector(const Field& f, Vec3& v) {
-  if (const YAML::Node n = value(f); n.IsDefined()) v = r_.vec3(n, key(f), xyz(f));
-}
-
-void YamlArchive::unit_vector(const Field& f, Vec3& v, const char* symbol) {
-  if (const YAML::Node n = value(f); n.IsDefined())
-    v = r_.unit_vec3(n, key(f), symbol, "(a unit vector)");
-}
-
-void YamlArchive::direction(const Field& f, Vec3& v, const char* symbol) {
-  if (const YAML::Node n = value(f); n.IsDefined())
-    v = r_.direction(n, key(f), symbol, "(a unit vector)");
-}
-
-void YamlArchive::inertia(const Field& f, Mat3& v) {
-  if (const YAML::Node n = value(f); n.IsDefined()) v = read_inertia(r_, n, key(f));
-}
-
-void YamlArchive::rotation(const Field& f, Mat3& v) {
-  if (const YAML::Node n = value(f); n.IsDefined()) v = read_rotation(r_, n, key(f));
-}
-
 void YamlArchive::boolean(const Field& f, bool& v) {
   if (const YAML::Node n = value(f); n.IsDefined()) v = r_.boolean(n, key(f));
 }
@@ -158,80 +85,88 @@ void YamlArchive::choice(const Field& f, std::string& v, const std::vector<std::
   if (const YAML::Node n = value(f); n.IsDefined()) v = r_.choice(n, key(f), names, noun);
 }
 
-void YamlArchive::numbers(const Field& f, std::vector<double>& v) {
+Vec3 YamlArchive::read_vector(const YAML::Node& n, const std::string& key, const Field& f,
+                              const VectorRule& rule) const {
+  if (rule.angles) {
+    if (n.IsMap()) return r_.angles(n, key);
+    if (!n.IsSequence())
+      r_.fail(n, key,
+              "expected " + rule.one + " or a map {theta: DEG, phi: DEG}, found " + describe(n));
+  }
+  Vec3 v = r_.vec3(n, key, rule.expected.empty() ? xyz(f) : rule.expected);
+  apply(rule.check, n, key, v);
+  return v;
+}
+
+void YamlArchive::vector(const Field& f, Vec3& v, const VectorRule& rule) {
+  if (const YAML::Node n = value(f); n.IsDefined()) v = read_vector(n, key(f), f, rule);
+}
+
+void YamlArchive::matrix(const Field& f, Mat3& v, const MatrixRule& rule) {
   const YAML::Node n = value(f);
   if (!n.IsDefined()) return;
-  r_.check_sequence(n, key(f), "numbers");
+  const std::string k = key(f);
+  Mat3 M;
+  if (!rule.diagonal) {
+    M = r_.rows3x3(n, k);
+  } else if (n.IsSequence() && n.size() == 3 && !n[0].IsSequence()) {
+    M = Vec3(r_.number(n[0], entry_path(k, 0)), r_.number(n[1], entry_path(k, 1)),
+             r_.number(n[2], entry_path(k, 2)))
+            .asDiagonal();
+  } else if (n.IsSequence() && n.size() == 3) {
+    M = r_.rows3x3(n, k);
+  } else {
+    r_.fail(n, k,
+            "expected 3 numbers (the diagonal" + (*f.unit ? ", in " + std::string(f.unit) : "") +
+                ") or 3 rows of 3 numbers, found " + describe(n));
+  }
+  apply(rule.check, n, k, M);
+  v = M;
+}
+
+void YamlArchive::check_count(const YAML::Node& n, const std::string& key, const Count& count,
+                              const std::string& entries) const {
+  if (count.per_vehicle)
+    r_.check_per_vehicle(n, key, count.n, count.entries.empty() ? entries : count.entries);
+  else
+    r_.check_sequence(n, key, entries);
+}
+
+void YamlArchive::numbers(const Field& f, std::vector<double>& v, const Count& count) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  check_count(n, key(f), count, "numbers");
   v.clear();
   for (std::size_t i = 0; i < n.size(); ++i) v.push_back(r_.number(n[i], entry_path(key(f), i)));
 }
 
-void YamlArchive::vectors(const Field& f, std::vector<Vec3>& v) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_sequence(n, key(f), "[x, y, z]");
-  v.assign(n.size(), Vec3::Zero());
-  for (std::size_t i = 0; i < n.size(); ++i) v[i] = r_.vec3(n[i], entry_path(key(f), i), xyz(f));
-}
-
-void YamlArchive::numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t count,
-                                      const char* entries) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_per_vehicle(n, key(f), count, entries);
-  v.clear();
-  for (std::size_t i = 0; i < count; ++i) v.push_back(r_.number(n[i], entry_path(key(f), i)));
-}
-
-void YamlArchive::vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t count,
-                                      const char* entries) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_per_vehicle(n, key(f), count, entries);
-  v.assign(count, Vec3::Zero());
-  for (std::size_t i = 0; i < count; ++i) v[i] = r_.vec3(n[i], entry_path(key(f), i), xyz(f));
-}
-
-void YamlArchive::directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t count,
-                                         const char* symbol) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_per_vehicle(
-      n, key(f), count,
-      "unit vectors " + std::string(symbol) + " or {theta: DEG, phi: DEG} (see link_direction)");
-  v.clear();
-  for (std::size_t i = 0; i < count; ++i)
-    v.push_back(r_.direction(n[i], entry_path(key(f), i), symbol, "(a unit vector)"));
-}
-
-void YamlArchive::booleans_per_vehicle(const Field& f, std::vector<bool>& v, std::size_t count,
-                                       const char* entries) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_per_vehicle(n, key(f), count, entries);
-  v.assign(count, false);
-  for (std::size_t i = 0; i < count; ++i) v[i] = r_.boolean(n[i], entry_path(key(f), i));
-}
-
-void YamlArchive::unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t count,
-                                           const char* symbol) {
+void YamlArchive::vectors(const Field& f, std::vector<Vec3>& v, const Count& count,
+                          const VectorRule& rule) {
   const YAML::Node n = value(f);
   if (!n.IsDefined()) return;
   const std::string k = key(f);
-  const std::string what = "(a unit vector)";
-  if (!n.IsSequence())
-    r_.fail(n, k,
-            "expected a unit vector [x, y, z] for all vehicles, or a list of them, one per "
-            "vehicle, found " +
-                describe(n));
-  if (n.size() > 0 && !n[0].IsSequence()) {
-    v.assign(count, r_.unit_vec3(n, k, symbol, what));
-    return;
+  if (count.or_one) {
+    if (!n.IsSequence())
+      r_.fail(n, k,
+              "expected " + rule.one + " for all vehicles, or a list of them, one per vehicle, " +
+                  "found " + describe(n));
+    if (n.size() > 0 && !n[0].IsSequence()) {
+      v.assign(count.n, read_vector(n, k, f, rule));
+      return;
+    }
   }
-  r_.check_per_vehicle(n, k, count, "unit vectors " + std::string(symbol) + " [x, y, z]");
+  check_count(n, k, count, rule.entries.empty() ? rule.entry : rule.entries);
   v.clear();
-  for (std::size_t i = 0; i < count; ++i)
-    v.push_back(r_.unit_vec3(n[i], entry_path(k, i), symbol, what));
+  for (std::size_t i = 0; i < n.size(); ++i)
+    v.push_back(read_vector(n[i], entry_path(k, i), f, rule));
+}
+
+void YamlArchive::booleans(const Field& f, std::vector<bool>& v, const Count& count) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  check_count(n, key(f), count, "true or false");
+  v.assign(n.size(), false);
+  for (std::size_t i = 0; i < n.size(); ++i) v[i] = r_.boolean(n[i], entry_path(key(f), i));
 }
 
 void YamlArchive::section(const Field& f, const Describe& fields) {
@@ -253,22 +188,17 @@ void YamlArchive::optional_section(const Field& f, bool& present, const Describe
   if (present) section(f, fields);
 }
 
-// A list whose first entry is a map with `time` is a formation in time; else the
-// directions themselves ({theta, phi} maps have no `time`).
-void YamlArchive::timed_directions_per_vehicle(const Field& f, std::vector<Vec3>& v,
-                                               std::vector<TimedDirections>& timed, std::size_t n,
-                                               const char* symbol) {
+// The list when its first entry is a map with `marker` ({theta, phi} maps have no `time`).
+void YamlArchive::plain_or_sections(const Field& f, const Describe& plain, const SectionList& list,
+                                    const char* marker, bool& listed) {
   const YAML::Node node = value(f);
   if (!node.IsDefined()) return;
-  const bool in_time = node.IsSequence() && node.size() > 0 && node[0].IsMap() &&
-                       Reader::get(node[0], "time").IsDefined();
-  if (!in_time) {
-    timed.clear();
-    directions_per_vehicle(f, v, n, symbol);
-    return;
-  }
-  sections(f, timed_directions_list(timed, n, symbol));
-  if (!timed.empty()) v = timed.front().directions;
+  listed = node.IsSequence() && node.size() > 0 && node[0].IsMap() &&
+           Reader::get(node[0], marker).IsDefined();
+  if (listed)
+    sections(f, list);
+  else
+    plain(*this);
 }
 
 void YamlArchive::sections(const Field& f, const SectionList& list) {

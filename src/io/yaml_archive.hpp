@@ -17,33 +17,21 @@ class YamlArchive final : public Archive {
   YamlArchive(const Reader& r, YAML::Node map, std::string path);
 
   void number(const Field& f, double& v, Bound bound) override;
-  void vector(const Field& f, Vec3& v) override;
-  void unit_vector(const Field& f, Vec3& v, const char* symbol) override;
-  void direction(const Field& f, Vec3& v, const char* symbol) override;
-  void inertia(const Field& f, Mat3& v) override;
-  void rotation(const Field& f, Mat3& v) override;
   void boolean(const Field& f, bool& v) override;
   void text(const Field& f, std::string& v) override;
   void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
               const char* noun) override;
-  void numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t n,
-                           const char* entries) override;
-  void numbers(const Field& f, std::vector<double>& v) override;
-  void vectors(const Field& f, std::vector<Vec3>& v) override;
-  void vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
-                           const char* entries) override;
-  void directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
-                              const char* symbol) override;
-  void booleans_per_vehicle(const Field& f, std::vector<bool>& v, std::size_t n,
-                            const char* entries) override;
-  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
-                                const char* symbol) override;
+  void vector(const Field& f, Vec3& v, const VectorRule& rule) override;
+  void matrix(const Field& f, Mat3& v, const MatrixRule& rule) override;
+  void numbers(const Field& f, std::vector<double>& v, const Count& count) override;
+  void vectors(const Field& f, std::vector<Vec3>& v, const Count& count,
+               const VectorRule& rule) override;
+  void booleans(const Field& f, std::vector<bool>& v, const Count& count) override;
   void section(const Field& f, const Describe& fields) override;
   void optional_section(const Field& f, bool& present, const Describe& fields) override;
   void sections(const Field& f, const SectionList& list) override;
-  void timed_directions_per_vehicle(const Field& f, std::vector<Vec3>& v,
-                                    std::vector<TimedDirections>& timed, std::size_t n,
-                                    const char* symbol) override;
+  void plain_or_sections(const Field& f, const Describe& plain, const SectionList& list,
+                         const char* marker, bool& listed) override;
   void typed_section(const Field& f, TypedSection& s, const SpecContext& c,
                      const char* noun) override;
   void defaults(const std::function<void()>& set) override;
@@ -53,6 +41,21 @@ class YamlArchive final : public Archive {
   // The value of f, or an undefined node when absent (a required field fails here).
   YAML::Node value(const Field& f) const;
   std::string key(const Field& f) const { return child_path(path_, f.key); }
+  // The list at `n` has the length `count` asks for; `entries` says what an entry is.
+  void check_count(const YAML::Node& n, const std::string& key, const Count& count,
+                   const std::string& entries) const;
+  Vec3 read_vector(const YAML::Node& n, const std::string& key, const Field& f,
+                   const VectorRule& rule) const;
+  // Runs a rule's check on a value read at `n`, its message located there.
+  template <class T, class F>
+  void apply(const F& check, const YAML::Node& n, const std::string& key, T& v) const {
+    if (!check) return;
+    try {
+      check(v);
+    } catch (const SpecError& e) {
+      r_.fail(n, key, e.message());
+    }
+  }
 
   const Reader& r_;
   YAML::Node map_;

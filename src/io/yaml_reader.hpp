@@ -23,9 +23,6 @@
 
 namespace multilift::detail {
 
-// Unit vectors and rotations are accepted within this, then normalised exactly.
-constexpr double unit_tolerance = 1e-9;
-
 inline std::string child_path(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
@@ -254,41 +251,17 @@ class Reader {
     return v;
   }
 
-  // A unit vector [x, y, z] within unit_tolerance, normalised; `symbol` names it in the
-  // message ("|q| - 1 = ...").
-  Vec3 unit_vec3(const YAML::Node& n, const std::string& key, const std::string& symbol,
-                 const std::string& what) const {
-    const Vec3 v = vec3(n, key, what);
-    const double deviation = v.norm() - 1.0;
-    if (!(std::abs(deviation) <= unit_tolerance))
-      fail(n, key,
-           "must be a unit vector (within 1e-9), but |" + symbol + "| - 1 = " + sci(deviation) +
-               " for " + vec_text(v));
-    // A vector already unit to rounding (as normalising makes it, or the angles of the
-    // paper give it) is kept as it is, so that a resolved scenario reads back exactly.
-    if (std::abs(deviation) <= 2.0 * std::numeric_limits<double>::epsilon()) return v;
-    return v.normalized();
-  }
-
-  // A direction on S²: a unit vector, or spherical angles {theta: DEG, phi: DEG} as in
-  // the paper's Section IV (its ψ is φ), (cos θ sin φ, sin θ sin φ, cos φ), φ from e3.
-  Vec3 direction(const YAML::Node& n, const std::string& key, const std::string& symbol,
-                 const std::string& what) const {
-    if (n.IsMap()) {
-      check_map(n, key, {"theta", "phi"}, "a map {theta: DEG, phi: DEG}");
-      const double theta =
-          number(require(n, key, "theta", "azimuth θ in degrees"), child_path(key, "theta")) *
-          std::numbers::pi / 180.0;
-      const double phi =
-          number(require(n, key, "phi", "angle φ from e3 in degrees"), child_path(key, "phi")) *
-          std::numbers::pi / 180.0;
-      return Vec3(std::cos(theta) * std::sin(phi), std::sin(theta) * std::sin(phi), std::cos(phi));
-    }
-    if (!n.IsSequence())
-      fail(
-          n, key,
-          "expected a unit vector [x, y, z] or a map {theta: DEG, phi: DEG}, found " + describe(n));
-    return unit_vec3(n, key, symbol, what);
+  // A direction on S² as spherical angles {theta: DEG, phi: DEG}, as in the paper's
+  // Section IV (its ψ is φ): (cos θ sin φ, sin θ sin φ, cos φ), φ from e3.
+  Vec3 angles(const YAML::Node& n, const std::string& key) const {
+    check_map(n, key, {"theta", "phi"}, "a map {theta: DEG, phi: DEG}");
+    const double theta =
+        number(require(n, key, "theta", "azimuth θ in degrees"), child_path(key, "theta")) *
+        std::numbers::pi / 180.0;
+    const double phi =
+        number(require(n, key, "phi", "angle φ from e3 in degrees"), child_path(key, "phi")) *
+        std::numbers::pi / 180.0;
+    return Vec3(std::cos(theta) * std::sin(phi), std::sin(theta) * std::sin(phi), std::cos(phi));
   }
 
   Mat3 rows3x3(const YAML::Node& n, const std::string& key) const {

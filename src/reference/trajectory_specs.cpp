@@ -103,8 +103,8 @@ void CurveSpec::describe_curve(Archive& a, CurveReference::Shape shape) {
             .unit = "m",
             .default_doc = "payload.position"},
            start);
-  a.unit_vector({.key = "normal", .doc = "the normal of the curve's plane (e3: horizontal)"},
-                normal, "normal");
+  a.vector({.key = "normal", .doc = "the normal of the curve's plane (e3: horizontal)"}, normal,
+           rule::unit_vector("normal"));
   a.number({.key = eight ? "size" : "radius",
             .doc = eight ? "a, half the length of the figure-eight along u" : "the radius r",
             .unit = "m"},

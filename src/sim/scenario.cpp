@@ -41,19 +41,19 @@ void check_name(const std::string& name) {
 void VehicleSpec::describe(Archive& a) {
   a.number({.key = "mass", .doc = "the vehicle mass m_i", .unit = "kg", .required = true}, mass,
            Bound::positive);
-  a.inertia({.key = "inertia",
-             .doc = "the inertia J_i: its diagonal, or 3 rows of 3; symmetric positive-definite",
-             .unit = "kg m²",
-             .required = true},
-            inertia);
+  a.matrix({.key = "inertia",
+            .doc = "the inertia J_i: its diagonal, or 3 rows of 3; symmetric positive-definite",
+            .unit = "kg m²",
+            .required = true},
+           inertia, rule::inertia());
   a.number({.key = "link_length", .doc = "the link length l_i", .unit = "m", .required = true},
            link_length, Bound::positive);
-  a.direction({.key = "link_direction",
-               .doc = "q_i(0), the unit vector from the vehicle to the load, within 1e-9 "
-                      "(then normalised), or {theta: DEG, phi: DEG} for (cos θ sin φ, sin θ sin "
-                      "φ, cos φ) as in the paper",
-               .default_doc = "e3"},
-              link_direction, "q");
+  a.vector({.key = "link_direction",
+            .doc = "q_i(0), the unit vector from the vehicle to the load, within 1e-9 "
+                   "(then normalised), or {theta: DEG, phi: DEG} for (cos θ sin φ, sin θ sin "
+                   "φ, cos φ) as in the paper",
+            .default_doc = "e3"},
+           link_direction, rule::direction("q"));
   a.vector({.key = "link_rate",
             .doc = "ω_i(0), orthogonal to q_i(0) within 1e-9·max(1, |ω|) (then projected)",
             .unit = "rad/s"},
@@ -67,10 +67,10 @@ void VehicleSpec::describe(Archive& a) {
                           " (a link turns about axes normal to itself), but q·ω = " + sci(along));
     link_rate = link_rate - along * q;
   });
-  a.rotation({.key = "attitude",
-              .doc = "R_i(0) as 3 rows, a rotation within 1e-9 (then re-orthonormalised)",
-              .default_doc = "identity"},
-             attitude);
+  a.matrix({.key = "attitude",
+            .doc = "R_i(0) as 3 rows, a rotation within 1e-9 (then re-orthonormalised)",
+            .default_doc = "identity"},
+           attitude, rule::rotation());
   a.vector({.key = "body_rate", .doc = "Ω_i(0), body frame", .unit = "rad/s"}, body_rate);
   a.vector({.key = "external_force",
             .doc = "a constant force on the vehicle, inertial frame",

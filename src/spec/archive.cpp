@@ -1,7 +1,10 @@
 #include "multilift/spec/archive.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 
+#include "multilift/geometry/so3.hpp"
 #include "multilift/spec/format.hpp"
 
 namespace multilift {
@@ -22,19 +25,103 @@ SpecError::SpecError(std::string key, const std::string& message)
       key_(std::move(key)),
       message_(message) {}
 
-}  // namespace multilift
+namespace {
 
-namespace multilift {
+// Unit vectors and rotations are accepted within this, then normalised exactly.
+constexpr double unit_tolerance = 1e-9;
+constexpr double symmetry_tolerance = 1e-12;
+
+void check_unit(Vec3& v, const std::string& symbol) {
+  const double deviation = v.norm() - 1.0;
+  if (!(std::abs(deviation) <= unit_tolerance))
+    throw SpecError("", "must be a unit vector (within 1e-9), but |" + symbol +
+                            "| - 1 = " + sci_text(deviation) + " for " + vector_text(v));
+  // A vector already unit to rounding (as normalising makes it, or the angles of the
+  // paper give it) is kept as it is, so that a resolved scenario reads back exactly.
+  if (std::abs(deviation) > 2.0 * std::numeric_limits<double>::epsilon()) v.normalize();
+}
+
+}  // namespace
+
+namespace rule {
+
+VectorRule unit_vector(const char* symbol) {
+  VectorRule r;
+  r.kind = "unit vector";
+  r.type = r.entry = "unit [x, y, z]";
+  r.expected = "(a unit vector)";
+  r.entries = "unit vectors " + std::string(symbol) + " [x, y, z]";
+  r.one = "a unit vector [x, y, z]";
+  r.check = [s = std::string(symbol)](Vec3& v) { check_unit(v, s); };
+  return r;
+}
+
+VectorRule direction(const char* symbol) {
+  VectorRule r = unit_vector(symbol);
+  r.kind = "direction";
+  r.type = "unit [x, y, z] or {theta, phi}";
+  r.entry = "direction";
+  r.entries =
+      "unit vectors " + std::string(symbol) + " or {theta: DEG, phi: DEG} (see link_direction)";
+  r.angles = true;
+  return r;
+}
+
+MatrixRule inertia() {
+  MatrixRule r;
+  r.kind = "inertia";
+  r.type = "[3 numbers] or 3 rows of 3";
+  r.diagonal = true;
+  r.check = [](Mat3& J) {
+    const double scale = J.cwiseAbs().maxCoeff();
+    const Mat3 asymmetry = (J - J.transpose()).cwiseAbs();
+    if (asymmetry.maxCoeff() > symmetry_tolerance * scale) {
+      int ri = 0, ci = 0;
+      asymmetry.maxCoeff(&ri, &ci);
+      throw SpecError("", "must be symmetric, but entry (" + std::to_string(ri + 1) + "," +
+                              std::to_string(ci + 1) + ") = " + number_text(J(ri, ci)) +
+                              " differs from (" + std::to_string(ci + 1) + "," +
+                              std::to_string(ri + 1) + ") = " + number_text(J(ci, ri)));
+    }
+    J = 0.5 * (J + J.transpose());
+    const Eigen::SelfAdjointEigenSolver<Mat3> eig(J, Eigen::EigenvaluesOnly);
+    const double lambda_min = eig.eigenvalues()(0);
+    if (!(lambda_min > 0.0))
+      throw SpecError("", "must be positive-definite, but its smallest eigenvalue is " +
+                              number_text(lambda_min) + " kg m² (eigenvalues " +
+                              vector_text(eig.eigenvalues()) + ")");
+  };
+  return r;
+}
+
+MatrixRule rotation() {
+  MatrixRule r;
+  r.kind = "rotation";
+  r.check = [](Mat3& R) {
+    const double orth = orthogonality_error(R);
+    if (!(orth <= unit_tolerance))
+      throw SpecError(
+          "", "must be a rotation matrix, but its rows are not orthonormal: ||RᵀR - I|| = " +
+                  sci_text(orth));
+    if (!(R.determinant() > 0.0))
+      throw SpecError("", "must be a rotation matrix, but det R = " + number_text(R.determinant()) +
+                              " (a reflection, not a rotation)");
+    R = reorthonormalize(R);
+  };
+  return r;
+}
+
+}  // namespace rule
 
 SectionList timed_directions_list(std::vector<TimedDirections>& timed, std::size_t n,
                                   const char* symbol) {
   SectionList list = section_list(timed, [n, symbol](TimedDirections& e, Archive& a) {
     a.number({.key = "time", .doc = "when the formation is reached", .unit = "s", .required = true},
              e.time, Bound::non_negative);
-    a.directions_per_vehicle({.key = "directions",
-                              .doc = "the formation then, one direction per vehicle",
-                              .required = true},
-                             e.directions, n, symbol);
+    a.vectors({.key = "directions",
+               .doc = "the formation then, one direction per vehicle",
+               .required = true},
+              e.directions, per_vehicle(n), rule::direction(symbol));
   });
   list.entries = "formations {time, directions}";
   list.entry_doc = "a map {time: S, directions: [...]}";
@@ -43,13 +130,19 @@ SectionList timed_directions_list(std::vector<TimedDirections>& timed, std::size
   return list;
 }
 
-void Archive::timed_directions_per_vehicle(const Field& f, std::vector<Vec3>& v,
-                                           std::vector<TimedDirections>& timed, std::size_t n,
-                                           const char* symbol) {
-  if (timed.empty())
-    directions_per_vehicle(f, v, n, symbol);
-  else
-    sections(f, timed_directions_list(timed, n, symbol));
+void timed_directions(Archive& a, const Field& f, std::vector<Vec3>& v,
+                      std::vector<TimedDirections>& timed, std::size_t n, const char* symbol) {
+  bool listed = !timed.empty();
+  a.plain_or_sections(
+      f, [&](Archive& plain) { plain.vectors(f, v, per_vehicle(n), rule::direction(symbol)); },
+      timed_directions_list(timed, n, symbol), "time", listed);
+  // What was read: the directions alone, or the formations and the first of them.
+  a.defaults([&] {
+    if (!listed)
+      timed.clear();
+    else if (!timed.empty())
+      v = timed.front().directions;
+  });
 }
 
 }  // namespace multilift

@@ -57,14 +57,74 @@ struct Field {
 
 enum class Bound { any, positive, non_negative };
 
+// What a vector field is beyond three finite numbers: the domain kinds (a unit vector, a
+// direction), each made once below and attached to a field. A reader accepts the extra
+// form and runs `check` on what it read; the schema and the key reference describe the
+// form from `type` and `angles`; writers ignore it.
+struct VectorRule {
+  const char* kind = "vector";      // for Python's Scenario.fields(): "unit vector", "direction"
+  std::string type = "[x, y, z]";   // the key reference's type of one value
+  std::string entry = "[x, y, z]";  // one entry of a list, as the key reference says it
+  // Completes "expected a list of 3 numbers ..."; empty: "[x, y, z] in <unit>".
+  std::string expected;
+  // The entries of a list of them in messages ("unit vectors q [x, y, z]"); empty: the
+  // list's own `Count::entries`.
+  std::string entries;
+  // One value alone, for "expected a unit vector [x, y, z] for all vehicles, ...".
+  std::string one = "[x, y, z]";
+  // Also {theta: DEG, phi: DEG}, (cos θ sin φ, sin θ sin φ, cos φ) as in the paper's
+  // Section IV; such a value is a unit vector by construction and is not checked.
+  bool angles = false;
+  // Throws SpecError with an empty key when the value is not one; may normalise it.
+  std::function<void(Vec3&)> check;
+};
+
+// A 3x3 matrix field: 3 rows of 3 numbers, or with `diagonal` also its diagonal alone.
+struct MatrixRule {
+  const char* kind = "matrix";  // "inertia", "rotation"
+  std::string type = "3 rows of 3";
+  bool diagonal = false;
+  std::function<void(Mat3&)> check;  // as VectorRule::check
+};
+
+// The domain kinds, written once (spec/archive.cpp).
+namespace rule {
+// A unit vector [x, y, z], accepted within 1e-9 and normalised; `symbol` names it in
+// messages ("|s_d| - 1 = ...").
+VectorRule unit_vector(const char* symbol);
+// A unit vector, or {theta: DEG, phi: DEG}.
+VectorRule direction(const char* symbol);
+// A symmetric positive-definite matrix (in kg m²): its diagonal or 3 rows of 3.
+MatrixRule inertia();
+// A rotation matrix as 3 rows, orthonormal within 1e-9 with det > 0, then made exact.
+MatrixRule rotation();
+}  // namespace rule
+
+// How many entries a list has: any number (the section's check judges the length), or
+// one per vehicle, n of them.
+struct Count {
+  bool per_vehicle = false;
+  std::size_t n = 0;
+  // What an entry is, for messages ("thrusts f_i in N"); empty: the rule's `entries`.
+  std::string entries;
+  // One value alone also stands for every vehicle.
+  bool or_one = false;
+};
+inline Count per_vehicle(std::size_t n, std::string entries = "") {
+  return {.per_vehicle = true, .n = n, .entries = std::move(entries)};
+}
+inline Count one_or_per_vehicle(std::size_t n) {
+  return {.per_vehicle = true, .n = n, .entries = {}, .or_one = true};
+}
+
 class Archive;
+using Describe = std::function<void(Archive&)>;
 
 // Directions, one per vehicle, from an instant on (a formation that changes in time).
 struct TimedDirections {
   double time = 0.0;  // [s]
   std::vector<Vec3> directions;
 };
-using Describe = std::function<void(Archive&)>;
 
 // A list whose entries are sections (vehicles, sinusoid terms).
 struct SectionList {
@@ -88,10 +148,6 @@ SectionList section_list(std::vector<T>& v, F describe_entry) {
           }};
 }
 
-// The entries {time, directions} of Archive::timed_directions_per_vehicle.
-SectionList timed_directions_list(std::vector<TimedDirections>& timed, std::size_t n,
-                                  const char* symbol);
-
 // A section whose keys depend on its `type` (reference, controller): one alternative
 // per type, each with its own fields. Implemented for std::variant by TypedVariant
 // (typed_variant.hpp).
@@ -109,59 +165,26 @@ class TypedSection {
   virtual void describe_type(const std::string& type, Archive& a) const = 0;
 };
 
-class Archive;
-
-// A seed: a whole number from 0 to 2^53 (a double holds every one exactly), read and
-// written as a number. `f.key` is normally "seed".
-void seed_field(Archive& a, const Field& f, std::uint64_t& seed);
-
 class Archive {
  public:
   virtual ~Archive() = default;
 
   // A finite real number, restricted by `bound`.
   virtual void number(const Field& f, double& v, Bound bound = Bound::any) = 0;
-  // [x, y, z]
-  virtual void vector(const Field& f, Vec3& v) = 0;
-  // A unit vector [x, y, z], accepted within 1e-9 and normalised; `symbol` names it in
-  // messages ("|s_d| - 1 = ...").
-  virtual void unit_vector(const Field& f, Vec3& v, const char* symbol) = 0;
-  // A unit vector, or {theta: DEG, phi: DEG} for (cos θ sin φ, sin θ sin φ, cos φ).
-  virtual void direction(const Field& f, Vec3& v, const char* symbol) = 0;
-  // A symmetric positive-definite matrix: its diagonal or 3 rows of 3.
-  virtual void inertia(const Field& f, Mat3& v) = 0;
-  // A rotation matrix as 3 rows, orthonormal within 1e-9 with det > 0, then made exact.
-  virtual void rotation(const Field& f, Mat3& v) = 0;
   virtual void boolean(const Field& f, bool& v) = 0;
   virtual void text(const Field& f, std::string& v) = 0;
   // One of `names`; `noun` ("method") names the kind in messages.
   virtual void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
                       const char* noun) = 0;
-
-  // Lists with one entry per vehicle, n of them; `entries` says what an entry is
-  // ("thrusts f_i in N").
-  // A list of any length of finite numbers, of [x, y, z] (waypoints, their times); the
-  // length is the section's check() to judge.
-  virtual void numbers(const Field& f, std::vector<double>& v) = 0;
-  virtual void vectors(const Field& f, std::vector<Vec3>& v) = 0;
-  virtual void numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t n,
-                                   const char* entries) = 0;
-  virtual void vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
-                                   const char* entries) = 0;
-  virtual void directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
-                                      const char* symbol) = 0;
-  // Directions per vehicle that may change in time: either one direction per vehicle
-  // (into `v`, `timed` left empty), or a list of {time: T, directions: [...]} (into
-  // `timed`). The default writes or describes `timed` as such a list when it is not
-  // empty, else `v`; a reader decides by the form of the input.
-  virtual void timed_directions_per_vehicle(const Field& f, std::vector<Vec3>& v,
-                                            std::vector<TimedDirections>& timed, std::size_t n,
-                                            const char* symbol);
-  virtual void booleans_per_vehicle(const Field& f, std::vector<bool>& v, std::size_t n,
-                                    const char* entries) = 0;
-  // One unit vector for all vehicles, or a list of them, one per vehicle.
-  virtual void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t n,
-                                        const char* symbol) = 0;
+  // [x, y, z], or what `rule` makes of it.
+  virtual void vector(const Field& f, Vec3& v, const VectorRule& rule = {}) = 0;
+  // 3 rows of 3 numbers, or what `rule` makes of them.
+  virtual void matrix(const Field& f, Mat3& v, const MatrixRule& rule) = 0;
+  // Lists of finite numbers, of vectors (each under `rule`), of flags.
+  virtual void numbers(const Field& f, std::vector<double>& v, const Count& count = {}) = 0;
+  virtual void vectors(const Field& f, std::vector<Vec3>& v, const Count& count = {},
+                       const VectorRule& rule = {}) = 0;
+  virtual void booleans(const Field& f, std::vector<bool>& v, const Count& count) = 0;
 
   // A nested map of fields.
   virtual void section(const Field& f, const Describe& fields) = 0;
@@ -174,6 +197,18 @@ class Archive {
     section(f, fields);
   }
   virtual void sections(const Field& f, const SectionList& list) = 0;
+  // A field given either as `plain` describes it (one field, of key f.key), or as a list
+  // of sections `list` (a value that changes in time): `listed` says which. A reader
+  // takes the list when the input's first entry is a map with the key `marker`; the
+  // default writes or describes the form `listed` names.
+  virtual void plain_or_sections(const Field& f, const Describe& plain, const SectionList& list,
+                                 const char* marker, bool& listed) {
+    (void)marker;
+    if (listed)
+      sections(f, list);
+    else
+      plain(*this);
+  }
   // `noun` ("controller type") names the type in messages.
   virtual void typed_section(const Field& f, TypedSection& s, const SpecContext& c,
                              const char* noun) = 0;
@@ -200,5 +235,51 @@ class Archive {
       if (name == current) v = e;
   }
 };
+
+// An archive that hands every kind of field to one method, leaf(), and every section to
+// section(): for archives that treat most kinds alike (key lists, lookups). Override
+// what is handled otherwise.
+class ForwardingArchive : public Archive {
+ public:
+  void number(const Field& f, double&, Bound) override { leaf(f, "number"); }
+  void boolean(const Field& f, bool&) override { leaf(f, "boolean"); }
+  void text(const Field& f, std::string&) override { leaf(f, "text"); }
+  void choice(const Field& f, std::string&, const std::vector<std::string>&, const char*) override {
+    leaf(f, "choice");
+  }
+  void vector(const Field& f, Vec3&, const VectorRule& rule) override { leaf(f, rule.kind); }
+  void matrix(const Field& f, Mat3&, const MatrixRule& rule) override { leaf(f, rule.kind); }
+  void numbers(const Field& f, std::vector<double>&, const Count& c) override { list(f, c); }
+  void vectors(const Field& f, std::vector<Vec3>&, const Count& c, const VectorRule&) override {
+    list(f, c);
+  }
+  void booleans(const Field& f, std::vector<bool>&, const Count& c) override { list(f, c); }
+  void section(const Field& f, const Describe&) override { leaf(f, "section"); }
+  void sections(const Field& f, const SectionList&) override { leaf(f, "list of sections"); }
+  void typed_section(const Field& f, TypedSection&, const SpecContext&, const char*) override {
+    leaf(f, "typed section");
+  }
+
+ protected:
+  // `kind` as Python's Scenario.fields() names it: "number", "unit vector", "section", ...
+  virtual void leaf(const Field& f, const char* kind) = 0;
+
+ private:
+  void list(const Field& f, const Count& c) { leaf(f, c.per_vehicle ? "per vehicle" : "list"); }
+};
+
+// The entries {time, directions} of timed_directions.
+SectionList timed_directions_list(std::vector<TimedDirections>& timed, std::size_t n,
+                                  const char* symbol);
+
+// Directions per vehicle that may change in time: either one direction per vehicle
+// (into `v`, `timed` left empty), or a list of {time: T, directions: [...]} (into
+// `timed`, and its first formation into `v`).
+void timed_directions(Archive& a, const Field& f, std::vector<Vec3>& v,
+                      std::vector<TimedDirections>& timed, std::size_t n, const char* symbol);
+
+// A seed: a whole number from 0 to 2^53 (a double holds every one exactly), read and
+// written as a number. `f.key` is normally "seed".
+void seed_field(Archive& a, const Field& f, std::uint64_t& seed);
 
 }  // namespace multilift
