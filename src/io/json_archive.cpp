@@ -34,6 +34,31 @@ void JsonArchive::booleans(const Field& f, std::vector<bool>& v, const Count& co
   out_[f.key] = a;
 }
 
+// Any value, kept as YAML flow text, as JSON (a YAML flow value that is not JSON, as a
+// string).
+static ordered_json json_value(const std::string& flow) {
+  const ordered_json j = ordered_json::parse(flow, nullptr, false);
+  return j.is_discarded() ? ordered_json(flow) : j;
+}
+
+void JsonArchive::text(const Field& f, std::string& v, const TextRule& rule) {
+  out_[f.key] = rule.any ? json_value(v) : ordered_json(v);
+}
+
+void JsonArchive::texts(const Field& f, std::vector<std::string>& v, const Count&,
+                        const TextRule& rule) {
+  ordered_json a = ordered_json::array();
+  for (const std::string& t : v) a.push_back(rule.any ? json_value(t) : ordered_json(t));
+  out_[f.key] = a;
+}
+
+void JsonArchive::entries(const Field& f, const Entries& e) {
+  ordered_json j = ordered_json::object();
+  JsonArchive sub(j);
+  for (const std::string& k : e.keys()) e.entry(k, 0, sub);
+  out_[f.key] = j;
+}
+
 void JsonArchive::section(const Field& f, const Describe& fields) {
   ordered_json j = ordered_json::object();
   JsonArchive sub(j);

@@ -16,18 +16,24 @@ class JsonArchive final : public Archive {
  public:
   explicit JsonArchive(ordered_json& out) : out_(out) {}
 
-  void number(const Field& f, double& v, Bound) override { out_[f.key] = v; }
+  void number(const Field& f, double& v, const NumberRule&) override { out_[f.key] = v; }
   void boolean(const Field& f, bool& v) override { out_[f.key] = v; }
-  void text(const Field& f, std::string& v) override { out_[f.key] = v; }
+  void text(const Field& f, std::string& v, const TextRule& rule) override;
   void choice(const Field& f, std::string& v, const std::vector<std::string>&,
               const char*) override {
     out_[f.key] = v;
   }
   void vector(const Field& f, Vec3& v, const VectorRule&) override { out_[f.key] = json_of(v); }
   void matrix(const Field& f, Mat3& v, const MatrixRule&) override { out_[f.key] = json_rows(v); }
-  void numbers(const Field& f, std::vector<double>& v, const Count&) override { out_[f.key] = v; }
+  void numbers(const Field& f, std::vector<double>& v, const Count&, const NumberRule&) override {
+    out_[f.key] = v;
+  }
   void vectors(const Field& f, std::vector<Vec3>& v, const Count&, const VectorRule&) override;
   void booleans(const Field& f, std::vector<bool>& v, const Count& count) override;
+  void texts(const Field& f, std::vector<std::string>& v, const Count&,
+             const TextRule& rule) override;
+  void one_of(const Field& f, const Describe& fields) override { section(f, fields); }
+  void entries(const Field& f, const Entries& e) override;
   void section(const Field& f, const Describe& fields) override;
   void optional_section(const Field& f, bool& present, const Describe& fields) override {
     if (present) section(f, fields);

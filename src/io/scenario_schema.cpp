@@ -71,15 +71,29 @@ class SchemaArchive final : public Archive {
     object_["additionalProperties"] = false;
   }
 
-  void number(const Field& f, double& v, Bound bound) override {
-    ordered_json s = number_schema();
-    if (bound == Bound::positive) s["exclusiveMinimum"] = 0;
-    if (bound == Bound::non_negative) s["minimum"] = 0;
-    put(f, s, v);
+  void number(const Field& f, double& v, const NumberRule& rule) override {
+    put(f, bounded(rule), v);
   }
   void boolean(const Field& f, bool& v) override { put(f, {{"type", "boolean"}}, v); }
-  void text(const Field& f, std::string& v) override {
+  void text(const Field& f, std::string& v, const TextRule& rule) override {
+    if (rule.any) return put(f, ordered_json::object(), nullptr);
     put(f, {{"type", "string"}, {"minLength", 1}}, v.empty() ? ordered_json() : ordered_json(v));
+  }
+  void texts(const Field& f, std::vector<std::string>&, const Count&,
+             const TextRule& rule) override {
+    put(f, list_of(rule.any ? ordered_json::object() : ordered_json{{"type", "string"}}), nullptr);
+  }
+  void one_of(const Field& f, const Describe& fields) override {
+    put(f, one_of_schema(fields), nullptr);
+  }
+  void entries(const Field& f, const Entries& e) override {
+    ordered_json one;
+    SchemaArchive sub(one);
+    e.entry(e.key_name, 0, sub);
+    put(f, {{"type", "object"}, {"additionalProperties", one["properties"][e.key_name]}}, nullptr);
+  }
+  void list_or_one_of(const Field& f, const Describe& list, const Describe& map, bool&) override {
+    put(f, {{"oneOf", {schema_of(f, list), one_of_schema(map)}}}, nullptr);
   }
   void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
               const char*) override {
@@ -92,8 +106,11 @@ class SchemaArchive final : public Archive {
     put(f, rule.diagonal ? ordered_json{{"oneOf", {vec3_schema(), mat3_schema()}}} : mat3_schema(),
         json_rows(v));
   }
-  void numbers(const Field& f, std::vector<double>&, const Count&) override {
-    put(f, list_of(number_schema()), nullptr);
+  void numbers(const Field& f, std::vector<double>&, const Count& count,
+               const NumberRule& rule) override {
+    ordered_json list = list_of(bounded(rule));
+    if (count.exactly) list["minItems"] = list["maxItems"] = count.exactly;
+    put(f, list, nullptr);
   }
   void vectors(const Field& f, std::vector<Vec3>&, const Count& count,
                const VectorRule& rule) override {
@@ -105,11 +122,7 @@ class SchemaArchive final : public Archive {
   }
   void plain_or_sections(const Field& f, const Describe& plain, const SectionList& list,
                          const char*, bool&) override {
-    ordered_json one;
-    SchemaArchive as_plain(one);
-    plain(as_plain);
-    ordered_json plain_schema = one["properties"][f.key];
-    plain_schema.erase("description");
+    const ordered_json plain_schema = schema_of(f, plain);
     ordered_json item;
     SchemaArchive sub(item);
     list.prototype(sub);
@@ -153,6 +166,32 @@ class SchemaArchive final : public Archive {
   }
 
  private:
+  static ordered_json bounded(const NumberRule& rule) {
+    ordered_json s = number_schema();
+    if (rule.bound == Bound::positive) s["exclusiveMinimum"] = 0;
+    if (rule.bound == Bound::non_negative) s["minimum"] = 0;
+    return s;
+  }
+  // The schema of the one field `describe` lists, of key f.key, without its description.
+  static ordered_json schema_of(const Field& f, const Describe& describe) {
+    ordered_json one;
+    SchemaArchive sub(one);
+    describe(sub);
+    ordered_json s = one["properties"][f.key];
+    s.erase("description");
+    return s;
+  }
+  // A map with exactly one of the keys `fields` lists.
+  static ordered_json one_of_schema(const Describe& fields) {
+    ordered_json s;
+    SchemaArchive sub(s);
+    fields(sub);
+    sub.finish();
+    s.erase("required");
+    s["minProperties"] = 1;
+    s["maxProperties"] = 1;
+    return s;
+  }
   void put(const Field& f, ordered_json s, const ordered_json& value) {
     s["description"] = description(f);
     if (f.required) {
@@ -191,15 +230,41 @@ class MarkdownArchive final : public Archive {
  public:
   MarkdownArchive(std::ostringstream& out, std::string path) : out_(out), path_(std::move(path)) {}
 
-  void number(const Field& f, double& v, Bound bound) override {
+  void number(const Field& f, double& v, const NumberRule& rule) override {
     row(f,
-        bound == Bound::positive       ? "number > 0"
-        : bound == Bound::non_negative ? "number >= 0"
-                                       : "number",
+        rule.bound == Bound::positive       ? "number > 0"
+        : rule.bound == Bound::non_negative ? "number >= 0"
+                                            : "number",
         value(v));
   }
   void boolean(const Field& f, bool& v) override { row(f, "true or false", v ? "true" : "false"); }
-  void text(const Field& f, std::string& v) override { row(f, "text", v); }
+  void text(const Field& f, std::string& v, const TextRule& rule) override {
+    row(f, rule.any ? "any value" : "text", rule.any ? "" : v);
+  }
+  void texts(const Field& f, std::vector<std::string>&, const Count&,
+             const TextRule& rule) override {
+    row(f, rule.any ? "a list of values" : "a list of names", "");
+  }
+  void one_of(const Field& f, const Describe& fields) override {
+    row(f, "one of the keys below", "");
+    MarkdownArchive sub(out_, key(f));
+    fields(sub);
+  }
+  void entries(const Field& f, const Entries& e) override {
+    row(f, "map", "");
+    MarkdownArchive sub(out_, key(f));
+    e.entry(e.key_name, 0, sub);
+  }
+  void list_or_one_of(const Field& f, const Describe& list, const Describe& map, bool&) override {
+    std::ostringstream one;
+    MarkdownArchive as_list(one, "");
+    list(as_list);
+    std::string keys;
+    for (const std::string& k : detail::keys_of(map)) keys += (keys.empty() ? "" : ", ") + k;
+    row(f, as_list.last_type_ + ", or a map with one of " + keys, "");
+    MarkdownArchive sub(out_, key(f));
+    map(sub);
+  }
   void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
               const char*) override {
     std::string options;
@@ -212,8 +277,12 @@ class MarkdownArchive final : public Archive {
   void matrix(const Field& f, Mat3& v, const MatrixRule& rule) override {
     row(f, rule.type, short_rows(v));
   }
-  void numbers(const Field& f, std::vector<double>&, const Count& count) override {
-    row(f, list_type("number", count), "");
+  void numbers(const Field& f, std::vector<double>&, const Count& count,
+               const NumberRule&) override {
+    row(f,
+        count.exactly ? std::string(f.expected ? f.expected : "numbers")
+                      : list_type("number", count),
+        "");
   }
   void vectors(const Field& f, std::vector<Vec3>&, const Count& count,
                const VectorRule& rule) override {

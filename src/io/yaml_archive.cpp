@@ -18,11 +18,19 @@ std::string xyz(const Field& f) {
   return *f.unit ? std::string("[x, y, z] in ") + f.unit : std::string("[x, y, z]");
 }
 
-// The node a key relative to `map` names, or its deepest existing ancestor.
+// The node a key relative to `map` names, or its deepest existing ancestor. A key of a
+// map whose keys are key paths (a sweep's grid) is taken whole.
 YAML::Node node_at(const YAML::Node& map, const std::string& key) {
   YAML::Node cur = map;
   std::size_t start = 0;
   while (!key.empty() && start != std::string::npos) {
+    if (cur.IsMap() && key.find('.', start) != std::string::npos) {
+      const YAML::Node whole = Reader::get(cur, key.substr(start));
+      if (whole.IsDefined()) {
+        cur.reset(whole);
+        break;
+      }
+    }
     const std::size_t dot = key.find('.', start);
     const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
     // Made, not assigned: yaml-cpp throws when a node is assigned an absent key's node
@@ -45,6 +53,11 @@ YAML::Node node_at(const YAML::Node& map, const std::string& key) {
   return cur;
 }
 
+// The text of a value as the input wrote it.
+std::string written(const YAML::Node& n) {
+  return n.IsScalar() ? n.Scalar() : flow_text(n);
+}
+
 }  // namespace
 
 YamlArchive::YamlArchive(const Reader& r, YAML::Node map, std::string path)
@@ -56,28 +69,48 @@ YAML::Node YamlArchive::value(const Field& f) const {
   return n;
 }
 
-void YamlArchive::number(const Field& f, double& v, Bound bound) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  switch (bound) {
+void YamlArchive::fail(const YAML::Node& n, const std::string& key, const SpecError& e) const {
+  r_.fail(n, key, e.ends_in_value() ? e.message() + ", found " + written(n) : e.message());
+}
+
+void YamlArchive::wrong_form(const YAML::Node& n, const std::string& key, const Field& f,
+                             const std::string& message) const {
+  if (r_.sweep() && f.expected) r_.fail(n, key, std::string("expected ") + f.expected);
+  r_.fail(n, key, message + ", found " + describe(n));
+}
+
+double YamlArchive::read_number(const YAML::Node& n, const std::string& key, const Field& f,
+                                const NumberRule& rule) const {
+  double v = 0.0;
+  switch (rule.bound) {
     case Bound::any:
-      v = r_.number(n, key(f));
+      v = r_.number(n, key);
       break;
     case Bound::positive:
-      v = r_.positive(n, key(f), f.unit);
+      v = r_.positive(n, key, f.unit);
       break;
     case Bound::non_negative:
-      v = r_.non_negative(n, key(f), f.unit);
+      v = r_.non_negative(n, key, f.unit);
       break;
   }
+  apply(rule.check, n, key, v);
+  return v;
+}
+
+void YamlArchive::number(const Field& f, double& v, const NumberRule& rule) {
+  if (const YAML::Node n = value(f); n.IsDefined()) v = read_number(n, key(f), f, rule);
 }
 
 void YamlArchive::boolean(const Field& f, bool& v) {
   if (const YAML::Node n = value(f); n.IsDefined()) v = r_.boolean(n, key(f));
 }
 
-void YamlArchive::text(const Field& f, std::string& v) {
-  if (const YAML::Node n = value(f); n.IsDefined()) v = r_.text(n, key(f));
+void YamlArchive::text(const Field& f, std::string& v, const TextRule& rule) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  std::string t = rule.any ? flow_text(n) : r_.text(n, key(f));
+  apply(rule.check, n, key(f), t);
+  v = std::move(t);
 }
 
 void YamlArchive::choice(const Field& f, std::string& v, const std::vector<std::string>& names,
@@ -126,18 +159,51 @@ void YamlArchive::matrix(const Field& f, Mat3& v, const MatrixRule& rule) {
 
 void YamlArchive::check_count(const YAML::Node& n, const std::string& key, const Count& count,
                               const std::string& entries) const {
-  if (count.per_vehicle)
+  if (r_.sweep() && !n.IsSequence()) r_.fail(n, key, "expected a list of " + entries);
+  if (n.IsSequence() && n.size() < count.at_least)
+    r_.fail(n, key,
+            "expected at least " + std::to_string(count.at_least) + " " + entries + ", found " +
+                describe(n));
+  if (count.exactly)
+    r_.check_list(n, key, count.exactly,
+                  "a list of " + std::to_string(count.exactly) + " " + entries);
+  else if (count.per_vehicle)
     r_.check_per_vehicle(n, key, count.n, count.entries.empty() ? entries : count.entries);
   else
     r_.check_sequence(n, key, entries);
 }
 
-void YamlArchive::numbers(const Field& f, std::vector<double>& v, const Count& count) {
+void YamlArchive::numbers(const Field& f, std::vector<double>& v, const Count& count,
+                          const NumberRule& rule) {
   const YAML::Node n = value(f);
   if (!n.IsDefined()) return;
-  check_count(n, key(f), count, "numbers");
+  const std::string k = key(f);
+  if (f.expected && r_.sweep() &&
+      (!n.IsSequence() || (count.exactly && n.size() != count.exactly) ||
+       n.size() < count.at_least))
+    wrong_form(n, k, f, "");
+  check_count(n, k, count, "numbers");
   v.clear();
-  for (std::size_t i = 0; i < n.size(); ++i) v.push_back(r_.number(n[i], entry_path(key(f), i)));
+  for (std::size_t i = 0; i < n.size(); ++i)
+    v.push_back(read_number(n[i], r_.entry_key(k, i), f, rule));
+}
+
+void YamlArchive::texts(const Field& f, std::vector<std::string>& v, const Count& count,
+                        const TextRule& rule) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  const std::string k = key(f);
+  if (f.expected && r_.sweep() && (!n.IsSequence() || n.size() < count.at_least))
+    wrong_form(n, k, f, "");
+  check_count(n, k, count, rule.any ? "values" : "names");
+  // Each entry checked with those before it in `v` (a name listed twice).
+  v.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string ek = r_.entry_key(k, i);
+    std::string t = rule.any ? flow_text(n[i]) : r_.text(n[i], ek);
+    apply(rule.check, n[i], ek, t);
+    v.push_back(std::move(t));
+  }
 }
 
 void YamlArchive::vectors(const Field& f, std::vector<Vec3>& v, const Count& count,
@@ -178,9 +244,55 @@ void YamlArchive::section(const Field& f, const Describe& fields) {
     fields(empty);
     return;
   }
+  if (!n.IsMap()) wrong_form(n, k, f, "expected a map (keys: " + join_names(keys_of(fields)) + ")");
   r_.check_map(n, k, keys_of(fields), "a map");
   YamlArchive sub(r_, n, k);
   fields(sub);
+}
+
+void YamlArchive::one_of(const Field& f, const Describe& fields) {
+  YAML::Node n = value(f);
+  const std::string k = key(f);
+  if (!n.IsDefined()) {
+    YamlArchive empty(r_, YAML::Node(YAML::NodeType::Map), k);
+    fields(empty);
+    return;
+  }
+  const std::vector<std::string> keys = keys_of(fields);
+  if (!n.IsMap() || n.size() != 1 || !n.begin()->first.IsScalar() ||
+      !contains(keys, n.begin()->first.Scalar()))
+    wrong_form(n, k, f, "expected a map with one of the keys " + join_names(keys));
+  YamlArchive sub(r_, n, k);
+  fields(sub);
+}
+
+void YamlArchive::entries(const Field& f, const Entries& e) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  const std::string k = key(f);
+  if (!n.IsMap()) wrong_form(n, k, f, "expected a map");
+  for (const auto& kv : n) {
+    const std::string name = kv.first.Scalar();
+    if (e.check_key) try {
+        e.check_key(name);
+      } catch (const SpecError& error) {
+        r_.fail(kv.first, child_path(k, name), error.message());
+      }
+    YamlArchive sub(r_, n, k);
+    e.entry(name, kv.first.Mark().line >= 0 ? kv.first.Mark().line + 1 : 0, sub);
+  }
+}
+
+void YamlArchive::list_or_one_of(const Field& f, const Describe& list, const Describe& map,
+                                 bool& listed) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  if (!n.IsSequence() && !n.IsMap()) wrong_form(n, key(f), f, "expected a list or a map");
+  listed = n.IsSequence();
+  if (listed)
+    list(*this);
+  else
+    one_of(f, map);
 }
 
 void YamlArchive::optional_section(const Field& f, bool& present, const Describe& fields) {
@@ -259,7 +371,7 @@ void YamlArchive::check(const std::function<void()>& check) {
     check();
   } catch (const SpecError& e) {
     const std::string k = e.key().empty() ? path_ : child_path(path_, e.key());
-    r_.fail(node_at(map_, e.key()), k, e.message());
+    fail(node_at(map_, e.key()), k, e);
   }
 }
 

@@ -16,18 +16,25 @@ class YamlArchive final : public Archive {
   // `map`: the section's node; `path`: its key path ("" at the root).
   YamlArchive(const Reader& r, YAML::Node map, std::string path);
 
-  void number(const Field& f, double& v, Bound bound) override;
+  void number(const Field& f, double& v, const NumberRule& rule) override;
   void boolean(const Field& f, bool& v) override;
-  void text(const Field& f, std::string& v) override;
+  void text(const Field& f, std::string& v, const TextRule& rule) override;
   void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
               const char* noun) override;
   void vector(const Field& f, Vec3& v, const VectorRule& rule) override;
   void matrix(const Field& f, Mat3& v, const MatrixRule& rule) override;
-  void numbers(const Field& f, std::vector<double>& v, const Count& count) override;
+  void numbers(const Field& f, std::vector<double>& v, const Count& count,
+               const NumberRule& rule) override;
   void vectors(const Field& f, std::vector<Vec3>& v, const Count& count,
                const VectorRule& rule) override;
   void booleans(const Field& f, std::vector<bool>& v, const Count& count) override;
+  void texts(const Field& f, std::vector<std::string>& v, const Count& count,
+             const TextRule& rule) override;
   void section(const Field& f, const Describe& fields) override;
+  void one_of(const Field& f, const Describe& fields) override;
+  void entries(const Field& f, const Entries& e) override;
+  void list_or_one_of(const Field& f, const Describe& list, const Describe& map,
+                      bool& listed) override;
   void optional_section(const Field& f, bool& present, const Describe& fields) override;
   void sections(const Field& f, const SectionList& list) override;
   void plain_or_sections(const Field& f, const Describe& plain, const SectionList& list,
@@ -53,9 +60,15 @@ class YamlArchive final : public Archive {
     try {
       check(v);
     } catch (const SpecError& e) {
-      r_.fail(n, key, e.message());
+      fail(n, key, e);
     }
   }
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const SpecError& e) const;
+  // The message for a value of the wrong form: the field's own words in a sweep file.
+  [[noreturn]] void wrong_form(const YAML::Node& n, const std::string& key, const Field& f,
+                               const std::string& message) const;
+  double read_number(const YAML::Node& n, const std::string& key, const Field& f,
+                     const NumberRule& rule) const;
 
   const Reader& r_;
   YAML::Node map_;

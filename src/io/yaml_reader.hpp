@@ -77,11 +77,24 @@ struct TypeKeys {
   std::vector<std::string> keys;
 };
 
+// The wording of messages. Sweep files keep theirs, which predate the scenario
+// reader's and which users and scripts match: "unknown key (did you mean 'x'?);
+// expected one of: ...", "is required", "expected a text", the form of a list or
+// section in the field's own words, an entry's messages at its list's key, and numbers
+// as yaml-cpp reads them (a quoted "5" is 5). Scenario files say what was found.
+enum class Dialect { scenario, sweep };
+
 class Reader {
  public:
-  Reader(std::string file, const SetPaths& origins) : file_(std::move(file)), origins_(origins) {}
+  Reader(std::string file, const SetPaths& origins, Dialect dialect = Dialect::scenario)
+      : file_(std::move(file)), origins_(origins), dialect_(dialect) {}
 
   const std::string& file() const { return file_; }
+  bool sweep() const { return dialect_ == Dialect::sweep; }
+  // The key of entry i of the list at `key` in messages.
+  std::string entry_key(const std::string& key, std::size_t index0) const {
+    return sweep() ? key : entry_path(key, index0);
+  }
 
   [[noreturn]] void fail(const YAML::Mark& mark, const std::string& key,
                          std::string message) const {
@@ -96,7 +109,7 @@ class Reader {
     // yaml-cpp places an empty value ("gravity:") at the next token, often lines later,
     // and a block list or map at its first entry; its key is where the user looks.
     const bool block = (n.IsSequence() || n.IsMap()) && n.Style() == YAML::EmitterStyle::Block;
-    if (n.IsNull() || block) {
+    if ((n.IsNull() || block) && !sweep()) {
       const auto at = key_marks_.find(key);
       if (at != key_marks_.end()) fail(at->second, key, std::move(message));
     }
@@ -111,6 +124,17 @@ class Reader {
     if (!map.IsMap())
       fail(map, path,
            "expected " + what + " (keys: " + join_names(known) + "), found " + describe(map));
+    if (sweep()) {
+      for (const auto& entry : map) {
+        const std::string name = entry.first.Scalar();
+        if (contains(known, name)) continue;
+        const std::string guess = closest_match(name, known);
+        fail(entry.first, child_path(path, name),
+             "unknown key" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
+                 "; expected one of: " + join_names(known));
+      }
+      return;
+    }
     std::vector<std::string> seen;
     for (const auto& entry : map) {
       const YAML::Node k = entry.first;
@@ -161,12 +185,21 @@ class Reader {
   YAML::Node require(const YAML::Node& map, const std::string& path, const std::string& key,
                      const std::string& what) const {
     YAML::Node n = get(map, key);
+    if (!n.IsDefined() && sweep()) fail(map, child_path(path, key), "is required");
     if (!n.IsDefined())
       fail(map, child_path(path, key), "missing required key '" + key + "' (" + what + ")");
     return n;
   }
 
   double number(const YAML::Node& n, const std::string& key) const {
+    if (sweep()) {
+      if (!n.IsScalar()) fail(n, key, "expected a number");
+      double x = 0.0;
+      if (!YAML::convert<double>::decode(n, x))
+        fail(n, key, "expected a number, found '" + n.Scalar() + "'");
+      if (!std::isfinite(x)) fail(n, key, "expected a finite number, found " + n.Scalar());
+      return x;
+    }
     if (!n.IsScalar() || n.Tag() == "!") fail(n, key, "expected a number, found " + describe(n));
     const std::string& s = n.Scalar();
     std::string_view v = s;
@@ -207,6 +240,7 @@ class Reader {
   }
 
   std::string text(const YAML::Node& n, const std::string& key) const {
+    if (sweep() && !n.IsScalar()) fail(n, key, "expected a text");
     if (!n.IsScalar()) fail(n, key, "expected a name, found " + describe(n));
     return n.Scalar();
   }
@@ -216,6 +250,12 @@ class Reader {
                      const std::vector<std::string>& names, const std::string& noun) const {
     const std::string value = text(n, key);
     if (contains(names, value)) return value;
+    if (sweep()) {
+      std::string options;
+      for (std::size_t k = 0; k < names.size(); ++k)
+        options += (k == 0 ? "" : k + 1 == names.size() ? " or " : ", ") + names[k];
+      fail(n, key, "expected " + options + ", found " + value);
+    }
     std::string msg = "unknown " + noun + " '" + value + "'";
     const std::string guess = closest_match(value, names);
     if (!guess.empty()) msg += "; did you mean '" + guess + "'?";
@@ -280,6 +320,7 @@ class Reader {
  private:
   std::string file_;
   const SetPaths& origins_;
+  Dialect dialect_;
   mutable std::map<std::string, YAML::Mark> key_marks_;  // filled by check_map
 };
 

@@ -25,6 +25,12 @@ SpecError::SpecError(std::string key, const std::string& message)
       key_(std::move(key)),
       message_(message) {}
 
+SpecError SpecError::found(std::string key, const std::string& message) {
+  SpecError e(std::move(key), message);
+  e.ends_in_value_ = true;
+  return e;
+}
+
 namespace {
 
 // Unit vectors and rotations are accepted within this, then normalised exactly.

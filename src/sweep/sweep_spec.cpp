@@ -11,7 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "../io/did_you_mean.hpp"
+#include "../io/key_collector.hpp"
 #include "../io/scenario_tree.hpp"
+#include "../io/yaml_archive.hpp"
 #include "metric_names.hpp"
 #include "multilift/spec/format.hpp"
 
@@ -20,56 +22,6 @@ namespace multilift {
 namespace {
 
 using nlohmann::json;
-
-struct Reader {
-  std::string file;
-
-  int line(const YAML::Node& n) const { return n.Mark().is_null() ? 0 : n.Mark().line + 1; }
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& m) const {
-    throw ScenarioError(file, line(n), key, m);
-  }
-
-  double number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(n, key, "expected a number");
-    try {
-      const double v = n.as<double>();
-      if (!std::isfinite(v)) fail(n, key, "expected a finite number, found " + n.Scalar());
-      return v;
-    } catch (const YAML::Exception&) {
-      fail(n, key, "expected a number, found '" + n.Scalar() + "'");
-    }
-  }
-  std::string text(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(n, key, "expected a text");
-    return n.Scalar();
-  }
-  std::uint64_t whole(const YAML::Node& n, const std::string& key, double lo, double hi) const {
-    const double v = number(n, key);
-    if (v != std::floor(v) || v < lo || v > hi)
-      fail(n, key,
-           "expected a whole number from " + number_text(lo) + " to " + number_text(hi) +
-               ", found " + n.Scalar());
-    return static_cast<std::uint64_t>(v);
-  }
-  std::pair<double, double> pair(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsSequence() || n.size() != 2) fail(n, key, "expected [low, high]");
-    const double a = number(n[0], key), b = number(n[1], key);
-    if (!(a <= b))
-      fail(n, key, "expected low <= high, found [" + n[0].Scalar() + ", " + n[1].Scalar() + "]");
-    return {a, b};
-  }
-  void only(const YAML::Node& map, const std::string& where,
-            const std::vector<std::string>& keys) const {
-    for (const auto& kv : map) {
-      const std::string k = kv.first.Scalar();
-      if (std::find(keys.begin(), keys.end(), k) != keys.end()) continue;
-      const std::string guess = detail::closest_match(k, keys);
-      fail(kv.first, where.empty() ? k : where + "." + k,
-           "unknown key" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
-               "; expected one of: " + detail::join_names(keys));
-    }
-  }
-};
 
 using detail::flow_text;
 
@@ -106,12 +58,8 @@ std::string label(const YAML::Node& n) {
   return n.IsScalar() ? n.Scalar() : flow_text(n);
 }
 
-std::vector<double> spaced(const Reader& r, const YAML::Node& spec, const std::string& key,
-                           bool geometric) {
-  if (!spec.IsSequence() || spec.size() != 3) r.fail(spec, key, "expected [first, last, count]");
-  const double a = r.number(spec[0], key), b = r.number(spec[1], key);
-  const std::size_t count = r.whole(spec[2], key, 1, 1e6);
-  if (geometric && !(a > 0 && b > 0)) r.fail(spec, key, "geomspace needs first and last > 0");
+// `count` values from `a` to `b`, evenly or geometrically spaced.
+std::vector<double> spaced(double a, double b, std::size_t count, bool geometric) {
   std::vector<double> v(count);
   for (std::size_t k = 0; k < count; ++k) {
     const double s = count == 1 ? 0.0 : static_cast<double>(k) / static_cast<double>(count - 1);
@@ -121,35 +69,52 @@ std::vector<double> spaced(const Reader& r, const YAML::Node& spec, const std::s
   return v;
 }
 
-void check_path(const Reader& r, const YAML::Node& key_node, const std::string& where,
-                SweepAxis& axis) {
-  const std::string& p = axis.path;
-  axis.perturbation = perturbation_named(p);
-  if (axis.perturbation != Perturbation::none) {
-    axis.unit =
-        axis.perturbation == Perturbation::attitude || axis.perturbation == Perturbation::link
-            ? "deg"
-        : axis.perturbation == Perturbation::load_offset ? "m"
-                                                         : "m/s";
-    return;
-  }
+// A whole number from lo to hi, as written.
+std::function<void(double&)> whole(double lo, double hi) {
+  return [lo, hi](double& v) {
+    if (v != std::floor(v) || v < lo || v > hi)
+      throw SpecError::found(
+          "", "expected a whole number from " + number_text(lo) + " to " + number_text(hi));
+  };
+}
+
+// The key of a grid or random axis: a perturbation, or a scenario key path whose '*'
+// stands for every vehicle.
+void check_axis_key(const std::string& p) {
+  if (perturbation_named(p) != Perturbation::none) return;
   if (p.rfind("initial_", 0) == 0 && p.find('.') == std::string::npos) {
     const std::vector<std::string> names = {"initial_attitude_error", "initial_link_error",
                                             "initial_load_offset", "initial_load_velocity"};
     const std::string guess = detail::closest_match(p, names);
-    r.fail(key_node, where + "." + p,
-           "unknown perturbation" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
-               "; the perturbations of the initial state are " + detail::join_names(names));
+    throw SpecError(
+        "", "unknown perturbation" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
+                "; the perturbations of the initial state are " + detail::join_names(names));
   }
   if (p.empty() || p.front() == '.' || p.back() == '.' || p.find("..") != std::string::npos)
-    r.fail(key_node, where + "." + p, "not a key path (names separated by dots)");
+    throw SpecError("", "not a key path (names separated by dots)");
   for (std::size_t at = p.find('*'); at != std::string::npos; at = p.find('*', at + 1)) {
     const bool component = at + 1 == p.size() || p[at + 1] == '.';
     const bool after_vehicles =
         at >= 9 && p.compare(at - 9, 9, "vehicles.") == 0 && (at == 9 || p[at - 10] == '.');
     if (!component || !after_vehicles)
-      r.fail(key_node, where + "." + p, "'*' stands for every vehicle: write it as vehicles.*.KEY");
+      throw SpecError("", "'*' stands for every vehicle: write it as vehicles.*.KEY");
   }
+}
+
+// An axis of `path` at `line`, its perturbation and unit named.
+SweepAxis axis_of(const std::string& path, int line, bool random) {
+  SweepAxis axis;
+  axis.path = path;
+  axis.line = line;
+  axis.random = random;
+  axis.perturbation = perturbation_named(path);
+  if (axis.perturbation != Perturbation::none)
+    axis.unit =
+        axis.perturbation == Perturbation::attitude || axis.perturbation == Perturbation::link
+            ? "deg"
+        : axis.perturbation == Perturbation::load_offset ? "m"
+                                                         : "m/s";
+  return axis;
 }
 
 // The probability that a draw of d lies within [d.min, d.max].
@@ -169,141 +134,409 @@ double mass_within(const Distribution& d) {
                                  : (hi - lo) / (d.b - d.a);
 }
 
-Distribution distribution(const Reader& r, const YAML::Node& n, const std::string& key) {
-  if (!n.IsMap())
-    r.fail(n, key,
-           "expected a distribution: {uniform: [a, b]}, {uniform_deg: [a, b]}, "
-           "{normal: {mean: M, std: S}}, {loguniform: [a, b]} or {choice: [...]}, "
-           "with optional min and max");
-  r.only(n, key, {"uniform", "uniform_deg", "normal", "loguniform", "choice", "min", "max"});
+// A distribution as the file gives it: the lists and the normal's parameters it names,
+// empty (NaN) for those it does not.
+struct DistributionFields {
+  std::vector<double> uniform, uniform_deg, loguniform;
+  bool normal = false;
+  double mean = std::numeric_limits<double>::quiet_NaN(), std = mean;
   Distribution d;
-  int kinds = 0;
-  if (n["uniform"] || n["uniform_deg"]) {
-    const char* name = n["uniform"] ? "uniform" : "uniform_deg";
-    std::tie(d.a, d.b) = r.pair(n[name], key + "." + name);
-    d.kind = Distribution::Kind::uniform;
-    kinds += n["uniform"] && n["uniform_deg"] ? 2 : 1;
-  }
-  if (n["loguniform"]) {
-    std::tie(d.a, d.b) = r.pair(n["loguniform"], key + ".loguniform");
-    if (!(d.a > 0)) r.fail(n["loguniform"], key + ".loguniform", "needs a > 0");
-    d.kind = Distribution::Kind::loguniform;
-    ++kinds;
-  }
-  if (const YAML::Node m = n["normal"]) {
-    if (!m.IsMap()) r.fail(m, key + ".normal", "expected {mean: M, std: S}");
-    r.only(m, key + ".normal", {"mean", "std"});
-    if (!m["mean"] || !m["std"]) r.fail(m, key + ".normal", "needs both mean and std");
-    d.a = r.number(m["mean"], key + ".normal.mean");
-    d.b = r.number(m["std"], key + ".normal.std");
-    if (!(d.b >= 0)) r.fail(m["std"], key + ".normal.std", "must be >= 0");
-    d.kind = Distribution::Kind::normal;
-    ++kinds;
-  }
-  if (const YAML::Node c = n["choice"]) {
-    if (!c.IsSequence() || c.size() == 0) r.fail(c, key + ".choice", "expected a list of values");
-    for (const auto& v : c) d.choices.push_back(flow_text(v));
-    d.kind = Distribution::Kind::choice;
-    ++kinds;
-  }
-  if (kinds != 1)
-    r.fail(n, key, "needs exactly one of uniform, uniform_deg, normal, loguniform, choice");
-  if (n["min"]) d.min = r.number(n["min"], key + ".min");
-  if (n["max"]) d.max = r.number(n["max"], key + ".max");
-  if ((n["min"] || n["max"]) && d.kind == Distribution::Kind::choice)
-    r.fail(n, key, "min and max do not apply to a choice");
-  if (!(d.min < d.max)) r.fail(n, key, "needs min < max");
-  const double lo = d.kind == Distribution::Kind::normal ? -INFINITY : d.a;
-  const double hi = d.kind == Distribution::Kind::normal ? INFINITY : d.b;
-  if (d.kind != Distribution::Kind::choice &&
-      (hi < d.min || lo > d.max ||
-       (d.kind == Distribution::Kind::normal && d.b == 0 && (d.a < d.min || d.a > d.max))))
-    r.fail(n, key, "no value of the distribution lies within [min, max]");
-  // A case draws until a value lies within [min, max], at most 10^5 times: below 10^-3
-  // of the mass inside, a case could fail to be drawn (and the truncation would be all
-  // there is of the distribution).
-  if (d.kind != Distribution::Kind::choice) {
-    const double inside = mass_within(d);
-    if (!std::isfinite(inside))
-      r.fail(n, key, "the distribution's range is too wide to draw from (not finite)");
-    if (inside < 1e-3)
-      r.fail(n, key,
-             "only a fraction " + sci_text(inside) +
-                 " of the draws would lie within [min, max]; at least 0.001 is needed");
-  }
-  d.json = to_json(n).dump();
-  return d;
-}
 
-void read_grid(const Reader& r, const YAML::Node& grid, SweepSpec& s) {
-  if (!grid.IsMap()) r.fail(grid, "grid", "expected a map from key paths to lists of values");
-  for (const auto& kv : grid) {
-    SweepAxis a;
-    a.path = kv.first.Scalar();
-    a.line = r.line(kv.first);
-    check_path(r, kv.first, "grid", a);
-    const std::string key = "grid." + a.path;
-    const YAML::Node& v = kv.second;
-    if (v.IsSequence()) {
-      if (v.size() == 0) r.fail(v, key, "expected at least one value");
-      for (const auto& e : v) {
-        a.values.push_back(flow_text(e));
-        a.labels.push_back(label(e));
-      }
-    } else if (v.IsMap() && v.size() == 1 && (v["linspace"] || v["geomspace"])) {
-      const bool geometric = static_cast<bool>(v["geomspace"]);
-      for (double x : spaced(r, v[geometric ? "geomspace" : "linspace"],
-                             key + (geometric ? ".geomspace" : ".linspace"), geometric)) {
-        a.values.push_back(shortest(x));
-        a.labels.push_back(shortest(x));
-      }
-    } else {
-      r.fail(v, key,
-             "expected a list of values, {linspace: [first, last, count]} or "
-             "{geomspace: [first, last, count]}");
+  void describe(Archive& a) {
+    auto pair = [&a](const char* key, const char* doc, std::vector<double>& v) {
+      a.numbers({.key = key, .doc = doc, .expected = "[low, high]"}, v, {.exactly = 2});
+      a.check([&v, key] {
+        if (!v.empty() && !(v[0] <= v[1])) throw SpecError::found(key, "expected low <= high");
+      });
+    };
+    pair("uniform", "uniform on [a, b]", uniform);
+    pair("uniform_deg", "uniform on [a, b], for an angle in degrees", uniform_deg);
+    a.optional_section(
+        {.key = "normal", .doc = "normal {mean: M, std: S}", .expected = "{mean: M, std: S}"},
+        normal, [&](Archive& n) {
+          n.number({.key = "mean", .doc = "the mean M", .default_doc = "none"}, mean);
+          n.number({.key = "std", .doc = "the standard deviation S", .default_doc = "none"}, std,
+                   {Bound::any, [](double& v) {
+                      if (!(v >= 0)) throw SpecError("", "must be >= 0");
+                    }});
+          n.check([&] {
+            if (std::isnan(mean) || std::isnan(std)) throw SpecError("", "needs both mean and std");
+          });
+        });
+    pair("loguniform", "log-uniform on [a, b], a > 0", loguniform);
+    a.check([&] {
+      if (!loguniform.empty() && !(loguniform[0] > 0)) throw SpecError("loguniform", "needs a > 0");
+    });
+    a.texts({.key = "choice",
+             .doc = "one of the values, each equally likely",
+             .expected = "a list of values"},
+            d.choices, {.at_least = 1}, {.any = true});
+    a.number({.key = "min", .doc = "a draw below is drawn again", .default_doc = "none"}, d.min);
+    a.number({.key = "max", .doc = "a draw above is drawn again", .default_doc = "none"}, d.max);
+    a.check([&] { resolve(); });
+  }
+
+  // The distribution the fields name, checked as a whole (throws SpecError at the
+  // distribution).
+  void resolve() {
+    using K = Distribution::Kind;
+    int kinds = 0;
+    if (!uniform.empty() || !uniform_deg.empty()) {
+      const std::vector<double>& ab = uniform.empty() ? uniform_deg : uniform;
+      d.a = ab[0];
+      d.b = ab[1];
+      d.kind = K::uniform;
+      kinds += !uniform.empty() && !uniform_deg.empty() ? 2 : 1;
     }
-    if (a.perturbation != Perturbation::none)
-      for (const std::string& text : a.values) {
-        const YAML::Node e = YAML::Load(text);
-        double size = 0.0;
-        if (!e.IsScalar() || !YAML::convert<double>::decode(e, size) || !std::isfinite(size))
-          r.fail(v, key, "a perturbation takes numbers (" + a.unit + ")");
-        if (size < 0) r.fail(v, key, "a perturbation's size must be >= 0, found " + text);
-        a.sizes.push_back(size);
-      }
-    s.grid.push_back(std::move(a));
+    if (!loguniform.empty()) {
+      d.a = loguniform[0];
+      d.b = loguniform[1];
+      d.kind = K::loguniform;
+      ++kinds;
+    }
+    if (normal) {
+      d.a = mean;
+      d.b = std;
+      d.kind = K::normal;
+      ++kinds;
+    }
+    if (!d.choices.empty()) {
+      d.kind = K::choice;
+      ++kinds;
+    }
+    if (kinds != 1)
+      throw SpecError("", "needs exactly one of uniform, uniform_deg, normal, loguniform, choice");
+    const bool bounded = std::isfinite(d.min) || std::isfinite(d.max);
+    if (bounded && d.kind == K::choice) throw SpecError("", "min and max do not apply to a choice");
+    if (!(d.min < d.max)) throw SpecError("", "needs min < max");
+    const double lo = d.kind == K::normal ? -INFINITY : d.a;
+    const double hi = d.kind == K::normal ? INFINITY : d.b;
+    if (d.kind != K::choice && (hi < d.min || lo > d.max ||
+                                (d.kind == K::normal && d.b == 0 && (d.a < d.min || d.a > d.max))))
+      throw SpecError("", "no value of the distribution lies within [min, max]");
+    // A case draws until a value lies within [min, max], at most 10^5 times: below 10^-3
+    // of the mass inside, a case could fail to be drawn (and the truncation would be all
+    // there is of the distribution).
+    if (d.kind != K::choice) {
+      const double inside = mass_within(d);
+      if (!std::isfinite(inside))
+        throw SpecError("", "the distribution's range is too wide to draw from (not finite)");
+      if (inside < 1e-3)
+        throw SpecError("", "only a fraction " + sci_text(inside) +
+                                " of the draws would lie within [min, max]; at least 0.001 is "
+                                "needed");
+    }
+    // As the file gave it, for sweep.json (the keys of a json object are sorted).
+    json j = json::object();
+    if (!uniform.empty()) j["uniform"] = uniform;
+    if (!uniform_deg.empty()) j["uniform_deg"] = uniform_deg;
+    if (!loguniform.empty()) j["loguniform"] = loguniform;
+    if (normal) j["normal"] = {{"mean", mean}, {"std", std}};
+    if (!d.choices.empty()) {
+      j["choice"] = json::array();
+      for (const std::string& c : d.choices) j["choice"].push_back(to_json(YAML::Load(c)));
+    }
+    if (std::isfinite(d.min)) j["min"] = d.min;
+    if (std::isfinite(d.max)) j["max"] = d.max;
+    d.json = j.dump();
   }
-}
+};
 
-void read_random(const Reader& r, const YAML::Node& random, SweepSpec& s, bool& seed_given) {
-  if (!random.IsMap()) r.fail(random, "random", "expected {samples: N, seed: S, axes: {...}}");
-  r.only(random, "random", {"samples", "seed", "axes"});
-  if (!random["samples"]) r.fail(random, "random.samples", "is required");
-  s.samples = r.whole(random["samples"], "random.samples", 1, 1e9);
-  if (random["seed"]) {
-    s.seed = r.whole(random["seed"], "random.seed", 0, 9007199254740992.0);
-    seed_given = true;
-  }
-  const YAML::Node axes = random["axes"];
-  if (!axes) return;  // repeated draws of the noise, turbulence and perturbations only
-  if (!axes.IsMap()) r.fail(axes, "random.axes", "expected a map from key paths to distributions");
-  for (const auto& kv : axes) {
-    SweepAxis a;
-    a.path = kv.first.Scalar();
-    a.line = r.line(kv.first);
-    a.random = true;
-    check_path(r, kv.first, "random.axes", a);
-    a.distribution = distribution(r, kv.second, "random.axes." + a.path);
-    if (a.perturbation != Perturbation::none &&
-        (a.distribution.kind == Distribution::Kind::choice ||
-         (a.distribution.kind == Distribution::Kind::normal
-              ? a.distribution.min < 0
-              : a.distribution.a < 0 && a.distribution.min < 0)))
-      r.fail(kv.second, "random.axes." + a.path,
-             "a perturbation's size is a number >= 0 (" + a.unit +
-                 "): give a distribution on values >= 0 (with min: 0 for a normal)");
-    s.random.push_back(std::move(a));
-  }
+// What a sweep file's fields read into, beyond the SweepSpec: what locates the base and
+// what tells a key given from one left out.
+struct SweepReading {
+  std::string source;
+  const std::string* base_text = nullptr;
+  bool base_given = false, seed_given = false, random_seed_given = false, has_random = false;
+  std::string seeds = "per_case", save = "summary";
+  double samples = 1, seed = 0, random_seed = 0;
+};
+
+// The fields of a sweep file, read into `s` (docs/sweeps.md; its key table is made from
+// this list).
+void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
+  a.defaults([&] { s.name = std::filesystem::path(c.source).stem().string(); });
+  const auto valid_name = [](const std::string& n) {
+    return !n.empty() && n.find('/') == std::string::npos && n != "." && n != "..";
+  };
+  a.text({.key = "name",
+          .doc = "names the output folder results/sweeps/<name>/",
+          .default_doc = "the file name without its extension"},
+         s.name, {.check = [&](std::string& n) {
+           if (!valid_name(n)) throw SpecError("", "must be a non-empty name without '/'");
+         }});
+  a.check([&] {
+    if (!valid_name(s.name))
+      throw ScenarioError(c.source, 0, "name", "must be a non-empty name without '/'");
+  });
+  std::string base;
+  a.text({.key = "base",
+          .doc = "the scenario file every case starts from, relative to the sweep file",
+          .default_doc = "required"},
+         base, {.check = [&](std::string&) { c.base_given = true; }});
+  a.check([&] {
+    if (!c.base_given)
+      throw ScenarioError(c.source, 0, "base", "is required: the scenario file to vary");
+    const std::filesystem::path bp(base);
+    s.base = bp.is_absolute()
+                 ? base
+                 : (std::filesystem::path(c.source).parent_path() / bp).lexically_normal().string();
+    if (c.base_text) {
+      s.base_text = *c.base_text;
+      return;
+    }
+    try {
+      s.base_text = detail::read_file(s.base);
+    } catch (const ScenarioError& e) {
+      throw SpecError("base", "cannot read the base scenario " + s.base + ": " + e.message());
+    }
+  });
+
+  a.entries(
+      {.key = "set",
+       .doc = "key paths (as --set: vehicles.2.mass, environment.wind.mean.1) and the value "
+              "each case gets",
+       .default_doc = "none",
+       .expected = "a map from key paths to values"},
+      {.keys =
+           [&] {
+             std::vector<std::string> k;
+             for (const auto& [p, v] : s.set) k.push_back(p);
+             return k;
+           },
+       .entry =
+           [&](const std::string& path, int line, Archive& e) {
+             std::string value;
+             e.text({.key = path.c_str(), .doc = "the value of the key in every case"}, value,
+                    {.any = true});
+             s.set.emplace_back(path, value);
+             s.set_lines.push_back(line);
+           },
+       .check_key =
+           [](const std::string& p) {
+             if (p.find('*') != std::string::npos || perturbation_named(p) != Perturbation::none)
+               throw SpecError("",
+                               "set takes scenario keys (without '*'); vary it in grid or random");
+           },
+       .key_name = "<key path>"});
+
+  a.entries(
+      {.key = "grid",
+       .doc = "the axes of the full factorial: a scenario key path (* for every vehicle) or a "
+              "perturbation of the initial state, and its values",
+       .default_doc = "none: one grid point",
+       .expected = "a map from key paths to lists of values"},
+      {.keys =
+           [&] {
+             std::vector<std::string> k;
+             for (const SweepAxis& x : s.grid) k.push_back(x.path);
+             return k;
+           },
+       .entry =
+           [&](const std::string& path, int line, Archive& e) {
+             SweepAxis axis = axis_of(path, line, false);
+             std::vector<std::string> listed_values;
+             std::vector<double> linspace, geomspace;
+             bool listed = true;
+             const char* expected =
+                 "a list of values, {linspace: [first, last, count]} or {geomspace: [first, "
+                 "last, count]}";
+             // The third number of a range is its count; a check of each entry counts them.
+             const auto range = [](Archive& m, const char* key, const char* doc,
+                                   std::vector<double>& v) {
+               m.numbers({.key = key, .doc = doc, .expected = "[first, last, count]"}, v,
+                         {.exactly = 3}, {Bound::any, [k = 0](double& x) mutable {
+                                            if (++k == 3) whole(1, 1e6)(x);
+                                          }});
+             };
+             e.list_or_one_of(
+                 {.key = path.c_str(), .doc = "the values of the axis", .expected = expected},
+                 [&](Archive& l) {
+                   l.texts({.key = path.c_str(), .doc = "the values", .expected = expected},
+                           listed_values, {}, {.any = true});
+                 },
+                 [&](Archive& m) {
+                   range(m, "linspace", "count values evenly spaced from first to last", linspace);
+                   range(m, "geomspace", "count values geometrically spaced from first to last",
+                         geomspace);
+                   m.check([&] {
+                     if (!geomspace.empty() && !(geomspace[0] > 0 && geomspace[1] > 0))
+                       throw SpecError("geomspace", "geomspace needs first and last > 0");
+                   });
+                 },
+                 listed);
+             e.check([&] {
+               if (listed) {
+                 if (listed_values.empty()) throw SpecError(path, "expected at least one value");
+                 for (const std::string& v : listed_values) {
+                   axis.values.push_back(v);
+                   axis.labels.push_back(label(YAML::Load(v)));
+                 }
+               } else {
+                 const bool geometric = !geomspace.empty();
+                 const std::vector<double>& r = geometric ? geomspace : linspace;
+                 for (double x : spaced(r[0], r[1], static_cast<std::size_t>(r[2]), geometric)) {
+                   axis.values.push_back(shortest(x));
+                   axis.labels.push_back(shortest(x));
+                 }
+               }
+               if (axis.perturbation != Perturbation::none)
+                 for (const std::string& text : axis.values) {
+                   const YAML::Node v = YAML::Load(text);
+                   double size = 0.0;
+                   if (!v.IsScalar() || !YAML::convert<double>::decode(v, size) ||
+                       !std::isfinite(size))
+                     throw SpecError(path, "a perturbation takes numbers (" + axis.unit + ")");
+                   if (size < 0)
+                     throw SpecError(path, "a perturbation's size must be >= 0, found " + text);
+                   axis.sizes.push_back(size);
+                 }
+             });
+             s.grid.push_back(std::move(axis));
+           },
+       .check_key = check_axis_key,
+       .key_name = "<key path>"});
+
+  a.optional_section(
+      {.key = "random",
+       .doc = "independent draws per case",
+       .expected = "{samples: N, seed: S, axes: {...}}"},
+      c.has_random, [&](Archive& r) {
+        r.number({.key = "samples", .doc = "the number of cases per grid point", .required = true},
+                 c.samples, {Bound::any, whole(1, 1e9)});
+        r.number({.key = "seed", .doc = "the sweep seed (or seed)", .default_doc = "0"},
+                 c.random_seed, {Bound::any, [&](double& v) {
+                                   whole(0, 9007199254740992.0)(v);
+                                   c.random_seed_given = true;
+                                 }});
+        r.entries(
+            {.key = "axes",
+             .doc = "scenario key paths (* for every vehicle, drawn apart) or perturbations, and "
+                    "the distribution each is drawn from",
+             .default_doc = "none",
+             .expected = "a map from key paths to distributions"},
+            {.keys =
+                 [&] {
+                   std::vector<std::string> k;
+                   for (const SweepAxis& x : s.random) k.push_back(x.path);
+                   return k;
+                 },
+             .entry =
+                 [&](const std::string& path, int line, Archive& e) {
+                   SweepAxis axis = axis_of(path, line, true);
+                   DistributionFields d;
+                   e.section({.key = path.c_str(),
+                              .doc = "a distribution",
+                              .expected = "a distribution: {uniform: [a, b]}, {uniform_deg: [a, "
+                                          "b]}, {normal: {mean: M, std: S}}, {loguniform: [a, "
+                                          "b]} or {choice: [...]}, with optional min and max"},
+                             [&](Archive& da) { d.describe(da); });
+                   axis.distribution = d.d;
+                   e.check([&] {
+                     const Distribution& x = axis.distribution;
+                     if (axis.perturbation != Perturbation::none &&
+                         (x.kind == Distribution::Kind::choice ||
+                          (x.kind == Distribution::Kind::normal ? x.min < 0
+                                                                : x.a < 0 && x.min < 0)))
+                       throw SpecError(path, "a perturbation's size is a number >= 0 (" +
+                                                 axis.unit +
+                                                 "): give a distribution on values >= 0 (with "
+                                                 "min: 0 for a normal)");
+                   });
+                   s.random.push_back(std::move(axis));
+                 },
+             .check_key = check_axis_key,
+             .key_name = "<key path>"});
+      });
+
+  a.number({.key = "seed", .doc = "the sweep seed, as random.seed", .default_doc = "0"}, c.seed,
+           {Bound::any, [&](double& v) {
+              whole(0, 9007199254740992.0)(v);
+              c.seed_given = true;
+            }});
+  a.check([&] {
+    if (c.seed_given && c.random_seed_given)
+      throw SpecError("seed", "the seed is given twice (here and as random.seed)");
+    s.samples = static_cast<std::size_t>(c.samples);
+    s.seed = static_cast<std::uint64_t>(c.seed_given ? c.seed : c.random_seed);
+  });
+  a.choice({.key = "seeds",
+            .doc = "per_case: every case gets its own sensing.seed and environment.seed (from "
+                   "the case seed) when the base has those sections and the sweep does not vary "
+                   "them; fixed: the base's seeds"},
+           c.seeds, {"per_case", "fixed"}, "seeds");
+  a.check([&] {
+    s.per_case_seeds = c.seeds == "per_case";
+    // One axis per key: a key varied twice, or also fixed by set, has no single value.
+    std::vector<const SweepAxis*> seen;
+    for (const auto* list : {&s.grid, &s.random})
+      for (const SweepAxis& x : *list) {
+        const std::string key = (x.random ? "random.axes." : "grid.") + x.path;
+        for (const SweepAxis* other : seen)
+          if (other->path == x.path)
+            throw ScenarioError(
+                c.source, x.line, key,
+                "this key is varied twice (also at line " + std::to_string(other->line) + ")");
+        for (std::size_t k = 0; k < s.set.size(); ++k)
+          if (s.set[k].first == x.path)
+            throw ScenarioError(
+                c.source, x.line, key,
+                "this key is also fixed by set (line " + std::to_string(s.set_lines[k]) + ")");
+        seen.push_back(&x);
+      }
+  });
+
+  a.texts({.key = "metrics",
+           .doc = "the metrics to record, in this order",
+           .default_doc = "every built-in one except wall_time",
+           .expected = "a list of metric names"},
+          s.metrics, {.at_least = 1}, {.check = [&s](std::string& name) {
+            if (!sweep::is_builtin_metric(name) && !sweep::is_channel_metric(name)) {
+              const std::string guess =
+                  detail::closest_match(name, sweep::builtin_metric_names(true));
+              throw SpecError("", "unknown metric '" + name + "'" +
+                                      (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
+                                      "; expected a built-in metric (" +
+                                      detail::join_names(sweep::builtin_metric_names(true)) +
+                                      ") or final_/peak_/rms_ of a log channel");
+            }
+            if (std::find(s.metrics.begin(), s.metrics.end(), name) != s.metrics.end())
+              throw SpecError("", "'" + name + "' is listed twice");
+          }});
+  a.defaults([&] {
+    if (s.metrics.empty()) s.metrics = sweep::builtin_metric_names(false);
+  });
+  a.choice({.key = "save",
+            .doc = "none: the table only; summary: also report.html and figures/; full: also "
+                   "each case's trajectory.csv, summary.json and figures in cases/<case>/"},
+           c.save, {"none", "summary", "full"}, "save");
+  a.one_of({.key = "settling",
+            .doc = "the settling threshold: a fraction F of |e_y(0)|, or D metres",
+            .default_doc = "{fraction: 0.01}",
+            .expected = "{fraction: F} (of |e_y(0)|) or {threshold: D} (m)"},
+           [&](Archive& st) {
+             st.number({.key = "fraction", .doc = "F, of |e_y(0)|", .default_doc = "0.01"},
+                       s.settling_fraction, {Bound::any, [](double& v) {
+                                               if (!(v > 0 && v < 1))
+                                                 throw SpecError("", "must be in (0, 1)");
+                                             }});
+             st.number({.key = "threshold", .doc = "D", .unit = "m", .default_doc = "none"},
+                       s.settling_threshold, {Bound::any, [](double& v) {
+                                                if (!(v > 0)) throw SpecError("", "must be > 0 m");
+                                              }});
+           });
+  a.number({.key = "timeout",
+            .doc = "the wall time a case may take before it ends as timeout",
+            .unit = "s",
+            .default_doc = "none"},
+           s.timeout, {Bound::any, [](double& v) {
+                         if (!(v > 0)) throw SpecError("", "must be > 0 s of wall time per case");
+                       }});
+  a.check([&] {
+    s.save = c.save == "none"   ? SweepSpec::Save::none
+             : c.save == "full" ? SweepSpec::Save::full
+                                : SweepSpec::Save::summary;
+  });
 }
 
 std::uint64_t fnv1a(const std::string& a, std::uint64_t h = 0xcbf29ce484222325ULL) {
@@ -323,128 +556,26 @@ Perturbation perturbation_named(const std::string& name) {
 
 SweepSpec parse_sweep(const std::string& text, const std::string& source,
                       const std::string* base_text) {
-  const Reader r{source};
   const YAML::Node root = detail::parse_yaml(text, source);
   if (!root.IsMap())
     throw ScenarioError(source, 1, "", "a sweep file is a map of keys (docs/sweeps.md)");
-  r.only(root, "",
-         {"name", "base", "set", "grid", "random", "seed", "seeds", "metrics", "save", "settling",
-          "timeout"});
   SweepSpec s;
   s.file = source;
   s.text = text;
-  s.name =
-      root["name"] ? r.text(root["name"], "name") : std::filesystem::path(source).stem().string();
-  if (s.name.empty() || s.name.find('/') != std::string::npos || s.name == "." || s.name == "..")
-    r.fail(root["name"], "name", "must be a non-empty name without '/'");
-
-  if (!root["base"])
-    throw ScenarioError(source, 0, "base", "is required: the scenario file to vary");
-  const std::string base = r.text(root["base"], "base");
-  const std::filesystem::path bp(base);
-  s.base = bp.is_absolute()
-               ? base
-               : (std::filesystem::path(source).parent_path() / bp).lexically_normal().string();
-  if (base_text) {
-    s.base_text = *base_text;
-  } else {
-    try {
-      s.base_text = detail::read_file(s.base);
-    } catch (const ScenarioError& e) {
-      r.fail(root["base"], "base", "cannot read the base scenario " + s.base + ": " + e.message());
-    }
-  }
-
-  if (const YAML::Node set = root["set"]) {
-    if (!set.IsMap()) r.fail(set, "set", "expected a map from key paths to values");
-    for (const auto& kv : set) {
-      const std::string p = kv.first.Scalar();
-      if (p.find('*') != std::string::npos || perturbation_named(p) != Perturbation::none)
-        r.fail(kv.first, "set." + p,
-               "set takes scenario keys (without '*'); vary it in grid or random");
-      s.set.emplace_back(p, flow_text(kv.second));
-      s.set_lines.push_back(r.line(kv.first));
-    }
-  }
-  if (const YAML::Node g = root["grid"]) read_grid(r, g, s);
-  bool seed_given = false;
-  if (const YAML::Node rnd = root["random"]) read_random(r, rnd, s, seed_given);
-  if (const YAML::Node seed = root["seed"]) {
-    if (seed_given) r.fail(seed, "seed", "the seed is given twice (here and as random.seed)");
-    s.seed = r.whole(seed, "seed", 0, 9007199254740992.0);
-  }
-  if (const YAML::Node seeds = root["seeds"]) {
-    const std::string v = r.text(seeds, "seeds");
-    if (v != "per_case" && v != "fixed")
-      r.fail(seeds, "seeds", "expected per_case or fixed, found " + v);
-    s.per_case_seeds = v == "per_case";
-  }
-  // One axis per key: a key varied twice, or also fixed by set, has no single value.
-  std::vector<std::pair<std::string, const SweepAxis*>> seen;
-  for (const auto* list : {&s.grid, &s.random})
-    for (const SweepAxis& a : *list) {
-      for (const auto& [p, other] : seen)
-        if (p == a.path)
-          throw ScenarioError(
-              source, a.line, (a.random ? "random.axes." : "grid.") + a.path,
-              "this key is varied twice (also at line " + std::to_string(other->line) + ")");
-      for (std::size_t k = 0; k < s.set.size(); ++k)
-        if (s.set[k].first == a.path)
-          throw ScenarioError(
-              source, a.line, (a.random ? "random.axes." : "grid.") + a.path,
-              "this key is also fixed by set (line " + std::to_string(s.set_lines[k]) + ")");
-      seen.emplace_back(a.path, &a);
-    }
-
-  if (const YAML::Node m = root["metrics"]) {
-    if (!m.IsSequence() || m.size() == 0) r.fail(m, "metrics", "expected a list of metric names");
-    for (const auto& e : m) {
-      const std::string name = r.text(e, "metrics");
-      if (!sweep::is_builtin_metric(name) && !sweep::is_channel_metric(name)) {
-        const std::string guess = detail::closest_match(name, sweep::builtin_metric_names(true));
-        r.fail(e, "metrics",
-               "unknown metric '" + name + "'" +
-                   (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
-                   "; expected a built-in metric (" +
-                   detail::join_names(sweep::builtin_metric_names(true)) +
-                   ") or final_/peak_/rms_ of a log channel");
-      }
-      if (std::find(s.metrics.begin(), s.metrics.end(), name) != s.metrics.end())
-        r.fail(e, "metrics", "'" + name + "' is listed twice");
-      s.metrics.push_back(name);
-      s.metric_lines.push_back(r.line(e));
-    }
-  } else {
-    s.metrics = sweep::builtin_metric_names(false);
-  }
-  if (const YAML::Node save = root["save"]) {
-    const std::string v = r.text(save, "save");
-    if (v == "none")
-      s.save = SweepSpec::Save::none;
-    else if (v == "summary")
-      s.save = SweepSpec::Save::summary;
-    else if (v == "full")
-      s.save = SweepSpec::Save::full;
-    else
-      r.fail(save, "save", "expected none, summary or full, found " + v);
-  }
-  if (const YAML::Node st = root["settling"]) {
-    if (!st.IsMap() || st.size() != 1 || !(st["fraction"] || st["threshold"]))
-      r.fail(st, "settling", "expected {fraction: F} (of |e_y(0)|) or {threshold: D} (m)");
-    if (st["fraction"]) {
-      s.settling_fraction = r.number(st["fraction"], "settling.fraction");
-      if (!(s.settling_fraction > 0 && s.settling_fraction < 1))
-        r.fail(st["fraction"], "settling.fraction", "must be in (0, 1)");
-    } else {
-      s.settling_threshold = r.number(st["threshold"], "settling.threshold");
-      if (!(s.settling_threshold > 0))
-        r.fail(st["threshold"], "settling.threshold", "must be > 0 m");
-    }
-  }
-  if (const YAML::Node t = root["timeout"]) {
-    s.timeout = r.number(t, "timeout");
-    if (!(s.timeout > 0)) r.fail(t, "timeout", "must be > 0 s of wall time per case");
-  }
+  SweepReading c{.source = source, .base_text = base_text};
+  const detail::SetPaths none;
+  const detail::Reader reader(source, none, detail::Dialect::sweep);
+  reader.check_map(root, "", detail::keys_of([](Archive& a) {
+                     SweepSpec spec;
+                     SweepReading unknown;
+                     describe_sweep(a, spec, unknown);
+                   }),
+                   "a sweep file");
+  detail::YamlArchive archive(reader, root, "");
+  describe_sweep(archive, s, c);
+  // Where each metric was named, for the messages of the plan.
+  if (const YAML::Node m = root["metrics"]; m.IsDefined() && m.IsSequence())
+    for (const auto& e : m) s.metric_lines.push_back(e.Mark().line + 1);
 
   // The resolved sweep, for sweep.json.
   json j;

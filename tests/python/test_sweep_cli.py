@@ -3,6 +3,7 @@ killed with SIGKILL and resumed, a changed sweep file refused, cases reproduced 
 `multilift run`, and bad files named with file:line:key."""
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -120,3 +121,32 @@ def test_bad_sweep_files_are_named_with_file_line_and_key(tmp_path):
     assert not (tmp_path / "o").exists()
     r = run("sweep", tmp_path / "missing.yaml")
     assert r.returncode == 2 and "missing.yaml" in r.stderr
+
+
+REJECTIONS = os.path.join(ROOT, "tests", "data", "sweep-rejections.json")
+
+
+def test_every_rejection_of_a_sweep_file_keeps_its_message(tmp_path):
+    """Each bad sweep file of tests/data/sweep-rejections.json, next to a copy of the
+    paper's scenario as paper.yaml, gets exactly the stderr and exit status recorded
+    there: scripts match these messages, so a change of wording is a change of
+    interface. (Recorded from `multilift sweep study.yaml -o out --jobs 1 --no-report`
+    run in that folder.)"""
+    with open(REJECTIONS, encoding="utf-8") as fh:
+        cases = json.load(fh)
+    assert len(cases) >= 150
+    with open(PAPER, encoding="utf-8") as fh:
+        paper = fh.read()
+    different = []
+    for k, case in enumerate(cases):
+        d = tmp_path / str(k)
+        d.mkdir()
+        (d / "paper.yaml").write_text(paper, encoding="utf-8")
+        (d / "study.yaml").write_text(case["file"], encoding="utf-8")
+        r = subprocess.run([os.path.abspath(BIN), "sweep", "study.yaml", "-o", "out", "--jobs", "1",
+                            "--no-report"],
+                           cwd=d, capture_output=True, text=True, timeout=120)
+        if (r.returncode, r.stderr) != (case["status"], case["stderr"]):
+            different.append(f"{case['file']!r}:\n  recorded {case['status']} {case['stderr']}"
+                             f"  now      {r.returncode} {r.stderr}")
+    assert not different, "\n".join(different)

@@ -23,11 +23,16 @@ namespace multilift {
 class SpecError : public std::invalid_argument {
  public:
   SpecError(std::string key, const std::string& message);
+  // A message a reader completes with ", found <the value as the input wrote it>": the
+  // text of a number as written ("1.50"), which the value read no longer knows.
+  static SpecError found(std::string key, const std::string& message);
   const std::string& key() const { return key_; }
   const std::string& message() const { return message_; }
+  bool ends_in_value() const { return ends_in_value_; }
 
  private:
   std::string key_, message_;
+  bool ends_in_value_ = false;
 };
 
 // What a section's fields may depend on: the sections listed before it.
@@ -53,9 +58,29 @@ struct Field {
   // The default in words when it is not simply the value of a default-constructed
   // spec ("payload.position"); null otherwise.
   const char* default_doc = nullptr;
+  // The value's form in words, for the message when it has another: "[low, high]". Null:
+  // the archive says it from the kind. Sweep files, whose messages predate the
+  // scenario reader's, give it for every list and section.
+  const char* expected = nullptr;
 };
 
 enum class Bound { any, positive, non_negative };
+
+// A number's bound and a check of it (of each entry of a list of numbers), throwing
+// SpecError with an empty key; the reader locates the message at the value.
+struct NumberRule {
+  NumberRule(Bound b = Bound::any) : bound(b) {}  // NOLINT: a bound alone is a rule
+  NumberRule(Bound b, std::function<void(double&)> c) : bound(b), check(std::move(c)) {}
+  Bound bound;
+  std::function<void(double&)> check;
+};
+
+// A text field: a name, or (`any`) any value at all, kept as its YAML flow text
+// ("0.5", "[0, 0, 1]", "{theta: 90, phi: 80}"), with a check as NumberRule's.
+struct TextRule {
+  bool any = false;
+  std::function<void(std::string&)> check{};
+};
 
 // What a vector field is beyond three finite numbers: the domain kinds (a unit vector, a
 // direction), each made once below and attached to a field. A reader accepts the extra
@@ -106,9 +131,11 @@ struct Count {
   bool per_vehicle = false;
   std::size_t n = 0;
   // What an entry is, for messages ("thrusts f_i in N"); empty: the rule's `entries`.
-  std::string entries;
+  std::string entries{};
   // One value alone also stands for every vehicle.
   bool or_one = false;
+  std::size_t exactly = 0;   // a fixed length, when not 0 (a pair [low, high])
+  std::size_t at_least = 0;  // a least length
 };
 inline Count per_vehicle(std::size_t n, std::string entries = "") {
   return {.per_vehicle = true, .n = n, .entries = std::move(entries)};
@@ -148,6 +175,18 @@ SectionList section_list(std::vector<T>& v, F describe_entry) {
           }};
 }
 
+// A map whose keys the input chooses (the key paths of a sweep): each entry is a field
+// of its own key.
+struct Entries {
+  std::function<std::vector<std::string>()> keys{};  // the entries there are, for writers
+  // Describes the entry `key`, whose key is at `line` of the input (0 when unknown), as
+  // one field of that key in `a`.
+  std::function<void(const std::string& key, int line, Archive& a)> entry{};
+  // A check of a key, throwing SpecError with an empty key; located at the key.
+  std::function<void(const std::string& key)> check_key{};
+  const char* key_name = "<key>";  // a key in the key reference: "<key path>"
+};
+
 // A section whose keys depend on its `type` (reference, controller): one alternative
 // per type, each with its own fields. Implemented for std::variant by TypedVariant
 // (typed_variant.hpp).
@@ -169,10 +208,10 @@ class Archive {
  public:
   virtual ~Archive() = default;
 
-  // A finite real number, restricted by `bound`.
-  virtual void number(const Field& f, double& v, Bound bound = Bound::any) = 0;
+  // A finite real number, restricted by `rule`.
+  virtual void number(const Field& f, double& v, const NumberRule& rule = {}) = 0;
   virtual void boolean(const Field& f, bool& v) = 0;
-  virtual void text(const Field& f, std::string& v) = 0;
+  virtual void text(const Field& f, std::string& v, const TextRule& rule = {}) = 0;
   // One of `names`; `noun` ("method") names the kind in messages.
   virtual void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
                       const char* noun) = 0;
@@ -181,10 +220,13 @@ class Archive {
   // 3 rows of 3 numbers, or what `rule` makes of them.
   virtual void matrix(const Field& f, Mat3& v, const MatrixRule& rule) = 0;
   // Lists of finite numbers, of vectors (each under `rule`), of flags.
-  virtual void numbers(const Field& f, std::vector<double>& v, const Count& count = {}) = 0;
+  virtual void numbers(const Field& f, std::vector<double>& v, const Count& count = {},
+                       const NumberRule& rule = {}) = 0;
   virtual void vectors(const Field& f, std::vector<Vec3>& v, const Count& count = {},
                        const VectorRule& rule = {}) = 0;
   virtual void booleans(const Field& f, std::vector<bool>& v, const Count& count) = 0;
+  virtual void texts(const Field& f, std::vector<std::string>& v, const Count& count = {},
+                     const TextRule& rule = {}) = 0;
 
   // A nested map of fields.
   virtual void section(const Field& f, const Describe& fields) = 0;
@@ -196,7 +238,10 @@ class Archive {
     (void)present;
     section(f, fields);
   }
+  // A section holding exactly one of its fields (the alternatives of a setting).
+  virtual void one_of(const Field& f, const Describe& fields) = 0;
   virtual void sections(const Field& f, const SectionList& list) = 0;
+  virtual void entries(const Field& f, const Entries& e) = 0;
   // A field given either as `plain` describes it (one field, of key f.key), or as a list
   // of sections `list` (a value that changes in time): `listed` says which. A reader
   // takes the list when the input's first entry is a map with the key `marker`; the
@@ -208,6 +253,16 @@ class Archive {
       sections(f, list);
     else
       plain(*this);
+  }
+  // A field given either as a list (`list` describes it, one field of key f.key), or as
+  // a map holding one of the fields `map` describes: a reader takes the form of the
+  // input and sets `listed`; the default writes or describes the form `listed` names.
+  virtual void list_or_one_of(const Field& f, const Describe& list, const Describe& map,
+                              bool& listed) {
+    if (listed)
+      list(*this);
+    else
+      one_of(f, map);
   }
   // `noun` ("controller type") names the type in messages.
   virtual void typed_section(const Field& f, TypedSection& s, const SpecContext& c,
@@ -241,20 +296,27 @@ class Archive {
 // what is handled otherwise.
 class ForwardingArchive : public Archive {
  public:
-  void number(const Field& f, double&, Bound) override { leaf(f, "number"); }
+  void number(const Field& f, double&, const NumberRule&) override { leaf(f, "number"); }
   void boolean(const Field& f, bool&) override { leaf(f, "boolean"); }
-  void text(const Field& f, std::string&) override { leaf(f, "text"); }
+  void text(const Field& f, std::string&, const TextRule&) override { leaf(f, "text"); }
   void choice(const Field& f, std::string&, const std::vector<std::string>&, const char*) override {
     leaf(f, "choice");
   }
   void vector(const Field& f, Vec3&, const VectorRule& rule) override { leaf(f, rule.kind); }
   void matrix(const Field& f, Mat3&, const MatrixRule& rule) override { leaf(f, rule.kind); }
-  void numbers(const Field& f, std::vector<double>&, const Count& c) override { list(f, c); }
+  void numbers(const Field& f, std::vector<double>&, const Count& c, const NumberRule&) override {
+    list(f, c);
+  }
   void vectors(const Field& f, std::vector<Vec3>&, const Count& c, const VectorRule&) override {
     list(f, c);
   }
   void booleans(const Field& f, std::vector<bool>&, const Count& c) override { list(f, c); }
+  void texts(const Field& f, std::vector<std::string>&, const Count& c, const TextRule&) override {
+    list(f, c);
+  }
   void section(const Field& f, const Describe&) override { leaf(f, "section"); }
+  void one_of(const Field& f, const Describe&) override { leaf(f, "section"); }
+  void entries(const Field& f, const Entries&) override { leaf(f, "map"); }
   void sections(const Field& f, const SectionList&) override { leaf(f, "list of sections"); }
   void typed_section(const Field& f, TypedSection&, const SpecContext&, const char*) override {
     leaf(f, "typed section");
