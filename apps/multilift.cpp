@@ -22,6 +22,7 @@
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
 #include "multilift/sim/simulator.hpp"
+#include "multilift/sweep/sweep_spec.hpp"
 #include "multilift/version.hpp"
 #include "report.hpp"
 #include "sweep_command.hpp"
@@ -256,10 +257,12 @@ int validate_command(const std::string& path, const std::vector<std::string>& se
   return exit_ok;
 }
 
-int schema_command(bool keys, bool columns) {
-  std::cout << (columns ? log_columns_markdown()
-                : keys  ? scenario_keys_markdown()
-                        : scenario_schema())
+int schema_command(bool keys, bool columns, bool sweep) {
+  std::cout << (columns         ? log_columns_markdown()
+                : sweep && keys ? sweep_keys_markdown()
+                : sweep         ? sweep_schema()
+                : keys          ? scenario_keys_markdown()
+                                : scenario_schema())
             << std::flush;
   return exit_ok;
 }
@@ -380,6 +383,10 @@ int main_command(int argc, char** argv) {
   schema->add_flag("--keys", schema_keys, "Print the key reference (Markdown) instead");
   schema->add_flag("--columns", schema_columns,
                    "Print the columns of trajectory.csv (Markdown) instead");
+  bool schema_sweep = false;
+  schema->add_flag("--sweep", schema_sweep,
+                   "Of sweep files instead of scenarios (docs/sweeps.md); with --keys, their "
+                   "key reference");
   schema->footer(exit_status_text);
 
   try {
@@ -396,7 +403,7 @@ int main_command(int argc, char** argv) {
     sweep_args.report = !sweep_no_report;
     return cli::sweep_command(sweep_args);
   }
-  if (schema->parsed()) return schema_command(schema_keys, schema_columns);
+  if (schema->parsed()) return schema_command(schema_keys, schema_columns, schema_sweep);
   if (plot->parsed()) {
     if (plot_dir.empty() && index_dir.empty()) {
       error("plot needs a run folder DIR, or --index RESULTS");

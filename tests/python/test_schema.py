@@ -161,9 +161,46 @@ def generated_part(path, marker):
     return m.group(1), m.group(2)
 
 
-@pytest.mark.parametrize("path,marker", [("docs/scenarios.md", "keys"), ("README.md", "columns")])
+@pytest.mark.parametrize("path,marker", [("docs/scenarios.md", "keys"), ("docs/sweeps.md", "keys"),
+                                         ("README.md", "columns")])
 def test_the_references_made_from_the_lists_are_current(path, marker):
     command, part = generated_part(os.path.join(REPO, path), marker)
     rc, out, err = cli(*command.split()[1:])
     assert rc == 0, err
     assert part == out, f"{path} is out of date: run `{command}` and paste its output"
+
+
+@pytest.fixture(scope="module")
+def sweep_validator():
+    rc, out, err = cli("schema", "--sweep")
+    assert rc == 0, err
+    schema = json.loads(out)
+    jsonschema.Draft202012Validator.check_schema(schema)
+    return jsonschema.Draft202012Validator(schema)
+
+
+@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(REPO, "sweeps", "*.yaml"))),
+                         ids=os.path.basename)
+def test_every_shipped_sweep_satisfies_the_sweep_schema(sweep_validator, path):
+    with open(path, encoding="utf-8") as fh:
+        assert [e.message for e in errors(sweep_validator, load(fh))] == []
+
+
+def test_the_sweep_schema_rejects_what_the_reader_rejects_by_key(sweep_validator):
+    with open(os.path.join(REPO, "sweeps", "realistic-monte-carlo.yaml"), encoding="utf-8") as fh:
+        good = load(fh)
+    bad = json.loads(json.dumps(good))
+    bad["grdi"] = {}
+    rejected(sweep_validator, bad, "grdi")
+    bad = json.loads(json.dumps(good))
+    bad["random"]["axes"]["payload.mass"] = {"unifrom": [0.3, 0.5]}
+    rejected(sweep_validator, bad, "unifrom")
+    bad = json.loads(json.dumps(good))
+    bad["settling"] = {"fraction": 0.1, "threshold": 0.2}
+    rejected(sweep_validator, bad, "too many")
+    bad = json.loads(json.dumps(good))
+    del bad["base"]
+    rejected(sweep_validator, bad, "base")
+    bad = json.loads(json.dumps(good))
+    bad["save"] = "all"
+    rejected(sweep_validator, bad, "all")

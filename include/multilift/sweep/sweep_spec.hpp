@@ -70,6 +70,13 @@ SweepSpec load_sweep_file(const std::string& path);
 // when given, is used instead of reading the base file (a worker elsewhere).
 SweepSpec parse_sweep(const std::string& text, const std::string& source,
                       const std::string* base_text = nullptr);
+// The JSON Schema of sweep files (`multilift schema --sweep`), and the table of their
+// keys (`multilift schema --sweep --keys`, docs/sweeps.md), from the field list they are
+// read with. The schema checks keys, forms and bounds; the reader checks the rest (key
+// paths against the base scenario, distributions that can be drawn).
+std::string sweep_schema();
+std::string sweep_keys_markdown();
+
 // 16 hex digits identifying the sweep file's text and the base scenario's text: a journal
 // started under another hash belongs to another sweep.
 std::string sweep_hash(const SweepSpec& s);
