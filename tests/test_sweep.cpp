@@ -116,6 +116,22 @@ TEST(SweepFile, RejectionsNameFileLineAndKey) {
   }
 }
 
+// sweep.json keeps each distribution as the file wrote it: a quoted value stays text.
+TEST(SweepFile, DistributionsAreKeptAsWritten) {
+  const SweepSpec s = parse_sweep(
+      "base: paper-relative-n4.yaml\nrandom:\n  samples: 1\n  axes:\n"
+      "    integrator.method: {choice: ['rk4', \"rkmk4\"]}\n"
+      "    log.every: {choice: [\"0.01\", 0.02]}\n"
+      "    payload.mass: {normal: {mean: 0.4, std: 0.05}, min: 0.2}\n",
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/test.yaml");
+  ASSERT_EQ(s.random.size(), 3u);
+  EXPECT_EQ(s.random[0].distribution.json, R"({"choice":["rk4","rkmk4"]})");
+  EXPECT_EQ(s.random[1].distribution.json, R"({"choice":["0.01",0.02]})");
+  EXPECT_EQ(s.random[2].distribution.json, R"({"min":0.2,"normal":{"mean":0.4,"std":0.05}})");
+  EXPECT_EQ(s.random[2].distribution.kind, Distribution::Kind::normal);
+  EXPECT_EQ(s.random[2].distribution.min, 0.2);
+}
+
 TEST(SweepPlan, CasesAreTheGridTimesTheSamplesLastAxisFastest) {
   const SweepPlan p = plan_of(
       "set: {duration: 0.5}\n"

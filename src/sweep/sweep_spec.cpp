@@ -228,19 +228,6 @@ struct DistributionFields {
                                 " of the draws would lie within [min, max]; at least 0.001 is "
                                 "needed");
     }
-    // As the file gave it, for sweep.json (the keys of a json object are sorted).
-    json j = json::object();
-    if (!uniform.empty()) j["uniform"] = uniform;
-    if (!uniform_deg.empty()) j["uniform_deg"] = uniform_deg;
-    if (!loguniform.empty()) j["loguniform"] = loguniform;
-    if (normal) j["normal"] = {{"mean", mean}, {"std", std}};
-    if (!d.choices.empty()) {
-      j["choice"] = json::array();
-      for (const std::string& c : d.choices) j["choice"].push_back(to_json(YAML::Load(c)));
-    }
-    if (std::isfinite(d.min)) j["min"] = d.min;
-    if (std::isfinite(d.max)) j["max"] = d.max;
-    d.json = j.dump();
   }
 };
 
@@ -580,6 +567,11 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source,
                    "a sweep file");
   detail::YamlArchive archive(reader, root, "");
   describe_sweep(archive, s, c);
+  // Each distribution as the file gave it (a quoted "0.01" stays text), for sweep.json.
+  if (!s.random.empty()) {
+    const YAML::Node axes = root["random"]["axes"];
+    for (SweepAxis& x : s.random) x.distribution.json = to_json(axes[x.path]).dump();
+  }
   // Where each metric was named, for the messages of the plan.
   if (const YAML::Node m = root["metrics"]; m.IsDefined() && m.IsSequence())
     for (const auto& e : m) s.metric_lines.push_back(e.Mark().line + 1);
