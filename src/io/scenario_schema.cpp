@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "json_archive.hpp"
+#include "key_collector.hpp"
 #include "multilift/control/controllers.hpp"
 #include "multilift/sim/disturbance.hpp"
 #include "multilift/sim/log_schema.hpp"
@@ -50,8 +51,9 @@ ordered_json angles_schema() {
           {"additionalProperties", false}};
 }
 
-ordered_json direction_schema() {
-  return {{"oneOf", {vec3_schema(), angles_schema()}}};
+ordered_json vector_schema(const VectorRule& rule) {
+  if (rule.angles) return {{"oneOf", {vec3_schema(), angles_schema()}}};
+  return vec3_schema();
 }
 
 ordered_json list_of(const ordered_json& item, std::size_t min_items = 1) {
@@ -69,63 +71,63 @@ class SchemaArchive final : public Archive {
     object_["additionalProperties"] = false;
   }
 
-  void number(const Field& f, double& v, Bound bound) override {
-    ordered_json s = number_schema();
-    if (bound == Bound::positive) s["exclusiveMinimum"] = 0;
-    if (bound == Bound::non_negative) s["minimum"] = 0;
-    put(f, s, v);
+  void number(const Field& f, double& v, const NumberRule& rule) override {
+    put(f, bounded(rule), v);
   }
-  void vector(const Field& f, Vec3& v) override { put(f, vec3_schema(), json_of(v)); }
-  void unit_vector(const Field& f, Vec3& v, const char*) override {
-    put(f, vec3_schema(), json_of(v));
-  }
-  void direction(const Field& f, Vec3& v, const char*) override {
-    put(f, direction_schema(), json_of(v));
-  }
-  void inertia(const Field& f, Mat3&) override {
-    put(f, {{"oneOf", {vec3_schema(), mat3_schema()}}}, nullptr);
-  }
-  void rotation(const Field& f, Mat3& v) override { put(f, mat3_schema(), json_rows(v)); }
   void boolean(const Field& f, bool& v) override { put(f, {{"type", "boolean"}}, v); }
-  void text(const Field& f, std::string& v) override {
+  void text(const Field& f, std::string& v, const TextRule& rule) override {
+    if (rule.any) return put(f, ordered_json::object(), nullptr);
     put(f, {{"type", "string"}, {"minLength", 1}}, v.empty() ? ordered_json() : ordered_json(v));
+  }
+  void texts(const Field& f, std::vector<std::string>&, const Count&,
+             const TextRule& rule) override {
+    put(f, list_of(rule.any ? ordered_json::object() : ordered_json{{"type", "string"}}), nullptr);
+  }
+  void one_of(const Field& f, const Describe& fields) override {
+    put(f, one_of_schema(fields), nullptr);
+  }
+  void entries(const Field& f, const Entries& e) override {
+    ordered_json one;
+    SchemaArchive sub(one);
+    e.entry(e.key_name, 0, sub);
+    put(f, {{"type", "object"}, {"additionalProperties", one["properties"][e.key_name]}}, nullptr);
+  }
+  void list_or_one_of(const Field& f, const Describe& list, const Describe& map, bool&) override {
+    put(f, {{"oneOf", {schema_of(f, list), one_of_schema(map)}}}, nullptr);
   }
   void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
               const char*) override {
     put(f, {{"enum", names}}, v);
   }
-  void numbers(const Field& f, std::vector<double>&) override {
-    put(f, list_of(number_schema()), nullptr);
+  void vector(const Field& f, Vec3& v, const VectorRule& rule) override {
+    put(f, vector_schema(rule), json_of(v));
   }
-  void vectors(const Field& f, std::vector<Vec3>&) override {
-    put(f, list_of(vec3_schema()), nullptr);
+  void matrix(const Field& f, Mat3& v, const MatrixRule& rule) override {
+    put(f, rule.diagonal ? ordered_json{{"oneOf", {vec3_schema(), mat3_schema()}}} : mat3_schema(),
+        json_rows(v));
   }
-  void numbers_per_vehicle(const Field& f, std::vector<double>&, std::size_t,
-                           const char*) override {
-    put(f, list_of(number_schema()), nullptr);
+  void numbers(const Field& f, std::vector<double>&, const Count& count,
+               const NumberRule& rule) override {
+    ordered_json list = list_of(bounded(rule));
+    if (count.exactly) list["minItems"] = list["maxItems"] = count.exactly;
+    put(f, list, nullptr);
   }
-  void vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t, const char*) override {
-    put(f, list_of(vec3_schema()), nullptr);
+  void vectors(const Field& f, std::vector<Vec3>&, const Count& count,
+               const VectorRule& rule) override {
+    const ordered_json list = list_of(vector_schema(rule));
+    put(f, count.or_one ? ordered_json{{"oneOf", {vector_schema(rule), list}}} : list, nullptr);
   }
-  void directions_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
-                              const char*) override {
-    put(f, list_of(direction_schema()), nullptr);
-  }
-  void timed_directions_per_vehicle(const Field& f, std::vector<Vec3>&,
-                                    std::vector<TimedDirections>& timed, std::size_t n,
-                                    const char* symbol) override {
-    ordered_json item;
-    SchemaArchive sub(item);
-    timed_directions_list(timed, n, symbol).prototype(sub);
-    sub.finish();
-    put(f, {{"oneOf", {list_of(direction_schema()), list_of(item)}}}, nullptr);
-  }
-  void booleans_per_vehicle(const Field& f, std::vector<bool>&, std::size_t, const char*) override {
+  void booleans(const Field& f, std::vector<bool>&, const Count&) override {
     put(f, list_of({{"type", "boolean"}}), nullptr);
   }
-  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
-                                const char*) override {
-    put(f, {{"oneOf", {vec3_schema(), list_of(vec3_schema())}}}, nullptr);
+  void plain_or_sections(const Field& f, const Describe& plain, const SectionList& list,
+                         const char*, bool&) override {
+    const ordered_json plain_schema = schema_of(f, plain);
+    ordered_json item;
+    SchemaArchive sub(item);
+    list.prototype(sub);
+    sub.finish();
+    put(f, {{"oneOf", {plain_schema, list_of(item)}}}, nullptr);
   }
   void section(const Field& f, const Describe& fields) override {
     ordered_json s;
@@ -164,6 +166,32 @@ class SchemaArchive final : public Archive {
   }
 
  private:
+  static ordered_json bounded(const NumberRule& rule) {
+    ordered_json s = number_schema();
+    if (rule.bound == Bound::positive) s["exclusiveMinimum"] = 0;
+    if (rule.bound == Bound::non_negative) s["minimum"] = 0;
+    return s;
+  }
+  // The schema of the one field `describe` lists, of key f.key, without its description.
+  static ordered_json schema_of(const Field& f, const Describe& describe) {
+    ordered_json one;
+    SchemaArchive sub(one);
+    describe(sub);
+    ordered_json s = one["properties"][f.key];
+    s.erase("description");
+    return s;
+  }
+  // A map with exactly one of the keys `fields` lists.
+  static ordered_json one_of_schema(const Describe& fields) {
+    ordered_json s;
+    SchemaArchive sub(s);
+    fields(sub);
+    sub.finish();
+    s.erase("required");
+    s["minProperties"] = 1;
+    s["maxProperties"] = 1;
+    return s;
+  }
   void put(const Field& f, ordered_json s, const ordered_json& value) {
     s["description"] = description(f);
     if (f.required) {
@@ -202,54 +230,76 @@ class MarkdownArchive final : public Archive {
  public:
   MarkdownArchive(std::ostringstream& out, std::string path) : out_(out), path_(std::move(path)) {}
 
-  void number(const Field& f, double& v, Bound bound) override {
+  void number(const Field& f, double& v, const NumberRule& rule) override {
     row(f,
-        bound == Bound::positive       ? "number > 0"
-        : bound == Bound::non_negative ? "number >= 0"
-                                       : "number",
+        rule.bound == Bound::positive       ? "number > 0"
+        : rule.bound == Bound::non_negative ? "number >= 0"
+                                            : "number",
         value(v));
   }
-  void vector(const Field& f, Vec3& v) override { row(f, "[x, y, z]", short_vector(v)); }
-  void unit_vector(const Field& f, Vec3& v, const char*) override {
-    row(f, "unit [x, y, z]", short_vector(v));
-  }
-  void direction(const Field& f, Vec3& v, const char*) override {
-    row(f, "unit [x, y, z] or {theta, phi}", short_vector(v));
-  }
-  void inertia(const Field& f, Mat3&) override { row(f, "[3 numbers] or 3 rows of 3", ""); }
-  void rotation(const Field& f, Mat3& v) override { row(f, "3 rows of 3", short_rows(v)); }
   void boolean(const Field& f, bool& v) override { row(f, "true or false", v ? "true" : "false"); }
-  void text(const Field& f, std::string& v) override { row(f, "text", v); }
+  void text(const Field& f, std::string& v, const TextRule& rule) override {
+    row(f, rule.any ? "any value" : "text", rule.any ? "" : v);
+  }
+  void texts(const Field& f, std::vector<std::string>&, const Count&,
+             const TextRule& rule) override {
+    row(f, rule.any ? "a list of values" : "a list of names", "");
+  }
+  void one_of(const Field& f, const Describe& fields) override {
+    row(f, "one of the keys below", "");
+    MarkdownArchive sub(out_, key(f));
+    fields(sub);
+  }
+  void entries(const Field& f, const Entries& e) override {
+    row(f, "map", "");
+    MarkdownArchive sub(out_, key(f));
+    e.entry(e.key_name, 0, sub);
+  }
+  void list_or_one_of(const Field& f, const Describe& list, const Describe& map, bool&) override {
+    std::ostringstream one;
+    MarkdownArchive as_list(one, "");
+    list(as_list);
+    std::string keys;
+    for (const std::string& k : detail::keys_of(map)) keys += (keys.empty() ? "" : ", ") + k;
+    row(f, as_list.last_type_ + ", or a map with one of " + keys, "");
+    MarkdownArchive sub(out_, key(f));
+    map(sub);
+  }
   void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
               const char*) override {
     std::string options;
     for (const std::string& n : names) options += (options.empty() ? "" : " | ") + n;
     row(f, options, v);
   }
-  void numbers(const Field& f, std::vector<double>&) override { row(f, "a list of numbers", ""); }
-  void vectors(const Field& f, std::vector<Vec3>&) override { row(f, "a list of [x, y, z]", ""); }
-  void numbers_per_vehicle(const Field& f, std::vector<double>&, std::size_t,
-                           const char*) override {
-    row(f, "one number per vehicle", "");
+  void vector(const Field& f, Vec3& v, const VectorRule& rule) override {
+    row(f, rule.type, short_vector(v));
   }
-  void vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t, const char*) override {
-    row(f, "one [x, y, z] per vehicle", "");
+  void matrix(const Field& f, Mat3& v, const MatrixRule& rule) override {
+    row(f, rule.type, short_rows(v));
   }
-  void directions_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
-                              const char*) override {
-    row(f, "one direction per vehicle", "");
+  void numbers(const Field& f, std::vector<double>&, const Count& count,
+               const NumberRule&) override {
+    row(f,
+        count.exactly ? std::string(f.expected ? f.expected : "numbers")
+                      : list_type("number", count),
+        "");
   }
-  void timed_directions_per_vehicle(const Field& f, std::vector<Vec3>&,
-                                    std::vector<TimedDirections>&, std::size_t,
-                                    const char*) override {
-    row(f, "one direction per vehicle, or a list of {time, directions}", "");
+  void vectors(const Field& f, std::vector<Vec3>&, const Count& count,
+               const VectorRule& rule) override {
+    row(f, count.or_one ? rule.type + ", or one per vehicle" : list_type(rule.entry, count), "");
   }
-  void booleans_per_vehicle(const Field& f, std::vector<bool>&, std::size_t, const char*) override {
-    row(f, "one true/false per vehicle", "");
+  void booleans(const Field& f, std::vector<bool>&, const Count& count) override {
+    row(f, list_type("true/false", count), "");
   }
-  void unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>&, std::size_t,
-                                const char*) override {
-    row(f, "unit [x, y, z], or one per vehicle", "");
+  void plain_or_sections(const Field& f, const Describe& plain, const SectionList& list,
+                         const char*, bool&) override {
+    std::ostringstream one;
+    MarkdownArchive as_plain(one, "");
+    plain(as_plain);
+    std::string keys;
+    for (const std::string& k : detail::keys_of(list.prototype))
+      keys += (keys.empty() ? "" : ", ") + k;
+    row(f, as_plain.last_type_ + ", or a list of {" + keys + "}", "");
   }
   void section(const Field& f, const Describe& fields) override {
     row(f, "section", "");
@@ -272,8 +322,14 @@ class MarkdownArchive final : public Archive {
 
  private:
   static std::string value(double v) { return short_number(v); }
+  // "one number per vehicle", "a list of [x, y, z]"
+  static std::string list_type(const std::string& entry, const Count& count) {
+    if (count.per_vehicle) return "one " + entry + " per vehicle";
+    return "a list of " + entry + (entry == "number" ? "s" : "");
+  }
   std::string key(const Field& f) const { return path_.empty() ? f.key : path_ + "." + f.key; }
   void row(const Field& f, const std::string& type, const std::string& def) {
+    last_type_ = type;
     std::string d = f.required ? "required" : f.default_doc ? f.default_doc : def;
     std::string unit = *f.unit ? std::string(" [") + f.unit + "]" : std::string();
     out_ << "| `" << key(f) << "` | " << cell(type + unit) << " | " << cell(d) << " | "
@@ -281,34 +337,51 @@ class MarkdownArchive final : public Archive {
   }
   std::ostringstream& out_;
   std::string path_;
+  std::string last_type_;  // of the last row, for a field given in one of two forms
 };
 
 }  // namespace
 
-std::string scenario_schema() {
+std::string file_schema(const Describe& describe, const std::string& id, const std::string& title,
+                        const std::string& description,
+                        const std::vector<std::string>& also_required) {
   ordered_json root;
-  Scenario s;
   SchemaArchive archive(root);
-  s.describe(archive);
+  describe(archive);
   archive.finish();
+  for (const std::string& k : also_required) {
+    if (!root.contains("required")) root["required"] = ordered_json::array();
+    root["required"].push_back(k);
+  }
   ordered_json j;
   j["$schema"] = "https://json-schema.org/draft/2020-12/schema";
-  j["$id"] = std::string("https://multilift.invalid/schema/scenario-") + version + ".json";
-  j["title"] = "multilift scenario";
-  j["description"] =
-      "A multilift scenario file (YAML): every number of one run. Generated by `multilift "
-      "schema` from the scenario's field list.";
+  j["$id"] = id;
+  j["title"] = title;
+  j["description"] = description;
   for (const auto& [k, v] : root.items()) j[k] = v;
   return detail::readable(j);
 }
 
-std::string scenario_keys_markdown() {
+std::string keys_markdown(const Describe& describe) {
   std::ostringstream out;
   out << "| key | type [unit] | default | meaning |\n|---|---|---|---|\n";
-  Scenario s;
   MarkdownArchive archive(out, "");
-  s.describe(archive);
+  describe(archive);
   return out.str();
+}
+
+std::string scenario_schema() {
+  Scenario s;
+  return file_schema([&s](Archive& a) { s.describe(a); },
+                     std::string("https://multilift.invalid/schema/scenario-") + version + ".json",
+                     "multilift scenario",
+                     "A multilift scenario file (YAML): every number of one run. Generated by "
+                     "`multilift schema` from the scenario's field list.");
+}
+
+std::string scenario_keys_markdown() {
+  Scenario s;
+  return keys_markdown([&s](Archive& a) { s.describe(a); });
 }
 
 }  // namespace multilift

@@ -1,16 +1,12 @@
 #include "yaml_archive.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
 #include "key_collector.hpp"
-#include "multilift/geometry/so3.hpp"
 
 namespace multilift::detail {
 namespace {
-
-constexpr double symmetry_tolerance = 1e-12;
 
 std::string what_of(const Field& f) {
   std::string w = f.doc;
@@ -22,11 +18,19 @@ std::string xyz(const Field& f) {
   return *f.unit ? std::string("[x, y, z] in ") + f.unit : std::string("[x, y, z]");
 }
 
-// The node a key relative to `map` names, or its deepest existing ancestor.
+// The node a key relative to `map` names, or its deepest existing ancestor. A key of a
+// map whose keys are key paths (a sweep's grid) is taken whole.
 YAML::Node node_at(const YAML::Node& map, const std::string& key) {
   YAML::Node cur = map;
   std::size_t start = 0;
   while (!key.empty() && start != std::string::npos) {
+    if (cur.IsMap() && key.find('.', start) != std::string::npos) {
+      const YAML::Node whole = Reader::get(cur, key.substr(start));
+      if (whole.IsDefined()) {
+        cur.reset(whole);
+        break;
+      }
+    }
     const std::size_t dot = key.find('.', start);
     const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
     // Made, not assigned: yaml-cpp throws when a node is assigned an absent key's node
@@ -49,51 +53,9 @@ YAML::Node node_at(const YAML::Node& map, const std::string& key) {
   return cur;
 }
 
-Mat3 read_inertia(const Reader& r, const YAML::Node& n, const std::string& key) {
-  Mat3 J;
-  if (n.IsSequence() && n.size() == 3 && !n[0].IsSequence()) {
-    J = Vec3(r.number(n[0], entry_path(key, 0)), r.number(n[1], entry_path(key, 1)),
-             r.number(n[2], entry_path(key, 2)))
-            .asDiagonal();
-  } else if (n.IsSequence() && n.size() == 3) {
-    J = r.rows3x3(n, key);
-  } else {
-    r.fail(
-        n, key,
-        "expected 3 numbers (the diagonal, in kg m²) or 3 rows of 3 numbers, found " + describe(n));
-  }
-  const double scale = J.cwiseAbs().maxCoeff();
-  const double asym = (J - J.transpose()).cwiseAbs().maxCoeff();
-  if (asym > symmetry_tolerance * scale) {
-    int ri = 0, ci = 0;
-    (J - J.transpose()).cwiseAbs().maxCoeff(&ri, &ci);
-    r.fail(n, key,
-           "must be symmetric, but entry (" + std::to_string(ri + 1) + "," +
-               std::to_string(ci + 1) + ") = " + num(J(ri, ci)) + " differs from (" +
-               std::to_string(ci + 1) + "," + std::to_string(ri + 1) + ") = " + num(J(ci, ri)));
-  }
-  J = 0.5 * (J + J.transpose());
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(J, Eigen::EigenvaluesOnly);
-  const double lambda_min = eig.eigenvalues()(0);
-  if (!(lambda_min > 0.0))
-    r.fail(n, key,
-           "must be positive-definite, but its smallest eigenvalue is " + num(lambda_min) +
-               " kg m² (eigenvalues " + vec_text(eig.eigenvalues()) + ")");
-  return J;
-}
-
-Mat3 read_rotation(const Reader& r, const YAML::Node& n, const std::string& key) {
-  const Mat3 R = r.rows3x3(n, key);
-  const double orth = orthogonality_error(R);
-  if (!(orth <= unit_tolerance))
-    r.fail(
-        n, key,
-        "must be a rotation matrix, but its rows are not orthonormal: ||RᵀR - I|| = " + sci(orth));
-  if (!(R.determinant() > 0.0))
-    r.fail(n, key,
-           "must be a rotation matrix, but det R = " + num(R.determinant()) +
-               " (a reflection, not a rotation)");
-  return reorthonormalize(R);
+// The text of a value as the input wrote it.
+std::string written(const YAML::Node& n) {
+  return n.IsScalar() ? n.Scalar() : flow_text(n);
 }
 
 }  // namespace
@@ -107,50 +69,48 @@ YAML::Node YamlArchive::value(const Field& f) const {
   return n;
 }
 
-void YamlArchive::number(const Field& f, double& v, Bound bound) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  switch (bound) {
+void YamlArchive::fail(const YAML::Node& n, const std::string& key, const SpecError& e) const {
+  r_.fail(n, key, e.ends_in_value() ? e.message() + ", found " + written(n) : e.message());
+}
+
+void YamlArchive::wrong_form(const YAML::Node& n, const std::string& key, const Field& f,
+                             const std::string& message) const {
+  if (r_.sweep() && f.expected) r_.fail(n, key, std::string("expected ") + f.expected);
+  r_.fail(n, key, message + ", found " + describe(n));
+}
+
+double YamlArchive::read_number(const YAML::Node& n, const std::string& key, const Field& f,
+                                const NumberRule& rule) const {
+  double v = 0.0;
+  switch (rule.bound) {
     case Bound::any:
-      v = r_.number(n, key(f));
+      v = r_.number(n, key);
       break;
     case Bound::positive:
-      v = r_.positive(n, key(f), f.unit);
+      v = r_.positive(n, key, f.unit);
       break;
     case Bound::non_negative:
-      v = r_.non_negative(n, key(f), f.unit);
+      v = r_.non_negative(n, key, f.unit);
       break;
   }
+  apply(rule.check, n, key, v);
+  return v;
 }
 
-void YamlArchive::vector(const Field& f, Vec3& v) {
-  if (const YAML::Node n = value(f); n.IsDefined()) v = r_.vec3(n, key(f), xyz(f));
-}
-
-void YamlArchive::unit_vector(const Field& f, Vec3& v, const char* symbol) {
-  if (const YAML::Node n = value(f); n.IsDefined())
-    v = r_.unit_vec3(n, key(f), symbol, "(a unit vector)");
-}
-
-void YamlArchive::direction(const Field& f, Vec3& v, const char* symbol) {
-  if (const YAML::Node n = value(f); n.IsDefined())
-    v = r_.direction(n, key(f), symbol, "(a unit vector)");
-}
-
-void YamlArchive::inertia(const Field& f, Mat3& v) {
-  if (const YAML::Node n = value(f); n.IsDefined()) v = read_inertia(r_, n, key(f));
-}
-
-void YamlArchive::rotation(const Field& f, Mat3& v) {
-  if (const YAML::Node n = value(f); n.IsDefined()) v = read_rotation(r_, n, key(f));
+void YamlArchive::number(const Field& f, double& v, const NumberRule& rule) {
+  if (const YAML::Node n = value(f); n.IsDefined()) v = read_number(n, key(f), f, rule);
 }
 
 void YamlArchive::boolean(const Field& f, bool& v) {
   if (const YAML::Node n = value(f); n.IsDefined()) v = r_.boolean(n, key(f));
 }
 
-void YamlArchive::text(const Field& f, std::string& v) {
-  if (const YAML::Node n = value(f); n.IsDefined()) v = r_.text(n, key(f));
+void YamlArchive::text(const Field& f, std::string& v, const TextRule& rule) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  std::string t = rule.any ? flow_text(n) : r_.text(n, key(f));
+  apply(rule.check, n, key(f), t);
+  v = std::move(t);
 }
 
 void YamlArchive::choice(const Field& f, std::string& v, const std::vector<std::string>& names,
@@ -158,80 +118,121 @@ void YamlArchive::choice(const Field& f, std::string& v, const std::vector<std::
   if (const YAML::Node n = value(f); n.IsDefined()) v = r_.choice(n, key(f), names, noun);
 }
 
-void YamlArchive::numbers(const Field& f, std::vector<double>& v) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_sequence(n, key(f), "numbers");
-  v.clear();
-  for (std::size_t i = 0; i < n.size(); ++i) v.push_back(r_.number(n[i], entry_path(key(f), i)));
+Vec3 YamlArchive::read_vector(const YAML::Node& n, const std::string& key, const Field& f,
+                              const VectorRule& rule) const {
+  if (rule.angles) {
+    if (n.IsMap()) return r_.angles(n, key);
+    if (!n.IsSequence())
+      r_.fail(n, key,
+              "expected " + rule.one + " or a map {theta: DEG, phi: DEG}, found " + describe(n));
+  }
+  Vec3 v = r_.vec3(n, key, rule.expected.empty() ? xyz(f) : rule.expected);
+  apply(rule.check, n, key, v);
+  return v;
 }
 
-void YamlArchive::vectors(const Field& f, std::vector<Vec3>& v) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_sequence(n, key(f), "[x, y, z]");
-  v.assign(n.size(), Vec3::Zero());
-  for (std::size_t i = 0; i < n.size(); ++i) v[i] = r_.vec3(n[i], entry_path(key(f), i), xyz(f));
+void YamlArchive::vector(const Field& f, Vec3& v, const VectorRule& rule) {
+  if (const YAML::Node n = value(f); n.IsDefined()) v = read_vector(n, key(f), f, rule);
 }
 
-void YamlArchive::numbers_per_vehicle(const Field& f, std::vector<double>& v, std::size_t count,
-                                      const char* entries) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_per_vehicle(n, key(f), count, entries);
-  v.clear();
-  for (std::size_t i = 0; i < count; ++i) v.push_back(r_.number(n[i], entry_path(key(f), i)));
-}
-
-void YamlArchive::vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t count,
-                                      const char* entries) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_per_vehicle(n, key(f), count, entries);
-  v.assign(count, Vec3::Zero());
-  for (std::size_t i = 0; i < count; ++i) v[i] = r_.vec3(n[i], entry_path(key(f), i), xyz(f));
-}
-
-void YamlArchive::directions_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t count,
-                                         const char* symbol) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_per_vehicle(
-      n, key(f), count,
-      "unit vectors " + std::string(symbol) + " or {theta: DEG, phi: DEG} (see link_direction)");
-  v.clear();
-  for (std::size_t i = 0; i < count; ++i)
-    v.push_back(r_.direction(n[i], entry_path(key(f), i), symbol, "(a unit vector)"));
-}
-
-void YamlArchive::booleans_per_vehicle(const Field& f, std::vector<bool>& v, std::size_t count,
-                                       const char* entries) {
-  const YAML::Node n = value(f);
-  if (!n.IsDefined()) return;
-  r_.check_per_vehicle(n, key(f), count, entries);
-  v.assign(count, false);
-  for (std::size_t i = 0; i < count; ++i) v[i] = r_.boolean(n[i], entry_path(key(f), i));
-}
-
-void YamlArchive::unit_vectors_per_vehicle(const Field& f, std::vector<Vec3>& v, std::size_t count,
-                                           const char* symbol) {
+void YamlArchive::matrix(const Field& f, Mat3& v, const MatrixRule& rule) {
   const YAML::Node n = value(f);
   if (!n.IsDefined()) return;
   const std::string k = key(f);
-  const std::string what = "(a unit vector)";
-  if (!n.IsSequence())
+  Mat3 M;
+  if (!rule.diagonal) {
+    M = r_.rows3x3(n, k);
+  } else if (n.IsSequence() && n.size() == 3 && !n[0].IsSequence()) {
+    M = Vec3(r_.number(n[0], entry_path(k, 0)), r_.number(n[1], entry_path(k, 1)),
+             r_.number(n[2], entry_path(k, 2)))
+            .asDiagonal();
+  } else if (n.IsSequence() && n.size() == 3) {
+    M = r_.rows3x3(n, k);
+  } else {
     r_.fail(n, k,
-            "expected a unit vector [x, y, z] for all vehicles, or a list of them, one per "
-            "vehicle, found " +
-                describe(n));
-  if (n.size() > 0 && !n[0].IsSequence()) {
-    v.assign(count, r_.unit_vec3(n, k, symbol, what));
-    return;
+            "expected 3 numbers (the diagonal" + (*f.unit ? ", in " + std::string(f.unit) : "") +
+                ") or 3 rows of 3 numbers, found " + describe(n));
   }
-  r_.check_per_vehicle(n, k, count, "unit vectors " + std::string(symbol) + " [x, y, z]");
+  apply(rule.check, n, k, M);
+  v = M;
+}
+
+void YamlArchive::check_count(const YAML::Node& n, const std::string& key, const Count& count,
+                              const std::string& entries) const {
+  if (r_.sweep() && !n.IsSequence()) r_.fail(n, key, "expected a list of " + entries);
+  if (n.IsSequence() && n.size() < count.at_least)
+    r_.fail(n, key,
+            "expected at least " + std::to_string(count.at_least) + " " + entries + ", found " +
+                describe(n));
+  if (count.exactly)
+    r_.check_list(n, key, count.exactly,
+                  "a list of " + std::to_string(count.exactly) + " " + entries);
+  else if (count.per_vehicle)
+    r_.check_per_vehicle(n, key, count.n, count.entries.empty() ? entries : count.entries);
+  else
+    r_.check_sequence(n, key, entries);
+}
+
+void YamlArchive::numbers(const Field& f, std::vector<double>& v, const Count& count,
+                          const NumberRule& rule) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  const std::string k = key(f);
+  if (f.expected && r_.sweep() &&
+      (!n.IsSequence() || (count.exactly && n.size() != count.exactly) ||
+       n.size() < count.at_least))
+    wrong_form(n, k, f, "");
+  check_count(n, k, count, "numbers");
   v.clear();
-  for (std::size_t i = 0; i < count; ++i)
-    v.push_back(r_.unit_vec3(n[i], entry_path(k, i), symbol, what));
+  for (std::size_t i = 0; i < n.size(); ++i)
+    v.push_back(read_number(n[i], r_.entry_key(k, i), f, rule));
+}
+
+void YamlArchive::texts(const Field& f, std::vector<std::string>& v, const Count& count,
+                        const TextRule& rule) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  const std::string k = key(f);
+  if (f.expected && r_.sweep() && (!n.IsSequence() || n.size() < count.at_least))
+    wrong_form(n, k, f, "");
+  check_count(n, k, count, rule.any ? "values" : "names");
+  // Each entry checked with those before it in `v` (a name listed twice).
+  v.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string ek = r_.entry_key(k, i);
+    std::string t = rule.any ? flow_text(n[i]) : r_.text(n[i], ek);
+    apply(rule.check, n[i], ek, t);
+    v.push_back(std::move(t));
+  }
+}
+
+void YamlArchive::vectors(const Field& f, std::vector<Vec3>& v, const Count& count,
+                          const VectorRule& rule) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  const std::string k = key(f);
+  if (count.or_one) {
+    if (!n.IsSequence())
+      r_.fail(n, k,
+              "expected " + rule.one + " for all vehicles, or a list of them, one per vehicle, " +
+                  "found " + describe(n));
+    if (n.size() > 0 && !n[0].IsSequence()) {
+      v.assign(count.n, read_vector(n, k, f, rule));
+      return;
+    }
+  }
+  check_count(n, k, count, rule.entries.empty() ? rule.entry : rule.entries);
+  v.clear();
+  for (std::size_t i = 0; i < n.size(); ++i)
+    v.push_back(read_vector(n[i], entry_path(k, i), f, rule));
+}
+
+void YamlArchive::booleans(const Field& f, std::vector<bool>& v, const Count& count) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  check_count(n, key(f), count, "true or false");
+  v.assign(n.size(), false);
+  for (std::size_t i = 0; i < n.size(); ++i) v[i] = r_.boolean(n[i], entry_path(key(f), i));
 }
 
 void YamlArchive::section(const Field& f, const Describe& fields) {
@@ -243,9 +244,55 @@ void YamlArchive::section(const Field& f, const Describe& fields) {
     fields(empty);
     return;
   }
+  if (!n.IsMap()) wrong_form(n, k, f, "expected a map (keys: " + join_names(keys_of(fields)) + ")");
   r_.check_map(n, k, keys_of(fields), "a map");
   YamlArchive sub(r_, n, k);
   fields(sub);
+}
+
+void YamlArchive::one_of(const Field& f, const Describe& fields) {
+  YAML::Node n = value(f);
+  const std::string k = key(f);
+  if (!n.IsDefined()) {
+    YamlArchive empty(r_, YAML::Node(YAML::NodeType::Map), k);
+    fields(empty);
+    return;
+  }
+  const std::vector<std::string> keys = keys_of(fields);
+  if (!n.IsMap() || n.size() != 1 || !n.begin()->first.IsScalar() ||
+      !contains(keys, n.begin()->first.Scalar()))
+    wrong_form(n, k, f, "expected a map with one of the keys " + join_names(keys));
+  YamlArchive sub(r_, n, k);
+  fields(sub);
+}
+
+void YamlArchive::entries(const Field& f, const Entries& e) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  const std::string k = key(f);
+  if (!n.IsMap()) wrong_form(n, k, f, "expected a map");
+  for (const auto& kv : n) {
+    const std::string name = kv.first.Scalar();
+    if (e.check_key) try {
+        e.check_key(name);
+      } catch (const SpecError& error) {
+        r_.fail(kv.first, child_path(k, name), error.message());
+      }
+    YamlArchive sub(r_, n, k);
+    e.entry(name, kv.first.Mark().line >= 0 ? kv.first.Mark().line + 1 : 0, sub);
+  }
+}
+
+void YamlArchive::list_or_one_of(const Field& f, const Describe& list, const Describe& map,
+                                 bool& listed) {
+  const YAML::Node n = value(f);
+  if (!n.IsDefined()) return;
+  if (!n.IsSequence() && !n.IsMap()) wrong_form(n, key(f), f, "expected a list or a map");
+  listed = n.IsSequence();
+  if (listed)
+    list(*this);
+  else
+    one_of(f, map);
 }
 
 void YamlArchive::optional_section(const Field& f, bool& present, const Describe& fields) {
@@ -253,22 +300,17 @@ void YamlArchive::optional_section(const Field& f, bool& present, const Describe
   if (present) section(f, fields);
 }
 
-// A list whose first entry is a map with `time` is a formation in time; else the
-// directions themselves ({theta, phi} maps have no `time`).
-void YamlArchive::timed_directions_per_vehicle(const Field& f, std::vector<Vec3>& v,
-                                               std::vector<TimedDirections>& timed, std::size_t n,
-                                               const char* symbol) {
+// The list when its first entry is a map with `marker` ({theta, phi} maps have no `time`).
+void YamlArchive::plain_or_sections(const Field& f, const Describe& plain, const SectionList& list,
+                                    const char* marker, bool& listed) {
   const YAML::Node node = value(f);
   if (!node.IsDefined()) return;
-  const bool in_time = node.IsSequence() && node.size() > 0 && node[0].IsMap() &&
-                       Reader::get(node[0], "time").IsDefined();
-  if (!in_time) {
-    timed.clear();
-    directions_per_vehicle(f, v, n, symbol);
-    return;
-  }
-  sections(f, timed_directions_list(timed, n, symbol));
-  if (!timed.empty()) v = timed.front().directions;
+  listed = node.IsSequence() && node.size() > 0 && node[0].IsMap() &&
+           Reader::get(node[0], marker).IsDefined();
+  if (listed)
+    sections(f, list);
+  else
+    plain(*this);
 }
 
 void YamlArchive::sections(const Field& f, const SectionList& list) {
@@ -329,7 +371,7 @@ void YamlArchive::check(const std::function<void()>& check) {
     check();
   } catch (const SpecError& e) {
     const std::string k = e.key().empty() ? path_ : child_path(path_, e.key());
-    r_.fail(node_at(map_, e.key()), k, e.message());
+    fail(node_at(map_, e.key()), k, e);
   }
 }
 

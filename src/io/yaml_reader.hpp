@@ -23,9 +23,6 @@
 
 namespace multilift::detail {
 
-// Unit vectors and rotations are accepted within this, then normalised exactly.
-constexpr double unit_tolerance = 1e-9;
-
 inline std::string child_path(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
@@ -80,11 +77,24 @@ struct TypeKeys {
   std::vector<std::string> keys;
 };
 
+// The wording of messages. Sweep files keep theirs, which predate the scenario
+// reader's and which users and scripts match: "unknown key (did you mean 'x'?);
+// expected one of: ...", "is required", "expected a text", the form of a list or
+// section in the field's own words, an entry's messages at its list's key, and numbers
+// as yaml-cpp reads them (a quoted "5" is 5). Scenario files say what was found.
+enum class Dialect { scenario, sweep };
+
 class Reader {
  public:
-  Reader(std::string file, const SetPaths& origins) : file_(std::move(file)), origins_(origins) {}
+  Reader(std::string file, const SetPaths& origins, Dialect dialect = Dialect::scenario)
+      : file_(std::move(file)), origins_(origins), dialect_(dialect) {}
 
   const std::string& file() const { return file_; }
+  bool sweep() const { return dialect_ == Dialect::sweep; }
+  // The key of entry i of the list at `key` in messages.
+  std::string entry_key(const std::string& key, std::size_t index0) const {
+    return sweep() ? key : entry_path(key, index0);
+  }
 
   [[noreturn]] void fail(const YAML::Mark& mark, const std::string& key,
                          std::string message) const {
@@ -99,7 +109,7 @@ class Reader {
     // yaml-cpp places an empty value ("gravity:") at the next token, often lines later,
     // and a block list or map at its first entry; its key is where the user looks.
     const bool block = (n.IsSequence() || n.IsMap()) && n.Style() == YAML::EmitterStyle::Block;
-    if (n.IsNull() || block) {
+    if ((n.IsNull() || block) && !sweep()) {
       const auto at = key_marks_.find(key);
       if (at != key_marks_.end()) fail(at->second, key, std::move(message));
     }
@@ -114,6 +124,17 @@ class Reader {
     if (!map.IsMap())
       fail(map, path,
            "expected " + what + " (keys: " + join_names(known) + "), found " + describe(map));
+    if (sweep()) {
+      for (const auto& entry : map) {
+        const std::string name = entry.first.Scalar();
+        if (contains(known, name)) continue;
+        const std::string guess = closest_match(name, known);
+        fail(entry.first, child_path(path, name),
+             "unknown key" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
+                 "; expected one of: " + join_names(known));
+      }
+      return;
+    }
     std::vector<std::string> seen;
     for (const auto& entry : map) {
       const YAML::Node k = entry.first;
@@ -164,12 +185,21 @@ class Reader {
   YAML::Node require(const YAML::Node& map, const std::string& path, const std::string& key,
                      const std::string& what) const {
     YAML::Node n = get(map, key);
+    if (!n.IsDefined() && sweep()) fail(map, child_path(path, key), "is required");
     if (!n.IsDefined())
       fail(map, child_path(path, key), "missing required key '" + key + "' (" + what + ")");
     return n;
   }
 
   double number(const YAML::Node& n, const std::string& key) const {
+    if (sweep()) {
+      if (!n.IsScalar()) fail(n, key, "expected a number");
+      double x = 0.0;
+      if (!YAML::convert<double>::decode(n, x))
+        fail(n, key, "expected a number, found '" + n.Scalar() + "'");
+      if (!std::isfinite(x)) fail(n, key, "expected a finite number, found " + n.Scalar());
+      return x;
+    }
     if (!n.IsScalar() || n.Tag() == "!") fail(n, key, "expected a number, found " + describe(n));
     const std::string& s = n.Scalar();
     std::string_view v = s;
@@ -210,6 +240,7 @@ class Reader {
   }
 
   std::string text(const YAML::Node& n, const std::string& key) const {
+    if (sweep() && !n.IsScalar()) fail(n, key, "expected a text");
     if (!n.IsScalar()) fail(n, key, "expected a name, found " + describe(n));
     return n.Scalar();
   }
@@ -219,6 +250,12 @@ class Reader {
                      const std::vector<std::string>& names, const std::string& noun) const {
     const std::string value = text(n, key);
     if (contains(names, value)) return value;
+    if (sweep()) {
+      std::string options;
+      for (std::size_t k = 0; k < names.size(); ++k)
+        options += (k == 0 ? "" : k + 1 == names.size() ? " or " : ", ") + names[k];
+      fail(n, key, "expected " + options + ", found " + value);
+    }
     std::string msg = "unknown " + noun + " '" + value + "'";
     const std::string guess = closest_match(value, names);
     if (!guess.empty()) msg += "; did you mean '" + guess + "'?";
@@ -254,41 +291,17 @@ class Reader {
     return v;
   }
 
-  // A unit vector [x, y, z] within unit_tolerance, normalised; `symbol` names it in the
-  // message ("|q| - 1 = ...").
-  Vec3 unit_vec3(const YAML::Node& n, const std::string& key, const std::string& symbol,
-                 const std::string& what) const {
-    const Vec3 v = vec3(n, key, what);
-    const double deviation = v.norm() - 1.0;
-    if (!(std::abs(deviation) <= unit_tolerance))
-      fail(n, key,
-           "must be a unit vector (within 1e-9), but |" + symbol + "| - 1 = " + sci(deviation) +
-               " for " + vec_text(v));
-    // A vector already unit to rounding (as normalising makes it, or the angles of the
-    // paper give it) is kept as it is, so that a resolved scenario reads back exactly.
-    if (std::abs(deviation) <= 2.0 * std::numeric_limits<double>::epsilon()) return v;
-    return v.normalized();
-  }
-
-  // A direction on S²: a unit vector, or spherical angles {theta: DEG, phi: DEG} as in
-  // the paper's Section IV (its ψ is φ), (cos θ sin φ, sin θ sin φ, cos φ), φ from e3.
-  Vec3 direction(const YAML::Node& n, const std::string& key, const std::string& symbol,
-                 const std::string& what) const {
-    if (n.IsMap()) {
-      check_map(n, key, {"theta", "phi"}, "a map {theta: DEG, phi: DEG}");
-      const double theta =
-          number(require(n, key, "theta", "azimuth θ in degrees"), child_path(key, "theta")) *
-          std::numbers::pi / 180.0;
-      const double phi =
-          number(require(n, key, "phi", "angle φ from e3 in degrees"), child_path(key, "phi")) *
-          std::numbers::pi / 180.0;
-      return Vec3(std::cos(theta) * std::sin(phi), std::sin(theta) * std::sin(phi), std::cos(phi));
-    }
-    if (!n.IsSequence())
-      fail(
-          n, key,
-          "expected a unit vector [x, y, z] or a map {theta: DEG, phi: DEG}, found " + describe(n));
-    return unit_vec3(n, key, symbol, what);
+  // A direction on S² as spherical angles {theta: DEG, phi: DEG}, as in the paper's
+  // Section IV (its ψ is φ): (cos θ sin φ, sin θ sin φ, cos φ), φ from e3.
+  Vec3 angles(const YAML::Node& n, const std::string& key) const {
+    check_map(n, key, {"theta", "phi"}, "a map {theta: DEG, phi: DEG}");
+    const double theta =
+        number(require(n, key, "theta", "azimuth θ in degrees"), child_path(key, "theta")) *
+        std::numbers::pi / 180.0;
+    const double phi =
+        number(require(n, key, "phi", "angle φ from e3 in degrees"), child_path(key, "phi")) *
+        std::numbers::pi / 180.0;
+    return Vec3(std::cos(theta) * std::sin(phi), std::sin(theta) * std::sin(phi), std::cos(phi));
   }
 
   Mat3 rows3x3(const YAML::Node& n, const std::string& key) const {
@@ -307,6 +320,7 @@ class Reader {
  private:
   std::string file_;
   const SetPaths& origins_;
+  Dialect dialect_;
   mutable std::map<std::string, YAML::Mark> key_marks_;  // filled by check_map
 };
 
