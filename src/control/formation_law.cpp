@@ -33,13 +33,8 @@ JVec turning_about_e3(const Vec3& v0, double rate, double t) {
 
 FormationJets::FormationJets(std::size_t n) : r_d_jets(n), n_(n) {
   const std::size_t pairs = (n + lanes - 1) / lanes;
-  for (auto* v : {&Q, &W, &q_d_given, &q_d, &omega_d, &omega_d_dot, &e_q, &e_omega, &mu, &omega_dot,
-                  &u, &dq_d, &q_dot, &r_d})
-    v->resize(pairs);
-  for (auto* v : {&along, &q_dot_omega_d, &q_dot_omega_d_dot, &inv_den, &mu_scale})
-    v->resize(pairs);
-  r.resize(pairs);
-  factors.resize(pairs);
+  links.resize(pairs);
+  u.resize(pairs);
 }
 
 MULTILIFT_HOT void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
@@ -61,11 +56,12 @@ MULTILIFT_HOT void set_reference_jets(const ControllerConfig& c, const Reference
   }
   const std::size_t n = J.vehicles();
   if (c.formation == Formation::inertial)
-    for (std::size_t p = 0; p < J.Q.size(); ++p)
+    for (std::size_t p = 0; p < J.links.size(); ++p)
       for (std::size_t l = 0; l < lanes; ++l)
-        J.q_d_given[p].set_lane(l, turning_about_e3(c.q_d[vehicle_of(p, l, n)], c.q_d_rate, t));
+        J.links[p].q_d_given.set_lane(l,
+                                      turning_about_e3(c.q_d[vehicle_of(p, l, n)], c.q_d_rate, t));
   else  // s_d(t) of (17), turning about e3 at heading_rate (constant without)
-    J.s_d = c.s_d_rate == 0.0 ? JVec(c.s_d) : turning_about_e3(c.s_d, c.s_d_rate, t);
+    J.frame.s_d = c.s_d_rate == 0.0 ? JVec(c.s_d) : turning_about_e3(c.s_d, c.s_d_rate, t);
   if (c.formation == Formation::relative && !c.r_d_schedule.empty()) {
     // r_id(t) and the factor of (19), 1/((r_id·e3)|Σ r_jd|), as jets: they depend on t
     // alone, so every order is known before the sweep over the orders.
@@ -77,12 +73,13 @@ MULTILIFT_HOT void set_reference_jets(const ControllerConfig& c, const Reference
       sum += r_d[i];
     }
     const Jet sum_norm = norm(sum);
-    for (std::size_t p = 0; p < J.r_d.size(); ++p)
+    for (std::size_t p = 0; p < J.links.size(); ++p)
       for (std::size_t l = 0; l < lanes; ++l) {
+        LinkTerms& L = J.links[p];
         const std::size_t i = vehicle_of(p, l, n);
-        J.r_d[p].set_lane(l, r_d[i]);
+        L.r_d.set_lane(l, r_d[i]);
         const Jet inv = lanes * p + l < n ? Jet(1.0) / (r_d[i].z * sum_norm) : Jet(0.0);
-        for (int k = 0; k <= Jet::N; ++k) J.inv_den[p].c[k][l] = inv.c[k];
+        for (int k = 0; k <= Jet::N; ++k) L.mu_factor_d.c[k][l] = inv.c[k];
       }
   }
 }
@@ -102,69 +99,73 @@ template <int k>
 MULTILIFT_HOT void desired_force_at(const Model& model, const ControllerConfig& c,
                                     FormationJets& J) {
   const Gains& g = c.gains;
+  LoadTerms& L = J.load;
   Vec3 e_y = J.Y.coefficient(k) - J.Yd.coefficient(k);  // (15)
   if (c.error_bound > 0.0) {
     // σ(e_y) = e_y / sqrt(1 + |e_y|²/b²), analytic, so its jet is exact to every order:
     // w = 1 + e_y·e_y/b², r = sqrt(w), σ = e_y / r, coefficient k from those <= k.
-    J.E_y.set_coefficient(k, e_y);
-    J.sat_w.c[k] = square_at(J.E_y, k) / (c.error_bound * c.error_bound) + (k == 0 ? 1.0 : 0.0);
-    sqrt_at(J.sat_w, J.sat_r, k, J.sat_r_r);
-    div_at(e_y, J.sat_r, J.E_sat, k, J.sat_r_r);
-    e_y = J.E_sat.coefficient(k);  // the bounded error in place of e_y in (16)
+    L.e_y.set_coefficient(k, e_y);  // (15)
+    L.sigma_w.c[k] =
+        square_at(L.e_y, k) / (c.error_bound * c.error_bound) + (k == 0 ? 1.0 : 0.0);  // w
+    sqrt_at(L.sigma_w, L.sigma_r, k, L.sigma_r_r);                                     // r
+    div_at(e_y, L.sigma_r, L.sigma, k, L.sigma_r_r);                                   // σ(e_y)
+    e_y = L.sigma.coefficient(k);  // the bounded error in place of e_y in (16)
   }
   const Vec3 e_ydot =
       (k < Jet::N ? Vec3(double(k + 1) * J.Y.coefficient(k + 1)) : Vec3(Vec3::Zero())) -
-      J.Yd_dot.coefficient(k);
-  Vec3 F = -g.k_y * e_y - g.k_ydot * e_ydot + J.Yd_ddot.coefficient(k);
-  if constexpr (k == 0) F -= model.g() * e3;  // g e3, a constant jet
-  J.F_d.set_coefficient(k, model.m_y() * F);  // (16)
+      J.Yd_dot.coefficient(k);                                           // (15)
+  Vec3 F = -g.k_y * e_y - g.k_ydot * e_ydot + J.Yd_ddot.coefficient(k);  // (16)
+  if constexpr (k == 0) F -= model.g() * e3;  // (16) g e3, a constant jet
+  L.F_d.set_coefficient(k, model.m_y() * F);  // (16)
 }
 
 // Coefficient k of the frame (17) and of q_id (18) in the relative mode.
 template <int k>
 MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = J.vehicles();
-  J.F_dot_F.c[k] = square_at(J.F_d, k);
-  sqrt_at(J.F_dot_F, J.F_norm, k, J.F_norm_r);
+  const JVec& F_d = J.load.F_d;
+  Frame& Q = J.frame;
+  Q.F_dot_F.c[k] = square_at(F_d, k);           // (17) |F_d|²
+  sqrt_at(Q.F_dot_F, Q.F_norm, k, Q.F_norm_r);  // (17) |F_d|
   if (k == 0) {
-    if (!std::isfinite(J.F_norm.value()))  // a NaN is no zero: say what it is
+    if (!std::isfinite(Q.F_norm.value()))  // a NaN is no zero: say what it is
       throw ControlOverflow("F_d in (16) is not finite: the state or the reference is not");
-    if (!(J.F_norm.value() > 1e-6))
+    if (!(Q.F_norm.value() > 1e-6))
       throw ControlSingularity("F_d = 0 in (17): the desired force has no direction");
   }
-  div_at(J.F_d.coefficient(k), J.F_norm, J.F_over, k, J.F_norm_r);
-  J.col3.set_coefficient(k, -J.F_over.coefficient(k));  // (17) -F_d/|F_d|
+  div_at(F_d.coefficient(k), Q.F_norm, Q.F_over, k, Q.F_norm_r);  // (17) F_d/|F_d|
+  Q.col3.set_coefficient(k, -Q.F_over.coefficient(k));            // (17) -F_d/|F_d|
   if (n > 1) {
     // A heading that does not turn is a constant jet: one term of the product.
-    J.Fxs.set_coefficient(
-        k, c.s_d_rate == 0.0 ? Vec3(J.F_d.coefficient(k).cross(c.s_d)) : cross_at(J.F_d, J.s_d, k));
-    J.Fxs_dot_Fxs.c[k] = square_at(J.Fxs, k);
-    sqrt_at(J.Fxs_dot_Fxs, J.Fxs_norm, k, J.Fxs_norm_r);
+    Q.Fxs.set_coefficient(k, c.s_d_rate == 0.0 ? Vec3(F_d.coefficient(k).cross(c.s_d))
+                                               : cross_at(F_d, Q.s_d, k));  // (17) F̂_d s_d
+    Q.Fxs_dot_Fxs.c[k] = square_at(Q.Fxs, k);                               // (17) |F̂_d s_d|²
+    sqrt_at(Q.Fxs_dot_Fxs, Q.Fxs_norm, k, Q.Fxs_norm_r);                    // (17) |F̂_d s_d|
     // Within 1e-3 rad of parallel the frame (17) turns faster than any vehicle can follow.
-    if (k == 0 && !(J.Fxs_norm.value() > 1e-3 * J.F_norm.value()))
+    if (k == 0 && !(Q.Fxs_norm.value() > 1e-3 * Q.F_norm.value()))
       throw ControlSingularity("the heading s_d is parallel to F_d in (17)");
-    div_at(J.Fxs.coefficient(k), J.Fxs_norm, J.Fxs_over, k, J.Fxs_norm_r);
-    J.col2.set_coefficient(k, -J.Fxs_over.coefficient(k));   // (17) -F̂_d s_d/|F̂_d s_d|
-    J.col1.set_coefficient(k, cross_at(J.col2, J.col3, k));  // (17), Q ∈ SO(3)
+    div_at(Q.Fxs.coefficient(k), Q.Fxs_norm, Q.Fxs_over, k, Q.Fxs_norm_r);  // (17)
+    Q.col2.set_coefficient(k, -Q.Fxs_over.coefficient(k));   // (17) -F̂_d s_d/|F̂_d s_d|
+    Q.col1.set_coefficient(k, cross_at(Q.col2, Q.col3, k));  // (17), Q ∈ SO(3)
   }
   const bool changing = !c.r_d_schedule.empty();
-  const LVec col1 = splat(J.col1.coefficient(k)), col2 = splat(J.col2.coefficient(k)),
-             col3 = splat(J.col3.coefficient(k));
-  for (std::size_t p = 0; p < J.Q.size(); ++p) {
+  const LVec col1 = splat(Q.col1.coefficient(k)), col2 = splat(Q.col2.coefficient(k)),
+             col3 = splat(Q.col3.coefficient(k));
+  for (LinkTerms& L : J.links) {
     LVec q_d;
     if (!changing) {
-      const LVec& r = J.r[p];
+      const LVec& r = L.constants.r;
       q_d = n > 1 ? r.x * col1 + r.y * col2 + r.z * col3 : r.z * col3;  // (18)
     } else {  // (18) with r_id(t): the product of the jets Q and r_id
-      const LJVec& R = J.r_d[p];
+      const LJVec& R = L.r_d;
       q_d = R.x.c[0] * col1 + R.y.c[0] * col2 + R.z.c[0] * col3;
       for (int j = 1; j <= k; ++j)
-        q_d += R.x.c[j] * splat(J.col1.coefficient(k - j)) +
-               R.y.c[j] * splat(J.col2.coefficient(k - j)) +
-               R.z.c[j] * splat(J.col3.coefficient(k - j));
+        q_d += R.x.c[j] * splat(Q.col1.coefficient(k - j)) +
+               R.y.c[j] * splat(Q.col2.coefficient(k - j)) +
+               R.z.c[j] * splat(Q.col3.coefficient(k - j));
     }
-    if (J.any_inverted) q_d = J.factors[p].sign * q_d;  // Remark 2
-    J.q_d[p].set_coefficient(k, q_d);
+    if (J.any_inverted) q_d = L.constants.sign * q_d;  // Remark 2
+    L.q_d.set_coefficient(k, q_d);
   }
 }
 
@@ -172,67 +173,70 @@ MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J
 // μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i, solving (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
 template <int k>
 MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
-  const std::size_t n = J.vehicles(), pairs = J.Q.size();
+  const std::size_t n = J.vehicles(), pairs = J.links.size();
   if (c.formation == Formation::relative) {
-    for (std::size_t p = 0; p < pairs; ++p) {
-      J.along[p].c[k] = dot_at(J.F_d, J.Q[p], k);
-      if (!c.r_d_schedule.empty()) {  // (19) with r_id(t)
-        J.mu_scale[p].c[k] = mul_at(J.along[p], J.inv_den[p], k);
-        J.mu[p].set_coefficient(k, scale_at(J.mu_scale[p], J.Q[p], k));
+    for (LinkTerms& L : J.links) {
+      L.along.c[k] = dot_at(J.load.F_d, L.q, k);                // (19) F_d·q_i
+      if (!c.r_d_schedule.empty()) {                            // (19) with r_id(t)
+        L.mu_scale.c[k] = mul_at(L.along, L.mu_factor_d, k);    // (19)
+        L.mu.set_coefficient(k, scale_at(L.mu_scale, L.q, k));  // (19)
         continue;
       }
-      J.mu[p].set_coefficient(k, J.factors[p].mu_factor * scale_at(J.along[p], J.Q[p], k));  // (19)
+      L.mu.set_coefficient(k, L.constants.mu_factor * scale_at(L.along, L.q, k));  // (19)
     }
     return;
   }
-  // S Sᵀ = [[a d e], [d b f], [e f c]]: the products in lanes, the sums vehicle by
+  // The entries of S Sᵀ = Σ_i q_i q_iᵀ (21): the products in lanes, the sums vehicle by
   // vehicle in order, so that every lane width gives the same numbers.
-  std::array<double, 6> s{};  // a, b, c, d, e, f
+  InertialSolve& M = J.solve;
+  std::array<double, 6> s{};  // M_xx, M_yy, M_zz, M_xy, M_xz, M_yz
   for (std::size_t p = 0; p < pairs; ++p) {
-    const LJVec& q = J.Q[p];
+    const LJVec& q = J.links[p].q;
     const Lanes v[6] = {mul_at(q.x, q.x, k), mul_at(q.y, q.y, k), mul_at(q.z, q.z, k),
                         mul_at(q.x, q.y, k), mul_at(q.x, q.z, k), mul_at(q.y, q.z, k)};
     for (std::size_t l = 0; l < lanes && lanes * p + l < n; ++l)  // a repeated lane: none
       for (std::size_t j = 0; j < 6; ++j) s[j] = p == 0 && l == 0 ? v[j][l] : s[j] + v[j][l];
   }
-  J.a.c[k] = s[0], J.b.c[k] = s[1], J.c.c[k] = s[2];
-  J.d.c[k] = s[3], J.e.c[k] = s[4], J.f.c[k] = s[5];
-  J.A.c[k] = mul_at(J.b, J.c, k) - mul_at(J.f, J.f, k);
-  J.B.c[k] = mul_at(J.a, J.c, k) - mul_at(J.e, J.e, k);
-  J.C.c[k] = mul_at(J.a, J.b, k) - mul_at(J.d, J.d, k);
-  J.D.c[k] = mul_at(J.e, J.f, k) - mul_at(J.d, J.c, k);
-  J.E.c[k] = mul_at(J.d, J.f, k) - mul_at(J.e, J.b, k);
-  J.F.c[k] = mul_at(J.d, J.e, k) - mul_at(J.a, J.f, k);
-  J.det.c[k] = mul_at(J.a, J.A, k) + mul_at(J.d, J.D, k) + mul_at(J.e, J.E, k);
+  M.M_xx.c[k] = s[0], M.M_yy.c[k] = s[1], M.M_zz.c[k] = s[2];  // (21) S Sᵀ
+  M.M_xy.c[k] = s[3], M.M_xz.c[k] = s[4], M.M_yz.c[k] = s[5];
+  M.adj_xx.c[k] = mul_at(M.M_yy, M.M_zz, k) - mul_at(M.M_yz, M.M_yz, k);  // (21) adj(S Sᵀ)
+  M.adj_yy.c[k] = mul_at(M.M_xx, M.M_zz, k) - mul_at(M.M_xz, M.M_xz, k);
+  M.adj_zz.c[k] = mul_at(M.M_xx, M.M_yy, k) - mul_at(M.M_xy, M.M_xy, k);
+  M.adj_xy.c[k] = mul_at(M.M_xz, M.M_yz, k) - mul_at(M.M_xy, M.M_zz, k);
+  M.adj_xz.c[k] = mul_at(M.M_xy, M.M_yz, k) - mul_at(M.M_xz, M.M_yy, k);
+  M.adj_yz.c[k] = mul_at(M.M_xy, M.M_xz, k) - mul_at(M.M_xx, M.M_yz, k);
+  M.det.c[k] = mul_at(M.M_xx, M.adj_xx, k) + mul_at(M.M_xy, M.adj_xy, k) +
+               mul_at(M.M_xz, M.adj_xz, k);  // (21) det(S Sᵀ), by the first row
   if (k == 0) {
-    const double s = (J.a.value() + J.b.value() + J.c.value()) / 3.0;  // tr(S Sᵀ)/3
+    const double s = (M.M_xx.value() + M.M_yy.value() + M.M_zz.value()) / 3.0;  // tr(S Sᵀ)/3
     // det/(tr/3)³ is 1 for three orthogonal links and 0 for coplanar ones; below 1e-4
     // the solution μ_i grows like 1/sqrt(det) and the formation is treated as singular.
-    if (!(J.det.value() > 1e-4 * s * s * s))
+    if (!(M.det.value() > 1e-4 * s * s * s))
       throw ControlSingularity(
           "S Sᵀ in (21) is singular: the links are (nearly) coplanar, "
           "det(S Sᵀ)/(tr/3)³ = " +
-          number_text(J.det.value() / (s * s * s)));
-    set_reciprocal(J.det_r, J.det.value());
+          number_text(M.det.value() / (s * s * s)));
+    set_reciprocal(M.det_r, M.det.value());
   }
-  const JVec& F = J.F_d;
-  div_at(mul_at(J.A, F.x, k) + mul_at(J.D, F.y, k) + mul_at(J.E, F.z, k), J.det, J.lambda.x, k,
-         J.det_r);
-  div_at(mul_at(J.D, F.x, k) + mul_at(J.B, F.y, k) + mul_at(J.F, F.z, k), J.det, J.lambda.y, k,
-         J.det_r);
-  div_at(mul_at(J.E, F.x, k) + mul_at(J.F, F.y, k) + mul_at(J.C, F.z, k), J.det, J.lambda.z, k,
-         J.det_r);
-  for (std::size_t p = 0; p < pairs; ++p) {
-    J.along[p].c[k] = dot_at(J.Q[p], J.lambda, k);
-    J.mu[p].set_coefficient(k, scale_at(J.along[p], J.Q[p], k));  // (21)
+  // (21) λ = (S Sᵀ)⁻¹F_d = adj(S Sᵀ) F_d / det(S Sᵀ)
+  const JVec& F = J.load.F_d;
+  div_at(mul_at(M.adj_xx, F.x, k) + mul_at(M.adj_xy, F.y, k) + mul_at(M.adj_xz, F.z, k), M.det,
+         M.lambda.x, k, M.det_r);
+  div_at(mul_at(M.adj_xy, F.x, k) + mul_at(M.adj_yy, F.y, k) + mul_at(M.adj_yz, F.z, k), M.det,
+         M.lambda.y, k, M.det_r);
+  div_at(mul_at(M.adj_xz, F.x, k) + mul_at(M.adj_yz, F.y, k) + mul_at(M.adj_zz, F.z, k), M.det,
+         M.lambda.z, k, M.det_r);
+  for (LinkTerms& L : J.links) {
+    L.along.c[k] = dot_at(L.q, M.lambda, k);             // (21) [Sᵀλ]_i = q_i·λ
+    L.mu.set_coefficient(k, scale_at(L.along, L.q, k));  // (21)
   }
 }
 
 // Coefficient k of q̇_i = ω_i × q_i (1), and from it coefficient k + 1 of q_i:
 // (k+1) q_{k+1} = Σ_j ω_j × q_{k-j}.
 template <int k>
-MULTILIFT_HOT void integrate_link_at(FormationJets& J, std::size_t p) {
-  const LJVec &W = J.W[p], &Q = J.Q[p];
+MULTILIFT_HOT void integrate_link_at(LinkTerms& L) {
+  const LJVec &W = L.omega, &Q = L.q;
   // ω_k, the newest number of the sweep, enters last (jet.hpp).
   LVec s = cross(W.coefficient(0), Q.coefficient(k));
   if constexpr (k >= 2) {
@@ -241,8 +245,8 @@ MULTILIFT_HOT void integrate_link_at(FormationJets& J, std::size_t p) {
     s += older;
   }
   if constexpr (k >= 1) s += cross(W.coefficient(k), Q.coefficient(0));
-  J.q_dot[p].set_coefficient(k, s);
-  J.Q[p].set_coefficient(k + 1, (1.0 / (k + 1)) * s);
+  L.q_dot.set_coefficient(k, s);                    // (1) q̇_i = ω_i × q_i
+  L.q.set_coefficient(k + 1, (1.0 / (k + 1)) * s);  // (1)
 }
 
 // Coefficient m of the link law (23)–(24) of link i, then ω_i to order m + 1 and q_i to
@@ -250,23 +254,23 @@ MULTILIFT_HOT void integrate_link_at(FormationJets& J, std::size_t p) {
 // On S², q̂² a = q (q·a) - a, and q_i·q_i = 1 as a jet (q̇_i ⊥ q_i): the double cross
 // products of (23) and (24) are a dot and a scaling (docs/model.md §4).
 template <int m>
-MULTILIFT_HOT void link_at(const Gains& g, bool exact, FormationJets& J, std::size_t p) {
-  const LJVec& q = J.Q[p];
-  const LJVec& w = J.W[p];
-  J.omega_d_dot[p].set_coefficient(m, double(m + 1) * J.omega_d[p].coefficient(m + 1));
-  J.e_q[p].set_coefficient(m, cross_at(J.q_d[p], q, m));  // (23)
-  J.q_dot_omega_d[p].c[m] = dot_at(q, J.omega_d[p], m);
-  J.e_omega[p].set_coefficient(m, w.coefficient(m) + scale_at(J.q_dot_omega_d[p], q, m) -
-                                      J.omega_d[p].coefficient(m));  // (23) ω_i + q̂²ω_id
-  LVec v = -g.k_q * J.e_q[p].coefficient(m) - g.k_omega * J.e_omega[p].coefficient(m) -
-           scale_at(J.q_dot_omega_d[p], J.q_dot[p], m);  // (24)
+MULTILIFT_HOT void link_at(const Gains& g, bool exact, LinkTerms& L) {
+  const LJVec& q = L.q;
+  const LJVec& w = L.omega;
+  L.omega_d_dot.set_coefficient(m, double(m + 1) * L.omega_d.coefficient(m + 1));  // (24) ω̇_id
+  L.e_q.set_coefficient(m, cross_at(L.q_d, q, m));                                 // (23)
+  L.q_dot_omega_d.c[m] = dot_at(q, L.omega_d, m);  // (23) q_i·ω_id
+  L.e_omega.set_coefficient(m, w.coefficient(m) + scale_at(L.q_dot_omega_d, q, m) -
+                                   L.omega_d.coefficient(m));  // (23) ω_i + q̂²ω_id
+  LVec v = -g.k_q * L.e_q.coefficient(m) - g.k_omega * L.e_omega.coefficient(m) -
+           scale_at(L.q_dot_omega_d, L.q_dot, m);  // (24)
   if (exact) {
-    J.q_dot_omega_d_dot[p].c[m] = dot_at(q, J.omega_d_dot[p], m);
-    v += J.omega_d_dot[p].coefficient(m) - scale_at(J.q_dot_omega_d_dot[p], q, m);  // (24) -q̂²ω̇_id
+    L.q_dot_omega_d_dot.c[m] = dot_at(q, L.omega_d_dot, m);                   // (24) q_i·ω̇_id
+    v += L.omega_d_dot.coefficient(m) - scale_at(L.q_dot_omega_d_dot, q, m);  // (24) -q̂²ω̇_id
   }
-  J.omega_dot[p].set_coefficient(m, v);
-  J.W[p].set_coefficient(m + 1, (1.0 / (m + 1)) * v);
-  integrate_link_at<m + 1>(J, p);
+  L.omega_dot.set_coefficient(m, v);                    // (24) ω̇_i
+  L.omega.set_coefficient(m + 1, (1.0 / (m + 1)) * v);  // (24)
+  integrate_link_at<m + 1>(L);
 }
 
 // Order k of the load terms needs y to order k + 1; order k - 2 of the link terms
@@ -275,29 +279,29 @@ MULTILIFT_HOT void link_at(const Gains& g, bool exact, FormationJets& J, std::si
 template <int k>
 MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exact,
                          FormationJets& J) {
-  const std::size_t n = model.n(), pairs = J.Q.size();
+  const std::size_t n = model.n();
   desired_force_at<k>(model, c, J);
   if (c.formation == Formation::relative) relative_frame_at<k>(c, J);
   if constexpr (k >= 1)
-    for (std::size_t p = 0; p < pairs; ++p) {  // ω_id = q_id × q̇_id to order k - 1
-      J.dq_d[p].set_coefficient(k - 1, double(k) * J.q_d[p].coefficient(k));
-      J.omega_d[p].set_coefficient(k - 1, cross_at(J.q_d[p], J.dq_d[p], k - 1));
+    for (LinkTerms& L : J.links) {  // ω_id = q_id × q̇_id to order k - 1
+      L.q_d_dot.set_coefficient(k - 1, double(k) * L.q_d.coefficient(k));   // q̇_id
+      L.omega_d.set_coefficient(k - 1, cross_at(L.q_d, L.q_d_dot, k - 1));  // ω_id
     }
   if constexpr (k >= 2)
-    for (std::size_t p = 0; p < pairs; ++p) link_at<k - 2>(c.gains, exact, J, p);
+    for (LinkTerms& L : J.links) link_at<k - 2>(c.gains, exact, L);
   if constexpr (k <= mu_order) {
     mu_at<k>(c, J);
     // Σ_i μ_i vehicle by vehicle, in order (a repeated lane is left out).
     Vec3 sum = Vec3::Zero();
     for_each_vehicle(n, [&](std::size_t i, auto l) {
-      const Vec3 mu_i = lane(J.mu[i / lanes].coefficient(k), l);
+      const Vec3 mu_i = lane(J.links[i / lanes].mu.coefficient(k), l);
       sum = i == 0 ? mu_i : Vec3(sum + mu_i);
     });
-    J.sum_mu.set_coefficient(k, sum);
-    Vec3 y_ddot = J.inv_m_y * sum;
-    if constexpr (k == 0) y_ddot = model.g() * e3 + y_ddot;
-    J.y_ddot.set_coefficient(k, y_ddot);  // (13)
-    J.Y.set_coefficient(k + 2, (1.0 / ((k + 1) * (k + 2))) * J.y_ddot.coefficient(k));
+    J.load.sum_mu.set_coefficient(k, sum);                   // (13) Σ_i μ_i
+    Vec3 y_ddot = J.inv_m_y * sum;                           // (13)
+    if constexpr (k == 0) y_ddot = model.g() * e3 + y_ddot;  // (13)
+    J.load.y_ddot.set_coefficient(k, y_ddot);                // (13)
+    J.Y.set_coefficient(k + 2, (1.0 / ((k + 1) * (k + 2))) * J.load.y_ddot.coefficient(k));  // (13)
   }
 }
 
@@ -307,18 +311,19 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
 // u_i = μ_i + m_i l_i |ω_i|² q_i + (m_i/m_y) Σ_j μ_j + m_i l_i q̂_i ω̇_i.
 template <int k>
 MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww) {
-  const LJVec& q = J.Q[p];
-  const LJVec& w = J.W[p];
-  ww.c[k] = J.factors[p].ml * square_at(w, k);
-  J.u[p].set_coefficient(k, J.mu[p].coefficient(k) + scale_at(ww, q, k) +
-                                J.factors[p].m_over_my * splat(J.sum_mu.coefficient(k)) +
-                                J.factors[p].ml * cross_at(q, J.omega_dot[p], k));  // (26)
+  const LinkTerms& L = J.links[p];
+  const LJVec& q = L.q;
+  const LJVec& w = L.omega;
+  ww.c[k] = L.constants.ml * square_at(w, k);  // (26) m_i l_i |ω_i|²
+  J.u[p].set_coefficient(k, L.mu.coefficient(k) + scale_at(ww, q, k) +
+                                L.constants.m_over_my * splat(J.load.sum_mu.coefficient(k)) +
+                                L.constants.ml * cross_at(q, L.omega_dot, k));  // (26)
 }
 
 }  // namespace
 
 MULTILIFT_HOT void control_forces(FormationJets& J) {
-  for (std::size_t p = 0; p < J.Q.size(); ++p) {
+  for (std::size_t p = 0; p < J.links.size(); ++p) {
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
     LJet ww;
     control_force_at<0>(J, p, ww);
@@ -333,7 +338,8 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
   J.inv_m_y = 1.0 / m_y;
   J.any_inverted = false;
   for (std::size_t i = 0; i < n; ++i) J.any_inverted |= !c.inverted.empty() && c.inverted[i];
-  for (std::size_t p = 0; p < J.Q.size(); ++p) {
+  for (std::size_t p = 0; p < J.links.size(); ++p) {
+    LinkTerms& L = J.links[p];
     LVec r;
     Lanes sign{}, ml{}, m_over_my{};
     for (std::size_t l = 0; l < lanes; ++l) {
@@ -346,19 +352,19 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
       ml[l] = model.m(i) * model.l(i);
       m_over_my[l] = model.m(i) / m_y;
     }
-    J.r[p] = r;
-    J.factors[p].sign = sign;
-    J.factors[p].ml = ml;
-    J.factors[p].m_over_my = m_over_my;
+    L.constants.r = r;
+    L.constants.sign = sign;
+    L.constants.ml = ml;
+    L.constants.m_over_my = m_over_my;
   }
   if (c.formation == Formation::relative && c.r_d_schedule.empty()) {
     // The constant factor 1/((r_id·e3)|Σ_j r_jd|) of (19); 0 in a repeated lane.
     Vec3 sum_r = Vec3::Zero();
     for (const Vec3& r : c.r_d) sum_r += r;
     const double sum_r_norm = sum_r.norm();
-    for (std::size_t p = 0; p < J.Q.size(); ++p)
+    for (std::size_t p = 0; p < J.links.size(); ++p)
       for (std::size_t l = 0; l < lanes; ++l)
-        J.factors[p].mu_factor[l] =
+        J.links[p].constants.mu_factor[l] =
             lanes * p + l < n ? 1.0 / (c.r_d[lanes * p + l].dot(e3) * sum_r_norm) : 0.0;
   }
 }
@@ -371,22 +377,23 @@ MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig&
   J.Y = JVec();
   J.Y.set_coefficient(0, x.y());
   J.Y.set_coefficient(1, x.y_dot());
-  J.sum_mu = JVec();
-  J.y_ddot = JVec();
-  for (std::size_t p = 0; p < J.Q.size(); ++p) {
+  J.load.sum_mu = JVec();
+  J.load.y_ddot = JVec();
+  for (std::size_t p = 0; p < J.links.size(); ++p) {
+    LinkTerms& L = J.links[p];
     const auto of = [&](auto v) {
       return LVec{gather(p, n, [&](std::size_t i) { return v(i).x(); }),
                   gather(p, n, [&](std::size_t i) { return v(i).y(); }),
                   gather(p, n, [&](std::size_t i) { return v(i).z(); })};
     };
-    J.W[p].set_coefficient(0, of([&](std::size_t i) { return x.omega(i); }));
-    J.Q[p].set_coefficient(0, of([&](std::size_t i) { return x.q(i); }));
-    integrate_link_at<0>(J, p);
+    L.omega.set_coefficient(0, of([&](std::size_t i) { return x.omega(i); }));
+    L.q.set_coefficient(0, of([&](std::size_t i) { return x.q(i); }));
+    integrate_link_at<0>(L);
     if (c.formation == Formation::inertial) {
-      J.q_d[p] = J.q_d_given[p];
+      L.q_d = L.q_d_given;
       if (J.any_inverted)
         for (int k = 0; k <= Jet::N; ++k)
-          J.q_d[p].set_coefficient(k, J.factors[p].sign * J.q_d[p].coefficient(k));
+          L.q_d.set_coefficient(k, L.constants.sign * L.q_d.coefficient(k));
     }
   }
 
@@ -397,7 +404,7 @@ MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig&
   // Non-finite terms mean the state has run so far from the reference that the law
   // overflows.
   bool finite = J.Y.coefficient(Jet::N).allFinite();
-  for (const LJVec& w : J.W) finite &= all_finite(w.coefficient(link_order + 1));
+  for (const LinkTerms& L : J.links) finite &= all_finite(L.omega.coefficient(link_order + 1));
   if (!finite)
     throw ControlOverflow(
         "the control law overflowed (non-finite feedforward terms): the closed loop is "

@@ -15,48 +15,91 @@
 namespace multilift::detail {
 inline namespace MULTILIFT_LANE_NS {
 
+// The load terms (15), (16) and (13), to the orders solve_closed_loop states.
+struct LoadTerms {
+  JVec F_d;     // (16)
+  JVec sum_mu;  // Σ_i μ_i of (13)
+  JVec y_ddot;  // (13)
+  // The bounded load error σ(e_y) = e_y / sqrt(w), w = 1 + |e_y|²/b², of
+  // controller.error_bound, in place of e_y (15) in (16); r = sqrt(w) and its Reciprocal.
+  JVec e_y, sigma;
+  Jet sigma_w, sigma_r;
+  Reciprocal sigma_r_r;
+};
+
+// The relative configuration frame Q = [col1, col2, col3] of (17), from F_d and s_d, with
+// the norms it divides by and their Reciprocals.
+struct Frame {
+  JVec s_d;                   // s_d(t) of (17)
+  JVec F_over;                // F_d/|F_d|
+  Jet F_dot_F, F_norm;        // F_d·F_d, |F_d|
+  Reciprocal F_norm_r;        // of |F_d|
+  JVec Fxs, Fxs_over;         // F̂_d s_d = F_d × s_d, F̂_d s_d/|F̂_d s_d|
+  Jet Fxs_dot_Fxs, Fxs_norm;  // |F̂_d s_d|², |F̂_d s_d|
+  Reciprocal Fxs_norm_r;      // of |F̂_d s_d|
+  JVec col1, col2, col3;  // -F̂_d² s_d/|F̂_d² s_d| = col2 × col3, -F̂_d s_d/|F̂_d s_d|, -F_d/|F_d|
+};
+
+// The solve of (21): M = S Sᵀ = Σ_i q_i q_iᵀ, S = [q_1 … q_n], symmetric; λ = M⁻¹F_d by the
+// adjugate, adj(M) F_d / det M, and then μ_i = (q_i·λ) q_i, as [Sᵀλ]_i = q_i·λ.
+struct InertialSolve {
+  Jet M_xx, M_yy, M_zz, M_xy, M_xz, M_yz;  // the entries of S Sᵀ
+  // The entries of adj(S Sᵀ), symmetric as S Sᵀ: its cofactors, e.g.
+  // adj_xx = M_yy M_zz - M_yz², adj_xy = M_xz M_yz - M_xy M_zz.
+  Jet adj_xx, adj_yy, adj_zz, adj_xy, adj_xz, adj_yz;
+  Jet det;           // det(S Sᵀ) = M_xx adj_xx + M_xy adj_xy + M_xz adj_xz
+  Reciprocal det_r;  // of det
+  JVec lambda;       // (S Sᵀ)⁻¹ F_d
+};
+
+// The factors of group p's vehicles that depend on the model and the configuration alone
+// (set_constants).
+struct LinkConstants {
+  LVec r;             // r_id of (18)
+  Lanes mu_factor{};  // 1/((r_id·e3)|Σ r_jd|) of (19), 0 in a repeated lane
+  Lanes ml{};         // m_i l_i
+  Lanes m_over_my{};  // m_i/m_y
+  Lanes sign{};       // Remark 2: -1 in the lanes of vehicles below the load
+};
+
+// The terms of one group ("pair") of vehicles, lanes·p + l, l < lanes (jet.hpp, Lanes).
+// Where n is not a multiple of lanes, the last group's spare lanes repeat vehicle n - 1
+// and are left out of every sum.
+struct LinkTerms {
+  // Along the simplified closed loop from the current state: q_i, ω_i and q̇_i = ω_i × q_i (1).
+  LJVec q, omega, q_dot;
+  LJVec q_d_given;     // q_id(t) in the inertial mode, which does not depend on the state
+  LJVec q_d;           // (18), or q_d_given
+  LJVec q_d_dot;       // q̇_id
+  LJVec omega_d;       // ω_id = q_id × q̇_id
+  LJVec omega_d_dot;   // ω̇_id
+  LJVec e_q, e_omega;  // (23)
+  LJVec mu;            // (19) or (21)
+  LJVec omega_dot;     // ω̇_i of (24)
+  LJet along;          // F_d·q_i of (19), or q_i·λ of (21)
+  LJet q_dot_omega_d, q_dot_omega_d_dot;  // q_i·ω_id and q_i·ω̇_id of (23), (24)
+  // A formation changing in time: the jets of r_id(t), of the factor
+  // 1/((r_id·e3)|Σ r_jd|) of (19) (0 in a repeated lane), and of its product with F_d·q_i.
+  LJVec r_d;
+  LJet mu_factor_d, mu_scale;
+  LinkConstants constants;
+};
+
 struct FormationJets {
-  // Along the simplified closed loop from the current state: the load position, and per
-  // group ("pair") of vehicles (lanes·p + l, l < lanes; jet.hpp, Lanes) the link
-  // directions and angular velocities. Where n is not a multiple of lanes, the last
-  // group's spare lanes repeat vehicle n - 1 and are left out of every sum.
-  JVec Y;
-  std::vector<LJVec> Q, W;
-  // y_d, ẏ_d, ÿ_d; and q_id(t) in the inertial mode, which does not depend on the state.
+  JVec Y;  // y along the simplified closed loop from the current state
+  // y_d, ẏ_d, ÿ_d.
   JVec Yd, Yd_dot, Yd_ddot;
-  std::vector<LJVec> q_d_given;
+  LoadTerms load;
+  Frame frame;
+  InertialSolve solve;
+  std::vector<LinkTerms> links;  // per group of vehicles
+  std::vector<LJVec> u;          // (26) per group, what the attitude law takes
 
-  // The law's quantities (coefficients to the orders solve_closed_loop states); the links'
-  // per pair of vehicles.
-  JVec F_d, sum_mu, y_ddot;
-  std::vector<LJVec> q_d, omega_d, omega_d_dot, e_q, e_omega, mu, omega_dot, u;
-
-  // Intermediates, kept between the orders of one evaluation: the frame (17) and its
-  // norms, the adjugate solve of (21), and per pair the factors of (19)/(21) and (24).
-  JVec s_d, F_over, Fxs, Fxs_over, col1, col2, col3, lambda;
-  Jet F_dot_F, F_norm, Fxs_dot_Fxs, Fxs_norm;
-  Reciprocal F_norm_r, Fxs_norm_r, det_r, sat_r_r;
-  // The bounded load error σ(e_y) of controller.error_bound, and its factors.
-  JVec E_y, E_sat;
-  Jet sat_w, sat_r;
-  Jet a, b, c, d, e, f, A, B, C, D, E, F, det;
-  std::vector<LJet> along, q_dot_omega_d, q_dot_omega_d_dot;
-  std::vector<LJVec> dq_d, q_dot;
-
-  // A formation changing in time: the jets of r_id(t), and per pair the factor
-  // 1/((r_id·e3)|Σ r_jd|) of (19) and its product with F_d·q_i.
-  std::vector<LJVec> r_d;
-  std::vector<LJet> inv_den, mu_scale;
-  std::vector<std::array<Vec3, 8>> r_d_series;  // scratch of formation_at
-  // Per pair: r_id, 1/((r_id·e3)|Σ r_jd|) of (19) (0 in a repeated lane), m_i l_i, m_i/m_y.
-  std::vector<LVec> r;
-  struct Factors {
-    Lanes mu_factor{}, ml{}, m_over_my{}, sign{};
-  };
-  std::vector<Factors> factors;
-  double inv_m_y = 0.0;        // 1/m_y of (13)
-  bool any_inverted = false;   // Remark 2: sign is -1 in the lanes of vehicles below
-  std::vector<JVec> r_d_jets;  // r_id(t) per vehicle
+  // A formation changing in time: r_id(t) per vehicle, and the scratch of formation_at.
+  std::vector<JVec> r_d_jets;
+  std::vector<std::array<Vec3, 8>> r_d_series;
+  double inv_m_y = 0.0;       // 1/m_y of (13)
+  bool any_inverted = false;  // Remark 2: some vehicle is below the load
 
   explicit FormationJets(std::size_t n);
   std::size_t vehicles() const { return n_; }
@@ -65,17 +108,18 @@ struct FormationJets {
   std::size_t n_;
 };
 
-// Vehicle i's value of a quantity held per pair, i in lane l.
+// Vehicle i's value of a quantity of its group's LinkTerms, i in lane l.
 template <std::size_t l>
-Vec3 value_of(const std::vector<LJVec>& v, std::size_t i, std::integral_constant<std::size_t, l>) {
-  return lane(v[i / lanes].coefficient(0), l);
+Vec3 value_of(const FormationJets& J, LJVec LinkTerms::*v, std::size_t i,
+              std::integral_constant<std::size_t, l>) {
+  return lane((J.links[i / lanes].*v).coefficient(0), l);
 }
 
 // Jet of Rz(rate·t) v₀, a vector turning about e3 (inertial q_id(t), b_1i(t)).
 JVec turning_about_e3(const Vec3& v0, double rate, double t);
 
-// The factors that depend on the model and the configuration alone (r, factors,
-// any_inverted), once: neither changes during the law's life.
+// The factors that depend on the model and the configuration alone (LinkConstants,
+// inv_m_y, any_inverted), once: neither changes during the law's life.
 void set_constants(const Model& model, const ControllerConfig& c, FormationJets& J);
 
 // Sets the reference jets and, in the inertial mode, the jets of q_id(t).

@@ -46,19 +46,19 @@ class Kernel final : public LawKernel {
       out.y_d = J.Yd.value();
       out.e_y = x.y() - out.y_d;
       out.e_ydot = x.y_dot() - J.Yd_dot.value();
-      out.F_d = J.F_d.value();
+      out.F_d = J.load.F_d.value();
     }
     for_each_vehicle(n, [&](std::size_t i, auto l) {
       VehicleControl& v = out.vehicles[i];
       if (everything) {
-        v.q_d = value_of(J.q_d, i, l);
-        v.omega_d = value_of(J.omega_d, i, l);
-        v.omega_d_dot = exact ? value_of(J.omega_d_dot, i, l) : Vec3::Zero();
-        v.e_q = value_of(J.e_q, i, l);
-        v.e_omega = value_of(J.e_omega, i, l);
-        v.mu = value_of(J.mu, i, l);
+        v.q_d = value_of(J, &LinkTerms::q_d, i, l);
+        v.omega_d = value_of(J, &LinkTerms::omega_d, i, l);
+        v.omega_d_dot = exact ? value_of(J, &LinkTerms::omega_d_dot, i, l) : Vec3::Zero();
+        v.e_q = value_of(J, &LinkTerms::e_q, i, l);
+        v.e_omega = value_of(J, &LinkTerms::e_omega, i, l);
+        v.mu = value_of(J, &LinkTerms::mu, i, l);
       }
-      v.u = value_of(J.u, i, l);
+      v.u = lane(J.u[i / detail::lanes].coefficient(0), l);
       if (config_.model != AttitudeModel::full) {
         v.R_c = Mat3::Identity();
         v.Omega_c.setZero();
