@@ -69,53 +69,11 @@ inline Jet operator*(double s, Jet a) {
   for (double& v : a.c) v *= s;
   return a;
 }
-// The product to order D only, the higher coefficients left zero. Each coefficient is
-// the same sum as in the full product, so it is the same to the last bit: quantities
-// needed to a low order only (the links' terms) are computed at that order.
-template <int D>
-inline Jet mul(const Jet& a, const Jet& b) {
-  static_assert(D >= 0 && D <= Jet::N);
-  Jet r;
-  for (int k = 0; k <= D; ++k) {
-    double s = a.c[0] * b.c[k];
-    for (int j = 1; j <= k; ++j) s += a.c[j] * b.c[k - j];
-    r.c[k] = s;
-  }
-  return r;
-}
-inline Jet operator*(const Jet& a, const Jet& b) {
-  return mul<Jet::N>(a, b);
-}
 inline Jet& operator+=(Jet& a, const Jet& b) {
   return a = a + b;
 }
 inline Jet& operator-=(Jet& a, const Jet& b) {
   return a = a - b;
-}
-
-// a / b by the recurrence b·r = a.
-inline Jet operator/(const Jet& a, const Jet& b) {
-  Jet r;
-  const double inv = 1.0 / b.c[0];
-  for (int k = 0; k <= Jet::N; ++k) {
-    double s = a.c[k];
-    for (int j = 0; j < k; ++j) s -= r.c[j] * b.c[k - j];
-    r.c[k] = s * inv;
-  }
-  return r;
-}
-
-// sqrt by the recurrence r·r = a; a.c[0] > 0.
-inline Jet sqrt(const Jet& a) {
-  Jet r;
-  r.c[0] = std::sqrt(a.c[0]);
-  const double inv = 0.5 / r.c[0];
-  for (int k = 1; k <= Jet::N; ++k) {
-    double s = a.c[k];
-    for (int j = 1; j < k; ++j) s -= r.c[j] * r.c[k - j];
-    r.c[k] = s * inv;
-  }
-  return r;
 }
 
 // d/dt: the top coefficient is unknown afterwards and set to zero.
@@ -164,33 +122,11 @@ inline V operator*(double s, const V& a) {
   return {s * a.x, s * a.y, s * a.z};
 }
 
-template <int D = Jet::N>
-inline JVec scale(const Jet& s, const JVec& a) {
-  return {mul<D>(s, a.x), mul<D>(s, a.y), mul<D>(s, a.z)};
-}
-inline JVec operator*(const Jet& s, const JVec& a) {
-  return scale(s, a);
-}
-inline JVec operator/(const JVec& a, const Jet& s) {
-  return {a.x / s, a.y / s, a.z / s};
-}
 inline JVec& operator+=(JVec& a, const JVec& b) {
   return a = a + b;
 }
 inline JVec& operator-=(JVec& a, const JVec& b) {
   return a = a - b;
-}
-template <int D = Jet::N>
-inline Jet dot(const JVec& a, const JVec& b) {
-  return mul<D>(a.x, b.x) + mul<D>(a.y, b.y) + mul<D>(a.z, b.z);
-}
-template <int D = Jet::N>
-inline JVec cross(const JVec& a, const JVec& b) {
-  return {mul<D>(a.y, b.z) - mul<D>(a.z, b.y), mul<D>(a.z, b.x) - mul<D>(a.x, b.z),
-          mul<D>(a.x, b.y) - mul<D>(a.y, b.x)};
-}
-inline Jet norm(const JVec& a) {
-  return sqrt(dot(a, a));
 }
 inline JVec d_dt(const JVec& a) {
   return {d_dt(a.x), d_dt(a.y), d_dt(a.z)};
@@ -298,19 +234,29 @@ struct VecOf<double __attribute__((vector_size(8 * lanes)))> {  // Lanes, as a t
   using type = LVec;
 };
 
-// One coefficient at a time, for evaluations that go order by order (each quantity's
-// coefficient k computed once, when the coefficients below it are known), on jets of
-// doubles, of Lanes, or one of each. Each is the sum of the coefficient k of the
-// whole-jet operation above, equal to it to rounding, with the terms that hold
-// coefficient k of an argument added last: in such a sweep those are the newest numbers,
-// and the rest of the sum is computed while they are (the sweep is a chain of dependent
-// operations, whose latency sets its speed). `r` holds the coefficients < k already.
+// The products, quotients and square roots of jets, one coefficient at a time: the one
+// definition of each, which the whole-jet operations below loop over k. An evaluation
+// that goes order by order (each quantity's coefficient k computed once, when the
+// coefficients below it are known) calls them directly, on jets of doubles, of Lanes, or
+// one of each. In each sum the terms that hold coefficient k of an argument are added
+// last: in such a sweep those are the newest numbers, and the rest of the sum is
+// computed while they are (the sweep is a chain of dependent operations, whose latency
+// sets its speed). `r` holds the coefficients < k already.
+//
+// The whole-jet operations, whose arguments are all known at once, add the same terms in
+// order instead, j = 0, 1, …, k: Sum::in_order. The two orders give the same sum to
+// rounding, not to the bit, so the order is part of what each result is.
+enum class Sum { newest_last, in_order };
 
-// Coefficient k of a·b (mul).
-template <class A, class B>
+// Coefficient k of a·b.
+template <Sum O = Sum::newest_last, class A, class B>
 inline auto mul_at(const A& a, const B& b, int k) {
   if (k == 0) return a.c[0] * b.c[0];
   auto s = a.c[0] * b.c[k];
+  if constexpr (O == Sum::in_order) {
+    for (int j = 1; j <= k; ++j) s += a.c[j] * b.c[k - j];
+    return s;
+  }
   if (k >= 2) {
     auto older = a.c[1] * b.c[k - 1];
     for (int j = 2; j < k; ++j) older += a.c[j] * b.c[k - j];
@@ -353,29 +299,38 @@ inline void set_reciprocal(LReciprocal& r, Lanes b0) {
   r.half = 0.5 * r.inv;
 }
 
-// Coefficient k of a / b (operator/), where a_k is the numerator's coefficient k and
-// rec the Reciprocal of b.
-template <class T, class B, class R, class I>
+// Coefficient k of a / b, by the recurrence b·r = a, where a_k is the numerator's
+// coefficient k and rec the Reciprocal of b.
+template <Sum O = Sum::newest_last, class T, class B, class R, class I>
 inline void div_at(T a_k, const B& b, R& r, int k, const I& rec) {
   if (k == 0) {
     r.c[0] = a_k * rec.inv;
     return;
   }
   auto s = a_k - r.c[0] * b.c[k];
-  if (k >= 2) {
+  if constexpr (O == Sum::in_order) {
+    for (int j = 1; j < k; ++j) s -= r.c[j] * b.c[k - j];
+  } else if (k >= 2) {
     auto older = r.c[1] * b.c[k - 1];
     for (int j = 2; j < k; ++j) older += r.c[j] * b.c[k - j];
     s -= older;
   }
   r.c[k] = s * rec.inv;
 }
-// Coefficient k of r = sqrt(a); at k = 0 it also makes rec, the Reciprocal of r, which
-// the higher coefficients and the quotients by r take.
-template <class A, class I>
+// Coefficient k of r = sqrt(a), by the recurrence r·r = a, a₀ > 0; at k = 0 it also
+// makes rec, the Reciprocal of r, which the higher coefficients and the quotients by r
+// take.
+template <Sum O = Sum::newest_last, class A, class I>
 inline void sqrt_at(const A& a, A& r, int k, I& rec) {
   if (k == 0) {
     r.c[0] = sqrt_of(a.c[0]);
     set_reciprocal(rec, r.c[0]);
+    return;
+  }
+  if constexpr (O == Sum::in_order) {
+    auto s = a.c[k];
+    for (int j = 1; j < k; ++j) s -= r.c[j] * r.c[k - j];
+    r.c[k] = s * rec.half;
     return;
   }
   if (k == 1) {
@@ -387,9 +342,9 @@ inline void sqrt_at(const A& a, A& r, int k, I& rec) {
   r.c[k] = (a.c[k] - older) * rec.half;
 }
 // Coefficient k of dot(a, b).
-template <class A, class B>
+template <Sum O = Sum::newest_last, class A, class B>
 inline auto dot_at(const A& a, const B& b, int k) {
-  return mul_at(a.x, b.x, k) + mul_at(a.y, b.y, k) + mul_at(a.z, b.z, k);
+  return mul_at<O>(a.x, b.x, k) + mul_at<O>(a.y, b.y, k) + mul_at<O>(a.z, b.z, k);
 }
 // Coefficient k of a·a: each product a_j a_{k-j} once, doubled (exactly); equal to
 // mul_at(a, a, k) to rounding.
@@ -414,17 +369,18 @@ inline Lanes square_at(const LJVec& a, int k) {
   return square_at_vec(a, k);
 }
 // Coefficient k of cross(a, b).
-template <class A, class B>
+template <Sum O = Sum::newest_last, class A, class B>
 inline auto cross_at(const A& a, const B& b, int k) {
   using V = typename VecOf<decltype(mul_at(a.x, b.x, k))>::type;
-  return V{mul_at(a.y, b.z, k) - mul_at(a.z, b.y, k), mul_at(a.z, b.x, k) - mul_at(a.x, b.z, k),
-           mul_at(a.x, b.y, k) - mul_at(a.y, b.x, k)};
+  return V{mul_at<O>(a.y, b.z, k) - mul_at<O>(a.z, b.y, k),
+           mul_at<O>(a.z, b.x, k) - mul_at<O>(a.x, b.z, k),
+           mul_at<O>(a.x, b.y, k) - mul_at<O>(a.y, b.x, k)};
 }
-// Coefficient k of scale(s, a).
-template <class S, class A>
+// Coefficient k of s a, a scalar jet times a vector jet.
+template <Sum O = Sum::newest_last, class S, class A>
 inline auto scale_at(const S& s, const A& a, int k) {
   using V = typename VecOf<decltype(mul_at(s, a.x, k))>::type;
-  return V{mul_at(s, a.x, k), mul_at(s, a.y, k), mul_at(s, a.z, k)};
+  return V{mul_at<O>(s, a.x, k), mul_at<O>(s, a.y, k), mul_at<O>(s, a.z, k)};
 }
 // Coefficient k of a / s (a vector jet over a jet), the quotient's coefficients < k in r;
 // one reciprocal (rec, of s) for the three components.
@@ -447,6 +403,72 @@ inline void div_at(const Vec3& a_k, const Jet& s, JVec& r, int k, const Reciproc
 }
 inline void div_at(const LVec& a_k, const LJet& s, LJVec& r, int k, const LReciprocal& rec) {
   div_vec_at(a_k, s, r, k, rec);
+}
+
+// Whole jets, coefficient by coefficient through the recurrences above (Sum::in_order).
+
+// The product to order D only, the higher coefficients left zero: quantities needed to a
+// low order only are computed at that order, each coefficient the same as in the full
+// product.
+template <int D>
+inline Jet mul(const Jet& a, const Jet& b) {
+  static_assert(D >= 0 && D <= Jet::N);
+  Jet r;
+  for (int k = 0; k <= D; ++k) r.c[k] = mul_at<Sum::in_order>(a, b, k);
+  return r;
+}
+inline Jet operator*(const Jet& a, const Jet& b) {
+  return mul<Jet::N>(a, b);
+}
+inline Jet operator/(const Jet& a, const Jet& b) {
+  Jet r;
+  Reciprocal rec;
+  set_reciprocal(rec, b.c[0]);
+  for (int k = 0; k <= Jet::N; ++k) div_at<Sum::in_order>(a.c[k], b, r, k, rec);
+  return r;
+}
+// a.c[0] > 0.
+inline Jet sqrt(const Jet& a) {
+  Jet r;
+  Reciprocal rec{};  // made by sqrt_at at k = 0
+  for (int k = 0; k <= Jet::N; ++k) sqrt_at<Sum::in_order>(a, r, k, rec);
+  return r;
+}
+
+template <int D = Jet::N>
+inline JVec scale(const Jet& s, const JVec& a) {
+  JVec r;
+  for (int k = 0; k <= D; ++k) r.set_coefficient(k, scale_at<Sum::in_order>(s, a, k));
+  return r;
+}
+inline JVec operator*(const Jet& s, const JVec& a) {
+  return scale(s, a);
+}
+inline JVec operator/(const JVec& a, const Jet& s) {
+  JVec r;
+  Reciprocal rec;
+  set_reciprocal(rec, s.c[0]);
+  for (int k = 0; k <= Jet::N; ++k) {  // each component as a quotient of jets
+    div_at<Sum::in_order>(a.x.c[k], s, r.x, k, rec);
+    div_at<Sum::in_order>(a.y.c[k], s, r.y, k, rec);
+    div_at<Sum::in_order>(a.z.c[k], s, r.z, k, rec);
+  }
+  return r;
+}
+template <int D = Jet::N>
+inline Jet dot(const JVec& a, const JVec& b) {
+  Jet r;
+  for (int k = 0; k <= D; ++k) r.c[k] = dot_at<Sum::in_order>(a, b, k);
+  return r;
+}
+template <int D = Jet::N>
+inline JVec cross(const JVec& a, const JVec& b) {
+  JVec r;
+  for (int k = 0; k <= D; ++k) r.set_coefficient(k, cross_at<Sum::in_order>(a, b, k));
+  return r;
+}
+inline Jet norm(const JVec& a) {
+  return sqrt(dot(a, a));
 }
 
 }  // namespace MULTILIFT_LANE_NS
