@@ -427,6 +427,38 @@ def test_state_is_a_copy_and_settable(relative):
         sim.state = {"z": [0, 0, 0]}
 
 
+ROPE = """
+name: rope
+duration: 0.2
+payload: {mass: 0.5}
+vehicles:
+  - {mass: 1.5, inertia: [0.082, 0.0845, 0.1377], link_length: 1,
+     link: {type: elastic, stiffness: 200}}
+  - {mass: 1.5, inertia: [0.082, 0.0845, 0.1377], link_length: 1, link_direction: [0.6, 0, 0.8],
+     link: {type: cable, distance: 0.9}}
+controller: {type: open-loop, thrust: [19.62, 0]}
+"""
+
+
+def test_state_holds_the_links_modes():
+    # An elastic cable starts loose at its length (mode 1) and pulls once stretched (2); a
+    # cable given shorter than its length starts slack (1). The modes read and set as the
+    # other parts do, and a mode a link does not have is refused.
+    sim = multilift.Simulator(multilift.parse_scenario(ROPE))
+    x = sim.state
+    assert x["slack"].shape == (2, 1) and x["r"].shape == (2, 3)
+    assert list(x["slack"][:, 0]) == [1.0, 1.0]
+    sim.step(50)
+    assert sim.state["slack"][0, 0] == 2.0, "the rope pulls"
+    assert sim.sample()["stretch"].shape == (1,)
+    with pytest.raises(ValueError, match="has no mode 0"):
+        sim.state = {"slack": [[0.0], [1.0]]}
+    with pytest.raises(ValueError, match="whole number"):
+        sim.state = {"slack": [[1.5], [1.0]]}
+    sim.state = {"slack": [[1.0], [0.0]]}  # the cable taken up at its length by hand
+    assert list(sim.state["slack"][:, 0]) == [1.0, 0.0]
+
+
 def test_external_force_on_the_load(relative):
     a, b = multilift.Simulator(relative), multilift.Simulator(relative)
     a.reset(), b.reset()
