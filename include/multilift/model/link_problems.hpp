@@ -29,7 +29,7 @@ Eigen::VectorXd solve_impulse_lcp(const Eigen::MatrixXd& A, const Eigen::VectorX
 // taut. A bounce this slow (0.1 mm/s) rises 5e-10 m and lasts 2e-5 s under a pull of
 // 10 m/s², below anything the model resolves; treated as contact it ends a Zeno
 // sequence of ever smaller bounces, and the limit cycle of rate ~sqrt(2 a δ) that the
-// snap margin δ (1e-13 l_i, simulator_cables.cpp) would otherwise feed.
+// snap margin δ (1e-13 l_i, src/model/links/cable_link.cpp) would otherwise feed.
 inline constexpr double separation_speed = 1e-4;  // [m/s]
 
 struct Tautening {
