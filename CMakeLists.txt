@@ -146,6 +146,12 @@ endif()
 target_compile_definitions(multilift_cli PRIVATE
   MULTILIFT_PYTHON="${MULTILIFT_PYTHON}"
   MULTILIFT_PYTHON_INSTALL_DIR="${MULTILIFT_PYTHON_INSTALL_DIR}")
+if(MULTILIFT_SANITIZE)
+  # The Python children of a sanitized command line (figures, replay, sweeps) import the
+  # sanitized extension module, which needs the runtime preloaded, as the tests do.
+  target_compile_definitions(multilift_cli PRIVATE
+    MULTILIFT_CHILD_PRELOAD="${MULTILIFT_ASAN_RUNTIME}")
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

@@ -76,6 +76,11 @@ int run_python_module(const std::string& module, std::vector<std::string> args, 
     path += ":" + (exe_dir() / "python").string();
   if (const char* old = std::getenv("PYTHONPATH"); old && *old) path += std::string(":") + old;
   std::vector<std::string> env_text{"PYTHONPATH=" + path};
+#ifdef MULTILIFT_CHILD_PRELOAD
+  // A sanitized build: the extension module the child imports needs the runtime first.
+  if (!std::getenv("LD_PRELOAD")) env_text.emplace_back("LD_PRELOAD=" MULTILIFT_CHILD_PRELOAD);
+  if (!std::getenv("ASAN_OPTIONS")) env_text.emplace_back("ASAN_OPTIONS=detect_leaks=0");
+#endif
   for (char** e = environ; *e; ++e)
     if (std::strncmp(*e, "PYTHONPATH=", 11) != 0) env_text.emplace_back(*e);
   std::vector<char*> argv, envp;
