@@ -543,3 +543,39 @@ TEST(CableEvents, AZenoSequenceStopsTheRunAtOnce) {
         << sim.error();
   }
 }
+
+// Where a vehicle may start is the link kind's to say (LinkKind::check_start), with these
+// messages: a cable spans at most its length and starts taut at rest along it; a rod
+// spans its length.
+TEST(CableSpec, TheStartingSpanIsCheckedByTheLinksKind) {
+  const std::string yaml = R"(
+name: spans
+duration: 0.1
+payload: {mass: 0.4}
+vehicles:
+  - {mass: 0.755, inertia: [0.082, 0.0845, 0.1377], link_length: 0.6, link: {type: cable}}
+controller: {type: open-loop, thrust: [11]}
+)";
+  const auto rejection = [&](const std::string& set) -> std::string {
+    try {
+      parse_scenario(yaml, "spans.yaml", {set});
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(rejection("vehicles.1.link.distance=2")
+                .find("a cable cannot span more than its link_length = 0.6 m, found 2"),
+            std::string::npos);
+  EXPECT_NE(
+      rejection("vehicles.1.link.distance_rate=1").find("a taut cable's span does not change"),
+      std::string::npos);
+  EXPECT_EQ(rejection("vehicles.1.link.distance=0.5"), "") << "a cable may start slack";
+  EXPECT_NE(rejection("vehicles.1.link={type: rigid, distance: 0.5}")
+                .find("applies to a cable (type: cable) only: a rigid link spans link_length"),
+            std::string::npos);
+  EXPECT_NE(rejection("vehicles.1.link={type: rigid, distance: 2}").find("cannot span more"),
+            std::string::npos);
+  EXPECT_EQ(rejection("vehicles.1.link={type: elastic, stiffness: 100, distance: 2}"), "")
+      << "an elastic cable may start stretched";
+}

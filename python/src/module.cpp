@@ -185,7 +185,8 @@ void update_state(State& x, const py::dict& d) {
       for (std::size_t e = 0; e < (b.per_vehicle ? b.count : 1); ++e) {
         const double v = a.data()[e];
         if (!(v >= 0.0 && v <= 255.0 && v == std::floor(v)))
-          throw py::value_error("state['" + name + "']: a mode is a whole number from 0 to 255, got " +
+          throw py::value_error("state['" + name +
+                                "']: a mode is a whole number from 0 to 255, got " +
                                 std::to_string(v));
         x.set_mode(b.m + e * b.modes.size() + k, static_cast<std::uint8_t>(v));
       }
@@ -270,13 +271,6 @@ std::vector<ChannelGroup> every_group() {
       all.insert(all.end(), groups.begin(), groups.end());
     }
   return all;
-}
-
-std::vector<std::string> known_channels() {
-  std::vector<std::string> names;
-  for (const ChannelGroup& g : every_group())
-    for (const Channel& c : g.channels) names.push_back(c.name);
-  return names;
 }
 
 // Every channel a log can hold, also those a given run did not log, so that Python's
@@ -852,7 +846,6 @@ PYBIND11_MODULE(_multilift, m) {
   m.def("schema", &scenario_schema);
   m.def("keys_markdown", &scenario_keys_markdown);
   m.def("integrator_names", &integrator_names);
-  m.def("known_channels", &known_channels);
   m.def("log_channels", &log_channels);
   m.def("header_schema", &header_schema, py::arg("header"));
   m.def("run", &run, py::arg("scenario"), py::arg("out_dir") = py::none(),

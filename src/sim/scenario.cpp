@@ -115,17 +115,8 @@ void LinkSpec::describe(Archive& a, double link_length) {
             .default_doc = "0"},
            distance_rate);
   a.check([&] {
-    const bool cable = p.type == "cable", elastic = p.type == "elastic";
-    if (distance > link_length * (1 + 1e-12) && !elastic)
-      throw SpecError("distance", "a cable cannot span more than its link_length = " +
-                                      num(link_length) + " m, found " + num(distance));
-    if ((distance < link_length || distance_rate != 0.0) && !cable && !elastic)
-      throw SpecError(distance < link_length ? "distance" : "distance_rate",
-                      "applies to a cable (type: cable) only: a rigid link spans link_length");
-    if (cable && distance >= link_length && distance_rate != 0.0)
-      throw SpecError("distance_rate",
-                      "a taut cable's span does not change; give distance < link_length for a "
-                      "cable that starts slack");
+    if (const auto check = link_kind(p.type).check_start)
+      check(distance, distance_rate, link_length);
   });
 }
 

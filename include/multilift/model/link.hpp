@@ -112,10 +112,15 @@ struct LinkKind {
   // Per-vehicle log channels of this kind, after the rotors' (docs/model.md §12); none
   // for an empty list.
   std::vector<Channel> (*channels)() = nullptr;
+  // Checks the span a vehicle starts at (`link.distance`, `link.distance_rate`) against
+  // the link's length, throwing SpecError; null: any span (> 0) and rate.
+  void (*check_start)(double distance, double distance_rate, double link_length) = nullptr;
 };
 const std::vector<LinkKind>& link_kinds();
 // The kind of `type`; throws std::invalid_argument naming the known ones.
 const LinkKind& link_kind(const std::string& type);
 std::vector<std::string> link_type_names();
+// For check_start: an inextensible link spans at most its length (SpecError on distance).
+void check_span_within_length(double distance, double link_length);
 
 }  // namespace multilift

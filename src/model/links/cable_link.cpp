@@ -63,6 +63,15 @@ std::shared_ptr<const Link> make_cable(const LinkParameters& p, double l) {
   return std::make_shared<CableLink>(l, e);
 }
 
+// A cable spans at most its length; it starts slack below it, with any rate, or taut.
+void check_cable_start(double distance, double distance_rate, double link_length) {
+  check_span_within_length(distance, link_length);
+  if (distance >= link_length && distance_rate != 0.0)
+    throw SpecError("distance_rate",
+                    "a taut cable's span does not change; give distance < link_length for a "
+                    "cable that starts slack");
+}
+
 std::vector<Channel> cable_channels() {
   return {{"slack", "slack", 1, 1, "", "1 while the cable is slack, 0 while taut"},
           {"distance", "distance", 1, 1, "m", "|x_i - y|, l_i while taut"},
@@ -72,9 +81,13 @@ std::vector<Channel> cable_channels() {
 }  // namespace
 
 LinkKind cable_kind() {
-  return {"cable",    "inextensible when taut, no force when slack, taut again with an impulse",
-          true,       describe_cable,
-          make_cable, cable_channels};
+  return {"cable",
+          "inextensible when taut, no force when slack, taut again with an impulse",
+          true,
+          describe_cable,
+          make_cable,
+          cable_channels,
+          check_cable_start};
 }
 
 }  // namespace multilift::links

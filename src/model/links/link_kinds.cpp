@@ -3,6 +3,8 @@
 #include <stdexcept>
 
 #include "multilift/model/link.hpp"
+#include "multilift/spec/archive.hpp"
+#include "multilift/spec/format.hpp"
 
 namespace multilift {
 namespace links {
@@ -29,6 +31,13 @@ std::vector<std::string> link_type_names() {
   std::vector<std::string> names;
   for (const LinkKind& k : link_kinds()) names.emplace_back(k.type);
   return names;
+}
+
+void check_span_within_length(double distance, double link_length) {
+  if (distance > link_length * (1 + 1e-12))
+    throw SpecError("distance",
+                    "a cable cannot span more than its link_length = " + number_text(link_length) +
+                        " m, found " + number_text(distance));
 }
 
 }  // namespace multilift
