@@ -23,6 +23,7 @@
 #include "multilift/io/summary_json.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "multilift/sweep/sweep_spec.hpp"
+#include "multilift/spec/format.hpp"
 #include "multilift/version.hpp"
 #include "report.hpp"
 #include "sweep_command.hpp"
@@ -36,6 +37,8 @@ enum ExitStatus : int {
   exit_run_failed = 1,
   exit_bad_input = 2,
   exit_output = 3,
+  exit_lost = 4,
+  exit_crashed = 5,
   exit_internal = 70,
   exit_interrupted = 130
 };
@@ -48,6 +51,9 @@ constexpr const char* exit_status_text =
     "     summary.json (with the error as its status) are kept\n"
     "  2  bad input: the scenario file or the command line was rejected\n"
     "  3  the output (CSV, summary, figures or replay page) could not be written\n"
+    "  4  the flight was lost: a criterion of the scenario's `termination` section was\n"
+    "     violated (summary.json's outcome says which, and when)\n"
+    "  5  the flight crashed: the load or a vehicle reached environment.ground\n"
     "  70  internal error: a defect of multilift (please report it with the message)\n"
     "  130  interrupted (Ctrl-C or SIGTERM): the run stops after the current step and\n"
     "     keeps its rows and summary.json (figures are skipped, or ended); a second\n"
@@ -206,10 +212,23 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   const RunOutcome outcome = sim.outcome();
   for (const std::string& w : outcome.warnings) warning(w);
 
-  int status = outcome.ok                              ? exit_ok
-               : sim.failure() == Failure::interrupted ? exit_interrupted
-                                                       : exit_run_failed;
-  if (!outcome.ok) error("the run failed: " + outcome.error);
+  const FlightOutcome& flight = outcome.flight;
+  int status = outcome.ok                                     ? exit_ok
+               : flight.result == FlightResult::lost          ? exit_lost
+               : flight.result == FlightResult::crashed       ? exit_crashed
+               : sim.failure() == Failure::interrupted        ? exit_interrupted
+                                                              : exit_run_failed;
+  if (flight.result == FlightResult::failed) {
+    error("the run failed: " + outcome.error);
+  } else if (!outcome.ok) {
+    // Lost or crashed: the flight's outcome, not an error of the run.
+    std::string went_on;
+    if (sim.status() != Status::ended)
+      went_on = " (termination.stop: false: the run went on to t = " + number_text(sim.time()) +
+                " s)";
+    std::cerr << "multilift: " << flight_result_name(flight.result) << ": " << flight.reason
+              << went_on << "\n";
+  }
   try {
     csv->close();
   } catch (const std::exception& e) {
@@ -228,7 +247,8 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
     status = exit_interrupted;
   }
   // A failed run still gets its pictures: they show how it failed.
-  if (report && (status == exit_ok || status == exit_run_failed))
+  if (report && (status == exit_ok || status == exit_run_failed || status == exit_lost ||
+                 status == exit_crashed))
     status = report_status(out_dir, status);
   std::cout << out_dir << std::endl;
   return status;

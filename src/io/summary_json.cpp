@@ -102,6 +102,9 @@ std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
   ordered_json j;
   j["multilift_version"] = version;
   j["status"] = outcome.ok ? std::string("ok") : outcome.error;
+  j["outcome"] = {{"result", flight_result_name(outcome.flight.result)},
+                  {"reason", outcome.flight.reason},
+                  {"t", outcome.flight.t}};
   j["steps"] = outcome.steps;
   j["t_final"] = outcome.t_final;
   j["wall_seconds"] = outcome.wall_seconds;

@@ -77,7 +77,26 @@ double HybridStep::guards(double t, const State& x) {
     margin_[i] = g;
     if (g > margin) margin = g;  // a NaN crosses nothing
   }
+  if (ground_) {
+    // Reached when z >= z_ground: e3 points down, so the ground is below at larger z.
+    double* g = margin_.data() + m.n();
+    g[0] = contact_.reached ? -std::numeric_limits<double>::infinity() : x.y().z() - ground_z_;
+    for (std::size_t i = 0; i < m.n(); ++i)
+      g[1 + i] = contact_.reached ? -std::numeric_limits<double>::infinity()
+                                  : vehicle_position(m, x, i).z() - ground_z_;
+    for (std::size_t b = 0; b <= m.n(); ++b)
+      if (g[b] > margin) margin = g[b];
+  }
   return margin;
+}
+
+void HybridStep::set_ground(double z, bool stop) {
+  ground_ = true;
+  ground_z_ = z;
+  ground_stop_ = stop;
+  const std::size_t size = 2 * model_.n() + 1;  // the links', the load's, the vehicles'
+  margin_.assign(size, 0.0);
+  for (auto& g : g_) g.assign(size, 0.0);
 }
 
 void HybridStep::switch_links(double t, State& x) {
@@ -179,6 +198,7 @@ double HybridStep::first_crossing(double t0, double rem) {
 
 void HybridStep::step(double t, double h, State& x) {
   double t0 = t, rem = h;
+  stopped_ = false;
   std::array<double, zeno_events> last{};  // the latest event times, a ring
   for (int events = 0;; ++events) {
     start_ = x;
@@ -207,8 +227,22 @@ void HybridStep::step(double t, double h, State& x) {
     x = trial_;  // at the event, its crossings flagged (first_crossing)
     t0 += hi;
     rem -= hi;
-    switch_links(t0, x);
+    bool links = false;
+    for (const char c : crossing_) links |= c != 0;
+    if (links) switch_links(t0, x);
     hold_directions(model_, x);
+    if (ground_ && !contact_.reached) {
+      const double* g = margin_.data() + model_.n();
+      for (std::size_t b = 0; b <= model_.n(); ++b)
+        if (g[b] > 0.0) {
+          contact_ = {true, t0, b};  // the first body, in the order load, 1, 2, ...
+          break;
+        }
+      if (contact_.reached && ground_stop_) {
+        stopped_ = true;
+        return;
+      }
+    }
     if (rem <= event_tolerance) return;
   }
 }
@@ -216,6 +250,8 @@ void HybridStep::step(double t, double h, State& x) {
 void HybridStep::start(double t, State& x) {
   events_.clear();
   switches_ = 0;
+  contact_ = {};
+  stopped_ = false;
   const Model& m = model_;
   if (!m.any_free_flight()) return;
   for (std::size_t i = 0; i < m.n(); ++i)  // given slack (link.distance < link_length)

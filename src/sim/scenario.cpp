@@ -222,7 +222,18 @@ void Scenario::describe(Archive& a) {
                        has_environment, [&](Archive& e) {
                          for (const DisturbanceType& t : disturbance_types())
                            if (t.describe) t.describe(*this, e);
+                         e.optional_section(
+                             {.key = "ground",
+                              .doc = "a ground plane: the load or a vehicle reaching it crashes",
+                              .default_doc = "none"},
+                             this->environment.has_ground,
+                             [&](Archive& g) { this->environment.ground.describe(g); });
                        });
+  a.optional_section({.key = "termination",
+                      .doc = "when the flight is lost: bounds on the errors, the compression and "
+                             "the body rates (docs/scenarios.md, \"Outcome\")",
+                      .default_doc = "none: a run is lost only if it fails"},
+                     has_termination, [&](Archive& t) { termination.describe(t); });
 }
 
 SpecContext Scenario::context() const {

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "multilift/control/controller_config.hpp"
@@ -71,6 +72,22 @@ Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
   integrator_ = make_integrator(s.integrator.method, model_->space_ptr());
   if (const ControllerConfig* g = geometric_config(s.controller)) inverted_ = g->inverted;
   prime_rotors_ = model_->any_lagged_rotors();
+  if (s.has_termination) termination_ = s.termination;
+  if (s.environment.has_ground) {
+    has_ground_ = true;
+    ground_z_ = s.environment.ground.z;
+    // A run that starts on or under the ground has no flight to judge.
+    const auto below = [&](const Vec3& p, const std::string& who) {
+      if (p.z() >= ground_z_)
+        throw SpecError("environment.ground.z",
+                        who + " starts at z = " + number_text(p.z()) +
+                            " m, on or below the ground z = " + number_text(ground_z_) +
+                            " m (e3 points down: the ground must have a larger z)");
+    };
+    below(x0_.y(), "the load");
+    for (std::size_t i = 0; i < model_->n(); ++i)
+      below(vehicle_position(*model_, x0_, i), "vehicle " + std::to_string(i + 1));
+  }
   finish_setup();
   try_prime();
   start_links();
@@ -106,6 +123,7 @@ void Simulator::finish_setup() {
   applied_ = applied.get();
   disturbances_.add(std::move(applied));
   field_ = std::make_unique<ClosedLoop>(*model_, *inputs_, &disturbances_);
+  check_ = TerminationCheck(termination_, *model_);
   make_hybrid();
   N_ = step_count(clock_.duration, clock_.step);
   if (clock_.log_stride == 0) clock_.log_stride = 1;
@@ -125,8 +143,18 @@ void Simulator::finish_setup() {
 }
 
 void Simulator::make_hybrid() {
-  hybrid_ = model_->any_free_flight() ? std::make_unique<HybridStep>(*model_, *integrator_, *field_)
-                                      : nullptr;
+  hybrid_ = model_->any_free_flight() || has_ground_
+                ? std::make_unique<HybridStep>(*model_, *integrator_, *field_)
+                : nullptr;
+  if (has_ground_) hybrid_->set_ground(ground_z_, termination_.stop);
+}
+
+void Simulator::set_termination(const TerminationSpec& spec) {
+  if (k_ != 0) throw std::logic_error("Simulator: set the termination before the first step");
+  termination_ = spec;
+  check_ = TerminationCheck(termination_, *model_);
+  make_hybrid();
+  start_links();
 }
 
 void Simulator::start_links() {
@@ -249,15 +277,19 @@ bool Simulator::step() {
 
 bool Simulator::step_once() {
   const double t = time_at(k_), t_next = time_at(k_ + 1);
+  if (status_ == Status::ended) return false;  // the flight is over (flight())
   x_prev_ = x_;
   const std::size_t events_before = hybrid_ ? hybrid_->events().size() : 0;
   const std::size_t switches_before = hybrid_ ? hybrid_->switches() : 0;
+  const HybridStep::GroundContact contact_before =
+      hybrid_ ? hybrid_->ground_contact() : HybridStep::GroundContact{};
   // A failed step leaves the state (its modes with it) and the links' record as they were.
   const auto undo = [&] {
     x_ = x_prev_;
     if (!hybrid_) return;
     hybrid_->events().resize(events_before);
     hybrid_->set_switches(switches_before);
+    hybrid_->set_ground_contact(contact_before);
   };
   try {
     if (prime_rotors_ && k_ == 0) {
@@ -279,15 +311,55 @@ bool Simulator::step_once() {
     fail(at_time("the state became non-finite in the step starting", t), Failure::non_finite);
     return false;
   }
-  if (history_) history_->push(t_next, x_);
+  // A step that reached the ground with termination.stop ends there.
+  const bool stopped = hybrid_ && hybrid_->stopped();
+  const double t_reached = stopped ? hybrid_->ground_contact().t : t_next;
+  if (history_) history_->push(t_reached, x_);
   const ClosedLoop::Record& r = field_->record();
-  diagnostics_.add(t_next - t, x_prev_, r.f, r.M, r.tension, r.saturated);
+  diagnostics_.add(t_reached - t, x_prev_, r.f, r.M, r.tension, r.saturated);
   ++k_;
   status_ = k_ >= N_ ? Status::finished : Status::running;
   error_.clear();
   failure_ = Failure::none;
+  if (stopped) {
+    stopped_inside_ = true;
+    t_stopped_ = t_reached;
+  }
+  judge(t);
   if (hook_) hook_(*this);
   return true;
+}
+
+void Simulator::judge(double t) {
+  if (verdict_.result == FlightResult::completed && hybrid_ &&
+      hybrid_->ground_contact().reached) {
+    const HybridStep::GroundContact& c = hybrid_->ground_contact();
+    const std::string who =
+        c.body == 0 ? std::string("the load") : "vehicle " + std::to_string(c.body);
+    char buf[200];
+    std::snprintf(buf, sizeof buf, " reached the ground (environment.ground.z = %g m) at t = %.10g s",
+                  ground_z_, c.t);
+    verdict_ = {FlightResult::crashed, who + buf, c.t};
+  }
+  if (verdict_.result == FlightResult::completed && check_.any()) {
+    double when = time();
+    std::string why = check_.check(time(), x_, *reference_, t, field_->record().tension, when);
+    if (!why.empty()) verdict_ = {FlightResult::lost, std::move(why), when};
+  }
+  if (verdict_.result != FlightResult::completed && termination_.stop) status_ = Status::ended;
+}
+
+FlightOutcome Simulator::flight() const {
+  if (status_ == Status::failed) {
+    if (verdict_.result != FlightResult::completed) {  // lost first (stop: false), then failed
+      FlightOutcome f = verdict_;
+      f.reason += "; then the run failed: " + error_;
+      return f;
+    }
+    return {FlightResult::failed, error_, time()};
+  }
+  if (verdict_.result != FlightResult::completed) return verdict_;
+  return {FlightResult::completed, "", time()};
 }
 
 const std::vector<double>& Simulator::step_tensions() const {
@@ -318,10 +390,12 @@ bool Simulator::run(SampleSink* sink, const RunControl& control) {
   const auto log_row = [&] { sink->write(sample_now()); };
   try {
     if (sink && k_ == 0) log_row();
-    while (k_ < N_) {
+    while (k_ < N_ && status_ != Status::ended) {
       const std::size_t k = k_;
       if (!step_once()) break;
-      const bool logged = sink && (k_ % clock_.log_stride == 0 || k_ == N_);
+      // The flight's end is logged: the last row is where it ended.
+      const bool logged = sink && (k_ % clock_.log_stride == 0 || k_ == N_ ||
+                                   status_ == Status::ended);
       if (logged) log_row();
       if (control.progress && (k & 1023) == 0)
         control.progress->store(static_cast<double>(k) / static_cast<double>(N_));
@@ -356,6 +430,8 @@ void Simulator::reset() {
   x_ = x0_;
   k_ = 0;
   status_ = Status::running;
+  verdict_ = {};
+  stopped_inside_ = false;
   error_.clear();
   failure_ = Failure::none;
   wall_seconds_ = 0.0;
@@ -390,15 +466,17 @@ void Simulator::set_state(const State& x) {
 }
 
 RunOutcome Simulator::outcome() const {
-  return {status_ != Status::failed,
-          error_,
+  const FlightOutcome f = flight();
+  return {f.result == FlightResult::completed,
+          f.reason,
           k_,
           time(),
           x_,
           wall_seconds_,
           diagnostics_.figures(),
           warnings(),
-          cable_events()};
+          cable_events(),
+          f};
 }
 
 std::span<const double> Simulator::sample() {

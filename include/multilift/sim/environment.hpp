@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "multilift/geometry/types.hpp"
+#include "multilift/sim/termination.hpp"
 #include "multilift/spec/archive.hpp"
 
 namespace multilift {
@@ -68,6 +69,8 @@ struct EnvironmentSpec {
   DragSpec drag;
   std::vector<ForceProfileSpec> forces;
   std::uint64_t seed = 0;  // of the turbulence
+  bool has_ground = false;  // absent: no ground
+  GroundSpec ground;
 };
 
 }  // namespace multilift

@@ -41,9 +41,24 @@ class HybridStep {
   std::size_t switches() const { return switches_; }
   void set_switches(std::size_t s) { switches_ = s; }
 
+  // A ground plane z = z (e3 down) as one more guard of the load and every vehicle; with
+  // `stop`, a step that reaches it ends there. Before the first step.
+  void set_ground(double z, bool stop);
+  // The first contact with the ground: when, and who (0: the load; i: vehicle i, from 1).
+  struct GroundContact {
+    bool reached = false;
+    double t = 0.0;
+    std::size_t body = 0;
+  };
+  const GroundContact& ground_contact() const { return contact_; }
+  void set_ground_contact(const GroundContact& c) { contact_ = c; }
+  // The last step ended at the ground contact (stop), at ground_contact().t.
+  bool stopped() const { return stopped_; }
+
  private:
   // Every link's crossing margin at (t, x) into margin_ (> 0: it switches; -inf for a
-  // link that cannot), its flag into crossing_; returns the largest.
+  // link that cannot), its flag into crossing_, then the ground's margin of the load and
+  // of each vehicle (z - z_ground, while the ground is a guard); returns the largest.
   double guards(double t, const State& x);
   // The step length, within 1e-13 s, at which some link first crosses, in a step from
   // start_ at t0 of length rem at whose end some has (its margins in margin_); leaves
@@ -64,6 +79,10 @@ class HybridStep {
   Accelerations a_;                    // scratch of the tension problem
   std::vector<char> crossing_;         // per vehicle: the link crosses
   std::vector<double> margin_, g_[3];  // crossing margins; the root finder's
+  bool ground_ = false, ground_stop_ = true;  // the ground is a guard; it ends the run
+  double ground_z_ = 0.0;
+  GroundContact contact_;
+  bool stopped_ = false;
   State start_, trial_;
 };
 

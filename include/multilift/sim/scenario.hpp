@@ -13,6 +13,7 @@
 #include "multilift/reference/reference_spec.hpp"
 #include "multilift/sim/environment.hpp"
 #include "multilift/sim/sensing.hpp"
+#include "multilift/sim/termination.hpp"
 #include "multilift/spec/archive.hpp"
 
 namespace multilift {
@@ -70,6 +71,8 @@ struct Scenario {
   SensingSpec sensing;
   bool has_environment = false;  // absent: still air, no measured forces
   EnvironmentSpec environment;
+  bool has_termination = false;  // absent: the flight is never lost, only failed
+  TerminationSpec termination;
 
   void describe(Archive& a);
   // What the reference and controller sections depend on.

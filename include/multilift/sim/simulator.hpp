@@ -33,12 +33,16 @@
 #include "multilift/sim/log_schema.hpp"
 #include "multilift/sim/scenario.hpp"
 #include "multilift/sim/sensing.hpp"
+#include "multilift/sim/termination.hpp"
 
 namespace multilift {
 
 class SampleChannels;
 
-enum class Status { running, finished, failed };
+// running: steps remain; finished: the duration is reached; failed: a step could not be
+// taken; ended: the flight was lost or crashed (termination, environment.ground) with
+// termination.stop, so no step is taken after it (flight()).
+enum class Status { running, finished, failed, ended };
 
 // Why a run failed: a singularity of the control law ((17), (21), (27), (28)), a state
 // or a law that stopped being finite (the closed loop diverging), an interruption, or
@@ -93,8 +97,8 @@ std::vector<std::vector<std::pair<double, double>>> slack_intervals(
 
 // What a run did, for summary.json.
 struct RunOutcome {
-  bool ok = true;
-  std::string error;  // when !ok: what went wrong, and when
+  bool ok = true;     // the flight completed: not failed, lost or crashed
+  std::string error;  // when !ok: what went wrong, and when (the flight's reason)
   std::size_t steps = 0;
   double t_final = 0.0;
   State final_state;
@@ -102,6 +106,7 @@ struct RunOutcome {
   std::vector<std::pair<std::string, double>> diagnostics;  // RunDiagnostics::figures()
   std::vector<std::string> warnings;                        // Simulator::warnings()
   std::vector<CableEvent> cable_events;                     // in time order
+  FlightOutcome flight;                                     // completed, lost, crashed, failed
 };
 
 // One Simulator is stepped by one thread at a time: a second thread entering step(),
@@ -126,6 +131,8 @@ class Simulator {
 
   // Further parts, before the first step.
   void set_reference(std::shared_ptr<const Reference> reference);
+  // The termination criteria (a scenario's `termination` unless replaced here).
+  void set_termination(const TerminationSpec& spec);
   void add_disturbance(std::unique_ptr<Disturbance> d);
   void add_channels(std::unique_ptr<ChannelSource> channels);
 
@@ -150,7 +157,9 @@ class Simulator {
   const State& state() const { return x_; }
   // Throws std::invalid_argument if x is not of the model's state space.
   void set_state(const State& x);
-  double time() const { return time_at(k_); }
+  // The time reached: that of the step count, or of the ground contact that ended the
+  // flight inside the last step.
+  double time() const { return stopped_inside_ ? t_stopped_ : time_at(k_); }
   double time_at(std::size_t k) const;
   std::size_t steps() const { return k_; }
   std::size_t scenario_steps() const { return N_; }
@@ -159,6 +168,9 @@ class Simulator {
   const std::string& error() const { return error_; }
   Failure failure() const { return failure_; }
   RunOutcome outcome() const;
+  // How the flight went so far: completed (nothing violated yet), lost or crashed (the
+  // first violation, even with termination.stop false), or failed.
+  FlightOutcome flight() const;
 
   // Every log channel at the current instant, in schema() order. Throws
   // SimulationError if the inputs or a channel cannot be evaluated there.
@@ -223,6 +235,8 @@ class Simulator {
   void add_columns(std::unique_ptr<SampleChannels> c);
   void start_links();
   std::vector<std::string> cable_warnings() const;
+  // After a step from t: the ground contact and the termination criteria.
+  void judge(double t);
 
   std::shared_ptr<const Model> model_;
   std::shared_ptr<const Reference> reference_;
@@ -254,6 +268,14 @@ class Simulator {
   std::vector<std::unique_ptr<SampleChannels>> columns_;
   std::vector<std::size_t> column_widths_;
   State view_;
+  // How the flight ends (termination.hpp).
+  TerminationSpec termination_;
+  TerminationCheck check_;
+  bool has_ground_ = false;
+  double ground_z_ = 0.0;
+  FlightOutcome verdict_;  // the first violation; completed while there is none
+  bool stopped_inside_ = false;
+  double t_stopped_ = 0.0;
 };
 
 }  // namespace multilift
