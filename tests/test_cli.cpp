@@ -370,6 +370,51 @@ TEST_F(Cli, FailedRunExitsOneAndKeepsData) {
   EXPECT_EQ(r.out, "out\n");
 }
 
+TEST_F(Cli, ACrashExitsFiveALossFourWithTheOutcomeInTheSummary) {
+  // The shipped one-vehicle drop without thrust falls at g from z = 0: it reaches a
+  // ground 3 m below at sqrt(2 * 3 / g) s (test_outcome.cpp checks the time to 1e-10 s).
+  const std::string drop = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/free-fall-check.yaml";
+  const Result crash = run({"run", drop, "-o", "crash", "--no-report", "--set",
+                            "controller.thrust=[0]", "--set", "environment={ground: {z: 3}}"});
+  EXPECT_EQ(crash.status, 5) << crash.err;
+  EXPECT_NE(crash.err.find("multilift: crashed: the load reached the ground"), std::string::npos)
+      << crash.err;
+  const json c = json::parse(read_text(dir_ / "crash" / "summary.json"));
+  EXPECT_EQ(c["outcome"]["result"], "crashed");
+  EXPECT_NEAR(c["outcome"]["t"].get<double>(), std::sqrt(6.0 / 9.81), 1e-10);
+  EXPECT_EQ(c["t_final"], c["outcome"]["t"]);
+  EXPECT_NE(c["status"], "ok");
+  // The last row is the instant of the contact.
+  const auto rows = lines_of(read_text(dir_ / "crash" / "trajectory.csv"));
+  ASSERT_GE(rows.size(), 2u);
+  EXPECT_NEAR(std::stod(rows.back()), std::sqrt(6.0 / 9.81), 1e-12);
+
+  // A bound of 1e-3 m on a load that starts on its reference and falls: lost in the
+  // first steps; with stop: false the run goes on to its duration and still exits 4.
+  for (const char* stop : {"true", "false"}) {
+    const Result lost =
+        run({"run", drop, "-o", "lost", "--no-report", "--set", "controller.thrust=[0]", "--set",
+             std::string("termination={load_error: 1e-3, stop: ") + stop + "}"});
+    EXPECT_EQ(lost.status, 4) << lost.err;
+    EXPECT_NE(lost.err.find("multilift: lost: the load"), std::string::npos) << lost.err;
+    const json l = json::parse(read_text(dir_ / "lost" / "summary.json"));
+    EXPECT_EQ(l["outcome"]["result"], "lost");
+    EXPECT_LT(l["outcome"]["t"].get<double>(), 0.1);
+    EXPECT_EQ(l["t_final"].get<double>() == 2.0, std::string(stop) == "false") << stop;
+    if (std::string(stop) == "false")
+      EXPECT_NE(lost.err.find("termination.stop: false: the run went on to t = 2 s"),
+                std::string::npos)
+          << lost.err;
+  }
+  // A completed run says so.
+  const Result done = run({"run", drop, "-o", "done", "--no-report"});
+  EXPECT_EQ(done.status, 0) << done.err;
+  const json d = json::parse(read_text(dir_ / "done" / "summary.json"));
+  EXPECT_EQ(d["outcome"]["result"], "completed");
+  EXPECT_EQ(d["outcome"]["reason"], "");
+  EXPECT_EQ(d["outcome"]["t"], 2.0);
+}
+
 TEST_F(Cli, WarnsWhenLogIntervalIsNotAMultipleOfTheStep) {
   const fs::path file = write("run.yaml", base_scenario);
   const Result r = run({"run", file.string(), "-o", "out", "--set", "integrator.step=0.003",

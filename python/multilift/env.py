@@ -18,6 +18,7 @@ import numpy as np
 
 from . import _multilift as _core
 from .render import simulator_snapshot
+from .scenario import as_scenario
 from .simulator import _UNSET, Simulator, _check_perturbation, _renamed, _whole
 from .spaces import Box
 
@@ -76,8 +77,11 @@ def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
             raise ValueError(f"reward: unknown weights {unknown}; expected {sorted(weights)}")
         weights.update({k: _number(v, f"reward[{k!r}]") for k, v in reward.items()})
     y0 = np.asarray(sim.state["y"], float)
+    # A scenario with a termination section says itself when its flight is lost: the
+    # box is then off unless given, and its max_compression is Env's default.
+    termination = sim.scenario.get("termination")
     if bounds is None:
-        bounds = DEFAULT_BOUNDS
+        bounds = math.inf if termination is not None else DEFAULT_BOUNDS
     if isinstance(bounds, numbers.Real) or (isinstance(bounds, np.ndarray) and bounds.ndim == 0):
         half = _number(bounds, "bounds", low=0.0, inf_ok=True)
         low, high = y0 - half, y0 + half
@@ -89,13 +93,28 @@ def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
                              f"in the inertial frame, got {bounds!r}") from None
         if np.any(np.isnan(low)) or np.any(np.isnan(high)) or np.any(low > high):
             raise ValueError(f"bounds: expected low <= high, got {bounds!r}")
-    mc = DEFAULT_MAX_COMPRESSION if max_compression is None else _number(
-        max_compression, "max_compression", inf_ok=True)
+    if max_compression is None:
+        given = termination.get("max_compression") if termination is not None else None
+        mc = DEFAULT_MAX_COMPRESSION if given is None else float(given)
+    else:
+        mc = _number(max_compression, "max_compression", inf_ok=True)
     task = {"observation": list(parts), "substeps": substeps, "mode": mode,
             "weight_e_y": weights["e_y"], "weight_e_ydot": weights["e_ydot"],
             "weight_effort": weights["effort"], "box_low": [float(v) for v in low],
             "box_high": [float(v) for v in high], "max_compression": mc}
     return task, parts
+
+
+def _overriding(scenario, max_compression):
+    """The scenario, with its termination.max_compression dropped when Env is given its
+    own (Env's check then applies the value given, larger or smaller)."""
+    s = as_scenario(scenario)
+    termination = s.get("termination")
+    if max_compression is None or termination is None or "max_compression" not in termination:
+        return scenario
+    s = s.copy()
+    del s.termination.max_compression
+    return s
 
 
 def _observation_size(parts, n):
@@ -190,8 +209,12 @@ class Env(_Closable):
     reward: -w_e_y |y - y_d| - w_e_ydot |ẏ - ẏ_d| - w_effort |action|², weights
     DEFAULT_REWARD unless given. terminated: the load or a vehicle leaves `bounds` (a
     half-width [m] about the load's initial position, default 10, or (low, high)), a
-    link's tension falls below -max_compression [N] (default inf: off), or a step fails (a
-    control singularity, a non-finite state; info["error"] says which). truncated: the
+    link's tension falls below -max_compression [N] (default inf: off), the scenario's
+    own `termination` criteria or `environment.ground` end the flight (lost or crashed),
+    or a step fails (a control singularity, a non-finite state; info["error"] says
+    which). A scenario with a `termination` section sets the defaults: no box unless
+    `bounds` is given, and its termination.max_compression, which `max_compression`
+    replaces when given. truncated: the
     scenario's duration is reached. info: t, steps, e_y, seed (and error).
     options of reset: {"initial_perturbation": radians} (see Simulator.reset).
     """
@@ -205,7 +228,7 @@ class Env(_Closable):
                  action_bounds=None, render_mode=None, noise=_UNSET):
         _check_render_mode(render_mode)
         initial_perturbation = _renamed(initial_perturbation, noise, "Env", 0.0)
-        self.sim = Simulator(scenario, initial_perturbation)
+        self.sim = Simulator(_overriding(scenario, max_compression), initial_perturbation)
         self.mode = mode
         self.n = self.sim.n
         task, self.observation_parts = _task(self.sim, mode, substeps, observation, reward,

@@ -17,8 +17,8 @@ import operator
 import numpy as np
 
 from . import _multilift as _core
-from .env import (_action_box, _check_render_mode, _flat_actions, _reset_perturbation, _restart,
-                  _task, _Closable)
+from .env import (_action_box, _check_render_mode, _flat_actions, _overriding,
+                  _reset_perturbation, _restart, _task, _Closable)
 from .scenario import as_scenario
 from .render import simulator_snapshot
 from .simulator import Simulator, _check_perturbation, _whole
@@ -65,7 +65,8 @@ class VectorEnv(_Closable):
         threads = 0 if threads is None else _whole(threads, "threads", 1)
         _check_render_mode(render_mode)
         size = _check_perturbation(initial_perturbation)
-        self.sims = [Simulator(s, size) for s in _scenarios(scenarios_or_factory, num_envs)]
+        self.sims = [Simulator(_overriding(s, max_compression), size)
+                     for s in _scenarios(scenarios_or_factory, num_envs)]
         self.num_envs = len(self.sims)
         self.n = self.sims[0].n
         for i, sim in enumerate(self.sims):

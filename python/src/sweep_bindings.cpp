@@ -108,12 +108,15 @@ void bind_sweep(py::module_& m) {
       .def_readonly("cells", &CaseResult::cells)
       .def_readonly("status", &CaseResult::status)
       .def_readonly("message", &CaseResult::message)
+      .def_readonly("outcome", &CaseResult::outcome)
+      .def_readonly("outcome_t", &CaseResult::outcome_t)
       .def_readonly("metrics", &CaseResult::metrics)
       .def_readonly("wall", &CaseResult::wall)
       .def("row", &CaseResult::row)
       .def(py::pickle(
           [](const CaseResult& r) {
-            return py::make_tuple(r.index, r.seed, r.cells, r.status, r.message, r.metrics, r.wall);
+            return py::make_tuple(r.index, r.seed, r.cells, r.status, r.message, r.metrics, r.wall,
+                                  r.outcome, r.outcome_t);
           },
           [](const py::tuple& t) {
             CaseResult r;
@@ -124,6 +127,8 @@ void bind_sweep(py::module_& m) {
             r.message = t[4].cast<std::string>();
             r.metrics = t[5].cast<std::vector<double>>();
             r.wall = t[6].cast<double>();
+            r.outcome = t[7].cast<std::string>();
+            r.outcome_t = t[8].cast<double>();
             return r;
           }));
 

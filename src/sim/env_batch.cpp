@@ -234,6 +234,12 @@ void EnvBatch::step_one(std::size_t i, const double* action, double* obs, double
       failed = true;
       break;
     }
+    if (sim.status() == Status::ended) {  // lost or crashed: the scenario's termination
+      const FlightOutcome f = sim.flight();
+      e.error = std::string(flight_result_name(f.result)) + ": " + f.reason;
+      failed = true;
+      break;
+    }
     for (std::size_t k = 0; k < sim.step_tensions().size(); ++k)
       if (sim.step_tensions()[k] < -task_.max_compression) {
         e.error = "link " + std::to_string(k + 1) + " in compression: tension " +

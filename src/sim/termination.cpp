@@ -98,7 +98,7 @@ std::string TerminationCheck::check(double t, const State& x, const Reference& r
   if (!std::isnan(spec_.load_error)) {
     const double e = (x.y() - y_d).norm();
     if (!(e <= spec_.load_error))  // a NaN is lost too
-      return at("the load %.4g m from y_d (termination.load_error = %g m) at t = %.10g s", e,
+      return at("the load %.6g m from y_d (termination.load_error = %g m) at t = %.10g s", e,
                 spec_.load_error, t);
   }
   for (std::size_t i = 0; i < m.n(); ++i) {
@@ -107,7 +107,7 @@ std::string TerminationCheck::check(double t, const State& x, const Reference& r
       const double e = std::abs((vehicle_position(m, x, i) - y_d).norm() - m.l(i));
       if (!(e <= spec_.vehicle_error)) {
         std::snprintf(who, sizeof who, "vehicle %zu ", i + 1);
-        return who + at("%.4g m off the sphere of radius l_i about y_d (termination.vehicle_error "
+        return who + at("%.6g m off the sphere of radius l_i about y_d (termination.vehicle_error "
                         "= %g m) at t = %.10g s",
                         e, spec_.vehicle_error, t);
       }

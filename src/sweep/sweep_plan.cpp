@@ -89,6 +89,10 @@ std::string CaseResult::row() const {
   }
   r += ',';
   r += status;
+  r += ',';
+  r += outcome;
+  r += ',';
+  if (std::isfinite(outcome_t)) r += shortest(outcome_t);
   for (double m : metrics) {
     r += ',';
     if (std::isfinite(m)) r += shortest(m);
@@ -152,6 +156,8 @@ SweepPlan::SweepPlan(SweepSpec spec)
     for (std::size_t j = 1; j <= n_; ++j) columns_.push_back(expand(a.path, j));
   }
   columns_.push_back("status");
+  columns_.push_back("outcome");
+  columns_.push_back("outcome_t");
   for (const std::string& m : spec_.metrics) columns_.push_back(m);
 
   // Every grid value, and the centre of every distribution, against the base scenario:
@@ -476,6 +482,10 @@ CaseResult SweepPlan::run(std::size_t i, const CaseOptions& options) const {
   bool ok = sim->run(rows ? &tee : nullptr, {.progress = nullptr, .stop = &stop, .interrupt = {}});
   Failure failure = sim->failure();
   std::string error = sim->error();
+  // A flight that ended (lost or crashed) between logged instants: its last state is
+  // where the metrics end, as the row `multilift run` logs there.
+  if (!rows && sim->status() == Status::ended && !metrics.has_row_at(sim->time()))
+    metrics.record(*sim);
   if (!rows) {
     // Where the logged run samples a row, the law is evaluated at that state: if it
     // cannot be, that run fails there, without the row.
@@ -516,6 +526,13 @@ CaseResult SweepPlan::run(std::size_t i, const CaseOptions& options) const {
     if (failure == Failure::interrupted && timed_out)
       r.message = "the case ran longer than timeout = " + shortest(spec_.timeout) +
                   " s of wall time (" + error + ")";
+  }
+  const FlightOutcome flight = sim->flight();
+  r.outcome = flight_result_name(ok ? flight.result : FlightResult::failed);
+  r.outcome_t = flight.t;
+  if (ok && (flight.result == FlightResult::lost || flight.result == FlightResult::crashed)) {
+    r.status = flight_result_name(flight.result);
+    r.message = flight.reason;
   }
   if (csv) {
     csv->close();

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -22,8 +23,12 @@ struct CaseResult {
   std::size_t index = 0;
   std::uint64_t seed = 0;
   std::vector<std::string> cells;  // the values of the varied keys, as cases.csv writes them
-  std::string status = "ok";       // ok, singularity, non-finite, timeout, invalid
+  std::string status = "ok";       // ok, lost, crashed, singularity, non-finite, timeout, invalid
   std::string message;             // why, when not ok
+  // The flight's outcome (completed, lost, crashed, failed; "" when the case did not
+  // run) and its time (termination.hpp).
+  std::string outcome;
+  double outcome_t = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> metrics;     // NaN: an empty cell (never settled, no such channel, ...)
   double wall = 0.0;               // [s]
   // The row of cases.csv, without its newline.

@@ -1,0 +1,212 @@
+// How a flight ends (sim/termination.hpp): the ground located as an event against the
+// analytic time of a free fall, the termination criteria against the same quantities
+// followed step by step from outside the Simulator, and what stop: false keeps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "multilift/io/scenario_yaml.hpp"
+#include "multilift/model/dynamics.hpp"
+#include "multilift/sim/simulator.hpp"
+
+namespace multilift {
+namespace {
+
+std::string path(const std::string& name) {
+  return std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
+}
+
+// The one-vehicle drop with no thrust and no moment: load and vehicle fall together at
+// g (ω_i stays 0), so z(t) = z0 + g t²/2 exactly, and both integrators are exact on a
+// quadratic: the contact time is that of the event location alone.
+Scenario free_fall(std::vector<std::string> sets) {
+  sets.insert(sets.begin(), {"controller.thrust=[0]", "controller.moment=[[0,0,0]]"});
+  return load_scenario_file(path("free-fall-check"), sets);
+}
+
+TEST(Ground, AFallingLoadReachesItAtTheAnalyticTime) {
+  for (const double dz : {3.0, 0.7071, 12.345}) {
+    for (const char* method : {"rkmk4", "rk4"}) {
+      // The load starts at z = 0 (payload.position [1, 0, 0]).
+      Scenario s = free_fall({"environment={ground: {z: " + std::to_string(dz) + "}}",
+                              std::string("integrator.method=") + method, "duration=5"});
+      Simulator sim(s);
+      ASSERT_TRUE(sim.run());
+      const double t_c = std::sqrt(2.0 * dz / s.gravity);
+      const FlightOutcome f = sim.flight();
+      EXPECT_EQ(f.result, FlightResult::crashed) << f.reason;
+      // The event is bracketed to 1e-13 s (hybrid_step.cpp); 1e-10 s is what is asked.
+      EXPECT_NEAR(f.t, t_c, 1e-10) << method << " dz " << dz;
+      EXPECT_EQ(sim.time(), f.t);
+      EXPECT_EQ(sim.status(), Status::ended);
+      EXPECT_NE(f.reason.find("the load reached the ground"), std::string::npos) << f.reason;
+      // The run ends there: on the ground to the event's width times the speed g t_c.
+      EXPECT_NEAR(sim.state().y().z(), dz, 1e-12 * s.gravity * t_c + 1e-12);
+      EXPECT_EQ(sim.steps(), static_cast<std::size_t>(std::ceil(t_c / s.integrator.step)));
+      EXPECT_FALSE(sim.step());  // nothing after the end of the flight
+      const RunOutcome o = sim.outcome();
+      EXPECT_FALSE(o.ok);
+      EXPECT_EQ(o.error, f.reason);
+      EXPECT_EQ(o.t_final, f.t);
+    }
+  }
+}
+
+TEST(Ground, AVehicleBelowItsLoadReachesItFirst) {
+  // q_1 = -e3: the vehicle hangs 0.6 m below the load (x_1 = y - l q_1).
+  Scenario s = free_fall({"vehicles.1.link_direction=[0,0,-1]", "environment={ground: {z: 2}}"});
+  Simulator sim(s);
+  ASSERT_TRUE(sim.run());
+  const FlightOutcome f = sim.flight();
+  EXPECT_EQ(f.result, FlightResult::crashed);
+  EXPECT_NE(f.reason.find("vehicle 1 reached the ground"), std::string::npos) << f.reason;
+  EXPECT_NEAR(f.t, std::sqrt(2.0 * (2.0 - 0.6) / s.gravity), 1e-10);
+}
+
+TEST(Ground, WithStopFalseTheRunGoesThroughAndKeepsTheFirstContact) {
+  Scenario s = free_fall({"environment={ground: {z: 3}}", "termination={stop: false}"});
+  Simulator sim(s);
+  ASSERT_TRUE(sim.run());
+  EXPECT_EQ(sim.status(), Status::finished);
+  EXPECT_DOUBLE_EQ(sim.time(), s.duration);
+  const FlightOutcome f = sim.flight();
+  EXPECT_EQ(f.result, FlightResult::crashed);
+  EXPECT_NEAR(f.t, std::sqrt(2.0 * 3.0 / s.gravity), 1e-10);
+  // No contact dynamics: the fall goes on, z = g T²/2 at the end to rounding.
+  EXPECT_NEAR(sim.state().y().z(), 0.5 * s.gravity * s.duration * s.duration, 1e-9);
+  // And a reset starts a new flight that ends the same way.
+  sim.reset();
+  EXPECT_EQ(sim.flight().result, FlightResult::completed);
+  ASSERT_TRUE(sim.run());
+  EXPECT_EQ(sim.flight().t, f.t);
+}
+
+TEST(Ground, AStartOnOrBelowItIsRefused) {
+  try {
+    // The vehicle hangs 0.6 m below the load (q_1 = -e3), the ground between them.
+    Simulator sim(
+        free_fall({"vehicles.1.link_direction=[0,0,-1]", "environment={ground: {z: 0.3}}"}));
+    FAIL() << "accepted a ground above the load";
+  } catch (const SpecError& e) {
+    EXPECT_EQ(e.key(), "environment.ground.z");
+    EXPECT_NE(std::string(e.what()).find("vehicle 1 starts at z ="), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Termination, BodyRateIsJudgedAtTheEndOfEveryStep) {
+  // A constant moment about the principal axis e3 with no thrust: Ω_3 = M t / J_33
+  // exactly (Ω × JΩ = 0), so the first step end above the bound is known.
+  const double J33 = 0.1377, M = 0.1377, bound = 0.5005;  // Ω_3 = t [rad/s]
+  Scenario s = free_fall({"termination={max_body_rate: 0.5005}"});
+  s.controller = load_scenario_file(path("free-fall-check"),
+                                    {"controller.thrust=[0]", "controller.moment=[[0,0,0.1377]]"})
+                     .controller;
+  Simulator sim(s);
+  ASSERT_TRUE(sim.run());
+  const FlightOutcome f = sim.flight();
+  EXPECT_EQ(f.result, FlightResult::lost) << f.reason;
+  const double h = s.integrator.step;
+  EXPECT_NEAR(f.t, std::ceil(bound * J33 / M / h) * h, 1e-12);
+  EXPECT_NE(f.reason.find("vehicle 1 at |Omega| ="), std::string::npos) << f.reason;
+}
+
+// The criteria against the error followed by a hook at every step end: the first step
+// end past the bound is the outcome's time, with stop: false the run goes on.
+struct Followed {
+  double first_load = NAN, first_vehicle = NAN, first_compression = NAN;
+};
+
+Followed follow(Simulator& sim, double load, double vehicle, double compression) {
+  Followed f;
+  sim.on_step([&](const Simulator& m) {
+    const double t = m.time();
+    const Vec3 y_d = m.reference().position(t);
+    if (std::isnan(f.first_load) && (m.state().y() - y_d).norm() > load) f.first_load = t;
+    for (std::size_t i = 0; i < m.model().n(); ++i) {
+      const double e =
+          std::abs((vehicle_position(m.model(), m.state(), i) - y_d).norm() - m.model().l(i));
+      if (std::isnan(f.first_vehicle) && e > vehicle) f.first_vehicle = t;
+      if (std::isnan(f.first_compression) && m.step_tensions()[i] < -compression)
+        f.first_compression = m.time_at(m.steps() - 1);  // the step's start
+    }
+  });
+  return f;
+}
+
+TEST(Termination, LoadErrorOfTheRealisticRunPerSeed) {
+  // realistic-relative-n4 loses the load for some seeds and keeps it for others
+  // (its own comment); termination.load_error = 2 m must say which, and when.
+  std::size_t lost = 0, completed = 0;
+  for (int seed = 1; seed <= 10; ++seed) {
+    const std::string k = std::to_string(seed);
+    Scenario s = load_scenario_file(
+        path("realistic-relative-n4"),
+        {"environment.seed=" + k, "sensing.seed=" + k, "termination={load_error: 2, stop: false}"});
+    Simulator sim(s);
+    Followed f;
+    sim.on_step([&](const Simulator& m) {
+      if (std::isnan(f.first_load) &&
+          (m.state().y() - m.reference().position(m.time())).norm() > 2.0)
+        f.first_load = m.time();
+    });
+    ASSERT_TRUE(sim.run()) << sim.error();
+    const FlightOutcome o = sim.flight();
+    if (std::isnan(f.first_load)) {
+      EXPECT_EQ(o.result, FlightResult::completed) << "seed " << seed << ": " << o.reason;
+      ++completed;
+    } else {
+      EXPECT_EQ(o.result, FlightResult::lost) << "seed " << seed;
+      EXPECT_EQ(o.t, f.first_load) << "seed " << seed;
+      ++lost;
+      if (lost == 1) {  // with stop: true the same flight ends there
+        Scenario ended = s;
+        ended.termination.stop = true;
+        Simulator again(ended);
+        ASSERT_TRUE(again.run());
+        EXPECT_EQ(again.status(), Status::ended);
+        EXPECT_EQ(again.time(), f.first_load);
+        EXPECT_EQ(again.flight().result, FlightResult::lost);
+      }
+    }
+  }
+  // Both kinds occur, or the test says nothing about one of them.
+  EXPECT_GT(lost, 0u);
+  EXPECT_GT(completed, 0u);
+}
+
+TEST(Termination, VehicleErrorAndCompressionAgainstTheirDefinitions) {
+  // paper-relative-n4 starts 1.08 m off and its links are briefly in compression
+  // (min_tension < 0 in summary.json): each bound is crossed at a known step.
+  struct Case {
+    const char* set;
+    double vehicle, compression;
+  };
+  for (const Case c : {Case{"termination={vehicle_error: 0.5, stop: false}", 0.5, 1e300},
+                       Case{"termination={max_compression: 0.1, stop: false}", 1e300, 0.1}}) {
+    Scenario s = load_scenario_file(path("paper-relative-n4"), {c.set, "duration=3"});
+    Simulator sim(s);
+    const Followed& f = follow(sim, 1e300, c.vehicle, c.compression);
+    ASSERT_TRUE(sim.run());
+    const FlightOutcome o = sim.flight();
+    const double expected = c.vehicle < 1e300 ? f.first_vehicle : f.first_compression;
+    ASSERT_FALSE(std::isnan(expected)) << c.set << ": the bound is never crossed";
+    EXPECT_EQ(o.result, FlightResult::lost) << c.set;
+    EXPECT_EQ(o.t, expected) << c.set << ": " << o.reason;
+  }
+}
+
+TEST(Termination, BoundsAreCheckedWhenRead) {
+  for (const char* bad : {"termination={load_error: -1}", "termination={load_error: 0}",
+                          "termination={max_compression: -1}", "termination={max_body_rate: .inf}",
+                          "environment={ground: {}}"}) {
+    EXPECT_THROW(load_scenario_file(path("paper-relative-n4"), {bad}), std::exception) << bad;
+  }
+  // 0 is a bound for the compression: any compression ends the flight.
+  EXPECT_NO_THROW(load_scenario_file(path("paper-relative-n4"), {"termination={max_compression: 0}"}));
+}
+
+}  // namespace
+}  // namespace multilift
