@@ -64,7 +64,8 @@ class SweepPlan {
   // status, the metrics.
   const std::vector<std::string>& columns() const { return columns_; }
   std::string header() const;
-  std::size_t axis_columns() const { return columns_.size() - 3 - spec_.metrics.size(); }
+  // Past case and seed, before status, outcome, outcome_t and the metrics.
+  std::size_t axis_columns() const { return columns_.size() - 5 - spec_.metrics.size(); }
   // sweep.json's "axes" and "metrics" entries (JSON arrays).
   std::string axes_json() const;
   std::string metrics_json() const;
