@@ -169,6 +169,7 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   std::string stride_warning;
   log_stride(s, &stride_warning);
   if (!stride_warning.empty()) warning(stride_warning);
+  if (const std::string w = reference_warning(s.reference); !w.empty()) warning(w);
 
   if (cli::interrupted()) return exit_interrupted;  // before anything is written
   if (out_dir.empty()) out_dir = (std::filesystem::path("results") / s.name).string();
@@ -253,6 +254,7 @@ int plot_command(const std::string& dir, const std::string& index, double at) {
 int validate_command(const std::string& path, const std::vector<std::string>& sets) {
   Prepared p;
   if (!prepare(path, sets, p)) return exit_bad_input;
+  if (const std::string w = reference_warning(p.scenario.reference); !w.empty()) warning(w);
   std::cout << scenario_json(p.scenario) << std::flush;
   return exit_ok;
 }

@@ -527,3 +527,21 @@ TEST_F(Cli, ARowThatWouldHoldAnOverflowIsNeverWritten) {
   EXPECT_EQ(csv.find("inf"), std::string::npos);
   EXPECT_EQ(read_text(dir_ / "out" / "summary.json").find("null,"), std::string::npos);
 }
+
+TEST_F(Cli, ValidateWarnsOfWaypointsFarOutsideTheirBox) {
+  // The example of docs/references.md, "waypoints": 0.76 m outside the points' box with
+  // order7, 0.23 m with snap, against 10 % of the longest leg, 0.458 m.
+  const fs::path file = write("ok.yaml", base_scenario);
+  const std::string points =
+      "reference={type: waypoints, points: [[0,0,0],[4,2,-1],[7,-1,-1],[10,0,-1]], speed: 1";
+  const Result order7 = run({"validate", file.string(), "--set", points + ", minimize: order7}"});
+  ASSERT_EQ(order7.status, 0) << order7.err;
+  EXPECT_NE(order7.err.find("multilift: warning: reference: y_d leaves the waypoints' bounding "
+                            "box by 0.76"),
+            std::string::npos)
+      << order7.err;
+  const Result snap = run({"validate", file.string(), "--set", points + "}"});
+  ASSERT_EQ(snap.status, 0) << snap.err;
+  EXPECT_TRUE(snap.err.empty()) << snap.err;
+  EXPECT_EQ(json::parse(snap.out)["reference"]["minimize"], "snap");  // the default, resolved
+}

@@ -1,7 +1,8 @@
 // The references users fly (transfer, waypoints, circle, lemniscate, helix): the
 // rest-to-rest law's closed form, every derivative the rate of the one below, continuity
-// of derivatives 0..6 at every knot, rest at the ends, the waypoint spline's optimality
-// conditions, and the curves' geometry (docs/references.md).
+// of derivatives 0..6 at every knot, rest at the ends, the waypoint splines' optimality
+// conditions, minimum-snap waypoints staying on their path at their largest speed, and
+// the curves' geometry (docs/references.md).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,6 +23,9 @@ struct Case {
   std::unique_ptr<Reference> r;
   std::vector<double> knots;  // where y_d is only C⁶ (its 7th derivative may jump)
   double end;                 // the last instant worth sampling
+  // The highest derivative continuous at the first and last knots: minimum snap is at
+  // rest there to order 3 only (docs/references.md, "waypoints").
+  int order_at_ends = 6;
 };
 
 std::vector<Case> cases() {
@@ -33,10 +37,14 @@ std::vector<Case> cases() {
        11.0});
   const std::vector<Vec3> points{Vec3(1, 0, 0), Vec3(3, 0, -1), Vec3(3, 2, -1), Vec3(0, 1, 0)};
   const std::vector<double> times{0.0, 2.0, 3.5, 6.0};
-  c.push_back({"waypoints", std::make_unique<WaypointReference>(points, times), times, 7.0});
+  using W = WaypointReference::Minimize;
+  c.push_back(
+      {"waypoints", std::make_unique<WaypointReference>(W::order7, points, times), times, 7.0});
+  c.push_back({"waypoints, minimum snap",
+               std::make_unique<WaypointReference>(W::snap, points, times), times, 7.0, 3});
   c.push_back({"waypoints with velocities",
                std::make_unique<WaypointReference>(
-                   points, times,
+                   W::order7, points, times,
                    std::vector<Vec3>{Vec3::Zero(), Vec3(0.5, 0.5, 0), Vec3(0, 1, 0), Vec3::Zero()}),
                times, 7.0});
   using S = CurveReference::Shape;
@@ -137,7 +145,8 @@ TEST(Trajectories, DerivativesToOrder6AreContinuousAtEveryKnot) {
         c.r->evaluate(c.end * i / 400.0, 6, largest);
         for (int k = 0; k <= 6; ++k) scale[k] = std::max(scale[k], largest[k].norm());
       }
-      for (int k = 0; k <= 6; ++k)
+      const bool end = knot == c.knots.front() || knot == c.knots.back();
+      for (int k = 0; k <= (end ? c.order_at_ends : 6); ++k)
         EXPECT_LT((left[k] - right[k]).norm(), 1e-9 * std::max(scale[k], 1.0))
             << c.name << ", order " << k << ", knot " << knot;
     }
@@ -167,7 +176,8 @@ TEST(Waypoints, PassTheirPointsAndVelocitiesAndMeetTheOptimalityConditions) {
   const std::vector<double> times{0.0, 2.0, 3.5, 6.0};
   const std::vector<Vec3> v{Vec3::Zero(), Vec3(0.5, 0.5, 0), Vec3(0, 1, 0), Vec3::Zero()};
   for (bool with_v : {false, true}) {
-    const WaypointReference r(points, times, with_v ? v : std::vector<Vec3>{});
+    const WaypointReference r(WaypointReference::Minimize::order7, points, times,
+                              with_v ? v : std::vector<Vec3>{});
     for (std::size_t i = 0; i < points.size(); ++i) {
       Vec3 d[2];
       r.evaluate(times[i], 1, d);
@@ -211,7 +221,8 @@ TEST(Waypoints, PassTheirPointsAndVelocitiesAndMeetTheOptimalityConditions) {
 
 TEST(Waypoints, TwoPointsAreTheTransfer) {
   // One segment at rest at both ends: the rest-to-rest law itself.
-  const WaypointReference w({Vec3(1, 2, 3), Vec3(4, 0, 3)}, {0.0, 2.5});
+  const WaypointReference w(WaypointReference::Minimize::order7, {Vec3(1, 2, 3), Vec3(4, 0, 3)},
+                            {0.0, 2.5});
   const TransferReference t(Vec3(1, 2, 3), Vec3(4, 0, 3), 0.0, 2.5, false, 0.0);
   for (double s : {0.1, 0.9, 1.3, 2.2}) {
     Vec3 a[7], b[7];
@@ -223,11 +234,220 @@ TEST(Waypoints, TwoPointsAreTheTransfer) {
 }
 
 TEST(Waypoints, BadListsAreRefused) {
-  EXPECT_THROW(WaypointReference({Vec3::Zero()}, {0.0}), std::invalid_argument);
-  EXPECT_THROW(WaypointReference({Vec3::Zero(), Vec3::Ones()}, {0.0, 0.0}), std::invalid_argument);
-  EXPECT_THROW(
-      WaypointReference({Vec3::Zero(), Vec3::Ones()}, {0.0, 1.0}, {Vec3::Ones(), Vec3::Zero()}),
-      std::invalid_argument);
+  for (auto w : {WaypointReference::Minimize::snap, WaypointReference::Minimize::order7}) {
+    EXPECT_THROW(WaypointReference(w, {Vec3::Zero()}, {0.0}), std::invalid_argument);
+    EXPECT_THROW(WaypointReference(w, {Vec3::Zero(), Vec3::Ones()}, {0.0, 0.0}),
+                 std::invalid_argument);
+    EXPECT_THROW(WaypointReference(w, {Vec3::Zero(), Vec3::Ones()}, {0.0, 1.0},
+                                   {Vec3::Ones(), Vec3::Zero()}),
+                 std::invalid_argument);
+  }
+  // Minimum snap with a velocity fixed would have its 6th derivative jump there.
+  EXPECT_THROW(WaypointReference(WaypointReference::Minimize::snap,
+                                 {Vec3::Zero(), Vec3::Ones(), Vec3(2, 0, 0)}, {0.0, 1.0, 2.0},
+                                 {Vec3::Zero(), Vec3::Ones(), Vec3::Zero()}),
+               std::invalid_argument);
+}
+
+namespace {
+
+// Four points whose degree-13 spline at a mean speed of 1 m/s goes back to x = 1.88 m
+// between x = 4 and 7, 0.76 m outside the points' box, 17.4 m for 12 m of legs, at up to
+// 3.8 m/s; the figures below are those of docs/references.md, "waypoints".
+const std::vector<Vec3> example_points{Vec3(0, 0, 0), Vec3(4, 2, -1), Vec3(7, -1, -1),
+                                       Vec3(10, 0, -1)};
+
+WaypointsSpec example_spec(WaypointReference::Minimize minimize) {
+  WaypointsSpec s;
+  s.points = example_points;
+  s.speed = 1.0;
+  s.minimize = minimize;
+  return s;
+}
+
+// Figures of y_d over [t_0, t_m] from 40000 samples (steps of ~6e-4 s for the example's
+// 23 s): the polyline's length (short of the curve's by ~L·(Δs)²/κ-terms, below 1e-6 m),
+// the largest sampled speed (short of the true largest by ~|ÿ|Δt²/8 ≈ 1e-8 m/s at the
+// flat peak), the largest distance from the points' box, and the largest retreat of x
+// behind the farthest x reached before.
+struct Figures {
+  double length = 0, speed = 0, outside = 0, back = 0;
+};
+
+Figures figures_of(const WaypointReference& r) {
+  Vec3 lo = r.points().front(), hi = lo;
+  for (const Vec3& p : r.points()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  Figures f;
+  const double t0 = r.times().front(), t1 = r.times().back();
+  Vec3 previous = r.points().front();
+  double farthest = previous.x();
+  for (int i = 0; i <= 40000; ++i) {
+    Vec3 d[2];
+    r.evaluate(t0 + (t1 - t0) * i / 40000.0, 1, d);
+    f.length += (d[0] - previous).norm();
+    previous = d[0];
+    f.speed = std::max(f.speed, d[1].norm());
+    f.outside = std::max(f.outside, ((lo - d[0]).cwiseMax(0.0) + (d[0] - hi).cwiseMax(0.0)).norm());
+    farthest = std::max(farthest, d[0].x());
+    f.back = std::max(f.back, farthest - d[0].x());
+  }
+  return f;
+}
+
+double sum_of_legs(const std::vector<Vec3>& p) {
+  double s = 0;
+  for (std::size_t i = 1; i < p.size(); ++i) s += (p[i] - p[i - 1]).norm();
+  return s;  // 11.987 m for the example
+}
+
+}  // namespace
+
+TEST(MinimumSnap, TheExampleStaysOnItsPathAtItsLargestSpeed) {
+  const WaypointsSpec spec = example_spec(WaypointReference::Minimize::snap);
+  const WaypointReference r(spec.minimize, spec.points, spec.knot_times());
+  const Figures f = figures_of(r);
+  // speed is the largest |ẏ_d|: to 1 % by the independent sampling (the degree-13 timing
+  // of today, leg length over speed, peaks at 1.93 m/s with snap, 3.8 with order 7), and
+  // to 1e-9 by the refined search itself (its golden-section bracket is 1e-12 of a leg).
+  EXPECT_NEAR(f.speed, 1.0, 0.01);
+  EXPECT_NEAR(r.max_speed().value, 1.0, 1e-9);
+  EXPECT_LE(f.speed, r.max_speed().value * (1 + 1e-12));  // no sample beats the search
+  // On the path: 12.91 m for 11.99 m of legs (order 7: 17.35 m), 0.23 m at most outside
+  // the box (order 7: 0.76 m), x never going back (order 7: by 2.2 m; 1 cm allows for
+  // nothing but a flat stretch's rounding).
+  EXPECT_LE(f.length, 1.1 * sum_of_legs(spec.points));
+  EXPECT_LE(f.outside, 0.3);
+  EXPECT_LE(f.back, 0.01);
+  // The refined search finds the same maximum at another allocation: speed 2.5 m/s.
+  WaypointsSpec fast = spec;
+  fast.speed = 2.5;
+  EXPECT_NEAR(WaypointReference(fast.minimize, fast.points, fast.knot_times()).max_speed().value,
+              2.5, 2.5e-9);
+}
+
+TEST(MinimumSnap, PassesItsPointsAtItsKnotsAndIsC6There) {
+  const WaypointsSpec spec = example_spec(WaypointReference::Minimize::snap);
+  const std::vector<double> t = spec.knot_times();
+  const WaypointReference r(spec.minimize, spec.points, t);
+  double scale[7] = {};  // the largest |y⁽ᵏ⁾| over the run, 2000 samples
+  for (int i = 0; i <= 2000; ++i) {
+    Vec3 d[7];
+    r.evaluate(t.back() * i / 2000.0, 6, d);
+    for (int k = 0; k <= 6; ++k) scale[k] = std::max(scale[k], d[k].norm());
+  }
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    // At the knot, and one ulp of t to each side, from the segment there: a linear
+    // system's rounding (~1e-15 m for coordinates of ~10 m), far below 1e-12 m; an ulp
+    // of t (4e-15 s) moves y_d by ~2e-15 m at these speeds.
+    Vec3 at[7];
+    r.evaluate(t[i], 0, at);
+    EXPECT_LT((at[0] - spec.points[i]).norm(), 1e-12) << i;
+    for (double side : {-1.0, 1.0}) {
+      Vec3 d[7];
+      r.evaluate(std::nextafter(t[i], side * 1e300), 6, d);
+      EXPECT_LT((d[0] - spec.points[i]).norm(), 1e-12) << i << " " << side;
+    }
+    // Derivatives 1..6 from either side of an interior knot agree (1e-12 s either side:
+    // a C⁶ curve's 6th derivative moves by 2e-12 |y⁽⁷⁾| there, |y⁽⁷⁾| < 0.04 m/s⁷ for
+    // this 23 s path, against 1e-9 scale[6] = 7e-11 m/s⁶, while a jump would be of the
+    // order of scale[6]); at the ends, derivatives 1..3 are zero from inside the path.
+    Vec3 left[7], right[7];
+    r.evaluate(t[i] - 1e-12, 6, left);
+    r.evaluate(t[i] + 1e-12, 6, right);
+    const bool end = i == 0 || i + 1 == t.size();
+    for (int k = 1; k <= (end ? 3 : 6); ++k)
+      EXPECT_LT((left[k] - right[k]).norm(), 1e-9 * scale[k]) << "knot " << i << ", order " << k;
+  }
+  // The knots are passed at speed, not stopped at: 0.50 m/s at the first interior one
+  // (a spline at rest at its knots would give 0 there).
+  Vec3 d[2];
+  r.evaluate(t[1], 1, d);
+  EXPECT_GT(d[1].norm(), 0.4);
+}
+
+TEST(MinimumSnap, SatisfiesItsOptimalityConditionsNotThoseOfOrder7) {
+  // The minimiser of ∫|y⁽⁴⁾|² has degree 7 on each leg, so y⁽⁷⁾ is constant on a leg and
+  // y⁽⁸⁾ = 0: y⁽⁶⁾ sampled at 3 points of a leg lies on a line (to rounding, 1e-9 of its
+  // scale). The degree-13 spline's y⁽⁶⁾ does not (its curvature is of order one).
+  const std::vector<double> times{0.0, 2.0, 3.5, 6.0};
+  const std::vector<Vec3> points{Vec3(1, 0, 0), Vec3(3, 0, -1), Vec3(3, 2, -1), Vec3(0, 1, 0)};
+  auto bend = [&](WaypointReference::Minimize w) {
+    const WaypointReference r(w, points, times);
+    double worst = 0, size = 0;
+    for (std::size_t j = 0; j + 1 < times.size(); ++j) {
+      const double a = times[j] + 0.1, b = times[j + 1] - 0.1, c = (a + b) / 2;
+      Vec3 da[7], db[7], dc[7];
+      r.evaluate(a, 6, da), r.evaluate(b, 6, db), r.evaluate(c, 6, dc);
+      worst = std::max(worst, (dc[6] - (da[6] + db[6]) / 2).norm());
+      size = std::max({size, da[6].norm(), db[6].norm()});
+    }
+    return worst / size;
+  };
+  EXPECT_LT(bend(WaypointReference::Minimize::snap), 1e-9);
+  EXPECT_GT(bend(WaypointReference::Minimize::order7), 1e-2);
+}
+
+TEST(MinimumSnap, Order7IsTodaysSplineToTheBit) {
+  // y_d and its derivatives 1..6 of `minimize: order7` at a mean speed of 1 m/s, as the
+  // degree-13 spline gave them before minimum snap was added (hexadecimal: every bit).
+  const WaypointsSpec spec = example_spec(WaypointReference::Minimize::order7);
+  const std::vector<double> knots{0x0p+0, 0x1.2548eb9151e85p+2, 0x1.1a682c2fa45afp+3,
+                                  0x1.7f998d1b0dc84p+3};
+  EXPECT_EQ(spec.knot_times(), knots);
+  const std::unique_ptr<Reference> r = spec.make();
+  struct Row {
+    double t;
+    double d[7][3];
+  };
+  const Row rows[] = {
+      // clang-format off
+      {0x1.6666666666666p-1, {{0x1.8aa5245556p-12, 0x1.a7886816e18p-13, -0x1.95588986efp-15}, {0x1.c889c56909e5p-9, 0x1.ea29198ca71acp-10, -0x1.d8afebaea21a3p-12}, {0x1.b77fe67b370f5p-6, 0x1.d823b4bffda7bp-7, -0x1.cc530ba7105b8p-9}, {0x1.4ecad84abb808p-3, 0x1.67f7c675dc00cp-4, -0x1.651f0869859fcp-6}, {0x1.6ede23466ecb8p-1, 0x1.8b0d1de7b1286p-2, -0x1.94fef0ba90bb8p-4}, {0x1.bca14fdcd121ap+0, 0x1.e0a25339a622ep-1, -0x1.0e43bd5bb30bcp-2}, {-0x1.e216a76874787p-1, -0x1.f51c28d6f49ebp-2, -0x1.af647e8b40c74p-6}}},
+      {0x1.a666666666666p+1, {{0x1.ea9ca0ac660c7p+0, 0x1.069868eed0a6p+0, -0x1.5abfd0a17fedcp-2}, {0x1.ff4538275e4fcp+0, 0x1.0d8fe350f34dap+0, -0x1.addb9847cfda8p-2}, {0x1.f9a767a669cb5p-2, 0x1.9fb6bf27c7edfp-3, -0x1.13f4cdfcedb91p-2}, {-0x1.158fdf20e7facp+1, -0x1.4c9491e7f0bfap+0, 0x1.48d067c480aedp-3}, {-0x1.2251dbf35f8fbp+1, -0x1.66ed19164ba24p+0, 0x1.c5d131a770d0bp-2}, {0x1.c192e3bdb30d6p+1, 0x1.ceeae77b2d078p+0, -0x1.785f4c5b7d9bcp-4}, {0x1.bf1e8a97c282ap+2, 0x1.ff0306e730b8p+1, -0x1.ccde03741f6ap-1}}},
+      {0x1.4p+2, {{0x1.01df9759d7426p+2, 0x1.dd513a27a61a4p+0, -0x1.316456c6e27b4p+0}, {-0x1.c9581e4294cc2p-2, -0x1.65b190e58de37p-1, -0x1.9ceb08eb54494p-2}, {-0x1.33b2177f8e7d1p+1, -0x1.cb487c3300857p+0, 0x1.4e060c2c19439p-2}, {0x1.028b49f255f85p+0, 0x1.1192daed13df4p-2, 0x1.1a8efdd461a13p-2}, {0x1.2e1a5b1823fcp+2, 0x1.5d299620ae1a7p+1, -0x1.9874404cb4f06p-2}, {-0x1.424ef4d1257e8p-1, 0x1.179d9d4ee76aap-3, -0x1.8e8e27d7a2118p-2}, {-0x1.348936f329cbep+3, -0x1.47ca7e4e7599cp+2, 0x1.66a14d20944e2p-1}}},
+      {0x1.eb851eb851eb8p+2, {{0x1.8457024ec89afp+1, -0x1.bfda80474d633p+0, -0x1.22241e43b4bf8p+0}, {0x1.5919464d017ccp+1, -0x1.e25913d8abbc3p-6, 0x1.8efd34a429892p-3}, {0x1.52fd765a3489dp+1, 0x1.af1fd20fc8395p+0, -0x1.be2bfd79b6b75p-4}, {-0x1.581097021a706p+1, -0x1.8b939e18f71a8p-1, -0x1.4efa6750fea6ap-3}, {-0x1.04482829042b3p+2, -0x1.33f6f587fd291p+1, 0x1.4ccad5b4fcd46p-2}, {0x1.542f80777f3c9p+2, 0x1.0369af865764cp+1, 0x1.5232cfaaa8c6dp-4}, {0x1.06f98f255511p+3, 0x1.2454def0e41cfp+2, -0x1.5debf27d106dbp-1}}},
+      {0x1.4333333333333p+3, {{0x1.36c9fcd529146p+3, -0x1.be762840ffed4p-4, -0x1.fe0c8198a638cp-1}, {0x1.9a9abc401842dp-1, 0x1.2f951f6fe6ad3p-2, -0x1.105290a2fdb4bp-7}, {-0x1.a374191efb55ap+0, -0x1.2745f9ec58e15p-1, 0x1.04c256f57dcf6p-7}, {0x1.d6b6ee6db3bdep+0, 0x1.15233a149d577p-1, 0x1.758ca7b24763dp-6}, {0x1.0aa44c1298a0ep+0, 0x1.737f44d89141p-1, -0x1.b7903e6e28946p-4}, {-0x1.9cd6d3e232ad6p+2, -0x1.57cc9c7105f1dp+1, 0x1.fe052a8d5064bp-4}, {0x1.886d167169f7fp-1, -0x1.bb41fde96d485p-2, 0x1.211d1b880d81ap-2}}},
+      {0x1.7cccccccccccdp+3, {{0x1.3fffffffadf2bp+3, -0x1.0cb9cep-32, -0x1.ffffffffe0c66p-1}, {0x1.9664d2b1cff16p-25, 0x1.4ca03bc4ae8e8p-26, -0x1.349e746198647p-30}, {-0x1.aded9906ccccap-19, -0x1.5fb90b31ffffep-20, 0x1.45830939b3331p-24}, {0x1.790caf9d70c17p-13, 0x1.3441c2402263ep-14, -0x1.1c41ab6dea262p-18}, {-0x1.06199b8585e63p-7, -0x1.ac1e8c83e62f1p-9, 0x1.88974df112f58p-13}, {0x1.0c23101b7e281p-2, 0x1.b5321014ce0ccp-4, -0x1.8d018c223f949p-8}, {-0x1.5bbb97c8a55d7p+2, -0x1.1a5d81e88b1bdp+1, 0x1.f5a533d13a206p-4}}},
+      // clang-format on
+  };
+  for (const Row& row : rows) {
+    Vec3 d[7];
+    r->evaluate(row.t, 6, d);
+    for (int k = 0; k <= 6; ++k)
+      for (int a = 0; a < 3; ++a) EXPECT_EQ(d[k][a], row.d[k][a]) << row.t << " " << k << " " << a;
+  }
+  // And it is what minimum snap cures: 17.4 m of path, 0.76 m outside the box, x going
+  // back by 2.2 m, at up to 3.8 m/s for a mean of 1.
+  const Figures f = figures_of(WaypointReference(spec.minimize, spec.points, knots));
+  EXPECT_GT(f.length, 1.4 * sum_of_legs(spec.points));
+  EXPECT_GT(f.outside, 0.7);
+  EXPECT_GT(f.back, 2.0);
+  EXPECT_GT(f.speed, 3.7);
+}
+
+TEST(MinimumSnap, TheBoxWarningIsForOrder7OnTheExample) {
+  // Loaded from YAML, as a user writes it (the keys of docs/scenarios.md).
+  const std::string path = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml";
+  const std::string waypoints =
+      "reference={type: waypoints, points: [[0,0,0],[4,2,-1],[7,-1,-1],[10,0,-1]], speed: 1";
+  const Scenario snap = load_scenario_file(path, {waypoints + "}"});
+  const Scenario order7 = load_scenario_file(path, {waypoints + ", minimize: order7}"});
+  ASSERT_EQ(std::get<WaypointsSpec>(snap.reference).minimize, WaypointReference::Minimize::snap);
+  // Snap: 0.23 m out, under 10 % of the longest leg (0.458 m); order 7: 0.76 m.
+  EXPECT_EQ(reference_warning(snap.reference), "");
+  const std::string w = reference_warning(order7.reference);
+  EXPECT_NE(w.find("bounding box by 0.76"), std::string::npos) << w;
+  EXPECT_NE(w.find("longest leg, 4.58 m"), std::string::npos) << w;
+  EXPECT_NE(w.find("at t = 7."), std::string::npos) << w;  // 7.68 s, to the sampling
+  // The other references have nothing to say.
+  EXPECT_EQ(reference_warning(load_scenario_file(path).reference), "");
+  // Velocities are refused with snap, by key.
+  try {
+    load_scenario_file(path, {"reference={type: waypoints, points: [[0,0,0],[1,0,0],[2,0,0]], "
+                              "times: [0, 1, 2], velocities: [[0,0,0],[1,0,0],[0,0,0]]}"});
+    ADD_FAILURE() << "velocities with snap accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("minimize: order7"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Curves, RunAtTheirRadiusAndSpeedAfterTheRamp) {

@@ -48,4 +48,9 @@ std::unique_ptr<Reference> make_reference(const ReferenceSpec& spec) {
   return std::visit([](const auto& s) { return s.make(); }, spec);
 }
 
+std::string reference_warning(const ReferenceSpec& spec) {
+  const auto* w = std::get_if<WaypointsSpec>(&spec);
+  return w ? w->warning() : std::string();
+}
+
 }  // namespace multilift

@@ -1,6 +1,8 @@
 // The keys of the transfer, waypoints, circle, lemniscate and helix references
 // (docs/scenarios.md is generated from them; docs/references.md explains them).
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "multilift/reference/reference_spec.hpp"
@@ -40,13 +42,22 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
              .unit = "s"},
             times);
   a.number({.key = "speed",
-            .doc = "instead of times: a mean speed, each leg taking its length over it",
+            .doc = "instead of times: with snap the largest speed |ẏ_d| along the path (times "
+                   "in proportion to the legs' lengths, scaled to it); with order7 a mean "
+                   "speed, each leg taking its length over it",
             .unit = "m/s"},
            speed, Bound::non_negative);
   a.vectors({.key = "velocities",
-             .doc = "optional: ẏ_d at each point, zero at the first and last (at rest)",
+             .doc = "optional, with order7 only: ẏ_d at each point, zero at the first and "
+                    "last (at rest)",
              .unit = "m/s"},
             velocities);
+  a.enumeration({.key = "minimize",
+                 .doc = "snap: minimum snap, ∫|y_d^(4)|², degree 7, C⁶ at the knots, at rest "
+                        "to order 3 at the ends; order7: ∫|y_d^(7)|², degree 13, C¹² at the "
+                        "knots, at rest to order 6 at the ends (docs/references.md)"},
+                minimize, {{"snap", Minimize::snap}, {"order7", Minimize::order7}},
+                "waypoint spline");
   a.check([&] {
     if (points.size() < 2)
       throw SpecError("points",
@@ -80,20 +91,49 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
       if (!velocities.front().isZero(0.0) || !velocities.back().isZero(0.0))
         throw SpecError("velocities",
                         "the first and last must be [0, 0, 0]: y_d starts and ends at rest");
+      if (minimize == Minimize::snap)
+        throw SpecError("velocities",
+                        "need minimize: order7 (the minimum-snap spline's 6th derivative "
+                        "would jump where a velocity is fixed)");
     }
   });
 }
 
 std::vector<double> WaypointsSpec::knot_times() const {
   if (!times.empty()) return times;
+  // Each leg's time in proportion to its length, the allocation of a steady cruise: y_d
+  // does not stop at the interior knots. The square root of the length suits legs flown
+  // from rest to rest; it keeps the example of docs/references.md farther from its box.
   std::vector<double> t{0.0};
   for (std::size_t i = 1; i < points.size(); ++i)
     t.push_back(t.back() + (points[i] - points[i - 1]).norm() / speed);
+  if (minimize == Minimize::order7) return t;  // speed: the mean (bit for bit as before)
+  // speed: the largest |ẏ_d|. Times scaled by c turn y_d(t) into y_d(t/c), every k-th
+  // derivative scaled by c^-k, and the spline of the scaled times is that curve (its
+  // optimality conditions scale alike). So c = max |ẏ_d| / speed at the first times.
+  const double c = WaypointReference(minimize, points, t).max_speed().value / speed;
+  for (double& v : t) v *= c;
   return t;
 }
 
 std::unique_ptr<Reference> WaypointsSpec::make() const {
-  return std::make_unique<WaypointReference>(points, knot_times(), velocities);
+  return std::make_unique<WaypointReference>(minimize, points, knot_times(), velocities);
+}
+
+std::string WaypointsSpec::warning() const {
+  const WaypointReference r(minimize, points, knot_times(), velocities);
+  double longest = 0.0;
+  for (std::size_t i = 1; i < points.size(); ++i)
+    longest = std::max(longest, (points[i] - points[i - 1]).norm());
+  const WaypointReference::Excursion e = r.box_excursion();
+  if (!(e.distance > 0.1 * longest)) return "";
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "reference: y_d leaves the waypoints' bounding box by %.3g m (more than 10 %% "
+                "of the longest leg, %.3g m) at t = %.3g s, at [%.3g, %.3g, %.3g] m%s",
+                e.distance, longest, e.t, e.at.x(), e.at.y(), e.at.z(),
+                minimize == Minimize::order7 ? "; minimize: snap keeps closer to the legs" : "");
+  return buf;
 }
 
 void CurveSpec::describe_curve(Archive& a, CurveReference::Shape shape) {

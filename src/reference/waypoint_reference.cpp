@@ -1,13 +1,19 @@
-// Waypoints joined by the spline of degree 13 that minimises ∫ |y_d⁽⁷⁾|² dt
-// (docs/references.md, "waypoints").
+// Waypoints joined by the spline that minimises ∫ |y_d⁽ⁿ⁾|² dt (docs/references.md,
+// "waypoints"): n = 4, minimum snap (Mellinger & Kumar, ICRA 2011), or n = 7.
 //
-// The minimiser under interpolation constraints is a polynomial of degree 2·7 - 1 = 13
-// between knots. At a knot where only the position is fixed, the optimality conditions
-// are continuity of derivatives 1..12; where the velocity is fixed too, of 2..11 (the
-// 12th may jump). At the ends, at rest: derivatives 1..6 zero. That is 7 + 14 (m - 1) +
-// 7 = 14 m equations for the 14 m coefficients of m segments, one sparse linear system
-// for the three axes at once. Each segment's polynomial is in u = 2 (t - t_j)/T_j - 1 on
-// [-1, 1], where monomials are far better conditioned than on [0, 1].
+// The minimiser under interpolation constraints is a polynomial of degree 2n - 1 between
+// knots (the Euler-Lagrange equation y⁽²ⁿ⁾ = 0). At a knot where only the position is
+// fixed, the optimality conditions are continuity of derivatives 1..2n-2; where the
+// velocity is fixed too (n = 7 only), of 2..2n-3 (the (2n-2)th may jump). At the ends, at
+// rest: derivatives 1..n-1 zero. That is n + 2n (m - 1) + n = 2n m equations for the 2n m
+// coefficients of m segments, one sparse linear system for the three axes at once,
+// solved with Eigen's SparseLU: the unconstrained closed form of Richter, Bry & Roy
+// (ISRR 2013), written as the optimality conditions rather than through their
+// derivative-to-coefficient mapping. For n = 4 that is degree 7, C⁶ at the interior
+// knots, derivatives 1..3 zero at the ends (4..6 are free there, so they jump from the
+// rest before t_0 and to the rest after t_m); for n = 7 degree 13, C¹² at the knots and
+// C⁶ at the ends. Each segment's polynomial is in u = 2 (t - t_j)/T_j - 1 on [-1, 1],
+// where monomials are far better conditioned than on [0, 1].
 #include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
@@ -22,8 +28,6 @@ namespace multilift {
 
 namespace {
 
-constexpr int degree = 13, size = degree + 1;
-
 // k!/(k-d)!, the factor of s^(k-d) in the d-th derivative of s^k.
 double falling(int k, int d) {
   double f = 1.0;
@@ -33,9 +37,13 @@ double falling(int k, int d) {
 
 }  // namespace
 
-WaypointReference::WaypointReference(std::vector<Vec3> points, std::vector<double> times,
-                                     std::vector<Vec3> velocities)
+WaypointReference::WaypointReference(Minimize minimize, std::vector<Vec3> points,
+                                     std::vector<double> times, std::vector<Vec3> velocities)
     : points_(std::move(points)), times_(std::move(times)) {
+  // n: the order of the derivative minimised; the spline's degree is 2n - 1.
+  const int n = minimize == Minimize::snap ? 4 : 7;
+  const int degree = 2 * n - 1, size = degree + 1;
+  size_ = size;
   const std::size_t m1 = points_.size();
   if (m1 < 2) throw std::invalid_argument("waypoints need at least two points");
   if (times_.size() != m1) throw std::invalid_argument("waypoints need one time per point");
@@ -46,6 +54,12 @@ WaypointReference::WaypointReference(std::vector<Vec3> points, std::vector<doubl
     throw std::invalid_argument("waypoints need one velocity per point");
   if (with_velocity && (!velocities.front().isZero(0.0) || !velocities.back().isZero(0.0)))
     throw std::invalid_argument("the first and last velocities must be zero (at rest)");
+  // Degree 7 with a velocity fixed leaves only derivatives 2..5 continuous there: the 6th,
+  // which the feedforward needs, would jump.
+  if (with_velocity && minimize == Minimize::snap)
+    throw std::invalid_argument(
+        "waypoints: velocities need minimize: order7 (with snap, y_d's "
+        "6th derivative would jump where a velocity is fixed)");
 
   const std::size_t m = m1 - 1;
   const auto M = static_cast<Eigen::Index>(size * m);
@@ -54,7 +68,7 @@ WaypointReference::WaypointReference(std::vector<Vec3> points, std::vector<doubl
   Eigen::Index row = 0;
   auto T = [&](std::size_t j) { return times_[j + 1] - times_[j]; };
   auto col = [&](std::size_t j, int k) { return static_cast<Eigen::Index>(size * j + k); };
-  // Row: scale / (13!/(13-d)!) · the d-th t-derivative of segment j at its start
+  // Row: scale / (D!/(D-d)!) · the d-th t-derivative of segment j at its start
   // (u = -1, s = 0) or end (u = 1, s = 1); with scale ~ T^d, every row's entries are of
   // order one whatever the durations and d. d/dt = (2/T_j) d/du.
   auto derivative = [&](std::size_t j, int d, double s, double scale) {
@@ -68,7 +82,7 @@ WaypointReference::WaypointReference(std::vector<Vec3> points, std::vector<doubl
   // Start at rest.
   derivative(0, 0, 0.0, 1.0);
   put(points_[0]);
-  for (int d = 1; d <= 6; ++d) {
+  for (int d = 1; d <= n - 1; ++d) {
     derivative(0, d, 0.0, std::pow(T(0), d));
     put(Vec3::Zero());
   }
@@ -79,14 +93,14 @@ WaypointReference::WaypointReference(std::vector<Vec3> points, std::vector<doubl
     put(points_[i]);
     derivative(R, 0, 0.0, 1.0);
     put(points_[i]);
-    int first = 1, last = 12;
+    int first = 1, last = 2 * n - 2;
     if (with_velocity) {
       derivative(L, 1, 1.0, h);
       put(h / falling(degree, 1) * velocities[i]);
       derivative(R, 1, 0.0, h);
       put(h / falling(degree, 1) * velocities[i]);
       first = 2;
-      last = 11;
+      last = 2 * n - 3;
     }
     for (int d = first; d <= last; ++d) {  // left minus right
       const double scale = std::pow(h, d);
@@ -100,7 +114,7 @@ WaypointReference::WaypointReference(std::vector<Vec3> points, std::vector<doubl
   }
   derivative(m - 1, 0, 1.0, 1.0);
   put(points_[m]);
-  for (int d = 1; d <= 6; ++d) {
+  for (int d = 1; d <= n - 1; ++d) {
     derivative(m - 1, d, 1.0, std::pow(T(m - 1), d));
     put(Vec3::Zero());
   }
@@ -130,10 +144,63 @@ void WaypointReference::evaluate(double t, int order, Vec3* d) const {
   const auto it = std::upper_bound(times_.begin(), times_.end(), t);
   const std::size_t j = static_cast<std::size_t>(it - times_.begin()) - 1;
   const double Tj = times_[j + 1] - times_[j];
-  detail::polynomial_derivatives(coefficients_[j].data(), size, 2.0 * (t - times_[j]) / Tj - 1.0,
-                                 order, d);
+  detail::polynomial_derivatives(coefficients_[j].data(), static_cast<std::size_t>(size_),
+                                 2.0 * (t - times_[j]) / Tj - 1.0, order, d);
   double scale = 1.0;
   for (int k = 1; k <= order; ++k) d[k] *= (scale *= 2.0 / Tj);
+}
+
+WaypointReference::Peak WaypointReference::max_speed() const {
+  auto speed = [&](double t) {
+    Vec3 d[2];
+    evaluate(t, 1, d);
+    return d[1].norm();
+  };
+  Peak best{0.0, times_.front()};
+  constexpr int samples = 64;  // a leg's |ẏ_d|² is a polynomial of degree <= 24
+  for (std::size_t j = 0; j + 1 < times_.size(); ++j) {
+    const double t0 = times_[j], T = times_[j + 1] - t0;
+    int top = 0;
+    double top_value = -1.0;
+    for (int i = 0; i <= samples; ++i) {
+      const double v = speed(t0 + T * i / samples);
+      if (v > top_value) top_value = v, top = i;
+    }
+    // Golden-section search between the samples either side of the best, where |ẏ_d| has
+    // a single maximum unless two lie within 2/64 of a leg (the search then ends on one
+    // of them); the best sample is kept too, so the result is never below it.
+    double a = t0 + T * std::max(top - 1, 0) / samples;
+    double b = t0 + T * std::min(top + 1, samples) / samples;
+    const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+    double c = b - g * (b - a), e = a + g * (b - a), fc = speed(c), fe = speed(e);
+    while (b - a > 1e-12 * T) {
+      if (fc > fe) {
+        b = e, e = c, fe = fc, c = b - g * (b - a), fc = speed(c);
+      } else {
+        a = c, c = e, fc = fe, e = a + g * (b - a), fe = speed(e);
+      }
+    }
+    for (const auto& [v, t] :
+         {std::pair{top_value, t0 + T * top / samples}, std::pair{fc, c}, std::pair{fe, e}})
+      if (v > best.value) best = {v, t};
+  }
+  return best;
+}
+
+WaypointReference::Excursion WaypointReference::box_excursion() const {
+  Vec3 lo = points_.front(), hi = points_.front();
+  for (const Vec3& p : points_) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  Excursion worst{0.0, times_.front(), points_.front()};
+  constexpr int samples = 256;
+  for (std::size_t j = 0; j + 1 < times_.size(); ++j)
+    for (int i = 0; i < samples; ++i) {
+      const double t = times_[j] + (times_[j + 1] - times_[j]) * i / samples;
+      Vec3 y;
+      evaluate(t, 0, &y);
+      const double out = ((lo - y).cwiseMax(0.0) + (y - hi).cwiseMax(0.0)).norm();
+      if (out > worst.distance) worst = {out, t, y};
+    }
+  return worst;
 }
 
 }  // namespace multilift

@@ -5,6 +5,7 @@
 // reference registry: a new reference is a type here and its Reference class.
 #include <array>
 #include <memory>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -66,18 +67,25 @@ struct TransferSpec {
 struct WaypointsSpec {
   static constexpr const char* type_name = "waypoints";
   static constexpr const char* type_doc =
-      "through points at given times (or at a mean speed), by the spline of degree 13 that "
-      "minimises the integral of |y_d^(7)|^2, at rest at both ends";
+      "through points at given times (or at a largest speed), by the spline that minimises "
+      "the integral of |y_d^(4)|^2 (minimum snap, degree 7) or of |y_d^(7)|^2 (degree 13), at "
+      "rest at both ends";
+  using Minimize = WaypointReference::Minimize;
   std::vector<Vec3> points, velocities;
   std::vector<double> times;
   double speed = 0.0;  // 0: times are given
+  Minimize minimize = Minimize::snap;
   static WaypointsSpec example() {
     return {{Vec3(0, 0, 0), Vec3(1, 0, -0.5), Vec3(1, 1, -0.5)}, {}, {0.0, 2.0, 3.5}, 0.0};
   }
   void describe(Archive& a, const SpecContext& c);
   std::unique_ptr<Reference> make() const;
-  // The knot times: `times`, or from `speed` the lengths of the legs over it.
+  // The knot times: `times`; or from `speed`, with order7 the legs' lengths over it, with
+  // snap times in proportion to the lengths scaled so that max |ẏ_d| = speed.
   std::vector<double> knot_times() const;
+  // The warning to print when y_d leaves the points' bounding box by more than 10 % of
+  // the longest leg ("" otherwise).
+  std::string warning() const;
 };
 
 // The closed curves reached from rest (circle, lemniscate, helix): their fields, read
@@ -133,5 +141,9 @@ using ReferenceSpec = std::variant<HoverSpec, PaperSpec, SinusoidsSpec, Transfer
                                    CircleSpec, LemniscateSpec, HelixSpec>;
 
 std::unique_ptr<Reference> make_reference(const ReferenceSpec& spec);
+
+// What is implausible about the reference, to print before a run ("" if nothing): a
+// waypoint spline far outside its points' bounding box.
+std::string reference_warning(const ReferenceSpec& spec);
 
 }  // namespace multilift

@@ -1,7 +1,9 @@
 #pragma once
 // References a user flies: transfers, waypoints and closed curves, each with y_d
 // continuous in its derivatives to order 6 at every instant, t = 0 and every knot
-// included, as the exact feedforward needs (docs/references.md).
+// included, as the exact feedforward needs (docs/references.md) -- but for minimum-snap
+// waypoints, whose derivatives 4..6 jump at their first and last knots (below).
+#include <array>
 #include <vector>
 
 #include "multilift/reference/reference.hpp"
@@ -29,24 +31,47 @@ class TransferReference final : public Reference {
   double t0_, T_, back_at_;  // back_at_: start of the way back, +inf without
 };
 
-// Through points P_0..P_m at times t_0 = 0 < ... < t_m: on each [t_j, t_j+1] a polynomial
-// of degree 13, the one minimising ∫ |y_d⁽⁷⁾|² dt with y_d(t_j) = P_j, at rest at both
-// ends (derivatives 1..6 zero) and, where given, ẏ_d(t_j) = V_j. Its derivatives are
-// continuous to order 12 at the knots (to 11 where a velocity is given). At rest at P_0
-// before t_0 and at P_m after t_m.
+// Through points P_0..P_m at times t_0 = 0 < ... < t_m, with y_d(t_j) = P_j: on each
+// [t_j, t_j+1] a polynomial, the spline that minimises ∫ |y_d⁽ⁿ⁾|² dt (docs/references.md,
+// "waypoints"), at rest at P_0 before t_0 and at P_m after t_m.
+//  - Minimize::snap, n = 4 (minimum snap): degree 7, at rest at both ends to order 3
+//    (derivatives 1..3 zero; 4..6 start and end with a jump, as degree 7 allows no
+//    more), derivatives continuous to order 6 at the interior knots. No velocities.
+//  - Minimize::order7, n = 7: degree 13, at rest at both ends to order 6 and, where
+//    given, ẏ_d(t_j) = V_j; continuous to order 12 at the knots (to 11 where a velocity
+//    is given).
 class WaypointReference final : public Reference {
  public:
+  enum class Minimize { snap, order7 };
   // Throws std::invalid_argument for fewer than two points, times that do not increase,
-  // or velocities of another count or not zero at the ends.
-  WaypointReference(std::vector<Vec3> points, std::vector<double> times,
+  // velocities of another count or not zero at the ends, or velocities with snap.
+  WaypointReference(Minimize minimize, std::vector<Vec3> points, std::vector<double> times,
                     std::vector<Vec3> velocities = {});
   void evaluate(double t, int order, Vec3* d) const override;
   const std::vector<double>& times() const { return times_; }
+  const std::vector<Vec3>& points() const { return points_; }
+
+  // The largest |ẏ_d| over [t_0, t_m] and where: 64 samples a leg, the best refined by
+  // golden-section search to a relative 1e-12 in t (|ẏ_d| is flat at its maximum, so
+  // the speed is far closer still).
+  struct Peak {
+    double value, t;
+  };
+  Peak max_speed() const;
+  // How far y_d gets from the points' axis-aligned bounding box (0 inside it): the
+  // distance, its time and the point of y_d there, from 256 samples a leg.
+  struct Excursion {
+    double distance, t;
+    Vec3 at;
+  };
+  Excursion box_excursion() const;
 
  private:
   std::vector<Vec3> points_;
   std::vector<double> times_;
-  // Per segment 14 coefficients of each axis in u = 2 (t - t_j)/T_j - 1.
+  int size_;  // coefficients per axis and segment: 8 (snap) or 14 (order7)
+  // Per segment the coefficients of each axis in u = 2 (t - t_j)/T_j - 1, the first
+  // size_ of them used.
   std::vector<std::array<Vec3, 14>> coefficients_;
 };
 
