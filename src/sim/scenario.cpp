@@ -232,7 +232,7 @@ void Scenario::describe(Archive& a) {
   a.optional_section({.key = "termination",
                       .doc = "when the flight is lost: bounds on the errors, the compression and "
                              "the body rates (docs/scenarios.md, \"Outcome\")",
-                      .default_doc = "none: a run is lost only if it fails"},
+                      .default_doc = "none: a flight is never lost, only failed"},
                      has_termination, [&](Archive& t) { termination.describe(t); });
 }
 
