@@ -379,6 +379,31 @@ TEST_F(Cli, WarnsWhenLogIntervalIsNotAMultipleOfTheStep) {
   EXPECT_NE(r.err.find("0.009 s"), std::string::npos) << r.err;
 }
 
+TEST_F(Cli, SaturationWarningsReachTheOutputAndTheSummary) {
+  // tests/data/light-rotors-n3.yaml saturates its rotors (tests/test_simulator.cpp,
+  // RunWarnings): the lines are printed as they are listed in summary.json, the one
+  // list the results index counts too (python/multilift/index.py).
+  const std::string scenario =
+      std::string(MULTILIFT_SOURCE_DIR) + "/tests/data/light-rotors-n3.yaml";
+  const Result r = run({"run", scenario, "-o", "out", "--no-report", "--set", "duration=2"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(read_text(dir_ / "out" / "summary.json"));
+  const auto& warnings = j["warnings"];
+  std::size_t saturation = 0;
+  for (const auto& w : warnings) {
+    const std::string line = w.get<std::string>();
+    EXPECT_NE(r.err.find("multilift: warning: " + line + "\n"), std::string::npos) << line;
+    saturation += line.find("a rotor at its limit for") != std::string::npos &&
+                  line.find(" s of 2 s (") != std::string::npos;
+  }
+  EXPECT_EQ(saturation, 3u) << r.err;
+  std::size_t printed = 0;
+  for (std::size_t at = r.err.find("multilift: warning: "); at != std::string::npos;
+       at = r.err.find("multilift: warning: ", at + 1))
+    ++printed;
+  EXPECT_EQ(printed, warnings.size()) << r.err;
+}
+
 TEST_F(Cli, QuietWhenStderrIsNotATerminal) {
   const fs::path file = write("run.yaml", base_scenario);
   const Result r = run({"run", file.string(), "-o", "out"});

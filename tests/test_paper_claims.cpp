@@ -4,6 +4,7 @@
 // and the tolerances of the issue.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -191,6 +192,15 @@ double figure(const multilift::RunOutcome& o, const std::string& name) {
   throw std::out_of_range("no diagnostic " + name);
 }
 
+bool has_line(const std::vector<std::string>& lines, const std::string& line) {
+  return std::find(lines.begin(), lines.end(), line) != lines.end();
+}
+
+bool has_start(const std::vector<std::string>& lines, const std::string& start) {
+  return std::any_of(lines.begin(), lines.end(),
+                     [&](const std::string& l) { return l.starts_with(start); });
+}
+
 }  // namespace
 
 TEST(RealVehicles, ThePaperRunOnRealRotorsIsLost) {
@@ -202,6 +212,15 @@ TEST(RealVehicles, ThePaperRunOnRealRotorsIsLost) {
     EXPECT_GT(figure(r.outcome, "saturation_time" + std::to_string(i)), 9.9);
     EXPECT_LT(figure(r.outcome, "min_tension" + std::to_string(i)), -10.0);
   }
+  // And it says so: every vehicle at a limit throughout (10 s of 10 s), and commanding
+  // thousands of N m of the 1.70 N m (√2 · 0.2 m · 6 N) its rotors make.
+  for (int i = 1; i <= 4; ++i) {
+    const std::string v = "vehicle " + std::to_string(i) + ": ";
+    EXPECT_TRUE(has_line(r.outcome.warnings, v + "a rotor at its limit for 10 s of 10 s (100.0 %)"))
+        << v;
+    EXPECT_TRUE(has_start(r.outcome.warnings, v + "moment commanded up to |M| = ")) << v;
+    EXPECT_GT(figure(r.outcome, "peak_M_command" + std::to_string(i)), 1000.0);
+  }
 }
 
 TEST(RealVehicles, FromTheFormationTheRotorsConverge) {
@@ -210,7 +229,18 @@ TEST(RealVehicles, FromTheFormationTheRotorsConverge) {
   const ScenarioRun r = run_scenario("rotors-relative-n4");
   ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
   EXPECT_LT(r.at(r.rows.size() - 1, "e_y"), 3e-3);
-  EXPECT_TRUE(r.outcome.warnings.empty());
+  // Saturated for 0.276, 0.198, 0.276 and 0.082 s of 10 s (at most 2.8 %): below the 5 %
+  // that warns (saturation_warning_share), so no saturation line. The initial attitude
+  // errors do command 3.2-5.0 N m of the 1.70 N m the rotors make: a line per vehicle
+  // for that, and nothing else.
+  ASSERT_EQ(r.outcome.warnings.size(), 4u);
+  for (int i = 1; i <= 4; ++i) {
+    const double share = figure(r.outcome, "saturation_time" + std::to_string(i)) / 10.0;
+    EXPECT_GT(share, 0.005);
+    EXPECT_LT(share, 0.03);
+    EXPECT_TRUE(has_start(r.outcome.warnings,
+                          "vehicle " + std::to_string(i) + ": moment commanded up to |M| = "));
+  }
   for (int i = 1; i <= 4; ++i) {
     EXPECT_LT(r.max_over("saturated" + std::to_string(i), 0.3, 10.0), 0.5);
     EXPECT_GT(figure(r.outcome, "min_tension" + std::to_string(i)), 0.0);

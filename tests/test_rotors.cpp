@@ -245,5 +245,25 @@ TEST(MotorLag, TheSimplifiedModelLimitsOnlyTheMagnitude) {
   EXPECT_FALSE(act.saturated[0]);
 }
 
+TEST(Rotors, TheLargestMomentIsTheLargestWithinTheLimits) {
+  // In both layouts opposite pairs of rotors at T_max and T_min make |M| = √2 d
+  // (T_max - T_min) about a diagonal axis (their yaw torques cancel); with c_τ small
+  // beside d no corner makes more. No thrusts drawn within the limits exceed it.
+  for (const auto layout : {RotorParameters::Layout::x, RotorParameters::Layout::plus}) {
+    const RotorParameters p = typical(layout);
+    const Rotors r(p);
+    EXPECT_NEAR(r.largest_moment(), std::sqrt(2.0) * p.arm_length * (p.thrust_max - p.thrust_min),
+                1e-12);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> T(p.thrust_min, p.thrust_max);
+    for (int trial = 0; trial < 2000; ++trial) {
+      double f;
+      Vec3 M;
+      r.unmix(Vec4(T(rng), T(rng), T(rng), T(rng)), f, M);
+      EXPECT_LE(M.norm(), r.largest_moment());
+    }
+  }
+}
+
 }  // namespace
 }  // namespace multilift

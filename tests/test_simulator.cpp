@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <numbers>
 
 #include "multilift/control/open_loop.hpp"
@@ -317,3 +319,53 @@ TEST(Simulator, AnOverrideSetAfterASampleActsInTheNextStep) {
   for (std::size_t k = 0; k < fresh.state().size(); ++k)
     ASSERT_EQ(sampled.state().data()[k], fresh.state().data()[k]) << k;
 }
+
+namespace {
+
+double warned_figure(const RunOutcome& o, const std::string& name) {
+  for (const auto& [k, v] : o.diagnostics)
+    if (k == name) return v;
+  ADD_FAILURE() << "no figure " << name;
+  return 0.0;
+}
+
+bool has_warning(const std::vector<std::string>& lines, const std::string& line) {
+  for (const std::string& l : lines)
+    if (l == line) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(RunWarnings, LightVehiclesOnTheDefaultGainsSaturateAndSaySo) {
+  // tests/data/light-rotors-n3.yaml: J = 0.012 kg m² vehicles on 0.2-9 N rotors with
+  // the default attitude gains (225 N m/rad, 15 N m s/rad) ask for up to ~60 N m of
+  // the 1.87 N m the rotors make, and a rotor stays at a limit for 11-24 % of the run,
+  // above the 5 % that warns (saturation_warning_share). Each line carries its numbers.
+  const Scenario s =
+      load_scenario_file(std::string(MULTILIFT_SOURCE_DIR) + "/tests/data/light-rotors-n3.yaml");
+  Simulator sim(s);
+  ASSERT_TRUE(sim.run(nullptr));
+  const RunOutcome o = sim.outcome();
+  const double duration = o.t_final;
+  ASSERT_NEAR(duration, 5.0, 1e-9);
+  char line[256];
+  for (std::size_t i = 1; i <= 3; ++i) {
+    const std::string k = std::to_string(i);
+    const double saturated = warned_figure(o, "saturation_time" + k);
+    EXPECT_GT(saturated, 0.05 * duration) << "vehicle " << i;
+    std::snprintf(line, sizeof line, "vehicle %zu: a rotor at its limit for %.4g s of %.4g s (%.1f %%)",
+                  i, saturated, duration, 100.0 * saturated / duration);
+    EXPECT_TRUE(has_warning(o.warnings, line)) << line;
+    const double commanded = warned_figure(o, "peak_M_command" + k);
+    const double can = sim.model().rotors(i - 1)->largest_moment();
+    EXPECT_GT(commanded, 10.0 * can);
+    EXPECT_LE(warned_figure(o, "peak_M" + k), can * (1.0 + 1e-12));  // what acted stays within
+    std::snprintf(line, sizeof line,
+                  "vehicle %zu: moment commanded up to |M| = %.4g N m, above the %.4g N m its "
+                  "rotors make at most (largest |M| with every rotor within its limits)",
+                  i, commanded, can);
+    EXPECT_TRUE(has_warning(o.warnings, line)) << line;
+  }
+}
+

@@ -55,6 +55,11 @@ Rotors::Rotors(const RotorParameters& p) : p_(p) {
     A_inv_ = B.inverse();
     A_inv_.col(3).setZero();
   }
+  for (int corner = 0; corner < 16; ++corner) {
+    Vec4 T;
+    for (int k = 0; k < 4; ++k) T[k] = (corner >> k) & 1 ? p.thrust_max : p.thrust_min;
+    largest_moment_ = std::max(largest_moment_, (A_.bottomRows<3>() * T).norm());
+  }
 }
 
 Mix Rotors::mix(double f, const Vec3& M) const {

@@ -14,7 +14,8 @@ ClosedLoop::ClosedLoop(const Model& model, InputSource& inputs, DisturbancePipel
       act_(model.n()),
       F_(model.n()),
       rec_{std::vector<double>(model.n(), 0.0), std::vector<double>(model.n(), 0.0),
-           std::vector<double>(model.n(), 0.0), std::vector<char>(model.n(), 0)},
+           std::vector<double>(model.n(), 0.0), std::vector<char>(model.n(), 0),
+           std::vector<double>(model.n(), 0.0)},
       all_{Inputs(model.n()), Actuation(model.n()), ExternalForces(model.n()),
            Accelerations(model.n())} {}
 
@@ -59,6 +60,8 @@ void ClosedLoop::evaluate(double t, const State& x, double* f) {
       rec_.f[i] = a.thrust_is_vector ? a.u.norm() : a.f;
       rec_.M[i] = a.thrust_is_vector ? 0.0 : a.M.norm();
       rec_.saturated[i] = model_.any_rotors() && act_.saturated[i];
+      const VehicleInput& c = u_.vehicles[i];
+      rec_.M_command[i] = c.thrust_is_vector ? 0.0 : c.M.norm();
     }
     record_ = false;
   } else {

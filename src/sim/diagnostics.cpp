@@ -9,11 +9,13 @@ namespace multilift {
 void RunDiagnostics::clear() {
   for (Vehicle& v : vehicles_) v = Vehicle{};
   steps_ = 0;
+  duration_ = 0.0;
 }
 
 void RunDiagnostics::add(double h, const State& x, const std::vector<double>& f,
                          const std::vector<double>& M, const std::vector<double>& tension,
-                         const std::vector<char>& saturated) {
+                         const std::vector<char>& saturated,
+                         const std::vector<double>& M_command) {
   const bool first = steps_ == 0;
   for (std::size_t i = 0; i < vehicles_.size(); ++i) {
     Vehicle& v = vehicles_[i];
@@ -23,6 +25,7 @@ void RunDiagnostics::add(double h, const State& x, const std::vector<double>& f,
       v.min_tension = tension[i];
     }
     v.peak_M = std::max(v.peak_M, M[i]);
+    v.peak_M_command = std::max(v.peak_M_command, M_command[i]);
     v.peak_W = std::max(v.peak_W, W);
     v.min_f = std::min(v.min_f, f[i]);
     v.max_f = std::max(v.max_f, f[i]);
@@ -31,6 +34,7 @@ void RunDiagnostics::add(double h, const State& x, const std::vector<double>& f,
     if (saturated[i]) v.saturation_time += h;
   }
   ++steps_;
+  duration_ += h;
 }
 
 std::vector<std::pair<std::string, double>> RunDiagnostics::figures() const {
@@ -40,6 +44,7 @@ std::vector<std::pair<std::string, double>> RunDiagnostics::figures() const {
     const Vehicle& v = vehicles_[i];
     const std::string k = std::to_string(i + 1);
     out.emplace_back("peak_M" + k, v.peak_M);
+    out.emplace_back("peak_M_command" + k, v.peak_M_command);
     out.emplace_back("peak_W" + k, v.peak_W);
     out.emplace_back("min_f" + k, v.min_f);
     out.emplace_back("max_f" + k, v.max_f);
@@ -78,6 +83,24 @@ std::vector<std::string> RunDiagnostics::warnings(const Model& model,
                     "vehicle %zu: body rate up to |Omega| = %.4g rad/s (%.0f deg/s), above the "
                     "%.0f deg/s a flight controller's gyroscope measures",
                     i + 1, v.peak_W, v.peak_W * 180.0 / std::numbers::pi, body_rate_warning_deg);
+      out.emplace_back(buf);
+    }
+    const Rotors* rotors = model.rotors(i);
+    if (!rotors) continue;
+    if (v.saturation_time > saturation_warning_share * duration_) {
+      std::snprintf(buf, sizeof buf, "vehicle %zu: a rotor at its limit for %.4g s of %.4g s (%.1f %%)",
+                    i + 1, v.saturation_time, duration_, 100.0 * v.saturation_time / duration_);
+      out.emplace_back(buf);
+    }
+    // Compared with the norm: no rotor thrusts make a moment longer than
+    // largest_moment() in any direction, so a command above it is out of reach whatever
+    // its direction (one below may still be, in a direction the rotors are weaker in).
+    const double can = rotors->largest_moment();
+    if (v.peak_M_command > can) {
+      std::snprintf(buf, sizeof buf,
+                    "vehicle %zu: moment commanded up to |M| = %.4g N m, above the %.4g N m "
+                    "its rotors make at most (largest |M| with every rotor within its limits)",
+                    i + 1, v.peak_M_command, can);
       out.emplace_back(buf);
     }
   }

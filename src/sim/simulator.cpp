@@ -281,7 +281,7 @@ bool Simulator::step_once() {
   }
   if (history_) history_->push(t_next, x_);
   const ClosedLoop::Record& r = field_->record();
-  diagnostics_.add(t_next - t, x_prev_, r.f, r.M, r.tension, r.saturated);
+  diagnostics_.add(t_next - t, x_prev_, r.f, r.M, r.tension, r.saturated, r.M_command);
   ++k_;
   status_ = k_ >= N_ ? Status::finished : Status::running;
   error_.clear();

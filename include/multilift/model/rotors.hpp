@@ -62,10 +62,17 @@ class Rotors {
   Mix mix(double f, const Vec3& M) const;
   // The thrust and moment of the rotor thrusts T, A T.
   void unmix(const Vec4& T, double& f, Vec3& M) const;
+  // The largest |M| any rotor thrusts within the limits make, at any collective thrust:
+  // max |A_M T| over T_k in [thrust_min, thrust_max] (A_M: the moment rows of A). The
+  // moments make a zonotope, the image of that box, and a convex function such as the
+  // norm is largest at one of its corners, so this is the largest over the 16 corners
+  // T_k in {thrust_min, thrust_max}. A command above it cannot be made in any direction.
+  double largest_moment() const { return largest_moment_; }
 
  private:
   RotorParameters p_;
   Mat4 A_, A_inv_;
+  double largest_moment_ = 0.0;
 };
 
 }  // namespace multilift

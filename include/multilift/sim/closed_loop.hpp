@@ -22,6 +22,9 @@ class ClosedLoop final : public VectorField {
   struct Record {
     std::vector<double> tension, f, M;  // t_i [N], f_i [N], |M_i| [N m]
     std::vector<char> saturated;
+    // |M_i| the controller commanded [N m]: with rotors, what acted may be less (the
+    // mixer's limits, the lag); 0 in the simplified model, which commands no moment.
+    std::vector<double> M_command;
   };
   // The next evaluation also records the tensions and what acted (record()): the
   // Simulator asks for it at the first evaluation of each step, at the step's start for
