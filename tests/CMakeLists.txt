@@ -66,6 +66,12 @@ add_test(NAME python_schema
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_schema.py)
 set_tests_properties(python_schema PROPERTIES ENVIRONMENT "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>"
   TIMEOUT 300)
+# Every number README.md and docs/*.md quote about a shipped scenario or sweep, against
+# fresh runs of the command line (scripts/regenerate-docs rewrites them).
+add_test(NAME python_doc_numbers
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_doc_numbers.py)
+set_tests_properties(python_doc_numbers PROPERTIES ENVIRONMENT "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>"
+  TIMEOUT 600)
 add_test(NAME layers COMMAND ${MULTILIFT_PYTHON} ${PROJECT_SOURCE_DIR}/tests/check_layers.py
   ${PROJECT_SOURCE_DIR})
 # The law's AVX build emits no AVX code that other files' copies could be replaced by
