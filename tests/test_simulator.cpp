@@ -5,8 +5,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <string>
 #include <numbers>
+#include <string>
 
 #include "multilift/control/open_loop.hpp"
 #include "multilift/io/csv_writer.hpp"
@@ -354,8 +354,9 @@ TEST(RunWarnings, LightVehiclesOnTheDefaultGainsSaturateAndSaySo) {
     const std::string k = std::to_string(i);
     const double saturated = warned_figure(o, "saturation_time" + k);
     EXPECT_GT(saturated, 0.05 * duration) << "vehicle " << i;
-    std::snprintf(line, sizeof line, "vehicle %zu: a rotor at its limit for %.4g s of %.4g s (%.1f %%)",
-                  i, saturated, duration, 100.0 * saturated / duration);
+    std::snprintf(line, sizeof line,
+                  "vehicle %zu: a rotor at its limit for %.4g s of %.4g s (%.1f %%)", i, saturated,
+                  duration, 100.0 * saturated / duration);
     EXPECT_TRUE(has_warning(o.warnings, line)) << line;
     const double commanded = warned_figure(o, "peak_M_command" + k);
     const double can = sim.model().rotors(i - 1)->largest_moment();
@@ -368,4 +369,3 @@ TEST(RunWarnings, LightVehiclesOnTheDefaultGainsSaturateAndSaySo) {
     EXPECT_TRUE(has_warning(o.warnings, line)) << line;
   }
 }
-

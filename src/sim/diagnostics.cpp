@@ -14,8 +14,7 @@ void RunDiagnostics::clear() {
 
 void RunDiagnostics::add(double h, const State& x, const std::vector<double>& f,
                          const std::vector<double>& M, const std::vector<double>& tension,
-                         const std::vector<char>& saturated,
-                         const std::vector<double>& M_command) {
+                         const std::vector<char>& saturated, const std::vector<double>& M_command) {
   const bool first = steps_ == 0;
   for (std::size_t i = 0; i < vehicles_.size(); ++i) {
     Vehicle& v = vehicles_[i];
@@ -88,8 +87,9 @@ std::vector<std::string> RunDiagnostics::warnings(const Model& model,
     const Rotors* rotors = model.rotors(i);
     if (!rotors) continue;
     if (v.saturation_time > saturation_warning_share * duration_) {
-      std::snprintf(buf, sizeof buf, "vehicle %zu: a rotor at its limit for %.4g s of %.4g s (%.1f %%)",
-                    i + 1, v.saturation_time, duration_, 100.0 * v.saturation_time / duration_);
+      std::snprintf(buf, sizeof buf,
+                    "vehicle %zu: a rotor at its limit for %.4g s of %.4g s (%.1f %%)", i + 1,
+                    v.saturation_time, duration_, 100.0 * v.saturation_time / duration_);
       out.emplace_back(buf);
     }
     // Compared with the norm: no rotor thrusts make a moment longer than
