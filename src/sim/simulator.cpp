@@ -316,7 +316,7 @@ bool Simulator::step_once() {
   const double t_reached = stopped ? hybrid_->ground_contact().t : t_next;
   if (history_) history_->push(t_reached, x_);
   const ClosedLoop::Record& r = field_->record();
-  diagnostics_.add(t_reached - t, x_prev_, r.f, r.M, r.tension, r.saturated);
+  diagnostics_.add(t_reached - t, x_prev_, r.f, r.M, r.tension, r.saturated, r.M_command);
   ++k_;
   status_ = k_ >= N_ ? Status::finished : Status::running;
   error_.clear();
