@@ -598,6 +598,36 @@ TEST(Controller, RateHoldsTheInputsBetweenSamples) {
   EXPECT_GT(held.max_over("e_y", 9.0, 10.0), 1e-6);
 }
 
+TEST(Controller, ASampledDataRunConvergesAtTheIntegratorsOrder) {
+  // A zero-order hold samples at t_k = k/rate at the state the step starts from, and
+  // holds that input on every stage of every step of the period: on each step the field
+  // is smooth, so the run converges at the order of the method (rkmk4, 4). A sample
+  // taken at a stage inside a step, at x_n + h K_3 instead of x_{n+1}, and applied to
+  // that stage, costs an O(h) error per period: order about 1.4 (measured 1.50 and 1.26
+  // here before the hold sampled at step starts).
+  // Measured: y(2 s) of paper-relative-n4 at controller.rate = 100 Hz, with h = 1e-3,
+  // 5e-4, 2.5e-4 and 1.25e-4 s (10, 20, 40 and 80 steps per period); d_j = |y_j - y_{j+1}|
+  // of successive runs, and the order log2(d_j / d_{j+1}) of the two pairs. For order 4,
+  // d_j shrinks 16-fold; 3.5 leaves room for the asymptotic range starting late on this
+  // run's fast initial transient (body rates up to 150 rad/s) while staying far above
+  // what any first- or second-order error gives. Rounding (~1e-13 m over 16000 steps)
+  // is far below the smallest d_j.
+  const std::string path = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml";
+  std::vector<Vec3> y;
+  for (const char* h : {"1e-3", "5e-4", "2.5e-4", "1.25e-4"}) {
+    Simulator sim(load_scenario_file(
+        path, {"controller.rate=100", std::string("integrator.step=") + h, "duration=2"}));
+    ASSERT_TRUE(sim.run()) << sim.error();
+    y.emplace_back(sim.state().y());
+  }
+  std::vector<double> d;
+  for (std::size_t j = 0; j + 1 < y.size(); ++j) d.push_back((y[j] - y[j + 1]).norm());
+  for (std::size_t j = 0; j + 1 < d.size(); ++j) {
+    const double order = std::log2(d[j] / d[j + 1]);
+    EXPECT_GE(order, 3.5) << "differences " << d[j] << " -> " << d[j + 1];
+  }
+}
+
 TEST(Controller, ABoundedLoadErrorTakesA5mStepThatStopsOn28Without) {
   // One vehicle, relative law, a hover 5 m away: the paper's (16) asks for a force that
   // tips the vehicle over, and (28) becomes singular within half a second; with

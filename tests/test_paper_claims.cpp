@@ -218,9 +218,10 @@ TEST(RealVehicles, FromTheFormationTheRotorsConverge) {
 }
 
 TEST(RealVehicles, ModerateTurbulenceNoiseAndAMassErrorLoseTheLoad) {
-  // realistic-relative-n4: lost for seed 1 (|e_y| > 10 m at 10 s), held for seed 5
+  // realistic-relative-n4: lost for seed 2 (|e_y| > 10 m at 10 s), held for seed 5
   // (within 1.3 m), as its header says of seeds 1-10.
-  const ScenarioRun lost = run_scenario("realistic-relative-n4");
+  const ScenarioRun lost =
+      run_scenario("realistic-relative-n4", {"sensing.seed=2", "environment.seed=2"});
   EXPECT_GT(lost.at(lost.rows.size() - 1, "e_y"), 10.0);
   const ScenarioRun held =
       run_scenario("realistic-relative-n4", {"sensing.seed=5", "environment.seed=5"});

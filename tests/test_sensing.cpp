@@ -5,8 +5,10 @@
 
 #include <cmath>
 
+#include "multilift/control/controllers.hpp"
 #include "multilift/geometry/so3.hpp"
 #include "multilift/io/scenario_yaml.hpp"
+#include "multilift/reference/reference_spec.hpp"
 #include "multilift/sim/sensing.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "support.hpp"
@@ -157,6 +159,48 @@ TEST(Sensing, ADelayChangesTheRunAndRepeats) {
   EXPECT_EQ(final_state(scenario(delay)), final_state(scenario(delay)));
   EXPECT_NE(final_state(scenario(delay)), final_state(scenario("")));
   EXPECT_EQ(final_state(scenario("sensing: {delay: 0}\n")), final_state(scenario("")));
+}
+
+// The law is shown the true state of the sample instant t_k (docs/model.md §11), or of
+// t_k - delay, with the noise of update k: the command held from t_k is what a law of its
+// own, behind a sensor of its own, commands from the state recorded at the end of the step
+// that reached t_k (or delay/h steps earlier). Compared bit for bit: the same law on the
+// same numbers gives the same numbers. A sample taken at a stage inside the step (at
+// x_n + h K_3, not x_{n+1}) differs in every digit that the stage's error reaches.
+TEST(Sensing, TheLawSeesTheStateOfTheSampleInstant) {
+  for (const char* delay : {"", ", delay: 0.003"}) {
+    const Scenario sc = parse_scenario(
+        scenario("sensing: {noise: {y: 0.01, y_dot: 0.02, q: 0.01, omega: 0.02, R: 0.005, "
+                 "Omega: 0.01}, seed: 3" +
+                 std::string(delay) + "}\nlog: {every: 0.001}\n"),
+        "<sensing>");
+    Simulator sim(sc);
+    std::vector<State> x{sim.state()};  // x[j]: the state at t_j = j h
+    sim.on_step([&](const Simulator& s) { x.push_back(s.state()); });
+    struct Rows final : SampleSink {
+      std::vector<std::vector<double>> rows;
+      void write(std::span<const double> r) override { rows.emplace_back(r.begin(), r.end()); }
+    } rows;
+    ASSERT_TRUE(sim.run(&rows)) << sim.error();
+    const auto& columns = sim.schema().columns();
+    const std::size_t f1 = std::find(columns.begin(), columns.end(), "f1") - columns.begin();
+    ASSERT_LT(f1, columns.size());
+    ASSERT_EQ(rows.rows.size(), x.size());
+    SensingSpec undelayed = sc.sensing;
+    const auto lag = static_cast<std::size_t>(std::llround(undelayed.delay / 1e-3));
+    undelayed.delay = 0.0;
+    Sensor sensor(
+        make_controller(sc.controller, sim.model(), make_reference(sc.reference), false).inputs,
+        undelayed, 200.0, 1e-3, nullptr);
+    Inputs u(1);
+    std::size_t samples = 0;
+    for (std::size_t j = 0; j < x.size(); j += 5, ++samples) {  // 200 Hz: every 5 steps
+      sensor.evaluate(static_cast<double>(j) * 1e-3, x[j >= lag ? j - lag : 0], u);
+      EXPECT_EQ(rows.rows[j][f1], u.vehicles[0].f)
+          << "delay '" << delay << "', t_k = " << j << " ms";
+    }
+    EXPECT_EQ(samples, 201u);  // t_k = 0, 5, ..., 1000 ms
+  }
 }
 
 }  // namespace

@@ -60,7 +60,8 @@ void GeometricSpec::describe_law(Archive& a, const SpecContext& c) {
                 "feedforward");
   a.number({.key = "rate",
             .doc = "0: the law is evaluated at every integrator stage; > 0: zero-order hold at "
-                   "this rate, 1/rate a whole number of integrator steps",
+                   "this rate, 1/rate a whole number of integrator steps: sampled at t_k = "
+                   "k/rate at the state of that step boundary, held on every stage until t_k+1",
             .unit = "Hz"},
            rate, Bound::non_negative);
   a.check([&] { check_rate(rate, c.step); });

@@ -33,6 +33,11 @@ void ClosedLoop::inputs_at(double t, const State& x, Inputs& u) {
     inputs_.evaluate(t, model_.any_free_flight() ? link_view(model_, x, view_) : x, u);
 }
 
+void ClosedLoop::start_step(double t, const State& x) {
+  if (inputs_.start_step(t, model_.any_free_flight() ? link_view(model_, x, view_) : x))
+    known_ = false;
+}
+
 const ClosedLoop::Evaluation& ClosedLoop::evaluate_all(double t, const State& x) {
   Evaluation& e = all_;
   inputs_at(t, x, e.command);  // the kept inputs, when they are at (t, x)

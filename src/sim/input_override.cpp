@@ -25,6 +25,10 @@ void InputOverride::take_settings(const InputOverride& other) {
   M_ = other.M_;
 }
 
+bool InputOverride::start_step(double t, const State& x) {
+  return mode_ != Mode::replace && inner_->start_step(t, x);
+}
+
 void InputOverride::evaluate(double t, const State& x, Inputs& u) {
   const std::size_t n = f_.size();
   if (mode_ == Mode::replace) {

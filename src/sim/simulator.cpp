@@ -264,6 +264,7 @@ bool Simulator::step_once() {
       prime();
       x_prev_ = x_;
     }
+    field_->start_step(t, x_);  // a hold samples here, at x_n (zero_order_hold.hpp)
     field_->record_next();
     if (hybrid_)
       hybrid_->step(t, t_next - t, x_);
@@ -412,6 +413,7 @@ std::span<const double> Simulator::sample_now() {
   double* p = row_.data();
   try {
     if (prime_rotors_ && k_ == 0) prime();
+    field_->start_step(t, x_);  // the row at a sample instant shows the new sample
     // Free links: the direction and its rate as the controller sees them (link_view).
     const State& xv = link_view(model, x_, view_);
     {

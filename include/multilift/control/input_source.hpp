@@ -16,6 +16,14 @@ class InputSource {
  public:
   virtual ~InputSource() = default;
   virtual void evaluate(double t, const State& x, Inputs& u) = 0;
+  // Told at the start of every integrator step and before every logged row, with the
+  // state the step starts from (as the controller sees it), before any evaluation there.
+  // A source that samples (the zero-order hold) samples here, so that a sample is taken
+  // at the true state of its instant and not at an intermediate stage of a step. The
+  // default does nothing: a law evaluated at every stage needs no such instant. True
+  // when the inputs may now differ from those given before at the same (t, x) (a new
+  // sample), so that none kept from an earlier evaluation are used.
+  virtual bool start_step(double /*t*/, const State& /*x*/) { return false; }
 };
 
 // Extra log channels computed from the time and the state at a logged instant: a

@@ -46,6 +46,11 @@ class ClosedLoop final : public VectorField {
   // is, ends this, and so does forget_inputs() (the inputs changed: an override, a state
   // set from outside).
   const Evaluation& evaluate_all(double t, const State& x);
+  // The start of a step at (t, x) (or a logged row there), before any evaluation at it:
+  // passed to the inputs with the controller's view of x (link_view), so that a hold
+  // samples at the state the step starts from (control/zero_order_hold.hpp). Inputs kept
+  // from evaluate_all are dropped when the inputs say they changed (a new sample).
+  void start_step(double t, const State& x);
   void forget_inputs() { known_ = false; }
 
  private:

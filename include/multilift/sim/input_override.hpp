@@ -24,6 +24,9 @@ class InputOverride final : public InputSource {
   // The mode and values of `other` (when its inner source is replaced by a fresh one).
   void take_settings(const InputOverride& other);
   void evaluate(double t, const State& x, Inputs& u) override;
+  // Passed on to the inner source, except when it is replaced (it is not asked then; a
+  // hold inside samples at the first step start after the replacement ends).
+  bool start_step(double t, const State& x) override;
 
  private:
   std::unique_ptr<InputSource> inner_;
