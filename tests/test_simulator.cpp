@@ -160,6 +160,24 @@ TEST(Simulator, ResetStartsTheSameRunAgain) {
   for (std::size_t k = 0; k < first.size(); ++k) ASSERT_EQ(sim.state().data()[k], first[k]) << k;
 }
 
+TEST(Simulator, AResetLibrarySimulatorSamplesItsHoldAnew) {
+  // A Simulator built from an input source keeps that source across reset(); its hold,
+  // which last sampled at t = 0.18 s (200 Hz, 185 steps of 1 ms taken), must sample again
+  // at t = 0 rather than hold that sample until its next instant (0.185 s). The same run
+  // to the bit after the reset.
+  const Scenario s = scenario("paper-relative-n4-simplified", {"controller.rate=200"});
+  const auto model = std::make_shared<Model>(model_parameters(s));
+  ControllerParts parts = make_controller(s.controller, *model, make_reference(s.reference));
+  Simulator sim(model, std::move(parts.inputs), initial_state(s), "rkmk4",
+                {s.duration, s.integrator.step, 10});
+  sim.step(137);
+  const std::vector<double> first(sim.state().data(), sim.state().data() + sim.state().size());
+  sim.step(48);
+  sim.reset();
+  sim.step(137);
+  for (std::size_t k = 0; k < first.size(); ++k) ASSERT_EQ(sim.state().data()[k], first[k]) << k;
+}
+
 TEST(Simulator, ACustomInputSourceRunsLikeTheScenarioThatSaysTheSame) {
   // The library constructor with constant inputs against the open-loop scenario.
   const Scenario s = scenario("spinning-drop-n4", {"duration=0.5"});

@@ -12,8 +12,10 @@ ZeroOrderHold::ZeroOrderHold(std::unique_ptr<InputSource> inner, double rate, st
 
 bool ZeroOrderHold::due(double t) const {
   // Sample times are k·period, counted rather than summed; a sample is due once t has
-  // reached it to within rounding of the step times.
-  return t >= static_cast<double>(next_) * period_ - 1e-9 * period_;
+  // reached it to within rounding of the step times. A time before the last sample's is
+  // a run started again (the reset of a Simulator whose inputs are not made anew, a
+  // library user's): the count starts again from there.
+  return t >= static_cast<double>(next_) * period_ - 1e-9 * period_ || (sampled_ && t < sampled_t_);
 }
 
 void ZeroOrderHold::sample(double t, const State& x) {

@@ -209,7 +209,12 @@ void Simulator::try_prime() {
 void Simulator::prime() {
   prime_rotors_ = false;
   Inputs& u = sampled_.command;
-  inputs_->evaluate(time(), link_view(*model_, x_, view_), u);
+  // From the scenario's own inputs, not through the override: an input held from an
+  // earlier episode must not reach the rotors of this one (reset() is reproducible).
+  InputSource& own = override_->inner();
+  const State& xv = link_view(*model_, x_, view_);
+  own.start_step(time(), xv);
+  own.evaluate(time(), xv, u);
   for (std::size_t i = 0; i < model_->n(); ++i) {
     if (model_->rotor_x(i) == Model::npos) continue;
     const Mix m = model_->rotors(i)->mix(u.vehicles[i].f, u.vehicles[i].M);

@@ -23,6 +23,9 @@ INERTIAL = os.path.join(REPO, "scenarios", "paper-inertial-n4.yaml")
 PENDULUM = os.path.join(REPO, "scenarios", "paper-inverted-pendulum-n1-simplified.yaml")
 FREE_FALL = os.path.join(REPO, "scenarios", "free-fall-check.yaml")
 CABLES = os.path.join(REPO, "scenarios", "paper-relative-n4-cables.yaml")
+# Lagged rotors (time_constant 0.03 s, primed at each reset), sensing noise and delayless
+# 200 Hz hold, turbulence: every part of the state a reset must restore.
+REALISTIC = os.path.join(REPO, "scenarios", "realistic-relative-n4.yaml")
 
 
 def short(path, seconds):
@@ -40,6 +43,49 @@ def test_env_passes_the_api_checker():
 
 def test_vector_env_passes_the_api_checker():
     multilift.check_vector_env(multilift.VectorEnv(short(RELATIVE, 0.05), 3, threads=2), steps=12)
+
+
+def test_the_checkers_pass_with_lagged_rotors_noise_and_random_actions():
+    # A reset primes the rotors from the scenario's law, not from the action still held
+    # from the last episode, so reset(seed) gives the same episode every time.
+    multilift.check_env(multilift.Env(short(REALISTIC, 0.1), action_bounds=(-0.5, 0.5)))
+    multilift.check_env(multilift.Env(short(REALISTIC, 0.1), mode="replace",
+                                      observation=multilift.Env.STATE_OBSERVATION,
+                                      action_bounds=(0.0, 6.0)))
+    # 10 steps of 5-step episodes: the checker's second run then resets while the first
+    # run's last action is still held (12 would end on an autoreset, which clears it).
+    multilift.check_vector_env(multilift.VectorEnv(short(REALISTIC, 0.05), 2, threads=2,
+                                                   action_bounds=(-0.5, 0.5)), steps=10)
+
+
+def test_a_reset_after_an_episode_gives_the_first_episode_bit_for_bit():
+    # A fresh environment's episode, then the same seed and actions after an episode of
+    # other actions: the same observations and states, to the bit (rotor thrusts included).
+    # 0.2 s: 20 steps of the log interval, 15 of them taken.
+    env = multilift.Env(short(REALISTIC, 0.2), action_bounds=(-0.5, 0.5))
+
+    def episode(seed):
+        obs, _ = env.reset(seed=3)
+        env.action_space.seed(seed)
+        out, states = [obs], [env.sim.state]
+        for _ in range(15):
+            obs, _, term, trunc, _ = env.step(env.action_space.sample())
+            out.append(obs)
+            states.append(env.sim.state)
+            if term or trunc:
+                break
+        return out, states
+
+    first, first_states = episode(3)
+    episode(11)
+    again, again_states = episode(3)
+    assert len(first) == len(again) == 16
+    for a, b in zip(first, again):
+        assert np.array_equal(a, b)
+    for a, b in zip(first_states, again_states):
+        assert a.keys() == b.keys()
+        for key in a:
+            assert np.array_equal(np.asarray(a[key]), np.asarray(b[key])), key
 
 
 def test_the_checker_catches_a_broken_environment():

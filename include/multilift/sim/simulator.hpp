@@ -144,7 +144,9 @@ class Simulator {
   bool run(SampleSink* sink = nullptr, const RunControl& control = {});
 
   // Back to the initial state at t = 0, with fresh inputs (a held controller sample is
-  // dropped); the input override and the applied forces are kept.
+  // dropped) and delay history; the input override and the applied forces are kept, but
+  // lagged rotors are primed from the scenario's own inputs, not the override's, so that
+  // the run after a reset does not depend on what an earlier one held.
   void reset();
 
   const State& state() const { return x_; }
@@ -213,7 +215,8 @@ class Simulator {
   void finish_setup();
   void fail(std::string message, Failure kind);
   // From the scenario's initial state (at construction and reset): lagged rotors start
-  // at the thrusts the first command mixes to. If that command cannot be evaluated,
+  // at the thrusts the first command of the scenario's own inputs (the override's inner
+  // source) mixes to. If that command cannot be evaluated,
   // the first step or sample tries again and fails with the reason.
   void prime();
   void try_prime();
