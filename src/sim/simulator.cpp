@@ -237,7 +237,12 @@ void Simulator::try_prime() {
 void Simulator::prime() {
   prime_rotors_ = false;
   Inputs& u = sampled_.command;
-  inputs_->evaluate(time(), link_view(*model_, x_, view_), u);
+  // From the scenario's own inputs, not through the override: an input held from an
+  // earlier episode must not reach the rotors of this one (reset() is reproducible).
+  InputSource& own = override_->inner();
+  const State& xv = link_view(*model_, x_, view_);
+  own.start_step(time(), xv);
+  own.evaluate(time(), xv, u);
   for (std::size_t i = 0; i < model_->n(); ++i) {
     if (model_->rotor_x(i) == Model::npos) continue;
     const Mix m = model_->rotors(i)->mix(u.vehicles[i].f, u.vehicles[i].M);
@@ -296,6 +301,7 @@ bool Simulator::step_once() {
       prime();
       x_prev_ = x_;
     }
+    field_->start_step(t, x_);  // a hold samples here, at x_n (zero_order_hold.hpp)
     field_->record_next();
     if (hybrid_)
       hybrid_->step(t, t_next - t, x_);
@@ -490,6 +496,7 @@ std::span<const double> Simulator::sample_now() {
   double* p = row_.data();
   try {
     if (prime_rotors_ && k_ == 0) prime();
+    field_->start_step(t, x_);  // the row at a sample instant shows the new sample
     // Free links: the direction and its rate as the controller sees them (link_view).
     const State& xv = link_view(model, x_, view_);
     {
