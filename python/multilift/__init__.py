@@ -36,7 +36,7 @@ _API = {
     "load_scenario": "scenario", "parse_scenario": "scenario", "Scenario": "scenario",
     "schema": "scenario",
     "ScenarioError": "_errors", "SimulationError": "_errors",
-    "run": "result", "Result": "result", "run_many": "result",
+    "run": "result", "Result": "result", "Outcome": "result", "run_many": "result",
     "Simulator": "simulator",
     "Reference": "references", "reference": "references",
     "Env": "env", "VectorEnv": "vector_env",

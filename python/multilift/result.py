@@ -4,6 +4,7 @@ the log is logview.LogView, shared with the run folders of multilift.runio."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 
@@ -14,6 +15,35 @@ from . import runio
 from .logview import LogView, schema_from_core
 from .scenario import as_scenario
 from .simulator import _whole
+
+@dataclasses.dataclass(frozen=True)
+class Outcome:
+    """How a flight ended, as summary.json "outcome".
+
+    result: "completed", "lost" (a scenario termination criterion was violated),
+    "crashed" (the load or a vehicle reached environment.ground) or "failed" (the
+    simulation itself failed: singular, non-finite, timed out); reason: why ("" when
+    completed); t: when [s], the first violation's time (the end of the run when
+    completed or failed; None only for a summary written before outcomes existed).
+    """
+
+    result: str
+    reason: str = ""
+    t: float | None = None
+
+    @property
+    def completed(self):
+        return self.result == "completed"
+
+    def as_dict(self):
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d):
+        t = d.get("t")
+        return cls(str(d.get("result") or "failed"), str(d.get("reason") or ""),
+                   None if t is None else float(t))
+
 
 class Result(LogView):
     # The channels' arrays are copies owned by the result, also of one column.
@@ -34,8 +64,9 @@ class Result(LogView):
 
     (error norms as in the CSV; psi in degrees). r.channels lists them with unit and
     meaning; r.channel(name, i) is the array of vehicle i (from 1) of a channel per
-    vehicle. Outcome: ok, error ("" when ok), steps, t_final, wall_seconds, summary
-    (summary.json as a dict), final_state.
+    vehicle. Outcome: ok (the flight completed), error ("" when ok), outcome (an
+    Outcome: completed, lost, crashed or failed, with reason and t), steps, t_final,
+    wall_seconds, summary (summary.json as a dict), final_state.
     """
 
     def __init__(self, raw, scenario, run_dir=None):
@@ -53,6 +84,10 @@ class Result(LogView):
         self.final_state = raw["final_state"]
         self.summary_json = raw["summary_json"]
         self.summary = json.loads(self.summary_json)
+        # A compiled module older than outcomes: the summary's reading of ok / status.
+        flight = raw.get("outcome") if hasattr(raw, "get") else None
+        self.outcome = Outcome.from_dict(flight if isinstance(flight, dict)
+                                         else runio.summary_outcome(self.summary))
         self.figures = dict(raw["figures"])
         self.scenario = scenario
         self.run_dir = run_dir

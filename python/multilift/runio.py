@@ -65,6 +65,17 @@ BODY_RATE_WARNING = 2000.0 * math.pi / 180.0
 VEHICLE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2",
                   "#17becf", "#bcbd22", "#7f7f7f", "#d62728")
 
+# How a flight ended (summary.json "outcome" "result"), and the colour each is shown in by
+# the results index, the replay page and the figures: one palette, so that a lost run is
+# the same orange everywhere. "failed" is the simulation's own failure (the status text).
+OUTCOME_RESULTS = ("completed", "lost", "crashed", "failed")
+# Crashed and failed share the red; the index tells them apart by a filled badge.
+OUTCOME_COLORS = {"completed": "#3fb984", "lost": "#f0883e", "crashed": "#e5534b",
+                  "failed": "#e5534b"}
+# The figures mark the end of a flight that did not complete as planned; a failed run
+# has no time at which the flight ended, only where the log stops.
+MARKED_OUTCOMES = ("lost", "crashed")
+
 # Rotation by pi about e1: the paper's e3-down frame to a z-up display frame.
 DISPLAY = np.diag([1.0, -1.0, -1.0])
 
@@ -129,6 +140,25 @@ def summary_warnings(summary):
     if not isinstance(w, list):
         return None
     return [str(x) for x in w]
+
+
+def summary_outcome(summary):
+    """{"result", "reason", "t"} of a summary dict: its "outcome" when it has a readable one;
+    for summaries written before outcomes existed, "completed" when the status is "ok" and
+    "failed" (the status as the reason) otherwise, with t None. A result this reader does
+    not know is kept as written, so that a newer simulator's kind is shown, not hidden."""
+    summary = summary if isinstance(summary, dict) else {}
+    status = summary.get("status") if isinstance(summary.get("status"), str) else None
+    o = summary.get("outcome")
+    if isinstance(o, dict) and isinstance(o.get("result"), str) and o["result"]:
+        t = o.get("t")
+        t = float(t) if isinstance(t, (int, float)) and not isinstance(t, bool) \
+            and math.isfinite(t) else None
+        reason = o.get("reason") if isinstance(o.get("reason"), str) else ""
+        return {"result": o["result"], "reason": reason, "t": t}
+    if status == "ok":
+        return {"result": "completed", "reason": "", "t": None}
+    return {"result": "failed", "reason": status or "unknown", "t": None}
 
 
 def slack_intervals(t, slack):
@@ -288,6 +318,11 @@ class Run(LogView):
     def status(self):
         s = self.summary.get("status")
         return s if isinstance(s, str) else "unknown"
+
+    @property
+    def outcome(self):
+        """How the flight ended: {"result", "reason", "t"} (summary_outcome)."""
+        return summary_outcome(self.summary)
 
     @property
     def warnings(self):

@@ -473,6 +473,12 @@ py::dict run_dict(const PreparedRun& run, py::object interrupt) {
   r["data"] = data;
   r["ok"] = outcome.ok;
   r["error"] = outcome.error;
+  // How the flight ended, as summary.json "outcome": ok alone cannot tell lost from crashed.
+  py::dict flight;
+  flight["result"] = flight_result_name(outcome.flight.result);
+  flight["reason"] = outcome.flight.reason;
+  flight["t"] = outcome.flight.t;
+  r["outcome"] = flight;
   r["steps"] = outcome.steps;
   r["t_final"] = outcome.t_final;
   r["wall_seconds"] = outcome.wall_seconds;
