@@ -100,6 +100,12 @@ add_test(NAME python_cable_figures
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_cable_figures.py)
 set_tests_properties(python_cable_figures PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
 
+# How a flight ended (completed, lost, crashed, failed) in the index, the figures, the
+# replay data, multilift.run's Result and the sweep report.
+add_test(NAME python_outcome
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_outcome.py)
+set_tests_properties(python_outcome PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
+
 # The command line under kills, signals, a full disk and input beyond the limits.
 add_test(NAME python_hardening_cli
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_hardening_cli.py)

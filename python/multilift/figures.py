@@ -26,6 +26,12 @@ lines in that colour: dotted where a link goes slack, solid where it snaps taut.
 snapshot draws a slack cable sagging under gravity (cable_curve). A run without cables
 gets exactly the figures it got before cables existed.
 
+A flight that was lost (a termination criterion) or crashed (it reached the ground), per
+summary.json "outcome", is marked on every time-series figure by a vertical line at the
+outcome's t, labelled e.g. "lost 3.21 s", in the colour the results index gives that
+result (runio.OUTCOME_COLORS); the title names the result. Completed and failed runs get
+no marker, and their figures are the same as before outcomes existed.
+
 The 3D view shows z up: the y and z axes are reversed (a rotation by pi about e1 of the
 paper's e3-down frame), so tick labels still read in the stored frame.
 """
@@ -44,7 +50,8 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from mpl_toolkits.mplot3d import Axes3D  # noqa: E402,F401  (registers the 3d projection)
 
-from .runio import BODY_RATE_WARNING, FIGURE_FILES, VEHICLE_COLORS, read_run  # noqa: E402
+from .runio import (BODY_RATE_WARNING, FIGURE_FILES, MARKED_OUTCOMES,  # noqa: E402
+                    OUTCOME_COLORS, VEHICLE_COLORS, read_run)
 
 FIGURE_NAMES = tuple(stem for stem, _ in FIGURE_FILES)
 FORMATS = ("png", "svg")
@@ -111,15 +118,47 @@ def _note(ax, text):
     ax.set_yticks([])
 
 
-def _mark_time(axes, t_mark, t=None):
-    """Time axis over the whole run, and a dashed line at the snapshot time (if any)."""
+def _mark_time(axes, t_mark, t=None, end=None):
+    """Time axis over the whole run, a dashed line at the snapshot time (if any) and the
+    end of the flight (`end`, from flight_end) when it was lost or crashed."""
     if t is not None and len(t) > 1 and np.isfinite(t[0]) and t[-1] > t[0]:
         pad = 0.01 * (t[-1] - t[0])
         axes[0].set_xlim(t[0] - pad, t[-1] + pad)
-    if t_mark is None:
-        return
-    for ax in axes:
-        ax.axvline(t_mark, color="#888888", lw=0.8, ls="--", zorder=0)
+    if t_mark is not None:
+        for ax in axes:
+            ax.axvline(t_mark, color="#888888", lw=0.8, ls="--", zorder=0)
+    if end is not None:
+        _mark_end(axes, end)
+
+
+def flight_end(run):
+    """(result, t, colour) of a flight that was lost or crashed, for the marker every
+    time-series figure carries; None for a completed or failed run (or one without a
+    time), whose figures stay exactly as they were before outcomes existed."""
+    o = run.outcome
+    if o["result"] not in MARKED_OUTCOMES or o["t"] is None:
+        return None
+    return o["result"], o["t"], OUTCOME_COLORS[o["result"]]
+
+
+def _mark_end(axes, end):
+    """A vertical line at the flight's end on every axes, labelled on the top one; gid
+    "flight-end-<result>" names the line in the SVG."""
+    result, t_end, color = end
+    label = f"{result} {t_end:.2f} s"
+    for k, ax in enumerate(axes):
+        ax.axvline(t_end, color=color, lw=1.3, ls="-", zorder=4,
+                   gid=f"flight-end-{result}-{k}")
+    # Just above the top axes, clear of the curves and the legend, beside the line on the
+    # side with room: a flight that stopped there ends the axis.
+    ax = axes[0]
+    lo, hi = ax.get_xlim()
+    right = t_end > lo + 0.5 * (hi - lo)
+    ax.annotate(label, xy=(t_end, 1.0), xycoords=("data", "axes fraction"),
+                xytext=(-2 if right else 2, 1), textcoords="offset points",
+                ha="right" if right else "left", va="bottom", color=color, fontsize=8,
+                fontweight="bold", zorder=5, gid=f"flight-end-label-{result}",
+                annotation_clip=False)
 
 
 def _vehicle_legend(ax, n, extra=None, **kw):
@@ -353,7 +392,7 @@ def _snapshot(run, k, out_dir, title):
     return _save(fig, out_dir, "snapshot")
 
 
-def _load_position(run, out_dir, title, t_mark):
+def _load_position(run, out_dir, title, t_mark, end=None):
     t, y, yd = run.t, run.y, run.yd
     s = slice(None, None, _stride(len(t)))
     fig = Figure(figsize=(7.0, 6.0))
@@ -368,13 +407,13 @@ def _load_position(run, out_dir, title, t_mark):
         ax.legend(loc="best", frameon=False)
     axes[2].set_xlabel("t [s]")
     axes[0].set_title(f"{title}: load position (e3 points down)")
-    _mark_time(axes, t_mark, t)
+    _mark_time(axes, t_mark, t, end)
     fig.align_ylabels(axes)
     fig.tight_layout()
     return _save(fig, out_dir, "load_position")
 
 
-def _errors(run, out_dir, title, t_mark, cables=None):
+def _errors(run, out_dir, title, t_mark, cables=None, end=None):
     t, n = run.t, run.n
     s = slice(None, None, _stride(len(t)))
     open_loop = run.controller_type in (None, "open-loop")
@@ -425,7 +464,7 @@ def _errors(run, out_dir, title, t_mark, cables=None):
             _note(ax, "$\\|e_y\\| = 0$ throughout")
     ax.set_ylabel("load error $\\|e_y\\|$ [m]")
     ax.set_xlabel("t [s]")
-    _mark_time(axes, t_mark, t)
+    _mark_time(axes, t_mark, t, end)
     fig.align_ylabels(axes)
     fig.tight_layout()
     return _save(fig, out_dir, "errors")
@@ -479,7 +518,7 @@ def _thrust_extras(ax, run, t, s):
     return extra
 
 
-def _forces(run, out_dir, title, t_mark, cables=None):
+def _forces(run, out_dir, title, t_mark, cables=None, end=None):
     t, n = run.t, run.n
     s = slice(None, None, _stride(len(t)))
     fig = Figure(figsize=(7.0, 5.4))
@@ -506,7 +545,7 @@ def _forces(run, out_dir, title, t_mark, cables=None):
         ax.set_ylabel(label)
     axes[0].set_title(f"{title}: link tensions (positive pulls) and thrusts")
     axes[1].set_xlabel("t [s]")
-    _mark_time(axes, t_mark, t)
+    _mark_time(axes, t_mark, t, end)
     fig.align_ylabels(axes)
     fig.tight_layout()
     return _save(fig, out_dir, "forces")
@@ -516,7 +555,7 @@ def _norms(a):
     return None if a is None else np.linalg.norm(np.asarray(a, dtype=float), axis=1)
 
 
-def _moments(run, out_dir, title, t_mark):
+def _moments(run, out_dir, title, t_mark, end=None):
     t, n = run.t, run.n
     s = slice(None, None, _stride(len(t)))
     fig = Figure(figsize=(7.0, 5.4))
@@ -579,13 +618,13 @@ def _moments(run, out_dir, title, t_mark):
         _note(ax, "no body rates logged in this run")
     ax.set_ylabel("body rate $\\|\\Omega_i\\|$ [rad/s]")
     ax.set_xlabel("t [s]")
-    _mark_time(axes, t_mark, t)
+    _mark_time(axes, t_mark, t, end)
     fig.align_ylabels(axes)
     fig.tight_layout()
     return _save(fig, out_dir, "moments")
 
 
-def _wind(run, out_dir, title, t_mark):
+def _wind(run, out_dir, title, t_mark, end=None):
     t, wind = run.t, run.channel("wind")
     s = slice(None, None, _stride(len(t)))
     fig = Figure(figsize=(7.0, 3.6))
@@ -597,12 +636,12 @@ def _wind(run, out_dir, title, t_mark):
     ax.set_ylabel("air velocity at the load [m/s]")
     ax.set_xlabel("t [s]")
     ax.set_title(f"{title}: wind at the load (e3 points down)")
-    _mark_time([ax], t_mark, t)
+    _mark_time([ax], t_mark, t, end)
     fig.tight_layout()
     return _save(fig, out_dir, "wind")
 
 
-def _cables(run, out_dir, title, t_mark, cables):
+def _cables(run, out_dir, title, t_mark, cables, end=None):
     t = run.t
     s = slice(None, None, _stride(len(t)))
     fig = Figure(figsize=(8.6, 3.8))
@@ -637,7 +676,7 @@ def _cables(run, out_dir, title, t_mark, cables):
     ax.set_ylabel("$\\|x_i - y\\| \\,/\\, l_i$ [-]")
     ax.set_xlabel("t [s]")
     ax.set_title(f"{title}: cables, distance over length (1: taut, below: slack)")
-    _mark_time([ax], t_mark, t)
+    _mark_time([ax], t_mark, t, end)
     fig.tight_layout()
     return _save(fig, out_dir, "cables")
 
@@ -653,18 +692,21 @@ def make_figures(run_dir, out_dir=None, at=None):
     k = run.index_at(at)
     t_mark = float(run.t[k]) if k != len(run.t) - 1 else None
     title = run.name
-    if run.status not in ("ok", "unknown"):
+    end = flight_end(run)
+    if end is not None:
+        title = f"{title} [{end[0]}]"
+    elif run.status not in ("ok", "unknown"):
         title = f"{title} [{run.status}]"
     cables = _cable_marks(run)
     paths = []
     with matplotlib.rc_context(STYLE):
         paths += _snapshot(run, k, out_dir, title)
-        paths += _load_position(run, out_dir, title, t_mark)
-        paths += _errors(run, out_dir, title, t_mark, cables)
-        paths += _forces(run, out_dir, title, t_mark, cables)
-        paths += _moments(run, out_dir, title, t_mark)
+        paths += _load_position(run, out_dir, title, t_mark, end)
+        paths += _errors(run, out_dir, title, t_mark, cables, end)
+        paths += _forces(run, out_dir, title, t_mark, cables, end)
+        paths += _moments(run, out_dir, title, t_mark, end)
         if run.channel("wind") is not None:
-            paths += _wind(run, out_dir, title, t_mark)
+            paths += _wind(run, out_dir, title, t_mark, end)
         if cables is not None:
-            paths += _cables(run, out_dir, title, t_mark, cables)
+            paths += _cables(run, out_dir, title, t_mark, cables, end)
     return paths

@@ -9,6 +9,9 @@ and the folders inside a sweep are not listed as runs (a sweep may keep one per 
 The page is static HTML with relative links, so it opens offline by double-click.
 A run whose links are cables (summary.json "cables") says under its name how many times
 a link went slack.
+The status column badges how the run's flight ended (summary.json "outcome", read by
+runio.summary_outcome: completed, lost, crashed or failed, each in its colour), with the
+reason and time in the badge's tooltip and under it; the header counts the runs of each.
 
 runio (and with it numpy) is imported where runs are read, not with this module: the
 sweep report shares this page's style and is written even where numpy is missing.
@@ -72,7 +75,8 @@ def run_entry(root, run_dir):
     """Facts about one run for the index (tolerant of missing files and keys)."""
     from .runio import (FIGURE_FILES, OPTIONAL_FIGURE_FILES, SUMMARY, TRAJECTORY,
                         cable_summary, final_errors_from_row, last_row, read_summary,
-                        row_schema, slack_event_count, summary_warnings)
+                        row_schema, slack_event_count, summary_outcome,
+                        summary_warnings)
 
     rel = os.path.relpath(run_dir, root).replace(os.sep, "/")
     entry = {"rel": rel, "problem": None}
@@ -86,6 +90,9 @@ def run_entry(root, run_dir):
     entry["name"] = name or os.path.basename(run_dir)
     entry["status"] = summary.get("status") if isinstance(summary.get("status"), str) \
         else "unknown"
+    # A summary with no status at all (missing, unreadable) says nothing of the flight.
+    entry["outcome"] = summary_outcome(summary) if entry["status"] != "unknown" else \
+        {"result": "unknown", "reason": "", "t": None}
     controller = scenario.get("controller")
     entry["controller"] = controller.get("type") if isinstance(controller, dict) else None
     entry["wall"] = summary.get("wall_seconds")
@@ -151,6 +158,7 @@ def sweep_entry(root, sweep_dir):
 CSS = """
 :root { --bg:#0f131a; --panel:#161b24; --line:#2a3342; --text:#d9dee7; --muted:#8d97a8;
   --accent:#5b9cff; --ok:#3fb984; --bad:#e5534b; --warn:#e0a43a;
+  --lost:#f0883e; --crashed:#e5534b;
   color-scheme: dark;
   font-family: system-ui, -apple-system, "Segoe UI", "DejaVu Sans", Roboto, sans-serif; }
 body { margin: 0; background: var(--bg); color: var(--text); font-size: 14px; }
@@ -169,6 +177,13 @@ a { color: var(--accent); text-decoration: none; } a:hover { text-decoration: un
 .badge { font-size: 11px; padding: 2px 8px; border-radius: 10px; border: 1px solid;
   text-transform: uppercase; letter-spacing: .05em; }
 .badge.ok { color: var(--ok); } .badge.bad { color: var(--bad); }
+.badge.lost { color: var(--lost); }
+/* crashed shares failed's red; filled, so that the two read apart at a glance */
+.badge.crashed { color: var(--bg); background: var(--crashed); border-color: var(--crashed); }
+.outcome-reason { color: var(--muted); font-size: 12px; margin-top: 4px; max-width: 22em; }
+.totals .n { font-weight: 600; }
+.totals .completed { color: var(--ok); } .totals .lost { color: var(--lost); }
+.totals .crashed, .totals .failed, .totals .unknown { color: var(--bad); }
 .thumb img { width: 132px; height: auto; border-radius: 4px; background: #fff;
   display: block; }
 .figs a { margin-right: 8px; white-space: nowrap; } .fig { white-space: nowrap; }
@@ -184,6 +199,45 @@ details.warnings li { margin: 2px 0; }
 main h2 { font-size: 15px; font-weight: 600; margin: 28px 0 10px; }
 main h2:first-child { margin-top: 4px; }
 """
+
+
+# The badge class of each flight result (index.html and the sweep report).
+OUTCOME_BADGES = {"completed": "ok", "lost": "lost", "crashed": "crashed", "failed": "bad"}
+
+
+def outcome_badge(outcome):
+    """The status cell of a run: its result as a badge (the reason and time in its
+    tooltip) and, unless it completed, the reason under it."""
+    esc = html.escape
+    result = outcome.get("result") or "unknown"
+    reason = outcome.get("reason") or ""
+    t = outcome.get("t")
+    at = f"t = {_fmt(t, 's', 3)}" if isinstance(t, (int, float)) else ""
+    tip = ": ".join(x for x in (result, reason) if x) + (f" at {at}" if at else "")
+    attrs = f'class="badge {OUTCOME_BADGES.get(result, "bad")}" data-result="{esc(result)}"'
+    if isinstance(t, (int, float)) and math.isfinite(t):
+        attrs += f' data-t="{t!r}"'
+    cell = f'<span {attrs} title="{esc(tip)}">{esc(result)}</span>'
+    if result != "completed" and (reason or at):
+        # the simulator's reasons usually say when already ("... at t = 0.782 s")
+        line = reason if "t = " in reason else " · ".join(x for x in (reason, at) if x)
+        cell += f'<div class="outcome-reason">{esc(line)}</div>'
+    return cell
+
+
+def outcome_totals(entries):
+    """"2 completed, 1 lost" over the runs, results in OUTCOME_RESULTS order first."""
+    from .runio import OUTCOME_RESULTS
+
+    counts = {}
+    for e in entries:
+        r = e["outcome"]["result"]
+        counts[r] = counts.get(r, 0) + 1
+    order = [r for r in OUTCOME_RESULTS if r in counts] + sorted(
+        r for r in counts if r not in OUTCOME_RESULTS)
+    return ", ".join(f'<span class="{html.escape(r)}" data-result="{html.escape(r)}">'
+                     f'<span class="n">{counts[r]}</span> {html.escape(r)}</span>'
+                     for r in order)
 
 
 def render_sweeps(sweeps):
@@ -208,6 +262,12 @@ def render_sweeps(sweeps):
             cases, ok = c["cases"], c["ok"]
             failed = ", ".join(f"{n} {esc(kind)}" for kind, n in c["failures"].items() if n) \
                 or "none"
+            # lost and crashed flights beside the failures, in their badges' colours
+            ended = [f'<span class="{esc(kind)}" data-result="{esc(kind)}"><span class="n">'
+                     f'{n}</span> {esc(kind)}</span>'
+                     for kind, n in c.get("ended", {}).items() if n]
+            if ended:
+                failed += f'<div class="totals">{", ".join(ended)}</div>'
         link = e["report"] or e["thumb"]
         thumb = (f'<a class="thumb" href="{esc(link)}"><img src="{esc(e["thumb"])}" '
                  f'alt="success map of {title}" loading="lazy"></a>' if e["thumb"] else "")
@@ -247,8 +307,7 @@ def render_index(root, entries, sweeps=()):
                        f'event{"s" if n != 1 else ""}{total}</span>')
         if e["problem"]:
             sub.append("problem: " + esc(e["problem"]))
-        status = esc(e["status"])
-        badge = f'<span class="badge {"ok" if e["status"] == "ok" else "bad"}">{status}</span>'
+        badge = outcome_badge(e["outcome"])
         thumb = (f'<a class="thumb" href="{esc(e["replay"] or e["thumb"])}">'
                  f'<img src="{esc(e["thumb"])}" alt="snapshot of {title}" loading="lazy"></a>'
                  if e["thumb"] else "")
@@ -306,13 +365,15 @@ def render_index(root, entries, sweeps=()):
     counted = f"{len(entries)} run{'s' if len(entries) != 1 else ''}"
     if sweeps:
         counted += f" and {len(sweeps)} sweep{'s' if len(sweeps) != 1 else ''}"
+    # how the runs' flights ended: "2 completed, 1 lost"
+    totals = f' · <span class="totals">{outcome_totals(entries)}</span>' if entries else ""
     stamp = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     return ("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
             f"<title>multilift results</title><style>{CSS}</style></head><body>"
             "<header><h1>multilift results</h1>"
             f"<p>{counted} in "
-            f"{esc(os.path.abspath(root))} · updated {stamp} · final errors are at the "
+            f"{esc(os.path.abspath(root))}{totals} · updated {stamp} · final errors are at the "
             "last logged time (Ψ in degrees, e_q dimensionless)</p></header>"
             f"<main>{body}</main></body></html>\n")
 

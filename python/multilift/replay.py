@@ -20,6 +20,11 @@ summary.json "cables" (t, link, kind "slack" or "taut", impulse). The page draws
 cable sagging, marks the events on its time line and plots distance / length; runs
 without cables have "cables": null and vehicles with null slack, distance and
 slack_intervals.
+
+"outcome" is how the flight ended, {result, reason, t} (runio.summary_outcome: also for
+runs written before summary.json had it), and "outcome_colors" the colour of each result
+as the results index shows it; the page badges the result and marks t on its scrubber and
+plots when the flight was lost or crashed.
 """
 
 from __future__ import annotations
@@ -30,7 +35,7 @@ import os
 
 import numpy as np
 
-from .runio import VEHICLE_COLORS, read_run, slack_intervals
+from .runio import OUTCOME_COLORS, VEHICLE_COLORS, read_run, slack_intervals
 
 PLACEHOLDER = "__MULTILIFT_DATA__"
 DATA_TAG = '<script id="multilift-data" type="application/json">'
@@ -160,6 +165,8 @@ def replay_data(run, max_frames=MAX_FRAMES):
         "format": 1,
         "name": run.name,
         "status": run.status,
+        "outcome": run.outcome,
+        "outcome_colors": dict(OUTCOME_COLORS),
         "scenario_file": run.summary.get("scenario_file"),
         "multilift_version": run.summary.get("multilift_version"),
         "controller": run.controller_type,

@@ -27,6 +27,9 @@ STATUS_STYLES = {
     "non-finite": {"marker": "^", "color": "#ff7f0e"},
     "timeout": {"marker": "s", "color": "#9467bd"},
     "invalid": {"marker": "D", "color": "#7f7f7f"},
+    # the colours of the results index's badges for these flights (runio.OUTCOME_COLORS)
+    "lost": {"marker": "h", "color": "#f0883e"},
+    "crashed": {"marker": "v", "color": "#e5534b"},
 }
 OTHER_STYLE = {"marker": "P", "color": "#8c564b"}
 

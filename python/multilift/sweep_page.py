@@ -69,6 +69,22 @@ def _seconds(v):
     return "–" if x is None else f"{x:.3g} s" if x < 100 else f"{x:.0f} s"
 
 
+def _badge(status):
+    from .index import OUTCOME_BADGES
+
+    return OUTCOME_BADGES.get(status, "bad")
+
+
+def _outcome_message(row):
+    """What cases.csv says of a case's flight ("" when nothing): its outcome column and
+    the time."""
+    if not row:
+        return ""
+    text = row.get("outcome") or ""
+    t = row.get("outcome_t")
+    return " at ".join(x for x in (text, f"t = {_fmt(t)} s" if _finite(t) else "") if x)
+
+
 def _failed_cases(cases, sweep):
     """[(case, status, row or None, message)] in case order: every case of cases.csv that
     did not end ok, with sweep.json's message for it."""
@@ -87,7 +103,7 @@ def _failed_cases(cases, sweep):
 
 def render_page(sweep_dir, cases, sweep, figures, figures_note=None):
     """report.html as text; `figures` [(stem, label, [paths])] relative to figures/."""
-    from .index import CSS
+    from .index import CSS, OUTCOME_BADGES
 
     esc = html.escape
     name = sweep_name(sweep_dir, sweep)
@@ -102,6 +118,13 @@ def render_page(sweep_dir, cases, sweep, figures, figures_note=None):
         "" if counts["complete"] else f" (incomplete: {counts['finished']} finished)")),
                ("ok", f"{counts['ok']} of {counts['finished']}"),
                ("failed", f'{failed_total} <span class="kinds">{" ".join(kinds)}</span>')]
+    # Lost and crashed flights are named apart from the failures, in their badges'
+    # colours; a sweep without any (or from before outcomes) gets no such lines.
+    for kind, n in counts.get("ended", {}).items():
+        if n:
+            summary.insert(2 + list(counts["ended"]).index(kind), (
+                kind, f'<span class="badge {OUTCOME_BADGES.get(kind, "bad")}" '
+                      f'data-count="{n}">{esc(kind)} {n}</span>'))
     samples = _samples(sweep)
 
     def put(label, value):
@@ -202,11 +225,12 @@ def render_page(sweep_dir, cases, sweep, figures, figures_note=None):
         head = "".join(f"<th>{esc(c)}</th>" for c in shown_axes)
         rows = []
         for case, status, row, message in failed[:MAX_FAILED_ROWS]:
+            message = message or _outcome_message(row)
             values = "".join(f'<td class="num">{esc(_fmt(row.get(c)) if row else "–")}</td>'
                              for c in shown_axes)
             seed = esc(_fmt(row.get("seed"))) if row else "–"
             rows.append(f'<tr><td class="num">{case}</td>'
-                        f'<td><span class="badge bad">{esc(status)}</span></td>'
+                        f'<td><span class="badge {_badge(status)}">{esc(status)}</span></td>'
                         f'<td class="num">{seed}</td>{values}'
                         f'<td class="msg">{esc(message)}</td></tr>')
         more = (f'<p class="sub">the first {MAX_FAILED_ROWS} of {len(failed)}; every case is '

@@ -26,6 +26,13 @@ REPORT = "report.html"
 FIGURES = "figures"
 OK = "ok"
 FAILURE_KINDS = ("singularity", "non-finite", "timeout", "invalid")
+# Cases whose simulation ran to its end but whose flight did not succeed: a termination
+# criterion ended it (lost) or it reached the ground (crashed). Not ok, not failures of
+# the simulation either: the counts keep them apart.
+ENDED_KINDS = ("lost", "crashed")
+# Columns of cases.csv that say how a case's flight ended (the flight's outcome and its
+# time); neither an axis nor a metric. Older sweeps have neither.
+OUTCOME_COLUMNS = ("outcome", "outcome_t")
 
 
 class SweepError(Exception):
@@ -99,8 +106,8 @@ def read_cases(path):
     if "status" not in names:
         raise SweepError(f"{path}: no 'status' column in the header")
     at_status = names.index("status")
-    axes = [c for c in names[:at_status] if c not in ("case", "seed")]
-    metrics = [c for c in names[at_status + 1:] if c]
+    axes = [c for c in names[:at_status] if c not in ("case", "seed") + OUTCOME_COLUMNS]
+    metrics = [c for c in names[at_status + 1:] if c and c not in OUTCOME_COLUMNS]
     raw = []
     for line, cells in enumerate(table[1:], start=2):
         if not any(c.strip() for c in cells):
@@ -119,6 +126,10 @@ def read_cases(path):
         row = {"case": int(case) if case is not None and case.is_integer() else k,
                "seed": int(seed) if seed.isdigit() else (seed or None),
                "status": r["status"].lower() or "unknown"}
+        if "outcome" in r:
+            row["outcome"] = r["outcome"] or None
+        if "outcome_t" in r:
+            row["outcome_t"] = _number(r["outcome_t"])
         for c in axes:
             row[c] = (r[c] or None) if c in text_axes else _number(r[c])
         for c in metrics:
@@ -168,15 +179,17 @@ def _int(v, default=None):
 
 
 def _status_order(statuses):
-    """ok, then the failure kinds in their order, then any other status by name."""
-    known = [OK] + list(FAILURE_KINDS)
+    """ok, lost, crashed, then the failure kinds in their order, then any other status by
+    name."""
+    known = [OK] + list(ENDED_KINDS) + list(FAILURE_KINDS)
     return [s for s in known if s in statuses] + sorted(s for s in statuses
                                                         if s not in known)
 
 
 def sweep_counts(cases, sweep):
     """How many cases there are and how they ended: sweep.json's counts, else those of
-    cases.csv (a sweep that stopped before writing them)."""
+    cases.csv (a sweep that stopped before writing them). "failures" are the cases whose
+    simulation failed, by kind; "ended" the lost and crashed ones (ENDED_KINDS)."""
     by_status = collections.Counter(r["status"] for r in cases.rows)
     failures = sweep.get("failures")
     if isinstance(failures, dict):
@@ -185,13 +198,21 @@ def sweep_counts(cases, sweep):
     else:
         failures = {k: by_status.get(k, 0) for k in FAILURE_KINDS}
         failures.update({k: v for k, v in by_status.items() if k != OK and k not in failures})
+    # sweep.json may count them among its failures or beside them; cases.csv otherwise.
+    ended = {}
+    for k in ENDED_KINDS:
+        if k in failures:
+            ended[k] = failures.pop(k)
+        else:
+            ended[k] = _int(sweep.get(k), by_status.get(k, 0))
     finished = _int(sweep.get("finished"), len(cases.rows))
     total = _int(sweep.get("cases"), finished)
     complete = sweep.get("complete")
     if not isinstance(complete, bool):
         complete = finished >= total
     return {"cases": total, "finished": finished, "complete": complete,
-            "ok": _int(sweep.get("ok"), by_status.get(OK, 0)), "failures": failures}
+            "ok": _int(sweep.get("ok"), by_status.get(OK, 0)), "failures": failures,
+            "ended": ended}
 
 
 # -- axes and grid ---------------------------------------------------------------------

@@ -15,7 +15,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { createRequire } from 'node:module';
-import { execFileSync } from 'node:child_process';
+import { execFileSync, spawnSync } from 'node:child_process';
 import { existsSync, mkdtempSync, mkdirSync, readFileSync, rmSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
@@ -538,4 +538,93 @@ test('a run with cables: the plots shade each slack link in its colour and draw 
   assert.deepEqual(key.slice(0, 2).map((t) => t.split(':')[0]), ['link 2 slack', 'link 4 slack']);
   assert.ok(key.some((t) => /goes slack \(2\)/.test(t)) && key.some((t) => /snaps taut \(1\)/.test(t)), key.join(' | '));
   assert.deepEqual(problems, [], 'no console errors or failed requests on any page');
+});
+
+// ---- how the flight ended ---------------------------------------------------------------
+
+// Thrust off, the ground 3 m below: the load lands at t = sqrt(2 * 3 / g) and the run
+// stops there; `multilift run` exits 5 (crashed) having written the run folder.
+function crashedPage() {
+  const bin = process.env.MULTILIFT_BIN || join(repo, 'build', 'multilift');
+  assert.ok(existsSync(bin), `${bin} not found: build the CLI first`);
+  const run = join(tempDir('multilift-run-'), 'crashed');
+  const r = spawnSync(bin, ['run', join(repo, 'scenarios', 'free-fall-check.yaml'), '--set', 'controller.thrust=[0]',
+    '--set', 'environment={ground: {z: 3}}', '-o', run, '--no-report'], { encoding: 'utf8' });
+  assert.equal(r.status, 5, r.stderr);
+  execFileSync('/usr/bin/python3', ['-m', 'multilift.report', run, '--template', template(), '--no-figures'], {
+    stdio: 'pipe', env: { ...process.env, PYTHONPATH: join(repo, 'python') },
+  });
+  return join(run, 'replay.html');
+}
+
+let crash = null; // { page, file, summary }
+async function crashed() {
+  if (!crash) {
+    const file = crashedPage();
+    const p = await context.newPage();
+    watch(p);
+    await open(p, file);
+    crash = { page: p, file, summary: summaryOf(file) };
+  }
+  await crash.page.bringToFront();
+  return crash;
+}
+
+test('a completed run: the badge says completed and nothing marks an end', { skip: !!process.env.MULTILIFT_REPLAY }, async () => {
+  await page.bringToFront();
+  const state = await page.evaluate(() => ({
+    outcome: window.multiliftReplay.outcome,
+    mark: window.multiliftReplay.outcomeMark(),
+    badge: document.getElementById('status').textContent,
+    cls: document.getElementById('status').className,
+    reasonHidden: document.getElementById('outcome').hidden,
+    plots: window.multiliftReplay.plotMarks().map((m) => m.outcome),
+  }));
+  assert.equal(state.outcome.result, 'completed');
+  assert.equal(state.badge, 'completed');
+  assert.match(state.cls, /\bok\b/);
+  assert.equal(state.mark, null);
+  assert.equal(state.reasonHidden, true);
+  for (const o of state.plots) assert.equal(o, null);
+});
+
+test('a crashed run: red badge with the reason, a mark at t on the scrubber and every plot', async () => {
+  const { page: p, summary } = await crashed();
+  const t = Math.sqrt((2 * 3) / 9.81);
+  const state = await p.evaluate(() => ({
+    outcome: window.multiliftReplay.outcome,
+    mark: window.multiliftReplay.outcomeMark(),
+    badge: document.getElementById('status').textContent,
+    cls: document.getElementById('status').className,
+    reason: document.getElementById('outcome').textContent,
+    track: document.getElementById('scrub').getBoundingClientRect(),
+    end: window.multiliftReplay.end,
+    plots: window.multiliftReplay.plotMarks().map((m) => [m.title, m.outcome]),
+  }));
+  assert.equal(summary.outcome.result, 'crashed');
+  assert.equal(state.outcome.result, 'crashed');
+  assert.ok(Math.abs(state.outcome.t - t) < 1e-6, `t ${state.outcome.t}`);
+  assert.equal(state.badge, 'crashed');
+  assert.match(state.cls, /\bcrashed\b/);
+  assert.match(state.reason, /ground/);
+  assert.match(state.reason, /t = 0\.782/);
+  assert.ok(state.mark, 'a mark on the scrubber');
+  assert.equal(state.mark.result, 'crashed');
+  assert.match(state.mark.title, /crashed: .*ground/);
+  // the run stopped there, so the mark sits at the right end of the track
+  assert.ok(state.mark.x > state.track.left + 0.9 * state.track.width, JSON.stringify([state.mark, state.track]));
+  assert.ok(state.mark.x <= state.track.right + 2, JSON.stringify([state.mark, state.track]));
+  const drawn = state.plots.filter(([, o]) => o);
+  assert.ok(drawn.length >= 3, JSON.stringify(state.plots));
+  for (const [title, o] of drawn) {
+    assert.equal(o.result, 'crashed', title);
+    assert.equal(o.color, '#e5534b', title);
+  }
+  // a click on the mark seeks to the end of the flight
+  await p.evaluate(() => window.multiliftReplay.setTime(0));
+  await p.evaluate(() => document.querySelector('#scrub-outcome .outcome-mark').click());
+  const now = await p.evaluate(() => window.multiliftReplay.getTime());
+  assert.ok(Math.abs(now - Math.min(t, state.end)) < 1e-6, `time ${now}`);
+  await p.screenshot({ path: SCREENSHOT.replace(/\.png$/, '-crashed.png') });
+  assert.deepEqual(problems, []);
 });

@@ -103,6 +103,23 @@ function limits(raw) {
   return pair[0] === null && pair[1] === null ? null : pair;
 }
 
+// How the flight ended, {result, reason, t}; a data block without one (written before
+// outcomes existed) is completed when its status is ok, failed otherwise.
+const OUTCOME_COLORS = { completed: '#3fb984', lost: '#f0883e', crashed: '#e5534b', failed: '#e5534b' };
+
+function outcome(raw, status, colors) {
+  const o = raw && typeof raw === 'object' && typeof raw.result === 'string' && raw.result
+    ? { result: raw.result, reason: typeof raw.reason === 'string' ? raw.reason : '',
+      t: Number.isFinite(raw.t) ? raw.t : null }
+    : status === 'ok' ? { result: 'completed', reason: '', t: null }
+      : { result: 'failed', reason: status || 'unknown', t: null };
+  const palette = { ...OUTCOME_COLORS, ...(colors && typeof colors === 'object' ? colors : {}) };
+  o.color = palette[o.result] || OUTCOME_COLORS.failed;
+  // Only an ended flight has a time to mark; a failed run just stops logging.
+  o.marked = (o.result === 'lost' || o.result === 'crashed') && o.t !== null;
+  return o;
+}
+
 export function prepare(raw) {
   const t = Float64Array.from(raw.t || []);
   if (t.length === 0) throw new Error('multilift: the run has no frames');
@@ -127,6 +144,7 @@ export function prepare(raw) {
   return {
     name: raw.name || 'run',
     status: raw.status || 'unknown',
+    outcome: outcome(raw.outcome, raw.status, raw.outcome_colors),
     scenarioFile: raw.scenario_file || '',
     version: raw.multilift_version || '',
     controller: raw.controller || null,

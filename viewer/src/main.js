@@ -18,9 +18,20 @@ function fmt(v, digits = 3) {
 function header(run) {
   document.title = `${run.name} — multilift replay`;
   $('title').textContent = run.name;
+  const o = run.outcome;
   const badge = $('status');
-  badge.textContent = run.status;
-  badge.classList.add(run.status === 'ok' ? 'ok' : 'bad');
+  badge.textContent = o.result;
+  badge.classList.add(OUTCOME_BADGES[o.result] || 'bad');
+  badge.dataset.result = o.result;
+  badge.title = outcomeText(o);
+  const why = $('outcome');
+  if (o.result !== 'completed' && (o.reason || o.t !== null)) {
+    // the simulator's reasons usually say when already ("... at t = 0.782 s")
+    const when = o.t !== null && !/\bt = /.test(o.reason) ? `t = ${o.t.toFixed(3)} s` : null;
+    why.textContent = [o.reason, when].filter(Boolean).join(' · ');
+    why.style.color = o.color;
+    why.hidden = false;
+  }
   const tEnd = run.t[run.t.length - 1];
   const parts = [
     `${run.n} vehicle${run.n === 1 ? '' : 's'}`,
@@ -42,6 +53,37 @@ function cableCount(run) {
     ? counts.reduce((s, c) => s + c, 0)
     : run.cables.events.filter((e) => e.kind === 'slack').length;
   return `cables: ${n} slack event${n === 1 ? '' : 's'}`;
+}
+
+// The badge class of each flight result, as on the results index.
+const OUTCOME_BADGES = { completed: 'ok', lost: 'lost', crashed: 'crashed', failed: 'bad' };
+
+function outcomeText(o) {
+  return [o.result, o.reason].filter(Boolean).join(': ') + (o.t !== null ? ` at t = ${o.t.toFixed(3)} s` : '');
+}
+
+// Where a lost or crashed flight ended, on the time scrubber (a click jumps there); null
+// for a flight that completed or failed.
+function outcomeMark(run, layer, seek) {
+  const o = run.outcome;
+  if (!o.marked) return null;
+  const t0 = run.t[0];
+  const span = run.t[run.t.length - 1] - t0;
+  const mark = document.createElement('span');
+  mark.className = `outcome-mark ${o.result}`;
+  const at = Math.min(Math.max(o.t, t0), t0 + span);
+  mark.style.left = `${span > 0 ? (100 * (at - t0)) / span : 0}%`;
+  mark.style.borderColor = o.color;
+  if (span > 0 && at - t0 > 0.5 * span) mark.classList.add('flip');
+  mark.style.color = o.color;
+  mark.title = outcomeText(o);
+  mark.dataset.t = String(o.t);
+  mark.dataset.result = o.result;
+  mark.textContent = o.result;
+  mark.addEventListener('click', () => seek(o.t));
+  layer.appendChild(mark);
+  layer.hidden = false;
+  return mark;
 }
 
 function eventText(e) {
@@ -221,6 +263,7 @@ function start() {
   shadingLegend(run, $('plots'));
   const plots = new Plots($('plots'), run, (t) => setTime(t));
   const ticks = eventTicks(run, $('scrub-events'), (t) => { setPlaying(false); setTime(t); });
+  const endMark = outcomeMark(run, $('scrub-outcome'), (t) => { setPlaying(false); setTime(t); });
 
   function setTime(t) {
     state.time = Math.min(Math.max(t, t0), t1);
@@ -299,6 +342,17 @@ function start() {
     vehicleScreenPosition: (i) => (view ? view.vehicleScreenPosition(i) : null),
     loadScreenPosition: () => (view ? view.loadScreenPosition() : null),
     warnings: run.warnings ? run.warnings.slice() : null,
+    outcome: { result: run.outcome.result, reason: run.outcome.reason, t: run.outcome.t },
+    outcomeMark: () => {
+      if (!endMark) return null;
+      const o0 = run.outcome;
+      const r = endMark.getBoundingClientRect();
+      return {
+        t: Number(endMark.dataset.t), result: endMark.dataset.result, title: endMark.title,
+        x: endMark.classList.contains('flip') ? r.right : r.left, y: r.top + r.height / 2,
+        color: o0.color,
+      };
+    },
     intervals: JSON.parse(JSON.stringify(run.intervals)),
     intervalKinds: INTERVAL_KINDS.map((k) => ({ ...k })),
     plotMarks: () => plots.drawnMarks(),

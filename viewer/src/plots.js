@@ -64,7 +64,7 @@ function lanes(intervals, cable) {
 // Draws the intervals (a wash under the series, and a bar per kind in the strip above the
 // plot area), the cable events and the limit lines, and records what it drew, in canvas
 // pixels, for the tests.
-function marksPlugin(intervals, groups, record, cable = null) {
+function marksPlugin(intervals, groups, record, cable = null, end = null) {
   const kinds = lanes(intervals, cable);
   const spans = (u) => {
     const { left, width } = u.bbox;
@@ -129,6 +129,20 @@ function marksPlugin(intervals, groups, record, cable = null) {
           record.events.push({ t: e.t, link: e.link, kind: e.kind, color: e.color, x, y0: top, y1: top + height });
         }
         ctx.setLineDash([]);
+        record.outcome = null;
+        if (end) {
+          // where a lost or crashed flight ended, in the colour of its badge
+          const x = Math.round(u.valToPos(end.t, 'x', true)) + 0.5;
+          if (x >= left - 1 && x <= left + width + 1) {
+            ctx.strokeStyle = end.color;
+            ctx.lineWidth = 2 * px;
+            ctx.beginPath();
+            ctx.moveTo(x, top);
+            ctx.lineTo(x, top + height);
+            ctx.stroke();
+            record.outcome = { t: end.t, result: end.result, color: end.color, x, y0: top, y1: top + height };
+          }
+        }
         ctx.font = `${Math.round(10.5 * px)}px system-ui, sans-serif`;
         ctx.textAlign = 'right';
         ctx.textBaseline = 'bottom';
@@ -283,7 +297,7 @@ export class Plots {
         note(box, '|e_y| = 0 throughout');
         continue;
       }
-      const record = { title: spec.title, shaded: [], slack: [], events: [], limits: [] };
+      const record = { title: spec.title, shaded: [], slack: [], events: [], limits: [], outcome: null };
       const cableHere = spec.cables ? cable : null;
       const laneCount = lanes(intervals, cableHere).length;
       // The limits belong to the picture: widen the thrust axis to show them.
@@ -310,7 +324,7 @@ export class Plots {
             value: (u, v) => (v == null ? '–' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(2) : v.toPrecision(4)),
           })),
         ],
-        plugins: [marksPlugin(intervals, limits, record, cableHere)],
+        plugins: [marksPlugin(intervals, limits, record, cableHere, run.outcome.marked ? run.outcome : null)],
         ...(laneCount
           ? { padding: [laneCount * (LANE_PX + LANE_GAP_PX) + 6, null, null, null] }
           : {}),
@@ -331,7 +345,8 @@ export class Plots {
     }
     const hint = document.createElement('div');
     hint.className = 'hint';
-    hint.textContent = 'Click a plot to jump to that time; the yellow line marks the replay time.';
+    hint.textContent = 'Click a plot to jump to that time; the yellow line marks the replay time.'
+      + (run.outcome.marked ? ` The ${run.outcome.result === 'lost' ? 'orange' : 'red'} line marks where the flight was ${run.outcome.result} (t = ${run.outcome.t.toFixed(3)} s).` : '');
     container.appendChild(hint);
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -342,6 +357,7 @@ export class Plots {
     return this.marks.map((r) => ({
       title: r.title, shaded: r.shaded.map((x) => ({ ...x })), slack: r.slack.map((x) => ({ ...x })),
       events: r.events.map((x) => ({ ...x })), limits: r.limits.map((x) => ({ ...x })),
+      outcome: r.outcome ? { ...r.outcome } : null,
     }));
   }
 
