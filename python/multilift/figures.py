@@ -149,16 +149,19 @@ def _mark_end(axes, end):
     for k, ax in enumerate(axes):
         ax.axvline(t_end, color=color, lw=1.3, ls="-", zorder=4,
                    gid=f"flight-end-{result}-{k}")
-    # Just above the top axes, clear of the curves and the legend, beside the line on the
-    # side with room: a flight that stopped there ends the axis.
+    # Along the line, from the top of the top axes, on the side with room (a flight that
+    # stopped there ends the axis): upright text beside it would run into the title or
+    # the legend wherever t falls; over the curves, a light box keeps it legible.
     ax = axes[0]
     lo, hi = ax.get_xlim()
     right = t_end > lo + 0.5 * (hi - lo)
     ax.annotate(label, xy=(t_end, 1.0), xycoords=("data", "axes fraction"),
-                xytext=(-2 if right else 2, 1), textcoords="offset points",
-                ha="right" if right else "left", va="bottom", color=color, fontsize=8,
-                fontweight="bold", zorder=5, gid=f"flight-end-label-{result}",
-                annotation_clip=False)
+                xytext=(-2 if right else 2, -3), textcoords="offset points",
+                ha="right" if right else "left", va="top", rotation=90,
+                color=color, fontsize=8,
+                fontweight="bold", zorder=6, gid=f"flight-end-label-{result}",
+                bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none",
+                      "alpha": 0.85})
 
 
 def _vehicle_legend(ax, n, extra=None, **kw):
