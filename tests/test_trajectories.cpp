@@ -388,13 +388,24 @@ TEST(MinimumSnap, SatisfiesItsOptimalityConditionsNotThoseOfOrder7) {
 }
 
 TEST(MinimumSnap, Order7IsTodaysSplineToTheBit) {
-  // y_d and its derivatives 1..6 of `minimize: order7` at a mean speed of 1 m/s, as the
-  // degree-13 spline gave them before minimum snap was added (hexadecimal: every bit).
+  // y_d and its derivatives 1..6 of `minimize: order7` with each leg's length in metres
+  // as its time in seconds (a mean speed of 1 m/s: what `speed: 1` meant before `speed`
+  // became the largest speed), as the degree-13 spline gave them before minimum snap was
+  // added (hexadecimal: every bit).
   const WaypointsSpec spec = example_spec(WaypointReference::Minimize::order7);
   const std::vector<double> knots{0x0p+0, 0x1.2548eb9151e85p+2, 0x1.1a682c2fa45afp+3,
                                   0x1.7f998d1b0dc84p+3};
-  EXPECT_EQ(spec.knot_times(), knots);
-  const std::unique_ptr<Reference> r = spec.make();
+  const std::unique_ptr<Reference> r =
+      std::make_unique<WaypointReference>(spec.minimize, spec.points, knots);
+  // `speed` is now the largest speed for order7 too: the same knots scaled by 3.83.
+  {
+    const std::vector<double> scaled = spec.knot_times();
+    ASSERT_EQ(scaled.size(), knots.size());
+    const double c = scaled.back() / knots.back();
+    EXPECT_GT(c, 3.8);
+    for (std::size_t j = 0; j < knots.size(); ++j) EXPECT_NEAR(scaled[j], c * knots[j], 1e-12 * c * knots.back());
+    EXPECT_NEAR(WaypointReference(spec.minimize, spec.points, scaled).max_speed().value, spec.speed, 1e-9);
+  }
   struct Row {
     double t;
     double d[7][3];
@@ -437,7 +448,8 @@ TEST(MinimumSnap, TheBoxWarningIsForOrder7OnTheExample) {
   const std::string w = reference_warning(order7.reference);
   EXPECT_NE(w.find("bounding box by 0.76"), std::string::npos) << w;
   EXPECT_NE(w.find("longest leg, 4.58 m"), std::string::npos) << w;
-  EXPECT_NE(w.find("at t = 7."), std::string::npos) << w;  // 7.68 s, to the sampling
+  // 29.4 s, to the sampling: 7.68 s of the mean-speed times, scaled by max |ẏ_d| = 3.83
+  EXPECT_NE(w.find("at t = 29."), std::string::npos) << w;
   // The other references have nothing to say.
   EXPECT_EQ(reference_warning(load_scenario_file(path).reference), "");
   // Velocities are refused with snap, by key.

@@ -42,9 +42,8 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
              .unit = "s"},
             times);
   a.number({.key = "speed",
-            .doc = "instead of times: with snap the largest speed |ẏ_d| along the path (times "
-                   "in proportion to the legs' lengths, scaled to it); with order7 a mean "
-                   "speed, each leg taking its length over it",
+            .doc = "instead of times: the largest speed |ẏ_d| along the path (times in "
+                   "proportion to the legs' lengths, then scaled so that max |ẏ_d| is this)",
             .unit = "m/s"},
            speed, Bound::non_negative);
   a.vectors({.key = "velocities",
@@ -107,7 +106,6 @@ std::vector<double> WaypointsSpec::knot_times() const {
   std::vector<double> t{0.0};
   for (std::size_t i = 1; i < points.size(); ++i)
     t.push_back(t.back() + (points[i] - points[i - 1]).norm() / speed);
-  if (minimize == Minimize::order7) return t;  // speed: the mean (bit for bit as before)
   // speed: the largest |ẏ_d|. Times scaled by c turn y_d(t) into y_d(t/c), every k-th
   // derivative scaled by c^-k, and the spline of the scaled times is that curve (its
   // optimality conditions scale alike). So c = max |ẏ_d| / speed at the first times.
