@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "scenario_cases.hpp"
@@ -317,6 +318,19 @@ TEST_F(Cli, SummaryHasResolvedScenarioStatusAndFinalState) {
   for (const char* k : {"q", "omega", "Omega"}) EXPECT_EQ(x["vehicles"][1][k].size(), 3u) << k;
   EXPECT_EQ(x["vehicles"][1]["R"].size(), 3u);
   EXPECT_TRUE(j["figures"].is_object());
+  // Every figure is named as over every step or over the logged rows, once.
+  std::set<std::string> named;
+  for (const char* kind : {"every_step", "logged_rows"})
+    for (const json& k : j["figures_over"][kind]) {
+      EXPECT_TRUE(j["figures"].contains(k.get<std::string>())) << k;
+      EXPECT_TRUE(named.insert(k.get<std::string>()).second) << k;
+    }
+  EXPECT_EQ(named.size(), j["figures"].size());
+  for (const char* k : {"min_tension1", "peak_M1"})
+    EXPECT_NE(std::find(j["figures_over"]["every_step"].begin(),
+                        j["figures_over"]["every_step"].end(), k),
+              j["figures_over"]["every_step"].end())
+        << k;
 
   // The resolved scenario is itself a valid scenario that resolves to itself.
   const fs::path again = write("again.json", s.dump());

@@ -166,6 +166,14 @@ class Simulator:
         return self._sim.time
 
     @property
+    def outcome(self):
+        """How the flight went so far, a multilift.Outcome (result "completed", "lost",
+        "crashed" or "failed", reason, t; docs/scenarios.md, "Outcome"). After a flight
+        that the scenario ends (termination.stop), step() raises until reset()."""
+        from .result import Outcome  # result imports this module
+        return Outcome.from_dict(self._sim.outcome)
+
+    @property
     def steps(self):
         """Steps taken since reset()."""
         return self._sim.steps

@@ -692,8 +692,21 @@ class PySimulator {
       ok = taken == count || poll.raised();
     }
     if (poll.raised()) throw py::error_already_set();
+    if (!ok && sim_->status() == Status::ended) {  // lost or crashed, with termination.stop
+      const FlightOutcome f = sim_->flight();
+      throw StepFailure("the flight has ended (" + std::string(flight_result_name(f.result)) +
+                        ": " + f.reason + "); reset() starts a new one");
+    }
     if (!ok) throw StepFailure(sim_->error());
     return taken;
+  }
+  py::dict outcome() const {
+    const FlightOutcome f = sim_->flight();
+    py::dict d;
+    d["result"] = flight_result_name(f.result);
+    d["reason"] = f.reason;
+    d["t"] = f.t;
+    return d;
   }
 
   py::dict sample() {
@@ -902,6 +915,7 @@ PYBIND11_MODULE(_multilift, m) {
       .def("set_state", &PySimulator::set_state)
       .def_property_readonly("time", &PySimulator::time)
       .def_property_readonly("steps", &PySimulator::steps)
+      .def_property_readonly("outcome", &PySimulator::outcome)
       .def_property_readonly("scenario_steps", &PySimulator::scenario_steps)
       .def_property_readonly("n", &PySimulator::n)
       .def("reference", &PySimulator::reference)

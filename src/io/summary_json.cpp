@@ -115,6 +115,12 @@ std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
   for (const auto& [name, value] : figures) f[name] = value;
   for (const auto& [name, value] : outcome.diagnostics) f[name] = value;
   j["figures"] = f;
+  // Which figures follow every step and which only the logged rows: min_tension<i> (every
+  // step) can be lower than tension_min (the rows), docs/model.md §12.
+  ordered_json over_steps = ordered_json::array(), over_rows = ordered_json::array();
+  for (const auto& figure : figures) over_rows.push_back(figure.first);
+  for (const auto& figure : outcome.diagnostics) over_steps.push_back(figure.first);
+  j["figures_over"] = {{"every_step", over_steps}, {"logged_rows", over_rows}};
   j["warnings"] = outcome.warnings;
   bool cables = false;
   for (const VehicleSpec& v : resolved.vehicles)

@@ -239,6 +239,41 @@ def test_compression_beyond_the_bound_ends_the_episode():
     assert not env.step(None)[2]
 
 
+def test_the_scenarios_ground_and_termination_end_the_episode():
+    """A drop without thrust reaches a ground 3 m below at sqrt(2 * 3 / g) (located inside
+    the step); the scenario's termination section sets Env's defaults."""
+    s = short(FREE_FALL, 2.0)
+    s.controller.thrust = [0.0]
+    s.environment = {"ground": {"z": 3.0}}
+    env = multilift.Env(s, substeps=10)
+    env.reset()
+    for _ in range(200):
+        obs, reward, terminated, truncated, info = env.step(None)
+        if terminated or truncated:
+            break
+    assert terminated and not truncated
+    assert info["error"].startswith("crashed: the load reached the ground")
+    assert info["t"] == pytest.approx(math.sqrt(6.0 / 9.81), abs=1e-10)
+    assert env.sim.outcome.result == "crashed" and env.sim.outcome.t == info["t"]
+    with pytest.raises(multilift.SimulationError, match="the flight has ended .crashed"):
+        env.sim.step()
+    # Without a termination section: the 10 m box; with one, the scenario's criteria,
+    # and its max_compression unless Env is given one.
+    assert env.bounds[1][2] == pytest.approx(10.0)
+    s.termination = {"max_compression": 0.5}
+    env = multilift.Env(s)
+    assert np.all(np.isinf(env.bounds[1])) and env.max_compression == 0.5
+    pendulum = short(PENDULUM, 0.5)
+    pendulum.termination = {"max_compression": 0.5}
+    env = multilift.Env(pendulum)
+    env.reset()
+    obs, reward, terminated, truncated, info = env.step(None)
+    assert terminated and info["error"].startswith("lost: link 1 in compression")
+    env = multilift.Env(pendulum, max_compression=math.inf)  # replaced: off
+    env.reset()
+    assert not env.step(None)[2]
+
+
 def test_a_failing_step_terminates_with_its_reason():
     env = multilift.Env(short(FREE_FALL, 5.0), mode="replace")
     env.reset()
