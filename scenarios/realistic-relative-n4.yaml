@@ -6,7 +6,9 @@
 #
 # What happens: the controller does not hold the load. Over the seeds 1-10 (the same
 # for sensing.seed and environment.seed) the load is lost (|e_y| > 10 m at 10 s) in 6
-# and ends 7 m off in seed 1; seeds 5, 7 and 10 stay within 1.3 m. Each part alone is survivable (moderate
+# and ends 7 m off in seed 1; seeds 5, 7 and 10 stay within 1.3 m (with
+# `termination: {load_error: 2}` the others end `lost`, exit status 4). Each part
+# alone is survivable (moderate
 # turbulence without noise: 2 of 3 seeds; noise with the mass error: |e_y| = 8e-3 m);
 # together a rotor is at a limit for 4-10 s of the 10 s. The law has no integral
 # action and no disturbance rejection beyond its gains. realistic-relative-n4-light
