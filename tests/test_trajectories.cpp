@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <vector>
 
 #include "multilift/control/controllers.hpp"
@@ -23,9 +24,13 @@ struct Case {
   std::unique_ptr<Reference> r;
   std::vector<double> knots;  // where y_d is only C⁶ (its 7th derivative may jump)
   double end;                 // the last instant worth sampling
-  // The highest derivative continuous at the first and last knots: minimum snap is at
-  // rest there to order 3 only (docs/references.md, "waypoints").
-  int order_at_ends = 6;
+  // The step of the finite differences: 1e-3 s, but 2.5e-4 s for minimum snap, whose
+  // y_d - P_0 ≈ c (t - t_0)⁸ on its time law (W3) has y⁽⁸⁾ = 8! c up to 7e7 m/s⁸ just
+  // after t_0 for these legs of 1.25 to 2.5 s (2e6 for the first leg of 2 s):
+  // Δ⁴ y⁽⁸⁾/30 is then 1e-8 at most, against the 1e-6 of 1e-3 of the largest |y⁽⁴⁾|
+  // (30 m/s⁴ and more) that bounds the scale from below there (6e-8 and 1.4e-7 with
+  // Δ = 1e-3 and 5e-4).
+  double delta = 1e-3;
 };
 
 std::vector<Case> cases() {
@@ -40,8 +45,16 @@ std::vector<Case> cases() {
   using W = WaypointReference::Minimize;
   c.push_back(
       {"waypoints", std::make_unique<WaypointReference>(W::order7, points, times), times, 7.0});
+  // Minimum snap on its time law (W3), whose ramps join the identity at t_1 and t_2,
+  // knots already; with two points the ramps meet half way, at 1.25 s.
   c.push_back({"waypoints, minimum snap",
-               std::make_unique<WaypointReference>(W::snap, points, times), times, 7.0, 3});
+               std::make_unique<WaypointReference>(W::snap, points, times), times, 7.0, 2.5e-4});
+  c.push_back({"waypoints, minimum snap, two points",
+               std::make_unique<WaypointReference>(W::snap, std::vector<Vec3>{points[0], points[2]},
+                                                   std::vector<double>{0.0, 2.5}),
+               {0.0, 1.25, 2.5},
+               3.5,
+               2.5e-4});
   c.push_back({"waypoints with velocities",
                std::make_unique<WaypointReference>(
                    W::order7, points, times,
@@ -99,13 +112,13 @@ TEST(RestToRest, IsTheIntegralOfTheBeta77Density) {
 }
 
 TEST(Trajectories, EachDerivativeIsTheRateOfTheOneBelow) {
-  // 4th-order central differences with Δ = 1e-3 of derivative k - 1 against derivative
-  // k, at 400 instants at least 3Δ from a knot (across one, the 7th derivative jumps and
-  // the stencil of the 6th would see it). Truncation ~Δ⁴|y⁽ᵏ⁺⁴⁾|/30 and rounding
-  // ~ε|y⁽ᵏ⁻¹⁾|/Δ are both below 1e-9 of the largest |y⁽ᵏ⁾| of the curve; the relative
-  // tolerance 1e-6 is the issue's.
-  const double delta = 1e-3;
+  // 4th-order central differences with Δ (Case::delta) of derivative k - 1 against
+  // derivative k, at 400 instants at least 3Δ from a knot (across one, the 7th derivative
+  // jumps and the stencil of the 6th would see it). Truncation ~Δ⁴|y⁽ᵏ⁺⁴⁾|/30 and
+  // rounding ~ε|y⁽ᵏ⁻¹⁾|/Δ are both below 1e-9 of the largest |y⁽ᵏ⁾| of the curve; the
+  // relative tolerance 1e-6 is the issue's.
   for (const Case& c : cases()) {
+    const double delta = c.delta;
     double largest[7] = {};
     for (int i = 0; i <= 2000; ++i) {
       Vec3 d[7];
@@ -145,8 +158,7 @@ TEST(Trajectories, DerivativesToOrder6AreContinuousAtEveryKnot) {
         c.r->evaluate(c.end * i / 400.0, 6, largest);
         for (int k = 0; k <= 6; ++k) scale[k] = std::max(scale[k], largest[k].norm());
       }
-      const bool end = knot == c.knots.front() || knot == c.knots.back();
-      for (int k = 0; k <= (end ? c.order_at_ends : 6); ++k)
+      for (int k = 0; k <= 6; ++k)
         EXPECT_LT((left[k] - right[k]).norm(), 1e-9 * std::max(scale[k], 1.0))
             << c.name << ", order " << k << ", knot " << knot;
     }
@@ -347,15 +359,15 @@ TEST(MinimumSnap, PassesItsPointsAtItsKnotsAndIsC6There) {
       r.evaluate(std::nextafter(t[i], side * 1e300), 6, d);
       EXPECT_LT((d[0] - spec.points[i]).norm(), 1e-12) << i << " " << side;
     }
-    // Derivatives 1..6 from either side of an interior knot agree (1e-12 s either side:
-    // a C⁶ curve's 6th derivative moves by 2e-12 |y⁽⁷⁾| there, |y⁽⁷⁾| < 0.04 m/s⁷ for
-    // this 23 s path, against 1e-9 scale[6] = 7e-11 m/s⁶, while a jump would be of the
-    // order of scale[6]); at the ends, derivatives 1..3 are zero from inside the path.
+    // Derivatives 1..6 from either side of every knot agree, the first and last
+    // included (the time law (W3) brings them to rest there), 1e-12 s either side: a C⁶
+    // curve's 6th derivative moves by 2e-12 |y⁽⁷⁾| there, |y⁽⁷⁾| < 0.1 m/s⁷ for this
+    // 23 s path, against 1e-9 scale[6] = 7e-11 m/s⁶, while a jump would be of the order
+    // of scale[6].
     Vec3 left[7], right[7];
     r.evaluate(t[i] - 1e-12, 6, left);
     r.evaluate(t[i] + 1e-12, 6, right);
-    const bool end = i == 0 || i + 1 == t.size();
-    for (int k = 1; k <= (end ? 3 : 6); ++k)
+    for (int k = 1; k <= 6; ++k)
       EXPECT_LT((left[k] - right[k]).norm(), 1e-9 * scale[k]) << "knot " << i << ", order " << k;
   }
   // The knots are passed at speed, not stopped at: 0.50 m/s at the first interior one
@@ -365,10 +377,165 @@ TEST(MinimumSnap, PassesItsPointsAtItsKnotsAndIsC6There) {
   EXPECT_GT(d[1].norm(), 0.4);
 }
 
+TEST(MinimumSnap, TheTimeLawBringsDerivatives1To6ToRestAtBothEnds) {
+  // The spline p of the example has p⁽⁴⁾ of 0.19 and 0.32 m/s⁴ at its ends (degree 7
+  // leaves 4..6 free there); y_d = p(σ) has every derivative 1..6 going to 0 (W4).
+  // Near t_0, σ = 7 δ²/a (1 + O(δ/a)) (a the first leg's time, g(x) = 7x² + O(x³)) and
+  // p = P_0 + p⁽⁴⁾ σ⁴/24 + O(σ⁵), so y_d - P_0 = c δ⁸ (1 + O(δ/a)), c = p⁽⁴⁾ 7⁴/(24 a⁴),
+  // and |y⁽ᵏ⁾| = O(δ^(8-k)), within C δ^(7-k) once δ is small. Checked at δ = a·10⁻ʲ,
+  // j = 2..4, against the bound with C_k = 8!/(8-k)! |c| (the leading term at δ = 1 s)
+  // plus a floor for rounding, 1e-13 of the path's largest |y⁽ᵏ⁾| (p's derivatives at σ
+  // near 0, which ought to vanish, come out of Horner's sums at ~1e-16 of their scale).
+  // Without the time law y⁽⁴⁾ stays at 0.19 and the bound at δ = 8e-3 s (~1e-3·C_4)
+  // fails; and the same from t_m, mirrored.
+  const WaypointsSpec spec = example_spec(WaypointReference::Minimize::snap);
+  const std::vector<double> t = spec.knot_times();
+  const WaypointReference r(spec.minimize, spec.points, t);
+  const std::size_t m = t.size() - 1;
+  double scale[7] = {};
+  for (int i = 0; i <= 4000; ++i) {
+    Vec3 d[7];
+    r.evaluate(t.back() * i / 4000.0, 6, d);
+    for (int k = 0; k <= 6; ++k) scale[k] = std::max(scale[k], d[k].norm());
+  }
+  for (bool first : {true, false}) {
+    const double a = first ? t[1] - t[0] : t[m] - t[m - 1];
+    Vec3 p[7];
+    r.spline(first ? t[0] + 1e-9 : t[m] - 1e-9, 6, p);
+    EXPECT_GT(p[4].norm(), first ? 0.18 : 0.31) << first;  // 0.19, 0.32: the jumps of p
+    for (int k = 1; k <= 3; ++k) EXPECT_LT(p[k].norm(), 1e-9) << first << " " << k;
+    const double c = p[4].norm() * std::pow(7.0 / a, 4) / 24.0;
+    for (double x : {1e-2, 1e-3, 1e-4}) {
+      const double delta = a * x;
+      Vec3 d[7];
+      r.evaluate(first ? t[0] + delta : t[m] - delta, 6, d);
+      double falling = 1.0;  // 8!/(8-k)!
+      for (int k = 1; k <= 6; ++k) {
+        falling *= 9 - k;
+        const double bound = falling * c * std::pow(delta, 7 - k) + 1e-13 * scale[k];
+        EXPECT_LT(d[k].norm(), bound) << (first ? "t_0" : "t_m") << " + " << delta << ", " << k;
+      }
+    }
+    // Closer still, the leading term itself, to 1 % at δ = 1e-4 a (the next terms are
+    // 12 δ/a and 9/(9-k) times that of it), for the derivatives large enough there to be
+    // above rounding: y⁽⁴⁾..y⁽⁶⁾, of 1e-7 m/s⁴ and more.
+    const double delta = 1e-4 * a;
+    Vec3 d[7];
+    r.evaluate(first ? t[0] + delta : t[m] - delta, 6, d);
+    double falling = 1.0;
+    for (int k = 1; k <= 6; ++k) {
+      falling *= 9 - k;
+      if (k < 4) continue;
+      const double leading = falling * c * std::pow(delta, 8 - k);
+      EXPECT_NEAR(d[k].norm(), leading, 0.01 * leading) << (first ? "t_0" : "t_m") << ", " << k;
+    }
+  }
+}
+
+TEST(MinimumSnap, TheTimeLawKeepsTheKnotsTimesAndIsMonotone) {
+  // σ (W3) on the example: σ(t_j) = t_j at every knot (so y_d passes P_j at t_j, the
+  // times given or found for `speed`), σ' = 0 at t_0 and t_m, σ' > 0 inside, σ' at most
+  // 1.178 (g' at x = 1/4), the identity on the middle legs, and σ's derivatives 1..6
+  // against 4th-order central differences of the one below (Δ = 1e-3 s: truncation
+  // ~Δ⁴|σ⁽ᵏ⁺⁴⁾|/30 < 1e-13 for these legs of ~8 s, rounding ~1e-16 t_m/Δ < 1e-11),
+  // to 1e-8 absolute, σ's derivatives being of order a^(1-k) <= 1.
+  const WaypointsSpec spec = example_spec(WaypointReference::Minimize::snap);
+  const std::vector<double> t = spec.knot_times();
+  const WaypointReference r(spec.minimize, spec.points, t);
+  for (std::size_t j = 0; j < t.size(); ++j) {
+    double s[7];
+    r.time_law(t[j], s);
+    EXPECT_EQ(s[0], t[j]) << j;
+    Vec3 y;
+    r.evaluate(t[j], 0, &y);
+    EXPECT_LT((y - spec.points[j]).norm(), 1e-12) << j;  // the linear system's rounding
+  }
+  double s[7];
+  r.time_law(t.front(), s);
+  EXPECT_EQ(s[1], 0.0);
+  r.time_law(t.back(), s);
+  EXPECT_EQ(s[1], 0.0);
+  double top = 0.0, previous = -1.0;
+  for (int i = 1; i < 20000; ++i) {
+    const double ti = t.back() * i / 20000.0;
+    r.time_law(ti, s);
+    EXPECT_GT(s[1], 0.0) << ti;
+    EXPECT_GT(s[0], previous) << ti;
+    previous = s[0];
+    top = std::max(top, s[1]);
+    if (ti >= t[1] && ti <= t[t.size() - 2]) {
+      EXPECT_EQ(s[0], ti);
+      EXPECT_EQ(s[1], 1.0);
+    }
+  }
+  EXPECT_NEAR(top, 1.178, 1e-3);
+  const double delta = 1e-3;
+  for (int i = 0; i < 200; ++i) {
+    const double ti = t.back() * (i + 0.5) / 200.0;
+    if (near_knot(ti, t, 3 * delta)) continue;
+    double at[5][7];
+    for (int j = 0; j < 5; ++j) r.time_law(ti + (j - 2) * delta, at[j]);
+    for (int k = 1; k <= 6; ++k) {
+      const double fd =
+          (at[0][k - 1] - 8.0 * at[1][k - 1] + 8.0 * at[3][k - 1] - at[4][k - 1]) / (12.0 * delta);
+      EXPECT_NEAR(fd, at[2][k], 1e-8) << ti << " " << k;
+    }
+  }
+}
+
+TEST(MinimumSnap, IsTheSplineOnItsTimeLaw) {
+  // y_d(t) = p(σ(t)) with the derivatives of Faà di Bruno (W4): position against the
+  // spline at σ, and each derivative 1..6 against 4th-order central differences of the
+  // one below at 300 instants drawn at random in the end legs (where the law is not
+  // the identity), Δ = 1e-3 s, relative 1e-6 of max(|y⁽ᵏ⁾|, 1e-3 of its largest over
+  // the path): truncation ~Δ⁴|y⁽ᵏ⁺⁴⁾|/30 and rounding ~ε|y⁽ᵏ⁻¹⁾|/Δ below 1e-9 of those.
+  // In the middle legs y_d is p itself, bit for bit.
+  const WaypointsSpec spec = example_spec(WaypointReference::Minimize::snap);
+  const std::vector<double> t = spec.knot_times();
+  const WaypointReference r(spec.minimize, spec.points, t);
+  const std::size_t m = t.size() - 1;
+  double largest[7] = {};
+  for (int i = 0; i <= 4000; ++i) {
+    Vec3 d[7];
+    r.evaluate(t.back() * i / 4000.0, 6, d);
+    for (int k = 0; k <= 6; ++k) largest[k] = std::max(largest[k], d[k].norm());
+  }
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double delta = 1e-3;
+  for (int i = 0; i < 300; ++i) {
+    const bool first = i % 2 == 0;
+    const double lo = first ? t[0] : t[m - 1], hi = first ? t[1] : t[m];
+    const double ti = lo + 3 * delta + (hi - lo - 6 * delta) * unit(random);
+    double s[7];
+    r.time_law(ti, s);
+    Vec3 y, p;
+    r.evaluate(ti, 0, &y);
+    r.spline(s[0], 0, &p);
+    EXPECT_EQ(y, p) << ti;
+    Vec3 at[5][7];
+    for (int j = 0; j < 5; ++j) r.evaluate(ti + (j - 2) * delta, 6, at[j]);
+    for (int k = 1; k <= 6; ++k) {
+      const Vec3 fd =
+          (at[0][k - 1] - 8.0 * at[1][k - 1] + 8.0 * at[3][k - 1] - at[4][k - 1]) / (12.0 * delta);
+      const double scale = std::max(at[2][k].norm(), 1e-3 * largest[k]);
+      ASSERT_LT((fd - at[2][k]).norm(), 1e-6 * scale) << "order " << k << ", t = " << ti;
+    }
+  }
+  for (int i = 0; i <= 100; ++i) {
+    const double ti = t[1] + (t[m - 1] - t[1]) * i / 100.0;
+    Vec3 y[7], p[7];
+    r.evaluate(ti, 6, y);
+    r.spline(ti, 6, p);
+    for (int k = 0; k <= 6; ++k) EXPECT_EQ(y[k], p[k]) << ti << " " << k;
+  }
+}
+
 TEST(MinimumSnap, SatisfiesItsOptimalityConditionsNotThoseOfOrder7) {
-  // The minimiser of ∫|y⁽⁴⁾|² has degree 7 on each leg, so y⁽⁷⁾ is constant on a leg and
-  // y⁽⁸⁾ = 0: y⁽⁶⁾ sampled at 3 points of a leg lies on a line (to rounding, 1e-9 of its
-  // scale). The degree-13 spline's y⁽⁶⁾ does not (its curvature is of order one).
+  // The minimiser p of ∫|y⁽⁴⁾|² has degree 7 on each leg, so p⁽⁷⁾ is constant on a leg
+  // and p⁽⁸⁾ = 0: p⁽⁶⁾ sampled at 3 points of a leg lies on a line (to rounding, 1e-9 of
+  // its scale). The degree-13 spline's does not (its curvature is of order one). The
+  // spline itself, without the time law (W3) that y_d = p(σ) adds.
   const std::vector<double> times{0.0, 2.0, 3.5, 6.0};
   const std::vector<Vec3> points{Vec3(1, 0, 0), Vec3(3, 0, -1), Vec3(3, 2, -1), Vec3(0, 1, 0)};
   auto bend = [&](WaypointReference::Minimize w) {
@@ -376,8 +543,8 @@ TEST(MinimumSnap, SatisfiesItsOptimalityConditionsNotThoseOfOrder7) {
     double worst = 0, size = 0;
     for (std::size_t j = 0; j + 1 < times.size(); ++j) {
       const double a = times[j] + 0.1, b = times[j + 1] - 0.1, c = (a + b) / 2;
-      Vec3 da[7], db[7], dc[7];
-      r.evaluate(a, 6, da), r.evaluate(b, 6, db), r.evaluate(c, 6, dc);
+      Vec3 da[7], db[7], dc[7];  // of the spline p, without minimum snap's time law
+      r.spline(a, 6, da), r.spline(b, 6, db), r.spline(c, 6, dc);
       worst = std::max(worst, (dc[6] - (da[6] + db[6]) / 2).norm());
       size = std::max({size, da[6].norm(), db[6].norm()});
     }
@@ -506,6 +673,25 @@ TEST(ShippedTrajectories, AreTrackedToTheirBounds) {
       // and the reference moved: this is no hover
       EXPECT_GT(r.max_over("yd_x", 0.0, r.scenario.duration), 1.0) << name;
     }
+}
+
+// Minimum-snap waypoints flown by transfer-n4's vehicles (full model, 30 s): the example
+// of docs/references.md at 1 m/s, 23.13 s. With y_d's derivatives 4..6 jumping at t_m, as
+// before the time law (W3), the feedforward's M_i jumped there and |e_y| rose to
+// 4.9e-4 m after the path (2e-10 m still at 30 s); on the time law it stays at rounding,
+// 4.9e-14 m measured, from t_m to the end. 1e-9 m: far above rounding, far below the
+// jump's error.
+TEST(ShippedTrajectories, MinimumSnapWaypointsEndWithoutAJolt) {
+  const multilift::testing::ScenarioRun r = multilift::testing::run_scenario(
+      "transfer-n4", {"reference={type: waypoints, points: [[0,0,0],[4,2,-1],[7,-1,-1],"
+                      "[10,0,-1]], speed: 1}",
+                      "duration=30"});
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  const double end = std::get<WaypointsSpec>(r.scenario.reference).knot_times().back();
+  EXPECT_NEAR(end, 23.13, 0.01);
+  EXPECT_LT(r.max_over("e_y", end, r.scenario.duration), 1e-9);
+  EXPECT_LT(r.at(r.rows.size() - 1, "e_y"), 1e-9);
+  EXPECT_GT(r.max_over("yd_x", 0.0, r.scenario.duration), 9.9);  // it flew the path
 }
 
 namespace {

@@ -52,9 +52,10 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
              .unit = "m/s"},
             velocities);
   a.enumeration({.key = "minimize",
-                 .doc = "snap: minimum snap, ∫|y_d^(4)|², degree 7, C⁶ at the knots, at rest "
-                        "to order 3 at the ends; order7: ∫|y_d^(7)|², degree 13, C¹² at the "
-                        "knots, at rest to order 6 at the ends (docs/references.md)"},
+                 .doc = "snap: minimum snap, ∫|y_d^(4)|², degree 7, C⁶ at the knots, flown "
+                        "on a time law that brings it to rest to order 6 at the ends; order7: "
+                        "∫|y_d^(7)|², degree 13, C¹² at the knots, at rest to order 6 at the "
+                        "ends (docs/references.md)"},
                 minimize, {{"snap", Minimize::snap}, {"order7", Minimize::order7}},
                 "waypoint spline");
   a.check([&] {
@@ -108,7 +109,9 @@ std::vector<double> WaypointsSpec::knot_times() const {
     t.push_back(t.back() + (points[i] - points[i - 1]).norm() / speed);
   // speed: the largest |ẏ_d|. Times scaled by c turn y_d(t) into y_d(t/c), every k-th
   // derivative scaled by c^-k, and the spline of the scaled times is that curve (its
-  // optimality conditions scale alike). So c = max |ẏ_d| / speed at the first times.
+  // optimality conditions scale alike), flown on the time law (W3) of the scaled times,
+  // whose ramps are end legs and scale with them. So c = max |ẏ_d| / speed at the first
+  // times, |ẏ_d| that of y_d = p(σ), the time law included.
   const double c = WaypointReference(minimize, points, t).max_speed().value / speed;
   for (double& v : t) v *= c;
   return t;

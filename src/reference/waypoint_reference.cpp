@@ -10,10 +10,16 @@
 // solved with Eigen's SparseLU: the unconstrained closed form of Richter, Bry & Roy
 // (ISRR 2013), written as the optimality conditions rather than through their
 // derivative-to-coefficient mapping. For n = 4 that is degree 7, C⁶ at the interior
-// knots, derivatives 1..3 zero at the ends (4..6 are free there, so they jump from the
-// rest before t_0 and to the rest after t_m); for n = 7 degree 13, C¹² at the knots and
+// knots, derivatives 1..3 zero at the ends (4..6 are free there: flown as it is, they
+// would jump from the rest before t_0 and to the rest after t_m, hence the time law
+// below); for n = 7 degree 13, C¹² at the knots and
 // C⁶ at the ends. Each segment's polynomial is in u = 2 (t - t_j)/T_j - 1 on [-1, 1],
 // where monomials are far better conditioned than on [0, 1].
+//
+// Minimum snap is then flown on a time law, y_d(t) = p(σ(t)) (docs/references.md, (W3)):
+// σ(t) = t but in the first and last legs, where σ' falls to 0 at t_0 and t_m. With
+// p' = p'' = p''' = 0 there, that alone makes y_d's derivatives 1..6 zero at both ends
+// (Faà di Bruno, (W4)), so y_d is C⁶ at t_0 and t_m as at every other instant.
 #include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
@@ -33,6 +39,26 @@ double falling(int k, int d) {
   double f = 1.0;
   for (int j = k - d + 1; j <= k; ++j) f *= j;
   return f;
+}
+
+// g(x) = x (1 - (1-x)⁷) on [0, 1] and its derivatives 1..6, d[k] = g^(k)(x), from
+// x and u = 1 - x each computed from t (so that both keep their relative accuracy near
+// their zero): g(0) = 0, g'(0) = 0; g(1) = 1, g'(1) = 1, g^(k)(1) = 0 for k = 2..6, the
+// identity's values, so that σ joins it C⁶; g'(x) = x (Σ_{i<7} u^i + 7 u⁶) > 0 on (0, 1],
+// largest at x = 1/4, 1.178 (docs/references.md, (W3)).
+void ramp(double x, double u, double* d) {
+  double sum = 1.0, power = 1.0;  // Σ_{i=0}^{6} u^i, u⁶
+  for (int i = 1; i <= 6; ++i) sum += (power *= u);
+  d[0] = x * x * sum;  // x (1 - u⁷) = x · x Σ u^i, without the cancellation of 1 - u⁷
+  d[1] = x * (sum + 7.0 * power);
+  // g^(k) = (-1)^k 7!/(8-k)! u^(7-k) (k u - (8-k) x), k >= 2: Leibniz on -x u⁷.
+  double f = 7.0, sign = 1.0;  // 7!/(8-k)!, (-1)^k
+  for (int k = 2; k <= 6; ++k) {
+    double uk = 1.0;
+    for (int i = 0; i < 7 - k; ++i) uk *= u;
+    d[k] = sign * f * uk * (k * u - (8 - k) * x);
+    f *= 8 - k, sign = -sign;
+  }
 }
 
 }  // namespace
@@ -62,6 +88,13 @@ WaypointReference::WaypointReference(Minimize minimize, std::vector<Vec3> points
         "6th derivative would jump where a velocity is fixed)");
 
   const std::size_t m = m1 - 1;
+  if (minimize == Minimize::snap) {
+    // (W3): each ramp spans a whole end leg, the longest that keeps every knot's time;
+    // σ's k-th derivative scales as ramp^(1-k), so the longest is the gentlest. With one
+    // leg, the two ramps meet half way.
+    ramp_first_ = m == 1 ? 0.5 * (times_[1] - times_[0]) : times_[1] - times_[0];
+    ramp_last_ = m == 1 ? ramp_first_ : times_[m] - times_[m - 1];
+  }
   const auto M = static_cast<Eigen::Index>(size * m);
   std::vector<Eigen::Triplet<double>> a;
   Eigen::MatrixXd b = Eigen::MatrixXd::Zero(M, 3);
@@ -135,7 +168,7 @@ WaypointReference::WaypointReference(Minimize minimize, std::vector<Vec3> points
       throw std::invalid_argument("waypoints: the spline could not be computed (non-finite)");
 }
 
-void WaypointReference::evaluate(double t, int order, Vec3* d) const {
+void WaypointReference::spline(double t, int order, Vec3* d) const {
   if (t <= times_.front() || t >= times_.back()) {
     d[0] = t <= times_.front() ? points_.front() : points_.back();
     for (int k = 1; k <= order; ++k) d[k].setZero();
@@ -150,6 +183,54 @@ void WaypointReference::evaluate(double t, int order, Vec3* d) const {
   for (int k = 1; k <= order; ++k) d[k] *= (scale *= 2.0 / Tj);
 }
 
+void WaypointReference::time_law(double t, double* d) const {
+  const double t0 = times_.front(), tm = times_.back();
+  for (int k = 2; k <= 6; ++k) d[k] = 0.0;
+  d[0] = t, d[1] = 1.0;
+  if (ramp_first_ > 0.0 && t < t0 + ramp_first_) {
+    // σ = t_0 + a g((t - t_0)/a): σ^(k) = a^(1-k) g^(k)
+    const double a = ramp_first_;
+    ramp(std::max(t - t0, 0.0) / a, (t0 + a - t) / a, d);
+    d[0] = t0 + a * d[0];
+    for (int k = 2; k <= 6; ++k) d[k] /= std::pow(a, k - 1);
+  } else if (ramp_last_ > 0.0 && t > tm - ramp_last_) {
+    // σ = t_m - b g((t_m - t)/b), mirrored: σ^(k) = (-1)^(k+1) b^(1-k) g^(k)
+    const double b = ramp_last_;
+    ramp(std::max(tm - t, 0.0) / b, (t - (tm - b)) / b, d);
+    d[0] = tm - b * d[0];
+    for (int k = 2; k <= 6; ++k) d[k] *= (k % 2 == 0 ? -1.0 : 1.0) / std::pow(b, k - 1);
+  }
+}
+
+void WaypointReference::evaluate(double t, int order, Vec3* d) const {
+  if (t <= times_.front() || t >= times_.back() ||
+      (t >= times_.front() + ramp_first_ && t <= times_.back() - ramp_last_)) {
+    spline(t, order, d);  // at rest, order7, or the identity of (W3): p itself
+    return;
+  }
+  double s[7];
+  time_law(t, s);
+  Vec3 p[7];
+  spline(s[0], order, p);
+  // Faà di Bruno, y^(k) = Σ_j p^(j)(σ) B_{k,j}(σ', σ'', ...), with the partial Bell
+  // polynomials B_{k,j} to k = 6 written out (docs/references.md, (W4)).
+  const double s1 = s[1], s2 = s[2], s3 = s[3], s4 = s[4], s5 = s[5], s6 = s[6];
+  const double q2 = s1 * s1, q3 = q2 * s1, q4 = q3 * s1;
+  d[0] = p[0];
+  if (order >= 1) d[1] = p[1] * s1;
+  if (order >= 2) d[2] = p[1] * s2 + p[2] * q2;
+  if (order >= 3) d[3] = p[1] * s3 + p[2] * (3 * s1 * s2) + p[3] * q3;
+  if (order >= 4)
+    d[4] = p[1] * s4 + p[2] * (4 * s1 * s3 + 3 * s2 * s2) + p[3] * (6 * q2 * s2) + p[4] * q4;
+  if (order >= 5)
+    d[5] = p[1] * s5 + p[2] * (5 * s1 * s4 + 10 * s2 * s3) +
+           p[3] * (10 * q2 * s3 + 15 * s1 * s2 * s2) + p[4] * (10 * q3 * s2) + p[5] * (q4 * s1);
+  if (order >= 6)
+    d[6] = p[1] * s6 + p[2] * (6 * s1 * s5 + 15 * s2 * s4 + 10 * s3 * s3) +
+           p[3] * (15 * q2 * s4 + 60 * s1 * s2 * s3 + 15 * s2 * s2 * s2) +
+           p[4] * (20 * q3 * s3 + 45 * q2 * s2 * s2) + p[5] * (15 * q4 * s2) + p[6] * (q4 * q2);
+}
+
 WaypointReference::Peak WaypointReference::max_speed() const {
   auto speed = [&](double t) {
     Vec3 d[2];
@@ -157,7 +238,10 @@ WaypointReference::Peak WaypointReference::max_speed() const {
     return d[1].norm();
   };
   Peak best{0.0, times_.front()};
-  constexpr int samples = 64;  // a leg's |ẏ_d|² is a polynomial of degree <= 24
+  // A leg's |ẏ_d|² is a polynomial of degree <= 24 in t; in the end legs of minimum snap
+  // one of degree 110 (p' of degree 6 in σ of degree 8, times σ'), but no less smooth:
+  // p's speed times σ', which rises once from 0 to 1.178 and falls once to 1 (W3).
+  constexpr int samples = 64;
   for (std::size_t j = 0; j + 1 < times_.size(); ++j) {
     const double t0 = times_[j], T = times_[j + 1] - t0;
     int top = 0;

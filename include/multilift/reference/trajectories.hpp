@@ -1,8 +1,7 @@
 #pragma once
 // References a user flies: transfers, waypoints and closed curves, each with y_d
 // continuous in its derivatives to order 6 at every instant, t = 0 and every knot
-// included, as the exact feedforward needs (docs/references.md) -- but for minimum-snap
-// waypoints, whose derivatives 4..6 jump at their first and last knots (below).
+// included, as the exact feedforward needs (docs/references.md).
 #include <array>
 #include <vector>
 
@@ -34,12 +33,15 @@ class TransferReference final : public Reference {
 // Through points P_0..P_m at times t_0 = 0 < ... < t_m, with y_d(t_j) = P_j: on each
 // [t_j, t_j+1] a polynomial, the spline that minimises ∫ |y_d⁽ⁿ⁾|² dt (docs/references.md,
 // "waypoints"), at rest at P_0 before t_0 and at P_m after t_m.
-//  - Minimize::snap, n = 4 (minimum snap): degree 7, at rest at both ends to order 3
-//    (derivatives 1..3 zero; 4..6 start and end with a jump, as degree 7 allows no
-//    more), derivatives continuous to order 6 at the interior knots. No velocities.
+//  - Minimize::snap, n = 4 (minimum snap): the spline p of degree 7, at rest at both ends
+//    to order 3 only (derivatives 1..3 zero, 4..6 free), continuous to order 6 at the
+//    interior knots; flown on the time law y_d(t) = p(σ(t)) (W3), σ the identity but in
+//    the first and last legs, where it brings ẏ_d to rest with derivatives 1..6 of y_d
+//    zero at t_0 and t_m, keeps every knot's time, and joins the identity C⁶. No
+//    velocities.
 //  - Minimize::order7, n = 7: degree 13, at rest at both ends to order 6 and, where
 //    given, ẏ_d(t_j) = V_j; continuous to order 12 at the knots (to 11 where a velocity
-//    is given).
+//    is given); no time law (σ(t) = t).
 class WaypointReference final : public Reference {
  public:
   enum class Minimize { snap, order7 };
@@ -66,9 +68,19 @@ class WaypointReference final : public Reference {
   };
   Excursion box_excursion() const;
 
+  // σ(t) and its derivatives 1..6 (d[0..6]) of the time law (W3) at t in [t_0, t_m]
+  // (the identity with order7, and in the middle legs).
+  void time_law(double t, double* d) const;
+  // The spline p itself, without the time law, and its derivatives 0..order at t (at
+  // rest outside [t_0, t_m]); the same as evaluate() with order7. y_d(t) = p(σ(t)).
+  void spline(double t, int order, Vec3* d) const;
+
  private:
   std::vector<Vec3> points_;
   std::vector<double> times_;
+  // The lengths of the time law's ramps at t_0 and t_m (W3): the first and last legs'
+  // durations, half of the only leg's for two points; 0 with order7 (no time law).
+  double ramp_first_ = 0.0, ramp_last_ = 0.0;
   int size_;  // coefficients per axis and segment: 8 (snap) or 14 (order7)
   // Per segment the coefficients of each axis in u = 2 (t - t_j)/T_j - 1, the first
   // size_ of them used.
