@@ -25,11 +25,11 @@ struct Case {
   std::vector<double> knots;  // where y_d is only C⁶ (its 7th derivative may jump)
   double end;                 // the last instant worth sampling
   // The step of the finite differences: 1e-3 s, but 2.5e-4 s for minimum snap, whose
-  // y_d - P_0 ≈ c (t - t_0)⁸ on its time law (W3) has y⁽⁸⁾ = 8! c up to 7e7 m/s⁸ just
-  // after t_0 for these legs of 1.25 to 2.5 s (2e6 for the first leg of 2 s):
-  // Δ⁴ y⁽⁸⁾/30 is then 1e-8 at most, against the 1e-6 of 1e-3 of the largest |y⁽⁴⁾|
-  // (30 m/s⁴ and more) that bounds the scale from below there (6e-8 and 1.4e-7 with
-  // Δ = 1e-3 and 5e-4).
+  // y_d - P_0 ≈ c (t - t_0)⁸ on its time law (W3) has y⁽⁸⁾ = 8! c of 6e6 and 1e8 m/s⁸
+  // just after t_0 for these first legs of 2 and 1.25 s: Δ⁴ y⁽⁸⁾/30 is then 1.4e-8 at
+  // most, against 1e-6 of the 1e-3 of the largest |y⁽⁴⁾| (31 and 97 m/s⁴) that bounds
+  // the scale from below there, 3e-8 and 1e-7 (the errors were 6e-8 with Δ = 1e-3 and
+  // 1.4e-7 with 5e-4).
   double delta = 1e-3;
 };
 
@@ -386,8 +386,8 @@ TEST(MinimumSnap, TheTimeLawBringsDerivatives1To6ToRestAtBothEnds) {
   // j = 2..4, against the bound with C_k = 8!/(8-k)! |c| (the leading term at δ = 1 s)
   // plus a floor for rounding, 1e-13 of the path's largest |y⁽ᵏ⁾| (p's derivatives at σ
   // near 0, which ought to vanish, come out of Horner's sums at ~1e-16 of their scale).
-  // Without the time law y⁽⁴⁾ stays at 0.19 and the bound at δ = 8e-3 s (~1e-3·C_4)
-  // fails; and the same from t_m, mirrored.
+  // Without the time law y⁽⁴⁾ stays at 0.19 m/s⁴, against a bound of 4e-6 m/s⁴ at
+  // δ = 8.8e-3 s; and the same from t_m, mirrored.
   const WaypointsSpec spec = example_spec(WaypointReference::Minimize::snap);
   const std::vector<double> t = spec.knot_times();
   const WaypointReference r(spec.minimize, spec.points, t);
@@ -416,9 +416,9 @@ TEST(MinimumSnap, TheTimeLawBringsDerivatives1To6ToRestAtBothEnds) {
         EXPECT_LT(d[k].norm(), bound) << (first ? "t_0" : "t_m") << " + " << delta << ", " << k;
       }
     }
-    // Closer still, the leading term itself, to 1 % at δ = 1e-4 a (the next terms are
-    // 12 δ/a and 9/(9-k) times that of it), for the derivatives large enough there to be
-    // above rounding: y⁽⁴⁾..y⁽⁶⁾, of 1e-7 m/s⁴ and more.
+    // Closer still, the leading term itself, to 1 % at δ = 1e-4 a (the next term is of
+    // relative size 12·9/(9-k) δ/a <= 4e-3), for the derivatives large enough there to
+    // be far above rounding (~1e-16): y⁽⁴⁾..y⁽⁶⁾, of 3e-12 m/s⁴ (y⁽⁴⁾ near t_0) and more.
     const double delta = 1e-4 * a;
     Vec3 d[7];
     r.evaluate(first ? t[0] + delta : t[m] - delta, 6, d);
@@ -437,8 +437,9 @@ TEST(MinimumSnap, TheTimeLawKeepsTheKnotsTimesAndIsMonotone) {
   // times given or found for `speed`), σ' = 0 at t_0 and t_m, σ' > 0 inside, σ' at most
   // 1.178 (g' at x = 1/4), the identity on the middle legs, and σ's derivatives 1..6
   // against 4th-order central differences of the one below (Δ = 1e-3 s: truncation
-  // ~Δ⁴|σ⁽ᵏ⁺⁴⁾|/30 < 1e-13 for these legs of ~8 s, rounding ~1e-16 t_m/Δ < 1e-11),
-  // to 1e-8 absolute, σ's derivatives being of order a^(1-k) <= 1.
+  // ~Δ⁴|σ⁽ᵏ⁺⁴⁾|/30 <= 1e-13 for these end legs of 8.8 and 6.1 s, σ being of degree 8
+  // there; rounding ~1e-16 t_m/Δ < 1e-11), to 1e-8 absolute, σ's derivatives
+  // a^(1-k) g⁽ᵏ⁾ being at most 2 here.
   const WaypointsSpec spec = example_spec(WaypointReference::Minimize::snap);
   const std::vector<double> t = spec.knot_times();
   const WaypointReference r(spec.minimize, spec.points, t);
