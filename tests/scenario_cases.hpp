@@ -716,6 +716,14 @@ inline std::vector<RejectCase> reject_cases() {
        "vehicles.1.link_direction",
        0,
        "(from --set)"},
+      // A step of 1e14 s gave a run of no step whose one row held the initial state at
+      // the duration: refused, as a step longer than the run.
+      {"SetStepLongerThanTheRun",
+       base_scenario,
+       {"integrator.step=1e14", "log.every=1e14"},
+       "integrator.step",
+       0,
+       "must be at most duration = "},
       {"SetNonPositiveGain",
        with_controller(relative2),
        {"controller.gains.k_q=0"},

@@ -163,6 +163,11 @@ void Scenario::describe(Archive& a) {
             [&](Archive& s) { integrator.describe(s); });
   // The Simulator's limit on the step count, named where the file gives the duration.
   a.check([&] {
+    // A step longer than the run would be cut to the duration: one step of another
+    // length than the file says, not what was asked.
+    if (integrator.step > duration)
+      throw SpecError("integrator.step", "must be at most duration = " + number_text(duration) +
+                                             " s, found " + number_text(integrator.step) + " s");
     try {
       (void)step_count(duration, integrator.step);
     } catch (const std::invalid_argument& e) {

@@ -28,7 +28,10 @@ std::shared_ptr<const Reference> hover_at(const State& x) {
 }  // namespace
 
 std::size_t step_count(double duration, double h) {
-  const double steps = std::ceil(duration / h - 1e-9);
+  // At least one step for any duration > 0: a ratio below the tolerance would round to
+  // none, and a run of no step reports its initial state at the duration.
+  const double steps = duration > 0.0 ? std::max(1.0, std::ceil(duration / h - 1e-9))
+                                      : std::ceil(duration / h - 1e-9);
   if (!(steps >= 0.0 && steps <= 1e12))
     throw std::invalid_argument("duration / integrator.step = " + number_text(steps) +
                                 " steps; at most 1e12 are supported");
