@@ -24,6 +24,7 @@ import functools
 import html
 import math
 import os
+import urllib.parse
 
 MAX_DEPTH = 3
 SWEEP = "sweep.json"  # sweep_read.SWEEP; sweep_page.py imports this module for the style
@@ -125,6 +126,12 @@ def run_entry(root, run_dir):
     entry["figures"] = figs
     entry["thumb"] = figs[0][1].get("png") if figs and figs[0][1].get("png") else None
     return entry
+
+
+def _url(path):
+    """A relative path as a link: percent-encoded (a folder named run#1 or 50% is a path,
+    not a fragment or an escape), then escaped for the attribute."""
+    return html.escape(urllib.parse.quote(path, safe="/"))
 
 
 def sweep_entry(root, sweep_dir):
@@ -246,7 +253,7 @@ def render_sweeps(sweeps):
     rows = []
     for e in sweeps:
         title = esc(e["name"])
-        name = f'<a class="name" href="{esc(e["report"])}">{title}</a>' if e["report"] \
+        name = f'<a class="name" href="{_url(e["report"])}">{title}</a>' if e["report"] \
             else f'<span class="name">{title}</span>'
         sub = [esc(e["rel"])]
         if e["base"]:
@@ -269,12 +276,12 @@ def render_sweeps(sweeps):
             if ended:
                 failed += f'<div class="totals">{", ".join(ended)}</div>'
         link = e["report"] or e["thumb"]
-        thumb = (f'<a class="thumb" href="{esc(link)}"><img src="{esc(e["thumb"])}" '
+        thumb = (f'<a class="thumb" href="{_url(link)}"><img src="{_url(e["thumb"])}" '
                  f'alt="success map of {title}" loading="lazy"></a>' if e["thumb"] else "")
-        links = [f'<a href="{esc(e["report"])}">report</a>'] if e["report"] else []
+        links = [f'<a href="{_url(e["report"])}">report</a>'] if e["report"] else []
         if e["cases_csv"]:
-            links.append(f'<a href="{esc(e["cases_csv"])}">CSV</a>')
-        links.append(f'<a href="{esc(e["rel"])}/sweep.json">sweep</a>')
+            links.append(f'<a href="{_url(e["cases_csv"])}">CSV</a>')
+        links.append(f'<a href="{_url(e["rel"])}/sweep.json">sweep</a>')
         rows.append(
             f"<tr><td>{thumb}</td>"
             f'<td>{name}<div class="sub">{" · ".join(sub)}</div></td>'
@@ -294,7 +301,7 @@ def render_index(root, entries, sweeps=()):
     for e in entries:
         err = e["errors"]
         title = esc(e["name"])
-        name = f'<a class="name" href="{esc(e["replay"])}">{title}</a>' if e["replay"] \
+        name = f'<a class="name" href="{_url(e["replay"])}">{title}</a>' if e["replay"] \
             else f'<span class="name">{title}</span>'
         sub = [esc(e["rel"])]
         if e["controller"]:
@@ -308,19 +315,19 @@ def render_index(root, entries, sweeps=()):
         if e["problem"]:
             sub.append("problem: " + esc(e["problem"]))
         badge = outcome_badge(e["outcome"])
-        thumb = (f'<a class="thumb" href="{esc(e["replay"] or e["thumb"])}">'
-                 f'<img src="{esc(e["thumb"])}" alt="snapshot of {title}" loading="lazy"></a>'
+        thumb = (f'<a class="thumb" href="{_url(e["replay"] or e["thumb"])}">'
+                 f'<img src="{_url(e["thumb"])}" alt="snapshot of {title}" loading="lazy"></a>'
                  if e["thumb"] else "")
         figs = []
         for label, files in e["figures"]:
             main_link = files.get("png") or files.get("svg")
-            alt = " ".join(f'<a class="fmt" href="{esc(p)}">{ext.upper()}</a>'
+            alt = " ".join(f'<a class="fmt" href="{_url(p)}">{ext.upper()}</a>'
                            for ext, p in files.items())
-            figs.append(f'<span class="fig"><a href="{esc(main_link)}">{esc(label)}</a> '
+            figs.append(f'<span class="fig"><a href="{_url(main_link)}">{esc(label)}</a> '
                         f'{alt}</span>')
-        links = [f'<a href="{esc(e["replay"])}">replay</a>'] if e["replay"] else []
-        links.append(f'<a href="{esc(e["rel"])}/trajectory.csv">CSV</a>')
-        links.append(f'<a href="{esc(e["rel"])}/summary.json">summary</a>')
+        links = [f'<a href="{_url(e["replay"])}">replay</a>'] if e["replay"] else []
+        links.append(f'<a href="{_url(e["rel"])}/trajectory.csv">CSV</a>')
+        links.append(f'<a href="{_url(e["rel"])}/summary.json">summary</a>')
         warnings = e.get("warnings")
         if warnings is None:  # written before the simulator checked for impossible things
             count = "–"

@@ -362,6 +362,22 @@ def test_index_lists_every_run(tmp_path, template):
     assert os.path.exists(os.path.join(b, "trajectory.csv"))
 
 
+def test_index_links_are_percent_encoded(tmp_path):
+    """A run folder named run#1 or 50% is a path: unencoded, '#' starts a fragment and
+    '%' an escape, and the links lead nowhere."""
+    from multilift.index import write_index
+    results = tmp_path / "results"
+    for folder in ("run#1", "50% mass", "a&b"):
+        write_synthetic_run(str(results / folder), n=1, rows=20, name="r" + str(len(folder)))
+        (results / folder / "replay.html").write_text("<html></html>")
+    write_index(str(results))
+    page = (results / "index.html").read_text()
+    assert 'href="run%231/replay.html"' in page
+    assert 'href="50%25%20mass/trajectory.csv"' in page
+    assert 'href="a%26b/summary.json"' in page
+    assert 'href="run#1/' not in page and 'href="50% mass/' not in page
+
+
 # -- moments, rotor limits, intervals, warnings ---------------------------------------
 @pytest.mark.parametrize("which", ["paper_run", "rotor_run"])
 def test_moments_figure_and_rotor_marks(which, request, tmp_path):
