@@ -119,9 +119,9 @@ struct Followed {
   double first_load = NAN, first_vehicle = NAN, first_compression = NAN;
 };
 
-Followed follow(Simulator& sim, double load, double vehicle, double compression) {
-  Followed f;
-  sim.on_step([&](const Simulator& m) {
+// Into `f`, which must outlive the run (the hook keeps a reference).
+void follow(Simulator& sim, double load, double vehicle, double compression, Followed& f) {
+  sim.on_step([&f, load, vehicle, compression](const Simulator& m) {
     const double t = m.time();
     const Vec3 y_d = m.reference().position(t);
     if (std::isnan(f.first_load) && (m.state().y() - y_d).norm() > load) f.first_load = t;
@@ -133,7 +133,6 @@ Followed follow(Simulator& sim, double load, double vehicle, double compression)
         f.first_compression = m.time_at(m.steps() - 1);  // the step's start
     }
   });
-  return f;
 }
 
 TEST(Termination, LoadErrorOfTheRealisticRunPerSeed) {
@@ -188,7 +187,8 @@ TEST(Termination, VehicleErrorAndCompressionAgainstTheirDefinitions) {
                        Case{"termination={max_compression: 0.1, stop: false}", 1e300, 0.1}}) {
     Scenario s = load_scenario_file(path("paper-relative-n4"), {c.set, "duration=3"});
     Simulator sim(s);
-    const Followed& f = follow(sim, 1e300, c.vehicle, c.compression);
+    Followed f;
+    follow(sim, 1e300, c.vehicle, c.compression, f);
     ASSERT_TRUE(sim.run());
     const FlightOutcome o = sim.flight();
     const double expected = c.vehicle < 1e300 ? f.first_vehicle : f.first_compression;
