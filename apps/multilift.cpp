@@ -437,6 +437,13 @@ int main_command(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
+  // The commands that stop cleanly on a signal catch it from their first instant, before
+  // the command line is parsed, so that a SIGTERM while a scenario loads still ends as
+  // "interrupted" (130); validate and schema keep the default (they end at once).
+  if (argc > 1) {
+    const std::string command = argv[1];
+    if (command == "run" || command == "sweep" || command == "plot") cli::catch_interrupts();
+  }
   try {
     return main_command(argc, argv);
   } catch (const std::exception& e) {

@@ -45,6 +45,22 @@ def wait_for_rows(path, size=20000, timeout=60.0):
     raise AssertionError(f"{path} did not grow to {size} bytes")
 
 
+def wait_for_handler(pid, signum, timeout=30.0):
+    """Until process pid has a handler for signum (SigCgt in /proc/pid/status)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        try:
+            with open(f"/proc/{pid}/status", encoding="utf-8") as fh:
+                caught = next(int(line.split()[1], 16) for line in fh
+                              if line.startswith("SigCgt:"))
+        except (OSError, StopIteration):
+            return  # ended already: the caller sees how
+        if caught >> (signum - 1) & 1:
+            return
+        time.sleep(0.001)
+    raise AssertionError(f"process {pid} never caught signal {signum}")
+
+
 def children_of(pid):
     """Processes whose parent is pid (from /proc)."""
     out = []
@@ -159,6 +175,10 @@ def test_sigterm_at_any_moment_exits_130_and_ends_the_report_child(tmp_path):
         out = tmp_path / f"term{k}"
         p = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--set", "duration=0.5"],
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        # From the instant multilift catches SIGTERM (its first line of main): before it,
+        # the process is still being loaded (longer under the sanitizers and a loaded
+        # machine) and the signal's default action applies, as to any program.
+        wait_for_handler(p.pid, signal.SIGTERM)
         time.sleep(rng.uniform(0.0, 2.5))
         kids = children_of(p.pid)
         p.send_signal(signal.SIGTERM)
