@@ -59,6 +59,25 @@ constexpr const char* exit_status_text =
     "     keeps its rows and summary.json (figures are skipped, or ended); a second\n"
     "     Ctrl-C ends it at once\n";
 
+// The statuses of the commands that do not run a scenario.
+constexpr const char* validate_status_text =
+    "Exit status:\n"
+    "  0  the scenario is valid: printed resolved, as JSON\n"
+    "  2  bad input: the scenario file or the command line was rejected (file, line, key)\n"
+    "  70  internal error: a defect of multilift (please report it with the message)\n";
+constexpr const char* plot_status_text =
+    "Exit status:\n"
+    "  0  the figures and the replay page (or the index) were written\n"
+    "  2  bad input: DIR holds no run (no trajectory.csv), or its files cannot be read\n"
+    "  3  the figures, the replay page or the index could not be written\n"
+    "  70  internal error: a defect of multilift (please report it with the message)\n"
+    "  130  interrupted (Ctrl-C or SIGTERM): the figures finished are kept\n";
+constexpr const char* schema_status_text =
+    "Exit status:\n"
+    "  0  printed\n"
+    "  2  bad input: the command line was rejected\n"
+    "  70  internal error: a defect of multilift (please report it with the message)\n";
+
 void error(const std::string& message) {
   std::cerr << "multilift: error: " << message << "\n";
 }
@@ -335,7 +354,7 @@ int main_command(int argc, char** argv) {
       "validate", "Check a scenario and print it resolved (every default filled in) as JSON.");
   validate->add_option("SCENARIO", scenario_path, "Scenario file (YAML)")->required();
   add_set_option(*validate, sets);
-  validate->footer(exit_status_text);
+  validate->footer(validate_status_text);
 
   std::string plot_dir, index_dir;
   CLI::App* plot = app.add_subcommand(
@@ -358,7 +377,7 @@ int main_command(int argc, char** argv) {
   plot->add_option("--index", index_dir,
                    "Also write RESULTS/index.html linking every run folder in RESULTS")
       ->type_name("RESULTS");
-  plot->footer(exit_status_text);
+  plot->footer(plot_status_text);
 
   cli::SweepArgs sweep_args;
   CLI::App* sweep = app.add_subcommand(
@@ -409,7 +428,7 @@ int main_command(int argc, char** argv) {
   schema->add_flag("--sweep", schema_sweep,
                    "Of sweep files instead of scenarios (docs/sweeps.md); with --keys, their "
                    "key reference");
-  schema->footer(exit_status_text);
+  schema->footer(schema_status_text);
 
   try {
     app.parse(argc, argv);

@@ -160,6 +160,16 @@ TEST_F(Cli, HelpExplainsOptionsDefaultsAndExitStatuses) {
        {"SCENARIO", "-o,--output", "results/<scenario name>/", "--set", "vehicles.2.mass=0.8",
         "trajectory.csv", "summary.json", "0  ", "1  ", "2  ", "3  "})
     EXPECT_NE(r.out.find(s), std::string::npos) << s << " in:\n" << r.out;
+  // The others describe their own statuses, not the run's.
+  for (const char* command : {"validate", "plot", "schema"}) {
+    const Result h = run({command, "--help"});
+    EXPECT_EQ(h.status, 0) << command;
+    EXPECT_NE(h.out.find("Exit status"), std::string::npos) << command << ":\n" << h.out;
+    EXPECT_EQ(h.out.find("the run failed"), std::string::npos) << command << ":\n" << h.out;
+    EXPECT_EQ(h.out.find("the flight was lost"), std::string::npos) << command;
+  }
+  EXPECT_NE(run({"validate", "--help"}).out.find("the scenario is valid"), std::string::npos);
+  EXPECT_NE(run({"plot", "--help"}).out.find("holds no run"), std::string::npos);
 }
 
 TEST_F(Cli, Version) {
