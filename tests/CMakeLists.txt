@@ -72,6 +72,9 @@ add_test(NAME python_doc_numbers
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_doc_numbers.py)
 set_tests_properties(python_doc_numbers PROPERTIES ENVIRONMENT "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>"
   TIMEOUT 600)
+# No link of README.md and docs/ and no docs/ page a comment cites points at a missing file.
+add_test(NAME doc_links
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_doc_links.py)
 add_test(NAME layers COMMAND ${MULTILIFT_PYTHON} ${PROJECT_SOURCE_DIR}/tests/check_layers.py
   ${PROJECT_SOURCE_DIR})
 # The law's AVX build emits no AVX code that other files' copies could be replaced by
