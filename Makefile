@@ -50,10 +50,12 @@ bench: build
 	else echo "bench_dask skipped: python3-distributed is not installed"; fi
 
 # The C++ suite and the Python tests under AddressSanitizer and UBSan (the tests that
-# build a separate project or drive a browser are left to `make test`).
+# build a separate project or drive a browser are left to `make test`, and so is the
+# check of the docs' numbers: it reruns shipped scenarios and sweeps whose code the
+# other tests cover, ten times slower under the sanitizers).
 sanitize: sanitize-build
 	ctest --test-dir $(SANITIZE_BUILD) --output-on-failure -j$(JOBS) \
-	  -E '^(package_consumer|python_packaging|browser_replay)$$'
+	  -E '^(package_consumer|python_packaging|browser_replay|python_doc_numbers)$$'
 
 sanitize-build:
 	@scripts/install-deps --sanitize

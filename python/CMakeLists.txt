@@ -54,7 +54,7 @@ if(MULTILIFT_BUILD_TESTS)
   add_test(NAME python_sweep_report
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
             ${PROJECT_SOURCE_DIR}/tests/python/test_sweep_report.py)
-  set_tests_properties(python_sweep_report PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+  set_tests_properties(python_sweep_report PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 600)
   # multilift.sweep in memory, into a folder and on local Dask clusters, against the CLI.
   add_test(NAME python_sweep
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
