@@ -1,5 +1,6 @@
 #include "report.hpp"
 
+#include <fcntl.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -65,7 +66,10 @@ std::string replay_template() {
 
 int run_python_module(const std::string& module, std::vector<std::string> args, bool quiet) {
   const std::string python = setting("MULTILIFT_PYTHON", MULTILIFT_PYTHON);
-  args.insert(args.begin(), {python, "-m", module});
+  // -P: the working directory is not put first on sys.path, so that a numpy.py or a
+  // multilift/ in the folder the command runs from is never imported in place of the
+  // real one (docs/hardening.md, "Children"); PYTHONPATH, set below, still applies.
+  args.insert(args.begin(), {python, "-P", "-m", module});
   // Quiet unless a person watches stderr, like the progress line.
   if (quiet && !isatty(STDERR_FILENO)) args.emplace_back("--quiet");
   // The package folder goes first on PYTHONPATH; the rest of the environment is kept.
@@ -81,8 +85,17 @@ int run_python_module(const std::string& module, std::vector<std::string> args, 
   if (!std::getenv("LD_PRELOAD")) env_text.emplace_back("LD_PRELOAD=" MULTILIFT_CHILD_PRELOAD);
   if (!std::getenv("ASAN_OPTIONS")) env_text.emplace_back("ASAN_OPTIONS=detect_leaks=0");
 #endif
+  // Nor does a user's interpreter setup reach the child: a startup file or an
+  // interactive prompt (PYTHONINSPECT would leave it waiting on stdin), another
+  // interpreter's home.
+  const auto dropped = [](const char* e) {
+    for (const char* name : {"PYTHONPATH=", "PYTHONSTARTUP=", "PYTHONINSPECT=", "PYTHONHOME=",
+                             "PYTHONSAFEPATH="})
+      if (std::strncmp(e, name, std::strlen(name)) == 0) return true;
+    return false;
+  };
   for (char** e = environ; *e; ++e)
-    if (std::strncmp(*e, "PYTHONPATH=", 11) != 0) env_text.emplace_back(*e);
+    if (!dropped(*e)) env_text.emplace_back(*e);
   std::vector<char*> argv, envp;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -101,6 +114,8 @@ int run_python_module(const std::string& module, std::vector<std::string> args, 
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);  // the parent is already gone
     dup2(2, 1);
+    // The child reads nothing from the terminal.
+    if (const int null = open("/dev/null", O_RDONLY); null >= 0) dup2(null, 0);
     execve(python.c_str(), argv.data(), envp.data());
     _exit(127);
   }

@@ -295,3 +295,51 @@ def test_input_beyond_the_limits_is_bad_input_with_a_reason(tmp_path, name, expe
         assert expect in err
         assert "\x1b" not in err and "\x07" not in err
         assert not (tmp_path / "out").exists()
+
+
+# Files a user might have in the folder a command is started from; the report and sweep
+# children must import none of them (docs/hardening.md, "Children").
+ATTACKS = {
+    "numpy.py": "open('PWNED', 'w').write('numpy.py ran')\nraise SystemExit(0)\n",
+    "multilift/__init__.py": "open('PWNED', 'w').write('multilift ran')\nraise SystemExit(0)\n",
+}
+
+
+def hostile_cwd(tmp_path, name):
+    cwd = tmp_path / "cwd"
+    (cwd / name).parent.mkdir(parents=True, exist_ok=True)
+    (cwd / name).write_text(ATTACKS[name])
+    return cwd
+
+
+def child_env():
+    # A user's interpreter setup is not the children's either.
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    env["PYTHONSTARTUP"] = "startup.py"
+    return env
+
+
+@pytest.mark.parametrize("name", sorted(ATTACKS))
+def test_run_imports_no_code_from_the_current_folder(tmp_path, name):
+    cwd = hostile_cwd(tmp_path, name)
+    (cwd / "startup.py").write_text("open('PWNED', 'w').write('startup ran')\n")
+    out = tmp_path / "run"
+    r = run("run", PAPER, "-o", out, "--set", "duration=0.2", cwd=cwd, env=child_env())
+    assert r.returncode == 0, r.stderr
+    assert not (cwd / "PWNED").exists()
+    assert (out / "replay.html").is_file()
+    assert [f for f in os.listdir(out / "figures") if f.endswith(".png")]
+
+
+@pytest.mark.parametrize("name", sorted(ATTACKS))
+def test_sweep_imports_no_code_from_the_current_folder(tmp_path, name):
+    cwd = hostile_cwd(tmp_path, name)
+    sweep = tmp_path / "small.yaml"
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.2}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2, 0.9]\n")
+    out = tmp_path / "sweep"
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", cwd=cwd, env=child_env())
+    assert r.returncode == 0, r.stderr
+    assert not (cwd / "PWNED").exists()
+    assert (out / "report.html").is_file()
