@@ -191,7 +191,7 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   // goes first (a folder without summary.json holds a run that has not finished), then
   // its figures and replay page, which this run makes again or not at all.
   if (const std::string left = remove_run_outputs(out_dir); !left.empty()) {
-    error("cannot remove " + left + ", left by an earlier run");
+    error(left);
     return exit_output;
   }
 

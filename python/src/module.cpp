@@ -438,7 +438,7 @@ PreparedRun prepare_run(const Scenario& s, const std::optional<std::string>& out
     if (ec)
       throw std::runtime_error("cannot create the output folder " + *out_dir + ": " + ec.message());
     if (const std::string left = remove_run_outputs(*out_dir); !left.empty())
-      throw std::runtime_error("cannot remove " + left + ", left by an earlier run");
+      throw std::runtime_error(left);
     r.csv = std::make_unique<CsvWriter>(
         (std::filesystem::path(*out_dir) / "trajectory.csv").string(), r.sim->schema());
     r.summary_path = (std::filesystem::path(*out_dir) / "summary.json").string();

@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 import pytest
+from conftest import PYTHON, python_env
 
 BIN = os.environ.get("MULTILIFT_BIN")
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -343,3 +344,56 @@ def test_sweep_imports_no_code_from_the_current_folder(tmp_path, name):
     assert r.returncode == 0, r.stderr
     assert not (cwd / "PWNED").exists()
     assert (out / "report.html").is_file()
+
+
+def users_folder(tmp_path):
+    """A folder of a user's files, with a figures/ that no run wrote."""
+    out = tmp_path / "mine"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "fig1.pdf").write_text("a user's figure")
+    (out / "figures" / "snapshot.png").write_text("a run's figure beside it")
+    (out / "notes.txt").write_text("notes")
+    (out / "summary.json").write_text("{}")
+    return out
+
+
+def listing(folder):
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+def test_run_refuses_a_folder_whose_figures_it_did_not_write(tmp_path):
+    out = users_folder(tmp_path)
+    before = listing(out)
+    r = run("run", PAPER, "-o", out, "--set", "duration=0.1")
+    assert r.returncode == 3, r.stderr
+    assert "fig1.pdf" in r.stderr and "not a figure" in r.stderr
+    assert listing(out) == before
+    assert (out / "figures" / "fig1.pdf").read_text() == "a user's figure"
+    assert (out / "summary.json").read_text() == "{}"
+    # A figures/ that is a file, or a folder named summary.json, is not removed either.
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "figures").write_text("a file")
+    r = run("run", PAPER, "-o", other, "--no-report", "--set", "duration=0.1")
+    assert r.returncode == 3 and "not a folder" in r.stderr, r.stderr
+    assert (other / "figures").read_text() == "a file"
+    third = tmp_path / "third"
+    (third / "summary.json").mkdir(parents=True)
+    (third / "summary.json" / "keep.txt").write_text("keep")
+    r = run("run", PAPER, "-o", third, "--no-report", "--set", "duration=0.1")
+    assert r.returncode == 3, r.stderr
+    assert (third / "summary.json" / "keep.txt").read_text() == "keep"
+
+
+def test_python_run_refuses_a_folder_whose_figures_it_did_not_write(tmp_path):
+    out = users_folder(tmp_path)
+    before = listing(out)
+    code = ("import multilift, sys\n"
+            "try:\n"
+            f"    multilift.run({PAPER!r}, out_dir={str(out)!r})\n"
+            "except Exception as e:\n"
+            "    print(e); sys.exit(9)\n")
+    r = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, env=python_env())
+    assert r.returncode == 9, r.stdout + r.stderr
+    assert "fig1.pdf" in r.stdout
+    assert listing(out) == before
