@@ -284,9 +284,16 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& co
     : impl_(std::make_unique<Impl>(path, columns.size())) {
   // An earlier run's file is cut back to the header by the writer (the worker thread or
   // the writer process), not here: freeing its pages then overlaps the run.
-  impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0666);
-  if (impl_->fd < 0)
-    throw std::runtime_error("cannot open " + path + " for writing: " + std::strerror(errno));
+  // O_NOFOLLOW: a symbolic link in the file's place is refused, never written through
+  // (a file elsewhere would be overwritten; docs/hardening.md, "No links followed").
+  impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
+  if (impl_->fd < 0) {
+    const int why = errno;
+    throw std::runtime_error("cannot open " + path + " for writing: " +
+                             (why == ELOOP ? std::string("it is a symbolic link (refused; its "
+                                                         "target is left alone)")
+                                           : std::string(std::strerror(why))));
+  }
   struct stat file {};
   const bool longer = ::fstat(impl_->fd, &file) == 0 && S_ISREG(file.st_mode) && file.st_size > 0;
   std::string header;

@@ -1,5 +1,8 @@
 #include "multilift/io/summary_json.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -157,7 +160,13 @@ void write_text_file(const std::string& path, const std::string& text) {
   // Written beside and renamed into place: a kill or a full disk leaves the old file or
   // the new one, never a part of it.
   const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  // NAME.tmp is this writer's own: whatever is there (a link, whose target is left
+  // alone) is removed, and the file is created anew, never through a link
+  // (docs/hardening.md, "No links followed").
+  ::unlink(tmp.c_str());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+  std::FILE* f = fd < 0 ? nullptr : ::fdopen(fd, "wb");
+  if (f == nullptr && fd >= 0) ::close(fd);
   if (f == nullptr)
     throw std::runtime_error("cannot open " + tmp + " for writing: " + std::strerror(errno));
   const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();

@@ -1,12 +1,15 @@
 // The journal, the thread pool and the tables of a sweep (docs/sweeps.md).
 #include "multilift/sweep/sweep_runner.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -53,6 +56,13 @@ std::string first_line(const SweepPlan& p) {
   return "# multilift sweep journal 1, hash " + p.hash() + ", cases " + std::to_string(p.size());
 }
 
+[[noreturn]] void throw_cannot_write(const std::string& path, int why) {
+  throw std::runtime_error("cannot write " + path + ": " +
+                           (why == ELOOP ? std::string("it is a symbolic link (refused; its "
+                                                       "target is left alone)")
+                                         : std::string(std::strerror(why))));
+}
+
 }  // namespace
 
 unsigned default_jobs() {
@@ -71,6 +81,8 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
   if (ec) throw std::runtime_error("cannot create the output folder " + dir + ": " + ec.message());
   const std::string head = first_line(plan) + "\nwall_time,status,message," + plan.header() + "\n";
   std::uintmax_t keep = 0;
+  if (fs::is_symlink(path_, ec))
+    throw_cannot_write(path_, ELOOP);  // not even read: it is not this sweep's journal
   if (!restart && fs::exists(path_)) {
     std::ifstream in(path_, std::ios::binary);
     std::stringstream buf;
@@ -131,16 +143,26 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
       ++line;
     }
   }
+  // O_NOFOLLOW: a symbolic link in the journal's place (with --restart too) is refused,
+  // its target never truncated or appended to (docs/hardening.md, "No links followed").
+  const int fd = ::open(path_.c_str(),
+                        O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC | (keep == 0 ? O_TRUNC : O_APPEND),
+                        0666);
+  if (fd < 0) throw_cannot_write(path_, errno);
+  if (keep > 0 && ::ftruncate(fd, static_cast<off_t>(keep)) != 0) {  // drop a line torn by a kill
+    const int why = errno;
+    ::close(fd);
+    throw_cannot_write(path_, why);
+  }
+  file_ = ::fdopen(fd, keep == 0 ? "wb" : "ab");
+  if (!file_) {
+    const int why = errno;
+    ::close(fd);
+    throw_cannot_write(path_, why);
+  }
   if (keep == 0) {
-    file_ = std::fopen(path_.c_str(), "wb");
-    if (!file_) throw std::runtime_error("cannot write " + path_);
     std::fputs(head.c_str(), file_);
     std::fflush(file_);
-  } else {
-    fs::resize_file(path_, keep, ec);  // drop a line torn by a kill
-    if (ec) throw std::runtime_error("cannot write " + path_ + ": " + ec.message());
-    file_ = std::fopen(path_.c_str(), "ab");
-    if (!file_) throw std::runtime_error("cannot write " + path_);
   }
 }
 

@@ -397,3 +397,50 @@ def test_python_run_refuses_a_folder_whose_figures_it_did_not_write(tmp_path):
     assert r.returncode == 9, r.stdout + r.stderr
     assert "fig1.pdf" in r.stdout
     assert listing(out) == before
+
+
+def test_a_link_in_the_place_of_an_output_is_refused_and_its_target_kept(tmp_path):
+    target = tmp_path / "precious.txt"
+    target.write_text("precious")
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "trajectory.csv").symlink_to(target)
+    r = run("run", PAPER, "-o", out, "--no-report", "--set", "duration=0.1")
+    assert r.returncode == 3, r.stderr
+    assert "trajectory.csv" in r.stderr and "symbolic link" in r.stderr
+    assert target.read_text() == "precious"
+
+
+@pytest.mark.parametrize("restart", [False, True])
+def test_a_link_in_the_place_of_the_journal_is_refused_and_its_target_kept(tmp_path, restart):
+    target = tmp_path / "precious.txt"
+    target.write_text("precious")
+    sweep = tmp_path / "small.yaml"
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.1}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2, 0.9]\n")
+    out = tmp_path / "sweep"
+    out.mkdir()
+    (out / "journal.csv").symlink_to(target)
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report",
+            *(["--restart"] if restart else []))
+    assert r.returncode == 3, r.stderr
+    assert "journal.csv" in r.stderr and "symbolic link" in r.stderr
+    assert target.read_text() == "precious"
+
+
+def test_a_link_in_the_place_of_a_files_tmp_is_replaced_not_followed(tmp_path):
+    # NAME.tmp is the writer's own (sweep.json, cases.csv, summary.json are written there
+    # and renamed): a link there is removed, its target left alone.
+    target = tmp_path / "precious.txt"
+    target.write_text("precious")
+    sweep = tmp_path / "small.yaml"
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.1}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2, 0.9]\n")
+    out = tmp_path / "sweep"
+    out.mkdir()
+    for name in ("sweep.json.tmp", "cases.csv.tmp"):
+        (out / name).symlink_to(target)
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report")
+    assert r.returncode == 0, r.stderr
+    assert target.read_text() == "precious"
+    assert not (out / "sweep.json").is_symlink() and not (out / "cases.csv").is_symlink()
