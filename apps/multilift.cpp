@@ -230,14 +230,21 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
     std::cerr << "multilift: " << flight_result_name(flight.result) << ": " << flight.reason
               << went_on << "\n";
   }
+  std::string csv_error;
   try {
     csv->close();
   } catch (const std::exception& e) {
-    error(e.what());
+    csv_error = e.what();
+    error(csv_error);
     status = exit_output;
   }
   try {
-    write_text_file(summary_path, summary_json(s, outcome, sink.figures(), sim.schema()));
+    // A CSV cut short is said in summary.json too (docs/hardening.md, "Whole rows").
+    write_text_file(summary_path,
+                    csv_error.empty()
+                        ? summary_json(s, outcome, sink.figures(), sim.schema())
+                        : summary_json(s, outcome, sink.figures(), sim.schema(),
+                                       read_incomplete_log(csv_path, csv_error)));
   } catch (const std::exception& e) {
     error(e.what());
     status = exit_output;
@@ -420,6 +427,10 @@ int main_command(int argc, char** argv) {
   // Only the commands that write files keep what they finished on Ctrl-C; validate and
   // schema end at once, by the default action.
   if (run->parsed() || sweep->parsed() || plot->parsed()) cli::catch_interrupts();
+  // Beyond a file size limit (`ulimit -f`) a write fails with EFBIG, which is reported
+  // and cut back to whole rows like a full disk, instead of a SIGXFSZ ending the process
+  // (docs/hardening.md, "Whole rows"). The writer and report children inherit this.
+  std::signal(SIGXFSZ, SIG_IGN);
   if (run->parsed()) return run_command(scenario_path, sets, out_dir, !no_report);
   if (sweep->parsed()) {
     sweep_args.report = !sweep_no_report;

@@ -4,6 +4,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -100,8 +103,10 @@ std::string state_json(const State& x) {
   return detail::readable(state_object(x));
 }
 
-std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
-                         const Figures& figures, const LogSchema& schema) {
+namespace {
+
+ordered_json summary_object(const Scenario& resolved, const RunOutcome& outcome,
+                            const Figures& figures, const LogSchema& schema) {
   ordered_json j;
   j["multilift_version"] = version;
   j["status"] = outcome.ok ? std::string("ok") : outcome.error;
@@ -152,8 +157,51 @@ std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
     j["cables"] = {{"links", links}, {"events", events}};
   }
   j["log"] = log_object(schema);
+  return j;
+}
+
+}  // namespace
+
+std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
+                         const Figures& figures, const LogSchema& schema) {
   // Non-finite numbers (a failed run's last state) become null rather than invalid JSON.
+  return detail::readable(summary_object(resolved, outcome, figures, schema));
+}
+
+std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
+                         const Figures& figures, const LogSchema& schema,
+                         const IncompleteLog& log) {
+  ordered_json j = summary_object(resolved, outcome, figures, schema);
+  if (outcome.ok) j["status"] = log.error;
+  ordered_json file = {{"complete", false}, {"error", log.error}, {"rows", log.rows}};
+  file["t_last"] = std::isfinite(log.t_last) ? ordered_json(log.t_last) : ordered_json(nullptr);
+  j["log_file"] = std::move(file);
   return detail::readable(j);
+}
+
+IncompleteLog read_incomplete_log(const std::string& path, std::string error) {
+  IncompleteLog log{std::move(error), 0, std::numeric_limits<double>::quiet_NaN()};
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return log;
+  std::string last, line;
+  std::size_t lines = 0;
+  char buf[1 << 16];
+  for (std::size_t k; (k = std::fread(buf, 1, sizeof buf, f)) > 0;)
+    for (std::size_t i = 0; i < k; ++i) {
+      if (buf[i] != '\n') {
+        if (line.size() < 64) line += buf[i];  // the first number is all that is read
+        continue;
+      }
+      ++lines;
+      last.swap(line);
+      line.clear();
+    }
+  std::fclose(f);
+  if (lines >= 2) {
+    log.rows = lines - 1;
+    log.t_last = std::strtod(last.c_str(), nullptr);
+  }
+  return log;
 }
 
 void write_text_file(const std::string& path, const std::string& text) {

@@ -444,3 +444,46 @@ def test_a_link_in_the_place_of_a_files_tmp_is_replaced_not_followed(tmp_path):
     assert r.returncode == 0, r.stderr
     assert target.read_text() == "precious"
     assert not (out / "sweep.json").is_symlink() and not (out / "cases.csv").is_symlink()
+
+
+def assert_summary_says_the_csv_is_incomplete(out, stderr):
+    import json
+    with open(out / "summary.json", encoding="utf-8") as fh:
+        summary = json.load(fh)
+    data = read_csv(out / "trajectory.csv")
+    assert summary["status"] != "ok" and "trajectory.csv" in summary["status"], summary["status"]
+    assert summary["status"] in stderr
+    log = summary["log_file"]
+    assert log["complete"] is False and log["error"] == summary["status"]
+    assert log["rows"] == data.shape[0]
+    assert log["t_last"] == data[-1, 0]
+    assert summary["t_final"] > log["t_last"]
+
+
+def test_a_file_size_limit_is_reported_in_the_summary_not_a_signal_death(tmp_path):
+    # As `ulimit -f` sets it: SIGXFSZ left at its default, which would kill the writer.
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_DFL)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))
+
+    out = tmp_path / "full"
+    r = subprocess.run([BIN, "run", SPINNING, "-o", str(out), "--no-report",
+                        "--set", "duration=2", "--set", "log.every=0.001"],
+                       capture_output=True, text=True, preexec_fn=limit)
+    assert r.returncode == 3, r.stderr
+    assert "too large" in r.stderr.lower(), r.stderr
+    assert_summary_says_the_csv_is_incomplete(out, r.stderr)
+
+
+def test_a_killed_writer_is_reported_in_the_summary(tmp_path):
+    out = tmp_path / "killed"
+    p = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--no-report",
+                          "--set", "duration=300"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wait_for_rows(out / "trajectory.csv")
+    writers = children_of(p.pid)
+    assert len(writers) == 1
+    os.kill(writers[0], signal.SIGKILL)
+    _, stderr = p.communicate(timeout=300)
+    assert p.returncode == 3, stderr
+    assert_summary_says_the_csv_is_incomplete(out, stderr)

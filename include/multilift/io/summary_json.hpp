@@ -27,6 +27,26 @@ std::string scenario_json(const Scenario& resolved);
 std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
                          const Figures& figures, const LogSchema& schema);
 
+// What trajectory.csv holds when writing it failed (a full disk, a file size limit, the
+// writer process killed): its whole rows, and the time of the last one.
+struct IncompleteLog {
+  std::string error;  // "cannot write DIR/trajectory.csv: <reason>"
+  std::size_t rows = 0;
+  double t_last = 0.0;  // NaN when no row was written
+};
+
+// The same for a run whose CSV is incomplete: "status" is the write error (a run that
+// failed keeps its own error), and "log_file" is {"complete": false, "error", "rows",
+// "t_last"}, so that summary.json never says "ok" beside a CSV cut short
+// (docs/hardening.md, "Whole rows").
+std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
+                         const Figures& figures, const LogSchema& schema,
+                         const IncompleteLog& log);
+
+// Counts the whole rows of a CSV written by CsvWriter (after its header) and reads the
+// first number of the last one.
+IncompleteLog read_incomplete_log(const std::string& path, std::string error);
+
 // The state as {"y", "y_dot", "vehicles": [{"q", "omega", "R", "Omega"}, ...]}: the
 // parts of its state space, per vehicle where the block is per vehicle.
 std::string state_json(const State& x);
