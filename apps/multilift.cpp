@@ -187,6 +187,13 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   }
   const std::string csv_path = (std::filesystem::path(out_dir) / "trajectory.csv").string();
   const std::string summary_path = (std::filesystem::path(out_dir) / "summary.json").string();
+  // One run or sweep per folder at a time, held to the last file of the report.
+  std::string locked;
+  const FolderLock lock(out_dir, locked);
+  if (!locked.empty()) {
+    error(locked);
+    return exit_output;
+  }
   // Nothing of an earlier run in this folder may pass for part of this one: its summary
   // goes first (a folder without summary.json holds a run that has not finished), then
   // its figures and replay page, which this run makes again or not at all.

@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "interrupt.hpp"
+#include "multilift/io/run_folder.hpp"
 #include "multilift/sweep/sweep_runner.hpp"
 #include "report.hpp"
 
@@ -86,6 +87,21 @@ int sweep_command(const SweepArgs& a) {
   const std::string out =
       a.output.empty() ? (std::filesystem::path("results") / "sweeps" / plan->spec().name).string()
                        : a.output;
+  // One run or sweep per folder at a time (the journal would be torn), held to the last
+  // file of the report (docs/hardening.md, "One run per folder").
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    std::cerr << "multilift: error: cannot create the output folder " << out << ": "
+              << ec.message() << "\n";
+    return 3;
+  }
+  std::string locked;
+  const FolderLock lock(out, locked);
+  if (!locked.empty()) {
+    std::cerr << "multilift: error: " << locked << "\n";
+    return 3;
+  }
   int status = 0;
   if (!a.scheduler.empty()) {
     status = dask_sweep(a, out);

@@ -1,5 +1,10 @@
 #include "multilift/io/run_folder.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <filesystem>
 #include <set>
 #include <system_error>
@@ -58,6 +63,23 @@ std::string remove_run_outputs(const std::string& dir) {
   fs::remove_all(figures, ec);
   if (ec) return "cannot remove " + figures.string() + " (" + ec.message() + "), left by an earlier run";
   return "";
+}
+
+FolderLock::FolderLock(const std::string& dir, std::string& error) {
+  error.clear();
+  fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd_ < 0) return;  // creating the files will say why
+  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
+  const int why = errno;
+  ::close(fd_);
+  fd_ = -1;
+  if (why == EWOULDBLOCK)
+    error = dir + " is in use by another multilift run or sweep (locked); nothing was "
+                  "changed: wait for it to end or choose another output folder";
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
 }  // namespace multilift

@@ -487,3 +487,63 @@ def test_a_killed_writer_is_reported_in_the_summary(tmp_path):
     _, stderr = p.communicate(timeout=300)
     assert p.returncode == 3, stderr
     assert_summary_says_the_csv_is_incomplete(out, stderr)
+
+
+def snapshot(folder):
+    return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+def test_a_second_run_into_a_folder_in_use_is_refused_at_once(tmp_path):
+    out = tmp_path / "busy"
+    first = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--no-report",
+                              "--set", "duration=100000"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        wait_for_rows(out / "trajectory.csv")
+        start = time.monotonic()
+        second = run("run", PAPER, "-o", out, "--set", "duration=0.1", timeout=60)
+        assert time.monotonic() - start < 10
+        assert second.returncode == 3, second.stderr
+        assert str(out) in second.stderr and "in use" in second.stderr
+        # A sweep into it is refused too.
+        sweep = tmp_path / "small.yaml"
+        sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.1}}\n"
+                         "grid:\n  controller.gains.epsilon: [0.2, 0.9]\n")
+        third = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report", timeout=60)
+        assert third.returncode == 3 and "in use" in third.stderr, third.stderr
+        assert not (out / "journal.csv").exists()
+        assert first.poll() is None
+    finally:
+        first.send_signal(signal.SIGTERM)
+        _, stderr = first.communicate(timeout=60)
+    assert first.returncode == 130, stderr
+    read_csv(out / "trajectory.csv")
+    assert (out / "summary.json").exists()
+    # Once the first has ended, the folder is free again.
+    again = run("run", PAPER, "-o", out, "--no-report", "--set", "duration=0.1")
+    assert again.returncode == 0, again.stderr
+
+
+def test_a_second_sweep_into_a_folder_in_use_is_refused_at_once(tmp_path):
+    sweep = tmp_path / "long.yaml"
+    sweep.write_text(f"name: long\nbase: {PAPER}\nset: {{duration: 20}}\n"
+                     "grid:\n  controller.gains.epsilon: {linspace: [0.2, 0.9, 400]}\n")
+    out = tmp_path / "sweep"
+    first = subprocess.Popen([BIN, "sweep", str(sweep), "-o", str(out), "--jobs", "1",
+                              "--no-report"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        wait_for_rows(out / "journal.csv", size=2000)
+        second = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report", "--restart",
+                     timeout=60)
+        assert second.returncode == 3, second.stderr
+        assert str(out) in second.stderr and "in use" in second.stderr
+        assert first.poll() is None
+    finally:
+        first.send_signal(signal.SIGTERM)
+        _, stderr = first.communicate(timeout=60)
+    assert first.returncode == 130, stderr
+    # The first sweep's journal is whole: the same command resumes it.
+    lines = (out / "journal.csv").read_text().splitlines()
+    assert lines[0].startswith("# multilift sweep journal") and len(lines) > 3
+    assert all(line.count(",") >= 3 for line in lines[1:])

@@ -13,4 +13,22 @@ namespace multilift {
 // (docs/hardening.md, "Nothing stale").
 std::string remove_run_outputs(const std::string& dir);
 
+// An exclusive lock on an output folder for the life of a run or a sweep: flock on the
+// folder itself (no file is left in it), released when this is destroyed or the process
+// and the children it forked (the CSV writer) end. A second run or sweep into the same
+// folder is refused at once instead of tearing the first one's files
+// (docs/hardening.md, "One run per folder").
+class FolderLock {
+ public:
+  // Locks `dir` (which must exist); "" in `error` when held or when the file system
+  // cannot lock (then nothing is held), else a message naming the folder.
+  FolderLock(const std::string& dir, std::string& error);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace multilift
