@@ -417,6 +417,9 @@ std::shared_ptr<Simulator> make_simulator(const Scenario& s,
 // One run: made with the GIL held (the simulator, the output files), then run
 // without it, on any thread (execute_run), then turned into Python objects (run_dict).
 struct PreparedRun {
+  // The output folder's lock (docs/hardening.md, "One run per folder"); first, so that
+  // it is released last, after the CSV is closed.
+  std::unique_ptr<FolderLock> lock;
   const Scenario* scenario = nullptr;
   std::shared_ptr<Simulator> sim;
   std::unique_ptr<CsvWriter> csv;
@@ -437,6 +440,9 @@ PreparedRun prepare_run(const Scenario& s, const std::optional<std::string>& out
     std::filesystem::create_directories(*out_dir, ec);
     if (ec)
       throw std::runtime_error("cannot create the output folder " + *out_dir + ": " + ec.message());
+    std::string locked;
+    r.lock = std::make_unique<FolderLock>(*out_dir, locked);
+    if (!locked.empty()) throw std::runtime_error(locked);
     if (const std::string left = remove_run_outputs(*out_dir); !left.empty())
       throw std::runtime_error(left);
     r.csv = std::make_unique<CsvWriter>(

@@ -512,6 +512,15 @@ def test_a_second_run_into_a_folder_in_use_is_refused_at_once(tmp_path):
         third = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report", timeout=60)
         assert third.returncode == 3 and "in use" in third.stderr, third.stderr
         assert not (out / "journal.csv").exists()
+        # And multilift.run(out_dir=...) raises.
+        code = ("import multilift, sys\n"
+                "try:\n"
+                f"    multilift.run({PAPER!r}, out_dir={str(out)!r})\n"
+                "except RuntimeError as e:\n"
+                "    print(e); sys.exit(9)\n")
+        fourth = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True,
+                                env=python_env(), timeout=60)
+        assert fourth.returncode == 9 and "in use" in fourth.stdout, fourth.stdout + fourth.stderr
         assert first.poll() is None
     finally:
         first.send_signal(signal.SIGTERM)
