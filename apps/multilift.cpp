@@ -247,11 +247,10 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   }
   try {
     // A CSV cut short is said in summary.json too (docs/hardening.md, "Whole rows").
-    write_text_file(summary_path,
-                    csv_error.empty()
-                        ? summary_json(s, outcome, sink.figures(), sim.schema())
-                        : summary_json(s, outcome, sink.figures(), sim.schema(),
-                                       read_incomplete_log(csv_path, csv_error)));
+    write_text_file(summary_path, csv_error.empty()
+                                      ? summary_json(s, outcome, sink.figures(), sim.schema())
+                                      : summary_json(s, outcome, sink.figures(), sim.schema(),
+                                                     read_incomplete_log(csv_path, csv_error)));
   } catch (const std::exception& e) {
     error(e.what());
     status = exit_output;

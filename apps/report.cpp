@@ -89,8 +89,8 @@ int run_python_module(const std::string& module, std::vector<std::string> args, 
   // interactive prompt (PYTHONINSPECT would leave it waiting on stdin), another
   // interpreter's home.
   const auto dropped = [](const char* e) {
-    for (const char* name : {"PYTHONPATH=", "PYTHONSTARTUP=", "PYTHONINSPECT=", "PYTHONHOME=",
-                             "PYTHONSAFEPATH="})
+    for (const char* name :
+         {"PYTHONPATH=", "PYTHONSTARTUP=", "PYTHONINSPECT=", "PYTHONHOME=", "PYTHONSAFEPATH="})
       if (std::strncmp(e, name, std::strlen(name)) == 0) return true;
     return false;
   };

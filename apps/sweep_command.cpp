@@ -92,8 +92,8 @@ int sweep_command(const SweepArgs& a) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) {
-    std::cerr << "multilift: error: cannot create the output folder " << out << ": "
-              << ec.message() << "\n";
+    std::cerr << "multilift: error: cannot create the output folder " << out << ": " << ec.message()
+              << "\n";
     return 3;
   }
   std::string locked;

@@ -79,7 +79,8 @@ bool read_exactly(int fd, char* p, std::size_t size) {
   struct sigaction ignore {};
   ignore.sa_handler = SIG_IGN;
   // SIGXFSZ: a file size limit fails the write (EFBIG, reported) instead of a kill.
-  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGXFSZ}) sigaction(sig, &ignore, nullptr);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGXFSZ})
+    sigaction(sig, &ignore, nullptr);
   int failure = trim && ::ftruncate(fd, committed) != 0 ? errno : 0;
   std::uint64_t size = 0;
   while (read_exactly(in, reinterpret_cast<char*>(&size), sizeof size) && size <= capacity &&

@@ -57,11 +57,13 @@ std::string remove_run_outputs(const std::string& dir) {
     const fs::path p = fs::path(dir) / name;
     std::error_code ec;
     fs::remove(p, ec);  // a file (or a link): never a folder of that name, nor its contents
-    if (ec) return "cannot remove " + p.string() + " (" + ec.message() + "), left by an earlier run";
+    if (ec)
+      return "cannot remove " + p.string() + " (" + ec.message() + "), left by an earlier run";
   }
   std::error_code ec;
   fs::remove_all(figures, ec);
-  if (ec) return "cannot remove " + figures.string() + " (" + ec.message() + "), left by an earlier run";
+  if (ec)
+    return "cannot remove " + figures.string() + " (" + ec.message() + "), left by an earlier run";
   return "";
 }
 
@@ -74,8 +76,9 @@ FolderLock::FolderLock(const std::string& dir, std::string& error) {
   ::close(fd_);
   fd_ = -1;
   if (why == EWOULDBLOCK)
-    error = dir + " is in use by another multilift run or sweep (locked); nothing was "
-                  "changed: wait for it to end or choose another output folder";
+    error = dir +
+            " is in use by another multilift run or sweep (locked); nothing was "
+            "changed: wait for it to end or choose another output folder";
 }
 
 FolderLock::~FolderLock() {

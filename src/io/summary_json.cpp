@@ -5,10 +5,10 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstdlib>
-#include <limits>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include "json_archive.hpp"

@@ -145,9 +145,9 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
   }
   // O_NOFOLLOW: a symbolic link in the journal's place (with --restart too) is refused,
   // its target never truncated or appended to (docs/hardening.md, "No links followed").
-  const int fd = ::open(path_.c_str(),
-                        O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC | (keep == 0 ? O_TRUNC : O_APPEND),
-                        0666);
+  const int fd =
+      ::open(path_.c_str(),
+             O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC | (keep == 0 ? O_TRUNC : O_APPEND), 0666);
   if (fd < 0) throw_cannot_write(path_, errno);
   if (keep > 0 && ::ftruncate(fd, static_cast<off_t>(keep)) != 0) {  // drop a line torn by a kill
     const int why = errno;

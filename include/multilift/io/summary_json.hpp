@@ -40,8 +40,7 @@ struct IncompleteLog {
 // "t_last"}, so that summary.json never says "ok" beside a CSV cut short
 // (docs/hardening.md, "Whole rows").
 std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
-                         const Figures& figures, const LogSchema& schema,
-                         const IncompleteLog& log);
+                         const Figures& figures, const LogSchema& schema, const IncompleteLog& log);
 
 // Counts the whole rows of a CSV written by CsvWriter (after its header) and reads the
 // first number of the last one.
