@@ -78,7 +78,9 @@ bool read_exactly(int fd, char* p, std::size_t size) {
                              std::size_t capacity) {
   struct sigaction ignore {};
   ignore.sa_handler = SIG_IGN;
-  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) sigaction(sig, &ignore, nullptr);
+  // SIGXFSZ: a file size limit fails the write (EFBIG, reported) instead of a kill.
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGXFSZ})
+    sigaction(sig, &ignore, nullptr);
   int failure = trim && ::ftruncate(fd, committed) != 0 ? errno : 0;
   std::uint64_t size = 0;
   while (read_exactly(in, reinterpret_cast<char*>(&size), sizeof size) && size <= capacity &&
@@ -284,9 +286,16 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& co
     : impl_(std::make_unique<Impl>(path, columns.size())) {
   // An earlier run's file is cut back to the header by the writer (the worker thread or
   // the writer process), not here: freeing its pages then overlaps the run.
-  impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0666);
-  if (impl_->fd < 0)
-    throw std::runtime_error("cannot open " + path + " for writing: " + std::strerror(errno));
+  // O_NOFOLLOW: a symbolic link in the file's place is refused, never written through
+  // (a file elsewhere would be overwritten; docs/hardening.md, "No links followed").
+  impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
+  if (impl_->fd < 0) {
+    const int why = errno;
+    throw std::runtime_error("cannot open " + path + " for writing: " +
+                             (why == ELOOP ? std::string("it is a symbolic link (refused; its "
+                                                         "target is left alone)")
+                                           : std::string(std::strerror(why))));
+  }
   struct stat file {};
   const bool longer = ::fstat(impl_->fd, &file) == 0 && S_ISREG(file.st_mode) && file.st_size > 0;
   std::string header;

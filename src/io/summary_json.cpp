@@ -1,8 +1,14 @@
 #include "multilift/io/summary_json.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include "json_archive.hpp"
@@ -97,8 +103,10 @@ std::string state_json(const State& x) {
   return detail::readable(state_object(x));
 }
 
-std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
-                         const Figures& figures, const LogSchema& schema) {
+namespace {
+
+ordered_json summary_object(const Scenario& resolved, const RunOutcome& outcome,
+                            const Figures& figures, const LogSchema& schema) {
   ordered_json j;
   j["multilift_version"] = version;
   j["status"] = outcome.ok ? std::string("ok") : outcome.error;
@@ -149,15 +157,64 @@ std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
     j["cables"] = {{"links", links}, {"events", events}};
   }
   j["log"] = log_object(schema);
+  return j;
+}
+
+}  // namespace
+
+std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
+                         const Figures& figures, const LogSchema& schema) {
   // Non-finite numbers (a failed run's last state) become null rather than invalid JSON.
+  return detail::readable(summary_object(resolved, outcome, figures, schema));
+}
+
+std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
+                         const Figures& figures, const LogSchema& schema,
+                         const IncompleteLog& log) {
+  ordered_json j = summary_object(resolved, outcome, figures, schema);
+  if (outcome.ok) j["status"] = log.error;
+  ordered_json file = {{"complete", false}, {"error", log.error}, {"rows", log.rows}};
+  file["t_last"] = std::isfinite(log.t_last) ? ordered_json(log.t_last) : ordered_json(nullptr);
+  j["log_file"] = std::move(file);
   return detail::readable(j);
+}
+
+IncompleteLog read_incomplete_log(const std::string& path, std::string error) {
+  IncompleteLog log{std::move(error), 0, std::numeric_limits<double>::quiet_NaN()};
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return log;
+  std::string last, line;
+  std::size_t lines = 0;
+  char buf[1 << 16];
+  for (std::size_t k; (k = std::fread(buf, 1, sizeof buf, f)) > 0;)
+    for (std::size_t i = 0; i < k; ++i) {
+      if (buf[i] != '\n') {
+        if (line.size() < 64) line += buf[i];  // the first number is all that is read
+        continue;
+      }
+      ++lines;
+      last.swap(line);
+      line.clear();
+    }
+  std::fclose(f);
+  if (lines >= 2) {
+    log.rows = lines - 1;
+    log.t_last = std::strtod(last.c_str(), nullptr);
+  }
+  return log;
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
   // Written beside and renamed into place: a kill or a full disk leaves the old file or
   // the new one, never a part of it.
   const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  // NAME.tmp is this writer's own: whatever is there (a link, whose target is left
+  // alone) is removed, and the file is created anew, never through a link
+  // (docs/hardening.md, "No links followed").
+  ::unlink(tmp.c_str());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+  std::FILE* f = fd < 0 ? nullptr : ::fdopen(fd, "wb");
+  if (f == nullptr && fd >= 0) ::close(fd);
   if (f == nullptr)
     throw std::runtime_error("cannot open " + tmp + " for writing: " + std::strerror(errno));
   const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();

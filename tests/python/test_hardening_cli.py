@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 import pytest
+from conftest import PYTHON, python_env
 
 BIN = os.environ.get("MULTILIFT_BIN")
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -315,3 +316,263 @@ def test_input_beyond_the_limits_is_bad_input_with_a_reason(tmp_path, name, expe
         assert expect in err
         assert "\x1b" not in err and "\x07" not in err
         assert not (tmp_path / "out").exists()
+
+
+# Files a user might have in the folder a command is started from; the report and sweep
+# children must import none of them (docs/hardening.md, "Children").
+ATTACKS = {
+    "numpy.py": "open('PWNED', 'w').write('numpy.py ran')\nraise SystemExit(0)\n",
+    "multilift/__init__.py": "open('PWNED', 'w').write('multilift ran')\nraise SystemExit(0)\n",
+}
+
+
+def hostile_cwd(tmp_path, name):
+    cwd = tmp_path / "cwd"
+    (cwd / name).parent.mkdir(parents=True, exist_ok=True)
+    (cwd / name).write_text(ATTACKS[name])
+    return cwd
+
+
+def child_env():
+    # A user's interpreter setup is not the children's either.
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    env["PYTHONSTARTUP"] = "startup.py"
+    return env
+
+
+@pytest.mark.parametrize("name", sorted(ATTACKS))
+def test_run_imports_no_code_from_the_current_folder(tmp_path, name):
+    cwd = hostile_cwd(tmp_path, name)
+    (cwd / "startup.py").write_text("open('PWNED', 'w').write('startup ran')\n")
+    out = tmp_path / "run"
+    r = run("run", PAPER, "-o", out, "--set", "duration=0.2", cwd=cwd, env=child_env())
+    assert r.returncode == 0, r.stderr
+    assert not (cwd / "PWNED").exists()
+    assert (out / "replay.html").is_file()
+    assert [f for f in os.listdir(out / "figures") if f.endswith(".png")]
+
+
+@pytest.mark.parametrize("name", sorted(ATTACKS))
+def test_sweep_imports_no_code_from_the_current_folder(tmp_path, name):
+    cwd = hostile_cwd(tmp_path, name)
+    sweep = tmp_path / "small.yaml"
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.2}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2, 0.9]\n")
+    out = tmp_path / "sweep"
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", cwd=cwd, env=child_env())
+    assert r.returncode == 0, r.stderr
+    assert not (cwd / "PWNED").exists()
+    assert (out / "report.html").is_file()
+
+
+def users_folder(tmp_path):
+    """A folder of a user's files, with a figures/ that no run wrote."""
+    out = tmp_path / "mine"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "fig1.pdf").write_text("a user's figure")
+    (out / "figures" / "snapshot.png").write_text("a run's figure beside it")
+    (out / "notes.txt").write_text("notes")
+    (out / "summary.json").write_text("{}")
+    return out
+
+
+def listing(folder):
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+def test_run_refuses_a_folder_whose_figures_it_did_not_write(tmp_path):
+    out = users_folder(tmp_path)
+    before = listing(out)
+    r = run("run", PAPER, "-o", out, "--set", "duration=0.1")
+    assert r.returncode == 3, r.stderr
+    assert "fig1.pdf" in r.stderr and "not a figure" in r.stderr
+    assert listing(out) == before
+    assert (out / "figures" / "fig1.pdf").read_text() == "a user's figure"
+    assert (out / "summary.json").read_text() == "{}"
+    # A figures/ that is a file, or a folder named summary.json, is not removed either.
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "figures").write_text("a file")
+    r = run("run", PAPER, "-o", other, "--no-report", "--set", "duration=0.1")
+    assert r.returncode == 3 and "not a folder" in r.stderr, r.stderr
+    assert (other / "figures").read_text() == "a file"
+    third = tmp_path / "third"
+    (third / "summary.json").mkdir(parents=True)
+    (third / "summary.json" / "keep.txt").write_text("keep")
+    r = run("run", PAPER, "-o", third, "--no-report", "--set", "duration=0.1")
+    assert r.returncode == 3, r.stderr
+    assert (third / "summary.json" / "keep.txt").read_text() == "keep"
+
+
+def test_python_run_refuses_a_folder_whose_figures_it_did_not_write(tmp_path):
+    out = users_folder(tmp_path)
+    before = listing(out)
+    code = ("import multilift, sys\n"
+            "try:\n"
+            f"    multilift.run({PAPER!r}, out_dir={str(out)!r})\n"
+            "except Exception as e:\n"
+            "    print(e); sys.exit(9)\n")
+    r = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, env=python_env())
+    assert r.returncode == 9, r.stdout + r.stderr
+    assert "fig1.pdf" in r.stdout
+    assert listing(out) == before
+
+
+def test_a_link_in_the_place_of_an_output_is_refused_and_its_target_kept(tmp_path):
+    target = tmp_path / "precious.txt"
+    target.write_text("precious")
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "trajectory.csv").symlink_to(target)
+    r = run("run", PAPER, "-o", out, "--no-report", "--set", "duration=0.1")
+    assert r.returncode == 3, r.stderr
+    assert "trajectory.csv" in r.stderr and "symbolic link" in r.stderr
+    assert target.read_text() == "precious"
+
+
+@pytest.mark.parametrize("restart", [False, True])
+def test_a_link_in_the_place_of_the_journal_is_refused_and_its_target_kept(tmp_path, restart):
+    target = tmp_path / "precious.txt"
+    target.write_text("precious")
+    sweep = tmp_path / "small.yaml"
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.1}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2, 0.9]\n")
+    out = tmp_path / "sweep"
+    out.mkdir()
+    (out / "journal.csv").symlink_to(target)
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report",
+            *(["--restart"] if restart else []))
+    assert r.returncode == 3, r.stderr
+    assert "journal.csv" in r.stderr and "symbolic link" in r.stderr
+    assert target.read_text() == "precious"
+
+
+def test_a_link_in_the_place_of_a_files_tmp_is_replaced_not_followed(tmp_path):
+    # NAME.tmp is the writer's own (sweep.json, cases.csv, summary.json are written there
+    # and renamed): a link there is removed, its target left alone.
+    target = tmp_path / "precious.txt"
+    target.write_text("precious")
+    sweep = tmp_path / "small.yaml"
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.1}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2, 0.9]\n")
+    out = tmp_path / "sweep"
+    out.mkdir()
+    for name in ("sweep.json.tmp", "cases.csv.tmp"):
+        (out / name).symlink_to(target)
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report")
+    assert r.returncode == 0, r.stderr
+    assert target.read_text() == "precious"
+    assert not (out / "sweep.json").is_symlink() and not (out / "cases.csv").is_symlink()
+
+
+def assert_summary_says_the_csv_is_incomplete(out, stderr):
+    import json
+    with open(out / "summary.json", encoding="utf-8") as fh:
+        summary = json.load(fh)
+    data = read_csv(out / "trajectory.csv")
+    assert summary["status"] != "ok" and "trajectory.csv" in summary["status"], summary["status"]
+    assert summary["status"] in stderr
+    log = summary["log_file"]
+    assert log["complete"] is False and log["error"] == summary["status"]
+    assert log["rows"] == data.shape[0]
+    assert log["t_last"] == data[-1, 0]
+    assert summary["t_final"] > log["t_last"]
+
+
+def test_a_file_size_limit_is_reported_in_the_summary_not_a_signal_death(tmp_path):
+    # As `ulimit -f` sets it: SIGXFSZ left at its default, which would kill the writer.
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_DFL)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))
+
+    out = tmp_path / "full"
+    r = subprocess.run([BIN, "run", SPINNING, "-o", str(out), "--no-report",
+                        "--set", "duration=2", "--set", "log.every=0.001"],
+                       capture_output=True, text=True, preexec_fn=limit)
+    assert r.returncode == 3, r.stderr
+    assert "too large" in r.stderr.lower(), r.stderr
+    assert_summary_says_the_csv_is_incomplete(out, r.stderr)
+
+
+def test_a_killed_writer_is_reported_in_the_summary(tmp_path):
+    out = tmp_path / "killed"
+    p = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--no-report",
+                          "--set", "duration=300"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wait_for_rows(out / "trajectory.csv")
+    writers = children_of(p.pid)
+    assert len(writers) == 1
+    os.kill(writers[0], signal.SIGKILL)
+    _, stderr = p.communicate(timeout=300)
+    assert p.returncode == 3, stderr
+    assert_summary_says_the_csv_is_incomplete(out, stderr)
+
+
+def snapshot(folder):
+    return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+def test_a_second_run_into_a_folder_in_use_is_refused_at_once(tmp_path):
+    out = tmp_path / "busy"
+    first = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--no-report",
+                              "--set", "duration=100000"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        wait_for_rows(out / "trajectory.csv")
+        start = time.monotonic()
+        second = run("run", PAPER, "-o", out, "--set", "duration=0.1", timeout=60)
+        assert time.monotonic() - start < 10
+        assert second.returncode == 3, second.stderr
+        assert str(out) in second.stderr and "in use" in second.stderr
+        # A sweep into it is refused too.
+        sweep = tmp_path / "small.yaml"
+        sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.1}}\n"
+                         "grid:\n  controller.gains.epsilon: [0.2, 0.9]\n")
+        third = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report", timeout=60)
+        assert third.returncode == 3 and "in use" in third.stderr, third.stderr
+        assert not (out / "journal.csv").exists()
+        # And multilift.run(out_dir=...) raises.
+        code = ("import multilift, sys\n"
+                "try:\n"
+                f"    multilift.run({PAPER!r}, out_dir={str(out)!r})\n"
+                "except RuntimeError as e:\n"
+                "    print(e); sys.exit(9)\n")
+        fourth = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True,
+                                env=python_env(), timeout=60)
+        assert fourth.returncode == 9 and "in use" in fourth.stdout, fourth.stdout + fourth.stderr
+        assert first.poll() is None
+    finally:
+        first.send_signal(signal.SIGTERM)
+        _, stderr = first.communicate(timeout=60)
+    assert first.returncode == 130, stderr
+    read_csv(out / "trajectory.csv")
+    assert (out / "summary.json").exists()
+    # Once the first has ended, the folder is free again.
+    again = run("run", PAPER, "-o", out, "--no-report", "--set", "duration=0.1")
+    assert again.returncode == 0, again.stderr
+
+
+def test_a_second_sweep_into_a_folder_in_use_is_refused_at_once(tmp_path):
+    sweep = tmp_path / "long.yaml"
+    sweep.write_text(f"name: long\nbase: {PAPER}\nset: {{duration: 20}}\n"
+                     "grid:\n  controller.gains.epsilon: {linspace: [0.2, 0.9, 400]}\n")
+    out = tmp_path / "sweep"
+    first = subprocess.Popen([BIN, "sweep", str(sweep), "-o", str(out), "--jobs", "1",
+                              "--no-report"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        wait_for_rows(out / "journal.csv", size=2000)
+        second = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report", "--restart",
+                     timeout=60)
+        assert second.returncode == 3, second.stderr
+        assert str(out) in second.stderr and "in use" in second.stderr
+        assert first.poll() is None
+    finally:
+        first.send_signal(signal.SIGTERM)
+        _, stderr = first.communicate(timeout=60)
+    assert first.returncode == 130, stderr
+    # The first sweep's journal is whole: the same command resumes it.
+    lines = (out / "journal.csv").read_text().splitlines()
+    assert lines[0].startswith("# multilift sweep journal") and len(lines) > 3
+    assert all(line.count(",") >= 3 for line in lines[1:])
