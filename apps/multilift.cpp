@@ -23,6 +23,7 @@
 #include "multilift/io/summary_json.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "multilift/sweep/sweep_spec.hpp"
+#include "multilift/io/terminal_text.hpp"
 #include "multilift/spec/format.hpp"
 #include "multilift/version.hpp"
 #include "report.hpp"
@@ -79,10 +80,10 @@ constexpr const char* schema_status_text =
     "  70  internal error: a defect of multilift (please report it with the message)\n";
 
 void error(const std::string& message) {
-  std::cerr << "multilift: error: " << message << "\n";
+  std::cerr << "multilift: error: " << terminal_text(message) << "\n";
 }
 void warning(const std::string& message) {
-  std::cerr << "multilift: warning: " << message << "\n";
+  std::cerr << "multilift: warning: " << terminal_text(message) << "\n";
 }
 
 // Loads the scenario and builds its simulator, or reports why not.
@@ -253,7 +254,8 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
     if (sim.status() != Status::ended)
       went_on = " (termination.stop: false: the run went on to t = " + number_text(sim.time()) +
                 " s)";
-    std::cerr << "multilift: " << flight_result_name(flight.result) << ": " << flight.reason
+    std::cerr << "multilift: " << flight_result_name(flight.result) << ": "
+              << terminal_text(flight.reason)
               << went_on << "\n";
   }
   std::string csv_error;

@@ -13,6 +13,7 @@
 
 #include "interrupt.hpp"
 #include "multilift/io/run_folder.hpp"
+#include "multilift/io/terminal_text.hpp"
 #include "multilift/sweep/sweep_runner.hpp"
 #include "report.hpp"
 
@@ -78,10 +79,11 @@ int sweep_command(const SweepArgs& a) {
   try {
     plan = std::make_unique<SweepPlan>(SweepPlan::load(a.path));
   } catch (const ScenarioError& e) {
-    std::cerr << "multilift: error: " << e.what() << "\n";
+    std::cerr << "multilift: error: " << terminal_text(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "multilift: error: " << a.path << ": " << e.what() << "\n";
+    std::cerr << "multilift: error: " << terminal_text(a.path) << ": " << terminal_text(e.what())
+              << "\n";
     return 2;
   }
   const std::string out =
@@ -99,7 +101,7 @@ int sweep_command(const SweepArgs& a) {
   std::string locked;
   const FolderLock lock(out, locked);
   if (!locked.empty()) {
-    std::cerr << "multilift: error: " << locked << "\n";
+    std::cerr << "multilift: error: " << terminal_text(locked) << "\n";
     return 3;
   }
   int status = 0;
@@ -119,16 +121,16 @@ int sweep_command(const SweepArgs& a) {
     try {
       if (isatty(STDERR_FILENO))
         std::fprintf(stderr, "multilift: sweep %s: %zu cases on %u threads into %s\n",
-                     plan->spec().name.c_str(), plan->size(), a.jobs == 0 ? default_jobs() : a.jobs,
-                     out.c_str());
+                     terminal_text(plan->spec().name).c_str(), plan->size(),
+                     a.jobs == 0 ? default_jobs() : a.jobs, terminal_text(out).c_str());
       s = run_sweep(*plan, o);
     } catch (const SweepChanged& e) {
       line.end();
-      std::cerr << "multilift: error: " << e.what() << "\n";
+      std::cerr << "multilift: error: " << terminal_text(e.what()) << "\n";
       return 2;
     } catch (const std::exception& e) {
       line.end();
-      std::cerr << "multilift: error: " << e.what() << "\n";
+      std::cerr << "multilift: error: " << terminal_text(e.what()) << "\n";
       return 3;
     }
     line.end();

@@ -1,6 +1,8 @@
 // UTF-8 checks and escapes for what users wrote, before it reaches a terminal or JSON.
 #include "utf8.hpp"
 
+#include "multilift/io/terminal_text.hpp"
+
 #include <cstdio>
 
 namespace multilift::detail {
@@ -88,3 +90,11 @@ std::string printable(std::string_view s, bool keep_line_breaks) {
 }
 
 }  // namespace multilift::detail
+
+namespace multilift {
+
+std::string terminal_text(std::string_view s) {
+  return detail::printable(s, true);
+}
+
+}  // namespace multilift

@@ -576,3 +576,53 @@ def test_a_second_sweep_into_a_folder_in_use_is_refused_at_once(tmp_path):
     lines = (out / "journal.csv").read_text().splitlines()
     assert lines[0].startswith("# multilift sweep journal") and len(lines) > 3
     assert all(line.count(",") >= 3 for line in lines[1:])
+
+
+# ---- force-profile files: only regular files, of bounded size, never echoed -----------------
+def run_with_profile(tmp_path, path, quoted=None):
+    """`run` of the paper's scenario with a force profile on the load, its file given as
+    the YAML scalar `quoted` (default: the path, single-quoted)."""
+    scenario = tmp_path / "with-profile.yaml"
+    text = open(PAPER, encoding="utf-8").read()
+    value = quoted if quoted is not None else "'" + str(path) + "'"
+    scenario.write_text(text + f"\nenvironment:\n  forces:\n    - {{file: {value}}}\n")
+    return subprocess.run([BIN, "run", str(scenario), "-o", str(tmp_path / "out"), "--no-report",
+                           "--set", "duration=0.05"], capture_output=True, timeout=60)
+
+
+def test_a_force_profile_that_is_not_a_regular_file_is_refused_at_once(tmp_path):
+    # Before: /dev/zero grew memory without end, a FIFO blocked the load for ever.
+    fifo = tmp_path / "fifo.csv"
+    os.mkfifo(fifo)
+    for path in ("/dev/zero", str(fifo)):
+        start = time.monotonic()
+        r = run_with_profile(tmp_path, path)
+        assert r.returncode == 2, r.stderr
+        assert b"is not a regular file" in r.stderr, r.stderr
+        assert time.monotonic() - start < 30
+        assert not (tmp_path / "out" / "trajectory.csv").exists()
+
+
+def test_a_force_profile_beyond_the_size_limit_is_refused_before_it_is_read(tmp_path):
+    big = tmp_path / "big.csv"
+    with open(big, "wb") as fh:  # sparse: 40 MiB of nothing, read in no time if refused
+        fh.truncate(40 << 20)
+    r = run_with_profile(tmp_path, big)
+    assert r.returncode == 2, r.stderr
+    assert b"at most 32 MiB" in r.stderr, r.stderr
+
+
+def test_a_force_profiles_content_and_name_never_reach_the_terminal_raw(tmp_path):
+    # A line that would set the terminal's title and clear its screen, in a file whose
+    # name holds C1 CSI (written in the YAML as an escape): nothing of the line is
+    # echoed, and the name's control characters are written out.
+    evil = tmp_path / "evil.csv"
+    evil.write_bytes(b"0,0,0,0\n\x1b]0;owned\x07\x1b[2J,1,2,3\n")
+    r = run_with_profile(tmp_path, evil)
+    assert r.returncode == 2, r.stderr
+    assert b"\x1b" not in r.stderr and b"owned" not in r.stderr, r.stderr
+    assert b"cell 1 is not a number" in r.stderr, r.stderr
+    r = run_with_profile(tmp_path, None, quoted='"\\e]0;owned\\a\\x9b2J.csv"')
+    assert r.returncode == 2, r.stderr
+    assert b"\x1b" not in r.stderr and b"\x07" not in r.stderr, r.stderr
+    assert b"\xc2\x9b" not in r.stderr, r.stderr

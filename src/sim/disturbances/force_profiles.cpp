@@ -31,26 +31,43 @@ struct Profile {
   }
 };
 
-// Fields of a CSV line: numbers separated by commas (spaces allowed).
-bool parse_row(const std::string& line, std::vector<double>& out) {
+// A force profile is read whole into memory: larger files are refused before reading
+// (a 1 kHz profile of an hour, 3.6 million rows of 4 numbers, takes about 130 MB as text;
+// ten minutes of it fits). Only a regular file: a FIFO would block the load, a device
+// (/dev/zero) has no end.
+constexpr std::uintmax_t max_profile_bytes = 32u << 20;  // 32 MiB
+
+// Fields of a CSV line: numbers separated by commas (spaces allowed). Returns 0 when
+// every cell is a number, else the number (from 1) of the first cell that is not.
+std::size_t parse_row(const std::string& line, std::vector<double>& out) {
   out.clear();
   std::stringstream ss(line);
   std::string cell;
   while (std::getline(ss, cell, ',')) {
+    const std::size_t at = out.size() + 1;
     const auto first = cell.find_first_not_of(" \t\r");
-    if (first == std::string::npos) return false;
+    if (first == std::string::npos) return at;
     const auto last = cell.find_last_not_of(" \t\r");
     cell = cell.substr(first, last - first + 1);
     char* end = nullptr;
     const double v = std::strtod(cell.c_str(), &end);
-    if (end != cell.c_str() + cell.size()) return false;
+    if (end != cell.c_str() + cell.size()) return at;
     out.push_back(v);
   }
-  return true;
+  return 0;
 }
 
 Profile read_profile(const ForceProfileSpec& spec, const std::string& path,
                      const std::string& key) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    throw SpecError(key, "the force profile " + path +
+                             " is not a regular file (a FIFO or a device cannot be read as one)");
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > max_profile_bytes)
+    throw SpecError(key, "the force profile " + path + " has " + std::to_string(bytes) +
+                             " bytes; at most 32 MiB are read (docs/hardening.md)");
   std::ifstream in(path);
   if (!in) throw SpecError(key, "cannot read the force profile " + path);
   Profile p{spec.on, static_cast<std::size_t>(spec.vehicle) - 1, {}, {}};
@@ -59,9 +76,12 @@ Profile read_profile(const ForceProfileSpec& spec, const std::string& path,
   for (std::size_t number = 1; std::getline(in, line); ++number) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const std::string where = path + ":" + std::to_string(number) + ": ";
-    if (!parse_row(line, v)) {
+    if (const std::size_t bad = parse_row(line, v)) {
       if (p.t.empty() && number == 1) continue;  // a header row
-      throw SpecError(key, where + "expected 4 numbers t, F_x, F_y, F_z, found '" + line + "'");
+      // The line itself is not echoed: the file may be anything the user can name (a
+      // terminal's escape sequences, a line of another program's data).
+      throw SpecError(key, where + "expected 4 numbers t, F_x, F_y, F_z; cell " +
+                               std::to_string(bad) + " is not a number");
     }
     if (v.size() != 4)
       throw SpecError(
