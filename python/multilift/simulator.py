@@ -19,14 +19,46 @@ _UNSET = object()
 
 
 def _check_perturbation(value, name="initial_perturbation"):
-    """The initial perturbation's size: a finite number >= 0 (radians)."""
+    """The initial perturbation's size: a number of radians from 0 to 2π."""
     try:
         size = float(value)
     except (TypeError, ValueError):
         raise TypeError(f"{name}: expected a number of radians >= 0, got {value!r}") from None
-    if not math.isfinite(size) or size < 0.0:
-        raise ValueError(f"{name}: expected a finite number of radians >= 0, got {value!r}")
+    if not math.isfinite(size) or size < 0.0 or size > 2.0 * math.pi:
+        # Beyond 2π a normal spread of angles is a rotation drawn all but uniformly: a
+        # larger number asks for nothing more (and 1e308 overflowed the drawing).
+        raise ValueError(f"{name}: expected a number of radians from 0 to 2π, got {value!r}")
     return size
+
+
+def _check_seed(seed):
+    """A reset's seed: None or a whole number >= 0 (numpy's default_rng), checked even
+    when nothing is drawn from it, since it is recorded."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool):
+        raise TypeError(f"seed: expected None or a whole number >= 0, got {seed!r}")
+    try:
+        k = operator.index(seed)
+    except TypeError:
+        raise TypeError(f"seed: expected None or a whole number >= 0, got {seed!r}") from None
+    if k < 0:
+        raise ValueError(f"seed: expected a whole number >= 0, got {seed!r}")
+    return k
+
+
+def _finite_array(value, name, shape_doc):
+    """value as a float array of finite real numbers, or a clear error."""
+    a = np.asarray(value)
+    if np.iscomplexobj(a):
+        raise TypeError(f"{name}: expected real numbers {shape_doc}, got complex values")
+    try:
+        a = a.astype(float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected numbers {shape_doc}, got {value!r}") from None
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: every entry must be finite, got {value!r}")
+    return a
 
 
 def _whole(value, name, minimum, what="a whole number"):
@@ -121,6 +153,7 @@ class Simulator:
         name = "noise" if noise is not _UNSET else "initial_perturbation"
         size = _renamed(initial_perturbation, noise, "reset", None)
         size = self.initial_perturbation if size is None else _check_perturbation(size, name)
+        seed = _check_seed(seed)
         self.seed = seed
         return self._reset_drawing(np.random.default_rng(seed) if size > 0.0 else None, size)
 
@@ -159,7 +192,11 @@ class Simulator:
 
     @state.setter
     def state(self, value):
-        self._sim.set_state(dict(value))
+        value = dict(value)
+        for key, v in value.items():
+            if np.iscomplexobj(np.asarray(v)):  # would be cast to its real part
+                raise TypeError(f"state[{key!r}]: expected real numbers, got complex values")
+        self._sim.set_state(value)
 
     @property
     def time(self):
@@ -199,8 +236,9 @@ class Simulator:
         """Extra forces [N, inertial frame] from now on, on top of the scenario's
         constant ones: load (3,) on the load, vehicles (n, 3) on the vehicles; None
         clears. They act at every integrator stage until changed."""
-        self._sim.set_external_force(None if load is None else np.asarray(load, float),
-                                     None if vehicles is None else np.asarray(vehicles, float))
+        self._sim.set_external_force(
+            None if load is None else _finite_array(load, "load", "(3,) [N]"),
+            None if vehicles is None else _finite_array(vehicles, "vehicles", "(n, 3) [N]"))
 
     def set_inputs(self, action=None, mode="add"):
         """Change the vehicles' inputs from now on: action (n, 4) rows (f_i, M_i) [N,

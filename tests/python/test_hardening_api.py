@@ -181,7 +181,7 @@ def test_a_simulator_used_by_two_threads_at_once_says_so():
     sim.step(1)  # the first thread is done: usable again
 
 
-@pytest.mark.parametrize("size", [-1.0, math.nan, math.inf])
+@pytest.mark.parametrize("size", [-1.0, math.nan, math.inf, 1e308, 7.0])
 def test_an_initial_perturbation_that_is_not_a_size_is_refused(size):
     with pytest.raises(ValueError, match="initial_perturbation"):
         multilift.Simulator(PAPER, initial_perturbation=size)
@@ -191,6 +191,35 @@ def test_an_initial_perturbation_that_is_not_a_size_is_refused(size):
     # The old name is the one the message gives when it was used.
     with pytest.warns(DeprecationWarning), pytest.raises(ValueError, match="noise"):
         multilift.Simulator(PAPER, noise=size)
+
+
+@pytest.mark.parametrize("seed,error", [("x", TypeError), (-1, ValueError),
+                                        (math.nan, TypeError), (1.5, TypeError),
+                                        (True, TypeError)])
+def test_a_seed_that_is_not_a_whole_number_is_refused(seed, error):
+    # Recorded (sim.seed) even when nothing is drawn from it: refused either way.
+    sim = multilift.Simulator(PAPER)
+    with pytest.raises(error, match="seed"):
+        sim.reset(seed=seed)
+    with pytest.raises(error, match="seed"):
+        sim.reset(seed=seed, initial_perturbation=0.1)
+    assert sim.reset(seed=3) is not None and sim.seed == 3
+
+
+def test_forces_and_states_that_are_not_finite_real_numbers_are_refused():
+    sim = multilift.Simulator(PAPER)
+    with pytest.raises(ValueError, match="load: every entry must be finite"):
+        sim.set_external_force(load=[math.nan, 0, 0])
+    with pytest.raises(ValueError, match="vehicles: every entry must be finite"):
+        sim.set_external_force(vehicles=np.full((4, 3), math.inf))
+    with pytest.raises(TypeError, match="complex"):
+        sim.set_external_force(load=[1j, 0, 0])
+    x = sim.state
+    y = x["y"].astype(complex)
+    y[0] += 1e-3j
+    with pytest.raises(TypeError, match="state\\['y'\\]: expected real numbers"):
+        sim.state = {"y": y}
+    assert np.array_equal(sim.state["y"], x["y"])  # unchanged
 
 
 def test_step_counts_are_whole_numbers():
