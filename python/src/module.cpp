@@ -499,7 +499,8 @@ py::dict run_dict(const PreparedRun& run, py::object interrupt) {
 
 // The pending exception (a Ctrl-C) as an object, cleared, or None.
 py::object fetch_interrupt(const SignalPoll& poll) {
-  if (!poll.raised()) return py::none();
+  // A Ctrl-C seen by the poll, or a KeyboardInterrupt a Python reference left pending.
+  if (!poll.raised() && !PyErr_Occurred()) return py::none();
   py::error_already_set e;
   return e.value();
 }
@@ -697,7 +698,7 @@ class PySimulator {
       taken = sim_->step(count, [&poll] { return poll(); });
       ok = taken == count || poll.raised();
     }
-    if (poll.raised()) throw py::error_already_set();
+    if (poll.raised() || PyErr_Occurred()) throw py::error_already_set();
     if (!ok && sim_->status() == Status::ended) {  // lost or crashed, with termination.stop
       const FlightOutcome f = sim_->flight();
       throw StepFailure("the flight has ended (" + std::string(flight_result_name(f.result)) +

@@ -11,6 +11,7 @@
 
 #include "multilift/reference/reference_spec.hpp"
 #include "multilift/sim/scenario.hpp"
+#include "multilift/sim/simulator.hpp"
 #include "reference_bridge.hpp"
 
 namespace py = pybind11;
@@ -59,6 +60,13 @@ class PythonReference final : public Reference {
                                      " is not finite");
         }
     } catch (py::error_already_set& e) {
+      // Ctrl-C while the reference runs is the user's, not the reference's failure: it
+      // is left pending, the run stops as interrupted, and the caller raises it again.
+      if (e.matches(PyExc_KeyboardInterrupt)) {
+        e.restore();
+        throw SimulationError("interrupted (KeyboardInterrupt in the Python reference)",
+                              Failure::interrupted);
+      }
       throw std::runtime_error(std::string("the Python reference raised: ") + e.what());
     }
   }

@@ -153,6 +153,31 @@ def test_ctrl_c_ends_a_sweep_keeping_its_journal(tmp_path):
     assert (tmp_path / "out" / "journal.csv").exists()
 
 
+class InterruptedReference(multilift.Reference):
+    """y_d at rest at the origin until t = 0.5 s, where a Ctrl-C arrives inside it."""
+
+    def evaluate(self, t, order):
+        if t > 0.5:
+            raise KeyboardInterrupt
+        return np.zeros((order + 1, 3))
+
+
+def test_ctrl_c_inside_a_python_reference_is_raised_not_swallowed():
+    # Before: run returned ok=False, "the Python reference raised: KeyboardInterrupt",
+    # and a loop over runs could not be stopped.
+    s = multilift.load_scenario(PAPER, ["duration=1"])
+    with pytest.raises(KeyboardInterrupt) as info:
+        multilift.run(s, reference=InterruptedReference())
+    r = info.value.result
+    assert not r.ok and "interrupted" in r.error and 0.4 < r.t_final <= 0.5 + 1e-9
+    sim = multilift.Simulator(s, reference=InterruptedReference())
+    with pytest.raises(KeyboardInterrupt):
+        sim.step(2000)
+    assert sim.time == pytest.approx(0.5)  # the step that asked is not taken
+    sim.reset()
+    sim.step(10)  # usable again
+
+
 def test_a_simulator_used_by_two_threads_at_once_says_so():
     sim = multilift.Simulator(PAPER)
     errors = []
