@@ -104,6 +104,11 @@ int sweep_command(const SweepArgs& a) {
     std::cerr << "multilift: error: " << terminal_text(locked) << "\n";
     return 3;
   }
+  // The report of an earlier version of the sweep goes: it is made again at the end.
+  if (const std::string left = remove_sweep_report(out); !left.empty()) {
+    std::cerr << "multilift: error: " << terminal_text(left) << "\n";
+    return 3;
+  }
   int status = 0;
   if (!a.scheduler.empty()) {
     status = dask_sweep(a, out);

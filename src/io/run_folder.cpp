@@ -67,6 +67,33 @@ std::string remove_run_outputs(const std::string& dir) {
   return "";
 }
 
+std::string remove_sweep_report(const std::string& dir) {
+  for (const char* name : {"report.html", "report.html.tmp"}) {
+    const fs::path p = fs::path(dir) / name;
+    std::error_code ec;
+    fs::remove(p, ec);  // a file (or a link), never a folder's contents
+    if (ec) return "cannot remove " + p.string() + " (" + ec.message() + ")";
+  }
+  const fs::path figures = fs::path(dir) / "figures";
+  std::error_code ec;
+  if (!fs::is_directory(fs::symlink_status(figures, ec))) return "";
+  for (const fs::directory_entry& e : fs::directory_iterator(figures, ec)) {
+    const std::string name = e.path().filename().string();
+    const auto ends = [&](const char* tail) {
+      const std::string t = tail;
+      return name.size() > t.size() && name.compare(name.size() - t.size(), t.size(), t) == 0;
+    };
+    std::error_code kind;
+    if (!e.is_regular_file(kind) || e.is_symlink(kind) ||
+        !(ends(".png") || ends(".svg") || ends(".png.tmp") || ends(".svg.tmp")))
+      return "";  // not only the report's: left alone
+  }
+  if (ec) return "";
+  fs::remove_all(figures, ec);
+  if (ec) return "cannot remove " + figures.string() + " (" + ec.message() + ")";
+  return "";
+}
+
 FolderLock::FolderLock(const std::string& dir, std::string& error) {
   error.clear();
   fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

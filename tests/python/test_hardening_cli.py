@@ -626,3 +626,27 @@ def test_a_force_profiles_content_and_name_never_reach_the_terminal_raw(tmp_path
     assert r.returncode == 2, r.stderr
     assert b"\x1b" not in r.stderr and b"\x07" not in r.stderr, r.stderr
     assert b"\xc2\x9b" not in r.stderr, r.stderr
+
+
+def test_a_new_sweep_into_a_folder_drops_the_earlier_report(tmp_path):
+    # Before: `--restart --no-report` after a changed grid kept report.html and the
+    # figures of the earlier grid beside the new cases.csv.
+    sweep = tmp_path / "small.yaml"
+    out = tmp_path / "sweep"
+    (out / "figures").mkdir(parents=True)
+    (out / "report.html").write_text("<html>the earlier grid</html>")
+    (out / "figures" / "success_map.png").write_bytes(b"\x89PNG")
+    (out / "figures" / "metrics_vs_x.svg.tmp").write_text("<svg/>")
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.05}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2, 0.3]\n")
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--restart", "--no-report")
+    assert r.returncode == 0, r.stderr
+    assert not (out / "report.html").exists() and not (out / "figures").exists()
+    # A figures/ holding anything else is not the report's: left as it is.
+    (out / "figures").mkdir()
+    (out / "figures" / "notes.txt").write_text("mine")
+    (out / "figures" / "success_map.png").write_bytes(b"\x89PNG")
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--restart", "--no-report")
+    assert r.returncode == 0, r.stderr
+    assert (out / "figures" / "notes.txt").read_text() == "mine"
+    assert (out / "figures" / "success_map.png").exists()

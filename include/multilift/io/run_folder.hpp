@@ -13,6 +13,13 @@ namespace multilift {
 // (docs/hardening.md, "Nothing stale").
 std::string remove_run_outputs(const std::string& dir);
 
+// Removes a sweep folder's report.html (and its .tmp) and its figures/ when that holds
+// only figure files (PNG, SVG and their .tmp): the report of an earlier version of the
+// sweep must not sit beside a new cases.csv (it is made again at the end unless
+// --no-report). A figures/ with anything else is left as it is. "" when done, else what
+// could not be removed and why.
+std::string remove_sweep_report(const std::string& dir);
+
 // An exclusive lock on an output folder for the life of a run or a sweep: flock on the
 // folder itself (no file is left in it), released when this is destroyed or the process
 // and the children it forked (the CSV writer) end. A second run or sweep into the same
