@@ -52,6 +52,77 @@ bool read_quoted(const std::string& s, std::size_t& pos, std::string& out) {
   return false;
 }
 
+// The cells of a cases.csv row (plain, or quoted as csv_cell writes them); false when
+// the row is not such a row.
+bool split_row(const std::string& row, std::vector<std::string>& cells) {
+  cells.clear();
+  std::size_t pos = 0;
+  for (;;) {
+    std::string cell;
+    if (pos < row.size() && row[pos] == '"') {
+      if (!read_quoted(row, pos, cell)) return false;
+    } else {
+      const std::size_t end = row.find(',', pos);
+      cell = row.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
+      if (cell.find('"') != std::string::npos) return false;
+      pos = end == std::string::npos ? row.size() : end;
+    }
+    cells.push_back(std::move(cell));
+    if (pos == row.size()) return true;
+    if (row[pos] != ',') return false;
+    ++pos;
+  }
+}
+
+bool has_control(const std::string& s) {
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) return true;
+  }
+  return false;
+}
+
+// An empty cell or a finite number, all of it.
+bool number_cell(const std::string& c) {
+  if (c.empty()) return true;
+  double v = 0.0;
+  const auto [ptr, err] = std::from_chars(c.data(), c.data() + c.size(), v);
+  return err == std::errc() && ptr == c.data() + c.size() && std::isfinite(v);
+}
+
+// Why a journal entry is not one this sweep would have written ("" when it is): the
+// statuses, outcomes and numbers a case can have, its own seed, no control character.
+// The journal is read back into cases.csv and sweep.json, so an edited line (a metric
+// of nan or 1e999, markup, escape sequences) must not pass.
+std::string entry_problem(const SweepPlan& plan, double wall, const std::string& status,
+                          const std::string& message, const std::string& row,
+                          std::size_t index) {
+  static const char* const statuses[] = {"ok",    "lost",        "crashed",    "singularity",
+                                         "non-finite", "timeout", "invalid", "error"};
+  static const char* const outcomes[] = {"", "completed", "lost", "crashed", "failed"};
+  if (!(std::isfinite(wall) && wall >= 0.0)) return "its wall time is not a number >= 0";
+  bool known = false;
+  for (const char* k : statuses) known |= status == k;
+  if (!known) return "unknown status '" + status + "'";
+  if (has_control(message)) return "a control character in its message";
+  std::vector<std::string> cells;
+  if (!split_row(row, cells)) return "its row is not CSV";
+  const std::size_t columns = plan.columns().size();
+  if (cells.size() != columns)
+    return "its row has " + std::to_string(cells.size()) + " cells, not " + std::to_string(columns);
+  for (const std::string& c : cells)
+    if (has_control(c)) return "a control character in its row";
+  if (cells[1] != std::to_string(plan.case_seed(index))) return "its seed is not the case's";
+  const std::size_t at = 2 + plan.axis_columns();  // status, outcome, outcome_t, metrics
+  if (cells[at] != status) return "its row's status is not its status";
+  known = false;
+  for (const char* k : outcomes) known |= cells[at + 1] == k;
+  if (!known) return "unknown outcome '" + cells[at + 1] + "'";
+  for (std::size_t k = at + 2; k < cells.size(); ++k)
+    if (!number_cell(cells[k])) return "cell " + std::to_string(k + 1) + " is not a finite number";
+  return "";
+}
+
 std::string first_line(const SweepPlan& p) {
   return "# multilift sweep journal 1, hash " + p.hash() + ", cases " + std::to_string(p.size());
 }
@@ -132,6 +203,10 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
       if (!good)
         throw SweepChanged(path_ + ":" + std::to_string(line) +
                            ": not a journal entry; run with --restart to start again");
+      if (const std::string why = entry_problem(plan, e.wall, e.status, e.message, e.row, index);
+          !why.empty())
+        throw SweepChanged(path_ + ":" + std::to_string(line) + ": not a journal entry (" +
+                           why + "); run with --restart to start again");
       if (!done_[index]) {
         e.present = true;
         entries_[index] = std::move(e);

@@ -3,6 +3,7 @@ whole CSV rows after any SIGKILL, nothing of an earlier run left beside a new on
 signal at any moment answered with exit 130 and no orphaned report child, a full disk
 cutting the CSV back to whole rows, and input that cannot be read answered with exit 2."""
 
+import csv
 import os
 import random
 import resource
@@ -650,3 +651,38 @@ def test_a_new_sweep_into_a_folder_drops_the_earlier_report(tmp_path):
     assert r.returncode == 0, r.stderr
     assert (out / "figures" / "notes.txt").read_text() == "mine"
     assert (out / "figures" / "success_map.png").exists()
+
+
+# Edits of the journal's first entry: wall, status, message, then the cases.csv row
+# (case, seed, 2 axes, status, outcome, outcome_t, metrics...).
+JOURNAL_EDITS = {
+    "metric nan": (10, "nan"), "metric 1e999": (10, "1e999"),
+    "metric markup": (10, "<script>alert(1)</script>"), "status": (1, "0k"),
+    "outcome": (8, "done"), "seed": (4, None), "message escapes": (2, "\x1b[2J"),
+}
+
+
+@pytest.mark.parametrize("edit", sorted(JOURNAL_EDITS))
+def test_an_edited_journal_line_is_refused_not_carried_into_the_tables(tmp_path, edit):
+    # Before: a metric edited to nan, 1e999 or markup, or escapes in a message, flowed
+    # from the journal into cases.csv and sweep.json on resume.
+    sweep = tmp_path / "small.yaml"
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 1}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2]\n"
+                     "  initial_attitude_error: [0, 60]\n")
+    out = tmp_path / "sweep"
+    assert run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report").returncode == 0
+    journal = out / "journal.csv"
+    lines = journal.read_text().split("\n")
+    fields = next(csv.reader([lines[2]]))
+    at, value = JOURNAL_EDITS[edit]
+    fields[at] = str(int(fields[at]) + 1) if value is None else value
+    lines[2] = (",".join(fields[:2]) + ',"' + fields[2].replace('"', '""') + '",'
+                + ",".join(fields[3:]))
+    journal.write_text("\n".join(lines))
+    cases = (out / "cases.csv").read_text()
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report")
+    assert r.returncode != 0, r.stderr
+    assert "journal.csv:3: not a journal entry" in r.stderr, r.stderr
+    assert "\x1b" not in r.stderr
+    assert (out / "cases.csv").read_text() == cases  # nothing rewritten from it
