@@ -58,7 +58,7 @@ INSTANTIATE_TEST_SUITE_P(Paper, Simplified,
 TEST_P(Simplified, ErrorsDecayExponentiallyBelow1e8) {
   // Proposition 1: (e_y, ė_y, e_q, e_ω) → 0 exponentially. With exact feedforward the
   // zero-error trajectory is invariant, so the errors keep falling to 1e-8 by t = 10 s
-  // (the bound): per-second maxima from 2 s on fall on a line in log scale with
+  // (a bound far below any physical effect): per-second maxima from 2 s on fall on a line in log scale with
   // a slope below -1/s (e-folding time under a second), and none exceeds the maximum
   // two seconds earlier.
   const ScenarioRun r = run_scenario(GetParam());
@@ -78,7 +78,7 @@ INSTANTIATE_TEST_SUITE_P(Paper, Full,
                                            "paper-inverted-pendulum-n1"));
 
 TEST_P(Full, ErrorsBelow1e6OverTheLastSecond) {
-  // Proposition 2, with the bound: |e_y|, e_q, e_R below 1e-6 on [9, 10] s.
+  // Proposition 2: |e_y|, e_q, e_R below 1e-6 on [9, 10] s (converged, far above rounding).
   const ScenarioRun r = run_scenario(GetParam());
   ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
   for (const std::string& c : error_channels(r, true))

@@ -116,7 +116,7 @@ TEST(Trajectories, EachDerivativeIsTheRateOfTheOneBelow) {
   // derivative k, at 400 instants at least 3Δ from a knot (across one, the 7th derivative
   // jumps and the stencil of the 6th would see it). Truncation ~Δ⁴|y⁽ᵏ⁺⁴⁾|/30 and
   // rounding ~ε|y⁽ᵏ⁻¹⁾|/Δ are both below 1e-9 of the largest |y⁽ᵏ⁾| of the curve; the
-  // relative tolerance 1e-6 is the issue's.
+  // relative tolerance 1e-6 leaves three orders of magnitude above both.
   for (const Case& c : cases()) {
     const double delta = c.delta;
     double largest[7] = {};
@@ -660,7 +660,7 @@ TEST(Curves, RunAtTheirRadiusAndSpeedAfterTheRamp) {
   EXPECT_LT((d[0] - Vec3(0, 0, -1)).norm(), 1e-14);
 }
 
-// The shipped scenarios of these references, tracked as the issue asks: |e_y| at the end
+// The shipped scenarios of these references, tracked to the end: |e_y| at the end
 // below 1e-8 m in the simplified model and 1e-6 m in the full one. Both start at rest
 // in their formation; the measured ends are near 1e-13 m (rounding), so the bounds are
 // wide enough for another compiler's last bits and far below any physical effect.
