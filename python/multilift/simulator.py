@@ -36,15 +36,10 @@ def _check_seed(seed):
     when nothing is drawn from it, since it is recorded."""
     if seed is None:
         return None
-    if isinstance(seed, bool):
-        raise TypeError(f"seed: expected None or a whole number >= 0, got {seed!r}")
-    try:
-        k = operator.index(seed)
-    except TypeError:
-        raise TypeError(f"seed: expected None or a whole number >= 0, got {seed!r}") from None
-    if k < 0:
-        raise ValueError(f"seed: expected a whole number >= 0, got {seed!r}")
-    return k
+    what = "None or a whole number >= 0"
+    if isinstance(seed, bool):  # an int to operator.index, but no one's seed
+        raise TypeError(f"seed: expected {what}, got {seed!r}")
+    return _whole(seed, "seed", 0, what)
 
 
 def _finite_array(value, name, shape_doc):
