@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
 #include "multilift/control/controller_config.hpp"
@@ -343,12 +342,7 @@ void Simulator::judge(double t) {
   if (verdict_.result == FlightResult::completed && hybrid_ &&
       hybrid_->ground_contact().reached) {
     const HybridStep::GroundContact& c = hybrid_->ground_contact();
-    const std::string who =
-        c.body == 0 ? std::string("the load") : "vehicle " + std::to_string(c.body);
-    char buf[200];
-    std::snprintf(buf, sizeof buf, " reached the ground (environment.ground.z = %g m) at t = %.10g s",
-                  ground_z_, c.t);
-    verdict_ = {FlightResult::crashed, who + buf, c.t};
+    verdict_ = {FlightResult::crashed, ground_reason(c.body, ground_z_, c.t), c.t};
   }
   if (verdict_.result == FlightResult::completed && check_.any()) {
     double when = time();

@@ -81,6 +81,14 @@ const char* flight_result_name(FlightResult r) {
   return "failed";
 }
 
+std::string ground_reason(std::size_t body, double z_ground, double t) {
+  const std::string who = body == 0 ? std::string("the load") : "vehicle " + std::to_string(body);
+  char buf[160];
+  std::snprintf(buf, sizeof buf, " reached the ground (environment.ground.z = %g m) at t = %.10g s",
+                z_ground, t);
+  return who + buf;
+}
+
 TerminationCheck::TerminationCheck(const TerminationSpec& spec, const Model& model)
     : spec_(spec),
       model_(&model),

@@ -47,6 +47,10 @@ struct FlightOutcome {
   double t = 0.0;
 };
 
+// Why a flight crashed: body 0 (the load) or i (vehicle i, from 1) reached the ground
+// z = z_ground at t.
+std::string ground_reason(std::size_t body, double z_ground, double t);
+
 // The criteria of a TerminationSpec other than the ground, checked after every step.
 class TerminationCheck {
  public:
