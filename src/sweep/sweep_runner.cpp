@@ -19,6 +19,7 @@
 
 #include "multilift/io/summary_json.hpp"
 #include "multilift/version.hpp"
+#include "../io/utf8.hpp"
 
 namespace multilift {
 
@@ -74,12 +75,13 @@ bool split_row(const std::string& row, std::vector<std::string>& cells) {
   }
 }
 
+// Not text a case writes: bytes that are not UTF-8, or a control character (the same
+// test as the scenario reader's, io/utf8.hpp, which also catches C1 such as CSI; a tab
+// or a carriage return has no place in one journal line either).
 bool has_control(const std::string& s) {
-  for (const char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) return true;
-  }
-  return false;
+  return detail::invalid_utf8(s) != std::string::npos ||
+         detail::unprintable_yaml(s) != std::string::npos ||
+         s.find_first_of("\t\r") != std::string::npos;
 }
 
 // An empty cell or a finite number, all of it.
