@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "dynamics_out.hpp"
+
 namespace multilift {
 namespace {
 
@@ -89,54 +91,12 @@ template <class Out>
   }
 }
 
-struct AccelerationsOut {
-  static constexpr bool with_tension = true;
-  Accelerations& a;
-  Vec3& y_ddot() { return a.y_ddot; }
-  Vec3& omega_dot(std::size_t i) { return a.omega_dot[i]; }
-  Vec3& Omega_dot(std::size_t i) { return a.Omega_dot[i]; }
-  double& tension(std::size_t i) { return a.tension[i]; }
-  // ℓ̈ = d²|r|/dt² = (r·r̈ + |ṙ|² - ℓ̇²)/ℓ, what the cables' modes are settled by.
-  void free(std::size_t i, const Vec3& r, const Vec3& r_dot, const Vec3& r_ddot) {
-    const double ell = r.norm();
-    if (!(ell > 0.0)) {
-      a.distance_ddot[i] = 0.0;
-      return;
-    }
-    const double rate = r.dot(r_dot) / ell;
-    a.distance_ddot[i] = (r.dot(r_ddot) + r_dot.squaredNorm() - rate * rate) / ell;
-  }
-  void y_dot(const State&) {}
-  void Omega(std::size_t, const Vec3&) {}
-};
-
-// The field in the algebra layout of the paper's space (state_space.hpp): (ẏ, ÿ), then
-// per vehicle the link's ω̇_i in the second half of its slot, Ω_i, Ω̇_i.
-template <bool Tension>
-struct FieldOutOf {
-  static constexpr bool with_tension = Tension;
-  const Model& model;
-  double* tensions = nullptr;
-  double& tension(std::size_t i) { return tensions[i]; }
-  double* f;
-  double* vehicle(std::size_t i) {
-    return f + StateSpace::vehicles_a + StateSpace::vehicle_a_stride * i;
-  }
-  Eigen::Map<Vec3> y_ddot() { return Eigen::Map<Vec3>(f + StateSpace::load_a + 3); }
-  Eigen::Map<Vec3> omega_dot(std::size_t i) { return Eigen::Map<Vec3>(vehicle(i) + 3); }
-  Eigen::Map<Vec3> Omega_dot(std::size_t i) { return Eigen::Map<Vec3>(vehicle(i) + 9); }
-  void y_dot(const State& x) { Eigen::Map<Vec3>(f + StateSpace::load_a) = x.y_dot(); }
-  // The free link's block: its time derivative (ṙ, r̈).
-  void free(std::size_t i, const Vec3&, const Vec3& r_dot, const Vec3& r_ddot) {
-    double* c = f + model.link_a(i);
-    Eigen::Map<Vec3>{c} = r_dot;
-    Eigen::Map<Vec3>{c + 3} = r_ddot;
-  }
-  void Omega(std::size_t i, const Vec3& Omega) { Eigen::Map<Vec3>(vehicle(i) + 6) = Omega; }  // (2)
-};
-using FieldOut = FieldOutOf<false>;
 
 }  // namespace
+
+using detail::AccelerationsOut;
+using detail::FieldOut;
+using detail::FieldOutOf;
 
 void forward_dynamics(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                       Accelerations& a) {
@@ -146,6 +106,7 @@ void forward_dynamics(const Model& model, const State& x, const Inputs& u, const
       a.distance_ddot.size() != n)
     wrong_size("the accelerations", a.omega_dot.size(), n);
   AccelerationsOut out{a};
+  if (model.rigid_body()) return detail::rigid_body_dynamics(model, x, u, F, out);
   dynamics(model, x, u, F, out);
 }
 
@@ -153,6 +114,7 @@ void vector_field(const Model& model, const State& x, const Inputs& u, const Ext
                   double* f) {
   check_sizes(model, x, u, F);
   FieldOut out{model, nullptr, f};
+  if (model.rigid_body()) return detail::rigid_body_dynamics(model, x, u, F, out);
   dynamics(model, x, u, F, out);
 }
 
@@ -160,15 +122,35 @@ void vector_field(const Model& model, const State& x, const Inputs& u, const Ext
                   double* f, double* tension) {
   check_sizes(model, x, u, F);
   FieldOutOf<true> out{model, tension, f};
+  if (model.rigid_body()) return detail::rigid_body_dynamics(model, x, u, F, out);
   dynamics(model, x, u, F, out);
 }
 
+Vec3 attachment_position(const Model& model, const State& x, std::size_t i) {
+  if (!model.rigid_body()) return x.y();
+  return x.y() + x.R0() * model.rho(i);  // p_i = x_0 + R_0 ρ_i (§15)
+}
+
+Vec3 attachment_velocity(const Model& model, const State& x, std::size_t i) {
+  if (!model.rigid_body()) return x.y_dot();
+  return x.y_dot() + x.R0() * x.Omega0().cross(model.rho(i));  // ṗ_i = ẋ_0 + R_0 Ω̂_0 ρ_i
+}
+
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i) {
+  if (model.rigid_body()) {
+    const Vec3 p = attachment_position(model, x, i);
+    return link_free(model, x, i) ? Vec3(p - free_r(model, x, i)) : Vec3(p - model.l(i) * x.q(i));
+  }
   if (link_free(model, x, i)) return x.y() - free_r(model, x, i);
   return x.y() - model.l(i) * x.q(i);
 }
 
 Vec3 vehicle_velocity(const Model& model, const State& x, std::size_t i) {
+  if (model.rigid_body()) {
+    const Vec3 v = attachment_velocity(model, x, i);
+    return link_free(model, x, i) ? Vec3(v - free_r_dot(model, x, i))
+                                  : Vec3(v - model.l(i) * x.omega(i).cross(x.q(i)));
+  }
   if (link_free(model, x, i)) return x.y_dot() - free_r_dot(model, x, i);
   return x.y_dot() - model.l(i) * x.omega(i).cross(x.q(i));  // ẋ_i = ẏ - l_i q̇_i, (1)
 }

@@ -7,6 +7,7 @@ Energy energy(const Model& model, const State& x) {
   Energy E;
   E.kinetic = 0.5 * model.m_y() * x.y_dot().squaredNorm();  // (3)
   E.potential = -model.m_y() * g * e3.dot(x.y());           // (4)
+  if (model.rigid_body()) E.kinetic += 0.5 * x.Omega0().dot(model.J_0() * x.Omega0());  // (15.1)
   for (std::size_t i = 0; i < model.n(); ++i) {
     const double m_i = model.m(i);
     const auto Omega = x.Omega(i);
@@ -37,6 +38,7 @@ double internal_kinetic_energy(const Model& model, const State& x) {
   // avoid subtracting two large numbers when the whole system moves fast.
   const Vec3 v_cm = centre_of_mass_velocity(model, x);
   double T = 0.5 * model.m_y() * (x.y_dot() - v_cm).squaredNorm();
+  if (model.rigid_body()) T += 0.5 * x.Omega0().dot(model.J_0() * x.Omega0());
   for (std::size_t i = 0; i < model.n(); ++i) {
     const auto Omega = x.Omega(i);
     T += 0.5 * model.m(i) * (vehicle_velocity(model, x, i) - v_cm).squaredNorm() +
@@ -47,6 +49,7 @@ double internal_kinetic_energy(const Model& model, const State& x) {
 
 double input_power(const Model& model, const State& x, const Inputs& u, const ExternalForces& F) {
   double P = F.load.dot(x.y_dot());
+  if (model.rigid_body()) P += F.load_moment.dot(x.Omega0());  // both in the body frame
   for (std::size_t i = 0; i < model.n(); ++i) {
     const VehicleInput& ui = u.vehicles[i];
     P += (thrust_vector(x, i, ui) + F.vehicles[i]).dot(vehicle_velocity(model, x, i)) +
@@ -58,6 +61,7 @@ double input_power(const Model& model, const State& x, const Inputs& u, const Ex
 Vec3 angular_momentum_about_com(const Model& model, const State& x) {
   const Vec3 r_cm = centre_of_mass(model, x), v_cm = centre_of_mass_velocity(model, x);
   Vec3 H = model.m_y() * (x.y() - r_cm).cross(x.y_dot() - v_cm);
+  if (model.rigid_body()) H += x.R0() * (model.J_0() * x.Omega0());  // the load's spin
   for (std::size_t i = 0; i < model.n(); ++i) {
     H += model.m(i) *
              (vehicle_position(model, x, i) - r_cm).cross(vehicle_velocity(model, x, i) - v_cm) +

@@ -84,6 +84,8 @@ Eigen::VectorXd held_tensions(const Model& m, const State& trial, const Inputs& 
     const Vec3 q = free_r(m, trial, j).normalized();
     pair.load -= q;  // a unit tension pulls the load toward the vehicle
     pair.vehicles[j] += q;
+    // ... at its attachment point: ρ_j × R_0ᵀ(-q) on a rigid body (§15).
+    if (m.rigid_body()) pair.load_moment -= m.rho(j).cross(trial.R0().transpose() * q);
     forward_dynamics(m, trial, u, pair, a);
     for (Eigen::Index r = 0; r < k; ++r) A(r, c) = b(r) - a.distance_ddot[at[r]];
   }
@@ -116,30 +118,43 @@ Tautening apply_tautening(const Model& model, State& x, const std::vector<char>&
     }
   }
   const Vec3 ydot = x.y_dot();
+  const bool rigid = model.rigid_body();
+  // On a rigid body (§15) a link's impulse Λ_j q_j acts at p_j: its moment about the
+  // centre of mass in the body frame is -Λ_j c_j, c_j = ρ̂_j R_0ᵀ q_j, and the rate of
+  // p_j along q_j has the part c_j·Ω_0.
+  std::vector<Vec3> c(n, Vec3::Zero());
+  if (rigid)
+    for (std::size_t i = 0; i < n; ++i) c[i] = model.rho(i).cross(x.R0().transpose() * q[i]);
   const Eigen::Index m = static_cast<Eigen::Index>(links.size());
   Eigen::MatrixXd A(m, m);
   Eigen::VectorXd b(m);
   for (Eigen::Index r = 0; r < m; ++r) {
     const std::size_t i = links[r];
-    const double rate = q[i].dot(ydot - xdot[i]);  // ℓ̇⁻: 0 for a taut link
+    const double rate = q[i].dot(attachment_velocity(model, x, i) - xdot[i]);  // ℓ̇⁻: 0 taut
     b(r) = snaps(i) ? (1.0 + model.link(i).restitution()) * rate : 0.0;
-    // A = G M_y⁻¹ Gᵀ + diag(1/m_j): G's rows are the links' directions on the load, and a
-    // point load's inverse mass M_y⁻¹ is I/m_y.
-    for (Eigen::Index c = 0; c < m; ++c)
-      A(r, c) = q[i].dot(q[links[c]]) / model.m_y() + (r == c ? 1.0 / model.m(i) : 0.0);
+    // A = G M⁻¹ Gᵀ + diag(1/m_j): G's rows are the links' directions on the load, and a
+    // point load's inverse mass M⁻¹ is I/m_y; a rigid body's adds c_iᵀ J_0⁻¹ c_j.
+    for (Eigen::Index col = 0; col < m; ++col) {
+      const std::size_t j = links[col];
+      A(r, col) = q[i].dot(q[j]) / model.m_y() + (r == col ? 1.0 / model.m(i) : 0.0);
+      if (rigid) A(r, col) += c[i].dot(model.J_0_inv() * c[j]);
+    }
   }
   const Eigen::VectorXd L = solve_impulse_lcp(A, b, bilateral, &out.pivots);
 
   Vec3 ydot_plus = ydot;
+  Vec3 H0 = Vec3::Zero();  // the change of J_0 Ω_0
   for (Eigen::Index r = 0; r < m; ++r) {
     const std::size_t i = links[r];
     out.impulse[i] = L(r);
     ydot_plus -= L(r) / model.m_y() * q[i];  // Δ(m_y ẏ) = -Σ Λ_j q_j
     xdot[i] += L(r) / model.m(i) * q[i];     // Δ(m_j ẋ_j) = Λ_j q_j
+    H0 -= L(r) * c[i];                       // Δ(J_0 Ω_0) = -Σ Λ_j c_j
   }
   x.y_dot() = ydot_plus;
+  if (rigid) x.Omega0() += model.J_0_inv() * H0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 r_dot = ydot_plus - xdot[i];
+    const Vec3 r_dot = attachment_velocity(model, x, i) - xdot[i];
     double* c = model.free_flight(i) ? x.data() + model.link_x(i) : nullptr;
     if (c && !involved[i]) {  // free and apart: the vehicle's own velocity is kept
       out.slack[i] = 1;

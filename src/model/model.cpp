@@ -24,6 +24,15 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
   require_positive(p_.m_y, "load mass m_y");
   if (!std::isfinite(p_.g)) throw std::invalid_argument("gravity g must be finite");
   total_mass_ = p_.m_y;
+  if (p_.rigid_body) {
+    const Mat3& J_0 = p_.J_0;
+    if (!J_0.allFinite() || (J_0 - J_0.transpose()).norm() > 1e-12 * J_0.norm())
+      throw std::invalid_argument("load inertia J_0 must be symmetric");
+    Eigen::LLT<Mat3> llt(J_0);
+    if (llt.info() != Eigen::Success)
+      throw std::invalid_argument("load inertia J_0 must be positive-definite");
+    J_0_inv_ = llt.solve(Mat3::Identity());
+  }
   vehicles_.reserve(p_.vehicles.size());
   for (std::size_t i = 0; i < p_.vehicles.size(); ++i) {
     const auto& v = p_.vehicles[i];
@@ -35,7 +44,12 @@ Model::Model(ModelParameters p) : p_(std::move(p)) {
     Eigen::LLT<Mat3> llt(v.J);
     if (llt.info() != Eigen::Success)
       throw std::invalid_argument(who + " inertia must be positive-definite");
-    Vehicle vehicle{v.m, v.l, 1.0 / v.l, 1.0 / (v.m * v.l), v.J, llt.solve(Mat3::Identity()), {}};
+    if (!v.rho.allFinite())
+      throw std::invalid_argument(who + " attachment must be finite");
+    if (!p_.rigid_body && !v.rho.isZero(0.0))
+      throw std::invalid_argument(who + " attachment must be 0 on a point load");
+    Vehicle vehicle{v.m, v.l, 1.0 / v.l, 1.0 / (v.m * v.l), v.J, llt.solve(Mat3::Identity()),
+                    v.rho, {}, npos, npos, {}};
     if (v.rotors) {
       try {
         vehicle.rotors.emplace(*v.rotors);
@@ -98,6 +112,10 @@ std::shared_ptr<const StateSpace> state_space(const ModelParameters& p) {
                 0,
                 0,
                 {"slack"}});
+  // A rigid-body load: R_0 and Ω_0 (docs/model.md §15), after every block of the paper's
+  // space, so that the point load's layout is the same with or without this kind.
+  if (p.rigid_body)
+    space->add({"payload", rigid_body_factor(), 1, false, {}, {{"R0", 3, 3, 0}, {"Omega0", 3, 1, 9}}});
   return space;
 }
 

@@ -17,6 +17,7 @@ void StateSpace::add(FactorBlock b) {
   nx_ += b.count * b.factor->coordinates();
   nm_ += b.count * b.modes.size();
   na_ += b.count * b.factor->algebra();
+  if (b.name == "payload") payload_x_ = b.x, payload_a_ = b.a;
   blocks_.push_back(std::move(b));
 }
 

@@ -44,6 +44,18 @@ class CoreChannels final : public SampleChannels {
   }
 };
 
+// A rigid-body load's attitude and body rate (docs/model.md §15).
+class PayloadChannels final : public SampleChannels {
+ public:
+  const std::vector<ChannelGroup>& groups() const override { return LogSchema::payload_groups(); }
+  void write(const Instant& s, double* p) override {
+    const auto R0 = s.x.R0();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) *p++ = R0(r, c);
+    put3(p, s.x.Omega0());
+  }
+};
+
 class RotorChannels final : public SampleChannels {
  public:
   explicit RotorChannels(std::vector<std::size_t> vehicles)
@@ -128,6 +140,14 @@ const std::vector<ChannelGroup>& LogSchema::core_groups() {
   return groups;
 }
 
+const std::vector<ChannelGroup>& LogSchema::payload_groups() {
+  static const std::vector<ChannelGroup> groups = {
+      {false,
+       {{"R0", "R0", 3, 3, "", "attitude R_0 of a rigid-body load, row by row"},
+        {"Omega0", "W0", 3, 1, "rad/s", "body angular velocity Ω_0 of a rigid-body load"}}}};
+  return groups;
+}
+
 std::vector<ChannelGroup> LogSchema::rotor_groups(const std::vector<std::size_t>& vehicles) {
   if (vehicles.empty()) return {};
   return {{true,
@@ -149,6 +169,7 @@ std::vector<ChannelGroup> LogSchema::link_groups(const LinkKind& kind,
 std::vector<std::unique_ptr<SampleChannels>> model_channels(const Model& model) {
   std::vector<std::unique_ptr<SampleChannels>> out;
   out.push_back(std::make_unique<CoreChannels>());
+  if (model.rigid_body()) out.push_back(std::make_unique<PayloadChannels>());
   std::vector<std::size_t> with_rotors;
   for (std::size_t i = 0; i < model.n(); ++i)
     if (model.rotors(i)) with_rotors.push_back(i);

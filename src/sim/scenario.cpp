@@ -87,6 +87,12 @@ void VehicleSpec::describe(Archive& a) {
                              "(§14)",
                       .default_doc = "rigid"},
                      has_link, [&](Archive& l) { link.describe(l, link_length); });
+  a.vector({.key = "attachment",
+            .doc = "ρ_i, where the link is attached to a rigid-body load, in its body frame "
+                   "from its centre of mass (docs/model.md §15)",
+            .unit = "m",
+            .default_doc = "[0, 0, 0], the centre"},
+           attachment);
 }
 
 void LinkSpec::describe(Archive& a, double link_length) {
@@ -120,14 +126,96 @@ void LinkSpec::describe(Archive& a, double link_length) {
   });
 }
 
+Mat3 shape_inertia(const PayloadShape& shape, double m) {
+  if (!shape.box.isZero(0.0)) {
+    const Vec3 s2 = shape.box.cwiseProduct(shape.box);
+    return Vec3(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()).asDiagonal() * (m / 12.0);
+  }
+  if (shape.triangle != 0.0) {
+    // A uniform equilateral lamina of side s about its centroid: m s²/24 about each
+    // in-plane axis, m s²/12 about its normal.
+    const double s2 = shape.triangle * shape.triangle;
+    return Vec3(s2 / 24.0, s2 / 24.0, s2 / 12.0).asDiagonal() * m;
+  }
+  throw SpecError("inertia",
+                  shape.bar != 0.0
+                      ? "is required for a bar: a thin bar's inertia about its own axis is 0, "
+                        "so give the inertia of the real object"
+                      : "is required for type: rigid-body without a shape (box or triangle)");
+}
+
 void PayloadSpec::describe(Archive& a) {
-  a.number({.key = "mass", .doc = "the load mass m_y", .unit = "kg", .required = true}, mass,
-           Bound::positive);
-  a.vector({.key = "position", .doc = "y(0)", .unit = "m"}, position);
+  a.choice({.key = "type",
+            .doc = "point: the paper's point mass; rigid-body: a body with attitude R_0 and "
+                   "inertia J_0, its links attached at vehicles[i].attachment (docs/model.md "
+                   "§15)",
+            .default_doc = "point"},
+           type, {"point", "rigid-body"}, "payload type");
+  a.number({.key = "mass", .doc = "the load mass m_y (m_0 of a rigid body)", .unit = "kg",
+            .required = true},
+           mass, Bound::positive);
+  a.matrix({.key = "inertia",
+            .doc = "J_0 of a rigid body about its centre of mass, body frame: its diagonal, or "
+                   "3 rows of 3; symmetric positive-definite",
+            .unit = "kg m²",
+            .default_doc = "a uniform body of the shape (box, triangle)"},
+           inertia, rule::inertia());
+  a.vector({.key = "position", .doc = "y(0) (x_0(0), the centre of mass)", .unit = "m"}, position);
   a.vector({.key = "velocity", .doc = "ẏ(0)", .unit = "m/s"}, velocity);
+  a.matrix({.key = "attitude",
+            .doc = "R_0(0) of a rigid body as 3 rows, a rotation within 1e-9 (then "
+                   "re-orthonormalised)",
+            .default_doc = "identity"},
+           attitude, rule::rotation());
+  a.vector({.key = "body_rate", .doc = "Ω_0(0) of a rigid body, body frame", .unit = "rad/s"},
+           body_rate);
+  a.optional_section(
+      {.key = "shape",
+       .doc = "a rigid body's shape, centred at its centre of mass: {box: [a, b, c]} along the "
+              "body axes, {bar: length} along body x, or {triangle: side}, an equilateral "
+              "plate in the body x-y plane with a vertex on +x; drawn by the replay page, and "
+              "the default inertia (uniform)",
+       .default_doc = "none"},
+      has_shape, [&](Archive& s) {
+        // A writer gives the one that is set; a reader, the key list and the schema all
+        // three (the check below takes exactly one).
+        const bool all = !shape.any();
+        if (all || !shape.box.isZero(0.0))
+          s.vector({.key = "box", .doc = "a × b × c along body x, y, z", .unit = "m"}, shape.box);
+        if (all || shape.bar != 0.0)
+          s.number({.key = "bar", .doc = "a bar's length, along body x", .unit = "m"}, shape.bar,
+                   Bound::positive);
+        if (all || shape.triangle != 0.0)
+          s.number({.key = "triangle", .doc = "an equilateral plate's side", .unit = "m"},
+                   shape.triangle, Bound::positive);
+        s.check([&] {
+          const int given =
+              !shape.box.isZero(0.0) + (shape.bar != 0.0) + (shape.triangle != 0.0);
+          if (given != 1)
+            throw SpecError("", "expected exactly one of box: [a, b, c], bar: length or "
+                                "triangle: side, found " +
+                                    std::to_string(given));
+          if (!shape.box.isZero(0.0) && !(shape.box.minCoeff() > 0.0))
+            throw SpecError("box", "needs three sides > 0 m, found " + vector_text(shape.box));
+        });
+      });
   a.vector(
       {.key = "external_force", .doc = "a constant force on the load, inertial frame", .unit = "N"},
       external_force);
+  a.check([&] {
+    if (!rigid_body()) {
+      const char* key = !inertia.isZero(0.0)             ? "inertia"
+                        : !attitude.isIdentity(0.0)      ? "attitude"
+                        : !body_rate.isZero(0.0)         ? "body_rate"
+                        : has_shape                      ? "shape"
+                                                         : nullptr;
+      if (key)
+        throw SpecError(key, "applies to a rigid-body load only (payload.type: rigid-body); a "
+                             "point load has no attitude");
+      return;
+    }
+    if (inertia.isZero(0.0)) inertia = shape_inertia(shape, mass);
+  });
 }
 
 void LogSpec::describe(Archive& a, double step) {
@@ -191,6 +279,14 @@ void Scenario::describe(Archive& a) {
               .doc = "a list of vehicles, at least one, numbered from 1",
               .required = true},
              list);
+  a.check([&] {
+    if (payload.rigid_body()) return;
+    for (std::size_t i = 0; i < vehicles.size(); ++i)
+      if (!vehicles[i].attachment.isZero(0.0))
+        throw SpecError("vehicles." + std::to_string(i + 1) + ".attachment",
+                        "applies to a rigid-body load only (payload.type: rigid-body): a point "
+                        "load's links all end at y");
+  });
   TypedVariant<ReferenceSpec> reference_types(reference);
   a.typed_section({.key = "reference",
                    .doc = "the desired load trajectory y_d(t)",
@@ -255,9 +351,11 @@ ModelParameters model_parameters(const Scenario& s) {
   ModelParameters p;
   p.m_y = s.payload.mass;
   p.g = s.gravity;
+  p.rigid_body = s.payload.rigid_body();
+  if (p.rigid_body) p.J_0 = s.payload.inertia;
   p.vehicles.reserve(s.vehicles.size());
   for (const VehicleSpec& v : s.vehicles) {
-    p.vehicles.push_back({v.mass, v.inertia, v.link_length, {}, {}});
+    p.vehicles.push_back({v.mass, v.inertia, v.link_length, {}, {}, v.attachment});
     if (v.has_rotors) p.vehicles.back().rotors = v.rotors;
     if (v.has_link) p.vehicles.back().link = v.link.parameters;
   }
@@ -269,6 +367,10 @@ State initial_state(const Scenario& s) {
   State x(state_space(model_parameters(s)));
   x.y() = s.payload.position;
   x.y_dot() = s.payload.velocity;
+  if (s.payload.rigid_body()) {
+    x.R0() = s.payload.attitude;
+    x.Omega0() = s.payload.body_rate;
+  }
   for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
     const VehicleSpec& v = s.vehicles[i];
     x.q(i) = v.link_direction;

@@ -14,7 +14,8 @@ inline Vec3 thrust_vector(const State& x, std::size_t i, const VehicleInput& u) 
 
 // Link i is free in x (docs/model.md §13): a slack cable, an elastic cable. Its vehicle
 // then flies free of the load, m_i ẍ_i = m_i g e3 + u_i + T_i q_i with the link's pull
-// T_i (0 for a slack cable), and the link's block holds r_i = y - x_i and ṙ_i.
+// T_i (0 for a slack cable), and the link's block holds r_i = p_i - x_i and ṙ_i, from
+// the vehicle to its attachment point p_i (y for a point load, §15).
 inline bool link_free(const Model& model, const State& x, std::size_t i) {
   const std::size_t k = model.link_mode(i);
   return k != Model::npos && x.mode(k) != held_mode;
@@ -63,8 +64,13 @@ void vector_field(const Model& model, const State& x, const Inputs& u, const Ext
 void vector_field(const Model& model, const State& x, const Inputs& u, const ExternalForces& F,
                   double* f, double* tension);
 
-// Vehicle position x_i = y - l_i q_i and velocity ẋ_i = ẏ - l_i ω_i × q_i (a free
-// link: y - r_i and ẏ - ṙ_i).
+// Where link i is attached to the load and its velocity: p_i = x_0 + R_0 ρ_i and
+// ṗ_i = ẋ_0 + R_0 (Ω_0 × ρ_i) for a rigid body (§15), y and ẏ for a point load.
+Vec3 attachment_position(const Model& model, const State& x, std::size_t i);
+Vec3 attachment_velocity(const Model& model, const State& x, std::size_t i);
+
+// Vehicle position x_i = p_i - l_i q_i and velocity ẋ_i = ṗ_i - l_i ω_i × q_i (a free
+// link: p_i - r_i and ṗ_i - ṙ_i), p_i = y for a point load.
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i);
 Vec3 vehicle_velocity(const Model& model, const State& x, std::size_t i);
 

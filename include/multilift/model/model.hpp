@@ -1,6 +1,7 @@
 #pragma once
-// Immutable physical parameters of the multibody system (docs/model.md): a point-mass
-// load m_y hanging from n quadrotors on rigid massless links, and its state space.
+// Immutable physical parameters of the multibody system (docs/model.md): a load (a point
+// mass m_y, or a rigid body m_0, J_0, §15) hanging from n quadrotors on massless links,
+// and its state space.
 // Built once, shared read-only by integrators, controllers and writers; the mutable
 // workspace lives elsewhere.
 #include <limits>
@@ -24,12 +25,20 @@ struct VehicleParameters {
   std::optional<RotorParameters> rotors;
   // What joins it to the load (link.hpp); rigid by default, the paper's.
   LinkParameters link;
+  // ρ_i [m], where the link is attached to a rigid-body load, in its body frame; a point
+  // load takes only 0.
+  Vec3 rho = Vec3::Zero();
 };
 
 struct ModelParameters {
-  double m_y = 0.0;  // load mass [kg]
+  double m_y = 0.0;  // load mass [kg] (m_0 of a rigid body)
   double g = 9.81;   // gravitational acceleration [m/s²], along +e3
   std::vector<VehicleParameters> vehicles;
+  // A rigid-body load (docs/model.md §15): its attitude R_0 and body rate Ω_0 are state
+  // and its inertia J_0 about its centre of mass [kg m²] enters the equations; false:
+  // the paper's point mass.
+  bool rigid_body = false;
+  Mat3 J_0 = Mat3::Zero();
 };
 
 // Validated parameters with derived quantities cached (J⁻¹).
@@ -50,10 +59,16 @@ class Model {
   double inv_l(std::size_t i) const { return vehicles_[i].inv_l; }
   double inv_ml(std::size_t i) const { return vehicles_[i].inv_ml; }
   double total_mass() const { return total_mass_; }
+  // A rigid-body load: J_0, its inverse, and the attachment points ρ_i (body frame).
+  bool rigid_body() const { return p_.rigid_body; }
+  const Mat3& J_0() const { return p_.J_0; }
+  const Mat3& J_0_inv() const { return J_0_inv_; }
+  const Vec3& rho(std::size_t i) const { return vehicles_[i].rho; }
   const ModelParameters& parameters() const { return p_; }
   // The state space of the model: the paper's, R⁶ × (TS² × SO(3) × R³)ⁿ, then (R⁴)ᵐ for
   // the m vehicles whose rotors lag, then (R⁶)ᶜ with one mode each for the c links whose
-  // vehicle can fly free (cables, elastic cables).
+  // vehicle can fly free (cables, elastic cables), then SO(3) × R³ for a rigid-body
+  // load's attitude and body rate.
   const StateSpace& space() const { return *space_; }
   const std::shared_ptr<const StateSpace>& space_ptr() const { return space_; }
 
@@ -88,6 +103,7 @@ class Model {
   struct Vehicle {
     double m, l, inv_l, inv_ml;
     Mat3 J, J_inv;
+    Vec3 rho = Vec3::Zero();
     std::optional<Rotors> rotors;
     std::size_t rotor_x = npos, rotor_a = npos;
     std::shared_ptr<const Link> link;
@@ -96,6 +112,7 @@ class Model {
   ModelParameters p_;
   std::vector<Vehicle> vehicles_;
   double total_mass_ = 0.0;
+  Mat3 J_0_inv_ = Mat3::Zero();
   bool any_rotors_ = false, any_lagged_ = false, any_free_flight_ = false, any_pulls_ = false;
   std::shared_ptr<const StateSpace> space_;
 };

@@ -48,6 +48,13 @@ class State {
   Vec Omega(std::size_t i) { return Vec(vehicle(i) + 15); }
   ConstVec Omega(std::size_t i) const { return ConstVec(vehicle(i) + 15); }
 
+  // A rigid-body load's attitude R_0 and body rate Ω_0 (docs/model.md §15); only for a
+  // space with space().rigid_body().
+  Mat R0() { return Mat(x_.data() + space_->payload_x()); }
+  ConstMat R0() const { return ConstMat(x_.data() + space_->payload_x()); }
+  Vec Omega0() { return Vec(x_.data() + space_->payload_x() + 9); }
+  ConstVec Omega0() const { return ConstVec(x_.data() + space_->payload_x() + 9); }
+
   double* data() { return x_.data(); }
   const double* data() const { return x_.data(); }
   std::size_t size() const { return x_.size(); }
@@ -93,15 +100,19 @@ struct Inputs {
   explicit Inputs(std::size_t n) : vehicles(n) {}
 };
 
-// Forces from the environment, inertial frame: on the load and on each vehicle.
+// Forces from the environment, inertial frame: on the load and on each vehicle; and a
+// moment on a rigid-body load about its centre of mass, in its body frame (a point load
+// takes none: it is not read).
 struct ExternalForces {
   Vec3 load = Vec3::Zero();
   std::vector<Vec3> vehicles;
+  Vec3 load_moment = Vec3::Zero();
 
   ExternalForces() = default;
   explicit ExternalForces(std::size_t n) : vehicles(n, Vec3::Zero()) {}
   void clear() {
     load.setZero();
+    load_moment.setZero();
     for (Vec3& f : vehicles) f.setZero();
   }
 };
@@ -114,6 +125,7 @@ struct Accelerations {
   std::vector<Vec3> Omega_dot;
   std::vector<double> tension;
   std::vector<double> distance_ddot;  // ℓ̈_i of a slack cable, else 0
+  Vec3 Omega0_dot = Vec3::Zero();     // Ω̇_0 of a rigid-body load, else 0
 
   Accelerations() = default;
   explicit Accelerations(std::size_t n)

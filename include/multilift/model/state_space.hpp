@@ -64,6 +64,9 @@ std::shared_ptr<const Factor> rotation_factor();
 // A vehicle: TS² × SO(3) × R³ side by side in one element, coordinates (q, ω, R, Ω) and
 // algebra (w, r, θ, Ω̇ slot), the three factors above in one loop.
 std::shared_ptr<const Factor> vehicle_factor();
+// A rigid-body load's rotation: SO(3) × R³ in one element, coordinates (R_0, Ω_0) and
+// algebra (θ, Ω̇_0 slot); the field is (Ω_0, Ω̇_0) (docs/model.md §15).
+std::shared_ptr<const Factor> rigid_body_factor();
 
 // A named part of an element, as users see it ("q": 3 numbers at offset 0 of a link).
 // A 3×3 part is stored column by column.
@@ -104,6 +107,15 @@ class StateSpace {
   // Appends a block after those present (offsets are filled in).
   void add(FactorBlock b);
 
+  // Where a rigid-body load's attitude R_0 and body rate Ω_0 are (the block named
+  // "payload", docs/model.md §15): in the coordinates (R_0 at payload_x(), column by
+  // column, Ω_0 9 after it) and in the algebra (θ at payload_a(), Ω̇_0 3 after it); npos
+  // for a point load.
+  static constexpr std::size_t npos = static_cast<std::size_t>(-1);
+  bool rigid_body() const { return payload_x_ != npos; }
+  std::size_t payload_x() const { return payload_x_; }
+  std::size_t payload_a() const { return payload_a_; }
+
   // Where the paper's blocks are: the load first, then vehicle i at vehicles + stride·i,
   // in the coordinates (q, ω, R, Ω at 0, 3, 6, 15) and in the algebra (the link's slot
   // at 0, the attitude's at 6, the body rate's at 9).
@@ -115,6 +127,7 @@ class StateSpace {
   std::size_t n_;
   std::vector<FactorBlock> blocks_;
   std::size_t nx_ = 0, na_ = 0, nm_ = 0;
+  std::size_t payload_x_ = npos, payload_a_ = npos;
 };
 
 }  // namespace multilift

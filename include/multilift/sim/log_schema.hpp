@@ -41,6 +41,9 @@ class LogSchema {
 
   // The core channels, the CSV contract above.
   static const std::vector<ChannelGroup>& core_groups();
+  // A rigid-body load's attitude and body rate, right after the core:
+  //   R0_11..R0_33 (R_0 row by row), W0_x..z (Ω_0, body frame).
+  static const std::vector<ChannelGroup>& payload_groups();
   // The rotors of the vehicles listed (from 0; none: no group), after the core:
   //   rotori_1..4 (thrust of each rotor that acts), fci, Mci_x..z (the command),
   //   saturatedi (1 when the mixer had to cut the command).

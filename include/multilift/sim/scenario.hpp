@@ -40,16 +40,38 @@ struct VehicleSpec {
   RotorParameters rotors;
   bool has_link = false;  // absent: a rigid link
   LinkSpec link;
+  Vec3 attachment = Vec3::Zero();  // ρ_i, the link's end on a rigid-body load, load frame
   void describe(Archive& a);
 };
 
+// What a rigid-body load looks like: drawn by the replay page, and its inertia when
+// payload.inertia is not given (docs/model.md §15). Exactly one of them, or none.
+struct PayloadShape {
+  Vec3 box = Vec3::Zero();  // a × b × c along the body axes [m]
+  double bar = 0.0;         // a thin bar along body x [m]
+  double triangle = 0.0;    // an equilateral plate in the body x-y plane, one vertex on +x [m]
+  bool any() const { return !box.isZero(0.0) || bar != 0.0 || triangle != 0.0; }
+};
+
 struct PayloadSpec {
+  std::string type = "point";  // or "rigid-body" (docs/model.md §15)
   double mass = 0.0;
+  Mat3 inertia = Mat3::Zero();  // J_0 of a rigid body; zero: from the shape
   Vec3 position = Vec3::Zero();
   Vec3 velocity = Vec3::Zero();
+  Mat3 attitude = Mat3::Identity();  // R_0(0)
+  Vec3 body_rate = Vec3::Zero();     // Ω_0(0), body frame
+  bool has_shape = false;
+  PayloadShape shape;
   Vec3 external_force = Vec3::Zero();
+  bool rigid_body() const { return type == "rigid-body"; }
   void describe(Archive& a);
 };
+
+// The inertia of a uniform body of mass m and this shape about its centre (a box, an
+// equilateral plate); throws SpecError on `inertia` for a bar, whose inertia about its
+// axis a shape alone does not give.
+Mat3 shape_inertia(const PayloadShape& shape, double m);
 
 struct LogSpec {
   double every = 0.01;  // seconds between rows of trajectory.csv

@@ -65,4 +65,8 @@ std::shared_ptr<const Factor> vehicle_factor() {
       detail::Bundle<detail::SphereTangent, detail::Rotation, detail::Euclidean<3>>>();
 }
 
+std::shared_ptr<const Factor> rigid_body_factor() {
+  return kernel_factor<detail::Bundle<detail::Rotation, detail::Euclidean<3>>>();
+}
+
 }  // namespace multilift
