@@ -109,6 +109,13 @@ add_test(NAME python_cable_figures
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_cable_figures.py)
 set_tests_properties(python_cable_figures PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
 
+# A load that is a rigid body: its attitude and attachment points in the run reader and
+# the replay data, the attitude figure, from run folders made with
+# tests/python/rigid_body_fixture.py.
+add_test(NAME python_rigid_body
+  COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_rigid_body.py)
+set_tests_properties(python_rigid_body PROPERTIES ENVIRONMENT "${_report_env}" TIMEOUT 300)
+
 # How a flight ended (completed, lost, crashed, failed) in the index, the figures, the
 # replay data, multilift.run's Result and the sweep report.
 add_test(NAME python_outcome

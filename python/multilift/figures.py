@@ -18,6 +18,9 @@ writes into `out_dir` (default RUN_DIR/figures):
     wind.{png,svg}           the air velocity at the load, only for runs with wind
     cables.{png,svg}         for runs whose links are cables: |x_i - y| / l_i per link
                              (1 while taut, below 1 while slack)
+    load_attitude.{png,svg}  for a load that is a rigid body: the angle of R_0 from its
+                             initial value R_0(0), |Omega_0|, roll / pitch / yaw of R_0,
+                             and |e_R0| when the run logged the controller's eR0 columns
 
 When links are cables, the intervals where link i is slack are shaded in vehicle i's
 colour (a light band, "link i slack" in the legend) on the tension, link direction error,
@@ -31,6 +34,10 @@ summary.json "outcome", is marked on every time-series figure by a vertical line
 outcome's t, labelled e.g. "lost 3.21 s", in the colour the results index gives that
 result (runio.OUTCOME_COLORS); the title names the result. Completed and failed runs get
 no marker, and their figures are the same as before outcomes existed.
+
+For a rigid-body load the snapshot also draws the load's shape (its outline, at y with
+attitude R_0), its body axes and the attachment points, and ends each link at its
+attachment point p_i = y + R_0 rho_i; a point load is drawn as before.
 
 The 3D view shows z up: the y and z axes are reversed (a rotation by pi about e1 of the
 paper's e3-down frame), so tick labels still read in the stored frame.
@@ -236,6 +243,60 @@ def cable_curve(a, b, length, points=25, down=GRAVITY):
     return line + 4.0 * s * (u * (1.0 - u)) * n
 
 
+def rotation_angle(R_ref, R):
+    """Angle [rad] of the rotation R_ref^T R, for R (..., 3, 3): atan2 of sin and cos
+    (accurate near 0 and pi, where arccos of the trace is not)."""
+    M = np.swapaxes(np.asarray(R_ref, dtype=float), -1, -2) @ np.asarray(R, dtype=float)
+    axis = np.stack([M[..., 2, 1] - M[..., 1, 2], M[..., 0, 2] - M[..., 2, 0],
+                     M[..., 1, 0] - M[..., 0, 1]], axis=-1)
+    trace = M[..., 0, 0] + M[..., 1, 1] + M[..., 2, 2]
+    return np.arctan2(0.5 * np.linalg.norm(axis, axis=-1), 0.5 * (trace - 1.0))
+
+
+def roll_pitch_yaw(R):
+    """(..., 3) roll, pitch, yaw [rad] of R (..., 3, 3): the Z-Y-X angles of
+    R = Rz(yaw) Ry(pitch) Rx(roll) about the stored frame's axes (e3 down: a positive yaw
+    turns e1 towards e2)."""
+    R = np.asarray(R, dtype=float)
+    yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
+    pitch = np.arcsin(np.clip(-R[..., 2, 0], -1.0, 1.0))
+    roll = np.arctan2(R[..., 2, 1], R[..., 2, 2])
+    return np.stack([roll, pitch, yaw], axis=-1)
+
+
+def _unwrap(a):
+    """np.unwrap over the finite values (a spinning load's yaw stays continuous)."""
+    a = np.array(a, dtype=float, copy=True)
+    ok = np.isfinite(a)
+    if ok.any():
+        a[ok] = np.unwrap(a[ok])
+    return a
+
+
+def payload_edges(shape):
+    """The outline of a rigid-body load's shape in its body frame, centred at the origin,
+    as a list of (2, 3) segments: box a x b x c along x, y, z (12 edges); bar of length L
+    along x (1); equilateral triangle of side s in the x-y plane, centroid at the origin
+    and one vertex on +x (3). [] for None."""
+    if not shape:
+        return []
+    (kind, size), = shape.items()
+    if kind == "box":
+        h = 0.5 * np.asarray(size, dtype=float)
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
+                            for sz in (-1, 1)], dtype=float) * h
+        return [np.array([corners[a], corners[b]]) for a in range(8) for b in range(a + 1, 8)
+                if bin(a ^ b).count("1") == 1]
+    if kind == "bar":
+        return [np.array([[-0.5 * size, 0.0, 0.0], [0.5 * size, 0.0, 0.0]])]
+    if kind == "triangle":
+        r = size / np.sqrt(3.0)  # circumradius: centroid to vertex
+        v = [r * np.array([np.cos(a), np.sin(a), 0.0]) for a in
+             (0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0)]
+        return [np.array([v[j], v[(j + 1) % 3]]) for j in range(3)]
+    return []
+
+
 def _cable_marks(run):
     """What the figures mark for a run with cables (None without): for each cable link
     its slack intervals, and the events of the summary."""
@@ -331,14 +392,15 @@ def _snapshot(run, k, out_dir, title):
         if x is None:
             continue
         xi = x[k]
+        end = run.attachment_point(i)[k]  # y for a point load
         slack = run.channel("slack", i)
         if slack is not None and slack[k] >= 0.5 and np.all(np.isfinite(xi)):
             # a slack cable hangs between the vehicle and the load
-            cable = cable_curve(xi, y[k], run.link_length(i))
+            cable = cable_curve(xi, end, run.link_length(i))
             ax.plot(cable[:, 0], cable[:, 1], cable[:, 2], color="#333333", lw=1.2,
                     gid=f"slack-cable-{i}")
         else:
-            ax.plot([xi[0], y[k, 0]], [xi[1], y[k, 1]], [xi[2], y[k, 2]], color="#333333",
+            ax.plot([xi[0], end[0]], [xi[1], end[1]], [xi[2], end[2]], color="#333333",
                     lw=1.2)
         R = run.R(i)
         Rk = R[k] if R is not None else np.eye(3)
@@ -362,8 +424,10 @@ def _snapshot(run, k, out_dir, title):
         ax.text(label_at[0], label_at[1], label_at[2], str(i), color=c, fontsize=9,
                 fontweight="bold", ha="center", va="center")
 
-    ax.scatter([y[k, 0]], [y[k, 1]], [y[k, 2]], color="#111111", s=40, depthshade=False,
-               label="load $y$", zorder=5)
+    if run.rigid_body:
+        _rigid_load(ax, run, k, arm)
+    ax.scatter([y[k, 0]], [y[k, 1]], [y[k, 2]], color="#111111",
+               s=18 if run.rigid_body else 40, depthshade=False, label="load $y$", zorder=5)
     far_note = None
     if yd is not None and np.all(np.isfinite(yd[k])):
         if np.all(np.abs(yd[k] - centre) <= half):
@@ -393,6 +457,35 @@ def _snapshot(run, k, out_dir, title):
                  fontsize=8, style="italic")
     fig.subplots_adjust(left=0.02, right=0.96, bottom=0.04, top=0.94)
     return _save(fig, out_dir, "snapshot")
+
+
+BODY_AXIS_COLORS = ("#d62728", "#2ca02c", "#1f77b4")  # b1, b2, b3 of the load
+
+
+def _rigid_load(ax, run, k, arm):
+    """The rigid-body load in the snapshot at row k: its outline at y with attitude R_0,
+    its body axes b1, b2, b3 and the attachment points (in the vehicles' colours)."""
+    y = run.y[k]
+    R0 = run.load_attitude
+    Rk = R0[k] if R0 is not None and np.all(np.isfinite(R0[k])) else np.eye(3)
+    shape = run.payload_shape
+    for j, seg in enumerate(payload_edges(shape)):
+        p = y + seg @ Rk.T
+        ax.plot(p[:, 0], p[:, 1], p[:, 2], color="#555555", lw=1.6,
+                gid=f"load-edge-{j + 1}", label="load shape" if j == 0 else None)
+    rhos = [run.attachment(i) for i in range(1, run.n + 1)]
+    extent = max([float(np.linalg.norm(r)) for r in rhos] + [0.0])
+    if shape:
+        extent = max([extent] + [float(np.abs(seg).max()) for seg in payload_edges(shape)])
+    length = 0.6 * extent if extent > 0 else arm
+    for a in range(3):
+        tip = y + length * Rk[:, a]
+        ax.plot([y[0], tip[0]], [y[1], tip[1]], [y[2], tip[2]], color=BODY_AXIS_COLORS[a],
+                lw=1.4, gid=f"load-axis-{a + 1}")
+    for i, rho in enumerate(rhos, start=1):
+        p = y + Rk @ rho
+        ax.scatter([p[0]], [p[1]], [p[2]], color=vehicle_color(i), edgecolors="#111111",
+                   s=22, depthshade=False, zorder=6)
 
 
 def _load_position(run, out_dir, title, t_mark, end=None):
@@ -684,6 +777,66 @@ def _cables(run, out_dir, title, t_mark, cables, end=None):
     return _save(fig, out_dir, "cables")
 
 
+def _load_attitude(run, out_dir, title, t_mark, end=None):
+    t = run.t
+    s = slice(None, None, _stride(len(t)))
+    R0 = run.load_attitude
+    rate = run.load_rate
+    error = run.load_attitude_error
+    panels = 3 + (error is not None)
+    fig = Figure(figsize=(7.0, 2.0 + 1.9 * panels))
+    axes = fig.subplots(panels, 1, sharex=True)
+
+    ax = axes[0]
+    finite = np.nonzero(np.all(np.isfinite(R0.reshape(len(t), -1)), axis=1))[0]
+    ref = R0[finite[0]] if len(finite) else np.eye(3)
+    angle = np.degrees(rotation_angle(ref, R0))
+    ax.plot(t[s], angle[s], color=ACTUAL_COLOR, lw=1.3, gid="load-rotation-angle",
+            label="angle of $R_0(0)^T R_0(t)$")
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="best", frameon=False)
+    ax.set_ylabel("rotation from $R_0(0)$ [deg]")
+    ax.set_title(f"{title}: load attitude (rigid body)")
+
+    ax = axes[1]
+    if rate is None:
+        _note(ax, "no body rate $\\Omega_0$ logged in this run")
+    else:
+        ax.plot(t[s], _norms(rate)[s], color="#333333", lw=1.3, gid="load-body-rate",
+                label="$\\|\\Omega_0\\|$")
+        ax.set_ylim(bottom=0)
+        ax.legend(loc="best", frameon=False)
+    ax.set_ylabel("body rate $\\|\\Omega_0\\|$ [rad/s]")
+
+    ax = axes[2]
+    rpy = roll_pitch_yaw(R0)
+    # Roll and yaw unwrapped: a load spinning about e3 shows a straight line, not a saw.
+    rpy = np.degrees(np.column_stack([_unwrap(rpy[:, 0]), rpy[:, 1], _unwrap(rpy[:, 2])]))
+    for a, name in enumerate(("roll", "pitch", "yaw")):
+        ax.plot(t[s], rpy[s, a], color=BODY_AXIS_COLORS[a], lw=1.3, label=name,
+                gid=f"load-{name}")
+    ax.axhline(0.0, color="#999999", lw=0.7, zorder=0)
+    ax.legend(loc="best", ncol=3, frameon=False)
+    ax.set_ylabel("Z-Y-X angles of $R_0$ [deg]")
+
+    if error is not None:
+        ax = axes[3]
+        pos = _positive(_norms(error))
+        if np.any(np.isfinite(pos)):
+            ax.semilogy(t[s], pos[s], color="#333333", lw=1.3, gid="load-attitude-error",
+                        label="$\\|e_{R_0}\\|$")
+            ax.legend(loc="best", frameon=False)
+            _log_floor(ax, np.nanmax(pos))
+        else:
+            _note(ax, "$\\|e_{R_0}\\| = 0$ throughout")
+        ax.set_ylabel("attitude error $\\|e_{R_0}\\|$")
+    axes[-1].set_xlabel("t [s]")
+    _mark_time(axes, t_mark, t, end)
+    fig.align_ylabels(axes)
+    fig.tight_layout()
+    return _save(fig, out_dir, "load_attitude")
+
+
 def make_figures(run_dir, out_dir=None, at=None):
     """Write every figure of the run in `run_dir` as PNG and SVG; return the paths.
 
@@ -712,4 +865,6 @@ def make_figures(run_dir, out_dir=None, at=None):
             paths += _wind(run, out_dir, title, t_mark, end)
         if cables is not None:
             paths += _cables(run, out_dir, title, t_mark, cables, end)
+        if run.load_attitude is not None:
+            paths += _load_attitude(run, out_dir, title, t_mark, end)
     return paths

@@ -25,6 +25,20 @@ slack_intervals.
 runs written before summary.json had it), and "outcome_colors" the colour of each result
 as the results index shows it; the page badges the result and marks t on its scrubber and
 plots when the flight was lost or crashed.
+
+"payload" is null for a point load (and for runs written before loads could be rigid
+bodies: their data is otherwise as before). For a rigid-body load it is
+
+    {"type": "rigid-body",
+     "shape": {"box": [a, b, c]} | {"bar": L} | {"triangle": s} | null,
+     "R": R_0 of each shown frame, 9 per frame, row by row (body -> inertial), or null
+          when the run did not log it,
+     "attachments": [rho_1, ..., rho_n]  (each [x, y, z], body frame; [0, 0, 0]: centre)}
+
+in the stored frame, decimated with the other series (its rows count for the drawable
+ones). The page draws the shape at y with attitude R_0 (null shape: the body axes and
+attachment points only), the body axes and the attachment points, and ends link i, and
+a slack cable's sag, at p_i = y + R_0 rho_i instead of y.
 """
 
 from __future__ import annotations
@@ -133,6 +147,9 @@ def replay_data(run, max_frames=MAX_FRAMES):
     """The dict embedded in the page (stored frame; the page flips to z-up)."""
     # A diverged run ends in rows that cannot be drawn: show up to the last drawable one.
     ok = np.all(np.isfinite(run.y), axis=1)
+    R0 = run.load_attitude
+    if R0 is not None:
+        ok &= np.all(np.isfinite(R0.reshape(len(run), -1)), axis=1)
     for i in range(1, run.n + 1):
         for a in (run.x(i), run.R(i)):
             if a is not None:
@@ -183,6 +200,21 @@ def replay_data(run, max_frames=MAX_FRAMES):
         "intervals": event_intervals(run),
         "warnings": run.warnings,
         "cables": cable_data(run),
+        "payload": payload_data(run, sel),
+    }
+
+
+def payload_data(run, sel):
+    """The "payload" entry (see the module doc): None for a point load; `sel` picks the
+    shown frames of a series and encodes them."""
+    if not run.rigid_body:
+        return None
+    R0 = run.load_attitude
+    return {
+        "type": run.payload_type,
+        "shape": run.payload_shape,
+        "R": sel(R0.reshape(-1, 9)) if R0 is not None else None,
+        "attachments": [run.attachment(i).tolist() for i in range(1, run.n + 1)],
     }
 
 

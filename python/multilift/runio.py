@@ -22,6 +22,14 @@ Links that are cables, which go slack, add per vehicle i after every other colum
 list of events (when a link goes slack, when it snaps taut and with what impulse).
 `slack_intervals` turns a slack column into time intervals; `Run.cable_links`,
 `Run.slack`, `Run.distance` and `Run.cable_events` read them.
+
+A load that is a rigid body (summary.json "scenario" "payload" "type": "rigid-body"; a
+run without the key has a point load) adds its attitude R_0 (body -> inertial, columns
+`R0_11..R0_33`, row by row) and body rate Omega_0 (`W0_x..z`, body frame), and each
+vehicle's link ends at its attachment point p_i = y + R_0 rho_i, rho_i being
+"scenario" "vehicles"[i] "attachment" in the body frame (absent: the centre).
+`Run.rigid_body`, `Run.load_attitude`, `Run.load_rate`, `Run.payload_shape`,
+`Run.attachment(i)` and `Run.attachment_point(i)` read them.
 """
 
 from __future__ import annotations
@@ -49,6 +57,7 @@ FIGURE_FILES = (
 OPTIONAL_FIGURE_FILES = (
     ("wind", "wind at the load"),
     ("cables", "cables: distance / length"),
+    ("load_attitude", "load attitude (rigid body)"),
 )
 # The kinds of cable event in summary.json "cables" "events": a link goes slack, or snaps
 # taut again (with the impulse of the snap, N s).
@@ -75,6 +84,21 @@ OUTCOME_COLORS = {"completed": "#3fb984", "lost": "#f0883e", "crashed": "#e5534b
 # The figures mark the end of a flight that did not complete as planned; a failed run
 # has no time at which the flight ended, only where the log stops.
 MARKED_OUTCOMES = ("lost", "crashed")
+
+# The load's attitude, body rate and (when a controller logs it) attitude error, by their
+# CSV columns: the channels are found in the log schema by these columns, whatever the
+# schema names them, and read from the columns themselves when the schema does not list
+# them (a header read by a compiled module older than the rigid-body load).
+LOAD_ATTITUDE_COLUMNS = tuple(f"R0_{r}{c}" for r in "123" for c in "123")
+LOAD_RATE_COLUMNS = ("W0_x", "W0_y", "W0_z")
+LOAD_ATTITUDE_ERROR_COLUMNS = ("eR0_x", "eR0_y", "eR0_z")
+# summary.json "scenario" "payload" "type" of a load that is a rigid body; any other
+# value, or none, is a point load.
+RIGID_BODY = "rigid-body"
+# The shapes a rigid-body load may have ("scenario" "payload" "shape"), each with the
+# size it takes: box [a, b, c] along body x, y, z; bar of length L along body x;
+# equilateral triangle of side s in the body x-y plane, one vertex on +x.
+PAYLOAD_SHAPES = {"box": 3, "bar": 1, "triangle": 1}
 
 # Rotation by pi about e1: the paper's e3-down frame to a z-up display frame.
 DISPLAY = np.diag([1.0, -1.0, -1.0])
@@ -228,6 +252,31 @@ def cable_summary(summary):
     return {"links": links, "events": events}
 
 
+def _finite_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def payload_shape(scenario):
+    """The rigid-body load's shape of a resolved scenario (dict) as {"box": [a, b, c]},
+    {"bar": L} or {"triangle": s} (sizes positive, floats); None when the scenario gives
+    none, or one this reader does not know (then only the frame and attachment points
+    are drawn)."""
+    payload = scenario.get("payload") if isinstance(scenario, dict) else None
+    shape = payload.get("shape") if isinstance(payload, dict) else None
+    if not isinstance(shape, dict) or len(shape) != 1:
+        return None
+    (kind, size), = shape.items()
+    if kind not in PAYLOAD_SHAPES:
+        return None
+    if PAYLOAD_SHAPES[kind] == 1:
+        size = size[0] if isinstance(size, list) and len(size) == 1 else size
+        return {kind: float(size)} if _finite_number(size) and size > 0 else None
+    if isinstance(size, list) and len(size) == PAYLOAD_SHAPES[kind] and \
+            all(_finite_number(v) and v > 0 for v in size):
+        return {kind: [float(v) for v in size]}
+    return None
+
+
 def slack_event_count(summary):
     """How many times a link went slack (summary.json "cables"): the sum of the links'
     slack_events, else the number of "slack" events; None for a run without cables."""
@@ -351,7 +400,8 @@ class Run(LogView):
 
     # -- computed from the channels -------------------------------------------------------
     def link_length(self, i):
-        """l_i from the resolved scenario, else from |x_i - y|, else 1."""
+        """l_i from the resolved scenario, else from |x_i - p_i| (p_i = y for a point
+        load), else 1."""
         vehicles = self.scenario.get("vehicles")
         if isinstance(vehicles, list) and len(vehicles) >= i:
             v = vehicles[i - 1]
@@ -361,21 +411,96 @@ class Run(LogView):
                     return float(length)
         x = self.channel("x", i)
         if x is not None:
-            d = np.linalg.norm(x - self.y, axis=1)
+            d = np.linalg.norm(x - self.attachment_point(i), axis=1)
             d = d[np.isfinite(d)]
             if d.size:
                 return float(np.median(d))
         return 1.0
 
     def x(self, i):
-        """(N, 3) vehicle position: channel x, else y - l_i q_i."""
+        """(N, 3) vehicle position: channel x, else p_i - l_i q_i (p_i = y for a point
+        load)."""
         x = self.channel("x", i)
         if x is not None:
             return x
         q = self.channel("q", i)
         if q is None:
             return None
-        return self.y - self.link_length(i) * q
+        return self.attachment_point(i) - self.link_length(i) * q
+
+    # -- a load that is a rigid body -------------------------------------------------------
+    @property
+    def payload_type(self):
+        """summary.json "scenario" "payload" "type": "point" when absent (runs written
+        before rigid-body loads existed)."""
+        payload = self.scenario.get("payload")
+        kind = payload.get("type") if isinstance(payload, dict) else None
+        return kind if isinstance(kind, str) and kind else "point"
+
+    @property
+    def rigid_body(self):
+        """True when the load is a rigid body (its attitude may still be unlogged)."""
+        return self.payload_type == RIGID_BODY
+
+    def _by_columns(self, columns, shape):
+        """The array of a channel given by its CSV columns: the log schema's channel with
+        exactly these columns (whatever its name), else the columns themselves; None when
+        the CSV lacks any of them."""
+        for c in self.schema.values():
+            if tuple(c.columns) == columns:
+                return self._gather(c, None)
+        arrays = [self.columns.get(k) for k in columns]
+        if any(a is None for a in arrays):
+            return None
+        return np.ascontiguousarray(np.column_stack(arrays).reshape((-1,) + shape))
+
+    @property
+    def load_attitude(self):
+        """(N, 3, 3) R_0, body -> inertial, of a rigid-body load; None for a point load
+        or when not logged."""
+        if not self.rigid_body:
+            return None
+        cache = self.__dict__.setdefault("_channel_cache", {})
+        if ("_R0", None) not in cache:
+            cache[("_R0", None)] = self._by_columns(LOAD_ATTITUDE_COLUMNS, (3, 3))
+        return cache[("_R0", None)]
+
+    @property
+    def load_rate(self):
+        """(N, 3) Omega_0, body frame, of a rigid-body load; None otherwise."""
+        return self._by_columns(LOAD_RATE_COLUMNS, (3,)) if self.rigid_body else None
+
+    @property
+    def load_attitude_error(self):
+        """(N, 3) the controller's attitude error e_R0 of a rigid-body load when logged
+        (columns eR0_x..z); None otherwise."""
+        return self._by_columns(LOAD_ATTITUDE_ERROR_COLUMNS, (3,)) if self.rigid_body \
+            else None
+
+    @property
+    def payload_shape(self):
+        """The rigid-body load's shape (see payload_shape()); None for a point load."""
+        return payload_shape(self.scenario) if self.rigid_body else None
+
+    def attachment(self, i):
+        """(3,) rho_i, where link i is attached, in the load's body frame: "scenario"
+        "vehicles"[i] "attachment", zero (the centre) when absent or for a point load."""
+        vehicles = self.scenario.get("vehicles")
+        if self.rigid_body and isinstance(vehicles, list) and len(vehicles) >= i and \
+                isinstance(vehicles[i - 1], dict):
+            rho = vehicles[i - 1].get("attachment")
+            if isinstance(rho, list) and len(rho) == 3 and all(_finite_number(v) for v in rho):
+                return np.array(rho, dtype=float)
+        return np.zeros(3)
+
+    def attachment_point(self, i):
+        """(N, 3) where link i meets the load, p_i = y + R_0 rho_i (y for a point load,
+        or when R_0 is not logged)."""
+        rho = self.attachment(i)
+        R0 = self.load_attitude
+        if R0 is None or not np.any(rho):
+            return self.y
+        return self.y + R0 @ rho
 
     # -- cables that go slack ------------------------------------------------------------
     @property

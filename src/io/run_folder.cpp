@@ -22,7 +22,8 @@ bool report_file(const std::string& name) {
   static const std::set<std::string> names = [] {
     std::set<std::string> n;
     for (const char* stem :
-         {"snapshot", "load_position", "errors", "forces", "moments", "wind", "cables"})
+         {"snapshot", "load_position", "errors", "forces", "moments", "wind", "cables",
+          "load_attitude"})
       for (const char* ext : {".png", ".svg"})
         for (const char* tmp : {"", ".tmp"}) n.insert(std::string(stem) + ext + tmp);
     return n;

@@ -5,8 +5,9 @@
 // MULTILIFT_REPLAY     replay.html to test (default: one made here from a short run)
 // MULTILIFT_BIN        the CLI used for that run, for the two runs with rotors that
 //                      the tests of the shaded intervals, rotor limits and warnings open,
-//                      and for the run made into one with cables that go slack
-//                      (tests/python/cable_fixture.py) (default: build/multilift)
+//                      and for the runs made into one with cables that go slack
+//                      (tests/python/cable_fixture.py) and one whose load is a rigid body
+//                      (tests/python/rigid_body_fixture.py) (default: build/multilift)
 // MULTILIFT_REPLAY_TEMPLATE  bundled template (default: build/viewer/replay-template.html,
 //                      built with viewer/build.mjs when missing)
 // MULTILIFT_SCREENSHOT where to save the screenshot (default: build/test-artifacts/replay.png)
@@ -76,6 +77,16 @@ function rotorPage(kind) {
   const vehicles = kind === 'mixed' ? [1] : [1, 2, 3, 4];
   const sets = vehicles.flatMap((i) => ['--set', `vehicles.${i}.rotors=${ROTORS}`]);
   return runPage(`rotors-${kind}`, 'paper-relative-n4.yaml', ['--set', 'duration=1', ...sets]);
+}
+
+// 2 s of the three-vehicle figure-eight made into a run whose load is a rigid body: an
+// equilateral triangle of side 0.6 m spinning about e3 at 1.5 rad/s from a yaw of 0.3
+// rad, the links attached at its vertices.
+function rigidBodyPage() {
+  return runPage('rigid-body', 'figure-eight-n3.yaml', ['--set', 'duration=2'], (run) => {
+    execFileSync('/usr/bin/python3', [join(repo, 'tests', 'python', 'rigid_body_fixture.py'), run,
+      '--schema', '--error'], { stdio: 'pipe' });
+  });
 }
 
 // 2 s of the paper's run made into one whose links are cables: link 2 slack from 0.6 to
@@ -627,4 +638,106 @@ test('a crashed run: red badge with the reason, a mark at t on the scrubber and 
   assert.ok(Math.abs(now - Math.min(t, state.end)) < 1e-6, `time ${now}`);
   await p.screenshot({ path: SCREENSHOT.replace(/\.png$/, '-crashed.png') });
   assert.deepEqual(problems, []);
+});
+
+// ---- a load that is a rigid body ----------------------------------------------------------
+
+let rigidBody = null; // { page, file, summary }
+async function rigid() {
+  if (!rigidBody) {
+    const file = rigidBodyPage();
+    const p = await context.newPage();
+    watch(p);
+    await open(p, file);
+    rigidBody = { page: p, file, summary: summaryOf(file) };
+  }
+  await rigidBody.page.bringToFront();
+  return rigidBody;
+}
+
+// Row k of a run's trajectory.csv as {column: value}.
+function csvRow(file, k) {
+  const lines = readFileSync(join(dirname(file), 'trajectory.csv'), 'utf8').trim().split('\n');
+  const names = lines[0].split(',');
+  const values = lines[k + 1].split(',').map(Number);
+  return Object.fromEntries(names.map((n, j) => [n, values[j]]));
+}
+
+test('a point load: no rigid body drawn, links end at y', { skip: !!process.env.MULTILIFT_REPLAY }, async () => {
+  await page.bringToFront();
+  const state = await page.evaluate(() => ({
+    payload: window.multiliftReplay.payload(),
+    links: window.multiliftReplay.linkShapes(),
+    legend: document.getElementById('legend3d').textContent,
+    meta: document.getElementById('meta').textContent,
+  }));
+  assert.equal(state.payload, null);
+  assert.doesNotMatch(state.legend, /attachment|body axes/);
+  assert.doesNotMatch(state.meta, /rigid-body/);
+  for (const l of state.links) assert.ok(Math.abs(l.distance - l.length) < 1e-3 * l.length, JSON.stringify(l));
+});
+
+test('a rigid-body load: shape, body axes and attachment points drawn; links end at y + R_0 rho_i', async () => {
+  const { page: p, file, summary } = await rigid();
+  const rhos = summary.scenario.vehicles.map((v) => v.attachment);
+  const k = 130; // t = 1.3 s, a logged row (every 0.01 s), so no interpolation
+  const row = csvRow(file, k);
+  const state = await p.evaluate((t) => {
+    window.multiliftReplay.setTime(t);
+    return {
+      payload: window.multiliftReplay.payload(), links: window.multiliftReplay.linkShapes(),
+      legend: document.getElementById('legend3d').textContent,
+      meta: document.getElementById('meta').textContent,
+    };
+  }, row.t);
+  const pl = state.payload;
+  assert.ok(pl, 'payload() of a rigid-body run');
+  assert.equal(pl.type, 'rigid-body');
+  assert.deepEqual(pl.shape, { triangle: 0.6 });
+  for (const name of ['load-shape', 'load-edges', 'load-axis-1', 'load-axis-2', 'load-axis-3',
+    'attachment-1', 'attachment-2', 'attachment-3']) assert.ok(pl.drawn.includes(name), `${name} in ${pl.drawn}`);
+  assert.match(state.legend, /triangle, side 0\.6 m/);
+  assert.match(state.meta, /rigid-body load/);
+  // the attitude as drawn is the logged R_0 (a spin of 0.3 + 1.5 t about e3)
+  const R = [];
+  for (const r of '123') for (const c of '123') R.push(row[`R0_${r}${c}`]);
+  const a = 0.3 + 1.5 * row.t;
+  const spin = [Math.cos(a), -Math.sin(a), 0, Math.sin(a), Math.cos(a), 0, 0, 0, 1];
+  R.forEach((v, j) => {
+    assert.ok(Math.abs(pl.R[j] - v) < 1e-5, `R_0[${j}] drawn ${pl.R[j]}, logged ${v}`);
+    assert.ok(Math.abs(v - spin[j]) < 1e-9, `R_0[${j}] logged ${v}, expected ${spin[j]}`);
+  });
+  rhos.forEach((rho, i) => {
+    // p_i = y + R_0 rho_i in the stored frame, from the CSV row and the summary alone
+    const pi = [0, 1, 2].map((r) => row[`y_${'xyz'[r]}`] + R[3 * r] * rho[0] + R[3 * r + 1] * rho[1] + R[3 * r + 2] * rho[2]);
+    for (let c = 0; c < 3; c++) {
+      assert.ok(Math.abs(pl.attachments[i][c] - pi[c]) < 1e-5, `p_${i + 1}: drawn ${pl.attachments[i]}, expected ${pi}`);
+      assert.ok(Math.abs(state.links[i].end[c] - pi[c]) < 1e-5, `link ${i + 1} ends at ${state.links[i].end}, not ${pi}`);
+    }
+    // a rigid link: l_i from the vehicle to p_i (the fixture kept q_i and moved x_i)
+    const l = state.links[i];
+    assert.ok(Math.abs(l.distance - l.length) < 1e-4 * l.length, JSON.stringify(l));
+    assert.ok(pl.screen[i].visible, `attachment ${i + 1} on screen`);
+  });
+  // the attachment spheres are apart on the page (the triangle is not seen edge-on)
+  const d = Math.hypot(pl.screen[0].x - pl.screen[1].x, pl.screen[0].y - pl.screen[1].y);
+  assert.ok(d > 20, `attachments 1 and 2 only ${d.toFixed(1)} px apart`);
+  const { variance } = await canvasStats(p);
+  assert.ok(variance > 20, `canvas pixel variance ${variance.toFixed(2)}: blank?`);
+  await p.screenshot({ path: SCREENSHOT.replace(/\.png$/, '-rigid-body.png') });
+  assert.deepEqual(problems, []);
+});
+
+test('a rigid-body load turns between frames and with the scrubber', async () => {
+  const { page: p } = await rigid();
+  const at = (t) => p.evaluate((t) => { window.multiliftReplay.setTime(t); return window.multiliftReplay.payload(); }, t);
+  const a = await at(0.5);
+  const b = await at(1.5);
+  // yaw from the drawn R_0: 0.3 + 1.5 t
+  const yaw = (pl) => Math.atan2(pl.R[3], pl.R[0]);
+  const wrap = (x) => Math.atan2(Math.sin(x), Math.cos(x));
+  assert.ok(Math.abs(wrap(yaw(a) - (0.3 + 0.75))) < 1e-4, `yaw at 0.5 s: ${yaw(a)}`);
+  assert.ok(Math.abs(wrap(yaw(b) - (0.3 + 2.25))) < 1e-4, `yaw at 1.5 s: ${yaw(b)}`);
+  const mid = await at(1.005); // half-way between two logged rows: slerp
+  assert.ok(Math.abs(wrap(yaw(mid) - (0.3 + 1.5 * 1.005))) < 1e-4, `yaw at 1.005 s: ${yaw(mid)}`);
 });

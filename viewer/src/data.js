@@ -120,6 +120,38 @@ function outcome(raw, status, colors) {
   return o;
 }
 
+// A rigid-body load's shape, {box: [a, b, c]} | {bar: L} | {triangle: s} with positive
+// sizes, as {kind, size}; null when absent or not one of these (then only the body axes
+// and the attachment points are drawn).
+const SHAPE_SIZES = { box: 3, bar: 1, triangle: 1 };
+function shape(raw) {
+  if (!raw || typeof raw !== 'object' || Array.isArray(raw)) return null;
+  const keys = Object.keys(raw);
+  if (keys.length !== 1 || !(keys[0] in SHAPE_SIZES)) return null;
+  const kind = keys[0];
+  let size = raw[kind];
+  if (SHAPE_SIZES[kind] === 1 && Array.isArray(size) && size.length === 1) size = size[0];
+  const ok = (v) => typeof v === 'number' && Number.isFinite(v) && v > 0;
+  if (SHAPE_SIZES[kind] === 1) return ok(size) ? { kind, size } : null;
+  return Array.isArray(size) && size.length === 3 && size.every(ok) ? { kind, size: size.slice() } : null;
+}
+
+// The load of a rigid-body run: its attitude R_0 per frame (display frame, P R_0 P), its
+// shape, and the attachment points rho_i in the display body frame (P rho_i); null for a
+// point load (and for data written before loads could be rigid bodies).
+function payload(raw, n, frames) {
+  if (!raw || typeof raw !== 'object' || raw.type !== 'rigid-body') return null;
+  const list = Array.isArray(raw.attachments) ? raw.attachments : [];
+  const attachments = [];
+  for (let i = 0; i < n; i++) {
+    const a = list[i];
+    const ok = Array.isArray(a) && a.length === 3 && a.every((v) => typeof v === 'number' && Number.isFinite(v));
+    attachments.push(ok ? [a[0], -a[1], -a[2]] : [0, 0, 0]);
+  }
+  const R = Array.isArray(raw.R) && raw.R.length === 9 * frames ? rotationsToDisplay(raw.R) : null;
+  return { type: raw.type, shape: shape(raw.shape), R, attachments };
+}
+
 export function prepare(raw) {
   const t = Float64Array.from(raw.t || []);
   if (t.length === 0) throw new Error('multilift: the run has no frames');
@@ -162,6 +194,7 @@ export function prepare(raw) {
     // null: the run predates the checks; [] : checked, nothing impossible happened
     warnings: Array.isArray(raw.warnings) ? raw.warnings.map(String) : null,
     cables: cables(raw.cables, vehicles.length),
+    payload: payload(raw.payload, vehicles.length, t.length),
   };
 }
 

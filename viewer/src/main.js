@@ -40,6 +40,7 @@ function header(run) {
     run.framesShown < run.framesLogged ? `${run.framesShown} of ${run.framesLogged} logged frames shown` : `${run.framesShown} frames`,
     run.framesDropped ? `last ${run.framesDropped} logged rows not finite (not shown)` : null,
     run.cables ? cableCount(run) : null,
+    run.payload ? 'rigid-body load' : null,
     run.scenarioFile || null,
     run.version ? `multilift ${run.version}` : null,
   ];
@@ -118,6 +119,13 @@ function eventTicks(run, layer, seek) {
   return ticks;
 }
 
+function shapeText(sh) {
+  const m = (v) => `${+v.toPrecision(3)} m`;
+  if (sh.kind === 'box') return `box ${sh.size.map((v) => +v.toPrecision(3)).join(' × ')} m`;
+  if (sh.kind === 'bar') return `bar ${m(sh.size)}`;
+  return `triangle, side ${m(sh.size)}`;
+}
+
 function legend(run) {
   const el = $('legend3d');
   const row = (swatchClass, color, text) => {
@@ -132,7 +140,12 @@ function legend(run) {
     el.appendChild(r);
   };
   for (const v of run.vehicles) row('', v.color, `vehicle ${v.index}`);
-  row('dot', '#f2f2f2', 'load');
+  row('dot', '#f2f2f2', run.payload ? 'load centre y' : 'load');
+  if (run.payload) {
+    if (run.payload.shape) row('', '#c9d3e0', `load: ${shapeText(run.payload.shape)}, attitude R_0`);
+    row('', '#e5534b', 'load body axes b1 (red), b2 (green), b3 (blue)');
+    row('dot', '#b8c0cc', 'attachment points p_i = y + R_0 ρ_i');
+  }
   if (run.yd) row('dash', '#ff5a52', 'desired load path y_d');
   row('', '#5b9cff', 'actual load path y');
   if (run.cables || run.vehicles.some((v) => v.slack)) {
@@ -358,6 +371,7 @@ function start() {
     plotMarks: () => plots.drawnMarks(),
     cables: run.cables ? JSON.parse(JSON.stringify(run.cables)) : null,
     linkShapes: () => (view ? view.linkShapes() : null),
+    payload: () => (view ? view.payloadState() : null),
     eventTicks: () => ticks.map((el) => {
       const r = el.getBoundingClientRect();
       return {

@@ -130,6 +130,84 @@ function quadrotorModel(color, arm, index) {
   return g;
 }
 
+const BODY_COLOR = 0xc9d3e0; // a rigid-body load: semi-transparent faces, lighter edges
+const BODY_EDGE_COLOR = 0xf2f2f2;
+const BODY_AXIS_COLORS = [0xe5534b, 0x3fb984, 0x5b9cff]; // b1, b2, b3, as e1, e2, e3
+
+// The shape of a rigid-body load in its display-body frame (P = diag(1, -1, -1) applied
+// to the stored body frame), centred at the origin, as a mesh geometry: box a x b x c
+// along x, y, z; bar of length L along x (a thin square rod); equilateral triangle of
+// side s in the x-y plane, centroid at the origin and one vertex on +x (its other two
+// vertices at 120 and 240 degrees in the stored frame, mirrored in y by P).
+function shapeGeometry(shape, thickness) {
+  if (shape.kind === 'box') return new THREE.BoxGeometry(shape.size[0], shape.size[1], shape.size[2]);
+  if (shape.kind === 'bar') {
+    const w = Math.max(0.03 * shape.size, thickness);
+    return new THREE.BoxGeometry(shape.size, w, w);
+  }
+  const r = shape.size / Math.sqrt(3); // circumradius
+  const v = [0, 1, 2].map((j) => {
+    const a = (2 * Math.PI * j) / 3;
+    return [r * Math.cos(a), -r * Math.sin(a), 0];
+  });
+  const geom = new THREE.BufferGeometry();
+  geom.setAttribute('position', new THREE.BufferAttribute(new Float32Array(v.flat()), 3));
+  geom.setIndex([0, 2, 1]); // counter-clockwise seen from display +z (stored -e3, up when level)
+  geom.computeVertexNormals();
+  return geom;
+}
+
+// How far the body's drawing reaches from its centre: its shape's and its attachment
+// points'; 0 when it has neither.
+function bodyExtent(payload) {
+  let r = 0;
+  for (const a of payload.attachments) r = Math.max(r, Math.hypot(a[0], a[1], a[2]));
+  const sh = payload.shape;
+  if (sh) {
+    r = Math.max(r, sh.kind === 'box' ? 0.5 * Math.hypot(...sh.size) : sh.kind === 'bar' ? 0.5 * sh.size
+      : sh.size / Math.sqrt(3));
+  }
+  return r;
+}
+
+// The rigid-body load as a group in its display-body frame: the shape (semi-transparent,
+// with its edges), the body axes b1, b2, b3 (drawn where they point in the display: b2 and
+// b3 along -y and -z of that frame) and a small sphere at each attachment point in the
+// colour of its vehicle.
+function rigidBodyModel(payload, vehicles, meanL) {
+  const g = new THREE.Group();
+  const extent = bodyExtent(payload);
+  if (payload.shape) {
+    const geom = shapeGeometry(payload.shape, 0.02 * meanL);
+    const faces = new THREE.Mesh(geom, new THREE.MeshStandardMaterial({
+      color: BODY_COLOR, roughness: 0.6, metalness: 0.1, transparent: true, opacity: 0.35,
+      side: THREE.DoubleSide, depthWrite: false,
+    }));
+    faces.name = 'load-shape';
+    const edges = new THREE.LineSegments(new THREE.EdgesGeometry(geom),
+      new THREE.LineBasicMaterial({ color: BODY_EDGE_COLOR }));
+    edges.name = 'load-edges';
+    g.add(faces, edges);
+  }
+  const len = Math.max(0.6 * extent, 0.25 * meanL); // visible also on a small body
+  const axes = [[1, 0, 0], [0, -1, 0], [0, 0, -1]];
+  axes.forEach((d, a) => {
+    const arrow = new THREE.ArrowHelper(new THREE.Vector3(...d), new THREE.Vector3(), len,
+      BODY_AXIS_COLORS[a], len * 0.18, len * 0.09);
+    arrow.name = `load-axis-${a + 1}`;
+    g.add(arrow);
+  });
+  const sphere = new THREE.SphereGeometry(0.035 * meanL, 14, 10);
+  payload.attachments.forEach((p, j) => {
+    const color = new THREE.Color(vehicles[j] ? vehicles[j].color : '#cccccc').getHex();
+    const m = new THREE.Mesh(sphere, new THREE.MeshStandardMaterial({ color, emissive: color, emissiveIntensity: 0.4 }));
+    m.position.set(p[0], p[1], p[2]);
+    m.name = `attachment-${j + 1}`;
+    g.add(m);
+  });
+  return g;
+}
+
 function lineFrom(points, material) {
   const geom = new THREE.BufferGeometry();
   geom.setAttribute('position', new THREE.BufferAttribute(points, 3));
@@ -242,6 +320,22 @@ export class ReplayScene {
       new THREE.MeshStandardMaterial({ color: LOAD_COLOR, roughness: 0.35, metalness: 0.2 }));
     scene.add(this.load);
 
+    // A rigid-body load: its shape, body axes and attachment points turn with R_0 about
+    // y; the links end at the attachment points. A point load is drawn as it always was.
+    this.payload = run.payload;
+    this.body = null;
+    this.bodyQuats = null;
+    this.attach = [];
+    if (run.payload) {
+      this.body = rigidBodyModel(run.payload, run.vehicles, meanL);
+      scene.add(this.body);
+      this.bodyQuats = run.payload.R ? quaternions(run.payload.R, this.frames) : null;
+      this.attach = run.payload.attachments.map((a) => new THREE.Vector3(a[0], a[1], a[2]));
+      this.load.scale.setScalar(0.6); // the centre, smaller: the body axes start there
+      this.bodyExtent = bodyExtent(run.payload);
+    }
+    this.ends = run.vehicles.map(() => new THREE.Vector3());
+
     this.models = [];
     this.links = [];
     this.linkState = [];
@@ -297,7 +391,7 @@ export class ReplayScene {
     this.followOffset = target.clone().sub(this.load.position);
     let radius = 0.5 * this.size;
     for (const m of this.models) radius = Math.max(radius, m.position.distanceTo(target) + 0.35 * this.size);
-    radius = Math.max(radius, this.load.position.distanceTo(target) + 0.1 * this.size);
+    radius = Math.max(radius, this.load.position.distanceTo(target) + 0.1 * this.size + (this.bodyExtent || 0));
     const halfV = (this.camera.fov * Math.PI) / 360;
     const halfH = Math.atan(Math.tan(halfV) * this.camera.aspect);
     const dist = (radius / Math.sin(Math.min(halfV, halfH))) * 1.5;
@@ -351,6 +445,19 @@ export class ReplayScene {
     const { k, a } = locate(run.t, this.time);
     lerp3(run.y, k, a, this.load.position);
     if (this.desiredMark) lerp3(run.yd, k, a, this.desiredMark.position);
+    if (this.body) {
+      this.body.position.copy(this.load.position);
+      if (this.bodyQuats) {
+        this.qa.fromArray(this.bodyQuats, 4 * k);
+        if (a > 0 && k + 1 < this.frames) this.qa.slerp(this.qb.fromArray(this.bodyQuats, 4 * k + 4), a);
+        this.body.quaternion.copy(this.qa);
+      }
+    }
+    // where each link meets the load: p_i = y + R_0 rho_i (y for a point load)
+    this.ends.forEach((end, j) => {
+      end.copy(this.load.position);
+      if (this.body && this.attach[j]) end.add(this.tmp.copy(this.attach[j]).applyQuaternion(this.body.quaternion));
+    });
     run.vehicles.forEach((v, j) => {
       const model = this.models[j];
       lerp3(v.x, k, a, model.position);
@@ -364,9 +471,13 @@ export class ReplayScene {
       const link = this.links[j];
       const near = a < 0.5 || k + 1 >= this.frames ? k : k + 1;
       const slack = !!(v.slack && v.slack[near] >= 0.5);
-      const sag = drawCable(link.geometry, model.position, this.load.position, v.linkLength, slack);
+      const end = this.ends[j];
+      const sag = drawCable(link.geometry, model.position, end, v.linkLength, slack);
       link.material.color.setHex(slack ? SLACK_COLOR : LINK_COLOR);
-      this.linkState[j] = { slack, sag, distance: model.position.distanceTo(this.load.position), length: v.linkLength };
+      this.linkState[j] = {
+        slack, sag, distance: model.position.distanceTo(end), length: v.linkLength,
+        end: [end.x, -end.y, -end.z], // stored frame (e3 down)
+      };
     });
     this.applyTrail();
     if (this.follow) this.followLoad();
@@ -399,9 +510,32 @@ export class ReplayScene {
     return this.screenPosition(this.load.position);
   }
 
+  // The rigid-body load as drawn now, in the stored frame (e3 down): its type and shape,
+  // its attitude R_0 (row-major, body -> inertial), the attachment points p_i and where
+  // the attachment spheres are on the page; null for a point load.
+  payloadState() {
+    if (!this.body) return null;
+    this.body.updateMatrixWorld(true);
+    const m = new THREE.Matrix4().makeRotationFromQuaternion(this.body.quaternion).elements; // column-major
+    const Rd = [[m[0], m[4], m[8]], [m[1], m[5], m[9]], [m[2], m[6], m[10]]];
+    const P = [1, -1, -1];
+    const R = [];
+    for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) R.push(P[r] * Rd[r][c] * P[c]);
+    const spheres = this.body.children.filter((c) => c.name.startsWith('attachment-'));
+    return {
+      type: this.payload.type,
+      shape: this.payload.shape ? { [this.payload.shape.kind]: this.payload.shape.size } : null,
+      R,
+      attachments: this.ends.map((e) => [e.x, -e.y, -e.z]),
+      screen: spheres.map((sp) => this.screenPosition(sp.getWorldPosition(new THREE.Vector3()))),
+      drawn: this.body.children.map((c) => c.name).filter(Boolean),
+    };
+  }
+
   // Each link as drawn now: slack or not, the sag depth, the distance between its ends,
-  // the points drawn (2: a straight segment) and how far the middle of the line lies
-  // below the middle of the chord (display z, m).
+  // the end at the load (stored frame: the attachment point p_i, y for a point load), the
+  // points drawn (2: a straight segment) and how far the middle of the line lies below the
+  // middle of the chord (display z, m).
   linkShapes() {
     return this.links.map((link, j) => {
       const p = link.geometry.attributes.position;
