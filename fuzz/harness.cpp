@@ -101,7 +101,8 @@ std::string scenario_text(std::string_view data) {
 
 std::string set_assignments(std::string_view data) {
   static const std::vector<std::string> names = {"paper-relative-n4", "paper-inertial-n4",
-                                                 "tossed-load-n3-cables", "realistic-relative-n4"};
+                                                 "tossed-load-n3-cables", "realistic-relative-n4",
+                                                 "rigid-body-toss-n3-cables"};
   static const std::vector<std::string> bases = [] {
     std::vector<std::string> texts;
     for (const std::string& n : names)

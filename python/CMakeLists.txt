@@ -65,6 +65,11 @@ if(MULTILIFT_BUILD_TESTS)
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
             ${PROJECT_SOURCE_DIR}/tests/python/test_env.py)
   set_tests_properties(python_env PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+  # A rigid-body load in Scenario, Simulator, Env, VectorEnv and a run read back.
+  add_test(NAME python_rigid_body_api
+    COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider
+            ${PROJECT_SOURCE_DIR}/tests/python/test_rigid_body_api.py)
+  set_tests_properties(python_rigid_body_api PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
   # multilift.reference, references written in Python, bad waypoint lists.
   add_test(NAME python_references
     COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider

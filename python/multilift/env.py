@@ -23,13 +23,15 @@ from .simulator import _UNSET, Simulator, _check_perturbation, _renamed, _whole
 from .spaces import Box
 
 # Observation parts: the load's, then per vehicle (in the order given within each).
-LOAD_PARTS = {"e_y": 3, "e_ydot": 3, "y": 3, "y_dot": 3, "y_d": 3, "t": 1}
+LOAD_PARTS = {"e_y": 3, "e_ydot": 3, "y": 3, "y_dot": 3, "y_d": 3, "t": 1, "R0": 9, "Omega0": 3}
 VEHICLE_PARTS = {"e_q": 3, "e_omega": 3, "e_R": 3, "e_Omega": 3, "q": 3, "omega": 3, "R": 9,
                  "Omega": 3}
 # The default with a geometric controller: the errors of its law, (15), (23), (31).
 ERROR_OBSERVATION = ("e_y", "e_ydot", "e_q", "e_omega", "e_R", "e_Omega")
 # The default without one (open loop), and the layout of the Env of earlier releases.
 STATE_OBSERVATION = ("y", "y_dot", "y_d", "q", "omega", "R", "Omega")
+# A rigid-body load's attitude and body rate, added to either default (docs/model.md §15).
+RIGID_BODY_OBSERVATION = ("R0", "Omega0")
 DEFAULT_REWARD = {"e_y": 1.0, "e_ydot": 0.0, "effort": 1e-3}
 DEFAULT_BOUNDS = 10.0          # m: half-width of the box about the load's initial position
 # N: off. The paper's inverted pendulum pushes on its link by design, and its
@@ -58,6 +60,8 @@ def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
     geometric = sim.controller_type in ("relative", "inertial")
     if observation is None:
         observation = ERROR_OBSERVATION if geometric else STATE_OBSERVATION
+        if sim.scenario.payload.get("type", "point") == "rigid-body":
+            observation = observation + RIGID_BODY_OBSERVATION
     if isinstance(observation, str):
         observation = (observation,)
     parts = tuple(observation)
@@ -205,7 +209,9 @@ class Env(_Closable):
     observation: parts in the order given, the load's first, then per vehicle: e_y,
     e_ydot, e_q, e_omega, e_R, e_Omega (the errors of the scenario's law at the true
     state; the default with a geometric controller), y, y_dot, y_d, q, omega, R (9,
-    row-major), Omega, t (STATE_OBSERVATION is the default for open loop).
+    row-major), Omega, t (STATE_OBSERVATION is the default for open loop); with a
+    rigid-body load also R0 (9, row-major) and Omega0, its attitude and body rate, which
+    either default then ends with.
     reward: -w_e_y |y - y_d| - w_e_ydot |ẏ - ẏ_d| - w_effort |action|², weights
     DEFAULT_REWARD unless given. terminated: the load or a vehicle leaves `bounds` (a
     half-width [m] about the load's initial position, default 10, or (low, high)), a

@@ -17,7 +17,7 @@ namespace {
 
 using ObsPart = EnvTask::Part;
 
-constexpr std::array<std::pair<ObsPart, const char*>, 14> part_names{{
+constexpr std::array<std::pair<ObsPart, const char*>, 16> part_names{{
     {ObsPart::e_y, "e_y"},
     {ObsPart::e_ydot, "e_ydot"},
     {ObsPart::e_q, "e_q"},
@@ -32,6 +32,8 @@ constexpr std::array<std::pair<ObsPart, const char*>, 14> part_names{{
     {ObsPart::R, "R"},
     {ObsPart::Omega, "Omega"},
     {ObsPart::t, "t"},
+    {ObsPart::R0, "R0"},
+    {ObsPart::Omega0, "Omega0"},
 }};
 
 bool is_error_part(ObsPart p) {
@@ -68,7 +70,7 @@ bool is_vehicle_part(EnvTask::Part p) {
 }
 
 std::size_t observation_part_size(EnvTask::Part p) {
-  return p == ObsPart::R ? 9 : p == ObsPart::t ? 1 : 3;
+  return p == ObsPart::R || p == ObsPart::R0 ? 9 : p == ObsPart::t ? 1 : 3;
 }
 
 EnvBatch::EnvBatch(std::vector<std::shared_ptr<Simulator>> sims,
@@ -95,6 +97,12 @@ EnvBatch::EnvBatch(std::vector<std::shared_ptr<Simulator>> sims,
           "); environment " + std::to_string(i) + " has " + std::to_string(e.sim->model().n()));
     e.f.assign(n_, 0.0);
     e.M.assign(n_, Vec3::Zero());
+    for (ObsPart p : task_.observation)
+      if ((p == ObsPart::R0 || p == ObsPart::Omega0) && !e.sim->model().rigid_body())
+        throw std::invalid_argument(std::string("observation: ") + observation_part_name(p) +
+                                    " is the attitude of a rigid-body load, but environment " +
+                                    std::to_string(i) +
+                                    " carries a point load (payload.type: point)");
     if (!needs_law_) continue;
     const ControllerConfig* config = geometric_config(scenarios[i].controller);
     if (!config) {
@@ -164,6 +172,13 @@ bool EnvBatch::observe(std::size_t i, double* obs) {
         break;
       case ObsPart::t:
         *out++ = t;
+        break;
+      case ObsPart::R0:
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) *out++ = x.R0()(r, c);
+        break;
+      case ObsPart::Omega0:
+        out = put(out, x.Omega0());
         break;
       default:
         break;

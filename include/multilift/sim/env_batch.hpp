@@ -26,8 +26,9 @@ struct EnvTask {
   // Observation parts. The errors are those of the scenario's geometric law (15), (23),
   // (31) evaluated on the true state at the current time, whatever the action mode;
   // e_R and e_Omega are zero in the simplified model.
-  enum class Part { e_y, e_ydot, e_q, e_omega, e_R, e_Omega, y, y_dot, y_d, q, omega, R, Omega, t };
-  // Laid out as: the load's parts (e_y, e_ydot, y, y_dot, y_d, t) in the order given,
+  enum class Part { e_y, e_ydot, e_q, e_omega, e_R, e_Omega, y, y_dot, y_d, q, omega, R, Omega, t, R0, Omega0 };
+  // Laid out as: the load's parts (e_y, e_ydot, y, y_dot, y_d, t, and a rigid-body
+  // load's R0, Omega0) in the order given,
   // then for each vehicle its parts (e_q, e_omega, e_R, e_Omega, q, omega, R, Omega)
   // in the order given. R is row-major.
   std::vector<Part> observation{Part::e_y,     Part::e_ydot, Part::e_q,
@@ -50,7 +51,7 @@ struct EnvTask {
 EnvTask::Part observation_part(const std::string& name);
 const char* observation_part_name(EnvTask::Part p);
 bool is_vehicle_part(EnvTask::Part p);
-// Numbers of the part: 3, or 9 for R, 1 for t.
+// Numbers of the part: 3, or 9 for R and R0, 1 for t.
 std::size_t observation_part_size(EnvTask::Part p);
 
 class EnvBatch {
