@@ -228,6 +228,7 @@ class Env(_Closable):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
     ERROR_OBSERVATION = ERROR_OBSERVATION
     STATE_OBSERVATION = STATE_OBSERVATION
+    RIGID_BODY_OBSERVATION = RIGID_BODY_OBSERVATION
 
     def __init__(self, scenario, mode="add", substeps=None, initial_perturbation=0.0, *,
                  observation=None, reward=None, bounds=None, max_compression=None,
