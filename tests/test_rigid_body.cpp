@@ -12,7 +12,9 @@
 #include "multilift/geometry/so3.hpp"
 #include "multilift/integrate/integrator.hpp"
 #include "multilift/model/dynamics.hpp"
+#include "multilift/io/scenario_yaml.hpp"
 #include "multilift/model/link_problems.hpp"
+#include "multilift/sim/simulator.hpp"
 #include "scenario_run.hpp"
 #include "support.hpp"
 
@@ -513,6 +515,37 @@ TEST(RigidBody, AttachmentsAtTheCentreFlyThePointLoadAndSpinFreely) {
     EXPECT_NEAR(body.at(k, "energy") - point.at(k, "energy"), 0.5 * W.dot(J.cwiseProduct(W)),
                 1e-12 * (1.0 + std::abs(point.at(k, "energy"))));
   }
+}
+
+// A box at rest, tilted, with zero thrust: every body falls freely with g and nothing
+// turns, so its lowest corner reaches the ground at sqrt(2 Δz/g), Δz from that corner
+// (not from the centre, nor from the attachment points on the top face).
+TEST(RigidBody, ATiltedBoxReachesTheGroundWithItsLowestCorner) {
+  const std::string yaml =
+      "name: box-drop\n"
+      "duration: 3\n"
+      "payload: {type: rigid-body, mass: 1.0, shape: {box: [0.8, 0.5, 0.3]},\n"
+      "          attitude: [[0.8660254037844387, 0, 0.5], [0, 1, 0], [-0.5, 0, 0.8660254037844387]]}\n"
+      "vehicles:\n"
+      "  - {mass: 0.5, inertia: [0.01, 0.01, 0.02], link_length: 1, attachment: [0.4, 0.25, -0.15]}\n"
+      "  - {mass: 0.5, inertia: [0.01, 0.01, 0.02], link_length: 1, attachment: [-0.4, 0.25, -0.15]}\n"
+      "  - {mass: 0.5, inertia: [0.01, 0.01, 0.02], link_length: 1, attachment: [0, -0.25, -0.15]}\n"
+      "controller: {type: open-loop, thrust: [0, 0, 0]}\n"
+      "environment: {ground: {z: 2.0}}\n";
+  const Scenario s = parse_scenario(yaml, "box-drop.yaml");
+  Simulator sim(s);
+  ASSERT_TRUE(sim.run());
+  // The lowest corner: the largest z of R_0 (±0.4, ±0.25, ±0.15), 0.4·0.5 + 0.15·0.866.
+  const double corner = 0.4 * 0.5 + 0.15 * 0.8660254037844387;
+  const double t_c = std::sqrt(2.0 * (2.0 - corner) / s.gravity);
+  const FlightOutcome f = sim.flight();
+  EXPECT_EQ(f.result, FlightResult::crashed) << f.reason;
+  EXPECT_NE(f.reason.find("the load reached the ground"), std::string::npos) << f.reason;
+  // Bracketed to 1e-13 s (hybrid_step.cpp), as the point load's contact.
+  EXPECT_NEAR(f.t, t_c, 1e-10);
+  // A start with a corner on the ground is refused, though the centre is above it.
+  EXPECT_THROW(Simulator(parse_scenario(yaml, "box-drop.yaml", {"environment.ground.z=0.3"})),
+               SpecError);
 }
 
 }  // namespace

@@ -11,9 +11,10 @@ import numpy as np
 
 from .runio import VEHICLE_COLORS, rotation_to_display, to_display
 
-def snapshot(y, y_d, x, R, t, size=(480, 480), title=None):
+def snapshot(y, y_d, x, R, t, size=(480, 480), title=None, attachments=None):
     """uint8 array (height, width, 3): the load y (3,), its reference y_d (3,), vehicles
-    at x (n, 3) with attitudes R (n, 3, 3), links from each vehicle to the load."""
+    at x (n, 3) with attitudes R (n, 3, 3), links from each vehicle to the load, or to
+    its attachment point on a rigid-body load (attachments (n, 3), inertial, given)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d projection)
@@ -27,9 +28,13 @@ def snapshot(y, y_d, x, R, t, size=(480, 480), title=None):
     pts = np.vstack([Y[None, :], X]) if len(X) else Y[None, :]
     reach = float(np.max(np.linalg.norm(X - Y, axis=1))) if len(X) else 1.0
     arm = 0.22 * reach
+    ends = [Y] * len(X) if attachments is None else \
+        list(to_display(np.asarray(attachments, float).reshape(-1, 3)))
     for i, (xi, Ri) in enumerate(zip(X, rotation_to_display(np.asarray(R, float).reshape(-1, 3, 3)))):
         c = VEHICLE_COLORS[i % len(VEHICLE_COLORS)]
-        ax.plot(*zip(xi, Y), color="#333333", lw=1.2)
+        ax.plot(*zip(xi, ends[i]), color="#333333", lw=1.2)
+        if attachments is not None:  # the corner of the body it holds, and the body
+            ax.plot(*zip(Y, ends[i]), color="#777777", lw=2.0)
         for axis in (Ri[:, 0], Ri[:, 1]):  # the two arms of a quadrotor, in its b1-b2 plane
             a, b = xi - arm * axis, xi + arm * axis
             ax.plot(*zip(a, b), color=c, lw=2.2)
@@ -60,4 +65,9 @@ def simulator_snapshot(sim, size=(480, 480)):
     except Exception:  # a state where the law cannot be evaluated: the load alone
         positions = np.zeros((0, 3))
         x = dict(x, R=np.zeros((0, 3, 3)))
-    return snapshot(x["y"], sim.reference(), positions, x["R"], sim.time, size=size)
+    attachments = None
+    if "R0" in x and len(positions):  # a rigid-body load: p_i = y + R_0 rho_i (docs/model.md §15)
+        rho = np.array([v.get("attachment", [0.0, 0.0, 0.0]) for v in sim.scenario.vehicles], float)
+        attachments = np.asarray(x["y"]) + rho @ np.asarray(x["R0"]).T
+    return snapshot(x["y"], sim.reference(), positions, x["R"], sim.time, size=size,
+                    attachments=attachments)

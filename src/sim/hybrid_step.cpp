@@ -81,6 +81,12 @@ double HybridStep::guards(double t, const State& x) {
     // Reached when z >= z_ground: e3 points down, so the ground is below at larger z.
     double* g = margin_.data() + m.n();
     g[0] = contact_.reached ? -std::numeric_limits<double>::infinity() : x.y().z() - ground_z_;
+    if (!contact_.reached && !load_points_.empty()) {
+      // The lowest point of the body (the largest z): the max of smooth margins is
+      // continuous, which is all the bracketing root finder needs.
+      const auto R0 = x.R0();
+      for (const Vec3& p : load_points_) g[0] = std::max(g[0], x.y().z() + R0.row(2).dot(p) - ground_z_);
+    }
     for (std::size_t i = 0; i < m.n(); ++i)
       g[1 + i] = contact_.reached ? -std::numeric_limits<double>::infinity()
                                   : vehicle_position(m, x, i).z() - ground_z_;
@@ -90,8 +96,9 @@ double HybridStep::guards(double t, const State& x) {
   return margin;
 }
 
-void HybridStep::set_ground(double z, bool stop) {
+void HybridStep::set_ground(double z, bool stop, std::vector<Vec3> load_points) {
   ground_ = true;
+  load_points_ = std::move(load_points);
   ground_z_ = z;
   ground_stop_ = stop;
   const std::size_t size = 2 * model_.n() + 1;  // the links', the load's, the vehicles'

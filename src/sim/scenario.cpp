@@ -144,6 +144,19 @@ Mat3 shape_inertia(const PayloadShape& shape, double m) {
                       : "is required for type: rigid-body without a shape (box or triangle)");
 }
 
+namespace {
+// An inertia as a vehicle's, or zero: not given (a point load's, written back by the
+// resolved scenario; a rigid body's then comes from its shape).
+MatrixRule payload_inertia_rule() {
+  MatrixRule r = rule::inertia();
+  const auto check = r.check;
+  r.check = [check](Mat3& J) {
+    if (!J.isZero(0.0)) check(J);
+  };
+  return r;
+}
+}  // namespace
+
 void PayloadSpec::describe(Archive& a) {
   a.choice({.key = "type",
             .doc = "point: the paper's point mass; rigid-body: a body with attitude R_0 and "
@@ -158,8 +171,8 @@ void PayloadSpec::describe(Archive& a) {
             .doc = "J_0 of a rigid body about its centre of mass, body frame: its diagonal, or "
                    "3 rows of 3; symmetric positive-definite",
             .unit = "kg m²",
-            .default_doc = "a uniform body of the shape (box, triangle)"},
-           inertia, rule::inertia());
+            .default_doc = "a uniform body of the shape (box, triangle); 0 means the same"},
+           inertia, payload_inertia_rule());
   a.vector({.key = "position", .doc = "y(0) (x_0(0), the centre of mass)", .unit = "m"}, position);
   a.vector({.key = "velocity", .doc = "ẏ(0)", .unit = "m/s"}, velocity);
   a.matrix({.key = "attitude",
@@ -345,6 +358,29 @@ SpecContext Scenario::context() const {
     c.inertias.push_back(v.inertia);
   }
   return c;
+}
+
+std::vector<Vec3> payload_points(const Scenario& s) {
+  std::vector<Vec3> points;
+  if (!s.payload.rigid_body()) return points;
+  const PayloadShape& shape = s.payload.shape;
+  if (!shape.box.isZero(0.0)) {
+    const Vec3 h = 0.5 * shape.box;
+    for (int k = 0; k < 8; ++k)
+      points.emplace_back(k & 1 ? h.x() : -h.x(), k & 2 ? h.y() : -h.y(), k & 4 ? h.z() : -h.z());
+  } else if (shape.bar != 0.0) {
+    points.emplace_back(0.5 * shape.bar, 0.0, 0.0);
+    points.emplace_back(-0.5 * shape.bar, 0.0, 0.0);
+  } else if (shape.triangle != 0.0) {
+    const double r = shape.triangle / std::sqrt(3.0);  // the vertices' distance from the centroid
+    for (int k = 0; k < 3; ++k) {
+      const double a = 2.0 * M_PI * k / 3.0;
+      points.emplace_back(r * std::cos(a), r * std::sin(a), 0.0);
+    }
+  }
+  points.emplace_back(Vec3::Zero());
+  for (const VehicleSpec& v : s.vehicles) points.push_back(v.attachment);
+  return points;
 }
 
 ModelParameters model_parameters(const Scenario& s) {

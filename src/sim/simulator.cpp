@@ -86,7 +86,9 @@ Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
                             " m, on or below the ground z = " + number_text(ground_z_) +
                             " m (e3 points down: the ground must have a larger z)");
     };
+    load_points_ = payload_points(s);
     below(x0_.y(), "the load");
+    for (const Vec3& p : load_points_) below(x0_.y() + x0_.R0() * p, "the load");
     for (std::size_t i = 0; i < model_->n(); ++i)
       below(vehicle_position(*model_, x0_, i), "vehicle " + std::to_string(i + 1));
   }
@@ -148,7 +150,7 @@ void Simulator::make_hybrid() {
   hybrid_ = model_->any_free_flight() || has_ground_
                 ? std::make_unique<HybridStep>(*model_, *integrator_, *field_)
                 : nullptr;
-  if (has_ground_) hybrid_->set_ground(ground_z_, termination_.stop);
+  if (has_ground_) hybrid_->set_ground(ground_z_, termination_.stop, load_points_);
 }
 
 void Simulator::set_termination(const TerminationSpec& spec) {

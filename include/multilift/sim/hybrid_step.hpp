@@ -43,7 +43,9 @@ class HybridStep {
 
   // A ground plane z = z (e3 down) as one more guard of the load and every vehicle; with
   // `stop`, a step that reaches it ends there. Before the first step.
-  void set_ground(double z, bool stop);
+  // A rigid-body load touches it with the lowest of `load_points` (body frame,
+  // payload_points()); with none, with its centre y.
+  void set_ground(double z, bool stop, std::vector<Vec3> load_points = {});
   // The first contact with the ground: when, and who (0: the load; i: vehicle i, from 1).
   struct GroundContact {
     bool reached = false;
@@ -81,6 +83,7 @@ class HybridStep {
   std::vector<double> margin_, g_[3];  // crossing margins; the root finder's
   bool ground_ = false, ground_stop_ = true;  // the ground is a guard; it ends the run
   double ground_z_ = 0.0;
+  std::vector<Vec3> load_points_;
   GroundContact contact_;
   bool stopped_ = false;
   State start_, trial_;

@@ -101,6 +101,11 @@ struct Scenario {
   SpecContext context() const;
 };
 
+// The points of a rigid-body load, in its body frame, that can touch the ground: the
+// shape's corners (a box's 8, a bar's 2 ends, a triangle's 3) and the attachment points;
+// empty for a point load, whose ground contact is its centre's.
+std::vector<Vec3> payload_points(const Scenario& s);
+
 // Physical parameters and initial state of a validated scenario.
 ModelParameters model_parameters(const Scenario& s);
 State initial_state(const Scenario& s);

@@ -276,6 +276,7 @@ class Simulator {
   TerminationCheck check_;
   bool has_ground_ = false;
   double ground_z_ = 0.0;
+  std::vector<Vec3> load_points_;  // a rigid-body load's, that can touch the ground
   FlightOutcome verdict_;  // the first violation; completed while there is none
   bool stopped_inside_ = false;
   double t_stopped_ = 0.0;
