@@ -548,5 +548,25 @@ TEST(RigidBody, ATiltedBoxReachesTheGroundWithItsLowestCorner) {
                SpecError);
 }
 
+// No silent surprise: a formation law on a rigid body held away from its centre says
+// that it flies it as a point; at the centre (the point load's case) it says nothing.
+TEST(RigidBody, AFormationLawOnABodyHeldOffItsCentreWarns) {
+  const std::vector<std::string> body = {"duration=0.05", "payload.type=rigid-body",
+                                         "payload.inertia=[0.01, 0.01, 0.02]"};
+  const auto says = [](const Simulator& sim) {
+    for (const std::string& w : sim.warnings())
+      if (w.find("flies the rigid-body load as a point") != std::string::npos) return true;
+    return false;
+  };
+  auto off = body;
+  off.push_back("vehicles.1.attachment=[0.1, 0, 0]");
+  Simulator at_centre(load_scenario_file(testing::scenario_path("paper-relative-n4"), body));
+  Simulator held_off(load_scenario_file(testing::scenario_path("paper-relative-n4"), off));
+  ASSERT_TRUE(at_centre.run());
+  ASSERT_TRUE(held_off.run());
+  EXPECT_FALSE(says(at_centre));
+  EXPECT_TRUE(says(held_off));
+}
+
 }  // namespace
 }  // namespace multilift

@@ -73,6 +73,12 @@ Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
   if (parts.channels) channels_.push_back(std::move(parts.channels));
   integrator_ = make_integrator(s.integrator.method, model_->space_ptr());
   if (const ControllerConfig* g = geometric_config(s.controller)) inverted_ = g->inverted;
+  // The formation laws read y, q_i, ω_i as if every link ended at y (docs/model.md §15).
+  if ((std::holds_alternative<RelativeSpec>(s.controller) ||
+       std::holds_alternative<InertialSpec>(s.controller)) &&
+      model_->rigid_body())
+    for (std::size_t i = 0; i < model_->n() && !point_law_on_body_; ++i)
+      point_law_on_body_ = !model_->rho(i).isZero(0.0);
   prime_rotors_ = model_->any_lagged_rotors();
   if (s.has_termination) termination_ = s.termination;
   if (s.environment.has_ground) {
@@ -450,6 +456,11 @@ void Simulator::reset() {
 
 std::vector<std::string> Simulator::warnings() const {
   std::vector<std::string> w = diagnostics_.warnings(*model_, inverted_);
+  if (point_law_on_body_)
+    w.push_back(
+        "the formation controller flies the rigid-body load as a point at its centre: its "
+        "attachment points are taken for the centre and its attitude is not controlled "
+        "(docs/model.md §15)");
   for (std::string& c : cable_warnings()) w.push_back(std::move(c));
   return w;
 }

@@ -106,3 +106,19 @@ def test_a_run_of_the_shipped_scenario_reads_back_with_its_attachment_points(tmp
         # Taut after the snaps: the vehicle is l_i = 1 m from its attachment point.
         x = np.array([float(row[f"x{i + 1}_{a}"]) for a in "xyz"])
         assert abs(np.linalg.norm(p - x) - 1.0) < 1e-9
+
+
+def test_a_sweep_varies_the_body_rate_and_reports_the_load_channels(tmp_path):
+    spec = tmp_path / "spin.yaml"
+    spec.write_text(f"name: toss-spin\nbase: {TOSS}\n"
+                    "grid:\n  payload.body_rate: [[0, 0, 0], [2, 0, 3]]\n"
+                    "metrics: [final_W0_z, peak_tension1]\n")
+    out = tmp_path / "out"
+    subprocess.run([CLI, "sweep", str(spec), "-o", str(out), "--no-report"], check=True,
+                   capture_output=True)
+    with open(out / "cases.csv", newline="") as f:
+        cases = list(csv.DictReader(f))
+    assert [c["status"] for c in cases] == ["ok", "ok"]
+    # Without a spin and with three symmetric cables nothing turns the plate about e3.
+    assert abs(float(cases[0]["final_W0_z"])) < 1e-12
+    assert abs(float(cases[1]["final_W0_z"])) > 0.1

@@ -277,6 +277,7 @@ class Simulator {
   bool has_ground_ = false;
   double ground_z_ = 0.0;
   std::vector<Vec3> load_points_;  // a rigid-body load's, that can touch the ground
+  bool point_law_on_body_ = false;  // a formation law on a rigid body held off its centre
   FlightOutcome verdict_;  // the first violation; completed while there is none
   bool stopped_inside_ = false;
   double t_stopped_ = 0.0;
