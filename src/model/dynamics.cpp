@@ -42,17 +42,12 @@ template <class Out>
     if (free_links && link_free(model, x, i)) {
       // A free link carries nothing to the load but its pull: -T q on the load, +T q on
       // the vehicle, q = r/|r| (docs/model.md §14).
-      double T = 0.0;
-      if (model.any_pulls() && model.link(i).pulls()) {
-        const Vec3 r = free_r(model, x, i);
-        const double d = r.norm();
-        const double d_dot = d > 0.0 ? r.dot(free_r_dot(model, x, i)) / d : 0.0;
-        T = model.link(i).pull(x.mode(model.link_mode(i)), d, d_dot);
-        if (T != 0.0 && d > 0.0) {
-          const Vec3 q_r = r / d;
-          rhs -= T * q_r;
-          u_i += T * q_r;
-        }
+      Vec3 q_r;
+      bool acts;
+      const double T = detail::free_link_pull(model, x, i, q_r, acts);
+      if (acts) {
+        rhs -= T * q_r;
+        u_i += T * q_r;
       }
       out.omega_dot(i) = u_i;
       if constexpr (Out::with_tension) out.tension(i) = T;

@@ -6,6 +6,22 @@
 
 namespace multilift::detail {
 
+// The pull T of free link i (an elastic cable's; 0 for a link that does not pull), and
+// whether it acts along q = r_i/|r_i|, from the vehicle toward the load: not at
+// |r_i| = 0, where there is no direction.
+inline double free_link_pull(const Model& model, const State& x, std::size_t i, Vec3& q,
+                             bool& acts) {
+  acts = false;
+  if (!(model.any_pulls() && model.link(i).pulls())) return 0.0;
+  const Vec3 r = free_r(model, x, i);
+  const double d = r.norm();
+  const double d_dot = d > 0.0 ? r.dot(free_r_dot(model, x, i)) / d : 0.0;
+  const double T = model.link(i).pull(x.mode(model.link_mode(i)), d, d_dot);
+  acts = T != 0.0 && d > 0.0;
+  if (acts) q = r / d;
+  return T;
+}
+
 struct AccelerationsOut {
   static constexpr bool with_tension = true;
   Accelerations& a;

@@ -43,18 +43,14 @@ void rigid_body(const Model& model, const State& x, const Inputs& u, const Exter
     if (free_links && link_free(model, x, i)) {
       // A free link's pull acts at p_i: -T q on the load, with its moment, +T q on the
       // vehicle (docs/model.md §14, §15).
-      double T = 0.0;
-      if (model.any_pulls() && model.link(i).pulls()) {
-        const Vec3 r = free_r(model, x, i);
-        const double d = r.norm();
-        const double d_dot = d > 0.0 ? r.dot(free_r_dot(model, x, i)) / d : 0.0;
-        T = model.link(i).pull(x.mode(model.link_mode(i)), d, d_dot);
-        if (T != 0.0 && d > 0.0) {
-          const Vec3 Tq = T * (r / d);
-          r_x -= Tq;
-          r_R.noalias() += B.transpose() * Tq;
-          u_i += Tq;
-        }
+      Vec3 q_r;
+      bool acts;
+      const double T = free_link_pull(model, x, i, q_r, acts);
+      if (acts) {
+        const Vec3 Tq = T * q_r;
+        r_x -= Tq;
+        r_R.noalias() += B.transpose() * Tq;
+        u_i += Tq;
       }
       out.omega_dot(i) = u_i;
       if constexpr (Out::with_tension) out.tension(i) = T;
