@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
@@ -95,6 +96,52 @@ TEST(Limits, MoreThan1e12StepsAreRefusedAtTheDuration) {
       "t.yaml:" + std::to_string(std::count(text.begin(), text.begin() + at, '\n') + 1) +
       ": duration:";
   EXPECT_NE(line.find(where), std::string::npos) << line;
+}
+
+// yaml-cpp shares an aliased node, so 570 bytes of nine levels of ten aliases each are a
+// tree of 10^10 nodes to whatever walks it (validate took 46 s, ten times more per level).
+// The nodes are counted as the parser reads them and the document refused at the alias
+// that passes 2,000,000: after reading 570 bytes, well within a millisecond; 1 s is the
+// bound a loaded machine (or the sanitizer build, 40 times slower) still meets.
+TEST(Limits, AnAliasBombIsRefusedAtItsAliasWithinASecond) {
+  const std::string bomb =
+      read_text(std::string(MULTILIFT_SOURCE_DIR) +
+                "/tests/data/fuzz/scenario/alias-bomb-nine-levels-of-ten-aliases.yaml");
+  const auto start = std::chrono::steady_clock::now();
+  const std::string why = rejection(bomb);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(seconds, 1.0);
+  // Line 7 holds the first alias past the limit: *a5 stands for 111,111 nodes, and the
+  // document's 19th such alias passes 2,000,000.
+  EXPECT_NE(why.find("t.yaml:7: the alias *a5 makes the document hold more than 2000000 "
+                     "nodes with its aliases expanded (the limit of scenario and sweep files)"),
+            std::string::npos)
+      << why;
+  // The same in one --set value, named by its key.
+  std::string value = "[&a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]";
+  for (int i = 1; i <= 9; ++i) {
+    value += ", &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) value += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    value += "]";
+  }
+  const std::string set = rejection(paper_text(), {"extra=" + value + "]"});
+  EXPECT_NE(set.find("extra: --set value: the alias *a5 makes the document hold more than"),
+            std::string::npos)
+      << set;
+  // An alias inside the node it names would be a tree without end.
+  EXPECT_NE(rejection("a: &a [1, *a]\n").find("t.yaml:1: the alias *a is inside the node it names"),
+            std::string::npos);
+  // Below the limit, aliases are read as before: 5 levels (111,111 nodes) reach the keys.
+  std::string small = paper_text();
+  for (int i = 0; i <= 5; ++i) {
+    small += "extra" + std::to_string(i) + ": &b" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k)
+      small += (k ? ", " : "") + (i ? "*b" + std::to_string(i - 1) : std::string("1"));
+    small += "]\n";
+  }
+  const std::string keys = rejection(small);
+  EXPECT_NE(keys.find("unknown key 'extra0'"), std::string::npos) << keys;
 }
 
 TEST(Limits, ANameLongerThanAFileNameIsBadInput) {

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdint>
+#include <limits>
 #include <sstream>
 #include <string_view>
 
@@ -95,37 +97,116 @@ std::string flow_text(const YAML::Node& n) {
 
 namespace {
 
-// Where the latest document started; builds nothing.
-class DocumentStart final : public YAML::EventHandler {
+// Where the latest document started, and how many nodes the first one holds with its
+// aliases expanded; builds nothing. yaml-cpp's tree shares an aliased node, so a few
+// hundred bytes (9 levels of `&a [*b, *b, ...]` ten times over) make a tree of a
+// billion nodes for whatever walks it: counted here, as the events arrive, and refused
+// at the alias that passes the limit, before anything walks the tree.
+class DocumentCheck final : public YAML::EventHandler {
  public:
   int line = 0;  // 1-based
-  void OnDocumentStart(const YAML::Mark& mark) override { line = mark.line + 1; }
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    line = mark.line + 1;
+    ++documents_;
+  }
   void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                       YAML::EmitterStyle::value) override {}
-  void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                  YAML::EmitterStyle::value) override {}
-  void OnMapEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    if (documents_ != 1) return;
+    const std::uint64_t size = anchor < sizes_.size() ? sizes_[anchor] : 0;
+    if (size == open)
+      throw ExpansionTooLarge{mark.line + 1, name(anchor),
+                              "is inside the node it names, which would hold itself without "
+                              "end; a scenario has no such node"};
+    add(mark, size, anchor);
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                const std::string&) override {
+    leaf(mark, anchor);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    start(mark, anchor);
+  }
+  void OnSequenceEnd() override { end(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    start(mark, anchor);
+  }
+  void OnMapEnd() override { end(); }
+  void OnAnchor(const YAML::Mark&, const std::string& anchor_name) override {
+    if (documents_ == 1) pending_name_ = anchor_name;
+  }
+
+ private:
+  static constexpr std::uint64_t open = std::numeric_limits<std::uint64_t>::max();
+
+  std::string name(YAML::anchor_t anchor) const {
+    return anchor < names_.size() ? names_[anchor] : std::string();
+  }
+  // Anchors are numbered from 1 in the order they appear; OnAnchor names the next one.
+  void define(YAML::anchor_t anchor, std::uint64_t size) {
+    if (anchor == YAML::NullAnchor) return;
+    if (anchor >= sizes_.size()) {
+      sizes_.resize(anchor + 1, 0);
+      names_.resize(anchor + 1);
+    }
+    sizes_[anchor] = size;
+    if (!pending_name_.empty()) names_[anchor] = std::move(pending_name_);
+    pending_name_.clear();
+  }
+  void add(const YAML::Mark& mark, std::uint64_t size, YAML::anchor_t alias) {
+    // No overflow: each addition is at most the limit, and the total stops at it.
+    nodes_ += size;
+    if (nodes_ > max_expanded_nodes)
+      throw ExpansionTooLarge{
+          mark.line + 1, alias == YAML::NullAnchor ? std::string() : name(alias),
+          "makes the document hold more than " + std::to_string(max_expanded_nodes) +
+              " nodes with its aliases expanded (the limit of scenario and sweep files)"};
+  }
+  void leaf(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (documents_ != 1) return;
+    add(mark, 1, YAML::NullAnchor);
+    define(anchor, 1);
+  }
+  void start(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (documents_ != 1) return;
+    starts_.push_back({nodes_, anchor});
+    define(anchor, open);
+    add(mark, 1, YAML::NullAnchor);
+  }
+  void end() {
+    if (documents_ != 1 || starts_.empty()) return;
+    const auto [at, anchor] = starts_.back();
+    starts_.pop_back();
+    if (anchor != YAML::NullAnchor) sizes_[anchor] = nodes_ - at;
+  }
+
+  int documents_ = 0;
+  std::uint64_t nodes_ = 0;  // of the first document, aliases expanded
+  std::vector<std::pair<std::uint64_t, YAML::anchor_t>> starts_;  // the open collections
+  std::vector<std::uint64_t> sizes_;  // by anchor: its node's size expanded, or `open`
+  std::vector<std::string> names_;
+  std::string pending_name_;
 };
 
 }  // namespace
 
+std::string ExpansionTooLarge::message() const {
+  return (alias.empty() ? std::string("a node") : "the alias *" + alias) + " " + why;
+}
+
 YAML::Node load_single(const std::string& text, int& second_line) {
-  YAML::Node first = YAML::Load(text);
   // The parser is asked for two documents, never more: on a stray token (",") it does not
-  // advance, and yaml-cpp's LoadAll, which asks until there are none, never returns.
+  // advance, and yaml-cpp's LoadAll, which asks until there are none, never returns. The
+  // first pass also counts the nodes with aliases expanded, before a tree exists.
   std::istringstream in(text);
   YAML::Parser parser(in);
-  DocumentStart start;
-  second_line = parser.HandleNextDocument(start) && parser.HandleNextDocument(start)
-                    ? std::max(start.line, 1)
+  DocumentCheck check;
+  second_line = parser.HandleNextDocument(check) && parser.HandleNextDocument(check)
+                    ? std::max(check.line, 1)
                     : 0;
-  return first;
+  return YAML::Load(text);
 }
 
 void apply_override(YAML::Node& root, const std::string& assignment, const std::string& file,
@@ -153,6 +234,8 @@ void apply_override(YAML::Node& root, const std::string& assignment, const std::
   } catch (const YAML::Exception& e) {
     throw ScenarioError(file, 0, key,
                         "--set value '" + printable(text) + "' is not valid YAML: " + e.msg);
+  } catch (const ExpansionTooLarge& e) {
+    throw ScenarioError(file, 0, key, "--set value: " + e.message());
   }
   if (second)
     throw ScenarioError(file, 0, key,

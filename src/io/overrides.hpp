@@ -2,6 +2,7 @@
 // `--set key.path=value` overrides, applied to the parsed YAML tree before validation.
 #include <yaml-cpp/yaml.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -37,8 +38,26 @@ std::string flow_text(const YAML::Node& n);
 // The one YAML document of `text` (null when there is none). yaml-cpp's Load reads the
 // first document and drops the rest without a word ("[1, 2]x" is [1, 2], and so is a
 // file going on after ---); here `second_line` is the 1-based line where a second one
-// starts, 0 when there is none. YAML::Exception on a syntax error.
+// starts, 0 when there is none. YAML::Exception on a syntax error; ExpansionTooLarge
+// when the first document, its aliases expanded, holds more than max_expanded_nodes
+// nodes, or an alias lies inside the node it names.
 YAML::Node load_single(const std::string& text, int& second_line);
+
+// The most nodes (scalars, lists, maps) one document may hold with every alias
+// expanded: about what a file of the size limit (4 MiB) holds written out, two bytes a
+// node ("1,"), so that with aliases no document costs more to walk than such a file
+// (0.15 s; docs/hardening.md, "Limits of input").
+constexpr std::uint64_t max_expanded_nodes = 2'000'000;
+
+// Why load_single refused a document: at `line` (1-based, in the text it was given), the
+// alias `*alias` (empty for a node that is not an alias) `why`.
+struct ExpansionTooLarge {
+  int line = 0;
+  std::string alias;
+  std::string why;
+  // "the alias *a8 makes ...", or "a node makes ..."
+  std::string message() const;
+};
 
 // Sets the value at `key` (dots, list entries from 1) as apply_override does, recording
 // `origin` for messages.

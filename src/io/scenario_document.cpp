@@ -146,6 +146,8 @@ void ScenarioDocument::set(const std::string& path, const std::string& json,
     value = detail::load_single(json, second);
   } catch (const YAML::Exception&) {
     second = -1;
+  } catch (const detail::ExpansionTooLarge& e) {
+    throw ScenarioError(source_, 0, path, e.message() + " (" + origin + ")");
   }
   if (second) throw ScenarioError(source_, 0, path, "not a JSON value: " + detail::printable(json));
   detail::apply_value(tree_->root, path, value, source_, tree_->origins, origin);

@@ -152,6 +152,8 @@ YAML::Node parse_yaml(const std::string& yaml, const std::string& source) {
   } catch (const YAML::Exception& e) {
     const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
     throw ScenarioError(source, line, "", "YAML syntax error: " + e.msg);
+  } catch (const ExpansionTooLarge& e) {
+    throw ScenarioError(source, e.line, "", e.message());
   }
   if (second)
     throw ScenarioError(source, second, "",

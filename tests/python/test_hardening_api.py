@@ -9,6 +9,7 @@ import subprocess
 import sys
 import textwrap
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -295,3 +296,18 @@ def test_a_state_that_is_not_finite_is_named_so_and_never_minus_nan():
     with pytest.raises(multilift.SimulationError) as info:
         sim.step(1)
     assert "-nan" not in str(info.value)
+
+
+def test_an_alias_bomb_is_refused_by_parse_scenario_within_a_second():
+    # Python reads YAML through the same loader as the command line: the 570 bytes that
+    # took 46 s (and could not be interrupted) are refused at the alias that passes the
+    # node limit, after microseconds of parsing; 1 s allows a loaded machine.
+    path = os.path.join(ROOT, "tests", "data", "fuzz", "scenario",
+                        "alias-bomb-nine-levels-of-ten-aliases.yaml")
+    with open(path, encoding="utf-8") as fh:
+        text = fh.read()
+    start = time.monotonic()
+    with pytest.raises(multilift.ScenarioError, match=r"bomb\.yaml:7: the alias \*a5 makes "
+                       "the document hold more than 2000000 nodes"):
+        multilift.parse_scenario(text, "bomb.yaml")
+    assert time.monotonic() - start < 1.0
