@@ -21,6 +21,7 @@
 #include "multilift/io/scenario_schema.hpp"
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
+#include "multilift/sim/run_cost.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "multilift/sweep/sweep_spec.hpp"
 #include "multilift/io/terminal_text.hpp"
@@ -50,7 +51,8 @@ constexpr const char* exit_status_text =
     "  1  the run failed: a singularity of the control law (named, with the time and\n"
     "     vehicle) or a state that stopped being finite; the rows logged so far and\n"
     "     summary.json (with the error as its status) are kept\n"
-    "  2  bad input: the scenario file or the command line was rejected\n"
+    "  2  bad input: the scenario file or the command line was rejected, or the run's\n"
+    "     cost is beyond --max-steps or --max-output (the key responsible is named)\n"
     "  3  the output (CSV, summary, figures or replay page) could not be written\n"
     "  4  the flight was lost: a criterion of the scenario's `termination` section was\n"
     "     violated (summary.json's outcome says which, and when)\n"
@@ -64,7 +66,8 @@ constexpr const char* exit_status_text =
 constexpr const char* validate_status_text =
     "Exit status:\n"
     "  0  the scenario is valid: printed resolved, as JSON\n"
-    "  2  bad input: the scenario file or the command line was rejected (file, line, key)\n"
+    "  2  bad input: the scenario file or the command line was rejected (file, line, key),\n"
+    "     or its cost is beyond --max-steps or --max-output\n"
     "  70  internal error: a defect of multilift (please report it with the message)\n";
 constexpr const char* plot_status_text =
     "Exit status:\n"
@@ -90,20 +93,30 @@ void warning(const std::string& message) {
 struct Prepared {
   Scenario scenario;
   std::unique_ptr<Simulator> sim;
+  RunCost cost;
 };
 
 bool prepare(const std::string& path, const std::vector<std::string>& sets, Prepared& p,
-             bool build = true) {
+             const CostLimits& limits) {
   try {
     p.scenario = load_scenario_file(path, sets);
-    if (build) p.sim = std::make_unique<Simulator>(p.scenario);
-    return true;
+    p.sim = std::make_unique<Simulator>(p.scenario);
+    p.cost = run_cost(p.scenario, p.sim->schema());
   } catch (const ScenarioError& e) {
     error(e.what());
+    return false;
   } catch (const std::exception& e) {
     error(path + ": " + e.what());
+    return false;
   }
-  return false;
+  // Before a step is taken: a ten-line input must not run for hours or fill the disk.
+  try {
+    check_run_cost(p.cost, limits);
+  } catch (const SpecError& e) {
+    error(scenario_key_error(path, sets, e.key(), e.message()).what());
+    return false;
+  }
+  return true;
 }
 
 // Keeps the figures of summary.json while passing rows on to the CSV file.
@@ -187,9 +200,9 @@ int report_status(const std::string& dir, int status, double at = -1.0, bool plo
 }
 
 int run_command(const std::string& path, const std::vector<std::string>& sets, std::string out_dir,
-                bool report) {
+                bool report, const CostLimits& limits) {
   Prepared p;
-  if (!prepare(path, sets, p)) return exit_bad_input;
+  if (!prepare(path, sets, p, limits)) return exit_bad_input;
   const Scenario& s = p.scenario;
   Simulator& sim = *p.sim;
   std::string stride_warning;
@@ -305,10 +318,13 @@ int plot_command(const std::string& dir, const std::string& index, double at) {
   return status;
 }
 
-int validate_command(const std::string& path, const std::vector<std::string>& sets) {
+int validate_command(const std::string& path, const std::vector<std::string>& sets,
+                     const CostLimits& limits) {
   Prepared p;
-  if (!prepare(path, sets, p)) return exit_bad_input;
+  if (!prepare(path, sets, p, limits)) return exit_bad_input;
   if (const std::string w = reference_warning(p.scenario.reference); !w.empty()) warning(w);
+  // On stderr: stdout is the resolved scenario alone, JSON for other programs.
+  std::cerr << "multilift: cost: " << cost_text(p.cost) << "\n";
   std::cout << scenario_json(p.scenario) << std::flush;
   return exit_ok;
 }
@@ -331,6 +347,31 @@ void add_set_option(CLI::App& cmd, std::vector<std::string>& sets) {
                  "in order.")
       ->allow_extra_args(false)
       ->type_name("KEY.PATH=VALUE");
+}
+
+// --max-steps and --max-output (docs/hardening.md, "Cost budgets").
+void add_limit_options(CLI::App& cmd, CostLimits& limits) {
+  const auto positive = CLI::Validator(
+      [](std::string& v) {
+        double x = 0.0;
+        return CLI::detail::lexical_cast(v, x) && x > 0.0 && std::isfinite(x)
+                   ? std::string()
+                   : "must be a number > 0, got " + v;
+      },
+      "> 0");
+  cmd.add_option("--max-steps", limits.steps,
+                 "Refuse a run (a sweep: its cases together) of more integrator steps "
+                 "(duration / integrator.step), or more "
+                 "grid points of the turbulence (duration / environment.wind.turbulence."
+                 "grid_step), than N (default 1e9)")
+      ->type_name("N")
+      ->check(positive);
+  cmd.add_option("--max-output", limits.output,
+                 "Refuse a run whose trajectory.csv could take more than BYTES (rows x columns "
+                 "x 25 bytes, the longest value; a sweep: the files of its cases together, "
+                 "with save: full; default 1e10, 10 GB)")
+      ->type_name("BYTES")
+      ->check(positive);
 }
 
 }  // namespace
@@ -359,6 +400,8 @@ int main_command(int argc, char** argv) {
                   "Output folder, created if needed (default: results/<scenario name>/)")
       ->type_name("DIR");
   add_set_option(*run, sets);
+  CostLimits limits;
+  add_limit_options(*run, limits);
   bool no_report = false;
   run->add_flag("--no-report", no_report,
                 "Skip the figures (DIR/figures/*.png, *.svg) and the replay page "
@@ -366,9 +409,13 @@ int main_command(int argc, char** argv) {
   run->footer(exit_status_text);
 
   CLI::App* validate = app.add_subcommand(
-      "validate", "Check a scenario and print it resolved (every default filled in) as JSON.");
+      "validate",
+      "Check a scenario and print it resolved (every default filled in) as JSON; print its "
+      "predicted cost on stderr (steps, rows and bytes of trajectory.csv, turbulence grid "
+      "points), refusing it above --max-steps or --max-output.");
   validate->add_option("SCENARIO", scenario_path, "Scenario file (YAML)")->required();
   add_set_option(*validate, sets);
+  add_limit_options(*validate, limits);
   validate->footer(validate_status_text);
 
   std::string plot_dir, index_dir;
@@ -420,12 +467,14 @@ int main_command(int argc, char** argv) {
   sweep->add_flag("--write-cases", sweep_args.write_cases,
                   "Also write DIR/cases/<case>.yaml, each case's resolved scenario, which "
                   "'multilift run' reproduces");
+  add_limit_options(*sweep, sweep_args.limits);
   bool sweep_no_report = false;
   sweep->add_flag("--no-report", sweep_no_report, "Skip DIR/report.html and DIR/figures/");
   sweep->footer(
       "Exit status:\n  0  every case ran (failed cases are rows with their status)\n"
-      "  2  bad input: the sweep file, its base scenario or the command line was rejected, or\n"
-      "     DIR/journal.csv belongs to another version of the sweep (see --restart)\n"
+      "  2  bad input: the sweep file, its base scenario or the command line was rejected,\n"
+      "     DIR/journal.csv belongs to another version of the sweep (see --restart), or its\n"
+      "     cases together cost more than --max-steps or --max-output\n"
       "  3  the output could not be written\n"
       "  130  interrupted: the finished cases are kept, the same command resumes\n");
 
@@ -458,7 +507,7 @@ int main_command(int argc, char** argv) {
   // and cut back to whole rows like a full disk, instead of a SIGXFSZ ending the process
   // (docs/hardening.md, "Whole rows"). The writer and report children inherit this.
   std::signal(SIGXFSZ, SIG_IGN);
-  if (run->parsed()) return run_command(scenario_path, sets, out_dir, !no_report);
+  if (run->parsed()) return run_command(scenario_path, sets, out_dir, !no_report, limits);
   if (sweep->parsed()) {
     sweep_args.report = !sweep_no_report;
     return cli::sweep_command(sweep_args);
@@ -471,7 +520,7 @@ int main_command(int argc, char** argv) {
     }
     return plot_command(plot_dir, index_dir, snapshot_at);
   }
-  return validate_command(scenario_path, sets);
+  return validate_command(scenario_path, sets, limits);
 }
 
 int main(int argc, char** argv) {

@@ -14,6 +14,8 @@
 #include "interrupt.hpp"
 #include "multilift/io/run_folder.hpp"
 #include "multilift/io/terminal_text.hpp"
+#include "multilift/sim/simulator.hpp"
+#include "multilift/spec/format.hpp"
 #include "multilift/sweep/sweep_runner.hpp"
 #include "report.hpp"
 
@@ -72,6 +74,46 @@ int dask_sweep(const SweepArgs& a, const std::string& out) {
   return rc;
 }
 
+// The cost of every case together, against the limits (docs/hardening.md, "Cost
+// budgets"): the steps and turbulence grid points of all cases, and with `save: full`
+// the bytes of their trajectory.csv files (each case's Simulator built for its columns,
+// as its run will). A case its file cannot make is left out: it runs as a failed case.
+// "" when within the limits, else why not.
+std::string sweep_cost_error(const SweepPlan& plan, const CostLimits& limits) {
+  const bool full = plan.spec().save == SweepSpec::Save::full;
+  double steps = 0.0, points = 0.0, bytes = 0.0;
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    RunCost c;
+    try {
+      const Scenario s = plan.scenario(i);
+      c = full ? run_cost(s, Simulator(s).schema()) : run_cost(s);
+    } catch (const std::exception&) {
+      continue;
+    }
+    steps += c.steps;
+    points += c.turbulence_points;
+    bytes += c.csv_bytes;
+    const std::string cases = "the first " + std::to_string(i + 1) + " of its " +
+                              std::to_string(plan.size()) + " cases take ";
+    if (steps > limits.steps)
+      return cases + number_text(steps) +
+             " integrator steps in all (duration / integrator.step of each), more than the "
+             "limit of " +
+             shortest(limits.steps) + " (--max-steps raises the limit)";
+    if (points > limits.steps)
+      return cases + number_text(points) +
+             " grid points of the turbulence in all (duration / "
+             "environment.wind.turbulence.grid_step of each), more than the limit of " +
+             shortest(limits.steps) + " (--max-steps raises the limit)";
+    if (bytes > limits.output)
+      return cases + "up to " + number_text(bytes) +
+             " bytes of trajectory.csv in all (save: full; rows of each, by its log.every, "
+             "times its columns times 25 bytes), more than the limit of " +
+             shortest(limits.output) + " (--max-output raises the limit)";
+  }
+  return "";
+}
+
 }  // namespace
 
 int sweep_command(const SweepArgs& a) {
@@ -84,6 +126,11 @@ int sweep_command(const SweepArgs& a) {
   } catch (const std::exception& e) {
     std::cerr << "multilift: error: " << terminal_text(a.path) << ": " << terminal_text(e.what())
               << "\n";
+    return 2;
+  }
+  // Before anything is written: a sweep of a million cases must not start for hours.
+  if (const std::string why = sweep_cost_error(*plan, a.limits); !why.empty()) {
+    std::cerr << "multilift: error: " << terminal_text(a.path + ": " + why) << "\n";
     return 2;
   }
   const std::string out =

@@ -2,12 +2,15 @@
 // `multilift sweep SWEEP.yaml [-o DIR] [--jobs N] [--scheduler ADDRESS] [--restart]`.
 #include <string>
 
+#include "multilift/sim/run_cost.hpp"
+
 namespace multilift::cli {
 
 struct SweepArgs {
   std::string path, output, scheduler;
   unsigned jobs = 0;  // 0: every core
   bool restart = false, write_cases = false, report = true;
+  CostLimits limits;  // of the cases together (--max-steps, --max-output)
 };
 
 // Exit status as `run`'s: 0 done, 2 a bad sweep file (or a journal of another sweep),

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
+#include <chrono>
 #include <csignal>
 
 #include <filesystem>
@@ -191,7 +192,9 @@ TEST_F(Cli, ValidatePrintsResolvedScenarioWithDefaults) {
   EXPECT_EQ(j["vehicles"][1]["link_direction"], json::array({0.0, 0.0, 1.0}));
   EXPECT_EQ(j["vehicles"][0]["attitude"][2], json::array({0.0, 0.0, 1.0}));
   EXPECT_EQ(j["controller"]["moment"].size(), 2u);
-  EXPECT_TRUE(r.err.empty()) << r.err;
+  // stderr holds the predicted cost alone: 100 steps of 1 ms logged every 10.
+  EXPECT_EQ(r.err.rfind("multilift: cost: 100 steps, 11 rows of ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
 TEST_F(Cli, SetOverridesApply) {
@@ -268,6 +271,94 @@ TEST_F(Cli, SetOverridesReachTheRun) {
   const json j = json::parse(read_text(dir_ / "out" / "summary.json"));
   EXPECT_EQ(j["scenario"]["duration"], 0.05);
   EXPECT_EQ(j["steps"], 50);
+}
+
+// validate predicts a run's cost (docs/hardening.md, "Cost budgets"): 55 steps logged
+// every 10 give the rows of t = 0, 0.01, ..., 0.05 and the last step's, t = 0.055.
+TEST_F(Cli, ValidatePredictsTheRowsAndBytesOfTheRun) {
+  const fs::path file = write("ok.yaml", base_scenario);
+  const std::vector<std::string> sets = {"--set", "duration=0.055", "--set", "log.every=0.01"};
+  std::vector<std::string> validate = {"validate", file.string()};
+  validate.insert(validate.end(), sets.begin(), sets.end());
+  const Result v = run(validate);
+  ASSERT_EQ(v.status, 0) << v.err;
+  const std::string line = v.err.substr(0, v.err.find('\n'));
+  ASSERT_EQ(line.rfind("multilift: cost: 55 steps, 7 rows of ", 0), 0u) << v.err;
+  std::vector<std::string> args = {"run", file.string(), "-o", "out", "--no-report"};
+  args.insert(args.end(), sets.begin(), sets.end());
+  const Result r = run(args);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string csv = read_text(dir_ / "out" / "trajectory.csv");
+  const auto lines = lines_of(csv);
+  ASSERT_EQ(lines.size(), 1u + 7u);  // the header and the predicted rows
+  const std::size_t columns = std::count(lines[0].begin(), lines[0].end(), ',') + 1;
+  EXPECT_NE(line.find("7 rows of " + std::to_string(columns) + " columns"), std::string::npos)
+      << line;
+  // The bytes are a bound (25 a value, the longest double and its separator), which the
+  // file stays within.
+  const std::size_t kb = line.find(" kB of trajectory.csv"), at = line.rfind("most ", kb);
+  ASSERT_NE(kb, std::string::npos) << line;
+  EXPECT_LE(static_cast<double>(csv.size()), 1e3 * std::stod(line.substr(at + 5, kb - at - 5)));
+}
+
+// A 1 s run whose turbulence has a grid step of 1e-12 s took hours inside its first step;
+// its 1e12 grid points are refused when the file is read, at the key's line, naming the
+// option that raises the limit; nothing is written.
+TEST_F(Cli, ACostBeyondTheLimitsIsRefusedBeforeTheRun) {
+  const fs::path file = write(
+      "wind.yaml", base_scenario +
+                       "environment:\n"
+                       "  wind: {mean: [3, 0, 0], turbulence: {intensity: light, grid_step: 1e-12}}\n"
+                       "  drag: {payload: {quadratic: 0.01}}\n");
+  for (const char* command : {"validate", "run"}) {
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::string> args = {command, file.string(), "--set", "duration=1"};
+    if (std::string(command) == "run") args.insert(args.end(), {"-o", "out"});
+    const Result r = run(args);
+    // Refused before the first step: milliseconds; 10 s is far below the hours of a run.
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+              10.0);
+    EXPECT_EQ(r.status, 2) << command << r.err;
+    EXPECT_NE(r.err.find("wind.yaml:15: environment.wind.turbulence.grid_step: duration / "
+                         "grid_step = 100000000000"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("--max-steps raises the limit"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "out"));
+  }
+  // Raised, the same file is valid; its cost is printed.
+  const Result ok = run({"validate", file.string(), "--max-steps", "1e13"});
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  EXPECT_NE(ok.err.find("multilift: cost: 100 steps, 11 rows of "), std::string::npos) << ok.err;
+  EXPECT_NE(ok.err.find(" turbulence grid points"), std::string::npos) << ok.err;
+  // Steps and bytes, each named by its key and option.
+  const Result steps = run({"validate", file.string(), "--set", "integrator.step=1e-11"});
+  EXPECT_EQ(steps.status, 2);
+  EXPECT_NE(steps.err.find("integrator.step: duration / integrator.step = "), std::string::npos)
+      << steps.err;
+  EXPECT_NE(steps.err.find(" steps, more than the limit of 1e+09"), std::string::npos)
+      << steps.err;
+  const Result small =
+      run({"validate", file.string(), "--max-steps", "1e13", "--max-output", "1000"});
+  EXPECT_EQ(small.status, 2);
+  EXPECT_NE(small.err.find("log.every: trajectory.csv would take up to"), std::string::npos)
+      << small.err;
+  EXPECT_NE(small.err.find("--max-output raises the limit"), std::string::npos) << small.err;
+  EXPECT_EQ(run({"validate", file.string(), "--max-output", "-1"}).status, 2);
+}
+
+// A sweep's cases are counted together before the first one runs: the demo's 16 cases
+// of 5 s at 1 ms are 80,000 steps, so a limit of 50,000 is passed at the 11th case.
+TEST_F(Cli, ASweepWhoseCasesTogetherCostTooMuchIsRefusedBeforeItStarts) {
+  const Result r = run({"sweep", std::string(MULTILIFT_SOURCE_DIR) + "/sweeps/demo-epsilon-attitude.yaml",
+                        "-o", "out", "--max-steps", "5e4"});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("demo-epsilon-attitude.yaml: the first 11 of its 16 cases take 55000 "
+                       "integrator steps in all"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("--max-steps raises the limit"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
 TEST_F(Cli, CsvHeaderIsTheContractAndRowsAreComplete) {
@@ -636,6 +727,6 @@ TEST_F(Cli, ValidateWarnsOfWaypointsFarOutsideTheirBox) {
       << order7.err;
   const Result snap = run({"validate", file.string(), "--set", points + "}"});
   ASSERT_EQ(snap.status, 0) << snap.err;
-  EXPECT_TRUE(snap.err.empty()) << snap.err;
+  EXPECT_EQ(snap.err.find("warning"), std::string::npos) << snap.err;  // the cost alone
   EXPECT_EQ(json::parse(snap.out)["reference"]["minimize"], "snap");  // the default, resolved
 }

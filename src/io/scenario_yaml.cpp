@@ -210,4 +210,38 @@ Scenario load_scenario_file(const std::string& path, const std::vector<std::stri
   return parse_scenario(detail::read_file(path), path, overrides);
 }
 
+ScenarioError scenario_key_error(const std::string& path,
+                                 const std::vector<std::string>& overrides,
+                                 const std::string& key, const std::string& message) {
+  int line = 0;
+  std::string why = message;
+  try {
+    YAML::Node node = detail::parse_yaml(detail::read_file(path), path);
+    detail::SetPaths origins;
+    for (const std::string& o : overrides) detail::apply_override(node, o, path, origins);
+    if (const std::string* origin = origins.origin(key)) {
+      why += " (" + *origin + ")";
+    } else {
+      // The key's own line (a block map's value may start lines later).
+      std::size_t start = 0;
+      while (node.IsMap()) {
+        const std::size_t dot = key.find('.', start);
+        const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
+        YAML::Node next;
+        for (auto it = node.begin(); it != node.end(); ++it)
+          if (it->first.IsScalar() && it->first.Scalar() == part) {
+            next.reset(it->second);
+            if (dot == std::string::npos) line = it->first.Mark().line + 1;
+          }
+        if (dot == std::string::npos || !next.IsDefined()) break;
+        node.reset(next);
+        start = dot + 1;
+      }
+    }
+  } catch (const std::exception&) {
+    // The file was read a moment ago: whatever changed since, the message stands.
+  }
+  return ScenarioError(path, line, key, why);
+}
+
 }  // namespace multilift

@@ -20,4 +20,11 @@ Scenario load_scenario_file(const std::string& path,
 Scenario parse_scenario(const std::string& yaml, const std::string& source,
                         const std::vector<std::string>& overrides = {});
 
+// A ScenarioError at `key` (dots, e.g. "log.every") of the scenario file `path` read
+// with `overrides`, for a check made after loading: at the key's line, "(from --set)"
+// when the value came from an override, line 0 when the key is not written (a default).
+ScenarioError scenario_key_error(const std::string& path,
+                                 const std::vector<std::string>& overrides,
+                                 const std::string& key, const std::string& message);
+
 }  // namespace multilift
