@@ -343,8 +343,9 @@ void add_set_option(CLI::App& cmd, std::vector<std::string>& sets) {
   cmd.add_option("--set", sets,
                  "Override a scenario key before validation: key.path=value. The value is "
                  "YAML (0.8, rk4, [0, 0, 1], {theta: 90, phi: 80}); list entries are "
-                 "numbered from 1 (vehicles.2.mass=0.8). Repeat for several keys; applied "
-                 "in order.")
+                 "numbered from 1 (vehicles.2.mass=0.8). KEY=null switches an optional section "
+                 "off (sensing=null, environment.wind=null); a required one is refused. "
+                 "Repeat for several keys; applied in order.")
       ->allow_extra_args(false)
       ->type_name("KEY.PATH=VALUE");
 }

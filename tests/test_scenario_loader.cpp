@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "multilift/geometry/so3.hpp"
+#include "multilift/io/scenario_document.hpp"
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
 #include "multilift/spec/typed_variant.hpp"
@@ -484,6 +485,55 @@ TEST(ScenarioLoader, AcceptsQuotedName) {
 TEST(ScenarioLoader, LongStepWithoutLogSectionLogsEveryStep) {
   const Scenario s = parse(base_scenario + "integrator: {step: 0.05}\n");
   EXPECT_EQ(s.log.every, 0.05);
+}
+
+// `--set section=null` switches an optional section off, as if the file had none; a
+// sweep's `set` and Python's None reach the same removal through ScenarioDocument::set.
+TEST(ScenarioOverrides, NullSwitchesAnOptionalSectionOff) {
+  const std::string full =
+      with_vehicle2("    rotors: {arm_length: 0.2, thrust_max: 6}\n") +
+      "sensing: {delay: 0}\n"
+      "environment: {wind: {mean: [1, 0, 0]}, drag: {payload: {quadratic: 0.01}}}\n"
+      "termination: {load_error: 1}\n";
+  const Scenario on = parse(full);
+  ASSERT_TRUE(on.has_sensing && on.has_environment && on.has_termination);
+  ASSERT_TRUE(on.vehicles[1].has_rotors);
+  const Scenario off = parse(full, {"sensing=null", "environment=~", "termination=null",
+                                    "vehicles.2.rotors=null", "integrator=null"});
+  EXPECT_FALSE(off.has_sensing);
+  EXPECT_FALSE(off.has_environment);
+  EXPECT_FALSE(off.has_termination);
+  EXPECT_FALSE(off.vehicles[1].has_rotors);
+  EXPECT_EQ(off.integrator.step, 1e-3);  // a section with defaults is back to them
+  EXPECT_EQ(scenario_json(off), scenario_json(parse(base_scenario)));
+  // A section that is not there is off already; a misspelt one is named, not ignored.
+  EXPECT_FALSE(parse(base_scenario, {"sensing=null", "environment.wind=null"}).has_sensing);
+  const auto why = [&](const std::string& set) {
+    try {
+      (void)parse(full, {set});
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(why("sensng=null").find("sensng: unknown key 'sensng'; did you mean 'sensing'?"),
+            std::string::npos);
+  EXPECT_NE(why("environment.wnd=null").find("did you mean 'wind'?"), std::string::npos);
+  // A required section cannot be switched off; a list entry cannot be removed.
+  EXPECT_NE(why("payload=null").find("payload: missing required key 'payload'"),
+            std::string::npos)
+      << why("payload=null");
+  EXPECT_NE(why("payload=null").find("(from --set)"), std::string::npos);
+  EXPECT_NE(why("vehicles.2=null").find("'vehicles' is a list, whose entries cannot be removed"),
+            std::string::npos)
+      << why("vehicles.2=null");
+  // An empty value is a value, not a removal: named as before.
+  EXPECT_NE(why("sensing=").find("found nothing"), std::string::npos) << why("sensing=");
+  // The same through ScenarioDocument::set, with JSON's null.
+  ScenarioDocument d(full, "dir/cases-file.yaml");
+  d.set("sensing", "null", "set by the sweep");
+  EXPECT_FALSE(d.resolve().has_sensing);
+  EXPECT_TRUE(d.resolved().has_environment);
 }
 
 TEST(ScenarioOverrides, SetScalarsListsAndMaps) {

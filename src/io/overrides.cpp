@@ -242,7 +242,51 @@ void apply_override(YAML::Node& root, const std::string& assignment, const std::
                         "--set value '" + printable(text) +
                             "' is not one YAML value: text follows the value " + flow_text(value) +
                             " (quote the whole value to make it a string)");
-  apply_value(root, key, value, file, origins, "from --set");
+  // `section=null` (or ~) switches a section off; an empty value is still a value that
+  // the loader names ("found nothing"), not a removal the user may not have meant.
+  if (value.IsNull() && !trim(text).empty())
+    remove_value(root, key, file, origins, "from --set");
+  else
+    apply_value(root, key, value, file, origins, "from --set");
+}
+
+void remove_value(YAML::Node& root, const std::string& key, const std::string& file,
+                  SetPaths& origins, const std::string& origin) {
+  check_path(key, key, file);
+  const std::vector<std::string> parts = split_path(key);
+  // Recorded first: a required key removed is then missing "(from --set)".
+  origins.add(key, origin);
+  YAML::Node cur = root;
+  std::string walked;
+  for (std::size_t k = 0; k < parts.size(); ++k, walked += (walked.empty() ? "" : ".") + parts[k - 1]) {
+    const bool last = k + 1 == parts.size();
+    if (cur.IsMap()) {
+      const YAML::Node& view = cur;
+      YAML::Node child = view[parts[k]];
+      if (!child.IsDefined()) {  // not there: already off, if the loader knows the key
+        origins.absent.push_back(key);
+        return;
+      }
+      if (last) {
+        cur.remove(parts[k]);
+        return;
+      }
+      cur.reset(child);
+    } else if (cur.IsSequence()) {
+      const std::size_t idx = entry_index(parts[k], cur.size(), walked, file, key);
+      if (last)
+        throw ScenarioError(file, 0, key,
+                            "null removes a key of a map; '" + walked +
+                                "' is a list, whose entries cannot be removed one by one (" +
+                                origin + "; set the whole list, e.g. " + walked + "=[...])");
+      const YAML::Node& view = cur;
+      YAML::Node child = view[idx];
+      cur.reset(child);
+    } else {
+      origins.absent.push_back(key);  // through a value or nothing: not there to remove
+      return;
+    }
+  }
 }
 
 void apply_value(YAML::Node& root, const std::string& key, const YAML::Node& value,

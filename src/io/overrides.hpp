@@ -21,6 +21,10 @@ class SetPaths {
   // Where the value at `key` came from ("from --set"), or null for the file.
   const std::string* origin(const std::string& key) const;
 
+  // Keys `key=null` removed that were not there: the loader checks that each is a key
+  // it knows (a misspelt section must not pass for one switched off).
+  std::vector<std::string> absent;
+
  private:
   std::vector<std::pair<std::string, std::string>> paths_;
 };
@@ -58,6 +62,13 @@ struct ExpansionTooLarge {
   // "the alias *a8 makes ...", or "a node makes ..."
   std::string message() const;
 };
+
+// Removes the key at `key` (dots, list entries from 1) from its map, as `--set
+// key=null` does: an optional section is then off, a key with a default back to it, and
+// a required one missing (named with `origin`). A key that is not there is left so; a
+// list entry cannot be removed (ScenarioError).
+void remove_value(YAML::Node& root, const std::string& key, const std::string& file,
+                  SetPaths& origins, const std::string& origin);
 
 // Sets the value at `key` (dots, list entries from 1) as apply_override does, recording
 // `origin` for messages.

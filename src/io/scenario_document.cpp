@@ -150,7 +150,11 @@ void ScenarioDocument::set(const std::string& path, const std::string& json,
     throw ScenarioError(source_, 0, path, e.message() + " (" + origin + ")");
   }
   if (second) throw ScenarioError(source_, 0, path, "not a JSON value: " + detail::printable(json));
-  detail::apply_value(tree_->root, path, value, source_, tree_->origins, origin);
+  // null switches a section off, as `--set section=null` (a sweep's `set`, Python's None).
+  if (value.IsNull())
+    detail::remove_value(tree_->root, path, source_, tree_->origins, origin);
+  else
+    detail::apply_value(tree_->root, path, value, source_, tree_->origins, origin);
   edits_.push_back(path + "=" + detail::flow_text(value));
   pending_ = true;
 }

@@ -25,6 +25,23 @@ namespace detail {
 
 Scenario read_scenario_tree(const YAML::Node& root, const std::string& source,
                             const SetPaths& origins) {
+  // `key=null` of a key that was not there: known keys are off already, an unknown one
+  // is named as the loader names it when given a value ({}, which any section takes).
+  for (const std::string& key : origins.absent) {
+    SetPaths probe_origins = origins;
+    probe_origins.absent.clear();
+    YAML::Node probe = YAML::Clone(root);
+    const std::string* origin = origins.origin(key);
+    apply_value(probe, key, YAML::Node(YAML::NodeType::Map), source, probe_origins,
+                origin ? *origin : "from --set");
+    try {
+      (void)read_scenario_tree(probe, source, probe_origins);
+    } catch (const ScenarioError& e) {
+      if (e.message().find("unknown key") != std::string::npos &&
+          key.compare(0, e.key().size(), e.key()) == 0)
+        throw;
+    }
+  }
   try {
     if (!root.IsDefined() || root.IsNull())
       throw ScenarioError(source, 0, "", "the scenario is empty");

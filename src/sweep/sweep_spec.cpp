@@ -284,7 +284,7 @@ void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
   a.entries(
       {.key = "set",
        .doc = "key paths (as --set: vehicles.2.mass, environment.wind.mean.1) and the value "
-              "each case gets",
+              "each case gets; null switches a section off (`sensing: null`, docs/scenarios.md)",
        .default_doc = "none",
        .expected = "a map from key paths to values"},
       {.keys =

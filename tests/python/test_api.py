@@ -577,3 +577,15 @@ def test_run_into_a_folder_removes_what_an_earlier_run_left(tmp_path):
     assert not (tmp_path / "figures").exists() and not (tmp_path / "replay.html").exists()
     assert (tmp_path / "notes.txt").read_text() == "mine"  # only the run's own outputs go
     assert (tmp_path / "trajectory.csv").exists() and (tmp_path / "summary.json").exists()
+
+
+def test_none_switches_a_section_off_as_set_null_does():
+    path = os.path.join(REPO, "scenarios", "realistic-relative-n4.yaml")
+    s = multilift.load_scenario(path)
+    assert "sensing" in s.to_dict() and "environment" in s.to_dict()
+    s.set("sensing", None)
+    assert "sensing" not in s.to_dict()
+    off = multilift.load_scenario(path, ["environment=null"])
+    assert off.to_dict().get("environment") is None
+    with pytest.raises(multilift.ScenarioError, match="missing required key 'payload'"):
+        multilift.load_scenario(path, ["payload=null"])
