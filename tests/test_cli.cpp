@@ -432,6 +432,16 @@ TEST_F(Cli, SummaryHasResolvedScenarioStatusAndFinalState) {
                         j["figures_over"]["every_step"].end(), k),
               j["figures_over"]["every_step"].end())
         << k;
+  // One minimum tension of the run, every step, every link (the sweep metric's name); the
+  // logged rows' is named apart (it was tension_min, read as the run's), and is no lower.
+  const json& f = j["figures"];
+  EXPECT_EQ(f["min_tension"], std::min(f["min_tension1"].get<double>(),
+                                       f["min_tension2"].get<double>()));
+  EXPECT_NE(std::find(j["figures_over"]["every_step"].begin(),
+                      j["figures_over"]["every_step"].end(), "min_tension"),
+            j["figures_over"]["every_step"].end());
+  EXPECT_GE(f["logged_tension_min"].get<double>(), f["min_tension"].get<double>());
+  EXPECT_FALSE(f.contains("tension_min"));
 
   // The resolved scenario is itself a valid scenario that resolves to itself.
   const fs::path again = write("again.json", s.dump());

@@ -123,8 +123,8 @@ ordered_json summary_object(const Scenario& resolved, const RunOutcome& outcome,
   for (const auto& [name, value] : figures) f[name] = value;
   for (const auto& [name, value] : outcome.diagnostics) f[name] = value;
   j["figures"] = f;
-  // Which figures follow every step and which only the logged rows: min_tension<i> (every
-  // step) can be lower than tension_min (the rows), docs/model.md §12.
+  // Which figures follow every step and which only the logged rows: min_tension (every
+  // step) can be lower than logged_tension_min (the rows), docs/model.md §12.
   ordered_json over_steps = ordered_json::array(), over_rows = ordered_json::array();
   for (const auto& figure : figures) over_rows.push_back(figure.first);
   for (const auto& figure : outcome.diagnostics) over_steps.push_back(figure.first);

@@ -51,6 +51,13 @@ std::vector<std::pair<std::string, double>> RunDiagnostics::figures() const {
     out.emplace_back("compression_time" + k, v.compression_time);
     out.emplace_back("saturation_time" + k, v.saturation_time);
   }
+  // The least of every link at every step: the sweep metric of the same name, so that
+  // summary.json's one minimum over all links is the one min_tension<i> are part of.
+  if (!vehicles_.empty()) {
+    double least = vehicles_.front().min_tension;
+    for (const Vehicle& v : vehicles_) least = std::min(least, v.min_tension);
+    out.emplace_back("min_tension", least);
+  }
   return out;
 }
 

@@ -132,8 +132,10 @@ std::vector<std::pair<std::string, double>> SummaryFigures::figures() const {
         f.emplace_back(t.name + "_final", t.b);
         break;
       case Summary::range:
-        f.emplace_back(t.name + "_min", t.a);
-        f.emplace_back(t.name + "_max", t.b);
+        // Named for the rows they come from: tension_min read as the run's least tension,
+        // which min_tension (every step) is, and the rows' can be higher.
+        f.emplace_back("logged_" + t.name + "_min", t.a);
+        f.emplace_back("logged_" + t.name + "_max", t.b);
         break;
       case Summary::peak_final:
         f.emplace_back("peak_" + t.name, t.a);

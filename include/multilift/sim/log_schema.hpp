@@ -74,7 +74,7 @@ class LogSchema {
 };
 
 // The figures of summary.json, accumulated over the logged rows from the channels'
-// Summary kinds: <name>_initial and <name>_final, then <name>_min and <name>_max over
+// Summary kinds: <name>_initial and <name>_final, then logged_<name>_min and _max over
 // all its columns, then peak_<column> and final_<column> of each error column.
 class SummaryFigures {
  public:

@@ -15,7 +15,7 @@ enum class Summary {
   none,
   peak_final,     // peak_<column>, final_<column> of each column (error norms)
   initial_final,  // <name>_initial, <name>_final
-  range,          // <name>_min, <name>_max over all columns (every vehicle)
+  range,          // logged_<name>_min, logged_<name>_max over all columns (every vehicle)
 };
 
 // One quantity: a scalar (1×1), a vector (3×1: columns _x, _y, _z) or a matrix (3×3:
