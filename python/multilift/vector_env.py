@@ -25,6 +25,22 @@ from .simulator import Simulator, _check_perturbation, _whole
 from .spaces import Box, batch_box
 
 
+# An environment holds a Simulator of about 200 kB and takes 2 ms to build (the paper's
+# n = 4): 10,000 are 2 GB and 20 s. Beyond, the machine ran out of memory part way
+# ("std::bad_alloc" after minutes); several VectorEnvs give more (docs/python.md).
+MAX_ENVS = 10_000
+MAX_ENVS_WHY = "about 200 kB each; use several VectorEnv for more"
+# The limit of multilift's thread pools, as of the command line's --jobs: 10**6 threads
+# were started one by one and never finished starting.
+MAX_THREADS = 4096
+MAX_THREADS_WHY = "the limit of multilift's thread pools, as of --jobs"
+
+
+def _at_most(value, name, maximum, why):
+    if value > maximum:
+        raise ValueError(f"{name} must be at most {maximum} ({why}), got {value}")
+
+
 def _scenarios(scenarios_or_factory, num_envs):
     """The scenarios of the environments: one scenario copied, a list, or factory(i)."""
     if callable(scenarios_or_factory) and not isinstance(scenarios_or_factory, (str, dict)):
@@ -62,11 +78,14 @@ class VectorEnv(_Closable):
                  max_compression=None, action_bounds=None, threads=None, render_mode=None):
         if num_envs is not None:
             num_envs = _whole(num_envs, "num_envs", 1)
+            _at_most(num_envs, "num_envs", MAX_ENVS, MAX_ENVS_WHY)
         threads = 0 if threads is None else _whole(threads, "threads", 1)
+        _at_most(threads, "threads", MAX_THREADS, MAX_THREADS_WHY)
         _check_render_mode(render_mode)
         size = _check_perturbation(initial_perturbation)
-        self.sims = [Simulator(_overriding(s, max_compression), size)
-                     for s in _scenarios(scenarios_or_factory, num_envs)]
+        scenarios = _scenarios(scenarios_or_factory, num_envs)
+        _at_most(len(scenarios), "num_envs", MAX_ENVS, MAX_ENVS_WHY)
+        self.sims = [Simulator(_overriding(s, max_compression), size) for s in scenarios]
         self.num_envs = len(self.sims)
         self.n = self.sims[0].n
         for i, sim in enumerate(self.sims):

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
+#include <string>
 
 namespace multilift {
 
@@ -12,6 +14,11 @@ unsigned pool_threads(unsigned jobs, std::size_t items) {
 
 WorkerPool::WorkerPool(unsigned threads) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  // A million threads were started one at a time, for minutes, before any work.
+  if (threads > max_pool_threads)
+    throw std::invalid_argument("threads: " + std::to_string(threads) + " asked for; at most " +
+                                std::to_string(max_pool_threads) +
+                                " (the limit of multilift's thread pools, as of --jobs)");
   blocks_ = std::make_unique<Block[]>(threads);
   workers_.reserve(threads - 1);
   for (unsigned t = 1; t < threads; ++t) workers_.emplace_back([this, t] { work(t); });

@@ -311,3 +311,20 @@ def test_an_alias_bomb_is_refused_by_parse_scenario_within_a_second():
                        "the document hold more than 2000000 nodes"):
         multilift.parse_scenario(text, "bomb.yaml")
     assert time.monotonic() - start < 1.0
+
+
+def test_vector_env_sizes_beyond_the_limits_are_refused_before_anything_is_built():
+    # 10**5 environments ran out of memory after minutes ("std::bad_alloc"), 10**6 threads
+    # never finished starting; both are refused at once (0.2 s allows a loaded machine:
+    # the check comes before any Simulator is built).
+    start = time.monotonic()
+    with pytest.raises(ValueError, match="num_envs must be at most 10000"):
+        multilift.VectorEnv(PAPER, num_envs=10**5)
+    with pytest.raises(ValueError, match="num_envs must be at most 10000"):
+        multilift.VectorEnv([PAPER] * 10_001)
+    with pytest.raises(ValueError, match="threads must be at most 4096"):
+        multilift.VectorEnv(PAPER, num_envs=2, threads=10**6)
+    assert time.monotonic() - start < 2.0
+    # The C++ pool refuses as much itself (run_many and sweep reach it with their jobs).
+    with pytest.raises(ValueError, match="at most 4096"):
+        multilift.run_many([multilift.load_scenario(PAPER)] * 4097, jobs=10**6)

@@ -15,13 +15,18 @@
 
 namespace multilift {
 
+// The most threads a pool starts (the command line's --jobs allows as many): more is
+// refused with std::invalid_argument, not started for minutes.
+inline constexpr unsigned max_pool_threads = 4096;
+
 // Threads for `items` items when `jobs` are asked for (0: every core): at least 1 and
 // no more than there are items.
 unsigned pool_threads(unsigned jobs, std::size_t items);
 
 class WorkerPool {
  public:
-  // `threads` counts the caller, which works too: 1 starts none. 0: every core.
+  // `threads` counts the caller, which works too: 1 starts none. 0: every core. More
+  // than max_pool_threads: std::invalid_argument.
   explicit WorkerPool(unsigned threads);
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
