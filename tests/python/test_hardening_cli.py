@@ -516,8 +516,10 @@ def snapshot(folder):
 
 def test_a_second_run_into_a_folder_in_use_is_refused_at_once(tmp_path):
     out = tmp_path / "busy"
+    # A run that lasts while the others try the folder; it is ended long before its CSV
+    # (up to 41 GB, more than the default --max-output) grows large.
     first = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--no-report",
-                              "--set", "duration=100000"],
+                              "--set", "duration=100000", "--max-output", "1e11"],
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
         wait_for_rows(out / "trajectory.csv")
@@ -686,3 +688,23 @@ def test_an_edited_journal_line_is_refused_not_carried_into_the_tables(tmp_path,
     assert "journal.csv:3: not a journal entry" in r.stderr, r.stderr
     assert "\x1b" not in r.stderr
     assert (out / "cases.csv").read_text() == cases  # nothing rewritten from it
+
+
+def corpus():
+    folders = [os.path.join(ROOT, "tests", "data", "fuzz", "scenario"), SCENARIOS,
+               os.path.join(ROOT, "tests", "data")]
+    return sorted(os.path.join(d, f) for d in folders for f in os.listdir(d)
+                  if os.path.isfile(os.path.join(d, f)) and f.endswith(".yaml"))
+
+
+@pytest.mark.parametrize("path", corpus(), ids=os.path.basename)
+def test_validate_ends_in_bounded_time_on_every_corpus_input(path):
+    # Every input the fuzzers kept, every shipped scenario: validate answers within 5 s
+    # (the alias bomb took 46 s; a scenario validates in milliseconds), valid or bad
+    # input, and a valid one with its predicted cost.
+    start = time.monotonic()
+    r = subprocess.run([BIN, "validate", path], capture_output=True, text=True, timeout=60)
+    assert time.monotonic() - start < 5.0
+    assert r.returncode in (0, 2), r.stderr
+    if r.returncode == 0:
+        assert "multilift: cost: " in r.stderr and " steps, " in r.stderr, r.stderr
