@@ -2,6 +2,7 @@
 // `--set key.path=value` overrides, applied to the parsed YAML tree before validation.
 #include <yaml-cpp/yaml.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,10 @@ class SetPaths {
   // Where the value at `key` came from ("from --set"), or null for the file.
   const std::string* origin(const std::string& key) const;
 
+  // Keys `key=null` removed that were not there: the loader checks that each is a key
+  // it knows (a misspelt section must not pass for one switched off).
+  std::vector<std::string> absent;
+
  private:
   std::vector<std::pair<std::string, std::string>> paths_;
 };
@@ -37,8 +42,33 @@ std::string flow_text(const YAML::Node& n);
 // The one YAML document of `text` (null when there is none). yaml-cpp's Load reads the
 // first document and drops the rest without a word ("[1, 2]x" is [1, 2], and so is a
 // file going on after ---); here `second_line` is the 1-based line where a second one
-// starts, 0 when there is none. YAML::Exception on a syntax error.
+// starts, 0 when there is none. YAML::Exception on a syntax error; ExpansionTooLarge
+// when the first document, its aliases expanded, holds more than max_expanded_nodes
+// nodes, or an alias lies inside the node it names.
 YAML::Node load_single(const std::string& text, int& second_line);
+
+// The most nodes (scalars, lists, maps) one document may hold with every alias
+// expanded: about what a file of the size limit (4 MiB) holds written out, two bytes a
+// node ("1,"), so that with aliases no document costs more to walk than such a file
+// (0.15 s; docs/hardening.md, "Limits of input").
+constexpr std::uint64_t max_expanded_nodes = 2'000'000;
+
+// Why load_single refused a document: at `line` (1-based, in the text it was given), the
+// alias `*alias` (empty for a node that is not an alias) `why`.
+struct ExpansionTooLarge {
+  int line = 0;
+  std::string alias;
+  std::string why;
+  // "the alias *a8 makes ...", or "a node makes ..."
+  std::string message() const;
+};
+
+// Removes the key at `key` (dots, list entries from 1) from its map, as `--set
+// key=null` does: an optional section is then off, a key with a default back to it, and
+// a required one missing (named with `origin`). A key that is not there is left so; a
+// list entry cannot be removed (ScenarioError).
+void remove_value(YAML::Node& root, const std::string& key, const std::string& file,
+                  SetPaths& origins, const std::string& origin);
 
 // Sets the value at `key` (dots, list entries from 1) as apply_override does, recording
 // `origin` for messages.

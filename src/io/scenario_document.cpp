@@ -146,9 +146,15 @@ void ScenarioDocument::set(const std::string& path, const std::string& json,
     value = detail::load_single(json, second);
   } catch (const YAML::Exception&) {
     second = -1;
+  } catch (const detail::ExpansionTooLarge& e) {
+    throw ScenarioError(source_, 0, path, e.message() + " (" + origin + ")");
   }
   if (second) throw ScenarioError(source_, 0, path, "not a JSON value: " + detail::printable(json));
-  detail::apply_value(tree_->root, path, value, source_, tree_->origins, origin);
+  // null switches a section off, as `--set section=null` (a sweep's `set`, Python's None).
+  if (value.IsNull())
+    detail::remove_value(tree_->root, path, source_, tree_->origins, origin);
+  else
+    detail::apply_value(tree_->root, path, value, source_, tree_->origins, origin);
   edits_.push_back(path + "=" + detail::flow_text(value));
   pending_ = true;
 }

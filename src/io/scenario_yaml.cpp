@@ -25,6 +25,23 @@ namespace detail {
 
 Scenario read_scenario_tree(const YAML::Node& root, const std::string& source,
                             const SetPaths& origins) {
+  // `key=null` of a key that was not there: known keys are off already, an unknown one
+  // is named as the loader names it when given a value ({}, which any section takes).
+  for (const std::string& key : origins.absent) {
+    SetPaths probe_origins = origins;
+    probe_origins.absent.clear();
+    YAML::Node probe = YAML::Clone(root);
+    const std::string* origin = origins.origin(key);
+    apply_value(probe, key, YAML::Node(YAML::NodeType::Map), source, probe_origins,
+                origin ? *origin : "from --set");
+    try {
+      (void)read_scenario_tree(probe, source, probe_origins);
+    } catch (const ScenarioError& e) {
+      if (e.message().find("unknown key") != std::string::npos &&
+          key.compare(0, e.key().size(), e.key()) == 0)
+        throw;
+    }
+  }
   try {
     if (!root.IsDefined() || root.IsNull())
       throw ScenarioError(source, 0, "", "the scenario is empty");
@@ -152,6 +169,8 @@ YAML::Node parse_yaml(const std::string& yaml, const std::string& source) {
   } catch (const YAML::Exception& e) {
     const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
     throw ScenarioError(source, line, "", "YAML syntax error: " + e.msg);
+  } catch (const ExpansionTooLarge& e) {
+    throw ScenarioError(source, e.line, "", e.message());
   }
   if (second)
     throw ScenarioError(source, second, "",
@@ -206,6 +225,40 @@ Scenario parse_scenario(const std::string& yaml, const std::string& source,
 
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
   return parse_scenario(detail::read_file(path), path, overrides);
+}
+
+ScenarioError scenario_key_error(const std::string& path,
+                                 const std::vector<std::string>& overrides,
+                                 const std::string& key, const std::string& message) {
+  int line = 0;
+  std::string why = message;
+  try {
+    YAML::Node node = detail::parse_yaml(detail::read_file(path), path);
+    detail::SetPaths origins;
+    for (const std::string& o : overrides) detail::apply_override(node, o, path, origins);
+    if (const std::string* origin = origins.origin(key)) {
+      why += " (" + *origin + ")";
+    } else {
+      // The key's own line (a block map's value may start lines later).
+      std::size_t start = 0;
+      while (node.IsMap()) {
+        const std::size_t dot = key.find('.', start);
+        const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
+        YAML::Node next;
+        for (auto it = node.begin(); it != node.end(); ++it)
+          if (it->first.IsScalar() && it->first.Scalar() == part) {
+            next.reset(it->second);
+            if (dot == std::string::npos) line = it->first.Mark().line + 1;
+          }
+        if (dot == std::string::npos || !next.IsDefined()) break;
+        node.reset(next);
+        start = dot + 1;
+      }
+    }
+  } catch (const std::exception&) {
+    // The file was read a moment ago: whatever changed since, the message stands.
+  }
+  return ScenarioError(path, line, key, why);
 }
 
 }  // namespace multilift

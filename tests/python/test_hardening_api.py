@@ -9,6 +9,7 @@ import subprocess
 import sys
 import textwrap
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -295,3 +296,35 @@ def test_a_state_that_is_not_finite_is_named_so_and_never_minus_nan():
     with pytest.raises(multilift.SimulationError) as info:
         sim.step(1)
     assert "-nan" not in str(info.value)
+
+
+def test_an_alias_bomb_is_refused_by_parse_scenario_within_a_second():
+    # Python reads YAML through the same loader as the command line: the 570 bytes that
+    # took 46 s (and could not be interrupted) are refused at the alias that passes the
+    # node limit, after microseconds of parsing; 1 s allows a loaded machine.
+    path = os.path.join(ROOT, "tests", "data", "fuzz", "scenario",
+                        "alias-bomb-nine-levels-of-ten-aliases.yaml")
+    with open(path, encoding="utf-8") as fh:
+        text = fh.read()
+    start = time.monotonic()
+    with pytest.raises(multilift.ScenarioError, match=r"bomb\.yaml:7: the alias \*a5 makes "
+                       "the document hold more than 2000000 nodes"):
+        multilift.parse_scenario(text, "bomb.yaml")
+    assert time.monotonic() - start < 1.0
+
+
+def test_vector_env_sizes_beyond_the_limits_are_refused_before_anything_is_built():
+    # 10**5 environments ran out of memory after minutes ("std::bad_alloc"), 10**6 threads
+    # never finished starting; both are refused at once (0.2 s allows a loaded machine:
+    # the check comes before any Simulator is built).
+    start = time.monotonic()
+    with pytest.raises(ValueError, match="num_envs must be at most 10000"):
+        multilift.VectorEnv(PAPER, num_envs=10**5)
+    with pytest.raises(ValueError, match="num_envs must be at most 10000"):
+        multilift.VectorEnv([PAPER] * 10_001)
+    with pytest.raises(ValueError, match="threads must be at most 4096"):
+        multilift.VectorEnv(PAPER, num_envs=2, threads=10**6)
+    assert time.monotonic() - start < 2.0
+    # The C++ pool refuses as much itself (run_many and sweep reach it with their jobs).
+    with pytest.raises(ValueError, match="at most 4096"):
+        multilift.run_many([multilift.load_scenario(PAPER)] * 4097, jobs=10**6)
