@@ -83,4 +83,6 @@ TEST(NoAllocation, SimulatorStepsUnderTheGeometricController) {
   expect_simulator_allocates_nothing("paper-relative-n4");
   expect_simulator_allocates_nothing("paper-inertial-n4-simplified", {"controller.rate=200"});
   expect_simulator_allocates_nothing("spinning-drop-n4", {"payload.external_force=[0.1, 0, 0]"});
+  // The rigid-body load's law (docs/model.md §16) and its log channels.
+  expect_simulator_allocates_nothing("rigid-triangle-n3");
 }

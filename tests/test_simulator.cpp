@@ -288,7 +288,10 @@ void for_each_controller(std::variant<Ts...>*, F f) {
 TEST(Registries, EveryControllerTypeRunsReadsBackAndLogsItsChannels) {
   std::size_t types = 0;
   for_each_controller(static_cast<ControllerSpec*>(nullptr), [&](const char* name, auto example) {
-    Scenario s = scenario("paper-relative-n4", {"duration=0.05"});
+    // The rigid-body controller needs a rigid-body load with attachments spanning a plane.
+    const bool rigid = std::string(name) == RigidBodySpec::type_name;
+    Scenario s = rigid ? scenario("rigid-triangle-n3", {"duration=0.05"})
+                       : scenario("paper-relative-n4", {"duration=0.05"});
     s.controller = example(s.vehicles.size());
     ASSERT_EQ(type_name_of(s.controller), name);
     // The resolved JSON loads back to the same text.

@@ -55,7 +55,7 @@ def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
         raise ValueError(f"mode: expected 'add' or 'replace', got {mode!r}")
     substeps = sim.log_stride if substeps is None else _whole(
         substeps, "substeps", 1, "a whole number of integrator steps")
-    geometric = sim.controller_type in ("relative", "inertial")
+    geometric = sim.controller_type in ("relative", "inertial", "rigid-body")
     if observation is None:
         observation = ERROR_OBSERVATION if geometric else STATE_OBSERVATION
     if isinstance(observation, str):

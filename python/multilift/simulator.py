@@ -126,7 +126,8 @@ class Simulator:
         self.scenario = as_scenario(scenario).copy()
         compiled = self.scenario._compile()
         self._compiled = compiled
-        # "relative", "inertial" or "open_loop": whether the law has errors to observe.
+        # "relative", "inertial", "rigid-body" or "open_loop": whether the law has errors to
+        # observe.
         self.controller_type = json.loads(compiled.json())["controller"]["type"]
         self._sim = _core.Simulator(compiled, reference)
         self.n = self._sim.n

@@ -1,5 +1,6 @@
 // The geometric controllers' log channels: F_d, |e_y|, |ė_y|, and per vehicle q_id,
-// |e_qi|, |e_ωi|, |e_Ri|, |e_Ωi|, ψ_i (the angle between R_i and R_ci) and μ_i.
+// |e_qi|, |e_ωi|, |e_Ri|, |e_Ωi|, ψ_i (the angle between R_i and R_ci) and μ_i; the
+// rigid-body controller adds the load's e_R0, e_Ω0 and M_d (docs/model.md §16).
 // Recomputed at the logged state, so they are the errors at that instant even when the
 // inputs are held.
 #include <numbers>
@@ -29,15 +30,35 @@ const std::vector<ChannelGroup>& control_channel_groups() {
   return groups;
 }
 
+// Those of a point load's controller and the load's pose errors: every channel a
+// geometric controller can log.
+const std::vector<ChannelGroup>& rigid_body_channel_groups() {
+  static const std::vector<ChannelGroup> groups = [] {
+    std::vector<ChannelGroup> g = control_channel_groups();
+    g.push_back(
+        {false,
+         // Signed components: a peak (the largest value) of them would say little.
+         {{"e_R0", "eR0", 3, 1, "", "load attitude error e_R0, (16.1)"},
+          {"e_Omega0", "eW0", 3, 1, "rad/s", "load body rate error e_Omega0, (16.1)"},
+          {"M_d", "Md", 3, 1, "N m", "desired moment on the load M_d, body frame, (16.3)"}}});
+    return g;
+  }();
+  return groups;
+}
+
 namespace {
 
 class ControlChannels final : public ChannelSource {
  public:
   ControlChannels(const Model& model, const ControllerConfig& c,
                   std::shared_ptr<const Reference> reference, std::shared_ptr<const Model> keep)
-      : controller_(model, c, std::move(reference), std::move(keep)), n_(model.n()) {}
+      : controller_(model, c, std::move(reference), std::move(keep)),
+        n_(model.n()),
+        rigid_(c.formation == Formation::rigid_body) {}
 
-  const std::vector<ChannelGroup>& groups() const override { return control_channel_groups(); }
+  const std::vector<ChannelGroup>& groups() const override {
+    return rigid_ ? rigid_body_channel_groups() : control_channel_groups();
+  }
 
   void evaluate(double t, const State& x, double* out) override {
     controller_.compute(t, x, out_);
@@ -60,11 +81,16 @@ class ControlChannels final : public ChannelSource {
       *out++ = full ? rotation_angle_between(x.R(i), v.R_c) * 180.0 / std::numbers::pi : 0.0;
       put3(v.mu);
     }
+    if (!rigid_) return;
+    put3(out_.e_R0);
+    put3(out_.e_Omega0);
+    put3(out_.M_d);
   }
 
  private:
   GeometricController controller_;
   std::size_t n_;
+  bool rigid_;
   ControlOutput out_;
 };
 

@@ -2,6 +2,7 @@
 #include "multilift/reference/trajectories.hpp"
 #include "multilift/spec/format.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -38,12 +39,22 @@ void require_count(std::size_t got, std::size_t n, const char* key) {
                              std::to_string(got) + (got == 1 ? " entry" : " entries"));
 }
 
+bool rho_span_ok(const Vec3& lambda) {
+  return std::isfinite(lambda(2)) && lambda(2) > 0.0 && lambda(1) > 1e-6 * lambda(2);
+}
+
 }  // namespace
 
 void Gains::describe(Archive& a) {
+  a.number({.key = "k_y", .doc = "gain on the load position error e_y, (16)"}, k_y,
+           Bound::positive);
+  a.number({.key = "k_ydot", .doc = "gain on the load velocity error, (16)"}, k_ydot,
+           Bound::positive);
+  describe_links(a);
+}
+
+void Gains::describe_links(Archive& a) {
   const std::pair<Field, double*> fields[] = {
-      {{.key = "k_y", .doc = "gain on the load position error e_y, (16)"}, &k_y},
-      {{.key = "k_ydot", .doc = "gain on the load velocity error, (16)"}, &k_ydot},
       {{.key = "k_q", .doc = "gain on the link direction error e_q, (24)"}, &k_q},
       {{.key = "k_omega", .doc = "gain on the link angular velocity error e_omega, (24)"},
        &k_omega},
@@ -55,6 +66,47 @@ void Gains::describe(Archive& a) {
                "epsilon times faster"},
        &epsilon}};
   for (const auto& [field, value] : fields) a.number(field, *value, Bound::positive);
+}
+
+void LoadPoseGains::describe(Archive& a) {
+  const std::pair<Field, double*> fields[] = {
+      {{.key = "k_x", .doc = "gain on the load position error e_x, per unit load mass, (16.2)"},
+       &k_x},
+      {{.key = "k_v", .doc = "gain on the load velocity error e_v, per unit load mass, (16.2)"},
+       &k_v},
+      {{.key = "k_R0",
+        .doc = "gain on the load attitude error e_R0, a moment, (16.3); with the default, "
+               "sqrt(k_R0/J_0) is about 3 rad/s for J_0 = 0.02 kg m^2",
+        .unit = "N m"},
+       &k_R0},
+      {{.key = "k_Omega0",
+        .doc = "gain on the load body rate error e_Omega0, (16.3)",
+        .unit = "N m s"},
+       &k_Omega0}};
+  for (const auto& [field, value] : fields) a.number(field, *value, Bound::positive);
+}
+
+void check_attachments(const std::vector<Vec3>& rho) {
+  const std::size_t n = rho.size();
+  if (n == 0) return;
+  // The scatter of the points about their centroid: its second eigenvalue is zero exactly
+  // when they lie on one line (or coincide), where P (16.4) has rank 5 or less. Below
+  // 1e-6 of the first (a width 1e-3 of the length) the moment about that line needs
+  // forces 1e3 times the load's weight: refused as well.
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& r : rho) c += r;
+  c /= static_cast<double>(n);
+  Mat3 S = Mat3::Zero();
+  for (const Vec3& r : rho) S += (r - c) * (r - c).transpose();
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(S);
+  const Vec3 lambda = eig.eigenvalues();  // increasing
+  if (rho_span_ok(lambda)) return;
+  throw SpecError(
+      "vehicles." + std::to_string(n) + ".attachment",
+      "controller.type rigid-body needs at least three attachment points not on a line (P of "
+      "(16.4) of rank 6: the links give any force and moment on the load), but the " +
+          std::to_string(n) + (n == 1 ? " attachment lies" : " attachments lie") +
+          (lambda(2) > 0.0 ? " on one line" : " at one point") + " (docs/model.md §16)");
 }
 
 void check_inertial_size(std::size_t n) {
@@ -128,7 +180,19 @@ void validate(const ControllerConfig& c, std::size_t n) {
   if (!std::isfinite(c.s_d_rate)) throw SpecError("heading_rate", "must be finite");
   if (!std::isfinite(c.q_d_rate)) throw SpecError("formation_rate", "must be finite");
 
-  if (c.formation == Formation::relative) {
+  if (c.formation == Formation::rigid_body) {
+    // The load sets q_id (16.5): no formation, and no vehicle below the load.
+    const LoadPoseGains& p = c.load_gains;
+    const std::pair<const char*, double> load[] = {
+        {"k_x", p.k_x}, {"k_v", p.k_v}, {"k_R0", p.k_R0}, {"k_Omega0", p.k_Omega0}};
+    for (const auto& [name, v] : load)
+      if (!(std::isfinite(v) && v > 0.0))
+        throw SpecError(std::string("gains.") + name, "a gain must be positive, found " + num(v));
+    if (std::find(c.inverted.begin(), c.inverted.end(), true) != c.inverted.end())
+      throw SpecError("inverted", "the rigid-body controller keeps every vehicle above its link");
+    if (c.error_bound != 0.0)
+      throw SpecError("error_bound", "the rigid-body controller has no bounded load error");
+  } else if (c.formation == Formation::relative) {
     require_count(c.r_d.size(), n, "formation");
     for (std::size_t i = 0; i < n; ++i) require_unit(c.r_d[i], entry("formation", i), "r_id");
     check_relative_formation(c.r_d);

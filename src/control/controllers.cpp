@@ -12,6 +12,7 @@ std::unique_ptr<ChannelSource> make_control_channels(const Model& model, const C
                                                      std::shared_ptr<const Reference> reference,
                                                      std::shared_ptr<const Model> keep);
 const std::vector<ChannelGroup>& control_channel_groups();
+const std::vector<ChannelGroup>& rigid_body_channel_groups();
 
 OpenLoopSpec OpenLoopSpec::defaults(const SpecContext& c) {
   OpenLoopSpec s;
@@ -270,6 +271,62 @@ void InertialSpec::describe(Archive& a, const SpecContext& c) {
   describe_attitude(a, c);
 }
 
+RigidBodySpec RigidBodySpec::defaults(const SpecContext& c) {
+  RigidBodySpec s;
+  s.config.formation = Formation::rigid_body;
+  s.config.b1.assign(c.vehicles, e1);
+  return s;
+}
+
+RigidBodySpec RigidBodySpec::example(std::size_t n) {
+  SpecContext c;
+  c.vehicles = n;
+  c.step = 1e-3;
+  RigidBodySpec s = defaults(c);
+  s.config.b1.assign(n, -e1);
+  s.config.b1_rate = 0.2;
+  return s;
+}
+
+void RigidBodySpec::describe(Archive& a, const SpecContext& c) {
+  ControllerConfig& g = config;
+  a.enumeration({.key = "model",
+                 .doc = "full: attitude on SO(3), (27)-(30); simplified: u_i applied directly as "
+                        "the thrust vector, attitude not controlled"},
+                g.model, {{"full", AttitudeModel::full}, {"simplified", AttitudeModel::simplified}},
+                "attitude model");
+  a.enumeration({.key = "feedforward",
+                 .doc = "exact: omega_d_dot, Omega_c, Omega_c_dot exact; none: dropped, for "
+                        "comparison"},
+                g.feedforward, {{"exact", Feedforward::exact}, {"none", Feedforward::none}},
+                "feedforward");
+  a.number({.key = "rate",
+            .doc = "0: the law is evaluated at every integrator stage; > 0: zero-order hold at "
+                   "this rate, 1/rate a whole number of integrator steps",
+            .unit = "Hz"},
+           rate, Bound::non_negative);
+  a.check([&] { check_rate(rate, c.step); });
+  a.section({.key = "gains",
+             .doc = "the gains of (16.2), (16.3), (24) and (30), each > 0 (docs/model.md §16)"},
+            [&](Archive& s) {
+              g.load_gains.describe(s);
+              g.gains.describe_links(s);
+            });
+  a.optional_section({.key = "estimates",
+                      .doc = "the parameters the controller uses where the plant uses the true "
+                             "ones: payload_mass, and per vehicle mass, inertia, link_length "
+                             "(J_0 and the attachments are the true ones)",
+                      .default_doc = "none: the true values"},
+                     has_estimates, [&](Archive& e) { estimates.describe(e, c); });
+  a.vectors({.key = "b1",
+             .doc = "the desired first body axis b_1i(0): one unit vector for "
+                    "all vehicles, or a list with one per vehicle",
+             .default_doc = "e1 for all"},
+            g.b1, one_or_per_vehicle(c.vehicles), rule::unit_vector("b_1"));
+  a.number({.key = "b1_rate", .doc = "b_1i(t) turns about e3 at this rate", .unit = "rad/s"},
+           g.b1_rate);
+}
+
 ControllerParts make_controller(const ControllerSpec& spec, const Model& model,
                                 std::shared_ptr<const Reference> reference, bool hold) {
   return std::visit([&](const auto& s) { return s.make(model, reference, hold); }, spec);
@@ -281,6 +338,7 @@ namespace {
 const GeometricSpec* geometric_spec(const ControllerSpec& spec) {
   if (const auto* r = std::get_if<RelativeSpec>(&spec)) return r;
   if (const auto* i = std::get_if<InertialSpec>(&spec)) return i;
+  if (const auto* b = std::get_if<RigidBodySpec>(&spec)) return b;
   return nullptr;
 }
 
@@ -297,7 +355,7 @@ double controller_rate(const ControllerSpec& spec) {
 }
 
 std::vector<ChannelGroup> controller_channel_groups() {
-  return control_channel_groups();
+  return rigid_body_channel_groups();  // the point load's and the rigid body's
 }
 
 }  // namespace multilift

@@ -65,6 +65,8 @@ std::unique_ptr<LawKernel> make_quad_kernel(const Model&, const ControllerConfig
 namespace multilift::detail {
 std::unique_ptr<LawKernel> make_law_kernel(const Model& model, const ControllerConfig& config,
                                            const Reference& reference) {
+  if (config.formation == Formation::rigid_body)
+    return make_rigid_body_kernel(model, config, reference);
   if (model.n() >= 3)
     if (auto quads = make_quad_kernel(model, config, reference)) return quads;
   return make_pair_kernel(model, config, reference);

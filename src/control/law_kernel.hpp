@@ -30,8 +30,14 @@ std::unique_ptr<LawKernel> make_pair_kernel(const Model& model, const Controller
 // Null where this build has no AVX kernel (it needs GCC on x86-64) or the CPU no AVX.
 std::unique_ptr<LawKernel> make_quad_kernel(const Model& model, const ControllerConfig& config,
                                             const Reference& reference);
-// The faster of the two for n vehicles on this CPU: four lanes from n = 3 where there is
-// AVX, else pairs.
+// The full-pose law of a rigid-body load (rigid_body_law.cpp, docs/model.md §16). Throws
+// SpecError unless the model's load is a rigid body with attachments that span a plane.
+std::unique_ptr<LawKernel> make_rigid_body_kernel(const Model& model,
+                                                  const ControllerConfig& config,
+                                                  const Reference& reference);
+// The law of config.formation: the rigid-body law, or for a point load the faster of the
+// two lane widths for n vehicles on this CPU: four lanes from n = 3 where there is AVX,
+// else pairs.
 std::unique_ptr<LawKernel> make_law_kernel(const Model& model, const ControllerConfig& config,
                                            const Reference& reference);
 

@@ -105,8 +105,8 @@ EnvBatch::EnvBatch(std::vector<std::shared_ptr<Simulator>> sims,
       throw std::invalid_argument(
           "observation: " + asked + " are errors of the geometric law, but " +
           (scenarios[i].source.empty() ? std::string("the scenario") : scenarios[i].source) +
-          " has no geometric controller (controller.type relative or inertial); observe the "
-          "state instead (y, y_dot, y_d, q, omega, R, Omega, t)");
+          " has no geometric controller (controller.type relative, inertial or rigid-body); "
+          "observe the state instead (y, y_dot, y_d, q, omega, R, Omega, t)");
     }
     e.law = std::make_unique<GeometricController>(
         e.sim->model(), *config,

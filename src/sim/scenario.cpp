@@ -297,6 +297,18 @@ void Scenario::describe(Archive& a) {
                    .doc = "a map with the controller's type and settings",
                    .required = true},
                   controller_types, context(), "controller type");
+  // The rigid-body controller's needs (docs/model.md §16): a load with an attitude, and
+  // attachments from which the links can give any force and moment.
+  a.check([&] {
+    if (!std::holds_alternative<RigidBodySpec>(controller)) return;
+    if (!payload.rigid_body())
+      throw SpecError("controller.type",
+                      "rigid-body needs payload.type: rigid-body (a point load has no attitude "
+                      "to control); use relative or inertial");
+    std::vector<Vec3> rho;
+    for (const VehicleSpec& v : vehicles) rho.push_back(v.attachment);
+    check_attachments(rho);
+  });
   a.check([&] {
     const ControllerConfig* g = geometric_config(controller);
     if (!g || g->model != AttitudeModel::simplified) return;

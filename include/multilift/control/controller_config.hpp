@@ -23,9 +23,26 @@ struct Gains {
   // paper's n = 4 examples diverge from their ~180° initial attitude errors; 0.2 does not.
   double epsilon = 0.2;
   void describe(Archive& a);
+  // k_q … epsilon alone, without the point load's k_y, k_ydot (the rigid-body controller).
+  void describe_links(Archive& a);
 };
 
-enum class Formation { relative, inertial };
+// The gains of the load's pose in the rigid-body controller (docs/model.md §16): position
+// and velocity as (16.2) writes them, per unit load mass; attitude and body rate as
+// moments [N m per rad, N m per rad/s], (16.3).
+struct LoadPoseGains {
+  double k_x = 12.0;  // load position, (16.2), as k_y of (16)
+  double k_v = 5.0;   // load velocity, (16.2), as k_ẏ of (16)
+  // With J_0 ≈ 0.02 kg m² (a 1 kg plate of 0.5 m), sqrt(k_R0/J_0) ≈ 3.2 rad/s, below the
+  // links' sqrt(k_q) = 4 rad/s as the position's sqrt(k_x) ≈ 3.5, damped at ζ ≈ 0.8.
+  double k_R0 = 0.2;      // load attitude, (16.3)
+  double k_Omega0 = 0.1;  // load body rate, (16.3)
+  void describe(Archive& a);
+};
+
+// relative (17)–(19) and inertial (20)–(22): the point load's formation laws; rigid_body:
+// the full-pose law of a rigid-body load (docs/model.md §16), which sets q_id itself.
+enum class Formation { relative, inertial, rigid_body };
 // full: thrust along -R_i e3 with attitude control (27)–(30); simplified: u_i (26)
 // applied directly as the thrust vector, attitude not controlled (Section III-B).
 enum class AttitudeModel { full, simplified };
@@ -38,6 +55,7 @@ struct ControllerConfig {
   AttitudeModel model = AttitudeModel::full;
   Feedforward feedforward = Feedforward::exact;
   Gains gains;
+  LoadPoseGains load_gains;  // rigid_body only; k_y, k_ydot of `gains` unused there
   // Relative mode: r_id, unit, one per vehicle, with r_1d·e2 = 0, Σr_id ∥ +e3 (10) and
   // r_id·e3 ≠ 0 (11); s_d, the heading of link 1 (unused for n = 1).
   std::vector<Vec3> r_d;
@@ -81,6 +99,10 @@ void formation_at(const std::vector<TimedDirections>& schedule, double t, int or
 void check_inertial_formation(const std::vector<Vec3>& q_d);  // three independent
 // A zero-order hold of `rate` Hz needs a period of a whole number of steps of `step` s.
 void check_rate(double rate, double step);
+// The rigid-body controller's attachment points ρ_i: at least three not on a line, so
+// that P of (16.4) has rank 6 and the links can give any force and moment; the key names
+// the last vehicle's attachment ("vehicles.3.attachment").
+void check_attachments(const std::vector<Vec3>& rho);
 
 // The law cannot be evaluated at this state: (17) s_d ∥ F_d or F_d = 0, (21) S Sᵀ
 // singular, (27) u_i = 0, (28) b_1i ∥ b_3i. The message names the vehicle.

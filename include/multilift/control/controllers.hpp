@@ -82,7 +82,22 @@ struct InertialSpec : GeometricSpec {
   void describe(Archive& a, const SpecContext& c);
 };
 
-using ControllerSpec = std::variant<OpenLoopSpec, RelativeSpec, InertialSpec>;
+// The full-pose law of a rigid-body load (docs/model.md §16): its position and attitude
+// tracked, the links' directions q_id set by the minimum-norm distribution of the
+// desired force and moment over the attachment points. Needs payload.type: rigid-body
+// and at least three attachments not on a line.
+struct RigidBodySpec : GeometricSpec {
+  static constexpr const char* type_name = "rigid-body";
+  static constexpr const char* type_doc =
+      "the geometric controller of a rigid-body load: its position and attitude (R_0d = I), "
+      "with the link directions from the minimum-norm distribution of the desired force and "
+      "moment, (16.1)-(16.6); needs payload.type rigid-body, n >= 3";
+  static RigidBodySpec defaults(const SpecContext& c);
+  static RigidBodySpec example(std::size_t n);
+  void describe(Archive& a, const SpecContext& c);
+};
+
+using ControllerSpec = std::variant<OpenLoopSpec, RelativeSpec, InertialSpec, RigidBodySpec>;
 
 // The inputs and channels of `spec` for `model`; throws SpecError if the settings do
 // not validate for model.n() vehicles. Without `hold`, the law alone, evaluated at

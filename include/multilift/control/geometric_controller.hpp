@@ -38,7 +38,12 @@ struct ControlOutput {
   Vec3 y_d = Vec3::Zero();
   Vec3 e_y = Vec3::Zero();  // (15)
   Vec3 e_ydot = Vec3::Zero();
-  Vec3 F_d = Vec3::Zero();  // (16)
+  Vec3 F_d = Vec3::Zero();  // (16), or (16.2) for a rigid-body load
+  // The rigid-body controller (docs/model.md §16): the load's attitude and body rate errors
+  // (16.1) and the desired moment (16.3), body frame; zero for a point load.
+  Vec3 e_R0 = Vec3::Zero();
+  Vec3 e_Omega0 = Vec3::Zero();
+  Vec3 M_d = Vec3::Zero();
   std::vector<VehicleControl> vehicles;
 };
 

@@ -1,0 +1,368 @@
+// The full-pose law of a rigid-body load (docs/model.md §16, after T. Lee, "Geometric
+// control of quadrotor UAVs transporting a cable-suspended rigid body", CDC 2014): the
+// load's position and attitude errors (16.1), the desired force and moment (16.2),
+// (16.3), their minimum-norm distribution over the links (16.4), q_id (16.5), the link law
+// (23)–(24) and u_i (16.6), then the vehicles' attitude law (27)–(30) of attitude_law.cpp.
+//
+// As formation_law.cpp does for the point load, the law is evaluated on jets along its
+// own closed loop with thrust u_i applied directly (the simplified model, §4), so that
+// q_id, ω_id, ω̇_id and u_i come with their exact time derivatives. Along that loop the
+// load moves under the forces μ_i of (16.6) alone (16.7): the attachment points'
+// accelerations a_i enter u_i and cancel in the links' tensions. One vehicle per jet,
+// not in lanes: n is small and the law is evaluated once per stage; the u_i are put in
+// the attitude law's lanes at the end.
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/LU>
+
+#include "attitude_law.hpp"
+#include "formation_law.hpp"
+#include "jet.hpp"
+#include "law_kernel.hpp"
+#include "multilift/geometry/so3.hpp"
+#include "multilift/spec/format.hpp"
+
+namespace multilift::detail {
+inline namespace MULTILIFT_LANE_NS {
+namespace {
+
+// The orders (formation_law.cpp has the same): q_id to order 4 gives ω_id to 3 and ω̇_id to
+// 2, hence ω̇_i and u_i to 2, what the attitude law takes; μ_i to order 3 gives ẍ_0 to 3
+// (x_0 to 5) and Ω̇_0 to 3 (R_0 and Ω_0 to 4), what F_d and M_d need at order 4.
+constexpr int top_order = 4;
+constexpr int mu_order = 3;
+constexpr int u_order = 2;
+static_assert(top_order + 1 == Jet::N && mu_order + 2 == Jet::N);
+
+// One link's terms, along the closed loop from the current state.
+struct RigidLink {
+  // Constants: the rows of Pᵀ(P Pᵀ)⁻¹ of vehicle i (16.4), μ̄_i = A b_F + B b_M, and ρ_i.
+  Mat3 A, B;
+  Vec3 rho;
+  double m = 0.0, ml = 0.0;
+  JVec mu_bar;                              // μ̄_i (16.4), body frame
+  JVec mu_d;                                // μ_id = R_0 μ̄_i (16.4), inertial
+  Jet mu_d2, mu_d_norm;                     // |μ_id|², |μ_id|
+  Reciprocal mu_d_norm_r;                   // of |μ_id|
+  JVec q_d, q_d_dot, omega_d, omega_d_dot;  // (16.5), ω_id = q_id × q̇_id, ω̇_id
+  JVec q, omega, q_dot;                     // q_i, ω_i, q̇_i = ω_i × q_i (1)
+  JVec e_q, e_omega, omega_dot;             // (23), ω̇_i of (24)
+  Jet q_dot_omega_d, q_dot_omega_d_dot;     // q_i·ω_id, q_i·ω̇_id
+  Jet along;                                // q_i·μ_id
+  JVec mu;                                  // μ_i = (q_i·μ_id) q_i (16.6)
+  JVec mu_body;                             // R_0ᵀ μ_i
+  JVec rho_x_W;                             // Ω_0 × ρ_i
+  Jet ww;                                   // |ω_i|²
+  JVec a;                                   // a_i (16.6)
+  JVec u;                                   // u_i (16.6)
+};
+
+struct RigidJets {
+  JVec X, Xd, Xd_dot, Xd_ddot;  // x_0 along the loop; x_0d, ẋ_0d, ẍ_0d
+  JVec R[3];                    // the columns R_0 e_j along the loop
+  JVec W, JW, W_dot;            // Ω_0, J_0 Ω_0, Ω̇_0
+  JVec e_R, F_d, F_b, M_d;      // (16.1), (16.2), R_0ᵀ F_d, (16.3)
+  JVec sum_mu, tau;             // Σ μ_i, Σ ρ_i × R_0ᵀ μ_i
+  std::vector<RigidLink> links;
+};
+
+// Coefficient k of R_0 v, v a body vector jet: Σ_j v_j R_0 e_j.
+Vec3 rotate_at(const JVec (&R)[3], const JVec& v, int k) {
+  return scale_at(v.x, R[0], k) + scale_at(v.y, R[1], k) + scale_at(v.z, R[2], k);
+}
+// Coefficient k of R_0ᵀ v: the components e_j·R_0ᵀ v = (R_0 e_j)·v.
+Vec3 unrotate_at(const JVec (&R)[3], const JVec& v, int k) {
+  return {dot_at(R[0], v, k), dot_at(R[1], v, k), dot_at(R[2], v, k)};
+}
+
+// Coefficient k of q̇_i = ω_i × q_i (1), and from it coefficient k + 1 of q_i.
+void integrate_link_at(RigidLink& L, int k) {
+  const Vec3 s = cross_at(L.omega, L.q, k);
+  L.q_dot.set_coefficient(k, s);
+  L.q.set_coefficient(k + 1, (1.0 / (k + 1)) * s);
+}
+
+// Coefficient m of the link law (23)–(24), as link_at of formation_law.cpp for one link;
+// then ω_i to order m + 1 and q_i to m + 2.
+void link_at(const Gains& g, bool exact, RigidLink& L, int m) {
+  const JVec& q = L.q;
+  L.omega_d_dot.set_coefficient(m, double(m + 1) * L.omega_d.coefficient(m + 1));  // ω̇_id
+  L.e_q.set_coefficient(m, cross_at(L.q_d, q, m));                                 // (23)
+  L.q_dot_omega_d.c[m] = dot_at(q, L.omega_d, m);                                  // q_i·ω_id
+  L.e_omega.set_coefficient(m, L.omega.coefficient(m) + scale_at(L.q_dot_omega_d, q, m) -
+                                   L.omega_d.coefficient(m));  // (23) ω_i + q̂²ω_id
+  Vec3 v = -g.k_q * L.e_q.coefficient(m) - g.k_omega * L.e_omega.coefficient(m) -
+           scale_at(L.q_dot_omega_d, L.q_dot, m);  // (24)
+  if (exact) {
+    L.q_dot_omega_d_dot.c[m] = dot_at(q, L.omega_d_dot, m);                   // q_i·ω̇_id
+    v += L.omega_d_dot.coefficient(m) - scale_at(L.q_dot_omega_d_dot, q, m);  // (24) -q̂²ω̇_id
+  }
+  L.omega_dot.set_coefficient(m, v);                    // (24) ω̇_i
+  L.omega.set_coefficient(m + 1, (1.0 / (m + 1)) * v);  // (24)
+  integrate_link_at(L, m + 1);
+}
+
+class RigidBodyKernel final : public LawKernel {
+ public:
+  RigidBodyKernel(const Model& model, const ControllerConfig& config, const Reference& reference)
+      : model_(model),
+        config_(config),
+        reference_(reference),
+        attitude_((model.n() + detail::lanes - 1) / detail::lanes),
+        u_lanes_((model.n() + detail::lanes - 1) / detail::lanes) {
+    const std::size_t n = model.n();
+    if (!model.rigid_body())
+      throw SpecError("type",
+                      "the rigid-body controller needs payload.type: rigid-body (a point load "
+                      "has no attitude to control); use relative or inertial");
+    std::vector<Vec3> rho(n);
+    for (std::size_t i = 0; i < n; ++i) rho[i] = model.rho(i);
+    check_attachments(rho);
+    // P = [I … I; ρ̂_1 … ρ̂_n] (16.4), constant: its minimum-norm inverse Pᵀ(P Pᵀ)⁻¹ once.
+    Eigen::MatrixXd P(6, 3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      P.block<3, 3>(0, 3 * i) = Mat3::Identity();
+      P.block<3, 3>(3, 3 * i) = hat(rho[i]);
+    }
+    const Eigen::MatrixXd pinv = P.transpose() * (P * P.transpose()).inverse();
+    J_.links.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      RigidLink& L = J_.links[i];
+      L.A = pinv.block<3, 3>(3 * i, 0);
+      L.B = pinv.block<3, 3>(3 * i, 3);
+      L.rho = rho[i];
+      L.m = model.m(i);
+      L.ml = model.m(i) * model.l(i);
+    }
+    set_inertia(model_, attitude_);
+    set_b1(0.0);
+  }
+
+  std::size_t lanes() const override { return 1; }
+
+  void solve(double t, const State& x, ControlOutput& out, bool everything) override {
+    const std::size_t n = model_.n();
+    const auto t_bits = std::bit_cast<std::uint64_t>(t);
+    if (!has_reference_ || t_bits != reference_t_) {
+      has_reference_ = false;
+      set_reference(t);
+      reference_t_ = t_bits;
+      has_reference_ = true;
+    }
+    closed_loop(x);
+    const bool exact = config_.feedforward == Feedforward::exact;
+    if (everything) {
+      out.y_d = J_.Xd.value();
+      out.e_y = x.y() - out.y_d;
+      out.e_ydot = x.y_dot() - J_.Xd_dot.value();
+      out.F_d = J_.F_d.value();
+      out.e_R0 = J_.e_R.value();
+      out.e_Omega0 = J_.W.value();  // (16.1) with Ω_0d = 0
+      out.M_d = J_.M_d.value();
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const RigidLink& L = J_.links[i];
+      VehicleControl& v = out.vehicles[i];
+      if (everything) {
+        v.q_d = L.q_d.value();
+        v.omega_d = L.omega_d.value();
+        v.omega_d_dot = exact ? L.omega_d_dot.value() : Vec3::Zero();
+        v.e_q = L.e_q.value();
+        v.e_omega = L.e_omega.value();
+        v.mu = L.mu.value();
+      }
+      v.u = L.u.value();
+      if (config_.model != AttitudeModel::full) {
+        v.R_c = Mat3::Identity();
+        v.Omega_c.setZero();
+        v.Omega_c_dot.setZero();
+        v.e_R.setZero();
+        v.e_Omega.setZero();
+        v.f = v.u.norm();
+        v.M.setZero();
+      }
+    }
+    if (config_.model == AttitudeModel::full) {
+      if (config_.b1_rate != 0.0) set_b1(t);
+      // The attitude law takes the jets of u_i in lanes; a repeated lane repeats the last.
+      for (std::size_t p = 0; p < u_lanes_.size(); ++p)
+        for (std::size_t l = 0; l < detail::lanes; ++l)
+          u_lanes_[p].set_lane(l, J_.links[vehicle_of(p, l, n)].u);
+      attitude_laws(config_.gains, x, u_lanes_, config_.b1_rate == 0.0, exact, everything,
+                    attitude_, out.vehicles);
+    }
+  }
+
+ private:
+  void set_b1(double t) {
+    const std::size_t n = model_.n();
+    if (config_.b1.size() < n) return;
+    for (std::size_t p = 0; p < attitude_.size(); ++p)
+      for (std::size_t l = 0; l < detail::lanes; ++l)
+        attitude_[p].b1.set_lane(
+            l, turning_about_e3(config_.b1[vehicle_of(p, l, n)], config_.b1_rate, t));
+  }
+
+  // x_0d and its derivatives as jets (as set_reference_jets of formation_law.cpp).
+  void set_reference(double t) {
+    Vec3 d[Reference::max_order + 1];
+    reference_.evaluate(t, Reference::max_order, d);
+    static_assert(Reference::max_order >= Jet::N + 1);
+    double fact = 1.0;  // k!
+    for (int k = 0; k < Jet::N; ++k) {
+      if (k > 0) fact *= k;
+      J_.Xd.set_coefficient(k, d[k] / fact);
+      J_.Xd_dot.set_coefficient(k, d[k + 1] / fact);
+      J_.Xd_ddot.set_coefficient(k, d[k + 2] / fact);
+    }
+  }
+
+  // Order k of the load's terms (16.1)–(16.4), of q_id (16.5), of the link law at order
+  // k - 2, and, to mu_order, of μ_i and the load's closed loop (16.7), which give the
+  // next coefficients of x_0, R_0 and Ω_0.
+  void stage(int k) {
+    const Gains& g = config_.gains;
+    const LoadPoseGains& p = config_.load_gains;
+    const bool exact = config_.feedforward == Feedforward::exact;
+    const double m0 = model_.m_y();
+    RigidJets& J = J_;
+    // (16.1), (16.2): F_d = m_0 (ẍ_0d - g e3 - k_x e_x - k_v e_v); x_0 known to order k + 1.
+    const Vec3 e_x = J.X.coefficient(k) - J.Xd.coefficient(k);
+    const Vec3 e_v = double(k + 1) * J.X.coefficient(k + 1) - J.Xd_dot.coefficient(k);
+    Vec3 F = J.Xd_ddot.coefficient(k) - p.k_x * e_x - p.k_v * e_v;
+    if (k == 0) F -= model_.g() * e3;
+    J.F_d.set_coefficient(k, m0 * F);
+    // (16.1) with R_0d = I: e_R0 = ½ (R_0 - R_0ᵀ)^∨, linear in R_0; e_Ω0 = Ω_0.
+    const Vec3 c0 = J.R[0].coefficient(k), c1 = J.R[1].coefficient(k), c2 = J.R[2].coefficient(k);
+    const Vec3 e_R(0.5 * (c1.z() - c2.y()), 0.5 * (c2.x() - c0.z()), 0.5 * (c0.y() - c1.x()));
+    J.e_R.set_coefficient(k, e_R);
+    J.M_d.set_coefficient(k, -p.k_R0 * e_R - p.k_Omega0 * J.W.coefficient(k));  // (16.3)
+    J.F_b.set_coefficient(k, unrotate_at(J.R, J.F_d, k));                       // R_0ᵀ F_d
+    const Vec3 F_b = J.F_b.coefficient(k), M_d = J.M_d.coefficient(k);
+    const std::size_t n = J.links.size();
+    Vec3 sum_mu = Vec3::Zero(), tau = Vec3::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      RigidLink& L = J.links[i];
+      L.mu_bar.set_coefficient(k, L.A * F_b + L.B * M_d);      // (16.4)
+      L.mu_d.set_coefficient(k, rotate_at(J.R, L.mu_bar, k));  // (16.4) μ_id = R_0 μ̄_i
+      L.mu_d2.c[k] = square_at(L.mu_d, k);
+      sqrt_at(L.mu_d2, L.mu_d_norm, k, L.mu_d_norm_r);
+      if (k == 0) {
+        if (!std::isfinite(L.mu_d_norm.value()))
+          throw ControlOverflow("vehicle " + std::to_string(i + 1) +
+                                ": the link force mu_id of (16.4) is not finite: the state or "
+                                "the reference is not");
+        // As F_d = 0 in (17): a link asked for no force has no direction.
+        if (!(L.mu_d_norm.value() > 1e-6))
+          throw ControlSingularity("vehicle " + std::to_string(i + 1) +
+                                   ": mu_id = 0 in (16.5), the desired link has no direction");
+      }
+      div_at(Vec3(-L.mu_d.coefficient(k)), L.mu_d_norm, L.q_d, k, L.mu_d_norm_r);  // (16.5)
+      if (k >= 1) {  // ω_id = q_id × q̇_id to order k - 1
+        L.q_d_dot.set_coefficient(k - 1, double(k) * L.q_d.coefficient(k));
+        L.omega_d.set_coefficient(k - 1, cross_at(L.q_d, L.q_d_dot, k - 1));
+      }
+      if (k >= 2) link_at(g, exact, L, k - 2);  // q_i to order k
+      if (k <= mu_order) {
+        L.along.c[k] = dot_at(L.q, L.mu_d, k);
+        L.mu.set_coefficient(k, scale_at(L.along, L.q, k));  // (16.6) μ_i = q_i q_iᵀ μ_id
+        L.mu_body.set_coefficient(k, unrotate_at(J.R, L.mu, k));
+        sum_mu += L.mu.coefficient(k);
+        tau += L.rho.cross(L.mu_body.coefficient(k));  // (16.7) the moment about the centre
+      }
+    }
+    if (k > mu_order) return;
+    // (16.7) the load along the loop: m_0 ẍ_0 = m_0 g e3 + Σ μ_i,
+    // J_0 Ω̇_0 = Σ ρ_i × R_0ᵀ μ_i - Ω_0 × J_0 Ω_0, Ṙ_0 = R_0 Ω̂_0.
+    J.sum_mu.set_coefficient(k, sum_mu);
+    Vec3 x_ddot = sum_mu / m0;
+    if (k == 0) x_ddot += model_.g() * e3;
+    J.X.set_coefficient(k + 2, (1.0 / ((k + 1) * (k + 2))) * x_ddot);
+    J.tau.set_coefficient(k, tau);
+    J.JW.set_coefficient(k, model_.J_0() * J.W.coefficient(k));
+    const Vec3 W_dot = model_.J_0_inv() * (tau - cross_at(J.W, J.JW, k));
+    J.W_dot.set_coefficient(k, W_dot);
+    J.W.set_coefficient(k + 1, (1.0 / (k + 1)) * W_dot);
+    // R_0 Ω̂_0 e_j = R_0 (Ω_0 × e_j): the columns' rates from those of Ω_0.
+    const JVec& W = J.W;
+    const Vec3 d0 = scale_at(W.z, J.R[1], k) - scale_at(W.y, J.R[2], k);
+    const Vec3 d1 = scale_at(W.x, J.R[2], k) - scale_at(W.z, J.R[0], k);
+    const Vec3 d2 = scale_at(W.y, J.R[0], k) - scale_at(W.x, J.R[1], k);
+    J.R[0].set_coefficient(k + 1, (1.0 / (k + 1)) * d0);
+    J.R[1].set_coefficient(k + 1, (1.0 / (k + 1)) * d1);
+    J.R[2].set_coefficient(k + 1, (1.0 / (k + 1)) * d2);
+  }
+
+  // u_i (16.6) to order 2, from the terms of the sweep: the attachment point's
+  // acceleration a_i = ẍ_0 - g e3 - R_0 ρ̂_i Ω̇_0 + R_0 Ω̂_0² ρ_i along the loop, and
+  // u_i = μ_i + m_i l_i |ω_i|² q_i + m_i a_i + m_i l_i q̂_i ω̇_i (the sum of u_i∥ and u_i⊥
+  // on S², as (26) in formation_law.cpp).
+  void control_forces() {
+    RigidJets& J = J_;
+    const double inv_m0 = 1.0 / model_.m_y();
+    for (RigidLink& L : J.links) {
+      JVec b;  // the body vector -ρ̂_i Ω̇_0 + Ω̂_0² ρ_i = Ω̇_0 × ρ_i + Ω_0 × (Ω_0 × ρ_i)
+      for (int o = 0; o <= u_order; ++o) {
+        L.rho_x_W.set_coefficient(o, J.W.coefficient(o).cross(L.rho));  // Ω_0 × ρ_i
+        b.set_coefficient(o, J.W_dot.coefficient(o).cross(L.rho) + cross_at(J.W, L.rho_x_W, o));
+      }
+      for (int o = 0; o <= u_order; ++o) {
+        L.a.set_coefficient(o, inv_m0 * J.sum_mu.coefficient(o) + rotate_at(J.R, b, o));
+        L.ww.c[o] = square_at(L.omega, o);
+        L.u.set_coefficient(o, L.mu.coefficient(o) + L.ml * scale_at(L.ww, L.q, o) +
+                                   L.m * L.a.coefficient(o) +
+                                   L.ml * cross_at(L.q, L.omega_dot, o));  // (16.6)
+      }
+    }
+  }
+
+  void closed_loop(const State& x) {
+    RigidJets& J = J_;
+    // Every coefficient is written before it is read, order by order: no clearing.
+    J.X = JVec();
+    J.X.set_coefficient(0, x.y());
+    J.X.set_coefficient(1, x.y_dot());
+    const Mat3 R0 = x.R0();
+    for (int j = 0; j < 3; ++j) J.R[j].set_coefficient(0, R0.col(j));
+    J.W.set_coefficient(0, x.Omega0());
+    for (std::size_t i = 0; i < J.links.size(); ++i) {
+      RigidLink& L = J.links[i];
+      L.q.set_coefficient(0, x.q(i));
+      L.omega.set_coefficient(0, x.omega(i));
+      integrate_link_at(L, 0);
+    }
+    for (int k = 0; k <= top_order; ++k) stage(k);
+    bool finite = J.X.coefficient(Jet::N).allFinite() && J.W.coefficient(top_order).allFinite();
+    for (const RigidLink& L : J.links) finite &= L.omega.coefficient(u_order + 1).allFinite();
+    if (!finite)
+      throw ControlOverflow(
+          "the control law overflowed (non-finite feedforward terms): the closed loop is "
+          "diverging");
+    control_forces();
+  }
+
+  const Model& model_;
+  const ControllerConfig& config_;
+  const Reference& reference_;
+  RigidJets J_;
+  std::vector<AttitudeJets> attitude_;
+  std::vector<LJVec> u_lanes_;
+  std::uint64_t reference_t_ = 0;
+  bool has_reference_ = false;
+};
+
+}  // namespace
+}  // namespace MULTILIFT_LANE_NS
+
+std::unique_ptr<LawKernel> make_rigid_body_kernel(const Model& model,
+                                                  const ControllerConfig& config,
+                                                  const Reference& reference) {
+  return std::make_unique<RigidBodyKernel>(model, config, reference);
+}
+
+}  // namespace multilift::detail

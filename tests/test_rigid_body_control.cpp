@@ -1,0 +1,287 @@
+// The full-pose controller of a rigid-body load (docs/model.md §16): its feedforward
+// terms against finite differences along its own closed loop, convergence of a triangle
+// on three vehicles and a box on four from offset and tilted starts, and the settings
+// it refuses.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <numbers>
+
+#include "multilift/control/geometric_controller.hpp"
+#include "multilift/geometry/so3.hpp"
+#include "multilift/io/scenario_yaml.hpp"
+#include "scenario_run.hpp"
+#include "support.hpp"
+
+using namespace multilift;
+using namespace multilift::testing;
+
+namespace {
+
+// A triangle (n = 3: the vertices of an equilateral plate of side 0.6 m) or a box
+// (n = 4: the corners of its 0.8 × 0.5 m top face, 0.1 m above the centre); vehicles of
+// the paper's mass and inertia, links of different lengths.
+Model carried(std::size_t n) {
+  ModelParameters p;
+  p.m_y = n == 3 ? 0.6 : 0.8;
+  p.rigid_body = true;
+  p.J_0 = n == 3 ? Mat3(Vec3(0.009, 0.009, 0.018).asDiagonal())
+                 : Mat3(Vec3(0.02, 0.045, 0.058).asDiagonal());
+  const double l[4] = {0.9, 1.1, 1.0, 1.2};
+  for (std::size_t i = 0; i < n; ++i) {
+    VehicleParameters v;
+    v.m = 0.755;
+    v.J = Vec3(0.0820, 0.0845, 0.1377).asDiagonal();
+    v.l = l[i];
+    if (n == 3) {
+      const double a = 2.0 * std::numbers::pi * static_cast<double>(i) / 3.0;
+      v.rho = 0.6 / std::sqrt(3.0) * Vec3(std::cos(a), std::sin(a), 0.0);
+    } else {
+      v.rho = Vec3(i < 2 ? 0.4 : -0.4, i % 3 == 0 ? 0.25 : -0.25, -0.1);
+    }
+    p.vehicles.push_back(v);
+  }
+  return Model(p);
+}
+
+ControllerConfig rigid_config(std::size_t n) {
+  ControllerConfig c;
+  c.formation = Formation::rigid_body;
+  c.b1.assign(n, e1);
+  return c;
+}
+
+// Offset by about 0.6 m, moving, the load tilted by 0.5 rad and turning, the links
+// leaning out by 15-25° from the vertical, swinging, the vehicles turned.
+State tilted_start(const Model& model) {
+  State x(model.space_ptr());
+  x.y() = Vec3(0.4, -0.3, 0.3);
+  x.y_dot() = Vec3(-0.2, 0.1, 0.0);
+  x.R0() = exp_so3(Vec3(0.3, -0.35, 0.2));
+  x.Omega0() = Vec3(0.2, -0.1, 0.3);
+  for (std::size_t i = 0; i < model.n(); ++i) {
+    const Vec3 out = model.rho(i).normalized();
+    const double lean = (15.0 + 5.0 * static_cast<double>(i)) * std::numbers::pi / 180.0;
+    x.q(i) = (std::cos(lean) * e3 - std::sin(lean) * out).normalized();
+    x.omega(i) = x.q(i).cross(Vec3(0.1, -0.2, 0.1));
+    x.R(i) = exp_so3(Vec3(0.1, 0.05 * static_cast<double>(i), -0.1));
+  }
+  return x;
+}
+
+template <class T>
+T central(const T& m2, const T& m1, const T& p1, const T& p2, double delta) {
+  return (m2 - 8.0 * m1 + 8.0 * p1 - p2) / (12.0 * delta);
+}
+
+}  // namespace
+
+// docs/model.md §16: ω_id, ω̇_id, Ω_ci and Ω̇_ci are the time derivatives along the law's own
+// closed loop, that of the simplified model (u_i applied as the thrust vector). Simulate
+// it on the rigid-body plant (the paper's trajectory, from the tilted start) and compare
+// each term at t0 = 0.6 s with 4th-order central differences of the lower-order terms,
+// Δ = 2e-3 s: truncation Δ⁴ f⁽⁵⁾/30 and rounding 1e-16/Δ both stay below 1e-8 relative,
+// as in test_controller.cpp; the bound is 1e-6.
+TEST(RigidBodyControl, FeedforwardMatchesFiniteDifferencesAlongTheClosedLoop) {
+  for (std::size_t n : {3u, 4u}) {
+    const Model model = carried(n);
+    ControllerConfig c = rigid_config(n);
+    c.b1_rate = -0.4;  // b_1i(t) turning: its derivatives enter Ω_c and Ω̇_c
+    c.model = AttitudeModel::simplified;
+    auto reference = std::shared_ptr<const Reference>(paper_reference());
+    GeometricController loop(model, c, reference);
+    ControllerConfig c_full = c;
+    c_full.model = AttitudeModel::full;
+    GeometricController full(model, c_full, reference);
+    ClosedLoop closed(model, loop);
+    auto integ = make_integrator("rkmk4", model.space_ptr());
+    State x = tilted_start(model);
+    const double h = 1e-4, t0 = 0.6, delta = 2e-3;
+    const int per_delta = 20;
+    const int k0 = static_cast<int>(std::lround(t0 / h));
+    std::vector<ControlOutput> out(5);  // at t0 + (j - 2) Δ
+    for (int k = 0; k <= k0 + 2 * per_delta; ++k) {
+      const int offset = k - k0;
+      if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
+        full.compute(k * h, x, out[offset / per_delta + 2]);
+      integ->step(k * h, h, x, closed);
+    }
+    const auto rel = [](const Vec3& a, const Vec3& b) {
+      return (a - b).norm() / std::max(1.0, b.norm());
+    };
+    // The load is still turning and off its reference at t0: the load's terms enter.
+    ASSERT_GT(out[2].e_R0.norm(), 1e-3) << n;
+    ASSERT_GT(out[2].e_Omega0.norm(), 1e-3) << n;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto pick = [&](auto member) {
+        return std::array<Vec3, 5>{member(out[0].vehicles[i]), member(out[1].vehicles[i]),
+                                   member(out[2].vehicles[i]), member(out[3].vehicles[i]),
+                                   member(out[4].vehicles[i])};
+      };
+      const auto q_d = pick([](const VehicleControl& v) { return v.q_d; });
+      const auto w_d = pick([](const VehicleControl& v) { return v.omega_d; });
+      const auto W_c = pick([](const VehicleControl& v) { return v.Omega_c; });
+      const VehicleControl& v = out[2].vehicles[i];
+      const Vec3 q_d_dot = central(q_d[0], q_d[1], q_d[3], q_d[4], delta);
+      EXPECT_LT(rel(v.omega_d, v.q_d.cross(q_d_dot)), 1e-6) << "ω_d, n " << n << " vehicle " << i;
+      EXPECT_LT(rel(v.omega_d_dot, central(w_d[0], w_d[1], w_d[3], w_d[4], delta)), 1e-6)
+          << "ω̇_d, n " << n << " vehicle " << i;
+      const Mat3 R_c_dot = central(out[0].vehicles[i].R_c, out[1].vehicles[i].R_c,
+                                   out[3].vehicles[i].R_c, out[4].vehicles[i].R_c, delta);
+      const Mat3 skew = v.R_c.transpose() * R_c_dot;
+      EXPECT_LT(rel(v.Omega_c, vee(0.5 * (skew - skew.transpose()))), 1e-6)
+          << "Ω_c, n " << n << " vehicle " << i;
+      EXPECT_LT(rel(v.Omega_c_dot, central(W_c[0], W_c[1], W_c[3], W_c[4], delta)), 1e-6)
+          << "Ω̇_c, n " << n << " vehicle " << i;
+      // The terms are not trivially small here: the comparison means something.
+      EXPECT_GT(v.omega_d_dot.norm(), 1e-2);
+      EXPECT_GT(v.Omega_c_dot.norm(), 1e-2);
+    }
+  }
+}
+
+// At rest on the reference with the links along q_id and u_i applied, nothing moves: the
+// distribution (16.4) carries the weight with no moment, and (16.6) holds each vehicle.
+TEST(RigidBodyControl, HoverOnTheReferenceIsAnEquilibrium) {
+  for (std::size_t n : {3u, 4u}) {
+    const Model model = carried(n);
+    auto reference = std::make_shared<HoverReference>(Vec3::Zero());
+    ControllerConfig c = rigid_config(n);
+    c.model = AttitudeModel::simplified;
+    GeometricController law(model, c, reference);
+    State x(model.space_ptr());
+    ControlOutput out;
+    law.compute(0.0, x, out);
+    for (std::size_t i = 0; i < n; ++i) x.q(i) = out.vehicles[i].q_d;
+    law.compute(0.0, x, out);
+    // F_d is the weight, upward, at hover (e3 down).
+    EXPECT_LT((out.F_d + model.m_y() * model.g() * e3).norm(), 1e-12);
+    Inputs u(n);
+    law.evaluate(0.0, x, u);
+    Accelerations a(n);
+    forward_dynamics(model, x, u, ExternalForces(n), a);
+    // Sums of O(m g) terms: a few ulps of g.
+    const double tol = 1e-13 * model.g();
+    EXPECT_LT(a.y_ddot.norm(), tol) << n;
+    EXPECT_LT(a.Omega0_dot.norm(), tol) << n;
+    for (std::size_t i = 0; i < n; ++i) EXPECT_LT(a.omega_dot[i].norm(), tol) << n;
+  }
+}
+
+// The full model (vehicles with attitude, ε = 0.2) from the tilted start to a hover
+// reference: position, attitude and the links converge. The closed loop is exponentially
+// stable near the equilibrium, so its errors fall to rounding, and rkmk4's error at 1 ms
+// vanishes with the motion. The slowest mode is the box's yaw under the default gains,
+// sqrt(k_R0/J_zz) = 1.9 rad/s at ζ = 0.46, decaying at ζω ≈ 0.86/s: after 25 s,
+// e^(-21) ≈ 5e-10 of its 0.5 rad start, 2e-10 as run; the bound 1e-8 leaves a factor 50.
+TEST(RigidBodyControl, TriangleAndBoxConvergeInPositionAndAttitude) {
+  for (std::size_t n : {3u, 4u}) {
+    const Model model = carried(n);
+    auto reference = std::make_shared<HoverReference>(Vec3::Zero());
+    const ControllerConfig c = rigid_config(n);
+    GeometricController law(model, c, reference);
+    ClosedLoop closed(model, law);
+    auto integ = make_integrator("rkmk4", model.space_ptr());
+    State x = tilted_start(model);
+    const double h = 1e-3;
+    const int steps = 25000;
+    double peak_attitude = 0.0;
+    for (int k = 0; k < steps; ++k) {
+      integ->step(k * h, h, x, closed);
+      peak_attitude = std::max(peak_attitude, vee(0.5 * (x.R0() - x.R0().transpose())).norm());
+    }
+    ControlOutput out;
+    law.compute(steps * h, x, out);
+    std::printf("n = %zu: |e_x| %.2e, |e_v| %.2e, |e_R0| %.2e, |e_W0| %.2e, peak |e_R0| %.2f\n", n,
+                out.e_y.norm(), out.e_ydot.norm(), out.e_R0.norm(), out.e_Omega0.norm(),
+                peak_attitude);
+    EXPECT_LT(out.e_y.norm(), 1e-8) << n;
+    EXPECT_LT(out.e_ydot.norm(), 1e-8) << n;
+    EXPECT_LT(out.e_R0.norm(), 1e-8) << n;
+    EXPECT_LT(out.e_Omega0.norm(), 1e-8) << n;
+    // R_0 → I itself, not only its error vector (which also vanishes at 180°).
+    EXPECT_LT((x.R0() - Mat3::Identity()).norm(), 1e-8) << n;
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_LT(out.vehicles[i].e_q.norm(), 1e-8) << n << " " << i;
+      EXPECT_LT(out.vehicles[i].e_omega.norm(), 1e-8) << n << " " << i;
+    }
+  }
+}
+
+namespace {
+
+std::string refused(const std::vector<std::string>& sets) {
+  try {
+    (void)load_scenario_file(scenario_path("rigid-triangle-n3"), sets);
+  } catch (const SpecError& e) {
+    return e.key() + ": " + e.message();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(RigidBodyControl, AttachmentsOnALineAndPointLoadsAreRefused) {
+  EXPECT_EQ(refused({}), "");  // the shipped scenario itself loads
+  // Three attachments on one line: no moment about it.
+  const std::string line =
+      refused({"vehicles.1.attachment=[0.3, 0, 0]", "vehicles.2.attachment=[-0.3, 0, 0]",
+               "vehicles.3.attachment=[0, 0, 0]"});
+  EXPECT_NE(line.find("vehicles.3.attachment"), std::string::npos) << line;
+  EXPECT_NE(line.find("on one line"), std::string::npos) << line;
+  // All at the centre.
+  const std::string point =
+      refused({"vehicles.1.attachment=[0, 0, 0]", "vehicles.2.attachment=[0, 0, 0]",
+               "vehicles.3.attachment=[0, 0, 0]"});
+  EXPECT_NE(point.find("vehicles.3.attachment"), std::string::npos) << point;
+  EXPECT_NE(point.find("at one point"), std::string::npos) << point;
+  // A point load.
+  std::string load;
+  try {
+    (void)parse_scenario(
+        "duration: 1\n"
+        "payload: {mass: 0.6}\n"
+        "vehicles:\n"
+        "  - {mass: 0.755, inertia: [0.082, 0.0845, 0.1377], link_length: 1}\n"
+        "  - {mass: 0.755, inertia: [0.082, 0.0845, 0.1377], link_length: 1}\n"
+        "  - {mass: 0.755, inertia: [0.082, 0.0845, 0.1377], link_length: 1}\n"
+        "controller: {type: rigid-body}\n",
+        "point.yaml");
+  } catch (const SpecError& e) {
+    load = e.key() + ": " + e.message();
+  } catch (const std::exception& e) {
+    load = e.what();
+  }
+  EXPECT_NE(load.find("controller.type"), std::string::npos) << load;
+  EXPECT_NE(load.find("payload.type: rigid-body"), std::string::npos) << load;
+  // The same in code, from the model.
+  ModelParameters p = carried(3).parameters();
+  for (auto& v : p.vehicles) v.rho.y() = 0.0;
+  const Model flat(p);
+  auto reference = std::make_shared<HoverReference>(Vec3::Zero());
+  try {
+    GeometricController law(flat, rigid_config(3), reference);
+    ADD_FAILURE() << "collinear attachments accepted";
+  } catch (const SpecError& e) {
+    EXPECT_EQ(e.key(), "vehicles.3.attachment");
+  }
+  ModelParameters q = p;
+  q.rigid_body = false;
+  q.J_0 = Mat3::Zero();
+  for (auto& v : q.vehicles) v.rho = Vec3::Zero();
+  EXPECT_THROW(GeometricController(Model(q), rigid_config(3), reference), SpecError);
+}
+
+// The shipped scenario converges: the load's pose and the links within 1e-6 at the end.
+TEST(RigidBodyControl, TheShippedTriangleSettles) {
+  const ScenarioRun r = run_scenario("rigid-triangle-n3");
+  ASSERT_FALSE(r.rows.empty());
+  const std::size_t last = r.rows.size() - 1;
+  EXPECT_LT(r.at(last, "e_y"), 1e-6);
+  EXPECT_LT(r.vec(last, "eR0").norm(), 1e-6);
+  EXPECT_LT(r.vec(last, "eW0").norm(), 1e-6);
+  EXPECT_GT(r.vec(0, "eR0").norm(), 0.1);  // it started tilted
+}
