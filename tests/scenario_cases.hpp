@@ -451,7 +451,7 @@ inline std::vector<RejectCase> reject_cases() {
        {},
        "controller.gains",
        14,
-       "applies to controller type relative, inertial, not to type open-loop"},
+       "applies to controller type relative, inertial, rigid-body, not to type open-loop"},
       {"RateNotAMultipleOfTheStep",
        with_controller(relative2 + "  rate: 300\n"),
        {},

@@ -275,7 +275,8 @@ TEST(RigidBodyControl, AttachmentsOnALineAndPointLoadsAreRefused) {
   EXPECT_THROW(GeometricController(Model(q), rigid_config(3), reference), SpecError);
 }
 
-// The shipped scenario converges: the load's pose and the links within 1e-6 at the end.
+// The shipped scenario converges: the load's pose within 1e-6 at 20 s (1e-12 as run:
+// the decay of TriangleAndBoxConverge..., at the scenario's gains).
 TEST(RigidBodyControl, TheShippedTriangleSettles) {
   const ScenarioRun r = run_scenario("rigid-triangle-n3");
   ASSERT_FALSE(r.rows.empty());
@@ -284,4 +285,22 @@ TEST(RigidBodyControl, TheShippedTriangleSettles) {
   EXPECT_LT(r.vec(last, "eR0").norm(), 1e-6);
   EXPECT_LT(r.vec(last, "eW0").norm(), 1e-6);
   EXPECT_GT(r.vec(0, "eR0").norm(), 0.1);  // it started tilted
+}
+
+// Tracking a moving reference (a circle of 1 m at 0.6 rad/s) with the full model: the
+// exact feedforward lets the errors fall to the integrator's, 8e-13 m in position as run
+// (rkmk4 at 1 ms on the vehicles' fast attitude loop leaves 1e-9 rad/s in e_Ω): the bound
+// 1e-9 leaves a factor 1000. Without it (feedforward: none) the load lags by 0.46 m.
+TEST(RigidBodyControl, ExactFeedforwardTracksACircleToTheIntegratorsError) {
+  const std::vector<std::string> circle = {
+      "reference={type: circle, radius: 1.0, angular_rate: 0.6, ramp: 3}", "duration=30"};
+  const ScenarioRun exact = run_scenario("rigid-triangle-n3", circle);
+  const std::size_t last = exact.rows.size() - 1;
+  EXPECT_LT(exact.at(last, "e_y"), 1e-9);
+  EXPECT_LT(exact.vec(last, "eR0").norm(), 1e-9);
+  EXPECT_LT(exact.vec(last, "eW0").norm(), 1e-9);
+  std::vector<std::string> none = circle;
+  none.push_back("controller.feedforward=none");
+  const ScenarioRun dropped = run_scenario("rigid-triangle-n3", none);
+  EXPECT_GT(dropped.at(dropped.rows.size() - 1, "e_y"), 1e-2);
 }
