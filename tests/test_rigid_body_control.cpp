@@ -82,11 +82,17 @@ T central(const T& m2, const T& m1, const T& p1, const T& p2, double delta) {
 // it on the rigid-body plant (the paper's trajectory, from the tilted start) and compare
 // each term at t0 = 0.6 s with 4th-order central differences of the lower-order terms,
 // Δ = 2e-3 s: truncation Δ⁴ f⁽⁵⁾/30 and rounding 1e-16/Δ both stay below 1e-8 relative,
-// as in test_controller.cpp; the bound is 1e-6.
+// as in test_controller.cpp; the bound is 1e-6. The triangle and the box level (R_0d = I),
+// and the triangle with R_0d(t) tilted and turning (its derivatives enter (16.1), (16.3)).
 TEST(RigidBodyControl, FeedforwardMatchesFiniteDifferencesAlongTheClosedLoop) {
-  for (std::size_t n : {3u, 4u}) {
+  for (int variant = 0; variant < 3; ++variant) {
+    const std::size_t n = variant == 1 ? 4 : 3;
     const Model model = carried(n);
     ControllerConfig c = rigid_config(n);
+    if (variant == 2) {
+      c.R0_d = exp_so3(Vec3(0.25, -0.1, 0.6));
+      c.R0_d_rate = 0.7;
+    }
     c.b1_rate = -0.4;  // b_1i(t) turning: its derivatives enter Ω_c and Ω̇_c
     c.model = AttitudeModel::simplified;
     auto reference = std::shared_ptr<const Reference>(paper_reference());
@@ -167,6 +173,35 @@ TEST(RigidBodyControl, HoverOnTheReferenceIsAnEquilibrium) {
     EXPECT_LT(a.Omega0_dot.norm(), tol) << n;
     for (std::size_t i = 0; i < n; ++i) EXPECT_LT(a.omega_dot[i].norm(), tol) << n;
   }
+}
+
+// A desired attitude tilted by 0.3 rad and turning about e3 at 0.4 rad/s, reached from
+// the tilted start: the load's pose errors fall to the integrator's (2e-12 as run; the
+// decay as in the next test), bound 1e-8.
+TEST(RigidBodyControl, ATurningTiltedAttitudeIsTracked) {
+  const Model model = carried(3);
+  auto reference = std::make_shared<HoverReference>(Vec3::Zero());
+  ControllerConfig c = rigid_config(3);
+  c.R0_d = exp_so3(Vec3(0.3, 0.0, 0.0));
+  c.R0_d_rate = 0.4;
+  GeometricController law(model, c, reference);
+  ClosedLoop closed(model, law);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  State x = tilted_start(model);
+  const double h = 1e-3;
+  const int steps = 25000;
+  for (int k = 0; k < steps; ++k) integ->step(k * h, h, x, closed);
+  ControlOutput out;
+  law.compute(steps * h, x, out);
+  std::printf("|e_x| %.2e, |e_R0| %.2e, |e_W0| %.2e\n", out.e_y.norm(), out.e_R0.norm(),
+              out.e_Omega0.norm());
+  EXPECT_LT(out.e_y.norm(), 1e-8);
+  EXPECT_LT(out.e_R0.norm(), 1e-8);
+  EXPECT_LT(out.e_Omega0.norm(), 1e-8);
+  // R_0 is R_0d(t) itself, and turns at 0.4 rad/s about e3.
+  const Mat3 Rz = exp_so3(Vec3(0.0, 0.0, 0.4 * steps * h));
+  EXPECT_LT((x.R0() - Rz * c.R0_d).norm(), 1e-8);
+  EXPECT_LT((x.R0() * x.Omega0() - 0.4 * e3).norm(), 1e-8);
 }
 
 // The full model (vehicles with attitude, ε = 0.2) from the tilted start to a hover

@@ -3,6 +3,8 @@
 // load's position and attitude errors (16.1), the desired force and moment (16.2),
 // (16.3), their minimum-norm distribution over the links (16.4), q_id (16.5), the link law
 // (23)–(24) and u_i (16.6), then the vehicles' attitude law (27)–(30) of attitude_law.cpp.
+// The desired attitude R_0d(t) turns about e3 at a constant rate (controller.attitude,
+// attitude_rate), so that Ω̇_0d = 0.
 //
 // As formation_law.cpp does for the point load, the law is evaluated on jets along its
 // own closed loop with thrust u_i applied directly (the simplified model, §4), so that
@@ -66,6 +68,9 @@ struct RigidJets {
   JVec X, Xd, Xd_dot, Xd_ddot;  // x_0 along the loop; x_0d, ẋ_0d, ẍ_0d
   JVec R[3];                    // the columns R_0 e_j along the loop
   JVec W, JW, W_dot;            // Ω_0, J_0 Ω_0, Ω̇_0
+  JVec Rd[3];                   // the columns R_0d e_j, functions of t alone
+  JVec Wd, JWd;                 // R_0ᵀR_0d Ω_0d = R_0ᵀ (rate e3), J_0 times it
+  JVec e_W;                     // e_Ω0 (16.1)
   JVec e_R, F_d, F_b, M_d;      // (16.1), (16.2), R_0ᵀ F_d, (16.3)
   JVec sum_mu, tau;             // Σ μ_i, Σ ρ_i × R_0ᵀ μ_i
   std::vector<RigidLink> links;
@@ -162,7 +167,7 @@ class RigidBodyKernel final : public LawKernel {
       out.e_ydot = x.y_dot() - J_.Xd_dot.value();
       out.F_d = J_.F_d.value();
       out.e_R0 = J_.e_R.value();
-      out.e_Omega0 = J_.W.value();  // (16.1) with Ω_0d = 0
+      out.e_Omega0 = J_.e_W.value();
       out.M_d = J_.M_d.value();
     }
     for (std::size_t i = 0; i < n; ++i) {
@@ -208,8 +213,11 @@ class RigidBodyKernel final : public LawKernel {
             l, turning_about_e3(config_.b1[vehicle_of(p, l, n)], config_.b1_rate, t));
   }
 
-  // x_0d and its derivatives as jets (as set_reference_jets of formation_law.cpp).
+  // x_0d and its derivatives as jets (as set_reference_jets of formation_law.cpp), and
+  // R_0d(t) = Rz(rate t) R_0d(0), each column turning about e3.
   void set_reference(double t) {
+    for (int j = 0; j < 3; ++j)
+      J_.Rd[j] = turning_about_e3(config_.R0_d.col(j), config_.R0_d_rate, t);
     Vec3 d[Reference::max_order + 1];
     reference_.evaluate(t, Reference::max_order, d);
     static_assert(Reference::max_order >= Jet::N + 1);
@@ -237,12 +245,20 @@ class RigidBodyKernel final : public LawKernel {
     Vec3 F = J.Xd_ddot.coefficient(k) - p.k_x * e_x - p.k_v * e_v;
     if (k == 0) F -= model_.g() * e3;
     J.F_d.set_coefficient(k, m0 * F);
-    // (16.1) with R_0d = I: e_R0 = ½ (R_0 - R_0ᵀ)^∨, linear in R_0; e_Ω0 = Ω_0.
-    const Vec3 c0 = J.R[0].coefficient(k), c1 = J.R[1].coefficient(k), c2 = J.R[2].coefficient(k);
-    const Vec3 e_R(0.5 * (c1.z() - c2.y()), 0.5 * (c2.x() - c0.z()), 0.5 * (c0.y() - c1.x()));
+    // (16.1): with A = R_0dᵀR_0, A_ij = (R_0d e_i)·(R_0 e_j), e_R0 = ½ (A - Aᵀ)^∨.
+    const auto A = [&](int i, int j) { return dot_at(J.Rd[i], J.R[j], k); };
+    const Vec3 e_R(0.5 * (A(2, 1) - A(1, 2)), 0.5 * (A(0, 2) - A(2, 0)), 0.5 * (A(1, 0) - A(0, 1)));
     J.e_R.set_coefficient(k, e_R);
-    J.M_d.set_coefficient(k, -p.k_R0 * e_R - p.k_Omega0 * J.W.coefficient(k));  // (16.3)
-    J.F_b.set_coefficient(k, unrotate_at(J.R, J.F_d, k));                       // R_0ᵀ F_d
+    // R_0d Ω_0d = rate e3 (inertial), so R_0ᵀR_0d Ω_0d = rate R_0ᵀe3, whose components are
+    // (R_0 e_j)·e3, and Ω̇_0d = 0.
+    const double rate = config_.R0_d_rate;
+    J.Wd.set_coefficient(k, rate * Vec3(J.R[0].z.c[k], J.R[1].z.c[k], J.R[2].z.c[k]));
+    J.JWd.set_coefficient(k, model_.J_0() * J.Wd.coefficient(k));
+    J.e_W.set_coefficient(k, J.W.coefficient(k) - J.Wd.coefficient(k));  // (16.1)
+    Vec3 M = -p.k_R0 * e_R - p.k_Omega0 * J.e_W.coefficient(k);          // (16.3)
+    if (rate != 0.0) M += cross_at(J.Wd, J.JWd, k);  // (16.3) (R_0ᵀR_0dΩ_0d)^ J_0 R_0ᵀR_0dΩ_0d
+    J.M_d.set_coefficient(k, M);
+    J.F_b.set_coefficient(k, unrotate_at(J.R, J.F_d, k));  // R_0ᵀ F_d
     const Vec3 F_b = J.F_b.coefficient(k), M_d = J.M_d.coefficient(k);
     const std::size_t n = J.links.size();
     Vec3 sum_mu = Vec3::Zero(), tau = Vec3::Zero();

@@ -89,7 +89,7 @@ struct InertialSpec : GeometricSpec {
 struct RigidBodySpec : GeometricSpec {
   static constexpr const char* type_name = "rigid-body";
   static constexpr const char* type_doc =
-      "the geometric controller of a rigid-body load: its position and attitude (R_0d = I), "
+      "the geometric controller of a rigid-body load: its position and attitude R_0d(t), "
       "with the link directions from the minimum-norm distribution of the desired force and "
       "moment, (16.1)-(16.6); needs payload.type rigid-body, n >= 3";
   static RigidBodySpec defaults(const SpecContext& c);
