@@ -23,7 +23,8 @@ from .simulator import _UNSET, Simulator, _check_perturbation, _renamed, _whole
 from .spaces import Box
 
 # Observation parts: the load's, then per vehicle (in the order given within each).
-LOAD_PARTS = {"e_y": 3, "e_ydot": 3, "y": 3, "y_dot": 3, "y_d": 3, "t": 1, "R0": 9, "Omega0": 3}
+LOAD_PARTS = {"e_y": 3, "e_ydot": 3, "y": 3, "y_dot": 3, "y_d": 3, "t": 1, "R0": 9, "Omega0": 3,
+              "e_R0": 3, "e_Omega0": 3}
 VEHICLE_PARTS = {"e_q": 3, "e_omega": 3, "e_R": 3, "e_Omega": 3, "q": 3, "omega": 3, "R": 9,
                  "Omega": 3}
 # The default with a geometric controller: the errors of its law, (15), (23), (31).
@@ -32,6 +33,8 @@ ERROR_OBSERVATION = ("e_y", "e_ydot", "e_q", "e_omega", "e_R", "e_Omega")
 STATE_OBSERVATION = ("y", "y_dot", "y_d", "q", "omega", "R", "Omega")
 # A rigid-body load's attitude and body rate, added to either default (docs/model.md §15).
 RIGID_BODY_OBSERVATION = ("R0", "Omega0")
+# ... and, under the rigid-body law, its attitude errors (16.1), after those.
+RIGID_BODY_ERROR_OBSERVATION = ("e_R0", "e_Omega0")
 DEFAULT_REWARD = {"e_y": 1.0, "e_ydot": 0.0, "effort": 1e-3}
 DEFAULT_BOUNDS = 10.0          # m: half-width of the box about the load's initial position
 # N: off. The paper's inverted pendulum pushes on its link by design, and its
@@ -62,6 +65,8 @@ def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
         observation = ERROR_OBSERVATION if geometric else STATE_OBSERVATION
         if sim.scenario.payload.get("type", "point") == "rigid-body":
             observation = observation + RIGID_BODY_OBSERVATION
+        if sim.controller_type == "rigid-body":
+            observation = observation + RIGID_BODY_ERROR_OBSERVATION
     if isinstance(observation, str):
         observation = (observation,)
     parts = tuple(observation)
@@ -210,8 +215,9 @@ class Env(_Closable):
     e_ydot, e_q, e_omega, e_R, e_Omega (the errors of the scenario's law at the true
     state; the default with a geometric controller), y, y_dot, y_d, q, omega, R (9,
     row-major), Omega, t (STATE_OBSERVATION is the default for open loop); with a
-    rigid-body load also R0 (9, row-major) and Omega0, its attitude and body rate, which
-    either default then ends with.
+    rigid-body load also R0 (9, row-major) and Omega0, its attitude and body rate, and
+    under controller.type rigid-body e_R0, e_Omega0, its law's attitude errors (16.1):
+    either default then ends with these.
     reward: -w_e_y |y - y_d| - w_e_ydot |ẏ - ẏ_d| - w_effort |action|², weights
     DEFAULT_REWARD unless given. terminated: the load or a vehicle leaves `bounds` (a
     half-width [m] about the load's initial position, default 10, or (low, high)), a
@@ -229,6 +235,7 @@ class Env(_Closable):
     ERROR_OBSERVATION = ERROR_OBSERVATION
     STATE_OBSERVATION = STATE_OBSERVATION
     RIGID_BODY_OBSERVATION = RIGID_BODY_OBSERVATION
+    RIGID_BODY_ERROR_OBSERVATION = RIGID_BODY_ERROR_OBSERVATION
 
     def __init__(self, scenario, mode="add", substeps=None, initial_perturbation=0.0, *,
                  observation=None, reward=None, bounds=None, max_compression=None,

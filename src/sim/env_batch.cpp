@@ -17,7 +17,7 @@ namespace {
 
 using ObsPart = EnvTask::Part;
 
-constexpr std::array<std::pair<ObsPart, const char*>, 16> part_names{{
+constexpr std::array<std::pair<ObsPart, const char*>, 18> part_names{{
     {ObsPart::e_y, "e_y"},
     {ObsPart::e_ydot, "e_ydot"},
     {ObsPart::e_q, "e_q"},
@@ -34,11 +34,14 @@ constexpr std::array<std::pair<ObsPart, const char*>, 16> part_names{{
     {ObsPart::t, "t"},
     {ObsPart::R0, "R0"},
     {ObsPart::Omega0, "Omega0"},
+    {ObsPart::e_R0, "e_R0"},
+    {ObsPart::e_Omega0, "e_Omega0"},
 }};
 
 bool is_error_part(ObsPart p) {
   return p == ObsPart::e_y || p == ObsPart::e_ydot || p == ObsPart::e_q || p == ObsPart::e_omega ||
-         p == ObsPart::e_R || p == ObsPart::e_Omega;
+         p == ObsPart::e_R || p == ObsPart::e_Omega || p == ObsPart::e_R0 ||
+         p == ObsPart::e_Omega0;
 }
 
 double* put(double* out, const Eigen::Ref<const Vec3>& v) {
@@ -103,6 +106,13 @@ EnvBatch::EnvBatch(std::vector<std::shared_ptr<Simulator>> sims,
                                     " is the attitude of a rigid-body load, but environment " +
                                     std::to_string(i) +
                                     " carries a point load (payload.type: point)");
+    for (ObsPart p : task_.observation)
+      if ((p == ObsPart::e_R0 || p == ObsPart::e_Omega0) &&
+          !std::holds_alternative<RigidBodySpec>(scenarios[i].controller))
+        throw std::invalid_argument(std::string("observation: ") + observation_part_name(p) +
+                                    " is an error of the rigid-body law (docs/model.md §16), "
+                                    "but environment " + std::to_string(i) +
+                                    " has another controller");
     if (!needs_law_) continue;
     const ControllerConfig* config = geometric_config(scenarios[i].controller);
     if (!config) {
@@ -179,6 +189,12 @@ bool EnvBatch::observe(std::size_t i, double* obs) {
         break;
       case ObsPart::Omega0:
         out = put(out, x.Omega0());
+        break;
+      case ObsPart::e_R0:
+        out = put(out, e.out.e_R0);
+        break;
+      case ObsPart::e_Omega0:
+        out = put(out, e.out.e_Omega0);
         break;
       default:
         break;

@@ -122,3 +122,21 @@ def test_a_sweep_varies_the_body_rate_and_reports_the_load_channels(tmp_path):
     # Without a spin and with three symmetric cables nothing turns the plate about e3.
     assert abs(float(cases[0]["final_W0_z"])) < 1e-12
     assert abs(float(cases[1]["final_W0_z"])) > 0.1
+
+
+TRIANGLE = os.path.join(REPO, "scenarios", "rigid-triangle-n3.yaml")
+
+
+def test_env_under_the_rigid_body_law_observes_its_attitude_errors():
+    env = Env(TRIANGLE)
+    parts = env.observation_parts
+    assert parts[-4:] == ("R0", "Omega0", "e_R0", "e_Omega0")
+    obs, _ = env.reset(seed=1)
+    # Load parts first, in the order given: e_y, e_ydot (6), R0 (9), Omega0 (3), e_R0, e_Omega0.
+    law = multilift.Simulator(TRIANGLE)
+    sample = law.sample()
+    np.testing.assert_allclose(obs[18:21], sample["e_R0"], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(obs[21:24], sample["e_Omega0"], rtol=0, atol=1e-15)
+    assert np.linalg.norm(obs[18:21]) > 1e-3  # the scenario starts tilted
+    with pytest.raises(ValueError, match="rigid-body law"):
+        Env(TOSS, observation=("e_R0",))

@@ -26,9 +26,12 @@ struct EnvTask {
   // Observation parts. The errors are those of the scenario's geometric law (15), (23),
   // (31) evaluated on the true state at the current time, whatever the action mode;
   // e_R and e_Omega are zero in the simplified model.
-  enum class Part { e_y, e_ydot, e_q, e_omega, e_R, e_Omega, y, y_dot, y_d, q, omega, R, Omega, t, R0, Omega0 };
-  // Laid out as: the load's parts (e_y, e_ydot, y, y_dot, y_d, t, and a rigid-body
-  // load's R0, Omega0) in the order given,
+  enum class Part {
+    e_y, e_ydot, e_q, e_omega, e_R, e_Omega, y, y_dot, y_d, q, omega, R, Omega, t, R0, Omega0,
+    e_R0, e_Omega0
+  };
+  // Laid out as: the load's parts (e_y, e_ydot, y, y_dot, y_d, t, a rigid-body load's
+  // R0, Omega0, and the rigid-body law's e_R0, e_Omega0) in the order given,
   // then for each vehicle its parts (e_q, e_omega, e_R, e_Omega, q, omega, R, Omega)
   // in the order given. R is row-major.
   std::vector<Part> observation{Part::e_y,     Part::e_ydot, Part::e_q,
