@@ -339,3 +339,65 @@ TEST(RigidBodyControl, ExactFeedforwardTracksACircleToTheIntegratorsError) {
   const ScenarioRun dropped = run_scenario("rigid-triangle-n3", none);
   EXPECT_GT(dropped.at(dropped.rows.size() - 1, "e_y"), 1e-2);
 }
+
+namespace multilift {
+namespace {
+
+using testing::ScenarioRun;
+using testing::run_scenario;
+
+// The largest of a column over every logged row, and the largest |eR0|.
+double largest(const ScenarioRun& r, const std::string& column) {
+  double m = 0.0;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) m = std::max(m, std::abs(r.at(k, column)));
+  return m;
+}
+double smallest_tension(const ScenarioRun& r, std::size_t n) {
+  double m = INFINITY;
+  for (std::size_t k = 0; k < r.rows.size(); ++k)
+    for (std::size_t i = 1; i <= n; ++i) m = std::min(m, r.at(k, "tension" + std::to_string(i)));
+  return m;
+}
+
+// The shipped scenarios on cables: each keeps every cable taut (no slack row, tensions
+// above 1 N, the load's weight shared), and ends on its reference in position and
+// attitude. The bounds are those of the claims in the scenarios' comments: on the
+// reference to 1e-8 (the converged errors are rounding, 1e-13, and the slowest mode, the
+// yaw of the six-vehicle box under its gains, has decayed to 1e-7 rad or better).
+TEST(RigidBodyControl, TheShippedCableScenariosKeepTheirCablesTautAndSettle) {
+  struct Case {
+    const char* name;
+    std::size_t n;
+    double attitude;  // bound on |eR0| at the end
+  };
+  for (const Case c : {Case{"rigid-triangle-n3-cables-waypoints", 3, 1e-8},
+                       Case{"rigid-box-n4-cables-yaw", 4, 1e-8},
+                       Case{"rigid-box-n6-cables-circle", 6, 1e-6}}) {
+    const ScenarioRun r = run_scenario(c.name);
+    ASSERT_TRUE(r.outcome.ok) << c.name << ": " << r.outcome.error;
+    const std::size_t last = r.rows.size() - 1;
+    for (std::size_t i = 1; i <= c.n; ++i)
+      EXPECT_EQ(largest(r, "slack" + std::to_string(i)), 0.0) << c.name << " cable " << i;
+    EXPECT_GT(smallest_tension(r, c.n), 1.0) << c.name;
+    EXPECT_LT(r.at(last, "e_y"), 1e-8) << c.name;
+    EXPECT_LT(r.vec(last, "eR0").norm(), c.attitude) << c.name;
+  }
+  // Exact feedforward along the waypoints: on the path from the start, to rounding
+  // (the largest |e_y| over the run is 3e-14 m as run; 1e-10 leaves a wide margin).
+  const ScenarioRun wp = run_scenario("rigid-triangle-n3-cables-waypoints");
+  EXPECT_LT(largest(wp, "e_y"), 1e-10);
+}
+
+// The paper's start with a square plate: a violent transient, then the reference.
+TEST(RigidBodyControl, ThePapersVehiclesSettleTheirPlateOnThePapersReference) {
+  const ScenarioRun r = run_scenario("rigid-plate-paper-n4");
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  const std::size_t last = r.rows.size() - 1;
+  EXPECT_GT(largest(r, "e_y"), 0.5);  // it starts 1 m off the reference
+  EXPECT_LT(r.at(last, "e_y"), 1e-8);
+  // The yaw is still decaying at 10 s (3.8e-5 rad as run, by half every 0.9 s or so).
+  EXPECT_LT(r.vec(last, "eR0").norm(), 1e-4);
+}
+
+}  // namespace
+}  // namespace multilift

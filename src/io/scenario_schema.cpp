@@ -108,13 +108,13 @@ class SchemaArchive final : public Archive {
   }
   void numbers(const Field& f, std::vector<double>&, const Count& count,
                const NumberRule& rule) override {
-    ordered_json list = list_of(bounded(rule));
+    ordered_json list = list_of(bounded(rule), count.empty_is_absent ? 0 : 1);
     if (count.exactly) list["minItems"] = list["maxItems"] = count.exactly;
     put(f, list, nullptr);
   }
   void vectors(const Field& f, std::vector<Vec3>&, const Count& count,
                const VectorRule& rule) override {
-    const ordered_json list = list_of(vector_schema(rule));
+    const ordered_json list = list_of(vector_schema(rule), count.empty_is_absent ? 0 : 1);
     put(f, count.or_one ? ordered_json{{"oneOf", {vector_schema(rule), list}}} : list, nullptr);
   }
   void booleans(const Field& f, std::vector<bool>&, const Count&) override {

@@ -40,7 +40,7 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
   a.numbers({.key = "times",
              .doc = "the time of each point, increasing from 0 (or give speed)",
              .unit = "s"},
-            times);
+            times, {.empty_is_absent = true});
   a.number({.key = "speed",
             .doc = "instead of times: the largest speed |ẏ_d| along the path (times in "
                    "proportion to the legs' lengths, then scaled so that max |ẏ_d| is this)",
@@ -50,7 +50,7 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
              .doc = "optional, with order7 only: ẏ_d at each point, zero at the first and "
                     "last (at rest)",
              .unit = "m/s"},
-            velocities);
+            velocities, {.empty_is_absent = true});
   a.enumeration({.key = "minimize",
                  .doc = "snap: minimum snap, ∫|y_d^(4)|², degree 7, C⁶ at the knots, flown "
                         "on a time law that brings it to rest to order 6 at the ends; order7: "

@@ -136,6 +136,9 @@ struct Count {
   bool or_one = false;
   std::size_t exactly = 0;   // a fixed length, when not 0 (a pair [low, high])
   std::size_t at_least = 0;  // a least length
+  // An empty list stands for the key's absence (the resolved scenario writes it so): the
+  // schema then takes [] as well.
+  bool empty_is_absent = false;
 };
 inline Count per_vehicle(std::size_t n, std::string entries = "") {
   return {.per_vehicle = true, .n = n, .entries = std::move(entries)};
