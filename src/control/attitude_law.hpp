@@ -28,6 +28,18 @@ struct AttitudeJets {
   LMat3 J;
 };
 
+// A vehicle of the simplified model (Section III-B): u_i is the thrust itself, so there
+// is no attitude to command; its terms are reported as identity and zeros, f_i = |u_i|.
+inline void without_attitude(VehicleControl& v) {
+  v.R_c = Mat3::Identity();
+  v.Omega_c.setZero();
+  v.Omega_c_dot.setZero();
+  v.e_R.setZero();
+  v.e_Omega.setZero();
+  v.f = v.u.norm();
+  v.M.setZero();
+}
+
 // J_i of every vehicle into its group's lanes, once: the model does not change.
 void set_inertia(const Model& model, std::vector<AttitudeJets>& A);
 

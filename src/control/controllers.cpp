@@ -47,8 +47,10 @@ ControllerParts OpenLoopSpec::make(const Model& model, std::shared_ptr<const Ref
   return {std::make_unique<OpenLoop>(std::move(u)), nullptr};
 }
 
-void GeometricSpec::describe_law(Archive& a, const SpecContext& c) {
-  ControllerConfig& g = config;
+namespace {
+// What every geometric law takes before its gains: the attitude model, the feedforward
+// and the rate of its zero-order hold.
+void describe_evaluation(Archive& a, ControllerConfig& g, double& rate, const SpecContext& c) {
   a.enumeration({.key = "model",
                  .doc = "full: attitude on SO(3), (27)-(30); simplified: u_i applied directly as "
                         "the thrust vector, attitude not controlled"},
@@ -66,6 +68,12 @@ void GeometricSpec::describe_law(Archive& a, const SpecContext& c) {
             .unit = "Hz"},
            rate, Bound::non_negative);
   a.check([&] { check_rate(rate, c.step); });
+}
+}  // namespace
+
+void GeometricSpec::describe_law(Archive& a, const SpecContext& c) {
+  ControllerConfig& g = config;
+  describe_evaluation(a, g, rate, c);
   a.section({.key = "gains", .doc = "the gains of (16), (24) and (30), each > 0"},
             [&](Archive& s) { g.gains.describe(s); });
   a.number({.key = "error_bound",
@@ -290,22 +298,7 @@ RigidBodySpec RigidBodySpec::example(std::size_t n) {
 
 void RigidBodySpec::describe(Archive& a, const SpecContext& c) {
   ControllerConfig& g = config;
-  a.enumeration({.key = "model",
-                 .doc = "full: attitude on SO(3), (27)-(30); simplified: u_i applied directly as "
-                        "the thrust vector, attitude not controlled"},
-                g.model, {{"full", AttitudeModel::full}, {"simplified", AttitudeModel::simplified}},
-                "attitude model");
-  a.enumeration({.key = "feedforward",
-                 .doc = "exact: omega_d_dot, Omega_c, Omega_c_dot exact; none: dropped, for "
-                        "comparison"},
-                g.feedforward, {{"exact", Feedforward::exact}, {"none", Feedforward::none}},
-                "feedforward");
-  a.number({.key = "rate",
-            .doc = "0: the law is evaluated at every integrator stage; > 0: zero-order hold at "
-                   "this rate, 1/rate a whole number of integrator steps",
-            .unit = "Hz"},
-           rate, Bound::non_negative);
-  a.check([&] { check_rate(rate, c.step); });
+  describe_evaluation(a, g, rate, c);
   a.section({.key = "gains",
              .doc = "the gains of (16.2), (16.3), (24) and (30), each > 0 (docs/model.md §16)"},
             [&](Archive& s) {

@@ -59,15 +59,7 @@ class Kernel final : public LawKernel {
         v.mu = value_of(J, &LinkTerms::mu, i, l);
       }
       v.u = lane(J.u[i / detail::lanes].coefficient(0), l);
-      if (config_.model != AttitudeModel::full) {
-        v.R_c = Mat3::Identity();
-        v.Omega_c.setZero();
-        v.Omega_c_dot.setZero();
-        v.e_R.setZero();
-        v.e_Omega.setZero();
-        v.f = v.u.norm();
-        v.M.setZero();
-      }
+      if (config_.model != AttitudeModel::full) without_attitude(v);
     });
     if (config_.model == AttitudeModel::full) {
       if (config_.b1_rate != 0.0) set_b1(t);  // without turning it is set once, a constant

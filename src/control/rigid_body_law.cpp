@@ -182,15 +182,7 @@ class RigidBodyKernel final : public LawKernel {
         v.mu = L.mu.value();
       }
       v.u = L.u.value();
-      if (config_.model != AttitudeModel::full) {
-        v.R_c = Mat3::Identity();
-        v.Omega_c.setZero();
-        v.Omega_c_dot.setZero();
-        v.e_R.setZero();
-        v.e_Omega.setZero();
-        v.f = v.u.norm();
-        v.M.setZero();
-      }
+      if (config_.model != AttitudeModel::full) without_attitude(v);
     }
     if (config_.model == AttitudeModel::full) {
       if (config_.b1_rate != 0.0) set_b1(t);
