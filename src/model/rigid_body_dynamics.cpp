@@ -61,8 +61,9 @@ void rigid_body(const Model& model, const State& x, const Inputs& u, const Exter
     const Vec3 c = R0 * W0.cross(W0.cross(rho));
     const Mat3 P = m_i * q * q.transpose();
     const Mat3 PB = P * B;
+    // K is symmetric and its Cholesky factorization reads the lower triangle only, so
+    // the upper block -Σ P_i B_i is not formed.
     K.topLeftCorner<3, 3>() += P;
-    K.topRightCorner<3, 3>() -= PB;
     K.bottomLeftCorner<3, 3>() -= PB.transpose();
     K.bottomRightCorner<3, 3>().noalias() += B.transpose() * PB;
     const double k = m_i * q.dot(c) + m_i * model.l(i) * w.squaredNorm() - q.dot(u_i);
@@ -85,7 +86,8 @@ void rigid_body(const Model& model, const State& x, const Inputs& u, const Exter
     const Vec3 JOmega = model.J(i) * Omega;
     out.Omega_dot(i).noalias() = model.J_inv(i) * (u.vehicles[i].M - Omega.cross(JOmega));  // (7)
     // The attachment point's acceleration, less g e3.
-    const Vec3 a_i = a - R0 * hat(rho) * W0_dot + R0 * W0.cross(W0.cross(rho));
+    // -B_i Ω̇_0 + c_i = R_0 (Ω̇_0 × ρ_i + Ω_0 × (Ω_0 × ρ_i)), one product with R_0.
+    const Vec3 a_i = a + R0 * (W0_dot.cross(rho) + W0.cross(W0.cross(rho)));
     if (free_links && link_free(model, x, i)) {
       out.omega_dot(i).setZero();
       out.free(i, free_r(model, x, i), free_r_dot(model, x, i), Vec3(a_i - u_i / m_i));
