@@ -390,7 +390,6 @@ std::vector<Vec3> payload_points(const Scenario& s) {
       points.emplace_back(r * std::cos(a), r * std::sin(a), 0.0);
     }
   }
-  points.emplace_back(Vec3::Zero());
   for (const VehicleSpec& v : s.vehicles) points.push_back(v.attachment);
   return points;
 }

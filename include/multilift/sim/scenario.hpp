@@ -102,8 +102,8 @@ struct Scenario {
 };
 
 // The points of a rigid-body load, in its body frame, that can touch the ground: the
-// shape's corners (a box's 8, a bar's 2 ends, a triangle's 3) and the attachment points;
-// empty for a point load, whose ground contact is its centre's.
+// shape's corners (a box's 8, a bar's 2 ends, a triangle's 3) and the attachment points
+// (the centre is checked as for a point load); empty for a point load.
 std::vector<Vec3> payload_points(const Scenario& s);
 
 // Physical parameters and initial state of a validated scenario.
