@@ -7,6 +7,7 @@
 #include "multilift/geometry/so3.hpp"
 #include "multilift/integrate/integrator.hpp"
 #include "multilift/model/dynamics.hpp"
+#include "multilift/control/geometric_controller.hpp"
 #include "multilift/sim/closed_loop.hpp"
 #include "multilift/sim/disturbance.hpp"
 
@@ -114,6 +115,25 @@ inline State integrate(const Model& model, const State& x0, VectorField& field,
   State x = x0;
   for (std::size_t k = 0; k < steps; ++k) integ->step(static_cast<double>(k) * h, h, x, field);
   return x;
+}
+
+// The full law's outputs at t0 + (j - 2) Δ, j = 0..4, Δ = per_delta h, along the closed
+// loop of `loop` (the simplified law, whose derivatives the full law feeds forward)
+// integrated by rkmk4 at step h from x: the samples of a central difference.
+inline std::vector<ControlOutput> outputs_around(const Model& model, GeometricController& loop,
+                                                 GeometricController& full, State x, double h,
+                                                 double t0, int per_delta) {
+  ClosedLoop closed(model, loop);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  const int k0 = static_cast<int>(std::lround(t0 / h));
+  std::vector<ControlOutput> out(5);
+  for (int k = 0; k <= k0 + 2 * per_delta; ++k) {
+    const int offset = k - k0;
+    if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
+      full.compute(k * h, x, out[offset / per_delta + 2]);
+    integ->step(k * h, h, x, closed);
+  }
+  return out;
 }
 
 }  // namespace multilift::testing

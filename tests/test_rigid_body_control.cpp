@@ -100,19 +100,9 @@ TEST(RigidBodyControl, FeedforwardMatchesFiniteDifferencesAlongTheClosedLoop) {
     ControllerConfig c_full = c;
     c_full.model = AttitudeModel::full;
     GeometricController full(model, c_full, reference);
-    ClosedLoop closed(model, loop);
-    auto integ = make_integrator("rkmk4", model.space_ptr());
-    State x = tilted_start(model);
     const double h = 1e-4, t0 = 0.6, delta = 2e-3;
-    const int per_delta = 20;
-    const int k0 = static_cast<int>(std::lround(t0 / h));
-    std::vector<ControlOutput> out(5);  // at t0 + (j - 2) Δ
-    for (int k = 0; k <= k0 + 2 * per_delta; ++k) {
-      const int offset = k - k0;
-      if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
-        full.compute(k * h, x, out[offset / per_delta + 2]);
-      integ->step(k * h, h, x, closed);
-    }
+    const std::vector<ControlOutput> out =  // at t0 + (j - 2) Δ
+        outputs_around(model, loop, full, tilted_start(model), h, t0, 20);
     const auto rel = [](const Vec3& a, const Vec3& b) {
       return (a - b).norm() / std::max(1.0, b.norm());
     };
