@@ -391,3 +391,130 @@ TEST(RigidBodyControl, ThePapersVehiclesSettleTheirPlateOnThePapersReference) {
 
 }  // namespace
 }  // namespace multilift
+
+namespace {
+
+// carried(n) with the integral terms' states in its state space (§17).
+Model carried_with_integral(std::size_t n, const ControllerConfig& c) {
+  ModelParameters p = carried(n).parameters();
+  p.controller_blocks = controller_blocks(c, n);
+  return Model(p);
+}
+
+struct IntegralRun {
+  State x;
+  ControlOutput out;
+};
+
+// The triangle or the box from the tilted start, hovering at the origin against a
+// constant force and moment on the load (and forces on the vehicles), for `seconds`.
+IntegralRun hover_against(std::size_t n, const ControllerConfig& c, const Vec3& force,
+                          const Vec3& moment, const std::vector<Vec3>& on_vehicles,
+                          double seconds) {
+  const Model model = carried_with_integral(n, c);
+  auto reference = std::make_shared<HoverReference>(Vec3::Zero());
+  GeometricController law(model, c, reference);
+  DisturbancePipeline forces(n);
+  forces.add(std::make_unique<ConstantForces>(force, on_vehicles, moment));
+  ClosedLoop closed(model, law, &forces);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  State x(model.space_ptr());
+  const State start = tilted_start(carried(n));
+  std::copy(start.data(), start.data() + start.space().coordinates(), x.data());
+  const double h = 2e-3;
+  const int steps = static_cast<int>(std::lround(seconds / h));
+  for (int k = 0; k < steps; ++k) integ->step(k * h, h, x, closed);
+  IntegralRun r{x, {}};
+  law.compute(steps * h, x, r.out);
+  return r;
+}
+
+}  // namespace
+
+// docs/model.md §17: the integral terms' signs. A constant force Δ_y on the load
+// (inertial) and a constant moment Δ_R0 on it (body frame): with the estimates, the load
+// settles at the reference with R_0 = I and the estimates converge to Δ_y and Δ_R0. The
+// estimates are the controller's states, integrated with the plant (ClosedLoop). The
+// gains are the defaults (§17). Measured, the slowest mode is the load attitude's
+// integral, decaying at about 0.033/s (4.7e-6 N m off at 300 s, 3.2e-8 at 450 s): after
+// 450 s the estimates are within 1e-7 of the disturbance, and the bound is the 1e-6 of
+// docs/model.md §17, a factor 30 above what is measured.
+TEST(RigidBodyControl, IntegralTermsConvergeToAConstantForceAndMoment) {
+  for (std::size_t n : {3u}) {
+    ControllerConfig c = rigid_config(n);
+    c.has_integral = true;
+    const Vec3 force(0.8, -0.5, 0.6), moment(0.05, -0.04, 0.03);
+    const IntegralRun r =
+        hover_against(n, c, force, moment, std::vector<Vec3>(n, Vec3::Zero()), 450.0);
+    const ControlOutput& out = r.out;
+    std::printf("n = %zu: |e_x| %.2e, |e_R0| %.2e, |Dhat_y - D| %.2e, |Dhat_R0 - D| %.2e\n", n,
+                out.e_y.norm(), out.e_R0.norm(), (out.Dhat_y - force).norm(),
+                (out.Dhat_R0 - moment).norm());
+    EXPECT_LT(out.e_y.norm(), 1e-8) << n;
+    EXPECT_LT((r.x.R0() - Mat3::Identity()).norm(), 1e-6) << n;
+    EXPECT_LT((out.Dhat_y - force).norm(), 1e-6) << n;
+    EXPECT_LT((out.Dhat_R0 - moment).norm(), 1e-6) << n;
+    // The links' estimates take no part at rest: no force acts on the vehicles.
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 q = r.x.q(i), D = out.vehicles[i].Dhat;
+      EXPECT_LT((D - D.dot(q) * q).norm(), 1e-6) << n << " vehicle " << i + 1;
+    }
+  }
+}
+
+// Without the integral terms the same force and moment leave the load off the
+// reference, by far more than the bound above: what the terms remove.
+TEST(RigidBodyControl, WithoutIntegralTermsAConstantForceLeavesAnOffset) {
+  const std::size_t n = 3;
+  ControllerConfig c = rigid_config(n);
+  const Vec3 force(0.8, -0.5, 0.6), moment(0.05, -0.04, 0.03);
+  const IntegralRun r =
+      hover_against(n, c, force, moment, std::vector<Vec3>(n, Vec3::Zero()), 40.0);
+  std::printf("without: |e_x| %.3f m, |e_R0| %.3f\n", r.out.e_y.norm(), r.out.e_R0.norm());
+  EXPECT_GT(r.out.e_y.norm(), 1e-2);
+  EXPECT_GT(r.out.e_R0.norm(), 1e-2);
+}
+
+// (17.4) The bound: a force beyond `limit` is estimated only up to it, and the estimate
+// stays there (the outward part of its rate removed), however long it runs.
+TEST(RigidBodyControl, AnIntegralEstimateStopsAtItsLimit) {
+  const std::size_t n = 3;
+  ControllerConfig c = rigid_config(n);
+  c.has_integral = true;
+  c.integral.limit = 0.5;
+  const Vec3 force(0.8, -0.5, 0.6);
+  const IntegralRun r =
+      hover_against(n, c, force, Vec3::Zero(), std::vector<Vec3>(n, Vec3::Zero()), 60.0);
+  std::printf("|Dhat_y| %.6f N against the bound 0.5 N, |e_x| %.3f m\n", r.out.Dhat_y.norm(),
+              r.out.e_y.norm());
+  // Within a step the estimate may pass the bound by what one step adds before the
+  // projection acts at the next evaluation: h |rate| below 1e-3 · 1 N.
+  EXPECT_LE(r.out.Dhat_y.norm(), 0.5 + 1e-3);
+  EXPECT_GT(r.out.Dhat_y.norm(), 0.5 - 1e-3);
+  EXPECT_GT(r.out.e_y.norm(), 1e-3);  // the rest is left as an offset
+}
+
+// The keys end to end: the shipped triangle with `controller.integral` (defaults) against
+// `payload.external_force`, its law sampled at 100 Hz and held (the estimates' rates held
+// with the inputs, §17) and its state measured with noise (which leaves the law's own
+// states alone): the log carries the estimates, which start at 0 and approach the force,
+// to 1e-2 of it by 60 s as run; the bound, a tenth, is far from the start (1). (With a
+// moment as well, this triangle's gains, k_R0 = 0.1, leave its yaw and the yaw estimate
+// swinging, §17.)
+TEST(RigidBodyControl, IntegralTermsRunFromTheScenarioKeysWithAHoldAndSensing) {
+  const ScenarioRun r = run_scenario(
+      "rigid-triangle-n3", {"duration=60", "controller.integral.limit=0", "controller.rate=100",
+                            "payload.external_force=[0.3, -0.2, 0.4]", "sensing.noise.y=1e-4",
+                            "sensing.seed=3"});
+  ASSERT_FALSE(r.rows.empty());
+  const std::size_t last = r.rows.size() - 1;
+  EXPECT_EQ(r.vec(0, "Dhat_y").norm(), 0.0);
+  EXPECT_EQ(r.vec(0, "Dhat_R0").norm(), 0.0);
+  const Vec3 force(0.3, -0.2, 0.4);
+  std::printf("at 60 s: |Dhat_y - D| %.2e N, |Dhat_R0| %.2e N m, |e_x| %.2e m\n",
+              (r.vec(last, "Dhat_y") - force).norm(), r.vec(last, "Dhat_R0").norm(),
+              r.at(last, "e_y"));
+  EXPECT_LT((r.vec(last, "Dhat_y") - force).norm(), force.norm() / 10.0);
+  for (std::size_t i = 1; i <= 3; ++i)
+    EXPECT_NO_THROW((void)r.column("Dhat" + std::to_string(i) + "_x")) << i;
+}

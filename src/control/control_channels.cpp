@@ -46,6 +46,19 @@ const std::vector<ChannelGroup>& rigid_body_channel_groups() {
   return groups;
 }
 
+// The integral terms' estimates (§17), after the others when the law has them.
+std::vector<ChannelGroup> integral_channel_groups(bool rigid) {
+  std::vector<Channel> load = {
+      {"Dhat_y", "Dhat_y", 3, 1, "N", "estimate of the force on the load Dhat_y, (17.1)"}};
+  if (rigid)
+    load.push_back({"Dhat_R0", "Dhat_R0", 3, 1, "N m",
+                    "estimate of the moment on the load Dhat_R0, body frame, (17.2)"});
+  return {{false, std::move(load)},
+          {true,
+           {{"Dhat", "Dhat", 3, 1, "N",
+             "estimate of the force on the vehicle across its link Dhat_i, (17.3)"}}}};
+}
+
 namespace {
 
 class ControlChannels final : public ChannelSource {
@@ -54,11 +67,14 @@ class ControlChannels final : public ChannelSource {
                   std::shared_ptr<const Reference> reference, std::shared_ptr<const Model> keep)
       : controller_(model, c, std::move(reference), std::move(keep)),
         n_(model.n()),
-        rigid_(c.formation == Formation::rigid_body) {}
-
-  const std::vector<ChannelGroup>& groups() const override {
-    return rigid_ ? rigid_body_channel_groups() : control_channel_groups();
+        rigid_(c.formation == Formation::rigid_body),
+        integral_(c.has_integral),
+        groups_(rigid_ ? rigid_body_channel_groups() : control_channel_groups()) {
+    if (integral_)
+      for (ChannelGroup& g : integral_channel_groups(rigid_)) groups_.push_back(std::move(g));
   }
+
+  const std::vector<ChannelGroup>& groups() const override { return groups_; }
 
   void evaluate(double t, const State& x, double* out) override {
     controller_.compute(t, x, out_);
@@ -81,16 +97,22 @@ class ControlChannels final : public ChannelSource {
       *out++ = full ? rotation_angle_between(x.R(i), v.R_c) * 180.0 / std::numbers::pi : 0.0;
       put3(v.mu);
     }
-    if (!rigid_) return;
-    put3(out_.e_R0);
-    put3(out_.e_Omega0);
-    put3(out_.M_d);
+    if (rigid_) {
+      put3(out_.e_R0);
+      put3(out_.e_Omega0);
+      put3(out_.M_d);
+    }
+    if (!integral_) return;
+    put3(out_.Dhat_y);
+    if (rigid_) put3(out_.Dhat_R0);
+    for (std::size_t i = 0; i < n_; ++i) put3(out_.vehicles[i].Dhat);
   }
 
  private:
   GeometricController controller_;
   std::size_t n_;
-  bool rigid_;
+  bool rigid_, integral_;
+  std::vector<ChannelGroup> groups_;
   ControlOutput out_;
 };
 

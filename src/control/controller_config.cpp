@@ -86,6 +86,57 @@ void LoadPoseGains::describe(Archive& a) {
   for (const auto& [field, value] : fields) a.number(field, *value, Bound::positive);
 }
 
+void IntegralGains::describe(Archive& a, bool rigid_body) {
+  std::vector<std::pair<Field, double*>> fields = {
+      {{.key = "h_y",
+        .doc = "rate of the load force estimate Dhat_y per unit of e_ydot + c_y e_y, (17.1)",
+        .unit = "N/m"},
+       &h_y},
+      {{.key = "c_y", .doc = "weight of e_y against e_ydot in (17.1)", .unit = "1/s"}, &c_y}};
+  if (rigid_body) {
+    fields.push_back({{.key = "h_R0",
+                       .doc = "rate of the load moment estimate Dhat_R0 per unit of e_Omega0 + "
+                              "c_R0 e_R0, (17.2)",
+                       .unit = "N m/rad"},
+                      &h_R0});
+    fields.push_back(
+        {{.key = "c_R0", .doc = "weight of e_R0 against e_Omega0 in (17.2)", .unit = "1/s"}, &c_R0});
+  }
+  fields.push_back({{.key = "h_q",
+                     .doc = "rate of each link's estimate Dhat_i (the force on vehicle i across "
+                            "its link) per unit of q_i x (e_omega_i + c_q e_q_i), (17.3)",
+                     .unit = "N s/rad"},
+                    &h_q});
+  fields.push_back(
+      {{.key = "c_q", .doc = "weight of e_q_i against e_omega_i in (17.3)", .unit = "1/s"}, &c_q});
+  for (const auto& [field, value] : fields) a.number(field, *value, Bound::positive);
+  a.number({.key = "limit",
+            .doc = "the largest |Dhat_y| and |Dhat_i|: an estimate stops growing there "
+                   "(anti-windup, (17.4)); 0: the total weight m_T g",
+            .unit = "N"},
+           limit, Bound::non_negative);
+  if (rigid_body)
+    a.number({.key = "limit_R0",
+              .doc = "the largest |Dhat_R0| (17.4); 0: the total weight at the farthest "
+                     "attachment point, m_T g max |rho_i|",
+              .unit = "N m"},
+             limit_R0, Bound::non_negative);
+}
+
+std::vector<FactorBlock> controller_blocks(const ControllerConfig& c, std::size_t n) {
+  if (!c.has_integral) return {};
+  std::vector<FactorBlock> blocks;
+  if (c.formation == Formation::rigid_body)
+    blocks.push_back({"integral", euclidean_factor(6), 1, false, {}, {{"Dhat_y", 3, 1, 0}, {"Dhat_R0", 3, 1, 3}}});
+  else
+    blocks.push_back({"integral", euclidean_factor(3), 1, false, {}, {{"Dhat_y", 3, 1, 0}}});
+  std::vector<std::size_t> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = i;
+  blocks.push_back({"integral_links", euclidean_factor(3), n, true, all, {{"Dhat", 3, 1, 0}}});
+  for (FactorBlock& b : blocks) b.controller = true;
+  return blocks;
+}
+
 void check_attachments(const std::vector<Vec3>& rho) {
   const std::size_t n = rho.size();
   if (n == 0) return;
@@ -180,6 +231,21 @@ void validate(const ControllerConfig& c, std::size_t n) {
   if (!std::isfinite(c.s_d_rate)) throw SpecError("heading_rate", "must be finite");
   if (!std::isfinite(c.q_d_rate)) throw SpecError("formation_rate", "must be finite");
 
+  if (c.has_integral) {
+    const IntegralGains& I = c.integral;
+    const std::pair<const char*, double> terms[] = {{"h_y", I.h_y},   {"c_y", I.c_y},
+                                                    {"h_R0", I.h_R0}, {"c_R0", I.c_R0},
+                                                    {"h_q", I.h_q},   {"c_q", I.c_q}};
+    for (const auto& [name, v] : terms)
+      if (!(std::isfinite(v) && v > 0.0))
+        throw SpecError(std::string("integral.") + name, "must be positive, found " + num(v));
+    if (!(std::isfinite(I.limit) && I.limit >= 0.0))
+      throw SpecError("integral.limit", "must be >= 0, found " + num(I.limit));
+    if (!(std::isfinite(I.limit_R0) && I.limit_R0 >= 0.0))
+      throw SpecError("integral.limit_R0", "must be >= 0, found " + num(I.limit_R0));
+    if (c.formation != Formation::rigid_body)
+      throw SpecError("integral", "only the rigid-body controller has integral terms");
+  }
   if (c.formation == Formation::rigid_body) {
     // The load sets q_id (16.5): no formation, and no vehicle below the load.
     const LoadPoseGains& p = c.load_gains;

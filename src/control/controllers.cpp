@@ -13,6 +13,7 @@ std::unique_ptr<ChannelSource> make_control_channels(const Model& model, const C
                                                      std::shared_ptr<const Model> keep);
 const std::vector<ChannelGroup>& control_channel_groups();
 const std::vector<ChannelGroup>& rigid_body_channel_groups();
+std::vector<ChannelGroup> integral_channel_groups(bool rigid);
 
 OpenLoopSpec OpenLoopSpec::defaults(const SpecContext& c) {
   OpenLoopSpec s;
@@ -314,6 +315,12 @@ void RigidBodySpec::describe(Archive& a, const SpecContext& c) {
                    "R_0d^T rate e3)",
             .unit = "rad/s"},
            g.R0_d_rate);
+  a.optional_section({.key = "integral",
+                      .doc = "integral terms (docs/model.md §17): estimates of a constant force "
+                             "and moment on the load and of a force on each vehicle across its "
+                             "link, integrated with the plant, logged as Dhat_y, Dhat_R0, Dhat<i>",
+                      .default_doc = "none: the law of (16.2), (16.3)"},
+                     g.has_integral, [&](Archive& s) { g.integral.describe(s, true); });
   a.optional_section({.key = "estimates",
                       .doc = "the parameters the controller uses where the plant uses the true "
                              "ones: payload_mass, and per vehicle mass, inertia, link_length "
@@ -357,7 +364,9 @@ double controller_rate(const ControllerSpec& spec) {
 }
 
 std::vector<ChannelGroup> controller_channel_groups() {
-  return rigid_body_channel_groups();  // the point load's and the rigid body's
+  std::vector<ChannelGroup> g = rigid_body_channel_groups();  // the point load's and the rigid body's
+  for (ChannelGroup& i : integral_channel_groups(true)) g.push_back(std::move(i));
+  return g;
 }
 
 }  // namespace multilift

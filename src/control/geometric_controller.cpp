@@ -49,6 +49,19 @@ void GeometricController::evaluate(double t, const State& x, Inputs& u) {
     ui.thrust_is_vector = config_.model == AttitudeModel::simplified;
     ui.u = v.u;
   }
+  if (!config_.has_integral) return;
+  // The rates of the controller's states, in the order of controller_blocks().
+  const bool rigid = config_.formation == Formation::rigid_body;
+  u.rates.resize((rigid ? 6 : 3) + 3 * model_.n());
+  double* r = u.rates.data();
+  const auto put = [&r](const Vec3& v) {
+    *r++ = v.x();
+    *r++ = v.y();
+    *r++ = v.z();
+  };
+  put(out_.Dhat_y_rate);
+  if (rigid) put(out_.Dhat_R0_rate);
+  for (const VehicleControl& v : out_.vehicles) put(v.Dhat_rate);
 }
 
 }  // namespace multilift

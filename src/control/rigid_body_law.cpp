@@ -62,6 +62,12 @@ struct RigidLink {
   Jet ww;                                   // |ω_i|²
   JVec a;                                   // a_i (16.6)
   JVec u;                                   // u_i (16.6)
+  // The integral term across the link (17.3): Δ̄_i along the loop, its rate, the sum
+  // e_ωi + c_q e_qi it integrates, and the part (I - q_i q_iᵀ) Δ̄_i taken from u_i.
+  JVec D, D_rate, s, PD;
+  Jet qD;  // q_i·Δ̄_i
+  bool D_bounded = false;  // (17.4) at its bound, moving outward: D_unit
+  Vec3 D_unit = Vec3::Zero();
 };
 
 struct RigidJets {
@@ -73,8 +79,26 @@ struct RigidJets {
   JVec e_W;                     // e_Ω0 (16.1)
   JVec e_R, F_d, F_b, M_d;      // (16.1), (16.2), R_0ᵀ F_d, (16.3)
   JVec sum_mu, tau;             // Σ μ_i, Σ ρ_i × R_0ᵀ μ_i
+  // The integral terms of the load (17.1), (17.2): Δ̄_y, Δ̄_R0 along the loop and their
+  // rates, each with its bound (17.4).
+  JVec D_y, D_R, D_y_rate, D_R_rate;
+  bool D_y_bounded = false, D_R_bounded = false;
+  Vec3 D_y_unit = Vec3::Zero(), D_R_unit = Vec3::Zero();
   std::vector<RigidLink> links;
 };
+
+// (17.4) Coefficient k of an estimate's rate r where the estimate D is bounded by
+// `limit`: at the bound with r pointing outward (decided at order 0, where D0 = D(t)),
+// the outward part along the unit D0/|D0| is removed, from every coefficient (the
+// projection frozen at t), so |D| stops growing.
+Vec3 bounded_rate(int k, const Vec3& D0, double limit, const Vec3& r, bool& bounded, Vec3& unit) {
+  if (k == 0) {
+    const double d = D0.norm();
+    bounded = d >= limit && D0.dot(r) > 0.0;
+    if (bounded) unit = D0 / d;
+  }
+  return bounded ? Vec3(r - unit.dot(r) * unit) : r;
+}
 
 // Coefficient k of R_0 v, v a body vector jet: Σ_j v_j R_0 e_j.
 Vec3 rotate_at(const JVec (&R)[3], const JVec& v, int k) {
@@ -146,6 +170,21 @@ class RigidBodyKernel final : public LawKernel {
     }
     set_inertia(model_, attitude_);
     set_b1(0.0);
+    if (config.has_integral) {
+      // The estimates are the controller's states in the plant's state (§17).
+      const FactorBlock* load = model.space().find("integral");
+      const FactorBlock* links = model.space().find("integral_links");
+      if (!load || !links || load->factor->coordinates() != 6)
+        throw SpecError("integral", "the state has no room for the integral terms");
+      integral_x_ = load->x;
+      integral_links_x_ = links->x;
+      const IntegralGains& ig = config.integral;
+      const double weight = model.total_mass() * std::abs(model.g());
+      double reach = 0.0;
+      for (std::size_t i = 0; i < n; ++i) reach = std::max(reach, rho[i].norm());
+      limit_ = ig.limit > 0.0 ? ig.limit : weight;
+      limit_R0_ = ig.limit_R0 > 0.0 ? ig.limit_R0 : weight * reach;
+    }
   }
 
   std::size_t lanes() const override { return 1; }
@@ -170,6 +209,12 @@ class RigidBodyKernel final : public LawKernel {
       out.e_Omega0 = J_.e_W.value();
       out.M_d = J_.M_d.value();
     }
+    if (config_.has_integral) {
+      out.Dhat_y = J_.D_y.value();
+      out.Dhat_R0 = J_.D_R.value();
+      out.Dhat_y_rate = J_.D_y_rate.value();
+      out.Dhat_R0_rate = J_.D_R_rate.value();
+    }
     for (std::size_t i = 0; i < n; ++i) {
       const RigidLink& L = J_.links[i];
       VehicleControl& v = out.vehicles[i];
@@ -182,6 +227,10 @@ class RigidBodyKernel final : public LawKernel {
         v.mu = L.mu.value();
       }
       v.u = L.u.value();
+      if (config_.has_integral) {
+        v.Dhat = L.D.value();
+        v.Dhat_rate = L.D_rate.value();
+      }
       if (config_.model != AttitudeModel::full) without_attitude(v);
     }
     if (config_.model == AttitudeModel::full) {
@@ -228,6 +277,8 @@ class RigidBodyKernel final : public LawKernel {
   void stage(int k) {
     const Gains& g = config_.gains;
     const LoadPoseGains& p = config_.load_gains;
+    const IntegralGains& I = config_.integral;
+    const bool integral = config_.has_integral;
     const bool exact = config_.feedforward == Feedforward::exact;
     const double m0 = model_.m_y();
     RigidJets& J = J_;
@@ -236,7 +287,15 @@ class RigidBodyKernel final : public LawKernel {
     const Vec3 e_v = double(k + 1) * J.X.coefficient(k + 1) - J.Xd_dot.coefficient(k);
     Vec3 F = J.Xd_ddot.coefficient(k) - p.k_x * e_x - p.k_v * e_v;
     if (k == 0) F -= model_.g() * e3;
-    J.F_d.set_coefficient(k, m0 * F);
+    if (integral) {
+      J.F_d.set_coefficient(k, m0 * F - J.D_y.coefficient(k));  // (16.2) - Δ̄_y
+      const Vec3 r = I.h_y * (e_v + I.c_y * e_x);                 // (17.1)
+      const Vec3 rb = bounded_rate(k, J.D_y.value(), limit_, r, J.D_y_bounded, J.D_y_unit);
+      J.D_y_rate.set_coefficient(k, rb);
+      J.D_y.set_coefficient(k + 1, (1.0 / (k + 1)) * rb);
+    } else {
+      J.F_d.set_coefficient(k, m0 * F);
+    }
     // (16.1): with A = R_0dᵀR_0, A_ij = (R_0d e_i)·(R_0 e_j), e_R0 = ½ (A - Aᵀ)^∨.
     const auto A = [&](int i, int j) { return dot_at(J.Rd[i], J.R[j], k); };
     const Vec3 e_R(0.5 * (A(2, 1) - A(1, 2)), 0.5 * (A(0, 2) - A(2, 0)), 0.5 * (A(1, 0) - A(0, 1)));
@@ -249,6 +308,13 @@ class RigidBodyKernel final : public LawKernel {
     J.e_W.set_coefficient(k, J.W.coefficient(k) - J.Wd.coefficient(k));  // (16.1)
     Vec3 M = -p.k_R0 * e_R - p.k_Omega0 * J.e_W.coefficient(k);          // (16.3)
     if (rate != 0.0) M += cross_at(J.Wd, J.JWd, k);  // (16.3) (R_0ᵀR_0dΩ_0d)^ J_0 R_0ᵀR_0dΩ_0d
+    if (integral) {
+      M -= J.D_R.coefficient(k);                                    // (16.3) - Δ̄_R0
+      const Vec3 r = I.h_R0 * (J.e_W.coefficient(k) + I.c_R0 * e_R);  // (17.2)
+      const Vec3 rb = bounded_rate(k, J.D_R.value(), limit_R0_, r, J.D_R_bounded, J.D_R_unit);
+      J.D_R_rate.set_coefficient(k, rb);
+      J.D_R.set_coefficient(k + 1, (1.0 / (k + 1)) * rb);
+    }
     J.M_d.set_coefficient(k, M);
     J.F_b.set_coefficient(k, unrotate_at(J.R, J.F_d, k));  // R_0ᵀ F_d
     const Vec3 F_b = J.F_b.coefficient(k), M_d = J.M_d.coefficient(k);
@@ -290,10 +356,15 @@ class RigidBodyKernel final : public LawKernel {
     J.sum_mu.set_coefficient(k, sum_mu);
     Vec3 x_ddot = sum_mu / m0;
     if (k == 0) x_ddot += model_.g() * e3;
+    // With integral terms the loop takes the disturbance to be what the law estimates now,
+    // Δ̄_y(t) and Δ̄_R0(t), held (§17): the estimates' own motion is the law's, in F_d, M_d.
+    if (k == 0 && integral) x_ddot += J.D_y.value() / m0;
     J.X.set_coefficient(k + 2, (1.0 / ((k + 1) * (k + 2))) * x_ddot);
     J.tau.set_coefficient(k, tau);
     J.JW.set_coefficient(k, model_.J_0() * J.W.coefficient(k));
-    const Vec3 W_dot = model_.J_0_inv() * (tau - cross_at(J.W, J.JW, k));
+    Vec3 moment = tau - cross_at(J.W, J.JW, k);
+    if (k == 0 && integral) moment += J.D_R.value();
+    const Vec3 W_dot = model_.J_0_inv() * moment;
     J.W_dot.set_coefficient(k, W_dot);
     J.W.set_coefficient(k + 1, (1.0 / (k + 1)) * W_dot);
     // R_0 Ω̂_0 e_j = R_0 (Ω_0 × e_j): the columns' rates from those of Ω_0.
@@ -320,12 +391,33 @@ class RigidBodyKernel final : public LawKernel {
         b.set_coefficient(o, J.W_dot.coefficient(o).cross(L.rho) + cross_at(J.W, L.rho_x_W, o));
       }
       for (int o = 0; o <= u_order; ++o) {
-        L.a.set_coefficient(o, inv_m0 * J.sum_mu.coefficient(o) + rotate_at(J.R, b, o));
+        Vec3 a = inv_m0 * J.sum_mu.coefficient(o) + rotate_at(J.R, b, o);
+        if (o == 0 && config_.has_integral) a += inv_m0 * J.D_y.value();  // Δ̄_y(t), held
+        L.a.set_coefficient(o, a);
         L.ww.c[o] = square_at(L.omega, o);
         L.u.set_coefficient(o, L.mu.coefficient(o) + L.ml * scale_at(L.ww, L.q, o) +
                                    L.m * L.a.coefficient(o) +
                                    L.ml * cross_at(L.q, L.omega_dot, o));  // (16.6)
       }
+      if (config_.has_integral) link_integral(L);
+    }
+  }
+
+  // (17.3) The link's integral term: Δ̄_i to order u_order along the loop from its rate
+  // h_q q_i × (e_ωi + c_q e_qi), and u_i less the part of it across the link.
+  void link_integral(RigidLink& L) {
+    const IntegralGains& I = config_.integral;
+    for (int o = 0; o < u_order; ++o) {
+      L.s.set_coefficient(o, L.e_omega.coefficient(o) + I.c_q * L.e_q.coefficient(o));
+      const Vec3 r = I.h_q * cross_at(L.q, L.s, o);  // (17.3)
+      const Vec3 rb = bounded_rate(o, L.D.value(), limit_, r, L.D_bounded, L.D_unit);
+      L.D_rate.set_coefficient(o, rb);
+      L.D.set_coefficient(o + 1, (1.0 / (o + 1)) * rb);
+    }
+    for (int o = 0; o <= u_order; ++o) {
+      L.qD.c[o] = dot_at(L.q, L.D, o);
+      L.PD.set_coefficient(o, L.D.coefficient(o) - scale_at(L.qD, L.q, o));
+      L.u.set_coefficient(o, L.u.coefficient(o) - L.PD.coefficient(o));  // (17.3) u_i - P Δ̄_i
     }
   }
 
@@ -338,8 +430,20 @@ class RigidBodyKernel final : public LawKernel {
     const Mat3 R0 = x.R0();
     for (int j = 0; j < 3; ++j) J.R[j].set_coefficient(0, R0.col(j));
     J.W.set_coefficient(0, x.Omega0());
+    if (config_.has_integral) {
+      const double* z = x.data() + integral_x_;
+      J.D_y = JVec();
+      J.D_R = JVec();
+      J.D_y.set_coefficient(0, Vec3(z[0], z[1], z[2]));
+      J.D_R.set_coefficient(0, Vec3(z[3], z[4], z[5]));
+    }
     for (std::size_t i = 0; i < J.links.size(); ++i) {
       RigidLink& L = J.links[i];
+      if (config_.has_integral) {
+        const double* z = x.data() + integral_links_x_ + 3 * i;
+        L.D = JVec();
+        L.D.set_coefficient(0, Vec3(z[0], z[1], z[2]));
+      }
       L.q.set_coefficient(0, x.q(i));
       L.omega.set_coefficient(0, x.omega(i));
       integrate_link_at(L, 0);
@@ -362,6 +466,9 @@ class RigidBodyKernel final : public LawKernel {
   std::vector<LJVec> u_lanes_;
   std::uint64_t reference_t_ = 0;
   bool has_reference_ = false;
+  // The integral terms (§17): where their states are in x, and their bounds (17.4).
+  std::size_t integral_x_ = 0, integral_links_x_ = 0;
+  double limit_ = 0.0, limit_R0_ = 0.0;
 };
 
 }  // namespace

@@ -116,6 +116,10 @@ std::shared_ptr<const StateSpace> state_space(const ModelParameters& p) {
   // space, so that the point load's layout is the same with or without this kind.
   if (p.rigid_body)
     space->add({"payload", rigid_body_factor(), 1, false, {}, {{"R0", 3, 3, 0}, {"Omega0", 3, 1, 9}}});
+  for (FactorBlock b : p.controller_blocks) {
+    b.controller = true;
+    space->add(std::move(b));
+  }
   return space;
 }
 

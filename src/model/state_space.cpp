@@ -1,6 +1,7 @@
 #include "multilift/model/state_space.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace multilift {
 
@@ -11,6 +12,12 @@ bool Factor::finite(std::size_t count, const double* x) const {
 }
 
 void StateSpace::add(FactorBlock b) {
+  // The controller's states are the tail of the state (controller_x() to the end).
+  if (b.controller && b.factor->coordinates() != b.factor->algebra())
+    throw std::logic_error("StateSpace: a controller block must be Euclidean");
+  if (has_controller_states() && !b.controller)
+    throw std::logic_error("StateSpace: the model's blocks come before the controller's");
+  if (b.controller && !has_controller_states()) controller_x_ = nx_, controller_a_ = na_;
   b.x = nx_;
   b.a = na_;
   b.m = nm_;
@@ -19,6 +26,12 @@ void StateSpace::add(FactorBlock b) {
   na_ += b.count * b.factor->algebra();
   if (b.name == "payload") payload_x_ = b.x, payload_a_ = b.a;
   blocks_.push_back(std::move(b));
+}
+
+const FactorBlock* StateSpace::find(const std::string& name) const {
+  for (const FactorBlock& b : blocks_)
+    if (b.name == name) return &b;
+  return nullptr;
 }
 
 std::shared_ptr<StateSpace> StateSpace::standard(std::size_t n) {

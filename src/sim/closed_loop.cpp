@@ -54,6 +54,15 @@ const ClosedLoop::Evaluation& ClosedLoop::evaluate_all(double t, const State& x)
   return e;
 }
 
+// The controller's states move at the rates its inputs came with, or stay (docs/model.md
+// §17): the model's field leaves their slots, after all of its own, to this.
+void ClosedLoop::controller_rates(const Inputs& u, double* f) const {
+  const StateSpace& s = model_.space();
+  if (!s.has_controller_states()) return;
+  const std::size_t a = s.controller_a(), count = s.algebra() - a;
+  for (std::size_t k = 0; k < count; ++k) f[a + k] = u.rates.size() == count ? u.rates[k] : 0.0;
+}
+
 void ClosedLoop::evaluate(double t, const State& x, double* f) {
   inputs_at(t, x, u_);
   if (disturbances_) disturbances_->evaluate(t, x, F_);
@@ -72,6 +81,7 @@ void ClosedLoop::evaluate(double t, const State& x, double* f) {
   } else {
     vector_field(model_, x, acting, F_, f);
   }
+  controller_rates(u_, f);
 }
 
 }  // namespace multilift

@@ -33,6 +33,7 @@ void InputOverride::evaluate(double t, const State& x, Inputs& u) {
   const std::size_t n = f_.size();
   if (mode_ == Mode::replace) {
     if (u.vehicles.size() != n) u.vehicles.resize(n);
+    u.rates.clear();  // no law runs: its integral terms are held
     for (std::size_t i = 0; i < n; ++i) {
       VehicleInput& v = u.vehicles[i];
       v.thrust_is_vector = false;

@@ -215,12 +215,17 @@ void PayloadSpec::describe(Archive& a) {
   a.vector(
       {.key = "external_force", .doc = "a constant force on the load, inertial frame", .unit = "N"},
       external_force);
+  a.vector({.key = "external_moment",
+            .doc = "a constant moment on a rigid-body load about its centre of mass, body frame",
+            .unit = "N m"},
+           external_moment);
   a.check([&] {
     if (!rigid_body()) {
       const char* key = !inertia.isZero(0.0)             ? "inertia"
                         : !attitude.isIdentity(0.0)      ? "attitude"
                         : !body_rate.isZero(0.0)         ? "body_rate"
                         : has_shape                      ? "shape"
+                        : !external_moment.isZero(0.0)   ? "external_moment"
                                                          : nullptr;
       if (key)
         throw SpecError(key, "applies to a rigid-body load only (payload.type: rigid-body); a "
@@ -406,6 +411,9 @@ ModelParameters model_parameters(const Scenario& s) {
     if (v.has_rotors) p.vehicles.back().rotors = v.rotors;
     if (v.has_link) p.vehicles.back().link = v.link.parameters;
   }
+  // The controller's own states (its integral terms) are integrated with the plant.
+  if (const ControllerConfig* c = geometric_config(s.controller))
+    p.controller_blocks = controller_blocks(*c, s.vehicles.size());
   return p;
 }
 

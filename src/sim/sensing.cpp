@@ -1,5 +1,6 @@
 #include "multilift/sim/sensing.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "multilift/geometry/so3.hpp"
@@ -114,6 +115,11 @@ Sensor::Sensor(std::unique_ptr<InputSource> law, const SensingSpec& spec, double
 void Sensor::evaluate(double t, const State& x, Inputs& u) {
   const State& seen = history_ && spec_.delay > 0.0 ? history_->at(t - spec_.delay, step_) : x;
   measured_ = seen;
+  // The law's own states (its integral terms) are not measured: it has them now, exactly.
+  const StateSpace& space = x.space();
+  if (space.has_controller_states())
+    std::copy(x.data() + space.controller_x(), x.data() + space.coordinates(),
+              measured_.data() + space.controller_x());
   const SensingSpec::Noise& s = spec_.noise;
   if (s.any()) {
     const auto k = static_cast<std::uint64_t>(std::llround(t * rate_));

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "multilift/geometry/types.hpp"
+#include "multilift/model/state_space.hpp"
 #include "multilift/spec/archive.hpp"
 
 namespace multilift {
@@ -40,6 +41,30 @@ struct LoadPoseGains {
   void describe(Archive& a);
 };
 
+// The integral terms (docs/model.md §17, after T. Lee, IEEE TCST 2018, (30)–(32)):
+// estimates of constant disturbances, part of the state and integrated with the plant,
+//   Δ̄̇_y  = h_y (e_ẏ + c_y e_y)            the force on the load, subtracted in F_d,
+//   Δ̄̇_R0 = h_R0 (e_Ω0 + c_R0 e_R0)        the moment on a rigid-body load, in M_d,
+//   Δ̄̇_i  = h_q q_i × (e_ωi + c_q e_qi)    the force on vehicle i across its link, in u_i,
+// each stopping at its bound (anti-windup: the part of the rate that would take the
+// estimate beyond it is removed).
+// The defaults are tuned on the shipped triangle (0.6 kg, vehicles of 0.755 kg on 1 m
+// links, the default gains) and measured in docs/model.md §17: h_y about m_0 k_x/2, h_R0
+// about k_R0, h_q about 2 m_i l_i k_q; below about m_i l_i k_q/2 the links' estimates
+// leave the load oscillating, above 4 m_i l_i k_q they do too.
+struct IntegralGains {
+  double h_y = 3.6;   // [N/m], the estimate's rate per unit of e_ẏ + c_y e_y
+  double c_y = 1.5;   // [1/s]
+  double h_R0 = 0.1;  // [N m/rad] per unit of e_Ω0 + c_R0 e_R0 [rad/s]
+  double c_R0 = 1.0;  // [1/s]
+  double h_q = 24.0;  // [N s/rad] per unit of e_ω + c_q e_q [rad/s]
+  double c_q = 1.5;   // [1/s]
+  // |Δ̄_y| and each |Δ̄_i| stay at most `limit` [N], |Δ̄_R0| at most `limit_R0` [N m];
+  // 0: the total weight m_T g, and that weight at the farthest attachment point.
+  double limit = 0.0, limit_R0 = 0.0;
+  void describe(Archive& a, bool rigid_body);
+};
+
 // relative (17)–(19) and inertial (20)–(22): the point load's formation laws; rigid_body:
 // the full-pose law of a rigid-body load (docs/model.md §16), which sets q_id itself.
 enum class Formation { relative, inertial, rigid_body };
@@ -56,6 +81,9 @@ struct ControllerConfig {
   Feedforward feedforward = Feedforward::exact;
   Gains gains;
   LoadPoseGains load_gains;  // rigid_body only; k_y, k_ydot of `gains` unused there
+  // The integral terms, off unless has_integral (the paper's law: no controller states).
+  bool has_integral = false;
+  IntegralGains integral;
   // rigid_body: the load's desired attitude R_0d(t) = Rz(R0_d_rate t) R0_d, turning about
   // e3 at R0_d_rate [rad/s] (0: constant), so that R_0d Ω_0d = R0_d_rate e3 and Ω̇_0d = 0.
   Mat3 R0_d = Mat3::Identity();
@@ -83,6 +111,11 @@ struct ControllerConfig {
   // the paper's law (docs/references.md, "A bounded load error"); 0: the paper's (16).
   double error_bound = 0.0;
 };
+
+// The blocks of the controller's own states (FactorBlock::controller) for n vehicles:
+// none without integral terms; else "integral" (Δ̄_y, and Δ̄_R0 for a rigid-body load)
+// and "integral_links" (Δ̄_i per vehicle), in the order of Inputs::rates.
+std::vector<FactorBlock> controller_blocks(const ControllerConfig& c, std::size_t n);
 
 // Throws SpecError (a std::invalid_argument) with the key of the `controller:` section
 // it concerns ("formation.2", "gains.k_q", "type"; vehicles numbered from 1): sizes not

@@ -32,6 +32,8 @@ struct VehicleControl {
   Vec3 e_Omega = Vec3::Zero();
   double f = 0.0;         // (29); |u_i| in the simplified model
   Vec3 M = Vec3::Zero();  // (30)
+  // The integral term across the link (17.3): the estimate used and its rate.
+  Vec3 Dhat = Vec3::Zero(), Dhat_rate = Vec3::Zero();
 };
 
 struct ControlOutput {
@@ -44,6 +46,10 @@ struct ControlOutput {
   Vec3 e_R0 = Vec3::Zero();
   Vec3 e_Omega0 = Vec3::Zero();
   Vec3 M_d = Vec3::Zero();
+  // The integral terms of the load (docs/model.md §17), zero without them: the estimates
+  // the law used, (17.1), (17.2), and their rates, which move the controller's states.
+  Vec3 Dhat_y = Vec3::Zero(), Dhat_R0 = Vec3::Zero();
+  Vec3 Dhat_y_rate = Vec3::Zero(), Dhat_R0_rate = Vec3::Zero();
   std::vector<VehicleControl> vehicles;
 };
 

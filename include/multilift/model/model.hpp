@@ -39,6 +39,9 @@ struct ModelParameters {
   // the paper's point mass.
   bool rigid_body = false;
   Mat3 J_0 = Mat3::Zero();
+  // Blocks of the controller's own states (FactorBlock::controller), appended to the
+  // state after the model's: the model does not read or move them (docs/model.md §17).
+  std::vector<FactorBlock> controller_blocks;
 };
 
 // Validated parameters with derived quantities cached (J⁻¹).
@@ -68,7 +71,7 @@ class Model {
   // The state space of the model: the paper's, R⁶ × (TS² × SO(3) × R³)ⁿ, then (R⁴)ᵐ for
   // the m vehicles whose rotors lag, then (R⁶)ᶜ with one mode each for the c links whose
   // vehicle can fly free (cables, elastic cables), then SO(3) × R³ for a rigid-body
-  // load's attitude and body rate.
+  // load's attitude and body rate, then the controller's states if it has any.
   const StateSpace& space() const { return *space_; }
   const std::shared_ptr<const StateSpace>& space_ptr() const { return space_; }
 

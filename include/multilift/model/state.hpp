@@ -95,6 +95,10 @@ struct VehicleInput {
 
 struct Inputs {
   std::vector<VehicleInput> vehicles;
+  // The time derivative of the controller's own states (StateSpace::controller_x(), a
+  // law's integral terms, docs/model.md §17) that goes with these inputs, in the order of
+  // those states; empty: they are held where they are (inputs given from outside).
+  std::vector<double> rates;
 
   Inputs() = default;
   explicit Inputs(std::size_t n) : vehicles(n) {}

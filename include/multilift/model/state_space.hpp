@@ -91,6 +91,10 @@ struct FactorBlock {
   // (docs/architecture.md, "Links"). Their first is at `m` in State::modes().
   std::vector<std::string> modes;
   std::size_t m = 0;
+  // A block of the controller's own states (a law's integral terms, docs/model.md §17),
+  // not of the model: the model's field leaves its slots to the closed loop, which
+  // integrates them with the plant (ClosedLoop). Such blocks come last, after the model's.
+  bool controller = false;
 };
 
 class StateSpace {
@@ -116,6 +120,15 @@ class StateSpace {
   std::size_t payload_x() const { return payload_x_; }
   std::size_t payload_a() const { return payload_a_; }
 
+  // Where the controller's states begin (the first block with `controller`, the rest of
+  // the state after it) in the coordinates and in the algebra, which for these Euclidean
+  // blocks have the same size; npos when the controller has none.
+  bool has_controller_states() const { return controller_x_ != npos; }
+  std::size_t controller_x() const { return controller_x_; }
+  std::size_t controller_a() const { return controller_a_; }
+  // The block of this name, or null.
+  const FactorBlock* find(const std::string& name) const;
+
   // Where the paper's blocks are: the load first, then vehicle i at vehicles + stride·i,
   // in the coordinates (q, ω, R, Ω at 0, 3, 6, 15) and in the algebra (the link's slot
   // at 0, the attitude's at 6, the body rate's at 9).
@@ -128,6 +141,7 @@ class StateSpace {
   std::vector<FactorBlock> blocks_;
   std::size_t nx_ = 0, na_ = 0, nm_ = 0;
   std::size_t payload_x_ = npos, payload_a_ = npos;
+  std::size_t controller_x_ = npos, controller_a_ = npos;
 };
 
 }  // namespace multilift

@@ -62,6 +62,7 @@ class ClosedLoop final : public VectorField {
   DisturbancePipeline* disturbances_;
   // The inputs at (t, x), or those kept from evaluate_all there.
   void inputs_at(double t, const State& x, Inputs& u);
+  void controller_rates(const Inputs& u, double* f) const;
   Inputs u_;
   Actuation act_;
   ExternalForces F_;

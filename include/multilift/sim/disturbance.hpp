@@ -39,15 +39,17 @@ class DisturbancePipeline {
   std::vector<std::unique_ptr<Disturbance>> stages_;
 };
 
-// Constant forces: `payload.external_force` and `vehicles[i].external_force`.
+// Constant forces: `payload.external_force` and `vehicles[i].external_force`; and
+// `payload.external_moment` on a rigid-body load.
 class ConstantForces final : public Disturbance {
  public:
-  ConstantForces(const Vec3& load, std::vector<Vec3> vehicles)
-      : load_(load), vehicles_(std::move(vehicles)) {}
+  ConstantForces(const Vec3& load, std::vector<Vec3> vehicles,
+                 const Vec3& load_moment = Vec3::Zero())
+      : load_(load), load_moment_(load_moment), vehicles_(std::move(vehicles)) {}
   void add(double t, const State& x, ExternalForces& F) override;
 
  private:
-  Vec3 load_;
+  Vec3 load_, load_moment_;
   std::vector<Vec3> vehicles_;
 };
 

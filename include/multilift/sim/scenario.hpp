@@ -64,6 +64,7 @@ struct PayloadSpec {
   bool has_shape = false;
   PayloadShape shape;
   Vec3 external_force = Vec3::Zero();
+  Vec3 external_moment = Vec3::Zero();  // constant, body frame, on a rigid body only
   bool rigid_body() const { return type == "rigid-body"; }
   void describe(Archive& a);
 };
