@@ -518,3 +518,35 @@ TEST(RigidBodyControl, IntegralTermsRunFromTheScenarioKeysWithAHoldAndSensing) {
   for (std::size_t i = 1; i <= 3; ++i)
     EXPECT_NO_THROW((void)r.column("Dhat" + std::to_string(i) + "_x")) << i;
 }
+
+// Sensing a rigid-body load (docs/model.md §11): noise on R_0 and Ω_0 reaches the law,
+// whose errors then stay at the noise's level instead of falling to the integrator's
+// (1e-12 noise-free as run); with the same seed the run repeats to the bit. On a point
+// load the keys are refused.
+TEST(RigidBodyControl, SensingNoiseOnTheLoadsAttitudeReachesTheLaw) {
+  const std::vector<std::string> held = {"controller.rate=100", "sensing.seed=5"};
+  std::vector<std::string> noisy = held;
+  noisy.push_back("sensing.noise.R0=1e-3");
+  noisy.push_back("sensing.noise.Omega0=1e-3");
+  const ScenarioRun quiet = run_scenario("rigid-triangle-n3", held);
+  const ScenarioRun a = run_scenario("rigid-triangle-n3", noisy);
+  const ScenarioRun b = run_scenario("rigid-triangle-n3", noisy);
+  const std::size_t last = a.rows.size() - 1;
+  const double q = quiet.vec(last, "eR0").norm(), n = a.vec(last, "eR0").norm();
+  std::printf("|e_R0| at 20 s: %.2e noise-free, %.2e with 1e-3 rad noise\n", q, n);
+  EXPECT_LT(q, 1e-8);
+  // The logged errors are recomputed at the true state; the noise moves the state the
+  // law steers, by a fraction of σ at least (1e-5 of the 1e-3 here is far below it).
+  EXPECT_GT(n, 1e-5);
+  EXPECT_LT(n, 1e-1);
+  EXPECT_EQ(a.rows, b.rows);
+  try {
+    (void)load_scenario_file(scenario_path("paper-relative-n4"),
+                             {"controller.rate=100", "sensing.noise.R0=1e-3"});
+    ADD_FAILURE() << "a point load's R0 noise was taken";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("sensing.noise.R0: applies to a rigid-body load only"),
+              std::string::npos)
+        << e.what();
+  }
+}

@@ -343,6 +343,14 @@ void Scenario::describe(Archive& a) {
                      has_sensing, [&](Archive& s) {
                        sensing.describe(s, integrator.step, controller_rate(controller));
                      });
+  a.check([&] {
+    if (has_sensing && !payload.rigid_body()) {
+      const char* key = sensing.noise.R0 > 0.0       ? "sensing.noise.R0"
+                        : sensing.noise.Omega0 > 0.0 ? "sensing.noise.Omega0"
+                                                     : nullptr;
+      if (key) throw SpecError(key, "applies to a rigid-body load only (payload.type: rigid-body)");
+    }
+  });
   // The keys of the disturbance models that have their own, once there is one.
   bool environment = false;
   for (const DisturbanceType& t : disturbance_types()) environment |= t.describe != nullptr;

@@ -12,7 +12,8 @@ namespace {
 
 // Streams of the draws: one per part, vehicle and axis, so that no two quantities
 // share a draw.
-enum Part : std::uint64_t { part_y, part_y_dot, part_q, part_omega, part_R, part_Omega };
+// New parts go last, so that the draws of the others stay what they were.
+enum Part : std::uint64_t { part_y, part_y_dot, part_q, part_omega, part_R, part_Omega, part_R0, part_Omega0 };
 
 Vec3 draws(std::uint64_t seed, Part part, std::uint64_t vehicle, std::uint64_t k) {
   const std::uint64_t base = (vehicle * 8 + part) * 4;
@@ -43,6 +44,15 @@ void SensingSpec::describe(Archive& a, double step, double rate) {
                        noise.R, Bound::non_negative);
               s.number({.key = "Omega", .doc = "σ of the body angular velocity", .unit = "rad/s"},
                        noise.Omega, Bound::non_negative);
+              s.number({.key = "R0",
+                        .doc = "σ of each of the three body-frame angles that turn a rigid-body "
+                               "load's attitude R_0",
+                        .unit = "rad"},
+                       noise.R0, Bound::non_negative);
+              s.number({.key = "Omega0",
+                        .doc = "σ of a rigid-body load's body angular velocity Ω_0",
+                        .unit = "rad/s"},
+                       noise.Omega0, Bound::non_negative);
             });
   a.number({.key = "delay",
             .doc = "the age of the state the controller sees, a whole number of integrator "
@@ -138,6 +148,10 @@ void Sensor::evaluate(double t, const State& x, Inputs& u) {
       measured_.omega(i) = w - w.dot(q) * q;
       if (s.R > 0.0) measured_.R(i) = measured_.R(i) * exp_so3(s.R * draws(seed, part_R, v, k));
       measured_.Omega(i) += s.Omega * draws(seed, part_Omega, v, k);
+    }
+    if (space.rigid_body()) {
+      if (s.R0 > 0.0) measured_.R0() = measured_.R0() * exp_so3(s.R0 * draws(seed, part_R0, 0, k));
+      measured_.Omega0() += s.Omega0 * draws(seed, part_Omega0, 0, k);
     }
   }
   law_->evaluate(t, measured_, u);

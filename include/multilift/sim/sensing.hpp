@@ -7,6 +7,7 @@
 // is its own, and evaluating an update twice gives the same numbers.
 //
 //   ŷ = y + σ_y n,  ẏ̂ = ẏ + σ_ẏ n,  Ω̂_i = Ω_i + σ_Ω n,  R̂_i = R_i exp(σ_R n̂)  (body frame)
+//   R̂_0 = R_0 exp(σ_R0 n̂),  Ω̂_0 = Ω_0 + σ_Ω0 n   (a rigid-body load, body frame)
 //   q̂_i = exp(σ_q (n - (n·q_i) q_i)^) q_i   (turned about an axis normal to q_i)
 //   ω̂_i = P(q̂_i) (ω_i + σ_ω n)   (projected normal to q̂_i, as a link rate must be)
 //
@@ -26,7 +27,11 @@ struct SensingSpec {
     double y = 0.0, y_dot = 0.0;  // [m], [m/s]
     double q = 0.0, omega = 0.0;  // [rad], [rad/s]
     double R = 0.0, Omega = 0.0;  // [rad], [rad/s]
-    bool any() const { return y > 0 || y_dot > 0 || q > 0 || omega > 0 || R > 0 || Omega > 0; }
+    double R0 = 0.0, Omega0 = 0.0;  // a rigid-body load's [rad], [rad/s]
+    bool any() const {
+      return y > 0 || y_dot > 0 || q > 0 || omega > 0 || R > 0 || Omega > 0 || R0 > 0 ||
+             Omega0 > 0;
+    }
   };
   Noise noise;
   double delay = 0.0;  // [s], a whole number of integrator steps
