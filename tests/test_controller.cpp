@@ -638,3 +638,36 @@ TEST(Controller, ABoundedLoadErrorTakesA5mStepThatStopsOn28Without) {
   // converged: |e_y| at the end within 1e-9 m (measured 3e-14)
   EXPECT_LT((sim.state().y() - Vec3(5, 0, -2)).norm(), 1e-9);
 }
+
+// docs/model.md §17 on the point load: the paper's four vehicles (relative formation,
+// full model) hover against a constant force on the load with `controller.integral`
+// at its defaults; the estimate Δ̄_y converges to the force and the load to the
+// reference, the links' estimates keep nothing across their links (no force acts on
+// the vehicles). As run, |e_y| decays at about 0.17/s: at 120 s it is 1.6e-10 m (full
+// model) and 2.2e-10 m (simplified), the estimate within 5e-9 and 6e-9 N: the bounds
+// 1e-6 (N, and m for e_y) leave a factor 100 or more. Without the terms the same force
+// leaves the load 0.1 m or more off.
+TEST(Controller, IntegralTermsCancelAConstantForceOnThePointLoad) {
+  const Vec3 force(2.0, -1.0, 1.5);
+  for (const char* model : {"full", "simplified"}) {
+    const std::vector<std::string> sets = {
+        "duration=120", "reference.type=hover", std::string("controller.model=") + model,
+        "payload.external_force=[2, -1, 1.5]"};
+    std::vector<std::string> with = sets;
+    with.push_back("controller.integral.limit=0");
+    const ScenarioRun r = run_scenario("paper-relative-n4", with);
+    ASSERT_FALSE(r.rows.empty()) << model;
+    const std::size_t last = r.rows.size() - 1;
+    std::printf("%s: |e_y| %.2e m, |Dhat_y - D| %.2e N\n", model, r.at(last, "e_y"),
+                (r.vec(last, "Dhat_y") - force).norm());
+    EXPECT_LT(r.at(last, "e_y"), 1e-6) << model;
+    EXPECT_LT((r.vec(last, "Dhat_y") - force).norm(), 1e-6) << model;
+    for (std::size_t i = 1; i <= 4; ++i) {
+      const std::string v = std::to_string(i);
+      const Vec3 q = r.vec(last, "q" + v), D = r.vec(last, "Dhat" + v);
+      EXPECT_LT((D - D.dot(q) * q).norm(), 1e-6) << model << " vehicle " << i;
+    }
+    const ScenarioRun without = run_scenario("paper-relative-n4", sets);
+    EXPECT_GT(without.at(without.rows.size() - 1, "e_y"), 0.1) << model;
+  }
+}

@@ -243,8 +243,6 @@ void validate(const ControllerConfig& c, std::size_t n) {
       throw SpecError("integral.limit", "must be >= 0, found " + num(I.limit));
     if (!(std::isfinite(I.limit_R0) && I.limit_R0 >= 0.0))
       throw SpecError("integral.limit_R0", "must be >= 0, found " + num(I.limit_R0));
-    if (c.formation != Formation::rigid_body)
-      throw SpecError("integral", "only the rigid-body controller has integral terms");
   }
   if (c.formation == Formation::rigid_body) {
     // The load sets q_id (16.5): no formation, and no vehicle below the load.

@@ -77,6 +77,12 @@ void GeometricSpec::describe_law(Archive& a, const SpecContext& c) {
   describe_evaluation(a, g, rate, c);
   a.section({.key = "gains", .doc = "the gains of (16), (24) and (30), each > 0"},
             [&](Archive& s) { g.gains.describe(s); });
+  a.optional_section({.key = "integral",
+                      .doc = "integral terms (docs/model.md §17): estimates of a constant force "
+                             "on the load and of a force on each vehicle across its link, "
+                             "integrated with the plant, logged as Dhat_y, Dhat<i>",
+                      .default_doc = "none: the law of (16)"},
+                     g.has_integral, [&](Archive& s) { g.integral.describe(s, false); });
   a.number({.key = "error_bound",
             .doc = "b > 0: e_y enters (16) as e_y / sqrt(1 + |e_y|^2/b^2), below b in size, so "
                    "that a large step asks for a bounded force (this leaves the paper's law); "

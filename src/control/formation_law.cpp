@@ -94,6 +94,19 @@ constexpr int mu_order = 3;
 constexpr int link_order = 2;
 static_assert(frame_order + 1 == Jet::N && mu_order + 2 == Jet::N);
 
+// (17.1) Coefficient k of Δ̄_y's part of F_d (16.2') and of its rate, whose bound (17.4)
+// solve_closed_loop decides before the sweep; Δ̄_y to order k + 1 from it.
+template <int k>
+void integral_at(const ControllerConfig& c, const Vec3& e_y, const Vec3& e_ydot, FormationJets& J,
+                 Vec3& F_d) {
+  const IntegralGains& I = c.integral;
+  F_d -= J.D_y.coefficient(k);                   // (16.2') - Δ̄_y
+  Vec3 r = I.h_y * (e_ydot + I.c_y * e_y);       // (17.1)
+  if (J.D_y_bounded) r -= J.D_y_unit.dot(r) * J.D_y_unit;  // (17.4)
+  J.D_y_rate.set_coefficient(k, r);
+  if constexpr (k < Jet::N) J.D_y.set_coefficient(k + 1, (1.0 / (k + 1)) * r);
+}
+
 // Coefficient k of F_d (16), with ÿ_d (docs/model.md, errata); needs y to order k + 1.
 template <int k>
 MULTILIFT_HOT void desired_force_at(const Model& model, const ControllerConfig& c,
@@ -101,6 +114,7 @@ MULTILIFT_HOT void desired_force_at(const Model& model, const ControllerConfig& 
   const Gains& g = c.gains;
   LoadTerms& L = J.load;
   Vec3 e_y = J.Y.coefficient(k) - J.Yd.coefficient(k);  // (15)
+  const Vec3 e_y_raw = e_y;
   if (c.error_bound > 0.0) {
     // σ(e_y) = e_y / sqrt(1 + |e_y|²/b²), analytic, so its jet is exact to every order:
     // w = 1 + e_y·e_y/b², r = sqrt(w), σ = e_y / r, coefficient k from those <= k.
@@ -116,7 +130,9 @@ MULTILIFT_HOT void desired_force_at(const Model& model, const ControllerConfig& 
       J.Yd_dot.coefficient(k);                                           // (15)
   Vec3 F = -g.k_y * e_y - g.k_ydot * e_ydot + J.Yd_ddot.coefficient(k);  // (16)
   if constexpr (k == 0) F -= model.g() * e3;  // (16) g e3, a constant jet
-  L.F_d.set_coefficient(k, model.m_y() * F);  // (16)
+  Vec3 F_d = model.m_y() * F;  // (16)
+  if (c.has_integral) integral_at<k>(c, e_y_raw, e_ydot, J, F_d);
+  L.F_d.set_coefficient(k, F_d);
 }
 
 // Coefficient k of the frame (17) and of q_id (18) in the relative mode.
@@ -300,6 +316,10 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
     J.load.sum_mu.set_coefficient(k, sum);                   // (13) Σ_i μ_i
     Vec3 y_ddot = J.inv_m_y * sum;                           // (13)
     if constexpr (k == 0) y_ddot = model.g() * e3 + y_ddot;  // (13)
+    // With integral terms the loop takes the disturbance to be the present estimate,
+    // held (§17); its own motion is the law's, in F_d.
+    if constexpr (k == 0)
+      if (c.has_integral) y_ddot += J.inv_m_y * J.D_y.value();
     J.load.y_ddot.set_coefficient(k, y_ddot);                // (13)
     J.Y.set_coefficient(k + 2, (1.0 / ((k + 1) * (k + 2))) * J.load.y_ddot.coefficient(k));  // (13)
   }
@@ -309,26 +329,77 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
 // With q̂² a = q (q·a) - a on S² and μ_i ∥ q_i in both modes ((19), (21)), the load
 // terms of (12) and (25) add up to (m_i/m_y) Σ_j μ_j (docs/model.md §4):
 // u_i = μ_i + m_i l_i |ω_i|² q_i + (m_i/m_y) Σ_j μ_j + m_i l_i q̂_i ω̇_i.
+// With integral terms the load's force Σ_j μ_j of the last term is joined at order 0 by
+// the estimate Δ̄_y(t) (§17), what the loop takes the load to feel.
 template <int k>
-MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww) {
+MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww, bool integral) {
   const LinkTerms& L = J.links[p];
   const LJVec& q = L.q;
   const LJVec& w = L.omega;
   ww.c[k] = L.constants.ml * square_at(w, k);  // (26) m_i l_i |ω_i|²
+  Vec3 load = J.load.sum_mu.coefficient(k);
+  if constexpr (k == 0)
+    if (integral) load += J.D_y.value();
   J.u[p].set_coefficient(k, L.mu.coefficient(k) + scale_at(ww, q, k) +
-                                L.constants.m_over_my * splat(J.load.sum_mu.coefficient(k)) +
+                                L.constants.m_over_my * splat(load) +
                                 L.constants.ml * cross_at(q, L.omega_dot, k));  // (26)
 }
 
+#if MULTILIFT_LANES == 2
+// (16.6') Coefficient k of u_i less the part of Δ̄_i across the link.
+template <int k>
+MULTILIFT_HOT void link_integral_force_at(FormationJets& J, std::size_t p) {
+  const LinkTerms& L = J.links[p];
+  LinkIntegral& G = J.link_integrals[p];
+  G.qD.c[k] = dot_at(L.q, G.D, k);                                       // q_i·Δ̄_i
+  G.PD.set_coefficient(k, G.D.coefficient(k) - scale_at(G.qD, L.q, k));  // (I - q_i q_iᵀ) Δ̄_i
+  J.u[p].set_coefficient(k, J.u[p].coefficient(k) - G.PD.coefficient(k));  // (16.6')
+}
+
+// (17.3) The link's integral term: Δ̄_i to order 2 along the loop from its rate
+// h_q q_i × (e_ωi + c_q e_qi), and u_i less the part of it across the link (16.6').
+MULTILIFT_HOT void link_integral(const ControllerConfig& c, double limit, FormationJets& J,
+                                 std::size_t p) {
+  const LinkTerms& L = J.links[p];
+  LinkIntegral& G = J.link_integrals[p];
+  const IntegralGains& I = c.integral;
+  for (int o = 0; o < link_order; ++o) {
+    G.D_sum.set_coefficient(o, L.e_omega.coefficient(o) + I.c_q * L.e_q.coefficient(o));
+    LVec r = I.h_q * cross_at(L.q, G.D_sum, o);  // (17.3)
+    for (std::size_t l = 0; l < lanes; ++l) {   // (17.4), lane by lane
+      const std::size_t v = lanes * p + l;
+      bool bounded = J.D_bounded[v] != 0;
+      const Vec3 rb =
+          bounded_rate(o, lane(G.D.coefficient(0), l), limit, lane(r, l), bounded, J.D_unit[v]);
+      J.D_bounded[v] = bounded;
+      r.x[l] = rb.x(), r.y[l] = rb.y(), r.z[l] = rb.z();
+    }
+    G.D_rate.set_coefficient(o, r);
+    G.D.set_coefficient(o + 1, (1.0 / (o + 1)) * r);
+  }
+  link_integral_force_at<0>(J, p);
+  link_integral_force_at<1>(J, p);
+  link_integral_force_at<2>(J, p);
+}
+#else
+// GCC 12 stops with an internal compiler error on the link integral's lane code built
+// for AVX (law_avx.cpp); a law with integral terms takes the pair kernel instead
+// (make_law_kernel), so this build never reaches it.
+MULTILIFT_HOT void link_integral(const ControllerConfig&, double, FormationJets&, std::size_t) {
+  throw std::logic_error("link_integral: the integral terms run on the pair kernel");
+}
+#endif
+
 }  // namespace
 
-MULTILIFT_HOT void control_forces(FormationJets& J) {
+MULTILIFT_HOT void control_forces(const ControllerConfig& c, FormationJets& J) {
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
     LJet ww;
-    control_force_at<0>(J, p, ww);
-    control_force_at<1>(J, p, ww);
-    control_force_at<2>(J, p, ww);
+    control_force_at<0>(J, p, ww, c.has_integral);
+    control_force_at<1>(J, p, ww, c.has_integral);
+    control_force_at<2>(J, p, ww, c.has_integral);
+    if (c.has_integral) link_integral(c, J.limit, J, p);
   }
 }
 
@@ -338,6 +409,19 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
   J.inv_m_y = 1.0 / m_y;
   J.any_inverted = false;
   for (std::size_t i = 0; i < n; ++i) J.any_inverted |= !c.inverted.empty() && c.inverted[i];
+  if (c.has_integral) {
+    // The estimates are the controller's states in the plant's state (§17).
+    const FactorBlock* load = model.space().find("integral");
+    const FactorBlock* links = model.space().find("integral_links");
+    if (!load || !links || load->factor->coordinates() != 3)
+      throw SpecError("integral", "the state has no room for the integral terms");
+    J.integral_x = load->x;
+    J.integral_links_x = links->x;
+    J.limit = c.integral.limit > 0.0 ? c.integral.limit : model.total_mass() * std::abs(model.g());
+    J.link_integrals.resize(J.links.size());
+    J.D_bounded.assign(lanes * J.links.size(), 0);
+    J.D_unit.assign(lanes * J.links.size(), Vec3::Zero());
+  }
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkTerms& L = J.links[p];
     LVec r;
@@ -379,6 +463,16 @@ MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig&
   J.Y.set_coefficient(1, x.y_dot());
   J.load.sum_mu = JVec();
   J.load.y_ddot = JVec();
+  const double* z = x.data() + J.integral_x;
+  const double* zl = x.data() + J.integral_links_x;
+  if (c.has_integral) {
+    J.D_y = JVec();
+    J.D_y.set_coefficient(0, Vec3(z[0], z[1], z[2]));
+    // (17.4) at order 0, with (15) and (17.1) at t: whether Δ̄_y is at its bound.
+    const IntegralGains& I = c.integral;
+    const Vec3 r0 = I.h_y * ((x.y_dot() - J.Yd_dot.value()) + I.c_y * (x.y() - J.Yd.value()));
+    (void)bounded_rate(0, J.D_y.value(), J.limit, r0, J.D_y_bounded, J.D_y_unit);
+  }
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkTerms& L = J.links[p];
     const auto of = [&](auto v) {
@@ -388,6 +482,11 @@ MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig&
     };
     L.omega.set_coefficient(0, of([&](std::size_t i) { return x.omega(i); }));
     L.q.set_coefficient(0, of([&](std::size_t i) { return x.q(i); }));
+    if (c.has_integral) {
+      // Coefficients 1 and 2 are written by link_integral before they are read.
+      LJVec& D = J.link_integrals[p].D;
+      D.set_coefficient(0, of([&](std::size_t i) { return Vec3(zl[3 * i], zl[3 * i + 1], zl[3 * i + 2]); }));
+    }
     integrate_link_at<0>(L);
     if (c.formation == Formation::inertial) {
       L.q_d = L.q_d_given;
@@ -409,7 +508,7 @@ MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig&
     throw ControlOverflow(
         "the control law overflowed (non-finite feedforward terms): the closed loop is "
         "diverging");
-  control_forces(J);
+  control_forces(c, J);
 }
 
 }  // namespace MULTILIFT_LANE_NS

@@ -85,6 +85,14 @@ struct LinkTerms {
   LinkConstants constants;
 };
 
+// The integral term across the link of one group (docs/model.md §17, (17.3)): Δ̄_i along
+// the loop, its rate, the sum e_ωi + c_q e_qi it integrates, q_i·Δ̄_i and the part across
+// the link taken from u_i.
+struct LinkIntegral {
+  LJVec D, D_rate, D_sum, PD;
+  LJet qD;
+};
+
 struct FormationJets {
   JVec Y;  // y along the simplified closed loop from the current state
   // y_d, ẏ_d, ÿ_d.
@@ -101,6 +109,18 @@ struct FormationJets {
   double inv_m_y = 0.0;       // 1/m_y of (13)
   bool any_inverted = false;  // Remark 2: some vehicle is below the load
 
+  // The integral terms (docs/model.md §17): Δ̄_y along the loop and its rate, with its
+  // bound (17.4); where the estimates are in the state; the bound of every estimate.
+  JVec D_y, D_y_rate;
+  bool D_y_bounded = false;
+  Vec3 D_y_unit = Vec3::Zero();
+  std::size_t integral_x = 0, integral_links_x = 0;
+  double limit = 0.0;
+  std::vector<LinkIntegral> link_integrals;  // per group, with integral terms only
+  // Per vehicle lanes·p + l, whether Δ̄_i is at its bound (17.4) and along what.
+  std::vector<char> D_bounded;
+  std::vector<Vec3> D_unit;
+
   explicit FormationJets(std::size_t n);
   std::size_t vehicles() const { return n_; }
 
@@ -115,6 +135,20 @@ Vec3 value_of(const FormationJets& J, LJVec LinkTerms::*v, std::size_t i,
   return lane((J.links[i / lanes].*v).coefficient(0), l);
 }
 
+// (17.4) Coefficient k of an estimate's rate r where the estimate D is bounded by
+// `limit`: at the bound with r pointing outward (decided at order 0, where D0 = D(t)),
+// the outward part along the unit D0/|D0| is removed, from every coefficient (the
+// projection frozen at t), so |D| stops growing.
+inline Vec3 bounded_rate(int k, const Vec3& D0, double limit, const Vec3& r, bool& bounded,
+                         Vec3& unit) {
+  if (k == 0) {
+    const double d = D0.norm();
+    bounded = d >= limit && D0.dot(r) > 0.0;
+    if (bounded) unit = D0 / d;
+  }
+  return bounded ? Vec3(r - unit.dot(r) * unit) : r;
+}
+
 // Jet of Rz(rate·t) v₀, a vector turning about e3 (inertial q_id(t), b_1i(t)).
 JVec turning_about_e3(const Vec3& v0, double rate, double t);
 
@@ -126,8 +160,9 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
 void set_reference_jets(const ControllerConfig& c, const Reference& ref, double t,
                         FormationJets& J);
 
-// The control forces u_i, (12), (25), (26), from the results of a pass.
-void control_forces(FormationJets& J);
+// The control forces u_i, (12), (25), (26), from the results of a pass, with the
+// integral terms' parts (§17) when c has them.
+void control_forces(const ControllerConfig& c, FormationJets& J);
 
 // Makes the state jets those of the simplified closed loop through x and evaluates
 // (15)–(26) along it, order by order: the coefficient k + 1 of the state follows from

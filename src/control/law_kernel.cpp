@@ -48,6 +48,10 @@ class Kernel final : public LawKernel {
       out.e_ydot = x.y_dot() - J.Yd_dot.value();
       out.F_d = J.load.F_d.value();
     }
+    if (config_.has_integral) {
+      out.Dhat_y = J.D_y.value();
+      out.Dhat_y_rate = J.D_y_rate.value();
+    }
     for_each_vehicle(n, [&](std::size_t i, auto l) {
       VehicleControl& v = out.vehicles[i];
       if (everything) {
@@ -59,6 +63,11 @@ class Kernel final : public LawKernel {
         v.mu = value_of(J, &LinkTerms::mu, i, l);
       }
       v.u = lane(J.u[i / detail::lanes].coefficient(0), l);
+      if (config_.has_integral) {
+        const LinkIntegral& G = J.link_integrals[i / detail::lanes];
+        v.Dhat = lane(G.D.coefficient(0), l);
+        v.Dhat_rate = lane(G.D_rate.coefficient(0), l);
+      }
       if (config_.model != AttitudeModel::full) without_attitude(v);
     });
     if (config_.model == AttitudeModel::full) {

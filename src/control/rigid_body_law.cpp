@@ -87,19 +87,6 @@ struct RigidJets {
   std::vector<RigidLink> links;
 };
 
-// (17.4) Coefficient k of an estimate's rate r where the estimate D is bounded by
-// `limit`: at the bound with r pointing outward (decided at order 0, where D0 = D(t)),
-// the outward part along the unit D0/|D0| is removed, from every coefficient (the
-// projection frozen at t), so |D| stops growing.
-Vec3 bounded_rate(int k, const Vec3& D0, double limit, const Vec3& r, bool& bounded, Vec3& unit) {
-  if (k == 0) {
-    const double d = D0.norm();
-    bounded = d >= limit && D0.dot(r) > 0.0;
-    if (bounded) unit = D0 / d;
-  }
-  return bounded ? Vec3(r - unit.dot(r) * unit) : r;
-}
-
 // Coefficient k of R_0 v, v a body vector jet: Σ_j v_j R_0 e_j.
 Vec3 rotate_at(const JVec (&R)[3], const JVec& v, int k) {
   return scale_at(v.x, R[0], k) + scale_at(v.y, R[1], k) + scale_at(v.z, R[2], k);
