@@ -1,7 +1,7 @@
 # Four vehicles carry a box (1 × 0.6 × 0.2 m, 1 kg) on cables from the corners of its top
 # face through a yaw turn: the rigid-body controller (docs/model.md §16) holds it over
 # the origin while its desired attitude turns about e3 at 0.3 rad/s from t = 0
-# (controller.attitude_rate), so the box first lags and then turns with it. The
+# (reference.attitude, type heading), so the box first lags and then turns with it. The
 # minimum-norm distribution of the desired force and moment keeps every cable taut.
 name: rigid-box-n4-cables-yaw
 duration: 20.0
@@ -12,7 +12,10 @@ payload:
   mass: 1.0
   shape: {box: [1.0, 0.6, 0.2]}
   position: [0, 0, 0]
-reference: {type: hover, point: [0, 0, 0]}
+reference:
+  type: hover
+  point: [0, 0, 0]
+  attitude: {type: heading, yaw_rate: 0.3}
 vehicles:
   - {mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: 1.0, attachment: [0.5, 0.3, -0.1], link: {type: cable}}
   - {mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: 1.0, attachment: [-0.5, 0.3, -0.1], link: {type: cable}}
@@ -22,5 +25,4 @@ controller:
   type: rigid-body
   model: full
   feedforward: exact
-  attitude_rate: 0.3
   gains: {k_x: 12, k_v: 5, k_R0: 0.4, k_Omega0: 0.3, k_q: 16, k_omega: 5, k_R: 9, k_Omega: 3, epsilon: 0.2}

@@ -12,7 +12,12 @@ payload:
   mass: 1.5
   shape: {box: [1.2, 0.8, 0.3]}
   position: [0, 0, 0]
-reference: {type: circle, radius: 1.5, angular_rate: 0.5, ramp: 3}
+reference:
+  type: circle
+  radius: 1.5
+  angular_rate: 0.5
+  ramp: 3
+  attitude: {type: heading, yaw_rate: 0.5}
 vehicles:
   - {mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: 1.0, attachment: [0.6, 0.4, -0.15], link: {type: cable}}
   - {mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: 1.0, attachment: [0, 0.4, -0.15], link: {type: cable}}
@@ -24,5 +29,4 @@ controller:
   type: rigid-body
   model: full
   feedforward: exact
-  attitude_rate: 0.5
   gains: {k_x: 12, k_v: 5, k_R0: 0.6, k_Omega0: 0.5, k_q: 16, k_omega: 5, k_R: 9, k_Omega: 3, epsilon: 0.2}

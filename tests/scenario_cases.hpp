@@ -786,6 +786,69 @@ inline std::vector<RejectCase> reject_cases() {
        "payload.shape.box",
        3,
        "needs three sides > 0 m"},
+      // The load's desired attitude, reference.attitude and the waypoints' yaw
+      // (docs/model.md §16).
+      {"ReferenceAttitudeOnAPointLoad",
+       base_scenario + "reference: {type: hover, attitude: {type: fixed}}\n",
+       {},
+       "reference.attitude",
+       14,
+       "a point load does not have"},
+      {"WaypointYawOnAPointLoad",
+       base_scenario,
+       {"reference={type: waypoints, points: [[0, 0, 0], [1, 0, 0]], times: [0, 2], yaw: [0, 1]}"},
+       "reference.yaw",
+       0,
+       "a point load does not have"},
+      {"ReferenceAttitudeWithoutTheRigidBodyController",
+       edited("{mass: 0.4}", "{type: rigid-body, mass: 0.4, shape: {box: [1, 1, 0.1]}}") +
+           "reference: {type: hover, attitude: {type: heading, yaw_rate: 0.2}}\n",
+       {},
+       "reference.attitude",
+       14,
+       "only controller.type: rigid-body tracks"},
+      {"WaypointYawOfAnotherCount",
+       base_scenario +
+           "reference:\n"
+           "  type: waypoints\n"
+           "  points: [[0, 0, 0], [1, 0, 0], [2, 0, 0]]\n"
+           "  times: [0, 2, 4]\n"
+           "  yaw: [0, 1]\n",
+       {},
+       "reference.yaw",
+       18,
+       "needs one yaw per point: 3 points, found 2 yaws"},
+      {"WaypointYawWithAHeading",
+       base_scenario +
+           "reference:\n"
+           "  type: waypoints\n"
+           "  points: [[0, 0, 0], [1, 0, 0]]\n"
+           "  times: [0, 2]\n"
+           "  yaw: [0, 1]\n"
+           "  attitude: {type: heading, yaw_rate: 0.3}\n",
+       {},
+       "reference.yaw",
+       18,
+       "cannot be combined with attitude: {type: heading}"},
+      {"YawRateOfAFixedAttitude",
+       base_scenario + "reference: {type: hover, attitude: {type: fixed, yaw_rate: 0.3}}\n",
+       {},
+       "reference.attitude.yaw_rate",
+       14,
+       "applies to type: heading only"},
+      {"ControllerAttitudeRateMoved",
+       with_controller("  type: rigid-body\n  attitude_rate: 0.3\n"),
+       {},
+       "controller.attitude_rate",
+       13,
+       "reference.attitude: {type: heading, yaw_rate: W"},
+      {"SetControllerAttitudeMoved",
+       base_scenario,
+       {"controller.attitude=[[1, 0, 0], [0, 1, 0], [0, 0, 1]]"},
+       "controller.attitude",
+       0,
+       "is no longer a key: the load's desired attitude is part of the reference: "
+       "reference.attitude: {type: fixed"},
       {"PayloadInertiaNotPositiveDefinite",
        edited("{mass: 0.4}", "{type: rigid-body, mass: 0.4, inertia: [0.1, -0.1, 0.1]}"),
        {},

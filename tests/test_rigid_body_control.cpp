@@ -89,13 +89,11 @@ TEST(RigidBodyControl, FeedforwardMatchesFiniteDifferencesAlongTheClosedLoop) {
     const std::size_t n = variant == 1 ? 4 : 3;
     const Model model = carried(n);
     ControllerConfig c = rigid_config(n);
-    if (variant == 2) {
-      c.R0_d = exp_so3(Vec3(0.25, -0.1, 0.6));
-      c.R0_d_rate = 0.7;
-    }
     c.b1_rate = -0.4;  // b_1i(t) turning: its derivatives enter Ω_c and Ω̇_c
     c.model = AttitudeModel::simplified;
-    auto reference = std::shared_ptr<const Reference>(paper_reference());
+    std::unique_ptr<Reference> paper = paper_reference();
+    if (variant == 2) paper->set_attitude(LoadAttitude(exp_so3(Vec3(0.25, -0.1, 0.6)), 0.7));
+    auto reference = std::shared_ptr<const Reference>(std::move(paper));
     GeometricController loop(model, c, reference);
     ControllerConfig c_full = c;
     c_full.model = AttitudeModel::full;
@@ -171,9 +169,9 @@ TEST(RigidBodyControl, HoverOnTheReferenceIsAnEquilibrium) {
 TEST(RigidBodyControl, ATurningTiltedAttitudeIsTracked) {
   const Model model = carried(3);
   auto reference = std::make_shared<HoverReference>(Vec3::Zero());
+  const Mat3 R = exp_so3(Vec3(0.3, 0.0, 0.0));
+  reference->set_attitude(LoadAttitude(R, 0.4));
   ControllerConfig c = rigid_config(3);
-  c.R0_d = exp_so3(Vec3(0.3, 0.0, 0.0));
-  c.R0_d_rate = 0.4;
   GeometricController law(model, c, reference);
   ClosedLoop closed(model, law);
   auto integ = make_integrator("rkmk4", model.space_ptr());
@@ -190,7 +188,7 @@ TEST(RigidBodyControl, ATurningTiltedAttitudeIsTracked) {
   EXPECT_LT(out.e_Omega0.norm(), 1e-8);
   // R_0 is R_0d(t) itself, and turns at 0.4 rad/s about e3.
   const Mat3 Rz = exp_so3(Vec3(0.0, 0.0, 0.4 * steps * h));
-  EXPECT_LT((x.R0() - Rz * c.R0_d).norm(), 1e-8);
+  EXPECT_LT((x.R0() - Rz * R).norm(), 1e-8);
   EXPECT_LT((x.R0() * x.Omega0() - 0.4 * e3).norm(), 1e-8);
 }
 

@@ -192,10 +192,6 @@ void validate(const ControllerConfig& c, std::size_t n) {
       throw SpecError("inverted", "the rigid-body controller keeps every vehicle above its link");
     if (c.error_bound != 0.0)
       throw SpecError("error_bound", "the rigid-body controller has no bounded load error");
-    if (!c.R0_d.allFinite() || !((c.R0_d.transpose() * c.R0_d - Mat3::Identity()).norm() <= 1e-9) ||
-        !(c.R0_d.determinant() > 0.0))
-      throw SpecError("attitude", "must be a rotation matrix (within 1e-9)");
-    if (!std::isfinite(c.R0_d_rate)) throw SpecError("attitude_rate", "must be finite");
   } else if (c.formation == Formation::relative) {
     require_count(c.r_d.size(), n, "formation");
     for (std::size_t i = 0; i < n; ++i) require_unit(c.r_d[i], entry("formation", i), "r_id");

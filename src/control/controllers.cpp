@@ -305,15 +305,6 @@ void RigidBodySpec::describe(Archive& a, const SpecContext& c) {
               g.load_gains.describe(s);
               g.gains.describe_links(s);
             });
-  a.matrix({.key = "attitude",
-            .doc = "R_0d(0), the load's desired attitude, as 3 rows, a rotation within 1e-9",
-            .default_doc = "identity"},
-           g.R0_d, rule::rotation());
-  a.number({.key = "attitude_rate",
-            .doc = "R_0d(t) = Rz(rate t) R_0d(0) turns about e3 at this rate (Omega_0d = "
-                   "R_0d^T rate e3)",
-            .unit = "rad/s"},
-           g.R0_d_rate);
   a.optional_section({.key = "estimates",
                       .doc = "the parameters the controller uses where the plant uses the true "
                              "ones: payload_mass, and per vehicle mass, inertia, link_length "

@@ -118,6 +118,13 @@ Vec3 value_of(const FormationJets& J, LJVec LinkTerms::*v, std::size_t i,
 // Jet of Rz(rate·t) v₀, a vector turning about e3 (inertial q_id(t), b_1i(t)).
 JVec turning_about_e3(const Vec3& v0, double rate, double t);
 
+// The jets of a rigid-body load's desired attitude R_0d(t) = Rz(ψ(t)) R (docs/model.md
+// (16.8)) at t: its columns R_0d e_j, and ψ̇, ψ̈ (ψ̈ to order Jet::N - 1, its top
+// coefficient 0). A linear ψ = w t through turning_about_e3; otherwise cos ψ, sin ψ from
+// ψ's derivatives to Reference::max_order. Defined in rigid_body_law.cpp.
+void load_attitude_jets(const LoadAttitude& attitude, double t, JVec (&Rd)[3], Jet& psi_dot,
+                        Jet& psi_ddot);
+
 // The factors that depend on the model and the configuration alone (LinkConstants,
 // inv_m_y, any_inverted), once: neither changes during the law's life.
 void set_constants(const Model& model, const ControllerConfig& c, FormationJets& J);

@@ -3,8 +3,8 @@
 // load's position and attitude errors (16.1), the desired force and moment (16.2),
 // (16.3), their minimum-norm distribution over the links (16.4), q_id (16.5), the link law
 // (23)–(24) and u_i (16.6), then the vehicles' attitude law (27)–(30) of attitude_law.cpp.
-// The desired attitude R_0d(t) turns about e3 at a constant rate (controller.attitude,
-// attitude_rate), so that Ω̇_0d = 0.
+// The desired attitude R_0d(t) = Rz(ψ(t)) R of the reference (reference.attitude, or the
+// waypoints' yaw; (16.8)) turns about e3, so that R_0d Ω_0d = ψ̇ e3, R_0d Ω̇_0d = ψ̈ e3.
 //
 // As formation_law.cpp does for the point load, the law is evaluated on jets along its
 // own closed loop with thrust u_i applied directly (the simplified model, §4), so that
@@ -27,6 +27,7 @@
 #include "jet.hpp"
 #include "law_kernel.hpp"
 #include "multilift/geometry/so3.hpp"
+#include "multilift/reference/trajectories.hpp"
 #include "multilift/spec/format.hpp"
 
 namespace multilift::detail {
@@ -69,7 +70,8 @@ struct RigidJets {
   JVec R[3];                    // the columns R_0 e_j along the loop
   JVec W, JW, W_dot;            // Ω_0, J_0 Ω_0, Ω̇_0
   JVec Rd[3];                   // the columns R_0d e_j, functions of t alone
-  JVec Wd, JWd;                 // R_0ᵀR_0d Ω_0d = R_0ᵀ (rate e3), J_0 times it
+  Jet psi_dot, psi_ddot;        // ψ̇, ψ̈ of R_0d = Rz(ψ) R (16.8), functions of t alone
+  JVec Wd, JWd;                 // R_0ᵀR_0d Ω_0d = ψ̇ R_0ᵀe3 (16.8), J_0 times it
   JVec e_W;                     // e_Ω0 (16.1)
   JVec e_R, F_d, F_b, M_d;      // (16.1), (16.2), R_0ᵀ F_d, (16.3)
   JVec sum_mu, tau;             // Σ μ_i, Σ ρ_i × R_0ᵀ μ_i
@@ -111,6 +113,43 @@ void link_at(const Gains& g, bool exact, RigidLink& L, int m) {
   L.omega.set_coefficient(m + 1, (1.0 / (m + 1)) * v);  // (24)
   integrate_link_at(L, m + 1);
 }
+
+}  // namespace
+
+void load_attitude_jets(const LoadAttitude& attitude, double t, JVec (&Rd)[3], Jet& psi_dot,
+                        Jet& psi_ddot) {
+  const Mat3& R = attitude.base();
+  if (attitude.linear()) {  // ψ = w t: the columns' series in closed form
+    const double w = attitude.yaw_rate();
+    for (int j = 0; j < 3; ++j) Rd[j] = turning_about_e3(R.col(j), w, t);
+    psi_dot = Jet(w);
+    psi_ddot = Jet();
+  } else {
+    // ψ's Taylor coefficients ψ^(k)/k! to max_order = Jet::N + 1: ψ̇ to order N and ψ̈
+    // to N - 1 = top_order, what stage() reads; cos ψ, sin ψ by their recurrence.
+    static_assert(Reference::max_order >= Jet::N + 1 && top_order + 2 <= Reference::max_order);
+    double psi[Reference::max_order + 1];
+    attitude.yaw(t, Reference::max_order, psi);
+    double fact = 1.0;  // k!
+    for (int k = 1; k <= Reference::max_order; ++k) psi[k] /= (fact *= k);
+    double sn[Jet::N + 1], cs[Jet::N + 1];
+    sin_cos_series(psi, Jet::N, sn, cs);
+    // Rz(ψ) c = (cos ψ c_x - sin ψ c_y, sin ψ c_x + cos ψ c_y, c_z), c = R e_j.
+    for (int j = 0; j < 3; ++j) {
+      const Vec3 c = R.col(j);
+      for (int k = 0; k <= Jet::N; ++k)
+        Rd[j].set_coefficient(k, Vec3(cs[k] * c.x() - sn[k] * c.y(), sn[k] * c.x() + cs[k] * c.y(),
+                                      k == 0 ? c.z() : 0.0));
+    }
+    psi_ddot = Jet();
+    for (int k = 0; k <= Jet::N; ++k) {
+      psi_dot.c[k] = (k + 1) * psi[k + 1];
+      if (k + 2 <= Reference::max_order) psi_ddot.c[k] = (k + 1) * (k + 2) * psi[k + 2];
+    }
+  }
+}
+
+namespace {
 
 class RigidBodyKernel final : public LawKernel {
  public:
@@ -206,10 +245,9 @@ class RigidBodyKernel final : public LawKernel {
   }
 
   // x_0d and its derivatives as jets (as set_reference_jets of formation_law.cpp), and
-  // R_0d(t) = Rz(rate t) R_0d(0), each column turning about e3.
+  // R_0d(t) = Rz(ψ(t)) R (16.8), each column R e_j turned about e3 by ψ.
   void set_reference(double t) {
-    for (int j = 0; j < 3; ++j)
-      J_.Rd[j] = turning_about_e3(config_.R0_d.col(j), config_.R0_d_rate, t);
+    load_attitude_jets(reference_.attitude(), t, J_.Rd, J_.psi_dot, J_.psi_ddot);
     Vec3 d[Reference::max_order + 1];
     reference_.evaluate(t, Reference::max_order, d);
     static_assert(Reference::max_order >= Jet::N + 1);
@@ -241,14 +279,27 @@ class RigidBodyKernel final : public LawKernel {
     const auto A = [&](int i, int j) { return dot_at(J.Rd[i], J.R[j], k); };
     const Vec3 e_R(0.5 * (A(2, 1) - A(1, 2)), 0.5 * (A(0, 2) - A(2, 0)), 0.5 * (A(1, 0) - A(0, 1)));
     J.e_R.set_coefficient(k, e_R);
-    // R_0d Ω_0d = rate e3 (inertial), so R_0ᵀR_0d Ω_0d = rate R_0ᵀe3, whose components are
-    // (R_0 e_j)·e3, and Ω̇_0d = 0.
-    const double rate = config_.R0_d_rate;
-    J.Wd.set_coefficient(k, rate * Vec3(J.R[0].z.c[k], J.R[1].z.c[k], J.R[2].z.c[k]));
+    // R_0d Ω_0d = ψ̇ e3 (16.8), so R_0ᵀR_0d Ω_0d = ψ̇ R_0ᵀe3, whose components are
+    // ψ̇ (R_0 e_j)·e3; and R_0ᵀR_0d Ω̇_0d = ψ̈ R_0ᵀe3.
+    const LoadAttitude& attitude = reference_.attitude();
+    const bool turning = !attitude.linear() || attitude.yaw_rate() != 0.0;
+    const auto e3_body = [&](const Jet& s) {  // coefficient k of s R_0ᵀe3
+      Vec3 v = Vec3::Zero();
+      for (int m = 0; m <= k; ++m)
+        v += s.c[m] * Vec3(J.R[0].z.c[k - m], J.R[1].z.c[k - m], J.R[2].z.c[k - m]);
+      return v;
+    };
+    if (attitude.linear())  // ψ̇ constant: one product, as the rate alone gives it
+      J.Wd.set_coefficient(
+          k, attitude.yaw_rate() * Vec3(J.R[0].z.c[k], J.R[1].z.c[k], J.R[2].z.c[k]));
+    else
+      J.Wd.set_coefficient(k, e3_body(J.psi_dot));  // (16.8)
     J.JWd.set_coefficient(k, model_.J_0() * J.Wd.coefficient(k));
     J.e_W.set_coefficient(k, J.W.coefficient(k) - J.Wd.coefficient(k));  // (16.1)
     Vec3 M = -p.k_R0 * e_R - p.k_Omega0 * J.e_W.coefficient(k);          // (16.3)
-    if (rate != 0.0) M += cross_at(J.Wd, J.JWd, k);  // (16.3) (R_0ᵀR_0dΩ_0d)^ J_0 R_0ᵀR_0dΩ_0d
+    if (turning) M += cross_at(J.Wd, J.JWd, k);  // (16.3) (R_0ᵀR_0dΩ_0d)^ J_0 R_0ᵀR_0dΩ_0d
+    if (!attitude.linear() && exact && config_.yaw_acceleration)
+      M += model_.J_0() * e3_body(J.psi_ddot);  // (16.3), (16.8) J_0 R_0ᵀR_0dΩ̇_0d = ψ̈ J_0 R_0ᵀe3
     J.M_d.set_coefficient(k, M);
     J.F_b.set_coefficient(k, unrotate_at(J.R, J.F_d, k));  // R_0ᵀ F_d
     const Vec3 F_b = J.F_b.coefficient(k), M_d = J.M_d.coefficient(k);

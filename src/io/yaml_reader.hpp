@@ -13,6 +13,7 @@
 #include <numbers>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "did_you_mean.hpp"
@@ -76,6 +77,22 @@ struct TypeKeys {
   std::string type;
   std::vector<std::string> keys;
 };
+
+// Keys scenario files had and no longer have, with where their meaning went: refused
+// with that, rather than as a typo.
+inline const char* moved_key(const std::string& key) {
+  static constexpr std::pair<const char*, const char*> moved[] = {
+      {"controller.attitude",
+       "the load's desired attitude is part of the reference: reference.attitude: {type: "
+       "fixed, R: [[...], [...], [...]]} (docs/model.md §16)"},
+      {"controller.attitude_rate",
+       "the load's desired attitude is part of the reference: reference.attitude: {type: "
+       "heading, yaw_rate: W, R: ...} turns R about e3 at W rad/s (docs/model.md §16)"},
+  };
+  for (const auto& [from, to] : moved)
+    if (key == from) return to;
+  return nullptr;
+}
 
 // The wording of messages. Sweep files keep theirs, which predate the scenario
 // reader's and which users and scripts match: "unknown key (did you mean 'x'?);
@@ -142,6 +159,8 @@ class Reader {
       const std::string name = k.Scalar();
       const std::string key = child_path(path, name);
       if (!contains(known, name)) {
+        if (const char* moved = moved_key(key))
+          fail(k, key, "'" + key + "' is no longer a key: " + moved);
         std::string msg = "unknown key '" + name + "'";
         const std::string guess = closest_match(name, known);
         if (!guess.empty()) msg += "; did you mean '" + guess + "'?";

@@ -5,6 +5,23 @@
 
 namespace multilift {
 
+void LoadAttitude::yaw(double t, int order, double* psi) const {
+  if (!yaw_) {
+    psi[0] = rate_ * t;
+    for (int k = 1; k <= order; ++k) psi[k] = k == 1 ? rate_ : 0.0;
+    return;
+  }
+  Vec3 d[Reference::max_order + 1];
+  yaw_->evaluate(t, order, d);
+  for (int k = 0; k <= order; ++k) psi[k] = d[k].x();
+}
+
+Mat3 LoadAttitude::at(double t) const {
+  double psi = 0.0;
+  yaw(t, 0, &psi);
+  return Eigen::AngleAxisd(psi, Vec3::UnitZ()).toRotationMatrix() * R_;
+}
+
 void HoverReference::evaluate(double, int order, Vec3* d) const {
   d[0] = point_;
   for (int k = 1; k <= order; ++k) d[k].setZero();

@@ -1,6 +1,36 @@
 #include "multilift/reference/reference_spec.hpp"
 
+#include "multilift/spec/format.hpp"
+
 namespace multilift {
+
+void AttitudeSpec::describe(Archive& a) {
+  a.optional_section(
+      {.key = "attitude",
+       .doc = "a rigid-body load's desired attitude R_0d(t) = Rz(psi(t)) R (docs/model.md "
+              "§16): {type: fixed, R} or {type: heading, yaw_rate, R}",
+       .default_doc = "none: R_0d = I"},
+      given, [&](Archive& s) {
+        s.enumeration({.key = "type",
+                       .doc = "fixed: R_0d = R; heading: R_0d(t) = Rz(yaw_rate t) R"},
+                      type, {{"fixed", Type::fixed}, {"heading", Type::heading}},
+                      "attitude type");
+        s.matrix({.key = "R",
+                  .doc = "the base attitude R, as 3 rows, a rotation within 1e-9",
+                  .default_doc = "identity"},
+                 R, rule::rotation());
+        s.number({.key = "yaw_rate",
+                  .doc = "type heading: the rate of psi, R_0d Omega_0d = yaw_rate e3",
+                  .unit = "rad/s"},
+                 yaw_rate);
+        s.check([&] {
+          if (type == Type::fixed && yaw_rate != 0.0)
+            throw SpecError("yaw_rate", "applies to type: heading only (type fixed holds R); "
+                                        "found yaw_rate: " +
+                                            number_text(yaw_rate));
+        });
+      });
+}
 
 void HoverSpec::describe(Archive& a, const SpecContext&) {
   a.vector({.key = "point",
@@ -8,13 +38,14 @@ void HoverSpec::describe(Archive& a, const SpecContext&) {
             .unit = "m",
             .default_doc = "payload.position"},
            point);
+  attitude.describe(a);
 }
 
 std::unique_ptr<Reference> HoverSpec::make() const {
   return std::make_unique<HoverReference>(point);
 }
 
-void PaperSpec::describe(Archive&, const SpecContext&) {}
+void PaperSpec::describe(Archive& a, const SpecContext&) { attitude.describe(a); }
 
 std::unique_ptr<Reference> PaperSpec::make() const {
   return paper_reference();
@@ -38,6 +69,7 @@ void SinusoidsSpec::describe(Archive& a, const SpecContext&) {
     list.entry_doc = "a map {amplitude: M, angular_frequency: RAD_PER_S, phase: RAD}";
     a.sections({.key = axes[k], .doc = docs[k]}, list);
   }
+  attitude.describe(a);
 }
 
 std::unique_ptr<Reference> SinusoidsSpec::make() const {
@@ -45,7 +77,18 @@ std::unique_ptr<Reference> SinusoidsSpec::make() const {
 }
 
 std::unique_ptr<Reference> make_reference(const ReferenceSpec& spec) {
-  return std::visit([](const auto& s) { return s.make(); }, spec);
+  std::unique_ptr<Reference> r = std::visit([](const auto& s) { return s.make(); }, spec);
+  if (const auto* w = std::get_if<WaypointsSpec>(&spec))
+    r->set_attitude(w->load_attitude());
+  else
+    r->set_attitude(std::visit([](const auto& s) { return s.attitude.make(); }, spec));
+  return r;
+}
+
+std::string attitude_key(const ReferenceSpec& spec) {
+  const auto* w = std::get_if<WaypointsSpec>(&spec);
+  if (w && !w->yaw.empty()) return "yaw";
+  return std::visit([](const auto& s) { return s.attitude.given; }, spec) ? "attitude" : "";
 }
 
 std::string reference_warning(const ReferenceSpec& spec) {

@@ -25,6 +25,7 @@ void TransferSpec::describe(Archive& a, const SpecContext&) {
   a.boolean({.key = "back", .doc = "after `hold` seconds at `to`, back to start in T"}, back);
   a.number({.key = "hold", .doc = "the time at `to` before going back", .unit = "s"}, hold,
            Bound::non_negative);
+  attitude.describe(a);
 }
 
 std::unique_ptr<Reference> TransferSpec::make() const {
@@ -58,6 +59,13 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
                         "ends (docs/references.md)"},
                 minimize, {{"snap", Minimize::snap}, {"order7", Minimize::order7}},
                 "waypoint spline");
+  a.numbers({.key = "yaw",
+             .doc = "optional: a rigid-body load's desired yaw psi at each point, one per "
+                    "point, joined by the points' spline (same times, at rest at both ends): "
+                    "R_0d(t) = Rz(psi(t)) R, R of attitude (type fixed) or I",
+             .unit = "rad"},
+            yaw, {.empty_is_absent = true});
+  attitude.describe(a);
   a.check([&] {
     if (points.size() < 2)
       throw SpecError("points",
@@ -96,6 +104,19 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
                         "need minimize: order7 (the minimum-snap spline's 6th derivative "
                         "would jump where a velocity is fixed)");
     }
+    if (!yaw.empty()) {
+      if (yaw.size() != points.size())
+        throw SpecError("yaw", "needs one yaw per point: " + std::to_string(points.size()) +
+                                   " points, found " + std::to_string(yaw.size()) + " yaws");
+      for (std::size_t i = 0; i < yaw.size(); ++i)
+        if (!std::isfinite(yaw[i]))
+          throw SpecError("yaw", "entry " + std::to_string(i + 1) + " is not finite");
+      // Two sources of ψ(t): the yaws would be ignored or the rate.
+      if (attitude.given && attitude.type == AttitudeSpec::Type::heading)
+        throw SpecError("yaw", "cannot be combined with attitude: {type: heading}, which sets "
+                               "psi(t) = yaw_rate t itself; give the yaws with attitude: "
+                               "{type: fixed, R} (or no attitude), or drop yaw");
+    }
   });
 }
 
@@ -119,6 +140,17 @@ std::vector<double> WaypointsSpec::knot_times() const {
 
 std::unique_ptr<Reference> WaypointsSpec::make() const {
   return std::make_unique<WaypointReference>(minimize, points, knot_times(), velocities);
+}
+
+LoadAttitude WaypointsSpec::load_attitude() const {
+  if (yaw.empty()) return attitude.make();
+  // ψ(t) as the first component of the points' spline through (ψ_j, 0, 0): the same
+  // knots and minimize, hence the same smoothness and rest at both ends, and its exact
+  // derivatives to Reference::max_order.
+  std::vector<Vec3> psi;
+  for (double v : yaw) psi.emplace_back(v, 0.0, 0.0);
+  return LoadAttitude(attitude.R,
+                      std::make_shared<WaypointReference>(minimize, std::move(psi), knot_times()));
 }
 
 std::string WaypointsSpec::warning() const {
@@ -161,6 +193,7 @@ void CurveSpec::describe_curve(Archive& a, CurveReference::Shape shape) {
               .doc = "the speed along -normal at full phase rate (ramped with it)",
               .unit = "m/s"},
              climb_rate);
+  attitude.describe(a);
 }
 
 std::unique_ptr<Reference> CurveSpec::make_curve(CurveReference::Shape shape) const {

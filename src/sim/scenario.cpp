@@ -312,6 +312,21 @@ void Scenario::describe(Archive& a) {
                   controller_types, context(), "controller type");
   // The rigid-body controller's needs (docs/model.md §16): a load with an attitude, and
   // attachments from which the links can give any force and moment.
+  // The load's desired attitude (reference.attitude, waypoints' yaw) is the rigid-body
+  // controller's alone: a point load has none, and no other law reads it.
+  a.check([&] {
+    const std::string key = attitude_key(reference);
+    if (key.empty()) return;
+    if (!payload.rigid_body())
+      throw SpecError("reference." + key,
+                      "sets the load's desired attitude, which a point load does not have "
+                      "(payload.type: rigid-body with controller.type: rigid-body tracks it)");
+    if (!std::holds_alternative<RigidBodySpec>(controller))
+      throw SpecError("reference." + key,
+                      "sets the load's desired attitude, which only controller.type: "
+                      "rigid-body tracks; controller.type " +
+                          type_name_of(controller) + " would ignore it");
+  });
   a.check([&] {
     if (!std::holds_alternative<RigidBodySpec>(controller)) return;
     if (!payload.rigid_body())

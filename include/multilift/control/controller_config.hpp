@@ -56,10 +56,10 @@ struct ControllerConfig {
   Feedforward feedforward = Feedforward::exact;
   Gains gains;
   LoadPoseGains load_gains;  // rigid_body only; k_y, k_ydot of `gains` unused there
-  // rigid_body: the load's desired attitude R_0d(t) = Rz(R0_d_rate t) R0_d, turning about
-  // e3 at R0_d_rate [rad/s] (0: constant), so that R_0d Ω_0d = R0_d_rate e3 and Ω̇_0d = 0.
-  Mat3 R0_d = Mat3::Identity();
-  double R0_d_rate = 0.0;
+  // rigid_body: the load's desired attitude R_0d(t) comes with the reference
+  // (Reference::attitude, docs/model.md (16.8)). With exact feedforward, (16.3) takes its
+  // term J_0 R_0ᵀR_0d Ω̇_0d = ψ̈ J_0 R_0ᵀe3; false drops that term alone, to compare.
+  bool yaw_acceleration = true;
   // Relative mode: r_id, unit, one per vehicle, with r_1d·e2 = 0, Σr_id ∥ +e3 (10) and
   // r_id·e3 ≠ 0 (11); s_d, the heading of link 1 (unused for n = 1).
   std::vector<Vec3> r_d;

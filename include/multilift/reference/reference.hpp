@@ -9,6 +9,35 @@
 
 namespace multilift {
 
+class Reference;
+
+// The desired attitude of a rigid-body load (docs/model.md §16, (16.8)): a base attitude
+// R turned about the inertial e3 by the yaw ψ(t), R_0d(t) = Rz(ψ(t)) R, so that
+// R_0d Ω_0d = ψ̇ e3 and R_0d Ω̇_0d = ψ̈ e3. ψ is 0 (reference.attitude type fixed), w t
+// (type heading), or a spline through a yaw per waypoint (reference.waypoints.yaw).
+class LoadAttitude {
+ public:
+  LoadAttitude() = default;
+  // ψ(t) = yaw_rate t (0: a constant attitude R).
+  explicit LoadAttitude(const Mat3& R, double yaw_rate = 0.0) : R_(R), rate_(yaw_rate) {}
+  // ψ(t) = the first component of `yaw` (a spline through the waypoints' yaws).
+  LoadAttitude(const Mat3& R, std::shared_ptr<const Reference> yaw)
+      : R_(R), yaw_(std::move(yaw)) {}
+  const Mat3& base() const { return R_; }
+  // ψ linear in t, ψ = yaw_rate() t: the law turns R's columns about e3 directly.
+  bool linear() const { return !yaw_; }
+  double yaw_rate() const { return rate_; }
+  // psi[k] = ψ^(k)(t), k = 0..order ≤ Reference::max_order.
+  void yaw(double t, int order, double* psi) const;
+  // R_0d(t).
+  Mat3 at(double t) const;
+
+ private:
+  Mat3 R_ = Mat3::Identity();
+  double rate_ = 0.0;
+  std::shared_ptr<const Reference> yaw_;
+};
+
 class Reference {
  public:
   static constexpr int max_order = 6;
@@ -20,6 +49,12 @@ class Reference {
     evaluate(t, 0, &p);
     return p;
   }
+  // The load's desired attitude, read by the rigid-body controller (identity unless set).
+  const LoadAttitude& attitude() const { return attitude_; }
+  void set_attitude(LoadAttitude a) { attitude_ = std::move(a); }
+
+ private:
+  LoadAttitude attitude_;
 };
 
 // y_d(t) = point: hover.

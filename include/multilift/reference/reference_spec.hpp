@@ -15,12 +15,27 @@
 
 namespace multilift {
 
+// `reference.attitude`, in every reference type: the desired attitude of a rigid-body
+// load, R_0d(t) = Rz(ψ(t)) R (docs/model.md §16, (16.8)), with ψ = 0 (type fixed) or
+// ψ = yaw_rate t (type heading); the yaw of each waypoint gives ψ(t) instead
+// (WaypointsSpec::yaw), about R of type fixed.
+struct AttitudeSpec {
+  enum class Type { fixed, heading };
+  bool given = false;  // absent: R_0d = I (about which the waypoints' yaw turns)
+  Type type = Type::fixed;
+  Mat3 R = Mat3::Identity();
+  double yaw_rate = 0.0;  // [rad/s], heading only
+  void describe(Archive& a);
+  LoadAttitude make() const { return LoadAttitude(R, type == Type::heading ? yaw_rate : 0.0); }
+};
+
 struct HoverSpec {
   static constexpr const char* type_name = "hover";
   static constexpr const char* type_doc = "y_d = point, at rest";
   Vec3 point = Vec3::Zero();  // defaults to payload.position
-  static HoverSpec defaults(const SpecContext& c) { return {c.payload_position}; }
-  static HoverSpec example() { return {Vec3(1, -2, 0.5)}; }
+  AttitudeSpec attitude;
+  static HoverSpec defaults(const SpecContext& c) { return {c.payload_position, {}}; }
+  static HoverSpec example() { return {Vec3(1, -2, 0.5), {}}; }
   void describe(Archive& a, const SpecContext& c);
   std::unique_ptr<Reference> make() const;
 };
@@ -29,6 +44,7 @@ struct PaperSpec {
   static constexpr const char* type_name = "paper";
   static constexpr const char* type_doc =
       "the paper's Section IV trajectory, y_d(t) = 0.8 (sin 2t, 0.1 t, 0.5 cos t) m";
+  AttitudeSpec attitude;
   static PaperSpec example() { return {}; }
   void describe(Archive& a, const SpecContext& c);
   std::unique_ptr<Reference> make() const;
@@ -41,8 +57,12 @@ struct SinusoidsSpec {
   Vec3 offset = Vec3::Zero();
   Vec3 velocity = Vec3::Zero();
   std::array<std::vector<SinusoidTerm>, 3> terms;  // per axis x, y, z
+  AttitudeSpec attitude;
   static SinusoidsSpec example() {
-    return {Vec3(1, -2, 0.5), Vec3(0.1, 0.2, -0.3), {{{{0.3, 1.5, 0.2}}, {{0.5, 0.7, 2.0}}, {}}}};
+    return {Vec3(1, -2, 0.5),
+            Vec3(0.1, 0.2, -0.3),
+            {{{{0.3, 1.5, 0.2}}, {{0.5, 0.7, 2.0}}, {}}},
+            {}};
   }
   void describe(Archive& a, const SpecContext& c);
   std::unique_ptr<Reference> make() const;
@@ -58,8 +78,15 @@ struct TransferSpec {
   double start_time = 0.0, duration = 0.0;
   bool back = false;
   double hold = 0.0;
-  static TransferSpec defaults(const SpecContext& c) { return {c.payload_position}; }
-  static TransferSpec example() { return {Vec3(1, -2, 0.5), Vec3(3, 0, 0), 0.5, 2.0, true, 1.0}; }
+  AttitudeSpec attitude;
+  static TransferSpec defaults(const SpecContext& c) {
+    TransferSpec s;
+    s.start = c.payload_position;
+    return s;
+  }
+  static TransferSpec example() {
+    return {Vec3(1, -2, 0.5), Vec3(3, 0, 0), 0.5, 2.0, true, 1.0, {}};
+  }
   void describe(Archive& a, const SpecContext& c);
   std::unique_ptr<Reference> make() const;
 };
@@ -75,8 +102,16 @@ struct WaypointsSpec {
   std::vector<double> times;
   double speed = 0.0;  // 0: times are given
   Minimize minimize = Minimize::snap;
+  // ψ_j [rad], one per point, or empty: the load's desired yaw at each point, joined by
+  // the spline of the points (the same times and minimize, at rest at both ends), so
+  // that R_0d(t) = Rz(ψ(t)) R with R of attitude (type fixed) or I (docs/model.md §16).
+  std::vector<double> yaw;
+  AttitudeSpec attitude;
   static WaypointsSpec example() {
-    return {{Vec3(0, 0, 0), Vec3(1, 0, -0.5), Vec3(1, 1, -0.5)}, {}, {0.0, 2.0, 3.5}, 0.0};
+    WaypointsSpec s;
+    s.points = {Vec3(0, 0, 0), Vec3(1, 0, -0.5), Vec3(1, 1, -0.5)};
+    s.times = {0.0, 2.0, 3.5};
+    return s;
   }
   void describe(Archive& a, const SpecContext& c);
   std::unique_ptr<Reference> make() const;
@@ -86,6 +121,8 @@ struct WaypointsSpec {
   // The warning to print when y_d leaves the points' bounding box by more than 10 % of
   // the longest leg ("" otherwise).
   std::string warning() const;
+  // R_0d(t): Rz(ψ(t)) R through the yaws, or attitude's without them.
+  LoadAttitude load_attitude() const;
 };
 
 // The closed curves reached from rest (circle, lemniscate, helix): their fields, read
@@ -95,6 +132,7 @@ struct CurveSpec {
   Vec3 normal = Vec3::UnitZ();
   double size = 1.0, angular_rate = 1.0, ramp = 2.0;
   double climb_rate = 0.0;  // the helix's
+  AttitudeSpec attitude;
   void describe_curve(Archive& a, CurveReference::Shape shape);
   std::unique_ptr<Reference> make_curve(CurveReference::Shape shape) const;
 };
@@ -140,7 +178,12 @@ struct HelixSpec : CurveType<HelixSpec, CurveReference::Shape::helix> {
 using ReferenceSpec = std::variant<HoverSpec, PaperSpec, SinusoidsSpec, TransferSpec, WaypointsSpec,
                                    CircleSpec, LemniscateSpec, HelixSpec>;
 
+// The reference with its load attitude (Reference::attitude) set.
 std::unique_ptr<Reference> make_reference(const ReferenceSpec& spec);
+
+// The key under `reference` that sets the load's attitude ("attitude", or "yaw" of
+// waypoints), or "" when none does: a point load has no attitude to give.
+std::string attitude_key(const ReferenceSpec& spec);
 
 // What is implausible about the reference, to print before a run ("" if nothing): a
 // waypoint spline far outside its points' bounding box.
