@@ -1,7 +1,8 @@
 # Three vehicles carry a triangular plate (side 0.9 m, 0.6 kg) on cables from its corners
-# along minimum-snap waypoints at up to 0.8 m/s, level (R_0d = I): the rigid-body
-# controller's exact feedforward (docs/model.md §16) flies the path with the load on it
-# from the start, every cable taut.
+# along minimum-snap waypoints at up to 0.8 m/s, level and turning to a yaw given at each
+# point (R_0d = Rz(psi(t)), psi through the points' spline): the rigid-body controller's
+# exact feedforward (docs/model.md §16), the yaw's angular acceleration included, flies
+# the path with the load on it from the start, every cable taut.
 name: rigid-triangle-n3-cables-waypoints
 duration: 14.0
 integrator: {method: rkmk4, step: 1.0e-3}
@@ -15,6 +16,7 @@ reference:
   type: waypoints
   points: [[0, 0, 0], [2, 1, -0.5], [4, -0.5, -0.8], [6, 0, -0.5]]
   speed: 0.8
+  yaw: [0, 0.8, 0.2, 0.5]
 vehicles:
   - {mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: 1.0, attachment: [0.51961524, 0, 0], link: {type: cable}}
   - {mass: 0.755, inertia: [0.0820, 0.0845, 0.1377], link_length: 1.0, attachment: [-0.25980762, 0.45, 0], link: {type: cable}}

@@ -370,10 +370,18 @@ TEST(RigidBodyControl, TheShippedCableScenariosKeepTheirCablesTautAndSettle) {
     EXPECT_LT(r.at(last, "e_y"), 1e-8) << c.name;
     EXPECT_LT(r.vec(last, "eR0").norm(), c.attitude) << c.name;
   }
-  // Exact feedforward along the waypoints: on the path from the start, to rounding
-  // (the largest |e_y| over the run is 3e-14 m as run; 1e-10 leaves a wide margin).
+  // Exact feedforward along the waypoints: on the path from the start, to rounding, in
+  // position and in the yaw the points give (the largest |e_y| over the run is 2e-14 m,
+  // of |e_R0| 7e-14 as run; 1e-10 leaves a wide margin), and the load did turn.
   const ScenarioRun wp = run_scenario("rigid-triangle-n3-cables-waypoints");
   EXPECT_LT(largest(wp, "e_y"), 1e-10);
+  double attitude_error = 0.0, yaw = 0.0;
+  for (std::size_t k = 0; k < wp.rows.size(); ++k) {
+    attitude_error = std::max(attitude_error, wp.vec(k, "eR0").norm());
+    yaw = std::max(yaw, std::atan2(wp.at(k, "R0_21"), wp.at(k, "R0_11")));
+  }
+  EXPECT_LT(attitude_error, 1e-10);
+  EXPECT_GT(yaw, 0.5);  // toward the second point's 0.8 rad
 }
 
 // The paper's start with a square plate: a violent transient, then the reference.
