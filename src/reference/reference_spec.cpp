@@ -78,11 +78,13 @@ std::unique_ptr<Reference> SinusoidsSpec::make() const {
 
 std::unique_ptr<Reference> make_reference(const ReferenceSpec& spec) {
   std::unique_ptr<Reference> r = std::visit([](const auto& s) { return s.make(); }, spec);
-  if (const auto* w = std::get_if<WaypointsSpec>(&spec))
-    r->set_attitude(w->load_attitude());
-  else
-    r->set_attitude(std::visit([](const auto& s) { return s.attitude.make(); }, spec));
+  r->set_attitude(load_attitude(spec));
   return r;
+}
+
+LoadAttitude load_attitude(const ReferenceSpec& spec) {
+  if (const auto* w = std::get_if<WaypointsSpec>(&spec)) return w->load_attitude();
+  return std::visit([](const auto& s) { return s.attitude.make(); }, spec);
 }
 
 std::string attitude_key(const ReferenceSpec& spec) {

@@ -12,6 +12,20 @@
 namespace multilift {
 namespace {
 
+// A y_d given in code (Python's multilift.Reference) with the scenario's load attitude,
+// reference.attitude or the waypoints' yaw, which the rigid-body law reads from it.
+class WithLoadAttitude final : public Reference {
+ public:
+  WithLoadAttitude(std::shared_ptr<const Reference> y_d, LoadAttitude attitude)
+      : y_d_(std::move(y_d)) {
+    set_attitude(std::move(attitude));
+  }
+  void evaluate(double t, int order, Vec3* d) const override { y_d_->evaluate(t, order, d); }
+
+ private:
+  std::shared_ptr<const Reference> y_d_;
+};
+
 std::string at_time(const std::string& what, double t) {
   std::ostringstream os;
   os.precision(6);
@@ -39,7 +53,11 @@ std::size_t step_count(double duration, double h) {
 
 Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
     : model_(std::make_shared<Model>(model_parameters(s))),
-      reference_(given ? std::move(given) : make_reference(s.reference)),
+      reference_(!given ? std::shared_ptr<const Reference>(make_reference(s.reference))
+                 : attitude_key(s.reference).empty()
+                     ? std::move(given)
+                     : std::make_shared<WithLoadAttitude>(std::move(given),
+                                                          load_attitude(s.reference))),
       disturbances_(make_disturbances(s, *model_)),
       clock_{s.duration, s.integrator.step, log_stride(s)},
       x0_(initial_state(s)) {

@@ -68,6 +68,17 @@ def test_a_python_reference_drives_a_run_bit_for_bit():
     assert np.array_equal(sim.state["y"], own.final_state["y"])
 
 
+def test_a_python_reference_keeps_the_scenarios_load_attitude():
+    # y_d from Python, the load's desired attitude (here the waypoints' yaw, with its
+    # exact derivatives) from the scenario, as a run of the scenario alone has it.
+    path = os.path.join(REPO, "scenarios", "rigid-triangle-n3-cables-waypoints.yaml")
+    s = short(path, 2.0)
+    own = multilift.run(s)
+    through_python = multilift.run(s, reference=Wrapped(s))
+    assert through_python.ok
+    assert np.array_equal(own.data, through_python.data)
+
+
 def test_a_python_reference_replaces_the_scenarios():
     class Line(multilift.Reference):
         def evaluate(self, t, order):

@@ -180,6 +180,8 @@ using ReferenceSpec = std::variant<HoverSpec, PaperSpec, SinusoidsSpec, Transfer
 
 // The reference with its load attitude (Reference::attitude) set.
 std::unique_ptr<Reference> make_reference(const ReferenceSpec& spec);
+// That load attitude alone: R_0d(t) of reference.attitude or of the waypoints' yaw.
+LoadAttitude load_attitude(const ReferenceSpec& spec);
 
 // The key under `reference` that sets the load's attitude ("attitude", or "yaw" of
 // waypoints), or "" when none does: a point load has no attitude to give.
