@@ -310,8 +310,6 @@ void Scenario::describe(Archive& a) {
                    .doc = "a map with the controller's type and settings",
                    .required = true},
                   controller_types, context(), "controller type");
-  // The rigid-body controller's needs (docs/model.md §16): a load with an attitude, and
-  // attachments from which the links can give any force and moment.
   // The load's desired attitude (reference.attitude, waypoints' yaw) is the rigid-body
   // controller's alone: a point load has none, and no other law reads it.
   a.check([&] {
@@ -327,6 +325,8 @@ void Scenario::describe(Archive& a) {
                       "rigid-body tracks; controller.type " +
                           type_name_of(controller) + " would ignore it");
   });
+  // The rigid-body controller's needs (docs/model.md §16): a load with an attitude, and
+  // attachments from which the links can give any force and moment.
   a.check([&] {
     if (!std::holds_alternative<RigidBodySpec>(controller)) return;
     if (!payload.rigid_body())
