@@ -315,6 +315,21 @@ void Scenario::describe(Archive& a) {
                    .doc = "a map with the controller's type and settings",
                    .required = true},
                   controller_types, context(), "controller type");
+  // The load's desired attitude (reference.attitude, waypoints' yaw) is the rigid-body
+  // controller's alone: a point load has none, and no other law reads it.
+  a.check([&] {
+    const std::string key = attitude_key(reference);
+    if (key.empty()) return;
+    if (!payload.rigid_body())
+      throw SpecError("reference." + key,
+                      "sets the load's desired attitude, which a point load does not have "
+                      "(payload.type: rigid-body with controller.type: rigid-body tracks it)");
+    if (!std::holds_alternative<RigidBodySpec>(controller))
+      throw SpecError("reference." + key,
+                      "sets the load's desired attitude, which only controller.type: "
+                      "rigid-body tracks; controller.type " +
+                          type_name_of(controller) + " would ignore it");
+  });
   // The rigid-body controller's needs (docs/model.md §16): a load with an attitude, and
   // attachments from which the links can give any force and moment.
   a.check([&] {
