@@ -318,6 +318,31 @@ int plot_command(const std::string& dir, const std::string& index, double at) {
   return status;
 }
 
+// One line per vehicle: k_R and k_Omega, the key they come from, and the loop they give
+// about the axis of the largest inertia, ω_n = sqrt(k_R/(ε² J_max)), ζ = k_Ω/(2 ε ω_n J_max)
+// (docs/model.md, "Attitude gains sized to the vehicle").
+std::vector<std::string> attitude_gain_lines(const Scenario& s, const Model& model) {
+  std::vector<std::string> lines;
+  const ControllerConfig* c = geometric_config(s.controller);
+  if (!c) return lines;
+  const double eps = c->gains.epsilon;
+  const std::vector<AttitudeGains> gains = vehicle_attitude_gains(s.controller, model);
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    const AttitudeGains& g = gains[i];
+    const double w = std::sqrt(g.k_R / (eps * eps * g.J_max));
+    const double zeta = g.k_Omega / (2.0 * eps * w * g.J_max);
+    std::string how = g.source;
+    if (g.automatic)
+      how += ": natural_frequency auto, from the " + number_text(g.largest_moment) +
+             " N m the rotors make about the hover thrust " + number_text(g.hover_thrust) + " N";
+    lines.push_back("vehicle " + std::to_string(i + 1) + " attitude gains: k_R = " +
+                    number_text(g.k_R) + ", k_Omega = " + number_text(g.k_Omega) + " (" + how +
+                    "; omega_n = " + number_text(w) + " rad/s, damping " + number_text(zeta) +
+                    " about J_max = " + number_text(g.J_max) + " kg m^2)");
+  }
+  return lines;
+}
+
 int validate_command(const std::string& path, const std::vector<std::string>& sets,
                      const CostLimits& limits) {
   Prepared p;
@@ -325,6 +350,10 @@ int validate_command(const std::string& path, const std::vector<std::string>& se
   if (const std::string w = reference_warning(p.scenario.reference); !w.empty()) warning(w);
   // On stderr: stdout is the resolved scenario alone, JSON for other programs.
   std::cerr << "multilift: cost: " << cost_text(p.cost) << "\n";
+  // The attitude gains each vehicle flies with, and where they come from: also on
+  // stderr, since stdout is the resolved scenario alone.
+  for (const std::string& line : attitude_gain_lines(p.scenario, p.sim->model()))
+    std::cerr << "multilift: " << line << "\n";
   std::cout << scenario_json(p.scenario) << std::flush;
   return exit_ok;
 }

@@ -37,6 +37,12 @@ foreach(t controller paper_claims reference no_allocation simulator estimates en
 endforeach()
 target_link_libraries(test_cables PRIVATE Boost::headers)  # the event root finder, src/sim
 
+# Attitude gains sized to the vehicle: the loop they close, per-vehicle gains, `auto`.
+add_executable(test_attitude_gains test_attitude_gains.cpp)
+target_link_libraries(test_attitude_gains PRIVATE multilift GTest::gtest_main)
+target_compile_definitions(test_attitude_gains PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_attitude_gains DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 # Every input the fuzz targets found, and their seeds, through the fuzz harness.
 add_executable(test_fuzz_regressions test_fuzz_regressions.cpp)
 target_link_libraries(test_fuzz_regressions PRIVATE multilift_fuzz_harness GTest::gtest_main)

@@ -574,6 +574,46 @@ TEST_F(Cli, SaturationWarningsReachTheOutputAndTheSummary) {
   EXPECT_EQ(printed, warnings.size()) << r.err;
 }
 
+// validate says the attitude gains each vehicle flies with, one line per vehicle on
+// stderr (stdout stays the resolved scenario, JSON), and where they come from.
+TEST_F(Cli, ValidatePrintsEachVehiclesAttitudeGains) {
+  const std::string scenario =
+      std::string(MULTILIFT_SOURCE_DIR) + "/tests/data/light-rotors-n3.yaml";
+  const Result plain = run({"validate", scenario});
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  // ω_n = sqrt(k_R/(ε² J)) = sqrt(9/(0.04 · 0.012)), ζ = k_Ω/(2 ε ω_n J).
+  EXPECT_NE(plain.err.find("multilift: vehicle 2 attitude gains: k_R = 9, k_Omega = 3 "
+                           "(controller.gains; omega_n = 136.931 rad/s, damping 4.56435 about "
+                           "J_max = 0.012 kg m^2)\n"),
+            std::string::npos)
+      << plain.err;
+  const Result sized = run({"validate", scenario, "--set",
+                            "controller.gains.attitude={natural_frequency: auto, damping: 0.7}",
+                            "--set", "vehicles.3.gains={k_R: 0.5, k_Omega: 0.2}"});
+  ASSERT_EQ(sized.status, 0) << sized.err;
+  const json j = json::parse(sized.out);  // stdout: the scenario alone
+  EXPECT_EQ(j["controller"]["gains"]["attitude"]["natural_frequency"], "auto");
+  EXPECT_FALSE(j["controller"]["gains"].contains("k_R"));
+  EXPECT_EQ(j["vehicles"][2]["gains"], json({{"k_R", 0.5}, {"k_Omega", 0.2}}));
+  // f_h = (0.6 + 0.3/3) 9.81 N; M_h = sqrt(2) 0.15 (9 - 0.2) (f_h/4 - 0.2)/4.4 N m;
+  // k_R = ε² 2 M_h, ω_n = sqrt(2 M_h / J), k_Ω = 2 ζ ε ω_n J.
+  EXPECT_NE(sized.err.find("multilift: vehicle 1 attitude gains: k_R = 0.0514802, k_Omega = "
+                           "0.0347968 (controller.gains.attitude: natural_frequency auto, from "
+                           "the 0.643503 N m the rotors make about the hover thrust 6.867 N; "
+                           "omega_n = 10.3562 rad/s, damping 0.7 about J_max = 0.012 kg m^2)\n"),
+            std::string::npos)
+      << sized.err;
+  EXPECT_NE(sized.err.find("multilift: vehicle 3 attitude gains: k_R = 0.5, k_Omega = 0.2 "
+                           "(vehicles.3.gains; "),
+            std::string::npos)
+      << sized.err;
+  // The resolved scenario reads back to itself.
+  const fs::path again = write("again.json", sized.out);
+  const Result v = run({"validate", again.string()});
+  ASSERT_EQ(v.status, 0) << v.err;
+  EXPECT_EQ(json::parse(v.out), j);
+}
+
 TEST_F(Cli, QuietWhenStderrIsNotATerminal) {
   const fs::path file = write("run.yaml", base_scenario);
   const Result r = run({"run", file.string(), "-o", "out"});

@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include "multilift/model/rotors.hpp"
+
 namespace multilift::detail {
 inline namespace MULTILIFT_LANE_NS {
 namespace {
@@ -68,7 +70,7 @@ MULTILIFT_HOT LVec times(const LMat3& A, const LVec& v) {
 }
 
 // (29)–(30) for the vehicles of group a, from their R_i and Ω_i.
-MULTILIFT_HOT void moments(const Gains& k, const LMat3& R, const LVec& Omega, const LVec& u,
+MULTILIFT_HOT void moments(const LMat3& R, const LVec& Omega, const LVec& u,
                            bool exact_feedforward, AttitudeJets& a) {
   const LVec R_c[3] = {a.c1.coefficient(0), a.c2.coefficient(0), a.b3.coefficient(0)};  // (28)
   const auto row = [](const LVec& v, int r) -> const Lanes& {
@@ -86,9 +88,7 @@ MULTILIFT_HOT void moments(const Gains& k, const LMat3& R, const LVec& Omega, co
   const LVec Omega_c_body = times(RtRc, a.Omega_c);  // R_iᵀ R_ci Ω_ci
   a.e_Omega = Omega - Omega_c_body;
   a.f = -((u.x * R.e[0][2] + u.y * R.e[1][2]) + u.z * R.e[2][2]);  // (29)
-  const double eps = k.epsilon;
-  const Lanes k_e_R = splat(-(k.k_R / (eps * eps))), k_e_Omega = splat(k.k_Omega / eps);
-  a.M = ((k_e_R * a.e_R - k_e_Omega * a.e_Omega) + cross(Omega, times(a.J, Omega))) -
+  a.M = ((a.k_e_R * a.e_R - a.k_e_Omega * a.e_Omega) + cross(Omega, times(a.J, Omega))) -
         times(a.J, cross(Omega, Omega_c_body) - times(RtRc, a.Omega_c_dot));  // (30)
 }
 
@@ -101,7 +101,25 @@ void set_inertia(const Model& model, std::vector<AttitudeJets>& A) {
         A[p].J.e[r][c] = gather(p, model.n(), [&](std::size_t i) { return model.J(i)(r, c); });
 }
 
-MULTILIFT_HOT void attitude_laws(const Gains& k, const State& x, const std::vector<LJVec>& u,
+void set_gains(const Model& model, const ControllerConfig& c, std::vector<AttitudeJets>& A) {
+  if (c.model != AttitudeModel::full) return;  // no attitude to control
+  std::vector<Mat3> J(model.n());
+  std::vector<VehicleAuthority> can(model.n());
+  for (std::size_t i = 0; i < model.n(); ++i) {
+    J[i] = model.J(i);
+    const Rotors* r = model.rotors(i);
+    can[i] = authority(r ? &r->parameters() : nullptr, model.m(i), model.m_y(), model.n(),
+                       model.g());
+  }
+  const std::vector<AttitudeGains> g = attitude_gains(c, J, can);
+  const double eps = c.gains.epsilon;
+  for (std::size_t p = 0; p < A.size(); ++p) {
+    A[p].k_e_R = gather(p, model.n(), [&](std::size_t i) { return -(g[i].k_R / (eps * eps)); });
+    A[p].k_e_Omega = gather(p, model.n(), [&](std::size_t i) { return g[i].k_Omega / eps; });
+  }
+}
+
+MULTILIFT_HOT void attitude_laws(const State& x, const std::vector<LJVec>& u,
                                  bool b1_constant, bool exact_feedforward, bool everything,
                                  std::vector<AttitudeJets>& A, std::vector<VehicleControl>& out) {
   const std::size_t n = x.n(), pairs = A.size();
@@ -132,7 +150,7 @@ MULTILIFT_HOT void attitude_laws(const Gains& k, const State& x, const std::vect
     const LVec Omega = {gather(p, n, [&](std::size_t i) { return x.Omega(i).x(); }),
                         gather(p, n, [&](std::size_t i) { return x.Omega(i).y(); }),
                         gather(p, n, [&](std::size_t i) { return x.Omega(i).z(); })};
-    moments(k, R, Omega, u[p].coefficient(0), exact_feedforward, a);
+    moments(R, Omega, u[p].coefficient(0), exact_feedforward, a);
   }
   for_each_vehicle(n, [&](std::size_t i, auto l) {
     const AttitudeJets& a = A[i / lanes];

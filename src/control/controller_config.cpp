@@ -5,8 +5,11 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <numbers>
 
 namespace multilift {
 namespace {
@@ -54,18 +57,106 @@ void Gains::describe(Archive& a) {
 }
 
 void Gains::describe_links(Archive& a) {
+  // A reader marks k_R and k_Omega as not given, to tell them from `attitude` below.
+  a.defaults([&] { k_R = k_Omega = std::numeric_limits<double>::quiet_NaN(); });
   const std::pair<Field, double*> fields[] = {
       {{.key = "k_q", .doc = "gain on the link direction error e_q, (24)"}, &k_q},
       {{.key = "k_omega", .doc = "gain on the link angular velocity error e_omega, (24)"},
        &k_omega},
-      {{.key = "k_R", .doc = "gain on the attitude error e_R, divided by epsilon^2 in (30)"}, &k_R},
-      {{.key = "k_Omega", .doc = "gain on the body rate error e_Omega, divided by epsilon in (30)"},
+      {{.key = "k_R",
+        .doc = "gain on the attitude error e_R, divided by epsilon^2 in (30); or attitude"},
+       &k_R},
+      {{.key = "k_Omega",
+        .doc = "gain on the body rate error e_Omega, divided by epsilon in (30); or attitude"},
        &k_Omega},
       {{.key = "epsilon",
         .doc = "epsilon of the singular perturbation (Proposition 2): the attitude loop is 1/"
                "epsilon times faster"},
        &epsilon}};
-  for (const auto& [field, value] : fields) a.number(field, *value, Bound::positive);
+  for (const auto& [field, value] : fields)
+    // Sized gains are written as their sizing alone.
+    if (!(has_attitude && (value == &k_R || value == &k_Omega)))
+      a.number(field, *value, Bound::positive);
+  a.optional_section({.key = "attitude",
+                      .doc = "k_R and k_Omega of each vehicle from its own inertia: "
+                             "{natural_frequency, damping} of its attitude loop about its "
+                             "least-controlled axis (docs/model.md, \"Attitude gains sized to "
+                             "the vehicle\"); instead of k_R and k_Omega",
+                      .default_doc = "none: k_R and k_Omega"},
+                     has_attitude, [&](Archive& s) { attitude.describe(s); });
+  a.check([&] {
+    const bool R = !std::isnan(k_R), Omega = !std::isnan(k_Omega);
+    if (has_attitude && (R || Omega))
+      throw SpecError(R ? "k_R" : "k_Omega",
+                      "cannot be given with attitude, which sets k_R and k_Omega from each "
+                      "vehicle's inertia: give either k_R and k_Omega, or attitude");
+    if (!R) k_R = Gains{}.k_R;
+    if (!Omega) k_Omega = Gains{}.k_Omega;
+  });
+}
+
+void AttitudeSizing::describe(Archive& a) {
+  std::string omega = automatic                 ? "auto"
+                      : natural_frequency > 0.0 ? shortest(natural_frequency)
+                                                : "";
+  a.text({.key = "natural_frequency",
+          .doc = "omega_n of the linearised attitude loop about the axis of the largest "
+                 "inertia; auto: sqrt(2 M_h / J_max), where a 30 deg attitude error at rest "
+                 "asks for the largest moment M_h the vehicle's rotors make about its hover "
+                 "thrust (m_i + m_load/n) g with no rotor at a limit",
+          .unit = "rad/s",
+          .required = true},
+         omega,
+         {.any = true,
+          .check =
+              [&](std::string& t) {
+                if (t == "auto") {
+                  automatic = true;
+                  return;
+                }
+                double v = 0.0;
+                const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+                if (ec != std::errc() || end != t.data() + t.size() || !std::isfinite(v) ||
+                    !(v > 0.0))
+                  throw SpecError::found("", "expected a number > 0 (in rad/s) or auto");
+                automatic = false;
+                natural_frequency = v;
+              },
+          .number_or = "auto"});
+  a.number({.key = "damping",
+            .doc = "zeta of the linearised attitude loop about the axis of the largest inertia "
+                   "(the other axes are faster and more damped)",
+            .required = true},
+           damping, Bound::positive);
+}
+
+void VehicleGains::describe(Archive& a) {
+  // A writer gives what is set; a reader, the key list and the schema every key.
+  const bool all = !any();
+  if (all || (!has_attitude && k_R > 0.0))
+    a.number({.key = "k_R",
+              .doc = "this vehicle's gain on e_R, divided by epsilon^2 in (30)",
+              .default_doc = "controller.gains"},
+             k_R, Bound::positive);
+  if (all || (!has_attitude && k_Omega > 0.0))
+    a.number({.key = "k_Omega",
+              .doc = "this vehicle's gain on e_Omega, divided by epsilon in (30)",
+              .default_doc = "controller.gains"},
+             k_Omega, Bound::positive);
+  a.optional_section({.key = "attitude",
+                      .doc = "this vehicle's k_R and k_Omega from its inertia, as "
+                             "controller.gains.attitude: {natural_frequency, damping}",
+                      .default_doc = "controller.gains"},
+                     has_attitude, [&](Archive& s) { attitude.describe(s); });
+  a.check([&] {
+    if (has_attitude && (k_R > 0.0 || k_Omega > 0.0))
+      throw SpecError(k_R > 0.0 ? "k_R" : "k_Omega",
+                      "cannot be given with attitude, which sets k_R and k_Omega from the "
+                      "vehicle's inertia: give either k_R and k_Omega, or attitude");
+    if (!any())
+      throw SpecError("", "expected k_R, k_Omega or attitude (absent: the vehicle takes "
+                          "controller.gains)");
+  });
 }
 
 void LoadPoseGains::describe(Archive& a) {
@@ -84,6 +175,92 @@ void LoadPoseGains::describe(Archive& a) {
         .unit = "N m s"},
        &k_Omega0}};
   for (const auto& [field, value] : fields) a.number(field, *value, Bound::positive);
+}
+
+namespace {
+
+// k_R and k_Ω for ω_n and ζ about J_max (docs/model.md, "Attitude gains sized to the
+// vehicle"): (30) at small angles with the feedforward exact is J ë = -(k_R/ε²) e -
+// (k_Ω/ε) ė, so k_R/ε² = ω_n² J_max and k_Ω/ε = 2 ζ ω_n J_max about that axis; g.J_max
+// is set.
+void size_gains(const AttitudeSizing& s, double epsilon, const VehicleAuthority& can,
+                const std::string& key, std::size_t vehicle, AttitudeGains& g) {
+  g.sized = true;
+  g.automatic = s.automatic;
+  g.damping = s.damping;
+  if (s.automatic) {
+    const std::string who = "vehicle " + std::to_string(vehicle + 1);
+    if (!can.rotors)
+      throw SpecError(key + ".natural_frequency",
+                      "auto sizes the attitude loop from the moment the rotors make, but " + who +
+                          " has no rotors (vehicles." + std::to_string(vehicle + 1) +
+                          ".rotors); give natural_frequency in rad/s, or k_R and k_Omega");
+    if (!(can.moment > 0.0))
+      throw SpecError(key + ".natural_frequency",
+                      "auto sizes the attitude loop from the moment the rotors make about the "
+                      "hover thrust, but " + who + "'s rotors cannot hold its hover thrust f_h = "
+                      "(m_i + m_load/n) g = " + num(can.hover_thrust) +
+                          " N within their limits; give natural_frequency in rad/s");
+    g.hover_thrust = can.hover_thrust;
+    g.largest_moment = can.moment;
+    // (30) at rest: |M| = (k_R/ε²) |e_R|, |e_R| = sin 30° for a 30° error about any axis.
+    g.natural_frequency = std::sqrt(can.moment / std::sin(std::numbers::pi / 6.0) / g.J_max);
+  } else {
+    g.natural_frequency = s.natural_frequency;
+  }
+  const double w = g.natural_frequency;
+  g.k_R = epsilon * epsilon * w * w * g.J_max;
+  g.k_Omega = 2.0 * s.damping * epsilon * w * g.J_max;
+}
+
+}  // namespace
+
+VehicleAuthority authority(const RotorParameters* rotors, double m_i, double m_load,
+                           std::size_t n, double g) {
+  if (!rotors) return {};
+  const double f_h = (m_i + m_load / static_cast<double>(n)) * g;
+  return {true, f_h, Rotors(*rotors).largest_moment_at(f_h)};
+}
+
+std::vector<AttitudeGains> attitude_gains(const ControllerConfig& c, const std::vector<Mat3>& J,
+                                          const std::vector<VehicleAuthority>& authority) {
+  const Gains& k = c.gains;
+  std::vector<AttitudeGains> out(J.size());
+  for (std::size_t i = 0; i < J.size(); ++i) {
+    const VehicleAuthority M_max = i < authority.size() ? authority[i] : VehicleAuthority{};
+    AttitudeGains& g = out[i];
+    const double J_max =
+        Eigen::SelfAdjointEigenSolver<Mat3>(J[i], Eigen::EigenvaluesOnly).eigenvalues()(2);
+    g.J_max = J_max;
+    const VehicleGains* own =
+        i < c.vehicle_gains.size() && c.vehicle_gains[i].any() ? &c.vehicle_gains[i] : nullptr;
+    const std::string vehicle_key = "vehicles." + std::to_string(i + 1) + ".gains";
+    if (own && own->has_attitude) {
+      size_gains(own->attitude, k.epsilon, M_max, vehicle_key + ".attitude", i, g);
+      g.source = vehicle_key + ".attitude";
+      continue;
+    }
+    if (own && own->k_R > 0.0 && own->k_Omega > 0.0) {
+      g = AttitudeGains{own->k_R, own->k_Omega, vehicle_key};
+      g.J_max = J_max;
+      continue;
+    }
+    std::string base = "controller.gains";
+    if (k.has_attitude) {
+      size_gains(k.attitude, k.epsilon, M_max, "controller.gains.attitude", i, g);
+      base = "controller.gains.attitude";
+    } else {
+      g.k_R = k.k_R;
+      g.k_Omega = k.k_Omega;
+    }
+    g.source = base;
+    if (!own) continue;
+    // The vehicle's k_R, k_Omega in place of those the controller gives it.
+    if (own->k_R > 0.0) g.k_R = own->k_R;
+    if (own->k_Omega > 0.0) g.k_Omega = own->k_Omega;
+    g.source = vehicle_key + (own->k_R > 0.0 ? ".k_R, " : ".k_Omega, ") + base;
+  }
+  return out;
 }
 
 void check_attachments(const std::vector<Vec3>& rho) {
@@ -173,6 +350,23 @@ void validate(const ControllerConfig& c, std::size_t n) {
   for (const auto& [name, v] : gains)
     if (!(std::isfinite(v) && v > 0.0))
       throw SpecError(std::string("gains.") + name, "a gain must be positive, found " + num(v));
+  const auto check_sizing = [](const AttitudeSizing& s, const std::string& key) {
+    if (!s.automatic && !(std::isfinite(s.natural_frequency) && s.natural_frequency > 0.0))
+      throw SpecError(key + ".natural_frequency",
+                      "must be > 0 (in rad/s) or auto, found " + num(s.natural_frequency));
+    if (!(std::isfinite(s.damping) && s.damping > 0.0))
+      throw SpecError(key + ".damping", "must be > 0, found " + num(s.damping));
+  };
+  if (g.has_attitude) check_sizing(g.attitude, "gains.attitude");
+  if (!c.vehicle_gains.empty()) require_count(c.vehicle_gains.size(), n, "vehicle_gains");
+  for (std::size_t i = 0; i < c.vehicle_gains.size(); ++i) {
+    const VehicleGains& v = c.vehicle_gains[i];
+    const std::string key = "vehicles." + std::to_string(i + 1) + ".gains";
+    if (v.has_attitude) check_sizing(v.attitude, key + ".attitude");
+    for (const auto& [name, k] : {std::pair{"k_R", v.k_R}, std::pair{"k_Omega", v.k_Omega}})
+      if (!(std::isfinite(k) && k >= 0.0))  // 0: not given
+        throw SpecError(key + "." + name, "a gain must be positive, found " + num(k));
+  }
   require_count(c.b1.size(), n, "b1");
   for (std::size_t i = 0; i < n; ++i) require_unit(c.b1[i], entry("b1", i), "b_1");
   if (!c.inverted.empty()) require_count(c.inverted.size(), n, "inverted");

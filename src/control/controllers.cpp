@@ -1,6 +1,7 @@
 #include "multilift/control/controllers.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/control/open_loop.hpp"
@@ -349,6 +350,25 @@ const GeometricSpec* geometric_spec(const ControllerSpec& spec) {
 const ControllerConfig* geometric_config(const ControllerSpec& spec) {
   const GeometricSpec* g = geometric_spec(spec);
   return g ? &g->config : nullptr;
+}
+
+ControllerConfig* geometric_config(ControllerSpec& spec) {
+  return const_cast<ControllerConfig*>(geometric_config(std::as_const(spec)));
+}
+
+std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec, const Model& model) {
+  const GeometricSpec* g = geometric_spec(spec);
+  if (!g || g->config.model != AttitudeModel::full) return {};
+  // As make() does: the law sizes the gains from the inertias it believes.
+  const ModelParameters p =
+      g->has_estimates ? g->estimates.believed(model.parameters()) : model.parameters();
+  std::vector<Mat3> J;
+  std::vector<VehicleAuthority> can;
+  for (const auto& v : p.vehicles) {
+    J.push_back(v.J);
+    can.push_back(authority(v.rotors ? &*v.rotors : nullptr, v.m, p.m_y, p.vehicles.size(), p.g));
+  }
+  return attitude_gains(g->config, J, can);
 }
 
 double controller_rate(const ControllerSpec& spec) {

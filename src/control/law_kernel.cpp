@@ -26,6 +26,7 @@ class Kernel final : public LawKernel {
     set_b1(0.0);
     set_constants(model_, config_, jets_);
     set_inertia(model_, attitude_);
+    set_gains(model_, config_, attitude_);
   }
 
   std::size_t lanes() const override { return detail::lanes; }
@@ -63,7 +64,7 @@ class Kernel final : public LawKernel {
     });
     if (config_.model == AttitudeModel::full) {
       if (config_.b1_rate != 0.0) set_b1(t);  // without turning it is set once, a constant
-      attitude_laws(config_.gains, x, J.u, config_.b1_rate == 0.0, exact, everything, attitude_,
+      attitude_laws(x, J.u, config_.b1_rate == 0.0, exact, everything, attitude_,
                     out.vehicles);
     }
   }

@@ -145,6 +145,7 @@ class RigidBodyKernel final : public LawKernel {
       L.ml = model.m(i) * model.l(i);
     }
     set_inertia(model_, attitude_);
+    set_gains(model_, config_, attitude_);
     set_b1(0.0);
   }
 
@@ -190,7 +191,7 @@ class RigidBodyKernel final : public LawKernel {
       for (std::size_t p = 0; p < u_lanes_.size(); ++p)
         for (std::size_t l = 0; l < detail::lanes; ++l)
           u_lanes_[p].set_lane(l, J_.links[vehicle_of(p, l, n)].u);
-      attitude_laws(config_.gains, x, u_lanes_, config_.b1_rate == 0.0, exact, everything,
+      attitude_laws(x, u_lanes_, config_.b1_rate == 0.0, exact, everything,
                     attitude_, out.vehicles);
     }
   }

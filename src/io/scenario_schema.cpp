@@ -76,6 +76,10 @@ class SchemaArchive final : public Archive {
   }
   void boolean(const Field& f, bool& v) override { put(f, {{"type", "boolean"}}, v); }
   void text(const Field& f, std::string& v, const TextRule& rule) override {
+    if (rule.number_or)
+      return put(f,
+                 {{"oneOf", {bounded(Bound::positive), {{"const", rule.number_or}}}}},
+                 nullptr);
     if (rule.any) return put(f, ordered_json::object(), nullptr);
     put(f, {{"type", "string"}, {"minLength", 1}}, v.empty() ? ordered_json() : ordered_json(v));
   }
@@ -239,6 +243,7 @@ class MarkdownArchive final : public Archive {
   }
   void boolean(const Field& f, bool& v) override { row(f, "true or false", v ? "true" : "false"); }
   void text(const Field& f, std::string& v, const TextRule& rule) override {
+    if (rule.number_or) return row(f, std::string("number > 0, or ") + rule.number_or, v);
     row(f, rule.any ? "any value" : "text", rule.any ? "" : v);
   }
   void texts(const Field& f, std::vector<std::string>&, const Count&,

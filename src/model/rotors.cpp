@@ -62,6 +62,12 @@ Rotors::Rotors(const RotorParameters& p) : p_(p) {
   }
 }
 
+double Rotors::largest_moment_at(double f) const {
+  const double each = f / 4.0, lo = p_.thrust_min, hi = p_.thrust_max;
+  const double d = std::min(hi - each, each - lo);
+  return d > 0.0 ? largest_moment_ * d / (0.5 * (hi - lo)) : 0.0;
+}
+
 Mix Rotors::mix(double f, const Vec3& M) const {
   const double lo = p_.thrust_min, hi = p_.thrust_max;
   Mix m;

@@ -93,6 +93,13 @@ void VehicleSpec::describe(Archive& a) {
             .unit = "m",
             .default_doc = "[0, 0, 0], the centre"},
            attachment);
+  a.optional_section({.key = "gains",
+                      .doc = "this vehicle's own attitude gains (a team of unlike vehicles): "
+                             "k_R and k_Omega, or attitude: {natural_frequency, damping}; the "
+                             "keys not given come from controller.gains (docs/model.md, "
+                             "\"Attitude gains sized to the vehicle\")",
+                      .default_doc = "none: controller.gains"},
+                     has_gains, [&](Archive& g) { gains.describe(g); });
 }
 
 void LinkSpec::describe(Archive& a, double link_length) {
@@ -321,6 +328,40 @@ void Scenario::describe(Archive& a) {
     std::vector<Vec3> rho;
     for (const VehicleSpec& v : vehicles) rho.push_back(v.attachment);
     check_attachments(rho);
+  });
+  // vehicles[i].gains reach the controller, which sizes each vehicle's attitude gains;
+  // `auto` needs the vehicle's rotors.
+  a.check([&] {
+    ControllerConfig* g = geometric_config(controller);
+    std::size_t given = 0;
+    for (const VehicleSpec& v : vehicles) given += v.has_gains;
+    const auto first_given = [&] {
+      std::size_t i = 0;
+      while (!vehicles[i].has_gains) ++i;
+      return "vehicles." + std::to_string(i + 1) + ".gains";
+    };
+    if (!g) {
+      if (given)
+        throw SpecError(first_given(), "sets attitude gains of a geometric controller "
+                                       "(controller.type relative, inertial or rigid-body)");
+      return;
+    }
+    if (g->model == AttitudeModel::simplified && (given || g->gains.has_attitude))
+      throw SpecError(given ? first_given() : "controller.gains.attitude",
+                      "sets attitude gains, but controller.model: simplified controls no "
+                      "attitude (u_i is applied as the thrust); use model: full");
+    g->vehicle_gains.clear();
+    if (given)
+      for (const VehicleSpec& v : vehicles)
+        g->vehicle_gains.push_back(v.has_gains ? v.gains : VehicleGains{});
+    std::vector<Mat3> J;
+    std::vector<VehicleAuthority> can;
+    for (const VehicleSpec& v : vehicles) {
+      J.push_back(v.inertia);
+      can.push_back(authority(v.has_rotors ? &v.rotors : nullptr, v.mass, payload.mass,
+                              vehicles.size(), gravity));
+    }
+    (void)attitude_gains(*g, J, can);  // refuses `auto` without rotors that hold the hover
   });
   a.check([&] {
     const ControllerConfig* g = geometric_config(controller);

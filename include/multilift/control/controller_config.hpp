@@ -7,9 +7,34 @@
 #include <vector>
 
 #include "multilift/geometry/types.hpp"
+#include "multilift/model/rotors.hpp"
 #include "multilift/spec/archive.hpp"
 
 namespace multilift {
+
+// `gains.attitude`: k_R and k_Ω of a vehicle from the natural frequency ω_n and damping ζ
+// of its linearised attitude loop about its least-controlled axis, the largest
+// eigenvalue J_max of its inertia: k_R = ε² ω_n² J_max, k_Ω = 2 ζ ε ω_n J_max
+// (docs/model.md, "Attitude gains sized to the vehicle"). `auto`: ω_n such that a 30°
+// attitude error at rest asks for the largest moment its rotors make about its hover
+// thrust, k_R/ε² · sin 30° = M_h (VehicleAuthority), so ω_n = sqrt(2 M_h / J_max).
+struct AttitudeSizing {
+  bool automatic = false;          // natural_frequency: auto
+  double natural_frequency = 0.0;  // ω_n [rad/s], when not automatic
+  double damping = 0.0;            // ζ
+  void describe(Archive& a);
+};
+
+// `vehicles[i].gains`: a vehicle's own attitude gains, in place of those `controller.gains`
+// gives it: k_R and k_Omega (each absent: the controller's), or `attitude`.
+struct VehicleGains {
+  double k_R = 0.0;      // 0: not given
+  double k_Omega = 0.0;  // 0: not given
+  bool has_attitude = false;
+  AttitudeSizing attitude;
+  bool any() const { return k_R > 0.0 || k_Omega > 0.0 || has_attitude; }
+  void describe(Archive& a);
+};
 
 struct Gains {
   double k_y = 12.0;     // load position, (16)
@@ -22,6 +47,9 @@ struct Gains {
   // attitude settles faster than the links. With the other defaults, ε = 0.9 lets the
   // paper's n = 4 examples diverge from their ~180° initial attitude errors; 0.2 does not.
   double epsilon = 0.2;
+  // k_R and k_Omega of each vehicle from its own inertia (and rotors) instead.
+  bool has_attitude = false;
+  AttitudeSizing attitude;
   void describe(Archive& a);
   // k_q … epsilon alone, without the point load's k_y, k_ydot (the rigid-body controller).
   void describe_links(Archive& a);
@@ -82,7 +110,41 @@ struct ControllerConfig {
   // b > 0: e_y enters (16) as σ(e_y) = e_y / sqrt(1 + |e_y|²/b²), |σ| < b, which leaves
   // the paper's law (docs/references.md, "A bounded load error"); 0: the paper's (16).
   double error_bound = 0.0;
+  // vehicles[i].gains: empty, or one per vehicle (an entry with nothing given: the
+  // vehicle takes what `gains` gives it).
+  std::vector<VehicleGains> vehicle_gains;
 };
+
+// The attitude gains one vehicle flies with, and where they come from.
+struct AttitudeGains {
+  double k_R = 0.0, k_Omega = 0.0;  // as `gains` takes them: divided by ε², ε in (30)
+  // The key they come from: "controller.gains", "controller.gains.attitude",
+  // "vehicles.2.gains", "vehicles.2.gains.attitude" (or a mix, k_R from one, k_Omega
+  // from the other: "vehicles.2.gains.k_R, controller.gains").
+  std::string source;
+  bool sized = false;      // from natural_frequency and damping
+  bool automatic = false;  // natural_frequency: auto
+  double natural_frequency = 0.0, damping = 0.0;  // ω_n [rad/s], ζ, when sized
+  double J_max = 0.0;           // [kg m²], the largest eigenvalue of J_i
+  double hover_thrust = 0.0, largest_moment = 0.0;  // f_h [N], M_h [N m], when automatic
+};
+
+// What `auto` sizes a vehicle with: the moment its rotors make about its hover thrust
+// f_h = (m_i + m_load/n) g (its weight and an even share of the load's) with no rotor
+// reaching a limit, M_h = Rotors::largest_moment_at(f_h).
+struct VehicleAuthority {
+  bool rotors = false;
+  double hover_thrust = 0.0;  // f_h [N]
+  double moment = 0.0;        // M_h [N m]; 0 when f_h/4 is not within the limits
+};
+VehicleAuthority authority(const RotorParameters* rotors, double m_i, double m_load,
+                           std::size_t n, double g);
+
+// Each vehicle's k_R, k_Omega under `c` (vehicles[i].gains first, then c.gains), sized
+// from J[i] and, for `auto`, authority[i]. Throws SpecError naming the key when `auto`
+// meets a vehicle without rotors, or rotors that cannot hold its hover thrust.
+std::vector<AttitudeGains> attitude_gains(const ControllerConfig& c, const std::vector<Mat3>& J,
+                                          const std::vector<VehicleAuthority>& authority);
 
 // Throws SpecError (a std::invalid_argument) with the key of the `controller:` section
 // it concerns ("formation.2", "gains.k_q", "type"; vehicles numbered from 1): sizes not

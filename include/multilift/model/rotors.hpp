@@ -68,6 +68,12 @@ class Rotors {
   // norm is largest at one of its corners, so this is the largest over the 16 corners
   // T_k in {thrust_min, thrust_max}. A command above it cannot be made in any direction.
   double largest_moment() const { return largest_moment_; }
+  // The largest |M| with every rotor within its limits and none moved further from f/4
+  // than the nearer limit, d = min(thrust_max - f/4, f/4 - thrust_min): the moments of
+  // the box f/4 ± d, the limits' box scaled by 2d/(thrust_max - thrust_min) about even
+  // thrusts (which make no moment in either layout), so largest_moment() scaled so;
+  // 0 when f/4 is not within the limits.
+  double largest_moment_at(double f) const;
 
  private:
   RotorParameters p_;

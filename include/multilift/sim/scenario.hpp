@@ -41,6 +41,8 @@ struct VehicleSpec {
   bool has_link = false;  // absent: a rigid link
   LinkSpec link;
   Vec3 attachment = Vec3::Zero();  // ρ_i, the link's end on a rigid-body load, load frame
+  bool has_gains = false;          // absent: the attitude gains controller.gains gives it
+  VehicleGains gains;              // copied into the controller's vehicle_gains when read
   void describe(Archive& a);
 };
 

@@ -80,6 +80,9 @@ struct NumberRule {
 struct TextRule {
   bool any = false;
   std::function<void(std::string&)> check{};
+  // With `any`: the value is a number > 0 or this word (natural_frequency: auto), as the
+  // schema and the key reference say; `check` judges it.
+  const char* number_or = nullptr;
 };
 
 // What a vector field is beyond three finite numbers: the domain kinds (a unit vector, a
