@@ -7,7 +7,9 @@
 # The attitude gains are sized for the rotors: k_R/epsilon² = 18.5 N m/rad and
 # k_Omega/epsilon = 2 N m s/rad give an attitude loop of ~15 rad/s, damping 0.8, that
 # the 0.03 s lag can follow (the paper's 225 and 15 saturate the 1.7 N m the rotors
-# give, and with the lag the loop goes unstable). Load and link gains are the paper's.
+# give, and with the lag the loop goes unstable). About J_max = 0.1377 kg m² this is
+# gains.attitude: {natural_frequency: 11.6, damping: 0.63} (docs/model.md, "Attitude gains
+# sized to the vehicle"). Load and link gains are the paper's.
 #
 # What happens: the rotors saturate in the first 0.3 s (the initial attitude errors),
 # then stay inside their limits; the load converges to |e_y| = 2.6e-3 m at 10 s, still

@@ -239,8 +239,10 @@ def test_edits_are_checked_by_the_field_list():
     s.validate()
     assert s.controller.gains.k_q == 16
     keys = [f["key"] for f in s.fields("controller.gains")]
-    assert keys == ["k_y", "k_ydot", "k_q", "k_omega", "k_R", "k_Omega", "epsilon"]
-    assert all(f["kind"] == "number" and f["doc"] for f in s.fields("controller.gains"))
+    assert keys == ["k_y", "k_ydot", "k_q", "k_omega", "k_R", "k_Omega", "epsilon", "attitude"]
+    gains = s.fields("controller.gains")
+    assert all(f["kind"] == "number" and f["doc"] for f in gains if f["key"] != "attitude")
+    assert [f["kind"] for f in gains if f["key"] == "attitude"] == ["section"]
     assert [f["unit"] for f in s.fields("vehicles.2") if f["key"] == "mass"] == ["kg"]
     assert "heading" in [f["key"] for f in s.fields("controller")]
     s.controller.type = "inertial"  # pending: the keys are those of the new type
