@@ -18,7 +18,10 @@
 #include <mutex>
 #include <new>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
+
+#include "multilift/io/write_failure.hpp"
 
 namespace multilift {
 
@@ -50,7 +53,8 @@ int write_all(int fd, const char* p, std::size_t left) {
 void append_rows(int fd, const char* data, std::size_t size, off_t& committed) {
   if (const int why = write_all(fd, data, size); why != 0) {
     if (::ftruncate(fd, committed) == 0) ::lseek(fd, committed, SEEK_SET);
-    throw std::runtime_error(std::strerror(why));
+    // The errno is kept: a file size limit (EFBIG) is worded apart (write_failure).
+    throw std::system_error(why, std::generic_category());
   }
   committed += static_cast<off_t>(size);
 }
@@ -170,6 +174,7 @@ struct CsvWriter::Impl {
   std::deque<Block*> full_blocks;  // guarded by mutex
   bool stopping = false;           // guarded by mutex
   std::string error;               // guarded by mutex; first I/O error of the worker
+  int error_errno = 0;             // guarded by mutex; its errno when it was the file's
 
   Buffers buffers;                       // the blocks' values, and the text (worker only)
   std::unique_ptr<char[]> child_buffer;  // Writer::process: the child's, made before the fork
@@ -214,17 +219,24 @@ struct CsvWriter::Impl {
       const bool failed = !error.empty();
       lock.unlock();
       std::string failure;
+      int failure_errno = 0;
       // After a failure rows are dropped, but blocks keep cycling so write() never waits
       // forever; close() reports the failure.
       if (!failed) {
         try {
           format_and_write(*b);
+        } catch (const std::system_error& e) {
+          failure = e.what();
+          failure_errno = e.code().value();
         } catch (const std::exception& e) {
           failure = e.what();
         }
       }
       lock.lock();
-      if (!failure.empty() && error.empty()) error = failure;
+      if (!failure.empty() && error.empty()) {
+        error = failure;
+        error_errno = failure_errno;
+      }
       b->rows = 0;
       free_blocks.push_back(b);
       changed.notify_all();
@@ -303,10 +315,10 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& co
   header += '\n';
   try {
     append_rows(impl_->fd, header.data(), header.size(), impl_->committed);
-  } catch (const std::exception& e) {
+  } catch (const std::system_error& e) {
     if (longer) (void)::ftruncate(impl_->fd, 0);
     ::close(impl_->fd);
-    throw std::runtime_error("cannot write " + path + ": " + e.what());
+    throw std::runtime_error(write_failure(path, e.code().value()));
   }
   const bool trim = longer && file.st_size > impl_->committed;
   if (writer == Writer::process) start_writer_process(trim);
@@ -374,6 +386,7 @@ void CsvWriter::close() {
   w.changed.notify_all();
   w.worker.join();
   std::string failure = w.error;
+  int failure_errno = w.error_errno;
   if (w.writer > 0) {
     // The end of the stream: the child writes the rest, closes the file and says how that
     // went; nothing from it means it died.
@@ -382,12 +395,16 @@ void CsvWriter::close() {
     const bool heard = read_exactly(w.to_writer, reinterpret_cast<char*>(&status), sizeof status);
     ::close(w.to_writer);
     w.to_writer = -1;
-    if (failure.empty() && (!heard || status != 0))
+    if (failure.empty() && (!heard || status != 0)) {
       failure = heard ? std::strerror(status) : "the writer process died";
+      failure_errno = heard ? status : 0;
+    }
   } else if (::close(w.fd) != 0 && failure.empty()) {
-    failure = std::strerror(errno);
+    failure_errno = errno;
+    failure = std::strerror(failure_errno);
   }
   w.fd = -1;
+  if (failure_errno != 0) throw std::runtime_error(write_failure(w.path, failure_errno));
   if (!failure.empty()) throw std::runtime_error("cannot write " + w.path + ": " + failure);
 }
 

@@ -13,6 +13,7 @@
 
 #include "json_archive.hpp"
 #include "multilift/version.hpp"
+#include "multilift/io/write_failure.hpp"
 #include "readable_json.hpp"
 
 namespace multilift {
@@ -223,7 +224,7 @@ void write_text_file(const std::string& path, const std::string& text) {
   if (!wrote || !closed) {
     const int why = wrote ? errno : saved;
     std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + path + ": " + std::strerror(why));
+    throw std::runtime_error(write_failure(path, why));
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int why = errno;

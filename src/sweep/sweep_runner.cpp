@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "multilift/io/summary_json.hpp"
+#include "multilift/io/write_failure.hpp"
 #include "multilift/version.hpp"
 #include "../io/utf8.hpp"
 
@@ -231,20 +232,43 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
     ::close(fd);
     throw_cannot_write(path_, why);
   }
-  file_ = ::fdopen(fd, keep == 0 ? "wb" : "ab");
-  if (!file_) {
-    const int why = errno;
-    ::close(fd);
-    throw_cannot_write(path_, why);
-  }
+  fd_ = fd;
+  committed_ = static_cast<std::int64_t>(keep);
   if (keep == 0) {
-    std::fputs(head.c_str(), file_);
-    std::fflush(file_);
+    try {
+      write_line(head);
+    } catch (...) {
+      ::close(fd_);  // the destructor of a constructor that throws does not run
+      fd_ = -1;
+      throw;
+    }
   }
 }
 
 SweepJournal::~SweepJournal() {
-  if (file_) std::fclose(file_);
+  if (fd_ >= 0) ::close(fd_);
+}
+
+// Whole lines or nothing: a write that fails part way (a full disk, a file size limit)
+// is cut back to the end of the last whole line, so that the journal stays one that
+// the same command resumes, and the error says which file and why.
+void SweepJournal::write_line(const std::string& line) {
+  const char* p = line.data();
+  std::size_t left = line.size();
+  while (left > 0) {
+    const ssize_t k = ::write(fd_, p, left);
+    if (k < 0 && errno == EINTR) continue;
+    if (k < 0) {
+      const int why = errno;
+      (void)::ftruncate(fd_, static_cast<off_t>(committed_));
+      throw std::runtime_error(write_failure(path_, why) +
+                               "; the journal ends at its last whole entry, and the same "
+                               "command resumes the sweep");
+    }
+    p += k;
+    left -= static_cast<std::size_t>(k);
+  }
+  committed_ += static_cast<std::int64_t>(line.size());
 }
 
 std::size_t SweepJournal::finished_count() const {
@@ -271,8 +295,7 @@ bool SweepJournal::append(const CaseResult& r) {
   std::snprintf(wall, sizeof wall, "%.6g", r.wall);
   const std::string line =
       std::string(wall) + "," + e.status + "," + quote(e.message) + "," + e.row + "\n";
-  if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0)
-    throw std::runtime_error("cannot write " + path_);
+  write_line(line);
   entries_[r.index] = std::move(e);
   done_[r.index] = 1;
   return true;

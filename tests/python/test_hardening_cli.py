@@ -493,7 +493,35 @@ def test_a_file_size_limit_is_reported_in_the_summary_not_a_signal_death(tmp_pat
                        capture_output=True, text=True, preexec_fn=limit)
     assert r.returncode == 3, r.stderr
     assert "too large" in r.stderr.lower(), r.stderr
+    assert f"file size limit reached writing {out / 'trajectory.csv'}" in r.stderr, r.stderr
     assert_summary_says_the_csv_is_incomplete(out, r.stderr)
+
+
+def test_a_file_size_limit_stops_a_sweep_cleanly_and_its_journal_resumes(tmp_path):
+    # Before: SIGXFSZ killed the sweep (exit 153, no message), the journal ended mid-line.
+    sweep = tmp_path / "limited.yaml"
+    sweep.write_text(f"name: limited\nbase: {PAPER}\nset: {{duration: 0.05}}\n"
+                     "grid:\n  controller.gains.epsilon: {linspace: [0.2, 0.9, 60]}\n")
+    whole = run("sweep", sweep, "-o", tmp_path / "whole", "--jobs", "1", "--no-report")
+    assert whole.returncode == 0, whole.stderr
+
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_DFL)  # as `ulimit -f` leaves it
+        resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
+
+    out = tmp_path / "limited"
+    r = subprocess.run([BIN, "sweep", str(sweep), "-o", str(out), "--jobs", "1", "--no-report"],
+                       capture_output=True, text=True, preexec_fn=limit, timeout=300)
+    assert r.returncode == 3, (r.returncode, r.stderr)
+    assert f"file size limit reached writing {out / 'journal.csv'}" in r.stderr, r.stderr
+    text = (out / "journal.csv").read_text()
+    assert 0 < len(text) <= 4096 and text.endswith("\n"), text[-200:]
+    finished = text.count("\n") - 2
+    assert 0 < finished < 60
+    resumed = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report")
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"resumed: {finished} of 60" in resumed.stderr, resumed.stderr
+    assert (out / "cases.csv").read_bytes() == (tmp_path / "whole" / "cases.csv").read_bytes()
 
 
 def test_a_killed_writer_is_reported_in_the_summary(tmp_path):

@@ -11,6 +11,7 @@
 // writes; a journal of another sweep file or base scenario is refused unless restarted.
 #include <atomic>
 #include <functional>
+#include <cstdint>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -50,6 +51,7 @@ class SweepJournal {
   std::size_t write_tables(unsigned jobs, double wall_seconds) const;
 
  private:
+  void write_line(const std::string& line);  // under mutex_, or from the constructor
   struct Entry {
     bool present = false;
     std::string row, status, message;
@@ -57,7 +59,8 @@ class SweepJournal {
   };
   const SweepPlan& plan_;
   std::string dir_, path_;
-  std::FILE* file_ = nullptr;
+  int fd_ = -1;
+  std::int64_t committed_ = 0;  // the end of the last whole line: a failed append is cut back to it
   std::vector<Entry> entries_;
   std::vector<char> done_;
   std::size_t resumed_ = 0;
