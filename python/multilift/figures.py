@@ -57,6 +57,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from mpl_toolkits.mplot3d import Axes3D  # noqa: E402,F401  (registers the 3d projection)
 
+from ._whole_file import remove_stale_temps, write_whole  # noqa: E402
 from .runio import (BODY_RATE_WARNING, FIGURE_FILES, MARKED_OUTCOMES,  # noqa: E402
                     OUTCOME_COLORS, VEHICLE_COLORS, read_run)
 
@@ -106,15 +107,10 @@ def _save(fig, out_dir, stem):
         path = os.path.join(out_dir, f"{stem}.{fmt}")
         meta = {"Software": "multilift"} if fmt == "png" else {"Date": None,
                                                                 "Creator": "multilift"}
-        # Written beside and renamed: a killed report leaves whole figures only.
-        tmp = path + ".tmp"
-        try:
-            fig.savefig(tmp, format=fmt, dpi=150, metadata=meta)
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.remove(tmp)
-            raise
+        # Written whole or not at all: a killed report leaves whole figures and no
+        # NAME.tmp (_whole_file).
+        write_whole(path, lambda fh: fig.savefig(fh, format=fmt, dpi=150, metadata=meta),
+                    binary=True)
         paths.append(path)
     return paths
 
@@ -845,6 +841,7 @@ def make_figures(run_dir, out_dir=None, at=None):
     run = read_run(run_dir)
     out_dir = out_dir or os.path.join(run.path, "figures")
     os.makedirs(out_dir, exist_ok=True)
+    remove_stale_temps(out_dir)
     k = run.index_at(at)
     t_mark = float(run.t[k]) if k != len(run.t) - 1 else None
     title = run.name

@@ -26,6 +26,8 @@ import math
 import os
 import urllib.parse
 
+from ._whole_file import write_whole
+
 MAX_DEPTH = 3
 SWEEP = "sweep.json"  # sweep_read.SWEEP; sweep_page.py imports this module for the style
 
@@ -394,8 +396,6 @@ def write_index(results_dir):
     entries = [run_entry(root, d) for d in runs]
     sweep_entries = [sweep_entry(root, d) for d in sweeps]
     out = os.path.join(root, "index.html")
-    tmp = out + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(render_index(root, entries, sweep_entries))
-    os.replace(tmp, out)
+    page = render_index(root, entries, sweep_entries)
+    write_whole(out, lambda fh: fh.write(page))
     return out

@@ -49,6 +49,7 @@ import os
 
 import numpy as np
 
+from ._whole_file import write_whole
 from .runio import OUTCOME_COLORS, VEHICLE_COLORS, read_run, slack_intervals
 
 PLACEHOLDER = "__MULTILIFT_DATA__"
@@ -258,8 +259,4 @@ def write_replay(run_dir, template_path, out=None, max_frames=MAX_FRAMES):
             "viewer/build.sh build/viewer/replay-template.html") from exc
     html = embed(template, replay_data(run, max_frames))
     out = out or os.path.join(run.path, "replay.html")
-    tmp = out + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(html)
-    os.replace(tmp, out)
-    return out
+    return write_whole(out, lambda fh: fh.write(html))

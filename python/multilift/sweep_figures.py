@@ -360,9 +360,11 @@ def make_sweep_figures(cases, sweep, out_dir, title):
     import matplotlib
 
     matplotlib.use("Agg")
+    from ._whole_file import remove_stale_temps
     from .figures import STYLE, _save
 
     os.makedirs(out_dir, exist_ok=True)
+    remove_stale_temps(out_dir)
     axes = sweep_axes(cases, sweep)
     meta = metric_meta(sweep)
     metrics = [(m, meta.get(m, {})) for m in cases.metrics]

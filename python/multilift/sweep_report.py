@@ -39,6 +39,7 @@ import sys
 
 # The report by job: reading the folder, drawing the figures, writing the page. Their
 # names are also here, where the command line, index.py and older scripts find them.
+from ._whole_file import write_whole
 from .sweep_figures import (LOG_DECADES, MAX_ANNOTATED_CELLS, OK_STYLE,  # noqa: F401
                             OTHER_STYLE, STATUS_STYLES, _view, make_sweep_figures)
 from .sweep_page import MAX_FAILED_ROWS, MAX_LISTED_VALUES, PAGE_CSS, render_page  # noqa: F401
@@ -83,10 +84,8 @@ def write_sweep_report(sweep_dir, figures=True):
         if not made:
             note = "Nothing to draw: no numeric axis, no metric and no grid."
     out = os.path.join(sweep_dir, REPORT)
-    tmp = out + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(render_page(sweep_dir, cases, sweep, made, note))
-    os.replace(tmp, out)
+    page = render_page(sweep_dir, cases, sweep, made, note)
+    write_whole(out, lambda fh: fh.write(page))
     return [p for _, _, paths in made for p in paths] + [out]
 
 

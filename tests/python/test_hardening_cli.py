@@ -683,6 +683,54 @@ def test_a_new_sweep_into_a_folder_drops_the_earlier_report(tmp_path):
     assert (out / "figures" / "success_map.png").exists()
 
 
+DYING_SAVE = """
+import os, signal, sys
+import matplotlib
+matplotlib.use("Agg")
+from matplotlib.figure import Figure
+from multilift import figures
+fig = Figure()
+fig.add_subplot().plot([0, 1], [1, 0])
+whole = fig.savefig
+def savefig_then_die(target, **kw):
+    whole(target, **kw)  # the figure complete, then a SIGKILL before it is in place
+    os.kill(os.getpid(), signal.SIGKILL)
+fig.savefig = savefig_then_die
+figures._save(fig, sys.argv[1], "snapshot")
+"""
+
+
+def test_a_report_killed_while_writing_a_figure_leaves_no_temporary_file(tmp_path):
+    # Before: figures/NAME.svg.tmp (or .png.tmp) was left by 2 of 10 kills of a report.
+    folder = tmp_path / "figures"
+    folder.mkdir()
+    r = subprocess.run([PYTHON, "-c", DYING_SAVE, str(folder)], env=python_env(),
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == -signal.SIGKILL, r.stderr
+    assert os.listdir(folder) == []
+
+
+def test_stale_temporary_figures_are_removed_by_the_next_report(tmp_path):
+    # A figures/ holding a file of the user is kept by the sweep; the NAME.tmp of a
+    # figure that a killed report (or a file system without O_TMPFILE) left in it goes
+    # at the next report, the user's files stay, even one ending in .tmp.
+    sweep = tmp_path / "small.yaml"
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.05}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2, 0.3]\n")
+    out = tmp_path / "sweep"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "notes.txt").write_text("mine")
+    (out / "figures" / "draft.tmp").write_text("mine too")
+    (out / "figures" / "success_map.svg.tmp").write_text("<svg")
+    (out / "figures" / "old_metric.png.tmp").write_bytes(b"\x89PN")
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", env=python_env())
+    assert r.returncode == 0, r.stderr
+    left = sorted(os.listdir(out / "figures"))
+    assert "notes.txt" in left and "draft.tmp" in left, left
+    assert not [n for n in left if n.endswith((".png.tmp", ".svg.tmp"))], left
+    assert "metrics_vs_controller_gains_epsilon.svg" in left, left
+
+
 # Edits of the journal's first entry: wall, status, message, then the cases.csv row
 # (case, seed, 2 axes, status, outcome, outcome_t, metrics...).
 JOURNAL_EDITS = {
