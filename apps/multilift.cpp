@@ -460,7 +460,9 @@ int main_command(int argc, char** argv) {
   sweep
       ->add_option("--scheduler", sweep_args.scheduler,
                    "Run the cases on the workers of a Dask cluster, e.g. tcp://host:8786 "
-                   "(needs python3-distributed); the journal is kept here as for --jobs")
+                   "(needs python3-distributed); the journal is kept here as for --jobs. "
+                   "An empty or malformed address is refused; while the cluster has no "
+                   "worker, a line on stderr says so every 10 s")
       ->type_name("ADDRESS");
   sweep->add_flag("--restart", sweep_args.restart,
                   "Discard the cases of DIR/journal.csv and start again (needed when the sweep "
@@ -473,7 +475,10 @@ int main_command(int argc, char** argv) {
   sweep->add_flag("--no-report", sweep_no_report, "Skip DIR/report.html and DIR/figures/");
   sweep->footer(
       "Exit status:\n  0  every case ran (failed cases are rows with their status)\n"
-      "  2  bad input: the sweep file, its base scenario or the command line was rejected,\n"
+      "  1  --scheduler: the Dask scheduler cannot be reached, or was lost (the finished\n"
+      "     cases are kept, the same command resumes)\n"
+      "  2  bad input: the sweep file, its base scenario or the command line (a --scheduler\n"
+      "     that is not an address included) was rejected,\n"
       "     DIR/journal.csv belongs to another version of the sweep (see --restart), or its\n"
       "     cases together cost more than --max-steps or --max-output\n"
       "  3  the output could not be written\n"
@@ -511,6 +516,7 @@ int main_command(int argc, char** argv) {
   if (run->parsed()) return run_command(scenario_path, sets, out_dir, !no_report, limits);
   if (sweep->parsed()) {
     sweep_args.report = !sweep_no_report;
+    sweep_args.scheduler_given = sweep->count("--scheduler") > 0;
     return cli::sweep_command(sweep_args);
   }
   if (schema->parsed()) return schema_command(schema_keys, schema_columns, schema_sweep);

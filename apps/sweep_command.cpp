@@ -128,6 +128,25 @@ int sweep_command(const SweepArgs& a) {
               << "\n";
     return 2;
   }
+  // --scheduler "" ran the sweep here, silently; a malformed address failed only after
+  // the folder was made (exit 1). Both are bad input, refused before anything is written
+  // (the Python module's check is the one the cluster's client applies).
+  if (a.scheduler_given) {
+    if (a.scheduler.find_first_not_of(" \t") == std::string::npos) {
+      std::cerr << "multilift: error: --scheduler needs the address of a Dask scheduler, e.g. "
+                   "tcp://host:8786, but was given an empty one (without --scheduler the "
+                   "cases run on this machine)\n";
+      return 2;
+    }
+    const int rc = run_python_module("multilift.sweep",
+                                     {a.path, "--scheduler", a.scheduler, "--check-address"}, false);
+    if (rc == -1) {
+      std::cerr << "multilift: error: --scheduler needs the Python package multilift with "
+                   "python3-distributed (apt-get install python3-distributed)\n";
+      return 2;
+    }
+    if (rc != 0) return rc == 130 ? 130 : 2;  // the child said why
+  }
   // Before anything is written: a sweep of a million cases must not start for hours.
   if (const std::string why = sweep_cost_error(*plan, a.limits); !why.empty()) {
     std::cerr << "multilift: error: " << terminal_text(a.path + ": " + why) << "\n";
@@ -157,7 +176,7 @@ int sweep_command(const SweepArgs& a) {
     return 3;
   }
   int status = 0;
-  if (!a.scheduler.empty()) {
+  if (a.scheduler_given) {
     status = dask_sweep(a, out);
     if (status != 0) return status;
   } else {

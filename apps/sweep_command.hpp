@@ -8,6 +8,7 @@ namespace multilift::cli {
 
 struct SweepArgs {
   std::string path, output, scheduler;
+  bool scheduler_given = false;  // --scheduler on the command line, even as ""
   unsigned jobs = 0;  // 0: every core
   bool restart = false, write_cases = false, report = true;
   CostLimits limits;  // of the cases together (--max-steps, --max-output)

@@ -55,6 +55,9 @@ MAX_CHUNK = 50
 # Chunks per worker thread when the chunk size is not given: enough to keep every thread
 # busy to the end when cases take unequal times.
 CHUNKS_PER_THREAD = 4
+# While the cluster has no worker, the command says so this often (seconds): a sweep on
+# a scheduler without workers waits for them, which looked like a hang.
+WAITING_MESSAGE_SECONDS = 10.0
 # How many times a chunk is submitted again after its workers were lost (KilledWorker: the
 # scheduler's own retries, distributed.scheduler.allowed-failures, are used up).
 RESUBMITS = 3
@@ -434,15 +437,79 @@ def _say(text):
     print(text, file=sys.stderr, flush=True)
 
 
+def _address_problem(address):
+    """Why `address` is not the address of a Dask scheduler (None when it is one): the
+    scheme must be one distributed knows and a TCP-like address needs host:port. Checked
+    before anything is written; a well-formed address that nothing answers is found by
+    connecting."""
+    if not address.strip():
+        return "an empty address"
+    from distributed.comm import get_address_host_port, parse_address
+    from distributed.comm.registry import get_backend
+    try:
+        scheme, _ = parse_address(address)
+        get_backend(scheme)
+        if scheme in ("tcp", "tls", "ws", "wss"):
+            _, port = get_address_host_port(address)
+            if not 0 < port < 65536:
+                return f"port {port} is not from 1 to 65535"
+    except (ValueError, TypeError) as e:
+        return str(e)
+    return None
+
+
+class _WaitingForWorkers:
+    """A thread that says every WAITING_MESSAGE_SECONDS on stderr that the cluster has no
+    worker, while it has none and cases are pending."""
+
+    def __init__(self, client, address, pending):
+        self.client, self.address, self.pending = client, address, pending
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._watch, name="multilift-sweep-wait",
+                                       daemon=True)
+
+    def _workers(self):
+        try:
+            return len(self.client.scheduler_info().get("workers", {}))
+        except Exception:  # the scheduler is gone: the sweep itself reports that
+            return None
+
+    def _watch(self):
+        while True:
+            if self._workers() == 0:
+                _say(f"multilift: waiting for Dask workers: the scheduler at {self.address} has "
+                     f"none ({self.pending()} cases pending; start workers with "
+                     f"'dask worker {self.address}', or Ctrl-C to stop)")
+            if self.stop.wait(WAITING_MESSAGE_SECONDS):
+                return
+
+    def __enter__(self):
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.stop.set()
+        self.thread.join(timeout=5)
+
+
+def _quiet_distributed():
+    """After the command said in one line that the cluster was lost, the client's
+    attempts to reconnect would log a traceback each (about 75 lines) while it closes."""
+    import logging
+    # distributed gives its loggers levels of their own (distributed.client, ...): all
+    # logging of the process is switched off, which is about to end.
+    logging.disable(logging.CRITICAL)
+
+
 def _stop_on_sigterm(signum, frame):
     raise KeyboardInterrupt
 
 
 def main(argv=None):
     """The command line; returns the exit status: 0 done, 1 the scheduler cannot be
-    reached or the cluster cannot run the cases, 2 a bad sweep file or a journal of
-    another sweep, 3 the output folder cannot be written, 130 interrupted (the journal is
-    kept, the same command resumes)."""
+    reached or the cluster cannot run the cases, 2 a bad sweep file, a --scheduler that is
+    not an address, or a journal of another sweep, 3 the output folder cannot be written,
+    130 interrupted (the journal is kept, the same command resumes)."""
     ap = argparse.ArgumentParser(
         prog="python3 -m multilift.sweep",
         description="Run the cases of a sweep file on a Dask cluster into a folder "
@@ -456,12 +523,27 @@ def main(argv=None):
                     help="discard the cases already in the folder's journal")
     ap.add_argument("--write-cases", action="store_true",
                     help="also write DIR/cases/<case>.yaml, each case's resolved scenario")
+    ap.add_argument("--check-address", action="store_true",
+                    help="only check that --scheduler is a Dask address (exit 0, or 2 with "
+                         "the reason) and write nothing; `multilift sweep` asks this before "
+                         "it makes the output folder")
     ap.add_argument("--chunk-size", type=int, metavar="N",
                     help=f"cases per Dask task (default: about {CHUNKS_PER_THREAD} tasks per "
                          f"worker thread, at most {MAX_CHUNK})")
     args = ap.parse_args(argv)
     if args.chunk_size is not None and args.chunk_size < 1:
         ap.error("--chunk-size must be at least 1")
+    try:
+        bad_address = _address_problem(args.scheduler)
+    except ImportError as e:
+        _say(f"multilift: error: --scheduler: {e} (apt-get install python3-distributed)")
+        return 2
+    if bad_address is not None:
+        _say(f"multilift: error: --scheduler {args.scheduler!r} is not the address of a Dask "
+             f"scheduler ({bad_address}); expected e.g. tcp://host:8786")
+        return 2
+    if args.check_address:
+        return 0
 
     try:
         core = _core()
@@ -515,7 +597,10 @@ def main(argv=None):
             threads = sum(client.nthreads().values())
             _say(f"multilift: sweep {plan.name}: {total} cases on {threads} threads of "
                  f"{args.scheduler} into {out}")
-        _, threads, wall = _run_on_client(plan, client, journal, args.chunk_size, line.update)
+        with _WaitingForWorkers(client, args.scheduler,
+                                lambda: total - journal.finished_count()):
+            _, threads, wall = _run_on_client(plan, client, journal, args.chunk_size,
+                                              line.update)
         ok = _write_tables(journal, threads, wall)
     except KeyboardInterrupt:
         line.end()
@@ -532,6 +617,7 @@ def main(argv=None):
         return 2
     except (SweepClusterError, OSError) as e:
         line.end()
+        _quiet_distributed()
         _say(f"multilift: error: the Dask cluster at {args.scheduler}: {e}; "
              f"{journal.finished_count()} of {total} cases are in the journal, the same "
              "command resumes the sweep")

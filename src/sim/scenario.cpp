@@ -39,10 +39,14 @@ void check_name(const std::string& name) {
 }  // namespace
 
 void VehicleSpec::describe(Archive& a) {
-  a.number({.key = "mass", .doc = "the vehicle mass m_i", .unit = "kg", .required = true}, mass,
-           Bound::positive);
+  a.number({.key = "mass",
+            .doc = "the vehicle mass m_i, from 1e-9 to 1e9 kg",
+            .unit = "kg",
+            .required = true},
+           mass, rule::mass());
   a.matrix({.key = "inertia",
-            .doc = "the inertia J_i: its diagonal, or 3 rows of 3; symmetric positive-definite",
+            .doc = "the inertia J_i: its diagonal, or 3 rows of 3; symmetric positive-definite, "
+                   "its eigenvalues from 1e-15 to 1e15 kg m²",
             .unit = "kg m²",
             .required = true},
            inertia, rule::inertia());
@@ -164,12 +168,15 @@ void PayloadSpec::describe(Archive& a) {
                    "§15)",
             .default_doc = "point"},
            type, {"point", "rigid-body"}, "payload type");
-  a.number({.key = "mass", .doc = "the load mass m_y (m_0 of a rigid body)", .unit = "kg",
+  a.number({.key = "mass",
+            .doc = "the load mass m_y (m_0 of a rigid body), from 1e-9 to 1e9 kg",
+            .unit = "kg",
             .required = true},
-           mass, Bound::positive);
+           mass, rule::mass());
   a.matrix({.key = "inertia",
             .doc = "J_0 of a rigid body about its centre of mass, body frame: its diagonal, or "
-                   "3 rows of 3; symmetric positive-definite",
+                   "3 rows of 3; symmetric positive-definite, its eigenvalues from 1e-15 to "
+                   "1e15 kg m²",
             .unit = "kg m²",
             .default_doc = "a uniform body of the shape (box, triangle); 0 means the same"},
            inertia, payload_inertia_rule());
@@ -227,7 +234,18 @@ void PayloadSpec::describe(Archive& a) {
                              "point load has no attitude");
       return;
     }
-    if (inertia.isZero(0.0)) inertia = shape_inertia(shape, mass);
+    if (inertia.isZero(0.0)) {
+      // The shape's inertia is held to the range of a given one (a box of 1e-200 m
+      // would make J_0 subnormal).
+      inertia = shape_inertia(shape, mass);
+      try {
+        rule::inertia().check(inertia);
+      } catch (const SpecError& e) {
+        throw SpecError("shape", "gives an inertia J_0 = diag " +
+                                     vector_text(inertia.diagonal()) + " kg m² that " +
+                                     e.message());
+      }
+    }
   });
 }
 

@@ -73,6 +73,14 @@ VectorRule direction(const char* symbol) {
   return r;
 }
 
+NumberRule mass() {
+  return NumberRule(Bound::positive, [](double& m) {
+    if (!(m >= min_mass && m <= max_mass))
+      throw SpecError("", "must be a mass from 1e-9 to 1e9 kg (the physical range, "
+                          "docs/hardening.md), found " + number_text(m));
+  });
+}
+
 MatrixRule inertia() {
   MatrixRule r;
   r.kind = "inertia";
@@ -96,6 +104,11 @@ MatrixRule inertia() {
       throw SpecError("", "must be positive-definite, but its smallest eigenvalue is " +
                               number_text(lambda_min) + " kg m² (eigenvalues " +
                               vector_text(eig.eigenvalues()) + ")");
+    const double lambda_max = eig.eigenvalues()(2);
+    if (!(lambda_min >= min_inertia && lambda_max <= max_inertia))
+      throw SpecError("", "must have its eigenvalues from 1e-15 to 1e15 kg m² (the physical "
+                          "range, docs/hardening.md), but they are " +
+                              vector_text(eig.eigenvalues()));
   };
   return r;
 }

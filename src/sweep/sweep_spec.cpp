@@ -245,18 +245,30 @@ struct SweepReading {
 // this list).
 void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
   a.defaults([&] { s.name = std::filesystem::path(c.source).stem().string(); });
+  // It names a folder: NAME_MAX of Linux file systems (a longer name was accepted, then
+  // the folder could not be made, exit 3), and no control character, as a scenario's.
   const auto valid_name = [](const std::string& n) {
-    return !n.empty() && n.find('/') == std::string::npos && n != "." && n != "..";
+    return !n.empty() && n.size() <= 255 && n.find('/') == std::string::npos && n != "." &&
+           n != ".." && std::none_of(n.begin(), n.end(), [](char ch) {
+             return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f;
+           });
+  };
+  const auto name_problem = [](const std::string& n) {
+    return n.size() > 255 ? "names the output folder results/sweeps/<name>/, so it must be at "
+                            "most 255 bytes long (a file name's limit), found " +
+                                std::to_string(n.size())
+                          : std::string("must be a non-empty name without '/' or control "
+                                        "characters (it names the output folder)");
   };
   a.text({.key = "name",
           .doc = "names the output folder results/sweeps/<name>/",
           .default_doc = "the file name without its extension"},
          s.name, {.check = [&](std::string& n) {
-           if (!valid_name(n)) throw SpecError("", "must be a non-empty name without '/'");
+           if (!valid_name(n)) throw SpecError("", name_problem(n));
          }});
   a.check([&] {
     if (!valid_name(s.name))
-      throw ScenarioError(c.source, 0, "name", "must be a non-empty name without '/'");
+      throw ScenarioError(c.source, 0, "name", name_problem(s.name));
   });
   std::string base;
   a.text({.key = "base",

@@ -609,6 +609,30 @@ def test_a_second_sweep_into_a_folder_in_use_is_refused_at_once(tmp_path):
     assert all(line.count(",") >= 3 for line in lines[1:])
 
 
+# Inputs of the fuzz corpus beyond the physical range, with the line and key refused.
+PHYSICAL_RANGE = {
+    "payload-mass-1e308.yaml": ("6: payload.mass:", "from 1e-9 to 1e9 kg"),
+    "inertia-subnormal.yaml": ("10: vehicles.1.inertia:", "from 1e-15 to 1e15 kg m²"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(PHYSICAL_RANGE))
+def test_a_mass_or_inertia_beyond_the_physical_range_is_refused_at_load(tmp_path, name):
+    # Before: accepted, then the run failed at t = 0 with exit 1 ("not finite").
+    path = os.path.join(ROOT, "tests", "data", "fuzz", "scenario", name)
+    where, expected = PHYSICAL_RANGE[name]
+    for command in (["validate", path], ["run", path, "-o", tmp_path / "out", "--no-report"]):
+        r = run(*command)
+        assert r.returncode == 2, r.stderr
+        assert f"{path}:{where}" in r.stderr and expected in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
+    # The same bounds for --set, naming the key.
+    for key, value in (("vehicles.2.mass", "1e-12"), ("payload.mass", "2e9"),
+                       ("vehicles.3.inertia", "[1e16, 1, 1]")):
+        r = run("validate", PAPER, "--set", f"{key}={value}")
+        assert r.returncode == 2 and key in r.stderr and "physical range" in r.stderr, r.stderr
+
+
 # ---- force-profile files: only regular files, of bounded size, never echoed -----------------
 def run_with_profile(tmp_path, path, quoted=None):
     """`run` of the paper's scenario with a force profile on the load, its file given as

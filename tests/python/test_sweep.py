@@ -14,6 +14,7 @@ import signal
 import socket
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -317,3 +318,94 @@ def test_command_errors(files, tmp_path):
                       address, env=env)
     assert p.returncode == 3 and "multilift: error:" in p.stderr, p.stderr
     shutil.rmtree(out)
+
+
+@pytest.mark.parametrize("address", ["", " ", "bogus", "foo://host:1", "tcp://host:port",
+                                     "tcp://host:70000"])
+def test_a_scheduler_that_is_not_an_address_is_bad_input(files, tmp_path, address):
+    # Before: "" ran the sweep on this machine, silently; a malformed address exited 1
+    # after the output folder was made.
+    out = tmp_path / "out"
+    p = subprocess.run([BIN, "sweep", files["small"], "-o", str(out), "--scheduler", address,
+                        "--no-report"], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert "--scheduler" in p.stderr and "Traceback" not in p.stderr, p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert not out.exists()
+
+
+def read_stderr_until(proc, text, count=1, timeout=120):
+    """The lines of proc's stderr up to the count-th holding text."""
+    import selectors
+    lines, seen = [], 0
+    sel = selectors.DefaultSelector()
+    sel.register(proc.stderr, selectors.EVENT_READ)
+    end = time.monotonic() + timeout
+    while seen < count:
+        assert time.monotonic() < end, f"no {count} x {text!r} in {lines}"
+        if not sel.select(timeout=1):
+            continue
+        line = proc.stderr.readline()
+        assert line, f"stderr ended: {lines}"
+        lines.append(line)
+        seen += text in line
+    return lines
+
+
+def test_a_scheduler_without_workers_is_said_to_be_waited_for(files, tmp_path):
+    # Before: the sweep waited for ever without a word.
+    cluster = distributed.LocalCluster(n_workers=0, host="127.0.0.1",
+                                       dashboard_address="127.0.0.1:0")
+    try:
+        out = tmp_path / "out"
+        p = subprocess.Popen([BIN, "sweep", files["small"], "-o", str(out), "--scheduler",
+                              cluster.scheduler_address, "--no-report"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        try:
+            # Said at once, and again while it waits.
+            lines = read_stderr_until(p, "waiting for Dask workers", count=2)
+            assert cluster.scheduler_address in lines[-1] and "12 cases pending" in lines[-1]
+        finally:
+            p.send_signal(signal.SIGTERM)
+            _, rest = p.communicate(timeout=60)
+        assert p.returncode == 130, rest
+        assert "the same command resumes" in rest
+    finally:
+        cluster.close()
+
+
+def test_a_killed_scheduler_is_said_in_one_line(files, tmp_path):
+    # Before: about 75 lines of the client's tracebacks followed the message.
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    scheduler = subprocess.Popen([PYTHON, "-m", "distributed.cli.dask_scheduler", "--host",
+                                  "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    worker = None
+    try:
+        with distributed.Client(address, timeout=60) as c:
+            worker = subprocess.Popen([PYTHON, "-m", "distributed.cli.dask_worker", address,
+                                       "--nthreads", "1", "--no-dashboard"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            c.wait_for_workers(1, timeout=60)
+        out = tmp_path / "out"
+        p = subprocess.Popen([BIN, "sweep", files["long"], "-o", str(out), "--scheduler",
+                              address, "--no-report"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        journal = out / "journal.csv"
+        end = time.monotonic() + 120
+        while not (journal.exists() and journal.read_text().count("\n") >= 3):
+            assert time.monotonic() < end and p.poll() is None, "no case finished"
+            time.sleep(0.05)
+        scheduler.kill()
+        _, stderr = p.communicate(timeout=180)
+        assert p.returncode == 1, stderr
+        assert "Traceback" not in stderr, stderr
+        lines = stderr.strip().splitlines()
+        assert len(lines) == 1 and "the connection to the scheduler was lost" in lines[0], stderr
+        assert "the same command resumes" in lines[0]
+    finally:
+        for proc in (worker, scheduler):
+            if proc is not None and proc.poll() is None:
+                proc.kill()
+                proc.wait()

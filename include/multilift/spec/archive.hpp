@@ -114,12 +114,22 @@ struct MatrixRule {
 
 // The domain kinds, written once (spec/archive.cpp).
 namespace rule {
+// The physical range of masses and inertias (docs/hardening.md, "Physical range"): far
+// beyond any vehicle or load, yet such that g·m, m·l·|ω|², J⁻¹ and their products stay
+// finite and normal. A value outside it (a subnormal inertia, a mass of 1e308) made the
+// first step fail as "not finite" instead of the file naming the key.
+// (The messages and the key reference write them out: change them there too.)
+constexpr double min_mass = 1e-9, max_mass = 1e9;          // kg
+constexpr double min_inertia = 1e-15, max_inertia = 1e15;  // kg m², each eigenvalue
+// A mass in kg within [min_mass, max_mass].
+NumberRule mass();
 // A unit vector [x, y, z], accepted within 1e-9 and normalised; `symbol` names it in
 // messages ("|s_d| - 1 = ...").
 VectorRule unit_vector(const char* symbol);
 // A unit vector, or {theta: DEG, phi: DEG}.
 VectorRule direction(const char* symbol);
-// A symmetric positive-definite matrix (in kg m²): its diagonal or 3 rows of 3.
+// A symmetric positive-definite matrix (in kg m²): its diagonal or 3 rows of 3, its
+// eigenvalues within [min_inertia, max_inertia].
 MatrixRule inertia();
 // A rotation matrix as 3 rows, orthonormal within 1e-9 with det > 0, then made exact.
 MatrixRule rotation();
