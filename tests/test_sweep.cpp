@@ -16,6 +16,7 @@
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "multilift/sweep/sweep_runner.hpp"
+#include "../src/io/sha256.hpp"
 #include "text_file.hpp"
 
 namespace fs = std::filesystem;
@@ -397,4 +398,18 @@ TEST(SweepPlan, MetricsOfTheStateEqualThoseOfSampledRows) {
     statuses.insert(fast.status);
   }
   EXPECT_EQ(statuses, (std::set<std::string>{"ok", "singularity", "non-finite"}));
+}
+
+// The fingerprint of a resumed sweep's files: FIPS 180-4's vectors (one block, two
+// blocks, a tail that needs a second padding block) and a million 'a's.
+TEST(SweepJournal, Sha256MatchesTheStandardsVectors) {
+  using multilift::detail::sha256_hex;
+  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(sha256_hex(std::string(1000000, 'a')),
+            "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  EXPECT_EQ(sha256_hex(std::string(55, 'x')).size(), 64u);
+  EXPECT_NE(sha256_hex(std::string(55, 'x')), sha256_hex(std::string(56, 'x')));
 }

@@ -290,6 +290,9 @@ def _run_on_client(plan, client, journal=None, chunk_size=None, progress=None):
                     "the Dask workers cannot import multilift (start them with "
                     "PYTHONPATH=<repo>/python:<build>/python, or install the package): "
                     f"{e}") from e
+            except Exception as e:  # the worker refused its plan (a differing file, ...)
+                raise SweepClusterError(
+                    f"a Dask worker could not run cases {chunk[0]}..{chunk[-1]}: {e}") from e
             del future
             if sorted(r.index for r in results) != sorted(chunk):
                 raise SweepClusterError(

@@ -2,6 +2,7 @@
 // (docs/sweeps.md).
 #include "multilift/sweep/sweep_plan.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -9,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "../io/did_you_mean.hpp"
+#include "../io/sha256.hpp"
+#include "multilift/sim/disturbance.hpp"
 #include "case_metrics.hpp"
 #include "metric_names.hpp"
 #include "multilift/geometry/so3.hpp"
@@ -160,6 +163,10 @@ SweepPlan::SweepPlan(SweepSpec spec)
   columns_.push_back("outcome_t");
   for (const std::string& m : spec_.metrics) columns_.push_back(m);
 
+  auto add_files = [&](const Scenario& s) {
+    for (std::string& f : force_profile_files(s)) files_.push_back(std::move(f));
+  };
+  add_files(base_->resolved());
   // Every grid value, and the centre of every distribution, against the base scenario:
   // a key that does not exist or a value out of range is named where the sweep gives it.
   auto check = [&](const SweepAxis& a, const std::string& value, const std::string& where) {
@@ -170,7 +177,7 @@ SweepPlan::SweepPlan(SweepSpec spec)
       if (a.path.find('*') == std::string::npos) d.set(a.path, value, origin);
       for (std::size_t j = 1; a.path.find('*') != std::string::npos && j <= n_; ++j)
         d.set(expand(a.path, j), value, origin);
-      d.resolve();
+      add_files(d.resolve());
     } catch (const ScenarioError& e) {
       throw ScenarioError(spec_.file, a.line, where + a.path,
                           (e.key().empty() ? "" : e.key() + ": ") + e.message() + " (value " +
@@ -191,6 +198,8 @@ SweepPlan::SweepPlan(SweepSpec spec)
       check(a, shortest(centre), "random.axes.");
     }
   }
+  std::sort(files_.begin(), files_.end());
+  files_.erase(std::unique(files_.begin(), files_.end()), files_.end());
   // Metrics of the log: the base scenario's log must have the channel or column.
   const Simulator probe(base_->resolved());
   for (std::size_t k = 0; k < spec_.metrics.size(); ++k) {
@@ -267,17 +276,47 @@ std::string SweepPlan::metrics_json() const {
   return list.dump();
 }
 
+std::vector<std::pair<std::string, std::string>> SweepPlan::file_hashes() const {
+  std::vector<std::pair<std::string, std::string>> hashes;
+  for (const std::string& f : files_) {
+    // A file that cannot be read is "missing": the cases say why when they run. The
+    // limit is a force profile's (a larger one is refused by the loader).
+    const std::string h = detail::sha256_file(f, std::size_t{32} << 20);
+    hashes.emplace_back(f, h.empty() ? "missing" : h);
+  }
+  return hashes;
+}
+
 std::string SweepPlan::blob() const {
-  return json{
-      {"sweep_text", spec_.text}, {"sweep_file", spec_.file}, {"base_text", spec_.base_text}}
+  json files = json::array();
+  for (const auto& [path, hash] : file_hashes()) files.push_back({path, hash});
+  return json{{"sweep_text", spec_.text},
+              {"sweep_file", spec_.file},
+              {"base_text", spec_.base_text},
+              {"files", files}}
       .dump();
 }
 
 SweepPlan SweepPlan::from_blob(const std::string& blob) {
   const json j = json::parse(blob);
   const std::string base = j.at("base_text").get<std::string>();
-  return SweepPlan(parse_sweep(j.at("sweep_text").get<std::string>(),
-                               j.at("sweep_file").get<std::string>(), &base));
+  SweepPlan plan(parse_sweep(j.at("sweep_text").get<std::string>(),
+                             j.at("sweep_file").get<std::string>(), &base));
+  // A worker reads the files at the paths the sweep named: the same content, or the
+  // cases it ran would not be the sweep's (docs/sweeps.md, "Resuming").
+  if (j.contains("files")) {
+    for (const auto& e : j.at("files")) plan.blob_hashes_.emplace_back(e.at(0), e.at(1));
+    const auto here = plan.file_hashes();
+    for (const auto& [path, hash] : plan.blob_hashes_)
+      for (const auto& [p, h] : here)
+        if (p == path && h != hash)
+          throw std::runtime_error("the file " + path + " on this Dask worker " +
+                                   (h == "missing" ? std::string("cannot be read")
+                                                   : "differs from the one the sweep started "
+                                                     "with (SHA-256 " + h + ", not " + hash + ")") +
+                                   "; every worker needs the same file at the same path");
+  }
+  return plan;
 }
 
 std::uint64_t SweepPlan::case_seed(std::size_t i) const {

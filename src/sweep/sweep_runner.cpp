@@ -130,6 +130,12 @@ std::string first_line(const SweepPlan& p) {
   return "# multilift sweep journal 1, hash " + p.hash() + ", cases " + std::to_string(p.size());
 }
 
+// A file's name on its journal line: JSON-quoted, so that a name holding a line break or
+// a control character keeps the line whole.
+std::string file_line_name(const std::string& path) {
+  return json(path).dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
 [[noreturn]] void throw_cannot_write(const std::string& path, int why) {
   throw std::runtime_error("cannot write " + path + ": " +
                            (why == ELOOP ? std::string("it is a symbolic link (refused; its "
@@ -153,7 +159,15 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create the output folder " + dir + ": " + ec.message());
-  const std::string head = first_line(plan) + "\nwall_time,status,message," + plan.header() + "\n";
+  // The fingerprint of every file the cases read (force profiles), one line each after
+  // the first: a file changed between a kill and the resume would make the cases run
+  // after it differ from those before (docs/sweeps.md, "Resuming").
+  const auto hashes = plan.file_hashes();
+  std::string file_lines;
+  for (const auto& [file, hash] : hashes)
+    file_lines += "# file sha256 " + hash + " " + file_line_name(file) + "\n";
+  const std::string head =
+      first_line(plan) + "\n" + file_lines + "wall_time,status,message," + plan.header() + "\n";
   std::uintmax_t keep = 0;
   if (fs::is_symlink(path_, ec))
     throw_cannot_write(path_, ELOOP);  // not even read: it is not this sweep's journal
@@ -175,9 +189,10 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
                          "to discard its finished cases and start again, or use another "
                          "output folder");
     }
+    check_files(text.substr(eol == std::string::npos ? text.size() : eol + 1), hashes);
     if (text.compare(0, head.size(), head) != 0)
       throw SweepChanged(path_ + ": its column line differs from this sweep's; run with --restart");
-    std::size_t pos = head.size(), line = 3;
+    std::size_t pos = head.size(), line = 3 + hashes.size();
     keep = pos;
     while (pos < text.size()) {
       const std::size_t end = text.find('\n', pos);
@@ -242,6 +257,40 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
       fd_ = -1;
       throw;
     }
+  }
+}
+
+// The files' lines of a journal (`rest`: what follows its first line) against their
+// content now: a file changed, gone, or without a fingerprint (a journal of an earlier
+// multilift) is refused, naming it, before any case is resumed.
+void SweepJournal::check_files(const std::string& rest,
+                               const std::vector<std::pair<std::string, std::string>>& now) const {
+  std::map<std::string, std::string> recorded;
+  const std::string tag = "# file sha256 ";
+  for (std::size_t pos = 0; rest.compare(pos, tag.size(), tag) == 0;) {
+    const std::size_t end = rest.find('\n', pos);
+    if (end == std::string::npos) break;
+    const std::string l = rest.substr(pos + tag.size(), end - pos - tag.size());
+    const std::size_t space = l.find(' ');
+    if (space != std::string::npos) recorded[l.substr(space + 1)] = l.substr(0, space);
+    pos = end + 1;
+  }
+  for (const auto& [file, hash] : now) {
+    const auto it = recorded.find(file_line_name(file));
+    if (it == recorded.end())
+      throw SweepChanged(path_ + " holds no fingerprint of " + file +
+                         ", which the cases read (the journal was started by an earlier "
+                         "multilift, or without that file): its finished cases cannot be "
+                         "known to match it. Run with --restart to run them all again");
+    if (it->second != hash)
+      throw SweepChanged(
+          "the file " + file + ", which the cases read, " +
+          (hash == "missing" ? std::string("cannot be read now")
+                             : "changed since the sweep was started (SHA-256 " + it->second +
+                                   " then, " + hash + " now)") +
+          ": the finished cases in " + path_ +
+          " ran with its old content. Restore it, or run with --restart to run every case "
+          "with the file as it is");
   }
 }
 

@@ -409,3 +409,19 @@ def test_a_killed_scheduler_is_said_in_one_line(files, tmp_path):
             if proc is not None and proc.poll() is None:
                 proc.kill()
                 proc.wait()
+
+
+def test_a_worker_whose_force_profile_differs_refuses_the_plan(tmp_path):
+    # Before: a Dask worker read whatever file it found at the path, so the cases it ran
+    # could be those of another profile.
+    profile = tmp_path / "gust.csv"
+    profile.write_text("0,0,0,0\n0.5,1,0,0\n")
+    base = tmp_path / "base.yaml"
+    base.write_text(read(BASE, "r") + "\nenvironment:\n  forces:\n    - {file: gust.csv}\n")
+    s = tmp_path / "study.yaml"
+    s.write_text(f"base: {base}\nset: {{duration: 0.1}}\ngrid:\n  controller.gains.epsilon: [0.2]\n")
+    blob = core.SweepPlan.load(str(s)).blob
+    assert len(core.SweepPlan.from_blob(blob)) == 1  # the same file: the same plan
+    profile.write_text("0,0,0,0\n0.5,2,0,0\n")
+    with pytest.raises(RuntimeError, match="differs from the one the sweep started with"):
+        core.SweepPlan.from_blob(blob)

@@ -150,3 +150,35 @@ def test_every_rejection_of_a_sweep_file_keeps_its_message(tmp_path):
             different.append(f"{case['file']!r}:\n  recorded {case['status']} {case['stderr']}"
                              f"  now      {r.returncode} {r.stderr}")
     assert not different, "\n".join(different)
+
+
+def test_a_force_profile_changed_before_a_resume_is_refused(tmp_path):
+    # Before: the changed file was read by the cases run after the resume (114 of 200
+    # rows then differed from a fresh sweep), and nothing said so.
+    profile = tmp_path / "gust.csv"
+    profile.write_text("t,F_x,F_y,F_z\n0,0,0,0\n0.5,1,0,0\n")
+    base = tmp_path / "base.yaml"
+    base.write_text(open(PAPER, encoding="utf-8").read()
+                    + "\nenvironment:\n  forces:\n    - {file: gust.csv}\n")
+    s = tmp_path / "study.yaml"
+    s.write_text(f"base: {base}\nset: {{duration: 0.2}}\n"
+                 "grid:\n  controller.gains.epsilon: [0.2, 0.9]\n")
+    out = tmp_path / "o"
+    first = run("sweep", s, "-o", out, "--no-report")
+    assert first.returncode == 0, first.stderr
+    journal = (out / "journal.csv").read_text().splitlines()
+    assert journal[1].startswith("# file sha256 ") and journal[1].endswith(f'"{profile}"')
+    # The same file again: resumed.
+    again = run("sweep", s, "-o", out, "--no-report")
+    assert again.returncode == 0 and "resumed: 2 of 2" in again.stderr, again.stderr
+    profile.write_text("t,F_x,F_y,F_z\n0,0,0,0\n0.5,2,0,0\n")
+    changed = run("sweep", s, "-o", out, "--no-report")
+    assert changed.returncode == 2, changed.stderr
+    assert f"the file {profile}, which the cases read, changed" in changed.stderr
+    assert "--restart" in changed.stderr
+    profile.unlink()
+    gone = run("sweep", s, "-o", out, "--no-report")
+    assert gone.returncode == 2 and str(profile) in gone.stderr, gone.stderr
+    profile.write_text("t,F_x,F_y,F_z\n0,0,0,0\n0.5,2,0,0\n")
+    restarted = run("sweep", s, "-o", out, "--no-report", "--restart")
+    assert restarted.returncode == 0, restarted.stderr

@@ -5,6 +5,7 @@
 // name to the factory that builds it from a scenario (null when the scenario does not
 // ask for it).
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "multilift/control/input_source.hpp"
@@ -14,6 +15,10 @@
 namespace multilift {
 
 struct Scenario;
+
+// The files the force profiles of `s` read (environment.forces[i].file, relative to the
+// scenario's folder), in order; empty without any.
+std::vector<std::string> force_profile_files(const Scenario& s);
 
 class Disturbance {
  public:

@@ -79,6 +79,13 @@ class SweepPlan {
   // Runs case i; never throws for a failing case (its status says why).
   CaseResult run(std::size_t i, const CaseOptions& options = {}) const;
 
+  // The files the cases read (force profiles), as they are named to the loader: those of
+  // the base scenario with `set`, and of each grid value and choice (a continuous draw
+  // names no file). Sorted, each once. A resumed journal holds their SHA-256.
+  const std::vector<std::string>& files() const { return files_; }
+  // "PATH" -> its SHA-256 now (or "missing" when it cannot be read), in files() order.
+  std::vector<std::pair<std::string, std::string>> file_hashes() const;
+
  private:
   struct Draws;
   ScenarioDocument document(std::size_t i, std::vector<std::string>* cells) const;
@@ -87,6 +94,9 @@ class SweepPlan {
   std::string hash_;
   std::size_t grid_points_ = 1, n_ = 0;
   std::vector<std::string> columns_;
+  std::vector<std::string> files_;
+  // The hashes the blob carried (a Dask worker's plan): checked against its own files.
+  std::vector<std::pair<std::string, std::string>> blob_hashes_;
   std::unique_ptr<ScenarioDocument> base_;  // after `set`
   std::unique_ptr<std::mutex> base_mutex_;  // copying the base tree is not thread-safe
 };

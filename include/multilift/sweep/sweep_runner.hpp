@@ -52,6 +52,8 @@ class SweepJournal {
 
  private:
   void write_line(const std::string& line);  // under mutex_, or from the constructor
+  void check_files(const std::string& rest,
+                   const std::vector<std::pair<std::string, std::string>>& now) const;
   struct Entry {
     bool present = false;
     std::string row, status, message;

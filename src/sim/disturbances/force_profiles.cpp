@@ -116,18 +116,25 @@ class ForceProfiles final : public Disturbance {
 
 }  // namespace
 
-std::unique_ptr<Disturbance> make_force_profiles(const Scenario& s, const Model&) {
-  if (!s.has_environment || s.environment.forces.empty()) return nullptr;
+std::vector<std::string> force_profile_files(const Scenario& s) {
+  std::vector<std::string> paths;
+  if (!s.has_environment) return paths;
   const std::filesystem::path base =
       s.source.empty() ? std::filesystem::path(".") : std::filesystem::path(s.source).parent_path();
-  std::vector<Profile> profiles;
-  for (std::size_t i = 0; i < s.environment.forces.size(); ++i) {
-    const ForceProfileSpec& f = s.environment.forces[i];
+  for (const ForceProfileSpec& f : s.environment.forces) {
     const std::filesystem::path file(f.file);
-    const std::string path = (file.is_absolute() ? file : base / file).string();
-    profiles.push_back(
-        read_profile(f, path, "environment.forces." + std::to_string(i + 1) + ".file"));
+    paths.push_back((file.is_absolute() ? file : base / file).string());
   }
+  return paths;
+}
+
+std::unique_ptr<Disturbance> make_force_profiles(const Scenario& s, const Model&) {
+  if (!s.has_environment || s.environment.forces.empty()) return nullptr;
+  const std::vector<std::string> paths = force_profile_files(s);
+  std::vector<Profile> profiles;
+  for (std::size_t i = 0; i < s.environment.forces.size(); ++i)
+    profiles.push_back(read_profile(s.environment.forces[i], paths[i],
+                                    "environment.forces." + std::to_string(i + 1) + ".file"));
   return std::make_unique<ForceProfiles>(std::move(profiles));
 }
 
