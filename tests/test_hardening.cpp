@@ -331,3 +331,34 @@ INSTANTIATE_TEST_SUITE_P(Writers, FullDisk,
                          [](const auto& info) {
                            return info.param == CsvWriter::Writer::thread ? "Thread" : "Process";
                          });
+
+// summary.json with a million figures (those of about 80,000 vehicles): filled by
+// operator[] it took time quadratic in their number (a linear search per name, 5·10^11
+// string comparisons here, hours: the test's time limit, 600 s, ends it); now linear. Names
+// given twice keep the first one's place and the last one's value, as before.
+TEST(SummaryJson, ManyFiguresAreWrittenInLinearTimeAndInOrder) {
+  using namespace multilift;
+  const Scenario s = load_scenario_file(std::string(MULTILIFT_SOURCE_DIR) +
+                                        "/scenarios/paper-relative-n4.yaml");
+  const Simulator sim(s);
+  RunOutcome outcome;
+  outcome.ok = true;
+  outcome.final_state = sim.state();
+  Figures figures;
+  for (std::size_t i = 0; i < 1000000; ++i) figures.emplace_back("peak_e_" + std::to_string(i), 1.0);
+  outcome.diagnostics = {{"peak_e_7", 2.0}, {"min_tension", 3.0}};
+  const std::string all = summary_json(s, outcome, figures, sim.schema());
+  // The object "figures" (its names are listed again in "figures_over").
+  const auto from = all.find("\"figures\": {"), to = all.find("\"figures_over\"");
+  ASSERT_NE(from, std::string::npos);
+  ASSERT_NE(to, std::string::npos);
+  const std::string text = all.substr(from, to - from);
+  const auto first = text.find("\"peak_e_0\"");
+  const auto seventh = text.find("\"peak_e_7\": 2");
+  ASSERT_NE(first, std::string::npos);
+  ASSERT_NE(seventh, std::string::npos);
+  EXPECT_LT(first, seventh);
+  EXPECT_LT(seventh, text.find("\"peak_e_8\""));
+  EXPECT_EQ(text.find("\"peak_e_7\"", seventh + 1), std::string::npos);
+  EXPECT_NE(text.find("\"min_tension\": 3"), std::string::npos);
+}

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "json_archive.hpp"
 #include "multilift/version.hpp"
@@ -67,6 +68,28 @@ ordered_json state_object(const State& x) {
   return j;
 }
 
+// The figures as one object, a later one of the same name replacing the value of the
+// first in its place. ordered_json's operator[] finds a key by a linear search, so
+// filling it that way took time quadratic in the number of figures, which grows with
+// the vehicles (peak and final of every error column: 40,000 vehicles took 35 s, 120,000
+// more than 200 s and 6 GB). Here each name is found in a hash map and the pair appended
+// to the object's vector directly: linear.
+ordered_json figures_object(const Figures& figures, const Figures& diagnostics) {
+  ordered_json f = ordered_json::object();
+  auto& pairs = f.get_ref<ordered_json::object_t&>();
+  std::unordered_map<std::string, std::size_t> at;
+  at.reserve(figures.size() + diagnostics.size());
+  for (const Figures* list : {&figures, &diagnostics})
+    for (const auto& [name, value] : *list) {
+      const auto [it, added] = at.emplace(name, pairs.size());
+      if (added)
+        pairs.ordered_json::object_t::Container::emplace_back(name, value);
+      else
+        (pairs.begin() + static_cast<std::ptrdiff_t>(it->second))->second = value;
+    }
+  return f;
+}
+
 ordered_json log_object(const LogSchema& schema) {
   ordered_json channels = ordered_json::array();
   for (const LogSchema::Entry& e : schema.channels()) {
@@ -120,10 +143,7 @@ ordered_json summary_object(const Scenario& resolved, const RunOutcome& outcome,
   j["scenario_file"] = resolved.source;
   j["scenario"] = scenario_object(resolved);
   j["final_state"] = state_object(outcome.final_state);
-  ordered_json f = ordered_json::object();
-  for (const auto& [name, value] : figures) f[name] = value;
-  for (const auto& [name, value] : outcome.diagnostics) f[name] = value;
-  j["figures"] = f;
+  j["figures"] = figures_object(figures, outcome.diagnostics);
   // Which figures follow every step and which only the logged rows: min_tension (every
   // step) can be lower than logged_tension_min (the rows), docs/model.md §12.
   ordered_json over_steps = ordered_json::array(), over_rows = ordered_json::array();
