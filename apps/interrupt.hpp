@@ -10,6 +10,16 @@ namespace multilift::cli {
 
 // Installs the handlers; the flag stays set once a signal came.
 void catch_interrupts();
+// Between set_loading(true) and set_loading(false) the command only reads its input: a
+// signal then ends it at once, exit 130 with a message (docs/hardening.md, "Signals").
+void set_loading(bool loading);
+// set_loading(true) for a scope.
+struct Loading {
+  Loading() { set_loading(true); }
+  ~Loading() { set_loading(false); }
+  Loading(const Loading&) = delete;
+  Loading& operator=(const Loading&) = delete;
+};
 const std::atomic<bool>& interrupt_flag();
 inline bool interrupted() {
   return interrupt_flag().load(std::memory_order_relaxed);

@@ -202,7 +202,10 @@ int report_status(const std::string& dir, int status, double at = -1.0, bool plo
 int run_command(const std::string& path, const std::vector<std::string>& sets, std::string out_dir,
                 bool report, const CostLimits& limits) {
   Prepared p;
-  if (!prepare(path, sets, p, limits)) return exit_bad_input;
+  {
+    const cli::Loading loading;  // a signal while the scenario is read ends the command
+    if (!prepare(path, sets, p, limits)) return exit_bad_input;
+  }
   const Scenario& s = p.scenario;
   Simulator& sim = *p.sim;
   std::string stride_warning;

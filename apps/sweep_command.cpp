@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <optional>
 
 #include "interrupt.hpp"
 #include "multilift/io/run_folder.hpp"
@@ -117,6 +118,9 @@ std::string sweep_cost_error(const SweepPlan& plan, const CostLimits& limits) {
 }  // namespace
 
 int sweep_command(const SweepArgs& a) {
+  // A signal while the sweep is read and its cost added ends the command at once: nothing
+  // is written before the output folder is made, below.
+  std::optional<Loading> loading(std::in_place);
   std::unique_ptr<SweepPlan> plan;
   try {
     plan = std::make_unique<SweepPlan>(SweepPlan::load(a.path));
@@ -152,6 +156,7 @@ int sweep_command(const SweepArgs& a) {
     std::cerr << "multilift: error: " << terminal_text(a.path + ": " + why) << "\n";
     return 2;
   }
+  loading.reset();
   const std::string out =
       a.output.empty() ? (std::filesystem::path("results") / "sweeps" / plan->spec().name).string()
                        : a.output;

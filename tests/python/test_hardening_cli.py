@@ -658,6 +658,33 @@ def test_a_force_profile_that_is_not_a_regular_file_is_refused_at_once(tmp_path)
         assert not (tmp_path / "out" / "trajectory.csv").exists()
 
 
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_a_signal_while_the_input_is_read_ends_the_command_at_once(tmp_path, command):
+    # Before: the first SIGTERM was noted and the load went on to its end (seconds for a
+    # large force profile), then the command exited 130 without a word.
+    profile = tmp_path / "long.csv"
+    with open(profile, "w", encoding="utf-8") as fh:  # 1.2 million rows, about 30 MB
+        for k in range(1_200_000):
+            fh.write(f"{k * 1e-3:.3f},0.125,-0.25,0.0625\n")
+    scenario = tmp_path / "with-profile.yaml"
+    scenario.write_text(open(PAPER, encoding="utf-8").read()
+                        + f"\nenvironment:\n  forces:\n    - {{file: '{profile}'}}\n")
+    target = scenario
+    if command == "sweep":
+        target = tmp_path / "study.yaml"
+        target.write_text(f"base: {scenario}\ngrid:\n  controller.gains.epsilon: [0.2, 0.3]\n")
+    out = tmp_path / "out"
+    p = subprocess.Popen([BIN, command, str(target), "-o", str(out), "--no-report"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wait_for_handler(p.pid, signal.SIGTERM)
+    time.sleep(0.05)
+    p.send_signal(signal.SIGTERM)
+    _, stderr = p.communicate(timeout=120)
+    assert p.returncode == 130, stderr
+    assert "interrupted while reading the input; nothing was written" in stderr, stderr
+    assert not out.exists()
+
+
 def test_a_force_profile_beyond_the_size_limit_is_refused_before_it_is_read(tmp_path):
     big = tmp_path / "big.csv"
     with open(big, "wb") as fh:  # sparse: 40 MiB of nothing, read in no time if refused
