@@ -81,6 +81,19 @@ int dask_sweep(const SweepArgs& a, const std::string& out) {
 // as its run will). A case its file cannot make is left out: it runs as a failed case.
 // "" when within the limits, else why not.
 std::string sweep_cost_error(const SweepPlan& plan, const CostLimits& limits) {
+  // The table first, from the number of cases alone: journal.csv and cases.csv hold a
+  // row of every case (at most 25 bytes a cell), and the sweep keeps the rows in memory
+  // as well. `random.samples: 1e8` needed about 15 GB, and adding the cases' costs
+  // below would have taken hours before saying anything.
+  const double table = 2.0 * static_cast<double>(plan.size()) *
+                       static_cast<double>(plan.columns().size()) * 25.0;
+  if (table > limits.output)
+    return "its " + std::to_string(plan.size()) + " cases (grid points " +
+           std::to_string(plan.grid_points()) + " x random.samples " +
+           std::to_string(plan.spec().samples) + ") take up to " + number_text(table) +
+           " bytes of journal.csv and cases.csv (" + std::to_string(plan.columns().size()) +
+           " columns of at most 25 bytes, in each file), held in memory as well, more than the "
+           "limit of " + shortest(limits.output) + " (fewer cases; --max-output raises the limit)";
   const bool full = plan.spec().save == SweepSpec::Save::full;
   double steps = 0.0, points = 0.0, bytes = 0.0;
   for (std::size_t i = 0; i < plan.size(); ++i) {

@@ -609,6 +609,18 @@ def test_a_second_sweep_into_a_folder_in_use_is_refused_at_once(tmp_path):
     assert all(line.count(",") >= 3 for line in lines[1:])
 
 
+def test_a_sweep_of_too_many_cases_is_refused_at_once_by_its_table(tmp_path):
+    # Before: random.samples 1e8 went on to add the costs of its cases (hours) and needed
+    # about 15 GB for its table.
+    sweep = tmp_path / "many.yaml"
+    sweep.write_text(f"base: {PAPER}\nset: {{duration: 0.001}}\nrandom:\n  samples: 1e8\n"
+                     "  axes:\n    payload.mass: {uniform: [0.3, 0.5]}\n")
+    r = run("sweep", sweep, "-o", tmp_path / "out", timeout=60)
+    assert r.returncode == 2, r.stderr
+    assert "random.samples 100000000" in r.stderr and "--max-output" in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
+
+
 # Inputs of the fuzz corpus beyond the physical range, with the line and key refused.
 PHYSICAL_RANGE = {
     "payload-mass-1e308.yaml": ("6: payload.mass:", "from 1e-9 to 1e9 kg"),
