@@ -28,6 +28,7 @@ another one, and each case is counted once.
 This module is also the command that `multilift sweep --scheduler ADDRESS` runs:
 
     python3 -m multilift.sweep SWEEP.yaml --output DIR --scheduler ADDRESS [--restart] [--write-cases]
+    python3 -m multilift.sweep SWEEP.yaml --scheduler ADDRESS --check-address   # exit 0, or 2 and why
 
 The module is callable: `multilift.sweep(...)` is `multilift.sweep.sweep(...)`, so the
 name works both as the function and, for `import multilift.sweep`, as the module.
