@@ -311,7 +311,9 @@ TEST_P(FullDisk, TheFileIsCutBackToItsLastWholeRow) {
   }
   ::setrlimit(RLIMIT_FSIZE, &old);
   std::signal(SIGXFSZ, previous);
-  EXPECT_NE(error.find("cannot write " + path + ": File too large"), std::string::npos) << error;
+  EXPECT_NE(error.find("file size limit reached writing " + path + " (File too large"),
+            std::string::npos)
+      << error;
   std::ifstream in(path);
   std::string line;
   std::size_t rows = 0, bytes = 0;
