@@ -253,9 +253,9 @@ def wait_until_reading_stdin(proc, timeout=30.0):
 @pytest.mark.parametrize("command", ["validate", "run"])
 def test_ctrl_c_ends_validate_at_once_and_is_caught_by_run(command, tmp_path):
     """Both wait in read() on a pipe that stays open. validate writes no file, so SIGINT
-    takes its default action and ends it; run catches it (the flag is read once the
-    scenario has been read), so it is still there until the scenario arrives, then stops
-    at its first step with exit 130."""
+    takes its default action and ends it; run catches it and, having written nothing
+    while it reads its input, ends at once with exit 130 and says so (before, it waited
+    for the scenario to arrive and stopped at its first step)."""
     args = [BIN, command, "/dev/stdin"] + (["--no-report", "-o", str(tmp_path / "out")]
                                           if command == "run" else [])
     proc = subprocess.Popen(args, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
@@ -266,12 +266,10 @@ def test_ctrl_c_ends_validate_at_once_and_is_caught_by_run(command, tmp_path):
         assert proc.wait(timeout=10) == -signal.SIGINT
         proc.stdin.close()
     else:
-        time.sleep(0.5)
-        assert proc.poll() is None
-        with open(PAPER, "rb") as fh:
-            proc.stdin.write(fh.read())
+        assert proc.wait(timeout=10) == 130
+        assert b"interrupted while reading the input" in proc.stderr.read()
         proc.stdin.close()
-        assert proc.wait(timeout=30) == 130, proc.stderr.read()
+        assert not (tmp_path / "out").exists()
     proc.stderr.close()
 
 
