@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <optional>
 
 #include "interrupt.hpp"
 #include "multilift/io/run_folder.hpp"
@@ -80,6 +81,19 @@ int dask_sweep(const SweepArgs& a, const std::string& out) {
 // as its run will). A case its file cannot make is left out: it runs as a failed case.
 // "" when within the limits, else why not.
 std::string sweep_cost_error(const SweepPlan& plan, const CostLimits& limits) {
+  // The table first, from the number of cases alone: journal.csv and cases.csv hold a
+  // row of every case (at most 25 bytes a cell), and the sweep keeps the rows in memory
+  // as well. `random.samples: 1e8` needed about 15 GB, and adding the cases' costs
+  // below would have taken hours before saying anything.
+  const double table = 2.0 * static_cast<double>(plan.size()) *
+                       static_cast<double>(plan.columns().size()) * 25.0;
+  if (table > limits.output)
+    return "its " + std::to_string(plan.size()) + " cases (grid points " +
+           std::to_string(plan.grid_points()) + " x random.samples " +
+           std::to_string(plan.spec().samples) + ") take up to " + number_text(table) +
+           " bytes of journal.csv and cases.csv (" + std::to_string(plan.columns().size()) +
+           " columns of at most 25 bytes, in each file), held in memory as well, more than the "
+           "limit of " + shortest(limits.output) + " (fewer cases; --max-output raises the limit)";
   const bool full = plan.spec().save == SweepSpec::Save::full;
   double steps = 0.0, points = 0.0, bytes = 0.0;
   for (std::size_t i = 0; i < plan.size(); ++i) {
@@ -117,6 +131,9 @@ std::string sweep_cost_error(const SweepPlan& plan, const CostLimits& limits) {
 }  // namespace
 
 int sweep_command(const SweepArgs& a) {
+  // A signal while the sweep is read and its cost added ends the command at once: nothing
+  // is written before the output folder is made, below.
+  std::optional<Loading> loading(std::in_place);
   std::unique_ptr<SweepPlan> plan;
   try {
     plan = std::make_unique<SweepPlan>(SweepPlan::load(a.path));
@@ -128,11 +145,31 @@ int sweep_command(const SweepArgs& a) {
               << "\n";
     return 2;
   }
+  // --scheduler "" ran the sweep here, silently; a malformed address failed only after
+  // the folder was made (exit 1). Both are bad input, refused before anything is written
+  // (the Python module's check is the one the cluster's client applies).
+  if (a.scheduler_given) {
+    if (a.scheduler.find_first_not_of(" \t") == std::string::npos) {
+      std::cerr << "multilift: error: --scheduler needs the address of a Dask scheduler, e.g. "
+                   "tcp://host:8786, but was given an empty one (without --scheduler the "
+                   "cases run on this machine)\n";
+      return 2;
+    }
+    const int rc = run_python_module("multilift.sweep",
+                                     {a.path, "--scheduler", a.scheduler, "--check-address"}, false);
+    if (rc == -1) {
+      std::cerr << "multilift: error: --scheduler needs the Python package multilift with "
+                   "python3-distributed (apt-get install python3-distributed)\n";
+      return 2;
+    }
+    if (rc != 0) return rc == 130 ? 130 : 2;  // the child said why
+  }
   // Before anything is written: a sweep of a million cases must not start for hours.
   if (const std::string why = sweep_cost_error(*plan, a.limits); !why.empty()) {
     std::cerr << "multilift: error: " << terminal_text(a.path + ": " + why) << "\n";
     return 2;
   }
+  loading.reset();
   const std::string out =
       a.output.empty() ? (std::filesystem::path("results") / "sweeps" / plan->spec().name).string()
                        : a.output;
@@ -157,7 +194,7 @@ int sweep_command(const SweepArgs& a) {
     return 3;
   }
   int status = 0;
-  if (!a.scheduler.empty()) {
+  if (a.scheduler_given) {
     status = dask_sweep(a, out);
     if (status != 0) return status;
   } else {

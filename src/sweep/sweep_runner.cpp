@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "multilift/io/summary_json.hpp"
+#include "multilift/io/write_failure.hpp"
 #include "multilift/version.hpp"
 #include "../io/utf8.hpp"
 
@@ -129,6 +130,12 @@ std::string first_line(const SweepPlan& p) {
   return "# multilift sweep journal 1, hash " + p.hash() + ", cases " + std::to_string(p.size());
 }
 
+// A file's name on its journal line: JSON-quoted, so that a name holding a line break or
+// a control character keeps the line whole.
+std::string file_line_name(const std::string& path) {
+  return json(path).dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
 [[noreturn]] void throw_cannot_write(const std::string& path, int why) {
   throw std::runtime_error("cannot write " + path + ": " +
                            (why == ELOOP ? std::string("it is a symbolic link (refused; its "
@@ -152,7 +159,15 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create the output folder " + dir + ": " + ec.message());
-  const std::string head = first_line(plan) + "\nwall_time,status,message," + plan.header() + "\n";
+  // The fingerprint of every file the cases read (force profiles), one line each after
+  // the first: a file changed between a kill and the resume would make the cases run
+  // after it differ from those before (docs/sweeps.md, "Resuming").
+  const auto hashes = plan.file_hashes();
+  std::string file_lines;
+  for (const auto& [file, hash] : hashes)
+    file_lines += "# file sha256 " + hash + " " + file_line_name(file) + "\n";
+  const std::string head =
+      first_line(plan) + "\n" + file_lines + "wall_time,status,message," + plan.header() + "\n";
   std::uintmax_t keep = 0;
   if (fs::is_symlink(path_, ec))
     throw_cannot_write(path_, ELOOP);  // not even read: it is not this sweep's journal
@@ -174,9 +189,10 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
                          "to discard its finished cases and start again, or use another "
                          "output folder");
     }
+    check_files(text.substr(eol == std::string::npos ? text.size() : eol + 1), hashes);
     if (text.compare(0, head.size(), head) != 0)
       throw SweepChanged(path_ + ": its column line differs from this sweep's; run with --restart");
-    std::size_t pos = head.size(), line = 3;
+    std::size_t pos = head.size(), line = 3 + hashes.size();
     keep = pos;
     while (pos < text.size()) {
       const std::size_t end = text.find('\n', pos);
@@ -231,20 +247,77 @@ SweepJournal::SweepJournal(const SweepPlan& plan, const std::string& dir, bool r
     ::close(fd);
     throw_cannot_write(path_, why);
   }
-  file_ = ::fdopen(fd, keep == 0 ? "wb" : "ab");
-  if (!file_) {
-    const int why = errno;
-    ::close(fd);
-    throw_cannot_write(path_, why);
-  }
+  fd_ = fd;
+  committed_ = static_cast<std::int64_t>(keep);
   if (keep == 0) {
-    std::fputs(head.c_str(), file_);
-    std::fflush(file_);
+    try {
+      write_line(head);
+    } catch (...) {
+      ::close(fd_);  // the destructor of a constructor that throws does not run
+      fd_ = -1;
+      throw;
+    }
+  }
+}
+
+// The files' lines of a journal (`rest`: what follows its first line) against their
+// content now: a file changed, gone, or without a fingerprint (a journal of an earlier
+// multilift) is refused, naming it, before any case is resumed.
+void SweepJournal::check_files(const std::string& rest,
+                               const std::vector<std::pair<std::string, std::string>>& now) const {
+  std::map<std::string, std::string> recorded;
+  const std::string tag = "# file sha256 ";
+  for (std::size_t pos = 0; rest.compare(pos, tag.size(), tag) == 0;) {
+    const std::size_t end = rest.find('\n', pos);
+    if (end == std::string::npos) break;
+    const std::string l = rest.substr(pos + tag.size(), end - pos - tag.size());
+    const std::size_t space = l.find(' ');
+    if (space != std::string::npos) recorded[l.substr(space + 1)] = l.substr(0, space);
+    pos = end + 1;
+  }
+  for (const auto& [file, hash] : now) {
+    const auto it = recorded.find(file_line_name(file));
+    if (it == recorded.end())
+      throw SweepChanged(path_ + " holds no fingerprint of " + file +
+                         ", which the cases read (the journal was started by an earlier "
+                         "multilift, or without that file): its finished cases cannot be "
+                         "known to match it. Run with --restart to run them all again");
+    if (it->second != hash)
+      throw SweepChanged(
+          "the file " + file + ", which the cases read, " +
+          (hash == "missing" ? std::string("cannot be read now")
+                             : "changed since the sweep was started (SHA-256 " + it->second +
+                                   " then, " + hash + " now)") +
+          ": the finished cases in " + path_ +
+          " ran with its old content. Restore it, or run with --restart to run every case "
+          "with the file as it is");
   }
 }
 
 SweepJournal::~SweepJournal() {
-  if (file_) std::fclose(file_);
+  if (fd_ >= 0) ::close(fd_);
+}
+
+// Whole lines or nothing: a write that fails part way (a full disk, a file size limit)
+// is cut back to the end of the last whole line, so that the journal stays one that
+// the same command resumes, and the error says which file and why.
+void SweepJournal::write_line(const std::string& line) {
+  const char* p = line.data();
+  std::size_t left = line.size();
+  while (left > 0) {
+    const ssize_t k = ::write(fd_, p, left);
+    if (k < 0 && errno == EINTR) continue;
+    if (k < 0) {
+      const int why = errno;
+      (void)::ftruncate(fd_, static_cast<off_t>(committed_));
+      throw std::runtime_error(write_failure(path_, why) +
+                               "; the journal ends at its last whole entry, and the same "
+                               "command resumes the sweep");
+    }
+    p += k;
+    left -= static_cast<std::size_t>(k);
+  }
+  committed_ += static_cast<std::int64_t>(line.size());
 }
 
 std::size_t SweepJournal::finished_count() const {
@@ -271,8 +344,7 @@ bool SweepJournal::append(const CaseResult& r) {
   std::snprintf(wall, sizeof wall, "%.6g", r.wall);
   const std::string line =
       std::string(wall) + "," + e.status + "," + quote(e.message) + "," + e.row + "\n";
-  if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0)
-    throw std::runtime_error("cannot write " + path_);
+  write_line(line);
   entries_[r.index] = std::move(e);
   done_[r.index] = 1;
   return true;

@@ -253,9 +253,9 @@ def wait_until_reading_stdin(proc, timeout=30.0):
 @pytest.mark.parametrize("command", ["validate", "run"])
 def test_ctrl_c_ends_validate_at_once_and_is_caught_by_run(command, tmp_path):
     """Both wait in read() on a pipe that stays open. validate writes no file, so SIGINT
-    takes its default action and ends it; run catches it (the flag is read once the
-    scenario has been read), so it is still there until the scenario arrives, then stops
-    at its first step with exit 130."""
+    takes its default action and ends it; run catches it and, having written nothing
+    while it reads its input, ends at once with exit 130 and says so (before, it waited
+    for the scenario to arrive and stopped at its first step)."""
     args = [BIN, command, "/dev/stdin"] + (["--no-report", "-o", str(tmp_path / "out")]
                                           if command == "run" else [])
     proc = subprocess.Popen(args, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
@@ -266,12 +266,10 @@ def test_ctrl_c_ends_validate_at_once_and_is_caught_by_run(command, tmp_path):
         assert proc.wait(timeout=10) == -signal.SIGINT
         proc.stdin.close()
     else:
-        time.sleep(0.5)
-        assert proc.poll() is None
-        with open(PAPER, "rb") as fh:
-            proc.stdin.write(fh.read())
+        assert proc.wait(timeout=10) == 130
+        assert b"interrupted while reading the input" in proc.stderr.read()
         proc.stdin.close()
-        assert proc.wait(timeout=30) == 130, proc.stderr.read()
+        assert not (tmp_path / "out").exists()
     proc.stderr.close()
 
 
@@ -493,7 +491,35 @@ def test_a_file_size_limit_is_reported_in_the_summary_not_a_signal_death(tmp_pat
                        capture_output=True, text=True, preexec_fn=limit)
     assert r.returncode == 3, r.stderr
     assert "too large" in r.stderr.lower(), r.stderr
+    assert f"file size limit reached writing {out / 'trajectory.csv'}" in r.stderr, r.stderr
     assert_summary_says_the_csv_is_incomplete(out, r.stderr)
+
+
+def test_a_file_size_limit_stops_a_sweep_cleanly_and_its_journal_resumes(tmp_path):
+    # Before: SIGXFSZ killed the sweep (exit 153, no message), the journal ended mid-line.
+    sweep = tmp_path / "limited.yaml"
+    sweep.write_text(f"name: limited\nbase: {PAPER}\nset: {{duration: 0.05}}\n"
+                     "grid:\n  controller.gains.epsilon: {linspace: [0.2, 0.9, 60]}\n")
+    whole = run("sweep", sweep, "-o", tmp_path / "whole", "--jobs", "1", "--no-report")
+    assert whole.returncode == 0, whole.stderr
+
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_DFL)  # as `ulimit -f` leaves it
+        resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
+
+    out = tmp_path / "limited"
+    r = subprocess.run([BIN, "sweep", str(sweep), "-o", str(out), "--jobs", "1", "--no-report"],
+                       capture_output=True, text=True, preexec_fn=limit, timeout=300)
+    assert r.returncode == 3, (r.returncode, r.stderr)
+    assert f"file size limit reached writing {out / 'journal.csv'}" in r.stderr, r.stderr
+    text = (out / "journal.csv").read_text()
+    assert 0 < len(text) <= 4096 and text.endswith("\n"), text[-200:]
+    finished = text.count("\n") - 2
+    assert 0 < finished < 60
+    resumed = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report")
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"resumed: {finished} of 60" in resumed.stderr, resumed.stderr
+    assert (out / "cases.csv").read_bytes() == (tmp_path / "whole" / "cases.csv").read_bytes()
 
 
 def test_a_killed_writer_is_reported_in_the_summary(tmp_path):
@@ -581,6 +607,42 @@ def test_a_second_sweep_into_a_folder_in_use_is_refused_at_once(tmp_path):
     assert all(line.count(",") >= 3 for line in lines[1:])
 
 
+def test_a_sweep_of_too_many_cases_is_refused_at_once_by_its_table(tmp_path):
+    # Before: random.samples 1e8 went on to add the costs of its cases (hours) and needed
+    # about 15 GB for its table.
+    sweep = tmp_path / "many.yaml"
+    sweep.write_text(f"base: {PAPER}\nset: {{duration: 0.001}}\nrandom:\n  samples: 1e8\n"
+                     "  axes:\n    payload.mass: {uniform: [0.3, 0.5]}\n")
+    r = run("sweep", sweep, "-o", tmp_path / "out", timeout=60)
+    assert r.returncode == 2, r.stderr
+    assert "random.samples 100000000" in r.stderr and "--max-output" in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+# Inputs of the fuzz corpus beyond the physical range, with the line and key refused.
+PHYSICAL_RANGE = {
+    "payload-mass-1e308.yaml": ("6: payload.mass:", "from 1e-9 to 1e9 kg"),
+    "inertia-subnormal.yaml": ("10: vehicles.1.inertia:", "from 1e-15 to 1e15 kg m²"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(PHYSICAL_RANGE))
+def test_a_mass_or_inertia_beyond_the_physical_range_is_refused_at_load(tmp_path, name):
+    # Before: accepted, then the run failed at t = 0 with exit 1 ("not finite").
+    path = os.path.join(ROOT, "tests", "data", "fuzz", "scenario", name)
+    where, expected = PHYSICAL_RANGE[name]
+    for command in (["validate", path], ["run", path, "-o", tmp_path / "out", "--no-report"]):
+        r = run(*command)
+        assert r.returncode == 2, r.stderr
+        assert f"{path}:{where}" in r.stderr and expected in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
+    # The same bounds for --set, naming the key.
+    for key, value in (("vehicles.2.mass", "1e-12"), ("payload.mass", "2e9"),
+                       ("vehicles.3.inertia", "[1e16, 1, 1]")):
+        r = run("validate", PAPER, "--set", f"{key}={value}")
+        assert r.returncode == 2 and key in r.stderr and "physical range" in r.stderr, r.stderr
+
+
 # ---- force-profile files: only regular files, of bounded size, never echoed -----------------
 def run_with_profile(tmp_path, path, quoted=None):
     """`run` of the paper's scenario with a force profile on the load, its file given as
@@ -604,6 +666,33 @@ def test_a_force_profile_that_is_not_a_regular_file_is_refused_at_once(tmp_path)
         assert b"is not a regular file" in r.stderr, r.stderr
         assert time.monotonic() - start < 30
         assert not (tmp_path / "out" / "trajectory.csv").exists()
+
+
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_a_signal_while_the_input_is_read_ends_the_command_at_once(tmp_path, command):
+    # Before: the first SIGTERM was noted and the load went on to its end (seconds for a
+    # large force profile), then the command exited 130 without a word.
+    profile = tmp_path / "long.csv"
+    with open(profile, "w", encoding="utf-8") as fh:  # 1.2 million rows, about 30 MB
+        for k in range(1_200_000):
+            fh.write(f"{k * 1e-3:.3f},0.125,-0.25,0.0625\n")
+    scenario = tmp_path / "with-profile.yaml"
+    scenario.write_text(open(PAPER, encoding="utf-8").read()
+                        + f"\nenvironment:\n  forces:\n    - {{file: '{profile}'}}\n")
+    target = scenario
+    if command == "sweep":
+        target = tmp_path / "study.yaml"
+        target.write_text(f"base: {scenario}\ngrid:\n  controller.gains.epsilon: [0.2, 0.3]\n")
+    out = tmp_path / "out"
+    p = subprocess.Popen([BIN, command, str(target), "-o", str(out), "--no-report"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wait_for_handler(p.pid, signal.SIGTERM)
+    time.sleep(0.05)
+    p.send_signal(signal.SIGTERM)
+    _, stderr = p.communicate(timeout=120)
+    assert p.returncode == 130, stderr
+    assert "interrupted while reading the input; nothing was written" in stderr, stderr
+    assert not out.exists()
 
 
 def test_a_force_profile_beyond_the_size_limit_is_refused_before_it_is_read(tmp_path):
@@ -653,6 +742,54 @@ def test_a_new_sweep_into_a_folder_drops_the_earlier_report(tmp_path):
     assert r.returncode == 0, r.stderr
     assert (out / "figures" / "notes.txt").read_text() == "mine"
     assert (out / "figures" / "success_map.png").exists()
+
+
+DYING_SAVE = """
+import os, signal, sys
+import matplotlib
+matplotlib.use("Agg")
+from matplotlib.figure import Figure
+from multilift import figures
+fig = Figure()
+fig.add_subplot().plot([0, 1], [1, 0])
+whole = fig.savefig
+def savefig_then_die(target, **kw):
+    whole(target, **kw)  # the figure complete, then a SIGKILL before it is in place
+    os.kill(os.getpid(), signal.SIGKILL)
+fig.savefig = savefig_then_die
+figures._save(fig, sys.argv[1], "snapshot")
+"""
+
+
+def test_a_report_killed_while_writing_a_figure_leaves_no_temporary_file(tmp_path):
+    # Before: figures/NAME.svg.tmp (or .png.tmp) was left by 2 of 10 kills of a report.
+    folder = tmp_path / "figures"
+    folder.mkdir()
+    r = subprocess.run([PYTHON, "-c", DYING_SAVE, str(folder)], env=python_env(),
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == -signal.SIGKILL, r.stderr
+    assert os.listdir(folder) == []
+
+
+def test_stale_temporary_figures_are_removed_by_the_next_report(tmp_path):
+    # A figures/ holding a file of the user is kept by the sweep; the NAME.tmp of a
+    # figure that a killed report (or a file system without O_TMPFILE) left in it goes
+    # at the next report, the user's files stay, even one ending in .tmp.
+    sweep = tmp_path / "small.yaml"
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.05}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2, 0.3]\n")
+    out = tmp_path / "sweep"
+    (out / "figures").mkdir(parents=True)
+    (out / "figures" / "notes.txt").write_text("mine")
+    (out / "figures" / "draft.tmp").write_text("mine too")
+    (out / "figures" / "success_map.svg.tmp").write_text("<svg")
+    (out / "figures" / "old_metric.png.tmp").write_bytes(b"\x89PN")
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", env=python_env())
+    assert r.returncode == 0, r.stderr
+    left = sorted(os.listdir(out / "figures"))
+    assert "notes.txt" in left and "draft.tmp" in left, left
+    assert not [n for n in left if n.endswith((".png.tmp", ".svg.tmp"))], left
+    assert "metrics_vs_controller_gains_epsilon.svg" in left, left
 
 
 # Edits of the journal's first entry: wall, status, message, then the cases.csv row
