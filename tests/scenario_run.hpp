@@ -52,16 +52,21 @@ class Recorder final : public SampleSink {
   ScenarioRun& r_;
 };
 
-inline ScenarioRun run_scenario(const std::string& name,
-                                const std::vector<std::string>& sets = {}) {
+// A scenario already loaded (and perhaps changed in code), run with every row kept.
+inline ScenarioRun run_scenario(const Scenario& s) {
   ScenarioRun r;
-  r.scenario = load_scenario_file(scenario_path(name), sets);
+  r.scenario = s;
   Simulator sim(r.scenario);
   r.columns = sim.schema().columns();
   Recorder rec(r);
   sim.run(&rec);
   r.outcome = sim.outcome();
   return r;
+}
+
+inline ScenarioRun run_scenario(const std::string& name,
+                                const std::vector<std::string>& sets = {}) {
+  return run_scenario(load_scenario_file(scenario_path(name), sets));
 }
 
 }  // namespace multilift::testing

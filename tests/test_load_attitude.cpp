@@ -164,17 +164,6 @@ std::vector<std::string> yawing_triangle() {
           "duration=20"};
 }
 
-ScenarioRun run(const Scenario& s) {
-  ScenarioRun r;
-  r.scenario = s;
-  Simulator sim(r.scenario);
-  r.columns = sim.schema().columns();
-  Recorder rec(r);
-  sim.run(&rec);
-  r.outcome = sim.outcome();
-  return r;
-}
-
 }  // namespace
 
 // From rest on the reference, the exact feedforward keeps the load on R_0d(t) during
@@ -185,11 +174,11 @@ ScenarioRun run(const Scenario& s) {
 // exact law must do better by a factor 1000 at least (it does by 1e12).
 TEST(LoadAttitude, AYawAlongWaypointsIsTrackedWithTheYawAccelerationTerm) {
   const Scenario s = load_scenario_file(scenario_path("rigid-triangle-n3"), yawing_triangle());
-  const ScenarioRun exact = run(s);
+  const ScenarioRun exact = run_scenario(s);
   ASSERT_TRUE(exact.outcome.ok) << exact.outcome.error;
   Scenario without = s;
   std::get<RigidBodySpec>(without.controller).config.yaw_acceleration = false;
-  const ScenarioRun dropped = run(without);
+  const ScenarioRun dropped = run_scenario(without);
   ASSERT_TRUE(dropped.outcome.ok) << dropped.outcome.error;
   double during_exact = 0.0, during_dropped = 0.0;  // largest |e_R0| while the yaw moves
   for (std::size_t k = 0; k < exact.rows.size(); ++k)
