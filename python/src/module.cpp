@@ -740,6 +740,8 @@ class PySimulator {
   void set_state(const py::dict& d) {
     State x = sim_->state();
     update_state(x, d);
+    // A state set without the observer's p̂ starts its estimate at 0 (docs/model.md §18).
+    if (!d.contains("p_hat")) sim_->start_controller_states(x);
     sim_->set_state(x);
   }
   double time() const { return sim_->time(); }

@@ -59,6 +59,13 @@ std::vector<ChannelGroup> integral_channel_groups(bool rigid) {
              "estimate of the force on the vehicle across its link Dhat_i, (17.3)"}}}};
 }
 
+// The disturbance observer's estimate (§18), after the integral terms'.
+std::vector<ChannelGroup> observer_channel_groups() {
+  return {{false,
+           {{"Fhat_y", "Fhat_y", 3, 1, "N",
+             "observer's estimate of the net external force on the load Fhat_y, (18.3)"}}}};
+}
+
 namespace {
 
 class ControlChannels final : public ChannelSource {
@@ -69,9 +76,12 @@ class ControlChannels final : public ChannelSource {
         n_(model.n()),
         rigid_(c.formation == Formation::rigid_body),
         integral_(c.has_integral),
+        observer_(c.has_observer),
         groups_(rigid_ ? rigid_body_channel_groups() : control_channel_groups()) {
     if (integral_)
       for (ChannelGroup& g : integral_channel_groups(rigid_)) groups_.push_back(std::move(g));
+    if (observer_)
+      for (ChannelGroup& g : observer_channel_groups()) groups_.push_back(std::move(g));
   }
 
   const std::vector<ChannelGroup>& groups() const override { return groups_; }
@@ -102,16 +112,18 @@ class ControlChannels final : public ChannelSource {
       put3(out_.e_Omega0);
       put3(out_.M_d);
     }
-    if (!integral_) return;
-    put3(out_.Dhat_y);
-    if (rigid_) put3(out_.Dhat_R0);
-    for (std::size_t i = 0; i < n_; ++i) put3(out_.vehicles[i].Dhat);
+    if (integral_) {
+      put3(out_.Dhat_y);
+      if (rigid_) put3(out_.Dhat_R0);
+      for (std::size_t i = 0; i < n_; ++i) put3(out_.vehicles[i].Dhat);
+    }
+    if (observer_) put3(out_.Fhat_y);
   }
 
  private:
   GeometricController controller_;
   std::size_t n_;
-  bool rigid_, integral_;
+  bool rigid_, integral_, observer_;
   std::vector<ChannelGroup> groups_;
   ControlOutput out_;
 };

@@ -214,9 +214,8 @@ void IntegralGains::describe(Archive& a, bool rigid_body) {
              limit_R0, Bound::non_negative);
 }
 
-std::vector<FactorBlock> controller_blocks(const ControllerConfig& c, std::size_t n) {
-  if (!c.has_integral) return {};
-  std::vector<FactorBlock> blocks;
+namespace {
+void integral_blocks(const ControllerConfig& c, std::size_t n, std::vector<FactorBlock>& blocks) {
   if (c.formation == Formation::rigid_body)
     blocks.push_back({"integral", euclidean_factor(6), 1, false, {}, {{"Dhat_y", 3, 1, 0}, {"Dhat_R0", 3, 1, 3}}});
   else
@@ -224,6 +223,23 @@ std::vector<FactorBlock> controller_blocks(const ControllerConfig& c, std::size_
   std::vector<std::size_t> all(n);
   for (std::size_t i = 0; i < n; ++i) all[i] = i;
   blocks.push_back({"integral_links", euclidean_factor(3), n, true, all, {{"Dhat", 3, 1, 0}}});
+}
+}  // namespace
+
+void ObserverGains::describe(Archive& a) {
+  a.number({.key = "bandwidth",
+            .doc = "the rate of the estimate's first-order response to a change of the force "
+                   "(18.3), 1/its time constant; well below the hold's rate (docs/model.md §18)",
+            .unit = "rad/s",
+            .required = true},
+           bandwidth, Bound::positive);
+}
+
+std::vector<FactorBlock> controller_blocks(const ControllerConfig& c, std::size_t n) {
+  std::vector<FactorBlock> blocks;
+  if (c.has_integral) integral_blocks(c, n, blocks);
+  if (c.has_observer)
+    blocks.push_back({"observer", euclidean_factor(3), 1, false, {}, {{"p_hat", 3, 1, 0}}});
   for (FactorBlock& b : blocks) b.controller = true;
   return blocks;
 }
@@ -438,7 +454,14 @@ void validate(const ControllerConfig& c, std::size_t n) {
     if (!(std::isfinite(I.limit_R0) && I.limit_R0 >= 0.0))
       throw SpecError("integral.limit_R0", "must be >= 0, found " + num(I.limit_R0));
   }
+  if (c.has_observer && !(std::isfinite(c.observer.bandwidth) && c.observer.bandwidth > 0.0))
+    throw SpecError("disturbance_observer.bandwidth",
+                    "must be positive, in rad/s, found " + num(c.observer.bandwidth));
   if (c.formation == Formation::rigid_body) {
+    if (c.has_observer)
+      throw SpecError("disturbance_observer",
+                      "the disturbance observer (docs/model.md §18) is a point load's; the "
+                      "rigid-body controller has integral terms (integral) instead");
     // The load sets q_id (16.5): no formation, and no vehicle below the load.
     const LoadPoseGains& p = c.load_gains;
     const std::pair<const char*, double> load[] = {

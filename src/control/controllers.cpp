@@ -6,6 +6,7 @@
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/control/open_loop.hpp"
 #include "multilift/control/zero_order_hold.hpp"
+#include "load_observer.hpp"
 
 namespace multilift {
 
@@ -15,6 +16,7 @@ std::unique_ptr<ChannelSource> make_control_channels(const Model& model, const C
 const std::vector<ChannelGroup>& control_channel_groups();
 const std::vector<ChannelGroup>& rigid_body_channel_groups();
 std::vector<ChannelGroup> integral_channel_groups(bool rigid);
+std::vector<ChannelGroup> observer_channel_groups();
 
 OpenLoopSpec OpenLoopSpec::defaults(const SpecContext& c) {
   OpenLoopSpec s;
@@ -84,6 +86,13 @@ void GeometricSpec::describe_law(Archive& a, const SpecContext& c) {
                              "integrated with the plant, logged as Dhat_y, Dhat<i>",
                       .default_doc = "none: the law of (16)"},
                      g.has_integral, [&](Archive& s) { g.integral.describe(s, false); });
+  a.optional_section({.key = "disturbance_observer",
+                      .doc = "an estimate of the net external force on the load from the "
+                             "measured state and the commanded thrusts, fed forward in F_d "
+                             "(docs/model.md §18), logged as Fhat_y; needs the load's velocity "
+                             "and the links' directions and rates measured",
+                      .default_doc = "none: no estimate"},
+                     g.has_observer, [&](Archive& s) { g.observer.describe(s); });
   a.number({.key = "error_bound",
             .doc = "b > 0: e_y enters (16) as e_y / sqrt(1 + |e_y|^2/b^2), below b in size, so "
                    "that a large step asks for a bounded force (this leaves the paper's law); "
@@ -375,6 +384,17 @@ std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec, co
   return attitude_gains(g->config, J, can);
 }
 
+void start_controller_states(const ControllerSpec& spec, const Model& model, State& x) {
+  const GeometricSpec* g = geometric_spec(spec);
+  if (!g || !g->config.has_observer) return;
+  const FactorBlock* observer = x.space().find("observer");
+  if (!observer) throw SpecError("disturbance_observer", "the state has no room for the observer");
+  const Vec3 p = g->has_estimates
+                     ? detail::load_momentum(Model(g->estimates.believed(model.parameters())), x)
+                     : detail::load_momentum(model, x);
+  Eigen::Map<Vec3>{x.data() + observer->x} = p;  // (18.5) p̂(0) = p(0)
+}
+
 double controller_rate(const ControllerSpec& spec) {
   const GeometricSpec* g = geometric_spec(spec);
   return g ? g->rate : 0.0;
@@ -383,6 +403,7 @@ double controller_rate(const ControllerSpec& spec) {
 std::vector<ChannelGroup> controller_channel_groups() {
   std::vector<ChannelGroup> g = rigid_body_channel_groups();  // the point load's and the rigid body's
   for (ChannelGroup& i : integral_channel_groups(true)) g.push_back(std::move(i));
+  for (ChannelGroup& i : observer_channel_groups()) g.push_back(std::move(i));
   return g;
 }
 

@@ -1,4 +1,5 @@
 #include "formation_law.hpp"
+#include "load_observer.hpp"
 
 #include <algorithm>
 #include <array>
@@ -94,6 +95,13 @@ constexpr int mu_order = 3;
 constexpr int link_order = 2;
 static_assert(frame_order + 1 == Jet::N && mu_order + 2 == Jet::N);
 
+// The disturbance the loop takes the load to feel, held at t (§17, §18): the integral
+// term's Δ̄_y(t), the observer's F̂_y, or their sum.
+Vec3 held_disturbance(const ControllerConfig& c, const FormationJets& J) {
+  if (c.has_integral && c.has_observer) return J.D_y.value() + J.F_hat;
+  return c.has_integral ? Vec3(J.D_y.value()) : J.F_hat;
+}
+
 // (17.1) Coefficient k of Δ̄_y's part of F_d (16.2') and of its rate, whose bound (17.4)
 // solve_closed_loop decides before the sweep; Δ̄_y to order k + 1 from it.
 template <int k>
@@ -132,6 +140,8 @@ MULTILIFT_HOT void desired_force_at(const Model& model, const ControllerConfig& 
   if constexpr (k == 0) F -= model.g() * e3;  // (16) g e3, a constant jet
   Vec3 F_d = model.m_y() * F;  // (16)
   if (c.has_integral) integral_at<k>(c, e_y_raw, e_ydot, J, F_d);
+  if constexpr (k == 0)
+    if (c.has_observer) F_d -= J.F_hat;  // (18.4) - F̂_y, held along the loop
   L.F_d.set_coefficient(k, F_d);
 }
 
@@ -316,10 +326,10 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
     J.load.sum_mu.set_coefficient(k, sum);                   // (13) Σ_i μ_i
     Vec3 y_ddot = J.inv_m_y * sum;                           // (13)
     if constexpr (k == 0) y_ddot = model.g() * e3 + y_ddot;  // (13)
-    // With integral terms the loop takes the disturbance to be the present estimate,
-    // held (§17); its own motion is the law's, in F_d.
+    // With integral terms or the observer the loop takes the disturbance to be the
+    // present estimate, held (§17, §18); its own motion is the law's, in F_d.
     if constexpr (k == 0)
-      if (c.has_integral) y_ddot += J.inv_m_y * J.D_y.value();
+      if (c.has_integral || c.has_observer) y_ddot += J.inv_m_y * held_disturbance(c, J);
     J.load.y_ddot.set_coefficient(k, y_ddot);                // (13)
     J.Y.set_coefficient(k + 2, (1.0 / ((k + 1) * (k + 2))) * J.load.y_ddot.coefficient(k));  // (13)
   }
@@ -329,17 +339,18 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
 // With q̂² a = q (q·a) - a on S² and μ_i ∥ q_i in both modes ((19), (21)), the load
 // terms of (12) and (25) add up to (m_i/m_y) Σ_j μ_j (docs/model.md §4):
 // u_i = μ_i + m_i l_i |ω_i|² q_i + (m_i/m_y) Σ_j μ_j + m_i l_i q̂_i ω̇_i.
-// With integral terms the load's force Σ_j μ_j of the last term is joined at order 0 by
-// the estimate Δ̄_y(t) (§17), what the loop takes the load to feel.
+// With integral terms or the observer the load's force Σ_j μ_j of the last term is
+// joined at order 0 by the estimate Δ̄_y(t) + F̂_y (§17, §18), what the loop takes the
+// load to feel (`held`, null without either).
 template <int k>
-MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww, bool integral) {
+MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww, const Vec3* held) {
   const LinkTerms& L = J.links[p];
   const LJVec& q = L.q;
   const LJVec& w = L.omega;
   ww.c[k] = L.constants.ml * square_at(w, k);  // (26) m_i l_i |ω_i|²
   Vec3 load = J.load.sum_mu.coefficient(k);
   if constexpr (k == 0)
-    if (integral) load += J.D_y.value();
+    if (held) load += *held;
   J.u[p].set_coefficient(k, L.mu.coefficient(k) + scale_at(ww, q, k) +
                                 L.constants.m_over_my * splat(load) +
                                 L.constants.ml * cross_at(q, L.omega_dot, k));  // (26)
@@ -393,12 +404,14 @@ MULTILIFT_HOT void link_integral(const ControllerConfig&, double, FormationJets&
 }  // namespace
 
 MULTILIFT_HOT void control_forces(const ControllerConfig& c, FormationJets& J) {
+  const Vec3 held = c.has_integral || c.has_observer ? held_disturbance(c, J) : Vec3(Vec3::Zero());
+  const Vec3* load = c.has_integral || c.has_observer ? &held : nullptr;
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
     LJet ww;
-    control_force_at<0>(J, p, ww, c.has_integral);
-    control_force_at<1>(J, p, ww, c.has_integral);
-    control_force_at<2>(J, p, ww, c.has_integral);
+    control_force_at<0>(J, p, ww, load);
+    control_force_at<1>(J, p, ww, load);
+    control_force_at<2>(J, p, ww, load);
     if (c.has_integral) link_integral(c, J.limit, J, p);
   }
 }
@@ -421,6 +434,12 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
     J.link_integrals.resize(J.links.size());
     J.D_bounded.assign(lanes * J.links.size(), 0);
     J.D_unit.assign(lanes * J.links.size(), Vec3::Zero());
+  }
+  if (c.has_observer) {
+    const FactorBlock* observer = model.space().find("observer");
+    if (!observer || observer->factor->coordinates() != 3)
+      throw SpecError("disturbance_observer", "the state has no room for the observer");
+    J.observer_x = observer->x;
   }
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkTerms& L = J.links[p];
@@ -473,6 +492,7 @@ MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig&
     const Vec3 r0 = I.h_y * ((x.y_dot() - J.Yd_dot.value()) + I.c_y * (x.y() - J.Yd.value()));
     (void)bounded_rate(0, J.D_y.value(), J.limit, r0, J.D_y_bounded, J.D_y_unit);
   }
+  if (c.has_observer) J.F_hat = observed_force(model, c.observer, x, J.observer_x);  // (18.3)
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkTerms& L = J.links[p];
     const auto of = [&](auto v) {

@@ -120,6 +120,10 @@ struct FormationJets {
   // Per vehicle lanes·p + l, whether Δ̄_i is at its bound (17.4) and along what.
   std::vector<char> D_bounded;
   std::vector<Vec3> D_unit;
+  // The disturbance observer (docs/model.md §18): its estimate F̂_y at the state, held
+  // along the loop, and where its state p̂ is.
+  Vec3 F_hat = Vec3::Zero();
+  std::size_t observer_x = 0;
 
   explicit FormationJets(std::size_t n);
   std::size_t vehicles() const { return n_; }

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "law_kernel.hpp"
+#include "load_observer.hpp"
 
 #include "multilift/model/dynamics.hpp"
 
@@ -36,6 +37,9 @@ void GeometricController::solve(double t, const State& x, ControlOutput& out, bo
                                 " vehicles, the model " + std::to_string(n));
   out.vehicles.resize(n);
   kernel_->solve(t, x, out, everything);
+  if (config_.has_observer)  // (18.2), with the thrusts just commanded
+    out.p_hat_rate =
+        detail::momentum_rate(model_, x, out, config_.model == AttitudeModel::simplified);
 }
 
 void GeometricController::evaluate(double t, const State& x, Inputs& u) {
@@ -49,19 +53,25 @@ void GeometricController::evaluate(double t, const State& x, Inputs& u) {
     ui.thrust_is_vector = config_.model == AttitudeModel::simplified;
     ui.u = v.u;
   }
-  if (!config_.has_integral) return;
-  // The rates of the controller's states, in the order of controller_blocks().
-  const bool rigid = config_.formation == Formation::rigid_body;
-  u.rates.resize((rigid ? 6 : 3) + 3 * model_.n());
+  // The rates of the controller's states, in the order of controller_blocks(), as many
+  // as the state has.
+  const StateSpace& space = model_.space();
+  if (!space.has_controller_states()) return;
+  u.rates.resize(space.algebra() - space.controller_a());
   double* r = u.rates.data();
   const auto put = [&r](const Vec3& v) {
     *r++ = v.x();
     *r++ = v.y();
     *r++ = v.z();
   };
-  put(out_.Dhat_y_rate);
-  if (rigid) put(out_.Dhat_R0_rate);
-  for (const VehicleControl& v : out_.vehicles) put(v.Dhat_rate);
+  if (config_.has_integral) {
+    put(out_.Dhat_y_rate);
+    if (config_.formation == Formation::rigid_body) put(out_.Dhat_R0_rate);
+    for (const VehicleControl& v : out_.vehicles) put(v.Dhat_rate);
+  }
+  if (config_.has_observer) put(out_.p_hat_rate);
+  if (r != u.rates.data() + u.rates.size())
+    throw std::logic_error("GeometricController: the state's controller blocks are not the law's");
 }
 
 }  // namespace multilift

@@ -53,6 +53,7 @@ class Kernel final : public LawKernel {
       out.Dhat_y = J.D_y.value();
       out.Dhat_y_rate = J.D_y_rate.value();
     }
+    if (config_.has_observer) out.Fhat_y = J.F_hat;
     for_each_vehicle(n, [&](std::size_t i, auto l) {
       VehicleControl& v = out.vehicles[i];
       if (everything) {

@@ -534,6 +534,7 @@ State initial_state(const Scenario& s) {
     Eigen::Map<Vec3>{c + 3} = d_dot * q + d * w.cross(q);
     x.omega(i).setZero();
   }
+  start_controller_states(s.controller, model, x);  // the observer's p̂ (§18)
   return x;
 }
 

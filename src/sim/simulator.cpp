@@ -62,6 +62,7 @@ Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
       clock_{s.duration, s.integrator.step, log_stride(s)},
       x0_(initial_state(s)) {
   const ControllerSpec spec = s.controller;
+  controller_ = s.controller;
   const std::shared_ptr<const Model> model = model_;
   const std::shared_ptr<const Reference> reference = reference_;
   const bool sensed = s.has_sensing && (s.sensing.noise.any() || s.sensing.delay > 0.0);
@@ -481,6 +482,10 @@ std::vector<std::string> Simulator::warnings() const {
         "(docs/model.md §15)");
   for (std::string& c : cable_warnings()) w.push_back(std::move(c));
   return w;
+}
+
+void Simulator::start_controller_states(State& x) const {
+  multilift::start_controller_states(controller_, *model_, x);
 }
 
 void Simulator::set_state(const State& x) {

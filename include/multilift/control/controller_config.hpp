@@ -93,6 +93,15 @@ struct IntegralGains {
   void describe(Archive& a, bool rigid_body);
 };
 
+// The disturbance observer of a point load (docs/model.md §18): a first-order estimate
+// F̂_y of the net external force on the load from the measured state and the commanded
+// thrusts, F̂̇_y = bandwidth (F_y - F̂_y) for the model (5), fed forward in F_d as Δ̄_y is.
+// Its state, the load's predicted momentum p̂ (18.2), is integrated with the plant.
+struct ObserverGains {
+  double bandwidth = 0.0;  // [rad/s], 1/time constant of the estimate's first-order response
+  void describe(Archive& a);
+};
+
 // relative (17)–(19) and inertial (20)–(22): the point load's formation laws; rigid_body:
 // the full-pose law of a rigid-body load (docs/model.md §16), which sets q_id itself.
 enum class Formation { relative, inertial, rigid_body };
@@ -112,6 +121,9 @@ struct ControllerConfig {
   // The integral terms, off unless has_integral (the paper's law: no controller states).
   bool has_integral = false;
   IntegralGains integral;
+  // The disturbance observer (§18), off unless has_observer; point loads only.
+  bool has_observer = false;
+  ObserverGains observer;
   // rigid_body: the load's desired attitude R_0d(t) comes with the reference
   // (Reference::attitude, docs/model.md (16.8)). With exact feedforward, (16.3) takes its
   // term J_0 R_0ᵀR_0d Ω̇_0d = ψ̈ J_0 R_0ᵀe3; false drops that term alone, to compare.
@@ -144,8 +156,9 @@ struct ControllerConfig {
 };
 
 // The blocks of the controller's own states (FactorBlock::controller) for n vehicles:
-// none without integral terms; else "integral" (Δ̄_y, and Δ̄_R0 for a rigid-body load)
-// and "integral_links" (Δ̄_i per vehicle), in the order of Inputs::rates.
+// with integral terms "integral" (Δ̄_y, and Δ̄_R0 for a rigid-body load) and
+// "integral_links" (Δ̄_i per vehicle); with the observer "observer" (p̂ of §18); in this
+// order, which is that of Inputs::rates. None for the paper's law.
 std::vector<FactorBlock> controller_blocks(const ControllerConfig& c, std::size_t n);
 // The attitude gains one vehicle flies with, and where they come from.
 struct AttitudeGains {

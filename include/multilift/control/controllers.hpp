@@ -113,6 +113,10 @@ ControllerConfig* geometric_config(ControllerSpec& spec);
 std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec, const Model& model);
 // Its zero-order hold rate [Hz], 0 for none (and for open loop).
 double controller_rate(const ControllerSpec& spec);
+// Sets the controller's states in x that start from the plant's state: the disturbance
+// observer's p̂ = p(x) (docs/model.md (18.5)), with the masses the law believes, so that
+// its estimate starts at 0. The integral terms are left as they are.
+void start_controller_states(const ControllerSpec& spec, const Model& model, State& x);
 
 // Every channel a controller of the registry can log (for readers that ask for one a
 // run did not log).

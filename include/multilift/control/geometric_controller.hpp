@@ -50,6 +50,9 @@ struct ControlOutput {
   // the law used, (17.1), (17.2), and their rates, which move the controller's states.
   Vec3 Dhat_y = Vec3::Zero(), Dhat_R0 = Vec3::Zero();
   Vec3 Dhat_y_rate = Vec3::Zero(), Dhat_R0_rate = Vec3::Zero();
+  // The disturbance observer (docs/model.md §18), zero without it: the estimate F̂_y the
+  // law used (18.3) and the rate of its state p̂ (18.2).
+  Vec3 Fhat_y = Vec3::Zero(), p_hat_rate = Vec3::Zero();
   std::vector<VehicleControl> vehicles;
 };
 

@@ -159,6 +159,9 @@ class Simulator {
   const State& state() const { return x_; }
   // Throws std::invalid_argument if x is not of the model's state space.
   void set_state(const State& x);
+  // Sets the controller's states of x that start from the plant's state (the observer's
+  // p̂, start_controller_states in control/controllers.hpp), for a state about to be set.
+  void start_controller_states(State& x) const;
   // The time reached: that of the step count, or of the ground contact that ended the
   // flight inside the last step.
   double time() const { return stopped_inside_ ? t_stopped_ : time_at(k_); }
@@ -244,6 +247,7 @@ class Simulator {
   std::shared_ptr<const Model> model_;
   std::shared_ptr<const Reference> reference_;
   std::function<ControllerParts()> make_inputs_;  // empty for a library-built simulator
+  ControllerSpec controller_;                     // the scenario's, for start_controller_states
   std::unique_ptr<StateHistory> history_;         // for a delayed measurement
   InputOverride* override_ = nullptr;             // owned by inputs_
   std::unique_ptr<InputSource> inputs_;
