@@ -137,6 +137,19 @@ void expect_round_trip(const Scenario& a) {
   EXPECT_EQ(scenario_json(b), scenario_json(a));
 }
 
+// A termination with some criteria off (NaN inside) resolves to a file that reads back:
+// `multilift sweep --write-cases` writes such files for every case.
+TEST(ScenarioLoader, ResolvedJsonRoundTripsATerminationWithCriteriaOff) {
+  const Scenario a = parse(base_scenario + "termination: {load_error: 2}\n");
+  ASSERT_TRUE(a.has_termination);
+  const Scenario b = parse_scenario(scenario_json(a), "again.json");
+  ASSERT_TRUE(b.has_termination);
+  EXPECT_EQ(b.termination.load_error, 2.0);
+  EXPECT_TRUE(std::isnan(b.termination.vehicle_error));
+  EXPECT_TRUE(std::isnan(b.termination.max_compression));
+  EXPECT_EQ(scenario_json(b), scenario_json(a));
+}
+
 TEST(ScenarioLoader, ResolvedJsonRoundTripsRelativeAndSinusoids) {
   const Scenario a =
       parse(with_controller(relative2 + "  model: simplified\n"

@@ -102,15 +102,15 @@ Vec3 held_disturbance(const ControllerConfig& c, const FormationJets& J) {
   return c.has_integral ? Vec3(J.D_y.value()) : J.F_hat;
 }
 
-// (17.1) Coefficient k of Δ̄_y's part of F_d (16.2') and of its rate, whose bound (17.4)
-// solve_closed_loop decides before the sweep; Δ̄_y to order k + 1 from it.
+// (17.1) Coefficient k of Δ̄_y's part of F_d (16.2') and of its rate, with its bound
+// (17.4) decided at order 0; Δ̄_y to order k + 1 from it.
 template <int k>
 void integral_at(const ControllerConfig& c, const Vec3& e_y, const Vec3& e_ydot, FormationJets& J,
                  Vec3& F_d) {
   const IntegralGains& I = c.integral;
-  F_d -= J.D_y.coefficient(k);                   // (16.2') - Δ̄_y
-  Vec3 r = I.h_y * (e_ydot + I.c_y * e_y);       // (17.1)
-  if (J.D_y_bounded) r -= J.D_y_unit.dot(r) * J.D_y_unit;  // (17.4)
+  F_d -= J.D_y.coefficient(k);  // (16.2') - Δ̄_y
+  const Vec3 r = bounded_rate(k, J.D_y.value(), J.limit, I.h_y * (e_ydot + I.c_y * e_y),
+                              J.D_y_bounded, J.D_y_unit);  // (17.1), (17.4)
   J.D_y_rate.set_coefficient(k, r);
   if constexpr (k < Jet::N) J.D_y.set_coefficient(k + 1, (1.0 / (k + 1)) * r);
 }
@@ -430,7 +430,7 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
       throw SpecError("integral", "the state has no room for the integral terms");
     J.integral_x = load->x;
     J.integral_links_x = links->x;
-    J.limit = c.integral.limit > 0.0 ? c.integral.limit : model.total_mass() * std::abs(model.g());
+    J.limit = c.integral.force_bound(model.total_mass() * std::abs(model.g()));
     J.link_integrals.resize(J.links.size());
     J.D_bounded.assign(lanes * J.links.size(), 0);
     J.D_unit.assign(lanes * J.links.size(), Vec3::Zero());
@@ -482,15 +482,11 @@ MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig&
   J.Y.set_coefficient(1, x.y_dot());
   J.load.sum_mu = JVec();
   J.load.y_ddot = JVec();
-  const double* z = x.data() + J.integral_x;
-  const double* zl = x.data() + J.integral_links_x;
+  const double* zl = c.has_integral ? x.data() + J.integral_links_x : nullptr;
   if (c.has_integral) {
+    const double* z = x.data() + J.integral_x;
     J.D_y = JVec();
     J.D_y.set_coefficient(0, Vec3(z[0], z[1], z[2]));
-    // (17.4) at order 0, with (15) and (17.1) at t: whether Δ̄_y is at its bound.
-    const IntegralGains& I = c.integral;
-    const Vec3 r0 = I.h_y * ((x.y_dot() - J.Yd_dot.value()) + I.c_y * (x.y() - J.Yd.value()));
-    (void)bounded_rate(0, J.D_y.value(), J.limit, r0, J.D_y_bounded, J.D_y_unit);
   }
   if (c.has_observer) J.F_hat = observed_force(model, c.observer, x, J.observer_x);  // (18.3)
   for (std::size_t p = 0; p < J.links.size(); ++p) {

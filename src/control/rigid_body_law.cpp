@@ -209,8 +209,8 @@ class RigidBodyKernel final : public LawKernel {
       const double weight = model.total_mass() * std::abs(model.g());
       double reach = 0.0;
       for (std::size_t i = 0; i < n; ++i) reach = std::max(reach, rho[i].norm());
-      limit_ = ig.limit > 0.0 ? ig.limit : weight;
-      limit_R0_ = ig.limit_R0 > 0.0 ? ig.limit_R0 : weight * reach;
+      limit_ = ig.force_bound(weight);
+      limit_R0_ = ig.moment_bound(weight, reach);
     }
   }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Writes a spec's resolved values as JSON, with its keys, through its describe(): the
 // resolved scenario of summary.json and `multilift validate`, loadable again.
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "multilift/spec/archive.hpp"
@@ -16,7 +18,11 @@ class JsonArchive final : public Archive {
  public:
   explicit JsonArchive(ordered_json& out) : out_(out) {}
 
-  void number(const Field& f, double& v, const NumberRule&) override { out_[f.key] = v; }
+  // NaN is a number's "off" (termination's bounds), its default: left out, as it reads
+  // back, where JSON's null would not.
+  void number(const Field& f, double& v, const NumberRule&) override {
+    if (!std::isnan(v)) out_[f.key] = v;
+  }
   void boolean(const Field& f, bool& v) override { out_[f.key] = v; }
   void text(const Field& f, std::string& v, const TextRule& rule) override;
   void choice(const Field& f, std::string& v, const std::vector<std::string>&,

@@ -90,6 +90,12 @@ struct IntegralGains {
   // |Δ̄_y| and each |Δ̄_i| stay at most `limit` [N], |Δ̄_R0| at most `limit_R0` [N m];
   // 0: the total weight m_T g, and that weight at the farthest attachment point.
   double limit = 0.0, limit_R0 = 0.0;
+  // (17.4) The bounds in force, for a total weight m_T g and the farthest attachment
+  // point at `reach` [m] from the load's centre of mass.
+  double force_bound(double weight) const { return limit > 0.0 ? limit : weight; }
+  double moment_bound(double weight, double reach) const {
+    return limit_R0 > 0.0 ? limit_R0 : weight * reach;
+  }
   void describe(Archive& a, bool rigid_body);
 };
 
