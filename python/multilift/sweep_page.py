@@ -1,6 +1,6 @@
-"""The page of a sweep's report, report.html: summary, axes, metrics, the figures made by
-sweep_figures.py and the failed cases, as one self-contained HTML text (standard library
-only).
+"""The page of a sweep's report, report.html: summary, the cases by grid value, axes,
+metrics, the figures made by sweep_figures.py and the failed cases, as one
+self-contained HTML text (standard library only).
 """
 
 from __future__ import annotations
@@ -12,7 +12,8 @@ import os
 import statistics
 
 from .sweep_read import (CASES, FIGURES, OK, SWEEP, _distinct, _finite, _int, _number,
-                         _samples, metric_meta, sweep_axes, sweep_counts, sweep_name)
+                         _samples, by_grid_value, metric_meta, sweep_axes, sweep_counts,
+                         sweep_name)
 
 MAX_FAILED_ROWS = 50
 MAX_LISTED_VALUES = 16
@@ -32,6 +33,8 @@ figure.plot img { max-width: 100%; max-height: 720px; background: #fff; border-r
 figure.plot figcaption { color: var(--muted); font-size: 12.5px; margin-top: 4px; }
 figure.plot figcaption a { margin-left: 6px; }
 td.msg { color: var(--muted); max-width: 560px; }
+table.by-value { width: auto; margin-bottom: 14px; } h3 { font-size: 15px; margin: 16px 0 6px; }
+ul.columns { color: var(--muted); font-size: 12.5px; margin: 0 0 8px; padding-left: 20px; }
 """
 
 
@@ -83,6 +86,63 @@ def _outcome_message(row):
     text = row.get("outcome") or ""
     t = row.get("outcome_t")
     return " at ".join(x for x in (text, f"t = {_fmt(t)} s" if _finite(t) else "") if x)
+
+
+def _share(n, total):
+    """n of total as a percentage and the count: "67% (2)"; "–" without cases."""
+    return f"{100.0 * n / total:.0f}% ({n})" if total else "–"
+
+
+def _by_value_section(cases, sweep, esc):
+    """The "by grid value" section: per grid axis a table with a row per value, and a
+    line on each column; "" without a grid axis."""
+    tables = by_grid_value(cases, sweep)
+    if not tables:
+        return ""
+    metrics = tables[0].metrics
+    unit = {m: metric_meta(sweep).get(m, {}).get("unit") or "" for m in metrics}
+
+    def with_unit(m):
+        return f" [{unit[m]}]" if unit[m] else ""
+
+    # (header, explanation, cell of a ValueRow) per column, the metrics' when recorded
+    columns = [("value", "the value of the axis, as cases.csv writes it",
+                lambda r: r.value),
+               ("cases", "the finished cases at that value, over the other axes and the "
+                         "samples", lambda r: str(r.cases)),
+               ("ok", "the share of those cases that ended ok, and their number",
+                lambda r: _share(r.ok, r.cases))]
+    if "settling_time" in metrics:
+        columns.append(("settled", "the share of the cases with a settling_time (a failed "
+                                   "case never settles), and their number",
+                        lambda r: _share(r.settled, r.cases)))
+    if "final_e_y" in metrics:
+        columns.append(("median final_e_y" + with_unit("final_e_y"),
+                        "the median of final_e_y over the ok cases",
+                        lambda r: _fmt(r.final_e_y_median)))
+    if "rms_e_y" in metrics:
+        columns.append(("RMS of rms_e_y" + with_unit("rms_e_y"),
+                        "the root mean square of rms_e_y over the ok cases",
+                        lambda r: _fmt(r.rms_e_y_rms)))
+        columns.append(("median rms_e_y" + with_unit("rms_e_y"),
+                        "the median of rms_e_y over the ok cases",
+                        lambda r: _fmt(r.rms_e_y_median)))
+    head = "".join(f"<th>{esc(h)}</th>" for h, _, _ in columns)
+    notes = "".join(f"<li><b>{esc(h)}</b>: {esc(text)}</li>" for h, text, _ in columns)
+    if any(m != "settling_time" for m in metrics):
+        notes += ("<li>a metric's statistics leave out the ok cases without a finite value "
+                  "of it; – where no case has one</li>")
+    parts = ["<h2>by grid value</h2>", f'<ul class="columns">{notes}</ul>']
+    for t in tables:
+        label = f"{t.column} [{t.unit}]" if t.unit else t.column
+        # the value is text on a categorical axis, a number on a numeric one
+        kinds = [' class="num"' if k or t.numeric else "" for k in range(len(columns))]
+        rows = "".join("<tr>" + "".join(f"<td{cls}>{esc(cell(r))}</td>" for cls, (_, _, cell)
+                                        in zip(kinds, columns)) + "</tr>"
+                       for r in t.rows)
+        parts.append(f'<h3>{esc(label)}</h3><table class="by-value"><thead><tr>{head}'
+                     f"</tr></thead><tbody>{rows}</tbody></table>")
+    return "".join(parts)
 
 
 def _failed_cases(cases, sweep):
@@ -150,6 +210,7 @@ def render_page(sweep_dir, cases, sweep, figures, figures_note=None):
                     f'{counts["cases"]} cases</p>')
     body.append("<h2>summary</h2><table class=\"kv\"><tbody>" + "".join(
         f"<tr><th>{esc(k)}</th><td>{v}</td></tr>" for k, v in summary) + "</tbody></table>")
+    body.append(_by_value_section(cases, sweep, esc))
 
     # axes
     if axes:

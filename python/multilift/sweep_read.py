@@ -1,7 +1,8 @@
 """Reading a sweep folder written by `multilift sweep SWEEP.yaml -o DIR`: cases.csv (one
 row per case: case, seed, the varied keys, status, the metrics) and sweep.json (what was
 varied, how many cases ended how, timing), and what the figures and the page are made
-of: the axes, the counts, the success grid and the medians over it.
+of: the axes, the counts, the success grid and the medians over it, and the cases
+grouped by the value of each grid axis.
 
 Cases are ordered grid point-major: case = grid_index * samples + sample, the last grid
 axis varying fastest. A case is placed on the grid by its values in cases.csv, and by
@@ -64,20 +65,22 @@ def _finite(v):
 class Cases:
     """cases.csv: `rows` (one dict column -> value per case, in file order), `axes` (the
     varied columns), `metrics` (the columns after status), `text_axes` (axes with a
-    cell that is not a number).
+    cell that is not a number), `axis_text` (per row, in the order of `rows`, each
+    axis's cell as the file has it).
 
     Every row has 'case' (int), 'seed' (int, or the text when it is not one) and
     'status' (str); a numeric axis holds floats, a text axis strings, a metric floats;
     an empty cell is None.
     """
 
-    def __init__(self, path, columns, rows, axes, metrics, text_axes):
+    def __init__(self, path, columns, rows, axes, metrics, text_axes, axis_text=None):
         self.path = path
         self.columns = columns
         self.rows = rows
         self.axes = axes
         self.metrics = metrics
         self.text_axes = set(text_axes)
+        self.axis_text = axis_text if axis_text is not None else [{} for _ in rows]
 
     def __len__(self):
         return len(self.rows)
@@ -135,7 +138,8 @@ def read_cases(path):
         for c in metrics:
             row[c] = _number(r[c])
         rows.append(row)
-    return Cases(path, names, rows, axes, metrics, text_axes)
+    axis_text = [{c: r[c] for c in axes} for r in raw]
+    return Cases(path, names, rows, axes, metrics, text_axes, axis_text)
 
 
 def read_sweep(path):
@@ -289,6 +293,11 @@ def _grid_index(values, value):
     return None
 
 
+def _grid_axes(axes):
+    """The grid axes with values, in sweep.json's order: the dimensions of the grid."""
+    return [a for a in axes if a["kind"] == "grid" and a["values"]]
+
+
 SuccessGrid = collections.namedtuple(
     "SuccessGrid", "columns values ok total fraction members others")
 SuccessGrid.__doc__ = """The first two grid axes as a map: `columns` (x, y), `values`
@@ -301,7 +310,7 @@ def success_grid(cases, sweep):
     """Fraction of ok cases at each point of the first two grid axes, over the random
     samples and the other axes; None when the sweep has fewer than two grid axes."""
     axes = sweep_axes(cases, sweep)
-    grid = [a for a in axes if a["kind"] == "grid" and a["values"]]
+    grid = _grid_axes(axes)
     if len(grid) < 2:
         return None
     gx, gy = grid[0], grid[1]
@@ -363,3 +372,85 @@ def metric_meta(sweep):
                                "meaning": m["meaning"] if isinstance(m.get("meaning"), str)
                                else None}
     return meta
+
+
+# -- by grid value ---------------------------------------------------------------------
+# The metrics the tables by grid value summarise, each with what is shown of it:
+# settling_time as the fraction of cases that settled, final_e_y by its median, rms_e_y
+# by its root mean square over the cases and its median.
+BY_VALUE_METRICS = ("settling_time", "final_e_y", "rms_e_y")
+
+
+def _grid_text(value):
+    """A grid value of sweep.json as cases.csv writes it (for a value no case has)."""
+    if value is None:
+        return "~"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
+        return str(int(value))
+    if isinstance(value, (dict, list)):
+        return json.dumps(value, separators=(", ", ": "))
+    return str(value)
+
+
+ValueRow = collections.namedtuple(
+    "ValueRow", "value cases ok settled final_e_y_median rms_e_y_rms rms_e_y_median")
+ValueRow.__doc__ = """The cases at one value of a grid axis: `value` (its cell in cases.csv),
+`cases` (how many finished), `ok` (how many ended ok), `settled` (how many have a
+settling_time; None when it is not a metric), and over the ok cases with a finite value
+the median of final_e_y, the root mean square and the median of rms_e_y (None when it is
+not a metric or no such case)."""
+
+AxisValues = collections.namedtuple("AxisValues", "column unit numeric metrics rows")
+AxisValues.__doc__ = """One grid axis's table: `column`, `unit`, `numeric`, `metrics` (those of
+BY_VALUE_METRICS that the sweep recorded), `rows` (a ValueRow per grid value, in the
+grid's order)."""
+
+
+def by_grid_value(cases, sweep):
+    """A table per grid axis (numeric or not), one ValueRow per value of that axis, over
+    the finished cases at that value whatever the other axes and the samples: [AxisValues]
+    in the grid's order, [] without a grid. A case is placed by its cell, else by its
+    number (as on the success map)."""
+    grid = _grid_axes(sweep_axes(cases, sweep))
+    if not grid:
+        return []
+    sizes = [len(a["values"]) for a in grid]
+    samples = _samples(sweep)
+    metrics = [m for m in BY_VALUE_METRICS if m in cases.metrics]
+    tables = []
+    for k, axis in enumerate(grid):
+        column = axis["column"]
+        members = [[] for _ in axis["values"]]
+        texts = [None] * len(axis["values"])
+        for row, cells in zip(cases.rows, cases.axis_text):
+            i = _grid_index(axis["values"], row.get(column))
+            if i is None:
+                point = _unravel(row["case"] // samples, sizes)
+                if point is None:
+                    continue
+                i = point[k]
+            members[i].append(row)
+            if texts[i] is None and cells.get(column):
+                texts[i] = cells[column]
+        rows = []
+        for i, here in enumerate(members):
+            ok = [r for r in here if r["status"] == OK]
+
+            def finite(metric):
+                return [r[metric] for r in ok if _finite(r.get(metric))]
+
+            final = finite("final_e_y") if "final_e_y" in metrics else []
+            rms = finite("rms_e_y") if "rms_e_y" in metrics else []
+            rows.append(ValueRow(
+                value=texts[i] if texts[i] is not None else _grid_text(axis["values"][i]),
+                cases=len(here), ok=len(ok),
+                settled=(sum(r.get("settling_time") is not None for r in here)
+                         if "settling_time" in metrics else None),
+                final_e_y_median=statistics.median(final) if final else None,
+                rms_e_y_rms=math.sqrt(math.fsum(x * x for x in rms) / len(rms)) if rms
+                else None,
+                rms_e_y_median=statistics.median(rms) if rms else None))
+        tables.append(AxisValues(column, axis["unit"], axis["numeric"], metrics, rows))
+    return tables

@@ -18,11 +18,14 @@ varied, how many cases ended how, timing). Writes
                                        failed ones far beyond it sit on the frame, and
                                        cases without a finite value in a strip above
     figures/metric_histograms.{png,svg}  the distribution of each metric over ok cases
-    report.html                        summary, axes, metrics, figures, failed cases
+    report.html                        summary, the cases by grid value (per grid axis,
+                                       numeric or not, a row per value: cases, share ok,
+                                       share settled, median final_e_y, RMS and median
+                                       of rms_e_y), axes, metrics, figures, failed cases
 
 One module per job: sweep_read.py reads the folder (cases, axes, counts, the success
-grid), sweep_figures.py draws the figures, sweep_page.py writes the page; this one puts
-them together and is the command line. Reading and the page need only the standard
+grid, the cases by grid value), sweep_figures.py draws the figures, sweep_page.py writes
+the page; this one puts them together and is the command line. Reading and the page need only the standard
 library, so that the page with its tables is written even where matplotlib (and numpy)
 are missing; only the figures need them.
 
@@ -44,7 +47,8 @@ from .sweep_figures import (LOG_DECADES, MAX_ANNOTATED_CELLS, OK_STYLE,  # noqa:
                             OTHER_STYLE, STATUS_STYLES, _view, make_sweep_figures)
 from .sweep_page import MAX_FAILED_ROWS, MAX_LISTED_VALUES, PAGE_CSS, render_page  # noqa: F401
 from .sweep_read import (CASES, FAILURE_KINDS, FIGURES, OK, REPORT, SWEEP,  # noqa: F401
-                         Cases, SuccessGrid, SweepError, is_sweep_dir, median_grid,
+                         AxisValues, Cases, SuccessGrid, SweepError, ValueRow,
+                         by_grid_value, is_sweep_dir, median_grid,
                          metric_meta, read_cases, read_sweep, read_sweep_dir, success_grid,
                          sweep_axes, sweep_counts, sweep_name)
 

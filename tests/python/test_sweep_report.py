@@ -8,6 +8,7 @@ sweep.json), so the tests do not need the CLI.
 
 import collections
 import csv
+import html
 import json
 import os
 import subprocess
@@ -420,3 +421,173 @@ def test_index_without_sweeps_is_unchanged(tmp_path):
     page = index.render_index(str(results), [index.run_entry(str(results), str(run))])
     assert "<h2>" not in page and "1 run in" in page
     assert index.find_sweeps(str(results)) == []
+
+
+# -- by grid value ---------------------------------------------------------------------
+# A 2 x 2 grid, a numeric axis and a categorical one (the cells cases.csv writes for a
+# switched-off and a default controller.integral), 2 samples per point: failed cases (a
+# lost one with metrics, a non-finite one without), an ok case without rms_e_y, ok cases
+# that do not settle.
+BY_VALUE_CASES = """\
+case,seed,environment.wind.mean.1,controller.integral,status,outcome,outcome_t,final_e_y,peak_e_y,rms_e_y,settling_time
+0,11,1,~,ok,completed,2,0.1,0.5,0.3,1.5
+1,12,1,~,ok,completed,2,0.3,0.5,0.4,
+2,13,1,{},lost,lost,1.1,2.0,2.0,0.9,
+3,14,1,{},ok,completed,2,0.2,0.5,,2.5
+4,15,4,~,ok,completed,2,0.5,0.9,1.2,3.0
+5,16,4,~,non-finite,,,,,,
+6,17,4,{},lost,lost,1.2,2.1,2.1,0.8,
+7,18,4,{},ok,completed,2,0.7,0.9,0.6,
+"""
+# By hand from the table above (metrics over the ok cases with a value):
+#   wind 1:  cases 0-3, ok 0 1 3, settled 0 3; final 0.1 0.3 0.2; rms 0.3 0.4
+#   wind 4:  cases 4-7, ok 4 7, settled 4; final 0.5 0.7; rms 1.2 0.6
+#   ~:       cases 0 1 4 5, ok 0 1 4, settled 0 4; final 0.1 0.3 0.5; rms 0.3 0.4 1.2
+#   {}:      cases 2 3 6 7, ok 3 7, settled 3; final 0.2 0.7; rms 0.6
+BY_VALUE_EXPECTED = {
+    "environment.wind.mean.1": [
+        ("1", 4, 3, 2, 0.2, (0.125) ** 0.5, 0.35),
+        ("4", 4, 2, 1, 0.6, (0.9) ** 0.5, 0.9)],
+    "controller.integral": [
+        ("~", 4, 3, 2, 0.3, (1.69 / 3) ** 0.5, 0.4),
+        ("{}", 4, 2, 1, 0.45, 0.6, 0.6)],
+}
+
+
+def write_by_value_sweep(folder, text=BY_VALUE_CASES):
+    os.makedirs(folder, exist_ok=True)
+    with open(os.path.join(folder, "cases.csv"), "w", newline="") as fh:
+        fh.write(text)
+    metrics = ["final_e_y", "peak_e_y", "rms_e_y", "settling_time"]
+    sweep = {"name": "categorical", "cases": 8, "finished": 8, "complete": True, "ok": 5,
+             "samples": 2,
+             "failures": {"singularity": 0, "non-finite": 1, "timeout": 0, "invalid": 0,
+                          "lost": 2},
+             "failed_cases": [{"case": c, "status": s, "message": f"case {c} {s}"}
+                              for c, s in ((2, "lost"), (5, "non-finite"), (6, "lost"))],
+             "axes": [{"column": "environment.wind.mean.1", "kind": "grid",
+                       "values": [1.0, 4.0]},
+                      {"column": "controller.integral", "kind": "grid",
+                       "values": ["~", "{}"]}],
+             "metrics": [{"name": m, "unit": UNITS[m], "meaning": f"the {m}"}
+                         for m in metrics]}
+    with open(os.path.join(folder, "sweep.json"), "w") as fh:
+        json.dump(sweep, fh, indent=2)
+
+
+def by_value_section(page):
+    start = page.index("<h2>by grid value</h2>")
+    return page[start:page.index("<h2>", start + 1)]
+
+
+def expected_row_html(value, cases, ok, settled, final, rms, median, numeric):
+    """The row of the page for a row of BY_VALUE_EXPECTED: shares as "75% (3)", numbers
+    to 4 digits; the value is a number cell on a numeric axis only."""
+    def pct(n):
+        return f"{100 * n / cases:.0f}% ({n})"
+
+    num = '<td class="num">'
+    cells = [f"{pct(ok)}", f"{pct(settled)}", f"{final:.4g}", f"{rms:.4g}", f"{median:.4g}"]
+    return (f"<tr>{num if numeric else '<td>'}{html.escape(value)}</td>{num}{cases}</td>"
+            + "".join(f"{num}{c}</td>" for c in cells) + "</tr>")
+
+
+def test_by_grid_value_matches_a_hand_computation(tmp_path):
+    from multilift.sweep_read import by_grid_value
+
+    folder = str(tmp_path / "sweep")
+    write_by_value_sweep(folder)
+    cases, sweep = read_sweep_dir(folder)
+    tables = by_grid_value(cases, sweep)
+    assert [t.column for t in tables] == list(BY_VALUE_EXPECTED)
+    assert [t.numeric for t in tables] == [True, False]
+    for t in tables:
+        assert t.metrics == ["settling_time", "final_e_y", "rms_e_y"]
+        got = [(r.value, r.cases, r.ok, r.settled, r.final_e_y_median, r.rms_e_y_rms,
+                r.rms_e_y_median) for r in t.rows]
+        for g, e in zip(got, BY_VALUE_EXPECTED[t.column], strict=True):
+            assert g[:4] == e[:4], t.column
+            assert g[4:] == pytest.approx(e[4:]), (t.column, g[0])
+
+    # the page: a table per axis after the summary, a line on every column
+    paths = write_sweep_report(folder)
+    page = page_of(folder)
+    assert page.index("<h2>summary</h2>") < page.index("<h2>by grid value</h2>") \
+        < page.index("<h2>axes</h2>")
+    section = by_value_section(page)
+    assert "<h3>environment.wind.mean.1</h3>" in section
+    assert "<h3>controller.integral</h3>" in section
+    for h in ("value", "cases", "ok", "settled", "median final_e_y [m]",
+              "RMS of rms_e_y [m]", "median rms_e_y [m]"):
+        assert f"<th>{h}</th>" in section and f"<li><b>{h}</b>: " in section
+    for column, rows in BY_VALUE_EXPECTED.items():
+        for row in rows:
+            numeric = column != "controller.integral"
+            assert expected_row_html(*row, numeric) in section, (column, row[0])
+    # the success map of the two axes, the categorical one included
+    names = {os.path.basename(p) for p in paths}
+    if "success_map.png" in names:  # with matplotlib
+        grid = success_grid(cases, sweep)
+        assert grid.values == ([1.0, 4.0], ["~", "{}"])
+        assert grid.ok == [[2, 1], [1, 1]] and grid.total == [[2, 2], [2, 2]]
+        assert "metrics_vs_controller_integral.png" not in names
+        assert "metrics_vs_environment_wind_mean_1.png" in names
+
+
+def test_by_grid_value_places_cases_by_number_and_skips_unrecorded_metrics(tmp_path):
+    """A case without its cell goes where its number puts it; metrics the sweep did not
+    record get no column, and a value no case reached shows its grid value."""
+    folder = str(tmp_path / "sweep")
+    lines = BY_VALUE_CASES.splitlines()
+    header = lines[0].split(",")
+    keep = [k for k, c in enumerate(header) if c not in ("rms_e_y", "settling_time")]
+    table = [[line.split(",")[k] for k in keep] for line in lines]
+    table[4][3] = ""  # case 3: controller.integral {} by its number
+    text = "\n".join(",".join(r) for r in table[:7]) + "\n"  # cases 0-5
+    write_by_value_sweep(folder, text)
+    write_sweep_report(folder, figures=False)
+    section = by_value_section(page_of(folder))
+    assert "rms_e_y" not in section and "settled" not in section
+    assert "<th>median final_e_y [m]</th>" in section
+    # {}: cases 2 (lost) and 3 (ok, final 0.2); wind 4: cases 4 (ok, 0.5) and 5
+    assert ('<tr><td>{}</td><td class="num">2</td><td class="num">50% (1)</td>'
+            '<td class="num">0.2</td></tr>') in section
+    assert ('<tr><td class="num">4</td><td class="num">2</td><td class="num">50% (1)</td>'
+            '<td class="num">0.5</td></tr>') in section
+
+
+def test_by_grid_value_escapes_the_values(tmp_path):
+    folder = str(tmp_path / "sweep")
+    write_sweep(folder, grid=(("integrator.method", ["<b>rk4</b>", "a & b"], None),),
+                samples=2, random_mass=False)
+    write_sweep_report(folder, figures=False)
+    section = by_value_section(page_of(folder))
+    assert "<b>rk4" not in section
+    assert "<td>&lt;b&gt;rk4&lt;/b&gt;</td>" in section and "<td>a &amp; b</td>" in section
+
+
+@pytest.mark.skipif(not os.environ.get("MULTILIFT_BIN"), reason="needs MULTILIFT_BIN")
+def test_a_categorical_grid_axis_from_the_command_line(tmp_path):
+    """`multilift sweep` over a numeric and a categorical axis: report.html has both
+    tables, with the numbers of the cases.csv it wrote."""
+    spec = tmp_path / "cat.yaml"
+    base = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
+        os.path.abspath(__file__)))), "scenarios", "realistic-relative-n4-light.yaml")
+    spec.write_text(f"name: cat\nbase: {base}\n"
+                    "set: {duration: 2, termination: {load_error: 2}}\n"
+                    "grid:\n  environment.wind.mean.1: [1, 4]\n"
+                    "  controller.integral: [null, {}]\n")
+    out = tmp_path / "out"
+    r = subprocess.run([os.environ["MULTILIFT_BIN"], "sweep", str(spec), "-o", str(out)],
+                       env=env(), capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    with open(out / "cases.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    section = by_value_section(page_of(str(out)))
+    for column in ("environment.wind.mean.1", "controller.integral"):
+        assert f"<h3>{column}</h3>" in section
+        for value in dict.fromkeys(r[column] for r in rows):
+            here = [r for r in rows if r[column] == value]
+            ok = sum(r["status"] == "ok" for r in here)
+            assert (f'{html.escape(value)}</td><td class="num">{len(here)}</td>'
+                    f'<td class="num">{100 * ok / len(here):.0f}% ({ok})</td>') in section
