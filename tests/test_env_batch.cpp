@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -184,6 +185,54 @@ TEST_F(Batch, TheStateObservationIsTheStateInItsLayout) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) EXPECT_EQ(v[3 + 3 * r + c], x.R(i)(r, c));
   }
+}
+
+TEST_F(Batch, AStepHoldsTheBatchAndEverySimulatorForItsWholeLength) {
+  // From inside the step (each simulator's step hook, on the pool's threads), another
+  // thread asks for the batch and for each simulator: every call is refused, while the
+  // pool's threads, which work in the caller's name, step on.
+  const Scenario s = scenario("paper-relative-n4.yaml", 1.0);
+  EnvTask task;
+  task.substeps = 3;
+  auto sims = simulators(s, 2);
+  EnvBatch b(sims, std::vector<Scenario>(2, s), task, 2);
+  std::vector<double> obs(2 * b.observation_size()), reward(2);
+  std::vector<unsigned char> term(2), trunc(2);
+  std::atomic<int> refused{0}, let_in{0};
+  for (std::size_t i = 0; i < 2; ++i)
+    sims[i]->on_step([&, i](const Simulator& sim) {
+      if (sim.steps() != 1) return;
+      std::thread other([&] {
+        const std::vector<std::function<void()>> calls = {
+            [&] { (void)b.observe(i, obs.data()); }, [&] { sims[i]->reset(); },
+            [&] { (void)sims[1 - i]->claim(); }, [&] { const EnvBatch::Claim whole(b); }};
+        for (const auto& call : calls) {
+          try {
+            call();
+            ++let_in;
+          } catch (const std::logic_error& e) {
+            if (std::string(e.what()).find("two threads at once") != std::string::npos) ++refused;
+          }
+        }
+      });
+      other.join();
+    });
+  b.step(nullptr, nullptr, obs.data(), reward.data(), term.data(), trunc.data());
+  EXPECT_EQ(refused.load(), 8);
+  EXPECT_EQ(let_in.load(), 0);
+  EXPECT_EQ(sims[0]->steps(), 3u);
+  EXPECT_EQ(sims[1]->steps(), 3u);
+  EXPECT_EQ(term, std::vector<unsigned char>(2, 0));
+  // Once the step is over, another thread may use them.
+  std::thread later([&] { EXPECT_TRUE(b.observe(0, obs.data())); });
+  later.join();
+}
+
+TEST_F(Batch, ASimulatorServesOneEnvironmentOnly) {
+  const Scenario s = scenario("paper-relative-n4.yaml", 1.0);
+  auto sims = simulators(s, 1);
+  sims.push_back(sims[0]);
+  EXPECT_THROW(EnvBatch(sims, std::vector<Scenario>(2, s), EnvTask{}, 1), std::invalid_argument);
 }
 
 TEST_F(Batch, ErrorPartsNeedAGeometricLawAndPartsAreNamed) {

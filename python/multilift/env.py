@@ -185,13 +185,18 @@ def _restart(sim, seed, rng, size, batch, i, obs):
 
 
 class _Closable:
-    """close() frees the C++ batch; twice is allowed, any later call raises."""
+    """close() frees the C++ batch; twice is allowed, any later call raises. From another
+    thread, during a call: that call finishes with the batch it took (_open), which is
+    freed when it returns; only the calls after it raise."""
 
     _closed = False
 
-    def _check_open(self):
-        if self._closed:
+    def _open(self):
+        """The C++ batch, for one call (read once: close() may come meanwhile)."""
+        batch = self._batch
+        if batch is None:
             raise RuntimeError("the environment is closed")
+        return batch
 
     def close(self):
         self._closed = True
@@ -289,45 +294,51 @@ class Env(_Closable):
     def unwrapped(self):
         return self
 
-    def _info(self):
-        t, steps, e_y = (v[0] for v in self._batch.clocks())
+    def _info(self, batch):
+        t, steps, e_y = (v[0] for v in batch.clocks())
         return {"t": float(t), "steps": int(steps), "seed": self.sim.seed, "e_y": float(e_y)}
 
+    # reset, step and render each claim the environment (and its simulator) for all of
+    # their length: another thread's call meanwhile raises RuntimeError before it
+    # changes anything (docs/python.md, "Threads").
     def reset(self, seed=None, options=None):
-        self._check_open()
-        size = _reset_perturbation(options, self.sim.initial_perturbation)
-        if seed is not None:
-            self._np_random = np.random.default_rng(seed)
-            self._np_random_seed = seed
-        _restart(self.sim, seed, lambda: self.np_random, size, self._batch, 0, self._obs)
-        self._ended = None
-        info = self._info()
-        return self._obs[0].copy(), info
+        batch = self._open()
+        with batch.claim():
+            size = _reset_perturbation(options, self.sim.initial_perturbation)
+            if seed is not None:
+                self._np_random = np.random.default_rng(seed)
+                self._np_random_seed = seed
+            _restart(self.sim, seed, lambda: self.np_random, size, batch, 0, self._obs)
+            self._ended = None
+            info = self._info(batch)
+            return self._obs[0].copy(), info
 
     def step(self, action=None):
-        self._check_open()
-        if self._ended is not None:
-            raise RuntimeError("step() after the episode ended; call reset()")
-        a = None if action is None else _flat_actions(action, self.n)
-        self._batch.step(a, None, self._obs, self._reward, self._terminated, self._truncated)
-        terminated, truncated = bool(self._terminated[0]), bool(self._truncated[0])
-        info = self._info()
-        if terminated:
-            info["error"] = self._batch.error(0)
-            self._ended = info["error"]
-        elif truncated:
-            self._ended = "truncated"
-        return self._obs[0].copy(), float(self._reward[0]), terminated, truncated, info
+        batch = self._open()
+        with batch.claim():
+            if self._ended is not None:
+                raise RuntimeError("step() after the episode ended; call reset()")
+            a = None if action is None else _flat_actions(action, self.n)
+            batch.step(a, None, self._obs, self._reward, self._terminated, self._truncated)
+            terminated, truncated = bool(self._terminated[0]), bool(self._truncated[0])
+            info = self._info(batch)
+            if terminated:
+                info["error"] = batch.error(0)
+                self._ended = info["error"]
+            elif truncated:
+                self._ended = "truncated"
+            return self._obs[0].copy(), float(self._reward[0]), terminated, truncated, info
 
     def render(self):
         """The 3D snapshot now as an RGB array (H, W, 3) of uint8 (render_mode
         "rgb_array"); None, with a warning, without a render mode."""
-        self._check_open()
+        batch = self._open()
         if self.render_mode is None:
             warnings.warn("Env.render(): no render_mode was given (use render_mode="
                           "'rgb_array')", UserWarning, stacklevel=2)
             return None
-        return simulator_snapshot(self.sim)
+        with batch.claim():
+            return simulator_snapshot(self.sim)
 
     def __repr__(self):
         return f"<multilift.Env n={self.n}, mode={self.mode}, substeps={self.substeps}>"

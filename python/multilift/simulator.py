@@ -113,8 +113,11 @@ class Simulator:
     SimulationError if a step fails (control singularity, non-finite state), leaving the
     state at the start of the failed step. Ctrl-C raises KeyboardInterrupt within a few
     steps, the steps taken kept (exc.time, exc.steps). One Simulator belongs to one
-    thread at a time: a second thread calling it meanwhile gets RuntimeError; use one
-    Simulator per thread. state: dict of new numpy arrays (copies;
+    thread at a time: while a thread is inside a call (a step, say), another thread's
+    call of any method or property that reads or changes the run (state, time, steps,
+    sample, set_inputs, set_external_force, reset, ...) raises RuntimeError ("used from
+    two threads at once") and changes nothing; use one Simulator per thread.
+    state: dict of new numpy arrays (copies;
     changing them changes nothing), y, y_dot (3,), q, omega, Omega (n, 3), R (n, 3, 3);
     assign a dict (any subset of the keys) to sim.state to change it, taken as given.
     """
@@ -150,22 +153,25 @@ class Simulator:
         size = _renamed(initial_perturbation, noise, "reset", None)
         size = self.initial_perturbation if size is None else _check_perturbation(size, name)
         seed = _check_seed(seed)
-        self.seed = seed
-        return self._reset_drawing(np.random.default_rng(seed) if size > 0.0 else None, size)
+        with self._sim.claim():  # the seed too is left alone if another thread is inside
+            self.seed = seed
+            return self._reset_drawing(np.random.default_rng(seed) if size > 0.0 else None,
+                                       size)
 
     def _reset_drawing(self, rng, size):
         """reset() with the perturbation drawn from the generator rng (Env's np_random)."""
-        self._sim.reset()
-        if size > 0.0:
-            x = self._sim.state
-            for i in range(self.n):
-                A = _rotation(rng.normal(0.0, size, 3))
-                x["q"][i] = A @ x["q"][i]
-                x["q"][i] /= np.linalg.norm(x["q"][i])
-                x["omega"][i] = A @ x["omega"][i]
-                x["R"][i] = x["R"][i] @ _rotation(rng.normal(0.0, size, 3))
-            self._sim.set_state(x)
-        return self.state
+        with self._sim.claim():  # one use of the simulator, not four
+            self._sim.reset()
+            if size > 0.0:
+                x = self._sim.state
+                for i in range(self.n):
+                    A = _rotation(rng.normal(0.0, size, 3))
+                    x["q"][i] = A @ x["q"][i]
+                    x["q"][i] /= np.linalg.norm(x["q"][i])
+                    x["omega"][i] = A @ x["omega"][i]
+                    x["R"][i] = x["R"][i] @ _rotation(rng.normal(0.0, size, 3))
+                self._sim.set_state(x)
+            return self.state
 
     def step(self, n=1):
         try:
@@ -174,13 +180,14 @@ class Simulator:
             raise TypeError(f"step: n is a number of steps (an integer), got {n!r}") from None
         if count < 0:
             raise ValueError(f"step: n must be >= 0, got {count}")
-        try:
-            self._sim.step(count)
-        except KeyboardInterrupt as exc:
-            # The steps taken stay taken: the state is that of the last one.
-            exc.time, exc.steps = self._sim.time, self._sim.steps
-            raise
-        return self._sim.time
+        with self._sim.claim():
+            try:
+                self._sim.step(count)
+            except KeyboardInterrupt as exc:
+                # The steps taken stay taken: the state is that of the last one.
+                exc.time, exc.steps = self._sim.time, self._sim.steps
+                raise
+            return self._sim.time
 
     @property
     def state(self):
@@ -218,7 +225,8 @@ class Simulator:
 
     def reference(self, t=None):
         """y_d(t) (3,), at the current time by default."""
-        return self._sim.reference(self.time if t is None else float(t))
+        with self._sim.claim():
+            return self._sim.reference(self.time if t is None else float(t))
 
     def sample(self):
         """What a run logs at the current time, as a dict: every channel of the log by
@@ -247,7 +255,12 @@ class Simulator:
 
     def run(self):
         """Step to the scenario's duration; returns the time."""
-        return self.step(max(0, self.scenario_steps - self.steps))
+        with self._sim.claim():
+            return self.step(max(0, self.scenario_steps - self.steps))
 
     def __repr__(self):
-        return f"<multilift.Simulator n={self.n}, t={self.time:.6g} s>"
+        try:
+            t = f"t={self.time:.6g} s"
+        except RuntimeError:  # another thread is inside a call (a debugger's view of it)
+            t = "in use by another thread"
+        return f"<multilift.Simulator n={self.n}, {t}>"

@@ -155,61 +155,67 @@ class VectorEnv(_Closable):
     def unwrapped(self):
         return self
 
-    def _reset_one(self, i):
-        _restart(self.sims[i], self._seeds[i], lambda: self._rng(i), self._size, self._batch, i,
+    def _reset_one(self, batch, i):
+        _restart(self.sims[i], self._seeds[i], lambda: self._rng(i), self._size, batch, i,
                  self._obs)
 
-    def _info(self, terminated=None):
-        t, steps, e_y = self._batch.clocks()
+    def _info(self, batch, terminated=None):
+        t, steps, e_y = batch.clocks()
         info = {"t": t, "_t": np.ones(self.num_envs, dtype=bool), "steps": steps,
                 "_steps": np.ones(self.num_envs, dtype=bool), "e_y": e_y,
                 "_e_y": np.ones(self.num_envs, dtype=bool)}
         if terminated is not None and terminated.any():
             errors = np.full(self.num_envs, "", dtype=object)
             for i in np.nonzero(terminated)[0]:
-                errors[i] = self._batch.error(int(i))
+                errors[i] = batch.error(int(i))
             info["error"], info["_error"] = errors, terminated.copy()
         return info
 
+    # reset, step and render each claim the environments (and their simulators) for all
+    # of their length, as Env's do (docs/python.md, "Threads").
     def reset(self, seed=None, options=None):
-        self._check_open()
-        self._size = _reset_perturbation(options, self._size)
-        if seed is not None:
-            seeds = list(seed) if isinstance(seed, (list, tuple)) else [
-                operator.index(seed) + i for i in range(self.num_envs)]
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"reset: {len(seeds)} seeds for {self.num_envs} environments")
-            self._seeds = seeds
-            self._rngs = [None if s is None else np.random.default_rng(s) for s in seeds]
-            self._np_random = np.random.default_rng(seeds[0] if np.ndim(seed) else seed)
-        for i in range(self.num_envs):
-            self._reset_one(i)
-        self._ended[:] = False
-        return self._obs.copy(), self._info()
+        batch = self._open()
+        with batch.claim():
+            self._size = _reset_perturbation(options, self._size)
+            if seed is not None:
+                seeds = list(seed) if isinstance(seed, (list, tuple)) else [
+                    operator.index(seed) + i for i in range(self.num_envs)]
+                if len(seeds) != self.num_envs:
+                    raise ValueError(f"reset: {len(seeds)} seeds for {self.num_envs} "
+                                     "environments")
+                self._seeds = seeds
+                self._rngs = [None if s is None else np.random.default_rng(s) for s in seeds]
+                self._np_random = np.random.default_rng(seeds[0] if np.ndim(seed) else seed)
+            for i in range(self.num_envs):
+                self._reset_one(batch, i)
+            self._ended[:] = False
+            return self._obs.copy(), self._info(batch)
 
     def step(self, actions):
-        self._check_open()
-        a = _flat_actions(actions, self.n, self.num_envs)
-        restart = self._ended.copy()
-        active = ~restart
-        for i in np.nonzero(restart)[0]:
-            self._reset_one(int(i))
-        if active.any():
-            self._batch.step(a, active if restart.any() else None, self._obs, self._reward,
-                             self._terminated, self._truncated)
-        self._reward[restart] = 0.0
-        self._terminated[restart] = False
-        self._truncated[restart] = False
-        self._ended = self._terminated | self._truncated
-        return (self._obs.copy(), self._reward.copy(), self._terminated.copy(),
-                self._truncated.copy(), self._info(self._terminated))
+        batch = self._open()
+        with batch.claim():
+            a = _flat_actions(actions, self.n, self.num_envs)
+            restart = self._ended.copy()
+            active = ~restart
+            for i in np.nonzero(restart)[0]:
+                self._reset_one(batch, int(i))
+            if active.any():
+                batch.step(a, active if restart.any() else None, self._obs, self._reward,
+                           self._terminated, self._truncated)
+            self._reward[restart] = 0.0
+            self._terminated[restart] = False
+            self._truncated[restart] = False
+            self._ended = self._terminated | self._truncated
+            return (self._obs.copy(), self._reward.copy(), self._terminated.copy(),
+                    self._truncated.copy(), self._info(batch, self._terminated))
 
     def render(self):
         """A tuple of every environment's RGB snapshot (render_mode "rgb_array")."""
-        self._check_open()
+        batch = self._open()
         if self.render_mode is None:
             return None
-        return tuple(simulator_snapshot(sim) for sim in self.sims)
+        with batch.claim():
+            return tuple(simulator_snapshot(sim) for sim in self.sims)
 
     def __repr__(self):
         return (f"<multilift.VectorEnv num_envs={self.num_envs}, n={self.n}, mode={self.mode}, "

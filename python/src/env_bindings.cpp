@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "claim.hpp"
 #include "multilift/sim/env_batch.hpp"
 #include "signal_poll.hpp"
 
@@ -59,6 +60,9 @@ EnvTask task_of(const py::dict& d) {
   return task;
 }
 
+// Every call that reads or changes the environments claims the batch and its
+// simulators first (EnvBatch::Claim), the GIL held, as PySimulator's calls do: another
+// thread's call meanwhile (of the batch or of one of its simulators) gets RuntimeError.
 class PyEnvBatch {
  public:
   PyEnvBatch(const py::list& simulators, const std::vector<Scenario>& scenarios,
@@ -102,6 +106,7 @@ class PyEnvBatch {
       mask = active.cast<Flags>();
       checked(mask, {N}, "active");
     }
+    const EnvBatch::Claim use(*batch_);  // with the GIL: no other thread's call is inside
     multilift_python::SignalPoll poll;
     {
       py::gil_scoped_release release;
@@ -117,11 +122,13 @@ class PyEnvBatch {
 
   std::string error(std::size_t i) const {
     index(i);
+    const EnvBatch::Claim use(*batch_, i);
     return batch_->error(i);
   }
 
   // (t, steps, |e_y|) of every environment.
   py::tuple clocks() const {
+    const EnvBatch::Claim use(*batch_);
     Doubles t(static_cast<py::ssize_t>(size())), e_y(static_cast<py::ssize_t>(size()));
     py::array_t<std::int64_t> k(static_cast<py::ssize_t>(size()));
     for (std::size_t i = 0; i < size(); ++i) {
@@ -138,6 +145,12 @@ class PyEnvBatch {
       throw py::index_error("environment " + std::to_string(i) + " of " + std::to_string(size()));
   }
   std::unique_ptr<EnvBatch> batch_;
+
+ public:
+  multilift_python::Claim claim() const {
+    EnvBatch* b = batch_.get();  // kept alive by the claim's Python object (keep_alive)
+    return multilift_python::Claim([b] { return std::shared_ptr<void>(new EnvBatch::Claim(*b)); });
+  }
 };
 
 }  // namespace
@@ -154,5 +167,6 @@ void bind_env(py::module_& m) {
       .def("step", &PyEnvBatch::step, py::arg("actions"), py::arg("active"), py::arg("obs"),
            py::arg("reward"), py::arg("terminated"), py::arg("truncated"))
       .def("error", &PyEnvBatch::error, py::arg("i"))
-      .def("clocks", &PyEnvBatch::clocks);
+      .def("clocks", &PyEnvBatch::clocks)
+      .def("claim", &PyEnvBatch::claim, py::keep_alive<0, 1>());
 }

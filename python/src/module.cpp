@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "claim.hpp"
 #include "multilift/control/controllers.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/geometry/so3.hpp"
@@ -403,6 +404,7 @@ class Collect final : public SampleSink {
   SampleSink* next_;
 };
 
+using multilift_python::Claim;
 using multilift_python::SignalPoll;
 
 std::shared_ptr<Simulator> make_simulator(const Scenario& s,
@@ -681,15 +683,24 @@ class Controller {
 
 // ---- the stepping simulator -----------------------------------------------------------------
 
+// Every call that reads or changes the Simulator claims it first (Simulator::claim()),
+// the GIL held, so that while one thread is inside (a step, without the GIL) another
+// thread's call is refused with RuntimeError ("used from two threads at once") instead
+// of reading a state half written or changing the inputs of a step under way; claim()
+// holds it across several calls (python/multilift). n and scenario_steps never change.
 class PySimulator {
  public:
   PySimulator(const Scenario& s, py::object reference)
       : sim_(make_simulator(s, python_reference(reference))) {}
 
-  void reset() { sim_->reset(); }
+  void reset() {
+    const InUse use = sim_->claim();
+    sim_->reset();
+  }
 
   // Steps taken; Ctrl-C raises KeyboardInterrupt within a few steps, the state kept.
   std::size_t step(std::size_t count) {
+    const InUse use = sim_->claim();  // with the GIL: no other thread's call is inside
     bool ok = true;
     std::size_t taken = 0;
     SignalPoll poll;
@@ -708,6 +719,7 @@ class PySimulator {
     return taken;
   }
   py::dict outcome() const {
+    const InUse use = sim_->claim();
     const FlightOutcome f = sim_->flight();
     py::dict d;
     d["result"] = flight_result_name(f.result);
@@ -717,6 +729,7 @@ class PySimulator {
   }
 
   py::dict sample() {
+    const InUse use = sim_->claim();
     std::span<const double> row;
     try {
       row = sim_->sample();
@@ -736,20 +749,37 @@ class PySimulator {
     return d;
   }
 
-  py::dict state() const { return state_dict(sim_->state()); }
+  py::dict state() const {
+    const InUse use = sim_->claim();
+    return state_dict(sim_->state());
+  }
   void set_state(const py::dict& d) {
+    const InUse use = sim_->claim();
     State x = sim_->state();
     update_state(x, d);
     sim_->set_state(x);
   }
-  double time() const { return sim_->time(); }
-  std::size_t steps() const { return sim_->steps(); }
+  double time() const {
+    const InUse use = sim_->claim();
+    return sim_->time();
+  }
+  std::size_t steps() const {
+    const InUse use = sim_->claim();
+    return sim_->steps();
+  }
   std::size_t n() const { return sim_->model().n(); }
   std::size_t scenario_steps() const { return sim_->scenario_steps(); }
   const std::shared_ptr<Simulator>& shared() const { return sim_; }
-  Array reference(double t) const { return to_array(sim_->reference().position(t)); }
+  Array reference(double t) const {
+    const InUse use = sim_->claim();
+    return to_array(sim_->reference().position(t));
+  }
+  Claim claim() const {
+    return Claim([sim = sim_] { return std::shared_ptr<void>(new InUse(sim->claim())); });
+  }
 
   void set_external_force(py::object load, py::object vehicles) {
+    const InUse use = sim_->claim();
     const std::size_t n = sim_->model().n();
     const Vec3 F_load = load.is_none() ? Vec3(Vec3::Zero()) : vec3(load, "load");
     std::vector<Vec3> F(n, Vec3::Zero());
@@ -764,6 +794,7 @@ class PySimulator {
   }
 
   void set_inputs(py::object action, const std::string& mode) {
+    const InUse use = sim_->claim();
     const std::size_t n = sim_->model().n();
     if (mode == "none" || action.is_none()) {
       sim_->input_override().set(InputOverride::Mode::none);
@@ -866,6 +897,7 @@ PYBIND11_MODULE(_multilift, m) {
       .def_property_readonly("edits", &ScenarioDocument::edits)
       .def_property_readonly("source", &ScenarioDocument::source);
 
+  Claim::bind(m);
   bind_sweep(m);
   bind_env(m);
   bind_reference(m);
@@ -926,6 +958,7 @@ PYBIND11_MODULE(_multilift, m) {
       .def_property_readonly("scenario_steps", &PySimulator::scenario_steps)
       .def_property_readonly("n", &PySimulator::n)
       .def("reference", &PySimulator::reference)
+      .def("claim", &PySimulator::claim)
       .def("set_external_force", &PySimulator::set_external_force, py::arg("load") = py::none(),
            py::arg("vehicles") = py::none())
       .def("set_inputs", &PySimulator::set_inputs, py::arg("action"), py::arg("mode"));

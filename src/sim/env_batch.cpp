@@ -3,7 +3,9 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 #include "multilift/control/controllers.hpp"
@@ -90,6 +92,12 @@ EnvBatch::EnvBatch(std::vector<std::shared_ptr<Simulator>> sims,
     obs_size_ += observation_part_size(p) * (is_vehicle_part(p) ? n_ : 1);
     needs_law_ = needs_law_ || is_error_part(p);
   }
+  for (std::size_t i = 0; i < sims.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (sims[i] == sims[j])
+        throw std::invalid_argument(
+            "an environment batch needs a simulator of its own per environment: environments " +
+            std::to_string(j) + " and " + std::to_string(i) + " share one");
   envs_.resize(sims.size());
   for (std::size_t i = 0; i < sims.size(); ++i) {
     Env& e = envs_[i];
@@ -136,6 +144,7 @@ EnvBatch::EnvBatch(std::vector<std::shared_ptr<Simulator>> sims,
 EnvBatch::~EnvBatch() = default;
 
 bool EnvBatch::observe(std::size_t i, double* obs) {
+  const Claim use(*this, i);
   Env& e = envs_[i];
   const Simulator& sim = *e.sim;
   const State& x = sim.state();
@@ -315,6 +324,7 @@ bool EnvBatch::asked_to_stop() {
 void EnvBatch::step(const double* actions, const unsigned char* active, double* obs, double* reward,
                     unsigned char* terminated, unsigned char* truncated,
                     const std::function<bool()>& interrupt) {
+  const Claim use(*this);
   stop_ = false;
   interrupt_ = interrupt;
   const std::thread::id caller = std::this_thread::get_id();
@@ -322,6 +332,7 @@ void EnvBatch::step(const double* actions, const unsigned char* active, double* 
   auto one = [&](std::size_t i) {
     if (active && !active[i]) return;
     if (stop_) return;
+    const ActingFor as(caller);  // the simulators are the caller's, claimed above
     step_one(i, actions ? actions + i * A : nullptr, obs + i * obs_size_, reward + i,
              terminated + i, truncated + i, std::this_thread::get_id() == caller);
   };
@@ -329,6 +340,16 @@ void EnvBatch::step(const double* actions, const unsigned char* active, double* 
     if (asked_to_stop()) stop_ = true;
   });
   interrupt_ = nullptr;
+}
+
+EnvBatch::Claim::Claim(const EnvBatch& batch) : batch_(batch.user_, "environment") {
+  sims_.reserve(batch.envs_.size());
+  for (const Env& e : batch.envs_)
+    sims_.push_back(std::unique_ptr<InUse>(new InUse(e.sim->claim())));
+}
+
+EnvBatch::Claim::Claim(const EnvBatch& batch, std::size_t i) : batch_(batch.user_, "environment") {
+  sims_.push_back(std::unique_ptr<InUse>(new InUse(batch.envs_.at(i).sim->claim())));
 }
 
 }  // namespace multilift

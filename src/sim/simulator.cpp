@@ -278,33 +278,8 @@ void Simulator::prime() {
   }
 }
 
-class Simulator::InUse {
- public:
-  explicit InUse(const Simulator& s) : s_(s) {
-    const std::thread::id me = std::this_thread::get_id();
-    std::thread::id none{};
-    if (s_.user_.compare_exchange_strong(none, me, std::memory_order_acquire)) return;
-    if (none == me) {  // a call of this thread's, inside another (run calls step)
-      nested_ = true;
-      return;
-    }
-    throw std::logic_error(
-        "Simulator: used from two threads at once (one thread is stepping it while another "
-        "calls it); use one Simulator per thread");
-  }
-  ~InUse() {
-    if (!nested_) s_.user_.store(std::thread::id{}, std::memory_order_release);
-  }
-  InUse(const InUse&) = delete;
-  InUse& operator=(const InUse&) = delete;
-
- private:
-  const Simulator& s_;
-  bool nested_ = false;
-};
-
 bool Simulator::step() {
-  const InUse use(*this);
+  const InUse use = claim();
   return step_once();
 }
 
@@ -397,7 +372,7 @@ const std::vector<double>& Simulator::step_tensions() const {
 }
 
 std::size_t Simulator::step(std::size_t count, const std::function<bool()>& interrupt) {
-  const InUse use(*this);
+  const InUse use = claim();
   std::size_t taken = 0;
   while (taken < count && step_once())
     if ((++taken & 7) == 0 && interrupt && interrupt()) break;
@@ -405,14 +380,14 @@ std::size_t Simulator::step(std::size_t count, const std::function<bool()>& inte
 }
 
 bool Simulator::advance_to(double t) {
-  const InUse use(*this);
+  const InUse use = claim();
   while (time() < t - 1e-9 * clock_.step)
     if (!step_once()) return false;
   return true;
 }
 
 bool Simulator::run(SampleSink* sink, const RunControl& control) {
-  const InUse use(*this);
+  const InUse use = claim();
   const auto start = std::chrono::steady_clock::now();
   // A logged row evaluates the closed loop at the state the next step starts from, as
   // that step's first stage does: the stage takes the row's inputs (ClosedLoop::evaluate_all).
@@ -445,7 +420,7 @@ bool Simulator::run(SampleSink* sink, const RunControl& control) {
 }
 
 void Simulator::reset() {
-  const InUse use(*this);
+  const InUse use = claim();
   if (make_inputs_) {
     ControllerParts parts = make_inputs_();
     auto over = std::make_unique<InputOverride>(std::move(parts.inputs), model_->n());
@@ -484,7 +459,7 @@ std::vector<std::string> Simulator::warnings() const {
 }
 
 void Simulator::set_state(const State& x) {
-  const InUse use(*this);
+  const InUse use = claim();
   if (x.space().coordinates() != model_->space().coordinates() || x.n() != model_->n())
     throw std::invalid_argument("Simulator: the state is not of the model's state space");
   for (std::size_t i = 0; i < model_->n(); ++i)
@@ -514,7 +489,7 @@ RunOutcome Simulator::outcome() const {
 }
 
 std::span<const double> Simulator::sample() {
-  const InUse use(*this);
+  const InUse use = claim();
   return sample_now();
 }
 

@@ -1,7 +1,10 @@
 """The Python module under Ctrl-C, threads and bad arguments (docs/hardening.md): SIGINT
 ends run, Simulator.step and Env.step within milliseconds with the partial result kept,
-a Simulator shared by two threads says so, and every argument is checked."""
+a Simulator, Env or VectorEnv called by a second thread during a step refuses the call
+(never a state half written, never inputs changed under way), and every argument is
+checked."""
 
+import itertools
 import math
 import os
 import signal
@@ -179,32 +182,251 @@ def test_ctrl_c_inside_a_python_reference_is_raised_not_swallowed():
     sim.step(10)  # usable again
 
 
-def test_a_simulator_used_by_two_threads_at_once_says_so():
-    sim = multilift.Simulator(PAPER)
-    errors = []
-    started = threading.Event()
+# ---- one thread at a time ------------------------------------------------------------
+#
+# One thread makes a long call (a step of LONG integrator steps without the GIL, about a
+# second) while the test's thread calls the same object. The test's thread first waits
+# until a sample() of its own is refused (under_way; sample() was refused before the
+# other calls were): the long call is then inside, and it holds its claim until it
+# returns, so that every later call is either refused or let in after it, seeing its end.
+# Nothing depends on how fast a step is.
 
-    def long_steps():
-        started.set()
-        sim.step(20_000)
+LONG = 2_000 if os.environ.get("MULTILIFT_SANITIZED") else 20_000
+TWO_THREADS = "two threads at once"
+# Long enough that an environment's step of LONG steps does not end its episode.
+LONG_FLIGHT = multilift.load_scenario(PAPER, ["duration=100"])
 
-    t = threading.Thread(target=long_steps)
-    t.start()
-    started.wait()
-    # The first thread is inside step() (the GIL released) for about a second once it
-    # has taken a step (steps is read without entering); the second is refused for as
-    # long as that lasts, then may go on.
-    while sim.steps == 0 and t.is_alive():
-        pass
-    while t.is_alive() and not errors:
+
+class Background(threading.Thread):
+    """call() on a thread of its own, started at once; outcome() waits for it and gives
+    back what it returned, or raises what it raised."""
+
+    def __init__(self, call):
+        super().__init__(daemon=True)
+        self.call, self.result, self.error = call, None, None
+        self.start()
+
+    def run(self):
         try:
-            sim.sample()
+            self.result = self.call()
+        except BaseException as exc:  # handed to the test's thread
+            self.error = exc
+
+    def outcome(self):
+        self.join()
+        if self.error is not None:
+            raise self.error
+        return self.result
+
+
+def under_way(probe, worker):
+    """True once probe() raised the two-threads RuntimeError (worker is inside its long
+    call), False if worker ended first."""
+    while worker.is_alive():
+        try:
+            probe()
         except RuntimeError as exc:
-            errors.append(str(exc))
-    t.join()
-    assert errors and "two threads at once" in errors[0]
-    assert sim.steps == 20_000
-    sim.step(1)  # the first thread is done: usable again
+            assert TWO_THREADS in str(exc)
+            return True
+    return False
+
+
+def refused_until_let_in(calls, worker, unchanged=lambda: None):
+    """Calls the calls {name: call} in turn while worker is inside its long call, each
+    refusal followed by unchanged() (a check that it changed nothing), until one is let
+    in (the long call is over: it returns what that one gave, and its name) or the
+    worker ends (None, None); the refusals of each are counted in `refused`."""
+    refused = dict.fromkeys(calls, 0)
+    names = itertools.cycle(calls)
+    while worker.is_alive():
+        name = next(names)
+        try:
+            got = calls[name]()
+        except RuntimeError as exc:
+            assert TWO_THREADS in str(exc), exc
+            refused[name] += 1
+            unchanged()
+            continue
+        return refused, name, got
+    return refused, None, None
+
+
+def same_state(a, b):
+    return a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+
+
+def unit_links(state):
+    return np.max(np.abs(np.linalg.norm(state["q"], axis=1) - 1.0)) <= 1e-12
+
+
+@pytest.fixture(scope="module")
+def long_run():
+    """The state and time after LONG steps from the scenario's start, stepped alone."""
+    sim = multilift.Simulator(PAPER)
+    t = sim.step(LONG)
+    return sim.state, t
+
+
+def test_a_read_during_another_threads_step_is_refused_never_torn(long_run):
+    # Before, state was read while the step wrote it: 12 of 200,000 reads had links off
+    # the unit sphere by up to 1.5e-4, and every other read was of some state on the way.
+    final, t_final = long_run
+    sim = multilift.Simulator(PAPER)
+    worker = Background(lambda: sim.step(LONG))
+    assert under_way(lambda: sim.sample(), worker), "the step ended before a call saw it"
+    reads = {"state": lambda: sim.state, "time": lambda: sim.time,
+             "steps": lambda: sim.steps, "done": lambda: sim.done,
+             "sample": lambda: sim.sample(), "outcome": lambda: sim.outcome,
+             "reference": lambda: sim.reference()}
+    refused, name, got = refused_until_let_in(reads, worker)
+    assert all(refused.values()), refused  # every one was refused while the step ran
+    # The one let in came after the step and read its end.
+    if name == "state":
+        assert unit_links(got) and same_state(got, final)
+    elif name in ("time", "steps"):
+        assert got == {"time": t_final, "steps": LONG}[name]
+    assert worker.outcome() == t_final
+    assert same_state(sim.state, final)
+
+
+def test_a_change_of_inputs_or_forces_during_another_threads_step_is_refused(long_run):
+    # Before, set_inputs and set_external_force were taken in the middle of the step,
+    # which then went on with other inputs than those it started with.
+    final, t_final = long_run
+    sim = multilift.Simulator(PAPER)
+    worker = Background(lambda: sim.step(LONG))
+    assert under_way(lambda: sim.sample(), worker), "the step ended before a call saw it"
+    changes = {"set_inputs": lambda: sim.set_inputs(np.full((4, 4), 0.5), mode="add"),
+               "replace": lambda: sim.set_inputs(np.zeros((4, 4)), mode="replace"),
+               "set_inputs(None)": lambda: sim.set_inputs(None),
+               "set_external_force": lambda: sim.set_external_force(load=[3.0, 0.0, 0.0]),
+               "set_external_force()": lambda: sim.set_external_force()}
+    refused, _, _ = refused_until_let_in(changes, worker)
+    assert all(refused.values()), refused
+    # The step ran on the inputs it started with: a change let in is for the next one.
+    assert worker.outcome() == t_final
+    assert same_state(sim.state, final)
+
+
+def test_a_reset_a_new_state_or_a_step_during_another_threads_step_is_refused(long_run):
+    _, t_final = long_run
+    sim = multilift.Simulator(PAPER)
+    sim.reset(seed=7)
+    start = sim.state
+    worker = Background(lambda: sim.step(LONG))
+    assert under_way(lambda: sim.sample(), worker), "the step ended before a call saw it"
+    changes = {"reset": lambda: sim.reset(seed=8),
+               "state =": lambda: setattr(sim, "state", {"y": start["y"] + 1.0}),
+               "step": lambda: sim.step(1), "run": lambda: sim.run()}
+    refused, name, _ = refused_until_let_in(changes, worker,
+                                            unchanged=lambda: assert_seed(sim, 7))
+    assert all(refused.values()), refused
+    # The long step was not cut short, restarted or moved: it returned its own end.
+    assert worker.outcome() == t_final
+    if name == "reset":
+        assert sim.seed == 8 and same_state(sim.state, start)
+
+
+def assert_seed(sim, seed):
+    assert sim.seed == seed  # a refused reset changes nothing, not even the seed
+
+
+def test_repr_during_another_threads_step_says_the_simulator_is_in_use():
+    sim = multilift.Simulator(PAPER)
+    worker = Background(lambda: sim.step(LONG))
+    assert under_way(lambda: sim.sample(), worker)
+    seen = repr(sim)
+    worker.outcome()
+    assert seen.startswith("<multilift.Simulator n=4, ")
+    assert "in use by another thread" in seen or worker.result == sim.time  # or just after
+    assert "in use" not in repr(sim)
+
+
+def test_env_calls_during_another_threads_step_are_refused():
+    reference = multilift.Env(LONG_FLIGHT, substeps=LONG)
+    reference.reset(seed=3)
+    expected = reference.step()
+    env = multilift.Env(LONG_FLIGHT, substeps=LONG)
+    env.reset(seed=3)
+    worker = Background(lambda: env.step())
+    assert under_way(lambda: env.sim.sample(), worker), "the step ended before a call saw it"
+
+    def unchanged():
+        assert env.sim.seed == 3 and env.np_random_seed == 3
+
+    calls = {"reset": lambda: env.reset(seed=4), "step": lambda: env.step(),
+             "sim.state": lambda: env.sim.state,
+             "sim.set_inputs": lambda: env.sim.set_inputs(np.ones((4, 4))),
+             "sim.reset": lambda: env.sim.reset()}
+    refused, _, _ = refused_until_let_in(calls, worker, unchanged)
+    assert all(refused.values()), refused
+    obs, reward, terminated, truncated, info = worker.outcome()
+    assert np.array_equal(obs, expected[0]) and reward == expected[1]
+    assert (terminated, truncated) == expected[2:4] and info == expected[4]
+
+
+def test_vector_env_calls_during_another_threads_step_are_refused():
+    # Two environments on two threads: the pool's thread works for the calling thread,
+    # whose claim covers both simulators.
+    actions = np.zeros((2, 16))
+    reference = multilift.VectorEnv(LONG_FLIGHT, 2, substeps=LONG // 2, threads=2)
+    reference.reset(seed=5)
+    expected = reference.step(actions)
+    venv = multilift.VectorEnv(LONG_FLIGHT, 2, substeps=LONG // 2, threads=2)
+    venv.reset(seed=5)
+    worker = Background(lambda: venv.step(actions))
+    assert under_way(lambda: venv.sims[1].sample(), worker), "the step ended before a call saw it"
+
+    def unchanged():
+        assert venv.np_random_seed == (5, 6)
+
+    calls = {"reset": lambda: venv.reset(seed=6), "step": lambda: venv.step(actions),
+             "sims[0].state": lambda: venv.sims[0].state,
+             "sims[1].set_external_force": lambda: venv.sims[1].set_external_force([1, 0, 0])}
+    refused, _, _ = refused_until_let_in(calls, worker, unchanged)
+    assert all(refused.values()), refused
+    got = worker.outcome()
+    for a, b in zip(got[:4], expected[:4]):
+        assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("kind", ["Env", "VectorEnv"])
+def test_close_during_another_threads_step_lets_the_step_finish(kind):
+    # Before, the stepping thread failed with AttributeError: its batch was gone.
+    def make():
+        if kind == "Env":
+            return multilift.Env(LONG_FLIGHT, substeps=LONG)
+        return multilift.VectorEnv(LONG_FLIGHT, 2, substeps=LONG // 2, threads=2)
+
+    action = None if kind == "Env" else np.zeros((2, 16))
+    reference = make()
+    reference.reset(seed=1)
+    expected = reference.step(action)
+    env = make()
+    env.reset(seed=1)
+    sim = env.sim if kind == "Env" else env.sims[0]
+    worker = Background(lambda: env.step(action))
+    assert under_way(lambda: sim.sample(), worker), "the step ended before a call saw it"
+    env.close()  # returns at once; the step under way finishes, with its results
+    got = worker.outcome()
+    assert np.array_equal(got[0], expected[0]) and np.array_equal(got[1], expected[1])
+    for call in (lambda: env.step(action), lambda: env.reset(), lambda: env.render()):
+        with pytest.raises(RuntimeError, match="closed"):
+            call()
+    env.close()  # twice is fine
+
+
+def test_one_thread_after_the_other_is_fine_and_a_claim_nests_its_own_calls():
+    sim = multilift.Simulator(PAPER)
+    Background(lambda: sim.step(10)).outcome()
+    Background(lambda: sim.set_inputs(np.zeros((4, 4)))).outcome()
+    assert sim.step(1) == pytest.approx(11 * sim.dt)
+    with sim._sim.claim():  # this thread's calls nest in its claim, another's are refused
+        sim.reset()
+        assert sim.steps == 0
+        with pytest.raises(RuntimeError, match=TWO_THREADS):
+            Background(lambda: sim.state).outcome()
+    assert Background(lambda: sim.state).outcome()["y"].shape == (3,)
 
 
 @pytest.mark.parametrize("size", [-1.0, math.nan, math.inf, 1e308, 7.0])

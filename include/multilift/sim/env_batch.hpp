@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "multilift/control/geometric_controller.hpp"
+#include "multilift/sim/in_use.hpp"
 #include "multilift/sim/input_override.hpp"
 #include "multilift/sim/scenario.hpp"
 #include "multilift/sim/simulator.hpp"
@@ -57,11 +58,17 @@ bool is_vehicle_part(EnvTask::Part p);
 // Numbers of the part: 3, or 9 for R and R0, 1 for t.
 std::size_t observation_part_size(EnvTask::Part p);
 
+// Used by one thread at a time, as a Simulator is: step() and observe() claim the
+// batch and the simulators they use (a step all of them, for all of its length, its
+// pool's threads acting for the caller), so that another thread's call of the batch or
+// of one of its simulators meanwhile gets std::logic_error ("used from two threads at
+// once"). The getters take no claim: code sharing a batch across threads holds a Claim.
 class EnvBatch {
  public:
   // One environment per simulator, each with its scenario (for its law's errors).
-  // Throws std::invalid_argument for an empty batch, vehicles counts that differ, or an
-  // error part asked of a scenario without a geometric controller.
+  // Throws std::invalid_argument for an empty batch, a simulator given twice, vehicles
+  // counts that differ, or an error part asked of a scenario without a geometric
+  // controller.
   EnvBatch(std::vector<std::shared_ptr<Simulator>> sims, const std::vector<Scenario>& scenarios,
            EnvTask task, unsigned threads);
   ~EnvBatch();
@@ -91,6 +98,20 @@ class EnvBatch {
             const std::function<bool()>& interrupt = {});
   bool interrupted() const { return stop_; }
 
+  // The batch and every simulator of it (or only environment i's) marked as in use by
+  // the calling thread (InUse) until the Claim is gone; this thread's calls nest in it.
+  class Claim {
+   public:
+    explicit Claim(const EnvBatch& batch);
+    Claim(const EnvBatch& batch, std::size_t i);
+    Claim(const Claim&) = delete;
+    Claim& operator=(const Claim&) = delete;
+
+   private:
+    InUse batch_;
+    std::vector<std::unique_ptr<InUse>> sims_;
+  };
+
   // |y - y_d| [m] at environment i's last observation.
   double load_error(std::size_t i) const { return envs_[i].e_y; }
   // Why environment i's last step terminated it ("" if it did not).
@@ -110,6 +131,7 @@ class EnvBatch {
                 unsigned char* terminated, unsigned char* truncated, bool caller);
 
   std::vector<Env> envs_;
+  mutable UserSlot user_{};
   EnvTask task_;
   std::size_t n_ = 0, obs_size_ = 0;
   bool needs_law_ = false;

@@ -29,6 +29,7 @@
 #include "multilift/sim/diagnostics.hpp"
 #include "multilift/sim/disturbance.hpp"
 #include "multilift/sim/hybrid_step.hpp"
+#include "multilift/sim/in_use.hpp"
 #include "multilift/sim/input_override.hpp"
 #include "multilift/sim/log_schema.hpp"
 #include "multilift/sim/scenario.hpp"
@@ -109,10 +110,13 @@ struct RunOutcome {
   FlightOutcome flight;                                     // completed, lost, crashed, failed
 };
 
-// One Simulator is stepped by one thread at a time: a second thread entering step(),
-// run(), sample(), reset() or set_state() while the first is inside gets
-// std::logic_error ("used from two threads at once"), not a corrupted state. Use one
-// Simulator per thread (docs/architecture.md).
+// One Simulator is used by one thread at a time: a second thread entering step(),
+// advance_to(), run(), sample(), reset() or set_state() while the first is inside gets
+// std::logic_error ("used from two threads at once"), not a corrupted state. The
+// getters (state(), time(), ...), input_override() and applied_forces() take no claim
+// of their own: code that shares a Simulator with a thread that may step it holds
+// claim() around them (the Python bindings do, in every call). Use one Simulator per
+// thread (docs/architecture.md).
 class Simulator {
  public:
   // A scenario's run: its model, controller (with its hold), reference, disturbances
@@ -218,10 +222,13 @@ class Simulator {
   const std::shared_ptr<const Model>& model_ptr() const { return model_; }
   const Reference& reference() const { return *reference_; }
 
+  // Marks the Simulator as in use by this thread until the InUse returned is gone
+  // (every stepping call takes one; this thread's calls nest in it, another thread's
+  // are refused with std::logic_error).
+  InUse claim() const { return InUse(user_, "Simulator"); }
+
  private:
-  // Marks the Simulator as in use by this thread for a public call (calls nest).
-  class InUse;
-  mutable std::atomic<std::thread::id> user_{};
+  mutable UserSlot user_{};
   bool step_once();
   std::span<const double> sample_now();
   void finish_setup();
