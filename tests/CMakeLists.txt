@@ -29,7 +29,8 @@ gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 # The controllers: feedforward against finite differences, singularities, and the
 # paper's claims on the shipped scenarios.
 foreach(t controller paper_claims reference no_allocation simulator estimates environment sweep cables elastic
-    hardening env_batch trajectories outcome rigid_body rigid_body_control load_attitude)
+    hardening env_batch trajectories outcome rigid_body rigid_body_control load_attitude
+    integral_targets)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
   target_compile_definitions(test_${t} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
