@@ -212,6 +212,7 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   log_stride(s, &stride_warning);
   if (!stride_warning.empty()) warning(stride_warning);
   if (const std::string w = reference_warning(s.reference); !w.empty()) warning(w);
+  for (const std::string& w : attitude_gain_warnings(s.controller, sim.model())) warning(w);
 
   if (cli::interrupted()) return exit_interrupted;  // before anything is written
   if (out_dir.empty()) out_dir = (std::filesystem::path("results") / s.name).string();
@@ -351,6 +352,8 @@ int validate_command(const std::string& path, const std::vector<std::string>& se
   Prepared p;
   if (!prepare(path, sets, p, limits)) return exit_bad_input;
   if (const std::string w = reference_warning(p.scenario.reference); !w.empty()) warning(w);
+  for (const std::string& w : attitude_gain_warnings(p.scenario.controller, p.sim->model()))
+    warning(w);
   // On stderr: stdout is the resolved scenario alone, JSON for other programs.
   std::cerr << "multilift: cost: " << cost_text(p.cost) << "\n";
   // The attitude gains each vehicle flies with, and where they come from: also on

@@ -307,3 +307,48 @@ TEST(AttitudeGains, AutoGainsKeepTheLightVehiclesRotorsOffTheirLimits) {
     EXPECT_LT(is, 0.05 * duration);
   }
 }
+
+// A motor lag τ bounds the loop the sizing may ask for: J s² (τ s + 1) + (k_Ω/ε) s + k_R/ε²
+// is stable (Routh) only for ω_n < 2 ζ/τ (docs/model.md, "Attitude gains sized to the
+// vehicle"). Above it each vehicle so sized gets a warning naming the key and the bound;
+// below it, or where the rotors have no lag or the vehicle no rotors, none. The rotors of
+// rotors-relative-n4 lag by τ = 0.03 s: at ζ = 0.7 the bound is 46.67 rad/s.
+TEST(AttitudeGains, AnAttitudeLoopFasterThanTheRotorsLagIsWarnedOf) {
+  const std::string file =
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/rotors-relative-n4.yaml";
+  const auto warnings = [&](std::vector<std::string> sets) {
+    const Scenario s = load_scenario_file(file, sets);
+    const Simulator sim(s);
+    return attitude_gain_warnings(s.controller, sim.model());
+  };
+  const auto sized = [](double w) {
+    return "controller.gains={k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5, epsilon: 0.2, "
+           "attitude: {natural_frequency: " + std::to_string(w) + ", damping: 0.7}}";
+  };
+  // The shipped gains, k_R and k_Omega (a 15 rad/s loop about roll): nothing to say.
+  EXPECT_TRUE(warnings({}).empty());
+  const std::vector<std::string> fast = warnings({sized(50.0)});
+  ASSERT_EQ(fast.size(), 4u);
+  EXPECT_EQ(fast[1],
+            "vehicle 2: controller.gains.attitude asks for an attitude loop of natural_frequency "
+            "50 rad/s, above the 2 damping / time_constant = 46.6667 rad/s that its rotors' lag "
+            "(vehicles.2.rotors.time_constant = 0.03 s) can follow: the lagged loop is unstable "
+            "(docs/model.md, \"Attitude gains sized to the vehicle\"); lower natural_frequency "
+            "or raise damping");
+  EXPECT_TRUE(warnings({sized(46.0)}).empty());
+  // Vehicle 2 without lag, vehicle 3 without rotors: not warned of.
+  const std::vector<std::string> some =
+      warnings({sized(50.0), "vehicles.2.rotors.time_constant=0", "vehicles.3.rotors=null"});
+  ASSERT_EQ(some.size(), 2u);
+  EXPECT_EQ(some[0].rfind("vehicle 1: ", 0), 0u) << some[0];
+  EXPECT_EQ(some[1].rfind("vehicle 4: ", 0), 0u) << some[1];
+  // One vehicle's own sizing, named by its key.
+  const std::vector<std::string> own =
+      warnings({"vehicles.4.gains={attitude: {natural_frequency: 60, damping: 0.7}}"});
+  ASSERT_EQ(own.size(), 1u);
+  EXPECT_EQ(own[0].rfind("vehicle 4: vehicles.4.gains.attitude asks for an attitude loop of "
+                         "natural_frequency 60 rad/s",
+                         0),
+            0u)
+      << own[0];
+}

@@ -614,6 +614,30 @@ TEST_F(Cli, ValidatePrintsEachVehiclesAttitudeGains) {
   EXPECT_EQ(json::parse(v.out), j);
 }
 
+// validate and run warn, on stderr as the other warnings, of an attitude loop sized
+// faster than the rotors' lag lets it be: rotors-relative-n4 (τ = 0.03 s) asked for
+// ω_n = 50 rad/s at ζ = 0.7, above 2 ζ/τ = 46.67 rad/s; the shipped gains are not.
+TEST_F(Cli, ValidateAndRunWarnOfAnAttitudeLoopFasterThanTheRotorsLag) {
+  const std::string scenario =
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/rotors-relative-n4.yaml";
+  const std::string fast =
+      "controller.gains={k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5, epsilon: 0.2, "
+      "attitude: {natural_frequency: 50, damping: 0.7}}";
+  const std::string expected =
+      "multilift: warning: vehicle 3: controller.gains.attitude asks for an attitude loop of "
+      "natural_frequency 50 rad/s, above the 2 damping / time_constant = 46.6667 rad/s that its "
+      "rotors' lag (vehicles.3.rotors.time_constant = 0.03 s) can follow";
+  const Result plain = run({"validate", scenario});
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  EXPECT_EQ(plain.err.find("time_constant"), std::string::npos) << plain.err;
+  const Result v = run({"validate", scenario, "--set", fast});
+  ASSERT_EQ(v.status, 0) << v.err;
+  EXPECT_NE(v.err.find(expected), std::string::npos) << v.err;
+  const Result r = run({"run", scenario, "--set", fast, "--set", "duration=0.01", "--no-report",
+                        "-o", "out"});
+  EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, QuietWhenStderrIsNotATerminal) {
   const fs::path file = write("run.yaml", base_scenario);
   const Result r = run({"run", file.string(), "-o", "out"});

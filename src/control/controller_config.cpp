@@ -103,7 +103,9 @@ void AttitudeSizing::describe(Archive& a) {
           .doc = "omega_n of the linearised attitude loop about the axis of the largest "
                  "inertia; auto: sqrt(2 M_h / J_max), where a 30 deg attitude error at rest "
                  "asks for the largest moment M_h the vehicle's rotors make about its hover "
-                 "thrust (m_i + m_load/n) g with no rotor at a limit",
+                 "thrust (m_i + m_load/n) g with no rotor at a limit; above 2 damping / "
+                 "time_constant of the vehicle's rotors, where their lag makes the loop "
+                 "unstable, validate and run warn",
           .unit = "rad/s",
           .required = true},
          omega,

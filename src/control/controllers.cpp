@@ -6,6 +6,7 @@
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/control/open_loop.hpp"
 #include "multilift/control/zero_order_hold.hpp"
+#include "multilift/spec/format.hpp"
 
 namespace multilift {
 
@@ -373,6 +374,30 @@ std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec, co
     can.push_back(authority(v.rotors ? &*v.rotors : nullptr, v.m, p.m_y, p.vehicles.size(), p.g));
   }
   return attitude_gains(g->config, J, can);
+}
+
+std::vector<std::string> attitude_gain_warnings(const ControllerSpec& spec, const Model& model) {
+  std::vector<std::string> out;
+  const std::vector<AttitudeGains> gains = vehicle_attitude_gains(spec, model);
+  const auto& vehicles = model.parameters().vehicles;
+  for (std::size_t i = 0; i < gains.size() && i < vehicles.size(); ++i) {
+    const AttitudeGains& g = gains[i];
+    // The lag is the rotors' own, not what the controller believes of the vehicle.
+    const auto& rotors = vehicles[i].rotors;
+    if (!g.sized || !rotors || !(rotors->time_constant > 0.0)) continue;
+    const double tau = rotors->time_constant, bound = 2.0 * g.damping / tau;
+    if (!(g.natural_frequency > bound)) continue;
+    const std::string v = std::to_string(i + 1);
+    out.push_back("vehicle " + v + ": " + g.source +
+                  " asks for an attitude loop of natural_frequency " +
+                  number_text(g.natural_frequency) +
+                  " rad/s, above the 2 damping / time_constant = " + number_text(bound) +
+                  " rad/s that its rotors' lag (vehicles." + v +
+                  ".rotors.time_constant = " + number_text(tau) +
+                  " s) can follow: the lagged loop is unstable (docs/model.md, \"Attitude gains "
+                  "sized to the vehicle\"); lower natural_frequency or raise damping");
+  }
+  return out;
 }
 
 double controller_rate(const ControllerSpec& spec) {

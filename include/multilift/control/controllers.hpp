@@ -5,6 +5,7 @@
 // channels it logs. The list of alternatives is the controller registry: a new
 // controller is its law (a header and a source file) and its type added here.
 #include <memory>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -111,6 +112,12 @@ ControllerConfig* geometric_config(ControllerSpec& spec);
 // The attitude gains each vehicle of `model` flies with under a geometric controller of
 // the full model (from the inertias its estimates believe, if any); empty for another.
 std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec, const Model& model);
+// The attitude loops sized by `attitude: {natural_frequency, damping}` that the rotors'
+// motor lag τ (vehicles[i].rotors.time_constant) cannot follow: one warning per vehicle
+// whose ω_n > 2 ζ/τ, where the lagged loop J s² (τ s + 1) + (k_Ω/ε) s + k_R/ε² is no
+// longer stable (Routh; docs/model.md, "Attitude gains sized to the vehicle"). None for
+// vehicles without rotors, or without lag.
+std::vector<std::string> attitude_gain_warnings(const ControllerSpec& spec, const Model& model);
 // Its zero-order hold rate [Hz], 0 for none (and for open loop).
 double controller_rate(const ControllerSpec& spec);
 
