@@ -1,10 +1,17 @@
 // The controller's cost: one evaluation of the full law with exact feedforward per
-// vehicle, and the whole paper-relative-n4 run (10 s simulated) as `multilift run`
-// does it without figures, for its real-time factor. Run with `make bench`.
+// vehicle, without and with the integral terms of docs/model.md §17 (their ratio is
+// printed at the end), and the whole paper-relative-n4 run (10 s simulated) as
+// `multilift run` does it without figures, for its real-time factor. Run with
+// `make bench`.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "../src/control/law_kernel.hpp"
 #include "multilift/control/geometric_controller.hpp"
@@ -22,12 +29,14 @@ const std::string paper_relative =
 // The paper's formation law for n vehicles (formation angles spread evenly, φ_d = 30°),
 // at the paper's initial state, with its trajectory; in the inertial mode the same
 // directions are the fixed q_id, so the 3 × 3 solve of (21) sums over all n links.
+// With `integral`, the law carries the integral terms at their defaults (§17), and the
+// state their estimates (at 0, as a run starts: the cost does not depend on them).
 struct Law {
   Model model;
   ControllerConfig c;
   State x;
 };
-Law paper_law(std::size_t n, Formation formation) {
+Law paper_law(std::size_t n, Formation formation, bool integral = false) {
   ModelParameters p;
   p.m_y = 0.4;
   for (std::size_t i = 0; i < n; ++i)
@@ -53,7 +62,13 @@ Law paper_law(std::size_t n, Formation formation) {
   }
   c.s_d = -e2;
   c.b1.assign(n, -e1);
-  return {Model(p), c, x};
+  if (!integral) return {Model(p), c, x};
+  c.has_integral = true;
+  p.controller_blocks = controller_blocks(c, n);
+  Model model(p);
+  State xi(model.space_ptr());
+  std::copy(x.data(), x.data() + x.space().coordinates(), xi.data());
+  return {std::move(model), c, std::move(xi)};
 }
 
 void per_vehicle(benchmark::State& state, std::size_t n) {
@@ -63,10 +78,12 @@ void per_vehicle(benchmark::State& state, std::size_t n) {
 }
 
 // The law as GeometricController evaluates it: in four AVX lanes from n = 3 where the CPU
-// has AVX, else in pairs (docs/architecture.md, "The law in vector lanes").
-void BM_ControllerEvaluation(benchmark::State& state, Formation formation) {
+// has AVX, else in pairs (docs/architecture.md, "The law in vector lanes"); with the
+// integral terms always in pairs (§17), so the ratio of relative_integral to relative
+// counts the kernel as well as the terms (BM_LawLanes separates them).
+void BM_ControllerEvaluation(benchmark::State& state, Formation formation, bool integral) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  const Law law = paper_law(n, formation);
+  const Law law = paper_law(n, formation, integral);
   GeometricController ctl(law.model, law.c, std::shared_ptr<const Reference>(paper_reference()));
   Inputs u(n);
   double t = 0.0;
@@ -77,7 +94,7 @@ void BM_ControllerEvaluation(benchmark::State& state, Formation formation) {
   }
   per_vehicle(state, n);
 }
-BENCHMARK_CAPTURE(BM_ControllerEvaluation, relative, Formation::relative)
+BENCHMARK_CAPTURE(BM_ControllerEvaluation, relative, Formation::relative, false)
     ->Arg(1)
     ->Arg(2)
     ->Arg(4)
@@ -86,17 +103,34 @@ BENCHMARK_CAPTURE(BM_ControllerEvaluation, relative, Formation::relative)
     ->Arg(64)
     ->Arg(256)
     ->Arg(1024);
-BENCHMARK_CAPTURE(BM_ControllerEvaluation, inertial, Formation::inertial)
+BENCHMARK_CAPTURE(BM_ControllerEvaluation, relative_integral, Formation::relative, true)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Arg(8)
+    ->Arg(16)
+    ->Arg(64)
+    ->Arg(256)
+    ->Arg(1024);
+BENCHMARK_CAPTURE(BM_ControllerEvaluation, inertial, Formation::inertial, false)
+    ->Arg(4)
+    ->Arg(16)
+    ->Arg(64)
+    ->Arg(256)
+    ->Arg(1024);
+BENCHMARK_CAPTURE(BM_ControllerEvaluation, inertial_integral, Formation::inertial, true)
     ->Arg(4)
     ->Arg(16)
     ->Arg(64)
     ->Arg(256)
     ->Arg(1024);
 
-// Each lane width of the law on its own, relative mode: pairs (SSE2) and quads (AVX).
-void BM_LawLanes(benchmark::State& state, std::size_t lanes) {
+// Each lane width of the law on its own, relative mode: pairs (SSE2) and quads (AVX),
+// and pairs with the integral terms (the only kernel that has them): pairs_integral
+// against pairs is what the terms cost on one kernel.
+void BM_LawLanes(benchmark::State& state, std::size_t lanes, bool integral) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  const Law law = paper_law(n, Formation::relative);
+  const Law law = paper_law(n, Formation::relative, integral);
   const std::unique_ptr<const Reference> reference(paper_reference());
   auto kernel = lanes == 4 ? detail::make_quad_kernel(law.model, law.c, *reference)
                            : detail::make_pair_kernel(law.model, law.c, *reference);
@@ -114,8 +148,9 @@ void BM_LawLanes(benchmark::State& state, std::size_t lanes) {
   }
   per_vehicle(state, n);
 }
-BENCHMARK_CAPTURE(BM_LawLanes, pairs, 2)->Arg(4)->Arg(64)->Arg(1024);
-BENCHMARK_CAPTURE(BM_LawLanes, quads, 4)->Arg(4)->Arg(64)->Arg(1024);
+BENCHMARK_CAPTURE(BM_LawLanes, pairs, 2, false)->Arg(4)->Arg(64)->Arg(1024);
+BENCHMARK_CAPTURE(BM_LawLanes, pairs_integral, 2, true)->Arg(4)->Arg(64)->Arg(1024);
+BENCHMARK_CAPTURE(BM_LawLanes, quads, 4, false)->Arg(4)->Arg(64)->Arg(1024);
 
 // The paper's run as `multilift run --no-report` does it: trajectory.csv every 10 ms
 // (the scenario's log) against only the first and last rows, for the cost of logging;
@@ -153,6 +188,47 @@ BENCHMARK_CAPTURE(BM_PaperRelativeRun, hold_500Hz, "0.01", "500")
     ->UseRealTime()
     ->Iterations(5);
 
+// The console's table, then the cost of the integral terms: for each benchmark named
+// <name>_integral/<n>, its CPU time per evaluation over that of <name>/<n> of the same run.
+class RatioReporter final : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs)
+      if (!r.error_occurred && r.run_type == Run::RT_Iteration) {
+        if (!cpu_.count(r.benchmark_name())) order_.push_back(r.benchmark_name());
+        cpu_[r.benchmark_name()] = r.GetAdjustedCPUTime();
+      }
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    bool header = false;
+    for (const std::string& name : order_) {
+      const double with = cpu_.at(name);
+      const auto at = name.find("_integral/");
+      if (at == std::string::npos) continue;
+      const std::string base = name.substr(0, at) + name.substr(at + 9);
+      const auto without = cpu_.find(base);
+      if (without == cpu_.end() || !(without->second > 0)) continue;
+      if (!header) std::printf("\nIntegral terms (docs/model.md §17), CPU time with / without:\n");
+      header = true;
+      std::printf("  %-48s %6.3f  (%s)\n", name.c_str(), with / without->second, base.c_str());
+    }
+    std::fflush(stdout);
+  }
+
+ private:
+  std::map<std::string, double> cpu_;
+  std::vector<std::string> order_;  // as run
+};
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
