@@ -7,6 +7,7 @@
 #include "multilift/control/open_loop.hpp"
 #include "multilift/control/zero_order_hold.hpp"
 #include "load_observer.hpp"
+#include "multilift/spec/format.hpp"
 
 namespace multilift {
 
@@ -393,6 +394,30 @@ void start_controller_states(const ControllerSpec& spec, const Model& model, Sta
                      ? detail::load_momentum(Model(g->estimates.believed(model.parameters())), x)
                      : detail::load_momentum(model, x);
   Eigen::Map<Vec3>{x.data() + observer->x} = p;  // (18.5) p̂(0) = p(0)
+}
+
+std::vector<std::string> attitude_gain_warnings(const ControllerSpec& spec, const Model& model) {
+  std::vector<std::string> out;
+  const std::vector<AttitudeGains> gains = vehicle_attitude_gains(spec, model);
+  const auto& vehicles = model.parameters().vehicles;
+  for (std::size_t i = 0; i < gains.size() && i < vehicles.size(); ++i) {
+    const AttitudeGains& g = gains[i];
+    // The lag is the rotors' own, not what the controller believes of the vehicle.
+    const auto& rotors = vehicles[i].rotors;
+    if (!g.sized || !rotors || !(rotors->time_constant > 0.0)) continue;
+    const double tau = rotors->time_constant, bound = 2.0 * g.damping / tau;
+    if (!(g.natural_frequency > bound)) continue;
+    const std::string v = std::to_string(i + 1);
+    out.push_back("vehicle " + v + ": " + g.source +
+                  " asks for an attitude loop of natural_frequency " +
+                  number_text(g.natural_frequency) +
+                  " rad/s, above the 2 damping / time_constant = " + number_text(bound) +
+                  " rad/s that its rotors' lag (vehicles." + v +
+                  ".rotors.time_constant = " + number_text(tau) +
+                  " s) can follow: the lagged loop is unstable (docs/model.md, \"Attitude gains "
+                  "sized to the vehicle\"); lower natural_frequency or raise damping");
+  }
+  return out;
 }
 
 double controller_rate(const ControllerSpec& spec) {
