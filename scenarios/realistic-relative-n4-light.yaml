@@ -1,11 +1,15 @@
 # realistic-relative-n4 in MIL-F-8785C light turbulence at 10 m (sigma_u = sigma_v =
 # 1.5 m/s, sigma_w = 0.8 m/s): the same 20 % payload-mass error, noisy estimates at
-# 200 Hz, 3 m/s mean wind and drag.
+# 200 Hz, 3 m/s mean wind and drag, the load on cables, and the same recommended
+# settings (their reasons are in realistic-relative-n4's header).
 #
-# What happens: over the seeds 1-10 the load stays within 1.25 m of y_d and ends
-# within 0.12-0.73 m of it (no integral action: the mean drag and the mass error leave
-# an offset); a rotor is at a limit 30-70 % of the time, mostly in yaw, whose
-# authority is small (0.19 N m).
+# What happens: over the seeds 1-10 the load stays within 0.60 m of y_d and ends
+# within 0.05-0.27 m of it; no cable goes slack (tension >= 0.24 N); a rotor is at a
+# limit for 2.5-3.3 s of the 10 s, most of the first 0.5 s (the attitudes start level)
+# and then in short bursts. The paper's law with the same gains (--set
+# controller.integral=null) ends 0.14-0.64 m off: the mean drag and the mass error
+# leave an offset that the integral terms take out. sweeps/realistic-monte-carlo.yaml
+# flies both over 500 randomized starts.
 name: realistic-relative-n4-light
 duration: 10.0
 integrator: {method: rkmk4, step: 1.0e-3}
@@ -18,24 +22,28 @@ vehicles:                  # m_i = 0.755 kg, J_i = diag(0.0820, 0.0845, 0.1377) 
     link_length: 0.6
     link_direction: {theta: 270, phi: 30}   # on q_id(0) = Q r_id
     attitude: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]   # R_i(0) = I
+    link: {type: cable}   # slack when it would push; taut again with an inelastic impulse
     rotors: {layout: x, arm_length: 0.2, thrust_min: 0.0, thrust_max: 6.0, torque_coefficient: 0.016, time_constant: 0.03}
   - mass: 0.755
     inertia: [0.0820, 0.0845, 0.1377]
     link_length: 0.8
     link_direction: {theta: 0, phi: 30}   # on q_id(0) = Q r_id
     attitude: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]   # R_i(0) = I
+    link: {type: cable}   # slack when it would push; taut again with an inelastic impulse
     rotors: {layout: x, arm_length: 0.2, thrust_min: 0.0, thrust_max: 6.0, torque_coefficient: 0.016, time_constant: 0.03}
   - mass: 0.755
     inertia: [0.0820, 0.0845, 0.1377]
     link_length: 0.6
     link_direction: {theta: 90, phi: 30}   # on q_id(0) = Q r_id
     attitude: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]   # R_i(0) = I
+    link: {type: cable}   # slack when it would push; taut again with an inelastic impulse
     rotors: {layout: x, arm_length: 0.2, thrust_min: 0.0, thrust_max: 6.0, torque_coefficient: 0.016, time_constant: 0.03}
   - mass: 0.755
     inertia: [0.0820, 0.0845, 0.1377]
     link_length: 1.0
     link_direction: {theta: 180, phi: 30}   # on q_id(0) = Q r_id
     attitude: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]   # R_i(0) = I
+    link: {type: cable}   # slack when it would push; taut again with an inelastic impulse
     rotors: {layout: x, arm_length: 0.2, thrust_min: 0.0, thrust_max: 6.0, torque_coefficient: 0.016, time_constant: 0.03}
 controller:
   type: relative
@@ -43,7 +51,8 @@ controller:
   feedforward: exact
   rate: 200                # Hz, zero-order hold
   estimates: {payload_mass: 0.32}   # believed 20 % lighter than the true 0.4 kg
-  gains: {k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5, k_R: 0.74, k_Omega: 0.4, epsilon: 0.2}
+  gains: {k_y: 12, k_ydot: 5, k_q: 7, k_omega: 3, k_R: 0.74, k_Omega: 0.4, epsilon: 0.2}
+  integral: {h_y: 0.15, h_q: 1}   # c_y = c_q = 1.5, limit m_T g (the defaults)
   formation:               # r_id: θ_id = (i-1)·90°, φ_d = 30°
     - {theta: 0, phi: 30}
     - {theta: 90, phi: 30}

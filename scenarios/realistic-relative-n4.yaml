@@ -2,17 +2,39 @@
 # is 20 % lighter than it is, runs at 200 Hz on noisy state estimates, and the air
 # moves: a 3 m/s mean wind with MIL-F-8785C moderate turbulence at 10 m (sigma_u =
 # sigma_v = 2.9 m/s, sigma_w = 1.5 m/s), acting through drag on the load and the
-# vehicles.
+# vehicles. The load hangs on cables (restitution 0): they go slack instead of pushing.
 #
-# What happens: the controller does not hold the load. Over the seeds 1-10 (the same
-# for sensing.seed and environment.seed) the load is lost (|e_y| > 10 m at 10 s) in 6
-# and ends 7 m off in seed 1; seeds 5, 7 and 10 stay within 1.3 m (with
-# `termination: {load_error: 2}` the others end `lost`, exit status 4). Each part
-# alone is survivable (moderate
-# turbulence without noise: 2 of 3 seeds; noise with the mass error: |e_y| = 8e-3 m);
-# together a rotor is at a limit for 4-10 s of the 10 s. The law has no integral
-# action and no disturbance rejection beyond its gains. realistic-relative-n4-light
-# is the same in light turbulence, which it rides out.
+# The recommended settings, and why, measured on the starts of
+# sweeps/realistic-monte-carlo.yaml (500 in light turbulence, or the first 100 or 200;
+# settled: within 0.25 m of y_d to the end; lost: more than 5 m off at 10 s):
+# - k_q = 7, k_omega = 3 (the paper's 16 and 5): a link loop of 2.6 rad/s, damping
+#   0.57, that the attitude loop (11.6 rad/s behind a 0.03 s motor lag) can outrun.
+#   With the paper's 16 and 5 the rotors saturate and 119 of the 500 end more than
+#   5 m off (117 on rigid links; without noise and turbulence 14 of 100, and 2 of 100
+#   with the motor lag cut to 1 ms); with k_q = 12, 2-8 of 100 (k_omega = 2.5-7).
+#   k_q = 9, k_omega = 2.5 holds every start with the paper's law but loses 7 of 500
+#   with the integral terms; k_q = 7 none.
+# - controller.integral {h_y: 0.15, h_q: 1}, c_y = c_q = 1.5 (docs/model.md §17): the
+#   estimates take up the mean drag and the mass error. The defaults (h_y = 3.6,
+#   h_q = 24, sized for the 0.6 kg triangle) diverge here: every case ends more than
+#   5 m off, the cables slack for seconds. h_y = 0.6 settles 173 of 200 where 0.15
+#   settles 196; h_q = 2 settles more (494 of 500) but loses 2 that h_q = 1 holds,
+#   h_q = 3 loses 5.
+# - k_R = 0.74, k_Omega = 0.4: an attitude loop of 11.6 rad/s, damping 0.63, about
+#   J_max (the hand rule of rotors-relative-n4). Less damping (k_Omega = 0.3) loses 64
+#   of 200; gains.attitude {natural_frequency: auto} sizes the loop to 4.1 rad/s (for
+#   a 30 deg error in yaw, whose authority is small) and loses 89 of 100.
+# With these, 487 of the 500 starts settle (median final |e_y| 0.10 m) and none is
+# lost; the paper's law with the same gains (controller.integral: null) settles 267
+# (median 0.23 m) and loses 2.
+#
+# What happens here: over the seeds 1-10 (the same for sensing.seed and
+# environment.seed) the load stays within 1.13 m of y_d and ends 0.15-0.60 m off it; a
+# rotor is at a limit for 2.6-5.2 s of the 10 s, and a cable goes slack in seeds 8 and
+# 9 (for at most 2.3 s). The paper's law with the same gains (--set
+# controller.integral=null) loses the load in seeds 4, 9 and 10 (5-41 m off at 10 s; with
+# `termination: {load_error: 2}` these end `lost`, exit status 4) and ends 0.19-0.96 m
+# off in the others. realistic-relative-n4-light is the same in light turbulence.
 name: realistic-relative-n4
 duration: 10.0
 integrator: {method: rkmk4, step: 1.0e-3}
@@ -25,24 +47,28 @@ vehicles:                  # m_i = 0.755 kg, J_i = diag(0.0820, 0.0845, 0.1377) 
     link_length: 0.6
     link_direction: {theta: 270, phi: 30}   # on q_id(0) = Q r_id
     attitude: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]   # R_i(0) = I
+    link: {type: cable}   # slack when it would push; taut again with an inelastic impulse
     rotors: {layout: x, arm_length: 0.2, thrust_min: 0.0, thrust_max: 6.0, torque_coefficient: 0.016, time_constant: 0.03}
   - mass: 0.755
     inertia: [0.0820, 0.0845, 0.1377]
     link_length: 0.8
     link_direction: {theta: 0, phi: 30}   # on q_id(0) = Q r_id
     attitude: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]   # R_i(0) = I
+    link: {type: cable}   # slack when it would push; taut again with an inelastic impulse
     rotors: {layout: x, arm_length: 0.2, thrust_min: 0.0, thrust_max: 6.0, torque_coefficient: 0.016, time_constant: 0.03}
   - mass: 0.755
     inertia: [0.0820, 0.0845, 0.1377]
     link_length: 0.6
     link_direction: {theta: 90, phi: 30}   # on q_id(0) = Q r_id
     attitude: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]   # R_i(0) = I
+    link: {type: cable}   # slack when it would push; taut again with an inelastic impulse
     rotors: {layout: x, arm_length: 0.2, thrust_min: 0.0, thrust_max: 6.0, torque_coefficient: 0.016, time_constant: 0.03}
   - mass: 0.755
     inertia: [0.0820, 0.0845, 0.1377]
     link_length: 1.0
     link_direction: {theta: 180, phi: 30}   # on q_id(0) = Q r_id
     attitude: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]   # R_i(0) = I
+    link: {type: cable}   # slack when it would push; taut again with an inelastic impulse
     rotors: {layout: x, arm_length: 0.2, thrust_min: 0.0, thrust_max: 6.0, torque_coefficient: 0.016, time_constant: 0.03}
 controller:
   type: relative
@@ -50,7 +76,8 @@ controller:
   feedforward: exact
   rate: 200                # Hz, zero-order hold
   estimates: {payload_mass: 0.32}   # believed 20 % lighter than the true 0.4 kg
-  gains: {k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5, k_R: 0.74, k_Omega: 0.4, epsilon: 0.2}
+  gains: {k_y: 12, k_ydot: 5, k_q: 7, k_omega: 3, k_R: 0.74, k_Omega: 0.4, epsilon: 0.2}
+  integral: {h_y: 0.15, h_q: 1}   # c_y = c_q = 1.5, limit m_T g (the defaults)
   formation:               # r_id: θ_id = (i-1)·90°, φ_d = 30°
     - {theta: 0, phi: 30}
     - {theta: 90, phi: 30}

@@ -136,14 +136,16 @@ void follow(Simulator& sim, double load, double vehicle, double compression, Fol
 }
 
 TEST(Termination, LoadErrorOfTheRealisticRunPerSeed) {
-  // realistic-relative-n4 loses the load for some seeds and keeps it for others
-  // (its own comment); termination.load_error = 2 m must say which, and when.
+  // realistic-relative-n4 flown by the paper's law (its integral terms off) loses the
+  // load for some seeds and keeps it for others (its own comment: seeds 4, 9 and 10 are
+  // lost); termination.load_error = 2 m must say which, and when.
   std::size_t lost = 0, completed = 0;
   for (int seed = 1; seed <= 10; ++seed) {
     const std::string k = std::to_string(seed);
-    Scenario s = load_scenario_file(
-        path("realistic-relative-n4"),
-        {"environment.seed=" + k, "sensing.seed=" + k, "termination={load_error: 2, stop: false}"});
+    Scenario s =
+        load_scenario_file(path("realistic-relative-n4"),
+                           {"controller.integral=null", "environment.seed=" + k,
+                            "sensing.seed=" + k, "termination={load_error: 2, stop: false}"});
     Simulator sim(s);
     Followed f;
     sim.on_step([&](const Simulator& m) {

@@ -247,24 +247,32 @@ TEST(RealVehicles, FromTheFormationTheRotorsConverge) {
   }
 }
 
-TEST(RealVehicles, ModerateTurbulenceNoiseAndAMassErrorLoseTheLoad) {
-  // realistic-relative-n4: lost for seed 2 (|e_y| > 10 m at 10 s), held for seed 5
-  // (within 1.3 m), as its header says of seeds 1-10.
-  const ScenarioRun lost =
-      run_scenario("realistic-relative-n4", {"sensing.seed=2", "environment.seed=2"});
-  EXPECT_GT(lost.at(lost.rows.size() - 1, "e_y"), 10.0);
+TEST(RealVehicles, ModerateTurbulenceIsHeldWithTheRecommendedSettings) {
+  // realistic-relative-n4 (cables, k_q = 7, k_omega = 3, integral terms): within 1.13 m
+  // of y_d for seeds 1-10, as its header says; seed 9 comes closest. The paper's law
+  // with the same gains (controller.integral null) loses seed 9 (|e_y| > 10 m at 10 s)
+  // and holds seed 5 (within 1 m).
   const ScenarioRun held =
-      run_scenario("realistic-relative-n4", {"sensing.seed=5", "environment.seed=5"});
-  EXPECT_LT(held.max_over("e_y", 0.0, 10.0), 1.3);
+      run_scenario("realistic-relative-n4", {"sensing.seed=9", "environment.seed=9"});
+  ASSERT_TRUE(held.outcome.ok) << held.outcome.error;
+  EXPECT_LT(held.max_over("e_y", 0.0, 10.0), 1.15);
+  const ScenarioRun lost =
+      run_scenario("realistic-relative-n4",
+                   {"controller.integral=null", "sensing.seed=9", "environment.seed=9"});
+  EXPECT_GT(lost.at(lost.rows.size() - 1, "e_y"), 10.0);
+  const ScenarioRun plain =
+      run_scenario("realistic-relative-n4",
+                   {"controller.integral=null", "sensing.seed=5", "environment.seed=5"});
+  EXPECT_LT(plain.max_over("e_y", 0.0, 10.0), 1.0);
 }
 
 TEST(RealVehicles, LightTurbulenceIsRiddenOut) {
-  // realistic-relative-n4-light: within 1.25 m of y_d for seeds 1-10; three checked.
+  // realistic-relative-n4-light: within 0.60 m of y_d for seeds 1-10; three checked.
   for (const char* seed : {"1", "6", "8"}) {
     const ScenarioRun r = run_scenario(
         "realistic-relative-n4-light",
         {std::string("sensing.seed=") + seed, std::string("environment.seed=") + seed});
     ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
-    EXPECT_LT(r.max_over("e_y", 0.0, 10.0), 1.25) << "seed " << seed;
+    EXPECT_LT(r.max_over("e_y", 0.0, 10.0), 0.6) << "seed " << seed;
   }
 }

@@ -115,6 +115,12 @@ def seeds(scenario, values):
             for s in range(1, 11)]
 
 
+def plain_seeds(scenario, values):
+    """seeds() with the paper's law: the scenario's integral terms off."""
+    return [values(run(scenario, "controller.integral=null", f"sensing.seed={s}",
+                       f"environment.seed={s}")) for s in range(1, 11)]
+
+
 def tossed(e):
     """tossed-load-n3-cables with restitution e on its three cables (as the sweep sets it)."""
     return run("tossed-load-n3-cables", *[f"vehicles.{i}.link.restitution={e}" for i in (1, 2, 3)])
@@ -131,8 +137,13 @@ CR = "cable-restitution"
 RESTITUTION = "vehicles.*.link.restitution"
 
 
-def mc_where(test):
-    return [c for c in sweep(MC) if test(c)]
+WIND = "environment.wind.mean.1"
+
+
+def mc_law(integral):
+    """The cases of the realistic Monte Carlo flown with (True) or without (False, the
+    paper's law: controller.integral null, written ~) the integral terms."""
+    return [c for c in sweep(MC) if (c["controller.integral"] != "~") == integral]
 
 
 def settled(rows):
@@ -196,12 +207,19 @@ CLAIMS = [
                   "(\\|e_y\\| = {} m at 10 s)",
      lambda: [max(run("rotors-relative-n4").figure(f"saturation_time{i}") for i in range(1, 5)),
               run("rotors-relative-n4").figure("final_e_y")]),
-    ("README.md", "3 m/s wind with moderate Dryden turbulence and drag: the load is lost in {} "
-                  "of the seeds 1–10",
-     # lost: more than 10 m off at 10 s (tests/test_paper_claims.cpp)
-     lambda: [sum(seeds("realistic-relative-n4", lambda r: r.figure("final_e_y") > 10.0))]),
+    ("README.md", "flown with the recommended settings (softer link gains k_q = 7, k_omega = 3 "
+                  "and integral terms; its header says why): held for all seeds 1–10, within {} m "
+                  "of y_d",
+     # the bound, rounded up: the largest |e_y| of the ten runs
+     lambda: [max(seeds("realistic-relative-n4", lambda r: r.figure("peak_e_y")))],
+     "ceil"),
+    ("README.md", "and {}–{} m off at 10 s; the paper's law with the same gains (`--set "
+                  "controller.integral=null`) ends more than 5 m off in {} of them",
+     lambda: [min(seeds("realistic-relative-n4", lambda r: r.figure("final_e_y"))),
+              max(seeds("realistic-relative-n4", lambda r: r.figure("final_e_y"))),
+              sum(plain_seeds("realistic-relative-n4", lambda r: r.figure("final_e_y") > 5.0))]),
     ("README.md", "the same in light turbulence: within {} m of y_d for all seeds 1–10",
-     # the bound, rounded up to the quoted 0.05 m: the largest |e_y| of the ten runs
+     # the bound, rounded up: the largest |e_y| of the ten runs
      lambda: [max(seeds("realistic-relative-n4-light", lambda r: r.figure("peak_e_y")))],
      "ceil"),
     # --- README.md: cables
@@ -260,16 +278,21 @@ CLAIMS = [
               failed(cases(EA, EPS, 0.5)),
               failed(cases(EA, EPS, 0.7)),
               failed(cases(EA, EPS, 0.9))]),
-    ("README.md", "no case fails, but only {} settle within 0.25 m; the median final \\|e_y\\| is "
-                  "{} m, {} % end more than 5 m off (load lost on saturated rotors); the median "
-                  "error grows with the wind ({} m below 1 m/s, {} m at 4–5 m/s) and with an "
-                  "underestimated mass ({} m when believed ≤ 0.3 kg)",
-     lambda: [settled(sweep(MC)), median_final(sweep(MC)),
-              100.0 * sum(float(c["final_e_y"]) > 5.0 for c in sweep(MC)) / len(sweep(MC)),
-              median_final(mc_where(lambda c: float(c["environment.wind.mean.1"]) < 1.0)),
-              median_final(mc_where(lambda c: float(c["environment.wind.mean.1"]) >= 4.0)),
-              median_final(mc_where(
-                  lambda c: float(c["controller.estimates.payload_mass"]) <= 0.3))]),
+    ("README.md", "with the integral terms {} of {} settle within 0.25 m, the median final "
+                  "\\|e_y\\| is {} m and none ends more than 5 m off (the largest \\|e_y\\| is "
+                  "{} m); the paper's law settles {} of {}, its median final \\|e_y\\| is {} m and "
+                  "{} end more than 5 m off; its median error grows with the wind ({} m below 1 "
+                  "m/s, {} m at 4–5 m/s) where the integral terms' stays {}–{} m",
+     lambda: [settled(mc_law(True)), len(mc_law(True)), median_final(mc_law(True)),
+              max(metric(mc_law(True), "peak_e_y")),
+              settled(mc_law(False)), len(mc_law(False)), median_final(mc_law(False)),
+              sum(float(c["final_e_y"]) > 5.0 for c in mc_law(False)),
+              median_final([c for c in mc_law(False) if float(c[WIND]) < 1.0]),
+              median_final([c for c in mc_law(False) if float(c[WIND]) >= 4.0]),
+              min(median_final([c for c in mc_law(True) if float(c[WIND]) < 1.0]),
+                  median_final([c for c in mc_law(True) if float(c[WIND]) >= 4.0])),
+              max(median_final([c for c in mc_law(True) if float(c[WIND]) < 1.0]),
+                  median_final([c for c in mc_law(True) if float(c[WIND]) >= 4.0]))]),
     # --- docs/model.md §12
     ("docs/model.md", "`rotors-relative-n4` for at most {} % of its 10 s, below the bound",
      lambda: [10.0 * max(run("rotors-relative-n4").figure(f"saturation_time{i}")
