@@ -5,9 +5,9 @@
 #
 # What happens: over the seeds 1-10 the load stays within 0.60 m of y_d and ends
 # within 0.05-0.27 m of it; no cable goes slack (tension >= 0.24 N); a rotor is at a
-# limit for 2.5-3.3 s of the 10 s, most of the first 0.5 s (the attitudes start level)
-# and then in short bursts. The paper's law with the same gains (--set
-# controller.integral=null) ends 0.14-0.64 m off: the mean drag and the mass error
+# limit for 2.5-3.3 s of the 10 s, much of it in the first 0.5 s (the attitudes start
+# level) and then in short bursts. The paper's law with the same gains (--set
+# controller.integral=null) ends 0.13-0.64 m off: the mean drag and the mass error
 # leave an offset that the integral terms take out. sweeps/realistic-monte-carlo.yaml
 # flies both over 500 randomized starts.
 name: realistic-relative-n4-light

@@ -12,8 +12,8 @@
 #   With the paper's 16 and 5 the rotors saturate and 119 of the 500 end more than
 #   5 m off (117 on rigid links; without noise and turbulence 14 of 100, and 2 of 100
 #   with the motor lag cut to 1 ms); with k_q = 12, 2-8 of 100 (k_omega = 2.5-7).
-#   k_q = 9, k_omega = 2.5 holds every start with the paper's law but loses 7 of 500
-#   with the integral terms; k_q = 7 none.
+#   k_q = 9, k_omega = 2.5 loses 3 of 500 with the paper's law and 7 with the integral
+#   terms; k_q = 7, k_omega = 3 loses 2 and none.
 # - controller.integral {h_y: 0.15, h_q: 1}, c_y = c_q = 1.5 (docs/model.md §17): the
 #   estimates take up the mean drag and the mass error. The defaults (h_y = 3.6,
 #   h_q = 24, sized for the 0.6 kg triangle) diverge here: every case ends more than
