@@ -34,7 +34,10 @@
 # 9 (for at most 2.3 s). The paper's law with the same gains (--set
 # controller.integral=null) loses the load in seeds 4, 9 and 10 (5-41 m off at 10 s; with
 # `termination: {load_error: 2}` these end `lost`, exit status 4) and ends 0.19-0.96 m
-# off in the others. realistic-relative-n4-light is the same in light turbulence.
+# off in the others. Moderate turbulence is near what these settings ride out: the
+# Monte Carlo's 500 randomized starts (base: this scenario) settle in 329 and end more
+# than 5 m off in 23 (the paper's law: 128 and 46), the rotors saturated.
+# realistic-relative-n4-light is the same in light turbulence.
 name: realistic-relative-n4
 duration: 10.0
 integrator: {method: rkmk4, step: 1.0e-3}
