@@ -36,7 +36,8 @@
 # `termination: {load_error: 2}` these end `lost`, exit status 4) and ends 0.19-0.96 m
 # off in the others. Moderate turbulence is near what these settings ride out: the
 # Monte Carlo's 500 randomized starts (base: this scenario) settle in 329 and end more
-# than 5 m off in 23 (the paper's law: 128 and 46), the rotors saturated.
+# than 5 m off in 23 (the paper's law: 128 and 46), those with a rotor at a limit for
+# 9.3 s or more of the 10 s.
 # realistic-relative-n4-light is the same in light turbulence.
 name: realistic-relative-n4
 duration: 10.0
