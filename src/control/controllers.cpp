@@ -6,8 +6,9 @@
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/control/open_loop.hpp"
 #include "multilift/control/zero_order_hold.hpp"
-#include "load_observer.hpp"
 #include "multilift/spec/format.hpp"
+
+#include "load_observer.hpp"
 
 namespace multilift {
 
