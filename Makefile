@@ -32,8 +32,9 @@ demo: build
 	  $(MULTILIFT) run $$s; \
 	done
 	$(MULTILIFT) sweep sweeps/demo-epsilon-attitude.yaml --restart
+	$(MULTILIFT) sweep sweeps/controllers-under-wind.yaml --restart
 	$(MULTILIFT) plot --index results
-	@echo "Results of $(words $(SCENARIOS)) scenarios and a sweep are in $(CURDIR)/results/ (open results/index.html)"
+	@echo "Results of $(words $(SCENARIOS)) scenarios and two sweeps are in $(CURDIR)/results/ (open results/index.html)"
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)

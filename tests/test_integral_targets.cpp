@@ -186,9 +186,15 @@ TEST(IntegralTargets, TheRealisticScenarioHoldsWithSlowerIntegralGains) {
                         Case{"mass error", "environment=null", 3e-3}}) {
     std::vector<std::string> sets = quiet;
     sets.push_back(c.drop);
+    sets.push_back("controller.integral=null");
     const ScenarioRun without = run_scenario("realistic-relative-n4-light", sets);
-    sets.push_back("controller.integral={h_y: 1.8, h_q: 6}");
+    sets.back() = "controller.integral={h_y: 1.8, h_q: 6}";
     const ScenarioRun with = run_scenario("realistic-relative-n4-light", sets);
+    sets.pop_back();  // the scenario's own, recommended integral terms
+    const ScenarioRun own = run_scenario("realistic-relative-n4-light", sets);
+    std::printf("realistic, %s: |e_y| at 90 s %.3e m with its own integral terms (decay "
+                "%.3f/s over 40-90 s)\n",
+                c.what, final_error(own), decay_rate(own, 40.0, 90.0));
     ASSERT_FALSE(without.rows.empty()) << c.what;
     ASSERT_TRUE(with.outcome.ok) << c.what << ": " << with.outcome.error;
     std::printf(
@@ -197,5 +203,9 @@ TEST(IntegralTargets, TheRealisticScenarioHoldsWithSlowerIntegralGains) {
         c.what, final_error(without), final_error(with), decay_rate(with, 40.0, 90.0));
     EXPECT_GT(final_error(without), c.without_at_least) << c.what;
     EXPECT_LE(final_error(with), 1e-4) << c.what;
+    // The recommended terms of the scenario (h_y 0.15, h_q 1, for the turbulent Monte
+    // Carlo) converge, but slowly (measured 0.007/s in both cases): docs/model.md §17.
+    EXPECT_GT(decay_rate(own, 40.0, 90.0), 0.0) << c.what;
+    EXPECT_LT(decay_rate(own, 40.0, 90.0), 0.02) << c.what;
   }
 }

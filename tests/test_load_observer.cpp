@@ -69,6 +69,71 @@ TEST(LoadObserver, AStepForceIsEstimatedWithTheFirstOrderResponseOfItsBandwidth)
   EXPECT_GT(without.at(without.rows.size() - 1, "e_y"), 0.1);
 }
 
+TEST(LoadObserver, RotorsAtTheirLimitsAreNotReadAsADisturbance) {
+  // rotors-relative-n4's vehicles (6 N rotors) without motor lag, hovering against a
+  // step: their rotors are at a limit throughout (the run is lost, which is not what is
+  // tested). The observer takes the thrust the mixer gives the rotors, which without lag
+  // is the plant's, so the first-order law still holds to the integrator's error; with
+  // the commanded thrust it would read the thrust cut off as a force on the load.
+  const Vec3 F(2.0, -1.0, 1.5);
+  const double K = 5.0;
+  // From the scenario's own start (moving at ẏ_d(0) of its reference), which the
+  // rotors cannot stop within their limits.
+  std::vector<std::string> sets = {"reference.type=hover", "payload.external_force=[2, -1, 1.5]",
+                                   "controller.disturbance_observer.bandwidth=5", "duration=5"};
+  for (int i = 1; i <= 4; ++i)
+    sets.push_back("vehicles." + std::to_string(i) + ".rotors.time_constant=0");
+  const ScenarioRun r = run_scenario("rotors-relative-n4", sets);
+  double worst = 0.0, saturated = 0.0;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    worst = std::max(worst, (r.vec(k, "Fhat_y") - (1.0 - std::exp(-K * r.t(k))) * F).norm());
+    bool any = false;
+    for (int i = 1; i <= 4; ++i) any |= r.at(k, "saturated" + std::to_string(i)) != 0.0;
+    saturated += any;
+  }
+  saturated /= static_cast<double>(r.rows.size());
+  std::printf("rotors at a limit %.0f %% of the rows; |Fhat - F(1 - exp(-Kt))| <= %.2e N\n",
+              100.0 * saturated, worst);
+  EXPECT_GT(saturated, 0.5);
+  // Measured 3.7e-7 N against the 2.7 N step, through loads swinging far off.
+  EXPECT_LT(worst, 1e-5);
+}
+
+TEST(LoadObserver, ASlackCablesVehicleIsLeftOutOfTheModel) {
+  // Vehicle 1 on a cable that starts slack (0.45 of its 0.6 m): until it snaps taut its
+  // vehicle is not the load's, and (5) without it is exact, so the first-order law holds
+  // (measured 1.3e-10 N). The snaps are impulses on the load, which the momentum (18.1)
+  // sees as a force: after the last one the estimate's error decays at the bandwidth.
+  const Vec3 F(2.0, -1.0, 1.5);
+  const double K = 5.0;
+  std::vector<std::string> sets = hover_against("[2, -1, 1.5]", K);
+  sets.push_back("duration=3");
+  sets.push_back("vehicles.1.link={type: cable, distance: 0.45}");
+  const ScenarioRun r = run_scenario("paper-relative-n4", sets);
+  ASSERT_TRUE(r.outcome.ok) << r.outcome.error;
+  double first_taut = 1e9, last_event = 0.0;
+  for (const CableEvent& e : r.outcome.cable_events) {
+    if (e.taut) first_taut = std::min(first_taut, e.t);
+    last_event = std::max(last_event, e.t);
+  }
+  ASSERT_LT(first_taut, 1.0);
+  ASSERT_LT(last_event, 1.5);
+  double before = 0.0, e_last = 0.0, e_end = 0.0, t_last = 0.0, t_end = 0.0;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    const double t = r.t(k);
+    const double e = (r.vec(k, "Fhat_y") - (1.0 - std::exp(-K * t)) * F).norm();
+    if (t < first_taut) before = std::max(before, e);
+    if (t >= last_event + 0.5 && t_last == 0.0) t_last = t, e_last = e;
+    t_end = t, e_end = e;
+  }
+  const double rate = std::log(e_last / e_end) / (t_end - t_last);
+  std::printf("slack until %.4f s: error <= %.2e N; after the last event (%.4f s) it decays "
+              "at %.4f/s\n",
+              first_taut, before, last_event, rate);
+  EXPECT_LT(before, 1e-8);
+  EXPECT_NEAR(rate, K, 0.05 * K);
+}
+
 TEST(LoadObserver, UnderAZeroOrderHoldTheResponseIsThatOfTheSampledObserver) {
   // Held over T = 5 ms (200 Hz), the rate of p̂ is a forward-Euler step of (18.3): the
   // error F - F̂ shrinks by 1 - K T per sample, a time constant -T/ln(1 - K T) =

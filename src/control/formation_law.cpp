@@ -440,6 +440,10 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
     if (!observer || observer->factor->coordinates() != 3)
       throw SpecError("disturbance_observer", "the state has no room for the observer");
     J.observer_x = observer->x;
+    for (std::size_t i = 0; i < model.n(); ++i)
+      if (std::string(model.link(i).type()) == "elastic")
+        throw SpecError("disturbance_observer",
+                        "an elastic cable's pull is not in the observer's model (5)");
   }
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkTerms& L = J.links[p];

@@ -367,6 +367,19 @@ void Scenario::describe(Archive& a) {
     for (const VehicleSpec& v : vehicles) rho.push_back(v.attachment);
     check_attachments(rho);
   });
+  // The disturbance observer's model is (5), links taut or slack (docs/model.md §18): an
+  // elastic cable's pull would be read as a disturbance.
+  a.check([&] {
+    const ControllerConfig* g = geometric_config(controller);
+    if (!g || !g->has_observer) return;
+    for (std::size_t i = 0; i < vehicles.size(); ++i)
+      if (vehicles[i].has_link && vehicles[i].link.parameters.type == "elastic")
+        throw SpecError("controller.disturbance_observer",
+                        "vehicle " + std::to_string(i + 1) +
+                            " hangs on an elastic cable, whose pull the observer's model (5) "
+                            "would read as a disturbance (docs/model.md §18): rigid links or "
+                            "cables only");
+  });
   // vehicles[i].gains reach the controller, which sizes each vehicle's attitude gains;
   // `auto` needs the vehicle's rotors.
   a.check([&] {

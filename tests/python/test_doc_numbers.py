@@ -140,10 +140,35 @@ RESTITUTION = "vehicles.*.link.restitution"
 WIND = "environment.wind.mean.1"
 
 
+CW = "controllers-under-wind"
+
+
+def option(name, integral, observer=False):
+    """The cases of sweep `name` flown with (True) or without (False: the key null,
+    written ~) the integral terms and the disturbance observer."""
+    return [c for c in sweep(name) if (c["controller.integral"] != "~") == integral
+            and (c["controller.disturbance_observer"] != "~") == observer]
+
+
 def mc_law(integral):
-    """The cases of the realistic Monte Carlo flown with (True) or without (False, the
-    paper's law: controller.integral null, written ~) the integral terms."""
-    return [c for c in sweep(MC) if (c["controller.integral"] != "~") == integral]
+    """The realistic Monte Carlo's cases with or without the integral terms, without the
+    observer (the paper's law: both null)."""
+    return option(MC, integral)
+
+
+def far(rows):
+    return sum(float(c["final_e_y"]) > 5.0 for c in rows)
+
+
+def ok_rows(rows):
+    return [r for r in rows if r["status"] == "ok"]
+
+
+def option_row(integral, observer):
+    """A row of the README's table of controller options."""
+    mc, cw = option(MC, integral, observer), option(CW, integral, observer)
+    return [settled(mc), len(mc), median_final(mc), far(mc), len(ok_rows(cw)), len(cw),
+            settled(cw), statistics.median(metric(ok_rows(cw), "rms_e_y"))]
 
 
 def settled(rows):
@@ -278,7 +303,8 @@ CLAIMS = [
               failed(cases(EA, EPS, 0.5)),
               failed(cases(EA, EPS, 0.7)),
               failed(cases(EA, EPS, 0.9))]),
-    ("README.md", "with the integral terms {} of {} settle within 0.25 m, the median final "
+    ("README.md", "with the integral terms (the recommended settings) {} of {} settle within "
+                  "0.25 m, the median final "
                   "\\|e_y\\| is {} m and none ends more than 5 m off (the largest \\|e_y\\| is "
                   "{} m); the paper's law settles {} of {}, its median final \\|e_y\\| is {} m and "
                   "{} end more than 5 m off; its median error grows with the wind ({} m below 1 "
@@ -293,6 +319,14 @@ CLAIMS = [
                   median_final([c for c in mc_law(True) if float(c[WIND]) >= 4.0])),
               max(median_final([c for c in mc_law(True) if float(c[WIND]) < 1.0]),
                   median_final([c for c in mc_law(True) if float(c[WIND]) >= 4.0]))]),
+    ("README.md", "| paper's law | {} of {} | {} m | {} | {} of {} | {} | {} m |",
+     lambda: option_row(False, False)),
+    ("README.md", "| + integral terms | {} of {} | {} m | {} | {} of {} | {} | {} m |",
+     lambda: option_row(True, False)),
+    ("README.md", "| + observer | {} of {} | {} m | {} | {} of {} | {} | {} m |",
+     lambda: option_row(False, True)),
+    ("README.md", "| + both | {} of {} | {} m | {} | {} of {} | {} | {} m |",
+     lambda: option_row(True, True)),
     # --- docs/model.md §12
     ("docs/model.md", "`rotors-relative-n4` for at most {} % of its 10 s, below the bound",
      lambda: [10.0 * max(run("rotors-relative-n4").figure(f"saturation_time{i}")
