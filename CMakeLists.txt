@@ -173,6 +173,11 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/multiliftConfigVers
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/multiliftConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/multiliftConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/multilift)
+# The build tree is a package too: find_package(multilift) with multilift_DIR (or
+# CMAKE_PREFIX_PATH) set to it uses the library as built, headers from the source tree,
+# without installing (its config above includes these targets from beside it).
+export(EXPORT multiliftTargets NAMESPACE multilift::
+  FILE ${CMAKE_CURRENT_BINARY_DIR}/multiliftTargets.cmake)
 
 add_subdirectory(fuzz)
 if(MULTILIFT_BUILD_TESTS)

@@ -94,24 +94,14 @@ void BM_ControllerEvaluation(benchmark::State& state, Formation formation, bool 
   }
   per_vehicle(state, n);
 }
+// The team sizes of the controller's cost, with and without the integral terms.
+void team_sizes(benchmark::internal::Benchmark* b) {
+  for (int n : {1, 2, 4, 8, 16, 64, 256, 1024}) b->Arg(n);
+}
 BENCHMARK_CAPTURE(BM_ControllerEvaluation, relative, Formation::relative, false)
-    ->Arg(1)
-    ->Arg(2)
-    ->Arg(4)
-    ->Arg(8)
-    ->Arg(16)
-    ->Arg(64)
-    ->Arg(256)
-    ->Arg(1024);
+    ->Apply(team_sizes);
 BENCHMARK_CAPTURE(BM_ControllerEvaluation, relative_integral, Formation::relative, true)
-    ->Arg(1)
-    ->Arg(2)
-    ->Arg(4)
-    ->Arg(8)
-    ->Arg(16)
-    ->Arg(64)
-    ->Arg(256)
-    ->Arg(1024);
+    ->Apply(team_sizes);
 BENCHMARK_CAPTURE(BM_ControllerEvaluation, inertial, Formation::inertial, false)
     ->Arg(4)
     ->Arg(16)

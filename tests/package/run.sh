@@ -2,7 +2,9 @@
 # Installs the build into a temporary prefix, moves the prefix elsewhere, then (1)
 # builds tests/package against it and runs it on a shipped scenario, and (2) runs the
 # installed command line, which must find its Python package and replay template in the
-# moved tree: it holds no path of the build or source tree. Arguments: BUILD_DIR SOURCE_DIR.
+# moved tree: it holds no path of the build or source tree. (3) builds tests/package
+# against the build tree itself (multilift_DIR=BUILD_DIR, nothing installed) and runs it.
+# Arguments: BUILD_DIR SOURCE_DIR.
 set -euo pipefail
 build=$(cd "$1" && pwd) src=$(cd "$2" && pwd)
 work=$(mktemp -d)
@@ -38,3 +40,11 @@ if /usr/bin/python3 -c "import matplotlib" 2> /dev/null; then
 fi
 grep -q "paper-relative-n4" "$out/replay.html"
 echo "moved install wrote $(ls "$out/figures" | wc -l) figure files and replay.html"
+
+# The build tree as a package: find_package(multilift) against BUILD_DIR, no install.
+cmake -S "$src/tests/package" -B "$work/from-build" -Dmultilift_DIR="$build" \
+  -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build "$work/from-build" -j2 > /dev/null
+z=$("$work/from-build/consumer" "$src/scenarios/free-fall-check.yaml")
+awk -v z="$z" 'BEGIN { exit !(z == z + 0 && z != 0) }'
+echo "consumer built against the build tree ran: y_z = $z"
