@@ -95,13 +95,6 @@ constexpr int mu_order = 3;
 constexpr int link_order = 2;
 static_assert(frame_order + 1 == Jet::N && mu_order + 2 == Jet::N);
 
-// The disturbance the loop takes the load to feel, held at t (§17, §18): the integral
-// term's Δ̄_y(t), the observer's F̂_y, or their sum.
-Vec3 held_disturbance(const ControllerConfig& c, const FormationJets& J) {
-  if (c.has_integral && c.has_observer) return J.D_y.value() + J.F_hat;
-  return c.has_integral ? Vec3(J.D_y.value()) : J.F_hat;
-}
-
 // (17.1) Coefficient k of Δ̄_y's part of F_d (16.2') and of its rate, with its bound
 // (17.4) decided at order 0; Δ̄_y to order k + 1 from it.
 template <int k>
@@ -329,7 +322,7 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
     // With integral terms or the observer the loop takes the disturbance to be the
     // present estimate, held (§17, §18); its own motion is the law's, in F_d.
     if constexpr (k == 0)
-      if (c.has_integral || c.has_observer) y_ddot += J.inv_m_y * held_disturbance(c, J);
+      if (c.has_integral || c.has_observer) y_ddot += J.inv_m_y * J.held;
     J.load.y_ddot.set_coefficient(k, y_ddot);                // (13)
     J.Y.set_coefficient(k + 2, (1.0 / ((k + 1) * (k + 2))) * J.load.y_ddot.coefficient(k));  // (13)
   }
@@ -341,16 +334,16 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
 // u_i = μ_i + m_i l_i |ω_i|² q_i + (m_i/m_y) Σ_j μ_j + m_i l_i q̂_i ω̇_i.
 // With integral terms or the observer the load's force Σ_j μ_j of the last term is
 // joined at order 0 by the estimate Δ̄_y(t) + F̂_y (§17, §18), what the loop takes the
-// load to feel (`held`, null without either).
+// load to feel (J.held, when `held`).
 template <int k>
-MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww, const Vec3* held) {
+MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww, bool held) {
   const LinkTerms& L = J.links[p];
   const LJVec& q = L.q;
   const LJVec& w = L.omega;
   ww.c[k] = L.constants.ml * square_at(w, k);  // (26) m_i l_i |ω_i|²
   Vec3 load = J.load.sum_mu.coefficient(k);
   if constexpr (k == 0)
-    if (held) load += *held;
+    if (held) load += J.held;
   J.u[p].set_coefficient(k, L.mu.coefficient(k) + scale_at(ww, q, k) +
                                 L.constants.m_over_my * splat(load) +
                                 L.constants.ml * cross_at(q, L.omega_dot, k));  // (26)
@@ -404,14 +397,13 @@ MULTILIFT_HOT void link_integral(const ControllerConfig&, double, FormationJets&
 }  // namespace
 
 MULTILIFT_HOT void control_forces(const ControllerConfig& c, FormationJets& J) {
-  const Vec3 held = c.has_integral || c.has_observer ? held_disturbance(c, J) : Vec3(Vec3::Zero());
-  const Vec3* load = c.has_integral || c.has_observer ? &held : nullptr;
+  const bool held = c.has_integral || c.has_observer;
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
     LJet ww;
-    control_force_at<0>(J, p, ww, load);
-    control_force_at<1>(J, p, ww, load);
-    control_force_at<2>(J, p, ww, load);
+    control_force_at<0>(J, p, ww, held);
+    control_force_at<1>(J, p, ww, held);
+    control_force_at<2>(J, p, ww, held);
     if (c.has_integral) link_integral(c, J.limit, J, p);
   }
 }
@@ -493,6 +485,10 @@ MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig&
     J.D_y.set_coefficient(0, Vec3(z[0], z[1], z[2]));
   }
   if (c.has_observer) J.F_hat = observed_force(model, c.observer, x, J.observer_x);  // (18.3)
+  if (c.has_integral && c.has_observer)
+    J.held = J.D_y.value() + J.F_hat;
+  else if (c.has_integral || c.has_observer)
+    J.held = c.has_integral ? Vec3(J.D_y.value()) : J.F_hat;
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkTerms& L = J.links[p];
     const auto of = [&](auto v) {

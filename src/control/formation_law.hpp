@@ -124,6 +124,9 @@ struct FormationJets {
   // along the loop, and where its state p̂ is.
   Vec3 F_hat = Vec3::Zero();
   std::size_t observer_x = 0;
+  // The disturbance the loop takes the load to feel, held at t (§17, §18): Δ̄_y(t), F̂_y
+  // or their sum; set by solve_closed_loop with either.
+  Vec3 held = Vec3::Zero();
 
   explicit FormationJets(std::size_t n);
   std::size_t vehicles() const { return n_; }

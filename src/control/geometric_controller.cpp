@@ -37,9 +37,6 @@ void GeometricController::solve(double t, const State& x, ControlOutput& out, bo
                                 " vehicles, the model " + std::to_string(n));
   out.vehicles.resize(n);
   kernel_->solve(t, x, out, everything);
-  if (config_.has_observer)  // (18.2), with the thrusts just commanded
-    out.p_hat_rate =
-        detail::momentum_rate(model_, x, out, config_.model == AttitudeModel::simplified);
 }
 
 void GeometricController::evaluate(double t, const State& x, Inputs& u) {
@@ -69,7 +66,8 @@ void GeometricController::evaluate(double t, const State& x, Inputs& u) {
     if (config_.formation == Formation::rigid_body) put(out_.Dhat_R0_rate);
     for (const VehicleControl& v : out_.vehicles) put(v.Dhat_rate);
   }
-  if (config_.has_observer) put(out_.p_hat_rate);
+  if (config_.has_observer)  // (18.2), with the thrusts just commanded
+    put(detail::momentum_rate(model_, x, out_, config_.model == AttitudeModel::simplified));
   if (r != u.rates.data() + u.rates.size())
     throw std::logic_error("GeometricController: the state's controller blocks are not the law's");
 }

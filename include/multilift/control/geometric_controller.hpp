@@ -51,8 +51,8 @@ struct ControlOutput {
   Vec3 Dhat_y = Vec3::Zero(), Dhat_R0 = Vec3::Zero();
   Vec3 Dhat_y_rate = Vec3::Zero(), Dhat_R0_rate = Vec3::Zero();
   // The disturbance observer (docs/model.md §18), zero without it: the estimate F̂_y the
-  // law used (18.3) and the rate of its state p̂ (18.2).
-  Vec3 Fhat_y = Vec3::Zero(), p_hat_rate = Vec3::Zero();
+  // law used (18.3). The rate of its state p̂ (18.2) is evaluate()'s alone.
+  Vec3 Fhat_y = Vec3::Zero();
   std::vector<VehicleControl> vehicles;
 };
 
