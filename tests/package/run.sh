@@ -20,12 +20,19 @@ for dir in "$build" "$src"; do
   fi
 done
 
-cmake -S "$src/tests/package" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$prefix" \
-  -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build "$work/consumer" -j2 > /dev/null
-z=$("$work/consumer/consumer" "$src/scenarios/free-fall-check.yaml")
-# 0.1 s of the free-fall check: the load has moved, and stays finite.
-awk -v z="$z" 'BEGIN { exit !(z == z + 0 && z != 0) }'
+# Builds tests/package into $work/NAME with the cmake arguments given and runs it on
+# 0.1 s of the free-fall check, leaving y_z in $z: the load has moved, and stays
+# finite. (Called, not substituted, so that set -e stops at a failed build or check.)
+consume() {
+  local name=$1
+  shift
+  cmake -S "$src/tests/package" -B "$work/$name" "$@" -DCMAKE_BUILD_TYPE=Release > /dev/null
+  cmake --build "$work/$name" -j2 > /dev/null
+  z=$("$work/$name/consumer" "$src/scenarios/free-fall-check.yaml")
+  awk -v z="$z" 'BEGIN { exit !(z == z + 0 && z != 0) }'
+}
+
+consume consumer -DCMAKE_PREFIX_PATH="$prefix"
 echo "consumer ran: y_z = $z"
 
 # The moved command line writes figures and the replay page, with none of the
@@ -42,9 +49,5 @@ grep -q "paper-relative-n4" "$out/replay.html"
 echo "moved install wrote $(ls "$out/figures" | wc -l) figure files and replay.html"
 
 # The build tree as a package: find_package(multilift) against BUILD_DIR, no install.
-cmake -S "$src/tests/package" -B "$work/from-build" -Dmultilift_DIR="$build" \
-  -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build "$work/from-build" -j2 > /dev/null
-z=$("$work/from-build/consumer" "$src/scenarios/free-fall-check.yaml")
-awk -v z="$z" 'BEGIN { exit !(z == z + 0 && z != 0) }'
+consume from-build -Dmultilift_DIR="$build"
 echo "consumer built against the build tree ran: y_z = $z"
