@@ -12,6 +12,7 @@
 #include "../src/control/law_kernel.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/geometry/so3.hpp"
+#include "paper_team.hpp"
 #include "scenario_run.hpp"
 #include "support.hpp"
 
@@ -20,38 +21,6 @@ using namespace multilift::testing;
 using multilift::detail::Jet;
 
 namespace {
-
-Vec3 spherical(double theta_deg, double phi_deg) {
-  const double th = theta_deg * std::numbers::pi / 180.0, ph = phi_deg * std::numbers::pi / 180.0;
-  return {std::cos(th) * std::sin(ph), std::sin(th) * std::sin(ph), std::cos(ph)};
-}
-
-// The paper's four vehicles (Section IV), with the state's room for the controller's
-// states of `blocks` (controller_blocks).
-Model paper_model(std::size_t n, std::vector<FactorBlock> blocks = {}) {
-  ModelParameters p;
-  p.controller_blocks = std::move(blocks);
-  p.m_y = 0.4;
-  const double l[4] = {0.6, 0.8, 0.6, 1.0};
-  for (std::size_t i = 0; i < n; ++i)
-    p.vehicles.push_back({0.755, Vec3(0.0820, 0.0845, 0.1377).asDiagonal(), l[i % 4], {}, {}});
-  return Model(p);
-}
-
-State paper_initial_state(std::size_t n) {
-  State x(n);
-  x.y() = Vec3(1, 0, 0);
-  for (std::size_t i = 0; i < n; ++i) x.q(i) = spherical(90.0 * i, 80.0);
-  return x;
-}
-
-ControllerConfig relative_config(std::size_t n) {
-  ControllerConfig c;
-  for (std::size_t i = 0; i < n; ++i) c.r_d.push_back(spherical(90.0 * i, 30.0));
-  c.s_d = -e2;
-  c.b1.assign(n, -e1);
-  return c;
-}
 
 ControllerConfig inertial_config(std::size_t n) {
   ControllerConfig c;

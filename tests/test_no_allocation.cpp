@@ -90,4 +90,6 @@ TEST(NoAllocation, SimulatorStepsUnderTheGeometricController) {
   expect_simulator_allocates_nothing(
       "rigid-box-n4-cables-tilt-qp",
       {"controller.allocation.tension.min=2.3", "controller.allocation.max_angle=30"});
+  // The point load's (§19, "The point load"), softened (19.6) in these first steps.
+  expect_simulator_allocates_nothing("paper-relative-n4-qp");
 }

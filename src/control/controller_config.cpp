@@ -218,10 +218,12 @@ void IntegralGains::describe(Archive& a, bool rigid_body) {
 
 void AllocationConfig::describe(Archive& a) {
   a.enumeration({.key = "method",
-                 .doc = "pseudo-inverse: the minimum-norm distribution of F_d and M_d over the "
-                        "links (16.4); qp: the least-norm link forces with each link taut, "
-                        "bounded, in a cone and within its vehicle's rotor thrust, a quadratic "
-                        "program solved at every update (docs/model.md §19)"},
+                 .doc = "pseudo-inverse: the law's own link forces, the minimum-norm "
+                        "distribution of F_d and M_d (16.4) of a rigid body, the formation's "
+                        "(19) of a point load; qp: the link forces of least norm (rigid body) "
+                        "or nearest the formation's (point load) with each link taut, bounded, "
+                        "in a cone and within its vehicle's rotor thrust, a quadratic program "
+                        "solved at every update (docs/model.md §19)"},
                 method,
                 {{"pseudo-inverse", AllocationMethod::pseudo_inverse},
                  {"qp", AllocationMethod::qp}},
@@ -246,8 +248,9 @@ void AllocationConfig::describe(Archive& a) {
             .unit = "deg"},
            max_angle, Bound::non_negative);
   a.number({.key = "smoothing",
-            .doc = "weight s of |mu - mu_prev|^2 against |mu|^2 in the objective, mu_prev the "
-                   "last evaluation's solution (19.1); 0: none"},
+            .doc = "weight s of |mu - mu_prev|^2 against |mu|^2 (rigid body) or |mu - "
+                   "mu_ref|^2 (point load) in the objective, mu_prev the last evaluation's "
+                   "solution (19.1), (19.10); 0: none"},
            smoothing, Bound::non_negative);
   a.boolean({.key = "warm_start",
              .doc = "start each solve from the last one's active set (the same solution in "
@@ -261,8 +264,8 @@ void AllocationConfig::describe(Archive& a) {
                                                      {"smoothing", smoothing}};
       for (const auto& [key, v] : keys)
         if (v != 0.0)
-          throw SpecError(key, "applies to method: qp only (pseudo-inverse is the "
-                               "unconstrained minimum-norm distribution (16.4))");
+          throw SpecError(key, "applies to method: qp only (pseudo-inverse is the law's own "
+                               "unconstrained distribution, (16.4) or (19))");
       return;
     }
     if (!(max_angle < 90.0))

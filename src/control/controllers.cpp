@@ -275,6 +275,14 @@ void RelativeSpec::describe(Archive& a, const SpecContext& c) {
             .doc = "s_d(t) turns about e3 at this rate, and the formation with it (0: constant)",
             .unit = "rad/s"},
            config.s_d_rate);
+  a.optional_section({.key = "allocation",
+                      .doc = "how F_d is shared among the links: the formation's link forces "
+                             "(19), or those nearest them that keep each link taut, bounded and "
+                             "in a cone, a quadratic program whose link forces set q_id "
+                             "(docs/model.md §19, \"The point load\"), logged as "
+                             "alloc_iterations, alloc_active, alloc_slack",
+                      .default_doc = "none: the formation's (18), (19)"},
+                     config.has_allocation, [&](Archive& s) { config.allocation.describe(s); });
   describe_attitude(a, c);
 }
 

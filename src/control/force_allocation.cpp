@@ -8,6 +8,7 @@
 #include <string>
 
 #include "multilift/geometry/so3.hpp"
+#include "multilift/model/rotors.hpp"
 #include "multilift/spec/format.hpp"
 
 namespace multilift::detail {
@@ -22,6 +23,20 @@ constexpr double slack_weight = 1e6;
 constexpr int cone_faces = 8;
 }  // namespace
 
+Eigen::MatrixXd sum_matrix(std::size_t n) {
+  Eigen::MatrixXd P(3, 3 * n);
+  for (std::size_t i = 0; i < n; ++i) P.block<3, 3>(0, 3 * i) = Mat3::Identity();
+  return P;
+}
+
+std::vector<double> link_ceilings(const Model& model) {
+  std::vector<double> ceiling(model.n(), std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < model.n(); ++i)
+    if (const Rotors* r = model.rotors(i))
+      ceiling[i] = 4.0 * r->parameters().thrust_max - model.m(i) * std::abs(model.g());
+  return ceiling;
+}
+
 Eigen::MatrixXd wrench_matrix(const std::vector<Vec3>& rho) {
   Eigen::MatrixXd P(6, 3 * rho.size());
   for (std::size_t i = 0; i < rho.size(); ++i) {
@@ -33,16 +48,26 @@ Eigen::MatrixXd wrench_matrix(const std::vector<Vec3>& rho) {
 
 ForceAllocation::ForceAllocation(const std::vector<Vec3>& rho, const AllocationConfig& config,
                                  const std::vector<double>& ceiling)
-    : n_(rho.size()),
-      nv_(static_cast<int>(3 * rho.size())),
+    : ForceAllocation(wrench_matrix(rho), config, ceiling) {}
+
+ForceAllocation::ForceAllocation(std::size_t n, const AllocationConfig& config,
+                                 const std::vector<double>& ceiling)
+    : ForceAllocation(sum_matrix(n), config, ceiling) {
+  ref_ = Eigen::MatrixXd::Zero(nv_, max_order + 1);
+}
+
+ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfig& config,
+                                 const std::vector<double>& ceiling)
+    : n_(static_cast<std::size_t>(P.cols() / 3)),
+      nv_(static_cast<int>(P.cols())),
+      me_(static_cast<int>(P.rows())),
       g_(1.0 + config.smoothing),
       smoothing_(config.smoothing),
       weight_(slack_weight * (1.0 + config.smoothing)),
       warm_(config.warm_start),
-      qp_(static_cast<int>(3 * rho.size()), 6,
-          static_cast<int>(rho.size()) * (2 + (config.max_angle > 0.0 ? cone_faces : 0))),
-      soft_(static_cast<int>(3 * rho.size()) + 6, 6,
-            static_cast<int>(rho.size()) * (2 + (config.max_angle > 0.0 ? cone_faces : 0))) {
+      qp_(nv_, me_, static_cast<int>(n_) * (2 + (config.max_angle > 0.0 ? cone_faces : 0))),
+      soft_(nv_ + me_, me_,
+            static_cast<int>(n_) * (2 + (config.max_angle > 0.0 ? cone_faces : 0))) {
   const double theta = config.max_angle * std::numbers::pi / 180.0;
   std::vector<double> bounds;
   for (std::size_t i = 0; i < n_; ++i) {
@@ -85,29 +110,31 @@ ForceAllocation::ForceAllocation(const std::vector<Vec3>& rho, const AllocationC
   mi_ = static_cast<int>(w_.size());
   b_ = Eigen::Map<const Eigen::VectorXd>(bounds.data(), mi_);
   bi_ = b_;
-  P_ = wrench_matrix(rho);
+  P_ = P;
   Ci_ = Eigen::MatrixXd::Zero(mi_, nv_);
   G_ = g_ * Eigen::MatrixXd::Identity(nv_, nv_);
   a_ = Eigen::VectorXd::Zero(nv_);
   // (19.6) the softened problem: variables [μ̄; s], P μ̄ + s = b, ½W|s|² added.
-  Gs_ = Eigen::MatrixXd::Zero(nv_ + 6, nv_ + 6);
+  const int ns = nv_ + me_;
+  Gs_ = Eigen::MatrixXd::Zero(ns, ns);
   Gs_.diagonal().head(nv_).setConstant(g_);
-  Gs_.diagonal().tail(6).setConstant(weight_);
-  Ces_ = Eigen::MatrixXd::Zero(6, nv_ + 6);
+  Gs_.diagonal().tail(me_).setConstant(weight_);
+  Ces_ = Eigen::MatrixXd::Zero(me_, ns);
   Ces_.leftCols(nv_) = P_;
-  Ces_.rightCols(6).setIdentity();
-  Cis_ = Eigen::MatrixXd::Zero(mi_, nv_ + 6);
-  as_ = Eigen::VectorXd::Zero(nv_ + 6);
-  lambda_ = Eigen::VectorXd::Zero(6);
+  Ces_.rightCols(me_).setIdentity();
+  Cis_ = Eigen::MatrixXd::Zero(mi_, ns);
+  as_ = Eigen::VectorXd::Zero(ns);
+  b0_ = Eigen::VectorXd::Zero(me_);
+  lambda_ = Eigen::VectorXd::Zero(me_);
   mu_ = Eigen::VectorXd::Zero(mi_);
   active_.reserve(mi_);
   warm_set_.reserve(mi_);
-  const int m = 6 + mi_;
-  C0_ = Eigen::MatrixXd::Zero(m, nv_ + 6);
+  const int m = me_ + mi_;
+  C0_ = Eigen::MatrixXd::Zero(m, ns);
   S_ = Eigen::MatrixXd::Zero(m, m);
-  x_ = Eigen::MatrixXd::Zero(nv_ + 6, max_order + 1);
+  x_ = Eigen::MatrixXd::Zero(ns, max_order + 1);
   nu_ = Eigen::MatrixXd::Zero(m, max_order + 1);
-  r1_ = Eigen::VectorXd::Zero(nv_ + 6);
+  r1_ = Eigen::VectorXd::Zero(ns);
   r2_ = Eigen::VectorXd::Zero(m);
   rows_.assign(static_cast<std::size_t>(mi_) * (max_order + 1), Vec3::Zero());
 }
@@ -118,6 +145,23 @@ void ForceAllocation::solve(const Mat3& R0, const Vec6& b) {
   for (int r = 0; r < mi_; ++r) Ci_.row(r).segment<3>(3 * link_[r]) = (R0.transpose() * w_[r]);
   // (19.1) a = −s μ̄_prev, the last solve's μ̄ held; none before the first.
   if (has_previous_ && smoothing_ > 0.0) a_ = -smoothing_ * x_.col(0).head(nv_);
+  solve_qp();
+}
+
+void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref) {
+  b0_ = F;
+  // (19.2)–(19.5) on the inertial link forces: the rows w, constant.
+  if (!has_previous_)
+    for (int r = 0; r < mi_; ++r) Ci_.row(r).segment<3>(3 * link_[r]) = w_[r];
+  // (19.10) a = −μ_ref − s μ_prev: the objective |μ − μ_ref|² + s|μ − μ_prev|².
+  ref_.col(0) = ref;
+  a_ = -ref;
+  if (has_previous_ && smoothing_ > 0.0) a_ -= smoothing_ * x_.col(0).head(nv_);
+  solve_qp();
+}
+
+void ForceAllocation::solve_qp() {
+  const Eigen::VectorXd& b = b0_;
   warm_set_.clear();
   if (warm_) warm_set_.insert(warm_set_.end(), active_.begin(), active_.end());
   qp::Summary s = qp_.solve(G_, a_, P_, b, Ci_, bi_, warm_set_);
@@ -136,9 +180,9 @@ void ForceAllocation::solve(const Mat3& R0, const Vec6& b) {
     throw ControlSingularity(std::string("the force allocation (docs/model.md §19) ended ") +
                              qp::to_string(s.status) + ": no link forces found");
   iterations_ = s.iterations;
-  nvar_ = softened_ ? nv_ + 6 : nv_;
+  nvar_ = softened_ ? nv_ + me_ : nv_;
   x_.col(0).head(nvar_) = used->x();
-  if (softened_) slack_ = used->x().tail(6).norm();
+  if (softened_) slack_ = used->x().tail(me_).norm();
   lambda_ = used->lambda();
   mu_ = used->mu();
   const std::span<const int> active = used->active();
@@ -153,16 +197,16 @@ void ForceAllocation::solve(const Mat3& R0, const Vec6& b) {
 // equalities', linearly independent.
 void ForceAllocation::factor_kkt() {
   const int q = static_cast<int>(active_.size());
-  const int m = 6 + q;
+  const int m = me_ + q;
   ginv_s_ = 1.0 / weight_;
   const Eigen::MatrixXd& Ce = softened_ ? Ces_ : P_;
-  for (int r = 0; r < 6; ++r)
+  for (int r = 0; r < me_; ++r)
     for (int c = 0; c < nvar_; ++c) C0_(r, c) = Ce(r, c);
   for (int p = 0; p < q; ++p) {
-    for (int c = 0; c < nvar_; ++c) C0_(6 + p, c) = c < nv_ ? Ci_(active_[p], c) : 0.0;
-    nu_(6 + p, 0) = mu_(active_[p]);
+    for (int c = 0; c < nvar_; ++c) C0_(me_ + p, c) = c < nv_ ? Ci_(active_[p], c) : 0.0;
+    nu_(me_ + p, 0) = mu_(active_[p]);
   }
-  for (int r = 0; r < 6; ++r) nu_(r, 0) = lambda_(r);
+  for (int r = 0; r < me_; ++r) nu_(r, 0) = lambda_(r);
   const double ginv = 1.0 / g_;
   for (int r = 0; r < m; ++r)
     for (int c = 0; c <= r; ++c) {
@@ -194,22 +238,40 @@ void ForceAllocation::factor_kkt() {
 // d_k that of the right sides (the wrench's for the equalities, 0 for the constant bounds).
 // Then S ν_k = r₂ − C₀ G⁻¹ r₁ and x_k = G⁻¹ (r₁ + C₀ᵀ ν_k).
 void ForceAllocation::derive(int k, const Mat3& Rk, const Vec6& bk) {
-  const int q = static_cast<int>(active_.size());
-  const int m = 6 + q;
   r1_.head(nvar_).setZero();
   for (int r = 0; r < 6; ++r) r2_(r) = bk(r);
+  derive_kkt(k, &Rk);
+}
+
+// (19.11) The point load's rows are constant (C_j = 0 for j ≥ 1); its objective's
+// reference moves: coefficient k of −a is μ_ref,k, in r₁.
+void ForceAllocation::derive(int k, const Vec3& Fk, const Eigen::Ref<const Eigen::VectorXd>& ref_k) {
+  ref_.col(k) = ref_k;
+  r1_.head(nvar_).setZero();
+  r1_.head(nv_) = ref_k;
+  for (int r = 0; r < 3; ++r) r2_(r) = Fk(r);
+  derive_kkt(k, nullptr);
+}
+
+void ForceAllocation::derive_kkt(int k, const Mat3* Rk) {
+  const int q = static_cast<int>(active_.size());
+  const int m = me_ + q;
   for (int p = 0; p < q; ++p) {
+    if (!Rk) {  // constant rows: nothing of lower orders enters
+      r2_(me_ + p) = 0.0;
+      continue;
+    }
     const int row = active_[p];
     const int at = 3 * link_[row];
     Vec3* C = &rows_[static_cast<std::size_t>(p) * (max_order + 1)];  // C_j of the row
-    C[k] = Rk.transpose() * w_[row];
+    C[k] = Rk->transpose() * w_[row];
     double rhs = 0.0;
     for (int j = 1; j <= k; ++j) {
       const Vec3& c = C[j];
-      r1_.segment<3>(at) += nu_(6 + p, k - j) * c;
+      r1_.segment<3>(at) += nu_(me_ + p, k - j) * c;
       rhs -= c.dot(x_.col(k - j).segment<3>(at));
     }
-    r2_(6 + p) = rhs;
+    r2_(me_ + p) = rhs;
   }
   const double ginv = 1.0 / g_;
   // t = r₂ − C₀ G⁻¹ r₁, then ν_k = L⁻ᵀ L⁻¹ t in place in nu_.col(k).

@@ -1,10 +1,12 @@
 #pragma once
-// The rigid-body controller's force allocation as a quadratic program (docs/model.md §19):
-// the link forces μ̄_i (body frame) of least Σ|μ̄_i|² + smoothing·|μ̄ − μ̄_prev|² that
-// give the desired wrench, P μ̄ = [R_0ᵀF_d; M_d] (16.4), with each link force taut, below
-// a ceiling and inside a cone about the vertical, (19.2)–(19.5). At order 0 the QP is
-// solved by DenseQp; the Taylor coefficients of μ̄ along the law's jets follow from the
-// KKT system of the active set, differentiated order by order (19.7)–(19.9).
+// The force allocation as a quadratic program (docs/model.md §19). For the rigid-body
+// controller: the link forces μ̄_i (body frame) of least Σ|μ̄_i|² + smoothing·|μ̄ − μ̄_prev|²
+// that give the desired wrench, P μ̄ = [R_0ᵀF_d; M_d] (16.4); for a point load's formation
+// laws: the inertial link forces nearest the formation's, Σ μ_i = F_d (19.10). Each link
+// force is taut, below a ceiling and inside a cone about the vertical, (19.2)–(19.5). At
+// order 0 the QP is solved by DenseQp; the Taylor coefficients of the solution along the
+// law's jets follow from the KKT system of the active set, differentiated order by order
+// (19.7)–(19.9), (19.11).
 //
 // Every constraint is a row w·μ_i ≥ b on one link's inertial force μ_i = R_0 μ̄_i with a
 // constant inertial w, so in the body-frame variables its row is R_0ᵀw: a jet through
@@ -15,6 +17,7 @@
 
 #include "multilift/control/controller_config.hpp"
 #include "multilift/geometry/types.hpp"
+#include "multilift/model/model.hpp"
 #include "qp/dense_qp.hpp"
 
 namespace multilift::detail {
@@ -22,6 +25,11 @@ namespace multilift::detail {
 // (16.4) P = [I … I; ρ̂_1 … ρ̂_n], 6 × 3n: the force and moment on the load of the link
 // forces μ̄_i at the attachment points ρ_i, both in the body frame.
 Eigen::MatrixXd wrench_matrix(const std::vector<Vec3>& rho);
+// (19.10) [I … I], 3 × 3n: the force on a point load of its n link forces.
+Eigen::MatrixXd sum_matrix(std::size_t n);
+// (19.4) Per vehicle, the thrust its rotors leave after its weight, the most its link can
+// pull up; +∞ for a vehicle without rotors.
+std::vector<double> link_ceilings(const Model& model);
 
 class ForceAllocation {
  public:
@@ -35,12 +43,20 @@ class ForceAllocation {
   // (key controller.allocation.tension.min) when a ceiling is not above T_min.
   ForceAllocation(const std::vector<Vec3>& rho, const AllocationConfig& config,
                   const std::vector<double>& ceiling);
+  // A point load's n links (docs/model.md §19, "The point load"): the inertial link forces
+  // μ_i of least Σ|μ_i − μ_ref,i|² + smoothing·|μ − μ_prev|² with Σ μ_i = F_d (19.10).
+  ForceAllocation(std::size_t n, const AllocationConfig& config,
+                  const std::vector<double>& ceiling);
 
   // Order 0: the QP at R_0 (its columns R_0 e_j) and the wrench b = [F_b; M_d] (19.1).
   // Throws ControlSingularity when the solver stops at its iteration limit.
   void solve(const Mat3& R0, const Vec6& b);
   // Order k ≥ 1 (after orders 0 … k − 1): coefficient k of R_0 and of b (19.9).
   void derive(int k, const Mat3& Rk, const Vec6& bk);
+  // The point load's: at order 0 with F_d and the reference μ_ref (3n), then coefficient
+  // k ≥ 1 of both (19.11).
+  void solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref);
+  void derive(int k, const Vec3& Fk, const Eigen::Ref<const Eigen::VectorXd>& ref_k);
   // Coefficient k of μ̄ (3n: link i at 3i).
   Eigen::Map<const Eigen::VectorXd> mu_bar(int k) const {
     return {x_.col(k).data(), static_cast<Eigen::Index>(3 * n_)};
@@ -64,16 +80,22 @@ class ForceAllocation {
   const Eigen::MatrixXd& Ce() const { return P_; }
   const Eigen::MatrixXd& Ci() const { return Ci_; }
   const Eigen::VectorXd& bi() const { return bi_; }
-  const Vec6& be() const { return b0_; }
+  const Eigen::VectorXd& be() const { return b0_; }
   const Eigen::VectorXd& lambda() const { return lambda_; }
   const Eigen::VectorXd& mu() const { return mu_; }
   const std::vector<int>& active() const { return active_; }
 
  private:
+  ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfig& config,
+                  const std::vector<double>& ceiling);
+  void solve_qp();
   void factor_kkt();
+  // (19.9) with r₁, r₂ holding what the equalities and the objective give; Rk null
+  // where the rows are constant.
+  void derive_kkt(int k, const Mat3* Rk);
 
   std::size_t n_;
-  int nv_ = 0, mi_ = 0;  // 3n variables; inequalities
+  int nv_ = 0, me_ = 6, mi_ = 0;  // 3n variables; equalities (rows of P); inequalities
   double g_ = 1.0, smoothing_ = 0.0, weight_ = 0.0;
   bool warm_ = true, has_previous_ = false, softened_ = false;
   int iterations_ = 0;
@@ -85,7 +107,8 @@ class ForceAllocation {
   Eigen::MatrixXd P_;                        // 6 × 3n, (16.4)
   Eigen::MatrixXd Ci_, G_, Gs_, Ces_, Cis_;  // rows R_0ᵀw; g I; the softened problem's
   Eigen::VectorXd bi_, a_, as_, lambda_, mu_;
-  Vec6 b0_ = Vec6::Zero();
+  Eigen::VectorXd b0_;   // the equalities' right side at order 0
+  Eigen::MatrixXd ref_;  // the point load's μ_ref, coefficients 0 … max_order
   qp::DenseQp qp_, soft_;
   std::vector<int> active_, warm_set_;
   // The KKT system of the active set at order 0 (19.8): C₀ (6 + |A| rows over the

@@ -188,6 +188,53 @@ MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J
   }
 }
 
+// (19.10)–(19.13) Coefficient k of the allocation QP's link forces, with method qp: the
+// formation's q_id (18) of relative_frame_at<k> is kept in q_f and its link force μ_ref,i
+// (19.12) made from it; the QP (order 0) or its KKT sensitivity (k ≥ 1) gives μ_id, and
+// q_id = −μ_id/|μ_id| (19.13) takes q_d's place. Needs F_d and the formation to order k.
+template <int k>
+MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
+  const std::size_t n = J.vehicles();
+  const bool changing = !c.r_d_schedule.empty();
+  for (std::size_t p = 0; p < J.links.size(); ++p) {
+    const LinkTerms& L = J.links[p];
+    LinkAllocation& A = J.link_allocations[p];
+    A.q_f.set_coefficient(k, L.q_d.coefficient(k));  // (18)
+    A.along_f.c[k] = dot_at(J.load.F_d, A.q_f, k);    // (19.12) F_d·q_id
+    if (changing) {                                    // (19.12) with r_id(t)
+      A.scale_f.c[k] = mul_at(A.along_f, L.mu_factor_d, k);
+      A.mu_f.set_coefficient(k, scale_at(A.scale_f, A.q_f, k));
+    } else {
+      A.mu_f.set_coefficient(k, L.constants.mu_factor * scale_at(A.along_f, A.q_f, k));  // (19.12)
+    }
+  }
+  for_each_vehicle(n, [&](std::size_t i, auto l) {
+    J.alloc_ref.segment<3>(3 * i) = lane(J.link_allocations[i / lanes].mu_f.coefficient(k), l);
+  });
+  const Vec3 F_k = J.load.F_d.coefficient(k);
+  if constexpr (k == 0)
+    J.allocation->solve(F_k, J.alloc_ref);  // (19.10)
+  else
+    J.allocation->derive(k, F_k, J.alloc_ref);  // (19.11)
+  const auto mu = J.allocation->mu_bar(k);
+  for (std::size_t p = 0; p < J.links.size(); ++p) {
+    LinkAllocation& A = J.link_allocations[p];
+    const LVec mu_d{gather(p, n, [&](std::size_t i) { return mu(3 * i); }),
+                    gather(p, n, [&](std::size_t i) { return mu(3 * i + 1); }),
+                    gather(p, n, [&](std::size_t i) { return mu(3 * i + 2); })};
+    A.mu_d.set_coefficient(k, mu_d);
+    A.delta.set_coefficient(k, mu_d - A.mu_f.coefficient(k));  // (19.14)
+    A.mu_d2.c[k] = square_at(A.mu_d, k);
+    if constexpr (k == 0)
+      if (!all_below(-A.mu_d2.c[0], 0.0))
+        throw ControlSingularity(
+            "the force allocation asks a link for no force, so q_id (19.13) has no "
+            "direction: give controller.allocation.tension.min > 0");
+    sqrt_at(A.mu_d2, A.mu_d_norm, k, A.mu_d_norm_r);                            // |μ_id|
+    div_at(-mu_d, A.mu_d_norm, J.links[p].q_d, k, A.mu_d_norm_r);               // (19.13)
+  }
+}
+
 // Coefficient k of μ_i: (19) in the relative mode; in the inertial mode (21),
 // μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i, solving (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
 template <int k>
@@ -203,6 +250,13 @@ MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
       }
       L.mu.set_coefficient(k, L.constants.mu_factor * scale_at(L.along, L.q, k));  // (19)
     }
+    if (J.allocation)  // (19.14) the QP's change of the link force, along q_i
+      for (std::size_t p = 0; p < pairs; ++p) {
+        LinkTerms& L = J.links[p];
+        LinkAllocation& A = J.link_allocations[p];
+        A.along_delta.c[k] = dot_at(A.delta, L.q, k);
+        L.mu.set_coefficient(k, L.mu.coefficient(k) + scale_at(A.along_delta, L.q, k));
+      }
     return;
   }
   // The entries of S Sᵀ = Σ_i q_i q_iᵀ (21): the products in lanes, the sums vehicle by
@@ -343,6 +397,7 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
   const std::size_t n = model.n();
   desired_force_at<k>(model, c, J);
   if (c.formation == Formation::relative) relative_frame_at<k>(c, J);
+  if (J.allocation) allocation_at<k>(c, J);  // (19.10)–(19.13): q_id from the QP
   if constexpr (k >= 1)
     for (LinkTerms& L : J.links) {  // ω_id = q_id × q̇_id to order k - 1
       L.q_d_dot.set_coefficient(k - 1, double(k) * L.q_d.coefficient(k));   // q̇_id
@@ -433,6 +488,17 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
     J.link_integrals.resize(J.links.size());
     J.D_bounded.assign(lanes * J.links.size(), 0);
     J.D_unit.assign(lanes * J.links.size(), Vec3::Zero());
+  }
+  if (c.has_allocation && c.allocation.qp()) {
+    if (c.formation != Formation::relative)
+      throw SpecError("allocation", "method qp takes the relative formation's link forces "
+                                    "as its reference (docs/model.md §19); use relative");
+    if (J.any_inverted)
+      throw SpecError("allocation", "method qp keeps every link taut: no vehicle can be "
+                                    "inverted (below the load)");
+    J.allocation.emplace(n, c.allocation, link_ceilings(model));
+    J.link_allocations.resize(J.links.size());
+    J.alloc_ref = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * n));
   }
   if (c.has_observer) {
     const FactorBlock* observer = model.space().find("observer");

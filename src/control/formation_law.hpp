@@ -2,10 +2,12 @@
 // The formation law (12)–(26) of the simplified model, evaluated on jets along its own
 // closed loop, so that q_id, ω_id, ω̇_id and u_i come with their exact time derivatives.
 #include <array>
+#include <optional>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "force_allocation.hpp"
 #include "jet.hpp"
 #include "multilift/control/controller_config.hpp"
 #include "multilift/model/model.hpp"
@@ -107,6 +109,22 @@ struct LinkIntegral {
   LinkIntegral() = default;
 };
 
+// The allocation QP's terms of one group (docs/model.md §19, "The point load"): the
+// formation's q_id (18) and link force (19.12), the QP's link force μ_id (19.10) with its
+// norm, and the part of the QP's change of it along q_i that joins μ_i (19.14).
+struct LinkAllocation {
+  LJVec q_f;                // q_id of (18), the formation's
+  LJet along_f, scale_f;    // F_d·q_id; with r_id(t), times the factor of (19)
+  LJVec mu_f;               // μ_ref,i (19.12), (19) at q_i = q_id
+  LJVec mu_d;               // μ_id (19.10)
+  LJet mu_d2, mu_d_norm;    // |μ_id|², |μ_id|
+  LReciprocal mu_d_norm_r;  // of |μ_id|
+  LJVec delta;              // μ_id − μ_ref,i
+  LJet along_delta;         // (μ_id − μ_ref,i)·q_i
+
+  LinkAllocation() = default;  // with the type, as LinkIntegral's
+};
+
 struct FormationJets {
   JVec Y;  // y along the simplified closed loop from the current state
   // y_d, ẏ_d, ÿ_d.
@@ -141,6 +159,10 @@ struct FormationJets {
   // The disturbance the loop takes the load to feel, held at t (§17, §18): Δ̄_y(t), F̂_y
   // or their sum; set by solve_closed_loop with either.
   Vec3 held = Vec3::Zero();
+  // The allocation QP (§19) with method qp, and its reference μ_ref at one order (3n).
+  std::optional<ForceAllocation> allocation;
+  std::vector<LinkAllocation> link_allocations;  // per group, with the QP only
+  Eigen::VectorXd alloc_ref;
 
   explicit FormationJets(std::size_t n);
   std::size_t vehicles() const { return n_; }

@@ -54,6 +54,11 @@ class Kernel final : public LawKernel {
       out.Dhat_y_rate = J.D_y_rate.value();
     }
     if (config_.has_observer) out.Fhat_y = J.F_hat;
+    if (J.allocation) {
+      out.alloc_iterations = J.allocation->iterations();
+      out.alloc_active = J.allocation->active_count();
+      out.alloc_slack = J.allocation->slack();
+    }
     for_each_vehicle(n, [&](std::size_t i, auto l) {
       VehicleControl& v = out.vehicles[i];
       if (everything) {

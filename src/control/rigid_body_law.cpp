@@ -194,12 +194,7 @@ class RigidBodyKernel final : public LawKernel {
       L.ml = model.m(i) * model.l(i);
     }
     if (config.has_allocation && config.allocation.qp()) {
-      // (19.4) each vehicle's thrust left after its weight, the most its link can pull up.
-      std::vector<double> ceiling(n, std::numeric_limits<double>::infinity());
-      for (std::size_t i = 0; i < n; ++i)
-        if (const Rotors* r = model.rotors(i))
-          ceiling[i] = 4.0 * r->parameters().thrust_max - model.m(i) * std::abs(model.g());
-      allocation_.emplace(rho, config.allocation, ceiling);
+      allocation_.emplace(rho, config.allocation, link_ceilings(model));
     }
     set_inertia(model_, attitude_);
     set_gains(model_, config_, attitude_);

@@ -327,6 +327,9 @@ CLAIMS = [
      lambda: option_row(False, True)),
     ("README.md", "| + both | {} of {} | {} m | {} | {} of {} | {} | {} m |",
      lambda: option_row(True, True)),
+    # --- docs/model.md §19, the point load
+    ("docs/model.md", "the load ends 10 s at |e_y| = {} m, where `paper-relative-n4` converges to {} m",
+     lambda: [run("paper-relative-n4-qp").figure("final_e_y"), paper().figure("final_e_y")]),
     # --- docs/model.md §12
     ("docs/model.md", "`rotors-relative-n4` for at most {} % of its 10 s, below the bound",
      lambda: [10.0 * max(run("rotors-relative-n4").figure(f"saturation_time{i}")

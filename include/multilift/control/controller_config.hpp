@@ -108,11 +108,13 @@ struct ObserverGains {
   void describe(Archive& a);
 };
 
-// `controller.allocation` of the rigid-body controller (docs/model.md §19): how the
-// desired force and moment are distributed over the links. pseudo_inverse: the
-// minimum-norm distribution (16.4); qp: the least-norm link forces with each link taut
-// (upward component ≥ T_min), below T_max, inside a cone of half-angle max_angle about the
-// vertical and within its vehicle's thrust, solved at every update (19.1)–(19.6).
+// `controller.allocation` of the rigid-body and the relative controllers (docs/model.md
+// §19): how the desired force (and moment) are distributed over the links.
+// pseudo_inverse: the law's own, the minimum-norm distribution (16.4) or the formation's
+// (19); qp: the link forces of least norm (rigid body) or nearest the formation's (point
+// load) with each link taut (upward component ≥ T_min), below T_max, inside a cone of
+// half-angle max_angle about the vertical and within its vehicle's thrust, solved at
+// every update (19.1)–(19.6), (19.10).
 enum class AllocationMethod { pseudo_inverse, qp };
 struct AllocationConfig {
   AllocationMethod method = AllocationMethod::pseudo_inverse;
@@ -147,7 +149,8 @@ struct ControllerConfig {
   // The disturbance observer (§18), off unless has_observer; point loads only.
   bool has_observer = false;
   ObserverGains observer;
-  // rigid_body: the distribution of F_d, M_d over the links (§19); absent: (16.4).
+  // rigid_body, relative: the distribution of F_d (and M_d) over the links (§19); absent:
+  // (16.4) or (19).
   bool has_allocation = false;
   AllocationConfig allocation;
   // rigid_body: the load's desired attitude R_0d(t) comes with the reference

@@ -1,0 +1,344 @@
+// controller.allocation: qp of the relative formation law (docs/model.md §19, "The point
+// load"): with no inequality active it is the formation law itself; every update's
+// solution meets the QP's optimality conditions around the formation's link forces,
+// computed here from (17)–(19) on their own; the KKT sensitivity (19.11) gives the
+// derivatives of the QP's solution where the active set holds, and the law's feedforward
+// built on them matches finite differences along its closed loop; tension.min keeps the
+// desired link forces taut where the formation's dip below it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "../src/control/force_allocation.hpp"
+#include "multilift/control/geometric_controller.hpp"
+#include "multilift/reference/reference.hpp"
+#include "paper_team.hpp"
+#include "support.hpp"
+
+using namespace multilift;
+using namespace multilift::testing;
+using detail::ForceAllocation;
+
+namespace {
+
+ControllerConfig with_qp(ControllerConfig c, double tension_min, double max_angle = 0.0) {
+  c.has_allocation = true;
+  c.allocation.method = AllocationMethod::qp;
+  c.allocation.tension_min = tension_min;
+  c.allocation.max_angle = max_angle;
+  return c;
+}
+
+// The formation's link forces at F_d (17)–(19), computed from the paper's equations
+// alone: Q = [col2 × col3, −F̂_d s_d/|F̂_d s_d|, −F_d/|F_d|], q_id = Q r_id, and (19) at
+// q_i = q_id, μ_i = (F_d·q_id) q_id / ((r_id·e3)|Σ_j r_jd|).
+Eigen::VectorXd formation_forces(const ControllerConfig& c, const Vec3& F_d) {
+  const Vec3 col3 = -F_d.normalized();
+  const Vec3 col2 = -F_d.cross(c.s_d).normalized();
+  const Vec3 col1 = col2.cross(col3);
+  Vec3 sum = Vec3::Zero();
+  for (const Vec3& r : c.r_d) sum += r;
+  Eigen::VectorXd mu(3 * c.r_d.size());
+  for (std::size_t i = 0; i < c.r_d.size(); ++i) {
+    const Vec3& r = c.r_d[i];
+    const Vec3 q = r.x() * col1 + r.y() * col2 + r.z() * col3;
+    mu.segment<3>(3 * i) = F_d.dot(q) / (r.dot(e3) * sum.norm()) * q;
+  }
+  return mu;
+}
+
+// The least upward component −e3·μ_i of a set of link forces.
+double least_upward(const Eigen::VectorXd& mu) {
+  double least = 1e300;
+  for (Eigen::Index i = 0; i < mu.size() / 3; ++i) least = std::min(least, -mu(3 * i + 2));
+  return least;
+}
+
+// The paper's four vehicles on its trajectory from its initial state (1 m off, links at
+// 80° from the vertical): along this run the formation's link forces take 0.31 N or more
+// upward (0.74 N or more after the first second) and lean up to 67° from the vertical
+// (measured by QpWithNoInequalityActiveIsTheFormationLaw). tension.min 0.8 N and a cone of
+// 45° bind on part of it; in the first updates F_d's upward component (2.2 N at the start)
+// is below 4 T_min, and the QP is softened (19.6).
+constexpr double kTmin = 0.8, kAngle = 45.0;
+
+}  // namespace
+
+// With tension.min well below every link's share (0.05 N against the 0.31 N or more the
+// formation's forces take along this run) and no cone, no inequality is active and the
+// QP's solution is the formation's link forces themselves (it meets Σμ_i = F_d, the
+// formation conditions (10)): the law's outputs agree with the formation law's at every
+// 20th step of a 4 s run. The two differ by the rounding of the QP's equality step and of
+// q_id = −μ_id/|μ_id| against Q r_id, amplified by the jets up to order 4: measured 1.4e-13
+// relative; the bound is 1e-12.
+TEST(PointAllocation, QpWithNoInequalityActiveIsTheFormationLaw) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  const ControllerConfig plain = relative_config(4);
+  GeometricController formation(model, plain, reference);
+  GeometricController qp(model, with_qp(plain, 0.05), reference);
+  ClosedLoop closed(model, formation);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  State x = paper_initial_state(4);
+  const double h = 1e-3;
+  ControlOutput a, b;
+  double worst = 0.0, least = 1e300, lean = 0.0;
+  for (int k = 0; k <= 4000; ++k) {
+    if (k % 20 == 0) {
+      formation.compute(k * h, x, a);
+      qp.compute(k * h, x, b);
+      ASSERT_EQ(b.alloc_active, 0) << k;
+      const Eigen::VectorXd mu = formation_forces(plain, a.F_d);
+      least = std::min(least, least_upward(mu));
+      for (std::size_t i = 0; i < 4; ++i) {
+        const Vec3 m = mu.segment<3>(3 * i);
+        lean = std::max(lean, std::acos(-m.z() / m.norm()) * 180.0 / std::numbers::pi);
+        const VehicleControl &u = a.vehicles[i], &v = b.vehicles[i];
+        for (const auto& [p, q] : {std::pair{u.q_d, v.q_d}, std::pair{u.omega_d, v.omega_d},
+                                   std::pair{u.omega_d_dot, v.omega_d_dot}, std::pair{u.mu, v.mu},
+                                   std::pair{u.u, v.u}, std::pair{u.M, v.M},
+                                   std::pair{u.Omega_c_dot, v.Omega_c_dot}})
+          worst = std::max(worst, relative_difference(q, p));
+        worst = std::max(worst, std::abs(u.f - v.f) / std::max(1.0, std::abs(u.f)));
+      }
+    }
+    integ->step(k * h, h, x, closed);
+  }
+  std::printf("formation's least upward link force %.3f N, largest lean %.1f deg; largest "
+              "relative difference %.2e\n",
+              least, lean, worst);
+  EXPECT_LT(worst, 1e-12);
+}
+
+// The QP of every update along a run where it binds (tension.min 0.8 N, a cone of 45°):
+// the optimality conditions (1.2) of docs/qp.md of the problem (19.10) rebuilt here with
+// the formation's forces of (17)–(19) as its reference, each residual relative to the
+// size of its terms, within 1e-9; the law's q_id is −μ_id/|μ_id| of that solution (to
+// 1e-12), and every desired link force takes at least T_min upward (the solver's
+// feasibility, 1e-12 relative; bound 1e-9 N).
+TEST(PointAllocation, EveryUpdateMeetsTheKktConditions) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  const ControllerConfig c = with_qp(relative_config(4), kTmin, kAngle);
+  GeometricController law(model, c, reference);
+  ForceAllocation alloc(4, c.allocation, {});
+  ClosedLoop closed(model, law);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  State x = paper_initial_state(4);
+  const double h = 1e-3;
+  ControlOutput out;
+  int updates = 0, binding = 0, most = 0, softened = 0;
+  double worst = 0.0, least = 1e300, least_formation = 1e300;
+  for (int k = 0; k <= 6000; ++k) {
+    if (k % 10 == 0) {
+      law.compute(k * h, x, out);
+      const Eigen::VectorXd ref = formation_forces(c, out.F_d);
+      alloc.solve(out.F_d, ref);
+      const Eigen::VectorXd mu = alloc.mu_bar(0);
+      softened += alloc.softened();
+      const Eigen::VectorXd stat = alloc.g() * mu + alloc.a() -
+                                   alloc.Ce().transpose() * alloc.lambda() -
+                                   alloc.Ci().transpose() * alloc.mu();
+      const double scale = std::max(1.0, alloc.g() * mu.norm() + alloc.a().norm() +
+                                             (alloc.Ce().transpose() * alloc.lambda()).norm() +
+                                             (alloc.Ci().transpose() * alloc.mu()).norm());
+      // Softened (19.6): the slack s = b − Σμ_i with W s = λ, its stationarity.
+      const Eigen::VectorXd eq =
+          alloc.softened()
+              ? Eigen::VectorXd((alloc.lambda() - alloc.weight() * (alloc.be() - alloc.Ce() * mu)) /
+                                alloc.weight())
+              : Eigen::VectorXd(alloc.Ce() * mu - alloc.be());
+      const Eigen::VectorXd s = alloc.Ci() * mu - alloc.bi();
+      const double load = std::max(1.0, alloc.be().norm());
+      double r = stat.lpNorm<Eigen::Infinity>() / scale;
+      r = std::max(r, eq.lpNorm<Eigen::Infinity>() / load);
+      r = std::max(r, -s.minCoeff() / load);
+      r = std::max(r, -alloc.mu().minCoeff());
+      r = std::max(r, alloc.mu().cwiseProduct(s).lpNorm<Eigen::Infinity>() / (load * load));
+      worst = std::max(worst, r);
+      least = std::min(least, least_upward(mu));
+      least_formation = std::min(least_formation, least_upward(ref));
+      for (std::size_t i = 0; i < 4; ++i) {
+        const Vec3 m = mu.segment<3>(3 * i);
+        EXPECT_LT((out.vehicles[i].q_d + m.normalized()).norm(), 1e-12) << k << " " << i;
+      }
+      EXPECT_EQ(out.alloc_active, alloc.active_count()) << k;
+      ++updates;
+      binding += alloc.active_count() > 0;
+      most = std::max(most, alloc.active_count());
+    }
+    integ->step(k * h, h, x, closed);
+  }
+  std::printf(
+      "%d updates, %d with active inequalities (up to %d), %d softened, largest residual "
+      "%.2e, least upward link force %.6f N (the formation's there %.3f N)\n",
+      updates, binding, most, softened, worst, least, least_formation);
+  EXPECT_GT(binding, updates / 10);  // the constraints bind: the test means something
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(least_formation, kTmin - 0.05);  // the formation alone would ask for less
+  EXPECT_GE(least, kTmin - 1e-9);
+}
+
+// (19.11) against finite differences of the QP's solution. The inputs move along
+// polynomials, F_d(τ) = Σ_k F_k τ^k and μ_ref(τ) = Σ_k m_k τ^k, with F_0 and m_0 an
+// update of the run above and F_1…F_4, m_1…m_4 fixed smooth rates; re-expanded about a
+// shifted point τ = s, the allocation gives the solution's coefficients there too. k c_k(0)
+// is compared with the 4th-order central difference of c_{k−1} (Δ = 1e-3: truncation
+// Δ⁴ c⁽⁵⁾/30 ≈ 1e-14 and rounding 1e-16/Δ ≈ 1e-13, far below the bound 1e-6 relative),
+// k = 1, 2, 3, at points where inequalities are active and the active set is the same at
+// the five points.
+TEST(PointAllocation, SensitivityDerivativesMatchFiniteDifferences) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  const ControllerConfig c = with_qp(relative_config(4), kTmin, kAngle);
+  GeometricController law(model, c, reference);
+  ClosedLoop closed(model, law);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  State x = paper_initial_state(4);
+  constexpr int K = ForceAllocation::max_order;
+  const double h = 1e-3, delta = 1e-3;
+  ControlOutput out;
+  int checked = 0;
+  double worst = 0.0;
+  for (int step = 0; step <= 6000; ++step) {
+    if (step % 100 == 0) {
+      law.compute(step * h, x, out);
+      std::array<Vec3, K + 1> F;
+      std::array<Eigen::VectorXd, K + 1> m;
+      F[0] = out.F_d;
+      m[0] = formation_forces(c, out.F_d);
+      for (int k = 1; k <= K; ++k) {
+        F[k] = Vec3(0.3 * std::sin(k + 0.1 * step), -0.2 * k, 0.4 * std::cos(2.0 * k)) / k;
+        m[k] = Eigen::VectorXd(12);
+        for (int j = 0; j < 12; ++j) m[k](j) = 0.1 * std::sin(0.7 * j + k) / k;
+      }
+      // The coefficients about τ = s: c'_j = Σ_{i ≥ j} C(i, j) c_i s^{i−j}.
+      const auto at = [&](double s, std::vector<int>& active) {
+        ForceAllocation alloc(4, c.allocation, {});
+        std::array<Vec3, K + 1> Fs;
+        std::array<Eigen::VectorXd, K + 1> ms;
+        for (int j = 0; j <= K; ++j) {
+          Fs[j] = Vec3::Zero();
+          ms[j] = Eigen::VectorXd::Zero(12);
+          for (int i = j; i <= K; ++i) {
+            double binom = 1.0;
+            for (int b = 0; b < j; ++b) binom = binom * (i - b) / (b + 1);
+            const double w = binom * std::pow(s, i - j);
+            Fs[j] += w * F[i];
+            ms[j] += w * m[i];
+          }
+        }
+        alloc.solve(Fs[0], ms[0]);
+        for (int k = 1; k <= K; ++k) alloc.derive(k, Fs[k], ms[k]);
+        active = alloc.active();
+        std::sort(active.begin(), active.end());
+        std::array<Eigen::VectorXd, K + 1> cs;
+        for (int k = 0; k <= K; ++k) cs[k] = alloc.mu_bar(k);
+        return cs;
+      };
+      std::vector<int> a0, a;
+      const auto c0 = at(0.0, a0);
+      bool same = !a0.empty();
+      std::array<std::array<Eigen::VectorXd, K + 1>, 4> around;
+      const double shifts[4] = {-2 * delta, -delta, delta, 2 * delta};
+      for (int j = 0; j < 4; ++j) {
+        around[j] = at(shifts[j], a);
+        same &= a == a0;
+      }
+      if (same) {
+        for (int k = 1; k <= 3; ++k) {
+          const Eigen::VectorXd fd = central(around[0][k - 1], around[1][k - 1], around[2][k - 1],
+                                             around[3][k - 1], delta);
+          worst = std::max(worst, (k * c0[k] - fd).norm() / std::max(1.0, fd.norm()));
+        }
+        ++checked;
+      }
+    }
+    integ->step(step * h, h, x, closed);
+  }
+  std::printf("%d points checked, largest relative difference %.2e\n", checked, worst);
+  EXPECT_GE(checked, 5);
+  EXPECT_LT(worst, 1e-6);
+}
+
+// The law's feedforward with the QP in the loop: ω_id, ω̇_id, Ω_ci, Ω̇_ci against 4th-order
+// central differences of q_id, ω_id, R_ci, Ω_ci along the law's own closed loop (the
+// simplified model), at the instants t0 = 0.1, 0.2, … 6 s where the active set is the
+// same at every step of t0 ± 5 ms ((19.11) is exact on a fixed active set); Δ = 1e-4 s,
+// the loop integrated at h = 5e-5 s, as the rigid body's test (test_allocation.cpp) does:
+// truncation Δ⁴-small and rkmk4's error below it; the bound is 1e-6 relative.
+TEST(PointAllocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  ControllerConfig c = with_qp(relative_config(4), kTmin, kAngle);
+  c.model = AttitudeModel::simplified;
+  c.b1_rate = -0.4;
+  ControllerConfig c_full = c;
+  c_full.model = AttitudeModel::full;
+  const int per_delta = 2, window = 100;
+  const double h = 5e-5, delta = per_delta * h;
+  GeometricController loop(model, c, reference);
+  GeometricController full(model, c_full, reference);
+  ClosedLoop closed(model, loop);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  State x = paper_initial_state(4);
+  ControlOutput o;
+  std::vector<ControlOutput> out(5);
+  std::vector<int> set, first;
+  bool fixed = true;
+  int checked = 0;
+  double worst = 0.0;
+  const int every = static_cast<int>(std::lround(0.1 / h));
+  for (int k = 0; k <= 60 * every + window; ++k) {
+    const int k0 = (k + every / 2) / every * every;
+    const int offset = k - k0;
+    if (k0 > 0 && std::abs(offset) <= window) {
+      full.compute(k * h, x, o);
+      if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
+        out[offset / per_delta + 2] = o;
+      ForceAllocation alloc(4, c.allocation, {});
+      alloc.solve(o.F_d, formation_forces(c, o.F_d));
+      set = alloc.active();
+      std::sort(set.begin(), set.end());
+      if (offset == -window) {
+        first = set;
+        fixed = true;
+      }
+      fixed &= !set.empty() && set == first;
+      if (offset == window && fixed) {
+        ++checked;
+        for (std::size_t i = 0; i < 4; ++i)
+          worst = std::max(worst, feedforward_differences(out, i, delta).largest());
+      }
+    }
+    integ->step(k * h, h, x, closed);
+  }
+  std::printf("%d instants checked, largest relative difference %.2e\n", checked, worst);
+  EXPECT_GE(checked, 10);
+  EXPECT_LT(worst, 1e-6);
+}
+
+// Method qp needs the relative formation's forces as its reference and taut links: the
+// inertial formation and an inverted vehicle are refused, naming the key.
+TEST(PointAllocation, RefusesWhatItCannotTake) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  ControllerConfig inertial = with_qp(ControllerConfig{}, 0.5);
+  inertial.formation = Formation::inertial;
+  for (std::size_t i = 0; i < 4; ++i) inertial.q_d.push_back(spherical(90.0 * i, 30.0));
+  inertial.b1.assign(4, -e1);
+  ControllerConfig inverted = with_qp(relative_config(4), 0.5);
+  inverted.inverted = {false, true, false, false};
+  for (const ControllerConfig& c : {inertial, inverted}) {
+    try {
+      GeometricController law(model, c, reference);
+      ADD_FAILURE() << "accepted";
+    } catch (const SpecError& e) {
+      EXPECT_EQ(e.key(), "allocation") << e.what();
+    }
+  }
+}
