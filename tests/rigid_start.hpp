@@ -1,13 +1,34 @@
 #pragma once
-// A rigid-body load's start far from the reference, shared by the tests of its
-// controller and of its force allocation.
+// A rigid-body load for the force allocation's tests and a start far from the reference,
+// shared by the tests of its controller and of its force allocation.
 #include <cmath>
 #include <numbers>
 
 #include "multilift/geometry/so3.hpp"
+#include "multilift/model/model.hpp"
 #include "multilift/model/state.hpp"
 
 namespace multilift::testing {
+
+// A box (the corners of its 0.8 × 0.5 m top face, 0.1 m above the centre, 0.8 kg) on
+// four vehicles of the paper's mass and inertia, links of different lengths; as in
+// test_rigid_body_control.cpp. At hover each link carries about 1.96 N upward.
+inline Model allocation_box() {
+  ModelParameters p;
+  p.m_y = 0.8;
+  p.rigid_body = true;
+  p.J_0 = Vec3(0.02, 0.045, 0.058).asDiagonal();
+  const double l[4] = {0.9, 1.1, 1.0, 1.2};
+  for (std::size_t i = 0; i < 4; ++i) {
+    VehicleParameters v;
+    v.m = 0.755;
+    v.J = Vec3(0.0820, 0.0845, 0.1377).asDiagonal();
+    v.l = l[i];
+    v.rho = Vec3(i < 2 ? 0.4 : -0.4, i % 3 == 0 ? 0.25 : -0.25, -0.1);
+    p.vehicles.push_back(v);
+  }
+  return Model(p);
+}
 
 // Offset by about 0.6 m, moving, the load tilted by 0.5 rad and turning, the links
 // leaning out from the vertical by 15° and 5° more for each further vehicle, swinging,

@@ -26,26 +26,6 @@ using detail::ForceAllocation;
 
 namespace {
 
-// A box (the corners of its 0.8 × 0.5 m top face, 0.1 m above the centre, 0.8 kg) on
-// four vehicles of the paper's mass and inertia, links of different lengths; as in
-// test_rigid_body_control.cpp. At hover each link carries about 1.96 N upward.
-Model box() {
-  ModelParameters p;
-  p.m_y = 0.8;
-  p.rigid_body = true;
-  p.J_0 = Vec3(0.02, 0.045, 0.058).asDiagonal();
-  const double l[4] = {0.9, 1.1, 1.0, 1.2};
-  for (std::size_t i = 0; i < 4; ++i) {
-    VehicleParameters v;
-    v.m = 0.755;
-    v.J = Vec3(0.0820, 0.0845, 0.1377).asDiagonal();
-    v.l = l[i];
-    v.rho = Vec3(i < 2 ? 0.4 : -0.4, i % 3 == 0 ? 0.25 : -0.25, -0.1);
-    p.vehicles.push_back(v);
-  }
-  return Model(p);
-}
-
 ControllerConfig rigid(bool qp, double tension_min = 0.0, double max_angle = 0.0) {
   ControllerConfig c;
   c.formation = Formation::rigid_body;
@@ -88,7 +68,7 @@ constexpr double kTmin = 1.7, kAngle = 40.0;
 // (ε times the condition of P, about 10, and the jets' amplification up to order 4):
 // measured below 1e-13 relative; the bound is 1e-12.
 TEST(Allocation, QpWithNoInequalityActiveIsThePseudoInverse) {
-  const Model model = box();
+  const Model model = allocation_box();
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   GeometricController pinv(model, rigid(false), reference);
   GeometricController qp(model, rigid(true, 0.2), reference);
@@ -123,7 +103,7 @@ TEST(Allocation, QpWithNoInequalityActiveIsThePseudoInverse) {
 // conditions (1.2) of docs/qp.md, each residual relative to the size of its terms, within
 // 1e-9. The law's q_id is −R_0 μ̄_i/|μ̄_i| of that solution (to 1e-12).
 TEST(Allocation, EveryUpdateMeetsTheKktConditions) {
-  const Model model = box();
+  const Model model = allocation_box();
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   const ControllerConfig c = rigid(true, kTmin, kAngle);
   GeometricController law(model, c, reference);
@@ -191,7 +171,7 @@ TEST(Allocation, EveryUpdateMeetsTheKktConditions) {
 // relative), for k = 1, 2, 3, at points of a run where inequalities are active and the
 // active set is the same at the five points.
 TEST(Allocation, SensitivityDerivativesMatchFiniteDifferences) {
-  const Model model = box();
+  const Model model = allocation_box();
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   const ControllerConfig c = rigid(true, kTmin, kAngle);
   GeometricController law(model, c, reference);
@@ -279,7 +259,7 @@ TEST(Allocation, SensitivityDerivativesMatchFiniteDifferences) {
 // rounding, amplified by it, grows as Δ shrinks (3.2e-7 at Δ = 2e-4 s, 2.7e-6 at 1e-4 s):
 // not a check of (19.9), so the instants stop at 3.5 s.
 TEST(Allocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
-  const Model model = box();
+  const Model model = allocation_box();
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   ControllerConfig c = rigid(true, 1.9);
   c.model = AttitudeModel::simplified;
@@ -337,7 +317,7 @@ TEST(Allocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
 // tension.min 1.7 N every −e3·μ_id ≥ 1.7 N to the solver's feasibility tolerance (1e-12
 // relative; bound 1e-6 N), and the law flies along those forces (q_id to 1e-12).
 TEST(Allocation, TensionMinKeepsTheDesiredLinksTaut) {
-  const Model model = box();
+  const Model model = allocation_box();
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   const ControllerConfig qp_config = rigid(true, kTmin);
   double lowest[2] = {1e300, 1e300};
@@ -378,7 +358,7 @@ TEST(Allocation, TensionMinKeepsTheDesiredLinksTaut) {
 // minimum-norm one (a strong roll moment), where the second's wrench binds nothing. Two
 // ways of computing one vector: 1e-12.
 TEST(Allocation, SmoothingPullsTowardThePreviousSolutionInTheNullSpace) {
-  const Model model = box();
+  const Model model = allocation_box();
   AllocationConfig c;
   c.method = AllocationMethod::qp;
   c.smoothing = 3.0;
@@ -405,7 +385,7 @@ TEST(Allocation, SmoothingPullsTowardThePreviousSolutionInTheNullSpace) {
 // (19.4) a vehicle's rotors: its link's upward component stays within the thrust left
 // after its weight, and a tension.min above that is refused naming the key.
 TEST(Allocation, RotorThrustCapsTheUpwardComponent) {
-  const Model model = box();
+  const Model model = allocation_box();
   AllocationConfig c;
   c.method = AllocationMethod::qp;
   c.tension_min = 0.5;

@@ -247,6 +247,11 @@ void AllocationConfig::describe(Archive& a) {
                    "an inscribed pyramid of 8 faces (19.5); below 90; 0: none",
             .unit = "deg"},
            max_angle, Bound::non_negative);
+  a.number({.key = "separation",
+            .doc = "r: the least distance between any two vehicles' desired positions, kept "
+                   "by a plane between each pair (19.15), (19.16); needs max_angle; 0: none",
+            .unit = "m"},
+           separation, Bound::non_negative);
   a.number({.key = "smoothing",
             .doc = "weight s of |mu - mu_prev|^2 against |mu|^2 (rigid body) or |mu - "
                    "mu_ref|^2 (point load) in the objective, mu_prev the last evaluation's "
@@ -261,6 +266,7 @@ void AllocationConfig::describe(Archive& a) {
       const std::pair<const char*, double> keys[] = {{"tension.min", tension_min},
                                                      {"tension.max", tension_max},
                                                      {"max_angle", max_angle},
+                                                     {"separation", separation},
                                                      {"smoothing", smoothing}};
       for (const auto& [key, v] : keys)
         if (v != 0.0)
@@ -275,6 +281,10 @@ void AllocationConfig::describe(Archive& a) {
       throw SpecError("tension.max",
                       "needs max_angle: |mu_i| <= T_max is kept as an upward component at most "
                       "T_max cos(max_angle) inside the cone (docs/model.md (19.3))");
+    if (separation > 0.0 && max_angle == 0.0)
+      throw SpecError("separation",
+                      "needs max_angle: a plane's row bounds |mu_i| by the cone, |mu_i| <= "
+                      "(-e3.mu_i)/cos(max_angle) (docs/model.md (19.15))");
     if (tension_max > 0.0) {
       const double ceiling = tension_max * std::cos(max_angle * std::numbers::pi / 180.0);
       if (!(tension_min < ceiling))

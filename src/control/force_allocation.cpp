@@ -21,7 +21,74 @@ namespace {
 constexpr double slack_weight = 1e6;
 // The faces of the pyramid inscribed in the cone (19.5).
 constexpr int cone_faces = 8;
+
+// Per link: (19.2), the ceiling (19.3)–(19.4), the cone's faces (19.5); and the planes'.
+int inequality_count(std::size_t n, const AllocationConfig& config,
+                     const std::vector<SeparationRow>& planes) {
+  return static_cast<int>(n) * (2 + (config.max_angle > 0.0 ? cone_faces : 0)) +
+         static_cast<int>(planes.size());
+}
+
+// (19.15) A plane's row n·μ_i ≥ β|μ_i| (β: n·d_i's least value), made linear in μ_i. For
+// β > 0 through |μ_i| ≤ (−e3·μ_i)/cos θ, which the cone (19.5) keeps: n·μ_i − (β/cos θ)
+// (−e3·μ_i) ≥ 0, its inertial part w = (β/cos θ) e3; otherwise through |μ_i| ≥ T_min,
+// which (19.2) keeps: n·μ_i ≥ β T_min. Either way a μ_i meeting it meets n·μ_i ≥ β|μ_i|.
+SeparationRow plane_row(int link, const Vec3& n, double beta, const AllocationConfig& config) {
+  const double cos_theta = std::cos(config.max_angle * std::numbers::pi / 180.0);
+  if (beta > 0.0) return {link, n, (beta / cos_theta) * e3, 0.0};
+  return {link, n, Vec3::Zero(), beta * config.tension_min};
+}
+
+// The unit horizontal part of v, or e1 where it has none (two points one above the other).
+Vec3 horizontal_unit(const Vec3& v) {
+  const Vec3 h(v.x(), v.y(), 0.0);
+  return h.norm() > 1e-9 ? Vec3(h.normalized()) : e1;
+}
 }  // namespace
+
+std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& rho,
+                                               const std::vector<double>& l,
+                                               const AllocationConfig& config) {
+  std::vector<SeparationRow> rows;
+  const double r = config.separation;
+  if (!(r > 0.0)) return rows;
+  for (std::size_t i = 0; i < rho.size(); ++i)
+    for (std::size_t j = i + 1; j < rho.size(); ++j) {
+      // Vehicle i at ρ_i + l_i d_i (body frame), d_i = μ̄_i/|μ̄_i|; the plane through
+      // m = (ρ_i + ρ_j)/2: n·(ρ_i − m) + l_i n·d_i ≥ r/2, so n·d_i ≥ β_i.
+      const Vec3 n = horizontal_unit(rho[i] - rho[j]);
+      const double half = 0.5 * n.dot(rho[i] - rho[j]);
+      rows.push_back(plane_row(static_cast<int>(i), n, (0.5 * r - half) / l[i], config));
+      rows.push_back(plane_row(static_cast<int>(j), -n, (0.5 * r - half) / l[j], config));
+    }
+  return rows;
+}
+
+std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& r_d, const Vec3& s_d,
+                                               const std::vector<double>& l,
+                                               const AllocationConfig& config) {
+  std::vector<SeparationRow> rows;
+  const double r = config.separation;
+  if (!(r > 0.0)) return rows;
+  // Q of (17) at F_d = −e3 (hovering): col3 = e3, col2 = e3 × s_d/|e3 × s_d|.
+  const Vec3 col3 = e3, col2 = e3.cross(s_d).normalized(), col1 = col2.cross(col3);
+  std::vector<Vec3> at;  // the vehicles relative to the load, −l_i q_id
+  for (std::size_t i = 0; i < r_d.size(); ++i) {
+    const Vec3& d = r_d[i];
+    at.push_back(-l[i] * (d.x() * col1 + d.y() * col2 + d.z() * col3));
+  }
+  for (std::size_t i = 0; i < r_d.size(); ++i)
+    for (std::size_t j = i + 1; j < r_d.size(); ++j) {
+      // Vehicle i at y + l_i d_i; the plane through y + m, m midway between the two
+      // hovering: n·(l_i d_i − m) ≥ r/2, so n·d_i ≥ (r/2 + n·m)/l_i.
+      const Vec3 n = horizontal_unit(at[i] - at[j]);
+      const double m = 0.5 * n.dot(at[i] + at[j]);
+      rows.push_back(plane_row(static_cast<int>(i), n, (0.5 * r + m) / l[i], config));
+      rows.push_back(plane_row(static_cast<int>(j), -n, (0.5 * r - m) / l[j], config));
+    }
+  return rows;
+}
+
 
 Eigen::MatrixXd sum_matrix(std::size_t n) {
   Eigen::MatrixXd P(3, 3 * n);
@@ -47,17 +114,20 @@ Eigen::MatrixXd wrench_matrix(const std::vector<Vec3>& rho) {
 }
 
 ForceAllocation::ForceAllocation(const std::vector<Vec3>& rho, const AllocationConfig& config,
-                                 const std::vector<double>& ceiling)
-    : ForceAllocation(wrench_matrix(rho), config, ceiling) {}
+                                 const std::vector<double>& ceiling,
+                                 const std::vector<SeparationRow>& planes)
+    : ForceAllocation(wrench_matrix(rho), config, ceiling, planes) {}
 
 ForceAllocation::ForceAllocation(std::size_t n, const AllocationConfig& config,
-                                 const std::vector<double>& ceiling)
-    : ForceAllocation(sum_matrix(n), config, ceiling) {
+                                 const std::vector<double>& ceiling,
+                                 const std::vector<SeparationRow>& planes)
+    : ForceAllocation(sum_matrix(n), config, ceiling, planes) {
   ref_ = Eigen::MatrixXd::Zero(nv_, max_order + 1);
 }
 
 ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfig& config,
-                                 const std::vector<double>& ceiling)
+                                 const std::vector<double>& ceiling,
+                                 const std::vector<SeparationRow>& planes)
     : n_(static_cast<std::size_t>(P.cols() / 3)),
       nv_(static_cast<int>(P.cols())),
       me_(static_cast<int>(P.rows())),
@@ -65,9 +135,8 @@ ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfi
       smoothing_(config.smoothing),
       weight_(slack_weight * (1.0 + config.smoothing)),
       warm_(config.warm_start),
-      qp_(nv_, me_, static_cast<int>(n_) * (2 + (config.max_angle > 0.0 ? cone_faces : 0))),
-      soft_(nv_ + me_, me_,
-            static_cast<int>(n_) * (2 + (config.max_angle > 0.0 ? cone_faces : 0))) {
+      qp_(nv_, me_, inequality_count(n_, config, planes)),
+      soft_(nv_ + me_, me_, inequality_count(n_, config, planes)) {
   const double theta = config.max_angle * std::numbers::pi / 180.0;
   std::vector<double> bounds;
   for (std::size_t i = 0; i < n_; ++i) {
@@ -107,6 +176,12 @@ ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfi
       }
     }
   }
+  // (19.15), (19.16) the planes between pairs of vehicles, rows n + R_0ᵀw.
+  first_plane_ = static_cast<int>(w_.size());
+  for (const SeparationRow& p : planes) {
+    link_.push_back(p.link), w_.push_back(p.w), bounds.push_back(p.b);
+    plane_n_.push_back(p.n);
+  }
   mi_ = static_cast<int>(w_.size());
   b_ = Eigen::Map<const Eigen::VectorXd>(bounds.data(), mi_);
   bi_ = b_;
@@ -142,7 +217,10 @@ ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfi
 void ForceAllocation::solve(const Mat3& R0, const Vec6& b) {
   b0_ = b;
   // (19.2)–(19.5) in the body-frame variables: w·μ_i = (R_0ᵀw)·μ̄_i.
-  for (int r = 0; r < mi_; ++r) Ci_.row(r).segment<3>(3 * link_[r]) = (R0.transpose() * w_[r]);
+  for (int r = 0; r < first_plane_; ++r)
+    Ci_.row(r).segment<3>(3 * link_[r]) = (R0.transpose() * w_[r]);
+  for (int r = first_plane_; r < mi_; ++r)  // (19.15): n in the load's frame
+    Ci_.row(r).segment<3>(3 * link_[r]) = plane_n_[r - first_plane_] + R0.transpose() * w_[r];
   // (19.1) a = −s μ̄_prev, the last solve's μ̄ held; none before the first.
   if (has_previous_ && smoothing_ > 0.0) a_ = -smoothing_ * x_.col(0).head(nv_);
   solve_qp();
@@ -151,8 +229,11 @@ void ForceAllocation::solve(const Mat3& R0, const Vec6& b) {
 void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref) {
   b0_ = F;
   // (19.2)–(19.5) on the inertial link forces: the rows w, constant.
-  if (!has_previous_)
-    for (int r = 0; r < mi_; ++r) Ci_.row(r).segment<3>(3 * link_[r]) = w_[r];
+  if (!has_previous_) {
+    for (int r = 0; r < first_plane_; ++r) Ci_.row(r).segment<3>(3 * link_[r]) = w_[r];
+    for (int r = first_plane_; r < mi_; ++r)  // (19.16), inertial
+      Ci_.row(r).segment<3>(3 * link_[r]) = plane_n_[r - first_plane_] + w_[r];
+  }
   // (19.10) a = −μ_ref − s μ_prev: the objective |μ − μ_ref|² + s|μ − μ_prev|².
   ref_.col(0) = ref;
   a_ = -ref;

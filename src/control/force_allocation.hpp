@@ -31,6 +31,28 @@ Eigen::MatrixXd sum_matrix(std::size_t n);
 // pull up; +∞ for a vehicle without rotors.
 std::vector<double> link_ceilings(const Model& model);
 
+// (19.15) One side of a plane between two vehicles: the row (n + R_0ᵀw)·μ̄_i ≥ b on link
+// i's force, n constant in the QP's variables' frame (the load's for a rigid body,
+// inertial for a point load), w inertial; with the other vehicle's row it keeps their
+// desired positions `separation` apart.
+struct SeparationRow {
+  int link = 0;
+  Vec3 n = Vec3::Zero(), w = Vec3::Zero();
+  double b = 0.0;
+};
+// (19.15) The rows of every pair of a rigid body's links: planes through the midpoint of
+// the attachment points ρ_i, ρ_j, normal to their horizontal separation in the load's
+// frame.
+std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& rho,
+                                           const std::vector<double>& l,
+                                           const AllocationConfig& config);
+// (19.16) Those of a point load's links: planes midway between the vehicles of the
+// formation hovering and normal to their horizontal separation, q_id = Q r_id, Q of
+// (17) at F_d = −|F_d| e3 with the heading s_d.
+std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& r_d, const Vec3& s_d,
+                                           const std::vector<double>& l,
+                                           const AllocationConfig& config);
+
 class ForceAllocation {
  public:
   using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -42,11 +64,13 @@ class ForceAllocation {
   // +∞ for a vehicle without rotors (an empty list: none has rotors). Throws SpecError
   // (key controller.allocation.tension.min) when a ceiling is not above T_min.
   ForceAllocation(const std::vector<Vec3>& rho, const AllocationConfig& config,
-                  const std::vector<double>& ceiling);
+                  const std::vector<double>& ceiling,
+                  const std::vector<SeparationRow>& planes = {});
   // A point load's n links (docs/model.md §19, "The point load"): the inertial link forces
   // μ_i of least Σ|μ_i − μ_ref,i|² + smoothing·|μ − μ_prev|² with Σ μ_i = F_d (19.10).
   ForceAllocation(std::size_t n, const AllocationConfig& config,
-                  const std::vector<double>& ceiling);
+                  const std::vector<double>& ceiling,
+                  const std::vector<SeparationRow>& planes = {});
 
   // Order 0: the QP at R_0 (its columns R_0 e_j) and the wrench b = [F_b; M_d] (19.1).
   // Throws ControlSingularity when the solver stops at its iteration limit.
@@ -87,7 +111,7 @@ class ForceAllocation {
 
  private:
   ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfig& config,
-                  const std::vector<double>& ceiling);
+                  const std::vector<double>& ceiling, const std::vector<SeparationRow>& planes);
   void solve_qp();
   void factor_kkt();
   // (19.9) with r₁, r₂ holding what the equalities and the objective give; Rk null
@@ -100,9 +124,11 @@ class ForceAllocation {
   bool warm_ = true, has_previous_ = false, softened_ = false;
   int iterations_ = 0;
   double slack_ = 0.0;
-  // Per inequality: its link, its inertial normal w and bound b (19.2)–(19.5).
+  // Per inequality: its link, its inertial normal w and bound b (19.2)–(19.5); from
+  // first_plane_ on, the planes' (19.15), whose rows add n, constant in the variables.
   std::vector<int> link_;
-  std::vector<Vec3> w_;
+  std::vector<Vec3> w_, plane_n_;
+  int first_plane_ = 0;
   Eigen::VectorXd b_;
   Eigen::MatrixXd P_;                        // 6 × 3n, (16.4)
   Eigen::MatrixXd Ci_, G_, Gs_, Ces_, Cis_;  // rows R_0ᵀw; g I; the softened problem's

@@ -496,7 +496,14 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
     if (J.any_inverted)
       throw SpecError("allocation", "method qp keeps every link taut: no vehicle can be "
                                     "inverted (below the load)");
-    J.allocation.emplace(n, c.allocation, link_ceilings(model));
+    if (c.allocation.separation > 0.0 && (c.s_d_rate != 0.0 || !c.r_d_schedule.empty()))
+      throw SpecError("allocation.separation",
+                      "takes its planes from the formation hovering (19.16): the heading and "
+                      "the formation must not change in time");
+    std::vector<double> l(n);
+    for (std::size_t i = 0; i < n; ++i) l[i] = model.l(i);
+    J.allocation.emplace(n, c.allocation, link_ceilings(model),
+                         separation_rows(c.r_d, c.s_d, l, c.allocation));
     J.link_allocations.resize(J.links.size());
     J.alloc_ref = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * n));
   }

@@ -194,7 +194,10 @@ class RigidBodyKernel final : public LawKernel {
       L.ml = model.m(i) * model.l(i);
     }
     if (config.has_allocation && config.allocation.qp()) {
-      allocation_.emplace(rho, config.allocation, link_ceilings(model));
+      std::vector<double> l(n);
+      for (std::size_t i = 0; i < n; ++i) l[i] = model.l(i);
+      allocation_.emplace(rho, config.allocation, link_ceilings(model),
+                          separation_rows(rho, l, config.allocation));
     }
     set_inertia(model_, attitude_);
     set_gains(model_, config_, attitude_);

@@ -121,6 +121,7 @@ struct AllocationConfig {
   double tension_min = 0.0;  // T_min [N]: the least upward component of each link force
   double tension_max = 0.0;  // T_max [N]: the largest |μ_i|; 0: none (needs max_angle)
   double max_angle = 0.0;    // θ [deg]: the cone about the vertical; 0: none
+  double separation = 0.0;   // r [m]: the least distance between desired vehicle positions; 0: none
   double smoothing = 0.0;    // s ≥ 0: weight of |μ̄ − μ̄_prev|² against |μ̄|²
   bool warm_start = true;    // start each solve from the last active set
   bool qp() const { return method == AllocationMethod::qp; }

@@ -1,0 +1,196 @@
+// controller.allocation.separation (docs/model.md (19.15), (19.16)): with method qp, the
+// desired positions of every two vehicles, each at its attachment point plus its link
+// length along its desired link force, stay at least `separation` apart at every update,
+// on the point load's formation law and on the rigid body's law, where without the
+// planes they come closer.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "multilift/control/geometric_controller.hpp"
+#include "multilift/reference/reference.hpp"
+#include "multilift/spec/archive.hpp"
+#include "paper_team.hpp"
+#include "rigid_start.hpp"
+#include "support.hpp"
+
+using namespace multilift;
+using namespace multilift::testing;
+
+namespace {
+
+AllocationConfig bounded(double separation) {
+  AllocationConfig a;
+  a.method = AllocationMethod::qp;
+  a.tension_min = 0.3;
+  a.tension_max = 8.0;
+  a.max_angle = 60.0;
+  a.separation = separation;
+  return a;
+}
+
+// The least distance between two vehicles' desired positions, attachment + l_i d_i with
+// d_i = −q_id: the load's point y, or x_0 + R_0 ρ_i.
+double closest(const Model& model, const State& x, const ControlOutput& out) {
+  double least = 1e300;
+  const auto at = [&](std::size_t i) {
+    const Vec3 a = model.rigid_body() ? Vec3(x.y() + x.R0() * model.rho(i)) : Vec3(x.y());
+    return Vec3(a - model.l(i) * out.vehicles[i].q_d);
+  };
+  for (std::size_t i = 0; i < model.n(); ++i)
+    for (std::size_t j = i + 1; j < model.n(); ++j) least = std::min(least, (at(i) - at(j)).norm());
+  return least;
+}
+
+// The least such distance along a run of `law` from x (rkmk4, 1 ms, every 10th step),
+// with the largest number of active inequalities.
+double least_along(const Model& model, GeometricController& law, State x, double duration,
+                   int& most_active) {
+  ClosedLoop closed(model, law);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  const double h = 1e-3;
+  ControlOutput out;
+  double least = 1e300;
+  most_active = 0;
+  const int steps = static_cast<int>(duration / h);
+  for (int k = 0; k <= steps; ++k) {
+    if (k % 10 == 0) {
+      law.compute(k * h, x, out);
+      least = std::min(least, closest(model, x, out));
+      most_active = std::max(most_active, out.alloc_active);
+    }
+    integ->step(k * h, h, x, closed);
+  }
+  return least;
+}
+
+}  // namespace
+
+// The paper's team on its trajectory from its start, with a cone of 60° (which the planes'
+// rows need, (19.15)): without planes the vehicles' desired positions come within 0.46 m
+// of each other (measured here; 0.53 m between links 1 and 2 in the formation hovering);
+// separation 0.6 m keeps every pair at least that far apart at every update, to the
+// solver's feasibility (1e-12 relative; bound 1e-9 m), the planes binding.
+TEST(Separation, PointLoadVehiclesStayApart) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  ControllerConfig without = relative_config(4);
+  without.has_allocation = true;
+  without.allocation = bounded(0.0);
+  ControllerConfig with = without;
+  with.allocation.separation = 0.6;
+  GeometricController a(model, without, reference), b(model, with, reference);
+  int active_a = 0, active_b = 0;
+  const double least_a = least_along(model, a, paper_initial_state(4), 6.0, active_a);
+  const double least_b = least_along(model, b, paper_initial_state(4), 6.0, active_b);
+  std::printf("least distance between desired vehicle positions: %.4f m without planes, "
+              "%.6f m with separation 0.6 m (up to %d inequalities active)\n",
+              least_a, least_b, active_b);
+  EXPECT_LT(least_a, 0.6 - 0.1);  // the planes have something to do
+  EXPECT_GE(least_b, 0.6 - 1e-9);
+}
+
+// The box of test_allocation.cpp hovering where it starts, level and at rest, its links
+// vertical: the vehicles above the short side of its top face are 0.54 m apart (0.5 m
+// across, 0.2 m in height). With
+// separation 0.6 m the planes of those two pairs bind from the start (each link leans out
+// along the short side), and every pair stays at least 0.6 m apart at every update
+// (bound 1e-9 m) while the vehicles move out and the load settles. (From the tilted start
+// of test_allocation.cpp, separation 0.45 m and the paper's trajectory, the loop
+// diverged within 0.4 s, the load turned by 60°: the planes are fixed in the load's frame
+// and its bounds in the inertial one, and that start asks for more than both allow.)
+TEST(Separation, RigidBodyVehiclesStayApart) {
+  const Model model = allocation_box();
+  auto reference = std::shared_ptr<const Reference>(std::make_shared<HoverReference>(Vec3::Zero()));
+  ControllerConfig without;
+  without.formation = Formation::rigid_body;
+  without.b1.assign(4, e1);
+  without.has_allocation = true;
+  without.allocation = bounded(0.0);
+  ControllerConfig with = without;
+  with.allocation.separation = 0.6;
+  State x0(model.space_ptr());  // at rest at the origin, level, links vertical
+  GeometricController a(model, without, reference), b(model, with, reference);
+  int active_a = 0, active_b = 0;
+  const double least_a = least_along(model, a, x0, 6.0, active_a);
+  const double least_b = least_along(model, b, x0, 6.0, active_b);
+  std::printf("least distance between desired vehicle positions: %.4f m without planes, "
+              "%.6f m with separation 0.6 m (up to %d inequalities active)\n",
+              least_a, least_b, active_b);
+  EXPECT_LT(least_a, 0.6 - 0.05);
+  EXPECT_GE(active_b, 2);
+  EXPECT_GE(least_b, 0.6 - 1e-9);
+}
+
+// The rigid body's plane rows move with R_0 through their inertial part (19.15), and the
+// KKT sensitivity (19.9) takes their derivatives: ω_id, ω̇_id, Ω_ci, Ω̇_ci against 4th-order
+// central differences along the law's own closed loop (the simplified model, b_1i turning)
+// from the hovering start above, at t0 = 0.5, 1.0, … 3 s, where as many inequalities are
+// active at every step of t0 ± 5 ms (the two planes' rows of the short side); Δ = 1e-4 s at h = 5e-5 s as in test_allocation.cpp; the
+// bound is 1e-6 relative.
+TEST(Separation, RigidBodyFeedforwardMatchesFiniteDifferences) {
+  const Model model = allocation_box();
+  auto reference = std::shared_ptr<const Reference>(std::make_shared<HoverReference>(Vec3::Zero()));
+  ControllerConfig c;
+  c.formation = Formation::rigid_body;
+  c.b1.assign(4, e1);
+  c.b1_rate = -0.4;
+  c.has_allocation = true;
+  c.allocation = bounded(0.6);
+  c.model = AttitudeModel::simplified;
+  ControllerConfig c_full = c;
+  c_full.model = AttitudeModel::full;
+  GeometricController loop(model, c, reference), full(model, c_full, reference);
+  ClosedLoop closed(model, loop);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  State x(model.space_ptr());
+  const int per_delta = 2, window = 100;
+  const double h = 5e-5, delta = per_delta * h;
+  const int every = static_cast<int>(std::lround(0.5 / h));
+  std::vector<ControlOutput> out(5);
+  ControlOutput o;
+  int first = -1, checked = 0;
+  bool fixed = true;
+  double worst = 0.0;
+  for (int k = 0; k <= 6 * every + window; ++k) {
+    const int k0 = (k + every / 2) / every * every;
+    const int offset = k - k0;
+    if (k0 > 0 && std::abs(offset) <= window) {
+      full.compute(k * h, x, o);
+      if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
+        out[offset / per_delta + 2] = o;
+      if (offset == -window) first = o.alloc_active, fixed = true;
+      fixed &= o.alloc_active > 0 && o.alloc_active == first;
+      if (offset == window && fixed) {
+        ++checked;
+        for (std::size_t i = 0; i < 4; ++i)
+          worst = std::max(worst, feedforward_differences(out, i, delta).largest());
+      }
+    }
+    integ->step(k * h, h, x, closed);
+  }
+  std::printf("%d instants checked, largest relative difference %.2e\n", checked, worst);
+  EXPECT_GE(checked, 4);
+  EXPECT_LT(worst, 1e-6);
+}
+
+// The point load's planes come from the formation hovering, so a turning heading is
+// refused (the scenario's checks refuse separation without max_angle or method qp).
+TEST(Separation, RefusesWhatItCannotKeep) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  ControllerConfig turning = relative_config(4);
+  turning.has_allocation = true;
+  turning.allocation = bounded(0.6);
+  turning.s_d_rate = 0.2;
+  try {
+    GeometricController law(model, turning, reference);
+    ADD_FAILURE() << "accepted";
+  } catch (const SpecError& e) {
+    EXPECT_EQ(e.key(), "allocation.separation") << e.what();
+  }
+}
