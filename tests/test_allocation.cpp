@@ -17,6 +17,7 @@
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/geometry/so3.hpp"
 #include "multilift/reference/reference.hpp"
+#include "allocation_box.hpp"
 #include "rigid_start.hpp"
 #include "support.hpp"
 
@@ -25,52 +26,6 @@ using namespace multilift::testing;
 using detail::ForceAllocation;
 
 namespace {
-
-// A box (the corners of its 0.8 × 0.5 m top face, 0.1 m above the centre, 0.8 kg) on
-// four vehicles of the paper's mass and inertia, links of different lengths; as in
-// test_rigid_body_control.cpp. At hover each link carries about 1.96 N upward.
-Model box() {
-  ModelParameters p;
-  p.m_y = 0.8;
-  p.rigid_body = true;
-  p.J_0 = Vec3(0.02, 0.045, 0.058).asDiagonal();
-  const double l[4] = {0.9, 1.1, 1.0, 1.2};
-  for (std::size_t i = 0; i < 4; ++i) {
-    VehicleParameters v;
-    v.m = 0.755;
-    v.J = Vec3(0.0820, 0.0845, 0.1377).asDiagonal();
-    v.l = l[i];
-    v.rho = Vec3(i < 2 ? 0.4 : -0.4, i % 3 == 0 ? 0.25 : -0.25, -0.1);
-    p.vehicles.push_back(v);
-  }
-  return Model(p);
-}
-
-ControllerConfig rigid(bool qp, double tension_min = 0.0, double max_angle = 0.0) {
-  ControllerConfig c;
-  c.formation = Formation::rigid_body;
-  c.b1.assign(4, e1);
-  if (qp) {
-    c.has_allocation = true;
-    c.allocation.method = AllocationMethod::qp;
-    c.allocation.tension_min = tension_min;
-    c.allocation.max_angle = max_angle;
-  }
-  return c;
-}
-
-
-std::vector<Vec3> attachments(const Model& m) {
-  std::vector<Vec3> rho;
-  for (std::size_t i = 0; i < m.n(); ++i) rho.push_back(m.rho(i));
-  return rho;
-}
-
-ForceAllocation::Vec6 wrench(const State& x, const ControlOutput& out) {
-  ForceAllocation::Vec6 b;
-  b << x.R0().transpose() * out.F_d, out.M_d;
-  return b;
-}
 
 // The bounds of the runs where the QP binds: a least upward link force T_min [N] above
 // the 1.64 N the minimum-norm forces dip to on the tilted start (1.96 N at hover), and a

@@ -253,12 +253,21 @@ void AllocationConfig::describe(Archive& a) {
              .doc = "start each solve from the last one's active set (the same solution in "
                     "fewer steps)"},
             warm_start);
+  a.number({.key = "barrier",
+            .doc = "tau: the weight of the logarithmic barrier -tau sum log(c_j mu - b_j) "
+                   "that replaces the inequalities (docs/model.md (19.10)): the link forces "
+                   "are then a smooth function of the state, strictly inside every bound "
+                   "and within O(tau) of the QP's, so the feedforward has no step where a "
+                   "bound starts or stops binding; 0: none (the QP)",
+            .unit = "N^2"},
+           barrier, Bound::non_negative);
   a.check([&] {
     if (!qp()) {
       const std::pair<const char*, double> keys[] = {{"tension.min", tension_min},
                                                      {"tension.max", tension_max},
                                                      {"max_angle", max_angle},
-                                                     {"smoothing", smoothing}};
+                                                     {"smoothing", smoothing},
+                                                     {"barrier", barrier}};
       for (const auto& [key, v] : keys)
         if (v != 0.0)
           throw SpecError(key, "applies to method: qp only (pseudo-inverse is the "

@@ -68,6 +68,10 @@ class ForceAllocation {
   const Eigen::VectorXd& lambda() const { return lambda_; }
   const Eigen::VectorXd& mu() const { return mu_; }
   const std::vector<int>& active() const { return active_; }
+  // Inequality r's link, constant inertial normal w and bound b: w·μ_i ≥ b (19.2)–(19.5).
+  int link(int r) const { return link_[static_cast<std::size_t>(r)]; }
+  const Vec3& normal(int r) const { return w_[static_cast<std::size_t>(r)]; }
+  double bound(int r) const { return b_(r); }
 
  private:
   void factor_kkt();

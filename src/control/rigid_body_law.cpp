@@ -25,6 +25,7 @@
 #include <Eigen/LU>
 
 #include "attitude_law.hpp"
+#include "barrier_allocation.hpp"
 #include "force_allocation.hpp"
 #include "formation_law.hpp"
 #include "jet.hpp"
@@ -199,7 +200,10 @@ class RigidBodyKernel final : public LawKernel {
       for (std::size_t i = 0; i < n; ++i)
         if (const Rotors* r = model.rotors(i))
           ceiling[i] = 4.0 * r->parameters().thrust_max - model.m(i) * std::abs(model.g());
-      allocation_.emplace(rho, config.allocation, ceiling);
+      if (config.allocation.barrier > 0.0)
+        barrier_.emplace(rho, config.allocation, ceiling);  // (19.10)
+      else
+        allocation_.emplace(rho, config.allocation, ceiling);
     }
     set_inertia(model_, attitude_);
     set_gains(model_, config_, attitude_);
@@ -247,6 +251,10 @@ class RigidBodyKernel final : public LawKernel {
       out.alloc_iterations = allocation_->iterations();
       out.alloc_active = allocation_->active_count();
       out.alloc_slack = allocation_->slack();
+    } else if (barrier_) {
+      out.alloc_iterations = barrier_->iterations();
+      out.alloc_active = barrier_->active_count();
+      out.alloc_slack = 0.0;  // never softened: it stops instead (19.10)
     }
     if (config_.has_integral) {
       out.Dhat_y = J_.D_y.value();
@@ -380,12 +388,24 @@ class RigidBodyKernel final : public LawKernel {
         allocation_->solve(Rk, b);
       else
         allocation_->derive(k, Rk, b);
+    } else if (barrier_) {
+      // (19.12) Newton's method at order 0, (19.13) the implicit function theorem at k.
+      Mat3 Rk;
+      for (int j = 0; j < 3; ++j) Rk.col(j) = J.R[j].coefficient(k);
+      ForceAllocation::Vec6 b;
+      b << F_b, M_d;
+      if (k == 0)
+        barrier_->solve(Rk, b);
+      else
+        barrier_->derive(k, Rk, b);
     }
     Vec3 sum_mu = Vec3::Zero(), tau = Vec3::Zero();
     for (std::size_t i = 0; i < n; ++i) {
       RigidLink& L = J.links[i];
       if (allocation_)
         L.mu_bar.set_coefficient(k, allocation_->mu_bar(k).segment<3>(3 * i));  // (19.1)
+      else if (barrier_)
+        L.mu_bar.set_coefficient(k, barrier_->mu_bar(k).segment<3>(3 * i));  // (19.10)
       else
         L.mu_bar.set_coefficient(k, L.A * F_b + L.B * M_d);  // (16.4)
       L.mu_d.set_coefficient(k, rotate_at(J.R, L.mu_bar, k));  // (16.4) μ_id = R_0 μ̄_i
@@ -536,6 +556,8 @@ class RigidBodyKernel final : public LawKernel {
   double limit_ = 0.0, limit_R0_ = 0.0;
   // controller.allocation: qp (§19); empty for the minimum-norm distribution (16.4).
   std::optional<ForceAllocation> allocation_;
+  // controller.allocation.barrier > 0: the barrier's allocation (19.10) in its place.
+  std::optional<BarrierAllocation> barrier_;
 };
 
 }  // namespace

@@ -121,6 +121,9 @@ struct AllocationConfig {
   double max_angle = 0.0;    // θ [deg]: the cone about the vertical; 0: none
   double smoothing = 0.0;    // s ≥ 0: weight of |μ̄ − μ̄_prev|² against |μ̄|²
   bool warm_start = true;    // start each solve from the last active set
+  // τ [N²] > 0: the log-barrier allocation (19.10) in place of the QP's, C∞ in the state
+  // and strictly inside every bound; 0: none (the QP (19.1)). qp only.
+  double barrier = 0.0;
   bool qp() const { return method == AllocationMethod::qp; }
   void describe(Archive& a);
 };

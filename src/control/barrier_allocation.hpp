@@ -1,0 +1,98 @@
+#pragma once
+// The rigid-body controller's force allocation with a logarithmic barrier in place of the
+// QP's inequalities (docs/model.md §19, (19.10)–(19.14)): the link forces μ̄ (body frame)
+// that minimise Σ|μ̄_i|² + s|μ̄ − μ̄_prev|² − τ Σ_j log(c_j·μ̄ − b_j) on P μ̄ = b. Its
+// solution is a smooth function of (R_0, F_d, M_d), strictly inside every bound
+// (19.2)–(19.5), within O(τ) of the QP's. At order 0 a damped Newton method with an
+// infeasible start solves it (Boyd & Vandenberghe, Convex Optimization, §10.3, the
+// centring step of §11.3 at the fixed weight τ); its Taylor coefficients along the law's
+// jets follow by the implicit function theorem, each order one solve with the Newton
+// matrix at the solution (19.13).
+//
+// The Newton matrix is block diagonal over the links (every inequality bears on one link
+// force), so the equality-constrained step goes through the 6 × 6 Schur complement
+// S = P H⁻¹ Pᵀ, with 3 × 3 blocks H_i: everything has a fixed size or is sized when the
+// allocation is made, and solve() and derive() allocate nothing.
+#include <array>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "force_allocation.hpp"
+
+namespace multilift::detail {
+
+class BarrierAllocation {
+ public:
+  using Vec6 = ForceAllocation::Vec6;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  static constexpr int max_order = ForceAllocation::max_order;
+
+  // As ForceAllocation's; config.barrier is τ > 0.
+  BarrierAllocation(const std::vector<Vec3>& rho, const AllocationConfig& config,
+                    const std::vector<double>& ceiling);
+
+  // Order 0 at R_0 and the wrench b = [R_0ᵀF_d; M_d]. Throws ControlSingularity when no
+  // link forces strictly inside the bounds give the wrench (the QP would soften it,
+  // (19.6)), or when Newton's method does not converge.
+  void solve(const Mat3& R0, const Vec6& b);
+  // Order k ≥ 1 (after orders 0 … k − 1): coefficient k of R_0 and of b (19.13).
+  void derive(int k, const Mat3& Rk, const Vec6& bk);
+  Eigen::Map<const Eigen::VectorXd> mu_bar(int k) const {
+    return {x_.col(k).data(), static_cast<Eigen::Index>(nv_)};
+  }
+
+  // Newton steps of the last solve; the inequalities within √(τ/2) of their bound (where
+  // the barrier's multiplier τ/(2 r_j) exceeds the slack r_j: the ones that bind in effect).
+  int iterations() const { return iterations_; }
+  int active_count() const;
+
+  // For tests of the conditions (19.11) at the last solve: the inequalities' rows c_j
+  // (body frame, link link(j)) and bounds, slacks r_j = c_j·μ̄_i − b_j and multipliers
+  // τ/(2 r_j), the equalities' multiplier λ, G = g I, a; the QP of the same bounds.
+  int inequalities() const { return mi_; }
+  int link(int j) const { return qp_.link(j); }
+  const Vec3& row(int j) const { return c_[static_cast<std::size_t>(j)][0]; }
+  double bound(int j) const { return qp_.bound(j); }
+  double slack(int j) const { return r_[static_cast<std::size_t>(j)][0]; }
+  double multiplier(int j) const { return half_tau_ * inv_[static_cast<std::size_t>(j)][0]; }
+  Vec6 lambda() const { return lambda_.col(0); }
+  double g() const { return g_; }
+  double tau() const { return 2.0 * half_tau_; }
+  const Eigen::VectorXd& a() const { return a_; }
+  ForceAllocation& qp() { return qp_; }
+
+ private:
+  // The slacks r_j, their reciprocals, the gradient (19.12) of the barrier objective at x
+  // into grad_, and, with newton, H's blocks, their inverses and S's factor. False when x
+  // is outside the barrier's domain (some r_j ≤ 0).
+  bool evaluate(const Eigen::VectorXd& x, bool newton);
+  // x moved toward the strictly feasible point of vertical links until every slack is at
+  // least sigma (19.14).
+  void inside(Eigen::VectorXd& x, const Mat3& R0, double sigma) const;
+  // |r(x, λ)| of (19.11) with grad_ at x; done when it is within tolerance.
+  double residual(const Eigen::VectorXd& x, const Vec6& lambda, const Vec6& b, bool& done) const;
+  // Damped Newton steps (19.12) from xk_ and lambda; false when they do not converge.
+  bool newton(Vec6& lambda, const Vec6& b);
+
+  std::size_t n_;
+  int nv_ = 0, mi_ = 0;
+  double g_ = 1.0, smoothing_ = 0.0, half_tau_ = 0.0;
+  bool has_previous_ = false;
+  int iterations_ = 0;
+  ForceAllocation qp_;  // the bounds, and the QP whose solution starts the first solve
+  std::vector<std::vector<int>> rows_of_;  // the inequalities of each link
+  std::vector<Eigen::Matrix<double, 6, 3>> Pi_;  // P's columns of link i, [I; ρ̂_i]
+  std::vector<double> upward_;  // the strictly feasible upward component of each link
+  // Per inequality j, coefficients 0..max_order: its row c_j = R_0ᵀw_j, slack r_j, 1/r_j.
+  std::vector<std::array<Vec3, max_order + 1>> c_;
+  std::vector<std::array<double, max_order + 1>> r_, inv_;
+  std::vector<Mat3> Hinv_;
+  Eigen::LLT<Mat6> S_;
+  Eigen::MatrixXd x_;  // 3n × (max_order + 1): μ̄'s coefficients
+  Eigen::Matrix<double, 6, max_order + 1> lambda_;
+  Eigen::VectorXd a_, grad_, trial_, dx_, xk_;
+};
+
+}  // namespace multilift::detail
