@@ -1,5 +1,5 @@
 // controller.allocation.barrier of the rigid-body controller (docs/model.md §19,
-// (19.10)–(19.14)): the barrier's solution meets its optimality conditions strictly
+// (19.10)–(19.15)): the barrier's solution meets its optimality conditions strictly
 // inside every bound; it tends to the QP's as τ → 0, at the rate O(τ); its Taylor
 // coefficients by the implicit function theorem (19.13) are its derivatives, and the
 // law's feedforward built on them matches finite differences along its closed loop at
@@ -133,7 +133,7 @@ TEST(BarrierAllocation, MeetsItsOptimalityConditionsStrictlyInsideTheBounds) {
 // The distance to the QP's solution, d(τ) = |μ̄_τ − μ̄_QP|, at states of the binding run
 // where m, the least multiplier of an active inequality and the least slack of the
 // others, is at least 0.1 N (strict complementarity, every inactive bound clear): there
-// the barrier leaves each active bound at a slack τ/(2μ_j)(1 + O(τ/m²)), and
+// the barrier leaves each active bound at a slack τ/(2μ_j)(1 + O(τ/m²)), and (19.15)
 // d(τ) = τ D (1 + O(τ/m²)). Two checks of the order:
 //  - the slope of log d against log τ by least squares over τ = 1e-2, 1e-3, 1e-4,
 //    1e-5 N², within 0.12 of 1: at τ = 1e-2, τ/m² is up to 1 and the second-order term
@@ -313,7 +313,7 @@ TEST(BarrierAllocation, FeedforwardMatchesFiniteDifferencesAtEveryInstant) {
 
 // Far from every bound (T_min 0.2 N, the link forces 1.1 N or more along the run, no
 // cone) the barrier's solution is the minimum-norm one P⁺b plus the first-order pull of
-// the barrier, (19.14): μ̄_τ = P⁺b + (I − P⁺P) G⁻¹ Σ_j (τ/(2 r_j)) c_j + O(τ²), r_j the
+// the barrier, (19.15): μ̄_τ = P⁺b + (I − P⁺P) G⁻¹ Σ_j (τ/(2 r_j)) c_j + O(τ²), r_j the
 // slacks of P⁺b. The remainder after that term falls as τ²: at every 100th step of the
 // tilted run, rem(1e-2)/rem(1e-3) is between 80 and 120 (the O(τ³) term moves it by about
 // τ/r_j² ≤ 1e-2 relative; rounding, 1e-15 of |μ̄| against rem ≥ 1e-9 at τ = 1e-3, is far

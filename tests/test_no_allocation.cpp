@@ -90,4 +90,11 @@ TEST(NoAllocation, SimulatorStepsUnderTheGeometricController) {
   expect_simulator_allocates_nothing(
       "rigid-box-n4-cables-tilt-qp",
       {"controller.allocation.tension.min=2.3", "controller.allocation.max_angle=30"});
+  // The barrier's allocation (docs/model.md (19.10)–(19.13)), its Newton steps and the
+  // derivatives by the implicit function theorem, the bound binding in effect.
+  expect_simulator_allocates_nothing("rigid-box-n4-cables-turn-qp");
+  expect_simulator_allocates_nothing(
+      "rigid-box-n4-cables-tilt-qp",
+      {"controller.allocation.tension.min=2.3", "controller.allocation.max_angle=30",
+       "controller.allocation.barrier=0.03"});
 }

@@ -1,5 +1,5 @@
 // The force allocation with a logarithmic barrier and its derivatives along the law's jets
-// (docs/model.md §19, (19.10)–(19.14)). See barrier_allocation.hpp.
+// (docs/model.md §19, (19.10)–(19.15)). See barrier_allocation.hpp.
 #include "barrier_allocation.hpp"
 
 #include <cmath>

@@ -1,6 +1,6 @@
 #pragma once
 // The rigid-body controller's force allocation with a logarithmic barrier in place of the
-// QP's inequalities (docs/model.md §19, (19.10)–(19.14)): the link forces μ̄ (body frame)
+// QP's inequalities (docs/model.md §19, (19.10)–(19.15)): the link forces μ̄ (body frame)
 // that minimise Σ|μ̄_i|² + s|μ̄ − μ̄_prev|² − τ Σ_j log(c_j·μ̄ − b_j) on P μ̄ = b. Its
 // solution is a smooth function of (R_0, F_d, M_d), strictly inside every bound
 // (19.2)–(19.5), within O(τ) of the QP's. At order 0 a damped Newton method with an

@@ -194,6 +194,24 @@ def peak_row(r, name):
 
 
 # (file, sentence with {} for each number, a function giving those numbers)
+
+TURN = "rigid-box-n4-cables-turn"
+TURN_QP = "rigid-box-n4-cables-turn-qp"
+TILT_QP = "rigid-box-n4-cables-tilt-qp"
+
+
+def slack_events(r):
+    """The slack events of a run's cables, all links together."""
+    return sum(link["slack_events"] for link in r.summary["cables"]["links"])
+
+
+def least_tension(r, after=0.0):
+    """The least logged tension of any link at t >= after, and when."""
+    n = sum(1 for name in r.columns if name.startswith("tension"))
+    return min((r.col(f"tension{i}")[k], t) for i in range(1, n + 1)
+               for k, t in enumerate(r.col("t")) if t >= after)
+
+
 CLAIMS = [
     # --- README.md: the paper's figures
     ("README.md",
@@ -359,6 +377,28 @@ CLAIMS = [
      lambda: [run("hover-equilibrium-n1", *HOVER_STEP).summary["t_final"],
               run("hover-equilibrium-n1", *HOVER_STEP, "controller.error_bound=0.5")
               .figure("final_e_y")]),
+    # --- docs/model.md §19: the barrier allocation in the loop
+    ("docs/model.md", "minimum-norm distribution the cables go slack {} times and the law overflows at "
+                      "t = {} s; with the QP of the same bound and no barrier, {} slack events and an "
+                      "overflow at t = {} s",
+     lambda: [slack_events(run(TURN)), run(TURN).summary["t_final"],
+              slack_events(run(TURN_QP, "controller.allocation.barrier=0")),
+              run(TURN_QP, "controller.allocation.barrier=0").summary["t_final"]]),
+    ("docs/model.md", "flown to the end with no slack event and the cables' least tension {} N, below "
+                      "T_min = {} N",
+     lambda: [run(TURN_QP).figure("min_tension"),
+              run(TURN_QP).summary["scenario"]["controller"]["allocation"]["tension"]["min"]]),
+    ("docs/model.md", "(the dip is at {} s; after 2 s the least tension is {} N)",
+     lambda: [least_tension(run(TURN_QP))[1], least_tension(run(TURN_QP), 2.0)[0]]),
+    ("docs/model.md", "with `barrier: 0.03` the cables go slack {} times where the QP's least "
+                      "tension is {} N",
+     lambda: [slack_events(run(TILT_QP, "controller.allocation.barrier=0.03")),
+              run(TILT_QP).figure("min_tension")]),
+    ("docs/model.md", "the same barrier keeps every cable taut (least tension {} N) where the QP's run "
+                      "overflows at t = {} s",
+     lambda: [run(TILT_QP, "controller.allocation.barrier=0.03", "controller.model=simplified")
+              .figure("min_tension"),
+              run(TILT_QP, "controller.model=simplified").summary["t_final"]]),
 ]
 
 HOVER_STEP = ("controller={type: relative}", "reference={type: hover, point: [5, 0, -2]}",
