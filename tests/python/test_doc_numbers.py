@@ -200,6 +200,24 @@ TURN_QP = "rigid-box-n4-cables-turn-qp"
 TILT_QP = "rigid-box-n4-cables-tilt-qp"
 
 
+TMIN = "controller.allocation.tension.min"
+
+
+def alloc_full():
+    """The cases of sweeps/allocation-tension-min.yaml flown with the full model."""
+    return [c for c in sweep("allocation-tension-min") if c["controller.model"] == "full"]
+
+
+def alloc_simplified():
+    return [c for c in sweep("allocation-tension-min") if c["controller.model"] == "simplified"]
+
+
+def hover_share(scenario):
+    """m_0 g/n, each link's share of the load's weight at hover (g = 9.81 m/s², the default)."""
+    s = run(scenario).summary["scenario"]
+    return s["payload"]["mass"] * 9.81 / len(s["vehicles"])
+
+
 def slack_events(r):
     """The slack events of a run's cables, all links together."""
     return sum(link["slack_events"] for link in r.summary["cables"]["links"])
@@ -378,6 +396,30 @@ CLAIMS = [
               run("hover-equilibrium-n1", *HOVER_STEP, "controller.error_bound=0.5")
               .figure("final_e_y")]),
     # --- docs/model.md §19: the barrier allocation in the loop
+    ("docs/model.md", "flies the turn: at tension.min = {} N no cable goes slack, at {} N and {} N the "
+                      "run completes with the cables slack for {} s and {} s, at {} N and below",
+     lambda: [*[float(c[TMIN]) for c in alloc_full() if c["status"] == "ok" and
+                float(c["slack_time"]) == 0.0],
+              *[float(c[TMIN]) for c in alloc_full() if c["status"] == "ok" and
+                float(c["slack_time"]) > 0.0],
+              *[float(c["slack_time"]) for c in alloc_full() if c["status"] == "ok" and
+                float(c["slack_time"]) > 0.0],
+              max(float(c[TMIN]) for c in alloc_full()[:4])]),
+    ("docs/model.md", "the law stops by t = {} s, and at {} N, within {} N of the hover share, by "
+                      "t = {} s",
+     lambda: [max(float(c["outcome_t"]) for c in alloc_full()[:4]),
+              float(alloc_full()[-1][TMIN]), hover_share(TURN_QP) - float(alloc_full()[-1][TMIN]),
+              float(alloc_full()[-1]["outcome_t"])]),
+    ("docs/model.md", "With the simplified model every bound from {} N to {} N flies it with no slack event",
+     lambda: [float(alloc_simplified()[0][TMIN]), float(alloc_simplified()[-2][TMIN])]),
+    ("docs/model.md", "the peak |e_y| falls from {} m at {} N to {} m at {} N while the least tension "
+                      "rises from {} N to {} N; at {} N no link forces within the bounds give the "
+                      "wrench at t = {} s",
+     lambda: [float(alloc_simplified()[0]["peak_e_y"]), float(alloc_simplified()[0][TMIN]),
+              float(alloc_simplified()[-2]["peak_e_y"]), float(alloc_simplified()[-2][TMIN]),
+              float(alloc_simplified()[0]["min_tension"]),
+              float(alloc_simplified()[-2]["min_tension"]),
+              float(alloc_simplified()[-1][TMIN]), float(alloc_simplified()[-1]["outcome_t"])]),
     ("docs/model.md", "minimum-norm distribution the cables go slack {} times and the law overflows at "
                       "t = {} s; with the QP of the same bound and no barrier, {} slack events and an "
                       "overflow at t = {} s",
