@@ -17,6 +17,7 @@
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/geometry/so3.hpp"
 #include "multilift/reference/reference.hpp"
+#include "allocation_box.hpp"
 #include "rigid_start.hpp"
 #include "support.hpp"
 
@@ -25,32 +26,6 @@ using namespace multilift::testing;
 using detail::ForceAllocation;
 
 namespace {
-
-ControllerConfig rigid(bool qp, double tension_min = 0.0, double max_angle = 0.0) {
-  ControllerConfig c;
-  c.formation = Formation::rigid_body;
-  c.b1.assign(4, e1);
-  if (qp) {
-    c.has_allocation = true;
-    c.allocation.method = AllocationMethod::qp;
-    c.allocation.tension_min = tension_min;
-    c.allocation.max_angle = max_angle;
-  }
-  return c;
-}
-
-
-std::vector<Vec3> attachments(const Model& m) {
-  std::vector<Vec3> rho;
-  for (std::size_t i = 0; i < m.n(); ++i) rho.push_back(m.rho(i));
-  return rho;
-}
-
-ForceAllocation::Vec6 wrench(const State& x, const ControlOutput& out) {
-  ForceAllocation::Vec6 b;
-  b << x.R0().transpose() * out.F_d, out.M_d;
-  return b;
-}
 
 // The bounds of the runs where the QP binds: a least upward link force T_min [N] above
 // the 1.64 N the minimum-norm forces dip to on the tilted start (1.96 N at hover), and a
@@ -68,7 +43,7 @@ constexpr double kTmin = 1.7, kAngle = 40.0;
 // (ε times the condition of P, about 10, and the jets' amplification up to order 4):
 // measured below 1e-13 relative; the bound is 1e-12.
 TEST(Allocation, QpWithNoInequalityActiveIsThePseudoInverse) {
-  const Model model = allocation_box();
+  const Model model = box();
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   GeometricController pinv(model, rigid(false), reference);
   GeometricController qp(model, rigid(true, 0.2), reference);
@@ -103,7 +78,7 @@ TEST(Allocation, QpWithNoInequalityActiveIsThePseudoInverse) {
 // conditions (1.2) of docs/qp.md, each residual relative to the size of its terms, within
 // 1e-9. The law's q_id is −R_0 μ̄_i/|μ̄_i| of that solution (to 1e-12).
 TEST(Allocation, EveryUpdateMeetsTheKktConditions) {
-  const Model model = allocation_box();
+  const Model model = box();
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   const ControllerConfig c = rigid(true, kTmin, kAngle);
   GeometricController law(model, c, reference);
@@ -171,7 +146,7 @@ TEST(Allocation, EveryUpdateMeetsTheKktConditions) {
 // relative), for k = 1, 2, 3, at points of a run where inequalities are active and the
 // active set is the same at the five points.
 TEST(Allocation, SensitivityDerivativesMatchFiniteDifferences) {
-  const Model model = allocation_box();
+  const Model model = box();
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   const ControllerConfig c = rigid(true, kTmin, kAngle);
   GeometricController law(model, c, reference);
@@ -259,7 +234,7 @@ TEST(Allocation, SensitivityDerivativesMatchFiniteDifferences) {
 // rounding, amplified by it, grows as Δ shrinks (3.2e-7 at Δ = 2e-4 s, 2.7e-6 at 1e-4 s):
 // not a check of (19.9), so the instants stop at 3.5 s.
 TEST(Allocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
-  const Model model = allocation_box();
+  const Model model = box();
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   ControllerConfig c = rigid(true, 1.9);
   c.model = AttitudeModel::simplified;
@@ -317,7 +292,7 @@ TEST(Allocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
 // tension.min 1.7 N every −e3·μ_id ≥ 1.7 N to the solver's feasibility tolerance (1e-12
 // relative; bound 1e-6 N), and the law flies along those forces (q_id to 1e-12).
 TEST(Allocation, TensionMinKeepsTheDesiredLinksTaut) {
-  const Model model = allocation_box();
+  const Model model = box();
   auto reference = std::shared_ptr<const Reference>(paper_reference());
   const ControllerConfig qp_config = rigid(true, kTmin);
   double lowest[2] = {1e300, 1e300};
@@ -358,7 +333,7 @@ TEST(Allocation, TensionMinKeepsTheDesiredLinksTaut) {
 // minimum-norm one (a strong roll moment), where the second's wrench binds nothing. Two
 // ways of computing one vector: 1e-12.
 TEST(Allocation, SmoothingPullsTowardThePreviousSolutionInTheNullSpace) {
-  const Model model = allocation_box();
+  const Model model = box();
   AllocationConfig c;
   c.method = AllocationMethod::qp;
   c.smoothing = 3.0;
@@ -385,7 +360,7 @@ TEST(Allocation, SmoothingPullsTowardThePreviousSolutionInTheNullSpace) {
 // (19.4) a vehicle's rotors: its link's upward component stays within the thrust left
 // after its weight, and a tension.min above that is refused naming the key.
 TEST(Allocation, RotorThrustCapsTheUpwardComponent) {
-  const Model model = allocation_box();
+  const Model model = box();
   AllocationConfig c;
   c.method = AllocationMethod::qp;
   c.tension_min = 0.5;

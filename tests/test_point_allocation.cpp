@@ -1,7 +1,7 @@
 // controller.allocation: qp of the relative formation law (docs/model.md §19, "The point
 // load"): with no inequality active it is the formation law itself; every update's
 // solution meets the QP's optimality conditions around the formation's link forces,
-// computed here from (17)–(19) on their own; the KKT sensitivity (19.11) gives the
+// computed here from (17)–(19) on their own; the KKT sensitivity (19.17) gives the
 // derivatives of the QP's solution where the active set holds, and the law's feedforward
 // built on them matches finite differences along its closed loop; tension.min keeps the
 // desired link forces taut where the formation's dip below it.
@@ -115,7 +115,7 @@ TEST(PointAllocation, QpWithNoInequalityActiveIsTheFormationLaw) {
 }
 
 // The QP of every update along a run where it binds (tension.min 0.8 N, a cone of 45°):
-// the optimality conditions (1.2) of docs/qp.md of the problem (19.10) rebuilt here with
+// the optimality conditions (1.2) of docs/qp.md of the problem (19.16) rebuilt here with
 // the formation's forces of (17)–(19) as its reference, each residual relative to the
 // size of its terms, within 1e-9; the law's q_id is −μ_id/|μ_id| of that solution (to
 // 1e-12), and every desired link force takes at least T_min upward (the solver's
@@ -183,7 +183,7 @@ TEST(PointAllocation, EveryUpdateMeetsTheKktConditions) {
   EXPECT_GE(least, kTmin - 1e-9);
 }
 
-// (19.11) against finite differences of the QP's solution. The inputs move along
+// (19.17) against finite differences of the QP's solution. The inputs move along
 // polynomials, F_d(τ) = Σ_k F_k τ^k and μ_ref(τ) = Σ_k m_k τ^k, with F_0 and m_0 an
 // update of the run above and F_1…F_4, m_1…m_4 fixed smooth rates; re-expanded about a
 // shifted point τ = s, the allocation gives the solution's coefficients there too. k c_k(0)
@@ -268,7 +268,7 @@ TEST(PointAllocation, SensitivityDerivativesMatchFiniteDifferences) {
 // The law's feedforward with the QP in the loop: ω_id, ω̇_id, Ω_ci, Ω̇_ci against 4th-order
 // central differences of q_id, ω_id, R_ci, Ω_ci along the law's own closed loop (the
 // simplified model), at the instants t0 = 0.1, 0.2, … 6 s where the active set is the
-// same at every step of t0 ± 5 ms ((19.11) is exact on a fixed active set); Δ = 1e-4 s,
+// same at every step of t0 ± 5 ms ((19.17) is exact on a fixed active set); Δ = 1e-4 s,
 // the loop integrated at h = 5e-5 s, as the rigid body's test (test_allocation.cpp) does:
 // truncation Δ⁴-small and rkmk4's error below it; the bound is 1e-6 relative.
 TEST(PointAllocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {

@@ -1,4 +1,4 @@
-// controller.allocation.separation (docs/model.md (19.15), (19.16)): with method qp, the
+// controller.allocation.separation (docs/model.md (19.21), (19.22)): with method qp, the
 // desired positions of every two vehicles, each at its attachment point plus its link
 // length along its desired link force, stay at least `separation` apart at every update,
 // on the point load's formation law and on the rigid body's law, where without the
@@ -14,6 +14,7 @@
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/reference/reference.hpp"
 #include "multilift/spec/archive.hpp"
+#include "allocation_box.hpp"
 #include "paper_team.hpp"
 #include "rigid_start.hpp"
 #include "support.hpp"
@@ -71,7 +72,7 @@ double least_along(const Model& model, GeometricController& law, State x, double
 }  // namespace
 
 // The paper's team on its trajectory from its start, with a cone of 60° (which the planes'
-// rows need, (19.15)): without planes the vehicles' desired positions come within 0.46 m
+// rows need, (19.21)): without planes the vehicles' desired positions come within 0.46 m
 // of each other (measured here; 0.53 m between links 1 and 2 in the formation hovering);
 // separation 0.6 m keeps every pair at least that far apart at every update, to the
 // solver's feasibility (1e-12 relative; bound 1e-9 m), the planes binding.
@@ -104,7 +105,7 @@ TEST(Separation, PointLoadVehiclesStayApart) {
 // diverged within 0.4 s, the load turned by 60°: the planes are fixed in the load's frame
 // and its bounds in the inertial one, and that start asks for more than both allow.)
 TEST(Separation, RigidBodyVehiclesStayApart) {
-  const Model model = allocation_box();
+  const Model model = box();
   auto reference = std::shared_ptr<const Reference>(std::make_shared<HoverReference>(Vec3::Zero()));
   ControllerConfig without;
   without.formation = Formation::rigid_body;
@@ -126,14 +127,14 @@ TEST(Separation, RigidBodyVehiclesStayApart) {
   EXPECT_GE(least_b, 0.6 - 1e-9);
 }
 
-// The rigid body's plane rows move with R_0 through their inertial part (19.15), and the
+// The rigid body's plane rows move with R_0 through their inertial part (19.21), and the
 // KKT sensitivity (19.9) takes their derivatives: ω_id, ω̇_id, Ω_ci, Ω̇_ci against 4th-order
 // central differences along the law's own closed loop (the simplified model, b_1i turning)
 // from the hovering start above, at t0 = 0.5, 1.0, … 3 s, where as many inequalities are
 // active at every step of t0 ± 5 ms (the two planes' rows of the short side); Δ = 1e-4 s at h = 5e-5 s as in test_allocation.cpp; the
 // bound is 1e-6 relative.
 TEST(Separation, RigidBodyFeedforwardMatchesFiniteDifferences) {
-  const Model model = allocation_box();
+  const Model model = box();
   auto reference = std::shared_ptr<const Reference>(std::make_shared<HoverReference>(Vec3::Zero()));
   ControllerConfig c;
   c.formation = Formation::rigid_body;

@@ -249,25 +249,34 @@ void AllocationConfig::describe(Archive& a) {
            max_angle, Bound::non_negative);
   a.number({.key = "separation",
             .doc = "r: the least distance between any two vehicles' desired positions, kept "
-                   "by a plane between each pair (19.15), (19.16); needs max_angle; 0: none",
+                   "by a plane between each pair (19.21), (19.22); needs max_angle; 0: none",
             .unit = "m"},
            separation, Bound::non_negative);
   a.number({.key = "smoothing",
             .doc = "weight s of |mu - mu_prev|^2 against |mu|^2 (rigid body) or |mu - "
                    "mu_ref|^2 (point load) in the objective, mu_prev the last evaluation's "
-                   "solution (19.1), (19.10); 0: none"},
+                   "solution (19.1), (19.16); 0: none"},
            smoothing, Bound::non_negative);
   a.boolean({.key = "warm_start",
              .doc = "start each solve from the last one's active set (the same solution in "
                     "fewer steps)"},
             warm_start);
+  a.number({.key = "barrier",
+            .doc = "tau: the weight of the logarithmic barrier -tau sum log(c_j mu - b_j) "
+                   "that replaces the inequalities (docs/model.md (19.10)): the link forces "
+                   "are then a smooth function of the state, strictly inside every bound "
+                   "and within O(tau) of the QP's, so the feedforward has no step where a "
+                   "bound starts or stops binding; 0: none (the QP)",
+            .unit = "N^2"},
+           barrier, Bound::non_negative);
   a.check([&] {
     if (!qp()) {
       const std::pair<const char*, double> keys[] = {{"tension.min", tension_min},
                                                      {"tension.max", tension_max},
                                                      {"max_angle", max_angle},
                                                      {"separation", separation},
-                                                     {"smoothing", smoothing}};
+                                                     {"smoothing", smoothing},
+                                                     {"barrier", barrier}};
       for (const auto& [key, v] : keys)
         if (v != 0.0)
           throw SpecError(key, "applies to method: qp only (pseudo-inverse is the law's own "
@@ -281,10 +290,13 @@ void AllocationConfig::describe(Archive& a) {
       throw SpecError("tension.max",
                       "needs max_angle: |mu_i| <= T_max is kept as an upward component at most "
                       "T_max cos(max_angle) inside the cone (docs/model.md (19.3))");
+    if (barrier > 0.0 && separation > 0.0)
+      throw SpecError("barrier", "is not taken with separation: the barrier's rows are the "
+                                 "link bounds (19.2)-(19.5) only (docs/model.md §19)");
     if (separation > 0.0 && max_angle == 0.0)
       throw SpecError("separation",
                       "needs max_angle: a plane's row bounds |mu_i| by the cone, |mu_i| <= "
-                      "(-e3.mu_i)/cos(max_angle) (docs/model.md (19.15))");
+                      "(-e3.mu_i)/cos(max_angle) (docs/model.md (19.21))");
     if (tension_max > 0.0) {
       const double ceiling = tension_max * std::cos(max_angle * std::numbers::pi / 180.0);
       if (!(tension_min < ceiling))

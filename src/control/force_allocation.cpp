@@ -29,7 +29,7 @@ int inequality_count(std::size_t n, const AllocationConfig& config,
          static_cast<int>(planes.size());
 }
 
-// (19.15) A plane's row n·μ_i ≥ β|μ_i| (β: n·d_i's least value), made linear in μ_i. For
+// (19.21) A plane's row n·μ_i ≥ β|μ_i| (β: n·d_i's least value), made linear in μ_i. For
 // β > 0 through |μ_i| ≤ (−e3·μ_i)/cos θ, which the cone (19.5) keeps: n·μ_i − (β/cos θ)
 // (−e3·μ_i) ≥ 0, its inertial part w = (β/cos θ) e3; otherwise through |μ_i| ≥ T_min,
 // which (19.2) keeps: n·μ_i ≥ β T_min. Either way a μ_i meeting it meets n·μ_i ≥ β|μ_i|.
@@ -176,7 +176,7 @@ ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfi
       }
     }
   }
-  // (19.15), (19.16) the planes between pairs of vehicles, rows n + R_0ᵀw.
+  // (19.21), (19.22) the planes between pairs of vehicles, rows n + R_0ᵀw.
   first_plane_ = static_cast<int>(w_.size());
   for (const SeparationRow& p : planes) {
     link_.push_back(p.link), w_.push_back(p.w), bounds.push_back(p.b);
@@ -219,7 +219,7 @@ void ForceAllocation::solve(const Mat3& R0, const Vec6& b) {
   // (19.2)–(19.5) in the body-frame variables: w·μ_i = (R_0ᵀw)·μ̄_i.
   for (int r = 0; r < first_plane_; ++r)
     Ci_.row(r).segment<3>(3 * link_[r]) = (R0.transpose() * w_[r]);
-  for (int r = first_plane_; r < mi_; ++r)  // (19.15): n in the load's frame
+  for (int r = first_plane_; r < mi_; ++r)  // (19.21): n in the load's frame
     Ci_.row(r).segment<3>(3 * link_[r]) = plane_n_[r - first_plane_] + R0.transpose() * w_[r];
   // (19.1) a = −s μ̄_prev, the last solve's μ̄ held; none before the first.
   if (has_previous_ && smoothing_ > 0.0) a_ = -smoothing_ * x_.col(0).head(nv_);
@@ -231,10 +231,10 @@ void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorX
   // (19.2)–(19.5) on the inertial link forces: the rows w, constant.
   if (!has_previous_) {
     for (int r = 0; r < first_plane_; ++r) Ci_.row(r).segment<3>(3 * link_[r]) = w_[r];
-    for (int r = first_plane_; r < mi_; ++r)  // (19.16), inertial
+    for (int r = first_plane_; r < mi_; ++r)  // (19.22), inertial
       Ci_.row(r).segment<3>(3 * link_[r]) = plane_n_[r - first_plane_] + w_[r];
   }
-  // (19.10) a = −μ_ref − s μ_prev: the objective |μ − μ_ref|² + s|μ − μ_prev|².
+  // (19.16) a = −μ_ref − s μ_prev: the objective |μ − μ_ref|² + s|μ − μ_prev|².
   ref_.col(0) = ref;
   a_ = -ref;
   if (has_previous_ && smoothing_ > 0.0) a_ -= smoothing_ * x_.col(0).head(nv_);
@@ -324,7 +324,7 @@ void ForceAllocation::derive(int k, const Mat3& Rk, const Vec6& bk) {
   derive_kkt(k, &Rk);
 }
 
-// (19.11) The point load's rows are constant (C_j = 0 for j ≥ 1); its objective's
+// (19.17) The point load's rows are constant (C_j = 0 for j ≥ 1); its objective's
 // reference moves: coefficient k of −a is μ_ref,k, in r₁.
 void ForceAllocation::derive(int k, const Vec3& Fk, const Eigen::Ref<const Eigen::VectorXd>& ref_k) {
   ref_.col(k) = ref_k;

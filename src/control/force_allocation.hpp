@@ -2,11 +2,11 @@
 // The force allocation as a quadratic program (docs/model.md §19). For the rigid-body
 // controller: the link forces μ̄_i (body frame) of least Σ|μ̄_i|² + smoothing·|μ̄ − μ̄_prev|²
 // that give the desired wrench, P μ̄ = [R_0ᵀF_d; M_d] (16.4); for a point load's formation
-// laws: the inertial link forces nearest the formation's, Σ μ_i = F_d (19.10). Each link
+// laws: the inertial link forces nearest the formation's, Σ μ_i = F_d (19.16). Each link
 // force is taut, below a ceiling and inside a cone about the vertical, (19.2)–(19.5). At
 // order 0 the QP is solved by DenseQp; the Taylor coefficients of the solution along the
 // law's jets follow from the KKT system of the active set, differentiated order by order
-// (19.7)–(19.9), (19.11).
+// (19.7)–(19.9), (19.17).
 //
 // Every constraint is a row w·μ_i ≥ b on one link's inertial force μ_i = R_0 μ̄_i with a
 // constant inertial w, so in the body-frame variables its row is R_0ᵀw: a jet through
@@ -25,13 +25,13 @@ namespace multilift::detail {
 // (16.4) P = [I … I; ρ̂_1 … ρ̂_n], 6 × 3n: the force and moment on the load of the link
 // forces μ̄_i at the attachment points ρ_i, both in the body frame.
 Eigen::MatrixXd wrench_matrix(const std::vector<Vec3>& rho);
-// (19.10) [I … I], 3 × 3n: the force on a point load of its n link forces.
+// (19.16) [I … I], 3 × 3n: the force on a point load of its n link forces.
 Eigen::MatrixXd sum_matrix(std::size_t n);
 // (19.4) Per vehicle, the thrust its rotors leave after its weight, the most its link can
 // pull up; +∞ for a vehicle without rotors.
 std::vector<double> link_ceilings(const Model& model);
 
-// (19.15) One side of a plane between two vehicles: the row (n + R_0ᵀw)·μ̄_i ≥ b on link
+// (19.21) One side of a plane between two vehicles: the row (n + R_0ᵀw)·μ̄_i ≥ b on link
 // i's force, n constant in the QP's variables' frame (the load's for a rigid body,
 // inertial for a point load), w inertial; with the other vehicle's row it keeps their
 // desired positions `separation` apart.
@@ -40,13 +40,13 @@ struct SeparationRow {
   Vec3 n = Vec3::Zero(), w = Vec3::Zero();
   double b = 0.0;
 };
-// (19.15) The rows of every pair of a rigid body's links: planes through the midpoint of
+// (19.21) The rows of every pair of a rigid body's links: planes through the midpoint of
 // the attachment points ρ_i, ρ_j, normal to their horizontal separation in the load's
 // frame.
 std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& rho,
                                            const std::vector<double>& l,
                                            const AllocationConfig& config);
-// (19.16) Those of a point load's links: planes midway between the vehicles of the
+// (19.22) Those of a point load's links: planes midway between the vehicles of the
 // formation hovering and normal to their horizontal separation, q_id = Q r_id, Q of
 // (17) at F_d = −|F_d| e3 with the heading s_d.
 std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& r_d, const Vec3& s_d,
@@ -67,7 +67,7 @@ class ForceAllocation {
                   const std::vector<double>& ceiling,
                   const std::vector<SeparationRow>& planes = {});
   // A point load's n links (docs/model.md §19, "The point load"): the inertial link forces
-  // μ_i of least Σ|μ_i − μ_ref,i|² + smoothing·|μ − μ_prev|² with Σ μ_i = F_d (19.10).
+  // μ_i of least Σ|μ_i − μ_ref,i|² + smoothing·|μ − μ_prev|² with Σ μ_i = F_d (19.16).
   ForceAllocation(std::size_t n, const AllocationConfig& config,
                   const std::vector<double>& ceiling,
                   const std::vector<SeparationRow>& planes = {});
@@ -78,7 +78,7 @@ class ForceAllocation {
   // Order k ≥ 1 (after orders 0 … k − 1): coefficient k of R_0 and of b (19.9).
   void derive(int k, const Mat3& Rk, const Vec6& bk);
   // The point load's: at order 0 with F_d and the reference μ_ref (3n), then coefficient
-  // k ≥ 1 of both (19.11).
+  // k ≥ 1 of both (19.17).
   void solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref);
   void derive(int k, const Vec3& Fk, const Eigen::Ref<const Eigen::VectorXd>& ref_k);
   // Coefficient k of μ̄ (3n: link i at 3i).
@@ -108,6 +108,10 @@ class ForceAllocation {
   const Eigen::VectorXd& lambda() const { return lambda_; }
   const Eigen::VectorXd& mu() const { return mu_; }
   const std::vector<int>& active() const { return active_; }
+  // Inequality r's link, constant inertial normal w and bound b: w·μ_i ≥ b (19.2)–(19.5).
+  int link(int r) const { return link_[static_cast<std::size_t>(r)]; }
+  const Vec3& normal(int r) const { return w_[static_cast<std::size_t>(r)]; }
+  double bound(int r) const { return b_(r); }
 
  private:
   ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfig& config,
@@ -125,7 +129,7 @@ class ForceAllocation {
   int iterations_ = 0;
   double slack_ = 0.0;
   // Per inequality: its link, its inertial normal w and bound b (19.2)–(19.5); from
-  // first_plane_ on, the planes' (19.15), whose rows add n, constant in the variables.
+  // first_plane_ on, the planes' (19.21), whose rows add n, constant in the variables.
   std::vector<int> link_;
   std::vector<Vec3> w_, plane_n_;
   int first_plane_ = 0;

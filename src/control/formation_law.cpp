@@ -188,10 +188,10 @@ MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J
   }
 }
 
-// (19.10)–(19.13) Coefficient k of the allocation QP's link forces, with method qp: the
+// (19.16)–(19.19) Coefficient k of the allocation QP's link forces, with method qp: the
 // formation's q_id (18) of relative_frame_at<k> is kept in q_f and its link force μ_ref,i
-// (19.12) made from it; the QP (order 0) or its KKT sensitivity (k ≥ 1) gives μ_id, and
-// q_id = −μ_id/|μ_id| (19.13) takes q_d's place. Needs F_d and the formation to order k.
+// (19.18) made from it; the QP (order 0) or its KKT sensitivity (k ≥ 1) gives μ_id, and
+// q_id = −μ_id/|μ_id| (19.19) takes q_d's place. Needs F_d and the formation to order k.
 template <int k>
 MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = J.vehicles();
@@ -200,12 +200,12 @@ MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
     const LinkTerms& L = J.links[p];
     LinkAllocation& A = J.link_allocations[p];
     A.q_f.set_coefficient(k, L.q_d.coefficient(k));  // (18)
-    A.along_f.c[k] = dot_at(J.load.F_d, A.q_f, k);    // (19.12) F_d·q_id
-    if (changing) {                                    // (19.12) with r_id(t)
+    A.along_f.c[k] = dot_at(J.load.F_d, A.q_f, k);    // (19.18) F_d·q_id
+    if (changing) {                                    // (19.18) with r_id(t)
       A.scale_f.c[k] = mul_at(A.along_f, L.mu_factor_d, k);
       A.mu_f.set_coefficient(k, scale_at(A.scale_f, A.q_f, k));
     } else {
-      A.mu_f.set_coefficient(k, L.constants.mu_factor * scale_at(A.along_f, A.q_f, k));  // (19.12)
+      A.mu_f.set_coefficient(k, L.constants.mu_factor * scale_at(A.along_f, A.q_f, k));  // (19.18)
     }
   }
   for_each_vehicle(n, [&](std::size_t i, auto l) {
@@ -213,9 +213,9 @@ MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
   });
   const Vec3 F_k = J.load.F_d.coefficient(k);
   if constexpr (k == 0)
-    J.allocation->solve(F_k, J.alloc_ref);  // (19.10)
+    J.allocation->solve(F_k, J.alloc_ref);  // (19.16)
   else
-    J.allocation->derive(k, F_k, J.alloc_ref);  // (19.11)
+    J.allocation->derive(k, F_k, J.alloc_ref);  // (19.17)
   const auto mu = J.allocation->mu_bar(k);
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkAllocation& A = J.link_allocations[p];
@@ -223,15 +223,15 @@ MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
                     gather(p, n, [&](std::size_t i) { return mu(3 * i + 1); }),
                     gather(p, n, [&](std::size_t i) { return mu(3 * i + 2); })};
     A.mu_d.set_coefficient(k, mu_d);
-    A.delta.set_coefficient(k, mu_d - A.mu_f.coefficient(k));  // (19.14)
+    A.delta.set_coefficient(k, mu_d - A.mu_f.coefficient(k));  // (19.20)
     A.mu_d2.c[k] = square_at(A.mu_d, k);
     if constexpr (k == 0)
       if (!all_below(-A.mu_d2.c[0], 0.0))
         throw ControlSingularity(
-            "the force allocation asks a link for no force, so q_id (19.13) has no "
+            "the force allocation asks a link for no force, so q_id (19.19) has no "
             "direction: give controller.allocation.tension.min > 0");
     sqrt_at(A.mu_d2, A.mu_d_norm, k, A.mu_d_norm_r);                            // |μ_id|
-    div_at(-mu_d, A.mu_d_norm, J.links[p].q_d, k, A.mu_d_norm_r);               // (19.13)
+    div_at(-mu_d, A.mu_d_norm, J.links[p].q_d, k, A.mu_d_norm_r);               // (19.19)
   }
 }
 
@@ -250,7 +250,7 @@ MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
       }
       L.mu.set_coefficient(k, L.constants.mu_factor * scale_at(L.along, L.q, k));  // (19)
     }
-    if (J.allocation)  // (19.14) the QP's change of the link force, along q_i
+    if (J.allocation)  // (19.20) the QP's change of the link force, along q_i
       for (std::size_t p = 0; p < pairs; ++p) {
         LinkTerms& L = J.links[p];
         LinkAllocation& A = J.link_allocations[p];
@@ -397,7 +397,7 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
   const std::size_t n = model.n();
   desired_force_at<k>(model, c, J);
   if (c.formation == Formation::relative) relative_frame_at<k>(c, J);
-  if (J.allocation) allocation_at<k>(c, J);  // (19.10)–(19.13): q_id from the QP
+  if (J.allocation) allocation_at<k>(c, J);  // (19.16)–(19.19): q_id from the QP
   if constexpr (k >= 1)
     for (LinkTerms& L : J.links) {  // ω_id = q_id × q̇_id to order k - 1
       L.q_d_dot.set_coefficient(k - 1, double(k) * L.q_d.coefficient(k));   // q̇_id
@@ -496,9 +496,13 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
     if (J.any_inverted)
       throw SpecError("allocation", "method qp keeps every link taut: no vehicle can be "
                                     "inverted (below the load)");
+    if (c.allocation.barrier > 0.0)
+      throw SpecError("allocation.barrier",
+                      "the barrier allocation (docs/model.md (19.16)) is the rigid body's; the "
+                      "point load takes method qp without it");
     if (c.allocation.separation > 0.0 && (c.s_d_rate != 0.0 || !c.r_d_schedule.empty()))
       throw SpecError("allocation.separation",
-                      "takes its planes from the formation hovering (19.16): the heading and "
+                      "takes its planes from the formation hovering (19.22): the heading and "
                       "the formation must not change in time");
     std::vector<double> l(n);
     for (std::size_t i = 0; i < n; ++i) l[i] = model.l(i);

@@ -110,13 +110,13 @@ struct LinkIntegral {
 };
 
 // The allocation QP's terms of one group (docs/model.md §19, "The point load"): the
-// formation's q_id (18) and link force (19.12), the QP's link force μ_id (19.10) with its
-// norm, and the part of the QP's change of it along q_i that joins μ_i (19.14).
+// formation's q_id (18) and link force (19.18), the QP's link force μ_id (19.16) with its
+// norm, and the part of the QP's change of it along q_i that joins μ_i (19.20).
 struct LinkAllocation {
   LJVec q_f;                // q_id of (18), the formation's
   LJet along_f, scale_f;    // F_d·q_id; with r_id(t), times the factor of (19)
-  LJVec mu_f;               // μ_ref,i (19.12), (19) at q_i = q_id
-  LJVec mu_d;               // μ_id (19.10)
+  LJVec mu_f;               // μ_ref,i (19.18), (19) at q_i = q_id
+  LJVec mu_d;               // μ_id (19.16)
   LJet mu_d2, mu_d_norm;    // |μ_id|², |μ_id|
   LReciprocal mu_d_norm_r;  // of |μ_id|
   LJVec delta;              // μ_id − μ_ref,i

@@ -114,7 +114,7 @@ struct ObserverGains {
 // (19); qp: the link forces of least norm (rigid body) or nearest the formation's (point
 // load) with each link taut (upward component ≥ T_min), below T_max, inside a cone of
 // half-angle max_angle about the vertical and within its vehicle's thrust, solved at
-// every update (19.1)–(19.6), (19.10).
+// every update (19.1)–(19.6), (19.16).
 enum class AllocationMethod { pseudo_inverse, qp };
 struct AllocationConfig {
   AllocationMethod method = AllocationMethod::pseudo_inverse;
@@ -124,6 +124,9 @@ struct AllocationConfig {
   double separation = 0.0;   // r [m]: the least distance between desired vehicle positions; 0: none
   double smoothing = 0.0;    // s ≥ 0: weight of |μ̄ − μ̄_prev|² against |μ̄|²
   bool warm_start = true;    // start each solve from the last active set
+  // τ [N²] > 0: the log-barrier allocation (19.10) in place of the QP's, C∞ in the state
+  // and strictly inside every bound; 0: none (the QP (19.1)). qp only.
+  double barrier = 0.0;
   bool qp() const { return method == AllocationMethod::qp; }
   void describe(Archive& a);
 };
