@@ -435,3 +435,23 @@ TEST_P(FactorAxioms, BlockIsItsElementsOneByOne) {
     EXPECT_TRUE(std::equal(pi.begin(), pi.end(), proj.begin() + i * nx)) << "project, " << i;
   }
 }
+
+TEST_P(FactorAxioms, BlockActsAsItsElementsAtTheStepsOfAnIntegrator) {
+  // An integrator's increments are small (h |ω| ≪ 1): the factors then act on pairs of
+  // elements in vector lanes (src/model/factors/lanes.hpp), which must give each
+  // element's numbers bit for bit; also a pair with one large increment, which leaves the
+  // lanes for the closed forms.
+  for (int draw = 0; draw < draws; ++draw)
+    for (const double s : {1e-3, 1e-6, 0.0}) {
+      const Vector x0 = point();
+      Vector a = algebra_element(s), moved(x0.size());
+      if (draw % 2) std::fill(a.begin(), a.begin() + static_cast<long>(na), 0.3);
+      f->act(count, a.data(), x0.data(), moved.data());
+      for (std::size_t i = 0; i < count; ++i) {
+        Vector m(nx);
+        f->act(1, a.data() + i * na, x0.data() + i * nx, m.data());
+        EXPECT_TRUE(std::equal(m.begin(), m.end(), moved.begin() + i * nx))
+            << f->name() << ", increments of " << s << ", draw " << draw << ", element " << i;
+      }
+    }
+}

@@ -29,8 +29,14 @@ struct RodriguesCoefficients {
 // Taylor series through θ⁸ in t2 = |θ|², for |θ| < 1e-2: the first omitted terms are below
 // 1e-27. The closed forms lose digits to cancellation here, (θ - sin θ)/θ³ worst of all.
 // Products by the constants' reciprocals, not divisions: the integrators call this for
-// every vehicle and stage.
-inline RodriguesCoefficients rodrigues_series(double t2) {
+// every vehicle and stage. T is double, or a vector of doubles whose lanes each take the
+// same operations (the factors' lanes, src/model/factors/lanes.hpp).
+template <class T>
+struct RodriguesCoefficientsOf {
+  T a, b, c;
+};
+template <class T>
+inline RodriguesCoefficientsOf<T> rodrigues_series_of(T t2) {
   constexpr double i6 = 1.0 / 6.0, i20 = 1.0 / 20.0, i42 = 1.0 / 42.0, i72 = 1.0 / 72.0,
                    i24 = 1.0 / 24.0, i30 = 1.0 / 30.0, i56 = 1.0 / 56.0, i90 = 1.0 / 90.0,
                    i120 = 1.0 / 120.0, i110 = 1.0 / 110.0;
@@ -38,6 +44,12 @@ inline RodriguesCoefficients rodrigues_series(double t2) {
           0.5 - t2 * i24 * (1.0 - t2 * i30 * (1.0 - t2 * i56 * (1.0 - t2 * i90))),
           i6 - t2 * i120 * (1.0 - t2 * i42 * (1.0 - t2 * i72 * (1.0 - t2 * i110)))};
 }
+inline RodriguesCoefficients rodrigues_series(double t2) {
+  const auto k = rodrigues_series_of(t2);
+  return {k.a, k.b, k.c};
+}
+// Below this |θ|² the series is taken.
+constexpr double rodrigues_series_bound = 1e-4;
 
 // Inline, like exp_so3 below: the integrators call them for every vehicle and stage.
 inline RodriguesCoefficients rodrigues_coefficients(double theta) {
@@ -51,7 +63,7 @@ inline RodriguesCoefficients rodrigues_coefficients(double theta) {
 
 // The same from t2 = |θ|²: below the series' bound no square root is taken.
 inline RodriguesCoefficients rodrigues_coefficients_squared(double t2) {
-  if (t2 < 1e-4) return rodrigues_series(t2);
+  if (t2 < rodrigues_series_bound) return rodrigues_series(t2);
   return rodrigues_coefficients(std::sqrt(t2));
 }
 

@@ -17,6 +17,11 @@ struct Euclidean {
   static void act(const double* xi, const double* x0, double* x) {
     for (std::size_t k = 0; k < D; ++k) x[k] = x0[k] + xi[k];
   }
+  template <std::size_t L>
+  static void act_lanes(const double* xi, std::size_t sa, const double* x0, double* x,
+                        std::size_t sx) {
+    for (std::size_t l = 0; l < L; ++l) act(xi + l * sa, x0 + l * sx, x + l * sx);
+  }
   static void bracket(double, const double*, const double*, double*) {}
   static void derivative(const double*, const double* f, double* dx) { std::copy_n(f, D, dx); }
   static void project(double*) {}

@@ -32,6 +32,14 @@ struct Bundle {
   static void act(const double* xi, const double* x0, double* x) {
     each([&]<class C>(std::size_t ox, std::size_t oa) { C::act(xi + oa, x0 + ox, x + ox); });
   }
+  // act() of L elements at strides sa, sx, each kernel in lanes.
+  template <std::size_t L>
+  static void act_lanes(const double* xi, std::size_t sa, const double* x0, double* x,
+                        std::size_t sx) {
+    each([&]<class C>(std::size_t ox, std::size_t oa) {
+      C::template act_lanes<L>(xi + oa, sa, x0 + ox, x + ox, sx);
+    });
+  }
   static void bracket(double s, const double* a, const double* b, double* u) {
     each([&]<class C>(std::size_t, std::size_t oa) {
       if constexpr (!C::abelian) C::bracket(s, a + oa, b + oa, u + oa);
@@ -56,6 +64,16 @@ struct Bundle {
 // A factor of `count` elements of kernel K.
 template <class K>
 class KernelFactor final : public Factor {
+  // Elements acted on together (lanes.hpp): two, one SSE2 register, for the kernels that
+  // cost something; the lone element of the load needs no lanes. Where the compiler may
+  // fuse multiply-adds (-march=native with FMA), Eigen's products fuse theirs and the
+  // lanes would not round as they do: each element then goes alone.
+#ifdef __FMA__
+  static constexpr std::size_t lanes = 1;
+#else
+  static constexpr std::size_t lanes = K::abelian ? 1 : 2;
+#endif
+
  public:
   std::string name() const override { return K::name(); }
   std::size_t coordinates() const override { return K::nx; }
@@ -69,7 +87,12 @@ class KernelFactor final : public Factor {
     for (std::size_t i = 0; i < count; ++i, x += K::nx) K::initial(x);
   }
   void act(std::size_t count, const double* xi, const double* x0, double* x) const override {
-    for (std::size_t i = 0; i < count; ++i, xi += K::na, x0 += K::nx, x += K::nx) K::act(xi, x0, x);
+    std::size_t i = 0;
+    if constexpr (lanes > 1)
+      for (; i + lanes <= count; i += lanes, xi += lanes * K::na, x0 += lanes * K::nx,
+                                 x += lanes * K::nx)
+        K::template act_lanes<lanes>(xi, K::na, x0, x, K::nx);
+    for (; i < count; ++i, xi += K::na, x0 += K::nx, x += K::nx) K::act(xi, x0, x);
   }
   void add_bracket(std::size_t count, double s, const double* a, const double* b,
                    double* u) const override {

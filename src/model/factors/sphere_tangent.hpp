@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
+#include "lanes.hpp"
 #include "multilift/geometry/so3.hpp"
 
 namespace multilift::detail {
@@ -36,6 +37,35 @@ struct SphereTangent {
     const Vec3 a_tr = r + k.b * wr + k.c * w.cross(wr);  // a = J_l(w) r, the SE(3) exponential
     Vec{x} = q;
     Vec(x + 3) = Aw + a_tr.cross(q);
+  }
+  // act() of L elements, element l at xi + l·sa, x0 + l·sx and x + l·sx, in lanes: the
+  // same operations in the same order. An element past the series' bound takes the
+  // closed forms, which need sin and cos; then all L go through act() one by one.
+  template <std::size_t L>
+  static void act_lanes(const double* xi, std::size_t sa, const double* x0, double* x,
+                        std::size_t sx) {
+    using A = Lanes<L>;
+    using V3 = typename A::V3;
+    const V3 w = A::load3(xi, sa);
+    const typename A::V t2 = A::squared_norm(w);
+    if (!A::all(t2 < rodrigues_series_bound)) {
+      for (std::size_t l = 0; l < L; ++l) act(xi + l * sa, x0 + l * sx, x + l * sx);
+      return;
+    }
+    const auto k = rodrigues_series_of(t2);
+    const V3 r = A::load3(xi + 3, sa), q0 = A::load3(x0, sx), omega0 = A::load3(x0 + 3, sx);
+    const V3 wq = A::cross(w, q0), ww = A::cross(w, omega0), wwq = A::cross(w, wq),
+             www = A::cross(w, ww);
+    const V3 q = {q0.x + k.a * wq.x + k.b * wwq.x, q0.y + k.a * wq.y + k.b * wwq.y,
+                  q0.z + k.a * wq.z + k.b * wwq.z};
+    const V3 Aw = {omega0.x + k.a * ww.x + k.b * www.x, omega0.y + k.a * ww.y + k.b * www.y,
+                   omega0.z + k.a * ww.z + k.b * www.z};
+    const V3 wr = A::cross(w, r), wwr = A::cross(w, wr);
+    const V3 a_tr = {r.x + k.b * wr.x + k.c * wwr.x, r.y + k.b * wr.y + k.c * wwr.y,
+                     r.z + k.b * wr.z + k.c * wwr.z};
+    const V3 aq = A::cross(a_tr, q);
+    A::store3(q, x, sx);
+    A::store3({Aw.x + aq.x, Aw.y + aq.y, Aw.z + aq.z}, x + 3, sx);
   }
   static void bracket(double s, const double* a, const double* b, double* u) {
     // se(3): [(w1, r1), (w2, r2)] = (w1 × w2, w1 × r2 - w2 × r1)
