@@ -3,6 +3,11 @@
 // links, Euler's equation, the energy balance, momentum balance, a static equilibrium.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+#include <cstring>
+#include <random>
+
+#include "../src/model/inverse_times.hpp"
 #include "support.hpp"
 
 using namespace multilift;
@@ -159,4 +164,19 @@ TEST(Dynamics, WrongSizesAreRejectedNotRead) {
   Accelerations empty;
   EXPECT_THROW(forward_dynamics(model, x, Inputs(3), ExternalForces(3), empty),
                std::invalid_argument);
+}
+
+TEST(Dynamics, InverseTimesIsEigensInverseTimesToTheBit) {
+  // (5) is solved by src/model/inverse_times.hpp, written to round as M.inverse() * r
+  // does, so that trajectories stay those of the Eigen expression it replaced.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int draw = 0; draw < 10000; ++draw) {
+    Mat3 M;
+    for (int k = 0; k < 9; ++k) M(k) = U(rng);
+    M += (draw % 3) * Mat3::Identity();  // near singular, then well conditioned
+    const Vec3 r(U(rng), U(rng), U(rng));
+    const Vec3 expected = M.inverse() * r, got = detail::inverse_times(M, r);
+    EXPECT_EQ(std::memcmp(expected.data(), got.data(), sizeof expected), 0) << "draw " << draw;
+  }
 }

@@ -1,10 +1,10 @@
 #include "multilift/model/dynamics.hpp"
 
-#include <Eigen/LU>
 #include <stdexcept>
 #include <string>
 
 #include "dynamics_out.hpp"
+#include "inverse_times.hpp"
 
 namespace multilift {
 namespace {
@@ -58,7 +58,7 @@ template <class Out>
     M_q.noalias() += m_i * q * q.transpose();
     rhs += (-m_i * model.l(i) * w.squaredNorm() + q.dot(u_i)) * q;  // (5), (8)
   }
-  const Vec3 a_rel = M_q.inverse() * rhs;  // ÿ - g e3 from (5)
+  const Vec3 a_rel = detail::inverse_times(M_q, rhs);  // ÿ - g e3 from (5)
   out.y_ddot() = a_rel + g * e3;
   out.y_dot(x);
   for (std::size_t i = 0; i < n; ++i) {
