@@ -2,7 +2,9 @@
 // the Jacobians against central differences, in the spirit of manif's test macros.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <cstring>
 #include <numbers>
 #include <random>
 
@@ -152,4 +154,31 @@ TEST(So3, ReorthonormalizeFindsThePolarFactor) {
   // The polar factor of R(I + S) with S small is R to first order in the skew part of S.
   EXPECT_LT((Q - R).norm(), 3e-6);
   EXPECT_LT((reorthonormalize(R) - R).norm(), 1e-15);
+}
+
+TEST(So3, ReorthonormalizeRoundsAsItsEigenForm) {
+  // reorthonormalize() writes the Björck–Bowie iteration out in scalars; its numbers must
+  // be those of the Eigen expressions it stands for, to the last bit, so that rk4's
+  // trajectories stay what they were.
+  const auto eigen_form = [](const Mat3& R) {
+    Mat3 X = R;
+    for (int k = 0; k < 8; ++k) {
+      const Mat3 E = X.transpose() * X - Mat3::Identity();
+      if (E.norm() < 1e-15) break;
+      X = X * (Mat3::Identity() - 0.5 * E);
+    }
+    return X;
+  };
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (const double off : {1e-3, 1e-8, 1e-13, 0.0})
+    for (int draw = 0; draw < 2000; ++draw) {
+      Eigen::Quaterniond q(U(rng), U(rng), U(rng), U(rng));
+      q.normalize();
+      Mat3 P = q.toRotationMatrix();
+      for (int k = 0; k < 9; ++k) P(k) += off * U(rng);
+      const Mat3 expected = eigen_form(P), got = reorthonormalize(P);
+      EXPECT_EQ(std::memcmp(expected.data(), got.data(), sizeof expected), 0)
+          << "off by " << off << ", draw " << draw;
+    }
 }
