@@ -9,9 +9,13 @@ SCENARIOS := $(sort $(wildcard scenarios/*.yaml))
 
 # The sanitizer build (docs/hardening.md): clang, ASan + UBSan at -O1, in build-sanitize/.
 SANITIZE_BUILD ?= build-sanitize
+# A plain scalar C step of the model for bench_versus_plain to hold the integrators
+# against (bench/CMakeLists.txt): `make bench PLAIN_STEP=FILE`. Without it the build takes
+# the one it finds by default, or runs the integrators alone.
+PLAIN_STEP ?=
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps configure build demo test bench sanitize sanitize-build fuzz format clean
+.PHONY: all deps configure build demo test bench bench-table sanitize sanitize-build fuzz format clean
 
 all: build
 
@@ -40,7 +44,10 @@ test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
 bench: build
+	$(if $(PLAIN_STEP),cmake -S . -B $(BUILD) -DPLAIN_STEP=$(abspath $(PLAIN_STEP)) && \
+	  cmake --build $(BUILD) -j$(JOBS))
 	$(BUILD)/bench/bench_step --benchmark_min_time=0.5
+	$(BUILD)/bench/bench_versus_plain
 	$(BUILD)/bench/bench_control --benchmark_min_time=0.5
 	$(BUILD)/bench/bench_realism --benchmark_min_time=0.5
 	$(BUILD)/bench/bench_sweep --benchmark_min_time=0.5
@@ -50,6 +57,11 @@ bench: build
 	@if $(PYTHON) -c "import distributed" 2>/dev/null; then \
 	  PYTHONPATH=python:$(BUILD)/python $(PYTHON) bench/bench_dask.py; \
 	else echo "bench_dask skipped: python3-distributed is not installed"; fi
+	$(MAKE) --no-print-directory bench-table
+
+# The throughput table of README.md ("Tests and benchmarks"), measured afresh.
+bench-table: build
+	$(PYTHON) scripts/bench-table --build $(BUILD)
 
 # The C++ suite and the Python tests under AddressSanitizer and UBSan (the tests that
 # build a separate project or drive a browser are left to `make test`, and so is the
