@@ -5,7 +5,9 @@
 // p0 + (p1 + p2)), so the numbers are Eigen's to the last bit (test_dynamics). Eigen keeps
 // the cofactors in memory and reloads them as 16-byte packets: a load spanning two 8-byte
 // stores is not forwarded from them and waits for both, and that took a third of the
-// vector field at n = 4. Here every number stays in a register. Private to src/model.
+// vector field at n = 4. Here the numbers stay in registers. Private to src/model.
+#include <cstring>
+
 #include "multilift/geometry/types.hpp"
 
 namespace multilift::detail {
@@ -21,8 +23,14 @@ inline Vec3 inverse_times(const Mat3& m, const Vec3& r) {
                i12 = (m02 * m10 - m00 * m12) * inv_det;
   const double i20 = (m10 * m21 - m11 * m20) * inv_det, i21 = (m20 * m01 - m21 * m00) * inv_det,
                i22 = (m00 * m11 - m01 * m10) * inv_det;
-  return Vec3(i00 * r[0] + i01 * r[1] + i02 * r[2], i10 * r[0] + i11 * r[1] + i12 * r[2],
-              i20 * r[0] + (i21 * r[1] + i22 * r[2]));
+  // Rows 0 and 1 in the two lanes of one register, stored at once: the callers' Eigen
+  // expressions load them as one packet, which three single stores would make wait.
+  typedef double Pair __attribute__((vector_size(16)));
+  const Pair xy = Pair{i00, i10} * r[0] + Pair{i01, i11} * r[1] + Pair{i02, i12} * r[2];
+  Vec3 out;
+  std::memcpy(out.data(), &xy, sizeof xy);
+  out[2] = i20 * r[0] + (i21 * r[1] + i22 * r[2]);
+  return out;
 }
 
 }  // namespace multilift::detail
