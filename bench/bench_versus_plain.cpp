@@ -88,7 +88,8 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   // Interleaved repetitions unless the command line says otherwise (later flags win).
   std::vector<char*> args(argv, argv + argc);
-  std::string reps = "--benchmark_repetitions=9", shuffle = "--benchmark_enable_random_interleaving=true",
+  std::string reps = "--benchmark_repetitions=9",
+              shuffle = "--benchmark_enable_random_interleaving=true",
               time = "--benchmark_min_time=0.2";
   args.insert(args.begin() + 1, {reps.data(), shuffle.data(), time.data()});
   int count = static_cast<int>(args.size());

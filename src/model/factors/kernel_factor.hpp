@@ -64,16 +64,6 @@ struct Bundle {
 // A factor of `count` elements of kernel K.
 template <class K>
 class KernelFactor final : public Factor {
-  // Elements acted on together (lanes.hpp): two, one SSE2 register, for the kernels that
-  // cost something; the lone element of the load needs no lanes. Where the compiler may
-  // fuse multiply-adds (-march=native with FMA), Eigen's products fuse theirs and the
-  // lanes would not round as they do: each element then goes alone.
-#ifdef __FMA__
-  static constexpr std::size_t lanes = 1;
-#else
-  static constexpr std::size_t lanes = K::abelian ? 1 : 2;
-#endif
-
  public:
   std::string name() const override { return K::name(); }
   std::size_t coordinates() const override { return K::nx; }
@@ -89,8 +79,8 @@ class KernelFactor final : public Factor {
   void act(std::size_t count, const double* xi, const double* x0, double* x) const override {
     std::size_t i = 0;
     if constexpr (lanes > 1)
-      for (; i + lanes <= count; i += lanes, xi += lanes * K::na, x0 += lanes * K::nx,
-                                 x += lanes * K::nx)
+      for (; i + lanes <= count;
+           i += lanes, xi += lanes * K::na, x0 += lanes * K::nx, x += lanes * K::nx)
         K::template act_lanes<lanes>(xi, K::na, x0, x, K::nx);
     for (; i < count; ++i, xi += K::na, x0 += K::nx, x += K::nx) K::act(xi, x0, x);
   }
@@ -107,6 +97,17 @@ class KernelFactor final : public Factor {
   void project(std::size_t count, double* x) const override {
     for (std::size_t i = 0; i < count; ++i, x += K::nx) K::project(x);
   }
+
+ private:
+  // Elements acted on together (lanes.hpp): two, one SSE2 register, for the kernels that
+  // cost something; the lone element of the load needs no lanes. Where the compiler may
+  // fuse multiply-adds (-march=native with FMA), Eigen's products fuse theirs and the
+  // lanes would not round as they do: each element then goes alone.
+#ifdef __FMA__
+  static constexpr std::size_t lanes = 1;
+#else
+  static constexpr std::size_t lanes = K::abelian ? 1 : 2;
+#endif
 };
 
 }  // namespace multilift::detail

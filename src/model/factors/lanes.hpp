@@ -3,7 +3,8 @@
 // so that a block's action costs one packed operation where it cost L scalar ones. Each
 // lane performs the scalar kernel's operations in the scalar kernel's order, and SSE2
 // rounds a packed product or sum as it rounds a scalar one: the lanes give the scalar
-// code's numbers to the last bit (test_factors: act_in_lanes_is_the_scalar_act).
+// code's numbers to the last bit (test_factors:
+// BlockActsAsItsElementsAtTheStepsOfAnIntegrator).
 #include <cstddef>
 
 namespace multilift::detail {
@@ -15,10 +16,6 @@ template <>
 struct LaneVector<2> {
   typedef double type __attribute__((vector_size(16)));
 };
-template <>
-struct LaneVector<4> {
-  typedef double type __attribute__((vector_size(32)));
-};
 
 template <std::size_t L>
 struct Lanes {
@@ -29,9 +26,6 @@ struct Lanes {
     V v;
     for (std::size_t l = 0; l < L; ++l) v[l] = p[l * stride];
     return v;
-  }
-  static void store(V v, double* p, std::size_t stride) {
-    for (std::size_t l = 0; l < L; ++l) p[l * stride] = v[l];
   }
   // True if every lane of a comparison's result is true.
   template <class M>
