@@ -2,6 +2,7 @@
 // The box the force allocation's tests fly (docs/model.md §19), its controller with or
 // without the QP, and the allocation's inputs at a state: shared by test_allocation.cpp
 // and test_barrier_allocation.cpp.
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -56,6 +57,31 @@ inline detail::ForceAllocation::Vec6 wrench(const State& x, const ControlOutput&
   detail::ForceAllocation::Vec6 b;
   b << x.R0().transpose() * out.F_d, out.M_d;
   return b;
+}
+
+// The largest residual of the optimality conditions (1.2) of docs/qp.md at the last solve
+// of `alloc` (solution mu), each relative to the size of its terms: stationarity,
+// equalities (softened (19.6): the slack s = b − Cₑ μ with W s = λ), primal and dual
+// feasibility, complementarity.
+inline double kkt_residual(const detail::ForceAllocation& alloc, const Eigen::VectorXd& mu) {
+  const Eigen::VectorXd stat = alloc.g() * mu + alloc.a() -
+                               alloc.Ce().transpose() * alloc.lambda() -
+                               alloc.Ci().transpose() * alloc.mu();
+  const double scale = std::max(1.0, alloc.g() * mu.norm() + alloc.a().norm() +
+                                         (alloc.Ce().transpose() * alloc.lambda()).norm() +
+                                         (alloc.Ci().transpose() * alloc.mu()).norm());
+  const Eigen::VectorXd eq =
+      alloc.softened()
+          ? Eigen::VectorXd((alloc.lambda() - alloc.weight() * (alloc.be() - alloc.Ce() * mu)) /
+                            alloc.weight())
+          : Eigen::VectorXd(alloc.Ce() * mu - alloc.be());
+  const Eigen::VectorXd s = alloc.Ci() * mu - alloc.bi();
+  const double load = std::max(1.0, alloc.be().norm());
+  double r = stat.lpNorm<Eigen::Infinity>() / scale;
+  r = std::max(r, eq.lpNorm<Eigen::Infinity>() / load);
+  r = std::max(r, -s.minCoeff() / load);
+  r = std::max(r, -alloc.mu().minCoeff());
+  return std::max(r, alloc.mu().cwiseProduct(s).lpNorm<Eigen::Infinity>() / (load * load));
 }
 
 }  // namespace multilift::testing

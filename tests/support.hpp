@@ -3,6 +3,7 @@
 // manifold, built from fixed seeds so that every run checks the same numbers.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
@@ -177,6 +178,79 @@ inline FeedforwardDifferences feedforward_differences(const std::vector<ControlO
           relative_difference(v.omega_d_dot, central(w_d[0], w_d[1], w_d[3], w_d[4], delta)),
           relative_difference(v.Omega_c, vee(0.5 * (skew - skew.transpose()))),
           relative_difference(v.Omega_c_dot, central(W_c[0], W_c[1], W_c[3], W_c[4], delta))};
+}
+
+// The coefficients about τ = s of the polynomial Σ_m c_m τ^m: c'_k = Σ_{m ≥ k} C(m, k)
+// c_m s^{m−k} (an allocation's inputs moved along a trajectory, re-expanded at a point).
+template <class T, std::size_t N>
+std::array<T, N> shifted(const std::array<T, N>& c, double s) {
+  std::array<T, N> out;
+  for (std::size_t k = 0; k < N; ++k) {
+    out[k] = 0.0 * c[k];
+    for (std::size_t m = k; m < N; ++m) {
+      double binom = 1.0;
+      for (std::size_t j = 1; j <= k; ++j) binom = binom * static_cast<double>(m - k + j) / j;
+      out[k] += binom * std::pow(s, static_cast<double>(m - k)) * c[m];
+    }
+  }
+  return out;
+}
+
+// at(s, active) gives a solution's Taylor coefficients 0…3 at τ = s and its active set:
+// k c_k(0) against the 4th-order central difference of c_{k−1} over τ = ±Δ, ±2Δ, k = 1…3,
+// the largest |k c_k − D c_{k−1}| / max(1, |D c_{k−1}|), where the active set is the same
+// non-empty one at the five points; −1 where it is not.
+template <class At>
+double coefficient_differences(At&& at, double delta) {
+  std::vector<int> a0, a;
+  const auto c0 = at(0.0, a0);
+  bool same = !a0.empty();
+  std::array<decltype(at(0.0, a)), 4> around;
+  const double shifts[4] = {-2 * delta, -delta, delta, 2 * delta};
+  for (int j = 0; j < 4; ++j) {
+    around[j] = at(shifts[j], a);
+    same &= a == a0;
+  }
+  if (!same) return -1.0;
+  double worst = 0.0;
+  for (int k = 1; k <= 3; ++k) {
+    const auto fd = central(around[0][k - 1], around[1][k - 1], around[2][k - 1],
+                            around[3][k - 1], delta);
+    worst = std::max(worst, (k * c0[k] - fd).norm() / std::max(1.0, fd.norm()));
+  }
+  return worst;
+}
+
+// One pass of the closed loop of `loop` (the simplified law) from x, rkmk4 at step h, and
+// around each instant t0 = j·every·h, j = 1 … count: the full law's outputs at t0 + (m − 2)Δ,
+// m = 0 … 4, Δ = per_delta·h (the samples of feedforward_differences), and whether
+// key(x, o), computed at every step of t0 ± window steps, kept one value there; then
+// at(outputs, same, key at t0 − window·h) once per instant. The tests of the allocations
+// (§19) check the feedforward where their active set holds.
+template <class Key, class At>
+void around_instants(const Model& model, GeometricController& loop, GeometricController& full,
+                     State x, double h, int per_delta, int window, int every, int count,
+                     Key&& key, At&& at) {
+  ClosedLoop closed(model, loop);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  std::vector<ControlOutput> out(5);
+  ControlOutput o;
+  std::vector<int> first, now;
+  bool same = true;
+  for (int k = 0; k <= count * every + window; ++k) {
+    const int k0 = (k + every / 2) / every * every;  // the nearest t0
+    const int offset = k - k0;
+    if (k0 > 0 && std::abs(offset) <= window) {
+      full.compute(k * h, x, o);
+      if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
+        out[offset / per_delta + 2] = o;
+      now = key(x, o);
+      if (offset == -window) first = now, same = true;
+      same &= now == first;
+      if (offset == window) at(out, same, first);
+    }
+    integ->step(k * h, h, x, closed);
+  }
 }
 
 }  // namespace multilift::testing

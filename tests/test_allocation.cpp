@@ -96,26 +96,7 @@ TEST(Allocation, EveryUpdateMeetsTheKktConditions) {
       alloc.solve(x.R0(), wrench(x, out));
       const Eigen::VectorXd mu_bar = alloc.mu_bar(0);
       softened += alloc.softened();
-      const Eigen::VectorXd stat = alloc.g() * mu_bar + alloc.a() -
-                                   alloc.Ce().transpose() * alloc.lambda() -
-                                   alloc.Ci().transpose() * alloc.mu();
-      const double scale = std::max(1.0, alloc.g() * mu_bar.norm() +
-                                             (alloc.Ce().transpose() * alloc.lambda()).norm() +
-                                             (alloc.Ci().transpose() * alloc.mu()).norm());
-      // Softened (19.6): the slack s = b − P μ̄ with W s = λ, its stationarity.
-      const Eigen::VectorXd eq =
-          alloc.softened() ? Eigen::VectorXd((alloc.lambda() -
-                                              alloc.weight() * (alloc.be() - alloc.Ce() * mu_bar)) /
-                                             alloc.weight())
-                           : Eigen::VectorXd(alloc.Ce() * mu_bar - alloc.be());
-      const Eigen::VectorXd s = alloc.Ci() * mu_bar - alloc.bi();
-      const double load = std::max(1.0, alloc.be().norm());
-      double r = stat.lpNorm<Eigen::Infinity>() / scale;
-      r = std::max(r, eq.lpNorm<Eigen::Infinity>() / load);
-      r = std::max(r, -s.minCoeff() / load);
-      r = std::max(r, -alloc.mu().minCoeff());
-      r = std::max(r, alloc.mu().cwiseProduct(s).lpNorm<Eigen::Infinity>() / (load * load));
-      worst = std::max(worst, r);
+      worst = std::max(worst, kkt_residual(alloc, mu_bar));
       for (std::size_t i = 0; i < 4; ++i) {
         const Vec3 m = x.R0() * Vec3(mu_bar.segment<3>(3 * i));
         EXPECT_LT((out.vehicles[i].q_d + m.normalized()).norm(), 1e-12) << k << " " << i;
@@ -171,19 +152,8 @@ TEST(Allocation, SensitivityDerivativesMatchFiniteDifferences) {
         for (int r = 0; r < 6; ++r) b[k](r) = std::sin(0.7 * r + k) * (r < 3 ? 2.0 : 0.3) / k;
       // μ̄'s coefficients 0..3 at τ = s.
       const auto at = [&](double s, std::vector<int>& active) {
-        std::array<Mat3, K + 1> Rs;
-        std::array<ForceAllocation::Vec6, K + 1> bs;
-        for (int k = 0; k <= K; ++k) {
-          Rs[k].setZero();
-          bs[k].setZero();
-          for (int m = k; m <= K; ++m) {
-            double binom = 1.0;
-            for (int j = 1; j <= k; ++j) binom = binom * (m - k + j) / j;
-            const double f = binom * std::pow(s, m - k);
-            Rs[k] += f * R[m];
-            bs[k] += f * b[m];
-          }
-        }
+        const std::array<Mat3, K + 1> Rs = shifted(R, s);
+        const std::array<ForceAllocation::Vec6, K + 1> bs = shifted(b, s);
         ForceAllocation alloc(attachments(model), c.allocation, {});
         alloc.solve(Rs[0], bs[0]);
         for (int k = 1; k <= K; ++k) alloc.derive(k, Rs[k], bs[k]);
@@ -193,24 +163,8 @@ TEST(Allocation, SensitivityDerivativesMatchFiniteDifferences) {
         for (int k = 0; k < 4; ++k) cs[k] = alloc.mu_bar(k);
         return cs;
       };
-      std::vector<int> a0, a;
-      const auto c0 = at(0.0, a0);
-      bool same = !a0.empty();
-      std::array<std::array<Eigen::VectorXd, 4>, 4> around;
-      const double shifts[4] = {-2 * delta, -delta, delta, 2 * delta};
-      for (int j = 0; j < 4; ++j) {
-        around[j] = at(shifts[j], a);
-        same &= a == a0;
-      }
-      if (same) {
-        for (int k = 1; k <= 3; ++k) {
-          const Eigen::VectorXd fd = central(around[0][k - 1], around[1][k - 1], around[2][k - 1],
-                                             around[3][k - 1], delta);
-          const double e = (k * c0[k] - fd).norm() / std::max(1.0, fd.norm());
-          worst = std::max(worst, e);
-        }
-        ++checked;
-      }
+      const double e = coefficient_differences(at, delta);
+      if (e >= 0.0) worst = std::max(worst, e), ++checked;
     }
     integ->step(step * h, h, x, closed);
   }
@@ -241,46 +195,27 @@ TEST(Allocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
   c.b1_rate = -0.4;
   ControllerConfig c_full = c;
   c_full.model = AttitudeModel::full;
-  // One pass of the loop; around each t0 the outputs at t0 + (j − 2)Δ and the active set
-  // at every step of the window.
   const int per_delta = 2, window = 100;  // steps: Δ = 1e-4 s, ± 5 ms
   const double h = 5e-5, delta = per_delta * h;
   GeometricController loop(model, c, reference);
   GeometricController full(model, c_full, reference);
-  ClosedLoop closed(model, loop);
-  auto integ = make_integrator("rkmk4", model.space_ptr());
-  State x = tilted_start(model);
-  ControlOutput o;
-  std::vector<ControlOutput> out(5);
-  std::vector<int> set, first;
-  bool fixed = true;
   int checked = 0;
   double worst = 0.0;
-  const int every = static_cast<int>(std::lround(0.1 / h));
-  for (int k = 0; k <= 35 * every + window; ++k) {
-    const int k0 = (k + every / 2) / every * every;  // the nearest t0
-    const int offset = k - k0;
-    if (k0 > 0 && std::abs(offset) <= window) {
-      full.compute(k * h, x, o);
-      if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
-        out[offset / per_delta + 2] = o;
-      ForceAllocation alloc(attachments(model), c.allocation, {});
-      alloc.solve(x.R0(), wrench(x, o));
-      set = alloc.active();
-      std::sort(set.begin(), set.end());
-      if (offset == -window) {
-        first = set;
-        fixed = true;
-      }
-      fixed &= !set.empty() && set == first;
-      if (offset == window && fixed) {
-        ++checked;
-        for (std::size_t i = 0; i < 4; ++i)
-          worst = std::max(worst, feedforward_differences(out, i, delta).largest());
-      }
-    }
-    integ->step(k * h, h, x, closed);
-  }
+  const auto active_set = [&](const State& x, const ControlOutput& o) {
+    ForceAllocation alloc(attachments(model), c.allocation, {});
+    alloc.solve(x.R0(), wrench(x, o));
+    std::vector<int> set = alloc.active();
+    std::sort(set.begin(), set.end());
+    return set;
+  };
+  around_instants(model, loop, full, tilted_start(model), h, per_delta, window,
+                  static_cast<int>(std::lround(0.1 / h)), 35, active_set,
+                  [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>& set) {
+                    if (!same || set.empty()) return;
+                    ++checked;
+                    for (std::size_t i = 0; i < 4; ++i)
+                      worst = std::max(worst, feedforward_differences(out, i, delta).largest());
+                  });
   std::printf("%d instants checked, largest relative difference %.2e\n", checked, worst);
   EXPECT_GE(checked, 10);
   EXPECT_LT(worst, 1e-6);

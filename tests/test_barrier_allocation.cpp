@@ -268,41 +268,23 @@ TEST(BarrierAllocation, FeedforwardMatchesFiniteDifferencesAtEveryInstant) {
   const double h = 5e-5, delta = per_delta * h;
   GeometricController loop(model, c, reference);
   GeometricController full(model, c_full, reference);
-  ClosedLoop closed(model, loop);
-  auto integ = make_integrator("rkmk4", model.space_ptr());
-  State x = tilted_start(model);
-  ControlOutput o;
-  std::vector<ControlOutput> out(5);
-  std::vector<int> set, first;
-  bool changed = false;
   int checked = 0, changes = 0;
   double worst = 0.0;
-  const int every = static_cast<int>(std::lround(0.1 / h));
-  for (int k = 0; k <= 35 * every + window; ++k) {
-    const int k0 = (k + every / 2) / every * every;
-    const int offset = k - k0;
-    if (k0 > 0 && std::abs(offset) <= window) {
-      full.compute(k * h, x, o);
-      if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
-        out[offset / per_delta + 2] = o;
-      ForceAllocation qp(attachments(model), rigid(true, kTmin).allocation, {});
-      qp.solve(x.R0(), wrench(x, o));
-      set = qp.active();
-      std::sort(set.begin(), set.end());
-      if (offset == -window) {
-        first = set;
-        changed = false;
-      }
-      changed |= set != first;
-      if (offset == window) {
-        ++checked;
-        changes += changed;
-        for (std::size_t i = 0; i < 4; ++i)
-          worst = std::max(worst, feedforward_differences(out, i, delta).largest());
-      }
-    }
-    integ->step(k * h, h, x, closed);
-  }
+  const auto qp_active_set = [&](const State& x, const ControlOutput& o) {
+    ForceAllocation qp(attachments(model), rigid(true, kTmin).allocation, {});
+    qp.solve(x.R0(), wrench(x, o));
+    std::vector<int> set = qp.active();
+    std::sort(set.begin(), set.end());
+    return set;
+  };
+  around_instants(model, loop, full, tilted_start(model), h, per_delta, window,
+                  static_cast<int>(std::lround(0.1 / h)), 35, qp_active_set,
+                  [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>&) {
+                    ++checked;
+                    changes += !same;
+                    for (std::size_t i = 0; i < 4; ++i)
+                      worst = std::max(worst, feedforward_differences(out, i, delta).largest());
+                  });
   std::printf("%d instants checked, %d with a change of the QP's active set, largest "
               "relative difference %.2e\n",
               checked, changes, worst);

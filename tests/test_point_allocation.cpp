@@ -16,6 +16,7 @@
 #include "../src/control/force_allocation.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/reference/reference.hpp"
+#include "allocation_box.hpp"
 #include "paper_team.hpp"
 #include "support.hpp"
 
@@ -140,26 +141,7 @@ TEST(PointAllocation, EveryUpdateMeetsTheKktConditions) {
       alloc.solve(out.F_d, ref);
       const Eigen::VectorXd mu = alloc.mu_bar(0);
       softened += alloc.softened();
-      const Eigen::VectorXd stat = alloc.g() * mu + alloc.a() -
-                                   alloc.Ce().transpose() * alloc.lambda() -
-                                   alloc.Ci().transpose() * alloc.mu();
-      const double scale = std::max(1.0, alloc.g() * mu.norm() + alloc.a().norm() +
-                                             (alloc.Ce().transpose() * alloc.lambda()).norm() +
-                                             (alloc.Ci().transpose() * alloc.mu()).norm());
-      // Softened (19.6): the slack s = b − Σμ_i with W s = λ, its stationarity.
-      const Eigen::VectorXd eq =
-          alloc.softened()
-              ? Eigen::VectorXd((alloc.lambda() - alloc.weight() * (alloc.be() - alloc.Ce() * mu)) /
-                                alloc.weight())
-              : Eigen::VectorXd(alloc.Ce() * mu - alloc.be());
-      const Eigen::VectorXd s = alloc.Ci() * mu - alloc.bi();
-      const double load = std::max(1.0, alloc.be().norm());
-      double r = stat.lpNorm<Eigen::Infinity>() / scale;
-      r = std::max(r, eq.lpNorm<Eigen::Infinity>() / load);
-      r = std::max(r, -s.minCoeff() / load);
-      r = std::max(r, -alloc.mu().minCoeff());
-      r = std::max(r, alloc.mu().cwiseProduct(s).lpNorm<Eigen::Infinity>() / (load * load));
-      worst = std::max(worst, r);
+      worst = std::max(worst, kkt_residual(alloc, mu));
       least = std::min(least, least_upward(mu));
       least_formation = std::min(least_formation, least_upward(ref));
       for (std::size_t i = 0; i < 4; ++i) {
@@ -216,47 +198,20 @@ TEST(PointAllocation, SensitivityDerivativesMatchFiniteDifferences) {
         m[k] = Eigen::VectorXd(12);
         for (int j = 0; j < 12; ++j) m[k](j) = 0.1 * std::sin(0.7 * j + k) / k;
       }
-      // The coefficients about τ = s: c'_j = Σ_{i ≥ j} C(i, j) c_i s^{i−j}.
       const auto at = [&](double s, std::vector<int>& active) {
+        const std::array<Vec3, K + 1> Fs = shifted(F, s);
+        const std::array<Eigen::VectorXd, K + 1> ms = shifted(m, s);
         ForceAllocation alloc(4, c.allocation, {});
-        std::array<Vec3, K + 1> Fs;
-        std::array<Eigen::VectorXd, K + 1> ms;
-        for (int j = 0; j <= K; ++j) {
-          Fs[j] = Vec3::Zero();
-          ms[j] = Eigen::VectorXd::Zero(12);
-          for (int i = j; i <= K; ++i) {
-            double binom = 1.0;
-            for (int b = 0; b < j; ++b) binom = binom * (i - b) / (b + 1);
-            const double w = binom * std::pow(s, i - j);
-            Fs[j] += w * F[i];
-            ms[j] += w * m[i];
-          }
-        }
         alloc.solve(Fs[0], ms[0]);
         for (int k = 1; k <= K; ++k) alloc.derive(k, Fs[k], ms[k]);
         active = alloc.active();
         std::sort(active.begin(), active.end());
-        std::array<Eigen::VectorXd, K + 1> cs;
-        for (int k = 0; k <= K; ++k) cs[k] = alloc.mu_bar(k);
+        std::array<Eigen::VectorXd, 4> cs;
+        for (int k = 0; k < 4; ++k) cs[k] = alloc.mu_bar(k);
         return cs;
       };
-      std::vector<int> a0, a;
-      const auto c0 = at(0.0, a0);
-      bool same = !a0.empty();
-      std::array<std::array<Eigen::VectorXd, K + 1>, 4> around;
-      const double shifts[4] = {-2 * delta, -delta, delta, 2 * delta};
-      for (int j = 0; j < 4; ++j) {
-        around[j] = at(shifts[j], a);
-        same &= a == a0;
-      }
-      if (same) {
-        for (int k = 1; k <= 3; ++k) {
-          const Eigen::VectorXd fd = central(around[0][k - 1], around[1][k - 1], around[2][k - 1],
-                                             around[3][k - 1], delta);
-          worst = std::max(worst, (k * c0[k] - fd).norm() / std::max(1.0, fd.norm()));
-        }
-        ++checked;
-      }
+      const double e = coefficient_differences(at, delta);
+      if (e >= 0.0) worst = std::max(worst, e), ++checked;
     }
     integ->step(step * h, h, x, closed);
   }
@@ -283,40 +238,23 @@ TEST(PointAllocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
   const double h = 5e-5, delta = per_delta * h;
   GeometricController loop(model, c, reference);
   GeometricController full(model, c_full, reference);
-  ClosedLoop closed(model, loop);
-  auto integ = make_integrator("rkmk4", model.space_ptr());
-  State x = paper_initial_state(4);
-  ControlOutput o;
-  std::vector<ControlOutput> out(5);
-  std::vector<int> set, first;
-  bool fixed = true;
   int checked = 0;
   double worst = 0.0;
-  const int every = static_cast<int>(std::lround(0.1 / h));
-  for (int k = 0; k <= 60 * every + window; ++k) {
-    const int k0 = (k + every / 2) / every * every;
-    const int offset = k - k0;
-    if (k0 > 0 && std::abs(offset) <= window) {
-      full.compute(k * h, x, o);
-      if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
-        out[offset / per_delta + 2] = o;
-      ForceAllocation alloc(4, c.allocation, {});
-      alloc.solve(o.F_d, formation_forces(c, o.F_d));
-      set = alloc.active();
-      std::sort(set.begin(), set.end());
-      if (offset == -window) {
-        first = set;
-        fixed = true;
-      }
-      fixed &= !set.empty() && set == first;
-      if (offset == window && fixed) {
-        ++checked;
-        for (std::size_t i = 0; i < 4; ++i)
-          worst = std::max(worst, feedforward_differences(out, i, delta).largest());
-      }
-    }
-    integ->step(k * h, h, x, closed);
-  }
+  const auto active_set = [&](const State&, const ControlOutput& o) {
+    ForceAllocation alloc(4, c.allocation, {});
+    alloc.solve(o.F_d, formation_forces(c, o.F_d));
+    std::vector<int> set = alloc.active();
+    std::sort(set.begin(), set.end());
+    return set;
+  };
+  around_instants(model, loop, full, paper_initial_state(4), h, per_delta, window,
+                  static_cast<int>(std::lround(0.1 / h)), 60, active_set,
+                  [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>& set) {
+                    if (!same || set.empty()) return;
+                    ++checked;
+                    for (std::size_t i = 0; i < 4; ++i)
+                      worst = std::max(worst, feedforward_differences(out, i, delta).largest());
+                  });
   std::printf("%d instants checked, largest relative difference %.2e\n", checked, worst);
   EXPECT_GE(checked, 10);
   EXPECT_LT(worst, 1e-6);

@@ -146,34 +146,19 @@ TEST(Separation, RigidBodyFeedforwardMatchesFiniteDifferences) {
   ControllerConfig c_full = c;
   c_full.model = AttitudeModel::full;
   GeometricController loop(model, c, reference), full(model, c_full, reference);
-  ClosedLoop closed(model, loop);
-  auto integ = make_integrator("rkmk4", model.space_ptr());
-  State x(model.space_ptr());
   const int per_delta = 2, window = 100;
   const double h = 5e-5, delta = per_delta * h;
-  const int every = static_cast<int>(std::lround(0.5 / h));
-  std::vector<ControlOutput> out(5);
-  ControlOutput o;
-  int first = -1, checked = 0;
-  bool fixed = true;
+  int checked = 0;
   double worst = 0.0;
-  for (int k = 0; k <= 6 * every + window; ++k) {
-    const int k0 = (k + every / 2) / every * every;
-    const int offset = k - k0;
-    if (k0 > 0 && std::abs(offset) <= window) {
-      full.compute(k * h, x, o);
-      if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
-        out[offset / per_delta + 2] = o;
-      if (offset == -window) first = o.alloc_active, fixed = true;
-      fixed &= o.alloc_active > 0 && o.alloc_active == first;
-      if (offset == window && fixed) {
-        ++checked;
-        for (std::size_t i = 0; i < 4; ++i)
-          worst = std::max(worst, feedforward_differences(out, i, delta).largest());
-      }
-    }
-    integ->step(k * h, h, x, closed);
-  }
+  around_instants(model, loop, full, State(model.space_ptr()), h, per_delta, window,
+                  static_cast<int>(std::lround(0.5 / h)), 6,
+                  [](const State&, const ControlOutput& o) { return std::vector<int>{o.alloc_active}; },
+                  [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>& n) {
+                    if (!same || n[0] == 0) return;
+                    ++checked;
+                    for (std::size_t i = 0; i < 4; ++i)
+                      worst = std::max(worst, feedforward_differences(out, i, delta).largest());
+                  });
   std::printf("%d instants checked, largest relative difference %.2e\n", checked, worst);
   EXPECT_GE(checked, 4);
   EXPECT_LT(worst, 1e-6);
