@@ -1,5 +1,5 @@
 // The dense QP solver of src/control/qp (docs/qp.md §5) on the force allocation it is
-// for (issue 29): n links on a rigid-body load, the 3n link forces μ minimising
+// for (docs/model.md §19): n links on a rigid-body load, the 3n link forces μ minimising
 // Σ|μ_i|² + s|μ − μ_prev|² subject to the wrench P μ = [F; M] (6 equalities) and, per link,
 // tautness and a ceiling on the force along the link (e3ᵀμ_i ≥ T_min, ≤ T_max) and the
 // four or eight faces of a friction pyramid around it (6 or 10 inequalities per link).

@@ -4,7 +4,7 @@ same status, the same optimum, the same active set.
 
     PYTHONPATH=python:build/python /usr/bin/python3 -m pytest -s tests/python/test_dense_qp.py
 
-The problems have the allocation's shape (issue 29): 3n link forces for n = 2..12 links,
+The problems have the allocation's shape (docs/model.md §19): 3n link forces for n = 2..12 links,
 3 to 6 equalities (the first rows of the wrench map P: Σ μ_i, then Σ r_i × μ_i), per link a
 lower and an upper bound on the force along a tilted cone axis and the four or eight faces
 of a friction pyramid around it (6 or 10 inequalities per link, up to 120);
