@@ -59,6 +59,29 @@ double least_upward(const Eigen::VectorXd& mu) {
   return least;
 }
 
+// The paper's four vehicles in the inertial formation (21), q_id at 30° from the vertical,
+// fixed (formation_rate 0), b_1i turning.
+ControllerConfig inertial_fixed() {
+  ControllerConfig c;
+  c.formation = Formation::inertial;
+  for (std::size_t i = 0; i < 4; ++i) c.q_d.push_back(spherical(90.0 * i - 90.0, 30.0));
+  c.b1.assign(4, -e1);
+  c.b1_rate = -0.4;
+  return c;
+}
+
+// The inertial formation's link forces at F_d from (21) alone: λ = (Σ_j q_jd q_jdᵀ)⁻¹F_d,
+// μ_i = (q_id·λ) q_id.
+Eigen::VectorXd inertial_forces(const ControllerConfig& c, const Vec3& F_d) {
+  Mat3 M = Mat3::Zero();
+  for (const Vec3& q : c.q_d) M += q * q.transpose();
+  const Vec3 lambda = M.ldlt().solve(F_d);
+  Eigen::VectorXd mu(3 * c.q_d.size());
+  for (std::size_t i = 0; i < c.q_d.size(); ++i)
+    mu.segment<3>(3 * i) = c.q_d[i].dot(lambda) * c.q_d[i];
+  return mu;
+}
+
 // The paper's four vehicles on its trajectory from its initial state (1 m off, links at
 // 80° from the vertical): along this run the formation's link forces take 0.31 N or more
 // upward (0.74 N or more after the first second) and lean up to 67° from the vertical
@@ -260,15 +283,81 @@ TEST(PointAllocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
   EXPECT_LT(worst, 1e-6);
 }
 
-// Method qp needs the relative formation's forces as its reference and taut links: the
-// inertial formation and an inverted vehicle are refused, naming the key.
+// The inertial formation (21) with method qp: with no bound active (tension.min 0.05 N)
+// the law's outputs agree with the inertial law's at every 20th step of a 4 s run from the
+// paper's start where every formation force takes 0.3 N or more upward (its links come
+// down to −0.85 N, pushing, along this run). The two differ by rounding: the QP's, divided
+// by |μ_id| in q_id (19.19) at each of the four orders the outputs use, measured 1.1e-12
+// relative, against 1.4e-13 on the relative formation, whose links stay near 1 N; the bound
+// is 1e-11, ten times that, far below any difference of the laws themselves. With tension.min
+// 0.8 N and a cone of 45° every update's QP, rebuilt from (21) alone, meets its optimality
+// conditions within 1e-9, the law's q_id is −μ_id/|μ_id| of it (1e-12), and every desired
+// link force takes at least T_min upward (1e-9 N) where the formation's alone take less.
+TEST(PointAllocation, InertialFormation) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  const ControllerConfig plain = inertial_fixed();
+  const ControllerConfig loose = with_qp(plain, 0.05), tight = with_qp(plain, kTmin, kAngle);
+  GeometricController formation(model, plain, reference), a(model, loose, reference),
+      b(model, tight, reference);
+  ForceAllocation alloc(4, tight.allocation, {});
+  ClosedLoop closed(model, formation);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  State x = paper_initial_state(4);
+  const double h = 1e-3;
+  ControlOutput f, u, v;
+  double same = 0.0, kkt = 0.0, least = 1e300, least_formation = 1e300;
+  int updates = 0, binding = 0, compared = 0;
+  for (int k = 0; k <= 4000; ++k) {
+    if (k % 20 == 0) {
+      formation.compute(k * h, x, f);
+      a.compute(k * h, x, u);
+      // Where a link's force nears zero, q_id = −μ_id/|μ_id| (19.19) divides the QP's
+      // rounding by |μ_id| at every order: compared where each takes 0.3 N or more.
+      const bool clear = least_upward(inertial_forces(plain, f.F_d)) >= 0.3;
+      ASSERT_TRUE(!clear || u.alloc_active == 0) << k;
+      compared += clear;
+      for (std::size_t i = 0; i < 4 && clear; ++i) {
+        const VehicleControl &p = f.vehicles[i], &q = u.vehicles[i];
+        for (const auto& [m, w] : {std::pair{p.q_d, q.q_d}, std::pair{p.omega_d, q.omega_d},
+                                   std::pair{p.omega_d_dot, q.omega_d_dot}, std::pair{p.mu, q.mu},
+                                   std::pair{p.u, q.u}, std::pair{p.M, q.M}})
+          same = std::max(same, relative_difference(w, m));
+      }
+      b.compute(k * h, x, v);
+      const Eigen::VectorXd ref = inertial_forces(plain, v.F_d);
+      alloc.solve(v.F_d, ref);
+      const Eigen::VectorXd mu = alloc.mu_bar(0);
+      kkt = std::max(kkt, kkt_residual(alloc, mu));
+      least = std::min(least, least_upward(mu));
+      least_formation = std::min(least_formation, least_upward(ref));
+      for (std::size_t i = 0; i < 4; ++i)
+        EXPECT_LT((v.vehicles[i].q_d + Vec3(mu.segment<3>(3 * i)).normalized()).norm(), 1e-12)
+            << k << " " << i;
+      ++updates;
+      binding += alloc.active_count() > 0;
+    }
+    integ->step(k * h, h, x, closed);
+  }
+  std::printf("no bound active at %d of %d updates: largest relative difference %.2e; bound: "
+              "%d binding, largest residual %.2e, least upward link force %.6f N (the "
+              "formation's %.3f N)\n",
+              compared, updates, same, binding, kkt, least, least_formation);
+  EXPECT_LT(same, 1e-11);
+  EXPECT_GT(compared, updates / 2);
+  EXPECT_GT(binding, updates / 10);
+  EXPECT_LT(kkt, 1e-9);
+  EXPECT_LT(least_formation, 0.0);  // (21)'s own forces push: docs/model.md (19.23)
+  EXPECT_GE(least, kTmin - 1e-9);
+}
+
+// Method qp needs the formation's forces as its reference and taut links: an inertial
+// formation turning (formation_rate) and an inverted vehicle are refused, naming the key.
 TEST(PointAllocation, RefusesWhatItCannotTake) {
   const Model model = paper_model(4);
   auto reference = std::shared_ptr<const Reference>(paper_reference());
-  ControllerConfig inertial = with_qp(ControllerConfig{}, 0.5);
-  inertial.formation = Formation::inertial;
-  for (std::size_t i = 0; i < 4; ++i) inertial.q_d.push_back(spherical(90.0 * i, 30.0));
-  inertial.b1.assign(4, -e1);
+  ControllerConfig inertial = with_qp(inertial_fixed(), 0.5);
+  inertial.q_d_rate = 0.2;
   ControllerConfig inverted = with_qp(relative_config(4), 0.5);
   inverted.inverted = {false, true, false, false};
   for (const ControllerConfig& c : {inertial, inverted}) {

@@ -220,7 +220,7 @@ void AllocationConfig::describe(Archive& a) {
   a.enumeration({.key = "method",
                  .doc = "pseudo-inverse: the law's own link forces, the minimum-norm "
                         "distribution of F_d and M_d (16.4) of a rigid body, the formation's "
-                        "(19) of a point load; qp: the link forces of least norm (rigid body) "
+                        "(19) or (21) of a point load; qp: the link forces of least norm (rigid body) "
                         "or nearest the formation's (point load) with each link taut, bounded, "
                         "in a cone and within its vehicle's rotor thrust, a quadratic program "
                         "solved at every update (docs/model.md §19)"},
@@ -280,7 +280,7 @@ void AllocationConfig::describe(Archive& a) {
       for (const auto& [key, v] : keys)
         if (v != 0.0)
           throw SpecError(key, "applies to method: qp only (pseudo-inverse is the law's own "
-                               "unconstrained distribution, (16.4) or (19))");
+                               "unconstrained distribution, (16.4), (19) or (21))");
       return;
     }
     if (!(max_angle < 90.0))

@@ -304,6 +304,14 @@ void InertialSpec::describe(Archive& a, const SpecContext& c) {
   a.check([&] { check_inertial_formation(config.q_d); });
   a.number({.key = "formation_rate", .doc = "q_id(t) turns about e3 at this rate", .unit = "rad/s"},
            config.q_d_rate);
+  a.optional_section({.key = "allocation",
+                      .doc = "how F_d is shared among the links: the formation's link forces "
+                             "(21), or those nearest them that keep each link taut, bounded and "
+                             "in a cone, a quadratic program whose link forces set q_id "
+                             "(docs/model.md §19, \"The point load\"; formation_rate 0), logged "
+                             "as alloc_iterations, alloc_active, alloc_slack",
+                      .default_doc = "none: the formation's (21)"},
+                     config.has_allocation, [&](Archive& s) { config.allocation.describe(s); });
   describe_attitude(a, c);
 }
 

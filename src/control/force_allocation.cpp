@@ -65,11 +65,8 @@ std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& rho,
 }
 
 std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& r_d, const Vec3& s_d,
-                                               const std::vector<double>& l,
-                                               const AllocationConfig& config) {
-  std::vector<SeparationRow> rows;
-  const double r = config.separation;
-  if (!(r > 0.0)) return rows;
+                                           const std::vector<double>& l,
+                                           const AllocationConfig& config) {
   // Q of (17) at F_d = −e3 (hovering): col3 = e3, col2 = e3 × s_d/|e3 × s_d|.
   const Vec3 col3 = e3, col2 = e3.cross(s_d).normalized(), col1 = col2.cross(col3);
   std::vector<Vec3> at;  // the vehicles relative to the load, −l_i q_id
@@ -77,8 +74,17 @@ std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& r_d, const V
     const Vec3& d = r_d[i];
     at.push_back(-l[i] * (d.x() * col1 + d.y() * col2 + d.z() * col3));
   }
-  for (std::size_t i = 0; i < r_d.size(); ++i)
-    for (std::size_t j = i + 1; j < r_d.size(); ++j) {
+  return hovering_separation_rows(at, l, config);
+}
+
+std::vector<SeparationRow> hovering_separation_rows(const std::vector<Vec3>& at,
+                                                    const std::vector<double>& l,
+                                                    const AllocationConfig& config) {
+  std::vector<SeparationRow> rows;
+  const double r = config.separation;
+  if (!(r > 0.0)) return rows;
+  for (std::size_t i = 0; i < at.size(); ++i)
+    for (std::size_t j = i + 1; j < at.size(); ++j) {
       // Vehicle i at y + l_i d_i; the plane through y + m, m midway between the two
       // hovering: n·(l_i d_i − m) ≥ r/2, so n·d_i ≥ (r/2 + n·m)/l_i.
       const Vec3 n = horizontal_unit(at[i] - at[j]);

@@ -52,6 +52,11 @@ std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& rho,
 std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& r_d, const Vec3& s_d,
                                            const std::vector<double>& l,
                                            const AllocationConfig& config);
+// (19.22) The same from the vehicles' hovering positions relative to the load, −l_i q_id
+// (the inertial formation's given q_id, or the relative formation's Q r_id).
+std::vector<SeparationRow> hovering_separation_rows(const std::vector<Vec3>& at,
+                                                    const std::vector<double>& l,
+                                                    const AllocationConfig& config);
 
 class ForceAllocation {
  public:

@@ -195,23 +195,35 @@ MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J
 template <int k>
 MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = J.vehicles();
-  const bool changing = !c.r_d_schedule.empty();
-  for (std::size_t p = 0; p < J.links.size(); ++p) {
-    const LinkTerms& L = J.links[p];
-    LinkAllocation& A = J.link_allocations[p];
-    A.q_f.set_coefficient(k, L.q_d.coefficient(k));  // (18)
-    A.along_f.c[k] = dot_at(J.load.F_d, A.q_f, k);    // (19.18) F_d·q_id
-    if (changing) {                                    // (19.18) with r_id(t)
-      A.scale_f.c[k] = mul_at(A.along_f, L.mu_factor_d, k);
-      A.mu_f.set_coefficient(k, scale_at(A.scale_f, A.q_f, k));
-    } else {
-      A.mu_f.set_coefficient(k, L.constants.mu_factor * scale_at(A.along_f, A.q_f, k));  // (19.18)
-    }
-  }
-  for_each_vehicle(n, [&](std::size_t i, auto l) {
-    J.alloc_ref.segment<3>(3 * i) = lane(J.link_allocations[i / lanes].mu_f.coefficient(k), l);
-  });
   const Vec3 F_k = J.load.F_d.coefficient(k);
+  if (c.formation == Formation::inertial) {
+    // (19.23) μ_ref,i = (q_id·λ_d) q_id, λ_d = (S_d S_dᵀ)⁻¹F_d: linear in F_d, the q_id
+    // constant.
+    for (std::size_t i = 0; i < n; ++i) J.alloc_ref.segment<3>(3 * i) = J.alloc_inertial[i] * F_k;
+    for (std::size_t p = 0; p < J.links.size(); ++p) {
+      const auto at = [&](int r) {
+        return gather(p, n, [&](std::size_t i) { return J.alloc_ref(3 * i + r); });
+      };
+      J.link_allocations[p].mu_f.set_coefficient(k, LVec{at(0), at(1), at(2)});
+    }
+  } else {
+    const bool changing = !c.r_d_schedule.empty();
+    for (std::size_t p = 0; p < J.links.size(); ++p) {
+      const LinkTerms& L = J.links[p];
+      LinkAllocation& A = J.link_allocations[p];
+      A.q_f.set_coefficient(k, L.q_d.coefficient(k));  // (18)
+      A.along_f.c[k] = dot_at(J.load.F_d, A.q_f, k);    // (19.18) F_d·q_id
+      if (changing) {                                    // (19.18) with r_id(t)
+        A.scale_f.c[k] = mul_at(A.along_f, L.mu_factor_d, k);
+        A.mu_f.set_coefficient(k, scale_at(A.scale_f, A.q_f, k));
+      } else {
+        A.mu_f.set_coefficient(k, L.constants.mu_factor * scale_at(A.along_f, A.q_f, k));  // (19.18)
+      }
+    }
+    for_each_vehicle(n, [&](std::size_t i, auto l) {
+      J.alloc_ref.segment<3>(3 * i) = lane(J.link_allocations[i / lanes].mu_f.coefficient(k), l);
+    });
+  }
   if constexpr (k == 0)
     J.allocation->solve(F_k, J.alloc_ref);  // (19.16)
   else
@@ -235,6 +247,18 @@ MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
   }
 }
 
+// (19.20) Coefficient k of the QP's change of the link force, along q_i, added to μ_i of
+// (19) or (21); needs μ_id − μ_ref,i and q_i to order k.
+template <int k>
+MULTILIFT_HOT void allocation_along_links_at(FormationJets& J) {
+  for (std::size_t p = 0; p < J.links.size(); ++p) {
+    LinkTerms& L = J.links[p];
+    LinkAllocation& A = J.link_allocations[p];
+    A.along_delta.c[k] = dot_at(A.delta, L.q, k);
+    L.mu.set_coefficient(k, L.mu.coefficient(k) + scale_at(A.along_delta, L.q, k));
+  }
+}
+
 // Coefficient k of μ_i: (19) in the relative mode; in the inertial mode (21),
 // μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i, solving (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
 template <int k>
@@ -250,13 +274,7 @@ MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
       }
       L.mu.set_coefficient(k, L.constants.mu_factor * scale_at(L.along, L.q, k));  // (19)
     }
-    if (J.allocation)  // (19.20) the QP's change of the link force, along q_i
-      for (std::size_t p = 0; p < pairs; ++p) {
-        LinkTerms& L = J.links[p];
-        LinkAllocation& A = J.link_allocations[p];
-        A.along_delta.c[k] = dot_at(A.delta, L.q, k);
-        L.mu.set_coefficient(k, L.mu.coefficient(k) + scale_at(A.along_delta, L.q, k));
-      }
+    if (J.allocation) allocation_along_links_at<k>(J);  // (19.20)
     return;
   }
   // The entries of S Sᵀ = Σ_i q_i q_iᵀ (21): the products in lanes, the sums vehicle by
@@ -303,6 +321,7 @@ MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
     L.along.c[k] = dot_at(L.q, M.lambda, k);             // (21) [Sᵀλ]_i = q_i·λ
     L.mu.set_coefficient(k, scale_at(L.along, L.q, k));  // (21)
   }
+  if (J.allocation) allocation_along_links_at<k>(J);  // (19.20)
 }
 
 // Coefficient k of q̇_i = ω_i × q_i (1), and from it coefficient k + 1 of q_i:
@@ -490,15 +509,16 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
     J.D_unit.assign(lanes * J.links.size(), Vec3::Zero());
   }
   if (c.has_allocation && c.allocation.qp()) {
-    if (c.formation != Formation::relative)
-      throw SpecError("allocation", "method qp takes the relative formation's link forces "
-                                    "as its reference (docs/model.md §19); use relative");
+    if (c.formation == Formation::inertial && c.q_d_rate != 0.0)
+      throw SpecError("allocation", "method qp takes the inertial formation's link forces at "
+                                    "fixed q_id as its reference (docs/model.md (19.23)): "
+                                    "formation_rate must be 0");
     if (J.any_inverted)
       throw SpecError("allocation", "method qp keeps every link taut: no vehicle can be "
                                     "inverted (below the load)");
     if (c.allocation.barrier > 0.0)
       throw SpecError("allocation.barrier",
-                      "the barrier allocation (docs/model.md (19.16)) is the rigid body's; the "
+                      "the barrier allocation (docs/model.md (19.10)) is the rigid body's; the "
                       "point load takes method qp without it");
     if (c.allocation.separation > 0.0 && (c.s_d_rate != 0.0 || !c.r_d_schedule.empty()))
       throw SpecError("allocation.separation",
@@ -506,8 +526,22 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
                       "the formation must not change in time");
     std::vector<double> l(n);
     for (std::size_t i = 0; i < n; ++i) l[i] = model.l(i);
-    J.allocation.emplace(n, c.allocation, link_ceilings(model),
-                         separation_rows(c.r_d, c.s_d, l, c.allocation));
+    std::vector<SeparationRow> planes;
+    if (c.formation == Formation::inertial) {
+      // (19.23) q_id q_idᵀ (S_d S_dᵀ)⁻¹ per vehicle, and the vehicles hovering at −l_i q_id.
+      Mat3 M = Mat3::Zero();
+      for (const Vec3& q : c.q_d) M += q * q.transpose();
+      const Mat3 M_inv = M.inverse();
+      std::vector<Vec3> at;
+      for (std::size_t i = 0; i < n; ++i) {
+        J.alloc_inertial.push_back(c.q_d[i] * c.q_d[i].transpose() * M_inv);
+        at.push_back(-l[i] * c.q_d[i]);
+      }
+      planes = hovering_separation_rows(at, l, c.allocation);
+    } else {
+      planes = separation_rows(c.r_d, c.s_d, l, c.allocation);
+    }
+    J.allocation.emplace(n, c.allocation, link_ceilings(model), planes);
     J.link_allocations.resize(J.links.size());
     J.alloc_ref = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * n));
   }

@@ -163,6 +163,7 @@ struct FormationJets {
   std::optional<ForceAllocation> allocation;
   std::vector<LinkAllocation> link_allocations;  // per group, with the QP only
   Eigen::VectorXd alloc_ref;
+  std::vector<Mat3> alloc_inertial;  // inertial mode: q_id q_idᵀ (S_d S_dᵀ)⁻¹ (19.23)
 
   explicit FormationJets(std::size_t n);
   std::size_t vehicles() const { return n_; }

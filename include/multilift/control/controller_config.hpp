@@ -108,7 +108,7 @@ struct ObserverGains {
   void describe(Archive& a);
 };
 
-// `controller.allocation` of the rigid-body and the relative controllers (docs/model.md
+// `controller.allocation` of the rigid-body and the point load's controllers (docs/model.md
 // §19): how the desired force (and moment) are distributed over the links.
 // pseudo_inverse: the law's own, the minimum-norm distribution (16.4) or the formation's
 // (19); qp: the link forces of least norm (rigid body) or nearest the formation's (point
@@ -153,8 +153,7 @@ struct ControllerConfig {
   // The disturbance observer (§18), off unless has_observer; point loads only.
   bool has_observer = false;
   ObserverGains observer;
-  // rigid_body, relative: the distribution of F_d (and M_d) over the links (§19); absent:
-  // (16.4) or (19).
+  // The distribution of F_d (and M_d) over the links (§19); absent: (16.4), (19) or (21).
   bool has_allocation = false;
   AllocationConfig allocation;
   // rigid_body: the load's desired attitude R_0d(t) comes with the reference
