@@ -10,8 +10,8 @@ SCENARIOS := $(sort $(wildcard scenarios/*.yaml))
 # The sanitizer build (docs/hardening.md): clang, ASan + UBSan at -O1, in build-sanitize/.
 SANITIZE_BUILD ?= build-sanitize
 # A plain scalar C step of the model for bench_versus_plain to hold the integrators
-# against (bench/CMakeLists.txt): `make bench PLAIN_STEP=FILE`. Without it the build takes
-# the one it finds by default, or runs the integrators alone.
+# against (bench/CMakeLists.txt): `make bench PLAIN_STEP=FILE`. Without it the integrators
+# run alone.
 PLAIN_STEP ?=
 FUZZ_SECONDS ?= 60
 

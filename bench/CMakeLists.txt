@@ -9,11 +9,7 @@ endforeach()
 # outside the project (PLAIN_STEP). It is compiled by the library's compiler with the
 # library's options (build type, MULTILIFT_NATIVE, CMAKE_CXX_FLAGS): its C is also C++, and
 # so both meet the same code generator with the same flags.
-set(_plain_default "${PROJECT_SOURCE_DIR}/../shared/bench/plain_step.c")
-if(NOT EXISTS "${_plain_default}")
-  set(_plain_default "")
-endif()
-set(PLAIN_STEP "${_plain_default}" CACHE FILEPATH
+set(PLAIN_STEP "" CACHE FILEPATH
     "A plain scalar C step of the model that bench_versus_plain compares the integrators with")
 if(PLAIN_STEP AND EXISTS "${PLAIN_STEP}")
   get_filename_component(_plain "${PLAIN_STEP}" ABSOLUTE)

@@ -376,27 +376,22 @@ class RigidBodyKernel final : public LawKernel {
     J.F_b.set_coefficient(k, unrotate_at(J.R, J.F_d, k));  // R_0ᵀ F_d
     const Vec3 F_b = J.F_b.coefficient(k), M_d = J.M_d.coefficient(k);
     const std::size_t n = J.links.size();
-    if (allocation_) {
-      // (19.1) the QP at order 0, (19.9) its derivatives on the active set at order k.
+    // The QP (19.1) at order 0 and (19.9) its derivatives on the active set at order k; or
+    // the barrier's, (19.12) Newton's method and (19.13) the implicit function theorem.
+    const auto allocate = [&](auto& a) {
       Mat3 Rk;
       for (int j = 0; j < 3; ++j) Rk.col(j) = J.R[j].coefficient(k);
       ForceAllocation::Vec6 b;
       b << F_b, M_d;
       if (k == 0)
-        allocation_->solve(Rk, b);
+        a.solve(Rk, b);
       else
-        allocation_->derive(k, Rk, b);
-    } else if (barrier_) {
-      // (19.12) Newton's method at order 0, (19.13) the implicit function theorem at k.
-      Mat3 Rk;
-      for (int j = 0; j < 3; ++j) Rk.col(j) = J.R[j].coefficient(k);
-      ForceAllocation::Vec6 b;
-      b << F_b, M_d;
-      if (k == 0)
-        barrier_->solve(Rk, b);
-      else
-        barrier_->derive(k, Rk, b);
-    }
+        a.derive(k, Rk, b);
+    };
+    if (allocation_)
+      allocate(*allocation_);
+    else if (barrier_)
+      allocate(*barrier_);
     Vec3 sum_mu = Vec3::Zero(), tau = Vec3::Zero();
     for (std::size_t i = 0; i < n; ++i) {
       RigidLink& L = J.links[i];
