@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "multilift/geometry/so3.hpp"
@@ -224,7 +225,8 @@ double coefficient_differences(At&& at, double delta) {
 // One pass of the closed loop of `loop` (the simplified law) from x, rkmk4 at step h, and
 // around each instant t0 = j·every·h, j = 1 … count: the full law's outputs at t0 + (m − 2)Δ,
 // m = 0 … 4, Δ = per_delta·h (the samples of feedforward_differences), and whether
-// key(x, o), computed at every step of t0 ± window steps, kept one value there; then
+// key(x, o), or key(t, x, o), computed at every step of t0 ± window steps, kept one value
+// there; then
 // at(outputs, same, key at t0 − window·h) once per instant. The tests of the allocations
 // (§19) check the feedforward where their active set holds.
 template <class Key, class At>
@@ -244,7 +246,10 @@ void around_instants(const Model& model, GeometricController& loop, GeometricCon
       full.compute(k * h, x, o);
       if (offset % per_delta == 0 && std::abs(offset) <= 2 * per_delta)
         out[offset / per_delta + 2] = o;
-      now = key(x, o);
+      if constexpr (std::is_invocable_v<Key&, double, const State&, const ControlOutput&>)
+        now = key(k * h, x, o);
+      else
+        now = key(x, o);
       if (offset == -window) first = now, same = true;
       same &= now == first;
       if (offset == window) at(out, same, first);

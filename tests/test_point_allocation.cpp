@@ -70,15 +70,18 @@ ControllerConfig inertial_fixed() {
   return c;
 }
 
-// The inertial formation's link forces at F_d from (21) alone: λ = (Σ_j q_jd q_jdᵀ)⁻¹F_d,
+// The inertial formation's link forces at F_d and time t from (21) alone, at its q_id(t),
+// q_id(0) turned about e3 by formation_rate·t: λ = (Σ_j q_jd q_jdᵀ)⁻¹F_d,
 // μ_i = (q_id·λ) q_id.
-Eigen::VectorXd inertial_forces(const ControllerConfig& c, const Vec3& F_d) {
+Eigen::VectorXd inertial_forces(const ControllerConfig& c, const Vec3& F_d, double t = 0.0) {
+  const Mat3 Rz = Eigen::AngleAxisd(c.q_d_rate * t, e3).toRotationMatrix();
+  std::vector<Vec3> q;
+  for (const Vec3& q0 : c.q_d) q.push_back(Rz * q0);
   Mat3 M = Mat3::Zero();
-  for (const Vec3& q : c.q_d) M += q * q.transpose();
+  for (const Vec3& qi : q) M += qi * qi.transpose();
   const Vec3 lambda = M.ldlt().solve(F_d);
-  Eigen::VectorXd mu(3 * c.q_d.size());
-  for (std::size_t i = 0; i < c.q_d.size(); ++i)
-    mu.segment<3>(3 * i) = c.q_d[i].dot(lambda) * c.q_d[i];
+  Eigen::VectorXd mu(3 * q.size());
+  for (std::size_t i = 0; i < q.size(); ++i) mu.segment<3>(3 * i) = q[i].dot(lambda) * q[i];
   return mu;
 }
 
@@ -293,10 +296,15 @@ TEST(PointAllocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
 // 0.8 N and a cone of 45° every update's QP, rebuilt from (21) alone, meets its optimality
 // conditions within 1e-9, the law's q_id is −μ_id/|μ_id| of it (1e-12), and every desired
 // link force takes at least T_min upward (1e-9 N) where the formation's alone take less.
-TEST(PointAllocation, InertialFormation) {
+//
+// Turning (formation_rate 0.5 rad/s, two radians over the run) the reference is (19.24),
+// and the same comparison with the inertial law, whose q_id(t) turn with it, checks its
+// jets: the feedforward of q_id = −μ_id/|μ_id| is the law's only where they are exact.
+void inertial_formation(double rate) {
   const Model model = paper_model(4);
   auto reference = std::shared_ptr<const Reference>(paper_reference());
-  const ControllerConfig plain = inertial_fixed();
+  ControllerConfig plain = inertial_fixed();
+  plain.q_d_rate = rate;
   const ControllerConfig loose = with_qp(plain, 0.05), tight = with_qp(plain, kTmin, kAngle);
   GeometricController formation(model, plain, reference), a(model, loose, reference),
       b(model, tight, reference);
@@ -314,7 +322,7 @@ TEST(PointAllocation, InertialFormation) {
       a.compute(k * h, x, u);
       // Where a link's force nears zero, q_id = −μ_id/|μ_id| (19.19) divides the QP's
       // rounding by |μ_id| at every order: compared where each takes 0.3 N or more.
-      const bool clear = least_upward(inertial_forces(plain, f.F_d)) >= 0.3;
+      const bool clear = least_upward(inertial_forces(plain, f.F_d, k * h)) >= 0.3;
       ASSERT_TRUE(!clear || u.alloc_active == 0) << k;
       compared += clear;
       for (std::size_t i = 0; i < 4 && clear; ++i) {
@@ -325,7 +333,7 @@ TEST(PointAllocation, InertialFormation) {
           same = std::max(same, relative_difference(w, m));
       }
       b.compute(k * h, x, v);
-      const Eigen::VectorXd ref = inertial_forces(plain, v.F_d);
+      const Eigen::VectorXd ref = inertial_forces(plain, v.F_d, k * h);
       alloc.solve(v.F_d, ref);
       const Eigen::VectorXd mu = alloc.mu_bar(0);
       kkt = std::max(kkt, kkt_residual(alloc, mu));
@@ -339,33 +347,99 @@ TEST(PointAllocation, InertialFormation) {
     }
     integ->step(k * h, h, x, closed);
   }
-  std::printf("no bound active at %d of %d updates: largest relative difference %.2e; bound: "
-              "%d binding, largest residual %.2e, least upward link force %.6f N (the "
-              "formation's %.3f N)\n",
-              compared, updates, same, binding, kkt, least, least_formation);
+  std::printf("formation_rate %.1f: no bound active at %d of %d updates: largest relative "
+              "difference %.2e; bound: %d binding, largest residual %.2e, least upward link "
+              "force %.6f N (the formation's %.3f N)\n",
+              rate, compared, updates, same, binding, kkt, least, least_formation);
   EXPECT_LT(same, 1e-11);
   EXPECT_GT(compared, updates / 2);
   EXPECT_GT(binding, updates / 10);
   EXPECT_LT(kkt, 1e-9);
-  EXPECT_LT(least_formation, 0.0);  // (21)'s own forces push: docs/model.md (19.23)
+  EXPECT_LT(least_formation, kTmin);  // the bound is needed: (21)'s own forces dip below it
+  if (rate == 0.0) {
+    EXPECT_LT(least_formation, 0.0);  // they push: docs/model.md (19.23)
+  }
   EXPECT_GE(least, kTmin - 1e-9);
 }
 
-// Method qp needs the formation's forces as its reference and taut links: an inertial
-// formation turning (formation_rate) and an inverted vehicle are refused, naming the key.
+TEST(PointAllocation, InertialFormation) {
+  inertial_formation(0.0);
+}
+
+TEST(PointAllocation, InertialFormationTurning) {
+  inertial_formation(0.5);
+}
+
+// The turning inertial formation's feedforward with the QP in the loop, as
+// FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet checks the relative one's: ω_id,
+// ω̇_id, Ω_ci, Ω̇_ci against 4th-order central differences along the law's closed loop,
+// where the active set of the QP rebuilt from (21) at t holds through t0 ± 5 ms. The
+// reference (19.24) moves with the formation as well as with F_d; measured 7.2e-11 at 31
+// instants, 25 of them with a bound active. Where the QP is softened (19.6), the wrench's
+// slack weighted W = 10⁶ against the forces, the differences are larger (7.3e-6 at the 25
+// softened instants of this run, 5.9e-7 at the one of the fixed formation's, against
+// 1e-10 elsewhere): they are counted and printed, not bounded; the bound of 1e-6 is on
+// the others.
+TEST(PointAllocation, TurningInertialFeedforwardMatchesFiniteDifferences) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  ControllerConfig c = with_qp(inertial_fixed(), kTmin, kAngle);
+  c.q_d_rate = 0.5;
+  c.model = AttitudeModel::simplified;
+  ControllerConfig c_full = c;
+  c_full.model = AttitudeModel::full;
+  const int per_delta = 2, window = 100;
+  const double h = 5e-5, delta = per_delta * h;
+  GeometricController loop(model, c, reference);
+  GeometricController full(model, c_full, reference);
+  int checked = 0, binding = 0, softened = 0;
+  double worst = 0.0, worst_softened = 0.0;
+  const auto active_set = [&](double t, const State&, const ControlOutput& o) {
+    ForceAllocation alloc(4, c.allocation, {});
+    alloc.solve(o.F_d, inertial_forces(c, o.F_d, t));
+    std::vector<int> set = alloc.active();
+    std::sort(set.begin(), set.end());
+    if (alloc.slack() > 0.0) set.push_back(-1);  // softened: not the same problem
+    return set;
+  };
+  around_instants(model, loop, full, paper_initial_state(4), h, per_delta, window,
+                  static_cast<int>(std::lround(0.1 / h)), 60, active_set,
+                  [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>& set) {
+                    if (!same) return;
+                    double e = 0.0;
+                    for (std::size_t i = 0; i < 4; ++i)
+                      e = std::max(e, feedforward_differences(out, i, delta).largest());
+                    if (!set.empty() && set.back() == -1) {
+                      ++softened, worst_softened = std::max(worst_softened, e);
+                      return;
+                    }
+                    ++checked;
+                    binding += !set.empty();
+                    worst = std::max(worst, e);
+                  });
+  std::printf("%d instants checked (%d with a bound active), largest relative difference "
+              "%.2e; %d softened, largest %.2e\n",
+              checked, binding, worst, softened, worst_softened);
+  EXPECT_GE(checked, 10);
+  EXPECT_GE(binding, 5);
+  EXPECT_LT(worst, 1e-6);
+}
+
 TEST(PointAllocation, RefusesWhatItCannotTake) {
   const Model model = paper_model(4);
   auto reference = std::shared_ptr<const Reference>(paper_reference());
-  ControllerConfig inertial = with_qp(inertial_fixed(), 0.5);
-  inertial.q_d_rate = 0.2;
+  ControllerConfig turning = with_qp(inertial_fixed(), 0.5, 60.0);
+  turning.q_d_rate = 0.2;
+  turning.allocation.separation = 0.5;
   ControllerConfig inverted = with_qp(relative_config(4), 0.5);
   inverted.inverted = {false, true, false, false};
-  for (const ControllerConfig& c : {inertial, inverted}) {
+  for (const auto& [c, key] : {std::pair{turning, "allocation.separation"},
+                               std::pair{inverted, "allocation"}}) {
     try {
       GeometricController law(model, c, reference);
-      ADD_FAILURE() << "accepted";
+      ADD_FAILURE() << "accepted " << key;
     } catch (const SpecError& e) {
-      EXPECT_EQ(e.key(), "allocation") << e.what();
+      EXPECT_EQ(e.key(), key) << e.what();
     }
   }
 }

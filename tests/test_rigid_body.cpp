@@ -344,7 +344,9 @@ TEST(RigidBody, FreeMotionConservesMomentumAngularMomentumAndEnergy) {
     // A fourth-order method: halving h divides the drift by 16; 10 allows for the
     // next order's share at h = 4 ms, where the drift is still far above rounding.
     EXPECT_LT(fine[k], 1e-6) << k;
-    if (coarse[k] > 1e-12) EXPECT_GT(coarse[k] / fine[k], 10.0) << k;
+    if (coarse[k] > 1e-12) {
+      EXPECT_GT(coarse[k] / fine[k], 10.0) << k;
+    }
   }
   std::printf("drift at 4 ms / 2 ms: P %.2e / %.2e, H %.2e / %.2e, E %.2e / %.2e\n", coarse[0],
               fine[0], coarse[1], fine[1], coarse[2], fine[2]);
@@ -452,7 +454,9 @@ TEST(RigidBody, TauteningImpulseConservesMomentumAndLeavesNoLinkLengthening) {
       if (link_free(model, x, i)) continue;
       const double rate = x.q(i).dot(attachment_velocity(model, x, i) - vehicle_velocity(model, x, i));
       EXPECT_LT(rate, 1e-12) << k << " " << i;
-      if (e == 0.0 && snapping[i]) EXPECT_NEAR(rate, 0.0, 1e-12) << k << " " << i;
+      if (e == 0.0 && snapping[i]) {
+        EXPECT_NEAR(rate, 0.0, 1e-12) << k << " " << i;
+      }
     }
   }
 }

@@ -147,9 +147,7 @@ MULTILIFT_HOT void attitude_laws(const State& x, const std::vector<LJVec>& u,
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c)
         R.e[r][c] = gather(p, n, [&](std::size_t i) { return x.R(i)(r, c); });
-    const LVec Omega = {gather(p, n, [&](std::size_t i) { return x.Omega(i).x(); }),
-                        gather(p, n, [&](std::size_t i) { return x.Omega(i).y(); }),
-                        gather(p, n, [&](std::size_t i) { return x.Omega(i).z(); })};
+    const LVec Omega = gather_vec(p, n, [&](std::size_t i) { return x.Omega(i); });
     moments(R, Omega, u[p].coefficient(0), exact_feedforward, a);
   }
   for_each_vehicle(n, [&](std::size_t i, auto l) {

@@ -66,17 +66,24 @@ std::vector<ChannelGroup> observer_channel_groups() {
              "observer's estimate of the net external force on the load Fhat_y, (18.3)"}}}};
 }
 
-// The rigid-body controller's allocation QP (§19), after the observer's.
-std::vector<ChannelGroup> allocation_channel_groups() {
+// The allocation QP's (§19), after the observer's; with `barrier` (19.10) its first two
+// columns count what the barrier's solve does, which is not what the QP's does.
+std::vector<ChannelGroup> allocation_channel_groups(bool barrier) {
   return {{false,
            {{"alloc_iterations", "alloc_iterations", 1, 1, "",
-             "steps of the allocation QP's dual method at the logged state, warm-started from "
-             "the previous logged one (19.1)"},
+             barrier ? "Newton steps of the barrier allocation's solve at the logged state, "
+                       "warm-started from the previous logged one (19.12)"
+                     : "steps of the allocation QP's dual method at the logged state, "
+                       "warm-started from the previous logged one (19.1)"},
             {"alloc_active", "alloc_active", 1, 1, "",
-             "inequalities active at the allocation QP's solution (19.2)-(19.5)"},
+             barrier ? "inequalities within sqrt(tau/2) of their bound at the barrier "
+                       "allocation's solution (19.2)-(19.5), (19.10)"
+                     : "inequalities active at the allocation QP's solution (19.2)-(19.5)"},
             {"alloc_slack", "alloc_slack", 1, 1, "N",
-             "|P mu - [R_0^T F_d; M_d]|, the wrench the allocation could not give within its "
-             "bounds (19.6); 0 unless softened",
+             barrier ? "always 0: the barrier allocation is never softened, it stops instead "
+                       "(19.10)"
+                     : "|P mu - [R_0^T F_d; M_d]|, the wrench the allocation could not give "
+                       "within its bounds (19.6); 0 unless softened",
              Summary::peak_final}}}};
 }
 
@@ -98,7 +105,8 @@ class ControlChannels final : public ChannelSource {
     if (observer_)
       for (ChannelGroup& g : observer_channel_groups()) groups_.push_back(std::move(g));
     if (allocation_)
-      for (ChannelGroup& g : allocation_channel_groups()) groups_.push_back(std::move(g));
+      for (ChannelGroup& g : allocation_channel_groups(c.allocation.barrier > 0.0))
+        groups_.push_back(std::move(g));
   }
 
   const std::vector<ChannelGroup>& groups() const override { return groups_; }

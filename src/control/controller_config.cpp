@@ -311,12 +311,26 @@ void AllocationConfig::describe(Archive& a) {
 namespace {
 void integral_blocks(const ControllerConfig& c, std::size_t n, std::vector<FactorBlock>& blocks) {
   if (c.formation == Formation::rigid_body)
-    blocks.push_back({"integral", euclidean_factor(6), 1, false, {}, {{"Dhat_y", 3, 1, 0}, {"Dhat_R0", 3, 1, 3}}});
+    blocks.push_back({.name = "integral",
+                      .factor = euclidean_factor(6),
+                      .vehicles = {},
+                      .parts = {{"Dhat_y", 3, 1, 0}, {"Dhat_R0", 3, 1, 3}},
+                      .modes = {}});
   else
-    blocks.push_back({"integral", euclidean_factor(3), 1, false, {}, {{"Dhat_y", 3, 1, 0}}});
+    blocks.push_back({.name = "integral",
+                      .factor = euclidean_factor(3),
+                      .vehicles = {},
+                      .parts = {{"Dhat_y", 3, 1, 0}},
+                      .modes = {}});
   std::vector<std::size_t> all(n);
   for (std::size_t i = 0; i < n; ++i) all[i] = i;
-  blocks.push_back({"integral_links", euclidean_factor(3), n, true, all, {{"Dhat", 3, 1, 0}}});
+  blocks.push_back({.name = "integral_links",
+                    .factor = euclidean_factor(3),
+                    .count = n,
+                    .per_vehicle = true,
+                    .vehicles = all,
+                    .parts = {{"Dhat", 3, 1, 0}},
+                    .modes = {}});
 }
 }  // namespace
 
@@ -333,7 +347,11 @@ std::vector<FactorBlock> controller_blocks(const ControllerConfig& c, std::size_
   std::vector<FactorBlock> blocks;
   if (c.has_integral) integral_blocks(c, n, blocks);
   if (c.has_observer)
-    blocks.push_back({"observer", euclidean_factor(3), 1, false, {}, {{"p_hat", 3, 1, 0}}});
+    blocks.push_back({.name = "observer",
+                      .factor = euclidean_factor(3),
+                      .vehicles = {},
+                      .parts = {{"p_hat", 3, 1, 0}},
+                      .modes = {}});
   for (FactorBlock& b : blocks) b.controller = true;
   return blocks;
 }

@@ -19,7 +19,7 @@ const std::vector<ChannelGroup>& control_channel_groups();
 const std::vector<ChannelGroup>& rigid_body_channel_groups();
 std::vector<ChannelGroup> integral_channel_groups(bool rigid);
 std::vector<ChannelGroup> observer_channel_groups();
-std::vector<ChannelGroup> allocation_channel_groups();
+std::vector<ChannelGroup> allocation_channel_groups(bool barrier);
 
 OpenLoopSpec OpenLoopSpec::defaults(const SpecContext& c) {
   OpenLoopSpec s;
@@ -308,8 +308,8 @@ void InertialSpec::describe(Archive& a, const SpecContext& c) {
                       .doc = "how F_d is shared among the links: the formation's link forces "
                              "(21), or those nearest them that keep each link taut, bounded and "
                              "in a cone, a quadratic program whose link forces set q_id "
-                             "(docs/model.md §19, \"The point load\"; formation_rate 0), logged "
-                             "as alloc_iterations, alloc_active, alloc_slack",
+                             "(docs/model.md §19, \"The point load\"), logged as "
+                             "alloc_iterations, alloc_active, alloc_slack",
                       .default_doc = "none: the formation's (21)"},
                      config.has_allocation, [&](Archive& s) { config.allocation.describe(s); });
   describe_attitude(a, c);
@@ -454,7 +454,7 @@ std::vector<ChannelGroup> controller_channel_groups() {
   std::vector<ChannelGroup> g = rigid_body_channel_groups();  // the point load's and the rigid body's
   for (ChannelGroup& i : integral_channel_groups(true)) g.push_back(std::move(i));
   for (ChannelGroup& i : observer_channel_groups()) g.push_back(std::move(i));
-  for (ChannelGroup& i : allocation_channel_groups()) g.push_back(std::move(i));
+  for (ChannelGroup& i : allocation_channel_groups(false)) g.push_back(std::move(i));
   return g;
 }
 

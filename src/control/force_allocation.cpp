@@ -46,20 +46,22 @@ Vec3 horizontal_unit(const Vec3& v) {
 }
 }  // namespace
 
-std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& rho,
-                                               const std::vector<double>& l,
-                                               const AllocationConfig& config) {
+std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& a, const std::vector<Vec3>& p,
+                                           const std::vector<double>& l,
+                                           const AllocationConfig& config) {
   std::vector<SeparationRow> rows;
   const double r = config.separation;
   if (!(r > 0.0)) return rows;
-  for (std::size_t i = 0; i < rho.size(); ++i)
-    for (std::size_t j = i + 1; j < rho.size(); ++j) {
-      // Vehicle i at ρ_i + l_i d_i (body frame), d_i = μ̄_i/|μ̄_i|; the plane through
-      // m = (ρ_i + ρ_j)/2: n·(ρ_i − m) + l_i n·d_i ≥ r/2, so n·d_i ≥ β_i.
-      const Vec3 n = horizontal_unit(rho[i] - rho[j]);
-      const double half = 0.5 * n.dot(rho[i] - rho[j]);
-      rows.push_back(plane_row(static_cast<int>(i), n, (0.5 * r - half) / l[i], config));
-      rows.push_back(plane_row(static_cast<int>(j), -n, (0.5 * r - half) / l[j], config));
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      // Vehicle i at a_i + l_i d_i, d_i = μ̄_i/|μ̄_i|; the plane through m = (p_i + p_j)/2:
+      // n·(a_i − m) + l_i n·d_i ≥ r/2, so n·d_i ≥ β_i = (r/2 − n·(a_i − m))/l_i, and the
+      // other side with −n.
+      const Vec3 n = horizontal_unit(p[i] - p[j]);
+      const Vec3 m = 0.5 * (p[i] + p[j]);
+      rows.push_back(plane_row(static_cast<int>(i), n, (0.5 * r - n.dot(a[i] - m)) / l[i], config));
+      rows.push_back(
+          plane_row(static_cast<int>(j), -n, (0.5 * r + n.dot(a[j] - m)) / l[j], config));
     }
   return rows;
 }
@@ -74,27 +76,8 @@ std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& r_d, const V
     const Vec3& d = r_d[i];
     at.push_back(-l[i] * (d.x() * col1 + d.y() * col2 + d.z() * col3));
   }
-  return hovering_separation_rows(at, l, config);
+  return separation_rows(std::vector<Vec3>(at.size(), Vec3::Zero()), at, l, config);
 }
-
-std::vector<SeparationRow> hovering_separation_rows(const std::vector<Vec3>& at,
-                                                    const std::vector<double>& l,
-                                                    const AllocationConfig& config) {
-  std::vector<SeparationRow> rows;
-  const double r = config.separation;
-  if (!(r > 0.0)) return rows;
-  for (std::size_t i = 0; i < at.size(); ++i)
-    for (std::size_t j = i + 1; j < at.size(); ++j) {
-      // Vehicle i at y + l_i d_i; the plane through y + m, m midway between the two
-      // hovering: n·(l_i d_i − m) ≥ r/2, so n·d_i ≥ (r/2 + n·m)/l_i.
-      const Vec3 n = horizontal_unit(at[i] - at[j]);
-      const double m = 0.5 * n.dot(at[i] + at[j]);
-      rows.push_back(plane_row(static_cast<int>(i), n, (0.5 * r + m) / l[i], config));
-      rows.push_back(plane_row(static_cast<int>(j), -n, (0.5 * r - m) / l[j], config));
-    }
-  return rows;
-}
-
 
 Eigen::MatrixXd sum_matrix(std::size_t n) {
   Eigen::MatrixXd P(3, 3 * n);

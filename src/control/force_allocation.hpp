@@ -40,10 +40,12 @@ struct SeparationRow {
   Vec3 n = Vec3::Zero(), w = Vec3::Zero();
   double b = 0.0;
 };
-// (19.21) The rows of every pair of a rigid body's links: planes through the midpoint of
-// the attachment points ρ_i, ρ_j, normal to their horizontal separation in the load's
-// frame.
-std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& rho,
+// (19.21), (19.22) The rows of every pair of links, vehicle i at a_i + l_i d_i in the QP's
+// frame (a_i its attachment, 0 for a point load): planes through the midpoint of p_i, p_j,
+// normal to their horizontal separation. A rigid body's planes are those of its
+// attachment points (p = a = ρ, in the load's frame), a point load's those of its vehicles
+// hovering (p_i = −l_i q_id, a = 0).
+std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& a, const std::vector<Vec3>& p,
                                            const std::vector<double>& l,
                                            const AllocationConfig& config);
 // (19.22) Those of a point load's links: planes midway between the vehicles of the
@@ -52,11 +54,6 @@ std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& rho,
 std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& r_d, const Vec3& s_d,
                                            const std::vector<double>& l,
                                            const AllocationConfig& config);
-// (19.22) The same from the vehicles' hovering positions relative to the load, −l_i q_id
-// (the inertial formation's given q_id, or the relative formation's Q r_id).
-std::vector<SeparationRow> hovering_separation_rows(const std::vector<Vec3>& at,
-                                                    const std::vector<double>& l,
-                                                    const AllocationConfig& config);
 
 class ForceAllocation {
  public:

@@ -56,12 +56,16 @@ MULTILIFT_HOT void set_reference_jets(const ControllerConfig& c, const Reference
     J.Yd_ddot.set_coefficient(k, over_fact(d[k + 2]));
   }
   const std::size_t n = J.vehicles();
-  if (c.formation == Formation::inertial)
+  if (c.formation == Formation::inertial) {
     for (std::size_t p = 0; p < J.links.size(); ++p)
       for (std::size_t l = 0; l < lanes; ++l)
         J.links[p].q_d_given.set_lane(l,
                                       turning_about_e3(c.q_d[vehicle_of(p, l, n)], c.q_d_rate, t));
-  else  // s_d(t) of (17), turning about e3 at heading_rate (constant without)
+    if (J.alloc_turning) {  // (19.24) the formation's turning frame
+      J.alloc_c1 = turning_about_e3(e1, c.q_d_rate, t);
+      J.alloc_c2 = turning_about_e3(e2, c.q_d_rate, t);
+    }
+  } else  // s_d(t) of (17), turning about e3 at heading_rate (constant without)
     J.frame.s_d = c.s_d_rate == 0.0 ? JVec(c.s_d) : turning_about_e3(c.s_d, c.s_d_rate, t);
   if (c.formation == Formation::relative && !c.r_d_schedule.empty()) {
     // r_id(t) and the factor of (19), 1/((r_id·e3)|Σ r_jd|), as jets: they depend on t
@@ -197,15 +201,27 @@ MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
   const std::size_t n = J.vehicles();
   const Vec3 F_k = J.load.F_d.coefficient(k);
   if (c.formation == Formation::inertial) {
-    // (19.23) μ_ref,i = (q_id·λ_d) q_id, λ_d = (S_d S_dᵀ)⁻¹F_d: linear in F_d, the q_id
-    // constant.
-    for (std::size_t i = 0; i < n; ++i) J.alloc_ref.segment<3>(3 * i) = J.alloc_inertial[i] * F_k;
-    for (std::size_t p = 0; p < J.links.size(); ++p) {
-      const auto at = [&](int r) {
-        return gather(p, n, [&](std::size_t i) { return J.alloc_ref(3 * i + r); });
-      };
-      J.link_allocations[p].mu_f.set_coefficient(k, LVec{at(0), at(1), at(2)});
+    if (J.alloc_turning) {
+      // (19.24) μ_ref,i = Rz(ψ) A_i Rz(ψ)ᵀF_d, A_i of (19.23) at t = 0: the product of the
+      // jets of the turning frame and of F_d.
+      const JVec& F = J.load.F_d;
+      J.alloc_G.x.c[k] = dot_at(J.alloc_c1, F, k);  // (19.24) Rz(ψ)ᵀF_d
+      J.alloc_G.y.c[k] = dot_at(J.alloc_c2, F, k);
+      J.alloc_G.z.c[k] = F.z.c[k];
+      for (std::size_t i = 0; i < n; ++i) {
+        JVec& H = J.alloc_H[i];
+        H.set_coefficient(k, J.alloc_inertial[i] * J.alloc_G.coefficient(k));  // A_i Rz(ψ)ᵀF_d
+        J.alloc_ref.segment<3>(3 * i) =
+            scale_at(H.x, J.alloc_c1, k) + scale_at(H.y, J.alloc_c2, k) + H.z.c[k] * e3;  // (19.24)
+      }
+    } else {
+      // (19.23) μ_ref,i = (q_id·λ_d) q_id, λ_d = (S_d S_dᵀ)⁻¹F_d: linear in F_d, the q_id
+      // constant.
+      for (std::size_t i = 0; i < n; ++i) J.alloc_ref.segment<3>(3 * i) = J.alloc_inertial[i] * F_k;
     }
+    for (std::size_t p = 0; p < J.links.size(); ++p)
+      J.link_allocations[p].mu_f.set_coefficient(
+          k, gather_vec(p, n, [&](std::size_t i) { return J.alloc_ref.segment<3>(3 * i); }));
   } else {
     const bool changing = !c.r_d_schedule.empty();
     for (std::size_t p = 0; p < J.links.size(); ++p) {
@@ -231,9 +247,7 @@ MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
   const auto mu = J.allocation->mu_bar(k);
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkAllocation& A = J.link_allocations[p];
-    const LVec mu_d{gather(p, n, [&](std::size_t i) { return mu(3 * i); }),
-                    gather(p, n, [&](std::size_t i) { return mu(3 * i + 1); }),
-                    gather(p, n, [&](std::size_t i) { return mu(3 * i + 2); })};
+    const LVec mu_d = gather_vec(p, n, [&](std::size_t i) { return mu.segment<3>(3 * i); });
     A.mu_d.set_coefficient(k, mu_d);
     A.delta.set_coefficient(k, mu_d - A.mu_f.coefficient(k));  // (19.20)
     A.mu_d2.c[k] = square_at(A.mu_d, k);
@@ -509,10 +523,6 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
     J.D_unit.assign(lanes * J.links.size(), Vec3::Zero());
   }
   if (c.has_allocation && c.allocation.qp()) {
-    if (c.formation == Formation::inertial && c.q_d_rate != 0.0)
-      throw SpecError("allocation", "method qp takes the inertial formation's link forces at "
-                                    "fixed q_id as its reference (docs/model.md (19.23)): "
-                                    "formation_rate must be 0");
     if (J.any_inverted)
       throw SpecError("allocation", "method qp keeps every link taut: no vehicle can be "
                                     "inverted (below the load)");
@@ -520,7 +530,9 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
       throw SpecError("allocation.barrier",
                       "the barrier allocation (docs/model.md (19.10)) is the rigid body's; the "
                       "point load takes method qp without it");
-    if (c.allocation.separation > 0.0 && (c.s_d_rate != 0.0 || !c.r_d_schedule.empty()))
+    if (c.allocation.separation > 0.0 &&
+        (c.s_d_rate != 0.0 || !c.r_d_schedule.empty() ||
+         (c.formation == Formation::inertial && c.q_d_rate != 0.0)))
       throw SpecError("allocation.separation",
                       "takes its planes from the formation hovering (19.22): the heading and "
                       "the formation must not change in time");
@@ -537,7 +549,9 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
         J.alloc_inertial.push_back(c.q_d[i] * c.q_d[i].transpose() * M_inv);
         at.push_back(-l[i] * c.q_d[i]);
       }
-      planes = hovering_separation_rows(at, l, c.allocation);
+      J.alloc_turning = c.q_d_rate != 0.0;  // (19.24)
+      if (J.alloc_turning) J.alloc_H.assign(n, JVec());
+      planes = separation_rows(std::vector<Vec3>(n, Vec3::Zero()), at, l, c.allocation);
     } else {
       planes = separation_rows(c.r_d, c.s_d, l, c.allocation);
     }
@@ -609,17 +623,12 @@ MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig&
     J.held = c.has_integral ? Vec3(J.D_y.value()) : J.F_hat;
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkTerms& L = J.links[p];
-    const auto of = [&](auto v) {
-      return LVec{gather(p, n, [&](std::size_t i) { return v(i).x(); }),
-                  gather(p, n, [&](std::size_t i) { return v(i).y(); }),
-                  gather(p, n, [&](std::size_t i) { return v(i).z(); })};
-    };
-    L.omega.set_coefficient(0, of([&](std::size_t i) { return x.omega(i); }));
-    L.q.set_coefficient(0, of([&](std::size_t i) { return x.q(i); }));
+    L.omega.set_coefficient(0, gather_vec(p, n, [&](std::size_t i) { return x.omega(i); }));
+    L.q.set_coefficient(0, gather_vec(p, n, [&](std::size_t i) { return x.q(i); }));
     if (c.has_integral) {
       // Coefficients 1 and 2 are written by link_integral before they are read.
       LJVec& D = J.link_integrals[p].D;
-      D.set_coefficient(0, of([&](std::size_t i) { return Vec3(zl[3 * i], zl[3 * i + 1], zl[3 * i + 2]); }));
+      D.set_coefficient(0, gather_vec(p, n, [&](std::size_t i) { return Vec3::Map(zl + 3 * i); }));
     }
     integrate_link_at<0>(L);
     if (c.formation == Formation::inertial) {

@@ -164,6 +164,11 @@ struct FormationJets {
   std::vector<LinkAllocation> link_allocations;  // per group, with the QP only
   Eigen::VectorXd alloc_ref;
   std::vector<Mat3> alloc_inertial;  // inertial mode: q_id q_idᵀ (S_d S_dᵀ)⁻¹ (19.23)
+  // A turning inertial formation (19.24): the jets of Rz(ψ) e1, Rz(ψ) e2 at t, ψ = w t, of
+  // F_d in the turning frame, Rz(ψ)ᵀF_d, and per vehicle of A_i Rz(ψ)ᵀF_d.
+  bool alloc_turning = false;
+  JVec alloc_c1, alloc_c2, alloc_G;
+  std::vector<JVec> alloc_H;
 
   explicit FormationJets(std::size_t n);
   std::size_t vehicles() const { return n_; }

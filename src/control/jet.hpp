@@ -213,6 +213,15 @@ Lanes gather(std::size_t p, std::size_t n, F&& f) {
   (std::make_index_sequence<lanes>{});
 }
 
+// The same 3-vector of each vehicle of group p, v(i) for vehicle i, one component at a
+// time as gather.
+template <class F>
+LVec gather_vec(std::size_t p, std::size_t n, F&& v) {
+  return {gather(p, n, [&](std::size_t i) { return v(i).x(); }),
+          gather(p, n, [&](std::size_t i) { return v(i).y(); }),
+          gather(p, n, [&](std::size_t i) { return v(i).z(); })};
+}
+
 struct LJVec {
   LJet x, y, z;
   LJVec() = default;  // with the type, as LinkIntegral's (formation_law.hpp)

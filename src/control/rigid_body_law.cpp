@@ -201,7 +201,7 @@ class RigidBodyKernel final : public LawKernel {
         barrier_.emplace(rho, config.allocation, link_ceilings(model));  // (19.10)
       else
         allocation_.emplace(rho, config.allocation, link_ceilings(model),
-                            separation_rows(rho, l, config.allocation));
+                            separation_rows(rho, rho, l, config.allocation));
     }
     set_inertia(model_, attitude_);
     set_gains(model_, config_, attitude_);
