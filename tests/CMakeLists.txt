@@ -30,7 +30,8 @@ gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 # paper's claims on the shipped scenarios.
 foreach(t controller paper_claims reference no_allocation simulator estimates environment sweep cables elastic
     hardening env_batch trajectories outcome rigid_body rigid_body_control load_attitude
-    load_observer integral_targets allocation point_allocation separation barrier_allocation)
+    load_observer integral_targets allocation point_allocation separation barrier_allocation
+    solve_times)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE multilift GTest::gtest_main)
   target_compile_definitions(test_${t} PRIVATE MULTILIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -212,6 +212,7 @@ bool BarrierAllocation::newton(Vec6& lambda, const Vec6& b) {
 }
 
 void BarrierAllocation::solve(const Mat3& R0, const Vec6& b) {
+  const SolveTimes::Timer timer(times_);
   for (int j = 0; j < mi_; ++j) c_[static_cast<std::size_t>(j)][0] = R0.transpose() * qp_.normal(j);
   // (19.10) a = −s μ̄_prev, as in (19.1).
   if (has_previous_ && smoothing_ > 0.0) a_ = -smoothing_ * x_.col(0);

@@ -46,6 +46,8 @@ class BarrierAllocation {
   // Newton steps of the last solve; the inequalities within √(τ/2) of their bound (where
   // the barrier's multiplier τ/(2 r_j) exceeds the slack r_j: the ones that bind in effect).
   int iterations() const { return iterations_; }
+  // The wall times of every solve() so far (summary.json's "allocation").
+  const SolveTimes& times() const { return times_; }
   int active_count() const;
 
   // For tests of the conditions (19.11) at the last solve: the inequalities' rows c_j
@@ -93,6 +95,7 @@ class BarrierAllocation {
   Eigen::MatrixXd x_;  // 3n × (max_order + 1): μ̄'s coefficients
   Eigen::Matrix<double, 6, max_order + 1> lambda_;
   Eigen::VectorXd a_, grad_, trial_, dx_, xk_;
+  SolveTimes times_;
 };
 
 }  // namespace multilift::detail

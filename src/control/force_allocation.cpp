@@ -204,6 +204,7 @@ ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfi
 }
 
 void ForceAllocation::solve(const Mat3& R0, const Vec6& b) {
+  const SolveTimes::Timer timer(times_);
   b0_ = b;
   // (19.2)–(19.5) in the body-frame variables: w·μ_i = (R_0ᵀw)·μ̄_i.
   for (int r = 0; r < first_plane_; ++r)
@@ -216,6 +217,7 @@ void ForceAllocation::solve(const Mat3& R0, const Vec6& b) {
 }
 
 void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref) {
+  const SolveTimes::Timer timer(times_);
   b0_ = F;
   // (19.2)–(19.5) on the inertial link forces: the rows w, constant.
   if (!has_previous_) {

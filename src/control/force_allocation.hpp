@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "multilift/control/controller_config.hpp"
+#include "multilift/control/solve_times.hpp"
 #include "multilift/geometry/types.hpp"
 #include "multilift/model/model.hpp"
 #include "qp/dense_qp.hpp"
@@ -91,6 +92,8 @@ class ForceAllocation {
   // The last solve: steps of the dual method, active inequalities, whether the wrench
   // had to be softened (19.6) and the residual |P μ̄ − b| then.
   int iterations() const { return iterations_; }
+  // The wall times of every solve() so far (summary.json's "allocation").
+  const SolveTimes& times() const { return times_; }
   int active_count() const { return static_cast<int>(active_.size()); }
   bool softened() const { return softened_; }
   double slack() const { return slack_; }
@@ -152,6 +155,7 @@ class ForceAllocation {
   // Coefficient j of the active inequality p's row R_0ᵀw at p·(max_order + 1) + j
   // (j ≥ 1): each computed once, at derive(j), for the orders after it.
   std::vector<Vec3> rows_;
+  SolveTimes times_;
 };
 
 }  // namespace multilift::detail

@@ -26,6 +26,10 @@ GeometricController::GeometricController(const Model& model, ControllerConfig co
 
 GeometricController::~GeometricController() = default;
 
+const SolveTimes* GeometricController::allocation_times() const {
+  return kernel_->allocation_times();
+}
+
 void GeometricController::compute(double t, const State& x, ControlOutput& out) {
   solve(t, x, out, true);
 }

@@ -30,6 +30,9 @@ class Kernel final : public LawKernel {
   }
 
   std::size_t lanes() const override { return detail::lanes; }
+  const SolveTimes* allocation_times() const override {
+    return jets_.allocation ? &jets_.allocation->times() : nullptr;
+  }
 
   MULTILIFT_HOT void solve(double t, const State& x, ControlOutput& out, bool everything) override {
     const std::size_t n = model_.n();

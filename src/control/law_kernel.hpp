@@ -22,6 +22,8 @@ class LawKernel {
   // the law computes if `everything`. `out` holds n vehicles.
   virtual void solve(double t, const State& x, ControlOutput& out, bool everything) = 0;
   virtual std::size_t lanes() const = 0;
+  // Those of the force allocation (§19) with method qp; null without it.
+  virtual const SolveTimes* allocation_times() const { return nullptr; }
 };
 
 // The kernels keep references to their arguments, which must outlive them.

@@ -224,6 +224,10 @@ class RigidBodyKernel final : public LawKernel {
   }
 
   std::size_t lanes() const override { return 1; }
+  const SolveTimes* allocation_times() const override {
+    if (allocation_) return &allocation_->times();
+    return barrier_ ? &barrier_->times() : nullptr;
+  }
 
   void solve(double t, const State& x, ControlOutput& out, bool everything) override {
     const std::size_t n = model_.n();

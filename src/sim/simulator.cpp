@@ -481,16 +481,23 @@ void Simulator::set_state(const State& x) {
 
 RunOutcome Simulator::outcome() const {
   const FlightOutcome f = flight();
-  return {f.result == FlightResult::completed,
-          f.reason,
-          k_,
-          time(),
-          x_,
-          wall_seconds_,
-          diagnostics_.figures(),
-          warnings(),
-          cable_events(),
-          f};
+  RunOutcome out{f.result == FlightResult::completed,
+                 f.reason,
+                 k_,
+                 time(),
+                 x_,
+                 wall_seconds_,
+                 diagnostics_.figures(),
+                 warnings(),
+                 cable_events(),
+                 f,
+                 false,
+                 {}};
+  if (const SolveTimes* times = inputs_ ? inputs_->allocation_times() : nullptr) {
+    out.has_allocation_times = true;
+    out.allocation_times = *times;
+  }
+  return out;
 }
 
 std::span<const double> Simulator::sample() {

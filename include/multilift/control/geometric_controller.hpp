@@ -75,6 +75,7 @@ class GeometricController final : public InputSource {
   // is resized to n vehicles if needed. Throws ControlSingularity where the law is
   // undefined, std::invalid_argument if x has not n vehicles.
   void evaluate(double t, const State& x, Inputs& u) override;
+  const SolveTimes* allocation_times() const override;
 
   // Everything the law computes at (t, x). No allocation after the first call.
   void compute(double t, const State& x, ControlOutput& out);

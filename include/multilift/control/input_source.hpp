@@ -3,6 +3,7 @@
 // inputs, a zero-order hold around either), and the channels a controller logs.
 #include <memory>
 
+#include "multilift/control/solve_times.hpp"
 #include "multilift/model/state.hpp"
 #include "multilift/spec/channels.hpp"
 
@@ -24,6 +25,9 @@ class InputSource {
   // when the inputs may now differ from those given before at the same (t, x) (a new
   // sample), so that none kept from an earlier evaluation are used.
   virtual bool start_step(double /*t*/, const State& /*x*/) { return false; }
+  // The wall times of the force allocation's solves (docs/model.md §19) of this source or
+  // the law it wraps; null where it has none.
+  virtual const SolveTimes* allocation_times() const { return nullptr; }
 };
 
 // Extra log channels computed from the time and the state at a logged instant: a

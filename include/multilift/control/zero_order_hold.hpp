@@ -21,6 +21,7 @@ class ZeroOrderHold final : public InputSource {
   // of the last sample with another state (the state was set from outside after a
   // sample there, a reset's perturbation), samples again at the new state.
   bool start_step(double t, const State& x) override;
+  const SolveTimes* allocation_times() const override { return inner_->allocation_times(); }
   // The held inputs. A hold never told of a step start (driven outside the Simulator)
   // samples at the first evaluation that reaches a sample instant, whatever stage it is.
   void evaluate(double t, const State& x, Inputs& u) override;

@@ -27,6 +27,7 @@ class InputOverride final : public InputSource {
   // Passed on to the inner source, except when it is replaced (it is not asked then; a
   // hold inside samples at the first step start after the replacement ends).
   bool start_step(double t, const State& x) override;
+  const SolveTimes* allocation_times() const override { return inner_->allocation_times(); }
   // The inner source alone, without the override: the scenario's own inputs, which a
   // reset primes the rotors from (Simulator::prime), whatever input is held.
   InputSource& inner() { return *inner_; }

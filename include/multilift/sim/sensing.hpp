@@ -66,6 +66,7 @@ class Sensor final : public InputSource {
   Sensor(std::unique_ptr<InputSource> law, const SensingSpec& spec, double rate, double step,
          const StateHistory* history);
   void evaluate(double t, const State& x, Inputs& u) override;
+  const SolveTimes* allocation_times() const override { return law_->allocation_times(); }
   // The state the law saw at its last evaluation.
   const State& measured() const { return measured_; }
 

@@ -108,6 +108,10 @@ struct RunOutcome {
   std::vector<std::string> warnings;                        // Simulator::warnings()
   std::vector<CableEvent> cable_events;                     // in time order
   FlightOutcome flight;                                     // completed, lost, crashed, failed
+  // The allocation's solves in the loop (docs/model.md §19), with method qp: their number
+  // and wall times, which differ from run to run.
+  bool has_allocation_times = false;
+  SolveTimes allocation_times;
 };
 
 // One Simulator is used by one thread at a time: a second thread entering step(),
