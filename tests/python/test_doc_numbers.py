@@ -24,6 +24,7 @@ import atexit
 import csv
 import functools
 import json
+import math
 import os
 import pathlib
 import re
@@ -221,6 +222,15 @@ def hover_share(scenario):
 def slack_events(r):
     """The slack events of a run's cables, all links together."""
     return sum(link["slack_events"] for link in r.summary["cables"]["links"])
+
+
+def along_links(r):
+    """Per logged row and link: its tension, |mu<i>| (the desired force's part along the
+    actual link, -q_i . mu_id, docs/model.md §16) and the time."""
+    n = sum(1 for name in r.columns if name.startswith("tension"))
+    return [(r.col(f"tension{i}")[k],
+             math.sqrt(sum(r.col(f"mu{i}_{a}")[k] ** 2 for a in "xyz")), t)
+            for i in range(1, n + 1) for k, t in enumerate(r.col("t"))]
 
 
 def least_tension(r, after=0.0):
@@ -435,6 +445,13 @@ CLAIMS = [
               run(TURN_QP).summary["scenario"]["controller"]["allocation"]["tension"]["min"]]),
     ("docs/model.md", "(the dip is at {} s; after 2 s the least tension is {} N)",
      lambda: [least_tension(run(TURN_QP))[1], least_tension(run(TURN_QP), 2.0)[0]]),
+    ("docs/model.md", "the cables' tension equals |μ_i| at every logged row of the turn to {} N",
+     lambda: [max(abs(T - m)
+                  for T, m, _ in along_links(run(TURN_QP, "controller.model=simplified")))]),
+    ("docs/model.md", "and its least, {} N at t = {} s, is all the desired force's own",
+     lambda: list(min(along_links(run(TURN_QP, "controller.model=simplified")))[0::2])),
+    ("docs/model.md", "With the full model the least, {} N, is where |μ_i| is {} N",
+     lambda: list(min(along_links(run(TURN_QP)))[:2])),
     ("docs/model.md", "with `barrier: 0.03` the cables go slack {} times where the QP's least "
                       "tension is {} N",
      lambda: [slack_events(run(TILT_QP, "controller.allocation.barrier=0.03")),
