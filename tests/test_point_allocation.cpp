@@ -375,11 +375,10 @@ TEST(PointAllocation, InertialFormationTurning) {
 // ω̇_id, Ω_ci, Ω̇_ci against 4th-order central differences along the law's closed loop,
 // where the active set of the QP rebuilt from (21) at t holds through t0 ± 5 ms. The
 // reference (19.24) moves with the formation as well as with F_d; measured 7.2e-11 at 31
-// instants, 25 of them with a bound active. Where the QP is softened (19.6), the wrench's
-// slack weighted W = 10⁶ against the forces, the differences are larger (7.3e-6 at the 25
-// softened instants of this run, 5.9e-7 at the one of the fixed formation's, against
-// 1e-10 elsewhere): they are counted and printed, not bounded; the bound of 1e-6 is on
-// the others.
+// instants, 25 of them with a bound active. Where the QP is softened (19.6) the
+// differences reach 7.3e-6 (25 instants): the rounding of its problem, weighted W = 10⁶,
+// divided by the step (SoftenedSensitivityMatchesFiniteDifferences checks its derivatives
+// at a longer one). They are counted and printed; the bound of 1e-6 is on the others.
 TEST(PointAllocation, TurningInertialFeedforwardMatchesFiniteDifferences) {
   const Model model = paper_model(4);
   auto reference = std::shared_ptr<const Reference>(paper_reference());
@@ -442,4 +441,50 @@ TEST(PointAllocation, RefusesWhatItCannotTake) {
       EXPECT_EQ(e.key(), key) << e.what();
     }
   }
+}
+
+// Where F_d's upward component is below n T_min the QP is softened (19.6): its wrench
+// slack, weighted W = 10⁶, joins the variables, and (19.17) is the sensitivity of that
+// problem. Along polynomials of F_d and μ_ref from softened points, the derivatives
+// against 4th-order central differences at δ = 1e-2: truncation is δ⁴-small for these
+// coefficients (about 1), and the weight multiplies the solve's rounding, about 1e-16 of
+// its size, by W, which the differences divide by δ: about 1e-8 at δ = 1e-2, and some 50
+// times more at δ = 1e-4, the step of the closed-loop tests, which leave their softened
+// instants out for that reason. Measured 1.4e-8; the bound is 1e-7.
+TEST(PointAllocation, SoftenedSensitivityMatchesFiniteDifferences) {
+  const ControllerConfig c = with_qp(relative_config(4), kTmin, kAngle);
+  constexpr int K = ForceAllocation::max_order;
+  int checked = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 8; ++trial) {
+    std::array<Vec3, K + 1> F;
+    std::array<Eigen::VectorXd, K + 1> m;
+    F[0] = Vec3(0.5 + 0.1 * trial, 0.2 - 0.05 * trial, -1.6 - 0.2 * trial);  // below 3.2 N up
+    m[0] = formation_forces(c, F[0]);
+    for (int k = 1; k <= K; ++k) {
+      F[k] = Vec3(0.3 * std::sin(k + 0.7 * trial), -0.2 * k, 0.4 * std::cos(2.0 * k + trial)) / k;
+      m[k] = Eigen::VectorXd(12);
+      for (int j = 0; j < 12; ++j) m[k](j) = 0.1 * std::sin(0.7 * j + k + trial) / k;
+    }
+    bool softened = true;
+    const auto at = [&](double s, std::vector<int>& active) {
+      const std::array<Vec3, K + 1> Fs = shifted(F, s);
+      const std::array<Eigen::VectorXd, K + 1> ms = shifted(m, s);
+      ForceAllocation alloc(4, c.allocation, {});
+      alloc.solve(Fs[0], ms[0]);
+      softened &= alloc.slack() > 0.0;
+      for (int k = 1; k <= K; ++k) alloc.derive(k, Fs[k], ms[k]);
+      active = alloc.active();
+      std::sort(active.begin(), active.end());
+      std::array<Eigen::VectorXd, 4> cs;
+      for (int k = 0; k < 4; ++k) cs[k] = alloc.mu_bar(k);
+      return cs;
+    };
+    const double e = coefficient_differences(at, 1e-2);
+    ASSERT_TRUE(softened) << trial;
+    if (e >= 0.0) worst = std::max(worst, e), ++checked;
+  }
+  std::printf("%d softened points checked, largest relative difference %.2e\n", checked, worst);
+  EXPECT_GE(checked, 5);
+  EXPECT_LT(worst, 1e-7);
 }
