@@ -7,6 +7,7 @@
 #include <memory>
 #include <random>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "multilift/geometry/so3.hpp"
@@ -150,6 +151,18 @@ T central(const T& m2, const T& m1, const T& p1, const T& p2, double delta) {
 // |a - b| relative to |b|, or absolute below 1.
 inline double relative_difference(const Vec3& a, const Vec3& b) {
   return (a - b).norm() / std::max(1.0, b.norm());
+}
+
+// The largest relative difference between what two laws give one vehicle: q_id, ω_id,
+// ω̇_id, μ_i, u_i, M_i, Ω̇_ci and f_i (the allocations' "no bound active" comparisons, §19).
+inline double largest_difference(const VehicleControl& a, const VehicleControl& b) {
+  double worst = std::abs(b.f - a.f) / std::max(1.0, std::abs(a.f));
+  for (const auto& [p, q] : {std::pair{a.q_d, b.q_d}, std::pair{a.omega_d, b.omega_d},
+                             std::pair{a.omega_d_dot, b.omega_d_dot}, std::pair{a.mu, b.mu},
+                             std::pair{a.u, b.u}, std::pair{a.M, b.M},
+                             std::pair{a.Omega_c_dot, b.Omega_c_dot}})
+    worst = std::max(worst, relative_difference(q, p));
+  return worst;
 }
 
 // How far vehicle i's fed-forward derivatives (docs/model.md §16) are, relatively, from

@@ -59,12 +59,7 @@ TEST(Allocation, QpWithNoInequalityActiveIsThePseudoInverse) {
       qp.compute(k * h, x, b);
       ASSERT_EQ(b.alloc_active, 0) << k;
       for (std::size_t i = 0; i < 4; ++i) {
-        const VehicleControl &u = a.vehicles[i], &v = b.vehicles[i];
-        for (const auto& [p, q] : {std::pair{u.q_d, v.q_d}, std::pair{u.omega_d, v.omega_d},
-                                   std::pair{u.omega_d_dot, v.omega_d_dot}, std::pair{u.u, v.u},
-                                   std::pair{u.M, v.M}, std::pair{u.Omega_c_dot, v.Omega_c_dot}})
-          worst = std::max(worst, relative_difference(q, p));
-        worst = std::max(worst, std::abs(u.f - v.f) / std::max(1.0, std::abs(u.f)));
+        worst = std::max(worst, largest_difference(a.vehicles[i], b.vehicles[i]));
       }
     }
     integ->step(k * h, h, x, closed);

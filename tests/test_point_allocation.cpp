@@ -124,13 +124,7 @@ TEST(PointAllocation, QpWithNoInequalityActiveIsTheFormationLaw) {
       for (std::size_t i = 0; i < 4; ++i) {
         const Vec3 m = mu.segment<3>(3 * i);
         lean = std::max(lean, std::acos(-m.z() / m.norm()) * 180.0 / std::numbers::pi);
-        const VehicleControl &u = a.vehicles[i], &v = b.vehicles[i];
-        for (const auto& [p, q] : {std::pair{u.q_d, v.q_d}, std::pair{u.omega_d, v.omega_d},
-                                   std::pair{u.omega_d_dot, v.omega_d_dot}, std::pair{u.mu, v.mu},
-                                   std::pair{u.u, v.u}, std::pair{u.M, v.M},
-                                   std::pair{u.Omega_c_dot, v.Omega_c_dot}})
-          worst = std::max(worst, relative_difference(q, p));
-        worst = std::max(worst, std::abs(u.f - v.f) / std::max(1.0, std::abs(u.f)));
+        worst = std::max(worst, largest_difference(a.vehicles[i], b.vehicles[i]));
       }
     }
     integ->step(k * h, h, x, closed);
@@ -290,9 +284,10 @@ TEST(PointAllocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
 // the law's outputs agree with the inertial law's at every 20th step of a 4 s run from the
 // paper's start where every formation force takes 0.3 N or more upward (its links come
 // down to −0.85 N, pushing, along this run). The two differ by rounding: the QP's, divided
-// by |μ_id| in q_id (19.19) at each of the four orders the outputs use, measured 1.1e-12
-// relative, against 1.4e-13 on the relative formation, whose links stay near 1 N; the bound
-// is 1e-11, ten times that, far below any difference of the laws themselves. With tension.min
+// by |μ_id| in q_id (19.19) at each of the four orders the outputs use, measured 3.5e-12
+// relative (2.4e-12 turning) over q_id, ω_id, ω̇_id, μ_i, u_i, M_i, Ω̇_ci and f_i, against
+// 1.4e-13 on the relative formation, whose links stay near 1 N; the bound is 1e-11, far
+// below any difference of the laws themselves. With tension.min
 // 0.8 N and a cone of 45° every update's QP, rebuilt from (21) alone, meets its optimality
 // conditions within 1e-9, the law's q_id is −μ_id/|μ_id| of it (1e-12), and every desired
 // link force takes at least T_min upward (1e-9 N) where the formation's alone take less.
@@ -325,13 +320,8 @@ void inertial_formation(double rate) {
       const bool clear = least_upward(inertial_forces(plain, f.F_d, k * h)) >= 0.3;
       ASSERT_TRUE(!clear || u.alloc_active == 0) << k;
       compared += clear;
-      for (std::size_t i = 0; i < 4 && clear; ++i) {
-        const VehicleControl &p = f.vehicles[i], &q = u.vehicles[i];
-        for (const auto& [m, w] : {std::pair{p.q_d, q.q_d}, std::pair{p.omega_d, q.omega_d},
-                                   std::pair{p.omega_d_dot, q.omega_d_dot}, std::pair{p.mu, q.mu},
-                                   std::pair{p.u, q.u}, std::pair{p.M, q.M}})
-          same = std::max(same, relative_difference(w, m));
-      }
+      for (std::size_t i = 0; i < 4 && clear; ++i)
+        same = std::max(same, largest_difference(f.vehicles[i], u.vehicles[i]));
       b.compute(k * h, x, v);
       const Eigen::VectorXd ref = inertial_forces(plain, v.F_d, k * h);
       alloc.solve(v.F_d, ref);
