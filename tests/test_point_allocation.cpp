@@ -240,44 +240,68 @@ TEST(PointAllocation, SensitivityDerivativesMatchFiniteDifferences) {
   EXPECT_LT(worst, 1e-6);
 }
 
-// The law's feedforward with the QP in the loop: ω_id, ω̇_id, Ω_ci, Ω̇_ci against 4th-order
-// central differences of q_id, ω_id, R_ci, Ω_ci along the law's own closed loop (the
-// simplified model), at the instants t0 = 0.1, 0.2, … 6 s where the active set is the
-// same at every step of t0 ± 5 ms ((19.17) is exact on a fixed active set); Δ = 1e-4 s,
-// the loop integrated at h = 5e-5 s, as the rigid body's test (test_allocation.cpp) does:
-// truncation Δ⁴-small and rkmk4's error below it; the bound is 1e-6 relative.
-TEST(PointAllocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
+// The law's feedforward with the QP in the loop, c's (the simplified model) and the full
+// law's outputs along it: ω_id, ω̇_id, Ω_ci, Ω̇_ci against 4th-order central differences
+// of q_id, ω_id, R_ci, Ω_ci at the instants t0 = 0.1, 0.2, … 6 s where the active set of
+// the QP rebuilt at t with the reference ref(t, F_d) is the same at every step of
+// t0 ± 5 ms ((19.17) is exact on a fixed active set); Δ = 1e-4 s, the loop integrated at
+// h = 5e-5 s, as the rigid body's test (test_allocation.cpp) does: truncation Δ⁴-small and
+// rkmk4's error below it. The instants where that QP is softened (19.6) are counted
+// apart: its weight W = 10⁶ multiplies the solve's rounding, which the differences divide
+// by Δ (SoftenedSensitivityMatchesFiniteDifferences checks them at a longer step).
+struct FeedforwardCheck {
+  int checked = 0, binding = 0, softened = 0;  // instants, with a bound active, softened
+  double worst = 0.0, worst_softened = 0.0;
+};
+template <class Ref>
+FeedforwardCheck feedforward_check(ControllerConfig c, Ref&& ref) {
   const Model model = paper_model(4);
   auto reference = std::shared_ptr<const Reference>(paper_reference());
-  ControllerConfig c = with_qp(relative_config(4), kTmin, kAngle);
   c.model = AttitudeModel::simplified;
-  c.b1_rate = -0.4;
   ControllerConfig c_full = c;
   c_full.model = AttitudeModel::full;
   const int per_delta = 2, window = 100;
   const double h = 5e-5, delta = per_delta * h;
   GeometricController loop(model, c, reference);
   GeometricController full(model, c_full, reference);
-  int checked = 0;
-  double worst = 0.0;
-  const auto active_set = [&](const State&, const ControlOutput& o) {
+  FeedforwardCheck r;
+  const auto active_set = [&](double t, const State&, const ControlOutput& o) {
     ForceAllocation alloc(4, c.allocation, {});
-    alloc.solve(o.F_d, formation_forces(c, o.F_d));
+    alloc.solve(o.F_d, ref(t, o.F_d));
     std::vector<int> set = alloc.active();
     std::sort(set.begin(), set.end());
+    if (alloc.slack() > 0.0) set.push_back(-1);  // softened: not the same problem
     return set;
   };
   around_instants(model, loop, full, paper_initial_state(4), h, per_delta, window,
                   static_cast<int>(std::lround(0.1 / h)), 60, active_set,
                   [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>& set) {
-                    if (!same || set.empty()) return;
-                    ++checked;
+                    if (!same) return;
+                    double e = 0.0;
                     for (std::size_t i = 0; i < 4; ++i)
-                      worst = std::max(worst, feedforward_differences(out, i, delta).largest());
+                      e = std::max(e, feedforward_differences(out, i, delta).largest());
+                    if (!set.empty() && set.back() == -1) {
+                      ++r.softened, r.worst_softened = std::max(r.worst_softened, e);
+                      return;
+                    }
+                    ++r.checked;
+                    r.binding += !set.empty();
+                    r.worst = std::max(r.worst, e);
                   });
-  std::printf("%d instants checked, largest relative difference %.2e\n", checked, worst);
-  EXPECT_GE(checked, 10);
-  EXPECT_LT(worst, 1e-6);
+  std::printf("%d instants checked (%d with a bound active), largest relative difference "
+              "%.2e; %d softened, largest %.2e\n",
+              r.checked, r.binding, r.worst, r.softened, r.worst_softened);
+  return r;
+}
+
+// The relative formation's; the bound is 1e-6 relative.
+TEST(PointAllocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
+  ControllerConfig c = with_qp(relative_config(4), kTmin, kAngle);
+  c.b1_rate = -0.4;
+  const FeedforwardCheck r =
+      feedforward_check(c, [&](double, const Vec3& F_d) { return formation_forces(c, F_d); });
+  EXPECT_GE(r.binding, 10);
+  EXPECT_LT(r.worst, 1e-6);
 }
 
 // The inertial formation (21) with method qp: with no bound active (tension.min 0.05 N)
@@ -360,60 +384,23 @@ TEST(PointAllocation, InertialFormationTurning) {
   inertial_formation(0.5);
 }
 
-// The turning inertial formation's feedforward with the QP in the loop, as
-// FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet checks the relative one's: ω_id,
-// ω̇_id, Ω_ci, Ω̇_ci against 4th-order central differences along the law's closed loop,
-// where the active set of the QP rebuilt from (21) at t holds through t0 ± 5 ms. The
-// reference (19.24) moves with the formation as well as with F_d; measured 7.2e-11 at 31
-// instants, 25 of them with a bound active. Where the QP is softened (19.6) the
-// differences reach 7.3e-6 (25 instants): the rounding of its problem, weighted W = 10⁶,
-// divided by the step (SoftenedSensitivityMatchesFiniteDifferences checks its derivatives
-// at a longer one). They are counted and printed; the bound of 1e-6 is on the others.
+// The turning inertial formation's, as the relative one's: its reference (19.24) moves
+// with the formation as well as with F_d; measured 7.2e-11 at 31 instants, 25 of them
+// with a bound active, and 7.3e-6 at the 25 softened ones (left out, feedforward_check).
+// The bound is 1e-6.
 TEST(PointAllocation, TurningInertialFeedforwardMatchesFiniteDifferences) {
-  const Model model = paper_model(4);
-  auto reference = std::shared_ptr<const Reference>(paper_reference());
   ControllerConfig c = with_qp(inertial_fixed(), kTmin, kAngle);
   c.q_d_rate = 0.5;
-  c.model = AttitudeModel::simplified;
-  ControllerConfig c_full = c;
-  c_full.model = AttitudeModel::full;
-  const int per_delta = 2, window = 100;
-  const double h = 5e-5, delta = per_delta * h;
-  GeometricController loop(model, c, reference);
-  GeometricController full(model, c_full, reference);
-  int checked = 0, binding = 0, softened = 0;
-  double worst = 0.0, worst_softened = 0.0;
-  const auto active_set = [&](double t, const State&, const ControlOutput& o) {
-    ForceAllocation alloc(4, c.allocation, {});
-    alloc.solve(o.F_d, inertial_forces(c, o.F_d, t));
-    std::vector<int> set = alloc.active();
-    std::sort(set.begin(), set.end());
-    if (alloc.slack() > 0.0) set.push_back(-1);  // softened: not the same problem
-    return set;
-  };
-  around_instants(model, loop, full, paper_initial_state(4), h, per_delta, window,
-                  static_cast<int>(std::lround(0.1 / h)), 60, active_set,
-                  [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>& set) {
-                    if (!same) return;
-                    double e = 0.0;
-                    for (std::size_t i = 0; i < 4; ++i)
-                      e = std::max(e, feedforward_differences(out, i, delta).largest());
-                    if (!set.empty() && set.back() == -1) {
-                      ++softened, worst_softened = std::max(worst_softened, e);
-                      return;
-                    }
-                    ++checked;
-                    binding += !set.empty();
-                    worst = std::max(worst, e);
-                  });
-  std::printf("%d instants checked (%d with a bound active), largest relative difference "
-              "%.2e; %d softened, largest %.2e\n",
-              checked, binding, worst, softened, worst_softened);
-  EXPECT_GE(checked, 10);
-  EXPECT_GE(binding, 5);
-  EXPECT_LT(worst, 1e-6);
+  const FeedforwardCheck r =
+      feedforward_check(c, [&](double t, const Vec3& F_d) { return inertial_forces(c, F_d, t); });
+  EXPECT_GE(r.checked, 10);
+  EXPECT_GE(r.binding, 5);
+  EXPECT_LT(r.worst, 1e-6);
 }
 
+// Method qp needs taut links: an inverted vehicle is refused, naming the key; and the
+// separation planes (19.22), fixed from the formation hovering, with a turning inertial
+// formation.
 TEST(PointAllocation, RefusesWhatItCannotTake) {
   const Model model = paper_model(4);
   auto reference = std::shared_ptr<const Reference>(paper_reference());
