@@ -85,6 +85,26 @@ Eigen::VectorXd inertial_forces(const ControllerConfig& c, const Vec3& F_d, doub
   return mu;
 }
 
+// The QP's solution at τ = s along the polynomials F_d(τ), μ_ref(τ) of coefficients F, m
+// (re-expanded at s): its coefficients 0…3 (solve, then derive), its active set, sorted,
+// and whether it was softened (19.6).
+template <std::size_t N>
+std::array<Eigen::VectorXd, 4> along(const ControllerConfig& c, const std::array<Vec3, N>& F,
+                                     const std::array<Eigen::VectorXd, N>& m, double s,
+                                     std::vector<int>& active, bool* softened = nullptr) {
+  const std::array<Vec3, N> Fs = shifted(F, s);
+  const std::array<Eigen::VectorXd, N> ms = shifted(m, s);
+  ForceAllocation alloc(4, c.allocation, {});
+  alloc.solve(Fs[0], ms[0]);
+  if (softened) *softened = alloc.slack() > 0.0;
+  for (int k = 1; k < static_cast<int>(N); ++k) alloc.derive(k, Fs[k], ms[k]);
+  active = alloc.active();
+  std::sort(active.begin(), active.end());
+  std::array<Eigen::VectorXd, 4> cs;
+  for (int k = 0; k < 4; ++k) cs[k] = alloc.mu_bar(k);
+  return cs;
+}
+
 // The paper's four vehicles on its trajectory from its initial state (1 m off, links at
 // 80° from the vertical): along this run the formation's link forces take 0.31 N or more
 // upward (0.74 N or more after the first second) and lean up to 67° from the vertical
@@ -219,16 +239,7 @@ TEST(PointAllocation, SensitivityDerivativesMatchFiniteDifferences) {
         for (int j = 0; j < 12; ++j) m[k](j) = 0.1 * std::sin(0.7 * j + k) / k;
       }
       const auto at = [&](double s, std::vector<int>& active) {
-        const std::array<Vec3, K + 1> Fs = shifted(F, s);
-        const std::array<Eigen::VectorXd, K + 1> ms = shifted(m, s);
-        ForceAllocation alloc(4, c.allocation, {});
-        alloc.solve(Fs[0], ms[0]);
-        for (int k = 1; k <= K; ++k) alloc.derive(k, Fs[k], ms[k]);
-        active = alloc.active();
-        std::sort(active.begin(), active.end());
-        std::array<Eigen::VectorXd, 4> cs;
-        for (int k = 0; k < 4; ++k) cs[k] = alloc.mu_bar(k);
-        return cs;
+        return along(c, F, m, s, active);
       };
       const double e = coefficient_differences(at, delta);
       if (e >= 0.0) worst = std::max(worst, e), ++checked;
@@ -445,16 +456,9 @@ TEST(PointAllocation, SoftenedSensitivityMatchesFiniteDifferences) {
     }
     bool softened = true;
     const auto at = [&](double s, std::vector<int>& active) {
-      const std::array<Vec3, K + 1> Fs = shifted(F, s);
-      const std::array<Eigen::VectorXd, K + 1> ms = shifted(m, s);
-      ForceAllocation alloc(4, c.allocation, {});
-      alloc.solve(Fs[0], ms[0]);
-      softened &= alloc.slack() > 0.0;
-      for (int k = 1; k <= K; ++k) alloc.derive(k, Fs[k], ms[k]);
-      active = alloc.active();
-      std::sort(active.begin(), active.end());
-      std::array<Eigen::VectorXd, 4> cs;
-      for (int k = 0; k < 4; ++k) cs[k] = alloc.mu_bar(k);
+      bool soft = false;
+      const auto cs = along(c, F, m, s, active, &soft);
+      softened &= soft;
       return cs;
     };
     const double e = coefficient_differences(at, 1e-2);
