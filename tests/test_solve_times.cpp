@@ -60,8 +60,8 @@ RunOutcome run_briefly(const std::string& name) {
 TEST(SolveTimes, TheLoopTimesEverySolveOfItsAllocation) {
   for (const std::string name : {"paper-relative-n4-qp", "rigid-box-n4-cables-turn-qp"}) {
     const RunOutcome o = run_briefly(name);
-    ASSERT_TRUE(o.has_allocation_times) << name;
-    const SolveTimes& s = o.allocation_times;
+    ASSERT_TRUE(o.allocation_times) << name;
+    const SolveTimes& s = *o.allocation_times;
     EXPECT_GE(s.count(), 4 * o.steps) << name;
     EXPECT_LE(s.count(), 4 * o.steps + 21) << name;
     EXPECT_GT(s.quantile(0.5), 0.0) << name;
@@ -72,5 +72,5 @@ TEST(SolveTimes, TheLoopTimesEverySolveOfItsAllocation) {
                 name.c_str(), static_cast<unsigned long long>(s.count()), o.steps,
                 1e6 * s.quantile(0.5), 1e6 * s.quantile(0.99), 1e6 * s.max());
   }
-  EXPECT_FALSE(run_briefly("paper-relative-n4").has_allocation_times);
+  EXPECT_FALSE(run_briefly("paper-relative-n4").allocation_times);
 }

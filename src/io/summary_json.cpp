@@ -177,8 +177,8 @@ ordered_json summary_object(const Scenario& resolved, const RunOutcome& outcome,
     }
     j["cables"] = {{"links", links}, {"events", events}};
   }
-  if (outcome.has_allocation_times) {  // docs/model.md §19, "Logged"
-    const SolveTimes& s = outcome.allocation_times;
+  if (outcome.allocation_times) {  // docs/model.md §19, "Logged"
+    const SolveTimes& s = *outcome.allocation_times;
     // In µs to the ns: the quantiles are good to 6 % (SolveTimes), the clock to about that.
     const auto us = [](double seconds) { return std::round(1e9 * seconds) / 1e3; };
     j["allocation"] = {{"solves", s.count()},

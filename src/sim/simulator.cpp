@@ -491,12 +491,9 @@ RunOutcome Simulator::outcome() const {
                  warnings(),
                  cable_events(),
                  f,
-                 false,
-                 {}};
-  if (const SolveTimes* times = inputs_ ? inputs_->allocation_times() : nullptr) {
-    out.has_allocation_times = true;
+                 std::nullopt};
+  if (const SolveTimes* times = inputs_ ? inputs_->allocation_times() : nullptr)
     out.allocation_times = *times;
-  }
   return out;
 }
 

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -108,10 +109,9 @@ struct RunOutcome {
   std::vector<std::string> warnings;                        // Simulator::warnings()
   std::vector<CableEvent> cable_events;                     // in time order
   FlightOutcome flight;                                     // completed, lost, crashed, failed
-  // The allocation's solves in the loop (docs/model.md §19), with method qp: their number
-  // and wall times, which differ from run to run.
-  bool has_allocation_times = false;
-  SolveTimes allocation_times;
+  // The allocation's solves in the loop (docs/model.md §19), with method qp only: their
+  // number and wall times, which differ from run to run.
+  std::optional<SolveTimes> allocation_times;
 };
 
 // One Simulator is used by one thread at a time: a second thread entering step(),
