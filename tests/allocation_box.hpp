@@ -1,11 +1,13 @@
 #pragma once
 // The box the force allocation's tests fly (docs/model.md §19), its controller with or
-// without the QP, and the allocation's inputs at a state: shared by test_allocation.cpp
-// and test_barrier_allocation.cpp.
+// without the QP, the allocation's inputs at a state, and checks of the QP's and the
+// barrier's optimality conditions: shared by test_allocation.cpp,
+// test_barrier_allocation.cpp and test_separation.cpp.
 #include <algorithm>
 #include <memory>
 #include <vector>
 
+#include "../src/control/barrier_allocation.hpp"
 #include "../src/control/force_allocation.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/model/model.hpp"
@@ -82,6 +84,42 @@ inline double kkt_residual(const detail::ForceAllocation& alloc, const Eigen::Ve
   r = std::max(r, -s.minCoeff() / load);
   r = std::max(r, -alloc.mu().minCoeff());
   return std::max(r, alloc.mu().cwiseProduct(s).lpNorm<Eigen::Infinity>() / (load * load));
+}
+
+// The barrier's conditions (19.11) at its last solve, for the wrench b at R_0 where the
+// law gave `out`: the largest of the stationarity G μ̄ + a − Pᵀλ − Σ_j (τ/(2 r_j)) c_j
+// relative to the size of its terms and of P μ̄ − b relative to |b|; the least slack
+// r_j = c_j·μ̄_i − b_j of the rows `counted(j)` and how many of all are not above 0; and
+// the largest |q_id + R_0 μ̄_i/|μ̄_i|| against the law's q_id.
+struct BarrierCheck {
+  double residual = 0.0, least_slack = 1e300, q_d = 0.0;
+  int outside = 0;
+};
+template <class Counted>
+BarrierCheck barrier_check(const detail::BarrierAllocation& alloc,
+                           const detail::ForceAllocation::Vec6& b, const Mat3& R0,
+                           const ControlOutput& out, Counted&& counted) {
+  BarrierCheck check;
+  const Eigen::MatrixXd P = alloc.qp().Ce();
+  const Eigen::VectorXd mu_bar = alloc.mu_bar(0);
+  Eigen::VectorXd stat = alloc.g() * mu_bar + alloc.a() - P.transpose() * alloc.lambda();
+  double scale = 1.0 + alloc.g() * mu_bar.norm() + (P.transpose() * alloc.lambda()).norm();
+  for (int j = 0; j < alloc.inequalities(); ++j) {
+    const Vec3 pull = alloc.multiplier(j) * alloc.row(j);
+    stat.segment<3>(3 * alloc.link(j)) -= pull;
+    scale = std::max(scale, 1.0 + pull.norm());
+    const double r = alloc.row(j).dot(mu_bar.segment<3>(3 * alloc.link(j))) - alloc.bound(j);
+    if (counted(j)) check.least_slack = std::min(check.least_slack, r);
+    check.outside += !(r > 0.0);
+  }
+  check.residual = std::max(stat.lpNorm<Eigen::Infinity>() / scale,
+                            (P * mu_bar - b).lpNorm<Eigen::Infinity>() /
+                                std::max(1.0, b.lpNorm<Eigen::Infinity>()));
+  for (std::size_t i = 0; i < out.vehicles.size(); ++i) {
+    const Vec3 m = R0 * Vec3(mu_bar.segment<3>(3 * static_cast<Eigen::Index>(i)));
+    check.q_d = std::max(check.q_d, (out.vehicles[i].q_d + m.normalized()).norm());
+  }
+  return check;
 }
 
 }  // namespace multilift::testing

@@ -92,7 +92,6 @@ TEST(BarrierAllocation, MeetsItsOptimalityConditionsStrictlyInsideTheBounds) {
   State x = tilted_start(model);
   const double h = 1e-3;
   ControlOutput out;
-  const Eigen::MatrixXd P = alloc.qp().Ce();
   int updates = 0, binding = 0;
   double worst = 0.0, least_slack = 1e300;
   for (int k = 0; k <= 4000; ++k) {
@@ -100,26 +99,13 @@ TEST(BarrierAllocation, MeetsItsOptimalityConditionsStrictlyInsideTheBounds) {
       law.compute(k * h, x, out);
       const ForceAllocation::Vec6 b = wrench(x, out);
       alloc.solve(x.R0(), b);
+      const BarrierCheck check = barrier_check(alloc, b, x.R0(), out, [](int) { return true; });
       alloc.qp().solve(x.R0(), b);
       binding += alloc.qp().active_count() > 0;
-      const Eigen::VectorXd mu_bar = alloc.mu_bar(0);
-      Eigen::VectorXd stat = alloc.g() * mu_bar + alloc.a() - P.transpose() * alloc.lambda();
-      double scale = 1.0 + alloc.g() * mu_bar.norm() + (P.transpose() * alloc.lambda()).norm();
-      for (int j = 0; j < alloc.inequalities(); ++j) {
-        const Vec3 pull = alloc.multiplier(j) * alloc.row(j);
-        stat.segment<3>(3 * alloc.link(j)) -= pull;
-        scale = std::max(scale, 1.0 + pull.norm());
-        const double r = alloc.row(j).dot(mu_bar.segment<3>(3 * alloc.link(j))) - alloc.bound(j);
-        least_slack = std::min(least_slack, r);
-        EXPECT_GT(r, 0.0) << k << " " << j;
-      }
-      worst = std::max(worst, stat.lpNorm<Eigen::Infinity>() / scale);
-      worst = std::max(worst, (P * mu_bar - b).lpNorm<Eigen::Infinity>() /
-                                  std::max(1.0, b.lpNorm<Eigen::Infinity>()));
-      for (std::size_t i = 0; i < 4; ++i) {
-        const Vec3 m = x.R0() * Vec3(mu_bar.segment<3>(3 * i));
-        EXPECT_LT((out.vehicles[i].q_d + m.normalized()).norm(), 1e-12) << k << " " << i;
-      }
+      least_slack = std::min(least_slack, check.least_slack);
+      worst = std::max(worst, check.residual);
+      EXPECT_EQ(check.outside, 0) << k;
+      EXPECT_LT(check.q_d, 1e-12) << k;
       ++updates;
     }
     integ->step(k * h, h, x, closed);

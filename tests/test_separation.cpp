@@ -1,8 +1,8 @@
 // controller.allocation.separation (docs/model.md (19.21), (19.22)): with method qp, the
 // desired positions of every two vehicles, each at its attachment point plus its link
 // length along its desired link force, stay at least `separation` apart at every update,
-// on the point load's formation law and on the rigid body's law, where without the
-// planes they come closer.
+// on the point load's formation law and on the rigid body's law (with the QP and with the
+// barrier (19.10)), where without the planes they come closer.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../src/control/barrier_allocation.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/reference/reference.hpp"
 #include "multilift/spec/archive.hpp"
@@ -67,6 +68,44 @@ double least_along(const Model& model, GeometricController& law, State x, double
     integ->step(k * h, h, x, closed);
   }
   return least;
+}
+
+// ω_id, ω̇_id, Ω_ci, Ω̇_ci of the box's law with separation 0.6 m (the QP, or with
+// tau > 0 the barrier) against 4th-order central differences along the law's own closed
+// loop (the simplified model, b_1i turning) from the hovering start of
+// RigidBodyVehiclesStayApart, at t0 = 0.5, 1.0, … 3 s; Δ = 1e-4 s at h = 5e-5 s as in
+// test_allocation.cpp. The largest relative difference over the instants checked: with
+// the QP those where as many inequalities are active, and some, at every step of
+// t0 ± 5 ms; with the barrier, smooth, every one (`binding` counts those with a bound in
+// effect).
+double box_feedforward(double tau, int& checked, int& binding) {
+  const Model model = box();
+  auto reference = std::shared_ptr<const Reference>(std::make_shared<HoverReference>(Vec3::Zero()));
+  ControllerConfig c;
+  c.formation = Formation::rigid_body;
+  c.b1.assign(4, e1);
+  c.b1_rate = -0.4;
+  c.has_allocation = true;
+  c.allocation = bounded(0.6);
+  c.allocation.barrier = tau;
+  c.model = AttitudeModel::simplified;
+  ControllerConfig c_full = c;
+  c_full.model = AttitudeModel::full;
+  GeometricController loop(model, c, reference), full(model, c_full, reference);
+  const int per_delta = 2, window = 100;
+  const double h = 5e-5, delta = per_delta * h;
+  double worst = 0.0;
+  around_instants(model, loop, full, State(model.space_ptr()), h, per_delta, window,
+                  static_cast<int>(std::lround(0.5 / h)), 6,
+                  [](const State&, const ControlOutput& o) { return std::vector<int>{o.alloc_active}; },
+                  [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>& n) {
+                    if (tau == 0.0 && (!same || n[0] == 0)) return;
+                    ++checked;
+                    binding += n[0] > 0;
+                    for (std::size_t i = 0; i < 4; ++i)
+                      worst = std::max(worst, feedforward_differences(out, i, delta).largest());
+                  });
+  return worst;
 }
 
 }  // namespace
@@ -128,39 +167,92 @@ TEST(Separation, RigidBodyVehiclesStayApart) {
 }
 
 // The rigid body's plane rows move with R_0 through their inertial part (19.21), and the
-// KKT sensitivity (19.9) takes their derivatives: ω_id, ω̇_id, Ω_ci, Ω̇_ci against 4th-order
-// central differences along the law's own closed loop (the simplified model, b_1i turning)
-// from the hovering start above, at t0 = 0.5, 1.0, … 3 s, where as many inequalities are
-// active at every step of t0 ± 5 ms (the two planes' rows of the short side); Δ = 1e-4 s at h = 5e-5 s as in test_allocation.cpp; the
-// bound is 1e-6 relative.
+// KKT sensitivity (19.9) takes their derivatives: the law's feedforward against finite
+// differences (box_feedforward) at the instants where the same inequalities (the two
+// planes' rows of the short side) are active throughout t0 ± 5 ms; the bound is 1e-6
+// relative.
 TEST(Separation, RigidBodyFeedforwardMatchesFiniteDifferences) {
+  int checked = 0, binding = 0;
+  const double worst = box_feedforward(0.0, checked, binding);
+  std::printf("%d instants checked, largest relative difference %.2e\n", checked, worst);
+  EXPECT_GE(checked, 4);
+  EXPECT_LT(worst, 1e-6);
+}
+
+// The barrier (19.10) on the planes' rows as well as the bounds, from the hovering start of
+// RigidBodyVehiclesStayApart with separation 0.6 m and τ = 1e-2 N²: there the vertical
+// links are outside the short side's planes (those links must lean out), so the first
+// solve starts from the QP with every bound raised by σ (19.14). At every 10th step of
+// 6 s: the conditions (19.11) of the barrier problem with the planes' rows, stationarity
+// relative to the size of its terms and P μ̄ = b relative to |b|, within 1e-9 (Newton
+// stops at 1e-12, as in test_barrier_allocation.cpp); every slack, the planes' included,
+// above 0 (strictly inside), so that every pair of desired positions is more than 0.6 m
+// apart; the law's q_id that of this solution (1e-12); and the planes bind in effect
+// (within √(τ/2) of their bound, alloc_active) at some updates.
+TEST(Separation, RigidBodyBarrierKeepsThePlanesStrictly) {
   const Model model = box();
   auto reference = std::shared_ptr<const Reference>(std::make_shared<HoverReference>(Vec3::Zero()));
   ControllerConfig c;
   c.formation = Formation::rigid_body;
   c.b1.assign(4, e1);
-  c.b1_rate = -0.4;
   c.has_allocation = true;
   c.allocation = bounded(0.6);
-  c.model = AttitudeModel::simplified;
-  ControllerConfig c_full = c;
-  c_full.model = AttitudeModel::full;
-  GeometricController loop(model, c, reference), full(model, c_full, reference);
-  const int per_delta = 2, window = 100;
-  const double h = 5e-5, delta = per_delta * h;
-  int checked = 0;
-  double worst = 0.0;
-  around_instants(model, loop, full, State(model.space_ptr()), h, per_delta, window,
-                  static_cast<int>(std::lround(0.5 / h)), 6,
-                  [](const State&, const ControlOutput& o) { return std::vector<int>{o.alloc_active}; },
-                  [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>& n) {
-                    if (!same || n[0] == 0) return;
-                    ++checked;
-                    for (std::size_t i = 0; i < 4; ++i)
-                      worst = std::max(worst, feedforward_differences(out, i, delta).largest());
-                  });
-  std::printf("%d instants checked, largest relative difference %.2e\n", checked, worst);
-  EXPECT_GE(checked, 4);
+  c.allocation.barrier = 1e-2;
+  std::vector<double> l(4);
+  for (std::size_t i = 0; i < 4; ++i) l[i] = model.l(i);
+  const std::vector<Vec3> rho = attachments(model);
+  const auto planes = detail::separation_rows(rho, rho, l, c.allocation);
+  ASSERT_FALSE(planes.empty());
+  GeometricController law(model, c, reference);
+  ClosedLoop closed(model, law);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  State x(model.space_ptr());
+  const double h = 1e-3;
+  ControlOutput out;
+  int updates = 0, binding = 0;
+  double worst = 0.0, least_slack = 1e300, least_distance = 1e300;
+  for (int k = 0; k <= 6000; ++k) {
+    if (k % 10 == 0) {
+      law.compute(k * h, x, out);
+      detail::BarrierAllocation alloc(rho, c.allocation, {}, planes);
+      const detail::ForceAllocation::Vec6 b = wrench(x, out);
+      alloc.solve(x.R0(), b);
+      if (k == 0) {  // the start: vertical link forces, of any size, outside some plane's row
+        int outside = 0;
+        for (int j = 0; j < alloc.inequalities(); ++j)
+          outside += alloc.qp().plane(j) && alloc.row(j).dot(-e3) <= 0.0 && alloc.bound(j) >= 0.0;
+        EXPECT_GT(outside, 0);
+      }
+      const BarrierCheck check =
+          barrier_check(alloc, b, x.R0(), out, [&](int j) { return alloc.qp().plane(j); });
+      least_slack = std::min(least_slack, check.least_slack);
+      worst = std::max(worst, check.residual);
+      EXPECT_EQ(check.outside, 0) << k;
+      EXPECT_LT(check.q_d, 1e-12) << k;
+      least_distance = std::min(least_distance, closest(model, x, out));
+      binding += out.alloc_active > 0;
+      ++updates;
+    }
+    integ->step(k * h, h, x, closed);
+  }
+  std::printf("%d updates, %d with a bound in effect; largest residual %.2e, least slack of a "
+              "plane's row %.3e, least distance between desired positions %.6f m\n",
+              updates, binding, worst, least_slack, least_distance);
+  EXPECT_GT(binding, updates / 10);
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(least_distance, 0.6);
+}
+
+// The barrier's feedforward with the planes (box_feedforward) at every instant t0 = 0.5,
+// 1.0, … 3 s: the barrier's solution is smooth, so none is left out for an active set
+// that changes. The bound is 1e-6 relative, as with the QP.
+TEST(Separation, RigidBodyBarrierFeedforwardMatchesFiniteDifferences) {
+  int checked = 0, binding = 0;
+  const double worst = box_feedforward(1e-2, checked, binding);
+  std::printf("%d instants checked (%d with a bound in effect), largest relative difference "
+              "%.2e\n", checked, binding, worst);
+  EXPECT_EQ(checked, 6);
+  EXPECT_GE(binding, 3);
   EXPECT_LT(worst, 1e-6);
 }
 

@@ -28,13 +28,14 @@ constexpr double upward_margin = 1.0;
 }  // namespace
 
 BarrierAllocation::BarrierAllocation(const std::vector<Vec3>& rho, const AllocationConfig& config,
-                                     const std::vector<double>& ceiling)
+                                     const std::vector<double>& ceiling,
+                                     const std::vector<SeparationRow>& planes)
     : n_(rho.size()),
       nv_(static_cast<int>(3 * rho.size())),
       g_(1.0 + config.smoothing),
       smoothing_(config.smoothing),
       half_tau_(0.5 * config.barrier),
-      qp_(rho, config, ceiling) {
+      qp_(rho, config, ceiling, planes) {
   if (!(config.barrier > 0.0))
     throw SpecError("controller.allocation.barrier",
                     "the barrier allocation needs tau > 0, found " + number_text(config.barrier));
@@ -48,11 +49,13 @@ BarrierAllocation::BarrierAllocation(const std::vector<Vec3>& rho, const Allocat
     Pi_.push_back(Pi);
   }
   // The vertical link forces −u_i e3 (inertial) meet (19.2)–(19.5) strictly: u_i between
-  // T_min and the ceiling, and inside the cone (h_j·μ_i = 0 < κ u_i).
+  // T_min and the ceiling, and inside the cone (h_j·μ_i = 0 < κ u_i). A plane's row
+  // (19.21) they meet only where the load's attitude allows (inside()).
   upward_.assign(n_, 0.0);
   for (std::size_t i = 0; i < n_; ++i) {
     double lo = 0.0, hi = std::numeric_limits<double>::infinity();
     for (int j : rows_of_[i]) {
+      if (qp_.plane(j)) continue;
       if (qp_.normal(j) == -e3) lo = std::max(lo, qp_.bound(j));
       if (qp_.normal(j) == e3) hi = std::min(hi, -qp_.bound(j));
     }
@@ -133,27 +136,35 @@ double BarrierAllocation::residual(const Eigen::VectorXd& x, const Vec6& lambda,
   return std::sqrt(dual2 + primal.squaredNorm());
 }
 
-// (19.14) x moved along the segment to the vertical link forces x_c (strictly feasible)
-// by the least θ that leaves every slack ≥ σ: r_j is affine in x, so on the segment
-// r_j(θ) = r_j(x) + θ (r_j(x_c) − r_j(x)).
-void BarrierAllocation::inside(Eigen::VectorXd& x, const Mat3& R0, double sigma) const {
+// (19.14) x moved along the segment to the vertical link forces x_c by the least θ that
+// leaves every slack ≥ σ: r_j is affine in x, so on the segment
+// r_j(θ) = r_j(x) + θ (r_j(x_c) − r_j(x)). x_c is strictly inside (19.2)–(19.5) whatever
+// R_0; a plane's row it may not be (a link that must lean out, or a tilted load), and
+// then x is left alone and the result is false.
+bool BarrierAllocation::inside(Eigen::VectorXd& x, const Mat3& R0, double sigma) const {
+  const Vec3 down = R0.row(2).transpose();  // R_0ᵀe3
   double theta = 0.0;
   for (int j = 0; j < mi_; ++j) {
     const int l = qp_.link(j);
     const double at = c_[static_cast<std::size_t>(j)][0].dot(x.segment<3>(3 * l)) - qp_.bound(j);
     if (at >= sigma) continue;
-    // x_c's slack: (w_j·(−e3)) u_l − b_j, whatever R_0.
-    const double rc = -qp_.normal(j).dot(e3) * upward_[static_cast<std::size_t>(l)] - qp_.bound(j);
+    // x_c's slack: (w_j·(−e3)) u_l − b_j, whatever R_0, and a plane's −u_l n·R_0ᵀe3.
+    const double u = upward_[static_cast<std::size_t>(l)];
+    double rc = -qp_.normal(j).dot(e3) * u - qp_.bound(j);
+    if (qp_.plane(j)) {
+      rc -= u * qp_.plane_normal(j).dot(down);
+      if (!(rc > 0.0)) return false;
+    }
     theta = rc > sigma ? std::max(theta, (sigma - at) / (rc - at)) : 1.0;
   }
-  if (theta == 0.0) return;
+  if (theta == 0.0) return true;
   theta = std::min(1.0, theta);
-  const Vec3 down = R0.row(2).transpose();  // R_0ᵀe3
   for (std::size_t i = 0; i < n_; ++i) {
     const auto at = 3 * static_cast<Eigen::Index>(i);
     const Vec3 xc = -upward_[i] * down;
     x.segment<3>(at) += theta * (xc - x.segment<3>(at));
   }
+  return true;
 }
 
 // (19.12) Damped Newton steps with an infeasible start from xk_, λ: the step solves
@@ -213,7 +224,10 @@ bool BarrierAllocation::newton(Vec6& lambda, const Vec6& b) {
 
 void BarrierAllocation::solve(const Mat3& R0, const Vec6& b) {
   const SolveTimes::Timer timer(times_);
-  for (int j = 0; j < mi_; ++j) c_[static_cast<std::size_t>(j)][0] = R0.transpose() * qp_.normal(j);
+  for (int j = 0; j < mi_; ++j) {  // (19.2)–(19.5) R_0ᵀw; a plane's (19.21) n + R_0ᵀw
+    c_[static_cast<std::size_t>(j)][0] = R0.transpose() * qp_.normal(j);
+    if (qp_.plane(j)) c_[static_cast<std::size_t>(j)][0] += qp_.plane_normal(j);
+  }
   // (19.10) a = −s μ̄_prev, as in (19.1).
   if (has_previous_ && smoothing_ > 0.0) a_ = -smoothing_ * x_.col(0);
   // A slack the start keeps, about what the barrier leaves a binding bound (τ/(2μ_j),
@@ -223,8 +237,7 @@ void BarrierAllocation::solve(const Mat3& R0, const Vec6& b) {
   bool converged = false;
   if (has_previous_) {  // the last solution, pushed inside the bounds at R_0
     xk_ = x_.col(0);
-    inside(xk_, R0, sigma);
-    converged = newton(lambda, b);
+    converged = inside(xk_, R0, sigma) && newton(lambda, b);
   }
   if (!converged) {  // the QP's solution pushed inside
     qp_.solve(R0, b);
@@ -234,7 +247,18 @@ void BarrierAllocation::solve(const Mat3& R0, const Vec6& b) {
           "bounds give the wrench, so none strictly inside them do");
     xk_ = qp_.mu_bar(0);
     lambda = qp_.lambda();
-    inside(xk_, R0, sigma);
+    if (!inside(xk_, R0, sigma)) {
+      // A plane's row the vertical links do not meet: the QP with every bound raised by
+      // σ gives a point σ inside them all (19.14).
+      qp_.solve(R0, b, sigma);
+      if (qp_.softened())
+        throw ControlSingularity(
+            "the barrier force allocation (docs/model.md (19.14)): no link forces inside "
+            "the bounds and the separation planes by " +
+            number_text(sigma) + " N give the wrench");
+      xk_ = qp_.mu_bar(0);
+      lambda = qp_.lambda();
+    }
     if (!newton(lambda, b))
       throw ControlSingularity(
           "the barrier force allocation (docs/model.md (19.12)): Newton's method did not "

@@ -3,7 +3,7 @@
 // QP's inequalities (docs/model.md §19, (19.10)–(19.15)): the link forces μ̄ (body frame)
 // that minimise Σ|μ̄_i|² + s|μ̄ − μ̄_prev|² − τ Σ_j log(c_j·μ̄ − b_j) on P μ̄ = b. Its
 // solution is a smooth function of (R_0, F_d, M_d), strictly inside every bound
-// (19.2)–(19.5), within O(τ) of the QP's. At order 0 a damped Newton method with an
+// (19.2)–(19.5) and separation plane (19.21), within O(τ) of the QP's. At order 0 a damped Newton method with an
 // infeasible start solves it (Boyd & Vandenberghe, Convex Optimization, §10.3, the
 // centring step of §11.3 at the fixed weight τ); its Taylor coefficients along the law's
 // jets follow by the implicit function theorem, each order one solve with the Newton
@@ -29,9 +29,10 @@ class BarrierAllocation {
   using Mat6 = Eigen::Matrix<double, 6, 6>;
   static constexpr int max_order = ForceAllocation::max_order;
 
-  // As ForceAllocation's; config.barrier is τ > 0.
+  // As ForceAllocation's, the planes (19.21) included; config.barrier is τ > 0.
   BarrierAllocation(const std::vector<Vec3>& rho, const AllocationConfig& config,
-                    const std::vector<double>& ceiling);
+                    const std::vector<double>& ceiling,
+                    const std::vector<SeparationRow>& planes = {});
 
   // Order 0 at R_0 and the wrench b = [R_0ᵀF_d; M_d]. Throws ControlSingularity when no
   // link forces strictly inside the bounds give the wrench (the QP would soften it,
@@ -64,15 +65,16 @@ class BarrierAllocation {
   double tau() const { return 2.0 * half_tau_; }
   const Eigen::VectorXd& a() const { return a_; }
   ForceAllocation& qp() { return qp_; }
+  const ForceAllocation& qp() const { return qp_; }
 
  private:
   // The slacks r_j, their reciprocals, the gradient (19.12) of the barrier objective at x
   // into grad_, and, with newton, H's blocks, their inverses and S's factor. False when x
   // is outside the barrier's domain (some r_j ≤ 0).
   bool evaluate(const Eigen::VectorXd& x, bool newton);
-  // x moved toward the strictly feasible point of vertical links until every slack is at
-  // least sigma (19.14).
-  void inside(Eigen::VectorXd& x, const Mat3& R0, double sigma) const;
+  // x moved toward the point of vertical links until every slack is at least sigma
+  // (19.14); false (x left alone) where that point is not strictly inside a plane's row.
+  bool inside(Eigen::VectorXd& x, const Mat3& R0, double sigma) const;
   // |r(x, λ)| of (19.11) with grad_ at x; done when it is within tolerance.
   double residual(const Eigen::VectorXd& x, const Vec6& lambda, const Vec6& b, bool& done) const;
   // Damped Newton steps (19.12) from xk_ and lambda; false when they do not converge.

@@ -290,9 +290,6 @@ void AllocationConfig::describe(Archive& a) {
       throw SpecError("tension.max",
                       "needs max_angle: |mu_i| <= T_max is kept as an upward component at most "
                       "T_max cos(max_angle) inside the cone (docs/model.md (19.3))");
-    if (barrier > 0.0 && separation > 0.0)
-      throw SpecError("barrier", "is not taken with separation: the barrier's rows are the "
-                                 "link bounds (19.2)-(19.5) only (docs/model.md §19)");
     if (separation > 0.0 && max_angle == 0.0)
       throw SpecError("separation",
                       "needs max_angle: a plane's row bounds |mu_i| by the cone, |mu_i| <= "

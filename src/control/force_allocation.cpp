@@ -216,6 +216,12 @@ void ForceAllocation::solve(const Mat3& R0, const Vec6& b) {
   solve_qp();
 }
 
+void ForceAllocation::solve(const Mat3& R0, const Vec6& b, double margin) {
+  bi_ = b_.array() + margin;
+  solve(R0, b);
+  bi_ = b_;
+}
+
 void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref) {
   const SolveTimes::Timer timer(times_);
   b0_ = F;

@@ -78,6 +78,10 @@ class ForceAllocation {
   // Order 0: the QP at R_0 (its columns R_0 e_j) and the wrench b = [F_b; M_d] (19.1).
   // Throws ControlSingularity when the solver stops at its iteration limit.
   void solve(const Mat3& R0, const Vec6& b);
+  // The same QP with every bound raised by margin ≥ 0, so that its solution, where it is
+  // not softened, is at least margin inside each: the barrier's start where the vertical
+  // link forces are not inside a plane's row (docs/model.md (19.14)).
+  void solve(const Mat3& R0, const Vec6& b, double margin);
   // Order k ≥ 1 (after orders 0 … k − 1): coefficient k of R_0 and of b (19.9).
   void derive(int k, const Mat3& Rk, const Vec6& bk);
   // The point load's: at order 0 with F_d and the reference μ_ref (3n), then coefficient
@@ -116,6 +120,12 @@ class ForceAllocation {
   // Inequality r's link, constant inertial normal w and bound b: w·μ_i ≥ b (19.2)–(19.5).
   int link(int r) const { return link_[static_cast<std::size_t>(r)]; }
   const Vec3& normal(int r) const { return w_[static_cast<std::size_t>(r)]; }
+  // Whether inequality r is a plane's (19.21), and its part n constant in the variables'
+  // frame (zero for the bounds (19.2)–(19.5)): its row is n + R_0ᵀw.
+  bool plane(int r) const { return r >= first_plane_; }
+  Vec3 plane_normal(int r) const {
+    return plane(r) ? plane_n_[static_cast<std::size_t>(r - first_plane_)] : Vec3::Zero();
+  }
   double bound(int r) const { return b_(r); }
 
  private:

@@ -198,7 +198,8 @@ class RigidBodyKernel final : public LawKernel {
       std::vector<double> l(n);
       for (std::size_t i = 0; i < n; ++i) l[i] = model.l(i);
       if (config.allocation.barrier > 0.0)
-        barrier_.emplace(rho, config.allocation, link_ceilings(model));  // (19.10)
+        barrier_.emplace(rho, config.allocation, link_ceilings(model),
+                         separation_rows(rho, rho, l, config.allocation));  // (19.10)
       else
         allocation_.emplace(rho, config.allocation, link_ceilings(model),
                             separation_rows(rho, rho, l, config.allocation));
