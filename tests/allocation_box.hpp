@@ -87,7 +87,7 @@ inline double kkt_residual(const detail::ForceAllocation& alloc, const Eigen::Ve
 }
 
 // The barrier's conditions (19.11) at its last solve, for the wrench b at R_0 where the
-// law gave `out`: the largest of the stationarity G μ̄ + a − Pᵀλ − Σ_j (τ/(2 r_j)) c_j
+// law gave `out` (a point load's: b = F_d, R_0 = I): the largest of the stationarity G μ̄ + a − Pᵀλ − Σ_j (τ/(2 r_j)) c_j
 // relative to the size of its terms and of P μ̄ − b relative to |b|; the least slack
 // r_j = c_j·μ̄_i − b_j of the rows `counted(j)` and how many of all are not above 0; and
 // the largest |q_id + R_0 μ̄_i/|μ̄_i|| against the law's q_id.
@@ -95,9 +95,8 @@ struct BarrierCheck {
   double residual = 0.0, least_slack = 1e300, q_d = 0.0;
   int outside = 0;
 };
-template <class Counted>
-BarrierCheck barrier_check(const detail::BarrierAllocation& alloc,
-                           const detail::ForceAllocation::Vec6& b, const Mat3& R0,
+template <class Barrier, class Wrench, class Counted>
+BarrierCheck barrier_check(const Barrier& alloc, const Wrench& b, const Mat3& R0,
                            const ControlOutput& out, Counted&& counted) {
   BarrierCheck check;
   const Eigen::MatrixXd P = alloc.qp().Ce();
@@ -113,8 +112,8 @@ BarrierCheck barrier_check(const detail::BarrierAllocation& alloc,
     check.outside += !(r > 0.0);
   }
   check.residual = std::max(stat.lpNorm<Eigen::Infinity>() / scale,
-                            (P * mu_bar - b).lpNorm<Eigen::Infinity>() /
-                                std::max(1.0, b.lpNorm<Eigen::Infinity>()));
+                            (P * mu_bar - b).template lpNorm<Eigen::Infinity>() /
+                                std::max(1.0, b.template lpNorm<Eigen::Infinity>()));
   for (std::size_t i = 0; i < out.vehicles.size(); ++i) {
     const Vec3 m = R0 * Vec3(mu_bar.segment<3>(3 * static_cast<Eigen::Index>(i)));
     check.q_d = std::max(check.q_d, (out.vehicles[i].q_d + m.normalized()).norm());

@@ -271,4 +271,40 @@ void around_instants(const Model& model, GeometricController& loop, GeometricCon
   }
 }
 
+// The feedforward of the law c with an allocation (§19) against finite differences:
+// ω_id, ω̇_id, Ω_ci, Ω̇_ci of the full law along the closed loop of its simplified model
+// from x0 (rkmk4 at h = 5e-5 s, Δ = 1e-4 s: truncation Δ⁴-small and the integrator's error
+// below it), at the instants t0 = j·every, j = 1 … count, those for which take(same, n)
+// holds, n the inequalities in effect (alloc_active) at t0 − 5 ms and `same` whether that
+// held throughout t0 ± 5 ms. The largest relative difference, the instants checked and
+// those with a bound in effect.
+struct AllocationFeedforward {
+  int checked = 0, binding = 0;
+  double worst = 0.0;
+};
+template <class Take>
+AllocationFeedforward allocation_feedforward(const Model& model, ControllerConfig c,
+                                             std::shared_ptr<const Reference> reference,
+                                             const State& x0, double every, int count,
+                                             Take&& take) {
+  c.model = AttitudeModel::simplified;
+  ControllerConfig c_full = c;
+  c_full.model = AttitudeModel::full;
+  GeometricController loop(model, c, reference), full(model, c_full, reference);
+  const int per_delta = 2, window = 100;
+  const double h = 5e-5, delta = per_delta * h;
+  AllocationFeedforward r;
+  around_instants(model, loop, full, x0, h, per_delta, window,
+                  static_cast<int>(std::lround(every / h)), count,
+                  [](const State&, const ControlOutput& o) { return std::vector<int>{o.alloc_active}; },
+                  [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>& n) {
+                    if (!take(same, n[0])) return;
+                    ++r.checked;
+                    r.binding += n[0] > 0;
+                    for (std::size_t i = 0; i < out[0].vehicles.size(); ++i)
+                      r.worst = std::max(r.worst, feedforward_differences(out, i, delta).largest());
+                  });
+  return r;
+}
+
 }  // namespace multilift::testing

@@ -99,4 +99,13 @@ TEST(NoAllocation, SimulatorStepsUnderTheGeometricController) {
       "rigid-box-n4-cables-tilt-qp",
       {"controller.allocation.tension.min=2.3", "controller.allocation.max_angle=30",
        "controller.allocation.barrier=0.03"});
+  // The point load's barrier (§19, "The barrier on the point load"), tautness binding in
+  // effect on the inertial formation from its start, and with the planes (19.22).
+  expect_simulator_allocates_nothing(
+      "paper-inertial-n4",
+      {"controller.allocation={method: qp, tension: {min: 0.5}, max_angle: 75, barrier: 0.01}"});
+  expect_simulator_allocates_nothing(
+      "paper-relative-n4-qp",
+      {"controller.allocation={method: qp, tension: {min: 0.5}, max_angle: 75, barrier: 0.01, "
+       "separation: 0.6}"});
 }

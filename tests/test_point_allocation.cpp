@@ -4,7 +4,9 @@
 // computed here from (17)–(19) on their own; the KKT sensitivity (19.17) gives the
 // derivatives of the QP's solution where the active set holds, and the law's feedforward
 // built on them matches finite differences along its closed loop; tension.min keeps the
-// desired link forces taut where the formation's dip below it.
+// desired link forces taut where the formation's dip below it. With a barrier (19.10) in
+// place of the inequalities the solution meets its own conditions strictly inside every
+// bound, within O(τ) of the QP's, and the feedforward matches at every instant.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +15,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "../src/control/barrier_allocation.hpp"
 #include "../src/control/force_allocation.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/reference/reference.hpp"
@@ -468,4 +471,99 @@ TEST(PointAllocation, SoftenedSensitivityMatchesFiniteDifferences) {
   std::printf("%d softened points checked, largest relative difference %.2e\n", checked, worst);
   EXPECT_GE(checked, 5);
   EXPECT_LT(worst, 1e-7);
+}
+
+constexpr double kBarrierTmin = 0.5, kBarrierAngle = 75.0;
+
+// The barrier (19.10) on the point load (19.16): the paper's team in the inertial
+// formation (21) (q_id at 30°, whose forces can push, so that tautness binds again and
+// again) on its trajectory from its start, with tension.min 0.5 N and a cone of 75° (F_d's
+// upward component starts at 2.2 N, so 4 T_min must stay below it for any link forces to
+// lie strictly inside), τ = 1e-2 N²: at every 5th step of 2 s, the conditions (19.11) of
+// the problem rebuilt here with the forces of (21) as its reference (a = −μ_ref): stationarity
+// relative to the size of its terms and Σ μ_i = F_d relative to |F_d|, within 1e-9 (Newton
+// stops at 1e-12, as for the rigid body); every slack above 0, so that every desired link
+// force takes more than T_min upward; and the law's q_id that solution's −μ_id/|μ_id|
+// (1e-12). The QP of the same bounds binds at some of those updates, and there the
+// distance between the two falls as τ: at every 10th step, between τ = 1e-3 and 1e-4 its
+// local order
+// log₁₀(d(1e-3)/d(1e-4)) is within 0.15 of 1 where m, the least multiplier of an active
+// bound and slack of an inactive one, is at least 0.1 N (the second-order term moves it
+// by about τ/m² = 0.1, as for the rigid body's DistanceToTheQpIsOfOrderTau).
+TEST(PointAllocation, BarrierMeetsItsOptimalityConditionsStrictlyInsideTheBounds) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  ControllerConfig c = with_qp(inertial_fixed(), kBarrierTmin, kBarrierAngle);
+  c.allocation.barrier = 1e-2;
+  GeometricController law(model, c, reference);
+  ClosedLoop closed(model, law);
+  auto integ = make_integrator("rkmk4", model.space_ptr());
+  State x = paper_initial_state(4);
+  const double h = 1e-3;
+  ControlOutput out;
+  int updates = 0, binding = 0, strict = 0;
+  double worst = 0.0, least_slack = 1e300, worst_order = 0.0;
+  for (int k = 0; k <= 2000; ++k) {
+    if (k % 5 == 0) {
+      law.compute(k * h, x, out);
+      const Eigen::VectorXd ref = inertial_forces(c, out.F_d);
+      detail::PointBarrierAllocation alloc(4, c.allocation, {});
+      alloc.solve(out.F_d, ref);
+      const BarrierCheck check =
+          barrier_check(alloc, out.F_d, Mat3::Identity(), out, [](int) { return true; });
+      least_slack = std::min(least_slack, check.least_slack);
+      worst = std::max(worst, check.residual);
+      EXPECT_EQ(check.outside, 0) << k;
+      EXPECT_LT(check.q_d, 1e-12) << k;
+      ForceAllocation qp(4, c.allocation, {});
+      qp.solve(out.F_d, ref);
+      binding += !qp.active().empty();
+      const Eigen::VectorXd slack = qp.Ci() * qp.mu_bar(0) - qp.bi();
+      double m = 1e300;
+      for (int j = 0; j < qp.inequalities(); ++j) {
+        const bool active = std::find(qp.active().begin(), qp.active().end(), j) != qp.active().end();
+        m = std::min(m, active ? qp.mu()(j) : slack(j));
+      }
+      if (k % 10 == 0 && !qp.active().empty() && !qp.softened() && m >= 0.1) {
+        double d[2];
+        for (int e = 0; e < 2; ++e) {
+          AllocationConfig a = c.allocation;
+          a.barrier = e == 0 ? 1e-3 : 1e-4;
+          detail::PointBarrierAllocation fine(4, a, {});
+          fine.solve(out.F_d, ref);
+          d[e] = (fine.mu_bar(0) - qp.mu_bar(0)).norm();
+        }
+        worst_order = std::max(worst_order, std::abs(std::log10(d[0] / d[1]) - 1.0));
+        ++strict;
+      }
+      ++updates;
+    }
+    integ->step(k * h, h, x, closed);
+  }
+  std::printf("%d updates, %d where the QP binds; largest residual %.2e, least slack %.3e N; "
+              "%d states of strict complementarity, largest |order - 1| %.3f\n",
+              updates, binding, worst, least_slack, strict, worst_order);
+  EXPECT_GE(binding, 10);  // the bounds bind: the test means something
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GE(strict, 3);
+  EXPECT_LT(worst_order, 0.15);
+}
+
+// The point load's barrier in the loop: ω_id, ω̇_id, Ω_ci, Ω̇_ci against 4th-order central
+// differences of q_id, ω_id, R_ci, Ω_ci along the law's own closed loop (the simplified
+// model, b_1i turning) of the inertial formation from the paper's start with the bounds
+// above, at every instant t0 = 0.1, 0.2, … 3 s: the barrier's solution is smooth, so none
+// is left out for an active set that changes (allocation_feedforward: Δ = 1e-4 s at
+// h = 5e-5 s). The bound is 1e-6 relative.
+TEST(PointAllocation, BarrierFeedforwardMatchesFiniteDifferencesAtEveryInstant) {
+  ControllerConfig c = with_qp(inertial_fixed(), kBarrierTmin, kBarrierAngle);
+  c.allocation.barrier = 1e-2;
+  const AllocationFeedforward r =
+      allocation_feedforward(paper_model(4), c, std::shared_ptr<const Reference>(paper_reference()),
+                             paper_initial_state(4), 0.1, 30, [](bool, int) { return true; });
+  std::printf("%d instants checked (%d with a bound in effect), largest relative difference "
+              "%.2e\n", r.checked, r.binding, r.worst);
+  EXPECT_EQ(r.checked, 30);
+  EXPECT_GE(r.binding, 10);
+  EXPECT_LT(r.worst, 1e-6);
 }

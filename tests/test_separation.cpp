@@ -79,7 +79,6 @@ double least_along(const Model& model, GeometricController& law, State x, double
 // t0 ± 5 ms; with the barrier, smooth, every one (`binding` counts those with a bound in
 // effect).
 double box_feedforward(double tau, int& checked, int& binding) {
-  const Model model = box();
   auto reference = std::shared_ptr<const Reference>(std::make_shared<HoverReference>(Vec3::Zero()));
   ControllerConfig c;
   c.formation = Formation::rigid_body;
@@ -88,24 +87,12 @@ double box_feedforward(double tau, int& checked, int& binding) {
   c.has_allocation = true;
   c.allocation = bounded(0.6);
   c.allocation.barrier = tau;
-  c.model = AttitudeModel::simplified;
-  ControllerConfig c_full = c;
-  c_full.model = AttitudeModel::full;
-  GeometricController loop(model, c, reference), full(model, c_full, reference);
-  const int per_delta = 2, window = 100;
-  const double h = 5e-5, delta = per_delta * h;
-  double worst = 0.0;
-  around_instants(model, loop, full, State(model.space_ptr()), h, per_delta, window,
-                  static_cast<int>(std::lround(0.5 / h)), 6,
-                  [](const State&, const ControlOutput& o) { return std::vector<int>{o.alloc_active}; },
-                  [&](const std::vector<ControlOutput>& out, bool same, const std::vector<int>& n) {
-                    if (tau == 0.0 && (!same || n[0] == 0)) return;
-                    ++checked;
-                    binding += n[0] > 0;
-                    for (std::size_t i = 0; i < 4; ++i)
-                      worst = std::max(worst, feedforward_differences(out, i, delta).largest());
-                  });
-  return worst;
+  const Model model = box();
+  const AllocationFeedforward r =
+      allocation_feedforward(model, c, reference, State(model.space_ptr()), 0.5, 6,
+                             [&](bool same, int n) { return tau > 0.0 || (same && n > 0); });
+  checked = r.checked, binding = r.binding;
+  return r.worst;
 }
 
 }  // namespace

@@ -18,6 +18,11 @@ namespace {
 // sensitivity (19.13) needs; the steps converge quadratically near the solution, so
 // the last one usually leaves 1e-15.
 constexpr double tolerance = 1e-12;
+// Where no step lowers the residual any more and it is within this of its terms' size,
+// rounding is what is left: near a binding bound the barrier's terms τ/(2 r_j) c_j carry
+// the rounding of the small slack r_j = c_j·μ_i − b_j, up to 1e-16 |b_j|/r_j relative,
+// which at small τ reaches the tolerance above. The point is taken.
+constexpr double rounding_floor = 1e-10;
 constexpr int max_iterations = 100;
 // Backtracking on the residual's norm (Boyd & Vandenberghe, Algorithm 10.2): accept t
 // when |r(x + tΔx)| ≤ (1 − α t)|r(x)|, else halve t.
@@ -27,27 +32,45 @@ constexpr double alpha = 0.01, beta = 0.5;
 constexpr double upward_margin = 1.0;
 }  // namespace
 
-BarrierAllocation::BarrierAllocation(const std::vector<Vec3>& rho, const AllocationConfig& config,
-                                     const std::vector<double>& ceiling,
-                                     const std::vector<SeparationRow>& planes)
+template <>
+Barrier<6>::Barrier(const std::vector<Vec3>& rho, const AllocationConfig& config,
+                    const std::vector<double>& ceiling, const std::vector<SeparationRow>& planes)
     : n_(rho.size()),
       nv_(static_cast<int>(3 * rho.size())),
       g_(1.0 + config.smoothing),
       smoothing_(config.smoothing),
       half_tau_(0.5 * config.barrier),
       qp_(rho, config, ceiling, planes) {
-  if (!(config.barrier > 0.0))
-    throw SpecError("controller.allocation.barrier",
-                    "the barrier allocation needs tau > 0, found " + number_text(config.barrier));
-  mi_ = qp_.inequalities();
-  rows_of_.assign(n_, {});
-  for (int j = 0; j < mi_; ++j) rows_of_[static_cast<std::size_t>(qp_.link(j))].push_back(j);
   for (std::size_t i = 0; i < n_; ++i) {
     Eigen::Matrix<double, 6, 3> Pi;
     Pi.topRows<3>().setIdentity();
     Pi.bottomRows<3>() = hat(rho[i]);
     Pi_.push_back(Pi);
   }
+  init(config);
+}
+
+template <>
+Barrier<3>::Barrier(std::size_t n, const AllocationConfig& config,
+                    const std::vector<double>& ceiling, const std::vector<SeparationRow>& planes)
+    : n_(n),
+      nv_(static_cast<int>(3 * n)),
+      g_(1.0 + config.smoothing),
+      smoothing_(config.smoothing),
+      half_tau_(0.5 * config.barrier),
+      qp_(n, config, ceiling, planes) {
+  Pi_.assign(n_, Mat3::Identity());  // Σ μ_i = F_d (19.16)
+  init(config);
+}
+
+template <int M>
+void Barrier<M>::init(const AllocationConfig& config) {
+  if (!(config.barrier > 0.0))
+    throw SpecError("controller.allocation.barrier",
+                    "the barrier allocation needs tau > 0, found " + number_text(config.barrier));
+  mi_ = qp_.inequalities();
+  rows_of_.assign(n_, {});
+  for (int j = 0; j < mi_; ++j) rows_of_[static_cast<std::size_t>(qp_.link(j))].push_back(j);
   // The vertical link forces −u_i e3 (inertial) meet (19.2)–(19.5) strictly: u_i between
   // T_min and the ceiling, and inside the cone (h_j·μ_i = 0 < κ u_i). A plane's row
   // (19.21) they meet only where the load's attitude allows (inside()).
@@ -74,7 +97,8 @@ BarrierAllocation::BarrierAllocation(const std::vector<Vec3>& rho, const Allocat
   xk_ = Eigen::VectorXd::Zero(nv_);
 }
 
-int BarrierAllocation::active_count() const {
+template <int M>
+int Barrier<M>::active_count() const {
   const double near = std::sqrt(half_tau_);
   int count = 0;
   for (int j = 0; j < mi_; ++j) count += r_[static_cast<std::size_t>(j)][0] <= near;
@@ -85,7 +109,8 @@ int BarrierAllocation::active_count() const {
 //   G μ̄ + a − (τ/2) Σ_j c_j / r_j,
 // and with newton its Hessian H = G + (τ/2) Σ_j c_j c_jᵀ / r_j², block diagonal over the
 // links, and S = P H⁻¹ Pᵀ = Σ_i P_i H_i⁻¹ P_iᵀ factorised (19.12).
-bool BarrierAllocation::evaluate(const Eigen::VectorXd& x, bool newton) {
+template <int M>
+bool Barrier<M>::evaluate(const Eigen::VectorXd& x, bool newton) {
   for (int j = 0; j < mi_; ++j) {
     const auto s = static_cast<std::size_t>(j);
     const double r = c_[s][0].dot(x.segment<3>(3 * qp_.link(j))) - qp_.bound(j);
@@ -99,7 +124,7 @@ bool BarrierAllocation::evaluate(const Eigen::VectorXd& x, bool newton) {
     grad_.segment<3>(3 * qp_.link(j)) -= half_tau_ * inv_[s][0] * c_[s][0];
   }
   if (!newton) return true;
-  Mat6 S = Mat6::Zero();
+  MatM S = MatM::Zero();
   for (std::size_t i = 0; i < n_; ++i) {
     Mat3 H = g_ * Mat3::Identity();
     for (int j : rows_of_[i]) {
@@ -115,9 +140,10 @@ bool BarrierAllocation::evaluate(const Eigen::VectorXd& x, bool newton) {
 
 // |r(x, λ)|² of (19.11): the gradient less Pᵀλ, and P μ̄ − b; sets done when both parts
 // are within tolerance of their terms' size.
-double BarrierAllocation::residual(const Eigen::VectorXd& x, const Vec6& lambda, const Vec6& b,
-                                   bool& done) const {
-  Vec6 primal = -b;
+template <int M>
+double Barrier<M>::residual(const Eigen::VectorXd& x, const VecM& lambda, const VecM& b,
+                           bool& done, double* relative) const {
+  VecM primal = -b;
   double dual2 = 0.0, dual_max = 0.0, size = 1.0 + std::abs(g_) * x.lpNorm<Eigen::Infinity>() +
                                               a_.lpNorm<Eigen::Infinity>();
   for (std::size_t i = 0; i < n_; ++i) {
@@ -131,8 +157,10 @@ double BarrierAllocation::residual(const Eigen::VectorXd& x, const Vec6& lambda,
   }
   for (int j = 0; j < mi_; ++j)
     size = std::max(size, 1.0 + half_tau_ * inv_[static_cast<std::size_t>(j)][0]);
-  done = dual_max <= tolerance * size &&
-         primal.lpNorm<Eigen::Infinity>() <= tolerance * (1.0 + b.lpNorm<Eigen::Infinity>());
+  const double wrench = primal.template lpNorm<Eigen::Infinity>() /
+                        (1.0 + b.template lpNorm<Eigen::Infinity>());
+  done = dual_max <= tolerance * size && wrench <= tolerance;
+  if (relative) *relative = std::max(dual_max / size, wrench);
   return std::sqrt(dual2 + primal.squaredNorm());
 }
 
@@ -141,7 +169,8 @@ double BarrierAllocation::residual(const Eigen::VectorXd& x, const Vec6& lambda,
 // r_j(θ) = r_j(x) + θ (r_j(x_c) − r_j(x)). x_c is strictly inside (19.2)–(19.5) whatever
 // R_0; a plane's row it may not be (a link that must lean out, or a tilted load), and
 // then x is left alone and the result is false.
-bool BarrierAllocation::inside(Eigen::VectorXd& x, const Mat3& R0, double sigma) const {
+template <int M>
+bool Barrier<M>::inside(Eigen::VectorXd& x, const Mat3& R0, double sigma) const {
   const Vec3 down = R0.row(2).transpose();  // R_0ᵀe3
   double theta = 0.0;
   for (int j = 0; j < mi_; ++j) {
@@ -171,29 +200,38 @@ bool BarrierAllocation::inside(Eigen::VectorXd& x, const Mat3& R0, double sigma)
 //   H Δx − Pᵀλ⁺ = −∇,   P Δx = b − P μ̄
 // through S λ⁺ = b − P μ̄ + P H⁻¹ ∇ and Δx = H⁻¹(Pᵀλ⁺ − ∇); once a full step is taken the
 // wrench holds and the method is Newton's on the equality-constrained problem (§10.2).
-bool BarrierAllocation::newton(Vec6& lambda, const Vec6& b) {
+template <int M>
+bool Barrier<M>::newton(VecM& lambda, const VecM& b) {
   if (!evaluate(xk_, true)) return false;
   bool done = false;
-  double norm = residual(xk_, lambda, b, done);
+  double relative = 0.0;  // of xk_: the residual's parts over their terms' size
+  double norm = residual(xk_, lambda, b, done, &relative);
+  // Stopped short of the tolerance: at the rounding floor the point is taken.
+  const auto at_floor = [&] {
+    if (!(relative <= rounding_floor)) return false;
+    evaluate(xk_, true);
+    return true;
+  };
   // Once within tolerance, one more full step (the polish): near the solution Newton's
   // method squares the error, so it leaves rounding alone. The derivatives (19.13) are
   // taken at this point with a Newton matrix whose curvature grows as 1/r_j², so an
   // error left in μ̄ comes back in them amplified.
   bool polished = false;
   for (iterations_ = 0; !(done && polished); ++iterations_) {
-    if (iterations_ == max_iterations || S_.info() != Eigen::Success) return false;
+    if (S_.info() != Eigen::Success) return false;
+    if (iterations_ == max_iterations) return at_floor();
     const bool polishing = done;
-    Vec6 rhs = b;
+    VecM rhs = b;
     for (std::size_t i = 0; i < n_; ++i) {
       const auto at = 3 * static_cast<Eigen::Index>(i);
       rhs += Pi_[i] * (Hinv_[i] * grad_.segment<3>(at) - xk_.segment<3>(at));
     }
-    const Vec6 next = S_.solve(rhs);
+    const VecM next = S_.solve(rhs);
     for (std::size_t i = 0; i < n_; ++i) {
       const auto at = 3 * static_cast<Eigen::Index>(i);
       dx_.segment<3>(at) = Hinv_[i] * (Pi_[i].transpose() * next - grad_.segment<3>(at));
     }
-    const Vec6 dl = next - lambda;
+    const VecM dl = next - lambda;
     double t = 1.0, trial_norm = 0.0;
     for (;;) {
       trial_ = xk_ + t * dx_;
@@ -210,37 +248,65 @@ bool BarrierAllocation::newton(Vec6& lambda, const Vec6& b) {
         return true;
       }
       t *= beta;
-      if (t < 1e-14) return false;
+      if (t < 1e-14) return at_floor();
     }
     xk_ = trial_;
     lambda += t * dl;
     norm = trial_norm;
     evaluate(xk_, true);  // the Newton matrix at the new point, for the next step or (19.13)
-    residual(xk_, lambda, b, done);
+    residual(xk_, lambda, b, done, &relative);
     polished = polishing;
   }
   return true;
 }
 
-void BarrierAllocation::solve(const Mat3& R0, const Vec6& b) {
+template <>
+void Barrier<6>::solve(const Mat3& R0, const Vec6& b) {
   const SolveTimes::Timer timer(times_);
+  // (19.10) a = −s μ̄_prev, as in (19.1).
+  if (has_previous_ && smoothing_ > 0.0) a_ = -smoothing_ * x_.col(0);
+  solve_at(R0, b, [&](double margin) {
+    if (margin > 0.0)
+      qp_.solve(R0, b, margin);
+    else
+      qp_.solve(R0, b);
+  });
+}
+
+template <>
+void Barrier<3>::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref) {
+  const SolveTimes::Timer timer(times_);
+  // (19.16) a = −μ_ref − s μ_prev: the objective |μ − μ_ref|² + s|μ − μ_prev|².
+  a_ = -ref;
+  if (has_previous_ && smoothing_ > 0.0) a_ -= smoothing_ * x_.col(0);
+  solve_at(Mat3::Identity(), F, [&](double margin) {
+    if (margin > 0.0)
+      qp_.solve(F, ref, margin);
+    else
+      qp_.solve(F, ref);
+  });
+}
+
+// (19.10) at order 0: the rows at R_0, then Newton's method (19.12) from the last
+// solution or the QP's, pushed inside (19.14).
+template <int M>
+template <class QpStart>
+void Barrier<M>::solve_at(const Mat3& R0, const VecM& b, QpStart&& qp_start) {
   for (int j = 0; j < mi_; ++j) {  // (19.2)–(19.5) R_0ᵀw; a plane's (19.21) n + R_0ᵀw
     c_[static_cast<std::size_t>(j)][0] = R0.transpose() * qp_.normal(j);
     if (qp_.plane(j)) c_[static_cast<std::size_t>(j)][0] += qp_.plane_normal(j);
   }
-  // (19.10) a = −s μ̄_prev, as in (19.1).
-  if (has_previous_ && smoothing_ > 0.0) a_ = -smoothing_ * x_.col(0);
   // A slack the start keeps, about what the barrier leaves a binding bound (τ/(2μ_j),
   // μ_j of the size of the wrench).
-  const double sigma = half_tau_ / (1.0 + b.lpNorm<Eigen::Infinity>());
-  Vec6 lambda = lambda_.col(0);
+  const double sigma = half_tau_ / (1.0 + b.template lpNorm<Eigen::Infinity>());
+  VecM lambda = lambda_.col(0);
   bool converged = false;
   if (has_previous_) {  // the last solution, pushed inside the bounds at R_0
     xk_ = x_.col(0);
     converged = inside(xk_, R0, sigma) && newton(lambda, b);
   }
   if (!converged) {  // the QP's solution pushed inside
-    qp_.solve(R0, b);
+    qp_start(0.0);
     if (qp_.softened())
       throw ControlSingularity(
           "the barrier force allocation (docs/model.md (19.10)): no link forces within the "
@@ -250,7 +316,7 @@ void BarrierAllocation::solve(const Mat3& R0, const Vec6& b) {
     if (!inside(xk_, R0, sigma)) {
       // A plane's row the vertical links do not meet: the QP with every bound raised by
       // σ gives a point σ inside them all (19.14).
-      qp_.solve(R0, b, sigma);
+      qp_start(sigma);
       if (qp_.softened())
         throw ControlSingularity(
             "the barrier force allocation (docs/model.md (19.14)): no link forces inside "
@@ -272,17 +338,34 @@ void BarrierAllocation::solve(const Mat3& R0, const Vec6& b) {
 // (19.13) Coefficient k: the residual (19.11) is linear in the unknown x_k, λ_k, through
 // the Newton matrix at the solution. Its coefficient k with x_k = λ_k = 0 is
 //   R_k = −(τ/2) Σ_j (c_j/r_j)_k|_{x_k=0},  (1/r)_k = −(1/r_0) Σ_{m=1..k} r_m (1/r)_{k−m},
-// (a is held, G and b_j constant), so H x_k − Pᵀλ_k = −R_k and P x_k = b_k:
+// (a is held, G and b_j constant; a point load's R_k adds a_k = −μ_ref,k, its rows are
+// constant), so H x_k − Pᵀλ_k = −R_k and P x_k = b_k:
 //   S λ_k = b_k + P H⁻¹ R_k,   x_k = H⁻¹ (Pᵀλ_k − R_k).
-void BarrierAllocation::derive(int k, const Mat3& Rk, const Vec6& bk) {
-  grad_.setZero();  // R_k
+template <>
+void Barrier<6>::derive(int k, const Mat3& Rk, const Vec6& bk) {
+  derive_at(k, &Rk, bk, nullptr);
+}
+
+// (19.17): a_k = −μ_ref,k (μ_prev held), into the scratch vector trial_.
+template <>
+void Barrier<3>::derive(int k, const Vec3& Fk, const Eigen::Ref<const Eigen::VectorXd>& ref_k) {
+  trial_ = -ref_k;
+  derive_at(k, nullptr, Fk, &trial_);
+}
+
+template <int M>
+void Barrier<M>::derive_at(int k, const Mat3* Rk, const VecM& bk, const Eigen::VectorXd* a_k) {
+  if (a_k)  // R_k
+    grad_ = *a_k;
+  else
+    grad_.setZero();
   for (int j = 0; j < mi_; ++j) {
     const auto s = static_cast<std::size_t>(j);
     const int at = 3 * qp_.link(j);
     auto& c = c_[s];
     auto& r = r_[s];
     auto& inv = inv_[s];
-    c[k] = Rk.transpose() * qp_.normal(j);
+    c[k] = Rk ? Vec3(Rk->transpose() * qp_.normal(j)) : Vec3(Vec3::Zero());
     double rk = 0.0;
     for (int m = 1; m <= k; ++m) rk += c[m].dot(x_.col(k - m).segment<3>(at));
     r[k] = rk;
@@ -292,10 +375,10 @@ void BarrierAllocation::derive(int k, const Mat3& Rk, const Vec6& bk) {
     for (int m = 1; m <= k; ++m) cr += inv[k - m] * c[m];
     grad_.segment<3>(at) -= half_tau_ * cr;
   }
-  Vec6 rhs = bk;
+  VecM rhs = bk;
   for (std::size_t i = 0; i < n_; ++i)
     rhs += Pi_[i] * (Hinv_[i] * grad_.segment<3>(3 * static_cast<Eigen::Index>(i)));
-  const Vec6 lk = S_.solve(rhs);
+  const VecM lk = S_.solve(rhs);
   lambda_.col(k) = lk;
   for (std::size_t i = 0; i < n_; ++i) {
     const auto at = 3 * static_cast<Eigen::Index>(i);
@@ -312,5 +395,8 @@ void BarrierAllocation::derive(int k, const Mat3& Rk, const Vec6& bk) {
     inv[k] = -inv[0] * sum;
   }
 }
+
+template class Barrier<6>;
+template class Barrier<3>;
 
 }  // namespace multilift::detail

@@ -1,16 +1,19 @@
 #pragma once
-// The rigid-body controller's force allocation with a logarithmic barrier in place of the
-// QP's inequalities (docs/model.md §19, (19.10)–(19.15)): the link forces μ̄ (body frame)
-// that minimise Σ|μ̄_i|² + s|μ̄ − μ̄_prev|² − τ Σ_j log(c_j·μ̄ − b_j) on P μ̄ = b. Its
-// solution is a smooth function of (R_0, F_d, M_d), strictly inside every bound
-// (19.2)–(19.5) and separation plane (19.21), within O(τ) of the QP's. At order 0 a damped Newton method with an
-// infeasible start solves it (Boyd & Vandenberghe, Convex Optimization, §10.3, the
-// centring step of §11.3 at the fixed weight τ); its Taylor coefficients along the law's
-// jets follow by the implicit function theorem, each order one solve with the Newton
-// matrix at the solution (19.13).
+// The force allocation with a logarithmic barrier in place of the QP's inequalities
+// (docs/model.md §19, (19.10)–(19.15)): the link forces that minimise the QP's objective
+// − τ Σ_j log(c_j·μ_i − b_j) on its equalities. For a rigid body (M = 6) the body-frame
+// μ̄ of least Σ|μ̄_i|² + s|μ̄ − μ̄_prev|² with P μ̄ = b, a smooth function of (R_0, F_d,
+// M_d); for a point load (M = 3) the inertial μ of least Σ|μ_i − μ_ref,i|² +
+// s|μ − μ_prev|² with Σ μ_i = F_d (19.16), a smooth function of (F_d, μ_ref). Either is
+// strictly inside every bound (19.2)–(19.5) and separation plane (19.21), (19.22),
+// within O(τ) of the QP's. At order 0 a damped Newton method with an infeasible start
+// solves it (Boyd & Vandenberghe, Convex Optimization, §10.3, the centring step of §11.3
+// at the fixed weight τ); its Taylor coefficients along the law's jets follow by the
+// implicit function theorem, each order one solve with the Newton matrix at the solution
+// (19.13).
 //
 // The Newton matrix is block diagonal over the links (every inequality bears on one link
-// force), so the equality-constrained step goes through the 6 × 6 Schur complement
+// force), so the equality-constrained step goes through the M × M Schur complement
 // S = P H⁻¹ Pᵀ, with 3 × 3 blocks H_i: everything has a fixed size or is sized when the
 // allocation is made, and solve() and derive() allocate nothing.
 #include <array>
@@ -23,23 +26,32 @@
 
 namespace multilift::detail {
 
-class BarrierAllocation {
+template <int M>
+class Barrier {
+  static_assert(M == 6 || M == 3);
+
  public:
   using Vec6 = ForceAllocation::Vec6;
-  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  using VecM = Eigen::Matrix<double, M, 1>;
+  using MatM = Eigen::Matrix<double, M, M>;
   static constexpr int max_order = ForceAllocation::max_order;
 
-  // As ForceAllocation's, the planes (19.21) included; config.barrier is τ > 0.
-  BarrierAllocation(const std::vector<Vec3>& rho, const AllocationConfig& config,
-                    const std::vector<double>& ceiling,
-                    const std::vector<SeparationRow>& planes = {});
+  // M = 6: a rigid body's, as ForceAllocation's, the planes (19.21) included; M = 3: a
+  // point load's n links, as ForceAllocation's (19.16). config.barrier is τ > 0.
+  Barrier(const std::vector<Vec3>& rho, const AllocationConfig& config,
+          const std::vector<double>& ceiling, const std::vector<SeparationRow>& planes = {});
+  Barrier(std::size_t n, const AllocationConfig& config, const std::vector<double>& ceiling,
+          const std::vector<SeparationRow>& planes = {});
 
-  // Order 0 at R_0 and the wrench b = [R_0ᵀF_d; M_d]. Throws ControlSingularity when no
+  // M = 6: order 0 at R_0 and the wrench b = [R_0ᵀF_d; M_d]; order k ≥ 1 (after orders
+  // 0 … k − 1) from coefficient k of R_0 and of b (19.13). M = 3: order 0 at F_d and the
+  // reference μ_ref (3n), then coefficient k of both. Throws ControlSingularity when no
   // link forces strictly inside the bounds give the wrench (the QP would soften it,
   // (19.6)), or when Newton's method does not converge.
   void solve(const Mat3& R0, const Vec6& b);
-  // Order k ≥ 1 (after orders 0 … k − 1): coefficient k of R_0 and of b (19.13).
   void derive(int k, const Mat3& Rk, const Vec6& bk);
+  void solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref);
+  void derive(int k, const Vec3& Fk, const Eigen::Ref<const Eigen::VectorXd>& ref_k);
   Eigen::Map<const Eigen::VectorXd> mu_bar(int k) const {
     return {x_.col(k).data(), static_cast<Eigen::Index>(nv_)};
   }
@@ -50,17 +62,19 @@ class BarrierAllocation {
   // The wall times of every solve() so far (summary.json's "allocation").
   const SolveTimes& times() const { return times_; }
   int active_count() const;
+  double slack() const { return 0.0; }  // never softened: it stops instead (19.10)
 
   // For tests of the conditions (19.11) at the last solve: the inequalities' rows c_j
-  // (body frame, link link(j)) and bounds, slacks r_j = c_j·μ̄_i − b_j and multipliers
-  // τ/(2 r_j), the equalities' multiplier λ, G = g I, a; the QP of the same bounds.
+  // (the variables' frame, link link(j)) and bounds, slacks r_j = c_j·μ_i − b_j and
+  // multipliers τ/(2 r_j), the equalities' multiplier λ, G = g I, a; the QP of the same
+  // bounds.
   int inequalities() const { return mi_; }
   int link(int j) const { return qp_.link(j); }
   const Vec3& row(int j) const { return c_[static_cast<std::size_t>(j)][0]; }
   double bound(int j) const { return qp_.bound(j); }
   double slack(int j) const { return r_[static_cast<std::size_t>(j)][0]; }
   double multiplier(int j) const { return half_tau_ * inv_[static_cast<std::size_t>(j)][0]; }
-  Vec6 lambda() const { return lambda_.col(0); }
+  VecM lambda() const { return lambda_.col(0); }
   double g() const { return g_; }
   double tau() const { return 2.0 * half_tau_; }
   const Eigen::VectorXd& a() const { return a_; }
@@ -68,6 +82,15 @@ class BarrierAllocation {
   const ForceAllocation& qp() const { return qp_; }
 
  private:
+  // What both constructors share, once qp_ is made; Pi_ is set by each.
+  void init(const AllocationConfig& config);
+  // Order 0 at R_0 (the identity for a point load) and b, with a_ set; `qp_start` solves
+  // the QP (with every bound raised by its argument) for the start.
+  template <class QpStart>
+  void solve_at(const Mat3& R0, const VecM& b, QpStart&& qp_start);
+  // Order k from the rows' coefficient Rk (null where they are constant) and b_k, with
+  // a_k the objective's linear term's coefficient k (null where it is held).
+  void derive_at(int k, const Mat3* Rk, const VecM& bk, const Eigen::VectorXd* a_k);
   // The slacks r_j, their reciprocals, the gradient (19.12) of the barrier objective at x
   // into grad_, and, with newton, H's blocks, their inverses and S's factor. False when x
   // is outside the barrier's domain (some r_j ≤ 0).
@@ -75,10 +98,12 @@ class BarrierAllocation {
   // x moved toward the point of vertical links until every slack is at least sigma
   // (19.14); false (x left alone) where that point is not strictly inside a plane's row.
   bool inside(Eigen::VectorXd& x, const Mat3& R0, double sigma) const;
-  // |r(x, λ)| of (19.11) with grad_ at x; done when it is within tolerance.
-  double residual(const Eigen::VectorXd& x, const Vec6& lambda, const Vec6& b, bool& done) const;
+  // |r(x, λ)| of (19.11) with grad_ at x; done when it is within tolerance; with
+  // `relative`, the larger of its parts over the size of their terms.
+  double residual(const Eigen::VectorXd& x, const VecM& lambda, const VecM& b, bool& done,
+                  double* relative = nullptr) const;
   // Damped Newton steps (19.12) from xk_ and lambda; false when they do not converge.
-  bool newton(Vec6& lambda, const Vec6& b);
+  bool newton(VecM& lambda, const VecM& b);
 
   std::size_t n_;
   int nv_ = 0, mi_ = 0;
@@ -87,17 +112,24 @@ class BarrierAllocation {
   int iterations_ = 0;
   ForceAllocation qp_;  // the bounds, and the QP whose solution starts the first solve
   std::vector<std::vector<int>> rows_of_;  // the inequalities of each link
-  std::vector<Eigen::Matrix<double, 6, 3>> Pi_;  // P's columns of link i, [I; ρ̂_i]
+  // P's columns of link i: [I; ρ̂_i] (M = 6), I (M = 3).
+  std::vector<Eigen::Matrix<double, M, 3>> Pi_;
   std::vector<double> upward_;  // the strictly feasible upward component of each link
-  // Per inequality j, coefficients 0..max_order: its row c_j = R_0ᵀw_j, slack r_j, 1/r_j.
+  // Per inequality j, coefficients 0..max_order: its row c_j = n_j + R_0ᵀw_j, slack r_j,
+  // 1/r_j.
   std::vector<std::array<Vec3, max_order + 1>> c_;
   std::vector<std::array<double, max_order + 1>> r_, inv_;
   std::vector<Mat3> Hinv_;
-  Eigen::LLT<Mat6> S_;
+  Eigen::LLT<MatM> S_;
   Eigen::MatrixXd x_;  // 3n × (max_order + 1): μ̄'s coefficients
-  Eigen::Matrix<double, 6, max_order + 1> lambda_;
+  Eigen::Matrix<double, M, max_order + 1> lambda_;
   Eigen::VectorXd a_, grad_, trial_, dx_, xk_;
   SolveTimes times_;
 };
+
+// The rigid body's (body-frame μ̄, the wrench's six equalities) and the point load's
+// (inertial μ, Σ μ_i = F_d).
+using BarrierAllocation = Barrier<6>;
+using PointBarrierAllocation = Barrier<3>;
 
 }  // namespace multilift::detail

@@ -222,6 +222,13 @@ void ForceAllocation::solve(const Mat3& R0, const Vec6& b, double margin) {
   bi_ = b_;
 }
 
+void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref,
+                            double margin) {
+  bi_ = b_.array() + margin;
+  solve(F, ref);
+  bi_ = b_;
+}
+
 void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref) {
   const SolveTimes::Timer timer(times_);
   b0_ = F;

@@ -80,13 +80,15 @@ class ForceAllocation {
   void solve(const Mat3& R0, const Vec6& b);
   // The same QP with every bound raised by margin ≥ 0, so that its solution, where it is
   // not softened, is at least margin inside each: the barrier's start where the vertical
-  // link forces are not inside a plane's row (docs/model.md (19.14)).
+  // link forces are not inside a plane's row (docs/model.md (19.14)). Also for the point
+  // load's, below.
   void solve(const Mat3& R0, const Vec6& b, double margin);
   // Order k ≥ 1 (after orders 0 … k − 1): coefficient k of R_0 and of b (19.9).
   void derive(int k, const Mat3& Rk, const Vec6& bk);
   // The point load's: at order 0 with F_d and the reference μ_ref (3n), then coefficient
   // k ≥ 1 of both (19.17).
   void solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref);
+  void solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref, double margin);
   void derive(int k, const Vec3& Fk, const Eigen::Ref<const Eigen::VectorXd>& ref_k);
   // Coefficient k of μ̄ (3n: link i at 3i).
   Eigen::Map<const Eigen::VectorXd> mu_bar(int k) const {

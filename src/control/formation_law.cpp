@@ -240,11 +240,15 @@ MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
       J.alloc_ref.segment<3>(3 * i) = lane(J.link_allocations[i / lanes].mu_f.coefficient(k), l);
     });
   }
-  if constexpr (k == 0)
-    J.allocation->solve(F_k, J.alloc_ref);  // (19.16)
-  else
-    J.allocation->derive(k, F_k, J.alloc_ref);  // (19.17)
-  const auto mu = J.allocation->mu_bar(k);
+  const auto allocate = [&](auto& a) {
+    if constexpr (k == 0)
+      a.solve(F_k, J.alloc_ref);  // (19.16), or with the barrier (19.10)
+    else
+      a.derive(k, F_k, J.alloc_ref);  // (19.17), or (19.13)
+    return a.mu_bar(k);
+  };
+  const Eigen::Map<const Eigen::VectorXd> mu =
+      J.allocation ? allocate(*J.allocation) : allocate(*J.barrier);
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkAllocation& A = J.link_allocations[p];
     const LVec mu_d = gather_vec(p, n, [&](std::size_t i) { return mu.segment<3>(3 * i); });
@@ -288,7 +292,7 @@ MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
       }
       L.mu.set_coefficient(k, L.constants.mu_factor * scale_at(L.along, L.q, k));  // (19)
     }
-    if (J.allocation) allocation_along_links_at<k>(J);  // (19.20)
+    if (J.allocating()) allocation_along_links_at<k>(J);  // (19.20)
     return;
   }
   // The entries of S Sᵀ = Σ_i q_i q_iᵀ (21): the products in lanes, the sums vehicle by
@@ -335,7 +339,7 @@ MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
     L.along.c[k] = dot_at(L.q, M.lambda, k);             // (21) [Sᵀλ]_i = q_i·λ
     L.mu.set_coefficient(k, scale_at(L.along, L.q, k));  // (21)
   }
-  if (J.allocation) allocation_along_links_at<k>(J);  // (19.20)
+  if (J.allocating()) allocation_along_links_at<k>(J);  // (19.20)
 }
 
 // Coefficient k of q̇_i = ω_i × q_i (1), and from it coefficient k + 1 of q_i:
@@ -430,7 +434,7 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
   const std::size_t n = model.n();
   desired_force_at<k>(model, c, J);
   if (c.formation == Formation::relative) relative_frame_at<k>(c, J);
-  if (J.allocation) allocation_at<k>(c, J);  // (19.16)–(19.19): q_id from the QP
+  if (J.allocating()) allocation_at<k>(c, J);  // (19.16)–(19.19): q_id from the QP
   if constexpr (k >= 1)
     for (LinkTerms& L : J.links) {  // ω_id = q_id × q̇_id to order k - 1
       L.q_d_dot.set_coefficient(k - 1, double(k) * L.q_d.coefficient(k));   // q̇_id
@@ -526,10 +530,6 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
     if (J.any_inverted)
       throw SpecError("allocation", "method qp keeps every link taut: no vehicle can be "
                                     "inverted (below the load)");
-    if (c.allocation.barrier > 0.0)
-      throw SpecError("allocation.barrier",
-                      "the barrier allocation (docs/model.md (19.10)) is the rigid body's; the "
-                      "point load takes method qp without it");
     if (c.allocation.separation > 0.0 &&
         (c.s_d_rate != 0.0 || !c.r_d_schedule.empty() ||
          (c.formation == Formation::inertial && c.q_d_rate != 0.0)))
@@ -555,7 +555,10 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
     } else {
       planes = separation_rows(c.r_d, c.s_d, l, c.allocation);
     }
-    J.allocation.emplace(n, c.allocation, link_ceilings(model), planes);
+    if (c.allocation.barrier > 0.0)
+      J.barrier.emplace(n, c.allocation, link_ceilings(model), planes);  // (19.10)
+    else
+      J.allocation.emplace(n, c.allocation, link_ceilings(model), planes);
     J.link_allocations.resize(J.links.size());
     J.alloc_ref = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * n));
   }

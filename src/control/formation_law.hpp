@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "barrier_allocation.hpp"
 #include "force_allocation.hpp"
 #include "jet.hpp"
 #include "multilift/control/controller_config.hpp"
@@ -159,8 +160,11 @@ struct FormationJets {
   // The disturbance the loop takes the load to feel, held at t (§17, §18): Δ̄_y(t), F̂_y
   // or their sum; set by solve_closed_loop with either.
   Vec3 held = Vec3::Zero();
-  // The allocation QP (§19) with method qp, and its reference μ_ref at one order (3n).
+  // The allocation QP (§19) with method qp, or with a barrier (19.10) in its place, and
+  // its reference μ_ref at one order (3n).
   std::optional<ForceAllocation> allocation;
+  std::optional<PointBarrierAllocation> barrier;
+  bool allocating() const { return allocation || barrier; }
   std::vector<LinkAllocation> link_allocations;  // per group, with the QP only
   Eigen::VectorXd alloc_ref;
   std::vector<Mat3> alloc_inertial;  // inertial mode: q_id q_idᵀ (S_d S_dᵀ)⁻¹ (19.23)

@@ -24,6 +24,8 @@
 #include <utility>
 #include <vector>
 
+#include "barrier_allocation.hpp"
+#include "force_allocation.hpp"
 #include "multilift/control/controller_config.hpp"
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/geometry/so3.hpp"

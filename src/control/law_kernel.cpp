@@ -31,6 +31,7 @@ class Kernel final : public LawKernel {
 
   std::size_t lanes() const override { return detail::lanes; }
   const SolveTimes* allocation_times() const override {
+    if (jets_.barrier) return &jets_.barrier->times();
     return jets_.allocation ? &jets_.allocation->times() : nullptr;
   }
 
@@ -61,6 +62,10 @@ class Kernel final : public LawKernel {
       out.alloc_iterations = J.allocation->iterations();
       out.alloc_active = J.allocation->active_count();
       out.alloc_slack = J.allocation->slack();
+    } else if (J.barrier) {
+      out.alloc_iterations = J.barrier->iterations();
+      out.alloc_active = J.barrier->active_count();
+      out.alloc_slack = 0.0;  // never softened: it stops instead (19.10)
     }
     for_each_vehicle(n, [&](std::size_t i, auto l) {
       VehicleControl& v = out.vehicles[i];
