@@ -106,6 +106,6 @@ TEST(NoAllocation, SimulatorStepsUnderTheGeometricController) {
       {"controller.allocation={method: qp, tension: {min: 0.5}, max_angle: 75, barrier: 0.01}"});
   expect_simulator_allocates_nothing(
       "paper-relative-n4-qp",
-      {"controller.allocation={method: qp, tension: {min: 0.5}, max_angle: 75, barrier: 0.01, "
+      {"controller.allocation={method: qp, tension: {min: 0.3}, max_angle: 80, barrier: 0.01, "
        "separation: 0.6}"});
 }

@@ -258,9 +258,11 @@ TEST(PointAllocation, SensitivityDerivativesMatchFiniteDifferences) {
 // law's outputs along it: ω_id, ω̇_id, Ω_ci, Ω̇_ci against 4th-order central differences
 // of q_id, ω_id, R_ci, Ω_ci at the instants t0 = 0.1, 0.2, … 6 s where the active set of
 // the QP rebuilt at t with the reference ref(t, F_d) is the same at every step of
-// t0 ± 5 ms ((19.17) is exact on a fixed active set); Δ = 1e-4 s, the loop integrated at
-// h = 5e-5 s, as the rigid body's test (test_allocation.cpp) does: truncation Δ⁴-small and
-// rkmk4's error below it. The instants where that QP is softened (19.6) are counted
+// t0 ± 5 ms ((19.17) is exact on a fixed active set), and the law's own QP holds as many
+// inequalities active; Δ = h = 5e-5 s, the step the loop is integrated at: the
+// truncation Δ⁴ c⁽⁵⁾/30 grows where a vehicle's thrust is small (b_3c = −u_i/|u_i|), and
+// at t0 = 0.2 s on the relative formation, thrust 0.025 N, it is 3.2e-6 at Δ = 1e-4 s and
+// 2.0e-7 at this Δ. The instants where that QP is softened (19.6) are counted
 // apart: its weight W = 10⁶ multiplies the solve's rounding, which the differences divide
 // by Δ (SoftenedSensitivityMatchesFiniteDifferences checks them at a longer step).
 struct FeedforwardCheck {
@@ -274,7 +276,7 @@ FeedforwardCheck feedforward_check(ControllerConfig c, Ref&& ref) {
   c.model = AttitudeModel::simplified;
   ControllerConfig c_full = c;
   c_full.model = AttitudeModel::full;
-  const int per_delta = 2, window = 100;
+  const int per_delta = 1, window = 100;
   const double h = 5e-5, delta = per_delta * h;
   GeometricController loop(model, c, reference);
   GeometricController full(model, c_full, reference);
@@ -284,6 +286,9 @@ FeedforwardCheck feedforward_check(ControllerConfig c, Ref&& ref) {
     alloc.solve(o.F_d, ref(t, o.F_d));
     std::vector<int> set = alloc.active();
     std::sort(set.begin(), set.end());
+    // The law's own QP, warm-started, may hold a bound of no multiplier active where this
+    // one does not: its count is part of what must stay the same.
+    set.push_back(1000 + o.alloc_active);
     if (alloc.slack() > 0.0) set.push_back(-1);  // softened: not the same problem
     return set;
   };
@@ -299,7 +304,7 @@ FeedforwardCheck feedforward_check(ControllerConfig c, Ref&& ref) {
                       return;
                     }
                     ++r.checked;
-                    r.binding += !set.empty();
+                    r.binding += set.size() > 1;
                     r.worst = std::max(r.worst, e);
                   });
   std::printf("%d instants checked (%d with a bound active), largest relative difference "
@@ -399,8 +404,8 @@ TEST(PointAllocation, InertialFormationTurning) {
 }
 
 // The turning inertial formation's, as the relative one's: its reference (19.24) moves
-// with the formation as well as with F_d; measured 7.2e-11 at 31 instants, 25 of them
-// with a bound active, and 7.3e-6 at the 25 softened ones (left out, feedforward_check).
+// with the formation as well as with F_d; measured 9.2e-11 at 31 instants, 25 of them
+// with a bound active, and 2.1e-5 at the 25 softened ones (left out, feedforward_check).
 // The bound is 1e-6.
 TEST(PointAllocation, TurningInertialFeedforwardMatchesFiniteDifferences) {
   ControllerConfig c = with_qp(inertial_fixed(), kTmin, kAngle);
@@ -566,4 +571,69 @@ TEST(PointAllocation, BarrierFeedforwardMatchesFiniteDifferencesAtEveryInstant) 
   EXPECT_EQ(r.checked, 30);
   EXPECT_GE(r.binding, 10);
   EXPECT_LT(r.worst, 1e-6);
+}
+
+// (19.20) with the links along the QP's q_id: every μ_i is μ_id, so that they add up to
+// F_d and the load is driven as (16) asks. The paper's team, in the relative formation
+// and in the inertial one (whose (21) is then taken at the QP's q_id), from its start with
+// tension.min 0.3 N, a cone of 80° (never softened on this run) and separation 0.6 m,
+// whose planes bind all along (the desired forces then differ from the formation's): at
+// every 100th step of 10 s the state is taken with each q_i set to the law's q_id (F_d,
+// which depends on the load alone, and the QP's solution stay the same), and there
+// |Σ_i μ_i − F_d| is within 1e-12 |F_d| (rounding: measured 8e-16). Along the run itself
+// the load then settles as under the paper's law: |e_y| at 10 s within twice the paper's
+// law's from the same start (the two differ where the planes bind); with μ_ref,i in
+// (19.20) in place of (19) at q_i = q_id, Σ_i μ_i missed F_d there and the load stayed
+// off the trajectory (0.15 m at 10 s on paper-relative-n4-qp with these planes, a trial
+// run).
+TEST(PointAllocation, LinksAlongTheQpsDirectionsCarryItsForces) {
+  const Model model = paper_model(4);
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  const auto final_error = [&](const ControllerConfig& config, bool check) {
+    GeometricController law(model, config, reference);
+    ClosedLoop closed(model, law);
+    auto integ = make_integrator("rkmk4", model.space_ptr());
+    State x = paper_initial_state(4);
+    const double h = 1e-3;
+    ControlOutput out, along;
+    int checked = 0, binding = 0, softened = 0;
+    double worst = 0.0;
+    for (int k = 0; k <= 10000; ++k) {
+      if (check && k % 100 == 0) {
+        law.compute(k * h, x, out);
+        State y = x;
+        for (std::size_t i = 0; i < 4; ++i) y.q(i) = out.vehicles[i].q_d;
+        law.compute(k * h, y, along);
+        Vec3 sum = Vec3::Zero();
+        for (std::size_t i = 0; i < 4; ++i) {
+          sum += along.vehicles[i].mu;
+          EXPECT_LT((along.vehicles[i].q_d - out.vehicles[i].q_d).norm(), 1e-12) << k;
+        }
+        worst = std::max(worst, (sum - along.F_d).norm() / along.F_d.norm());
+        binding += out.alloc_active > 0;
+        softened += out.alloc_slack > 0.0;
+        ++checked;
+        law.compute(k * h, x, out);  // the law's warm start back at the loop's state
+      }
+      integ->step(k * h, h, x, closed);
+    }
+    law.compute(10.0, x, out);
+    if (check) {
+      std::printf("%d states, %d with a bound active, %d softened: largest |sum mu_i - F_d| / "
+                  "|F_d| %.2e\n", checked, binding, softened, worst);
+      EXPECT_GE(binding, checked / 2);
+      EXPECT_EQ(softened, 0);
+      EXPECT_LT(worst, 1e-12);
+    }
+    return out.e_y.norm();
+  };
+  for (const ControllerConfig& paper : {relative_config(4), inertial_fixed()}) {
+    ControllerConfig c = with_qp(paper, 0.3, 80.0);
+    c.allocation.separation = 0.6;
+    const double with = final_error(c, true);
+    const double without = final_error(paper, false);
+    std::printf("|e_y| at 10 s: %.3e m with the planes, %.3e m under the paper's law\n", with,
+                without);
+    EXPECT_LT(with, 2.0 * without + 1e-12);
+  }
 }

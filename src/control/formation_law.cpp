@@ -192,6 +192,53 @@ MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J
   }
 }
 
+// (21) Coefficient k of λ = (S Sᵀ)⁻¹F_d, S = [q_1 … q_n] of the links' jets `links` (the
+// links' q_i, or the QP's q_id for (19.20)), into M: S Sᵀ, its adjugate and determinant
+// (singular below 1e-4 of (tr/3)³), then the adjugate's solve.
+template <int k, LJVec LinkTerms::*links>
+MULTILIFT_HOT void inertial_lambda_at(FormationJets& J, InertialSolve& M) {
+  const std::size_t n = J.vehicles(), pairs = J.links.size();
+  // The entries of S Sᵀ = Σ_i q_i q_iᵀ (21): the products in lanes, the sums vehicle by
+  // vehicle in order, so that every lane width gives the same numbers.
+  std::array<double, 6> s{};  // M_xx, M_yy, M_zz, M_xy, M_xz, M_yz
+  for (std::size_t p = 0; p < pairs; ++p) {
+    const LJVec& q = J.links[p].*links;
+    const Lanes v[6] = {mul_at(q.x, q.x, k), mul_at(q.y, q.y, k), mul_at(q.z, q.z, k),
+                        mul_at(q.x, q.y, k), mul_at(q.x, q.z, k), mul_at(q.y, q.z, k)};
+    for (std::size_t l = 0; l < lanes && lanes * p + l < n; ++l)  // a repeated lane: none
+      for (std::size_t j = 0; j < 6; ++j) s[j] = p == 0 && l == 0 ? v[j][l] : s[j] + v[j][l];
+  }
+  M.M_xx.c[k] = s[0], M.M_yy.c[k] = s[1], M.M_zz.c[k] = s[2];  // (21) S Sᵀ
+  M.M_xy.c[k] = s[3], M.M_xz.c[k] = s[4], M.M_yz.c[k] = s[5];
+  M.adj_xx.c[k] = mul_at(M.M_yy, M.M_zz, k) - mul_at(M.M_yz, M.M_yz, k);  // (21) adj(S Sᵀ)
+  M.adj_yy.c[k] = mul_at(M.M_xx, M.M_zz, k) - mul_at(M.M_xz, M.M_xz, k);
+  M.adj_zz.c[k] = mul_at(M.M_xx, M.M_yy, k) - mul_at(M.M_xy, M.M_xy, k);
+  M.adj_xy.c[k] = mul_at(M.M_xz, M.M_yz, k) - mul_at(M.M_xy, M.M_zz, k);
+  M.adj_xz.c[k] = mul_at(M.M_xy, M.M_yz, k) - mul_at(M.M_xz, M.M_yy, k);
+  M.adj_yz.c[k] = mul_at(M.M_xy, M.M_xz, k) - mul_at(M.M_xx, M.M_yz, k);
+  M.det.c[k] = mul_at(M.M_xx, M.adj_xx, k) + mul_at(M.M_xy, M.adj_xy, k) +
+               mul_at(M.M_xz, M.adj_xz, k);  // (21) det(S Sᵀ), by the first row
+  if (k == 0) {
+    const double s = (M.M_xx.value() + M.M_yy.value() + M.M_zz.value()) / 3.0;  // tr(S Sᵀ)/3
+    // det/(tr/3)³ is 1 for three orthogonal links and 0 for coplanar ones; below 1e-4
+    // the solution μ_i grows like 1/sqrt(det) and the formation is treated as singular.
+    if (!(M.det.value() > 1e-4 * s * s * s))
+      throw ControlSingularity(
+          "S Sᵀ in (21) is singular: the links are (nearly) coplanar, "
+          "det(S Sᵀ)/(tr/3)³ = " +
+          number_text(M.det.value() / (s * s * s)));
+    set_reciprocal(M.det_r, M.det.value());
+  }
+  // (21) λ = (S Sᵀ)⁻¹F_d = adj(S Sᵀ) F_d / det(S Sᵀ)
+  const JVec& F = J.load.F_d;
+  div_at(mul_at(M.adj_xx, F.x, k) + mul_at(M.adj_xy, F.y, k) + mul_at(M.adj_xz, F.z, k), M.det,
+         M.lambda.x, k, M.det_r);
+  div_at(mul_at(M.adj_xy, F.x, k) + mul_at(M.adj_yy, F.y, k) + mul_at(M.adj_yz, F.z, k), M.det,
+         M.lambda.y, k, M.det_r);
+  div_at(mul_at(M.adj_xz, F.x, k) + mul_at(M.adj_yz, F.y, k) + mul_at(M.adj_zz, F.z, k), M.det,
+         M.lambda.z, k, M.det_r);
+}
+
 // (19.16)–(19.19) Coefficient k of the allocation QP's link forces, with method qp: the
 // formation's q_id (18) of relative_frame_at<k> is kept in q_f and its link force μ_ref,i
 // (19.18) made from it; the QP (order 0) or its KKT sensitivity (k ≥ 1) gives μ_id, and
@@ -253,7 +300,6 @@ MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
     LinkAllocation& A = J.link_allocations[p];
     const LVec mu_d = gather_vec(p, n, [&](std::size_t i) { return mu.segment<3>(3 * i); });
     A.mu_d.set_coefficient(k, mu_d);
-    A.delta.set_coefficient(k, mu_d - A.mu_f.coefficient(k));  // (19.20)
     A.mu_d2.c[k] = square_at(A.mu_d, k);
     if constexpr (k == 0)
       if (!all_below(-A.mu_d2.c[0], 0.0))
@@ -262,6 +308,30 @@ MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
             "direction: give controller.allocation.tension.min > 0");
     sqrt_at(A.mu_d2, A.mu_d_norm, k, A.mu_d_norm_r);                            // |μ_id|
     div_at(-mu_d, A.mu_d_norm, J.links[p].q_d, k, A.mu_d_norm_r);               // (19.19)
+    if (c.formation == Formation::inertial) continue;  // (19.20) below, once every q_id is
+    // (19.20) μ_id less (19) at q_i = q_id, the QP's direction: with the links there μ_i
+    // is μ_id, so that Σ_i μ_i = F_d; with nothing binding q_id is the formation's and
+    // this is μ_id − μ_ref,i (19.18), which the QP makes 0.
+    const LinkTerms& L = J.links[p];
+    A.along_d.c[k] = dot_at(J.load.F_d, L.q_d, k);  // F_d·q_id
+    LVec mu_q;
+    if (!c.r_d_schedule.empty()) {  // with r_id(t)
+      A.scale_d.c[k] = mul_at(A.along_d, L.mu_factor_d, k);
+      mu_q = scale_at(A.scale_d, L.q_d, k);
+    } else {
+      mu_q = L.constants.mu_factor * scale_at(A.along_d, L.q_d, k);
+    }
+    A.delta.set_coefficient(k, mu_d - mu_q);  // (19.20)
+  }
+  if (c.formation != Formation::inertial) return;
+  // (19.20) μ_id less (21) at q_i = q_id, the QP's directions: λ_d = (S_d S_dᵀ)⁻¹F_d of
+  // S_d = [q_1d … q_nd], then (q_id·λ_d) q_id; with nothing binding, μ_ref,i (19.23).
+  inertial_lambda_at<k, &LinkTerms::q_d>(J, J.solve_d);
+  for (std::size_t p = 0; p < J.links.size(); ++p) {
+    const LinkTerms& L = J.links[p];
+    LinkAllocation& A = J.link_allocations[p];
+    A.along_d.c[k] = dot_at(L.q_d, J.solve_d.lambda, k);  // q_id·λ_d
+    A.delta.set_coefficient(k, A.mu_d.coefficient(k) - scale_at(A.along_d, L.q_d, k));
   }
 }
 
@@ -281,7 +351,6 @@ MULTILIFT_HOT void allocation_along_links_at(FormationJets& J) {
 // μ_i = [Sᵀ(S Sᵀ)⁻¹F_d]_i q_i, solving (S Sᵀ) λ = F_d by the adjugate, μ_i = (q_i·λ) q_i.
 template <int k>
 MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
-  const std::size_t n = J.vehicles(), pairs = J.links.size();
   if (c.formation == Formation::relative) {
     for (LinkTerms& L : J.links) {
       L.along.c[k] = dot_at(J.load.F_d, L.q, k);                // (19) F_d·q_i
@@ -295,46 +364,8 @@ MULTILIFT_HOT void mu_at(const ControllerConfig& c, FormationJets& J) {
     if (J.allocating()) allocation_along_links_at<k>(J);  // (19.20)
     return;
   }
-  // The entries of S Sᵀ = Σ_i q_i q_iᵀ (21): the products in lanes, the sums vehicle by
-  // vehicle in order, so that every lane width gives the same numbers.
   InertialSolve& M = J.solve;
-  std::array<double, 6> s{};  // M_xx, M_yy, M_zz, M_xy, M_xz, M_yz
-  for (std::size_t p = 0; p < pairs; ++p) {
-    const LJVec& q = J.links[p].q;
-    const Lanes v[6] = {mul_at(q.x, q.x, k), mul_at(q.y, q.y, k), mul_at(q.z, q.z, k),
-                        mul_at(q.x, q.y, k), mul_at(q.x, q.z, k), mul_at(q.y, q.z, k)};
-    for (std::size_t l = 0; l < lanes && lanes * p + l < n; ++l)  // a repeated lane: none
-      for (std::size_t j = 0; j < 6; ++j) s[j] = p == 0 && l == 0 ? v[j][l] : s[j] + v[j][l];
-  }
-  M.M_xx.c[k] = s[0], M.M_yy.c[k] = s[1], M.M_zz.c[k] = s[2];  // (21) S Sᵀ
-  M.M_xy.c[k] = s[3], M.M_xz.c[k] = s[4], M.M_yz.c[k] = s[5];
-  M.adj_xx.c[k] = mul_at(M.M_yy, M.M_zz, k) - mul_at(M.M_yz, M.M_yz, k);  // (21) adj(S Sᵀ)
-  M.adj_yy.c[k] = mul_at(M.M_xx, M.M_zz, k) - mul_at(M.M_xz, M.M_xz, k);
-  M.adj_zz.c[k] = mul_at(M.M_xx, M.M_yy, k) - mul_at(M.M_xy, M.M_xy, k);
-  M.adj_xy.c[k] = mul_at(M.M_xz, M.M_yz, k) - mul_at(M.M_xy, M.M_zz, k);
-  M.adj_xz.c[k] = mul_at(M.M_xy, M.M_yz, k) - mul_at(M.M_xz, M.M_yy, k);
-  M.adj_yz.c[k] = mul_at(M.M_xy, M.M_xz, k) - mul_at(M.M_xx, M.M_yz, k);
-  M.det.c[k] = mul_at(M.M_xx, M.adj_xx, k) + mul_at(M.M_xy, M.adj_xy, k) +
-               mul_at(M.M_xz, M.adj_xz, k);  // (21) det(S Sᵀ), by the first row
-  if (k == 0) {
-    const double s = (M.M_xx.value() + M.M_yy.value() + M.M_zz.value()) / 3.0;  // tr(S Sᵀ)/3
-    // det/(tr/3)³ is 1 for three orthogonal links and 0 for coplanar ones; below 1e-4
-    // the solution μ_i grows like 1/sqrt(det) and the formation is treated as singular.
-    if (!(M.det.value() > 1e-4 * s * s * s))
-      throw ControlSingularity(
-          "S Sᵀ in (21) is singular: the links are (nearly) coplanar, "
-          "det(S Sᵀ)/(tr/3)³ = " +
-          number_text(M.det.value() / (s * s * s)));
-    set_reciprocal(M.det_r, M.det.value());
-  }
-  // (21) λ = (S Sᵀ)⁻¹F_d = adj(S Sᵀ) F_d / det(S Sᵀ)
-  const JVec& F = J.load.F_d;
-  div_at(mul_at(M.adj_xx, F.x, k) + mul_at(M.adj_xy, F.y, k) + mul_at(M.adj_xz, F.z, k), M.det,
-         M.lambda.x, k, M.det_r);
-  div_at(mul_at(M.adj_xy, F.x, k) + mul_at(M.adj_yy, F.y, k) + mul_at(M.adj_yz, F.z, k), M.det,
-         M.lambda.y, k, M.det_r);
-  div_at(mul_at(M.adj_xz, F.x, k) + mul_at(M.adj_yz, F.y, k) + mul_at(M.adj_zz, F.z, k), M.det,
-         M.lambda.z, k, M.det_r);
+  inertial_lambda_at<k, &LinkTerms::q>(J, M);
   for (LinkTerms& L : J.links) {
     L.along.c[k] = dot_at(L.q, M.lambda, k);             // (21) [Sᵀλ]_i = q_i·λ
     L.mu.set_coefficient(k, scale_at(L.along, L.q, k));  // (21)

@@ -120,8 +120,9 @@ struct LinkAllocation {
   LJVec mu_d;               // μ_id (19.16)
   LJet mu_d2, mu_d_norm;    // |μ_id|², |μ_id|
   LReciprocal mu_d_norm_r;  // of |μ_id|
-  LJVec delta;              // μ_id − μ_ref,i
-  LJet along_delta;         // (μ_id − μ_ref,i)·q_i
+  LJet along_d, scale_d;    // F_d·q_id (q_id·λ_d inertial), and with r_id(t), at the QP's q_id
+  LJVec delta;              // μ_id − (19) or (21) at q_i = q_id (19.20)
+  LJet along_delta;         // delta·q_i
 
   LinkAllocation() = default;  // with the type, as LinkIntegral's
 };
@@ -133,6 +134,7 @@ struct FormationJets {
   LoadTerms load;
   Frame frame;
   InertialSolve solve;
+  InertialSolve solve_d;  // the same of the QP's q_id (19.20), with an inertial allocation
   std::vector<LinkTerms> links;  // per group of vehicles
   std::vector<LJVec> u;          // (26) per group, what the attitude law takes
 
