@@ -336,7 +336,7 @@ MULTILIFT_HOT void allocation_at(const ControllerConfig& c, FormationJets& J) {
 }
 
 // (19.20) Coefficient k of the QP's change of the link force, along q_i, added to μ_i of
-// (19) or (21); needs μ_id − μ_ref,i and q_i to order k.
+// (19) or (21); needs its delta (allocation_at) and q_i to order k.
 template <int k>
 MULTILIFT_HOT void allocation_along_links_at(FormationJets& J) {
   for (std::size_t p = 0; p < J.links.size(); ++p) {
