@@ -505,6 +505,21 @@ def _quiet_distributed():
     logging.disable(logging.CRITICAL)
 
 
+def _no_closed_connection_tracebacks():
+    """A lost scheduler is said by the command in one line. distributed's background
+    sender logs the closed connection with a traceback first, from its own thread, before
+    the sweep has seen the loss and switched logging off (_quiet_distributed): that record
+    alone is dropped, so that the one line is all that is said."""
+    import logging
+    from distributed.comm.core import CommClosedError
+
+    class _DropClosedConnection(logging.Filter):
+        def filter(self, record):
+            return not (record.exc_info and isinstance(record.exc_info[1], CommClosedError))
+
+    logging.getLogger("distributed.batched").addFilter(_DropClosedConnection())
+
+
 def _stop_on_sigterm(signum, frame):
     raise KeyboardInterrupt
 
@@ -585,6 +600,7 @@ def main(argv=None):
     try:
         # The timeout is distributed.comm.timeouts.connect (DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT).
         client = distributed.Client(args.scheduler)
+        _no_closed_connection_tracebacks()
     except Exception as e:
         _say(f"multilift: error: cannot connect to the Dask scheduler at {args.scheduler}: "
              f"{type(e).__name__}: {e}")
