@@ -86,6 +86,19 @@ inline double kkt_residual(const detail::ForceAllocation& alloc, const Eigen::Ve
   return std::max(r, alloc.mu().cwiseProduct(s).lpNorm<Eigen::Infinity>() / (load * load));
 }
 
+// m of strict complementarity at the QP's last solve: the least multiplier of an active
+// inequality and the least slack of the others (the orders of the barrier's distance to
+// it, (19.15), hold where m is not small).
+inline double complementarity_margin(const detail::ForceAllocation& qp) {
+  const Eigen::VectorXd slack = qp.Ci() * qp.mu_bar(0) - qp.bi();
+  double least = 1e300;
+  for (int j = 0; j < qp.inequalities(); ++j) {
+    const bool active = std::find(qp.active().begin(), qp.active().end(), j) != qp.active().end();
+    least = std::min(least, active ? qp.mu()(j) : slack(j));
+  }
+  return least;
+}
+
 // The barrier's conditions (19.11) at its last solve, for the wrench b at R_0 where the
 // law gave `out` (a point load's: b = F_d, R_0 = I): the largest of the stationarity G μ̄ + a − Pᵀλ − Σ_j (τ/(2 r_j)) c_j
 // relative to the size of its terms and of P μ̄ − b relative to |b|; the least slack

@@ -146,13 +146,7 @@ TEST(BarrierAllocation, DistanceToTheQpIsOfOrderTau) {
       const ForceAllocation::Vec6 b = wrench(x, out);
       ForceAllocation qp(attachments(model), c.allocation, {});
       qp.solve(x.R0(), b);
-      // m: the least multiplier of an active inequality and the least slack of the others.
-      const Eigen::VectorXd slack = qp.Ci() * qp.mu_bar(0) - qp.bi();
-      double least = 1e300;
-      for (int j = 0; j < qp.inequalities(); ++j) {
-        const bool active = std::find(qp.active().begin(), qp.active().end(), j) != qp.active().end();
-        least = std::min(least, active ? qp.mu()(j) : slack(j));
-      }
+      const double least = complementarity_margin(qp);
       if (!qp.active().empty() && !qp.softened() && least > 0.1) {
         double sx = 0, sy = 0, sxx = 0, sxy = 0, d[4];
         for (int e = 0; e < 4; ++e) {

@@ -523,12 +523,7 @@ TEST(PointAllocation, BarrierMeetsItsOptimalityConditionsStrictlyInsideTheBounds
       ForceAllocation qp(4, c.allocation, {});
       qp.solve(out.F_d, ref);
       binding += !qp.active().empty();
-      const Eigen::VectorXd slack = qp.Ci() * qp.mu_bar(0) - qp.bi();
-      double m = 1e300;
-      for (int j = 0; j < qp.inequalities(); ++j) {
-        const bool active = std::find(qp.active().begin(), qp.active().end(), j) != qp.active().end();
-        m = std::min(m, active ? qp.mu()(j) : slack(j));
-      }
+      const double m = complementarity_margin(qp);
       if (k % 10 == 0 && !qp.active().empty() && !qp.softened() && m >= 0.1) {
         double d[2];
         for (int e = 0; e < 2; ++e) {

@@ -265,12 +265,7 @@ void Barrier<6>::solve(const Mat3& R0, const Vec6& b) {
   const SolveTimes::Timer timer(times_);
   // (19.10) a = −s μ̄_prev, as in (19.1).
   if (has_previous_ && smoothing_ > 0.0) a_ = -smoothing_ * x_.col(0);
-  solve_at(R0, b, [&](double margin) {
-    if (margin > 0.0)
-      qp_.solve(R0, b, margin);
-    else
-      qp_.solve(R0, b);
-  });
+  solve_at(R0, b, [&](double margin) { qp_.solve(R0, b, margin); });
 }
 
 template <>
@@ -279,12 +274,7 @@ void Barrier<3>::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& r
   // (19.16) a = −μ_ref − s μ_prev: the objective |μ − μ_ref|² + s|μ − μ_prev|².
   a_ = -ref;
   if (has_previous_ && smoothing_ > 0.0) a_ -= smoothing_ * x_.col(0);
-  solve_at(Mat3::Identity(), F, [&](double margin) {
-    if (margin > 0.0)
-      qp_.solve(F, ref, margin);
-    else
-      qp_.solve(F, ref);
-  });
+  solve_at(Mat3::Identity(), F, [&](double margin) { qp_.solve(F, ref, margin); });
 }
 
 // (19.10) at order 0: the rows at R_0, then Newton's method (19.12) from the last
@@ -343,22 +333,19 @@ void Barrier<M>::solve_at(const Mat3& R0, const VecM& b, QpStart&& qp_start) {
 //   S λ_k = b_k + P H⁻¹ R_k,   x_k = H⁻¹ (Pᵀλ_k − R_k).
 template <>
 void Barrier<6>::derive(int k, const Mat3& Rk, const Vec6& bk) {
-  derive_at(k, &Rk, bk, nullptr);
+  grad_.setZero();  // R_k: a is held
+  derive_at(k, &Rk, bk);
 }
 
-// (19.17): a_k = −μ_ref,k (μ_prev held), into the scratch vector trial_.
+// (19.17): R_k starts from a_k = −μ_ref,k (μ_prev held); the rows are constant.
 template <>
 void Barrier<3>::derive(int k, const Vec3& Fk, const Eigen::Ref<const Eigen::VectorXd>& ref_k) {
-  trial_ = -ref_k;
-  derive_at(k, nullptr, Fk, &trial_);
+  grad_ = -ref_k;
+  derive_at(k, nullptr, Fk);
 }
 
 template <int M>
-void Barrier<M>::derive_at(int k, const Mat3* Rk, const VecM& bk, const Eigen::VectorXd* a_k) {
-  if (a_k)  // R_k
-    grad_ = *a_k;
-  else
-    grad_.setZero();
+void Barrier<M>::derive_at(int k, const Mat3* Rk, const VecM& bk) {
   for (int j = 0; j < mi_; ++j) {
     const auto s = static_cast<std::size_t>(j);
     const int at = 3 * qp_.link(j);

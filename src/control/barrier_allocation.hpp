@@ -85,12 +85,12 @@ class Barrier {
   // What both constructors share, once qp_ is made; Pi_ is set by each.
   void init(const AllocationConfig& config);
   // Order 0 at R_0 (the identity for a point load) and b, with a_ set; `qp_start` solves
-  // the QP (with every bound raised by its argument) for the start.
+  // the QP with every bound raised by its argument (0: the QP itself) for the start.
   template <class QpStart>
   void solve_at(const Mat3& R0, const VecM& b, QpStart&& qp_start);
-  // Order k from the rows' coefficient Rk (null where they are constant) and b_k, with
-  // a_k the objective's linear term's coefficient k (null where it is held).
-  void derive_at(int k, const Mat3* Rk, const VecM& bk, const Eigen::VectorXd* a_k);
+  // Order k from the rows' coefficient Rk (null where they are constant) and b_k, grad_
+  // holding the objective's linear term's coefficient k, a_k (0 where a is held).
+  void derive_at(int k, const Mat3* Rk, const VecM& bk);
   // The slacks r_j, their reciprocals, the gradient (19.12) of the barrier objective at x
   // into grad_, and, with newton, H's blocks, their inverses and S's factor. False when x
   // is outside the barrier's domain (some r_j ≤ 0).

@@ -78,10 +78,10 @@ class ForceAllocation {
   // Order 0: the QP at R_0 (its columns R_0 e_j) and the wrench b = [F_b; M_d] (19.1).
   // Throws ControlSingularity when the solver stops at its iteration limit.
   void solve(const Mat3& R0, const Vec6& b);
-  // The same QP with every bound raised by margin ≥ 0, so that its solution, where it is
-  // not softened, is at least margin inside each: the barrier's start where the vertical
-  // link forces are not inside a plane's row (docs/model.md (19.14)). Also for the point
-  // load's, below.
+  // The same QP with every bound raised by margin ≥ 0 (0: the QP itself), so that its
+  // solution, where it is not softened, is at least margin inside each: the barrier's
+  // start where the vertical link forces are not inside a plane's row (docs/model.md
+  // (19.14)). Also for the point load's, below.
   void solve(const Mat3& R0, const Vec6& b, double margin);
   // Order k ≥ 1 (after orders 0 … k − 1): coefficient k of R_0 and of b (19.9).
   void derive(int k, const Mat3& Rk, const Vec6& bk);

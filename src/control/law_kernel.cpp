@@ -58,15 +58,10 @@ class Kernel final : public LawKernel {
       out.Dhat_y_rate = J.D_y_rate.value();
     }
     if (config_.has_observer) out.Fhat_y = J.F_hat;
-    if (J.allocation) {
-      out.alloc_iterations = J.allocation->iterations();
-      out.alloc_active = J.allocation->active_count();
-      out.alloc_slack = J.allocation->slack();
-    } else if (J.barrier) {
-      out.alloc_iterations = J.barrier->iterations();
-      out.alloc_active = J.barrier->active_count();
-      out.alloc_slack = 0.0;  // never softened: it stops instead (19.10)
-    }
+    if (J.allocation)
+      report_allocation(*J.allocation, out);
+    else if (J.barrier)
+      report_allocation(*J.barrier, out);
     for_each_vehicle(n, [&](std::size_t i, auto l) {
       VehicleControl& v = out.vehicles[i];
       if (everything) {

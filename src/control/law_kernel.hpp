@@ -26,6 +26,15 @@ class LawKernel {
   virtual const SolveTimes* allocation_times() const { return nullptr; }
 };
 
+// The last solve of a force allocation (ForceAllocation or a Barrier, docs/model.md §19)
+// into the log columns alloc_iterations, alloc_active and alloc_slack.
+template <class Allocation>
+void report_allocation(const Allocation& a, ControlOutput& out) {
+  out.alloc_iterations = a.iterations();
+  out.alloc_active = a.active_count();
+  out.alloc_slack = a.slack();
+}
+
 // The kernels keep references to their arguments, which must outlive them.
 std::unique_ptr<LawKernel> make_pair_kernel(const Model& model, const ControllerConfig& config,
                                             const Reference& reference);

@@ -250,15 +250,10 @@ class RigidBodyKernel final : public LawKernel {
       out.e_Omega0 = J_.e_W.value();
       out.M_d = J_.M_d.value();
     }
-    if (allocation_) {
-      out.alloc_iterations = allocation_->iterations();
-      out.alloc_active = allocation_->active_count();
-      out.alloc_slack = allocation_->slack();
-    } else if (barrier_) {
-      out.alloc_iterations = barrier_->iterations();
-      out.alloc_active = barrier_->active_count();
-      out.alloc_slack = 0.0;  // never softened: it stops instead (19.10)
-    }
+    if (allocation_)
+      report_allocation(*allocation_, out);
+    else if (barrier_)
+      report_allocation(*barrier_, out);
     if (config_.has_integral) {
       out.Dhat_y = J_.D_y.value();
       out.Dhat_R0 = J_.D_R.value();
