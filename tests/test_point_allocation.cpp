@@ -327,8 +327,8 @@ TEST(PointAllocation, FeedforwardMatchesFiniteDifferencesOnAFixedActiveSet) {
 // the law's outputs agree with the inertial law's at every 20th step of a 4 s run from the
 // paper's start where every formation force takes 0.3 N or more upward (its links come
 // down to −0.85 N, pushing, along this run). The two differ by rounding: the QP's, divided
-// by |μ_id| in q_id (19.19) at each of the four orders the outputs use, measured 3.5e-12
-// relative (2.4e-12 turning) over q_id, ω_id, ω̇_id, μ_i, u_i, M_i, Ω̇_ci and f_i, against
+// by |μ_id| in q_id (19.19) at each of the four orders the outputs use, measured 4.1e-12
+// relative (2.5e-12 turning) over q_id, ω_id, ω̇_id, μ_i, u_i, M_i, Ω̇_ci and f_i, against
 // 1.4e-13 on the relative formation, whose links stay near 1 N; the bound is 1e-11, far
 // below any difference of the laws themselves. With tension.min
 // 0.8 N and a cone of 45° every update's QP, rebuilt from (21) alone, meets its optimality
@@ -404,8 +404,8 @@ TEST(PointAllocation, InertialFormationTurning) {
 }
 
 // The turning inertial formation's, as the relative one's: its reference (19.24) moves
-// with the formation as well as with F_d; measured 9.2e-11 at 31 instants, 25 of them
-// with a bound active, and 2.1e-5 at the 25 softened ones (left out, feedforward_check).
+// with the formation as well as with F_d; measured 1.6e-10 at 57 instants, 46 of them
+// with a bound active, and 1.5e-6 at the one softened (left out, feedforward_check).
 // The bound is 1e-6.
 TEST(PointAllocation, TurningInertialFeedforwardMatchesFiniteDifferences) {
   ControllerConfig c = with_qp(inertial_fixed(), kTmin, kAngle);
