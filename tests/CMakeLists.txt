@@ -28,7 +28,7 @@ gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The controllers: feedforward against finite differences, singularities, and the
 # paper's claims on the shipped scenarios.
-foreach(t controller paper_claims reference no_allocation simulator estimates environment sweep cables elastic
+foreach(t controller paper_claims reference no_allocation allocation_log simulator estimates environment sweep cables elastic
     hardening env_batch trajectories outcome rigid_body rigid_body_control load_attitude
     load_observer integral_targets allocation point_allocation separation barrier_allocation
     solve_times)

@@ -16,6 +16,7 @@
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/sim/env_batch.hpp"
 #include "multilift/sim/worker_pool.hpp"
+#include "scenario_run.hpp"
 
 using namespace multilift;
 
@@ -244,5 +245,35 @@ TEST_F(Batch, ErrorPartsNeedAGeometricLawAndPartsAreNamed) {
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("e_z"), std::string::npos);
+  }
+}
+
+// The observation shows the law in the loop's numbers, as the log's rows do (docs/model.md
+// §19, "What the log shows"): with a force allocation that smooths toward its last solution, the
+// errors observed after each environment step are those of the row logged at that
+// instant by a run of the same scenario, to the bit. An observation law of its own,
+// smoothing toward its own last observation, shows others.
+TEST_F(Batch, TheObservationShowsTheLawInTheLoopsAllocation) {
+  const Scenario s =
+      load_scenario_file(std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4-qp.yaml",
+                         {"duration=0.3", "controller.allocation.smoothing=10", "log.every=0.01"});
+  const multilift::testing::ScenarioRun run = multilift::testing::run_scenario(s);
+  ASSERT_TRUE(run.outcome.ok) << run.outcome.error;
+  EnvTask task;
+  task.substeps = 10;  // 10 ms, a logged row
+  std::vector<std::shared_ptr<Simulator>> sims{std::make_shared<Simulator>(s)};
+  EnvBatch b(sims, {s}, task, 1);
+  std::vector<double> obs(b.observation_size()), reward(1);
+  std::vector<unsigned char> term(1), trunc(1);
+  for (std::size_t k = 1; k <= 20; ++k) {
+    b.step(nullptr, nullptr, obs.data(), reward.data(), term.data(), trunc.data());
+    ASSERT_EQ(run.t(k), sims[0]->time());
+    for (std::size_t i = 0; i < 4; ++i) {
+      // e_y, e_ydot, then per vehicle e_q, e_omega, e_R, e_Omega (EnvTask's default).
+      const double* v = obs.data() + 6 + 12 * i;
+      const std::string n = std::to_string(i + 1);
+      EXPECT_EQ(Vec3(v[0], v[1], v[2]).norm(), run.at(k, "e_q" + n)) << k << " " << i;
+      EXPECT_EQ(Vec3(v[6], v[7], v[8]).norm(), run.at(k, "e_R" + n)) << k << " " << i;
+    }
   }
 }

@@ -95,6 +95,8 @@ void Barrier<M>::init(const AllocationConfig& config) {
   trial_ = Eigen::VectorXd::Zero(nv_);
   dx_ = Eigen::VectorXd::Zero(nv_);
   xk_ = Eigen::VectorXd::Zero(nv_);
+  before_.x0 = Eigen::VectorXd::Zero(nv_);
+  qp_.prepare(before_.qp);
 }
 
 template <int M>
@@ -260,9 +262,34 @@ bool Barrier<M>::newton(VecM& lambda, const VecM& b) {
   return true;
 }
 
+template <int M>
+void Barrier<M>::save(Memory& m) const {
+  m.has_previous = has_previous_;
+  m.x0 = x_.col(0);
+  m.lambda0 = lambda_.col(0);
+  qp_.save(m.qp);
+}
+
+template <int M>
+void Barrier<M>::recall(const Barrier& flying, bool before_last) {
+  if (!before_last) {
+    has_previous_ = flying.has_previous_;
+    x_.col(0) = flying.x_.col(0);
+    lambda_.col(0) = flying.lambda_.col(0);
+    qp_.recall(flying.qp_, false);
+    return;
+  }
+  const Memory& m = flying.before_;
+  has_previous_ = m.has_previous;
+  x_.col(0) = m.x0;
+  lambda_.col(0) = m.lambda0;
+  qp_.restore(m.qp);
+}
+
 template <>
 void Barrier<6>::solve(const Mat3& R0, const Vec6& b) {
   const SolveTimes::Timer timer(times_);
+  save(before_);
   // (19.10) a = −s μ̄_prev, as in (19.1).
   if (has_previous_ && smoothing_ > 0.0) a_ = -smoothing_ * x_.col(0);
   solve_at(R0, b, [&](double margin) { qp_.solve(R0, b, margin); });
@@ -271,6 +298,7 @@ void Barrier<6>::solve(const Mat3& R0, const Vec6& b) {
 template <>
 void Barrier<3>::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref) {
   const SolveTimes::Timer timer(times_);
+  save(before_);
   // (19.16) a = −μ_ref − s μ_prev: the objective |μ − μ_ref|² + s|μ − μ_prev|².
   a_ = -ref;
   if (has_previous_ && smoothing_ > 0.0) a_ -= smoothing_ * x_.col(0);

@@ -55,6 +55,11 @@ class Barrier {
   Eigen::Map<const Eigen::VectorXd> mu_bar(int k) const {
     return {x_.col(k).data(), static_cast<Eigen::Index>(nv_)};
   }
+  // As ForceAllocation's: what a solve carries to the next (the start of Newton's method
+  // and the smoothing's μ̄_prev, the QP's own memory for the start (19.14)), kept as it
+  // was before the last solve; recall() makes this barrier's memory what `flying`'s was
+  // then (before_last), so that it repeats that solve to the bit, or what it is now.
+  void recall(const Barrier& flying, bool before_last);
 
   // Newton steps of the last solve; the inequalities within √(τ/2) of their bound (where
   // the barrier's multiplier τ/(2 r_j) exceeds the slack r_j: the ones that bind in effect).
@@ -110,6 +115,14 @@ class Barrier {
   double g_ = 1.0, smoothing_ = 0.0, half_tau_ = 0.0;
   bool has_previous_ = false;
   int iterations_ = 0;
+  struct Memory {
+    bool has_previous = false;
+    Eigen::VectorXd x0;
+    VecM lambda0 = VecM::Zero();
+    ForceAllocation::Memory qp;
+  };
+  void save(Memory& m) const;
+  Memory before_;       // the memory before the last solve (recall)
   ForceAllocation qp_;  // the bounds, and the QP whose solution starts the first solve
   std::vector<std::vector<int>> rows_of_;  // the inequalities of each link
   // P's columns of link i: [I; ρ̂_i] (M = 6), I (M = 3).

@@ -4,6 +4,7 @@
 // Recomputed at the logged state, so they are the errors at that instant even when the
 // inputs are held.
 #include <numbers>
+#include <stdexcept>
 
 #include "multilift/control/geometric_controller.hpp"
 #include "multilift/geometry/so3.hpp"
@@ -92,8 +93,10 @@ namespace {
 class ControlChannels final : public ChannelSource {
  public:
   ControlChannels(const Model& model, const ControllerConfig& c,
-                  std::shared_ptr<const Reference> reference, std::shared_ptr<const Model> keep)
+                  std::shared_ptr<const Reference> reference, std::shared_ptr<const Model> keep,
+                  const GeometricController* flying)
       : controller_(model, c, std::move(reference), std::move(keep)),
+        flying_(flying),
         n_(model.n()),
         rigid_(c.formation == Formation::rigid_body),
         integral_(c.has_integral),
@@ -111,7 +114,17 @@ class ControlChannels final : public ChannelSource {
 
   const std::vector<ChannelGroup>& groups() const override { return groups_; }
 
+  void follow(ChannelSource& fresh) override {
+    const auto* f = dynamic_cast<const ControlChannels*>(&fresh);
+    if (f == nullptr) throw std::logic_error("ControlChannels: follows only its own kind");
+    flying_ = f->flying_;
+  }
+
   void evaluate(double t, const State& x, double* out) override {
+    // The allocation starts from its last solve (smoothing, warm start): this law's from
+    // the memory the law in the loop had before its evaluation at this row, so that the
+    // row shows that evaluation's numbers, whatever rows were logged before.
+    if (flying_ && allocation_) controller_.recall_allocation(*flying_);
     controller_.compute(t, x, out_);
     const auto put3 = [&out](const Vec3& v) {
       *out++ = v.x();
@@ -152,6 +165,8 @@ class ControlChannels final : public ChannelSource {
 
  private:
   GeometricController controller_;
+  // The law in the loop whose rows these are (with a zero-order hold, the law it samples).
+  const GeometricController* flying_;
   std::size_t n_;
   bool rigid_, integral_, observer_, allocation_;
   std::vector<ChannelGroup> groups_;
@@ -162,8 +177,9 @@ class ControlChannels final : public ChannelSource {
 
 std::unique_ptr<ChannelSource> make_control_channels(const Model& model, const ControllerConfig& c,
                                                      std::shared_ptr<const Reference> reference,
-                                                     std::shared_ptr<const Model> keep) {
-  return std::make_unique<ControlChannels>(model, c, std::move(reference), std::move(keep));
+                                                     std::shared_ptr<const Model> keep,
+                                                     const GeometricController* flying) {
+  return std::make_unique<ControlChannels>(model, c, std::move(reference), std::move(keep), flying);
 }
 
 }  // namespace multilift

@@ -14,7 +14,8 @@ namespace multilift {
 
 std::unique_ptr<ChannelSource> make_control_channels(const Model& model, const ControllerConfig& c,
                                                      std::shared_ptr<const Reference> reference,
-                                                     std::shared_ptr<const Model> keep);
+                                                     std::shared_ptr<const Model> keep,
+                                                     const GeometricController* flying);
 const std::vector<ChannelGroup>& control_channel_groups();
 const std::vector<ChannelGroup>& rigid_body_channel_groups();
 std::vector<ChannelGroup> integral_channel_groups(bool rigid);
@@ -194,12 +195,16 @@ ControllerParts GeometricSpec::make(const Model& model, std::shared_ptr<const Re
     }
   }
   const Model& law_model = believed ? *believed : model;
-  parts.inputs = std::make_unique<GeometricController>(law_model, config, reference, believed);
+  auto law = std::make_unique<GeometricController>(law_model, config, reference, believed);
+  const GeometricController* flying = law.get();
+  parts.inputs = std::move(law);
   if (hold && rate > 0.0)
     parts.inputs = std::make_unique<ZeroOrderHold>(std::move(parts.inputs), rate, model.n());
   // The channels use a controller of their own, so that logging never disturbs the
-  // workspace or the hold of the one in the loop.
-  parts.channels = make_control_channels(law_model, config, std::move(reference), believed);
+  // workspace or the hold of the one in the loop; their allocation starts each row from
+  // the memory of the one in the loop (docs/model.md §19, "What the log shows").
+  parts.channels = make_control_channels(law_model, config, std::move(reference), believed, flying);
+  parts.law = flying;
   return parts;
 }
 

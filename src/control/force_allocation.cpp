@@ -201,10 +201,39 @@ ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfi
   r1_ = Eigen::VectorXd::Zero(ns);
   r2_ = Eigen::VectorXd::Zero(m);
   rows_.assign(static_cast<std::size_t>(mi_) * (max_order + 1), Vec3::Zero());
+  prepare(before_);
+}
+
+void ForceAllocation::prepare(Memory& m) const {
+  m.mu_bar = Eigen::VectorXd::Zero(nv_);
+  m.active.reserve(static_cast<std::size_t>(mi_));
+}
+
+void ForceAllocation::save(Memory& m) const {
+  m.has_previous = has_previous_;
+  m.mu_bar = x_.col(0).head(nv_);
+  m.active.assign(active_.begin(), active_.end());
+}
+
+void ForceAllocation::restore(const Memory& m) {
+  has_previous_ = m.has_previous;
+  x_.col(0).head(nv_) = m.mu_bar;
+  active_.assign(m.active.begin(), m.active.end());
+}
+
+void ForceAllocation::recall(const ForceAllocation& flying, bool before_last) {
+  if (before_last) {
+    restore(flying.before_);
+    return;
+  }
+  has_previous_ = flying.has_previous_;
+  x_.col(0).head(nv_) = flying.x_.col(0).head(nv_);
+  active_.assign(flying.active_.begin(), flying.active_.end());
 }
 
 void ForceAllocation::solve(const Mat3& R0, const Vec6& b) {
   const SolveTimes::Timer timer(times_);
+  save(before_);
   b0_ = b;
   // (19.2)–(19.5) in the body-frame variables: w·μ_i = (R_0ᵀw)·μ̄_i.
   for (int r = 0; r < first_plane_; ++r)
@@ -231,12 +260,14 @@ void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorX
 
 void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref) {
   const SolveTimes::Timer timer(times_);
+  save(before_);
   b0_ = F;
   // (19.2)–(19.5) on the inertial link forces: the rows w, constant.
-  if (!has_previous_) {
+  if (!rows_set_) {
     for (int r = 0; r < first_plane_; ++r) Ci_.row(r).segment<3>(3 * link_[r]) = w_[r];
     for (int r = first_plane_; r < mi_; ++r)  // (19.22), inertial
       Ci_.row(r).segment<3>(3 * link_[r]) = plane_n_[r - first_plane_] + w_[r];
+    rows_set_ = true;
   }
   // (19.16) a = −μ_ref − s μ_prev: the objective |μ − μ_ref|² + s|μ − μ_prev|².
   ref_.col(0) = ref;

@@ -90,6 +90,22 @@ class ForceAllocation {
   void solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref);
   void solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref, double margin);
   void derive(int k, const Vec3& Fk, const Eigen::Ref<const Eigen::VectorXd>& ref_k);
+  // What a solve carries to the next (docs/model.md §19, "What the log shows"): whether
+  // there was one, its μ̄ (the smoothing's μ̄_prev, (19.1), (19.16)) and its active set
+  // (the warm start). The state before the last solve is kept, so that a twin of this
+  // allocation (the log's law) can repeat that solve to the bit: recall() makes this
+  // allocation's memory what `flying`'s was before its last solve (before_last), or what it
+  // is now (for a twin that evaluates where `flying` evaluates next). Neither allocates.
+  struct Memory {
+    bool has_previous = false;
+    Eigen::VectorXd mu_bar;
+    std::vector<int> active;
+  };
+  void prepare(Memory& m) const;  // sized for this allocation, so that save() allocates nothing
+  void save(Memory& m) const;
+  void restore(const Memory& m);
+  void recall(const ForceAllocation& flying, bool before_last);
+
   // Coefficient k of μ̄ (3n: link i at 3i).
   Eigen::Map<const Eigen::VectorXd> mu_bar(int k) const {
     return {x_.col(k).data(), static_cast<Eigen::Index>(3 * n_)};
@@ -143,6 +159,8 @@ class ForceAllocation {
   int nv_ = 0, me_ = 6, mi_ = 0;  // 3n variables; equalities (rows of P); inequalities
   double g_ = 1.0, smoothing_ = 0.0, weight_ = 0.0;
   bool warm_ = true, has_previous_ = false, softened_ = false;
+  bool rows_set_ = false;  // the point load's constant rows, set at its first solve
+  Memory before_;          // the memory before the last solve (recall)
   int iterations_ = 0;
   double slack_ = 0.0;
   // Per inequality: its link, its inertial normal w and bound b (19.2)–(19.5); from

@@ -34,6 +34,10 @@ void GeometricController::compute(double t, const State& x, ControlOutput& out) 
   solve(t, x, out, true);
 }
 
+void GeometricController::recall_allocation(const GeometricController& flying, bool before_last) {
+  kernel_->recall_allocation(*flying.kernel_, before_last);
+}
+
 void GeometricController::solve(double t, const State& x, ControlOutput& out, bool everything) {
   const std::size_t n = model_.n();
   if (x.n() != n)

@@ -6,6 +6,7 @@
 // (test: Controller.BothLaneWidthsGiveTheSameNumbers); AVX without FMA rounds as SSE2.
 #include <cstddef>
 #include <memory>
+#include <stdexcept>
 
 #include "multilift/control/controller_config.hpp"
 #include "multilift/control/geometric_controller.hpp"
@@ -24,7 +25,24 @@ class LawKernel {
   virtual std::size_t lanes() const = 0;
   // Those of the force allocation (§19) with method qp; null without it.
   virtual const SolveTimes* allocation_times() const { return nullptr; }
+  // The force allocation's memory (§19, "What the log shows") made what `flying`'s was before its
+  // last solve (before_last: the next solve here at that solve's (t, x) repeats it to the
+  // bit), or what it is now (the next solve here is the one `flying` makes next at the
+  // same (t, x)). `flying` is a kernel of the same law (model and configuration); nothing
+  // to do without an allocation.
+  virtual void recall_allocation(const LawKernel& flying, bool before_last) {
+    (void)flying, (void)before_last;
+  }
 };
+
+// `flying` as a kernel of the type of `self` (recall_allocation), or std::logic_error.
+template <class K>
+const K& same_kernel(const K& self, const LawKernel& flying) {
+  const K* k = dynamic_cast<const K*>(&flying);
+  if (k == nullptr || k == &self)
+    throw std::logic_error("recall_allocation: not a twin kernel of the same law");
+  return *k;
+}
 
 // The last solve of a force allocation (ForceAllocation or a Barrier, docs/model.md §19)
 // into the log columns alloc_iterations, alloc_active and alloc_slack.

@@ -152,6 +152,11 @@ bool EnvBatch::observe(std::size_t i, double* obs) {
   bool ok = true;
   if (e.law) {
     try {
+      // The force allocation's memory of the law in the loop as it is now (docs/model.md
+      // §19, "What the log shows"): the observation shows what that law gives when it is next
+      // evaluated here, at the start of the next step, as the log's row of this instant.
+      if (const GeometricController* flying = sim.geometric_law())
+        e.law->recall_allocation(*flying, false);
       e.law->compute(t, x, e.out);
     } catch (const std::exception& ex) {
       ok = false;

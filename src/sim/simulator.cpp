@@ -86,10 +86,14 @@ Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
     };
   }
   ControllerParts parts = make_inputs_();
+  law_ = parts.law;
   auto over = std::make_unique<InputOverride>(std::move(parts.inputs), model_->n());
   override_ = over.get();
   inputs_ = std::move(over);
-  if (parts.channels) channels_.push_back(std::move(parts.channels));
+  if (parts.channels) {
+    controller_channels_ = parts.channels.get();
+    channels_.push_back(std::move(parts.channels));
+  }
   integrator_ = make_integrator(s.integrator.method, model_->space_ptr());
   if (const ControllerConfig* g = geometric_config(s.controller)) inverted_ = g->inverted;
   // The formation laws read y, q_i, ω_i as if every link ended at y (docs/model.md §15).
@@ -424,10 +428,12 @@ void Simulator::reset() {
   const InUse use = claim();
   if (make_inputs_) {
     ControllerParts parts = make_inputs_();
+    law_ = parts.law;
     auto over = std::make_unique<InputOverride>(std::move(parts.inputs), model_->n());
     over->take_settings(*override_);
     override_ = over.get();
     inputs_ = std::move(over);
+    if (controller_channels_ && parts.channels) controller_channels_->follow(*parts.channels);
     field_ = std::make_unique<ClosedLoop>(*model_, *inputs_, &disturbances_);
     make_hybrid();
   }

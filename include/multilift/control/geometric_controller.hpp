@@ -80,6 +80,17 @@ class GeometricController final : public InputSource {
   // Everything the law computes at (t, x). No allocation after the first call.
   void compute(double t, const State& x, ControlOutput& out);
 
+  // With a force allocation (docs/model.md §19), whose solve starts from the last one
+  // (smoothing, warm start): makes this law's allocation what `flying`'s was before its
+  // last evaluation, so that compute() at that evaluation's (t, x) gives what `flying`
+  // gave there, to the bit (the log's rows, taken after the loop's evaluation at the
+  // row). With `before_last` false, what it is now: compute() at (t, x) gives what
+  // `flying` gives when it is next evaluated there (an observation between steps). For a
+  // twin of the law in the loop, which must neither disturb it nor show other numbers;
+  // `flying` is a controller of the same model and configuration. Nothing to do without
+  // an allocation.
+  void recall_allocation(const GeometricController& flying, bool before_last = true);
+
   const ControllerConfig& config() const { return config_; }
   const Reference& reference() const { return *reference_; }
 

@@ -38,13 +38,22 @@ class ChannelSource {
   virtual const std::vector<ChannelGroup>& groups() const = 0;
   // Writes every value of groups(), in column order. May throw like an InputSource.
   virtual void evaluate(double t, const State& x, double* out) = 0;
+  // A source that reads the controller in the loop (a geometric law's, whose force
+  // allocation the rows recall: docs/model.md §19, "What the log shows") follows the
+  // one of `fresh`, a source of the same controller made anew with it: a reset makes a
+  // new controller, and the columns keep this source. The default reads no controller.
+  virtual void follow(ChannelSource& fresh) { (void)fresh; }
 };
 
+class GeometricController;
+
 // What a controller entry of the registry makes: the inputs it applies and, if it has
-// any, the channels it logs.
+// any, the channels it logs; for a geometric law, the law itself, inside whatever holds
+// it (its twins read its force allocation's memory, docs/model.md §19, "What the log shows").
 struct ControllerParts {
   std::unique_ptr<InputSource> inputs;
   std::unique_ptr<ChannelSource> channels;
+  const GeometricController* law = nullptr;
 };
 
 }  // namespace multilift

@@ -225,6 +225,10 @@ class Simulator {
     return *override_;
   }
   AppliedForces& applied_forces() { return *applied_; }
+  // The geometric law in the loop, inside any hold, sensor and override (until the next
+  // reset, which makes a new one); null for other controllers. For a twin of it that must
+  // show its numbers (GeometricController::recall_allocation).
+  const GeometricController* geometric_law() const { return law_; }
   const Model& model() const { return *model_; }
   const std::shared_ptr<const Model>& model_ptr() const { return model_; }
   const Reference& reference() const { return *reference_; }
@@ -263,6 +267,10 @@ class Simulator {
   InputOverride* override_ = nullptr;             // owned by inputs_
   std::unique_ptr<InputSource> inputs_;
   std::vector<std::unique_ptr<ChannelSource>> channels_;
+  // The controller's own, first of channels_ where it has any: a reset makes it follow
+  // the new controller (ChannelSource::follow).
+  ChannelSource* controller_channels_ = nullptr;
+  const GeometricController* law_ = nullptr;  // geometric_law()
   DisturbancePipeline disturbances_;
   AppliedForces* applied_ = nullptr;  // owned by disturbances_
   std::unique_ptr<ClosedLoop> field_;
