@@ -73,9 +73,9 @@ std::vector<ChannelGroup> allocation_channel_groups(bool barrier) {
   return {{false,
            {{"alloc_iterations", "alloc_iterations", 1, 1, "",
              barrier ? "Newton steps of the barrier allocation's solve at the logged state, "
-                       "warm-started from the previous logged one (19.12)"
+                       "started as the law in the loop's was there (19.12)"
                      : "steps of the allocation QP's dual method at the logged state, "
-                       "warm-started from the previous logged one (19.1)"},
+                       "warm-started as the law in the loop's was there (19.1)"},
             {"alloc_active", "alloc_active", 1, 1, "",
              barrier ? "inequalities within sqrt(tau/2) of their bound at the barrier "
                        "allocation's solution (19.2)-(19.5), (19.10)"
