@@ -112,6 +112,10 @@ ForceAllocation::ForceAllocation(std::size_t n, const AllocationConfig& config,
                                  const std::vector<SeparationRow>& planes)
     : ForceAllocation(sum_matrix(n), config, ceiling, planes) {
   ref_ = Eigen::MatrixXd::Zero(nv_, max_order + 1);
+  // (19.2)–(19.5) on the inertial link forces: the rows w, constant.
+  for (int r = 0; r < first_plane_; ++r) Ci_.row(r).segment<3>(3 * link_[r]) = w_[r];
+  for (int r = first_plane_; r < mi_; ++r)  // (19.22), inertial
+    Ci_.row(r).segment<3>(3 * link_[r]) = plane_n_[r - first_plane_] + w_[r];
 }
 
 ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfig& config,
@@ -261,14 +265,7 @@ void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorX
 void ForceAllocation::solve(const Vec3& F, const Eigen::Ref<const Eigen::VectorXd>& ref) {
   const SolveTimes::Timer timer(times_);
   save(before_);
-  b0_ = F;
-  // (19.2)–(19.5) on the inertial link forces: the rows w, constant.
-  if (!rows_set_) {
-    for (int r = 0; r < first_plane_; ++r) Ci_.row(r).segment<3>(3 * link_[r]) = w_[r];
-    for (int r = first_plane_; r < mi_; ++r)  // (19.22), inertial
-      Ci_.row(r).segment<3>(3 * link_[r]) = plane_n_[r - first_plane_] + w_[r];
-    rows_set_ = true;
-  }
+  b0_ = F;  // the rows are constant, set with the allocation
   // (19.16) a = −μ_ref − s μ_prev: the objective |μ − μ_ref|² + s|μ − μ_prev|².
   ref_.col(0) = ref;
   a_ = -ref;

@@ -159,8 +159,7 @@ class ForceAllocation {
   int nv_ = 0, me_ = 6, mi_ = 0;  // 3n variables; equalities (rows of P); inequalities
   double g_ = 1.0, smoothing_ = 0.0, weight_ = 0.0;
   bool warm_ = true, has_previous_ = false, softened_ = false;
-  bool rows_set_ = false;  // the point load's constant rows, set at its first solve
-  Memory before_;          // the memory before the last solve (recall)
+  Memory before_;  // the memory before the last solve (recall)
   int iterations_ = 0;
   double slack_ = 0.0;
   // Per inequality: its link, its inertial normal w and bound b (19.2)–(19.5); from

@@ -38,11 +38,8 @@ class Kernel final : public LawKernel {
   void recall_allocation(const LawKernel& flying, bool before_last) override {
     if (!jets_.allocating()) return;
     const Kernel& f = same_kernel(*this, flying);
-    if (jets_.allocation.has_value() != f.jets_.allocation.has_value() ||
-        jets_.barrier.has_value() != f.jets_.barrier.has_value())
-      throw std::logic_error("recall_allocation: the two laws allocate differently");
-    if (jets_.allocation) jets_.allocation->recall(*f.jets_.allocation, before_last);
-    if (jets_.barrier) jets_.barrier->recall(*f.jets_.barrier, before_last);
+    recall_allocations(jets_.allocation, jets_.barrier, f.jets_.allocation, f.jets_.barrier,
+                       before_last);
   }
 
   MULTILIFT_HOT void solve(double t, const State& x, ControlOutput& out, bool everything) override {

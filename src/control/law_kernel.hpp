@@ -6,6 +6,7 @@
 // (test: Controller.BothLaneWidthsGiveTheSameNumbers); AVX without FMA rounds as SSE2.
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "multilift/control/controller_config.hpp"
@@ -25,11 +26,11 @@ class LawKernel {
   virtual std::size_t lanes() const = 0;
   // Those of the force allocation (§19) with method qp; null without it.
   virtual const SolveTimes* allocation_times() const { return nullptr; }
-  // The force allocation's memory (§19, "What the log shows") made what `flying`'s was before its
-  // last solve (before_last: the next solve here at that solve's (t, x) repeats it to the
-  // bit), or what it is now (the next solve here is the one `flying` makes next at the
-  // same (t, x)). `flying` is a kernel of the same law (model and configuration); nothing
-  // to do without an allocation.
+  // The force allocation's memory (§19, "What the log shows") made what `flying`'s was
+  // before its last solve (before_last: the next solve here at that solve's (t, x)
+  // repeats it to the bit), or what it is now (the next solve here is the one `flying`
+  // makes next at the same (t, x)). `flying` is a kernel of the same law (model and
+  // configuration); nothing to do without an allocation.
   virtual void recall_allocation(const LawKernel& flying, bool before_last) {
     (void)flying, (void)before_last;
   }
@@ -42,6 +43,18 @@ const K& same_kernel(const K& self, const LawKernel& flying) {
   if (k == nullptr || k == &self)
     throw std::logic_error("recall_allocation: not a twin kernel of the same law");
   return *k;
+}
+
+// recall_allocation of a kernel's allocation, a QP or a barrier (at most one is made),
+// from those of `flying`'s, which must be made alike.
+template <class Qp, class Barrier>
+void recall_allocations(std::optional<Qp>& qp, std::optional<Barrier>& barrier,
+                        const std::optional<Qp>& flying_qp,
+                        const std::optional<Barrier>& flying_barrier, bool before_last) {
+  if (qp.has_value() != flying_qp.has_value() || barrier.has_value() != flying_barrier.has_value())
+    throw std::logic_error("recall_allocation: the two laws allocate differently");
+  if (qp) qp->recall(*flying_qp, before_last);
+  if (barrier) barrier->recall(*flying_barrier, before_last);
 }
 
 // The last solve of a force allocation (ForceAllocation or a Barrier, docs/model.md §19)

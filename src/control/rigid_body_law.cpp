@@ -232,11 +232,7 @@ class RigidBodyKernel final : public LawKernel {
   void recall_allocation(const LawKernel& flying, bool before_last) override {
     if (!allocation_ && !barrier_) return;
     const RigidBodyKernel& f = same_kernel(*this, flying);
-    if (allocation_.has_value() != f.allocation_.has_value() ||
-        barrier_.has_value() != f.barrier_.has_value())
-      throw std::logic_error("recall_allocation: the two laws allocate differently");
-    if (allocation_) allocation_->recall(*f.allocation_, before_last);
-    if (barrier_) barrier_->recall(*f.barrier_, before_last);
+    recall_allocations(allocation_, barrier_, f.allocation_, f.barrier_, before_last);
   }
 
   void solve(double t, const State& x, ControlOutput& out, bool everything) override {
