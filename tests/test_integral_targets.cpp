@@ -208,3 +208,53 @@ TEST(IntegralTargets, TheRealisticScenarioHoldsWithSlowerIntegralGains) {
     EXPECT_LT(decay_rate(own, 40.0, 90.0), 0.02) << c.what;
   }
 }
+
+// (17.4) Every estimate stays within its bound at every logged row, through the
+// Simulator's steps, however the bound is met: a force on the load beyond a small
+// `limit` (the links' estimates swing along the bound while the links move), the same
+// at a hover sampled at 100 Hz and held (each period integrates the rate of its sample),
+// and the rigid body's three kinds with both bounds. Before the estimates were put back
+// onto their bound after each step, the largest |Dhat| was 0.078 N against 0.01 N,
+// 1.49 N against 1 N and 0.015 against 0.001. The bound here is the limit to 1e-14
+// relative: the scaling back rounds each coordinate to within an ulp (2.2e-16 of it). Every
+// estimate must reach its bound (within 1e-6), or the test would prove nothing.
+TEST(IntegralTargets, EveryEstimateStaysWithinItsBoundAtEveryRow) {
+  struct Case {
+    std::string name;
+    std::vector<std::string> sets;
+    double limit, limit_R0;
+  };
+  const std::vector<Case> cases = {
+      {"paper-relative-n4",
+       {"duration=3", "payload.external_force=[2, -1, 1.5]", "controller.integral.limit=0.01"},
+       0.01,
+       0.0},
+      {"paper-relative-n4",
+       {"duration=5", "reference={type: hover, point: [0, 0, 0]}", "payload.position=[0, 0, 0]",
+        "payload.external_force=[2, -1, 1.5]", "controller.rate=100",
+        "controller.integral.limit=1"},
+       1.0,
+       0.0},
+      {"rigid-triangle-n3",
+       {"duration=3", "payload.external_force=[0.8, -0.5, 0.6]", "controller.integral.limit=0.001",
+        "controller.integral.limit_R0=0.001"},
+       0.001,
+       0.001}};
+  for (const Case& c : cases) {
+    const ScenarioRun r = run_scenario(c.name, c.sets);
+    ASSERT_TRUE(r.outcome.ok) << c.name << ": " << r.outcome.error;
+    std::vector<std::pair<std::string, double>> estimates = {{"Dhat_y", c.limit}};
+    if (c.limit_R0 > 0.0) estimates.push_back({"Dhat_R0", c.limit_R0});
+    for (std::size_t i = 1; i <= r.scenario.vehicles.size(); ++i)
+      estimates.push_back({"Dhat" + std::to_string(i), c.limit});
+    for (const auto& [name, limit] : estimates) {
+      double largest = 0.0;
+      for (std::size_t k = 0; k < r.rows.size(); ++k)
+        largest = std::max(largest, r.vec(k, name).norm());
+      std::printf("%s %s: largest |%s| %.17g against %g\n", c.name.c_str(), c.sets.back().c_str(),
+                  name.c_str(), largest, limit);
+      EXPECT_LE(largest, limit * (1.0 + 1e-14)) << c.name << " " << name;
+      EXPECT_GE(largest, limit * (1.0 - 1e-6)) << c.name << " " << name;
+    }
+  }
+}

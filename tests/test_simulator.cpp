@@ -252,6 +252,36 @@ TEST(Simulator, OverrideAndAppliedForces) {
                std::invalid_argument);
 }
 
+// Zeros added between steps repeat the run to the bit, also where the law is asked at a
+// step's end by the cable events' guard (which keeps its inputs for the next step) and
+// its force allocation starts each solve from the last (smoothing, the barrier): a change
+// of the override must not make the law solve twice at one instant. Without the kept
+// inner inputs (InputOverride) the tilted box with smoothing 1 was 2e-16 off after one
+// step and 3e-6 m after 1 s; the point load on cables 4e-4.
+TEST(Simulator, ZerosAddedBetweenStepsRepeatTheRunWithAnAllocationsMemory) {
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"rigid-box-n4-cables-tilt-qp", {"duration=0.3", "controller.allocation.smoothing=1"}},
+      {"rigid-box-n4-cables-turn-qp", {"duration=0.3"}},
+      {"paper-relative-n4-qp",
+       {"duration=0.3", "controller.allocation.smoothing=1", "vehicles.1.link.type=cable",
+        "vehicles.2.link.type=cable", "vehicles.3.link.type=cable", "vehicles.4.link.type=cable"}}};
+  for (const auto& [name, sets] : cases) {
+    const Scenario s = scenario(name, sets);
+    Simulator plain(s), zero(s), none(s);
+    const std::size_t n = plain.state().n();
+    for (int k = 0; k < 300; ++k) {
+      zero.input_override().set(InputOverride::Mode::add, std::vector<double>(n, 0.0),
+                                std::vector<Vec3>(n, Vec3::Zero()));
+      none.input_override().set(InputOverride::Mode::none);
+      ASSERT_TRUE(plain.step() && zero.step() && none.step()) << name << " step " << k;
+    }
+    for (std::size_t k = 0; k < plain.state().size(); ++k) {
+      ASSERT_EQ(plain.state().data()[k], zero.state().data()[k]) << name << " " << k;
+      ASSERT_EQ(plain.state().data()[k], none.state().data()[k]) << name << " " << k;
+    }
+  }
+}
+
 TEST(Simulator, EnergyChangesByTheWorkOfInputsAndExternalForces) {
   // Constant thrust, moment and external forces, no controller: E(T) - E(0) equals the
   // integral of the power column (Simpson over the logged rows, every step, 2 s):
@@ -389,4 +419,36 @@ TEST(RunWarnings, LightVehiclesOnTheDefaultGainsSaturateAndSaySo) {
                   i, commanded, can);
     EXPECT_TRUE(has_warning(o.warnings, line)) << line;
   }
+}
+
+// A run whose allocation had to be softened (docs/model.md (19.6)) says so: six vehicles
+// each held to 3 N up can not give the circle's wrench (the load weighs less than 18 N),
+// so every solve is softened; the tilted box's bounds are met at every solve, and no
+// such warning is given. The count is the loop's own (its solves, not the log's twin).
+TEST(RunWarnings, ASoftenedAllocationIsSaid) {
+  const auto softened_warning = [](const RunOutcome& o) {
+    for (const std::string& w : o.warnings)
+      if (w.rfind("the force allocation was softened in ", 0) == 0) return w;
+    return std::string();
+  };
+  Simulator beyond(
+      scenario("rigid-box-n6-cables-circle",
+               {"duration=0.2", "controller.allocation={method: qp, tension: {min: 3}}"}));
+  ASSERT_TRUE(beyond.run());
+  const RunOutcome o = beyond.outcome();
+  ASSERT_TRUE(o.allocation_times);
+  EXPECT_EQ(o.allocation_times->softened(), o.allocation_times->count());
+  EXPECT_GT(o.allocation_times->max_residual(), 1.0);
+  const std::string w = softened_warning(o);
+  EXPECT_EQ(w.rfind("the force allocation was softened in " +
+                        std::to_string(o.allocation_times->count()) + " of its " +
+                        std::to_string(o.allocation_times->count()) + " solves",
+                    0),
+            0u)
+      << w;
+  Simulator within(scenario("rigid-box-n4-cables-tilt-qp", {"duration=0.2"}));
+  ASSERT_TRUE(within.run());
+  ASSERT_TRUE(within.outcome().allocation_times);
+  EXPECT_EQ(within.outcome().allocation_times->softened(), 0u);
+  EXPECT_EQ(softened_warning(within.outcome()), "");
 }

@@ -149,9 +149,12 @@ def _flat_actions(action, n, batch=None):
     bad = ~np.isfinite(a)
     if bad.any():
         env, k = (int(v) for v in np.argwhere(bad)[0])
-        where = f"environment {env}: " if batch is not None else ""
+        # Named by its place in the flat rows (indices from 0, as numpy counts) and by
+        # what it is (vehicles from 1, as the scenario file and the columns count them).
+        at = f"[{env}, {k}]" if batch is not None else f"[{k}]"
+        where = f"environment {env}, " if batch is not None else ""
         item = "f" if k % 4 == 0 else f"M[{k % 4 - 1}]"
-        raise ValueError(f"action: {where}vehicle {k // 4 + 1}'s {item} is {a[env, k]}; "
+        raise ValueError(f"action{at} ({where}vehicle {k // 4 + 1}'s {item}) is {a[env, k]}; "
                          "actions must be finite")
     return a
 
@@ -201,6 +204,15 @@ class _Closable:
     def close(self):
         self._closed = True
         self._batch = None
+
+    # A copy would share the C++ simulators, stepping both at once, and they cannot be
+    # pickled: say so, rather than copy silently or fail inside the bindings. Make another
+    # environment from the same scenario(s) instead; its reset(seed) repeats this one's.
+    def _not_copied(self, *args):
+        raise TypeError(f"{type(self).__name__} objects cannot be copied or pickled (they drive "
+                        "C++ simulators); make another from the same scenario instead")
+
+    __copy__ = __deepcopy__ = __reduce_ex__ = __reduce__ = _not_copied
 
 
 class Env(_Closable):

@@ -57,7 +57,8 @@ std::vector<ChannelGroup> integral_channel_groups(bool rigid) {
   return {{false, std::move(load)},
           {true,
            {{"Dhat", "Dhat", 3, 1, "N",
-             "estimate of the force on the vehicle across its link Dhat_i, (17.3)"}}}};
+             "estimate of the force on the vehicle Dhat_i, (17.3); its part across the link "
+             "enters u_i, (16.6')"}}}};
 }
 
 // The disturbance observer's estimate (§18), after the integral terms'.

@@ -295,7 +295,10 @@ void ForceAllocation::solve_qp() {
   iterations_ = s.iterations;
   nvar_ = softened_ ? nv_ + me_ : nv_;
   x_.col(0).head(nvar_) = used->x();
-  if (softened_) slack_ = used->x().tail(me_).norm();
+  if (softened_) {
+    slack_ = used->x().tail(me_).norm();
+    times_.soften(slack_);  // the run's warning (Simulator::warnings)
+  }
   lambda_ = used->lambda();
   mu_ = used->mu();
   const std::span<const int> active = used->active();

@@ -30,6 +30,10 @@ const SolveTimes* GeometricController::allocation_times() const {
   return kernel_->allocation_times();
 }
 
+bool GeometricController::constrain(State& x) {
+  return config_.has_integral && kernel_->bound_estimates(x);
+}
+
 void GeometricController::compute(double t, const State& x, ControlOutput& out) {
   solve(t, x, out, true);
 }

@@ -42,6 +42,14 @@ class Kernel final : public LawKernel {
                        before_last);
   }
 
+  bool bound_estimates(State& x) const override {
+    const FormationJets& J = jets_;
+    bool bounded = bound_estimate(x.data() + J.integral_x, J.limit);  // Δ̄_y
+    for (std::size_t i = 0; i < model_.n(); ++i)
+      bounded |= bound_estimate(x.data() + J.integral_links_x + 3 * i, J.limit);  // Δ̄_i
+    return bounded;
+  }
+
   MULTILIFT_HOT void solve(double t, const State& x, ControlOutput& out, bool everything) override {
     const std::size_t n = model_.n();
     FormationJets& J = jets_;

@@ -4,6 +4,7 @@
 // Both do the same operations in the same order on each vehicle's numbers, and every sum
 // over vehicles goes vehicle by vehicle, so they give the same numbers to the last bit
 // (test: Controller.BothLaneWidthsGiveTheSameNumbers); AVX without FMA rounds as SSE2.
+#include <cmath>
 #include <cstddef>
 #include <memory>
 #include <optional>
@@ -34,7 +35,19 @@ class LawKernel {
   virtual void recall_allocation(const LawKernel& flying, bool before_last) {
     (void)flying, (void)before_last;
   }
+  // (17.4) With integral terms: each estimate in x beyond its bound scaled back onto
+  // it; true if one was (GeometricController::constrain).
+  virtual bool bound_estimates(State& x) const = 0;
 };
+
+// (17.4) The 3-vector at z scaled back onto |z| = limit if beyond it; true if it was.
+inline bool bound_estimate(double* z, double limit) {
+  const double s = z[0] * z[0] + z[1] * z[1] + z[2] * z[2];
+  if (!(s > limit * limit)) return false;
+  const double scale = limit / std::sqrt(s);
+  for (int k = 0; k < 3; ++k) z[k] *= scale;
+  return true;
+}
 
 // `flying` as a kernel of the type of `self` (recall_allocation), or std::logic_error.
 template <class K>

@@ -225,6 +225,13 @@ class RigidBodyKernel final : public LawKernel {
   }
 
   std::size_t lanes() const override { return 1; }
+  bool bound_estimates(State& x) const override {
+    bool bounded = bound_estimate(x.data() + integral_x_, limit_);     // Δ̄_y
+    bounded |= bound_estimate(x.data() + integral_x_ + 3, limit_R0_);  // Δ̄_R0
+    for (std::size_t i = 0; i < model_.n(); ++i)
+      bounded |= bound_estimate(x.data() + integral_links_x_ + 3 * i, limit_);  // Δ̄_i
+    return bounded;
+  }
   const SolveTimes* allocation_times() const override {
     if (allocation_) return &allocation_->times();
     return barrier_ ? &barrier_->times() : nullptr;

@@ -182,6 +182,7 @@ ordered_json summary_object(const Scenario& resolved, const RunOutcome& outcome,
     // In µs to the ns: the quantiles are good to 6 % (SolveTimes), the clock to about that.
     const auto us = [](double seconds) { return std::round(1e9 * seconds) / 1e3; };
     j["allocation"] = {{"solves", s.count()},
+                       {"softened", s.softened()},
                        {"solve_time_us",
                         {{"median", us(s.quantile(0.5))},
                          {"p99", us(s.quantile(0.99))},

@@ -1,14 +1,18 @@
 #include "multilift/model/state_space.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace multilift {
 
 bool Factor::finite(std::size_t count, const double* x) const {
-  double s = 0.0;
-  for (std::size_t k = 0, m = count * coordinates(); k < m; ++k) s += x[k];
-  return std::isfinite(s);
+  // |x| <= max is false for NaN and ±inf only. The flags are or-ed, not summed: a sum of
+  // large finite coordinates could overflow, and each add would wait on the one before.
+  unsigned bad = 0;
+  for (std::size_t k = 0, m = count * coordinates(); k < m; ++k)
+    bad |= !(std::fabs(x[k]) <= std::numeric_limits<double>::max());
+  return bad == 0;
 }
 
 void StateSpace::add(FactorBlock b) {

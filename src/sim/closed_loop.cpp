@@ -28,7 +28,9 @@ void ClosedLoop::inputs_at(double t, const State& x, Inputs& u) {
       std::memcmp(x.data(), known_x_.data(), x.space().coordinates() * sizeof(double)) == 0 &&
       x.modes() == known_x_.modes();
   known_ = false;
-  if (known)
+  const bool reapply = reapply_;
+  reapply_ = false;
+  if (known && (!reapply || inputs_.reapply(link_view(model_, x, view_), all_.command)))
     u = all_.command;
   else
     inputs_.evaluate(t, model_.any_free_flight() ? link_view(model_, x, view_) : x, u);

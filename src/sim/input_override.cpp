@@ -19,8 +19,15 @@ void InputOverride::set(Mode mode, const std::vector<double>& f, const std::vect
   M_ = M;
 }
 
+void InputOverride::keep(const Inputs* u) {
+  keep_ = true;
+  inner_kept_ = u != nullptr && mode_ == Mode::none;  // none: u is the inner's
+  if (inner_kept_) inner_u_ = *u;
+}
+
 void InputOverride::take_settings(const InputOverride& other) {
   mode_ = other.mode_;
+  keep_ = other.keep_;
   f_ = other.f_;
   M_ = other.M_;
 }
@@ -32,6 +39,7 @@ bool InputOverride::start_step(double t, const State& x) {
 void InputOverride::evaluate(double t, const State& x, Inputs& u) {
   const std::size_t n = f_.size();
   if (mode_ == Mode::replace) {
+    inner_kept_ = false;  // the inner source is not asked at this instant
     if (u.vehicles.size() != n) u.vehicles.resize(n);
     u.rates.clear();  // no law runs: its integral terms are held
     for (std::size_t i = 0; i < n; ++i) {
@@ -42,7 +50,30 @@ void InputOverride::evaluate(double t, const State& x, Inputs& u) {
     }
     return;
   }
-  inner_->evaluate(t, x, u);
+  if (!keep_) {
+    inner_->evaluate(t, x, u);
+  } else {
+    inner_kept_ = false;  // until made whole: the inner source may throw
+    inner_->evaluate(t, x, inner_u_);
+    inner_kept_ = true;
+    u = inner_u_;
+  }
+  apply(x, u);
+}
+
+bool InputOverride::reapply(const State& x, Inputs& u) {
+  if (mode_ == Mode::replace) {
+    evaluate(0.0, x, u);  // the inputs given, whatever the instant
+    return true;
+  }
+  if (!inner_kept_) return false;
+  u = inner_u_;
+  apply(x, u);
+  return true;
+}
+
+void InputOverride::apply(const State& x, Inputs& u) const {
+  const std::size_t n = f_.size();
   if (mode_ != Mode::add) return;
   for (std::size_t i = 0; i < n; ++i) {
     VehicleInput& v = u.vehicles[i];

@@ -325,6 +325,10 @@ bool Simulator::step_once() {
     fail(at_time("the state became non-finite in the step starting", t), Failure::non_finite);
     return false;
   }
+  // (17.4) A step integrates the rates of its start and stages, so an estimate would
+  // pass its bound by up to what a step (or a hold's period) adds, and drift outward
+  // along it: it is put back onto the bound here (docs/model.md §17).
+  field_->constrain(x_);
   // A step that reached the ground with termination.stop ends there.
   const bool stopped = hybrid_ && hybrid_->stopped();
   const double t_reached = stopped ? hybrid_->ground_contact().t : t_next;
@@ -462,6 +466,14 @@ std::vector<std::string> Simulator::warnings() const {
         "attachment points are taken for the centre and its attitude is not controlled "
         "(docs/model.md §15)");
   for (std::string& c : cable_warnings()) w.push_back(std::move(c));
+  if (const SolveTimes* s = inputs_ ? inputs_->allocation_times() : nullptr; s && s->softened())
+    w.push_back("the force allocation was softened in " + std::to_string(s->softened()) +
+                " of its " + std::to_string(s->count()) +
+                " solves: no link forces within its bounds gave the desired wrench, so the "
+                "nearest that did were applied, missing it by up to " +
+                number_text(s->max_residual()) +
+                " (alloc_slack, the residual |P mu - b| in N and N m; docs/model.md (19.6)): "
+                "the load does not track as the law intends there");
   return w;
 }
 

@@ -121,7 +121,7 @@ def test_spaces_and_flat_actions():
         env.step(np.zeros(15))
     bad = np.zeros(16)
     bad[4] = math.inf
-    with pytest.raises(ValueError, match="vehicle 2's f is inf"):
+    with pytest.raises(ValueError, match=r"action\[4\] \(vehicle 2's f\) is inf"):
         env.step(bad)
 
 
@@ -380,7 +380,7 @@ def test_vector_env_from_a_factory_and_a_list():
     with pytest.raises(ValueError, match="substeps"):
         multilift.VectorEnv([short(RELATIVE, 1.0), coarse])
     assert multilift.VectorEnv([short(RELATIVE, 1.0), coarse], substeps=10).substeps == 10
-    with pytest.raises(ValueError, match="environment 1: vehicle 1's f is nan"):
+    with pytest.raises(ValueError, match=r"action\[1, 0\] \(environment 1, vehicle 1's f\) is nan"):
         v = multilift.VectorEnv(RELATIVE, 2)
         v.reset()
         a = np.zeros((2, 16))

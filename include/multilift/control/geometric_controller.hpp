@@ -76,6 +76,9 @@ class GeometricController final : public InputSource {
   // undefined, std::invalid_argument if x has not n vehicles.
   void evaluate(double t, const State& x, Inputs& u) override;
   const SolveTimes* allocation_times() const override;
+  // (17.4) Each estimate of the integral terms beyond its bound scaled back onto it;
+  // true if one was. Nothing to do without integral terms.
+  bool constrain(State& x) override;
 
   // Everything the law computes at (t, x). No allocation after the first call.
   void compute(double t, const State& x, ControlOutput& out);

@@ -25,6 +25,14 @@ class InputSource {
   // when the inputs may now differ from those given before at the same (t, x) (a new
   // sample), so that none kept from an earlier evaluation are used.
   virtual bool start_step(double /*t*/, const State& /*x*/) { return false; }
+  // Told after every step with the state it reached: a source with states of its own
+  // (the integral terms' estimates, docs/model.md (17.4)) keeps them within their bounds
+  // here. True if it changed x. The default has none.
+  virtual bool constrain(State& /*x*/) { return false; }
+  // The inputs of its last evaluation made again in u, at its state x as it saw it, after
+  // a change from outside that leaves the sources it wraps as they were (an override,
+  // InputOverride): true if made, false if it must be asked again. The default asks.
+  virtual bool reapply(const State& /*x*/, Inputs& /*u*/) { return false; }
   // The wall times of the force allocation's solves (docs/model.md §19) of this source or
   // the law it wraps; null where it has none.
   virtual const SolveTimes* allocation_times() const { return nullptr; }

@@ -27,7 +27,15 @@ class SolveTimes {
     ++histogram_[static_cast<std::size_t>(bin)];
   }
 
+  // A solve that had to be softened (docs/model.md (19.6)), with its wrench residual.
+  void soften(double residual) {
+    ++softened_;
+    max_residual_ = std::max(max_residual_, residual);
+  }
+
   std::uint64_t count() const { return count_; }
+  std::uint64_t softened() const { return softened_; }
+  double max_residual() const { return max_residual_; }
   double mean() const { return count_ ? total_ / static_cast<double>(count_) : 0.0; }
   double max() const { return max_; }
   // The p-quantile (0 < p ≤ 1) of the times recorded: the geometric centre of the bin
@@ -60,8 +68,8 @@ class SolveTimes {
 
  private:
   static constexpr int bins = per_decade * decades;
-  std::uint64_t count_ = 0;
-  double total_ = 0.0, max_ = 0.0;
+  std::uint64_t count_ = 0, softened_ = 0;
+  double total_ = 0.0, max_ = 0.0, max_residual_ = 0.0;
   std::array<std::uint32_t, bins> histogram_{};
 };
 

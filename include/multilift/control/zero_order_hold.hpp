@@ -22,6 +22,7 @@ class ZeroOrderHold final : public InputSource {
   // sample there, a reset's perturbation), samples again at the new state.
   bool start_step(double t, const State& x) override;
   const SolveTimes* allocation_times() const override { return inner_->allocation_times(); }
+  bool constrain(State& x) override { return inner_->constrain(x); }
   // The held inputs. A hold never told of a step start (driven outside the Simulator)
   // samples at the first evaluation that reaches a sample instant, whatever stage it is.
   void evaluate(double t, const State& x, Inputs& u) override;

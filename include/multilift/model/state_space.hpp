@@ -49,8 +49,7 @@ class Factor {
                              double* dx) const = 0;
   // Back onto the manifold after a step in the embedding coordinates.
   virtual void project(std::size_t count, double* x) const = 0;
-  // True if every coordinate is finite. A non-finite number survives a sum, so one
-  // sum per block flags it without a branch per coordinate.
+  // True if every coordinate is finite (without a branch per coordinate).
   virtual bool finite(std::size_t count, const double* x) const;
 };
 

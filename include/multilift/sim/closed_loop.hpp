@@ -55,6 +55,15 @@ class ClosedLoop final : public VectorField {
   // from evaluate_all are dropped when the inputs say they changed (a new sample).
   void start_step(double t, const State& x);
   void forget_inputs() { known_ = false; }
+  // The inputs changed from outside in a way they can apply to those kept
+  // (InputSource::reapply, an override): the next evaluation at the kept instant has
+  // them made again, not asked anew.
+  void inputs_changed() { reapply_ = known_; }
+  // The inputs kept for an instant by evaluate_all, null if none.
+  const Inputs* kept_inputs() const { return known_ ? &all_.command : nullptr; }
+  // After a step, with the state it reached: the inputs' own states (the integral
+  // terms' estimates) kept within their bounds, InputSource::constrain.
+  bool constrain(State& x) { return inputs_.constrain(x); }
 
  private:
   const Model& model_;
@@ -70,7 +79,7 @@ class ClosedLoop final : public VectorField {
   Record rec_;
   State view_;  // the controller's view with free links (link_view)
   Evaluation all_;
-  bool known_ = false;
+  bool known_ = false, reapply_ = false;
   double known_t_ = 0.0;
   State known_x_;
 };

@@ -67,6 +67,7 @@ class Sensor final : public InputSource {
          const StateHistory* history);
   void evaluate(double t, const State& x, Inputs& u) override;
   const SolveTimes* allocation_times() const override { return law_->allocation_times(); }
+  bool constrain(State& x) override { return law_->constrain(x); }
   // The state the law saw at its last evaluation.
   const State& measured() const { return measured_; }
 

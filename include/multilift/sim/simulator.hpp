@@ -219,9 +219,12 @@ class Simulator {
   // Called after every step taken.
   void on_step(std::function<void(const Simulator&)> hook) { hook_ = std::move(hook); }
 
-  // The inputs held over from a logged row are dropped: the override may change them.
+  // The override may change: the inputs held over from a logged row or a step's end
+  // are made again with it, from its inner source's (InputOverride::keep), without
+  // asking the law at that instant twice.
   InputOverride& input_override() {
-    field_->forget_inputs();
+    if (!override_->keeps()) override_->keep(field_->kept_inputs());
+    field_->inputs_changed();
     return *override_;
   }
   AppliedForces& applied_forces() { return *applied_; }
