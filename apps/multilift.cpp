@@ -213,11 +213,15 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   }
   const Scenario& s = p.scenario;
   Simulator& sim = *p.sim;
+  // What the scenario's settings warn of, said now and kept in summary.json's warnings
+  // with the run's own.
+  std::vector<std::string> early;
   std::string stride_warning;
   log_stride(s, &stride_warning);
-  if (!stride_warning.empty()) warning(stride_warning);
-  if (const std::string w = reference_warning(s.reference); !w.empty()) warning(w);
-  for (const std::string& w : attitude_gain_warnings(s.controller, sim.model())) warning(w);
+  if (!stride_warning.empty()) early.push_back(stride_warning);
+  if (const std::string w = reference_warning(s.reference); !w.empty()) early.push_back(w);
+  for (const std::string& w : attitude_gain_warnings(s.controller, sim.model())) early.push_back(w);
+  for (const std::string& w : early) warning(w);
 
   if (cli::interrupted()) return exit_interrupted;  // before anything is written
   if (out_dir.empty()) out_dir = (std::filesystem::path("results") / s.name).string();
@@ -259,8 +263,9 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
     ProgressLine line(progress, s.duration);
     sim.run(&sink, {.progress = &progress, .stop = &cli::interrupt_flag(), .interrupt = {}});
   }
-  const RunOutcome outcome = sim.outcome();
+  RunOutcome outcome = sim.outcome();
   for (const std::string& w : outcome.warnings) warning(w);
+  outcome.warnings.insert(outcome.warnings.begin(), early.begin(), early.end());
 
   const FlightOutcome& flight = outcome.flight;
   int status = outcome.ok                                     ? exit_ok

@@ -5,9 +5,11 @@
 # estimates, light turbulence, cables, its gains), each combination flown with the
 # paper's law, with its integral terms (docs/model.md §17), with the disturbance
 # observer (§18), and with both.
-# A flight is lost when the load is 2 m from y_d. The turbulence is the same at every
-# mean wind (it passes at 5 m/s). Its outcome per option is in the README's table of
-# controller options; report.html has it per grid value ("By grid value").
+# A flight is lost when the load is 2 m from y_d. The turbulence has the same intensity
+# and scales at every mean wind (it passes at 5 m/s); each case draws its own gusts and
+# sensor noise (seeds: per_case, the default), so the options meet other draws of the
+# same conditions. Its outcome per option is in the README's table of controller
+# options; report.html has it per grid value ("By grid value").
 name: controllers-under-wind
 base: ../scenarios/realistic-relative-n4-light.yaml
 set:

@@ -95,9 +95,8 @@ inline std::vector<RejectCase> reject_cases() {
       // Attitude gains sized to the vehicle (docs/model.md, "Attitude gains sized to the
       // vehicle").
       {"AttitudeGainsWithKR",
-       with_controller(relative2 +
-                       "  gains:\n    k_R: 2\n"
-                       "    attitude: {natural_frequency: 10, damping: 0.7}\n"),
+       with_controller(relative2 + "  gains:\n    k_R: 2\n"
+                                   "    attitude: {natural_frequency: 10, damping: 0.7}\n"),
        {},
        "controller.gains.k_R",
        17,
@@ -122,6 +121,19 @@ inline std::vector<RejectCase> reject_cases() {
        "controller.disturbance_observer.bandwidth",
        16,
        "must be positive [rad/s], found 0"},
+      {"AttitudeGainsThatUnderflow",  // ω_n² J_max ε² is 0 in doubles
+       with_controller(relative2 +
+                       "  gains: {attitude: {natural_frequency: 1e-300, damping: 1e-300}}\n"),
+       {},
+       "controller.gains.attitude.natural_frequency",
+       16,
+       "both must be positive and finite"},
+      {"ObserverTooFastForItsHold",  // K T = 420/200 = 2.1: diverges (docs/model.md §18)
+       with_controller(relative2 + "  rate: 200\n  disturbance_observer: {bandwidth: 420}\n"),
+       {},
+       "controller.disturbance_observer.bandwidth",
+       17,
+       "K T = 2.1 at rate = 200 Hz"},
       {"ObserverOnAnElasticCable",
        relative_v2("    link: {type: elastic, stiffness: 200}\n",
                    "  disturbance_observer: {bandwidth: 5}\n"),
@@ -130,13 +142,15 @@ inline std::vector<RejectCase> reject_cases() {
        17,
        "vehicle 2 hangs on an elastic cable"},
       {"AutoAttitudeGainsWithoutRotors",
-       with_controller(relative2 + "  gains: {attitude: {natural_frequency: auto, damping: 0.7}}\n"),
+       with_controller(relative2 +
+                       "  gains: {attitude: {natural_frequency: auto, damping: 0.7}}\n"),
        {},
        "controller.gains.attitude.natural_frequency",
        16,
        "vehicle 1 has no rotors (vehicles.1.rotors)"},
       {"NaturalFrequencyNotANumber",
-       with_controller(relative2 + "  gains: {attitude: {natural_frequency: fast, damping: 0.7}}\n"),
+       with_controller(relative2 +
+                       "  gains: {attitude: {natural_frequency: fast, damping: 0.7}}\n"),
        {},
        "controller.gains.attitude.natural_frequency",
        16,
@@ -914,24 +928,22 @@ inline std::vector<RejectCase> reject_cases() {
        14,
        "only controller.type: rigid-body tracks"},
       {"WaypointYawOfAnotherCount",
-       base_scenario +
-           "reference:\n"
-           "  type: waypoints\n"
-           "  points: [[0, 0, 0], [1, 0, 0], [2, 0, 0]]\n"
-           "  times: [0, 2, 4]\n"
-           "  yaw: [0, 1]\n",
+       base_scenario + "reference:\n"
+                       "  type: waypoints\n"
+                       "  points: [[0, 0, 0], [1, 0, 0], [2, 0, 0]]\n"
+                       "  times: [0, 2, 4]\n"
+                       "  yaw: [0, 1]\n",
        {},
        "reference.yaw",
        18,
        "needs one yaw per point: 3 points, found 2 yaws"},
       {"WaypointYawWithAHeading",
-       base_scenario +
-           "reference:\n"
-           "  type: waypoints\n"
-           "  points: [[0, 0, 0], [1, 0, 0]]\n"
-           "  times: [0, 2]\n"
-           "  yaw: [0, 1]\n"
-           "  attitude: {type: heading, yaw_rate: 0.3}\n",
+       base_scenario + "reference:\n"
+                       "  type: waypoints\n"
+                       "  points: [[0, 0, 0], [1, 0, 0]]\n"
+                       "  times: [0, 2]\n"
+                       "  yaw: [0, 1]\n"
+                       "  attitude: {type: heading, yaw_rate: 0.3}\n",
        {},
        "reference.yaw",
        18,
@@ -995,7 +1007,8 @@ inline std::vector<RejectCase> reject_cases() {
        13,
        "must be >= 0"},
       {"AllocationSeparationWithoutCone",
-       with_controller(relative2 + "  allocation: {method: qp, tension: {min: 0.5}, separation: 0.6}\n"),
+       with_controller(relative2 +
+                       "  allocation: {method: qp, tension: {min: 0.5}, separation: 0.6}\n"),
        {},
        "controller.allocation.separation",
        16,
@@ -1004,6 +1017,12 @@ inline std::vector<RejectCase> reject_cases() {
        with_controller("  type: rigid-body\n  allocation: {separation: 0.6}\n"),
        {},
        "controller.allocation.separation",
+       13,
+       "applies to method: qp only"},
+      {"AllocationWarmStartWithPseudoInverse",
+       with_controller("  type: rigid-body\n  allocation: {warm_start: false}\n"),
+       {},
+       "controller.allocation.warm_start",
        13,
        "applies to method: qp only"},
       {"AllocationBarrierWithPseudoInverse",

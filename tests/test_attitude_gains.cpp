@@ -352,3 +352,27 @@ TEST(AttitudeGains, AnAttitudeLoopFasterThanTheRotorsLagIsWarnedOf) {
             0u)
       << own[0];
 }
+
+// `auto` is checked with what the law believes, as it sizes: the realistic scenario
+// believes its 0.4 kg load is 0.32 kg (controller.estimates), so a vehicle whose rotors
+// hold 4 x 2.07 N holds its believed hover thrust (0.755 + 0.32/4) 9.81 = 8.19 N but not
+// the true 8.39 N. Accepted, and sized from the believed 8.19 N; before, the read-time
+// check took the true masses and refused what the law would size.
+TEST(AttitudeGains, AutoIsCheckedWithTheMassesTheLawBelieves) {
+  const std::string file =
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/realistic-relative-n4.yaml";
+  const std::vector<std::string> sets = {
+      "controller.gains.k_R=null", "controller.gains.k_Omega=null",
+      "controller.gains.attitude={natural_frequency: auto, damping: 0.7}",
+      "vehicles.1.rotors.thrust_max=2.07"};
+  const Scenario s = load_scenario_file(file, sets);
+  Simulator sim(s);
+  const auto g = vehicle_attitude_gains(s.controller, sim.model());
+  ASSERT_EQ(g.size(), 4u);
+  EXPECT_NEAR(g[0].hover_thrust, (0.755 + 0.32 / 4.0) * 9.81, 1e-12);
+  EXPECT_GT(g[0].largest_moment, 0.0);
+  // Below what the believed hover thrust needs (4 x 2.04 = 8.16 < 8.19 N): refused.
+  std::vector<std::string> weak = sets;
+  weak.back() = "vehicles.1.rotors.thrust_max=2.04";
+  EXPECT_THROW((void)load_scenario_file(file, weak), ScenarioError);
+}

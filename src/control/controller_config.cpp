@@ -281,6 +281,8 @@ void AllocationConfig::describe(Archive& a) {
         if (v != 0.0)
           throw SpecError(key, "applies to method: qp only (pseudo-inverse is the law's own "
                                "unconstrained distribution, (16.4), (19) or (21))");
+      if (!warm_start)  // its default, true, is not told from a given true
+        throw SpecError("warm_start", "applies to method: qp only (pseudo-inverse solves no QP)");
       return;
     }
     if (!(max_angle < 90.0))
@@ -387,6 +389,14 @@ void size_gains(const AttitudeSizing& s, double epsilon, const VehicleAuthority&
   const double w = g.natural_frequency;
   g.k_R = epsilon * epsilon * w * w * g.J_max;
   g.k_Omega = 2.0 * s.damping * epsilon * w * g.J_max;
+  // Each factor is positive, but their product can underflow to 0 (or overflow).
+  if (!(g.k_R > 0.0 && std::isfinite(g.k_R) && g.k_Omega > 0.0 && std::isfinite(g.k_Omega)))
+    throw SpecError(key + (s.automatic ? ".damping" : ".natural_frequency"),
+                    "gives vehicle " + std::to_string(vehicle + 1) + " k_R = " + num(g.k_R) +
+                        " and k_Omega = " + num(g.k_Omega) + " (omega_n = " + num(w) +
+                        " rad/s, damping " + num(s.damping) + ", J_max = " + num(g.J_max) +
+                        " kg m^2, epsilon = " + num(epsilon) +
+                        "): both must be positive and finite");
 }
 
 }  // namespace
@@ -516,6 +526,19 @@ void check_rate(double rate, double step) {
                                 " s must be a whole multiple of integrator.step = " + num(step) +
                                 " s (the output is held between steps), but it is " + num(steps) +
                                 " steps");
+}
+
+void check_point_allocation(const ControllerConfig& c) {
+  if (!c.has_allocation || !c.allocation.qp()) return;
+  if (std::find(c.inverted.begin(), c.inverted.end(), true) != c.inverted.end())
+    throw SpecError("allocation",
+                    "method qp keeps every link taut: no vehicle can be "
+                    "inverted (below the load)");
+  if (c.allocation.separation > 0.0 && (c.s_d_rate != 0.0 || !c.r_d_schedule.empty() ||
+                                        (c.formation == Formation::inertial && c.q_d_rate != 0.0)))
+    throw SpecError("allocation.separation",
+                    "takes its planes from the formation hovering (19.22): the heading and "
+                    "the formation must not change in time");
 }
 
 void validate(const ControllerConfig& c, std::size_t n) {

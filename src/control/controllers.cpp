@@ -97,6 +97,14 @@ void GeometricSpec::describe_law(Archive& a, const SpecContext& c) {
                              "and the links' directions and rates measured",
                       .default_doc = "none: no estimate"},
                      g.has_observer, [&](Archive& s) { g.observer.describe(s); });
+  a.check([&] {  // docs/model.md §18, "Under a zero-order hold"
+    if (g.has_observer && rate > 0.0 && !(g.observer.bandwidth / rate < 2.0))
+      throw SpecError("disturbance_observer.bandwidth",
+                      "K T = " + number_text(g.observer.bandwidth / rate) +
+                          " at rate = " + number_text(rate) +
+                          " Hz: the sampled observer shrinks its error by 1 - K T per period, "
+                          "so it diverges unless K T < 2 (keep it well below 1)");
+  });
   a.number({.key = "error_bound",
             .doc = "b > 0: e_y enters (16) as e_y / sqrt(1 + |e_y|^2/b^2), below b in size, so "
                    "that a large step asks for a bounded force (this leaves the paper's law); "
@@ -289,6 +297,7 @@ void RelativeSpec::describe(Archive& a, const SpecContext& c) {
                       .default_doc = "none: the formation's (18), (19)"},
                      config.has_allocation, [&](Archive& s) { config.allocation.describe(s); });
   describe_attitude(a, c);
+  a.check([&] { check_point_allocation(config); });
 }
 
 InertialSpec InertialSpec::defaults(const SpecContext& c) {
@@ -318,6 +327,7 @@ void InertialSpec::describe(Archive& a, const SpecContext& c) {
                       .default_doc = "none: the formation's (21)"},
                      config.has_allocation, [&](Archive& s) { config.allocation.describe(s); });
   describe_attitude(a, c);
+  a.check([&] { check_point_allocation(config); });
 }
 
 RigidBodySpec RigidBodySpec::defaults(const SpecContext& c) {
@@ -394,6 +404,11 @@ const GeometricSpec* geometric_spec(const ControllerSpec& spec) {
 const ControllerConfig* geometric_config(const ControllerSpec& spec) {
   const GeometricSpec* g = geometric_spec(spec);
   return g ? &g->config : nullptr;
+}
+
+const EstimatesSpec* controller_estimates(const ControllerSpec& spec) {
+  const GeometricSpec* g = geometric_spec(spec);
+  return g && g->has_estimates ? &g->estimates : nullptr;
 }
 
 ControllerConfig* geometric_config(ControllerSpec& spec) {

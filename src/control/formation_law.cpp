@@ -558,15 +558,7 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
     J.D_unit.assign(lanes * J.links.size(), Vec3::Zero());
   }
   if (c.has_allocation && c.allocation.qp()) {
-    if (J.any_inverted)
-      throw SpecError("allocation", "method qp keeps every link taut: no vehicle can be "
-                                    "inverted (below the load)");
-    if (c.allocation.separation > 0.0 &&
-        (c.s_d_rate != 0.0 || !c.r_d_schedule.empty() ||
-         (c.formation == Formation::inertial && c.q_d_rate != 0.0)))
-      throw SpecError("allocation.separation",
-                      "takes its planes from the formation hovering (19.22): the heading and "
-                      "the formation must not change in time");
+    check_point_allocation(c);
     std::vector<double> l(n);
     for (std::size_t i = 0; i < n; ++i) l[i] = model.l(i);
     std::vector<SeparationRow> planes;

@@ -242,6 +242,9 @@ void formation_at(const std::vector<TimedDirections>& schedule, double t, int or
 void check_inertial_formation(const std::vector<Vec3>& q_d);  // three independent
 // A zero-order hold of `rate` Hz needs a period of a whole number of steps of `step` s.
 void check_rate(double rate, double step);
+// A point load's allocation with method qp (docs/model.md §19, "The point load"): no
+// vehicle inverted, and separation only with a heading and formation fixed in time.
+void check_point_allocation(const ControllerConfig& c);
 // The rigid-body controller's attachment points ρ_i: at least three not on a line, so
 // that P of (16.4) has rank 6 and the links can give any force and moment; the key names
 // the last vehicle's attachment ("vehicles.3.attachment").

@@ -109,6 +109,8 @@ ControllerParts make_controller(const ControllerSpec& spec, const Model& model,
 // The settings of a geometric controller, or null for another type.
 const ControllerConfig* geometric_config(const ControllerSpec& spec);
 ControllerConfig* geometric_config(ControllerSpec& spec);
+// A geometric controller's `estimates`, or null where it believes the true parameters.
+const EstimatesSpec* controller_estimates(const ControllerSpec& spec);
 // The attitude gains each vehicle of `model` flies with under a geometric controller of
 // the full model (from the inertias its estimates believe, if any); empty for another.
 std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec, const Model& model);
