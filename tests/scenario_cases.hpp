@@ -1019,6 +1019,20 @@ inline std::vector<RejectCase> reject_cases() {
        "controller.allocation.separation",
        13,
        "applies to method: qp only"},
+      {"AllocationSeparationWithATurningFormation",  // refused when read, not only when flown
+       three_vehicles(inertial3 + "  formation_rate: 0.5\n"
+                                  "  allocation: {method: qp, tension: {min: 0.5}, max_angle: 75, "
+                                  "separation: 0.3}\n"),
+       {},
+       "controller.allocation.separation",
+       21,
+       "takes its planes from the formation hovering"},
+      {"AllocationQpWithAnInvertedVehicle",
+       with_controller(relative2 + "  inverted: [true, false]\n  allocation: {method: qp}\n"),
+       {},
+       "controller.allocation",
+       17,
+       "no vehicle can be inverted"},
       {"AllocationWarmStartWithPseudoInverse",
        with_controller("  type: rigid-body\n  allocation: {warm_start: false}\n"),
        {},
