@@ -236,8 +236,13 @@ int sweep_command(const SweepArgs& a) {
       std::cout << out << std::endl;
       return 130;
     }
-    std::cerr << "multilift: " << s.ok << " of " << s.total << " cases ok, " << s.total - s.ok
-              << " failed (" << out << "/sweep.json has the failures by kind)\n";
+    // Lost and crashed are flights the termination criteria ended, not failed runs.
+    const std::size_t failed = s.total - s.ok - s.lost - s.crashed;
+    std::cerr << "multilift: " << s.ok << " of " << s.total << " cases ok";
+    if (s.lost > 0) std::cerr << ", " << s.lost << " lost";
+    if (s.crashed > 0) std::cerr << ", " << s.crashed << " crashed";
+    if (failed > 0 || s.ok == s.total) std::cerr << ", " << failed << " failed";
+    std::cerr << " (" << out << "/sweep.json has them by kind)\n";
   }
   if (interrupted()) {
     std::cerr << "multilift: interrupted after the last case; the table is complete, the "

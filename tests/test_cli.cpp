@@ -827,3 +827,16 @@ TEST_F(Cli, ValidateWarnsOfWaypointsFarOutsideTheirBox) {
   EXPECT_EQ(snap.err.find("warning"), std::string::npos) << snap.err;  // the cost alone
   EXPECT_EQ(json::parse(snap.out)["reference"]["minimize"], "snap");  // the default, resolved
 }
+
+// Lost flights are counted as lost at the end of a sweep, not as failed runs: both cases
+// of the paper's run end at the termination criterion (the load 1e-9 m off y_d at once).
+TEST_F(Cli, ASweepCountsLostCasesAsLost) {
+  const fs::path file =
+      write("lost.yaml", "name: lost\nbase: " + std::string(MULTILIFT_SOURCE_DIR) +
+                             "/scenarios/paper-relative-n4.yaml\n"
+                             "set:\n  duration: 0.2\n  termination: {load_error: 1e-9}\n"
+                             "grid:\n  controller.gains.k_y: [8, 9]\nsave: none\n");
+  const Result r = run({"sweep", file.string(), "-o", "out", "--no-report"});
+  EXPECT_NE(r.err.find("0 of 2 cases ok, 2 lost ("), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(" failed"), std::string::npos) << r.err;
+}

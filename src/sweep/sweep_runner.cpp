@@ -350,6 +350,13 @@ bool SweepJournal::append(const CaseResult& r) {
   return true;
 }
 
+std::size_t SweepJournal::count(const std::string& status) const {
+  const std::lock_guard lock(mutex_);
+  std::size_t c = 0;
+  for (const Entry& e : entries_) c += e.present && e.status == status;
+  return c;
+}
+
 std::size_t SweepJournal::write_tables(unsigned jobs, double wall_seconds) const {
   const std::lock_guard lock(mutex_);
   std::string table = plan_.header() + "\n";
@@ -466,6 +473,8 @@ SweepSummary run_sweep(const SweepPlan& plan, const SweepOptions& options) {
   sum.interrupted = !sum.complete;
   sum.wall_seconds = elapsed();
   sum.ok = journal.write_tables(sum.jobs, sum.wall_seconds);
+  sum.lost = journal.count("lost");
+  sum.crashed = journal.count("crashed");
   return sum;
 }
 

@@ -49,6 +49,8 @@ class SweepJournal {
   // whole to a temporary file and renamed, so a reader never sees half of one. Returns
   // the number of cases that are ok.
   std::size_t write_tables(unsigned jobs, double wall_seconds) const;
+  // The number of finished cases of `status` (ok, lost, crashed, singularity, ...).
+  std::size_t count(const std::string& status) const;
 
  private:
   void write_line(const std::string& line);  // under mutex_, or from the constructor
@@ -86,6 +88,7 @@ struct SweepOptions {
 
 struct SweepSummary {
   std::size_t total = 0, finished = 0, resumed = 0, ok = 0;
+  std::size_t lost = 0, crashed = 0;  // flights the termination criteria ended; not ok
   bool complete = false, interrupted = false;
   unsigned jobs = 1;
   double wall_seconds = 0.0;
