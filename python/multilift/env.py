@@ -244,7 +244,9 @@ class Env(_Closable):
     which). A scenario with a `termination` section sets the defaults: no box unless
     `bounds` is given, and its termination.max_compression, which `max_compression`
     replaces when given. truncated: the
-    scenario's duration is reached. info: t, steps, e_y, seed (and error).
+    scenario's duration is reached. info: t, steps, e_y, seed (and error); at the
+    episode's end (terminated or truncated) also outcome, the flight's multilift.Outcome
+    (with termination.stop: false, a flight lost on the way ends truncated, "lost").
     options of reset: {"initial_perturbation": radians} (see Simulator.reset).
     """
 
@@ -339,6 +341,10 @@ class Env(_Closable):
                 self._ended = info["error"]
             elif truncated:
                 self._ended = "truncated"
+            if terminated or truncated:
+                # Also where the flight's end is not the episode's: with termination.stop
+                # false a loss is recorded and the flight goes on to the duration.
+                info["outcome"] = self.sim.outcome
             return self._obs[0].copy(), float(self._reward[0]), terminated, truncated, info
 
     def render(self):

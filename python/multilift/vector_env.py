@@ -67,7 +67,8 @@ class VectorEnv(_Closable):
     resets it instead of stepping it, and returns its first observation with reward 0
     and both flags False. seed: environment i gets seed + i (or seed[i] from a list);
     later resets continue each environment's own generator (env_np_random). info: arrays t, steps,
-    e_y, and error (strings, with the mask _error, where an environment terminated).
+    e_y, and error (strings, with the mask _error, where an environment terminated), and
+    outcome (multilift.Outcome, with the mask _outcome, where an episode ended).
     threads: the C++ threads (default: every core); results never depend on it.
     """
 
@@ -159,7 +160,7 @@ class VectorEnv(_Closable):
         _restart(self.sims[i], self._seeds[i], lambda: self._rng(i), self._size, batch, i,
                  self._obs)
 
-    def _info(self, batch, terminated=None):
+    def _info(self, batch, terminated=None, ended=None):
         t, steps, e_y = batch.clocks()
         info = {"t": t, "_t": np.ones(self.num_envs, dtype=bool), "steps": steps,
                 "_steps": np.ones(self.num_envs, dtype=bool), "e_y": e_y,
@@ -169,6 +170,12 @@ class VectorEnv(_Closable):
             for i in np.nonzero(terminated)[0]:
                 errors[i] = batch.error(int(i))
             info["error"], info["_error"] = errors, terminated.copy()
+        if ended is not None and ended.any():
+            # Read before the next step's autoreset starts these environments again.
+            outcomes = np.full(self.num_envs, None, dtype=object)
+            for i in np.nonzero(ended)[0]:
+                outcomes[i] = self.sims[int(i)].outcome
+            info["outcome"], info["_outcome"] = outcomes, ended.copy()
         return info
 
     # reset, step and render each claim the environments (and their simulators) for all
@@ -207,7 +214,7 @@ class VectorEnv(_Closable):
             self._truncated[restart] = False
             self._ended = self._terminated | self._truncated
             return (self._obs.copy(), self._reward.copy(), self._terminated.copy(),
-                    self._truncated.copy(), self._info(batch, self._terminated))
+                    self._truncated.copy(), self._info(batch, self._terminated, self._ended))
 
     def render(self):
         """A tuple of every environment's RGB snapshot (render_mode "rgb_array")."""

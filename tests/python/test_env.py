@@ -399,6 +399,44 @@ def test_vector_env_reports_terminations_in_info():
     assert all("left the box" in e for e in info["error"])
 
 
+def test_the_flight_outcome_is_in_info_at_the_episodes_end():
+    """With termination.stop: false a loss does not end the episode: it ends truncated at
+    the duration, and info's outcome says the flight was lost, and when (the paper's run
+    starts 1.08 m from y_d, beyond a load_error of 0.01 m, so at the first step)."""
+    s = short(RELATIVE, 0.05)
+    s.termination = {"load_error": 0.01, "stop": False}
+    env = multilift.Env(s, substeps=10)
+    env.reset()
+    obs, reward, terminated, truncated, info = env.step(None)
+    assert not (terminated or truncated) and "outcome" not in info
+    for _ in range(10):
+        obs, reward, terminated, truncated, info = env.step(None)
+        if truncated:
+            break
+    assert truncated and not terminated
+    assert info["outcome"].result == "lost" and info["outcome"].t == pytest.approx(0.001)
+    assert "termination.load_error = 0.01 m" in info["outcome"].reason
+    assert info["outcome"] == env.sim.outcome
+    # A flight that completes says so.
+    env = multilift.Env(short(RELATIVE, 0.05), substeps=10)
+    env.reset()
+    for _ in range(10):
+        obs, reward, terminated, truncated, info = env.step(None)
+        if truncated:
+            break
+    assert truncated and info["outcome"].result == "completed"
+    # VectorEnv: per environment, with its mask, on the step that ends the episode only.
+    venv = multilift.VectorEnv([s, short(RELATIVE, 0.1)], substeps=10)
+    venv.reset()
+    for _ in range(5):
+        obs, r, term, trunc, info = venv.step(np.zeros((2, 16)))
+    assert list(trunc) == [True, False] and not term.any()
+    assert list(info["_outcome"]) == [True, False] and info["outcome"][1] is None
+    assert info["outcome"][0].result == "lost"
+    obs, r, term, trunc, info = venv.step(np.zeros((2, 16)))  # environment 0 autoresets
+    assert "outcome" not in info
+
+
 # ---- run_many --------------------------------------------------------------------------------
 def test_run_many_equals_run_bit_for_bit(tmp_path):
     scenarios = [short(RELATIVE, 0.2), short(INERTIAL, 0.2), short(CABLES, 0.2),
