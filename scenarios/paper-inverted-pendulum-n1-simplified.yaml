@@ -5,11 +5,9 @@
 # the vertical (q_1(0) at φ = 150° from e3, i.e. q_1·e3 = -0.866), and the vehicle is
 # rolled by 2.5 rad (143°) about e1. With y(0) = (1, 0, 0) the initial attitude error
 # to R_c1 is about 155° and the link direction error |e_q1| about 0.92.
-# Gains: the paper gives none. k_y, k_ydot, k_q, k_omega, k_R, k_Omega are those of a
-# public re-implementation of this system (docs/model.md §5). Its epsilon = 0.9 lets this
-# example diverge from the ~180° initial attitude errors (the attitude loop is then
-# too slow for the singular-perturbation argument of Proposition 2); epsilon = 0.2
-# converges, and is used here.
+# Gains: the paper gives none. k_y, k_ydot, k_q, k_omega are those of a public
+# re-implementation of this system (docs/model.md §5). This model has no attitude loop,
+# so k_R, k_Omega and epsilon, which the full-model twin sets, do not act here.
 name: paper-inverted-pendulum-n1-simplified
 duration: 10.0
 integrator: {method: rkmk4, step: 1.0e-3}
@@ -29,7 +27,7 @@ controller:
   type: relative
   model: simplified
   feedforward: exact
-  gains: {k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5, k_R: 9, k_Omega: 3, epsilon: 0.2}
+  gains: {k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5}
   formation: [[0, 0, 1]]   # r_1d = e3, the only choice for n = 1 (10)
   inverted: [true]          # q_1d = +F_d/|F_d|: the load above the vehicle (Remark 2)
   b1: [-1, 0, 0]

@@ -1,10 +1,8 @@
 # Simplified model (Section III-B: u_i applied directly, attitude not controlled).
 # Paper, Section IV, Fig. 2: relative formation control, n = 4.
-# Gains: the paper gives none. k_y, k_ydot, k_q, k_omega, k_R, k_Omega are those of a
-# public re-implementation of this system (docs/model.md §5). Its epsilon = 0.9 lets this
-# example diverge from the ~180° initial attitude errors (the attitude loop is then
-# too slow for the singular-perturbation argument of Proposition 2); epsilon = 0.2
-# converges, and is used here.
+# Gains: the paper gives none. k_y, k_ydot, k_q, k_omega are those of a public
+# re-implementation of this system (docs/model.md §5). This model has no attitude loop,
+# so k_R, k_Omega and epsilon, which the full-model twin sets, do not act here.
 name: paper-relative-n4-simplified
 duration: 10.0
 integrator: {method: rkmk4, step: 1.0e-3}
@@ -36,7 +34,7 @@ controller:
   type: relative
   model: simplified
   feedforward: exact
-  gains: {k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5, k_R: 9, k_Omega: 3, epsilon: 0.2}
+  gains: {k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5}
   formation:               # r_id: θ_id = (i-1)·90°, φ_d = 30°
     - {theta: 0, phi: 30}
     - {theta: 90, phi: 30}

@@ -376,3 +376,41 @@ TEST(AttitudeGains, AutoIsCheckedWithTheMassesTheLawBelieves) {
   weak.back() = "vehicles.1.rotors.thrust_max=2.04";
   EXPECT_THROW((void)load_scenario_file(file, weak), ScenarioError);
 }
+
+// controller.model: simplified applies u_i as the thrust vector: the attitude law
+// (27)-(30) is never evaluated, so k_R, k_Omega and epsilon change nothing. A run with
+// other values is the same to the bit (what makes the warning true), and the warning
+// names the values given other than their defaults; the defaults, which every resolved
+// scenario writes back, are not warned of.
+TEST(AttitudeGains, GainsTheSimplifiedModelDoesNotUseAreSaid) {
+  const std::string file =
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4-simplified.yaml";
+  const std::vector<std::string> others = {"controller.gains.k_R=1",
+                                           "controller.gains.epsilon=0.9"};
+  const Scenario plain = load_scenario_file(file), changed = load_scenario_file(file, others);
+  Simulator a(plain), b(changed);
+  EXPECT_TRUE(attitude_gain_warnings(plain.controller, a.model()).empty());
+  const std::vector<std::string> said = attitude_gain_warnings(changed.controller, b.model());
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_EQ(said[0],
+            "controller.gains: k_R = 1, epsilon = 0.9: not used by controller.model: "
+            "simplified, which applies u_i as the thrust and has no attitude loop (27)-(30) "
+            "(model: full uses them)");
+  ASSERT_EQ(a.step(500), 500u);
+  ASSERT_EQ(b.step(500), 500u);
+  const State& x = a.state();
+  const State& y = b.state();
+  ASSERT_EQ(x.size(), y.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) EXPECT_EQ(x.data()[i], y.data()[i]) << i;
+  // The full model does use them: the same change moves its run.
+  const std::string full = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/paper-relative-n4.yaml";
+  Simulator c(load_scenario_file(full)), d(load_scenario_file(full, others));
+  EXPECT_TRUE(
+      attitude_gain_warnings(load_scenario_file(full, others).controller, d.model()).empty());
+  ASSERT_EQ(c.step(500), 500u);
+  d.step(500);
+  double moved = 0.0;
+  for (Eigen::Index i = 0; i < c.state().size() && i < d.state().size(); ++i)
+    moved = std::max(moved, std::abs(c.state().data()[i] - d.state().data()[i]));
+  EXPECT_GT(moved, 1e-3);
+}

@@ -1,6 +1,7 @@
 #include "multilift/control/controllers.hpp"
 
 #include <cmath>
+#include <tuple>
 #include <utility>
 
 #include "multilift/control/geometric_controller.hpp"
@@ -443,6 +444,24 @@ void start_controller_states(const ControllerSpec& spec, const Model& model, Sta
 
 std::vector<std::string> attitude_gain_warnings(const ControllerSpec& spec, const Model& model) {
   std::vector<std::string> out;
+  // The simplified model takes u_i as the thrust vector, so (27)-(30) are not evaluated and
+  // k_R, k_Omega, epsilon change nothing. Their defaults are written back into every
+  // resolved scenario, so only values other than those are said.
+  if (const GeometricSpec* g = geometric_spec(spec);
+      g && g->config.model == AttitudeModel::simplified) {
+    const Gains& k = g->config.gains;
+    const Gains defaults;
+    std::string unused;
+    for (const auto& [key, v, d] : {std::tuple{"k_R", k.k_R, defaults.k_R},
+                                    std::tuple{"k_Omega", k.k_Omega, defaults.k_Omega},
+                                    std::tuple{"epsilon", k.epsilon, defaults.epsilon}})
+      if (v != d)
+        unused += (unused.empty() ? "" : ", ") + std::string(key) + " = " + number_text(v);
+    if (!unused.empty())
+      out.push_back("controller.gains: " + unused +
+                    ": not used by controller.model: simplified, which applies u_i as the "
+                    "thrust and has no attitude loop (27)-(30) (model: full uses them)");
+  }
   const std::vector<AttitudeGains> gains = vehicle_attitude_gains(spec, model);
   const auto& vehicles = model.parameters().vehicles;
   for (std::size_t i = 0; i < gains.size() && i < vehicles.size(); ++i) {

@@ -118,7 +118,9 @@ std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec, co
 // motor lag τ (vehicles[i].rotors.time_constant) cannot follow: one warning per vehicle
 // whose ω_n > 2 ζ/τ, where the lagged loop J s² (τ s + 1) + (k_Ω/ε) s + k_R/ε² is no
 // longer stable (Routh; docs/model.md, "Attitude gains sized to the vehicle"). None for
-// vehicles without rotors, or without lag.
+// vehicles without rotors, or without lag. With controller.model: simplified, one
+// warning naming the k_R, k_Omega, epsilon given other than their defaults: that model
+// has no attitude loop, so they change nothing.
 std::vector<std::string> attitude_gain_warnings(const ControllerSpec& spec, const Model& model);
 // Its zero-order hold rate [Hz], 0 for none (and for open loop).
 double controller_rate(const ControllerSpec& spec);
