@@ -330,7 +330,7 @@ TEST(BarrierAllocation, FarFromTheBoundsItIsThePseudoInversePlusTheFirstOrderPul
 
 // A barrier's allocation needs τ > 0 (the loader refuses a negative one and, without qp,
 // any; scenario_cases.hpp), and refuses to start where no link forces strictly inside the
-// bounds give the wrench.
+// bounds give the wrench, naming the bounds that hold the nearest forces that do off it.
 TEST(BarrierAllocation, RefusesTauZeroAndAnInfeasibleWrench) {
   const Model model = box();
   AllocationConfig c;
@@ -343,8 +343,31 @@ TEST(BarrierAllocation, RefusesTauZeroAndAnInfeasibleWrench) {
     EXPECT_EQ(e.key(), "controller.allocation.barrier");
   }
   c.barrier = 1e-2;
+  const auto refusal = [](BarrierAllocation& alloc, const ForceAllocation::Vec6& b) {
+    try {
+      alloc.solve(Mat3::Identity(), b);
+    } catch (const ControlSingularity& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
   BarrierAllocation alloc(attachments(model), c, {});
   ForceAllocation::Vec6 b;
   b << 0.0, 0.0, -8.0, 0.0, 0.0, 0.0;  // 8 N up: four links cannot each give 3 N or more
-  EXPECT_THROW(alloc.solve(Mat3::Identity(), b), ControlSingularity);
+  const std::string low = refusal(alloc, b);
+  EXPECT_NE(low.find("no link forces within the bounds give the wrench, so none strictly "
+                     "inside them do (the nearest that do are held by "
+                     "controller.allocation.tension.min)"),
+            std::string::npos)
+      << low;
+  // 5 N sideways against 20 N up: a 5° cone leaves each link at most 20/4 tan 5° ≈ 0.44 N
+  // of its 5 N, while T_min 0.5 N is far below the 5 N share up.
+  c.tension_min = 0.5;
+  c.max_angle = 5.0;
+  BarrierAllocation cone(attachments(model), c, {});
+  b << 5.0, 0.0, -20.0, 0.0, 0.0, 0.0;
+  const std::string steep = refusal(cone, b);
+  EXPECT_NE(steep.find("(the nearest that do are held by controller.allocation.max_angle)"),
+            std::string::npos)
+      << steep;
 }

@@ -423,8 +423,9 @@ TEST(RunWarnings, LightVehiclesOnTheDefaultGainsSaturateAndSaySo) {
 
 // A run whose allocation had to be softened (docs/model.md (19.6)) says so: six vehicles
 // each held to 3 N up can not give the circle's wrench (the load weighs less than 18 N),
-// so every solve is softened; the tilted box's bounds are met at every solve, and no
-// such warning is given. The count is the loop's own (its solves, not the log's twin).
+// so every solve is softened, held off by that bound (named); the tilted box's bounds
+// are met at every solve, and no such warning is given. The count is the loop's own (its
+// solves, not the log's twin).
 TEST(RunWarnings, ASoftenedAllocationIsSaid) {
   const auto softened_warning = [](const RunOutcome& o) {
     for (const std::string& w : o.warnings)
@@ -445,6 +446,11 @@ TEST(RunWarnings, ASoftenedAllocationIsSaid) {
                         std::to_string(o.allocation_times->count()) + " solves",
                     0),
             0u)
+      << w;
+  // What kept the forces off the wrench: the tautness bound, the only one given.
+  EXPECT_NE(w.find("), held off it by controller.allocation.tension.min: the load does not "
+                   "track as the law intends there"),
+            std::string::npos)
       << w;
   Simulator within(scenario("rigid-box-n4-cables-tilt-qp", {"duration=0.2"}));
   ASSERT_TRUE(within.run());

@@ -328,7 +328,9 @@ void Barrier<M>::solve_at(const Mat3& R0, const VecM& b, QpStart&& qp_start) {
     if (qp_.softened())
       throw ControlSingularity(
           "the barrier force allocation (docs/model.md (19.10)): no link forces within the "
-          "bounds give the wrench, so none strictly inside them do");
+          "bounds give the wrench, so none strictly inside them do (the nearest that do are "
+          "held by " +
+          allocation_bound_keys(qp_.active_bounds()) + ")");
     xk_ = qp_.mu_bar(0);
     lambda = qp_.lambda();
     if (!inside(xk_, R0, sigma)) {
@@ -339,7 +341,8 @@ void Barrier<M>::solve_at(const Mat3& R0, const VecM& b, QpStart&& qp_start) {
         throw ControlSingularity(
             "the barrier force allocation (docs/model.md (19.14)): no link forces inside "
             "the bounds and the separation planes by " +
-            number_text(sigma) + " N give the wrench");
+            number_text(sigma) + " N give the wrench (the nearest that do are held by " +
+            allocation_bound_keys(qp_.active_bounds()) + ")");
       xk_ = qp_.mu_bar(0);
       lambda = qp_.lambda();
     }

@@ -136,13 +136,15 @@ ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfi
     const int l = static_cast<int>(i);
     // (19.2) tautness: the upward component −e3·μ_i ≥ T_min.
     link_.push_back(l);
+    kind_.push_back(AllocationBound::tension_min);
     w_.push_back(-e3);
     bounds.push_back(config.tension_min);
     // (19.3), (19.4) the ceiling on the upward component: T_max cos θ, and the thrust the
     // vehicle's rotors leave after its weight.
     double top = std::numeric_limits<double>::infinity();
+    AllocationBound from = AllocationBound::tension_max;
     if (config.tension_max > 0.0) top = config.tension_max * std::cos(theta);
-    if (i < ceiling.size()) top = std::min(top, ceiling[i]);
+    if (i < ceiling.size() && ceiling[i] < top) top = ceiling[i], from = AllocationBound::thrust;
     if (std::isfinite(top)) {
       if (!(top > config.tension_min))
         throw SpecError("controller.allocation.tension.min",
@@ -154,6 +156,7 @@ ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfi
                             "weight, or T_max cos(max_angle)), not the " +
                             number_text(config.tension_min) + " N of tension.min");
       link_.push_back(l);
+      kind_.push_back(from);
       w_.push_back(e3);
       bounds.push_back(-top);
     }
@@ -164,6 +167,7 @@ ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfi
       for (int j = 0; j < cone_faces; ++j) {
         const double phi = 2.0 * std::numbers::pi * j / cone_faces;
         link_.push_back(l);
+        kind_.push_back(AllocationBound::max_angle);
         w_.push_back(-kappa * e3 - Vec3(std::cos(phi), std::sin(phi), 0.0));
         bounds.push_back(0.0);
       }
@@ -173,6 +177,7 @@ ForceAllocation::ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfi
   first_plane_ = static_cast<int>(w_.size());
   for (const SeparationRow& p : planes) {
     link_.push_back(p.link), w_.push_back(p.w), bounds.push_back(p.b);
+    kind_.push_back(AllocationBound::separation);
     plane_n_.push_back(p.n);
   }
   mi_ = static_cast<int>(w_.size());
@@ -295,16 +300,23 @@ void ForceAllocation::solve_qp() {
   iterations_ = s.iterations;
   nvar_ = softened_ ? nv_ + me_ : nv_;
   x_.col(0).head(nvar_) = used->x();
-  if (softened_) {
-    slack_ = used->x().tail(me_).norm();
-    times_.soften(slack_);  // the run's warning (Simulator::warnings)
-  }
   lambda_ = used->lambda();
   mu_ = used->mu();
   const std::span<const int> active = used->active();
   active_.assign(active.begin(), active.end());
+  if (softened_) {
+    slack_ = used->x().tail(me_).norm();
+    times_.soften(slack_, active_bounds());  // the run's warning (Simulator::warnings)
+  }
   has_previous_ = true;
   factor_kkt();
+}
+
+std::uint32_t ForceAllocation::active_bounds() const {
+  std::uint32_t mask = 0;
+  for (const int r : active_)
+    mask |= 1u << static_cast<unsigned>(kind_[static_cast<std::size_t>(r)]);
+  return mask;
 }
 
 // (19.8) The KKT system of the active set A at order 0, K₀ [x; ν] = [−a; d] with

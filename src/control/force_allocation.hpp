@@ -119,6 +119,9 @@ class ForceAllocation {
   int active_count() const { return static_cast<int>(active_.size()); }
   bool softened() const { return softened_; }
   double slack() const { return slack_; }
+  // The kinds of bound active at the last solve (AllocationBound bits): when softened,
+  // those that kept the link forces off the wrench.
+  std::uint32_t active_bounds() const;
 
   // The problem of the last solve, for tests of its optimality conditions (1.2) of
   // docs/qp.md: G = g I, a, Cₑ = P, bₑ, Cᵢ, bᵢ in the 3n variables μ̄, and the
@@ -165,6 +168,7 @@ class ForceAllocation {
   // Per inequality: its link, its inertial normal w and bound b (19.2)–(19.5); from
   // first_plane_ on, the planes' (19.21), whose rows add n, constant in the variables.
   std::vector<int> link_;
+  std::vector<AllocationBound> kind_;  // the key each row comes from
   std::vector<Vec3> w_, plane_n_;
   int first_plane_ = 0;
   Eigen::VectorXd b_;

@@ -472,8 +472,10 @@ std::vector<std::string> Simulator::warnings() const {
                 " solves: no link forces within its bounds gave the desired wrench, so the "
                 "nearest that did were applied, missing it by up to " +
                 number_text(s->max_residual()) +
-                " (alloc_slack, the residual |P mu - b| in N and N m; docs/model.md (19.6)): "
-                "the load does not track as the law intends there");
+                " (alloc_slack, the residual |P mu - b| in N and N m; docs/model.md (19.6)), "
+                "held off it by " +
+                allocation_bound_keys(s->softened_bounds()) +
+                ": the load does not track as the law intends there");
   return w;
 }
 
