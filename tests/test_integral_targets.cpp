@@ -217,7 +217,9 @@ TEST(IntegralTargets, TheRealisticScenarioHoldsWithSlowerIntegralGains) {
 // onto their bound after each step, the largest |Dhat| was 0.078 N against 0.01 N,
 // 1.49 N against 1 N and 0.015 against 0.001. The bound here is the limit to 1e-14
 // relative: the scaling back rounds each coordinate to within an ulp (2.2e-16 of it). Every
-// estimate must reach its bound (within 1e-6), or the test would prove nothing.
+// estimate must reach its bound (within 1e-6), or the test would prove nothing. Each run
+// warns that an estimate was held at its bound; the shipped realistic run, whose
+// estimates stay inside, does not.
 TEST(IntegralTargets, EveryEstimateStaysWithinItsBoundAtEveryRow) {
   struct Case {
     std::string name;
@@ -256,5 +258,17 @@ TEST(IntegralTargets, EveryEstimateStaysWithinItsBoundAtEveryRow) {
       EXPECT_LE(largest, limit * (1.0 + 1e-14)) << c.name << " " << name;
       EXPECT_GE(largest, limit * (1.0 - 1e-6)) << c.name << " " << name;
     }
+    const auto& w = r.outcome.warnings;
+    const auto said = std::find_if(w.begin(), w.end(), [](const std::string& s) {
+      return s.rfind(
+                 "an integral estimate of the controller was held at its bound "
+                 "(controller.integral.limit, or limit_R0) for ",
+                 0) == 0;
+    });
+    ASSERT_NE(said, w.end()) << c.name;
+    std::printf("  %s\n", said->c_str());
   }
+  const ScenarioRun inside = run_scenario("realistic-relative-n4", {"duration=3"});
+  for (const std::string& w : inside.outcome.warnings)
+    EXPECT_EQ(w.find("integral estimate"), std::string::npos) << w;
 }

@@ -10,6 +10,7 @@ void RunDiagnostics::clear() {
   for (Vehicle& v : vehicles_) v = Vehicle{};
   steps_ = 0;
   duration_ = 0.0;
+  bounded_time_ = first_bounded_ = 0.0;
 }
 
 void RunDiagnostics::add(double h, const State& x, const std::vector<double>& f,
@@ -110,6 +111,15 @@ std::vector<std::string> RunDiagnostics::warnings(const Model& model,
                     i + 1, v.peak_M_command, can);
       out.emplace_back(buf);
     }
+  }
+  if (bounded_time_ > 0.0) {
+    std::snprintf(buf, sizeof buf,
+                  "an integral estimate of the controller was held at its bound "
+                  "(controller.integral.limit, or limit_R0) for %.4g s of %.4g s, from t = "
+                  "%.4g s: the disturbance beyond the bound acts uncompensated there "
+                  "(docs/model.md (17.4))",
+                  bounded_time_, duration_, first_bounded_);
+    out.emplace_back(buf);
   }
   return out;
 }

@@ -328,13 +328,14 @@ bool Simulator::step_once() {
   // (17.4) A step integrates the rates of its start and stages, so an estimate would
   // pass its bound by up to what a step (or a hold's period) adds, and drift outward
   // along it: it is put back onto the bound here (docs/model.md §17).
-  field_->constrain(x_);
+  const bool bounded = field_->constrain(x_);
   // A step that reached the ground with termination.stop ends there.
   const bool stopped = hybrid_ && hybrid_->stopped();
   const double t_reached = stopped ? hybrid_->ground_contact().t : t_next;
   if (history_) history_->push(t_reached, x_);
   const ClosedLoop::Record& r = field_->record();
   diagnostics_.add(t_reached - t, x_prev_, r.f, r.M, r.tension, r.saturated, r.M_command);
+  if (bounded) diagnostics_.add_bounded(t_reached, t_reached - t);
   ++k_;
   status_ = k_ >= N_ ? Status::finished : Status::running;
   error_.clear();

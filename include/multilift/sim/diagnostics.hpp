@@ -44,6 +44,13 @@ class RunDiagnostics {
   void add(double h, const State& x, const std::vector<double>& f, const std::vector<double>& M,
            const std::vector<double>& tension, const std::vector<char>& saturated,
            const std::vector<double>& M_command);
+  // A step of length h, ending at t, after which the controller put an integral
+  // estimate back onto its bound (InputSource::constrain, docs/model.md (17.4)).
+  void add_bounded(double t, double h) {
+    if (bounded_time_ == 0.0) first_bounded_ = t;
+    bounded_time_ += h;
+  }
+  double bounded_time() const { return bounded_time_; }
   bool empty() const { return steps_ == 0; }
   // The run's duration so far: the sum of the step lengths.
   double duration() const { return duration_; }
@@ -57,13 +64,16 @@ class RunDiagnostics {
   // (`inverted`: one flag per vehicle, or empty for none), |Ω_i| above
   // body_rate_warning; on a vehicle with rotors, a rotor at a limit for more than
   // saturation_warning_share of the run, and a commanded |M_i| above the largest the
-  // rotors can make (Rotors::largest_moment).
+  // rotors can make (Rotors::largest_moment); and the time an integral estimate of the
+  // controller was held at its bound (17.4), where the disturbance beyond it acts
+  // uncompensated.
   std::vector<std::string> warnings(const Model& model, const std::vector<bool>& inverted) const;
 
  private:
   std::vector<Vehicle> vehicles_;
   std::size_t steps_ = 0;
   double duration_ = 0.0;
+  double bounded_time_ = 0.0, first_bounded_ = 0.0;
 };
 
 }  // namespace multilift
