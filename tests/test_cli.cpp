@@ -637,6 +637,34 @@ TEST_F(Cli, ValidatePrintsEachVehiclesAttitudeGains) {
   EXPECT_EQ(json::parse(v.out), j);
 }
 
+// A run keeps the gains validate prints in summary.json's attitude_gains, where they were
+// chosen (sized, or a vehicle's own); a run of controller.gains' k_R, k_Omega as written
+// has no such key. The figures are validate's above.
+TEST_F(Cli, ARunKeepsTheAttitudeGainsItChoseInItsSummary) {
+  const std::string scenario =
+      std::string(MULTILIFT_SOURCE_DIR) + "/tests/data/light-rotors-n3.yaml";
+  const Result plain =
+      run({"run", scenario, "-o", "plain", "--no-report", "--set", "duration=0.01"});
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  EXPECT_FALSE(json::parse(read_text(dir_ / "plain" / "summary.json")).contains("attitude_gains"));
+  const Result sized =
+      run({"run", scenario, "-o", "sized", "--no-report", "--set", "duration=0.01", "--set",
+           "controller.gains.attitude={natural_frequency: auto, damping: 0.7}", "--set",
+           "vehicles.3.gains={k_R: 0.5, k_Omega: 0.2}"});
+  ASSERT_EQ(sized.status, 0) << sized.err;
+  const json g = json::parse(read_text(dir_ / "sized" / "summary.json"))["attitude_gains"];
+  ASSERT_EQ(g.size(), 3u);
+  EXPECT_EQ(g[0]["vehicle"], 1);
+  EXPECT_NEAR(g[0]["k_R"].get<double>(), 0.0514802, 5e-8);
+  EXPECT_NEAR(g[0]["k_Omega"].get<double>(), 0.0347968, 5e-8);
+  EXPECT_EQ(g[0]["source"], "controller.gains.attitude");
+  EXPECT_NEAR(g[0]["natural_frequency"].get<double>(), 10.3562, 5e-5);
+  EXPECT_EQ(g[0]["damping"], 0.7);
+  EXPECT_EQ(g[0]["automatic"], true);
+  EXPECT_EQ(g[2],
+            json({{"vehicle", 3}, {"k_R", 0.5}, {"k_Omega", 0.2}, {"source", "vehicles.3.gains"}}));
+}
+
 // validate and run warn, on stderr as the other warnings, of an attitude loop sized
 // faster than the rotors' lag lets it be: rotors-relative-n4 (τ = 0.03 s) asked for
 // ω_n = 50 rad/s at ζ = 0.7, above 2 ζ/τ = 46.67 rad/s; the shipped gains are not.

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -13,8 +14,9 @@
 #include <unordered_map>
 
 #include "json_archive.hpp"
-#include "multilift/version.hpp"
+#include "multilift/control/controllers.hpp"
 #include "multilift/io/write_failure.hpp"
+#include "multilift/version.hpp"
 #include "readable_json.hpp"
 
 namespace multilift {
@@ -151,6 +153,28 @@ ordered_json summary_object(const Scenario& resolved, const RunOutcome& outcome,
   for (const auto& figure : outcome.diagnostics) over_steps.push_back(figure.first);
   j["figures_over"] = {{"every_step", over_steps}, {"logged_rows", over_rows}};
   j["warnings"] = outcome.warnings;
+  // The attitude gains the vehicles flew with where the scenario had them chosen, sized
+  // from an inertia (gains.attitude) or a vehicle's own: what `validate` prints, kept with
+  // the run (docs/model.md, "Attitude gains sized to the vehicle"). Absent where every
+  // vehicle flies controller.gains' k_R and k_Omega as written.
+  const std::vector<AttitudeGains> gains =
+      vehicle_attitude_gains(resolved.controller, Model(model_parameters(resolved)));
+  if (std::any_of(gains.begin(), gains.end(),
+                  [](const AttitudeGains& g) { return g.source != "controller.gains"; })) {
+    ordered_json list = ordered_json::array();
+    for (std::size_t i = 0; i < gains.size(); ++i) {
+      const AttitudeGains& g = gains[i];
+      ordered_json v = {
+          {"vehicle", i + 1}, {"k_R", g.k_R}, {"k_Omega", g.k_Omega}, {"source", g.source}};
+      if (g.sized) {
+        v["natural_frequency"] = g.natural_frequency;
+        v["damping"] = g.damping;
+        v["automatic"] = g.automatic;
+      }
+      list.push_back(v);
+    }
+    j["attitude_gains"] = list;
+  }
   bool cables = false;
   for (const VehicleSpec& v : resolved.vehicles)
     cables |= v.has_link && v.link.parameters.type == "cable";

@@ -22,7 +22,9 @@ std::string scenario_json(const Scenario& resolved);
 // {"multilift_version", "status" ("ok" or the error), "steps", "t_final",
 //  "wall_seconds", "scenario_file", "scenario", "final_state", "figures", "warnings",
 //  "log"}. "figures" holds those of the logged rows, then the diagnostics of every step
-// (peak_M1, ...); "warnings" the physically impossible things the run did; "log" lists
+// (peak_M1, ...); "warnings" the physically impossible things the run did;
+// "attitude_gains" (where they were sized or given per vehicle) the k_R, k_Omega each
+// vehicle flew with; "cables", "allocation" where the scenario has them; "log" lists
 // the channels of trajectory.csv with their columns, unit and meaning.
 std::string summary_json(const Scenario& resolved, const RunOutcome& outcome,
                          const Figures& figures, const LogSchema& schema);
