@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <string>
 
 #include "multilift/control/solve_times.hpp"
 #include "multilift/io/scenario_yaml.hpp"
+#include "multilift/model/dynamics.hpp"
 #include "multilift/sim/simulator.hpp"
 
 using namespace multilift;
@@ -73,4 +76,37 @@ TEST(SolveTimes, TheLoopTimesEverySolveOfItsAllocation) {
                 1e6 * s.quantile(0.5), 1e6 * s.quantile(0.99), 1e6 * s.max());
   }
   EXPECT_FALSE(run_briefly("paper-relative-n4").allocation_times);
+}
+
+// One solve per instant while a cable is slack: a step's end evaluates the law for the
+// tensions and keeps its inputs for the next step's first stage; resetting a slack
+// link's stored direction there (hold_directions) leaves the law's view of the state as
+// it was (link_view), so the kept inputs are taken. A step without a cable event then
+// solves 4 times (its end, stages 2-4), slack links or not; before, one with a slack
+// link solved 5 times, the allocation's memory (here the barrier's start) advancing twice
+// at one instant. The box's turn at tension.min 1.4 N has its cables slack in about a
+// third of its first 0.45 s: 44 of its steps start with a cable slack and have no event.
+TEST(SolveTimes, ASlackCableLeavesOneSolvePerInstant) {
+  Simulator sim(load_scenario_file(
+      std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/rigid-box-n4-cables-turn-qp.yaml",
+      {"duration=0.45", "controller.allocation.tension.min=1.4"}));
+  std::size_t slack_steps = 0, other_steps = 0;
+  std::uint64_t before = sim.outcome().allocation_times->count();
+  while (sim.status() == Status::running) {
+    bool slack = false;
+    for (std::size_t i = 0; i < sim.model().n(); ++i)
+      slack |= link_free(sim.model(), sim.state(), i);
+    const std::size_t events = sim.cable_events().size();
+    ASSERT_TRUE(sim.step());
+    const std::uint64_t after = sim.outcome().allocation_times->count();
+    if (sim.cable_events().size() == events && sim.steps() > 1) {
+      EXPECT_EQ(after - before, 4u) << "step " << sim.steps() << (slack ? ", slack" : "");
+      ++(slack ? slack_steps : other_steps);
+    }
+    before = after;
+  }
+  std::printf("%zu steps without an event from a slack cable, %zu from taut ones\n", slack_steps,
+              other_steps);
+  EXPECT_GT(slack_steps, 30u);
+  EXPECT_GT(other_steps, 100u);
 }

@@ -19,21 +19,29 @@ ClosedLoop::ClosedLoop(const Model& model, InputSource& inputs, DisturbancePipel
       all_{Inputs(model.n()), Actuation(model.n()), ExternalForces(model.n()),
            Accelerations(model.n())} {}
 
-void ClosedLoop::inputs_at(double t, const State& x, Inputs& u) {
-  // Compared bit for bit: a time or a state that differs in any digit (or in a mode) is
+const State& ClosedLoop::inputs_at(double t, const State& x, Inputs& u) {
+  // What the inputs are given: x, with each free link's direction and rate as the
+  // controller sees them (link_view). It, not x, decides whether the inputs kept are
+  // those of this instant: a step's end that resets a slack link's stored direction
+  // (hold_directions) leaves the view as it was, and asking the inputs again there would
+  // have a law with memory (an allocation's smoothing, warm start or barrier) solve
+  // twice at one instant.
+  const State& seen = model_.any_free_flight() ? link_view(model_, x, view_) : x;
+  // Compared bit for bit: a time or a view that differs in any digit (or in a mode) is
   // asked again.
   const bool known =
       known_ && std::bit_cast<std::uint64_t>(t) == std::bit_cast<std::uint64_t>(known_t_) &&
-      x.space().coordinates() == known_x_.space().coordinates() &&
-      std::memcmp(x.data(), known_x_.data(), x.space().coordinates() * sizeof(double)) == 0 &&
-      x.modes() == known_x_.modes();
+      seen.space().coordinates() == known_x_.space().coordinates() &&
+      std::memcmp(seen.data(), known_x_.data(), seen.space().coordinates() * sizeof(double)) == 0 &&
+      seen.modes() == known_x_.modes();
   known_ = false;
   const bool reapply = reapply_;
   reapply_ = false;
-  if (known && (!reapply || inputs_.reapply(link_view(model_, x, view_), all_.command)))
+  if (known && (!reapply || inputs_.reapply(seen, all_.command)))
     u = all_.command;
   else
-    inputs_.evaluate(t, model_.any_free_flight() ? link_view(model_, x, view_) : x, u);
+    inputs_.evaluate(t, seen, u);
+  return seen;
 }
 
 void ClosedLoop::start_step(double t, const State& x) {
@@ -43,9 +51,9 @@ void ClosedLoop::start_step(double t, const State& x) {
 
 const ClosedLoop::Evaluation& ClosedLoop::evaluate_all(double t, const State& x) {
   Evaluation& e = all_;
-  inputs_at(t, x, e.command);  // the kept inputs, when they are at (t, x)
+  const State& seen = inputs_at(t, x, e.command);  // the kept inputs, when they are at (t, x)
   known_t_ = t;
-  known_x_ = x;
+  known_x_ = seen;
   known_ = true;
   if (disturbances_)
     disturbances_->evaluate(t, x, e.forces);

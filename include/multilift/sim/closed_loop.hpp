@@ -43,11 +43,11 @@ class ClosedLoop final : public VectorField {
     const Inputs* acting = nullptr;  // what acted: the command, or the rotors' output
   };
   // The closed loop at (t, x). Its inputs are kept with (t, x): the next evaluation, if
-  // it is at t and at exactly x (the first stage of the step that starts at a logged
-  // row, a guard's instant), takes them instead of asking the inputs again, so the
-  // inputs are asked once for one instant. The next evaluation of the field, whatever it
-  // is, ends this, and so does forget_inputs() (the inputs changed: an override, a state
-  // set from outside).
+  // it is at t and at exactly x as the controller sees it (link_view; the first stage of
+  // the step that starts at a logged row, a guard's instant), takes them instead of
+  // asking the inputs again, so the inputs are asked once for one instant. The next
+  // evaluation of the field, whatever it is, ends this, and so does forget_inputs() (the
+  // inputs changed: an override, a state set from outside).
   const Evaluation& evaluate_all(double t, const State& x);
   // The start of a step at (t, x) (or a logged row there), before any evaluation at it:
   // passed to the inputs with the controller's view of x (link_view), so that a hold
@@ -69,8 +69,9 @@ class ClosedLoop final : public VectorField {
   const Model& model_;
   InputSource& inputs_;
   DisturbancePipeline* disturbances_;
-  // The inputs at (t, x), or those kept from evaluate_all there.
-  void inputs_at(double t, const State& x, Inputs& u);
+  // The inputs at (t, x), or those kept from evaluate_all there; returns x as the inputs
+  // saw it (link_view).
+  const State& inputs_at(double t, const State& x, Inputs& u);
   void controller_rates(const Inputs& u, double* f) const;
   Inputs u_;
   Actuation act_;
@@ -81,7 +82,7 @@ class ClosedLoop final : public VectorField {
   Evaluation all_;
   bool known_ = false, reapply_ = false;
   double known_t_ = 0.0;
-  State known_x_;
+  State known_x_;  // the controller's view of the kept instant's x
 };
 
 }  // namespace multilift
