@@ -417,11 +417,15 @@ ControllerConfig* geometric_config(ControllerSpec& spec) {
 }
 
 std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec, const Model& model) {
+  return vehicle_attitude_gains(spec, model.parameters());
+}
+
+std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec,
+                                                  const ModelParameters& truth) {
   const GeometricSpec* g = geometric_spec(spec);
   if (!g || g->config.model != AttitudeModel::full) return {};
   // As make() does: the law sizes the gains from the inertias it believes.
-  const ModelParameters p =
-      g->has_estimates ? g->estimates.believed(model.parameters()) : model.parameters();
+  const ModelParameters p = g->has_estimates ? g->estimates.believed(truth) : truth;
   std::vector<Mat3> J;
   std::vector<VehicleAuthority> can;
   for (const auto& v : p.vehicles) {

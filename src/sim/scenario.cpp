@@ -405,23 +405,9 @@ void Scenario::describe(Archive& a) {
     if (given)
       for (const VehicleSpec& v : vehicles)
         g->vehicle_gains.push_back(v.has_gains ? v.gains : VehicleGains{});
-    // With the masses and inertias the law believes, as it sizes them (controller.estimates;
-    // an estimate of 0 is the true value).
-    const EstimatesSpec* believed = controller_estimates(controller);
-    const double m_load =
-        believed && believed->payload_mass > 0.0 ? believed->payload_mass : payload.mass;
-    std::vector<Mat3> J;
-    std::vector<VehicleAuthority> can;
-    for (std::size_t i = 0; i < vehicles.size(); ++i) {
-      const VehicleSpec& v = vehicles[i];
-      const EstimatesSpec::Vehicle* e =
-          believed && i < believed->vehicles.size() ? &believed->vehicles[i] : nullptr;
-      J.push_back(e && e->inertia != Mat3::Zero() ? e->inertia : v.inertia);
-      can.push_back(authority(v.has_rotors ? &v.rotors : nullptr,
-                              e && e->mass > 0.0 ? e->mass : v.mass, m_load, vehicles.size(),
-                              gravity));
-    }
-    (void)attitude_gains(*g, J, can);  // refuses `auto` without rotors that hold the hover
+    // With the masses and inertias the law believes, as it sizes them: refuses `auto`
+    // without rotors that hold the hover.
+    (void)vehicle_attitude_gains(controller, model_parameters(*this));
   });
   a.check([&] {
     const ControllerConfig* g = geometric_config(controller);

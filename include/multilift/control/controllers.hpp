@@ -114,6 +114,10 @@ const EstimatesSpec* controller_estimates(const ControllerSpec& spec);
 // The attitude gains each vehicle of `model` flies with under a geometric controller of
 // the full model (from the inertias its estimates believe, if any); empty for another.
 std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec, const Model& model);
+// The same from the true parameters (a scenario being read, before any Model): throws
+// SpecError where `auto` finds rotors that cannot hold the believed hover.
+std::vector<AttitudeGains> vehicle_attitude_gains(const ControllerSpec& spec,
+                                                  const ModelParameters& truth);
 // The attitude loops sized by `attitude: {natural_frequency, damping}` that the rotors'
 // motor lag τ (vehicles[i].rotors.time_constant) cannot follow: one warning per vehicle
 // whose ω_n > 2 ζ/τ, where the lagged loop J s² (τ s + 1) + (k_Ω/ε) s + k_R/ε² is no
