@@ -342,6 +342,49 @@ TEST(AttitudeGains, AnAttitudeLoopFasterThanTheRotorsLagIsWarnedOf) {
   ASSERT_EQ(some.size(), 2u);
   EXPECT_EQ(some[0].rfind("vehicle 1: ", 0), 0u) << some[0];
   EXPECT_EQ(some[1].rfind("vehicle 4: ", 0), 0u) << some[1];
+  // A vehicle's own k_R or k_Omega over the controller's sizing: the loop checked is the
+  // one they make. Vehicle 2's k_R = 0.5 under a 60 rad/s sizing makes a slow, heavily
+  // damped loop (about 9.5 rad/s, ζ ≈ 4.4: bound 294 rad/s), not warned of, while the
+  // others are; its k_Omega = 0.05 under a 30 rad/s sizing (not warned of itself) leaves
+  // ζ ≈ 0.03, whose bound is about 2 rad/s: warned of, and alone.
+  const std::vector<std::string> slow = warnings({sized(60.0), "vehicles.2.gains={k_R: 0.5}"});
+  ASSERT_EQ(slow.size(), 3u);
+  for (const std::string& w : slow) EXPECT_NE(w.rfind("vehicle 2: ", 0), 0u) << w;
+  const std::vector<std::string> light =
+      warnings({sized(30.0), "vehicles.2.gains={k_Omega: 0.05}"});
+  ASSERT_EQ(light.size(), 1u);
+  EXPECT_EQ(light[0].rfind("vehicle 2: vehicles.2.gains.k_Omega, controller.gains.attitude asks "
+                           "for an attitude loop of natural_frequency 30 rad/s, above the 2 "
+                           "damping / time_constant = 2.0",
+                           0),
+            0u)
+      << light[0];
+  // `auto` with a hover thrust near a rotor's limit: little moment is left about it, and
+  // the loop sized from it is slower than the links' own (sqrt(k_q) = 4 rad/s here): said.
+  // Each rotor hovers at f_h/4 = (0.755 + 0.4/4) 9.81/4 = 2.0968 N; a lower limit of
+  // 2.09 N leaves vehicle 2 about 0.007 N of it. The shipped rotors (limits 0 and 6 N)
+  // leave far more: nothing said.
+  const std::string automatic =
+      "controller.gains={k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5, epsilon: 0.2, "
+      "attitude: {natural_frequency: auto, damping: 0.7}}";
+  const auto slow_loops = [&](std::vector<std::string> sets) {
+    std::vector<std::string> said;
+    for (const std::string& w : warnings(sets))
+      if (w.find("natural_frequency auto gives") != std::string::npos) said.push_back(w);
+    return said;
+  };
+  EXPECT_TRUE(slow_loops({automatic}).empty());
+  const std::vector<std::string> marginal =
+      slow_loops({automatic, "vehicles.2.rotors.thrust_min=2.09"});
+  ASSERT_EQ(marginal.size(), 1u);
+  EXPECT_EQ(marginal[0].rfind("vehicle 2: controller.gains.attitude natural_frequency auto gives "
+                              "an attitude loop of ",
+                              0),
+            0u)
+      << marginal[0];
+  EXPECT_NE(marginal[0].find("rad/s, slower than the link loop, sqrt(k_q) = 4 rad/s"),
+            std::string::npos)
+      << marginal[0];
   // One vehicle's own sizing, named by its key.
   const std::vector<std::string> own =
       warnings({"vehicles.4.gains={attitude: {natural_frequency: 60, damping: 0.7}}"});

@@ -445,6 +445,12 @@ std::vector<AttitudeGains> attitude_gains(const ControllerConfig& c, const std::
     if (own->k_R > 0.0) g.k_R = own->k_R;
     if (own->k_Omega > 0.0) g.k_Omega = own->k_Omega;
     g.source = vehicle_key + (own->k_R > 0.0 ? ".k_R, " : ".k_Omega, ") + base;
+    if (g.sized) {
+      // The loop the gains now make about J_max, no longer the one sized: the rotors'
+      // lag is checked against it, and summary.json records it.
+      g.natural_frequency = std::sqrt(g.k_R / (k.epsilon * k.epsilon * g.J_max));
+      g.damping = g.k_Omega / (2.0 * k.epsilon * g.natural_frequency * g.J_max);
+    }
   }
   return out;
 }
