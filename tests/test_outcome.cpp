@@ -200,6 +200,44 @@ TEST(Termination, VehicleErrorAndCompressionAgainstTheirDefinitions) {
   }
 }
 
+// A rigid body's vehicles hang from its attachment points: vehicle_error measures the
+// distance from the sphere of radius l_i about y_d + R_0 ρ_i. The box hovering on its
+// reference (|e_y| about 1e-7 m) is not lost; before, the sphere about y_d put vehicle 1
+// 0.245 m off at the first step. With rigid links the distance is at most |e_y| (the
+// vehicle is at y + R_0 ρ_i − l_i q_i): checked at every step of the triangle, which
+// starts 0.62 m off. A tight bound is crossed and named with the attachment point.
+TEST(Termination, VehicleErrorOfARigidBodyIsAboutItsAttachmentPoints) {
+  Simulator hover(load_scenario_file(path("rigid-box-n4-cables-yaw"),
+                                     {"duration=2", "termination={vehicle_error: 0.1}"}));
+  ASSERT_TRUE(hover.run()) << hover.error();
+  EXPECT_EQ(hover.flight().result, FlightResult::completed) << hover.flight().reason;
+  Simulator rods(load_scenario_file(path("rigid-triangle-n3"), {"duration=2"}));
+  double worst = -1e300, largest = 0.0;
+  rods.on_step([&](const Simulator& m) {
+    const State& x = m.state();
+    const Vec3 y_d = m.reference().position(m.time());
+    const double e_y = (x.y() - y_d).norm();
+    for (std::size_t i = 0; i < m.model().n(); ++i) {
+      const Vec3 centre = y_d + x.R0() * m.model().rho(i);
+      const double e =
+          std::abs((vehicle_position(m.model(), x, i) - centre).norm() - m.model().l(i));
+      worst = std::max(worst, e - e_y);
+      largest = std::max(largest, e);
+    }
+  });
+  ASSERT_TRUE(rods.run()) << rods.error();
+  EXPECT_LE(worst, 1e-12);   // rounding of positions of order 1 m
+  EXPECT_GT(largest, 0.05);  // the bound is met with room, not by a vanishing distance
+  Simulator tight(load_scenario_file(path("rigid-triangle-n3"),
+                                     {"duration=2", "termination={vehicle_error: 0.01}"}));
+  ASSERT_TRUE(tight.run());
+  EXPECT_EQ(tight.flight().result, FlightResult::lost);
+  EXPECT_NE(tight.flight().reason.find("m off the sphere of radius l_i about y_d + R_0 rho_i "
+                                       "(termination.vehicle_error = 0.01 m)"),
+            std::string::npos)
+      << tight.flight().reason;
+}
+
 TEST(Termination, BoundsAreCheckedWhenRead) {
   for (const char* bad : {"termination={load_error: -1}", "termination={load_error: 0}",
                           "termination={max_compression: -1}", "termination={max_body_rate: .inf}",

@@ -112,11 +112,18 @@ std::string TerminationCheck::check(double t, const State& x, const Reference& r
   for (std::size_t i = 0; i < m.n(); ++i) {
     char who[96];
     if (!std::isnan(spec_.vehicle_error)) {
-      const double e = std::abs((vehicle_position(m, x, i) - y_d).norm() - m.l(i));
+      // The sphere about where the link's end would be with the load at y_d: y_d itself
+      // for a point load, y_d + R_0 ρ_i for a rigid body (at its attitude now, so that
+      // with rigid links the distance stays at most |e_y|, as for the point).
+      const Vec3 centre = y_d + (attachment_position(m, x, i) - x.y());
+      const double e = std::abs((vehicle_position(m, x, i) - centre).norm() - m.l(i));
       if (!(e <= spec_.vehicle_error)) {
         std::snprintf(who, sizeof who, "vehicle %zu ", i + 1);
-        return who + at("%.6g m off the sphere of radius l_i about y_d (termination.vehicle_error "
-                        "= %g m) at t = %.10g s",
+        return who + at(m.rigid_body()
+                            ? "%.6g m off the sphere of radius l_i about y_d + R_0 rho_i "
+                              "(termination.vehicle_error = %g m) at t = %.10g s"
+                            : "%.6g m off the sphere of radius l_i about y_d "
+                              "(termination.vehicle_error = %g m) at t = %.10g s",
                         e, spec_.vehicle_error, t);
       }
     }
