@@ -426,6 +426,21 @@ TEST(RunWarnings, LightVehiclesOnTheDefaultGainsSaturateAndSaySo) {
 // so every solve is softened, held off by that bound (named); the tilted box's bounds
 // are met at every solve, and no such warning is given. The count is the loop's own (its
 // solves, not the log's twin).
+// Bounds that contradict each other, whatever the wrench: a separation of 1.2 m between
+// the paper's vehicles on links of 0.6 and 0.8 m, each link inside a 45° cone and pulling
+// up by at least 0.8 N, leaves no link forces at all. The first solve stops the run and names the
+// keys; before, it said only "ended infeasible: no link forces found".
+TEST(RunWarnings, AllocationBoundsThatContradictEachOtherAreNamed) {
+  Simulator sim(scenario("paper-relative-n4-qp", {"controller.allocation.separation=1.2"}));
+  EXPECT_FALSE(sim.step());
+  EXPECT_NE(sim.error().find("ended infeasible: no link forces meet its bounds at all, whatever "
+                             "the wrench (controller.allocation.tension.min, "
+                             "controller.allocation.max_angle and "
+                             "controller.allocation.separation contradict each other)"),
+            std::string::npos)
+      << sim.error();
+}
+
 TEST(RunWarnings, ASoftenedAllocationIsSaid) {
   const auto softened_warning = [](const RunOutcome& o) {
     for (const std::string& w : o.warnings)

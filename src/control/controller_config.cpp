@@ -259,7 +259,8 @@ void AllocationConfig::describe(Archive& a) {
            smoothing, Bound::non_negative);
   a.boolean({.key = "warm_start",
              .doc = "start each solve from the last one's active set (the same solution in "
-                    "fewer steps)"},
+                    "fewer steps); with a barrier, only the QP it starts from where its "
+                    "Newton's method cannot start from its last solution"},
             warm_start);
   a.number({.key = "barrier",
             .doc = "tau: the weight of the logarithmic barrier -tau sum log(c_j mu - b_j) "

@@ -294,6 +294,19 @@ void ForceAllocation::solve_qp() {
     used = &soft_;
     softened_ = true;
   }
+  if (s.status == qp::Status::infeasible && softened_) {
+    // The softened problem gives up only the wrench: infeasible, the bounds contradict
+    // each other. Those active where the method stopped, and the one it could not add.
+    std::uint32_t mask = 0;
+    for (const int r : used->active())
+      mask |= 1u << static_cast<unsigned>(kind_[static_cast<std::size_t>(r)]);
+    if (const int r = used->blocking(); r >= 0)
+      mask |= 1u << static_cast<unsigned>(kind_[static_cast<std::size_t>(r)]);
+    throw ControlSingularity(
+        "the force allocation (docs/model.md §19) ended infeasible: no link forces meet its "
+        "bounds at all, whatever the wrench (" +
+        allocation_bound_keys(mask) + " contradict each other)");
+  }
   if (s.status != qp::Status::optimal)
     throw ControlSingularity(std::string("the force allocation (docs/model.md §19) ended ") +
                              qp::to_string(s.status) + ": no link forces found");
