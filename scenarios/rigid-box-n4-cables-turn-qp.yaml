@@ -4,7 +4,9 @@
 # derivatives are smooth where the bound starts and stops binding. Where the minimum-
 # norm twin loses the load within a second and the QP without the barrier by 1.9 s, this run
 # flies the whole turn with every cable taut; the cables' actual tension still dips
-# below T_min while the links and vehicles recover from the tilted start (§19).
+# below T_min while the links and vehicles recover from the tilted start, and that
+# recovery asks one vehicle for negative thrust and moments no rotors make (§19, and the
+# run's warnings).
 name: rigid-box-n4-cables-turn-qp
 duration: 8.0
 integrator: {method: rkmk4, step: 1.0e-3}

@@ -240,6 +240,14 @@ def least_tension(r, after=0.0):
                for k, t in enumerate(r.col("t")) if t >= after)
 
 
+def lowest_thrust(r):
+    """The vehicle whose thrust went lowest, that least f_i, and its largest commanded |M_i|
+    and |Omega_i| (summary.json's figures over every step)."""
+    n = len(r.summary["scenario"]["vehicles"])
+    i = min(range(1, n + 1), key=lambda k: r.figure(f"min_f{k}"))
+    return [i, r.figure(f"min_f{i}"), r.figure(f"peak_M_command{i}"), r.figure(f"peak_W{i}")]
+
+
 CLAIMS = [
     # --- README.md: the paper's figures
     ("README.md",
@@ -445,6 +453,10 @@ CLAIMS = [
               run(TURN_QP).summary["scenario"]["controller"]["allocation"]["tension"]["min"]]),
     ("docs/model.md", "(the dip is at {} s; after 2 s the least tension is {} N)",
      lambda: [least_tension(run(TURN_QP))[1], least_tension(run(TURN_QP), 2.0)[0]]),
+    ("docs/model.md", "vehicle {} passes through zero thrust (its least f_i is {} N, which no "
+                      "rotor gives), while its commanded moment peaks at {} N m and its body "
+                      "rate at {} rad/s",
+     lambda: lowest_thrust(run(TURN_QP))),
     ("docs/model.md", "the cables' tension equals |μ_i| at every logged row of the turn to {} N",
      lambda: [max(abs(T - m)
                   for T, m, _ in along_links(run(TURN_QP, "controller.model=simplified")))]),
