@@ -25,9 +25,8 @@
 #   of 200; gains.attitude {natural_frequency: auto} sizes the loop to 4.1 rad/s (a
 #   30 deg error about roll or pitch, the rotors' strongest directions, at their limit)
 #   and loses 89 of 100.
-# With these, 487 of the 500 starts settle (median final |e_y| 0.10 m) and none is
-# lost; the paper's law with the same gains (controller.integral: null) settles 267
-# (median 0.23 m) and loses 2.
+# With these, 493 of the 500 starts settle (median final |e_y| 0.10 m), none lost;
+# the paper's law (controller.integral: null) settles 267 (median 0.23 m), loses 2.
 #
 # What happens here: over the seeds 1-10 (the same for sensing.seed and
 # environment.seed) the load stays within 1.13 m of y_d and ends 0.15-0.60 m off it; a
@@ -36,9 +35,9 @@
 # controller.integral=null) loses the load in seeds 4, 9 and 10 (5-41 m off at 10 s; with
 # `termination: {load_error: 2}` these end `lost`, exit status 4) and ends 0.19-0.96 m
 # off in the others. Moderate turbulence is near what these settings ride out: the
-# Monte Carlo's 500 randomized starts (base: this scenario) settle in 329 and end more
-# than 5 m off in 23 (the paper's law: 128 and 46), those with a rotor at a limit for
-# 9.3 s or more of the 10 s.
+# Monte Carlo's 500 randomized starts with this scenario as its base
+# settle in 329, end more than 5 m off in 23 (the paper's law: 128 and 46),
+# those with a rotor at a limit for most of the 10 s.
 # realistic-relative-n4-light is the same in light turbulence.
 name: realistic-relative-n4
 duration: 10.0

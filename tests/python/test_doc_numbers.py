@@ -157,6 +157,29 @@ def mc_law(integral):
     return option(MC, integral)
 
 
+@functools.lru_cache(maxsize=None)
+def moderate_mc():
+    """sweeps/realistic-monte-carlo.yaml's starts, without the observer, on
+    scenarios/realistic-relative-n4.yaml (moderate turbulence) instead of its light twin."""
+    text = (REPO / "sweeps" / f"{MC}.yaml").read_text(encoding="utf-8")
+    base = "base: ../scenarios/realistic-relative-n4-light.yaml"
+    assert base in text
+    text = text.replace(base, f"base: {REPO / 'scenarios' / 'realistic-relative-n4.yaml'}")
+    observer = "controller.disturbance_observer: [null, {bandwidth: 5}]"
+    assert observer in text
+    text = text.replace(observer, "controller.disturbance_observer: [null]")
+    spec = WORK / "moderate-monte-carlo.yaml"
+    spec.write_text(text.replace(f"name: {MC}", "name: moderate-monte-carlo"), encoding="utf-8")
+    folder = WORK / "sweep-moderate"
+    args = [BIN, "sweep", str(spec), "-o", str(folder), "--no-report"]
+    r = subprocess.run(args, capture_output=True, text=True)
+    assert r.returncode == 0, f"{' '.join(args)}: exit {r.returncode}\n{r.stderr}"
+    with open(folder / "cases.csv", newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    return ([c for c in rows if c["controller.integral"] != "~"],
+            [c for c in rows if c["controller.integral"] == "~"])
+
+
 def far(rows):
     return sum(float(c["final_e_y"]) > 5.0 for c in rows)
 
@@ -451,6 +474,17 @@ CLAIMS = [
                       "T_min = {} N",
      lambda: [run(TURN_QP).figure("min_tension"),
               run(TURN_QP).summary["scenario"]["controller"]["allocation"]["tension"]["min"]]),
+    # --- the realistic scenario's own header
+    ("scenarios/realistic-relative-n4.yaml",
+     "With these, {} of the {} starts settle (median final |e_y| {} m), none lost;",
+     lambda: [settled(mc_law(True)), len(mc_law(True)), median_final(mc_law(True))]),
+    ("scenarios/realistic-relative-n4.yaml",
+     "the paper's law (controller.integral: null) settles {} (median {} m), loses {}.",
+     lambda: [settled(mc_law(False)), median_final(mc_law(False)), far(mc_law(False))]),
+    ("scenarios/realistic-relative-n4.yaml",
+     "settle in {}, end more than 5 m off in {} (the paper's law: {} and {}),",
+     lambda: [settled(moderate_mc()[0]), far(moderate_mc()[0]), settled(moderate_mc()[1]),
+              far(moderate_mc()[1])]),
     ("docs/model.md", "(the dip is at {} s; after 2 s the least tension is {} N)",
      lambda: [least_tension(run(TURN_QP))[1], least_tension(run(TURN_QP), 2.0)[0]]),
     ("docs/model.md", "vehicle {} passes through zero thrust (its least f_i is {} N, which no "
