@@ -2,9 +2,10 @@
 # along minimum-snap waypoints at up to 0.8 m/s, level and turning to a yaw given at each
 # point (R_0d = Rz(psi(t)), psi through the points' spline): the rigid-body controller's
 # exact feedforward (docs/model.md §16), the yaw's angular acceleration included, flies
-# the path with the load on it from the start, every cable taut.
+# the path with the load on it from the start, every cable taut, and holds it at the
+# last point (the path takes 15.8 s at that speed).
 name: rigid-triangle-n3-cables-waypoints
-duration: 14.0
+duration: 17.0
 integrator: {method: rkmk4, step: 1.0e-3}
 log: {every: 0.01}
 payload:

@@ -344,6 +344,10 @@ TEST(RigidBodyControl, TheShippedCableScenariosKeepTheirCablesTautAndSettle) {
   }
   EXPECT_LT(attitude_error, 1e-10);
   EXPECT_GT(yaw, 0.5);  // toward the second point's 0.8 rad
+  // It ends at the last point, at its yaw (the duration covers the whole path).
+  const std::size_t end = wp.rows.size() - 1;
+  EXPECT_LT((wp.vec(end, "y") - Vec3(6.0, 0.0, -0.5)).norm(), 1e-8);
+  EXPECT_NEAR(std::atan2(wp.at(end, "R0_21"), wp.at(end, "R0_11")), 0.5, 1e-8);
 }
 
 // The paper's start with a square plate: a violent transient, then the reference.
