@@ -387,6 +387,14 @@ inline std::vector<RejectCase> reject_cases() {
        "vehicles.1.inertia",
        6,
        "smallest eigenvalue is -1"},
+      // J_3 = ∫(x² + y²) dm ≤ ∫(y² + z²) dm + ∫(x² + z²) dm = J_1 + J_2: 0.2 is no body's.
+      {"InertiaBeyondTheTriangleInequality",
+       edited("    inertia: [0.0820, 0.0845, 0.1377]\n", "    inertia: [0.082, 0.0845, 0.2]\n"),
+       {},
+       "vehicles.1.inertia",
+       6,
+       "is no body's inertia: its largest principal moment, 0.2 kg m², exceeds the sum of the "
+       "other two, 0.1665 kg m²"},
       {"InertiaWrongSize",
        edited("    inertia: [0.0820, 0.0845, 0.1377]\n", "    inertia: [0.082, 0.0845]\n"),
        {},

@@ -152,7 +152,9 @@ MULTILIFT_HOT void relative_frame_at(const ControllerConfig& c, FormationJets& J
   sqrt_at(Q.F_dot_F, Q.F_norm, k, Q.F_norm_r);  // (17) |F_d|
   if (k == 0) {
     if (!std::isfinite(Q.F_norm.value()))  // a NaN is no zero: say what it is
-      throw ControlOverflow("F_d in (16) is not finite: the state or the reference is not");
+      throw ControlOverflow(
+          "F_d in (16) is not finite: the state or the reference is not finite, or too large for "
+          "it");
     if (!(Q.F_norm.value() > 1e-6))
       throw ControlSingularity("F_d = 0 in (17): the desired force has no direction");
   }

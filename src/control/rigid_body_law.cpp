@@ -420,7 +420,7 @@ class RigidBodyKernel final : public LawKernel {
         if (!std::isfinite(L.mu_d_norm.value()))
           throw ControlOverflow("vehicle " + std::to_string(i + 1) +
                                 ": the link force mu_id of (16.4) is not finite: the state or "
-                                "the reference is not");
+                                "the reference is not finite, or too large for it");
         // As F_d = 0 in (17): a link asked for no force has no direction.
         if (!(L.mu_d_norm.value() > 1e-6))
           throw ControlSingularity("vehicle " + std::to_string(i + 1) +

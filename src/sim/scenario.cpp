@@ -46,7 +46,8 @@ void VehicleSpec::describe(Archive& a) {
            mass, rule::mass());
   a.matrix({.key = "inertia",
             .doc = "the inertia J_i: its diagonal, or 3 rows of 3; symmetric positive-definite, "
-                   "its eigenvalues from 1e-15 to 1e15 kg m²",
+                   "its eigenvalues from 1e-15 to 1e15 kg m², none above the sum of the other "
+                   "two (as of any body)",
             .unit = "kg m²",
             .required = true},
            inertia, rule::inertia());
@@ -183,7 +184,7 @@ void PayloadSpec::describe(Archive& a) {
   a.matrix({.key = "inertia",
             .doc = "J_0 of a rigid body about its centre of mass, body frame: its diagonal, or "
                    "3 rows of 3; symmetric positive-definite, its eigenvalues from 1e-15 to "
-                   "1e15 kg m²",
+                   "1e15 kg m², none above the sum of the other two (as of any body)",
             .unit = "kg m²",
             .default_doc = "a uniform body of the shape (box, triangle); 0 means the same"},
            inertia, payload_inertia_rule());

@@ -59,7 +59,7 @@ void TerminationSpec::describe(Archive& a) {
 void GroundSpec::describe(Archive& a) {
   a.number({.key = "z",
             .doc = "the ground plane z = value (e3 down: positive is below the origin); the "
-                   "load or a vehicle reaching it crashes, located to 1e-10 s",
+                   "load or a vehicle reaching it crashes, located to 1e-13 s",
             .unit = "m",
             .required = true},
            z, {Bound::any, [](double& v) {

@@ -15,7 +15,7 @@ void seed_field(Archive& a, const Field& f, std::uint64_t& seed) {
   a.number(f, number, Bound::non_negative);
   a.check([&seed, &number, key = f.key] {
     if (number != std::floor(number) || number > 9007199254740992.0)
-      throw SpecError(key, "must be a whole number from 0 to 2^53, found " + number_text(number));
+      throw SpecError(key, "must be a whole number from 0 to 2^53, found " + shortest(number));
     seed = static_cast<std::uint64_t>(number);
   });
 }
@@ -109,6 +109,15 @@ MatrixRule inertia() {
       throw SpecError("", "must have its eigenvalues from 1e-15 to 1e15 kg m² (the physical "
                           "range, docs/hardening.md), but they are " +
                               vector_text(eig.eigenvalues()));
+    // A body's principal moments J_1 = ∫(y² + z²) dm, ...: any one is at most the sum of
+    // the other two, with equality for a flat body. Beyond rounding, no mass makes it.
+    const double others = eig.eigenvalues()(0) + eig.eigenvalues()(1);
+    if (!(lambda_max <= others * (1.0 + 1e-9)))
+      throw SpecError("", "is no body's inertia: its largest principal moment, " +
+                              number_text(lambda_max) +
+                              " kg m², exceeds the sum of the other two, " + number_text(others) +
+                              " kg m² (eigenvalues " + vector_text(eig.eigenvalues()) +
+                              "; a flat body has equality)");
   };
   return r;
 }
