@@ -138,6 +138,17 @@ def _action_box(action_bounds, n):
     return Box(low, high, shape=(4 * n,), dtype=np.float64)
 
 
+def _episode_outcome(sim, terminated, error, t):
+    """The flight's Outcome at an episode's end. The environment's own criteria (bounds,
+    max_compression) end an episode the simulator flies on: the flight is then lost
+    there, with the error as its reason, not completed."""
+    outcome = sim.outcome
+    if terminated and outcome.completed:
+        from .result import Outcome  # result imports the simulator module
+        return Outcome("lost", error, float(t))
+    return outcome
+
+
 def _flat_actions(action, n, batch=None):
     """An action as rows of 4 n numbers (f_1, M_1, f_2, M_2, ...), checked finite."""
     a = np.asarray(action, dtype=float)
@@ -246,7 +257,8 @@ class Env(_Closable):
     replaces when given. truncated: the
     scenario's duration is reached. info: t, steps, e_y, seed (and error); at the
     episode's end (terminated or truncated) also outcome, the flight's multilift.Outcome
-    (with termination.stop: false, a flight lost on the way ends truncated, "lost").
+    (with termination.stop: false, a flight lost on the way ends truncated, "lost"; one
+    ended by bounds or max_compression is "lost" with info's error as its reason).
     options of reset: {"initial_perturbation": radians} (see Simulator.reset).
     """
 
@@ -344,7 +356,8 @@ class Env(_Closable):
             if terminated or truncated:
                 # Also where the flight's end is not the episode's: with termination.stop
                 # false a loss is recorded and the flight goes on to the duration.
-                info["outcome"] = self.sim.outcome
+                info["outcome"] = _episode_outcome(self.sim, terminated, info.get("error", ""),
+                                                   info["t"])
             return self._obs[0].copy(), float(self._reward[0]), terminated, truncated, info
 
     def render(self):

@@ -17,7 +17,7 @@ import operator
 import numpy as np
 
 from . import _multilift as _core
-from .env import (_action_box, _check_render_mode, _flat_actions, _overriding,
+from .env import (_action_box, _check_render_mode, _episode_outcome, _flat_actions, _overriding,
                   _reset_perturbation, _restart, _task, _Closable)
 from .scenario import as_scenario
 from .render import simulator_snapshot
@@ -174,7 +174,10 @@ class VectorEnv(_Closable):
             # Read before the next step's autoreset starts these environments again.
             outcomes = np.full(self.num_envs, None, dtype=object)
             for i in np.nonzero(ended)[0]:
-                outcomes[i] = self.sims[int(i)].outcome
+                k = int(i)
+                ended_by = terminated is not None and bool(terminated[k])
+                outcomes[k] = _episode_outcome(self.sims[k], ended_by,
+                                               info["error"][k] if ended_by else "", t[k])
             info["outcome"], info["_outcome"] = outcomes, ended.copy()
         return info
 

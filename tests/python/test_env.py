@@ -435,6 +435,24 @@ def test_the_flight_outcome_is_in_info_at_the_episodes_end():
     assert info["outcome"][0].result == "lost"
     obs, r, term, trunc, info = venv.step(np.zeros((2, 16)))  # environment 0 autoresets
     assert "outcome" not in info
+    # Ended by the environment's own box, which the simulator does not know of: the
+    # flight is lost there, for the reason info's error gives, not completed.
+    env = multilift.Env(short(RELATIVE, 0.8), bounds=0.5)
+    env.reset(seed=0)
+    for _ in range(80):
+        obs, reward, terminated, truncated, info = env.step(None)
+        if terminated or truncated:
+            break
+    assert terminated and "left the box" in info["error"]
+    assert info["outcome"] == multilift.Outcome("lost", info["error"], info["t"])
+    venv = multilift.VectorEnv(short(RELATIVE, 0.8), 2, bounds=0.5)
+    venv.reset(seed=0)
+    for _ in range(80):
+        obs, r, term, trunc, info = venv.step(np.zeros((2, 16)))
+        if term.any():
+            break
+    assert term.all() and all(o.result == "lost" for o in info["outcome"])
+    assert [o.reason for o in info["outcome"]] == list(info["error"])
 
 
 # ---- run_many --------------------------------------------------------------------------------
