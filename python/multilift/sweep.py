@@ -148,11 +148,16 @@ def plan_of(spec_or_path):
                     f"SweepPlan, not {type(spec_or_path).__name__}")
 
 
+def _read_cases(source):
+    """pandas.read_csv of a cases.csv, its numbers read back exactly: the file's are the
+    shortest that round-trip, which pandas' default parser can miss by an ulp."""
+    return _pandas().read_csv(source, float_precision="round_trip")
+
+
 def _frame(plan, rows):
     """The DataFrame of cases.csv rows: read from the very text of the file, so that it is
-    equal (values and dtypes) to pandas.read_csv of a cases.csv."""
-    pandas = _pandas()
-    return pandas.read_csv(io.StringIO(plan.header + "\n" + "\n".join(rows) + "\n"))
+    equal (values and dtypes) to _read_cases of a cases.csv."""
+    return _read_cases(io.StringIO(plan.header + "\n" + "\n".join(rows) + "\n"))
 
 
 # ---------------------------------------------------------------------------------------
@@ -335,7 +340,8 @@ def _connect(client):
 def sweep(spec_or_path, jobs=None, client=None, output=None, restart=False,
           write_cases=False, chunk_size=None, progress=None):
     """Runs every case of a sweep and returns its table: a pandas DataFrame equal to
-    pandas.read_csv of the cases.csv `multilift sweep` writes for it.
+    pandas.read_csv(..., float_precision="round_trip") of the cases.csv `multilift sweep`
+    writes for it (every number exactly the file's).
 
     spec_or_path  the path of a sweep file; a dict, the content of one (its `base`
                   relative to the current folder); or a SweepPlan
@@ -366,7 +372,7 @@ def sweep(spec_or_path, jobs=None, client=None, output=None, restart=False,
             return _frame(plan, _run_local(plan, jobs or core.default_jobs(), progress))
         core.run_sweep(plan, output, jobs=jobs or 0, restart=restart,
                        write_cases=write_cases, progress=progress)
-        return _pandas().read_csv(os.path.join(output, "cases.csv"))
+        return _read_cases(os.path.join(output, "cases.csv"))
 
     if output is not None and plan.save == "full":
         # Each case's run folder would be written by whichever worker ran it.
@@ -391,7 +397,7 @@ def sweep(spec_or_path, jobs=None, client=None, output=None, restart=False,
     finally:
         if own:
             client.close()
-    return _pandas().read_csv(os.path.join(output, "cases.csv"))
+    return _read_cases(os.path.join(output, "cases.csv"))
 
 
 # ---------------------------------------------------------------------------------------

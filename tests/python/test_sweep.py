@@ -8,6 +8,7 @@ The Dask clusters are local (127.0.0.1, worker processes); the workers find mult
 through PYTHONPATH, which they inherit.
 """
 
+import math
 import os
 import shutil
 import signal
@@ -152,6 +153,27 @@ def test_in_memory_equals_cli(files):
     assert list(two.columns) == core.SweepPlan.load(files["small"]).columns
     assert [c[0] for c in calls] == list(range(1, 13)) and calls[-1][1] == 12
     assert calls[-1][2] == (expected["status"] != "ok").sum()
+
+
+def test_every_number_is_the_files_to_the_bit(files):
+    """cases.csv holds the shortest text that reads back as each double; the DataFrame
+    holds those doubles, not pandas' default parse of them (which misses some by an ulp)."""
+    import csv
+    with open(os.path.join(files["cli-small"], "cases.csv"), newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    table = multilift.sweep(files["small"], jobs=1)
+    checked = 0
+    for k, row in enumerate(rows):
+        for column, text in row.items():
+            try:
+                value = float(text)
+            except ValueError:
+                continue
+            got = table[column].iloc[k]
+            if isinstance(got, float) and not (math.isnan(got) and math.isnan(value)):
+                assert got == value, (k, column, text, repr(got))
+                checked += 1
+    assert checked > 50
 
 
 def test_output_equals_cli_and_resumes(files, tmp_path):
