@@ -14,7 +14,7 @@ from . import _multilift as _core
 from . import runio
 from .logview import LogView, schema_from_core
 from .scenario import as_scenario
-from .simulator import _whole
+from .simulator import _threads
 
 @dataclasses.dataclass(frozen=True)
 class Outcome:
@@ -198,7 +198,7 @@ def run_many(scenarios, jobs=None, out_dirs=None):
     if isinstance(scenarios, (str, bytes, os.PathLike, dict)):
         raise TypeError("run_many: expected a list of scenarios; for one, use multilift.run")
     items = [as_scenario(s) for s in scenarios]
-    jobs = 0 if jobs is None else _whole(jobs, "run_many: jobs", 1, "a number of threads")
+    jobs = 0 if jobs is None else _threads(jobs, "run_many: jobs")
     if out_dirs is None:
         dirs = []
     else:

@@ -67,6 +67,22 @@ def _whole(value, name, minimum, what="a whole number"):
     return count
 
 
+# The limit of multilift's thread pools, as of the CLI's --jobs.
+MAX_THREADS = 4096
+
+
+def _threads(value, name):
+    """A number of threads: a whole number from 1 to MAX_THREADS (TypeError for another
+    type, a bool included; ValueError out of range), before anything is built."""
+    if isinstance(value, bool):
+        raise TypeError(f"{name}: expected a number of threads, got {value!r}")
+    count = _whole(value, name, 1, "a number of threads")
+    if count > MAX_THREADS:
+        raise ValueError(f"{name} must be at most {MAX_THREADS} (the limit of multilift's "
+                         f"thread pools, as of --jobs), got {count}")
+    return count
+
+
 def _renamed(value, noise, where, default):
     """initial_perturbation, or the value of the deprecated keyword noise."""
     if noise is _UNSET:

@@ -364,8 +364,9 @@ def sweep(spec_or_path, jobs=None, client=None, output=None, restart=False,
     _pandas()  # before any case runs: the table is the result
     plan = plan_of(spec_or_path)
     output = None if output is None else os.fspath(output)
-    if jobs is not None and jobs < 1:
-        raise ValueError(f"multilift.sweep: jobs must be at least 1, not {jobs}")
+    if jobs is not None:
+        from .simulator import _threads  # as run_many and VectorEnv check theirs
+        jobs = _threads(jobs, "multilift.sweep: jobs")
 
     if client is None:
         if output is None:

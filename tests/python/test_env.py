@@ -473,3 +473,10 @@ def test_run_many_equals_run_bit_for_bit(tmp_path):
         multilift.run_many(RELATIVE)
     with pytest.raises(ValueError, match="jobs"):
         multilift.run_many([RELATIVE], jobs=0)
+    # The thread pools' limit, as VectorEnv's threads and the CLI's --jobs; a number of
+    # threads is a whole number, not 2.7 or True.
+    with pytest.raises(ValueError, match="at most 4096"):
+        multilift.run_many([RELATIVE], jobs=5000)
+    for bad in (2.7, True):
+        with pytest.raises(TypeError, match="a number of threads"):
+            multilift.run_many([RELATIVE], jobs=bad)

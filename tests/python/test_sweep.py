@@ -176,6 +176,18 @@ def test_every_number_is_the_files_to_the_bit(files):
     assert checked > 50
 
 
+def test_jobs_is_a_number_of_threads_within_the_pools_limit(files, tmp_path):
+    # Refused before anything runs, in memory and with an output folder alike; before,
+    # 5000 ran and 2.7 reached the bindings' TypeError.
+    for output in (None, tmp_path / "out"):
+        with pytest.raises(ValueError, match="at most 4096"):
+            multilift.sweep(files["small"], jobs=5000, output=output)
+        for bad in (2.7, True):
+            with pytest.raises(TypeError, match="a number of threads"):
+                multilift.sweep(files["small"], jobs=bad, output=output)
+    assert not (tmp_path / "out").exists()
+
+
 def test_output_equals_cli_and_resumes(files, tmp_path):
     out = tmp_path / "out"
     table = multilift.sweep(files["small"], output=out, jobs=2, write_cases=True)
