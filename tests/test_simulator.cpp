@@ -430,6 +430,20 @@ TEST(RunWarnings, LightVehiclesOnTheDefaultGainsSaturateAndSaySo) {
 // the paper's vehicles on links of 0.6 and 0.8 m, each link inside a 45° cone and pulling
 // up by at least 0.8 N, leaves no link forces at all. The first solve stops the run and names the
 // keys; before, it said only "ended infeasible: no link forces found".
+// peak_W<i> is over every state the run passed through, its last included: one step of
+// the paper's run from rest (Ω_i(0) = 0) peaks at the Ω_i it reached, exactly; before,
+// it said 0, and a flight lost on the step its rate peaks reported the peak too low.
+TEST(RunWarnings, PeakBodyRatesIncludeTheLastState) {
+  Simulator sim(scenario("paper-relative-n4", {"duration=0.001"}));
+  ASSERT_TRUE(sim.run());
+  const RunOutcome o = sim.outcome();
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double reached = sim.state().Omega(i).norm();
+    EXPECT_GT(reached, 0.0);
+    EXPECT_EQ(warned_figure(o, "peak_W" + std::to_string(i + 1)), reached) << i;
+  }
+}
+
 TEST(RunWarnings, AllocationBoundsThatContradictEachOtherAreNamed) {
   Simulator sim(scenario("paper-relative-n4-qp", {"controller.allocation.separation=1.2"}));
   EXPECT_FALSE(sim.step());

@@ -37,6 +37,11 @@ void RunDiagnostics::add(double h, const State& x, const std::vector<double>& f,
   duration_ += h;
 }
 
+void RunDiagnostics::reach(const State& x) {
+  for (std::size_t i = 0; i < vehicles_.size(); ++i)
+    vehicles_[i].peak_W = std::max(vehicles_[i].peak_W, x.Omega(i).norm());
+}
+
 std::vector<std::pair<std::string, double>> RunDiagnostics::figures() const {
   std::vector<std::pair<std::string, double>> out;
   if (empty()) return out;

@@ -335,6 +335,7 @@ bool Simulator::step_once() {
   if (history_) history_->push(t_reached, x_);
   const ClosedLoop::Record& r = field_->record();
   diagnostics_.add(t_reached - t, x_prev_, r.f, r.M, r.tension, r.saturated, r.M_command);
+  diagnostics_.reach(x_);
   if (bounded) diagnostics_.add_bounded(t_reached, t_reached - t);
   ++k_;
   status_ = k_ >= N_ ? Status::finished : Status::running;

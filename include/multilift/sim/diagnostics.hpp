@@ -44,6 +44,9 @@ class RunDiagnostics {
   void add(double h, const State& x, const std::vector<double>& f, const std::vector<double>& M,
            const std::vector<double>& tension, const std::vector<char>& saturated,
            const std::vector<double>& M_command);
+  // The state a step reached: its |Ω_i| count in peak_W as those of the steps' starts do,
+  // so that the run's last state (a flight lost or ended there) is not left out.
+  void reach(const State& x);
   // A step of length h, ending at t, after which the controller put an integral
   // estimate back onto its bound (InputSource::constrain, docs/model.md (17.4)).
   void add_bounded(double t, double h) {
