@@ -421,6 +421,24 @@ SweepSummary run_sweep(const SweepPlan& plan, const SweepOptions& options) {
   const bool save_full = plan.spec().save == SweepSpec::Save::full;
   const fs::path cases_dir = fs::path(options.output) / "cases";
   if (save_full || options.write_cases) fs::create_directories(cases_dir);
+  // DIR/cases/<case>.yaml, the resolved scenario of case i (or why it has none).
+  const auto write_case = [&](std::size_t i) {
+    std::string text;
+    try {
+      text = plan.scenario_json(i);
+    } catch (const std::exception& e) {
+      text = "# case " + std::to_string(i) + " has no valid scenario: " + e.what() + "\n";
+    }
+    write_text_file((cases_dir / (std::to_string(i) + ".yaml")).string(), text);
+  };
+  // A resumed sweep asked for its case files writes those of the cases already in the
+  // journal too, which no worker visits.
+  if (options.write_cases || save_full) {
+    std::vector<char> pending(plan.size(), 0);
+    for (const std::size_t i : todo) pending[i] = 1;
+    for (std::size_t i = 0; i < plan.size(); ++i)
+      if (!pending[i] && !fs::exists(cases_dir / (std::to_string(i) + ".yaml"))) write_case(i);
+  }
 
   std::atomic<std::size_t> next{0};
   std::mutex progress_mutex;
@@ -438,15 +456,7 @@ SweepSummary run_sweep(const SweepPlan& plan, const SweepOptions& options) {
         CaseOptions co;
         co.stop = options.stop;
         if (save_full) co.output = (cases_dir / std::to_string(i)).string();
-        if (options.write_cases || save_full) {
-          std::string text;
-          try {
-            text = plan.scenario_json(i);
-          } catch (const std::exception& e) {
-            text = "# case " + std::to_string(i) + " has no valid scenario: " + e.what() + "\n";
-          }
-          write_text_file((cases_dir / (std::to_string(i) + ".yaml")).string(), text);
-        }
+        if (options.write_cases || save_full) write_case(i);
         const CaseResult r = plan.run(i, co);
         if (!journal.append(r)) return;  // interrupted: not finished, runs again on resume
         const std::lock_guard lock(progress_mutex);

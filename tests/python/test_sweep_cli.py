@@ -111,6 +111,21 @@ def test_a_case_alone_reproduces_its_row(tmp_path):
         assert float(row["peak_e_y"]) == pytest.approx(peak, rel=1e-14)
 
 
+def test_write_cases_on_a_finished_sweep_writes_every_case(tmp_path):
+    """--write-cases given when the sweep resumes: the cases already in the journal get
+    their files too (before, cases/ was made and left empty), the same as a fresh run's."""
+    s = sweep_file(tmp_path, duration=0.3, samples=1)
+    out, fresh = tmp_path / "o", tmp_path / "fresh"
+    assert run("sweep", s, "-o", out, "--no-report").returncode == 0
+    r = run("sweep", s, "-o", out, "--no-report", "--write-cases")
+    assert r.returncode == 0, r.stderr
+    assert run("sweep", s, "-o", fresh, "--no-report", "--write-cases").returncode == 0
+    names = sorted(p.name for p in (fresh / "cases").iterdir())
+    assert names and sorted(p.name for p in (out / "cases").iterdir()) == names
+    for name in names:
+        assert (out / "cases" / name).read_text() == (fresh / "cases" / name).read_text()
+
+
 def test_bad_sweep_files_are_named_with_file_line_and_key(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text(f"base: {PAPER}\ngrid:\n  controller.gains.epsilonn: [0.2]\n")
