@@ -183,8 +183,16 @@ class Reader {
       fail(map, path,
            "expected " + what + " (keys: " + join_names(known) + "), found " + describe(map));
     if (sweep()) {
+      std::vector<std::string> given;
       for (const auto& entry : map) {
         const std::string name = entry.first.Scalar();
+        if (contains(given, name)) {  // YAML keeps the first; the second would be lost
+          go_on([&] {
+            fail(entry.first, child_path(path, name), "key '" + name + "' appears twice");
+          });
+          continue;
+        }
+        given.push_back(name);
         if (contains(known, name)) continue;
         const std::string guess = closest_match(name, known);
         if (!guess.empty()) suggested_.push_back(child_path(path, guess));
