@@ -448,11 +448,11 @@ void start_controller_states(const ControllerSpec& spec, const Model& model, Sta
 
 std::vector<std::string> attitude_gain_warnings(const ControllerSpec& spec, const Model& model) {
   std::vector<std::string> out;
+  const GeometricSpec* geometric = geometric_spec(spec);
   // The simplified model takes u_i as the thrust vector, so (27)-(30) are not evaluated and
   // k_R, k_Omega, epsilon change nothing. Their defaults are written back into every
   // resolved scenario, so only values other than those are said.
-  if (const GeometricSpec* g = geometric_spec(spec);
-      g && g->config.model == AttitudeModel::simplified) {
+  if (const GeometricSpec* g = geometric; g && g->config.model == AttitudeModel::simplified) {
     const Gains& k = g->config.gains;
     const Gains defaults;
     std::string unused;
@@ -468,7 +468,6 @@ std::vector<std::string> attitude_gain_warnings(const ControllerSpec& spec, cons
   }
   const std::vector<AttitudeGains> gains = vehicle_attitude_gains(spec, model);
   const auto& vehicles = model.parameters().vehicles;
-  const GeometricSpec* geometric = geometric_spec(spec);
   for (std::size_t i = 0; i < gains.size() && i < vehicles.size(); ++i) {
     const AttitudeGains& g = gains[i];
     // `auto` sizes from the moment the rotors have left about the hover thrust, which

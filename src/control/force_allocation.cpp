@@ -297,11 +297,8 @@ void ForceAllocation::solve_qp() {
   if (s.status == qp::Status::infeasible && softened_) {
     // The softened problem gives up only the wrench: infeasible, the bounds contradict
     // each other. Those active where the method stopped, and the one it could not add.
-    std::uint32_t mask = 0;
-    for (const int r : used->active())
-      mask |= 1u << static_cast<unsigned>(kind_[static_cast<std::size_t>(r)]);
-    if (const int r = used->blocking(); r >= 0)
-      mask |= 1u << static_cast<unsigned>(kind_[static_cast<std::size_t>(r)]);
+    std::uint32_t mask = bounds_of(used->active());
+    if (const int r = used->blocking(); r >= 0) mask |= bounds_of(std::span<const int>(&r, 1));
     throw ControlSingularity(
         "the force allocation (docs/model.md §19) ended infeasible: no link forces meet its "
         "bounds at all, whatever the wrench (" +
@@ -325,10 +322,9 @@ void ForceAllocation::solve_qp() {
   factor_kkt();
 }
 
-std::uint32_t ForceAllocation::active_bounds() const {
+std::uint32_t ForceAllocation::bounds_of(std::span<const int> rows) const {
   std::uint32_t mask = 0;
-  for (const int r : active_)
-    mask |= 1u << static_cast<unsigned>(kind_[static_cast<std::size_t>(r)]);
+  for (const int r : rows) mask |= 1u << static_cast<unsigned>(kind_[static_cast<std::size_t>(r)]);
   return mask;
 }
 

@@ -11,6 +11,7 @@
 // Every constraint is a row w·μ_i ≥ b on one link's inertial force μ_i = R_0 μ̄_i with a
 // constant inertial w, so in the body-frame variables its row is R_0ᵀw: a jet through
 // R_0 alone. The equalities' rows P are constant; their right side, the wrench, is a jet.
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -121,7 +122,7 @@ class ForceAllocation {
   double slack() const { return slack_; }
   // The kinds of bound active at the last solve (AllocationBound bits): when softened,
   // those that kept the link forces off the wrench.
-  std::uint32_t active_bounds() const;
+  std::uint32_t active_bounds() const { return bounds_of(active_); }
 
   // The problem of the last solve, for tests of its optimality conditions (1.2) of
   // docs/qp.md: G = g I, a, Cₑ = P, bₑ, Cᵢ, bᵢ in the 3n variables μ̄, and the
@@ -153,6 +154,8 @@ class ForceAllocation {
   ForceAllocation(const Eigen::MatrixXd& P, const AllocationConfig& config,
                   const std::vector<double>& ceiling, const std::vector<SeparationRow>& planes);
   void solve_qp();
+  // The kinds of bound of inequality rows `rows` (AllocationBound bits).
+  std::uint32_t bounds_of(std::span<const int> rows) const;
   void factor_kkt();
   // (19.9) with r₁, r₂ holding what the equalities and the objective give; Rk null
   // where the rows are constant.

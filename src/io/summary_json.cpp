@@ -158,7 +158,7 @@ ordered_json summary_object(const Scenario& resolved, const RunOutcome& outcome,
   // the run (docs/model.md, "Attitude gains sized to the vehicle"). Absent where every
   // vehicle flies controller.gains' k_R and k_Omega as written.
   const std::vector<AttitudeGains> gains =
-      vehicle_attitude_gains(resolved.controller, Model(model_parameters(resolved)));
+      vehicle_attitude_gains(resolved.controller, model_parameters(resolved));
   if (std::any_of(gains.begin(), gains.end(),
                   [](const AttitudeGains& g) { return g.source != "controller.gains"; })) {
     ordered_json list = ordered_json::array();
