@@ -100,16 +100,19 @@ constexpr int link_order = 2;
 static_assert(frame_order + 1 == Jet::N && mu_order + 2 == Jet::N);
 
 // (17.1) Coefficient k of Δ̄_y's part of F_d (16.2') and of its rate, with its bound
-// (17.4) decided at order 0; Δ̄_y to order k + 1 from it.
+// (17.4) decided at order 0; Δ̄_y to order k + 1 from it. F_d goes to frame_order only,
+// so the last order needs no rate: Δ̄_y's coefficient frame_order + 1 is never read.
 template <int k>
 void integral_at(const ControllerConfig& c, const Vec3& e_y, const Vec3& e_ydot, FormationJets& J,
                  Vec3& F_d) {
   const IntegralGains& I = c.integral;
   F_d -= J.D_y.coefficient(k);  // (16.2') - Δ̄_y
-  const Vec3 r = bounded_rate(k, J.D_y.value(), J.limit, I.h_y * (e_ydot + I.c_y * e_y),
-                              J.D_y_bounded, J.D_y_unit);  // (17.1), (17.4)
-  if constexpr (k == 0) J.D_y_rate.set_coefficient(0, r);  // the state's rate, at t
-  if constexpr (k < Jet::N) J.D_y.set_coefficient(k + 1, (1.0 / (k + 1)) * r);
+  if constexpr (k < frame_order) {
+    const Vec3 r = bounded_rate(k, J.D_y.value(), J.limit, I.h_y * (e_ydot + I.c_y * e_y),
+                                J.D_y_bounded, J.D_y_unit);  // (17.1), (17.4)
+    if constexpr (k == 0) J.D_y_rate.set_coefficient(0, r);  // the state's rate, at t
+    J.D_y.set_coefficient(k + 1, (1.0 / (k + 1)) * r);
+  }
 }
 
 // Coefficient k of F_d (16), with ÿ_d (docs/model.md, errata); needs y to order k + 1.
@@ -448,16 +451,6 @@ MULTILIFT_HOT void link_integral_at(const ControllerConfig& c, double limit, For
   G.D.set_coefficient(o + 1, (1.0 / (o + 1)) * r);
 }
 
-// (16.6') Coefficient k of the part of Δ̄_i across the link, (I - q_i q_iᵀ) Δ̄_i, which
-// control_force_at takes from u_i; needs Δ̄_i and q_i to order k.
-template <int k>
-MULTILIFT_HOT void link_integral_force_at(FormationJets& J, std::size_t p) {
-  const LinkTerms& L = J.links[p];
-  LinkIntegral& G = J.link_integrals[p];
-  G.qD.c[k] = dot_at(L.q, G.D, k);                                       // q_i·Δ̄_i
-  G.PD.set_coefficient(k, G.D.coefficient(k) - scale_at(G.qD, L.q, k));  // (I - q_i q_iᵀ) Δ̄_i
-}
-
 // Order k of the load terms needs y to order k + 1; order k - 2 of the link terms
 // needs q_id, hence ω_id, to order k - 1; both then give the next orders of q_i and y.
 // The order is a template argument so that every sum over coefficients is unrolled.
@@ -477,11 +470,7 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
     for (std::size_t p = 0; p < J.links.size(); ++p) {
       link_at<k - 2>(c.gains, exact, J.links[p]);
       if constexpr (k - 2 < link_order)
-        if (c.has_integral) {  // (17.3), (16.6'): Δ̄_i to order k - 1, its part across
-          link_integral_at<k - 2>(c, J.limit, J, p);
-          if constexpr (k == 2) link_integral_force_at<0>(J, p), link_integral_force_at<1>(J, p);
-          if constexpr (k == 3) link_integral_force_at<2>(J, p);
-        }
+        if (c.has_integral) link_integral_at<k - 2>(c, J.limit, J, p);  // (17.3): Δ̄_i to k - 1
     }
   if constexpr (k <= mu_order) {
     mu_at<k>(c, J);
@@ -511,7 +500,7 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
 // joined at order 0 by the estimate Δ̄_y(t) + F̂_y (§17, §18), what the loop takes the
 // load to feel (J.held, when `held`).
 template <int k>
-MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww, bool held,
+MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww, LJet& qD, bool held,
                                     bool integral) {
   const LinkTerms& L = J.links[p];
   const LJVec& q = L.q;
@@ -522,8 +511,11 @@ MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww, b
     if (held) load += J.held;
   LVec u = L.mu.coefficient(k) + scale_at(ww, q, k) + L.constants.m_over_my * splat(load) +
            L.constants.ml * cross_at(q, L.omega_dot, k);  // (26)
-  // (16.6') less the part of Δ̄_i across the link (link_integral_force_at)
-  if (integral) u -= J.link_integrals[p].PD.coefficient(k);
+  if (integral) {  // (16.6') less the part of Δ̄_i across the link, (I - q_i q_iᵀ) Δ̄_i
+    const LJVec& D = J.link_integrals[p].D;
+    qD.c[k] = dot_at(q, D, k);                   // q_i·Δ̄_i
+    u -= D.coefficient(k) - scale_at(qD, q, k);  // (16.6')
+  }
   J.u[p].set_coefficient(k, u);
 }
 
@@ -533,10 +525,10 @@ MULTILIFT_HOT void control_forces(const ControllerConfig& c, FormationJets& J) {
   const bool held = c.has_integral || c.has_observer;
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
-    LJet ww;
-    control_force_at<0>(J, p, ww, held, c.has_integral);
-    control_force_at<1>(J, p, ww, held, c.has_integral);
-    control_force_at<2>(J, p, ww, held, c.has_integral);
+    LJet ww, qD;
+    control_force_at<0>(J, p, ww, qD, held, c.has_integral);
+    control_force_at<1>(J, p, ww, qD, held, c.has_integral);
+    control_force_at<2>(J, p, ww, qD, held, c.has_integral);
   }
 }
 
@@ -641,7 +633,7 @@ MULTILIFT_HOT void solve_closed_loop(const Model& model, const ControllerConfig&
   const double* zl = c.has_integral ? x.data() + J.integral_links_x : nullptr;
   if (c.has_integral) {
     const double* z = x.data() + J.integral_x;
-    J.D_y = JVec();
+    // Coefficients 1 to frame_order are written by integral_at before they are read.
     J.D_y.set_coefficient(0, Vec3(z[0], z[1], z[2]));
   }
   if (c.has_observer) J.F_hat = observed_force(model, c.observer, x, J.observer_x);  // (18.3)

@@ -92,12 +92,11 @@ struct LinkTerms {
 };
 
 // The integral term across the link of one group (docs/model.md §17, (17.3)): Δ̄_i along
-// the loop, its rate at t, the sum e_ωi + c_q e_qi it integrates, q_i·Δ̄_i and the part
-// across the link taken from u_i (16.6').
+// the loop, its rate at t and the sum e_ωi + c_q e_qi it integrates (its part across the
+// link, taken from u_i by (16.6'), is made where u_i is).
 struct LinkIntegral {
-  LJVec D, D_sum, PD;
-  LVec rate;  // Δ̄_i's rate at t, that of the controller's state
-  LJet qD;
+  LJVec D, D_sum;
+  LVec rate;            // Δ̄_i's rate at t, that of the controller's state
   bool inside = false;  // every lane's |Δ̄_i| below half the bound (link_integral_at)
 
   // The default constructors of the types a std::vector of the law holds are declared

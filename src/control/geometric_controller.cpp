@@ -68,18 +68,10 @@ void GeometricController::evaluate(double t, const State& x, Inputs& u) {
   if (!space.has_controller_states()) return;
   u.rates.resize(space.algebra() - space.controller_a());
   double* r = u.rates.data();
-  const auto put = [&r](const Vec3& v) {
-    *r++ = v.x();
-    *r++ = v.y();
-    *r++ = v.z();
-  };
-  if (config_.has_integral) {
-    put(out_.Dhat_y_rate);
-    if (config_.formation == Formation::rigid_body) put(out_.Dhat_R0_rate);
-    for (const VehicleControl& v : out_.vehicles) put(v.Dhat_rate);
-  }
+  if (config_.has_integral) r = kernel_->integral_rates(r);
   if (config_.has_observer)  // (18.2), with the thrusts just commanded
-    put(detail::momentum_rate(model_, x, out_, config_.model == AttitudeModel::simplified));
+    r = detail::put_vec(
+        r, detail::momentum_rate(model_, x, out_, config_.model == AttitudeModel::simplified));
   if (r != u.rates.data() + u.rates.size())
     throw std::logic_error("GeometricController: the state's controller blocks are not the law's");
 }

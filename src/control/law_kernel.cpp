@@ -50,6 +50,22 @@ class Kernel final : public LawKernel {
     return bounded;
   }
 
+  double* integral_rates(double* r) const override {
+    const FormationJets& J = jets_;
+    r = put_vec(r, J.D_y_rate.value());  // (17.1)
+    const std::size_t n = model_.n();
+    for (std::size_t p = 0; p < J.link_integrals.size(); ++p) {
+      // Each lane of the group's rate (17.3) as the double it is in memory.
+      const LVec& rate = J.link_integrals[p].rate;
+      const auto* x = reinterpret_cast<const double*>(&rate.x);
+      const auto* y = reinterpret_cast<const double*>(&rate.y);
+      const auto* z = reinterpret_cast<const double*>(&rate.z);
+      for (std::size_t l = 0; l < detail::lanes && detail::lanes * p + l < n; ++l)
+        *r++ = x[l], *r++ = y[l], *r++ = z[l];
+    }
+    return r;
+  }
+
   MULTILIFT_HOT void solve(double t, const State& x, ControlOutput& out, bool everything) override {
     const std::size_t n = model_.n();
     FormationJets& J = jets_;
@@ -88,9 +104,9 @@ class Kernel final : public LawKernel {
         v.mu = value_of(J, &LinkTerms::mu, i, l);
       }
       v.u = lane(J.u[i / detail::lanes].coefficient(0), l);
-      if (config_.has_integral) {
+      if (config_.has_integral && everything) {
         const LinkIntegral& G = J.link_integrals[i / detail::lanes];
-        if (everything) v.Dhat = lane(G.D, 0, l);
+        v.Dhat = lane(G.D.coefficient(0), l);
         v.Dhat_rate = lane(G.rate, l);
       }
       if (config_.model != AttitudeModel::full) without_attitude(v);

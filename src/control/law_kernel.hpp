@@ -22,7 +22,8 @@ class LawKernel {
  public:
   virtual ~LawKernel() = default;
   // GeometricController::solve at (t, x): f_i, M_i and u_i in `out`, and everything else
-  // the law computes if `everything`. `out` holds n vehicles.
+  // the law computes if `everything` (the rates of the estimates, integral_rates, then
+  // too). `out` holds n vehicles.
   virtual void solve(double t, const State& x, ControlOutput& out, bool everything) = 0;
   virtual std::size_t lanes() const = 0;
   // Those of the force allocation (§19) with method qp; null without it.
@@ -38,7 +39,18 @@ class LawKernel {
   // (17.4) With integral terms: each estimate in x beyond its bound scaled back onto
   // it; true if one was (GeometricController::constrain).
   virtual bool bound_estimates(State& x) const = 0;
+  // With integral terms: the rates of the estimates at the last solve, in the order of
+  // controller_blocks() (Δ̄_y, Δ̄_R0 of a rigid body, each Δ̄_i), written from r on;
+  // returns past the last. GeometricController::evaluate takes them from here, without
+  // the copy into ControlOutput that a solve without `everything` leaves out.
+  virtual double* integral_rates(double* r) const = 0;
 };
+
+// The 3-vector v at r; past it.
+inline double* put_vec(double* r, const Vec3& v) {
+  r[0] = v.x(), r[1] = v.y(), r[2] = v.z();
+  return r + 3;
+}
 
 // (17.4) The 3-vector at z scaled back onto |z| = limit if beyond it; true if it was.
 inline bool bound_estimate(double* z, double limit) {

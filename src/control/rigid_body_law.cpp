@@ -232,6 +232,12 @@ class RigidBodyKernel final : public LawKernel {
       bounded |= bound_estimate(x.data() + integral_links_x_ + 3 * i, limit_);  // Δ̄_i
     return bounded;
   }
+  double* integral_rates(double* r) const override {
+    r = put_vec(r, J_.D_y_rate.value());                                   // (17.1)
+    r = put_vec(r, J_.D_R_rate.value());                                   // (17.2)
+    for (const RigidLink& L : J_.links) r = put_vec(r, L.D_rate.value());  // (17.3)
+    return r;
+  }
   const SolveTimes* allocation_times() const override {
     if (allocation_) return &allocation_->times();
     return barrier_ ? &barrier_->times() : nullptr;
@@ -284,7 +290,7 @@ class RigidBodyKernel final : public LawKernel {
         v.mu = L.mu.value();
       }
       v.u = L.u.value();
-      if (config_.has_integral) {
+      if (config_.has_integral && everything) {
         v.Dhat = L.D.value();
         v.Dhat_rate = L.D_rate.value();
       }
