@@ -62,6 +62,17 @@ class SweepProgressLine {
   std::chrono::steady_clock::time_point last_{};
 };
 
+// Removes the report of DIR, which no longer shows its table (remove_sweep_report; it
+// is made again at the end of a whole sweep unless --no-report). False, having said why,
+// where it cannot be removed.
+bool stale_report(const std::string& out) {
+  if (const std::string left = remove_sweep_report(out); !left.empty()) {
+    std::cerr << "multilift: error: " << terminal_text(left) << "\n";
+    return false;
+  }
+  return true;
+}
+
 int dask_sweep(const SweepArgs& a, const std::string& out) {
   std::vector<std::string> args{a.path, "--output", out, "--scheduler", a.scheduler};
   if (a.restart) args.emplace_back("--restart");
@@ -192,13 +203,12 @@ int sweep_command(const SweepArgs& a) {
     std::cerr << "multilift: error: " << terminal_text(locked) << "\n";
     return 3;
   }
-  // The report of an earlier version of the sweep goes: it is made again at the end.
-  if (const std::string left = remove_sweep_report(out); !left.empty()) {
-    std::cerr << "multilift: error: " << terminal_text(left) << "\n";
-    return 3;
-  }
+  // An earlier report goes once the table it shows changes (stale_report): with a
+  // scheduler before the run, which does not say what it ran; here, once run_sweep has
+  // said. A sweep refused (SweepChanged) or found finished keeps it.
   int status = 0;
   if (a.scheduler_given) {
+    if (!stale_report(out)) return 3;
     status = dask_sweep(a, out);
     if (status != 0) return status;
   } else {
@@ -227,6 +237,8 @@ int sweep_command(const SweepArgs& a) {
       return 3;
     }
     line.end();
+    // Cases run now, or the journal restarted: an earlier report is of another table.
+    if ((a.restart || s.finished != s.resumed) && !stale_report(out)) return 3;
     if (s.resumed > 0)
       std::cerr << "multilift: resumed: " << s.resumed << " of " << s.total
                 << " cases were in the journal\n";

@@ -744,6 +744,35 @@ def test_a_new_sweep_into_a_folder_drops_the_earlier_report(tmp_path):
     assert (out / "figures" / "success_map.png").exists()
 
 
+def test_a_sweep_that_runs_nothing_keeps_its_report(tmp_path):
+    # Before: the report went before the journal was read, so `--no-report` on a
+    # finished sweep, or a changed sweep file refused before any case, deleted
+    # report.html and figures/ that still showed the table beside them.
+    sweep = tmp_path / "small.yaml"
+    out = tmp_path / "sweep"
+    sweep.write_text(f"name: small\nbase: {PAPER}\nset: {{duration: 0.05}}\n"
+                     "grid:\n  controller.gains.epsilon: [0.2, 0.3]\n")
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report")
+    assert r.returncode == 0, r.stderr
+    (out / "figures").mkdir()
+    (out / "report.html").write_text("<html>this table</html>")
+    (out / "figures" / "success_map.png").write_bytes(b"\x89PNG")
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report")  # all in the journal
+    assert r.returncode == 0, r.stderr
+    assert "resumed: 2 of 2" in r.stderr, r.stderr
+    assert (out / "report.html").read_text() == "<html>this table</html>"
+    assert (out / "figures" / "success_map.png").exists()
+    sweep.write_text(sweep.read_text().replace("[0.2, 0.3]", "[0.2, 0.4]"))
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report")  # refused: changed
+    assert r.returncode == 2, r.stderr
+    assert (out / "report.html").read_text() == "<html>this table</html>"
+    # A case run now changes the table: the report of the one before goes.
+    sweep.write_text(sweep.read_text().replace("[0.2, 0.4]", "[0.2, 0.3, 0.4]"))
+    r = run("sweep", sweep, "-o", out, "--jobs", "1", "--no-report", "--restart")
+    assert r.returncode == 0, r.stderr
+    assert not (out / "report.html").exists() and not (out / "figures").exists()
+
+
 DYING_SAVE = """
 import os, signal, sys
 import matplotlib
