@@ -135,13 +135,17 @@ def plan_of(spec_or_path):
     if isinstance(spec_or_path, core.SweepPlan):
         return spec_or_path
     if isinstance(spec_or_path, collections.abc.Mapping):
-        name = spec_or_path.get("name")
-        if not isinstance(name, str) or not name or os.sep in name or name.startswith("."):
-            name = "sweep"
-        # The file the sweep would be: its name names the sweep, its folder is the one
-        # `base` is relative to.
-        source = os.path.join(os.getcwd(), name + ".yaml")
-        return core.SweepPlan.parse(_spec_text(spec_or_path), source)
+        # Named "<dict>" in messages, as a scenario's dict is: no file of it exists. So
+        # the core has no folder to take `base` from, nor a file name for the sweep's:
+        # `base` is made absolute against the current folder, and the name is "sweep"
+        # unless the dict gives one.
+        spec = dict(spec_or_path)
+        if "name" not in spec:
+            spec = {"name": "sweep", **spec}
+        if isinstance(spec.get("base"), (str, os.PathLike)):
+            spec["base"] = os.path.abspath(os.fspath(spec["base"]))
+        from .scenario import DICT_SOURCE
+        return core.SweepPlan.parse(_spec_text(spec), DICT_SOURCE)
     if isinstance(spec_or_path, (str, bytes, os.PathLike)):
         return core.SweepPlan.load(os.fsdecode(spec_or_path))
     raise TypeError("multilift.sweep: expected the path of a sweep file, a dict or a "
@@ -331,6 +335,13 @@ def _write_tables(journal, threads, wall):
         raise SweepOutputError(str(e)) from e
 
 
+def _in_python_words(e):
+    """The core's SweepChanged, whose remedy names the command's --restart, with the
+    argument that is this function's: restart=True."""
+    text = str(e).replace("Run with --restart", "Call with restart=True")
+    return type(e)(text.replace("run with --restart", "call with restart=True"))
+
+
 def _connect(client):
     if isinstance(client, str):
         return _distributed().Client(client), True
@@ -371,8 +382,11 @@ def sweep(spec_or_path, jobs=None, client=None, output=None, restart=False,
     if client is None:
         if output is None:
             return _frame(plan, _run_local(plan, jobs or core.default_jobs(), progress))
-        core.run_sweep(plan, output, jobs=jobs or 0, restart=restart,
-                       write_cases=write_cases, progress=progress)
+        try:
+            core.run_sweep(plan, output, jobs=jobs or 0, restart=restart,
+                           write_cases=write_cases, progress=progress)
+        except core.SweepChanged as e:
+            raise _in_python_words(e) from None
         return _read_cases(os.path.join(output, "cases.csv"))
 
     if output is not None and plan.save == "full":
@@ -387,8 +401,8 @@ def sweep(spec_or_path, jobs=None, client=None, output=None, restart=False,
             return _frame(plan, rows)
         try:
             journal = core.SweepJournal(plan, output, restart)
-        except core.SweepChanged:
-            raise
+        except core.SweepChanged as e:
+            raise _in_python_words(e) from None
         except RuntimeError as e:
             raise SweepOutputError(str(e)) from e
         if write_cases:

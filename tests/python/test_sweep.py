@@ -206,8 +206,11 @@ def test_output_equals_cli_and_resumes(files, tmp_path):
     # Another sweep into the same folder is refused.
     other = tmp_path / "other.yaml"
     other.write_text(SWEEP.replace("seed: 7", "seed: 8"))
-    with pytest.raises(core.SweepChanged):
+    with pytest.raises(core.SweepChanged) as e:
         multilift.sweep(str(other), output=out)
+    # In this function's words: before, the remedy was the command's "--restart".
+    assert "Call with restart=True" in str(e.value) and "--restart" not in str(e.value)
+    multilift.sweep(str(other), output=out, restart=True)  # which does what it says
 
 
 def test_dict_spec(files, monkeypatch):
@@ -227,9 +230,18 @@ def test_bad_dict_spec(monkeypatch, tmp_path):
             "grid": {"controller.gains.epsilon": [0.2], "controller.gains.bogus": [1]}}
     with pytest.raises(multilift.ScenarioError) as e:
         multilift.sweep(spec)
-    assert e.value.file == str(tmp_path / "bad.yaml")
+    # Before: named tmp_path/bad.yaml, a file that does not exist.
+    assert e.value.file == "<dict>" and str(tmp_path) not in str(e.value)
     assert e.value.key == "grid.controller.gains.bogus"
     assert e.value.line == 8  # after name, base, set, duration, grid, epsilon, - 0.2
+    # A relative base is the current folder's, and found there.
+    relative = {**spec, "base": os.path.relpath(BASE, tmp_path)}
+    relative["grid"] = {"controller.gains.epsilon": [0.2]}
+    assert multilift.sweep.plan_of(relative).name == "bad"
+    with pytest.raises(multilift.ScenarioError) as e:
+        multilift.sweep.plan_of({**relative, "base": "nowhere.yaml"})
+    assert e.value.file == "<dict>" and e.value.key == "base", str(e.value)
+    assert str(tmp_path / "nowhere.yaml") in str(e.value)
     with pytest.raises(multilift.ScenarioError):
         multilift.sweep(str(tmp_path / "missing.yaml"))
 
