@@ -7,16 +7,19 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
+#include "../src/io/sha256.hpp"
 #include "multilift/geometry/so3.hpp"
 #include "multilift/io/csv_writer.hpp"
 #include "multilift/io/scenario_document.hpp"
+#include "multilift/io/scenario_schema.hpp"
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "multilift/sweep/sweep_runner.hpp"
-#include "../src/io/sha256.hpp"
 #include "text_file.hpp"
 
 namespace fs = std::filesystem;
@@ -131,6 +134,36 @@ TEST(SweepFile, DistributionsAreKeptAsWritten) {
   EXPECT_EQ(s.random[2].distribution.json, R"({"min":0.2,"normal":{"mean":0.4,"std":0.05}})");
   EXPECT_EQ(s.random[2].distribution.kind, Distribution::Kind::normal);
   EXPECT_EQ(s.random[2].distribution.min, 0.2);
+}
+
+// sweep.json gives every axis and metric the unit of what it varies or measures: a
+// scenario key's as docs/scenarios.md has it (before, only the perturbations had one),
+// a channel's or a column's as the log's (before, none).
+TEST(SweepPlan, AxesAndMetricsHaveTheirUnits) {
+  const SweepPlan p = plan_of(
+      "set: {duration: 0.1}\ngrid:\n  payload.mass: [0.3, 0.4]\n  vehicles.2.mass: [0.7]\n"
+      "  controller.gains.epsilon: [0.2]\n  initial_attitude_error: [10]\n"
+      "random:\n  samples: 1\n  axes:\n    vehicles.*.link_length: {uniform: [0.9, 1.1]}\n"
+      "metrics: [final_e_y, final_psi, rms_tension2, final_omega, peak_e_q]\n");
+  const nlohmann::json axes = nlohmann::json::parse(p.axes_json());
+  std::map<std::string, std::string> unit;
+  for (const auto& a : axes) unit[a.at("column")] = a.value("unit", "");
+  EXPECT_EQ(unit.at("payload.mass"), "kg");
+  EXPECT_EQ(unit.at("vehicles.2.mass"), "kg");
+  EXPECT_EQ(unit.at("controller.gains.epsilon"), "");  // a ratio
+  EXPECT_EQ(unit.at("initial_attitude_error"), "deg");
+  for (int i = 1; i <= 4; ++i)
+    EXPECT_EQ(unit.at("vehicles." + std::to_string(i) + ".link_length"), "m");
+  const nlohmann::json metrics = nlohmann::json::parse(p.metrics_json());
+  std::map<std::string, std::string> mu;
+  for (const auto& m : metrics) mu[m.at("name")] = m.value("unit", "");
+  EXPECT_EQ(mu.at("final_e_y"), "m");
+  EXPECT_EQ(mu.at("final_psi"), "deg");
+  EXPECT_EQ(mu.at("rms_tension2"), "N");  // a column of the channel tension
+  EXPECT_EQ(mu.at("final_omega"), "rad/s");
+  EXPECT_EQ(mu.at("peak_e_q"), "");  // e_q has none
+  EXPECT_EQ(scenario_key_unit("vehicles.*.rotors.thrust_max"), "N");
+  EXPECT_EQ(scenario_key_unit("no.such.key"), "");
 }
 
 TEST(SweepPlan, CasesAreTheGridTimesTheSamplesLastAxisFastest) {

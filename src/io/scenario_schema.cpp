@@ -2,7 +2,9 @@
 // derived from Scenario::describe(): `multilift schema`, docs/scenarios.md.
 #include "multilift/io/scenario_schema.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -232,7 +234,10 @@ std::string short_rows(const Mat3& M) {
 
 class MarkdownArchive final : public Archive {
  public:
-  MarkdownArchive(std::ostringstream& out, std::string path) : out_(out), path_(std::move(path)) {}
+  // With `units`, each key with a unit is also entered there (scenario_key_unit).
+  MarkdownArchive(std::ostringstream& out, std::string path,
+                  std::map<std::string, std::string>* units = nullptr)
+      : out_(out), path_(std::move(path)), units_(units) {}
 
   void number(const Field& f, double& v, const NumberRule& rule) override {
     row(f,
@@ -252,12 +257,12 @@ class MarkdownArchive final : public Archive {
   }
   void one_of(const Field& f, const Describe& fields) override {
     row(f, "one of the keys below", "");
-    MarkdownArchive sub(out_, key(f));
+    MarkdownArchive sub(out_, key(f), units_);
     fields(sub);
   }
   void entries(const Field& f, const Entries& e) override {
     row(f, "map", "");
-    MarkdownArchive sub(out_, key(f));
+    MarkdownArchive sub(out_, key(f), units_);
     e.entry(e.key_name, 0, sub);
   }
   void list_or_one_of(const Field& f, const Describe& list, const Describe& map, bool&) override {
@@ -267,7 +272,7 @@ class MarkdownArchive final : public Archive {
     std::string keys;
     for (const std::string& k : detail::keys_of(map)) keys += (keys.empty() ? "" : ", ") + k;
     row(f, as_list.last_type_ + ", or a map with one of " + keys, "");
-    MarkdownArchive sub(out_, key(f));
+    MarkdownArchive sub(out_, key(f), units_);
     map(sub);
   }
   void choice(const Field& f, std::string& v, const std::vector<std::string>& names,
@@ -308,19 +313,19 @@ class MarkdownArchive final : public Archive {
   }
   void section(const Field& f, const Describe& fields) override {
     row(f, "section", "");
-    MarkdownArchive sub(out_, key(f));
+    MarkdownArchive sub(out_, key(f), units_);
     fields(sub);
   }
   void sections(const Field& f, const SectionList& list) override {
     row(f, "list of sections", "");
-    MarkdownArchive sub(out_, key(f) + ".<i>");
+    MarkdownArchive sub(out_, key(f) + ".<i>", units_);
     list.prototype(sub);
   }
   void typed_section(const Field& f, TypedSection& s, const SpecContext&, const char*) override {
     row(f, "section with a type", "");
     for (const std::string& type : s.types()) {
       out_ << "| `" << key(f) << ".type: " << type << "` | | | " << cell(s.doc_of(type)) << " |\n";
-      MarkdownArchive sub(out_, key(f));
+      MarkdownArchive sub(out_, key(f), units_);
       s.describe_type(type, sub);
     }
   }
@@ -337,12 +342,14 @@ class MarkdownArchive final : public Archive {
     last_type_ = type;
     std::string d = f.required ? "required" : f.default_doc ? f.default_doc : def;
     std::string unit = *f.unit ? std::string(" [") + f.unit + "]" : std::string();
+    if (units_ && *f.unit) (*units_)[key(f)] = f.unit;
     out_ << "| `" << key(f) << "` | " << cell(type + unit) << " | " << cell(d) << " | "
          << cell(f.doc) << " |\n";
   }
   std::ostringstream& out_;
   std::string path_;
   std::string last_type_;  // of the last row, for a field given in one of two forms
+  std::map<std::string, std::string>* units_;
 };
 
 }  // namespace
@@ -387,6 +394,31 @@ std::string scenario_schema() {
 std::string scenario_keys_markdown() {
   Scenario s;
   return keys_markdown([&s](Archive& a) { s.describe(a); });
+}
+
+std::string scenario_key_unit(const std::string& path) {
+  static const std::map<std::string, std::string> units = [] {
+    std::map<std::string, std::string> u;
+    std::ostringstream out;
+    MarkdownArchive archive(out, "", &u);
+    Scenario s;
+    s.describe(archive);
+    return u;
+  }();
+  // vehicles.3.mass and vehicles.*.mass are the table's vehicles.<i>.mass.
+  std::string key;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t dot = std::min(path.find('.', start), path.size());
+    std::string part = path.substr(start, dot - start);
+    if (part == "*" || (!part.empty() && std::all_of(part.begin(), part.end(),
+                                                     [](char c) { return c >= '0' && c <= '9'; })))
+      part = "<i>";
+    key += (key.empty() ? "" : ".") + part;
+    start = dot + 1;
+  }
+  const auto it = units.find(key);
+  return it == units.end() ? std::string() : it->second;
 }
 
 }  // namespace multilift

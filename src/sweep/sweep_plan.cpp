@@ -24,6 +24,18 @@ namespace multilift {
 
 namespace {
 
+// The unit of a channel (by its name) or of one of its columns (tension2) in `schema`;
+// "" for none.
+std::string channel_unit(const LogSchema& schema, const std::string& name) {
+  if (const LogSchema::Entry* e = schema.find(name)) return e->channel.unit;
+  const std::size_t c = schema.column(name);
+  for (const LogSchema::Entry& e : schema.channels())
+    for (std::size_t j = 0; j < e.copies(); ++j)
+      if (c >= e.first + j * e.stride && c < e.first + j * e.stride + e.size())
+        return e.channel.unit;
+  return "";
+}
+
 using nlohmann::json;
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 constexpr double deg = 3.14159265358979323846 / 180.0;
@@ -207,10 +219,13 @@ SweepPlan::SweepPlan(SweepSpec spec)
   if (!rejected.empty()) throw ScenarioError::all_of(std::move(rejected));
   std::sort(files_.begin(), files_.end());
   files_.erase(std::unique(files_.begin(), files_.end()), files_.end());
-  // Metrics of the log: the base scenario's log must have the channel or column.
+  // Metrics of the log: the base scenario's log must have the channel or column; a
+  // metric of one has its unit (sweep.json).
   const Simulator probe(base_->resolved());
+  metric_units_.assign(spec_.metrics.size(), "");
   for (std::size_t k = 0; k < spec_.metrics.size(); ++k) {
     const std::string c = sweep::metric_channel(spec_.metrics[k]);
+    if (!c.empty() && c != "e_y") metric_units_[k] = channel_unit(probe.schema(), c);
     if (c.empty() || c == "e_y" || !sweep::series_named(probe.schema(), c).first.empty()) continue;
     std::vector<std::string> names;
     for (const auto& e : probe.schema().channels()) names.push_back(e.channel.name);
@@ -265,10 +280,12 @@ std::string SweepPlan::axes_json() const {
 
 std::string SweepPlan::metrics_json() const {
   json list = json::array();
-  for (const std::string& m : spec_.metrics) {
+  for (std::size_t k = 0; k < spec_.metrics.size(); ++k) {
+    const std::string& m = spec_.metrics[k];
     json e = {{"name", m}};
     for (const sweep::MetricInfo& b : sweep::builtin_metrics())
       if (m == b.name) e.update({{"unit", b.unit}, {"meaning", b.meaning}});
+    if (!e.contains("unit") && !metric_units_[k].empty()) e["unit"] = metric_units_[k];
     if (!e.contains("meaning")) {
       const std::string c = sweep::metric_channel(m);
       e["meaning"] =

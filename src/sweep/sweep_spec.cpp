@@ -117,6 +117,8 @@ SweepAxis axis_of(const std::string& path, int line, bool random) {
             ? "deg"
         : axis.perturbation == Perturbation::load_offset ? "m"
                                                          : "m/s";
+  else
+    axis.unit = scenario_key_unit(path);  // the key's, as docs/scenarios.md gives it
   return axis;
 }
 

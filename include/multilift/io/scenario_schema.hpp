@@ -25,6 +25,9 @@ std::string scenario_schema();
 
 // A Markdown table of every key: type and unit, default, meaning.
 std::string scenario_keys_markdown();
+// The unit of a scenario key as that table gives it ("kg" for payload.mass; a vehicle's
+// by number or '*': vehicles.2.mass, vehicles.*.mass), or "" for a key without one.
+std::string scenario_key_unit(const std::string& path);
 
 // A Markdown table of the columns of trajectory.csv: the core ones (the output
 // contract) and those of the controllers, with their Python names, units and meaning.

@@ -95,6 +95,7 @@ class SweepPlan {
   std::size_t grid_points_ = 1, n_ = 0;
   std::vector<std::string> columns_;
   std::vector<std::string> files_;
+  std::vector<std::string> metric_units_;  // per metric of the log's channels; "" for none
   // The hashes the blob carried (a Dask worker's plan): checked against its own files.
   std::vector<std::pair<std::string, std::string>> blob_hashes_;
   std::unique_ptr<ScenarioDocument> base_;  // after `set`
