@@ -7,7 +7,8 @@ commands for a scenario, with the installed package alone (no C++ command line n
 They read, run and write as `multilift run` and `multilift validate` do (the same C++
 loader, Simulator and writers: trajectory.csv and summary.json are byte-identical),
 print the same messages and exit with the same statuses: 0 done, 1 the run failed, 2 bad
-input, 3 an output could not be written, 130 interrupted. docs/python.md.
+input, 3 an output could not be written, 4 the flight was lost, 5 it crashed, 130
+interrupted. docs/python.md.
 """
 
 import argparse
@@ -15,6 +16,8 @@ import os
 import sys
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_OUTPUT, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+# A flight the scenario's termination criteria ended: its outcome, not an error of the run.
+EXIT_FLIGHT = {"lost": 4, "crashed": 5}
 
 # What a run writes besides trajectory.csv: nothing of an earlier run in the folder may
 # pass for part of this one (as `multilift run`).
@@ -60,7 +63,16 @@ def _run(args, multilift):
     for w in result.summary.get("warnings", []):
         _say("warning", w)
     status = EXIT_OK
-    if not result.ok:
+    flight = result.outcome
+    if flight.result in EXIT_FLIGHT:
+        went_on = ""
+        termination = result.summary.get("scenario", {}).get("termination") or {}
+        if termination.get("stop", True) is False:
+            went_on = (" (termination.stop: false: the run went on to t = "
+                       f"{result.summary['t_final']:.6g} s)")
+        _say(flight.result, flight.reason + went_on)
+        status = EXIT_FLIGHT[flight.result]
+    elif not result.ok:
         _say("error", f"the run failed: {result.error}")
         status = EXIT_FAILED
     if not args.no_report:

@@ -316,3 +316,25 @@ def test_sweep_page_names_lost_and_crashed(tmp_path):
     table = index.render_sweeps([entry])
     assert 'data-result="lost"><span class="n">1</span> lost' in table
     assert 'data-result="crashed"><span class="n">1</span> crashed' in table
+
+
+@pytest.mark.skipif(not CLI, reason="needs MULTILIFT_BIN (run through ctest)")
+@pytest.mark.parametrize("sets, status", [
+    ((f"--set={GROUND[0]}", f"--set={GROUND[1]}"), 5),  # crashed at the ground
+    (("--set=termination={max_body_rate: 100}",), 4),  # lost
+    (("--set=termination={max_body_rate: 100, stop: false}",), 4),  # lost, run on
+])
+def test_python_m_multilift_says_lost_and_crashed_as_the_command_line(tmp_path, sets, status):
+    # Before: `python3 -m multilift run` said "error: the run failed: ..." and exited 1
+    # for a flight lost or crashed, where `multilift run` says "lost: ..." or
+    # "crashed: ..." and exits 4 or 5.
+    from conftest import PYTHON, python_env
+    scenario = FREE_FALL if status == 5 else os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
+    cli = subprocess.run([CLI, "run", scenario, "-o", tmp_path / "cli", "--no-report", *sets],
+                         capture_output=True, text=True)
+    py = subprocess.run([PYTHON, "-m", "multilift", "run", scenario, "-o", tmp_path / "py",
+                         "--no-report", *sets], capture_output=True, text=True, env=python_env())
+    assert cli.returncode == status, cli.stderr
+    assert py.returncode == status, py.stderr
+    assert py.stderr == cli.stderr
+    assert ("lost: " if status == 4 else "crashed: ") in py.stderr
