@@ -269,7 +269,10 @@ void EnvBatch::step_one(std::size_t i, const double* action, double* obs, double
     sim.input_override().set(InputOverride::Mode::none);
   }
   bool failed = false;
-  for (std::size_t s = 0; s < task_.substeps && !failed; ++s) {
+  // The episode ends at the scenario's duration: its last step may be shorter. Before,
+  // it ran on past it (10 s of a 1 s scenario with substeps 10000), and without bound.
+  for (std::size_t s = 0; s < task_.substeps && !failed && sim.steps() < sim.scenario_steps();
+       ++s) {
     if ((s & 7) == 7 && (stop_ || (caller && asked_to_stop()))) {
       stop_ = true;
       break;

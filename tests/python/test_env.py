@@ -295,6 +295,26 @@ def test_truncated_at_the_duration():
     assert env.sim.time == pytest.approx(0.05, abs=1e-15)
 
 
+def test_the_last_step_ends_at_the_duration():
+    # Before: a step ran all its substeps past the duration (substeps 10**5 flew 100 s of
+    # a 10 s scenario before saying truncated) and a large count never returned.
+    env = multilift.Env(short(RELATIVE, 0.05), substeps=3)  # 50 steps of 1 ms
+    env.reset()
+    ends = []
+    while True:
+        _, _, terminated, truncated, info = env.step(None)
+        ends.append(info["t"])
+        if terminated or truncated:
+            break
+    assert truncated and not terminated and len(ends) == 17  # 16 steps of 3, one of 2
+    assert ends[-2] == pytest.approx(0.048, abs=1e-15)
+    assert ends[-1] == pytest.approx(0.05, abs=1e-15) and env.sim.steps == 50
+    huge = multilift.Env(short(RELATIVE, 0.05), substeps=10**12)
+    huge.reset()
+    _, _, terminated, truncated, info = huge.step(None)
+    assert truncated and not terminated and info["t"] == pytest.approx(0.05, abs=1e-15)
+
+
 def test_render_is_an_rgb_picture():
     env = multilift.Env(short(RELATIVE, 0.2), render_mode="rgb_array")
     env.reset()
