@@ -30,6 +30,11 @@ extern "C" void request_stop(int signal) {
 void catch_interrupts() {
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
+  // The terminal closed: as SIGTERM (before, its default action killed the command and
+  // left no summary.json). Unless ignored as the command started (nohup), which stays.
+  struct sigaction hup {};
+  if (::sigaction(SIGHUP, nullptr, &hup) == 0 && hup.sa_handler != SIG_IGN)
+    std::signal(SIGHUP, request_stop);
 }
 
 void set_loading(bool loading) {

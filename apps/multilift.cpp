@@ -58,7 +58,7 @@ constexpr const char* exit_status_text =
     "     violated (summary.json's outcome says which, and when)\n"
     "  5  the flight crashed: the load or a vehicle reached environment.ground\n"
     "  70  internal error: a defect of multilift (please report it with the message)\n"
-    "  130  interrupted (Ctrl-C or SIGTERM): the run stops after the current step and\n"
+    "  130  interrupted (Ctrl-C, SIGTERM or SIGHUP): the run stops after the current step and\n"
     "     keeps its rows and summary.json (figures are skipped, or ended); a second\n"
     "     Ctrl-C ends it at once\n";
 
@@ -75,7 +75,7 @@ constexpr const char* plot_status_text =
     "  2  bad input: DIR holds no run (no trajectory.csv), or its files cannot be read\n"
     "  3  the figures, the replay page or the index could not be written\n"
     "  70  internal error: a defect of multilift (please report it with the message)\n"
-    "  130  interrupted (Ctrl-C or SIGTERM): the figures finished are kept\n";
+    "  130  interrupted (Ctrl-C, SIGTERM or SIGHUP): the figures finished are kept\n";
 constexpr const char* schema_status_text =
     "Exit status:\n"
     "  0  printed\n"

@@ -4,6 +4,7 @@ signal at any moment answered with exit 130 and no orphaned report child, a full
 cutting the CSV back to whole rows, and input that cannot be read answered with exit 2."""
 
 import csv
+import json
 import os
 import random
 import resource
@@ -196,6 +197,36 @@ def test_sigterm_at_any_moment_exits_130_and_ends_the_report_child(tmp_path):
                 time.sleep(0.01)
             assert not alive(c), f"report child {c} outlived the command"
     assert 130 in seen
+
+
+def test_sighup_is_an_interrupt_unless_ignored(tmp_path):
+    # Before: the terminal's SIGHUP killed the command (exit 129), leaving no summary.json.
+    out = tmp_path / "hup"
+    p = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--no-report",
+                          "--set", "duration=5000"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wait_for_handler(p.pid, signal.SIGHUP)
+    while not (out / "trajectory.csv").exists() or os.path.getsize(out / "trajectory.csv") < 10_000:
+        time.sleep(0.01)
+    p.send_signal(signal.SIGHUP)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert "interrupted" in summary["status"], summary["status"]
+    read_csv(out / "trajectory.csv")
+    # Ignored as it started (nohup): it stays ignored, and the run goes on.
+    out = tmp_path / "nohup"
+    p = subprocess.Popen([BIN, "run", PAPER, "-o", str(out), "--no-report",
+                          "--set", "duration=5000"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    wait_for_handler(p.pid, signal.SIGTERM)
+    p.send_signal(signal.SIGHUP)
+    time.sleep(0.5)
+    assert p.poll() is None, "SIGHUP ended a command started with it ignored"
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
 
 
 def test_sigterm_while_the_figures_are_made_ends_them_and_keeps_the_summary(tmp_path):
