@@ -338,3 +338,26 @@ def test_python_m_multilift_says_lost_and_crashed_as_the_command_line(tmp_path, 
     assert py.returncode == status, py.stderr
     assert py.stderr == cli.stderr
     assert ("lost: " if status == 4 else "crashed: ") in py.stderr
+
+
+@pytest.mark.skipif(not CLI, reason="needs MULTILIFT_BIN (run through ctest)")
+def test_a_compression_loss_ends_one_step_after_its_time(tmp_path):
+    # docs/scenarios.md, termination.stop: the run ends at the violation's instant, but a
+    # step's tension is dated at the step's start and known only at its end.
+    paper = os.path.join(REPO, "scenarios", "paper-relative-n4.yaml")
+    out = tmp_path / "c"
+    r = subprocess.run([CLI, "run", paper, "-o", out, "--no-report",
+                        "--set=termination={max_compression: 0.1}"], capture_output=True, text=True)
+    assert r.returncode == 4, r.stderr
+    summary = json.load(open(out / "summary.json"))
+    dt = summary["scenario"]["integrator"]["step"]
+    assert summary["outcome"]["t"] == pytest.approx(0.118, abs=1e-12)
+    assert summary["t_final"] == pytest.approx(summary["outcome"]["t"] + dt, abs=1e-12)
+    last = open(out / "trajectory.csv").read().splitlines()[-1]
+    assert float(last.split(",")[0]) == summary["t_final"]
+    # Any other criterion ends at its own instant.
+    r = subprocess.run([CLI, "run", paper, "-o", out, "--no-report",
+                        "--set=termination={max_body_rate: 100}"], capture_output=True, text=True)
+    assert r.returncode == 4, r.stderr
+    summary = json.load(open(out / "summary.json"))
+    assert summary["t_final"] == summary["outcome"]["t"]
