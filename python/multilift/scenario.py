@@ -373,7 +373,24 @@ class Scenario(_Node):
 
 def parse_scenario(text, source="<string>", overrides=()):
     """A Scenario from YAML (or JSON) text; `source` names it in error messages."""
-    return Scenario(_core.Document(text, source, list(overrides)))
+    return Scenario(_core.Document(text, source, _override_list(overrides)))
+
+
+def _override_list(overrides):
+    """`overrides` as a list of "key.path=value" strings; TypeError for one string, which
+    would be read a character at a time, or for anything else that is not such a list."""
+    if isinstance(overrides, (str, bytes)):
+        raise TypeError(f"overrides: a list of 'key.path=value' strings, not one string; "
+                        f"write [{overrides!r}]")
+    try:
+        items = list(overrides)
+    except TypeError:
+        raise TypeError("overrides: a list of 'key.path=value' strings, not "
+                        f"{type(overrides).__name__}") from None
+    for o in items:
+        if not isinstance(o, str):
+            raise TypeError(f"overrides: each is a 'key.path=value' string, not {o!r}")
+    return items
 
 
 def load_scenario(path_or_dict, overrides=()):
@@ -383,6 +400,7 @@ def load_scenario(path_or_dict, overrides=()):
     Raises ScenarioError (a ValueError) with the CLI's message, "FILE:LINE: KEY: MESSAGE";
     a dict is named "<dict>" in messages (and a dict without "name" is named "scenario").
     """
+    overrides = _override_list(overrides)
     if isinstance(path_or_dict, Scenario):
         s = path_or_dict.copy()
         for o in overrides:

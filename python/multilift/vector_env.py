@@ -48,6 +48,8 @@ def _scenarios(scenarios_or_factory, num_envs):
             raise TypeError("VectorEnv(factory, num_envs): give num_envs with a factory")
         return [scenarios_or_factory(i) for i in range(num_envs)]
     if isinstance(scenarios_or_factory, (list, tuple)):
+        if not scenarios_or_factory:
+            raise ValueError("VectorEnv([]): give at least one scenario")
         if num_envs is not None and num_envs != len(scenarios_or_factory):
             raise ValueError(f"num_envs = {num_envs} but {len(scenarios_or_factory)} "
                              "scenarios are given")

@@ -92,7 +92,8 @@ def test_ctrl_c_ends_simulator_step_keeping_the_steps_taken():
 
 def test_ctrl_c_ends_env_step():
     out = interrupted_in_a_child("""
-        env = multilift.Env(PAPER, substeps=10**8)
+        # A step of 10**8 steps needs a scenario that long: a step ends at its duration.
+        env = multilift.Env(multilift.load_scenario(PAPER, ["duration=1e5"]), substeps=10**8)
         env.reset()
         try:
             go.set()
@@ -106,7 +107,8 @@ def test_ctrl_c_ends_env_step():
 
 def test_ctrl_c_ends_vector_env_step_on_every_thread():
     out = interrupted_in_a_child("""
-        venv = multilift.VectorEnv(PAPER, 4, substeps=10**8, threads=2)
+        venv = multilift.VectorEnv(multilift.load_scenario(PAPER, ["duration=1e5"]), 4,
+                                   substeps=10**8, threads=2)
         venv.reset()
         try:
             go.set()
@@ -550,3 +552,22 @@ def test_vector_env_sizes_beyond_the_limits_are_refused_before_anything_is_built
     # The C++ pool refuses as much itself (run_many and sweep reach it with their jobs).
     with pytest.raises(ValueError, match="at most 4096"):
         multilift.run_many([multilift.load_scenario(PAPER)] * 4097, jobs=10**6)
+
+
+def test_a_vector_env_of_no_scenario_is_refused():
+    # Before: IndexError from inside VectorEnv.__init__.
+    with pytest.raises(ValueError, match="at least one scenario"):
+        multilift.VectorEnv([])
+
+
+def test_overrides_that_are_not_a_list_of_strings_are_refused():
+    # Before: one string was read a character at a time ("d: --set expects key.path=value").
+    for load in (lambda o: multilift.load_scenario(PAPER, o),
+                 lambda o: multilift.parse_scenario(open(PAPER).read(), PAPER, o)):
+        with pytest.raises(TypeError, match=r"not one string; write \['duration=1'\]"):
+            load("duration=1")
+        with pytest.raises(TypeError, match="not int"):
+            load(5)
+        with pytest.raises(TypeError, match="not 5"):
+            load([5])
+        assert load(("duration=1",)).duration == 1.0
