@@ -715,7 +715,7 @@ inline std::vector<RejectCase> reject_cases() {
        {},
        "vehicles.2.rotors.thrust_max",
        11,
-       "must be above thrust_min = 3 N, found 2"},
+       "must be above thrust_min = 3 N, found 2: raise thrust_max or lower thrust_min"},
       {"RotorsWithoutMaximum",
        v2("    rotors: {arm_length: 0.2}\n"),
        {},

@@ -37,9 +37,10 @@ void require_unit(const Vec3& v, const std::string& key, const char* symbol) {
 
 void require_count(std::size_t got, std::size_t n, const char* key) {
   if (got != n)
-    throw SpecError(key, "needs one entry per vehicle: there are " + std::to_string(n) +
-                             (n == 1 ? " vehicle" : " vehicles") + ", found a list of " +
-                             std::to_string(got) + (got == 1 ? " entry" : " entries"));
+    throw SpecError(
+        key, "needs one entry per vehicle: there " +
+                 std::string(n == 1 ? "is 1 vehicle" : "are " + std::to_string(n) + " vehicles") +
+                 ", found a list of " + std::to_string(got) + (got == 1 ? " entry" : " entries"));
 }
 
 bool rho_span_ok(const Vec3& lambda) {
@@ -481,10 +482,11 @@ void check_attachments(const std::vector<Vec3>& rho) {
 
 void check_inertial_size(std::size_t n) {
   if (n < 3)
-    throw SpecError("type",
-                    "the inertial formation needs at least 3 vehicles, so that three "
-                    "independent links can produce any force (Section III-A); there are " +
-                        std::to_string(n) + (n == 1 ? " vehicle" : " vehicles"));
+    throw SpecError(
+        "type",
+        "the inertial formation needs at least 3 vehicles, so that three "
+        "independent links can produce any force (Section III-A); there " +
+            (n == 1 ? std::string("is 1 vehicle") : "are " + std::to_string(n) + " vehicles"));
 }
 
 void check_relative_formation(const std::vector<Vec3>& r_d) {

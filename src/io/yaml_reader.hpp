@@ -353,7 +353,13 @@ class Reader {
     std::string msg = "unknown " + noun + " '" + value + "'";
     const std::string guess = closest_match(value, names);
     if (!guess.empty()) msg += "; did you mean '" + guess + "'?";
-    fail(n, key, msg + " (known " + noun + "s: " + join_names(names) + ")");
+    // "intensities", "layouts": the plural of the noun, which may end in a consonant and y.
+    const bool y_ies = noun.size() > 1 && noun.back() == 'y' &&
+                       std::string("aeiou").find(noun[noun.size() - 2]) == std::string::npos;
+    std::string nouns = noun;
+    if (y_ies) nouns.pop_back();
+    nouns += y_ies ? "ies" : "s";
+    fail(n, key, msg + " (known " + nouns + ": " + join_names(names) + ")");
   }
 
   void check_list(const YAML::Node& n, const std::string& key, std::size_t size,
@@ -376,8 +382,8 @@ class Reader {
       fail(n, key, "expected a list of " + what + ", one per vehicle, found " + describe(n));
     if (n.size() != count)
       fail(n, key,
-           "needs one entry per vehicle: there are " + count_text(count, "vehicle") + ", found " +
-               describe(n));
+           "needs one entry per vehicle: there " + std::string(count == 1 ? "is " : "are ") +
+               count_text(count, "vehicle") + ", found " + describe(n));
   }
 
   Vec3 vec3(const YAML::Node& n, const std::string& key, const std::string& what) const {

@@ -26,7 +26,8 @@ void RotorParameters::describe(Archive& a) {
   a.check([&] {
     if (!(thrust_max > thrust_min))
       throw SpecError("thrust_max", "must be above thrust_min = " + number_text(thrust_min) +
-                                        " N, found " + number_text(thrust_max));
+                                        " N, found " + number_text(thrust_max) +
+                                        ": raise thrust_max or lower thrust_min");
   });
   a.number({.key = "torque_coefficient",
             .doc = "c_τ, the yaw torque per newton of rotor thrust; 0: yaw cannot be commanded",
