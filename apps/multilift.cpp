@@ -536,20 +536,37 @@ int main_command(int argc, char** argv) {
       "check YAML (yaml-language-server: add '# yaml-language-server: $schema=FILE' to a "
       "scenario), or with --keys the key reference as a Markdown table.");
   bool schema_columns = false;
-  schema->add_flag("--keys", schema_keys, "Print the key reference (Markdown) instead");
-  schema->add_flag("--columns", schema_columns,
-                   "Print the columns of trajectory.csv (Markdown) instead");
+  CLI::Option* keys_flag =
+      schema->add_flag("--keys", schema_keys, "Print the key reference (Markdown) instead");
+  CLI::Option* columns_flag = schema->add_flag(
+      "--columns", schema_columns, "Print the columns of trajectory.csv (Markdown) instead");
   bool schema_sweep = false;
-  schema->add_flag("--sweep", schema_sweep,
-                   "Of sweep files instead of scenarios (docs/sweeps.md); with --keys, their "
-                   "key reference");
+  CLI::Option* sweep_flag =
+      schema->add_flag("--sweep", schema_sweep,
+                       "Of sweep files instead of scenarios (docs/sweeps.md); with --keys, their "
+                       "key reference");
+  // The columns are a run's, of no file kind: given with another flag, one was ignored.
+  columns_flag->excludes(keys_flag)->excludes(sweep_flag);
   schema->footer(schema_status_text);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // Help and --version exit 0; every other parse error is bad input.
-    return app.exit(e) == 0 ? exit_ok : exit_bad_input;
+    // Help and --version exit 0; every other parse error is bad input, said as every
+    // other error is, with where to look.
+    if (e.get_exit_code() == 0) return app.exit(e) == 0 ? exit_ok : exit_bad_input;
+    std::string what = e.what();
+    std::string help = "multilift --help";
+    for (const CLI::App* sub : app.get_subcommands({}))
+      if (sub->parsed()) help = "multilift " + sub->get_name() + " --help";
+    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
+      std::string names;
+      for (const CLI::App* sub : app.get_subcommands({}))
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      what = "unknown command '" + std::string(argv[1]) + "'; the commands are " + names;
+    }
+    error(what + " (" + help + ")");
+    return exit_bad_input;
   }
   // Only the commands that write files keep what they finished on Ctrl-C; validate and
   // schema end at once, by the default action.

@@ -171,6 +171,21 @@ TEST_F(Cli, CommandLineErrorsAreBadInput) {
   const fs::path file = write("ok.yaml", base_scenario);
   EXPECT_EQ(run({"run", file.string(), "--bogus"}).status, 2);
   EXPECT_EQ(run({"run", file.string(), "--set"}).status, 2);
+  // Said as every other error, with where to look. Before: CLI11's bare lines, "A
+  // subcommand is required" for a command misspelt, and --keys --columns printing the
+  // columns alone.
+  Result r = run({"fly"});
+  EXPECT_EQ(r.err.rfind("multilift: error: unknown command 'fly'; the commands are run, ", 0), 0u)
+      << r.err;
+  r = run({"run", file.string(), "--bogus"});
+  EXPECT_EQ(r.err.rfind("multilift: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("--bogus (multilift run --help)"), std::string::npos) << r.err;
+  for (const char* other : {"--keys", "--sweep"}) {
+    r = run({"schema", "--columns", other});
+    EXPECT_EQ(r.status, 2) << other;
+    EXPECT_TRUE(r.out.empty()) << other;
+    EXPECT_NE(r.err.find("excludes"), std::string::npos) << r.err;
+  }
 }
 
 TEST_F(Cli, HelpExplainsOptionsDefaultsAndExitStatuses) {
