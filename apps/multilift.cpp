@@ -94,6 +94,19 @@ void warning(const std::string& message) {
   std::cerr << "multilift: warning: " << terminal_text(message) << "\n";
 }
 
+// What a run of the scenario warns of before its first step: the log's stride rounded,
+// the reference, the attitude gains. validate says the same.
+std::vector<std::string> scenario_warnings(const Scenario& s, const Simulator& sim) {
+  std::vector<std::string> w;
+  std::string stride;
+  log_stride(s, &stride);
+  if (!stride.empty()) w.push_back(stride);
+  if (std::string r = reference_warning(s.reference); !r.empty()) w.push_back(std::move(r));
+  for (std::string& g : attitude_gain_warnings(s.controller, sim.model()))
+    w.push_back(std::move(g));
+  return w;
+}
+
 // Loads the scenario and builds its simulator, or reports why not.
 struct Prepared {
   Scenario scenario;
@@ -215,12 +228,7 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   Simulator& sim = *p.sim;
   // What the scenario's settings warn of, said now and kept in summary.json's warnings
   // with the run's own.
-  std::vector<std::string> early;
-  std::string stride_warning;
-  log_stride(s, &stride_warning);
-  if (!stride_warning.empty()) early.push_back(stride_warning);
-  if (const std::string w = reference_warning(s.reference); !w.empty()) early.push_back(w);
-  for (const std::string& w : attitude_gain_warnings(s.controller, sim.model())) early.push_back(w);
+  const std::vector<std::string> early = scenario_warnings(s, sim);
   for (const std::string& w : early) warning(w);
 
   if (cli::interrupted()) return exit_interrupted;  // before anything is written
@@ -361,9 +369,8 @@ int validate_command(const std::string& path, const std::vector<std::string>& se
                      const CostLimits& limits) {
   Prepared p;
   if (!prepare(path, sets, p, limits)) return exit_bad_input;
-  if (const std::string w = reference_warning(p.scenario.reference); !w.empty()) warning(w);
-  for (const std::string& w : attitude_gain_warnings(p.scenario.controller, p.sim->model()))
-    warning(w);
+  // The run's own, before its first step (before, validate left out the log's rounding).
+  for (const std::string& w : scenario_warnings(p.scenario, *p.sim)) warning(w);
   // On stderr: stdout is the resolved scenario alone, JSON for other programs.
   std::cerr << "multilift: cost: " << cost_text(p.cost) << "\n";
   // The attitude gains each vehicle flies with, and where they come from: also on

@@ -311,6 +311,24 @@ TEST_F(Cli, SetOverridesReachTheRun) {
   EXPECT_EQ(j["steps"], 50);
 }
 
+// validate warns of what run warns of before its first step. Before, it left out a
+// log.every rounded to whole steps, which run said.
+TEST_F(Cli, ValidateWarnsAsTheRunWill) {
+  const fs::path file = write("ok.yaml", base_scenario);
+  const std::vector<std::string> sets = {"--set", "duration=0.01", "--set", "log.every=0.0015"};
+  std::vector<std::string> validate = {"validate", file.string()};
+  validate.insert(validate.end(), sets.begin(), sets.end());
+  const Result v = run(validate);
+  ASSERT_EQ(v.status, 0) << v.err;
+  const std::string rounded = "multilift: warning: log.every = 0.0015 s is not a multiple of";
+  EXPECT_EQ(v.err.rfind(rounded, 0), 0u) << v.err;
+  std::vector<std::string> args = {"run", file.string(), "-o", "out", "--no-report"};
+  args.insert(args.end(), sets.begin(), sets.end());
+  const Result r = run(args);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.substr(0, r.err.find('\n')), v.err.substr(0, v.err.find('\n')));
+}
+
 // validate predicts a run's cost (docs/hardening.md, "Cost budgets"): 55 steps logged
 // every 10 give the rows of t = 0, 0.01, ..., 0.05 and the last step's, t = 0.055.
 TEST_F(Cli, ValidatePredictsTheRowsAndBytesOfTheRun) {
