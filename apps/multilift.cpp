@@ -94,6 +94,13 @@ void warning(const std::string& message) {
   std::cerr << "multilift: warning: " << terminal_text(message) << "\n";
 }
 
+// -o "": before, the default folder was written without a word.
+const CLI::Validator named_folder(
+    [](std::string& v) {
+      return v.empty() ? std::string("an empty folder name; leave -o out for the default") : "";
+    },
+    "DIR");
+
 // What a run of the scenario warns of before its first step: the log's stride rounded,
 // the reference, the attitude gains. validate says the same.
 std::vector<std::string> scenario_warnings(const Scenario& s, const Simulator& sim) {
@@ -327,6 +334,16 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
 int plot_command(const std::string& dir, const std::string& index, double at) {
   int status = exit_ok;
   if (!dir.empty()) {
+    std::error_code ec;
+    const auto kind = std::filesystem::status(dir, ec).type();
+    if (kind == std::filesystem::file_type::not_found) {
+      error(dir + " does not exist (a run folder, which 'multilift run' writes)");
+      return exit_bad_input;
+    }
+    if (kind != std::filesystem::file_type::directory) {
+      error(dir + " is not a folder (a run folder, which 'multilift run' writes)");
+      return exit_bad_input;
+    }
     if (!std::filesystem::is_regular_file(std::filesystem::path(dir) / "trajectory.csv")) {
       error(dir + " holds no trajectory.csv (write one with 'multilift run')");
       return exit_bad_input;
@@ -451,7 +468,8 @@ int main_command(int argc, char** argv) {
   run->add_option("SCENARIO", scenario_path, "Scenario file (YAML)")->required();
   run->add_option("-o,--output", out_dir,
                   "Output folder, created if needed (default: results/<scenario name>/)")
-      ->type_name("DIR");
+      ->type_name("DIR")
+      ->check(named_folder);
   add_set_option(*run, sets);
   CostLimits limits;
   add_limit_options(*run, limits);
@@ -505,7 +523,8 @@ int main_command(int argc, char** argv) {
   sweep
       ->add_option("-o,--output", sweep_args.output,
                    "Output folder, created if needed (default: results/sweeps/<sweep name>/)")
-      ->type_name("DIR");
+      ->type_name("DIR")
+      ->check(named_folder);
   sweep->add_option("--jobs", sweep_args.jobs, "Threads running cases (default: every core)")
       ->type_name("N")
       ->check(CLI::Range(1u, 4096u));

@@ -517,6 +517,24 @@ TEST_F(Cli, DefaultOutputFolderIsResultsSlashName) {
   EXPECT_EQ(r.out, "results/cases\n");
 }
 
+// Before: -o "" wrote the default folder without a word, and plot said of a missing
+// path or a file that it "holds no trajectory.csv".
+TEST_F(Cli, AnEmptyOutputNameAndAPlotOfNoFolderAreRefused) {
+  const fs::path file = write("run.yaml", run_scenario);
+  const fs::path cwd = dir_ / "work";
+  fs::create_directory(cwd);
+  Result r = run({"run", file.string(), "-o", ""}, cwd);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--output: an empty folder name"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(cwd / "results"));
+  r = run({"plot", (dir_ / "nowhere").string()});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("nowhere does not exist"), std::string::npos) << r.err;
+  r = run({"plot", file.string()});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("run.yaml is not a folder"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, UnwritableOutputExitsThree) {
   const fs::path file = write("run.yaml", run_scenario);
   write("plain-file", "x");
