@@ -783,6 +783,16 @@ inline std::vector<RejectCase> reject_cases() {
        "environment.wind",
        14,
        "acts only through drag"},
+      // Before: "Dryden turbulence: the airspeed V must be positive and finite, got inf",
+      // naming neither key nor line.
+      {"WindTooLargeToComputeWith",
+       base_scenario +
+           "environment: {wind: {mean: [1e308, 0, 0], turbulence: {intensity: light}}, drag: "
+           "{payload: {linear: 1}}}\n",
+       {},
+       "environment.wind.mean",
+       14,
+       "too large to compute with"},
       {"TurbulenceUnknownIntensity",
        base_scenario +
            "environment: {wind: {mean: [1, 0, 0], turbulence: {intensity: strong}}, drag: "

@@ -93,6 +93,12 @@ void WindSpec::describe(Archive& a) {
              list);
   // Frozen turbulence is carried past the vehicles by the mean wind or by airspeed.
   a.check([&] {
+    // Each component finite, |mean|² may still overflow (1e308 m/s): the turbulence
+    // then failed unnamed, or the drag at the first step.
+    if (!std::isfinite(mean.squaredNorm()))
+      throw SpecError("mean", "too large to compute with: |mean|² overflows a double (" +
+                                  number_text(mean.x()) + ", " + number_text(mean.y()) + ", " +
+                                  number_text(mean.z()) + " m/s)");
     if (has_turbulence && !(turbulence.airspeed > 0.0) && !(mean.norm() > 0.0))
       throw SpecError("turbulence",
                       "the frozen turbulence needs a speed at which it passes: set "
