@@ -51,8 +51,11 @@ void VehicleSpec::describe(Archive& a) {
             .unit = "kg m²",
             .required = true},
            inertia, rule::inertia());
-  a.number({.key = "link_length", .doc = "the link length l_i", .unit = "m", .required = true},
-           link_length, Bound::positive);
+  a.number({.key = "link_length",
+            .doc = "the link length l_i, from 1e-9 to 1e9 m",
+            .unit = "m",
+            .required = true},
+           link_length, rule::length());
   a.vector({.key = "link_direction",
             .doc = "q_i(0), the unit vector from the vehicle to the load, within 1e-9 "
                    "(then normalised), or {theta: DEG, phi: DEG} for (cos θ sin φ, sin θ sin "
@@ -97,7 +100,7 @@ void VehicleSpec::describe(Archive& a) {
                    "from its centre of mass (docs/model.md §15)",
             .unit = "m",
             .default_doc = "[0, 0, 0], the centre"},
-           attachment);
+           attachment, rule::place());
   a.optional_section({.key = "gains",
                       .doc = "this vehicle's own attitude gains (a team of unlike vehicles): "
                              "k_R and k_Omega, or attitude: {natural_frequency, damping}; the "
@@ -188,7 +191,8 @@ void PayloadSpec::describe(Archive& a) {
             .unit = "kg m²",
             .default_doc = "a uniform body of the shape (box, triangle); 0 means the same"},
            inertia, payload_inertia_rule());
-  a.vector({.key = "position", .doc = "y(0) (x_0(0), the centre of mass)", .unit = "m"}, position);
+  a.vector({.key = "position", .doc = "y(0) (x_0(0), the centre of mass)", .unit = "m"}, position,
+           rule::place());
   a.vector({.key = "velocity", .doc = "ẏ(0)", .unit = "m/s"}, velocity);
   a.matrix({.key = "attitude",
             .doc = "R_0(0) of a rigid body as 3 rows, a rotation within 1e-9 (then "
@@ -288,7 +292,9 @@ void Scenario::describe(Archive& a) {
       throw SpecError("name", e.message());
     }
   });
-  a.number({.key = "gravity", .doc = "g, along +e3 (down)", .unit = "m/s²"}, gravity);
+  a.number(
+      {.key = "gravity", .doc = "g, along +e3 (down), at most 1e6 m/s² in size", .unit = "m/s²"},
+      gravity, rule::gravity());
   a.number({.key = "duration", .doc = "the simulated time", .unit = "s", .required = true},
            duration, Bound::positive);
   a.section({.key = "integrator", .doc = "how the equations of motion are integrated"},

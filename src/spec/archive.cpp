@@ -81,6 +81,38 @@ NumberRule mass() {
   });
 }
 
+NumberRule length() {
+  return NumberRule(Bound::positive, [](double& l) {
+    if (!(l >= min_length && l <= max_length))
+      throw SpecError("",
+                      "must be a length from 1e-9 to 1e9 m (the physical range, "
+                      "docs/hardening.md), found " +
+                          number_text(l));
+  });
+}
+
+VectorRule place() {
+  VectorRule r;
+  r.check = [](Vec3& v) {
+    if (!(v.cwiseAbs().maxCoeff() <= max_length))
+      throw SpecError("",
+                      "must lie within 1e9 m of the origin in each coordinate (the "
+                      "physical range, docs/hardening.md), found " +
+                          vector_text(v));
+  };
+  return r;
+}
+
+NumberRule gravity() {
+  return NumberRule(Bound::any, [](double& g) {
+    if (!(std::abs(g) <= max_gravity))
+      throw SpecError("",
+                      "must be at most 1e6 m/s² in size (the physical range, "
+                      "docs/hardening.md), found " +
+                          number_text(g));
+  });
+}
+
 MatrixRule inertia() {
   MatrixRule r;
   r.kind = "inertia";

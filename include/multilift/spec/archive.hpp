@@ -124,8 +124,16 @@ namespace rule {
 // (The messages and the key reference write them out: change them there too.)
 constexpr double min_mass = 1e-9, max_mass = 1e9;          // kg
 constexpr double min_inertia = 1e-15, max_inertia = 1e15;  // kg m², each eigenvalue
+constexpr double min_length = 1e-9, max_length = 1e9;      // m: lengths, |positions|
+constexpr double max_gravity = 1e6;                        // m/s², |g|
 // A mass in kg within [min_mass, max_mass].
 NumberRule mass();
+// A length in m within [min_length, max_length] (a link's).
+NumberRule length();
+// A place in m, |v| at most max_length (a position, an attachment point).
+VectorRule place();
+// g in m/s², |g| at most max_gravity (0 and upward allowed).
+NumberRule gravity();
 // A unit vector [x, y, z], accepted within 1e-9 and normalised; `symbol` names it in
 // messages ("|s_d| - 1 = ...").
 VectorRule unit_vector(const char* symbol);
