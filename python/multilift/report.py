@@ -69,8 +69,8 @@ def report_run(run_dir, template=None, at=None, figures=True, replay=True):
         runio.read_run(run_dir)  # fail early, with the reason, on an unreadable folder
     except ImportError as exc:
         return _fail(f"cannot read runs: {exc} (apt-get install python3-numpy)")
-    except Exception as exc:  # RunError and friends: say why
-        _fail(str(exc))
+    except Exception as exc:  # RunError and friends: say why, as an error
+        _fail(f"error: {exc}")
         return EXIT_BAD_RUN if isinstance(exc, runio.RunError) else EXIT_FAILED
 
     if figures:

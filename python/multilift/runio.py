@@ -136,13 +136,39 @@ def read_csv(path):
     except OSError as exc:
         raise RunError(f"cannot read {path}: {exc.strerror or exc}") from exc
     except ValueError as exc:
-        raise RunError(f"{path}: not a numeric CSV table ({exc})") from exc
+        raise RunError(_bad_cell(path, names) or f"{path}: not a numeric CSV table ({exc})") \
+            from exc
     if data.size == 0:
         data = np.zeros((0, len(names)))
     if data.shape[1] != len(names):
-        raise RunError(
-            f"{path}: header has {len(names)} columns but rows have {data.shape[1]}")
+        raise RunError(_bad_cell(path, names) or
+                       f"{path}: header has {len(names)} columns but rows have {data.shape[1]}")
     return names, {name: data[:, k] for k, name in enumerate(names)}
+
+
+def _bad_cell(path, names):
+    """Where a trajectory.csv numpy could not read goes wrong, as FILE:LINE (the file's
+    own line, the header line 1) and the column: a row of another width, or a cell that
+    is not a number. None when no line is found wrong (numpy's message then stands)."""
+    try:
+        with open(path, "r", encoding="utf-8") as fh:
+            fh.readline()
+            for line_number, line in enumerate(fh, start=2):
+                if not line.strip():
+                    continue
+                cells = line.rstrip("\r\n").split(",")
+                if len(cells) != len(names):
+                    return (f"{path}:{line_number}: a row of {len(cells)} cells, where the "
+                            f"header has {len(names)} columns")
+                for k, cell in enumerate(cells):
+                    try:
+                        float(cell)
+                    except ValueError:
+                        return (f"{path}:{line_number}: column {k + 1} ({names[k]}): "
+                                f"{cell.strip()!r} is not a number")
+    except (OSError, UnicodeDecodeError):
+        return None
+    return None
 
 
 def read_summary(path):

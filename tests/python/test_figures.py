@@ -254,6 +254,26 @@ def test_runio_rejects_non_runs(tmp_path):
         runio.read_run(str(tmp_path))
 
 
+def test_a_corrupt_csv_is_named_at_its_line_and_column(tmp_path):
+    # Before: numpy's words, "could not convert string 'abc' to float64 at row 4, column
+    # 8." (rows from 0 after the header, columns from 1), or "... changed from 4 to 3 at
+    # row 2; use `usecols` ...".
+    path = tmp_path / "trajectory.csv"
+    rows = ["t,y_x,y_y,y_z", "0,1,2,3", "0.1,1,2,3", "0.2,1,abc,3", "0.3,1,2,3"]
+    path.write_text("\n".join(rows) + "\n")
+    with pytest.raises(runio.RunError) as e:
+        runio.read_csv(str(path))
+    assert str(e.value) == f"{path}:4: column 3 (y_y): 'abc' is not a number"
+    rows[3] = "0.2,1,2"
+    path.write_text("\n".join(rows) + "\n")
+    with pytest.raises(runio.RunError) as e:
+        runio.read_csv(str(path))
+    assert str(e.value) == f"{path}:4: a row of 3 cells, where the header has 4 columns"
+    rows[3] = "0.2,1,2,3"
+    path.write_text("\n".join(rows) + "\n")
+    assert runio.read_csv(str(path))[1]["y_y"].tolist() == [2, 2, 2, 2]
+
+
 @pytest.mark.parametrize("which", ["closed_loop_run", "open_loop_run", "cli_run"])
 def test_every_figure_is_a_valid_image(which, request):
     from multilift.figures import make_figures
