@@ -101,19 +101,6 @@ const CLI::Validator named_folder(
     },
     "DIR");
 
-// What a run of the scenario warns of before its first step: the log's stride rounded,
-// the reference, the attitude gains. validate says the same.
-std::vector<std::string> scenario_warnings(const Scenario& s, const Simulator& sim) {
-  std::vector<std::string> w;
-  std::string stride;
-  log_stride(s, &stride);
-  if (!stride.empty()) w.push_back(stride);
-  if (std::string r = reference_warning(s.reference); !r.empty()) w.push_back(std::move(r));
-  for (std::string& g : attitude_gain_warnings(s.controller, sim.model()))
-    w.push_back(std::move(g));
-  return w;
-}
-
 // Loads the scenario and builds its simulator, or reports why not.
 struct Prepared {
   Scenario scenario;
@@ -235,7 +222,8 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   Simulator& sim = *p.sim;
   // What the scenario's settings warn of, said now and kept in summary.json's warnings
   // with the run's own.
-  const std::vector<std::string> early = scenario_warnings(s, sim);
+  // Said now, and again in summary.json, where the run's warnings start with them.
+  const std::vector<std::string> early = scenario_warnings(s, sim.model());
   for (const std::string& w : early) warning(w);
 
   if (cli::interrupted()) return exit_interrupted;  // before anything is written
@@ -279,8 +267,7 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
     sim.run(&sink, {.progress = &progress, .stop = &cli::interrupt_flag(), .interrupt = {}});
   }
   RunOutcome outcome = sim.outcome();
-  for (const std::string& w : outcome.warnings) warning(w);
-  outcome.warnings.insert(outcome.warnings.begin(), early.begin(), early.end());
+  for (std::size_t k = early.size(); k < outcome.warnings.size(); ++k) warning(outcome.warnings[k]);
 
   const FlightOutcome& flight = outcome.flight;
   int status = outcome.ok                                     ? exit_ok
@@ -387,7 +374,7 @@ int validate_command(const std::string& path, const std::vector<std::string>& se
   Prepared p;
   if (!prepare(path, sets, p, limits)) return exit_bad_input;
   // The run's own, before its first step (before, validate left out the log's rounding).
-  for (const std::string& w : scenario_warnings(p.scenario, *p.sim)) warning(w);
+  for (const std::string& w : scenario_warnings(p.scenario, p.sim->model())) warning(w);
   // On stderr: stdout is the resolved scenario alone, JSON for other programs.
   std::cerr << "multilift: cost: " << cost_text(p.cost) << "\n";
   // The attitude gains each vehicle flies with, and where they come from: also on

@@ -5,7 +5,9 @@
 #include <sstream>
 
 #include "multilift/control/controller_config.hpp"
+#include "multilift/control/controllers.hpp"
 #include "multilift/control/zero_order_hold.hpp"
+#include "multilift/reference/reference_spec.hpp"
 #include "multilift/sim/sample_channels.hpp"
 #include "multilift/spec/format.hpp"
 
@@ -103,6 +105,7 @@ Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
     for (std::size_t i = 0; i < model_->n() && !point_law_on_body_; ++i)
       point_law_on_body_ = !model_->rho(i).isZero(0.0);
   prime_rotors_ = model_->any_lagged_rotors();
+  scenario_warnings_ = scenario_warnings(s, *model_);
   if (s.has_termination) termination_ = s.termination;
   if (s.environment.has_ground) {
     has_ground_ = true;
@@ -460,8 +463,19 @@ void Simulator::reset() {
   start_links();
 }
 
+std::vector<std::string> scenario_warnings(const Scenario& s, const Model& model) {
+  std::vector<std::string> w;
+  std::string stride;
+  log_stride(s, &stride);
+  if (!stride.empty()) w.push_back(stride);
+  if (std::string r = reference_warning(s.reference); !r.empty()) w.push_back(std::move(r));
+  for (std::string& g : attitude_gain_warnings(s.controller, model)) w.push_back(std::move(g));
+  return w;
+}
+
 std::vector<std::string> Simulator::warnings() const {
-  std::vector<std::string> w = diagnostics_.warnings(*model_, inverted_);
+  std::vector<std::string> w = scenario_warnings_;
+  for (std::string& d : diagnostics_.warnings(*model_, inverted_)) w.push_back(std::move(d));
   if (point_law_on_body_)
     w.push_back(
         "the formation controller flies the rigid-body load as a point at its centre: its "

@@ -361,3 +361,23 @@ def test_a_compression_loss_ends_one_step_after_its_time(tmp_path):
     assert r.returncode == 4, r.stderr
     summary = json.load(open(out / "summary.json"))
     assert summary["t_final"] == summary["outcome"]["t"]
+
+
+@pytest.mark.skipif(not CLI, reason="needs MULTILIFT_BIN (run through ctest)")
+def test_python_m_multilift_warns_as_the_command_line_before_the_run(tmp_path):
+    # Before: the warnings known before the first step (here log.every rounded to whole
+    # steps) were the command line's alone: python -m multilift run, multilift.run and
+    # their summary.json left them out.
+    from conftest import PYTHON, python_env
+    sets = ("--set=log.every=0.0015", "--set=duration=0.01")
+    cli = subprocess.run([CLI, "run", FREE_FALL, "-o", tmp_path / "cli", "--no-report", *sets],
+                         capture_output=True, text=True)
+    py = subprocess.run([PYTHON, "-m", "multilift", "run", FREE_FALL, "-o", tmp_path / "py",
+                         "--no-report", *sets], capture_output=True, text=True, env=python_env())
+    assert cli.returncode == py.returncode == 0, cli.stderr + py.stderr
+    rounded = "log.every = 0.0015 s is not a multiple of integrator.step = 0.001 s"
+    assert cli.stderr.startswith("multilift: warning: " + rounded), cli.stderr
+    assert py.stderr == cli.stderr
+    for side in ("cli", "py"):
+        summary = json.load(open(tmp_path / side / "summary.json"))
+        assert sum(w.startswith(rounded) for w in summary["warnings"]) == 1, (side, summary)

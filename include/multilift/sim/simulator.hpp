@@ -121,6 +121,11 @@ struct RunOutcome {
 // of their own: code that shares a Simulator with a thread that may step it holds
 // claim() around them (the Python bindings do, in every call). Use one Simulator per
 // thread (docs/architecture.md).
+// What a run of the scenario warns of before its first step: log.every rounded to whole
+// steps, the reference, the attitude gains (with the run's model). The Simulator's
+// warnings() start with them; `multilift validate` says them.
+std::vector<std::string> scenario_warnings(const Scenario& s, const Model& model);
+
 class Simulator {
  public:
   // A scenario's run: its model, controller (with its hold), reference, disturbances
@@ -201,7 +206,8 @@ class Simulator {
 
   // What the run did at every step so far (summary.json's peak_M1, ...).
   const RunDiagnostics& diagnostics() const { return diagnostics_; }
-  // The warnings of diagnostics() for this run.
+  // The warnings of this run: its scenario's (scenario_warnings, known before its first
+  // step), then those of diagnostics().
   std::vector<std::string> warnings() const;
 
   // The tensions t_i [N] at the start of the last step taken, from its first
@@ -304,6 +310,7 @@ class Simulator {
   double ground_z_ = 0.0;
   std::vector<Vec3> load_points_;  // a rigid-body load's, that can touch the ground
   bool point_law_on_body_ = false;  // a formation law on a rigid body held off its centre
+  std::vector<std::string> scenario_warnings_;  // scenario_warnings of its scenario
   FlightOutcome verdict_;  // the first violation; completed while there is none
   bool stopped_inside_ = false;
   double t_stopped_ = 0.0;
