@@ -117,6 +117,11 @@ bool prepare(const std::string& path, const std::vector<std::string>& sets, Prep
   } catch (const ScenarioError& e) {
     error(e);
     return false;
+  } catch (const SpecError& e) {
+    // Found as the simulator is built (the load on or below environment.ground): at the
+    // key's line, or "(from --set)", as the reader's.
+    error(scenario_key_error(path, sets, e.key(), e.message()).what());
+    return false;
   } catch (const std::exception& e) {
     error(path + ": " + e.what());
     return false;

@@ -329,6 +329,37 @@ TEST_F(Cli, ValidateWarnsAsTheRunWill) {
   EXPECT_EQ(r.err.substr(0, r.err.find('\n')), v.err.substr(0, v.err.find('\n')));
 }
 
+// What the simulator finds as it is built is named as the reader's errors are: the
+// ground above the load "(from --set)" (before: without it), a force profile that
+// cannot be read with the reason (before: none); a sensing delay beyond the run warned of.
+TEST_F(Cli, ErrorsFoundAsTheSimulatorIsBuiltAreNamedAsTheReadersAre) {
+  const fs::path file = write("ok.yaml", base_scenario);
+  Result r = run({"validate", file.string(), "--set", "environment.ground.z=-10"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("environment.ground.z: the load starts at z = 0 m, on or below the "
+                       "ground z = -10 m"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("(from --set)"), std::string::npos) << r.err;
+  const fs::path ground = write("ground.yaml", base_scenario + "environment: {ground: {z: -5}}\n");
+  r = run({"validate", ground.string()});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("ground.yaml:14: environment.ground.z:"), std::string::npos) << r.err;
+  const std::string nowhere = (dir_ / "nowhere.csv").string();
+  r = run({"validate", file.string(), "--set", "environment={forces: [{file: " + nowhere + "}]}"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("cannot read the force profile " + nowhere + " (No such file or directory)"),
+            std::string::npos)
+      << r.err;
+  r = run({"validate", std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/realistic-relative-n4.yaml",
+           "--set", "sensing.delay=10"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("multilift: warning: sensing.delay = 10 s is not below the duration 10 s: "
+                       "the law sees the initial state for the whole run"),
+            std::string::npos)
+      << r.err;
+}
+
 // validate predicts a run's cost (docs/hardening.md, "Cost budgets"): 55 steps logged
 // every 10 give the rows of t = 0, 0.01, ..., 0.05 and the last step's, t = 0.055.
 TEST_F(Cli, ValidatePredictsTheRowsAndBytesOfTheRun) {

@@ -470,6 +470,10 @@ std::vector<std::string> scenario_warnings(const Scenario& s, const Model& model
   if (!stride.empty()) w.push_back(stride);
   if (std::string r = reference_warning(s.reference); !r.empty()) w.push_back(std::move(r));
   for (std::string& g : attitude_gain_warnings(s.controller, model)) w.push_back(std::move(g));
+  if (s.has_sensing && s.sensing.delay >= s.duration)
+    w.push_back("sensing.delay = " + number_text(s.sensing.delay) +
+                " s is not below the duration " + number_text(s.duration) +
+                " s: the law sees the initial state for the whole run (docs/model.md §11)");
   return w;
 }
 

@@ -2,7 +2,9 @@
 // t, F_x, F_y, F_z on the load or on one vehicle, linearly interpolated in t and held
 // at its first and last rows outside them.
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -69,7 +71,11 @@ Profile read_profile(const ForceProfileSpec& spec, const std::string& path,
     throw SpecError(key, "the force profile " + path + " has " + std::to_string(bytes) +
                              " bytes; at most 32 MiB are read (docs/hardening.md)");
   std::ifstream in(path);
-  if (!in) throw SpecError(key, "cannot read the force profile " + path);
+  if (!in) {
+    const int why = errno;  // what ifstream's open left: ENOENT, EACCES, ...
+    throw SpecError(key, "cannot read the force profile " + path +
+                             (why != 0 ? " (" + std::string(std::strerror(why)) + ")" : ""));
+  }
   Profile p{spec.on, static_cast<std::size_t>(spec.vehicle) - 1, {}, {}};
   std::string line;
   std::vector<double> v;
