@@ -281,6 +281,9 @@ class Scenario(_Node):
         """Assign `value` at key.path with list entries numbered from 1, exactly as the
         CLI's `--set key.path=value` (value: a number, string, list or dict; a string is
         passed as YAML text). Validated at once; raises ScenarioError if rejected."""
+        if not isinstance(path, str):  # before: pybind11's "incompatible function arguments"
+            raise TypeError(f"Scenario.set: the key path is a string such as "
+                            f"'controller.gains.k_y', not {path!r}")
         self._compile()
         doc = self._doc.copy()
         if isinstance(value, str):

@@ -571,3 +571,11 @@ def test_overrides_that_are_not_a_list_of_strings_are_refused():
         with pytest.raises(TypeError, match="not 5"):
             load([5])
         assert load(("duration=1",)).duration == 1.0
+
+
+def test_a_key_path_that_is_not_a_string_is_refused_in_words():
+    # Before: pybind11's "incompatible function arguments ... multilift._multilift.Document".
+    s = multilift.load_scenario(PAPER)
+    with pytest.raises(TypeError, match="the key path is a string such as"):
+        s.set(5, 1)
+    assert s.set("duration", 2).duration == 2.0
