@@ -151,7 +151,12 @@ def _episode_outcome(sim, terminated, error, t):
 
 def _flat_actions(action, n, batch=None):
     """An action as rows of 4 n numbers (f_1, M_1, f_2, M_2, ...), checked finite."""
-    a = np.asarray(action, dtype=float)
+    given = np.asarray(action)
+    # Real numbers only: a complex action lost its imaginary part with a ComplexWarning,
+    # and strings ("7.4") were read as numbers.
+    if given.dtype.kind not in "biuf":
+        raise TypeError(f"action: expected real numbers, got an array of {given.dtype}")
+    a = given.astype(float, copy=False)
     shapes = [(4 * n,), (n, 4)] if batch is None else [(batch, 4 * n), (batch, n, 4)]
     if a.shape not in shapes:
         raise ValueError(f"action: expected shape {' or '.join(map(str, shapes))}, "

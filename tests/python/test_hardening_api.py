@@ -579,3 +579,18 @@ def test_a_key_path_that_is_not_a_string_is_refused_in_words():
     with pytest.raises(TypeError, match="the key path is a string such as"):
         s.set(5, 1)
     assert s.set("duration", 2).duration == 2.0
+
+
+def test_an_action_of_complex_numbers_or_strings_is_refused():
+    # Before: a complex action lost its imaginary part with only a ComplexWarning, and an
+    # array of strings was read as numbers.
+    env = multilift.Env(PAPER)
+    env.reset(seed=0)
+    for bad in (np.zeros(16) + 1j, np.array(["7.4"] * 16, dtype=object), np.array(["1"] * 16)):
+        with pytest.raises(TypeError, match="expected real numbers"):
+            env.step(bad)
+    venv = multilift.VectorEnv(PAPER, 2)
+    venv.reset(seed=0)
+    with pytest.raises(TypeError, match="expected real numbers"):
+        venv.step(np.zeros((2, 16), dtype=complex))
+    assert env.step(np.zeros(16, dtype=np.float32))[0].dtype == np.float64
