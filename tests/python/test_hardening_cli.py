@@ -686,6 +686,22 @@ def run_with_profile(tmp_path, path, quoted=None):
                            "--set", "duration=0.05"], capture_output=True, timeout=60)
 
 
+def test_a_force_profile_with_other_separators_or_a_trailing_comma_is_named(tmp_path):
+    # Before: "0;0;0;0" alone was "no rows of t, F_x, F_y, F_z" (its line taken for a
+    # header, unsaid), and "0,0,0,0," was read as four numbers.
+    profile = tmp_path / "f.csv"
+    profile.write_text("0;0;0;0\n")
+    r = run_with_profile(tmp_path, profile)
+    assert r.returncode == 2, r.stderr
+    assert b"separated by commas (line 1, not such numbers, was taken for a header)" in r.stderr
+    profile.write_text("t,F_x,F_y,F_z\n0,0,0,0\n1,0,0,0,\n")
+    r = run_with_profile(tmp_path, profile)
+    assert r.returncode == 2, r.stderr
+    assert b"f.csv:3: expected 4 numbers t, F_x, F_y, F_z; cell 5 is not a number" in r.stderr
+    profile.write_text("t,F_x,F_y,F_z\n0,0,0,0\n1,0,0,0\n")
+    assert run_with_profile(tmp_path, profile).returncode == 0
+
+
 def test_a_force_profile_that_is_not_a_regular_file_is_refused_at_once(tmp_path):
     # Before: /dev/zero grew memory without end, a FIFO blocked the load for ever.
     fifo = tmp_path / "fifo.csv"

@@ -56,6 +56,10 @@ std::size_t parse_row(const std::string& line, std::vector<double>& out) {
     if (end != cell.c_str() + cell.size()) return at;
     out.push_back(v);
   }
+  // A comma at the end leaves an empty last cell, which getline does not give.
+  if (const auto last = line.find_last_not_of(" \t\r");
+      last != std::string::npos && line[last] == ',')
+    return out.size() + 1;
   return 0;
 }
 
@@ -79,11 +83,15 @@ Profile read_profile(const ForceProfileSpec& spec, const std::string& path,
   Profile p{spec.on, static_cast<std::size_t>(spec.vehicle) - 1, {}, {}};
   std::string line;
   std::vector<double> v;
+  bool header = false;
   for (std::size_t number = 1; std::getline(in, line); ++number) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const std::string where = path + ":" + std::to_string(number) + ": ";
     if (const std::size_t bad = parse_row(line, v)) {
-      if (p.t.empty() && number == 1) continue;  // a header row
+      if (p.t.empty() && number == 1) {  // a header row
+        header = true;
+        continue;
+      }
       // The line itself is not echoed: the file may be anything the user can name (a
       // terminal's escape sequences, a line of another program's data).
       throw SpecError(key, where + "expected 4 numbers t, F_x, F_y, F_z; cell " +
@@ -100,7 +108,11 @@ Profile read_profile(const ForceProfileSpec& spec, const std::string& path,
     p.t.push_back(v[0]);
     p.F.emplace_back(v[1], v[2], v[3]);
   }
-  if (p.t.empty()) throw SpecError(key, path + ": no rows of t, F_x, F_y, F_z");
+  if (p.t.empty())
+    throw SpecError(key, path + ": no rows of t, F_x, F_y, F_z, separated by commas" +
+                             (header ? std::string(" (line 1, not such numbers, was taken for "
+                                                   "a header)")
+                                     : std::string()));
   return p;
 }
 
