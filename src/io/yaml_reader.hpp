@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -306,8 +307,16 @@ class Reader {
     const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
     if (v.empty() || ptr != v.data() + v.size() || ec == std::errc::invalid_argument)
       fail(n, key, "expected a number, found " + describe(n));
-    if (ec == std::errc::result_out_of_range || !std::isfinite(x))
-      fail(n, key, "expected a finite number, found " + s);
+    if (ec == std::errc::result_out_of_range) {
+      // Out of range either way: too large, or too near 0 for any double (1e-400).
+      const double nearest = std::strtod(std::string(v).c_str(), nullptr);
+      if (std::abs(nearest) < 1.0)
+        fail(n, key,
+             "found " + s + ", nearer to 0 than any double holds (the least is " +
+                 "about 4.9e-324)");
+      fail(n, key, "expected a finite number, found " + s + ", beyond the largest double");
+    }
+    if (!std::isfinite(x)) fail(n, key, "expected a finite number, found " + s);
     return x;
   }
 
