@@ -66,13 +66,19 @@ def report_run(run_dir, template=None, at=None, figures=True, replay=True):
     status = EXIT_OK
     try:
         from . import runio
-        runio.read_run(run_dir)  # fail early, with the reason, on an unreadable folder
+        run = runio.read_run(run_dir)  # fail early, with the reason, on an unreadable folder
     except ImportError as exc:
         return _fail(f"cannot read runs: {exc} (apt-get install python3-numpy)")
     except Exception as exc:  # RunError and friends: say why, as an error
         _fail(f"error: {exc}")
         return EXIT_BAD_RUN if isinstance(exc, runio.RunError) else EXIT_FAILED
 
+    if figures and at is not None and len(run.t) and not run.t[0] <= at <= run.t[-1]:
+        # The snapshot is then at the nearest logged row, which is not the time asked.
+        near = float(run.t[0] if at < run.t[0] else run.t[-1])
+        print(f"multilift: warning: --at {at:g} s is outside the run's rows "
+              f"({float(run.t[0]):g} to {float(run.t[-1]):g} s): the snapshot is at "
+              f"{near:g} s", file=sys.stderr)
     if figures:
         if not _have_matplotlib():
             print(NO_MATPLOTLIB, file=sys.stderr)

@@ -559,3 +559,18 @@ def test_index_shows_the_warnings(tmp_path, paper_run):
     # one list of warnings: the older run (no "warnings" in its summary) has none
     assert page.count('class="warnings-row"') == 1
     assert page.count("<li>") == len(warnings)
+
+
+def test_a_snapshot_time_outside_the_run_is_warned_of(cli_run, tmp_path, template):
+    # Before: `plot DIR --at 50` on a 2 s run drew the last row without a word.
+    import shutil
+    folder = tmp_path / "run"
+    shutil.copytree(cli_run, folder)
+    r = subprocess.run([CLI, "plot", str(folder), "--at", "50"], capture_output=True, text=True,
+                       env={**os.environ, "MULTILIFT_REPLAY_TEMPLATE": template})
+    assert r.returncode == 0, r.stderr
+    assert ("multilift: warning: --at 50 s is outside the run's rows (0 to 2 s): the snapshot "
+            "is at 2 s") in r.stderr, r.stderr
+    r = subprocess.run([CLI, "plot", str(folder), "--at", "1"], capture_output=True, text=True,
+                       env={**os.environ, "MULTILIFT_REPLAY_TEMPLATE": template})
+    assert r.returncode == 0 and "warning" not in r.stderr, r.stderr
