@@ -151,6 +151,22 @@ TEST(Limits, ANameLongerThanAFileNameIsBadInput) {
   EXPECT_NE(why.find("at most 255 bytes"), std::string::npos);
 }
 
+// A name that turns the direction of text names a folder that reads otherwise than it is
+// ("report\u202Efdp.exe" shows as "reportexe.pdf"): refused. Before: accepted, and the
+// folder made.
+TEST(Limits, ANameThatTurnsTheDirectionOfTextIsBadInput) {
+  for (const char* turn : {"\u202E", "\u202A", "\u2066", "\u200F", "\u061C"}) {
+    const std::string why =
+        rejection(paper_text(), {std::string("name=report") + turn + "fdp"});
+    EXPECT_NE(why.find("must not hold U+"), std::string::npos) << why;
+    EXPECT_NE(why.find("turns the direction of text"), std::string::npos) << why;
+  }
+  EXPECT_EQ(hidden_character("caf\u00e9-\u2014-\u4e2d"), "");  // other text is a name
+  EXPECT_EQ(hidden_character("a\x7f"), "U+007F");
+  EXPECT_EQ(hidden_character("a\u0085"), "U+0085");
+  EXPECT_EQ(rejection(paper_text(), {"name=caf\u00e9"}), "");
+}
+
 TEST(Messages, ControlCharactersInKeysAndValuesAreEscaped) {
   // ESC ] 0 ; ... BEL sets a terminal's title; CSI (U+009B) starts a sequence alone.
   for (const std::string& set :

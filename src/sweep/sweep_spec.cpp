@@ -17,6 +17,7 @@
 #include "../io/yaml_archive.hpp"
 #include "metric_names.hpp"
 #include "multilift/io/scenario_schema.hpp"
+#include "multilift/sim/scenario.hpp"
 #include "multilift/spec/format.hpp"
 #include "multilift/version.hpp"
 
@@ -252,16 +253,20 @@ void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
   // the folder could not be made, exit 3), and no control character, as a scenario's.
   const auto valid_name = [](const std::string& n) {
     return !n.empty() && n.size() <= 255 && n.find('/') == std::string::npos && n != "." &&
-           n != ".." && std::none_of(n.begin(), n.end(), [](char ch) {
-             return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f;
-           });
+           n != ".." && hidden_character(n).empty();
   };
   const auto name_problem = [](const std::string& n) {
+    const std::string hidden = hidden_character(n);
     return n.size() > 255 ? "names the output folder results/sweeps/<name>/, so it must be at "
                             "most 255 bytes long (a file name's limit), found " +
                                 std::to_string(n.size())
-                          : std::string("must be a non-empty name without '/' or control "
-                                        "characters (it names the output folder)");
+           : hidden > "U+007F"
+               ? "must not hold " + hidden +
+                     ", a control character or one that turns the direction of text (the "
+                     "output folder's name would read otherwise than it is)"
+               : std::string(
+                     "must be a non-empty name without '/' or control "
+                     "characters (it names the output folder)");
   };
   a.text({.key = "name",
           .doc = "names the output folder results/sweeps/<name>/",

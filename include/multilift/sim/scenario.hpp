@@ -117,4 +117,10 @@ State initial_state(const Scenario& s);
 // log.every is not a multiple of the step ("" otherwise).
 std::size_t log_stride(const Scenario& s, std::string* warning = nullptr);
 
+// The first character of `name` (UTF-8) that a folder's name must not hold besides '/':
+// a control character (C0, DEL, C1) or one that turns the direction of text (U+061C,
+// U+200E, U+200F, U+202A to U+202E, U+2066 to U+2069), with which a name reads otherwise
+// than it is; "" when there is none. Written as U+XXXX.
+std::string hidden_character(const std::string& name);
+
 }  // namespace multilift
