@@ -108,9 +108,14 @@ void integral_at(const ControllerConfig& c, const Vec3& e_y, const Vec3& e_ydot,
   const IntegralGains& I = c.integral;
   F_d -= J.D_y.coefficient(k);  // (16.2') - Δ̄_y
   if constexpr (k < frame_order) {
-    const Vec3 r = bounded_rate(k, J.D_y.value(), J.limit, I.h_y * (e_ydot + I.c_y * e_y),
-                                J.D_y_bounded, J.D_y_unit);  // (17.1), (17.4)
-    if constexpr (k == 0) J.D_y_rate.set_coefficient(0, r);  // the state's rate, at t
+    Vec3 r = I.h_y * (e_ydot + I.c_y * e_y);  // (17.1)
+    // (17.4) changes the rate only where order 0 finds Δ̄_y at its bound, never below
+    // half of it (bounded_rate), the case of a run whose estimate stays within bounds.
+    if (k == 0 ? !below_half(J.D_y.value(), J.limit) : J.D_y_bounded)
+      r = bounded_rate(k, J.D_y.value(), J.limit, r, J.D_y_bounded, J.D_y_unit);  // (17.4)
+    else if (k == 0)
+      J.D_y_bounded = false;
+    // Coefficient 1 (k = 0) is the state's rate at t: 1.0 r is r to the bit.
     J.D_y.set_coefficient(k + 1, (1.0 / (k + 1)) * r);
   }
 }
@@ -447,7 +452,7 @@ MULTILIFT_HOT void link_integral_at(const ControllerConfig& c, double limit, For
     J.D_bounded[v] = bounded;
     r.x[l] = rb.x(), r.y[l] = rb.y(), r.z[l] = rb.z();
   }
-  if constexpr (o == 0) G.rate = r;  // the state's rate, at t
+  // Coefficient 1 (o = 0) is the state's rate at t: 1.0 r is r to the bit.
   G.D.set_coefficient(o + 1, (1.0 / (o + 1)) * r);
 }
 
@@ -498,24 +503,24 @@ MULTILIFT_HOT void stage(const Model& model, const ControllerConfig& c, bool exa
 // u_i = μ_i + m_i l_i |ω_i|² q_i + (m_i/m_y) Σ_j μ_j + m_i l_i q̂_i ω̇_i.
 // With integral terms or the observer the load's force Σ_j μ_j of the last term is
 // joined at order 0 by the estimate Δ̄_y(t) + F̂_y (§17, §18), what the loop takes the
-// load to feel (J.held, when `held`).
+// load to feel (J.held, when `held`). With integral terms, -(I - q_i q_iᵀ) Δ̄_i of
+// (16.6') is -Δ̄_i + (q_i·Δ̄_i) q_i, whose part along q_i joins m_i l_i |ω_i|² in
+// `along`: one scaling of q_i per order instead of two.
 template <int k>
-MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& ww, LJet& qD, bool held,
+MULTILIFT_HOT void control_force_at(FormationJets& J, std::size_t p, LJet& along, bool held,
                                     bool integral) {
   const LinkTerms& L = J.links[p];
   const LJVec& q = L.q;
   const LJVec& w = L.omega;
-  ww.c[k] = L.constants.ml * square_at(w, k);  // (26) m_i l_i |ω_i|²
+  const LJVec* D = integral ? &J.link_integrals[p].D : nullptr;
+  along.c[k] = L.constants.ml * square_at(w, k);  // (26) m_i l_i |ω_i|²
+  if (integral) along.c[k] += dot_at(q, *D, k);   // (16.6') + q_i·Δ̄_i
   Vec3 load = J.load.sum_mu.coefficient(k);
   if constexpr (k == 0)
     if (held) load += J.held;
-  LVec u = L.mu.coefficient(k) + scale_at(ww, q, k) + L.constants.m_over_my * splat(load) +
+  LVec u = L.mu.coefficient(k) + scale_at(along, q, k) + L.constants.m_over_my * splat(load) +
            L.constants.ml * cross_at(q, L.omega_dot, k);  // (26)
-  if (integral) {  // (16.6') less the part of Δ̄_i across the link, (I - q_i q_iᵀ) Δ̄_i
-    const LJVec& D = J.link_integrals[p].D;
-    qD.c[k] = dot_at(q, D, k);                   // q_i·Δ̄_i
-    u -= D.coefficient(k) - scale_at(qD, q, k);  // (16.6')
-  }
+  if (integral) u -= D->coefficient(k);                   // (16.6') - Δ̄_i
   J.u[p].set_coefficient(k, u);
 }
 
@@ -525,10 +530,10 @@ MULTILIFT_HOT void control_forces(const ControllerConfig& c, FormationJets& J) {
   const bool held = c.has_integral || c.has_observer;
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     // Order 2 is all the attitude law uses (Ω̇_c needs ü_i).
-    LJet ww, qD;
-    control_force_at<0>(J, p, ww, qD, held, c.has_integral);
-    control_force_at<1>(J, p, ww, qD, held, c.has_integral);
-    control_force_at<2>(J, p, ww, qD, held, c.has_integral);
+    LJet along;
+    control_force_at<0>(J, p, along, held, c.has_integral);
+    control_force_at<1>(J, p, along, held, c.has_integral);
+    control_force_at<2>(J, p, along, held, c.has_integral);
   }
 }
 

@@ -92,11 +92,11 @@ struct LinkTerms {
 };
 
 // The integral term across the link of one group (docs/model.md §17, (17.3)): Δ̄_i along
-// the loop, its rate at t and the sum e_ωi + c_q e_qi it integrates (its part across the
-// link, taken from u_i by (16.6'), is made where u_i is).
+// the loop and the sum e_ωi + c_q e_qi it integrates (its part across the link, taken
+// from u_i by (16.6'), is made where u_i is). Δ̄_i's rate at t, that of the controller's
+// state, is D's coefficient 1.
 struct LinkIntegral {
   LJVec D, D_sum;
-  LVec rate;            // Δ̄_i's rate at t, that of the controller's state
   bool inside = false;  // every lane's |Δ̄_i| below half the bound (link_integral_at)
 
   // The default constructors of the types a std::vector of the law holds are declared
@@ -143,9 +143,10 @@ struct FormationJets {
   double inv_m_y = 0.0;       // 1/m_y of (13)
   bool any_inverted = false;  // Remark 2: some vehicle is below the load
 
-  // The integral terms (docs/model.md §17): Δ̄_y along the loop and its rate, with its
-  // bound (17.4); where the estimates are in the state; the bound of every estimate.
-  JVec D_y, D_y_rate;  // of D_y_rate only coefficient 0, the rate of the state at t
+  // The integral terms (docs/model.md §17): Δ̄_y along the loop (its coefficient 1 the
+  // rate of the state at t), with its bound (17.4); where the estimates are in the state;
+  // the bound of every estimate.
+  JVec D_y;
   bool D_y_bounded = false;
   Vec3 D_y_unit = Vec3::Zero();
   std::size_t integral_x = 0, integral_links_x = 0;
@@ -189,6 +190,11 @@ Vec3 value_of(const FormationJets& J, LJVec LinkTerms::*v, std::size_t i,
   return lane((J.links[i / lanes].*v).coefficient(0), l);
 }
 
+// Below half the bound an estimate D0 is not at it, however |D0| rounds: no square root.
+inline bool below_half(const Vec3& D0, double limit) {
+  return D0.squaredNorm() < 0.25 * limit * limit;
+}
+
 // (17.4) Coefficient k of an estimate's rate r where the estimate D is bounded by
 // `limit`: at the bound with r pointing outward (decided at order 0, where D0 = D(t)),
 // the outward part along the unit D0/|D0| is removed, from every coefficient (the
@@ -196,8 +202,7 @@ Vec3 value_of(const FormationJets& J, LJVec LinkTerms::*v, std::size_t i,
 inline Vec3 bounded_rate(int k, const Vec3& D0, double limit, const Vec3& r, bool& bounded,
                          Vec3& unit) {
   if (k == 0) {
-    // Below half the bound D is not at it, however |D0| rounds: no square root.
-    if (D0.squaredNorm() < 0.25 * limit * limit) {
+    if (below_half(D0, limit)) {
       bounded = false;
       return r;
     }

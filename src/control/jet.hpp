@@ -7,6 +7,9 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <type_traits>
 #include <utility>
 
@@ -175,11 +178,21 @@ inline LVec cross(const LVec& a, const LVec& b) {
 inline Vec3 lane(const LVec& v, std::size_t l) {
   return {v.x[l], v.y[l], v.z[l]};
 }
-// Whether every lane of a is below b (not where one is NaN).
+// Whether every lane of a is below b (not where one is NaN): one comparison of all the
+// lanes, whose signs the movemask gathers into one integer, all bits set if all are below.
 inline bool all_below(Lanes a, double b) {
+#if defined(__x86_64__)
+  const auto below = a < splat(b);  // all bits set in a lane below b, none elsewhere or NaN
+#if MULTILIFT_LANES == 4
+  return _mm256_movemask_pd(reinterpret_cast<__m256d>(below)) == 0xF;
+#else
+  return _mm_movemask_pd(reinterpret_cast<__m128d>(below)) == 0x3;
+#endif
+#else
   for (std::size_t l = 0; l < lanes; ++l)
     if (!(a[l] < b)) return false;
   return true;
+#endif
 }
 inline bool all_finite(const LVec& v) {
   for (std::size_t l = 0; l < lanes; ++l)

@@ -12,6 +12,7 @@
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 
+#include <immintrin.h>
 #include <algorithm>
 #include <array>
 #include <bit>

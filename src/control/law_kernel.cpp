@@ -6,6 +6,7 @@
 #include <bit>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "attitude_law.hpp"
@@ -52,17 +53,24 @@ class Kernel final : public LawKernel {
 
   double* integral_rates(double* r) const override {
     const FormationJets& J = jets_;
-    r = put_vec(r, J.D_y_rate.value());  // (17.1)
+    r = put_vec(r, J.D_y.coefficient(1));  // (17.1), the rate at t
+    // Each vehicle's rate (17.3), Δ̄_i's coefficient 1 at t, from its lane: whole groups
+    // lane by lane as constants (a lane chosen at run time goes through memory), the
+    // last group's vehicles after them. The rates go where no jet is (restrict): without
+    // that, GCC checks at run time whether they overlap, which costs more than the copy.
     const std::size_t n = model_.n();
-    for (std::size_t p = 0; p < J.link_integrals.size(); ++p) {
-      // Each lane of the group's rate (17.3) as the double it is in memory.
-      const LVec& rate = J.link_integrals[p].rate;
-      const auto* x = reinterpret_cast<const double*>(&rate.x);
-      const auto* y = reinterpret_cast<const double*>(&rate.y);
-      const auto* z = reinterpret_cast<const double*>(&rate.z);
-      for (std::size_t l = 0; l < detail::lanes && detail::lanes * p + l < n; ++l)
-        *r++ = x[l], *r++ = y[l], *r++ = z[l];
-    }
+    double* __restrict out = r;
+    const auto rates = [&](const LJVec& D, std::size_t l) {
+      *out++ = D.x.c[1][l], *out++ = D.y.c[1][l], *out++ = D.z.c[1][l];
+    };
+    const std::size_t whole = n / detail::lanes;
+    for (std::size_t p = 0; p < whole; ++p) [&]<std::size_t... l>(std::index_sequence<l...>) {
+        (rates(J.link_integrals[p].D, l), ...);
+      }
+    (std::make_index_sequence<detail::lanes>{});
+    for (std::size_t i = detail::lanes * whole; i < n; ++i)
+      rates(J.link_integrals[whole].D, i - detail::lanes * whole);
+    r = out;
     return r;
   }
 
@@ -86,7 +94,7 @@ class Kernel final : public LawKernel {
     }
     if (config_.has_integral) {
       out.Dhat_y = J.D_y.value();
-      out.Dhat_y_rate = J.D_y_rate.value();
+      out.Dhat_y_rate = J.D_y.coefficient(1);
     }
     if (config_.has_observer) out.Fhat_y = J.F_hat;
     if (J.allocation)
@@ -107,7 +115,7 @@ class Kernel final : public LawKernel {
       if (config_.has_integral && everything) {
         const LinkIntegral& G = J.link_integrals[i / detail::lanes];
         v.Dhat = lane(G.D.coefficient(0), l);
-        v.Dhat_rate = lane(G.rate, l);
+        v.Dhat_rate = lane(G.D.coefficient(1), l);
       }
       if (config_.model != AttitudeModel::full) without_attitude(v);
     });
