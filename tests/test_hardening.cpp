@@ -161,9 +161,11 @@ TEST(Limits, ANameThatTurnsTheDirectionOfTextIsBadInput) {
     EXPECT_NE(why.find("must not hold U+"), std::string::npos) << why;
     EXPECT_NE(why.find("turns the direction of text"), std::string::npos) << why;
   }
-  EXPECT_EQ(hidden_character("caf\u00e9-\u2014-\u4e2d"), "");  // other text is a name
-  EXPECT_EQ(hidden_character("a\x7f"), "U+007F");
-  EXPECT_EQ(hidden_character("a\u0085"), "U+0085");
+  EXPECT_EQ(hidden_character("caf\u00e9-\u2014-\u4e2d"), std::nullopt);  // other text is a name
+  EXPECT_EQ(hidden_character("a\x7f"), U'\x7f');
+  EXPECT_EQ(hidden_character("a\u0085"), U'\u0085');
+  EXPECT_EQ(hidden_character(std::string("a\0b", 3)), U'\0');
+  EXPECT_EQ(code_point_text(U'\u202e'), "U+202E");
   EXPECT_EQ(rejection(paper_text(), {"name=caf\u00e9"}), "");
 }
 

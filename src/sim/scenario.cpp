@@ -20,8 +20,10 @@ const auto num = number_text;
 const auto sci = sci_text;
 
 void check_name(const std::string& name) {
-  if (const std::string c = hidden_character(name); !c.empty() && c > "U+001F")
-    throw SpecError("", "names the output folder results/<name>/, so it must not hold " + c +
+  // A C0 character falls to the check below: a file name without control characters.
+  if (const auto c = hidden_character(name); c && *c > 0x1f)
+    throw SpecError("", "names the output folder results/<name>/, so it must not hold " +
+                            code_point_text(*c) +
                             ", a control character or one that turns the direction of text "
                             "(the folder's name would read otherwise than it is)");
   if (name.empty() || name == "." || name == ".." ||
@@ -42,30 +44,28 @@ void check_name(const std::string& name) {
 
 }  // namespace
 
-std::string hidden_character(const std::string& name) {
+std::optional<char32_t> hidden_character(const std::string& name) {
   const auto* b = reinterpret_cast<const unsigned char*>(name.data());
   const std::size_t n = name.size();
-  char buf[16];
   for (std::size_t i = 0; i < n; ++i) {
-    unsigned code = 0;
-    if (b[i] < 0x20 || b[i] == 0x7f) {
-      code = b[i];
-    } else if (b[i] == 0xc2 && i + 1 < n && b[i + 1] >= 0x80 && b[i + 1] <= 0x9f) {
-      code = b[i + 1];  // C1: U+0080 to U+009F
-    } else if (b[i] == 0xd8 && i + 1 < n && b[i + 1] == 0x9c) {
-      code = 0x061c;
-    } else if (b[i] == 0xe2 && i + 2 < n) {
-      const unsigned c = 0x2000u + ((b[i + 1] & 0x3fu) << 6) + (b[i + 2] & 0x3fu);
+    if (b[i] < 0x20 || b[i] == 0x7f) return b[i];
+    if (b[i] == 0xc2 && i + 1 < n && b[i + 1] >= 0x80 && b[i + 1] <= 0x9f)
+      return b[i + 1];  // C1: U+0080 to U+009F
+    if (b[i] == 0xd8 && i + 1 < n && b[i + 1] == 0x9c) return 0x061c;
+    if (b[i] == 0xe2 && i + 2 < n) {
+      const char32_t c = 0x2000u + ((b[i + 1] & 0x3fu) << 6) + (b[i + 2] & 0x3fu);
       if (c == 0x200e || c == 0x200f || (c >= 0x202a && c <= 0x202e) ||
           (c >= 0x2066 && c <= 0x2069))
-        code = c;
-    }
-    if (code != 0 || b[i] == 0) {
-      std::snprintf(buf, sizeof buf, "U+%04X", code);
-      return buf;
+        return c;
     }
   }
-  return "";
+  return std::nullopt;
+}
+
+std::string code_point_text(char32_t c) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "U+%04X", static_cast<unsigned>(c));
+  return buf;
 }
 
 void VehicleSpec::describe(Archive& a) {

@@ -253,15 +253,16 @@ void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
   // the folder could not be made, exit 3), and no control character, as a scenario's.
   const auto valid_name = [](const std::string& n) {
     return !n.empty() && n.size() <= 255 && n.find('/') == std::string::npos && n != "." &&
-           n != ".." && hidden_character(n).empty();
+           n != ".." && !hidden_character(n);
   };
   const auto name_problem = [](const std::string& n) {
-    const std::string hidden = hidden_character(n);
+    // C0 and DEL fall to the last message: a name without control characters.
+    const auto hidden = hidden_character(n);
     return n.size() > 255 ? "names the output folder results/sweeps/<name>/, so it must be at "
                             "most 255 bytes long (a file name's limit), found " +
                                 std::to_string(n.size())
-           : hidden > "U+007F"
-               ? "must not hold " + hidden +
+           : hidden && *hidden > 0x7f
+               ? "must not hold " + code_point_text(*hidden) +
                      ", a control character or one that turns the direction of text (the "
                      "output folder's name would read otherwise than it is)"
                : std::string(

@@ -3,6 +3,7 @@
 // with defaults, whose fields are listed once, by describe(); the YAML reader, the JSON
 // writer, the JSON Schema, --set and Python's scenario objects are all derived from
 // that list (io/). The Simulator runs it.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -120,7 +121,9 @@ std::size_t log_stride(const Scenario& s, std::string* warning = nullptr);
 // The first character of `name` (UTF-8) that a folder's name must not hold besides '/':
 // a control character (C0, DEL, C1) or one that turns the direction of text (U+061C,
 // U+200E, U+200F, U+202A to U+202E, U+2066 to U+2069), with which a name reads otherwise
-// than it is; "" when there is none. Written as U+XXXX.
-std::string hidden_character(const std::string& name);
+// than it is; none when there is none.
+std::optional<char32_t> hidden_character(const std::string& name);
+// A character as its code point is written in messages, U+XXXX.
+std::string code_point_text(char32_t c);
 
 }  // namespace multilift

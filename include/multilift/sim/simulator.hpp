@@ -114,6 +114,11 @@ struct RunOutcome {
   std::optional<SolveTimes> allocation_times;
 };
 
+// What a run of the scenario warns of before its first step: log.every rounded to whole
+// steps, the reference, the attitude gains (with the run's model). The Simulator's
+// warnings() start with them; `multilift validate` says them.
+std::vector<std::string> scenario_warnings(const Scenario& s, const Model& model);
+
 // One Simulator is used by one thread at a time: a second thread entering step(),
 // advance_to(), run(), sample(), reset() or set_state() while the first is inside gets
 // std::logic_error ("used from two threads at once"), not a corrupted state. The
@@ -121,11 +126,6 @@ struct RunOutcome {
 // of their own: code that shares a Simulator with a thread that may step it holds
 // claim() around them (the Python bindings do, in every call). Use one Simulator per
 // thread (docs/architecture.md).
-// What a run of the scenario warns of before its first step: log.every rounded to whole
-// steps, the reference, the attitude gains (with the run's model). The Simulator's
-// warnings() start with them; `multilift validate` says them.
-std::vector<std::string> scenario_warnings(const Scenario& s, const Model& model);
-
 class Simulator {
  public:
   // A scenario's run: its model, controller (with its hold), reference, disturbances
