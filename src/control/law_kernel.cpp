@@ -70,8 +70,7 @@ class Kernel final : public LawKernel {
     (std::make_index_sequence<detail::lanes>{});
     for (std::size_t i = detail::lanes * whole; i < n; ++i)
       rates(J.link_integrals[whole].D, i - detail::lanes * whole);
-    r = out;
-    return r;
+    return out;
   }
 
   MULTILIFT_HOT void solve(double t, const State& x, ControlOutput& out, bool everything) override {
