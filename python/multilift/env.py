@@ -17,6 +17,7 @@ import warnings
 import numpy as np
 
 from . import _multilift as _core
+from ._gymnasium import EnvBase
 from .render import simulator_snapshot
 from .scenario import as_scenario
 from .simulator import _UNSET, Simulator, _check_perturbation, _renamed, _whole
@@ -141,7 +142,8 @@ def _action_box(action_bounds, n):
 def _episode_outcome(sim, terminated, error, t):
     """The flight's Outcome at an episode's end. The environment's own criteria (bounds,
     max_compression) end an episode the simulator flies on: the flight is then lost
-    there, with the error as its reason, not completed."""
+    there, at t (the batch's error_time, the time its error names), with the error as
+    its reason, not completed."""
     outcome = sim.outcome
     if terminated and outcome.completed:
         from .result import Outcome  # result imports the simulator module
@@ -195,11 +197,13 @@ def _reset_perturbation(options, size):
 
 def _restart(sim, seed, rng, size, batch, i, obs):
     """A reset of environment i of `batch`: its simulator back to the start (perturbed
-    by `size` radians drawn from rng(), a generator asked for only then), the inputs the
-    scenario's, its observation into row i of obs."""
+    by `size` radians drawn from rng(), a generator asked for only then), the inputs and
+    the external forces the scenario's (forces set through sim.set_external_force in an
+    episode do not carry into the next), its observation into row i of obs."""
     sim.seed = seed
     sim._reset_drawing(rng() if size > 0.0 else None, size)
     sim.set_inputs(None)
+    sim.set_external_force(None, None)
     batch.observe(i, obs)
 
 
@@ -221,6 +225,14 @@ class _Closable:
         self._closed = True
         self._batch = None
 
+    def _not_closed(self, simulators):
+        """simulators, for a caller outside the environment's own calls (its sim, sims):
+        after close() they raise as the environment does. A call in progress when close()
+        comes goes on with them: they stay as long as the environment."""
+        if self._closed:
+            raise RuntimeError("the environment is closed")
+        return simulators
+
     # A copy would share the C++ simulators, stepping both at once, and they cannot be
     # pickled: say so, rather than copy silently or fail inside the bindings. Make another
     # environment from the same scenario(s) instead; its reset(seed) repeats this one's.
@@ -231,7 +243,7 @@ class _Closable:
     __copy__ = __deepcopy__ = __reduce_ex__ = __reduce__ = _not_copied
 
 
-class Env(_Closable):
+class Env(_Closable, EnvBase):
     """A gymnasium-conformant environment around a Simulator.
 
     reset(seed=None, options=None) -> (obs, info); step(action) -> (obs, reward,
@@ -278,17 +290,17 @@ class Env(_Closable):
                  action_bounds=None, render_mode=None, noise=_UNSET):
         _check_render_mode(render_mode)
         initial_perturbation = _renamed(initial_perturbation, noise, "Env", 0.0)
-        self.sim = Simulator(_overriding(scenario, max_compression), initial_perturbation)
+        self._simulator = Simulator(_overriding(scenario, max_compression), initial_perturbation)
         self.mode = mode
-        self.n = self.sim.n
-        task, self.observation_parts = _task(self.sim, mode, substeps, observation, reward,
+        self.n = self._simulator.n
+        task, self.observation_parts = _task(self._simulator, mode, substeps, observation, reward,
                                              bounds, max_compression)
         self.substeps = task["substeps"]
         self.reward_weights = {"e_y": task["weight_e_y"], "e_ydot": task["weight_e_ydot"],
                                "effort": task["weight_effort"]}
         self.bounds = (np.array(task["box_low"]), np.array(task["box_high"]))
         self.max_compression = task["max_compression"]
-        self._batch = _core.EnvBatch([self.sim._sim], [self.sim._compiled], task, 1)
+        self._batch = _core.EnvBatch([self._simulator._sim], [self._simulator._compiled], task, 1)
         size = self._batch.observation_size
         assert size == _observation_size(self.observation_parts, self.n)
         self.observation_shape = (size,)
@@ -304,6 +316,11 @@ class Env(_Closable):
         self._terminated = np.zeros(1, dtype=bool)
         self._truncated = np.zeros(1, dtype=bool)
         self._ended = None
+
+    @property
+    def sim(self):
+        """The environment's Simulator (RuntimeError after close())."""
+        return self._not_closed(self._simulator)
 
     @property
     def np_random(self):
@@ -327,7 +344,8 @@ class Env(_Closable):
 
     def _info(self, batch):
         t, steps, e_y = (v[0] for v in batch.clocks())
-        return {"t": float(t), "steps": int(steps), "seed": self.sim.seed, "e_y": float(e_y)}
+        return {"t": float(t), "steps": int(steps), "seed": self._simulator.seed,
+                "e_y": float(e_y)}
 
     # reset, step and render each claim the environment (and its simulator) for all of
     # their length: another thread's call meanwhile raises RuntimeError before it
@@ -335,11 +353,11 @@ class Env(_Closable):
     def reset(self, seed=None, options=None):
         batch = self._open()
         with batch.claim():
-            size = _reset_perturbation(options, self.sim.initial_perturbation)
+            size = _reset_perturbation(options, self._simulator.initial_perturbation)
             if seed is not None:
                 self._np_random = np.random.default_rng(seed)
                 self._np_random_seed = seed
-            _restart(self.sim, seed, lambda: self.np_random, size, batch, 0, self._obs)
+            _restart(self._simulator, seed, lambda: self.np_random, size, batch, 0, self._obs)
             self._ended = None
             info = self._info(batch)
             return self._obs[0].copy(), info
@@ -361,8 +379,9 @@ class Env(_Closable):
             if terminated or truncated:
                 # Also where the flight's end is not the episode's: with termination.stop
                 # false a loss is recorded and the flight goes on to the duration.
-                info["outcome"] = _episode_outcome(self.sim, terminated, info.get("error", ""),
-                                                   info["t"])
+                info["outcome"] = _episode_outcome(
+                    self._simulator, terminated, info.get("error", ""),
+                    batch.error_time(0) if terminated else info["t"])
             return self._obs[0].copy(), float(self._reward[0]), terminated, truncated, info
 
     def render(self):
@@ -374,7 +393,7 @@ class Env(_Closable):
                           "'rgb_array')", UserWarning, stacklevel=2)
             return None
         with batch.claim():
-            return simulator_snapshot(self.sim)
+            return simulator_snapshot(self._simulator)
 
     def __repr__(self):
         return f"<multilift.Env n={self.n}, mode={self.mode}, substeps={self.substeps}>"

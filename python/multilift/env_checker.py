@@ -11,6 +11,8 @@ import numbers
 
 import numpy as np
 
+from ._gymnasium import NEXT_STEP
+
 
 def _check_box(space, name):
     for attr in ("shape", "dtype", "low", "high", "seed", "sample", "contains"):
@@ -129,7 +131,8 @@ def check_vector_env(venv, steps=20):
     _check_box(venv.single_action_space, "single_action_space")
     assert venv.observation_space.shape == (N,) + venv.single_observation_space.shape
     assert venv.action_space.shape == (N,) + venv.single_action_space.shape
-    assert venv.metadata.get("autoreset_mode") == "next_step", "autoreset_mode must be next_step"
+    assert venv.metadata.get("autoreset_mode") in ("next_step", NEXT_STEP), \
+        "autoreset_mode must be next_step"
     _check_reset_signature(venv)
     obs, info = venv.reset(seed=5)
     _check_obs(obs, venv.observation_space, "reset")

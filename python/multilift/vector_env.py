@@ -22,6 +22,7 @@ from .env import (_action_box, _check_render_mode, _episode_outcome, _flat_actio
 from .scenario import as_scenario
 from .render import simulator_snapshot
 from .simulator import Simulator, _check_perturbation, _whole
+from ._gymnasium import NEXT_STEP, VectorEnvBase
 from .spaces import Box, batch_box
 
 
@@ -60,7 +61,7 @@ def _scenarios(scenarios_or_factory, num_envs):
     return [one] * num_envs
 
 
-class VectorEnv(_Closable):
+class VectorEnv(_Closable, VectorEnvBase):
     """num_envs environments (Env's options, the same for all), stepped together.
 
     reset(seed=None, options=None) -> (obs (N, D), info); step(actions (N, 4 n) or
@@ -74,7 +75,7 @@ class VectorEnv(_Closable):
     threads: the C++ threads (default: every core); results never depend on it.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "next_step"}
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": NEXT_STEP}
 
     def __init__(self, scenarios_or_factory, num_envs=None, *, mode="add", substeps=None,
                  initial_perturbation=0.0, observation=None, reward=None, bounds=None,
@@ -88,30 +89,31 @@ class VectorEnv(_Closable):
         size = _check_perturbation(initial_perturbation)
         scenarios = _scenarios(scenarios_or_factory, num_envs)
         _at_most(len(scenarios), "num_envs", MAX_ENVS, MAX_ENVS_WHY)
-        self.sims = [Simulator(_overriding(s, max_compression), size) for s in scenarios]
-        self.num_envs = len(self.sims)
-        self.n = self.sims[0].n
-        for i, sim in enumerate(self.sims):
+        self._simulators = [Simulator(_overriding(s, max_compression), size) for s in scenarios]
+        self.num_envs = len(self._simulators)
+        self.n = self._simulators[0].n
+        for i, sim in enumerate(self._simulators):
             if sim.n != self.n:
                 raise ValueError(f"every environment needs the same number of vehicles: "
                                  f"environment 0 has {self.n}, environment {i} has {sim.n}")
-        task, self.observation_parts = _task(self.sims[0], mode, substeps, observation, reward,
+        sims = self._simulators
+        task, self.observation_parts = _task(sims[0], mode, substeps, observation, reward,
                                              bounds, max_compression)
         self.mode, self.substeps = mode, task["substeps"]
         # One task serves every environment: what it takes from environment 0 must hold
         # for all of them.
-        y0 = self.sims[0].state["y"]
+        y0 = self._simulators[0].state["y"]
         if (bounds is None or isinstance(bounds, numbers.Real)) and any(
-                not np.array_equal(sim.state["y"], y0) for sim in self.sims):
+                not np.array_equal(sim.state["y"], y0) for sim in self._simulators):
             # a half-width is about the initial load position
             raise ValueError("bounds: the environments start at different load positions; "
                              "give bounds as (low, high)")
-        if substeps is None and any(sim.log_stride != self.sims[0].log_stride
-                                    for sim in self.sims):
+        if substeps is None and any(sim.log_stride != self._simulators[0].log_stride
+                                    for sim in self._simulators):
             raise ValueError("substeps: the environments log at different intervals "
                              "(log.every), which is the default; give substeps")
-        self._batch = _core.EnvBatch([s._sim for s in self.sims], [s._compiled for s in self.sims],
-                                     task, threads)
+        self._batch = _core.EnvBatch([s._sim for s in sims], [s._compiled for s in sims], task,
+                                     threads)
         self.threads = self._batch.threads
         D = self._batch.observation_size
         self.single_observation_space = Box(-np.inf, np.inf, shape=(D,), dtype=np.float64)
@@ -130,6 +132,11 @@ class VectorEnv(_Closable):
         self._np_random = None
         self._size = size
         self._closed = False
+
+    @property
+    def sims(self):
+        """The environments' Simulators (RuntimeError after close())."""
+        return self._not_closed(self._simulators)
 
     @property
     def np_random(self):
@@ -158,9 +165,10 @@ class VectorEnv(_Closable):
     def unwrapped(self):
         return self
 
-    def _reset_one(self, batch, i):
-        _restart(self.sims[i], self._seeds[i], lambda: self._rng(i), self._size, batch, i,
-                 self._obs)
+    def _reset_one(self, batch, i, size=None):
+        """Environment i's reset: its perturbation `size`, or the constructor's (autoreset)."""
+        _restart(self._simulators[i], self._seeds[i], lambda: self._rng(i),
+                 self._size if size is None else size, batch, i, self._obs)
 
     def _info(self, batch, terminated=None, ended=None):
         t, steps, e_y = batch.clocks()
@@ -178,8 +186,9 @@ class VectorEnv(_Closable):
             for i in np.nonzero(ended)[0]:
                 k = int(i)
                 ended_by = terminated is not None and bool(terminated[k])
-                outcomes[k] = _episode_outcome(self.sims[k], ended_by,
-                                               info["error"][k] if ended_by else "", t[k])
+                outcomes[k] = _episode_outcome(self._simulators[k], ended_by,
+                                               info["error"][k] if ended_by else "",
+                                               batch.error_time(k) if ended_by else t[k])
             info["outcome"], info["_outcome"] = outcomes, ended.copy()
         return info
 
@@ -188,7 +197,8 @@ class VectorEnv(_Closable):
     def reset(self, seed=None, options=None):
         batch = self._open()
         with batch.claim():
-            self._size = _reset_perturbation(options, self._size)
+            # The options are this reset's: autoresets go on with the constructor's.
+            size = _reset_perturbation(options, self._size)
             if seed is not None:
                 seeds = list(seed) if isinstance(seed, (list, tuple)) else [
                     operator.index(seed) + i for i in range(self.num_envs)]
@@ -199,7 +209,7 @@ class VectorEnv(_Closable):
                 self._rngs = [None if s is None else np.random.default_rng(s) for s in seeds]
                 self._np_random = np.random.default_rng(seeds[0] if np.ndim(seed) else seed)
             for i in range(self.num_envs):
-                self._reset_one(batch, i)
+                self._reset_one(batch, i, size)
             self._ended[:] = False
             return self._obs.copy(), self._info(batch)
 
@@ -227,7 +237,7 @@ class VectorEnv(_Closable):
         if self.render_mode is None:
             return None
         with batch.claim():
-            return tuple(simulator_snapshot(sim) for sim in self.sims)
+            return tuple(simulator_snapshot(sim) for sim in self._simulators)
 
     def __repr__(self):
         return (f"<multilift.VectorEnv num_envs={self.num_envs}, n={self.n}, mode={self.mode}, "

@@ -125,6 +125,11 @@ class PyEnvBatch {
     const EnvBatch::Claim use(*batch_, i);
     return batch_->error(i);
   }
+  double error_time(std::size_t i) const {
+    index(i);
+    const EnvBatch::Claim use(*batch_, i);
+    return batch_->error_time(i);
+  }
 
   // (t, steps, |e_y|) of every environment.
   py::tuple clocks() const {
@@ -167,6 +172,7 @@ void bind_env(py::module_& m) {
       .def("step", &PyEnvBatch::step, py::arg("actions"), py::arg("active"), py::arg("obs"),
            py::arg("reward"), py::arg("terminated"), py::arg("truncated"))
       .def("error", &PyEnvBatch::error, py::arg("i"))
+      .def("error_time", &PyEnvBatch::error_time, py::arg("i"))
       .def("clocks", &PyEnvBatch::clocks)
       .def("claim", &PyEnvBatch::claim, py::keep_alive<0, 1>());
 }

@@ -279,12 +279,14 @@ void EnvBatch::step_one(std::size_t i, const double* action, double* obs, double
     }
     if (!sim.step()) {
       e.error = sim.error();
+      e.error_t = sim.time();
       failed = true;
       break;
     }
     if (sim.status() == Status::ended) {  // lost or crashed: the scenario's termination
       const FlightOutcome f = sim.flight();
       e.error = std::string(flight_result_name(f.result)) + ": " + f.reason;
+      e.error_t = f.t;
       failed = true;
       break;
     }
@@ -295,6 +297,7 @@ void EnvBatch::step_one(std::size_t i, const double* action, double* obs, double
                   number_text(task_.max_compression) +
                   " N (max_compression), at t = " + number_text(sim.time_at(sim.steps() - 1)) +
                   " s";
+        e.error_t = sim.time_at(sim.steps() - 1);
         failed = true;
         break;
       }
@@ -315,10 +318,13 @@ void EnvBatch::step_one(std::size_t i, const double* action, double* obs, double
       if (outside(vehicle_position(sim.model(), x, k))) who = "vehicle " + std::to_string(k + 1);
     if (!who.empty()) {
       e.error = who + " left the box (bounds) at t = " + number_text(t) + " s";
+      e.error_t = t;
       failed = true;
     }
   }
-  double r = -task_.weight_e_y * e.e_y - task_.weight_effort * effort;
+  // A weight of 0 leaves its term out: 0 times an effort that overflowed is not a number.
+  double r = -task_.weight_e_y * e.e_y;
+  if (task_.weight_effort != 0.0) r -= task_.weight_effort * effort;
   if (task_.weight_e_ydot != 0.0) r -= task_.weight_e_ydot * e.e_ydot;
   *reward = std::isfinite(r) ? r : -std::numeric_limits<double>::infinity();
   *terminated = failed ? 1 : 0;

@@ -475,6 +475,133 @@ def test_the_flight_outcome_is_in_info_at_the_episodes_end():
     assert [o.reason for o in info["outcome"]] == list(info["error"])
 
 
+
+def test_gymnasiums_classes_are_the_bases_where_it_can_be_imported(tmp_path):
+    """gymnasium's env_checker and wrappers test isinstance(env, gymnasium.Env) and
+    compare metadata["autoreset_mode"] with its AutoresetMode: where gymnasium can be
+    imported, Env and VectorEnv derive from its classes and take its enum. A stand-in
+    package (gymnasium is not a Debian 12 package) with the three names, in a fresh
+    interpreter; without it (this one), the bases are object and the mode the string."""
+    package = tmp_path / "gymnasium"
+    (package / "vector").mkdir(parents=True)
+    (package / "__init__.py").write_text("class Env:\n    pass\n", encoding="utf-8")
+    (package / "vector" / "__init__.py").write_text(
+        "import enum\n"
+        "class AutoresetMode(enum.Enum):\n    NEXT_STEP = 'NextStep'\n"
+        "class VectorEnv:\n    pass\n", encoding="utf-8")
+    script = (
+        "import numpy as np, gymnasium, gymnasium.vector, multilift\n"
+        f"s = multilift.load_scenario({RELATIVE!r}, overrides=['duration=0.05'])\n"
+        "env, venv = multilift.Env(s), multilift.VectorEnv(s, 2)\n"
+        "assert isinstance(env, gymnasium.Env) and isinstance(venv, gymnasium.vector.VectorEnv)\n"
+        "assert venv.metadata['autoreset_mode'] is gymnasium.vector.AutoresetMode.NEXT_STEP\n"
+        "multilift.check_env(env); multilift.check_vector_env(venv)\n"
+        "print('ok')\n")
+    import subprocess
+    import sys
+    path = os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                       env={**os.environ, "PYTHONPATH": path}, cwd=REPO)
+    assert r.returncode == 0 and r.stdout == "ok\n", r.stderr
+    try:
+        import gymnasium  # noqa: F401
+    except ImportError:
+        assert multilift.Env.__mro__[-1] is object and len(multilift.Env.__mro__) == 3
+        assert multilift.VectorEnv.metadata["autoreset_mode"] == "next_step"
+
+
+def test_a_resets_options_are_that_resets_alone():
+    """reset(options=...) perturbs that reset only: the next reset, and every autoreset,
+    take the constructor's initial_perturbation, as an Env's do (before, a VectorEnv kept
+    the options' perturbation for every reset after)."""
+    s = short(RELATIVE, 0.05)
+    venv = multilift.VectorEnv(s, 2, substeps=10)
+    plain, _ = venv.reset(seed=3)
+    perturbed, _ = venv.reset(seed=3, options={"initial_perturbation": 0.2})
+    assert not np.array_equal(plain, perturbed)
+    again, _ = venv.reset(seed=3)
+    np.testing.assert_array_equal(again, plain)
+    env = multilift.Env(s, substeps=10)
+    env.reset(seed=3, options={"initial_perturbation": 0.2})
+    np.testing.assert_array_equal(env.reset(seed=3)[0], plain[0])
+    # An autoreset after a perturbed reset starts unperturbed too.
+    venv.reset(seed=3, options={"initial_perturbation": 0.2})
+    for _ in range(6):
+        obs, r, term, trunc, info = venv.step(np.zeros((2, 16)))
+    assert not (term.any() or trunc.any())  # the step after the end: the autoreset's
+    np.testing.assert_array_equal(obs[0, :3], plain[0, :3])
+
+
+def test_a_reset_clears_forces_set_in_an_episode():
+    """Forces set through env.sim.set_external_force act until changed, but not past a
+    reset: the next episode is the scenario's, bit for bit (before, the push carried
+    over and moved the load by up to 0.2 m)."""
+    s = short(RELATIVE, 0.2)
+
+    def episode(env, push):
+        env.reset(seed=0)
+        if push:
+            env.sim.set_external_force(load=[5.0, 0.0, 0.0])
+        return np.array([env.step(None)[0] for _ in range(10)])
+
+    env = multilift.Env(s, substeps=10)
+    fresh = episode(env, False)
+    pushed = episode(env, True)
+    assert np.abs(pushed - fresh).max() > 1e-3
+    np.testing.assert_array_equal(episode(env, False), fresh)
+    venv = multilift.VectorEnv(s, 2, substeps=10)
+    venv.reset(seed=0)
+    venv.sims[1].set_external_force(load=[5.0, 0.0, 0.0])
+    venv.step(np.zeros((2, 16)))
+    first, _ = venv.reset(seed=0)
+    rows = [venv.step(np.zeros((2, 16)))[0] for _ in range(10)]
+    np.testing.assert_array_equal(np.array(rows)[:, 1], np.array(rows)[:, 0])
+
+
+def test_a_zero_weight_leaves_its_term_out():
+    """With the effort's weight 0, an action whose square overflows gives the reward of the
+    load's error alone (before: 0 times inf, not a number, hence -inf)."""
+    env = multilift.Env(short(RELATIVE, 0.2), reward={"effort": 0.0})
+    env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(np.full(16, 1e200))
+    assert math.isfinite(info["e_y"]) and reward == -info["e_y"]
+
+
+def test_the_outcome_of_max_compression_is_at_the_time_its_error_names():
+    """The environment's max_compression names the start of the step whose tension broke
+    it; the episode's outcome is lost at that time, as the scenario's own criterion
+    reports it (before: at the step's end, one integrator step later)."""
+    s = short(os.path.join(REPO, "scenarios", "paper-inverted-pendulum-n1.yaml"), 2.0)
+    env = multilift.Env(s, max_compression=0.0)
+    env.reset()
+    while True:
+        obs, reward, terminated, truncated, info = env.step(None)
+        if terminated or truncated:
+            break
+    assert terminated and "at t = 0.098 s" in info["error"]
+    assert info["outcome"].result == "lost" and info["outcome"].t == pytest.approx(0.098)
+    s.termination = {"max_compression": 0.0}
+    own = multilift.Env(s)
+    own.reset()
+    while True:
+        obs, reward, terminated, truncated, own_info = own.step(None)
+        if terminated or truncated:
+            break
+    assert own_info["outcome"].t == info["outcome"].t
+
+
+def test_after_close_the_simulators_raise_too():
+    env = multilift.Env(short(RELATIVE, 0.1))
+    sim = env.sim
+    env.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        env.sim
+    venv = multilift.VectorEnv(short(RELATIVE, 0.1), 2)
+    venv.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        venv.sims
+    assert sim.n == 4  # a reference taken before stays the caller's own
+
 # ---- run_many --------------------------------------------------------------------------------
 def test_run_many_equals_run_bit_for_bit(tmp_path):
     scenarios = [short(RELATIVE, 0.2), short(INERTIAL, 0.2), short(CABLES, 0.2),

@@ -116,6 +116,10 @@ class EnvBatch {
   double load_error(std::size_t i) const { return envs_[i].e_y; }
   // Why environment i's last step terminated it ("" if it did not).
   const std::string& error(std::size_t i) const { return envs_[i].error; }
+  // When that happened, as error(i) says it: the start of the step whose tension broke
+  // max_compression, the end of the step that left the box, and the simulator's time
+  // where the simulator ended or failed the flight (its outcome's own time).
+  double error_time(std::size_t i) const { return envs_[i].error_t; }
 
  private:
   struct Env {
@@ -125,6 +129,7 @@ class EnvBatch {
     std::vector<double> f;
     std::vector<Vec3> M;
     std::string error;
+    double error_t = 0.0;            // error_time
     double e_y = 0.0, e_ydot = 0.0;  // |y - y_d|, |ẏ - ẏ_d| at the last observation
   };
   void step_one(std::size_t i, const double* action, double* obs, double* reward,
