@@ -16,7 +16,7 @@ writes into `out_dir` (default RUN_DIR/figures):
     moments.{png,svg}        |M_i| acting (and the commanded |M_ci| dashed, with rotors),
                              |Omega_i| against the 2000 deg/s warning bound (log scales)
     wind.{png,svg}           the air velocity at the load, only for runs with wind
-    cables.{png,svg}         for runs whose links are cables: |x_i - y| / l_i per link
+    cables.{png,svg}         for runs whose links are cables: |x_i - p_i| / l_i per link
                              (1 while taut, below 1 while slack)
     load_attitude.{png,svg}  for a load that is a rigid body: the angle of R_0 from its
                              initial value R_0(0), |Omega_0|, roll / pitch / yaw of R_0,

@@ -13,7 +13,7 @@ last rows always kept); the CSV keeps every row. What must not be lost by that, 
 intervals where a link is in compression, a thrust is negative or the rotors cut the
 command, is computed from every logged row and passed as [t_start, t_end] lists.
 
-Links that are cables add, per vehicle, the slack flag and the distance |x_i - y| of
+Links that are cables add, per vehicle, the slack flag and the distance |x_i - p_i| of
 each shown frame and the slack intervals of the link (from every row, as
 runio.slack_intervals); the key "cables" holds the links' counts and the events of
 summary.json "cables" (t, link, kind "slack" or "taut", impulse). The page draws a slack

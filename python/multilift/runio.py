@@ -17,9 +17,10 @@ module, which knows every channel and how the CSV writer names its columns; with
 compiled module such a folder raises RunError saying so.
 
 Links that are cables, which go slack, add per vehicle i after every other column
-`slack<i>` (1 while slack), `distance<i>` (|x_i - y|, l_i while taut) and `xdot<i>_x..z`
-(the vehicle's velocity), and summary.json a key "cables" with per link counts and the
-list of events (when a link goes slack, when it snaps taut and with what impulse).
+`slack<i>` (1 while slack), `distance<i>` (|x_i - p_i|, p_i the link's end on the
+load; l_i while taut) and `xdot<i>_x..z` (the vehicle's velocity), and summary.json a
+key "cables" with per link counts and the list of events (when a link goes slack, when
+it snaps taut and with what impulse).
 `slack_intervals` turns a slack column into time intervals; `Run.cable_links`,
 `Run.slack`, `Run.distance` and `Run.cable_events` read them.
 

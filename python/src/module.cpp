@@ -257,12 +257,12 @@ py::list channels_list(const LogSchema& schema) {
   return out;
 }
 
-// Every group a run's log can hold (the core, rotors, each link kind, the controllers, the
-// disturbances), as the README's column table lists them.
+// Every group a run's log can hold (the core, a rigid-body load's, rotors, each link kind,
+// the controllers, the disturbances), as the README's column table lists them.
 std::vector<ChannelGroup> every_group() {
   std::vector<ChannelGroup> all;
-  std::vector<std::vector<ChannelGroup>> lists = {LogSchema::core_groups(),
-                                                  LogSchema::rotor_groups({0})};
+  std::vector<std::vector<ChannelGroup>> lists = {
+      LogSchema::core_groups(), LogSchema::payload_groups(), LogSchema::rotor_groups({0})};
   for (const LinkKind& k : link_kinds()) lists.push_back(LogSchema::link_groups(k, {0}));
   lists.push_back(controller_channel_groups());
   for (const auto& groups : lists) all.insert(all.end(), groups.begin(), groups.end());

@@ -448,6 +448,7 @@ std::string log_columns_markdown() {
   std::ostringstream out;
   out << "| columns | Python | unit | meaning |\n|---|---|---|---|\n";
   channel_rows(out, LogSchema::core_groups(), "");
+  channel_rows(out, LogSchema::payload_groups(), " (`payload.type: rigid-body`)");
   channel_rows(out, LogSchema::rotor_groups({0}), " (vehicles with `rotors`)");
   for (const LinkKind& k : link_kinds())
     channel_rows(out, LogSchema::link_groups(k, {0}),

@@ -135,7 +135,10 @@ const std::vector<ChannelGroup>& LogSchema::core_groups() {
          "kinetic energy about the centre of mass"},
         {"power", "power", 1, 1, "W",
          "power of the inputs and external forces, Σ u_i·ẋ_i + M_i·Ω_i + …"}}},
-      {true, {{"x", "x", 3, 1, "m", "vehicle position x_i = y - l_i q_i"}}},
+      {true,
+       {{"x", "x", 3, 1, "m",
+         "vehicle position x_i = p_i - l_i q_i, p_i its link's end on the load (y for a point "
+         "load, y + R_0 ρ_i for a rigid body)"}}},
   };
   return groups;
 }

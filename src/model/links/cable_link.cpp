@@ -74,7 +74,7 @@ void check_cable_start(double distance, double distance_rate, double link_length
 
 std::vector<Channel> cable_channels() {
   return {{"slack", "slack", 1, 1, "", "1 while the cable is slack, 0 while taut"},
-          {"distance", "distance", 1, 1, "m", "|x_i - y|, l_i while taut"},
+          {"distance", "distance", 1, 1, "m", "|x_i - p_i| (p_i as for x), l_i while taut"},
           {"x_dot", "xdot", 3, 1, "m/s", "vehicle velocity ẋ_i, in both modes"}};
 }
 
