@@ -170,6 +170,43 @@ def test_the_references_made_from_the_lists_are_current(path, marker):
     assert part == out, f"{path} is out of date: run `{command}` and paste its output"
 
 
+def column_regex(pattern):
+    """A regular expression for a row of `schema --columns`: `x<i>_x..z`, `R0_11..33`,
+    `rotor<i>_1..4`, `t`."""
+    tokens = {"<i>": r"[1-9]\d*", "_x..z": "_[xyz]", "_11..33": "_[123][123]"}
+    out = ""
+    for part in re.split(r"(<i>|_x\.\.z|_11\.\.33|_1\.\.\d)", pattern):
+        if part in tokens:
+            out += tokens[part]
+        elif re.fullmatch(r"_1\.\.\d", part):
+            out += f"_[1-{part[-1]}]"
+        else:
+            out += re.escape(part)
+    return re.compile(out + "$")
+
+
+def test_every_column_of_every_shipped_scenario_is_in_the_contract(tmp_path):
+    """Each column a shipped scenario writes matches a row of `schema --columns` (the
+    README's table): before, a rigid-body load's R0_11..33 and W0_x..z were in none."""
+    rc, out, err = cli("schema", "--columns")
+    assert rc == 0, err
+    rows = [re.findall(r"`([^`]*)`", line)[0] for line in out.splitlines()[2:]]
+    patterns = [column_regex(r) for r in rows]
+    assert all(any(p.match(c) for p in patterns) for c in ("t", "x12_y", "R3_21", "rotor3_4"))
+    assert not any(p.match(c) for p in patterns for c in ("x0_y", "rotor3_5", "R3_41"))
+    missing = {}
+    for path in sorted(glob.glob(os.path.join(REPO, "scenarios", "*.yaml"))):
+        folder = tmp_path / os.path.basename(path)
+        rc, _, err = cli("run", path, "--set", "duration=0.01", "-o", str(folder), "--no-report")
+        assert rc in (0, 1, 4, 5), err
+        with open(folder / "trajectory.csv", encoding="utf-8") as f:
+            header = f.readline().strip().split(",")
+        unknown = [c for c in header if not any(p.match(c) for p in patterns)]
+        if unknown:
+            missing[os.path.basename(path)] = unknown
+    assert not missing, f"columns in no row of `schema --columns`: {missing}"
+
+
 @pytest.fixture(scope="module")
 def sweep_validator():
     rc, out, err = cli("schema", "--sweep")
