@@ -109,12 +109,7 @@ void integral_at(const ControllerConfig& c, const Vec3& e_y, const Vec3& e_ydot,
   F_d -= J.D_y.coefficient(k);  // (16.2') - Δ̄_y
   if constexpr (k < frame_order) {
     Vec3 r = I.h_y * (e_ydot + I.c_y * e_y);  // (17.1)
-    // (17.4) changes the rate only where order 0 finds Δ̄_y at its bound, never below
-    // half of it (bounded_rate), the case of a run whose estimate stays within bounds.
-    if (k == 0 ? !below_half(J.D_y.value(), J.limit) : J.D_y_bounded)
-      r = bounded_rate(k, J.D_y.value(), J.limit, r, J.D_y_bounded, J.D_y_unit);  // (17.4)
-    else if (k == 0)
-      J.D_y_bounded = false;
+    r = bounded_rate(k, J.D_y.value(), J.limit, r, J.D_y_bounded, J.D_y_unit);  // (17.4)
     // Coefficient 1 (k = 0) is the state's rate at t: 1.0 r is r to the bit.
     J.D_y.set_coefficient(k + 1, (1.0 / (k + 1)) * r);
   }

@@ -195,21 +195,23 @@ inline bool below_half(const Vec3& D0, double limit) {
   return D0.squaredNorm() < 0.25 * limit * limit;
 }
 
+// (17.4) at order 0, for an estimate D0 = D(t) not below half its bound: whether it is at
+// the bound with r pointing outward, and then the unit D0/|D0|. Out of line: a run that
+// keeps its estimates within bounds never gets here.
+[[gnu::noinline]] inline bool at_bound(const Vec3& D0, double limit, const Vec3& r, Vec3& unit) {
+  const double d = D0.norm();
+  const bool bounded = d >= limit && D0.dot(r) > 0.0;
+  if (bounded) unit = D0 / d;
+  return bounded;
+}
+
 // (17.4) Coefficient k of an estimate's rate r where the estimate D is bounded by
 // `limit`: at the bound with r pointing outward (decided at order 0, where D0 = D(t)),
 // the outward part along the unit D0/|D0| is removed, from every coefficient (the
 // projection frozen at t), so |D| stops growing.
 inline Vec3 bounded_rate(int k, const Vec3& D0, double limit, const Vec3& r, bool& bounded,
                          Vec3& unit) {
-  if (k == 0) {
-    if (below_half(D0, limit)) {
-      bounded = false;
-      return r;
-    }
-    const double d = D0.norm();
-    bounded = d >= limit && D0.dot(r) > 0.0;
-    if (bounded) unit = D0 / d;
-  }
+  if (k == 0) bounded = !below_half(D0, limit) && at_bound(D0, limit, r, unit);
   return bounded ? Vec3(r - unit.dot(r) * unit) : r;
 }
 
