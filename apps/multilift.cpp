@@ -225,10 +225,9 @@ int run_command(const std::string& path, const std::vector<std::string>& sets, s
   }
   const Scenario& s = p.scenario;
   Simulator& sim = *p.sim;
-  // What the scenario's settings warn of, said now and kept in summary.json's warnings
-  // with the run's own.
-  // Said now, and again in summary.json, where the run's warnings start with them.
-  const std::vector<std::string> early = scenario_warnings(s, sim.model());
+  // What the scenario's settings warn of, said now, and again in summary.json, where the
+  // run's warnings start with them.
+  const std::vector<std::string>& early = sim.early_warnings();
   for (const std::string& w : early) warning(w);
 
   if (cli::interrupted()) return exit_interrupted;  // before anything is written
@@ -379,7 +378,7 @@ int validate_command(const std::string& path, const std::vector<std::string>& se
   Prepared p;
   if (!prepare(path, sets, p, limits)) return exit_bad_input;
   // The run's own, before its first step (before, validate left out the log's rounding).
-  for (const std::string& w : scenario_warnings(p.scenario, p.sim->model())) warning(w);
+  for (const std::string& w : p.sim->early_warnings()) warning(w);
   // On stderr: stdout is the resolved scenario alone, JSON for other programs.
   std::cerr << "multilift: cost: " << cost_text(p.cost) << "\n";
   // The attitude gains each vehicle flies with, and where they come from: also on

@@ -206,9 +206,12 @@ class Simulator {
 
   // What the run did at every step so far (summary.json's peak_M1, ...).
   const RunDiagnostics& diagnostics() const { return diagnostics_; }
-  // The warnings of this run: its scenario's (scenario_warnings, known before its first
-  // step), then those of diagnostics().
+  // The warnings of this run: its scenario's (early_warnings()), then those of
+  // diagnostics().
   std::vector<std::string> warnings() const;
+  // Its scenario's warnings (scenario_warnings), known before its first step: what a
+  // command says before it runs, and the first of warnings().
+  const std::vector<std::string>& early_warnings() const { return scenario_warnings_; }
 
   // The tensions t_i [N] at the start of the last step taken, from its first
   // evaluation (what diagnostics() follows); empty before the first step.
