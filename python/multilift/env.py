@@ -397,3 +397,6 @@ class Env(_Closable, EnvBase):
 
     def __repr__(self):
         return f"<multilift.Env n={self.n}, mode={self.mode}, substeps={self.substeps}>"
+
+    # gymnasium's Env has a __str__ of its own, which would say only "<Env instance>".
+    __str__ = __repr__

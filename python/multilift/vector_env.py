@@ -89,27 +89,27 @@ class VectorEnv(_Closable, VectorEnvBase):
         size = _check_perturbation(initial_perturbation)
         scenarios = _scenarios(scenarios_or_factory, num_envs)
         _at_most(len(scenarios), "num_envs", MAX_ENVS, MAX_ENVS_WHY)
-        self._simulators = [Simulator(_overriding(s, max_compression), size) for s in scenarios]
-        self.num_envs = len(self._simulators)
-        self.n = self._simulators[0].n
-        for i, sim in enumerate(self._simulators):
+        sims = [Simulator(_overriding(s, max_compression), size) for s in scenarios]
+        self._simulators = sims
+        self.num_envs = len(sims)
+        self.n = sims[0].n
+        for i, sim in enumerate(sims):
             if sim.n != self.n:
                 raise ValueError(f"every environment needs the same number of vehicles: "
                                  f"environment 0 has {self.n}, environment {i} has {sim.n}")
-        sims = self._simulators
         task, self.observation_parts = _task(sims[0], mode, substeps, observation, reward,
                                              bounds, max_compression)
         self.mode, self.substeps = mode, task["substeps"]
         # One task serves every environment: what it takes from environment 0 must hold
         # for all of them.
-        y0 = self._simulators[0].state["y"]
+        y0 = sims[0].state["y"]
         if (bounds is None or isinstance(bounds, numbers.Real)) and any(
-                not np.array_equal(sim.state["y"], y0) for sim in self._simulators):
+                not np.array_equal(sim.state["y"], y0) for sim in sims):
             # a half-width is about the initial load position
             raise ValueError("bounds: the environments start at different load positions; "
                              "give bounds as (low, high)")
-        if substeps is None and any(sim.log_stride != self._simulators[0].log_stride
-                                    for sim in self._simulators):
+        if substeps is None and any(sim.log_stride != sims[0].log_stride
+                                    for sim in sims):
             raise ValueError("substeps: the environments log at different intervals "
                              "(log.every), which is the default; give substeps")
         self._batch = _core.EnvBatch([s._sim for s in sims], [s._compiled for s in sims], task,
@@ -242,3 +242,6 @@ class VectorEnv(_Closable, VectorEnvBase):
     def __repr__(self):
         return (f"<multilift.VectorEnv num_envs={self.num_envs}, n={self.n}, mode={self.mode}, "
                 f"threads={self.threads}>")
+
+    # As Env: str() is this repr(), whatever the gymnasium base defines.
+    __str__ = __repr__

@@ -481,10 +481,15 @@ def test_gymnasiums_classes_are_the_bases_where_it_can_be_imported(tmp_path):
     compare metadata["autoreset_mode"] with its AutoresetMode: where gymnasium can be
     imported, Env and VectorEnv derive from its classes and take its enum. A stand-in
     package (gymnasium is not a Debian 12 package) with the three names, in a fresh
-    interpreter; without it (this one), the bases are object and the mode the string."""
+    interpreter; without it (this one), the bases are object and the mode the string.
+    str() is the environment's own repr() either way (gymnasium.Env's __str__ says only
+    "<Env instance>")."""
     package = tmp_path / "gymnasium"
     (package / "vector").mkdir(parents=True)
-    (package / "__init__.py").write_text("class Env:\n    pass\n", encoding="utf-8")
+    # gymnasium.Env's own __str__, which would hide the environment's __repr__
+    (package / "__init__.py").write_text(
+        "class Env:\n    def __str__(self):\n        return f'<{type(self).__name__} instance>'\n",
+        encoding="utf-8")
     (package / "vector" / "__init__.py").write_text(
         "import enum\n"
         "class AutoresetMode(enum.Enum):\n    NEXT_STEP = 'NextStep'\n"
@@ -496,6 +501,7 @@ def test_gymnasiums_classes_are_the_bases_where_it_can_be_imported(tmp_path):
         "assert isinstance(env, gymnasium.Env) and isinstance(venv, gymnasium.vector.VectorEnv)\n"
         "assert venv.metadata['autoreset_mode'] is gymnasium.vector.AutoresetMode.NEXT_STEP\n"
         "multilift.check_env(env); multilift.check_vector_env(venv)\n"
+        "assert str(env) == repr(env) and str(venv) == repr(venv), (str(env), str(venv))\n"
         "print('ok')\n")
     import subprocess
     import sys
