@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -198,6 +199,30 @@ TEST(Termination, VehicleErrorAndCompressionAgainstTheirDefinitions) {
     EXPECT_EQ(o.result, FlightResult::lost) << c.set;
     EXPECT_EQ(o.t, expected) << c.set << ": " << o.reason;
   }
+}
+
+// Several vehicles beyond the bound at one step: the reason names the one farthest off.
+// paper-relative-n4 at its first step has vehicles 2, 3 and 4 beyond 0.5 m (about 0.58,
+// 1.07 and 0.52 m); before, the reason named vehicle 2, the first in index order.
+TEST(Termination, TheVehicleFarthestBeyondTheBoundIsNamed) {
+  Simulator sim(load_scenario_file(path("paper-relative-n4"),
+                                   {"duration=1", "termination={vehicle_error: 0.5}"}));
+  ASSERT_TRUE(sim.run());
+  const FlightOutcome o = sim.flight();
+  ASSERT_EQ(o.result, FlightResult::lost);
+  const Model& m = sim.model();
+  const Vec3 y_d = sim.reference().position(o.t);
+  std::size_t farthest = 0, beyond = 0;
+  double most = 0.0;
+  for (std::size_t i = 0; i < m.n(); ++i) {
+    const double e = std::abs((vehicle_position(m, sim.state(), i) - y_d).norm() - m.l(i));
+    beyond += e > 0.5;
+    if (e > most) most = e, farthest = i;
+  }
+  ASSERT_GE(beyond, 2u) << "the case needs two vehicles beyond the bound";
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "vehicle %zu %.6g m off", farthest + 1, most);
+  EXPECT_EQ(o.reason.rfind(expected, 0), 0u) << o.reason;
 }
 
 // A rigid body's vehicles hang from its attachment points: vehicle_error measures the

@@ -109,42 +109,61 @@ std::string TerminationCheck::check(double t, const State& x, const Reference& r
       return at("the load %.6g m from y_d (termination.load_error = %g m) at t = %.10g s", e,
                 spec_.load_error, t);
   }
-  for (std::size_t i = 0; i < m.n(); ++i) {
-    char who[96];
-    if (!std::isnan(spec_.vehicle_error)) {
-      // The sphere about where the link's end would be with the load at y_d: y_d itself
-      // for a point load, y_d + R_0 ρ_i for a rigid body (at its attitude now, so that
-      // with rigid links the distance stays at most |e_y|, as for the point).
-      const Vec3 centre = y_d + (attachment_position(m, x, i) - x.y());
-      const double e = std::abs((vehicle_position(m, x, i) - centre).norm() - m.l(i));
-      if (!(e <= spec_.vehicle_error)) {
-        std::snprintf(who, sizeof who, "vehicle %zu ", i + 1);
-        return who + at(m.rigid_body()
-                            ? "%.6g m off the sphere of radius l_i about y_d + R_0 rho_i "
-                              "(termination.vehicle_error = %g m) at t = %.10g s"
-                            : "%.6g m off the sphere of radius l_i about y_d "
-                              "(termination.vehicle_error = %g m) at t = %.10g s",
-                        e, spec_.vehicle_error, t);
-      }
+  // Each criterion over every vehicle or link at once, in the order of the keys: the
+  // reason names the one farthest beyond its bound (a NaN first), not the first in
+  // index order.
+  const auto worst = [&](auto&& beyond) {  // the index of the largest excess, if any
+    std::size_t worst_i = m.n();
+    double most = 0.0;
+    for (std::size_t i = 0; i < m.n(); ++i) {
+      const double b = beyond(i);
+      if (std::isnan(b)) return i;
+      if (b > most) most = b, worst_i = i;
     }
-    if (!std::isnan(spec_.max_compression) && i < tensions.size() &&
-        tensions[i] < -spec_.max_compression) {
+    return worst_i;
+  };
+  char who[96];
+  if (!std::isnan(spec_.vehicle_error)) {
+    // The sphere about where the link's end would be with the load at y_d: y_d itself
+    // for a point load, y_d + R_0 ρ_i for a rigid body (at its attitude now, so that
+    // with rigid links the distance stays at most |e_y|, as for the point).
+    const auto off = [&](std::size_t i) {
+      const Vec3 centre = y_d + (attachment_position(m, x, i) - x.y());
+      return std::abs((vehicle_position(m, x, i) - centre).norm() - m.l(i));
+    };
+    if (const std::size_t i = worst([&](std::size_t i) { return off(i) - spec_.vehicle_error; });
+        i < m.n()) {
+      std::snprintf(who, sizeof who, "vehicle %zu ", i + 1);
+      return who + at(m.rigid_body() ? "%.6g m off the sphere of radius l_i about y_d + R_0 rho_i "
+                                       "(termination.vehicle_error = %g m) at t = %.10g s"
+                                     : "%.6g m off the sphere of radius l_i about y_d "
+                                       "(termination.vehicle_error = %g m) at t = %.10g s",
+                      off(i), spec_.vehicle_error, t);
+    }
+  }
+  if (!std::isnan(spec_.max_compression))
+    if (const std::size_t i = worst([&](std::size_t i) {
+          // a NaN tension is no compression (the state's own checks stop such a run)
+          return i < tensions.size() && tensions[i] < -spec_.max_compression
+                     ? -tensions[i] - spec_.max_compression
+                     : 0.0;
+        });
+        i < m.n()) {
       std::snprintf(who, sizeof who, "link %zu ", i + 1);
       when = t_start;
       return who + at("in compression: tension %.4g N, below -%g N (termination.max_compression) "
                       "at t = %.10g s",
                       tensions[i], spec_.max_compression, t_start);
     }
-    if (!std::isnan(spec_.max_body_rate)) {
-      const double w = x.Omega(i).norm();
-      if (!(w <= spec_.max_body_rate)) {
-        std::snprintf(who, sizeof who, "vehicle %zu ", i + 1);
-        return who + at("at |Omega| = %.4g rad/s, above %g rad/s (termination.max_body_rate) at "
-                        "t = %.10g s",
-                        w, spec_.max_body_rate, t);
-      }
+  if (!std::isnan(spec_.max_body_rate))
+    if (const std::size_t i =
+            worst([&](std::size_t i) { return x.Omega(i).norm() - spec_.max_body_rate; });
+        i < m.n()) {
+      std::snprintf(who, sizeof who, "vehicle %zu ", i + 1);
+      return who + at("at |Omega| = %.4g rad/s, above %g rad/s (termination.max_body_rate) at "
+                      "t = %.10g s",
+                      x.Omega(i).norm(), spec_.max_body_rate, t);
     }
-  }
   return {};
 }
 
