@@ -302,8 +302,8 @@ CLAIMS = [
      lambda: [min(paper().figure(f"min_f{i}") for i in range(1, 5)),
               min(paper().figure(f"min_tension{i}") for i in range(1, 5)),
               paper().figure("peak_W3"), paper().figure("peak_M_command3")]),
-    ("README.md", "the paper's run on rotors of 6 N each with 0.03 s lag: lost (\\|e_y\\| = {} m "
-                  "at 10 s, saturated throughout)",
+    ("README.md", "the paper's run on rotors of 6 N each with 0.03 s lag: the load is not held "
+                  "(\\|e_y\\| = {} m at 10 s, saturated throughout;",
      lambda: [run("paper-relative-n4-rotors").figure("final_e_y")]),
     ("README.md", "attitude gains sized for the rotors: saturated for {} s, then converges "
                   "(\\|e_y\\| = {} m at 10 s)",
