@@ -44,7 +44,8 @@ _API = {
     "Model": "model", "dynamics": "model", "initial_state": "model", "controller": "model",
     "Controller": "model",
     "plot": "plotting",
-    "sweep": "sweep",
+    "sweep": "sweep", "SweepPlan": "_multilift", "SweepChanged": "_errors",
+    "SweepOutputError": "sweep", "SweepClusterError": "sweep",
 }
 
 # Every folder multilift/ on sys.path joins the package (the build tree holds the compiled

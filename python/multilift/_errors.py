@@ -1,4 +1,4 @@
-"""The two exceptions of the package, from the compiled module."""
+"""The exceptions of the package that come from the compiled module."""
 
 from . import _multilift as _core
 
@@ -9,3 +9,7 @@ CLI prints it; e.file, e.line (0 when unknown), e.key and e.message give the par
 SimulationError = _core.SimulationError
 """A step of a Simulator that could not be taken (a RuntimeError): a singularity of the
 control law or a state that stopped being finite; the message names the time."""
+
+SweepChanged = _core.SweepChanged
+"""A sweep's output folder holds the journal of another version of the sweep (a
+RuntimeError): multilift.sweep(..., restart=True) starts it again."""

@@ -147,7 +147,7 @@ def test_in_memory_equals_cli(files):
     one = multilift.sweep(files["small"], jobs=1)
     pandas.testing.assert_frame_equal(one, expected)
     calls = []
-    two = multilift.sweep(core.SweepPlan.load(files["small"]), jobs=2,
+    two = multilift.sweep(multilift.SweepPlan.load(files["small"]), jobs=2,
                           progress=lambda *a: calls.append(a))
     pandas.testing.assert_frame_equal(two, one)
     assert list(two.columns) == core.SweepPlan.load(files["small"]).columns
@@ -206,7 +206,9 @@ def test_output_equals_cli_and_resumes(files, tmp_path):
     # Another sweep into the same folder is refused.
     other = tmp_path / "other.yaml"
     other.write_text(SWEEP.replace("seed: 7", "seed: 8"))
-    with pytest.raises(core.SweepChanged) as e:
+    # The package's own name for it (before, only multilift._multilift had one).
+    assert multilift.SweepChanged is core.SweepChanged
+    with pytest.raises(multilift.SweepChanged) as e:
         multilift.sweep(str(other), output=out)
     # In this function's words: before, the remedy was the command's "--restart".
     assert "Call with restart=True" in str(e.value) and "--restart" not in str(e.value)
