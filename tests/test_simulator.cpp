@@ -13,6 +13,7 @@
 #include "multilift/io/scenario_yaml.hpp"
 #include "multilift/io/summary_json.hpp"
 #include "multilift/reference/reference_spec.hpp"
+#include "multilift/sim/diagnostics.hpp"
 #include "multilift/sim/simulator.hpp"
 #include "multilift/spec/typed_variant.hpp"
 #include "scenario_run.hpp"
@@ -441,6 +442,28 @@ TEST(RunWarnings, PeakBodyRatesIncludeTheLastState) {
     const double reached = sim.state().Omega(i).norm();
     EXPECT_GT(reached, 0.0);
     EXPECT_EQ(warned_figure(o, "peak_W" + std::to_string(i + 1)), reached) << i;
+  }
+}
+
+// A diverged run's body rate in the warning: before, "%.0f" wrote 1e45 rad/s as 48 digits
+// of degrees per second.
+TEST(RunWarnings, ADivergedBodyRateIsWrittenInFewDigits) {
+  Simulator sim(scenario("paper-relative-n4", {"duration=0.001"}));
+  RunDiagnostics d(sim.model().n());
+  State x = sim.state();
+  for (const double w : {300.0, 1e45}) {
+    x.Omega(0) = Vec3(w, 0.0, 0.0);
+    const std::size_t n = sim.model().n();
+    d.add(1e-3, x, std::vector<double>(n, 10.0), std::vector<double>(n, 0.0),
+          std::vector<double>(n, 1.0), std::vector<char>(n, 0), std::vector<double>(n, 0.0));
+    std::string said;
+    for (const std::string& line : d.warnings(sim.model(), {}))
+      if (line.rfind("vehicle 1: body rate up to", 0) == 0) said = line;
+    char deg[32];
+    std::snprintf(deg, sizeof deg, w < 1e6 ? "(%.0f deg/s)" : "(%.4g deg/s)",
+                  w * 180.0 / std::numbers::pi);
+    EXPECT_NE(said.find(deg), std::string::npos) << said;
+    EXPECT_LT(said.size(), 160u) << said;
   }
 }
 

@@ -91,10 +91,14 @@ std::vector<std::string> RunDiagnostics::warnings(const Model& model,
       out.emplace_back(buf);
     }
     if (v.peak_W > body_rate_warning) {
+      // Whole degrees, but not the 48 digits of a diverged run's 1e45 rad/s.
+      const double deg = v.peak_W * 180.0 / std::numbers::pi;
       std::snprintf(buf, sizeof buf,
-                    "vehicle %zu: body rate up to |Omega| = %.4g rad/s (%.0f deg/s), above the "
-                    "%.0f deg/s a flight controller's gyroscope measures",
-                    i + 1, v.peak_W, v.peak_W * 180.0 / std::numbers::pi, body_rate_warning_deg);
+                    deg < 1e9 ? "vehicle %zu: body rate up to |Omega| = %.4g rad/s (%.0f deg/s), "
+                                "above the %.0f deg/s a flight controller's gyroscope measures"
+                              : "vehicle %zu: body rate up to |Omega| = %.4g rad/s (%.4g deg/s), "
+                                "above the %.0f deg/s a flight controller's gyroscope measures",
+                    i + 1, v.peak_W, deg, body_rate_warning_deg);
       out.emplace_back(buf);
     }
     const Rotors* rotors = model.rotors(i);
