@@ -164,6 +164,11 @@ TEST(SweepPlan, AxesAndMetricsHaveTheirUnits) {
   EXPECT_EQ(mu.at("peak_e_q"), "");  // e_q has none
   EXPECT_EQ(scenario_key_unit("vehicles.*.rotors.thrust_max"), "N");
   EXPECT_EQ(scenario_key_unit("no.such.key"), "");
+  // An element of a vector key has the vector's unit (before: none, so sweep.json's axis
+  // environment.wind.mean.1 of controllers-under-wind had no unit).
+  EXPECT_EQ(scenario_key_unit("environment.wind.mean.1"), "m/s");
+  EXPECT_EQ(scenario_key_unit("payload.position.3"), "m");
+  EXPECT_EQ(scenario_key_unit("vehicles.2"), "");
 }
 
 TEST(SweepPlan, CasesAreTheGridTimesTheSamplesLastAxisFastest) {

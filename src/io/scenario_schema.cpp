@@ -417,7 +417,11 @@ std::string scenario_key_unit(const std::string& path) {
     key += (key.empty() ? "" : ".") + part;
     start = dot + 1;
   }
-  const auto it = units.find(key);
+  auto it = units.find(key);
+  // environment.wind.mean.1, an element of a vector key, has the vector's unit.
+  constexpr std::string_view element = ".<i>";
+  if (it == units.end() && key.ends_with(element))
+    it = units.find(key.substr(0, key.size() - element.size()));
   return it == units.end() ? std::string() : it->second;
 }
 
