@@ -373,6 +373,9 @@ def sweep(spec_or_path, jobs=None, client=None, output=None, restart=False,
     """
     core = _core()
     _pandas()  # before any case runs: the table is the result
+    if progress is not None and not callable(progress):
+        raise TypeError("multilift.sweep: progress must be callable as progress(done, total, "
+                        f"failed, elapsed), not {type(progress).__name__}")
     plan = plan_of(spec_or_path)
     output = None if output is None else os.fspath(output)
     if jobs is not None:

@@ -6,6 +6,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 #include "multilift/sim/worker_pool.hpp"
@@ -52,6 +54,9 @@ py::dict sweep_into(const SweepPlan& plan, const std::string& output, unsigned j
   SweepSummary s;
   std::exception_ptr error;
   bool interrupted = false;
+  // What `progress` raised: the sweep is stopped as by Ctrl-C and the error raised once
+  // the thread has ended (raised here, it would leave the thread running: terminate).
+  std::optional<py::error_already_set> progress_error;
   {
     py::gil_scoped_release release;
     std::thread t([&] {
@@ -77,10 +82,17 @@ py::dict sweep_into(const SweepPlan& plan, const std::string& output, unsigned j
         p = latest;
         fresh = false;
       }
-      if (!progress.is_none()) progress(p.done, p.total, p.failed, p.elapsed);
+      if (progress.is_none() || progress_error) continue;
+      try {
+        progress(p.done, p.total, p.failed, p.elapsed);
+      } catch (py::error_already_set& e) {
+        progress_error = std::move(e);
+        stop.store(true);
+      }
     }
     t.join();
   }
+  if (progress_error) throw *progress_error;
   if (error) std::rethrow_exception(error);
   if (interrupted) {
     PyErr_SetNone(PyExc_KeyboardInterrupt);

@@ -188,6 +188,31 @@ def test_jobs_is_a_number_of_threads_within_the_pools_limit(files, tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+def test_a_progress_that_raises_stops_the_sweep_and_raises(files, tmp_path):
+    """progress raising in a sweep with output: before, the error left the sweep's thread
+    running and the interpreter aborted (terminate, exit 134). Now the sweep stops as by
+    Ctrl-C, keeping its journal, and the error is raised; the same call without it
+    resumes to the CLI's table. In a fresh interpreter, so that an abort fails the test
+    instead of ending pytest. A progress that is not callable is refused up front."""
+    out = tmp_path / "out"
+    script = (
+        "import multilift, sys\n"
+        "def bad(*a):\n    raise ValueError('from progress')\n"
+        "try:\n"
+        f"    multilift.sweep({files['small']!r}, output={str(out)!r}, jobs=1, progress=bad)\n"
+        "except ValueError as e:\n    print('raised', e)\n")
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                       timeout=120, env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    assert r.returncode == 0 and r.stdout == "raised from progress\n", (r.returncode, r.stderr)
+    assert (out / "journal.csv").exists()
+    table = multilift.sweep(files["small"], output=out)
+    pandas.testing.assert_frame_equal(
+        table, pandas.read_csv(os.path.join(files["cli-small"], "cases.csv")))
+    with pytest.raises(TypeError, match="progress must be callable"):
+        multilift.sweep(files["small"], output=tmp_path / "other", progress=5)
+    assert not (tmp_path / "other").exists()
+
+
 def test_output_equals_cli_and_resumes(files, tmp_path):
     out = tmp_path / "out"
     table = multilift.sweep(files["small"], output=out, jobs=2, write_cases=True)
