@@ -259,3 +259,30 @@ TEST(Separation, RefusesWhatItCannotKeep) {
     EXPECT_EQ(e.key(), "allocation.separation") << e.what();
   }
 }
+
+// A separation no link direction can keep (n·d_i ≤ 1 for a unit d_i, (19.21)) is refused
+// when the law is made, naming the key. Before, 10 m failed at the first solve, and 1e200
+// overflowed the planes' rows, which the QP then dropped: the run flew as if without
+// separation. So are more than 32 vehicles with separation: n(n − 1) plane rows, which
+// at n = 200 took gigabytes to set up before the first step.
+TEST(Separation, RefusesASeparationNoLinkReachesAndTeamsBeyondTheDenseQp) {
+  auto reference = std::shared_ptr<const Reference>(paper_reference());
+  const auto refusal = [&](std::size_t n, double separation) {
+    ControllerConfig c = relative_config(n);
+    c.has_allocation = true;
+    c.allocation = bounded(separation);
+    try {
+      GeometricController law(paper_model(n), c, reference);
+    } catch (const SpecError& e) {
+      EXPECT_EQ(e.key(), "controller.allocation.separation") << e.what();
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refusal(4, 0.6), "");  // PointLoadVehiclesStayApart's
+  for (const double r : {10.0, 1e200})
+    EXPECT_NE(refusal(4, r).find(" m apart: on either side of the plane between them"),
+              std::string::npos)
+        << r;
+  EXPECT_NE(refusal(36, 0.01).find("with 36 vehicles that is 1260 rows"), std::string::npos);
+}

@@ -250,7 +250,8 @@ void AllocationConfig::describe(Archive& a) {
            max_angle, Bound::non_negative);
   a.number({.key = "separation",
             .doc = "r: the least distance between any two vehicles' desired positions, kept "
-                   "by a plane between each pair (19.21), (19.22); needs max_angle; 0: none",
+                   "by a plane between each pair (19.21), (19.22); needs max_angle; at most 32 "
+                   "vehicles; 0: none",
             .unit = "m"},
            separation, Bound::non_negative);
   a.number({.key = "smoothing",

@@ -2,6 +2,7 @@
 // jets (docs/model.md §19). See force_allocation.hpp.
 #include "force_allocation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -21,6 +22,9 @@ namespace {
 constexpr double slack_weight = 1e6;
 // The faces of the pyramid inscribed in the cone (19.5).
 constexpr int cone_faces = 8;
+
+// The most vehicles `separation` takes: n(n − 1) plane rows.
+constexpr std::size_t max_separated_vehicles = 32;
 
 // Per link: (19.2), the ceiling (19.3)–(19.4), the cone's faces (19.5); and the planes'.
 int inequality_count(std::size_t n, const AllocationConfig& config,
@@ -52,6 +56,16 @@ std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& a, const std
   std::vector<SeparationRow> rows;
   const double r = config.separation;
   if (!(r > 0.0)) return rows;
+  // Two rows per pair: the dense QP (docs/qp.md) is for teams of a few vehicles, and its
+  // workspaces grow with the square of the rows (n = 200 took gigabytes to set up).
+  if (p.size() > max_separated_vehicles)
+    throw SpecError("controller.allocation.separation",
+                    "keeps each pair of vehicles apart by a plane of its own, 2 rows per pair: "
+                    "with " +
+                        std::to_string(p.size()) + " vehicles that is " +
+                        std::to_string(p.size() * (p.size() - 1)) +
+                        " rows, beyond what the dense QP is for (at most " +
+                        std::to_string(max_separated_vehicles) + " vehicles with separation)");
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t j = i + 1; j < p.size(); ++j) {
       // Vehicle i at a_i + l_i d_i, d_i = μ̄_i/|μ̄_i|; the plane through m = (p_i + p_j)/2:
@@ -59,9 +73,20 @@ std::vector<SeparationRow> separation_rows(const std::vector<Vec3>& a, const std
       // other side with −n.
       const Vec3 n = horizontal_unit(p[i] - p[j]);
       const Vec3 m = 0.5 * (p[i] + p[j]);
-      rows.push_back(plane_row(static_cast<int>(i), n, (0.5 * r - n.dot(a[i] - m)) / l[i], config));
-      rows.push_back(
-          plane_row(static_cast<int>(j), -n, (0.5 * r + n.dot(a[j] - m)) / l[j], config));
+      const double beta_i = (0.5 * r - n.dot(a[i] - m)) / l[i];
+      const double beta_j = (0.5 * r + n.dot(a[j] - m)) / l[j];
+      // n·d ≤ 1 for a unit d: beyond it no link direction keeps the pair r apart (and a
+      // β of 1e200 overflowed the rows, which the QP then dropped without a word).
+      if (!(beta_i <= 1.0 && beta_j <= 1.0))
+        throw SpecError(
+            "controller.allocation.separation",
+            "vehicles " + std::to_string(i + 1) + " and " + std::to_string(j + 1) + " cannot be " +
+                number_text(r) +
+                " m apart: on either side of the plane between them their links reach at most " +
+                number_text(2.0 * std::min(l[i] + n.dot(a[i] - m), l[j] - n.dot(a[j] - m))) +
+                " m (docs/model.md (19.21))");
+      rows.push_back(plane_row(static_cast<int>(i), n, beta_i, config));
+      rows.push_back(plane_row(static_cast<int>(j), -n, beta_j, config));
     }
   return rows;
 }
