@@ -141,6 +141,14 @@ inline std::vector<RejectCase> reject_cases() {
        "controller.disturbance_observer",
        17,
        "vehicle 2 hangs on an elastic cable"},
+      // An inverted vehicle's link pushes (Remark 2); a cable cannot.
+      {"InvertedOnACable",
+       relative_v2("    link: {type: cable}\n", "  inverted: [false, true]\n"),
+       {},
+       "controller.inverted",
+       17,
+       "vehicle 2 is inverted (below the load, its link in compression, Remark 2) but hangs "
+       "on a cable link"},
       {"AutoAttitudeGainsWithoutRotors",
        with_controller(relative2 +
                        "  gains: {attitude: {natural_frequency: auto, damping: 0.7}}\n"),

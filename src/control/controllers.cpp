@@ -179,7 +179,7 @@ void GeometricSpec::describe_attitude(Archive& a, const SpecContext& c) {
   ControllerConfig& g = config;
   a.booleans({.key = "inverted",
               .doc = "per vehicle: below the load, q_id -> -q_id (Remark 2); the "
-                     "link then carries compression",
+                     "link then carries compression, so it must be rigid (not a cable)",
               .default_doc = "all false"},
              g.inverted, per_vehicle(c.vehicles, "true or false (vehicle below the load)"));
   a.vectors({.key = "b1",

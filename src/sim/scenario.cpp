@@ -417,6 +417,20 @@ void Scenario::describe(Archive& a) {
                             "would read as a disturbance (docs/model.md §18): rigid links or "
                             "cables only");
   });
+  // An inverted vehicle (Remark 2) is below the load, held there by its link pushing:
+  // a cable cannot push, so it would fall (before, such a run diverged without a word).
+  a.check([&] {
+    const ControllerConfig* g = geometric_config(controller);
+    if (!g) return;
+    for (std::size_t i = 0; i < vehicles.size() && i < g->inverted.size(); ++i)
+      if (g->inverted[i] && vehicles[i].has_link && vehicles[i].link.parameters.type != "rigid")
+        throw SpecError("controller.inverted",
+                        "vehicle " + std::to_string(i + 1) +
+                            " is inverted (below the load, its "
+                            "link in compression, Remark 2) but hangs on a " +
+                            vehicles[i].link.parameters.type +
+                            " link, which cannot push: give it link.type: rigid");
+  });
   // vehicles[i].gains reach the controller, which sizes each vehicle's attitude gains;
   // `auto` needs the vehicle's rotors.
   a.check([&] {
