@@ -45,18 +45,19 @@ def _parser():
 
 def _run(args, multilift):
     s = multilift.load_scenario(args.scenario, args.set)
+    # The folder is made by the run, once the scenario and its cost have passed (as the
+    # command line's): a refused run leaves none, and a folder that cannot be made is
+    # said in the command line's words.
     out_dir = args.output or os.path.join("results", s.name)
-    try:
-        os.makedirs(out_dir, exist_ok=True)
-    except OSError as exc:
-        _say("error", f"cannot prepare the output folder {out_dir}: {exc.strerror}")
-        return EXIT_OUTPUT
     try:
         result = multilift.run(s, out_dir)
     except KeyboardInterrupt:
         _say("error", "interrupted: the rows so far and summary.json are kept")
         print(out_dir)
         return EXIT_INTERRUPTED
+    except MemoryError as exc:  # refused before anything was written: too many rows to keep
+        _say("error", str(exc))
+        return EXIT_USAGE
     except (OSError, RuntimeError) as exc:
         _say("error", str(exc))
         return EXIT_OUTPUT

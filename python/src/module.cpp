@@ -19,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include <unistd.h>
+
 #include "claim.hpp"
 #include "multilift/control/controllers.hpp"
 #include "multilift/control/geometric_controller.hpp"
@@ -432,11 +434,30 @@ struct PreparedRun {
   std::string summary;
 };
 
+// A Result holds every row in memory, which the command line, writing them to
+// trajectory.csv as they come, does not: rows beyond the machine's memory are refused
+// before anything is written (before, std::bad_alloc came out as a bare MemoryError).
+void refuse_beyond_memory(const Scenario& s, std::size_t rows, std::size_t width) {
+  const double bytes = double(rows) * double(width) * sizeof(double);
+  const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+  if (!(memory > 0.0) || bytes <= memory) return;
+  const std::string text =
+      s.source + ": the run's Result holds its " + number_text(double(rows)) + " rows of " +
+      std::to_string(width) + " values in memory, " + number_text(bytes / 1e9) +
+      " GB, beyond this machine's " + number_text(std::round(memory / 1e8) / 10.0) +
+      " GB: log less often (log.every), shorten the duration, or run it with the command "
+      "line (`multilift run`), which writes the rows to trajectory.csv as they come";
+  PyErr_SetString(PyExc_MemoryError, text.c_str());
+  throw py::error_already_set();
+}
+
 PreparedRun prepare_run(const Scenario& s, const std::optional<std::string>& out_dir,
                         std::shared_ptr<const Reference> reference = nullptr) {
   PreparedRun r;
   r.scenario = &s;
   r.sim = make_simulator(s, std::move(reference));
+  const std::size_t rows = r.sim->scenario_steps() / r.sim->clock().log_stride + 2;
+  refuse_beyond_memory(s, rows, r.sim->schema().width());
   if (out_dir) {
     std::error_code ec;
     std::filesystem::create_directories(*out_dir, ec);
@@ -451,8 +472,7 @@ PreparedRun prepare_run(const Scenario& s, const std::optional<std::string>& out
         (std::filesystem::path(*out_dir) / "trajectory.csv").string(), r.sim->schema());
     r.summary_path = (std::filesystem::path(*out_dir) / "summary.json").string();
   }
-  r.sink = std::make_unique<Collect>(
-      r.sim->schema(), r.sim->scenario_steps() / r.sim->clock().log_stride + 2, r.csv.get());
+  r.sink = std::make_unique<Collect>(r.sim->schema(), rows, r.csv.get());
   return r;
 }
 

@@ -614,3 +614,21 @@ def test_none_switches_a_section_off_as_set_null_does():
     assert off.to_dict().get("environment") is None
     with pytest.raises(multilift.ScenarioError, match="missing required key 'payload'"):
         multilift.load_scenario(path, ["payload=null"])
+
+
+def test_a_run_whose_rows_would_not_fit_in_memory_is_refused_before_writing(tmp_path):
+    """A Result keeps every row in memory: duration 1e7 s logs 1e9 rows of 39 values
+    (312 GB). Before, the reservation failed as a bare 'MemoryError: std::bad_alloc'; now
+    the error says what and why, nothing is written, and `python3 -m multilift run` exits
+    2 with it (bad input, as the command line's cost limit refuses the same run)."""
+    from conftest import PYTHON, python_env
+    free_fall = os.path.join(REPO, "scenarios", "free-fall-check.yaml")
+    s = multilift.load_scenario(free_fall, ["duration=1e7"])
+    with pytest.raises(MemoryError, match=r"1e\+09 rows of 39 values in memory.*log less often"):
+        multilift.run(s, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+    py = subprocess.run([PYTHON, "-m", "multilift", "run", free_fall, "-o", tmp_path / "py",
+                         "--no-report", "--set", "duration=1e7"], capture_output=True,
+                        text=True, env=python_env())
+    assert py.returncode == 2 and "log less often" in py.stderr, py.stderr
+    assert not (tmp_path / "py").exists()
