@@ -363,6 +363,8 @@ def _snapshot(run, k, out_dir, title):
             lo, hi = lo2, hi2
             centre = 0.5 * (lo + hi)
     half = max(0.5 * float(np.max(hi - lo)) * 1.08, 0.25)
+    # A diverged run's formation 1e45 m out: centre ± half must still be two numbers.
+    half = max(half, 1e-12 * float(np.max(np.abs(centre))))
 
     def inside(p):
         p = np.array(p, dtype=float, copy=True)
@@ -849,7 +851,12 @@ def make_figures(run_dir, out_dir=None, at=None):
     if end is not None:
         title = f"{title} [{end[0]}]"
     elif run.status not in ("ok", "unknown"):
-        title = f"{title} [{run.status}]"
+        # A failed run's status is its error message, for which no title has room (it
+        # is in summary.json and on the replay page): the title says when.
+        t_final = run.summary.get("t_final")
+        when = f" at t = {t_final:.4g} s" if isinstance(t_final, (int, float)) else ""
+        word = "interrupted" if run.status.startswith("interrupted") else "failed"
+        title = f"{title} [{word}{when}]"
     cables = _cable_marks(run)
     paths = []
     with matplotlib.rc_context(STYLE):

@@ -574,3 +574,33 @@ def test_a_snapshot_time_outside_the_run_is_warned_of(cli_run, tmp_path, templat
     r = subprocess.run([CLI, "plot", str(folder), "--at", "1"], capture_output=True, text=True,
                        env={**os.environ, "MULTILIFT_REPLAY_TEMPLATE": template})
     assert r.returncode == 0 and "warning" not in r.stderr, r.stderr
+
+
+def test_a_diverged_failed_run_draws_without_warnings_and_a_short_title(tmp_path):
+    """A run that failed far out (its load and vehicles 1e45 m away): before, the
+    snapshot's view box centre ± half rounded to one number (matplotlib warned of
+    identical limits on stderr), and the title carried the whole error message, cut off
+    at both ends of the figure. The title now says when the run failed; the message
+    stays in summary.json and on the replay page."""
+    import warnings
+    from multilift.figures import make_figures
+
+    def far(cols):
+        for name in list(cols):
+            if name[:1] in ("y", "x") and name[-2:] in ("_x", "_y", "_z"):
+                cols[name] = cols[name] + 1e45
+    folder = write_synthetic_run(str(tmp_path / "far"), edit=far)
+    path = os.path.join(folder, "summary.json")
+    with open(path) as fh:
+        summary = json.load(fh)
+    summary["status"] = ("the control law overflowed (non-finite feedforward terms): the "
+                         "closed loop is diverging at t = 3 s")
+    with open(path, "w") as fh:
+        json.dump(summary, fh)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        written = make_figures(folder)
+    svg = open(os.path.join(folder, "figures", "snapshot.svg"), encoding="utf-8").read()
+    assert "synthetic [failed at t = 3 s]: snapshot" in svg
+    assert "overflowed" not in svg
+    assert len(written) == 2 * len(runio.FIGURE_FILES)
