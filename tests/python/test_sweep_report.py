@@ -584,8 +584,10 @@ def test_a_categorical_grid_axis_from_the_command_line(tmp_path):
     with open(out / "cases.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     section = by_value_section(page_of(str(out)))
-    for column in ("environment.wind.mean.1", "controller.integral"):
-        assert f"<h3>{column}</h3>" in section
+    # The wind's element has the vector key's unit (before, it had none).
+    for column, heading in (("environment.wind.mean.1", "environment.wind.mean.1 [m/s]"),
+                            ("controller.integral", "controller.integral")):
+        assert f"<h3>{heading}</h3>" in section
         for value in dict.fromkeys(r[column] for r in rows):
             here = [r for r in rows if r[column] == value]
             ok = sum(r["status"] == "ok" for r in here)
