@@ -1008,6 +1008,26 @@ inline std::vector<RejectCase> reject_cases() {
        "reference.yaw",
        18,
        "needs one yaw per point: 3 points, found 2 yaws"},
+      // Times a rounding apart put y_d at 4e76 m, and the run failed at t = 0 blaming b1.
+      {"WaypointLegAfterARounding",
+       base_scenario + "reference:\n"
+                       "  type: waypoints\n"
+                       "  points: [[0, 0, 0], [1, 0, 0], [2, 0, 0]]\n"
+                       "  times: [0, 1, 1.0000000000000002]\n",
+       {},
+       "reference.times",
+       17,
+       "entry 3 is only 2.22045e-16 s after entry 2: each leg needs at least 1e-9"},
+      // A spline whose system is singular: before, the message named no key or line.
+      {"WaypointSplineSingular",
+       base_scenario + "reference:\n"
+                       "  type: waypoints\n"
+                       "  points: [[0, 0, 0], [1, 0, 0]]\n"
+                       "  times: [0, 1e-300]\n",
+       {},
+       "reference.times",
+       17,
+       "the spline's system is singular"},
       {"WaypointYawWithAHeading",
        base_scenario + "reference:\n"
                        "  type: waypoints\n"

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 
 #include "multilift/reference/reference_spec.hpp"
@@ -84,6 +85,15 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
           throw SpecError("times", "must increase: entry " + std::to_string(i + 1) + " (" +
                                        number_text(times[i]) + ") is not after entry " +
                                        std::to_string(i) + " (" + number_text(times[i - 1]) + ")");
+      // A leg's spline coefficients grow as a power of 1/(its time) up to the degree (7 or
+      // 13): [0, 1, 1 + 2.2e-16] put y_d at 4e76 m. Far below any leg a vehicle can fly.
+      for (std::size_t i = 1; i < times.size(); ++i)
+        if (times[i] - times[i - 1] < 1e-9 * times.back())
+          throw SpecError("times", "entry " + std::to_string(i + 1) + " is only " +
+                                       number_text(times[i] - times[i - 1]) + " s after entry " +
+                                       std::to_string(i) +
+                                       ": each leg needs at least 1e-9 of the " +
+                                       number_text(times.back()) + " s the points span");
     } else {
       for (std::size_t i = 1; i < points.size(); ++i)
         if ((points[i] - points[i - 1]).norm() == 0.0)
@@ -116,6 +126,13 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
         throw SpecError("yaw", "cannot be combined with attitude: {type: heading}, which sets "
                                "psi(t) = yaw_rate t itself; give the yaws with attitude: "
                                "{type: fixed, R} (or no attitude), or drop yaw");
+    }
+    // The spline itself, at its key's line: one that cannot be computed (a singular
+    // system) was found only when the run was built, and said without a key.
+    try {
+      (void)WaypointReference(minimize, points, knot_times(), velocities);
+    } catch (const std::invalid_argument& e) {
+      throw SpecError(times.empty() ? "points" : "times", e.what());
     }
   });
 }
