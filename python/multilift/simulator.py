@@ -241,6 +241,8 @@ class Simulator:
 
     def reference(self, t=None):
         """y_d(t) (3,), at the current time by default."""
+        if t is not None and not math.isfinite(float(t)):
+            raise ValueError(f"reference: t must be a finite time [s], got {t!r}")
         with self._sim.claim():
             return self._sim.reference(self.time if t is None else float(t))
 

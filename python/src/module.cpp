@@ -75,8 +75,23 @@ Array as_array(py::handle h, const std::vector<py::ssize_t>& shape, const std::s
   return a;
 }
 
+// as_array for a state, inputs or forces: a NaN or an infinity in them would come back
+// as NaN derivatives and energies (or a failed step) rather than as an error.
+Array as_finite_array(py::handle h, const std::vector<py::ssize_t>& shape,
+                      const std::string& what) {
+  Array a = as_array(h, shape, what);
+  for (py::ssize_t k = 0; k < a.size(); ++k)
+    if (const double v = a.data()[k]; !std::isfinite(v))
+      throw py::value_error(what + ": every entry must be finite, found " +
+                            (std::isnan(v) ? std::string("NaN")
+                             : v > 0       ? "inf"
+                                           : "-inf") +
+                            " at index " + std::to_string(k) + " (in row-major order)");
+  return a;
+}
+
 Vec3 vec3(py::handle h, const std::string& what) {
-  const Array a = as_array(h, {3}, what);
+  const Array a = as_finite_array(h, {3}, what);
   return Vec3(a.at(0), a.at(1), a.at(2));
 }
 
@@ -172,7 +187,7 @@ void update_state(State& x, const py::dict& d) {
     for (const Part& p : b.parts) {
       if (!d.contains(p.name)) continue;
       const Array a =
-          as_array(d[py::str(p.name)], part_shape(b, p, b.count), "state['" + p.name + "']");
+          as_finite_array(d[py::str(p.name)], part_shape(b, p, b.count), "state['" + p.name + "']");
       const double* in = a.data();
       for (std::size_t e = 0; e < (b.per_vehicle ? b.count : 1); ++e) {
         double* out = x.data() + b.x + e * stride + p.offset;
@@ -218,12 +233,12 @@ std::pair<Inputs, ExternalForces> inputs_from(const py::dict& d, std::size_t n_)
   ExternalForces F(n_);
   if (d.contains("F_ext_load")) F.load = vec3(d["F_ext_load"], "inputs['F_ext_load']");
   if (d.contains("f")) {
-    const Array a = as_array(d["f"], {n}, "inputs['f']");
+    const Array a = as_finite_array(d["f"], {n}, "inputs['f']");
     for (py::ssize_t i = 0; i < n; ++i) u.vehicles[i].f = a.at(i);
   }
   const auto per_vehicle = [&](const char* key, auto set) {
     if (!d.contains(key) || d[key].is_none()) return;
-    const Array a = as_array(d[key], {n, 3}, std::string("inputs['") + key + "']");
+    const Array a = as_finite_array(d[key], {n, 3}, std::string("inputs['") + key + "']");
     for (py::ssize_t i = 0; i < n; ++i) set(i, Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2)));
   };
   per_vehicle("M", [&](py::ssize_t i, const Vec3& m) { u.vehicles[i].M = m; });
@@ -806,7 +821,7 @@ class PySimulator {
     const Vec3 F_load = load.is_none() ? Vec3(Vec3::Zero()) : vec3(load, "load");
     std::vector<Vec3> F(n, Vec3::Zero());
     if (!vehicles.is_none()) {
-      const Array a = as_array(vehicles, {static_cast<py::ssize_t>(n), 3}, "vehicles");
+      const Array a = as_finite_array(vehicles, {static_cast<py::ssize_t>(n), 3}, "vehicles");
       for (std::size_t i = 0; i < n; ++i) F[i] = Vec3(a.at(i, 0), a.at(i, 1), a.at(i, 2));
     }
     if (load.is_none() && vehicles.is_none())

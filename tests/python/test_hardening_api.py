@@ -504,22 +504,27 @@ def test_a_non_finite_action_is_named_not_run():
 
 
 def test_a_state_that_is_not_finite_is_named_so_and_never_minus_nan():
-    # A NaN velocity: F_d of (16) is NaN, which is no zero force (as it was once reported).
+    # A NaN velocity, or a link of -NaN, is refused where it is set, naming the part and
+    # the entry (before, it was taken, and the step failed: F_d of (16) NaN, or the
+    # singularity test of (21) printing its measure). Never "-nan".
     sim = multilift.Simulator(PAPER)
     x = sim.state
     x["y_dot"] = np.array([math.nan, 0.0, 0.0])
-    sim.state = x
-    with pytest.raises(multilift.SimulationError, match="not finite") as info:
-        sim.step(1)
-    assert "F_d = 0" not in str(info.value)
-    # A NaN link in the inertial mode: the singularity test of (21) prints its measure.
+    with pytest.raises(ValueError, match=r"state\['y_dot'\]: every entry must be finite, "
+                                         r"found NaN at index 0"):
+        sim.state = x
     sim = multilift.Simulator(os.path.join(ROOT, "scenarios", "paper-inertial-n4.yaml"))
     x = sim.state
     x["q"][0] = [-math.nan, 0.0, 1.0]
-    sim.state = x
-    with pytest.raises(multilift.SimulationError) as info:
-        sim.step(1)
-    assert "-nan" not in str(info.value)
+    with pytest.raises(ValueError) as info:
+        sim.state = x
+    assert "-nan" not in str(info.value) and "state['q']" in str(info.value)
+    # The one-piece functions take states and inputs the same way.
+    s = multilift.load_scenario(PAPER)
+    with pytest.raises(ValueError, match=r"inputs\['f'\]: every entry must be finite"):
+        multilift.dynamics(s, {}, {"f": [math.nan] * 4})
+    with pytest.raises(ValueError, match=r"reference: t must be a finite time"):
+        multilift.Simulator(PAPER).reference(math.inf)
 
 
 def test_an_alias_bomb_is_refused_by_parse_scenario_within_a_second():
