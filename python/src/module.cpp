@@ -676,10 +676,13 @@ class Controller {
   std::string type() const { return type_name_of(s_.controller); }
   std::size_t n() const { return model_->n(); }
 
+  // The state as the law in a run sees it: a slack cable's (q_i, ω_i) from r_i and its
+  // rate (link_view, docs/model.md §13), not the last held ω_i that the state keeps.
   State state_of(const py::dict& d) const {
     State x = initial_state(s_);
     update_state(x, d);
-    return x;
+    State view;
+    return State(link_view(*model_, x, view));
   }
 
   // (f (n,), M (n, 3)); a singularity -> SimulationError.

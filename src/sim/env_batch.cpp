@@ -108,6 +108,7 @@ EnvBatch::EnvBatch(std::vector<std::shared_ptr<Simulator>> sims,
           "); environment " + std::to_string(i) + " has " + std::to_string(e.sim->model().n()));
     e.f.assign(n_, 0.0);
     e.M.assign(n_, Vec3::Zero());
+    e.view = e.sim->state();
     for (ObsPart p : task_.observation)
       if ((p == ObsPart::R0 || p == ObsPart::Omega0) && !e.sim->model().rigid_body())
         throw std::invalid_argument(std::string("observation: ") + observation_part_name(p) +
@@ -147,7 +148,10 @@ bool EnvBatch::observe(std::size_t i, double* obs) {
   const Claim use(*this, i);
   Env& e = envs_[i];
   const Simulator& sim = *e.sim;
-  const State& x = sim.state();
+  // A slack cable's (q_i, ω_i) as the law and the log take them, from y − x_i and its
+  // rate (docs/model.md §13): the state holds the last held ω_i, 0 (before, the
+  // observation showed that, and the errors made from it).
+  const State& x = link_view(sim.model(), sim.state(), e.view);
   const double t = sim.time();
   bool ok = true;
   if (e.law) {

@@ -633,3 +633,28 @@ def test_run_many_equals_run_bit_for_bit(tmp_path):
     for bad in (2.7, True):
         with pytest.raises(TypeError, match="a number of threads"):
             multilift.run_many([RELATIVE], jobs=bad)
+
+
+def test_a_slack_cables_observation_is_the_laws_view_of_it():
+    """While a cable is slack the state keeps its link's last held ω_i (0), and the law,
+    the log and its channels take (q_i, ω_i) from y − x_i and its rate (docs/model.md
+    §13). The observation and multilift.controller(s).details took the state's: ω 0 and
+    errors made from it (|e_omega| 0.58 where the log says 0.84). Now each observed row
+    equals the log's row of its instant, slack or taut, bit for bit."""
+    s = short(CABLES, 0.2)
+    log = multilift.run(s)
+    env = multilift.Env(s, observation=("q", "omega", "e_omega"))
+    env.reset()
+    details = multilift.controller(s)
+    slack_rows = 0
+    for k in range(1, 20):
+        obs, *_ = env.step(None)
+        o = obs.reshape(4, 9)
+        slack = env.sim.state["slack"].ravel()
+        slack_rows += bool(slack.any())
+        np.testing.assert_array_equal(o[:, 0:3], log.q[k])
+        np.testing.assert_array_equal(o[:, 3:6], log.omega[k])
+        np.testing.assert_array_equal(np.linalg.norm(o[:, 6:9], axis=1), log.e_omega[k])
+        d = details.details(env.sim.state, env.sim.time)
+        np.testing.assert_array_equal(d["e_omega"], o[:, 6:9])
+    assert slack_rows >= 5, "the case needs rows with a slack cable"

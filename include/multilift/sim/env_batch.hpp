@@ -126,6 +126,7 @@ class EnvBatch {
     std::shared_ptr<Simulator> sim;
     std::unique_ptr<GeometricController> law;  // for the error parts; null without them
     ControlOutput out;
+    State view;  // the state as the controller and the log see it (link_view), sized once
     std::vector<double> f;
     std::vector<Vec3> M;
     std::string error;
