@@ -11,14 +11,15 @@ and actions, bit for bit, whatever the number of threads (docs/python.md, "Vecto
 
 from __future__ import annotations
 
+import math
 import numbers
 import operator
 
 import numpy as np
 
 from . import _multilift as _core
-from .env import (_action_box, _check_render_mode, _episode_outcome, _flat_actions, _overriding,
-                  _reset_perturbation, _restart, _task, _Closable)
+from .env import (DEFAULT_BOUNDS, _action_box, _check_render_mode, _episode_outcome,
+                  _flat_actions, _overriding, _reset_perturbation, _restart, _task, _Closable)
 from .scenario import as_scenario
 from .render import simulator_snapshot
 from .simulator import Simulator, _check_perturbation, _whole
@@ -101,11 +102,33 @@ class VectorEnv(_Closable, VectorEnvBase):
                                              bounds, max_compression)
         self.mode, self.substeps = mode, task["substeps"]
         # One task serves every environment: what it takes from environment 0 must hold
-        # for all of them.
+        # for all of them (before, it silently held for environment 0's scenario alone).
+        def defaults(sim):  # (the box is off by default, termination.max_compression)
+            termination = sim.scenario.get("termination")
+            return (termination is not None,
+                    None if termination is None else termination.get("max_compression"))
+        for i, sim in enumerate(sims):
+            if bounds is None and defaults(sim)[0] != defaults(sims[0])[0]:
+                raise ValueError(
+                    "bounds: environment 0's scenario "
+                    f"{'has a' if defaults(sims[0])[0] else 'has no'} termination section and "
+                    f"environment {i}'s {'has one' if defaults(sim)[0] else 'has none'}, so "
+                    "their default boxes differ (none with one, a half-width of "
+                    f"{DEFAULT_BOUNDS} m without); give bounds")
+            if max_compression is None and defaults(sim)[1] != defaults(sims[0])[1]:
+                raise ValueError(
+                    "max_compression: the environments' scenarios give different defaults "
+                    "(termination.max_compression "
+                    f"{'none' if defaults(sims[0])[1] is None else defaults(sims[0])[1]} in "
+                    f"environment 0, {'none' if defaults(sim)[1] is None else defaults(sim)[1]}"
+                    f" in environment {i}); give max_compression")
         y0 = sims[0].state["y"]
-        if (bounds is None or isinstance(bounds, numbers.Real)) and any(
+        half_width = bounds is None or isinstance(bounds, numbers.Real) or (
+            isinstance(bounds, np.ndarray) and bounds.ndim == 0)
+        box = task["box_high"][0] - task["box_low"][0]
+        if half_width and not math.isinf(box) and any(
                 not np.array_equal(sim.state["y"], y0) for sim in sims):
-            # a half-width is about the initial load position
+            # a half-width is about the initial load position (an infinite one is no box)
             raise ValueError("bounds: the environments start at different load positions; "
                              "give bounds as (low, high)")
         if substeps is None and any(sim.log_stride != sims[0].log_stride
@@ -205,9 +228,11 @@ class VectorEnv(_Closable, VectorEnvBase):
                 if len(seeds) != self.num_envs:
                     raise ValueError(f"reset: {len(seeds)} seeds for {self.num_envs} "
                                      "environments")
-                self._seeds = seeds
-                self._rngs = [None if s is None else np.random.default_rng(s) for s in seeds]
-                self._np_random = np.random.default_rng(seeds[0] if np.ndim(seed) else seed)
+                # Every generator first: a seed that numpy refuses (-3) must leave the
+                # recorded seeds as they were (before, they were taken all the same).
+                rngs = [None if s is None else np.random.default_rng(s) for s in seeds]
+                np_random = np.random.default_rng(seeds[0] if np.ndim(seed) else seed)
+                self._seeds, self._rngs, self._np_random = seeds, rngs, np_random
             for i in range(self.num_envs):
                 self._reset_one(batch, i, size)
             self._ended[:] = False

@@ -445,8 +445,9 @@ def test_the_flight_outcome_is_in_info_at_the_episodes_end():
         if truncated:
             break
     assert truncated and info["outcome"].result == "completed"
-    # VectorEnv: per environment, with its mask, on the step that ends the episode only.
-    venv = multilift.VectorEnv([s, short(RELATIVE, 0.1)], substeps=10)
+    # VectorEnv: per environment, with its mask, on the step that ends the episode only
+    # (no box for either: their scenarios' defaults differ, so it is given).
+    venv = multilift.VectorEnv([s, short(RELATIVE, 0.1)], substeps=10, bounds=math.inf)
     venv.reset()
     for _ in range(5):
         obs, r, term, trunc, info = venv.step(np.zeros((2, 16)))
@@ -658,3 +659,35 @@ def test_a_slack_cables_observation_is_the_laws_view_of_it():
         d = details.details(env.sim.state, env.sim.time)
         np.testing.assert_array_equal(d["e_omega"], o[:, 6:9])
     assert slack_rows >= 5, "the case needs rows with a slack cable"
+
+
+def test_a_vector_envs_defaults_do_not_depend_on_the_order_of_its_scenarios():
+    """One task serves every environment of a VectorEnv, and its defaults came from
+    environment 0's scenario alone: with [plain, with termination] the second was ended
+    by a 10 m box its own Env does not have, and with the order swapped the first lost its
+    box; a termination.max_compression of environment 0 ended environment 1 too. Scenarios
+    whose defaults differ are now refused, naming the argument to give. A 0-d array
+    half-width is a half-width (it skipped the check of the start positions), and an
+    infinite one, which is no box, needs no common start. A seed numpy refuses leaves the
+    recorded seeds as they were."""
+    plain = short(RELATIVE, 0.05)
+    ends = multilift.load_scenario(RELATIVE, ["duration=0.05", "termination={load_error: 50}"])
+    for order in ([plain, ends], [ends, plain]):
+        with pytest.raises(ValueError, match="default boxes differ.*give bounds"):
+            multilift.VectorEnv(order)
+        multilift.VectorEnv(order, bounds=5.0).close()
+    squeezed = multilift.load_scenario(
+        RELATIVE, ["duration=0.05", "termination={max_compression: 0.05}"])
+    with pytest.raises(ValueError, match="max_compression: the environments' scenarios give "
+                                         "different defaults"):
+        multilift.VectorEnv([squeezed, ends])
+    multilift.VectorEnv([squeezed, ends], max_compression=0.1).close()
+    moved = multilift.load_scenario(RELATIVE, ["duration=0.05", "payload.position=[0,0,-8]"])
+    with pytest.raises(ValueError, match="start at different load positions"):
+        multilift.VectorEnv([plain, moved], bounds=np.array(5.0))
+    multilift.VectorEnv([plain, moved], bounds=math.inf).close()
+    venv = multilift.VectorEnv(plain, 2)
+    venv.reset(seed=0)
+    with pytest.raises(ValueError):
+        venv.reset(seed=-3)
+    assert venv.np_random_seed == (0, 1)
