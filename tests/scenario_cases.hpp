@@ -134,6 +134,13 @@ inline std::vector<RejectCase> reject_cases() {
        "controller.disturbance_observer.bandwidth",
        17,
        "K T = 2.1 at rate = 200 Hz"},
+      // Without a hold, beyond the four-stage step's stability interval, K h < 2.785.
+      {"ObserverBandwidthBeyondTheStep",
+       with_controller(relative2 + "  disturbance_observer: {bandwidth: 5000}\n"),
+       {},
+       "controller.disturbance_observer.bandwidth",
+       16,
+       "K h = 5 with integrator.step = 0.001 s"},
       {"ObserverOnAnElasticCable",
        relative_v2("    link: {type: elastic, stiffness: 200}\n",
                    "  disturbance_observer: {bandwidth: 5}\n"),

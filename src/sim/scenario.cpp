@@ -417,6 +417,22 @@ void Scenario::describe(Archive& a) {
                             "would read as a disturbance (docs/model.md §18): rigid links or "
                             "cables only");
   });
+  // Without a hold the observer's error equation ė = −K e (18.2) is integrated with the
+  // plant by the classical four-stage step (rkmk4, rk4), whose stability interval on the
+  // real axis ends at K h = 2.785: beyond it the estimate diverges (K = 5000 at h = 1 ms
+  // overflowed at 0.012 s). Under a hold, K T < 2 is the controller's own check.
+  a.check([&] {
+    const ControllerConfig* g = geometric_config(controller);
+    if (!g || !g->has_observer || controller_rate(controller) > 0.0) return;
+    const double Kh = g->observer.bandwidth * integrator.step;
+    if (!(Kh < 2.78))
+      throw SpecError("controller.disturbance_observer.bandwidth",
+                      "K h = " + number_text(Kh) +
+                          " with integrator.step = " + number_text(integrator.step) +
+                          " s: the integrator's four-stage step keeps the observer's error "
+                          "(18.2) from growing only for K h < 2.78; give a bandwidth below " +
+                          number_text(2.78 / integrator.step) + " rad/s or a shorter step");
+  });
   // An inverted vehicle (Remark 2) is below the load, held there by its link pushing:
   // a cable cannot push, so it would fall (before, such a run diverged without a word).
   a.check([&] {
