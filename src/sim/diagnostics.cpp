@@ -77,8 +77,8 @@ std::vector<std::string> RunDiagnostics::warnings(const Model& model,
     if (v.min_f < 0.0 && !model.rotors(i)) {
       std::snprintf(
           buf, sizeof buf,
-          "vehicle %zu: thrust down to f = %.4g N; rotors cannot push (vehicles.%zu.rotors "
-          "sets their limits)",
+          "vehicle %zu: thrust down to f = %.4g N; rotors cannot push (this vehicle has no "
+          "rotors section; vehicles.%zu.rotors would set their limits)",
           i + 1, v.min_f, i + 1);
       out.emplace_back(buf);
     }
