@@ -364,7 +364,9 @@ std::vector<std::string> attitude_gain_lines(const Scenario& s, const Model& mod
     std::string how = g.source;
     if (g.automatic)
       how += ": natural_frequency auto, from the " + number_text(g.largest_moment) +
-             " N m the rotors make about the hover thrust " + number_text(g.hover_thrust) + " N";
+             " N m the rotors make at the thrusts from a 30 deg error to hover (f_h cos 30 deg "
+             "to f_h = " +
+             number_text(g.hover_thrust) + " N)";
     lines.push_back("vehicle " + std::to_string(i + 1) + " attitude gains: k_R = " +
                     number_text(g.k_R) + ", k_Omega = " + number_text(g.k_Omega) + " (" + how +
                     "; omega_n = " + number_text(w) + " rad/s, damping " + number_text(zeta) +

@@ -22,9 +22,10 @@
 #   h_q = 3 loses 5.
 # - k_R = 0.74, k_Omega = 0.4: an attitude loop of 11.6 rad/s, damping 0.63, about
 #   J_max (the hand rule of rotors-relative-n4). Less damping (k_Omega = 0.3) loses 64
-#   of 200; gains.attitude {natural_frequency: auto} sizes the loop to 4.1 rad/s (a
-#   30 deg error about roll or pitch, the rotors' strongest directions, at their limit)
-#   and loses 89 of 100.
+#   of 200; gains.attitude {natural_frequency: auto} sizes the loop to 3.8 rad/s (a
+#   30 deg error about roll or pitch, the rotors' strongest directions, at their limit
+#   at every thrust from that error's to hover); sized at the hover thrust alone, 4.1
+#   rad/s, it lost 89 of 100.
 # With these, 493 of the 500 starts settle (median final |e_y| 0.10 m), none lost;
 # the paper's law (controller.integral: null) settles 267 (median 0.23 m), loses 2.
 #

@@ -244,7 +244,11 @@ TEST(AttitudeGains, TheRigidBodyControllerTakesPerVehicleGains) {
 
 // auto: a 30° attitude error at rest (Ω = 0, and no feedforward, so Ω_c = Ω̇_c = 0) asks
 // (30) for M = -(k_R/ε²) e_R with |e_R| = sin 30°: exactly the largest moment the rotors
-// make about the hover thrust f_h = (m_i + m_y/n) g, to rounding, about any axis.
+// make at every thrust from f_h cos 30° to the hover thrust f_h = (m_i + m_y/n) g (the f
+// of (29) at a 30° error is between, f_h cos 30° where b3 is 30° off), to rounding, about
+// any axis; and the rotors make it, with that thrust, within their limits. Before, the sizing took
+// f_h alone: the command of the 30° error was beyond what the rotors make at f_h cos 30°, and the
+// mixer saturated.
 TEST(AttitudeGains, AutoAsksThirtyDegreesForTheRotorsLargestMoment) {
   const std::string rotors =
       "{layout: x, arm_length: 0.15, thrust_min: 0.2, thrust_max: 9.0, torque_coefficient: "
@@ -261,13 +265,24 @@ TEST(AttitudeGains, AutoAsksThirtyDegreesForTheRotorsLargestMoment) {
                             make_reference(s.reference));
     ControlOutput out;
     law.compute(0.0, sim.state(), out);
-    const double f_h = (0.755 + 0.4) * 9.81;
-    const double can = sim.model().rotors(0)->largest_moment_at(f_h);
-    // d = min(9 - f_h/4, f_h/4 - 0.2) of the 8.8 N range: a third of the largest moment.
-    EXPECT_NEAR(can / sim.model().rotors(0)->largest_moment(),
-                (f_h / 4.0 - 0.2) / 4.4, 1e-14);
+    const double f_h = (0.755 + 0.4) * 9.81, f_30 = f_h * std::cos(pi / 6.0);
+    const Rotors& rotors = *sim.model().rotors(0);
+    const double can = rotors.largest_moment_at(f_30);
+    // d = min(9 - f/4, f/4 - 0.2) of the 8.8 N range, least at f = f_h cos 30°.
+    EXPECT_LT(can, rotors.largest_moment_at(f_h));
+    EXPECT_NEAR(can / rotors.largest_moment(), (f_30 / 4.0 - 0.2) / 4.4, 1e-14);
     EXPECT_NEAR(out.vehicles[0].e_R.norm(), 0.5, 1e-15);
+    // f = f_h cos(angle of b3 from b3d): f_h cos 30° about e1, f_h about e3 (yaw).
+    EXPECT_GE(out.vehicles[0].f, f_30 * (1.0 - 1e-12)) << axis.transpose();
+    EXPECT_LE(out.vehicles[0].f, f_h * (1.0 + 1e-12)) << axis.transpose();
     EXPECT_NEAR(out.vehicles[0].M.norm() / can, 1.0, 1e-14) << axis.transpose();
+    // Within the limits about the strongest axis (roll here, of the x layout); about
+    // yaw and the diagonal, weaker, the mixer gives up yaw first (docs/model.md §3).
+    if (axis == Vec3(e1)) {
+      // (less 1e-12 of the moment: exactly at the bound, rounding may touch a limit)
+      const auto mix = rotors.mix(out.vehicles[0].f, out.vehicles[0].M * (1.0 - 1e-12));
+      EXPECT_FALSE(mix.saturated) << axis.transpose() << ": " << mix.T.transpose();
+    }
     const auto g = vehicle_attitude_gains(s.controller, sim.model());
     EXPECT_TRUE(g[0].automatic);
     EXPECT_NEAR(g[0].natural_frequency, std::sqrt(2.0 * can / 0.02), 1e-12);
@@ -287,8 +302,9 @@ double figure(const RunOutcome& o, const std::string& name) {
 
 // tests/data/light-rotors-n3.yaml: on the default gains (225 N m/rad for J = 0.012 kg m²,
 // ω_n = 137 rad/s) a rotor is at a limit for 11-24 % of the run; sized with `auto`
-// (M_h = 0.644 N m about the hover thrust of 6.87 N, ω_n = sqrt(2 M_h / 0.012) =
-// 10.4 rad/s), for less than 5 % (the robust-control issue's target), every vehicle.
+// (M_h = 0.546 N m at the thrusts from a 30° error to the hover thrust of 6.87 N,
+// ω_n = sqrt(2 M_h / 0.012) = 9.54 rad/s), for less than 5 % (the robust-control issue's
+// target), every vehicle.
 TEST(AttitudeGains, AutoGainsKeepTheLightVehiclesRotorsOffTheirLimits) {
   const std::string file = std::string(MULTILIFT_SOURCE_DIR) + "/tests/data/light-rotors-n3.yaml";
   Simulator before(load_scenario_file(file));
@@ -359,13 +375,14 @@ TEST(AttitudeGains, AnAttitudeLoopFasterThanTheRotorsLagIsWarnedOf) {
                            0),
             0u)
       << light[0];
-  // `auto` with a hover thrust near a rotor's limit: little moment is left about it, and
-  // the loop sized from it is slower than the links' own (sqrt(k_q) = 4 rad/s here): said.
-  // Each rotor hovers at f_h/4 = (0.755 + 0.4/4) 9.81/4 = 2.0968 N; a lower limit of
-  // 2.09 N leaves vehicle 2 about 0.007 N of it. The shipped rotors (limits 0 and 6 N)
-  // leave far more: nothing said.
+  // `auto` with the thrust of a 30° error near a rotor's limit: little moment is left
+  // about it, and the loop sized from it is slower than the links' own (sqrt(k_q) =
+  // 3.46 rad/s here): said. Each rotor hovers at f_h/4 = (0.755 + 0.4/4) 9.81/4 =
+  // 2.0968 N, and at a 30° error f_h cos 30°/4 = 1.8159 N; a lower limit of 1.81 N leaves
+  // vehicle 2 about 0.006 N of it. The shipped rotors (limits 0 and 6 N) leave far more
+  // (auto gives 3.86 rad/s): nothing said.
   const std::string automatic =
-      "controller.gains={k_y: 12, k_ydot: 5, k_q: 16, k_omega: 5, epsilon: 0.2, "
+      "controller.gains={k_y: 12, k_ydot: 5, k_q: 12, k_omega: 5, epsilon: 0.2, "
       "attitude: {natural_frequency: auto, damping: 0.7}}";
   const auto slow_loops = [&](std::vector<std::string> sets) {
     std::vector<std::string> said;
@@ -375,14 +392,14 @@ TEST(AttitudeGains, AnAttitudeLoopFasterThanTheRotorsLagIsWarnedOf) {
   };
   EXPECT_TRUE(slow_loops({automatic}).empty());
   const std::vector<std::string> marginal =
-      slow_loops({automatic, "vehicles.2.rotors.thrust_min=2.09"});
+      slow_loops({automatic, "vehicles.2.rotors.thrust_min=1.81"});
   ASSERT_EQ(marginal.size(), 1u);
   EXPECT_EQ(marginal[0].rfind("vehicle 2: controller.gains.attitude natural_frequency auto gives "
                               "an attitude loop of ",
                               0),
             0u)
       << marginal[0];
-  EXPECT_NE(marginal[0].find("rad/s, slower than the link loop, sqrt(k_q) = 4 rad/s"),
+  EXPECT_NE(marginal[0].find("rad/s, slower than the link loop, sqrt(k_q) = 3.4641 rad/s"),
             std::string::npos)
       << marginal[0];
   // One vehicle's own sizing, named by its key.

@@ -700,12 +700,14 @@ TEST_F(Cli, ValidatePrintsEachVehiclesAttitudeGains) {
   EXPECT_EQ(j["controller"]["gains"]["attitude"]["natural_frequency"], "auto");
   EXPECT_FALSE(j["controller"]["gains"].contains("k_R"));
   EXPECT_EQ(j["vehicles"][2]["gains"], json({{"k_R", 0.5}, {"k_Omega", 0.2}}));
-  // f_h = (0.6 + 0.3/3) 9.81 N; M_h = sqrt(2) 0.15 (9 - 0.2) (f_h/4 - 0.2)/4.4 N m;
+  // f_h = (0.6 + 0.3/3) 9.81 N; at a 30° error f_h cos 30°, whose margin to the lower
+  // limit is the least: M_h = sqrt(2) 0.15 (9 - 0.2) (f_h cos 30°/4 - 0.2)/4.4 N m;
   // k_R = ε² 2 M_h, ω_n = sqrt(2 M_h / J), k_Ω = 2 ζ ε ω_n J.
-  EXPECT_NE(sized.err.find("multilift: vehicle 1 attitude gains: k_R = 0.0514802, k_Omega = "
-                           "0.0347968 (controller.gains.attitude: natural_frequency auto, from "
-                           "the 0.643503 N m the rotors make about the hover thrust 6.867 N; "
-                           "omega_n = 10.3562 rad/s, damping 0.7 about J_max = 0.012 kg m^2)\n"),
+  EXPECT_NE(sized.err.find("multilift: vehicle 1 attitude gains: k_R = 0.0436737, k_Omega = "
+                           "0.0320501 (controller.gains.attitude: natural_frequency auto, from "
+                           "the 0.545921 N m the rotors make at the thrusts from a 30 deg error "
+                           "to hover (f_h cos 30 deg to f_h = 6.867 N); omega_n = 9.53871 rad/s, "
+                           "damping 0.7 about J_max = 0.012 kg m^2)\n"),
             std::string::npos)
       << sized.err;
   EXPECT_NE(sized.err.find("multilift: vehicle 3 attitude gains: k_R = 0.5, k_Omega = 0.2 "

@@ -378,10 +378,12 @@ void size_gains(const AttitudeSizing& s, double epsilon, const VehicleAuthority&
                           ".rotors); give natural_frequency in rad/s, or k_R and k_Omega");
     if (!(can.moment > 0.0))
       throw SpecError(key + ".natural_frequency",
-                      "auto sizes the attitude loop from the moment the rotors make about the "
-                      "hover thrust, but " + who + "'s rotors cannot hold its hover thrust f_h = "
-                      "(m_i + m_load/n) g = " + num(can.hover_thrust) +
-                          " N within their limits; give natural_frequency in rad/s");
+                      "auto sizes the attitude loop from the moment the rotors make at the "
+                      "thrusts from a 30 deg error to hover, f_h cos 30 deg to f_h = (m_i + "
+                      "m_load/n) g = " +
+                          num(can.hover_thrust) + " N, but " + who +
+                          "'s rotors cannot make all of them within their limits; give "
+                          "natural_frequency in rad/s");
     g.hover_thrust = can.hover_thrust;
     g.largest_moment = can.moment;
     // (30) at rest: |M| = (k_R/ε²) |e_R|, |e_R| = sin 30° for a 30° error about any axis.
@@ -408,7 +410,15 @@ VehicleAuthority authority(const RotorParameters* rotors, double m_i, double m_l
                            std::size_t n, double g) {
   if (!rotors) return {};
   const double f_h = (m_i + m_load / static_cast<double>(n)) * g;
-  return {true, f_h, Rotors(*rotors).largest_moment_at(f_h)};
+  // (29) at a 30° error commands f = u·R e3 = f_h cos 30°, not f_h: the moment must be
+  // made about that thrust too. largest_moment_at is concave in f (the lesser of two
+  // linear margins), so its least over [f_h cos 30°, f_h], the thrusts between the 30°
+  // error and hover, is at an end (before, at f_h alone, the 30° step left the rotors at
+  // thrust_min and the mixer raised the thrust to make the moment).
+  const Rotors r(*rotors);
+  return {true, f_h,
+          std::min(r.largest_moment_at(f_h),
+                   r.largest_moment_at(f_h * std::cos(std::numbers::pi / 6.0)))};
 }
 
 std::vector<AttitudeGains> attitude_gains(const ControllerConfig& c, const std::vector<Mat3>& J,

@@ -470,9 +470,10 @@ std::vector<std::string> attitude_gain_warnings(const ControllerSpec& spec, cons
   const auto& vehicles = model.parameters().vehicles;
   for (std::size_t i = 0; i < gains.size() && i < vehicles.size(); ++i) {
     const AttitudeGains& g = gains[i];
-    // `auto` sizes from the moment the rotors have left about the hover thrust, which
-    // vanishes as the hover thrust nears a rotor's limit: a loop slower than the links'
-    // own, sqrt(k_q), leaves the attitude no faster than what it steers (Proposition 2).
+    // `auto` sizes from the moment the rotors have left at the thrusts from a 30° error
+    // to hover, which vanishes as those near a rotor's limit: a loop slower than the
+    // links' own, sqrt(k_q), leaves the attitude no faster than what it steers
+    // (Proposition 2).
     if (g.automatic && geometric) {
       const double link = std::sqrt(geometric->config.gains.k_q);
       if (g.natural_frequency < link)
@@ -481,8 +482,10 @@ std::vector<std::string> attitude_gain_warnings(const ControllerSpec& spec, cons
                       number_text(g.natural_frequency) +
                       " rad/s, slower than the link loop, sqrt(k_q) = " + number_text(link) +
                       " rad/s: its rotors make at most " + number_text(g.largest_moment) +
-                      " N m about the hover thrust " + number_text(g.hover_thrust) +
-                      " N without reaching a limit (docs/model.md, \"Attitude gains sized to "
+                      " N m at the thrusts from a 30 deg error to hover (f_h cos 30 deg to "
+                      "f_h = " +
+                      number_text(g.hover_thrust) +
+                      " N) without reaching a limit (docs/model.md, \"Attitude gains sized to "
                       "the vehicle\"); give it rotors with more margin, or a natural_frequency");
     }
     // The lag is the rotors' own, not what the controller believes of the vehicle.

@@ -206,13 +206,14 @@ struct AttitudeGains {
   double hover_thrust = 0.0, largest_moment = 0.0;  // f_h [N], M_h [N m], when automatic
 };
 
-// What `auto` sizes a vehicle with: the moment its rotors make about its hover thrust
-// f_h = (m_i + m_load/n) g (its weight and an even share of the load's) with no rotor
-// reaching a limit, M_h = Rotors::largest_moment_at(f_h).
+// What `auto` sizes a vehicle with: the moment its rotors make with no rotor reaching a
+// limit at every thrust from that (29) commands at a 30° error at rest, f_h cos 30°, to
+// its hover thrust f_h = (m_i + m_load/n) g (its weight and an even share of the load's):
+// M_h = min(Rotors::largest_moment_at(f_h), largest_moment_at(f_h cos 30°)).
 struct VehicleAuthority {
   bool rotors = false;
   double hover_thrust = 0.0;  // f_h [N]
-  double moment = 0.0;        // M_h [N m]; 0 when f_h/4 is not within the limits
+  double moment = 0.0;        // M_h [N m]; 0 when f_h/4 or f_h cos 30°/4 is not within the limits
 };
 VehicleAuthority authority(const RotorParameters* rotors, double m_i, double m_load,
                            std::size_t n, double g);
