@@ -739,10 +739,12 @@ TEST_F(Cli, ARunKeepsTheAttitudeGainsItChoseInItsSummary) {
   const json g = json::parse(read_text(dir_ / "sized" / "summary.json"))["attitude_gains"];
   ASSERT_EQ(g.size(), 3u);
   EXPECT_EQ(g[0]["vehicle"], 1);
-  EXPECT_NEAR(g[0]["k_R"].get<double>(), 0.0514802, 5e-8);
-  EXPECT_NEAR(g[0]["k_Omega"].get<double>(), 0.0347968, 5e-8);
+  // The sizing of ValidatePrintsEachVehiclesAttitudeGains (f_h cos 30° binding), to the
+  // digits printed there.
+  EXPECT_NEAR(g[0]["k_R"].get<double>(), 0.0436737, 5e-8);
+  EXPECT_NEAR(g[0]["k_Omega"].get<double>(), 0.0320501, 5e-8);
   EXPECT_EQ(g[0]["source"], "controller.gains.attitude");
-  EXPECT_NEAR(g[0]["natural_frequency"].get<double>(), 10.3562, 5e-5);
+  EXPECT_NEAR(g[0]["natural_frequency"].get<double>(), 9.53871, 5e-5);
   EXPECT_EQ(g[0]["damping"], 0.7);
   EXPECT_EQ(g[0]["automatic"], true);
   EXPECT_EQ(g[2],
