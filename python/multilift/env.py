@@ -20,7 +20,7 @@ from . import _multilift as _core
 from ._gymnasium import EnvBase
 from .render import simulator_snapshot
 from .scenario import as_scenario
-from .simulator import _UNSET, Simulator, _check_perturbation, _renamed, _whole
+from .simulator import _UNSET, Simulator, _check_perturbation, _check_seed, _renamed, _whole
 from .spaces import Box
 
 # Observation parts: the load's, then per vehicle (in the order given within each).
@@ -355,6 +355,9 @@ class Env(_Closable, EnvBase):
         with batch.claim():
             size = _reset_perturbation(options, self._simulator.initial_perturbation)
             if seed is not None:
+                # The Simulator's check and message (before, True passed as a seed and 1.5
+                # failed in numpy's own words).
+                seed = _check_seed(seed)
                 self._np_random = np.random.default_rng(seed)
                 self._np_random_seed = seed
             _restart(self._simulator, seed, lambda: self.np_random, size, batch, 0, self._obs)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import numbers
-import operator
+import warnings
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from .env import (DEFAULT_BOUNDS, _action_box, _check_render_mode, _episode_outc
                   _flat_actions, _overriding, _reset_perturbation, _restart, _task, _Closable)
 from .scenario import as_scenario
 from .render import simulator_snapshot
-from .simulator import Simulator, _check_perturbation, _whole
+from .simulator import Simulator, _check_perturbation, _check_seed, _whole
 from ._gymnasium import NEXT_STEP, VectorEnvBase
 from .spaces import Box, batch_box
 
@@ -84,6 +84,8 @@ class VectorEnv(_Closable, VectorEnvBase):
         if num_envs is not None:
             num_envs = _whole(num_envs, "num_envs", 1)
             _at_most(num_envs, "num_envs", MAX_ENVS, MAX_ENVS_WHY)
+        if isinstance(threads, bool):  # as run_many's jobs: no one's number of threads
+            raise TypeError(f"threads: expected a number of threads, got {threads!r}")
         threads = 0 if threads is None else _whole(threads, "threads", 1)
         _at_most(threads, "threads", MAX_THREADS, MAX_THREADS_WHY)
         _check_render_mode(render_mode)
@@ -223,8 +225,9 @@ class VectorEnv(_Closable, VectorEnvBase):
             # The options are this reset's: autoresets go on with the constructor's.
             size = _reset_perturbation(options, self._size)
             if seed is not None:
-                seeds = list(seed) if isinstance(seed, (list, tuple)) else [
-                    operator.index(seed) + i for i in range(self.num_envs)]
+                # Each checked as the Simulator checks its seed (None allowed in a list).
+                seeds = [_check_seed(s) for s in seed] if isinstance(seed, (list, tuple)) \
+                    else [_check_seed(seed) + i for i in range(self.num_envs)]
                 if len(seeds) != self.num_envs:
                     raise ValueError(f"reset: {len(seeds)} seeds for {self.num_envs} "
                                      "environments")
@@ -257,9 +260,12 @@ class VectorEnv(_Closable, VectorEnvBase):
                     self._truncated.copy(), self._info(batch, self._terminated, self._ended))
 
     def render(self):
-        """A tuple of every environment's RGB snapshot (render_mode "rgb_array")."""
+        """A tuple of every environment's RGB snapshot (render_mode "rgb_array"); None,
+        with a warning, without a render mode (as Env.render)."""
         batch = self._open()
         if self.render_mode is None:
+            warnings.warn("VectorEnv.render(): no render_mode was given (use render_mode="
+                          "'rgb_array')", UserWarning, stacklevel=2)
             return None
         with batch.claim():
             return tuple(simulator_snapshot(sim) for sim in self._simulators)

@@ -691,3 +691,23 @@ def test_a_vector_envs_defaults_do_not_depend_on_the_order_of_its_scenarios():
     with pytest.raises(ValueError):
         venv.reset(seed=-3)
     assert venv.np_random_seed == (0, 1)
+
+
+def test_seeds_threads_and_render_are_checked_as_the_simulators_and_envs_are():
+    """Env.reset took True as a seed (info["seed"] True) and gave 1.5 to numpy's own
+    message; VectorEnv took threads=True, which run_many refuses, and its render() without
+    a render mode returned None silently where Env's warns. Each now says so as its
+    sibling does."""
+    s = short(RELATIVE, 0.05)
+    env = multilift.Env(s)
+    for bad, error in ((True, TypeError), (1.5, TypeError), (-1, ValueError)):
+        with pytest.raises(error, match="seed"):
+            env.reset(seed=bad)
+    venv = multilift.VectorEnv(s, 2)
+    for bad, error in ((True, TypeError), ([0, 1.5], TypeError), ([0, -1], ValueError)):
+        with pytest.raises(error, match="seed"):
+            venv.reset(seed=bad)
+    with pytest.warns(UserWarning, match="no render_mode"):
+        assert venv.render() is None
+    with pytest.raises(TypeError, match="threads"):
+        multilift.VectorEnv(s, 2, threads=True)
