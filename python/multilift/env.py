@@ -10,6 +10,7 @@ Every option is documented in docs/python.md ("Env").
 
 from __future__ import annotations
 
+import collections.abc
 import math
 import numbers
 import warnings
@@ -20,7 +21,8 @@ from . import _multilift as _core
 from ._gymnasium import EnvBase
 from .render import simulator_snapshot
 from .scenario import as_scenario
-from .simulator import _UNSET, Simulator, _check_perturbation, _check_seed, _renamed, _whole
+from .simulator import (MAX_STEPS, _UNSET, Simulator, _check_perturbation, _check_seed,
+                        _renamed, _whole)
 from .spaces import Box
 
 # Observation parts: the load's, then per vehicle (in the order given within each).
@@ -61,6 +63,8 @@ def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
         raise ValueError(f"mode: expected 'add' or 'replace', got {mode!r}")
     substeps = sim.log_stride if substeps is None else _whole(
         substeps, "substeps", 1, "a whole number of integrator steps")
+    if substeps > MAX_STEPS:  # beyond the core's count (a bare pybind11 error before)
+        raise ValueError(f"substeps must be at most 2^53 = {MAX_STEPS}, got {substeps}")
     geometric = sim.controller_type in ("relative", "inertial", "rigid-body")
     if observation is None:
         observation = ERROR_OBSERVATION if geometric else STATE_OBSERVATION
@@ -81,6 +85,9 @@ def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
     if not parts:
         raise ValueError("observation: give at least one part")
     weights = dict(DEFAULT_REWARD)
+    if reward is not None and not isinstance(reward, collections.abc.Mapping):
+        raise TypeError(f"reward: expected a dict of weights (some of {sorted(weights)}), "
+                        f"got {reward!r}")
     if reward is not None:
         unknown = sorted(set(reward) - set(weights))
         if unknown:
@@ -134,8 +141,14 @@ def _observation_size(parts, n):
 def _action_box(action_bounds, n):
     if action_bounds is None:
         return Box(-np.inf, np.inf, shape=(4 * n,), dtype=np.float64)
-    low, high = (np.broadcast_to(np.asarray(b, float).reshape(-1) if np.ndim(b) else float(b),
-                                 (4 * n,)) for b in action_bounds)
+    what = (f"action_bounds: expected (low, high), each a number or {4 * n} numbers "
+            f"(f_i, M_i of each of the {n} vehicles), got {action_bounds!r}")
+    try:
+        low, high = action_bounds
+        low, high = (np.broadcast_to(np.asarray(b, float).reshape(-1) if np.ndim(b) else
+                                     float(b), (4 * n,)) for b in (low, high))
+    except (TypeError, ValueError):
+        raise ValueError(what) from None
     return Box(low, high, shape=(4 * n,), dtype=np.float64)
 
 
@@ -185,6 +198,8 @@ def _check_render_mode(render_mode):
 def _reset_perturbation(options, size):
     """The initial perturbation reset's options ask for ({"initial_perturbation": rad},
     or the old name "noise"), else size; any other option is a ValueError."""
+    if options is not None and not isinstance(options, collections.abc.Mapping):
+        raise TypeError(f"reset: options must be a dict (initial_perturbation), got {options!r}")
     options = dict(options or {})
     value = options.pop("initial_perturbation", None)
     if "noise" in options:

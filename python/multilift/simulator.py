@@ -69,6 +69,9 @@ def _whole(value, name, minimum, what="a whole number"):
 
 # The limit of multilift's thread pools, as of the CLI's --jobs.
 MAX_THREADS = 4096
+# The most integrator steps one call takes (a step count the core and a double hold
+# exactly).
+MAX_STEPS = 2 ** 53
 
 
 def _threads(value, name):
@@ -196,6 +199,8 @@ class Simulator:
             raise TypeError(f"step: n is a number of steps (an integer), got {n!r}") from None
         if count < 0:
             raise ValueError(f"step: n must be >= 0, got {count}")
+        if count > MAX_STEPS:  # beyond the core's count (a bare pybind11 error before)
+            raise ValueError(f"step: n must be at most 2^53 = {MAX_STEPS}, got {count}")
         with self._sim.claim():
             try:
                 self._sim.step(count)

@@ -711,3 +711,23 @@ def test_seeds_threads_and_render_are_checked_as_the_simulators_and_envs_are():
         assert venv.render() is None
     with pytest.raises(TypeError, match="threads"):
         multilift.VectorEnv(s, 2, threads=True)
+
+
+def test_arguments_of_the_wrong_kind_are_named():
+    """Arguments an Env took to a bare error: substeps = 2**70 and step(2**70) reached
+    pybind11's cast ('Unable to cast Python instance'), action_bounds of the wrong shape
+    numpy's broadcast error, reward=5 and reset(options=5) "'int' object is not
+    iterable". Each now names the argument and what it takes."""
+    s = short(RELATIVE, 0.05)
+    with pytest.raises(ValueError, match="substeps must be at most 2"):
+        multilift.Env(s, substeps=2 ** 70)
+    with pytest.raises(ValueError, match="step: n must be at most 2"):
+        multilift.Simulator(s).step(2 ** 70)
+    with pytest.raises(ValueError, match="action_bounds: expected .low, high., each a number "
+                                         "or 16 numbers"):
+        multilift.Env(s, action_bounds=([0] * 3, [1] * 3))
+    with pytest.raises(TypeError, match="reward: expected a dict of weights"):
+        multilift.Env(s, reward=5)
+    env = multilift.Env(s)
+    with pytest.raises(TypeError, match="reset: options must be a dict"):
+        env.reset(options=5)
