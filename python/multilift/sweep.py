@@ -107,10 +107,12 @@ def _plain(value):
         return {str(k): _plain(v) for k, v in value.items()}
     if isinstance(value, os.PathLike):
         return os.fspath(value)
-    if isinstance(value, (str, bytes, bool, int, float)) or value is None:
+    if isinstance(value, (str, bytes, bool)) or value is None:
         return value
-    if hasattr(value, "tolist"):  # numpy arrays and scalars
+    if hasattr(value, "tolist"):  # numpy arrays and scalars (np.float64 is a float too)
         return _plain(value.tolist())
+    if isinstance(value, (int, float)):  # and their other subclasses, as the plain type
+        return int(value) if isinstance(value, int) else float(value)
     if isinstance(value, (list, tuple)):
         return [_plain(v) for v in value]
     return value

@@ -246,6 +246,12 @@ def test_dict_spec(files, monkeypatch):
     spec["base"] = os.path.join("scenarios", "paper-relative-n4.yaml")  # from the cwd
     monkeypatch.chdir(REPO)
     assert multilift.sweep.plan_of(spec).name == "sweep"
+    import numpy as np
+    # numpy numbers in a grid are numbers: np.float64, a float subclass, reached YAML's
+    # RepresenterError ("cannot represent an object").
+    numpy_grid = {**spec, "grid": {k: [np.float64(v) for v in values] if all(
+        isinstance(v, float) for v in values) else values for k, values in spec["grid"].items()}}
+    assert multilift.sweep.plan_of(numpy_grid).hash == multilift.sweep.plan_of(spec).hash
     table = multilift.sweep(spec, jobs=2)
     pandas.testing.assert_frame_equal(
         table, pandas.read_csv(os.path.join(files["cli-small"], "cases.csv")))
