@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import shutil
 import tempfile
@@ -24,6 +25,13 @@ def plot(result, out_dir=None, at=None, replay=True):
     or built into build/viewer/); without it a warning says so and only the figures are
     written. replay=False: figures only.
     """
+    if at is not None:  # as the command line's --at (a later time is warned of there)
+        try:
+            at = float(at)
+        except (TypeError, ValueError):
+            raise TypeError(f"plot: at is a time [s], got {at!r}") from None
+        if not (math.isfinite(at) and at >= 0.0):
+            raise ValueError(f"plot: at must be a finite time >= 0 s, got {at!r}")
     from .figures import make_figures  # matplotlib, headless (Agg)
 
     if isinstance(result, Result):

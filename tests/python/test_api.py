@@ -632,3 +632,17 @@ def test_a_run_whose_rows_would_not_fit_in_memory_is_refused_before_writing(tmp_
                         text=True, env=python_env())
     assert py.returncode == 2 and "log less often" in py.stderr, py.stderr
     assert not (tmp_path / "py").exists()
+
+
+def test_plot_refuses_a_snapshot_time_the_command_line_refuses(tmp_path):
+    """multilift.plot(r, at=-1), at=nan and at=inf were accepted, where `multilift plot
+    --at` refuses a time below 0: refused before anything is drawn or written."""
+    import math
+    r = multilift.run(multilift.load_scenario(
+        os.path.join(REPO, "scenarios", "free-fall-check.yaml"), ["duration=0.01"]))
+    for bad in (-1.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match="at must be a finite time >= 0 s"):
+            multilift.plot(r, tmp_path / "figures", at=bad)
+    with pytest.raises(TypeError, match="at is a time"):
+        multilift.plot(r, tmp_path / "figures", at="soon")
+    assert not (tmp_path / "figures").exists()
