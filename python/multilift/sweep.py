@@ -347,6 +347,9 @@ def _in_python_words(e):
 def _connect(client):
     if isinstance(client, str):
         return _distributed().Client(client), True
+    if not isinstance(client, _distributed().Client):  # before: AttributeError 'nthreads'
+        raise TypeError("multilift.sweep: client is a distributed.Client or a scheduler "
+                        f"address, not {type(client).__name__}")
     return client, False
 
 

@@ -213,6 +213,13 @@ def test_a_progress_that_raises_stops_the_sweep_and_raises(files, tmp_path):
     assert not (tmp_path / "other").exists()
 
 
+def test_a_client_that_is_no_client_is_named(files):
+    # Before: AttributeError: 'int' object has no attribute 'nthreads', from the depths.
+    with pytest.raises(TypeError, match="client is a distributed.Client or a scheduler "
+                                        "address, not int"):
+        multilift.sweep(files["small"], client=5)
+
+
 def test_output_equals_cli_and_resumes(files, tmp_path):
     out = tmp_path / "out"
     table = multilift.sweep(files["small"], output=out, jobs=2, write_cases=True)
