@@ -39,6 +39,7 @@ import functools
 import json
 import math
 import os
+import warnings
 
 import numpy as np
 
@@ -133,7 +134,12 @@ def read_csv(path):
             if not header.strip():
                 raise RunError(f"{path}: empty file (no header row)")
             names = [h.strip() for h in header.strip().split(",")]
-            data = np.loadtxt(fh, delimiter=",", ndmin=2, dtype=float)
+            with warnings.catch_warnings():
+                # A header alone (a run that failed at its first row) is said below as
+                # "no data rows", not as numpy's warning on stderr besides.
+                warnings.filterwarnings("ignore", "loadtxt: input contained no data",
+                                        UserWarning)
+                data = np.loadtxt(fh, delimiter=",", ndmin=2, dtype=float)
     except OSError as exc:
         raise RunError(f"cannot read {path}: {exc.strerror or exc}") from exc
     except ValueError as exc:

@@ -604,3 +604,16 @@ def test_a_diverged_failed_run_draws_without_warnings_and_a_short_title(tmp_path
     assert "synthetic [failed at t = 3 s]: snapshot" in svg
     assert "overflowed" not in svg
     assert len(written) == 2 * len(runio.FIGURE_FILES)
+
+
+def test_a_trajectory_with_a_header_alone_is_read_without_numpys_warning(tmp_path):
+    """A run that failed at its first row leaves trajectory.csv with its header alone:
+    read as no rows, and said once ("no data rows" where figures are asked for), without
+    numpy's "loadtxt: input contained no data" UserWarning on stderr besides."""
+    import warnings
+    path = tmp_path / "trajectory.csv"
+    path.write_text("t,y_x,y_y,y_z\n", encoding="utf-8")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        names, columns = runio.read_csv(str(path))
+    assert names == ["t", "y_x", "y_y", "y_z"] and columns["t"].shape == (0,)
