@@ -467,6 +467,25 @@ TEST(RunWarnings, ADivergedBodyRateIsWrittenInFewDigits) {
   }
 }
 
+// The tossed load starts with its cables slack; a run that fails at its first evaluation
+// (a reference 1e300 m off makes F_d overflow) said of each "slack for 0 s in 1 interval:
+// [0, 0] s". A cable slack for no time is no warning.
+TEST(RunWarnings, ACableSlackForNoTimeIsNotSaid) {
+  Simulator sim(
+      scenario("tossed-load-n3-cables", {"reference={type: hover, point: [1e300, 0, 0]}"}));
+  EXPECT_FALSE(sim.run());
+  ASSERT_EQ(sim.time(), 0.0) << sim.error();
+  for (const std::string& w : sim.outcome().warnings)
+    EXPECT_EQ(w.find("was slack for"), std::string::npos) << w;
+  // A run that flies keeps them: the same toss to 1 s, slack on its way up.
+  Simulator flies(scenario("tossed-load-n3-cables", {"duration=1"}));
+  ASSERT_TRUE(flies.run());
+  std::size_t said = 0;
+  for (const std::string& w : flies.outcome().warnings)
+    said += w.rfind("cable ", 0) == 0 && w.find(" was slack for ") != std::string::npos;
+  EXPECT_GT(said, 0u);
+}
+
 TEST(RunWarnings, AllocationBoundsThatContradictEachOtherAreNamed) {
   Simulator sim(scenario("paper-relative-n4-qp", {"controller.allocation.separation=1.2"}));
   EXPECT_FALSE(sim.step());

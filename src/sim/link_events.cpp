@@ -53,6 +53,9 @@ std::vector<std::string> Simulator::cable_warnings() const {
       }
     }
     if (intervals[i].size() > 8) list += ", ...";
+    // A cable slack at the start of a run that ended there (it failed at t = 0) was
+    // slack for no time: "slack for 0 s in 1 interval: [0, 0] s" says nothing.
+    if (!(total > 0.0)) continue;
     char head[160];
     std::snprintf(head, sizeof head, "cable %zu was slack for %.4g s in %zu interval%s: ", i + 1,
                   total, intervals[i].size(), intervals[i].size() == 1 ? "" : "s");
