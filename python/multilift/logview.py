@@ -143,10 +143,15 @@ class LogView:
     def channel(self, name, i=None):
         """Channel `name` (or an older accessor name, ALIASES) as an array: (N,) + its
         shape; per vehicle, that of vehicle i (from 1), or with i None every vehicle
-        logged, (N, m) + shape. None when the run did not log it (or not for vehicle i)."""
+        logged, (N, m) + shape. None when the run did not log it (or not for vehicle i);
+        IndexError for a vehicle i the run does not have."""
         c = self.schema.get(ALIASES.get(name, name))
         if c is None:
             return None
+        n = getattr(self, "n", None)
+        if c.per_vehicle and i is not None and n is not None and not 1 <= i <= n:
+            # a vehicle the run does not have (before: None, as for one it did not log)
+            raise IndexError(f"channel {name!r}: no vehicle {i!r} (vehicles 1 to {n})")
         cache = self.__dict__.setdefault("_channel_cache", {})
         key = (c.name, i if c.per_vehicle else None)
         if key not in cache:

@@ -646,3 +646,14 @@ def test_plot_refuses_a_snapshot_time_the_command_line_refuses(tmp_path):
     with pytest.raises(TypeError, match="at is a time"):
         multilift.plot(r, tmp_path / "figures", at="soon")
     assert not (tmp_path / "figures").exists()
+
+
+def test_a_channel_of_a_vehicle_the_run_does_not_have_is_an_index_error():
+    # Before: None, as for a channel the run did not log, so a typo passed for "not logged".
+    r = multilift.run(multilift.load_scenario(
+        os.path.join(REPO, "scenarios", "paper-relative-n4.yaml"), ["duration=0.01"]))
+    assert r.channel("q", 4).shape == (2, 3)
+    for bad in (0, 5, 9):
+        with pytest.raises(IndexError, match=r"no vehicle .* \(vehicles 1 to 4\)"):
+            r.channel("q", bad)
+    assert r.channel("no-such-channel", 9) is None
