@@ -57,6 +57,23 @@ def _number(value, name, low=0.0, inf_ok=False):
     return v
 
 
+def _termination_defaults(sim):
+    """(no box by default, the default max_compression or None) of a simulator's scenario:
+    one with a termination section says itself when its flight is lost, so the box is
+    then off unless given, and its termination.max_compression is Env's default."""
+    termination = sim.scenario.get("termination")
+    if termination is None:
+        return False, None
+    return True, termination.get("max_compression")
+
+
+def _is_half_width(bounds):
+    """Whether `bounds` is a half-width about the load's initial position (a number, or a
+    0-d array), not (low, high)."""
+    return isinstance(bounds, numbers.Real) or (isinstance(bounds, np.ndarray) and
+                                                bounds.ndim == 0)
+
+
 def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
     """The C++ task dict and the observation parts, from Env's options (checked)."""
     if mode not in ("add", "replace"):
@@ -94,12 +111,10 @@ def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
             raise ValueError(f"reward: unknown weights {unknown}; expected {sorted(weights)}")
         weights.update({k: _number(v, f"reward[{k!r}]") for k, v in reward.items()})
     y0 = np.asarray(sim.state["y"], float)
-    # A scenario with a termination section says itself when its flight is lost: the
-    # box is then off unless given, and its max_compression is Env's default.
-    termination = sim.scenario.get("termination")
+    box_off, given = _termination_defaults(sim)
     if bounds is None:
-        bounds = math.inf if termination is not None else DEFAULT_BOUNDS
-    if isinstance(bounds, numbers.Real) or (isinstance(bounds, np.ndarray) and bounds.ndim == 0):
+        bounds = math.inf if box_off else DEFAULT_BOUNDS
+    if _is_half_width(bounds):
         half = _number(bounds, "bounds", low=0.0, inf_ok=True)
         low, high = y0 - half, y0 + half
     else:
@@ -111,7 +126,6 @@ def _task(sim, mode, substeps, observation, reward, bounds, max_compression):
         if np.any(np.isnan(low)) or np.any(np.isnan(high)) or np.any(low > high):
             raise ValueError(f"bounds: expected low <= high, got {bounds!r}")
     if max_compression is None:
-        given = termination.get("max_compression") if termination is not None else None
         mc = DEFAULT_MAX_COMPRESSION if given is None else float(given)
     else:
         mc = _number(max_compression, "max_compression", inf_ok=True)

@@ -12,14 +12,14 @@ and actions, bit for bit, whatever the number of threads (docs/python.md, "Vecto
 from __future__ import annotations
 
 import math
-import numbers
 import warnings
 
 import numpy as np
 
 from . import _multilift as _core
 from .env import (DEFAULT_BOUNDS, _action_box, _check_render_mode, _episode_outcome,
-                  _flat_actions, _overriding, _reset_perturbation, _restart, _task, _Closable)
+                  _flat_actions, _is_half_width, _overriding, _reset_perturbation, _restart,
+                  _task, _termination_defaults, _Closable)
 from .scenario import as_scenario
 from .render import simulator_snapshot
 from .simulator import Simulator, _check_perturbation, _check_seed, _whole
@@ -105,30 +105,24 @@ class VectorEnv(_Closable, VectorEnvBase):
         self.mode, self.substeps = mode, task["substeps"]
         # One task serves every environment: what it takes from environment 0 must hold
         # for all of them (before, it silently held for environment 0's scenario alone).
-        def defaults(sim):  # (the box is off by default, termination.max_compression)
-            termination = sim.scenario.get("termination")
-            return (termination is not None,
-                    None if termination is None else termination.get("max_compression"))
-        for i, sim in enumerate(sims):
-            if bounds is None and defaults(sim)[0] != defaults(sims[0])[0]:
+        defaults = [_termination_defaults(sim) for sim in sims]
+        (box_off, mc), text = defaults[0], lambda v: "none" if v is None else v
+        for i, (box_off_i, mc_i) in enumerate(defaults):
+            if bounds is None and box_off_i != box_off:
                 raise ValueError(
                     "bounds: environment 0's scenario "
-                    f"{'has a' if defaults(sims[0])[0] else 'has no'} termination section and "
-                    f"environment {i}'s {'has one' if defaults(sim)[0] else 'has none'}, so "
+                    f"{'has a' if box_off else 'has no'} termination section and "
+                    f"environment {i}'s {'has one' if box_off_i else 'has none'}, so "
                     "their default boxes differ (none with one, a half-width of "
                     f"{DEFAULT_BOUNDS} m without); give bounds")
-            if max_compression is None and defaults(sim)[1] != defaults(sims[0])[1]:
+            if max_compression is None and mc_i != mc:
                 raise ValueError(
                     "max_compression: the environments' scenarios give different defaults "
-                    "(termination.max_compression "
-                    f"{'none' if defaults(sims[0])[1] is None else defaults(sims[0])[1]} in "
-                    f"environment 0, {'none' if defaults(sim)[1] is None else defaults(sim)[1]}"
+                    f"(termination.max_compression {text(mc)} in environment 0, {text(mc_i)}"
                     f" in environment {i}); give max_compression")
         y0 = sims[0].state["y"]
-        half_width = bounds is None or isinstance(bounds, numbers.Real) or (
-            isinstance(bounds, np.ndarray) and bounds.ndim == 0)
         box = task["box_high"][0] - task["box_low"][0]
-        if half_width and not math.isinf(box) and any(
+        if (bounds is None or _is_half_width(bounds)) and not math.isinf(box) and any(
                 not np.array_equal(sim.state["y"], y0) for sim in sims):
             # a half-width is about the initial load position (an infinite one is no box)
             raise ValueError("bounds: the environments start at different load positions; "
