@@ -130,7 +130,7 @@ void WaypointsSpec::describe(Archive& a, const SpecContext&) {
     // The spline itself, at its key's line: one that cannot be computed (a singular
     // system) was found only when the run was built, and said without a key.
     try {
-      (void)WaypointReference(minimize, points, knot_times(), velocities);
+      (void)make();
     } catch (const std::invalid_argument& e) {
       throw SpecError(times.empty() ? "points" : "times", e.what());
     }
