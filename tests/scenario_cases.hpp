@@ -922,6 +922,15 @@ inline std::vector<RejectCase> reject_cases() {
        "integrator.step",
        0,
        "must be at most duration = "},
+      // A run shorter than the default step, in a file that gives no step: the message
+      // says the step is the default one and how to get out of it.
+      {"DurationBelowTheDefaultStep",
+       edited("duration: 0.1\n", "duration: 0.0005\n"),
+       {},
+       "integrator.step",
+       1,
+       "found 0.001 s (the step when integrator.step is not given); give a shorter "
+       "integrator.step or a longer duration"},
       {"SetNonPositiveGain",
        with_controller(relative2),
        {"controller.gains.k_q=0"},

@@ -333,9 +333,16 @@ void Scenario::describe(Archive& a) {
   a.check([&] {
     // A step longer than the run would be cut to the duration: one step of another
     // length than the file says, not what was asked.
+    // A file without integrator.step meets this through the default step, which it
+    // never wrote: the message says so and gives both ways out.
     if (integrator.step > duration)
-      throw SpecError("integrator.step", "must be at most duration = " + number_text(duration) +
-                                             " s, found " + number_text(integrator.step) + " s");
+      throw SpecError("integrator.step",
+                      "must be at most duration = " + number_text(duration) + " s, found " +
+                          number_text(integrator.step) + " s" +
+                          (integrator.step == IntegratorSpec{}.step
+                               ? " (the step when integrator.step is not given)"
+                               : "") +
+                          "; give a shorter integrator.step or a longer duration");
     try {
       (void)step_count(duration, integrator.step);
     } catch (const std::invalid_argument& e) {
