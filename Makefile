@@ -31,10 +31,7 @@ build: deps configure
 	cmake --build $(BUILD) -j$(JOBS)
 
 demo: build
-	@set -e; for s in $(SCENARIOS); do \
-	  echo "== $$s"; \
-	  $(MULTILIFT) run $$s; \
-	done
+	@scripts/demo-runs $(MULTILIFT) $(SCENARIOS)
 	$(MULTILIFT) sweep sweeps/demo-epsilon-attitude.yaml --restart
 	$(MULTILIFT) sweep sweeps/controllers-under-wind.yaml --restart
 	$(MULTILIFT) plot --index results

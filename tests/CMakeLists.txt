@@ -80,6 +80,9 @@ add_test(NAME python_doc_numbers
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_doc_numbers.py)
 set_tests_properties(python_doc_numbers PROPERTIES ENVIRONMENT "MULTILIFT_BIN=$<TARGET_FILE:multilift_cli>"
   TIMEOUT 600)
+# `make demo`'s loop goes on past a run whose outcome is failed, lost or crashed (some
+# scenarios show that) and names them; bad input stops it.
+add_test(NAME demo_runs COMMAND bash ${PROJECT_SOURCE_DIR}/tests/demo_runs_test.sh ${PROJECT_SOURCE_DIR})
 # No link of README.md and docs/ and no docs/ page a comment cites points at a missing file.
 add_test(NAME doc_links
   COMMAND ${MULTILIFT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_doc_links.py)

@@ -7,6 +7,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 
 #include <filesystem>
@@ -535,6 +536,50 @@ TEST_F(Cli, SummaryHasResolvedScenarioStatusAndFinalState) {
   const Result v = run({"validate", again.string()});
   ASSERT_EQ(v.status, 0) << v.err;
   EXPECT_EQ(json::parse(v.out), s);
+}
+
+// A rigid load's attitude and body-rate errors are logged as signed components; their
+// figures are those of the norms, over the same rows: recomputed here from the CSV.
+TEST_F(Cli, RigidLoadErrorFiguresAreTheNormsOverTheLoggedRows) {
+  const std::string file = std::string(MULTILIFT_SOURCE_DIR) + "/scenarios/rigid-triangle-n3.yaml";
+  const Result r = run({"run", file, "--set", "duration=1", "-o", "out", "--no-report"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(read_text(dir_ / "out" / "summary.json"));
+  std::istringstream csv(read_text(dir_ / "out" / "trajectory.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> header;
+  for (std::stringstream h(line); std::getline(h, line, ',');) header.push_back(line);
+  const auto at = [&](const std::string& c) {
+    const auto it = std::find(header.begin(), header.end(), c);
+    EXPECT_NE(it, header.end()) << c;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  for (const std::string stem : {"eR0", "eW0"}) {
+    const std::size_t x = at(stem + "_x");
+    ASSERT_EQ(at(stem + "_z"), x + 2);
+    double peak = 0.0, last = -1.0;
+    std::size_t rows = 0;
+    std::istringstream body(csv.str());
+    std::getline(body, line);  // the header
+    for (; std::getline(body, line); ++rows) {
+      std::vector<double> v;
+      for (std::stringstream c(line); std::getline(c, line, ',');) v.push_back(std::stod(line));
+      last = std::sqrt(v[x] * v[x] + v[x + 1] * v[x + 1] + v[x + 2] * v[x + 2]);
+      peak = std::max(peak, last);
+    }
+    EXPECT_EQ(rows, 101u);
+    const std::string name = stem == "eR0" ? "e_R0" : "e_Omega0";
+    const json& f = j["figures"];
+    ASSERT_TRUE(f.contains("peak_" + name)) << name;
+    // The CSV rounds each component to the shortest text that reads back the same double,
+    // so the norms agree to the last bits of the sum: 1e-15 relative.
+    EXPECT_NEAR(f["peak_" + name].get<double>(), peak, 1e-15 * peak) << name;
+    EXPECT_NEAR(f["final_" + name].get<double>(), last, 1e-15 * std::max(last, 1e-300)) << name;
+    EXPECT_GT(peak, 0.0) << name;
+    const json& logged = j["figures_over"]["logged_rows"];
+    EXPECT_NE(std::find(logged.begin(), logged.end(), "peak_" + name), logged.end()) << name;
+  }
 }
 
 TEST_F(Cli, DefaultOutputFolderIsResultsSlashName) {

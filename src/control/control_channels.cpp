@@ -38,9 +38,11 @@ const std::vector<ChannelGroup>& rigid_body_channel_groups() {
     std::vector<ChannelGroup> g = control_channel_groups();
     g.push_back(
         {false,
-         // Signed components: a peak (the largest value) of them would say little.
-         {{"e_R0", "eR0", 3, 1, "", "load attitude error e_R0, (16.1)"},
-          {"e_Omega0", "eW0", 3, 1, "rad/s", "load body rate error e_Omega0, (16.1)"},
+         // Signed components: a peak (the largest value) of each would say little, so
+         // their figures are of the norm, peak_e_R0 and final_e_R0.
+         {{"e_R0", "eR0", 3, 1, "", "load attitude error e_R0, (16.1)", Summary::peak_final_norm},
+          {"e_Omega0", "eW0", 3, 1, "rad/s", "load body rate error e_Omega0, (16.1)",
+           Summary::peak_final_norm},
           {"M_d", "Md", 3, 1, "N m", "desired moment on the load M_d, body frame, (16.3)"}}});
     return g;
   }();

@@ -1,7 +1,9 @@
 #include "multilift/sim/log_schema.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace multilift {
 
@@ -80,17 +82,27 @@ SummaryFigures::SummaryFigures(const LogSchema& schema) {
       tracked_.push_back(std::move(t));
     }
   }
-  std::vector<std::pair<std::size_t, const LogSchema::Entry*>> errors;
+  // A signed vector error (a rigid load's e_R0) has one figure, its norm's, named for the
+  // channel; it stands where its first column does.
+  std::vector<std::pair<std::size_t, Tracked>> errors;
   for (const LogSchema::Entry& e : schema.channels()) {
+    if (e.channel.summary == Summary::peak_final_norm) {
+      if (e.copies() != 1)
+        throw std::logic_error("SummaryFigures: a norm's figure is of one quantity, not per vehicle");
+      Tracked t{e.channel.name, Summary::peak_final_norm, {}};
+      for (std::size_t k = 0; k < e.size(); ++k) t.columns.push_back(e.first + k);
+      errors.emplace_back(e.first, std::move(t));
+    }
     if (e.channel.summary != Summary::peak_final) continue;
     for (std::size_t i = 0; i < e.copies(); ++i)
-      for (std::size_t k = 0; k < e.size(); ++k)
-        errors.emplace_back(e.first + i * e.stride + k, &e);
+      for (std::size_t k = 0; k < e.size(); ++k) {
+        const std::size_t column = e.first + i * e.stride + k;
+        errors.emplace_back(column, Tracked{schema.columns()[column], Summary::peak_final, {column}});
+      }
   }
-  std::sort(errors.begin(), errors.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (const auto& [column, entry] : errors)
-    tracked_.push_back({schema.columns()[column], Summary::peak_final, {column}});
+  std::stable_sort(errors.begin(), errors.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [column, t] : errors) tracked_.push_back(std::move(t));
 }
 
 void SummaryFigures::add(std::span<const double> row) {
@@ -115,6 +127,14 @@ void SummaryFigures::add(std::span<const double> row) {
         t.b = row[t.columns[0]];
         t.a = std::max(t.a, t.b);
         break;
+      case Summary::peak_final_norm: {
+        if (!any_) t.a = 0.0;
+        double sum = 0.0;
+        for (std::size_t c : t.columns) sum += row[c] * row[c];
+        t.b = std::sqrt(sum);
+        t.a = std::max(t.a, t.b);
+        break;
+      }
       case Summary::none:
         break;
     }
@@ -138,6 +158,7 @@ std::vector<std::pair<std::string, double>> SummaryFigures::figures() const {
         f.emplace_back("logged_" + t.name + "_max", t.b);
         break;
       case Summary::peak_final:
+      case Summary::peak_final_norm:
         f.emplace_back("peak_" + t.name, t.a);
         f.emplace_back("final_" + t.name, t.b);
         break;

@@ -14,6 +14,7 @@ namespace multilift {
 enum class Summary {
   none,
   peak_final,     // peak_<column>, final_<column> of each column (error norms)
+  peak_final_norm,  // peak_<name>, final_<name> of the norm of its columns (a load's vector error)
   initial_final,  // <name>_initial, <name>_final
   range,          // logged_<name>_min, logged_<name>_max over all columns (every vehicle)
 };
