@@ -72,6 +72,30 @@ TEST(Simulator, TooManyStepsAreRefusedNotWrapped) {
   EXPECT_EQ(rows.rows.size(), 2u);
 }
 
+// A Scenario filled in code with a step that is no positive finite number: a step of
+// -1e-3 ran one 10 s step and reported finished; a NaN step one step to t = nan.
+TEST(Simulator, AStepThatIsNotPositiveAndFiniteIsRefused) {
+  for (const double h : {-1e-3, 0.0, std::nan(""), double(INFINITY)}) {
+    EXPECT_THROW((void)step_count(1.0, h), std::invalid_argument) << h;
+    Scenario s = scenario("free-fall-check", {});
+    s.integrator.step = h;
+    EXPECT_THROW(Simulator{s}, std::invalid_argument) << h;
+  }
+  EXPECT_EQ(step_count(1.0, 0.25), 4u);
+}
+
+// advance_to a time no run reaches stepped for ever; a NaN target returned at once.
+TEST(Simulator, AdvanceToATimeNoRunReachesIsRefused) {
+  Simulator sim(scenario("free-fall-check", {"duration=0.01"}));
+  for (const double t : {double(INFINITY), std::nan(""), 1e300})
+    EXPECT_THROW((void)sim.advance_to(t), std::invalid_argument) << t;
+  EXPECT_EQ(sim.steps(), 0u);
+  EXPECT_TRUE(sim.advance_to(0.005));
+  EXPECT_EQ(sim.steps(), 5u);
+  EXPECT_TRUE(sim.advance_to(0.001));  // already past: no step
+  EXPECT_EQ(sim.steps(), 5u);
+}
+
 TEST(Simulator, SteppingByHandReachesTheStateOfRun) {
   const Scenario s = scenario("paper-relative-n4", {"duration=0.2"});
   Simulator a(s), b(s);

@@ -767,7 +767,7 @@ def _cables(run, out_dir, title, t_mark, cables, end=None):
               borderaxespad=0.0)
     low = min(lows)
     ax.set_ylim(max(0.0, low - 0.05 * (1.0 - low) - 0.02), 1.04)
-    ax.set_ylabel("$\\|x_i - y\\| \\,/\\, l_i$ [-]")
+    ax.set_ylabel("$\\|x_i - p_i\\| \\,/\\, l_i$ [-]")
     ax.set_xlabel("t [s]")
     ax.set_title(f"{title}: cables, distance over length (1: taut, below: slack)")
     _mark_time([ax], t_mark, t, end)

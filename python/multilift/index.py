@@ -359,7 +359,8 @@ def render_index(root, entries, sweeps=()):
             rows.append(
                 '<tr class="warnings-row"><td></td><td colspan="10">'
                 f'<details class="warnings"><summary>{len(warnings)} warning{plural}: '
-                f"physically impossible in this run</summary><ul>{items}</ul></details>"
+                "what a real flight could not do, or should be told of (slack cables, "
+                f"rotors at a limit)</summary><ul>{items}</ul></details>"
                 "</td></tr>")
     body = ("<table><thead><tr><th></th><th>scenario</th><th>status</th><th>vehicles</th>"
             "<th>t final</th><th>final |e_y|</th><th>final max Ψ_i</th>"

@@ -43,6 +43,11 @@ std::shared_ptr<const Reference> hover_at(const State& x) {
 }  // namespace
 
 std::size_t step_count(double duration, double h) {
+  // A step that is not a positive finite number gave one step (ceil of a NaN or a
+  // negative ratio): a Scenario built in code with step -1e-3 ran one 10 s step.
+  if (!(h > 0.0 && std::isfinite(h)))
+    throw std::invalid_argument("integrator.step must be a positive finite number of seconds, found " +
+                                number_text(h));
   // At least one step for any duration > 0: a ratio below the tolerance would round to
   // none, and a run of no step reports its initial state at the duration.
   const double steps = duration > 0.0 ? std::max(1.0, std::ceil(duration / h - 1e-9))
@@ -394,6 +399,11 @@ std::size_t Simulator::step(std::size_t count, const std::function<bool()>& inte
 }
 
 bool Simulator::advance_to(double t) {
+  // A target no run reaches stepped for ever (advance_to(inf)), and a NaN one returned at
+  // once as if reached.
+  if (!std::isfinite(t))
+    throw std::invalid_argument("Simulator::advance_to: t must be finite, found " + number_text(t));
+  if (t > time()) (void)step_count(t - time(), clock_.step);  // more steps than any run: refused
   const InUse use = claim();
   while (time() < t - 1e-9 * clock_.step)
     if (!step_once()) return false;

@@ -168,7 +168,7 @@ export function prepare(raw) {
     psi: v.psi || null,
     eq: v.e_q || null,
     thrustLimits: limits(v.thrust_limits),
-    // cables: 1 / 0 per frame, |x_i - y| per frame, slack intervals from every logged row
+    // cables: 1 / 0 per frame, |x_i - p_i| per frame, slack intervals from every logged row
     slack: Array.isArray(v.slack) ? toFloat32(v.slack, 0) : null,
     distance: Array.isArray(v.distance) ? v.distance : null,
     slackIntervals: pairs(v.slack_intervals),

@@ -154,7 +154,8 @@ function legend(run) {
   }
 }
 
-// What the simulator found physically impossible in this run (summary.json "warnings"),
+// What the simulator warns of in this run (summary.json "warnings": what a real flight
+// could not do, slack cables, rotors at a limit),
 // where it cannot be missed: at the top of the plots. Older runs have no such list.
 function warningsPanel(run, container) {
   if (!run.warnings || run.warnings.length === 0) return null;
@@ -165,7 +166,7 @@ function warningsPanel(run, container) {
   panel.dataset.count = String(run.warnings.length);
   const summary = document.createElement('summary');
   const n = run.warnings.length;
-  summary.textContent = `⚠ ${n} warning${n === 1 ? '' : 's'}: physically impossible in this run`;
+  summary.textContent = `⚠ ${n} warning${n === 1 ? '' : 's'}: what a real flight could not do, or should be told of (slack cables, rotors at a limit)`;
   panel.appendChild(summary);
   const list = document.createElement('ul');
   for (const w of run.warnings) {

@@ -254,7 +254,7 @@ export class Plots {
     if (cable) {
       const withDistance = vehicles.filter((v) => v.distance);
       specs.push({
-        title: 'cable distance / length |x_i − y| / l_i', unit: '– (1: taut, below: slack)', cables: true,
+        title: 'cable distance / length |x_i − p_i| / l_i (p_i: the attachment point, y for a point load)', unit: '– (1: taut, below: slack)', cables: true,
         series: withDistance.length ? withDistance.map((v) => ({
           label: `link ${v.index}`, stroke: v.color,
           values: Array.from(v.distance, (d) => (d === null ? null : d / v.linkLength)),

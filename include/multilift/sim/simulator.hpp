@@ -156,7 +156,8 @@ class Simulator {
   // Up to `count` steps, stopping at the first that fails, or when `interrupt` (asked
   // every 8 steps) returns true; returns the steps taken.
   std::size_t step(std::size_t count, const std::function<bool()>& interrupt = {});
-  // Steps until time() reaches t (to rounding); false if a step failed.
+  // Steps until time() reaches t (to rounding); false if a step failed. Throws
+  // std::invalid_argument for a t that is not finite or more than 1e12 steps ahead.
   bool advance_to(double t);
   // Steps to the duration, writing a row to `sink` (if any) at t = 0 (when no step has
   // been taken), every log stride and at the end. False if the run failed or was
