@@ -88,7 +88,8 @@ SummaryFigures::SummaryFigures(const LogSchema& schema) {
   for (const LogSchema::Entry& e : schema.channels()) {
     if (e.channel.summary == Summary::peak_final_norm) {
       if (e.copies() != 1)
-        throw std::logic_error("SummaryFigures: a norm's figure is of one quantity, not per vehicle");
+        throw std::logic_error(
+            "SummaryFigures: a norm's figure is of one quantity, not per vehicle");
       Tracked t{e.channel.name, Summary::peak_final_norm, {}};
       for (std::size_t k = 0; k < e.size(); ++k) t.columns.push_back(e.first + k);
       errors.emplace_back(e.first, std::move(t));
@@ -97,7 +98,8 @@ SummaryFigures::SummaryFigures(const LogSchema& schema) {
     for (std::size_t i = 0; i < e.copies(); ++i)
       for (std::size_t k = 0; k < e.size(); ++k) {
         const std::size_t column = e.first + i * e.stride + k;
-        errors.emplace_back(column, Tracked{schema.columns()[column], Summary::peak_final, {column}});
+        errors.emplace_back(column,
+                            Tracked{schema.columns()[column], Summary::peak_final, {column}});
       }
   }
   std::stable_sort(errors.begin(), errors.end(),

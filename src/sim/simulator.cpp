@@ -46,8 +46,8 @@ std::size_t step_count(double duration, double h) {
   // A step that is not a positive finite number gave one step (ceil of a NaN or a
   // negative ratio): a Scenario built in code with step -1e-3 ran one 10 s step.
   if (!(h > 0.0 && std::isfinite(h)))
-    throw std::invalid_argument("integrator.step must be a positive finite number of seconds, found " +
-                                number_text(h));
+    throw std::invalid_argument(
+        "integrator.step must be a positive finite number of seconds, found " + number_text(h));
   // At least one step for any duration > 0: a ratio below the tolerance would round to
   // none, and a run of no step reports its initial state at the duration.
   const double steps = duration > 0.0 ? std::max(1.0, std::ceil(duration / h - 1e-9))

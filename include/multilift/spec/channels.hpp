@@ -13,10 +13,10 @@ namespace multilift {
 // Which figures of summary.json a channel contributes, over the logged rows.
 enum class Summary {
   none,
-  peak_final,     // peak_<column>, final_<column> of each column (error norms)
+  peak_final,       // peak_<column>, final_<column> of each column (error norms)
   peak_final_norm,  // peak_<name>, final_<name> of the norm of its columns (a load's vector error)
-  initial_final,  // <name>_initial, <name>_final
-  range,          // logged_<name>_min, logged_<name>_max over all columns (every vehicle)
+  initial_final,    // <name>_initial, <name>_final
+  range,            // logged_<name>_min, logged_<name>_max over all columns (every vehicle)
 };
 
 // One quantity: a scalar (1×1), a vector (3×1: columns _x, _y, _z) or a matrix (3×3:
