@@ -155,11 +155,14 @@ SweepPlan::SweepPlan(SweepSpec spec)
     throw;
   }
   n_ = base_->resolved().vehicles.size();
-  for (const SweepAxis& a : spec_.grid) grid_points_ *= a.values.size();
-  if (grid_points_ * spec_.samples > 100'000'000)
+  // Counted in doubles: a product of sizes wrapped at 2^64 (the reader refuses such a
+  // sweep first, at the key that makes it too large; a SweepSpec filled in code meets this).
+  double cases = double(spec_.samples);
+  for (const SweepAxis& a : spec_.grid) cases *= double(a.values.size());
+  if (cases > 1e8)
     throw ScenarioError(spec_.file, 0, "grid",
-                        "the sweep has " + std::to_string(grid_points_ * spec_.samples) +
-                            " cases; at most 10^8 are supported");
+                        "the sweep has " + number_text(cases) + " cases; at most 10^8 are supported");
+  for (const SweepAxis& a : spec_.grid) grid_points_ *= a.values.size();
 
   columns_ = {"case", "seed"};
   for (const SweepAxis& a : spec_.grid) columns_.push_back(a.path);

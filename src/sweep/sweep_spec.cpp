@@ -74,6 +74,9 @@ std::vector<double> spaced(double a, double b, std::size_t count, bool geometric
 }
 
 // A whole number from lo to hi, as written.
+// The most cases a sweep may have (docs/sweeps.md).
+constexpr double max_cases = 1e8;
+
 std::function<void(double&)> whole(double lo, double hi) {
   return [lo, hi](double& v) {
     if (v != std::floor(v) || v < lo || v > hi)
@@ -376,6 +379,16 @@ void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
                  },
                  listed);
              e.check([&] {
+               // The cases a sweep may have, counted before the values are made: a grid of
+               // 10^24 points took 36 s and 730 MB to be refused, and its count wrapped.
+               const double count = listed ? double(listed_values.size())
+                                           : (linspace.empty() ? geomspace : linspace)[2];
+               double points = count;
+               for (const SweepAxis& x : s.grid) points *= double(x.values.size());
+               if (points > max_cases)
+                 throw SpecError(path, "the grid has " + number_text(points) +
+                                           " points with this axis's " + number_text(count) +
+                                           " values; a sweep has at most 10^8 cases");
                if (listed) {
                  if (listed_values.empty()) throw SpecError(path, "expected at least one value");
                  for (const std::string& v : listed_values) {
@@ -414,7 +427,17 @@ void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
        .expected = "{samples: N, seed: S, axes: {...}}"},
       c.has_random, [&](Archive& r) {
         r.number({.key = "samples", .doc = "the number of cases per grid point", .required = true},
-                 c.samples, {Bound::any, whole(1, 1e9)});
+                 c.samples, {Bound::any, [&](double& v) {
+                               whole(1, 1e9)(v);
+                               double points = 1.0;
+                               for (const SweepAxis& x : s.grid) points *= double(x.values.size());
+                               if (points * v > max_cases)
+                                 throw SpecError("", "the sweep has " + number_text(points * v) +
+                                                         " cases (" + number_text(points) +
+                                                         " grid points, " + number_text(v) +
+                                                         " samples each); at most 10^8 are "
+                                                         "supported");
+                             }});
         r.number({.key = "seed", .doc = "the sweep seed (or seed)", .default_doc = "0"},
                  c.random_seed, {Bound::any, [&](double& v) {
                                    whole(0, 9007199254740992.0)(v);

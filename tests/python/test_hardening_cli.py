@@ -650,6 +650,29 @@ def test_a_sweep_of_too_many_cases_is_refused_at_once_by_its_table(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+def test_a_sweep_beyond_1e8_cases_is_refused_at_the_key_that_makes_it_so(tmp_path):
+    # Before: four axes of 10^6 values and 10^9 samples were refused after 36 s and 730 MB,
+    # with a count that had wrapped at 2^64 (4089650035136921600) and no line; one axis of
+    # 10^6 values with 10^9 samples took 8 s.
+    grid = "".join(f"  controller.gains.{k}: {{linspace: [1, 9, 1000000]}}\n"
+                   for k in ("k_R", "k_Omega", "k_q", "k_omega"))
+    cases = {
+        "grid": (grid, "6: grid.controller.gains.k_Omega: the grid has 1e+12 points with "
+                 "this axis's 1e+06 values; a sweep has at most 10^8 cases"),
+        "samples": (grid.splitlines(keepends=True)[0],
+                    "7: random.samples: the sweep has 1e+15 cases (1e+06 grid points, "
+                    "1e+09 samples each); at most 10^8 are supported"),
+    }
+    for name, (axes, expected) in cases.items():
+        sweep = tmp_path / f"{name}.yaml"
+        sweep.write_text(f"base: {PAPER}\nset: {{duration: 0.2}}\nsave: none\ngrid:\n{axes}"
+                         "random:\n  samples: 1000000000\n")
+        r = run("sweep", sweep, "-o", tmp_path / name, timeout=20)
+        assert r.returncode == 2, r.stderr
+        assert f"{name}.yaml:{expected}" in r.stderr, r.stderr
+        assert not (tmp_path / name).exists()
+
+
 # Inputs of the fuzz corpus beyond the physical range, with the line and key refused.
 PHYSICAL_RANGE = {
     "payload-mass-1e308.yaml": ("6: payload.mass:", "from 1e-9 to 1e9 kg"),
