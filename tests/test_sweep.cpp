@@ -100,6 +100,14 @@ TEST(SweepFile, RejectionsNameFileLineAndKey) {
       {"grid: {duration: [1, 1e10]}\n", "grid.duration", "at most 1e12", 2},
       {"seed: 1\nrandom: {samples: 2, seed: 3}\n", "seed", "twice", 2},
       {"set: {duration: 1}\ngrid: {duration: [1, 2]}\n", "grid.duration", "also fixed by set", 3},
+      // A section set whole fixes its keys (the grid's value silently replaced the set's),
+      // and a grid over a section replaced a key set inside it.
+      {"set: {payload: {mass: 0.5}}\ngrid: {payload.mass: [0.4]}\n", "grid.payload.mass",
+       "also fixed by set as payload, a section that holds it or a key in it (line 2)", 3},
+      {"set: {controller.gains.k_y: 3}\ngrid: {controller.gains: [{k_y: 4}]}\n",
+       "grid.controller.gains", "also fixed by set as controller.gains.k_y, a section", 3},
+      {"grid:\n  controller.gains: [{k_y: 4}]\n  controller.gains.k_y: [5]\n",
+       "grid.controller.gains.k_y", "also varied as controller.gains, a section that holds it", 4},
       {"settling: {fraction: 2}\n", "settling.fraction", "(0, 1)", 2},
       {"timeout: 0\n", "timeout", "> 0", 2},
   };

@@ -503,37 +503,43 @@ void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
     s.per_case_seeds = c.seeds == "per_case";
     // One axis per key: a key varied twice, or also fixed by set, has no single value.
     // Two paths name the same key when they agree segment by segment, * matching any
-    // vehicle (vehicles.*.mass and vehicles.2.mass).
+    // vehicle (vehicles.*.mass and vehicles.2.mass), or when one is a section holding
+    // the other: `set: {payload: {mass: 0.5}}` fixes payload.mass, which a grid over it
+    // then silently replaced, and a grid over controller.integral replaced a set h_y.
+    enum class Overlap { none, same, section };  // section: one holds the other
     const auto overlap = [](const std::string& a, const std::string& b) {
       std::size_t i = 0, j = 0;
       while (i <= a.size() && j <= b.size()) {
         const std::size_t ei = std::min(a.find('.', i), a.size());
         const std::size_t ej = std::min(b.find('.', j), b.size());
         const std::string_view x(a.data() + i, ei - i), y(b.data() + j, ej - j);
-        if (x != y && x != "*" && y != "*") return false;
-        if ((ei == a.size()) != (ej == b.size())) return false;  // one is the other's section
-        if (ei == a.size()) return true;
+        if (x != y && x != "*" && y != "*") return Overlap::none;
+        if (ei == a.size() && ej == b.size()) return Overlap::same;
+        if (ei == a.size() || ej == b.size()) return Overlap::section;
         i = ei + 1, j = ej + 1;
       }
-      return false;
+      return Overlap::none;
+    };
+    const auto also = [](Overlap o, const std::string& as) {
+      return " as " + as + (o == Overlap::section ? ", a section that holds it or a key in it" : "");
     };
     std::vector<const SweepAxis*> seen;
     for (const auto* list : {&s.grid, &s.random})
       for (const SweepAxis& x : *list) {
         const std::string key = (x.random ? "random.axes." : "grid.") + x.path;
         for (const SweepAxis* other : seen)
-          if (overlap(other->path, x.path))
+          if (const Overlap o = overlap(other->path, x.path); o != Overlap::none)
             throw ScenarioError(
                 c.source, x.line, key,
                 other->path == x.path
                     ? "this key is varied twice (also at line " + std::to_string(other->line) + ")"
-                    : "this key is also varied as " + other->path + " (line " +
+                    : "this key is also varied" + also(o, other->path) + " (line " +
                           std::to_string(other->line) + ")");
         for (std::size_t k = 0; k < s.set.size(); ++k)
-          if (overlap(s.set[k].first, x.path))
+          if (const Overlap o = overlap(s.set[k].first, x.path); o != Overlap::none)
             throw ScenarioError(c.source, x.line, key,
                                 "this key is also fixed by set" +
-                                    (s.set[k].first == x.path ? "" : " as " + s.set[k].first) +
+                                    (s.set[k].first == x.path ? "" : also(o, s.set[k].first)) +
                                     " (line " + std::to_string(s.set_lines[k]) + ")");
         seen.push_back(&x);
       }
