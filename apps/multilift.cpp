@@ -441,8 +441,9 @@ void add_limit_options(CLI::App& cmd, CostLimits& limits) {
 
 int main_command(int argc, char** argv) {
   CLI::App app{
-      "multilift: simulates n quadrotors carrying a point-mass load on rigid links "
-      "(Lee, Sreenath, Kumar, CDC 2013).\nScenario keys and their defaults are listed in "
+      "multilift: simulates n quadrotors carrying one load, a point mass (Lee, Sreenath, "
+      "Kumar, CDC 2013) or a rigid body, on rigid links, cables that go slack or elastic "
+      "cables.\nScenario keys and their defaults are listed in "
       "docs/scenarios.md and by 'multilift schema --keys'.",
       "multilift"};
   app.set_version_flag("--version", std::string("multilift ") + version);

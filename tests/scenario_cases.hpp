@@ -147,7 +147,7 @@ inline std::vector<RejectCase> reject_cases() {
        {},
        "controller.disturbance_observer",
        17,
-       "vehicle 2 hangs on an elastic cable"},
+       "vehicle 2 hangs on a link of type elastic, whose pull"},
       // An inverted vehicle's link pushes (Remark 2); a cable cannot.
       {"InvertedOnACable",
        relative_v2("    link: {type: cable}\n", "  inverted: [false, true]\n"),

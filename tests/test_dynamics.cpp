@@ -153,6 +153,22 @@ TEST(Dynamics, ModelRejectsUnphysicalParameters) {
   EXPECT_THROW(Model{bad}, std::invalid_argument);
 }
 
+// The energies and a vehicle's kinematics read the state with the model's masses and
+// lengths: energy(model of 4, state of 1) gave 4.905 J, vehicle_position of vehicle 7 of
+// a team of 2 crashed.
+TEST(Dynamics, EnergiesAndVehicleKinematicsRejectAStateOrVehicleOfAnotherTeam) {
+  const Model model = heterogeneous_model(3);
+  const State x = spinning_state(3);
+  EXPECT_NO_THROW((void)energy(model, x));
+  EXPECT_THROW((void)energy(model, State(2)), std::invalid_argument);
+  EXPECT_THROW((void)internal_kinetic_energy(model, State(4)), std::invalid_argument);
+  EXPECT_NO_THROW((void)vehicle_position(model, x, 2));
+  EXPECT_THROW((void)vehicle_position(model, x, 3), std::invalid_argument);
+  EXPECT_THROW((void)vehicle_velocity(model, State(1), 0), std::invalid_argument);
+  EXPECT_THROW((void)attachment_position(model, x, 7), std::invalid_argument);
+  EXPECT_THROW((void)attachment_velocity(model, State(4), 0), std::invalid_argument);
+}
+
 TEST(Dynamics, WrongSizesAreRejectedNotRead) {
   const Model model = heterogeneous_model(3);
   const State x = spinning_state(3);

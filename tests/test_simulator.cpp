@@ -205,6 +205,25 @@ TEST(Simulator, AResetLibrarySimulatorSamplesItsHoldAnew) {
   for (std::size_t k = 0; k < first.size(); ++k) ASSERT_EQ(sim.state().data()[k], first[k]) << k;
 }
 
+// Null parts and an infinite step through the library constructor: the null model
+// crashed in the member initialisers, a null disturbance or channel source at their use,
+// and a step of inf made a run whose time was nan.
+TEST(Simulator, NullPartsAndAnInfiniteStepAreRefused) {
+  const Scenario s = scenario("paper-relative-n4-simplified", {"duration=0.01"});
+  const auto model = std::make_shared<Model>(model_parameters(s));
+  const auto inputs = [&] {
+    return make_controller(s.controller, *model, make_reference(s.reference)).inputs;
+  };
+  EXPECT_THROW(Simulator(nullptr, inputs(), initial_state(s), "rkmk4", {0.01, 1e-3, 1}),
+               std::invalid_argument);
+  EXPECT_THROW(Simulator(model, inputs(), initial_state(s), "rkmk4", {0.01, INFINITY, 1}),
+               std::invalid_argument);
+  Simulator sim(model, inputs(), initial_state(s), "rkmk4", {0.01, 1e-3, 1});
+  EXPECT_THROW(sim.add_disturbance(nullptr), std::invalid_argument);
+  EXPECT_THROW(sim.add_channels(nullptr), std::invalid_argument);
+  EXPECT_TRUE(sim.run());
+}
+
 TEST(Simulator, ACustomInputSourceRunsLikeTheScenarioThatSaysTheSame) {
   // The library constructor with constant inputs against the open-loop scenario.
   const Scenario s = scenario("spinning-drop-n4", {"duration=0.5"});

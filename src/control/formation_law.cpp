@@ -585,9 +585,10 @@ void set_constants(const Model& model, const ControllerConfig& c, FormationJets&
       throw SpecError("disturbance_observer", "the state has no room for the observer");
     J.observer_x = observer->x;
     for (std::size_t i = 0; i < model.n(); ++i)
-      if (std::string(model.link(i).type()) == "elastic")
-        throw SpecError("disturbance_observer",
-                        "an elastic cable's pull is not in the observer's model (5)");
+      if (model.link(i).pulls())  // what the link does, not its name (a new kind too)
+        throw SpecError("disturbance_observer", "the pull of a link of type " +
+                                                    std::string(model.link(i).type()) +
+                                                    " is not in the observer's model (5)");
   }
   for (std::size_t p = 0; p < J.links.size(); ++p) {
     LinkTerms& L = J.links[p];

@@ -15,6 +15,15 @@ namespace {
                               std::to_string(n));
 }
 
+// A vehicle's kinematics reads the state at i with the model's lengths: a state of
+// another size, or an i beyond the team, read past both (a crash, or zeros).
+void check_vehicle(const char* f, const Model& model, const State& x, std::size_t i) {
+  if (x.n() != model.n() || i >= model.n())
+    throw std::invalid_argument(std::string(f) + ": vehicle " + std::to_string(i) +
+                                " (from 0) of a state of " + std::to_string(x.n()) +
+                                " vehicles, the model has " + std::to_string(model.n()));
+}
+
 void check_sizes(const Model& model, const State& x, const Inputs& u, const ExternalForces& F) {
   const std::size_t n = model.n();
   if (x.n() != n) wrong_size("the state", x.n(), n);
@@ -122,16 +131,19 @@ void vector_field(const Model& model, const State& x, const Inputs& u, const Ext
 }
 
 Vec3 attachment_position(const Model& model, const State& x, std::size_t i) {
+  check_vehicle("attachment_position", model, x, i);
   if (!model.rigid_body()) return x.y();
   return x.y() + x.R0() * model.rho(i);  // p_i = x_0 + R_0 ρ_i (§15)
 }
 
 Vec3 attachment_velocity(const Model& model, const State& x, std::size_t i) {
+  check_vehicle("attachment_velocity", model, x, i);
   if (!model.rigid_body()) return x.y_dot();
   return x.y_dot() + x.R0() * x.Omega0().cross(model.rho(i));  // ṗ_i = ẋ_0 + R_0 Ω̂_0 ρ_i
 }
 
 Vec3 vehicle_position(const Model& model, const State& x, std::size_t i) {
+  check_vehicle("vehicle_position", model, x, i);
   if (model.rigid_body()) {
     const Vec3 p = attachment_position(model, x, i);
     return link_free(model, x, i) ? Vec3(p - free_r(model, x, i)) : Vec3(p - model.l(i) * x.q(i));
@@ -141,6 +153,7 @@ Vec3 vehicle_position(const Model& model, const State& x, std::size_t i) {
 }
 
 Vec3 vehicle_velocity(const Model& model, const State& x, std::size_t i) {
+  check_vehicle("vehicle_velocity", model, x, i);
   if (model.rigid_body()) {
     const Vec3 v = attachment_velocity(model, x, i);
     return link_free(model, x, i) ? Vec3(v - free_r_dot(model, x, i))

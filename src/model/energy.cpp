@@ -1,8 +1,26 @@
 #include "multilift/model/dynamics.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace multilift {
 
+namespace {
+
+// A state of another team or kind of load was read with the model's masses (energy(Model
+// of 4, State of 1) gave 4.905 J).
+void check_state(const char* f, const Model& model, const State& x) {
+  if (x.n() != model.n() || x.space().coordinates() != model.space().coordinates())
+    throw std::invalid_argument(std::string(f) + ": the state has " + std::to_string(x.n()) +
+                                " vehicles and " + std::to_string(x.space().coordinates()) +
+                                " coordinates, the model's " + std::to_string(model.n()) +
+                                " and " + std::to_string(model.space().coordinates()));
+}
+
+}  // namespace
+
 Energy energy(const Model& model, const State& x) {
+  check_state("energy", model, x);
   const double g = model.g();
   Energy E;
   E.kinetic = 0.5 * model.m_y() * x.y_dot().squaredNorm();  // (3)
@@ -34,6 +52,7 @@ Vec3 centre_of_mass_velocity(const Model& model, const State& x) {
 }
 
 double internal_kinetic_energy(const Model& model, const State& x) {
+  check_state("internal_kinetic_energy", model, x);
   // König: T = ½ M |v_cm|² + T_internal; the difference is formed term by term to
   // avoid subtracting two large numbers when the whole system moves fast.
   const Vec3 v_cm = centre_of_mass_velocity(model, x);

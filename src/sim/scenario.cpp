@@ -411,18 +411,22 @@ void Scenario::describe(Archive& a) {
     for (const VehicleSpec& v : vehicles) rho.push_back(v.attachment);
     check_attachments(rho);
   });
-  // The disturbance observer's model is (5), links taut or slack (docs/model.md §18): an
-  // elastic cable's pull would be read as a disturbance.
+  // The disturbance observer's model is (5), links taut or slack (docs/model.md §18): the
+  // pull of a link that stretches (an elastic cable, any kind whose pulls() says so)
+  // would be read as a disturbance. Asked of the kind, not its name, so that a new kind
+  // is judged by what it does.
   a.check([&] {
     const ControllerConfig* g = geometric_config(controller);
     if (!g || !g->has_observer) return;
-    for (std::size_t i = 0; i < vehicles.size(); ++i)
-      if (vehicles[i].has_link && vehicles[i].link.parameters.type == "elastic")
+    for (std::size_t i = 0; i < vehicles.size(); ++i) {
+      if (!vehicles[i].has_link) continue;
+      const LinkParameters& p = vehicles[i].link.parameters;
+      if (link_kind(p.type).make(p, vehicles[i].link_length)->pulls())
         throw SpecError("controller.disturbance_observer",
-                        "vehicle " + std::to_string(i + 1) +
-                            " hangs on an elastic cable, whose pull the observer's model (5) "
-                            "would read as a disturbance (docs/model.md §18): rigid links or "
-                            "cables only");
+                        "vehicle " + std::to_string(i + 1) + " hangs on a link of type " + p.type +
+                            ", whose pull the observer's model (5) would read as a "
+                            "disturbance (docs/model.md §18): rigid links or cables only");
+    }
   });
   // Without a hold the observer's error equation ė = −K e (18.2) is integrated with the
   // plant by the classical four-stage step (rkmk4, rk4), whose stability interval on the

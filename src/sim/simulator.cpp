@@ -134,9 +134,20 @@ Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
   start_links();
 }
 
+namespace {
+
+// The members that follow the model read it as they are made: a null one is refused
+// before them (it crashed the constructor).
+std::shared_ptr<const Model> non_null(std::shared_ptr<const Model> model) {
+  if (!model) throw std::invalid_argument("Simulator: no model");
+  return model;
+}
+
+}  // namespace
+
 Simulator::Simulator(std::shared_ptr<const Model> model, std::unique_ptr<InputSource> inputs,
                      const State& x0, const std::string& method, RunClock clock)
-    : model_(std::move(model)),
+    : model_(non_null(std::move(model))),
       reference_(hover_at(x0)),
       disturbances_(model_->n()),
       clock_(clock),
@@ -147,8 +158,8 @@ Simulator::Simulator(std::shared_ptr<const Model> model, std::unique_ptr<InputSo
                                 " vehicles, the model " + std::to_string(model_->n()));
   if (x0.space().coordinates() != model_->space().coordinates())
     throw std::invalid_argument("Simulator: the initial state is not of the model's state space");
-  if (!(clock_.step > 0.0) || !(clock_.duration >= 0.0))
-    throw std::invalid_argument("Simulator: the step must be > 0 and the duration >= 0");
+  if (!(clock_.step > 0.0 && std::isfinite(clock_.step)) || !(clock_.duration >= 0.0))
+    throw std::invalid_argument("Simulator: the step must be finite and > 0, the duration >= 0");
   auto over = std::make_unique<InputOverride>(std::move(inputs), model_->n());
   override_ = over.get();
   inputs_ = std::move(over);
@@ -216,6 +227,7 @@ void Simulator::add_columns(std::unique_ptr<SampleChannels> c) {
 }
 
 void Simulator::add_disturbance(std::unique_ptr<Disturbance> d) {
+  if (!d) throw std::invalid_argument("Simulator::add_disturbance: no disturbance");
   if (k_ != 0) throw std::logic_error("Simulator: add disturbances before the first step");
   if (ChannelSource* c = d->channels()) add_columns(source_channels(*c, false));
   disturbances_.add(std::move(d));
@@ -223,6 +235,7 @@ void Simulator::add_disturbance(std::unique_ptr<Disturbance> d) {
 }
 
 void Simulator::add_channels(std::unique_ptr<ChannelSource> channels) {
+  if (!channels) throw std::invalid_argument("Simulator::add_channels: no channel source");
   if (k_ != 0) throw std::logic_error("Simulator: add channels before the first step");
   add_columns(source_channels(*channels, true));
   channels_.push_back(std::move(channels));
