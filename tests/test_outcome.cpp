@@ -120,9 +120,10 @@ struct Followed {
   double first_load = NAN, first_vehicle = NAN, first_compression = NAN;
 };
 
-// Into `f`, which must outlive the run (the hook keeps a reference).
+// Into `f`, which must outlive the run (the hook keeps a reference): the errors at the
+// start, then at the end of every step; a compression at each step's start.
 void follow(Simulator& sim, double load, double vehicle, double compression, Followed& f) {
-  sim.on_step([&f, load, vehicle, compression](const Simulator& m) {
+  const auto errors = [&f, load, vehicle](const Simulator& m) {
     const double t = m.time();
     const Vec3 y_d = m.reference().position(t);
     if (std::isnan(f.first_load) && (m.state().y() - y_d).norm() > load) f.first_load = t;
@@ -130,9 +131,14 @@ void follow(Simulator& sim, double load, double vehicle, double compression, Fol
       const double e =
           std::abs((vehicle_position(m.model(), m.state(), i) - y_d).norm() - m.model().l(i));
       if (std::isnan(f.first_vehicle) && e > vehicle) f.first_vehicle = t;
+    }
+  };
+  errors(sim);
+  sim.on_step([&f, errors, compression](const Simulator& m) {
+    errors(m);
+    for (std::size_t i = 0; i < m.model().n(); ++i)
       if (std::isnan(f.first_compression) && m.step_tensions()[i] < -compression)
         f.first_compression = m.time_at(m.steps() - 1);  // the step's start
-    }
   });
 }
 
@@ -179,9 +185,34 @@ TEST(Termination, LoadErrorOfTheRealisticRunPerSeed) {
   EXPECT_GT(completed, 0u);
 }
 
+// The paper's relative run starts 1.077 m from y_d: a load_error of 0.5 m is passed at
+// t = 0, and was reported at t = 0.001 s with the error of the state after the first step.
+TEST(Termination, ALimitPassedAtTheStartIsReportedThere) {
+  Scenario s = load_scenario_file(path("paper-relative-n4"), {"termination={load_error: 0.5}"});
+  Simulator sim(s);
+  const Reference& ref = sim.reference();
+  const double e0 = (sim.state().y() - ref.position(0.0)).norm();
+  ASSERT_GT(e0, 0.5);
+  EXPECT_TRUE(sim.run());
+  const FlightOutcome o = sim.flight();
+  EXPECT_EQ(o.result, FlightResult::lost);
+  EXPECT_EQ(o.t, 0.0);
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "the load %.6g m from y_d", e0);
+  EXPECT_NE(o.reason.find(expected), std::string::npos) << o.reason << " / " << expected;
+  EXPECT_NE(o.reason.find("at t = 0 s"), std::string::npos) << o.reason;
+  // A start within the limit is judged at the end of steps as before.
+  Scenario within = load_scenario_file(path("paper-relative-n4"),
+                                       {"termination={load_error: 2}", "duration=0.05"});
+  Simulator calm(within);
+  EXPECT_TRUE(calm.run());
+  EXPECT_EQ(calm.flight().result, FlightResult::completed);
+}
+
 TEST(Termination, VehicleErrorAndCompressionAgainstTheirDefinitions) {
   // paper-relative-n4 starts 1.08 m off and its links are briefly in compression
-  // (min_tension < 0 in summary.json): each bound is crossed at a known step.
+  // (min_tension < 0 in summary.json): each bound is crossed at a known step (the
+  // vehicle bound at the start, which was reported a step late).
   struct Case {
     const char* set;
     double vehicle, compression;

@@ -224,6 +224,46 @@ TEST(Simulator, NullPartsAndAnInfiniteStepAreRefused) {
   EXPECT_TRUE(sim.run());
 }
 
+// A state off its manifold stepped on without an error: a q_i of 0 stayed 0 with the
+// status running, R = 0 too. The constructors and set_state judge it within 1e-9.
+TEST(Simulator, AStateOffItsManifoldIsRefused) {
+  const Scenario s = scenario("paper-relative-n4-simplified", {"duration=0.01"});
+  const auto model = std::make_shared<Model>(model_parameters(s));
+  const auto inputs = [&] {
+    return make_controller(s.controller, *model, make_reference(s.reference)).inputs;
+  };
+  const auto refused = [&](const State& x, const std::string& words) {
+    try {
+      Simulator sim(model, inputs(), x, "rkmk4", {0.01, 1e-3, 1});
+      ADD_FAILURE() << "accepted: " << words;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  State x = initial_state(s);
+  x.q(1).setZero();
+  refused(x, "the initial state: vehicle 2's vehicles (q, omega, R, Omega) is off ");
+  x = initial_state(s);
+  x.R(0).setZero();
+  refused(x, "vehicle 1's");
+  x = initial_state(s);
+  x.R(3) = -Mat3::Identity();  // a reflection: orthogonal, det -1
+  refused(x, "vehicle 4's");
+  // Within 1e-9, as the loader takes them: accepted.
+  x = initial_state(s);
+  x.q(2) *= 1.0 + 1e-12;
+  Simulator sim(model, inputs(), x, "rkmk4", {0.01, 1e-3, 1});
+  State y = x;
+  y.q(0) = Vec3(0, 0, 2);
+  EXPECT_THROW(sim.set_state(y), std::invalid_argument);
+  EXPECT_NO_THROW(sim.set_state(x));
+  // A Scenario filled in code meets the same check.
+  Scenario z = s;
+  z.vehicles[0].link_direction = Vec3::Zero();
+  EXPECT_THROW(Simulator{z}, std::invalid_argument);
+  EXPECT_TRUE(sim.run());
+}
+
 TEST(Simulator, ACustomInputSourceRunsLikeTheScenarioThatSaysTheSame) {
   // The library constructor with constant inputs against the open-loop scenario.
   const Scenario s = scenario("spinning-drop-n4", {"duration=0.5"});

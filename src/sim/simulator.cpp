@@ -136,6 +136,25 @@ Simulator::Simulator(const Scenario& s, std::shared_ptr<const Reference> given)
 
 namespace {
 
+// A state set by hand (the library constructor, set_state, a Scenario filled in code)
+// off its manifold stepped on without an error: a q_i of 0 stayed 0 (docs/model.md §6).
+// Within 1e-9, as the loader takes unit vectors and rotations; a NaN is left to the step,
+// which reports it.
+void check_on_manifold(const State& x, const char* what) {
+  for (const FactorBlock& b : x.space().blocks())
+    for (std::size_t e = 0; e < b.count; ++e) {
+      const double d = b.factor->off_manifold(e, x.data() + b.x);
+      if (!(d > 1e-9)) continue;
+      std::string parts;
+      for (const Part& p : b.parts) parts += (parts.empty() ? "" : ", ") + p.name;
+      throw std::invalid_argument(
+          std::string("Simulator: ") + what + ": " +
+          (b.per_vehicle ? "vehicle " + std::to_string(b.vehicles[e] + 1) + "'s " : "the ") +
+          b.name + " (" + parts + ") is off " + b.factor->name() + " by " + number_text(d) +
+          " (| |q| - 1 |, or the largest entry of R^T R - I; at most 1e-9)");
+    }
+}
+
 // The members that follow the model read it as they are made: a null one is refused
 // before them (it crashed the constructor).
 std::shared_ptr<const Model> non_null(std::shared_ptr<const Model> model) {
@@ -179,6 +198,7 @@ void Simulator::finish_setup() {
   make_hybrid();
   N_ = step_count(clock_.duration, clock_.step);
   if (clock_.log_stride == 0) clock_.log_stride = 1;
+  check_on_manifold(x0_, "the initial state");
   x_ = x0_;
   x_prev_ = x0_;
   sampled_ = {Inputs(model_->n()), Actuation(model_->n()), ExternalForces(model_->n()),
@@ -378,6 +398,16 @@ void Simulator::judge(double t) {
     verdict_ = {FlightResult::crashed, ground_reason(c.body, ground_z_, c.t), c.t};
   }
   if (verdict_.result == FlightResult::completed && check_.any()) {
+    // The first step judges its start as well, with the tensions of its first evaluation
+    // (at that start): a limit already passed at t = 0 was reported a step late, with the
+    // error of the state after it.
+    if (k_ == 1) {
+      double when = t;
+      std::string why = check_.check(t, x_prev_, *reference_, t, field_->record().tension, when);
+      if (!why.empty()) verdict_ = {FlightResult::lost, std::move(why), when};
+    }
+  }
+  if (verdict_.result == FlightResult::completed && check_.any()) {
     double when = time();
     std::string why = check_.check(time(), x_, *reference_, t, field_->record().tension, when);
     if (!why.empty()) verdict_ = {FlightResult::lost, std::move(why), when};
@@ -530,6 +560,7 @@ void Simulator::set_state(const State& x) {
   const InUse use = claim();
   if (x.space().coordinates() != model_->space().coordinates() || x.n() != model_->n())
     throw std::invalid_argument("Simulator: the state is not of the model's state space");
+  check_on_manifold(x, "the state set");
   for (std::size_t i = 0; i < model_->n(); ++i)
     if (model_->free_flight(i) && !model_->link(i).takes_mode(x.mode(model_->link_mode(i))))
       throw std::invalid_argument("Simulator: vehicle " + std::to_string(i + 1) + "'s link (" +

@@ -422,7 +422,8 @@ def test_vector_env_reports_terminations_in_info():
 def test_the_flight_outcome_is_in_info_at_the_episodes_end():
     """With termination.stop: false a loss does not end the episode: it ends truncated at
     the duration, and info's outcome says the flight was lost, and when (the paper's run
-    starts 1.08 m from y_d, beyond a load_error of 0.01 m, so at the first step)."""
+    starts 1.08 m from y_d, beyond a load_error of 0.01 m already at t = 0, which the first
+    step judges)."""
     s = short(RELATIVE, 0.05)
     s.termination = {"load_error": 0.01, "stop": False}
     env = multilift.Env(s, substeps=10)
@@ -434,7 +435,7 @@ def test_the_flight_outcome_is_in_info_at_the_episodes_end():
         if truncated:
             break
     assert truncated and not terminated
-    assert info["outcome"].result == "lost" and info["outcome"].t == pytest.approx(0.001)
+    assert info["outcome"].result == "lost" and info["outcome"].t == 0.0
     assert "termination.load_error = 0.01 m" in info["outcome"].reason
     assert info["outcome"] == env.sim.outcome
     # A flight that completes says so.

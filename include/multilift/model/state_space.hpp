@@ -49,6 +49,12 @@ class Factor {
                              double* dx) const = 0;
   // Back onto the manifold after a step in the embedding coordinates.
   virtual void project(std::size_t count, double* x) const = 0;
+  // How far element i of the block at x is from the manifold (| |q| - 1 |, the largest
+  // entry of RᵀR - I; 0 for Rⁿ): a state set by hand is judged by it (Simulator).
+  virtual double off_manifold(std::size_t i, const double* x) const {
+    (void)i, (void)x;
+    return 0.0;
+  }
   // True if every coordinate is finite (without a branch per coordinate).
   virtual bool finite(std::size_t count, const double* x) const;
 };

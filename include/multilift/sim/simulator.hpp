@@ -171,7 +171,9 @@ class Simulator {
   void reset();
 
   const State& state() const { return x_; }
-  // Throws std::invalid_argument if x is not of the model's state space.
+  // Throws std::invalid_argument if x is not of the model's state space, or is off its
+  // manifold by more than 1e-9 (| |q_i| - 1 |, the entries of R^T R - I); the constructors
+  // judge the initial state so.
   void set_state(const State& x);
   // Sets the controller's states of x that start from the plant's state (the observer's
   // p̂, start_controller_states in control/controllers.hpp), for a state about to be set.

@@ -24,6 +24,7 @@ struct Euclidean {
   }
   static void bracket(double, const double*, const double*, double*) {}
   static void derivative(const double*, const double* f, double* dx) { std::copy_n(f, D, dx); }
+  static double off_manifold(const double*) { return 0.0; }
   static void project(double*) {}
 };
 

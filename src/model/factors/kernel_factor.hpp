@@ -4,6 +4,7 @@
 // each element (the vehicle: link, attitude, body rate), as manif's Bundle. The kernels'
 // functions are inlined into one loop per block, so a block costs one virtual call per
 // integrator operation however many factors it bundles.
+#include <algorithm>
 #include <cstddef>
 #include <string>
 
@@ -51,6 +52,11 @@ struct Bundle {
   static void project(double* x) {
     each([&]<class C>(std::size_t ox, std::size_t) { C::project(x + ox); });
   }
+  static double off_manifold(const double* x) {
+    double d = 0.0;
+    each([&]<class C>(std::size_t ox, std::size_t) { d = std::max(d, C::off_manifold(x + ox)); });
+    return d;
+  }
 
  private:
   // f.template operator()<K_j>(offset of K_j's coordinates, of its algebra), j in order.
@@ -96,6 +102,9 @@ class KernelFactor final : public Factor {
   }
   void project(std::size_t count, double* x) const override {
     for (std::size_t i = 0; i < count; ++i, x += K::nx) K::project(x);
+  }
+  double off_manifold(std::size_t i, const double* x) const override {
+    return K::off_manifold(x + i * K::nx);
   }
 
  private:

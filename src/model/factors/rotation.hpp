@@ -69,6 +69,13 @@ struct Rotation {
   static void derivative(const double* x, const double* f, double* dx) {
     Mat{dx}.noalias() = CMat(x) * hat(CVec(f));  // (2)
   }
+  // How far an element is from SO(3): the largest entry of RᵀR - I, and 2 for a
+  // reflection (det R < 0), which no rounding makes.
+  static double off_manifold(const double* x) {
+    const Mat3 R = CMat(x);
+    if (R.determinant() < 0.0) return 2.0;
+    return (R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff();
+  }
   static void project(double* x) { Mat{x} = reorthonormalize(CMat(x)); }
 };
 

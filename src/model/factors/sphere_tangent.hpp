@@ -4,6 +4,7 @@
 // model writes ω̇ in the second half of the slot; the algebra element is (ω, q × ω̇),
 // since (q × ω̇) × q = ω̇ for ω̇ ⊥ q, (6), and q̇ = ω × q, (1).
 #include <Eigen/Geometry>
+#include <cmath>
 #include <string>
 
 #include "lanes.hpp"
@@ -77,6 +78,8 @@ struct SphereTangent {
     Vec{dx} = CVec(x + 3).cross(CVec(x));  // (1)
     Vec(dx + 3) = CVec(f + 3);             // (6)
   }
+  // How far an element is from TS²: | |q| - 1 | (ω along q is left to project()).
+  static double off_manifold(const double* x) { return std::abs(CVec(x).norm() - 1.0); }
   static void project(double* x) {
     Vec q(x), omega(x + 3);
     q = Vec3(q).normalized();
