@@ -522,6 +522,8 @@ def _errors(run, out_dir, title, t_mark, cables=None, end=None):
             ax.plot(t[s], run.psi(i)[s], color=vehicle_color(i), lw=1.3, label=f"$\\Psi_{i}$")
         ax.set_ylim(bottom=0)
         _vehicle_legend(ax, n, loc="upper right")
+    elif not run.attitude_modelled:
+        _note(ax, "no attitude in the simplified model: the thrust acts as commanded")
     else:
         _note(ax, why.format("attitude errors (psi)"))
     ax.set_ylabel("attitude error $\\Psi_i$ [deg]")

@@ -171,7 +171,8 @@ def replay_data(run, max_frames=MAX_FRAMES):
             "link_length": run.link_length(i),
             "tension": sel(run.tension(i)),
             "f": sel(run.thrust(i)),
-            "psi": sel(run.channel("psi", i)),
+            # The simplified model's vehicles have no attitude: its psi columns hold 0.
+            "psi": sel(run.channel("psi", i)) if run.attitude_modelled else None,
             "e_q": sel(run.e_q(i)),
             "thrust_limits": list(limits) if limits is not None else None,
             "slack": sel(slack),

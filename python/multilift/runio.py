@@ -616,9 +616,16 @@ class Run(LogView):
         return np.linalg.norm(np.cross(qd, self.channel("q", i)), axis=1)
 
     @property
+    def attitude_modelled(self):
+        """False for a run of the simplified model, whose vehicles have no attitude: its psi
+        columns hold 0, which is no attitude error (docs/model.md)."""
+        controller = self.scenario.get("controller")
+        return not (isinstance(controller, dict) and controller.get("model") == "simplified")
+
+    @property
     def has_psi(self):
-        return self.n > 0 and all(self.channel("psi", i) is not None
-                                  for i in range(1, self.n + 1))
+        return self.n > 0 and self.attitude_modelled and all(
+            self.channel("psi", i) is not None for i in range(1, self.n + 1))
 
     @property
     def has_e_q(self):

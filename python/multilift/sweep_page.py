@@ -192,7 +192,7 @@ def render_page(sweep_dir, cases, sweep, figures, figures_note=None):
             summary.append((label, esc(str(value))))
 
     put("samples per point", samples if "samples" in sweep else None)
-    put("wall time", _seconds(sweep["wall_seconds"]) if "wall_seconds" in sweep else None)
+    put("wall time of the cases", _seconds(sweep["wall_seconds"]) if "wall_seconds" in sweep else None)
     put("time in cases", _seconds(sweep["case_seconds"]) if "case_seconds" in sweep else None)
     put("jobs", sweep.get("jobs"))
     put("seed", sweep.get("seed"))

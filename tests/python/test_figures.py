@@ -617,3 +617,18 @@ def test_a_trajectory_with_a_header_alone_is_read_without_numpys_warning(tmp_pat
         warnings.simplefilter("error")
         names, columns = runio.read_csv(str(path))
     assert names == ["t", "y_x", "y_y", "y_z"] and columns["t"].shape == (0,)
+
+
+def test_a_simplified_run_has_no_attitude_error_to_show(tmp_path):
+    # The simplified model's vehicles have no attitude; its psi columns hold 0. The index
+    # showed "final max Ψ_i 0.00 °" and the errors figure four flat lines at 0, which read
+    # as perfect tracking.
+    folder = cli(str(tmp_path / "simplified"), "controller.model=simplified")
+    run = runio.read_run(folder)
+    assert not run.attitude_modelled and not run.has_psi
+    assert np.all(run.channel("psi", 1) == 0.0)  # what the log holds
+    errors = run.final_errors()
+    assert errors["psi_max_deg"] is None and errors["e_y"] is not None
+    full = runio.read_run(cli(str(tmp_path / "full")))
+    assert full.attitude_modelled and full.has_psi
+    assert full.final_errors()["psi_max_deg"] > 0.0
