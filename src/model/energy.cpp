@@ -13,8 +13,8 @@ void check_state(const char* f, const Model& model, const State& x) {
   if (x.n() != model.n() || x.space().coordinates() != model.space().coordinates())
     throw std::invalid_argument(std::string(f) + ": the state has " + std::to_string(x.n()) +
                                 " vehicles and " + std::to_string(x.space().coordinates()) +
-                                " coordinates, the model's " + std::to_string(model.n()) +
-                                " and " + std::to_string(model.space().coordinates()));
+                                " coordinates, the model's " + std::to_string(model.n()) + " and " +
+                                std::to_string(model.space().coordinates()));
 }
 
 }  // namespace

@@ -160,8 +160,9 @@ SweepPlan::SweepPlan(SweepSpec spec)
   double cases = double(spec_.samples);
   for (const SweepAxis& a : spec_.grid) cases *= double(a.values.size());
   if (cases > 1e8)
-    throw ScenarioError(spec_.file, 0, "grid",
-                        "the sweep has " + number_text(cases) + " cases; at most 10^8 are supported");
+    throw ScenarioError(
+        spec_.file, 0, "grid",
+        "the sweep has " + number_text(cases) + " cases; at most 10^8 are supported");
   for (const SweepAxis& a : spec_.grid) grid_points_ *= a.values.size();
 
   columns_ = {"case", "seed"};

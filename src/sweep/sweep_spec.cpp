@@ -521,7 +521,8 @@ void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
       return Overlap::none;
     };
     const auto also = [](Overlap o, const std::string& as) {
-      return " as " + as + (o == Overlap::section ? ", a section that holds it or a key in it" : "");
+      return " as " + as +
+             (o == Overlap::section ? ", a section that holds it or a key in it" : "");
     };
     std::vector<const SweepAxis*> seen;
     for (const auto* list : {&s.grid, &s.random})
