@@ -328,6 +328,16 @@ def _shade_cables(ax, cables):
 
 
 # --------------------------------------------------------------------------------------
+
+def _title(ax, title, what, **kw):
+    """`title: what` over the axes, on two lines when it is wider than the figure: a long
+    run name with its outcome ("[failed at t = 0.506 s]") ran off the figure's left edge.
+    About 9 characters of the title font fit an inch."""
+    text = f"{title}: {what}"
+    if len(text) > 9 * ax.figure.get_figwidth():
+        text = f"{title}:\n{what}"
+    ax.set_title(text, **kw)
+
 def _snapshot(run, k, out_dir, title):
     y = run.y
     yd = run.yd
@@ -448,7 +458,7 @@ def _snapshot(run, k, out_dir, title):
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]  (e3 down)")
     ax.view_init(elev=22, azim=-60)
-    ax.set_title(f"{title}: snapshot at t = {t[k]:.2f} s", pad=12)
+    _title(ax, title, f"snapshot at t = {t[k]:.2f} s", pad=12)
     ax.legend(loc="upper left", frameon=False, fontsize=7.5, ncol=2)
     if far_note:
         fig.text(0.5, 0.015, far_note, ha="center", va="bottom", color="#555555",
@@ -500,7 +510,7 @@ def _load_position(run, out_dir, title, t_mark, end=None):
         ax.set_ylabel(f"$y_{comp}$ [m]")
         ax.legend(loc="best", frameon=False)
     axes[2].set_xlabel("t [s]")
-    axes[0].set_title(f"{title}: load position (e3 points down)")
+    _title(axes[0], title, "load position (e3 points down)")
     _mark_time(axes, t_mark, t, end)
     fig.align_ylabels(axes)
     fig.tight_layout()
@@ -527,7 +537,7 @@ def _errors(run, out_dir, title, t_mark, cables=None, end=None):
     else:
         _note(ax, why.format("attitude errors (psi)"))
     ax.set_ylabel("attitude error $\\Psi_i$ [deg]")
-    ax.set_title(f"{title}: tracking errors")
+    _title(ax, title, "tracking errors")
 
     ax = axes[1]
     if run.has_e_q:
@@ -639,7 +649,7 @@ def _forces(run, out_dir, title, t_mark, cables=None, end=None):
         else:
             _note(ax, f"no {what} logged in this run")
         ax.set_ylabel(label)
-    axes[0].set_title(f"{title}: link tensions (positive pulls) and thrusts")
+    _title(axes[0], title, "link tensions (positive pulls) and thrusts")
     axes[1].set_xlabel("t [s]")
     _mark_time(axes, t_mark, t, end)
     fig.align_ylabels(axes)
@@ -686,7 +696,7 @@ def _moments(run, out_dir, title, t_mark, end=None):
     else:
         _note(ax, "no moments logged in this run")
     ax.set_ylabel("moment $\\|M_i\\|$ [N m]")
-    ax.set_title(f"{title}: moments and body rates (log scales)")
+    _title(ax, title, "moments and body rates (log scales)")
 
     ax = axes[1]
     peaks = []
@@ -731,7 +741,7 @@ def _wind(run, out_dir, title, t_mark, end=None):
     ax.legend(loc="best", ncol=3, frameon=False)
     ax.set_ylabel("air velocity at the load [m/s]")
     ax.set_xlabel("t [s]")
-    ax.set_title(f"{title}: wind at the load (e3 points down)")
+    _title(ax, title, "wind at the load (e3 points down)")
     _mark_time([ax], t_mark, t, end)
     fig.tight_layout()
     return _save(fig, out_dir, "wind")
@@ -771,7 +781,7 @@ def _cables(run, out_dir, title, t_mark, cables, end=None):
     ax.set_ylim(max(0.0, low - 0.05 * (1.0 - low) - 0.02), 1.04)
     ax.set_ylabel("$\\|x_i - p_i\\| \\,/\\, l_i$ [-]")
     ax.set_xlabel("t [s]")
-    ax.set_title(f"{title}: cables, distance over length (1: taut, below: slack)")
+    _title(ax, title, "cables, distance over length (1: taut, below: slack)")
     _mark_time([ax], t_mark, t, end)
     fig.tight_layout()
     return _save(fig, out_dir, "cables")
@@ -796,7 +806,7 @@ def _load_attitude(run, out_dir, title, t_mark, end=None):
     ax.set_ylim(bottom=0)
     ax.legend(loc="best", frameon=False)
     ax.set_ylabel("rotation from $R_0(0)$ [deg]")
-    ax.set_title(f"{title}: load attitude (rigid body)")
+    _title(ax, title, "load attitude (rigid body)")
 
     ax = axes[1]
     if rate is None:

@@ -632,3 +632,38 @@ def test_a_simplified_run_has_no_attitude_error_to_show(tmp_path):
     full = runio.read_run(cli(str(tmp_path / "full")))
     assert full.attitude_modelled and full.has_psi
     assert full.final_errors()["psi_max_deg"] > 0.0
+
+
+def test_a_long_title_stays_within_its_figure():
+    # "rigid-box-n4-cables-turn [failed at t = 0.506 s]: cables, distance over length (1:
+    # taut, below: slack)" ran off the left edge of the 8.6 in cables figure.
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from multilift.figures import _title
+
+    title = "rigid-box-n4-cables-turn [failed at t = 0.506 s]"
+    what = "cables, distance over length (1: taut, below: slack)"
+
+    def extent(put):
+        fig = Figure(figsize=(8.6, 4.0))
+        canvas = FigureCanvasAgg(fig)
+        ax = fig.subplots()
+        # The legend beside the axes, as the cables figure has it: the axes, over which the
+        # title is centred, are narrower than the figure.
+        for i in range(1, 5):
+            ax.plot([0, 1], [1, 1], label=f"cable {i}, slack intervals shaded")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        put(ax)
+        fig.tight_layout()
+        canvas.draw()
+        box = ax.title.get_window_extent(canvas.get_renderer())
+        return box.x0, box.x1, fig.bbox.width
+
+    x0, x1, width = extent(lambda ax: ax.set_title(f"{title}: {what}"))
+    assert x0 < 0 or x1 > width  # one line does not fit: what the check below would catch
+    x0, x1, width = extent(lambda ax: _title(ax, title, what))
+    assert 0 <= x0 and x1 <= width, (x0, x1, width)
+    fig = Figure(figsize=(8.6, 4.0))
+    ax = fig.subplots()
+    _title(ax, "short", "tracking errors")
+    assert ax.get_title() == "short: tracking errors"  # a title that fits stays on one line
