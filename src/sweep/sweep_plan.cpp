@@ -197,9 +197,19 @@ SweepPlan::SweepPlan(SweepSpec spec)
         d.set(expand(a.path, j), value, origin);
       add_files(d.resolve());
     } catch (const ScenarioError& e) {
-      rejected.emplace_back(spec_.file, a.line, where + a.path,
-                            (e.key().empty() ? "" : e.key() + ": ") + e.message() + " (value " +
-                                value + ", in " + spec_.base + ")");
+      // The key once (the axis's own is already the message's key), and without the
+      // "--set: " the command line's messages start with: a sweep file has no --set.
+      // Nor "(varied by FILE:LINE)", the line the message is already at.
+      std::string message = e.message();
+      if (message.rfind("--set: ", 0) == 0) message.erase(0, 7);
+      for (std::size_t at; (at = message.find(" (" + origin + ")")) != std::string::npos;)
+        message.erase(at, origin.size() + 3);
+      bool own = e.key().empty();
+      for (std::size_t j = 0; j <= n_ && !own; ++j)  // the path, or one vehicle's of `*`
+        own = e.key() == (j == 0 ? a.path : expand(a.path, j));
+      rejected.emplace_back(
+          spec_.file, a.line, where + a.path,
+          (own ? "" : e.key() + ": ") + message + " (value " + value + ", in " + spec_.base + ")");
       return false;
     }
     return true;
