@@ -931,6 +931,20 @@ inline std::vector<RejectCase> reject_cases() {
        1,
        "found 0.001 s (the step when integrator.step is not given); give a shorter "
        "integrator.step or a longer duration"},
+      // A gain of 1e300 or an epsilon of 1e-300 made the law overflow at t = 0, and the
+      // run failed without naming the key (docs/hardening.md, "Physical range").
+      {"SetGainBeyondThePhysicalRange",
+       with_controller(relative2),
+       {"controller.gains.k_y=1e300"},
+       "controller.gains.k_y",
+       0,
+       "must be a gain of at most 1e15 (the physical range, docs/hardening.md), found 1e+300"},
+      {"SetEpsilonBeyondThePhysicalRange",
+       with_controller(relative2),
+       {"controller.gains.epsilon=1e-300"},
+       "controller.gains.epsilon",
+       0,
+       "must be from 1e-6 to 1e6 (the physical range, docs/hardening.md), found 1e-300"},
       {"SetNonPositiveGain",
        with_controller(relative2),
        {"controller.gains.k_q=0"},

@@ -50,10 +50,8 @@ bool rho_span_ok(const Vec3& lambda) {
 }  // namespace
 
 void Gains::describe(Archive& a) {
-  a.number({.key = "k_y", .doc = "gain on the load position error e_y, (16)"}, k_y,
-           Bound::positive);
-  a.number({.key = "k_ydot", .doc = "gain on the load velocity error, (16)"}, k_ydot,
-           Bound::positive);
+  a.number({.key = "k_y", .doc = "gain on the load position error e_y, (16)"}, k_y, rule::gain());
+  a.number({.key = "k_ydot", .doc = "gain on the load velocity error, (16)"}, k_ydot, rule::gain());
   describe_links(a);
 }
 
@@ -77,7 +75,7 @@ void Gains::describe_links(Archive& a) {
   for (const auto& [field, value] : fields)
     // Sized gains are written as their sizing alone.
     if (!(has_attitude && (value == &k_R || value == &k_Omega)))
-      a.number(field, *value, Bound::positive);
+      a.number(field, *value, value == &epsilon ? rule::epsilon() : rule::gain());
   a.optional_section({.key = "attitude",
                       .doc = "k_R and k_Omega of each vehicle from its own inertia: "
                              "{natural_frequency, damping} of its attitude loop about its "
@@ -140,12 +138,12 @@ void VehicleGains::describe(Archive& a) {
     a.number({.key = "k_R",
               .doc = "this vehicle's gain on e_R, divided by epsilon^2 in (30)",
               .default_doc = "controller.gains"},
-             k_R, Bound::positive);
+             k_R, rule::gain());
   if (all || (!has_attitude && k_Omega > 0.0))
     a.number({.key = "k_Omega",
               .doc = "this vehicle's gain on e_Omega, divided by epsilon in (30)",
               .default_doc = "controller.gains"},
-             k_Omega, Bound::positive);
+             k_Omega, rule::gain());
   a.optional_section({.key = "attitude",
                       .doc = "this vehicle's k_R and k_Omega from its inertia, as "
                              "controller.gains.attitude: {natural_frequency, damping}",
@@ -177,7 +175,7 @@ void LoadPoseGains::describe(Archive& a) {
         .doc = "gain on the load body rate error e_Omega0, (16.3)",
         .unit = "N m s"},
        &k_Omega0}};
-  for (const auto& [field, value] : fields) a.number(field, *value, Bound::positive);
+  for (const auto& [field, value] : fields) a.number(field, *value, rule::gain());
 }
 
 void IntegralGains::describe(Archive& a, bool rigid_body) {

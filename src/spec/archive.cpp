@@ -81,6 +81,26 @@ NumberRule mass() {
   });
 }
 
+NumberRule gain() {
+  return NumberRule(Bound::positive, [](double& k) {
+    if (!(k <= max_gain))
+      throw SpecError("",
+                      "must be a gain of at most 1e15 (the physical range, "
+                      "docs/hardening.md), found " +
+                          number_text(k));
+  });
+}
+
+NumberRule epsilon() {
+  return NumberRule(Bound::positive, [](double& e) {
+    if (!(e >= min_epsilon && e <= max_epsilon))
+      throw SpecError("",
+                      "must be from 1e-6 to 1e6 (the physical range, docs/hardening.md), "
+                      "found " +
+                          number_text(e));
+  });
+}
+
 NumberRule length() {
   return NumberRule(Bound::positive, [](double& l) {
     if (!(l >= min_length && l <= max_length))

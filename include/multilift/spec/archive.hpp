@@ -126,8 +126,15 @@ constexpr double min_mass = 1e-9, max_mass = 1e9;          // kg
 constexpr double min_inertia = 1e-15, max_inertia = 1e15;  // kg m², each eigenvalue
 constexpr double min_length = 1e-9, max_length = 1e9;      // m: lengths, |positions|
 constexpr double max_gravity = 1e6;                        // m/s², |g|
+constexpr double max_gain = 1e15;                          // a controller gain
+constexpr double min_epsilon = 1e-6, max_epsilon = 1e6;    // epsilon of (30)
 // A mass in kg within [min_mass, max_mass].
 NumberRule mass();
+// A controller gain, > 0 and at most max_gain: a gain of 1e300 made F_d overflow at t = 0,
+// and the run failed without naming the key.
+NumberRule gain();
+// epsilon of (30), within [min_epsilon, max_epsilon]: k_R / epsilon^2 stays finite.
+NumberRule epsilon();
 // A length in m within [min_length, max_length] (a link's).
 NumberRule length();
 // A place in m, |v| at most max_length (a position, an attachment point).
