@@ -220,11 +220,14 @@ void YamlArchive::read_texts(const Field& f, std::vector<std::string>& v, const 
   const std::string k = key(f);
   // In a sweep file a list that is too short is no list of another form: [] was told
   // "expected a list of values", as if it were not a list.
-  if (f.expected && r_.sweep() && !n.IsSequence()) wrong_form(n, k, f, "");
-  if (f.expected && r_.sweep() && n.size() < count.at_least)
-    r_.fail(n, k,
-            "expected " + std::string(f.expected) + ", at least " + std::to_string(count.at_least) +
-                " of them, found " + (n.size() == 0 ? std::string("an empty list") : describe(n)));
+  if (f.expected && r_.sweep()) {
+    if (!n.IsSequence()) wrong_form(n, k, f, "");
+    if (n.size() < count.at_least)
+      r_.fail(n, k,
+              "expected " + std::string(f.expected) + ", at least " +
+                  std::to_string(count.at_least) + " of them, found " +
+                  (n.size() == 0 ? std::string("an empty list") : describe(n)));
+  }
   check_count(n, k, count, rule.any ? "values" : "names");
   // Each entry checked with those before it in `v` (a name listed twice); `v` is the
   // file's whole list or, after a rejection, empty.

@@ -398,19 +398,17 @@ void Simulator::judge(double t) {
     verdict_ = {FlightResult::crashed, ground_reason(c.body, ground_z_, c.t), c.t};
   }
   if (verdict_.result == FlightResult::completed && check_.any()) {
-    // The first step judges its start as well, with the tensions of its first evaluation
-    // (at that start): a limit already passed at t = 0 was reported a step late, with the
-    // error of the state after it.
-    if (k_ == 1) {
-      double when = t;
-      std::string why = check_.check(t, x_prev_, *reference_, t, field_->record().tension, when);
-      if (!why.empty()) verdict_ = {FlightResult::lost, std::move(why), when};
-    }
-  }
-  if (verdict_.result == FlightResult::completed && check_.any()) {
-    double when = time();
-    std::string why = check_.check(time(), x_, *reference_, t, field_->record().tension, when);
-    if (!why.empty()) verdict_ = {FlightResult::lost, std::move(why), when};
+    // State x at `at`, with the tensions of the step's first evaluation (at t): lost?
+    const auto lost_at = [&](double at, const State& x) {
+      double when = at;
+      std::string why = check_.check(at, x, *reference_, t, field_->record().tension, when);
+      if (why.empty()) return false;
+      verdict_ = {FlightResult::lost, std::move(why), when};
+      return true;
+    };
+    // The first step judges its start as well (its first evaluation is there): a limit
+    // already passed at t = 0 was reported a step late, with the error after it.
+    if (!(k_ == 1 && lost_at(t, x_prev_))) lost_at(time(), x_);
   }
   if (verdict_.result != FlightResult::completed && termination_.stop) status_ = Status::ended;
 }

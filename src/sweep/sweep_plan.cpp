@@ -157,9 +157,8 @@ SweepPlan::SweepPlan(SweepSpec spec)
   n_ = base_->resolved().vehicles.size();
   // Counted in doubles: a product of sizes wrapped at 2^64 (the reader refuses such a
   // sweep first, at the key that makes it too large; a SweepSpec filled in code meets this).
-  double cases = double(spec_.samples);
-  for (const SweepAxis& a : spec_.grid) cases *= double(a.values.size());
-  if (cases > 1e8)
+  const double cases = double(spec_.samples) * grid_point_count(spec_.grid);
+  if (cases > max_sweep_cases)
     throw ScenarioError(
         spec_.file, 0, "grid",
         "the sweep has " + number_text(cases) + " cases; at most 10^8 are supported");

@@ -74,9 +74,6 @@ std::vector<double> spaced(double a, double b, std::size_t count, bool geometric
 }
 
 // A whole number from lo to hi, as written.
-// The most cases a sweep may have (docs/sweeps.md).
-constexpr double max_cases = 1e8;
-
 std::function<void(double&)> whole(double lo, double hi) {
   return [lo, hi](double& v) {
     if (v != std::floor(v) || v < lo || v > hi)
@@ -383,9 +380,8 @@ void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
                // 10^24 points took 36 s and 730 MB to be refused, and its count wrapped.
                const double count = listed ? double(listed_values.size())
                                            : (linspace.empty() ? geomspace : linspace)[2];
-               double points = count;
-               for (const SweepAxis& x : s.grid) points *= double(x.values.size());
-               if (points > max_cases)
+               const double points = count * grid_point_count(s.grid);
+               if (points > max_sweep_cases)
                  throw SpecError(path, "the grid has " + number_text(points) +
                                            " points with this axis's " + number_text(count) +
                                            " values; a sweep has at most 10^8 cases");
@@ -429,9 +425,8 @@ void describe_sweep(Archive& a, SweepSpec& s, SweepReading& c) {
         r.number({.key = "samples", .doc = "the number of cases per grid point", .required = true},
                  c.samples, {Bound::any, [&](double& v) {
                                whole(1, 1e9)(v);
-                               double points = 1.0;
-                               for (const SweepAxis& x : s.grid) points *= double(x.values.size());
-                               if (points * v > max_cases)
+                               const double points = grid_point_count(s.grid);
+                               if (points * v > max_sweep_cases)
                                  throw SpecError("", "the sweep has " + number_text(points * v) +
                                                          " cases (" + number_text(points) +
                                                          " grid points, " + number_text(v) +
@@ -673,6 +668,12 @@ SweepSpec parse_sweep(const std::string& text, const std::string& source,
   j["timeout"] = s.timeout;
   s.json = j.dump();
   return s;
+}
+
+double grid_point_count(const std::vector<SweepAxis>& grid) {
+  double points = 1.0;
+  for (const SweepAxis& a : grid) points *= double(a.values.size());
+  return points;
 }
 
 SweepSpec load_sweep_file(const std::string& path) {

@@ -64,6 +64,11 @@ struct SweepSpec {
   std::string json;                  // the resolved sweep, for sweep.json
 };
 
+// The most cases a sweep may have (docs/sweeps.md).
+constexpr double max_sweep_cases = 1e8;
+// The points of a grid, the product of its axes' sizes, in a double: it cannot wrap.
+double grid_point_count(const std::vector<SweepAxis>& grid);
+
 // Reads a sweep file (base relative to the file's folder). Throws ScenarioError.
 SweepSpec load_sweep_file(const std::string& path);
 // From text; `source` names it in messages and locates the base scenario. `base_text`,
